@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.22)
+project(datethin
+  VERSION 0.1.0
+  DESCRIPTION "Motion stack for a Medjool date thinning robot: DDS services, bunch model, perception, learned TDMP"
+  LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# Every program lands in build/bin, every library in build/lib.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(DATETHIN_WERROR "Treat warnings as errors (CI sets this)" OFF)
+option(DATETHIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DATETHIN_BUILD_TESTS "Build unit and topic-level tests" ON)
+option(DATETHIN_BUILD_BENCH "Build benchmarks under bench/" ON)
+
+include(cmake/DatethinOptions.cmake)
+
+find_package(CycloneDDS REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The contract first: every other room depends on the generated topic types.
+if(EXISTS ${CMAKE_SOURCE_DIR}/idl/CMakeLists.txt)
+  add_subdirectory(idl)
+endif()
+
+# Each folder under common/ and services/ is one room with its own CMakeLists.txt.
+# Discovered, so a new library or service needs no edit here.
+file(GLOB _common_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/common/*)
+foreach(_dir IN LISTS _common_dirs)
+  if(EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
+
+file(GLOB _service_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/services/*)
+foreach(_dir IN LISTS _service_dirs)
+  if(EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
+
+if(DATETHIN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(DATETHIN_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,23 @@
+# Project-wide compile settings, applied to our own targets through datethin::warnings.
+add_library(datethin_warnings INTERFACE)
+add_library(datethin::warnings ALIAS datethin_warnings)
+target_compile_options(datethin_warnings INTERFACE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
+    -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+if(DATETHIN_WERROR)
+  target_compile_options(datethin_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
+
+if(DATETHIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# datethin_add_unit_test(NAME SOURCES... LIBS ...): a GoogleTest binary labelled `unit`.
+function(datethin_add_unit_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock datethin::warnings)
+  set(_labels unit ${ARG_LABELS})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
+endfunction()
