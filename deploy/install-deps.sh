@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev              # unit and topic-level tests
   libsqlite3-dev sqlite3                 # recorder storage (embedded, WAL)
   libcli11-dev                           # command lines with --help
+  libspdlog-dev                          # structured logs on stderr
   libbenchmark-dev                       # bench/
   iproute2 procps                        # netns tests, process inspection
 )

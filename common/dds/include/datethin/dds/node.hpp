@@ -1,0 +1,185 @@
+#pragma once
+// The service runtime's DDS half: one participant per process, the loop that dispatches samples
+// and timers on one thread, the ServiceStatus writer (refreshed at 1 Hz and on every state
+// change), the SimClock follower, header stamping, and counting of everything received,
+// published, rejected and dropped (including DDS's own sample-lost and sample-rejected).
+//
+// Handlers run on the loop thread, so a service's state needs no locks. A handler that throws
+// has its sample counted as rejected with the exception's text; the service goes on.
+
+#include "datethin/dds/endpoint.hpp"
+#include "datethin/dds/fields.hpp"
+#include "datethin/dds/waitset.hpp"
+#include "datethin/runtime/clock.hpp"
+#include "datethin/runtime/config.hpp"
+#include "datethin/runtime/options.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace datethin::dds {
+
+// Points Cyclone DDS at `dds_config_path` if given, else keeps $CYCLONEDDS_URI if set, else
+// uses the project's loopback config (compiled in from deploy/cyclonedds-loopback.xml).
+// Returns a description of what is in force, for the log.
+std::string apply_dds_config(const std::string& dds_config_path);
+// The compiled-in loopback config (XML text).
+std::string_view loopback_dds_config();
+
+class ServiceNode {
+ public:
+  struct Settings {
+    runtime::RuntimeOptions options;
+    bool owns_clock = false;  // publishes SimClock instead of following it
+    std::chrono::milliseconds status_period{1000};
+  };
+
+  explicit ServiceNode(Settings settings);
+  ~ServiceNode();
+  ServiceNode(const ServiceNode&) = delete;
+  ServiceNode& operator=(const ServiceNode&) = delete;
+
+  [[nodiscard]] const Participant& participant() const { return participant_; }
+  [[nodiscard]] runtime::Clock& clock() { return clock_; }
+  [[nodiscard]] spdlog::logger& log() const { return *log_; }
+  [[nodiscard]] const std::string& service() const { return settings_.options.service; }
+  [[nodiscard]] const std::string& instance() const { return settings_.options.instance; }
+
+  // Calls `on_sample` on the loop thread for every valid sample `reader` receives.
+  template <TopicType T>
+  void subscribe(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample);
+  // Also hands over instance-state notifications (disposed, no writers).
+  template <TopicType T>
+  void subscribe_all(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample);
+  // Runs `fn` on the loop thread every `period` of wall time.
+  void every(std::chrono::nanoseconds period, std::function<void()> fn);
+
+  // Stamps the header (producer, instance, per-writer sequence number, source and wall time),
+  // writes, and counts. Returns false (counted as dropped, logged) when the write fails.
+  template <TopicType T>
+  bool publish(const Writer<T>& writer, T& sample);
+
+  // Counts a refused input and records the reason in the log and in ServiceStatus.
+  void reject(std::string_view input, const std::string& reason);
+  void drop(std::string_view what, std::uint64_t count, const std::string& reason);
+  void error(const std::string& message);  // last_error without a rejection
+  void add_to_counter(const std::string& name, std::uint64_t delta = 1);
+  void set_state(datethin_ServiceState state);
+
+  // Loops until SIGINT/SIGTERM or stop(). Publishes a final SERVICE_STOPPING status.
+  int run();
+  void stop();
+  [[nodiscard]] bool stopping() const;
+
+  struct Counters {
+    std::uint64_t received = 0, published = 0, rejected = 0, dropped = 0;
+  };
+  [[nodiscard]] Counters counters() const { return counters_; }
+
+ private:
+  struct Subscription {
+    std::unique_ptr<ReadCondition> condition;
+    std::function<void()> drain;
+    std::function<void()> poll_losses;
+  };
+  struct Timer {
+    std::chrono::nanoseconds period;
+    std::chrono::steady_clock::time_point due;
+    std::function<void()> fn;
+  };
+
+  void add_subscription(dds_entity_t reader, std::function<void()> drain, std::function<void()> poll_losses);
+  void publish_status();
+  void stamp(datethin_Header& header, dds_entity_t writer);
+  template <TopicType T>
+  void subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample, bool all);
+  template <TopicType T>
+  void drain(const Reader<T>& reader, const std::function<void(const Received<T>&)>& on_sample, bool all);
+
+  Settings settings_;
+  std::shared_ptr<spdlog::logger> log_;
+  runtime::Clock clock_;
+  Participant participant_;
+  WaitSet waitset_;
+  GuardCondition stop_guard_;
+  int shutdown_id_ = 0;
+  Writer<datethin_ServiceStatus> status_writer_;
+  std::unique_ptr<Reader<datethin_SimClock>> sim_clock_reader_;
+  std::vector<Subscription> subscriptions_;
+  std::vector<Timer> timers_;
+  std::map<dds_entity_t, std::uint64_t> sequence_numbers_;
+  std::map<std::string, std::uint64_t> extra_counters_;
+  Counters counters_;
+  datethin_ServiceState state_ = datethin_SERVICE_STARTING;
+  std::string last_error_;
+  std::int64_t last_error_time_ns_ = 0;
+  std::int64_t started_monotonic_ns_;
+};
+
+// ---- template members ----------------------------------------------------------------------
+
+template <TopicType T>
+void ServiceNode::subscribe(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample) {
+  subscribe_impl(reader, std::move(on_sample), false);
+}
+
+template <TopicType T>
+void ServiceNode::subscribe_all(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample) {
+  subscribe_impl(reader, std::move(on_sample), true);
+}
+
+template <TopicType T>
+void ServiceNode::subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
+                                 bool all) {
+  add_subscription(
+      reader.handle(), [this, &reader, on_sample, all] { drain(reader, on_sample, all); },
+      [this, &reader] {
+        if (const auto lost = reader.take_lost_count()) {
+          drop(TopicTraits<T>::name, lost, "DDS reported samples lost");
+        }
+        if (const auto rejected = reader.take_rejected_count()) {
+          drop(TopicTraits<T>::name, rejected, "DDS rejected samples (resource limits)");
+        }
+      });
+}
+
+template <TopicType T>
+void ServiceNode::drain(const Reader<T>& reader, const std::function<void(const Received<T>&)>& on_sample,
+                        bool all) {
+  for (;;) {
+    auto samples = reader.take(16);
+    if (samples.empty()) return;
+    for (const auto& s : samples) {
+      if (!s.valid() && !all) continue;
+      if (s.valid()) ++counters_.received;
+      try {
+        on_sample(s);
+      } catch (const std::exception& e) {
+        reject(TopicTraits<T>::name, e.what());
+      }
+    }
+  }
+}
+
+template <TopicType T>
+bool ServiceNode::publish(const Writer<T>& writer, T& sample) {
+  stamp(sample.header, writer.handle());
+  try {
+    writer.write(sample);
+  } catch (const Error& e) {
+    drop(TopicTraits<T>::name, 1, e.what());
+    return false;
+  }
+  ++counters_.published;
+  return true;
+}
+
+}  // namespace datethin::dds

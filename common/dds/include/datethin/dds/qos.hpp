@@ -1,0 +1,36 @@
+#pragma once
+// The QoS of every topic, named in one place (DESIGN.md section 3).
+
+#include "datethin/dds/entity.hpp"
+
+#include <chrono>
+#include <string_view>
+
+namespace datethin::dds {
+
+enum class QosProfile {
+  Sensor,     // CameraFrame, SonarReading: reliable, keep-last small depth, volatile
+  Task,       // task topics: reliable, transient-local, keep-last 1 per instance, resource limits
+  Command,    // TaskCancel: reliable, keep-last per instance, transient-local so late joiners see it
+  ArmState,   // best-effort, keep-last 1, deadline (the planner's watchdog)
+  Safety,     // SafetyStop: reliable, transient-local, keep-last 1
+  Status,     // ServiceStatus: reliable, transient-local, keep-last 1, automatic liveliness
+  Clock,      // SimClock: best-effort, keep-last 1
+};
+
+std::string_view to_string(QosProfile profile);
+
+// Tunables of the profiles, in one place.
+struct QosLimits {
+  static constexpr int kSensorDepth = 4;
+  static constexpr int kTaskMaxInstances = 4096;     // tasks in flight per writer/reader
+  static constexpr std::chrono::milliseconds kArmStateDeadline{500};
+  static constexpr std::chrono::milliseconds kStatusLease{3000};
+  static constexpr std::chrono::seconds kMaxBlocking{1};
+};
+
+[[nodiscard]] Qos topic_qos(QosProfile profile);
+[[nodiscard]] Qos writer_qos(QosProfile profile);
+[[nodiscard]] Qos reader_qos(QosProfile profile);
+
+}  // namespace datethin::dds

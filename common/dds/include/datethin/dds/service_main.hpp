@@ -1,0 +1,39 @@
+#pragma once
+// What every program's main() does, once: signals, command line, config, logs, DDS config,
+// node, run; with the project's exit codes (0 ok, 1 failure, 2 bad command line or config).
+//
+//   int main(int argc, char** argv) {
+//     return datethin::dds::service_main(argc, argv, {
+//         .name = "sensor-fusion", .description = "...", .schema = fusion_config_schema(),
+//         .run = [](datethin::dds::ServiceNode& node, const datethin::runtime::Config& config) {
+//           FusionNode fusion(node, config);
+//           return node.run();
+//         }});
+//   }
+
+#include "datethin/dds/node.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace datethin::dds {
+
+struct ServiceDefinition {
+  std::string name;
+  std::string description;
+  runtime::ConfigSchema schema;
+  // Adds program-specific options or subcommands (optional).
+  std::function<void(CLI::App&)> add_options;
+  // Runs instead of the service when it returns a value (e.g. an offline subcommand was chosen).
+  std::function<std::optional<int>(const runtime::Config&)> offline;
+  // Builds the service on the node and runs it; returns the exit code.
+  std::function<int(ServiceNode&, const runtime::Config&)> run;
+  bool owns_clock = false;
+};
+
+int service_main(int argc, char** argv, ServiceDefinition definition);
+
+}  // namespace datethin::dds

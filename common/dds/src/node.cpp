@@ -1,0 +1,180 @@
+#include "datethin/dds/node.hpp"
+
+#include "datethin/runtime/log.hpp"
+#include "dds_config_default.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+namespace datethin::dds {
+
+std::string_view loopback_dds_config() { return kLoopbackDdsConfig; }
+
+std::string apply_dds_config(const std::string& dds_config_path) {
+  if (!dds_config_path.empty()) {
+    const std::string uri = "file://" + std::filesystem::absolute(dds_config_path).string();
+    ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    return uri;
+  }
+  if (const char* env = std::getenv("CYCLONEDDS_URI"); env != nullptr && *env != '\0') {
+    return std::string("$CYCLONEDDS_URI=") + env;
+  }
+  ::setenv("CYCLONEDDS_URI", std::string(kLoopbackDdsConfig).c_str(), 1);
+  return "built-in loopback config (deploy/cyclonedds-loopback.xml)";
+}
+
+namespace {
+runtime::RuntimeOptions with_defaults(runtime::RuntimeOptions o) {
+  if (o.instance.empty()) o.instance = o.service;
+  return o;
+}
+std::shared_ptr<spdlog::logger> logger_for(const runtime::RuntimeOptions& o) {
+  if (auto existing = spdlog::get(o.service + "/" + o.instance)) return existing;
+  auto log = spdlog::default_logger();
+  return log ? log : runtime::init_logging(o.service, o.instance, o.log_level);
+}
+}  // namespace
+
+ServiceNode::ServiceNode(Settings settings)
+    : settings_((settings.options = with_defaults(settings.options), std::move(settings))),
+      log_(logger_for(settings_.options)),
+      participant_(static_cast<dds_domainid_t>(settings_.options.domain_id)),
+      waitset_(participant_.handle()),
+      stop_guard_(participant_.handle()),
+      status_writer_(participant_),
+      started_monotonic_ns_(runtime::monotonic_now_ns()) {
+  waitset_.attach(stop_guard_.handle(), 0);
+  shutdown_id_ = Shutdown::add_guard(stop_guard_.handle());
+  if (!settings_.owns_clock) {
+    sim_clock_reader_ = std::make_unique<Reader<datethin_SimClock>>(participant_);
+    subscribe<datethin_SimClock>(*sim_clock_reader_, [this](const Received<datethin_SimClock>& s) {
+      clock_.on_sim_clock(s.data->sim_time_ns, s.data->rate_factor);
+    });
+  }
+  publish_status();
+}
+
+ServiceNode::~ServiceNode() { Shutdown::remove_guard(shutdown_id_); }
+
+void ServiceNode::add_subscription(dds_entity_t reader, std::function<void()> drain_fn,
+                                   std::function<void()> poll_losses) {
+  Subscription sub{std::make_unique<ReadCondition>(reader), std::move(drain_fn), std::move(poll_losses)};
+  const auto token = static_cast<dds_attach_t>(subscriptions_.size() + 1);
+  waitset_.attach(sub.condition->handle(), token);
+  subscriptions_.push_back(std::move(sub));
+}
+
+void ServiceNode::every(std::chrono::nanoseconds period, std::function<void()> fn) {
+  timers_.push_back(Timer{period, std::chrono::steady_clock::now() + period, std::move(fn)});
+}
+
+void ServiceNode::stamp(datethin_Header& header, dds_entity_t writer) {
+  set_string(header.producer, service());
+  set_string(header.instance, instance());
+  header.sequence_number = ++sequence_numbers_[writer];
+  header.source_time_ns = clock_.now_ns();
+  header.wall_time_ns = runtime::wall_now_ns();
+}
+
+void ServiceNode::reject(std::string_view input, const std::string& reason) {
+  ++counters_.rejected;
+  last_error_ = std::string("rejected ") + std::string(input) + ": " + reason;
+  last_error_time_ns_ = runtime::wall_now_ns();
+  log_->warn("\"rejected input\" input={} reason={}", input, runtime::quoted(reason));
+}
+
+void ServiceNode::drop(std::string_view what, std::uint64_t count, const std::string& reason) {
+  counters_.dropped += count;
+  extra_counters_[std::string("dropped.") + std::string(what)] += count;
+  last_error_ = std::string("dropped ") + std::to_string(count) + " " + std::string(what) + ": " + reason;
+  last_error_time_ns_ = runtime::wall_now_ns();
+  log_->warn("\"dropped samples\" topic={} count={} reason={}", what, count, runtime::quoted(reason));
+}
+
+void ServiceNode::error(const std::string& message) {
+  last_error_ = message;
+  last_error_time_ns_ = runtime::wall_now_ns();
+  log_->error("{}", runtime::quoted(message));
+}
+
+void ServiceNode::add_to_counter(const std::string& name, std::uint64_t delta) { extra_counters_[name] += delta; }
+
+void ServiceNode::set_state(datethin_ServiceState state) {
+  if (state == state_) return;
+  state_ = state;
+  log_->info("\"state\" state={}", enum_name(state));
+  publish_status();
+}
+
+void ServiceNode::publish_status() {
+  datethin_ServiceStatus s{};
+  set_string(s.service, service());
+  set_string(s.instance, instance());
+  s.state = state_;
+  s.received = counters_.received;
+  s.published = counters_.published;
+  s.rejected = counters_.rejected;
+  s.dropped = counters_.dropped;
+  set_string(s.last_error, last_error_);
+  s.last_error_time_ns = last_error_time_ns_;
+  s.uptime_s = static_cast<double>(runtime::monotonic_now_ns() - started_monotonic_ns_) * 1e-9;
+  std::vector<datethin_Counter> extra;
+  extra.reserve(std::min<std::size_t>(extra_counters_.size(), datethin_MAX_STATUS_COUNTERS));
+  for (const auto& [name, value] : extra_counters_) {
+    if (extra.size() == datethin_MAX_STATUS_COUNTERS) break;
+    datethin_Counter c{};
+    set_string(c.name, name);
+    c.value = value;
+    extra.push_back(c);
+  }
+  borrow(s.counters, extra.data(), extra.size());
+  stamp(s.header, status_writer_.handle());
+  try {
+    status_writer_.write(s);
+  } catch (const Error& e) {
+    log_->warn("\"status not published\" reason={}", runtime::quoted(e.what()));
+  }
+}
+
+bool ServiceNode::stopping() const { return Shutdown::requested() || stop_guard_.triggered(); }
+
+void ServiceNode::stop() { stop_guard_.trigger(); }
+
+int ServiceNode::run() {
+  if (state_ == datethin_SERVICE_STARTING) set_state(datethin_SERVICE_RUNNING);
+  auto next_status = std::chrono::steady_clock::now() + settings_.status_period;
+  while (!stopping()) {
+    auto now = std::chrono::steady_clock::now();
+    auto wake = next_status;
+    for (const auto& t : timers_) wake = std::min(wake, t.due);
+    const auto triggered = waitset_.wait(std::max(std::chrono::nanoseconds::zero(), wake - now));
+    for (const auto token : triggered) {
+      if (token == 0) continue;
+      subscriptions_.at(static_cast<std::size_t>(token - 1)).drain();
+    }
+    now = std::chrono::steady_clock::now();
+    for (auto& t : timers_) {
+      if (now >= t.due && !stopping()) {
+        try {
+          t.fn();
+        } catch (const std::exception& e) {
+          error(std::string("timer failed: ") + e.what());
+        }
+        t.due = std::max(t.due + t.period, now);
+      }
+    }
+    if (now >= next_status) {
+      for (const auto& sub : subscriptions_) sub.poll_losses();
+      publish_status();
+      next_status = now + settings_.status_period;
+    }
+  }
+  state_ = datethin_SERVICE_STOPPING;
+  publish_status();
+  log_->info("\"stopped\" signal={} received={} published={} rejected={} dropped={}", Shutdown::signal_received(),
+             counters_.received, counters_.published, counters_.rejected, counters_.dropped);
+  return runtime::kExitOk;
+}
+
+}  // namespace datethin::dds

@@ -1,0 +1,64 @@
+#include "datethin/dds/service_main.hpp"
+
+#include "datethin/runtime/log.hpp"
+
+#include <iostream>
+
+namespace datethin::dds {
+
+int service_main(int argc, char** argv, ServiceDefinition def) {
+  // First, before any thread exists, so every thread inherits the blocked signals.
+  Shutdown::install();
+
+  runtime::RuntimeOptions options;
+  options.service = def.name;
+  CLI::App app{def.description, def.name};
+  app.set_version_flag("--version", "datethin 0.1.0");
+  runtime::add_runtime_options(app, options);
+  if (def.add_options) def.add_options(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? runtime::kExitOk : runtime::kExitUsage;
+  }
+  if (options.print_config) {
+    std::cout << def.schema.describe();
+    return runtime::kExitOk;
+  }
+  if (options.instance.empty()) options.instance = def.name;
+
+  runtime::Config config;
+  try {
+    config = def.schema.load(options.config_path);
+  } catch (const runtime::ConfigError& e) {
+    std::cerr << def.name << ": " << e.what() << "\n";
+    return runtime::kExitUsage;
+  }
+
+  std::shared_ptr<spdlog::logger> log;
+  try {
+    log = runtime::init_logging(options.service, options.instance, options.log_level);
+  } catch (const std::exception& e) {
+    std::cerr << def.name << ": " << e.what() << "\n";
+    return runtime::kExitUsage;
+  }
+
+  try {
+    if (def.offline) {
+      if (const auto code = def.offline(config)) return *code;
+    }
+    const std::string dds_config = apply_dds_config(options.dds_config);
+    log->info("\"starting\" domain={} dds_config={} config={}", options.domain_id, runtime::quoted(dds_config),
+              runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path));
+    ServiceNode node(ServiceNode::Settings{options, def.owns_clock, std::chrono::milliseconds(1000)});
+    return def.run(node, config);
+  } catch (const runtime::ConfigError& e) {
+    log->error("{}", runtime::quoted(e.what()));
+    return runtime::kExitUsage;
+  } catch (const std::exception& e) {
+    log->critical("\"failed\" reason={}", runtime::quoted(e.what()));
+    return runtime::kExitFailure;
+  }
+}
+
+}  // namespace datethin::dds

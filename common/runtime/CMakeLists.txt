@@ -1,0 +1,14 @@
+# Service runtime, the part without DDS: command line, JSON config with a schema, structured logs,
+# the clock that follows simulated time, counters, and input validation helpers.
+find_package(spdlog REQUIRED)
+add_library(datethin_runtime STATIC
+  src/config.cpp
+  src/log.cpp
+  src/clock.cpp
+  src/options.cpp
+  src/validate.cpp)
+target_include_directories(datethin_runtime PUBLIC include)
+target_link_libraries(datethin_runtime
+  PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11 Threads::Threads
+  PRIVATE datethin::warnings)
+add_library(datethin::runtime ALIAS datethin_runtime)

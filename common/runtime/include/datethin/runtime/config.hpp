@@ -1,0 +1,82 @@
+#pragma once
+// JSON configuration validated against a schema that each service declares.
+//
+// A config file is a flat JSON object. Every key must be known to the schema, have the declared
+// type and lie in its range; anything else is an error that names the file, the key and the
+// problem. Keys that are absent take their defaults, so an empty object is a valid config.
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace datethin::runtime {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ConfigType { Number, Integer, Boolean, String, StringList };
+
+struct ConfigKey {
+  std::string name;
+  ConfigType type;
+  nlohmann::json default_value;
+  std::string help;
+  std::optional<double> min;  // numbers and integers only
+  std::optional<double> max;
+  std::vector<std::string> choices;  // strings only; empty means any
+};
+
+class Config;
+
+class ConfigSchema {
+ public:
+  ConfigSchema& number(std::string name, double default_value, std::string help,
+                       std::optional<double> min = std::nullopt,
+                       std::optional<double> max = std::nullopt);
+  ConfigSchema& integer(std::string name, long long default_value, std::string help,
+                        std::optional<double> min = std::nullopt,
+                        std::optional<double> max = std::nullopt);
+  ConfigSchema& boolean(std::string name, bool default_value, std::string help);
+  ConfigSchema& string(std::string name, std::string default_value, std::string help,
+                       std::vector<std::string> choices = {});
+  ConfigSchema& string_list(std::string name, std::vector<std::string> default_value,
+                            std::string help);
+
+  // Validates `document` (from `origin`, used in messages) and fills in defaults.
+  [[nodiscard]] Config validate(const nlohmann::json& document, const std::string& origin) const;
+  // Reads and validates a file; an empty path gives the defaults.
+  [[nodiscard]] Config load(const std::string& path) const;
+  [[nodiscard]] Config defaults() const;
+
+  [[nodiscard]] const std::vector<ConfigKey>& keys() const { return keys_; }
+  // The defaults as a commented JSON-like listing, for --print-config.
+  [[nodiscard]] std::string describe() const;
+
+ private:
+  ConfigSchema& add(ConfigKey key);
+  std::vector<ConfigKey> keys_;
+};
+
+class Config {
+ public:
+  Config() = default;
+  explicit Config(nlohmann::json values) : values_(std::move(values)) {}
+
+  [[nodiscard]] double number(const std::string& key) const;
+  [[nodiscard]] long long integer(const std::string& key) const;
+  [[nodiscard]] bool boolean(const std::string& key) const;
+  [[nodiscard]] std::string string(const std::string& key) const;
+  [[nodiscard]] std::vector<std::string> string_list(const std::string& key) const;
+  [[nodiscard]] const nlohmann::json& json() const { return values_; }
+
+ private:
+  const nlohmann::json& at(const std::string& key) const;
+  nlohmann::json values_ = nlohmann::json::object();
+};
+
+}  // namespace datethin::runtime

@@ -1,0 +1,33 @@
+#pragma once
+// The command line every program shares: --config, --domain, --instance, --log-level,
+// --dds-config, --print-config. Programs add their own options and subcommands on the same
+// CLI11 app, so `--help` lists everything.
+
+#include "datethin/runtime/config.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace datethin::runtime {
+
+struct RuntimeOptions {
+  std::string service;             // program name, e.g. "sensor-fusion"
+  std::string instance;            // defaults to the service name
+  std::uint32_t domain_id = 0;
+  std::string config_path;         // empty: defaults only
+  std::string log_level = "info";
+  std::string dds_config;          // empty: CYCLONEDDS_URI, else the project's loopback config
+  bool print_config = false;
+};
+
+// Adds the shared options to `app`. `schema` is the service's config schema (for --print-config).
+void add_runtime_options(CLI::App& app, RuntimeOptions& options);
+
+// Exit codes shared by every program.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;  // bad command line or config
+
+}  // namespace datethin::runtime

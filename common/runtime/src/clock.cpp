@@ -1,0 +1,60 @@
+#include "datethin/runtime/clock.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+
+namespace datethin::runtime {
+namespace {
+std::int64_t read_clock(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+}  // namespace
+
+std::int64_t wall_now_ns() { return read_clock(CLOCK_REALTIME); }
+std::int64_t monotonic_now_ns() { return read_clock(CLOCK_MONOTONIC); }
+
+void SimulatedTimeline::update(std::int64_t sim_time_ns, double rate_factor, std::int64_t monotonic_ns) {
+  if (!std::isfinite(rate_factor) || rate_factor < 0.0) rate_factor = 0.0;
+  last_ = Anchor{sim_time_ns, monotonic_ns, rate_factor};
+}
+
+std::int64_t SimulatedTimeline::sim_at(std::int64_t monotonic_ns) const {
+  if (!last_) return 0;
+  const double elapsed = static_cast<double>(monotonic_ns - last_->monotonic_ns) * last_->rate_factor;
+  const std::int64_t t = last_->sim_ns + static_cast<std::int64_t>(std::max(0.0, elapsed));
+  // Samples arrive with jitter; keep time monotone for the reader.
+  high_water_ns_ = std::max(high_water_ns_, t);
+  return high_water_ns_;
+}
+
+std::int64_t Clock::now_ns() const {
+  std::lock_guard lock(mutex_);
+  if (!timeline_.active()) return wall_now_ns();
+  return timeline_.sim_at(monotonic_now_ns());
+}
+
+bool Clock::simulated() const {
+  std::lock_guard lock(mutex_);
+  return timeline_.active();
+}
+
+double Clock::rate_factor() const {
+  std::lock_guard lock(mutex_);
+  return timeline_.rate_factor();
+}
+
+std::chrono::nanoseconds Clock::wall_duration(std::chrono::nanoseconds sim_duration) const {
+  const double rate = rate_factor();
+  if (rate <= 0.0) return std::chrono::milliseconds(10);  // paused: poll
+  return std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(sim_duration.count()) / rate));
+}
+
+void Clock::on_sim_clock(std::int64_t sim_time_ns, double rate_factor) {
+  std::lock_guard lock(mutex_);
+  timeline_.update(sim_time_ns, rate_factor, monotonic_now_ns());
+}
+
+}  // namespace datethin::runtime

@@ -1,0 +1,18 @@
+#include "datethin/runtime/options.hpp"
+
+namespace datethin::runtime {
+
+void add_runtime_options(CLI::App& app, RuntimeOptions& options) {
+  app.add_option("--config", options.config_path, "JSON config file (validated at start-up)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--domain", options.domain_id, "DDS domain id")->check(CLI::Range(0, 230));
+  app.add_option("--instance", options.instance, "instance name (default: the service name)");
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error or off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_option("--dds-config", options.dds_config,
+                 "Cyclone DDS config file (default: $CYCLONEDDS_URI, else the loopback config)")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--print-config", options.print_config, "print the config keys and defaults, then exit");
+}
+
+}  // namespace datethin::runtime

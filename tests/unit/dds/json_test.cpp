@@ -1,0 +1,119 @@
+#include "datethin/dds/json.hpp"
+#include "datethin/dds/registry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+using namespace datethin::dds;
+
+TEST(Base64, RoundTripsAllLengths) {
+  std::vector<std::uint8_t> bytes;
+  for (int n = 0; n < 20; ++n) {
+    const auto text = base64_encode(bytes);
+    EXPECT_EQ(text.size() % 4, 0u);
+    EXPECT_EQ(base64_decode(text), bytes);
+    bytes.push_back(static_cast<std::uint8_t>(n * 37 + 1));
+  }
+  EXPECT_EQ(base64_encode(std::vector<std::uint8_t>{'M', 'a', 'n'}), "TWFu");
+  EXPECT_THROW(base64_decode("abc"), JsonError);
+  EXPECT_THROW(base64_decode("ab!d"), JsonError);
+}
+
+TEST(Json, TaskParametersRoundTrip) {
+  Owned<datethin_TaskParameters> p;
+  p->task_id = 17;
+  p->revision = 3;
+  p->kind = datethin_TASK_THINNING;
+  p->whorl = datethin_WHORL_2;
+  p->spikelet_angle_deg = -12.5;
+  p->bundling_point_m = {0.1, 0.2, 1.9};
+  set_string(p->camera_id, "cam-front");
+  const auto j = to_json(*p);
+  EXPECT_EQ(j["kind"], "TASK_THINNING");
+  EXPECT_EQ(j["whorl"], "WHORL_2");
+  EXPECT_EQ(j["camera_id"], "cam-front");
+  EXPECT_DOUBLE_EQ(j["bundling_point_m"]["z"].get<double>(), 1.9);
+
+  Owned<datethin_TaskParameters> back;
+  from_json(j, *back);
+  EXPECT_EQ(to_json(*back), j);
+}
+
+TEST(Json, SequencesAndImageBytes) {
+  Owned<datethin_CameraFrame> f;
+  auto pixels = allocate(f->pixels, 5);
+  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<std::uint8_t>(250 + i);
+  f->width_px = 5;
+  const auto j = to_json(*f);
+  EXPECT_TRUE(j["pixels"].is_string());
+  Owned<datethin_CameraFrame> back;
+  from_json(j, *back);
+  ASSERT_EQ(back->pixels._length, 5u);
+  EXPECT_EQ(back->pixels._buffer[4], 254);
+
+  Owned<datethin_Trajectory> t;
+  auto wps = allocate(t->waypoints, 3);
+  wps[2].t_s = 0.5;
+  wps[2].tool_orientation.w = 1.0;
+  const auto tj = to_json(*t);
+  ASSERT_EQ(tj["waypoints"].size(), 3u);
+  Owned<datethin_Trajectory> tback;
+  from_json(tj, *tback);
+  EXPECT_DOUBLE_EQ(tback->waypoints._buffer[2].t_s, 0.5);
+}
+
+TEST(Json, NonFiniteNumbersTravelAsStrings) {
+  Owned<datethin_SonarReading> s;
+  s->range_m = std::numeric_limits<double>::quiet_NaN();
+  s->fruitlet_load_estimate = -std::numeric_limits<double>::infinity();
+  const auto j = to_json(*s);
+  EXPECT_EQ(j["range_m"], "NaN");
+  EXPECT_EQ(j["fruitlet_load_estimate"], "-Infinity");
+  Owned<datethin_SonarReading> back;
+  from_json(j, *back);
+  EXPECT_TRUE(std::isnan(back->range_m));
+  EXPECT_EQ(find_non_finite(*back), std::optional<std::string>("range_m"));
+}
+
+TEST(Json, FindNonFiniteWalksNestedAndSequences) {
+  Owned<datethin_Trajectory> t;
+  EXPECT_FALSE(find_non_finite(*t).has_value());
+  auto wps = allocate(t->waypoints, 4);
+  wps[3].velocity_m_s.y = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(find_non_finite(*t), std::optional<std::string>("waypoints[3].velocity_m_s.y"));
+}
+
+TEST(Json, ErrorsNameTheField) {
+  Owned<datethin_TaskParameters> p;
+  auto message = [&](const nlohmann::json& j) {
+    try {
+      from_json(j, *p);
+    } catch (const JsonError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({{"revisoin", 1}}).find("'revisoin': unknown field"), std::string::npos);
+  EXPECT_NE(message({{"kind", "TASK_JUGGLING"}}).find("unknown value 'TASK_JUGGLING'"), std::string::npos);
+  EXPECT_NE(message({{"bundling_point_m", {{"x", "far"}}}}).find("'bundling_point_m.x': expected a number"),
+            std::string::npos);
+  EXPECT_NE(message({{"revision", -1}}).find("non-negative"), std::string::npos);
+  EXPECT_NE(message({{"camera_id", std::string(40, 'c')}}).find("bound of 32"), std::string::npos);
+}
+
+TEST(Registry, EveryTopicHasAnEntry) {
+  const auto types = topic_types();
+  EXPECT_EQ(types.size(), std::tuple_size_v<AllTopicTypes>);
+  for (const auto& t : types) {
+    EXPECT_EQ(find_topic_type(t.name), &t);
+    EXPECT_STREQ(t.descriptor->m_typename, (std::string("datethin::") + std::string(t.name)).c_str());
+    // Zeroed sample -> JSON -> sample -> JSON is stable for every type.
+    std::vector<unsigned char> a(t.sample_size, 0), b(t.sample_size, 0);
+    const auto j = t.to_json(a.data());
+    t.from_json(j, b.data());
+    EXPECT_EQ(t.to_json(b.data()), j) << t.name;
+    dds_sample_free(b.data(), t.descriptor, DDS_FREE_CONTENTS);
+  }
+  EXPECT_EQ(find_topic_type("NoSuchTopic"), nullptr);
+}
