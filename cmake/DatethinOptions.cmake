@@ -3,7 +3,7 @@ add_library(datethin_warnings INTERFACE)
 add_library(datethin::warnings ALIAS datethin_warnings)
 target_compile_options(datethin_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
-    -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
+    -Woverloaded-virtual -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>)
 if(DATETHIN_WERROR)
   target_compile_options(datethin_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()

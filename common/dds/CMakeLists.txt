@@ -17,7 +17,8 @@ add_library(datethin_dds STATIC
   src/waitset.cpp
   src/json.cpp
   src/node.cpp
-  src/service_main.cpp)
+  src/service_main.cpp
+  src/raw.cpp)
 target_include_directories(datethin_dds PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(datethin_dds
   PUBLIC datethin::idl datethin::runtime nlohmann_json::nlohmann_json

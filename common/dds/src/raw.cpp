@@ -1,0 +1,135 @@
+#include "datethin/dds/raw.hpp"
+
+#include "datethin/dds/endpoint.hpp"
+#include "datethin/dds/qos.hpp"
+
+#include <dds/ddsi/ddsi_cdrstream.h>
+
+#include <cstring>
+#include <memory>
+
+namespace datethin::dds {
+namespace {
+constexpr std::uint8_t kCdrLe[4] = {0x00, 0x01, 0x00, 0x00};  // encapsulation: CDR, little-endian
+constexpr std::uint32_t kXcdr1 = 1;
+
+}  // namespace
+
+std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void* sample) {
+  dds_ostreamLE_t os;
+  dds_ostreamLE_init(&os, 0, kXcdr1);
+  (void)dds_stream_writeLE(&os, static_cast<const char*>(sample), type.descriptor->m_ops);
+  std::vector<std::uint8_t> out(4 + os.x.m_index);
+  std::memcpy(out.data(), kCdrLe, 4);
+  if (os.x.m_index) std::memcpy(out.data() + 4, os.x.m_buffer, os.x.m_index);
+  dds_ostreamLE_fini(&os);
+  return out;
+}
+
+bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample) {
+  if (bytes.size() < 4 || std::memcmp(bytes.data(), kCdrLe, 2) != 0) return false;
+  std::vector<char> body(bytes.begin() + 4, bytes.end());
+  std::uint32_t offset = 0;
+  const auto size = static_cast<std::uint32_t>(body.size());
+  if (dds_stream_normalize_data(body.data(), &offset, size, false, kXcdr1, type.descriptor->m_ops) == nullptr) {
+    return false;
+  }
+  dds_istream_t is;
+  dds_istream_init(&is, size, body.data(), kXcdr1);
+  (void)dds_stream_read(&is, static_cast<char*>(sample), type.descriptor->m_ops);
+  dds_istream_fini(&is);
+  return true;
+}
+
+#define DATETHIN_SERIALIZE(T)                                      \
+  template <>                                                      \
+  std::vector<std::uint8_t> serialize<T>(const T& sample) {        \
+    return serialize_sample(*find_topic_type(TopicTraits<T>::name), &sample); \
+  }
+DATETHIN_SERIALIZE(datethin_CameraFrame)
+DATETHIN_SERIALIZE(datethin_SonarReading)
+DATETHIN_SERIALIZE(datethin_BunchTruth)
+DATETHIN_SERIALIZE(datethin_TaskParameters)
+DATETHIN_SERIALIZE(datethin_ThrowRequest)
+DATETHIN_SERIALIZE(datethin_MetaParameters)
+DATETHIN_SERIALIZE(datethin_Trajectory)
+DATETHIN_SERIALIZE(datethin_TaskOutcome)
+DATETHIN_SERIALIZE(datethin_TaskCancel)
+DATETHIN_SERIALIZE(datethin_ArmState)
+DATETHIN_SERIALIZE(datethin_SafetyStop)
+DATETHIN_SERIALIZE(datethin_ServiceStatus)
+DATETHIN_SERIALIZE(datethin_SimClock)
+#undef DATETHIN_SERIALIZE
+
+RawTopic::RawTopic(const Participant& participant, const TopicTypeInfo& type)
+    : type_(&type),
+      entity_(check_entity(dds_create_topic(participant.handle(), type.descriptor, std::string(type.name).c_str(),
+                                            topic_qos(type.profile).get(), nullptr),
+                           "create topic")) {}
+
+std::vector<std::uint8_t> RawTopic::serialize(const void* sample) const { return serialize_sample(*type_, sample); }
+
+bool RawTopic::deserialize(std::span<const std::uint8_t> bytes, void* sample) const {
+  return deserialize_sample(*type_, bytes, sample);
+}
+
+RawReader::RawReader(const Participant& participant, const TopicTypeInfo& type)
+    : topic_(participant, type),
+      entity_(check_entity(dds_create_reader(participant.handle(), topic_.handle(),
+                                             reader_qos(type.profile).get(), nullptr),
+                           "create reader")) {}
+
+std::vector<RawSample> RawReader::take(std::uint32_t max) const {
+  std::vector<RawSample> out;
+  for (std::uint32_t i = 0; i < max; ++i) {
+    ErasedSample sample(topic_.type());
+    void* buffer[1] = {sample.get()};
+    dds_sample_info_t info{};
+    const dds_return_t n = check(dds_take(entity_.handle(), buffer, &info, 1, 1), "take");
+    if (n == 0) break;
+    if (info.valid_data) out.push_back(RawSample{topic_.serialize(sample.get()), info});
+  }
+  return out;
+}
+std::uint32_t RawReader::take_lost_count() const {
+  dds_sample_lost_status_t st{};
+  check(dds_get_sample_lost_status(entity_.handle(), &st), "sample lost status");
+  return st.total_count_change;
+}
+std::uint32_t RawReader::take_rejected_count() const {
+  dds_sample_rejected_status_t st{};
+  check(dds_get_sample_rejected_status(entity_.handle(), &st), "sample rejected status");
+  return st.total_count_change;
+}
+std::uint32_t RawReader::matched() const {
+  dds_subscription_matched_status_t st{};
+  check(dds_get_subscription_matched_status(entity_.handle(), &st), "subscription matched status");
+  return st.current_count;
+}
+
+RawWriter::RawWriter(const Participant& participant, const TopicTypeInfo& type)
+    : topic_(participant, type),
+      entity_(check_entity(dds_create_writer(participant.handle(), topic_.handle(),
+                                             writer_qos(type.profile).get(), nullptr),
+                           "create writer")) {}
+
+void RawWriter::write(std::span<const std::uint8_t> bytes) const {
+  ErasedSample sample(topic_.type());
+  if (!topic_.deserialize(bytes, sample.get())) {
+    throw Error("write " + std::string(topic_.type().name) + ": malformed bytes", DDS_RETCODE_BAD_PARAMETER);
+  }
+  check(dds_write(entity_.handle(), sample.get()), "write");
+}
+
+std::uint32_t RawWriter::matched() const {
+  dds_publication_matched_status_t st{};
+  check(dds_get_publication_matched_status(entity_.handle(), &st), "publication matched status");
+  return st.current_count;
+}
+
+bool RawWriter::wait_for_matched(std::uint32_t count, std::chrono::nanoseconds timeout) const {
+  return wait_for_status(entity_.handle(), DDS_PUBLICATION_MATCHED_STATUS, [&] { return matched() >= count; },
+                         timeout);
+}
+
+}  // namespace datethin::dds

@@ -1,0 +1,39 @@
+#include "datethin/dds/json.hpp"
+#include "datethin/dds/raw.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace datethin::dds;
+
+TEST(Cdr, RoundTripIsByteStable) {
+  Owned<datethin_Trajectory> t;
+  t->task_id = 99;
+  set_string(t->arm_id, "arm-1");
+  auto wps = allocate(t->waypoints, 50);
+  for (std::size_t i = 0; i < wps.size(); ++i) wps[i].t_s = 0.01 * static_cast<double>(i);
+  const auto bytes = serialize(*t);
+  ASSERT_GT(bytes.size(), 50u * 8u);
+  EXPECT_EQ(bytes[1], 0x01);  // CDR_LE
+
+  const auto* type = find_topic_type("Trajectory");
+  Owned<datethin_Trajectory> back;
+  ASSERT_TRUE(deserialize_sample(*type, bytes, back.get()));
+  EXPECT_EQ(back->task_id, 99u);
+  EXPECT_EQ(back->waypoints._length, 50u);
+  EXPECT_EQ(serialize(*back), bytes);
+  EXPECT_EQ(to_json(*back), to_json(*t));
+}
+
+TEST(Cdr, MalformedBytesAreRefused) {
+  Owned<datethin_CameraFrame> f;
+  allocate(f->pixels, 1000);
+  auto bytes = serialize(*f);
+  const auto* type = find_topic_type("CameraFrame");
+  for (const std::size_t cut : {std::size_t{0}, std::size_t{3}, std::size_t{10}, bytes.size() / 2, bytes.size() - 1}) {
+    Owned<datethin_CameraFrame> back;
+    EXPECT_FALSE(deserialize_sample(*type, std::span(bytes.data(), cut), back.get())) << "cut at " << cut;
+  }
+  bytes[0] = 0x7f;  // unknown encapsulation
+  Owned<datethin_CameraFrame> back;
+  EXPECT_FALSE(deserialize_sample(*type, bytes, back.get()));
+}
