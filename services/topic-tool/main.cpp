@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--dds-config", dds_config, "Cyclone DDS config file (default: $CYCLONEDDS_URI, else loopback)")
       ->check(CLI::ExistingFile);
   app.require_subcommand(1);
+  app.fallthrough();  // --domain and --dds-config may also follow the subcommand
 
   double list_wait_s = 1.0;
   auto* list_cmd = app.add_subcommand("list", "topics of the contract and how many writers each has");

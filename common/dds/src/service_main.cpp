@@ -15,6 +15,7 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
   CLI::App app{def.description, def.name};
   app.set_version_flag("--version", "datethin 0.1.0");
   runtime::add_runtime_options(app, options);
+  app.fallthrough();  // shared options may also follow a subcommand
   if (def.add_options) def.add_options(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,25 @@
+# Topic-level tests: real programs, real topics, each test in its own DDS domain (DomainLease).
+add_library(datethin_testkit STATIC kit/process.cpp)
+target_include_directories(datethin_testkit PUBLIC kit)
+target_link_libraries(datethin_testkit PUBLIC datethin::dds PRIVATE datethin::warnings)
+# Where the programs and the loopback config are; the environment may override both.
+target_compile_definitions(datethin_testkit PRIVATE
+  DATETHIN_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin"
+  DATETHIN_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}")
+
+# Programs the tests start; built before the tests run.
+set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic)
+foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm-sim)
+  if(TARGET ${_svc})
+    list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS ${_svc})
+  endif()
+endforeach()
+string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
+
+add_executable(topic_tests programs_test.cpp topic_tool_test.cpp)
+target_link_libraries(topic_tests PRIVATE datethin_testkit GTest::gtest GTest::gtest_main datethin::warnings)
+target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}")
+add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
+gtest_discover_tests(topic_tests
+  PROPERTIES LABELS topic TIMEOUT 120
+  DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,53 @@
+#pragma once
+// A probe that reads and writes a topic from inside a test, waiting on matched status and
+// deadlines, never on a blind sleep.
+
+#include "datethin/dds/endpoint.hpp"
+#include "datethin/dds/waitset.hpp"
+
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace datethin::testkit {
+
+template <dds::TopicType T>
+class Probe {
+ public:
+  explicit Probe(const dds::Participant& participant)
+      : participant_(participant), reader_(participant), writer_(participant) {}
+
+  dds::Reader<T>& reader() { return reader_; }
+  dds::Writer<T>& writer() { return writer_; }
+
+  // Takes samples until `done(all_so_far)` holds or `timeout` passes; returns every valid sample.
+  std::vector<dds::Owned<T>> collect(std::function<bool(const std::vector<dds::Owned<T>>&)> done,
+                                     std::chrono::milliseconds timeout) {
+    dds::WaitSet ws(participant_.handle());
+    dds::ReadCondition rc(reader_.handle());
+    ws.attach(rc.handle(), 1);
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (!done(collected_)) {
+      const auto left = until - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) break;
+      (void)ws.wait(std::chrono::duration_cast<std::chrono::nanoseconds>(left));
+      for (auto& s : reader_.take()) {
+        if (s.valid()) collected_.push_back(std::move(s.data));
+      }
+    }
+    return std::move(collected_);
+  }
+
+  std::vector<dds::Owned<T>> collect_n(std::size_t n, std::chrono::milliseconds timeout) {
+    return collect([n](const auto& v) { return v.size() >= n; }, timeout);
+  }
+
+ private:
+  const dds::Participant& participant_;
+  dds::Reader<T> reader_;
+  dds::Writer<T> writer_;
+  std::vector<dds::Owned<T>> collected_;
+};
+
+}  // namespace datethin::testkit

@@ -1,0 +1,72 @@
+// The topic tool against a probe: pub reaches a reader, echo prints what a writer sends.
+#include "datethin/dds/json.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+
+TEST(TopicTool, PubDeliversTheGivenSample) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  Probe<datethin_TaskCancel> probe(participant);
+  Process pub(bin_path("datethin-topic"),
+              {"pub", "TaskCancel", R"({"task_id": 42, "reason": "hold that bunch"})", "--count", "3", "--rate", "50",
+               "--wait-matched", "1"},
+              domain.id());
+  const auto got = probe.collect_n(3, 15s);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[2]->task_id, 42u);
+  EXPECT_EQ(dds::get_string(got[2]->reason), "hold that bunch");
+  EXPECT_EQ(dds::get_string(got[2]->header.producer), "datethin-topic");
+  EXPECT_EQ(got[2]->header.sequence_number, 3u);
+  const auto st = pub.wait_for_exit(15s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0);
+}
+
+TEST(TopicTool, PubRefusesABadFieldAndNamesIt) {
+  DomainLease domain;
+  std::string err;
+  const auto st = run_to_end(bin_path("datethin-topic"), {"pub", "SonarReading", R"({"range": 1.0})"}, domain.id(),
+                             10s, nullptr, &err);
+  EXPECT_EQ(st.code, 2);
+  EXPECT_NE(err.find("'range': unknown field"), std::string::npos) << err;
+  const auto unknown = run_to_end(bin_path("datethin-topic"), {"pub", "NoSuchTopic", "{}"}, domain.id(), 10s, nullptr, &err);
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(err.find("unknown topic 'NoSuchTopic'"), std::string::npos) << err;
+}
+
+TEST(TopicTool, EchoPrintsJsonLinesAndExitsAfterCount) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  dds::Writer<datethin_SafetyStop> writer(participant);
+  Process echo(bin_path("datethin-topic"), {"echo", "SafetyStop", "--count", "1", "--timeout", "20"}, domain.id());
+  ASSERT_TRUE(writer.wait_for_matched(1, 15s));
+  dds::Owned<datethin_SafetyStop> stop;
+  dds::set_string(stop->source, "operator");
+  stop->command = datethin_SAFETY_HOLD;
+  dds::set_string(stop->reason, "person under the palm");
+  writer.write(*stop);
+  const auto st = echo.wait_for_exit(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0);
+  std::stringstream lines(echo.stdout_text());
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line));
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["command"], "SAFETY_HOLD");
+  EXPECT_EQ(j["reason"], "person under the palm");
+}
+
+TEST(TopicTool, EchoTimesOutWithExitCodeThree) {
+  DomainLease domain;
+  const auto st = run_to_end(bin_path("datethin-topic"), {"echo", "ArmState", "--count", "1", "--timeout", "0.5"},
+                             domain.id(), 10s);
+  EXPECT_EQ(st.code, 3);
+}
