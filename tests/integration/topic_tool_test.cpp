@@ -19,12 +19,13 @@ TEST(TopicTool, PubDeliversTheGivenSample) {
               {"pub", "TaskCancel", R"({"task_id": 42, "reason": "hold that bunch"})", "--count", "3", "--rate", "50",
                "--wait-matched", "1"},
               domain.id());
-  const auto got = probe.collect_n(3, 15s);
-  ASSERT_EQ(got.size(), 3u);
-  EXPECT_EQ(got[2]->task_id, 42u);
-  EXPECT_EQ(dds::get_string(got[2]->reason), "hold that bunch");
-  EXPECT_EQ(dds::get_string(got[2]->header.producer), "datethin-topic");
-  EXPECT_EQ(got[2]->header.sequence_number, 3u);
+  // Keep-last 1 per task: the reader may see only the newest of the three; it must see that one.
+  const auto got = probe.collect([](const auto& v) { return !v.empty() && v.back()->header.sequence_number == 3; }, 15s);
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back()->task_id, 42u);
+  EXPECT_EQ(dds::get_string(got.back()->reason), "hold that bunch");
+  EXPECT_EQ(dds::get_string(got.back()->header.producer), "datethin-topic");
+  EXPECT_EQ(got.back()->header.sequence_number, 3u);
   const auto st = pub.wait_for_exit(15s);
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 0);

@@ -57,7 +57,7 @@ ServiceNode::ServiceNode(Settings settings)
 
 ServiceNode::~ServiceNode() { Shutdown::remove_guard(shutdown_id_); }
 
-void ServiceNode::add_subscription(dds_entity_t reader, std::function<void()> drain_fn,
+void ServiceNode::watch(dds_entity_t reader, std::function<void()> drain_fn,
                                    std::function<void()> poll_losses) {
   Subscription sub{std::make_unique<ReadCondition>(reader), std::move(drain_fn), std::move(poll_losses)};
   const auto token = static_cast<dds_attach_t>(subscriptions_.size() + 1);
@@ -99,6 +99,8 @@ void ServiceNode::error(const std::string& message) {
 }
 
 void ServiceNode::add_to_counter(const std::string& name, std::uint64_t delta) { extra_counters_[name] += delta; }
+
+void ServiceNode::set_counter(const std::string& name, std::uint64_t value) { extra_counters_[name] = value; }
 
 void ServiceNode::set_state(datethin_ServiceState state) {
   if (state == state_) return;

@@ -87,7 +87,9 @@ std::vector<RawSample> RawReader::take(std::uint32_t max) const {
     dds_sample_info_t info{};
     const dds_return_t n = check(dds_take(entity_.handle(), buffer, &info, 1, 1), "take");
     if (n == 0) break;
-    if (info.valid_data) out.push_back(RawSample{topic_.serialize(sample.get()), info});
+    if (info.valid_data) {
+      out.push_back(RawSample{topic_.serialize(sample.get()), info, *static_cast<const datethin_Header*>(sample.get())});
+    }
   }
   return out;
 }

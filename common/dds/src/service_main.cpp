@@ -45,10 +45,10 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
   }
 
   try {
-    if (def.offline) {
-      if (const auto code = def.offline(config)) return *code;
-    }
     const std::string dds_config = apply_dds_config(options.dds_config);
+    if (def.offline) {
+      if (const auto code = def.offline(options, config)) return *code;
+    }
     log->info("\"starting\" domain={} dds_config={} config={}", options.domain_id, runtime::quoted(dds_config),
               runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path));
     ServiceNode node(ServiceNode::Settings{options, def.owns_clock, std::chrono::milliseconds(1000)});

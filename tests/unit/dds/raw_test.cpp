@@ -37,3 +37,12 @@ TEST(Cdr, MalformedBytesAreRefused) {
   Owned<datethin_CameraFrame> back;
   EXPECT_FALSE(deserialize_sample(*type, bytes, back.get()));
 }
+
+TEST(Cdr, EveryTopicTypeRoundTrips) {
+  for (const auto& type : topic_types()) {
+    ErasedSample a(type);
+    const auto bytes = serialize_sample(type, a.get());
+    ErasedSample b(type);
+    EXPECT_TRUE(deserialize_sample(type, bytes, b.get())) << type.name << " size " << bytes.size();
+  }
+}

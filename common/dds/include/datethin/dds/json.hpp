@@ -146,7 +146,9 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
   } else if constexpr (std::is_integral_v<F>) {
     if (!j.is_number_integer()) fail(path, "expected an integer, got " + j.dump());
     if constexpr (std::is_unsigned_v<F>) {
-      if (!j.is_number_unsigned()) fail(path, "expected a non-negative integer, got " + j.dump());
+      if (!j.is_number_unsigned() && j.get<std::int64_t>() < 0) {
+        fail(path, "expected a non-negative integer, got " + j.dump());
+      }
       const auto v = j.get<std::uint64_t>();
       if (v > std::numeric_limits<F>::max()) fail(path, "integer " + j.dump() + " does not fit");
       f = static_cast<F>(v);

@@ -59,6 +59,9 @@ class ServiceNode {
   // Also hands over instance-state notifications (disposed, no writers).
   template <TopicType T>
   void subscribe_all(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample);
+  // Low-level: calls `on_data` on the loop thread when `reader` has samples (it must take them),
+  // and `poll_losses` once a second to report DDS's own losses. For type-erased readers.
+  void watch(dds_entity_t reader, std::function<void()> on_data, std::function<void()> poll_losses);
   // Runs `fn` on the loop thread every `period` of wall time.
   void every(std::chrono::nanoseconds period, std::function<void()> fn);
 
@@ -72,6 +75,7 @@ class ServiceNode {
   void drop(std::string_view what, std::uint64_t count, const std::string& reason);
   void error(const std::string& message);  // last_error without a rejection
   void add_to_counter(const std::string& name, std::uint64_t delta = 1);
+  void set_counter(const std::string& name, std::uint64_t value);
   void set_state(datethin_ServiceState state);
 
   // Loops until SIGINT/SIGTERM or stop(). Publishes a final SERVICE_STOPPING status.
@@ -96,7 +100,6 @@ class ServiceNode {
     std::function<void()> fn;
   };
 
-  void add_subscription(dds_entity_t reader, std::function<void()> drain, std::function<void()> poll_losses);
   void publish_status();
   void stamp(datethin_Header& header, dds_entity_t writer);
   template <TopicType T>
@@ -139,7 +142,7 @@ void ServiceNode::subscribe_all(const Reader<T>& reader, std::function<void(cons
 template <TopicType T>
 void ServiceNode::subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
                                  bool all) {
-  add_subscription(
+  watch(
       reader.handle(), [this, &reader, on_sample, all] { drain(reader, on_sample, all); },
       [this, &reader] {
         if (const auto lost = reader.take_lost_count()) {

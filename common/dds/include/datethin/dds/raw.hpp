@@ -10,6 +10,8 @@
 #include "datethin/dds/entity.hpp"
 #include "datethin/dds/registry.hpp"
 
+#include "datethin.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -21,7 +23,7 @@ namespace datethin::dds {
 class ErasedSample {
  public:
   explicit ErasedSample(const TopicTypeInfo& type)
-      : type_(&type), memory_(type.sample_size / sizeof(std::max_align_t) + 1) {}
+      : type_(&type), memory_(type.sample_size / sizeof(std::uint64_t) + 1, 0) {}
   ~ErasedSample() { dds_sample_free(get(), type_->descriptor, DDS_FREE_CONTENTS); }
   ErasedSample(const ErasedSample&) = delete;
   ErasedSample& operator=(const ErasedSample&) = delete;
@@ -30,12 +32,15 @@ class ErasedSample {
 
  private:
   const TopicTypeInfo* type_;
-  std::vector<std::max_align_t> memory_;  // value-initialised: zero
+  // uint64 words: 8-byte aligned like the C structs, and every byte zero (a vector of
+  // max_align_t would copy long doubles and leave their padding bytes undefined).
+  std::vector<std::uint64_t> memory_;
 };
 
 struct RawSample {
   std::vector<std::uint8_t> bytes;
   dds_sample_info_t info{};
+  datethin_Header header{};  // every topic type starts with one
 };
 
 class RawTopic {

@@ -28,7 +28,8 @@ struct ServiceDefinition {
   // Adds program-specific options or subcommands (optional).
   std::function<void(CLI::App&)> add_options;
   // Runs instead of the service when it returns a value (e.g. an offline subcommand was chosen).
-  std::function<std::optional<int>(const runtime::Config&)> offline;
+  // The DDS config is already applied, so it may create its own participant in options.domain_id.
+  std::function<std::optional<int>(const runtime::RuntimeOptions&, const runtime::Config&)> offline;
   // Builds the service on the node and runs it; returns the exit code.
   std::function<int(ServiceNode&, const runtime::Config&)> run;
   bool owns_clock = false;

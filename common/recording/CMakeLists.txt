@@ -1,0 +1,6 @@
+# Recordings: an SQLite file in WAL mode holding serialized samples with their time stamps and
+# writer identity. Pure C++ (no DDS): the recorder service feeds it bytes.
+add_library(datethin_recording STATIC src/recording.cpp)
+target_include_directories(datethin_recording PUBLIC include)
+target_link_libraries(datethin_recording PUBLIC SQLite::SQLite3 PRIVATE datethin::warnings)
+add_library(datethin::recording ALIAS datethin_recording)

@@ -1,0 +1,179 @@
+#include "recorder.hpp"
+
+#include "datethin/dds/raw.hpp"
+#include "datethin/recording/recording.hpp"
+#include "datethin/runtime/log.hpp"
+
+#include <algorithm>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+namespace datethin::recorder {
+
+std::vector<std::string> select_topics(const std::vector<std::string>& topics, const std::vector<std::string>& exclude) {
+  for (const auto& list : {topics, exclude}) {
+    for (const auto& name : list) {
+      if (!dds::find_topic_type(name)) throw std::invalid_argument("unknown topic '" + name + "'");
+    }
+  }
+  std::vector<std::string> out;
+  for (const auto& t : dds::topic_types()) {
+    const std::string name(t.name);
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), name) == topics.end()) continue;
+    if (std::find(exclude.begin(), exclude.end(), name) != exclude.end()) continue;
+    out.push_back(name);
+  }
+  return out;
+}
+
+namespace {
+
+// Batches samples off the receive thread into one transaction per period.
+class BatchWriter {
+ public:
+  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period) : file_(file), period_(period) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~BatchWriter() { finish(); }
+  BatchWriter(const BatchWriter&) = delete;
+  BatchWriter& operator=(const BatchWriter&) = delete;
+
+  void push(recording::Sample s) {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(std::move(s));
+  }
+  void finish() {
+    {
+      std::lock_guard lock(mutex_);
+      if (done_) return;
+      done_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  std::map<std::string, std::uint64_t> written() const {
+    std::lock_guard lock(mutex_);
+    return written_;
+  }
+  std::string error() const {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      wake_.wait_for(lock, period_, [this] { return done_; });
+      std::vector<recording::Sample> batch;
+      batch.swap(queue_);
+      const bool last = done_;
+      lock.unlock();
+      try {
+        file_.append(batch);
+        lock.lock();
+        for (const auto& s : batch) ++written_[s.topic];
+      } catch (const std::exception& e) {
+        lock.lock();
+        error_ = e.what();
+      }
+      if (last && queue_.empty()) return;
+    }
+  }
+
+  recording::Writer& file_;
+  std::chrono::nanoseconds period_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::vector<recording::Sample> queue_;
+  std::map<std::string, std::uint64_t> written_;
+  std::string error_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
+
+int record(dds::ServiceNode& node, const RecordOptions& o) {
+  const auto names = select_topics(o.topics, o.exclude);
+  recording::Writer file(o.out);
+  file.set_meta("recorder_instance", node.instance());
+  file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
+  std::vector<std::unique_ptr<dds::RawReader>> readers;
+  std::map<std::string, recording::TopicStats> stats;
+  for (const auto& name : names) {
+    const auto* type = dds::find_topic_type(name);
+    file.add_topic(name, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
+    readers.push_back(std::make_unique<dds::RawReader>(node.participant(), *type));
+    stats[name] = {};
+  }
+  BatchWriter batches(file, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.batch_period_s)));
+
+  for (const auto& reader : readers) {
+    const std::string name(reader->topic().type().name);
+    auto* r = reader.get();
+    node.watch(
+        r->handle(),
+        [&, r, name] {
+          for (;;) {
+            auto samples = r->take(32);
+            if (samples.empty()) return;
+            for (auto& s : samples) {
+              recording::Sample out;
+              out.topic = name;
+              out.source_time_ns = s.header.source_time_ns;
+              out.receive_time_ns = runtime::wall_now_ns();
+              out.writer = std::string(dds::get_string(s.header.producer)) + "/" +
+                           std::string(dds::get_string(s.header.instance)) + "#" +
+                           std::to_string(s.info.publication_handle);
+              out.sequence_number = s.header.sequence_number;
+              out.bytes = std::move(s.bytes);
+              ++stats[name].received;
+              batches.push(std::move(out));
+            }
+          }
+        },
+        [&, r, name] {
+          const auto lost = r->take_lost_count();
+          const auto rejected = r->take_rejected_count();
+          stats[name].dds_lost += lost;
+          stats[name].dds_rejected += rejected;
+          if (lost + rejected) node.drop(name, lost + rejected, "DDS reported samples lost or rejected");
+        });
+  }
+  node.every(std::chrono::seconds(1), [&] {
+    const auto written = batches.written();
+    for (const auto& [name, st] : stats) {
+      if (st.received == 0) continue;
+      node.set_counter("received." + name, st.received);
+      node.set_counter("written." + name, written.count(name) ? written.at(name) : 0);
+    }
+    if (const auto e = batches.error(); !e.empty()) node.error(e);
+  });
+  if (o.duration_s > 0) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
+    node.every(std::chrono::milliseconds(50), [&node, until] {
+      if (std::chrono::steady_clock::now() >= until) node.stop();
+    });
+  }
+  node.log().info("\"recording\" out={} topics={}", runtime::quoted(o.out), names.size());
+  const int code = node.run();
+  batches.finish();
+  const auto written = batches.written();
+  for (auto& [name, st] : stats) {
+    st.written = written.count(name) ? written.at(name) : 0;
+    st.dropped = st.received - std::min(st.received, st.written);
+    file.set_stats(name, st);
+    if (st.received || st.dds_lost) {
+      node.log().info("\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,
+                      st.received, st.written, st.dropped, st.dds_lost, st.dds_rejected);
+    }
+  }
+  file.set_meta("stopped_wall_ns", std::to_string(runtime::wall_now_ns()));
+  return batches.error().empty() ? code : runtime::kExitFailure;
+}
+
+}  // namespace datethin::recorder

@@ -1,0 +1,208 @@
+// The recorder against real topics: every topic type recorded, replayed, received byte-equal and
+// in order; a kill -9 leaves a readable file; status, shutdown and bad config.
+#include "datethin/dds/json.hpp"
+#include "datethin/dds/raw.hpp"
+#include "datethin/recording/recording.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <thread>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+
+namespace {
+constexpr int kPerTopic = 3;
+const std::map<std::string, std::string> kKeyField = {
+    {"CameraFrame", "camera_id"}, {"SonarReading", "sensor_id"}, {"BunchTruth", "bunch_id"},
+    {"TaskParameters", "task_id"}, {"ThrowRequest", "task_id"},  {"MetaParameters", "task_id"},
+    {"Trajectory", "task_id"},     {"TaskOutcome", "task_id"},   {"TaskCancel", "task_id"},
+    {"ArmState", "arm_id"},        {"SafetyStop", "source"},     {"ServiceStatus", "service"}};
+
+nlohmann::json sample_json(const std::string& topic, int i) {
+  nlohmann::json j{{"header", {{"producer", "roundtrip-test"}, {"sequence_number", i + 1}, {"source_time_ns", 1000 + i}}}};
+  if (const auto k = kKeyField.find(topic); k != kKeyField.end()) {
+    if (k->second == "task_id" || k->second == "bunch_id") {
+      j[k->second] = 100 + i;
+    } else {
+      j[k->second] = "key-" + std::to_string(i);
+    }
+  }
+  if (topic == "CameraFrame") j["pixels"] = dds::base64_encode(std::vector<std::uint8_t>(3000, static_cast<std::uint8_t>(i)));
+  if (topic == "Trajectory") j["waypoints"] = nlohmann::json::array({{{"t_s", 0.1 * i}}, {{"t_s", 0.2}}});
+  return j;
+}
+
+std::string temp_file(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "datethin-recorder-tests";
+  std::filesystem::create_directories(dir);
+  return (dir / (name + "-" + std::to_string(::getpid()) + ".db")).string();
+}
+
+bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
+}
+}  // namespace
+
+TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
+  DomainLease domain;
+  const std::string file = temp_file("roundtrip");
+  std::map<std::string, std::vector<std::vector<std::uint8_t>>> sent;
+  {
+    const dds::Participant participant(domain.id());
+    std::vector<std::unique_ptr<dds::RawWriter>> writers;
+    for (const auto& t : dds::topic_types()) writers.push_back(std::make_unique<dds::RawWriter>(participant, t));
+    Process rec(bin_path("recorder"), {"record", "--out", file}, domain.id());
+    for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, 20s)) << w->topic().type().name;
+    for (int i = 0; i < kPerTopic; ++i) {
+      for (const auto& w : writers) {
+        const auto& type = w->topic().type();
+        dds::ErasedSample s(type);
+        type.from_json(sample_json(std::string(type.name), i), s.get());
+        const auto bytes = dds::serialize_sample(type, s.get());
+        w->write(bytes);
+        sent[std::string(type.name)].push_back(bytes);
+      }
+      std::this_thread::sleep_for(30ms);
+    }
+    for (const auto& w : writers) dds_wait_for_acks(w->handle(), DDS_SECS(5));
+    // Wait until the recorder has written what it received (its ServiceStatus counters).
+    std::this_thread::sleep_for(500ms);
+    const auto st = rec.stop();
+    EXPECT_TRUE(st.exited);
+    EXPECT_EQ(st.code, 0) << rec.stderr_text();
+  }
+
+  // The file holds every sample we sent, byte for byte, in order.
+  {
+    const recording::Reader reader(file);
+    std::map<std::string, std::vector<std::vector<std::uint8_t>>> recorded;
+    reader.for_each({}, 0, [&](const recording::Sample& s) {
+      if (s.writer.rfind("roundtrip-test/", 0) == 0) recorded[s.topic].push_back(s.bytes);
+      return true;
+    });
+    for (const auto& [topic, bytes] : sent) EXPECT_EQ(recorded[topic], bytes) << topic;
+  }
+
+  // Replayed onto the topics, they arrive byte-equal and in order.
+  const dds::Participant participant(domain.id());
+  std::vector<std::unique_ptr<dds::RawReader>> readers;
+  for (const auto& t : dds::topic_types()) readers.push_back(std::make_unique<dds::RawReader>(participant, t));
+  Process play(bin_path("recorder"), {"play", file, "--wait-matched", "1", "--rate", "1"}, domain.id());
+  std::map<std::string, std::vector<std::vector<std::uint8_t>>> received;
+  const bool all = wait_until(
+      [&] {
+        for (const auto& r : readers) {
+          for (auto& s : r->take()) {
+            if (dds::get_string(s.header.producer) == "roundtrip-test") {
+              received[std::string(r->topic().type().name)].push_back(std::move(s.bytes));
+            }
+          }
+        }
+        for (const auto& [topic, bytes] : sent) {
+          if (received[topic].size() < bytes.size()) return false;
+        }
+        return true;
+      },
+      30s);
+  EXPECT_TRUE(all);
+  for (const auto& [topic, bytes] : sent) EXPECT_EQ(received[topic], bytes) << topic;
+  const auto st = play.wait_for_exit(30s);
+  ASSERT_TRUE(st.has_value()) << play.stderr_text();
+  EXPECT_EQ(st->code, 0) << play.stderr_text();
+  std::filesystem::remove(file);
+}
+
+TEST(Recorder, KillNineLeavesAReadableFile) {
+  DomainLease domain;
+  const std::string file = temp_file("kill9");
+  const dds::Participant participant(domain.id());
+  dds::Writer<datethin_TaskCancel> writer(participant);
+  Process rec(bin_path("recorder"), {"record", "--out", file, "--topics", "TaskCancel"}, domain.id());
+  ASSERT_TRUE(writer.wait_for_matched(1, 20s));
+  dds::Owned<datethin_TaskCancel> cancel;
+  for (int i = 0; i < 200; ++i) {
+    cancel->task_id = static_cast<std::uint64_t>(i + 1);
+    writer.write(*cancel);
+    std::this_thread::sleep_for(2ms);
+  }
+  std::this_thread::sleep_for(400ms);  // a few batch periods: most samples are committed
+  rec.kill9();
+
+  std::string out;
+  const auto st = run_to_end(bin_path("recorder"), {"info", file}, domain.id(), 20s, &out);
+  EXPECT_EQ(st.code, 0) << out;
+  EXPECT_NE(out.find("TaskCancel"), std::string::npos) << out;
+  EXPECT_NE(out.find("complete: no"), std::string::npos) << out;
+  const recording::Reader reader(file);
+  std::uint64_t count = 0;
+  for (const auto& t : reader.topics()) {
+    if (t.name == "TaskCancel") count = t.count;
+  }
+  // At most the batch in flight (about 100 ms) may be lost; all 200 were sent 400 ms before.
+  EXPECT_GT(count, 150u);
+  EXPECT_LE(count, 200u);
+  std::filesystem::remove(file);
+}
+
+TEST(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
+  DomainLease domain;
+  const std::string file = temp_file("status");
+  const dds::Participant participant(domain.id());
+  Probe<datethin_ServiceStatus> status(participant);
+  Process rec(bin_path("recorder"), {"record", "--out", file, "--instance", "rec-7"}, domain.id());
+  const auto running = status.collect(
+      [](const auto& v) {
+        for (const auto& s : v) {
+          if (s->state == datethin_SERVICE_RUNNING && dds::get_string(s->instance) == "rec-7") return true;
+        }
+        return false;
+      },
+      20s);
+  ASSERT_FALSE(running.empty());
+  EXPECT_EQ(dds::get_string(running.back()->service), "recorder");
+
+  const auto st = rec.stop(5000ms);
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0);
+  EXPECT_LT(rec.last_stop_duration(), 2000ms);  // the contract: clean stop within 2 s
+  std::filesystem::remove(file);
+}
+
+TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
+  DomainLease domain;
+  const auto path = std::filesystem::temp_directory_path() / ("datethin-bad-config-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(path) << R"({"batch_period_seconds": 0.2})";
+  std::string err;
+  const auto st = run_to_end(bin_path("recorder"), {"--config", path.string(), "record", "--out", temp_file("badcfg")},
+                             domain.id(), 20s, nullptr, &err);
+  EXPECT_EQ(st.code, 2);
+  EXPECT_NE(err.find("unknown key 'batch_period_seconds'"), std::string::npos) << err;
+  std::filesystem::remove(path);
+}
+
+TEST(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
+  DomainLease domain;
+  std::string err;
+  auto st = run_to_end(bin_path("recorder"), {"info", "/nonexistent/x.db"}, domain.id(), 10s, nullptr, &err);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(err.find("no such file"), std::string::npos) << err;
+  const auto junk = std::filesystem::temp_directory_path() / ("datethin-junk-" + std::to_string(::getpid()) + ".db");
+  std::ofstream(junk) << "this is not a database";
+  st = run_to_end(bin_path("recorder"), {"info", junk.string()}, domain.id(), 10s, nullptr, &err);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_NE(err.find(junk.string()), std::string::npos) << err;
+  std::filesystem::remove(junk);
+}
