@@ -13,16 +13,29 @@ namespace db = datethin::bunch;
 
 namespace {
 
+// A generator loop: one Bunch reused (no allocation once warm).
 void BM_Geometry(benchmark::State& state) {
   std::uint64_t seed = 1;
+  db::Bunch bunch;
   for (auto _ : state) {
-    const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++);
+    db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++, bunch);
     benchmark::DoNotOptimize(bunch.spikelets.data());
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["bunches_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Geometry)->Unit(benchmark::kMicrosecond);
+
+// A fresh Bunch per call (allocates its buffers every time).
+void BM_GeometryFresh(benchmark::State& state) {
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++);
+    benchmark::DoNotOptimize(bunch.spikelets.data());
+  }
+  state.counters["bunches_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GeometryFresh)->Unit(benchmark::kMicrosecond);
 
 // Geometry + rendering; range(0) = width, range(1) = clutter.
 void BM_GeometryAndRender(benchmark::State& state) {
@@ -33,8 +46,9 @@ void BM_GeometryAndRender(benchmark::State& state) {
   db::BunchRenderer renderer;
   cv::Mat image;
   std::uint64_t seed = 1;
+  db::Bunch bunch;
   for (auto _ : state) {
-    const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++);
+    db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++, bunch);
     options.clutter_seed = seed;
     renderer.render(bunch, db::default_bunch_pose(bunch, camera), camera, options, image);
     benchmark::DoNotOptimize(image.data);
@@ -71,10 +85,11 @@ void BM_AllCores(benchmark::State& state) {
       pool.emplace_back([&, t] {
         db::BunchRenderer renderer;
         cv::Mat image;
+        db::Bunch bunch;
         const db::PinholeCamera camera = db::PinholeCamera{}.resized(std::max(width, 64), std::max(width, 64) * 3 / 4);
         for (int i = 0; i < per_thread; ++i) {
           const auto seed = (round * 1000 + static_cast<std::uint64_t>(t)) * 100 + static_cast<std::uint64_t>(i);
-          const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, seed);
+          db::generate_bunch(db::Whorl::first, db::Epoch::first, seed, bunch);
           if (width > 0) renderer.render(bunch, db::default_bunch_pose(bunch, camera), camera, {}, image);
           benchmark::DoNotOptimize(bunch.spikelets.data());
         }

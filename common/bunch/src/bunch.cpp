@@ -20,13 +20,27 @@ Eigen::Vector3d noise3(Engine& engine, double sigma_xy, double sigma_z) {
   return {x, y, z};
 }
 
-// Cumulative arc length at each polyline point (first entry 0).
-std::vector<double> cumulative_arc(const std::vector<Eigen::Vector3d>& points) {
-  std::vector<double> cumulative(points.size(), 0.0);
+// Cumulative arc length at each polyline point (first entry 0), into a reused buffer.
+void cumulative_arc(const std::vector<Eigen::Vector3d>& points, std::vector<double>& cumulative) {
+  cumulative.assign(points.size(), 0.0);
   for (std::size_t i = 1; i < points.size(); ++i) {
     cumulative[i] = cumulative[i - 1] + (points[i] - points[i - 1]).norm();
   }
-  return cumulative;
+}
+
+void bezier_into(const std::array<Eigen::Vector3d, 4>& control, int points, std::vector<Eigen::Vector3d>& out) {
+  out.resize(static_cast<std::size_t>(std::max(points, 0)));
+  const double last = static_cast<double>(std::max(points - 1, 1));
+  for (int i = 0; i < points; ++i) {
+    const double t = i / last;
+    const double s = 1.0 - t;
+    // Bernstein form of eq. 7.
+    const double b0 = s * s * s;
+    const double b1 = 3.0 * s * s * t;
+    const double b2 = 3.0 * s * t * t;
+    const double b3 = t * t * t;
+    out[static_cast<std::size_t>(i)] = b0 * control[0] + b1 * control[1] + b2 * control[2] + b3 * control[3];
+  }
 }
 
 struct BuildContext {
@@ -34,6 +48,8 @@ struct BuildContext {
   const BunchParameters& p;
   const GeometryRules& rules;
   Epoch epoch;
+  Eigen::Matrix3d rachis_tilt;  // full p5 turn: carries the spikelet bases
+  Eigen::Matrix3d strand_tilt;  // the share of p5 the spikelet shapes follow
 };
 
 // The four Bezier points of one spikelet before it is scaled to its length. The shapes follow thesis
@@ -102,12 +118,18 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
   if (first_it == arc.end()) return;
   const auto first = static_cast<std::size_t>(first_it - arc.begin());
 
-  const Eigen::Vector3d outward = radial(spikelet.angle_rad);
+  const Eigen::Vector3d outward = ctx.strand_tilt * radial(spikelet.angle_rad);
+  const Eigen::Vector3d up = ctx.strand_tilt * Eigen::Vector3d::UnitZ();
+  const auto expected_sites = static_cast<std::size_t>(rate * (spikelet.length_cm - arc[first]) * 1.25) + 8;
+  spikelet.site_arc_cm.reserve(expected_sites);
+  spikelet.fruitlets.reserve(expected_sites);
+  // Uniform relative noise with the documented sigma: one engine call per fruitlet, no logarithm.
+  const double radius_half_width = std::sqrt(3.0) * rules.fruitlet_radius_noise;
   std::size_t segment = first == 0 ? 0 : first - 1;
   for (double s = arc[first]; s <= spikelet.length_cm; s += exponential(engine, rate)) {
     spikelet.site_arc_cm.push_back(s);
     if (bernoulli(engine, p.p17_fallout_probability)) continue;
-    const double radius_cm = p.p15_fruitlet_radius_cm * (1.0 + clipped_normal(engine, rules.fruitlet_radius_noise));
+    const double radius_cm = p.p15_fruitlet_radius_cm * (1.0 + uniform(engine, -radius_half_width, radius_half_width));
     while (segment + 2 < curve.size() && arc[segment + 1] < s) ++segment;
     const double seg_len = arc[segment + 1] - arc[segment];
     const double w = seg_len > 0.0 ? std::clamp((s - arc[segment]) / seg_len, 0.0, 1.0) : 0.0;
@@ -116,7 +138,7 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
     tangent.normalize();
     // Spiral frame: the spikelet's outward direction made perpendicular to the tangent.
     Eigen::Vector3d n1 = outward - outward.dot(tangent) * tangent;
-    if (n1.squaredNorm() < 1e-8) n1 = Eigen::Vector3d::UnitZ() - tangent.z() * tangent;
+    if (n1.squaredNorm() < 1e-8) n1 = up - up.dot(tangent) * tangent;
     n1.normalize();
     const Eigen::Vector3d n2 = tangent.cross(n1);
     const double phi = spiral_phase_rad + 2.0 * std::numbers::pi * s / rules.spiral_pitch_cm;
@@ -128,11 +150,15 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
   }
 }
 
-Spikelet build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& engine) {
+// Builds into `spikelet`, reusing its buffers: a generator making bunches in a loop allocates
+// nothing after the first few.
+void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& engine, Spikelet& spikelet,
+                    std::vector<double>& arc) {
   const auto& p = ctx.p;
   const auto& rules = ctx.rules;
   const auto k = static_cast<std::size_t>(cluster);
-  Spikelet spikelet;
+  spikelet.site_arc_cm.clear();
+  spikelet.fruitlets.clear();
   spikelet.cluster = cluster;
   spikelet.slot = slot;
   spikelet.angle_rad = (slot * slot_step_deg + clipped_normal(engine, rules.slot_angle_noise_deg)) * deg_to_rad;
@@ -154,18 +180,21 @@ Spikelet build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engi
 
   const auto control = control_points(ctx, cluster, spikelet.angle_rad, length_cm, tip_radius_cm,
                                       spikelet.typical, v0, engine);
-  std::vector<Eigen::Vector3d> curve = bezier_points(control, spikelet_curve_points);
-  // Scale about V0 so the polyline is exactly the drawn length: the shape rules fix the form, the
-  // length is the spikelet's own.
-  const double raw_length = cumulative_arc(curve).back();
+  std::vector<Eigen::Vector3d>& curve = spikelet.curve_cm;
+  bezier_into(control, spikelet_curve_points, curve);
+  // Scale about V0 so the polyline is exactly the drawn length (the shape rules fix the form, the
+  // length is the spikelet's own), and apply the tilt in the same pass: the base moves with the
+  // rachis, the shape turns by the strand share of p5.
+  cumulative_arc(curve, arc);
+  const double raw_length = arc.empty() ? 0.0 : arc.back();
   const double scale = raw_length > 0.0 ? length_cm / raw_length : 1.0;
-  for (auto& point : curve) point = v0 + scale * (point - v0);
-  for (std::size_t i = 0; i < 4; ++i) spikelet.control_cm[i] = v0 + scale * (control[i] - v0);
-  spikelet.curve_cm = std::move(curve);
-  const std::vector<double> arc = cumulative_arc(spikelet.curve_cm);
-  spikelet.length_cm = arc.back();
+  const Eigen::Matrix3d shape = ctx.strand_tilt * scale;
+  const Eigen::Vector3d base = ctx.rachis_tilt * v0;
+  for (auto& point : curve) point = base + shape * (point - v0);
+  for (std::size_t i = 0; i < 4; ++i) spikelet.control_cm[i] = base + shape * (control[i] - v0);
+  for (auto& a : arc) a *= scale;
+  spikelet.length_cm = raw_length * scale;
   place_fruitlets(ctx, spikelet, arc, engine);
-  return spikelet;
 }
 
 template <typename T>
@@ -208,24 +237,13 @@ BunchParameters draw_parameters(const ParameterSet& set, Engine& engine) {
 
 std::vector<Eigen::Vector3d> bezier_points(const std::array<Eigen::Vector3d, 4>& control, int points) {
   std::vector<Eigen::Vector3d> out;
-  out.reserve(static_cast<std::size_t>(points));
-  const double last = static_cast<double>(std::max(points - 1, 1));
-  for (int i = 0; i < points; ++i) {
-    const double t = i / last;
-    const double s = 1.0 - t;
-    // Bernstein form of eq. 7.
-    const double b0 = s * s * s;
-    const double b1 = 3.0 * s * s * t;
-    const double b2 = 3.0 * s * t * t;
-    const double b3 = t * t * t;
-    out.emplace_back(b0 * control[0] + b1 * control[1] + b2 * control[2] + b3 * control[3]);
-  }
+  bezier_into(control, points, out);
   return out;
 }
 
-Bunch generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, const GeometryRules& rules) {
+void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch, const GeometryRules& rules) {
   const ParameterSet& set = table2(whorl, epoch);
-  Bunch bunch;
+  bunch.seed = 0;
   bunch.whorl = whorl;
   bunch.epoch = epoch;
   bunch.parameters = draw_parameters(set, engine);
@@ -237,8 +255,15 @@ Bunch generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, const GeometryRul
   bunch.rachis.hidden_length_cm = p.p4_hidden_rachis_length_cm;
   bunch.rachis.rotation = Eigen::AngleAxisd(p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
 
-  const BuildContext ctx{set, p, rules, epoch};
-  bunch.spikelets.reserve(static_cast<std::size_t>(p.p6_spikelet_count) + 16);
+  // Tilt p5 turns the rachis about the bundling point; each spikelet's base rides on the tilted cone,
+  // while its shape turns by only a share of the tilt: the fruit's weight pulls the strands back
+  // toward the vertical (a rigid turn would make 60-90 degree bunches stick out sideways).
+  const Eigen::Matrix3d strand_tilt =
+      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const BuildContext ctx{set, p, rules, epoch, bunch.rachis.rotation, strand_tilt};
+  std::vector<double> arc;
+  arc.reserve(spikelet_curve_points);
+  std::size_t used = 0;
   for (int k = 0; k < cluster_count; ++k) {
     // Each 3-degree slot is filled with the probability that makes the expected count p9 * p6.
     const double fill = std::min(1.0, p.p9_cluster_share[static_cast<std::size_t>(k)] * p.p6_spikelet_count /
@@ -246,26 +271,14 @@ Bunch generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, const GeometryRul
     int filled = 0;
     for (int slot = 0; slot < slots_per_cluster; ++slot) {
       if (!bernoulli(engine, fill)) continue;
-      bunch.spikelets.push_back(build_spikelet(ctx, static_cast<Cluster>(k), slot, engine));
+      if (used == bunch.spikelets.size()) bunch.spikelets.emplace_back();
+      build_spikelet(ctx, static_cast<Cluster>(k), slot, engine, bunch.spikelets[used], arc);
+      ++used;
       ++filled;
     }
     bunch.spikelets_per_cluster[static_cast<std::size_t>(k)] = filled;
   }
-
-  // Tilt p5 turns the rachis about the bundling point; each spikelet's base rides on the tilted cone,
-  // while its shape turns by only half the tilt: the fruit's weight pulls the strands back toward
-  // the vertical (a rigid turn would make 60-90 degree bunches stick out sideways).
-  const Eigen::Matrix3d& full = bunch.rachis.rotation;
-  const Eigen::Matrix3d half =
-      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  for (auto& spikelet : bunch.spikelets) {
-    const Eigen::Vector3d v0 = spikelet.curve_cm.front();
-    const Eigen::Vector3d base = full * v0;
-    const auto turn = [&](Eigen::Vector3d& point) { point = base + half * (point - v0); };
-    for (auto& point : spikelet.curve_cm) turn(point);
-    for (auto& point : spikelet.control_cm) turn(point);
-    for (auto& fruitlet : spikelet.fruitlets) turn(fruitlet.center_cm);
-  }
+  bunch.spikelets.resize(used);
 
   // Outcomes p13 and p16.
   double bottom_fruitlets = 0.0;
@@ -281,13 +294,23 @@ Bunch generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, const GeometryRul
   const int bottom = bunch.spikelets_per_cluster[0];
   bunch.parameters.p13_fruitlets_per_bottom_spikelet = bottom > 0 ? bottom_fruitlets / bottom : 0.0;
   bunch.parameters.p16_mean_fruitlet_gap_cm = gaps > 0 ? gap_sum / static_cast<double>(gaps) : 0.0;
+}
+
+void generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed, Bunch& bunch, const GeometryRules& rules) {
+  Engine engine(seed);
+  generate_bunch(whorl, epoch, engine, bunch, rules);
+  bunch.seed = seed;
+}
+
+Bunch generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, const GeometryRules& rules) {
+  Bunch bunch;
+  generate_bunch(whorl, epoch, engine, bunch, rules);
   return bunch;
 }
 
 Bunch generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed, const GeometryRules& rules) {
-  Engine engine(seed);
-  Bunch bunch = generate_bunch(whorl, epoch, engine, rules);
-  bunch.seed = seed;
+  Bunch bunch;
+  generate_bunch(whorl, epoch, seed, bunch, rules);
   return bunch;
 }
 

@@ -64,13 +64,20 @@ class Canvas {
     const float inv_ry = 1.0F / ry;
     const Eigen::Vector3f& l = shading_.light;
     const Eigen::Vector3f& h = shading_.halfway;
+    const float nearest = c.z() - r;
     for (int y = y0; y <= y1; ++y) {
       const float dy = (static_cast<float>(y) - v) * inv_ry;
       const float dy2 = dy * dy;
       if (dy2 >= 1.0F) continue;
+      // Only the pixels of this row inside the disc.
+      const float half = rx * std::sqrt(1.0F - dy2);
+      const int xa = std::max(x0, static_cast<int>(std::ceil(u - half)));
+      const int xb = std::min(x1, static_cast<int>(std::floor(u + half)));
       float* zrow = depth_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_.width_px);
       auto* prow = image_.ptr<std::uint8_t>(y);
-      for (int x = x0; x <= x1; ++x) {
+      for (int x = xa; x <= xb; ++x) {
+        // Spheres come front to back: most hidden pixels fail here, before any square root.
+        if (nearest >= zrow[x]) continue;
         const float dx = (static_cast<float>(x) - u) * inv_rx;
         const float d2 = dx * dx + dy2;
         if (d2 >= 1.0F) continue;
@@ -334,21 +341,14 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
   // camera_T_local_m maps metres; the canvas scales cm itself.
   canvas.rachis(bunch.rachis, camera_T_local_m, Rgb{176, 122, 52});
 
-  const float strand_m = static_cast<float>(0.01 * options.rules.strand_radius_cm);
-  const Rgb strand_colour{222, 164, 62};
   static constexpr std::array<float, cluster_count> cluster_shade{1.0F, 0.86F, 0.74F};
-  for (const auto& spikelet : bunch.spikelets) {
-    const float shade = cluster_shade[static_cast<std::size_t>(spikelet.cluster)];
-    const Rgb c{strand_colour.r * shade, strand_colour.g * shade, strand_colour.b * shade};
-    for (const auto& p : spikelet.curve_cm) canvas.sphere(to_cam(p), strand_m, c, 0.0F, 0.8F);
-  }
-
   // Fruitlets: green in the 1st epoch, turning yellow-green later; darker deep inside the bunch.
   static constexpr std::array<Rgb, 3> epoch_colour{{{118, 158, 58}, {146, 166, 54}, {170, 168, 60}}};
   const Rgb base = epoch_colour[static_cast<std::size_t>(static_cast<int>(bunch.epoch) - 1)];
   const Eigen::Vector3d axis = bunch.rachis.axis();
   const double spread_cm = std::max(1.0, 0.5 * bunch.parameters.p12_clamp_width_cm);
   std::uint32_t index = static_cast<std::uint32_t>(bunch.seed);
+  splats_.clear();
   for (const auto& spikelet : bunch.spikelets) {
     const float shade = cluster_shade[static_cast<std::size_t>(spikelet.cluster)];
     for (const auto& f : spikelet.fruitlets) {
@@ -356,9 +356,20 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
       const float occlusion = static_cast<float>(0.62 + 0.38 * std::min(1.0, off_axis / spread_cm));
       const float j = 0.9F + 0.2F * hash_unit(++index);
       const float k = shade * occlusion * j;
-      canvas.sphere(to_cam(f.center_cm), static_cast<float>(0.01 * f.radius_cm), Rgb{base.r * k, base.g * k, base.b * k},
-                    0.35F, 0.8F);
+      const Eigen::Vector3f c = to_cam(f.center_cm);
+      splats_.push_back({c.x(), c.y(), c.z(), static_cast<float>(0.01 * f.radius_cm), base.r * k, base.g * k, base.b * k});
     }
+  }
+  // Front to back, so the z-test rejects hidden fruit early (stable: equal depths keep bunch order).
+  std::stable_sort(splats_.begin(), splats_.end(), [](const Splat& a, const Splat& b) { return a.z < b.z; });
+  for (const auto& f : splats_) canvas.sphere(Eigen::Vector3f(f.x, f.y, f.z), f.radius, Rgb{f.r, f.g, f.b}, 0.35F, 0.8F);
+
+  const float strand_m = static_cast<float>(0.01 * options.rules.strand_radius_cm);
+  const Rgb strand_colour{222, 164, 62};
+  for (const auto& spikelet : bunch.spikelets) {
+    const float shade = cluster_shade[static_cast<std::size_t>(spikelet.cluster)];
+    const Rgb c{strand_colour.r * shade, strand_colour.g * shade, strand_colour.b * shade};
+    for (const auto& p : spikelet.curve_cm) canvas.sphere(to_cam(p), strand_m, c, 0.0F, 0.8F);
   }
 }
 

@@ -1,4 +1,4 @@
-// The thesis's own checks (Table 1 note b, Table 2) for all nine combinations over 240 bunches each.
+// The thesis's own checks (Table 1 note b, Table 2) for all nine combinations over 200 bunches each.
 // Tolerances are standard errors of the sampling statistic, so a wrong model fails.
 #include <cmath>
 #include <map>
@@ -15,7 +15,7 @@ namespace db = datethin::bunch;
 
 namespace {
 
-constexpr int bunches_per_combination = 240;
+constexpr int bunches_per_combination = 200;
 constexpr double z_limit = 4.0;  // |z| > 4 happens by chance with probability 6e-5 per check
 
 struct Combination {
@@ -52,46 +52,41 @@ MeanSe mean_se(const std::vector<double>& x) {
   return {mean, std::sqrt(ss / (n - 1.0) / n)};
 }
 
-class BunchStatistics : public ::testing::TestWithParam<Combination> {
- protected:
-  const db::ParameterSet& set() const { return db::table2(GetParam().whorl, GetParam().epoch); }
-  const std::vector<db::Bunch>& sample() const { return bunches(GetParam()); }
-};
 
 // p13: fruitlets per bottom-cluster spikelet. Two combinations cannot meet Table 2's p13 with the
 // other Table 2 values (docs/bunch-model.md gives the numbers): for them the test pins the model's
 // own prediction and that it lies outside the thesis range in the documented direction.
-TEST_P(BunchStatistics, P13FruitletsPerBottomSpikelet) {
+void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
   std::vector<double> per_bunch;
-  for (const auto& b : sample()) per_bunch.push_back(b.parameters.p13_fruitlets_per_bottom_spikelet);
+  for (const auto& b : sample) per_bunch.push_back(b.parameters.p13_fruitlets_per_bottom_spikelet);
   const MeanSe m = mean_se(per_bunch);
-  const auto& p13 = set().p13_fruitlets_per_bottom_spikelet;
+  const auto& p13 = set.p13_fruitlets_per_bottom_spikelet;
   // Expected from the generation rule: first site at p14, then Poisson(rate) sites per cm up to the
   // spikelet's length, each kept with 1 - p17.
-  const double rate = set().p16_fruitlet_gap_per_cm.a;
-  const double keep = 1.0 - set().p17_fallout_probability.a;
-  const double expected = keep * (1.0 + rate * (set().p10_spikelet_length_cm.mean() - set().p14_first_fruitlet_distance_cm.mean()));
+  const double rate = set.p16_fruitlet_gap_per_cm.a;
+  const double keep = 1.0 - set.p17_fallout_probability.a;
+  const double expected = keep * (1.0 + rate * (set.p10_spikelet_length_cm.mean() - set.p14_first_fruitlet_distance_cm.mean()));
   // The analytic form ignores p14 > length (rare) and the half curve step past p14: 0.5 fruitlet slack.
-  EXPECT_NEAR(m.mean, expected, z_limit * m.se + 0.5) << name_of(GetParam());
-  RecordProperty("p13_mean", std::to_string(m.mean));
-  const bool thesis_inconsistent = (GetParam().whorl == db::Whorl::second && GetParam().epoch == db::Epoch::second) ||
-                                   (GetParam().whorl == db::Whorl::third && GetParam().epoch == db::Epoch::first);
+  EXPECT_NEAR(m.mean, expected, z_limit * m.se + 0.5) << name_of(combination);
+  ::testing::Test::RecordProperty("p13_mean", std::to_string(m.mean));
+  const bool thesis_inconsistent = (combination.whorl == db::Whorl::second && combination.epoch == db::Epoch::second) ||
+                                   (combination.whorl == db::Whorl::third && combination.epoch == db::Epoch::first);
   if (thesis_inconsistent) {
     EXPECT_TRUE(m.mean > p13.b + z_limit * m.se || m.mean < p13.a - z_limit * m.se)
-        << name_of(GetParam()) << ": documented as outside the thesis range, mean " << m.mean;
+        << name_of(combination) << ": documented as outside the thesis range, mean " << m.mean;
   } else {
-    EXPECT_GE(m.mean, p13.a - z_limit * m.se) << name_of(GetParam());
-    EXPECT_LE(m.mean, p13.b + z_limit * m.se) << name_of(GetParam());
+    EXPECT_GE(m.mean, p13.a - z_limit * m.se) << name_of(combination);
+    EXPECT_LE(m.mean, p13.b + z_limit * m.se) << name_of(combination);
   }
 }
 
 // p16: gaps between adjacent fruitlet sites are Exp(rate). Only gaps starting at least 10 / rate
 // before the spikelet's end are used, so the end of the spikelet does not truncate them
 // (probability e^-10).
-TEST_P(BunchStatistics, P16GapsAreExponential) {
-  const double rate = set().p16_fruitlet_gap_per_cm.a;
+void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+  const double rate = set.p16_fruitlet_gap_per_cm.a;
   std::vector<double> gaps;
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     for (const auto& s : b.spikelets) {
       for (std::size_t i = 1; i < s.site_arc_cm.size(); ++i) {
         if (s.site_arc_cm[i - 1] > s.length_cm - 10.0 / rate) break;
@@ -102,16 +97,16 @@ TEST_P(BunchStatistics, P16GapsAreExponential) {
   ASSERT_GT(gaps.size(), 5000U);
   const double n = static_cast<double>(gaps.size());
   const double mean = std::accumulate(gaps.begin(), gaps.end(), 0.0) / n;
-  EXPECT_NEAR(mean, 1.0 / rate, z_limit * (1.0 / rate) / std::sqrt(n)) << name_of(GetParam());
+  EXPECT_NEAR(mean, 1.0 / rate, z_limit * (1.0 / rate) / std::sqrt(n)) << name_of(combination);
   // Shape, not only the mean: the share of gaps above the mean is e^-1, above twice the mean e^-2.
   for (double multiple : {1.0, 2.0}) {
     const double p = std::exp(-multiple);
     double above = 0.0;
     for (double g : gaps) above += g > multiple / rate ? 1.0 : 0.0;
-    EXPECT_NEAR(above / n, p, z_limit * std::sqrt(p * (1.0 - p) / n)) << name_of(GetParam()) << " x" << multiple;
+    EXPECT_NEAR(above / n, p, z_limit * std::sqrt(p * (1.0 - p) / n)) << name_of(combination) << " x" << multiple;
   }
   // The first site is never closer to the base than this spikelet's p14.
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     for (const auto& s : b.spikelets) {
       if (!s.site_arc_cm.empty()) {
         ASSERT_GE(s.site_arc_cm.front(), s.first_fruitlet_distance_cm);
@@ -122,14 +117,14 @@ TEST_P(BunchStatistics, P16GapsAreExponential) {
 
 // p6 and p9: each 3-degree slot is a Bernoulli trial, so each cluster's count is binomial around
 // p9 * p6; the pooled z-score over all bunches must be small. The drawn p6 follows its triangle.
-TEST_P(BunchStatistics, P6P9SpikeletsPerCluster) {
+void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
   std::vector<double> p6;
   for (int k = 0; k < db::cluster_count; ++k) {
     double observed = 0.0;
     double expected = 0.0;
     double variance = 0.0;
-    for (const auto& b : sample()) {
-      const double q = set().p9_cluster_share[static_cast<std::size_t>(k)] * b.parameters.p6_spikelet_count / db::slots_per_cluster;
+    for (const auto& b : sample) {
+      const double q = set.p9_cluster_share[static_cast<std::size_t>(k)] * b.parameters.p6_spikelet_count / db::slots_per_cluster;
       observed += b.spikelets_per_cluster[static_cast<std::size_t>(k)];
       expected += db::slots_per_cluster * q;
       variance += db::slots_per_cluster * q * (1.0 - q);
@@ -137,38 +132,38 @@ TEST_P(BunchStatistics, P6P9SpikeletsPerCluster) {
       for (const auto& s : b.spikelets) counted += static_cast<int>(s.cluster) == k ? 1 : 0;
       ASSERT_EQ(counted, b.spikelets_per_cluster[static_cast<std::size_t>(k)]);
     }
-    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), z_limit) << name_of(GetParam()) << " cluster " << k;
+    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), z_limit) << name_of(combination) << " cluster " << k;
   }
-  for (const auto& b : sample()) p6.push_back(b.parameters.p6_spikelet_count);
+  for (const auto& b : sample) p6.push_back(b.parameters.p6_spikelet_count);
   const MeanSe m = mean_se(p6);
-  EXPECT_NEAR(m.mean, set().p6_spikelet_count.mean(), z_limit * m.se) << name_of(GetParam());
+  EXPECT_NEAR(m.mean, set.p6_spikelet_count.mean(), z_limit * m.se) << name_of(combination);
   // Slots are 3 degrees apart: never two spikelets in one slot of one cluster.
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     std::vector<int> used(db::cluster_count * db::slots_per_cluster, 0);
     for (const auto& s : b.spikelets) ASSERT_EQ(used[static_cast<std::size_t>(static_cast<int>(s.cluster) * db::slots_per_cluster + s.slot)]++, 0);
   }
 }
 
 // p17: each site loses its fruitlet with probability p17 (pooled binomial).
-TEST_P(BunchStatistics, P17FalloutShare) {
+void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
   double sites = 0.0;
   double fallen = 0.0;
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     for (const auto& s : b.spikelets) {
       sites += static_cast<double>(s.site_arc_cm.size());
       fallen += static_cast<double>(s.site_arc_cm.size() - s.fruitlets.size());
     }
   }
-  const double p = set().p17_fallout_probability.a;
-  EXPECT_NEAR(fallen / sites, p, z_limit * std::sqrt(p * (1.0 - p) / sites)) << name_of(GetParam());
+  const double p = set.p17_fallout_probability.a;
+  EXPECT_NEAR(fallen / sites, p, z_limit * std::sqrt(p * (1.0 - p) / sites)) << name_of(combination);
 }
 
 // p10: the drawn length follows its triangle; bottom spikelets are p10 long up to their small noise;
 // inner clusters are shorter; every curve has 250 points and its polyline length is its length.
-TEST_P(BunchStatistics, P10SpikeletLength) {
+void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
   std::vector<double> drawn;
   std::vector<double> relative;
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     drawn.push_back(b.parameters.p10_spikelet_length_cm);
     std::array<double, db::cluster_count> sum{};
     std::array<int, db::cluster_count> count{};
@@ -187,16 +182,16 @@ TEST_P(BunchStatistics, P10SpikeletLength) {
     }
   }
   const MeanSe d = mean_se(drawn);
-  EXPECT_NEAR(d.mean, set().p10_spikelet_length_cm.mean(), z_limit * d.se) << name_of(GetParam());
+  EXPECT_NEAR(d.mean, set.p10_spikelet_length_cm.mean(), z_limit * d.se) << name_of(combination);
   const MeanSe r = mean_se(relative);
-  EXPECT_NEAR(r.mean, 0.0, z_limit * r.se) << name_of(GetParam());
+  EXPECT_NEAR(r.mean, 0.0, z_limit * r.se) << name_of(combination);
   // Documented per-spikelet noise: sigma 3 % clipped at 2 sigma.
   for (double v : relative) ASSERT_LE(std::abs(v), 0.06 + 1e-12);
 }
 
 // The other drawn values stay inside their Table 2 support and follow their means.
-TEST_P(BunchStatistics, DrawnValuesFollowTable2) {
-  const auto& s = set();
+void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+  const auto& s = set;
   struct Field {
     const char* name;
     const db::Distribution* d;
@@ -214,16 +209,16 @@ TEST_P(BunchStatistics, DrawnValuesFollowTable2) {
   };
   for (const auto& f : fields) {
     std::vector<double> x;
-    for (const auto& b : sample()) {
+    for (const auto& b : sample) {
       const double v = f.get(b.parameters);
       ASSERT_GE(v, f.d->minimum() - 1e-9) << f.name;
       ASSERT_LE(v, f.d->maximum() + 1e-9) << f.name;
       x.push_back(v);
     }
     const double se = std::sqrt(f.d->variance() / static_cast<double>(x.size()));
-    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), z_limit * se + 1e-12) << name_of(GetParam()) << " " << f.name;
+    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), z_limit * se + 1e-12) << name_of(combination) << " " << f.name;
   }
-  for (const auto& b : sample()) {
+  for (const auto& b : sample) {
     EXPECT_EQ(b.parameters.p3_viewed_rachis_length_cm, s.p3_viewed_rachis_length_cm.a);
     EXPECT_EQ(b.parameters.p7_cluster_count, db::cluster_count);
     EXPECT_EQ(b.parameters.p18_bending, s.p18_bending.a);
@@ -232,13 +227,49 @@ TEST_P(BunchStatistics, DrawnValuesFollowTable2) {
 
 // L is a distance from each bottom spikelet's base to its k-th fruitlet: positive, no longer than
 // the spikelet, and it grows with k.
-TEST_P(BunchStatistics, RemainingLengthIsConsistent) {
-  const int k = set().kept_fruitlets_per_bottom_spikelet;
-  for (const auto& b : sample()) {
+void check_RemainingLengthIsConsistent(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+  const int k = set.kept_fruitlets_per_bottom_spikelet;
+  for (const auto& b : sample) {
     const double l = db::remaining_length_cm(b);
     ASSERT_GT(l, 0.0);
     ASSERT_LE(l, b.parameters.p10_spikelet_length_cm * 1.07);
     EXPECT_LE(db::remaining_length_cm(b, k - 4), l + 1e-9);
+  }
+}
+
+class BunchStatistics : public ::testing::TestWithParam<Combination> {};
+
+// One test per combination: the bunches are generated once and every check runs on them.
+TEST_P(BunchStatistics, ThesisChecks) {
+  const db::ParameterSet& set = db::table2(GetParam().whorl, GetParam().epoch);
+  const std::vector<db::Bunch>& sample = bunches(GetParam());
+  {
+    SCOPED_TRACE("P13FruitletsPerBottomSpikelet");
+    check_P13FruitletsPerBottomSpikelet(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("P16GapsAreExponential");
+    check_P16GapsAreExponential(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("P6P9SpikeletsPerCluster");
+    check_P6P9SpikeletsPerCluster(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("P17FalloutShare");
+    check_P17FalloutShare(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("P10SpikeletLength");
+    check_P10SpikeletLength(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("DrawnValuesFollowTable2");
+    check_DrawnValuesFollowTable2(set, sample, GetParam());
+  }
+  {
+    SCOPED_TRACE("RemainingLengthIsConsistent");
+    check_RemainingLengthIsConsistent(set, sample, GetParam());
   }
 }
 

@@ -54,7 +54,7 @@ struct BunchParameters {
 struct GeometryRules {
   double spikelet_length_noise{0.03};        ///< relative sigma of each spikelet's length
   double first_fruitlet_noise{0.05};         ///< relative sigma of each spikelet's p14
-  double fruitlet_radius_noise{0.05};        ///< relative sigma of each fruitlet's radius
+  double fruitlet_radius_noise{0.05};        ///< relative sigma of each fruitlet's radius (uniform)
   double clamp_radius_noise{0.08};           ///< relative sigma of each tip's radial distance
   double slot_angle_noise_deg{0.8};          ///< sigma of a spikelet's angle around its slot
   double typical_share{0.7};                 ///< Bern(0.7) of spikelets keep the typical curvature
@@ -115,6 +115,10 @@ struct Bunch {
 /// Convenience: a fresh Engine seeded with `seed`; the result records the seed.
 [[nodiscard]] Bunch generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed,
                                    const GeometryRules& rules = {});
+/// The same into an existing bunch, reusing its buffers (no allocation once warm): for loops that
+/// make many bunches. The result is identical to the returning overloads.
+void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& out, const GeometryRules& rules = {});
+void generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed, Bunch& out, const GeometryRules& rules = {});
 
 /// Cubic Bezier (thesis eq. 7) sampled at `points` values of t evenly spaced in [0, 1].
 [[nodiscard]] std::vector<Eigen::Vector3d> bezier_points(const std::array<Eigen::Vector3d, 4>& control,

@@ -63,7 +63,11 @@ class BunchRenderer {
                                const PinholeCamera& camera, const RenderOptions& options = {});
 
  private:
+  struct Splat {
+    float x, y, z, radius, r, g, b;
+  };
   std::vector<float> depth_;
+  std::vector<Splat> splats_;
 };
 
 /// One-shot convenience.
