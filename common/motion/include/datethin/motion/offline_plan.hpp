@@ -1,0 +1,30 @@
+#pragma once
+// The library side of `tdmp-planner plan --typical FILE --start x,y,z --goal x,y,z --tau S --dt S --out F`.
+
+#include <Eigen/Core>
+
+#include <string>
+
+#include "datethin/motion/safety.hpp"
+#include "datethin/motion/tdmp.hpp"
+
+namespace datethin::motion {
+
+struct OfflinePlanRequest {
+  std::string typical_path;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
+  double tau_s = 1.0;
+  double dt_s = 0.01;
+  std::string out_path;               ///< empty: do not write
+  std::optional<Workspace> workspace; ///< checked when set
+  std::optional<KeepOut> keep_out;    ///< checked when set
+};
+
+/// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the problem.
+PlanResult planOffline(const OfflinePlanRequest& request);
+
+/// Parses "x,y,z" (metres). Throws std::invalid_argument with the text on failure.
+Eigen::Vector3d parseVector3(const std::string& text);
+
+}  // namespace datethin::motion

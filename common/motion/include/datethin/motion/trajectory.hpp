@@ -1,0 +1,40 @@
+#pragma once
+// Planner output: uniformly timed Cartesian waypoints of the tool point, base frame.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "datethin/motion/dmp.hpp"
+
+namespace datethin::motion {
+
+struct Waypoint {
+  double time_s = 0.0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();  ///< constant per task for now
+};
+
+struct Trajectory {
+  double dt_s = 0.0;
+  double tau_s = 0.0;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
+  DmpConfig dmp_config{};  ///< formulation constants used (part of the planner's output, DESIGN 4.0)
+  std::vector<Waypoint> waypoints;
+
+  bool empty() const noexcept { return waypoints.empty(); }
+  double duration_s() const noexcept { return waypoints.empty() ? 0.0 : waypoints.back().time_s; }
+  /// Linear interpolation in time; clamps outside [0, duration]. Precondition: !empty().
+  Waypoint sample(double time_s) const;
+};
+
+/// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on failure.
+void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
+
+}  // namespace datethin::motion

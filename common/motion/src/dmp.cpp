@@ -1,0 +1,173 @@
+#include "datethin/motion/dmp.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "datethin/motion/similarity.hpp"
+
+namespace datethin::motion {
+
+namespace {
+constexpr double kSkipExponent = 40.0;  // exp(-40) ~ 4e-18: below double resolution of the sum
+
+// Symplectic Euler update of the three transformation systems; shared by step() and by fit()'s inverse.
+inline double springForce(const DmpConfig& c, double goal, double y, double z) {
+  return c.alpha_z * (c.beta_z * (goal - y) - z);
+}
+}  // namespace
+
+BasisSet::BasisSet(int basis_count, double alpha_x) {
+  if (basis_count < 2) throw std::invalid_argument("BasisSet: basis_count must be >= 2, got " + std::to_string(basis_count));
+  centers_.resize(static_cast<std::size_t>(basis_count));
+  widths_.resize(static_cast<std::size_t>(basis_count));
+  for (int i = 0; i < basis_count; ++i) {
+    const double t_rel = static_cast<double>(i) / static_cast<double>(basis_count - 1);
+    centers_[static_cast<std::size_t>(i)] = std::exp(-alpha_x * t_rel);
+  }
+  for (std::size_t i = 0; i < centers_.size(); ++i) {
+    const double gap = (i + 1 < centers_.size()) ? centers_[i] - centers_[i + 1] : centers_[i - 1] - centers_[i];
+    // Neighbours cross at half height: exp(-h (gap/2)^2) = 1/2.
+    widths_[i] = 4.0 * std::log(2.0) / (gap * gap);
+  }
+}
+
+void BasisSet::activations(double canonical_phase, double* out) const noexcept {
+  const std::size_t n = centers_.size();
+  double min_e = 1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = canonical_phase - centers_[i];
+    const double e = widths_[i] * d * d;
+    out[i] = e;
+    min_e = std::min(min_e, e);
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double rel = out[i] - min_e;
+    const double v = rel > kSkipExponent ? 0.0 : std::exp(-rel);
+    out[i] = v;
+    sum += v;
+  }
+  const double k = canonical_phase / sum;  // sum >= 1 (the minimum term is exp(0))
+  for (std::size_t i = 0; i < n; ++i) out[i] *= k;
+}
+
+Dmp::Dmp(const DmpConfig& config, Weights weights, const Eigen::Vector3d& demo_start_m,
+         const Eigen::Vector3d& demo_goal_m, double demo_tau_s)
+    : config_(config),
+      basis_(config.basis_count, config.alpha_x),
+      weights_(std::move(weights)),
+      demo_start_m_(demo_start_m),
+      demo_goal_m_(demo_goal_m),
+      demo_tau_s_(demo_tau_s) {
+  if (weights_.rows() != config.basis_count)
+    throw std::invalid_argument("Dmp: weights have " + std::to_string(weights_.rows()) + " rows, basis_count is " +
+                                std::to_string(config.basis_count));
+  if (config.basis_count > DmpRunner::kMaxBasis)
+    throw std::invalid_argument("Dmp: basis_count above " + std::to_string(DmpRunner::kMaxBasis));
+  if (!(demo_tau_s > 0.0)) throw std::invalid_argument("Dmp: demo tau must be > 0");
+}
+
+Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positions_m, double dt_s) {
+  const std::size_t n = positions_m.size();
+  if (n < 3) throw std::invalid_argument("Dmp::fit: need at least 3 samples, got " + std::to_string(n));
+  if (!(dt_s > 0.0)) throw std::invalid_argument("Dmp::fit: dt must be > 0");
+  if (config.basis_count > DmpRunner::kMaxBasis || config.basis_count < 2)
+    throw std::invalid_argument("Dmp::fit: basis_count out of range");
+  const double tau = dt_s * static_cast<double>(n - 1);
+  const Eigen::Vector3d y0 = positions_m.front();
+  const Eigen::Vector3d g = positions_m.back();
+  const double k_spring = config.alpha_z * config.beta_z;
+  const BasisSet basis(config.basis_count, config.alpha_x);
+  const int nb = config.basis_count;
+  const Eigen::Index rows = static_cast<Eigen::Index>(n - 1);
+
+  // Invert the integrator: z_{k+1} = tau (y_{k+1} - y_k) / dt, z_0 = 0 (demo at rest), then
+  // F_k = tau (z_{k+1} - z_k) / dt - spring(y_k, z_k); shape target s_k = F_k / K + (g - y0) x_k.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> phi(nb, rows);  // column per sample
+  Eigen::Matrix<double, 3, Eigen::Dynamic> target(3, rows);
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const double x = std::exp(-config.alpha_x * static_cast<double>(k) * dt_s / tau);
+    basis.activations(x, phi.col(k).data());
+    const Eigen::Vector3d z_next = tau * (positions_m[ku + 1] - positions_m[ku]) / dt_s;
+    for (int a = 0; a < 3; ++a) {
+      const double force = tau * (z_next[a] - z[a]) / dt_s - springForce(config, g[a], positions_m[ku][a], z[a]);
+      target(a, k) = force / k_spring + (g[a] - y0[a]) * x;
+    }
+    z = z_next;
+  }
+  // Normal equations (N x N, SPD); a tiny ridge keeps it solvable when a basis sees almost no samples.
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(nb, nb);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+  const double ridge = 1e-12 * gram.trace() / nb;
+  gram.diagonal().array() += ridge;
+  const Eigen::Matrix<double, Eigen::Dynamic, 3> rhs = phi * target.transpose();
+  Weights w = gram.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
+  return Dmp(config, std::move(w), y0, g, tau);
+}
+
+DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m, double tau_s,
+                     const Eigen::Vector3d& initial_velocity_mps)
+    : dmp_(&dmp), start_m_(start_m), goal_m_(goal_m), tau_s_(tau_s), z_(tau_s * initial_velocity_mps) {
+  if (!(tau_s > 0.0)) throw std::invalid_argument("DmpRunner: tau must be > 0");
+  state_.position_m = start_m;
+  state_.velocity_mps = initial_velocity_mps;
+  updateShapeTransform();
+}
+
+void DmpRunner::updateShapeTransform() noexcept {
+  if (dmp_->config().shape_scaling == ShapeScaling::kSimilarity) {
+    shape_transform_ = similarityFor(dmp_->demoStart(), dmp_->demoGoal(), start_m_, goal_m_).linear();
+  } else {
+    shape_transform_.setIdentity();
+  }
+}
+
+void DmpRunner::setGoal(const Eigen::Vector3d& goal_m) noexcept {
+  goal_m_ = goal_m;
+  updateShapeTransform();
+}
+
+void DmpRunner::step(double dt_s) noexcept {
+  const DmpConfig& c = dmp_->config();
+  const int nb = c.basis_count;
+  double act[kMaxBasis];
+  dmp_->basis().activations(state_.canonical_phase, act);
+  Eigen::Vector3d shape = Eigen::Vector3d::Zero();
+  const Dmp::Weights& w = dmp_->weights();
+  for (int i = 0; i < nb; ++i) shape += act[i] * w.row(i).transpose();
+  const double k_spring = c.alpha_z * c.beta_z;
+  const double x = state_.canonical_phase;
+  const Eigen::Vector3d force = k_spring * (shape_transform_ * shape - (goal_m_ - start_m_) * x);
+  const Eigen::Vector3d zdot =
+      (c.alpha_z * (c.beta_z * (goal_m_ - state_.position_m) - z_) + force) / tau_s_;
+  z_ += dt_s * zdot;
+  state_.position_m += dt_s * z_ / tau_s_;
+  state_.velocity_mps = z_ / tau_s_;
+  state_.acceleration_mps2 = zdot / tau_s_;
+  state_.time_s += dt_s;
+  state_.canonical_phase = std::exp(-c.alpha_x * state_.time_s / tau_s_);
+}
+
+std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
+                              double tau_s, double dt_s, int n_steps, const Eigen::Vector3d& initial_velocity_mps) {
+  if (n_steps < 0) throw std::invalid_argument("rollout: n_steps < 0");
+  std::vector<DmpState> out;
+  out.reserve(static_cast<std::size_t>(n_steps) + 1);
+  DmpRunner runner(dmp, start_m, goal_m, tau_s, initial_velocity_mps);
+  out.push_back(runner.state());
+  for (int k = 0; k < n_steps; ++k) {
+    runner.step(dt_s);
+    out.push_back(runner.state());
+  }
+  // The first state's acceleration is the one applied in the first step.
+  if (out.size() > 1) out.front().acceleration_mps2 = out[1].acceleration_mps2;
+  return out;
+}
+
+}  // namespace datethin::motion

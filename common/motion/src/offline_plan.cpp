@@ -1,0 +1,63 @@
+#include "datethin/motion/offline_plan.hpp"
+
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+
+namespace datethin::motion {
+
+Eigen::Vector3d parseVector3(const std::string& text) {
+  std::stringstream ss(text);
+  std::string cell;
+  Eigen::Vector3d v;
+  int i = 0;
+  while (std::getline(ss, cell, ',')) {
+    if (i >= 3) throw std::invalid_argument("expected x,y,z, got '" + text + "'");
+    std::size_t used = 0;
+    try {
+      v[i] = std::stod(cell, &used);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("not a number '" + cell + "' in '" + text + "'");
+    }
+    if (used != cell.size()) throw std::invalid_argument("not a number '" + cell + "' in '" + text + "'");
+    ++i;
+  }
+  if (i != 3 || !v.allFinite()) throw std::invalid_argument("expected x,y,z, got '" + text + "'");
+  return v;
+}
+
+PlanResult planOffline(const OfflinePlanRequest& request) {
+  PlanResult result;
+  try {
+    if (request.workspace) {
+      const std::string why = request.workspace->check(request.goal_m);
+      if (!why.empty()) { result.reason = "goal outside the workspace: " + why; return result; }
+    }
+    const TdmpPlanner planner(loadTypicalTrajectory(request.typical_path));
+    PlanRequest r;
+    r.start_m = request.start_m;
+    r.goal_m = request.goal_m;
+    r.tau_s = request.tau_s;
+    r.dt_s = request.dt_s;
+    result = planner.plan(r);
+    if (!result.ok) return result;
+    if (request.workspace) {
+      const std::string why = request.workspace->checkTrajectory(result.trajectory);
+      if (!why.empty()) { result.ok = false; result.reason = "path leaves the workspace: " + why; return result; }
+    }
+    if (request.keep_out) {
+      if (const auto v = request.keep_out->firstViolation(result.trajectory)) {
+        result.ok = false;
+        result.reason = v->reason();
+        return result;
+      }
+    }
+    if (!request.out_path.empty()) writeTrajectoryCsv(request.out_path, result.trajectory);
+  } catch (const std::exception& e) {
+    result.ok = false;
+    result.reason = e.what();
+  }
+  return result;
+}
+
+}  // namespace datethin::motion

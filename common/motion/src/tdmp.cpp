@@ -1,0 +1,90 @@
+#include "datethin/motion/tdmp.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "datethin/motion/similarity.hpp"
+
+namespace datethin::motion {
+
+namespace {
+bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+}  // namespace
+
+TdmpPlanner::TdmpPlanner(TypicalTrajectory typical, DmpConfig config, std::size_t fit_samples)
+    : typical_(std::move(typical)), config_(config) {
+  if (typical_.size() < 3) throw std::invalid_argument("TdmpPlanner: typical trajectory needs >= 3 samples");
+  if (fit_samples != 0 || !typical_.isUniform()) {
+    typical_ = typical_.resampledUniform(fit_samples != 0 ? fit_samples : typical_.size());
+  }
+  demo_dt_s_ = typical_.duration_s() / static_cast<double>(typical_.size() - 1);
+}
+
+std::vector<Eigen::Vector3d> TdmpPlanner::transformedPath(const Eigen::Vector3d& start_m,
+                                                          const Eigen::Vector3d& goal_m) const {
+  const Similarity sim = similarityFor(typical_.start(), typical_.goal(), start_m, goal_m);
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(typical_.size());
+  const bool demo_degenerate = (typical_.goal() - typical_.start()).norm() < kMinDisplacementM;
+  const double duration = typical_.duration_s();
+  for (std::size_t k = 0; k < typical_.size(); ++k) {
+    Eigen::Vector3d p = sim.apply(typical_.position_m[k]);
+    // A closed demo (start == goal) has no direction to rotate: it is translated, and the new
+    // start->goal offset is added as a linear ramp in time so the path still ends on the goal.
+    if (demo_degenerate) p += (typical_.time_s[k] / duration) * (goal_m - start_m);
+    out.push_back(p);
+  }
+  out.back() = goal_m;  // exact, not a rounding of s R (g - y0)
+  return out;
+}
+
+PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
+  PlanResult result;
+  if (!finite(r.start_m) || !finite(r.goal_m) || !finite(r.start_velocity_mps)) {
+    result.reason = "start, goal or start velocity is not finite";
+    return result;
+  }
+  if (!(r.tau_s > 0.0) || !std::isfinite(r.tau_s)) { result.reason = "tau_s must be > 0"; return result; }
+  if (!(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s)) { result.reason = "dt_s must be in (0, tau_s]"; return result; }
+  if (!(r.settle_s >= 0.0)) { result.reason = "settle_s must be >= 0"; return result; }
+  const std::vector<Eigen::Vector3d> path = transformedPath(r.start_m, r.goal_m);
+  // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the request's.
+  result.dmp = Dmp::fit(config_, path, demo_dt_s_);
+  const int n_steps = static_cast<int>(std::lround((r.tau_s + r.settle_s) / r.dt_s));
+  const std::vector<DmpState> states = rollout(result.dmp, r.start_m, r.goal_m, r.tau_s, r.dt_s, n_steps, r.start_velocity_mps);
+  Trajectory& t = result.trajectory;
+  t.dt_s = r.dt_s;
+  t.tau_s = r.tau_s;
+  t.start_m = r.start_m;
+  t.goal_m = r.goal_m;
+  t.dmp_config = config_;
+  t.waypoints.reserve(states.size());
+  const Eigen::Quaterniond q = r.tool_orientation.normalized();
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    Waypoint w;
+    w.time_s = static_cast<double>(k) * r.dt_s;
+    w.position_m = states[k].position_m;
+    w.velocity_mps = states[k].velocity_mps;
+    w.acceleration_mps2 = states[k].acceleration_mps2;
+    w.tool_orientation = q;
+    if (!w.position_m.allFinite()) { result.reason = "rollout produced a non-finite position"; return result; }
+    t.waypoints.push_back(w);
+  }
+  result.ok = true;
+  return result;
+}
+
+PlanResult TdmpPlanner::replan(const Eigen::Vector3d& current_position_m, const Eigen::Vector3d& current_velocity_mps,
+                               const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
+                               const Eigen::Quaterniond& tool_orientation) const {
+  PlanRequest r;
+  r.start_m = current_position_m;
+  r.start_velocity_mps = current_velocity_mps;
+  r.goal_m = new_goal_m;
+  r.tau_s = tau_s;
+  r.dt_s = dt_s;
+  r.tool_orientation = tool_orientation;
+  return plan(r);
+}
+
+}  // namespace datethin::motion

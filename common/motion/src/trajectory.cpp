@@ -1,0 +1,40 @@
+#include "datethin/motion/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace datethin::motion {
+
+Waypoint Trajectory::sample(double time_s) const {
+  if (waypoints.empty()) throw std::logic_error("Trajectory::sample on an empty trajectory");
+  if (time_s <= waypoints.front().time_s) return waypoints.front();
+  if (time_s >= waypoints.back().time_s) return waypoints.back();
+  const auto it = std::upper_bound(waypoints.begin(), waypoints.end(), time_s,
+                                   [](double t, const Waypoint& w) { return t < w.time_s; });
+  const Waypoint& b = *it;
+  const Waypoint& a = *(it - 1);
+  const double u = (time_s - a.time_s) / (b.time_s - a.time_s);
+  Waypoint w;
+  w.time_s = time_s;
+  w.position_m = a.position_m + u * (b.position_m - a.position_m);
+  w.velocity_mps = a.velocity_mps + u * (b.velocity_mps - a.velocity_mps);
+  w.acceleration_mps2 = a.acceleration_mps2 + u * (b.acceleration_mps2 - a.acceleration_mps2);
+  w.tool_orientation = a.tool_orientation.slerp(u, b.tool_orientation);
+  return w;
+}
+
+void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot open for writing");
+  out.precision(17);
+  out << "t,x,y,z,vx,vy,vz\n";
+  for (const Waypoint& w : trajectory.waypoints) {
+    out << w.time_s << ',' << w.position_m.x() << ',' << w.position_m.y() << ',' << w.position_m.z() << ','
+        << w.velocity_mps.x() << ',' << w.velocity_mps.y() << ',' << w.velocity_mps.z() << '\n';
+  }
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace datethin::motion

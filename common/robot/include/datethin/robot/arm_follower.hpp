@@ -1,0 +1,107 @@
+#pragma once
+// One arm following Cartesian trajectories at a fixed control rate: IK per period, then joint speed
+// and position limits. Pure (no DDS, no clock): the caller passes the runtime clock's time to step().
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+
+#include "datethin/motion/trajectory.hpp"
+#include "datethin/robot/hp6.hpp"
+
+namespace datethin::robot {
+
+enum class ArmMode { kIdle, kRunning, kHolding, kEmergencyStopped };
+enum class TaskStatus { kDone, kFailed, kCancelled };
+
+const char* toString(ArmMode mode) noexcept;
+const char* toString(TaskStatus status) noexcept;
+
+struct FollowerConfig {
+  double control_period_s = 0.004;     ///< 250 Hz
+  double goal_tolerance_m = 0.002;     ///< done when the tool is this close to the goal after the trajectory ends
+  double settle_timeout_s = 1.0;       ///< after the trajectory's end, time allowed to reach the goal
+  double source_timeout_s = 0.0;       ///< > 0: hold by itself when noteSourceAlive() is older than this
+  bool track_orientation = false;      ///< IK on position + waypoint tool orientation
+  IkOptions ik{1e-6, 1e-5, 50, 0.01, 0.2, 0};
+};
+
+struct ArmTask {
+  std::uint64_t task_id = 0;
+  std::uint32_t revision = 0;
+  motion::Trajectory trajectory;
+};
+
+struct TaskResult {
+  std::uint64_t task_id = 0;
+  std::uint32_t revision = 0;
+  TaskStatus status = TaskStatus::kDone;
+  std::string reason;                     ///< empty when done
+  Eigen::Vector3d final_tool_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
+  double movement_error_m = 0.0;          ///< |final tool position - goal|
+  double max_tracking_error_m = 0.0;
+  double elapsed_s = 0.0;                 ///< task clock (holds excluded)
+};
+
+struct ArmStatus {
+  JointVector joint_position_rad = JointVector::Zero();
+  JointVector joint_velocity_radps = JointVector::Zero();
+  Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
+  ArmMode mode = ArmMode::kIdle;
+  bool hold_requested = false;
+  bool source_silent = false;
+  std::optional<std::uint64_t> active_task_id;
+  std::size_t queue_length = 0;
+  double tracking_error_m = 0.0;  ///< |tool - commanded waypoint| this period
+};
+
+class ArmFollower {
+ public:
+  ArmFollower(Hp6Kinematics kinematics, FollowerConfig config, const JointVector& initial_joint_position_rad);
+
+  /// Queues a task (FIFO), or replaces the trajectory of an active/queued task with a newer revision
+  /// (the active task's clock restarts: a re-planned trajectory begins at the arm's current state).
+  /// Returns false for a stale or duplicate revision, or a trajectory that is empty. No-op while e-stopped.
+  bool submit(ArmTask task);
+  /// Removes a queued task or aborts the active one; returns the result for the active one.
+  std::optional<TaskResult> cancel(std::uint64_t task_id, const std::string& reason);
+
+  void hold() noexcept { hold_requested_ = true; }
+  void resume() noexcept { hold_requested_ = false; }
+  /// Latches: stops immediately, fails the active task, drops the queue. Cleared by resetEmergencyStop().
+  std::optional<TaskResult> emergencyStop(const std::string& reason);
+  void resetEmergencyStop() noexcept;
+  /// The trajectory source was heard from at now_s (for the silent-source hold).
+  void noteSourceAlive(double now_s) noexcept { last_source_s_ = now_s; }
+
+  /// One control period at runtime time now_s. Returns a result when a task ends this period.
+  std::optional<TaskResult> step(double now_s);
+
+  ArmStatus status() const;
+  const Hp6Kinematics& kinematics() const noexcept { return kinematics_; }
+  const FollowerConfig& config() const noexcept { return config_; }
+
+ private:
+  TaskResult finish(TaskStatus status, std::string reason);
+
+  Hp6Kinematics kinematics_;
+  FollowerConfig config_;
+  JointVector q_;
+  JointVector qd_ = JointVector::Zero();
+  std::optional<ArmTask> active_;
+  std::deque<ArmTask> queue_;
+  double task_time_s_ = 0.0;
+  double max_tracking_error_m_ = 0.0;
+  double tracking_error_m_ = 0.0;
+  bool hold_requested_ = false;
+  bool estopped_ = false;
+  bool source_silent_ = false;
+  std::optional<double> last_source_s_;
+};
+
+}  // namespace datethin::robot
