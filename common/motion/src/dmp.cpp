@@ -20,7 +20,8 @@ inline double springForce(const DmpConfig& c, double goal, double y, double z) {
 }
 }  // namespace
 
-BasisSet::BasisSet(int basis_count, double alpha_x) {
+BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) {
+  if (!(overlap > 0.0 && overlap < 1.0)) throw std::invalid_argument("BasisSet: overlap must be in (0, 1)");
   if (basis_count < 2) throw std::invalid_argument("BasisSet: basis_count must be >= 2, got " + std::to_string(basis_count));
   centers_.resize(static_cast<std::size_t>(basis_count));
   widths_.resize(static_cast<std::size_t>(basis_count));
@@ -30,8 +31,8 @@ BasisSet::BasisSet(int basis_count, double alpha_x) {
   }
   for (std::size_t i = 0; i < centers_.size(); ++i) {
     const double gap = (i + 1 < centers_.size()) ? centers_[i] - centers_[i + 1] : centers_[i - 1] - centers_[i];
-    // Neighbours cross at half height: exp(-h (gap/2)^2) = 1/2.
-    widths_[i] = 4.0 * std::log(2.0) / (gap * gap);
+    // Neighbours cross at height `overlap`: exp(-h (gap/2)^2) = overlap.
+    widths_[i] = -4.0 * std::log(overlap) / (gap * gap);
   }
 }
 
@@ -58,7 +59,7 @@ void BasisSet::activations(double canonical_phase, double* out) const noexcept {
 Dmp::Dmp(const DmpConfig& config, Weights weights, const Eigen::Vector3d& demo_start_m,
          const Eigen::Vector3d& demo_goal_m, double demo_tau_s)
     : config_(config),
-      basis_(config.basis_count, config.alpha_x),
+      basis_(config.basis_count, config.alpha_x, config.basis_overlap),
       weights_(std::move(weights)),
       demo_start_m_(demo_start_m),
       demo_goal_m_(demo_goal_m),
@@ -81,7 +82,7 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
   const Eigen::Vector3d y0 = positions_m.front();
   const Eigen::Vector3d g = positions_m.back();
   const double k_spring = config.alpha_z * config.beta_z;
-  const BasisSet basis(config.basis_count, config.alpha_x);
+  const BasisSet basis(config.basis_count, config.alpha_x, config.basis_overlap);
   const int nb = config.basis_count;
   const Eigen::Index rows = static_cast<Eigen::Index>(n - 1);
 

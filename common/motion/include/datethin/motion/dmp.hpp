@@ -27,6 +27,7 @@ struct DmpConfig {
   double alpha_z = 25.0;
   double beta_z = 25.0 / 4.0;        ///< critical damping: alpha_z / 4
   double alpha_x = 25.0 / 3.0;       ///< phase at t = tau is exp(-alpha_x) ~ 2.4e-4
+  double basis_overlap = 0.8;        ///< height at which neighbouring Gaussians cross, in (0, 1)
   ShapeScaling shape_scaling = ShapeScaling::kNone;
 };
 
@@ -39,11 +40,11 @@ struct DmpState {
   double canonical_phase = 1.0;
 };
 
-/// Fixed basis: centres equally spaced in time over [0, tau], half-height overlap between neighbours.
+/// Fixed basis: centres equally spaced in time over [0, tau]; neighbours cross at height `overlap`.
 class BasisSet {
  public:
   BasisSet() = default;
-  BasisSet(int basis_count, double alpha_x);
+  BasisSet(int basis_count, double alpha_x, double overlap = 0.5);
 
   int size() const noexcept { return static_cast<int>(centers_.size()); }
   const std::vector<double>& centers() const noexcept { return centers_; }

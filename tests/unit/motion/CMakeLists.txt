@@ -1,0 +1,5 @@
+datethin_add_unit_test(test_motion_dmp SOURCES test_dmp.cpp LIBS datethin::motion)
+datethin_add_unit_test(test_motion_tdmp SOURCES test_tdmp.cpp LIBS datethin::motion)
+target_compile_definitions(test_motion_tdmp PRIVATE
+  DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data"
+  DATETHIN_REFERENCE_DMP_PY="${CMAKE_CURRENT_SOURCE_DIR}/reference_dmp.py")

@@ -1,0 +1,276 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "datethin/motion/offline_plan.hpp"
+#include "datethin/motion/safety.hpp"
+#include "datethin/motion/similarity.hpp"
+#include "datethin/motion/tdmp.hpp"
+#include "test_support.hpp"
+
+namespace datethin::motion {
+namespace {
+
+const std::string kDataDir = DATETHIN_MOTION_DATA_DIR;
+
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("datethin_motion_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+void writeFile(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+std::string loadErrorOf(const std::string& text) {
+  const std::string path = tempPath("bad.csv");
+  writeFile(path, text);
+  try {
+    (void)loadTypicalTrajectory(path);
+  } catch (const TypicalTrajectoryError& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return {};
+}
+
+TEST(MotionTypicalTrajectory, ShippedFilesLoad) {
+  const TypicalTrajectory approach = loadTypicalTrajectory(kDataDir + "/thinning_approach.csv");
+  EXPECT_EQ(approach.size(), 1000u);
+  EXPECT_TRUE(approach.isUniform());
+  EXPECT_GT(approach.goal().z(), approach.start().z());  // rises into the canopy
+  const TypicalTrajectory throw_demo = loadTypicalTrajectory(kDataDir + "/throw.csv");
+  EXPECT_NEAR(throw_demo.duration_s(), 5.0, 1e-9);
+  EXPECT_LT(throw_demo.start().head<2>().norm(), 0.4);   // close to the base
+  EXPECT_LT(throw_demo.start().z(), 0.2);                // and low
+}
+
+TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
+  EXPECT_NE(loadErrorOf("").find("header"), std::string::npos);
+  EXPECT_NE(loadErrorOf("a,b,c\n0,0,0,0\n").find("expected header"), std::string::npos);
+  const std::string e1 = loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,zz,0\n0.2,0,0,0\n");
+  EXPECT_NE(e1.find("bad.csv:3"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("not a number"), std::string::npos) << e1;
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"), std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"), std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"), std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n").find("at least 3"), std::string::npos);
+  try {
+    (void)loadTypicalTrajectory("/nonexistent/typical.csv");
+    FAIL() << "no throw";
+  } catch (const TypicalTrajectoryError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/typical.csv"), std::string::npos);
+  }
+}
+
+TEST(MotionTypicalTrajectory, NonUniformIsResampled) {
+  const TypicalTrajectory t = parseTypicalTrajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
+  EXPECT_FALSE(t.isUniform());
+  const TypicalTrajectory u = t.resampledUniform(5);
+  EXPECT_TRUE(u.isUniform());
+  EXPECT_NEAR(u.position_m[2].x(), 2.0, 1e-12);
+  EXPECT_NEAR(u.position_m[4].x(), 4.0, 1e-12);
+}
+
+TEST(MotionSimilarity, CarriesStartAndGoalAndHandlesDegenerateCases) {
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(1, 1, 1), d(1, 1, 3);
+  const Similarity s = similarityFor(a, b, c, d);
+  EXPECT_LT((s.apply(a) - c).norm(), 1e-12);
+  EXPECT_LT((s.apply(b) - d).norm(), 1e-12);
+  EXPECT_NEAR(s.scale, 2.0, 1e-12);
+  // Antiparallel: a proper rotation, still maps the goal.
+  const Similarity anti = similarityFor(a, b, c, c - Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_LT((anti.apply(b) - (c - Eigen::Vector3d(0.5, 0, 0))).norm(), 1e-12);
+  EXPECT_NEAR(anti.rotation.determinant(), 1.0, 1e-12);
+  // New start == goal: collapses (scale 0); demo start == goal: translation only.
+  EXPECT_EQ(similarityFor(a, b, c, c).scale, 0.0);
+  const Similarity tr = similarityFor(a, a, c, d);
+  EXPECT_EQ(tr.scale, 1.0);
+  EXPECT_TRUE(tr.rotation.isIdentity());
+}
+
+TEST(MotionTdmp, ReproducesShippedDemoOnItsOwnGrid) {
+  for (const char* name : {"thinning_approach.csv", "throw.csv"}) {
+    const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/" + name));
+    const TypicalTrajectory& demo = planner.typical();
+    PlanRequest r;
+    r.start_m = demo.start();
+    r.goal_m = demo.goal();
+    r.tau_s = demo.duration_s();
+    r.dt_s = demo.duration_s() / static_cast<double>(demo.size() - 1);
+    const PlanResult res = planner.plan(r);
+    ASSERT_TRUE(res.ok) << res.reason;
+    ASSERT_EQ(res.trajectory.waypoints.size(), demo.size());
+    double sq = 0.0;
+    for (std::size_t k = 0; k < demo.size(); ++k)
+      sq += (res.trajectory.waypoints[k].position_m - demo.position_m[k]).squaredNorm();
+    const double rmse = std::sqrt(sq / static_cast<double>(demo.size()));
+    EXPECT_LT(rmse, 1e-5) << name;
+    EXPECT_LT((res.trajectory.waypoints.back().position_m - demo.goal()).norm(), 1e-5) << name;
+  }
+}
+
+TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  PlanRequest a;
+  a.start_m = Eigen::Vector3d(0.5, 0.1, 0.9);
+  a.goal_m = Eigen::Vector3d(1.0, 0.3, 1.5);
+  a.tau_s = 2.5;
+  a.dt_s = 0.01;
+  PlanRequest b = a;
+  b.start_m = a.start_m + Eigen::Vector3d(-0.2, 0.3, 0.1);
+  b.goal_m = b.start_m + 0.6 * (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) * (a.goal_m - a.start_m));
+  const PlanResult ra = planner.plan(a);
+  const PlanResult rb = planner.plan(b);
+  ASSERT_TRUE(ra.ok && rb.ok);
+  const Similarity sim = similarityFor(a.start_m, a.goal_m, b.start_m, b.goal_m);
+  for (std::size_t k = 0; k < ra.trajectory.waypoints.size(); ++k) {
+    ASSERT_LT((sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m).norm(), 1e-7);
+  }
+  EXPECT_LT((rb.trajectory.waypoints.back().position_m - b.goal_m).norm(), 1e-4);
+}
+
+TEST(MotionTdmp, GoalEqualsStartIsFinite) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  PlanRequest r;
+  r.start_m = r.goal_m = Eigen::Vector3d(0.8, 0.0, 1.2);
+  r.tau_s = 2.0;
+  r.dt_s = 0.01;
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.ok) << res.reason;
+  for (const Waypoint& w : res.trajectory.waypoints) ASSERT_LT((w.position_m - r.goal_m).norm(), 1e-6);
+}
+
+TEST(MotionTdmp, RefusesBadRequests) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/throw.csv"));
+  PlanRequest r;
+  r.goal_m = Eigen::Vector3d(1, 0, 0);
+  r.tau_s = 0.0;
+  EXPECT_FALSE(planner.plan(r).ok);
+  r.tau_s = 1.0;
+  r.dt_s = 2.0;
+  EXPECT_FALSE(planner.plan(r).ok);
+  r.dt_s = 0.01;
+  r.goal_m.x() = std::nan("");
+  const PlanResult res = planner.plan(r);
+  EXPECT_FALSE(res.ok);
+  EXPECT_NE(res.reason.find("finite"), std::string::npos);
+}
+
+TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  PlanRequest r;
+  r.start_m = planner.typical().start();
+  r.goal_m = planner.typical().goal();
+  r.tau_s = 2.0;
+  r.dt_s = 0.004;
+  const PlanResult first = planner.plan(r);
+  ASSERT_TRUE(first.ok);
+  const Waypoint now = first.trajectory.sample(0.8);  // mid-motion, moving fast
+  ASSERT_GT(now.velocity_mps.norm(), 0.1);
+  const Eigen::Vector3d new_goal = r.goal_m + Eigen::Vector3d(-0.05, 0.08, 0.04);
+  const PlanResult second = planner.replan(now.position_m, now.velocity_mps, new_goal, 1.5, r.dt_s);
+  ASSERT_TRUE(second.ok) << second.reason;
+  const auto& w = second.trajectory.waypoints;
+  EXPECT_LT((w[0].position_m - now.position_m).norm(), 1e-12);
+  EXPECT_LT((w[0].velocity_mps - now.velocity_mps).norm(), 1e-12);
+  // First period after the switch: no jump beyond what the old velocity explains.
+  EXPECT_LT((w[1].position_m - now.position_m - r.dt_s * now.velocity_mps).norm(), 2e-3);
+  EXPECT_LT((w[1].velocity_mps - now.velocity_mps).norm(), 0.25);
+  double max_dv = 0.0;
+  for (std::size_t k = 1; k < w.size(); ++k) max_dv = std::max(max_dv, (w[k].velocity_mps - w[k - 1].velocity_mps).norm());
+  EXPECT_LT(max_dv, 0.25);
+  const PlanResult longer = [&] {
+    PlanRequest q;
+    q.start_m = now.position_m;
+    q.start_velocity_mps = now.velocity_mps;
+    q.goal_m = new_goal;
+    q.tau_s = 1.5;
+    q.dt_s = r.dt_s;
+    q.settle_s = 1.0;
+    return planner.plan(q);
+  }();
+  ASSERT_TRUE(longer.ok);
+  EXPECT_LT((longer.trajectory.waypoints.back().position_m - new_goal).norm(), 1e-4);
+  EXPECT_LT((w.back().position_m - new_goal).norm(), 5e-3);
+}
+
+TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  PlanRequest r;
+  r.start_m = planner.typical().start();
+  r.goal_m = planner.typical().goal();
+  r.tau_s = 2.0;
+  r.dt_s = 0.01;
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.ok);
+  KeepOut ko;
+  ko.volumes.push_back({Eigen::Vector3d(2.0, 0.0, 2.0), Eigen::Vector3d(2.0, 0.0, 3.0), 0.05, "rachis"});
+  EXPECT_FALSE(ko.firstViolation(res.trajectory).has_value());
+  // A capsule across the middle of the path.
+  const Eigen::Vector3d mid = res.trajectory.sample(1.0).position_m;
+  ko.volumes.push_back({mid - Eigen::Vector3d(0, 0.3, 0), mid + Eigen::Vector3d(0, 0.3, 0), 0.04, "bunch"});
+  const auto v = ko.firstViolation(res.trajectory);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->volume, "bunch");
+  EXPECT_NE(v->reason().find("bunch"), std::string::npos);
+  // The cut point itself sits at the bunch: exempt within goal_clearance_m.
+  KeepOut at_goal;
+  at_goal.volumes.push_back({r.goal_m, r.goal_m, 0.03, "cut"});
+  EXPECT_FALSE(at_goal.firstViolation(res.trajectory).has_value());
+}
+
+TEST(MotionSafety, WorkspaceRefusesFarGoal) {
+  const Workspace ws;
+  EXPECT_EQ(ws.check(Eigen::Vector3d(0.9, 0.0, 1.2)), "");
+  EXPECT_NE(ws.check(Eigen::Vector3d(3.0, 0.0, 1.2)).find("beyond the reach"), std::string::npos);
+  EXPECT_NE(ws.check(Eigen::Vector3d(0.2, 0.0, 0.5)).find("inner"), std::string::npos);
+  EXPECT_NE(ws.check(Eigen::Vector3d(0.9, 0.0, 0.0)).find("height"), std::string::npos);
+}
+
+TEST(MotionSafety, ReplanThrottle) {
+  ReplanThrottle th(0.01, 0.2);
+  const Eigen::Vector3d g(1, 0, 1);
+  EXPECT_TRUE(th.shouldReplan(0.0, g));
+  th.planned(0.0, g);
+  EXPECT_FALSE(th.shouldReplan(0.5, g + Eigen::Vector3d(0.005, 0, 0)));  // moved too little
+  EXPECT_FALSE(th.shouldReplan(0.1, g + Eigen::Vector3d(0.05, 0, 0)));   // too soon
+  EXPECT_TRUE(th.shouldReplan(0.25, g + Eigen::Vector3d(0.05, 0, 0)));
+}
+
+TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
+  OfflinePlanRequest req;
+  req.typical_path = kDataDir + "/thinning_approach.csv";
+  req.start_m = parseVector3("0.5,0,1.0");
+  req.goal_m = parseVector3("0.9,0.1,1.5");
+  req.tau_s = 2.0;
+  req.dt_s = 0.01;
+  req.out_path = tempPath("traj.csv");
+  req.workspace = Workspace{};
+  const PlanResult res = planOffline(req);
+  ASSERT_TRUE(res.ok) << res.reason;
+  std::ifstream in(req.out_path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,x,y,z,vx,vy,vz");
+  std::size_t lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, res.trajectory.waypoints.size());
+  std::filesystem::remove(req.out_path);
+
+  req.goal_m = Eigen::Vector3d(4, 0, 1);
+  EXPECT_NE(planOffline(req).reason.find("workspace"), std::string::npos);
+  req.goal_m = Eigen::Vector3d(0.9, 0.1, 1.5);
+  req.typical_path = "/nonexistent.csv";
+  EXPECT_NE(planOffline(req).reason.find("/nonexistent.csv"), std::string::npos);
+  EXPECT_THROW(parseVector3("1,2"), std::invalid_argument);
+  EXPECT_THROW(parseVector3("1,2,x"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace datethin::motion
