@@ -4,6 +4,17 @@
 
 namespace datethin::motion {
 
+Eigen::Matrix3d directionFrame(const Eigen::Vector3d& unit_direction) {
+  Eigen::Vector3d ref = Eigen::Vector3d::UnitZ();
+  if (unit_direction.cross(ref).norm() < 1e-6) ref = Eigen::Vector3d::UnitX();  // vertical motion
+  const Eigen::Vector3d e2 = ref.cross(unit_direction).normalized();
+  Eigen::Matrix3d f;
+  f.col(0) = unit_direction;
+  f.col(1) = e2;
+  f.col(2) = unit_direction.cross(e2);
+  return f;
+}
+
 Similarity similarityFor(const Eigen::Vector3d& demo_start_m, const Eigen::Vector3d& demo_goal_m,
                          const Eigen::Vector3d& new_start_m, const Eigen::Vector3d& new_goal_m) {
   Similarity sim;
@@ -21,17 +32,9 @@ Similarity similarityFor(const Eigen::Vector3d& demo_start_m, const Eigen::Vecto
     return sim;
   }
   sim.scale = n_new / n_demo;
-  const Eigen::Vector3d a = d_demo / n_demo;
-  const Eigen::Vector3d b = d_new / n_new;
-  const double c = a.dot(b);
-  if (c < -1.0 + 1e-12) {
-    // Antiparallel: FromTwoVectors picks an arbitrary axis; choose a reproducible one.
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(a);
-    if (axis.norm() < 1e-6) axis = Eigen::Vector3d::UnitX().cross(a);
-    sim.rotation = Eigen::AngleAxisd(M_PI, axis.normalized()).toRotationMatrix();
-  } else {
-    sim.rotation = Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
-  }
+  // Frames built from the direction and world up compose exactly (R_ac = R_bc R_ab), unlike the
+  // minimal rotation, whose roll about the direction depends on the path taken.
+  sim.rotation = directionFrame(d_new / n_new) * directionFrame(d_demo / n_demo).transpose();
   return sim;
 }
 

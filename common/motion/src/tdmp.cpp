@@ -1,5 +1,6 @@
 #include "datethin/motion/tdmp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -51,25 +52,34 @@ PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
   // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the request's.
   result.dmp = Dmp::fit(config_, path, demo_dt_s_);
   const int n_steps = static_cast<int>(std::lround((r.tau_s + r.settle_s) / r.dt_s));
-  const std::vector<DmpState> states = rollout(result.dmp, r.start_m, r.goal_m, r.tau_s, r.dt_s, n_steps, r.start_velocity_mps);
+  // Integrate at (about) the fit's normalised step dt/tau, so the rollout inherits the fit's
+  // integrator consistency; output every `substeps` internal steps.
+  const double fit_step = r.tau_s * demo_dt_s_ / typical_.duration_s();
+  const int substeps = std::max(1, static_cast<int>(std::lround(r.dt_s / fit_step)));
+  const double h = r.dt_s / substeps;
   Trajectory& t = result.trajectory;
   t.dt_s = r.dt_s;
   t.tau_s = r.tau_s;
   t.start_m = r.start_m;
   t.goal_m = r.goal_m;
   t.dmp_config = config_;
-  t.waypoints.reserve(states.size());
+  t.waypoints.reserve(static_cast<std::size_t>(n_steps) + 1);
   const Eigen::Quaterniond q = r.tool_orientation.normalized();
-  for (std::size_t k = 0; k < states.size(); ++k) {
+  DmpRunner runner(result.dmp, r.start_m, r.goal_m, r.tau_s, r.start_velocity_mps);
+  for (int k = 0; k <= n_steps; ++k) {
+    if (k > 0) {
+      for (int s = 0; s < substeps; ++s) runner.step(h);
+    }
     Waypoint w;
     w.time_s = static_cast<double>(k) * r.dt_s;
-    w.position_m = states[k].position_m;
-    w.velocity_mps = states[k].velocity_mps;
-    w.acceleration_mps2 = states[k].acceleration_mps2;
+    w.position_m = runner.state().position_m;
+    w.velocity_mps = runner.state().velocity_mps;
+    w.acceleration_mps2 = runner.state().acceleration_mps2;
     w.tool_orientation = q;
     if (!w.position_m.allFinite()) { result.reason = "rollout produced a non-finite position"; return result; }
     t.waypoints.push_back(w);
   }
+  if (t.waypoints.size() > 1) t.waypoints.front().acceleration_mps2 = t.waypoints[1].acceleration_mps2;
   result.ok = true;
   return result;
 }

@@ -130,7 +130,7 @@ TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
   ASSERT_TRUE(ra.ok && rb.ok);
   const Similarity sim = similarityFor(a.start_m, a.goal_m, b.start_m, b.goal_m);
   for (std::size_t k = 0; k < ra.trajectory.waypoints.size(); ++k) {
-    ASSERT_LT((sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m).norm(), 1e-6);  // exact up to the fit's round-off
+    ASSERT_LT((sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m).norm(), 1e-9);
   }
   EXPECT_LT((rb.trajectory.waypoints.back().position_m - b.goal_m).norm(), 1e-4);
 }
