@@ -38,9 +38,9 @@ struct KeepOut {
 
 /// Reachable workspace: a spherical shell around the shoulder (L axis) plus height bounds, base frame.
 struct Workspace {
-  Eigen::Vector3d shoulder_m{0.15, 0.0, 0.45};
+  Eigen::Vector3d shoulder_m{0.0, 0.0, 0.45};  // on the S axis at the L-axis height (HP6 defaults)
   double min_radius_m = 0.25;
-  double max_radius_m = 1.35;
+  double max_radius_m = 1.45;  // 0.15 + 0.57 + |(0.155, 0.635)| + 0.095 = 1.47 m, less a margin
   double min_height_m = 0.05;
   double max_height_m = 2.2;
   /// Empty string when inside; otherwise the reason (with the value and the bound).

@@ -1,0 +1,203 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "datethin/robot/arm_follower.hpp"
+#include "datethin/robot/cut_score.hpp"
+
+namespace datethin::robot {
+namespace {
+
+motion::Trajectory lineTrajectory(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double duration_s,
+                                  double dt_s = 0.01) {
+  motion::Trajectory t;
+  t.dt_s = dt_s;
+  t.tau_s = duration_s;
+  t.start_m = a;
+  t.goal_m = b;
+  const int n = static_cast<int>(duration_s / dt_s);
+  for (int k = 0; k <= n; ++k) {
+    const double u = static_cast<double>(k) / n;
+    const double s = 10 * u * u * u - 15 * u * u * u * u + 6 * u * u * u * u * u;
+    motion::Waypoint w;
+    w.time_s = k * dt_s;
+    w.position_m = a + s * (b - a);
+    t.waypoints.push_back(w);
+  }
+  return t;
+}
+
+struct Fixture : ::testing::Test {
+  Hp6Kinematics kin;
+  FollowerConfig cfg;
+  Eigen::Vector3d home_tool = kin.forward(kin.home()).translation();
+  ArmFollower arm{kin, cfg, kin.home()};
+  double now_s = 0.0;
+
+  std::vector<TaskResult> run(int periods) {
+    std::vector<TaskResult> out;
+    for (int i = 0; i < periods; ++i) {
+      now_s += cfg.control_period_s;
+      if (auto r = arm.step(now_s)) out.push_back(*r);
+    }
+    return out;
+  }
+};
+
+using RobotFollower = Fixture;
+
+TEST_F(RobotFollower, FollowsTrajectoryToGoalWithinLimits) {
+  const Eigen::Vector3d goal = home_tool + Eigen::Vector3d(0.1, 0.15, 0.2);
+  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, goal, 1.5)}));
+  std::vector<TaskResult> results;
+  const JointVector vmax = kin.config().speed_limit_radps;
+  for (int i = 0; i < 1000 && results.empty(); ++i) {
+    now_s += cfg.control_period_s;
+    if (auto r = arm.step(now_s)) results.push_back(*r);
+    const ArmStatus s = arm.status();
+    ASSERT_TRUE(kin.config().joint_limits.contains(s.joint_position_rad));
+    ASSERT_TRUE((s.joint_velocity_radps.cwiseAbs().array() <= vmax.array() * (1 + 1e-9)).all());
+  }
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].status, TaskStatus::kDone) << results[0].reason;
+  EXPECT_LT(results[0].movement_error_m, cfg.goal_tolerance_m);
+  EXPECT_LT(results[0].max_tracking_error_m, 0.005);
+  EXPECT_EQ(arm.status().mode, ArmMode::kIdle);
+}
+
+TEST_F(RobotFollower, HoldFreezesTheArmAndResumeCompletes) {
+  const Eigen::Vector3d goal = home_tool + Eigen::Vector3d(0.0, 0.2, 0.1);
+  ASSERT_TRUE(arm.submit({7, 1, lineTrajectory(home_tool, goal, 1.0)}));
+  run(100);
+  arm.hold();
+  run(1);  // honoured within one control period
+  const JointVector frozen = arm.status().joint_position_rad;
+  EXPECT_EQ(arm.status().mode, ArmMode::kHolding);
+  EXPECT_TRUE(run(500).empty());
+  EXPECT_TRUE(arm.status().joint_position_rad == frozen);
+  EXPECT_TRUE(arm.status().joint_velocity_radps.isZero());
+  EXPECT_EQ(arm.status().active_task_id.value_or(0), 7u);
+  arm.resume();
+  const auto results = run(1000);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].status, TaskStatus::kDone);
+  EXPECT_NEAR(results[0].elapsed_s, 1.0, 0.1);  // the held time is not counted
+}
+
+TEST_F(RobotFollower, QueuedTasksRunInOrder) {
+  const Eigen::Vector3d a = home_tool + Eigen::Vector3d(0.1, 0.0, 0.0);
+  const Eigen::Vector3d b = home_tool + Eigen::Vector3d(0.1, 0.1, 0.1);
+  const Eigen::Vector3d c = home_tool + Eigen::Vector3d(0.0, -0.1, 0.05);
+  ASSERT_TRUE(arm.submit({30, 1, lineTrajectory(home_tool, a, 0.5)}));
+  ASSERT_TRUE(arm.submit({10, 1, lineTrajectory(a, b, 0.5)}));
+  ASSERT_TRUE(arm.submit({20, 1, lineTrajectory(b, c, 0.5)}));
+  EXPECT_EQ(arm.status().queue_length, 3u);
+  run(1);
+  EXPECT_EQ(arm.status().queue_length, 2u);
+  EXPECT_EQ(arm.status().active_task_id.value_or(0), 30u);
+  const auto results = run(2000);
+  ASSERT_EQ(results.size(), 3u);
+  EXPECT_EQ(results[0].task_id, 30u);
+  EXPECT_EQ(results[1].task_id, 10u);
+  EXPECT_EQ(results[2].task_id, 20u);
+  for (const TaskResult& r : results) EXPECT_EQ(r.status, TaskStatus::kDone) << r.reason;
+}
+
+TEST_F(RobotFollower, RevisionsReplaceAndStaleOnesAreRefused) {
+  const Eigen::Vector3d a = home_tool + Eigen::Vector3d(0.1, 0.0, 0.0);
+  ASSERT_TRUE(arm.submit({1, 2, lineTrajectory(home_tool, a, 0.5)}));
+  EXPECT_FALSE(arm.submit({1, 2, lineTrajectory(home_tool, a, 0.5)}));
+  EXPECT_FALSE(arm.submit({1, 1, lineTrajectory(home_tool, a, 0.5)}));
+  EXPECT_FALSE(arm.submit({2, 1, motion::Trajectory{}}));  // empty
+  run(50);
+  const Eigen::Vector3d now_tool = arm.status().tool_pose.translation();
+  const Eigen::Vector3d b = home_tool + Eigen::Vector3d(0.05, 0.1, 0.0);
+  ASSERT_TRUE(arm.submit({1, 3, lineTrajectory(now_tool, b, 0.5)}));
+  const auto results = run(1000);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].revision, 3u);
+  EXPECT_LT((results[0].final_tool_position_m - b).norm(), cfg.goal_tolerance_m);
+}
+
+TEST_F(RobotFollower, EmergencyStopLatches) {
+  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(arm.submit({2, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  run(20);
+  const auto r = arm.emergencyStop("operator");
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, TaskStatus::kFailed);
+  EXPECT_NE(r->reason.find("emergency stop"), std::string::npos);
+  EXPECT_EQ(arm.status().mode, ArmMode::kEmergencyStopped);
+  EXPECT_EQ(arm.status().queue_length, 0u);
+  const JointVector q = arm.status().joint_position_rad;
+  EXPECT_FALSE(arm.submit({3, 1, lineTrajectory(home_tool, home_tool, 0.1)}));
+  arm.resume();  // resume does not clear an e-stop
+  run(100);
+  EXPECT_TRUE(arm.status().joint_position_rad == q);
+  arm.resetEmergencyStop();
+  EXPECT_TRUE(arm.submit({3, 1, lineTrajectory(arm.status().tool_pose.translation(), home_tool, 0.3)}));
+  EXPECT_EQ(run(1000).size(), 1u);
+}
+
+TEST_F(RobotFollower, HoldsByItselfWhenTheSourceGoesSilent) {
+  FollowerConfig c = cfg;
+  c.source_timeout_s = 0.1;
+  ArmFollower silent_arm(kin, c, kin.home());
+  ASSERT_TRUE(silent_arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0, 0.2, 0), 1.0)}));
+  double t = 0.0;
+  silent_arm.noteSourceAlive(t);
+  for (int i = 0; i < 20; ++i) silent_arm.step(t += c.control_period_s);
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::kRunning);
+  for (int i = 0; i < 30; ++i) silent_arm.step(t += c.control_period_s);  // 0.2 s since the last sign of life
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::kHolding);
+  EXPECT_TRUE(silent_arm.status().source_silent);
+  silent_arm.noteSourceAlive(t);
+  silent_arm.step(t += c.control_period_s);
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::kRunning);
+}
+
+TEST_F(RobotFollower, UnreachableWaypointFailsTheTask) {
+  ASSERT_TRUE(arm.submit({5, 1, lineTrajectory(home_tool, Eigen::Vector3d(2.5, 0.0, 1.0), 1.0)}));
+  const auto results = run(1000);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].status, TaskStatus::kFailed);
+  EXPECT_NE(results[0].reason.find("unreachable"), std::string::npos);
+  EXPECT_TRUE(kin.config().joint_limits.contains(arm.status().joint_position_rad));
+}
+
+TEST_F(RobotFollower, CancelRemovesQueuedAndAbortsActive) {
+  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(arm.submit({2, 1, lineTrajectory(home_tool, home_tool, 0.5)}));
+  run(5);
+  EXPECT_FALSE(arm.cancel(2, "operator").has_value());
+  EXPECT_EQ(arm.status().queue_length, 0u);
+  const auto r = arm.cancel(1, "operator");
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, TaskStatus::kCancelled);
+  EXPECT_EQ(arm.status().mode, ArmMode::kIdle);
+}
+
+TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
+  CutGeometry g;
+  g.bundling_point_m = Eigen::Vector3d(1.0, 0.0, 1.5);
+  g.cut_direction = Eigen::Vector3d(0.0, 0.0, -2.0);  // hanging down, not normalised on purpose
+  g.true_remaining_length_m = 0.30;
+  g.target_fruitlets_left = 2;
+  g.bottom_cluster_fruitlets_m = {Eigen::Vector3d(1.0, 0.0, 1.40), Eigen::Vector3d(1.0, 0.05, 1.25),
+                                  Eigen::Vector3d(1.0, 0.0, 1.15), Eigen::Vector3d(1.0, 0.0, 1.00)};
+  const Eigen::Vector3d goal = cutGoal(g.bundling_point_m, g.cut_direction, 0.30);
+  EXPECT_LT((goal - Eigen::Vector3d(1.0, 0.0, 1.2)).norm(), 1e-12);
+  const CutScore s = scoreCut(goal + Eigen::Vector3d(0.003, 0.0, 0.004), goal, g);
+  EXPECT_NEAR(s.movement_error_m, 0.005, 1e-12);
+  EXPECT_NEAR(s.achieved_length_m, 0.296, 1e-12);
+  EXPECT_NEAR(s.length_error_m, -0.004, 1e-12);
+  EXPECT_EQ(s.fruitlets_left, 2);
+  EXPECT_EQ(s.fruitlet_error, 0);
+  const CutScore deep = scoreCut(Eigen::Vector3d(1.0, 0.0, 1.1), goal, g);
+  EXPECT_EQ(deep.fruitlets_left, 3);
+  EXPECT_EQ(deep.fruitlet_error, 1);
+  EXPECT_THROW(scoreCut(goal, goal, CutGeometry{{}, Eigen::Vector3d::Zero(), 0, {}, 0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace datethin::robot

@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "datethin/robot/hp6.hpp"
+
+namespace datethin::robot {
+namespace {
+
+JointVector randomJoints(const JointLimits& lim, std::mt19937_64& rng, double margin_rad = 0.0) {
+  JointVector q;
+  for (int i = 0; i < kJointCount; ++i) {
+    std::uniform_real_distribution<double> d(lim.lower_rad[i] + margin_rad, lim.upper_rad[i] - margin_rad);
+    q[i] = d(rng);
+  }
+  return q;
+}
+
+TEST(RobotHp6, HomeIsControllerZeroAndInsideLimits) {
+  const Hp6Kinematics k;
+  EXPECT_TRUE(k.config().joint_limits.contains(k.home()));
+  EXPECT_TRUE(k.toDh(k.home()).isApprox(hp6DhHome()));
+  // Read naively as controller angles, the DH home would violate B's range (documented reason for the offsets).
+  EXPECT_NE(k.config().joint_limits.firstViolation(hp6DhHome()).find("joint B"), std::string::npos);
+}
+
+TEST(RobotHp6, HomePoseGeometry) {
+  const Hp6Kinematics k;
+  const Eigen::Isometry3d home = k.forward(k.home());
+  // Upper arm vertical, forearm horizontal, flange pointing down (docs/robot.md).
+  EXPECT_LT((home.translation() - Eigen::Vector3d(0.15 + 0.635, 0.0, 0.45 + 0.57 + 0.155 - 0.095)).norm(), 1e-12);
+  EXPECT_LT((home.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+}
+
+TEST(RobotHp6, JacobianMatchesFiniteDifferences) {
+  const Hp6Kinematics k;
+  std::mt19937_64 rng(7);
+  for (int n = 0; n < 20; ++n) {
+    const JointVector q = randomJoints(k.config().joint_limits, rng, 0.01);
+    const Jacobian j = k.jacobian(q);
+    const double h = 1e-7;
+    for (int i = 0; i < kJointCount; ++i) {
+      JointVector qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      const Eigen::Vector3d dp = (k.forward(qp).translation() - k.forward(qm).translation()) / (2 * h);
+      EXPECT_LT((dp - j.block<3, 1>(0, i)).norm(), 1e-6);
+      const Eigen::AngleAxisd dr(k.forward(qp).linear() * k.forward(qm).linear().transpose());
+      EXPECT_LT((dr.angle() * dr.axis() / (2 * h) - j.block<3, 1>(3, i)).norm(), 1e-6);
+    }
+  }
+}
+
+TEST(RobotHp6, FkOfIkReproducesRandomReachableTargets) {
+  const Hp6Kinematics k;
+  std::mt19937_64 rng(42);
+  int solved = 0;
+  const int trials = 300;
+  for (int n = 0; n < trials; ++n) {
+    const Eigen::Vector3d target = k.forward(randomJoints(k.config().joint_limits, rng)).translation();
+    const IkResult r = k.solvePosition(target, k.home(), IkOptions{}, &rng);
+    if (!r.success) continue;
+    ++solved;
+    EXPECT_LT((k.forward(r.joint_position_rad).translation() - target).norm(), 1e-6);
+    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad)) << k.config().joint_limits.firstViolation(r.joint_position_rad);
+  }
+  EXPECT_GE(solved, trials * 97 / 100);
+}
+
+TEST(RobotHp6, FkOfIkReproducesRandomReachablePoses) {
+  const Hp6Kinematics k;
+  std::mt19937_64 rng(3);
+  int solved = 0;
+  const int trials = 200;
+  for (int n = 0; n < trials; ++n) {
+    const Eigen::Isometry3d target = k.forward(randomJoints(k.config().joint_limits, rng));
+    const IkResult r = k.solvePose(target, k.home(), IkOptions{}, &rng);
+    if (!r.success) continue;
+    ++solved;
+    const Eigen::Isometry3d got = k.forward(r.joint_position_rad);
+    EXPECT_LT((got.translation() - target.translation()).norm(), 1e-6);
+    EXPECT_LT(Eigen::AngleAxisd(got.linear() * target.linear().transpose()).angle(), 1e-5);
+    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad));
+  }
+  EXPECT_GE(solved, trials * 90 / 100);
+}
+
+TEST(RobotHp6, UnreachableTargetsAreRefused) {
+  const Hp6Kinematics k;
+  std::mt19937_64 rng(1);
+  for (const Eigen::Vector3d& t : {Eigen::Vector3d(2.0, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 3.0),
+                                   Eigen::Vector3d(-1.2, 1.2, 0.45)}) {
+    const IkResult r = k.solvePosition(t, k.home(), IkOptions{}, &rng);
+    EXPECT_FALSE(r.success) << t.transpose();
+    EXPECT_NE(r.reason.find("unreachable"), std::string::npos);
+    EXPECT_GT(r.position_error_m, 0.01);
+  }
+  const IkResult nan = k.solvePosition(Eigen::Vector3d(std::nan(""), 0, 0), k.home());
+  EXPECT_FALSE(nan.success);
+}
+
+TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
+  // Limits are enforced inside the solver: with S locked to [0, 10] deg a target behind the robot fails.
+  Hp6Config c;
+  c.joint_limits.lower_rad[0] = 0.0;
+  c.joint_limits.upper_rad[0] = 10.0 * M_PI / 180.0;
+  const Hp6Kinematics tight(c);
+  const Hp6Kinematics free_arm;
+  const Eigen::Vector3d behind(-0.7, -0.3, 0.9);
+  std::mt19937_64 rng(5);
+  EXPECT_TRUE(free_arm.solvePosition(behind, free_arm.home(), IkOptions{}, &rng).success);
+  const IkResult r = tight.solvePosition(behind, tight.home(), IkOptions{}, &rng);
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(tight.config().joint_limits.contains(r.joint_position_rad));
+}
+
+TEST(RobotHp6, DefaultLimitsAreTheDocumentedDegrees) {
+  const JointLimits l = hp6DefaultJointLimits();
+  const double d = M_PI / 180.0;
+  EXPECT_NEAR(l.lower_rad[1], -90 * d, 1e-12);
+  EXPECT_NEAR(l.upper_rad[2], 255 * d, 1e-12);
+  EXPECT_NEAR(l.lower_rad[4], -45 * d, 1e-12);
+  EXPECT_NEAR(l.upper_rad[5], 360 * d, 1e-12);
+  EXPECT_TRUE((hp6DefaultSpeedLimits().array() > 0.0).all());
+}
+
+}  // namespace
+}  // namespace datethin::robot
