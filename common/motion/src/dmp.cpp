@@ -12,7 +12,9 @@
 namespace datethin::motion {
 
 namespace {
-constexpr double kSkipExponent = 40.0;  // exp(-40) ~ 4e-18: below double resolution of the sum
+// Terms below 1e-12 of the largest are dropped: at most ~1e-10 relative change of the shape term
+// (far below the 1e-5 m reproduction target), and it cuts the early, heavy-tailed phase Gaussians.
+constexpr double kSkipExponent = 27.6;  // exp(-27.6) ~ 1e-12
 
 // Symplectic Euler update of the three transformation systems; shared by step() and by fit()'s inverse.
 inline double springForce(const DmpConfig& c, double goal, double y, double z) {
@@ -20,7 +22,7 @@ inline double springForce(const DmpConfig& c, double goal, double y, double z) {
 }
 }  // namespace
 
-BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) {
+BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) : alpha_x_(alpha_x) {
   if (!(overlap > 0.0 && overlap < 1.0)) throw std::invalid_argument("BasisSet: overlap must be in (0, 1)");
   if (basis_count < 2) throw std::invalid_argument("BasisSet: basis_count must be >= 2, got " + std::to_string(basis_count));
   centers_.resize(static_cast<std::size_t>(basis_count));
@@ -36,24 +38,41 @@ BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) {
   }
 }
 
-void BasisSet::activations(double canonical_phase, double* out) const noexcept {
-  const std::size_t n = centers_.size();
-  double min_e = 1e300;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d = canonical_phase - centers_[i];
-    const double e = widths_[i] * d * d;
-    out[i] = e;
-    min_e = std::min(min_e, e);
+BasisSet::Band BasisSet::activations(double canonical_phase, double* out) const noexcept {
+  const int n = size();
+  const auto e = [&](int i) {
+    const double d = canonical_phase - centers_[static_cast<std::size_t>(i)];
+    return widths_[static_cast<std::size_t>(i)] * d * d;
+  };
+  // Centres are equally spaced in time: the phase's own time gives the nearest centre directly,
+  // then a local descent (the exponent is unimodal in i) fixes rounding.
+  int m = n - 1;
+  if (canonical_phase > 0.0) {
+    const double t_rel = -std::log(canonical_phase) / alpha_x_;
+    m = static_cast<int>(std::lround(std::clamp(t_rel, 0.0, 1.0) * (n - 1)));
   }
+  double e_min = e(m);
+  while (m > 0 && e(m - 1) < e_min) e_min = e(--m);
+  while (m + 1 < n && e(m + 1) < e_min) e_min = e(++m);
+  int first = m;
+  int last = m + 1;
+  while (first > 0 && e(first - 1) - e_min <= kSkipExponent) --first;
+  while (last < n && e(last) - e_min <= kSkipExponent) ++last;
   double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double rel = out[i] - min_e;
-    const double v = rel > kSkipExponent ? 0.0 : std::exp(-rel);
+  for (int i = first; i < last; ++i) {
+    const double v = std::exp(e_min - e(i));
     out[i] = v;
     sum += v;
   }
-  const double k = canonical_phase / sum;  // sum >= 1 (the minimum term is exp(0))
-  for (std::size_t i = 0; i < n; ++i) out[i] *= k;
+  const double k = canonical_phase / sum;  // sum >= 1 (the largest term is exp(0))
+  for (int i = first; i < last; ++i) out[i] *= k;
+  return {first, last};
+}
+
+void BasisSet::activationsDense(double canonical_phase, double* out) const noexcept {
+  const Band b = activations(canonical_phase, out);
+  for (int i = 0; i < b.first; ++i) out[i] = 0.0;
+  for (int i = b.last; i < size(); ++i) out[i] = 0.0;
 }
 
 Dmp::Dmp(const DmpConfig& config, Weights weights, const Eigen::Vector3d& demo_start_m,
@@ -88,26 +107,30 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
 
   // Invert the integrator: z_{k+1} = tau (y_{k+1} - y_k) / dt, z_0 = 0 (demo at rest), then
   // F_k = tau (z_{k+1} - z_k) / dt - spring(y_k, z_k); shape target s_k = F_k / K + (g - y0) x_k.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> phi(nb, rows);  // column per sample
-  Eigen::Matrix<double, 3, Eigen::Dynamic> target(3, rows);
+  // Normal equations accumulated over each sample's active band only (the Gram matrix is banded).
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(nb, nb);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> rhs = Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(nb, 3);
+  double act[DmpRunner::kMaxBasis];
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   for (Eigen::Index k = 0; k < rows; ++k) {
     const auto ku = static_cast<std::size_t>(k);
     const double x = std::exp(-config.alpha_x * static_cast<double>(k) * dt_s / tau);
-    basis.activations(x, phi.col(k).data());
+    const BasisSet::Band band = basis.activations(x, act);
     const Eigen::Vector3d z_next = tau * (positions_m[ku + 1] - positions_m[ku]) / dt_s;
+    Eigen::Vector3d target;
     for (int a = 0; a < 3; ++a) {
       const double force = tau * (z_next[a] - z[a]) / dt_s - springForce(config, g[a], positions_m[ku][a], z[a]);
-      target(a, k) = force / k_spring + (g[a] - y0[a]) * x;
+      target[a] = force / k_spring + (g[a] - y0[a]) * x;
+    }
+    for (int i = band.first; i < band.last; ++i) {
+      for (int j = band.first; j <= i; ++j) gram(i, j) += act[i] * act[j];
+      rhs.row(i) += act[i] * target.transpose();
     }
     z = z_next;
   }
-  // Normal equations (N x N, SPD); a tiny ridge keeps it solvable when a basis sees almost no samples.
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(nb, nb);
-  gram.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+  // A tiny ridge keeps the system solvable when a basis function sees almost no samples.
   const double ridge = 1e-12 * gram.trace() / nb;
   gram.diagonal().array() += ridge;
-  const Eigen::Matrix<double, Eigen::Dynamic, 3> rhs = phi * target.transpose();
   Weights w = gram.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
   return Dmp(config, std::move(w), y0, g, tau);
 }
@@ -136,12 +159,16 @@ void DmpRunner::setGoal(const Eigen::Vector3d& goal_m) noexcept {
 
 void DmpRunner::step(double dt_s) noexcept {
   const DmpConfig& c = dmp_->config();
-  const int nb = c.basis_count;
   double act[kMaxBasis];
-  dmp_->basis().activations(state_.canonical_phase, act);
-  Eigen::Vector3d shape = Eigen::Vector3d::Zero();
+  const BasisSet::Band band = dmp_->basis().activations(state_.canonical_phase, act);
   const Dmp::Weights& w = dmp_->weights();
-  for (int i = 0; i < nb; ++i) shape += act[i] * w.row(i).transpose();
+  Eigen::Vector3d shape = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a) {
+    const double* col = w.col(a).data();
+    double acc = 0.0;
+    for (int i = band.first; i < band.last; ++i) acc += act[i] * col[i];
+    shape[a] = acc;
+  }
   const double k_spring = c.alpha_z * c.beta_z;
   const double x = state_.canonical_phase;
   const Eigen::Vector3d force = k_spring * (shape_transform_ * shape - (goal_m_ - start_m_) * x);

@@ -44,7 +44,7 @@ TEST(MotionBasis, ActivationsAreNormalisedAndScaledByPhase) {
   const BasisSet b(50, 25.0 / 3.0);
   double act[50];
   for (double x : {1.0, 0.5, 0.1, 1e-3, 1e-6, 0.0}) {
-    b.activations(x, act);
+    b.activationsDense(x, act);
     double sum = 0.0;
     for (double a : act) {
       EXPECT_GE(a, 0.0);

@@ -50,13 +50,23 @@ class BasisSet {
   const std::vector<double>& centers() const noexcept { return centers_; }
   const std::vector<double>& widths() const noexcept { return widths_; }
 
-  /// Writes x * psi_i(x) / sum psi into out[0..size). Log-sum-exp stabilised; terms below
-  /// exp(-40) of the largest are skipped (they cannot change a double sum). No allocation.
-  void activations(double canonical_phase, double* out) const noexcept;
+  /// Contiguous band [first, last) of basis functions whose weight is not negligible.
+  struct Band {
+    int first = 0;
+    int last = 0;
+  };
+
+  /// Writes x * psi_i(x) / sum psi into out[i] for i in the returned band (other entries untouched).
+  /// Stabilised by the largest term; terms below 1e-12 of it are dropped, so only the basis functions
+  /// near the phase (~13 of 50) cost an exp(). No allocation.
+  Band activations(double canonical_phase, double* out) const noexcept;
+  /// Same, dense: out[0..size) with zeros outside the band.
+  void activationsDense(double canonical_phase, double* out) const noexcept;
 
  private:
   std::vector<double> centers_;
   std::vector<double> widths_;  ///< h_i in exp(-h_i (x - c_i)^2)
+  double alpha_x_ = 1.0;
 };
 
 /// A learned DMP: weights in metres (shape space), plus the demo's start/goal/duration.

@@ -1,0 +1,7 @@
+if(NOT TARGET benchmark::benchmark)
+  message(STATUS "bench/motion: Google Benchmark not found, skipping bench_motion")
+  return()
+endif()
+add_executable(bench_motion bench_motion.cpp)
+target_link_libraries(bench_motion PRIVATE datethin::motion benchmark::benchmark datethin::warnings)
+target_compile_definitions(bench_motion PRIVATE DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")
