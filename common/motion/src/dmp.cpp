@@ -1,6 +1,7 @@
 #include "datethin/motion/dmp.hpp"
 
 #include <Eigen/Cholesky>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -180,6 +181,30 @@ void DmpRunner::step(double dt_s) noexcept {
   state_.acceleration_mps2 = zdot / tau_s_;
   state_.time_s += dt_s;
   state_.canonical_phase = std::exp(-c.alpha_x * state_.time_s / tau_s_);
+}
+
+std::string toJson(const Dmp& dmp) {
+  nlohmann::json j;
+  const DmpConfig& c = dmp.config();
+  j["formulation"] = "hoffmann2009";
+  j["integrator"] = "symplectic_euler";
+  j["phase"] = "analytic";
+  j["shape_scaling"] = c.shape_scaling == ShapeScaling::kSimilarity ? "similarity" : "none";
+  j["basis_count"] = c.basis_count;
+  j["alpha_z"] = c.alpha_z;
+  j["beta_z"] = c.beta_z;
+  j["alpha_x"] = c.alpha_x;
+  j["basis_overlap"] = c.basis_overlap;
+  j["centers"] = dmp.basis().centers();
+  j["widths"] = dmp.basis().widths();
+  nlohmann::json w = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < dmp.weights().rows(); ++i)
+    w.push_back({dmp.weights()(i, 0), dmp.weights()(i, 1), dmp.weights()(i, 2)});
+  j["weights_m"] = w;
+  j["demo_start_m"] = {dmp.demoStart().x(), dmp.demoStart().y(), dmp.demoStart().z()};
+  j["demo_goal_m"] = {dmp.demoGoal().x(), dmp.demoGoal().y(), dmp.demoGoal().z()};
+  j["demo_tau_s"] = dmp.demoTau();
+  return j.dump();
 }
 
 std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,

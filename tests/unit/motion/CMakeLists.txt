@@ -3,3 +3,6 @@ datethin_add_unit_test(test_motion_tdmp SOURCES test_tdmp.cpp LIBS datethin::mot
 target_compile_definitions(test_motion_tdmp PRIVATE
   DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data"
   DATETHIN_REFERENCE_DMP_PY="${CMAKE_CURRENT_SOURCE_DIR}/reference_dmp.py")
+datethin_add_unit_test(test_motion_reference SOURCES test_reference.cpp LIBS datethin::motion)
+target_compile_definitions(test_motion_reference PRIVATE
+  DATETHIN_REFERENCE_DMP_PY="${CMAKE_CURRENT_SOURCE_DIR}/reference_dmp.py")

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace datethin::motion {
@@ -130,6 +131,10 @@ class DmpRunner {
   Eigen::Matrix3d shape_transform_ = Eigen::Matrix3d::Identity();
   DmpState state_{};
 };
+
+/// Formulation, constants, basis, weights and demo data as JSON (formulation "hoffmann2009",
+/// integrator "symplectic_euler"): what a consumer needs to re-run the DMP independently.
+std::string toJson(const Dmp& dmp);
 
 /// Full rollout: n_steps steps of dt_s, the start state included (n_steps + 1 states).
 std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
