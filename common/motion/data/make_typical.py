@@ -29,8 +29,9 @@ def write(name, ctrl, duration, n):
             x, y, z = bezier(ctrl, min_jerk(u))
             f.write("%.9f,%.9f,%.9f,%.9f\n" % (duration * u, x, y, z))
 
-# Start below/in front of the bunch, rise 0.35 m, come in along +x (outward from the trunk is -x).
+# Start below/in front of the bunch, rise 0.3 m, come in along +x to a cut point 1.15 m from the
+# shoulder (inside the HP6 reach of about 1.3 m).
 write("thinning_approach.csv",
-      [(0.55, 0.00, 1.00), (0.55, 0.02, 1.35), (0.70, 0.12, 1.55), (0.95, 0.15, 1.55)], 2.0, 1000)
+      [(0.45, 0.00, 0.85), (0.45, 0.02, 1.15), (0.60, 0.10, 1.35), (0.85, 0.12, 1.35)], 2.0, 1000)
 write("throw.csv",
       [(0.30, 0.00, 0.10), (0.30, 0.00, 0.45), (0.55, 0.00, 0.40), (0.60, 0.00, 0.09)], 5.0, 1000)

@@ -159,7 +159,8 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m, const Eigen::Matr
     return best;
   }
   const JointLimits& lim = config_.joint_limits;
-  std::vector<JointVector> seeds{seed.allFinite() ? seed : home(), home()};
+  std::vector<JointVector> seeds{seed.allFinite() ? seed : home()};
+  if (o.try_home_seed) seeds.push_back(home());
   if (rng != nullptr) {
     for (int s = 0; s < o.random_seeds; ++s) {
       JointVector q;

@@ -201,3 +201,39 @@ TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
 
 }  // namespace
 }  // namespace datethin::robot
+
+#include "datethin/motion/tdmp.hpp"
+
+namespace datethin::robot {
+namespace {
+
+// The shipped typical trajectories, planned with their own start and goal, are executable by the arm.
+TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
+  const Hp6Kinematics kin;
+  std::mt19937_64 rng(11);
+  for (const char* name : {"thinning_approach.csv", "throw.csv"}) {
+    const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/" + name));
+    motion::PlanRequest r;
+    r.start_m = planner.typical().start();
+    r.goal_m = planner.typical().goal();
+    r.tau_s = planner.typical().duration_s();
+    r.dt_s = 0.01;
+    const motion::PlanResult plan = planner.plan(r);
+    ASSERT_TRUE(plan.ok) << plan.reason;
+    const IkResult start = kin.solvePosition(r.start_m, kin.home(), IkOptions{}, &rng);
+    ASSERT_TRUE(start.success) << name << ": " << start.reason;
+    FollowerConfig cfg;
+    ArmFollower arm(kin, cfg, start.joint_position_rad);
+    ASSERT_TRUE(arm.submit({1, 1, plan.trajectory}));
+    std::optional<TaskResult> result;
+    double t = 0.0;
+    for (int i = 0; i < 3000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
+    ASSERT_TRUE(result.has_value()) << name;
+    EXPECT_EQ(result->status, TaskStatus::kDone) << name << ": " << result->reason;
+    EXPECT_LT(result->movement_error_m, cfg.goal_tolerance_m) << name;
+    EXPECT_LT(result->max_tracking_error_m, 0.01) << name;
+  }
+}
+
+}  // namespace
+}  // namespace datethin::robot

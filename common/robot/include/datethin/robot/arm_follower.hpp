@@ -27,7 +27,8 @@ struct FollowerConfig {
   double settle_timeout_s = 1.0;       ///< after the trajectory's end, time allowed to reach the goal
   double source_timeout_s = 0.0;       ///< > 0: hold by itself when noteSourceAlive() is older than this
   bool track_orientation = false;      ///< IK on position + waypoint tool orientation
-  IkOptions ik{1e-6, 1e-5, 50, 0.01, 0.2, 0};
+  /// Tracking IK: seeded with the current joints only (no branch jumps), few iterations.
+  IkOptions ik{1e-6, 1e-5, 50, 0.01, 0.2, 0, false};
 };
 
 struct ArmTask {

@@ -64,6 +64,7 @@ struct IkOptions {
   double damping = 0.01;          ///< lambda in (J J^T + lambda^2 I)
   double max_step_rad = 0.2;      ///< per-iteration joint step bound
   int random_seeds = 8;           ///< extra seeds after the caller's seed and home
+  bool try_home_seed = true;      ///< false for tracking: never jump to another IK branch
 };
 
 struct IkResult {
