@@ -98,6 +98,8 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
   if (!(dt_s > 0.0)) throw std::invalid_argument("Dmp::fit: dt must be > 0");
   if (config.basis_count > DmpRunner::kMaxBasis || config.basis_count < 2)
     throw std::invalid_argument("Dmp::fit: basis_count out of range");
+  for (const Eigen::Vector3d& p : positions_m)
+    if (!p.allFinite()) throw std::invalid_argument("Dmp::fit: demo contains a non-finite position");
   const double tau = dt_s * static_cast<double>(n - 1);
   const Eigen::Vector3d y0 = positions_m.front();
   const Eigen::Vector3d g = positions_m.back();
@@ -140,6 +142,7 @@ DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen
                      const Eigen::Vector3d& initial_velocity_mps)
     : dmp_(&dmp), start_m_(start_m), goal_m_(goal_m), tau_s_(tau_s), z_(tau_s * initial_velocity_mps) {
   if (!(tau_s > 0.0)) throw std::invalid_argument("DmpRunner: tau must be > 0");
+  if (dmp.weights().rows() < 2) throw std::invalid_argument("DmpRunner: the Dmp has no fitted weights");
   state_.position_m = start_m;
   state_.velocity_mps = initial_velocity_mps;
   updateShapeTransform();

@@ -192,8 +192,13 @@ TEST(MotionDmp, StepDoesNotAllocate) {
 TEST(MotionDmp, RejectsBadInput) {
   EXPECT_THROW(Dmp::fit(DmpConfig{}, std::vector<Eigen::Vector3d>(2), 0.01), std::invalid_argument);
   EXPECT_THROW(Dmp::fit(DmpConfig{}, test::bumpDemo(10, kStart, kGoal), 0.0), std::invalid_argument);
+  auto bad = test::bumpDemo(10, kStart, kGoal);
+  bad[3].y() = std::nan("");
+  EXPECT_THROW(Dmp::fit(DmpConfig{}, bad, 0.01), std::invalid_argument);
   const Dmp dmp = fitDemo();
   EXPECT_THROW(DmpRunner(dmp, kStart, kGoal, 0.0), std::invalid_argument);
+  const Dmp empty;
+  EXPECT_THROW(DmpRunner(empty, kStart, kGoal, 1.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -100,6 +100,7 @@ class Dmp {
 };
 
 /// One execution of a Dmp towards a goal: owns the state, steps without allocating.
+/// Keeps a pointer to the Dmp, which must outlive the runner.
 class DmpRunner {
  public:
   static constexpr int kMaxBasis = 256;
