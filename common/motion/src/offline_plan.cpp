@@ -26,33 +26,46 @@ Eigen::Vector3d parseVector3(const std::string& text) {
   return v;
 }
 
+PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, const std::optional<Workspace>& workspace,
+                        const std::optional<KeepOut>& keep_out) {
+  PlanResult result;
+  if (workspace) {
+    const std::string why = workspace->check(request.goal_m);
+    if (!why.empty()) {
+      result.reason = "goal outside the workspace: " + why;
+      return result;
+    }
+  }
+  result = planner.plan(request);
+  if (!result.ok) return result;
+  if (workspace) {
+    const std::string why = workspace->checkTrajectory(result.trajectory);
+    if (!why.empty()) {
+      result.ok = false;
+      result.reason = "path leaves the workspace: " + why;
+      return result;
+    }
+  }
+  if (keep_out) {
+    if (const auto v = keep_out->firstViolation(result.trajectory)) {
+      result.ok = false;
+      result.reason = v->reason();
+    }
+  }
+  return result;
+}
+
 PlanResult planOffline(const OfflinePlanRequest& request) {
   PlanResult result;
   try {
-    if (request.workspace) {
-      const std::string why = request.workspace->check(request.goal_m);
-      if (!why.empty()) { result.reason = "goal outside the workspace: " + why; return result; }
-    }
     const TdmpPlanner planner(loadTypicalTrajectory(request.typical_path));
     PlanRequest r;
     r.start_m = request.start_m;
     r.goal_m = request.goal_m;
     r.tau_s = request.tau_s;
     r.dt_s = request.dt_s;
-    result = planner.plan(r);
-    if (!result.ok) return result;
-    if (request.workspace) {
-      const std::string why = request.workspace->checkTrajectory(result.trajectory);
-      if (!why.empty()) { result.ok = false; result.reason = "path leaves the workspace: " + why; return result; }
-    }
-    if (request.keep_out) {
-      if (const auto v = request.keep_out->firstViolation(result.trajectory)) {
-        result.ok = false;
-        result.reason = v->reason();
-        return result;
-      }
-    }
-    if (!request.out_path.empty()) writeTrajectoryCsv(request.out_path, result.trajectory);
+    result = planAndCheck(planner, r, request.workspace, request.keep_out);
+    if (result.ok && !request.out_path.empty()) writeTrajectoryCsv(request.out_path, result.trajectory);
   } catch (const std::exception& e) {
     result.ok = false;
     result.reason = e.what();

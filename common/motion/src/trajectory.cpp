@@ -25,6 +25,20 @@ Waypoint Trajectory::sample(double time_s) const {
   return w;
 }
 
+std::size_t peakSpeedIndex(const Trajectory& trajectory) {
+  if (trajectory.waypoints.empty()) throw std::logic_error("peakSpeedIndex on an empty trajectory");
+  std::size_t best = 0;
+  double best_speed = -1.0;
+  for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
+    const double v = trajectory.waypoints[i].velocity_mps.norm();
+    if (v > best_speed) {
+      best_speed = v;
+      best = i;
+    }
+  }
+  return best;
+}
+
 void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot open for writing");

@@ -243,6 +243,44 @@ TEST(MotionSafety, ReplanThrottle) {
   EXPECT_TRUE(th.shouldReplan(0.25, g + Eigen::Vector3d(0.05, 0, 0)));
 }
 
+TEST(MotionOfflinePlan, PlanAndCheckRefusesWithReasons) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  PlanRequest r;
+  r.start_m = planner.typical().start();
+  r.goal_m = planner.typical().goal();
+  r.tau_s = 2.0;
+  r.dt_s = 0.01;
+  EXPECT_TRUE(planAndCheck(planner, r, Workspace{}, KeepOut{}).ok);
+  KeepOut ko;
+  const Eigen::Vector3d mid = planner.typical().position_m[500];
+  ko.volumes.push_back({mid, mid + Eigen::Vector3d(0, 0, 0.1), 0.05, "rachis"});
+  const PlanResult refused = planAndCheck(planner, r, Workspace{}, ko);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.reason.find("rachis"), std::string::npos);
+  Workspace small;
+  small.max_radius_m = 0.9;
+  const PlanResult out = planAndCheck(planner, r, small, std::nullopt);
+  EXPECT_FALSE(out.ok);
+  EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos);
+}
+
+TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
+  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/throw.csv"));
+  PlanRequest r;
+  r.start_m = planner.typical().start();
+  r.goal_m = planner.typical().goal();
+  r.tau_s = 5.0;
+  r.dt_s = 0.01;
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.ok);
+  const std::size_t i = peakSpeedIndex(res.trajectory);
+  const double t = res.trajectory.waypoints[i].time_s;
+  EXPECT_GT(t, 1.0);
+  EXPECT_LT(t, 4.0);
+  for (const Waypoint& w : res.trajectory.waypoints)
+    EXPECT_LE(w.velocity_mps.norm(), res.trajectory.waypoints[i].velocity_mps.norm());
+}
+
 TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
   OfflinePlanRequest req;
   req.typical_path = kDataDir + "/thinning_approach.csv";

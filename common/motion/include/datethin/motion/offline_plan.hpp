@@ -21,6 +21,12 @@ struct OfflinePlanRequest {
   std::optional<KeepOut> keep_out;    ///< checked when set
 };
 
+/// Plans, then applies the checks the planner service must apply: goal inside the workspace before
+/// planning, every waypoint inside it after, and no waypoint in the keep-out volume. ok=false with the
+/// reason otherwise.
+PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, const std::optional<Workspace>& workspace,
+                        const std::optional<KeepOut>& keep_out);
+
 /// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the problem.
 PlanResult planOffline(const OfflinePlanRequest& request);
 

@@ -34,6 +34,10 @@ struct Trajectory {
   Waypoint sample(double time_s) const;
 };
 
+/// Index of the waypoint with the highest tool speed (the throw's release point, DESIGN 4.0).
+/// Precondition: !trajectory.empty().
+std::size_t peakSpeedIndex(const Trajectory& trajectory);
+
 /// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on failure.
 void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
 
