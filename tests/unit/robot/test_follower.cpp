@@ -65,6 +65,25 @@ TEST_F(RobotFollower, FollowsTrajectoryToGoalWithinLimits) {
   EXPECT_EQ(arm.status().mode, ArmMode::kIdle);
 }
 
+TEST_F(RobotFollower, TracksToolOrientationWhenAsked) {
+  FollowerConfig c = cfg;
+  c.track_orientation = true;
+  ArmFollower oriented(kin, c, kin.home());
+  // Tool pitched 20 deg away from straight down, held along the whole path.
+  const Eigen::Quaterniond tool(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitY()) *
+                                Eigen::Quaterniond(kin.forward(kin.home()).linear()));
+  motion::Trajectory t = lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.05, 0.1, 0.1), 1.0);
+  for (motion::Waypoint& w : t.waypoints) w.tool_orientation = tool;
+  ASSERT_TRUE(oriented.submit({1, 1, t}));
+  std::optional<TaskResult> r;
+  double now = 0.0;
+  for (int i = 0; i < 1000 && !r; ++i) r = oriented.step(now += c.control_period_s);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, TaskStatus::kDone) << r->reason;
+  const Eigen::Quaterniond got(oriented.status().tool_pose.linear());
+  EXPECT_LT(got.angularDistance(tool), 1e-3);
+}
+
 TEST_F(RobotFollower, HoldFreezesTheArmAndResumeCompletes) {
   const Eigen::Vector3d goal = home_tool + Eigen::Vector3d(0.0, 0.2, 0.1);
   ASSERT_TRUE(arm.submit({7, 1, lineTrajectory(home_tool, goal, 1.0)}));
