@@ -1,0 +1,379 @@
+#include "datethin/learning/mlp.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace datethin::learning {
+namespace {
+
+using MatrixMap = Eigen::Map<Eigen::MatrixXf>;
+using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
+using VectorMap = Eigen::Map<Eigen::VectorXf>;
+using ConstVectorMap = Eigen::Map<const Eigen::VectorXf>;
+
+Eigen::MatrixXf gather_columns(const Eigen::MatrixXf& rows, const std::vector<Eigen::Index>& indices) {
+  Eigen::MatrixXf columns(rows.cols(), static_cast<Eigen::Index>(indices.size()));
+  for (std::size_t i = 0; i < indices.size(); ++i) columns.col(static_cast<Eigen::Index>(i)) = rows.row(indices[i]).transpose();
+  return columns;
+}
+
+}  // namespace
+
+std::vector<int> MlpArchitecture::layer_sizes() const {
+  std::vector<int> sizes;
+  sizes.reserve(static_cast<std::size_t>(hidden_layers) + 2U);
+  sizes.push_back(inputs);
+  for (int i = 0; i < hidden_layers; ++i) sizes.push_back(neurons);
+  sizes.push_back(outputs);
+  return sizes;
+}
+
+std::size_t MlpArchitecture::parameter_count() const {
+  const auto sizes = layer_sizes();
+  std::size_t count = 0;
+  for (std::size_t l = 1; l < sizes.size(); ++l)
+    count += static_cast<std::size_t>(sizes[l]) * static_cast<std::size_t>(sizes[l - 1] + 1);
+  return count;
+}
+
+void MlpArchitecture::validate() const {
+  if (inputs <= 0 || outputs <= 0 || hidden_layers <= 0 || neurons <= 0)
+    throw std::invalid_argument("MLP architecture needs positive sizes (inputs " + std::to_string(inputs) +
+                                ", outputs " + std::to_string(outputs) + ", hidden layers " +
+                                std::to_string(hidden_layers) + ", neurons " + std::to_string(neurons) + ")");
+}
+
+void Mlp::build_offsets() {
+  architecture_.validate();
+  sizes_ = architecture_.layer_sizes();
+  offsets_.clear();
+  std::size_t offset = 0;
+  for (std::size_t l = 1; l < sizes_.size(); ++l) {
+    offsets_.push_back(offset);
+    offset += static_cast<std::size_t>(sizes_[l]) * static_cast<std::size_t>(sizes_[l - 1] + 1);
+  }
+}
+
+Mlp::Mlp(const MlpArchitecture& architecture, Initialisation initialisation, Rng& rng) : architecture_(architecture) {
+  build_offsets();
+  parameters_.assign(architecture_.parameter_count(), 0.0F);  // biases stay zero
+  for (std::size_t l = 1; l < sizes_.size(); ++l) {
+    const auto fan_in = static_cast<float>(sizes_[l - 1]);
+    const auto fan_out = static_cast<float>(sizes_[l]);
+    const float limit = initialisation == Initialisation::glorot_uniform ? std::sqrt(6.0F / (fan_in + fan_out))
+                                                                          : std::sqrt(6.0F / fan_in);
+    const std::size_t count = static_cast<std::size_t>(sizes_[l]) * static_cast<std::size_t>(sizes_[l - 1]);
+    float* w = parameters_.data() + offsets_[l - 1];
+    for (std::size_t i = 0; i < count; ++i) w[i] = rng.uniform_float(-limit, limit);
+  }
+}
+
+Mlp::Mlp(const MlpArchitecture& architecture, std::vector<float> parameters)
+    : architecture_(architecture), parameters_(std::move(parameters)) {
+  build_offsets();
+  if (parameters_.size() != architecture_.parameter_count())
+    throw std::invalid_argument("MLP parameters: expected " + std::to_string(architecture_.parameter_count()) +
+                                " floats, got " + std::to_string(parameters_.size()));
+}
+
+void Mlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const {
+  if (x.size() != architecture_.inputs || y.size() != architecture_.outputs)
+    throw std::invalid_argument("Mlp::forward: input or output size mismatch");
+  const Eigen::Index width = architecture_.neurons;
+  if (workspace.ping.size() < width) workspace.ping.resize(width);
+  if (workspace.pong.size() < width) workspace.pong.resize(width);
+  const std::size_t layers = sizes_.size() - 1;
+  Eigen::VectorXf* in = &workspace.ping;
+  Eigen::VectorXf* out = &workspace.pong;
+  for (std::size_t l = 0; l < layers; ++l) {
+    const Eigen::Index n_in = sizes_[l];
+    const Eigen::Index n_out = sizes_[l + 1];
+    const float* p = parameters_.data() + offsets_[l];
+    const ConstMatrixMap w(p, n_out, n_in);
+    const ConstVectorMap b(p + n_out * n_in, n_out);
+    if (l + 1 == layers) {
+      if (l == 0) y.noalias() = w * x + b;
+      else y.noalias() = w * in->head(n_in) + b;
+    } else {
+      auto o = out->head(n_out);
+      if (l == 0) o.noalias() = w * x;
+      else o.noalias() = w * in->head(n_in);
+      o = (o + b).cwiseMax(0.0F);
+      std::swap(in, out);
+    }
+  }
+}
+
+Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
+  if (columns.rows() != architecture_.inputs) throw std::invalid_argument("Mlp::forward: input size mismatch");
+  Eigen::MatrixXf a = columns;
+  const std::size_t layers = sizes_.size() - 1;
+  for (std::size_t l = 0; l < layers; ++l) {
+    const Eigen::Index n_in = sizes_[l];
+    const Eigen::Index n_out = sizes_[l + 1];
+    const float* p = parameters_.data() + offsets_[l];
+    const ConstMatrixMap w(p, n_out, n_in);
+    const ConstVectorMap b(p + n_out * n_in, n_out);
+    Eigen::MatrixXf z = w * a;
+    z.colwise() += b;
+    if (l + 1 < layers) z = z.cwiseMax(0.0F);
+    a = std::move(z);
+  }
+  return a;
+}
+
+namespace {
+
+/// Everything one training run needs, allocated once: activations per layer, two delta buffers,
+/// the gradient and Adam's moments in the same flat layout as the parameters.
+class Trainer {
+ public:
+  Trainer(Mlp& network, const TrainingOptions& options)
+      : net_(network), options_(options), sizes_(network.architecture().layer_sizes()) {
+    const Eigen::Index batch = options.batch_size;
+    activations_.reserve(sizes_.size());
+    for (const int s : sizes_) activations_.emplace_back(s, batch);
+    const int widest = *std::max_element(sizes_.begin(), sizes_.end());
+    delta_a_.resize(widest, batch);
+    delta_b_.resize(widest, batch);
+    target_.resize(sizes_.back(), batch);
+    const std::size_t n = network.parameters().size();
+    gradient_.assign(n, 0.0F);
+    first_moment_.assign(n, 0.0F);
+    second_moment_.assign(n, 0.0F);
+    for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) offsets_.push_back(network.weight_offset(l));
+  }
+
+  /// Forward pass over the first `count` columns of activations_[0]; returns the sum of |error|.
+  float forward(Eigen::Index count) {
+    const std::size_t layers = sizes_.size() - 1;
+    const float* params = net_.parameters().data();
+    for (std::size_t l = 0; l < layers; ++l) {
+      const Eigen::Index n_in = sizes_[l];
+      const Eigen::Index n_out = sizes_[l + 1];
+      const ConstMatrixMap w(params + offsets_[l], n_out, n_in);
+      const ConstVectorMap b(params + offsets_[l] + static_cast<std::size_t>(n_out * n_in), n_out);
+      auto out = activations_[l + 1].leftCols(count);
+      out.noalias() = w * activations_[l].leftCols(count);
+      out.colwise() += b;
+      if (l + 1 < layers) out = out.cwiseMax(0.0F);
+    }
+    return (activations_.back().leftCols(count) - target_.leftCols(count)).cwiseAbs().sum();
+  }
+
+  /// Backward pass for the batch in the first `count` columns, then one Adam step.
+  void backward_and_step(Eigen::Index count) {
+    const std::size_t layers = sizes_.size() - 1;
+    const float* params = net_.parameters().data();
+    const Eigen::Index n_outputs = sizes_.back();
+    // d(mean |e|)/d y_hat = sign(e) / (batch * outputs); sign(0) = 0.
+    const float inv = 1.0F / static_cast<float>(count * n_outputs);
+    Eigen::MatrixXf* delta = &delta_a_;
+    Eigen::MatrixXf* next = &delta_b_;
+    {
+      const auto e = (activations_.back().leftCols(count) - target_.leftCols(count)).array();
+      delta->topLeftCorner(n_outputs, count) =
+          ((e > 0.0F).cast<float>() - (e < 0.0F).cast<float>()) * inv;
+    }
+    for (std::size_t l = layers; l-- > 0;) {
+      const Eigen::Index n_in = sizes_[l];
+      const Eigen::Index n_out = sizes_[l + 1];
+      const std::size_t off = offsets_[l];
+      const auto d = delta->topLeftCorner(n_out, count);
+      const auto a_in = activations_[l].leftCols(count);
+      MatrixMap gw(gradient_.data() + off, n_out, n_in);
+      VectorMap gb(gradient_.data() + off + static_cast<std::size_t>(n_out * n_in), n_out);
+      gw.noalias() = d * a_in.transpose();
+      gb = d.rowwise().sum();
+      if (l > 0) {
+        const ConstMatrixMap w(params + off, n_out, n_in);
+        auto dn = next->topLeftCorner(n_in, count);
+        dn.noalias() = w.transpose() * d;
+        // ReLU derivative: pass where the activation was positive.
+        dn = (a_in.array() > 0.0F).select(dn, 0.0F);
+        std::swap(delta, next);
+      }
+    }
+    adam_step();
+  }
+
+  void adam_step() {
+    ++step_;
+    const float b1 = options_.adam_beta1;
+    const float b2 = options_.adam_beta2;
+    const auto t = static_cast<double>(step_);
+    const auto c1 = static_cast<float>(1.0 / (1.0 - std::pow(static_cast<double>(b1), t)));
+    const auto c2 = static_cast<float>(1.0 / (1.0 - std::pow(static_cast<double>(b2), t)));
+    const float lr = options_.learning_rate;
+    const float eps = options_.adam_epsilon;
+    const auto n = static_cast<Eigen::Index>(gradient_.size());
+    VectorMap w(net_.mutable_parameters().data(), n);
+    const VectorMap g(gradient_.data(), n);
+    VectorMap m(first_moment_.data(), n);
+    VectorMap v(second_moment_.data(), n);
+    m = b1 * m + (1.0F - b1) * g;
+    v = b2 * v + (1.0F - b2) * g.cwiseAbs2();
+    w.array() -= lr * (m.array() * c1) / ((v.array() * c2).sqrt() + eps);
+  }
+
+  Eigen::MatrixXf& input() { return activations_.front(); }
+  Eigen::MatrixXf& target() { return target_; }
+
+ private:
+  Mlp& net_;
+  TrainingOptions options_;
+  std::vector<int> sizes_;
+  std::vector<std::size_t> offsets_;
+  std::vector<Eigen::MatrixXf> activations_;
+  Eigen::MatrixXf delta_a_, delta_b_, target_;
+  std::vector<float> gradient_, first_moment_, second_moment_;
+  long step_ = 0;
+};
+
+}  // namespace
+
+TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, const Eigen::MatrixXf& train_y,
+                              const Eigen::MatrixXf& validation_x, const Eigen::MatrixXf& validation_y,
+                              const TrainingOptions& options, Rng& rng, const EpochCallback& on_epoch) {
+  const auto& arch = network.architecture();
+  if (train_x.rows() != arch.inputs || train_y.rows() != arch.outputs || train_x.cols() != train_y.cols())
+    throw std::invalid_argument("train_network: training data does not match the architecture");
+  if (validation_x.cols() != validation_y.cols() ||
+      (validation_x.cols() > 0 && (validation_x.rows() != arch.inputs || validation_y.rows() != arch.outputs)))
+    throw std::invalid_argument("train_network: validation data does not match the architecture");
+  if (train_x.cols() == 0) throw std::invalid_argument("train_network: no training samples");
+  if (options.batch_size <= 0 || options.max_epochs <= 0 || options.learning_rate <= 0.0F)
+    throw std::invalid_argument("train_network: batch size, epochs and learning rate must be positive");
+
+  const auto start = std::chrono::steady_clock::now();
+  Trainer trainer(network, options);
+  const Eigen::Index n = train_x.cols();
+  const Eigen::Index batch = options.batch_size;
+  const Eigen::Index n_val = validation_x.cols();
+  const bool early_stopping = n_val > 0;
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+
+  TrainingHistory history;
+  history.best_validation_mae = std::numeric_limits<float>::infinity();
+  std::vector<float> best_parameters = network.parameters();
+  const auto outputs = static_cast<float>(arch.outputs);
+
+  for (int epoch = 1; epoch <= options.max_epochs; ++epoch) {
+    rng.shuffle(order);
+    float error_sum = 0.0F;
+    for (Eigen::Index first = 0; first < n; first += batch) {
+      const Eigen::Index count = std::min(batch, n - first);
+      for (Eigen::Index j = 0; j < count; ++j) {
+        const Eigen::Index src = order[static_cast<std::size_t>(first + j)];
+        trainer.input().col(j) = train_x.col(src);
+        trainer.target().col(j) = train_y.col(src);
+      }
+      error_sum += trainer.forward(count);
+      trainer.backward_and_step(count);
+    }
+    const float training_mae = error_sum / (static_cast<float>(n) * outputs);
+    history.training_mae.push_back(training_mae);
+    history.epochs_run = epoch;
+
+    float validation_mae = training_mae;
+    if (early_stopping) {
+      float sum = 0.0F;
+      for (Eigen::Index first = 0; first < n_val; first += batch) {
+        const Eigen::Index count = std::min(batch, n_val - first);
+        trainer.input().leftCols(count) = validation_x.middleCols(first, count);
+        trainer.target().leftCols(count) = validation_y.middleCols(first, count);
+        sum += trainer.forward(count);
+      }
+      validation_mae = sum / (static_cast<float>(n_val) * outputs);
+      history.validation_mae.push_back(validation_mae);
+      if (validation_mae < history.best_validation_mae) {
+        history.best_validation_mae = validation_mae;
+        history.best_epoch = epoch;
+        best_parameters = network.parameters();
+      }
+    } else {
+      history.best_epoch = epoch;
+      history.best_validation_mae = training_mae;
+    }
+    if (!std::isfinite(training_mae)) break;  // diverged: keep the best weights seen so far
+    if (on_epoch && !on_epoch(epoch, training_mae, validation_mae)) break;
+    if (early_stopping && epoch - history.best_epoch >= options.patience) {
+      history.stopped_early = true;
+      break;
+    }
+  }
+  if (early_stopping && history.best_epoch > 0) network.mutable_parameters() = std::move(best_parameters);
+  history.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return history;
+}
+
+Eigen::RowVectorXf MlpRegressor::predict(const Eigen::RowVectorXf& x) const {
+  const Eigen::VectorXf xn = input_scaler.transform(x).transpose();
+  Eigen::VectorXf yn(network.architecture().outputs);
+  MlpWorkspace workspace;
+  network.forward(xn, yn, workspace);
+  return output_scaler.inverse_transform(yn.transpose());
+}
+
+Eigen::MatrixXf MlpRegressor::predict(const Eigen::MatrixXf& rows) const {
+  const Eigen::MatrixXf xn = input_scaler.transform(rows).transpose();
+  return output_scaler.inverse_transform(network.forward(xn).transpose());
+}
+
+ValidationSplit split_for_validation(Eigen::Index samples, float validation_fraction, std::uint64_t seed) {
+  if (samples <= 0) throw std::invalid_argument("split_for_validation: no samples");
+  if (!(validation_fraction >= 0.0F && validation_fraction < 1.0F))
+    throw std::invalid_argument("split_for_validation: fraction must be in [0, 1)");
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(samples));
+  for (Eigen::Index i = 0; i < samples; ++i) order[static_cast<std::size_t>(i)] = i;
+  Rng rng(seed);
+  rng.shuffle(order);
+  auto n_val = static_cast<std::size_t>(std::lround(static_cast<double>(validation_fraction) * static_cast<double>(samples)));
+  n_val = std::min(n_val, order.size() - 1U);
+  ValidationSplit split;
+  split.validation.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n_val));
+  split.training.assign(order.begin() + static_cast<std::ptrdiff_t>(n_val), order.end());
+  // Sorted, so the split is a set: the epoch shuffle alone decides the visiting order.
+  std::sort(split.validation.begin(), split.validation.end());
+  std::sort(split.training.begin(), split.training.end());
+  return split;
+}
+
+MlpTrainingResult train_mlp(const Dataset& train, const ValidationSplit& split, const Hyperparameters& hyperparameters,
+                            const TrainingOptions& options, std::uint64_t init_seed, const EpochCallback& on_epoch) {
+  if (train.size() == 0) throw std::invalid_argument("train_mlp: empty training set");
+  MlpRegressor model;
+  // Fitted on the training data only: whatever is used for testing never reaches this function.
+  model.input_scaler = MinMaxScaler::fit(train.inputs);
+  model.output_scaler = MinMaxScaler::fit(train.outputs);
+  const MlpArchitecture arch{static_cast<int>(train.inputs.cols()), static_cast<int>(train.outputs.cols()),
+                             hyperparameters.hidden_layers, hyperparameters.neurons};
+  TrainingOptions opts = options;
+  opts.learning_rate = hyperparameters.learning_rate;
+  Rng rng(init_seed);
+  model.network = Mlp(arch, opts.initialisation, rng);
+  const Eigen::MatrixXf xn = model.input_scaler.transform(train.inputs);
+  const Eigen::MatrixXf yn = model.output_scaler.transform(train.outputs);
+  const Eigen::MatrixXf tx = gather_columns(xn, split.training);
+  const Eigen::MatrixXf ty = gather_columns(yn, split.training);
+  const Eigen::MatrixXf vx = gather_columns(xn, split.validation);
+  const Eigen::MatrixXf vy = gather_columns(yn, split.validation);
+  MlpTrainingResult result;
+  result.history = train_network(model.network, tx, ty, vx, vy, opts, rng, on_epoch);
+  result.model = std::move(model);
+  result.split = split;
+  return result;
+}
+
+MlpTrainingResult train_mlp(const Dataset& train, const Hyperparameters& hyperparameters,
+                            const TrainingOptions& options, std::uint64_t seed, const EpochCallback& on_epoch) {
+  const ValidationSplit split = split_for_validation(train.size(), options.validation_fraction, derive_seed(seed, 0xC0FFEEU));
+  return train_mlp(train, split, hyperparameters, options, seed, on_epoch);
+}
+
+}  // namespace datethin::learning
