@@ -10,8 +10,8 @@ add_library(datethin_learning
   src/kernel_regression.cpp
   src/metrics.cpp
   src/model_file.cpp
-  #src/pca.cpp
-  #src/lle.cpp
+  src/pca.cpp
+  src/lle.cpp
   #src/plot.cpp
 )
 add_library(datethin::learning ALIAS datethin_learning)
@@ -22,11 +22,14 @@ target_link_libraries(datethin_learning
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads datethin::warnings)
 target_include_directories(datethin_learning SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 if(DATETHIN_LEARNING_AVX2)
-  # Eigen is header-only: the kernels are compiled here, so these flags decide its SIMD width.
-  target_compile_options(datethin_learning PRIVATE -mavx2 -mfma)
+  # PUBLIC on purpose: Eigen is header-only and its configuration must be the same in every
+  # translation unit of a program. Built with AVX, Eigen aligns its heap blocks to 32 bytes with its
+  # own allocator; a consumer built without AVX uses plain malloc/free, so a matrix crossing the
+  # boundary is freed by the wrong allocator (seen here: "double free or corruption"), and pinning the
+  # alignment to 16 instead crashes the AVX packing kernels. So everything that links
+  # datethin::learning is compiled with the same flags. A program that also links an Eigen-using
+  # library built without them (e.g. the bunch library, kept at the baseline ISA for determinism) must
+  # not pass Eigen objects between the two, or must configure with -DDATETHIN_LEARNING_AVX2=OFF.
+  target_compile_options(datethin_learning PUBLIC -mavx2 -mfma)
 endif()
-# AVX would raise Eigen's heap alignment to 32 bytes in this library only; a matrix allocated here
-# and freed in a consumer built without AVX (or the other way round) would then go through mismatched
-# allocators. Pinning the alignment to the SSE2 default keeps every translation unit in agreement.
-target_compile_definitions(datethin_learning PUBLIC EIGEN_MAX_ALIGN_BYTES=16)
 set_target_properties(datethin_learning PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -74,26 +75,44 @@ void KernelRegressor::validate() const {
 }
 
 Eigen::MatrixXf KernelRegressor::predict(const Eigen::MatrixXf& rows) const {
-  const Eigen::MatrixXd x = input_scaler.transform(rows).cast<double>();
-  const Eigen::MatrixXd c = centres.cast<double>();
-  const Eigen::MatrixXd w = coefficients.cast<double>();
+  if (rows.cols() != centres.rows()) throw std::invalid_argument("kernel predict: input count mismatch");
+  const Eigen::MatrixXf xn = input_scaler.transform(rows);
+  const Eigen::Index n = centres.cols();
+  const Eigen::Index dims = centres.rows();
+  const Eigen::Index outputs = coefficients.cols();
   const double inv2h2 = 1.0 / (2.0 * static_cast<double>(bandwidth) * static_cast<double>(bandwidth));
-  const Eigen::RowVectorXd centre_norms = c.colwise().squaredNorm();
-  Eigen::MatrixXd out(rows.rows(), w.cols());
-  for (Eigen::Index r = 0; r < x.rows(); ++r) {
-    const Eigen::RowVectorXd xr = x.row(r);
-    Eigen::RowVectorXd d2 = ((xr * c) * -2.0).array() + centre_norms.array() + xr.squaredNorm();
-    d2 = d2.cwiseMax(0.0);
-    if (method == KernelMethod::nadaraya_watson) {
-      // Shift by the nearest centre so far-away queries do not underflow to 0 / 0.
-      const Eigen::RowVectorXd k = (-(d2.array() - d2.minCoeff()) * inv2h2).exp();
-      out.row(r) = (k * w) / k.sum();
-    } else {
-      const Eigen::RowVectorXd k = (-d2.array() * inv2h2).exp();
-      out.row(r) = k * w + offset.cast<double>();
+  // Plain loops in double: a fixed summation order, so a loaded model predicts bit for bit what the
+  // trained one did, whatever the buffer alignment (Eigen's vector kernels peel by alignment).
+  std::vector<double> d2(static_cast<std::size_t>(n));
+  std::vector<double> acc(static_cast<std::size_t>(outputs));
+  Eigen::MatrixXf out(rows.rows(), outputs);
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double s = 0.0;
+      for (Eigen::Index c = 0; c < dims; ++c) {
+        const double diff = static_cast<double>(xn(r, c)) - static_cast<double>(centres(c, j));
+        s += diff * diff;
+      }
+      d2[static_cast<std::size_t>(j)] = s;
+      nearest = std::min(nearest, s);
+    }
+    // NW shifts by the nearest centre so far-away queries do not underflow to 0 / 0.
+    const double shift = method == KernelMethod::nadaraya_watson ? nearest : 0.0;
+    std::fill(acc.begin(), acc.end(), 0.0);
+    double weight_sum = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double k = std::exp(-(d2[static_cast<std::size_t>(j)] - shift) * inv2h2);
+      weight_sum += k;
+      for (Eigen::Index o = 0; o < outputs; ++o) acc[static_cast<std::size_t>(o)] += k * static_cast<double>(coefficients(j, o));
+    }
+    for (Eigen::Index o = 0; o < outputs; ++o) {
+      const double a = acc[static_cast<std::size_t>(o)];
+      const double yn = method == KernelMethod::nadaraya_watson ? a / weight_sum : a + static_cast<double>(offset(o));
+      out(r, o) = static_cast<float>(yn);
     }
   }
-  return output_scaler.inverse_transform(out.cast<float>());
+  return output_scaler.inverse_transform(out);
 }
 
 Eigen::RowVectorXf KernelRegressor::predict(const Eigen::RowVectorXf& x) const {
@@ -102,8 +121,6 @@ Eigen::RowVectorXf KernelRegressor::predict(const Eigen::RowVectorXf& x) const {
 
 KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& options, KernelFitReport* report) {
   const Prepared p = prepare(train);
-  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(0.01, 1.0, 31) : options.bandwidths;
-  check_positive(bandwidths, "bandwidths");
   const Eigen::Index n = p.d2.rows();
   // Per-row shift by the nearest other sample keeps exp() away from underflow for small h.
   Eigen::VectorXd nearest(n);
@@ -113,6 +130,13 @@ KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& o
       if (j != i) m = std::min(m, p.d2(i, j));
     nearest(i) = m;
   }
+  // Default candidates scale with the data: from half the median nearest-neighbour distance (below
+  // that a Gaussian average is a nearest-neighbour rule) to the whole normalised range.
+  std::vector<double> spacing(nearest.data(), nearest.data() + n);
+  std::nth_element(spacing.begin(), spacing.begin() + n / 2, spacing.end());
+  const double lo = std::max(1e-4, 0.5 * std::sqrt(spacing[static_cast<std::size_t>(n / 2)]));
+  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(std::min(lo, 0.5), 1.0, 40) : options.bandwidths;
+  check_positive(bandwidths, "bandwidths");
   Eigen::MatrixXd cv(1, static_cast<Eigen::Index>(bandwidths.size()));
   std::size_t best = 0;
   for (std::size_t b = 0; b < bandwidths.size(); ++b) {

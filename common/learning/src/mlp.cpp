@@ -72,7 +72,7 @@ Mlp::Mlp(const MlpArchitecture& architecture, Initialisation initialisation, Rng
   }
 }
 
-Mlp::Mlp(const MlpArchitecture& architecture, std::vector<float> parameters)
+Mlp::Mlp(const MlpArchitecture& architecture, AlignedFloats parameters)
     : architecture_(architecture), parameters_(std::move(parameters)) {
   build_offsets();
   if (parameters_.size() != architecture_.parameter_count())
@@ -83,34 +83,36 @@ Mlp::Mlp(const MlpArchitecture& architecture, std::vector<float> parameters)
 void Mlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const {
   if (x.size() != architecture_.inputs || y.size() != architecture_.outputs)
     throw std::invalid_argument("Mlp::forward: input or output size mismatch");
-  const Eigen::Index width = architecture_.neurons;
+  const auto width = static_cast<std::size_t>(std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
   if (workspace.ping.size() < width) workspace.ping.resize(width);
   if (workspace.pong.size() < width) workspace.pong.resize(width);
+  float* in = workspace.ping.data();
+  float* out = workspace.pong.data();
+  VectorMap(in, x.size()) = x;  // aligned copy: the products below round the same on every call
   const std::size_t layers = sizes_.size() - 1;
-  Eigen::VectorXf* in = &workspace.ping;
-  Eigen::VectorXf* out = &workspace.pong;
   for (std::size_t l = 0; l < layers; ++l) {
     const Eigen::Index n_in = sizes_[l];
     const Eigen::Index n_out = sizes_[l + 1];
     const float* p = parameters_.data() + offsets_[l];
     const ConstMatrixMap w(p, n_out, n_in);
     const ConstVectorMap b(p + n_out * n_in, n_out);
-    if (l + 1 == layers) {
-      if (l == 0) y.noalias() = w * x + b;
-      else y.noalias() = w * in->head(n_in) + b;
-    } else {
-      auto o = out->head(n_out);
-      if (l == 0) o.noalias() = w * x;
-      else o.noalias() = w * in->head(n_in);
-      o = (o + b).cwiseMax(0.0F);
-      std::swap(in, out);
-    }
+    VectorMap o(out, n_out);
+    o.noalias() = w * ConstVectorMap(in, n_in);
+    o += b;
+    if (l + 1 < layers) o = o.cwiseMax(0.0F);
+    std::swap(in, out);
   }
+  y = ConstVectorMap(in, architecture_.outputs);
 }
 
 Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
   if (columns.rows() != architecture_.inputs) throw std::invalid_argument("Mlp::forward: input size mismatch");
-  Eigen::MatrixXf a = columns;
+  const Eigen::Index n = columns.cols();
+  const auto width = static_cast<std::size_t>(std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
+  AlignedFloats ping(width * static_cast<std::size_t>(n)), pong(width * static_cast<std::size_t>(n));
+  float* in = ping.data();
+  float* out = pong.data();
+  MatrixMap(in, columns.rows(), n) = columns;
   const std::size_t layers = sizes_.size() - 1;
   for (std::size_t l = 0; l < layers; ++l) {
     const Eigen::Index n_in = sizes_[l];
@@ -118,12 +120,13 @@ Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
     const float* p = parameters_.data() + offsets_[l];
     const ConstMatrixMap w(p, n_out, n_in);
     const ConstVectorMap b(p + n_out * n_in, n_out);
-    Eigen::MatrixXf z = w * a;
+    MatrixMap z(out, n_out, n);
+    z.noalias() = w * ConstMatrixMap(in, n_in, n);
     z.colwise() += b;
     if (l + 1 < layers) z = z.cwiseMax(0.0F);
-    a = std::move(z);
+    std::swap(in, out);
   }
-  return a;
+  return ConstMatrixMap(in, architecture_.outputs, n);
 }
 
 namespace {
@@ -134,13 +137,14 @@ class Trainer {
  public:
   Trainer(Mlp& network, const TrainingOptions& options)
       : net_(network), options_(options), sizes_(network.architecture().layer_sizes()) {
-    const Eigen::Index batch = options.batch_size;
+    batch_ = options.batch_size;
+    const auto batch = static_cast<std::size_t>(batch_);
     activations_.reserve(sizes_.size());
-    for (const int s : sizes_) activations_.emplace_back(s, batch);
-    const int widest = *std::max_element(sizes_.begin(), sizes_.end());
-    delta_a_.resize(widest, batch);
-    delta_b_.resize(widest, batch);
-    target_.resize(sizes_.back(), batch);
+    for (const int s : sizes_) activations_.emplace_back(static_cast<std::size_t>(s) * batch);
+    widest_ = *std::max_element(sizes_.begin(), sizes_.end());
+    delta_a_.assign(static_cast<std::size_t>(widest_) * batch, 0.0F);
+    delta_b_.assign(static_cast<std::size_t>(widest_) * batch, 0.0F);
+    target_.assign(static_cast<std::size_t>(sizes_.back()) * batch, 0.0F);
     const std::size_t n = network.parameters().size();
     gradient_.assign(n, 0.0F);
     first_moment_.assign(n, 0.0F);
@@ -157,12 +161,12 @@ class Trainer {
       const Eigen::Index n_out = sizes_[l + 1];
       const ConstMatrixMap w(params + offsets_[l], n_out, n_in);
       const ConstVectorMap b(params + offsets_[l] + static_cast<std::size_t>(n_out * n_in), n_out);
-      auto out = activations_[l + 1].leftCols(count);
-      out.noalias() = w * activations_[l].leftCols(count);
+      MatrixMap out(activations_[l + 1].data(), n_out, count);
+      out.noalias() = w * activation(l, count);
       out.colwise() += b;
       if (l + 1 < layers) out = out.cwiseMax(0.0F);
     }
-    return (activations_.back().leftCols(count) - target_.leftCols(count)).cwiseAbs().sum();
+    return (activation(layers, count) - target().leftCols(count)).cwiseAbs().sum();
   }
 
   /// Backward pass for the batch in the first `count` columns, then one Adam step.
@@ -172,26 +176,27 @@ class Trainer {
     const Eigen::Index n_outputs = sizes_.back();
     // d(mean |e|)/d y_hat = sign(e) / (batch * outputs); sign(0) = 0.
     const float inv = 1.0F / static_cast<float>(count * n_outputs);
-    Eigen::MatrixXf* delta = &delta_a_;
-    Eigen::MatrixXf* next = &delta_b_;
+    // Deltas are stored packed (rows x count, leading dimension = rows) so every layer's block
+    // starts at the buffer's aligned beginning.
+    float* delta = delta_a_.data();
+    float* next = delta_b_.data();
     {
-      const auto e = (activations_.back().leftCols(count) - target_.leftCols(count)).array();
-      delta->topLeftCorner(n_outputs, count) =
-          ((e > 0.0F).cast<float>() - (e < 0.0F).cast<float>()) * inv;
+      const auto e = (activation(layers, count) - target().leftCols(count)).array();
+      MatrixMap(delta, n_outputs, count) = ((e > 0.0F).cast<float>() - (e < 0.0F).cast<float>()) * inv;
     }
     for (std::size_t l = layers; l-- > 0;) {
       const Eigen::Index n_in = sizes_[l];
       const Eigen::Index n_out = sizes_[l + 1];
       const std::size_t off = offsets_[l];
-      const auto d = delta->topLeftCorner(n_out, count);
-      const auto a_in = activations_[l].leftCols(count);
+      const ConstMatrixMap d(delta, n_out, count);
+      const auto a_in = activation(l, count);
       MatrixMap gw(gradient_.data() + off, n_out, n_in);
       VectorMap gb(gradient_.data() + off + static_cast<std::size_t>(n_out * n_in), n_out);
       gw.noalias() = d * a_in.transpose();
       gb = d.rowwise().sum();
       if (l > 0) {
         const ConstMatrixMap w(params + off, n_out, n_in);
-        auto dn = next->topLeftCorner(n_in, count);
+        MatrixMap dn(next, n_in, count);
         dn.noalias() = w.transpose() * d;
         // ReLU derivative: pass where the activation was positive.
         dn = (a_in.array() > 0.0F).select(dn, 0.0F);
@@ -220,17 +225,23 @@ class Trainer {
     w.array() -= lr * (m.array() * c1) / ((v.array() * c2).sqrt() + eps);
   }
 
-  Eigen::MatrixXf& input() { return activations_.front(); }
-  Eigen::MatrixXf& target() { return target_; }
+  /// Full-batch views (batch columns, leading dimension = layer size).
+  MatrixMap input() { return {activations_.front().data(), sizes_.front(), batch_}; }
+  MatrixMap target() { return {target_.data(), sizes_.back(), batch_}; }
 
  private:
+  /// Layer l's activations for the first `count` samples.
+  MatrixMap activation(std::size_t l, Eigen::Index count) { return {activations_[l].data(), sizes_[l], count}; }
+
   Mlp& net_;
   TrainingOptions options_;
   std::vector<int> sizes_;
   std::vector<std::size_t> offsets_;
-  std::vector<Eigen::MatrixXf> activations_;
-  Eigen::MatrixXf delta_a_, delta_b_, target_;
-  std::vector<float> gradient_, first_moment_, second_moment_;
+  Eigen::Index batch_ = 0;
+  int widest_ = 0;
+  std::vector<AlignedFloats> activations_;
+  AlignedFloats delta_a_, delta_b_, target_;
+  AlignedFloats gradient_, first_moment_, second_moment_;
   long step_ = 0;
 };
 
@@ -260,7 +271,7 @@ TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, cons
 
   TrainingHistory history;
   history.best_validation_mae = std::numeric_limits<float>::infinity();
-  std::vector<float> best_parameters = network.parameters();
+  AlignedFloats best_parameters = network.parameters();
   const auto outputs = static_cast<float>(arch.outputs);
 
   for (int epoch = 1; epoch <= options.max_epochs; ++epoch) {

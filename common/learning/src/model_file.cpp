@@ -115,19 +115,19 @@ class Reader {
   std::filesystem::path file_;
 };
 
-std::vector<float> pack_weights(const Model& model) {
+AlignedFloats pack_weights(const Model& model) {
   if (const auto* m = model.mlp()) return m->network.parameters();
   const KernelRegressor* kp = model.kernel();
   if (kp == nullptr) return {};
   const KernelRegressor& k = *kp;
-  std::vector<float> out(static_cast<std::size_t>(k.centres.size() + k.coefficients.size()));
+  AlignedFloats out(static_cast<std::size_t>(k.centres.size() + k.coefficients.size()));
   std::memcpy(out.data(), k.centres.data(), static_cast<std::size_t>(k.centres.size()) * sizeof(float));
   std::memcpy(out.data() + k.centres.size(), k.coefficients.data(),
               static_cast<std::size_t>(k.coefficients.size()) * sizeof(float));
   return out;
 }
 
-std::uint64_t checksum(const std::vector<float>& values) {
+std::uint64_t checksum(const AlignedFloats& values) {
   return fnv1a64({reinterpret_cast<const std::uint8_t*>(values.data()), values.size() * sizeof(float)});
 }
 
@@ -200,6 +200,15 @@ ModelKind Model::kind() const noexcept {
   return std::holds_alternative<MlpRegressor>(mapping_) ? ModelKind::mlp : ModelKind::kernel;
 }
 
+const MlpRegressor& Model::as_mlp() const {
+  if (const auto* m = std::get_if<MlpRegressor>(&mapping_)) return *m;
+  throw std::logic_error("model is a kernel model, not an MLP");
+}
+const KernelRegressor& Model::as_kernel() const {
+  if (const auto* k = std::get_if<KernelRegressor>(&mapping_)) return *k;
+  throw std::logic_error("model is an MLP, not a kernel model");
+}
+
 const MinMaxScaler& Model::input_scaler() const noexcept {
   return std::visit([](const auto& m) -> const MinMaxScaler& { return m.input_scaler; }, mapping_);
 }
@@ -246,7 +255,7 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
   if (static_cast<Eigen::Index>(h.inputs.size()) != in.features() || static_cast<Eigen::Index>(h.outputs.size()) != out.features())
     fail("header inputs/outputs do not match the model's sizes");
   if (h.training.output_mean.size() != out.features()) fail("training.output_mean does not match the output count");
-  const std::vector<float> weights = pack_weights(model);
+  const AlignedFloats weights = pack_weights(model);
   for (const float w : weights)
     if (!std::isfinite(w)) fail("model holds a NaN or infinite weight");
 
@@ -451,7 +460,7 @@ Model load_model(const std::filesystem::path& json_path) {
     rb.fail(Reason::truncated_weights, "weights file is truncated: " + std::to_string(size - kWeightsHeaderBytes) + " of " +
                                            std::to_string(payload) + " bytes");
   if (size > kWeightsHeaderBytes + payload) rb.fail(Reason::shape_mismatch, "weights file has trailing bytes");
-  std::vector<float> weights(expected);
+  AlignedFloats weights(expected);
   bf.read(reinterpret_cast<char*>(weights.data()), static_cast<std::streamsize>(payload));
   if (!bf) rb.fail(Reason::truncated_weights, "weights file read failed");
   if (hex64(checksum(weights)) != r.text(w, "fnv1a64", "weights"))

@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "datethin/learning/aligned.hpp"
 #include "datethin/learning/dataset.hpp"
 #include "datethin/learning/normalization.hpp"
 #include "datethin/learning/random.hpp"
@@ -58,10 +59,10 @@ struct TrainingHistory {
   double seconds = 0.0;
 };
 
-/// Buffers for allocation-free single-sample inference.
+/// Buffers for allocation-free single-sample inference (aligned, see aligned.hpp).
 struct MlpWorkspace {
-  Eigen::VectorXf ping;
-  Eigen::VectorXf pong;
+  AlignedFloats ping;
+  AlignedFloats pong;
 };
 
 /// The network on normalised data. Parameters live in one flat float vector, per layer the weight
@@ -72,13 +73,14 @@ class Mlp {
   /// Glorot/He-initialised weights drawn from `rng`, zero biases.
   Mlp(const MlpArchitecture& architecture, Initialisation initialisation, Rng& rng);
   /// Wraps existing parameters (e.g. loaded from a model file); throws on a size mismatch.
-  Mlp(const MlpArchitecture& architecture, std::vector<float> parameters);
+  Mlp(const MlpArchitecture& architecture, AlignedFloats parameters);
 
   [[nodiscard]] const MlpArchitecture& architecture() const noexcept { return architecture_; }
-  [[nodiscard]] const std::vector<float>& parameters() const noexcept { return parameters_; }
-  [[nodiscard]] std::vector<float>& mutable_parameters() noexcept { return parameters_; }
+  [[nodiscard]] const AlignedFloats& parameters() const noexcept { return parameters_; }
+  [[nodiscard]] AlignedFloats& mutable_parameters() noexcept { return parameters_; }
 
-  /// One sample, no allocation once `workspace` has grown to the layer width.
+  /// One sample, no allocation once `workspace` has grown to the layer width. Gives exactly the
+  /// same floats as the batch forward for that sample only up to rounding (different kernels).
   void forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const;
   /// Many samples, one per column (features x samples).
   [[nodiscard]] Eigen::MatrixXf forward(const Eigen::MatrixXf& columns) const;
@@ -91,7 +93,7 @@ class Mlp {
   MlpArchitecture architecture_{};
   std::vector<int> sizes_;
   std::vector<std::size_t> offsets_;
-  std::vector<float> parameters_;
+  AlignedFloats parameters_;
 };
 
 /// Called after every epoch with (epoch, training MAE, validation MAE); return false to stop.

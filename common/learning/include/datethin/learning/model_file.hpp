@@ -84,6 +84,9 @@ class Model {
   [[nodiscard]] ModelKind kind() const noexcept;
   [[nodiscard]] const MlpRegressor* mlp() const noexcept { return std::get_if<MlpRegressor>(&mapping_); }
   [[nodiscard]] const KernelRegressor* kernel() const noexcept { return std::get_if<KernelRegressor>(&mapping_); }
+  /// The mapping of the expected kind; throws std::logic_error for the other kind.
+  [[nodiscard]] const MlpRegressor& as_mlp() const;
+  [[nodiscard]] const KernelRegressor& as_kernel() const;
   [[nodiscard]] const MinMaxScaler& input_scaler() const noexcept;
   [[nodiscard]] const MinMaxScaler& output_scaler() const noexcept;
 

@@ -1,0 +1,232 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "datethin/learning/model_file.hpp"
+#include "test_support.hpp"
+
+namespace dl = datethin::learning;
+namespace fs = std::filesystem;
+using Reason = dl::ModelFileError::Reason;
+
+namespace {
+
+dl::ModelHeader header_for(const dl::Dataset& train) {
+  dl::ModelHeader h;
+  h.task = "thinning";
+  h.whorl = 1;
+  h.epoch = 2;
+  h.inputs = {{"a", "cm"}, {"b", "deg"}};
+  h.outputs = {{"y", "cm"}};
+  h.command = "meta-mapper train --data train.csv";
+  h.training = dl::summarise_training_data(train);
+  h.training.data_file = "train.csv";
+  h.training.seed = 7;
+  h.metrics = {{"msae_y", 0.01}};
+  return h;
+}
+
+dl::Model small_mlp_model() {
+  const dl::Dataset train = dl::test::smooth_dataset(80, 3);
+  dl::TrainingOptions options;
+  options.max_epochs = 10;
+  auto trained = dl::train_mlp(train, {2, 8, 0.01F}, options, 1);
+  return {header_for(train), std::move(trained.model)};
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+void write_json(const fs::path& p, const nlohmann::json& j) { std::ofstream(p) << j.dump(2); }
+
+std::vector<char> read_bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+void write_bytes(const fs::path& p, const std::vector<char>& b) {
+  std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+/// Expects load_model to fail with `reason` and a message naming `file`.
+void expect_rejected(const fs::path& json, Reason reason, const fs::path& file, const std::string& words = {}) {
+  try {
+    (void)dl::load_model(json);
+    ADD_FAILURE() << "loaded a corrupt model, expected " << dl::to_string(reason);
+  } catch (const dl::ModelFileError& e) {
+    EXPECT_EQ(e.reason(), reason) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    if (!words.empty()) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  }
+}
+
+class CorruptModel : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = dl::test::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    json_path = dir / "model.json";
+    bin_path = dl::weights_path_for(json_path);
+    dl::save_model(small_mlp_model(), json_path);
+  }
+  fs::path dir, json_path, bin_path;
+};
+
+}  // namespace
+
+TEST(ModelFile, MlpRoundTripGivesBitIdenticalPredictions) {
+  const fs::path dir = dl::test::temp_dir("mlp_round_trip");
+  const dl::Model model = small_mlp_model();
+  dl::save_model(model, dir / "m.json");
+  EXPECT_TRUE(fs::exists(dir / "m.weights.bin"));
+  const dl::Model loaded = dl::load_model(dir / "m.json");
+  EXPECT_EQ(loaded.kind(), dl::ModelKind::mlp);
+  const dl::Dataset probe = dl::test::smooth_dataset(50, 9);
+  const Eigen::MatrixXf a = model.predict(probe.inputs), b = loaded.predict(probe.inputs);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())), 0);
+  EXPECT_TRUE(loaded.as_mlp().network.parameters() == model.as_mlp().network.parameters());
+  const auto& h = loaded.header();
+  EXPECT_EQ(h.task, "thinning");
+  EXPECT_EQ(h.whorl, 1);
+  EXPECT_EQ(h.epoch, 2);
+  EXPECT_EQ(h.inputs, model.header().inputs);
+  EXPECT_EQ(h.outputs[0].unit, "cm");
+  EXPECT_EQ(h.command, "meta-mapper train --data train.csv");
+  EXPECT_EQ(h.training.samples, 80);
+  EXPECT_EQ(h.training.output_mean, model.header().training.output_mean);
+  EXPECT_EQ(h.metrics["msae_y"], 0.01);
+  EXPECT_FALSE(h.created_utc.empty());
+}
+
+TEST(ModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
+  const fs::path dir = dl::test::temp_dir("kernel_round_trip");
+  const dl::Dataset train = dl::test::smooth_dataset(60, 4);
+  for (const auto method : {dl::KernelMethod::nadaraya_watson, dl::KernelMethod::kernel_ridge}) {
+    auto k = method == dl::KernelMethod::kernel_ridge ? dl::fit_kernel_ridge(train) : dl::fit_nadaraya_watson(train);
+    const dl::Model model(header_for(train), std::move(k));
+    dl::save_model(model, dir / "k.json");
+    const dl::Model loaded = dl::load_model(dir / "k.json");
+    ASSERT_EQ(loaded.kind(), dl::ModelKind::kernel);
+    EXPECT_TRUE(loaded.as_kernel().method == method);
+    EXPECT_THROW((void)loaded.as_mlp(), std::logic_error);
+    const dl::Dataset probe = dl::test::smooth_dataset(30, 9);
+    const Eigen::MatrixXf a = model.predict(probe.inputs), b = loaded.predict(probe.inputs);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())), 0);
+  }
+}
+
+TEST(ModelFile, InDomainUsesTheTrainingInputRanges) {
+  const dl::Model model = small_mlp_model();
+  const auto& s = model.input_scaler();
+  EXPECT_TRUE(model.in_domain(s.min));
+  EXPECT_TRUE(model.in_domain((s.min + s.max) / 2.0F));
+  Eigen::RowVectorXf outside = s.max;
+  outside(1) += 0.05F;
+  EXPECT_FALSE(model.in_domain(outside));
+  EXPECT_EQ(model.out_of_domain_inputs(outside), std::vector<std::string>{"b"});
+  EXPECT_TRUE(model.in_domain(outside, 0.1F));  // within a 10 % margin
+  Eigen::RowVectorXf nan = s.min;
+  nan(0) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(model.in_domain(nan));
+  EXPECT_THROW((void)model.in_domain(Eigen::RowVectorXf::Zero(3)), std::invalid_argument);
+}
+
+TEST(ModelFile, SaveRefusesNonFiniteWeights) {
+  dl::Model model = small_mlp_model();
+  auto mlp = model.as_mlp();
+  mlp.network.mutable_parameters()[3] = std::numeric_limits<float>::quiet_NaN();
+  const dl::Model bad(model.header(), mlp);
+  EXPECT_THROW(dl::save_model(bad, dl::test::temp_dir("nan_save") / "m.json"), dl::ModelFileError);
+}
+
+TEST_F(CorruptModel, WrongVersionIsRejected) {
+  auto j = read_json(json_path);
+  j["format_version"] = 99;
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::wrong_version, json_path, "format_version 99");
+}
+
+TEST_F(CorruptModel, MissingKeyIsNamed) {
+  auto j = read_json(json_path);
+  j["normalisation"].erase("output_max");
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::missing_key, json_path, "normalisation.output_max");
+}
+
+TEST_F(CorruptModel, ShapeMismatchBetweenArchitectureAndWeightsIsRejected) {
+  auto j = read_json(json_path);
+  j["architecture"]["neurons"] = 9;
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::shape_mismatch, json_path, "layer_sizes");
+}
+
+TEST_F(CorruptModel, NormalisationOfTheWrongLengthIsRejected) {
+  auto j = read_json(json_path);
+  j["normalisation"]["input_min"].push_back(1.0);
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::shape_mismatch, json_path, "normalisation.input_min");
+}
+
+TEST_F(CorruptModel, TruncatedWeightsAreRejected) {
+  auto bytes = read_bytes(bin_path);
+  bytes.resize(bytes.size() - 10);
+  write_bytes(bin_path, bytes);
+  expect_rejected(json_path, Reason::truncated_weights, bin_path, "truncated");
+}
+
+TEST_F(CorruptModel, FlippedWeightByteFailsTheChecksum) {
+  auto bytes = read_bytes(bin_path);
+  bytes[40] = static_cast<char>(bytes[40] ^ 0x10);
+  write_bytes(bin_path, bytes);
+  expect_rejected(json_path, Reason::checksum_mismatch, bin_path);
+}
+
+TEST_F(CorruptModel, NanWeightIsRejectedEvenWithAMatchingChecksum) {
+  auto bytes = read_bytes(bin_path);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(bytes.data() + 24 + 4 * 5, &nan, sizeof(float));  // after the 24-byte file header
+  write_bytes(bin_path, bytes);
+  auto j = read_json(json_path);
+  const auto* payload = reinterpret_cast<const std::uint8_t*>(bytes.data() + 24);
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx",
+                static_cast<unsigned long long>(dl::fnv1a64({payload, bytes.size() - 24})));
+  j["weights"]["fnv1a64"] = hex;
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::non_finite, bin_path, "weight 5");
+}
+
+TEST_F(CorruptModel, NanInTheHeaderIsRejected) {
+  auto j = read_json(json_path);
+  j["normalisation"]["output_min"][0] = nullptr;  // what a JSON writer makes of NaN
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::bad_value, json_path, "normalisation.output_min[0]");
+}
+
+TEST_F(CorruptModel, MissingWeightsFileIsRejected) {
+  fs::remove(bin_path);
+  expect_rejected(json_path, Reason::weights_missing, bin_path);
+}
+
+TEST_F(CorruptModel, MalformedJsonAndWrongFormatAreRejected) {
+  { std::ofstream(json_path) << "{\"format\": "; }
+  expect_rejected(json_path, Reason::malformed_json, json_path);
+  write_json(json_path, {{"format", "something-else"}});
+  expect_rejected(json_path, Reason::wrong_format, json_path);
+  expect_rejected(dir / "absent.json", Reason::cannot_open, dir / "absent.json");
+}
+
+TEST_F(CorruptModel, BadWhorlAndInputRangeDisagreementAreRejected) {
+  auto j = read_json(json_path);
+  j["whorl"] = 4;
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::bad_value, json_path, "whorl");
+  j["whorl"] = 1;
+  j["input_ranges"][0]["max"] = 1e6;
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::bad_value, json_path, "input_ranges[0]");
+}
