@@ -12,7 +12,7 @@ add_library(datethin_learning
   src/model_file.cpp
   src/pca.cpp
   src/lle.cpp
-  #src/plot.cpp
+  src/plot.cpp
 )
 add_library(datethin::learning ALIAS datethin_learning)
 target_include_directories(datethin_learning PUBLIC
