@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "datethin/learning/complexity.hpp"
+#include "datethin/learning/kernel_regression.hpp"
 #include "datethin/learning/mlp.hpp"
 
 namespace dl = datethin::learning;
@@ -37,6 +39,74 @@ void BM_MlpEpoch(benchmark::State& state) {
   state.SetLabel("800 tuples, batch 32, one epoch");
 }
 BENCHMARK(BM_MlpEpoch)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMillisecond);
+
+void BM_MlpSingleSample(benchmark::State& state) {
+  dl::Rng rng(1);
+  const dl::Mlp net({4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))},
+                    dl::Initialisation::glorot_uniform, rng);
+  dl::MlpWorkspace ws;
+  Eigen::VectorXf x = Eigen::VectorXf::Constant(4, 0.3F), y(1);
+  for (auto _ : state) {
+    net.forward(x, y, ws);
+    benchmark::DoNotOptimize(y.data());
+    x(0) = y(0) * 1e-9F + 0.3F;  // a data dependence so the call is not hoisted
+  }
+  state.SetLabel("normalised input, no allocation");
+}
+BENCHMARK(BM_MlpSingleSample)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
+
+void BM_MlpBatch200(benchmark::State& state) {
+  dl::Rng rng(1);
+  const dl::Mlp net({4, 1, 21, 128}, dl::Initialisation::glorot_uniform, rng);
+  const Eigen::MatrixXf x = Eigen::MatrixXf::Constant(4, 200, 0.3F);
+  for (auto _ : state) {
+    const Eigen::MatrixXf y = net.forward(x);
+    benchmark::DoNotOptimize(y.data());
+  }
+}
+BENCHMARK(BM_MlpBatch200)->Unit(benchmark::kMicrosecond);
+
+dl::Dataset kernel_data(Eigen::Index n) {
+  Eigen::MatrixXf x, y;
+  make_data(n, x, y);
+  return dl::Dataset{{"a", "b", "c", "d"}, {"y"}, x.transpose(), y.transpose()};
+}
+
+void BM_KernelPredict(benchmark::State& state) {
+  const dl::Dataset d = kernel_data(800);
+  dl::KernelOptions options;
+  options.bandwidths = {0.2F};
+  options.ridges = {1e-3F};
+  const auto model = state.range(0) == 0 ? dl::fit_nadaraya_watson(d, options) : dl::fit_kernel_ridge(d, options);
+  const Eigen::RowVectorXf x = d.inputs.row(3);
+  for (auto _ : state) {
+    const Eigen::RowVectorXf y = model.predict(x);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetLabel(state.range(0) == 0 ? "Nadaraya-Watson, 800 centres, 1 sample" : "kernel ridge, 800 centres, 1 sample");
+}
+BENCHMARK(BM_KernelPredict)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_KernelRidgeFit(benchmark::State& state) {
+  const dl::Dataset d = kernel_data(800);
+  for (auto _ : state) {
+    const auto model = dl::fit_kernel_ridge(d);
+    benchmark::DoNotOptimize(model.coefficients.data());
+  }
+  state.SetLabel("800 tuples, 15 bandwidths x 9 ridges, exact LOO");
+}
+BENCHMARK(BM_KernelRidgeFit)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+void BM_Lle(benchmark::State& state) {
+  dl::Rng rng(3);
+  const Eigen::MatrixXf x = Eigen::MatrixXf::NullaryExpr(800, 5, [&]() { return rng.uniform_float(); });
+  for (auto _ : state) {
+    const auto r = dl::locally_linear_embedding(x);
+    benchmark::DoNotOptimize(r.embedding.data());
+  }
+  state.SetLabel("800 x 5, k = 12, 3-D");
+}
+BENCHMARK(BM_Lle)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 
