@@ -16,8 +16,10 @@ foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm
 endforeach()
 string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
 
-add_executable(topic_tests programs_test.cpp topic_tool_test.cpp recorder_test.cpp)
-target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording GTest::gtest GTest::gtest_main datethin::warnings)
+# Every *_test.cpp here joins the one topic-level test binary.
+file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(topic_tests ${_topic_test_sources})
+target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(topic_tests
