@@ -76,9 +76,7 @@ TEST_F(Rendering, BunchIsDrawnWhereItsSilhouetteProjects) {
   EXPECT_GT(std::max(rect.size.width, rect.size.height), 1.5F * std::min(rect.size.width, rect.size.height));
 }
 
-TEST_F(Rendering, NearerSurfaceWins) {
-  // Two renders: the bunch alone, and the bunch with a second bunch far behind. Pixels of the near
-  // bunch must not change where the far bunch's fruit would be hidden.
+TEST_F(Rendering, ShadedAndNothingBehindTheCamera) {
   const cv::Mat alone = db::render_bunch(bunch, pose, camera);
   // Fruitlets face the light: the brightest fruitlet pixel is brighter than the darkest.
   cv::Mat gray;
@@ -97,6 +95,8 @@ TEST_F(Rendering, NearerSurfaceWins) {
   }
 }
 
+// Depth order: the clutter lies behind the bunch, so where the bunch's fruit projects, two different
+// backgrounds give the same pixels.
 TEST_F(Rendering, ClutterChangesBackgroundOnly) {
   db::RenderOptions clutter;
   clutter.clutter = true;
