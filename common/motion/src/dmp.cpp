@@ -55,13 +55,23 @@ BasisSet::Band BasisSet::activations(double canonical_phase, double* out) const 
   double e_min = e(m);
   while (m > 0 && e(m - 1) < e_min) e_min = e(--m);
   while (m + 1 < n && e(m + 1) < e_min) e_min = e(++m);
+  // Expand the band, keeping each exponent in out[] so it is computed once.
+  out[m] = e_min;
   int first = m;
   int last = m + 1;
-  while (first > 0 && e(first - 1) - e_min <= kSkipExponent) --first;
-  while (last < n && e(last) - e_min <= kSkipExponent) ++last;
+  while (first > 0) {
+    const double ei = e(first - 1);
+    if (ei - e_min > kSkipExponent) break;
+    out[--first] = ei;
+  }
+  while (last < n) {
+    const double ei = e(last);
+    if (ei - e_min > kSkipExponent) break;
+    out[last++] = ei;
+  }
   double sum = 0.0;
   for (int i = first; i < last; ++i) {
-    const double v = std::exp(e_min - e(i));
+    const double v = std::exp(e_min - out[i]);
     out[i] = v;
     sum += v;
   }
