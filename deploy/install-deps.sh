@@ -13,6 +13,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3                 # recorder storage (embedded, WAL)
   libcli11-dev                           # command lines with --help
   libspdlog-dev                          # structured logs on stderr
+  libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
   libbenchmark-dev                       # bench/
   iproute2 procps                        # netns tests, process inspection
 )

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -97,9 +98,24 @@ class BatchWriter {
 
 }  // namespace
 
+namespace {
+// Never overwrite a recording (a recorder restarted by the launcher must not wipe the last one):
+// run.db exists -> run.1.db, run.2.db, ...
+std::string fresh_path(const std::string& wanted) {
+  if (!std::filesystem::exists(wanted)) return wanted;
+  const std::filesystem::path p(wanted);
+  for (int n = 1;; ++n) {
+    auto candidate = p.parent_path() / (p.stem().string() + "." + std::to_string(n) + p.extension().string());
+    if (!std::filesystem::exists(candidate)) return candidate.string();
+  }
+}
+}  // namespace
+
 int record(dds::ServiceNode& node, const RecordOptions& o) {
   const auto names = select_topics(o.topics, o.exclude);
-  recording::Writer file(o.out);
+  const std::string path = fresh_path(o.out);
+  if (path != o.out) node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out), runtime::quoted(path));
+  recording::Writer file(path);
   file.set_meta("recorder_instance", node.instance());
   file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
   std::vector<std::unique_ptr<dds::RawReader>> readers;
@@ -159,7 +175,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
       if (std::chrono::steady_clock::now() >= until) node.stop();
     });
   }
-  node.log().info("\"recording\" out={} topics={}", runtime::quoted(o.out), names.size());
+  node.log().info("\"recording\" out={} topics={}", runtime::quoted(path), names.size());
   const int code = node.run();
   batches.finish();
   const auto written = batches.written();

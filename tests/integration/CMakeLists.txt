@@ -8,7 +8,7 @@ target_compile_definitions(datethin_testkit PRIVATE
   DATETHIN_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}")
 
 # Programs the tests start; built before the tests run.
-set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic)
+set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic datethin-launch)
 foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm-sim)
   if(TARGET ${_svc})
     list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS ${_svc})

@@ -40,6 +40,30 @@ nlohmann::json sample_json(const std::string& topic, int i) {
   return j;
 }
 
+// Best-effort topics (ArmState, SimClock) may lose samples under load by design: what arrives must
+// be byte-equal and in order (a subsequence of what was sent), and something must arrive.
+bool best_effort(const std::string& topic) {
+  const auto* t = dds::find_topic_type(topic);
+  return t->profile == dds::QosProfile::ArmState || t->profile == dds::QosProfile::Clock;
+}
+
+::testing::AssertionResult same_in_order(const std::string& topic, const std::vector<std::vector<std::uint8_t>>& got,
+                                         const std::vector<std::vector<std::uint8_t>>& sent) {
+  if (!best_effort(topic)) {
+    if (got == sent) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << topic << ": " << got.size() << " samples, not byte-equal to the "
+                                         << sent.size() << " sent";
+  }
+  std::size_t j = 0;
+  for (const auto& g : got) {
+    while (j < sent.size() && sent[j] != g) ++j;
+    if (j == sent.size()) return ::testing::AssertionFailure() << topic << ": a sample out of order or altered";
+    ++j;
+  }
+  if (got.empty()) return ::testing::AssertionFailure() << topic << ": nothing arrived";
+  return ::testing::AssertionSuccess();
+}
+
 std::string temp_file(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-recorder-tests";
   std::filesystem::create_directories(dir);
@@ -59,6 +83,7 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
 TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
   DomainLease domain;
   const std::string file = temp_file("roundtrip");
+  std::filesystem::remove(file);
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> sent;
   {
     const dds::Participant participant(domain.id());
@@ -93,7 +118,7 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
       if (s.writer.rfind("roundtrip-test/", 0) == 0) recorded[s.topic].push_back(s.bytes);
       return true;
     });
-    for (const auto& [topic, bytes] : sent) EXPECT_EQ(recorded[topic], bytes) << topic;
+    for (const auto& [topic, bytes] : sent) EXPECT_TRUE(same_in_order(topic, recorded[topic], bytes));
   }
 
   // Replayed onto the topics, they arrive byte-equal and in order.
@@ -112,13 +137,13 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
           }
         }
         for (const auto& [topic, bytes] : sent) {
-          if (received[topic].size() < bytes.size()) return false;
+          if (received[topic].size() < (best_effort(topic) ? 1 : bytes.size())) return false;
         }
         return true;
       },
       30s);
   EXPECT_TRUE(all);
-  for (const auto& [topic, bytes] : sent) EXPECT_EQ(received[topic], bytes) << topic;
+  for (const auto& [topic, bytes] : sent) EXPECT_TRUE(same_in_order(topic, received[topic], bytes));
   const auto st = play.wait_for_exit(30s);
   ASSERT_TRUE(st.has_value()) << play.stderr_text();
   EXPECT_EQ(st->code, 0) << play.stderr_text();
@@ -128,6 +153,7 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
 TEST(Recorder, KillNineLeavesAReadableFile) {
   DomainLease domain;
   const std::string file = temp_file("kill9");
+  std::filesystem::remove(file);
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_TaskCancel> writer(participant);
   Process rec(bin_path("recorder"), {"record", "--out", file, "--topics", "TaskCancel"}, domain.id());

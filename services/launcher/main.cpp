@@ -1,0 +1,75 @@
+// datethin-launch: start the stack natively from deploy/docker-compose.yml.
+#include "supervisor.hpp"
+
+#include "datethin/runtime/options.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <iostream>
+#include <unistd.h>
+
+using namespace datethin;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Start the services of deploy/docker-compose.yml as local processes: one log stream with "
+               "service-name prefixes, restarts by each service's restart policy, Ctrl-C stops all",
+               "datethin-launch"};
+  std::string file = std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml";
+  std::vector<std::string> only, extra;
+  std::uint32_t domain = 0;
+  bool domain_given = false;
+  std::string dds_config;
+  launcher::SupervisorOptions options;
+  options.bin_dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();
+  app.add_option("--file", file, "compose file with the service list")->check(CLI::ExistingFile);
+  app.add_option("--only", only, "start only these services (comma separated)")->delimiter(',');
+  app.add_option("--extra", extra, "SERVICE=ARGS: append arguments to a service's command (repeatable)");
+  app.add_option("--domain", domain, "DDS domain id passed to every service")->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", dds_config, "Cyclone DDS config for every service (default: loopback)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--bin-dir", options.bin_dir, "where the programs are (default: beside this launcher)");
+  app.add_option("--exit-with", options.exit_with, "when this service ends, stop the rest and exit with its code");
+  app.add_option("--max-restarts", options.max_restarts, "restarts per service before giving up");
+  try {
+    app.parse(argc, argv);
+    domain_given = app.count("--domain") > 0;
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? runtime::kExitOk : runtime::kExitUsage;
+  }
+  try {
+    auto services = launcher::load_compose(file);
+    if (!only.empty()) {
+      std::vector<launcher::ServiceSpec> kept;
+      for (const auto& name : only) {
+        const auto it = std::find_if(services.begin(), services.end(), [&](const auto& s) { return s.name == name; });
+        if (it == services.end()) throw launcher::ComposeError(file + ": no service '" + name + "'");
+        kept.push_back(*it);
+      }
+      services = kept;
+    }
+    for (const auto& e : extra) {
+      const auto eq = e.find('=');
+      const auto name = e.substr(0, eq);
+      const auto it = std::find_if(services.begin(), services.end(), [&](const auto& s) { return s.name == name; });
+      if (eq == std::string::npos || it == services.end()) {
+        throw launcher::ComposeError("--extra " + e + ": expected SERVICE=ARGS for a listed service");
+      }
+      std::istringstream words(e.substr(eq + 1));
+      for (std::string w; words >> w;) it->command.push_back(w);
+    }
+    if (domain_given) options.domain = domain;
+    options.dds_config_uri = dds_config.empty()
+                                 ? (std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI")
+                                                                  : "file://" + std::string(DATETHIN_SOURCE_DIR) +
+                                                                        "/deploy/cyclonedds-loopback.xml")
+                                 : "file://" + std::filesystem::absolute(dds_config).string();
+    launcher::Supervisor supervisor(std::move(services), options, std::cout);
+    return supervisor.run();
+  } catch (const launcher::ComposeError& e) {
+    std::cerr << "datethin-launch: " << e.what() << "\n";
+    return runtime::kExitUsage;
+  }
+}
