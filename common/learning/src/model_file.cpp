@@ -325,6 +325,26 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
   write(json_path, [&](std::ofstream& f) { f << j.dump(2) << '\n'; });
 }
 
+EvaluationReport evaluate_model(const Model& model, const Dataset& test) {
+  const ModelHeader& h = model.header();
+  const auto column = [](const std::vector<std::string>& names, const std::string& wanted, const char* what) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == wanted) return static_cast<Eigen::Index>(i);
+    throw std::invalid_argument(std::string("evaluate_model: test set has no ") + what + " '" + wanted + "'");
+  };
+  Eigen::MatrixXf x(test.size(), static_cast<Eigen::Index>(h.inputs.size()));
+  Eigen::MatrixXf y(test.size(), static_cast<Eigen::Index>(h.outputs.size()));
+  std::vector<std::string> names, units;
+  for (std::size_t i = 0; i < h.inputs.size(); ++i)
+    x.col(static_cast<Eigen::Index>(i)) = test.inputs.col(column(test.input_names, h.inputs[i].name, "input"));
+  for (std::size_t i = 0; i < h.outputs.size(); ++i) {
+    y.col(static_cast<Eigen::Index>(i)) = test.outputs.col(column(test.output_names, h.outputs[i].name, "output"));
+    names.push_back(h.outputs[i].name);
+    units.push_back(h.outputs[i].unit);
+  }
+  return evaluate(y, model.predict(x), h.training.output_mean, names, units);
+}
+
 Model load_model(const std::filesystem::path& json_path) {
   const Reader r(json_path);
   json j;

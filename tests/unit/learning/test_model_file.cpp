@@ -119,6 +119,23 @@ TEST(ModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
   }
 }
 
+TEST(ModelFile, EvaluateModelMatchesColumnsByNameAndUsesTheStoredTrivialPredictor) {
+  const dl::Model model = small_mlp_model();
+  dl::Dataset test = dl::test::smooth_dataset(40, 12);
+  const auto report = dl::evaluate_model(model, test);
+  ASSERT_EQ(report.outputs.size(), 1U);
+  const auto expected = dl::evaluate(test.outputs, model.predict(test.inputs), model.header().training.output_mean, {"y"}, {"cm"});
+  EXPECT_EQ(report.outputs[0].model, expected.outputs[0].model);
+  EXPECT_EQ(report.outputs[0].trivial, expected.outputs[0].trivial);
+  // Columns in another order are found by name.
+  std::swap(test.input_names[0], test.input_names[1]);
+  const Eigen::MatrixXf swapped = test.inputs.rowwise().reverse();
+  test.inputs = swapped;
+  EXPECT_EQ(dl::evaluate_model(model, test).outputs[0].model, expected.outputs[0].model);
+  test.output_names[0] = "z";
+  EXPECT_THROW((void)dl::evaluate_model(model, test), std::invalid_argument);
+}
+
 TEST(ModelFile, InDomainUsesTheTrainingInputRanges) {
   const dl::Model model = small_mlp_model();
   const auto& s = model.input_scaler();

@@ -20,6 +20,7 @@
 
 #include "datethin/learning/dataset.hpp"
 #include "datethin/learning/kernel_regression.hpp"
+#include "datethin/learning/metrics.hpp"
 #include "datethin/learning/mlp.hpp"
 
 namespace datethin::learning {
@@ -137,6 +138,11 @@ class ModelFileError : public std::runtime_error {
 void save_model(const Model& model, const std::filesystem::path& json_path);
 /// Reads and validates a model; throws ModelFileError.
 [[nodiscard]] Model load_model(const std::filesystem::path& json_path);
+
+/// Evaluates `model` on `test` (columns matched by the model's input/output names; throws
+/// std::invalid_argument when one is missing) with the units and the trivial predictor (training mean)
+/// stored in the model. What `meta-mapper evaluate` prints.
+[[nodiscard]] EvaluationReport evaluate_model(const Model& model, const Dataset& test);
 
 /// 64-bit FNV-1a over bytes, as stored in the header ("fnv1a64", 16 hex digits).
 [[nodiscard]] std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) noexcept;
