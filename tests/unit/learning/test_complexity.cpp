@@ -14,7 +14,7 @@ namespace {
 
 }  // namespace
 
-TEST(Pca, FindsTheKnownComponentsOfCorrelatedData) {
+TEST(LearningPca, FindsTheKnownComponentsOfCorrelatedData) {
   // p0 = p1 = t (perfectly correlated), p2 = s independent; t, s ~ U(0, 1).
   // Normalised variances are all 1/12: component 1 is (1, 1, 0)/sqrt 2 with 2/3 of the variance,
   // component 2 is (0, 0, 1) with 1/3, component 3 carries nothing.
@@ -42,7 +42,7 @@ TEST(Pca, FindsTheKnownComponentsOfCorrelatedData) {
   EXPECT_EQ(r.to_json()["components_for_95_percent"], 2);
 }
 
-TEST(Lle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
+TEST(LearningLle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
   // An open spiral arc in 3-D: a 1-D manifold. Its first LLE coordinate must order points by t.
   dl::Rng rng(2);
   const Eigen::Index n = 300;
@@ -99,7 +99,7 @@ TEST(Lle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
   }
 }
 
-TEST(Lle, IsDeterministicAndRejectsImpossibleRequests) {
+TEST(LearningLle, IsDeterministicAndRejectsImpossibleRequests) {
   Eigen::MatrixXf x = Eigen::MatrixXf::Random(50, 4);
   const auto a = dl::locally_linear_embedding(x);
   const auto b = dl::locally_linear_embedding(x);

@@ -25,7 +25,7 @@ dl::Dataset wave(Eigen::Index n, float frequency, float noise, std::uint64_t see
 
 }  // namespace
 
-TEST(NadarayaWatson, LeaveOneOutPicksAnInteriorBandwidthThatShrinksForFasterFunctions) {
+TEST(LearningNadarayaWatson, LeaveOneOutPicksAnInteriorBandwidthThatShrinksForFasterFunctions) {
   dl::KernelFitReport slow_report, fast_report;
   const auto slow = dl::fit_nadaraya_watson(wave(300, 1.0F, 0.05F, 1), {}, &slow_report);
   const auto fast = dl::fit_nadaraya_watson(wave(300, 6.0F, 0.05F, 1), {}, &fast_report);
@@ -38,7 +38,7 @@ TEST(NadarayaWatson, LeaveOneOutPicksAnInteriorBandwidthThatShrinksForFasterFunc
   EXPECT_EQ(fast_report.cross_validation_mae.minCoeff(), fast_report.best_mae);
 }
 
-TEST(NadarayaWatson, PredictsTheSmoothFunctionAndStaysFiniteFarAway) {
+TEST(LearningNadarayaWatson, PredictsTheSmoothFunctionAndStaysFiniteFarAway) {
   const dl::Dataset train = wave(300, 2.0F, 0.05F, 3);
   const dl::Dataset test = wave(200, 2.0F, 0.0F, 4);
   const auto model = dl::fit_nadaraya_watson(train);
@@ -48,7 +48,7 @@ TEST(NadarayaWatson, PredictsTheSmoothFunctionAndStaysFiniteFarAway) {
   EXPECT_TRUE(model.predict(far).allFinite());
 }
 
-TEST(KernelRidge, ComesCloseToTheNoiseFloorOnASmoothTask) {
+TEST(LearningKernelRidge, ComesCloseToTheNoiseFloorOnASmoothTask) {
   const float noise = 0.05F;
   const dl::Dataset train = wave(300, 2.0F, noise, 5);
   const dl::Dataset test = wave(300, 2.0F, 0.0F, 6);  // noise-free truth: error is the model's alone
@@ -63,7 +63,7 @@ TEST(KernelRidge, ComesCloseToTheNoiseFloorOnASmoothTask) {
   EXPECT_LT(mae, nw_mae);  // ridge handles the boundary better than a local average
 }
 
-TEST(KernelRidge, WithATinyRidgeInterpolatesTheTrainingPoints) {
+TEST(LearningKernelRidge, WithATinyRidgeInterpolatesTheTrainingPoints) {
   const dl::Dataset train = wave(40, 2.0F, 0.0F, 7);
   dl::KernelOptions options;
   options.bandwidths = {0.1F};
@@ -73,7 +73,7 @@ TEST(KernelRidge, WithATinyRidgeInterpolatesTheTrainingPoints) {
   EXPECT_LT((p - train.outputs).cwiseAbs().maxCoeff(), 1e-3F);
 }
 
-TEST(KernelRegression, RejectsBadOptions) {
+TEST(LearningKernelRegression, RejectsBadOptions) {
   const dl::Dataset train = wave(40, 2.0F, 0.0F, 8);
   dl::KernelOptions options;
   options.bandwidths = {-1.0F};

@@ -9,7 +9,7 @@
 
 namespace dl = datethin::learning;
 
-TEST(Metrics, MatchHandComputedValues) {
+TEST(LearningMetrics, MatchHandComputedValues) {
   Eigen::VectorXf truth(3), estimate(3);
   truth << 10.0F, 20.0F, 40.0F;
   estimate << 11.0F, 18.0F, 40.0F;
@@ -21,7 +21,7 @@ TEST(Metrics, MatchHandComputedValues) {
   EXPECT_THROW((void)dl::mean_scaled_absolute_error(zero, one), std::domain_error);
 }
 
-TEST(Metrics, EvaluateReportsTheTrivialPredictorBesideTheModel) {
+TEST(LearningMetrics, EvaluateReportsTheTrivialPredictorBesideTheModel) {
   Eigen::MatrixXf truth(3, 2), estimate(3, 2);
   truth << 10, 5, 20, -5, 40, 10;
   estimate << 11, 6, 18, -5, 40, 7;
@@ -41,7 +41,7 @@ TEST(Metrics, EvaluateReportsTheTrivialPredictorBesideTheModel) {
   EXPECT_EQ(j["samples"], 3);
 }
 
-TEST(MinMaxScaler, MapsTrainingRangeToUnitIntervalAndInverts) {
+TEST(LearningMinMaxScaler, MapsTrainingRangeToUnitIntervalAndInverts) {
   Eigen::MatrixXf x(3, 2);
   x << 1, 7, 3, 7, 5, 7;  // second column constant
   const auto s = dl::MinMaxScaler::fit(x);
@@ -53,7 +53,7 @@ TEST(MinMaxScaler, MapsTrainingRangeToUnitIntervalAndInverts) {
   EXPECT_TRUE(s.inverse_transform(t).isApprox(x));
 }
 
-TEST(Csv, SelectsColumnsByNameInAnyOrder) {
+TEST(LearningCsv, SelectsColumnsByNameInAnyOrder) {
   const auto dir = dl::test::temp_dir("csv_ok");
   {
     std::ofstream f(dir / "d.csv");
@@ -71,7 +71,7 @@ TEST(Csv, SelectsColumnsByNameInAnyOrder) {
   EXPECT_EQ(dl::split_names("FL, LS,WS"), (std::vector<std::string>{"FL", "LS", "WS"}));
 }
 
-TEST(Csv, ErrorsNameFileLineAndColumn) {
+TEST(LearningCsv, ErrorsNameFileLineAndColumn) {
   const auto dir = dl::test::temp_dir("csv_bad");
   const auto expect_error = [&](const std::string& content, const std::string& words) {
     { std::ofstream(dir / "bad.csv") << content; }

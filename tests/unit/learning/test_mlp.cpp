@@ -21,7 +21,7 @@ dl::TrainingOptions fast_options() {
 
 }  // namespace
 
-TEST(Rng, SameSeedSameStreamAndUniformInRange) {
+TEST(LearningRng, SameSeedSameStreamAndUniformInRange) {
   dl::Rng a(42), b(42), c(43);
   bool differs = false;
   for (int i = 0; i < 1000; ++i) {
@@ -38,7 +38,7 @@ TEST(Rng, SameSeedSameStreamAndUniformInRange) {
   EXPECT_NE(dl::derive_seed(1, 0), dl::derive_seed(1, 1));
 }
 
-TEST(MlpArchitecture, CountsParameters) {
+TEST(LearningMlpArchitecture, CountsParameters) {
   const dl::MlpArchitecture a{4, 1, 21, 128};
   EXPECT_EQ(a.layer_sizes().size(), 23U);
   // 4->128, 20 x 128->128, 128->1
@@ -46,7 +46,7 @@ TEST(MlpArchitecture, CountsParameters) {
   EXPECT_THROW((dl::MlpArchitecture{4, 1, 0, 8}.validate()), std::invalid_argument);
 }
 
-TEST(Mlp, GlorotInitialisationHasZeroBiasesAndBoundedWeights) {
+TEST(LearningMlp, GlorotInitialisationHasZeroBiasesAndBoundedWeights) {
   dl::Rng rng(3);
   const dl::Mlp net({4, 2, 2, 16}, dl::Initialisation::glorot_uniform, rng);
   const auto& p = net.parameters();
@@ -55,7 +55,7 @@ TEST(Mlp, GlorotInitialisationHasZeroBiasesAndBoundedWeights) {
   for (std::size_t i = 16U * 4U; i < 16U * 5U; ++i) EXPECT_EQ(p[i], 0.0F);
 }
 
-TEST(Mlp, SingleSampleForwardMatchesBatchForward) {
+TEST(LearningMlp, SingleSampleForwardMatchesBatchForward) {
   dl::Rng rng(5);
   const dl::Mlp net({3, 2, 3, 10}, dl::Initialisation::he_uniform, rng);
   Eigen::MatrixXf x = Eigen::MatrixXf::Random(3, 7);
@@ -69,7 +69,7 @@ TEST(Mlp, SingleSampleForwardMatchesBatchForward) {
   }
 }
 
-TEST(Mlp, LearnsASmoothFunctionFarBelowTheTrivialPredictor) {
+TEST(LearningMlp, LearnsASmoothFunctionFarBelowTheTrivialPredictor) {
   const dl::Dataset train = smooth_dataset(600, 1);
   const dl::Dataset test = smooth_dataset(200, 2);
   const auto result = dl::train_mlp(train, {2, 32, 0.01F}, fast_options(), 7);
@@ -82,7 +82,7 @@ TEST(Mlp, LearnsASmoothFunctionFarBelowTheTrivialPredictor) {
   EXPECT_LT(e.model, 0.03);
 }
 
-TEST(Mlp, SameSeedGivesBitIdenticalWeightsOtherSeedDoesNot) {
+TEST(LearningMlp, SameSeedGivesBitIdenticalWeightsOtherSeedDoesNot) {
   const dl::Dataset train = smooth_dataset(200, 11);
   auto options = fast_options();
   options.max_epochs = 30;
@@ -94,7 +94,7 @@ TEST(Mlp, SameSeedGivesBitIdenticalWeightsOtherSeedDoesNot) {
   EXPECT_NE(a.model.network.parameters(), c.model.network.parameters());
 }
 
-TEST(Mlp, NormalisationIsFittedOnTheTrainingSetOnly) {
+TEST(LearningMlp, NormalisationIsFittedOnTheTrainingSetOnly) {
   dl::Dataset train = smooth_dataset(100, 21);
   const auto result = dl::train_mlp(train, {1, 8, 0.01F}, fast_options(), 1);
   const Eigen::RowVectorXf min = train.inputs.colwise().minCoeff();
@@ -108,7 +108,7 @@ TEST(Mlp, NormalisationIsFittedOnTheTrainingSetOnly) {
   EXPECT_EQ(result.split.validation.size(), 20U);
 }
 
-TEST(Mlp, EarlyStoppingRestoresTheBestWeights) {
+TEST(LearningMlp, EarlyStoppingRestoresTheBestWeights) {
   // Few noisy samples and a large net at a high rate: validation error rises after a while.
   const dl::Dataset train = smooth_dataset(60, 31, 0.3F);
   dl::TrainingOptions options;
@@ -129,7 +129,7 @@ TEST(Mlp, EarlyStoppingRestoresTheBestWeights) {
   EXPECT_LT(mae, r.history.validation_mae.back());
 }
 
-TEST(Mlp, AdamReachesTheKnownOptimumOfAConstantTarget) {
+TEST(LearningMlp, AdamReachesTheKnownOptimumOfAConstantTarget) {
   // With a constant target every output weight path can reach zero MAE: the optimum is known (0).
   dl::Dataset d = smooth_dataset(128, 41);
   d.outputs.setConstant(3.0F);
@@ -143,7 +143,7 @@ TEST(Mlp, AdamReachesTheKnownOptimumOfAConstantTarget) {
   EXPECT_LT(r.history.training_mae.back(), 0.02F);
 }
 
-TEST(GridSearch, PresetsMatchTheThesisGrids) {
+TEST(LearningGridSearch, PresetsMatchTheThesisGrids) {
   const auto throwing = dl::grid_preset("throwing");
   EXPECT_EQ(throwing.hidden_layers, (std::vector<int>{3, 5, 7, 8}));
   EXPECT_EQ(throwing.neurons, (std::vector<int>{10, 20, 32, 64}));
@@ -155,7 +155,7 @@ TEST(GridSearch, PresetsMatchTheThesisGrids) {
   EXPECT_THROW((void)dl::grid_preset("huge"), std::invalid_argument);
 }
 
-TEST(GridSearch, ResultDoesNotDependOnThreadCountAndReportsEveryConfiguration) {
+TEST(LearningGridSearch, ResultDoesNotDependOnThreadCountAndReportsEveryConfiguration) {
   const dl::Dataset train = smooth_dataset(160, 51);
   auto options = fast_options();
   options.max_epochs = 40;

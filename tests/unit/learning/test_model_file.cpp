@@ -65,7 +65,7 @@ void expect_rejected(const fs::path& json, Reason reason, const fs::path& file, 
   }
 }
 
-class CorruptModel : public ::testing::Test {
+class LearningCorruptModel : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = dl::test::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -78,7 +78,7 @@ class CorruptModel : public ::testing::Test {
 
 }  // namespace
 
-TEST(ModelFile, MlpRoundTripGivesBitIdenticalPredictions) {
+TEST(LearningModelFile, MlpRoundTripGivesBitIdenticalPredictions) {
   const fs::path dir = dl::test::temp_dir("mlp_round_trip");
   const dl::Model model = small_mlp_model();
   dl::save_model(model, dir / "m.json");
@@ -102,7 +102,7 @@ TEST(ModelFile, MlpRoundTripGivesBitIdenticalPredictions) {
   EXPECT_FALSE(h.created_utc.empty());
 }
 
-TEST(ModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
+TEST(LearningModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
   const fs::path dir = dl::test::temp_dir("kernel_round_trip");
   const dl::Dataset train = dl::test::smooth_dataset(60, 4);
   for (const auto method : {dl::KernelMethod::nadaraya_watson, dl::KernelMethod::kernel_ridge}) {
@@ -119,7 +119,7 @@ TEST(ModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
   }
 }
 
-TEST(ModelFile, EvaluateModelMatchesColumnsByNameAndUsesTheStoredTrivialPredictor) {
+TEST(LearningModelFile, EvaluateModelMatchesColumnsByNameAndUsesTheStoredTrivialPredictor) {
   const dl::Model model = small_mlp_model();
   dl::Dataset test = dl::test::smooth_dataset(40, 12);
   const auto report = dl::evaluate_model(model, test);
@@ -136,7 +136,7 @@ TEST(ModelFile, EvaluateModelMatchesColumnsByNameAndUsesTheStoredTrivialPredicto
   EXPECT_THROW((void)dl::evaluate_model(model, test), std::invalid_argument);
 }
 
-TEST(ModelFile, InDomainUsesTheTrainingInputRanges) {
+TEST(LearningModelFile, InDomainUsesTheTrainingInputRanges) {
   const dl::Model model = small_mlp_model();
   const auto& s = model.input_scaler();
   EXPECT_TRUE(model.in_domain(s.min));
@@ -152,7 +152,7 @@ TEST(ModelFile, InDomainUsesTheTrainingInputRanges) {
   EXPECT_THROW((void)model.in_domain(Eigen::RowVectorXf::Zero(3)), std::invalid_argument);
 }
 
-TEST(ModelFile, SaveRefusesNonFiniteWeights) {
+TEST(LearningModelFile, SaveRefusesNonFiniteWeights) {
   dl::Model model = small_mlp_model();
   auto mlp = model.as_mlp();
   mlp.network.mutable_parameters()[3] = std::numeric_limits<float>::quiet_NaN();
@@ -160,49 +160,49 @@ TEST(ModelFile, SaveRefusesNonFiniteWeights) {
   EXPECT_THROW(dl::save_model(bad, dl::test::temp_dir("nan_save") / "m.json"), dl::ModelFileError);
 }
 
-TEST_F(CorruptModel, WrongVersionIsRejected) {
+TEST_F(LearningCorruptModel, WrongVersionIsRejected) {
   auto j = read_json(json_path);
   j["format_version"] = 99;
   write_json(json_path, j);
   expect_rejected(json_path, Reason::wrong_version, json_path, "format_version 99");
 }
 
-TEST_F(CorruptModel, MissingKeyIsNamed) {
+TEST_F(LearningCorruptModel, MissingKeyIsNamed) {
   auto j = read_json(json_path);
   j["normalisation"].erase("output_max");
   write_json(json_path, j);
   expect_rejected(json_path, Reason::missing_key, json_path, "normalisation.output_max");
 }
 
-TEST_F(CorruptModel, ShapeMismatchBetweenArchitectureAndWeightsIsRejected) {
+TEST_F(LearningCorruptModel, ShapeMismatchBetweenArchitectureAndWeightsIsRejected) {
   auto j = read_json(json_path);
   j["architecture"]["neurons"] = 9;
   write_json(json_path, j);
   expect_rejected(json_path, Reason::shape_mismatch, json_path, "layer_sizes");
 }
 
-TEST_F(CorruptModel, NormalisationOfTheWrongLengthIsRejected) {
+TEST_F(LearningCorruptModel, NormalisationOfTheWrongLengthIsRejected) {
   auto j = read_json(json_path);
   j["normalisation"]["input_min"].push_back(1.0);
   write_json(json_path, j);
   expect_rejected(json_path, Reason::shape_mismatch, json_path, "normalisation.input_min");
 }
 
-TEST_F(CorruptModel, TruncatedWeightsAreRejected) {
+TEST_F(LearningCorruptModel, TruncatedWeightsAreRejected) {
   auto bytes = read_bytes(bin_path);
   bytes.resize(bytes.size() - 10);
   write_bytes(bin_path, bytes);
   expect_rejected(json_path, Reason::truncated_weights, bin_path, "truncated");
 }
 
-TEST_F(CorruptModel, FlippedWeightByteFailsTheChecksum) {
+TEST_F(LearningCorruptModel, FlippedWeightByteFailsTheChecksum) {
   auto bytes = read_bytes(bin_path);
   bytes[40] = static_cast<char>(bytes[40] ^ 0x10);
   write_bytes(bin_path, bytes);
   expect_rejected(json_path, Reason::checksum_mismatch, bin_path);
 }
 
-TEST_F(CorruptModel, NanWeightIsRejectedEvenWithAMatchingChecksum) {
+TEST_F(LearningCorruptModel, NanWeightIsRejectedEvenWithAMatchingChecksum) {
   auto bytes = read_bytes(bin_path);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(bytes.data() + 24 + 4 * 5, &nan, sizeof(float));  // after the 24-byte file header
@@ -217,19 +217,19 @@ TEST_F(CorruptModel, NanWeightIsRejectedEvenWithAMatchingChecksum) {
   expect_rejected(json_path, Reason::non_finite, bin_path, "weight 5");
 }
 
-TEST_F(CorruptModel, NanInTheHeaderIsRejected) {
+TEST_F(LearningCorruptModel, NanInTheHeaderIsRejected) {
   auto j = read_json(json_path);
   j["normalisation"]["output_min"][0] = nullptr;  // what a JSON writer makes of NaN
   write_json(json_path, j);
   expect_rejected(json_path, Reason::bad_value, json_path, "normalisation.output_min[0]");
 }
 
-TEST_F(CorruptModel, MissingWeightsFileIsRejected) {
+TEST_F(LearningCorruptModel, MissingWeightsFileIsRejected) {
   fs::remove(bin_path);
   expect_rejected(json_path, Reason::weights_missing, bin_path);
 }
 
-TEST_F(CorruptModel, MalformedJsonAndWrongFormatAreRejected) {
+TEST_F(LearningCorruptModel, MalformedJsonAndWrongFormatAreRejected) {
   { std::ofstream(json_path) << "{\"format\": "; }
   expect_rejected(json_path, Reason::malformed_json, json_path);
   write_json(json_path, {{"format", "something-else"}});
@@ -237,7 +237,7 @@ TEST_F(CorruptModel, MalformedJsonAndWrongFormatAreRejected) {
   expect_rejected(dir / "absent.json", Reason::cannot_open, dir / "absent.json");
 }
 
-TEST_F(CorruptModel, BadWhorlAndInputRangeDisagreementAreRejected) {
+TEST_F(LearningCorruptModel, BadWhorlAndInputRangeDisagreementAreRejected) {
   auto j = read_json(json_path);
   j["whorl"] = 4;
   write_json(json_path, j);

@@ -9,7 +9,7 @@
 
 namespace dl = datethin::learning;
 
-TEST(Plot, WritesTheComplexityFiguresAsReadablePngs) {
+TEST(LearningPlot, WritesTheComplexityFiguresAsReadablePngs) {
   const auto dir = dl::test::temp_dir("plots");
   // Five thinning-like parameters with some structure.
   dl::Rng rng(4);
