@@ -93,7 +93,7 @@ void BM_KernelRidgeFit(benchmark::State& state) {
     const auto model = dl::fit_kernel_ridge(d);
     benchmark::DoNotOptimize(model.coefficients.data());
   }
-  state.SetLabel("800 tuples, 15 bandwidths x 9 ridges, exact LOO");
+  state.SetLabel("800 tuples, 18 bandwidths x 9 ridges, exact LOO");
 }
 BENCHMARK(BM_KernelRidgeFit)->Unit(benchmark::kMillisecond)->Iterations(2);
 

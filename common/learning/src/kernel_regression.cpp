@@ -163,7 +163,7 @@ KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& o
 
 KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& options, KernelFitReport* report) {
   const Prepared p = prepare(train);
-  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(0.05, 3.0, 15) : options.bandwidths;
+  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(0.03, 10.0, 18) : options.bandwidths;
   const std::vector<float> ridges = options.ridges.empty() ? log_grid(1e-8, 1.0, 9) : options.ridges;
   check_positive(bandwidths, "bandwidths");
   check_positive(ridges, "ridges");
@@ -183,6 +183,12 @@ KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& opti
     const Eigen::MatrixXd qty = q.transpose() * yc;
     const Eigen::MatrixXd q2 = q.cwiseAbs2();
     for (std::size_t r = 0; r < ridges.size(); ++r) {
+      // The dual weights are stored as float32: a system conditioned worse than 1e6 would lose the
+      // prediction to cancellation (seen: large bandwidth, ridge 1e-8), so such pairs are not candidates.
+      if (l.maxCoeff() / static_cast<double>(ridges[r]) > 1e6) {
+        cv(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(b)) = std::numeric_limits<double>::infinity();
+        continue;
+      }
       const Eigen::VectorXd shrink = l.array() / (l.array() + static_cast<double>(ridges[r]));
       const Eigen::MatrixXd fitted = q * (qty.array().colwise() * shrink.array()).matrix();
       const Eigen::VectorXd hat_diag = q2 * shrink;

@@ -18,7 +18,8 @@ enum class KernelMethod { nadaraya_watson, kernel_ridge };
 [[nodiscard]] KernelMethod kernel_method_from_string(const std::string& name);
 
 struct KernelOptions {
-  /// Candidate bandwidths; empty = a log-spaced default grid for the method.
+  /// Candidate bandwidths; empty = a log-spaced default grid for the method (NW: half the median
+  /// nearest-neighbour distance ... 1, 40 values; ridge: 0.03 ... 10, 18 values).
   std::vector<float> bandwidths;
   /// Candidate ridge values (kernel ridge only); empty = 1e-8 ... 1 by decades.
   std::vector<float> ridges;
