@@ -33,25 +33,12 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # The contract first: every other room depends on the generated topic types.
-if(EXISTS ${CMAKE_SOURCE_DIR}/idl/CMakeLists.txt)
-  add_subdirectory(idl)
-endif()
+add_subdirectory(idl)
 
 # Each folder under common/ and services/ is one room with its own CMakeLists.txt.
 # Discovered, so a new library or service needs no edit here.
-file(GLOB _common_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/common/*)
-foreach(_dir IN LISTS _common_dirs)
-  if(EXISTS ${_dir}/CMakeLists.txt)
-    add_subdirectory(${_dir})
-  endif()
-endforeach()
-
-file(GLOB _service_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/services/*)
-foreach(_dir IN LISTS _service_dirs)
-  if(EXISTS ${_dir}/CMakeLists.txt)
-    add_subdirectory(${_dir})
-  endif()
-endforeach()
+datethin_add_rooms(${CMAKE_SOURCE_DIR}/common)
+datethin_add_rooms(${CMAKE_SOURCE_DIR}/services)
 
 if(DATETHIN_BUILD_TESTS)
   enable_testing()

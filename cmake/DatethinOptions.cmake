@@ -21,3 +21,14 @@ function(datethin_add_unit_test name)
   set(_labels unit ${ARG_LABELS})
   gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# datethin_add_rooms(DIR): add_subdirectory for every folder of DIR that has a CMakeLists.txt,
+# so a new library, service, test or benchmark folder needs no edit elsewhere.
+function(datethin_add_rooms dir)
+  file(GLOB _rooms LIST_DIRECTORIES true ${dir}/*)
+  foreach(_room IN LISTS _rooms)
+    if(EXISTS ${_room}/CMakeLists.txt)
+      add_subdirectory(${_room})
+    endif()
+  endforeach()
+endfunction()

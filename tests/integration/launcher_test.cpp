@@ -15,12 +15,7 @@ using namespace std::chrono_literals;
 
 namespace {
 bool wait_for_text(Process& p, const std::string& needle, std::chrono::milliseconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (p.stdout_text().find(needle) == std::string::npos) {
-    if (std::chrono::steady_clock::now() >= until) return false;
-    std::this_thread::sleep_for(50ms);
-  }
-  return true;
+  return wait_until([&] { return p.stdout_text().find(needle) != std::string::npos; }, timeout);
 }
 }  // namespace
 
@@ -45,8 +40,7 @@ TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
   ASSERT_TRUE(wait_for_text(launcher, "restarting rec", 10s)) << launcher.stdout_text();
   ASSERT_TRUE(wait_for_text(launcher, "(restart 1 of", 10s));
   // The restarted recorder writes a new file instead of overwriting the first one.
-  const auto until = std::chrono::steady_clock::now() + 20s;
-  while (!std::filesystem::exists(dir / "r.1.db") && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(50ms);
+  (void)wait_until([&] { return std::filesystem::exists(dir / "r.1.db"); }, 20s);
   EXPECT_TRUE(std::filesystem::exists(dir / "r.db"));
   EXPECT_TRUE(std::filesystem::exists(dir / "r.1.db"));
 

@@ -70,14 +70,6 @@ std::string temp_file(const std::string& name) {
   return (dir / (name + "-" + std::to_string(::getpid()) + ".db")).string();
 }
 
-bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() >= until) return false;
-    std::this_thread::sleep_for(20ms);
-  }
-  return true;
-}
 }  // namespace
 
 TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {

@@ -158,6 +158,15 @@ void Process::kill9() {
 std::string Process::stdout_text() const { return read_file(out_path_); }
 std::string Process::stderr_text() const { return read_file(err_path_); }
 
+bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= until) return done();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args, std::uint32_t domain,
                       std::chrono::milliseconds timeout, std::string* out, std::string* err) {
   Process p(program, args, domain);

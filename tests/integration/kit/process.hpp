@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,10 @@ class Process {
   std::string out_path_, err_path_;
   std::chrono::milliseconds last_stop_{0};
 };
+
+// Polls `done` every 20 ms until it holds or `timeout` passes (for conditions no DDS status
+// signals, such as a file appearing or a line in a log). Returns done().
+bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout);
 
 // Runs a program to completion (with a timeout after which it is killed).
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args, std::uint32_t domain,
