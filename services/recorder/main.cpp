@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
       .schema = runtime::ConfigSchema().number("batch_period_s", 0.1, "seconds per write transaction", 0.01, 10.0),
       .add_options =
           [&](CLI::App& app) {
-            app.require_subcommand(1);
+            app.require_subcommand(0, 1);
             record_cmd = app.add_subcommand("record", "record topics until stopped (SIGINT) or --duration");
             record_cmd->add_option("--out", rec.out, "recording file")->required();
             record_cmd->add_option("--topics", rec.topics, "topics to record (comma separated)")->delimiter(',');
@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
           if (*play_cmd) {
             const dds::Participant participant(static_cast<dds_domainid_t>(options.domain_id));
             return recorder::play(participant, play, std::cerr);
+          }
+          if (!*record_cmd) {
+            std::cerr << "recorder: a command is required: record, info, play or export (see --help)\n";
+            return runtime::kExitUsage;
           }
           (void)recorder::select_topics(rec.topics, rec.exclude);  // unknown names: usage error
         } catch (const std::invalid_argument& e) {

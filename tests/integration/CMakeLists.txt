@@ -9,18 +9,21 @@ target_compile_definitions(datethin_testkit PRIVATE
 
 # Programs the tests start; built before the tests run.
 set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic datethin-launch)
+set(DATETHIN_SERVICE_PROGRAMS "")
 foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm-sim)
   if(TARGET ${_svc})
     list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS ${_svc})
+    list(APPEND DATETHIN_SERVICE_PROGRAMS ${_svc})
   endif()
 endforeach()
 string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
+string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 
 # Every *_test.cpp here joins the one topic-level test binary.
 file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
-target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}")
+target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(topic_tests
   PROPERTIES LABELS topic TIMEOUT 120

@@ -3,17 +3,21 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 using namespace datethin::testkit;
 
 namespace {
-std::vector<std::string> programs() {
+std::vector<std::string> split(const std::string& list) {
   std::vector<std::string> out;
-  std::stringstream s(DATETHIN_PROGRAMS);
+  std::stringstream s(list);
   for (std::string p; std::getline(s, p, ',');) out.push_back(p);
   return out;
 }
+std::vector<std::string> programs() { return split(DATETHIN_PROGRAMS); }
+std::vector<std::string> services() { return split(DATETHIN_SERVICES); }
 }  // namespace
 
 TEST(Programs, HelpExitsZeroForEveryProgram) {
@@ -36,4 +40,21 @@ TEST(Programs, UnknownOptionIsAUsageError) {
     EXPECT_TRUE(st.exited) << p;
     EXPECT_EQ(st.code, 2) << p << ": " << err;
   }
+}
+
+TEST(Programs, EveryServicePrintsItsConfigAndNamesABadKey) {
+  DomainLease domain;
+  const auto bad = std::filesystem::temp_directory_path() / ("datethin-bad-key-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(bad) << R"({"no_such_key_anywhere": 1})";
+  ASSERT_FALSE(services().empty());
+  for (const auto& p : services()) {
+    std::string out, err;
+    auto st = run_to_end(bin_path(p), {"--print-config"}, domain.id(), std::chrono::seconds(10), &out, &err);
+    EXPECT_EQ(st.code, 0) << p << ": " << err;
+    EXPECT_NE(out.find('{'), std::string::npos) << p;
+    st = run_to_end(bin_path(p), {"--config", bad.string()}, domain.id(), std::chrono::seconds(10), &out, &err);
+    EXPECT_EQ(st.code, 2) << p;
+    EXPECT_NE(err.find("unknown key 'no_such_key_anywhere'"), std::string::npos) << p << ": " << err;
+  }
+  std::filesystem::remove(bad);
 }
