@@ -36,7 +36,9 @@ class Probe {
         if (s.valid()) collected_.push_back(std::move(s.data));
       }
     }
-    return std::move(collected_);
+    auto out = std::move(collected_);
+    collected_.clear();  // a moved-from vector's state is unspecified
+    return out;
   }
 
   std::vector<dds::Owned<T>> collect_n(std::size_t n, std::chrono::milliseconds timeout) {
