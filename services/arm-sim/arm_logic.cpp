@@ -1,0 +1,172 @@
+#include "arm_logic.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace datethin::armsim {
+
+namespace {
+Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+}  // namespace
+
+// ---- TaskBook ---------------------------------------------------------------------------------
+
+TaskBook::Verdict TaskBook::offer(std::uint64_t task_id, std::uint32_t revision) const {
+  if (cancelled_early_.contains(task_id)) return Verdict::kCancelledEarly;
+  if (ended_.contains(task_id)) return Verdict::kEnded;
+  const TaskInfo* open = find(task_id);
+  if (open == nullptr) return Verdict::kNew;
+  return revision > open->revision ? Verdict::kNewer : Verdict::kStale;
+}
+
+void TaskBook::track(const TaskInfo& info) {
+  for (TaskInfo& t : open_) {
+    if (t.task_id == info.task_id) {
+      t = info;
+      return;
+    }
+  }
+  open_.push_back(info);
+}
+
+const TaskInfo* TaskBook::find(std::uint64_t task_id) const {
+  for (const TaskInfo& t : open_) {
+    if (t.task_id == task_id) return &t;
+  }
+  return nullptr;
+}
+
+void TaskBook::end(std::uint64_t task_id) {
+  std::erase_if(open_, [&](const TaskInfo& t) { return t.task_id == task_id; });
+  cancelled_early_.erase(task_id);
+  remember_ended(task_id);
+}
+
+bool TaskBook::cancel(std::uint64_t task_id) {
+  if (find(task_id) != nullptr) return true;
+  if (!ended_.contains(task_id)) cancelled_early_.insert(task_id);
+  return false;
+}
+
+std::vector<std::uint64_t> TaskBook::open_ids() const {
+  std::vector<std::uint64_t> ids;
+  ids.reserve(open_.size());
+  for (const TaskInfo& t : open_) ids.push_back(t.task_id);
+  return ids;
+}
+
+void TaskBook::remember_ended(std::uint64_t task_id) {
+  if (!ended_.insert(task_id).second) return;
+  ended_order_.push_back(task_id);
+  while (ended_order_.size() > ended_capacity_) {
+    ended_.erase(ended_order_.front());
+    ended_order_.pop_front();
+  }
+}
+
+// ---- SafetyLatch ------------------------------------------------------------------------------
+
+void SafetyLatch::apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason) {
+  by_source_.insert_or_assign(source, Entry{command, reason});
+}
+
+bool SafetyLatch::holding() const {
+  return std::any_of(by_source_.begin(), by_source_.end(),
+                     [](const auto& e) { return e.second.command == datethin_SAFETY_HOLD; });
+}
+
+bool SafetyLatch::emergency() const {
+  return std::any_of(by_source_.begin(), by_source_.end(),
+                     [](const auto& e) { return e.second.command == datethin_SAFETY_EMERGENCY_STOP; });
+}
+
+std::string SafetyLatch::why() const {
+  for (const auto& [source, e] : by_source_) {
+    if (e.command == datethin_SAFETY_EMERGENCY_STOP) return source + ": " + e.reason;
+  }
+  for (const auto& [source, e] : by_source_) {
+    if (e.command == datethin_SAFETY_HOLD) return source + ": " + e.reason;
+  }
+  return {};
+}
+
+// ---- StepSchedule -----------------------------------------------------------------------------
+
+StepSchedule::StepSchedule(std::int64_t period_ns, int max_steps_per_tick)
+    : period_ns_(std::max<std::int64_t>(1, period_ns)), max_steps_(std::max(1, max_steps_per_tick)) {}
+
+int StepSchedule::due(std::int64_t now_ns) {
+  last_skipped_ = 0;
+  if (!started_) start(now_ns);
+  if (now_ns < next_ns_) return 0;
+  const std::int64_t n = (now_ns - next_ns_) / period_ns_ + 1;
+  if (n > max_steps_) {
+    last_skipped_ = static_cast<int>(std::min<std::int64_t>(n - max_steps_, 1 << 30));
+    skipped_ += static_cast<std::uint64_t>(n - max_steps_);
+    next_ns_ += (n - max_steps_) * period_ns_;
+    return max_steps_;
+  }
+  return static_cast<int>(n);
+}
+
+// ---- OwnedTimeline ----------------------------------------------------------------------------
+
+OwnedTimeline::OwnedTimeline(std::int64_t sim_start_ns, std::int64_t monotonic_start_ns, double rate_factor)
+    : sim_start_ns_(sim_start_ns),
+      anchor_monotonic_ns_(static_cast<double>(monotonic_start_ns)),
+      rate_factor_(rate_factor) {}
+
+std::int64_t OwnedTimeline::sim_at(std::int64_t monotonic_ns) const {
+  return sim_start_ns_ +
+         static_cast<std::int64_t>((static_cast<double>(monotonic_ns) - anchor_monotonic_ns_) * rate_factor_);
+}
+
+void OwnedTimeline::slip(std::int64_t sim_ns) {
+  // Later anchor = less simulated time has passed: the clock gives up `sim_ns` it could not use.
+  anchor_monotonic_ns_ += static_cast<double>(sim_ns) / rate_factor_;
+}
+
+// ---- Truth and scoring ------------------------------------------------------------------------
+
+TruthSummary summarize(const datethin_BunchTruth& truth) {
+  TruthSummary s;
+  s.bundling_point_m = vec(truth.bundling_point_m);
+  const auto& q = truth.bunch_pose.orientation;
+  Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
+  if (rotation.norm() > 1e-9) s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
+  s.true_remaining_length_cm = truth.remaining_length_cm;
+  s.target_fruits_left = static_cast<int>(truth.target_fruits_left);
+  for (std::uint32_t i = 0; i < truth.spikelets._length; ++i) {
+    const datethin_Spikelet& sp = truth.spikelets._buffer[i];
+    if (sp.cluster != 0) continue;  // only the bottom cluster stays after thinning
+    for (std::uint32_t k = 0; k < sp.fruitlets._length; ++k) {
+      s.bottom_cluster_fruitlets_m.push_back(vec(sp.fruitlets._buffer[k].center_m));
+    }
+  }
+  return s;
+}
+
+robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m) {
+  robot::CutGeometry g;
+  g.bundling_point_m = truth.bundling_point_m;
+  const Eigen::Vector3d towards_goal = goal_m - truth.bundling_point_m;
+  g.cut_direction = towards_goal.norm() > 1e-3 ? Eigen::Vector3d(towards_goal.normalized()) : truth.hanging_direction;
+  g.true_remaining_length_m = truth.true_remaining_length_cm * 0.01;
+  g.bottom_cluster_fruitlets_m = truth.bottom_cluster_fruitlets_m;
+  g.target_fruitlets_left = truth.target_fruits_left;
+  return g;
+}
+
+std::optional<Eigen::Vector3d> ballisticLanding(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  constexpr double g = 9.81;
+  // z(t) = p.z + v.z t - g t^2 / 2 = 0, the later root.
+  const double disc = v.z() * v.z() + 2.0 * g * p.z();
+  if (disc < 0.0) return std::nullopt;
+  const double t = (v.z() + std::sqrt(disc)) / g;
+  if (!(t >= 0.0)) return std::nullopt;
+  return Eigen::Vector3d(p.x() + v.x() * t, p.y() + v.y() * t, 0.0);
+}
+
+}  // namespace datethin::armsim

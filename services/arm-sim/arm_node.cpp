@@ -1,0 +1,413 @@
+#include "arm_node.hpp"
+
+#include "datethin/dds/json.hpp"
+#include "datethin/dds/sample.hpp"
+#include "datethin/runtime/log.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <numbers>
+
+namespace datethin::armsim {
+
+namespace {
+constexpr std::size_t kTruthCapacity = 1024;
+
+Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+robot::FollowerConfig follower_config(const runtime::Config& c) {
+  robot::FollowerConfig f;
+  f.control_period_s = 1.0 / c.number("control_rate_hz");
+  f.goal_tolerance_m = c.number("goal_tolerance_m");
+  f.settle_timeout_s = c.number("settle_timeout_s");
+  f.source_timeout_s = c.number("source_silence_s");
+  f.track_orientation = c.boolean("track_orientation");
+  return f;
+}
+
+// Why a Trajectory cannot be run at all (empty when it can).
+std::string check_trajectory(const datethin_Trajectory& t) {
+  if (t.task_id == 0) return "task_id 0 is reserved (ArmState uses it for idle)";
+  if (t.kind != datethin_TASK_THINNING && t.kind != datethin_TASK_THROWING) return "unknown task kind";
+  if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
+  const auto waypoints = dds::view(t.waypoints);
+  if (waypoints.empty()) return "no waypoints";
+  if (waypoints.front().t_s < 0.0) return "first waypoint before t = 0";
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    if (!(waypoints[i].t_s > waypoints[i - 1].t_s)) {
+      return "waypoint times not increasing at index " + std::to_string(i);
+    }
+  }
+  return {};
+}
+
+motion::Trajectory to_motion(const datethin_Trajectory& t) {
+  motion::Trajectory m;
+  m.dt_s = t.dt_s;
+  m.tau_s = t.dmp.tau_s;
+  m.goal_m = vec(t.goal_m);
+  const auto waypoints = dds::view(t.waypoints);
+  m.waypoints.reserve(waypoints.size());
+  for (const datethin_Waypoint& w : waypoints) {
+    motion::Waypoint o;
+    o.time_s = w.t_s;
+    o.position_m = vec(w.position_m);
+    o.velocity_mps = vec(w.velocity_m_s);
+    o.acceleration_mps2 = vec(w.acceleration_m_s2);
+    Eigen::Quaterniond q(w.tool_orientation.w, w.tool_orientation.x, w.tool_orientation.y, w.tool_orientation.z);
+    o.tool_orientation = q.norm() > 1e-9 ? q.normalized() : Eigen::Quaterniond::Identity();
+    m.waypoints.push_back(o);
+  }
+  m.start_m = m.waypoints.front().position_m;
+  return m;
+}
+
+datethin_ArmMode to_idl(robot::ArmMode mode) {
+  switch (mode) {
+    case robot::ArmMode::kIdle: return datethin_ARM_IDLE;
+    case robot::ArmMode::kRunning: return datethin_ARM_MOVING;
+    case robot::ArmMode::kHolding: return datethin_ARM_HOLDING;
+    case robot::ArmMode::kEmergencyStopped: return datethin_ARM_EMERGENCY_STOPPED;
+  }
+  return datethin_ARM_FAULT;
+}
+}  // namespace
+
+runtime::ConfigSchema config_schema() {
+  return runtime::ConfigSchema()
+      .number("control_rate_hz", 100.0, "control steps per simulated second", 1.0, 2000.0)
+      .number("goal_tolerance_m", 0.002, "a task is done when the tool is this close to its last waypoint", 1e-5, 0.1)
+      .number("settle_timeout_s", 1.0, "time after the trajectory's end allowed to reach the goal", 0.0, 60.0)
+      .number("source_silence_s", 0.5,
+              "hold when no Trajectory writer has been matched for this long (runtime clock; 0: never)", 0.0, 600.0)
+      .boolean("track_orientation", false, "IK on position and the waypoints' tool orientation")
+      .integer("max_catch_up_steps", 50, "control steps run at once when the loop fell behind", 1, 10000)
+      .number("sim_clock_period_ms", 20.0, "wall time between SimClock samples when owning the clock", 1.0, 1000.0);
+}
+
+ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const ArmOptions& options)
+    : node_(node),
+      arm_id_(options.arm_id.empty() ? node.instance() : options.arm_id),
+      control_period_s_(1.0 / config.number("control_rate_hz")),
+      source_silence_s_(config.number("source_silence_s")),
+      follower_(robot::Hp6Kinematics(), follower_config(config), robot::JointVector::Zero()),
+      schedule_(static_cast<std::int64_t>(std::llround(control_period_s_ * 1e9)),
+                static_cast<int>(config.integer("max_catch_up_steps"))),
+      sim_clock_period_ns_(static_cast<std::int64_t>(config.number("sim_clock_period_ms") * 1e6)),
+      trajectory_reader_(node.participant()),
+      cancel_reader_(node.participant()),
+      safety_reader_(node.participant()),
+      truth_reader_(node.participant()),
+      state_writer_(node.participant()),
+      outcome_writer_(node.participant()) {
+  if (arm_id_.size() >= sizeof(datethin_ArmState{}.arm_id)) {
+    throw runtime::ConfigError("--arm-id '" + arm_id_ + "' is longer than 31 characters");
+  }
+  if (options.rate_factor) {
+    // Start simulated time at the wall clock, so time stamps stay readable; it then runs faster.
+    owned_.emplace(runtime::wall_now_ns(), runtime::monotonic_now_ns(), *options.rate_factor);
+    clock_writer_.emplace(node.participant());
+    node_.clock().on_sim_clock(owned_->sim_at(runtime::monotonic_now_ns()), owned_->rate_factor());
+  }
+  last_tool_m_ = follower_.status().tool_pose.translation();
+  node_.subscribe<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) { on_trajectory(*s.data); });
+  node_.subscribe<datethin_TaskCancel>(cancel_reader_, [this](const auto& s) { on_cancel(*s.data); });
+  node_.subscribe<datethin_SafetyStop>(safety_reader_, [this](const auto& s) { on_safety(*s.data); });
+  node_.subscribe<datethin_BunchTruth>(truth_reader_, [this](const auto& s) { on_truth(*s.data); });
+  // Wall period of one control step; at a rate factor above 1 the loop wakes that much sooner.
+  const double rate = owned_ ? owned_->rate_factor() : 1.0;
+  node_.every(std::chrono::nanoseconds(static_cast<std::int64_t>(control_period_s_ * 1e9 / rate)), [this] { tick(); });
+  node_.log().info("\"arm ready\" arm_id={} control_rate_hz={} owns_clock={} rate_factor={}", runtime::quoted(arm_id_),
+                   1.0 / control_period_s_, owned_.has_value(), rate);
+}
+
+// ---- inputs -----------------------------------------------------------------------------------
+
+void ArmNode::on_trajectory(const datethin_Trajectory& t) {
+  const std::string_view addressed = dds::get_string(t.arm_id);
+  if (!addressed.empty() && addressed != arm_id_) {
+    node_.add_to_counter("trajectory.other_arm");
+    return;
+  }
+  TaskInfo info;
+  info.task_id = t.task_id;
+  info.revision = t.revision;
+  info.kind = t.kind;
+  info.bunch_id = t.bunch_id;
+  info.goal_m = vec(t.goal_m);
+  info.remaining_length_cm = t.remaining_length_cm;
+  info.flight_model = t.flight_model;
+  info.capture_time_ns = t.capture_time_ns;
+
+  const TaskBook::Verdict verdict = book_.offer(t.task_id, t.revision);
+  if (verdict == TaskBook::Verdict::kEnded) {
+    node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " already ended");
+    return;
+  }
+  if (verdict == TaskBook::Verdict::kStale) {
+    node_.reject("Trajectory", "stale revision " + std::to_string(t.revision) + " of task " + std::to_string(t.task_id));
+    return;
+  }
+  if (verdict == TaskBook::Verdict::kCancelledEarly) {
+    publish_unrun(info, datethin_STATUS_CANCELLED, "cancelled before its trajectory arrived");
+    return;
+  }
+  const bool is_new = verdict == TaskBook::Verdict::kNew;
+  if (const std::string why = check_trajectory(t); !why.empty()) {
+    node_.reject("Trajectory", "task " + std::to_string(t.task_id) + ": " + why);
+    if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, why);  // a newer bad revision keeps the old plan
+    return;
+  }
+  if (estopped_) {
+    if (is_new) publish_unrun(info, datethin_STATUS_CANCELLED, "emergency stop in force: " + latch_.why());
+    return;
+  }
+  // The goal must have an IK solution at all (any branch) before the arm commits to the task.
+  const robot::IkResult ik =
+      follower_.kinematics().solvePosition(info.goal_m, follower_.status().joint_position_rad, {}, &ik_rng_);
+  if (!ik.success) {
+    const std::string why = "goal unreachable: " + ik.reason;
+    if (is_new) {
+      publish_unrun(info, datethin_STATUS_FAILED, why);
+    } else if (const auto r = follower_.cancel(t.task_id, why)) {
+      publish_result(*r, datethin_STATUS_FAILED);
+    } else {
+      publish_unrun(*book_.find(t.task_id), datethin_STATUS_FAILED, why);
+    }
+    return;
+  }
+  motion::Trajectory trajectory = to_motion(t);
+  const std::size_t peak = motion::peakSpeedIndex(trajectory);
+  info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
+  if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory)})) {
+    node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower");
+    if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
+    return;
+  }
+  book_.track(info);
+  node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}", t.task_id, t.revision,
+                   t.replanned, t.waypoints._length, follower_.status().queue_length);
+}
+
+void ArmNode::on_cancel(const datethin_TaskCancel& c) {
+  const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
+  if (!book_.cancel(c.task_id)) return;  // unknown: remembered, cancelled when its trajectory comes
+  if (const auto r = follower_.cancel(c.task_id, reason)) {
+    publish_result(*r);
+  } else {
+    publish_unrun(*book_.find(c.task_id), datethin_STATUS_CANCELLED, reason);
+  }
+}
+
+void ArmNode::on_safety(const datethin_SafetyStop& s) {
+  if (s.command != datethin_SAFETY_HOLD && s.command != datethin_SAFETY_RESUME &&
+      s.command != datethin_SAFETY_EMERGENCY_STOP) {
+    node_.reject("SafetyStop", "unknown command " + std::to_string(static_cast<int>(s.command)));
+    return;
+  }
+  latch_.apply(std::string(dds::get_string(s.source)), s.command, std::string(dds::get_string(s.reason)));
+  node_.log().warn("\"safety\" source={} command={} reason={}", runtime::quoted(std::string(dds::get_string(s.source))),
+                   dds::enum_name(s.command), runtime::quoted(std::string(dds::get_string(s.reason))));
+  apply_safety();
+}
+
+void ArmNode::apply_safety() {
+  if (latch_.emergency() && !estopped_) {
+    const std::string why = latch_.why();
+    const std::vector<std::uint64_t> open = book_.open_ids();
+    estopped_ = true;
+    if (const auto r = follower_.emergencyStop(why)) publish_result(*r, datethin_STATUS_CANCELLED);
+    for (const std::uint64_t id : open) {
+      if (const TaskInfo* info = book_.find(id)) publish_unrun(*info, datethin_STATUS_CANCELLED, "emergency stop: " + why);
+    }
+    node_.error("emergency stop: " + why);
+  } else if (!latch_.emergency() && estopped_) {
+    follower_.resetEmergencyStop();
+    estopped_ = false;
+    node_.log().warn("\"emergency stop cleared\"");
+  }
+  if (latch_.holding()) {
+    follower_.hold();
+  } else {
+    follower_.resume();
+  }
+  node_.set_state(estopped_ || silent_ ? datethin_SERVICE_DEGRADED : datethin_SERVICE_RUNNING);
+}
+
+void ArmNode::on_truth(const datethin_BunchTruth& truth) {
+  if (const auto field = dds::find_non_finite(truth)) {
+    node_.reject("BunchTruth", "non-finite value in " + *field);
+    return;
+  }
+  if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second) truth_order_.push_back(truth.bunch_id);
+  while (truth_order_.size() > kTruthCapacity) {
+    truths_.erase(truth_order_.front());
+    truth_order_.pop_front();
+  }
+}
+
+// ---- control loop -----------------------------------------------------------------------------
+
+void ArmNode::tick() {
+  std::int64_t now_ns = 0;
+  std::int64_t monotonic_ns = 0;
+  if (owned_) {
+    monotonic_ns = runtime::monotonic_now_ns();
+    now_ns = owned_->sim_at(monotonic_ns);
+  } else {
+    now_ns = node_.clock().now_ns();
+  }
+  const int steps = schedule_.due(now_ns);
+  if (schedule_.last_skipped() > 0) {
+    if (owned_) {
+      // Owning the clock, fall behind by slowing simulated time rather than skipping motion.
+      owned_->slip(static_cast<std::int64_t>(schedule_.last_skipped()) * schedule_.period_ns());
+      now_ns = owned_->sim_at(monotonic_ns);
+    }
+    node_.set_counter("control.skipped_steps", schedule_.skipped());
+  }
+  if (owned_) node_.clock().on_sim_clock(now_ns, owned_->rate_factor());
+  for (int i = 0; i < steps; ++i) {
+    control_step(schedule_.next_ns());
+    schedule_.advance();
+  }
+  if (owned_ && monotonic_ns - last_sim_clock_wall_ns_ >= sim_clock_period_ns_) {
+    datethin_SimClock c{};
+    c.sim_time_ns = now_ns;
+    c.rate_factor = owned_->rate_factor();
+    (void)node_.publish(*clock_writer_, c);
+    last_sim_clock_wall_ns_ = monotonic_ns;
+  }
+}
+
+void ArmNode::control_step(std::int64_t now_ns) {
+  const double now_s = static_cast<double>(now_ns) * 1e-9;
+  if (source_silence_s_ > 0.0 && trajectory_reader_.matched() > 0) follower_.noteSourceAlive(now_s);
+  const std::optional<robot::TaskResult> result = follower_.step(now_s);
+  const robot::ArmStatus status = follower_.status();
+  const Eigen::Vector3d tool = status.tool_pose.translation();
+  tool_velocity_mps_ = (tool - last_tool_m_) / control_period_s_;
+  last_tool_m_ = tool;
+  // Throwing: the release is the moment of peak tool speed of the task's motion.
+  const bool tracked_ran = (result && result->task_id == tracked_task_) ||
+                           (status.active_task_id && *status.active_task_id == tracked_task_);
+  if (tracked_ran && tool_velocity_mps_.norm() > peak_speed_mps_) {
+    peak_speed_mps_ = tool_velocity_mps_.norm();
+    release_position_m_ = tool;
+    release_velocity_mps_ = tool_velocity_mps_;
+  }
+  if (result) publish_result(*result);
+  const std::uint64_t active = status.active_task_id.value_or(0);
+  if (active != tracked_task_) {
+    tracked_task_ = active;
+    peak_speed_mps_ = -1.0;
+  }
+  if (status.source_silent != silent_) {
+    silent_ = status.source_silent;
+    if (silent_) {
+      node_.error("trajectory source silent for more than " + std::to_string(source_silence_s_) + " s: holding");
+    } else {
+      node_.log().info("\"trajectory source back\"");
+    }
+    node_.set_state(estopped_ || silent_ ? datethin_SERVICE_DEGRADED : datethin_SERVICE_RUNNING);
+  }
+  publish_arm_state(status);
+}
+
+void ArmNode::publish_arm_state(const robot::ArmStatus& status) {
+  datethin_ArmState s{};
+  dds::set_string(s.arm_id, arm_id_);
+  for (int j = 0; j < robot::kJointCount; ++j) {
+    s.joint_position_rad[j] = status.joint_position_rad[j];
+    s.joint_velocity_rad_s[j] = status.joint_velocity_radps[j];
+  }
+  s.tool_pose.position_m = to_idl(status.tool_pose.translation());
+  const Eigen::Quaterniond q(status.tool_pose.linear());
+  s.tool_pose.orientation = {q.w(), q.x(), q.y(), q.z()};
+  s.tool_velocity_m_s = to_idl(tool_velocity_mps_);
+  s.mode = to_idl(status.mode);
+  s.active_task_id = status.active_task_id.value_or(0);
+  if (status.active_task_id) {
+    if (const TaskInfo* info = book_.find(*status.active_task_id)) s.active_revision = info->revision;
+  }
+  s.queue_length = static_cast<std::uint32_t>(status.queue_length);
+  s.tracking_error_m = status.tracking_error_m;
+  (void)node_.publish(state_writer_, s);
+}
+
+// ---- outcomes ---------------------------------------------------------------------------------
+
+void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_TaskStatus> status_override) {
+  const TaskInfo* found = book_.find(r.task_id);
+  TaskInfo info = found != nullptr ? *found : TaskInfo{r.task_id, r.revision};
+  datethin_TaskOutcome o{};
+  switch (r.status) {
+    case robot::TaskStatus::kDone: o.status = datethin_STATUS_DONE; break;
+    case robot::TaskStatus::kFailed: o.status = datethin_STATUS_FAILED; break;
+    case robot::TaskStatus::kCancelled: o.status = datethin_STATUS_CANCELLED; break;
+  }
+  if (status_override) o.status = *status_override;
+  o.revision = r.revision;
+  dds::set_string(o.reason, r.reason);
+  o.duration_s = r.elapsed_s;
+  o.movement_error_m = r.movement_error_m;
+  o.tracking_error_max_m = r.max_tracking_error_m;
+  o.goal_m = to_idl(info.goal_m);
+  o.cut_position_m = to_idl(r.final_tool_position_m);
+  o.fruits_left = -1;  // not scored
+  o.fruits_target = -1;
+  if (info.kind == datethin_TASK_THINNING) {
+    const auto truth = truths_.find(info.bunch_id);
+    if (info.bunch_id != 0 && truth != truths_.end()) {
+      const robot::CutScore score =
+          robot::scoreCut(r.final_tool_position_m, info.goal_m, cutGeometry(truth->second, info.goal_m));
+      o.achieved_remaining_length_cm = score.achieved_length_m * 100.0;
+      o.true_remaining_length_cm = truth->second.true_remaining_length_cm;
+      o.fruits_left = score.fruitlets_left;
+      o.fruits_target = truth->second.target_fruits_left;
+    }
+  } else if (peak_speed_mps_ >= 0.0) {
+    o.release_position_m = to_idl(release_position_m_);
+    o.release_velocity_m_s = to_idl(release_velocity_mps_);
+    if (const auto landing = ballisticLanding(release_position_m_, release_velocity_mps_)) {
+      o.landing_radius_m = std::hypot(landing->x(), landing->y());
+      o.landing_angle_deg = std::atan2(landing->y(), landing->x()) * 180.0 / std::numbers::pi;
+    }
+  }
+  send_outcome(o, info);
+}
+
+void ArmNode::publish_unrun(const TaskInfo& info, datethin_TaskStatus status, const std::string& reason) {
+  datethin_TaskOutcome o{};
+  o.status = status;
+  o.revision = info.revision;
+  dds::set_string(o.reason, reason);
+  o.goal_m = to_idl(info.goal_m.allFinite() ? info.goal_m : Eigen::Vector3d::Zero());
+  o.cut_position_m = to_idl(last_tool_m_);
+  o.fruits_left = -1;
+  o.fruits_target = -1;
+  const TaskInfo copy = info;  // `info` may live in the book, which send_outcome changes
+  send_outcome(o, copy);
+}
+
+void ArmNode::send_outcome(datethin_TaskOutcome& o, const TaskInfo& info) {
+  o.task_id = info.task_id;
+  o.kind = info.kind;
+  o.stage = datethin_STAGE_ARM;
+  o.bunch_id = info.bunch_id;
+  dds::set_string(o.arm_id, arm_id_);
+  o.planned_remaining_length_cm = std::isfinite(info.remaining_length_cm) ? info.remaining_length_cm : 0.0;
+  o.capture_time_ns = info.capture_time_ns;
+  const std::uint64_t task_id = info.task_id;
+  book_.end(task_id);
+  (void)node_.publish(outcome_writer_, o);
+  node_.add_to_counter(std::string("outcome.") + std::string(dds::enum_name(o.status)));
+  node_.log().info("\"task ended\" task_id={} revision={} status={} movement_error_m={:.5f} tracking_error_max_m={:.5f} "
+                   "duration_s={:.3f} reason={}",
+                   task_id, o.revision, dds::enum_name(o.status), o.movement_error_m, o.tracking_error_max_m,
+                   o.duration_s, runtime::quoted(std::string(dds::get_string(o.reason))));
+}
+
+}  // namespace datethin::armsim

@@ -1,0 +1,149 @@
+#include "planner_logic.hpp"
+
+#include "datethin/dds/json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace datethin::planner {
+
+namespace {
+Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  return buf;
+}
+}  // namespace
+
+motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m, const Eigen::Vector3d& cut_direction,
+                                   double remaining_length_m) const {
+  const Eigen::Vector3d d = cut_direction.normalized();
+  motion::KeepOut k;
+  k.goal_clearance_m = goal_clearance_m;
+  k.volumes.push_back({bundling_point_m, bundling_point_m - rachis_length_m * d, rachis_radius_m, "rachis"});
+  // The kept strands: a sphere at the bundling point when L leaves no room for a segment.
+  const double kept_m = std::max(0.0, remaining_length_m - bunch_end_clearance_m);
+  k.volumes.push_back({bundling_point_m, bundling_point_m + kept_m * d, bunch_radius_m, "kept bunch"});
+  return k;
+}
+
+Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m) {
+  const double a = angle_deg * std::numbers::pi / 180.0;
+  return {radius_m * std::cos(a), radius_m * std::sin(a), height_m};
+}
+
+PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, const KeepOutRule& keep_out) {
+  PlanInput in;
+  if (const auto field = dds::find_non_finite(m)) {
+    in.rejection = "non-finite value in " + *field;
+    return in;
+  }
+  if (m.task_id == 0) {
+    in.rejection = "task_id 0 is reserved (ArmState uses it for idle)";
+    return in;
+  }
+  if (m.kind != datethin_TASK_THINNING && m.kind != datethin_TASK_THROWING) {
+    in.rejection = "unknown task kind " + std::to_string(static_cast<int>(m.kind));
+    return in;
+  }
+  in.kind = m.kind;
+  const double default_tau = m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
+  in.tau_s = m.duration_s == 0.0 ? default_tau : m.duration_s;
+  if (in.tau_s < rules.min_tau_s || in.tau_s > rules.max_tau_s) {
+    in.rejection = format("duration_s %.3f s outside [%.3f, %.3f] s", in.tau_s, rules.min_tau_s, rules.max_tau_s);
+    return in;
+  }
+  if (m.kind == datethin_TASK_THINNING) {
+    if (m.remaining_length_cm < 0.0 || m.remaining_length_cm > rules.max_remaining_length_cm) {
+      in.rejection = format("remaining_length_cm %.2f outside [0, %.1f] cm", m.remaining_length_cm,
+                            rules.max_remaining_length_cm);
+      return in;
+    }
+    const Eigen::Vector3d dir = vec(m.cut_direction);
+    if (std::abs(dir.norm() - 1.0) > rules.unit_tolerance) {
+      in.rejection = format("cut_direction is not a unit vector (norm %.4f)", dir.norm());
+      return in;
+    }
+    const Eigen::Vector3d bundling = vec(m.bundling_point_m);
+    const double length_m = m.remaining_length_cm * 0.01;
+    in.goal_m = vec(m.goal_m);
+    const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
+    if (mismatch > rules.goal_consistency_m) {
+      in.rejection = format("goal_m is %.4f m from bundling_point_m + L * cut_direction (allowed %.4f m)", mismatch,
+                            rules.goal_consistency_m);
+      return in;
+    }
+    in.keep_out = keep_out.build(bundling, dir, length_m);
+    // The blade's normal along the cut direction: the cut plane is normal to AS (DESIGN 4.0).
+    in.tool_orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
+  } else {
+    if (!(m.throw_radius_m > 0.0)) {
+      in.rejection = format("throw_radius_m %.3f must be > 0", m.throw_radius_m);
+      return in;
+    }
+    in.goal_m = throwGoal(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
+  }
+  return in;
+}
+
+TaskRevisions::Verdict TaskRevisions::offer(std::uint64_t task_id, std::uint32_t revision) {
+  if (ended(task_id)) return Verdict::kEnded;
+  const auto it = newest_.find(task_id);
+  if (it == newest_.end()) {
+    newest_.emplace(task_id, revision);
+    return Verdict::kNew;
+  }
+  if (revision <= it->second) return Verdict::kStale;
+  it->second = revision;
+  return Verdict::kNewer;
+}
+
+void TaskRevisions::end(std::uint64_t task_id) {
+  newest_.erase(task_id);
+  if (ended_.insert(task_id).second) {
+    ended_order_.push_back(task_id);
+    while (ended_order_.size() > ended_capacity_) {
+      ended_.erase(ended_order_.front());
+      ended_order_.pop_front();
+    }
+  }
+}
+
+std::optional<std::uint32_t> TaskRevisions::newest(std::uint64_t task_id) const {
+  const auto it = newest_.find(task_id);
+  if (it == newest_.end()) return std::nullopt;
+  return it->second;
+}
+
+void PlanChain::published(const Entry& entry) {
+  for (Entry& e : entries_) {
+    if (e.task_id == entry.task_id) {
+      e = entry;
+      return;
+    }
+  }
+  entries_.push_back(entry);
+}
+
+void PlanChain::ended(std::uint64_t task_id) {
+  std::erase_if(entries_, [&](const Entry& e) { return e.task_id == task_id; });
+}
+
+const PlanChain::Entry* PlanChain::find(std::uint64_t task_id) const {
+  for (const Entry& e : entries_) {
+    if (e.task_id == task_id) return &e;
+  }
+  return nullptr;
+}
+
+Eigen::Vector3d PlanChain::nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
+                                     const Eigen::Vector3d& fallback_m) const {
+  if (!entries_.empty()) return entries_.back().goal_m;
+  return arm_tool_m.value_or(fallback_m);
+}
+
+}  // namespace datethin::planner

@@ -1,0 +1,115 @@
+#pragma once
+// The planner's bookkeeping and input rules, without DDS: which revision of a task counts, where
+// the next plan starts, the keep-out volume a thinning task implies, and how MetaParameters turn
+// into a plan request. PlannerNode wires these to topics.
+
+#include "datethin.h"
+#include "datethin/motion/safety.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+namespace datethin::planner {
+
+// The keep-out rule (docs/tdmp-planner.md). The bunch hangs from the bundling point along the cut
+// direction; the rachis continues from the bundling point the other way, towards the tree. Two
+// capsules are kept out of: the rachis, and the part of the strands that stays on the bunch after
+// the cut (from the bundling point to `bunch_end_clearance_m` short of the cut point). The strands
+// below the cut are what the cut removes, so the tool may pass through them; waypoints within
+// `goal_clearance_m` of the cut point are exempt (the final stroke).
+struct KeepOutRule {
+  double rachis_length_m = 0.5;
+  double rachis_radius_m = 0.04;
+  double bunch_radius_m = 0.06;
+  double bunch_end_clearance_m = 0.08;
+  double goal_clearance_m = 0.05;
+
+  [[nodiscard]] motion::KeepOut build(const Eigen::Vector3d& bundling_point_m, const Eigen::Vector3d& cut_direction,
+                                      double remaining_length_m) const;
+};
+
+struct InputRules {
+  double thinning_tau_s = 2.0;          // when MetaParameters.duration_s is 0
+  double throwing_tau_s = 5.0;
+  double min_tau_s = 0.2;
+  double max_tau_s = 20.0;
+  double max_remaining_length_cm = 200.0;
+  double goal_consistency_m = 0.01;     // |goal - (bundling point + L * direction)| allowed
+  double unit_tolerance = 0.01;         // | |cut_direction| - 1 | allowed
+};
+
+// What one MetaParameters sample asks the planner to do, or why it cannot.
+struct PlanInput {
+  std::string rejection;                // empty when the input is acceptable
+  datethin_TaskKind kind = datethin_TASK_THINNING;
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
+  double tau_s = 0.0;
+  std::optional<motion::KeepOut> keep_out;  // thinning only
+  Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
+  [[nodiscard]] bool ok() const { return rejection.empty(); }
+};
+
+// Validates `meta` (finite, task id, kind, ranges, a unit cut direction, a goal that agrees with
+// bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation.
+// The workspace is checked when planning (motion::planAndCheck).
+PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules, const KeepOutRule& keep_out);
+
+// The throwing goal: cylindrical (beta, h, R) about the base axis -> base frame.
+Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m);
+
+// Newest revision per task, and tasks that have ended (outcome seen, cancelled): a later sample of
+// an ended task is refused. Ended ids are remembered up to a bound, oldest forgotten first.
+class TaskRevisions {
+ public:
+  enum class Verdict { kNew, kNewer, kStale, kEnded };
+  explicit TaskRevisions(std::size_t ended_capacity = 4096) : ended_capacity_(ended_capacity) {}
+
+  // Records the revision when it is new or newer.
+  Verdict offer(std::uint64_t task_id, std::uint32_t revision);
+  void end(std::uint64_t task_id);
+  [[nodiscard]] bool ended(std::uint64_t task_id) const { return ended_.contains(task_id); }
+  [[nodiscard]] std::optional<std::uint32_t> newest(std::uint64_t task_id) const;
+  [[nodiscard]] std::size_t open_count() const { return newest_.size(); }
+
+ private:
+  std::size_t ended_capacity_;
+  std::unordered_map<std::uint64_t, std::uint32_t> newest_;
+  std::unordered_set<std::uint64_t> ended_;
+  std::deque<std::uint64_t> ended_order_;
+};
+
+// The trajectories published and not yet ended, in publish order. One arm runs them one after
+// the other, so a task planned behind others starts where the last of them ends.
+class PlanChain {
+ public:
+  struct Entry {
+    std::uint64_t task_id = 0;
+    std::uint32_t revision = 0;
+    Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
+    double tau_s = 0.0;
+    std::int64_t start_time_ns = 0;
+  };
+  // Replaces the entry of the same task in place (keeps its place), else appends.
+  void published(const Entry& entry);
+  void ended(std::uint64_t task_id);
+  [[nodiscard]] const Entry* find(std::uint64_t task_id) const;
+  // Start of a new task's plan: the goal of the last published task still open, else the arm's
+  // tool position, else `fallback_m` (the home tool position) before any ArmState arrived.
+  [[nodiscard]] Eigen::Vector3d nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
+                                          const Eigen::Vector3d& fallback_m) const;
+  [[nodiscard]] std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+}  // namespace datethin::planner

@@ -1,0 +1,237 @@
+// tdmp-planner and arm-sim against real topics: MetaParameters -> Trajectory -> TaskOutcome with
+// two tasks queued on one arm, a planner rejection, SafetyStop hold and resume, clean SIGINT exit,
+// and the planner's offline `plan` subcommand. arm-sim runs at 10x and owns the clock.
+#include "datethin/dds/sample.hpp"
+#include "datethin/dds/waitset.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+
+namespace {
+// Goals near the shipped thinning approach's cut point (0.85, 0.12, 1.35), 1.15 m from the
+// shoulder, well inside the HP6 reach (docs/robot.md, docs/motion.md).
+constexpr datethin_Vector3 kGoalA{0.85, 0.12, 1.35};
+constexpr datethin_Vector3 kGoalB{0.80, -0.10, 1.30};
+constexpr double kRemainingLengthCm = 15.0;
+
+// A thinning task whose bunch hangs straight down from a bundling point above the goal.
+datethin_MetaParameters thinning(std::uint64_t task_id, datethin_Vector3 goal, double duration_s = 0.0) {
+  datethin_MetaParameters m{};
+  m.task_id = task_id;
+  m.revision = 1;
+  m.kind = datethin_TASK_THINNING;
+  dds::set_string(m.model_id, "motion-test");
+  m.in_domain = true;
+  m.remaining_length_cm = kRemainingLengthCm;
+  m.cut_direction = {0.0, 0.0, -1.0};
+  m.goal_m = goal;
+  m.bundling_point_m = {goal.x, goal.y, goal.z + kRemainingLengthCm * 0.01};
+  m.duration_s = duration_s;
+  return m;
+}
+
+double distance(const datethin_Vector3& a, const datethin_Vector3& b) {
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+}
+
+// Both services in one leased domain, with the probes the tests talk through.
+class MotionServices : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    participant_ = std::make_unique<dds::Participant>(domain_.id());
+    meta_ = std::make_unique<Probe<datethin_MetaParameters>>(*participant_);
+    trajectories_ = std::make_unique<Probe<datethin_Trajectory>>(*participant_);
+    outcomes_ = std::make_unique<Probe<datethin_TaskOutcome>>(*participant_);
+    safety_ = std::make_unique<dds::Writer<datethin_SafetyStop>>(*participant_);
+    arm_states_ = std::make_unique<dds::Reader<datethin_ArmState>>(*participant_);
+    planner_ = std::make_unique<Process>(bin_path("tdmp-planner"), std::vector<std::string>{}, domain_.id());
+    arm_ = std::make_unique<Process>(bin_path("arm-sim"), std::vector<std::string>{"--rate-factor", "10"},
+                                     domain_.id());
+    ASSERT_TRUE(meta_->writer().wait_for_matched(1, 20s)) << planner_->stderr_text();
+    ASSERT_TRUE(trajectories_->reader().wait_for_matched(1, 20s)) << planner_->stderr_text();
+    ASSERT_TRUE(outcomes_->reader().wait_for_matched(2, 20s)) << arm_->stderr_text();
+    ASSERT_TRUE(safety_->wait_for_matched(1, 20s)) << arm_->stderr_text();
+    ASSERT_TRUE(arm_states_->wait_for_matched(1, 20s)) << arm_->stderr_text();
+    // The arm is up and stepping when its first ArmState arrives.
+    ASSERT_TRUE(wait_arm([](const datethin_ArmState&) { return true; }, 20s)) << arm_->stderr_text();
+  }
+
+  void TearDown() override {
+    // Both stop on SIGINT with exit code 0.
+    for (auto* p : {arm_.get(), planner_.get()}) {
+      if (p == nullptr) continue;
+      const ExitStatus st = p->stop();
+      EXPECT_TRUE(st.exited) << p->stderr_text();
+      EXPECT_EQ(st.code, 0) << p->stderr_text();
+    }
+  }
+
+  // Takes ArmState samples until `done` holds for one (returned) or the deadline passes.
+  std::optional<datethin_ArmState> wait_arm(const std::function<bool(const datethin_ArmState&)>& done,
+                                            std::chrono::milliseconds timeout) {
+    dds::WaitSet ws(participant_->handle());
+    dds::ReadCondition rc(arm_states_->handle());
+    ws.attach(rc.handle(), 1);
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      for (const auto& s : arm_states_->take()) {
+        if (s.valid() && done(*s.data)) return *s.data;
+      }
+      const auto left = until - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) return std::nullopt;
+      (void)ws.wait(std::chrono::duration_cast<std::chrono::nanoseconds>(left));
+    }
+  }
+
+  void send(datethin_MetaParameters m) { meta_->writer().write(m); }
+  void safety(datethin_SafetyCommand command) {
+    datethin_SafetyStop s{};
+    dds::set_string(s.source, "motion-test");
+    s.command = command;
+    dds::set_string(s.reason, "test");
+    safety_->write(s);
+  }
+  std::vector<dds::Owned<datethin_TaskOutcome>> outcomes_for(std::size_t n, std::chrono::milliseconds timeout) {
+    return outcomes_->collect_n(n, timeout);
+  }
+
+  DomainLease domain_;
+  std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<Probe<datethin_MetaParameters>> meta_;
+  std::unique_ptr<Probe<datethin_Trajectory>> trajectories_;
+  std::unique_ptr<Probe<datethin_TaskOutcome>> outcomes_;
+  std::unique_ptr<dds::Writer<datethin_SafetyStop>> safety_;
+  std::unique_ptr<dds::Reader<datethin_ArmState>> arm_states_;
+  std::unique_ptr<Process> planner_;
+  std::unique_ptr<Process> arm_;
+};
+}  // namespace
+
+TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
+  send(thinning(1, kGoalA));
+  send(thinning(2, kGoalB));
+
+  const auto trajectories = trajectories_->collect_n(2, 20s);
+  ASSERT_EQ(trajectories.size(), 2u) << planner_->stderr_text();
+  for (const auto& t : trajectories) {
+    EXPECT_EQ(t->revision, 1u);
+    EXPECT_FALSE(t->replanned);
+    EXPECT_GT(t->start_time_ns, 0);
+    ASSERT_GT(t->waypoints._length, 10u);
+    EXPECT_GT(t->dmp.weights._length, 0u);
+    EXPECT_EQ(dds::get_string(t->dmp.formulation), "hoffmann2009");
+    const auto& last = t->waypoints._buffer[t->waypoints._length - 1];
+    EXPECT_LT(distance(last.position_m, t->goal_m), 1e-3);
+    const auto& q = last.tool_orientation;
+    EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 1e-9);
+  }
+  EXPECT_EQ(trajectories[0]->task_id, 1u);
+  EXPECT_EQ(trajectories[1]->task_id, 2u);
+  // Task 2 is planned from where task 1 ends: the arm runs them one after the other.
+  EXPECT_LT(distance(trajectories[1]->waypoints._buffer[0].position_m, kGoalA), 1e-6);
+
+  const auto outcomes = outcomes_for(2, 30s);
+  ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
+  EXPECT_EQ(outcomes[0]->task_id, 1u);
+  EXPECT_EQ(outcomes[1]->task_id, 2u);
+  for (const auto& o : outcomes) {
+    EXPECT_EQ(o->status, datethin_STATUS_DONE) << dds::get_string(o->reason);
+    EXPECT_EQ(o->stage, datethin_STAGE_ARM);
+    EXPECT_EQ(dds::get_string(o->arm_id), "arm-sim");
+    EXPECT_LT(o->movement_error_m, 0.005);
+    EXPECT_LT(o->tracking_error_max_m, 0.05);
+    EXPECT_GT(o->duration_s, 1.0);
+    EXPECT_EQ(o->fruits_left, -1);  // no BunchTruth: movement error only
+  }
+  // Queued, not parallel: task 2's motion took place after task 1 ended (simulated time).
+  const double between_s =
+      static_cast<double>(outcomes[1]->header.source_time_ns - outcomes[0]->header.source_time_ns) * 1e-9;
+  EXPECT_GE(between_s, 0.9 * outcomes[1]->duration_s);
+}
+
+TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
+  send(thinning(5, {3.0, 0.0, 1.0}));
+  const auto outcomes = outcomes_for(1, 20s);
+  ASSERT_EQ(outcomes.size(), 1u) << planner_->stderr_text();
+  EXPECT_EQ(outcomes[0]->task_id, 5u);
+  EXPECT_EQ(outcomes[0]->status, datethin_STATUS_REJECTED);
+  EXPECT_EQ(outcomes[0]->stage, datethin_STAGE_PLANNER);
+  EXPECT_NE(std::string(dds::get_string(outcomes[0]->reason)).find("workspace"), std::string::npos)
+      << dds::get_string(outcomes[0]->reason);
+}
+
+TEST_F(MotionServices, SafetyHoldStopsTheToolAndResumeContinues) {
+  send(thinning(7, kGoalA, 10.0));  // 10 s of simulated motion: 1 s of wall time at 10x
+  ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 7; }, 20s))
+      << arm_->stderr_text();
+  safety(datethin_SAFETY_HOLD);
+  const auto held = wait_arm([](const auto& s) { return s.mode == datethin_ARM_HOLDING; }, 10s);
+  ASSERT_TRUE(held.has_value()) << arm_->stderr_text();
+  EXPECT_EQ(held->active_task_id, 7u);
+  // Fifty more control periods: the tool stays put.
+  int samples = 0;
+  double moved_m = 0.0;
+  (void)wait_arm(
+      [&](const auto& s) {
+        EXPECT_EQ(s.mode, datethin_ARM_HOLDING);
+        moved_m = std::max(moved_m, distance(s.tool_pose.position_m, held->tool_pose.position_m));
+        return ++samples >= 50;
+      },
+      10s);
+  EXPECT_GE(samples, 50);
+  EXPECT_LT(moved_m, 1e-9);
+
+  safety(datethin_SAFETY_RESUME);
+  ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING; }, 10s));
+  const auto outcomes = outcomes_for(1, 30s);
+  ASSERT_EQ(outcomes.size(), 1u) << arm_->stderr_text();
+  EXPECT_EQ(outcomes[0]->task_id, 7u);
+  EXPECT_EQ(outcomes[0]->status, datethin_STATUS_DONE) << dds::get_string(outcomes[0]->reason);
+  EXPECT_LT(outcomes[0]->movement_error_m, 0.005);
+}
+
+TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
+  DomainLease domain;
+  const auto dir = std::filesystem::temp_directory_path() / "datethin-motion-tests";
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / ("plan-" + std::to_string(::getpid()) + ".csv")).string();
+  // The source tree from this file's own path (tests/integration/ -> the root).
+  const std::string typical =
+      (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "common/motion/data/thinning_approach.csv")
+          .string();
+  std::string err;
+  const ExitStatus ok = run_to_end(bin_path("tdmp-planner"),
+                                   {"plan", "--typical", typical, "--start", "0.785,0,1.08", "--goal", "0.85,0.12,1.35",
+                                    "--tau", "2", "--dt", "0.01", "--out", out},
+                                   domain.id(), 30s, nullptr, &err);
+  EXPECT_TRUE(ok.exited);
+  EXPECT_EQ(ok.code, 0) << err;
+  std::ifstream in(out);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,x,y,z,vx,vy,vz");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 201u);
+
+  const ExitStatus bad = run_to_end(bin_path("tdmp-planner"),
+                                    {"plan", "--typical", typical, "--start", "0.785,zero,1.08", "--goal",
+                                     "0.85,0.12,1.35", "--tau", "2", "--out", out},
+                                    domain.id(), 30s, nullptr, &err);
+  EXPECT_TRUE(bad.exited);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(err.find("not a number"), std::string::npos) << err;
+  std::filesystem::remove(out);
+}

@@ -1,0 +1,95 @@
+// arm-sim's bookkeeping: task book, SafetyStop latch, control schedule, owned clock, scoring inputs.
+#include "arm_logic.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace datethin;
+using namespace datethin::armsim;
+
+TEST(TaskBook, NewestRevisionOpenInArrivalOrderAndEndedRefused) {
+  TaskBook book;
+  EXPECT_EQ(book.offer(1, 1), TaskBook::Verdict::kNew);
+  book.track({1, 1});
+  book.track({2, 1});
+  EXPECT_EQ(book.offer(1, 1), TaskBook::Verdict::kStale);
+  EXPECT_EQ(book.offer(1, 2), TaskBook::Verdict::kNewer);
+  book.track({1, 2});
+  EXPECT_EQ(book.open_ids(), (std::vector<std::uint64_t>{1, 2}));
+  EXPECT_EQ(book.find(1)->revision, 2u);
+  book.end(1);
+  EXPECT_EQ(book.offer(1, 3), TaskBook::Verdict::kEnded);
+  EXPECT_EQ(book.open_ids(), (std::vector<std::uint64_t>{2}));
+}
+
+TEST(TaskBook, CancelBeforeTheTrajectoryIsRemembered) {
+  TaskBook book;
+  book.track({2, 1});
+  EXPECT_TRUE(book.cancel(2));   // open: the caller ends it
+  EXPECT_FALSE(book.cancel(9));  // unknown: remembered
+  EXPECT_EQ(book.offer(9, 1), TaskBook::Verdict::kCancelledEarly);
+  book.end(9);
+  EXPECT_EQ(book.offer(9, 1), TaskBook::Verdict::kEnded);
+}
+
+TEST(SafetyLatch, AnySourceHoldsAndEachSourceResumesItsOwn) {
+  SafetyLatch latch;
+  EXPECT_FALSE(latch.holding());
+  latch.apply("operator", datethin_SAFETY_HOLD, "person near");
+  latch.apply("watchdog", datethin_SAFETY_HOLD, "deadline");
+  latch.apply("operator", datethin_SAFETY_RESUME, "");
+  EXPECT_TRUE(latch.holding());
+  EXPECT_EQ(latch.why(), "watchdog: deadline");
+  latch.apply("watchdog", datethin_SAFETY_RESUME, "");
+  EXPECT_FALSE(latch.holding());
+  latch.apply("operator", datethin_SAFETY_EMERGENCY_STOP, "button");
+  EXPECT_TRUE(latch.emergency());
+  latch.apply("watchdog", datethin_SAFETY_RESUME, "");
+  EXPECT_TRUE(latch.emergency());  // only the stopping source clears it
+  latch.apply("operator", datethin_SAFETY_RESUME, "");
+  EXPECT_FALSE(latch.emergency());
+}
+
+TEST(StepSchedule, StepsDueAtTheFixedPeriodAndSkipsBeyondTheCatchUpBound) {
+  StepSchedule s(10, 5);
+  EXPECT_EQ(s.due(100), 1);  // starts at the first call
+  s.advance();
+  EXPECT_EQ(s.due(105), 0);
+  EXPECT_EQ(s.due(125), 2);
+  s.advance();
+  s.advance();
+  EXPECT_EQ(s.next_ns(), 130);
+  EXPECT_EQ(s.due(1000), 5);
+  EXPECT_GT(s.last_skipped(), 0);
+  EXPECT_EQ(s.skipped(), static_cast<std::uint64_t>(s.last_skipped()));
+  for (int i = 0; i < 5; ++i) s.advance();
+  EXPECT_EQ(s.due(1000), 0);
+}
+
+TEST(OwnedTimeline, RunsAtTheRateFactorAndSlipsWithoutGoingBack) {
+  OwnedTimeline t(1'000'000, 0, 10.0);
+  EXPECT_EQ(t.sim_at(0), 1'000'000);
+  EXPECT_EQ(t.sim_at(100), 1'001'000);
+  t.slip(500);
+  EXPECT_EQ(t.sim_at(100), 1'000'500);
+}
+
+TEST(Scoring, CutDirectionFromTheTrueBundlingPointToTheGoal) {
+  TruthSummary truth;
+  truth.bundling_point_m = {0.8, 0.0, 1.5};
+  truth.true_remaining_length_cm = 15.0;
+  truth.target_fruits_left = 1;
+  truth.bottom_cluster_fruitlets_m = {{0.8, 0.0, 1.40}, {0.8, 0.0, 1.30}};
+  const robot::CutGeometry g = cutGeometry(truth, {0.8, 0.0, 1.35});
+  EXPECT_LT((g.cut_direction - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+  const robot::CutScore score = robot::scoreCut({0.8, 0.0, 1.35}, {0.8, 0.0, 1.35}, g);
+  EXPECT_NEAR(score.achieved_length_m, 0.15, 1e-12);
+  EXPECT_EQ(score.fruitlets_left, 1);
+}
+
+TEST(Scoring, BallisticLandingOfAThrow) {
+  // Horizontal release at 1.226 m height at 1 m/s: falls for 0.5 s.
+  const auto p = ballisticLanding({0.0, 0.0, 9.81 / 8.0}, {1.0, 0.0, 0.0});
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->x(), 0.5, 1e-12);
+  EXPECT_FALSE(ballisticLanding({0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}).has_value());
+}
