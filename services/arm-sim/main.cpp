@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
                            "publishes SimClock")
                 ->check(CLI::Range(0.01, 1000.0));
           },
+      .offline = {},
       .run =
           [&](dds::ServiceNode& node, const runtime::Config& config) {
             armsim::ArmOptions options;

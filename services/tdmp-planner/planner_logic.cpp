@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <fmt/format.h>
 #include <numbers>
 
 namespace datethin::planner {
@@ -12,11 +12,6 @@ namespace datethin::planner {
 namespace {
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
-  return buf;
-}
 }  // namespace
 
 motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m, const Eigen::Vector3d& cut_direction,
@@ -54,18 +49,18 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
   const double default_tau = m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
   in.tau_s = m.duration_s == 0.0 ? default_tau : m.duration_s;
   if (in.tau_s < rules.min_tau_s || in.tau_s > rules.max_tau_s) {
-    in.rejection = format("duration_s %.3f s outside [%.3f, %.3f] s", in.tau_s, rules.min_tau_s, rules.max_tau_s);
+    in.rejection = fmt::format("duration_s {:.3f} s outside [{:.3f}, {:.3f}] s", in.tau_s, rules.min_tau_s, rules.max_tau_s);
     return in;
   }
   if (m.kind == datethin_TASK_THINNING) {
     if (m.remaining_length_cm < 0.0 || m.remaining_length_cm > rules.max_remaining_length_cm) {
-      in.rejection = format("remaining_length_cm %.2f outside [0, %.1f] cm", m.remaining_length_cm,
+      in.rejection = fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm", m.remaining_length_cm,
                             rules.max_remaining_length_cm);
       return in;
     }
     const Eigen::Vector3d dir = vec(m.cut_direction);
     if (std::abs(dir.norm() - 1.0) > rules.unit_tolerance) {
-      in.rejection = format("cut_direction is not a unit vector (norm %.4f)", dir.norm());
+      in.rejection = fmt::format("cut_direction is not a unit vector (norm {:.4f})", dir.norm());
       return in;
     }
     const Eigen::Vector3d bundling = vec(m.bundling_point_m);
@@ -73,7 +68,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     in.goal_m = vec(m.goal_m);
     const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
     if (mismatch > rules.goal_consistency_m) {
-      in.rejection = format("goal_m is %.4f m from bundling_point_m + L * cut_direction (allowed %.4f m)", mismatch,
+      in.rejection = fmt::format("goal_m is {:.4f} m from bundling_point_m + L * cut_direction (allowed {:.4f} m)", mismatch,
                             rules.goal_consistency_m);
       return in;
     }
@@ -82,7 +77,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     in.tool_orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
   } else {
     if (!(m.throw_radius_m > 0.0)) {
-      in.rejection = format("throw_radius_m %.3f must be > 0", m.throw_radius_m);
+      in.rejection = fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m);
       return in;
     }
     in.goal_m = throwGoal(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);

@@ -23,7 +23,7 @@ namespace {
 // Goals near the shipped thinning approach's cut point (0.85, 0.12, 1.35), 1.15 m from the
 // shoulder, well inside the HP6 reach (docs/robot.md, docs/motion.md).
 constexpr datethin_Vector3 kGoalA{0.85, 0.12, 1.35};
-constexpr datethin_Vector3 kGoalB{0.80, -0.10, 1.30};
+constexpr datethin_Vector3 kGoalB{0.80, -0.10, 1.45};  // reached from A without entering its kept strands
 constexpr double kRemainingLengthCm = 15.0;
 
 // A thinning task whose bunch hangs straight down from a bundling point above the goal.
