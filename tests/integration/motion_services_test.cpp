@@ -235,3 +235,79 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   EXPECT_NE(err.find("not a number"), std::string::npos) << err;
   std::filesystem::remove(out);
 }
+
+TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {
+  send(thinning(9, kGoalA, 10.0));
+  const auto original = trajectories_->collect_n(1, 20s);
+  ASSERT_EQ(original.size(), 1u) << planner_->stderr_text();
+  EXPECT_FALSE(original[0]->replanned);
+  const datethin_Vector3 start = original[0]->waypoints._buffer[0].position_m;
+  // Well under way: the tool is 5 cm from where the task started.
+  const auto moving = wait_arm(
+      [&](const auto& s) {
+        return s.mode == datethin_ARM_MOVING && s.active_task_id == 9 && distance(s.tool_pose.position_m, start) > 0.05;
+      },
+      20s);
+  ASSERT_TRUE(moving.has_value()) << arm_->stderr_text();
+  // The bunch moved 3 cm: revision 2 continues from wherever the tool is now.
+  const datethin_Vector3 moved{kGoalA.x, kGoalA.y - 0.03, kGoalA.z};
+  auto revised = thinning(9, moved, 10.0);
+  revised.revision = 2;
+  send(revised);
+  const auto replanned = trajectories_->collect_n(1, 20s);
+  ASSERT_EQ(replanned.size(), 1u) << planner_->stderr_text();
+  EXPECT_EQ(replanned[0]->revision, 2u);
+  EXPECT_TRUE(replanned[0]->replanned);
+  // It starts near where the tool was then (not at the original start) and ends on the new goal.
+  const auto& first = replanned[0]->waypoints._buffer[0];
+  EXPECT_GT(distance(first.position_m, start), 0.05);
+  EXPECT_LT(distance(first.position_m, moving->tool_pose.position_m), 0.05);
+  EXPECT_LT(distance(replanned[0]->goal_m, moved), 1e-9);
+
+  const auto outcomes = outcomes_for(1, 30s);
+  ASSERT_EQ(outcomes.size(), 1u) << arm_->stderr_text();
+  EXPECT_EQ(outcomes[0]->status, datethin_STATUS_DONE) << dds::get_string(outcomes[0]->reason);
+  EXPECT_EQ(outcomes[0]->revision, 2u);
+  EXPECT_LT(distance(outcomes[0]->goal_m, moved), 1e-9);
+  EXPECT_LT(outcomes[0]->movement_error_m, 0.005);
+}
+
+TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
+  dds::Writer<datethin_TaskCancel> cancel(*participant_);
+  ASSERT_TRUE(cancel.wait_for_matched(2, 20s));  // planner and arm
+  send(thinning(11, kGoalA, 10.0));
+  send(thinning(12, kGoalB, 10.0));
+  ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 11 && s.queue_length == 1; }, 20s))
+      << arm_->stderr_text();
+  for (const std::uint64_t id : {12u, 11u}) {
+    datethin_TaskCancel c{};
+    c.task_id = id;
+    dds::set_string(c.reason, "operator");
+    cancel.write(c);
+  }
+  const auto outcomes = outcomes_for(2, 20s);
+  ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
+  for (const auto& o : outcomes) {
+    EXPECT_EQ(o->status, datethin_STATUS_CANCELLED);
+    EXPECT_EQ(o->stage, datethin_STAGE_ARM);
+    EXPECT_NE(std::string(dds::get_string(o->reason)).find("operator"), std::string::npos);
+  }
+  EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_IDLE && s.queue_length == 0; }, 10s));
+}
+
+TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
+  send(thinning(13, kGoalA, 10.0));
+  send(thinning(14, kGoalB, 10.0));
+  ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 13 && s.queue_length == 1; }, 20s))
+      << arm_->stderr_text();
+  safety(datethin_SAFETY_EMERGENCY_STOP);
+  const auto outcomes = outcomes_for(2, 20s);
+  ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
+  for (const auto& o : outcomes) {
+    EXPECT_EQ(o->status, datethin_STATUS_CANCELLED);
+    EXPECT_NE(std::string(dds::get_string(o->reason)).find("emergency stop"), std::string::npos);
+  }
+  EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_EMERGENCY_STOPPED; }, 10s));
+  safety(datethin_SAFETY_RESUME);
+  EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_IDLE; }, 10s));
+}
