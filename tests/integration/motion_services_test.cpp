@@ -311,3 +311,35 @@ TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
   safety(datethin_SAFETY_RESUME);
   EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_IDLE; }, 10s));
 }
+
+TEST_F(MotionServices, ArmHoldsByItselfWhenItsTrajectorySourceGoesSilent) {
+  dds::Reader<datethin_ServiceStatus> status(*participant_);
+  send(thinning(15, kGoalA, 10.0));
+  ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 15; }, 20s))
+      << arm_->stderr_text();
+  // No Trajectory writer left: the probe's and then the planner's go away.
+  trajectories_.reset();
+  const ExitStatus st = planner_->stop();
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0) << planner_->stderr_text();
+  const auto held = wait_arm([](const auto& s) { return s.mode == datethin_ARM_HOLDING; }, 10s);
+  ASSERT_TRUE(held.has_value()) << arm_->stderr_text();
+  EXPECT_EQ(held->active_task_id, 15u);
+
+  // ServiceStatus says why.
+  dds::WaitSet ws(participant_->handle());
+  dds::ReadCondition rc(status.handle());
+  ws.attach(rc.handle(), 1);
+  bool degraded = false;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (!degraded && std::chrono::steady_clock::now() < until) {
+    for (const auto& s : status.take()) {
+      if (s.valid() && dds::get_string(s.data->service) == "arm-sim" && s.data->state == datethin_SERVICE_DEGRADED &&
+          std::string(dds::get_string(s.data->last_error)).find("silent") != std::string::npos) {
+        degraded = true;
+      }
+    }
+    if (!degraded) (void)ws.wait(std::chrono::milliseconds(200));
+  }
+  EXPECT_TRUE(degraded);
+}
