@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <numbers>
 #include <optional>
 
 using namespace datethin;
@@ -342,4 +343,66 @@ TEST_F(MotionServices, ArmHoldsByItselfWhenItsTrajectorySourceGoesSilent) {
     if (!degraded) (void)ws.wait(std::chrono::milliseconds(200));
   }
   EXPECT_TRUE(degraded);
+}
+
+TEST_F(MotionServices, ThrowEndsDoneWithReleaseAtPeakSpeedAndABallisticLanding) {
+  datethin_MetaParameters m{};
+  m.task_id = 21;
+  m.revision = 1;
+  m.kind = datethin_TASK_THROWING;
+  // From the home pose the throw swings out and up to R = 0.95 m, beta = 18 deg, h = 0.6 m.
+  m.throw_angle_deg = 18.0;
+  m.throw_height_m = 0.6;
+  m.throw_radius_m = 0.95;
+  m.duration_s = 5.0;
+  m.flight_model = datethin_FLIGHT_BALLISTIC;
+  send(m);
+  const auto outcomes = outcomes_for(1, 30s);
+  ASSERT_EQ(outcomes.size(), 1u) << arm_->stderr_text();
+  const auto& o = outcomes[0];
+  EXPECT_EQ(o->kind, datethin_TASK_THROWING);
+  EXPECT_EQ(o->status, datethin_STATUS_DONE) << dds::get_string(o->reason) << planner_->stderr_text();
+  EXPECT_LT(o->movement_error_m, 0.005);
+  const double beta = 18.0 * std::numbers::pi / 180.0;
+  EXPECT_LT(distance(o->goal_m, {0.95 * std::cos(beta), 0.95 * std::sin(beta), 0.6}), 1e-9);
+  const auto& v = o->release_velocity_m_s;
+  EXPECT_GT(std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z), 0.05);
+  EXPECT_GT(o->landing_radius_m, 0.0);
+}
+
+TEST_F(MotionServices, ThinningIsScoredAgainstTheBunchTruth) {
+  dds::Writer<datethin_BunchTruth> truth_writer(*participant_);
+  ASSERT_TRUE(truth_writer.wait_for_matched(1, 20s));  // the arm
+  auto m = thinning(31, kGoalA);
+  m.bunch_id = 31;
+  // One bottom-cluster spikelet with a fruitlet on each side of the cut, one inner-cluster one.
+  const datethin_Vector3 b = m.bundling_point_m;
+  std::vector<datethin_Fruitlet> kept{{{b.x, b.y, b.z - 0.05}, 0.01}, {{b.x, b.y, b.z - 0.25}, 0.01}};
+  std::vector<datethin_Fruitlet> inner{{{b.x, b.y, b.z - 0.02}, 0.01}};
+  std::vector<datethin_Spikelet> spikelets(2);
+  spikelets[0].cluster = 0;
+  dds::borrow(spikelets[0].fruitlets, kept.data(), kept.size());
+  spikelets[1].cluster = 1;
+  dds::borrow(spikelets[1].fruitlets, inner.data(), inner.size());
+  datethin_BunchTruth truth{};
+  truth.bunch_id = 31;
+  truth.remaining_length_cm = 14.0;
+  truth.target_fruits_left = 1;
+  truth.bundling_point_m = b;
+  truth.bunch_pose.orientation = {1.0, 0.0, 0.0, 0.0};
+  dds::borrow(truth.spikelets, spikelets.data(), spikelets.size());
+  truth_writer.write(truth);
+  ASSERT_EQ(dds_wait_for_acks(truth_writer.handle(), DDS_SECS(5)), DDS_RETCODE_OK);
+
+  send(m);
+  const auto outcomes = outcomes_for(1, 30s);
+  ASSERT_EQ(outcomes.size(), 1u) << arm_->stderr_text();
+  const auto& o = outcomes[0];
+  EXPECT_EQ(o->status, datethin_STATUS_DONE) << dds::get_string(o->reason);
+  EXPECT_DOUBLE_EQ(o->true_remaining_length_cm, 14.0);
+  EXPECT_NEAR(o->achieved_remaining_length_cm, kRemainingLengthCm, 0.5);
+  EXPECT_DOUBLE_EQ(o->planned_remaining_length_cm, kRemainingLengthCm);
+  EXPECT_EQ(o->fruits_left, 1);
+  EXPECT_EQ(o->fruits_target, 1);
+  EXPECT_LT(distance(o->cut_position_m, kGoalA), 0.005);
 }
