@@ -268,11 +268,14 @@ void ArmNode::tick() {
     }
     node_.set_counter("control.skipped_steps", schedule_.skipped());
   }
-  if (owned_) node_.clock().on_sim_clock(now_ns, owned_->rate_factor());
   for (int i = 0; i < steps; ++i) {
+    // Owning the clock, a step happens at its own time: what it publishes is stamped with it,
+    // not with the end of a catch-up burst.
+    if (owned_) node_.clock().on_sim_clock(schedule_.next_ns(), owned_->rate_factor());
     control_step(schedule_.next_ns());
     schedule_.advance();
   }
+  if (owned_) node_.clock().on_sim_clock(now_ns, owned_->rate_factor());
   if (owned_ && monotonic_ns - last_sim_clock_wall_ns_ >= sim_clock_period_ns_) {
     datethin_SimClock c{};
     c.sim_time_ns = now_ns;

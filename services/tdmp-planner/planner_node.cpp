@@ -50,7 +50,8 @@ runtime::ConfigSchema config_schema() {
       .number("workspace_max_radius_m", 1.45, "workspace shell outer radius about the shoulder", 0.0, 5.0)
       .number("workspace_min_height_m", 0.05, "lowest tool height", -5.0, 5.0)
       .number("workspace_max_height_m", 2.2, "highest tool height", -5.0, 10.0)
-      .string("arm_id", "", "follow only this arm's ArmState and address Trajectory to it (empty: any arm)");
+      .string("arm_id", "", "follow only this arm's ArmState and address Trajectory to it (empty: any arm)")
+      .number("dispose_grace_s", 2.0, "wall seconds after a task's outcome before its Trajectory is disposed", 0.0, 600.0);
 }
 
 PlannerSettings settings_from(const runtime::Config& c) {
@@ -88,6 +89,7 @@ PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
       thinning_(load_planner("typical_thinning", settings_.typical_thinning_path)),
       throwing_(load_planner("typical_throwing", settings_.typical_throwing_path)),
       home_tool_m_(robot::Hp6Kinematics().forward(robot::JointVector::Zero()).translation()),
+      dispose_grace_ns_(static_cast<std::int64_t>(config.number("dispose_grace_s") * 1e9)),
       meta_reader_(node.participant()),
       arm_reader_(node.participant()),
       outcome_reader_(node.participant()),
@@ -301,13 +303,9 @@ void PlannerNode::on_cancel(const datethin_TaskCancel& c) {
 
 void PlannerNode::end_task(std::uint64_t task_id) {
   if (chain_.find(task_id) != nullptr) {
-    datethin_Trajectory key{};
-    key.task_id = task_id;
-    try {
-      trajectory_writer_.dispose(key);
-    } catch (const std::exception& e) {
-      node_.error(std::string("dispose Trajectory failed: ") + e.what());
-    }
+    // Not at once: with keep-last 1 a dispose replaces the sample in the writer's history, so a
+    // reader still waiting for a retransmission (a recorder, a loaded probe) would lose it.
+    dispose_queue_.emplace_back(runtime::monotonic_now_ns() + dispose_grace_ns_, task_id);
   }
   revisions_.end(task_id);
   chain_.ended(task_id);
@@ -316,6 +314,18 @@ void PlannerNode::end_task(std::uint64_t task_id) {
 }
 
 void PlannerNode::tick() {
+  const std::int64_t monotonic_ns = runtime::monotonic_now_ns();
+  while (!dispose_queue_.empty() && dispose_queue_.front().first <= monotonic_ns) {
+    datethin_Trajectory key{};
+    key.task_id = dispose_queue_.front().second;
+    dispose_queue_.pop_front();
+    try {
+      trajectory_writer_.dispose(key);
+      node_.add_to_counter("trajectory.disposed");
+    } catch (const std::exception& e) {
+      node_.error(std::string("dispose Trajectory failed: ") + e.what());
+    }
+  }
   const double now_s = node_.clock().now_s();
   for (auto it = pending_.begin(); it != pending_.end();) {
     const auto throttle = throttles_.find(it->first);

@@ -9,6 +9,7 @@
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
 
+#include <deque>
 #include <map>
 #include <optional>
 #include <set>
@@ -65,6 +66,8 @@ class PlannerNode {
   motion::TdmpPlanner thinning_;
   motion::TdmpPlanner throwing_;
   Eigen::Vector3d home_tool_m_;
+  std::int64_t dispose_grace_ns_;
+  std::deque<std::pair<std::int64_t, std::uint64_t>> dispose_queue_;  // (monotonic due, task_id)
   TaskRevisions revisions_;
   PlanChain chain_;
   std::map<std::uint64_t, motion::ReplanThrottle> throttles_;

@@ -125,7 +125,7 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
   send(thinning(2, kGoalB));
 
   const auto trajectories = trajectories_->collect_n(2, 20s);
-  ASSERT_EQ(trajectories.size(), 2u) << planner_->stderr_text();
+  ASSERT_EQ(trajectories.size(), 2u) << planner_->stderr_text() << arm_->stderr_text();
   for (const auto& t : trajectories) {
     EXPECT_EQ(t->revision, 1u);
     EXPECT_FALSE(t->replanned);
@@ -159,7 +159,7 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
   // Queued, not parallel: task 2's motion took place after task 1 ended (simulated time).
   const double between_s =
       static_cast<double>(outcomes[1]->header.source_time_ns - outcomes[0]->header.source_time_ns) * 1e-9;
-  EXPECT_GE(between_s, 0.9 * outcomes[1]->duration_s);
+  EXPECT_GE(between_s, 0.9 * outcomes[1]->duration_s) << arm_->stderr_text();
 }
 
 TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
