@@ -406,3 +406,22 @@ TEST_F(MotionServices, ThinningIsScoredAgainstTheBunchTruth) {
   EXPECT_EQ(o->fruits_target, 1);
   EXPECT_LT(distance(o->cut_position_m, kGoalA), 0.005);
 }
+
+TEST_F(MotionServices, PathThroughTheRachisIsRejectedByThePlanner) {
+  // A bunch hanging along the line from the home tool position (0.785, 0, 1.08) to goal A: its
+  // rachis runs back through the start of the approach.
+  const datethin_Vector3 home{0.785, 0.0, 1.08};
+  const double dx = kGoalA.x - home.x, dy = kGoalA.y - home.y, dz = kGoalA.z - home.z;
+  const double n = std::sqrt(dx * dx + dy * dy + dz * dz);
+  auto m = thinning(17, kGoalA);
+  m.remaining_length_cm = 20.0;
+  m.cut_direction = {dx / n, dy / n, dz / n};
+  m.bundling_point_m = {kGoalA.x - 0.2 * dx / n, kGoalA.y - 0.2 * dy / n, kGoalA.z - 0.2 * dz / n};
+  send(m);
+  const auto outcomes = outcomes_for(1, 20s);
+  ASSERT_EQ(outcomes.size(), 1u) << planner_->stderr_text();
+  EXPECT_EQ(outcomes[0]->status, datethin_STATUS_REJECTED);
+  EXPECT_EQ(outcomes[0]->stage, datethin_STAGE_PLANNER);
+  const std::string reason(dds::get_string(outcomes[0]->reason));
+  EXPECT_NE(reason.find("keep-out volume 'rachis'"), std::string::npos) << reason;
+}
