@@ -314,8 +314,8 @@ void BunchGeneratorNode::finish_if_done() {
   if (missing.empty()) {
     node_.log().info("\"all outcomes arrived\" bunches={}", arrived_.size());
   } else {
-    node_.error("outcomes missing after " + std::to_string(settings_.outcome_timeout_s) +
-                " s for bunch ids " + join_ids(missing));
+    node_.error(fmt::format("outcomes missing after {} s for bunch ids {}", settings_.outcome_timeout_s,
+                            join_ids(missing)));
     node_.log().warn("\"outcomes missing\" missing_ids={} arrived={}", join_ids(missing), arrived_.size());
   }
   node_.stop();
