@@ -15,6 +15,9 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <atomic>
+#include <cmath>
+#include <thread>
 
 using namespace datethin;
 using namespace datethin::testkit;
@@ -242,6 +245,58 @@ TEST(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
   const auto st = gen.wait_for_exit(20s);
   ASSERT_TRUE(st.has_value()) << gen.stderr_text();
   EXPECT_EQ(st->code, 0) << gen.stderr_text();
+}
+
+TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  Probe<datethin_CameraFrame> frames(participant);
+  Probe<datethin_SonarReading> sonar(participant);
+  Probe<datethin_ArmState> arm(participant);
+  Probe<datethin_TaskOutcome> outcomes(participant);
+  Process gen(bin_path("bunch-generator"),
+              args({"--count", "1", "--camera", "arm", "--arm-id", "arm-1", "--wait-matched", "1"}), domain.id());
+  ASSERT_TRUE(arm.writer().wait_for_matched(1, 20s)) << gen.stderr_text();
+
+  // The tool looks along base +x like the default camera (hand-eye identity): q = (0.5, -0.5, 0.5, -0.5).
+  const auto state = [](const char* arm_id, double x, double y, double z) {
+    datethin_ArmState s{};
+    dds::set_string(s.arm_id, arm_id);
+    s.tool_pose.position_m = {x, y, z};
+    s.tool_pose.orientation = {0.5, -0.5, 0.5, -0.5};
+    s.mode = datethin_ARM_IDLE;
+    return s;
+  };
+  std::atomic<bool> done{false};
+  std::thread publisher([&] {
+    while (!done) {
+      // Best-effort: sent each round, so at least one reaches the service.
+      arm.writer().write(state("arm-1", 0.3, std::nan(""), 1.3));
+      arm.writer().write(state("arm-2", 0.9, 0.9, 0.9));  // another arm: not ours
+      arm.writer().write(state("arm-1", 0.3, 0.1, 1.3));
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  const auto seen = frames.collect_n(1, 30s);
+  done = true;
+  publisher.join();
+  ASSERT_EQ(seen.size(), 1u) << gen.stderr_text();
+  const auto& pose = seen[0]->camera_pose;
+  EXPECT_NEAR(pose.position_m.x, 0.3, 1e-9);
+  EXPECT_NEAR(pose.position_m.y, 0.1, 1e-9);
+  EXPECT_NEAR(pose.position_m.z, 1.3, 1e-9);
+  EXPECT_NEAR(pose.orientation.w, 0.5, 1e-9);
+  EXPECT_NEAR(pose.orientation.x, -0.5, 1e-9);
+  EXPECT_NEAR(pose.orientation.y, 0.5, 1e-9);
+  EXPECT_NEAR(pose.orientation.z, -0.5, 1e-9);
+
+  ASSERT_TRUE(outcomes.writer().wait_for_matched(1, 20s));
+  publish_outcome(outcomes.writer(), 1);
+  const auto st = gen.wait_for_exit(20s);
+  ASSERT_TRUE(st.has_value()) << gen.stderr_text();
+  EXPECT_EQ(st->code, 0) << gen.stderr_text();
+  EXPECT_NE(gen.stderr_text().find("input=ArmState reason=\"tool_pose.position_m.y is not finite\""), std::string::npos)
+      << gen.stderr_text();
 }
 
 TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
