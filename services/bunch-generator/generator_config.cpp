@@ -11,10 +11,11 @@ constexpr int kReferenceWidthPx = 1280;  // camera_focal_length_px is given for 
 constexpr int kMaxFrameSidePx = 4096;    // 4096 x 4096 x 3 = MAX_IMAGE_BYTES of the contract
 constexpr std::size_t kMaxLabelChars = 31;  // string<32> in the IDL
 
-void check_label(const std::string& key, const std::string& value, bool required) {
-  if (required && value.empty()) throw runtime::ConfigError("config key '" + key + "' must not be empty");
+// `what` names the setting: "config key 'camera_id'" or "--arm-id".
+void check_label(const std::string& what, const std::string& value, bool required) {
+  if (required && value.empty()) throw runtime::ConfigError(what + " must not be empty");
   if (value.size() > kMaxLabelChars) {
-    throw runtime::ConfigError("config key '" + key + "' is " + std::to_string(value.size()) +
+    throw runtime::ConfigError(what + " is " + std::to_string(value.size()) +
                                " characters long; at most " + std::to_string(kMaxLabelChars) + " fit the contract");
   }
 }
@@ -173,10 +174,10 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
   s.sonar_id = config.string("sonar_id");
   s.tree_label = config.string("tree_label");
   s.row_label = config.string("row_label");
-  check_label("camera_id", s.camera_id, true);
-  check_label("sonar_id", s.sonar_id, true);
-  check_label("tree_label", s.tree_label, false);
-  check_label("row_label", s.row_label, false);
+  check_label("config key 'camera_id'", s.camera_id, true);
+  check_label("config key 'sonar_id'", s.sonar_id, true);
+  check_label("config key 'tree_label'", s.tree_label, false);
+  check_label("config key 'row_label'", s.row_label, false);
   s.sonar_load_error_fraction = config.number("sonar_load_error_fraction");
   s.sonar_range_error_m = config.number("sonar_range_error_m");
   return s;

@@ -24,8 +24,8 @@
 
 namespace datethin::generator {
 
-// The combination of bunch `index` (0-based) of a run: the fixed one, or with --mix a draw from
-// the run's mix engine (one engine call per bunch, in bunch order).
+// With --mix, the combination of the next bunch: uniform over the nine, one call of the run's mix
+// engine per bunch, in bunch order.
 [[nodiscard]] std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine);
 
 // Why an incoming sample is refused; nullopt when it is acceptable.

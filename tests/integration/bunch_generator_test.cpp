@@ -380,3 +380,23 @@ TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   EXPECT_LT(gen.last_stop_duration(), 2000ms);
   EXPECT_NE(gen.stderr_text().find("stopped before every outcome arrived"), std::string::npos) << gen.stderr_text();
 }
+
+TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
+  DomainLease domain;
+  const auto dir = temp_dir("config");
+  std::filesystem::create_directories(dir);
+  for (const auto& [json, mentions] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"sway_period_s": 0.1})", "sway_period_s"},
+           {R"({"camera_id": ""})", "camera_id"},
+           {R"({"sway_amplitude": 3})", "sway_amplitude"}}) {
+    const auto path = dir / "gen.json";
+    std::ofstream(path) << json;
+    std::string err;
+    const auto st = run_to_end(bin_path("bunch-generator"), {"--config", path.string(), "--count", "1"}, domain.id(),
+                               20s, nullptr, &err);
+    EXPECT_TRUE(st.exited);
+    EXPECT_EQ(st.code, 2) << json << ": " << err;
+    EXPECT_NE(err.find(mentions), std::string::npos) << err;
+  }
+  std::filesystem::remove_all(dir);
+}
