@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <set>
 
@@ -107,7 +108,8 @@ TEST(BunchGeneratorInputs, TaskOutcomeChecksNameTheProblem) {
   ASSERT_TRUE(gen::check_task_outcome(o).has_value());
   EXPECT_NE(gen::check_task_outcome(o)->find("differs from task_id 5"), std::string::npos);
   o.bunch_id = 5;
-  o.status = static_cast<datethin_TaskStatus>(17);
+  const std::uint32_t not_a_status = 17;  // as it may arrive; a cast to the enum would be UB
+  std::memcpy(&o.status, &not_a_status, sizeof not_a_status);
   ASSERT_TRUE(gen::check_task_outcome(o).has_value());
   EXPECT_NE(gen::check_task_outcome(o)->find("status 17"), std::string::npos);
   o.status = datethin_STATUS_DONE;
