@@ -254,6 +254,7 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   Probe<datethin_SonarReading> sonar(participant);
   Probe<datethin_ArmState> arm(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
+  Probe<datethin_ServiceStatus> status(participant);
   Process gen(bin_path("bunch-generator"),
               args({"--count", "1", "--camera", "arm", "--arm-id", "arm-1", "--wait-matched", "1"}), domain.id());
   ASSERT_TRUE(arm.writer().wait_for_matched(1, 20s)) << gen.stderr_text();
@@ -278,9 +279,17 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
     }
   });
   const auto seen = frames.collect_n(1, 30s);
+  // The NaN state was refused (and counted) before it is safe to stop sending.
+  const auto refused = status.collect(
+      [](const auto& v) {
+        return std::any_of(v.begin(), v.end(), [](const auto& st) { return st->rejected > 0; });
+      },
+      20s);
   done = true;
   publisher.join();
   ASSERT_EQ(seen.size(), 1u) << gen.stderr_text();
+  ASSERT_FALSE(refused.empty()) << gen.stderr_text();
+  EXPECT_NE(std::string(dds::get_string(refused.back()->last_error)).find("ArmState"), std::string::npos);
   const auto& pose = seen[0]->camera_pose;
   EXPECT_NEAR(pose.position_m.x, 0.3, 1e-9);
   EXPECT_NEAR(pose.position_m.y, 0.1, 1e-9);
