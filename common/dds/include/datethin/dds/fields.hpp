@@ -6,6 +6,8 @@
 #include "datethin.h"
 
 #include <array>
+#include <cstdint>
+#include <cstring>
 #include <span>
 #include <string_view>
 #include <type_traits>
@@ -40,9 +42,19 @@ DATETHIN_ENUM(ServiceState, "SERVICE_STARTING", "SERVICE_RUNNING", "SERVICE_DEGR
 template <class E>
 concept NamedEnum = std::is_enum_v<E> && requires { EnumNames<E>::names; };
 
+// Reads the raw 32-bit value: an out-of-range enum (bad input from the wire or a probe) must not
+// be loaded as the enum type, which is undefined behaviour.
 template <NamedEnum E>
-std::string_view enum_name(E value) {
-  const auto i = static_cast<std::size_t>(value);
+std::uint32_t enum_raw(const E& value) {
+  static_assert(sizeof(E) == sizeof(std::uint32_t), "IDL enums are 32 bits");
+  std::uint32_t raw = 0;
+  std::memcpy(&raw, &value, sizeof raw);
+  return raw;
+}
+
+template <NamedEnum E>
+std::string_view enum_name(const E& value) {
+  const auto i = static_cast<std::size_t>(enum_raw(value));
   return i < EnumNames<E>::names.size() ? std::string_view(EnumNames<E>::names[i]) : std::string_view("?");
 }
 
