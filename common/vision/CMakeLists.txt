@@ -1,0 +1,16 @@
+# datethin::vision — perception for the thinning task: decode a camera frame, segment the
+# spikelets, the minimum-area rectangle (LS, WS, AS), the bundling point in the image and in 3-D.
+# Pure C++ on OpenCV and Eigen, no DDS; the sensor-fusion service wraps it.
+add_library(datethin_vision
+  src/frame.cpp
+  src/segmentation.cpp
+  src/rectangle.cpp
+  src/perception.cpp
+  src/draw.cpp)
+add_library(datethin::vision ALIAS datethin_vision)
+target_include_directories(datethin_vision PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(datethin_vision
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+  PRIVATE opencv_imgcodecs opencv_calib3d datethin::warnings)
+set_target_properties(datethin_vision PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,164 @@
+#pragma once
+// Task parameters of the thinning task from one image (DESIGN 4.3): segment the spikelets, take the
+// minimum-area rotated rectangle around them, convert it to cm at the bundling point, find the
+// bundling point in the image and in 3-D. Pure functions and value types; nothing here knows DDS.
+//
+// Conventions (docs/vision.md):
+//  - Image coordinates: x right, y down, pixel centres at integers (OpenCV).
+//  - Rectangles are measured in the *ideal* image: undistorted, and with y scaled by fx / fy so
+//    pixels are square with focal length fx. For synthetic frames this is the image itself.
+//  - LS, WS [cm] = side [ideal px] x depth of the bundling point [m] / fx [px] x 100. The depth is
+//    the bundling point's z in the camera frame, found from the sonar range along the pixel ray, so
+//    this is the exact pinhole scale of the frontal plane through the bundling point.
+//  - AS [deg] in (-90, 90]: the long side's angle from the image vertical, positive when its upper
+//    end leans to the image right. The long side pointing down, in the camera frame, is
+//    (-sin AS, cos AS, 0): that is the direction along which the mapper lays off L.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "datethin/vision/frame.hpp"
+
+namespace datethin::vision {
+
+/// Quality bits; the same values as QUALITY_* in idl/datethin.idl (the service checks this).
+namespace quality {
+inline constexpr std::uint32_t ok = 0;
+inline constexpr std::uint32_t cut_by_border = 1;
+inline constexpr std::uint32_t few_spikelet_pixels = 2;
+inline constexpr std::uint32_t range_implausible = 4;
+inline constexpr std::uint32_t no_sonar = 8;
+inline constexpr std::uint32_t context_unknown = 16;
+}  // namespace quality
+
+/// Colour model of a date bunch (HSV, hue in degrees 0..360, saturation 0..1, value 0..255).
+/// Defaults are the renderer's materials (common/bunch render.cpp) with margins: straw-orange
+/// strands (hue 38.3, saturation 0.72), green to yellow-green fruitlets (hue 84 / 71 / 59 by
+/// epoch, saturation 0.63-0.68), a redder brown rachis (hue 33.9, saturation 0.70). The clutter's
+/// distant bunches (strands 35.6 / 0.66, fruit 69.5 / 0.58), fronds (84-103 / 0.45-0.58) and
+/// trunks (30 / 0.52) fall outside the bands by saturation. Shading scales a material's
+/// channels, which keeps its hue and saturation, so these bands hold under any lighting the
+/// renderer makes. Real photographs will need their own calibration: unverified.
+struct ColourModel {
+  double strand_hue_min_deg{36.6};
+  double strand_hue_max_deg{40.5};
+  double strand_saturation_min{0.68};
+  double fruit_hue_min_deg{50.0};
+  double fruit_hue_max_deg{95.0};
+  double fruit_saturation_min{0.605};
+  double rachis_hue_min_deg{31.5};
+  double rachis_hue_max_deg{36.0};  ///< below the strand band: the rachis is redder than the strands
+  double rachis_saturation_min{0.675};
+  double value_min{18.0};           ///< darker pixels carry no usable hue
+};
+
+struct SegmentationParams {
+  ColourModel colour;
+  /// Grey frames (mono8): the bunch is darker than the sky; Otsu's threshold on the grey level,
+  /// no rachis separation (documented limit).
+  bool mono_dark_object{true};
+  /// Spikelet-coloured components this close to the bunch (fraction of the image diagonal) are
+  /// part of it: fruit groups whose strand is hidden behind other fruit.
+  double merge_gap_fraction{0.025};
+};
+
+/// Result of segmentation, all masks CV_8UC1 (255 inside), the size of the image.
+struct Segmentation {
+  cv::Mat spikelets;  ///< strands and fruitlets of the selected bunch
+  cv::Mat rachis;     ///< rachis pixels of the selected bunch (empty mask for grey frames)
+  int spikelet_pixels{};
+  int rachis_pixels{};
+  cv::Rect bounds;    ///< bounding box of the selected bunch (spikelets and rachis)
+};
+
+/// Classifies every pixel by colour (strand, fruitlet, rachis, other), keeps the connected bunch
+/// (8-connected strands + fruitlets + rachis) holding the most spikelet pixels, and returns its
+/// spikelet and rachis pixels. Clutter behind the bunch that is not bunch-coloured or not connected
+/// to it is dropped.
+[[nodiscard]] Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const SegmentationParams& params = {});
+
+/// A minimum-area rectangle in ideal pixels with the task's reading of it.
+struct PixelRectangle {
+  cv::RotatedRect rect;          ///< in ideal pixels (see the header comment)
+  double long_side_px{};
+  double short_side_px{};
+  double angle_deg{};            ///< AS convention, (-90, 90]
+  Eigen::Vector2d long_axis_down{0.0, 1.0};  ///< unit vector along the long side, pointing down
+  std::array<cv::Point2f, 4> corners_image{};  ///< corners back in the (distorted) image, for drawing
+};
+
+/// Maps image pixels to ideal pixels (undistorts when the intrinsics have distortion, scales y by fx/fy).
+[[nodiscard]] std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k);
+[[nodiscard]] std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points, const CameraIntrinsics& k);
+
+/// cv::minAreaRect of `image_points` after to_ideal. `point_radius_px` grows both sides by twice
+/// that radius: mask pixels stand for unit cells, whose centres lie on average half a pixel
+/// inside the true outline, so 0.5 for pixel centres and 0 for exact outline points.
+[[nodiscard]] PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
+                                               double point_radius_px);
+
+/// AS of a direction in the image: (-90, 90], from the vertical, positive leaning right at the top.
+[[nodiscard]] double angle_from_vertical_deg(const Eigen::Vector2d& direction);
+/// Difference of two AS values as lines (mod 180), in (-90, 90].
+[[nodiscard]] double angle_difference_deg(double a_deg, double b_deg);
+
+/// The range sensor that gives the depth of the bundling point.
+struct RangeMeasurement {
+  double range_m{};                                                    ///< sensor to the bundling point
+  Eigen::Vector3d sensor_position_base_m{Eigen::Vector3d::Zero()};     ///< where the sensor sits
+  double min_plausible_m{0.3};  ///< closer than this the arm's tool would touch the bunch
+  double max_plausible_m{5.0};  ///< farther than this the platform is not at the tree
+};
+
+/// The 3-D point on the camera ray through `ideal_px` at `range.range_m` from the sensor (the far
+/// intersection of ray and sphere; the camera centre when the sensor sits there). nullopt when the
+/// ray misses the sphere or the range is not finite.
+[[nodiscard]] std::optional<Eigen::Vector3d> point_on_ray_at_range(const Eigen::Vector2d& ideal_px,
+                                                                   const CameraIntrinsics& k,
+                                                                   const Eigen::Isometry3d& base_T_camera,
+                                                                   const RangeMeasurement& range);
+
+struct PerceptionParams {
+  SegmentationParams segmentation;
+  double min_spikelet_fraction{0.002};  ///< of the image's pixels: fewer means FEW_SPIKELET_PIXELS
+  int min_spikelet_pixels{150};
+  int border_margin_px{1};              ///< mask this close to the border: CUT_BY_BORDER
+};
+
+/// Everything perception reads from one frame.
+struct PerceptionInput {
+  cv::Mat bgr;                 ///< CV_8UC3
+  bool grey{false};            ///< the frame came as mono8 (no colour to segment with)
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d base_T_camera{Eigen::Isometry3d::Identity()};  ///< camera optical frame in the base frame
+  std::optional<RangeMeasurement> range;  ///< nullopt: no sonar, sizes stay in pixels, NO_SONAR
+};
+
+/// Task parameters of one frame (FL comes from the sonar, outside perception).
+struct PerceptionResult {
+  bool found{false};                  ///< a bunch was segmented and a rectangle measured
+  double spikelet_length_cm{};        ///< LS
+  double spikelet_width_cm{};         ///< WS
+  double spikelet_angle_deg{};        ///< AS
+  PixelRectangle rectangle;
+  Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};   ///< in the image
+  bool bundling_point_from_rachis{false};  ///< false: fallback (top of the rectangle)
+  Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
+  double bundling_depth_m{};          ///< camera-frame z of the bundling point (the cm scale)
+  double cm_per_px{};
+  std::uint32_t quality_flags{quality::ok};
+  int spikelet_pixels{};
+  Segmentation segmentation;
+};
+
+[[nodiscard]] PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& params = {});
+
+/// Sides in ideal pixels to cm at the given depth (the same conversion for estimates and references).
+[[nodiscard]] double pixels_to_cm(double pixels, double depth_m, const CameraIntrinsics& k);
+
+}  // namespace datethin::vision

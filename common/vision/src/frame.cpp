@@ -1,0 +1,143 @@
+#include "datethin/vision/frame.hpp"
+
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace datethin::vision {
+
+std::string_view to_string(Encoding encoding) {
+  switch (encoding) {
+    case Encoding::bgr8: return "bgr8";
+    case Encoding::mono8: return "mono8";
+    case Encoding::png: return "png";
+    case Encoding::jpeg: return "jpeg";
+  }
+  return "unknown";
+}
+
+bool CameraIntrinsics::has_distortion() const {
+  for (const double k : distortion) {
+    if (k != 0.0) return true;
+  }
+  return false;
+}
+
+namespace {
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// PNG and JPEG start with fixed signatures; checking them first gives a clearer reason than
+// "does not decode" when a frame is labelled with the wrong encoding.
+bool has_signature(std::span<const std::uint8_t> bytes, Encoding encoding) {
+  if (encoding == Encoding::png) {
+    static constexpr std::array<std::uint8_t, 8> png{0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+    return bytes.size() >= png.size() && std::equal(png.begin(), png.end(), bytes.begin());
+  }
+  return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+}
+
+}  // namespace
+
+DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
+  DecodedFrame out;
+  const int w = frame.width_px;
+  const int h = frame.height_px;
+  if (w < limits.min_side_px || h < limits.min_side_px || w > limits.max_width_px || h > limits.max_height_px) {
+    out.error = "impossible frame size " + size_text(w, h) + " (allowed " + std::to_string(limits.min_side_px) +
+                ".." + std::to_string(limits.max_width_px) + " x " + std::to_string(limits.min_side_px) + ".." +
+                std::to_string(limits.max_height_px) + ")";
+    return out;
+  }
+  const auto pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  switch (frame.encoding) {
+    case Encoding::bgr8:
+    case Encoding::mono8: {
+      const std::size_t channels = frame.encoding == Encoding::bgr8 ? 3 : 1;
+      if (frame.bytes.size() != pixels * channels) {
+        out.error = std::string(to_string(frame.encoding)) + " frame " + size_text(w, h) + " needs " +
+                    std::to_string(pixels * channels) + " bytes, got " + std::to_string(frame.bytes.size());
+        return out;
+      }
+      // cv::Mat over const bytes is safe here: the data is only read, then copied or converted.
+      const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<std::uint8_t*>(frame.bytes.data()));
+      if (channels == 3) {
+        out.bgr = view.clone();
+      } else {
+        cv::cvtColor(view, out.bgr, cv::COLOR_GRAY2BGR);
+        out.was_mono = true;
+      }
+      return out;
+    }
+    case Encoding::png:
+    case Encoding::jpeg: {
+      if (frame.bytes.empty()) {
+        out.error = std::string(to_string(frame.encoding)) + " frame has no bytes";
+        return out;
+      }
+      if (!has_signature(frame.bytes, frame.encoding)) {
+        out.error = std::string(to_string(frame.encoding)) + " frame does not start with a " +
+                    std::string(to_string(frame.encoding)) + " signature (" + std::to_string(frame.bytes.size()) +
+                    " bytes)";
+        return out;
+      }
+      const cv::Mat buffer(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
+                           const_cast<std::uint8_t*>(frame.bytes.data()));
+      cv::Mat decoded;
+      try {
+        decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+      } catch (const cv::Exception& e) {
+        out.error = std::string(to_string(frame.encoding)) + " frame does not decode: " + e.what();
+        return out;
+      }
+      if (decoded.empty()) {
+        out.error = std::string(to_string(frame.encoding)) + " frame does not decode (" +
+                    std::to_string(frame.bytes.size()) + " bytes, truncated or corrupt)";
+        return out;
+      }
+      if (decoded.cols != w || decoded.rows != h) {
+        out.error = std::string(to_string(frame.encoding)) + " frame decodes to " + size_text(decoded.cols, decoded.rows) +
+                    ", declared " + size_text(w, h);
+        return out;
+      }
+      if (decoded.depth() != CV_8U) {
+        // 16-bit PNGs: scale to 8 bits rather than refuse; perception works on 8-bit colour.
+        decoded.convertTo(decoded, CV_8U, decoded.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
+      }
+      switch (decoded.channels()) {
+        case 1:
+          cv::cvtColor(decoded, out.bgr, cv::COLOR_GRAY2BGR);
+          out.was_mono = true;
+          break;
+        case 3: out.bgr = decoded; break;
+        case 4: cv::cvtColor(decoded, out.bgr, cv::COLOR_BGRA2BGR); break;
+        default:
+          out.error = std::string(to_string(frame.encoding)) + " frame has " + std::to_string(decoded.channels()) +
+                      " channels";
+          return out;
+      }
+      return out;
+    }
+  }
+  out.error = "unknown encoding " + std::to_string(static_cast<int>(frame.encoding));
+  return out;
+}
+
+std::string check_intrinsics(const CameraIntrinsics& k, int width_px, int height_px) {
+  for (const double v : {k.fx_px, k.fy_px, k.cx_px, k.cy_px}) {
+    if (!std::isfinite(v)) return "intrinsics are not finite";
+  }
+  for (const double v : k.distortion) {
+    if (!std::isfinite(v)) return "distortion coefficients are not finite";
+  }
+  if (k.fx_px <= 1.0 || k.fy_px <= 1.0) return "focal length must be > 1 px";
+  // A principal point far outside the image means wrong units or a wrong camera.
+  if (k.cx_px < -width_px || k.cx_px > 2.0 * width_px || k.cy_px < -height_px || k.cy_px > 2.0 * height_px) {
+    return "principal point (" + std::to_string(k.cx_px) + ", " + std::to_string(k.cy_px) + ") far outside the " +
+           std::to_string(width_px) + "x" + std::to_string(height_px) + " image";
+  }
+  return {};
+}
+
+}  // namespace datethin::vision

@@ -1,0 +1,164 @@
+// Colour segmentation of a date bunch. Each pixel is classified once by hue and saturation into
+// strand, fruitlet, rachis or other; the bunch is the 8-connected component of bunch-coloured pixels
+// (rachis included, so the rachis joins strands it separates) holding the most spikelet pixels.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "datethin/vision/perception.hpp"
+
+namespace datethin::vision {
+namespace {
+
+enum Material : std::uint8_t { other = 0, strand = 1, fruit = 2, rachis = 3 };
+
+struct Bands {
+  float strand_lo, strand_hi, strand_s;
+  float fruit_lo, fruit_hi, fruit_s;
+  float rachis_lo, rachis_hi, rachis_s;
+  float value_min;
+  float any_s;  // the lowest saturation of any band: cheap early rejection of sky and haze
+};
+
+Bands bands_of(const ColourModel& c) {
+  Bands b{};
+  b.strand_lo = static_cast<float>(c.strand_hue_min_deg);
+  b.strand_hi = static_cast<float>(c.strand_hue_max_deg);
+  b.strand_s = static_cast<float>(c.strand_saturation_min);
+  b.fruit_lo = static_cast<float>(c.fruit_hue_min_deg);
+  b.fruit_hi = static_cast<float>(c.fruit_hue_max_deg);
+  b.fruit_s = static_cast<float>(c.fruit_saturation_min);
+  b.rachis_lo = static_cast<float>(c.rachis_hue_min_deg);
+  b.rachis_hi = static_cast<float>(c.rachis_hue_max_deg);
+  b.rachis_s = static_cast<float>(c.rachis_saturation_min);
+  b.value_min = static_cast<float>(c.value_min);
+  b.any_s = std::min({b.strand_s, b.fruit_s, b.rachis_s});
+  return b;
+}
+
+// Hue in degrees computed in float from the 8-bit channels: OpenCV's 8-bit HSV quantises hue to
+// 2 degrees, too coarse for the 4 degrees between strand and rachis.
+inline Material classify(int bl, int gr, int rd, const Bands& b) {
+  const int mx = std::max({bl, gr, rd});
+  const int mn = std::min({bl, gr, rd});
+  const auto v = static_cast<float>(mx);
+  if (v < b.value_min) return other;
+  const auto d = static_cast<float>(mx - mn);
+  if (d < b.any_s * v) return other;
+  float h;
+  if (mx == rd) {
+    h = 60.0F * static_cast<float>(gr - bl) / d;
+    if (h < 0.0F) h += 360.0F;
+  } else if (mx == gr) {
+    h = 60.0F * (2.0F + static_cast<float>(bl - rd) / d);
+  } else {
+    return other;  // blue is brightest: sky
+  }
+  const float s = d / v;
+  if (h >= b.strand_lo && h <= b.strand_hi && s >= b.strand_s) return strand;
+  if (h >= b.fruit_lo && h <= b.fruit_hi && s >= b.fruit_s) return fruit;
+  if (h >= b.rachis_lo && h < b.rachis_hi && s >= b.rachis_s) return rachis;
+  return other;
+}
+
+Segmentation select_component(const cv::Mat& materials, bool has_rachis, double merge_gap_px) {
+  Segmentation out;
+  out.spikelets = cv::Mat::zeros(materials.size(), CV_8UC1);
+  out.rachis = cv::Mat::zeros(materials.size(), CV_8UC1);
+  const cv::Mat any = materials > 0;
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(any, labels, stats, centroids, 8, CV_32S);
+  if (n <= 1) return out;
+  std::vector<int> spikelet_count(static_cast<std::size_t>(n), 0);
+  for (int y = 0; y < materials.rows; ++y) {
+    const auto* m = materials.ptr<std::uint8_t>(y);
+    const auto* l = labels.ptr<int>(y);
+    for (int x = 0; x < materials.cols; ++x) {
+      if (m[x] == strand || m[x] == fruit) ++spikelet_count[static_cast<std::size_t>(l[x])];
+    }
+  }
+  const auto best = static_cast<int>(std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) -
+                                     spikelet_count.begin());
+  if (spikelet_count[static_cast<std::size_t>(best)] == 0) return out;
+  const auto box = [&](int label) {
+    return cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
+                    stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
+  };
+  // Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
+  // behind other fruit, a strand hidden by the rachis): spikelet-coloured components within
+  // `merge_gap_px` of the main one join it. Clutter rarely passes the colour test, so this costs
+  // little on cluttered frames.
+  std::vector<char> keep(static_cast<std::size_t>(n), 0);
+  keep[static_cast<std::size_t>(best)] = 1;
+  const int gap = std::max(1, static_cast<int>(std::lround(merge_gap_px)));
+  const cv::Rect image_rect(0, 0, materials.cols, materials.rows);
+  const cv::Rect main_box = box(best);
+  const cv::Rect near = (main_box + cv::Size(2 * gap, 2 * gap) - cv::Point(gap, gap)) & image_rect;
+  bool any_near = false;
+  for (int j = 1; j < n; ++j) {
+    if (j != best && spikelet_count[static_cast<std::size_t>(j)] > 0 && (box(j) & near).area() > 0) any_near = true;
+  }
+  out.bounds = main_box;
+  if (any_near) {
+    cv::Mat main_mask = labels(near) == best;
+    cv::Mat reach;
+    cv::dilate(main_mask, reach, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * gap + 1, 2 * gap + 1)));
+    for (int y = 0; y < near.height; ++y) {
+      const auto* l = labels.ptr<int>(near.y + y) + near.x;
+      const auto* r = reach.ptr<std::uint8_t>(y);
+      for (int x = 0; x < near.width; ++x) {
+        const int j = l[x];
+        if (j > 0 && r[x] != 0 && spikelet_count[static_cast<std::size_t>(j)] > 0) keep[static_cast<std::size_t>(j)] = 1;
+      }
+    }
+    for (int j = 1; j < n; ++j) {
+      if (keep[static_cast<std::size_t>(j)] != 0) out.bounds |= box(j);
+    }
+  }
+  for (int y = out.bounds.y; y < out.bounds.y + out.bounds.height; ++y) {
+    const auto* m = materials.ptr<std::uint8_t>(y);
+    const auto* l = labels.ptr<int>(y);
+    auto* s = out.spikelets.ptr<std::uint8_t>(y);
+    auto* r = out.rachis.ptr<std::uint8_t>(y);
+    for (int x = out.bounds.x; x < out.bounds.x + out.bounds.width; ++x) {
+      if (keep[static_cast<std::size_t>(l[x])] == 0 || l[x] == 0) continue;
+      if (m[x] == rachis && has_rachis) {
+        r[x] = 255;
+        ++out.rachis_pixels;
+      } else {
+        s[x] = 255;
+        ++out.spikelet_pixels;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const SegmentationParams& params) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  cv::Mat materials(bgr.size(), CV_8UC1);
+  const double merge_gap = params.merge_gap_fraction * std::hypot(bgr.cols, bgr.rows);
+  if (grey) {
+    // No colour: Otsu separates the darker bunch from the brighter sky; strands, fruit and rachis
+    // are one class, so the rachis stays in the mask (LS too long by the exposed rachis).
+    cv::Mat g;
+    cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+    cv::threshold(g, materials, 0, fruit, (params.mono_dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
+    return select_component(materials, false, merge_gap);
+  }
+  const Bands b = bands_of(params.colour);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* p = bgr.ptr<std::uint8_t>(y);
+    auto* m = materials.ptr<std::uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, p += 3) m[x] = classify(p[0], p[1], p[2], b);
+  }
+  return select_component(materials, true, merge_gap);
+}
+
+}  // namespace datethin::vision
