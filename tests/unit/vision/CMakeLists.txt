@@ -1,0 +1,3 @@
+datethin_add_unit_test(vision_test
+  SOURCES test_frame.cpp test_geometry.cpp test_accuracy.cpp
+  LIBS datethin::vision datethin::bunch opencv_imgcodecs)

@@ -1,0 +1,95 @@
+// Decoding: every encoding, and a clear reason for bytes that do not fit the declared frame.
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "datethin/vision/frame.hpp"
+
+namespace dv = datethin::vision;
+
+namespace {
+cv::Mat test_image() {
+  cv::Mat m(48, 64, CV_8UC3);
+  cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(255));
+  return m;
+}
+std::vector<std::uint8_t> bytes_of(const cv::Mat& m) { return {m.data, m.data + m.total() * m.elemSize()}; }
+std::vector<std::uint8_t> encoded(const cv::Mat& m, const char* ext) {
+  std::vector<std::uint8_t> out;
+  cv::imencode(ext, m, out);
+  return out;
+}
+}  // namespace
+
+TEST(VisionFrame, Bgr8RoundTripsExactly) {
+  const cv::Mat m = test_image();
+  const auto bytes = bytes_of(m);
+  const auto d = dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8});
+  ASSERT_TRUE(d.ok()) << d.error;
+  EXPECT_EQ(cv::norm(d.bgr, m, cv::NORM_INF), 0.0);
+  EXPECT_FALSE(d.was_mono);
+}
+
+TEST(VisionFrame, Mono8ExpandsToThreeChannels) {
+  cv::Mat g(48, 64, CV_8UC1, cv::Scalar(77));
+  const auto bytes = bytes_of(g);
+  const auto d = dv::decode_frame({bytes, 64, 48, dv::Encoding::mono8});
+  ASSERT_TRUE(d.ok()) << d.error;
+  EXPECT_EQ(d.bgr.type(), CV_8UC3);
+  EXPECT_TRUE(d.was_mono);
+  EXPECT_EQ(d.bgr.at<cv::Vec3b>(10, 10), cv::Vec3b(77, 77, 77));
+}
+
+TEST(VisionFrame, PngIsLosslessAndJpegClose) {
+  const cv::Mat m = test_image();
+  const auto png = encoded(m, ".png");
+  const auto d = dv::decode_frame({png, 64, 48, dv::Encoding::png});
+  ASSERT_TRUE(d.ok()) << d.error;
+  EXPECT_EQ(cv::norm(d.bgr, m, cv::NORM_INF), 0.0);
+  cv::Mat smooth(48, 64, CV_8UC3, cv::Scalar(40, 120, 200));
+  const auto jpg = encoded(smooth, ".jpg");
+  const auto j = dv::decode_frame({jpg, 64, 48, dv::Encoding::jpeg});
+  ASSERT_TRUE(j.ok()) << j.error;
+  EXPECT_LT(cv::norm(j.bgr, smooth, cv::NORM_INF), 8.0);
+}
+
+TEST(VisionFrame, WrongByteCountNamesBothCounts) {
+  const auto bytes = bytes_of(test_image());
+  const auto d = dv::decode_frame({std::span(bytes).first(bytes.size() - 1), 64, 48, dv::Encoding::bgr8});
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.error.find("9216"), std::string::npos) << d.error;
+  EXPECT_NE(d.error.find("9215"), std::string::npos) << d.error;
+}
+
+TEST(VisionFrame, TruncatedPngDoesNotDecode) {
+  const auto png = encoded(test_image(), ".png");
+  const auto d = dv::decode_frame({std::span(png).first(png.size() / 2), 64, 48, dv::Encoding::png});
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.error.find("does not decode"), std::string::npos) << d.error;
+}
+
+TEST(VisionFrame, PngOfAnotherSizeIsRefused) {
+  const auto png = encoded(test_image(), ".png");
+  const auto d = dv::decode_frame({png, 640, 480, dv::Encoding::png});
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.error.find("64x48"), std::string::npos) << d.error;
+}
+
+TEST(VisionFrame, MislabelledAndEmptyAndImpossibleSizes) {
+  const auto png = encoded(test_image(), ".png");
+  EXPECT_NE(dv::decode_frame({png, 64, 48, dv::Encoding::jpeg}).error.find("signature"), std::string::npos);
+  EXPECT_NE(dv::decode_frame({{}, 64, 48, dv::Encoding::png}).error.find("no bytes"), std::string::npos);
+  EXPECT_NE(dv::decode_frame({png, 0, 48, dv::Encoding::png}).error.find("impossible frame size"), std::string::npos);
+  EXPECT_NE(dv::decode_frame({png, 100000, 48, dv::Encoding::bgr8}).error.find("impossible frame size"), std::string::npos);
+  std::vector<std::uint8_t> garbage(200, 0xAB);
+  garbage[0] = 0xFF;
+  garbage[1] = 0xD8;
+  garbage[2] = 0xFF;
+  EXPECT_FALSE(dv::decode_frame({garbage, 64, 48, dv::Encoding::jpeg}).ok());
+}
+
+TEST(VisionFrame, IntrinsicsChecks) {
+  EXPECT_EQ(dv::check_intrinsics({500, 500, 319.5, 239.5, {}}, 640, 480), "");
+  EXPECT_NE(dv::check_intrinsics({0, 500, 319.5, 239.5, {}}, 640, 480), "");
+  EXPECT_NE(dv::check_intrinsics({std::nan(""), 500, 319.5, 239.5, {}}, 640, 480), "");
+  EXPECT_NE(dv::check_intrinsics({500, 500, 1e6, 239.5, {}}, 640, 480), "");
+}
