@@ -1,0 +1,16 @@
+// sensor-fusion: camera frame + sonar reading -> task parameters (FL, LS, WS, AS, bundling point).
+#include "datethin/dds/service_main.hpp"
+#include "fusion_node.hpp"
+
+int main(int argc, char** argv) {
+  return datethin::dds::service_main(argc, argv, {
+      .name = "sensor-fusion",
+      .description = "CameraFrame + SonarReading in, TaskParameters out (perception: docs/vision.md)",
+      .schema = datethin::fusion::config_schema(),
+      .add_options = {},
+      .offline = {},
+      .run = [](datethin::dds::ServiceNode& node, const datethin::runtime::Config& config) {
+        datethin::fusion::FusionNode fusion(node, config);
+        return node.run();
+      }});
+}
