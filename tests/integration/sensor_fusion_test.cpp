@@ -1,0 +1,248 @@
+// sensor-fusion against real topics: a rendered frame and a sonar reading in, TaskParameters out
+// with the right task id and values close to the exact silhouette reference; a second frame of the
+// same bunch is revision 2; bad frames and sonar readings end their task with a REJECTED outcome
+// naming the problem and the next good frame still works; the live feed pairs by time; SIGINT exits 0.
+#include "datethin/bunch/bunch.hpp"
+#include "datethin/bunch/camera.hpp"
+#include "datethin/bunch/ground_truth.hpp"
+#include "datethin/dds/sample.hpp"
+#include "datethin/runtime/clock.hpp"
+#include "datethin/vision/perception.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+namespace db = datethin::bunch;
+namespace dv = datethin::vision;
+
+namespace {
+
+struct Scene {
+  db::PinholeCamera camera{db::PinholeCamera{}.resized(640, 480)};
+  db::Bunch bunch;
+  Eigen::Isometry3d pose;
+  cv::Mat image;
+  Eigen::Vector3d bundling_point_m;
+  double range_m{};
+  dv::PixelRectangle reference;
+  double reference_depth_m{};
+
+  explicit Scene(std::uint64_t seed) : bunch(db::generate_bunch(db::Whorl::first, db::Epoch::first, seed)) {
+    pose = db::default_bunch_pose(bunch, camera);
+    image = db::render_bunch(bunch, pose, camera, {.clutter = true, .clutter_seed = seed});
+    bundling_point_m = db::bundling_point_base_m(bunch, pose);
+    range_m = (bundling_point_m - camera.base_T_camera.translation()).norm();
+    reference = dv::measure_rectangle(db::silhouette_outline_points(db::silhouette(bunch, pose), camera), intrinsics(), 0.0);
+    reference_depth_m = camera.to_camera(bundling_point_m).z();
+  }
+  [[nodiscard]] dv::CameraIntrinsics intrinsics() const { return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}}; }
+};
+
+datethin_Pose to_pose(const Eigen::Isometry3d& t) {
+  const Eigen::Quaterniond q(t.linear());
+  return {{t.translation().x(), t.translation().y(), t.translation().z()}, {q.w(), q.x(), q.y(), q.z()}};
+}
+
+// A CameraFrame viewing `bytes` (kept alive by the caller).
+void fill_frame(datethin_CameraFrame& f, const Scene& s, std::uint64_t bunch_id, std::uint64_t sequence,
+                std::vector<std::uint8_t>& bytes) {
+  f.header.source_time_ns = runtime::wall_now_ns();
+  dds::set_string(f.camera_id, "cam-test");
+  f.frame_sequence = sequence;
+  f.bunch_id = bunch_id;
+  f.context.whorl = datethin_WHORL_1;
+  f.context.epoch = datethin_EPOCH_1;
+  f.width_px = static_cast<std::uint32_t>(s.image.cols);
+  f.height_px = static_cast<std::uint32_t>(s.image.rows);
+  f.encoding = datethin_ENCODING_BGR8;
+  f.intrinsics = {s.camera.fx_px, s.camera.fy_px, s.camera.cx_px, s.camera.cy_px, {0, 0, 0, 0, 0}};
+  f.camera_pose = to_pose(s.camera.base_T_camera);
+  dds::borrow(f.pixels, bytes.data(), bytes.size());
+}
+
+void fill_sonar(datethin_SonarReading& r, const Scene& s, std::uint64_t bunch_id, std::int64_t time_ns) {
+  r.header.source_time_ns = time_ns;
+  dds::set_string(r.sensor_id, "sonar-test");
+  r.bunch_id = bunch_id;
+  r.range_m = s.range_m;
+  r.fruitlet_load_estimate = 4321.0;
+  r.fruitlet_load_error_fraction = 0.1;
+  r.sensor_pose = to_pose(s.camera.base_T_camera);
+}
+
+std::vector<std::uint8_t> bytes_of(const cv::Mat& m) { return {m.data, m.data + m.total() * m.elemSize()}; }
+
+template <class T>
+bool has_task(const std::vector<dds::Owned<T>>& v, std::uint64_t id) {
+  return std::any_of(v.begin(), v.end(), [id](const auto& s) { return s->task_id == id; });
+}
+
+template <class T>
+const T* find_task(const std::vector<dds::Owned<T>>& v, std::uint64_t id) {
+  for (const auto& s : v) {
+    if (s->task_id == id) return s.get();
+  }
+  return nullptr;
+}
+
+std::string config_file(const std::string& json) {
+  const auto path = std::filesystem::temp_directory_path() / ("fusion-test-" + std::to_string(::getpid()) + ".json");
+  std::ofstream(path) << json;
+  return path.string();
+}
+
+}  // namespace
+
+TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  dds::Writer<datethin_CameraFrame> frames(participant);
+  dds::Writer<datethin_SonarReading> sonars(participant);
+  Probe<datethin_TaskParameters> parameters(participant);
+  Probe<datethin_TaskOutcome> outcomes(participant);
+  Process fusion(bin_path("sensor-fusion"), {}, domain.id());
+  ASSERT_TRUE(frames.wait_for_matched(1, 20s)) << fusion.stderr_text();
+  ASSERT_TRUE(sonars.wait_for_matched(1, 20s));
+  ASSERT_TRUE(parameters.reader().wait_for_matched(1, 20s));
+
+  const Scene scene(11);
+  std::vector<std::uint8_t> bytes = bytes_of(scene.image);
+  dds::Owned<datethin_SonarReading> sonar;
+  fill_sonar(*sonar, scene, 501, runtime::wall_now_ns());
+  sonars.write(*sonar);
+  dds::Owned<datethin_CameraFrame> frame;
+  fill_frame(*frame, scene, 501, 1, bytes);
+  frames.write(*frame);
+
+  auto got = parameters.collect([](const auto& v) { return has_task(v, 501); }, 20000ms);
+  const datethin_TaskParameters* p = find_task(got, 501);
+  ASSERT_NE(p, nullptr) << fusion.stderr_text();
+  EXPECT_EQ(p->revision, 1U);
+  EXPECT_EQ(p->bunch_id, 501U);
+  EXPECT_EQ(p->kind, datethin_TASK_THINNING);
+  EXPECT_EQ(p->whorl, datethin_WHORL_1);
+  EXPECT_EQ(p->epoch, datethin_EPOCH_1);
+  EXPECT_DOUBLE_EQ(p->fruitlet_load, 4321.0);
+  EXPECT_DOUBLE_EQ(p->range_m, scene.range_m);
+  EXPECT_EQ(p->quality_flags, 0U);
+  EXPECT_EQ(p->frame_sequence, 1U);
+  EXPECT_EQ(p->capture_time_ns, frame->header.source_time_ns);
+  EXPECT_EQ(dds::get_string(p->camera_id), "cam-test");
+  EXPECT_NEAR(p->camera_pose.position_m.z, 1.2, 1e-12);
+  const dv::CameraIntrinsics k = scene.intrinsics();
+  const double ref_ls = dv::pixels_to_cm(scene.reference.long_side_px, scene.reference_depth_m, k);
+  const double ref_ws = dv::pixels_to_cm(scene.reference.short_side_px, scene.reference_depth_m, k);
+  EXPECT_NEAR(p->spikelet_length_cm, ref_ls, 0.03 * ref_ls);
+  EXPECT_NEAR(p->spikelet_width_cm, ref_ws, 0.03 * ref_ws);
+  // A single bunch: AS of a slender bunch moves by a few degrees with a pixel at a corner (the
+  // accuracy tests bound the median over many bunches at 1 degree).
+  EXPECT_NEAR(dv::angle_difference_deg(p->spikelet_angle_deg, scene.reference.angle_deg), 0.0, 4.0);
+  // The service computes exactly what the offline path computes from the same frame and reading.
+  dv::PerceptionInput offline_in;
+  offline_in.bgr = scene.image;
+  offline_in.intrinsics = k;
+  offline_in.base_T_camera = scene.camera.base_T_camera;
+  offline_in.range = dv::RangeMeasurement{.range_m = scene.range_m, .sensor_position_base_m = scene.camera.base_T_camera.translation()};
+  const dv::PerceptionResult offline = dv::perceive(offline_in);
+  EXPECT_NEAR(p->spikelet_length_cm, offline.spikelet_length_cm, 1e-6);
+  EXPECT_NEAR(p->spikelet_width_cm, offline.spikelet_width_cm, 1e-6);
+  EXPECT_NEAR(p->spikelet_angle_deg, offline.spikelet_angle_deg, 1e-6);
+  const Eigen::Vector3d bp(p->bundling_point_m.x, p->bundling_point_m.y, p->bundling_point_m.z);
+  EXPECT_LT((bp - scene.bundling_point_m).norm(), 0.02) << "bundling point " << bp.transpose() << " truth "
+                                                         << scene.bundling_point_m.transpose();
+
+  // A newer frame of the same bunch: revision 2.
+  fill_frame(*frame, scene, 501, 2, bytes);
+  frames.write(*frame);
+  got = parameters.collect([](const auto& v) { return std::any_of(v.begin(), v.end(), [](const auto& s) { return s->task_id == 501 && s->revision == 2; }); }, 20000ms);
+  ASSERT_TRUE(std::any_of(got.begin(), got.end(), [](const auto& s) { return s->task_id == 501 && s->revision == 2; }));
+
+  // Truncated pixel bytes: REJECTED from STAGE_FUSION naming the byte counts.
+  std::vector<std::uint8_t> truncated(bytes.begin(), bytes.end() - 1000);
+  fill_frame(*frame, scene, 502, 1, truncated);
+  frames.write(*frame);
+  auto out = outcomes.collect([](const auto& v) { return has_task(v, 502); }, 20000ms);
+  const datethin_TaskOutcome* o = find_task(out, 502);
+  ASSERT_NE(o, nullptr);
+  EXPECT_EQ(o->status, datethin_STATUS_REJECTED);
+  EXPECT_EQ(o->stage, datethin_STAGE_FUSION);
+  const std::string reason(dds::get_string(o->reason));
+  EXPECT_NE(reason.find("921600"), std::string::npos) << reason;
+  EXPECT_NE(reason.find(std::to_string(truncated.size())), std::string::npos) << reason;
+
+  // A NaN sonar reading is refused, with an outcome for its bunch.
+  fill_sonar(*sonar, scene, 504, runtime::wall_now_ns());
+  sonar->range_m = std::nan("");
+  sonars.write(*sonar);
+  out = outcomes.collect([](const auto& v) { return has_task(v, 504); }, 20000ms);
+  ASSERT_TRUE(has_task(out, 504));
+  EXPECT_NE(std::string(dds::get_string(find_task(out, 504)->reason)).find("SonarReading"), std::string::npos);
+
+  // The next good frame still works.
+  fill_sonar(*sonar, scene, 503, runtime::wall_now_ns());
+  sonars.write(*sonar);
+  fill_frame(*frame, scene, 503, 1, bytes);
+  frames.write(*frame);
+  got = parameters.collect([](const auto& v) { return has_task(v, 503); }, 20000ms);
+  ASSERT_TRUE(has_task(got, 503)) << fusion.stderr_text();
+  EXPECT_EQ(find_task(got, 503)->revision, 1U);
+
+  const auto st = fusion.stop();
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0) << fusion.stderr_text();
+}
+
+TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  dds::Writer<datethin_CameraFrame> frames(participant);
+  dds::Writer<datethin_SonarReading> sonars(participant);
+  Probe<datethin_TaskParameters> parameters(participant);
+  Probe<datethin_TaskOutcome> outcomes(participant);
+  const std::string config = config_file(R"({"pairing_window_s": 0.2, "sonar_wait_s": 0.5})");
+  Process fusion(bin_path("sensor-fusion"), {"--config", config}, domain.id());
+  ASSERT_TRUE(frames.wait_for_matched(1, 20s)) << fusion.stderr_text();
+  ASSERT_TRUE(sonars.wait_for_matched(1, 20s));
+  ASSERT_TRUE(outcomes.reader().wait_for_matched(1, 20s));
+
+  const Scene scene(12);
+  std::vector<std::uint8_t> bytes = bytes_of(scene.image);
+  dds::Owned<datethin_CameraFrame> frame;
+  fill_frame(*frame, scene, 0, 7, bytes);
+  dds::Owned<datethin_SonarReading> sonar;
+  fill_sonar(*sonar, scene, 0, frame->header.source_time_ns + 50'000'000);  // 50 ms later: inside the window
+  sonars.write(*sonar);
+  frames.write(*frame);
+  auto got = parameters.collect([](const auto& v) { return !v.empty(); }, 20000ms);
+  ASSERT_FALSE(got.empty()) << fusion.stderr_text();
+  EXPECT_EQ(got.front()->bunch_id, 0U);
+  EXPECT_NE(got.front()->task_id >> 63U, 0U);  // live ids have bit 63 set
+  EXPECT_EQ(got.front()->frame_sequence, 7U);
+  EXPECT_EQ(got.front()->revision, 1U);
+  const std::uint64_t first_live_id = got.front()->task_id;
+
+  // A frame 5 s after the only sonar reading: nothing pairs; rejected after sonar_wait_s.
+  fill_frame(*frame, scene, 0, 8, bytes);
+  frame->header.source_time_ns += 5'000'000'000;
+  frames.write(*frame);
+  auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 20000ms);
+  ASSERT_FALSE(out.empty());
+  EXPECT_NE(out.front()->task_id, first_live_id);
+  EXPECT_EQ(out.front()->status, datethin_STATUS_REJECTED);
+  EXPECT_NE(std::string(dds::get_string(out.front()->reason)).find("no SonarReading"), std::string::npos)
+      << dds::get_string(out.front()->reason);
+
+  const auto st = fusion.stop();
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0) << fusion.stderr_text();
+  std::filesystem::remove(config);
+}
