@@ -63,10 +63,18 @@ inline Material classify(int bl, int gr, int rd, const Bands& b) {
   return other;
 }
 
-Segmentation select_component(const cv::Mat& materials, bool has_rachis, double merge_gap_px) {
+// Works inside `roi`, the bounding box of every classified pixel: connected components over the
+// whole frame would cost more than the classification itself.
+Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi, bool has_rachis, double merge_gap_px) {
   Segmentation out;
-  out.spikelets = cv::Mat::zeros(materials.size(), CV_8UC1);
-  out.rachis = cv::Mat::zeros(materials.size(), CV_8UC1);
+  out.spikelets = cv::Mat::zeros(full_materials.size(), CV_8UC1);
+  out.rachis = cv::Mat::zeros(full_materials.size(), CV_8UC1);
+  if (roi.area() == 0) return out;
+  cv::Mat full_spikelets = out.spikelets;
+  cv::Mat full_rachis = out.rachis;
+  out.spikelets = full_spikelets(roi);
+  out.rachis = full_rachis(roi);
+  const cv::Mat materials = full_materials(roi);
   const cv::Mat any = materials > 0;
   cv::Mat labels;
   cv::Mat stats;
@@ -83,7 +91,11 @@ Segmentation select_component(const cv::Mat& materials, bool has_rachis, double 
   }
   const auto best = static_cast<int>(std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) -
                                      spikelet_count.begin());
-  if (spikelet_count[static_cast<std::size_t>(best)] == 0) return out;
+  if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
+    out.spikelets = full_spikelets;
+    out.rachis = full_rachis;
+    return out;
+  }
   const auto box = [&](int label) {
     return cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
                     stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
@@ -135,6 +147,9 @@ Segmentation select_component(const cv::Mat& materials, bool has_rachis, double 
       }
     }
   }
+  out.spikelets = full_spikelets;
+  out.rachis = full_rachis;
+  out.bounds += roi.tl();
   return out;
 }
 
@@ -150,15 +165,35 @@ Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const Segmentation
     cv::Mat g;
     cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
     cv::threshold(g, materials, 0, fruit, (params.mono_dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
-    return select_component(materials, false, merge_gap);
+    return select_component(materials, cv::Rect(0, 0, bgr.cols, bgr.rows), false, merge_gap);
   }
   const Bands b = bands_of(params.colour);
+  int x_lo = bgr.cols;
+  int x_hi = -1;
+  int y_lo = bgr.rows;
+  int y_hi = -1;
   for (int y = 0; y < bgr.rows; ++y) {
     const auto* p = bgr.ptr<std::uint8_t>(y);
     auto* m = materials.ptr<std::uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x, p += 3) m[x] = classify(p[0], p[1], p[2], b);
+    int row_lo = bgr.cols;
+    int row_hi = -1;
+    for (int x = 0; x < bgr.cols; ++x, p += 3) {
+      const Material c = classify(p[0], p[1], p[2], b);
+      m[x] = c;
+      if (c != other) {
+        row_lo = std::min(row_lo, x);
+        row_hi = x;
+      }
+    }
+    if (row_hi >= 0) {
+      x_lo = std::min(x_lo, row_lo);
+      x_hi = std::max(x_hi, row_hi);
+      y_lo = std::min(y_lo, y);
+      y_hi = y;
+    }
   }
-  return select_component(materials, true, merge_gap);
+  const cv::Rect roi = x_hi < 0 ? cv::Rect() : cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1);
+  return select_component(materials, roi, true, merge_gap);
 }
 
 }  // namespace datethin::vision
