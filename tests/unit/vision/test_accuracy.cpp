@@ -5,6 +5,7 @@
 // LS or WS exceeds 2 % or the median AS error exceeds 1 degree.
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@ struct Combination {
   db::Epoch epoch;
   bool clutter;
 };
+
+// Readable parameter in test output instead of gtest's byte dump.
+[[maybe_unused]] void PrintTo(const Combination& c, std::ostream* os) {
+  *os << "whorl " << static_cast<int>(c.whorl) << ", epoch " << static_cast<int>(c.epoch)
+      << (c.clutter ? ", cluttered" : ", clean");
+}
 
 std::string name_of(const ::testing::TestParamInfo<Combination>& info) {
   return "Whorl" + std::to_string(static_cast<int>(info.param.whorl)) + "Epoch" +
