@@ -6,6 +6,7 @@
 // With dump_dir, frames with an LS or WS error over 2 % or an AS error over 1 degree are written there.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,13 @@ struct Stats {
   }
 };
 
+// CPU time of this thread: the shared machine's load inflates wall time, not this.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
 dv::CameraIntrinsics intrinsics(const db::PinholeCamera& c) {
   return {c.fx_px, c.fy_px, c.cx_px, c.cy_px, {}};
 }
@@ -53,6 +61,7 @@ int main(int argc, char** argv) {
   std::printf("| whorl | epoch | background | LS median | LS p90 | LS max | WS median | WS p90 | WS max | AS median | AS p90 | AS max | BP median px | BP p90 px | flagged | ms/frame median |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   Stats all_time;
+  Stats all_cpu;
   for (const auto& set : db::table2_all()) {
     for (const bool clutter : {false, true}) {
       Stats ls, ws, as, bp, ms;
@@ -70,9 +79,11 @@ int main(int argc, char** argv) {
         in.base_T_camera = camera.base_T_camera;
         in.range = dv::RangeMeasurement{.range_m = (bp_true - camera.base_T_camera.translation()).norm(),
                                         .sensor_position_base_m = camera.base_T_camera.translation()};
+        const double c0 = thread_cpu_ms();
         const auto t0 = std::chrono::steady_clock::now();
         const dv::PerceptionResult r = dv::perceive(in);
         const auto t1 = std::chrono::steady_clock::now();
+        all_cpu.add(thread_cpu_ms() - c0);
         ms.add(std::chrono::duration<double, std::milli>(t1 - t0).count());
         all_time.add(std::chrono::duration<double, std::milli>(t1 - t0).count());
         if (r.quality_flags != 0) ++flagged;
@@ -98,7 +109,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
-  std::printf("\nperceive() per frame at %dx%d: median %.2f ms, p90 %.2f ms, max %.2f ms\n", width, height, all_time.q(0.5),
-              all_time.q(0.9), all_time.q(1.0));
+  std::printf("\nperceive() per frame at %dx%d: wall median %.2f ms, p90 %.2f ms, max %.2f ms; "
+              "CPU median %.2f ms, p90 %.2f ms, max %.2f ms\n", width, height, all_time.q(0.5), all_time.q(0.9),
+              all_time.q(1.0), all_cpu.q(0.5), all_cpu.q(0.9), all_cpu.q(1.0));
   return 0;
 }

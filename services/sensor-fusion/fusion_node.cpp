@@ -64,6 +64,7 @@ FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
       max_pending_(static_cast<std::size_t>(config.integer("max_pending_frames"))),
       min_range_m_(config.number("min_plausible_range_m")),
       max_range_m_(config.number("max_plausible_range_m")),
+      max_sonar_range_m_(config.number("max_sonar_range_m")),
       frames_(node.participant()),
       sonars_(node.participant()),
       outcomes_in_(node.participant()),
@@ -71,17 +72,8 @@ FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
       outcomes_(node.participant()) {
   limits_.max_width_px = static_cast<int>(config.integer("max_width_px"));
   limits_.max_height_px = static_cast<int>(config.integer("max_height_px"));
-  const double max_sonar = config.number("max_sonar_range_m");
   node_.subscribe<datethin_CameraFrame>(frames_, [this](const auto& s) { on_frame(*s.data); });
-  node_.subscribe<datethin_SonarReading>(sonars_, [this, max_sonar](const auto& s) {
-    const datethin_SonarReading& r = *s.data;
-    if (!(r.range_m <= max_sonar)) {  // also catches NaN
-      refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns,
-             "sonar range " + std::to_string(r.range_m) + " m above the sensor's " + std::to_string(max_sonar) + " m");
-      return;
-    }
-    on_sonar(r);
-  });
+  node_.subscribe<datethin_SonarReading>(sonars_, [this](const auto& s) { on_sonar(*s.data); });
   node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { on_outcome(*s.data); });
   node_.every(std::chrono::milliseconds(50), [this] { tick(); });
   node_.set_state(datethin_SERVICE_RUNNING);
@@ -107,6 +99,7 @@ void FusionNode::on_sonar(const datethin_SonarReading& r) {
   runtime::Validator v;
   if (const auto bad = dds::find_non_finite(r)) v.check(false, "non-finite value in " + *bad);
   v.positive("range_m", r.range_m)
+      .in_range("range_m", r.range_m, 0.0, max_sonar_range_m_)
       .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, 1e6)
       .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0);
   if (!v.ok()) {

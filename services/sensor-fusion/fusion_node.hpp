@@ -68,6 +68,7 @@ class FusionNode {
   vision::PerceptionParams params_;
   double min_range_m_;
   double max_range_m_;
+  double max_sonar_range_m_;
   std::map<std::uint64_t, Sonar> sonar_by_bunch_;
   std::deque<Sonar> live_sonar_;
   std::deque<Frame> pending_;

@@ -185,7 +185,9 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   sonars.write(*sonar);
   out = outcomes.collect([](const auto& v) { return has_task(v, 504); }, 20000ms);
   ASSERT_TRUE(has_task(out, 504));
-  EXPECT_NE(std::string(dds::get_string(find_task(out, 504)->reason)).find("SonarReading"), std::string::npos);
+  const std::string sonar_reason(dds::get_string(find_task(out, 504)->reason));
+  EXPECT_NE(sonar_reason.find("SonarReading"), std::string::npos) << sonar_reason;
+  EXPECT_NE(sonar_reason.find("range_m"), std::string::npos) << sonar_reason;
 
   // The next good frame still works.
   fill_sonar(*sonar, scene, 503, runtime::wall_now_ns());
