@@ -1,6 +1,8 @@
 #include "datethin/vision/frame.hpp"
 
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -36,6 +38,17 @@ bool has_signature(std::span<const std::uint8_t> bytes, Encoding encoding) {
     return bytes.size() >= png.size() && std::equal(png.begin(), png.end(), bytes.begin());
   }
   return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+}
+
+// A PNG's IHDR (bytes 16..23, big-endian) holds its size: checking it before decoding keeps a
+// small file that declares a huge image from allocating gigabytes.
+std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 24) return std::nullopt;
+  const auto be32 = [&](std::size_t i) {
+    return (static_cast<std::uint32_t>(bytes[i]) << 24U) | (static_cast<std::uint32_t>(bytes[i + 1]) << 16U) |
+           (static_cast<std::uint32_t>(bytes[i + 2]) << 8U) | static_cast<std::uint32_t>(bytes[i + 3]);
+  };
+  return std::make_pair(be32(16), be32(20));
 }
 
 }  // namespace
@@ -81,6 +94,18 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
                     std::string(to_string(frame.encoding)) + " signature (" + std::to_string(frame.bytes.size()) +
                     " bytes)";
         return out;
+      }
+      if (frame.encoding == Encoding::png) {
+        const auto header = png_size(frame.bytes);
+        if (!header) {
+          out.error = "png frame does not decode (" + std::to_string(frame.bytes.size()) + " bytes, no header)";
+          return out;
+        }
+        if (header->first != static_cast<std::uint32_t>(w) || header->second != static_cast<std::uint32_t>(h)) {
+          out.error = "png frame header says " + std::to_string(header->first) + "x" + std::to_string(header->second) +
+                      ", declared " + size_text(w, h);
+          return out;
+        }
       }
       const cv::Mat buffer(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
                            const_cast<std::uint8_t*>(frame.bytes.data()));

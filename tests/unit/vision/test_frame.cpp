@@ -93,3 +93,15 @@ TEST(VisionFrame, IntrinsicsChecks) {
   EXPECT_NE(dv::check_intrinsics({std::nan(""), 500, 319.5, 239.5, {}}, 640, 480), "");
   EXPECT_NE(dv::check_intrinsics({500, 500, 1e6, 239.5, {}}, 640, 480), "");
 }
+
+TEST(VisionFrame, PngHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
+  auto png = encoded(test_image(), ".png");
+  // IHDR width (bytes 16..19, big-endian) patched to 40000: a small file asking for gigabytes.
+  png[16] = 0x00;
+  png[17] = 0x00;
+  png[18] = 0x9C;
+  png[19] = 0x40;
+  const auto d = dv::decode_frame({png, 64, 48, dv::Encoding::png});
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.error.find("header says 40000x48"), std::string::npos) << d.error;
+}
