@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
@@ -104,3 +105,28 @@ TEST_P(VisionAccuracy, RectangleMatchesTheExactSilhouette) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllNine, VisionAccuracy, ::testing::ValuesIn(all_combinations()), name_of);
+
+// Grey frames have no colour to separate strands, fruit and rachis: the bunch is still found and
+// its rectangle covers the spikelets (it also covers the exposed rachis, so LS may be longer).
+TEST(VisionGrey, Mono8FrameFindsTheBunch) {
+  const db::PinholeCamera camera = db::PinholeCamera{}.resized(640, 480);
+  const dv::CameraIntrinsics k{camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
+  const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, 77);
+  const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
+  cv::Mat grey;
+  cv::cvtColor(db::render_bunch(bunch, pose, camera), grey, cv::COLOR_BGR2GRAY);
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  dv::PerceptionInput in;
+  in.bgr = bgr;
+  in.grey = true;
+  in.intrinsics = k;
+  in.base_T_camera = camera.base_T_camera;
+  const dv::PerceptionResult r = dv::perceive(in);
+  ASSERT_TRUE(r.found);
+  const dv::PixelRectangle ref =
+      dv::measure_rectangle(db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, 0.0);
+  EXPECT_GE(r.rectangle.long_side_px, 0.97 * ref.long_side_px);
+  EXPECT_NEAR(r.rectangle.short_side_px, ref.short_side_px, 0.1 * ref.short_side_px);
+  EXPECT_TRUE(r.quality_flags & dv::quality::no_sonar);
+}
