@@ -1,0 +1,198 @@
+#include "mapper_node.hpp"
+
+#include "datethin/dds/json.hpp"
+#include "datethin/runtime/log.hpp"
+
+namespace datethin::mapper {
+
+runtime::ConfigSchema config_schema() {
+  return runtime::ConfigSchema()
+      .string("model_dir", "", "folder of model files (*.json headers with *.weights.bin beside); --models overrides")
+      .boolean("allow_missing_models", false,
+               "start even when the folder is missing, holds no model or holds bad files (they are skipped and "
+               "logged; tasks without a model are rejected)")
+      .integer("reject_quality_flags", 31, "QUALITY_* bits of TaskParameters that make the mapper refuse a task", 0,
+               31)
+      .number("domain_margin", 0.0, "in_domain widens each training input range by this share of it", 0.0, 1.0)
+      .number("throw_duration_s", 5.0, "duration tau of every throw", 0.1, 60.0)
+      .integer("revision_memory", 100000, "task ids whose newest revision is remembered", 16, 10000000);
+}
+
+ModelRegistry load_models(const std::string& models_option, const runtime::Config& config, spdlog::logger& log) {
+  const std::string dir = models_option.empty() ? config.string("model_dir") : models_option;
+  const bool allow_missing = config.boolean("allow_missing_models");
+  ModelRegistry models;
+  std::vector<std::string> errors;
+  if (dir.empty()) {
+    errors.emplace_back("no model directory (give --models DIR or model_dir in the config)");
+  } else {
+    auto report = models.load_directory(dir);
+    errors = std::move(report.errors);
+    for (const auto& id : report.loaded) log.info("\"model loaded\" model_id={}", runtime::quoted(id));
+    if (models.size() == 0 && errors.empty()) errors.push_back(dir + ": no model files (*.json)");
+  }
+  for (const auto& e : errors) log.error("\"model not usable\" reason={}", runtime::quoted(e));
+  if (!errors.empty() && !allow_missing) {
+    std::string all;
+    for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
+    throw std::runtime_error("refusing to start (set allow_missing_models to run anyway): " + all);
+  }
+  return models;
+}
+
+namespace {
+Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+datethin_Vector3 vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+int whorl_number(datethin_Whorl w) { return static_cast<int>(w); }  // WHORL_UNKNOWN = 0, WHORL_1 = 1, ...
+int epoch_number(datethin_Epoch e) { return static_cast<int>(e); }
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ",") + s;
+  return out;
+}
+}  // namespace
+
+MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, ModelRegistry models)
+    : node_(node),
+      models_(std::move(models)),
+      thinning_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
+      throwing_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
+      tasks_(node.participant()),
+      throws_(node.participant()),
+      outcomes_(node.participant()),
+      meta_(node.participant()),
+      outcome_writer_(node.participant()) {
+  settings_.reject_quality_flags = static_cast<std::uint32_t>(config.integer("reject_quality_flags"));
+  settings_.domain_margin = static_cast<float>(config.number("domain_margin"));
+  settings_.throw_duration_s = config.number("throw_duration_s");
+  node_.set_counter("models", models_.size());
+  node_.subscribe<datethin_TaskParameters>(tasks_, [this](const auto& s) { on_task(*s.data); });
+  node_.subscribe<datethin_ThrowRequest>(throws_, [this](const auto& s) { on_throw(*s.data); });
+  node_.subscribe<datethin_TaskOutcome>(outcomes_, [this](const auto& s) { on_outcome(*s.data); });
+  node_.set_state(models_.size() ? datethin_SERVICE_RUNNING : datethin_SERVICE_DEGRADED);
+}
+
+bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision) {
+  switch (filter.offer(task_id, revision)) {
+    case RevisionFilter::Verdict::accept:
+      return true;
+    case RevisionFilter::Verdict::stale:
+      // Ignored, never answered with an outcome: the newer revision is the one in flight.
+      node_.reject(topic, "stale revision");
+      node_.add_to_counter("stale_revisions");
+      return false;
+    case RevisionFilter::Verdict::ended:
+      node_.reject(topic, "task already ended");
+      return false;
+  }
+  return false;
+}
+
+void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision, datethin_TaskKind kind,
+                        std::uint64_t bunch_id, std::int64_t capture_time_ns, const std::string& reason) {
+  node_.reject(topic, "task " + std::to_string(task_id) + " revision " + std::to_string(revision) + ": " + reason);
+  dds::Owned<datethin_TaskOutcome> o;
+  o->task_id = task_id;
+  o->revision = revision;
+  o->kind = kind;
+  o->status = datethin_STATUS_REJECTED;
+  o->stage = datethin_STAGE_MAPPER;
+  dds::set_string(o->reason, reason);
+  o->bunch_id = bunch_id;
+  o->capture_time_ns = capture_time_ns;
+  node_.publish(outcome_writer_, *o);
+}
+
+void MapperNode::on_task(const datethin_TaskParameters& t) {
+  if (!admit(thinning_revisions_, "TaskParameters", t.task_id, t.revision)) return;
+  const auto refuse_task = [&](const std::string& reason) {
+    refuse("TaskParameters", t.task_id, t.revision, datethin_TASK_THINNING, t.bunch_id, t.capture_time_ns, reason);
+  };
+  if (t.kind != datethin_TASK_THINNING) return refuse_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest");
+  if (const auto bad = dds::find_non_finite(t)) return refuse_task(*bad + " is not finite");
+
+  ThinningInput in;
+  in.whorl = whorl_number(t.whorl);
+  in.epoch = epoch_number(t.epoch);
+  in.fruitlet_load = t.fruitlet_load;
+  in.spikelet_length_cm = t.spikelet_length_cm;
+  in.spikelet_width_cm = t.spikelet_width_cm;
+  in.spikelet_angle_deg = t.spikelet_angle_deg;
+  in.bundling_point_m = vec(t.bundling_point_m);
+  const auto& q = t.camera_pose.orientation;
+  in.camera_orientation = Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+  in.quality_flags = t.quality_flags;
+  const auto mapped = map_thinning(in, models_, settings_);
+  if (!mapped.ok()) return refuse_task(mapped.rejection);
+  const ThinningResult& r = *mapped.result;
+  if (!r.in_domain) {
+    node_.add_to_counter("out_of_domain");
+    node_.log().warn("\"task parameters outside the training ranges\" task_id={} inputs={} model_id={}", t.task_id,
+                     join(r.out_of_domain), r.model_id);
+  }
+
+  dds::Owned<datethin_MetaParameters> m;
+  m->task_id = t.task_id;
+  m->revision = t.revision;
+  m->kind = datethin_TASK_THINNING;
+  m->bunch_id = t.bunch_id;
+  dds::set_string(m->model_id, r.model_id);
+  m->in_domain = r.in_domain;
+  m->remaining_length_cm = r.remaining_length_cm;
+  m->bundling_point_m = t.bundling_point_m;
+  m->cut_direction = vec(r.cut_direction);
+  m->goal_m = vec(r.goal_m);
+  m->capture_time_ns = t.capture_time_ns;
+  if (node_.publish(meta_, *m)) published_.insert(t.task_id);
+}
+
+void MapperNode::on_throw(const datethin_ThrowRequest& t) {
+  if (!admit(throwing_revisions_, "ThrowRequest", t.task_id, t.revision)) return;
+  const auto refuse_throw = [&](const std::string& reason) {
+    refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);
+  };
+  if (const auto bad = dds::find_non_finite(t)) return refuse_throw(*bad + " is not finite");
+  const auto mapped = map_throwing({t.landing_radius_m, t.landing_angle_deg}, models_, settings_);
+  if (!mapped.ok()) return refuse_throw(mapped.rejection);
+  const ThrowingResult& r = *mapped.result;
+  if (!r.in_domain) {
+    node_.add_to_counter("out_of_domain");
+    node_.log().warn("\"throw request outside the training ranges\" task_id={} inputs={} model_id={}", t.task_id,
+                     join(r.out_of_domain), r.model_id);
+  }
+  dds::Owned<datethin_MetaParameters> m;
+  m->task_id = t.task_id;
+  m->revision = t.revision;
+  m->kind = datethin_TASK_THROWING;
+  dds::set_string(m->model_id, r.model_id);
+  m->in_domain = r.in_domain;
+  m->throw_angle_deg = r.throw_angle_deg;
+  m->throw_height_m = r.throw_height_m;
+  m->throw_radius_m = r.throw_radius_m;
+  m->duration_s = r.duration_s;
+  m->flight_model = t.flight_model;
+  if (node_.publish(meta_, *m)) published_.insert(t.task_id);
+}
+
+void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
+  // The task is over: later revisions are not mapped, and our MetaParameters instance is disposed
+  // so the writer's history (transient-local, keep-last 1 per instance) stays bounded.
+  if (o.kind == datethin_TASK_THROWING) {
+    throwing_revisions_.mark_ended(o.task_id);
+  } else {
+    thinning_revisions_.mark_ended(o.task_id);
+  }
+  if (published_.erase(o.task_id) != 0) {
+    dds::Owned<datethin_MetaParameters> key;
+    key->task_id = o.task_id;
+    try {
+      meta_.dispose(*key);
+      node_.add_to_counter("disposed");
+    } catch (const dds::Error& e) {
+      node_.error(std::string("dispose MetaParameters: ") + e.what());
+    }
+  }
+}
+
+}  // namespace datethin::mapper

@@ -1,0 +1,51 @@
+#pragma once
+// The meta-mapper service: TaskParameters (thinning) and ThrowRequest (throwing) in, MetaParameters
+// out, TaskOutcome REJECTED for every refusal. A thin node: conversion to and from the pure types
+// of mapping.hpp, the revision filter, and instance disposal once a task's outcome is seen.
+
+#include "mapping.hpp"
+
+#include "datethin/dds/node.hpp"
+#include "datethin/runtime/config.hpp"
+
+#include <cstdint>
+#include <set>
+#include <string>
+
+namespace datethin::mapper {
+
+// The config keys of the service (see docs/meta-mapper.md).
+[[nodiscard]] runtime::ConfigSchema config_schema();
+
+// Loads the model directory (`--models` wins over the config's model_dir) and applies the
+// allow_missing_models rule. Throws std::runtime_error naming every bad file when it must refuse.
+[[nodiscard]] ModelRegistry load_models(const std::string& models_option, const runtime::Config& config,
+                                        spdlog::logger& log);
+
+class MapperNode {
+ public:
+  MapperNode(dds::ServiceNode& node, const runtime::Config& config, ModelRegistry models);
+
+ private:
+  void on_task(const datethin_TaskParameters& t);
+  void on_throw(const datethin_ThrowRequest& t);
+  void on_outcome(const datethin_TaskOutcome& o);
+  // False (and counted) when the revision is stale or the task already ended.
+  bool admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision);
+  void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision, datethin_TaskKind kind,
+              std::uint64_t bunch_id, std::int64_t capture_time_ns, const std::string& reason);
+
+  dds::ServiceNode& node_;
+  ModelRegistry models_;
+  Settings settings_;
+  RevisionFilter thinning_revisions_;
+  RevisionFilter throwing_revisions_;
+  std::set<std::uint64_t> published_;  // task ids with a live MetaParameters instance
+  dds::Reader<datethin_TaskParameters> tasks_;
+  dds::Reader<datethin_ThrowRequest> throws_;
+  dds::Reader<datethin_TaskOutcome> outcomes_;
+  dds::Writer<datethin_MetaParameters> meta_;
+  dds::Writer<datethin_TaskOutcome> outcome_writer_;
+};
+
+}  // namespace datethin::mapper

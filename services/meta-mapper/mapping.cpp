@@ -1,0 +1,264 @@
+#include "mapping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+
+namespace datethin::mapper {
+
+std::string ModelKey::describe() const {
+  if (task == "thinning") return task + " whorl " + std::to_string(whorl) + " epoch " + std::to_string(epoch);
+  return task;
+}
+
+std::string unit_for(const std::string& name) {
+  static const std::map<std::string, std::string> units{{"FL", "count"}, {"LS", "cm"},    {"WS", "cm"},
+                                                        {"AS", "deg"},   {"L", "cm"},     {"r", "m"},
+                                                        {"alpha", "deg"}, {"beta", "deg"}, {"h", "m"},
+                                                        {"R", "m"}};
+  const auto it = units.find(name);
+  return it == units.end() ? "1" : it->second;
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw std::runtime_error(path.string() + ": " + what);
+}
+
+std::vector<Eigen::Index> columns_for(const std::vector<std::string>& wanted,
+                                      const std::vector<learning::VariableSpec>& have, const char* what,
+                                      const std::filesystem::path& path) {
+  std::vector<Eigen::Index> out;
+  for (const auto& name : wanted) {
+    const auto it = std::find_if(have.begin(), have.end(), [&](const auto& v) { return v.name == name; });
+    if (it == have.end()) fail(path, std::string("model has no ") + what + " '" + name + "'");
+    out.push_back(static_cast<Eigen::Index>(it - have.begin()));
+  }
+  return out;
+}
+
+}  // namespace
+
+LoadedModel prepare_model(learning::Model model, const std::filesystem::path& path) {
+  const auto& h = model.header();
+  LoadedModel m;
+  m.path = path;
+  m.model_id = path.filename().string();
+  m.key.task = h.task;
+  if (h.task == "thinning") {
+    if (!h.whorl || !h.epoch || *h.whorl < 1 || *h.whorl > 3 || *h.epoch < 1 || *h.epoch > 3) {
+      fail(path, "a thinning model needs whorl and epoch in 1..3");
+    }
+    m.key.whorl = *h.whorl;
+    m.key.epoch = *h.epoch;
+    m.input_columns = columns_for(kThinningInputs, h.inputs, "input", path);
+    m.output_columns = columns_for(kThinningOutputs, h.outputs, "output", path);
+  } else if (h.task == "throwing") {
+    m.input_columns = columns_for(kThrowingInputs, h.inputs, "input", path);
+    m.output_columns = columns_for(kThrowingOutputs, h.outputs, "output", path);
+  } else {
+    fail(path, "unknown task '" + h.task + "' (thinning or throwing)");
+  }
+  // Every model input must be fed: a model with an input the service does not know cannot be used.
+  const auto& wanted = h.task == "thinning" ? kThinningInputs : kThrowingInputs;
+  if (h.inputs.size() != wanted.size()) fail(path, "model has " + std::to_string(h.inputs.size()) + " inputs, the task gives " + std::to_string(wanted.size()));
+  m.model = std::move(model);
+  return m;
+}
+
+ModelRegistry::LoadReport ModelRegistry::load_directory(const std::filesystem::path& directory) {
+  LoadReport report;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(directory, ec)) {
+    report.errors.push_back(directory.string() + ": model directory does not exist or is not a directory");
+    return report;
+  }
+  std::vector<std::filesystem::path> headers;
+  for (const auto& e : std::filesystem::directory_iterator(directory)) {
+    if (e.is_regular_file() && e.path().extension() == ".json") headers.push_back(e.path());
+  }
+  std::sort(headers.begin(), headers.end());  // deterministic order, so duplicate reports are too
+  for (const auto& p : headers) {
+    try {
+      add(prepare_model(learning::load_model(p), p));
+      report.loaded.push_back(p.filename().string());
+    } catch (const std::exception& e) {  // ModelFileError and ours both start with the path
+      report.errors.push_back(e.what());
+    }
+  }
+  return report;
+}
+
+void ModelRegistry::add(LoadedModel model) {
+  if (const auto it = models_.find(model.key); it != models_.end()) {
+    throw std::runtime_error(model.path.string() + ": a second model for " + model.key.describe() + " (first: " +
+                             it->second.path.string() + ")");
+  }
+  const ModelKey key = model.key;
+  models_.emplace(key, std::move(model));
+}
+
+const LoadedModel* ModelRegistry::find(const ModelKey& key) const {
+  const auto it = models_.find(key);
+  return it == models_.end() ? nullptr : &it->second;
+}
+
+std::vector<ModelKey> ModelRegistry::keys() const {
+  std::vector<ModelKey> out;
+  for (const auto& [k, m] : models_) out.push_back(k);
+  return out;
+}
+
+// ---- Revisions -----------------------------------------------------------------------------
+
+RevisionFilter::Entry& RevisionFilter::entry(std::uint64_t task_id) {
+  auto [it, inserted] = tasks_.try_emplace(task_id);
+  if (inserted) {
+    order_.push_back(task_id);
+    if (order_.size() > capacity_) {
+      const auto oldest = order_.front();
+      order_.pop_front();
+      if (oldest != task_id) tasks_.erase(oldest);
+      it = tasks_.find(task_id);
+    }
+  }
+  return it->second;
+}
+
+RevisionFilter::Verdict RevisionFilter::offer(std::uint64_t task_id, std::uint32_t revision) {
+  Entry& e = entry(task_id);
+  if (e.ended) return Verdict::ended;
+  if (e.newest && revision <= *e.newest) return Verdict::stale;
+  e.newest = revision;
+  return Verdict::accept;
+}
+
+void RevisionFilter::mark_ended(std::uint64_t task_id) { entry(task_id).ended = true; }
+
+std::optional<std::uint32_t> RevisionFilter::newest(std::uint64_t task_id) const {
+  const auto it = tasks_.find(task_id);
+  return it == tasks_.end() ? std::nullopt : it->second.newest;
+}
+
+// ---- Geometry ------------------------------------------------------------------------------
+
+Eigen::Vector3d cut_direction(double spikelet_angle_deg, const Eigen::Quaterniond& camera_orientation) {
+  const double a = spikelet_angle_deg * std::numbers::pi / 180.0;
+  const Eigen::Vector3d in_camera(-std::sin(a), std::cos(a), 0.0);
+  return (camera_orientation.normalized() * in_camera).normalized();
+}
+
+Eigen::Vector3d thinning_goal(const Eigen::Vector3d& bundling_point_m, double remaining_length_cm,
+                              const Eigen::Vector3d& direction) {
+  return bundling_point_m + remaining_length_cm / 100.0 * direction;
+}
+
+// ---- Mapping -------------------------------------------------------------------------------
+
+std::string describe_quality_flags(std::uint32_t flags) {
+  static const std::pair<std::uint32_t, const char*> names[] = {
+      {1, "QUALITY_CUT_BY_BORDER"}, {2, "QUALITY_FEW_SPIKELET_PIXELS"}, {4, "QUALITY_RANGE_IMPLAUSIBLE"},
+      {8, "QUALITY_NO_SONAR"},      {16, "QUALITY_CONTEXT_UNKNOWN"}};
+  std::string out;
+  std::uint32_t known = 0;
+  for (const auto& [bit, name] : names) {
+    known |= bit;
+    if (flags & bit) out += (out.empty() ? "" : "|") + std::string(name);
+  }
+  if (flags & ~known) out += (out.empty() ? "" : "|") + std::string("bits 0x") + [&] {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%x", flags & ~known);
+    return std::string(buf);
+  }();
+  return out;
+}
+
+namespace {
+
+// Runs the model on the task's inputs (task order) and returns the task's outputs (task order).
+template <class R>
+std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vector<double>& task_inputs,
+                                            const Settings& settings, R& result, std::string& rejection) {
+  Eigen::RowVectorXf x(static_cast<Eigen::Index>(m.model.header().inputs.size()));
+  for (std::size_t i = 0; i < task_inputs.size(); ++i) x(m.input_columns[i]) = static_cast<float>(task_inputs[i]);
+  result.model_id = m.model_id;
+  result.out_of_domain = m.model.out_of_domain_inputs(x, settings.domain_margin);
+  result.in_domain = result.out_of_domain.empty();
+  const Eigen::RowVectorXf y = m.model.predict(x);
+  Eigen::RowVectorXf out(static_cast<Eigen::Index>(m.output_columns.size()));
+  for (std::size_t j = 0; j < m.output_columns.size(); ++j) out(static_cast<Eigen::Index>(j)) = y(m.output_columns[j]);
+  if (!out.allFinite()) {
+    rejection = "model " + m.model_id + " gave a non-finite output";
+    return std::nullopt;
+  }
+  return out;
+}
+
+}  // namespace
+
+Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models, const Settings& settings) {
+  Mapped<ThinningResult> out;
+  const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm, in.spikelet_angle_deg};
+  const char* names[] = {"fruitlet_load", "spikelet_length_cm", "spikelet_width_cm", "spikelet_angle_deg"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!std::isfinite(inputs[i])) return {std::nullopt, std::string(names[i]) + " is not finite"};
+  }
+  if (!in.bundling_point_m.allFinite()) return {std::nullopt, "bundling_point_m is not finite"};
+  if (!in.camera_orientation.coeffs().allFinite()) return {std::nullopt, "camera_pose.orientation is not finite"};
+  if (const auto bad = in.quality_flags & settings.reject_quality_flags) {
+    return {std::nullopt, "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
+  }
+  if (in.fruitlet_load < 0 || in.spikelet_length_cm <= 0 || in.spikelet_width_cm < 0) {
+    return {std::nullopt, "fruitlet_load, spikelet_length_cm or spikelet_width_cm out of physical range"};
+  }
+  if (in.spikelet_angle_deg <= -90.0 || in.spikelet_angle_deg > 90.0) {
+    return {std::nullopt, "spikelet_angle_deg outside (-90, 90]"};
+  }
+  if (std::abs(in.camera_orientation.norm() - 1.0) > settings.quaternion_tolerance) {
+    return {std::nullopt, "camera_pose.orientation is not a unit quaternion (norm " +
+                              std::to_string(in.camera_orientation.norm()) + ")"};
+  }
+  const ModelKey key{"thinning", in.whorl, in.epoch};
+  if (in.whorl < 1 || in.whorl > 3 || in.epoch < 1 || in.epoch > 3) {
+    return {std::nullopt, "no model: whorl/epoch unknown (whorl " + std::to_string(in.whorl) + ", epoch " +
+                              std::to_string(in.epoch) + ")"};
+  }
+  const LoadedModel* m = models.find(key);
+  if (m == nullptr) return {std::nullopt, "no model for " + key.describe()};
+
+  ThinningResult r;
+  const auto y = run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings, r, out.rejection);
+  if (!y) return out;
+  r.remaining_length_cm = static_cast<double>((*y)(0));
+  if (r.remaining_length_cm <= 0.0) {
+    return {std::nullopt, "model " + m->model_id + " predicted a non-positive remaining length " +
+                              std::to_string(r.remaining_length_cm) + " cm"};
+  }
+  r.cut_direction = cut_direction(in.spikelet_angle_deg, in.camera_orientation);
+  r.goal_m = thinning_goal(in.bundling_point_m, r.remaining_length_cm, r.cut_direction);
+  out.result = std::move(r);
+  return out;
+}
+
+Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models, const Settings& settings) {
+  Mapped<ThrowingResult> out;
+  if (!std::isfinite(in.landing_radius_m)) return {std::nullopt, "landing_radius_m is not finite"};
+  if (!std::isfinite(in.landing_angle_deg)) return {std::nullopt, "landing_angle_deg is not finite"};
+  if (in.landing_radius_m <= 0) return {std::nullopt, "landing_radius_m must be positive"};
+  const LoadedModel* m = models.find(ModelKey{"throwing", 0, 0});
+  if (m == nullptr) return {std::nullopt, "no model for throwing"};
+  ThrowingResult r;
+  const auto y = run_model(*m, {in.landing_radius_m, in.landing_angle_deg}, settings, r, out.rejection);
+  if (!y) return out;
+  r.throw_angle_deg = static_cast<double>((*y)(0));
+  r.throw_height_m = static_cast<double>((*y)(1));
+  r.throw_radius_m = static_cast<double>((*y)(2));
+  r.duration_s = settings.throw_duration_s;
+  out.result = std::move(r);
+  return out;
+}
+
+}  // namespace datethin::mapper

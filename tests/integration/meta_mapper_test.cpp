@@ -1,0 +1,291 @@
+// meta-mapper against real topics and real files: the offline commands train, evaluate and predict
+// a tiny model on a synthetic CSV; the service loads it, maps TaskParameters to MetaParameters
+// (L close to the function the data came from, the goal as docs/meta-mapper.md specifies), ignores
+// and counts a stale revision, rejects an unknown whorl/epoch with a TaskOutcome, refuses to start
+// on a corrupt model file naming it, and exits 0 on SIGINT.
+#include "datethin/dds/sample.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The smooth function the synthetic data follows: L [cm] from FL [count], LS, WS [cm], AS [deg].
+double true_length_cm(double fl, double ls, double ws, double as) {
+  return 10.0 + 0.15 * fl + 0.2 * ls + 0.1 * ws + 0.02 * as + 1.5 * std::sin(ls / 15.0);
+}
+
+fs::path work_dir(const std::string& name) {
+  const auto d = fs::temp_directory_path() / "datethin-meta-mapper-tests" / (name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// `rows` tuples on a fixed pseudo-random design (a small LCG: the test needs no library RNG).
+void write_dataset(const fs::path& csv, int rows, std::uint64_t seed) {
+  std::ofstream f(csv);
+  f << "FL,LS,WS,AS,L\n";
+  std::uint64_t s = seed;
+  const auto uniform = [&s](double lo, double hi) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(s >> 11) / 9007199254740992.0;
+  };
+  for (int i = 0; i < rows; ++i) {
+    const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
+    f << fl << "," << ls << "," << ws << "," << as << "," << true_length_cm(fl, ls, ws, as) << "\n";
+  }
+}
+
+struct Run {
+  ExitStatus status;
+  std::string out, err;
+};
+
+Run run_mapper(const std::vector<std::string>& args, std::uint32_t domain, std::chrono::milliseconds timeout = 60s) {
+  Run r;
+  r.status = run_to_end(bin_path("meta-mapper"), args, domain, timeout, &r.out, &r.err);
+  return r;
+}
+
+// Trains the model the service tests use (quick grid, a few hundred tuples: about a second).
+fs::path train_model(const fs::path& dir, std::uint32_t domain) {
+  write_dataset(dir / "train.csv", 300, 7);
+  fs::create_directories(dir / "models");
+  const auto model = dir / "models" / "thinning_w1_e1.json";
+  const auto r = run_mapper({"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS", "--outputs",
+                             "L", "--out", model.string(), "--grid", "quick", "--whorl", "1", "--epoch", "1",
+                             "--seed", "3", "--threads", "2", "--max-epochs", "400"},
+                            domain);
+  EXPECT_TRUE(r.status.exited && r.status.code == 0) << r.err;
+  return model;
+}
+
+// A camera looking along base +x: image right = base -y, image down = base -z (w, x, y, z).
+constexpr double kCameraQuaternion[4] = {0.5, -0.5, 0.5, -0.5};
+
+dds::Owned<datethin_TaskParameters> task(std::uint64_t id, std::uint32_t revision, datethin_Whorl whorl = datethin_WHORL_1) {
+  dds::Owned<datethin_TaskParameters> t;
+  t->task_id = id;
+  t->revision = revision;
+  t->kind = datethin_TASK_THINNING;
+  t->bunch_id = id;
+  t->whorl = whorl;
+  t->epoch = datethin_EPOCH_1;
+  t->fruitlet_load = 70;
+  t->spikelet_length_cm = 40;
+  t->spikelet_width_cm = 20;
+  t->spikelet_angle_deg = 30;
+  t->bundling_point_m = {1.2, 0.1, 1.6};
+  t->camera_pose.orientation = {kCameraQuaternion[0], kCameraQuaternion[1], kCameraQuaternion[2], kCameraQuaternion[3]};
+  t->range_m = 1.0;
+  t->quality_flags = 0;
+  t->capture_time_ns = 123456789;
+  return t;
+}
+
+std::uint64_t counter(const datethin_ServiceStatus& s, const std::string& name) {
+  for (const auto& c : dds::view(s.counters)) {
+    if (dds::get_string(c.name) == name) return c.value;
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
+  DomainLease domain;
+  const auto dir = work_dir("commands");
+  const auto model = train_model(dir, domain.id());
+  ASSERT_TRUE(fs::exists(model));
+  ASSERT_TRUE(fs::exists(dir / "models" / "thinning_w1_e1.weights.bin"));
+
+  // Self-describing header: the command, the whorl/epoch and validation metrics beside the trivial predictor.
+  nlohmann::json header;
+  std::ifstream(model) >> header;
+  EXPECT_NE(header["command"].get<std::string>().find("meta-mapper train --data"), std::string::npos);
+  EXPECT_EQ(header["task"], "thinning");
+  EXPECT_EQ(header["whorl"], 1);
+  EXPECT_EQ(header["metrics"]["split"], "validation");
+  EXPECT_LT(header["metrics"]["msae_L"].get<double>(), header["metrics"]["trivial_msae_L"].get<double>());
+  EXPECT_EQ(header["inputs"][3]["unit"], "deg");
+
+  // evaluate on a fresh test set prints JSON metrics; the model beats the training mean clearly.
+  write_dataset(dir / "test.csv", 100, 99);
+  const auto ev = run_mapper({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  ASSERT_EQ(ev.status.code, 0) << ev.err;
+  const auto metrics = nlohmann::json::parse(ev.out);
+  const double msae = metrics.at("msae_L").get<double>();
+  const double trivial = metrics.at("trivial_msae_L").get<double>();
+  EXPECT_LT(msae, 0.06);
+  EXPECT_LT(msae, trivial / 2) << ev.out;
+  EXPECT_EQ(metrics.at("samples"), 100);
+
+  // predict writes the inputs, the outputs and the in-domain flag.
+  const auto pr = run_mapper({"predict", "--model", model.string(), "--data", (dir / "test.csv").string(), "--out",
+                              (dir / "pred.csv").string()},
+                             domain.id());
+  ASSERT_EQ(pr.status.code, 0) << pr.err;
+  std::ifstream pred(dir / "pred.csv");
+  std::string first;
+  std::getline(pred, first);
+  EXPECT_EQ(first, "FL,LS,WS,AS,L,in_domain");
+  int lines = 0;
+  for (std::string l; std::getline(pred, l);) ++lines;
+  EXPECT_EQ(lines, 100);
+
+  // Bad files exit 1 naming the file; bad arguments exit 2.
+  const auto missing = run_mapper({"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()}, domain.id());
+  EXPECT_EQ(missing.status.code, 1);
+  EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
+  const auto no_column = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs", "L",
+                                     "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
+                                    domain.id());
+  EXPECT_EQ(no_column.status.code, 1);
+  EXPECT_NE(no_column.err.find("XX"), std::string::npos) << no_column.err;
+  const auto bad_method = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L",
+                                      "--out", (dir / "x.json").string(), "--method", "forest", "--whorl", "1", "--epoch", "1"},
+                                     domain.id());
+  EXPECT_EQ(bad_method.status.code, 2) << bad_method.err;
+  const auto no_whorl = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L",
+                                    "--out", (dir / "x.json").string()},
+                                   domain.id());
+  EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
+  EXPECT_FALSE(fs::exists(dir / "x.json"));
+  fs::remove_all(dir);
+}
+
+TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
+  DomainLease domain;
+  const auto dir = work_dir("service");
+  train_model(dir, domain.id());
+
+  const dds::Participant participant(domain.id());
+  Probe<datethin_TaskParameters> tasks(participant);
+  Probe<datethin_MetaParameters> meta(participant);
+  Probe<datethin_TaskOutcome> outcomes(participant);
+  Probe<datethin_ServiceStatus> status(participant);
+  Process mapper(bin_path("meta-mapper"), {"--models", (dir / "models").string()}, domain.id());
+  ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << mapper.stderr_text();
+  ASSERT_TRUE(meta.reader().wait_for_matched(1, 20s));
+
+  // A task: L from the model, close to the function the data follows; the goal as documented.
+  auto t = task(11, 1);
+  tasks.writer().write(*t);
+  auto got = meta.collect_n(1, 10s);
+  ASSERT_EQ(got.size(), 1U) << mapper.stderr_text();
+  const auto& m = *got[0];
+  EXPECT_EQ(m.task_id, 11U);
+  EXPECT_EQ(m.revision, 1U);
+  EXPECT_EQ(m.kind, datethin_TASK_THINNING);
+  EXPECT_EQ(dds::get_string(m.model_id), "thinning_w1_e1.json");
+  EXPECT_TRUE(m.in_domain);
+  EXPECT_EQ(m.capture_time_ns, 123456789);
+  const double expected_l = true_length_cm(70, 40, 20, 30);
+  EXPECT_NEAR(m.remaining_length_cm, expected_l, 0.06 * expected_l);
+  // AS = 30 deg for this camera: the hanging end leans to base +y, d = (0, sin 30, -cos 30).
+  EXPECT_NEAR(m.cut_direction.x, 0.0, 1e-9);
+  EXPECT_NEAR(m.cut_direction.y, 0.5, 1e-9);
+  EXPECT_NEAR(m.cut_direction.z, -std::sqrt(3.0) / 2.0, 1e-9);
+  EXPECT_NEAR(m.goal_m.x, 1.2, 1e-9);
+  EXPECT_NEAR(m.goal_m.y, 0.1 + m.remaining_length_cm / 100.0 * 0.5, 1e-9);
+  EXPECT_NEAR(m.goal_m.z, 1.6 - m.remaining_length_cm / 100.0 * std::sqrt(3.0) / 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(m.bundling_point_m.x, 1.2);
+
+  // Outside the training ranges: mapped, but flagged.
+  auto far = task(14, 1);
+  far->fruitlet_load = 250;
+  tasks.writer().write(*far);
+  got = meta.collect([](const auto& v) { return !v.empty(); }, 10s);
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_EQ(got[0]->task_id, 14U);
+  EXPECT_FALSE(got[0]->in_domain);
+
+  // Revision 3, then a stale revision 2 of the same task: only revision 3 is mapped, the stale one counted.
+  auto r3 = task(12, 3);
+  tasks.writer().write(*r3);
+  got = meta.collect_n(1, 10s);
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_EQ(got[0]->revision, 3U);
+  auto r2 = task(12, 2);
+  r2->fruitlet_load = 50;
+  tasks.writer().write(*r2);
+  const auto statuses = status.collect(
+      [](const auto& v) {
+        return !v.empty() && dds::get_string(v.back()->service) == "meta-mapper" && counter(*v.back(), "stale_revisions") >= 1;
+      },
+      10s);
+  ASSERT_FALSE(statuses.empty());
+  EXPECT_EQ(counter(*statuses.back(), "stale_revisions"), 1U);
+  EXPECT_GE(statuses.back()->rejected, 1U);
+  EXPECT_NE(dds::get_string(statuses.back()->last_error).find("stale revision"), std::string::npos);
+
+  // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no MetaParameters.
+  auto w2 = task(13, 1, datethin_WHORL_2);
+  tasks.writer().write(*w2);
+  const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_EQ(out[0]->task_id, 13U);
+  EXPECT_EQ(out[0]->revision, 1U);
+  EXPECT_EQ(out[0]->status, datethin_STATUS_REJECTED);
+  EXPECT_EQ(out[0]->stage, datethin_STAGE_MAPPER);
+  EXPECT_EQ(dds::get_string(out[0]->reason), "no model for thinning whorl 2 epoch 1");
+  // Nothing else was mapped: neither the stale revision nor the rejected task.
+  EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 500ms).empty());
+
+  const auto st = mapper.stop();
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0) << mapper.stderr_text();
+  fs::remove_all(dir);
+}
+
+TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
+  DomainLease domain;
+  const auto dir = work_dir("corrupt");
+  fs::create_directories(dir / "models");
+  {
+    std::ofstream f(dir / "models" / "thinning_w2_e1.json");
+    f << "{\"format\": \"datethin-learning-model\", \"format_version\": 1, ";  // cut off mid-file
+  }
+  const auto r = run_mapper({"--models", (dir / "models").string()}, domain.id(), 20s);
+  EXPECT_TRUE(r.status.exited);
+  EXPECT_EQ(r.status.code, 1) << r.err;
+  EXPECT_NE(r.err.find("thinning_w2_e1.json"), std::string::npos) << r.err;
+
+  // An empty model folder is refused too, unless allow_missing_models says otherwise.
+  fs::remove(dir / "models" / "thinning_w2_e1.json");
+  const auto empty = run_mapper({"--models", (dir / "models").string()}, domain.id(), 20s);
+  EXPECT_EQ(empty.status.code, 1) << empty.err;
+  EXPECT_NE(empty.err.find("no model files"), std::string::npos) << empty.err;
+  {
+    std::ofstream c(dir / "config.json");
+    c << "{\"allow_missing_models\": true}";
+  }
+  Process lenient(bin_path("meta-mapper"), {"--models", (dir / "models").string(), "--config", (dir / "config.json").string()},
+                  domain.id());
+  const dds::Participant participant(domain.id());
+  Probe<datethin_TaskParameters> tasks(participant);
+  Probe<datethin_TaskOutcome> outcomes(participant);
+  ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << lenient.stderr_text();
+  auto t = task(21, 1);
+  tasks.writer().write(*t);
+  const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
+  ASSERT_EQ(out.size(), 1U) << lenient.stderr_text();
+  EXPECT_EQ(dds::get_string(out[0]->reason), "no model for thinning whorl 1 epoch 1");
+  const auto st = lenient.stop();
+  EXPECT_EQ(st.code, 0) << lenient.stderr_text();
+  fs::remove_all(dir);
+}

@@ -1,0 +1,2 @@
+datethin_add_unit_test(meta_mapper_tests SOURCES mapping_test.cpp LIBS datethin_meta_mapper)
+target_compile_definitions(meta_mapper_tests PRIVATE DATETHIN_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")

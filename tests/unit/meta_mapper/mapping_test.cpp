@@ -1,0 +1,231 @@
+// The meta-mapper's pure logic: goal geometry from a known camera pose, the revision filter, the
+// checks on task parameters and the model registry (bad files named, duplicates refused).
+#include "mapping.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+using namespace datethin;
+using namespace datethin::mapper;
+namespace dl = datethin::learning;
+
+namespace {
+
+// A camera looking along base +x from behind the bunch: image right = base -y, image down = base -z.
+Eigen::Quaterniond camera_facing_plus_x() {
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(0, -1, 0);  // camera x (right) in the base frame
+  r.col(1) = Eigen::Vector3d(0, 0, -1);  // camera y (down)
+  r.col(2) = Eigen::Vector3d(1, 0, 0);   // camera z (forward)
+  return Eigen::Quaterniond(r);
+}
+
+// A thinning model with a known mapping: L = FL / 2 cm (one hidden ReLU unit passing FL through),
+// trained ranges FL 0..100, LS 0..100, WS 0..50, AS -90..90.
+dl::Model half_fruitlet_load_model(int whorl = 1, int epoch = 1) {
+  dl::MlpRegressor r;
+  r.input_scaler.min = Eigen::RowVectorXf(4);
+  r.input_scaler.min << 0, 0, 0, -90;
+  r.input_scaler.max = Eigen::RowVectorXf(4);
+  r.input_scaler.max << 100, 100, 50, 90;
+  r.output_scaler.min = Eigen::RowVectorXf::Constant(1, 0.0F);
+  r.output_scaler.max = Eigen::RowVectorXf::Constant(1, 50.0F);
+  const dl::MlpArchitecture a{4, 1, 1, 1};
+  // Layer 1: weights (1 x 4) then bias; layer 2: weight (1 x 1) then bias.
+  r.network = dl::Mlp(a, dl::AlignedFloats{1, 0, 0, 0, 0, 1, 0});
+  dl::ModelHeader h;
+  h.task = "thinning";
+  h.whorl = whorl;
+  h.epoch = epoch;
+  h.inputs = {{"FL", "count"}, {"LS", "cm"}, {"WS", "cm"}, {"AS", "deg"}};
+  h.outputs = {{"L", "cm"}};
+  h.command = "unit test";
+  h.training.samples = 10;
+  h.training.output_mean = Eigen::RowVectorXf::Constant(1, 25.0F);
+  for (const auto& n : {"FL", "LS", "WS", "AS", "L"}) h.training.columns.push_back({n, 0, 1, 0, 1});
+  return dl::Model(h, r);
+}
+
+ThinningInput task(double fl = 60) {
+  ThinningInput in;
+  in.whorl = 1;
+  in.epoch = 1;
+  in.fruitlet_load = fl;
+  in.spikelet_length_cm = 40;
+  in.spikelet_width_cm = 20;
+  in.spikelet_angle_deg = 30;
+  in.bundling_point_m = {1.2, 0.1, 1.6};
+  in.camera_orientation = camera_facing_plus_x();
+  return in;
+}
+
+ModelRegistry registry_with(dl::Model m, const std::string& id = "thinning_w1_e1.json") {
+  ModelRegistry reg;
+  reg.add(prepare_model(std::move(m), id));
+  return reg;
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto d = std::filesystem::path(DATETHIN_TEST_TMP) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(MetaMapperGeometry, VerticalSpikeletsHangAlongImageDown) {
+  const Eigen::Vector3d d = cut_direction(0.0, camera_facing_plus_x());
+  EXPECT_NEAR(d.x(), 0.0, 1e-12);
+  EXPECT_NEAR(d.y(), 0.0, 1e-12);
+  EXPECT_NEAR(d.z(), -1.0, 1e-12);  // image down is base -z for this camera
+}
+
+TEST(MetaMapperGeometry, PositiveAngleLeansTheLowerEndToTheImageLeft) {
+  // AS = 30 deg: upper end to the image right (base -y), so the hanging end goes to base +y.
+  const Eigen::Vector3d d = cut_direction(30.0, camera_facing_plus_x());
+  EXPECT_NEAR(d.x(), 0.0, 1e-12);
+  EXPECT_NEAR(d.y(), 0.5, 1e-12);
+  EXPECT_NEAR(d.z(), -std::sqrt(3.0) / 2.0, 1e-12);
+  EXPECT_NEAR(d.norm(), 1.0, 1e-12);
+  // Identity camera: camera frame = base frame, d = (-sin AS, cos AS, 0).
+  const Eigen::Vector3d e = cut_direction(-45.0, Eigen::Quaterniond::Identity());
+  EXPECT_NEAR(e.x(), std::sin(std::numbers::pi / 4), 1e-12);
+  EXPECT_NEAR(e.y(), std::cos(std::numbers::pi / 4), 1e-12);
+  EXPECT_NEAR(e.z(), 0.0, 1e-12);
+}
+
+TEST(MetaMapperGeometry, DirectionLiesInTheFrontalPlane) {
+  const Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())) *
+                               camera_facing_plus_x();
+  const Eigen::Vector3d optical_axis = q * Eigen::Vector3d::UnitZ();
+  for (double as : {-89.0, -30.0, 0.0, 12.5, 90.0}) {
+    const Eigen::Vector3d d = cut_direction(as, q);
+    EXPECT_NEAR(d.dot(optical_axis), 0.0, 1e-12) << as;
+    EXPECT_NEAR(d.norm(), 1.0, 1e-12) << as;
+  }
+}
+
+TEST(MetaMapperGeometry, GoalIsBundlingPointPlusLengthInMetres) {
+  const Eigen::Vector3d g = thinning_goal({1.0, 2.0, 3.0}, 25.0, {0.0, 0.6, -0.8});
+  EXPECT_NEAR(g.x(), 1.0, 1e-12);
+  EXPECT_NEAR(g.y(), 2.15, 1e-12);
+  EXPECT_NEAR(g.z(), 2.8, 1e-12);
+}
+
+TEST(MetaMapperMapping, ThinningGivesModelLengthAndGoal) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  const auto m = map_thinning(task(60), reg, {});
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
+  EXPECT_EQ(m.result->model_id, "thinning_w1_e1.json");
+  EXPECT_TRUE(m.result->in_domain);
+  const Eigen::Vector3d expected = Eigen::Vector3d(1.2, 0.1, 1.6) + 0.30 * Eigen::Vector3d(0, 0.5, -std::sqrt(3.0) / 2);
+  EXPECT_NEAR((m.result->goal_m - expected).norm(), 0.0, 1e-6);
+}
+
+TEST(MetaMapperMapping, OutsideTheTrainingRangesIsFlaggedNotRefused) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  const auto m = map_thinning(task(150), reg, {});
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_FALSE(m.result->in_domain);
+  ASSERT_EQ(m.result->out_of_domain.size(), 1U);
+  EXPECT_EQ(m.result->out_of_domain[0], "FL");
+  Settings wide;
+  wide.domain_margin = 0.6F;
+  EXPECT_TRUE(map_thinning(task(150), reg, wide).result->in_domain);
+}
+
+TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  auto nan = task();
+  nan.spikelet_length_cm = std::nan("");
+  EXPECT_EQ(map_thinning(nan, reg, {}).rejection, "spikelet_length_cm is not finite");
+
+  auto flagged = task();
+  flagged.quality_flags = 8 | 1;
+  EXPECT_EQ(map_thinning(flagged, reg, {}).rejection,
+            "quality flags say not to trust the task parameters: QUALITY_CUT_BY_BORDER|QUALITY_NO_SONAR");
+  Settings lenient;
+  lenient.reject_quality_flags = 16;
+  EXPECT_TRUE(map_thinning(flagged, reg, lenient).ok());
+
+  auto other = task();
+  other.whorl = 2;
+  EXPECT_EQ(map_thinning(other, reg, {}).rejection, "no model for thinning whorl 2 epoch 1");
+  auto unknown = task();
+  unknown.epoch = 0;
+  EXPECT_NE(map_thinning(unknown, reg, {}).rejection.find("whorl/epoch unknown"), std::string::npos);
+
+  auto angle = task();
+  angle.spikelet_angle_deg = -90.0;
+  EXPECT_EQ(map_thinning(angle, reg, {}).rejection, "spikelet_angle_deg outside (-90, 90]");
+  auto pose = task();
+  pose.camera_orientation = Eigen::Quaterniond(2, 0, 0, 0);
+  EXPECT_NE(map_thinning(pose, reg, {}).rejection.find("not a unit quaternion"), std::string::npos);
+
+  EXPECT_EQ(map_throwing({2.0, 10.0}, reg, {}).rejection, "no model for throwing");
+}
+
+TEST(MetaMapperRevisions, KeepsOnlyTheNewestPerTask) {
+  RevisionFilter f;
+  using V = RevisionFilter::Verdict;
+  EXPECT_EQ(f.offer(7, 1), V::accept);
+  EXPECT_EQ(f.offer(7, 3), V::accept);
+  EXPECT_EQ(f.offer(7, 2), V::stale);
+  EXPECT_EQ(f.offer(7, 3), V::stale);  // a re-delivered sample is processed once
+  EXPECT_EQ(f.offer(8, 0), V::accept);  // tasks are independent
+  EXPECT_EQ(f.offer(7, 4), V::accept);
+  EXPECT_EQ(*f.newest(7), 4U);
+  f.mark_ended(7);
+  EXPECT_EQ(f.offer(7, 5), V::ended);
+}
+
+TEST(MetaMapperRevisions, MemoryIsBounded) {
+  RevisionFilter f(3);
+  for (std::uint64_t id = 1; id <= 10; ++id) EXPECT_EQ(f.offer(id, 1), RevisionFilter::Verdict::accept);
+  EXPECT_EQ(f.size(), 3U);
+  EXPECT_EQ(f.offer(10, 1), RevisionFilter::Verdict::stale);  // recent tasks still remembered
+  EXPECT_FALSE(f.newest(1).has_value());
+}
+
+TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
+  const auto dir = temp_dir("models");
+  dl::save_model(half_fruitlet_load_model(1, 1), dir / "thinning_w1_e1.json");
+  dl::save_model(half_fruitlet_load_model(1, 2), dir / "thinning_w1_e2.json");
+  ModelRegistry good;
+  const auto ok = good.load_directory(dir);
+  EXPECT_TRUE(ok.errors.empty());
+  EXPECT_EQ(good.size(), 2U);
+  ASSERT_NE(good.find({"thinning", 1, 2}), nullptr);
+  EXPECT_EQ(good.find({"thinning", 1, 2})->model_id, "thinning_w1_e2.json");
+
+  // A truncated weights file and a duplicate (task, whorl, epoch): each named.
+  std::filesystem::resize_file(dir / "thinning_w1_e2.weights.bin", 20);
+  dl::save_model(half_fruitlet_load_model(1, 1), dir / "z_copy.json");
+  ModelRegistry bad;
+  const auto report = bad.load_directory(dir);
+  ASSERT_EQ(report.errors.size(), 2U);
+  EXPECT_NE(report.errors[0].find("thinning_w1_e2.json"), std::string::npos) << report.errors[0];
+  EXPECT_NE(report.errors[1].find("z_copy.json"), std::string::npos) << report.errors[1];
+  EXPECT_NE(report.errors[1].find("a second model for thinning whorl 1 epoch 1"), std::string::npos);
+  EXPECT_EQ(bad.size(), 1U);
+
+  ModelRegistry none;
+  EXPECT_EQ(none.load_directory(dir / "missing").errors.size(), 1U);
+}
+
+TEST(MetaMapperModels, ModelWithoutTheTaskInputsIsRefused) {
+  auto m = half_fruitlet_load_model();
+  m.header().inputs[3].name = "angle";
+  try {
+    (void)prepare_model(std::move(m), "odd.json");
+    FAIL() << "accepted a model without AS";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "odd.json: model has no input 'AS'");
+  }
+}
