@@ -123,7 +123,7 @@ int train(const TrainOptions& o, std::ostream& progress) {
     const auto outcome = dl::grid_search(data, grid, options, o.seed, o.threads, [&](const dl::GridProgress& p) {
       char line[256];
       std::snprintf(line, sizeof line,
-                    "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d (best %d), %.1f s\n",
+                    "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d (best %d), %.2f s\n",
                     p.completed, p.total, p.hyperparameters.hidden_layers, p.hyperparameters.neurons,
                     static_cast<double>(p.hyperparameters.learning_rate), static_cast<double>(p.validation_mae),
                     p.epochs_run, p.best_epoch, p.seconds);
@@ -170,6 +170,10 @@ int train(const TrainOptions& o, std::ostream& progress) {
   }
   model->header().training.validation_samples = static_cast<Eigen::Index>(validation.size());
   model->header().metrics = validation_metrics(*model, data, validation);
+  if (const auto parent = fs::path(o.out).parent_path(); !parent.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);  // a failure shows as save_model's error naming the file
+  }
   dl::save_model(*model, o.out);
   progress << "wrote " << o.out << " and " << dl::weights_path_for(o.out).string() << "; validation metrics "
            << model->header().metrics.dump() << "\n";

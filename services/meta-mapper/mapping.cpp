@@ -85,8 +85,12 @@ ModelRegistry::LoadReport ModelRegistry::load_directory(const std::filesystem::p
     try {
       add(prepare_model(learning::load_model(p), p));
       report.loaded.push_back(p.filename().string());
-    } catch (const std::exception& e) {  // ModelFileError and ours both start with the path
-      report.errors.push_back(e.what());
+    } catch (const std::exception& e) {
+      // ModelFileError names the file at fault, which may be the weights file: lead with the
+      // header, the name an operator looks for in the directory.
+      std::string message = e.what();
+      if (message.rfind(p.string(), 0) != 0) message = p.string() + ": " + message;
+      report.errors.push_back(std::move(message));
     }
   }
   return report;

@@ -147,6 +147,24 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   for (std::string l; std::getline(pred, l);) ++lines;
   EXPECT_EQ(lines, 100);
 
+  // analyze: PCA and LLE summary, tables and the four plots.
+  const auto an = run_mapper({"analyze", "--data", (dir / "train.csv").string(), "--columns", "FL,LS,WS,AS,L", "--out",
+                              (dir / "analysis").string()},
+                             domain.id());
+  ASSERT_EQ(an.status.code, 0) << an.err;
+  nlohmann::json summary;
+  std::ifstream(dir / "analysis" / "summary.json") >> summary;
+  EXPECT_EQ(summary["samples"], 300);
+  const auto cumulative = summary["pca"]["cumulative_variance_ratio"];
+  ASSERT_EQ(cumulative.size(), 5U) << summary.dump();
+  EXPECT_NEAR(cumulative.back().get<double>(), 1.0, 1e-6);
+  // L is nearly a linear function of the inputs, so the last component carries almost nothing.
+  EXPECT_LE(summary["components_for_95_percent"].get<int>(), 4);
+  for (const char* f : {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png",
+                        "pca_loadings.csv", "lle_embedding.csv"}) {
+    EXPECT_GT(fs::file_size(dir / "analysis" / f), 100U) << f;
+  }
+
   // Bad files exit 1 naming the file; bad arguments exit 2.
   const auto missing = run_mapper({"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()}, domain.id());
   EXPECT_EQ(missing.status.code, 1);
