@@ -74,6 +74,16 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
   return model;
 }
 
+// Throws: beta = 1.1 alpha, h = 1 + 0.1 r, R = 0.9 r + 0.1 (smooth, never zero).
+void write_throws(const fs::path& csv, int rows) {
+  std::ofstream f(csv);
+  f << "r,alpha,beta,h,R\n";
+  for (int i = 0; i < rows; ++i) {
+    const double r = 1.0 + 2.0 * ((i * 37) % rows) / rows, alpha = -30.0 + 60.0 * ((i * 53) % rows) / rows;
+    f << r << "," << alpha << "," << 1.1 * alpha << "," << 1.0 + 0.1 * r << "," << 0.9 * r + 0.1 << "\n";
+  }
+}
+
 // A camera looking along base +x: image right = base -y, image down = base -z (w, x, y, z).
 constexpr double kCameraQuaternion[4] = {0.5, -0.5, 0.5, -0.5};
 
@@ -190,6 +200,11 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   DomainLease domain;
   const auto dir = work_dir("service");
   train_model(dir, domain.id());
+  write_throws(dir / "throws.csv", 200);
+  const auto thr = run_mapper({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha", "--outputs", "beta,h,R",
+                               "--out", (dir / "models" / "throwing.json").string(), "--method", "kernel-ridge"},
+                              domain.id());
+  ASSERT_EQ(thr.status.code, 0) << thr.err;
 
   const dds::Participant participant(domain.id());
   Probe<datethin_TaskParameters> tasks(participant);
@@ -222,6 +237,26 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_NEAR(m.goal_m.y, 0.1 + m.remaining_length_cm / 100.0 * 0.5, 1e-9);
   EXPECT_NEAR(m.goal_m.z, 1.6 - m.remaining_length_cm / 100.0 * std::sqrt(3.0) / 2.0, 1e-9);
   EXPECT_DOUBLE_EQ(m.bundling_point_m.x, 1.2);
+
+  // A throw: beta, h, R from the throwing model, tau = 5 s, the flight model carried.
+  Probe<datethin_ThrowRequest> throws(participant);
+  ASSERT_TRUE(throws.writer().wait_for_matched(1, 20s));
+  dds::Owned<datethin_ThrowRequest> req;
+  req->task_id = 31;
+  req->revision = 1;
+  req->landing_radius_m = 2.0;
+  req->landing_angle_deg = 10.0;
+  req->flight_model = datethin_FLIGHT_ADAPTED;
+  throws.writer().write(*req);
+  got = meta.collect_n(1, 10s);
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_EQ(got[0]->kind, datethin_TASK_THROWING);
+  EXPECT_EQ(dds::get_string(got[0]->model_id), "throwing.json");
+  EXPECT_NEAR(got[0]->throw_angle_deg, 11.0, 1.0);
+  EXPECT_NEAR(got[0]->throw_height_m, 1.2, 0.05);
+  EXPECT_NEAR(got[0]->throw_radius_m, 1.9, 0.1);
+  EXPECT_DOUBLE_EQ(got[0]->duration_s, 5.0);
+  EXPECT_EQ(got[0]->flight_model, datethin_FLIGHT_ADAPTED);
 
   // Outside the training ranges: mapped, but flagged.
   auto far = task(14, 1);
@@ -263,6 +298,28 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_EQ(dds::get_string(out[0]->reason), "no model for thinning whorl 2 epoch 1");
   // Nothing else was mapped: neither the stale revision nor the rejected task.
   EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 500ms).empty());
+
+  // A TaskOutcome for task 11 ends it: its MetaParameters instance is disposed, a later revision ignored.
+  dds::Owned<datethin_TaskOutcome> done;
+  done->task_id = 11;
+  done->revision = 1;
+  done->kind = datethin_TASK_THINNING;
+  done->status = datethin_STATUS_DONE;
+  done->stage = datethin_STAGE_ARM;
+  outcomes.writer().write(*done);
+  const auto disposed = status.collect(
+      [](const auto& v) { return !v.empty() && counter(*v.back(), "disposed") >= 1; }, 10s);
+  ASSERT_FALSE(disposed.empty());
+  EXPECT_EQ(counter(*disposed.back(), "disposed"), 1U);
+  auto late = task(11, 5);
+  tasks.writer().write(*late);
+  const auto ended = status.collect(
+      [](const auto& v) {
+        return !v.empty() && dds::get_string(v.back()->last_error).find("task already ended") != std::string::npos;
+      },
+      10s);
+  EXPECT_FALSE(ended.empty());
+  EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 300ms).empty());
 
   const auto st = mapper.stop();
   EXPECT_TRUE(st.exited);

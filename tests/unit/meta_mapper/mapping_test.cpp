@@ -229,3 +229,34 @@ TEST(MetaMapperModels, ModelWithoutTheTaskInputsIsRefused) {
     EXPECT_EQ(std::string(e.what()), "odd.json: model has no input 'AS'");
   }
 }
+
+TEST(MetaMapperMapping, ThrowingFeedsColumnsByNameWhateverTheirOrder) {
+  // Header order alpha, r -> R, h, beta; the network passes r through to all three outputs.
+  dl::MlpRegressor r;
+  r.input_scaler.min = Eigen::RowVectorXf(2);
+  r.input_scaler.min << -30, 1;
+  r.input_scaler.max = Eigen::RowVectorXf(2);
+  r.input_scaler.max << 30, 3;
+  r.output_scaler.min = Eigen::RowVectorXf::Zero(3);
+  r.output_scaler.max = Eigen::RowVectorXf(3);
+  r.output_scaler.max << 4, 2, 10;  // R, h, beta
+  r.network = dl::Mlp(dl::MlpArchitecture{2, 3, 1, 1}, dl::AlignedFloats{0, 1, 0, 1, 1, 1, 0, 0, 0});
+  dl::ModelHeader h;
+  h.task = "throwing";
+  h.inputs = {{"alpha", "deg"}, {"r", "m"}};
+  h.outputs = {{"R", "m"}, {"h", "m"}, {"beta", "deg"}};
+  h.training.output_mean = Eigen::RowVectorXf::Zero(3);
+  ModelRegistry reg;
+  reg.add(prepare_model(dl::Model(h, r), "throwing.json"));
+  Settings s;
+  s.throw_duration_s = 5.0;
+  const auto m = map_throwing({2.0, 10.0}, reg, s);
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_NEAR(m.result->throw_radius_m, 2.0, 1e-5);  // r_norm 0.5 of 0..4
+  EXPECT_NEAR(m.result->throw_height_m, 1.0, 1e-5);
+  EXPECT_NEAR(m.result->throw_angle_deg, 5.0, 1e-5);
+  EXPECT_DOUBLE_EQ(m.result->duration_s, 5.0);
+  EXPECT_TRUE(m.result->in_domain);
+  EXPECT_FALSE(map_throwing({5.0, 10.0}, reg, s).result->in_domain);
+  EXPECT_EQ(map_throwing({std::nan(""), 10.0}, reg, s).rejection, "landing_radius_m is not finite");
+}
