@@ -18,7 +18,7 @@ runtime::ConfigSchema config_schema() {
       .integer("revision_memory", 100000, "task ids whose newest revision is remembered", 16, 10000000);
 }
 
-ModelRegistry load_models(const std::string& models_option, const runtime::Config& config, spdlog::logger& log) {
+LoadedModels load_models(const std::string& models_option, const runtime::Config& config, spdlog::logger& log) {
   const std::string dir = models_option.empty() ? config.string("model_dir") : models_option;
   const bool allow_missing = config.boolean("allow_missing_models");
   ModelRegistry models;
@@ -37,7 +37,7 @@ ModelRegistry load_models(const std::string& models_option, const runtime::Confi
     for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
     throw std::runtime_error("refusing to start (set allow_missing_models to run anyway): " + all);
   }
-  return models;
+  return {std::move(models), std::move(errors)};
 }
 
 namespace {
@@ -53,9 +53,9 @@ std::string join(const std::vector<std::string>& v) {
 }
 }  // namespace
 
-MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, ModelRegistry models)
+MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, LoadedModels models)
     : node_(node),
-      models_(std::move(models)),
+      models_(std::move(models.registry)),
       thinning_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
       throwing_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
       tasks_(node.participant()),
@@ -70,7 +70,8 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Mo
   node_.subscribe<datethin_TaskParameters>(tasks_, [this](const auto& s) { on_task(*s.data); });
   node_.subscribe<datethin_ThrowRequest>(throws_, [this](const auto& s) { on_throw(*s.data); });
   node_.subscribe<datethin_TaskOutcome>(outcomes_, [this](const auto& s) { on_outcome(*s.data); });
-  node_.set_state(models_.size() ? datethin_SERVICE_RUNNING : datethin_SERVICE_DEGRADED);
+  if (!models.errors.empty()) node_.error(models.errors.front());
+  node_.set_state(models_.size() && models.errors.empty() ? datethin_SERVICE_RUNNING : datethin_SERVICE_DEGRADED);
 }
 
 bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision) {

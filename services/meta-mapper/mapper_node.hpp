@@ -17,14 +17,20 @@ namespace datethin::mapper {
 // The config keys of the service (see docs/meta-mapper.md).
 [[nodiscard]] runtime::ConfigSchema config_schema();
 
+struct LoadedModels {
+  ModelRegistry registry;
+  std::vector<std::string> errors;  // bad files etc., tolerated only with allow_missing_models
+};
+
 // Loads the model directory (`--models` wins over the config's model_dir) and applies the
 // allow_missing_models rule. Throws std::runtime_error naming every bad file when it must refuse.
-[[nodiscard]] ModelRegistry load_models(const std::string& models_option, const runtime::Config& config,
-                                        spdlog::logger& log);
+[[nodiscard]] LoadedModels load_models(const std::string& models_option, const runtime::Config& config,
+                                       spdlog::logger& log);
 
 class MapperNode {
  public:
-  MapperNode(dds::ServiceNode& node, const runtime::Config& config, ModelRegistry models);
+  // SERVICE_DEGRADED (with the first load error as last_error) when models are missing or bad.
+  MapperNode(dds::ServiceNode& node, const runtime::Config& config, LoadedModels models);
 
  private:
   void on_task(const datethin_TaskParameters& t);

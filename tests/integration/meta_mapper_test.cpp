@@ -354,7 +354,13 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   const dds::Participant participant(domain.id());
   Probe<datethin_TaskParameters> tasks(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
+  Probe<datethin_ServiceStatus> status(participant);
   ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << lenient.stderr_text();
+  // Running without models is reported, not hidden: DEGRADED with the reason.
+  const auto degraded = status.collect(
+      [](const auto& v) { return !v.empty() && v.back()->state == datethin_SERVICE_DEGRADED; }, 10s);
+  ASSERT_FALSE(degraded.empty());
+  EXPECT_NE(dds::get_string(degraded.back()->last_error).find("no model files"), std::string::npos);
   auto t = task(21, 1);
   tasks.writer().write(*t);
   const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
