@@ -108,7 +108,7 @@ void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t 
 void MapperNode::on_task(const datethin_TaskParameters& t) {
   if (!admit(thinning_revisions_, "TaskParameters", t.task_id, t.revision)) return;
   const auto refuse_task = [&](const std::string& reason) {
-    refuse("TaskParameters", t.task_id, t.revision, datethin_TASK_THINNING, t.bunch_id, t.capture_time_ns, reason);
+    refuse("TaskParameters", t.task_id, t.revision, t.kind, t.bunch_id, t.capture_time_ns, reason);
   };
   if (t.kind != datethin_TASK_THINNING) return refuse_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest");
   if (const auto bad = dds::find_non_finite(t)) return refuse_task(*bad + " is not finite");
