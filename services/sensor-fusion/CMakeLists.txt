@@ -3,5 +3,3 @@ add_executable(sensor-fusion main.cpp fusion_node.cpp)
 target_link_libraries(sensor-fusion PRIVATE datethin::dds datethin::vision datethin::warnings)
 
 # The topic test renders its frames with the bunch library and measures with the vision library.
-list(APPEND DATETHIN_TOPIC_TEST_LIBS datethin::bunch datethin::vision)
-set(DATETHIN_TOPIC_TEST_LIBS ${DATETHIN_TOPIC_TEST_LIBS} PARENT_SCOPE)

@@ -16,6 +16,13 @@ foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm
     list(APPEND DATETHIN_SERVICE_PROGRAMS ${_svc})
   endif()
 endforeach()
+# Domain libraries some topic tests use to build inputs (e.g. rendered frames) or references.
+set(DATETHIN_TOPIC_TEST_LIBS "")
+foreach(_lib datethin_bunch datethin_vision)
+  if(TARGET ${_lib})
+    list(APPEND DATETHIN_TOPIC_TEST_LIBS ${_lib})
+  endif()
+endforeach()
 string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
 string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 
