@@ -202,9 +202,9 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
 }
 
 void ArmNode::on_safety(const datethin_SafetyStop& s) {
-  if (s.command != datethin_SAFETY_HOLD && s.command != datethin_SAFETY_RESUME &&
-      s.command != datethin_SAFETY_EMERGENCY_STOP) {
-    node_.reject("SafetyStop", "unknown command " + std::to_string(static_cast<int>(s.command)));
+  if (const auto command = dds::enum_raw(s.command); command != datethin_SAFETY_HOLD &&
+      command != datethin_SAFETY_RESUME && command != datethin_SAFETY_EMERGENCY_STOP) {
+    node_.reject("SafetyStop", "unknown command " + std::to_string(dds::enum_raw(s.command)));
     return;
   }
   latch_.apply(std::string(dds::get_string(s.source)), s.command, std::string(dds::get_string(s.reason)));

@@ -41,8 +41,9 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     in.rejection = "task_id 0 is reserved (ArmState uses it for idle)";
     return in;
   }
-  if (m.kind != datethin_TASK_THINNING && m.kind != datethin_TASK_THROWING) {
-    in.rejection = "unknown task kind " + std::to_string(static_cast<int>(m.kind));
+  // Raw value first: an out-of-range enum from the wire must not be loaded as the enum type.
+  if (const auto kind = dds::enum_raw(m.kind); kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
+    in.rejection = "unknown task kind " + std::to_string(kind);
     return in;
   }
   in.kind = m.kind;
