@@ -32,21 +32,6 @@ std::string join_ids(const std::vector<std::uint64_t>& ids) {
   return out.empty() ? "none" : out;
 }
 
-// The enum's bits as they came off the wire. Reading an out-of-range value *as the enum* is
-// undefined behaviour in C++ (UBSan flags it), so the check looks at the raw integer.
-template <class E>
-std::uint32_t raw_enum(const E& value) {
-  static_assert(sizeof(E) == sizeof(std::uint32_t), "IDL enums are 32-bit");
-  std::uint32_t raw = 0;
-  std::memcpy(&raw, &value, sizeof raw);
-  return raw;
-}
-
-template <class E>
-bool enum_in_range(const E& value) {
-  return raw_enum(value) < dds::EnumNames<E>::names.size();
-}
-
 }  // namespace
 
 std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine) {
@@ -57,9 +42,9 @@ std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine
 std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& o) {
   runtime::Validator v;
   v.check(o.task_id != 0, "task_id is 0")
-      .check(enum_in_range(o.status), "status " + std::to_string(raw_enum(o.status)) + " is not a TaskStatus")
-      .check(enum_in_range(o.stage), "stage " + std::to_string(raw_enum(o.stage)) + " is not a Stage")
-      .check(enum_in_range(o.kind), "kind " + std::to_string(raw_enum(o.kind)) + " is not a TaskKind")
+      .check(dds::enum_in_range(o.status), "status " + std::to_string(dds::enum_raw(o.status)) + " is not a TaskStatus")
+      .check(dds::enum_in_range(o.stage), "stage " + std::to_string(dds::enum_raw(o.stage)) + " is not a Stage")
+      .check(dds::enum_in_range(o.kind), "kind " + std::to_string(dds::enum_raw(o.kind)) + " is not a TaskKind")
       .check(o.bunch_id == 0 || o.bunch_id == o.task_id,
              "bunch_id " + std::to_string(o.bunch_id) + " differs from task_id " + std::to_string(o.task_id) +
                  " (task_id = bunch_id for synthetic bunches)");
@@ -76,7 +61,7 @@ std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
   v.in_range("tool_pose.orientation norm", norm, 1.0 - kUnitQuaternionTolerance, 1.0 + kUnitQuaternionTolerance)
       .in_range("tool_pose.position_m distance from the base", std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 0.0,
                 kMaxToolDistanceM)
-      .check(enum_in_range(s.mode), "mode " + std::to_string(raw_enum(s.mode)) + " is not an ArmMode");
+      .check(dds::enum_in_range(s.mode), "mode " + std::to_string(dds::enum_raw(s.mode)) + " is not an ArmMode");
   if (!v.ok()) return v.rejection()->reason;
   return std::nullopt;
 }

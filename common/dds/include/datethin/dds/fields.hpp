@@ -52,6 +52,12 @@ std::uint32_t enum_raw(const E& value) {
   return raw;
 }
 
+// Whether the raw value names one of the enum's values.
+template <NamedEnum E>
+bool enum_in_range(const E& value) {
+  return enum_raw(value) < EnumNames<E>::names.size();
+}
+
 template <NamedEnum E>
 std::string_view enum_name(const E& value) {
   const auto i = static_cast<std::size_t>(enum_raw(value));
