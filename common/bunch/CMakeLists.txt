@@ -17,4 +17,4 @@ target_link_libraries(datethin_bunch
   PRIVATE opencv_imgcodecs Threads::Threads datethin::warnings)
 # Byte-identical bunches per seed: no fused multiply-add contraction, baseline instruction set only
 # (no -march flags anywhere in this target).
-target_compile_options(datethin_bunch PRIVATE -ffp-contract=off)
+target_compile_options(datethin_bunch PRIVATE -ffp-contract=off -O3)

@@ -1,4 +1,5 @@
 #include "datethin/bunch/bunch.hpp"
+#include "datethin/bunch/trig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -106,7 +107,7 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
   const auto& rules = ctx.rules;
   spikelet.first_fruitlet_distance_cm =
       p.p14_first_fruitlet_distance_cm * (1.0 + clipped_normal(engine, rules.first_fruitlet_noise));
-  const double spiral_phase_rad = uniform(engine, 0.0, 2.0 * std::numbers::pi);
+  const double spiral_phase_turns = uniform01(engine);
   const double spiral_radius_cm =
       std::max(p.p11_spikelet_radius_cm - p.p15_fruitlet_radius_cm, rules.min_spiral_radius_cm);
   const double rate = ctx.set.p16_fruitlet_gap_per_cm.a;
@@ -141,9 +142,9 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
     if (n1.squaredNorm() < 1e-8) n1 = up - up.dot(tangent) * tangent;
     n1.normalize();
     const Eigen::Vector3d n2 = tangent.cross(n1);
-    const double phi = spiral_phase_rad + 2.0 * std::numbers::pi * s / rules.spiral_pitch_cm;
+    const auto [sin_phi, cos_phi] = sin_cos_turns(spiral_phase_turns + s / rules.spiral_pitch_cm);
     Fruitlet fruitlet;
-    fruitlet.center_cm = on_curve + spiral_radius_cm * (std::cos(phi) * n1 + std::sin(phi) * n2);
+    fruitlet.center_cm = on_curve + spiral_radius_cm * (cos_phi * n1 + sin_phi * n2);
     fruitlet.radius_cm = radius_cm;
     fruitlet.arc_cm = s;
     spikelet.fruitlets.push_back(fruitlet);
@@ -180,18 +181,21 @@ void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& 
 
   const auto control = control_points(ctx, cluster, spikelet.angle_rad, length_cm, tip_radius_cm,
                                       spikelet.typical, v0, engine);
+  // The shape turns by the strand share of p5 about V0, the base moves with the rachis, and the
+  // polyline is scaled about V0 to exactly the drawn length (the shape rules fix the form, the
+  // length is the spikelet's own). A Bezier curve is affine invariant, so the turn is applied to
+  // the four control points, not to the 250 curve points; the turn keeps lengths, so the arc of
+  // the turned curve gives the scale, applied in one pass with the move to the base.
+  std::array<Eigen::Vector3d, 4> turned;
+  for (std::size_t i = 0; i < 4; ++i) turned[i] = ctx.strand_tilt * (control[i] - v0);
   std::vector<Eigen::Vector3d>& curve = spikelet.curve_cm;
-  bezier_into(control, spikelet_curve_points, curve);
-  // Scale about V0 so the polyline is exactly the drawn length (the shape rules fix the form, the
-  // length is the spikelet's own), and apply the tilt in the same pass: the base moves with the
-  // rachis, the shape turns by the strand share of p5.
+  bezier_into(turned, spikelet_curve_points, curve);
   cumulative_arc(curve, arc);
   const double raw_length = arc.empty() ? 0.0 : arc.back();
   const double scale = raw_length > 0.0 ? length_cm / raw_length : 1.0;
-  const Eigen::Matrix3d shape = ctx.strand_tilt * scale;
   const Eigen::Vector3d base = ctx.rachis_tilt * v0;
-  for (auto& point : curve) point = base + shape * (point - v0);
-  for (std::size_t i = 0; i < 4; ++i) spikelet.control_cm[i] = base + shape * (control[i] - v0);
+  for (auto& point : curve) point = base + scale * point;
+  for (std::size_t i = 0; i < 4; ++i) spikelet.control_cm[i] = base + scale * turned[i];
   for (auto& a : arc) a *= scale;
   spikelet.length_cm = raw_length * scale;
   place_fruitlets(ctx, spikelet, arc, engine);

@@ -5,13 +5,9 @@
 
 #include "datethin/bunch/distribution.hpp"
 #include "datethin/bunch/random.hpp"
+#include "datethin/bunch/trig.hpp"
 
 namespace datethin::bunch {
-
-double uniform01(Engine& engine) {
-  // Top 53 bits -> exactly representable doubles in [0, 1).
-  return static_cast<double>(engine() >> 11U) * 0x1.0p-53;
-}
 
 double uniform(Engine& engine, double low, double high) { return low + (high - low) * uniform01(engine); }
 
@@ -24,17 +20,10 @@ double triangular(Engine& engine, double minimum, double mode, double maximum) {
   return maximum - std::sqrt((1.0 - u) * range * (maximum - mode));
 }
 
-bool bernoulli(Engine& engine, double p) { return uniform01(engine) < p; }
-
-double exponential(Engine& engine, double rate) {
-  // 1 - u lies in (0, 1], so the logarithm is finite.
-  return -std::log(1.0 - uniform01(engine)) / rate;
-}
-
 double normal(Engine& engine, double sigma) {
   const double u1 = 1.0 - uniform01(engine);  // (0, 1]
   const double u2 = uniform01(engine);
-  return sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return sigma * std::sqrt(-2.0 * std::log(u1)) * sin_cos_turns(u2).second;  // cos(2 pi u2)
 }
 
 double clipped_normal(Engine& engine, double sigma) {

@@ -5,6 +5,7 @@
 
 #include "datethin/bunch/distribution.hpp"
 #include "datethin/bunch/random.hpp"
+#include "datethin/bunch/trig.hpp"
 
 namespace db = datethin::bunch;
 
@@ -92,4 +93,29 @@ TEST(Distributions, ConstantConsumesNoEngineOutput) {
   db::Engine b(1);
   (void)db::Distribution::constant(3).sample(a);
   EXPECT_EQ(a(), b());
+}
+
+TEST(Trig, SinCosTurnsMatchesTheCLibraryEverywhere) {
+  // Dense over the first turns, every quadrant boundary, negative angles and the large phases the
+  // fruitlet spiral reaches (arc / pitch up to a few hundred turns).
+  double worst = 0.0;
+  for (int i = -40000; i <= 40000; ++i) {
+    for (const double scale : {1.0 / 8192.0, 1.0 / 97.0, 0.013}) {
+      const double turns = i * scale;
+      const auto [s, c] = db::sin_cos_turns(turns);
+      const double rad = turns * 2.0 * M_PI;
+      worst = std::max({worst, std::abs(s - std::sin(rad)), std::abs(c - std::cos(rad))});
+    }
+  }
+  // std::sin of turns * 2 pi carries the rounding of that product (about 1e-13 at 500 turns);
+  // sin_cos_turns reduces in turns first, so it is the more exact of the two.
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(db::sin_cos_turns(0.0).first, 0.0);
+  EXPECT_EQ(db::sin_cos_turns(0.0).second, 1.0);
+  EXPECT_EQ(db::sin_cos_turns(0.25).first, 1.0);
+  EXPECT_EQ(db::sin_cos_turns(-0.5).second, -1.0);
+  const auto [s8, c8] = db::sin_cos_turns(1.0 / 8.0);
+  EXPECT_NEAR(s8, std::sqrt(0.5), 2e-16);
+  EXPECT_NEAR(c8, std::sqrt(0.5), 2e-16);
+  EXPECT_NEAR(s8 * s8 + c8 * c8, 1.0, 4e-16);
 }
