@@ -32,7 +32,9 @@ struct ServiceDefinition {
   std::function<std::optional<int>(const runtime::RuntimeOptions&, const runtime::Config&)> offline;
   // Builds the service on the node and runs it; returns the exit code.
   std::function<int(ServiceNode&, const runtime::Config&)> run;
-  bool owns_clock = false;
+  // Whether this program publishes SimClock instead of following it; asked after the command line
+  // is parsed, so an option may decide it (arm-sim's --rate-factor). Empty: follows the clock.
+  std::function<bool()> owns_clock{};
 };
 
 int service_main(int argc, char** argv, ServiceDefinition definition);
