@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
+#include <fcntl.h>
+#include <stdexcept>
+#include <unistd.h>
 #include <map>
 #include <mutex>
 #include <pthread.h>
@@ -64,6 +68,21 @@ void fire() {
   std::lock_guard lock(s.mutex);
   for (const auto& [id, guard] : s.guards) (void)dds_set_guardcondition(guard, true);
 }
+
+// The handler only writes the signal number into a pipe (write is async-signal-safe); the waiter
+// thread does the work. Why a handler at all, when install() blocks the signals: a library may start
+// threads before main runs (OpenBLAS's pthread build, which OpenCV pulls in, does so in its
+// constructor), and those threads have the signals unblocked. Without a handler, a SIGINT the kernel
+// hands to one of them takes the default action and kills the process.
+int shutdown_pipe_write_end = -1;
+
+extern "C" void on_shutdown_signal(int sig) {
+  const int saved_errno = errno;
+  const auto byte = static_cast<unsigned char>(sig);
+  [[maybe_unused]] const ssize_t n = ::write(shutdown_pipe_write_end, &byte, 1);
+  errno = saved_errno;
+}
+
 }  // namespace
 
 void Shutdown::install() {
@@ -73,16 +92,35 @@ void Shutdown::install() {
     if (s.installed) return;
     s.installed = true;
   }
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("Shutdown: pipe2 failed");
+  shutdown_pipe_write_end = fds[1];
+  struct sigaction action {};
+  action.sa_handler = on_shutdown_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  // Threads made from here on (DDS's, the node's) inherit the mask and are never interrupted;
+  // the waiter unblocks the signals for itself, so some thread always takes them.
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  std::thread([set] {
-    int sig = 0;
-    while (sigwait(&set, &sig) == 0) {
-      state().signal = sig;
-      fire();
+  std::thread([set, read_end = fds[0]] {
+    pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
+    unsigned char byte = 0;
+    for (;;) {
+      const ssize_t n = ::read(read_end, &byte, 1);
+      if (n == 1) {
+        state().signal = byte;
+        fire();
+      } else if (n < 0 && errno == EINTR) {
+        continue;
+      } else {
+        return;
+      }
     }
   }).detach();
 }
