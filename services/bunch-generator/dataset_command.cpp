@@ -1,13 +1,27 @@
 #include "dataset_command.hpp"
 
 #include "datethin/bunch/dataset.hpp"
+#include "datethin/bunch/ground_truth.hpp"
+#include "datethin/bunch/sonar.hpp"
 #include "datethin/runtime/options.hpp"
+#include "datethin/vision/draw.hpp"
+#include "datethin/vision/perception.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <fstream>
+#include <mutex>
 #include <ostream>
+#include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -42,6 +56,236 @@ class ProgressBar {
   int last_percent_ = -1;
 };
 
+std::string number(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+std::string file_name(const char* prefix, std::uint64_t id) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_%06llu.png", prefix, static_cast<unsigned long long>(id));
+  return name;
+}
+
+vision::CameraIntrinsics intrinsics_of(const bunch::PinholeCamera& camera) {
+  return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
+}
+
+struct PerceivedRow {
+  std::string text;
+  bool flagged{false};
+  bool missing{false};
+  int images{0};
+};
+
+// One bunch: render, sonar, perception, row; the pictures when asked for.
+PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t index, bunch::BunchRenderer& renderer,
+                            cv::Mat& image) {
+  const std::uint64_t id = config.first_bunch_id + index;
+  const bunch::Bunch built = bunch::generate_bunch(config.whorl, config.epoch, bunch::bunch_seed(config.seed, index));
+  const Eigen::Isometry3d pose = bunch::default_bunch_pose(built, config.camera, config.bunch_distance_m);
+  bunch::RenderOptions options;
+  options.clutter = config.clutter;
+  options.clutter_seed = bunch::mix_seed(built.seed ^ kClutterSalt);
+  renderer.render(built, pose, config.camera, options, image);
+
+  // The live generator's first reading of this bunch: sonar beside the camera, same axes.
+  bunch::SonarConfig sonar;
+  sonar.base_T_sonar = config.camera.base_T_camera;
+  sonar.load_relative_error = config.sonar_load_error_fraction;
+  sonar.range_error_m = config.sonar_range_error_m;
+  bunch::Engine sonar_noise(bunch::mix_seed(built.seed ^ kSonarSalt));
+  const bunch::SonarReading reading = bunch::read_sonar(built, pose, sonar, sonar_noise);
+
+  // What sensor-fusion does with a CameraFrame and its SonarReading (fusion_node.cpp process()).
+  vision::PerceptionInput input;
+  input.bgr = image;
+  input.intrinsics = intrinsics_of(config.camera);
+  input.base_T_camera = config.camera.base_T_camera;
+  input.range = vision::RangeMeasurement{.range_m = reading.range_m,
+                                         .sensor_position_base_m = sonar.base_T_sonar.translation()};
+  const vision::PerceptionResult r = vision::perceive(input);
+
+  const bunch::BunchRecord record = bunch::make_record(id, built, pose);
+  PerceivedRow row;
+  row.text = bunch::csv_row(record);
+  const auto add = [&row](const std::string& s) {
+    row.text += ',';
+    row.text += s;
+  };
+  add(number(reading.fruitlet_load_estimate));
+  add(number(r.spikelet_length_cm));
+  add(number(r.spikelet_width_cm));
+  add(number(r.spikelet_angle_deg));
+  add(number(record.remaining_length_cm));
+  add(std::to_string(r.quality_flags));
+  add(number(reading.range_m));
+  add(number(r.bundling_point_px.x()));
+  add(number(r.bundling_point_px.y()));
+  add(number(r.bundling_point_base_m.x()));
+  add(number(r.bundling_point_base_m.y()));
+  add(number(r.bundling_point_base_m.z()));
+  add(std::to_string(r.spikelet_pixels));
+  row.flagged = r.quality_flags != vision::quality::ok;
+  row.missing = !r.found;
+
+  const auto write = [&config](const std::string& name, const cv::Mat& picture) {
+    const std::filesystem::path path = config.out_dir / name;
+    if (!cv::imwrite(path.string(), picture)) throw std::runtime_error("dataset: cannot write " + path.string());
+  };
+  if (config.images) {
+    write(file_name("bunch", id), image);
+    ++row.images;
+  }
+  if (config.debug_images) {
+    const vision::PixelRectangle reference = vision::measure_rectangle(
+        bunch::silhouette_outline_points(bunch::silhouette(built, pose), config.camera), input.intrinsics, 0.0);
+    write(file_name("debug", id), vision::draw_result(image, r, &reference));
+    ++row.images;
+  }
+  return row;
+}
+
+void write_rows(const std::filesystem::path& path, const std::vector<PerceivedRow>& rows, std::size_t begin,
+                std::size_t end) {
+  std::ofstream csv(path, std::ios::binary | std::ios::trunc);
+  if (!csv) throw std::runtime_error("dataset: cannot write " + path.string());
+  csv << perception_csv_header() << '\n';
+  for (std::size_t i = begin; i < end; ++i) csv << rows[i].text << '\n';
+  csv.flush();
+  if (!csv) throw std::runtime_error("dataset: write failed for " + path.string());
+}
+
+}  // namespace
+
+std::string perception_csv_header() {
+  return bunch::csv_header() +
+         ",FL,LS,WS,AS,L,quality_flags,range_m,bundling_point_u_px,bundling_point_v_px,"
+         "perceived_bundling_point_x_m,perceived_bundling_point_y_m,perceived_bundling_point_z_m,spikelet_pixels";
+}
+
+PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig& config,
+                                                  const std::function<void(int, int)>& progress) {
+  if (config.train_count < 0 || config.test_count < 0) throw std::runtime_error("dataset: negative row count");
+  std::filesystem::create_directories(config.out_dir);
+  const int total = config.train_count + config.test_count;
+  const int hardware = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  const int threads = std::clamp(config.threads > 0 ? config.threads : hardware, 1, std::max(1, total));
+
+  std::vector<PerceivedRow> rows(static_cast<std::size_t>(total));
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  int done = 0;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto worker = [&]() {
+    bunch::BunchRenderer renderer;
+    cv::Mat image;
+    try {
+      for (int i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
+        rows[static_cast<std::size_t>(i)] = perceive_bunch(config, static_cast<std::uint64_t>(i), renderer, image);
+        if (progress) {
+          const std::lock_guard lock(progress_mutex);
+          progress(++done, total);
+        }
+      }
+    } catch (...) {
+      const std::lock_guard lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next.store(total);  // the other workers stop early
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads));
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+
+  PerceptionDatasetSummary summary;
+  summary.train_csv = config.out_dir / "train.csv";
+  summary.test_csv = config.out_dir / "test.csv";
+  const auto split = static_cast<std::size_t>(config.train_count);
+  write_rows(summary.train_csv, rows, 0, split);
+  write_rows(summary.test_csv, rows, split, rows.size());
+  summary.rows = total;
+  for (const auto& row : rows) {
+    summary.flagged += row.flagged ? 1 : 0;
+    summary.missing += row.missing ? 1 : 0;
+    summary.images += row.images;
+  }
+  return summary;
+}
+
+namespace {
+
+int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCamera& camera, ProgressBar& bar,
+                         std::ostream& err) {
+  if (options.clutter && !options.images) {
+    err << "bunch-generator dataset: --clutter with --count needs --images (bunches.csv has no image columns)\n";
+    return runtime::kExitUsage;
+  }
+  bunch::DatasetConfig dataset;
+  dataset.whorl = *bunch::whorl_from_int(options.whorl);  // CLI checked 1..3
+  dataset.epoch = *bunch::epoch_from_int(options.epoch);
+  dataset.count = options.count;
+  dataset.seed = options.seed;
+  dataset.first_bunch_id = options.first_id;
+  dataset.out_dir = options.out_dir;
+  dataset.images = !options.images ? bunch::ImageMode::none
+                                   : (options.clutter ? bunch::ImageMode::cluttered : bunch::ImageMode::clean);
+  dataset.threads = options.threads;
+  dataset.camera = camera;
+  const auto started = std::chrono::steady_clock::now();
+  const bunch::DatasetSummary summary =
+      bunch::write_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  char line[512];
+  std::snprintf(line, sizeof line, "bunch-generator dataset: %d bunches, %d images, whorl %d epoch %d, seed %llu -> %s (%.2f s)\n",
+                summary.bunches, summary.images, options.whorl, options.epoch,
+                static_cast<unsigned long long>(options.seed), summary.csv_path.string().c_str(), seconds);
+  err << line;
+  return runtime::kExitOk;
+}
+
+int thesis_dataset(const DatasetOptions& options, const runtime::Config& config, const bunch::PinholeCamera& camera,
+                   ProgressBar& bar, std::ostream& err) {
+  if (options.train + options.test < 1) {
+    err << "bunch-generator dataset: --train and --test are both 0, nothing to write\n";
+    return runtime::kExitUsage;
+  }
+  PerceptionDatasetConfig dataset;
+  dataset.whorl = *bunch::whorl_from_int(options.whorl);
+  dataset.epoch = *bunch::epoch_from_int(options.epoch);
+  dataset.train_count = options.train;
+  dataset.test_count = options.test;
+  dataset.seed = options.seed;
+  dataset.first_bunch_id = options.first_id;
+  dataset.out_dir = options.out_dir;
+  dataset.clutter = options.clutter;
+  dataset.images = options.images;
+  dataset.debug_images = options.debug_images;
+  dataset.threads = options.threads;
+  dataset.camera = camera;
+  dataset.bunch_distance_m = config.number("bunch_distance_m");
+  dataset.sonar_load_error_fraction = config.number("sonar_load_error_fraction");
+  dataset.sonar_range_error_m = config.number("sonar_range_error_m");
+  const auto started = std::chrono::steady_clock::now();
+  const PerceptionDatasetSummary summary =
+      write_perception_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  char line[1024];
+  std::snprintf(line, sizeof line,
+                "bunch-generator dataset: %d train + %d test rows (%d flagged, %d without a bunch found), %d images, "
+                "whorl %d epoch %d, seed %llu, %dx%d%s -> %s, %s (%.2f s)\n",
+                options.train, options.test, summary.flagged, summary.missing, summary.images, options.whorl,
+                options.epoch, static_cast<unsigned long long>(options.seed), camera.width_px, camera.height_px,
+                options.clutter ? " cluttered" : "", summary.train_csv.string().c_str(),
+                summary.test_csv.string().c_str(), seconds);
+  err << line;
+  return runtime::kExitOk;
+}
+
 }  // namespace
 
 int run_dataset(const DatasetOptions& options, const runtime::Config& config, std::ostream& err) {
@@ -51,35 +295,17 @@ int run_dataset(const DatasetOptions& options, const runtime::Config& config, st
     err << "bunch-generator dataset: --out " << out_dir.string() << " exists and is not a directory\n";
     return runtime::kExitUsage;
   }
-  bunch::DatasetConfig dataset;
-  dataset.whorl = *bunch::whorl_from_int(options.whorl);  // CLI checked 1..3
-  dataset.epoch = *bunch::epoch_from_int(options.epoch);
-  dataset.count = options.count;
-  dataset.seed = options.seed;
-  dataset.first_bunch_id = options.first_id;
-  dataset.out_dir = out_dir;
-  dataset.images = !options.images ? bunch::ImageMode::none
-                                   : (options.clutter ? bunch::ImageMode::cluttered : bunch::ImageMode::clean);
-  dataset.threads = options.threads;
-  dataset.camera = camera_from_config(config, options.width_px.value_or(static_cast<int>(config.integer("frame_width_px"))),
-                                      options.height_px.value_or(static_cast<int>(config.integer("frame_height_px"))));
-
+  const bunch::PinholeCamera camera =
+      camera_from_config(config, options.width_px.value_or(static_cast<int>(config.integer("frame_width_px"))),
+                         options.height_px.value_or(static_cast<int>(config.integer("frame_height_px"))));
   ProgressBar bar(err, ::isatty(STDERR_FILENO) == 1);
-  const auto started = std::chrono::steady_clock::now();
-  bunch::DatasetSummary summary;
   try {
-    summary = bunch::write_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
+    return options.count > 0 ? ground_truth_dataset(options, camera, bar, err)
+                             : thesis_dataset(options, config, camera, bar, err);
   } catch (const std::exception& e) {
     err << "\nbunch-generator dataset: " << e.what() << "\n";
     return runtime::kExitFailure;
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  char line[256];
-  std::snprintf(line, sizeof line, "bunch-generator dataset: %d bunches, %d images, whorl %d epoch %d, seed %llu -> %s (%.2f s)\n",
-                summary.bunches, summary.images, options.whorl, options.epoch,
-                static_cast<unsigned long long>(options.seed), summary.csv_path.string().c_str(), seconds);
-  err << line;
-  return runtime::kExitOk;
 }
 
 }  // namespace datethin::generator

@@ -81,15 +81,25 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
       ->check(CLI::IsMember({"fixed", "arm"}));
   app.add_option("--arm-id", s.arm_id, "arm camera: follow this arm's ArmState (default: any arm)");
 
-  CLI::App* cmd = app.add_subcommand("dataset", "offline: write DIR/bunches.csv (and PNGs) without DDS");
+  CLI::App* cmd = app.add_subcommand(
+      "dataset", "offline, no DDS: DIR/train.csv and DIR/test.csv (task parameters perceived from the rendered frames, "
+                 "FL,LS,WS,AS,L plus ground truth), or with --count only the ground truth DIR/bunches.csv");
   cmd->add_option("--whorl", d.whorl, "whorl 1..3")->required()->check(CLI::Range(1, 3));
   cmd->add_option("--epoch", d.epoch, "epoch 1..3")->required()->check(CLI::Range(1, 3));
-  cmd->add_option("--count", d.count, "bunches")->required()->check(CLI::Range(1, 10000000));
+  auto* count = cmd->add_option("--count", d.count, "ground truth only: DIR/bunches.csv of this many bunches, no perception")
+                    ->check(CLI::Range(1, 10000000));
+  cmd->add_option("--train", d.train, "rows of DIR/train.csv (default 800, thesis 5.2.2)")
+      ->check(CLI::Range(0, 10000000))->excludes(count);
+  cmd->add_option("--test", d.test, "rows of DIR/test.csv, the bunches after the train rows (default 200)")
+      ->check(CLI::Range(0, 10000000))->excludes(count);
   cmd->add_option("--seed", d.seed, "dataset seed")->required();
   cmd->add_option("--out", d.out_dir, "output folder (created)")->required();
   cmd->add_option("--first-id", d.first_id, "id of the first bunch")->check(CLI::Range(1.0, 1e18));
-  auto* images = cmd->add_flag("--images", d.images, "one PNG per bunch (bunch_000001.png ...)");
-  cmd->add_flag("--clutter", d.clutter, "cluttered background in the PNGs")->needs(images);
+  cmd->add_flag("--images", d.images, "one PNG per bunch (bunch_000001.png ...)");
+  cmd->add_flag("--debug-images", d.debug_images,
+                "train/test: one perception picture per bunch (debug_000001.png: mask outline, rectangle, bundling point)")
+      ->excludes(count);
+  cmd->add_flag("--clutter", d.clutter, "cluttered background in the frames (with --count: in the PNGs, needs --images)");
   cmd->add_option("--threads", d.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
   cmd->add_option("--width", d.width_px, "image width in pixels")->check(CLI::Range(16, kMaxFrameSidePx));
   cmd->add_option("--height", d.height_px, "image height in pixels")->check(CLI::Range(16, kMaxFrameSidePx));

@@ -43,15 +43,18 @@ struct ServiceOptions {
   std::string arm_id;  // empty: any arm
 };
 
-// What the command line says for `dataset`.
+// What the command line says for `dataset` (docs/bunch-generator.md).
 struct DatasetOptions {
   int whorl = 1;
   int epoch = 1;
-  int count = 100;
+  int count = 0;    // > 0: ground truth only, DIR/bunches.csv of this many rows (no perception)
+  int train = 800;  // otherwise DIR/train.csv and DIR/test.csv with the perceived task parameters
+  int test = 200;   // (thesis 5.2.2); test rows are the bunches after the train rows
   std::uint64_t seed = 1;
   std::uint64_t first_id = 1;
   std::string out_dir;
   bool images = false;
+  bool debug_images = false;
   bool clutter = false;
   int threads = 0;
   std::optional<int> width_px;
