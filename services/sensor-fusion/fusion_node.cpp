@@ -1,297 +1,55 @@
 #include "fusion_node.hpp"
 
-#include <cmath>
-#include <limits>
-
-#include "datethin/dds/json.hpp"
-#include "datethin/runtime/validate.hpp"
+#include "datethin/runtime/clock.hpp"
 
 namespace datethin::fusion {
 
-// The library's quality bits are the contract's.
-static_assert(vision::quality::cut_by_border == datethin_QUALITY_CUT_BY_BORDER);
-static_assert(vision::quality::few_spikelet_pixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
-static_assert(vision::quality::range_implausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
-static_assert(vision::quality::no_sonar == datethin_QUALITY_NO_SONAR);
-static_assert(vision::quality::context_unknown == datethin_QUALITY_CONTEXT_UNKNOWN);
-
-runtime::ConfigSchema config_schema() {
-  return runtime::ConfigSchema()
-      .number("pairing_window_s", 0.2, "live feed (bunch_id 0): a sonar reading pairs with a frame whose source "
-              "time is at most this far from its own", 0.0, 10.0)
-      .number("sonar_wait_s", 1.0, "how long a frame waits for its sonar reading before it is rejected", 0.0, 60.0)
-      .number("sonar_keep_s", 30.0, "how long a sonar reading stays available for frames of its bunch", 0.1, 3600.0)
-      .integer("max_pending_frames", 16, "frames waiting for a sonar reading; the oldest is rejected beyond", 1, 1000)
-      .integer("max_width_px", 4096, "widest frame accepted", 16, 16384)
-      .integer("max_height_px", 4096, "tallest frame accepted", 16, 16384)
-      .number("max_sonar_range_m", 50.0, "sonar ranges above this are rejected as invalid", 0.1, 1000.0)
-      .number("min_plausible_range_m", 0.3, "ranges below this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 100.0)
-      .number("max_plausible_range_m", 5.0, "ranges above this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 1000.0);
-}
-
-std::uint64_t live_task_id(std::string_view camera_id, std::uint64_t frame_sequence) {
-  std::uint32_t h = 2166136261U;
-  for (const char c : camera_id) {
-    h ^= static_cast<std::uint8_t>(c);
-    h *= 16777619U;
-  }
-  const std::uint64_t camera_bits = (static_cast<std::uint64_t>(h) & 0xFFFFFFULL) << 39U;
-  return (1ULL << 63U) | camera_bits | (frame_sequence & ((1ULL << 39U) - 1ULL));
-}
-
-namespace {
-
-Eigen::Vector3d to_eigen(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
-datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-std::optional<vision::Encoding> encoding_of(datethin_ImageEncoding e) {
-  switch (e) {
-    case datethin_ENCODING_BGR8: return vision::Encoding::bgr8;
-    case datethin_ENCODING_MONO8: return vision::Encoding::mono8;
-    case datethin_ENCODING_PNG: return vision::Encoding::png;
-    case datethin_ENCODING_JPEG: return vision::Encoding::jpeg;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
 FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
     : node_(node),
-      window_s_(config.number("pairing_window_s")),
-      sonar_wait_s_(config.number("sonar_wait_s")),
-      sonar_keep_s_(config.number("sonar_keep_s")),
-      max_pending_(static_cast<std::size_t>(config.integer("max_pending_frames"))),
-      min_range_m_(config.number("min_plausible_range_m")),
-      max_range_m_(config.number("max_plausible_range_m")),
-      max_sonar_range_m_(config.number("max_sonar_range_m")),
+      logic_(fusion_config(config)),
       frames_(node.participant()),
       sonars_(node.participant()),
       outcomes_in_(node.participant()),
       parameters_(node.participant()),
       outcomes_(node.participant()) {
-  limits_.max_width_px = static_cast<int>(config.integer("max_width_px"));
-  limits_.max_height_px = static_cast<int>(config.integer("max_height_px"));
-  node_.subscribe<datethin_CameraFrame>(frames_, [this](const auto& s) { on_frame(*s.data); });
-  node_.subscribe<datethin_SonarReading>(sonars_, [this](const auto& s) { on_sonar(*s.data); });
-  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { on_outcome(*s.data); });
-  node_.every(std::chrono::milliseconds(50), [this] { tick(); });
+  node_.subscribe<datethin_CameraFrame>(frames_, [this](const auto& s) {
+    apply(logic_.on_frame(*s.data, runtime::monotonic_now_ns()));
+  });
+  node_.subscribe<datethin_SonarReading>(sonars_, [this](const auto& s) {
+    apply(logic_.on_sonar(*s.data, runtime::monotonic_now_ns()));
+  });
+  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { apply(logic_.on_outcome(*s.data)); });
+  node_.every(std::chrono::milliseconds(50), [this] {
+    apply(logic_.tick(runtime::monotonic_now_ns()));
+    node_.set_counter("pending_frames", logic_.pending_frames());
+    node_.set_counter("tasks_in_flight", logic_.tasks_in_flight());
+  });
   node_.set_state(datethin_SERVICE_RUNNING);
 }
 
-void FusionNode::refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
-                        std::int64_t capture_time_ns, const std::string& reason) {
-  node_.reject(input, reason);
-  if (task_id == 0) return;  // no task to end: a live sonar reading
-  dds::Owned<datethin_TaskOutcome> out;
-  out->task_id = task_id;
-  out->revision = tasks_.contains(task_id) ? tasks_[task_id].revision : 0;
-  out->kind = datethin_TASK_THINNING;
-  out->status = datethin_STATUS_REJECTED;
-  out->stage = datethin_STAGE_FUSION;
-  dds::set_string(out->reason, std::string(input) + ": " + reason);
-  out->bunch_id = bunch_id;
-  out->capture_time_ns = capture_time_ns;
-  node_.publish(outcomes_, *out);
-}
-
-void FusionNode::on_sonar(const datethin_SonarReading& r) {
-  runtime::Validator v;
-  if (const auto bad = dds::find_non_finite(r)) v.check(false, "non-finite value in " + *bad);
-  v.positive("range_m", r.range_m)
-      .in_range("range_m", r.range_m, 0.0, max_sonar_range_m_)
-      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, 1e6)
-      .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0);
-  if (!v.ok()) {
-    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason);
-    return;
+void FusionNode::apply(const FusionEvents& events) {
+  for (const datethin_TaskParameters& p : events.parameters) {
+    datethin_TaskParameters out = p;
+    node_.publish(parameters_, out);
+    node_.log().debug("task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg flags {}", p.task_id, p.revision,
+                      p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg, p.quality_flags);
   }
-  Sonar s;
-  s.range_m = r.range_m;
-  s.fruitlet_load = r.fruitlet_load_estimate;
-  s.position_base_m = to_eigen(r.sensor_pose.position_m);
-  s.source_time_ns = r.header.source_time_ns;
-  s.received_monotonic_ns = runtime::monotonic_now_ns();
-  s.bunch_id = r.bunch_id;
-  if (r.bunch_id != 0) {
-    sonar_by_bunch_[r.bunch_id] = s;
-  } else {
-    live_sonar_.push_back(s);
-    while (live_sonar_.size() > 256) live_sonar_.pop_front();
-  }
-  // Frames that waited for this reading.
-  for (auto it = pending_.begin(); it != pending_.end();) {
-    if (const auto m = match(*it)) {
-      Frame f = std::move(*it);
-      it = pending_.erase(it);
-      process(f, *m);
-    } else {
-      ++it;
+  for (const Rejection& r : events.rejections) {
+    node_.reject(r.input, r.reason);
+    if (r.outcome) {
+      datethin_TaskOutcome out = *r.outcome;
+      node_.publish(outcomes_, out);
     }
   }
-}
-
-std::optional<FusionNode::Sonar> FusionNode::match(const Frame& frame) {
-  if (frame.bunch_id != 0) {
-    const auto it = sonar_by_bunch_.find(frame.bunch_id);
-    if (it == sonar_by_bunch_.end()) return std::nullopt;
-    return it->second;
-  }
-  // Live: the reading closest in source time, within the window.
-  const auto window_ns = static_cast<std::int64_t>(window_s_ * 1e9);
-  const Sonar* best = nullptr;
-  std::int64_t best_gap = std::numeric_limits<std::int64_t>::max();
-  for (const auto& s : live_sonar_) {
-    const std::int64_t gap = std::abs(s.source_time_ns - frame.capture_time_ns);
-    if (gap <= window_ns && gap < best_gap) {
-      best = &s;
-      best_gap = gap;
+  for (const std::uint64_t id : events.disposed) {
+    datethin_TaskParameters key{};
+    key.task_id = id;
+    try {
+      parameters_.dispose(key);
+    } catch (const std::exception& e) {
+      node_.error("dispose TaskParameters " + std::to_string(id) + ": " + e.what());
     }
   }
-  if (best == nullptr) return std::nullopt;
-  return *best;
-}
-
-void FusionNode::on_frame(const datethin_CameraFrame& f) {
-  Frame frame;
-  frame.bunch_id = f.bunch_id;
-  frame.camera_id = std::string(dds::get_string(f.camera_id));
-  frame.frame_sequence = f.frame_sequence;
-  frame.task_id = f.bunch_id != 0 ? f.bunch_id : live_task_id(frame.camera_id, f.frame_sequence);
-  frame.capture_time_ns = f.header.source_time_ns;
-  frame.whorl = f.context.whorl;
-  frame.epoch = f.context.epoch;
-  frame.camera_pose = f.camera_pose;
-  const auto reject = [&](const std::string& reason) {
-    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns, reason);
-  };
-
-  const auto encoding = encoding_of(f.encoding);
-  if (!encoding) return reject("unknown encoding " + std::to_string(static_cast<int>(f.encoding)));
-  if (f.width_px > static_cast<std::uint32_t>(limits_.max_width_px) ||
-      f.height_px > static_cast<std::uint32_t>(limits_.max_height_px)) {
-    return reject("impossible frame size " + std::to_string(f.width_px) + "x" + std::to_string(f.height_px));
-  }
-  const auto bytes = dds::view(f.pixels);
-  const vision::DecodedFrame decoded = vision::decode_frame(
-      {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), *encoding}, limits_);
-  if (!decoded.ok()) return reject(decoded.error);
-
-  const datethin_CameraIntrinsics& in = f.intrinsics;
-  vision::CameraIntrinsics k{in.fx_px, in.fy_px, in.cx_px, in.cy_px,
-                             {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
-  if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows); !bad.empty()) {
-    return reject(bad);
-  }
-  const datethin_Pose& p = f.camera_pose;
-  const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-  const Eigen::Vector3d t = to_eigen(p.position_m);
-  if (!q.coeffs().allFinite() || !t.allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
-    return reject("camera pose is not a finite position and unit quaternion");
-  }
-
-  if (const auto it = tasks_.find(frame.task_id); it != tasks_.end() && frame.capture_time_ns < it->second.last_capture_time_ns) {
-    node_.reject("CameraFrame", "stale frame for task " + std::to_string(frame.task_id) + ": captured before the last estimate");
-    return;
-  }
-
-  frame.input.bgr = decoded.bgr;
-  frame.input.grey = decoded.was_mono;
-  frame.input.intrinsics = k;
-  frame.input.base_T_camera = Eigen::Isometry3d::Identity();
-  frame.input.base_T_camera.linear() = q.normalized().toRotationMatrix();
-  frame.input.base_T_camera.translation() = t;
-  frame.deadline_monotonic_ns = runtime::monotonic_now_ns() + static_cast<std::int64_t>(sonar_wait_s_ * 1e9);
-
-  if (const auto m = match(frame)) {
-    process(frame, *m);
-    return;
-  }
-  if (pending_.size() >= max_pending_) {
-    Frame old = std::move(pending_.front());
-    pending_.pop_front();
-    refuse("CameraFrame", old.task_id, old.bunch_id, old.capture_time_ns,
-           "too many frames waiting for sonar readings (" + std::to_string(max_pending_) + ")");
-  }
-  pending_.push_back(std::move(frame));
-}
-
-void FusionNode::process(Frame& frame, const Sonar& sonar) {
-  vision::PerceptionInput& in = frame.input;
-  in.range = vision::RangeMeasurement{.range_m = sonar.range_m,
-                                      .sensor_position_base_m = sonar.position_base_m,
-                                      .min_plausible_m = min_range_m_,
-                                      .max_plausible_m = max_range_m_};
-  const vision::PerceptionResult r = vision::perceive(in, params_);
-  if (!r.found) {
-    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns,
-           "no spikelets found in the frame (" + std::to_string(r.spikelet_pixels) + " spikelet pixels)");
-    return;
-  }
-  Task& task = tasks_[frame.task_id];
-  ++task.revision;
-  task.last_capture_time_ns = frame.capture_time_ns;
-  task.published = true;
-
-  dds::Owned<datethin_TaskParameters> out;
-  out->task_id = frame.task_id;
-  out->revision = task.revision;
-  out->kind = datethin_TASK_THINNING;
-  out->bunch_id = frame.bunch_id;
-  out->whorl = frame.whorl;
-  out->epoch = frame.epoch;
-  out->fruitlet_load = sonar.fruitlet_load;
-  out->spikelet_length_cm = r.spikelet_length_cm;
-  out->spikelet_width_cm = r.spikelet_width_cm;
-  out->spikelet_angle_deg = r.spikelet_angle_deg;
-  out->bundling_point_m = to_idl(r.bundling_point_base_m);
-  out->camera_pose = frame.camera_pose;
-  out->range_m = sonar.range_m;
-  std::uint32_t flags = r.quality_flags;
-  if (frame.whorl == datethin_WHORL_UNKNOWN || frame.epoch == datethin_EPOCH_UNKNOWN) flags |= vision::quality::context_unknown;
-  out->quality_flags = flags;
-  dds::set_string(out->camera_id, frame.camera_id);
-  out->frame_sequence = frame.frame_sequence;
-  out->capture_time_ns = frame.capture_time_ns;
-  node_.publish(parameters_, *out);
-  node_.log().debug("task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg flags {}", frame.task_id, task.revision,
-                    r.spikelet_length_cm, r.spikelet_width_cm, r.spikelet_angle_deg, flags);
-}
-
-void FusionNode::on_outcome(const datethin_TaskOutcome& outcome) {
-  const std::uint64_t id = outcome.task_id;
-  if (const auto it = tasks_.find(id); it != tasks_.end()) {
-    if (it->second.published) {
-      // The task has ended: its TaskParameters instance leaves our writer's history.
-      dds::Owned<datethin_TaskParameters> key;
-      key->task_id = id;
-      try {
-        parameters_.dispose(*key);
-      } catch (const std::exception& e) {
-        node_.error("dispose TaskParameters " + std::to_string(id) + ": " + e.what());
-      }
-    }
-    tasks_.erase(it);
-  }
-  if (id < (1ULL << 63U)) sonar_by_bunch_.erase(id);
-  std::erase_if(pending_, [id](const Frame& f) { return f.task_id == id; });
-}
-
-void FusionNode::tick() {
-  const std::int64_t now = runtime::monotonic_now_ns();
-  while (!pending_.empty() && pending_.front().deadline_monotonic_ns <= now) {
-    Frame f = std::move(pending_.front());
-    pending_.pop_front();
-    refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
-           (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
-                            : "no SonarReading within " + std::to_string(window_s_) + " s of the frame") +
-               " after waiting " + std::to_string(sonar_wait_s_) + " s");
-  }
-  const auto keep_ns = static_cast<std::int64_t>(sonar_keep_s_ * 1e9);
-  std::erase_if(sonar_by_bunch_, [&](const auto& kv) { return now - kv.second.received_monotonic_ns > keep_ns; });
-  while (!live_sonar_.empty() && now - live_sonar_.front().received_monotonic_ns > keep_ns) live_sonar_.pop_front();
-  node_.set_counter("pending_frames", pending_.size());
-  node_.set_counter("tasks_in_flight", tasks_.size());
 }
 
 }  // namespace datethin::fusion

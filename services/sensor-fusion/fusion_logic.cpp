@@ -1,0 +1,305 @@
+#include "fusion_logic.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "datethin/dds/json.hpp"
+#include "datethin/dds/sample.hpp"
+#include "datethin/runtime/validate.hpp"
+
+namespace datethin::fusion {
+
+// The library's quality bits are the contract's.
+static_assert(vision::quality::cut_by_border == datethin_QUALITY_CUT_BY_BORDER);
+static_assert(vision::quality::few_spikelet_pixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
+static_assert(vision::quality::range_implausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
+static_assert(vision::quality::no_sonar == datethin_QUALITY_NO_SONAR);
+static_assert(vision::quality::context_unknown == datethin_QUALITY_CONTEXT_UNKNOWN);
+
+runtime::ConfigSchema config_schema() {
+  return runtime::ConfigSchema()
+      .number("pairing_window_s", 0.2, "live feed (bunch_id 0): a sonar reading pairs with a frame whose source "
+              "time is at most this far from its own", 0.0, 10.0)
+      .number("sonar_wait_s", 1.0, "how long a frame waits for its sonar reading before it is rejected", 0.0, 60.0)
+      .number("sonar_keep_s", 30.0, "how long a sonar reading stays available for frames of its bunch", 0.1, 3600.0)
+      .integer("max_pending_frames", 16, "frames waiting for a sonar reading; the oldest is rejected beyond", 1, 1000)
+      .integer("max_width_px", 4096, "widest frame accepted", 16, 16384)
+      .integer("max_height_px", 4096, "tallest frame accepted", 16, 16384)
+      .number("max_sonar_range_m", 50.0, "sonar ranges above this are rejected as invalid", 0.1, 1000.0)
+      .number("min_plausible_range_m", 0.3, "ranges below this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 100.0)
+      .number("max_plausible_range_m", 5.0, "ranges above this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 1000.0);
+}
+
+FusionConfig fusion_config(const runtime::Config& config) {
+  FusionConfig c;
+  c.pairing_window_s = config.number("pairing_window_s");
+  c.sonar_wait_s = config.number("sonar_wait_s");
+  c.sonar_keep_s = config.number("sonar_keep_s");
+  c.max_pending_frames = static_cast<std::size_t>(config.integer("max_pending_frames"));
+  c.limits.max_width_px = static_cast<int>(config.integer("max_width_px"));
+  c.limits.max_height_px = static_cast<int>(config.integer("max_height_px"));
+  c.max_sonar_range_m = config.number("max_sonar_range_m");
+  c.min_plausible_range_m = config.number("min_plausible_range_m");
+  c.max_plausible_range_m = config.number("max_plausible_range_m");
+  return c;
+}
+
+std::uint64_t live_task_id(std::string_view camera_id, std::uint64_t frame_sequence) {
+  std::uint32_t h = 2166136261U;
+  for (const char c : camera_id) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 16777619U;
+  }
+  const std::uint64_t camera_bits = (static_cast<std::uint64_t>(h) & 0xFFFFFFULL) << 39U;
+  return (1ULL << 63U) | camera_bits | (frame_sequence & ((1ULL << 39U) - 1ULL));
+}
+
+namespace {
+
+constexpr std::size_t kMaxLiveSonar = 256;
+
+Eigen::Vector3d to_eigen(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+std::optional<vision::Encoding> encoding_of(datethin_ImageEncoding e) {
+  switch (e) {
+    case datethin_ENCODING_BGR8: return vision::Encoding::bgr8;
+    case datethin_ENCODING_MONO8: return vision::Encoding::mono8;
+    case datethin_ENCODING_PNG: return vision::Encoding::png;
+    case datethin_ENCODING_JPEG: return vision::Encoding::jpeg;
+  }
+  return std::nullopt;
+}
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(s * 1e9); }
+
+}  // namespace
+
+FusionLogic::FusionLogic(FusionConfig config, vision::PerceptionParams params)
+    : config_(config), params_(std::move(params)) {}
+
+void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
+                         std::int64_t capture_time_ns, const std::string& reason, FusionEvents& events) const {
+  Rejection r{std::string(input), reason, std::nullopt};
+  if (task_id != 0) {  // 0: no task to end (a live sonar reading)
+    datethin_TaskOutcome out{};
+    out.task_id = task_id;
+    const auto it = tasks_.find(task_id);
+    out.revision = it != tasks_.end() ? it->second.revision : 0;
+    out.kind = datethin_TASK_THINNING;
+    out.status = datethin_STATUS_REJECTED;
+    out.stage = datethin_STAGE_FUSION;
+    dds::set_string(out.reason, std::string(input) + ": " + reason);
+    out.bunch_id = bunch_id;
+    out.capture_time_ns = capture_time_ns;
+    r.outcome = out;
+  }
+  events.rejections.push_back(std::move(r));
+}
+
+FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t now_ns) {
+  FusionEvents events;
+  runtime::Validator v;
+  if (const auto bad = dds::find_non_finite(r)) v.check(false, "non-finite value in " + *bad);
+  v.positive("range_m", r.range_m)
+      .in_range("range_m", r.range_m, 0.0, config_.max_sonar_range_m)
+      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, 1e6)
+      .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0);
+  if (!v.ok()) {
+    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason, events);
+    return events;
+  }
+  Sonar s;
+  s.range_m = r.range_m;
+  s.fruitlet_load = r.fruitlet_load_estimate;
+  s.position_base_m = to_eigen(r.sensor_pose.position_m);
+  s.source_time_ns = r.header.source_time_ns;
+  s.received_ns = now_ns;
+  s.bunch_id = r.bunch_id;
+  if (r.bunch_id != 0) {
+    sonar_by_bunch_[r.bunch_id] = s;
+  } else {
+    live_sonar_.push_back(s);
+    while (live_sonar_.size() > kMaxLiveSonar) live_sonar_.pop_front();
+  }
+  // Frames that waited for this reading.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (const auto m = match(*it)) {
+      Frame f = std::move(*it);
+      it = pending_.erase(it);
+      process(f, *m, events);
+    } else {
+      ++it;
+    }
+  }
+  return events;
+}
+
+std::optional<FusionLogic::Sonar> FusionLogic::match(const Frame& frame) const {
+  if (frame.bunch_id != 0) {
+    const auto it = sonar_by_bunch_.find(frame.bunch_id);
+    if (it == sonar_by_bunch_.end()) return std::nullopt;
+    return it->second;
+  }
+  // Live: the reading closest in source time, within the window.
+  const std::int64_t window_ns = seconds_to_ns(config_.pairing_window_s);
+  const Sonar* best = nullptr;
+  std::int64_t best_gap = std::numeric_limits<std::int64_t>::max();
+  for (const auto& s : live_sonar_) {
+    const std::int64_t gap = std::abs(s.source_time_ns - frame.capture_time_ns);
+    if (gap <= window_ns && gap < best_gap) {
+      best = &s;
+      best_gap = gap;
+    }
+  }
+  if (best == nullptr) return std::nullopt;
+  return *best;
+}
+
+FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t now_ns) {
+  FusionEvents events;
+  Frame frame;
+  frame.bunch_id = f.bunch_id;
+  frame.camera_id = std::string(dds::get_string(f.camera_id));
+  frame.frame_sequence = f.frame_sequence;
+  frame.task_id = f.bunch_id != 0 ? f.bunch_id : live_task_id(frame.camera_id, f.frame_sequence);
+  frame.capture_time_ns = f.header.source_time_ns;
+  frame.whorl = f.context.whorl;
+  frame.epoch = f.context.epoch;
+  frame.camera_pose = f.camera_pose;
+  const auto reject = [&](const std::string& reason) {
+    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns, reason, events);
+    return events;
+  };
+
+  const auto encoding = encoding_of(f.encoding);
+  if (!encoding) return reject("unknown encoding " + std::to_string(static_cast<int>(f.encoding)));
+  if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
+      f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
+    return reject("impossible frame size " + std::to_string(f.width_px) + "x" + std::to_string(f.height_px));
+  }
+  const auto bytes = dds::view(f.pixels);
+  const vision::DecodedFrame decoded = vision::decode_frame(
+      {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), *encoding},
+      config_.limits);
+  if (!decoded.ok()) return reject(decoded.error);
+
+  const datethin_CameraIntrinsics& in = f.intrinsics;
+  vision::CameraIntrinsics k{in.fx_px, in.fy_px, in.cx_px, in.cy_px,
+                             {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
+  if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows); !bad.empty()) {
+    return reject(bad);
+  }
+  const datethin_Pose& p = f.camera_pose;
+  const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+  const Eigen::Vector3d t = to_eigen(p.position_m);
+  if (!q.coeffs().allFinite() || !t.allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
+    return reject("camera pose is not a finite position and unit quaternion");
+  }
+
+  if (const auto it = tasks_.find(frame.task_id);
+      it != tasks_.end() && frame.capture_time_ns < it->second.last_capture_time_ns) {
+    // Not the task's end: a newer estimate exists.
+    events.rejections.push_back({"CameraFrame",
+                                 "stale frame for task " + std::to_string(frame.task_id) +
+                                     ": captured before the last estimate",
+                                 std::nullopt});
+    return events;
+  }
+
+  frame.input.bgr = decoded.bgr;
+  frame.input.grey = decoded.was_mono;
+  frame.input.intrinsics = k;
+  frame.input.base_T_camera = Eigen::Isometry3d::Identity();
+  frame.input.base_T_camera.linear() = q.normalized().toRotationMatrix();
+  frame.input.base_T_camera.translation() = t;
+  frame.deadline_ns = now_ns + seconds_to_ns(config_.sonar_wait_s);
+
+  if (const auto m = match(frame)) {
+    process(frame, *m, events);
+    return events;
+  }
+  if (pending_.size() >= config_.max_pending_frames) {
+    Frame old = std::move(pending_.front());
+    pending_.pop_front();
+    refuse("CameraFrame", old.task_id, old.bunch_id, old.capture_time_ns,
+           "too many frames waiting for sonar readings (" + std::to_string(config_.max_pending_frames) + ")", events);
+  }
+  pending_.push_back(std::move(frame));
+  return events;
+}
+
+void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events) {
+  vision::PerceptionInput& in = frame.input;
+  in.range = vision::RangeMeasurement{.range_m = sonar.range_m,
+                                      .sensor_position_base_m = sonar.position_base_m,
+                                      .min_plausible_m = config_.min_plausible_range_m,
+                                      .max_plausible_m = config_.max_plausible_range_m};
+  const vision::PerceptionResult r = vision::perceive(in, params_);
+  if (!r.found) {
+    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns,
+           "no spikelets found in the frame (" + std::to_string(r.spikelet_pixels) + " spikelet pixels)", events);
+    return;
+  }
+  Task& task = tasks_[frame.task_id];
+  ++task.revision;
+  task.last_capture_time_ns = frame.capture_time_ns;
+  task.published = true;
+
+  datethin_TaskParameters out{};
+  out.task_id = frame.task_id;
+  out.revision = task.revision;
+  out.kind = datethin_TASK_THINNING;
+  out.bunch_id = frame.bunch_id;
+  out.whorl = frame.whorl;
+  out.epoch = frame.epoch;
+  out.fruitlet_load = sonar.fruitlet_load;
+  out.spikelet_length_cm = r.spikelet_length_cm;
+  out.spikelet_width_cm = r.spikelet_width_cm;
+  out.spikelet_angle_deg = r.spikelet_angle_deg;
+  out.bundling_point_m = to_idl(r.bundling_point_base_m);
+  out.camera_pose = frame.camera_pose;
+  out.range_m = sonar.range_m;
+  std::uint32_t flags = r.quality_flags;
+  if (frame.whorl == datethin_WHORL_UNKNOWN || frame.epoch == datethin_EPOCH_UNKNOWN) {
+    flags |= vision::quality::context_unknown;
+  }
+  out.quality_flags = flags;
+  dds::set_string(out.camera_id, frame.camera_id);
+  out.frame_sequence = frame.frame_sequence;
+  out.capture_time_ns = frame.capture_time_ns;
+  events.parameters.push_back(out);
+}
+
+FusionEvents FusionLogic::on_outcome(const datethin_TaskOutcome& outcome) {
+  FusionEvents events;
+  const std::uint64_t id = outcome.task_id;
+  if (const auto it = tasks_.find(id); it != tasks_.end()) {
+    // The task has ended: its TaskParameters instance leaves the writer's history.
+    if (it->second.published) events.disposed.push_back(id);
+    tasks_.erase(it);
+  }
+  if (id < (1ULL << 63U)) sonar_by_bunch_.erase(id);
+  std::erase_if(pending_, [id](const Frame& f) { return f.task_id == id; });
+  return events;
+}
+
+FusionEvents FusionLogic::tick(std::int64_t now_ns) {
+  FusionEvents events;
+  while (!pending_.empty() && pending_.front().deadline_ns <= now_ns) {
+    Frame f = std::move(pending_.front());
+    pending_.pop_front();
+    refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
+           (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
+                            : "no SonarReading within " + std::to_string(config_.pairing_window_s) + " s of the frame") +
+               " after waiting " + std::to_string(config_.sonar_wait_s) + " s",
+           events);
+  }
+  const std::int64_t keep_ns = seconds_to_ns(config_.sonar_keep_s);
+  std::erase_if(sonar_by_bunch_, [&](const auto& kv) { return now_ns - kv.second.received_ns > keep_ns; });
+  while (!live_sonar_.empty() && now_ns - live_sonar_.front().received_ns > keep_ns) live_sonar_.pop_front();
+  return events;
+}
+
+}  // namespace datethin::fusion

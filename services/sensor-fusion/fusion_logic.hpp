@@ -1,0 +1,111 @@
+#pragma once
+// The sensor-fusion logic without DDS: pairs CameraFrame and SonarReading (by bunch id, or by
+// source time for a live feed), runs perception, numbers the revisions of each task, rejects bad
+// input with a reason, and forgets a task when its TaskOutcome is seen. Every call says what the
+// node is to publish (FusionEvents); time comes in as an argument, so tests need no clock.
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "datethin.h"
+#include "datethin/runtime/config.hpp"
+#include "datethin/vision/perception.hpp"
+
+namespace datethin::fusion {
+
+[[nodiscard]] runtime::ConfigSchema config_schema();
+
+/// Task id of a live frame (bunch_id 0): bit 63 set, so it never meets a synthetic bunch id;
+/// bits 39..62 the 24-bit FNV-1a hash of camera_id; bits 0..38 the frame sequence.
+[[nodiscard]] std::uint64_t live_task_id(std::string_view camera_id, std::uint64_t frame_sequence);
+
+struct FusionConfig {
+  double pairing_window_s{0.2};
+  double sonar_wait_s{1.0};
+  double sonar_keep_s{30.0};
+  std::size_t max_pending_frames{16};
+  vision::FrameLimits limits{};
+  double min_plausible_range_m{0.3};
+  double max_plausible_range_m{5.0};
+  double max_sonar_range_m{50.0};
+};
+/// The config keys of config_schema() in one struct.
+[[nodiscard]] FusionConfig fusion_config(const runtime::Config& config);
+
+/// A refused input: counted and logged by the node; `outcome` (STATUS_REJECTED, STAGE_FUSION) is
+/// published when a task exists for it.
+struct Rejection {
+  std::string input;  ///< "CameraFrame" or "SonarReading"
+  std::string reason;
+  std::optional<datethin_TaskOutcome> outcome;
+};
+
+/// What one call asks the node to do, in this order: publish `parameters`, refuse `rejections`,
+/// dispose the TaskParameters instances of `disposed`.
+struct FusionEvents {
+  std::vector<datethin_TaskParameters> parameters;
+  std::vector<Rejection> rejections;
+  std::vector<std::uint64_t> disposed;
+};
+
+class FusionLogic {
+ public:
+  explicit FusionLogic(FusionConfig config, vision::PerceptionParams params = {});
+
+  /// `now_ns` is a monotonic time (the node's steady clock) for waiting and keeping; pairing uses
+  /// the samples' header.source_time_ns.
+  FusionEvents on_frame(const datethin_CameraFrame& frame, std::int64_t now_ns);
+  FusionEvents on_sonar(const datethin_SonarReading& sonar, std::int64_t now_ns);
+  FusionEvents on_outcome(const datethin_TaskOutcome& outcome);
+  /// Rejects frames that waited sonar_wait_s in vain; forgets readings older than sonar_keep_s.
+  FusionEvents tick(std::int64_t now_ns);
+
+  [[nodiscard]] std::size_t pending_frames() const { return pending_.size(); }
+  [[nodiscard]] std::size_t tasks_in_flight() const { return tasks_.size(); }
+  [[nodiscard]] const FusionConfig& config() const { return config_; }
+
+ private:
+  struct Sonar {
+    double range_m{};
+    double fruitlet_load{};
+    Eigen::Vector3d position_base_m{Eigen::Vector3d::Zero()};
+    std::int64_t source_time_ns{};
+    std::int64_t received_ns{};
+    std::uint64_t bunch_id{};
+  };
+  struct Frame {
+    std::uint64_t task_id{};
+    std::uint64_t bunch_id{};
+    std::string camera_id;
+    std::uint64_t frame_sequence{};
+    std::int64_t capture_time_ns{};
+    datethin_Whorl whorl{datethin_WHORL_UNKNOWN};
+    datethin_Epoch epoch{datethin_EPOCH_UNKNOWN};
+    vision::PerceptionInput input;
+    datethin_Pose camera_pose{};
+    std::int64_t deadline_ns{};
+  };
+  struct Task {
+    std::uint32_t revision{0};
+    std::int64_t last_capture_time_ns{};
+    bool published{false};
+  };
+
+  std::optional<Sonar> match(const Frame& frame) const;
+  void process(Frame& frame, const Sonar& sonar, FusionEvents& events);
+  void refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id, std::int64_t capture_time_ns,
+              const std::string& reason, FusionEvents& events) const;
+
+  FusionConfig config_;
+  vision::PerceptionParams params_;
+  std::map<std::uint64_t, Sonar> sonar_by_bunch_;
+  std::deque<Sonar> live_sonar_;
+  std::deque<Frame> pending_;
+  std::map<std::uint64_t, Task> tasks_;
+};
+
+}  // namespace datethin::fusion
