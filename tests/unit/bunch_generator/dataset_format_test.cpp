@@ -4,6 +4,7 @@
 // bunches are not train bunches. A binary of its own: datethin::learning is built with AVX2 Eigen,
 // so no Eigen object may cross into the bunch or vision libraries here (only options and text do).
 #include "dataset_command.hpp"
+#include "dataset_files.hpp"
 #include "generator_config.hpp"
 
 #include "datethin/learning/dataset.hpp"
@@ -20,22 +21,10 @@
 
 namespace dl = datethin::learning;
 namespace gen = datethin::generator;
+using datethin::generator::test_files::fresh_dir;
+using datethin::generator::test_files::read_text;
 
 namespace {
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("datethin-dataset-format-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::remove_all(dir);
-  return dir;
-}
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 gen::DatasetOptions small_options(const std::filesystem::path& dir, int whorl, int epoch) {
   gen::DatasetOptions o;
@@ -67,7 +56,7 @@ class DatasetFormatAllNine : public ::testing::TestWithParam<int> {};
 TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns) {
   const int whorl = GetParam() / 3 + 1;
   const int epoch = GetParam() % 3 + 1;
-  const auto dir = fresh_dir(std::to_string(GetParam()));
+  const auto dir = fresh_dir("dataset-format-" + std::to_string(GetParam()));
   std::string log;
   ASSERT_EQ(run(small_options(dir, whorl, epoch), &log), 0) << log;
   EXPECT_NE(log.find("100%"), std::string::npos) << log;
@@ -126,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Combinations, DatasetFormatAllNine, ::testing::Range(0,
 TEST(DatasetFormat, SameSeedSameBytesWhateverTheThreadCountAnotherSeedDiffers) {
   std::vector<std::string> files;
   for (const auto& [threads, seed] : {std::pair{1, 31ULL}, std::pair{2, 31ULL}, std::pair{2, 32ULL}}) {
-    const auto dir = fresh_dir("determinism-" + std::to_string(threads) + "-" + std::to_string(seed));
+    const auto dir = fresh_dir("dataset-format-determinism-" + std::to_string(threads) + "-" + std::to_string(seed));
     auto options = small_options(dir, 2, 3);
     options.threads = threads;
     options.seed = seed;
@@ -140,7 +129,7 @@ TEST(DatasetFormat, SameSeedSameBytesWhateverTheThreadCountAnotherSeedDiffers) {
 }
 
 TEST(DatasetFormat, CountWritesOnlyTheGroundTruthAndEmptySplitsAreRefused) {
-  const auto dir = fresh_dir("count");
+  const auto dir = fresh_dir("dataset-format-count");
   auto options = small_options(dir, 1, 1);
   options.count = 3;
   ASSERT_EQ(run(options), 0);

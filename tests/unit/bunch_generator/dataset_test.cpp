@@ -3,6 +3,7 @@
 // against the mapper's reader: dataset_format_test.cpp, a separate binary because datethin::learning
 // is built with other Eigen flags than the bunch and vision libraries.)
 #include "dataset_command.hpp"
+#include "dataset_files.hpp"
 
 #include "datethin/bunch/dataset.hpp"
 #include "datethin/vision/perception.hpp"
@@ -23,29 +24,11 @@
 namespace db = datethin::bunch;
 namespace dv = datethin::vision;
 namespace gen = datethin::generator;
+using datethin::generator::test_files::fresh_dir;
+using datethin::generator::test_files::lines_of;
+using datethin::generator::test_files::read_text;
 
 namespace {
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("datethin-dataset-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::remove_all(dir);
-  return dir;
-}
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
 
 gen::PerceptionDatasetConfig small_config(const std::filesystem::path& dir, db::Whorl whorl, db::Epoch epoch) {
   gen::PerceptionDatasetConfig c;
@@ -91,7 +74,7 @@ double column(const Table& t, std::size_t row, const std::string& name) {
 }  // namespace
 
 TEST(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
-  const auto dir = fresh_dir("frames");
+  const auto dir = fresh_dir("dataset-frames");
   auto config = small_config(dir, db::Whorl::first, db::Epoch::second);
   config.train_count = 2;
   config.test_count = 1;
