@@ -273,11 +273,20 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   write_text(dir / "pca_scores.csv", scores.str());
   write_text(dir / "lle_embedding.csv", embedding.str());
 
-  dl::write_variance_plot(pca, dir / "pca_variance.png", "PCA explained and cumulative variance");
-  dl::write_loadings_plot(pca, dir / "pca_loadings.png", 0, "PCA loadings");
-  dl::write_scatter3d_plot(pca.scores.leftCols(3), dir / "pca_scatter3d.png", "PCA scores", {"PC1", "PC2", "PC3"});
-  dl::write_scatter3d_plot(lle.embedding.leftCols(3), dir / "lle_scatter3d.png", "LLE embedding (k = " + std::to_string(o.neighbours) + ")",
-                           {"LLE1", "LLE2", "LLE3"});
+  // Thesis figures 11, 12, 13 and 15 with gnuplot: per plot the data, the script and the PNG.
+  const std::vector<dl::PlotFiles> plots = {
+      dl::write_variance_plot(pca, dir, "pca_variance", "PCA: explained and cumulative variance"),
+      dl::write_loadings_plot(pca, dir, "pca_loadings", 0, "PCA: loadings per parameter"),
+      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca_scatter3d", "PCA: scores on the first three components",
+                               {"PC1", "PC2", "PC3"}),
+      dl::write_scatter3d_plot(lle.embedding.leftCols(3), dir, "lle_scatter3d",
+                               "LLE: 3-D embedding (k = " + std::to_string(o.neighbours) + ")", {"LLE1", "LLE2", "LLE3"})};
+  json plot_files = json::array();
+  for (const auto& p : plots) {
+    plot_files.push_back(p.data.filename().string());
+    plot_files.push_back(p.script.filename().string());
+    plot_files.push_back(p.png.filename().string());
+  }
 
   json summary = {{"data", o.data},
                   {"samples", tuples.rows()},
@@ -288,12 +297,19 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
                            {"dimensions", 3},
                            {"reconstruction_error", lle.reconstruction_error},
                            {"embedding_cost", lle.embedding_cost}}},
-                  {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv",
-                             "pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}}};
+                  {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv"}},
+                  {"plots", plot_files}};
   write_text(dir / "summary.json", summary.dump(2) + "\n");
+  // Render last, so a missing gnuplot still leaves every table, the summary and the scripts.
+  if (!dl::find_gnuplot()) {
+    throw std::runtime_error("gnuplot is not on PATH (Debian package gnuplot-nox, deploy/install-deps.sh): wrote the "
+                             "tables, summary.json and the plot data and scripts in " + o.out +
+                             "; the PNGs need `gnuplot NAME.gp` there");
+  }
+  for (const auto& p : plots) dl::render_plot(p);
   progress << "meta-mapper analyze: " << tuples.rows() << " tuples of " << columns.size() << " columns; "
            << pca.components_for(0.95) << " components explain 95 % of the variance; LLE reconstruction error "
-           << lle.reconstruction_error << "; wrote " << o.out << "/summary.json and 4 plots\n";
+           << lle.reconstruction_error << "; wrote " << o.out << "/summary.json and 4 plots (gnuplot scripts beside them)\n";
   return 0;
 }
 

@@ -12,16 +12,28 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 using namespace datethin;
 using namespace datethin::testkit;
+
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
+
+// meta-mapper analyze renders its plots with gnuplot; without it the PNGs cannot exist.
+bool gnuplot_on_path() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');) {
+    if (!d.empty() && std::filesystem::exists(std::filesystem::path(d) / "gnuplot")) return true;
+  }
+  return false;
+}
 
 // The smooth function the synthetic data follows: L [cm] from FL [count], LS, WS [cm], AS [deg].
 double true_length_cm(double fl, double ls, double ws, double as) {
@@ -157,11 +169,17 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   for (std::string l; std::getline(pred, l);) ++lines;
   EXPECT_EQ(lines, 100);
 
-  // analyze: PCA and LLE summary, tables and the four plots.
+  // analyze: PCA and LLE summary, tables and the four plots (data, gnuplot script, PNG each).
   const auto an = run_mapper({"analyze", "--data", (dir / "train.csv").string(), "--columns", "FL,LS,WS,AS,L", "--out",
                               (dir / "analysis").string()},
                              domain.id());
-  ASSERT_EQ(an.status.code, 0) << an.err;
+  const bool have_gnuplot = gnuplot_on_path();
+  if (have_gnuplot) {
+    ASSERT_EQ(an.status.code, 0) << an.err;
+  } else {  // the tables and scripts are written, the error says what is missing
+    EXPECT_EQ(an.status.code, 1) << an.err;
+    EXPECT_NE(an.err.find("gnuplot"), std::string::npos) << an.err;
+  }
   nlohmann::json summary;
   std::ifstream(dir / "analysis" / "summary.json") >> summary;
   EXPECT_EQ(summary["samples"], 300);
@@ -170,9 +188,19 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_NEAR(cumulative.back().get<double>(), 1.0, 1e-6);
   // L is nearly a linear function of the inputs, so the last component carries almost nothing.
   EXPECT_LE(summary["components_for_95_percent"].get<int>(), 4);
-  for (const char* f : {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png",
-                        "pca_loadings.csv", "lle_embedding.csv"}) {
+  EXPECT_EQ(summary["plots"].size(), 12U) << summary.dump();
+  for (const char* f : {"pca_loadings.csv", "lle_embedding.csv", "pca_variance.gp", "pca_variance.dat", "pca_loadings.gp",
+                        "pca_scatter3d.gp", "lle_scatter3d.gp", "lle_scatter3d.dat"}) {
     EXPECT_GT(fs::file_size(dir / "analysis" / f), 100U) << f;
+  }
+  if (have_gnuplot) {
+    for (const char* f : {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}) {
+      std::ifstream png(dir / "analysis" / f, std::ios::binary);
+      char magic[8] = {};
+      png.read(magic, 8);
+      EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
+      EXPECT_GT(fs::file_size(dir / "analysis" / f), 10000U) << f;
+    }
   }
 
   // Bad files exit 1 naming the file; bad arguments exit 2.
