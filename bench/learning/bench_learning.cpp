@@ -2,8 +2,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 
 #include "datethin/learning/complexity.hpp"
+#include "datethin/learning/half_mlp.hpp"
 #include "datethin/learning/kernel_regression.hpp"
 #include "datethin/learning/mlp.hpp"
 
@@ -29,14 +31,18 @@ void BM_MlpEpoch(benchmark::State& state) {
   make_data(800, x, y);
   dl::Rng rng(1);
   dl::Mlp net({4, 1, layers, neurons}, dl::Initialisation::glorot_uniform, rng);
+  // Ten epochs per iteration: a training run allocates its buffers once and then runs up to 1000
+  // epochs, so the set-up is not part of an epoch. "Time" is per ten epochs; "epoch" per epoch.
+  constexpr int kEpochs = 10;
   dl::TrainingOptions options;
-  options.max_epochs = 1;
+  options.max_epochs = kEpochs;
   const Eigen::MatrixXf none(4, 0), none_y(1, 0);
   for (auto _ : state) {
     const auto history = dl::train_network(net, x, y, none, none_y, options, rng);
     benchmark::DoNotOptimize(history.training_mae.data());
   }
-  state.SetLabel("800 tuples, batch 32, one epoch");
+  state.counters["epoch_s"] = benchmark::Counter(kEpochs, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel("800 tuples, batch 32, 10 epochs per iteration");
 }
 BENCHMARK(BM_MlpEpoch)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMillisecond);
 
@@ -65,6 +71,22 @@ void BM_MlpBatch200(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MlpBatch200)->Unit(benchmark::kMicrosecond);
+
+void BM_MlpSingleSampleHalf(benchmark::State& state) {
+  dl::Rng rng(1);
+  const dl::Mlp net({4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))},
+                    dl::Initialisation::glorot_uniform, rng);
+  const dl::HalfPrecisionMlp half(net);
+  dl::MlpWorkspace ws;
+  Eigen::VectorXf x = Eigen::VectorXf::Constant(4, 0.3F), y(1);
+  for (auto _ : state) {
+    half.forward(x, y, ws);
+    benchmark::DoNotOptimize(y.data());
+    x(0) = y(0) * 1e-9F + 0.3F;  // a data dependence so the call is not hoisted
+  }
+  state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) + " KiB), float32 math");
+}
+BENCHMARK(BM_MlpSingleSampleHalf)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
 
 dl::Dataset kernel_data(Eigen::Index n) {
   Eigen::MatrixXf x, y;

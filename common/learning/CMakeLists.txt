@@ -1,11 +1,12 @@
 # datethin::learning — MLP, kernel regression, PCA/LLE, metrics, model files. Pure C++ on Eigen.
-option(DATETHIN_LEARNING_AVX2 "Build the learning library with AVX2/FMA (allowed by issue 5; not the bunch library)" ON)
+option(DATETHIN_LEARNING_AVX2 "Build the learning library with AVX2/FMA/F16C (allowed by issue 5; not the bunch library)" ON)
 
 add_library(datethin_learning
   src/random.cpp
   src/dataset.cpp
   src/normalization.cpp
   src/mlp.cpp
+  src/half_mlp.cpp
   src/grid_search.cpp
   src/kernel_regression.cpp
   src/metrics.cpp
@@ -19,8 +20,7 @@ target_include_directories(datethin_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(datethin_learning
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads datethin::warnings)
-target_include_directories(datethin_learning SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  PRIVATE Threads::Threads datethin::warnings)
 if(DATETHIN_LEARNING_AVX2)
   # PUBLIC on purpose: Eigen is header-only and its configuration must be the same in every
   # translation unit of a program. Built with AVX, Eigen aligns its heap blocks to 32 bytes with its
@@ -30,6 +30,6 @@ if(DATETHIN_LEARNING_AVX2)
   # datethin::learning is compiled with the same flags. A program that also links an Eigen-using
   # library built without them (e.g. the bunch library, kept at the baseline ISA for determinism) must
   # not pass Eigen objects between the two, or must configure with -DDATETHIN_LEARNING_AVX2=OFF.
-  target_compile_options(datethin_learning PUBLIC -mavx2 -mfma)
+  target_compile_options(datethin_learning PUBLIC -mavx2 -mfma -mf16c)
 endif()
 set_target_properties(datethin_learning PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,5 +1,7 @@
 #include "datethin/learning/mlp.hpp"
 
+#include "dense_kernels.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -131,20 +133,26 @@ Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
 
 namespace {
 
-/// Everything one training run needs, allocated once: activations per layer, two delta buffers,
-/// the gradient and Adam's moments in the same flat layout as the parameters.
+/// Everything one training run needs, allocated once. The batch is stored "samples down": layer l's
+/// activations are a (padded batch x width) column-major block, so a feature's values over the batch
+/// are contiguous. With that layout the forward product (A W^T) and the delta product (D W) both
+/// read the weights in their stored (out x in, column-major) order, and only the small delta block
+/// is transposed for the weight gradient (D^T A). The batch is padded to a multiple of 8 with zero
+/// deltas, so a short last batch runs the same kernels and the padding contributes nothing.
 class Trainer {
  public:
   Trainer(Mlp& network, const TrainingOptions& options)
       : net_(network), options_(options), sizes_(network.architecture().layer_sizes()) {
     batch_ = options.batch_size;
-    const auto batch = static_cast<std::size_t>(batch_);
+    padded_ = (batch_ + 7) / 8 * 8;
+    const auto rows = static_cast<std::size_t>(padded_);
     activations_.reserve(sizes_.size());
-    for (const int s : sizes_) activations_.emplace_back(static_cast<std::size_t>(s) * batch);
+    for (const int s : sizes_) activations_.emplace_back(static_cast<std::size_t>(s) * rows, 0.0F);
     widest_ = *std::max_element(sizes_.begin(), sizes_.end());
-    delta_a_.assign(static_cast<std::size_t>(widest_) * batch, 0.0F);
-    delta_b_.assign(static_cast<std::size_t>(widest_) * batch, 0.0F);
-    target_.assign(static_cast<std::size_t>(sizes_.back()) * batch, 0.0F);
+    delta_a_.assign(static_cast<std::size_t>(widest_) * rows, 0.0F);
+    delta_b_.assign(static_cast<std::size_t>(widest_) * rows, 0.0F);
+    delta_t_.assign(static_cast<std::size_t>(widest_) * rows, 0.0F);
+    target_.assign(static_cast<std::size_t>(sizes_.back()) * rows, 0.0F);
     const std::size_t n = network.parameters().size();
     gradient_.assign(n, 0.0F);
     first_moment_.assign(n, 0.0F);
@@ -152,54 +160,121 @@ class Trainer {
     for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) offsets_.push_back(network.weight_offset(l));
   }
 
-  /// Forward pass over the first `count` columns of activations_[0]; returns the sum of |error|.
+  /// Puts sample `x -> y` into batch row j.
+  void set_sample(Eigen::Index j, const Eigen::Ref<const Eigen::VectorXf>& x, const Eigen::Ref<const Eigen::VectorXf>& y) {
+    float* in = activations_.front().data();
+    for (Eigen::Index i = 0; i < x.size(); ++i) in[j + i * padded_] = x(i);
+    for (Eigen::Index o = 0; o < y.size(); ++o) target_[static_cast<std::size_t>(j + o * padded_)] = y(o);
+  }
+
+  /// Zeroes the input rows from `count` on (their deltas are zero; this keeps them finite).
+  void clear_rows_from(Eigen::Index count) {
+    float* in = activations_.front().data();
+    for (Eigen::Index i = 0; i < sizes_.front(); ++i)
+      for (Eigen::Index j = count; j < padded_; ++j) in[j + i * padded_] = 0.0F;
+  }
+
+  /// Forward pass of the batch; returns the sum of |error| over the first `count` rows.
   float forward(Eigen::Index count) {
     const std::size_t layers = sizes_.size() - 1;
     const float* params = net_.parameters().data();
+    const int rows = static_cast<int>(padded_);
     for (std::size_t l = 0; l < layers; ++l) {
-      const Eigen::Index n_in = sizes_[l];
-      const Eigen::Index n_out = sizes_[l + 1];
-      const ConstMatrixMap w(params + offsets_[l], n_out, n_in);
-      const ConstVectorMap b(params + offsets_[l] + static_cast<std::size_t>(n_out * n_in), n_out);
-      MatrixMap out(activations_[l + 1].data(), n_out, count);
-      out.noalias() = w * activation(l, count);
-      out.colwise() += b;
-      if (l + 1 < layers) out = out.cwiseMax(0.0F);
+      const int n_in = sizes_[l];
+      const int n_out = sizes_[l + 1];
+      kernels::Product p;
+      p.M = rows;
+      p.N = n_out;
+      p.K = n_in;
+      p.A = activations_[l].data();
+      p.lda = rows;
+      p.B = params + offsets_[l];  // W(o, i) at o + i * n_out: k = i, n = o
+      p.b_k = n_out;
+      p.b_n = 1;
+      p.C = activations_[l + 1].data();
+      p.ldc = rows;
+      p.init = params + offsets_[l] + static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in);
+      if (l + 1 < layers) {
+        kernels::multiply<kernels::Epilogue::relu>(p);
+      } else {
+        kernels::multiply<kernels::Epilogue::store>(p);
+      }
     }
-    return (activation(layers, count) - target().leftCols(count)).cwiseAbs().sum();
+    const float* out = activations_.back().data();
+    float sum = 0.0F;
+    for (Eigen::Index o = 0; o < sizes_.back(); ++o)
+      for (Eigen::Index j = 0; j < count; ++j) sum += std::abs(out[j + o * padded_] - target_[static_cast<std::size_t>(j + o * padded_)]);
+    return sum;
   }
 
-  /// Backward pass for the batch in the first `count` columns, then one Adam step.
+  /// Backward pass for the batch in the first `count` rows, then one Adam step.
   void backward_and_step(Eigen::Index count) {
     const std::size_t layers = sizes_.size() - 1;
     const float* params = net_.parameters().data();
-    const Eigen::Index n_outputs = sizes_.back();
-    // d(mean |e|)/d y_hat = sign(e) / (batch * outputs); sign(0) = 0.
+    const int n_outputs = sizes_.back();
+    const int rows = static_cast<int>(padded_);
+    // d(mean |e|)/d y_hat = sign(e) / (batch * outputs); sign(0) = 0; padding rows get 0.
     const float inv = 1.0F / static_cast<float>(count * n_outputs);
-    // Deltas are stored packed (rows x count, leading dimension = rows) so every layer's block
-    // starts at the buffer's aligned beginning.
     float* delta = delta_a_.data();
     float* next = delta_b_.data();
     {
-      const auto e = (activation(layers, count) - target().leftCols(count)).array();
-      MatrixMap(delta, n_outputs, count) = ((e > 0.0F).cast<float>() - (e < 0.0F).cast<float>()) * inv;
+      const float* out = activations_.back().data();
+      for (Eigen::Index o = 0; o < n_outputs; ++o) {
+        for (Eigen::Index j = 0; j < padded_; ++j) {
+          const std::size_t at = static_cast<std::size_t>(j + o * padded_);
+          const float e = out[at] - target_[at];
+          delta[at] = j < count ? (e > 0.0F ? inv : e < 0.0F ? -inv : 0.0F) : 0.0F;
+        }
+      }
     }
     for (std::size_t l = layers; l-- > 0;) {
-      const Eigen::Index n_in = sizes_[l];
-      const Eigen::Index n_out = sizes_[l + 1];
+      const int n_in = sizes_[l];
+      const int n_out = sizes_[l + 1];
       const std::size_t off = offsets_[l];
-      const ConstMatrixMap d(delta, n_out, count);
-      const auto a_in = activation(l, count);
-      MatrixMap gw(gradient_.data() + off, n_out, n_in);
-      VectorMap gb(gradient_.data() + off + static_cast<std::size_t>(n_out * n_in), n_out);
-      gw.noalias() = d * a_in.transpose();
-      gb = d.rowwise().sum();
+      const float* a_in = activations_[l].data();
+      float* gw = gradient_.data() + off;
+      float* gb = gw + static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in);
+      // The delta block transposed to (out x batch): the weight gradient's left operand, and the
+      // bias gradient (row sums) becomes a vector sum over the batch columns.
+      float* dt = delta_t_.data();
+      kernels::transpose(delta, rows, n_out, dt);
+      std::fill(gb, gb + n_out, 0.0F);
+      for (int j = 0; j < rows; ++j) {
+        const float* col = dt + static_cast<std::ptrdiff_t>(j) * n_out;
+        for (int o = 0; o < n_out; ++o) gb[o] += col[o];
+      }
+      if (kernels::supports_rows(n_out)) {
+        // gW(o, i) = sum_j D(j, o) A(j, i).
+        kernels::Product p;
+        p.M = n_out;
+        p.N = n_in;
+        p.K = rows;
+        p.A = dt;
+        p.lda = n_out;
+        p.B = a_in;  // A(j, i) at j + i * rows: k = j, n = i
+        p.b_k = 1;
+        p.b_n = rows;
+        p.C = gw;
+        p.ldc = n_out;
+        kernels::multiply<kernels::Epilogue::store>(p);
+      } else {
+        MatrixMap(gw, n_out, n_in).noalias() = ConstMatrixMap(delta, rows, n_out).transpose() * ConstMatrixMap(a_in, rows, n_in);
+      }
       if (l > 0) {
-        const ConstMatrixMap w(params + off, n_out, n_in);
-        MatrixMap dn(next, n_in, count);
-        dn.noalias() = w.transpose() * d;
-        // ReLU derivative: pass where the activation was positive.
-        dn = (a_in.array() > 0.0F).select(dn, 0.0F);
+        // dA(j, i) = sum_o D(j, o) W(o, i), passed where the activation was positive (ReLU).
+        kernels::Product p;
+        p.M = rows;
+        p.N = n_in;
+        p.K = n_out;
+        p.A = delta;
+        p.lda = rows;
+        p.B = params + off;  // W(o, i) at o + i * n_out: k = o, n = i
+        p.b_k = 1;
+        p.b_n = n_out;
+        p.C = next;
+        p.ldc = rows;
+        p.mask = a_in;
+        kernels::multiply<kernels::Epilogue::mask_pos>(p);
         std::swap(delta, next);
       }
     }
@@ -225,22 +300,16 @@ class Trainer {
     w.array() -= lr * (m.array() * c1) / ((v.array() * c2).sqrt() + eps);
   }
 
-  /// Full-batch views (batch columns, leading dimension = layer size).
-  MatrixMap input() { return {activations_.front().data(), sizes_.front(), batch_}; }
-  MatrixMap target() { return {target_.data(), sizes_.back(), batch_}; }
-
  private:
-  /// Layer l's activations for the first `count` samples.
-  MatrixMap activation(std::size_t l, Eigen::Index count) { return {activations_[l].data(), sizes_[l], count}; }
-
   Mlp& net_;
   TrainingOptions options_;
   std::vector<int> sizes_;
   std::vector<std::size_t> offsets_;
   Eigen::Index batch_ = 0;
+  Eigen::Index padded_ = 0;  ///< batch rounded up to a multiple of 8
   int widest_ = 0;
   std::vector<AlignedFloats> activations_;
-  AlignedFloats delta_a_, delta_b_, target_;
+  AlignedFloats delta_a_, delta_b_, delta_t_, target_;
   AlignedFloats gradient_, first_moment_, second_moment_;
   long step_ = 0;
 };
@@ -281,9 +350,9 @@ TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, cons
       const Eigen::Index count = std::min(batch, n - first);
       for (Eigen::Index j = 0; j < count; ++j) {
         const Eigen::Index src = order[static_cast<std::size_t>(first + j)];
-        trainer.input().col(j) = train_x.col(src);
-        trainer.target().col(j) = train_y.col(src);
+        trainer.set_sample(j, train_x.col(src), train_y.col(src));
       }
+      trainer.clear_rows_from(count);
       error_sum += trainer.forward(count);
       trainer.backward_and_step(count);
     }
@@ -296,8 +365,8 @@ TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, cons
       float sum = 0.0F;
       for (Eigen::Index first = 0; first < n_val; first += batch) {
         const Eigen::Index count = std::min(batch, n_val - first);
-        trainer.input().leftCols(count) = validation_x.middleCols(first, count);
-        trainer.target().leftCols(count) = validation_y.middleCols(first, count);
+        for (Eigen::Index j = 0; j < count; ++j) trainer.set_sample(j, validation_x.col(first + j), validation_y.col(first + j));
+        trainer.clear_rows_from(count);
         sum += trainer.forward(count);
       }
       validation_mae = sum / (static_cast<float>(n_val) * outputs);

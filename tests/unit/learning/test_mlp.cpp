@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "datethin/learning/grid_search.hpp"
+#include "datethin/learning/half_mlp.hpp"
 #include "datethin/learning/metrics.hpp"
 #include "datethin/learning/mlp.hpp"
 #include "test_support.hpp"
@@ -176,4 +178,143 @@ TEST(LearningGridSearch, ResultDoesNotDependOnThreadCountAndReportsEveryConfigur
   }
   EXPECT_EQ(one.best.model.network.parameters(), two.best.model.network.parameters());
   for (const auto& r : one.results) EXPECT_GE(r.history.best_validation_mae, one.results[one.best_index].history.best_validation_mae);
+}
+
+namespace {
+
+/// Two Adam steps of full-batch training computed from scratch in double with plain Eigen: the
+/// reference for the blocked float32 training kernels (layouts, padding, transposes).
+std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::MatrixXf& x, const Eigen::MatrixXf& y,
+                                        const dl::TrainingOptions& o) {
+  const auto sizes = start.architecture().layer_sizes();
+  const std::size_t layers = sizes.size() - 1;
+  std::vector<Eigen::MatrixXd> w(layers);
+  std::vector<Eigen::VectorXd> b(layers);
+  for (std::size_t l = 0; l < layers; ++l) {
+    const float* p = start.parameters().data() + start.weight_offset(l);
+    w[l] = Eigen::Map<const Eigen::MatrixXf>(p, sizes[l + 1], sizes[l]).cast<double>();
+    b[l] = Eigen::Map<const Eigen::VectorXf>(p + sizes[l + 1] * sizes[l], sizes[l + 1]).cast<double>();
+  }
+  std::vector<Eigen::MatrixXd> mw(layers), vw(layers);
+  std::vector<Eigen::VectorXd> mb(layers), vb(layers);
+  for (std::size_t l = 0; l < layers; ++l) {
+    mw[l] = vw[l] = Eigen::MatrixXd::Zero(w[l].rows(), w[l].cols());
+    mb[l] = vb[l] = Eigen::VectorXd::Zero(b[l].size());
+  }
+  const double n = static_cast<double>(x.cols()) * static_cast<double>(y.rows());
+  for (int step = 1; step <= 2; ++step) {
+    std::vector<Eigen::MatrixXd> a{x.cast<double>()};
+    for (std::size_t l = 0; l < layers; ++l) {
+      Eigen::MatrixXd z = (w[l] * a.back()).colwise() + b[l];
+      if (l + 1 < layers) z = z.cwiseMax(0.0);
+      a.push_back(z);
+    }
+    Eigen::MatrixXd d = (a.back() - y.cast<double>()).unaryExpr([&](double e) { return (e > 0 ? 1.0 : e < 0 ? -1.0 : 0.0) / n; });
+    const double c1 = 1.0 / (1.0 - std::pow(double(o.adam_beta1), step));
+    const double c2 = 1.0 / (1.0 - std::pow(double(o.adam_beta2), step));
+    auto adam = [&](auto& param, auto& m, auto& v, const auto& g) {
+      m = double(o.adam_beta1) * m + (1.0 - double(o.adam_beta1)) * g;
+      v = double(o.adam_beta2) * v + (1.0 - double(o.adam_beta2)) * g.cwiseAbs2();
+      param.array() -= double(o.learning_rate) * (m.array() * c1) / ((v.array() * c2).sqrt() + double(o.adam_epsilon));
+    };
+    for (std::size_t l = layers; l-- > 0;) {
+      const Eigen::MatrixXd gw = d * a[l].transpose();
+      const Eigen::VectorXd gb = d.rowwise().sum();
+      if (l > 0) d = ((w[l].transpose() * d).array() * (a[l].array() > 0.0).cast<double>()).matrix();
+      adam(w[l], mw[l], vw[l], gw);
+      adam(b[l], mb[l], vb[l], gb);
+    }
+  }
+  std::vector<double> flat;
+  for (std::size_t l = 0; l < layers; ++l) {
+    for (Eigen::Index i = 0; i < w[l].size(); ++i) flat.push_back(w[l].data()[i]);
+    for (Eigen::Index i = 0; i < b[l].size(); ++i) flat.push_back(b[l](i));
+  }
+  return flat;
+}
+
+}  // namespace
+
+TEST(LearningMlp, TrainingStepsMatchAPlainDoublePrecisionReference) {
+  // (neurons, samples = batch): 16 wide with a batch padded from 13 to 16, 32 wide with a full
+  // batch of 32, 10 wide (weight gradient through the generic path), 3 outputs.
+  struct Case { int inputs, outputs, layers, neurons, samples; };
+  for (const Case c : {Case{3, 1, 2, 16, 13}, Case{4, 1, 3, 32, 32}, Case{2, 3, 2, 10, 7}, Case{4, 2, 2, 24, 40}}) {
+    SCOPED_TRACE(::testing::Message() << c.layers << "x" << c.neurons << ", " << c.samples << " samples");
+    dl::Rng rng(8);
+    dl::Mlp net({c.inputs, c.outputs, c.layers, c.neurons}, dl::Initialisation::he_uniform, rng);
+    // Non-zero biases, so their gradient path is exercised from the first step.
+    for (std::size_t l = 0; l <= static_cast<std::size_t>(c.layers); ++l) {
+      const int out = l < static_cast<std::size_t>(c.layers) ? c.neurons : c.outputs;
+      const int in = l == 0 ? c.inputs : c.neurons;
+      float* bias = net.mutable_parameters().data() + net.weight_offset(l) + out * in;
+      for (int o = 0; o < out; ++o) bias[o] = rng.uniform_float(-0.1F, 0.1F);
+    }
+    const Eigen::MatrixXf x = Eigen::MatrixXf::NullaryExpr(c.inputs, c.samples, [&]() { return rng.uniform_float(); });
+    const Eigen::MatrixXf y = Eigen::MatrixXf::NullaryExpr(c.outputs, c.samples, [&]() { return rng.uniform_float(); });
+    dl::TrainingOptions o;
+    o.batch_size = c.samples;  // one full batch per epoch: the visiting order does not matter
+    o.max_epochs = 2;
+    o.learning_rate = 0.01F;
+    const auto expected = reference_two_steps(net, x, y, o);
+    dl::Rng train_rng(1);
+    (void)dl::train_network(net, x, y, Eigen::MatrixXf(c.inputs, 0), Eigen::MatrixXf(c.outputs, 0), o, train_rng);
+    ASSERT_EQ(net.parameters().size(), expected.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < expected.size(); ++i) worst = std::max(worst, std::abs(double(net.parameters()[i]) - expected[i]));
+    EXPECT_LT(worst, 2e-5) << "largest parameter difference to the reference";
+  }
+}
+
+TEST(LearningHalfPrecisionMlp, PredictsLikeTheFloat32NetworkAndKeepsTheTestError) {
+  // A trained 4 -> 1 network (thinning-shaped) and the thesis' 21 x 128 at initialisation.
+  dl::Rng data_rng(12);
+  auto make = [&](Eigen::Index n) {
+    dl::Dataset d{{"a", "b", "c", "d"}, {"y"}, Eigen::MatrixXf(n, 4), Eigen::MatrixXf(n, 1)};
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index k = 0; k < 4; ++k) d.inputs(i, k) = data_rng.uniform_float();
+      d.outputs(i, 0) = 20.0F + 5.0F * std::sin(3.0F * d.inputs(i, 0)) * d.inputs(i, 1) + 3.0F * d.inputs(i, 2) * d.inputs(i, 3);
+    }
+    return d;
+  };
+  const dl::Dataset train = make(400), test = make(200);
+  auto options = fast_options();
+  options.max_epochs = 120;
+  const auto trained = dl::train_mlp(train, {5, 64, 0.002F}, options, 3);
+  dl::Rng rng(2);
+  const dl::Mlp deep({4, 1, 21, 128}, dl::Initialisation::glorot_uniform, rng);
+  for (const dl::Mlp* net : {&trained.model.network, &deep}) {
+    const dl::HalfPrecisionMlp half(*net);
+    EXPECT_EQ(half.architecture(), net->architecture());
+    dl::MlpWorkspace ws;
+    Eigen::VectorXf y32(1), y16(1);
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < test.size(); ++i) {
+      const Eigen::VectorXf xn = trained.model.input_scaler.transform(test.inputs.row(i)).transpose();
+      net->forward(xn, y32, ws);
+      half.forward(xn, y16, ws);
+      worst = std::max(worst, double(std::abs(y16(0) - y32(0))));
+    }
+    // Normalised output units (the training range is [0, 1]): float16 weights move it by < 0.1 %.
+    EXPECT_LT(worst, 1e-3);
+  }
+  // The test error (MSAE) is the same to 0.01 percentage points.
+  const dl::HalfPrecisionMlp half(trained.model.network);
+  dl::MlpWorkspace ws;
+  Eigen::MatrixXf predicted(test.size(), 1);
+  for (Eigen::Index i = 0; i < test.size(); ++i) {
+    const Eigen::VectorXf xn = trained.model.input_scaler.transform(test.inputs.row(i)).transpose();
+    Eigen::VectorXf yn(1);
+    half.forward(xn, yn, ws);
+    predicted.row(i) = trained.model.output_scaler.inverse_transform(yn.transpose());
+  }
+  const Eigen::RowVectorXf mean = train.outputs.colwise().mean();
+  const auto full = dl::evaluate(test.outputs, trained.model.predict(test.inputs), mean, {"y"}, {"cm"});
+  const auto reduced = dl::evaluate(test.outputs, predicted, mean, {"y"}, {"cm"});
+  EXPECT_LT(full.outputs[0].model, 0.3 * full.outputs[0].trivial);  // the network did learn
+  EXPECT_NEAR(reduced.outputs[0].model, full.outputs[0].model, 1e-4);
+  // A weight outside float16's range is refused, not turned into infinity.
+  dl::Mlp huge = trained.model.network;
+  huge.mutable_parameters()[0] = 1e6F;
+  EXPECT_THROW(dl::HalfPrecisionMlp{huge}, std::invalid_argument);
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Multilayer perceptron: ReLU hidden layers, linear output, MAE loss, Adam, mini-batches, early stopping.
-// Hand-written forward/backward on Eigen in float32; all buffers are allocated once per training run.
+// Hand-written forward/backward in float32 (blocked AVX2/FMA products, src/dense_kernels.hpp); all
+// buffers are allocated once per training run.
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>

@@ -1,0 +1,171 @@
+#pragma once
+// Small dense products for MLP training, hand-blocked for AVX2/FMA (private to the library).
+//
+//   C(m, n) = init(n) + sum_k A(m, k) * B(k, n)      m < M, n < N, k < K
+//
+// A is column-major with leading dimension lda (a column's M floats are contiguous: they are loaded
+// as vectors); B is read one element at a time (broadcast) at B[k * b_k + n * b_n], so any layout
+// of B works, transposed included; C is column-major with leading dimension ldc. M must be a
+// multiple of 8 (the callers pad the batch). The register tile is 32 x 3 (12 accumulators), with
+// 16 x 6 and 8 x 12 tiles for M remainders, so every FMA has an independent accumulator in flight.
+// The summation order is fixed (k ascending per element), so results do not depend on the
+// buffers' addresses.
+#include <algorithm>
+#include <cstddef>
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define DATETHIN_LEARNING_KERNELS 1
+#else
+#define DATETHIN_LEARNING_KERNELS 0
+#endif
+
+namespace datethin::learning::kernels {
+
+enum class Epilogue {
+  store,     ///< C = acc
+  relu,      ///< C = max(acc, 0)
+  mask_pos,  ///< C = mask(m, n) > 0 ? acc : 0 (ReLU derivative; mask has C's layout)
+};
+
+struct Product {
+  int M = 0, N = 0, K = 0;
+  const float* A = nullptr;
+  int lda = 0;
+  const float* B = nullptr;
+  int b_k = 0, b_n = 0;
+  float* C = nullptr;
+  int ldc = 0;
+  const float* init = nullptr;  ///< per column n (e.g. the bias), or null for zero
+  const float* mask = nullptr;  ///< for Epilogue::mask_pos
+};
+
+#if DATETHIN_LEARNING_KERNELS
+
+template <int MV, int NR, Epilogue E>
+inline void tile(const Product& p, int m0, int n0) {
+  __m256 acc[MV][NR];
+#pragma GCC unroll 12
+  for (int n = 0; n < NR; ++n) {
+    const __m256 start = p.init != nullptr ? _mm256_broadcast_ss(p.init + n0 + n) : _mm256_setzero_ps();
+#pragma GCC unroll 4
+    for (int v = 0; v < MV; ++v) acc[v][n] = start;
+  }
+  const float* a = p.A + m0;
+  const float* b = p.B + static_cast<std::ptrdiff_t>(n0) * p.b_n;
+  for (int k = 0; k < p.K; ++k) {
+    __m256 av[MV];
+#pragma GCC unroll 4
+    for (int v = 0; v < MV; ++v) av[v] = _mm256_loadu_ps(a + 8 * v);
+#pragma GCC unroll 12
+    for (int n = 0; n < NR; ++n) {
+      const __m256 bn = _mm256_broadcast_ss(b + static_cast<std::ptrdiff_t>(n) * p.b_n);
+#pragma GCC unroll 4
+      for (int v = 0; v < MV; ++v) acc[v][n] = _mm256_fmadd_ps(av[v], bn, acc[v][n]);
+    }
+    a += p.lda;
+    b += p.b_k;
+  }
+#pragma GCC unroll 12
+  for (int n = 0; n < NR; ++n) {
+    float* c = p.C + static_cast<std::ptrdiff_t>(n0 + n) * p.ldc + m0;
+#pragma GCC unroll 4
+    for (int v = 0; v < MV; ++v) {
+      __m256 r = acc[v][n];
+      if constexpr (E == Epilogue::relu) r = _mm256_max_ps(r, _mm256_setzero_ps());
+      if constexpr (E == Epilogue::mask_pos) {
+        const __m256 m = _mm256_loadu_ps(p.mask + static_cast<std::ptrdiff_t>(n0 + n) * p.ldc + m0 + 8 * v);
+        r = _mm256_and_ps(r, _mm256_cmp_ps(m, _mm256_setzero_ps(), _CMP_GT_OQ));
+      }
+      _mm256_storeu_ps(c + 8 * v, r);
+    }
+  }
+}
+
+/// Columns [n0, N) in tiles of NR, the remainder in one narrower tile.
+template <int MV, int NR, Epilogue E>
+inline void row_block(const Product& p, int m0) {
+  int n = 0;
+  for (; n + NR <= p.N; n += NR) tile<MV, NR, E>(p, m0, n);
+  const int rest = p.N - n;
+  if constexpr (NR > 1) {
+    if (rest > 0) {
+      // A narrower tile for the last columns (rest < NR).
+      switch (rest) {
+        case 1: tile<MV, 1, E>(p, m0, n); break;
+        case 2: if constexpr (NR > 2) tile<MV, 2, E>(p, m0, n); break;
+        case 3: if constexpr (NR > 3) tile<MV, 3, E>(p, m0, n); break;
+        case 4: if constexpr (NR > 4) tile<MV, 4, E>(p, m0, n); break;
+        case 5: if constexpr (NR > 5) tile<MV, 5, E>(p, m0, n); break;
+        default:
+          for (; n < p.N; ++n) tile<MV, 1, E>(p, m0, n);
+          break;
+      }
+    }
+  }
+}
+
+template <Epilogue E>
+inline void multiply(const Product& p) {
+  int m = 0;
+  for (; m + 32 <= p.M; m += 32) row_block<4, 3, E>(p, m);
+  if (m + 16 <= p.M) {
+    row_block<2, 6, E>(p, m);
+    m += 16;
+  }
+  if (m + 8 <= p.M) row_block<1, 12, E>(p, m);
+}
+
+#else  // portable fallback, same summation order
+
+template <Epilogue E>
+inline void multiply(const Product& p) {
+  for (int n = 0; n < p.N; ++n) {
+    for (int m = 0; m < p.M; ++m) {
+      float acc = p.init != nullptr ? p.init[n] : 0.0F;
+      for (int k = 0; k < p.K; ++k) acc += p.A[m + static_cast<std::ptrdiff_t>(k) * p.lda] * p.B[static_cast<std::ptrdiff_t>(k) * p.b_k + static_cast<std::ptrdiff_t>(n) * p.b_n];
+      if constexpr (E == Epilogue::relu) acc = std::max(acc, 0.0F);
+      if constexpr (E == Epilogue::mask_pos) acc = p.mask[m + static_cast<std::ptrdiff_t>(n) * p.ldc] > 0.0F ? acc : 0.0F;
+      p.C[m + static_cast<std::ptrdiff_t>(n) * p.ldc] = acc;
+    }
+  }
+}
+
+#endif
+
+/// out (cols x rows, column-major) = in (rows x cols, column-major) transposed.
+inline void transpose(const float* in, int rows, int cols, float* out) {
+  int r = 0;
+#if DATETHIN_LEARNING_KERNELS
+  for (; r + 8 <= rows; r += 8) {
+    int c = 0;
+    for (; c + 8 <= cols; c += 8) {
+      // 8 x 8 block: load 8 input columns (8 rows each), shuffle, store 8 output columns.
+      __m256 v[8];
+      for (int k = 0; k < 8; ++k) v[k] = _mm256_loadu_ps(in + r + static_cast<std::ptrdiff_t>(c + k) * rows);
+      const __m256 t0 = _mm256_unpacklo_ps(v[0], v[1]), t1 = _mm256_unpackhi_ps(v[0], v[1]);
+      const __m256 t2 = _mm256_unpacklo_ps(v[2], v[3]), t3 = _mm256_unpackhi_ps(v[2], v[3]);
+      const __m256 t4 = _mm256_unpacklo_ps(v[4], v[5]), t5 = _mm256_unpackhi_ps(v[4], v[5]);
+      const __m256 t6 = _mm256_unpacklo_ps(v[6], v[7]), t7 = _mm256_unpackhi_ps(v[6], v[7]);
+      const __m256 s0 = _mm256_shuffle_ps(t0, t2, 0x44), s1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+      const __m256 s2 = _mm256_shuffle_ps(t1, t3, 0x44), s3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+      const __m256 s4 = _mm256_shuffle_ps(t4, t6, 0x44), s5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+      const __m256 s6 = _mm256_shuffle_ps(t5, t7, 0x44), s7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+      const __m256 o[8] = {_mm256_permute2f128_ps(s0, s4, 0x20), _mm256_permute2f128_ps(s1, s5, 0x20),
+                           _mm256_permute2f128_ps(s2, s6, 0x20), _mm256_permute2f128_ps(s3, s7, 0x20),
+                           _mm256_permute2f128_ps(s0, s4, 0x31), _mm256_permute2f128_ps(s1, s5, 0x31),
+                           _mm256_permute2f128_ps(s2, s6, 0x31), _mm256_permute2f128_ps(s3, s7, 0x31)};
+      for (int k = 0; k < 8; ++k) _mm256_storeu_ps(out + c + static_cast<std::ptrdiff_t>(r + k) * cols, o[k]);
+    }
+    for (; c < cols; ++c)
+      for (int k = 0; k < 8; ++k) out[c + static_cast<std::ptrdiff_t>(r + k) * cols] = in[r + k + static_cast<std::ptrdiff_t>(c) * rows];
+  }
+#endif
+  for (; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) out[c + static_cast<std::ptrdiff_t>(r) * cols] = in[r + static_cast<std::ptrdiff_t>(c) * rows];
+}
+
+/// True when `multiply` covers M completely.
+inline bool supports_rows(int M) { return M > 0 && M % 8 == 0; }
+
+}  // namespace datethin::learning::kernels

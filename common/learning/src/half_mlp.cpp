@@ -1,0 +1,135 @@
+#include "datethin/learning/half_mlp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#if defined(__AVX2__) && defined(__FMA__) && defined(__F16C__)
+#include <immintrin.h>
+#define DATETHIN_HALF_SIMD 1
+#else
+#define DATETHIN_HALF_SIMD 0
+#endif
+
+namespace datethin::learning {
+namespace {
+
+std::uint16_t to_half(float v) {
+#if DATETHIN_HALF_SIMD
+  return static_cast<std::uint16_t>(_cvtss_sh(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+#else
+  const _Float16 h = static_cast<_Float16>(v);
+  std::uint16_t bits = 0;
+  std::memcpy(&bits, &h, sizeof bits);
+  return bits;
+#endif
+}
+
+#if !DATETHIN_HALF_SIMD
+float from_half(std::uint16_t bits) {
+  _Float16 h;
+  std::memcpy(&h, &bits, sizeof bits);
+  return static_cast<float>(h);
+}
+#endif
+
+#if DATETHIN_HALF_SIMD
+/// y[0 .. 8V) = b + W x for one block of 8V rows (column-major, leading dimension ld), optional ReLU.
+template <int V>
+inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x, int inputs, float* y, bool relu) {
+  __m256 acc[V];
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v) acc[v] = _mm256_load_ps(b + 8 * v);
+  for (int i = 0; i < inputs; ++i) {
+    const __m256 xi = _mm256_broadcast_ss(x + i);
+    const std::uint16_t* col = w + static_cast<std::size_t>(i) * ld;
+#pragma GCC unroll 8
+    for (int v = 0; v < V; ++v) {
+      const __m256 wv = _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(col + 8 * v)));
+      acc[v] = _mm256_fmadd_ps(wv, xi, acc[v]);
+    }
+  }
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v) _mm256_store_ps(y + 8 * v, relu ? _mm256_max_ps(acc[v], _mm256_setzero_ps()) : acc[v]);
+}
+#endif
+
+}  // namespace
+
+HalfPrecisionMlp::HalfPrecisionMlp(const Mlp& network) : architecture_(network.architecture()) {
+  const auto sizes = architecture_.layer_sizes();
+  std::size_t weights = 0, biases = 0;
+  for (std::size_t l = 1; l < sizes.size(); ++l) {
+    Layer layer;
+    layer.inputs = sizes[l - 1];
+    layer.outputs = sizes[l];
+    layer.padded_outputs = (sizes[l] + 7) / 8 * 8;
+    layer.weights = weights;
+    layer.bias = biases;
+    // Column starts stay 16-byte aligned: padded_outputs is a multiple of 8 halves.
+    weights += static_cast<std::size_t>(layer.padded_outputs) * static_cast<std::size_t>(layer.inputs);
+    biases += static_cast<std::size_t>(layer.padded_outputs);
+    layers_.push_back(layer);
+  }
+  half_weights_.assign(weights, 0);
+  biases_.assign(biases, 0.0F);
+  const auto& p = network.parameters();
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& layer = layers_[l];
+    const float* w = p.data() + network.weight_offset(l);
+    for (int i = 0; i < layer.inputs; ++i) {
+      for (int o = 0; o < layer.outputs; ++o) {
+        const float v = w[static_cast<std::size_t>(o) + static_cast<std::size_t>(i) * static_cast<std::size_t>(layer.outputs)];
+        if (!(std::abs(v) <= 65504.0F))
+          throw std::invalid_argument("HalfPrecisionMlp: weight " + std::to_string(v) + " of layer " + std::to_string(l) +
+                                      " is outside the float16 range");
+        half_weights_[layer.weights + static_cast<std::size_t>(o) +
+                      static_cast<std::size_t>(i) * static_cast<std::size_t>(layer.padded_outputs)] = to_half(v);
+      }
+    }
+    const float* b = w + static_cast<std::size_t>(layer.outputs) * static_cast<std::size_t>(layer.inputs);
+    std::copy(b, b + layer.outputs, biases_.begin() + static_cast<std::ptrdiff_t>(layer.bias));
+  }
+}
+
+std::size_t HalfPrecisionMlp::weight_bytes() const noexcept {
+  return half_weights_.size() * sizeof(std::uint16_t) + biases_.size() * sizeof(float);
+}
+
+void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const {
+  if (layers_.empty()) throw std::logic_error("HalfPrecisionMlp::forward: no network");
+  if (x.size() != architecture_.inputs || y.size() != architecture_.outputs)
+    throw std::invalid_argument("HalfPrecisionMlp::forward: input or output size mismatch");
+  std::size_t width = static_cast<std::size_t>(architecture_.inputs);
+  for (const auto& layer : layers_) width = std::max(width, static_cast<std::size_t>(layer.padded_outputs));
+  if (workspace.ping.size() < width) workspace.ping.resize(width);
+  if (workspace.pong.size() < width) workspace.pong.resize(width);
+  float* in = workspace.ping.data();
+  float* out = workspace.pong.data();
+  for (Eigen::Index i = 0; i < x.size(); ++i) in[i] = x(i);
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& layer = layers_[l];
+    const bool relu = l + 1 < layers_.size();
+    const std::uint16_t* w = half_weights_.data() + layer.weights;
+    const float* b = biases_.data() + layer.bias;
+    const auto ld = static_cast<std::size_t>(layer.padded_outputs);
+#if DATETHIN_HALF_SIMD
+    int o = 0;
+    for (; o + 64 <= layer.padded_outputs; o += 64) block<8>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
+    for (; o + 32 <= layer.padded_outputs; o += 32) block<4>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
+    for (; o + 8 <= layer.padded_outputs; o += 8) block<1>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
+#else
+    for (int o = 0; o < layer.padded_outputs; ++o) {
+      float acc = b[o];
+      for (int i = 0; i < layer.inputs; ++i) acc += from_half(w[static_cast<std::size_t>(o) + static_cast<std::size_t>(i) * ld]) * in[i];
+      out[o] = relu ? std::max(acc, 0.0F) : acc;
+    }
+#endif
+    std::swap(in, out);
+  }
+  for (Eigen::Index o = 0; o < y.size(); ++o) y(o) = in[o];
+}
+
+}  // namespace datethin::learning
