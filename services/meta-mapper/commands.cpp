@@ -321,7 +321,7 @@ void Commands::add_to(CLI::App& app, int argc, char** argv) {
   train_cmd_->add_option("--inputs", train_.inputs, "input columns, e.g. FL,LS,WS,AS")->required();
   train_cmd_->add_option("--outputs", train_.outputs, "output columns, e.g. L")->required();
   train_cmd_->add_option("--out", train_.out, "model header to write (NAME.json, weights in NAME.weights.bin)")->required();
-  train_cmd_->add_option("--grid", train_.grid, "grid preset: thinning, throwing or quick (default: the task's)");
+  train_cmd_->add_option("--grid", train_.grid, "grid preset: thinning, thinning-small, throwing or quick (default: the task's)");
   train_cmd_->add_option("--method", train_.method, "mlp, kernel (Nadaraya-Watson) or kernel-ridge");
   train_cmd_->add_option("--task", train_.task, "thinning or throwing (default: thinning when the outputs include L)");
   train_cmd_->add_option("--whorl", train_.whorl, "whorl 1..3 (thinning)");

@@ -22,11 +22,14 @@ std::vector<Hyperparameters> GridSpec::points() const {
 GridSpec grid_preset(std::string_view name) {
   if (name == "throwing") return {"throwing", {3, 5, 7, 8}, {10, 20, 32, 64}, {1e-3F, 5e-4F}};
   if (name == "thinning") return {"thinning", {9, 17, 21, 33}, {16, 32, 64, 128}, {1e-3F, 5e-4F}};
+  // The corner of the thinning grid around the thesis' winner (21 x 128), a quarter of its cost:
+  // for the eight whorl/epoch combinations beyond the thesis' 1st/1st (bench/learning/thinning_experiment.sh).
+  if (name == "thinning-small") return {"thinning-small", {9, 21}, {64, 128}, {1e-3F, 5e-4F}};
   if (name == "quick") return {"quick", {1, 2}, {8, 16}, {1e-2F}};
-  throw std::invalid_argument("unknown grid preset '" + std::string(name) + "' (known: throwing, thinning, quick)");
+  throw std::invalid_argument("unknown grid preset '" + std::string(name) + "' (known: throwing, thinning, thinning-small, quick)");
 }
 
-std::vector<std::string> grid_preset_names() { return {"throwing", "thinning", "quick"}; }
+std::vector<std::string> grid_preset_names() { return {"throwing", "thinning", "thinning-small", "quick"}; }
 
 GridSearchOutcome grid_search(const Dataset& train, const GridSpec& grid, const TrainingOptions& options,
                               std::uint64_t seed, unsigned threads, const GridProgressCallback& on_progress) {

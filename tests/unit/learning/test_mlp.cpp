@@ -154,6 +154,9 @@ TEST(LearningGridSearch, PresetsMatchTheThesisGrids) {
   EXPECT_EQ(thinning.neurons, (std::vector<int>{16, 32, 64, 128}));
   EXPECT_EQ(thinning.learning_rates, (std::vector<float>{1e-3F, 5e-4F}));
   EXPECT_EQ(thinning.points().size(), 32U);
+  const auto small = dl::grid_preset("thinning-small");
+  EXPECT_EQ(small.points().size(), 8U);
+  for (const auto& p : small.points()) EXPECT_NE(std::find(thinning.points().begin(), thinning.points().end(), p), thinning.points().end());
   EXPECT_THROW((void)dl::grid_preset("huge"), std::invalid_argument);
 }
 
