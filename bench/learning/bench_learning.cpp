@@ -46,10 +46,9 @@ void BM_MlpEpoch(benchmark::State& state) {
 }
 BENCHMARK(BM_MlpEpoch)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMillisecond);
 
-void BM_MlpSingleSample(benchmark::State& state) {
-  dl::Rng rng(1);
-  const dl::Mlp net({4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))},
-                    dl::Initialisation::glorot_uniform, rng);
+/// One sample through `net` (Mlp or HalfPrecisionMlp), normalised input, no allocation.
+template <typename Network>
+void time_single_sample(benchmark::State& state, const Network& net) {
   dl::MlpWorkspace ws;
   Eigen::VectorXf x = Eigen::VectorXf::Constant(4, 0.3F), y(1);
   for (auto _ : state) {
@@ -57,6 +56,15 @@ void BM_MlpSingleSample(benchmark::State& state) {
     benchmark::DoNotOptimize(y.data());
     x(0) = y(0) * 1e-9F + 0.3F;  // a data dependence so the call is not hoisted
   }
+}
+
+dl::Mlp bench_network(const benchmark::State& state) {
+  dl::Rng rng(1);
+  return {{4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))}, dl::Initialisation::glorot_uniform, rng};
+}
+
+void BM_MlpSingleSample(benchmark::State& state) {
+  time_single_sample(state, bench_network(state));
   state.SetLabel("normalised input, no allocation");
 }
 BENCHMARK(BM_MlpSingleSample)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
@@ -73,17 +81,8 @@ void BM_MlpBatch200(benchmark::State& state) {
 BENCHMARK(BM_MlpBatch200)->Unit(benchmark::kMicrosecond);
 
 void BM_MlpSingleSampleHalf(benchmark::State& state) {
-  dl::Rng rng(1);
-  const dl::Mlp net({4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))},
-                    dl::Initialisation::glorot_uniform, rng);
-  const dl::HalfPrecisionMlp half(net);
-  dl::MlpWorkspace ws;
-  Eigen::VectorXf x = Eigen::VectorXf::Constant(4, 0.3F), y(1);
-  for (auto _ : state) {
-    half.forward(x, y, ws);
-    benchmark::DoNotOptimize(y.data());
-    x(0) = y(0) * 1e-9F + 0.3F;  // a data dependence so the call is not hoisted
-  }
+  const dl::HalfPrecisionMlp half(bench_network(state));
+  time_single_sample(state, half);
   state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) + " KiB), float32 math");
 }
 BENCHMARK(BM_MlpSingleSampleHalf)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);

@@ -182,18 +182,10 @@ class Trainer {
     for (std::size_t l = 0; l < layers; ++l) {
       const int n_in = sizes_[l];
       const int n_out = sizes_[l + 1];
-      kernels::Product p;
-      p.M = rows;
-      p.N = n_out;
-      p.K = n_in;
-      p.A = activations_[l].data();
-      p.lda = rows;
-      p.B = params + offsets_[l];  // W(o, i) at o + i * n_out: k = i, n = o
-      p.b_k = n_out;
-      p.b_n = 1;
-      p.C = activations_[l + 1].data();
-      p.ldc = rows;
-      p.init = params + offsets_[l] + static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in);
+      // W(o, i) at o + i * n_out is B(k = i, n = o); the bias initialises column o.
+      const kernels::Product p{.M = rows, .N = n_out, .K = n_in, .A = activations_[l].data(), .lda = rows,
+                               .B = params + offsets_[l], .b_k = n_out, .b_n = 1, .C = activations_[l + 1].data(),
+                               .ldc = rows, .init = params + offsets_[l] + static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in)};
       if (l + 1 < layers) {
         kernels::multiply<kernels::Epilogue::relu>(p);
       } else {
@@ -245,35 +237,18 @@ class Trainer {
       }
       if (kernels::supports_rows(n_out)) {
         // gW(o, i) = sum_j D(j, o) A(j, i).
-        kernels::Product p;
-        p.M = n_out;
-        p.N = n_in;
-        p.K = rows;
-        p.A = dt;
-        p.lda = n_out;
-        p.B = a_in;  // A(j, i) at j + i * rows: k = j, n = i
-        p.b_k = 1;
-        p.b_n = rows;
-        p.C = gw;
-        p.ldc = n_out;
+        // A(j, i) at j + i * rows is B(k = j, n = i).
+        const kernels::Product p{.M = n_out, .N = n_in, .K = rows, .A = dt, .lda = n_out, .B = a_in, .b_k = 1,
+                                 .b_n = rows, .C = gw, .ldc = n_out};
         kernels::multiply<kernels::Epilogue::store>(p);
       } else {
         MatrixMap(gw, n_out, n_in).noalias() = ConstMatrixMap(delta, rows, n_out).transpose() * ConstMatrixMap(a_in, rows, n_in);
       }
       if (l > 0) {
         // dA(j, i) = sum_o D(j, o) W(o, i), passed where the activation was positive (ReLU).
-        kernels::Product p;
-        p.M = rows;
-        p.N = n_in;
-        p.K = n_out;
-        p.A = delta;
-        p.lda = rows;
-        p.B = params + off;  // W(o, i) at o + i * n_out: k = o, n = i
-        p.b_k = 1;
-        p.b_n = n_out;
-        p.C = next;
-        p.ldc = rows;
-        p.mask = a_in;
+        // W(o, i) at o + i * n_out is B(k = o, n = i).
+        const kernels::Product p{.M = rows, .N = n_in, .K = n_out, .A = delta, .lda = rows, .B = params + off, .b_k = 1,
+                                 .b_n = n_out, .C = next, .ldc = rows, .mask = a_in};
         kernels::multiply<kernels::Epilogue::mask_pos>(p);
         std::swap(delta, next);
       }

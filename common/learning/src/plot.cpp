@@ -47,7 +47,7 @@ PlotFiles files_for(const fs::path& dir, const std::string& stem) {
 }
 
 /// The lines every script starts with: what it is, how to re-plot, the terminal and the output.
-std::string preamble(const PlotFiles& f, const std::string& what, int width, int height) {
+std::string preamble(const PlotFiles& f, const std::string& what, int width, int height, const std::string& title) {
   std::ostringstream s;
   s << "# " << what << "\n"
     << "# Written by datethin::learning (meta-mapper analyze). Re-plot in this folder: gnuplot "
@@ -55,7 +55,8 @@ std::string preamble(const PlotFiles& f, const std::string& what, int width, int
     << "# Data: " << f.data.filename().string() << "\n"
     << "set terminal pngcairo noenhanced size " << width << "," << height << " font 'DejaVu Sans,12'\n"
     << "set output " << gp_string(f.png.filename().string()) << "\n"
-    << "set datafile missing 'nan'\n";
+    << "set datafile missing 'nan'\n"
+    << "set title " << gp_string(title) << "\n";
   return s.str();
 }
 
@@ -157,8 +158,7 @@ PlotFiles write_variance_plot(const PcaResult& pca, const fs::path& dir, const s
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 11 / 15A: explained variance share per principal component and the cumulative share", 1000, 700)
-     << "set title " << gp_string(title) << "\n"
+  gp << preamble(f, "Thesis figure 11 / 15A: explained variance share per principal component and the cumulative share", 1000, 700, title)
      << "set xlabel 'principal component'\n"
      << "set ylabel 'share of the total variance'\n"
      << "set xrange [0.4:" << n << ".6]\n"
@@ -201,8 +201,7 @@ PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const s
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 12 / 15B: weight of each parameter in each principal component (unit eigenvectors)", 1100, 700)
-     << "set title " << gp_string(title) << "\n"
+  gp << preamble(f, "Thesis figure 12 / 15B: weight of each parameter in each principal component (unit eigenvectors)", 1100, 700, title)
      << "set xlabel 'principal component (share of the variance)'\n"
      << "set ylabel 'loading (weight of the parameter)'\n"
      << "set yrange [-1.05:1.05]\n"
@@ -232,8 +231,7 @@ PlotFiles write_scatter3d_plot(const Eigen::MatrixXd& points, const fs::path& di
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 13 / 15C-D: 3-D scatter of the tuples in the first three coordinates; colour = the third", 1000, 800)
-     << "set title " << gp_string(title) << "\n"
+  gp << preamble(f, "Thesis figure 13 / 15C-D: 3-D scatter of the tuples in the first three coordinates; colour = the third", 1000, 800, title)
      << "set xlabel " << gp_string(axis_labels[0]) << " offset 0,-1\n"
      << "set ylabel " << gp_string(axis_labels[1]) << " offset 1,-1\n"
      << "set zlabel " << gp_string(axis_labels[2]) << " rotate parallel offset -1,0\n"
