@@ -260,3 +260,33 @@ TEST(MetaMapperMapping, ThrowingFeedsColumnsByNameWhateverTheirOrder) {
   EXPECT_FALSE(map_throwing({5.0, 10.0}, reg, s).result->in_domain);
   EXPECT_EQ(map_throwing({std::nan(""), 10.0}, reg, s).rejection, "landing_radius_m is not finite");
 }
+
+TEST(MetaMapperModels, TheShippedThinningModelsServeAllNineCombinations) {
+  // models/ in the repository (bench/learning/thinning_experiment.sh, docs/learning.md): loadable by
+  // the service, one per (whorl, epoch), each better than the trivial predictor on its validation
+  // split, and predicting a plausible L for a typical bunch of its training data.
+  const std::filesystem::path dir = std::filesystem::path(DATETHIN_SOURCE_DIR) / "models";
+  ModelRegistry registry;
+  const auto report = registry.load_directory(dir);
+  EXPECT_TRUE(report.errors.empty()) << (report.errors.empty() ? "" : report.errors.front());
+  EXPECT_EQ(registry.size(), 9U);
+  for (int whorl = 1; whorl <= 3; ++whorl) {
+    for (int epoch = 1; epoch <= 3; ++epoch) {
+      SCOPED_TRACE(::testing::Message() << "whorl " << whorl << " epoch " << epoch);
+      const LoadedModel* m = registry.find({"thinning", whorl, epoch});
+      ASSERT_NE(m, nullptr);
+      EXPECT_EQ(m->model_id, "thinning_w" + std::to_string(whorl) + "_e" + std::to_string(epoch) + ".json");
+      const auto& h = m->model.header();
+      EXPECT_LT(h.metrics.at("msae_L").get<double>(), h.metrics.at("trivial_msae_L").get<double>());
+      // The training means of the inputs are a typical bunch; L must land inside the trained range.
+      Eigen::RowVectorXf x(static_cast<Eigen::Index>(h.inputs.size()));
+      for (std::size_t i = 0; i < h.inputs.size(); ++i) x(static_cast<Eigen::Index>(i)) = static_cast<float>(h.training.columns.at(i).mean);
+      ASSERT_TRUE(m->model.in_domain(x));
+      const auto& l_column = h.training.columns.at(h.inputs.size());
+      ASSERT_EQ(l_column.name, "L");
+      const float l = m->model.predict(x)(0);
+      EXPECT_GT(l, l_column.min);
+      EXPECT_LT(l, l_column.max);
+    }
+  }
+}
