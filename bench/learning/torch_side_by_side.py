@@ -76,8 +76,7 @@ def torch_figures(epochs, samples, seed):
     return {
         "torch_version": torch.__version__,
         "threads": torch.get_num_threads(),
-        # Debian builds torch against the generic BLAS interface; the alternatives system picks the library.
-        "blas": os.path.realpath("/usr/lib/x86_64-linux-gnu/libblas.so.3"),
+        "blas": loaded_blas(),
         "epoch_wall_s": wall_epoch,
         "epoch_cpu_s": cpu_epoch,
         "infer_wall_s": wall_infer,
@@ -110,7 +109,29 @@ def ours(build):
     }
 
 
+OPENBLAS_DIR = "/usr/lib/x86_64-linux-gnu/openblas-pthread"
+
+
+def use_openblas():
+    """Re-runs this script with OpenBLAS first on the library path: install_torch_bench.sh leaves the
+    reference BLAS as the system's (OpenBLAS as the system BLAS broke our OpenCV-linked services'
+    clean stop), so only PyTorch's process gets OpenBLAS."""
+    if not os.path.isdir(OPENBLAS_DIR) or OPENBLAS_DIR in os.environ.get("LD_LIBRARY_PATH", "").split(":"):
+        return
+    env = dict(os.environ)
+    env["LD_LIBRARY_PATH"] = ":".join(p for p in (OPENBLAS_DIR, env.get("LD_LIBRARY_PATH", "")) if p)
+    os.execve(sys.executable, [sys.executable] + sys.argv, env)
+
+
+def loaded_blas():
+    """The BLAS library mapped into this process (after torch ran a product)."""
+    with open("/proc/self/maps") as maps:
+        names = {line.split()[-1] for line in maps if "blas" in line.lower()}
+    return ", ".join(sorted(os.path.basename(n) if "openblas" not in n else n for n in names)) or "none"
+
+
 def main():
+    use_openblas()
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build", help="build folder with bin/bench_learning (default: build)")
     ap.add_argument("--epochs", type=int, default=20, help="timed PyTorch epochs (default 20)")
