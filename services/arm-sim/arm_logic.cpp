@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace datethin::armsim {
 
@@ -159,14 +160,16 @@ robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d&
   return g;
 }
 
-std::optional<Eigen::Vector3d> ballisticLanding(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-  constexpr double g = 9.81;
-  // z(t) = p.z + v.z t - g t^2 / 2 = 0, the later root.
-  const double disc = v.z() * v.z() + 2.0 * g * p.z();
-  if (disc < 0.0) return std::nullopt;
-  const double t = (v.z() + std::sqrt(disc)) / g;
-  if (!(t >= 0.0)) return std::nullopt;
-  return Eigen::Vector3d(p.x() + v.x() * t, p.y() + v.y() * t, 0.0);
+robot::FlightModel flightModel(datethin_FlightModel model) {
+  // Read as the raw 32-bit value: an out-of-range enum from the wire is not UB here.
+  std::uint32_t raw = 0;
+  static_assert(sizeof raw == sizeof model);
+  std::memcpy(&raw, &model, sizeof raw);
+  return raw == static_cast<std::uint32_t>(datethin_FLIGHT_ADAPTED) ? robot::FlightModel::kAdapted : robot::FlightModel::kBallistic;
+}
+
+std::optional<robot::Landing> throwLanding(const TaskInfo& task, const robot::ReleaseState& release) {
+  return robot::land(flightModel(task.flight_model), release, task.throw_angle_deg, task.throw_radius_m);
 }
 
 }  // namespace datethin::armsim

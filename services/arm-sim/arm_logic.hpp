@@ -2,10 +2,11 @@
 // arm-sim's bookkeeping without DDS: which Trajectory revisions count and what is remembered of
 // each task until its outcome, the SafetyStop latch over all sources, the fixed-rate control
 // schedule, the simulated clock arm-sim owns with --rate-factor, the thinning truth it scores
-// against and the ballistic landing of a throw. ArmNode wires these to topics.
+// against and the flight model of a throw. ArmNode wires these to topics.
 
 #include "datethin.h"
 #include "datethin/robot/cut_score.hpp"
+#include "datethin/robot/flight.hpp"
 
 #include <Eigen/Core>
 
@@ -30,6 +31,8 @@ struct TaskInfo {
   double remaining_length_cm = 0.0;
   double planned_peak_speed_time_s = 0.0;  // throwing: release time on the planned trajectory
   datethin_FlightModel flight_model = datethin_FLIGHT_BALLISTIC;
+  double throw_angle_deg = 0.0;  // throwing: beta and R, which the adapted flight model needs
+  double throw_radius_m = 0.0;
   std::int64_t capture_time_ns = 0;
 };
 
@@ -134,8 +137,10 @@ TruthSummary summarize(const datethin_BunchTruth& truth);
 // goal (the plane the planner aimed at); the bunch's hanging direction when the goal sits on it.
 robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m);
 
-// Landing point on the floor (z = 0) of a body released at `position_m` with `velocity_mps`
-// (drag-free ballistic flight, g = 9.81 m/s^2). nullopt when it never comes down to z = 0.
-std::optional<Eigen::Vector3d> ballisticLanding(const Eigen::Vector3d& position_m, const Eigen::Vector3d& velocity_mps);
+// The flight model a Trajectory asks for (an unknown raw value: ballistic).
+robot::FlightModel flightModel(datethin_FlightModel model);
+
+// Landing of a throw released in `release` under the task's flight model (robot::land).
+std::optional<robot::Landing> throwLanding(const TaskInfo& task, const robot::ReleaseState& release);
 
 }  // namespace datethin::armsim

@@ -7,7 +7,6 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
-#include <numbers>
 
 namespace datethin::armsim {
 
@@ -139,6 +138,8 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   info.goal_m = vec(t.goal_m);
   info.remaining_length_cm = t.remaining_length_cm;
   info.flight_model = t.flight_model;
+  info.throw_angle_deg = t.throw_angle_deg;
+  info.throw_radius_m = t.throw_radius_m;
   info.capture_time_ns = t.capture_time_ns;
 
   const TaskBook::Verdict verdict = book_.offer(t.task_id, t.revision);
@@ -296,16 +297,16 @@ void ArmNode::control_step(std::int64_t now_ns) {
   // Throwing: the release is the moment of peak tool speed of the task's motion.
   const bool tracked_ran = (result && result->task_id == tracked_task_) ||
                            (status.active_task_id && *status.active_task_id == tracked_task_);
-  if (tracked_ran && tool_velocity_mps_.norm() > peak_speed_mps_) {
-    peak_speed_mps_ = tool_velocity_mps_.norm();
-    release_position_m_ = tool;
-    release_velocity_mps_ = tool_velocity_mps_;
+  if (tracked_ran) {
+    tracked_time_s_ += control_period_s_;
+    release_.observe(tool, tool_velocity_mps_, tracked_time_s_);
   }
   if (result) publish_result(*result);
   const std::uint64_t active = status.active_task_id.value_or(0);
   if (active != tracked_task_) {
     tracked_task_ = active;
-    peak_speed_mps_ = -1.0;
+    tracked_time_s_ = control_period_s_;  // the task's first period ran already
+    release_.reset();
   }
   if (status.source_silent != silent_) {
     silent_ = status.source_silent;
@@ -371,12 +372,12 @@ void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_
       o.fruits_left = score.fruitlets_left;
       o.fruits_target = truth->second.target_fruits_left;
     }
-  } else if (peak_speed_mps_ >= 0.0) {
-    o.release_position_m = to_idl(release_position_m_);
-    o.release_velocity_m_s = to_idl(release_velocity_mps_);
-    if (const auto landing = ballisticLanding(release_position_m_, release_velocity_mps_)) {
-      o.landing_radius_m = std::hypot(landing->x(), landing->y());
-      o.landing_angle_deg = std::atan2(landing->y(), landing->x()) * 180.0 / std::numbers::pi;
+  } else if (release_.released()) {
+    o.release_position_m = to_idl(release_.release().position_m);
+    o.release_velocity_m_s = to_idl(release_.release().velocity_mps);
+    if (const auto landing = throwLanding(info, release_.release())) {
+      o.landing_radius_m = landing->radius_m;
+      o.landing_angle_deg = landing->angle_deg;
     }
   }
   send_outcome(o, info);

@@ -7,6 +7,7 @@
 
 #include "datethin/dds/node.hpp"
 #include "datethin/robot/arm_follower.hpp"
+#include "datethin/robot/throw_sim.hpp"
 #include "datethin/runtime/config.hpp"
 
 #include <deque>
@@ -63,9 +64,8 @@ class ArmNode {
   Eigen::Vector3d last_tool_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d tool_velocity_mps_ = Eigen::Vector3d::Zero();
   std::uint64_t tracked_task_ = 0;
-  double peak_speed_mps_ = -1.0;
-  Eigen::Vector3d release_position_m_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d release_velocity_mps_ = Eigen::Vector3d::Zero();
+  double tracked_time_s_ = 0.0;
+  robot::ReleaseTracker release_;
 
   // Declared after node_: destroyed before it.
   dds::Reader<datethin_Trajectory> trajectory_reader_;

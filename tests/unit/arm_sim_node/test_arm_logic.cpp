@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 using namespace datethin;
 using namespace datethin::armsim;
 
@@ -86,10 +88,27 @@ TEST(Scoring, CutDirectionFromTheTrueBundlingPointToTheGoal) {
   EXPECT_EQ(score.fruitlets_left, 1);
 }
 
-TEST(Scoring, BallisticLandingOfAThrow) {
-  // Horizontal release at 1.226 m height at 1 m/s: falls for 0.5 s.
-  const auto p = ballisticLanding({0.0, 0.0, 9.81 / 8.0}, {1.0, 0.0, 0.0});
-  ASSERT_TRUE(p.has_value());
-  EXPECT_NEAR(p->x(), 0.5, 1e-12);
-  EXPECT_FALSE(ballisticLanding({0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}).has_value());
+TEST(Scoring, ThrowLandsWithTheTasksFlightModel) {
+  // Horizontal release at 1.226 m height at 1 m/s: the ballistic ball falls for 0.5 s.
+  const robot::ReleaseState release{{0.0, 0.0, 9.81 / 8.0}, {1.0, 0.0, 0.0}};
+  TaskInfo task;
+  task.kind = datethin_TASK_THROWING;
+  task.throw_angle_deg = 45.0;
+  task.throw_radius_m = 0.5;
+  task.flight_model = datethin_FLIGHT_BALLISTIC;
+  const auto ballistic = throwLanding(task, release);
+  ASSERT_TRUE(ballistic.has_value());
+  EXPECT_NEAR(ballistic->radius_m, 0.5, 1e-12);
+  EXPECT_NEAR(ballistic->angle_deg, 0.0, 1e-12);
+  // The adapted model slows a sideways, short throw and adds drag: it lands shorter.
+  task.flight_model = datethin_FLIGHT_ADAPTED;
+  const auto adapted = throwLanding(task, release);
+  ASSERT_TRUE(adapted.has_value());
+  EXPECT_LT(adapted->radius_m, 0.5 * 0.56);
+  EXPECT_EQ(adapted->position_m, robot::adaptedLanding(release, 45.0, 0.5)->position_m);
+  // An out-of-range raw enum value falls back to ballistic.
+  std::uint32_t raw = 7;
+  std::memcpy(&task.flight_model, &raw, sizeof raw);
+  EXPECT_EQ(flightModel(task.flight_model), robot::FlightModel::kBallistic);
+  EXPECT_FALSE(throwLanding(task, {{0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}}).has_value());
 }

@@ -1,0 +1,131 @@
+#include "datethin/robot/throw_sim.hpp"
+
+#include "datethin/motion/offline_plan.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace datethin::robot {
+
+void ReleaseTracker::observe(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& tool_velocity_mps,
+                             double task_time_s) noexcept {
+  const double speed = tool_velocity_mps.norm();
+  if (speed > peak_speed_mps_) {
+    peak_speed_mps_ = speed;
+    release_ = ReleaseState{tool_m, tool_velocity_mps};
+    release_time_s_ = task_time_s;
+  }
+}
+
+Eigen::Vector3d throwEndPoint(double angle_deg, double height_m, double radius_m) {
+  const double a = angle_deg * std::numbers::pi / 180.0;
+  return {radius_m * std::cos(a), radius_m * std::sin(a), height_m};
+}
+
+motion::Workspace throwingWorkspace() {
+  motion::Workspace w;
+  w.min_height_m = 0.02;
+  return w;
+}
+
+ThrowSimulator::ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfig config, Hp6Kinematics kinematics)
+    : planner_(std::move(planner)), config_(std::move(config)), kinematics_(std::move(kinematics)) {
+  if (planner_.typical().size() < 2) throw std::invalid_argument("ThrowSimulator: empty typical trajectory");
+  // Fixed seed: the random IK restarts (used only if the home seed fails) are part of the setup.
+  std::mt19937_64 rng(7);
+  const IkResult ik = kinematics_.solvePosition(typicalStart(), kinematics_.home(), IkOptions{}, &rng);
+  if (!ik.success) throw std::invalid_argument("ThrowSimulator: typical start unreachable: " + ik.reason);
+  start_joints_ = ik.joint_position_rad;
+}
+
+Eigen::Vector3d ThrowSimulator::typicalStart() const { return planner_.typical().start(); }
+
+ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightModel model) const {
+  return simulateFrom(meta, model, start_joints_);
+}
+
+ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
+                                          const JointVector& initial_joints_rad) const {
+  ThrowOutcome out;
+  if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) || !std::isfinite(meta.radius_m) ||
+      !std::isfinite(meta.tau_s)) {
+    out.reason = "meta parameters not finite";
+    return out;
+  }
+  if (!(meta.radius_m > 0.0)) {
+    out.reason = "throw radius must be > 0";
+    return out;
+  }
+  const std::string limits = kinematics_.config().joint_limits.firstViolation(initial_joints_rad);
+  if (!limits.empty()) {
+    out.reason = "initial joints: " + limits;
+    return out;
+  }
+  out.start_m = kinematics_.forward(initial_joints_rad).translation();
+  out.end_point_m = throwEndPoint(meta.angle_deg, meta.height_m, meta.radius_m);
+
+  // tdmp-planner: plan from the arm's tool position, identity tool orientation, tau + settle.
+  motion::PlanRequest request;
+  request.start_m = out.start_m;
+  request.goal_m = out.end_point_m;
+  request.tau_s = meta.tau_s;
+  request.dt_s = config_.dt_s;
+  request.settle_s = config_.settle_s;
+  const motion::PlanResult plan = motion::planAndCheck(planner_, request, config_.workspace, std::nullopt);
+  if (!plan.ok) {
+    out.reason = "planner: " + plan.reason;
+    return out;
+  }
+
+  // arm-sim: one follower step per control period; the tool velocity is the finite difference over one
+  // period; the task's first period is not a release candidate (arm-sim starts tracking the task there).
+  ArmFollower arm(kinematics_, config_.follower, initial_joints_rad);
+  if (!arm.submit(ArmTask{1, 1, plan.trajectory})) {
+    out.reason = "arm: trajectory refused";
+    return out;
+  }
+  const double period = config_.follower.control_period_s;
+  const auto max_steps = static_cast<long>(
+      std::ceil((plan.trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) + 2;
+  Eigen::Vector3d last_tool = out.start_m;
+  ReleaseTracker tracker;
+  std::optional<TaskResult> result;
+  for (long k = 1; k <= max_steps && !result; ++k) {
+    result = arm.step(static_cast<double>(k) * period);
+    const Eigen::Vector3d tool = arm.status().tool_pose.translation();
+    const Eigen::Vector3d velocity = (tool - last_tool) / period;
+    last_tool = tool;
+    if (k > 1) tracker.observe(tool, velocity, static_cast<double>(k) * period);
+  }
+  if (!result) {
+    out.reason = "arm: the task did not end";
+    return out;
+  }
+  out.arm = *result;
+  out.final_joints_rad = arm.status().joint_position_rad;
+  if (result->status != TaskStatus::kDone) {
+    out.reason = "arm: " + result->reason;
+    return out;
+  }
+  if (!tracker.released()) {
+    out.reason = "arm: no release (the task ended in its first period)";
+    return out;
+  }
+  out.release = tracker.release();
+  out.release_time_s = tracker.release_time_s();
+  out.peak_speed_mps = tracker.peak_speed_mps();
+  const std::optional<Landing> landing =
+      land(model, out.release, meta.angle_deg, meta.radius_m, config_.flight);
+  if (!landing) {
+    out.reason = std::string("flight (") + toString(model) + "): no landing on the floor";
+    return out;
+  }
+  out.landing = *landing;
+  out.ok = true;
+  return out;
+}
+
+}  // namespace datethin::robot
