@@ -15,6 +15,7 @@ PACKAGES=(
   libspdlog-dev                          # structured logs on stderr
   libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
   libbenchmark-dev                       # bench/
+  gnuplot-nox                            # bench/throwing/reproduce.sh plots (figure 14)
   iproute2 procps                        # netns tests, process inspection
 )
 

@@ -48,7 +48,8 @@ ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightMod
 }
 
 ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
-                                          const JointVector& initial_joints_rad) const {
+                                          const JointVector& initial_joints_rad,
+                                          std::vector<ThrowTracePoint>* trace) const {
   ThrowOutcome out;
   if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) || !std::isfinite(meta.radius_m) ||
       !std::isfinite(meta.tau_s)) {
@@ -98,7 +99,9 @@ ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, Fligh
     const Eigen::Vector3d tool = arm.status().tool_pose.translation();
     const Eigen::Vector3d velocity = (tool - last_tool) / period;
     last_tool = tool;
-    if (k > 1) tracker.observe(tool, velocity, static_cast<double>(k) * period);
+    const double t = static_cast<double>(k) * period;
+    if (k > 1) tracker.observe(tool, velocity, t);
+    if (trace != nullptr) trace->push_back({t, tool, velocity, plan.trajectory.sample(t).velocity_mps.norm()});
   }
   if (!result) {
     out.reason = "arm: the task did not end";

@@ -9,6 +9,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
@@ -79,6 +80,14 @@ struct ThrowOutcome {
   JointVector final_joints_rad = JointVector::Zero();
 };
 
+/// One control period of the executed throw (for plots of the velocity profile).
+struct ThrowTracePoint {
+  double time_s = 0.0;                                        ///< task clock
+  Eigen::Vector3d tool_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tool_velocity_mps = Eigen::Vector3d::Zero();  ///< finite difference over the period
+  double planned_speed_mps = 0.0;                               ///< |velocity| of the planned waypoint then
+};
+
 class ThrowSimulator {
  public:
   /// `planner` holds the typical throwing trajectory (common/motion/data/throw.csv for the services).
@@ -94,8 +103,10 @@ class ThrowSimulator {
   [[nodiscard]] ThrowOutcome simulate(const ThrowMetaParameters& meta, FlightModel model) const;
   /// The throw from the arm at `initial_joints_rad` (the plan starts at its tool position, as
   /// tdmp-planner plans from ArmState). Never throws for bad input: ok = false with the reason.
+  /// `trace`, when given, receives every control period.
   [[nodiscard]] ThrowOutcome simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
-                                          const JointVector& initial_joints_rad) const;
+                                          const JointVector& initial_joints_rad,
+                                          std::vector<ThrowTracePoint>* trace = nullptr) const;
 
   [[nodiscard]] const ThrowSimulationConfig& config() const noexcept { return config_; }
   [[nodiscard]] const Hp6Kinematics& kinematics() const noexcept { return kinematics_; }
