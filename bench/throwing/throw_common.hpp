@@ -26,6 +26,29 @@ inline robot::ThrowSimulator make_simulator(const std::string& typical_path) {
 
 inline std::string default_typical() { return std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv"; }
 
+// Walks the options of a command line: `for (Args a(argc, argv, 1); a.next();) { a.name(); a.value(); }`.
+class Args {
+ public:
+  Args(int argc, char** argv, int first) : argc_(argc), argv_(argv), i_(first - 1) {}
+  bool next() {
+    if (++i_ >= argc_) return false;
+    name_ = argv_[i_];
+    return true;
+  }
+  [[nodiscard]] const std::string& name() const { return name_; }
+  [[nodiscard]] bool is_help() const { return name_ == "--help" || name_ == "-h"; }
+  std::string value() {
+    if (i_ + 1 >= argc_) throw std::invalid_argument(name_ + " needs a value");
+    return argv_[++i_];
+  }
+
+ private:
+  int argc_;
+  char** argv_;
+  int i_;
+  std::string name_;
+};
+
 // A CSV with a header row of names; numeric cells only.
 struct Table {
   std::vector<std::string> names;

@@ -77,13 +77,10 @@ int main(int argc, char** argv) {
   unsigned threads = 0;
   std::string typical = throwing::default_typical();
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
+    for (throwing::Args args(argc, argv, 1); args.next();) {
+      const std::string& a = args.name();
+      auto value = [&args] { return args.value(); };
+      if (args.is_help()) {
         std::cout << kHelp;
         return 0;
       } else if (a == "--out") {

@@ -187,13 +187,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (o.command != "baseline" && o.command != "score" && o.command != "profile") throw std::invalid_argument("unknown command " + o.command);
-    for (int i = 2; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
+    for (throwing::Args args(argc, argv, 2); args.next();) {
+      const std::string& a = args.name();
+      auto value = [&args] { return args.value(); };
+      if (args.is_help()) {
         std::cout << kHelp;
         return 0;
       } else if (a == "--kind") o.kind = value();

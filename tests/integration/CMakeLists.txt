@@ -18,7 +18,7 @@ foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm
 endforeach()
 # Domain libraries some topic tests use to build inputs (e.g. rendered frames) or references.
 set(DATETHIN_TOPIC_TEST_LIBS "")
-foreach(_lib datethin_bunch datethin_vision)
+foreach(_lib datethin_bunch datethin_vision datethin_robot)
   if(TARGET ${_lib})
     list(APPEND DATETHIN_TOPIC_TEST_LIBS ${_lib})
   endif()
@@ -30,7 +30,8 @@ string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
-target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}")
+target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
+  DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(topic_tests
   PROPERTIES LABELS topic TIMEOUT 120

@@ -49,7 +49,8 @@ ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightMod
 
 ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
                                           const JointVector& initial_joints_rad,
-                                          std::vector<ThrowTracePoint>* trace) const {
+                                          std::vector<ThrowTracePoint>* trace,
+                                          const std::optional<Eigen::Vector3d>& plan_start_m) const {
   ThrowOutcome out;
   if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) || !std::isfinite(meta.radius_m) ||
       !std::isfinite(meta.tau_s)) {
@@ -65,7 +66,12 @@ ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, Fligh
     out.reason = "initial joints: " + limits;
     return out;
   }
-  out.start_m = kinematics_.forward(initial_joints_rad).translation();
+  const Eigen::Vector3d tool_start = kinematics_.forward(initial_joints_rad).translation();
+  out.start_m = plan_start_m.value_or(tool_start);
+  if (!out.start_m.allFinite()) {
+    out.reason = "plan start not finite";
+    return out;
+  }
   out.end_point_m = throwEndPoint(meta.angle_deg, meta.height_m, meta.radius_m);
 
   // tdmp-planner: plan from the arm's tool position, identity tool orientation, tau + settle.
@@ -91,7 +97,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, Fligh
   const double period = config_.follower.control_period_s;
   const auto max_steps = static_cast<long>(
       std::ceil((plan.trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) + 2;
-  Eigen::Vector3d last_tool = out.start_m;
+  Eigen::Vector3d last_tool = tool_start;
   ReleaseTracker tracker;
   std::optional<TaskResult> result;
   for (long k = 1; k <= max_steps && !result; ++k) {

@@ -103,10 +103,13 @@ class ThrowSimulator {
   [[nodiscard]] ThrowOutcome simulate(const ThrowMetaParameters& meta, FlightModel model) const;
   /// The throw from the arm at `initial_joints_rad` (the plan starts at its tool position, as
   /// tdmp-planner plans from ArmState). Never throws for bad input: ok = false with the reason.
-  /// `trace`, when given, receives every control period.
+  /// `trace`, when given, receives every control period. `plan_start_m`, when given, is where the plan
+  /// starts instead of the arm's tool position (tdmp-planner starts a queued task at the previous
+  /// task's goal, which the arm reached only within its goal tolerance).
   [[nodiscard]] ThrowOutcome simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
                                           const JointVector& initial_joints_rad,
-                                          std::vector<ThrowTracePoint>* trace = nullptr) const;
+                                          std::vector<ThrowTracePoint>* trace = nullptr,
+                                          const std::optional<Eigen::Vector3d>& plan_start_m = std::nullopt) const;
 
   [[nodiscard]] const ThrowSimulationConfig& config() const noexcept { return config_; }
   [[nodiscard]] const Hp6Kinematics& kinematics() const noexcept { return kinematics_; }
