@@ -15,7 +15,7 @@ PACKAGES=(
   libspdlog-dev                          # structured logs on stderr
   libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
   libbenchmark-dev                       # bench/
-  gnuplot-nox                            # meta-mapper analyze: PCA/LLE figures as PNG (pngcairo)
+  gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
 )
 
