@@ -14,6 +14,10 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
   options.service = def.name;
   CLI::App app{def.description, def.name};
   app.set_version_flag("--version", "datethin 0.1.0");
+  // A repeated option takes its last value (CLI11's default refuses it), so arguments appended
+  // after a compose file's command (`datethin-launch --extra "bunch-generator=--count 20"`)
+  // override the file's. Options that collect several values keep all of them.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   runtime::add_runtime_options(app, options);
   app.fallthrough();  // shared options may also follow a subcommand
   if (def.add_options) def.add_options(app);
