@@ -1,0 +1,330 @@
+#include "chain.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace datethin::report {
+
+double percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) throw std::invalid_argument("percentile of an empty set");
+  if (!(fraction >= 0.0 && fraction <= 1.0)) throw std::invalid_argument("percentile fraction outside [0, 1]");
+  std::sort(values.begin(), values.end());
+  const double rank = fraction * static_cast<double>(values.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(rank));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  const double weight = rank - static_cast<double>(below);
+  return values[below] + weight * (values[above] - values[below]);
+}
+
+Distribution distribution(const std::vector<double>& values) {
+  Distribution d;
+  if (values.empty()) return d;
+  d.count = values.size();
+  d.mean = std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  d.min = *lo;
+  d.max = *hi;
+  d.p50 = percentile(values, 0.5);
+  d.p99 = percentile(values, 0.99);
+  return d;
+}
+
+nlohmann::json Distribution::to_json() const {
+  return {{"count", count}, {"mean", mean}, {"min", min}, {"p50", p50}, {"p99", p99}, {"max", max}};
+}
+
+double mean_scaled_absolute_error(std::span<const double> truth, std::span<const double> estimate) {
+  if (truth.size() != estimate.size()) throw std::invalid_argument("MSAE: truth and estimate differ in size");
+  if (truth.empty()) throw std::invalid_argument("MSAE of an empty set");
+  double sum = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] == 0.0) throw std::domain_error("MSAE: a true value is zero");
+    sum += std::abs(truth[i] - estimate[i]) / std::abs(truth[i]);
+  }
+  return sum / static_cast<double>(truth.size());
+}
+
+std::string reason_pattern(std::string_view reason) {
+  std::string out;
+  for (std::size_t i = 0; i < reason.size();) {
+    if (std::isdigit(static_cast<unsigned char>(reason[i])) != 0) {
+      while (i < reason.size() &&
+             (std::isdigit(static_cast<unsigned char>(reason[i])) != 0 ||
+              (reason[i] == '.' && i + 1 < reason.size() && std::isdigit(static_cast<unsigned char>(reason[i + 1])) != 0))) {
+        ++i;
+      }
+      out += '#';
+    } else {
+      out += reason[i++];
+    }
+  }
+  return out;
+}
+
+void ChainBook::add_frame(FrameRecord r) {
+  FrameKey key{r.camera_id, r.frame_sequence};
+  frames_.emplace(std::move(key), std::move(r));
+}
+void ChainBook::add_parameters(ParametersRecord r) { parameters_.emplace(TaskKey{r.task_id, r.revision}, std::move(r)); }
+void ChainBook::add_meta(StageRecord r) { meta_.emplace(TaskKey{r.task_id, r.revision}, r); }
+void ChainBook::add_trajectory(StageRecord r) { trajectories_.emplace(TaskKey{r.task_id, r.revision}, r); }
+void ChainBook::add_outcome(OutcomeRecord r) { outcomes_.push_back(std::move(r)); }
+void ChainBook::add_truth(TruthRecord r) { truths_.emplace(r.bunch_id, r); }
+
+namespace {
+
+double ms_between(const Stamp& from, const Stamp& to) { return static_cast<double>(to.wall_ns - from.wall_ns) * 1e-6; }
+
+}  // namespace
+
+ChainSummary ChainBook::summarize() const {
+  ChainSummary s;
+
+  // Outcomes per task, the first (by wall time) decides how the task ended.
+  std::map<std::uint64_t, std::vector<const OutcomeRecord*>> by_task;
+  for (const auto& o : outcomes_) by_task[o.task_id].push_back(&o);
+  for (auto& [id, list] : by_task) {
+    std::sort(list.begin(), list.end(), [](const auto* a, const auto* b) { return a->stamp.wall_ns < b->stamp.wall_ns; });
+    if (list.size() > 1) {
+      ++s.duplicates;
+      s.duplicate_ids.push_back(id);
+    }
+  }
+
+  std::set<std::uint64_t> ids;
+  for (const auto& [id, t] : truths_) ids.insert(id);
+  if (ids.empty()) {
+    for (const auto& [id, list] : by_task) ids.insert(id);
+  }
+  s.bunches = ids.size();
+  for (const auto id : ids) {
+    if (!by_task.contains(id)) {
+      ++s.missing;
+      s.missing_ids.push_back(id);
+    }
+  }
+
+  std::map<std::tuple<std::string, std::string, std::string>, RejectionGroup> groups;
+  for (const auto& [id, list] : by_task) {
+    const OutcomeRecord& o = *list.front();
+    if (o.done) {
+      ++s.completed;
+      continue;
+    }
+    ++s.not_completed;
+    auto& g = groups[{o.status, o.stage, reason_pattern(o.reason)}];
+    if (g.count == 0) {
+      g.status = o.status;
+      g.stage = o.stage;
+      g.pattern = reason_pattern(o.reason);
+      g.example = o.reason;
+    }
+    ++g.count;
+  }
+  for (auto& [key, g] : groups) s.rejections.push_back(g);
+  std::stable_sort(s.rejections.begin(), s.rejections.end(), [](const auto& a, const auto& b) { return a.count > b.count; });
+
+  // Latency per stage, matched by (task id, revision) and the frame's (camera id, sequence).
+  LatencyRow fusion{"fusion: CameraFrame -> TaskParameters", {}, {}};
+  LatencyRow mapper{"mapper: TaskParameters -> MetaParameters", {}, {}};
+  LatencyRow planner{"planner: MetaParameters -> Trajectory", {}, {}};
+  LatencyRow to_plan{"frame to plan: CameraFrame -> Trajectory", {}, {}};
+  LatencyRow arm{"arm: Trajectory -> TaskOutcome (queue + motion)", {}, {}};
+  LatencyRow end_to_end{"end to end: first CameraFrame -> TaskOutcome", {}, {}};
+  const auto frame_of = [&](const ParametersRecord& p) -> const FrameRecord* {
+    const auto it = frames_.find({p.camera_id, p.frame_sequence});
+    return it == frames_.end() ? nullptr : &it->second;
+  };
+  for (const auto& [key, p] : parameters_) {
+    if (const auto* f = frame_of(p)) fusion.samples_ms.push_back(ms_between(f->stamp, p.stamp));
+  }
+  for (const auto& [key, m] : meta_) {
+    if (const auto it = parameters_.find(key); it != parameters_.end()) {
+      mapper.samples_ms.push_back(ms_between(it->second.stamp, m.stamp));
+    }
+  }
+  for (const auto& [key, t] : trajectories_) {
+    if (t.replanned) ++s.replanned;
+    if (const auto it = meta_.find(key); it != meta_.end()) planner.samples_ms.push_back(ms_between(it->second.stamp, t.stamp));
+    if (const auto it = parameters_.find(key); it != parameters_.end()) {
+      if (const auto* f = frame_of(it->second)) to_plan.samples_ms.push_back(ms_between(f->stamp, t.stamp));
+    }
+  }
+  std::map<std::uint64_t, Stamp> first_frame;  // per bunch id
+  Stamp first{std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
+  for (const auto& [key, f] : frames_) {
+    first.wall_ns = std::min(first.wall_ns, f.stamp.wall_ns);
+    first.source_ns = std::min(first.source_ns, f.stamp.source_ns);
+    if (f.bunch_id == 0) continue;
+    auto [it, inserted] = first_frame.emplace(f.bunch_id, f.stamp);
+    if (!inserted && f.stamp.wall_ns < it->second.wall_ns) it->second = f.stamp;
+  }
+  Stamp last{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min()};
+  for (const auto& [id, list] : by_task) {
+    const OutcomeRecord& o = *list.front();
+    last.wall_ns = std::max(last.wall_ns, o.stamp.wall_ns);
+    last.source_ns = std::max(last.source_ns, o.stamp.source_ns);
+    if (const auto it = first_frame.find(o.bunch_id); o.bunch_id != 0 && it != first_frame.end()) {
+      end_to_end.samples_ms.push_back(ms_between(it->second, o.stamp));
+    }
+    if (!o.done) continue;
+    // The trajectory the arm ran: the outcome's revision, else the task's newest.
+    auto it = trajectories_.find({o.task_id, o.revision});
+    if (it == trajectories_.end()) {
+      it = trajectories_.upper_bound({o.task_id, std::numeric_limits<std::uint32_t>::max()});
+      if (it != trajectories_.begin() && std::prev(it)->first.first == o.task_id) {
+        it = std::prev(it);
+      } else {
+        it = trajectories_.end();
+      }
+    }
+    if (it != trajectories_.end()) arm.samples_ms.push_back(ms_between(it->second.stamp, o.stamp));
+  }
+  for (auto* row : {&fusion, &mapper, &planner, &to_plan, &arm, &end_to_end}) {
+    row->ms = distribution(row->samples_ms);
+    s.latency.push_back(*row);
+  }
+  s.revisions = parameters_.size();
+  if (!frames_.empty() && !by_task.empty() && last.wall_ns > first.wall_ns) {
+    s.wall_span_s = static_cast<double>(last.wall_ns - first.wall_ns) * 1e-9;
+    s.source_span_s = static_cast<double>(last.source_ns - first.source_ns) * 1e-9;
+    s.throughput_per_s = static_cast<double>(s.completed) / s.wall_span_s;
+  }
+
+  // Accuracy against BunchTruth.
+  for (const auto& [id, list] : by_task) {
+    const OutcomeRecord& o = *list.front();
+    if (!o.done || o.fruits_left < 0) continue;
+    const auto t = truths_.find(o.bunch_id);
+    if (t == truths_.end()) continue;
+    ScoredTask st;
+    st.task_id = id;
+    st.whorl = t->second.whorl;
+    st.epoch = t->second.epoch;
+    st.true_cm = t->second.remaining_length_cm;
+    st.planned_cm = o.planned_remaining_length_cm;
+    st.achieved_cm = o.achieved_remaining_length_cm;
+    st.movement_error_mm = o.movement_error_m * 1e3;
+    st.fruits_left = o.fruits_left;
+    st.fruits_target = t->second.target_fruits_left;
+    s.scored.push_back(st);
+  }
+  if (!s.scored.empty()) {
+    std::vector<double> truth, achieved, planned, trivial, length_error, movement, fruit_error;
+    std::map<std::pair<int, int>, std::pair<double, int>> sums;  // per combination: sum of true L, count
+    for (const auto& st : s.scored) {
+      auto& [sum, n] = sums[{st.whorl, st.epoch}];
+      sum += st.true_cm;
+      ++n;
+    }
+    double left = 0, target = 0;
+    std::size_t exact = 0;
+    for (const auto& st : s.scored) {
+      truth.push_back(st.true_cm);
+      achieved.push_back(st.achieved_cm);
+      planned.push_back(st.planned_cm);
+      const auto& [sum, n] = sums[{st.whorl, st.epoch}];
+      trivial.push_back(sum / n);
+      length_error.push_back(st.achieved_cm - st.true_cm);
+      movement.push_back(st.movement_error_mm);
+      fruit_error.push_back(static_cast<double>(st.fruits_left - st.fruits_target));
+      left += static_cast<double>(st.fruits_left);
+      target += static_cast<double>(st.fruits_target);
+      if (st.fruits_left == st.fruits_target) ++exact;
+    }
+    try {
+      s.chain_msae = mean_scaled_absolute_error(truth, achieved);
+      s.mapping_msae = mean_scaled_absolute_error(truth, planned);
+      s.trivial_msae = mean_scaled_absolute_error(truth, trivial);
+    } catch (const std::domain_error&) {
+      // A true L of zero: MSAE undefined; the signed errors below still say how the cuts went.
+    }
+    s.length_error_cm = distribution(length_error);
+    s.movement_error_mm = distribution(movement);
+    s.fruit_error = distribution(fruit_error);
+    const auto n = static_cast<double>(s.scored.size());
+    s.fruits_left_mean = left / n;
+    s.fruits_target_mean = target / n;
+    s.fruits_exact_fraction = static_cast<double>(exact) / n;
+  }
+  return s;
+}
+
+nlohmann::json ChainSummary::to_json() const {
+  nlohmann::json j;
+  j["bunches"] = bunches;
+  j["completed"] = completed;
+  j["not_completed"] = not_completed;
+  j["duplicates"] = duplicates;
+  j["missing"] = missing;
+  j["missing_ids"] = missing_ids;
+  j["duplicate_ids"] = duplicate_ids;
+  j["rejections"] = nlohmann::json::array();
+  for (const auto& g : rejections) {
+    j["rejections"].push_back(
+        {{"status", g.status}, {"stage", g.stage}, {"reason", g.pattern}, {"example", g.example}, {"count", g.count}});
+  }
+  j["latency_ms"] = nlohmann::json::array();
+  for (const auto& row : latency) j["latency_ms"].push_back({{"stage", row.name}, {"wall_ms", row.ms.to_json()}});
+  j["wall_span_s"] = wall_span_s;
+  j["source_span_s"] = source_span_s;
+  j["throughput_bunches_per_s"] = throughput_per_s;
+  j["task_parameter_revisions"] = revisions;
+  j["replanned_trajectories"] = replanned;
+  j["scored"] = scored.size();
+  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  j["chain_msae_L"] = opt(chain_msae);
+  j["mapping_msae_L"] = opt(mapping_msae);
+  j["trivial_msae_L"] = opt(trivial_msae);
+  j["length_error_cm"] = length_error_cm.to_json();
+  j["movement_error_mm"] = movement_error_mm.to_json();
+  j["fruit_error"] = fruit_error.to_json();
+  j["fruits_left_mean"] = fruits_left_mean;
+  j["fruits_target_mean"] = fruits_target_mean;
+  j["fruits_exact_fraction"] = fruits_exact_fraction;
+  return j;
+}
+
+std::string format_summary(const ChainSummary& s) {
+  std::string out;
+  auto it = std::back_inserter(out);
+  fmt::format_to(it, "bunches            {}: {} completed, {} not completed, {} without an outcome, {} with more than one\n",
+                 s.bunches, s.completed, s.not_completed, s.missing, s.duplicates);
+  for (const auto& g : s.rejections) fmt::format_to(it, "  {:4} {} at {}: {}\n", g.count, g.status, g.stage, g.example);
+  fmt::format_to(it, "latency (wall ms)  {:50} {:>8} {:>8} {:>8} {:>6}\n", "", "p50", "p99", "max", "n");
+  for (const auto& row : s.latency) {
+    fmt::format_to(it, "  {:66} {:8.2f} {:8.2f} {:8.2f} {:6}\n", row.name, row.ms.p50, row.ms.p99, row.ms.max, row.ms.count);
+  }
+  fmt::format_to(it, "throughput         {:.2f} bunches/s (wall {:.1f} s, source clock {:.1f} s: {:.1f}x)\n",
+                 s.throughput_per_s, s.wall_span_s, s.source_span_s,
+                 s.wall_span_s > 0 ? s.source_span_s / s.wall_span_s : 0.0);
+  fmt::format_to(it, "revisions          {} TaskParameters samples, {} re-planned trajectories\n", s.revisions, s.replanned);
+  if (s.scored.empty()) {
+    fmt::format_to(it, "accuracy           no scored cuts (no DONE outcome with a BunchTruth)\n");
+    return out;
+  }
+  const auto pct = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a"); };
+  fmt::format_to(it,
+                 "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping MSAE {} (planned L), "
+                 "trivial {} (batch mean per whorl x epoch), {} cuts\n",
+                 pct(s.chain_msae), pct(s.mapping_msae), pct(s.trivial_msae), s.scored.size());
+  fmt::format_to(it, "  length error     achieved - true: mean {:+.2f} cm, p50 {:+.2f}, p99 {:+.2f}, range {:+.2f} .. {:+.2f} cm\n",
+                 s.length_error_cm.mean, s.length_error_cm.p50, s.length_error_cm.p99, s.length_error_cm.min,
+                 s.length_error_cm.max);
+  fmt::format_to(it, "movement error     mean {:.2f} mm, p50 {:.2f}, p99 {:.2f}, max {:.2f} mm\n", s.movement_error_mm.mean,
+                 s.movement_error_mm.p50, s.movement_error_mm.p99, s.movement_error_mm.max);
+  fmt::format_to(it, "fruits left        mean {:.1f} against a target of {:.1f}; left - target p50 {:+.0f}, p99 {:+.0f}, exact in {:.0f} %\n",
+                 s.fruits_left_mean, s.fruits_target_mean, s.fruit_error.p50, s.fruit_error.p99,
+                 s.fruits_exact_fraction * 100.0);
+  return out;
+}
+
+}  // namespace datethin::report
