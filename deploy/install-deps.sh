@@ -15,6 +15,7 @@ PACKAGES=(
   libspdlog-dev                          # structured logs on stderr
   libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
   libbenchmark-dev                       # bench/
+  gnuplot-nox                            # report plots (main job, analysis figures)
   iproute2 procps                        # netns tests, process inspection
 )
 
