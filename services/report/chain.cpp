@@ -319,7 +319,7 @@ std::string format_summary(const ChainSummary& s) {
   fmt::format_to(it, "  length error     achieved - true: mean {:+.2f} cm, p50 {:+.2f}, p99 {:+.2f}, range {:+.2f} .. {:+.2f} cm\n",
                  s.length_error_cm.mean, s.length_error_cm.p50, s.length_error_cm.p99, s.length_error_cm.min,
                  s.length_error_cm.max);
-  fmt::format_to(it, "movement error     mean {:.2f} mm, p50 {:.2f}, p99 {:.2f}, max {:.2f} mm\n", s.movement_error_mm.mean,
+  fmt::format_to(it, "movement error     mean {:.4f} mm, p50 {:.4f}, p99 {:.4f}, max {:.4f} mm\n", s.movement_error_mm.mean,
                  s.movement_error_mm.p50, s.movement_error_mm.p99, s.movement_error_mm.max);
   fmt::format_to(it, "fruits left        mean {:.1f} against a target of {:.1f}; left - target p50 {:+.0f}, p99 {:+.0f}, exact in {:.0f} %\n",
                  s.fruits_left_mean, s.fruits_target_mean, s.fruit_error.p50, s.fruit_error.p99,

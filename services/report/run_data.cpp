@@ -16,16 +16,6 @@ namespace {
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 Stamp stamp(const datethin_Header& h) { return {h.wall_time_ns, h.source_time_ns}; }
 
-std::optional<vision::Encoding> encoding_of(datethin_ImageEncoding e) {
-  switch (e) {
-    case datethin_ENCODING_BGR8: return vision::Encoding::bgr8;
-    case datethin_ENCODING_MONO8: return vision::Encoding::mono8;
-    case datethin_ENCODING_PNG: return vision::Encoding::png;
-    case datethin_ENCODING_JPEG: return vision::Encoding::jpeg;
-  }
-  return std::nullopt;
-}
-
 class Reader {
  public:
   explicit Reader(RunData& run) : run_(run) {}
@@ -57,11 +47,11 @@ class Reader {
     const int epoch = static_cast<int>(dds::enum_raw(f.context.epoch));
     // The first frame of the first bunch of each whorl x epoch.
     if (f.bunch_id == 0 || !combinations_.insert({whorl, epoch}).second) return;
-    const auto encoding = encoding_of(f.encoding);
-    if (!encoding) return;
+    if (!dds::enum_in_range(f.encoding)) return;
+    const auto encoding = static_cast<vision::Encoding>(dds::enum_raw(f.encoding));  // same order as the IDL
     const auto bytes = dds::view(f.pixels);
     auto decoded = vision::decode_frame(
-        {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), *encoding});
+        {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), encoding});
     if (!decoded.ok()) return;
     ExampleFrame e;
     e.bunch_id = f.bunch_id;
