@@ -274,6 +274,7 @@ void FusionNode::on_outcome(const datethin_TaskOutcome& outcome) {
     tasks_.erase(it);
   }
   if (id < (1ULL << 63U)) sonar_by_bunch_.erase(id);
+  ended_at_[id] = runtime::monotonic_now_ns();
   std::erase_if(pending_, [id](const Frame& f) { return f.task_id == id; });
 }
 
@@ -282,6 +283,11 @@ void FusionNode::tick() {
   while (!pending_.empty() && pending_.front().deadline_monotonic_ns <= now) {
     Frame f = std::move(pending_.front());
     pending_.pop_front();
+    if (ended_at_.contains(f.task_id)) {
+      // A frame of a swaying bunch still in flight when its outcome came: the task has its outcome.
+      node_.reject("CameraFrame", "task " + std::to_string(f.task_id) + " ended while its frame waited for a SonarReading");
+      continue;
+    }
     refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
            (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
                             : "no SonarReading within " + std::to_string(window_s_) + " s of the frame") +
@@ -289,6 +295,7 @@ void FusionNode::tick() {
   }
   const auto keep_ns = static_cast<std::int64_t>(sonar_keep_s_ * 1e9);
   std::erase_if(sonar_by_bunch_, [&](const auto& kv) { return now - kv.second.received_monotonic_ns > keep_ns; });
+  std::erase_if(ended_at_, [&](const auto& kv) { return now - kv.second > keep_ns; });
   while (!live_sonar_.empty() && now - live_sonar_.front().received_monotonic_ns > keep_ns) live_sonar_.pop_front();
   node_.set_counter("pending_frames", pending_.size());
   node_.set_counter("tasks_in_flight", tasks_.size());

@@ -73,6 +73,10 @@ class FusionNode {
   std::deque<Sonar> live_sonar_;
   std::deque<Frame> pending_;
   std::map<std::uint64_t, Task> tasks_;
+  // Tasks whose outcome was seen (monotonic ns), kept for sonar_keep_s: a frame of such a task
+  // that times out waiting for its (erased) sonar reading is dropped, not answered with a second
+  // TaskOutcome.
+  std::map<std::uint64_t, std::int64_t> ended_at_;
   dds::Reader<datethin_CameraFrame> frames_;
   dds::Reader<datethin_SonarReading> sonars_;
   dds::Reader<datethin_TaskOutcome> outcomes_in_;
