@@ -245,8 +245,11 @@ std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary
       for (const auto& p : paths[i].points_m) text += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
       const std::string file = fmt::format("path_{}_planned_r{}.dat", id, paths[i].revision);
       write_file(data / file, text);
-      plot += fmt::format("'{}' using 1:2:3 with lines lw 2 title 'planned, revision {}{}', ", file, paths[i].revision,
-                          paths[i].replanned ? " (re-planned)" : "");
+      // A legend entry for the first and the last plan; the re-plans between are thin lines.
+      const bool named = i == 0 || i + 1 == paths.size();
+      plot += named ? fmt::format("'{}' using 1:2:3 with lines lw 2 title 'planned, revision {}{}', ", file,
+                                  paths[i].revision, paths[i].replanned ? " (re-planned, last)" : "")
+                    : fmt::format("'{}' using 1:2:3 with lines lw 0.5 lc rgb '#999999' notitle, ", file);
     }
     std::string text;
     for (const auto& p : run.executed.at(id)) text += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
