@@ -272,7 +272,7 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   events.parameters.push_back(out);
 }
 
-FusionEvents FusionLogic::on_outcome(const datethin_TaskOutcome& outcome) {
+FusionEvents FusionLogic::on_outcome(const datethin_TaskOutcome& outcome, std::int64_t now_ns) {
   FusionEvents events;
   const std::uint64_t id = outcome.task_id;
   if (const auto it = tasks_.find(id); it != tasks_.end()) {
@@ -281,6 +281,7 @@ FusionEvents FusionLogic::on_outcome(const datethin_TaskOutcome& outcome) {
     tasks_.erase(it);
   }
   if (id < (1ULL << 63U)) sonar_by_bunch_.erase(id);
+  ended_at_ns_[id] = now_ns;
   std::erase_if(pending_, [id](const Frame& f) { return f.task_id == id; });
   return events;
 }
@@ -290,6 +291,14 @@ FusionEvents FusionLogic::tick(std::int64_t now_ns) {
   while (!pending_.empty() && pending_.front().deadline_ns <= now_ns) {
     Frame f = std::move(pending_.front());
     pending_.pop_front();
+    if (ended_at_ns_.contains(f.task_id)) {
+      // The task already has its outcome: refuse the frame, but publish no second TaskOutcome.
+      events.rejections.push_back({"CameraFrame",
+                                   "task " + std::to_string(f.task_id) +
+                                       " ended while its frame waited for a SonarReading",
+                                   std::nullopt});
+      continue;
+    }
     refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
            (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
                             : "no SonarReading within " + std::to_string(config_.pairing_window_s) + " s of the frame") +
@@ -298,6 +307,7 @@ FusionEvents FusionLogic::tick(std::int64_t now_ns) {
   }
   const std::int64_t keep_ns = seconds_to_ns(config_.sonar_keep_s);
   std::erase_if(sonar_by_bunch_, [&](const auto& kv) { return now_ns - kv.second.received_ns > keep_ns; });
+  std::erase_if(ended_at_ns_, [&](const auto& kv) { return now_ns - kv.second > keep_ns; });
   while (!live_sonar_.empty() && now_ns - live_sonar_.front().received_ns > keep_ns) live_sonar_.pop_front();
   return events;
 }

@@ -60,7 +60,7 @@ class FusionLogic {
   /// the samples' header.source_time_ns.
   FusionEvents on_frame(const datethin_CameraFrame& frame, std::int64_t now_ns);
   FusionEvents on_sonar(const datethin_SonarReading& sonar, std::int64_t now_ns);
-  FusionEvents on_outcome(const datethin_TaskOutcome& outcome);
+  FusionEvents on_outcome(const datethin_TaskOutcome& outcome, std::int64_t now_ns);
   /// Rejects frames that waited sonar_wait_s in vain; forgets readings older than sonar_keep_s.
   FusionEvents tick(std::int64_t now_ns);
 
@@ -106,6 +106,10 @@ class FusionLogic {
   std::deque<Sonar> live_sonar_;
   std::deque<Frame> pending_;
   std::map<std::uint64_t, Task> tasks_;
+  // Tasks whose outcome was seen (monotonic ns), kept for sonar_keep_s: a frame of such a task that
+  // was still in flight (a swaying bunch) and then waits in vain for its erased sonar reading is
+  // dropped, not answered with a second TaskOutcome.
+  std::map<std::uint64_t, std::int64_t> ended_at_ns_;
 };
 
 }  // namespace datethin::fusion

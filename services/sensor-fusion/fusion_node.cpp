@@ -18,7 +18,7 @@ FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
   node_.subscribe<datethin_SonarReading>(sonars_, [this](const auto& s) {
     apply(logic_.on_sonar(*s.data, runtime::monotonic_now_ns()));
   });
-  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { apply(logic_.on_outcome(*s.data)); });
+  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { apply(logic_.on_outcome(*s.data, runtime::monotonic_now_ns())); });
   node_.every(std::chrono::milliseconds(50), [this] {
     apply(logic_.tick(runtime::monotonic_now_ns()));
     node_.set_counter("pending_frames", logic_.pending_frames());

@@ -207,7 +207,7 @@ TEST(FusionLogic, RevisionsGrowStaleFramesAreRefusedAndAnOutcomeEndsTheTask) {
   EXPECT_EQ(logic.on_frame(frame(3, 4, 300 * kMs, bytes), 0).parameters.at(0).revision, 3U);
 
   // The task's outcome: its TaskParameters instance is disposed, revision and reading forgotten.
-  e = logic.on_outcome(outcome(3));
+  e = logic.on_outcome(outcome(3), 0);
   ASSERT_EQ(e.disposed.size(), 1U);
   EXPECT_EQ(e.disposed[0], 3U);
   EXPECT_EQ(logic.tasks_in_flight(), 0U);
@@ -217,12 +217,32 @@ TEST(FusionLogic, RevisionsGrowStaleFramesAreRefusedAndAnOutcomeEndsTheTask) {
   ASSERT_EQ(e.parameters.size(), 1U);
   EXPECT_EQ(e.parameters[0].revision, 1U);
   // An outcome of a task never seen disposes nothing; one for a waiting frame drops it.
-  EXPECT_TRUE(logic.on_outcome(outcome(99)).disposed.empty());
+  EXPECT_TRUE(logic.on_outcome(outcome(99), 0).disposed.empty());
   (void)logic.on_frame(frame(12, 1, 0, bytes), 0);
   EXPECT_EQ(logic.pending_frames(), 1U);
-  EXPECT_TRUE(logic.on_outcome(outcome(12)).disposed.empty());
+  EXPECT_TRUE(logic.on_outcome(outcome(12), 0).disposed.empty());
   EXPECT_EQ(logic.pending_frames(), 0U);
   EXPECT_TRUE(logic.tick(10 * kSecond).rejections.empty());
+}
+
+TEST(FusionLogic, AFrameStillInFlightWhenItsTaskEndedGetsNoSecondOutcome) {
+  // A swaying bunch: frames keep coming at the camera rate; one arrives just after the outcome.
+  df::FusionLogic logic({});
+  auto bytes = scene_bytes();
+  (void)logic.on_sonar(sonar(5, 0, 10.0), 0);
+  ASSERT_EQ(logic.on_frame(frame(5, 1, 0, bytes), 0).parameters.size(), 1U);
+  (void)logic.on_outcome(outcome(5), 100 * kMs);
+  EXPECT_TRUE(logic.on_frame(frame(5, 2, 110 * kMs, bytes), 110 * kMs).parameters.empty()) << "its reading is gone";
+  const auto e = logic.tick(110 * kMs + kSecond);
+  ASSERT_EQ(e.rejections.size(), 1U);
+  EXPECT_TRUE(mentions(e.rejections[0], "ended while its frame waited")) << e.rejections[0].reason;
+  EXPECT_FALSE(e.rejections[0].outcome.has_value()) << "the task already has its one outcome";
+  // After sonar_keep_s the ended task is forgotten: a new frame of that bunch is a new task again.
+  (void)logic.tick(100 * kMs + 31 * kSecond);
+  (void)logic.on_frame(frame(5, 3, 32 * kSecond, bytes), 32 * kSecond);
+  const auto later = logic.tick(34 * kSecond);
+  ASSERT_EQ(later.rejections.size(), 1U);
+  EXPECT_TRUE(later.rejections[0].outcome.has_value());
 }
 
 TEST(FusionLogic, UnknownContextIsFlagged) {
