@@ -9,12 +9,3 @@ target_link_libraries(live_feed_core
 
 add_executable(datethin-live-feed main.cpp)
 target_link_libraries(datethin-live-feed PRIVATE live_feed_core datethin::warnings)
-
-# The topic tests start this program: build it with them (tests/integration lists the other
-# services itself; deferred because that directory is read after this one).
-function(datethin_live_feed_before_topic_tests)
-  if(TARGET topic_tests)
-    add_dependencies(topic_tests datethin-live-feed)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL datethin_live_feed_before_topic_tests)

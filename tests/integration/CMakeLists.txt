@@ -12,9 +12,6 @@ set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic datethin-launch)
 if(TARGET datethin-live-feed)
   list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS datethin-live-feed)
 endif()
-if(TARGET datethin-report)
-  list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS datethin-report)
-endif()
 set(DATETHIN_SERVICE_PROGRAMS "")
 foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm-sim)
   if(TARGET ${_svc})
@@ -42,6 +39,10 @@ target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording $
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
   DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
+# Offline programs some topic tests run (no DDS, so not in the --help/--domain list above).
+if(TARGET datethin-report)
+  add_dependencies(topic_tests datethin-report)
+endif()
 gtest_discover_tests(topic_tests
   PROPERTIES LABELS topic TIMEOUT 120
   DISCOVERY_TIMEOUT 60)
