@@ -160,7 +160,7 @@ robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d&
   return g;
 }
 
-robot::FlightModel flightModel(datethin_FlightModel model) {
+robot::FlightModel flightModel(const datethin_FlightModel& model) {
   // Read as the raw 32-bit value: an out-of-range enum from the wire is not UB here.
   std::uint32_t raw = 0;
   static_assert(sizeof raw == sizeof model);

@@ -138,7 +138,7 @@ TruthSummary summarize(const datethin_BunchTruth& truth);
 robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m);
 
 // The flight model a Trajectory asks for (an unknown raw value: ballistic).
-robot::FlightModel flightModel(datethin_FlightModel model);
+robot::FlightModel flightModel(const datethin_FlightModel& model);
 
 // Landing of a throw released in `release` under the task's flight model (robot::land).
 std::optional<robot::Landing> throwLanding(const TaskInfo& task, const robot::ReleaseState& release);

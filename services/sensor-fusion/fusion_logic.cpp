@@ -62,14 +62,16 @@ constexpr std::size_t kMaxLiveSonar = 256;
 Eigen::Vector3d to_eigen(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-std::optional<vision::Encoding> encoding_of(datethin_ImageEncoding e) {
-  switch (e) {
+// By reference and by raw value: an out-of-range enum from the wire must not be loaded as the
+// enum type (UB; UBSan's "load of value 9").
+std::optional<vision::Encoding> encoding_of(const datethin_ImageEncoding& e) {
+  switch (dds::enum_raw(e)) {
     case datethin_ENCODING_BGR8: return vision::Encoding::bgr8;
     case datethin_ENCODING_MONO8: return vision::Encoding::mono8;
     case datethin_ENCODING_PNG: return vision::Encoding::png;
     case datethin_ENCODING_JPEG: return vision::Encoding::jpeg;
+    default: return std::nullopt;
   }
-  return std::nullopt;
 }
 
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(s * 1e9); }
@@ -174,7 +176,7 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   };
 
   const auto encoding = encoding_of(f.encoding);
-  if (!encoding) return reject("unknown encoding " + std::to_string(static_cast<int>(f.encoding)));
+  if (!encoding) return reject("unknown encoding " + std::to_string(dds::enum_raw(f.encoding)));
   if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
       f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
     return reject("impossible frame size " + std::to_string(f.width_px) + "x" + std::to_string(f.height_px));
