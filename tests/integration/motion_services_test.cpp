@@ -208,10 +208,7 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-motion-tests";
   std::filesystem::create_directories(dir);
   const std::string out = (dir / ("plan-" + std::to_string(::getpid()) + ".csv")).string();
-  // The source tree from this file's own path (tests/integration/ -> the root).
-  const std::string typical =
-      (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "common/motion/data/thinning_approach.csv")
-          .string();
+  const std::string typical = (std::filesystem::path(DATETHIN_MOTION_DATA_DIR) / "thinning_approach.csv").string();
   std::string err;
   const ExitStatus ok = run_to_end(bin_path("tdmp-planner"),
                                    {"plan", "--typical", typical, "--start", "0.785,0,1.08", "--goal", "0.85,0.12,1.35",
