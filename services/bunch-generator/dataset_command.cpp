@@ -1,6 +1,7 @@
 #include "dataset_command.hpp"
 
 #include "datethin/bunch/dataset.hpp"
+#include "datethin/bunch/parallel.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/bunch/sonar.hpp"
 #include "datethin/runtime/options.hpp"
@@ -10,17 +11,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <ostream>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <unistd.h>
@@ -170,37 +168,13 @@ PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig&
   if (config.train_count < 0 || config.test_count < 0) throw std::runtime_error("dataset: negative row count");
   std::filesystem::create_directories(config.out_dir);
   const int total = config.train_count + config.test_count;
-  const int hardware = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  const int threads = std::clamp(config.threads > 0 ? config.threads : hardware, 1, std::max(1, total));
-
   std::vector<PerceivedRow> rows(static_cast<std::size_t>(total));
-  std::atomic<int> next{0};
-  std::mutex progress_mutex;
-  int done = 0;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  const auto worker = [&]() {
-    bunch::BunchRenderer renderer;
-    cv::Mat image;
-    try {
-      for (int i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
-        rows[static_cast<std::size_t>(i)] = perceive_bunch(config, static_cast<std::uint64_t>(i), renderer, image);
-        if (progress) {
-          const std::lock_guard lock(progress_mutex);
-          progress(++done, total);
-        }
-      }
-    } catch (...) {
-      const std::lock_guard lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next.store(total);  // the other workers stop early
-    }
+  const auto make_worker = [&]() {
+    return [&, renderer = bunch::BunchRenderer(), image = cv::Mat()](int i) mutable {
+      rows[static_cast<std::size_t>(i)] = perceive_bunch(config, static_cast<std::uint64_t>(i), renderer, image);
+    };
   };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
+  bunch::parallel_for(total, bunch::worker_count(config.threads, total), make_worker, progress);
 
   PerceptionDatasetSummary summary;
   summary.train_csv = config.out_dir / "train.csv";

@@ -51,6 +51,25 @@ std::string join(const std::vector<std::string>& v) {
   for (const auto& s : v) out += (out.empty() ? "" : ",") + s;
   return out;
 }
+
+// The MetaParameters fields every mapped task has (ids, model, domain flag); inputs outside the
+// model's training ranges are counted and logged, and the task goes on (in_domain = false).
+template <class Result>
+dds::Owned<datethin_MetaParameters> meta_of(dds::ServiceNode& node, const char* what, std::uint64_t task_id,
+                                            std::uint32_t revision, datethin_TaskKind kind, const Result& r) {
+  if (!r.in_domain) {
+    node.add_to_counter("out_of_domain");
+    node.log().warn("\"{} outside the training ranges\" task_id={} inputs={} model_id={}", what, task_id,
+                    join(r.out_of_domain), r.model_id);
+  }
+  dds::Owned<datethin_MetaParameters> m;
+  m->task_id = task_id;
+  m->revision = revision;
+  m->kind = kind;
+  dds::set_string(m->model_id, r.model_id);
+  m->in_domain = r.in_domain;
+  return m;
+}
 }  // namespace
 
 MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, LoadedModels models)
@@ -127,19 +146,8 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
   const auto mapped = map_thinning(in, models_, settings_);
   if (!mapped.ok()) return refuse_task(mapped.rejection);
   const ThinningResult& r = *mapped.result;
-  if (!r.in_domain) {
-    node_.add_to_counter("out_of_domain");
-    node_.log().warn("\"task parameters outside the training ranges\" task_id={} inputs={} model_id={}", t.task_id,
-                     join(r.out_of_domain), r.model_id);
-  }
-
-  dds::Owned<datethin_MetaParameters> m;
-  m->task_id = t.task_id;
-  m->revision = t.revision;
-  m->kind = datethin_TASK_THINNING;
+  auto m = meta_of(node_, "task parameters", t.task_id, t.revision, datethin_TASK_THINNING, r);
   m->bunch_id = t.bunch_id;
-  dds::set_string(m->model_id, r.model_id);
-  m->in_domain = r.in_domain;
   m->remaining_length_cm = r.remaining_length_cm;
   m->bundling_point_m = t.bundling_point_m;
   m->cut_direction = vec(r.cut_direction);
@@ -157,17 +165,7 @@ void MapperNode::on_throw(const datethin_ThrowRequest& t) {
   const auto mapped = map_throwing({t.landing_radius_m, t.landing_angle_deg}, models_, settings_);
   if (!mapped.ok()) return refuse_throw(mapped.rejection);
   const ThrowingResult& r = *mapped.result;
-  if (!r.in_domain) {
-    node_.add_to_counter("out_of_domain");
-    node_.log().warn("\"throw request outside the training ranges\" task_id={} inputs={} model_id={}", t.task_id,
-                     join(r.out_of_domain), r.model_id);
-  }
-  dds::Owned<datethin_MetaParameters> m;
-  m->task_id = t.task_id;
-  m->revision = t.revision;
-  m->kind = datethin_TASK_THROWING;
-  dds::set_string(m->model_id, r.model_id);
-  m->in_domain = r.in_domain;
+  auto m = meta_of(node_, "throw request", t.task_id, t.revision, datethin_TASK_THROWING, r);
   m->throw_angle_deg = r.throw_angle_deg;
   m->throw_height_m = r.throw_height_m;
   m->throw_radius_m = r.throw_radius_m;

@@ -1,13 +1,11 @@
 #include "datethin/bunch/dataset.hpp"
+#include "datethin/bunch/parallel.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <exception>
 #include <fstream>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -92,56 +90,31 @@ DatasetSummary write_dataset(const DatasetConfig& config, const DatasetProgress&
   if (config.count < 0) throw std::runtime_error("dataset: negative bunch count");
   std::filesystem::create_directories(config.out_dir);
   const int total = config.count;
-  const int hardware = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  const int threads = std::clamp(config.threads > 0 ? config.threads : hardware, 1, std::max(1, total));
+  const int threads = worker_count(config.threads, total);
 
   std::vector<std::string> rows(static_cast<std::size_t>(total));
-  std::atomic<int> next{0};
   std::atomic<int> images{0};
-  std::mutex progress_mutex;
-  int done = 0;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-
-  const auto worker = [&]() {
-    BunchRenderer renderer;
-    cv::Mat image;
-    try {
-      for (int i = next.fetch_add(1); i < total; i = next.fetch_add(1)) {
-        const auto index = static_cast<std::uint64_t>(i);
-        const std::uint64_t id = config.first_bunch_id + index;
-        const Bunch bunch = generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index));
-        const Eigen::Isometry3d pose = default_bunch_pose(bunch, config.camera);
-        rows[static_cast<std::size_t>(i)] = csv_row(make_record(id, bunch, pose));
-        if (config.images != ImageMode::none) {
-          RenderOptions options;
-          options.clutter = config.images == ImageMode::cluttered;
-          options.clutter_seed = mix_seed(bunch.seed ^ 0xBAC6A0D5ULL);
-          renderer.render(bunch, pose, config.camera, options, image);
-          char name[64];
-          std::snprintf(name, sizeof name, "bunch_%06llu.png", static_cast<unsigned long long>(id));
-          if (!cv::imwrite((config.out_dir / name).string(), image)) {
-            throw std::runtime_error("dataset: cannot write " + (config.out_dir / name).string());
-          }
-          images.fetch_add(1);
-        }
-        if (progress) {
-          const std::lock_guard lock(progress_mutex);
-          progress(++done, total);
-        }
+  const auto make_worker = [&]() {
+    return [&, renderer = BunchRenderer(), image = cv::Mat()](int i) mutable {
+      const auto index = static_cast<std::uint64_t>(i);
+      const std::uint64_t id = config.first_bunch_id + index;
+      const Bunch bunch = generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index));
+      const Eigen::Isometry3d pose = default_bunch_pose(bunch, config.camera);
+      rows[static_cast<std::size_t>(i)] = csv_row(make_record(id, bunch, pose));
+      if (config.images == ImageMode::none) return;
+      RenderOptions options;
+      options.clutter = config.images == ImageMode::cluttered;
+      options.clutter_seed = mix_seed(bunch.seed ^ 0xBAC6A0D5ULL);
+      renderer.render(bunch, pose, config.camera, options, image);
+      char name[64];
+      std::snprintf(name, sizeof name, "bunch_%06llu.png", static_cast<unsigned long long>(id));
+      if (!cv::imwrite((config.out_dir / name).string(), image)) {
+        throw std::runtime_error("dataset: cannot write " + (config.out_dir / name).string());
       }
-    } catch (...) {
-      const std::lock_guard lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next.store(total);  // stop the other workers early
-    }
+      images.fetch_add(1);
+    };
   };
-
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
+  parallel_for(total, threads, make_worker, progress);
 
   DatasetSummary summary;
   summary.csv_path = config.out_dir / "bunches.csv";
