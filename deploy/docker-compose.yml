@@ -4,6 +4,11 @@
 # Every service uses the host network and the loopback DDS config, so the containers and the
 # native processes talk the same way. `command` starts with the program name; the launcher finds
 # it in build/bin, the image in /opt/datethin/bin (on PATH).
+#
+# Scale-out (the launcher's --scale, docs/services.md): a service with `x-replica-args` may run N
+# times; replica K of N gets these arguments ({k}, {n} replaced) after its command. The stages own
+# a partition of the task ids each; planner K addresses arm K, so the two scale together
+# (`x-scale-with`).
 version: "3.7"
 
 x-datethin: &datethin
@@ -26,21 +31,26 @@ services:
     <<: *datethin
     command: ["sensor-fusion"]
     restart: on-failure
+    x-replica-args: ["--instance", "sensor-fusion-{k}", "--partition", "{k}/{n}"]
 
   meta-mapper:
     <<: *datethin
     command: ["meta-mapper"]
     restart: on-failure
+    x-replica-args: ["--instance", "meta-mapper-{k}", "--partition", "{k}/{n}"]
 
   tdmp-planner:
     <<: *datethin
     command: ["tdmp-planner"]
     restart: on-failure
+    x-replica-args: ["--instance", "tdmp-planner-{k}", "--partition", "{k}/{n}", "--set", "arm_id=arm-{k}"]
+    x-scale-with: arm-sim
 
   arm-sim:
     <<: *datethin
     command: ["arm-sim", "--instance", "arm-1"]
     restart: on-failure
+    x-replica-args: ["--instance", "arm-{k}"]
 
   bunch-generator:
     <<: *datethin

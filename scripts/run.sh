@@ -25,6 +25,7 @@ INSTALL=1
 BUILD=1
 ALLOW_MISSING=0
 PLANNER_CONFIG=""
+SCALE=1
 JOBS="${JOBS:-2}"
 
 usage() {
@@ -45,6 +46,8 @@ Options:
   --bunch-rate HZ        bunches per simulated second (default: about what one arm keeps up with)
   --planner-config FILE  tdmp-planner config (JSON; keep-out and workspace keys, docs/tdmp-planner.md)
   --size WxH             camera frame size (default ${WIDTH}x${HEIGHT})
+  --scale N              N instances of sensor-fusion, meta-mapper, tdmp-planner and arm-sim (N arms;
+                         each stage instance owns a partition of the task ids, docs/services.md)
   --no-install           skip deploy/install-deps.sh
   --no-build             use the programs already in build/bin
   -h, --help             this text
@@ -71,6 +74,7 @@ while [ $# -gt 0 ]; do
     --bunch-rate) BUNCH_RATE="${2:?--bunch-rate needs a value}"; shift 2 ;;
     --planner-config) PLANNER_CONFIG="${2:?--planner-config needs a file}"; shift 2 ;;
     --size) WIDTH="${2%x*}"; HEIGHT="${2#*x}"; shift 2 ;;
+    --scale) SCALE="${2:?--scale needs a value}"; shift 2 ;;
     --no-install) INSTALL=0; shift ;;
     --no-build) BUILD=0; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -81,9 +85,10 @@ done
 [[ "$SEED" =~ ^[0-9]+$ ]] || die "--seed must be a non-negative integer, got '$SEED'"
 [[ "$DOMAIN" =~ ^[0-9]+$ && "$DOMAIN" -le 230 ]] || die "--domain must be 0..230, got '$DOMAIN'"
 [[ "$WIDTH" =~ ^[0-9]+$ && "$HEIGHT" =~ ^[0-9]+$ ]] || die "--size must be WIDTHxHEIGHT, e.g. 640x480"
+[[ "$SCALE" =~ ^[0-9]+$ && "$SCALE" -ge 1 && "$SCALE" -le 9 ]] || die "--scale must be 1..9, got '$SCALE'"
 # One arm runs one thinning motion (2 s) plus its settling at a time: about 0.35 bunches per
-# simulated second keep its queue short, so end-to-end times stay those of one bunch.
-if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=0.35; fi
+# simulated second keep its queue short, so end-to-end times stay those of one bunch; N arms, N times that.
+if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=$(awk -v n="$SCALE" 'BEGIN { print 0.35 * n }'); fi
 # Swaying bunches are filmed at CAMERA_RATE frames per simulated second until their outcome, and
 # every frame is a new estimate: a slower clock keeps perception ahead of the camera.
 CAMERA_RATE=5
@@ -140,17 +145,21 @@ rm -f "$RECORDING" "$RECORDING-wal" "$RECORDING-shm"
 # camera (the distance the datasets are rendered at), then hangs 1.1 m in front of the base, inside
 # the HP6's reach (1.45 m from the shoulder). At the camera's default place every goal is out of reach.
 echo '{"camera_x_m": -0.5}' >"$OUT/generator.json"
-GEN_ARGS="--config $OUT/generator.json --count $COUNT --seed $SEED --rate $BUNCH_RATE --width $WIDTH --height $HEIGHT --wait-matched 2"
+# The generator starts when every sensor-fusion instance and the recorder listen (CameraFrame is volatile).
+GEN_ARGS="--config $OUT/generator.json --count $COUNT --seed $SEED --rate $BUNCH_RATE --width $WIDTH --height $HEIGHT --wait-matched $((SCALE + 1))"
 # Bunches wait for their outcome on the simulated clock; a whole batch may queue on one arm.
 GEN_ARGS="$GEN_ARGS --outcome-timeout $(awk -v n="$COUNT" 'BEGIN { print 120 + 4 * n }')"
 if [ "$SWAY" = 1 ]; then GEN_ARGS="$GEN_ARGS --sway --camera-rate $CAMERA_RATE"; fi
 
-step "run: $COUNT bunches (seed $SEED$([ "$SWAY" = 1 ] && echo ', swaying')), domain $DOMAIN, arm-sim at ${RATE_FACTOR}x, frames ${WIDTH}x${HEIGHT}"
+# With --scale the first arm owns the clock, the others follow it.
+CLOCK_OWNER=arm-sim
+if [ "$SCALE" -gt 1 ]; then CLOCK_OWNER=arm-sim-1; fi
+step "run: $COUNT bunches (seed $SEED$([ "$SWAY" = 1 ] && echo ', swaying')), domain $DOMAIN, arm-sim at ${RATE_FACTOR}x, frames ${WIDTH}x${HEIGHT}, $SCALE instance(s) per stage"
 echo "log: $LOG"
-"$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 0 \
+"$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 0 --scale "$SCALE" \
   --extra "recorder=--out $RECORDING" \
   --extra "meta-mapper=$MAPPER_ARGS" \
-  --extra "arm-sim=--rate-factor $RATE_FACTOR" \
+  --extra "$CLOCK_OWNER=--rate-factor $RATE_FACTOR" \
   --extra "tdmp-planner=${PLANNER_CONFIG:+--config $PLANNER_CONFIG}" \
   --extra "bunch-generator=$GEN_ARGS" >"$LOG" 2>&1 &
 LAUNCHER=$!

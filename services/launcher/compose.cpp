@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -61,11 +62,63 @@ std::vector<ServiceSpec> parse_compose(const std::string& yaml_text, const std::
           }
         }
       }
+      if (const auto replica = body["x-replica-args"]) {
+        if (!replica.IsSequence()) throw ComposeError(where + ": x-replica-args must be a list");
+        for (const auto& a : replica) s.replica_args.push_back(a.as<std::string>());
+      }
+      if (const auto partner = body["x-scale-with"]) s.scale_with = partner.as<std::string>();
     } catch (const YAML::Exception& e) {
       throw ComposeError(where + ": " + e.what());
     }
     if (s.command.empty()) throw ComposeError(where + ": empty command");
+    s.base_name = s.name;
     out.push_back(std::move(s));
+  }
+  return out;
+}
+
+namespace {
+std::string substitute(std::string text, int k, int n) {
+  for (const auto& [key, value] : {std::pair{std::string("{k}"), std::to_string(k)}, std::pair{std::string("{n}"), std::to_string(n)}}) {
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size())) {
+      text.replace(at, key.size(), value);
+    }
+  }
+  return text;
+}
+}  // namespace
+
+std::vector<ServiceSpec> expand_replicas(const std::vector<ServiceSpec>& services,
+                                         const std::map<std::string, int>& counts) {
+  const auto count_of = [&](const std::string& name) {
+    const auto it = counts.find(name);
+    return it == counts.end() ? 1 : it->second;
+  };
+  for (const auto& [name, n] : counts) {
+    const auto it = std::find_if(services.begin(), services.end(), [&](const auto& s) { return s.name == name; });
+    if (it == services.end()) throw ComposeError("--scale " + name + ": no such service");
+    if (n < 1 || n > 64) throw ComposeError("--scale " + name + "=" + std::to_string(n) + ": need 1 to 64 instances");
+    if (n > 1 && it->replica_args.empty()) {
+      throw ComposeError("--scale " + name + ": the service does not scale out (no x-replica-args in the compose file)");
+    }
+  }
+  std::vector<ServiceSpec> out;
+  for (const auto& s : services) {
+    const int n = count_of(s.name);
+    if (!s.scale_with.empty() && n != count_of(s.scale_with)) {
+      throw ComposeError("--scale: " + s.name + " runs with " + s.scale_with + " (x-scale-with): give both the same count (" +
+                         std::to_string(n) + " and " + std::to_string(count_of(s.scale_with)) + ")");
+    }
+    if (n == 1) {
+      out.push_back(s);
+      continue;
+    }
+    for (int k = 1; k <= n; ++k) {
+      ServiceSpec r = s;
+      r.name = s.name + "-" + std::to_string(k);
+      for (const auto& a : s.replica_args) r.command.push_back(substitute(a, k, n));
+      out.push_back(std::move(r));
+    }
   }
   return out;
 }

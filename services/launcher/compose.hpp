@@ -20,7 +20,18 @@ struct ServiceSpec {
   std::vector<std::string> command;  // program first
   RestartPolicy restart = RestartPolicy::No;
   std::map<std::string, std::string> environment;
+  // Scale-out (x-replica-args): appended to replica K of N when the service runs N > 1 times,
+  // with {k} and {n} replaced; empty: the service does not scale out.
+  std::vector<std::string> replica_args;
+  std::string scale_with;  // x-scale-with: a service that must run as many replicas (planner and arms pair up)
+  std::string base_name;   // the compose name; `name` is NAME-K for a replica
 };
+
+// Runs the services with replica_args `counts[name]` times (absent: once): replica K of N is named
+// NAME-K and gets its replica_args. Errors: a count for an unknown service or one that does not
+// scale out, counts outside 1..64, a scale_with partner with another count.
+std::vector<ServiceSpec> expand_replicas(const std::vector<ServiceSpec>& services,
+                                         const std::map<std::string, int>& counts);
 
 // Parses the compose file (YAML, anchors and merge keys allowed). Errors name the file and service.
 std::vector<ServiceSpec> load_compose(const std::string& path);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <iostream>
 #include <unistd.h>
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
                "service-name prefixes, restarts by each service's restart policy, Ctrl-C stops all",
                "datethin-launch"};
   std::string file = std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml";
-  std::vector<std::string> only, extra;
+  std::vector<std::string> only, extra, scale;
   std::uint32_t domain = 0;
   bool domain_given = false;
   std::string dds_config;
@@ -26,7 +27,12 @@ int main(int argc, char** argv) {
   options.bin_dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();
   app.add_option("--file", file, "compose file with the service list")->check(CLI::ExistingFile);
   app.add_option("--only", only, "start only these services (comma separated)")->delimiter(',');
-  app.add_option("--extra", extra, "SERVICE=ARGS: append arguments to a service's command (repeatable)");
+  app.add_option("--scale", scale,
+                 "SERVICE=N: run N instances of a service that scales out (x-replica-args in the compose file), "
+                 "or N: every such service N times (repeatable; docs/services.md, Scale-out)");
+  app.add_option("--extra", extra,
+                 "SERVICE=ARGS: append arguments to a service's command; with --scale, NAME=ARGS goes to every "
+                 "instance and NAME-K=ARGS to instance K (repeatable)");
   app.add_option("--domain", domain, "DDS domain id passed to every service")->check(CLI::Range(0, 230));
   app.add_option("--dds-config", dds_config, "Cyclone DDS config for every service (default: loopback)")
       ->check(CLI::ExistingFile);
@@ -50,15 +56,38 @@ int main(int argc, char** argv) {
       }
       services = kept;
     }
+    std::map<std::string, int> counts;
+    for (const auto& text : scale) {
+      const auto eq = text.find('=');
+      int n = 0;
+      try {
+        std::size_t used = 0;
+        const std::string number = eq == std::string::npos ? text : text.substr(eq + 1);
+        n = std::stoi(number, &used);
+        if (used != number.size()) throw std::invalid_argument(number);
+      } catch (const std::exception&) {
+        throw launcher::ComposeError("--scale " + text + ": expected SERVICE=N or N");
+      }
+      if (eq != std::string::npos) {
+        counts[text.substr(0, eq)] = n;
+        continue;
+      }
+      for (const auto& s : services) {
+        if (!s.replica_args.empty()) counts[s.name] = n;
+      }
+    }
+    services = launcher::expand_replicas(services, counts);
     for (const auto& e : extra) {
       const auto eq = e.find('=');
       const auto name = e.substr(0, eq);
-      const auto it = std::find_if(services.begin(), services.end(), [&](const auto& s) { return s.name == name; });
-      if (eq == std::string::npos || it == services.end()) {
-        throw launcher::ComposeError("--extra " + e + ": expected SERVICE=ARGS for a listed service");
+      bool matched = false;
+      for (auto& s : services) {
+        if (eq == std::string::npos || (s.name != name && s.base_name != name)) continue;
+        std::istringstream words(e.substr(eq + 1));
+        for (std::string w; words >> w;) s.command.push_back(w);
+        matched = true;
       }
-      std::istringstream words(e.substr(eq + 1));
-      for (std::string w; words >> w;) it->command.push_back(w);
+      if (!matched) throw launcher::ComposeError("--extra " + e + ": expected SERVICE=ARGS for a listed service");
     }
     if (domain_given) options.domain = domain;
     options.dds_config_uri = dds_config.empty()

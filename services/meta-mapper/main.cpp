@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
       .offline = [&](const runtime::RuntimeOptions&, const runtime::Config&) -> std::optional<int> {
         return commands.run(std::cout, std::cerr);
       },
+      .partitioned = true,
       .run =
           [&](dds::ServiceNode& node, const runtime::Config& config) {
             // Models first: a bad file stops the service before it joins the task chain.

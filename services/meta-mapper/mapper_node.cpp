@@ -125,6 +125,7 @@ void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t 
 }
 
 void MapperNode::on_task(const datethin_TaskParameters& t) {
+  if (!node_.owns(t.task_id)) return;  // another mapper instance's partition
   if (!admit(thinning_revisions_, "TaskParameters", t.task_id, t.revision)) return;
   const auto refuse_task = [&](const std::string& reason) {
     refuse("TaskParameters", t.task_id, t.revision, t.kind, t.bunch_id, t.capture_time_ns, reason);
@@ -157,6 +158,7 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
 }
 
 void MapperNode::on_throw(const datethin_ThrowRequest& t) {
+  if (!node_.owns(t.task_id)) return;
   if (!admit(throwing_revisions_, "ThrowRequest", t.task_id, t.revision)) return;
   const auto refuse_throw = [&](const std::string& reason) {
     refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);

@@ -100,6 +100,10 @@ void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uin
   events.rejections.push_back(std::move(r));
 }
 
+std::uint64_t task_id_of(const datethin_CameraFrame& f) {
+  return f.bunch_id != 0 ? f.bunch_id : live_task_id(dds::get_string(f.camera_id), f.frame_sequence);
+}
+
 FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t now_ns) {
   FusionEvents events;
   runtime::Validator v;
@@ -165,7 +169,7 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   frame.bunch_id = f.bunch_id;
   frame.camera_id = std::string(dds::get_string(f.camera_id));
   frame.frame_sequence = f.frame_sequence;
-  frame.task_id = f.bunch_id != 0 ? f.bunch_id : live_task_id(frame.camera_id, f.frame_sequence);
+  frame.task_id = task_id_of(f);
   frame.capture_time_ns = f.header.source_time_ns;
   frame.whorl = f.context.whorl;
   frame.epoch = f.context.epoch;

@@ -22,6 +22,8 @@ namespace datethin::fusion {
 /// Task id of a live frame (bunch_id 0): bit 63 set, so it never meets a synthetic bunch id;
 /// bits 39..62 the 24-bit FNV-1a hash of camera_id; bits 0..38 the frame sequence.
 [[nodiscard]] std::uint64_t live_task_id(std::string_view camera_id, std::uint64_t frame_sequence);
+/// The task a frame belongs to: its bunch id, else its live_task_id.
+[[nodiscard]] std::uint64_t task_id_of(const datethin_CameraFrame& frame);
 
 struct FusionConfig {
   double pairing_window_s{0.2};

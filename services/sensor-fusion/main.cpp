@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
       .schema = datethin::fusion::config_schema(),
       .add_options = {},
       .offline = {},
+      .partitioned = true,
       .run = [](datethin::dds::ServiceNode& node, const datethin::runtime::Config& config) {
         datethin::fusion::FusionNode fusion(node, config);
         return node.run();

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
                   << "\n";
         return runtime::kExitOk;
       },
+      .partitioned = true,
       .run =
           [](dds::ServiceNode& node, const runtime::Config& config) {
             planner::PlannerNode planner(node, config);

@@ -108,6 +108,7 @@ PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
 }
 
 void PlannerNode::on_meta(const datethin_MetaParameters& m) {
+  if (!node_.owns(m.task_id)) return;  // another planner instance's partition
   using Verdict = TaskRevisions::Verdict;
   const Verdict verdict = revisions_.offer(m.task_id, m.revision);
   if (verdict == Verdict::kEnded) {
@@ -293,6 +294,7 @@ void PlannerNode::on_arm_state(const datethin_ArmState& s) {
 void PlannerNode::on_outcome(const datethin_TaskOutcome& o) { end_task(o.task_id); }
 
 void PlannerNode::on_cancel(const datethin_TaskCancel& c) {
+  if (!node_.owns(c.task_id)) return;
   pending_.erase(c.task_id);
   if (chain_.find(c.task_id) == nullptr && !revisions_.newest(c.task_id) && !revisions_.ended(c.task_id)) {
     cancelled_unseen_.insert(c.task_id);  // its MetaParameters, if it comes, ends as cancelled here

@@ -37,7 +37,7 @@ file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
-  DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")
+  DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data" DATETHIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 # Offline programs some topic tests run (no DDS, so not in the --help/--domain list above).
 if(TARGET datethin-report)

@@ -7,6 +7,7 @@
 // the learning library is built with AVX2 and its Eigen objects must not meet the baseline-ISA
 // bunch and vision libraries in one program, see common/learning/CMakeLists.txt).
 #include "process.hpp"
+#include "recorded.hpp"
 
 #include "arm_logic.hpp"
 #include "generator_config.hpp"
@@ -123,24 +124,18 @@ struct Recorded {
 
 Recorded read_recording(const fs::path& db) {
   Recorded r;
-  const recording::Reader file(db.string());
-  file.for_each({}, 0, [&](const recording::Sample& s) {
-    const auto* type = dds::find_topic_type(s.topic);
-    if (type == nullptr) return true;
-    dds::ErasedSample sample(*type);
-    EXPECT_TRUE(dds::deserialize_sample(*type, s.bytes, sample.get())) << s.topic;
-    const void* p = sample.get();
-    if (s.topic == "TaskOutcome") {
+  for_each_recorded(db, [&](const std::string& topic, const void* p) {
+    if (topic == "TaskOutcome") {
       const auto o = copy_plain<datethin_TaskOutcome>(p);
       r.outcomes[o.task_id].push_back(o);
-    } else if (s.topic == "BunchTruth") {
+    } else if (topic == "BunchTruth") {
       const auto& t = *static_cast<const datethin_BunchTruth*>(p);
       r.truth[t.bunch_id] = armsim::summarize(t);
       r.combination[t.bunch_id] = {static_cast<int>(dds::enum_raw(t.whorl)), static_cast<int>(dds::enum_raw(t.epoch))};
       r.fruitlet_load[t.bunch_id] = t.fruitlet_load;
-    } else if (s.topic == "CameraFrame") {
+    } else if (topic == "CameraFrame") {
       const auto& f = *static_cast<const datethin_CameraFrame*>(p);
-      if (r.first_frame.contains(f.bunch_id)) return true;
+      if (r.first_frame.contains(f.bunch_id)) return;
       Frame frame;
       const auto px = dds::view(f.pixels);
       frame.pixels.assign(px.begin(), px.end());
@@ -153,15 +148,14 @@ Recorded read_recording(const fs::path& db) {
       const auto& t = f.camera_pose.position_m;
       frame.base_T_camera.translation() = Eigen::Vector3d(t.x, t.y, t.z);
       r.first_frame[f.bunch_id] = std::move(frame);
-    } else if (s.topic == "SonarReading") {
+    } else if (topic == "SonarReading") {
       const auto reading = copy_plain<datethin_SonarReading>(p);
       r.sonar[{reading.bunch_id, reading.frame_sequence}] = reading;
-    } else if (s.topic == "TaskParameters") {
+    } else if (topic == "TaskParameters") {
       const auto tp = copy_plain<datethin_TaskParameters>(p);
       auto [it, inserted] = r.parameters.emplace(tp.task_id, tp);
       if (!inserted && tp.revision > it->second.revision) it->second = tp;
     }
-    return true;
   });
   return r;
 }

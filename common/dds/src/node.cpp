@@ -100,6 +100,12 @@ void ServiceNode::error(const std::string& message) {
 
 void ServiceNode::add_to_counter(const std::string& name, std::uint64_t delta) { extra_counters_[name] += delta; }
 
+bool ServiceNode::owns(std::uint64_t task_id) {
+  if (settings_.options.partition.owns(task_id)) return true;
+  ++extra_counters_["other_partition"];
+  return false;
+}
+
 void ServiceNode::set_counter(const std::string& name, std::uint64_t value) { extra_counters_[name] = value; }
 
 void ServiceNode::set_state(datethin_ServiceState state) {

@@ -19,6 +19,7 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
   // override the file's. Options that collect several values keep all of them.
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   runtime::add_runtime_options(app, options);
+  if (def.partitioned) runtime::add_partition_option(app, options);
   app.fallthrough();  // shared options may also follow a subcommand
   if (def.add_options) def.add_options(app);
   try {
@@ -34,7 +35,7 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
 
   runtime::Config config;
   try {
-    config = def.schema.load(options.config_path);
+    config = def.schema.load(options.config_path, options.config_overrides);
   } catch (const runtime::ConfigError& e) {
     std::cerr << def.name << ": " << e.what() << "\n";
     return runtime::kExitUsage;
@@ -53,8 +54,9 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
     if (def.offline) {
       if (const auto code = def.offline(options, config)) return *code;
     }
-    log->info("\"starting\" domain={} dds_config={} config={}", options.domain_id, runtime::quoted(dds_config),
-              runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path));
+    log->info("\"starting\" domain={} dds_config={} config={} partition={}", options.domain_id,
+              runtime::quoted(dds_config), runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path),
+              options.partition.to_string());
     ServiceNode node(ServiceNode::Settings{options, def.owns_clock && def.owns_clock(), std::chrono::milliseconds(1000)});
     return def.run(node, config);
   } catch (const runtime::ConfigError& e) {

@@ -110,17 +110,44 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
   return Config(std::move(values));
 }
 
-Config ConfigSchema::load(const std::string& path) const {
-  if (path.empty()) return defaults();
-  std::ifstream in(path);
-  if (!in) throw ConfigError("config " + path + ": cannot open file");
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError("config " + path + ": not valid JSON: " + e.what());
+Config ConfigSchema::load(const std::string& path, const std::vector<std::string>& overrides) const {
+  nlohmann::json document = nlohmann::json::object();
+  if (!path.empty()) {
+    std::ifstream in(path);
+    if (!in) throw ConfigError("config " + path + ": cannot open file");
+    try {
+      document = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw ConfigError("config " + path + ": not valid JSON: " + e.what());
+    }
+    if (!document.is_object()) throw ConfigError("config " + path + ": expected a JSON object");
   }
-  return validate(document, path);
+  for (const auto& text : overrides) {
+    const auto eq = text.find('=');
+    const std::string name = text.substr(0, eq);
+    const auto key = std::find_if(keys_.begin(), keys_.end(), [&](const ConfigKey& k) { return k.name == name; });
+    if (eq == std::string::npos || name.empty()) throw ConfigError("--set " + text + ": expected KEY=VALUE");
+    if (key == keys_.end()) throw ConfigError("--set " + text + ": unknown key '" + name + "' (--print-config lists them)");
+    const std::string value = text.substr(eq + 1);
+    switch (key->type) {
+      case ConfigType::String: document[name] = value; break;
+      case ConfigType::StringList: {
+        nlohmann::json list = nlohmann::json::array();
+        for (std::size_t start = 0; !value.empty() && start <= value.size();) {
+          const auto comma = std::min(value.find(',', start), value.size());
+          list.push_back(value.substr(start, comma - start));
+          start = comma + 1;
+        }
+        document[name] = list;
+        break;
+      }
+      default:  // numbers and booleans as JSON literals; validate() checks the type and range
+        document[name] = nlohmann::json::parse(value, nullptr, false);
+        if (document[name].is_discarded()) throw ConfigError("--set " + text + ": '" + value + "' is not a value");
+    }
+  }
+  if (path.empty() && overrides.empty()) return defaults();
+  return validate(document, path.empty() ? "--set" : (overrides.empty() ? path : path + " with --set"));
 }
 
 Config ConfigSchema::defaults() const { return validate(nlohmann::json::object(), "(defaults)"); }

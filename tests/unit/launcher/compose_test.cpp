@@ -52,3 +52,61 @@ TEST(RestartPolicy, DecidesByExit) {
   EXPECT_FALSE(should_restart(RestartPolicy::OnFailure, false, 0));
   EXPECT_TRUE(should_restart(RestartPolicy::Always, false, 0));
 }
+
+// Scale-out: replicas named NAME-K with their x-replica-args, planner and arm counts tied.
+TEST(Compose, ReplicasGetTheirPartitionAndPairing) {
+  const auto services = parse_compose(R"(
+services:
+  fusion: {command: [sensor-fusion], x-replica-args: [--instance, "f-{k}", --partition, "{k}/{n}"]}
+  planner: {command: [tdmp-planner], x-replica-args: [--set, "arm_id=arm-{k}"], x-scale-with: arm}
+  arm: {command: [arm-sim, --instance, arm-1], x-replica-args: [--instance, "arm-{k}"]}
+  recorder: {command: [recorder]}
+)", "t.yml");
+  const auto one = expand_replicas(services, {});
+  ASSERT_EQ(one.size(), 4u);
+  EXPECT_EQ(one[0].command, (std::vector<std::string>{"sensor-fusion"})) << "one instance: the command as written";
+
+  const auto three = expand_replicas(services, {{"fusion", 3}, {"planner", 2}, {"arm", 2}});
+  ASSERT_EQ(three.size(), 8u);
+  EXPECT_EQ(three[0].name, "fusion-1");
+  EXPECT_EQ(three[2].command, (std::vector<std::string>{"sensor-fusion", "--instance", "f-3", "--partition", "3/3"}));
+  EXPECT_EQ(three[2].base_name, "fusion");
+  EXPECT_EQ(three[4].command, (std::vector<std::string>{"tdmp-planner", "--set", "arm_id=arm-2"}));
+  EXPECT_EQ(three[6].command, (std::vector<std::string>{"arm-sim", "--instance", "arm-1", "--instance", "arm-2"}));
+  EXPECT_EQ(three[7].name, "recorder");
+}
+
+TEST(Compose, ScaleErrorsSayWhatIsWrong) {
+  const auto services = parse_compose(R"(
+services:
+  planner: {command: [tdmp-planner], x-replica-args: [--set, "arm_id=arm-{k}"], x-scale-with: arm}
+  arm: {command: [arm-sim], x-replica-args: [--instance, "arm-{k}"]}
+  recorder: {command: [recorder]}
+)", "t.yml");
+  const auto message = [&](const std::map<std::string, int>& counts) {
+    try {
+      expand_replicas(services, counts);
+    } catch (const ComposeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({{"recorder", 2}}).find("does not scale out"), std::string::npos);
+  EXPECT_NE(message({{"nobody", 2}}).find("no such service"), std::string::npos);
+  EXPECT_NE(message({{"arm", 0}}).find("1 to 64"), std::string::npos);
+  EXPECT_NE(message({{"planner", 3}}).find("give both the same count"), std::string::npos);
+  EXPECT_EQ(message({{"planner", 3}, {"arm", 3}}), "");
+}
+
+TEST(Compose, TheShippedStagesScaleOut) {
+  const auto services = load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
+  const auto scaled = expand_replicas(
+      services, {{"sensor-fusion", 3}, {"meta-mapper", 3}, {"tdmp-planner", 3}, {"arm-sim", 3}});
+  int partitioned = 0;
+  for (const auto& s : scaled) {
+    const auto& c = s.command;
+    if (std::find(c.begin(), c.end(), "--partition") != c.end()) ++partitioned;
+  }
+  EXPECT_EQ(partitioned, 9) << "three instances of fusion, mapper and planner, each with its partition";
+  EXPECT_EQ(scaled.size(), services.size() + 8);
+}

@@ -6,6 +6,7 @@
 #include <fstream>
 
 using datethin::runtime::ConfigError;
+using datethin::runtime::Config;
 using datethin::runtime::ConfigSchema;
 
 namespace {
@@ -81,4 +82,30 @@ TEST(ConfigSchema, DescribeListsEveryKey) {
   const auto s = schema();
   const auto text = s.describe();
   for (const auto& k : s.keys()) EXPECT_NE(text.find("\"" + k.name + "\""), std::string::npos);
+}
+
+TEST(ConfigOverrides, SetKeysOverTheFileAndValidatesThem) {
+  ConfigSchema schema;
+  schema.number("rate_hz", 10.0, "rate", 0.1, 100.0)
+      .string("arm_id", "", "arm")
+      .boolean("sway", false, "sway")
+      .string_list("topics", {"a"}, "topics");
+  const Config c = schema.load("", {"rate_hz=20", "arm_id=arm-2", "sway=true", "topics=x,y"});
+  EXPECT_DOUBLE_EQ(c.number("rate_hz"), 20.0);
+  EXPECT_EQ(c.string("arm_id"), "arm-2");
+  EXPECT_TRUE(c.boolean("sway"));
+  EXPECT_EQ(c.string_list("topics"), (std::vector<std::string>{"x", "y"}));
+  const auto error = [&](const std::string& o) {
+    try {
+      (void)schema.load("", {o});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("rate_hz=1000").find("rate_hz"), std::string::npos) << "out of range";
+  EXPECT_NE(error("speed=1").find("unknown key 'speed'"), std::string::npos);
+  EXPECT_NE(error("rate_hz").find("KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error("rate_hz=fast").find("not a value"), std::string::npos);
+  EXPECT_NE(error("sway=1").find("sway"), std::string::npos) << "a number is not a boolean";
 }

@@ -52,6 +52,10 @@ class ServiceNode {
   [[nodiscard]] spdlog::logger& log() const { return *log_; }
   [[nodiscard]] const std::string& service() const { return settings_.options.service; }
   [[nodiscard]] const std::string& instance() const { return settings_.options.instance; }
+  [[nodiscard]] const runtime::Partition& partition() const { return settings_.options.partition; }
+  // Whether this instance handles `task_id` (always, unless started with --partition K/N, N > 1).
+  // A task of another partition is counted as "other_partition" here when it is not.
+  [[nodiscard]] bool owns(std::uint64_t task_id);
 
   // Calls `on_sample` on the loop thread for every valid sample `reader` receives.
   template <TopicType T>

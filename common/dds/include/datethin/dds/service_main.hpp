@@ -30,6 +30,8 @@ struct ServiceDefinition {
   // Runs instead of the service when it returns a value (e.g. an offline subcommand was chosen).
   // The DDS config is already applied, so it may create its own participant in options.domain_id.
   std::function<std::optional<int>(const runtime::RuntimeOptions&, const runtime::Config&)> offline;
+  // Whether instances of this stage share work by task id (--partition K/N, ServiceNode::owns).
+  bool partitioned = false;
   // Builds the service on the node and runs it; returns the exit code.
   std::function<int(ServiceNode&, const runtime::Config&)> run;
   // Whether this program publishes SimClock instead of following it; asked after the command line

@@ -49,8 +49,9 @@ class ConfigSchema {
 
   // Validates `document` (from `origin`, used in messages) and fills in defaults.
   [[nodiscard]] Config validate(const nlohmann::json& document, const std::string& origin) const;
-  // Reads and validates a file; an empty path gives the defaults.
-  [[nodiscard]] Config load(const std::string& path) const;
+  // Reads and validates a file (an empty path: the defaults), then applies `overrides`
+  // ("KEY=VALUE", from --set; a string list as comma-separated items), validated the same way.
+  [[nodiscard]] Config load(const std::string& path, const std::vector<std::string>& overrides = {}) const;
   [[nodiscard]] Config defaults() const;
 
   [[nodiscard]] const std::vector<ConfigKey>& keys() const { return keys_; }

@@ -1,14 +1,16 @@
 #pragma once
-// The command line every program shares: --config, --domain, --instance, --log-level,
+// The command line every program shares: --config, --set, --domain, --instance, --log-level,
 // --dds-config, --print-config. Programs add their own options and subcommands on the same
 // CLI11 app, so `--help` lists everything.
 
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/partition.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace datethin::runtime {
 
@@ -17,13 +19,18 @@ struct RuntimeOptions {
   std::string instance;            // defaults to the service name
   std::uint32_t domain_id = 0;
   std::string config_path;         // empty: defaults only
+  std::vector<std::string> config_overrides;  // --set KEY=VALUE, applied over the file
   std::string log_level = "info";
   std::string dds_config;          // empty: CYCLONEDDS_URI, else the project's loopback config
   bool print_config = false;
+  Partition partition;             // 1/1: every task (only stages that scale out take --partition)
 };
 
 // Adds the shared options to `app`. `schema` is the service's config schema (for --print-config).
 void add_runtime_options(CLI::App& app, RuntimeOptions& options);
+
+// Adds --partition K/N (scale-out by task id) for the stages that share work between instances.
+void add_partition_option(CLI::App& app, RuntimeOptions& options);
 
 // Exit codes shared by every program.
 inline constexpr int kExitOk = 0;
