@@ -81,9 +81,10 @@ done
 [[ "$SEED" =~ ^[0-9]+$ ]] || die "--seed must be a non-negative integer, got '$SEED'"
 [[ "$DOMAIN" =~ ^[0-9]+$ && "$DOMAIN" -le 230 ]] || die "--domain must be 0..230, got '$DOMAIN'"
 [[ "$WIDTH" =~ ^[0-9]+$ && "$HEIGHT" =~ ^[0-9]+$ ]] || die "--size must be WIDTHxHEIGHT, e.g. 640x480"
-# One arm runs one thinning motion (2 s) plus its settling at a time: about 0.35 bunches per
-# simulated second keep its queue short, so end-to-end times stay those of one bunch.
-if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=0.35; fi
+# One arm runs one thinning motion at a time: a 2 s approach, the 0.5 s stroke, 0.1 s dwell, 0.5 s
+# retreat and 0.3 s settling (docs/tdmp-planner.md), 3.4 s: about 0.28 bunches per simulated second
+# keep its queue short, so end-to-end times stay those of one bunch.
+if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=0.28; fi
 # Swaying bunches are filmed at CAMERA_RATE frames per simulated second until their outcome, and
 # every frame is a new estimate: a slower clock keeps perception ahead of the camera.
 CAMERA_RATE=5

@@ -6,7 +6,8 @@ add_library(datethin_motion
   src/typical_trajectory.cpp
   src/tdmp.cpp
   src/safety.cpp
-  src/offline_plan.cpp)
+  src/offline_plan.cpp
+  src/cut_approach.cpp)
 add_library(datethin::motion ALIAS datethin_motion)
 target_include_directories(datethin_motion PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

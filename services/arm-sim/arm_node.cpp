@@ -182,7 +182,11 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   motion::Trajectory trajectory = to_motion(t);
   const std::size_t peak = motion::peakSpeedIndex(trajectory);
   info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
-  if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory)})) {
+  // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
+  // close ones: the end of the planner's dwell, before its retreat (motion::cutIndex).
+  std::optional<double> cut_time_s;
+  if (t.kind == datethin_TASK_THINNING) cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
+  if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory), cut_time_s})) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower");
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
     return;
@@ -359,14 +363,15 @@ void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_
   o.movement_error_m = r.movement_error_m;
   o.tracking_error_max_m = r.max_tracking_error_m;
   o.goal_m = to_idl(info.goal_m);
-  o.cut_position_m = to_idl(r.final_tool_position_m);
+  o.cut_position_m = to_idl(r.cut_tool_position_m);
   o.fruits_left = -1;  // not scored
   o.fruits_target = -1;
-  if (info.kind == datethin_TASK_THINNING) {
+  if (info.kind == datethin_TASK_THINNING && r.cut_reached) {
+    // Scored only when the cut happened: a task that ended before its cut time cut nothing.
     const auto truth = truths_.find(info.bunch_id);
     if (info.bunch_id != 0 && truth != truths_.end()) {
       const robot::CutScore score =
-          robot::scoreCut(r.final_tool_position_m, info.goal_m, cutGeometry(truth->second, info.goal_m));
+          robot::scoreCut(r.cut_tool_position_m, info.goal_m, cutGeometry(truth->second, info.goal_m));
       o.achieved_remaining_length_cm = score.achieved_length_m * 100.0;
       o.true_remaining_length_cm = truth->second.true_remaining_length_cm;
       o.fruits_left = score.fruitlets_left;

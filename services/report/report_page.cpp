@@ -157,12 +157,10 @@ std::vector<double> moving_target_errors_mm(const RunData& run) {
   for (const auto& [bunch_id, sway] : run.sway) {
     const auto g = run.geometry.find(bunch_id);
     const auto t = truths.find(bunch_id);
-    const auto when = run.outcome_source_ns.find(bunch_id);
-    if (g == run.geometry.end() || !g->second.cut_position_m || t == truths.end() || when == run.outcome_source_ns.end()) {
-      continue;
-    }
+    const std::optional<std::int64_t> when = cut_source_ns(run, bunch_id);
+    if (g == run.geometry.end() || !g->second.cut_position_m || t == truths.end() || !when) continue;
     const Eigen::Vector3d rest_goal = sway.bundling_point_m + t->second.remaining_length_cm * 0.01 * sway.hanging_direction;
-    out.push_back((*g->second.cut_position_m - sway.at(rest_goal, when->second)).norm() * 1e3);
+    out.push_back((*g->second.cut_position_m - sway.at(rest_goal, *when)).norm() * 1e3);
   }
   return out;
 }
@@ -202,9 +200,9 @@ std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary
             fmt::format("Remaining length error over {} cuts", length_error.size()),
             "Length error: the remaining length the arm's cut achieved minus BunchTruth's L (full chain: perception, "
             "learned mapping, planning, arm).");
-  histogram("movement_error", movement, "|final tool position - goal| [mm]",
+  histogram("movement_error", movement, "|tool at the cut - goal| [mm]",
             fmt::format("Movement error over {} tasks", movement.size()),
-            "Movement error: distance from the arm's final tool position to the planned goal.");
+            "Movement error: distance from the arm's tool at the cut (thinning; the final tool position for a throw) to the planned goal.");
   const auto moving = moving_target_errors_mm(run);
   histogram("moving_target_error", moving, "|cut position - moving true goal| [mm]",
             fmt::format("Cut error against the swaying target, {} bunches", moving.size()),

@@ -33,9 +33,10 @@ struct Figure {
 [[nodiscard]] std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary,
                                                const std::filesystem::path& dir, const std::string& gnuplot);
 
-// Swaying bunches: distance from the arm's final cut position to the moving target, i.e. the true
-// goal (true bundling point + true L along the hanging direction, rest pose) moved by the bunch's
-// sway to the outcome's source time. In mm, one per DONE task of a swaying bunch.
+// Swaying bunches: distance from the arm's cut position to the moving target, i.e. the true goal
+// (true bundling point + true L along the hanging direction, rest pose) moved by the bunch's sway
+// to the time of the cut (cut_source_ns: the executed tool path's closest point to the cut
+// position, else the outcome's source time). In mm, one per DONE task of a swaying bunch.
 [[nodiscard]] std::vector<double> moving_target_errors_mm(const RunData& run);
 
 // index.html with the summary text and the figures.

@@ -145,6 +145,7 @@ class Reader {
   void arm(const datethin_ArmState& a) {
     if (a.active_task_id == 0) return;
     run_.executed[a.active_task_id].push_back(vec(a.tool_pose.position_m));
+    run_.executed_source_ns[a.active_task_id].push_back(a.header.source_time_ns);
   }
 
   RunData& run_;
@@ -163,6 +164,25 @@ Eigen::Vector3d SwayRecord::at(const Eigen::Vector3d& rest_point_m, std::int64_t
   motion.phase_rad = phase_rad;
   motion.start_time_ns = start_time_ns;
   return motion.pose_at(Eigen::Isometry3d::Identity(), t_ns) * rest_point_m;
+}
+
+std::optional<std::int64_t> cut_source_ns(const RunData& run, std::uint64_t task_id) {
+  const auto g = run.geometry.find(task_id);
+  const auto when = run.outcome_source_ns.find(task_id);
+  const auto path = run.executed.find(task_id);
+  const auto times = run.executed_source_ns.find(task_id);
+  if (g == run.geometry.end() || !g->second.cut_position_m || path == run.executed.end() ||
+      times == run.executed_source_ns.end() || path->second.empty()) {
+    if (when == run.outcome_source_ns.end()) return std::nullopt;
+    return when->second;
+  }
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < path->second.size(); ++i) {
+    if ((path->second[i] - *g->second.cut_position_m).norm() < (path->second[best] - *g->second.cut_position_m).norm()) {
+      best = i;
+    }
+  }
+  return times->second[best];
 }
 
 RunData read_run(const std::string& path) {

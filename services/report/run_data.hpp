@@ -66,12 +66,18 @@ struct RunData {
   std::map<std::pair<std::uint64_t, std::uint64_t>, SonarRecord> sonar;  // (bunch id, frame sequence)
   std::map<std::uint64_t, std::vector<PlannedPath>> planned;             // per task, in arrival order
   std::map<std::uint64_t, std::vector<Eigen::Vector3d>> executed;        // tool positions while active
+  std::map<std::uint64_t, std::vector<std::int64_t>> executed_source_ns; // their ArmState source times
   std::map<std::uint64_t, TaskGeometry> geometry;
   std::map<std::uint64_t, SwayRecord> sway;      // per bunch id, when its amplitude is not zero
   std::map<std::uint64_t, std::int64_t> outcome_source_ns;  // per task
   std::map<std::string, std::uint64_t> samples_per_topic;
   std::uint64_t undecodable = 0;
 };
+
+// When the cut of a task happened (source clock ns): the ArmState sample of the task whose tool
+// position is closest to the outcome's cut position (the arm dwells on the cut point, then
+// retreats, so the outcome comes later); the outcome's time when no ArmState of it was recorded.
+[[nodiscard]] std::optional<std::int64_t> cut_source_ns(const RunData& run, std::uint64_t task_id);
 
 // Throws recording::RecordingError when the file cannot be opened.
 [[nodiscard]] RunData read_run(const std::string& path);

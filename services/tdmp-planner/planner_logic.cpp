@@ -26,6 +26,22 @@ motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m, cons
   return k;
 }
 
+motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
+                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
+                             const motion::CutStroke& stroke, const motion::Workspace& workspace) {
+  motion::CutRequest cut;
+  cut.start_m = start_m;
+  cut.start_velocity_mps = start_velocity_mps;
+  cut.cut_point_m = in.goal_m;
+  cut.cut_direction = in.cut_direction;
+  cut.side_reference_m = workspace.shoulder_m;  // the pre-cut point on the arm's side of the bunch
+  cut.tau_s = tau_s;
+  cut.dt_s = dt_s;
+  cut.settle_s = settle_s;
+  cut.tool_orientation = in.tool_orientation;
+  return motion::planCut(planner, cut, stroke, workspace, in.keep_out);
+}
+
 Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m) {
   const double a = angle_deg * std::numbers::pi / 180.0;
   return {radius_m * std::cos(a), radius_m * std::sin(a), height_m};
@@ -73,6 +89,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
                             rules.goal_consistency_m);
       return in;
     }
+    in.cut_direction = dir.normalized();
     in.keep_out = keep_out.build(bundling, dir, length_m);
     // The blade's normal along the cut direction: the cut plane is normal to AS (DESIGN 4.0).
     in.tool_orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
@@ -138,7 +155,7 @@ const PlanChain::Entry* PlanChain::find(std::uint64_t task_id) const {
 
 Eigen::Vector3d PlanChain::nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
                                      const Eigen::Vector3d& fallback_m) const {
-  if (!entries_.empty()) return entries_.back().goal_m;
+  if (!entries_.empty()) return entries_.back().end_m;
   return arm_tool_m.value_or(fallback_m);
 }
 

@@ -4,7 +4,9 @@
 // into a plan request. PlannerNode wires these to topics.
 
 #include "datethin.h"
+#include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/safety.hpp"
+#include "datethin/motion/tdmp.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -50,8 +52,9 @@ struct InputRules {
 struct PlanInput {
   std::string rejection;                // empty when the input is acceptable
   datethin_TaskKind kind = datethin_TASK_THINNING;
-  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
-  double tau_s = 0.0;
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();  // thinning: the cut point
+  Eigen::Vector3d cut_direction = Eigen::Vector3d::Zero();  // thinning: unit, the bunch axis
+  double tau_s = 0.0;                                // thinning: the TDMP approach to the pre-cut point
   std::optional<motion::KeepOut> keep_out;  // thinning only
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
   [[nodiscard]] bool ok() const { return rejection.empty(); }
@@ -61,6 +64,15 @@ struct PlanInput {
 // bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation.
 // The workspace is checked when planning (motion::planAndCheck).
 PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules, const KeepOutRule& keep_out);
+
+// The thinning motion for an accepted thinning input (docs/tdmp-planner.md, "The thinning
+// motion"): the TDMP approach over tau_s from `start_m` to the pre-cut point on the arm's side
+// (the side reference is the workspace's shoulder), the stroke into the cut point, the dwell, the
+// retreat to the pre-cut point and settle_s at rest there; checked against the workspace and
+// in.keep_out. Precondition: in.ok() and in.kind is thinning.
+motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
+                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
+                             const motion::CutStroke& stroke, const motion::Workspace& workspace);
 
 // The throwing goal: cylindrical (beta, h, R) about the base axis -> base frame.
 Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m);
@@ -94,15 +106,16 @@ class PlanChain {
     std::uint64_t task_id = 0;
     std::uint32_t revision = 0;
     Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
-    Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
-    double tau_s = 0.0;
+    Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();  // the cut point of a thinning task
+    Eigen::Vector3d end_m = Eigen::Vector3d::Zero();   // the last waypoint (thinning: the retreat point)
+    double tau_s = 0.0;                                // the TDMP segment's duration
     std::int64_t start_time_ns = 0;
   };
   // Replaces the entry of the same task in place (keeps its place), else appends.
   void published(const Entry& entry);
   void ended(std::uint64_t task_id);
   [[nodiscard]] const Entry* find(std::uint64_t task_id) const;
-  // Start of a new task's plan: the goal of the last published task still open, else the arm's
+  // Start of a new task's plan: the end of the last published task still open, else the arm's
   // tool position, else `fallback_m` (the home tool position) before any ArmState arrived.
   [[nodiscard]] Eigen::Vector3d nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
                                           const Eigen::Vector3d& fallback_m) const;

@@ -46,6 +46,10 @@ runtime::ConfigSchema config_schema() {
       .number("keepout_bunch_radius_m", 0.06, "radius of the kept-strands capsule", 0.0, 1.0)
       .number("keepout_bunch_end_clearance_m", 0.08, "the kept-strands capsule ends this short of the cut point", 0.0, 1.0)
       .number("keepout_goal_clearance_m", 0.05, "waypoints this close to the goal are exempt (final stroke)", 0.0, 1.0)
+      .number("cut_offset_m", 0.12, "pre-cut point: this far from the cut point, in the cut plane, on the arm's side", 0.01, 1.0)
+      .number("cut_stroke_s", 0.5, "final stroke from the pre-cut point into the cut point", 0.01, 5.0)
+      .number("cut_dwell_s", 0.1, "at rest on the cut point while the blade closes (the cut is at its end)", 0.0, 5.0)
+      .number("cut_retreat_s", 0.5, "retreat from the cut point back to the pre-cut point", 0.01, 5.0)
       .number("workspace_min_radius_m", 0.25, "workspace shell inner radius about the shoulder", 0.0, 5.0)
       .number("workspace_max_radius_m", 1.45, "workspace shell outer radius about the shoulder", 0.0, 5.0)
       .number("workspace_min_height_m", 0.05, "lowest tool height", -5.0, 5.0)
@@ -71,6 +75,10 @@ PlannerSettings settings_from(const runtime::Config& c) {
   s.keep_out.bunch_radius_m = c.number("keepout_bunch_radius_m");
   s.keep_out.bunch_end_clearance_m = c.number("keepout_bunch_end_clearance_m");
   s.keep_out.goal_clearance_m = c.number("keepout_goal_clearance_m");
+  s.cut.offset_m = c.number("cut_offset_m");
+  s.cut.stroke_s = c.number("cut_stroke_s");
+  s.cut.dwell_s = c.number("cut_dwell_s");
+  s.cut.retreat_s = c.number("cut_retreat_s");
   s.workspace.min_radius_m = c.number("workspace_min_radius_m");
   s.workspace.max_radius_m = c.number("workspace_max_radius_m");
   s.workspace.min_height_m = c.number("workspace_min_height_m");
@@ -167,6 +175,12 @@ void PlannerNode::revise(const datethin_MetaParameters& m, const PlanInput& in, 
   if (active) {
     // Mid-motion: continue from the arm's tool position and velocity over what is left of tau.
     const double elapsed_s = static_cast<double>(node_.clock().now_ns() - active_segment_start_ns_) * 1e-9;
+    if (in.kind == datethin_TASK_THINNING && elapsed_s >= entry.tau_s) {
+      // The approach is over: the stroke, the cut or the retreat is under way and runs to its end.
+      node_.add_to_counter("replan.skipped_cut_under_way");
+      node_.log().debug("\"re-plan skipped\" task_id={} revision={} reason=\"cut under way\"", m.task_id, m.revision);
+      return;
+    }
     const double tau_s = std::max(settings_.replan_min_tau_s, entry.tau_s - elapsed_s);
     why = plan_and_publish(m, in, arm_->tool_m, arm_->velocity_mps, tau_s, true);
     if (why.empty()) active_segment_start_ns_ = node_.clock().now_ns();
@@ -186,20 +200,28 @@ void PlannerNode::revise(const datethin_MetaParameters& m, const PlanInput& in, 
 std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, const PlanInput& in,
                                           const Eigen::Vector3d& start_m, const Eigen::Vector3d& start_velocity_mps,
                                           double tau_s, bool replanned) {
-  motion::PlanRequest request;
-  request.start_m = start_m;
-  request.goal_m = in.goal_m;
-  request.tau_s = tau_s;
-  request.dt_s = settings_.dt_s;
-  request.start_velocity_mps = start_velocity_mps;
-  request.tool_orientation = in.tool_orientation;
-  request.settle_s = settings_.settle_s;
-  const double steps = (tau_s + settings_.settle_s) / settings_.dt_s;
-  if (steps + 1.0 > static_cast<double>(datethin_MAX_WAYPOINTS)) {
-    return "tau_s + settle_s needs more than MAX_WAYPOINTS waypoints at dt_s";
+  const bool thinning = in.kind == datethin_TASK_THINNING;
+  // Thinning: the approach (tau_s) plus the stroke, the dwell and the retreat; then settle_s at rest.
+  const double motion_s =
+      tau_s + settings_.settle_s + (thinning ? settings_.cut.stroke_s + settings_.cut.dwell_s + settings_.cut.retreat_s : 0.0);
+  if (motion_s / settings_.dt_s + 4.0 > static_cast<double>(datethin_MAX_WAYPOINTS)) {
+    return "the motion needs more than MAX_WAYPOINTS waypoints at dt_s";
   }
-  const motion::TdmpPlanner& planner = in.kind == datethin_TASK_THINNING ? thinning_ : throwing_;
-  const motion::PlanResult plan = motion::planAndCheck(planner, request, settings_.workspace, in.keep_out);
+  motion::CutPlan plan;
+  if (thinning) {
+    plan = planThinning(thinning_, in, start_m, start_velocity_mps, tau_s, settings_.dt_s, settings_.settle_s,
+                        settings_.cut, settings_.workspace);
+  } else {
+    motion::PlanRequest request;
+    request.start_m = start_m;
+    request.goal_m = in.goal_m;
+    request.tau_s = tau_s;
+    request.dt_s = settings_.dt_s;
+    request.start_velocity_mps = start_velocity_mps;
+    request.tool_orientation = in.tool_orientation;
+    request.settle_s = settings_.settle_s;
+    static_cast<motion::PlanResult&>(plan) = motion::planAndCheck(throwing_, request, settings_.workspace, in.keep_out);
+  }
   if (!plan.ok) return plan.reason;
 
   const motion::Trajectory& traj = plan.trajectory;
@@ -240,20 +262,22 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
   t.dmp.tau_s = tau_s;
   t.dmp.basis_count = static_cast<std::uint32_t>(dc.basis_count);
   t.dmp.start_m = to_idl(start_m);
-  t.dmp.goal_m = to_idl(in.goal_m);
+  // The DMP's own goal: for thinning the pre-cut point, where the TDMP segment ends.
+  t.dmp.goal_m = to_idl(thinning ? plan.pre_cut_m : in.goal_m);
   dds::borrow(t.dmp.weights, weights_.data(), weights_.size());
   dds::borrow(t.waypoints, waypoints_.data(), waypoints_.size());
   t.capture_time_ns = m.capture_time_ns;
   if (!node_.publish(trajectory_writer_, t)) return "trajectory write failed";
 
-  chain_.published({m.task_id, m.revision, start_m, in.goal_m, tau_s, t.start_time_ns});
+  chain_.published({m.task_id, m.revision, start_m, in.goal_m, traj.waypoints.back().position_m, tau_s, t.start_time_ns});
   auto [it, inserted] = throttles_.try_emplace(m.task_id, settings_.replan_min_goal_shift_m,
                                                settings_.replan_min_interval_s);
   it->second.planned(node_.clock().now_s(), in.goal_m);
+  const Eigen::Vector3d& end = traj.waypoints.back().position_m;
   node_.log().info("\"trajectory\" task_id={} revision={} replanned={} waypoints={} tau_s={:.3f} start=({:.3f},{:.3f},{:.3f}) "
-                   "goal=({:.3f},{:.3f},{:.3f})",
+                   "goal=({:.3f},{:.3f},{:.3f}) end=({:.3f},{:.3f},{:.3f})",
                    m.task_id, m.revision, replanned, waypoints_.size(), tau_s, start_m.x(), start_m.y(), start_m.z(),
-                   in.goal_m.x(), in.goal_m.y(), in.goal_m.z());
+                   in.goal_m.x(), in.goal_m.y(), in.goal_m.z(), end.x(), end.y(), end.z());
   return {};
 }
 

@@ -5,6 +5,7 @@
 #include "planner_logic.hpp"
 
 #include "datethin/dds/node.hpp"
+#include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/offline_plan.hpp"
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
@@ -31,6 +32,7 @@ struct PlannerSettings {
   std::string arm_id;  // empty: follow any arm's ArmState, Trajectory.arm_id empty
   InputRules rules;
   KeepOutRule keep_out;
+  motion::CutStroke cut;  // thinning: pre-cut offset, stroke, dwell, retreat (docs/tdmp-planner.md)
   motion::Workspace workspace;
 };
 PlannerSettings settings_from(const runtime::Config& config);

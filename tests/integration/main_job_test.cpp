@@ -179,16 +179,13 @@ TEST(MainJobChain, EveryBunchEndsOnceAndOutcomesAgreeWithTheOfflineLibraryPath) 
   // The main job's camera place (scripts/run.sh): the bunch hangs inside the arm's reach.
   const fs::path generator_json = dir / "generator.json";
   std::ofstream(generator_json) << R"({"camera_x_m": -0.5})";
-  // Keep-out capsules of zero radius: this test checks the chain's values, not the approach
-  // geometry (the keep-out rule has its own tests; at the default radii the approach path of most
-  // of these bunches is refused, see docs/main-job.md). Goals out of reach are still refused.
-  const fs::path planner_json = dir / "planner.json";
-  std::ofstream(planner_json) << R"({"keepout_rachis_radius_m": 0.0, "keepout_bunch_radius_m": 0.0})";
+  // The planner runs with its defaults: the default keep-out, and the thinning motion that comes
+  // to the cut point from the side and retreats after the cut (docs/tdmp-planner.md).
 
   Process recorder(bin_path("recorder"), {"record", "--out", db.string()}, lease.id());
   Process fusion(bin_path("sensor-fusion"), {}, lease.id());
   Process mapper(bin_path("meta-mapper"), {"--models", models.string()}, lease.id());
-  Process planner(bin_path("tdmp-planner"), {"--config", planner_json.string()}, lease.id());
+  Process planner(bin_path("tdmp-planner"), {}, lease.id());
   Process arm(bin_path("arm-sim"), {"--instance", "arm-1", "--rate-factor", "20"}, lease.id());
   // CameraFrame and SonarReading are volatile: start when sensor-fusion and the recorder listen.
   Process generator(bin_path("bunch-generator"),
@@ -269,8 +266,8 @@ TEST(MainJobChain, EveryBunchEndsOnceAndOutcomesAgreeWithTheOfflineLibraryPath) 
     // The arm's scoring as a library call on the cut the arm made.
     const armsim::TruthSummary& truth = rec.truth.at(id);
     const robot::CutScore score = robot::scoreCut(vec(o.cut_position_m), vec(o.goal_m), armsim::cutGeometry(truth, vec(o.goal_m)));
-    // arm-sim's movement error is against the trajectory's last waypoint, where the DMP ends (within
-    // a fraction of a millimetre of the goal); DONE means within goal_tolerance_m (2 mm).
+    // arm-sim's movement error is the tool at the cut against the cut waypoint, which the planner's
+    // dwell puts on the goal; the arm then retreats, and DONE means it reached the retreat point.
     EXPECT_LE(o.movement_error_m, 0.002);
     EXPECT_LT(score.movement_error_m, 0.002 + 0.001);
     EXPECT_NEAR(o.achieved_remaining_length_cm, score.achieved_length_m * 100.0, 1e-6);

@@ -133,15 +133,28 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
     ASSERT_GT(t->waypoints._length, 10u);
     EXPECT_GT(t->dmp.weights._length, 0u);
     EXPECT_EQ(dds::get_string(t->dmp.formulation), "hoffmann2009");
+    // The thinning motion (docs/tdmp-planner.md): the cut waypoint, the last of the dwell, sits on
+    // the goal; the trajectory ends at rest on the retreat point, cut_offset_m (0.12 m) from it.
+    std::size_t cut = 0;
+    for (std::size_t i = 0; i < t->waypoints._length; ++i) {
+      if (distance(t->waypoints._buffer[i].position_m, t->goal_m) <= distance(t->waypoints._buffer[cut].position_m, t->goal_m)) {
+        cut = i;
+      }
+    }
+    EXPECT_LT(distance(t->waypoints._buffer[cut].position_m, t->goal_m), 1e-9);
+    EXPECT_LT(cut + 10, t->waypoints._length);
     const auto& last = t->waypoints._buffer[t->waypoints._length - 1];
-    EXPECT_LT(distance(last.position_m, t->goal_m), 1e-3);
+    EXPECT_NEAR(distance(last.position_m, t->goal_m), 0.12, 1e-9);
+    EXPECT_EQ(distance(last.velocity_m_s, {0.0, 0.0, 0.0}), 0.0);
     const auto& q = last.tool_orientation;
     EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 1e-9);
   }
   EXPECT_EQ(trajectories[0]->task_id, 1u);
   EXPECT_EQ(trajectories[1]->task_id, 2u);
-  // Task 2 is planned from where task 1 ends: the arm runs them one after the other.
-  EXPECT_LT(distance(trajectories[1]->waypoints._buffer[0].position_m, kGoalA), 1e-6);
+  // Task 2 is planned from where task 1 ends (its retreat point): the arm runs them one after the other.
+  const auto& first = *trajectories[0];
+  EXPECT_LT(distance(trajectories[1]->waypoints._buffer[0].position_m,
+                     first.waypoints._buffer[first.waypoints._length - 1].position_m), 1e-9);
 
   const auto outcomes = outcomes_for(2, 30s);
   ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
@@ -152,6 +165,7 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
     EXPECT_EQ(o->stage, datethin_STAGE_ARM);
     EXPECT_EQ(dds::get_string(o->arm_id), "arm-sim");
     EXPECT_LT(o->movement_error_m, 0.005);
+    EXPECT_LT(distance(o->cut_position_m, o->goal_m), 0.005);  // the tool at the cut, not at the retreat point
     EXPECT_LT(o->tracking_error_max_m, 0.05);
     EXPECT_GT(o->duration_s, 1.0);
     EXPECT_EQ(o->fruits_left, -1);  // no BunchTruth: movement error only

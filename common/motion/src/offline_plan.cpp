@@ -38,21 +38,21 @@ PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, 
   }
   result = planner.plan(request);
   if (!result.ok) return result;
+  result.reason = checkPath(result.trajectory, workspace, keep_out);
+  result.ok = result.reason.empty();
+  return result;
+}
+
+std::string checkPath(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
+                      const std::optional<KeepOut>& keep_out) {
   if (workspace) {
-    const std::string why = workspace->checkTrajectory(result.trajectory);
-    if (!why.empty()) {
-      result.ok = false;
-      result.reason = "path leaves the workspace: " + why;
-      return result;
-    }
+    const std::string why = workspace->checkTrajectory(trajectory);
+    if (!why.empty()) return "path leaves the workspace: " + why;
   }
   if (keep_out) {
-    if (const auto v = keep_out->firstViolation(result.trajectory)) {
-      result.ok = false;
-      result.reason = v->reason();
-    }
+    if (const auto v = keep_out->firstViolation(trajectory)) return v->reason();
   }
-  return result;
+  return {};
 }
 
 PlanResult planOffline(const OfflinePlanRequest& request) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 namespace datethin::motion {
@@ -35,6 +36,17 @@ std::size_t peakSpeedIndex(const Trajectory& trajectory) {
       best_speed = v;
       best = i;
     }
+  }
+  return best;
+}
+
+std::size_t cutIndex(const Trajectory& trajectory) {
+  if (trajectory.waypoints.empty()) throw std::logic_error("cutIndex on an empty trajectory");
+  double best_m = std::numeric_limits<double>::infinity();
+  for (const Waypoint& w : trajectory.waypoints) best_m = std::min(best_m, (w.position_m - trajectory.goal_m).norm());
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
+    if ((trajectory.waypoints[i].position_m - trajectory.goal_m).norm() <= best_m + 1e-9) best = i;
   }
   return best;
 }

@@ -58,8 +58,17 @@ TaskResult ArmFollower::finish(TaskStatus status, std::string reason) {
   r.status = status;
   r.reason = std::move(reason);
   r.final_tool_position_m = kinematics_.forward(q_).translation();
-  r.goal_m = active_->trajectory.waypoints.back().position_m;
-  r.movement_error_m = (r.final_tool_position_m - r.goal_m).norm();
+  const motion::Trajectory& traj = active_->trajectory;
+  r.cut_reached = cut_.has_value();
+  if (cut_) {
+    r.cut_tool_position_m = cut_->tool_m;
+    r.goal_m = cut_->goal_m;
+  } else {
+    r.cut_tool_position_m = r.final_tool_position_m;
+    r.goal_m = active_->cut_time_s ? traj.sample(*active_->cut_time_s).position_m : traj.waypoints.back().position_m;
+  }
+  r.movement_error_m = (r.cut_tool_position_m - r.goal_m).norm();
+  cut_.reset();
   r.max_tracking_error_m = max_tracking_error_m_;
   r.elapsed_s = task_time_s_;
   active_.reset();
@@ -105,6 +114,7 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
     active_ = std::move(queue_.front());
     queue_.pop_front();
     task_time_s_ = 0.0;
+    cut_.reset();
     max_tracking_error_m_ = 0.0;
   }
   task_time_s_ += dt;
@@ -134,6 +144,10 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
   const Eigen::Vector3d tool = kinematics_.forward(q_).translation();
   tracking_error_m_ = (tool - target.position_m).norm();
   max_tracking_error_m_ = std::max(max_tracking_error_m_, tracking_error_m_);
+  // The cut happens once per task: a newer revision after it (its clock restarted) does not cut again.
+  if (active_->cut_time_s && !cut_ && task_time_s_ >= *active_->cut_time_s - 1e-9) {
+    cut_ = Cut{tool, traj.sample(*active_->cut_time_s).position_m};
+  }
   const double end_s = traj.duration_s();
   if (task_time_s_ >= end_s) {
     const double goal_error = (tool - traj.waypoints.back().position_m).norm();

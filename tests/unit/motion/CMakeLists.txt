@@ -6,3 +6,5 @@ target_compile_definitions(test_motion_tdmp PRIVATE
 datethin_add_unit_test(test_motion_reference SOURCES test_reference.cpp LIBS datethin::motion)
 target_compile_definitions(test_motion_reference PRIVATE
   DATETHIN_REFERENCE_DMP_PY="${CMAKE_CURRENT_SOURCE_DIR}/reference_dmp.py")
+datethin_add_unit_test(test_motion_cut SOURCES test_cut_approach.cpp LIBS datethin::motion)
+target_compile_definitions(test_motion_cut PRIVATE DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")

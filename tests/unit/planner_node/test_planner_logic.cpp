@@ -1,10 +1,13 @@
 // tdmp-planner's rules: input checks, the keep-out rule, revisions, where the next plan starts.
 #include "planner_logic.hpp"
 
+#include "datethin/motion/offline_plan.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 using namespace datethin;
 using namespace datethin::planner;
@@ -96,6 +99,99 @@ TEST(KeepOutRule, GuardsRachisAndKeptStrandsButNotTheCutPoint) {
   EXPECT_EQ(v->volume, "rachis");
 }
 
+namespace {
+// A thinning task as sensor-fusion and meta-mapper give it for the main job's bunches (1.1 m in
+// front of the base): the bunch hangs from the bundling point along AS in the frontal plane.
+datethin_MetaParameters hanging(double as_deg, double length_cm, const Eigen::Vector3d& bundling = {1.1, 0.0, 1.45}) {
+  const double a = as_deg * std::numbers::pi / 180.0;
+  const Eigen::Vector3d d(0.0, -std::sin(a), -std::cos(a));
+  const Eigen::Vector3d goal = bundling + length_cm * 0.01 * d;
+  datethin_MetaParameters m = thinning(goal, length_cm);
+  m.cut_direction = {d.x(), d.y(), d.z()};
+  m.bundling_point_m = {bundling.x(), bundling.y(), bundling.z()};
+  return m;
+}
+
+const motion::TdmpPlanner& thinningPlanner() {
+  static const motion::TdmpPlanner planner(
+      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
+  return planner;
+}
+
+motion::CutPlan plan(const PlanInput& in, const Eigen::Vector3d& start) {
+  return planThinning(thinningPlanner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3, motion::CutStroke{},
+                      motion::Workspace{});
+}
+
+const Eigen::Vector3d kHome(0.785, 0.0, 1.08);
+}  // namespace
+
+TEST(ThinningMotion, ApproachesFromTheArmSideAndClearsTheDefaultKeepOutForSeveralTilts) {
+  // One arm, bunch after bunch at the same place: each plan starts where the previous one ended.
+  Eigen::Vector3d start = kHome;
+  int planned = 0;
+  for (const double as : {-35.0, -20.0, -5.0, 0.0, 10.0, 25.0, 40.0}) {
+    for (const double length_cm : {18.0, 30.0, 45.0}) {
+      SCOPED_TRACE("AS " + std::to_string(as) + " deg, L " + std::to_string(length_cm) + " cm");
+      const PlanInput in = interpret(hanging(as, length_cm), {}, {});
+      ASSERT_TRUE(in.ok()) << in.rejection;
+      const motion::CutPlan p = plan(in, start);
+      ASSERT_TRUE(p.ok) << p.reason;
+      ++planned;
+      const motion::Trajectory& t = p.trajectory;
+      // Ends on the cut point at the cut (arm-sim's cutIndex), on the retreat point at the end.
+      EXPECT_EQ(t.waypoints[motion::cutIndex(t)].position_m, in.goal_m);
+      EXPECT_EQ(t.waypoints.back().position_m, p.pre_cut_m);
+      // The pre-cut point is on the arm's side: closer to the shoulder than the cut point.
+      const Eigen::Vector3d shoulder = motion::Workspace{}.shoulder_m;
+      EXPECT_LT((p.pre_cut_m - shoulder).norm(), (in.goal_m - shoulder).norm());
+      // The retreat leaves the bunch: the end is outside both volumes.
+      for (const auto& v : in.keep_out->volumes) EXPECT_GT(v.distance(t.waypoints.back().position_m), 0.0) << v.name;
+      start = t.waypoints.back().position_m;
+    }
+  }
+  EXPECT_EQ(planned, 21);
+}
+
+TEST(ThinningMotion, TheOldStraightApproachWouldCrossTheKeptStrandsAndIsRefused) {
+  // The plain TDMP from the cut point of a bunch at the same place, straight at the cut point:
+  // it starts inside the kept strands of the next bunch, so the check refuses it ...
+  const PlanInput first = interpret(hanging(5.0, 25.0), {}, {});
+  const PlanInput next = interpret(hanging(15.0, 45.0), {}, {});
+  ASSERT_TRUE(first.ok() && next.ok());
+  motion::PlanRequest straight;
+  straight.start_m = first.goal_m;
+  straight.goal_m = next.goal_m;
+  straight.tau_s = 2.0;
+  straight.dt_s = 0.01;
+  const motion::PlanResult old = motion::planAndCheck(thinningPlanner(), straight, motion::Workspace{}, next.keep_out);
+  EXPECT_FALSE(old.ok);
+  EXPECT_NE(old.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << old.reason;
+  // ... and so is the new motion from there: the check is the same.
+  const motion::CutPlan from_cut = plan(next, first.goal_m);
+  EXPECT_FALSE(from_cut.ok);
+  EXPECT_NE(from_cut.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << from_cut.reason;
+  // From where the first motion ends (its retreat point) the next one is fine.
+  const motion::CutPlan a = plan(first, kHome);
+  ASSERT_TRUE(a.ok) << a.reason;
+  const motion::CutPlan b = plan(next, a.trajectory.waypoints.back().position_m);
+  EXPECT_TRUE(b.ok) << b.reason;
+}
+
+TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
+  // The tool starts behind and above the bundling point (the tree side): its way to the pre-cut
+  // point in front of the bunch runs through the rachis.
+  const PlanInput in = interpret(hanging(0.0, 30.0), {}, {});
+  ASSERT_TRUE(in.ok());
+  // (That rachis is beyond the HP6's reach; the workspace is widened so the keep-out decides.)
+  motion::Workspace wide;
+  wide.max_radius_m = 3.0;
+  const motion::CutPlan p = planThinning(thinningPlanner(), in, Eigen::Vector3d(1.15, 0.0, 1.75), Eigen::Vector3d::Zero(),
+                                         2.0, 0.01, 0.3, motion::CutStroke{}, wide);
+  EXPECT_FALSE(p.ok);
+  EXPECT_NE(p.reason.find("keep-out volume 'rachis'"), std::string::npos) << p.reason;
+}
+
 TEST(TaskRevisions, KeepsTheNewestAndRefusesStaleAndEnded) {
   TaskRevisions r(2);
   EXPECT_EQ(r.offer(1, 1), TaskRevisions::Verdict::kNew);
@@ -117,13 +213,14 @@ TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {
   const Eigen::Vector3d home(0.785, 0, 1.08), arm(0.7, 0, 1.0);
   EXPECT_EQ(c.nextStart(std::nullopt, home), home);
   EXPECT_EQ(c.nextStart(arm, home), arm);
-  c.published({1, 1, arm, {0.85, 0.12, 1.35}, 2.0, 0});
-  c.published({2, 1, {0.85, 0.12, 1.35}, {0.8, -0.1, 1.3}, 2.0, 0});
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, -0.1, 1.3));
-  c.published({1, 2, arm, {0.9, 0.0, 1.3}, 2.0, 0});  // a revision keeps its place
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, -0.1, 1.3));
+  // A thinning trajectory ends at its retreat point, not on its goal (the cut point).
+  c.published({1, 1, arm, {0.85, 0.12, 1.35}, {0.75, 0.12, 1.35}, 2.0, 0});
+  c.published({2, 1, {0.75, 0.12, 1.35}, {0.8, -0.1, 1.3}, {0.7, -0.1, 1.3}, 2.0, 0});
+  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
+  c.published({1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 0});  // a revision keeps its place
+  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
   c.ended(2);
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.9, 0.0, 1.3));
+  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, 0.0, 1.3));
   c.ended(1);
   EXPECT_EQ(c.nextStart(arm, home), arm);
 }

@@ -64,4 +64,13 @@ TEST(ReportSway, CutErrorIsMeasuredAgainstTheMovedTarget) {
   const auto errors = moving_target_errors_mm(run);
   ASSERT_EQ(errors.size(), 1U);
   EXPECT_NEAR(errors[0], 4.0, 1e-6);
+  // With the arm's path recorded, the target is taken at the moment the tool was at the cut (the
+  // arm retreats afterwards, so the outcome comes later): the same 4 mm, not the later position.
+  run.outcome_source_ns[1] = 3 * quarter_ns;
+  run.executed[1] = {Eigen::Vector3d(1.0, 0.0, 1.0), *run.geometry[1].cut_position_m, Eigen::Vector3d(1.2, 0.0, 0.6)};
+  run.executed_source_ns[1] = {quarter_ns / 2, quarter_ns, 2 * quarter_ns};
+  EXPECT_EQ(cut_source_ns(run, 1), quarter_ns);
+  const auto at_cut = moving_target_errors_mm(run);
+  ASSERT_EQ(at_cut.size(), 1U);
+  EXPECT_NEAR(at_cut[0], 4.0, 1e-6);
 }

@@ -256,3 +256,53 @@ TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
 
 }  // namespace
 }  // namespace datethin::robot
+
+#include "datethin/motion/cut_approach.hpp"
+
+namespace datethin::robot {
+namespace {
+
+// The planner's thinning motion for a bunch where the main job hangs them (1.1 m in front of the
+// base): the arm cuts at the cut time, on the cut point, then retreats to the pre-cut point.
+TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
+  const Hp6Kinematics kin;
+  const motion::TdmpPlanner planner(
+      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
+  motion::CutRequest r;
+  r.start_m = kin.forward(kin.home()).translation();
+  const Eigen::Vector3d bundling(1.1, 0.0, 1.45), d = Eigen::Vector3d(0.0, 0.3, -1.0).normalized();
+  r.cut_point_m = bundling + 0.3 * d;
+  r.cut_direction = d;
+  const motion::CutPlan plan = motion::planCut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const double cut_time_s = plan.trajectory.waypoints[motion::cutIndex(plan.trajectory)].time_s;
+  EXPECT_NEAR(cut_time_s, plan.cut_time_s, 1e-9);
+
+  FollowerConfig cfg;
+  cfg.control_period_s = 0.01;  // arm-sim's 100 Hz
+  ArmFollower arm(kin, cfg, kin.home());
+  ASSERT_TRUE(arm.submit({1, 1, plan.trajectory, cut_time_s}));
+  std::optional<TaskResult> result;
+  double t = 0.0;
+  for (int i = 0; i < 1000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
+  ASSERT_TRUE(result.has_value());
+  EXPECT_EQ(result->status, TaskStatus::kDone) << result->reason;
+  EXPECT_TRUE(result->cut_reached);
+  EXPECT_EQ(result->goal_m, r.cut_point_m);
+  EXPECT_LT((result->cut_tool_position_m - r.cut_point_m).norm(), cfg.goal_tolerance_m);
+  EXPECT_LT(result->movement_error_m, cfg.goal_tolerance_m);
+  // The task ended at the retreat point, not on the cut point.
+  EXPECT_LT((result->final_tool_position_m - plan.pre_cut_m).norm(), cfg.goal_tolerance_m);
+  EXPECT_GT((result->final_tool_position_m - r.cut_point_m).norm(), 0.1);
+
+  // Cancelled on the way in: no cut happened, the result says so.
+  ASSERT_TRUE(arm.submit({2, 1, plan.trajectory, cut_time_s}));
+  for (int i = 0; i < 50; ++i) (void)arm.step(t += cfg.control_period_s);
+  const auto cancelled = arm.cancel(2, "operator");
+  ASSERT_TRUE(cancelled.has_value());
+  EXPECT_FALSE(cancelled->cut_reached);
+  EXPECT_EQ(cancelled->cut_tool_position_m, cancelled->final_tool_position_m);
+}
+
+}  // namespace
+}  // namespace datethin::robot

@@ -27,6 +27,11 @@ struct OfflinePlanRequest {
 PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, const std::optional<Workspace>& workspace,
                         const std::optional<KeepOut>& keep_out);
 
+/// The checks on a planned path: every waypoint inside the workspace ("path leaves the workspace:
+/// ..."), none in the keep-out volume. Empty when the path passes, else the reason.
+std::string checkPath(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
+                      const std::optional<KeepOut>& keep_out);
+
 /// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the problem.
 PlanResult planOffline(const OfflinePlanRequest& request);
 

@@ -38,6 +38,13 @@ struct Trajectory {
 /// Precondition: !trajectory.empty().
 std::size_t peakSpeedIndex(const Trajectory& trajectory);
 
+/// Index of the cut waypoint of a thinning trajectory: the one closest to goal_m (the cut point);
+/// of several equally close (within 1e-9 m), the last, so a dwell on the cut point ends at its
+/// end. A plain TDMP plan that ends on its goal cuts at (about) its last waypoint; the planner's
+/// cut motion (cut_approach.hpp) at the end of the dwell, before the retreat. arm-sim scores the
+/// cut where the tool is at this waypoint's time. Precondition: !trajectory.empty().
+std::size_t cutIndex(const Trajectory& trajectory);
+
 /// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on failure.
 void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
 

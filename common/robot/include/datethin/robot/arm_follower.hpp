@@ -9,6 +9,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "datethin/motion/trajectory.hpp"
 #include "datethin/robot/hp6.hpp"
@@ -32,9 +33,16 @@ struct FollowerConfig {
 };
 
 struct ArmTask {
+  ArmTask() = default;
+  ArmTask(std::uint64_t id, std::uint32_t rev, motion::Trajectory traj, std::optional<double> cut_s = std::nullopt)
+      : task_id(id), revision(rev), trajectory(std::move(traj)), cut_time_s(cut_s) {}
+
   std::uint64_t task_id = 0;
   std::uint32_t revision = 0;
   motion::Trajectory trajectory;
+  /// Thinning: the moment of the cut on the trajectory's clock (motion::cutIndex's waypoint). The
+  /// tool position then is the task's cut position and the waypoint there its goal. Empty: the end.
+  std::optional<double> cut_time_s;
 };
 
 struct TaskResult {
@@ -43,8 +51,13 @@ struct TaskResult {
   TaskStatus status = TaskStatus::kDone;
   std::string reason;                     ///< empty when done
   Eigen::Vector3d final_tool_position_m = Eigen::Vector3d::Zero();
+  /// Where the tool was at the cut time (the first control period at or after it); the final tool
+  /// position when the task has no cut time or ended before it (cut_reached false).
+  Eigen::Vector3d cut_tool_position_m = Eigen::Vector3d::Zero();
+  bool cut_reached = false;
+  /// The last waypoint, or with a cut time the waypoint at the cut time.
   Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
-  double movement_error_m = 0.0;          ///< |final tool position - goal|
+  double movement_error_m = 0.0;          ///< |cut tool position - goal| (no cut time: the final position)
   double max_tracking_error_m = 0.0;
   double elapsed_s = 0.0;                 ///< task clock (holds excluded)
 };
@@ -97,6 +110,11 @@ class ArmFollower {
   std::optional<ArmTask> active_;
   std::deque<ArmTask> queue_;
   double task_time_s_ = 0.0;
+  struct Cut {
+    Eigen::Vector3d tool_m;  ///< the tool at the cut time
+    Eigen::Vector3d goal_m;  ///< the waypoint at the cut time
+  };
+  std::optional<Cut> cut_;   ///< the active task's cut, once its cut time has come
   double max_tracking_error_m_ = 0.0;
   double tracking_error_m_ = 0.0;
   bool hold_requested_ = false;
