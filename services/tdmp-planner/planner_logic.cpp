@@ -28,8 +28,9 @@ motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m, cons
 
 motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
-                             const motion::CutStroke& stroke, const motion::Workspace& workspace) {
+                             const motion::CutStroke& stroke, const motion::Workspace& workspace, bool stroke_only) {
   motion::CutRequest cut;
+  cut.stroke_only = stroke_only;
   cut.start_m = start_m;
   cut.start_velocity_mps = start_velocity_mps;
   cut.cut_point_m = in.goal_m;

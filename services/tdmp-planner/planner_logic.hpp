@@ -69,10 +69,12 @@ PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules
 // motion"): the TDMP approach over tau_s from `start_m` to the pre-cut point on the arm's side
 // (the side reference is the workspace's shoulder), the stroke into the cut point, the dwell, the
 // retreat to the pre-cut point and settle_s at rest there; checked against the workspace and
-// in.keep_out. Precondition: in.ok() and in.kind is thinning.
+// in.keep_out. `stroke_only` re-plans inside the stroke: tau_s is then what is left of it, and there
+// is no approach. Precondition: in.ok() and in.kind is thinning.
 motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
-                             const motion::CutStroke& stroke, const motion::Workspace& workspace);
+                             const motion::CutStroke& stroke, const motion::Workspace& workspace,
+                             bool stroke_only = false);
 
 // The throwing goal: cylindrical (beta, h, R) about the base axis -> base frame.
 Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m);
@@ -108,7 +110,8 @@ class PlanChain {
     Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();  // the cut point of a thinning task
     Eigen::Vector3d end_m = Eigen::Vector3d::Zero();   // the last waypoint (thinning: the retreat point)
-    double tau_s = 0.0;                                // the TDMP segment's duration
+    double tau_s = 0.0;                                // the TDMP segment's duration (0: a stroke re-plan)
+    double stroke_end_s = 0.0;                         // thinning: the stroke reaches the cut point
     std::int64_t start_time_ns = 0;
   };
   // Replaces the entry of the same task in place (keeps its place), else appends.

@@ -176,14 +176,24 @@ void PlannerNode::revise(const datethin_MetaParameters& m, const PlanInput& in, 
     // Mid-motion: continue from the arm's tool position and velocity over what is left of tau.
     const double elapsed_s = static_cast<double>(node_.clock().now_ns() - active_segment_start_ns_) * 1e-9;
     if (in.kind == datethin_TASK_THINNING && elapsed_s >= entry.tau_s) {
-      // The approach is over: the stroke, the cut or the retreat is under way and runs to its end.
-      node_.add_to_counter("replan.skipped_cut_under_way");
-      node_.log().debug("\"re-plan skipped\" task_id={} revision={} reason=\"cut under way\"", m.task_id, m.revision);
-      return;
+      if (elapsed_s >= entry.stroke_end_s) {
+        // The blade is at the cut point (dwell) or retreating: that runs to its end.
+        node_.add_to_counter("replan.skipped_cut_under_way");
+        node_.log().debug("\"re-plan skipped\" task_id={} revision={} reason=\"cut under way\"", m.task_id, m.revision);
+        return;
+      }
+      // In the stroke: a new stroke from where the tool is to the new cut point, no new approach.
+      const double stroke_s = std::max(0.5 * settings_.cut.stroke_s, entry.stroke_end_s - elapsed_s);
+      why = plan_and_publish(m, in, arm_->tool_m, arm_->velocity_mps, stroke_s, true, true);
+      if (why.empty()) {
+        active_segment_start_ns_ = node_.clock().now_ns();
+        node_.add_to_counter("replan.stroke");
+      }
+    } else {
+      const double tau_s = std::max(settings_.replan_min_tau_s, entry.tau_s - elapsed_s);
+      why = plan_and_publish(m, in, arm_->tool_m, arm_->velocity_mps, tau_s, true);
+      if (why.empty()) active_segment_start_ns_ = node_.clock().now_ns();
     }
-    const double tau_s = std::max(settings_.replan_min_tau_s, entry.tau_s - elapsed_s);
-    why = plan_and_publish(m, in, arm_->tool_m, arm_->velocity_mps, tau_s, true);
-    if (why.empty()) active_segment_start_ns_ = node_.clock().now_ns();
   } else {
     // Still queued on the arm: a fresh plan from where this task will start.
     why = plan_and_publish(m, in, entry.start_m, Eigen::Vector3d::Zero(), in.tau_s, false);
@@ -199,18 +209,19 @@ void PlannerNode::revise(const datethin_MetaParameters& m, const PlanInput& in, 
 
 std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, const PlanInput& in,
                                           const Eigen::Vector3d& start_m, const Eigen::Vector3d& start_velocity_mps,
-                                          double tau_s, bool replanned) {
+                                          double tau_s, bool replanned, bool stroke_only) {
   const bool thinning = in.kind == datethin_TASK_THINNING;
   // Thinning: the approach (tau_s) plus the stroke, the dwell and the retreat; then settle_s at rest.
   const double motion_s =
       tau_s + settings_.settle_s + (thinning ? settings_.cut.stroke_s + settings_.cut.dwell_s + settings_.cut.retreat_s : 0.0);
+  // (A stroke re-plan is shorter: its tau_s is the stroke, counted twice here; the bound holds.)
   if (motion_s / settings_.dt_s + 4.0 > static_cast<double>(datethin_MAX_WAYPOINTS)) {
     return "the motion needs more than MAX_WAYPOINTS waypoints at dt_s";
   }
   motion::CutPlan plan;
   if (thinning) {
     plan = planThinning(thinning_, in, start_m, start_velocity_mps, tau_s, settings_.dt_s, settings_.settle_s,
-                        settings_.cut, settings_.workspace);
+                        settings_.cut, settings_.workspace, stroke_only);
   } else {
     motion::PlanRequest request;
     request.start_m = start_m;
@@ -255,12 +266,13 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
   t.throw_radius_m = m.throw_radius_m;
   t.flight_model = m.flight_model;
   const motion::DmpConfig& dc = plan.dmp.config();
-  dds::set_string(t.dmp.formulation, "hoffmann2009");
+  // A stroke re-plan uses no DMP: formulation "none", no weights, tau_s the stroke.
+  dds::set_string(t.dmp.formulation, stroke_only ? "none" : "hoffmann2009");
   t.dmp.alpha_z = dc.alpha_z;
   t.dmp.beta_z = dc.beta_z;
   t.dmp.alpha_x = dc.alpha_x;
   t.dmp.tau_s = tau_s;
-  t.dmp.basis_count = static_cast<std::uint32_t>(dc.basis_count);
+  t.dmp.basis_count = stroke_only ? 0U : static_cast<std::uint32_t>(dc.basis_count);
   t.dmp.start_m = to_idl(start_m);
   // The DMP's own goal: for thinning the pre-cut point, where the TDMP segment ends.
   t.dmp.goal_m = to_idl(thinning ? plan.pre_cut_m : in.goal_m);
@@ -269,7 +281,8 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
   t.capture_time_ns = m.capture_time_ns;
   if (!node_.publish(trajectory_writer_, t)) return "trajectory write failed";
 
-  chain_.published({m.task_id, m.revision, start_m, in.goal_m, traj.waypoints.back().position_m, tau_s, t.start_time_ns});
+  chain_.published({m.task_id, m.revision, start_m, in.goal_m, traj.waypoints.back().position_m,
+                    stroke_only ? 0.0 : tau_s, plan.stroke_end_s, t.start_time_ns});
   auto [it, inserted] = throttles_.try_emplace(m.task_id, settings_.replan_min_goal_shift_m,
                                                settings_.replan_min_interval_s);
   it->second.planned(node_.clock().now_s(), in.goal_m);

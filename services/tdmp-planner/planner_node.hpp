@@ -57,8 +57,10 @@ class PlannerNode {
   // A newer revision of a task that already has a trajectory: throttled re-plan.
   void revise(const datethin_MetaParameters& meta, const PlanInput& in, const PlanChain::Entry& entry);
   // Plans from `start` and publishes; returns the reason on failure (empty on success).
+  // `stroke_only`: a thinning re-plan inside the stroke (tau_s is the stroke left, no approach).
   std::string plan_and_publish(const datethin_MetaParameters& meta, const PlanInput& in, const Eigen::Vector3d& start_m,
-                               const Eigen::Vector3d& start_velocity_mps, double tau_s, bool replanned);
+                               const Eigen::Vector3d& start_velocity_mps, double tau_s, bool replanned,
+                               bool stroke_only = false);
   void publish_outcome(const datethin_MetaParameters& meta, datethin_TaskStatus status, const std::string& reason,
                        const Eigen::Vector3d& goal_m);
   void end_task(std::uint64_t task_id);

@@ -28,6 +28,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -219,8 +220,17 @@ TEST(MainJobChain, EveryBunchEndsOnceAndOutcomesAgreeWithTheOfflineLibraryPath) 
     ASSERT_EQ(it->second.size(), 1U) << "more than one TaskOutcome";
     const datethin_TaskOutcome& o = it->second.front();
     if (o.status != datethin_STATUS_DONE) {
+      std::printf("MainJobChain: bunch %llu %s at %s: %s\n", static_cast<unsigned long long>(id),
+                  std::string(dds::enum_name(o.status)).c_str(), std::string(dds::enum_name(o.stage)).c_str(),
+                  std::string(dds::get_string(o.reason)).c_str());
       EXPECT_NE(o.stage, datethin_STAGE_UNKNOWN);
       EXPECT_FALSE(dds::get_string(o.reason).empty()) << dds::enum_name(o.status);
+      // With the side approach the default keep-out refuses none of these bunches; what is not
+      // done is out of the arm's reach (the workspace shell, or no IK solution at the arm).
+      const std::string reason(dds::get_string(o.reason));
+      EXPECT_TRUE(reason.find("goal outside the workspace") != std::string::npos ||
+                  reason.find("goal unreachable") != std::string::npos)
+          << reason;
       continue;
     }
     ++done;
@@ -309,7 +319,9 @@ TEST(MainJobChain, EveryBunchEndsOnceAndOutcomesAgreeWithTheOfflineLibraryPath) 
     }
   }
   // The agreement above is only worth something when tasks complete: with a model for every
-  // combination and no keep-out, only goals beyond the reach are refused (a few long L).
-  EXPECT_GE(done, kBunches / 2);
+  // combination, the default keep-out and the side approach, only goals beyond the reach are
+  // refused (10 of 12 done when this was written: two goals 1.46 and 1.55 m from the shoulder).
+  std::printf("MainJobChain: %d of %d bunches DONE\n", done, kBunches);
+  EXPECT_GE(done, 3 * kBunches / 4);
   fs::remove_all(dir);
 }

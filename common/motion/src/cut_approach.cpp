@@ -115,25 +115,47 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     }
   }
 
-  PlanRequest approach;
-  approach.start_m = r.start_m;
-  approach.start_velocity_mps = r.start_velocity_mps;
-  approach.goal_m = plan.pre_cut_m;
-  approach.tau_s = r.tau_s;
-  approach.dt_s = r.dt_s;
-  approach.tool_orientation = r.tool_orientation;
-  approach.settle_s = 0.0;
-  PlanResult tdmp = planner.plan(approach);
-  if (!tdmp.ok) {
-    plan.reason = tdmp.reason;
-    return plan;
-  }
-  plan.dmp = std::move(tdmp.dmp);
   Trajectory& t = plan.trajectory;
-  t = std::move(tdmp.trajectory);
+  int stroke_steps = stepsFor(stroke.stroke_s, r.dt_s);
+  if (r.stroke_only) {
+    if (!r.start_m.allFinite() || !r.start_velocity_mps.allFinite()) {
+      plan.reason = "start or start velocity is not finite";
+      return plan;
+    }
+    if (!(r.tau_s > 0.0) || !(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s) || !(r.settle_s >= 0.0)) {
+      plan.reason = "stroke re-plan needs tau_s > 0, dt_s in (0, tau_s] and settle_s >= 0";
+      return plan;
+    }
+    t.dt_s = r.dt_s;
+    t.tau_s = r.tau_s;
+    t.start_m = r.start_m;
+    Waypoint w;
+    w.position_m = r.start_m;
+    w.velocity_mps = r.start_velocity_mps;
+    w.tool_orientation = r.tool_orientation.normalized();
+    t.waypoints.push_back(w);
+    stroke_steps = stepsFor(r.tau_s, r.dt_s);
+  } else {
+    PlanRequest approach;
+    approach.start_m = r.start_m;
+    approach.start_velocity_mps = r.start_velocity_mps;
+    approach.goal_m = plan.pre_cut_m;
+    approach.tau_s = r.tau_s;
+    approach.dt_s = r.dt_s;
+    approach.tool_orientation = r.tool_orientation;
+    approach.settle_s = 0.0;
+    PlanResult tdmp = planner.plan(approach);
+    if (!tdmp.ok) {
+      plan.reason = tdmp.reason;
+      return plan;
+    }
+    plan.dmp = std::move(tdmp.dmp);
+    t = std::move(tdmp.trajectory);
+  }
   t.goal_m = r.cut_point_m;  // the trajectory's goal is the cut point: the keep-out exemption and cutIndex use it
   plan.approach_end_s = t.waypoints.back().time_s;
-  appendQuintic(t, r.cut_point_m, stepsFor(stroke.stroke_s, r.dt_s));
+  appendQuintic(t, r.cut_point_m, stroke_steps);
+  plan.stroke_end_s = t.waypoints.back().time_s;
   appendRest(t, stroke.dwell_s > 0.0 ? stepsFor(stroke.dwell_s, r.dt_s) : 0);
   plan.cut_time_s = t.waypoints.back().time_s;
   appendQuintic(t, plan.pre_cut_m, stepsFor(stroke.retreat_s, r.dt_s));

@@ -213,6 +213,37 @@ TEST(MotionCutApproach, ReplanFromAMovingArmKeepsTheShapeAndEndsOnTheRetreatPoin
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
 }
 
+TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
+  // The bunch moved 2 cm while the blade was on its way in: the rest of the stroke goes from the
+  // arm's state to the new cut point, then the dwell and the retreat to the new pre-cut point.
+  const Bunch moved = bunch(10.0, 0.3, {1.1, 0.02, 1.45});
+  const CutPlan first = planCut(thinningPlanner(), request(bunch(10.0, 0.3), kHome), CutStroke{}, Workspace{},
+                                bunch(10.0, 0.3).keepOut());
+  ASSERT_TRUE(first.ok) << first.reason;
+  const Waypoint mid = first.trajectory.sample(first.approach_end_s + 0.25);  // half-way into the stroke
+  CutRequest r = request(moved, mid.position_m);
+  r.start_velocity_mps = mid.velocity_mps;
+  r.stroke_only = true;
+  r.tau_s = 0.25;
+  const CutPlan plan = planCut(thinningPlanner(), r, CutStroke{}, Workspace{}, moved.keepOut());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  const Trajectory& t = plan.trajectory;
+  EXPECT_EQ(t.waypoints.front().position_m, mid.position_m);
+  EXPECT_EQ(t.waypoints.front().velocity_mps, mid.velocity_mps);
+  EXPECT_NEAR(plan.approach_end_s, 0.0, 1e-12);
+  EXPECT_NEAR(plan.stroke_end_s, 0.25, 1e-9);
+  EXPECT_NEAR(plan.cut_time_s, 0.35, 1e-9);
+  EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, moved.cut());
+  EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
+  EXPECT_EQ(t.waypoints.size(), static_cast<std::size_t>(std::lround((0.25 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
+  EXPECT_EQ(plan.dmp.weights().size(), 0);
+  // Continuous with the arm's state.
+  EXPECT_LT((t.waypoints[1].velocity_mps - mid.velocity_mps).norm(), 0.05);
+  CutRequest bad = r;
+  bad.tau_s = 0.0;
+  EXPECT_FALSE(planCut(thinningPlanner(), bad, CutStroke{}, Workspace{}, std::nullopt).ok);
+}
+
 TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
   Trajectory t;
   t.goal_m = Eigen::Vector3d(1, 0, 0);

@@ -214,10 +214,10 @@ TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {
   EXPECT_EQ(c.nextStart(std::nullopt, home), home);
   EXPECT_EQ(c.nextStart(arm, home), arm);
   // A thinning trajectory ends at its retreat point, not on its goal (the cut point).
-  c.published({1, 1, arm, {0.85, 0.12, 1.35}, {0.75, 0.12, 1.35}, 2.0, 0});
-  c.published({2, 1, {0.75, 0.12, 1.35}, {0.8, -0.1, 1.3}, {0.7, -0.1, 1.3}, 2.0, 0});
+  c.published({1, 1, arm, {0.85, 0.12, 1.35}, {0.75, 0.12, 1.35}, 2.0, 2.5, 0});
+  c.published({2, 1, {0.75, 0.12, 1.35}, {0.8, -0.1, 1.3}, {0.7, -0.1, 1.3}, 2.0, 2.5, 0});
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
-  c.published({1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 0});  // a revision keeps its place
+  c.published({1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 2.5, 0});  // a revision keeps its place
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
   c.ended(2);
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, 0.0, 1.3));

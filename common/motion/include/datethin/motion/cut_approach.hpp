@@ -37,7 +37,10 @@ struct CutRequest {
   Eigen::Vector3d cut_point_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d cut_direction = -Eigen::Vector3d::UnitZ();     ///< the bunch axis, from the bundling point outward
   Eigen::Vector3d side_reference_m{0.0, 0.0, 0.45};              ///< the pre-cut point lies on this point's side (the shoulder)
-  double tau_s = 2.0;       ///< the TDMP approach
+  double tau_s = 2.0;       ///< the TDMP approach (stroke_only: the stroke)
+  /// Re-plan inside the stroke (the approach is over): no TDMP, the stroke runs from the start state
+  /// straight to the cut point over tau_s, then the dwell, the retreat and the settling as usual.
+  bool stroke_only = false;
   double dt_s = 0.01;
   double settle_s = 0.3;    ///< at rest on the pre-cut point after the retreat
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
@@ -45,7 +48,8 @@ struct CutRequest {
 
 struct CutPlan : PlanResult {
   Eigen::Vector3d pre_cut_m = Eigen::Vector3d::Zero();  ///< also where the trajectory ends
-  double approach_end_s = 0.0;  ///< end of the TDMP segment, start of the stroke
+  double approach_end_s = 0.0;  ///< end of the TDMP segment, start of the stroke (0 for stroke_only)
+  double stroke_end_s = 0.0;    ///< the stroke reaches the cut point, the dwell begins
   double cut_time_s = 0.0;      ///< end of the dwell (the waypoint cutIndex finds)
 };
 
