@@ -43,7 +43,7 @@ Options:
   --domain N             DDS domain id of the run (default $DOMAIN; the tests use 100..229)
   --rate-factor X        simulated seconds per wall second for arm-sim's SimClock (default 20, 4 with --sway)
   --bunch-rate HZ        bunches per simulated second (default: about what one arm keeps up with)
-  --planner-config FILE  tdmp-planner config (JSON; keep-out and workspace keys, docs/tdmp-planner.md)
+  --planner-config FILE  tdmp-planner config (JSON; keep-out, cut motion and workspace keys, docs/tdmp-planner.md)
   --size WxH             camera frame size (default ${WIDTH}x${HEIGHT})
   --no-install           skip deploy/install-deps.sh
   --no-build             use the programs already in build/bin
