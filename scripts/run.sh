@@ -44,7 +44,7 @@ Options:
   --domain N             DDS domain id of the run (default $DOMAIN; the tests use 100..229)
   --rate-factor X        simulated seconds per wall second for arm-sim's SimClock (default 20, 4 with --sway)
   --bunch-rate HZ        bunches per simulated second (default: about what one arm keeps up with)
-  --planner-config FILE  tdmp-planner config (JSON; keep-out and workspace keys, docs/tdmp-planner.md)
+  --planner-config FILE  tdmp-planner config (JSON; keep-out, cut motion and workspace keys, docs/tdmp-planner.md)
   --size WxH             camera frame size (default ${WIDTH}x${HEIGHT})
   --scale N              N instances of sensor-fusion, meta-mapper, tdmp-planner and arm-sim (N arms;
                          each stage instance owns a partition of the task ids, docs/services.md)
@@ -86,9 +86,10 @@ done
 [[ "$DOMAIN" =~ ^[0-9]+$ && "$DOMAIN" -le 230 ]] || die "--domain must be 0..230, got '$DOMAIN'"
 [[ "$WIDTH" =~ ^[0-9]+$ && "$HEIGHT" =~ ^[0-9]+$ ]] || die "--size must be WIDTHxHEIGHT, e.g. 640x480"
 [[ "$SCALE" =~ ^[0-9]+$ && "$SCALE" -ge 1 && "$SCALE" -le 9 ]] || die "--scale must be 1..9, got '$SCALE'"
-# One arm runs one thinning motion (2 s) plus its settling at a time: about 0.35 bunches per
-# simulated second keep its queue short, so end-to-end times stay those of one bunch; N arms, N times that.
-if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=$(awk -v n="$SCALE" 'BEGIN { print 0.35 * n }'); fi
+# One arm runs one thinning motion at a time: a 2 s approach, the 0.5 s stroke, 0.1 s dwell, 0.5 s
+# retreat and 0.3 s settling (docs/tdmp-planner.md), 3.4 s: about 0.28 bunches per simulated second
+# keep its queue short, so end-to-end times stay those of one bunch; N arms take N times that.
+if [ -z "$BUNCH_RATE" ]; then BUNCH_RATE=$(awk -v n="$SCALE" 'BEGIN { print 0.28 * n }'); fi
 # Swaying bunches are filmed at CAMERA_RATE frames per simulated second until their outcome, and
 # every frame is a new estimate: a slower clock keeps perception ahead of the camera.
 CAMERA_RATE=5

@@ -5,6 +5,7 @@
 #include "planner_logic.hpp"
 
 #include "datethin/dds/node.hpp"
+#include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/offline_plan.hpp"
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
@@ -31,6 +32,7 @@ struct PlannerSettings {
   std::string arm_id;  // empty: follow any arm's ArmState, Trajectory.arm_id empty
   InputRules rules;
   KeepOutRule keep_out;
+  motion::CutStroke cut;  // thinning: pre-cut offset, stroke, dwell, retreat (docs/tdmp-planner.md)
   motion::Workspace workspace;
 };
 PlannerSettings settings_from(const runtime::Config& config);
@@ -55,8 +57,10 @@ class PlannerNode {
   // A newer revision of a task that already has a trajectory: throttled re-plan.
   void revise(const datethin_MetaParameters& meta, const PlanInput& in, const PlanChain::Entry& entry);
   // Plans from `start` and publishes; returns the reason on failure (empty on success).
+  // `stroke_only`: a thinning re-plan inside the stroke (tau_s is the stroke left, no approach).
   std::string plan_and_publish(const datethin_MetaParameters& meta, const PlanInput& in, const Eigen::Vector3d& start_m,
-                               const Eigen::Vector3d& start_velocity_mps, double tau_s, bool replanned);
+                               const Eigen::Vector3d& start_velocity_mps, double tau_s, bool replanned,
+                               bool stroke_only = false);
   void publish_outcome(const datethin_MetaParameters& meta, datethin_TaskStatus status, const std::string& reason,
                        const Eigen::Vector3d& goal_m);
   void end_task(std::uint64_t task_id);
