@@ -17,6 +17,7 @@ PACKAGES=(
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
+  openssl                                # deploy/security/make-security.sh: CA, identities, signed policies
 )
 
 missing=()
