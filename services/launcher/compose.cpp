@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -68,6 +69,17 @@ std::vector<ServiceSpec> parse_compose(const std::string& yaml_text, const std::
     out.push_back(std::move(s));
   }
   return out;
+}
+
+std::string secure_dds_uri(const std::string& base_uri, const std::string& security_dir, const std::string& identity) {
+  namespace fs = std::filesystem;
+  const fs::path fragment = fs::absolute(fs::path(security_dir) / "identities" / identity / "security.xml");
+  if (!fs::is_regular_file(fragment)) {
+    throw ComposeError("no DDS Security identity for '" + identity + "': " + fragment.string() +
+                       " is missing (make it with deploy/security/make-security.sh " + security_dir +
+                       "; every service needs a row in deploy/security/topics-per-service)");
+  }
+  return (base_uri.empty() ? std::string() : base_uri + ",") + "file://" + fragment.lexically_normal().string();
 }
 
 std::vector<ServiceSpec> load_compose(const std::string& path) {

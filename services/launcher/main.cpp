@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   std::uint32_t domain = 0;
   bool domain_given = false;
   std::string dds_config;
+  std::string secure_dir;
   launcher::SupervisorOptions options;
   options.bin_dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();
   app.add_option("--file", file, "compose file with the service list")->check(CLI::ExistingFile);
@@ -30,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id passed to every service")->check(CLI::Range(0, 230));
   app.add_option("--dds-config", dds_config, "Cyclone DDS config for every service (default: loopback)")
       ->check(CLI::ExistingFile);
+  app.add_option("--secure", secure_dir,
+                 "DDS Security: each service its own identity from this folder (made by "
+                 "deploy/security/make-security.sh DIR), on top of the DDS config")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--bin-dir", options.bin_dir, "where the programs are (default: beside this launcher)");
   app.add_option("--exit-with", options.exit_with, "when this service ends, stop the rest and exit with its code");
   app.add_option("--max-restarts", options.max_restarts, "restarts per service before giving up");
@@ -66,6 +71,9 @@ int main(int argc, char** argv) {
                                                                   : "file://" + std::string(DATETHIN_SOURCE_DIR) +
                                                                         "/deploy/cyclonedds-loopback.xml")
                                  : "file://" + std::filesystem::absolute(dds_config).string();
+    if (!secure_dir.empty()) {
+      for (auto& s : services) s.dds_config_uri = launcher::secure_dds_uri(options.dds_config_uri, secure_dir, s.name);
+    }
     launcher::Supervisor supervisor(std::move(services), options, std::cout);
     return supervisor.run();
   } catch (const launcher::ComposeError& e) {

@@ -58,7 +58,8 @@ void Supervisor::start(Child& c) {
     for (const auto& [k, v] : c.spec.environment) {
       if (k != "CYCLONEDDS_URI") ::setenv(k.c_str(), v.c_str(), 1);  // the launcher decides DDS config
     }
-    if (!options_.dds_config_uri.empty()) ::setenv("CYCLONEDDS_URI", options_.dds_config_uri.c_str(), 1);
+    const std::string& uri = c.spec.dds_config_uri.empty() ? options_.dds_config_uri : c.spec.dds_config_uri;
+    if (!uri.empty()) ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
     ::execv(program.c_str(), argv.data());
     std::fprintf(stderr, "cannot start %s: %s\n", program.c_str(), std::strerror(errno));
     ::_exit(127);

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 using namespace datethin::launcher;
 
 TEST(Compose, TheShippedFileListsTheSixServices) {
@@ -51,4 +55,21 @@ TEST(RestartPolicy, DecidesByExit) {
   EXPECT_TRUE(should_restart(RestartPolicy::OnFailure, false, 3));
   EXPECT_FALSE(should_restart(RestartPolicy::OnFailure, false, 0));
   EXPECT_TRUE(should_restart(RestartPolicy::Always, false, 0));
+}
+
+TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "identities" / "sensor-fusion");
+  std::ofstream(dir / "identities" / "sensor-fusion" / "security.xml") << "<CycloneDDS/>";
+  EXPECT_EQ(secure_dds_uri("file:///x/loopback.xml", dir.string(), "sensor-fusion"),
+            "file:///x/loopback.xml,file://" + (dir / "identities" / "sensor-fusion" / "security.xml").string());
+  try {
+    (void)secure_dds_uri("file:///x/loopback.xml", dir.string(), "arm-sim");
+    ADD_FAILURE() << "a missing identity must be refused";
+  } catch (const ComposeError& e) {
+    EXPECT_NE(std::string(e.what()).find("no DDS Security identity for 'arm-sim'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("make-security.sh"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
