@@ -43,6 +43,19 @@ add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 if(TARGET datethin-report)
   add_dependencies(topic_tests datethin-report)
 endif()
+# The DDS Security tests' CA, identities and signed policies, made once per build by the shipped
+# script from the shipped grants table (again whenever either, or the compose list, changes).
+set(DATETHIN_TEST_SECURITY_DIR ${CMAKE_BINARY_DIR}/security-test)
+add_custom_command(OUTPUT ${DATETHIN_TEST_SECURITY_DIR}/identities/operator/security.xml
+  COMMAND bash ${CMAKE_SOURCE_DIR}/deploy/security/make-security.sh ${DATETHIN_TEST_SECURITY_DIR}
+  COMMAND ${CMAKE_COMMAND} -E touch ${DATETHIN_TEST_SECURITY_DIR}/identities/operator/security.xml
+  DEPENDS ${CMAKE_SOURCE_DIR}/deploy/security/make-security.sh ${CMAKE_SOURCE_DIR}/deploy/security/topics-per-service
+          ${CMAKE_SOURCE_DIR}/deploy/docker-compose.yml
+  COMMENT "DDS Security material for the topic tests (deploy/security/make-security.sh)")
+add_custom_target(datethin_test_security DEPENDS ${DATETHIN_TEST_SECURITY_DIR}/identities/operator/security.xml)
+add_dependencies(topic_tests datethin_test_security)
+target_compile_definitions(topic_tests PRIVATE DATETHIN_TEST_SECURITY_DIR="${DATETHIN_TEST_SECURITY_DIR}")
+
 gtest_discover_tests(topic_tests
   PROPERTIES LABELS topic TIMEOUT 120
   DISCOVERY_TIMEOUT 60)

@@ -66,11 +66,14 @@ std::string bin_path(const std::string& program) {
   return env_or("DATETHIN_BIN_DIR", DATETHIN_BIN_DIR_DEFAULT) + "/" + program;
 }
 
-std::string loopback_config_uri() {
-  return "file://" + env_or("DATETHIN_SOURCE_DIR", DATETHIN_SOURCE_DIR_DEFAULT) + "/deploy/cyclonedds-loopback.xml";
+std::string source_path(const std::string& relative) {
+  return env_or("DATETHIN_SOURCE_DIR", DATETHIN_SOURCE_DIR_DEFAULT) + "/" + relative;
 }
 
-Process::Process(std::string program, std::vector<std::string> args, std::uint32_t domain)
+std::string loopback_config_uri() { return "file://" + source_path("deploy/cyclonedds-loopback.xml"); }
+
+Process::Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
+                 std::map<std::string, std::string> environment)
     : program_(std::move(program)) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-test-logs";
   std::filesystem::create_directories(dir);
@@ -82,8 +85,10 @@ Process::Process(std::string program, std::vector<std::string> args, std::uint32
 
   std::vector<std::string> argv_s{program_};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
-  argv_s.push_back("--domain");
-  argv_s.push_back(std::to_string(domain));
+  if (domain) {
+    argv_s.push_back("--domain");
+    argv_s.push_back(std::to_string(*domain));
+  }
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -103,6 +108,7 @@ Process::Process(std::string program, std::vector<std::string> args, std::uint32
     const int devnull = ::open("/dev/null", O_RDONLY);
     ::dup2(devnull, 0);
     ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    for (const auto& [name, value] : environment) ::setenv(name.c_str(), value.c_str(), 1);
     ::execv(program_.c_str(), argv.data());
     std::fprintf(stderr, "exec %s: %s\n", program_.c_str(), std::strerror(errno));
     ::_exit(127);
@@ -167,9 +173,10 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
   return true;
 }
 
-ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args, std::uint32_t domain,
-                      std::chrono::milliseconds timeout, std::string* out, std::string* err) {
-  Process p(program, args, domain);
+ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
+                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out,
+                      std::string* err, std::map<std::string, std::string> environment) {
+  Process p(program, args, domain, std::move(environment));
   auto st = p.wait_for_exit(timeout);
   ExitStatus result = st ? *st : p.stop();
   if (out) *out = p.stdout_text();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ class DomainLease {
 
 // The build's bin/ folder and the source tree, from the environment CTest sets.
 std::string bin_path(const std::string& program);
+std::string source_path(const std::string& relative);  // a file of the source tree
 std::string loopback_config_uri();
 
 struct ExitStatus {
@@ -42,7 +44,10 @@ struct ExitStatus {
 class Process {
  public:
   // Starts `program` (a path) with `args`; stdout and stderr go to files under a temp folder.
-  Process(std::string program, std::vector<std::string> args, std::uint32_t domain);
+  // `--domain N` is appended when `domain` is given. `environment` is set in the child after the
+  // loopback CYCLONEDDS_URI, so it may replace it (e.g. with a DDS Security identity appended).
+  Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
+          std::map<std::string, std::string> environment = {});
   ~Process();  // stops the process if it still runs
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
@@ -71,7 +76,8 @@ class Process {
 bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout);
 
 // Runs a program to completion (with a timeout after which it is killed).
-ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args, std::uint32_t domain,
-                      std::chrono::milliseconds timeout, std::string* out = nullptr, std::string* err = nullptr);
+ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
+                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out = nullptr,
+                      std::string* err = nullptr, std::map<std::string, std::string> environment = {});
 
 }  // namespace datethin::testkit
