@@ -2,7 +2,8 @@
 # Makes everything DDS Security needs for the stack, with openssl, into OUT_DIR:
 #   ca/ca.key, ca/ca.pem              the project CA (identity CA and permissions CA in one)
 #   governance.xml, governance.p7s    domain rules: authenticated and access-controlled join only,
-#                                     discovery, liveliness and every topic's data encrypted
+#                                     discovery, liveliness and every topic's submessages and data
+#                                     encrypted (submessages: --metadata-protection)
 #   identities/NAME/key.pem, cert.pem one identity per row of topics-per-service, signed by the CA
 #   identities/NAME/permissions.xml, permissions.p7s
 #                                     that row's grants (publish / subscribe), default DENY, signed
@@ -23,6 +24,7 @@ domains="0-230"
 container_dir="/opt/datethin/security"
 plugin_dir=""
 days=3650
+metadata_protection="ENCRYPT"
 
 usage() {
   cat <<EOF
@@ -39,6 +41,9 @@ options:
   --container-dir DIR   where the containers see OUT_DIR (default: $container_dir)
   --plugin-dir DIR      folder of libdds_security_{auth,ac,crypto}.so (default: Debian's libddsc0debian)
   --days N              validity of the CA, the certificates and the permissions (default: $days)
+  --metadata-protection ENCRYPT|SIGN|NONE
+                        protection of the RTPS submessages of every topic (default: $metadata_protection);
+                        payloads are always encrypted, see docs/security.md for the cost
   -h, --help            this text
 EOF
 }
@@ -54,6 +59,7 @@ while [ $# -gt 0 ]; do
     --container-dir) container_dir="${2:?--container-dir needs a folder}"; shift 2 ;;
     --plugin-dir) plugin_dir="${2:?--plugin-dir needs a folder}"; shift 2 ;;
     --days) days="${2:?--days needs a number}"; shift 2 ;;
+    --metadata-protection) metadata_protection="${2:?--metadata-protection needs ENCRYPT, SIGN or NONE}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     -*) usage >&2; die "unknown option $1" ;;
     *) [ -z "$out" ] || die "only one OUT_DIR, got '$out' and '$1'"; out="$1"; shift ;;
@@ -66,6 +72,7 @@ command -v openssl >/dev/null || die "openssl not found (deploy/install-deps.sh 
 domain_min="${BASH_REMATCH[1]}"
 domain_max="${BASH_REMATCH[2]}"
 [[ "$days" =~ ^[1-9][0-9]*$ ]] || die "--days '$days' is not a positive number"
+[[ "$metadata_protection" =~ ^(ENCRYPT|SIGN|NONE)$ ]] || die "--metadata-protection '$metadata_protection' is not ENCRYPT, SIGN or NONE"
 
 if [ -z "$plugin_dir" ]; then
   for d in "/usr/lib/$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo none)/libddsc0debian" \
@@ -147,7 +154,7 @@ cat > "$out/governance.xml" <<EOF
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <metadata_protection_kind>$metadata_protection</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
