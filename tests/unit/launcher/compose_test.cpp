@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 using namespace datethin::launcher;
 
 TEST(Compose, TheShippedFileListsTheSixServices) {
@@ -109,4 +113,19 @@ TEST(Compose, TheShippedStagesScaleOut) {
   }
   EXPECT_EQ(partitioned, 9) << "three instances of fusion, mapper and planner, each with its partition";
   EXPECT_EQ(scaled.size(), services.size() + 8);
+TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "identities" / "sensor-fusion");
+  std::ofstream(dir / "identities" / "sensor-fusion" / "security.xml") << "<CycloneDDS/>";
+  EXPECT_EQ(secure_dds_uri("file:///x/loopback.xml", dir.string(), "sensor-fusion"),
+            "file:///x/loopback.xml,file://" + (dir / "identities" / "sensor-fusion" / "security.xml").string());
+  try {
+    (void)secure_dds_uri("file:///x/loopback.xml", dir.string(), "arm-sim");
+    ADD_FAILURE() << "a missing identity must be refused";
+  } catch (const ComposeError& e) {
+    EXPECT_NE(std::string(e.what()).find("no DDS Security identity for 'arm-sim'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("make-security.sh"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
