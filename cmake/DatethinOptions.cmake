@@ -13,12 +13,34 @@ if(DATETHIN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(DATETHIN_BUILD_FUZZ)
+  # Every library is instrumented for coverage (fuzzer-no-link), ASan and UBSan; only the fuzz
+  # targets link libFuzzer itself (-fsanitize=fuzzer, fuzz/CMakeLists.txt).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DATETHIN_BUILD_FUZZ needs clang (libFuzzer); use the fuzz preset")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DATETHIN_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+# The threaded unit tests (label `tsan`), built by scripts/test-tsan.sh in the tsan preset.
+add_custom_target(datethin_tsan_tests)
+
 # datethin_add_unit_test(NAME SOURCES... LIBS ...): a GoogleTest binary labelled `unit`.
 function(datethin_add_unit_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock datethin::warnings)
   set(_labels unit ${ARG_LABELS})
+  if("tsan" IN_LIST ARG_LABELS)
+    add_dependencies(datethin_tsan_tests ${name})
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -349,6 +349,8 @@ Model load_model(const std::filesystem::path& json_path) {
   const Reader r(json_path);
   json j;
   {
+    std::error_code ec;
+    if (std::filesystem::is_directory(json_path, ec)) r.fail(Reason::cannot_open, "is a directory, not a model header");
     std::ifstream f(json_path);
     if (!f) r.fail(Reason::cannot_open, "cannot open model header");
     try {
@@ -418,11 +420,14 @@ Model load_model(const std::filesystem::path& json_path) {
   std::size_t expected = 0;
   MlpArchitecture arch;
   KernelRegressor kr;
+  Eigen::Index n_centres = 0;
   if (kind == "mlp") {
-    arch = {static_cast<int>(n_in), static_cast<int>(n_out), static_cast<int>(r.integer(a, "hidden_layers", "architecture")),
-            static_cast<int>(r.integer(a, "neurons", "architecture"))};
-    if (arch.hidden_layers <= 0 || arch.neurons <= 0 || arch.hidden_layers > 10000 || arch.neurons > 100000)
-      r.fail(Reason::bad_value, "'architecture' needs positive hidden_layers and neurons");
+    // Range-checked before narrowing to int: 2^32 + 1 hidden layers must not pass as 1.
+    const long long hidden_layers = r.integer(a, "hidden_layers", "architecture");
+    const long long neurons = r.integer(a, "neurons", "architecture");
+    if (hidden_layers <= 0 || neurons <= 0 || hidden_layers > 10000 || neurons > 100000)
+      r.fail(Reason::bad_value, "'architecture' needs positive hidden_layers (at most 10000) and neurons (at most 100000)");
+    arch = {static_cast<int>(n_in), static_cast<int>(n_out), static_cast<int>(hidden_layers), static_cast<int>(neurons)};
     if (r.text(a, "activation", "architecture") != "relu" || r.text(a, "output_activation", "architecture") != "linear")
       r.fail(Reason::bad_value, "only relu hidden layers with a linear output are supported");
     const json& sizes = r.at(a, "layer_sizes", "architecture");
@@ -442,10 +447,10 @@ Model load_model(const std::filesystem::path& json_path) {
     kr.ridge = static_cast<float>(r.number(a, "ridge", "architecture"));
     kr.offset = r.vector(a, "offset", "architecture", n_out);
     const long long centres = r.integer(a, "centres", "architecture");
-    if (centres <= 0 || centres > 10'000'000) r.fail(Reason::bad_value, "'architecture.centres' must be positive");
-    kr.centres.resize(n_in, static_cast<Eigen::Index>(centres));
-    kr.coefficients.resize(static_cast<Eigen::Index>(centres), n_out);
-    expected = static_cast<std::size_t>(kr.centres.size() + kr.coefficients.size());
+    if (centres <= 0 || centres > 10'000'000) r.fail(Reason::bad_value, "'architecture.centres' must be in 1..10000000");
+    n_centres = static_cast<Eigen::Index>(centres);
+    // Allocated only once the weights file is known to hold them (below).
+    expected = static_cast<std::size_t>(n_centres) * static_cast<std::size_t>(n_in + n_out);
   }
   const json& w = r.at(j, "weights", "");
   if (r.text(w, "dtype", "weights") != "float32" || r.text(w, "byte_order", "weights") != "little")
@@ -458,6 +463,9 @@ Model load_model(const std::filesystem::path& json_path) {
     r.fail(Reason::bad_value, "'weights.file' must be a plain file name beside the header");
   const std::filesystem::path bin_path = json_path.parent_path() / file;
   const Reader rb(bin_path);
+  std::error_code ec;
+  if (std::filesystem::exists(bin_path, ec) && !std::filesystem::is_regular_file(bin_path, ec))
+    rb.fail(Reason::weights_missing, "weights path is not a regular file (named by " + json_path.string() + ")");
   std::ifstream bf(bin_path, std::ios::binary);
   if (!bf) rb.fail(Reason::weights_missing, "weights file missing or unreadable (named by " + json_path.string() + ")");
   bf.seekg(0, std::ios::end);
@@ -494,6 +502,8 @@ Model load_model(const std::filesystem::path& json_path) {
   }
   kr.input_scaler = in;
   kr.output_scaler = out;
+  kr.centres.resize(n_in, n_centres);
+  kr.coefficients.resize(n_centres, n_out);
   std::memcpy(kr.centres.data(), weights.data(), static_cast<std::size_t>(kr.centres.size()) * sizeof(float));
   std::memcpy(kr.coefficients.data(), weights.data() + kr.centres.size(), static_cast<std::size_t>(kr.coefficients.size()) * sizeof(float));
   try {

@@ -4,3 +4,7 @@ datethin_add_unit_test(bunch_model_test
 datethin_add_unit_test(bunch_statistics_test
   SOURCES test_statistics.cpp
   LIBS datethin::bunch)
+datethin_add_unit_test(bunch_dataset_threads_test
+  SOURCES test_dataset_threads.cpp
+  LIBS datethin::bunch
+  LABELS tsan)

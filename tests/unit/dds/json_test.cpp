@@ -117,3 +117,48 @@ TEST(Registry, EveryTopicHasAnEntry) {
   }
   EXPECT_EQ(find_topic_type("NoSuchTopic"), nullptr);
 }
+
+namespace {
+template <class T>
+std::string from_json_error(const nlohmann::json& j) {
+  Owned<T> sample;
+  try {
+    from_json(j, *sample);
+  } catch (const JsonError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Json, SequencesLongerThanTheirIdlBoundAreRefusedByName) {
+  // Accepted before, the sample then failed in Cyclone's serializer ("malformed bytes", no field).
+  nlohmann::json counters = nlohmann::json::array();
+  for (int i = 0; i < 33; ++i) counters.push_back(nlohmann::json::object());
+  const auto m = from_json_error<datethin_ServiceStatus>({{"counters", counters}});
+  EXPECT_NE(m.find("field 'counters': 33 elements, more than its bound of 32"), std::string::npos) << m;
+  counters.erase(counters.begin());
+  EXPECT_EQ(from_json_error<datethin_ServiceStatus>({{"counters", counters}}), "");
+  // Nested: the path names the spikelet.
+  nlohmann::json spikelet = {{"fruitlets", nlohmann::json::array()}};
+  for (int i = 0; i < 257; ++i) spikelet["fruitlets"].push_back(nlohmann::json::object());
+  const auto n = from_json_error<datethin_BunchTruth>({{"spikelets", {nlohmann::json::object(), spikelet}}});
+  EXPECT_NE(n.find("field 'spikelets[1].fruitlets': 257 elements, more than its bound of 256"), std::string::npos) << n;
+}
+
+TEST(Json, NulInAStringIsRefused) {
+  // "cam\u0000front" became "cam" silently.
+  const auto m = from_json_error<datethin_TaskParameters>({{"camera_id", std::string("cam\0front", 9)}});
+  EXPECT_NE(m.find("field 'camera_id': string contains a NUL character"), std::string::npos) << m;
+}
+
+TEST(Json, DeeplyNestedValuesGiveShortMessages) {
+  nlohmann::json deep = nlohmann::json::array();
+  for (int i = 0; i < 10000; ++i) {
+    nlohmann::json outer = nlohmann::json::array();
+    outer.push_back(std::move(deep));
+    deep = std::move(outer);
+  }
+  const auto m = from_json_error<datethin_TaskParameters>({{"revision", deep}});
+  EXPECT_NE(m.find("field 'revision': expected an integer, got an array of 1 elements"), std::string::npos) << m;
+}

@@ -10,18 +10,8 @@
 #include "test_support.hpp"
 
 namespace dl = datethin::learning;
+using dl::test::fast_options;
 using dl::test::smooth_dataset;
-
-namespace {
-
-dl::TrainingOptions fast_options() {
-  dl::TrainingOptions o;
-  o.max_epochs = 200;
-  o.patience = 40;
-  return o;
-}
-
-}  // namespace
 
 TEST(LearningRng, SameSeedSameStreamAndUniformInRange) {
   dl::Rng a(42), b(42), c(43);
@@ -158,29 +148,6 @@ TEST(LearningGridSearch, PresetsMatchTheThesisGrids) {
   EXPECT_EQ(small.points().size(), 8U);
   for (const auto& p : small.points()) EXPECT_NE(std::find(thinning.points().begin(), thinning.points().end(), p), thinning.points().end());
   EXPECT_THROW((void)dl::grid_preset("huge"), std::invalid_argument);
-}
-
-TEST(LearningGridSearch, ResultDoesNotDependOnThreadCountAndReportsEveryConfiguration) {
-  const dl::Dataset train = smooth_dataset(160, 51);
-  auto options = fast_options();
-  options.max_epochs = 40;
-  const auto grid = dl::grid_preset("quick");
-  std::vector<std::size_t> seen;
-  const auto one = dl::grid_search(train, grid, options, 17, 1, [&](const dl::GridProgress& p) {
-    seen.push_back(p.index);
-    EXPECT_EQ(p.total, grid.points().size());
-    EXPECT_EQ(p.completed, seen.size());
-  });
-  const auto two = dl::grid_search(train, grid, options, 17, 2);
-  EXPECT_EQ(seen.size(), grid.points().size());
-  EXPECT_EQ(one.best_index, two.best_index);
-  ASSERT_EQ(one.results.size(), two.results.size());
-  for (std::size_t i = 0; i < one.results.size(); ++i) {
-    EXPECT_EQ(one.results[i].history.validation_mae, two.results[i].history.validation_mae);
-    EXPECT_EQ(one.results[i].hyperparameters, grid.points()[i]);
-  }
-  EXPECT_EQ(one.best.model.network.parameters(), two.best.model.network.parameters());
-  for (const auto& r : one.results) EXPECT_GE(r.history.best_validation_mae, one.results[one.best_index].history.best_validation_mae);
 }
 
 namespace {

@@ -247,3 +247,59 @@ TEST_F(LearningCorruptModel, BadWhorlAndInputRangeDisagreementAreRejected) {
   write_json(json_path, j);
   expect_rejected(json_path, Reason::bad_value, json_path, "input_ranges[0]");
 }
+
+namespace {
+/// Rewrites the 24-byte weights file header: magic, version, count.
+void patch_weights_header(const fs::path& bin, const char* magic, std::uint32_t version, std::uint64_t count) {
+  auto bytes = read_bytes(bin);
+  std::memcpy(bytes.data(), magic, 8);
+  std::memcpy(bytes.data() + 8, &version, 4);
+  std::memcpy(bytes.data() + 16, &count, 8);
+  write_bytes(bin, bytes);
+}
+std::uint64_t weight_count(const fs::path& json) { return read_json(json)["weights"]["count"].get<std::uint64_t>(); }
+}  // namespace
+
+TEST_F(LearningCorruptModel, WeightsFileOfTheWrongVersionOrKindIsNamed) {
+  const auto count = weight_count(json_path);
+  patch_weights_header(bin_path, "DTLWGT01", 2, count);
+  expect_rejected(json_path, Reason::wrong_version, bin_path, "weights file version 2 is not supported");
+  patch_weights_header(bin_path, "PK\x03\x04zip!", 1, count);
+  expect_rejected(json_path, Reason::wrong_format, bin_path, "bad magic");
+  patch_weights_header(bin_path, "DTLWGT01", 1, count + 1);
+  expect_rejected(json_path, Reason::shape_mismatch, bin_path, "weights file holds " + std::to_string(count + 1));
+}
+
+TEST_F(LearningCorruptModel, WeightsFileShorterThanItsHeaderOrWithTrailingBytes) {
+  auto bytes = read_bytes(bin_path);
+  write_bytes(bin_path, {bytes.begin(), bytes.begin() + 10});
+  expect_rejected(json_path, Reason::truncated_weights, bin_path, "shorter than its header");
+  write_bytes(bin_path, {});
+  expect_rejected(json_path, Reason::truncated_weights, bin_path, "shorter than its header");
+  bytes.insert(bytes.end(), {'x', 'y', 'z', 'w'});
+  write_bytes(bin_path, bytes);
+  expect_rejected(json_path, Reason::shape_mismatch, bin_path, "trailing bytes");
+}
+
+TEST_F(LearningCorruptModel, EmptyTruncatedAndDirectoryHeadersAreNamed) {
+  const std::string text = read_json(json_path).dump(2);
+  { std::ofstream(json_path) << ""; }
+  expect_rejected(json_path, Reason::malformed_json, json_path, "not valid JSON");
+  { std::ofstream(json_path) << text.substr(0, text.size() / 2); }
+  expect_rejected(json_path, Reason::malformed_json, json_path, "not valid JSON");
+  { std::ofstream(json_path) << "[1, 2]"; }
+  expect_rejected(json_path, Reason::malformed_json, json_path, "not a JSON object");
+  fs::create_directories(dir / "dir.json");
+  expect_rejected(dir / "dir.json", Reason::cannot_open, dir / "dir.json", "is a directory");
+  { std::ofstream(json_path) << text; }
+  fs::remove(bin_path);
+  fs::create_directories(bin_path);
+  expect_rejected(json_path, Reason::weights_missing, bin_path, "not a regular file");
+}
+
+TEST_F(LearningCorruptModel, OutOfRangeArchitectureIsRefusedBeforeNarrowing) {
+  auto j = read_json(json_path);
+  j["architecture"]["hidden_layers"] = (1LL << 32) + 2;  // narrowed to int this was 2, the real value
+  write_json(json_path, j);
+  expect_rejected(json_path, Reason::bad_value, json_path, "hidden_layers (at most 10000)");
+}

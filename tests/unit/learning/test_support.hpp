@@ -4,6 +4,7 @@
 #include <string>
 
 #include "datethin/learning/dataset.hpp"
+#include "datethin/learning/mlp.hpp"
 #include "datethin/learning/random.hpp"
 
 namespace datethin::learning::test {
@@ -20,6 +21,14 @@ inline Dataset smooth_dataset(Eigen::Index n, std::uint64_t seed, float noise = 
     d.outputs(i, 0) = 2.0F + std::sin(3.0F * a) + b * b + noise * static_cast<float>(rng.normal());
   }
   return d;
+}
+
+/// Training short enough for unit tests.
+inline TrainingOptions fast_options() {
+  TrainingOptions o;
+  o.max_epochs = 200;
+  o.patience = 40;
+  return o;
 }
 
 inline std::filesystem::path temp_dir(const std::string& name) {

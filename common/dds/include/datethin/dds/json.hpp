@@ -15,10 +15,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace datethin::dds {
@@ -111,6 +114,34 @@ struct FromJsonVisitor {
   }
 };
 
+// The IDL bound N of each `sequence<T, N> name` field (idl/datethin.idl), by field name (each is
+// unique): from_json refuses a longer sequence, which Cyclone's CDR code would refuse later with
+// no field named (a recorder or datethin-topic writing it got "malformed bytes").
+inline constexpr std::pair<std::string_view, std::size_t> kSequenceBounds[] = {
+    {"pixels", datethin_MAX_IMAGE_BYTES},        {"fruitlets", datethin_MAX_FRUITLETS_PER_SPIKELET},
+    {"spikelets", datethin_MAX_SPIKELETS},       {"weights", datethin_MAX_DMP_WEIGHTS},
+    {"waypoints", datethin_MAX_WAYPOINTS},       {"counters", datethin_MAX_STATUS_COUNTERS},
+};
+
+// The bound of the sequence at `path` ("spikelets[3].fruitlets" -> fruitlets); 0 when unknown.
+inline std::size_t sequence_bound(const std::string& path) {
+  const auto dot = path.rfind('.');
+  const std::string_view field = dot == std::string::npos ? std::string_view(path) : std::string_view(path).substr(dot + 1);
+  for (const auto& [name, bound] : kSequenceBounds) {
+    if (name == field) return bound;
+  }
+  return 0;
+}
+
+// A JSON value for a message: scalars as JSON, cut at 40 characters; containers by size only (a
+// dump of a deeply nested value recurses once per level).
+inline std::string shown(const nlohmann::json& j) {
+  if (j.is_array()) return "an array of " + std::to_string(j.size()) + " elements";
+  if (j.is_object()) return "an object of " + std::to_string(j.size()) + " keys";
+  std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return text.size() > 40 ? text.substr(0, 37) + "..." : text;
+}
+
 [[noreturn]] inline void fail(const std::string& path, const std::string& what) {
   throw JsonError("field '" + (path.empty() ? std::string("(root)") : path) + "': " + what);
 }
@@ -118,10 +149,10 @@ struct FromJsonVisitor {
 template <class F>
 void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
   if constexpr (std::is_same_v<F, bool>) {
-    if (!j.is_boolean()) fail(path, "expected true or false, got " + j.dump());
+    if (!j.is_boolean()) fail(path, "expected true or false, got " + shown(j));
     f = j.get<bool>();
   } else if constexpr (NamedEnum<F>) {
-    if (!j.is_string()) fail(path, "expected an enum name, got " + j.dump());
+    if (!j.is_string()) fail(path, "expected an enum name, got " + shown(j));
     const auto& names = EnumNames<F>::names;
     const std::string s = j.get<std::string>();
     for (std::size_t i = 0; i < names.size(); ++i) {
@@ -141,10 +172,10 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
       f = s == "NaN" ? std::numeric_limits<F>::quiet_NaN()
                      : (s == "Infinity" ? std::numeric_limits<F>::infinity() : -std::numeric_limits<F>::infinity());
     } else {
-      fail(path, "expected a number, got " + j.dump());
+      fail(path, "expected a number, got " + shown(j));
     }
   } else if constexpr (std::is_integral_v<F>) {
-    if (!j.is_number_integer()) fail(path, "expected an integer, got " + j.dump());
+    if (!j.is_number_integer()) fail(path, "expected an integer, got " + shown(j));
     if constexpr (std::is_unsigned_v<F>) {
       if (!j.is_number_unsigned() && j.get<std::int64_t>() < 0) {
         fail(path, "expected a non-negative integer, got " + j.dump());
@@ -160,8 +191,11 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
       f = static_cast<F>(v);
     }
   } else if constexpr (IsCharArray<F>::value) {
-    if (!j.is_string()) fail(path, "expected a string, got " + j.dump());
-    if (!set_string(f, j.get<std::string>())) {
+    if (!j.is_string()) fail(path, "expected a string, got " + shown(j));
+    const std::string& text = j.get_ref<const std::string&>();
+    // A NUL would end the C string early: "a\u0000b" would silently become "a".
+    if (text.find('\0') != std::string::npos) fail(path, "string contains a NUL character");
+    if (!set_string(f, text)) {
       fail(path, "string longer than its bound of " + std::to_string(sizeof(F) - 1) + " characters");
     }
   } else if constexpr (std::is_array_v<F>) {
@@ -178,10 +212,16 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
       } catch (const JsonError& e) {
         fail(path, e.what());
       }
+      if (const std::size_t bound = sequence_bound(path); bound != 0 && bytes.size() > bound) {
+        fail(path, std::to_string(bytes.size()) + " bytes, more than its bound of " + std::to_string(bound));
+      }
       auto out = allocate(f, bytes.size());
       std::copy(bytes.begin(), bytes.end(), out.begin());
     } else {
-      if (!j.is_array()) fail(path, "expected an array, got " + j.dump().substr(0, 40));
+      if (!j.is_array()) fail(path, "expected an array, got " + shown(j));
+      if (const std::size_t bound = sequence_bound(path); bound != 0 && j.size() > bound) {
+        fail(path, std::to_string(j.size()) + " elements, more than its bound of " + std::to_string(bound));
+      }
       auto out = allocate(f, j.size());
       for (std::size_t i = 0; i < out.size(); ++i) {
         value_from_json(j[i], out[i], path + "[" + std::to_string(i) + "]");
@@ -189,7 +229,7 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
     }
   } else {
     static_assert(HasFields<F>, "no field list for this type in fields.hpp");
-    if (!j.is_object()) fail(path, "expected an object, got " + j.dump().substr(0, 40));
+    if (!j.is_object()) fail(path, "expected an object, got " + shown(j));
     FromJsonVisitor v{j, path};
     visit_fields(v, f);
     if (v.used != j.size()) {
