@@ -2,12 +2,16 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace datethin::motion {
 
 namespace {
+constexpr double kMaxAbsTime_s = 1e6;
+constexpr double kMaxAbsPosition_m = 1e3;
+
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return {};
@@ -79,6 +83,12 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std:
       if (c.empty() || end != c.c_str() + c.size())
         fail(source_name, line_no, "column " + std::to_string(field + 1) + " is not a number: '" + c + "'");
       if (!std::isfinite(v[field])) fail(source_name, line_no, "non-finite value in column " + std::to_string(field + 1));
+      // Bounds that keep every difference finite (resampling, DMP fitting) and catch wrong units.
+      const double limit = field == 0 ? kMaxAbsTime_s : kMaxAbsPosition_m;
+      if (std::abs(v[field]) > limit)
+        fail(source_name, line_no, "column " + std::to_string(field + 1) + " = " + c + " is beyond +-" +
+                                       std::to_string(static_cast<long long>(limit)) +
+                                       (field == 0 ? " s" : " m (wrong units?)"));
       ++field;
     }
     if (field != 4) fail(source_name, line_no, "expected 4 columns, found " + std::to_string(field));
@@ -96,6 +106,8 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std:
 }
 
 TypicalTrajectory loadTypicalTrajectory(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw TypicalTrajectoryError(path + ": is a directory, not a typical trajectory");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw TypicalTrajectoryError(path + ": cannot open typical trajectory");
   std::ostringstream ss;

@@ -68,6 +68,32 @@ TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
   }
 }
 
+TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
+  // A file cut in the middle of a line: the short last row is named.
+  const std::string e1 = loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.2,0.1,0.");
+  EXPECT_NE(e1.find("bad.csv:4"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("expected 4 columns, found 3"), std::string::npos) << e1;
+  // Values whose differences overflow (resampling made NaN of them): refused with the unit.
+  const std::string e2 = loadErrorOf("t,x,y,z\n-1e308,0,0,0\n0,0,0,0\n1e308,0,0,0\n");
+  EXPECT_NE(e2.find("bad.csv:2: column 1 = -1e308 is beyond +-1000000 s"), std::string::npos) << e2;
+  const std::string e3 = loadErrorOf("t,x,y,z\n0,0,0,0\n1,1e308,0,0\n2,-1e308,0,0\n");
+  EXPECT_NE(e3.find("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"), std::string::npos) << e3;
+  // Millimetres instead of metres are still inside the bounds: no false alarm on plausible data.
+  EXPECT_EQ(loadErrorOf("t,x,y,z\n0,0,0,0\n1,500,0,0\n2,900,0,0\n"), "");
+  // A directory where the file should be.
+  const std::string dir = tempPath("a_directory.csv");
+  std::filesystem::create_directories(dir);
+  try {
+    (void)loadTypicalTrajectory(dir);
+    ADD_FAILURE() << "loaded a directory";
+  } catch (const TypicalTrajectoryError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + ": is a directory"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(dir);
+  // Binary junk.
+  EXPECT_NE(loadErrorOf(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"), std::string::npos);
+}
+
 TEST(MotionTypicalTrajectory, NonUniformIsResampled) {
   const TypicalTrajectory t = parseTypicalTrajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
   EXPECT_FALSE(t.isUniform());
