@@ -51,6 +51,45 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const 
   return std::make_pair(be32(16), be32(20));
 }
 
+// A JPEG's size from its first SOFn segment (baseline, progressive, lossless, arithmetic), read
+// before decoding for the same reason as png_size: OpenCV allocates the image the header declares
+// (up to 2^30 pixels) before it finds the data missing, so 700 bytes declaring 32768 x 32768 took
+// 3 GB (reproduced with fuzz/frame_perception: out-of-memory).
+std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const std::uint8_t> bytes) {
+  std::size_t i = 2;  // after SOI
+  while (i + 4 <= bytes.size()) {
+    if (bytes[i] != 0xFF) return std::nullopt;  // not at a marker: corrupt
+    const std::uint8_t marker = bytes[i + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no length
+      i += 2;
+      continue;
+    }
+    if (marker == 0xD9 || marker == 0xDA) return std::nullopt;  // EOI or scan data before any SOF
+    const std::size_t length = (static_cast<std::size_t>(bytes[i + 2]) << 8U) | bytes[i + 3];
+    if (length < 2) return std::nullopt;
+    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (sof) {
+      if (length < 7 || i + 9 > bytes.size()) return std::nullopt;
+      const std::uint32_t height = (static_cast<std::uint32_t>(bytes[i + 5]) << 8U) | bytes[i + 6];
+      const std::uint32_t width = (static_cast<std::uint32_t>(bytes[i + 7]) << 8U) | bytes[i + 8];
+      return std::make_pair(width, height);
+    }
+    i += 2 + length;
+  }
+  return std::nullopt;
+}
+
+// Whether the bytes end with EOI (FF D9), allowing zero padding after it.
+bool has_jpeg_end(std::span<const std::uint8_t> bytes) {
+  std::size_t n = bytes.size();
+  while (n > 0 && bytes[n - 1] == 0x00) --n;
+  return n >= 4 && bytes[n - 2] == 0xFF && bytes[n - 1] == 0xD9;
+}
+
 }  // namespace
 
 DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
@@ -95,15 +134,22 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
                     " bytes)";
         return out;
       }
-      if (frame.encoding == Encoding::png) {
-        const auto header = png_size(frame.bytes);
+      {
+        const auto header = frame.encoding == Encoding::png ? png_size(frame.bytes) : jpeg_size(frame.bytes);
+        const std::string name(to_string(frame.encoding));
         if (!header) {
-          out.error = "png frame does not decode (" + std::to_string(frame.bytes.size()) + " bytes, no header)";
+          out.error = name + " frame does not decode (" + std::to_string(frame.bytes.size()) + " bytes, no " +
+                      (frame.encoding == Encoding::png ? "header" : "SOF header") + ")";
+          return out;
+        }
+        if (frame.encoding == Encoding::jpeg && !has_jpeg_end(frame.bytes)) {
+          // libjpeg fills a truncated scan with grey and only warns: refuse it here instead.
+          out.error = "jpeg frame is truncated (" + std::to_string(frame.bytes.size()) + " bytes, no end-of-image marker)";
           return out;
         }
         if (header->first != static_cast<std::uint32_t>(w) || header->second != static_cast<std::uint32_t>(h)) {
-          out.error = "png frame header says " + std::to_string(header->first) + "x" + std::to_string(header->second) +
-                      ", declared " + size_text(w, h);
+          out.error = name + " frame header says " + std::to_string(header->first) + "x" +
+                      std::to_string(header->second) + ", declared " + size_text(w, h);
           return out;
         }
       }

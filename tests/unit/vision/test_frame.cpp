@@ -105,3 +105,34 @@ TEST(VisionFrame, PngHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
   EXPECT_FALSE(d.ok());
   EXPECT_NE(d.error.find("header says 40000x48"), std::string::npos) << d.error;
 }
+
+TEST(VisionFrame, JpegHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
+  // A 32x32 JPEG whose SOF0 says 32768 x 32768: OpenCV allocated the 3 GB image before finding the
+  // data missing (reproduced with fuzz/frame_perception, which stopped with out-of-memory).
+  cv::Mat smooth(48, 64, CV_8UC3, cv::Scalar(40, 120, 200));
+  auto jpg = encoded(smooth, ".jpg");
+  std::size_t sof = 2;
+  while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) ++sof;
+  ASSERT_LT(sof + 9, jpg.size()) << "no SOF0 in OpenCV's JPEG";
+  EXPECT_EQ(jpg[sof + 5] * 256 + jpg[sof + 6], 48);  // height
+  EXPECT_EQ(jpg[sof + 7] * 256 + jpg[sof + 8], 64);  // width
+  for (const std::size_t i : {sof + 5, sof + 7}) {
+    jpg[i] = 0x80;
+    jpg[i + 1] = 0x00;
+  }
+  const auto d = dv::decode_frame({jpg, 64, 48, dv::Encoding::jpeg});
+  EXPECT_FALSE(d.ok());
+  EXPECT_NE(d.error.find("jpeg frame header says 32768x32768, declared 64x48"), std::string::npos) << d.error;
+}
+
+TEST(VisionFrame, JpegWithoutAFrameHeaderIsRefused) {
+  // SOI, then straight into scan data: nothing says how big the image is.
+  const std::vector<std::uint8_t> bytes{0xFF, 0xD8, 0xFF, 0xDA, 0x00, 0x08, 1, 2, 3, 4, 5, 6, 0xFF, 0xD9};
+  const auto d = dv::decode_frame({bytes, 64, 48, dv::Encoding::jpeg});
+  EXPECT_NE(d.error.find("jpeg frame does not decode (14 bytes, no SOF header)"), std::string::npos) << d.error;
+  // A truncated JPEG that still has its SOF: libjpeg would fill the missing scan with grey.
+  cv::Mat smooth(48, 64, CV_8UC3, cv::Scalar(40, 120, 200));
+  const auto jpg = encoded(smooth, ".jpg");
+  const auto t = dv::decode_frame({std::span(jpg).first(jpg.size() / 3), 64, 48, dv::Encoding::jpeg});
+  EXPECT_NE(t.error.find("jpeg frame is truncated"), std::string::npos) << t.error;
+}
