@@ -28,6 +28,10 @@ std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void
 
 bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample) {
   if (bytes.size() < 4 || std::memcmp(bytes.data(), kCdrLe, 2) != 0) return false;
+  // Every topic type starts with a Header (strings, numbers): no sample has an empty body. Checked
+  // here because an empty vector's data() is null, which Cyclone's stream functions must not get
+  // (UBSan, found by fuzz/recording_file on a recording holding a bare 4-byte encapsulation header).
+  if (bytes.size() == 4) return false;
   std::vector<char> body(bytes.begin() + 4, bytes.end());
   std::uint32_t offset = 0;
   const auto size = static_cast<std::uint32_t>(body.size());

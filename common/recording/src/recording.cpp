@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
+#include <optional>
 
 namespace datethin::recording {
 namespace {
@@ -19,18 +21,30 @@ void exec(sqlite3* db, const std::string& sql, const std::string& path) {
 
 class Statement {
  public:
-  Statement(sqlite3* db, const std::string& sql, const std::string& path) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
-      throw RecordingError("recording " + path + ": " + sqlite3_errmsg(db));
-    }
+  Statement(sqlite3* db, const std::string& sql, const std::string& path) : db_(db), path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) throw error();
   }
   ~Statement() { sqlite3_finalize(stmt_); }
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
   sqlite3_stmt* get() const { return stmt_; }
-  bool step() const { return sqlite3_step(stmt_) == SQLITE_ROW; }
+  // True for a row, false when done; a damaged file (truncated, corrupt pages) throws instead of
+  // looking like the end of the data.
+  bool step() const {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw error();
+  }
+  // The error of the last call, naming the file; a damaged file says so.
+  RecordingError error() const {
+    const bool damaged = sqlite3_errcode(db_) == SQLITE_CORRUPT;
+    return RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_) + (damaged ? " (truncated or corrupt file?)" : ""));
+  }
 
  private:
+  sqlite3* db_;
+  const std::string& path_;
   sqlite3_stmt* stmt_ = nullptr;
 };
 
@@ -156,15 +170,16 @@ Reader::Reader(const std::string& path) : path_(path) {
 Reader::~Reader() { sqlite3_close(db_); }
 
 std::optional<std::string> Reader::meta(const std::string& key) const {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = ?", -1, &raw, nullptr) != SQLITE_OK) {
-    throw RecordingError("recording " + path_ + ": not a recording (" + sqlite3_errmsg(db_) + ")");
+  std::optional<Statement> s;
+  try {
+    s.emplace(db_, "SELECT value FROM meta WHERE key = ?", path_);
+  } catch (const RecordingError& e) {
+    if (sqlite3_errcode(db_) == SQLITE_CORRUPT) throw;
+    throw RecordingError(std::string(e.what()) + ": not a recording");
   }
-  sqlite3_bind_text(raw, 1, key.c_str(), -1, SQLITE_TRANSIENT);
-  std::optional<std::string> out;
-  if (sqlite3_step(raw) == SQLITE_ROW) out = text(raw, 0);
-  sqlite3_finalize(raw);
-  return out;
+  sqlite3_bind_text(s->get(), 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  if (!s->step()) return std::nullopt;
+  return text(s->get(), 0);
 }
 
 std::uint64_t Reader::file_size_bytes() const {
@@ -211,7 +226,11 @@ void Reader::for_each(const std::vector<std::string>& topics, std::int64_t start
               " FROM samples s JOIN topics t ON t.id = s.topic_id WHERE s.receive_time_ns >= ?"
               " ORDER BY s.receive_time_ns, s.id",
               path_);
-  sqlite3_bind_int64(s.get(), 1, t0 + start_offset_ns);
+  std::int64_t from_ns = 0;
+  if (__builtin_add_overflow(t0, start_offset_ns, &from_ns)) {
+    from_ns = start_offset_ns > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  }
+  sqlite3_bind_int64(s.get(), 1, from_ns);
   while (s.step()) {
     Sample out;
     out.topic = text(s.get(), 0);

@@ -46,3 +46,13 @@ TEST(Cdr, EveryTopicTypeRoundTrips) {
     EXPECT_TRUE(deserialize_sample(type, bytes, b.get())) << type.name << " size " << bytes.size();
   }
 }
+
+TEST(Cdr, BareEncapsulationHeaderIsRefusedForEveryType) {
+  // Found by fuzz/recording_file: a recorded sample of just the 4-byte header reached Cyclone's
+  // dds_stream_normalize_data with a null buffer (undefined behaviour; UBSan in the asan preset).
+  const std::vector<std::uint8_t> bare{0x00, 0x01, 0x00, 0x00};
+  for (const auto& type : topic_types()) {
+    ErasedSample sample(type);
+    EXPECT_FALSE(deserialize_sample(type, bare, sample.get())) << type.name;
+  }
+}
