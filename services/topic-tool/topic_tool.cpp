@@ -103,7 +103,7 @@ int pub(const dds::Participant& participant, const PubOptions& o, std::ostream& 
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(o.json);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
     err << "pub: sample is not valid JSON: " << e.what() << "\n";
     return 2;
   }

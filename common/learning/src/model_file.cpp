@@ -355,7 +355,7 @@ Model load_model(const std::filesystem::path& json_path) {
     if (!f) r.fail(Reason::cannot_open, "cannot open model header");
     try {
       j = json::parse(f);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
       r.fail(Reason::malformed_json, std::string("not valid JSON: ") + e.what());
     }
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 namespace datethin::runtime {
 namespace {
@@ -23,8 +24,17 @@ void SimulatedTimeline::update(std::int64_t sim_time_ns, double rate_factor, std
 
 std::int64_t SimulatedTimeline::sim_at(std::int64_t monotonic_ns) const {
   if (!last_) return 0;
-  const double elapsed = static_cast<double>(monotonic_ns - last_->monotonic_ns) * last_->rate_factor;
-  const std::int64_t t = last_->sim_ns + static_cast<std::int64_t>(std::max(0.0, elapsed));
+  // In double and clamped: SimClock samples come off the network, and a huge rate factor or
+  // time stamps near the int64 limits must saturate rather than overflow.
+  const double elapsed =
+      (static_cast<double>(monotonic_ns) - static_cast<double>(last_->monotonic_ns)) * last_->rate_factor;
+  std::int64_t t = last_->sim_ns;
+  if (elapsed > 0.0) {
+    const bool fits = elapsed < 9.0e18;  // below 2^63, so the conversion is defined
+    if (!fits || __builtin_add_overflow(last_->sim_ns, static_cast<std::int64_t>(elapsed), &t)) {
+      t = std::numeric_limits<std::int64_t>::max();
+    }
+  }
   // Samples arrive with jitter; keep time monotone for the reader.
   high_water_ns_ = std::max(high_water_ns_, t);
   return high_water_ns_;
@@ -49,7 +59,9 @@ double Clock::rate_factor() const {
 std::chrono::nanoseconds Clock::wall_duration(std::chrono::nanoseconds sim_duration) const {
   const double rate = rate_factor();
   if (rate <= 0.0) return std::chrono::milliseconds(10);  // paused: poll
-  return std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(sim_duration.count()) / rate));
+  // Clamped to a day: a rate factor of 1e-300 off the network must not overflow the conversion.
+  const double wall_ns = std::clamp(static_cast<double>(sim_duration.count()) / rate, -86'400e9, 86'400e9);
+  return std::chrono::nanoseconds(static_cast<std::int64_t>(wall_ns));
 }
 
 void Clock::on_sim_clock(std::int64_t sim_time_ns, double rate_factor) {

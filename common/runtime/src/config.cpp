@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace datethin::runtime {
@@ -31,6 +33,25 @@ bool has_type(const nlohmann::json& v, ConfigType t) {
       return v.is_array() && std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_string(); });
   }
   return false;
+}
+
+// A value as messages show it: scalars as JSON (long strings cut), containers by size only (a dump
+// of a deeply nested value would recurse once per level and could fill the stack).
+std::string shown(const nlohmann::json& v) {
+  if (v.is_array()) return "an array of " + std::to_string(v.size()) + " elements";
+  if (v.is_object()) return "an object of " + std::to_string(v.size()) + " keys";
+  std::string text = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+// Integers must fit long long, which Config::integer returns: 2^63 and beyond (or a float
+// written like 1e300) would overflow the conversion.
+bool fits_int64(const nlohmann::json& v) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<long long>::max());
+  if (v.is_number_integer()) return true;
+  const double d = v.get<double>();
+  return d >= -9223372036854775808.0 && d < 9223372036854775808.0;
 }
 
 std::string range_text(const ConfigKey& k) {
@@ -78,7 +99,10 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
   nlohmann::json values = nlohmann::json::object();
   for (const auto& k : keys_) values[k.name] = k.default_value;
 
-  for (const auto& [name, value] : document.items()) {
+  for (const auto& item : document.items()) {
+    // Named copies, not structured bindings: clang 14 (the fuzz build) cannot capture those.
+    const std::string& name = item.key();
+    const nlohmann::json& value = item.value();
     const auto it = std::find_if(keys_.begin(), keys_.end(), [&](const ConfigKey& k) { return k.name == name; });
     if (it == keys_.end()) {
       std::string known;
@@ -89,12 +113,16 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
     const ConfigKey& k = *it;
     if (!has_type(value, k.type)) {
       throw ConfigError("config " + origin + ": key '" + name + "' must be " + type_name(k.type) +
-                        ", got " + value.dump());
+                        ", got " + shown(value));
+    }
+    if (k.type == ConfigType::Integer && !fits_int64(value)) {
+      throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
+                        " does not fit a 64-bit integer");
     }
     if (k.type == ConfigType::Number || k.type == ConfigType::Integer) {
       const double v = value.get<double>();
       if (!std::isfinite(v) || (k.min && v < *k.min) || (k.max && v > *k.max)) {
-        throw ConfigError("config " + origin + ": key '" + name + "' = " + value.dump() +
+        throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
                           " is outside its range " + range_text(k));
       }
     }
@@ -102,7 +130,7 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
         std::find(k.choices.begin(), k.choices.end(), value.get<std::string>()) == k.choices.end()) {
       std::string choices;
       for (const auto& c : k.choices) choices += (choices.empty() ? "" : ", ") + c;
-      throw ConfigError("config " + origin + ": key '" + name + "' = " + value.dump() +
+      throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
                         " is not one of: " + choices);
     }
     values[name] = value;
@@ -110,17 +138,26 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
   return Config(std::move(values));
 }
 
-Config ConfigSchema::load(const std::string& path) const {
-  if (path.empty()) return defaults();
-  std::ifstream in(path);
-  if (!in) throw ConfigError("config " + path + ": cannot open file");
+Config ConfigSchema::parse(const std::string& text, const std::string& origin) const {
   nlohmann::json document;
   try {
-    document = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError("config " + path + ": not valid JSON: " + e.what());
+    document = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
+    throw ConfigError("config " + origin + ": not valid JSON: " + e.what());
   }
-  return validate(document, path);
+  return validate(document, origin);
+}
+
+Config ConfigSchema::load(const std::string& path) const {
+  if (path.empty()) return defaults();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError("config " + path + ": is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError("config " + path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError("config " + path + ": read failed");
+  return parse(text.str(), path);
 }
 
 Config ConfigSchema::defaults() const { return validate(nlohmann::json::object(), "(defaults)"); }
@@ -146,7 +183,9 @@ const nlohmann::json& Config::at(const std::string& key) const {
 }
 double Config::number(const std::string& key) const { return at(key).get<double>(); }
 long long Config::integer(const std::string& key) const {
-  return static_cast<long long>(at(key).get<double>());
+  const nlohmann::json& v = at(key);
+  // Exact for integers written as such; whole floats (2.0) were checked to fit by validate().
+  return v.is_number_integer() ? v.get<long long>() : static_cast<long long>(v.get<double>());
 }
 bool Config::boolean(const std::string& key) const { return at(key).get<bool>(); }
 std::string Config::string(const std::string& key) const { return at(key).get<std::string>(); }

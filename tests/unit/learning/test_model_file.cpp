@@ -303,3 +303,12 @@ TEST_F(LearningCorruptModel, OutOfRangeArchitectureIsRefusedBeforeNarrowing) {
   write_json(json_path, j);
   expect_rejected(json_path, Reason::bad_value, json_path, "hidden_layers (at most 10000)");
 }
+
+TEST_F(LearningCorruptModel, NumberTooLargeForADoubleIsMalformedJson) {
+  // The loader caught only json::parse_error; a number beyond double throws out_of_range (found by
+  // fuzz/json_config in the config loader, which parses the same way).
+  std::string text = read_json(json_path).dump(2);
+  text.replace(text.find("\"seed\": 7"), 9, "\"seed\": 1e400");
+  { std::ofstream(json_path) << text; }
+  expect_rejected(json_path, Reason::malformed_json, json_path, "number overflow");
+}

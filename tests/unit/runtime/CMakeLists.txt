@@ -1,3 +1,7 @@
 datethin_add_unit_test(runtime_tests
   SOURCES config_test.cpp clock_test.cpp validate_test.cpp
   LIBS datethin::runtime)
+datethin_add_unit_test(runtime_threads_test
+  SOURCES clock_threads_test.cpp
+  LIBS datethin::runtime
+  LABELS tsan)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 using datethin::runtime::Clock;
 using datethin::runtime::SimulatedTimeline;
 
@@ -40,4 +42,21 @@ TEST(Clock, WallUntilSimClockArrives) {
   EXPECT_GE(c.now_ns(), 42'000'000'000);
   EXPECT_LT(c.now_ns(), 43'000'000'000 + 10LL * 1'000'000'000);
   EXPECT_EQ(c.wall_duration(std::chrono::seconds(10)), std::chrono::seconds(1));
+}
+
+TEST(SimulatedTimeline, OutlandishSamplesSaturateInsteadOfOverflowing) {
+  // SimClock comes off the network: a huge rate factor or times near the int64 limits must give a
+  // clamped time, not an overflowing conversion.
+  SimulatedTimeline t;
+  t.update(9'000'000'000'000'000'000, 1e300, 0);
+  EXPECT_EQ(t.sim_at(1'000'000'000), std::numeric_limits<std::int64_t>::max());
+  SimulatedTimeline u;
+  u.update(0, 1.0, std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(u.sim_at(std::numeric_limits<std::int64_t>::min()), 0);  // elapsed overflows: counts as none
+  Clock c;
+  c.on_sim_clock(0, 1e-300);
+  EXPECT_EQ(c.wall_duration(std::chrono::seconds(1)), std::chrono::hours(24));
+  SimulatedTimeline v;
+  v.update(-5, 2.0, 10);
+  EXPECT_EQ(v.sim_at(20), 15);
 }

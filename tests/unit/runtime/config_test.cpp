@@ -82,3 +82,79 @@ TEST(ConfigSchema, DescribeListsEveryKey) {
   const auto text = s.describe();
   for (const auto& k : s.keys()) EXPECT_NE(text.find("\"" + k.name + "\""), std::string::npos);
 }
+
+namespace {
+/// Writes `text` to a file of its own and returns the ConfigError's message of loading it.
+std::string load_error_of(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("datethin_config_test_" + name);
+  std::ofstream(path, std::ios::binary) << text;
+  std::string message;
+  try {
+    (void)schema().load(path.string());
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(message.find(path.string()), std::string::npos) << "message does not name the file: " << message;
+  return message;
+}
+}  // namespace
+
+TEST(ConfigBadFiles, EmptyTruncatedAndBinaryFilesAreNotJson) {
+  EXPECT_NE(load_error_of("empty.json", "").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(load_error_of("truncated.json", "{\"rate_hz\": 20, \"cou").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(load_error_of("binary.json", std::string("\x89PNG\r\n\x1a\n\0\0", 10)).find("not valid JSON"),
+            std::string::npos);
+  EXPECT_NE(load_error_of("bad_utf8.json", "{\"encoding\": \"\xff\xfe\"}").find("not valid JSON"), std::string::npos);
+}
+
+TEST(ConfigBadFiles, AConfigOfAnotherVersionNamesTheUnknownKey) {
+  // A key renamed between versions: the old file names the key and lists the known ones.
+  const auto m = load_error_of("old.json", R"({"frame_rate_hz": 20})");
+  EXPECT_NE(m.find("unknown key 'frame_rate_hz'"), std::string::npos) << m;
+  EXPECT_NE(m.find("known keys: rate_hz, count"), std::string::npos) << m;
+}
+
+TEST(ConfigBadFiles, DirectoryIsNamed) {
+  const auto dir = std::filesystem::temp_directory_path() / "datethin_config_test_dir.json";
+  std::filesystem::create_directories(dir);
+  try {
+    (void)schema().load(dir.string());
+    ADD_FAILURE() << "loaded a directory";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(dir);
+}
+
+TEST(ConfigBadFiles, IntegersBeyondSixtyFourBitsAreRefused) {
+  // Seen while writing fuzz/json_config: an unbounded integer key took 1e300 (and 2^64 - 1), and
+  // Config::integer's cast to long long was undefined behaviour.
+  ConfigSchema s;
+  s.integer("seed", 1, "unbounded");
+  for (const char* text : {R"({"seed": 1e300})", R"({"seed": 18446744073709551615})", R"({"seed": -1e19})"}) {
+    try {
+      (void)s.parse(text, "seed.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("seed.json: key 'seed'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("64-bit"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(s.parse(R"({"seed": 9223372036854775807})", "seed.json").integer("seed"), 9223372036854775807LL);
+  EXPECT_EQ(s.parse(R"({"seed": -4e18})", "seed.json").integer("seed"), -4'000'000'000'000'000'000LL);
+}
+
+TEST(ConfigBadFiles, DeeplyNestedValueGivesAShortMessage) {
+  const std::string deep = "{\"count\": " + std::string(20000, '[') + std::string(20000, ']') + "}";
+  const auto m = load_error_of("deep.json", deep);
+  EXPECT_NE(m.find("'count' must be an integer"), std::string::npos) << m.substr(0, 200);
+  EXPECT_LT(m.size(), 400u);
+}
+
+TEST(ConfigBadFiles, NumberTooLargeForADoubleIsNotValidJson) {
+  // Found by fuzz/json_config (input "1e30308s"): nlohmann throws out_of_range, not parse_error, for
+  // a number beyond double, and load let it escape as an uncaught exception.
+  EXPECT_NE(load_error_of("overflow.json", "1e30308s").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(load_error_of("overflow_value.json", R"({"rate_hz": 1e400})").find("number overflow"), std::string::npos);
+}

@@ -49,6 +49,8 @@ class ConfigSchema {
 
   // Validates `document` (from `origin`, used in messages) and fills in defaults.
   [[nodiscard]] Config validate(const nlohmann::json& document, const std::string& origin) const;
+  // Parses the text of a config file (from `origin`, used in messages) and validates it.
+  [[nodiscard]] Config parse(const std::string& text, const std::string& origin) const;
   // Reads and validates a file; an empty path gives the defaults.
   [[nodiscard]] Config load(const std::string& path) const;
   [[nodiscard]] Config defaults() const;
