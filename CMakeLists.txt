@@ -21,6 +21,8 @@ option(DATETHIN_WERROR "Treat warnings as errors (CI sets this)" OFF)
 option(DATETHIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DATETHIN_BUILD_TESTS "Build unit and topic-level tests" ON)
 option(DATETHIN_BUILD_BENCH "Build benchmarks under bench/" ON)
+option(DATETHIN_BUILD_FUZZ "Build the libFuzzer targets under fuzz/ (clang; the fuzz preset) instead of services" OFF)
+option(DATETHIN_TSAN "Build with ThreadSanitizer (the tsan preset: only DDS-free libraries and their threaded tests)" OFF)
 
 include(cmake/DatethinOptions.cmake)
 
@@ -38,6 +40,12 @@ add_subdirectory(idl)
 # Each folder under common/ and services/ is one room with its own CMakeLists.txt.
 # Discovered, so a new library or service needs no edit here.
 datethin_add_rooms(${CMAKE_SOURCE_DIR}/common)
+if(DATETHIN_BUILD_FUZZ)
+  # The fuzz build: the libraries and the fuzz targets only (build the `fuzzers` target).
+  enable_testing()
+  add_subdirectory(fuzz)
+  return()
+endif()
 datethin_add_rooms(${CMAKE_SOURCE_DIR}/services)
 
 if(DATETHIN_BUILD_TESTS)
