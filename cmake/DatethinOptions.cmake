@@ -41,7 +41,16 @@ function(datethin_add_unit_test name)
   if("tsan" IN_LIST ARG_LABELS)
     add_dependencies(datethin_tsan_tests ${name})
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    # More than one label cannot go through gtest_discover_tests (its PROPERTIES are written out
+    # unquoted: "unit;tsan" became LABELS unit plus a property named tsan), so a CTest include
+    # file, read after the discovered list, sets them on every test of the binary.
+    set(_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${_script}
+      "if(DEFINED ${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${_labels}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_script})
+  endif()
 endfunction()
 
 # datethin_add_rooms(DIR): add_subdirectory for every folder of DIR that has a CMakeLists.txt,

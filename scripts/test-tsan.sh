@@ -7,6 +7,5 @@ if [ "${1:-}" = "--help" ]; then
   sed -n 2,4p "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
-# halt_on_error: the first race fails its test; second_deadlock_stack for lock-order reports.
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
+# TSAN_OPTIONS come from the test preset (halt on the first report, tests/tsan.supp).
 exec bash "$(dirname "$0")/run-preset.sh" tsan
