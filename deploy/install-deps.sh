@@ -17,6 +17,7 @@ PACKAGES=(
   libbenchmark-dev                       # bench/
   gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
+  clang-14 libclang-rt-14-dev            # fuzz preset: clang 14 and libFuzzer (scripts/test-fuzz.sh)
 )
 
 missing=()
