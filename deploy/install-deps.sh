@@ -18,6 +18,7 @@ PACKAGES=(
   gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
   openssl                                # deploy/security/make-security.sh: CA, identities, signed policies
+  clang-14 libclang-rt-14-dev            # fuzz preset: clang 14 and libFuzzer (scripts/test-fuzz.sh)
 )
 
 missing=()

@@ -113,6 +113,8 @@ TEST(Compose, TheShippedStagesScaleOut) {
   }
   EXPECT_EQ(partitioned, 9) << "three instances of fusion, mapper and planner, each with its partition";
   EXPECT_EQ(scaled.size(), services.size() + 8);
+}
+
 TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
