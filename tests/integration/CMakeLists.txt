@@ -29,13 +29,17 @@ foreach(_lib datethin_bunch datethin_vision bunch_generator_core arm_sim_logic d
     list(APPEND DATETHIN_TOPIC_TEST_LIBS ${_lib})
   endif()
 endforeach()
+# The whole-chain run and check (kit/chain.hpp), shared by main_job_test.cpp and tests/netns.
+add_library(datethin_testkit_chain STATIC kit/chain.cpp)
+target_link_libraries(datethin_testkit_chain PUBLIC datethin_testkit
+  PRIVATE datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest datethin::warnings)
 string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
 string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 
 # Every *_test.cpp here joins the one topic-level test binary.
 file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(topic_tests ${_topic_test_sources})
-target_link_libraries(topic_tests PRIVATE datethin_testkit datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
+target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
   DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})

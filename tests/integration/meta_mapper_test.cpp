@@ -5,6 +5,7 @@
 // on a corrupt model file naming it, and exits 0 on SIGINT.
 #include "datethin/dds/sample.hpp"
 #include "probe.hpp"
+#include "design.hpp"
 #include "process.hpp"
 
 #include <gtest/gtest.h>
@@ -51,11 +52,8 @@ fs::path work_dir(const std::string& name) {
 void write_dataset(const fs::path& csv, int rows, std::uint64_t seed) {
   std::ofstream f(csv);
   f << "FL,LS,WS,AS,L\n";
-  std::uint64_t s = seed;
-  const auto uniform = [&s](double lo, double hi) {
-    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-    return lo + (hi - lo) * static_cast<double>(s >> 11) / 9007199254740992.0;
-  };
+  DesignDraws draws(seed);
+  const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
   for (int i = 0; i < rows; ++i) {
     const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
     f << fl << "," << ls << "," << ws << "," << as << "," << true_length_cm(fl, ls, ws, as) << "\n";

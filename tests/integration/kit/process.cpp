@@ -1,6 +1,7 @@
 #include "process.hpp"
 
 #include <cerrno>
+#include <sched.h>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -70,7 +71,7 @@ std::string loopback_config_uri() {
   return "file://" + env_or("DATETHIN_SOURCE_DIR", DATETHIN_SOURCE_DIR_DEFAULT) + "/deploy/cyclonedds-loopback.xml";
 }
 
-Process::Process(std::string program, std::vector<std::string> args, std::uint32_t domain)
+Process::Process(std::string program, std::vector<std::string> args, std::uint32_t domain, LaunchOptions options)
     : program_(std::move(program)) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-test-logs";
   std::filesystem::create_directories(dir);
@@ -87,7 +88,8 @@ Process::Process(std::string program, std::vector<std::string> args, std::uint32
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const std::string uri = loopback_config_uri();
+  const std::string uri = options.dds_config_uri.empty() ? loopback_config_uri() : options.dds_config_uri;
+  const std::string netns_path = options.netns.empty() ? "" : "/run/netns/" + options.netns;
 
   pid_ = ::fork();
   if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
@@ -103,6 +105,14 @@ Process::Process(std::string program, std::vector<std::string> args, std::uint32
     const int devnull = ::open("/dev/null", O_RDONLY);
     ::dup2(devnull, 0);
     ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+    if (!netns_path.empty()) {
+      const int ns = ::open(netns_path.c_str(), O_RDONLY | O_CLOEXEC);
+      if (ns < 0 || ::setns(ns, CLONE_NEWNET) != 0) {
+        std::fprintf(stderr, "enter network namespace %s: %s\n", netns_path.c_str(), std::strerror(errno));
+        ::_exit(127);
+      }
+      ::close(ns);
+    }
     ::execv(program_.c_str(), argv.data());
     std::fprintf(stderr, "exec %s: %s\n", program_.c_str(), std::strerror(errno));
     ::_exit(127);

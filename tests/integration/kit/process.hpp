@@ -39,10 +39,16 @@ struct ExitStatus {
   int signal = 0;        // terminating signal otherwise
 };
 
+// Where a started program runs: by default in this network namespace on the loopback DDS config.
+struct LaunchOptions {
+  std::string netns;           // a named network namespace (/run/netns/NAME, `ip netns add`) to enter
+  std::string dds_config_uri;  // CYCLONEDDS_URI for the program (default: the loopback config)
+};
+
 class Process {
  public:
   // Starts `program` (a path) with `args`; stdout and stderr go to files under a temp folder.
-  Process(std::string program, std::vector<std::string> args, std::uint32_t domain);
+  Process(std::string program, std::vector<std::string> args, std::uint32_t domain, LaunchOptions options = {});
   ~Process();  // stops the process if it still runs
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
