@@ -1,5 +1,6 @@
 # One image for every service of the stack; deploy/docker-compose.yml picks the program.
-# Built FROM a local Debian 12 base (no registry is reachable here; see deploy/README.md).
+# Built FROM a local Debian 12 base (no registry is reachable here): deploy/base-image.sh makes it;
+# docs/deployment.md. deploy/runtime-image.sh makes a smaller image from programs already built.
 FROM localhost/debian:bookworm
 COPY deploy/install-deps.sh /tmp/install-deps.sh
 RUN bash /tmp/install-deps.sh && rm -rf /var/lib/apt/lists/*

@@ -3,7 +3,8 @@
 #
 # Every service uses the host network and the loopback DDS config, so the containers and the
 # native processes talk the same way. `command` starts with the program name; the launcher finds
-# it in build/bin, the image in /opt/datethin/bin (on PATH).
+# it in build/bin, the image in /opt/datethin/bin (on PATH). The containers test
+# (tests/containers/run_compose_chain.sh) runs this file with the runtime image; docs/deployment.md.
 version: "3.7"
 
 x-datethin: &datethin

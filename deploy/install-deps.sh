@@ -1,7 +1,21 @@
 #!/usr/bin/env bash
 # Installs every Debian package the project needs. Idempotent: packages already present are
 # skipped, and apt is only asked when something is missing.
+#
+#   deploy/install-deps.sh               build, test and run natively (the default)
+#   deploy/install-deps.sh --containers  only the container tools (podman, runc, docker-compose,
+#                                        debootstrap) for scripts/test-containers.sh; not in the default
 set -euo pipefail
+
+MODE=default
+case "${1:-}" in
+  "") ;;
+  --containers) MODE=containers ;;
+  -h|--help)
+    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+    exit 0 ;;
+  *) echo "install-deps: unknown option '$1' (try --help)" >&2; exit 2 ;;
+esac
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
@@ -18,6 +32,14 @@ PACKAGES=(
   gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
 )
+if [ "$MODE" = containers ]; then
+  # docs/deployment.md: compose through podman's Docker API, a base image made with debootstrap.
+  PACKAGES=(
+    podman runc                            # the engine (runc: crun does not work on these machines)
+    docker-compose                         # compose v1 client against podman's Docker API socket
+    debootstrap                            # the local base image (no registry is reachable)
+  )
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -27,7 +49,7 @@ for p in "${PACKAGES[@]}"; do
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  echo "install-deps: all ${#PACKAGES[@]} packages present ($MODE)"
   exit 0
 fi
 
