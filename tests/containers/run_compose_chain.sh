@@ -65,17 +65,19 @@ trap cleanup EXIT
 trap 'exit 130' INT TERM
 
 step "base image localhost/debian:bookworm (deploy/base-image.sh: made when missing, else cached)"
-timeout 900 "$SRC/deploy/base-image.sh"
+timeout 600 "$SRC/deploy/base-image.sh"
 took "base image"
 
 step "runtime image localhost/datethin-runtime:latest (deploy/runtime-image.sh --bin $BIN)"
-timeout 900 "$SRC/deploy/runtime-image.sh" --bin "$BIN" --tag localhost/datethin-runtime:latest >"$WORK/image.log" 2>&1 ||
+timeout 600 "$SRC/deploy/runtime-image.sh" --bin "$BIN" --tag localhost/datethin-runtime:latest >"$WORK/image.log" 2>&1 ||
   { tail -n 30 "$WORK/image.log" >&2; fail "the runtime image did not build (log $WORK/image.log)"; }
 grep '^runtime-image:' "$WORK/image.log"
 took "runtime image"
 
 step "podman system service on $SOCK"
-podman system service --time=0 "unix://$SOCK" >"$WORK/podman-service.log" 2>&1 &
+# --time: should this script be killed before its cleanup (CTest's timeout), the service still
+# ends after 300 s without a client; the steps' timeouts (3 x 600 s) stay below CTest's 2400 s.
+podman system service --time=300 "unix://$SOCK" >"$WORK/podman-service.log" 2>&1 &
 SERVICE_PID=$!
 for _ in $(seq 100); do [ -S "$SOCK" ] && break; sleep 0.1; done
 [ -S "$SOCK" ] || fail "podman system service made no socket (log $WORK/podman-service.log)"
@@ -112,7 +114,7 @@ PY
 
 step "compose up: ${COUNT} bunches, domain $DOMAIN (docker-compose via podman's Docker API)"
 set +e
-timeout 900 docker-compose -p "$PROJECT" -f "$SRC/deploy/docker-compose.yml" -f "$OVERRIDE" \
+timeout 600 docker-compose -p "$PROJECT" -f "$SRC/deploy/docker-compose.yml" -f "$OVERRIDE" \
   up --no-build --exit-code-from bunch-generator >"$WORK/compose.log" 2>&1
 RC=$?
 set -e
