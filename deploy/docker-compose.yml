@@ -9,6 +9,9 @@
 # times; replica K of N gets these arguments ({k}, {n} replaced) after its command. The stages own
 # a partition of the task ids each; planner K addresses arm K, so the two scale together
 # (`x-scale-with`).
+#
+# The containers test (tests/containers/run_compose_chain.sh) runs this file with the runtime
+# image; docs/deployment.md.
 version: "3.7"
 
 x-datethin: &datethin

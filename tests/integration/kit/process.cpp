@@ -1,6 +1,7 @@
 #include "process.hpp"
 
 #include <cerrno>
+#include <sched.h>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -73,7 +74,7 @@ std::string source_path(const std::string& relative) {
 std::string loopback_config_uri() { return "file://" + source_path("deploy/cyclonedds-loopback.xml"); }
 
 Process::Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
-                 std::map<std::string, std::string> environment)
+                 LaunchOptions options)
     : program_(std::move(program)) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-test-logs";
   std::filesystem::create_directories(dir);
@@ -92,7 +93,8 @@ Process::Process(std::string program, std::vector<std::string> args, std::option
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const std::string uri = loopback_config_uri();
+  const std::string uri = options.dds_config_uri.empty() ? loopback_config_uri() : options.dds_config_uri;
+  const std::string netns_path = options.netns.empty() ? "" : "/run/netns/" + options.netns;
 
   pid_ = ::fork();
   if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
@@ -108,7 +110,14 @@ Process::Process(std::string program, std::vector<std::string> args, std::option
     const int devnull = ::open("/dev/null", O_RDONLY);
     ::dup2(devnull, 0);
     ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-    for (const auto& [name, value] : environment) ::setenv(name.c_str(), value.c_str(), 1);
+    if (!netns_path.empty()) {
+      const int ns = ::open(netns_path.c_str(), O_RDONLY | O_CLOEXEC);
+      if (ns < 0 || ::setns(ns, CLONE_NEWNET) != 0) {
+        std::fprintf(stderr, "enter network namespace %s: %s\n", netns_path.c_str(), std::strerror(errno));
+        ::_exit(127);
+      }
+      ::close(ns);
+    }
     ::execv(program_.c_str(), argv.data());
     std::fprintf(stderr, "exec %s: %s\n", program_.c_str(), std::strerror(errno));
     ::_exit(127);
@@ -175,8 +184,8 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
 
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
                       std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out,
-                      std::string* err, std::map<std::string, std::string> environment) {
-  Process p(program, args, domain, std::move(environment));
+                      std::string* err, LaunchOptions options) {
+  Process p(program, args, domain, std::move(options));
   auto st = p.wait_for_exit(timeout);
   ExitStatus result = st ? *st : p.stop();
   if (out) *out = p.stdout_text();

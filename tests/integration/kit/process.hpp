@@ -41,13 +41,18 @@ struct ExitStatus {
   int signal = 0;        // terminating signal otherwise
 };
 
+// Where a started program runs: by default in this network namespace on the loopback DDS config.
+struct LaunchOptions {
+  std::string netns;           // a named network namespace (/run/netns/NAME, `ip netns add`) to enter
+  std::string dds_config_uri;  // CYCLONEDDS_URI for the program (default: the loopback config)
+};
+
 class Process {
  public:
   // Starts `program` (a path) with `args`; stdout and stderr go to files under a temp folder.
-  // `--domain N` is appended when `domain` is given. `environment` is set in the child after the
-  // loopback CYCLONEDDS_URI, so it may replace it (e.g. with a DDS Security identity appended).
+  // `--domain N` is appended when `domain` is given.
   Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
-          std::map<std::string, std::string> environment = {});
+          LaunchOptions options = {});
   ~Process();  // stops the process if it still runs
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
@@ -78,6 +83,6 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
 // Runs a program to completion (with a timeout after which it is killed).
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
                       std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out = nullptr,
-                      std::string* err = nullptr, std::map<std::string, std::string> environment = {});
+                      std::string* err = nullptr, LaunchOptions options = {});
 
 }  // namespace datethin::testkit
