@@ -89,7 +89,7 @@ class SecureStack : public ::testing::Test {
     return loopback_config_uri() + ",file://" + (dir_ / "identities" / identity / "security.xml").string();
   }
   [[nodiscard]] LaunchOptions as(const std::string& identity) const {
-    return LaunchOptions{.dds_config_uri = identity_uri(identity)};
+    return LaunchOptions{.netns = "", .dds_config_uri = identity_uri(identity)};
   }
 
   DomainLease domain_;
@@ -223,7 +223,7 @@ TEST_F(SecureStack, ACertificateFromAnotherCaCannotJoin) {
       bin_path("datethin-topic"),
       {"pub", "TaskParameters", R"({"task_id": 9101})", "--wait-matched", "1", "--timeout", "5"}, domain_.id(), 30s,
       nullptr, &err,
-      LaunchOptions{.dds_config_uri = loopback_config_uri() + ",file://" +
+      LaunchOptions{.netns = "", .dds_config_uri = loopback_config_uri() + ",file://" +
                                       (rogue / "identities" / "sensor-fusion" / "security.xml").string()});
   EXPECT_EQ(st.code, 3) << "no reader matched within the timeout\n" << err;
   EXPECT_FALSE(has_task(collect<datethin_TaskParameters>(*participant_, parameters, [](const auto&) { return false; }, 1s),
