@@ -46,7 +46,10 @@ cp "$ROOT/deploy/runtime.Dockerfile" "$CONTEXT/Dockerfile"
 MOTION_DATA="$(strings -n 8 "$BIN/tdmp-planner" | grep -m 1 '^/.*/common/motion/data$' || true)"
 [ -n "$MOTION_DATA" ] || die "$BIN/tdmp-planner names no .../common/motion/data folder"
 [ -f "$MOTION_DATA/thinning_approach.csv" ] || MOTION_DATA_SRC="$ROOT/common/motion/data"
-cp -r "${MOTION_DATA_SRC:-$MOTION_DATA}" "$CONTEXT/motion-data"
+# Staged under its full path (COPY motion-data/ /): podman's layer cache keys COPY on the source
+# files, not on the destination, so a copy to an ARG path reused a layer of another build's path.
+mkdir -p "$CONTEXT/motion-data$MOTION_DATA"
+cp -r "${MOTION_DATA_SRC:-$MOTION_DATA}/." "$CONTEXT/motion-data$MOTION_DATA/"
 
 # The packages of the shared libraries the programs ask for by name (ELF NEEDED); apt brings in
 # what those depend on. One dpkg query for all of them (it is slow per path).
@@ -78,7 +81,7 @@ list="$(printf '%s\n' "${!packages[@]}" | sort | tr '\n' ' ')"
 echo "runtime-image: ${#packages[@]} runtime packages: $list"
 
 previous="$(podman image inspect --format '{{.Id}}' "$IMAGE" 2>/dev/null || true)"
-podman build --network host --build-arg RUNTIME_PACKAGES="$list" --build-arg MOTION_DATA="$MOTION_DATA" -t "$IMAGE" "$CONTEXT"
+podman build --network host --build-arg RUNTIME_PACKAGES="$list" -t "$IMAGE" "$CONTEXT"
 # The image this one replaces, unless something else still uses it (no pile of old images).
 if [ -n "$previous" ] && [ "$previous" != "$(podman image inspect --format '{{.Id}}' "$IMAGE")" ]; then
   podman rmi "$previous" >/dev/null 2>&1 || true

@@ -8,8 +8,8 @@ RUN test -n "$RUNTIME_PACKAGES" \
  && apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $RUNTIME_PACKAGES \
  && rm -rf /var/lib/apt/lists/*
-ARG MOTION_DATA
-COPY motion-data/ $MOTION_DATA/
+# The typical trajectories at the path compiled into tdmp-planner (staged under that full path).
+COPY motion-data/ /
 COPY deploy/ /opt/datethin/deploy/
 COPY bin/ /opt/datethin/bin/
 ENV PATH=/opt/datethin/bin:$PATH
