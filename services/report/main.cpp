@@ -54,6 +54,14 @@ int main(int argc, char** argv) {
     j["recording"] = std::filesystem::absolute(recording_path).string();
     j["samples_per_topic"] = run.samples_per_topic;
     j["undecodable_samples"] = run.undecodable;
+    if (run.last_trajectory_wall_ns > run.first_frame_wall_ns && !run.planned_tasks.empty()) {
+      const double span_s = static_cast<double>(run.last_trajectory_wall_ns - run.first_frame_wall_ns) * 1e-9;
+      j["planned_tasks"] = run.planned_tasks.size();
+      j["plan_throughput_tasks_per_s"] = static_cast<double>(run.planned_tasks.size()) / span_s;
+    }
+    for (const auto& [topic, ms] : run.transit_to_recorder_ms) {
+      j["transit_to_recorder_ms"][topic] = report::distribution(ms).to_json();
+    }
     if (!moving.empty()) j["moving_target_error_mm"] = report::distribution(moving).to_json();
     std::ofstream(dir / "summary.json") << j.dump(2) << "\n";
     std::cout << "report             " << std::filesystem::absolute(dir / "index.html").string() << "\n"

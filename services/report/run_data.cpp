@@ -1,5 +1,7 @@
 #include "run_data.hpp"
 
+#include <algorithm>
+
 #include "sway.hpp"  // bunch-generator's pendulum: the formula BunchTruth.sway carries
 
 #include "datethin/dds/fields.hpp"
@@ -30,6 +32,10 @@ class Reader {
     }
     ++run_.samples_per_topic[s.topic];
     const void* p = sample.get();
+    if (const datethin_Header* h = header_of(s.topic, p); h != nullptr && h->wall_time_ns > 0 &&
+                                                          s.receive_time_ns >= h->wall_time_ns) {
+      run_.transit_to_recorder_ms[s.topic].push_back(static_cast<double>(s.receive_time_ns - h->wall_time_ns) * 1e-6);
+    }
     if (s.topic == "CameraFrame") frame(*static_cast<const datethin_CameraFrame*>(p));
     if (s.topic == "SonarReading") sonar(*static_cast<const datethin_SonarReading*>(p));
     if (s.topic == "BunchTruth") truth(*static_cast<const datethin_BunchTruth*>(p));
@@ -41,7 +47,20 @@ class Reader {
   }
 
  private:
+  static const datethin_Header* header_of(const std::string& topic, const void* p) {
+    if (topic == "CameraFrame") return &static_cast<const datethin_CameraFrame*>(p)->header;
+    if (topic == "SonarReading") return &static_cast<const datethin_SonarReading*>(p)->header;
+    if (topic == "TaskParameters") return &static_cast<const datethin_TaskParameters*>(p)->header;
+    if (topic == "MetaParameters") return &static_cast<const datethin_MetaParameters*>(p)->header;
+    if (topic == "Trajectory") return &static_cast<const datethin_Trajectory*>(p)->header;
+    if (topic == "TaskOutcome") return &static_cast<const datethin_TaskOutcome*>(p)->header;
+    return nullptr;
+  }
+
   void frame(const datethin_CameraFrame& f) {
+    if (run_.first_frame_wall_ns == 0 || f.header.wall_time_ns < run_.first_frame_wall_ns) {
+      run_.first_frame_wall_ns = f.header.wall_time_ns;
+    }
     run_.book.add_frame({std::string(dds::get_string(f.camera_id)), f.frame_sequence, f.bunch_id, stamp(f.header)});
     const int whorl = static_cast<int>(dds::enum_raw(f.context.whorl));
     const int epoch = static_cast<int>(dds::enum_raw(f.context.epoch));
@@ -112,6 +131,8 @@ class Reader {
   }
 
   void trajectory(const datethin_Trajectory& t) {
+    run_.last_trajectory_wall_ns = std::max(run_.last_trajectory_wall_ns, t.header.wall_time_ns);
+    run_.planned_tasks.insert(t.task_id);
     run_.book.add_trajectory({t.task_id, t.revision, t.replanned, stamp(t.header)});
     PlannedPath path;
     path.revision = t.revision;

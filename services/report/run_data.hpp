@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +72,13 @@ struct RunData {
   std::map<std::uint64_t, SwayRecord> sway;      // per bunch id, when its amplitude is not zero
   std::map<std::uint64_t, std::int64_t> outcome_source_ns;  // per task
   std::map<std::string, std::uint64_t> samples_per_topic;
+  // Per topic: the recorder's receive time - the producer's header.wall_time_ns, ms (one machine,
+  // CLOCK_REALTIME): what DDS delivery costs a reader, to set beside the ddsperf floor.
+  std::map<std::string, std::vector<double>> transit_to_recorder_ms;
+  // Planning throughput: distinct tasks with a Trajectory over the wall time from the first
+  // CameraFrame to the last Trajectory (the stack's pace, not the arms').
+  std::int64_t first_frame_wall_ns = 0, last_trajectory_wall_ns = 0;
+  std::set<std::uint64_t> planned_tasks;
   std::uint64_t undecodable = 0;
 };
 

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# The running stack against the DDS floor measured in the same run (issue 8 item 8).
+#
+#   bench/stack/stack_vs_ddsperf.sh [--domain N] [--count N] [--seconds S] [--out DIR]
+#
+# 1. ddsperf ping/pong on the loopback config: one-way latency (round trip / 2, median) for a
+#    small sample (128 B), 1 MiB, a 640x480 and a 1280x960 bgr8 frame (921,600 and 3,686,400 B).
+# 2. Latency: scripts/run.sh with 1280x960 frames, one bunch at a time (the stack otherwise idle):
+#    per-stage wall latency from the recording (datethin-report), frame to trajectory p50 (goal
+#    under 10 ms), each stage's p50 against the floor of the sample it receives.
+# 3. Throughput: 640x480 frames offered at 60 bunches per wall second with 1, 2 and 3 instances
+#    per stage (--scale): distinct tasks planned per second from the first frame to the last
+#    trajectory (goal 50/s), and whether the recorder kept every sample.
+# Needs a built tree (scripts/run.sh builds it) and the shipped models. Prints figures; asserts nothing.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+DOMAIN=61
+COUNT=20
+SECONDS_PER_SIZE=6
+OUT=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --domain) DOMAIN="$2"; shift 2 ;;
+    --count) COUNT="$2"; shift 2 ;;
+    --seconds) SECONDS_PER_SIZE="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    -h|--help) sed -n 2,15p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "stack_vs_ddsperf.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+OUT="${OUT:-$ROOT/build/bench-stack/$(date +%Y%m%d-%H%M%S)}"
+mkdir -p "$OUT"
+export CYCLONEDDS_URI="file://$ROOT/deploy/cyclonedds-loopback.xml"
+PY=/usr/bin/python3
+
+# --- 1. the DDS floor ---------------------------------------------------------------------
+floor_us() {  # size -> one-way median in microseconds
+  local size=$1 pong
+  ddsperf -i "$DOMAIN" -D $((SECONDS_PER_SIZE + 3)) pong >/dev/null 2>&1 &
+  pong=$!
+  sleep 1
+  ddsperf -i "$DOMAIN" -D "$SECONDS_PER_SIZE" ping 20Hz size "$size" 2>/dev/null >"$OUT/ddsperf-$size.log" || true
+  wait "$pong" 2>/dev/null || true
+  # The last statistics line: "... size S mean Mus min ... 50% Xus ..."; round trip -> one way.
+  awk '/ 50% / { for (i = 1; i <= NF; ++i) if ($i == "50%") v = $(i + 1) } END { gsub("us", "", v); print v / 2 }' \
+    "$OUT/ddsperf-$size.log"
+}
+echo "== DDS floor (ddsperf ping/pong, loopback config, 20 Hz, ${SECONDS_PER_SIZE} s per size)"
+declare -A FLOOR
+for size in 128 1048576 921600 3686400; do
+  FLOOR[$size]=$(floor_us "$size")
+  printf '  %9d B  one-way p50 %8.1f us\n' "$size" "${FLOOR[$size]}"
+done
+
+# --- 2. latency, 1280x960, one bunch at a time ----------------------------------------------
+echo "== stack latency: $COUNT bunches, 1280x960, one at a time (scripts/run.sh)"
+bash "$ROOT/scripts/run.sh" --no-install --no-build --count "$COUNT" --size 1280x960 --domain "$DOMAIN" \
+  --out "$OUT/latency" >"$OUT/latency.log" 2>&1 || echo "  (run.sh exit $?; see $OUT/latency.log)"
+$PY - "$OUT/latency/report/summary.json" "${FLOOR[128]}" "${FLOOR[3686400]}" <<'PYEOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+small, frame = float(sys.argv[2]) / 1000.0, float(sys.argv[3]) / 1000.0
+floors = {"fusion": frame, "mapper": small, "planner": small, "frame to plan": frame + 2 * small}
+for s in j["latency_ms"]:
+    key = s["stage"].split(":")[0]
+    w = s["wall_ms"]
+    line = f"  {s['stage']:<52} p50 {w['p50']:8.3f} ms  p99 {w['p99']:8.3f} ms"
+    if key in floors and floors[key] > 0:
+        line += f"   {w['p50'] / floors[key]:6.1f}x the DDS floor ({floors[key]:.3f} ms; includes the stage's own work)"
+    print(line)
+for topic, d in sorted(j.get("transit_to_recorder_ms", {}).items()):
+    print(f"  to the recorder: {topic:<16} p50 {d['p50']:8.3f} ms (n={d['count']})")
+PYEOF
+
+# --- 3. throughput, 640x480, 1..3 instances per stage ---------------------------------------
+echo "== throughput: 640x480 offered at 60 bunches/s of wall time (3 per simulated second at 20x)"
+for scale in 1 2 3; do
+  bash "$ROOT/scripts/run.sh" --no-install --no-build --count 300 --bunch-rate 3 --scale "$scale" \
+    --domain "$DOMAIN" --out "$OUT/throughput-$scale" >"$OUT/throughput-$scale.log" 2>&1 ||
+    echo "  (run.sh exit $?; see $OUT/throughput-$scale.log)"
+  $PY - "$OUT/throughput-$scale/report/summary.json" "$scale" <<'PYEOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+lat = {s["stage"].split(":")[0]: s["wall_ms"] for s in j["latency_ms"]}
+print(f"  {sys.argv[2]} instance(s): {j.get('plan_throughput_tasks_per_s', 0):6.1f} tasks planned/s "
+      f"({j.get('planned_tasks', 0)} tasks), frame to plan p50 {lat['frame to plan']['p50']:.2f} ms "
+      f"p99 {lat['frame to plan']['p99']:.2f} ms, recorded samples {sum(j['samples_per_topic'].values())}")
+PYEOF
+done
+echo "figures and logs: $OUT"
