@@ -159,6 +159,10 @@ TEST(Json, DeeplyNestedValuesGiveShortMessages) {
     outer.push_back(std::move(deep));
     deep = std::move(outer);
   }
-  const auto m = from_json_error<datethin_TaskParameters>({{"revision", deep}});
+  // Moved in, not copied: copying a 10,000-deep value recurses once per level (it overflowed the
+  // stack of the unoptimised ASan build).
+  nlohmann::json sample = nlohmann::json::object();
+  sample["revision"] = std::move(deep);
+  const auto m = from_json_error<datethin_TaskParameters>(sample);
   EXPECT_NE(m.find("field 'revision': expected an integer, got an array of 1 elements"), std::string::npos) << m;
 }
