@@ -32,29 +32,27 @@ class Reader {
     }
     ++run_.samples_per_topic[s.topic];
     const void* p = sample.get();
-    if (const datethin_Header* h = header_of(s.topic, p); h != nullptr && h->wall_time_ns > 0 &&
-                                                          s.receive_time_ns >= h->wall_time_ns) {
-      run_.transit_to_recorder_ms[s.topic].push_back(static_cast<double>(s.receive_time_ns - h->wall_time_ns) * 1e-6);
-    }
-    if (s.topic == "CameraFrame") frame(*static_cast<const datethin_CameraFrame*>(p));
-    if (s.topic == "SonarReading") sonar(*static_cast<const datethin_SonarReading*>(p));
+    const datethin_Header* header = nullptr;  // for the transit figure
+    if (s.topic == "CameraFrame") header = dispatch(p, &Reader::frame);
+    if (s.topic == "SonarReading") header = dispatch(p, &Reader::sonar);
     if (s.topic == "BunchTruth") truth(*static_cast<const datethin_BunchTruth*>(p));
-    if (s.topic == "TaskParameters") parameters(*static_cast<const datethin_TaskParameters*>(p));
-    if (s.topic == "MetaParameters") meta(*static_cast<const datethin_MetaParameters*>(p));
-    if (s.topic == "Trajectory") trajectory(*static_cast<const datethin_Trajectory*>(p));
-    if (s.topic == "TaskOutcome") outcome(*static_cast<const datethin_TaskOutcome*>(p));
+    if (s.topic == "TaskParameters") header = dispatch(p, &Reader::parameters);
+    if (s.topic == "MetaParameters") header = dispatch(p, &Reader::meta);
+    if (s.topic == "Trajectory") header = dispatch(p, &Reader::trajectory);
+    if (s.topic == "TaskOutcome") header = dispatch(p, &Reader::outcome);
     if (s.topic == "ArmState") arm(*static_cast<const datethin_ArmState*>(p));
+    if (header != nullptr && header->wall_time_ns > 0 && s.receive_time_ns >= header->wall_time_ns) {
+      run_.transit_to_recorder_ms[s.topic].push_back(static_cast<double>(s.receive_time_ns - header->wall_time_ns) * 1e-6);
+    }
   }
 
  private:
-  static const datethin_Header* header_of(const std::string& topic, const void* p) {
-    if (topic == "CameraFrame") return &static_cast<const datethin_CameraFrame*>(p)->header;
-    if (topic == "SonarReading") return &static_cast<const datethin_SonarReading*>(p)->header;
-    if (topic == "TaskParameters") return &static_cast<const datethin_TaskParameters*>(p)->header;
-    if (topic == "MetaParameters") return &static_cast<const datethin_MetaParameters*>(p)->header;
-    if (topic == "Trajectory") return &static_cast<const datethin_Trajectory*>(p)->header;
-    if (topic == "TaskOutcome") return &static_cast<const datethin_TaskOutcome*>(p)->header;
-    return nullptr;
+  // Hands the decoded sample to its handler; returns its header.
+  template <class T>
+  const datethin_Header* dispatch(const void* p, void (Reader::*handler)(const T&)) {
+    const T& typed = *static_cast<const T*>(p);
+    (this->*handler)(typed);
+    return &typed.header;
   }
 
   void frame(const datethin_CameraFrame& f) {

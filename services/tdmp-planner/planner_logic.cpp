@@ -1,6 +1,7 @@
 #include "planner_logic.hpp"
 
 #include "datethin/dds/json.hpp"
+#include "datethin/robot/throw_sim.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -41,11 +42,6 @@ motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput
   cut.settle_s = settle_s;
   cut.tool_orientation = in.tool_orientation;
   return motion::planCut(planner, cut, stroke, workspace, in.keep_out);
-}
-
-Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m) {
-  const double a = angle_deg * std::numbers::pi / 180.0;
-  return {radius_m * std::cos(a), radius_m * std::sin(a), height_m};
 }
 
 PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, const KeepOutRule& keep_out) {
@@ -99,7 +95,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
       in.rejection = fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m);
       return in;
     }
-    in.goal_m = throwGoal(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
+    in.goal_m = robot::throwEndPoint(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
   }
   return in;
 }

@@ -76,8 +76,6 @@ motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput
                              const motion::CutStroke& stroke, const motion::Workspace& workspace,
                              bool stroke_only = false);
 
-// The throwing goal: cylindrical (beta, h, R) about the base axis -> base frame.
-Eigen::Vector3d throwGoal(double angle_deg, double height_m, double radius_m);
 
 // Newest revision per task, and tasks that have ended (outcome seen, cancelled): a later sample of
 // an ended task is refused. Ended ids are remembered up to a bound, oldest forgotten first.

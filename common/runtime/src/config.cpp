@@ -163,8 +163,8 @@ Config ConfigSchema::load(const std::string& path, const std::vector<std::string
     text << in.rdbuf();
     if (in.bad()) throw ConfigError("config " + path + ": read failed");
     document = parse_json(text.str(), path);
-    if (overrides.empty()) return validate(document, path);
-    if (!document.is_object()) return validate(document, path);  // names the problem
+    // No overrides, or not an object to put them in (validate names that problem).
+    if (overrides.empty() || !document.is_object()) return validate(document, path);
   }
   for (const auto& text : overrides) {
     const auto eq = text.find('=');
