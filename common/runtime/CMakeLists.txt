@@ -7,7 +7,8 @@ add_library(datethin_runtime STATIC
   src/clock.cpp
   src/options.cpp
   src/validate.cpp
-  src/partition.cpp)
+  src/partition.cpp
+  src/memory.cpp)
 target_include_directories(datethin_runtime PUBLIC include)
 target_link_libraries(datethin_runtime
   PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11 Threads::Threads

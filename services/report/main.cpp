@@ -4,6 +4,7 @@
 #include "run_data.hpp"
 
 #include "datethin/recording/recording.hpp"
+#include "datethin/runtime/memory.hpp"
 #include "datethin/runtime/options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -15,6 +16,7 @@
 using namespace datethin;
 
 int main(int argc, char** argv) {
+  (void)runtime::reuse_freed_memory_for_large_buffers();  // decodes and draws whole frames
   CLI::App app{"Summary and report of a main-job recording: bunches completed / rejected, latency per stage, "
                "throughput, remaining-length MSAE against BunchTruth, movement error, fruits left; an HTML page "
                "with pictures",

@@ -3,6 +3,7 @@
 
 #include "datethin/dds/node.hpp"
 #include "datethin/dds/waitset.hpp"
+#include "datethin/runtime/memory.hpp"
 #include "datethin/runtime/options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@ using namespace datethin;
 
 int main(int argc, char** argv) {
   dds::Shutdown::install();
+  (void)runtime::reuse_freed_memory_for_large_buffers();  // echo and pub may carry camera frames
   CLI::App app{"Inspect and drive the date-thinning stack's DDS topics (like `ros2 topic`)", "datethin-topic"};
   std::uint32_t domain = 0;
   std::string dds_config;

@@ -1,6 +1,7 @@
 #include "datethin/dds/service_main.hpp"
 
 #include "datethin/runtime/log.hpp"
+#include "datethin/runtime/memory.hpp"
 
 #include <iostream>
 
@@ -9,6 +10,8 @@ namespace datethin::dds {
 int service_main(int argc, char** argv, ServiceDefinition def) {
   // First, before any thread exists, so every thread inherits the blocked signals.
   Shutdown::install();
+  // Camera frames are megabytes: reuse freed pages instead of faulting in new ones per frame.
+  (void)runtime::reuse_freed_memory_for_large_buffers();
 
   runtime::RuntimeOptions options;
   options.service = def.name;
