@@ -1,6 +1,7 @@
 #include "recorder.hpp"
 
 #include "datethin/dds/raw.hpp"
+#include "datethin/dds/sequence_gaps.hpp"
 #include "datethin/recording/recording.hpp"
 #include "datethin/runtime/log.hpp"
 
@@ -99,6 +100,19 @@ class BatchWriter {
 }  // namespace
 
 namespace {
+bool every_sample_counts(dds::QosProfile profile) {
+  switch (profile) {
+    case dds::QosProfile::Sensor:
+    case dds::QosProfile::Task:
+    case dds::QosProfile::Command:
+    case dds::QosProfile::Safety: return true;
+    case dds::QosProfile::ArmState:
+    case dds::QosProfile::Status:
+    case dds::QosProfile::Clock: return false;
+  }
+  return false;
+}
+
 // Never overwrite a recording (a recorder restarted by the launcher must not wipe the last one):
 // run.db exists -> run.1.db, run.2.db, ...
 std::string fresh_path(const std::string& wanted) {
@@ -120,20 +134,27 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
   std::vector<std::unique_ptr<dds::RawReader>> readers;
   std::map<std::string, recording::TopicStats> stats;
+  // Samples that never reached the recorder, from the writers' sequence numbers (Cyclone reports
+  // no loss when a keep-last history overwrites an untaken sample). Only for the topics whose
+  // every sample counts; ArmState, SimClock (best effort, high rate) and ServiceStatus (the newest
+  // state is what matters) skip samples by design.
+  std::map<std::string, dds::SequenceGaps> gaps;
   for (const auto& name : names) {
     const auto* type = dds::find_topic_type(name);
     file.add_topic(name, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
     readers.push_back(std::make_unique<dds::RawReader>(node.participant(), *type));
     stats[name] = {};
+    if (every_sample_counts(type->profile)) gaps[name] = {};
   }
   BatchWriter batches(file, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.batch_period_s)));
 
   for (const auto& reader : readers) {
     const std::string name(reader->topic().type().name);
     auto* r = reader.get();
+    dds::SequenceGaps* topic_gaps = gaps.count(name) ? &gaps.at(name) : nullptr;
     node.watch(
         r->handle(),
-        [&, r, name] {
+        [&, r, name, topic_gaps] {
           for (;;) {
             auto samples = r->take(32);
             if (samples.empty()) return;
@@ -146,18 +167,22 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
                            std::string(dds::get_string(s.header.instance)) + "#" +
                            std::to_string(s.info.publication_handle);
               out.sequence_number = s.header.sequence_number;
+              if (topic_gaps) topic_gaps->on_sample(s.info.publication_handle, s.header.sequence_number);
               out.bytes = std::move(s.bytes);
               ++stats[name].received;
               batches.push(std::move(out));
             }
           }
         },
-        [&, r, name] {
+        [&, r, name, topic_gaps] {
           const auto lost = r->take_lost_count();
           const auto rejected = r->take_rejected_count();
           stats[name].dds_lost += lost;
           stats[name].dds_rejected += rejected;
           if (lost + rejected) node.drop(name, lost + rejected, "DDS reported samples lost or rejected");
+          if (const auto missed = topic_gaps ? topic_gaps->take_new_missing() : 0) {
+            node.drop(name, missed, "never reached the recorder (gaps in the writer's sequence numbers)");
+          }
         });
   }
   node.every(std::chrono::seconds(1), [&] {
@@ -182,6 +207,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   for (auto& [name, st] : stats) {
     st.written = written.count(name) ? written.at(name) : 0;
     st.dropped = st.received - std::min(st.received, st.written);
+    if (gaps.count(name)) st.dds_lost += gaps.at(name).missing();  // exact now: late arrivals are in
     file.set_stats(name, st);
     if (st.received || st.dds_lost) {
       node.log().info("\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,

@@ -9,6 +9,7 @@
 
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/fields.hpp"
+#include "datethin/dds/sequence_gaps.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "datethin/runtime/clock.hpp"
 #include "datethin/runtime/config.hpp"
@@ -146,14 +147,30 @@ void ServiceNode::subscribe_all(const Reader<T>& reader, std::function<void(cons
 template <TopicType T>
 void ServiceNode::subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
                                  bool all) {
+  // Sensor samples are each wanted (every frame is a bunch to thin), so the ones that never arrive
+  // are counted from the writers' sequence numbers (Cyclone raises no SAMPLE_LOST for a sample a
+  // full keep-last history overwrote). Task topics keep the newest revision by design: a gap
+  // there is a superseded revision, not a loss.
+  std::shared_ptr<SequenceGaps> gaps;
+  if constexpr (TopicTraits<T>::profile == QosProfile::Sensor) gaps = std::make_shared<SequenceGaps>();
   watch(
-      reader.handle(), [this, &reader, on_sample, all] { drain(reader, on_sample, all); },
-      [this, &reader] {
+      reader.handle(),
+      [this, &reader, on_sample, all, gaps] {
+        drain<T>(reader, [&](const Received<T>& s) {
+          if (gaps && s.valid()) gaps->on_sample(s.info.publication_handle, s.data->header.sequence_number);
+          on_sample(s);
+        }, all);
+      },
+      [this, &reader, gaps] {
         if (const auto lost = reader.take_lost_count()) {
           drop(TopicTraits<T>::name, lost, "DDS reported samples lost");
         }
         if (const auto rejected = reader.take_rejected_count()) {
           drop(TopicTraits<T>::name, rejected, "DDS rejected samples (resource limits)");
+        }
+        if (const auto missed = gaps ? gaps->take_new_missing() : 0) {
+          drop(TopicTraits<T>::name, missed,
+               "never received (gaps in the writer's sequence numbers: overwritten in a full history)");
         }
       });
 }

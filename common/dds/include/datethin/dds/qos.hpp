@@ -22,7 +22,10 @@ std::string_view to_string(QosProfile profile);
 
 // Tunables of the profiles, in one place.
 struct QosLimits {
-  static constexpr int kSensorDepth = 4;
+  // A quarter second of camera at 60 frames/s: a reader busy for that long (a recorder's disk
+  // write, a loaded 2-core machine) still gets every frame; beyond it, frames are overwritten and
+  // counted from the sequence numbers (SequenceGaps). 4 lost 1-2 of 300 frames at 60/s.
+  static constexpr int kSensorDepth = 16;
   static constexpr int kTaskMaxInstances = 4096;     // tasks in flight per writer/reader
   static constexpr std::chrono::milliseconds kArmStateDeadline{500};
   static constexpr std::chrono::milliseconds kStatusLease{3000};

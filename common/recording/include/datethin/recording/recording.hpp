@@ -4,7 +4,8 @@
 //
 // Tables: meta(key, value); topics(id, name, type_name, qos); samples(id, topic_id,
 // source_time_ns, receive_time_ns, writer, sequence_number, data); topic_stats(topic_id,
-// received, written, dropped, dds_lost, dds_rejected).
+// received, written, dropped, dds_lost, dds_rejected; dds_lost also counts the samples that never
+// reached the recorder, from gaps in the writers' sequence numbers).
 
 #include <cstdint>
 #include <functional>
