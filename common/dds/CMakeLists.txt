@@ -18,7 +18,8 @@ add_library(datethin_dds STATIC
   src/json.cpp
   src/node.cpp
   src/service_main.cpp
-  src/raw.cpp)
+  src/raw.cpp
+  src/checks.cpp)
 target_include_directories(datethin_dds PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(datethin_dds
   PUBLIC datethin::idl datethin::runtime nlohmann_json::nlohmann_json

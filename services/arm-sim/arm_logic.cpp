@@ -47,7 +47,14 @@ void TaskBook::end(std::uint64_t task_id) {
 
 bool TaskBook::cancel(std::uint64_t task_id) {
   if (find(task_id) != nullptr) return true;
-  if (!ended_.contains(task_id)) cancelled_early_.insert(task_id);
+  if (!ended_.contains(task_id) && cancelled_early_.insert(task_id).second) {
+    // A flood of cancels for ids that never come must not grow memory.
+    cancelled_early_order_.push_back(task_id);
+    while (cancelled_early_order_.size() > ended_capacity_) {
+      cancelled_early_.erase(cancelled_early_order_.front());
+      cancelled_early_order_.pop_front();
+    }
+  }
   return false;
 }
 
@@ -69,8 +76,14 @@ void TaskBook::remember_ended(std::uint64_t task_id) {
 
 // ---- SafetyLatch ------------------------------------------------------------------------------
 
-void SafetyLatch::apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason) {
-  by_source_.insert_or_assign(source, Entry{command, reason});
+void SafetyLatch::apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason,
+                        std::int64_t wall_time_ns) {
+  by_source_.insert_or_assign(source, Entry{command, reason, wall_time_ns});
+}
+
+std::int64_t SafetyLatch::wall_time_ns(const std::string& source) const {
+  const auto it = by_source_.find(source);
+  return it == by_source_.end() ? 0 : it->second.wall_time_ns;
 }
 
 bool SafetyLatch::holding() const {
@@ -138,6 +151,7 @@ TruthSummary summarize(const datethin_BunchTruth& truth) {
   Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
   if (rotation.norm() > 1e-9) s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
   s.true_remaining_length_cm = truth.remaining_length_cm;
+  s.source_time_ns = truth.header.source_time_ns;
   s.target_fruits_left = static_cast<int>(truth.target_fruits_left);
   for (std::uint32_t i = 0; i < truth.spikelets._length; ++i) {
     const datethin_Spikelet& sp = truth.spikelets._buffer[i];

@@ -62,6 +62,7 @@ class TaskBook {
   std::unordered_set<std::uint64_t> ended_;
   std::deque<std::uint64_t> ended_order_;
   std::unordered_set<std::uint64_t> cancelled_early_;
+  std::deque<std::uint64_t> cancelled_early_order_;  // bounded like ended_: oldest forgotten first
 };
 
 // SafetyStop is keyed by source: the arm holds while any source's latest command is HOLD, and is
@@ -69,7 +70,11 @@ class TaskBook {
 // clears it). A source that disappears keeps its last command: silence is not consent.
 class SafetyLatch {
  public:
-  void apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason);
+  // `wall_time_ns`: the command's header.wall_time_ns (0: not stamped).
+  void apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason,
+             std::int64_t wall_time_ns = 0);
+  // Wall time of `source`'s command in force (0: none, or not stamped).
+  [[nodiscard]] std::int64_t wall_time_ns(const std::string& source) const;
   [[nodiscard]] bool holding() const;
   [[nodiscard]] bool emergency() const;
   // "source: reason" of the first source that holds or stops (empty when none).
@@ -79,6 +84,7 @@ class SafetyLatch {
   struct Entry {
     datethin_SafetyCommand command;
     std::string reason;
+    std::int64_t wall_time_ns = 0;
   };
   std::map<std::string, Entry> by_source_;
 };
@@ -130,6 +136,7 @@ struct TruthSummary {
   double true_remaining_length_cm = 0.0;
   int target_fruits_left = 0;
   std::vector<Eigen::Vector3d> bottom_cluster_fruitlets_m;
+  std::int64_t source_time_ns = 0;  // header.source_time_ns: a later truth of the bunch must be newer
 };
 TruthSummary summarize(const datethin_BunchTruth& truth);
 

@@ -1,5 +1,6 @@
 #include "arm_node.hpp"
 
+#include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/log.hpp"
@@ -7,11 +8,26 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <fmt/format.h>
+#include <limits>
 
 namespace datethin::armsim {
 
 namespace {
 constexpr std::size_t kTruthCapacity = 1024;
+constexpr double kMaxRemainingLengthCm = 200.0;  // as the planner's InputRules
+constexpr double kMinFruitletRadiusM = 1e-4;
+constexpr double kMaxFruitletRadiusM = 0.1;      // a date fruitlet is about a centimetre
+// The HP6's reach about its shoulder (docs/robot.md): 0.15 + 0.57 + |(0.155, 0.635)| + 0.095 m. The
+// planner plans inside a smaller, configurable shell; this one only refuses what no HP6 reaches.
+motion::Workspace hp6_reach() {
+  motion::Workspace w;
+  w.min_radius_m = 0.0;
+  w.max_radius_m = 1.47;
+  w.min_height_m = -std::numeric_limits<double>::max();
+  w.max_height_m = std::numeric_limits<double>::max();
+  return w;
+}
 
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -26,11 +42,19 @@ robot::FollowerConfig follower_config(const runtime::Config& c) {
   return f;
 }
 
-// Why a Trajectory cannot be run at all (empty when it can).
-std::string check_trajectory(const datethin_Trajectory& t) {
+// Why a Trajectory cannot be run at all (empty when it can): ids, enums, numbers, timing, the
+// tool orientations, a service limit on its duration, and the goal and every waypoint within the
+// arm's reach.
+std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s, const motion::Workspace& reach) {
   if (t.task_id == 0) return "task_id 0 is reserved (ArmState uses it for idle)";
-  if (t.kind != datethin_TASK_THINNING && t.kind != datethin_TASK_THROWING) return "unknown task kind";
+  // Raw values first: an out-of-range enum from the wire must not be loaded as the enum type.
+  if (const auto kind = dds::enum_raw(t.kind); kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
+    return "unknown task kind " + std::to_string(kind);
+  }
+  runtime::Validator v;
+  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok()) return v.rejection()->reason;
   if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
+  if (!v.positive("dt_s", t.dt_s).ok()) return v.rejection()->reason;
   const auto waypoints = dds::view(t.waypoints);
   if (waypoints.empty()) return "no waypoints";
   if (waypoints.front().t_s < 0.0) return "first waypoint before t = 0";
@@ -38,6 +62,56 @@ std::string check_trajectory(const datethin_Trajectory& t) {
     if (!(waypoints[i].t_s > waypoints[i - 1].t_s)) {
       return "waypoint times not increasing at index " + std::to_string(i);
     }
+  }
+  if (waypoints.back().t_s > max_duration_s) {
+    return fmt::format("the motion lasts {:.1f} s, longer than max_trajectory_s {:.1f} s", waypoints.back().t_s,
+                       max_duration_s);
+  }
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const auto& q = waypoints[i].tool_orientation;
+    if (!v.unit_quaternion("waypoints[" + std::to_string(i) + "].tool_orientation", q.w, q.x, q.y, q.z).ok()) {
+      return v.rejection()->reason;
+    }
+  }
+  if (const std::string why = reach.check(vec(t.goal_m)); !why.empty()) return "goal outside the workspace: " + why;
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    if (const std::string why = reach.check(vec(waypoints[i].position_m)); !why.empty()) {
+      return "waypoint " + std::to_string(i) + ": " + why;
+    }
+  }
+  return {};
+}
+
+// Why a BunchTruth cannot be scored against (empty when it can).
+std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets) {
+  runtime::Validator v;
+  v.check(t.bunch_id != 0, "bunch_id 0 is reserved (0: bunch unknown)");
+  dds::known_enum(v, "whorl", t.whorl, "a Whorl");
+  dds::known_enum(v, "epoch", t.epoch, "an Epoch");
+  if (!v.ok()) return v.rejection()->reason;
+  if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
+  const auto& b = t.bundling_point_m;
+  const auto& q = t.bunch_pose.orientation;
+  v.in_range("remaining_length_cm", t.remaining_length_cm, 0.0, kMaxRemainingLengthCm)
+      .distance_at_most("bundling_point_m", b.x, b.y, b.z, runtime::limits::kMaxDistanceFromBaseM)
+      .unit_quaternion("bunch_pose.orientation", q.w, q.x, q.y, q.z)
+      .in_range("sway.amplitude_deg", t.sway.amplitude_deg, 0.0, 90.0);
+  if (t.sway.amplitude_deg > 0.0) v.positive("sway.period_s", t.sway.period_s);
+  std::size_t fruitlets = 0;
+  const auto spikelets = dds::view(t.spikelets);
+  for (std::size_t i = 0; i < spikelets.size() && v.ok(); ++i) {
+    const std::string at = "spikelets[" + std::to_string(i) + "]";
+    v.check(spikelets[i].cluster <= 2, at + ".cluster " + std::to_string(spikelets[i].cluster) + " is not 0, 1 or 2");
+    const auto fs = dds::view(spikelets[i].fruitlets);
+    for (std::size_t k = 0; k < fs.size() && v.ok(); ++k) {
+      v.in_range(at + ".fruitlets[" + std::to_string(k) + "].radius_m", fs[k].radius_m, kMinFruitletRadiusM,
+                 kMaxFruitletRadiusM);
+    }
+    fruitlets += fs.size();
+  }
+  if (!v.ok()) return v.rejection()->reason;
+  if (fruitlets > max_fruitlets) {
+    return std::to_string(fruitlets) + " fruitlets, at most " + std::to_string(max_fruitlets) + " (max_truth_fruitlets)";
   }
   return {};
 }
@@ -83,7 +157,10 @@ runtime::ConfigSchema config_schema() {
               "hold when no Trajectory writer has been matched for this long (runtime clock; 0: never)", 0.0, 600.0)
       .boolean("track_orientation", false, "IK on position and the waypoints' tool orientation")
       .integer("max_catch_up_steps", 50, "control steps run at once when the loop fell behind", 1, 10000)
-      .number("sim_clock_period_ms", 20.0, "wall time between SimClock samples when owning the clock", 1.0, 1000.0);
+      .number("sim_clock_period_ms", 20.0, "wall time between SimClock samples when owning the clock", 1.0, 1000.0)
+      .number("max_trajectory_s", 120.0, "longest Trajectory accepted (its last waypoint's t_s)", 1.0, 3600.0)
+      .integer("max_truth_fruitlets", 50000, "most fruitlets a BunchTruth may hold (memory: 1024 truths are kept)",
+               1, 184320);
 }
 
 ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const ArmOptions& options)
@@ -95,6 +172,9 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
       schedule_(static_cast<std::int64_t>(std::llround(control_period_s_ * 1e9)),
                 static_cast<int>(config.integer("max_catch_up_steps"))),
       sim_clock_period_ns_(static_cast<std::int64_t>(config.number("sim_clock_period_ms") * 1e6)),
+      max_trajectory_s_(config.number("max_trajectory_s")),
+      max_truth_fruitlets_(static_cast<std::size_t>(config.integer("max_truth_fruitlets"))),
+      reach_(hp6_reach()),
       trajectory_reader_(node.participant()),
       cancel_reader_(node.participant()),
       safety_reader_(node.participant()),
@@ -133,11 +213,12 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   TaskInfo info;
   info.task_id = t.task_id;
   info.revision = t.revision;
-  info.kind = t.kind;
+  // Unknown enums from the wire are not loaded as the enum type (check_trajectory refuses them).
+  info.kind = dds::enum_in_range(t.kind) ? t.kind : datethin_TASK_THINNING;
   info.bunch_id = t.bunch_id;
   info.goal_m = vec(t.goal_m);
   info.remaining_length_cm = t.remaining_length_cm;
-  info.flight_model = t.flight_model;
+  info.flight_model = dds::enum_in_range(t.flight_model) ? t.flight_model : datethin_FLIGHT_BALLISTIC;
   info.throw_angle_deg = t.throw_angle_deg;
   info.throw_radius_m = t.throw_radius_m;
   info.capture_time_ns = t.capture_time_ns;
@@ -148,7 +229,11 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   if (verdict == TaskBook::Verdict::kStale) {
-    node_.reject("Trajectory", "stale revision " + std::to_string(t.revision) + " of task " + std::to_string(t.task_id));
+    // Ignored: the newer (or this same) revision is the one the arm runs.
+    const bool duplicate = book_.find(t.task_id)->revision == t.revision;
+    node_.reject("Trajectory", std::string(duplicate ? "duplicate" : "stale") + " revision " +
+                                   std::to_string(t.revision) + " of task " + std::to_string(t.task_id));
+    node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
     return;
   }
   if (verdict == TaskBook::Verdict::kCancelledEarly) {
@@ -156,7 +241,7 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   const bool is_new = verdict == TaskBook::Verdict::kNew;
-  if (const std::string why = check_trajectory(t); !why.empty()) {
+  if (const std::string why = check_trajectory(t, max_trajectory_s_, reach_); !why.empty()) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + ": " + why);
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, why);  // a newer bad revision keeps the old plan
     return;
@@ -185,7 +270,7 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
   // close ones: the end of the planner's dwell, before its retreat (motion::cutIndex).
   std::optional<double> cut_time_s;
-  if (t.kind == datethin_TASK_THINNING) cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
+  if (info.kind == datethin_TASK_THINNING) cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
   if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory), cut_time_s})) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower");
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
@@ -197,8 +282,22 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
 }
 
 void ArmNode::on_cancel(const datethin_TaskCancel& c) {
+  if (c.task_id == 0) {
+    node_.reject("TaskCancel", "task_id 0 is reserved (ArmState uses it for idle)");
+    return;
+  }
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
-  if (!book_.cancel(c.task_id)) return;  // unknown: remembered, cancelled when its trajectory comes
+  if (book_.find(c.task_id) == nullptr) {
+    // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes nothing.
+    if (const auto v = book_.offer(c.task_id, 0); v == TaskBook::Verdict::kEnded || v == TaskBook::Verdict::kCancelledEarly) {
+      node_.add_to_counter("cancel.duplicate");
+      return;
+    }
+    (void)book_.cancel(c.task_id);  // remembered: cancelled when its trajectory comes
+    node_.add_to_counter("cancel.before_trajectory");
+    return;
+  }
+  (void)book_.cancel(c.task_id);
   if (const auto r = follower_.cancel(c.task_id, reason)) {
     publish_result(*r);
   } else {
@@ -212,7 +311,21 @@ void ArmNode::on_safety(const datethin_SafetyStop& s) {
     node_.reject("SafetyStop", "unknown command " + std::to_string(dds::enum_raw(s.command)));
     return;
   }
-  latch_.apply(std::string(dds::get_string(s.source)), s.command, std::string(dds::get_string(s.reason)));
+  const std::string source(dds::get_string(s.source));
+  if (source.empty()) {
+    // Refused like an unknown command: a RESUME clears only its own source's HOLD, so a command
+    // must say whose it is.
+    node_.reject("SafetyStop", "source is empty: a command must name who gave it");
+    return;
+  }
+  if (s.command == datethin_SAFETY_RESUME && s.header.wall_time_ns != 0 &&
+      s.header.wall_time_ns < latch_.wall_time_ns(source)) {
+    // A late RESUME must not release a newer HOLD or emergency stop (a stale HOLD still holds).
+    node_.reject("SafetyStop", "stale RESUME from " + source + ": sent before the command in force");
+    node_.add_to_counter("safety.stale_resume");
+    return;
+  }
+  latch_.apply(source, s.command, std::string(dds::get_string(s.reason)), s.header.wall_time_ns);
   node_.log().warn("\"safety\" source={} command={} reason={}", runtime::quoted(std::string(dds::get_string(s.source))),
                    dds::enum_name(s.command), runtime::quoted(std::string(dds::get_string(s.reason))));
   apply_safety();
@@ -242,8 +355,18 @@ void ArmNode::apply_safety() {
 }
 
 void ArmNode::on_truth(const datethin_BunchTruth& truth) {
-  if (const auto field = dds::find_non_finite(truth)) {
-    node_.reject("BunchTruth", "non-finite value in " + *field);
+  if (const std::string why = check_truth(truth, max_truth_fruitlets_); !why.empty()) {
+    node_.reject("BunchTruth", "bunch " + std::to_string(truth.bunch_id) + ": " + why);
+    return;
+  }
+  if (const auto it = truths_.find(truth.bunch_id);
+      it != truths_.end() && truth.header.source_time_ns <= it->second.source_time_ns) {
+    // Ignored: the truth in hand is newer (or this same one, delivered again).
+    const bool duplicate = truth.header.source_time_ns == it->second.source_time_ns;
+    node_.reject("BunchTruth", std::string(duplicate ? "duplicate" : "stale") + " BunchTruth for bunch " +
+                                   std::to_string(truth.bunch_id) +
+                                   (duplicate ? ": the same source time as the one in hand" : ": older than the one in hand"));
+    node_.add_to_counter(duplicate ? "truth.duplicate" : "truth.stale");
     return;
   }
   if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second) truth_order_.push_back(truth.bunch_id);

@@ -6,6 +6,7 @@
 #include "arm_logic.hpp"
 
 #include "datethin/dds/node.hpp"
+#include "datethin/motion/safety.hpp"
 #include "datethin/robot/arm_follower.hpp"
 #include "datethin/robot/throw_sim.hpp"
 #include "datethin/runtime/config.hpp"
@@ -57,6 +58,9 @@ class ArmNode {
   std::optional<OwnedTimeline> owned_;
   std::int64_t last_sim_clock_wall_ns_ = 0;
   std::int64_t sim_clock_period_ns_;
+  double max_trajectory_s_;
+  std::size_t max_truth_fruitlets_;
+  motion::Workspace reach_;  // what any HP6 reaches: Trajectory goals and waypoints beyond are refused
   std::map<std::uint64_t, TruthSummary> truths_;  // by bunch_id, bounded (oldest dropped)
   std::deque<std::uint64_t> truth_order_;
   std::mt19937_64 ik_rng_{20260101};

@@ -3,10 +3,10 @@
 #include "datethin/bunch/dataset.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/bunch/sonar.hpp"
+#include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/runtime/clock.hpp"
 #include "datethin/runtime/log.hpp"
-#include "datethin/runtime/validate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,8 +23,6 @@ constexpr std::uint64_t kClutterSalt = 0xBAC6A0D5ULL;        // the background, 
 
 constexpr auto kTickPeriod = std::chrono::milliseconds(10);
 constexpr double kWaitLogPeriodS = 5.0;
-constexpr double kMaxToolDistanceM = 20.0;       // a tool pose farther from the base is not an arm's
-constexpr double kUnitQuaternionTolerance = 0.01;
 
 std::string join_ids(const std::vector<std::uint64_t>& ids) {
   std::string out;
@@ -40,31 +38,15 @@ std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine
 }
 
 std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& o) {
-  runtime::Validator v;
-  v.check(o.task_id != 0, "task_id is 0")
-      .check(dds::enum_in_range(o.status), "status " + std::to_string(dds::enum_raw(o.status)) + " is not a TaskStatus")
-      .check(dds::enum_in_range(o.stage), "stage " + std::to_string(dds::enum_raw(o.stage)) + " is not a Stage")
-      .check(dds::enum_in_range(o.kind), "kind " + std::to_string(dds::enum_raw(o.kind)) + " is not a TaskKind")
-      .check(o.bunch_id == 0 || o.bunch_id == o.task_id,
-             "bunch_id " + std::to_string(o.bunch_id) + " differs from task_id " + std::to_string(o.task_id) +
-                 " (task_id = bunch_id for synthetic bunches)");
-  if (!v.ok()) return v.rejection()->reason;
+  if (auto why = dds::check_task_outcome(o)) return why;
+  if (o.bunch_id != 0 && o.bunch_id != o.task_id) {
+    return "bunch_id " + std::to_string(o.bunch_id) + " differs from task_id " + std::to_string(o.task_id) +
+           " (task_id = bunch_id for synthetic bunches)";
+  }
   return std::nullopt;
 }
 
-std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
-  if (const auto field = dds::find_non_finite(s)) return *field + " is not finite";
-  const auto& q = s.tool_pose.orientation;
-  const double norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  const auto& p = s.tool_pose.position_m;
-  runtime::Validator v;
-  v.in_range("tool_pose.orientation norm", norm, 1.0 - kUnitQuaternionTolerance, 1.0 + kUnitQuaternionTolerance)
-      .in_range("tool_pose.position_m distance from the base", std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 0.0,
-                kMaxToolDistanceM)
-      .check(dds::enum_in_range(s.mode), "mode " + std::to_string(dds::enum_raw(s.mode)) + " is not an ArmMode");
-  if (!v.ok()) return v.rejection()->reason;
-  return std::nullopt;
-}
+std::optional<std::string> check_arm_state(const datethin_ArmState& s) { return dds::check_arm_state(s); }
 
 BunchGeneratorNode::BunchGeneratorNode(dds::ServiceNode& node, GeneratorSettings settings)
     : node_(node),

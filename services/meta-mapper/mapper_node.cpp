@@ -1,5 +1,6 @@
 #include "mapper_node.hpp"
 
+#include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/runtime/log.hpp"
 
@@ -43,8 +44,9 @@ LoadedModels load_models(const std::string& models_option, const runtime::Config
 namespace {
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-int whorl_number(datethin_Whorl w) { return static_cast<int>(w); }  // WHORL_UNKNOWN = 0, WHORL_1 = 1, ...
-int epoch_number(datethin_Epoch e) { return static_cast<int>(e); }
+// Raw values (checked known before): WHORL_UNKNOWN = 0, WHORL_1 = 1, ...
+int whorl_number(const datethin_Whorl& w) { return static_cast<int>(dds::enum_raw(w)); }
+int epoch_number(const datethin_Epoch& e) { return static_cast<int>(dds::enum_raw(e)); }
 
 std::string join(const std::vector<std::string>& v) {
   std::string out;
@@ -94,14 +96,24 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Lo
 }
 
 bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision) {
+  if (task_id == 0) {
+    // No outcome either: 0 names no task (ArmState uses it for idle).
+    node_.reject(topic, "task_id 0 is reserved (ArmState uses it for idle)");
+    return false;
+  }
+  const std::optional<std::uint32_t> newest = filter.newest(task_id);
   switch (filter.offer(task_id, revision)) {
     case RevisionFilter::Verdict::accept:
       return true;
-    case RevisionFilter::Verdict::stale:
+    case RevisionFilter::Verdict::stale: {
       // Ignored, never answered with an outcome: the newer revision is the one in flight.
-      node_.reject(topic, "stale revision");
-      node_.add_to_counter("stale_revisions");
+      const bool duplicate = newest && *newest == revision;
+      node_.reject(topic, std::string(duplicate ? "duplicate" : "stale") + " revision " + std::to_string(revision) +
+                              " of task " + std::to_string(task_id) +
+                              (duplicate ? " (already mapped)" : " (newest " + std::to_string(newest.value_or(0)) + ")"));
+      node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
       return false;
+    }
     case RevisionFilter::Verdict::ended:
       node_.reject(topic, "task already ended");
       return false;
@@ -128,10 +140,20 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
   if (!node_.owns(t.task_id)) return;  // another mapper instance's partition
   if (!admit(thinning_revisions_, "TaskParameters", t.task_id, t.revision)) return;
   const auto refuse_task = [&](const std::string& reason) {
-    refuse("TaskParameters", t.task_id, t.revision, t.kind, t.bunch_id, t.capture_time_ns, reason);
+    // An unknown kind from the wire is not loaded as the enum type: the outcome says thinning.
+    const datethin_TaskKind kind = dds::enum_in_range(t.kind) ? t.kind : datethin_TASK_THINNING;
+    refuse("TaskParameters", t.task_id, t.revision, kind, t.bunch_id, t.capture_time_ns, reason);
   };
-  if (t.kind != datethin_TASK_THINNING) return refuse_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest");
+  runtime::Validator v;
+  dds::known_enum(v, "kind", t.kind, "a TaskKind");
+  dds::known_enum(v, "whorl", t.whorl, "a Whorl");
+  dds::known_enum(v, "epoch", t.epoch, "an Epoch");
+  if (!v.ok()) return refuse_task(v.rejection()->reason);
+  if (dds::enum_raw(t.kind) != datethin_TASK_THINNING) {
+    return refuse_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest");
+  }
   if (const auto bad = dds::find_non_finite(t)) return refuse_task(*bad + " is not finite");
+  if (!v.positive("range_m", t.range_m).ok()) return refuse_task(v.rejection()->reason);
 
   ThinningInput in;
   in.whorl = whorl_number(t.whorl);
@@ -163,6 +185,8 @@ void MapperNode::on_throw(const datethin_ThrowRequest& t) {
   const auto refuse_throw = [&](const std::string& reason) {
     refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);
   };
+  runtime::Validator v;
+  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok()) return refuse_throw(v.rejection()->reason);
   if (const auto bad = dds::find_non_finite(t)) return refuse_throw(*bad + " is not finite");
   const auto mapped = map_throwing({t.landing_radius_m, t.landing_angle_deg}, models_, settings_);
   if (!mapped.ok()) return refuse_throw(mapped.rejection);
@@ -179,7 +203,8 @@ void MapperNode::on_throw(const datethin_ThrowRequest& t) {
 void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
   // The task is over: later revisions are not mapped, and our MetaParameters instance is disposed
   // so the writer's history (transient-local, keep-last 1 per instance) stays bounded.
-  if (o.kind == datethin_TASK_THROWING) {
+  // Raw value: an out-of-range kind from the wire must not be loaded as the enum type.
+  if (dds::enum_raw(o.kind) == datethin_TASK_THROWING) {
     throwing_revisions_.mark_ended(o.task_id);
   } else {
     thinning_revisions_.mark_ended(o.task_id);

@@ -1,9 +1,12 @@
 #include "mapping.hpp"
 
+#include "datethin/runtime/validate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 namespace datethin::mapper {
@@ -182,6 +185,10 @@ std::string describe_quality_flags(std::uint32_t flags) {
 
 namespace {
 
+constexpr std::uint32_t kKnownQualityFlags = 31;  // QUALITY_CUT_BY_BORDER .. QUALITY_CONTEXT_UNKNOWN
+constexpr double kMaxSpikeletSideCm = 500.0;      // a bunch's rectangle side; real ones are below 1.5 m
+constexpr double kMaxLandingRadiusM = 50.0;       // a soft ball thrown by an HP6-class arm lands far closer
+
 // Runs the model on the task's inputs (task order) and returns the task's outputs (task order).
 template <class R>
 std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vector<double>& task_inputs,
@@ -212,14 +219,26 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   }
   if (!in.bundling_point_m.allFinite()) return {std::nullopt, "bundling_point_m is not finite"};
   if (!in.camera_orientation.coeffs().allFinite()) return {std::nullopt, "camera_pose.orientation is not finite"};
+  if (const std::uint32_t unknown = in.quality_flags & ~kKnownQualityFlags) {
+    std::ostringstream hex;
+    hex << std::hex << unknown;
+    return {std::nullopt, "quality_flags has unknown bits 0x" + hex.str()};
+  }
   if (const auto bad = in.quality_flags & settings.reject_quality_flags) {
     return {std::nullopt, "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
   }
-  if (in.fruitlet_load < 0 || in.spikelet_length_cm <= 0 || in.spikelet_width_cm < 0) {
-    return {std::nullopt, "fruitlet_load, spikelet_length_cm or spikelet_width_cm out of physical range"};
-  }
+  runtime::Validator v;
+  const Eigen::Vector3d& b = in.bundling_point_m;
+  v.in_range("fruitlet_load", in.fruitlet_load, 0.0, runtime::limits::kMaxFruitletLoad)
+      .positive("spikelet_length_cm", in.spikelet_length_cm)
+      .in_range("spikelet_length_cm", in.spikelet_length_cm, 0.0, kMaxSpikeletSideCm)
+      .in_range("spikelet_width_cm", in.spikelet_width_cm, 0.0, kMaxSpikeletSideCm)
+      .distance_at_most("bundling_point_m", b.x(), b.y(), b.z(), runtime::limits::kMaxDistanceFromBaseM);
+  if (!v.ok()) return {std::nullopt, v.rejection()->reason};
   if (in.spikelet_angle_deg <= -90.0 || in.spikelet_angle_deg > 90.0) {
-    return {std::nullopt, "spikelet_angle_deg outside (-90, 90]"};
+    std::ostringstream angle;
+    angle << in.spikelet_angle_deg;
+    return {std::nullopt, "spikelet_angle_deg = " + angle.str() + " is outside (-90, 90]"};
   }
   if (std::abs(in.camera_orientation.norm() - 1.0) > settings.quaternion_tolerance) {
     return {std::nullopt, "camera_pose.orientation is not a unit quaternion (norm " +
@@ -251,7 +270,11 @@ Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry
   Mapped<ThrowingResult> out;
   if (!std::isfinite(in.landing_radius_m)) return {std::nullopt, "landing_radius_m is not finite"};
   if (!std::isfinite(in.landing_angle_deg)) return {std::nullopt, "landing_angle_deg is not finite"};
-  if (in.landing_radius_m <= 0) return {std::nullopt, "landing_radius_m must be positive"};
+  runtime::Validator v;
+  v.positive("landing_radius_m", in.landing_radius_m)
+      .in_range("landing_radius_m", in.landing_radius_m, 0.0, kMaxLandingRadiusM)
+      .in_range("landing_angle_deg", in.landing_angle_deg, -180.0, 180.0);
+  if (!v.ok()) return {std::nullopt, v.rejection()->reason};
   const LoadedModel* m = models.find(ModelKey{"throwing", 0, 0});
   if (m == nullptr) return {std::nullopt, "no model for throwing"};
   ThrowingResult r;

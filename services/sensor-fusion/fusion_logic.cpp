@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 
+#include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/validate.hpp"
@@ -108,12 +109,28 @@ FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t 
   FusionEvents events;
   runtime::Validator v;
   if (const auto bad = dds::find_non_finite(r)) v.check(false, "non-finite value in " + *bad);
+  const auto& q = r.sensor_pose.orientation;
+  const auto& p = r.sensor_pose.position_m;
   v.positive("range_m", r.range_m)
       .in_range("range_m", r.range_m, 0.0, config_.max_sonar_range_m)
-      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, 1e6)
-      .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0);
+      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, runtime::limits::kMaxFruitletLoad)
+      .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0)
+      .distance_at_most("sensor_pose.position_m", p.x, p.y, p.z, runtime::limits::kMaxDistanceFromBaseM)
+      .unit_quaternion("sensor_pose.orientation", q.w, q.x, q.y, q.z);
   if (!v.ok()) {
     refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason, events);
+    return events;
+  }
+  if (const auto it = sonar_by_bunch_.find(r.bunch_id); r.bunch_id != 0 && it != sonar_by_bunch_.end() &&
+                                                         r.header.source_time_ns <= it->second.source_time_ns) {
+    // Not the task's end: the newer reading in hand stays in use.
+    const bool duplicate = r.header.source_time_ns == it->second.source_time_ns;
+    events.rejections.push_back({"SonarReading",
+                                 std::string(duplicate ? "duplicate" : "stale") + " SonarReading for bunch " +
+                                     std::to_string(r.bunch_id) + ": " +
+                                     (duplicate ? "the same source time as the reading in use"
+                                                : "taken before the reading in use"),
+                                 std::nullopt, duplicate ? "duplicate_sonar" : "stale_sonar"});
     return events;
   }
   Sonar s;
@@ -171,14 +188,26 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   frame.frame_sequence = f.frame_sequence;
   frame.task_id = task_id_of(f);
   frame.capture_time_ns = f.header.source_time_ns;
-  frame.whorl = f.context.whorl;
-  frame.epoch = f.context.epoch;
   frame.camera_pose = f.camera_pose;
   const auto reject = [&](const std::string& reason) {
     refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns, reason, events);
     return events;
   };
 
+  // Numbers and enums first: a NaN names its field, and an unknown enum is never loaded as one.
+  if (const auto bad = dds::find_non_finite(f)) return reject(*bad + " is not finite");
+  {
+    runtime::Validator v;
+    dds::known_enum(v, "context.whorl", f.context.whorl, "a Whorl");
+    dds::known_enum(v, "context.epoch", f.context.epoch, "an Epoch");
+    const auto& q = f.camera_pose.orientation;
+    const auto& p = f.camera_pose.position_m;
+    v.unit_quaternion("camera_pose.orientation", q.w, q.x, q.y, q.z)
+        .distance_at_most("camera_pose.position_m", p.x, p.y, p.z, runtime::limits::kMaxDistanceFromBaseM);
+    if (!v.ok()) return reject(v.rejection()->reason);
+  }
+  frame.whorl = f.context.whorl;
+  frame.epoch = f.context.epoch;
   const auto encoding = encoding_of(f.encoding);
   if (!encoding) return reject("unknown encoding " + std::to_string(dds::enum_raw(f.encoding)));
   if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
@@ -200,17 +229,17 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   const datethin_Pose& p = f.camera_pose;
   const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   const Eigen::Vector3d t = to_eigen(p.position_m);
-  if (!q.coeffs().allFinite() || !t.allFinite() || std::abs(q.norm() - 1.0) > 1e-3) {
-    return reject("camera pose is not a finite position and unit quaternion");
-  }
 
   if (const auto it = tasks_.find(frame.task_id);
-      it != tasks_.end() && frame.capture_time_ns < it->second.last_capture_time_ns) {
-    // Not the task's end: a newer estimate exists.
+      it != tasks_.end() && frame.capture_time_ns <= it->second.last_capture_time_ns) {
+    // Not the task's end: a newer (or this same) estimate exists.
+    const bool duplicate = frame.capture_time_ns == it->second.last_capture_time_ns;
     events.rejections.push_back({"CameraFrame",
-                                 "stale frame for task " + std::to_string(frame.task_id) +
-                                     ": captured before the last estimate",
-                                 std::nullopt});
+                                 std::string(duplicate ? "duplicate" : "stale") + " frame for task " +
+                                     std::to_string(frame.task_id) +
+                                     (duplicate ? ": captured at the same time as the last estimate"
+                                                : ": captured before the last estimate"),
+                                 std::nullopt, duplicate ? "duplicate_frames" : "stale_frames"});
     return events;
   }
 

@@ -44,6 +44,7 @@ struct Rejection {
   std::string input;  ///< "CameraFrame" or "SonarReading"
   std::string reason;
   std::optional<datethin_TaskOutcome> outcome;
+  std::string counter;  ///< also counted under this ServiceStatus counter when set ("stale_frames")
 };
 
 /// What one call asks the node to do, in this order: publish `parameters`, refuse `rejections`,

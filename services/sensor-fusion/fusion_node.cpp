@@ -40,6 +40,7 @@ void FusionNode::apply(const FusionEvents& events) {
   }
   for (const Rejection& r : events.rejections) {
     node_.reject(r.input, r.reason);
+    if (!r.counter.empty()) node_.add_to_counter(r.counter);
     if (r.outcome) {
       datethin_TaskOutcome out = *r.outcome;
       node_.publish(outcomes_, out);

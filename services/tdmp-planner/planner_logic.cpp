@@ -59,6 +59,10 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     in.rejection = "unknown task kind " + std::to_string(kind);
     return in;
   }
+  if (const auto flight = dds::enum_raw(m.flight_model); flight != datethin_FLIGHT_BALLISTIC && flight != datethin_FLIGHT_ADAPTED) {
+    in.rejection = "flight_model " + std::to_string(flight) + " is not a FlightModel";
+    return in;
+  }
   in.kind = m.kind;
   const double default_tau = m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
   in.tau_s = m.duration_s == 0.0 ? default_tau : m.duration_s;

@@ -1,5 +1,6 @@
 #include "planner_node.hpp"
 
+#include "datethin/dds/checks.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/robot/hp6.hpp"
 #include "datethin/runtime/log.hpp"
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 
 #ifndef DATETHIN_MOTION_DATA_DIR
 #error "DATETHIN_MOTION_DATA_DIR must name common/motion/data"
@@ -128,8 +130,11 @@ void PlannerNode::on_meta(const datethin_MetaParameters& m) {
     return;
   }
   if (verdict == Verdict::kStale) {
-    node_.reject("MetaParameters", "stale revision " + std::to_string(m.revision) + " of task " +
-                                       std::to_string(m.task_id));
+    // Ignored: the newer (or this same) revision is the one in hand.
+    const bool duplicate = revisions_.newest(m.task_id) == m.revision;
+    node_.reject("MetaParameters", std::string(duplicate ? "duplicate" : "stale") + " revision " +
+                                       std::to_string(m.revision) + " of task " + std::to_string(m.task_id));
+    node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
     return;
   }
   const PlanInput in = interpret(m, settings_.rules, settings_.keep_out);
@@ -314,16 +319,40 @@ void PlannerNode::publish_outcome(const datethin_MetaParameters& m, datethin_Tas
   (void)node_.publish(outcome_writer_, o);
 }
 
+std::optional<std::string> PlannerNode::check_arm_state(const datethin_ArmState& s) const {
+  if (auto why = dds::check_arm_state(s)) return why;
+  // The arm's own limits: joints inside their range (and speed, with room for the follower's
+  // rounding), the tool within reach of the shoulder (with the same room).
+  constexpr double kLimitMargin = 1.1;
+  const robot::JointLimits limits = robot::hp6DefaultJointLimits();
+  const robot::JointVector speed = robot::hp6DefaultSpeedLimits();
+  runtime::Validator v;
+  for (int j = 0; j < robot::kJointCount; ++j) {
+    const std::string index = "[" + std::to_string(j) + "]";
+    v.in_range("joint_position_rad" + index, s.joint_position_rad[j], limits.lower_rad[j], limits.upper_rad[j])
+        .in_range("joint_velocity_rad_s" + index, s.joint_velocity_rad_s[j], -kLimitMargin * speed[j],
+                  kLimitMargin * speed[j]);
+  }
+  if (!v.ok()) return v.rejection()->reason;
+  const double reach_m = kLimitMargin * settings_.workspace.max_radius_m;
+  const double from_shoulder_m = (vec(s.tool_pose.position_m) - settings_.workspace.shoulder_m).norm();
+  if (from_shoulder_m > reach_m) {
+    return fmt::format("tool_pose.position_m is {:.3f} m from the shoulder, beyond the reach {:.3f} m", from_shoulder_m,
+                       reach_m);
+  }
+  return std::nullopt;
+}
+
 void PlannerNode::on_arm_state(const datethin_ArmState& s) {
   if (!settings_.arm_id.empty() && dds::get_string(s.arm_id) != settings_.arm_id) return;
+  if (const auto why = check_arm_state(s)) {
+    node_.reject("ArmState", *why);
+    return;
+  }
   ArmSnapshot snap;
   snap.tool_m = vec(s.tool_pose.position_m);
   snap.velocity_mps = vec(s.tool_velocity_m_s);
   snap.active_task_id = s.active_task_id;
-  if (!snap.tool_m.allFinite() || !snap.velocity_mps.allFinite()) {
-    node_.reject("ArmState", "non-finite tool position or velocity");
-    return;
-  }
   if (!arm_ || arm_->active_task_id != snap.active_task_id) active_segment_start_ns_ = node_.clock().now_ns();
   arm_ = snap;
 }
@@ -331,10 +360,20 @@ void PlannerNode::on_arm_state(const datethin_ArmState& s) {
 void PlannerNode::on_outcome(const datethin_TaskOutcome& o) { end_task(o.task_id); }
 
 void PlannerNode::on_cancel(const datethin_TaskCancel& c) {
+  if (c.task_id == 0) {
+    node_.reject("TaskCancel", "task_id 0 is reserved (ArmState uses it for idle)");
+    return;
+  }
   if (!node_.owns(c.task_id)) return;
   pending_.erase(c.task_id);
   if (chain_.find(c.task_id) == nullptr && !revisions_.newest(c.task_id) && !revisions_.ended(c.task_id)) {
-    cancelled_unseen_.insert(c.task_id);  // its MetaParameters, if it comes, ends as cancelled here
+    // Its MetaParameters, if it comes, ends as cancelled here. Bounded like the ended ids: a flood
+    // of cancels for ids that never come must not grow memory.
+    if (cancelled_unseen_.insert(c.task_id).second) cancelled_unseen_order_.push_back(c.task_id);
+    while (cancelled_unseen_order_.size() > kCancelledUnseenCapacity) {
+      cancelled_unseen_.erase(cancelled_unseen_order_.front());
+      cancelled_unseen_order_.pop_front();
+    }
   }
   // The arm publishes the CANCELLED outcome of a planned task; its Trajectory is disposed then.
   revisions_.end(c.task_id);

@@ -14,6 +14,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
 #include <vector>
 
 namespace datethin::planner {
@@ -50,6 +51,8 @@ class PlannerNode {
 
   void on_meta(const datethin_MetaParameters& meta);
   void on_arm_state(const datethin_ArmState& state);
+  // Why an ArmState cannot be followed (dds::check_arm_state, joint limits, reach); nullopt if it can.
+  [[nodiscard]] std::optional<std::string> check_arm_state(const datethin_ArmState& state) const;
   void on_outcome(const datethin_TaskOutcome& outcome);
   void on_cancel(const datethin_TaskCancel& cancel);
   void tick();
@@ -76,7 +79,9 @@ class PlannerNode {
   PlanChain chain_;
   std::map<std::uint64_t, motion::ReplanThrottle> throttles_;
   std::map<std::uint64_t, datethin_MetaParameters> pending_;  // re-plans waiting for their interval
+  static constexpr std::size_t kCancelledUnseenCapacity = 4096;
   std::set<std::uint64_t> cancelled_unseen_;                  // cancelled before any MetaParameters
+  std::deque<std::uint64_t> cancelled_unseen_order_;          // insertion order, oldest forgotten first
   std::optional<ArmSnapshot> arm_;
   std::int64_t active_segment_start_ns_ = 0;  // when the arm's active task (re)started its clock
   std::vector<datethin_Waypoint> waypoints_;  // reused sample buffers

@@ -4,7 +4,9 @@
 // and counts a stale revision, rejects an unknown whorl/epoch with a TaskOutcome, refuses to start
 // on a corrupt model file naming it, and exits 0 on SIGINT.
 #include "datethin/dds/sample.hpp"
+#include "bad_input.hpp"
 #include "probe.hpp"
+#include "task_samples.hpp"
 #include "design.hpp"
 #include "process.hpp"
 
@@ -82,46 +84,6 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
                             domain);
   EXPECT_TRUE(r.status.exited && r.status.code == 0) << r.err;
   return model;
-}
-
-// Throws: beta = 1.1 alpha, h = 1 + 0.1 r, R = 0.9 r + 0.1 (smooth, never zero).
-void write_throws(const fs::path& csv, int rows) {
-  std::ofstream f(csv);
-  f << "r,alpha,beta,h,R\n";
-  for (int i = 0; i < rows; ++i) {
-    const double r = 1.0 + 2.0 * ((i * 37) % rows) / rows, alpha = -30.0 + 60.0 * ((i * 53) % rows) / rows;
-    f << r << "," << alpha << "," << 1.1 * alpha << "," << 1.0 + 0.1 * r << "," << 0.9 * r + 0.1 << "\n";
-  }
-}
-
-// A camera looking along base +x: image right = base -y, image down = base -z (w, x, y, z).
-constexpr double kCameraQuaternion[4] = {0.5, -0.5, 0.5, -0.5};
-
-dds::Owned<datethin_TaskParameters> task(std::uint64_t id, std::uint32_t revision, datethin_Whorl whorl = datethin_WHORL_1) {
-  dds::Owned<datethin_TaskParameters> t;
-  t->task_id = id;
-  t->revision = revision;
-  t->kind = datethin_TASK_THINNING;
-  t->bunch_id = id;
-  t->whorl = whorl;
-  t->epoch = datethin_EPOCH_1;
-  t->fruitlet_load = 70;
-  t->spikelet_length_cm = 40;
-  t->spikelet_width_cm = 20;
-  t->spikelet_angle_deg = 30;
-  t->bundling_point_m = {1.2, 0.1, 1.6};
-  t->camera_pose.orientation = {kCameraQuaternion[0], kCameraQuaternion[1], kCameraQuaternion[2], kCameraQuaternion[3]};
-  t->range_m = 1.0;
-  t->quality_flags = 0;
-  t->capture_time_ns = 123456789;
-  return t;
-}
-
-std::uint64_t counter(const datethin_ServiceStatus& s, const std::string& name) {
-  for (const auto& c : dds::view(s.counters)) {
-    if (dds::get_string(c.name) == name) return c.value;
-  }
-  return 0;
 }
 
 }  // namespace
@@ -226,7 +188,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   DomainLease domain;
   const auto dir = work_dir("service");
   train_model(dir, domain.id());
-  write_throws(dir / "throws.csv", 200);
+  write_throw_dataset(dir / "throws.csv", 200);
   const auto thr = run_mapper({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha", "--outputs", "beta,h,R",
                                "--out", (dir / "models" / "throwing.json").string(), "--method", "kernel-ridge"},
                               domain.id());
@@ -242,7 +204,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   ASSERT_TRUE(meta.reader().wait_for_matched(1, 20s));
 
   // A task: L from the model, close to the function the data follows; the goal as documented.
-  auto t = task(11, 1);
+  auto t = thinning_task(11, 1);
   tasks.writer().write(*t);
   auto got = meta.collect_n(1, 10s);
   ASSERT_EQ(got.size(), 1U) << mapper.stderr_text();
@@ -285,7 +247,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_EQ(got[0]->flight_model, datethin_FLIGHT_ADAPTED);
 
   // Outside the training ranges: mapped, but flagged.
-  auto far = task(14, 1);
+  auto far = thinning_task(14, 1);
   far->fruitlet_load = 250;
   tasks.writer().write(*far);
   got = meta.collect([](const auto& v) { return !v.empty(); }, 10s);
@@ -294,12 +256,12 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_FALSE(got[0]->in_domain);
 
   // Revision 3, then a stale revision 2 of the same task: only revision 3 is mapped, the stale one counted.
-  auto r3 = task(12, 3);
+  auto r3 = thinning_task(12, 3);
   tasks.writer().write(*r3);
   got = meta.collect_n(1, 10s);
   ASSERT_EQ(got.size(), 1U);
   EXPECT_EQ(got[0]->revision, 3U);
-  auto r2 = task(12, 2);
+  auto r2 = thinning_task(12, 2);
   r2->fruitlet_load = 50;
   tasks.writer().write(*r2);
   const auto statuses = status.collect(
@@ -313,7 +275,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_NE(dds::get_string(statuses.back()->last_error).find("stale revision"), std::string::npos);
 
   // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no MetaParameters.
-  auto w2 = task(13, 1, datethin_WHORL_2);
+  auto w2 = thinning_task(13, 1, datethin_WHORL_2);
   tasks.writer().write(*w2);
   const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
   ASSERT_EQ(out.size(), 1U);
@@ -337,7 +299,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
       [](const auto& v) { return !v.empty() && counter(*v.back(), "disposed") >= 1; }, 10s);
   ASSERT_FALSE(disposed.empty());
   EXPECT_EQ(counter(*disposed.back(), "disposed"), 1U);
-  auto late = task(11, 5);
+  auto late = thinning_task(11, 5);
   tasks.writer().write(*late);
   const auto ended = status.collect(
       [](const auto& v) {
@@ -387,7 +349,7 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
       [](const auto& v) { return !v.empty() && v.back()->state == datethin_SERVICE_DEGRADED; }, 10s);
   ASSERT_FALSE(degraded.empty());
   EXPECT_NE(dds::get_string(degraded.back()->last_error).find("no model files"), std::string::npos);
-  auto t = task(21, 1);
+  auto t = thinning_task(21, 1);
   tasks.writer().write(*t);
   const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
   ASSERT_EQ(out.size(), 1U) << lenient.stderr_text();

@@ -4,6 +4,7 @@
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "probe.hpp"
+#include "task_samples.hpp"
 #include "process.hpp"
 
 #include <gtest/gtest.h>
@@ -21,32 +22,6 @@ using namespace datethin::testkit;
 using namespace std::chrono_literals;
 
 namespace {
-// Goals near the shipped thinning approach's cut point (0.85, 0.12, 1.35), 1.15 m from the
-// shoulder, well inside the HP6 reach (docs/robot.md, docs/motion.md).
-constexpr datethin_Vector3 kGoalA{0.85, 0.12, 1.35};
-constexpr datethin_Vector3 kGoalB{0.80, -0.10, 1.45};  // reached from A without entering its kept strands
-constexpr double kRemainingLengthCm = 15.0;
-
-// A thinning task whose bunch hangs straight down from a bundling point above the goal.
-datethin_MetaParameters thinning(std::uint64_t task_id, datethin_Vector3 goal, double duration_s = 0.0) {
-  datethin_MetaParameters m{};
-  m.task_id = task_id;
-  m.revision = 1;
-  m.kind = datethin_TASK_THINNING;
-  dds::set_string(m.model_id, "motion-test");
-  m.in_domain = true;
-  m.remaining_length_cm = kRemainingLengthCm;
-  m.cut_direction = {0.0, 0.0, -1.0};
-  m.goal_m = goal;
-  m.bundling_point_m = {goal.x, goal.y, goal.z + kRemainingLengthCm * 0.01};
-  m.duration_s = duration_s;
-  return m;
-}
-
-double distance(const datethin_Vector3& a, const datethin_Vector3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
-}
-
 // Both services in one leased domain, with the probes the tests talk through.
 class MotionServices : public ::testing::Test {
  protected:
@@ -121,8 +96,8 @@ class MotionServices : public ::testing::Test {
 }  // namespace
 
 TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
-  send(thinning(1, kGoalA));
-  send(thinning(2, kGoalB));
+  send(thinning_meta(1, kGoalA));
+  send(thinning_meta(2, kGoalB));
 
   const auto trajectories = trajectories_->collect_n(2, 20s);
   ASSERT_EQ(trajectories.size(), 2u) << planner_->stderr_text() << arm_->stderr_text();
@@ -177,7 +152,7 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
 }
 
 TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
-  send(thinning(5, {3.0, 0.0, 1.0}));
+  send(thinning_meta(5, {3.0, 0.0, 1.0}));
   const auto outcomes = outcomes_for(1, 20s);
   ASSERT_EQ(outcomes.size(), 1u) << planner_->stderr_text();
   EXPECT_EQ(outcomes[0]->task_id, 5u);
@@ -188,7 +163,7 @@ TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
 }
 
 TEST_F(MotionServices, SafetyHoldStopsTheToolAndResumeContinues) {
-  send(thinning(7, kGoalA, 10.0));  // 10 s of simulated motion: 1 s of wall time at 10x
+  send(thinning_meta(7, kGoalA, 10.0));  // 10 s of simulated motion: 1 s of wall time at 10x
   ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 7; }, 20s))
       << arm_->stderr_text();
   safety(datethin_SAFETY_HOLD);
@@ -249,7 +224,7 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
 }
 
 TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {
-  send(thinning(9, kGoalA, 10.0));
+  send(thinning_meta(9, kGoalA, 10.0));
   const auto original = trajectories_->collect_n(1, 20s);
   ASSERT_EQ(original.size(), 1u) << planner_->stderr_text();
   EXPECT_FALSE(original[0]->replanned);
@@ -263,7 +238,7 @@ TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {
   ASSERT_TRUE(moving.has_value()) << arm_->stderr_text();
   // The bunch moved 3 cm: revision 2 continues from wherever the tool is now.
   const datethin_Vector3 moved{kGoalA.x, kGoalA.y - 0.03, kGoalA.z};
-  auto revised = thinning(9, moved, 10.0);
+  auto revised = thinning_meta(9, moved, 10.0);
   revised.revision = 2;
   send(revised);
   const auto replanned = trajectories_->collect_n(1, 20s);
@@ -288,8 +263,8 @@ TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {
 TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
   dds::Writer<datethin_TaskCancel> cancel(*participant_);
   ASSERT_TRUE(cancel.wait_for_matched(2, 20s));  // planner and arm
-  send(thinning(11, kGoalA, 10.0));
-  send(thinning(12, kGoalB, 10.0));
+  send(thinning_meta(11, kGoalA, 10.0));
+  send(thinning_meta(12, kGoalB, 10.0));
   ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 11 && s.queue_length == 1; }, 20s))
       << arm_->stderr_text();
   for (const std::uint64_t id : {12u, 11u}) {
@@ -309,8 +284,8 @@ TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
 }
 
 TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
-  send(thinning(13, kGoalA, 10.0));
-  send(thinning(14, kGoalB, 10.0));
+  send(thinning_meta(13, kGoalA, 10.0));
+  send(thinning_meta(14, kGoalB, 10.0));
   ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 13 && s.queue_length == 1; }, 20s))
       << arm_->stderr_text();
   safety(datethin_SAFETY_EMERGENCY_STOP);
@@ -327,7 +302,7 @@ TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
 
 TEST_F(MotionServices, ArmHoldsByItselfWhenItsTrajectorySourceGoesSilent) {
   dds::Reader<datethin_ServiceStatus> status(*participant_);
-  send(thinning(15, kGoalA, 10.0));
+  send(thinning_meta(15, kGoalA, 10.0));
   ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 15; }, 20s))
       << arm_->stderr_text();
   // No Trajectory writer left: the probe's and then the planner's go away.
@@ -385,7 +360,7 @@ TEST_F(MotionServices, ThrowEndsDoneWithReleaseAtPeakSpeedAndABallisticLanding) 
 TEST_F(MotionServices, ThinningIsScoredAgainstTheBunchTruth) {
   dds::Writer<datethin_BunchTruth> truth_writer(*participant_);
   ASSERT_TRUE(truth_writer.wait_for_matched(1, 20s));  // the arm
-  auto m = thinning(31, kGoalA);
+  auto m = thinning_meta(31, kGoalA);
   m.bunch_id = 31;
   // One bottom-cluster spikelet with a fruitlet on each side of the cut, one inner-cluster one.
   const datethin_Vector3 b = m.bundling_point_m;
@@ -425,7 +400,7 @@ TEST_F(MotionServices, PathThroughTheRachisIsRejectedByThePlanner) {
   const datethin_Vector3 home{0.785, 0.0, 1.08};
   const double dx = kGoalA.x - home.x, dy = kGoalA.y - home.y, dz = kGoalA.z - home.z;
   const double n = std::sqrt(dx * dx + dy * dy + dz * dz);
-  auto m = thinning(17, kGoalA);
+  auto m = thinning_meta(17, kGoalA);
   m.remaining_length_cm = 20.0;
   m.cut_direction = {dx / n, dy / n, dz / n};
   m.bundling_point_m = {kGoalA.x - 0.2 * dx / n, kGoalA.y - 0.2 * dy / n, kGoalA.z - 0.2 * dz / n};

@@ -58,4 +58,21 @@ Validator& Validator::check(bool condition, std::string_view reason) {
   return *this;
 }
 
+Validator& Validator::unit_quaternion(std::string_view field, double w, double x, double y, double z) {
+  const double norm = std::sqrt(w * w + x * x + y * y + z * z);
+  if (ok() && !(std::abs(norm - 1.0) <= limits::kUnitQuaternionTolerance)) {
+    fail(std::string(field) + " is not a unit quaternion (norm " + number(norm) + ")");
+  }
+  return *this;
+}
+
+Validator& Validator::distance_at_most(std::string_view field, double x, double y, double z, double max) {
+  return in_range(std::string(field) + " distance from the base", std::sqrt(x * x + y * y + z * z), 0.0, max);
+}
+
+Validator& Validator::known(std::string_view field, std::uint32_t raw, std::size_t count, std::string_view type) {
+  if (ok() && raw >= count) fail(std::string(field) + " " + std::to_string(raw) + " is not " + std::string(type));
+  return *this;
+}
+
 }  // namespace datethin::runtime

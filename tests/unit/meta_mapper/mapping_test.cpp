@@ -163,7 +163,7 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
 
   auto angle = task();
   angle.spikelet_angle_deg = -90.0;
-  EXPECT_EQ(map_thinning(angle, reg, {}).rejection, "spikelet_angle_deg outside (-90, 90]");
+  EXPECT_EQ(map_thinning(angle, reg, {}).rejection, "spikelet_angle_deg = -90 is outside (-90, 90]");
   auto pose = task();
   pose.camera_orientation = Eigen::Quaterniond(2, 0, 0, 0);
   EXPECT_NE(map_thinning(pose, reg, {}).rejection.find("not a unit quaternion"), std::string::npos);

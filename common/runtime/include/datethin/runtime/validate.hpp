@@ -4,11 +4,20 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 
 namespace datethin::runtime {
+
+// Physical bounds the services' input checks share, so what one stage emits the next accepts.
+namespace limits {
+inline constexpr double kMaxDistanceFromBaseM = 20.0;     // nothing of this robot's scene is farther
+inline constexpr double kMaxFruitletLoad = 1e5;           // fruitlets on one bunch (real ones: hundreds)
+inline constexpr double kUnitQuaternionTolerance = 1e-3;  // | |q| - 1 | of an orientation
+inline constexpr double kMaxToolSpeedMps = 10.0;          // an HP6-class tool moves at a few m/s at most
+}  // namespace limits
 
 struct Rejection {
   std::string reason;
@@ -24,6 +33,12 @@ class Validator {
   Validator& size_at_most(std::string_view field, std::size_t actual, std::size_t max);
   Validator& non_empty(std::string_view field, std::string_view value);
   Validator& check(bool ok, std::string_view reason);
+  // |(w, x, y, z)| within limits::kUnitQuaternionTolerance of 1 (and finite).
+  Validator& unit_quaternion(std::string_view field, double w, double x, double y, double z);
+  // |(x, y, z)| at most `max`, named "FIELD distance from the base".
+  Validator& distance_at_most(std::string_view field, double x, double y, double z, double max);
+  // An enum's raw value below `count`; `type` with its article ("a Whorl", "an Epoch").
+  Validator& known(std::string_view field, std::uint32_t raw, std::size_t count, std::string_view type);
 
   [[nodiscard]] bool ok() const { return !rejection_; }
   [[nodiscard]] const std::optional<Rejection>& rejection() const { return rejection_; }
