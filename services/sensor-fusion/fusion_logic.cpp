@@ -84,7 +84,7 @@ FusionLogic::FusionLogic(FusionConfig config, vision::PerceptionParams params)
 
 void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
                          std::int64_t capture_time_ns, const std::string& reason, FusionEvents& events) const {
-  Rejection r{std::string(input), reason, std::nullopt};
+  Rejection r{std::string(input), reason, std::nullopt, {}};
   if (task_id != 0) {  // 0: no task to end (a live sonar reading)
     datethin_TaskOutcome out{};
     out.task_id = task_id;
@@ -331,7 +331,7 @@ FusionEvents FusionLogic::tick(std::int64_t now_ns) {
       events.rejections.push_back({"CameraFrame",
                                    "task " + std::to_string(f.task_id) +
                                        " ended while its frame waited for a SonarReading",
-                                   std::nullopt});
+                                   std::nullopt, {}});
       continue;
     }
     refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,

@@ -206,6 +206,13 @@ TEST(BadInput, CameraFrame) {
   const auto truncated = std::make_shared<std::vector<std::uint8_t>>(good.begin(), good.end() - 1000);
 
   using Case = BadCase<datethin_CameraFrame>;
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
+      {"unknown encoding", "unknown encoding 7", [](auto& f) { set_raw(f.encoding, 7); }},
+      {"unknown whorl", "context.whorl 9 is not a Whorl", [](auto& f) { set_raw(f.context.whorl, 9); }},
+      {"unknown epoch", "context.epoch 9 is not an Epoch", [](auto& f) { set_raw(f.context.epoch, 9); }},
+  };
   std::vector<Case> cases{
       {"png bytes that are not a PNG", "does not start with a png signature",
        [&](auto& f) { f.encoding = datethin_ENCODING_PNG; use_pixels(f, garbage); }},
@@ -218,7 +225,6 @@ TEST(BadInput, CameraFrame) {
       {"bgr8 bytes 1000 short", "needs 921600 bytes, got 920600", [&](auto& f) { use_pixels(f, truncated); }},
       {"height one row less than the bytes", "needs 919680 bytes, got 921600", [](auto& f) { f.height_px = 479; }},
       {"bgr8 bytes labelled mono8", "mono8 frame 640x480 needs 307200 bytes", [](auto& f) { f.encoding = datethin_ENCODING_MONO8; }},
-      {"unknown encoding", "unknown encoding 7", [](auto& f) { set_raw(f.encoding, 7); }},
       {"oversized: wider than max_width_px", "impossible frame size 5000x480", [](auto& f) { f.width_px = 5000; }},
       {"zero width", "impossible frame size 0x480", [](auto& f) { f.width_px = 0; }},
       {"focal length below a pixel", "focal length must be > 1 px", [](auto& f) { f.intrinsics.fx_px = 0.5; }},
@@ -227,8 +233,6 @@ TEST(BadInput, CameraFrame) {
        [](auto& f) { f.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
       {"camera 100 m from the robot", "camera_pose.position_m distance from the base",
        [](auto& f) { f.camera_pose.position_m = {100.0, 0.0, 1.2}; }},
-      {"unknown whorl", "context.whorl 9 is not a Whorl", [](auto& f) { set_raw(f.context.whorl, 9); }},
-      {"unknown epoch", "context.epoch 9 is not an Epoch", [](auto& f) { set_raw(f.context.epoch, 9); }},
   };
   {
     dds::Owned<datethin_CameraFrame> sample;
@@ -244,7 +248,7 @@ TEST(BadInput, CameraFrame) {
     dds::set_string(f->camera_id, "cam-" + std::to_string(next_id));
     c.spoil(*f);
     frames.write(*f);
-  });
+  }, unsendable);
 
   // The next good frame (with its sonar reading) gives TaskParameters.
   dds::Owned<datethin_SonarReading> sonar;
@@ -351,13 +355,26 @@ TEST(BadInput, TaskParameters) {
   ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << mapper.stderr_text();
   ASSERT_TRUE(meta.reader().wait_for_matched(1, 20s));
 
+  // Inside the shipped 1st whorl / 1st epoch model's training ranges.
+  const auto task = [](std::uint64_t id, std::uint32_t revision) {
+    auto t = thinning_task(id, revision);
+    t->fruitlet_load = 5000;
+    t->spikelet_length_cm = 95;
+    t->spikelet_width_cm = 38;
+    t->spikelet_angle_deg = 3;
+    return t;
+  };
   using Case = BadCase<datethin_TaskParameters>;
-  std::vector<Case> cases{
-      {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
-      {"a throw as TaskParameters", "TaskParameters of kind TASK_THROWING", [](auto& t) { t.kind = datethin_TASK_THROWING; }},
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
       {"unknown kind", "kind 9 is not a TaskKind", [](auto& t) { set_raw(t.kind, 9); }},
       {"unknown whorl", "whorl 9 is not a Whorl", [](auto& t) { set_raw(t.whorl, 9); }},
       {"unknown epoch", "epoch 7 is not an Epoch", [](auto& t) { set_raw(t.epoch, 7); }},
+  };
+  std::vector<Case> cases{
+      {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
+      {"a throw as TaskParameters", "TaskParameters of kind TASK_THROWING", [](auto& t) { t.kind = datethin_TASK_THROWING; }},
       {"whorl not given", "whorl/epoch unknown", [](auto& t) { t.whorl = datethin_WHORL_UNKNOWN; }},
       {"negative fruitlet load", "fruitlet_load = -1 is outside", [](auto& t) { t.fruitlet_load = -1; }},
       {"impossible fruitlet load", "fruitlet_load = 1e+07 is outside", [](auto& t) { t.fruitlet_load = 1e7; }},
@@ -375,17 +392,17 @@ TEST(BadInput, TaskParameters) {
       {"unknown quality bit", "quality_flags has unknown bits 0x40", [](auto& t) { t.quality_flags = 64; }},
       {"untrusted quality", "QUALITY_NO_SONAR", [](auto& t) { t.quality_flags = datethin_QUALITY_NO_SONAR; }},
   };
-  auto numeric = non_finite_cases(*thinning_task(1, 1));
+  auto numeric = non_finite_cases(*task(1, 1));
   cases.insert(cases.end(), numeric.begin(), numeric.end());
   std::uint64_t next_id = 1000;
   const std::size_t sent = expect_each_rejected<datethin_TaskParameters>(mapper, "TaskParameters", cases, [&](const Case& c) {
-    auto t = thinning_task(++next_id, 1);
+    auto t = task(++next_id, 1);
     c.spoil(*t);
     tasks.writer().write(*t);
-  });
+  }, unsendable);
 
   // The next good task is mapped; then the same revision again and an older one are counted.
-  auto good = thinning_task(7, 2);
+  auto good = task(7, 2);
   tasks.writer().write(*good);
   auto got = meta.collect_n(1, 10s);
   ASSERT_EQ(got.size(), 1U) << mapper.stderr_text();
@@ -394,7 +411,7 @@ TEST(BadInput, TaskParameters) {
   std::size_t refusals = rejected_reasons(mapper, "TaskParameters").size();
   tasks.writer().write(*good);
   ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "TaskParameters", refusals, "duplicate revision 2 of task 7"));
-  auto older = thinning_task(7, 1);
+  auto older = task(7, 1);
   tasks.writer().write(*older);
   ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "TaskParameters", refusals, "stale revision 1 of task 7"));
   EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 300ms).empty());
@@ -434,9 +451,13 @@ TEST(BadInput, ThrowRequest) {
     return r;
   };
   using Case = BadCase<datethin_ThrowRequest>;
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
+      {"unknown flight model", "flight_model 5 is not a FlightModel", [](auto& r) { set_raw(r.flight_model, 5); }},
+  };
   std::vector<Case> cases{
       {"task id 0", "task_id 0 is reserved", [](auto& r) { r.task_id = 0; }},
-      {"unknown flight model", "flight_model 5 is not a FlightModel", [](auto& r) { set_raw(r.flight_model, 5); }},
       {"zero radius", "landing_radius_m = 0 must be positive", [](auto& r) { r.landing_radius_m = 0; }},
       {"radius 1 km", "landing_radius_m = 1000 is outside", [](auto& r) { r.landing_radius_m = 1000; }},
       {"angle 400 deg", "landing_angle_deg = 400 is outside [-180, 180]", [](auto& r) { r.landing_angle_deg = 400; }},
@@ -449,7 +470,7 @@ TEST(BadInput, ThrowRequest) {
     auto r = request(++next_id, 1);
     c.spoil(r);
     throws.writer().write(r);
-  });
+  }, unsendable);
 
   auto good = request(7, 2);
   throws.writer().write(good);
@@ -486,10 +507,14 @@ TEST(BadInput, MetaParameters) {
     m.duration_s = 5.0;
   };
   using Case = BadCase<datethin_MetaParameters>;
-  std::vector<Case> cases{
-      {"task id 0", "task_id 0 is reserved", [](auto& m) { m.task_id = 0; }},
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
       {"unknown kind", "unknown task kind 9", [](auto& m) { set_raw(m.kind, 9); }},
       {"unknown flight model", "flight_model 9 is not a FlightModel", [](auto& m) { set_raw(m.flight_model, 9); }},
+  };
+  std::vector<Case> cases{
+      {"task id 0", "task_id 0 is reserved", [](auto& m) { m.task_id = 0; }},
       {"duration 100 s", "duration_s 100.000 s outside", [](auto& m) { m.duration_s = 100; }},
       {"negative duration", "duration_s -1.000 s outside", [](auto& m) { m.duration_s = -1; }},
       {"negative remaining length", "remaining_length_cm -1.00 outside", [](auto& m) { m.remaining_length_cm = -1; }},
@@ -508,7 +533,7 @@ TEST(BadInput, MetaParameters) {
     auto m = thinning_meta(++next_id, kGoalA);
     c.spoil(m);
     meta.writer().write(m);
-  });
+  }, unsendable);
 
   auto good = thinning_meta(7, kGoalA);
   good.revision = 2;
@@ -557,6 +582,11 @@ TEST(BadInput, ArmState) {
   ASSERT_TRUE(wait_status(status, "tdmp-planner", [](const auto& s) { return s.received >= 1; })) << planner.stderr_text();
 
   using Case = BadCase<datethin_ArmState>;
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
+      {"unknown mode", "mode 9 is not an ArmMode", [](auto& s) { set_raw(s.mode, 9); }},
+  };
   std::vector<Case> cases{
       {"joint beyond its limit", "joint_position_rad[1] = 10 is outside", [](auto& s) { s.joint_position_rad[1] = 10.0; }},
       {"joint speed 100 rad/s", "joint_velocity_rad_s[0] = 100 is outside", [](auto& s) { s.joint_velocity_rad_s[0] = 100.0; }},
@@ -565,7 +595,6 @@ TEST(BadInput, ArmState) {
       {"tool orientation not a unit quaternion", "tool_pose.orientation is not a unit quaternion",
        [](auto& s) { s.tool_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
       {"tool speed 100 m/s", "tool_velocity_m_s speed", [](auto& s) { s.tool_velocity_m_s = {100.0, 0.0, 0.0}; }},
-      {"unknown mode", "mode 9 is not an ArmMode", [](auto& s) { set_raw(s.mode, 9); }},
       {"negative tracking error", "tracking_error_m = -1 is outside", [](auto& s) { s.tracking_error_m = -1.0; }},
   };
   auto base = state("arm-x", {0.785, 0.0, 1.08});
@@ -577,7 +606,7 @@ TEST(BadInput, ArmState) {
     auto s = state(("arm-" + std::to_string(++next_arm)).c_str(), {0.785, 0.0, 1.08});
     c.spoil(s);
     arm.write(s);
-  });
+  }, unsendable);
 
   // A task now starts where the good state put the tool: no bad state was taken.
   meta.writer().write(thinning_meta(7, kGoalA));
@@ -630,11 +659,15 @@ TEST(BadInput, TaskOutcome) {
   // Every bad outcome is for bunch 1, which is waiting: were one taken, the good one below would
   // count as a duplicate.
   using Case = BadCase<datethin_TaskOutcome>;
-  std::vector<Case> cases{
-      {"task id 0", "task_id is 0", [](auto& o) { o.task_id = 0; }},
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
       {"unknown status", "status 9 is not a TaskStatus", [](auto& o) { set_raw(o.status, 9); }},
       {"unknown stage", "stage 42 is not a Stage", [](auto& o) { set_raw(o.stage, 42); }},
       {"unknown kind", "kind 7 is not a TaskKind", [](auto& o) { set_raw(o.kind, 7); }},
+  };
+  std::vector<Case> cases{
+      {"task id 0", "task_id is 0", [](auto& o) { o.task_id = 0; }},
       {"another bunch's id", "bunch_id 5 differs from task_id 1", [](auto& o) { o.bunch_id = 5; }},
       {"negative duration", "duration_s = -1 is outside", [](auto& o) { o.duration_s = -1; }},
       {"negative movement error", "movement_error_m = -1 is outside", [](auto& o) { o.movement_error_m = -1; }},
@@ -649,7 +682,7 @@ TEST(BadInput, TaskOutcome) {
     auto o = outcome(1);
     c.spoil(o);
     outcomes.writer().write(o);
-  });
+  }, unsendable);
 
   // The good outcome ends bunch 1; the same again is a duplicate; one older than bunch 2 is stale.
   outcomes.writer().write(outcome(1));
@@ -670,10 +703,14 @@ TEST(BadInput, Trajectory) {
   ASSERT_TRUE(a.outcomes.reader().wait_for_matched(1, 20s));
 
   using Case = BadCase<datethin_Trajectory>;
-  std::vector<Case> cases{
-      {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
       {"unknown kind", "unknown task kind 9", [](auto& t) { set_raw(t.kind, 9); }},
       {"unknown flight model", "flight_model 9 is not a FlightModel", [](auto& t) { set_raw(t.flight_model, 9); }},
+  };
+  std::vector<Case> cases{
+      {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
       {"zero dt", "dt_s = 0 must be positive", [](auto& t) { t.dt_s = 0; }},
       {"no waypoints", "no waypoints", [](auto& t) { t.waypoints._length = 0; }},
       {"waypoint times not increasing", "waypoint times not increasing at index 3",
@@ -696,7 +733,7 @@ TEST(BadInput, Trajectory) {
     TrajectorySample s(++next_id, kGoalA);
     c.spoil(s.t);
     a.trajectories.write(s.t);
-  });
+  }, unsendable);
 
   // The next good trajectory runs to its end.
   {
@@ -796,9 +833,9 @@ TEST(BadInput, SafetyStop) {
     return wait_until([&] { return next_mode() == static_cast<std::uint32_t>(mode); }, 10s);
   };
 
+  // An unknown command: the DDS writer refuses it (Cyclone checks enums when it serializes).
+  EXPECT_THROW(stop("operator", 7, runtime::wall_now_ns()), dds::Error);
   std::size_t refusals = 0;
-  stop("operator", 7, runtime::wall_now_ns());
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "SafetyStop", refusals, "unknown command 7"));
   stop("", datethin_SAFETY_HOLD, runtime::wall_now_ns());
   ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "SafetyStop", refusals, "source is empty"));
   EXPECT_EQ(next_mode(), static_cast<std::uint32_t>(datethin_ARM_IDLE));  // neither held the arm
@@ -813,7 +850,7 @@ TEST(BadInput, SafetyStop) {
   stop("operator", datethin_SAFETY_RESUME, runtime::wall_now_ns());
   ASSERT_TRUE(mode_becomes(datethin_ARM_IDLE)) << a.arm.stderr_text();
   ASSERT_NO_FATAL_FAILURE(
-      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", 3, "stale RESUME", {{"safety.stale_resume", 1}}));
+      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", 2, "stale RESUME", {{"safety.stale_resume", 1}}));
 }
 
 TEST(BadInput, BunchTruth) {
@@ -828,10 +865,14 @@ TEST(BadInput, BunchTruth) {
   auto crowded = std::make_shared<std::vector<datethin_Spikelet>>(200);
   for (auto& sp : *crowded) dds::borrow(sp.fruitlets, many->data(), many->size());
   using Case = BadCase<datethin_BunchTruth>;
-  std::vector<Case> cases{
-      {"bunch id 0", "bunch_id 0 is reserved", [](auto& t) { t.bunch_id = 0; }},
+  // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
+  // so no service sees one; the services check them too.
+  std::vector<Case> unsendable{
       {"unknown whorl", "whorl 9 is not a Whorl", [](auto& t) { set_raw(t.whorl, 9); }},
       {"unknown epoch", "epoch 9 is not an Epoch", [](auto& t) { set_raw(t.epoch, 9); }},
+  };
+  std::vector<Case> cases{
+      {"bunch id 0", "bunch_id 0 is reserved", [](auto& t) { t.bunch_id = 0; }},
       {"negative remaining length", "remaining_length_cm = -1 is outside", [](auto& t) { t.remaining_length_cm = -1; }},
       {"bundling point 100 m away", "bundling_point_m distance from the base", [](auto& t) { t.bundling_point_m = {100, 0, 1}; }},
       {"bunch orientation not a unit quaternion", "bunch_pose.orientation is not a unit quaternion",
@@ -854,7 +895,7 @@ TEST(BadInput, BunchTruth) {
     TruthSample s(++next_id);
     c.spoil(s.t);
     truths.write(s.t);
-  });
+  }, unsendable);
 
   // The good truth of bunch 7, then the same again and an older one (with another L): counted.
   TruthSample good(7);

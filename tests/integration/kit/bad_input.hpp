@@ -2,6 +2,7 @@
 // Feeding a running service bad samples in a topic test: the numeric fields of a sample by path
 // (so NaN and infinity reach every one of them, table-driven from the IDL field lists), the
 // service's refusals read back from its log one by one, and its ServiceStatus counters.
+#include "datethin/dds/error.hpp"
 #include "datethin/dds/fields.hpp"
 #include "datethin/dds/sample.hpp"
 #include "probe.hpp"
@@ -123,10 +124,13 @@ inline bool wait_rejections(const Process& service, std::string_view topic, std:
 
 // Publishes each case (`publish(case)` builds a fresh good sample, spoils it and writes it), one
 // at a time: waits for its refusal in the log and checks the reason names the problem. Returns
-// how many were sent. Use with ASSERT_NO_FATAL_FAILURE.
+// how many were sent. The `unsendable` cases must be refused by the DDS writer itself (it throws
+// dds::Error: no reader ever gets them). Use with ASSERT_NO_FATAL_FAILURE.
 template <class T>
 std::size_t expect_each_rejected(const Process& service, std::string_view topic, const std::vector<BadCase<T>>& cases,
-                                 const std::function<void(const BadCase<T>&)>& publish) {
+                                 const std::function<void(const BadCase<T>&)>& publish,
+                                 const std::vector<BadCase<T>>& unsendable = {}) {
+  for (const BadCase<T>& c : unsendable) EXPECT_THROW(publish(c), dds::Error) << topic << ": " << c.what;
   std::size_t before = rejected_reasons(service, topic).size();
   for (const BadCase<T>& c : cases) {
     publish(c);
