@@ -289,7 +289,8 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
   if (book_.find(c.task_id) == nullptr) {
     // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes nothing.
-    if (const auto v = book_.offer(c.task_id, 0); v == TaskBook::Verdict::kEnded || v == TaskBook::Verdict::kCancelledEarly) {
+    if (const auto v = book_.offer(c.task_id, 0);
+        v == TaskBook::Verdict::kEnded || v == TaskBook::Verdict::kCancelledEarly) {
       node_.add_to_counter("cancel.duplicate");
       return;
     }
@@ -297,7 +298,6 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
     node_.add_to_counter("cancel.before_trajectory");
     return;
   }
-  (void)book_.cancel(c.task_id);
   if (const auto r = follower_.cancel(c.task_id, reason)) {
     publish_result(*r);
   } else {
