@@ -158,6 +158,7 @@ runtime::ConfigSchema config_schema() {
       .boolean("track_orientation", false, "IK on position and the waypoints' tool orientation")
       .integer("max_catch_up_steps", 50, "control steps run at once when the loop fell behind", 1, 10000)
       .number("sim_clock_period_ms", 20.0, "wall time between SimClock samples when owning the clock", 1.0, 1000.0)
+      .integer("max_queued_tasks", 8, "tasks waiting behind the running one; more are rejected (arm busy)", 1, 100000)
       .number("max_trajectory_s", 120.0, "longest Trajectory accepted (its last waypoint's t_s)", 1.0, 3600.0)
       .integer("max_truth_fruitlets", 50000, "most fruitlets a BunchTruth may hold (memory: 1024 truths are kept)",
                1, 184320);
@@ -173,6 +174,7 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
                 static_cast<int>(config.integer("max_catch_up_steps"))),
       sim_clock_period_ns_(static_cast<std::int64_t>(config.number("sim_clock_period_ms") * 1e6)),
       max_trajectory_s_(config.number("max_trajectory_s")),
+      max_queued_tasks_(static_cast<std::size_t>(config.integer("max_queued_tasks"))),
       max_truth_fruitlets_(static_cast<std::size_t>(config.integer("max_truth_fruitlets"))),
       reach_(hp6_reach()),
       trajectory_reader_(node.participant()),
@@ -248,6 +250,14 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   }
   if (estopped_) {
     if (is_new) publish_unrun(info, datethin_STATUS_CANCELLED, "emergency stop in force: " + latch_.why());
+    return;
+  }
+  // Bounded backlog: a camera that finds bunches faster than the arm cuts them must not grow the
+  // queue (and its memory) without end, nor leave tasks waiting past the producers' timeouts.
+  if (is_new && follower_.status().queue_length >= max_queued_tasks_) {
+    publish_unrun(info, datethin_STATUS_REJECTED,
+                  "arm busy: " + std::to_string(max_queued_tasks_) + " tasks already queued (max_queued_tasks)");
+    node_.add_to_counter("rejected.queue_full");
     return;
   }
   // The goal must have an IK solution at all (any branch) before the arm commits to the task.

@@ -59,6 +59,7 @@ class ArmNode {
   std::int64_t last_sim_clock_wall_ns_ = 0;
   std::int64_t sim_clock_period_ns_;
   double max_trajectory_s_;
+  std::size_t max_queued_tasks_;
   std::size_t max_truth_fruitlets_;
   motion::Workspace reach_;  // what any HP6 reaches: Trajectory goals and waypoints beyond are refused
   std::map<std::uint64_t, TruthSummary> truths_;  // by bunch_id, bounded (oldest dropped)
