@@ -10,6 +10,9 @@
 # a partition of the task ids each; planner K addresses arm K, so the two scale together
 # (`x-scale-with`).
 #
+# Faults: `x-restart-args` are appended when the launcher restarts a service ({first_start_wall_ns}
+# replaced), and an exit code in `x-final-exit-codes` is not restarted (docs/services.md).
+#
 # The containers test (tests/containers/run_compose_chain.sh) runs this file with the runtime
 # image; docs/deployment.md.
 version: "3.7"
@@ -58,4 +61,8 @@ services:
   bunch-generator:
     <<: *datethin
     command: ["bunch-generator", "--count", "200", "--mix", "--seed", "1"]
-    restart: "no"
+    restart: on-failure
+    # The native launcher resumes a restarted generator's batch (docs/services.md, Faults and
+    # restarts); 1 (a bunch could not be built), 2 (usage) and 3 (outcomes missing) are answers.
+    x-restart-args: ["--resume-since", "{first_start_wall_ns}"]
+    x-final-exit-codes: [1, 2, 3]

@@ -157,7 +157,8 @@ CLOCK_OWNER=arm-sim
 if [ "$SCALE" -gt 1 ]; then CLOCK_OWNER=arm-sim-1; fi
 step "run: $COUNT bunches (seed $SEED$([ "$SWAY" = 1 ] && echo ', swaying')), domain $DOMAIN, arm-sim at ${RATE_FACTOR}x, frames ${WIDTH}x${HEIGHT}, $SCALE instance(s) per stage"
 echo "log: $LOG"
-"$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 0 --scale "$SCALE" \
+# A service killed mid-batch restarts (up to 3 times) and the batch goes on (docs/services.md, Faults).
+"$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 3 --scale "$SCALE" \
   --extra "recorder=--out $RECORDING" \
   --extra "meta-mapper=$MAPPER_ARGS" \
   --extra "$CLOCK_OWNER=--rate-factor $RATE_FACTOR" \

@@ -12,6 +12,9 @@ namespace datethin::armsim {
 
 namespace {
 constexpr std::size_t kTruthCapacity = 1024;
+// How far a plan made before a restart may start from the tool and still run (the follower's
+// default goal tolerance is 2 mm; a plan from the home pose starts within it).
+constexpr double kRestartStartTolerance_m = 0.01;
 
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -89,6 +92,7 @@ runtime::ConfigSchema config_schema() {
 ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const ArmOptions& options)
     : node_(node),
       arm_id_(options.arm_id.empty() ? node.instance() : options.arm_id),
+      started_wall_ns_(runtime::wall_now_ns()),
       control_period_s_(1.0 / config.number("control_rate_hz")),
       source_silence_s_(config.number("source_silence_s")),
       follower_(robot::Hp6Kinematics(), follower_config(config), robot::JointVector::Zero()),
@@ -180,6 +184,15 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   motion::Trajectory trajectory = to_motion(t);
+  if (const std::string why = planned_before_restart(t, trajectory); !why.empty()) {
+    node_.add_to_counter("trajectory.planned_before_restart");
+    if (is_new) {
+      publish_unrun(info, datethin_STATUS_FAILED, why);
+    } else if (const auto r = follower_.cancel(t.task_id, why)) {
+      publish_result(*r, datethin_STATUS_FAILED);
+    }
+    return;
+  }
   const std::size_t peak = motion::peakSpeedIndex(trajectory);
   info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
@@ -194,6 +207,14 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   book_.track(info);
   node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}", t.task_id, t.revision,
                    t.replanned, t.waypoints._length, follower_.status().queue_length);
+}
+
+std::string ArmNode::planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const {
+  if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return {};
+  // Idle at the plan's start: the plan is as safe as a new one.
+  const double off_m = (m.start_m - follower_.status().tool_pose.translation()).norm();
+  if (book_.open_ids().empty() && off_m <= kRestartStartTolerance_m) return {};
+  return fmt::format("arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away", off_m);
 }
 
 void ArmNode::on_cancel(const datethin_TaskCancel& c) {

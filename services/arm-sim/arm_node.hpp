@@ -31,6 +31,9 @@ class ArmNode {
 
  private:
   void on_trajectory(const datethin_Trajectory& t);
+  // Why a trajectory planned before this arm started must not run (empty: it may): after a
+  // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
+  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const;
   void on_cancel(const datethin_TaskCancel& c);
   void on_safety(const datethin_SafetyStop& s);
   void on_truth(const datethin_BunchTruth& truth);
@@ -46,6 +49,7 @@ class ArmNode {
 
   dds::ServiceNode& node_;
   std::string arm_id_;
+  std::int64_t started_wall_ns_;
   double control_period_s_;
   double source_silence_s_;
   robot::ArmFollower follower_;

@@ -38,6 +38,9 @@ runtime::ConfigSchema config_schema() {
       .number("camera_rate_hz", 10.0, "frames per second per swaying bunch (--camera-rate overrides)", 0.1, 100.0)
       .number("outcome_timeout_s", 60.0, "runtime-clock seconds a bunch waits for its TaskOutcome (--outcome-timeout)",
               0.1, 86400.0)
+      .number("reoffer_after_s", 10.0,
+              "runtime-clock seconds before a bunch whose frame no sensor-fusion received is offered again", 0.1, 86400.0)
+      .integer("reoffer_max", 3, "offers of a bunch after the first before it ends FAILED at the generator", 0, 100)
       .number("sway_amplitude_deg", 4.0, "pendulum amplitude of a swaying bunch", 0.0, 30.0)
       .number("sway_period_s", 6.0, "pendulum period", 0.5, 120.0)
       .number("sway_axis_azimuth_deg", 0.0, "horizontal swing axis, from base +x toward +y (0: swings across the view)",
@@ -80,6 +83,9 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
   app.add_option("--camera", s.camera, "camera mount: fixed (platform) or arm (ArmState tool pose + hand-eye)")
       ->check(CLI::IsMember({"fixed", "arm"}));
   app.add_option("--arm-id", s.arm_id, "arm camera: follow this arm's ArmState (default: any arm)");
+  app.add_option("--resume-since", s.resume_since_wall_ns,
+                 "resume a batch after a restart: TaskOutcomes stamped since this wall time (ns) end their bunches "
+                 "(the launcher's x-restart-args pass the first start)");
 
   CLI::App* cmd = app.add_subcommand(
       "dataset", "offline, no DDS: DIR/train.csv and DIR/test.csv (task parameters perceived from the rendered frames, "
@@ -162,6 +168,9 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
   s.camera_rate_hz = o.camera_rate_hz.value_or(config.number("camera_rate_hz"));
   s.outcome_timeout_s = o.outcome_timeout_s.value_or(config.number("outcome_timeout_s"));
   s.wait_matched = o.wait_matched;
+  s.reoffer_after_s = config.number("reoffer_after_s");
+  s.reoffer_max = static_cast<int>(config.integer("reoffer_max"));
+  s.resume_since_wall_ns = o.resume_since_wall_ns;
   s.mount = o.camera == "arm" ? CameraMount::arm : CameraMount::fixed;
   s.arm_id = o.arm_id;
   check_label("--arm-id", s.arm_id, false);

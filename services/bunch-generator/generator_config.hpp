@@ -41,6 +41,7 @@ struct ServiceOptions {
   std::uint32_t wait_matched = 0;
   std::string camera = "fixed";
   std::string arm_id;  // empty: any arm
+  std::optional<std::int64_t> resume_since_wall_ns;
 };
 
 // What the command line says for `dataset` (docs/bunch-generator.md).
@@ -77,6 +78,14 @@ struct GeneratorSettings {
   double camera_rate_hz = 10.0;
   double outcome_timeout_s = 60.0;
   std::uint32_t wait_matched = 0;
+  // Faults (docs/services.md): a bunch whose frame reached no sensor-fusion (a reader joined after
+  // it was offered, and no TaskParameters came) is offered again after reoffer_after_s, at most
+  // reoffer_max times, then ends FAILED at the generator.
+  double reoffer_after_s = 10.0;
+  int reoffer_max = 3;
+  // Set after a restart (the launcher's x-restart-args): TaskOutcomes stamped since this wall
+  // time are this batch's; their bunches are not published again.
+  std::optional<std::int64_t> resume_since_wall_ns;
   CameraMount mount = CameraMount::fixed;
   std::string arm_id;
   double arm_state_max_age_s = 1.0;

@@ -25,6 +25,15 @@ constexpr auto kTickPeriod = std::chrono::milliseconds(10);
 constexpr double kWaitLogPeriodS = 5.0;
 constexpr double kMaxToolDistanceM = 20.0;       // a tool pose farther from the base is not an arm's
 constexpr double kUnitQuaternionTolerance = 0.01;
+// After a restart, wall time for the transient-local history (TaskOutcome, TaskParameters) to
+// arrive from the matched writers before the batch resumes.
+constexpr std::int64_t kResumeSettleNs = 1'500'000'000;
+
+std::uint32_t readers_ever(dds_entity_t writer) {
+  dds_publication_matched_status_t st{};
+  (void)dds_get_publication_matched_status(writer, &st);
+  return st.total_count;
+}
 
 std::string join_ids(const std::vector<std::uint64_t>& ids) {
   std::string out;
@@ -76,8 +85,11 @@ BunchGeneratorNode::BunchGeneratorNode(dds::ServiceNode& node, GeneratorSettings
       frame_writer_(node.participant()),
       sonar_writer_(node.participant()),
       outcome_reader_(node.participant()),
+      parameters_reader_(node.participant()),
+      outcome_writer_(node.participant()),
       mix_engine_(bunch::mix_seed(settings_.seed ^ kMixSalt)) {
   node_.subscribe<datethin_TaskOutcome>(outcome_reader_, [this](const auto& s) { on_outcome(*s.data); });
+  node_.subscribe<datethin_TaskParameters>(parameters_reader_, [this](const auto& s) { on_parameters(*s.data); });
   if (settings_.mount == CameraMount::arm) {
     arm_reader_.emplace(node.participant());
     node_.subscribe<datethin_ArmState>(*arm_reader_, [this](const auto& s) { on_arm_state(*s.data); });
@@ -122,17 +134,32 @@ void BunchGeneratorNode::tick() {
   if (finished_) return;
   if (!started_) {
     if (!ready_to_start()) return;
+    if (settings_.resume_since_wall_ns) {
+      // A restart: wait for the transient-local history before deciding what is left to do.
+      if (resume_settled_monotonic_ns_ == 0) {
+        resume_settled_monotonic_ns_ = runtime::monotonic_now_ns() + kResumeSettleNs;
+        node_.log().info("\"resuming batch\" since_wall_ns={} settle_ms={}", *settings_.resume_since_wall_ns,
+                         kResumeSettleNs / 1'000'000);
+      }
+      if (runtime::monotonic_now_ns() < resume_settled_monotonic_ns_) return;
+    }
     started_ = true;
     start_at_s_ = now_s;
-    node_.log().info("\"publishing\" readers_CameraFrame={} readers_SonarReading={}", frame_writer_.matched(),
-                     sonar_writer_.matched());
+    node_.log().info("\"publishing\" readers_CameraFrame={} readers_SonarReading={} ended_before_restart={} "
+                     "in_flight_before_restart={}",
+                     frame_writer_.matched(), sonar_writer_.matched(), arrived_.size(), in_flight_before_.size());
   }
 
   const auto count = static_cast<std::size_t>(settings_.count);
-  while (next_index_ < count && now_s - start_at_s_ >= static_cast<double>(next_index_) / settings_.rate_hz) {
+  while (next_index_ < count) {
+    if (offer_of(settings_.first_id + next_index_) != Offer::full) {
+      publish_bunch(next_index_++);  // no frame, so no slot of the schedule
+      continue;
+    }
+    if (now_s - start_at_s_ < static_cast<double>(slots_used_) / settings_.rate_hz) break;
     if (!camera_pose_now()) {
       // Arm camera without a fresh ArmState: hold the schedule and resume the rate from here.
-      start_at_s_ = now_s - static_cast<double>(next_index_) / settings_.rate_hz;
+      start_at_s_ = now_s - static_cast<double>(slots_used_) / settings_.rate_hz;
       if (now_s >= next_wait_log_at_s_) {
         node_.log().info("\"waiting for ArmState\" arm_id={} max_age_s={}",
                          settings_.arm_id.empty() ? "(any)" : settings_.arm_id, settings_.arm_state_max_age_s);
@@ -141,6 +168,7 @@ void BunchGeneratorNode::tick() {
       break;
     }
     publish_bunch(next_index_++);
+    ++slots_used_;
   }
 
   if (settings_.sway) {
@@ -154,9 +182,78 @@ void BunchGeneratorNode::tick() {
       if (live.next_frame_at_s < now_s) live.next_frame_at_s = now_s + frame_period_s;  // fell behind: skip
     }
   }
+  if (!settings_.sway) reoffer_lost_frames();
   check_timeouts();
   update_counters();
   finish_if_done();
+}
+
+BunchGeneratorNode::Offer BunchGeneratorNode::offer_of(std::uint64_t id) const {
+  if (!settings_.resume_since_wall_ns) return Offer::full;
+  if (arrived_.contains(id)) return Offer::skip;
+  return in_flight_before_.contains(id) ? Offer::truth_only : Offer::full;
+}
+
+void BunchGeneratorNode::on_parameters(const datethin_TaskParameters& p) {
+  if (const auto it = pending_.find(p.task_id); it != pending_.end()) {
+    it->second.reached_fusion = true;
+    if (!settings_.sway) it->second.bunch.reset();  // no frame of it is needed again
+  } else if (!started_ && settings_.resume_since_wall_ns && p.header.wall_time_ns >= *settings_.resume_since_wall_ns &&
+             p.task_id >= settings_.first_id &&
+             p.task_id - settings_.first_id < static_cast<std::uint64_t>(settings_.count)) {
+    in_flight_before_.insert(p.task_id);  // resume: sensor-fusion had it before the restart
+  }
+}
+
+void BunchGeneratorNode::reoffer_lost_frames() {
+  // CameraFrame and SonarReading are volatile: a sensor-fusion that was down (or restarted with
+  // frames in its queue) never gets them again. A reader that matched after the last offer says
+  // that may have happened; TaskParameters say it did not.
+  const std::uint32_t frame_readers = readers_ever(frame_writer_.handle());
+  const std::uint32_t sonar_readers = readers_ever(sonar_writer_.handle());
+  const double now_s = elapsed_.elapsed_s();
+  std::vector<std::uint64_t> exhausted;
+  for (auto& [id, live] : pending_) {
+    if (live.timed_out || live.reached_fusion || now_s - live.offered_at_s < settings_.reoffer_after_s) continue;
+    if (frame_readers <= live.frame_readers_seen || sonar_readers <= live.sonar_readers_seen) continue;
+    if (live.offers > settings_.reoffer_max) {
+      exhausted.push_back(id);
+      continue;
+    }
+    const auto camera = camera_pose_now();
+    if (!live.bunch || !camera) continue;
+    publish_view(live, *live.bunch, *camera);
+    node_.add_to_counter("bunches.reoffered");
+    node_.log().info("\"bunch offered again\" bunch_id={} offer={} reason=\"no TaskParameters, and a frame reader "
+                     "joined after the last offer\"",
+                     id, live.offers);
+  }
+  for (const std::uint64_t id : exhausted) {
+    fail_bunch(id, fmt::format("no TaskParameters after {} offers of the bunch's frame (sensor-fusion restarted "
+                               "while it was offered)",
+                               settings_.reoffer_max + 1));
+  }
+}
+
+void BunchGeneratorNode::fail_bunch(std::uint64_t id, const std::string& reason) {
+  datethin_TaskOutcome o{};
+  o.task_id = id;
+  o.bunch_id = id;
+  o.kind = datethin_TASK_THINNING;
+  o.status = datethin_STATUS_FAILED;
+  o.stage = datethin_STAGE_GENERATOR;
+  o.fruits_left = -1;
+  o.fruits_target = -1;
+  dds::set_string(o.reason, reason);
+  node_.error("bunch " + std::to_string(id) + " failed: " + reason);
+  // Ended here: the sample that comes back to our own reader counts as a duplicate.
+  if (node_.publish(outcome_writer_, o)) {
+    arrived_.insert(id);
+  } else {
+    failed_.insert(id);
+  }
+  pending_.erase(id);
+  dispose_truth(id);
 }
 
 void BunchGeneratorNode::publish_bunch(std::size_t index) {
@@ -166,6 +263,11 @@ void BunchGeneratorNode::publish_bunch(std::size_t index) {
   // depend on whether an earlier one was built.
   const auto [whorl, epoch] =
       settings_.whorl ? std::pair{*settings_.whorl, *settings_.epoch} : draw_combination(mix_engine_);
+  const Offer offer = offer_of(id);
+  if (offer == Offer::skip) {
+    node_.add_to_counter("bunches.ended_before_restart");
+    return;
+  }
   try {
     bunch::Bunch built = bunch::generate_bunch(whorl, epoch, seed);
     LiveBunch live;
@@ -176,19 +278,24 @@ void BunchGeneratorNode::publish_bunch(std::size_t index) {
     live.sonar_noise = bunch::Engine(bunch::mix_seed(seed ^ kSonarSalt));
     TruthSample truth(id, built, live.rest_base_T_bunch, live.sway);
     live.published_at_s = elapsed_.elapsed_s();
-    live.published_wall_ns = runtime::wall_now_ns();
+    // After a restart an outcome since the first start is this batch's (it may predate this offer).
+    live.published_wall_ns = settings_.resume_since_wall_ns.value_or(runtime::wall_now_ns());
     // Truth first (transient-local: arm-sim has it before any task reaches it), then the sensors.
     if (!node_.publish(truth_writer_, truth.sample())) throw std::runtime_error("BunchTruth write failed");
-    publish_view(live, built, *camera_pose_now());
+    if (offer == Offer::full) {
+      publish_view(live, built, *camera_pose_now());
+    } else {
+      live.reached_fusion = true;
+      node_.add_to_counter("bunches.in_flight_before_restart");
+    }
     node_.log().info(
         "\"bunch published\" bunch_id={} seed={} whorl={} epoch={} fruitlet_load={} remaining_length_cm={:.2f} "
         "target_fruits_left={} spikelets={}",
         id, seed, static_cast<int>(whorl), static_cast<int>(epoch), truth.sample().fruitlet_load,
         truth.sample().remaining_length_cm, truth.sample().target_fruits_left, built.spikelets.size());
-    if (settings_.sway) {
-      live.next_frame_at_s = live.published_at_s + 1.0 / settings_.camera_rate_hz;
-      live.bunch = std::move(built);
-    }
+    if (settings_.sway) live.next_frame_at_s = live.published_at_s + 1.0 / settings_.camera_rate_hz;
+    // Kept for the frames to come: a swaying bunch's, or a re-offer until sensor-fusion has it.
+    if (settings_.sway || !live.reached_fusion) live.bunch = std::move(built);
     pending_.emplace(id, std::move(live));
     node_.add_to_counter("bunches.published");
   } catch (const std::exception& e) {
@@ -209,6 +316,10 @@ void BunchGeneratorNode::publish_view(LiveBunch& live, const bunch::Bunch& built
   options.clutter_seed = bunch::mix_seed(built.seed ^ kClutterSalt);
   renderer_.render(built, base_T_bunch, camera, options, image_);
   const std::uint64_t sequence = ++frame_sequence_;
+  ++live.offers;
+  live.offered_at_s = elapsed_.elapsed_s();
+  live.frame_readers_seen = readers_ever(frame_writer_.handle());
+  live.sonar_readers_seen = readers_ever(sonar_writer_.handle());
 
   bunch::SonarConfig sonar;
   sonar.base_T_sonar = base_T_camera;  // beside the camera, same axes (DESIGN 4.2)
@@ -237,6 +348,16 @@ void BunchGeneratorNode::on_outcome(const datethin_TaskOutcome& outcome) {
   }
   if (arrived_.contains(id)) {
     node_.add_to_counter("outcomes.duplicate");
+    return;
+  }
+  if (settings_.resume_since_wall_ns && !started_ && id >= settings_.first_id &&
+      id - settings_.first_id < static_cast<std::uint64_t>(settings_.count) &&
+      outcome.header.wall_time_ns >= *settings_.resume_since_wall_ns) {
+    // Resume: this batch's bunch ended before the restart; it is not published again.
+    arrived_.insert(id);
+    in_flight_before_.erase(id);
+    node_.log().info("\"outcome before restart\" bunch_id={} status={} stage={}", id, dds::enum_name(outcome.status),
+                     dds::enum_name(outcome.stage));
     return;
   }
   const auto it = pending_.find(id);

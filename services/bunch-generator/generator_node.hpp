@@ -2,7 +2,9 @@
 // The bunch-generator on DDS: publishes BunchTruth, SonarReading and CameraFrame for each bunch at
 // --rate, keeps swaying bunches in view at the camera rate, waits for each bunch's TaskOutcome,
 // disposes the bunch's truth once its outcome is seen, and stops when every outcome has arrived or
-// timed out. All handlers and timers run on the node's loop thread.
+// timed out. Faults: a bunch whose frame no sensor-fusion received is offered again (bounded), and
+// a restarted generator resumes its batch (docs/services.md, Faults and restarts). All handlers
+// and timers run on the node's loop thread.
 
 #include "generator_config.hpp"
 #include "samples.hpp"
@@ -52,12 +54,26 @@ class BunchGeneratorNode {
     SwayMotion sway;
     bunch::Engine sonar_noise;
     double next_frame_at_s = 0.0;
+    // Re-offers: TaskParameters seen (sensor-fusion has the bunch), offers made, the last one's
+    // time and the readers matched so far then (a reader that joins later may have missed it).
+    bool reached_fusion = false;
+    int offers = 0;
+    double offered_at_s = 0.0;
+    std::uint32_t frame_readers_seen = 0;
+    std::uint32_t sonar_readers_seen = 0;
   };
+  // What publish_bunch does with a bunch: all of it, its truth only (a restarted generator's bunch
+  // already in flight downstream), or nothing (it ended before the restart).
+  enum class Offer { full, truth_only, skip };
 
   void tick();
   bool ready_to_start();
   [[nodiscard]] std::optional<Eigen::Isometry3d> camera_pose_now() const;
   void publish_bunch(std::size_t index);
+  [[nodiscard]] Offer offer_of(std::uint64_t id) const;
+  void on_parameters(const datethin_TaskParameters& parameters);
+  void reoffer_lost_frames();
+  void fail_bunch(std::uint64_t id, const std::string& reason);
   void publish_view(LiveBunch& live, const bunch::Bunch& bunch, const Eigen::Isometry3d& base_T_camera);
   void on_outcome(const datethin_TaskOutcome& outcome);
   void on_arm_state(const datethin_ArmState& state);
@@ -75,6 +91,8 @@ class BunchGeneratorNode {
   dds::Writer<datethin_CameraFrame> frame_writer_;
   dds::Writer<datethin_SonarReading> sonar_writer_;
   dds::Reader<datethin_TaskOutcome> outcome_reader_;
+  dds::Reader<datethin_TaskParameters> parameters_reader_;
+  dds::Writer<datethin_TaskOutcome> outcome_writer_;
   std::optional<dds::Reader<datethin_ArmState>> arm_reader_;
 
   bunch::Engine mix_engine_;
@@ -84,6 +102,10 @@ class BunchGeneratorNode {
   bool started_ = false;
   double start_at_s_ = 0.0;
   std::size_t next_index_ = 0;
+  std::size_t slots_used_ = 0;  // bunches offered in full: the --rate schedule counts these
+  // Resume after a restart: what the transient-local topics held when the settle time ended.
+  std::int64_t resume_settled_monotonic_ns_ = 0;
+  std::set<std::uint64_t> in_flight_before_;  // TaskParameters seen for a bunch without outcome
   std::uint64_t frame_sequence_ = 0;
   double next_wait_log_at_s_ = 0.0;
 

@@ -49,8 +49,9 @@ class ElapsedClock {
     if (started_ && simulated == simulated_ && now_ns > last_ns_) {
       elapsed_s_ += static_cast<double>(now_ns - last_ns_) * 1e-9;
     }
-    // Time that goes backwards (a SimClock restart) is held, not subtracted.
-    if (!started_ || simulated != simulated_ || now_ns > last_ns_) last_ns_ = now_ns;
+    // Time that goes backwards (a restarted SimClock owner) is not subtracted; counting goes on
+    // from the new time, so the batch does not wait for the new clock to pass the old one.
+    last_ns_ = now_ns;
     started_ = true;
     simulated_ = simulated;
     return elapsed_s_;

@@ -68,6 +68,14 @@ std::vector<ServiceSpec> parse_compose(const std::string& yaml_text, const std::
         for (const auto& a : replica) s.replica_args.push_back(a.as<std::string>());
       }
       if (const auto partner = body["x-scale-with"]) s.scale_with = partner.as<std::string>();
+      if (const auto args = body["x-restart-args"]) {
+        if (!args.IsSequence()) throw ComposeError(where + ": x-restart-args must be a list");
+        for (const auto& a : args) s.restart_args.push_back(a.as<std::string>());
+      }
+      if (const auto codes = body["x-final-exit-codes"]) {
+        if (!codes.IsSequence()) throw ComposeError(where + ": x-final-exit-codes must be a list of exit codes");
+        for (const auto& code : codes) s.final_exit_codes.push_back(code.as<int>());
+      }
     } catch (const YAML::Exception& e) {
       throw ComposeError(where + ": " + e.what());
     }
@@ -133,6 +141,16 @@ std::string secure_dds_uri(const std::string& base_uri, const std::string& secur
                        "; every service needs a row in deploy/security/topics-per-service)");
   }
   return (base_uri.empty() ? std::string() : base_uri + ",") + "file://" + fragment.lexically_normal().string();
+}
+
+std::vector<std::string> restart_arguments(const ServiceSpec& spec, std::int64_t first_start_wall_ns) {
+  std::vector<std::string> out;
+  const std::string key = "{first_start_wall_ns}";
+  for (std::string a : spec.restart_args) {
+    for (auto at = a.find(key); at != std::string::npos; at = a.find(key)) a.replace(at, key.size(), std::to_string(first_start_wall_ns));
+    out.push_back(std::move(a));
+  }
+  return out;
 }
 
 std::vector<ServiceSpec> load_compose(const std::string& path) {

@@ -1,6 +1,7 @@
 #pragma once
 // The service list of deploy/docker-compose.yml, as the launcher needs it.
 
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,11 @@ struct ServiceSpec {
   std::string scale_with;  // x-scale-with: a service that must run as many replicas (planner and arms pair up)
   std::string base_name;   // the compose name; `name` is NAME-K for a replica
   std::string dds_config_uri;  // when set, this service's CYCLONEDDS_URI instead of the launcher's
+  // Faults (docs/services.md): x-restart-args are appended when the launcher restarts the service,
+  // with {first_start_wall_ns} replaced (the wall time of its first start, ns); an exit code in
+  // x-final-exit-codes is an answer, not a failure: the service is not restarted for it.
+  std::vector<std::string> restart_args;
+  std::vector<int> final_exit_codes;
 };
 
 // Runs the services with replica_args `counts[name]` times (absent: once): replica K of N is named
@@ -46,5 +52,7 @@ std::string secure_dds_uri(const std::string& base_uri, const std::string& secur
 RestartPolicy parse_restart(const std::string& text, const std::string& where);
 // Whether a service that ended with `exit_code` (or was killed: `signaled`) should start again.
 bool should_restart(RestartPolicy policy, bool signaled, int exit_code);
+// x-restart-args of `spec` for a restart of a service first started at `first_start_wall_ns`.
+std::vector<std::string> restart_arguments(const ServiceSpec& spec, std::int64_t first_start_wall_ns);
 
 }  // namespace datethin::launcher

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <ctime>
 #include <fcntl.h>
 #include <ostream>
 #include <poll.h>
@@ -39,6 +40,13 @@ void Supervisor::start(Child& c) {
     return;
   }
   std::vector<std::string> args = c.spec.command;
+  if (c.first_start_wall_ns == 0) {
+    timespec now{};
+    ::clock_gettime(CLOCK_REALTIME, &now);
+    c.first_start_wall_ns = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+  } else {
+    for (auto& a : restart_arguments(c.spec, c.first_start_wall_ns)) args.push_back(std::move(a));
+  }
   const std::string program = args[0].find('/') == std::string::npos ? options_.bin_dir + "/" + args[0] : args[0];
   if (options_.domain) {
     args.push_back("--domain");
@@ -108,6 +116,12 @@ void Supervisor::reap() {
       c.last_code = signaled ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
       say("launcher", c.spec.name + (signaled ? " killed by signal " + std::to_string(WTERMSIG(status))
                                               : " exited with code " + std::to_string(c.last_code)));
+      const bool final_answer = !signaled && std::find(c.spec.final_exit_codes.begin(), c.spec.final_exit_codes.end(),
+                                                       c.last_code) != c.spec.final_exit_codes.end();
+      if (final_answer) {
+        c.done = true;
+        continue;
+      }
       if (should_restart(c.spec.restart, signaled, c.last_code) && c.restarts < options_.max_restarts) {
         ++c.restarts;
         const auto backoff = std::chrono::milliseconds(250 << std::min(c.restarts, 5));

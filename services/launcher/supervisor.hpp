@@ -39,6 +39,7 @@ class Supervisor {
     int out_fd = -1, err_fd = -1;
     std::string out_buffer, err_buffer;
     int restarts = 0;
+    std::int64_t first_start_wall_ns = 0;
     bool done = false;  // ended and will not restart
     int last_code = 0;
     std::chrono::steady_clock::time_point restart_at{};

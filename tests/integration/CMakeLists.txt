@@ -38,6 +38,8 @@ string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 
 # Every *_test.cpp here joins the one topic-level test binary.
 file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# Except the fault tests (label faults, below): a kill -9 mid-batch per service, minutes in all.
+list(FILTER _topic_test_sources EXCLUDE REGEX "/fault_test\\.cpp$")
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
@@ -62,4 +64,14 @@ target_compile_definitions(topic_tests PRIVATE DATETHIN_TEST_SECURITY_DIR="${DAT
 
 gtest_discover_tests(topic_tests
   PROPERTIES LABELS topic TIMEOUT 120
+  DISCOVERY_TIMEOUT 60)
+
+# Faults (label faults, scripts/test-faults.sh): one service killed with SIGKILL in the middle of a
+# batch run through the launcher, one test per service (docs/services.md, Faults and restarts).
+add_executable(fault_tests fault_test.cpp)
+target_link_libraries(fault_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording GTest::gtest
+  GTest::gtest_main datethin::warnings)
+add_dependencies(fault_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
+gtest_discover_tests(fault_tests
+  PROPERTIES LABELS faults TIMEOUT 150
   DISCOVERY_TIMEOUT 60)

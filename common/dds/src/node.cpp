@@ -4,6 +4,7 @@
 #include "dds_config_default.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 
@@ -59,7 +60,9 @@ ServiceNode::~ServiceNode() { Shutdown::remove_guard(shutdown_id_); }
 
 void ServiceNode::watch(dds_entity_t reader, std::function<void()> drain_fn,
                                    std::function<void()> poll_losses) {
-  Subscription sub{std::make_unique<ReadCondition>(reader), std::move(drain_fn), std::move(poll_losses)};
+  Subscription sub{std::make_unique<ReadCondition>(reader), std::move(drain_fn), std::move(poll_losses), reader, {}};
+  std::array<char, 128> name{};
+  if (dds_get_name(dds_get_topic(reader), name.data(), name.size()) > 0) sub.writers.topic = name.data();
   const auto token = static_cast<dds_attach_t>(subscriptions_.size() + 1);
   waitset_.attach(sub.condition->handle(), token);
   subscriptions_.push_back(std::move(sub));
@@ -145,6 +148,37 @@ void ServiceNode::publish_status() {
   }
 }
 
+void ServiceNode::watch_writers(Subscription& sub) {
+  WriterWatch& w = sub.writers;
+  dds_liveliness_changed_status_t live{};
+  if (dds_get_liveliness_changed_status(sub.reader, &live) == DDS_RETCODE_OK) {
+    const bool now_live = live.alive_count > 0;
+    if (now_live && !w.live && w.seen_writer) {
+      ++extra_counters_["peers_back." + w.topic];
+      log_->info("\"writer back\" topic={} live_writers={}", w.topic, live.alive_count);
+    } else if (!now_live && w.live) {
+      ++extra_counters_["peers_lost." + w.topic];
+      last_error_ = "no live writer of " + w.topic + " (writer lost)";
+      last_error_time_ns_ = runtime::wall_now_ns();
+      log_->warn("\"writer lost\" topic={} reason=\"no live writer (stopped, or its lease expired)\"", w.topic);
+    }
+    w.seen_writer = w.seen_writer || now_live;
+    w.live = now_live;
+  }
+  dds_requested_deadline_missed_status_t missed{};
+  if (dds_get_requested_deadline_missed_status(sub.reader, &missed) == DDS_RETCODE_OK &&
+      missed.total_count > w.deadline_missed_total) {
+    extra_counters_["deadline_missed." + w.topic] += missed.total_count - w.deadline_missed_total;
+    w.deadline_missed_total = missed.total_count;
+    // Only once a writer was seen: an input nobody publishes yet has no deadline to miss.
+    if (w.seen_writer) {
+      last_error_ = w.topic + " deadline missed: a writer went silent";
+      last_error_time_ns_ = runtime::wall_now_ns();
+      log_->warn("\"deadline missed\" topic={} total={}", w.topic, missed.total_count);
+    }
+  }
+}
+
 bool ServiceNode::stopping() const { return Shutdown::requested() || stop_guard_.triggered(); }
 
 void ServiceNode::stop() { stop_guard_.trigger(); }
@@ -173,7 +207,10 @@ int ServiceNode::run() {
       }
     }
     if (now >= next_status) {
-      for (const auto& sub : subscriptions_) sub.poll_losses();
+      for (auto& sub : subscriptions_) {
+        sub.poll_losses();
+        watch_writers(sub);
+      }
       publish_status();
       next_status = now + settings_.status_period;
     }

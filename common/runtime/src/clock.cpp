@@ -19,6 +19,15 @@ std::int64_t monotonic_now_ns() { return read_clock(CLOCK_MONOTONIC); }
 
 void SimulatedTimeline::update(std::int64_t sim_time_ns, double rate_factor, std::int64_t monotonic_ns) {
   if (!std::isfinite(rate_factor) || rate_factor < 0.0) rate_factor = 0.0;
+  // A sample further behind than the rate covers in kOwnerRestartWall is a new clock owner (the
+  // old one restarted and began its time anew), not jitter: follow it back. Holding the high
+  // water would stop this clock for good, as the new owner runs at the same rate behind it.
+  if (last_) {
+    const double restart_gap_ns = std::max(1.0, rate_factor) * static_cast<double>(kOwnerRestartWall.count());
+    if (static_cast<double>(high_water_ns_) - static_cast<double>(sim_time_ns) > restart_gap_ns) {
+      high_water_ns_ = sim_time_ns;
+    }
+  }
   last_ = Anchor{sim_time_ns, monotonic_ns, rate_factor};
 }
 

@@ -81,8 +81,8 @@ TEST(BunchGeneratorElapsedClock, CountsRuntimeSecondsAndIgnoresClockSwitches) {
   // SimClock appears at simulated time 5 s: no leap back or forth.
   EXPECT_NEAR(clock.update(5 * kSecond, true), 2.0, 1e-12);
   EXPECT_NEAR(clock.update(8 * kSecond, true), 5.0, 1e-12);
-  EXPECT_NEAR(clock.update(7 * kSecond, true), 5.0, 1e-12);  // backwards: held
-  EXPECT_NEAR(clock.update(9 * kSecond, true), 6.0, 1e-12);
+  EXPECT_NEAR(clock.update(7 * kSecond, true), 5.0, 1e-12);  // backwards (a restarted clock owner): not subtracted
+  EXPECT_NEAR(clock.update(9 * kSecond, true), 7.0, 1e-12);  // and counted on from the new time
 }
 
 TEST(BunchGeneratorMix, DrawsAreDeterministicAndCoverAllNineCombinations) {

@@ -49,6 +49,20 @@ TEST(Compose, ErrorsNameFileAndService) {
   EXPECT_THROW(load_compose("/nonexistent.yml"), ComposeError);
 }
 
+TEST(Compose, RestartArgumentsAndFinalExitCodes) {
+  const auto services = parse_compose(R"(
+services:
+  gen: {command: [bunch-generator], restart: on-failure, x-restart-args: [--resume-since, "{first_start_wall_ns}"],
+        x-final-exit-codes: [2, 3]}
+  rec: {command: [recorder]}
+)", "t.yml");
+  ASSERT_EQ(services.size(), 2u);
+  EXPECT_EQ(restart_arguments(services[0], 1234), (std::vector<std::string>{"--resume-since", "1234"}));
+  EXPECT_EQ(services[0].final_exit_codes, (std::vector<int>{2, 3}));
+  EXPECT_TRUE(restart_arguments(services[1], 1234).empty());
+  EXPECT_TRUE(services[1].final_exit_codes.empty());
+}
+
 TEST(RestartPolicy, DecidesByExit) {
   EXPECT_FALSE(should_restart(RestartPolicy::No, true, 0));
   EXPECT_TRUE(should_restart(RestartPolicy::OnFailure, true, 0));

@@ -26,6 +26,19 @@ TEST(SimulatedTimeline, NeverGoesBackwards) {
   EXPECT_GE(t.sim_at(2'000'000'000), 12'000'000'000);
 }
 
+TEST(SimulatedTimeline, FollowsARestartedClockOwnerBack) {
+  SimulatedTimeline t;
+  t.update(100'000'000'000, 20.0, 0);
+  EXPECT_EQ(t.sim_at(10'000'000'000), 300'000'000'000);  // 10 s of wall at 20x since the last sample
+  // The owner restarted and began at 50 s: 250 s behind, more than 2 s of wall at 20x.
+  t.update(50'000'000'000, 20.0, 10'000'000'000);
+  EXPECT_EQ(t.sim_at(10'000'000'000), 50'000'000'000);
+  EXPECT_EQ(t.sim_at(11'000'000'000), 70'000'000'000);
+  // Jitter within the gap is still held.
+  t.update(69'000'000'000, 20.0, 11'000'000'000);
+  EXPECT_EQ(t.sim_at(11'000'000'000), 70'000'000'000);
+}
+
 TEST(SimulatedTimeline, PausedClockStandsStill) {
   SimulatedTimeline t;
   t.update(7, 0.0, 0);

@@ -2,7 +2,8 @@
 // The service runtime's DDS half: one participant per process, the loop that dispatches samples
 // and timers on one thread, the ServiceStatus writer (refreshed at 1 Hz and on every state
 // change), the SimClock follower, header stamping, and counting of everything received,
-// published, rejected and dropped (including DDS's own sample-lost and sample-rejected).
+// published, rejected and dropped (including DDS's own sample-lost and sample-rejected), and the
+// loss of an input's last live writer (liveliness) or of its deadline (see watch_writers).
 //
 // Handlers run on the loop thread, so a service's state needs no locks. A handler that throws
 // has its sample counted as rejected with the exception's text; the service goes on.
@@ -93,10 +94,21 @@ class ServiceNode {
   [[nodiscard]] Counters counters() const { return counters_; }
 
  private:
+  // Whether an input still has a live writer: once one was seen, losing the last one (a peer
+  // stopped or was killed: its lease ran out) is said in the log, last_error and the counters
+  // peers_lost.<Topic> / peers_back.<Topic>; a missed requested deadline in deadline_missed.<Topic>.
+  struct WriterWatch {
+    std::string topic;
+    bool seen_writer = false;
+    bool live = false;
+    std::uint32_t deadline_missed_total = 0;
+  };
   struct Subscription {
     std::unique_ptr<ReadCondition> condition;
     std::function<void()> drain;
     std::function<void()> poll_losses;
+    dds_entity_t reader = 0;
+    WriterWatch writers;
   };
   struct Timer {
     std::chrono::nanoseconds period;
@@ -105,6 +117,7 @@ class ServiceNode {
   };
 
   void publish_status();
+  void watch_writers(Subscription& sub);
   void stamp(datethin_Header& header, dds_entity_t writer);
   template <TopicType T>
   void subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample, bool all);

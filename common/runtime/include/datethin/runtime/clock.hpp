@@ -19,8 +19,10 @@ class SimulatedTimeline {
  public:
   void update(std::int64_t sim_time_ns, double rate_factor, std::int64_t monotonic_ns);
   [[nodiscard]] bool active() const { return last_.has_value(); }
-  // Simulated time at `monotonic_ns`; never goes backwards across updates.
+  // Simulated time at `monotonic_ns`; never goes backwards across updates, except when a sample
+  // lies more than kOwnerRestartWall (times the rate) behind: a restarted clock owner.
   [[nodiscard]] std::int64_t sim_at(std::int64_t monotonic_ns) const;
+  static constexpr std::chrono::nanoseconds kOwnerRestartWall{std::chrono::seconds(2)};
   [[nodiscard]] double rate_factor() const { return last_ ? last_->rate_factor : 1.0; }
 
  private:

@@ -1,0 +1,78 @@
+// A service that loses the peers of an input says so (common/dds ServiceNode, docs/services.md,
+// Faults and restarts): tdmp-planner follows ArmState (deadline QoS); a probe writes one ArmState
+// and falls silent (deadline missed), is destroyed (the input's last live writer is gone), and
+// comes back (a writer again). Each shows in the planner's ServiceStatus.
+#include "datethin/dds/fields.hpp"
+#include "datethin/dds/sample.hpp"
+#include "probe.hpp"
+#include "process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <optional>
+
+using namespace datethin;
+using namespace datethin::testkit;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::uint64_t counter(const datethin_ServiceStatus& s, std::string_view name) {
+  for (const auto& c : dds::view(s.counters)) {
+    if (dds::get_string(c.name) == name) return c.value;
+  }
+  return 0;
+}
+
+// Waits until tdmp-planner publishes a status that satisfies `ok`.
+bool wait_for_status(Probe<datethin_ServiceStatus>& status, const std::function<bool(const datethin_ServiceStatus&)>& ok) {
+  bool found = false;
+  (void)status.collect(
+      [&](const auto& all) {
+        for (const auto& s : all) {
+          if (dds::get_string(s->service) == "tdmp-planner" && ok(*s)) found = true;
+        }
+        return found;
+      },
+      30s);
+  return found;
+}
+
+}  // namespace
+
+TEST(PeerLoss, ServiceStatusSaysWhenTheLastWriterOfAnInputIsLostAndWhenOneIsBack) {
+  DomainLease domain;
+  const dds::Participant participant(domain.id());
+  Probe<datethin_ServiceStatus> status(participant);
+  std::optional<dds::Writer<datethin_ArmState>> arm(std::in_place, participant);
+  Process planner(bin_path("tdmp-planner"), {}, domain.id());
+  ASSERT_TRUE(arm->wait_for_matched(1, 30s)) << planner.stderr_text();
+
+  dds::Owned<datethin_ArmState> state;
+  dds::set_string(state->arm_id, "arm-1");
+  state->tool_pose.orientation.w = 1.0;
+  state->tool_pose.position_m = {0.5, 0.0, 0.5};
+  arm->write(*state);
+  // One sample, then silence: the reader's deadline (twice the writer's 500 ms) passes.
+  EXPECT_TRUE(wait_for_status(status, [](const auto& s) { return counter(s, "deadline_missed.ArmState") >= 1; }))
+      << planner.stderr_text();
+
+  arm.reset();  // the last (only) live writer of ArmState goes away
+  bool lost_said = false;
+  EXPECT_TRUE(wait_for_status(status, [&](const auto& s) {
+    if (counter(s, "peers_lost.ArmState") != 1) return false;
+    lost_said = std::string(dds::get_string(s.last_error)).find("no live writer of ArmState (writer lost)") != std::string::npos;
+    return true;
+  })) << planner.stderr_text();
+  EXPECT_TRUE(lost_said) << "last_error names the lost input";
+  EXPECT_NE(planner.stderr_text().find("\"writer lost\" topic=ArmState"), std::string::npos) << planner.stderr_text();
+
+  arm.emplace(participant);  // a writer again
+  EXPECT_TRUE(wait_for_status(status, [](const auto& s) { return counter(s, "peers_back.ArmState") == 1; }))
+      << planner.stderr_text();
+  EXPECT_NE(planner.stderr_text().find("\"writer back\" topic=ArmState"), std::string::npos);
+
+  const auto stopped = planner.stop();
+  EXPECT_TRUE(stopped.exited && stopped.code == 0) << planner.stderr_text();
+}
