@@ -15,6 +15,9 @@ constexpr std::size_t kTruthCapacity = 1024;
 // How far a plan made before a restart may start from the tool and still run (the follower's
 // default goal tolerance is 2 mm; a plan from the home pose starts within it).
 constexpr double kRestartStartTolerance_m = 0.01;
+// How long a plan from before a restart waits for the planner's dispose (tdmp-planner disposes a
+// Trajectory dispose_grace_s = 2 s of wall time after its outcome) before it ends FAILED.
+constexpr std::int64_t kRestartQuarantineNs = 3'000'000'000;
 
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -115,7 +118,13 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
     node_.clock().on_sim_clock(owned_->sim_at(runtime::monotonic_now_ns()), owned_->rate_factor());
   }
   last_tool_m_ = follower_.status().tool_pose.translation();
-  node_.subscribe<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) { on_trajectory(*s.data); });
+  node_.subscribe_all<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) {
+    if (s.valid()) {
+      on_trajectory(*s.data);
+    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED && quarantined_.erase(s.data->task_id) > 0) {
+      node_.add_to_counter("trajectory.ended_before_restart");  // its outcome was published before the restart
+    }
+  });
   node_.subscribe<datethin_TaskCancel>(cancel_reader_, [this](const auto& s) { on_cancel(*s.data); });
   node_.subscribe<datethin_SafetyStop>(safety_reader_, [this](const auto& s) { on_safety(*s.data); });
   node_.subscribe<datethin_BunchTruth>(truth_reader_, [this](const auto& s) { on_truth(*s.data); });
@@ -186,13 +195,10 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   motion::Trajectory trajectory = to_motion(t);
   if (const std::string why = planned_before_restart(t, trajectory); !why.empty()) {
     node_.add_to_counter("trajectory.planned_before_restart");
-    if (is_new) {
-      publish_unrun(info, datethin_STATUS_FAILED, why);
-    } else if (const auto r = follower_.cancel(t.task_id, why)) {
-      publish_result(*r, datethin_STATUS_FAILED);
-    }
+    if (is_new) quarantined_[t.task_id] = {info, runtime::monotonic_now_ns() + kRestartQuarantineNs, why};
     return;
   }
+  quarantined_.erase(t.task_id);
   const std::size_t peak = motion::peakSpeedIndex(trajectory);
   info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
@@ -276,7 +282,23 @@ void ArmNode::on_truth(const datethin_BunchTruth& truth) {
 
 // ---- control loop -----------------------------------------------------------------------------
 
+void ArmNode::end_quarantined() {
+  const std::int64_t now_ns = runtime::monotonic_now_ns();
+  for (auto it = quarantined_.begin(); it != quarantined_.end();) {
+    if (it->second.fail_at_monotonic_ns > now_ns) {
+      ++it;
+      continue;
+    }
+    const Quarantined q = std::move(it->second);
+    it = quarantined_.erase(it);
+    if (book_.offer(q.info.task_id, q.info.revision) == TaskBook::Verdict::kNew) {
+      publish_unrun(q.info, datethin_STATUS_FAILED, q.reason);
+    }
+  }
+}
+
 void ArmNode::tick() {
+  if (!quarantined_.empty()) end_quarantined();
   std::int64_t now_ns = 0;
   std::int64_t monotonic_ns = 0;
   if (owned_) {

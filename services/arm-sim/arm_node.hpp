@@ -50,6 +50,16 @@ class ArmNode {
   dds::ServiceNode& node_;
   std::string arm_id_;
   std::int64_t started_wall_ns_;
+  // Plans from before a restart, held until kRestartQuarantineNs (monotonic) passes: one the
+  // planner disposes meanwhile ended before the restart (its outcome was seen) and is dropped;
+  // the rest end FAILED with the reason.
+  struct Quarantined {
+    TaskInfo info;
+    std::int64_t fail_at_monotonic_ns;
+    std::string reason;
+  };
+  std::map<std::uint64_t, Quarantined> quarantined_;
+  void end_quarantined();
   double control_period_s_;
   double source_silence_s_;
   robot::ArmFollower follower_;

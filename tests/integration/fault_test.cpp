@@ -151,7 +151,9 @@ void kill_one_service_mid_batch(const std::string& victim) {
     EXPECT_NE(o.stage, datethin_STAGE_UNKNOWN);
     EXPECT_FALSE(o.reason.empty()) << dds::enum_name(o.status);
   }
-  std::printf("fault: %s killed: %d of %d bunches DONE\n", victim.c_str(), done, run.bunches);
+  std::printf("fault: %s killed: %d of %d bunches DONE; bunches offered again %zu, writers lost %zu, back %zu\n",
+              victim.c_str(), done, run.bunches, count_of(log, "\"bunch offered again\""), count_of(log, "\"writer lost\""),
+              count_of(log, "\"writer back\""));
   if (!::testing::Test::HasFailure()) fs::remove_all(run.dir);
 }
 

@@ -1,7 +1,7 @@
 // A service that loses the peers of an input says so (common/dds ServiceNode, docs/services.md,
-// Faults and restarts): tdmp-planner follows ArmState (deadline QoS); a probe writes one ArmState
-// and falls silent (deadline missed), is destroyed (the input's last live writer is gone), and
-// comes back (a writer again). Each shows in the planner's ServiceStatus.
+// Faults and restarts): tdmp-planner follows ArmState (deadline QoS); a probe writes ArmState until
+// the planner has one, then falls silent (deadline missed), is destroyed (the input's last live
+// writer is gone) and comes back (a writer again). Each shows in the planner's ServiceStatus.
 #include "datethin/dds/fields.hpp"
 #include "datethin/dds/sample.hpp"
 #include "probe.hpp"
@@ -53,19 +53,23 @@ TEST(PeerLoss, ServiceStatusSaysWhenTheLastWriterOfAnInputIsLostAndWhenOneIsBack
   dds::set_string(state->arm_id, "arm-1");
   state->tool_pose.orientation.w = 1.0;
   state->tool_pose.position_m = {0.5, 0.0, 0.5};
-  arm->write(*state);
-  // One sample, then silence: the reader's deadline (twice the writer's 500 ms) passes.
+  // ArmState is best-effort: write until the planner has one (a status arrives about once a second).
+  EXPECT_TRUE(wait_for_status(status, [&](const auto& s) {
+    arm->write(*state);
+    return s.received >= 1;
+  })) << planner.stderr_text();
+  // Then silence: the reader's deadline (twice the writer's 500 ms) passes.
   EXPECT_TRUE(wait_for_status(status, [](const auto& s) { return counter(s, "deadline_missed.ArmState") >= 1; }))
       << planner.stderr_text();
 
   arm.reset();  // the last (only) live writer of ArmState goes away
-  bool lost_said = false;
+  std::string last_error;
   EXPECT_TRUE(wait_for_status(status, [&](const auto& s) {
     if (counter(s, "peers_lost.ArmState") != 1) return false;
-    lost_said = std::string(dds::get_string(s.last_error)).find("no live writer of ArmState (writer lost)") != std::string::npos;
+    last_error = dds::get_string(s.last_error);
     return true;
   })) << planner.stderr_text();
-  EXPECT_TRUE(lost_said) << "last_error names the lost input";
+  EXPECT_EQ(last_error, "no live writer of ArmState (writer lost)");
   EXPECT_NE(planner.stderr_text().find("\"writer lost\" topic=ArmState"), std::string::npos) << planner.stderr_text();
 
   arm.emplace(participant);  // a writer again
