@@ -79,8 +79,8 @@ struct GeneratorSettings {
   double outcome_timeout_s = 60.0;
   std::uint32_t wait_matched = 0;
   // Faults (docs/services.md): a bunch whose frame reached no sensor-fusion (a reader joined after
-  // it was offered, and no TaskParameters came) is offered again after reoffer_after_s, at most
-  // reoffer_max times, then ends FAILED at the generator.
+  // it was offered, and no TaskParameters came) is offered again after reoffer_after_s, and again
+  // every reoffer_after_s without TaskParameters, at most reoffer_max times; then it ends FAILED.
   double reoffer_after_s = 10.0;
   int reoffer_max = 3;
   // Set after a restart (the launcher's x-restart-args): TaskOutcomes stamped since this wall

@@ -215,7 +215,10 @@ void BunchGeneratorNode::reoffer_lost_frames() {
   std::vector<std::uint64_t> exhausted;
   for (auto& [id, live] : pending_) {
     if (live.timed_out || live.reached_fusion || now_s - live.offered_at_s < settings_.reoffer_after_s) continue;
-    if (frame_readers <= live.frame_readers_seen || sonar_readers <= live.sonar_readers_seen) continue;
+    // Once offered again, the quiet period alone decides: a re-offer sent just as the new reader
+    // matched can still be lost (the reader had not matched the writer yet).
+    const bool reader_joined = frame_readers > live.frame_readers_seen && sonar_readers > live.sonar_readers_seen;
+    if (live.offers < 2 && !reader_joined) continue;
     if (live.offers > settings_.reoffer_max) {
       exhausted.push_back(id);
       continue;
@@ -224,8 +227,8 @@ void BunchGeneratorNode::reoffer_lost_frames() {
     if (!live.bunch || !camera) continue;
     publish_view(live, *live.bunch, *camera);
     node_.add_to_counter("bunches.reoffered");
-    node_.log().info("\"bunch offered again\" bunch_id={} offer={} reason=\"no TaskParameters, and a frame reader "
-                     "joined after the last offer\"",
+    node_.log().info("\"bunch offered again\" bunch_id={} offer={} reason=\"no TaskParameters since a frame and a "
+                     "sonar reader joined after its first offer\"",
                      id, live.offers);
   }
   for (const std::uint64_t id : exhausted) {
