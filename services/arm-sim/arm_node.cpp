@@ -12,9 +12,6 @@ namespace datethin::armsim {
 
 namespace {
 constexpr std::size_t kTruthCapacity = 1024;
-// How far a plan made before a restart may start from the tool and still run (the follower's
-// default goal tolerance is 2 mm; a plan from the home pose starts within it).
-constexpr double kRestartStartTolerance_m = 0.01;
 // How long a plan from before a restart waits for the planner's dispose (tdmp-planner disposes a
 // Trajectory dispose_grace_s = 2 s of wall time after its outcome) before it ends FAILED.
 constexpr std::int64_t kRestartQuarantineNs = 3'000'000'000;
@@ -217,9 +214,9 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
 
 std::string ArmNode::planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const {
   if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return {};
-  // Idle at the plan's start: the plan is as safe as a new one.
+  // Not run even when it starts at the tool: it may have been done before the restart (the outcome
+  // went with the old arm's writer), and a second cut of the same bunch is worse than a failure.
   const double off_m = (m.start_m - follower_.status().tool_pose.translation()).norm();
-  if (book_.open_ids().empty() && off_m <= kRestartStartTolerance_m) return {};
   return fmt::format("arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away", off_m);
 }
 

@@ -31,7 +31,7 @@ class ArmNode {
 
  private:
   void on_trajectory(const datethin_Trajectory& t);
-  // Why a trajectory planned before this arm started must not run (empty: it may): after a
+  // Why a trajectory planned before this arm started must not run (empty: it was not): after a
   // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
   [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const;
   void on_cancel(const datethin_TaskCancel& c);
