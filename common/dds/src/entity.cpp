@@ -82,6 +82,9 @@ Qos writer_qos(QosProfile profile) {
   common(q.get(), profile);
   // Samples written and then the writer deleted are still delivered (clean shutdown).
   dds_qset_writer_data_lifecycle(q.get(), profile != QosProfile::Task);
+  // Every writer offers automatic liveliness with the status lease: readers see a killed process's
+  // writers not alive within kStatusLease, not only when its participant's lease (10 s) runs out.
+  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, ns(QosLimits::kStatusLease));
   return q;
 }
 

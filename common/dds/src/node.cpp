@@ -170,12 +170,15 @@ void ServiceNode::watch_writers(Subscription& sub) {
       missed.total_count > w.deadline_missed_total) {
     extra_counters_["deadline_missed." + w.topic] += missed.total_count - w.deadline_missed_total;
     w.deadline_missed_total = missed.total_count;
-    // Only while a writer is live: a lost writer has said so above, and that stays the error.
-    if (w.live) {
+    // Said once per silence, and only while a writer is live: a lost writer has said so above.
+    if (w.live && !w.deadline_missing) {
       last_error_ = w.topic + " deadline missed: a writer went silent";
       last_error_time_ns_ = runtime::wall_now_ns();
       log_->warn("\"deadline missed\" topic={} total={}", w.topic, missed.total_count);
     }
+    w.deadline_missing = true;
+  } else {
+    w.deadline_missing = false;
   }
 }
 

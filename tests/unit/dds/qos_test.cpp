@@ -56,6 +56,18 @@ TEST(Qos, SafetyAndStatusSurviveLateJoiners) {
   EXPECT_EQ(reliability(writer_qos(QosProfile::Clock)), DDS_RELIABILITY_BEST_EFFORT);
 }
 
+TEST(Qos, EveryWriterOffersAutomaticLivelinessWithTheStatusLease) {
+  // So a killed process's writers are not alive for readers within the lease (docs/services.md).
+  for (auto p : {QosProfile::Sensor, QosProfile::Task, QosProfile::Command, QosProfile::ArmState,
+                 QosProfile::Safety, QosProfile::Status, QosProfile::Clock}) {
+    dds_liveliness_kind_t kind{};
+    dds_duration_t lease = 0;
+    ASSERT_TRUE(dds_qget_liveliness(writer_qos(p).get(), &kind, &lease)) << to_string(p);
+    EXPECT_EQ(kind, DDS_LIVELINESS_AUTOMATIC) << to_string(p);
+    EXPECT_EQ(lease, std::chrono::nanoseconds(QosLimits::kStatusLease).count()) << to_string(p);
+  }
+}
+
 TEST(Qos, EveryProfileHasAName) {
   for (auto p : {QosProfile::Sensor, QosProfile::Task, QosProfile::Command, QosProfile::ArmState,
                  QosProfile::Safety, QosProfile::Status, QosProfile::Clock}) {

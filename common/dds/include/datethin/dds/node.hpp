@@ -102,6 +102,7 @@ class ServiceNode {
     bool seen_writer = false;
     bool live = false;
     std::uint32_t deadline_missed_total = 0;
+    bool deadline_missing = false;  // missed at the last poll
   };
   struct Subscription {
     std::unique_ptr<ReadCondition> condition;
