@@ -28,6 +28,9 @@ motion::Workspace hp6_reach() {
   w.max_height_m = std::numeric_limits<double>::max();
   return w;
 }
+// How long a plan from before a restart waits for the planner's dispose (tdmp-planner disposes a
+// Trajectory dispose_grace_s = 2 s of wall time after its outcome) before it ends FAILED.
+constexpr std::int64_t kRestartQuarantineNs = 3'000'000'000;
 
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -167,6 +170,7 @@ runtime::ConfigSchema config_schema() {
 ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const ArmOptions& options)
     : node_(node),
       arm_id_(options.arm_id.empty() ? node.instance() : options.arm_id),
+      started_wall_ns_(runtime::wall_now_ns()),
       control_period_s_(1.0 / config.number("control_rate_hz")),
       source_silence_s_(config.number("source_silence_s")),
       follower_(robot::Hp6Kinematics(), follower_config(config), robot::JointVector::Zero()),
@@ -193,7 +197,13 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
     node_.clock().on_sim_clock(owned_->sim_at(runtime::monotonic_now_ns()), owned_->rate_factor());
   }
   last_tool_m_ = follower_.status().tool_pose.translation();
-  node_.subscribe<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) { on_trajectory(*s.data); });
+  node_.subscribe_all<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) {
+    if (s.valid()) {
+      on_trajectory(*s.data);
+    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED && quarantined_.erase(s.data->task_id) > 0) {
+      node_.add_to_counter("trajectory.ended_before_restart");  // its outcome was published before the restart
+    }
+  });
   node_.subscribe<datethin_TaskCancel>(cancel_reader_, [this](const auto& s) { on_cancel(*s.data); });
   node_.subscribe<datethin_SafetyStop>(safety_reader_, [this](const auto& s) { on_safety(*s.data); });
   node_.subscribe<datethin_BunchTruth>(truth_reader_, [this](const auto& s) { on_truth(*s.data); });
@@ -275,6 +285,12 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   motion::Trajectory trajectory = to_motion(t);
+  if (const std::string why = planned_before_restart(t, trajectory); !why.empty()) {
+    node_.add_to_counter("trajectory.planned_before_restart");
+    if (is_new) quarantined_[t.task_id] = {info, runtime::monotonic_now_ns() + kRestartQuarantineNs, why};
+    return;
+  }
+  quarantined_.erase(t.task_id);
   const std::size_t peak = motion::peakSpeedIndex(trajectory);
   info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
@@ -289,6 +305,14 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   book_.track(info);
   node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}", t.task_id, t.revision,
                    t.replanned, t.waypoints._length, follower_.status().queue_length);
+}
+
+std::string ArmNode::planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const {
+  if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return {};
+  // Not run even when it starts at the tool: it may have been done before the restart (the outcome
+  // went with the old arm's writer), and a second cut of the same bunch is worse than a failure.
+  const double off_m = (m.start_m - follower_.status().tool_pose.translation()).norm();
+  return fmt::format("arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away", off_m);
 }
 
 void ArmNode::on_cancel(const datethin_TaskCancel& c) {
@@ -388,7 +412,23 @@ void ArmNode::on_truth(const datethin_BunchTruth& truth) {
 
 // ---- control loop -----------------------------------------------------------------------------
 
+void ArmNode::end_quarantined() {
+  const std::int64_t now_ns = runtime::monotonic_now_ns();
+  for (auto it = quarantined_.begin(); it != quarantined_.end();) {
+    if (it->second.fail_at_monotonic_ns > now_ns) {
+      ++it;
+      continue;
+    }
+    const Quarantined q = std::move(it->second);
+    it = quarantined_.erase(it);
+    if (book_.offer(q.info.task_id, q.info.revision) == TaskBook::Verdict::kNew) {
+      publish_unrun(q.info, datethin_STATUS_FAILED, q.reason);
+    }
+  }
+}
+
 void ArmNode::tick() {
+  if (!quarantined_.empty()) end_quarantined();
   std::int64_t now_ns = 0;
   std::int64_t monotonic_ns = 0;
   if (owned_) {

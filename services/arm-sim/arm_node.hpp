@@ -32,6 +32,9 @@ class ArmNode {
 
  private:
   void on_trajectory(const datethin_Trajectory& t);
+  // Why a trajectory planned before this arm started must not run (empty: it was not): after a
+  // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
+  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const;
   void on_cancel(const datethin_TaskCancel& c);
   void on_safety(const datethin_SafetyStop& s);
   void on_truth(const datethin_BunchTruth& truth);
@@ -47,6 +50,17 @@ class ArmNode {
 
   dds::ServiceNode& node_;
   std::string arm_id_;
+  std::int64_t started_wall_ns_;
+  // Plans from before a restart, held until kRestartQuarantineNs (monotonic) passes: one the
+  // planner disposes meanwhile ended before the restart (its outcome was seen) and is dropped;
+  // the rest end FAILED with the reason.
+  struct Quarantined {
+    TaskInfo info;
+    std::int64_t fail_at_monotonic_ns;
+    std::string reason;
+  };
+  std::map<std::uint64_t, Quarantined> quarantined_;
+  void end_quarantined();
   double control_period_s_;
   double source_silence_s_;
   robot::ArmFollower follower_;
