@@ -578,8 +578,14 @@ TEST(BadInput, ArmState) {
   // The planner starts a new task where the arm's tool is (after the refusals below: still there).
   const datethin_Vector3 first_tool{0.80, 0.05, 1.15};
   const auto first = state("arm-1", first_tool);
-  arm.write(first);
-  ASSERT_TRUE(wait_status(status, "tdmp-planner", [](const auto& s) { return s.received >= 1; })) << planner.stderr_text();
+  // ArmState is best effort: a sample written as the planner's reader is still matching may be
+  // lost, so the first state is repeated until the planner has one.
+  bool first_taken = false;
+  for (int attempt = 0; attempt < 15 && !first_taken; ++attempt) {
+    arm.write(first);
+    first_taken = wait_status(status, "tdmp-planner", [](const auto& s) { return s.received >= 1; }, 1500ms).has_value();
+  }
+  ASSERT_TRUE(first_taken) << planner.stderr_text();
 
   using Case = BadCase<datethin_ArmState>;
   // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
@@ -629,7 +635,16 @@ TEST(BadInput, ArmState) {
   got = trajectories.collect_n(1, 20s);
   ASSERT_EQ(got.size(), 1U) << planner.stderr_text();
   EXPECT_LT(distance(got[0]->waypoints._buffer[0].position_m, next_tool), 1e-9);
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(planner, status, "tdmp-planner", sent, "tracking_error_m"));
+  // Each bad state came from an arm id that then went silent, so the planner's deadline notice
+  // ("ArmState deadline missed") may be the last error instead of the last refusal; every
+  // refusal's reason was checked in the log above.
+  const auto last = wait_status(status, "tdmp-planner", [&](const auto& s) { return s.rejected >= sent; });
+  ASSERT_TRUE(last.has_value());
+  const std::string last_error(dds::get_string((*last)->last_error));
+  EXPECT_TRUE(last_error.find("tracking_error_m") != std::string::npos ||
+              last_error.find("ArmState deadline missed") != std::string::npos)
+      << last_error;
+  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(planner, status, "tdmp-planner", sent, ""));
 }
 
 TEST(BadInput, TaskOutcome) {

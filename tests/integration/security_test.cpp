@@ -249,7 +249,12 @@ TEST_F(SecureStack, EveryComposeServiceRunsOnItsGrantsAndABunchReachesAnOutcome)
       *participant_, status,
       [&](const auto& v) {
         for (const auto& s : v) {
-          if (s->state == datethin_SERVICE_RUNNING) running.insert(std::string(dds::get_string(s->service)));
+          // STOPPING counts too: the generator's batch of one takes well under a second, and
+          // ServiceStatus keeps the newest state per instance, so its RUNNING may be replaced
+          // before this reader takes it. A service refused at start-up reaches neither.
+          if (s->state == datethin_SERVICE_RUNNING || s->state == datethin_SERVICE_STOPPING) {
+            running.insert(std::string(dds::get_string(s->service)));
+          }
         }
         return running.size() >= services.size();
       },
