@@ -149,7 +149,9 @@ echo '{"camera_x_m": -0.5}' >"$OUT/generator.json"
 # The generator starts when every sensor-fusion instance and the recorder listen (CameraFrame is volatile).
 GEN_ARGS="--config $OUT/generator.json --count $COUNT --seed $SEED --rate $BUNCH_RATE --width $WIDTH --height $HEIGHT --wait-matched $((SCALE + 1))"
 # Bunches wait for their outcome on the simulated clock; a whole batch may queue on one arm.
-GEN_ARGS="$GEN_ARGS --outcome-timeout $(awk -v n="$COUNT" 'BEGIN { print 120 + 4 * n }')"
+# arm-sim queues at most max_queued_tasks (8) of about 6 s and rejects the rest, and the generator
+# offers a lost bunch again after 10 s (3 times): no bunch waits for its outcome longer than this.
+GEN_ARGS="$GEN_ARGS --outcome-timeout 180"
 if [ "$SWAY" = 1 ]; then GEN_ARGS="$GEN_ARGS --sway --camera-rate $CAMERA_RATE"; fi
 
 # With --scale the first arm owns the clock, the others follow it.

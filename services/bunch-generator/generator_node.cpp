@@ -189,18 +189,16 @@ void BunchGeneratorNode::on_parameters(const datethin_TaskParameters& p) {
 
 void BunchGeneratorNode::reoffer_lost_frames() {
   // CameraFrame and SonarReading are volatile: a sensor-fusion that was down (or restarted with
-  // frames in its queue) never gets them again. A reader that matched after the last offer says
-  // that may have happened; TaskParameters say it did not.
+  // frames in its queue) never gets them again, nor does one that fell behind a full history
+  // (it counts those as dropped). TaskParameters say the frame arrived; their absence after the
+  // quiet period is reason enough to offer the bunch again.
   const std::uint32_t frame_readers = readers_ever(frame_writer_.handle());
   const std::uint32_t sonar_readers = readers_ever(sonar_writer_.handle());
   const double now_s = elapsed_.elapsed_s();
   std::vector<std::uint64_t> exhausted;
   for (auto& [id, live] : pending_) {
     if (live.timed_out || live.reached_fusion || now_s - live.offered_at_s < settings_.reoffer_after_s) continue;
-    // Once offered again, the quiet period alone decides: a re-offer sent just as the new reader
-    // matched can still be lost (the reader had not matched the writer yet).
     const bool reader_joined = frame_readers > live.frame_readers_seen && sonar_readers > live.sonar_readers_seen;
-    if (live.offers < 2 && !reader_joined) continue;
     if (live.offers > settings_.reoffer_max) {
       exhausted.push_back(id);
       continue;
@@ -209,13 +207,13 @@ void BunchGeneratorNode::reoffer_lost_frames() {
     if (!live.bunch || !camera) continue;
     publish_view(live, *live.bunch, *camera);
     node_.add_to_counter("bunches.reoffered");
-    node_.log().info("\"bunch offered again\" bunch_id={} offer={} reason=\"no TaskParameters since a frame and a "
-                     "sonar reader joined after its first offer\"",
-                     id, live.offers);
+    node_.log().info("\"bunch offered again\" bunch_id={} offer={} reason=\"no TaskParameters within {:.1f} s{}\"", id,
+                     live.offers, settings_.reoffer_after_s,
+                     reader_joined ? " (a frame and a sonar reader joined since: sensor-fusion restarted?)" : "");
   }
   for (const std::uint64_t id : exhausted) {
-    fail_bunch(id, fmt::format("no TaskParameters after {} offers of the bunch's frame (sensor-fusion restarted "
-                               "while it was offered)",
+    fail_bunch(id, fmt::format("no TaskParameters after {} offers of the bunch's frame (lost on the way to "
+                               "sensor-fusion, or it was down)",
                                settings_.reoffer_max + 1));
   }
 }
