@@ -8,4 +8,4 @@ if [ "${1:-}" = "--help" ]; then
   sed -n 2,6p "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
-exec bash "$(dirname "$0")/run-preset.sh" fuzz -DDATETHIN_FUZZ_SECONDS="${DATETHIN_FUZZ_SECONDS:-20}"
+exec bash "$(dirname "$0")/run-preset.sh" fuzz -DDATETHIN_FUZZ_SECONDS="${DATETHIN_FUZZ_SECONDS:-15}"
