@@ -189,16 +189,21 @@ void BunchGeneratorNode::on_parameters(const datethin_TaskParameters& p) {
 
 void BunchGeneratorNode::reoffer_lost_frames() {
   // CameraFrame and SonarReading are volatile: a sensor-fusion that was down (or restarted with
-  // frames in its queue) never gets them again, nor does one that fell behind a full history
-  // (it counts those as dropped). TaskParameters say the frame arrived; their absence after the
-  // quiet period is reason enough to offer the bunch again.
+  // frames in its queue) never gets them again. A reader that matched after the last offer says
+  // that may have happened; TaskParameters say it did not.
   const std::uint32_t frame_readers = readers_ever(frame_writer_.handle());
   const std::uint32_t sonar_readers = readers_ever(sonar_writer_.handle());
   const double now_s = elapsed_.elapsed_s();
   std::vector<std::uint64_t> exhausted;
   for (auto& [id, live] : pending_) {
     if (live.timed_out || live.reached_fusion || now_s - live.offered_at_s < settings_.reoffer_after_s) continue;
+    // Only when a frame and a sonar reader joined after the first offer (a restarted sensor-fusion
+    // may have missed it): a slow one (a loaded machine, a sanitizer build) would otherwise get
+    // the bunch twice, a second revision. Once offered again, the quiet period alone decides: a
+    // re-offer sent just as the new reader matched can still be lost. A frame lost to a full
+    // history under load is counted by sensor-fusion and left to the outcome timeout.
     const bool reader_joined = frame_readers > live.frame_readers_seen && sonar_readers > live.sonar_readers_seen;
+    if (live.offers < 2 && !reader_joined) continue;
     if (live.offers > settings_.reoffer_max) {
       exhausted.push_back(id);
       continue;

@@ -32,6 +32,10 @@ std::uint64_t counter(const datethin_ServiceStatus& s, std::string_view name) {
 }  // namespace
 
 TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ten times the nominal rate needs the optimised build: the -O0 sanitizer stack keeps up with "
+                  "a fraction of it and the bunches time out";
+#endif
   constexpr int kBunches = 400;
   constexpr double kRateFactor = 20.0;
   constexpr double kFramesPerWallSecond = 100.0;

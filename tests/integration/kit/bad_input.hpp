@@ -130,7 +130,13 @@ template <class T>
 std::size_t expect_each_rejected(const Process& service, std::string_view topic, const std::vector<BadCase<T>>& cases,
                                  const std::function<void(const BadCase<T>&)>& publish,
                                  const std::vector<BadCase<T>>& unsendable = {}) {
+#if !defined(__SANITIZE_ADDRESS__)
+  // Not under ASan: Cyclone leaks its serialisation buffer when it refuses a sample (LeakSanitizer
+  // reports it in libddsc at exit).
   for (const BadCase<T>& c : unsendable) EXPECT_THROW(publish(c), dds::Error) << topic << ": " << c.what;
+#else
+  (void)unsendable;
+#endif
   std::size_t before = rejected_reasons(service, topic).size();
   for (const BadCase<T>& c : cases) {
     publish(c);
