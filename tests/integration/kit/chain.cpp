@@ -164,7 +164,10 @@ void run_chain(const ChainRun& run, const Placement& placement) {
   Process fusion(bin_path("sensor-fusion"), {}, run.domain, where("sensor-fusion"));
   Process mapper(bin_path("meta-mapper"), {"--models", run.models.string()}, run.domain, where("meta-mapper"));
   Process planner(bin_path("tdmp-planner"), {}, run.domain, where("tdmp-planner"));
-  Process arm(bin_path("arm-sim"), {"--instance", "arm-1", "--rate-factor", "20"}, run.domain, where("arm-sim"));
+  // A queue deep enough for the whole batch: under a sanitizer the arm falls behind the bunch rate,
+  // and this check is about the chain's results, not the arm's backlog ("arm busy", tested by Load).
+  Process arm(bin_path("arm-sim"), {"--instance", "arm-1", "--rate-factor", "20", "--set", "max_queued_tasks=64"},
+              run.domain, where("arm-sim"));
   // CameraFrame and SonarReading are volatile: start when sensor-fusion and the recorder listen.
   Process generator(bin_path("bunch-generator"),
                     {"--count", std::to_string(run.bunches), "--mix", "--seed", std::to_string(run.seed), "--rate",
