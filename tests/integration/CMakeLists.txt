@@ -40,6 +40,8 @@ string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # Except the fault tests (label faults, below): a kill -9 mid-batch per service, minutes in all.
 list(FILTER _topic_test_sources EXCLUDE REGEX "/fault_test\\.cpp$")
+# And the load test (below): it must have the machine to itself.
+list(FILTER _topic_test_sources EXCLUDE REGEX "/load_test\\.cpp$")
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
@@ -74,4 +76,14 @@ target_link_libraries(fault_tests PRIVATE datethin_testkit datethin_testkit_chai
 add_dependencies(fault_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(fault_tests
   PROPERTIES LABELS faults TIMEOUT 150
+  DISCOVERY_TIMEOUT 60)
+
+# Load (label topic, run alone): ten times the nominal frame rate saturates both cores; beside
+# another stack test its frames are lost for want of CPU, not for a fault of the stack.
+add_executable(load_tests load_test.cpp)
+target_link_libraries(load_tests PRIVATE datethin_testkit datethin::recording GTest::gtest GTest::gtest_main
+  datethin::warnings)
+add_dependencies(load_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
+gtest_discover_tests(load_tests
+  PROPERTIES LABELS topic TIMEOUT 200 RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 60)
