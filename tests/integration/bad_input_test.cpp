@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace datethin;
@@ -180,19 +181,31 @@ void use_pixels(datethin_CameraFrame& f, const std::shared_ptr<std::vector<std::
   dds::borrow(f.pixels, bytes->data(), bytes->size());
 }
 
+// sensor-fusion alone in a leased domain, with the test's frame and sonar writers and its
+// TaskParameters and ServiceStatus probes (the CameraFrame and SonarReading tests).
+struct FusionUnderTest {
+  DomainLease domain;
+  const dds::Participant participant{domain.id()};
+  dds::Writer<datethin_CameraFrame> frames{participant};
+  dds::Writer<datethin_SonarReading> sonars{participant};
+  Probe<datethin_TaskParameters> parameters{participant};
+  Probe<datethin_ServiceStatus> status{participant};
+  Process fusion{bin_path("sensor-fusion"), {}, domain.id()};
+
+  void wait_until_matched() {
+    ASSERT_TRUE(frames.wait_for_matched(1, 20s)) << fusion.stderr_text();
+    ASSERT_TRUE(sonars.wait_for_matched(1, 20s));
+    ASSERT_TRUE(parameters.reader().wait_for_matched(1, 20s));
+  }
+  auto endpoints() { return std::tie(frames, sonars, parameters, status, fusion); }
+};
+
 }  // namespace
 
 TEST(BadInput, CameraFrame) {
-  DomainLease domain;
-  const dds::Participant participant(domain.id());
-  dds::Writer<datethin_CameraFrame> frames(participant);
-  dds::Writer<datethin_SonarReading> sonars(participant);
-  Probe<datethin_TaskParameters> parameters(participant);
-  Probe<datethin_ServiceStatus> status(participant);
-  Process fusion(bin_path("sensor-fusion"), {}, domain.id());
-  ASSERT_TRUE(frames.wait_for_matched(1, 20s)) << fusion.stderr_text();
-  ASSERT_TRUE(sonars.wait_for_matched(1, 20s));
-  ASSERT_TRUE(parameters.reader().wait_for_matched(1, 20s));
+  FusionUnderTest rig;
+  ASSERT_NO_FATAL_FAILURE(rig.wait_until_matched());
+  auto [frames, sonars, parameters, status, fusion] = rig.endpoints();  // references into rig
 
   const Scene scene(11);
   std::vector<std::uint8_t> good = bytes_of(scene.image);
@@ -275,16 +288,9 @@ TEST(BadInput, CameraFrame) {
 }
 
 TEST(BadInput, SonarReading) {
-  DomainLease domain;
-  const dds::Participant participant(domain.id());
-  dds::Writer<datethin_CameraFrame> frames(participant);
-  dds::Writer<datethin_SonarReading> sonars(participant);
-  Probe<datethin_TaskParameters> parameters(participant);
-  Probe<datethin_ServiceStatus> status(participant);
-  Process fusion(bin_path("sensor-fusion"), {}, domain.id());
-  ASSERT_TRUE(frames.wait_for_matched(1, 20s)) << fusion.stderr_text();
-  ASSERT_TRUE(sonars.wait_for_matched(1, 20s));
-  ASSERT_TRUE(parameters.reader().wait_for_matched(1, 20s));
+  FusionUnderTest rig;
+  ASSERT_NO_FATAL_FAILURE(rig.wait_until_matched());
+  auto [frames, sonars, parameters, status, fusion] = rig.endpoints();  // references into rig
 
   const Scene scene(12);
   using Case = BadCase<datethin_SonarReading>;
