@@ -8,10 +8,11 @@
 # at F per wall second (arm-sim's clock at 20x, so F/20 per simulated second); arm-sim keeps at most
 # max_queued_tasks waiting and rejects the rest as "arm busy". Meanwhile it samples every service's
 # resident memory (VmRSS of the launcher's children) every 2 s, and a topic echo keeps every
-# ServiceStatus. Prints: resident memory per service after warm-up (S/6 s) against the end, and the
-# accounting of every CameraFrame and SonarReading: published by the generator = taken by
-# sensor-fusion + counted dropped there, and = written by the recorder + counted lost there (DDS
-# plus the gaps in the writers' sequence numbers). Needs a built tree. Prints figures; asserts nothing.
+# ServiceStatus. Prints: resident memory per service over the second half (from S/2 s: the first
+# half fills queues and histories) and the accounting of every CameraFrame and SonarReading:
+# published by the generator = taken by sensor-fusion + counted dropped there, and = written by the
+# recorder + dropped by its bounded queue (the disk behind) + counted lost before it (DDS plus the
+# gaps in the writers' sequence numbers). Needs a built tree. Prints figures; asserts nothing.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 SECONDS_TOTAL=60
@@ -71,11 +72,11 @@ grep -E "^bunches|STATUS_|^throughput" "$OUT/run.log" | sed 's/^/  /' | head -12
 /usr/bin/python3 - "$OUT" "$SECONDS_TOTAL" <<'PYEOF'
 import csv, json, sys, collections
 out, total_s = sys.argv[1], float(sys.argv[2])
-warm = total_s / 6.0
+warm = total_s / 2.0  # the first half warms up (queues and histories fill); the second must be flat
 rss = collections.defaultdict(list)
 for row in csv.DictReader(open(f"{out}/rss.csv")):
     rss[row["service"]].append((int(row["t_s"]), int(row["rss_kib"])))
-print(f"== resident memory (MiB): at warm-up ({warm:.0f} s), highest after it, at the end")
+print(f"== resident memory (MiB): at {warm:.0f} s (after warm-up), highest after it, at the end")
 for name, series in sorted(rss.items()):
     after = [v for t, v in series if t >= warm]
     if not after:
@@ -109,14 +110,16 @@ for topic, pub_counter in (("CameraFrame", "frames.published"), ("SonarReading",
     line = f"  {topic:<13}"
     if published is not None:
         line += f" published {published:6d}"
-    line += f" | recorder: written {rec.get('written', 0):6d} + lost {rec.get('lost', 0):5d} = {rec.get('written', 0) + rec.get('lost', 0):6d}"
+    accounted = rec.get("written", 0) + rec.get("dropped", 0) + rec.get("lost", 0)
+    line += (f" | recorder: written {rec.get('written', 0):6d} + queue full {rec.get('dropped', 0):5d}"
+             f" + lost {rec.get('lost', 0):5d} = {accounted:6d}")
     line += f" | sensor-fusion dropped {fused_dropped:5d}"
     if published is not None:
-        unaccounted = published - rec.get("written", 0) - rec.get("lost", 0)
+        unaccounted = published - accounted
         line += f" | recorder unaccounted {unaccounted:+d}"
     print(line)
 print("== dropped and rejected per service (final status)")
 for (svc, inst), s in sorted(final.items()):
-    drops = {c["name"]: c["value"] for c in s.get("counters", []) if c["name"].startswith(("dropped.", "rejected."))}
+    drops = {c["name"]: c["value"] for c in s.get("counters", []) if c["name"].startswith(("dropped.", "rejected.", "queue_full.", "retired."))}
     print(f"  {inst:<18} state {s['state']:<17} received {s['received']:7d} dropped {s['dropped']:6d} rejected {s['rejected']:6d} {drops if drops else ''}")
 PYEOF

@@ -2,7 +2,8 @@
 # (config, sway, sample conversion, the dataset writer) are a library so unit tests reach them
 # without a process. The dataset command measures its frames with datethin::vision (the bunch
 # library itself knows nothing of perception).
-add_library(bunch_generator_core STATIC generator_config.cpp sway.cpp samples.cpp generator_node.cpp dataset_command.cpp)
+add_library(bunch_generator_core STATIC generator_config.cpp sway.cpp samples.cpp generator_node.cpp
+  ended_ledger.cpp dataset_command.cpp)
 target_include_directories(bunch_generator_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bunch_generator_core
   PUBLIC datethin::dds datethin::bunch CLI11::CLI11 opencv_core

@@ -86,6 +86,9 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
   app.add_option("--resume-since", s.resume_since_wall_ns,
                  "resume a batch after a restart: TaskOutcomes stamped since this wall time (ns) end their bunches "
                  "(the launcher's x-restart-args pass the first start)");
+  app.add_option("--ended-file", s.ended_file,
+                 "where the ended bunches are kept for a resume (default: datethin-INSTANCE-domainN.ended in the "
+                 "temporary directory; emptied by a fresh batch)");
 
   CLI::App* cmd = app.add_subcommand(
       "dataset", "offline, no DDS: DIR/train.csv and DIR/test.csv (task parameters perceived from the rendered frames, "
@@ -171,6 +174,7 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
   s.reoffer_after_s = config.number("reoffer_after_s");
   s.reoffer_max = static_cast<int>(config.integer("reoffer_max"));
   s.resume_since_wall_ns = o.resume_since_wall_ns;
+  s.ended_file = o.ended_file;
   s.mount = o.camera == "arm" ? CameraMount::arm : CameraMount::fixed;
   s.arm_id = o.arm_id;
   check_label("--arm-id", s.arm_id, false);

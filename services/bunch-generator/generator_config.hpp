@@ -42,6 +42,7 @@ struct ServiceOptions {
   std::string camera = "fixed";
   std::string arm_id;  // empty: any arm
   std::optional<std::int64_t> resume_since_wall_ns;
+  std::string ended_file;  // empty: default_ended_file(domain, instance)
 };
 
 // What the command line says for `dataset` (docs/bunch-generator.md).
@@ -86,6 +87,8 @@ struct GeneratorSettings {
   // Set after a restart (the launcher's x-restart-args): TaskOutcomes stamped since this wall
   // time are this batch's; their bunches are not published again.
   std::optional<std::int64_t> resume_since_wall_ns;
+  // The bunches that ended, on disk (EndedLedger): what a resumed batch skips. Empty: the default.
+  std::string ended_file;
   CameraMount mount = CameraMount::fixed;
   std::string arm_id;
   double arm_state_max_age_s = 1.0;

@@ -76,6 +76,18 @@ BunchGeneratorNode::BunchGeneratorNode(dds::ServiceNode& node, GeneratorSettings
     arm_reader_.emplace(node.participant());
     node_.subscribe<datethin_ArmState>(*arm_reader_, [this](const auto& s) { on_arm_state(*s.data); });
   }
+  const std::string ledger_path =
+      settings_.ended_file.empty() ? default_ended_file(node.participant().domain_id(), node.instance()) : settings_.ended_file;
+  ledger_.emplace(ledger_path, settings_.resume_since_wall_ns);
+  if (settings_.resume_since_wall_ns) {
+    for (const std::uint64_t id : ledger_->ended()) {
+      if (id >= settings_.first_id && id - settings_.first_id < static_cast<std::uint64_t>(settings_.count)) {
+        arrived_.insert(id);
+      }
+    }
+    node_.log().info("\"ended before restart\" file={} bunches={} malformed_lines={}", runtime::quoted(ledger_path),
+                     arrived_.size(), ledger_->malformed_lines());
+  }
   node_.every(kTickPeriod, [this] { tick(); });
   update_counters();
   node_.log().info(
@@ -236,7 +248,7 @@ void BunchGeneratorNode::fail_bunch(std::uint64_t id, const std::string& reason)
   node_.error("bunch " + std::to_string(id) + " failed: " + reason);
   // Ended here: the sample that comes back to our own reader counts as a duplicate.
   if (node_.publish(outcome_writer_, o)) {
-    arrived_.insert(id);
+    mark_ended(id);
   } else {
     failed_.insert(id);
   }
@@ -342,7 +354,7 @@ void BunchGeneratorNode::on_outcome(const datethin_TaskOutcome& outcome) {
       id - settings_.first_id < static_cast<std::uint64_t>(settings_.count) &&
       outcome.header.wall_time_ns >= *settings_.resume_since_wall_ns) {
     // Resume: this batch's bunch ended before the restart; it is not published again.
-    arrived_.insert(id);
+    mark_ended(id);
     in_flight_before_.erase(id);
     node_.log().info("\"outcome before restart\" bunch_id={} status={} stage={}", id, dds::enum_name(outcome.status),
                      dds::enum_name(outcome.stage));
@@ -365,7 +377,7 @@ void BunchGeneratorNode::on_outcome(const datethin_TaskOutcome& outcome) {
                    dds::enum_name(outcome.status), dds::enum_name(outcome.stage),
                    runtime::quoted(std::string(dds::get_string(outcome.reason))), it->second.timed_out);
   pending_.erase(it);
-  arrived_.insert(id);
+  mark_ended(id);
   dispose_truth(id);
   update_counters();
   finish_if_done();
@@ -381,17 +393,19 @@ void BunchGeneratorNode::on_arm_state(const datethin_ArmState& state) {
   arm_state_received_monotonic_ns_ = runtime::monotonic_now_ns();
 }
 
-void BunchGeneratorNode::dispose_truth(std::uint64_t bunch_id) {
-  // Dispose tells readers the bunch is done; unregister frees the writer's instance (bounded memory).
-  datethin_BunchTruth key{};
-  key.bunch_id = bunch_id;
+void BunchGeneratorNode::mark_ended(std::uint64_t bunch_id) {
+  arrived_.insert(bunch_id);
   try {
-    truth_writer_.dispose(key);
-    truth_writer_.unregister(key);
-    node_.add_to_counter("truth.disposed");
-  } catch (const dds::Error& e) {
-    node_.error("BunchTruth " + std::to_string(bunch_id) + " not disposed: " + e.what());
+    ledger_->record(bunch_id, runtime::wall_now_ns());
+  } catch (const std::exception& e) {
+    // The batch goes on; only a restart would publish this bunch again.
+    node_.error(e.what());
   }
+}
+
+void BunchGeneratorNode::dispose_truth(std::uint64_t bunch_id) {
+  // Dispose tells readers the bunch is done; unregister frees the instances (bounded memory).
+  node_.retire(truth_writer_, bunch_id, dds::QosLimits::kRetireGrace, dds::ServiceNode::Retire::dispose_and_unregister);
 }
 
 void BunchGeneratorNode::check_timeouts() {

@@ -6,6 +6,7 @@
 // a restarted generator resumes its batch (docs/services.md, Faults and restarts). All handlers
 // and timers run on the node's loop thread.
 
+#include "ended_ledger.hpp"
 #include "generator_config.hpp"
 #include "samples.hpp"
 #include "sway.hpp"
@@ -77,6 +78,7 @@ class BunchGeneratorNode {
   void publish_view(LiveBunch& live, const bunch::Bunch& bunch, const Eigen::Isometry3d& base_T_camera);
   void on_outcome(const datethin_TaskOutcome& outcome);
   void on_arm_state(const datethin_ArmState& state);
+  void mark_ended(std::uint64_t bunch_id);  // arrived_, and the ledger on disk
   void dispose_truth(std::uint64_t bunch_id);
   void check_timeouts();
   void finish_if_done();
@@ -114,6 +116,7 @@ class BunchGeneratorNode {
 
   std::map<std::uint64_t, LiveBunch> pending_;
   std::set<std::uint64_t> arrived_;
+  std::optional<EndedLedger> ledger_;  // the ended bunches on disk, for a restart
   std::set<std::uint64_t> failed_;
   bool finished_ = false;
 };

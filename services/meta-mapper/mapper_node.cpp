@@ -201,8 +201,8 @@ void MapperNode::on_throw(const datethin_ThrowRequest& t) {
 }
 
 void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
-  // The task is over: later revisions are not mapped, and our MetaParameters instance is disposed
-  // so the writer's history (transient-local, keep-last 1 per instance) stays bounded.
+  // The task is over: later revisions are not mapped, and our MetaParameters instance is retired
+  // so the writer's and the readers' instances (transient-local, keep-last 1) stay bounded.
   // Raw value: an out-of-range kind from the wire must not be loaded as the enum type.
   if (dds::enum_raw(o.kind) == datethin_TASK_THROWING) {
     throwing_revisions_.mark_ended(o.task_id);
@@ -210,14 +210,7 @@ void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
     thinning_revisions_.mark_ended(o.task_id);
   }
   if (published_.erase(o.task_id) != 0) {
-    dds::Owned<datethin_MetaParameters> key;
-    key->task_id = o.task_id;
-    try {
-      meta_.dispose(*key);
-      node_.add_to_counter("disposed");
-    } catch (const dds::Error& e) {
-      node_.error(std::string("dispose MetaParameters: ") + e.what());
-    }
+    node_.retire(meta_, o.task_id, dds::QosLimits::kRetireGrace, dds::ServiceNode::Retire::dispose_and_unregister);
   }
 }
 

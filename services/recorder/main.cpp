@@ -20,7 +20,11 @@ int main(int argc, char** argv) {
   return dds::service_main(argc, argv, {
       .name = "recorder",
       .description = "Record topics into an SQLite recording (WAL), report on it, replay it, export it",
-      .schema = runtime::ConfigSchema().number("batch_period_s", 0.1, "seconds per write transaction", 0.01, 10.0),
+      .schema = runtime::ConfigSchema()
+                    .number("batch_period_s", 0.1, "seconds per write transaction", 0.01, 10.0)
+                    .number("max_queued_mib", 128.0,
+                            "MiB of samples waiting for the disk; beyond it a sample is dropped and counted", 1.0,
+                            65536.0),
       .add_options =
           [&](CLI::App& app) {
             app.require_subcommand(0, 1);
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
       .run =
           [&](dds::ServiceNode& node, const runtime::Config& config) {
             rec.batch_period_s = config.number("batch_period_s");
+            rec.max_queued_mib = config.number("max_queued_mib");
             return recorder::record(node, rec);
           },
   });

@@ -33,19 +33,30 @@ std::vector<std::string> select_topics(const std::vector<std::string>& topics, c
 
 namespace {
 
-// Batches samples off the receive thread into one transaction per period.
+// Batches samples off the receive thread into one transaction per period. The queue is bounded
+// in bytes: when the disk falls behind (a hundred 640x480 frames a second is about 90 MB/s) a
+// sample beyond the bound is refused and counted, never held in memory without limit. Samples of
+// the other topics (tasks, commands, status) still pass up to twice the bound: they are what a
+// recording of a run must have, and they are small next to the frames that fill the queue.
 class BatchWriter {
  public:
-  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period) : file_(file), period_(period) {
+  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period, std::size_t max_queued_bytes)
+      : file_(file), period_(period), max_queued_bytes_(max_queued_bytes) {
     thread_ = std::thread([this] { loop(); });
   }
   ~BatchWriter() { finish(); }
   BatchWriter(const BatchWriter&) = delete;
   BatchWriter& operator=(const BatchWriter&) = delete;
 
-  void push(recording::Sample s) {
+  // False when the queue is full: the sample is dropped (counted by the caller).
+  [[nodiscard]] bool push(recording::Sample s, bool sensor) {
     std::lock_guard lock(mutex_);
+    const std::size_t bytes = s.bytes.size();
+    const std::size_t bound = sensor ? max_queued_bytes_ : 2 * max_queued_bytes_;
+    if (queued_bytes_ + bytes > bound) return false;
+    queued_bytes_ += bytes;
     queue_.push_back(std::move(s));
+    return true;
   }
   void finish() {
     {
@@ -72,6 +83,7 @@ class BatchWriter {
       wake_.wait_for(lock, period_, [this] { return done_; });
       std::vector<recording::Sample> batch;
       batch.swap(queue_);
+      queued_bytes_ = 0;
       const bool last = done_;
       lock.unlock();
       try {
@@ -88,6 +100,8 @@ class BatchWriter {
 
   recording::Writer& file_;
   std::chrono::nanoseconds period_;
+  std::size_t max_queued_bytes_;
+  std::size_t queued_bytes_ = 0;  // of the samples in queue_
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::vector<recording::Sample> queue_;
@@ -146,15 +160,18 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
     stats[name] = {};
     if (every_sample_counts(type->profile)) gaps[name] = {};
   }
-  BatchWriter batches(file, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.batch_period_s)));
+  BatchWriter batches(file, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.batch_period_s)),
+                      static_cast<std::size_t>(o.max_queued_mib * 1024.0 * 1024.0));
+  std::map<std::string, std::uint64_t> queue_full;  // refused since the last report, per topic
 
   for (const auto& reader : readers) {
     const std::string name(reader->topic().type().name);
     auto* r = reader.get();
     dds::SequenceGaps* topic_gaps = gaps.count(name) ? &gaps.at(name) : nullptr;
+    const bool sensor = reader->topic().type().profile == dds::QosProfile::Sensor;
     node.watch(
         r->handle(),
-        [&, r, name, topic_gaps] {
+        [&, r, name, topic_gaps, sensor] {
           for (;;) {
             auto samples = r->take(32);
             if (samples.empty()) return;
@@ -170,7 +187,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
               if (topic_gaps) topic_gaps->on_sample(s.info.publication_handle, s.header.sequence_number);
               out.bytes = std::move(s.bytes);
               ++stats[name].received;
-              batches.push(std::move(out));
+              if (!batches.push(std::move(out), sensor)) ++queue_full[name];
             }
           }
         },
@@ -186,6 +203,12 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
         });
   }
   node.every(std::chrono::seconds(1), [&] {
+    for (auto& [name, refused] : queue_full) {
+      if (refused == 0) continue;
+      node.drop(name, refused, "recorder queue full (the disk is behind; max_queued_mib)");
+      node.add_to_counter("queue_full." + name, refused);
+      refused = 0;
+    }
     const auto written = batches.written();
     for (const auto& [name, st] : stats) {
       if (st.received == 0) continue;

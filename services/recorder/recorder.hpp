@@ -17,6 +17,7 @@ struct RecordOptions {
   std::vector<std::string> exclude;
   double duration_s = 0.0;           // 0: until stopped
   double batch_period_s = 0.1;       // one transaction per period: at most this much is lost on kill -9
+  double max_queued_mib = 128.0;     // samples waiting for the disk; beyond it they are dropped, counted
 };
 
 struct PlayOptions {

@@ -47,13 +47,7 @@ void FusionNode::apply(const FusionEvents& events) {
     }
   }
   for (const std::uint64_t id : events.disposed) {
-    datethin_TaskParameters key{};
-    key.task_id = id;
-    try {
-      parameters_.dispose(key);
-    } catch (const std::exception& e) {
-      node_.error("dispose TaskParameters " + std::to_string(id) + ": " + e.what());
-    }
+    node_.retire(parameters_, id, dds::QosLimits::kRetireGrace, dds::ServiceNode::Retire::dispose_and_unregister);
   }
 }
 

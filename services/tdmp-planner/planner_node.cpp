@@ -99,7 +99,7 @@ PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
       thinning_(load_planner("typical_thinning", settings_.typical_thinning_path)),
       throwing_(load_planner("typical_throwing", settings_.typical_throwing_path)),
       home_tool_m_(robot::Hp6Kinematics().forward(robot::JointVector::Zero()).translation()),
-      dispose_grace_ns_(static_cast<std::int64_t>(config.number("dispose_grace_s") * 1e9)),
+      dispose_grace_(std::chrono::nanoseconds(static_cast<std::int64_t>(config.number("dispose_grace_s") * 1e9))),
       meta_reader_(node.participant()),
       arm_reader_(node.participant()),
       outcome_reader_(node.participant()),
@@ -381,9 +381,7 @@ void PlannerNode::on_cancel(const datethin_TaskCancel& c) {
 
 void PlannerNode::end_task(std::uint64_t task_id) {
   if (chain_.find(task_id) != nullptr) {
-    // Not at once: with keep-last 1 a dispose replaces the sample in the writer's history, so a
-    // reader still waiting for a retransmission (a recorder, a loaded probe) would lose it.
-    dispose_queue_.emplace_back(runtime::monotonic_now_ns() + dispose_grace_ns_, task_id);
+    node_.retire(trajectory_writer_, task_id, dispose_grace_, dds::ServiceNode::Retire::dispose_and_unregister);
   }
   revisions_.end(task_id);
   chain_.ended(task_id);
@@ -392,18 +390,6 @@ void PlannerNode::end_task(std::uint64_t task_id) {
 }
 
 void PlannerNode::tick() {
-  const std::int64_t monotonic_ns = runtime::monotonic_now_ns();
-  while (!dispose_queue_.empty() && dispose_queue_.front().first <= monotonic_ns) {
-    datethin_Trajectory key{};
-    key.task_id = dispose_queue_.front().second;
-    dispose_queue_.pop_front();
-    try {
-      trajectory_writer_.dispose(key);
-      node_.add_to_counter("trajectory.disposed");
-    } catch (const std::exception& e) {
-      node_.error(std::string("dispose Trajectory failed: ") + e.what());
-    }
-  }
   const double now_s = node_.clock().now_s();
   for (auto it = pending_.begin(); it != pending_.end();) {
     const auto throttle = throttles_.find(it->first);

@@ -73,8 +73,7 @@ class PlannerNode {
   motion::TdmpPlanner thinning_;
   motion::TdmpPlanner throwing_;
   Eigen::Vector3d home_tool_m_;
-  std::int64_t dispose_grace_ns_;
-  std::deque<std::pair<std::int64_t, std::uint64_t>> dispose_queue_;  // (monotonic due, task_id)
+  std::chrono::nanoseconds dispose_grace_;  // after a task's outcome, before its Trajectory is retired
   TaskRevisions revisions_;
   PlanChain chain_;
   std::map<std::uint64_t, motion::ReplanThrottle> throttles_;

@@ -1,8 +1,8 @@
 // Ten times the nominal frame rate (DESIGN.md 6: nominal 10 frames/s), the short version: the
 // whole stack gets 100 bunches per wall second (a camera frame and a sonar reading each) for four
 // seconds. Every bunch ends in exactly one TaskOutcome (DONE, or refused with a stage and a reason,
-// e.g. "arm busy" once arm-sim's queue is full), and every frame the generator published is either
-// in the recording or counted as lost by the recorder. The 60-second version with resident memory
+// e.g. "arm busy" once arm-sim's queue is full), and every frame the generator published is in the
+// recording, dropped by the recorder's bounded queue, or counted as lost before it. The 60-second version with resident memory
 // is bench/load/ten_times_nominal.sh.
 #include "process.hpp"
 #include "recorded.hpp"
@@ -91,19 +91,22 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
   }
   for (const auto& [why, n] : not_done) std::printf("load: %4d %s\n", n, why.c_str());
 
-  // Every frame published is in the recording or counted lost there (DDS, or a gap in the
-  // generator's sequence numbers: a full history overwrote it before the recorder took it).
+  // Every frame published is in the recording, or was dropped by the recorder's bounded queue
+  // (the disk behind), or is counted lost before it (DDS, or a gap in the generator's sequence
+  // numbers: a full history overwrote it before the recorder took it).
   const recording::Reader file(db.string());
-  std::uint64_t frames_recorded = 0, frames_lost = 0;
+  std::uint64_t frames_recorded = 0, frames_queue_full = 0, frames_lost = 0;
   for (const auto& t : file.topics()) {
     if (t.name != "CameraFrame") continue;
     frames_recorded = t.count;
+    frames_queue_full = t.stats.dropped;
     frames_lost = t.stats.dds_lost;
   }
-  std::printf("load: %llu frames published, %llu recorded, %llu counted lost by the recorder\n",
+  std::printf("load: %llu frames published, %llu recorded, %llu dropped by the recorder's queue, %llu counted lost "
+              "before it\n",
               static_cast<unsigned long long>(frames_published), static_cast<unsigned long long>(frames_recorded),
-              static_cast<unsigned long long>(frames_lost));
+              static_cast<unsigned long long>(frames_queue_full), static_cast<unsigned long long>(frames_lost));
   EXPECT_GE(frames_published, static_cast<std::uint64_t>(kBunches));
-  EXPECT_EQ(frames_recorded + frames_lost, frames_published);
+  EXPECT_EQ(frames_recorded + frames_queue_full + frames_lost, frames_published);
   if (!HasFailure()) fs::remove_all(dir);
 }

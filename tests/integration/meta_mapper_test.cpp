@@ -287,7 +287,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   // Nothing else was mapped: neither the stale revision nor the rejected task.
   EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 500ms).empty());
 
-  // A TaskOutcome for task 11 ends it: its MetaParameters instance is disposed, a later revision ignored.
+  // A TaskOutcome for task 11 ends it: its MetaParameters instance is retired (disposed, unregistered), a later revision ignored.
   dds::Owned<datethin_TaskOutcome> done;
   done->task_id = 11;
   done->revision = 1;
@@ -296,9 +296,9 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   done->stage = datethin_STAGE_ARM;
   outcomes.writer().write(*done);
   const auto disposed = status.collect(
-      [](const auto& v) { return !v.empty() && counter(*v.back(), "disposed") >= 1; }, 10s);
+      [](const auto& v) { return !v.empty() && counter(*v.back(), "retired.MetaParameters") >= 1; }, 10s);
   ASSERT_FALSE(disposed.empty());
-  EXPECT_EQ(counter(*disposed.back(), "disposed"), 1U);
+  EXPECT_EQ(counter(*disposed.back(), "retired.MetaParameters"), 1U);
   auto late = thinning_task(11, 5);
   tasks.writer().write(*late);
   const auto ended = status.collect(

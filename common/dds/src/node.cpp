@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 namespace datethin::dds {
 
@@ -148,6 +149,14 @@ void ServiceNode::publish_status() {
   }
 }
 
+void ServiceNode::retire_due(std::int64_t monotonic_ns) {
+  while (!retirements_.empty() && retirements_.begin()->first <= monotonic_ns) {
+    auto node = retirements_.extract(retirements_.begin());
+    retiring_.erase({node.mapped().writer, node.mapped().task_id});
+    node.mapped().carry_out();
+  }
+}
+
 void ServiceNode::watch_writers(Subscription& sub) {
   WriterWatch& w = sub.writers;
   dds_liveliness_changed_status_t live{};
@@ -193,6 +202,10 @@ int ServiceNode::run() {
     auto now = std::chrono::steady_clock::now();
     auto wake = next_status;
     for (const auto& t : timers_) wake = std::min(wake, t.due);
+    if (!retirements_.empty()) {
+      const auto until_due = std::chrono::nanoseconds(retirements_.begin()->first - runtime::monotonic_now_ns());
+      wake = std::min(wake, now + std::max(until_due, std::chrono::nanoseconds::zero()));
+    }
     const auto triggered = waitset_.wait(std::max(std::chrono::nanoseconds::zero(), wake - now));
     for (const auto token : triggered) {
       if (token == 0) continue;
@@ -209,6 +222,7 @@ int ServiceNode::run() {
         t.due = std::max(t.due + t.period, now);
       }
     }
+    retire_due(runtime::monotonic_now_ns());
     if (now >= next_status) {
       for (auto& sub : subscriptions_) {
         sub.poll_losses();
@@ -218,6 +232,9 @@ int ServiceNode::run() {
       next_status = now + settings_.status_period;
     }
   }
+  // The tasks are over either way: a clean stop carries out the pending retirements now (readers
+  // learn of the disposals; deleting the writers would only unregister).
+  retire_due(std::numeric_limits<std::int64_t>::max());
   state_ = datethin_SERVICE_STOPPING;
   publish_status();
   log_->info("\"stopped\" signal={} received={} published={} rejected={} dropped={}", Shutdown::signal_received(),

@@ -24,7 +24,9 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace datethin::dds {
@@ -73,8 +75,23 @@ class ServiceNode {
 
   // Stamps the header (producer, instance, per-writer sequence number, source and wall time),
   // writes, and counts. Returns false (counted as dropped, logged) when the write fails.
+  // A TaskOutcome's instance is retired (unregistered) QosLimits::kOutcomeRetention later.
   template <TopicType T>
   bool publish(const Writer<T>& writer, T& sample);
+
+  enum class Retire { unregister, dispose_and_unregister };
+  // Ends task `task_id`'s instance in `writer` after `grace` (monotonic time): disposes it first
+  // when asked (readers learn the task is over), then unregisters it, which frees the instance in
+  // the writer's history and, once they have taken its last sample, in every reader. Without it
+  // the readers' max_instances (QosLimits::kTaskMaxInstances) fill after that many tasks and
+  // every later task is refused. Not at once: with keep-last 1 a dispose replaces the sample in
+  // the writer's history, and a reader still waiting for a retransmission (a loaded recorder)
+  // would lose it. Counted as retired.<Topic>; a second call for a pending one is ignored; run()
+  // carries out the pending ones when the service stops.
+  template <TopicType T>
+  void retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace, Retire how);
+  // Retirements scheduled and not yet carried out (tests, status).
+  [[nodiscard]] std::size_t retirements_pending() const { return retirements_.size(); }
 
   // Counts a refused input and records the reason in the log and in ServiceStatus.
   void reject(std::string_view input, const std::string& reason);
@@ -112,6 +129,11 @@ class ServiceNode {
     dds_entity_t reader = 0;
     WriterWatch writers;
   };
+  struct Retirement {
+    dds_entity_t writer;
+    std::uint64_t task_id;
+    std::function<void()> carry_out;
+  };
   struct Timer {
     std::chrono::nanoseconds period;
     std::chrono::steady_clock::time_point due;
@@ -119,6 +141,7 @@ class ServiceNode {
   };
 
   void publish_status();
+  void retire_due(std::int64_t monotonic_ns);
   void watch_writers(Subscription& sub);
   void stamp(datethin_Header& header, dds_entity_t writer);
   template <TopicType T>
@@ -137,6 +160,8 @@ class ServiceNode {
   std::unique_ptr<Reader<datethin_SimClock>> sim_clock_reader_;
   std::vector<Subscription> subscriptions_;
   std::vector<Timer> timers_;
+  std::multimap<std::int64_t, Retirement> retirements_;  // by monotonic due time, ns
+  std::set<std::pair<dds_entity_t, std::uint64_t>> retiring_;
   std::map<dds_entity_t, std::uint64_t> sequence_numbers_;
   std::map<std::string, std::uint64_t> extra_counters_;
   Counters counters_;
@@ -217,7 +242,31 @@ bool ServiceNode::publish(const Writer<T>& writer, T& sample) {
     return false;
   }
   ++counters_.published;
+  if constexpr (std::is_same_v<T, datethin_TaskOutcome>) {
+    retire(writer, sample.task_id, QosLimits::kOutcomeRetention, Retire::unregister);
+  }
   return true;
+}
+
+template <TopicType T>
+void ServiceNode::retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace, Retire how) {
+  if (!retiring_.emplace(writer.handle(), task_id).second) return;
+  const std::int64_t due_ns = runtime::monotonic_now_ns() + static_cast<std::int64_t>(grace.count());
+  retirements_.emplace(due_ns, Retirement{writer.handle(), task_id, [this, &writer, task_id, how] {
+    T key{};
+    if constexpr (requires { key.task_id; }) {
+      key.task_id = task_id;
+    } else {
+      key.bunch_id = task_id;
+    }
+    try {
+      if (how == Retire::dispose_and_unregister) writer.dispose(key);
+      writer.unregister(key);
+      ++extra_counters_[std::string("retired.") + TopicTraits<T>::name];
+    } catch (const Error& e) {
+      error(std::string("retiring ") + TopicTraits<T>::name + " " + std::to_string(task_id) + ": " + e.what());
+    }
+  }});
 }
 
 }  // namespace datethin::dds

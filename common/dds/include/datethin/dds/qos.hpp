@@ -27,6 +27,12 @@ struct QosLimits {
   // counted from the sequence numbers (SequenceGaps). 4 lost 1-2 of 300 frames at 60/s.
   static constexpr int kSensorDepth = 16;
   static constexpr int kTaskMaxInstances = 4096;     // tasks in flight per writer/reader
+  // How long a finished task's instances stay after its TaskOutcome (ServiceNode::retire): the
+  // intermediate topics' a short grace for retransmissions, the outcome itself long enough for a
+  // restarted service to learn from it which tasks are over. At 100 tasks/s well under
+  // kTaskMaxInstances per reader.
+  static constexpr std::chrono::seconds kRetireGrace{2};
+  static constexpr std::chrono::seconds kOutcomeRetention{20};
   static constexpr std::chrono::milliseconds kArmStateDeadline{500};
   static constexpr std::chrono::milliseconds kStatusLease{3000};
   static constexpr std::chrono::seconds kMaxBlocking{1};
