@@ -204,14 +204,11 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     EXPECT_NEAR(outcome->landing_radius_m, q.r_m, 0.03 * q.r_m);
     EXPECT_NEAR(outcome->landing_angle_deg, q.alpha_deg, 2.0);
   }
-  // arm-sim and tdmp-planner stop on SIGINT with exit code 0. meta-mapper's clean exit is
-  // MetaMapperService's to check (on this branch it dies by the SIGINT: a thread that does not
-  // block the signal, outside this experiment's code).
-  for (Process* p : {&arm, &planner}) {
+  // Every service stops on SIGINT with exit code 0.
+  for (Process* p : {&arm, &planner, &mapper}) {
     const ExitStatus st = p->stop();
     EXPECT_TRUE(st.exited) << "signal " << st.signal << ": " << p->stderr_text();
     EXPECT_EQ(st.code, 0) << p->stderr_text();
   }
-  (void)mapper.stop();
   fs::remove_all(dir);
 }
