@@ -20,6 +20,8 @@ namespace {
 Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
 datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 datethin_Quaternion to_idl(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+// Farther than this from the typical throw's first point, a refused throw names the throwing start.
+constexpr double kThrowStartToleranceM = 0.05;
 
 motion::TdmpPlanner load_planner(const std::string& key, const std::string& path) {
   try {
@@ -238,6 +240,14 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
     request.tool_orientation = in.tool_orientation;
     request.settle_s = settings_.settle_s;
     static_cast<motion::PlanResult&>(plan) = motion::planAndCheck(throwing_, request, settings_.workspace, in.keep_out);
+    // A throw is the typical throw carried onto (start, end point): from far away (the home pose)
+    // the carried arc leaves the workspace. Say where throws start, so the operator knows the fix.
+    const Eigen::Vector3d throw_start = throwing_.typical().start();
+    if (!plan.ok && (start_m - throw_start).norm() > kThrowStartToleranceM) {
+      plan.reason += fmt::format(" (the arm is {:.2f} m from the throwing start ({:.2f}, {:.2f}, {:.2f}) where the "
+                                 "typical throw begins: move it there first, docs/throwing.md)",
+                                 (start_m - throw_start).norm(), throw_start.x(), throw_start.y(), throw_start.z());
+    }
   }
   if (!plan.ok) return plan.reason;
 

@@ -148,6 +148,22 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     ASSERT_TRUE(moved.has_value()) << arm.stderr_text();
     ASSERT_EQ(moved->status, datethin_STATUS_DONE) << dds::get_string(moved->reason);
   };
+  // From home a throw is refused by the planner, and the reason says where throws start.
+  {
+    datethin_ThrowRequest from_home{};
+    from_home.task_id = 150;
+    from_home.revision = 1;
+    from_home.landing_radius_m = 0.55;
+    from_home.landing_angle_deg = 0.0;
+    from_home.flight_model = datethin_FLIGHT_BALLISTIC;
+    requests.writer().write(from_home);
+    const auto refused = outcome_of(150);
+    ASSERT_TRUE(refused.has_value()) << planner.stderr_text();
+    EXPECT_EQ(refused->status, datethin_STATUS_REJECTED) << dds::get_string(refused->reason);
+    EXPECT_EQ(refused->stage, datethin_STAGE_PLANNER);
+    EXPECT_NE(dds::get_string(refused->reason).find("from the throwing start"), std::string::npos)
+        << dds::get_string(refused->reason);
+  }
   to_start(sim.kinematics().forward(robot::JointVector::Zero()).translation());
 
   struct Request {
