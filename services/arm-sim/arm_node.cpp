@@ -404,6 +404,7 @@ void ArmNode::on_truth(const datethin_BunchTruth& truth) {
     return;
   }
   if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second) truth_order_.push_back(truth.bunch_id);
+  node_.add_to_counter("truth.accepted");
   while (truth_order_.size() > kTruthCapacity) {
     truths_.erase(truth_order_.front());
     truth_order_.pop_front();

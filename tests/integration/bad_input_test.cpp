@@ -923,6 +923,10 @@ TEST(BadInput, BunchTruth) {
   // The good truth of bunch 7, then the same again and an older one (with another L): counted.
   TruthSample good(7);
   truths.write(good.t);
+  // Taken before the same again is written: keep-last 1 per bunch, so a second write that reached
+  // the arm's history first would replace the first one, and nothing would be a duplicate.
+  ASSERT_TRUE(wait_status(a.status, "arm-sim", [](const auto& s) { return counter(s, "truth.accepted") >= 1; }))
+      << a.arm.stderr_text();
   std::size_t refusals = rejected_reasons(a.arm, "BunchTruth").size();
   truths.write(good.t);
   ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "BunchTruth", refusals, "duplicate BunchTruth for bunch 7"));
