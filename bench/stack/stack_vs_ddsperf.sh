@@ -4,10 +4,13 @@
 #   bench/stack/stack_vs_ddsperf.sh [--domain N] [--count N] [--seconds S] [--out DIR]
 #
 # 1. ddsperf ping/pong on the loopback config: one-way latency (round trip / 2, median) for a
-#    small sample (128 B), 1 MiB, a 640x480 and a 1280x960 bgr8 frame (921,600 and 3,686,400 B).
+#    small sample (128 B), 1 MiB, a 640x480 and a 1280x960 bgr8 frame (921,600 and 3,686,400 B),
+#    at 20 Hz; the 1280x960 frame also at the stack's frame rate, to one and to two pongs (a camera
+#    frame has two readers in the stack).
 # 2. Latency: scripts/run.sh with 1280x960 frames, one bunch at a time (the stack otherwise idle):
 #    per-stage wall latency from the recording (datethin-report), frame to trajectory p50 (goal
-#    under 10 ms), each stage's p50 against the floor of the sample it receives.
+#    under 10 ms), each stage's p50 against the floor of the sample it receives; the fusion stage
+#    less sensor-fusion's own work (build/bin/fusion_frame_speed) against both frame floors.
 # 3. Throughput: 640x480 frames offered at 60 bunches per wall second with 1, 2 and 3 instances
 #    per stage (--scale): distinct tasks planned per second from the first frame to the last
 #    trajectory (goal 50/s), and whether the recorder kept every sample.
@@ -34,32 +37,67 @@ export CYCLONEDDS_URI="file://$ROOT/deploy/cyclonedds-loopback.xml"
 PY=/usr/bin/python3
 
 # --- 1. the DDS floor ---------------------------------------------------------------------
-floor_us() {  # size -> one-way median in microseconds
-  local size=$1 pong
-  ddsperf -i "$DOMAIN" -D $((SECONDS_PER_SIZE + 3)) pong >/dev/null 2>&1 &
-  pong=$!
+floor_us() {  # size [pongs] [rate] -> one-way median in microseconds (the slowest pong's, with several)
+  local size=$1 pongs=${2:-1} rate=${3:-20Hz} pids=() i log
+  log="$OUT/ddsperf-$size-x$pongs-$rate.log"
+  for ((i = 0; i < pongs; ++i)); do
+    ddsperf -i "$DOMAIN" -D $((SECONDS_PER_SIZE + 3)) pong >/dev/null 2>&1 &
+    pids+=($!)
+  done
   sleep 1
-  ddsperf -i "$DOMAIN" -D "$SECONDS_PER_SIZE" ping 20Hz size "$size" 2>/dev/null >"$OUT/ddsperf-$size.log" || true
-  wait "$pong" 2>/dev/null || true
-  # The last statistics line: "... size S mean Mus min ... 50% Xus ..."; round trip -> one way.
-  awk '/ 50% / { for (i = 1; i <= NF; ++i) if ($i == "50%") v = $(i + 1) } END { gsub("us", "", v); print v / 2 }' \
-    "$OUT/ddsperf-$size.log"
+  ddsperf -i "$DOMAIN" -D "$SECONDS_PER_SIZE" ping "$rate" size "$size" 2>/dev/null >"$log" || true
+  wait "${pids[@]}" 2>/dev/null || true
+  # Statistics lines, one per pong each second: "[pid] T.TTT  peer size S mean Mus min ... 50% Xus ...".
+  # Per second the slowest pong's median, then the median over the seconds after the first;
+  # round trip -> one way.
+  $PY - "$log" <<'PYEOF'
+import re, statistics, sys
+per_second = {}
+for line in open(sys.argv[1]):
+    m = re.search(r"^\[\d+\]\s+(\S+)\s.* 50% ([0-9.]+)us", line)
+    if m:
+        per_second[m.group(1)] = max(per_second.get(m.group(1), 0.0), float(m.group(2)))
+values = list(per_second.values())[1:] or list(per_second.values())
+print(statistics.median(values) / 2 if values else 0)
+PYEOF
 }
-echo "== DDS floor (ddsperf ping/pong, loopback config, 20 Hz, ${SECONDS_PER_SIZE} s per size)"
+# The stack's latency run offers frames at this rate (scripts/run.sh's default bunch rate, 0.28 per
+# simulated second, on its 20x clock); the DDS floor grows as the rate falls (the cores idle
+# between samples: at 1 Hz a 3.7 MB round trip takes about twice what it takes at 20 Hz here), so
+# the frame's floor is measured at the stack's rate too.
+STACK_RATE=5.6Hz
+echo "== DDS floor (ddsperf ping/pong, loopback config, ${SECONDS_PER_SIZE} s per size; one way = round trip / 2)"
 declare -A FLOOR
 for size in 128 1048576 921600 3686400; do
   FLOOR[$size]=$(floor_us "$size")
-  printf '  %9d B  one-way p50 %8.1f us\n' "$size" "${FLOOR[$size]}"
+  printf '  %9d B  at 20 Hz                         one-way p50 %8.1f us\n' "$size" "${FLOOR[$size]}"
 done
+# In the stack a camera frame has two readers (sensor-fusion and the recorder).
+FRAME_AT_RATE=$(floor_us 3686400 1 "$STACK_RATE")
+FRAME2_AT_RATE=$(floor_us 3686400 2 "$STACK_RATE")
+printf '  %9d B  at %-8s (the stack'"'"'s rate)       one-way p50 %8.1f us\n' 3686400 "$STACK_RATE" "$FRAME_AT_RATE"
+printf '  %9d B  at %-8s to two readers          one-way p50 %8.1f us (the slower of the two pongs)\n' 3686400 \
+  "$STACK_RATE" "$FRAME2_AT_RATE"
 
 # --- 2. latency, 1280x960, one bunch at a time ----------------------------------------------
 echo "== stack latency: $COUNT bunches, 1280x960, one at a time (scripts/run.sh)"
 bash "$ROOT/scripts/run.sh" --no-install --no-build --count "$COUNT" --size 1280x960 --domain "$DOMAIN" \
   --out "$OUT/latency" >"$OUT/latency.log" 2>&1 || echo "  (run.sh exit $?; see $OUT/latency.log)"
-$PY - "$OUT/latency/report/summary.json" "${FLOOR[128]}" "${FLOOR[3686400]}" <<'PYEOF'
+# sensor-fusion's own work per 1280x960 frame, in-process (no DDS): subtracted from the fusion
+# stage, the rest is what DDS and sharing the cores cost it.
+OWN_MS=0
+if [ -x "$ROOT/build/bin/fusion_frame_speed" ]; then
+  "$ROOT/build/bin/fusion_frame_speed" 18 1280 960 3 >"$OUT/fusion_frame_speed.log" 2>&1 || true
+  OWN_MS=$(awk '/on_sonar \+ on_frame/ { for (i = 1; i <= NF; ++i) if ($i == "median") print $(i + 1) }' \
+    "$OUT/fusion_frame_speed.log")
+  OWN_MS=${OWN_MS:-0}
+fi
+$PY - "$OUT/latency/report/summary.json" "${FLOOR[128]}" "${FLOOR[3686400]}" "$FRAME_AT_RATE" "$FRAME2_AT_RATE" \
+  "$OWN_MS" <<'PYEOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
-small, frame = float(sys.argv[2]) / 1000.0, float(sys.argv[3]) / 1000.0
+small, frame, frame_rate, frame2_rate = (float(a) / 1000.0 for a in sys.argv[2:6])
+own = float(sys.argv[6])
 floors = {"fusion": frame, "mapper": small, "planner": small, "frame to plan": frame + 2 * small}
 for s in j["latency_ms"]:
     key = s["stage"].split(":")[0]
@@ -68,6 +106,11 @@ for s in j["latency_ms"]:
     if key in floors and floors[key] > 0:
         line += f"   {w['p50'] / floors[key]:6.1f}x the DDS floor ({floors[key]:.3f} ms; includes the stage's own work)"
     print(line)
+    if key == "fusion" and own > 0:
+        over = w["p50"] - own
+        print(f"    fusion's own work {own:.3f} ms (fusion_frame_speed, in-process): the rest, {over:.3f} ms, is "
+              f"{over / frame:.1f}x the 20 Hz floor, {over / frame_rate:.1f}x the floor at the stack's rate and "
+              f"{over / frame2_rate:.1f}x that floor to two readers ({frame2_rate:.3f} ms; goal at most 2x)")
 for topic, d in sorted(j.get("transit_to_recorder_ms", {}).items()):
     print(f"  to the recorder: {topic:<16} p50 {d['p50']:8.3f} ms (n={d['count']})")
 PYEOF

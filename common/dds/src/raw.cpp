@@ -4,7 +4,10 @@
 #include "datethin/dds/qos.hpp"
 
 #include <dds/ddsi/ddsi_cdrstream.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <memory>
 
@@ -83,17 +86,77 @@ RawReader::RawReader(const Participant& participant, const TopicTypeInfo& type)
                                              reader_qos(type.profile).get(), nullptr),
                            "create reader")) {}
 
+namespace {
+// One reference to a received sample's serialized form, released on scope exit.
+class SerdataRef {
+ public:
+  explicit SerdataRef(ddsi_serdata* data) : data_(data) {}
+  ~SerdataRef() {
+    if (data_ != nullptr) ddsi_serdata_unref(data_);
+  }
+  SerdataRef(const SerdataRef&) = delete;
+  SerdataRef& operator=(const SerdataRef&) = delete;
+  [[nodiscard]] ddsi_serdata* get() const { return data_; }
+
+ private:
+  ddsi_serdata* data_;
+};
+}  // namespace
+
+bool read_header(std::span<const std::uint8_t> bytes, datethin_Header& header) {
+  // Every topic type is a final struct whose first member is the Header, so the CDR of a sample
+  // begins with the CDR of its Header: read with the Header's own ops, the rest is left alone. The
+  // prefix is copied (normalising works in place) and validated first; 256 bytes hold the longest
+  // Header (two 64-character strings and three 8-byte numbers, with padding: 168 bytes).
+  if (bytes.size() <= 4 || std::memcmp(bytes.data(), kCdrLe, 2) != 0) return false;
+  std::array<char, 256> prefix{};
+  const auto size = static_cast<std::uint32_t>(std::min(prefix.size(), bytes.size() - 4));
+  std::memcpy(prefix.data(), bytes.data() + 4, size);
+  std::uint32_t offset = 0;
+  if (dds_stream_normalize_data(prefix.data(), &offset, size, false, kXcdr1, datethin_Header_desc.m_ops) == nullptr) {
+    return false;
+  }
+  dds_istream_t is;
+  dds_istream_init(&is, size, prefix.data(), kXcdr1);
+  header = datethin_Header{};
+  (void)dds_stream_read(&is, reinterpret_cast<char*>(&header), datethin_Header_desc.m_ops);
+  dds_istream_fini(&is);
+  return true;
+}
+
 std::vector<RawSample> RawReader::take(std::uint32_t max) const {
+  // The bytes as they arrived (dds_takecdr): one copy of the serialized sample, where taking the
+  // typed sample and serializing it again cost a deserialization, an allocation of the sample's
+  // sequences and a serialization (three copies of a 3.7 MB camera frame, on the core that
+  // sensor-fusion shares with the recorder).
   std::vector<RawSample> out;
   for (std::uint32_t i = 0; i < max; ++i) {
-    ErasedSample sample(topic_.type());
-    void* buffer[1] = {sample.get()};
+    ddsi_serdata* data[1] = {nullptr};
     dds_sample_info_t info{};
-    const dds_return_t n = check(dds_take(entity_.handle(), buffer, &info, 1, 1), "take");
+    const dds_return_t n = check(dds_takecdr(entity_.handle(), data, 1, &info, DDS_ANY_STATE), "take");
     if (n == 0) break;
-    if (info.valid_data) {
-      out.push_back(RawSample{topic_.serialize(sample.get()), info, *static_cast<const datethin_Header*>(sample.get())});
+    const SerdataRef ref(data[0]);
+    if (!info.valid_data || ref.get() == nullptr) continue;
+    RawSample s;
+    s.info = info;
+    s.bytes.resize(ddsi_serdata_size(ref.get()));
+    ddsi_serdata_to_ser(ref.get(), 0, s.bytes.size(), s.bytes.data());
+    // The wire form pads the body to a multiple of 4 and says how many bytes it added in the
+    // encapsulation options (the low two bits, XTypes 7.6.3.1.2): dropped, so the bytes are
+    // exactly serialize_sample's, as recordings have always held them.
+    if (s.bytes.size() >= 4) {
+      const std::size_t padding = s.bytes[3] & 0x3U;
+      if (padding < s.bytes.size() - 4) s.bytes.resize(s.bytes.size() - padding);
+      s.bytes[2] = 0;
+      s.bytes[3] = 0;
     }
+    // Cyclone validated the sample on receipt; a prefix that does not read as a Header would be
+    // a sample of another type, which the reader's topic rules out.
+    if (!read_header(s.bytes, s.header)) {
+      throw Error("take " + std::string(topic_.type().name) + ": a sample without a readable Header",
+                  DDS_RETCODE_ERROR);
+    }
+    out.push_back(std::move(s));
   }
   return out;
 }

@@ -56,3 +56,43 @@ TEST(Cdr, BareEncapsulationHeaderIsRefusedForEveryType) {
     EXPECT_FALSE(deserialize_sample(type, bare, sample.get())) << type.name;
   }
 }
+
+TEST(Cdr, TheHeaderReadsFromTheStartOfEveryTopicsBytes) {
+  // The recorder takes samples as bytes (dds_takecdr) and reads only their Header: for each topic
+  // type the Header read from the bytes is the one serialized, whatever follows it.
+  for (const auto& type : topic_types()) {
+    ErasedSample s(type);
+    auto* h = static_cast<datethin_Header*>(s.get());
+    set_string(h->producer, "sensor-fusion");
+    set_string(h->instance, std::string(type.name) + "-instance");
+    h->sequence_number = 12345678901ULL;
+    h->source_time_ns = -7;
+    h->wall_time_ns = 1'700'000'000'123'456'789LL;
+    const auto bytes = serialize_sample(type, s.get());
+    datethin_Header back{};
+    ASSERT_TRUE(read_header(bytes, back)) << type.name;
+    EXPECT_EQ(get_string(back.producer), "sensor-fusion") << type.name;
+    EXPECT_EQ(get_string(back.instance), std::string(type.name) + "-instance") << type.name;
+    EXPECT_EQ(back.sequence_number, 12345678901ULL) << type.name;
+    EXPECT_EQ(back.source_time_ns, -7) << type.name;
+    EXPECT_EQ(back.wall_time_ns, 1'700'000'000'123'456'789LL) << type.name;
+  }
+}
+
+TEST(Cdr, BytesThatDoNotBeginWithAHeaderAreRefused) {
+  Owned<datethin_TaskCancel> c;
+  set_string(c->header.producer, "meta-mapper");
+  const auto bytes = serialize(*c);
+  datethin_Header h{};
+  // Cut inside the Header (the strings' lengths, then the 8-byte numbers), a foreign encapsulation
+  // and a string length that runs past the end.
+  for (const std::size_t cut : {std::size_t{0}, std::size_t{4}, std::size_t{9}, std::size_t{30}}) {
+    EXPECT_FALSE(read_header(std::span(bytes.data(), cut), h)) << "cut at " << cut;
+  }
+  auto foreign = bytes;
+  foreign[1] = 0x07;
+  EXPECT_FALSE(read_header(foreign, h));
+  auto long_string = bytes;
+  long_string[4] = 0xff;  // producer's length (little-endian) 255: more than string<64> holds
+  EXPECT_FALSE(read_header(long_string, h));
+}

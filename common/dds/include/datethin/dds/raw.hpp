@@ -4,8 +4,9 @@
 // The bytes are XCDR1 little-endian with the standard 4-byte encapsulation header (CDR_LE), made
 // by Cyclone's own CDR stream code from the generated type's ops: the same encoding the wire uses
 // for these (final, non-optional) types. Incoming bytes are validated (normalized) before they are
-// read, so a malformed recording cannot crash a reader. The Cyclone 0.10 C API has no public way
-// to get a topic's sertype, so bytes go through a typed sample on both sides.
+// read, so a malformed recording cannot crash a reader. A RawReader takes the bytes as received
+// (dds_takecdr); the Cyclone 0.10 C API has no public way to get a topic's sertype, so a RawWriter
+// still writes through a typed sample.
 
 #include "datethin/dds/entity.hpp"
 #include "datethin/dds/registry.hpp"
@@ -63,13 +64,16 @@ class RawTopic {
 std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void* sample);
 bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample);
 
+// The Header at the start of any topic sample's bytes; false when they do not begin with one.
+bool read_header(std::span<const std::uint8_t> bytes, datethin_Header& header);
+
 template <class T>
 std::vector<std::uint8_t> serialize(const T& sample);  // defined for topic types in raw.cpp
 
 class RawReader {
  public:
   RawReader(const Participant& participant, const TopicTypeInfo& type);
-  // Valid samples only; instance-state notifications are skipped.
+  // Valid samples only, as the bytes that arrived; instance-state notifications are skipped.
   [[nodiscard]] std::vector<RawSample> take(std::uint32_t max = 64) const;
   [[nodiscard]] const RawTopic& topic() const { return topic_; }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
