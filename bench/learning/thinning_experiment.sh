@@ -146,7 +146,8 @@ fi
 # 5b. What limits the error (1st/1st): kernel ridge with ground-truth inputs instead of the
 #     perceived ones. (a) the true fruitlet load instead of the sonar's +-10 % estimate; (b) the
 #     bunch model's hidden parameters that set L (spikelet length p10, fruitlets per spikelet p13,
-#     first-fruitlet distance p14, mean fruitlet gap p16, fallout p17), which no camera input sees.
+#     first-fruitlet distance p14, mean fruitlet gap p16, fallout p17), which no camera input sees;
+#     (c) the task parameters plus the bunch's p14 alone.
 stage "diagnostics: kernel ridge on ground-truth inputs (1st/1st)"
 diag() {  # name inputs
   local m=$OUT/models/w1e1_diag_$1.json
@@ -159,6 +160,7 @@ diag() {  # name inputs
     "$OUT/eval/w1e1_diag_$1.json" "$2"
 }
 diag true_load fruitlet_load,LS,WS,AS
+diag p14_known FL,LS,WS,AS,p14_first_fruitlet_distance_cm
 diag hidden p10_spikelet_length_cm,p13_fruitlets_per_bottom_spikelet,p14_first_fruitlet_distance_cm,p16_mean_fruitlet_gap_cm,p17_fallout_probability
 
 # 6. Fresh 1st/1st test set from a seed chosen at run time.
