@@ -61,11 +61,13 @@ values = list(per_second.values())[1:] or list(per_second.values())
 print(statistics.median(values) / 2 if values else 0)
 PYEOF
 }
-# The stack's latency run offers frames at this rate (scripts/run.sh's default bunch rate, 0.28 per
-# simulated second, on its 20x clock); the DDS floor grows as the rate falls (the cores idle
-# between samples: at 1 Hz a 3.7 MB round trip takes about twice what it takes at 20 Hz here), so
-# the frame's floor is measured at the stack's rate too.
-STACK_RATE=5.6Hz
+# The latency run offers frames at BUNCH_RATE per simulated second on a RATE_FACTOR clock (passed
+# to scripts/run.sh below); the DDS floor grows as the rate falls (the cores idle between samples:
+# at 1 Hz a 3.7 MB round trip takes about twice what it takes at 20 Hz here), so the frame's floor
+# is measured at that wall rate too.
+BUNCH_RATE=0.28
+RATE_FACTOR=20
+STACK_RATE=$(awk -v b="$BUNCH_RATE" -v f="$RATE_FACTOR" 'BEGIN { printf "%gHz", b * f }')
 echo "== DDS floor (ddsperf ping/pong, loopback config, ${SECONDS_PER_SIZE} s per size; one way = round trip / 2)"
 declare -A FLOOR
 for size in 128 1048576 921600 3686400; do
@@ -82,7 +84,7 @@ printf '  %9d B  at %-8s to two readers          one-way p50 %8.1f us (the slowe
 # --- 2. latency, 1280x960, one bunch at a time ----------------------------------------------
 echo "== stack latency: $COUNT bunches, 1280x960, one at a time (scripts/run.sh)"
 bash "$ROOT/scripts/run.sh" --no-install --no-build --count "$COUNT" --size 1280x960 --domain "$DOMAIN" \
-  --out "$OUT/latency" >"$OUT/latency.log" 2>&1 || echo "  (run.sh exit $?; see $OUT/latency.log)"
+  --bunch-rate "$BUNCH_RATE" --rate-factor "$RATE_FACTOR" --out "$OUT/latency" >"$OUT/latency.log" 2>&1 || echo "  (run.sh exit $?; see $OUT/latency.log)"
 # sensor-fusion's own work per 1280x960 frame, in-process (no DDS): subtracted from the fusion
 # stage, the rest is what DDS and sharing the cores cost it.
 OWN_MS=0

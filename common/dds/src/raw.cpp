@@ -16,6 +16,52 @@ namespace {
 constexpr std::uint8_t kCdrLe[4] = {0x00, 0x01, 0x00, 0x00};  // encapsulation: CDR, little-endian
 constexpr std::uint32_t kXcdr1 = 1;
 
+// Whether `bytes` are CDR_LE with a body: every topic type starts with a Header (strings,
+// numbers), so no sample has an empty body. The body check also keeps an empty vector's null
+// data() from Cyclone's stream functions (UBSan, found by fuzz/recording_file on a recording
+// holding a bare 4-byte encapsulation header).
+bool is_cdr_le_with_body(std::span<const std::uint8_t> bytes) {
+  return bytes.size() > 4 && std::memcmp(bytes.data(), kCdrLe, 2) == 0;
+}
+
+// Validates (normalises in place) `size` bytes of XCDR1 body against `ops`, then reads them into
+// `sample`; false on malformed bytes.
+bool normalize_and_read(char* body, std::uint32_t size, const std::uint32_t* ops, void* sample) {
+  std::uint32_t offset = 0;
+  if (dds_stream_normalize_data(body, &offset, size, false, kXcdr1, ops) == nullptr) return false;
+  dds_istream_t is;
+  dds_istream_init(&is, size, body, kXcdr1);
+  (void)dds_stream_read(&is, static_cast<char*>(sample), ops);
+  dds_istream_fini(&is);
+  return true;
+}
+
+// One reference to a received sample's serialized form, released on scope exit.
+class SerdataRef {
+ public:
+  explicit SerdataRef(ddsi_serdata* data) : data_(data) {}
+  ~SerdataRef() {
+    if (data_ != nullptr) ddsi_serdata_unref(data_);
+  }
+  SerdataRef(const SerdataRef&) = delete;
+  SerdataRef& operator=(const SerdataRef&) = delete;
+  [[nodiscard]] ddsi_serdata* get() const { return data_; }
+
+ private:
+  ddsi_serdata* data_;
+};
+
+// The wire form pads the body to a multiple of 4 and says how many bytes it added in the
+// encapsulation options (the low two bits, XTypes 7.6.3.1.2). Dropped, with the options, so the
+// bytes are exactly serialize_sample's, as recordings have always held them.
+void drop_wire_padding(std::vector<std::uint8_t>& bytes) {
+  if (bytes.size() < 4) return;
+  const std::size_t padding = bytes[3] & 0x3U;
+  if (padding < bytes.size() - 4) bytes.resize(bytes.size() - padding);
+  bytes[2] = 0;
+  bytes[3] = 0;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void* sample) {
@@ -30,22 +76,9 @@ std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void
 }
 
 bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample) {
-  if (bytes.size() < 4 || std::memcmp(bytes.data(), kCdrLe, 2) != 0) return false;
-  // Every topic type starts with a Header (strings, numbers): no sample has an empty body. Checked
-  // here because an empty vector's data() is null, which Cyclone's stream functions must not get
-  // (UBSan, found by fuzz/recording_file on a recording holding a bare 4-byte encapsulation header).
-  if (bytes.size() == 4) return false;
+  if (!is_cdr_le_with_body(bytes)) return false;
   std::vector<char> body(bytes.begin() + 4, bytes.end());
-  std::uint32_t offset = 0;
-  const auto size = static_cast<std::uint32_t>(body.size());
-  if (dds_stream_normalize_data(body.data(), &offset, size, false, kXcdr1, type.descriptor->m_ops) == nullptr) {
-    return false;
-  }
-  dds_istream_t is;
-  dds_istream_init(&is, size, body.data(), kXcdr1);
-  (void)dds_stream_read(&is, static_cast<char*>(sample), type.descriptor->m_ops);
-  dds_istream_fini(&is);
-  return true;
+  return normalize_and_read(body.data(), static_cast<std::uint32_t>(body.size()), type.descriptor->m_ops, sample);
 }
 
 #define DATETHIN_SERIALIZE(T)                                      \
@@ -86,42 +119,17 @@ RawReader::RawReader(const Participant& participant, const TopicTypeInfo& type)
                                              reader_qos(type.profile).get(), nullptr),
                            "create reader")) {}
 
-namespace {
-// One reference to a received sample's serialized form, released on scope exit.
-class SerdataRef {
- public:
-  explicit SerdataRef(ddsi_serdata* data) : data_(data) {}
-  ~SerdataRef() {
-    if (data_ != nullptr) ddsi_serdata_unref(data_);
-  }
-  SerdataRef(const SerdataRef&) = delete;
-  SerdataRef& operator=(const SerdataRef&) = delete;
-  [[nodiscard]] ddsi_serdata* get() const { return data_; }
-
- private:
-  ddsi_serdata* data_;
-};
-}  // namespace
-
 bool read_header(std::span<const std::uint8_t> bytes, datethin_Header& header) {
   // Every topic type is a final struct whose first member is the Header, so the CDR of a sample
   // begins with the CDR of its Header: read with the Header's own ops, the rest is left alone. The
-  // prefix is copied (normalising works in place) and validated first; 256 bytes hold the longest
-  // Header (two 64-character strings and three 8-byte numbers, with padding: 168 bytes).
-  if (bytes.size() <= 4 || std::memcmp(bytes.data(), kCdrLe, 2) != 0) return false;
+  // prefix is copied (normalising works in place); 256 bytes hold the longest Header (two
+  // 64-character strings and three 8-byte numbers, with padding: 168 bytes).
+  if (!is_cdr_le_with_body(bytes)) return false;
   std::array<char, 256> prefix{};
   const auto size = static_cast<std::uint32_t>(std::min(prefix.size(), bytes.size() - 4));
   std::memcpy(prefix.data(), bytes.data() + 4, size);
-  std::uint32_t offset = 0;
-  if (dds_stream_normalize_data(prefix.data(), &offset, size, false, kXcdr1, datethin_Header_desc.m_ops) == nullptr) {
-    return false;
-  }
-  dds_istream_t is;
-  dds_istream_init(&is, size, prefix.data(), kXcdr1);
   header = datethin_Header{};
-  (void)dds_stream_read(&is, reinterpret_cast<char*>(&header), datethin_Header_desc.m_ops);
-  dds_istream_fini(&is);
-  return true;
+  return normalize_and_read(prefix.data(), size, datethin_Header_desc.m_ops, &header);
 }
 
 std::vector<RawSample> RawReader::take(std::uint32_t max) const {
@@ -141,15 +149,7 @@ std::vector<RawSample> RawReader::take(std::uint32_t max) const {
     s.info = info;
     s.bytes.resize(ddsi_serdata_size(ref.get()));
     ddsi_serdata_to_ser(ref.get(), 0, s.bytes.size(), s.bytes.data());
-    // The wire form pads the body to a multiple of 4 and says how many bytes it added in the
-    // encapsulation options (the low two bits, XTypes 7.6.3.1.2): dropped, so the bytes are
-    // exactly serialize_sample's, as recordings have always held them.
-    if (s.bytes.size() >= 4) {
-      const std::size_t padding = s.bytes[3] & 0x3U;
-      if (padding < s.bytes.size() - 4) s.bytes.resize(s.bytes.size() - padding);
-      s.bytes[2] = 0;
-      s.bytes[3] = 0;
-    }
+    drop_wire_padding(s.bytes);
     // Cyclone validated the sample on receipt; a prefix that does not read as a Header would be
     // a sample of another type, which the reader's topic rules out.
     if (!read_header(s.bytes, s.header)) {
