@@ -217,7 +217,7 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   const auto bytes = dds::view(f.pixels);
   const vision::DecodedFrame decoded = vision::decode_frame(
       {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), *encoding},
-      config_.limits);
+      config_.limits, vision::PixelOwnership::borrow);
   if (!decoded.ok()) return reject(decoded.error);
 
   const datethin_CameraIntrinsics& in = f.intrinsics;
@@ -255,6 +255,8 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     process(frame, *m, events);
     return events;
   }
+  // Waiting for its sonar reading: the frame outlives the sample, so it needs pixels of its own.
+  if (decoded.borrowed) frame.input.bgr = decoded.bgr.clone();
   if (pending_.size() >= config_.max_pending_frames) {
     Frame old = std::move(pending_.front());
     pending_.pop_front();

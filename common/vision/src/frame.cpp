@@ -92,7 +92,7 @@ bool has_jpeg_end(std::span<const std::uint8_t> bytes) {
 
 }  // namespace
 
-DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
+DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, PixelOwnership ownership) {
   DecodedFrame out;
   const int w = frame.width_px;
   const int h = frame.height_px;
@@ -112,9 +112,13 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits) {
                     std::to_string(pixels * channels) + " bytes, got " + std::to_string(frame.bytes.size());
         return out;
       }
-      // cv::Mat over const bytes is safe here: the data is only read, then copied or converted.
+      // cv::Mat over const bytes: the data is only read, then copied or converted, or handed out
+      // as a borrowed view that the caller promises not to write through.
       const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<std::uint8_t*>(frame.bytes.data()));
-      if (channels == 3) {
+      if (channels == 3 && ownership == PixelOwnership::borrow) {
+        out.bgr = view;
+        out.borrowed = true;
+      } else if (channels == 3) {
         out.bgr = view.clone();
       } else {
         cv::cvtColor(view, out.bgr, cv::COLOR_GRAY2BGR);

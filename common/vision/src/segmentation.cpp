@@ -3,8 +3,10 @@
 // (rachis included, so the rachis joins strands it separates) holding the most spikelet pixels.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "datethin/vision/perception.hpp"
@@ -71,24 +73,79 @@ Bands bands_of(const ColourModel& c) {
   return other;
 }
 
-// Whether component `j` (its pixels inside `cand`) has a pixel within `gap` (Chebyshev distance,
-// the square structuring element) of a pixel of component `main`: the main component dilated over
-// `cand` grown by the gap, which holds every main pixel that can reach it.
-bool reaches(const cv::Mat& labels, int main, int j, const cv::Rect& cand, int gap) {
-  const cv::Rect all(0, 0, labels.cols, labels.rows);
-  const cv::Rect src = (cand + cv::Size(2 * gap, 2 * gap) - cv::Point(gap, gap)) & all;
-  const cv::Mat main_mask = labels(src) == main;
-  cv::Mat reach;
-  cv::dilate(main_mask, reach, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * gap + 1, 2 * gap + 1)));
-  const cv::Point o = cand.tl() - src.tl();
-  for (int y = 0; y < cand.height; ++y) {
-    const auto* l = labels.ptr<int>(cand.y + y) + cand.x;
-    const auto* r = reach.ptr<std::uint8_t>(o.y + y) + o.x;
-    for (int x = 0; x < cand.width; ++x) {
-      if (l[x] == j && r[x] != 0) return true;
+// Whether a pixel of component `main` lies within `gap` (Chebyshev distance, the square
+// structuring element) of a given pixel: a window sum of the main component's integral image over
+// `area`, which must hold every main pixel. One sum per pixel asked about, where a dilation by the
+// 81 px square of a 1280x960 frame cost more than the labelling.
+class MainReach {
+ public:
+  MainReach(const cv::Mat& labels, int main, const cv::Rect& area, int gap) : area_(area), gap_(gap) {
+    cv::integral(labels(area) == main, sum_, CV_32S);
+  }
+  /// (x, y) in `labels` coordinates, inside `area`.
+  [[nodiscard]] bool reaches(int x, int y) const {
+    const int x0 = std::max(x - area_.x - gap_, 0);
+    const int x1 = std::min(x - area_.x + gap_ + 1, area_.width);
+    const int y0 = std::max(y - area_.y - gap_, 0);
+    const int y1 = std::min(y - area_.y + gap_ + 1, area_.height);
+    return sum_.at<int>(y1, x1) - sum_.at<int>(y0, x1) - sum_.at<int>(y1, x0) + sum_.at<int>(y0, x0) > 0;
+  }
+
+ private:
+  cv::Rect area_;
+  int gap_;
+  cv::Mat sum_;
+};
+
+// Whether component `j` has a pixel inside `cand` that `main` reaches.
+bool reaches(const cv::Mat& labels, const MainReach& main, int j, const cv::Rect& cand) {
+  for (int y = cand.y; y < cand.y + cand.height; ++y) {
+    const auto* l = labels.ptr<int>(y);
+    for (int x = cand.x; x < cand.x + cand.width; ++x) {
+      if (l[x] == j && main.reaches(x, y)) return true;
     }
   }
   return false;
+}
+
+// Bounding box of each label of `labels` (n labels, 0 the background) and, into `spikelet_count`,
+// how many of its pixels are strand or fruit in `materials`. Walks the rows run by run: a label's
+// pixels in a row are mostly contiguous, so a box is updated once per run, not once per pixel.
+std::vector<cv::Rect> component_boxes(const cv::Mat& labels, const cv::Mat& materials, int n,
+                                      std::vector<int>& spikelet_count) {
+  struct Extent {
+    int x_lo{std::numeric_limits<int>::max()};
+    int y_lo{std::numeric_limits<int>::max()};
+    int x_hi{-1};
+    int y_hi{-1};
+  };
+  std::vector<Extent> extent(static_cast<std::size_t>(n));
+  for (int y = 0; y < labels.rows; ++y) {
+    const auto* l = labels.ptr<int>(y);
+    const auto* m = materials.ptr<std::uint8_t>(y);
+    for (int x = 0; x < labels.cols;) {
+      const int label = l[x];
+      if (label == 0) {
+        ++x;
+        continue;
+      }
+      const int x0 = x;
+      int spikelets = 0;
+      for (; x < labels.cols && l[x] == label; ++x) spikelets += (m[x] == strand || m[x] == fruit) ? 1 : 0;
+      Extent& e = extent[static_cast<std::size_t>(label)];
+      e.x_lo = std::min(e.x_lo, x0);
+      e.x_hi = std::max(e.x_hi, x - 1);
+      e.y_lo = std::min(e.y_lo, y);
+      e.y_hi = y;
+      spikelet_count[static_cast<std::size_t>(label)] += spikelets;
+    }
+  }
+  std::vector<cv::Rect> boxes(static_cast<std::size_t>(n));
+  for (std::size_t j = 1; j < extent.size(); ++j) {
+    const Extent& e = extent[j];
+    if (e.x_hi >= 0) boxes[j] = cv::Rect(e.x_lo, e.y_lo, e.x_hi - e.x_lo + 1, e.y_hi - e.y_lo + 1);
+  }
+  return boxes;
 }
 
 // Works inside `roi`, the bounding box of every classified pixel: connected components over the
@@ -105,18 +162,12 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   const cv::Mat materials = full_materials(roi);
   const cv::Mat any = materials > 0;
   cv::Mat labels;
-  cv::Mat stats;
-  cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(any, labels, stats, centroids, 8, CV_32S);
+  // Labels only: OpenCV's statistics pass (areas, boxes and centroids in double) cost three times
+  // the labelling; the boxes and spikelet counts come from one pass over the label runs instead.
+  const int n = cv::connectedComponents(any, labels, 8, CV_32S);
   if (n <= 1) return out;
   std::vector<int> spikelet_count(static_cast<std::size_t>(n), 0);
-  for (int y = 0; y < materials.rows; ++y) {
-    const auto* m = materials.ptr<std::uint8_t>(y);
-    const auto* l = labels.ptr<int>(y);
-    for (int x = 0; x < materials.cols; ++x) {
-      if (m[x] == strand || m[x] == fruit) ++spikelet_count[static_cast<std::size_t>(l[x])];
-    }
-  }
+  const std::vector<cv::Rect> boxes = component_boxes(labels, materials, n, spikelet_count);
   const auto best = static_cast<int>(std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) -
                                      spikelet_count.begin());
   if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
@@ -124,10 +175,7 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
     out.rachis = full_rachis;
     return out;
   }
-  const auto box = [&](int label) {
-    return cv::Rect(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
-                    stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
-  };
+  const auto box = [&](int label) { return boxes[static_cast<std::size_t>(label)]; };
   // Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
   // behind other fruit, a strand hidden by the rachis): spikelet-coloured components within
   // `merge_gap_px` of the main one join it. Clutter rarely passes the colour test, so this costs
@@ -139,32 +187,31 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   const cv::Rect main_box = box(best);
   const cv::Rect near = (main_box + cv::Size(2 * gap, 2 * gap) - cv::Point(gap, gap)) & image_rect;
   // Candidates: other spikelet components whose box meets the main box grown by the gap. Each is
-  // tested on its own small window (a fruit group is small); when the windows together would
-  // exceed the grown box, one dilation of the main component over it tests them all.
+  // searched in its own box (a fruit group is small); when the boxes together would exceed the
+  // grown box, one pass over it tests them all.
   std::vector<int> candidates;
-  long long window_area = 0;
+  long long candidate_area = 0;
   for (int j = 1; j < n; ++j) {
     if (j == best || spikelet_count[static_cast<std::size_t>(j)] == 0) continue;
     const cv::Rect cand = box(j) & near;
     if (cand.area() == 0) continue;
     candidates.push_back(j);
-    window_area += static_cast<long long>(cand.width + 2 * gap) * (cand.height + 2 * gap);
+    candidate_area += cand.area();
   }
   out.bounds = main_box;
-  if (!candidates.empty() && window_area < near.area()) {
-    for (const int j : candidates) {
-      if (reaches(labels, best, j, box(j) & near, gap)) keep[static_cast<std::size_t>(j)] = 1;
-    }
-  } else if (!candidates.empty()) {
-    cv::Mat main_mask = labels(near) == best;
-    cv::Mat reach;
-    cv::dilate(main_mask, reach, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * gap + 1, 2 * gap + 1)));
-    for (int y = 0; y < near.height; ++y) {
-      const auto* l = labels.ptr<int>(near.y + y) + near.x;
-      const auto* r = reach.ptr<std::uint8_t>(y);
-      for (int x = 0; x < near.width; ++x) {
-        const int j = l[x];
-        if (j > 0 && r[x] != 0 && spikelet_count[static_cast<std::size_t>(j)] > 0) keep[static_cast<std::size_t>(j)] = 1;
+  if (!candidates.empty()) {
+    const MainReach main_reach(labels, best, near, gap);
+    if (candidate_area < near.area()) {
+      for (const int j : candidates) {
+        if (reaches(labels, main_reach, j, box(j) & near)) keep[static_cast<std::size_t>(j)] = 1;
+      }
+    } else {
+      for (int y = near.y; y < near.y + near.height; ++y) {
+        const auto* l = labels.ptr<int>(y);
+        for (int x = near.x; x < near.x + near.width; ++x) {
+          const auto j = static_cast<std::size_t>(l[x]);
+          if (j > 0 && keep[j] == 0 && spikelet_count[j] > 0 && main_reach.reaches(x, y)) keep[j] = 1;
+        }
       }
     }
   }
@@ -197,32 +244,107 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
 
 namespace {
 
+#if CV_SIMD128
+// classify() on 16 pixels at once with OpenCV's universal intrinsics (SSE2 here, the build's
+// baseline): the same single-precision operations in the same order, so every pixel gets the
+// material the scalar classify() gives it (Segmentation.VectorClassificationMatchesScalar).
+struct BandsSimd {
+  explicit BandsSimd(const Bands& b)
+      : strand_lo(cv::v_setall_f32(b.strand_lo)), strand_hi(cv::v_setall_f32(b.strand_hi)),
+        strand_s(cv::v_setall_f32(b.strand_s)), fruit_lo(cv::v_setall_f32(b.fruit_lo)),
+        fruit_hi(cv::v_setall_f32(b.fruit_hi)), fruit_s(cv::v_setall_f32(b.fruit_s)),
+        rachis_lo(cv::v_setall_f32(b.rachis_lo)), rachis_hi(cv::v_setall_f32(b.rachis_hi)),
+        rachis_s(cv::v_setall_f32(b.rachis_s)), value_min(cv::v_setall_f32(b.value_min)),
+        any_s(cv::v_setall_f32(b.any_s)) {}
+  cv::v_float32x4 strand_lo, strand_hi, strand_s, fruit_lo, fruit_hi, fruit_s, rachis_lo, rachis_hi, rachis_s,
+      value_min, any_s;
+};
+
+[[gnu::always_inline]] inline cv::v_int32x4 classify4(const cv::v_float32x4& bl, const cv::v_float32x4& gr, const cv::v_float32x4& rd,
+                        const BandsSimd& b) {
+  const cv::v_float32x4 zero = cv::v_setzero_f32();
+  const cv::v_float32x4 red_max = (rd >= gr) & (rd >= bl);
+  const cv::v_float32x4 green_max = cv::v_select(red_max, zero, gr >= bl);
+  // In a band: red brightest with green above blue (hue below 300 degrees), or green brightest.
+  const cv::v_float32x4 hued = (red_max & (gr >= bl)) | green_max;
+  const cv::v_float32x4 mx = cv::v_max(rd, cv::v_max(gr, bl));
+  const cv::v_float32x4 mn = cv::v_select(red_max, bl, cv::v_min(rd, bl));
+  const cv::v_float32x4 d = mx - mn;
+  const cv::v_float32x4 pass = hued & (mx >= b.value_min) & (d >= b.any_s * mx);
+  if (!cv::v_check_any(cv::v_reinterpret_as_s32(pass))) return cv::v_setzero_s32();  // sky, haze: no division
+  const cv::v_float32x4 sixty = cv::v_setall_f32(60.0F);
+  const cv::v_float32x4 h_red = (sixty * (gr - bl)) / d;
+  const cv::v_float32x4 h_green = sixty * (cv::v_setall_f32(2.0F) + (bl - rd) / d);
+  const cv::v_float32x4 h = cv::v_select(red_max, h_red, h_green);
+  const cv::v_float32x4 s = d / mx;
+  const cv::v_float32x4 is_strand = (h >= b.strand_lo) & (h <= b.strand_hi) & (s >= b.strand_s);
+  const cv::v_float32x4 is_fruit = (h >= b.fruit_lo) & (h <= b.fruit_hi) & (s >= b.fruit_s);
+  const cv::v_float32x4 is_rachis = (h >= b.rachis_lo) & (h < b.rachis_hi) & (s >= b.rachis_s);
+  const cv::v_float32x4 code =
+      cv::v_select(is_strand, cv::v_setall_f32(strand),
+                   cv::v_select(is_fruit, cv::v_setall_f32(fruit), cv::v_select(is_rachis, cv::v_setall_f32(rachis), zero)));
+  return cv::v_trunc(cv::v_select(pass, code, zero));
+}
+
+[[gnu::always_inline]] inline void to_float(const cv::v_uint8x16& v, cv::v_float32x4 (&out)[4]) {
+  cv::v_uint16x8 lo;
+  cv::v_uint16x8 hi;
+  cv::v_expand(v, lo, hi);
+  cv::v_uint32x4 q[4];
+  cv::v_expand(lo, q[0], q[1]);
+  cv::v_expand(hi, q[2], q[3]);
+  for (int i = 0; i < 4; ++i) out[i] = cv::v_cvt_f32(cv::v_reinterpret_as_s32(q[i]));
+}
+
+// Materials of `count` pixels (a multiple of 16) of one row.
+void classify_run(const std::uint8_t* bgr, std::uint8_t* materials, int count, const BandsSimd& b) {
+  for (int x = 0; x < count; x += 16, bgr += 48) {
+    cv::v_uint8x16 bl8;
+    cv::v_uint8x16 gr8;
+    cv::v_uint8x16 rd8;
+    cv::v_load_deinterleave(bgr, bl8, gr8, rd8);
+    cv::v_float32x4 bl[4];
+    cv::v_float32x4 gr[4];
+    cv::v_float32x4 rd[4];
+    to_float(bl8, bl);
+    to_float(gr8, gr);
+    to_float(rd8, rd);
+    const cv::v_int16x8 lo = cv::v_pack(classify4(bl[0], gr[0], rd[0], b), classify4(bl[1], gr[1], rd[1], b));
+    const cv::v_int16x8 hi = cv::v_pack(classify4(bl[2], gr[2], rd[2], b), classify4(bl[3], gr[3], rd[3], b));
+    cv::v_store(materials + x, cv::v_pack_u(lo, hi));
+  }
+}
+#endif
+
 // Classifies the pixels of `rect` into `materials` (same size as `bgr`); returns the bounding box
 // of the bunch-coloured ones (empty when none).
 cv::Rect classify_region(const cv::Mat& bgr, const cv::Rect& rect, const Bands& b, cv::Mat& materials) {
+#if CV_SIMD128
+  const BandsSimd vb(b);
+  const int vector_width = rect.width / 16 * 16;
+#else
+  const int vector_width = 0;
+#endif
   int x_lo = rect.x + rect.width;
   int x_hi = -1;
   int y_lo = rect.y + rect.height;
   int y_hi = -1;
   for (int y = rect.y; y < rect.y + rect.height; ++y) {
     const auto* p = bgr.ptr<std::uint8_t>(y) + 3 * rect.x;
-    auto* m = materials.ptr<std::uint8_t>(y);
-    int row_lo = rect.x + rect.width;
-    int row_hi = -1;
-    for (int x = rect.x; x < rect.x + rect.width; ++x, p += 3) {
-      const Material c = classify(p[0], p[1], p[2], b);
-      m[x] = c;
-      if (c != other) {
-        row_lo = std::min(row_lo, x);
-        row_hi = x;
-      }
-    }
-    if (row_hi >= 0) {
-      x_lo = std::min(x_lo, row_lo);
-      x_hi = std::max(x_hi, row_hi);
-      y_lo = std::min(y_lo, y);
-      y_hi = y;
-    }
+    auto* m = materials.ptr<std::uint8_t>(y) + rect.x;
+#if CV_SIMD128
+    classify_run(p, m, vector_width, vb);
+#endif
+    for (int x = vector_width; x < rect.width; ++x) m[x] = classify(p[3 * x], p[3 * x + 1], p[3 * x + 2], b);
+    int row_lo = 0;
+    while (row_lo < rect.width && m[row_lo] == other) ++row_lo;
+    if (row_lo == rect.width) continue;
+    int row_hi = rect.width - 1;
+    while (m[row_hi] == other) --row_hi;
+    x_lo = std::min(x_lo, rect.x + row_lo);
+    x_hi = std::max(x_hi, rect.x + row_hi);
+    y_lo = std::min(y_lo, y);
+    y_hi = y;
   }
   return x_hi < 0 ? cv::Rect() : cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1);
 }

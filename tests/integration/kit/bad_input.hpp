@@ -98,12 +98,14 @@ std::vector<BadCase<T>> non_finite_cases(T& good) {
   return cases;
 }
 
-// The reasons of the service's `"rejected input" input=TOPIC` log lines, in order.
+// The reasons of the service's `"rejected input" input=TOPIC` log lines, in order. Only whole
+// lines: the last one may still be being written (a reason read then would be cut short).
 inline std::vector<std::string> rejected_reasons(const Process& service, std::string_view topic) {
   const std::string marker = "\"rejected input\" input=" + std::string(topic) + " reason=";
   std::vector<std::string> reasons;
   std::stringstream log(service.stderr_text());
   for (std::string line; std::getline(log, line);) {
+    if (log.eof()) break;  // no newline after it yet
     const auto at = line.find(marker);
     if (at != std::string::npos) reasons.push_back(line.substr(at + marker.size()));
   }

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -131,6 +132,28 @@ TEST(FusionLogic, BunchIdPairsSonarThenFrameAndFrameThenSonar) {
   EXPECT_EQ(e.parameters[0].fruitlet_load, 1234.0);
   EXPECT_EQ(logic.pending_frames(), 0U);
   EXPECT_EQ(logic.tasks_in_flight(), 2U);
+}
+
+TEST(FusionLogic, AWaitingFrameKeepsItsPixelsAfterTheSampleIsGone) {
+  // A frame paired at once is measured on the sample's own bytes; one that waits must have copied
+  // them, since DDS reuses the sample's memory after the callback.
+  df::FusionLogic logic({});
+  auto bytes = scene_bytes();
+  logic.on_sonar(sonar(7, 0, 1.0), 0);
+  const auto direct = logic.on_frame(frame(7, 1, 10 * kMs, bytes), 10 * kMs);
+  ASSERT_EQ(direct.parameters.size(), 1U);
+
+  auto waiting_bytes = scene_bytes();
+  EXPECT_TRUE(logic.on_frame(frame(8, 2, 20 * kMs, waiting_bytes), 20 * kMs).parameters.empty());
+  std::fill(waiting_bytes.begin(), waiting_bytes.end(), std::uint8_t{0});  // the sample's memory, reused
+  waiting_bytes.clear();
+  waiting_bytes.shrink_to_fit();
+  const auto later = logic.on_sonar(sonar(8, 30 * kMs, 1.0), 30 * kMs);
+  ASSERT_EQ(later.parameters.size(), 1U);
+  EXPECT_EQ(later.parameters[0].spikelet_length_cm, direct.parameters[0].spikelet_length_cm);
+  EXPECT_EQ(later.parameters[0].spikelet_width_cm, direct.parameters[0].spikelet_width_cm);
+  EXPECT_EQ(later.parameters[0].spikelet_angle_deg, direct.parameters[0].spikelet_angle_deg);
+  EXPECT_EQ(later.parameters[0].quality_flags, 0U);
 }
 
 TEST(FusionLogic, AFrameWithoutItsReadingIsRejectedAfterTheWaitWithAnOutcome) {

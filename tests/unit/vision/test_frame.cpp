@@ -29,6 +29,23 @@ TEST(VisionFrame, Bgr8RoundTripsExactly) {
   EXPECT_FALSE(d.was_mono);
 }
 
+TEST(VisionFrame, Bgr8IsCopiedUnlessBorrowingIsAsked) {
+  const cv::Mat m = test_image();
+  const auto bytes = bytes_of(m);
+  const auto copied = dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8});
+  EXPECT_FALSE(copied.borrowed);
+  EXPECT_NE(copied.bgr.data, bytes.data());
+  const auto borrowed = dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8}, {}, dv::PixelOwnership::borrow);
+  ASSERT_TRUE(borrowed.ok()) << borrowed.error;
+  EXPECT_TRUE(borrowed.borrowed);
+  EXPECT_EQ(borrowed.bgr.data, bytes.data());
+  EXPECT_EQ(cv::norm(borrowed.bgr, m, cv::NORM_INF), 0.0);
+  // Other encodings are converted, so they own their pixels whatever was asked.
+  const cv::Mat g(48, 64, CV_8UC1, cv::Scalar(9));
+  const auto grey = bytes_of(g);
+  EXPECT_FALSE(dv::decode_frame({grey, 64, 48, dv::Encoding::mono8}, {}, dv::PixelOwnership::borrow).borrowed);
+}
+
 TEST(VisionFrame, Mono8ExpandsToThreeChannels) {
   cv::Mat g(48, 64, CV_8UC1, cv::Scalar(77));
   const auto bytes = bytes_of(g);

@@ -40,19 +40,26 @@ struct FrameView {
   Encoding encoding{Encoding::bgr8};
 };
 
+/// Whether a bgr8 frame's pixels may be used where they lie.
+enum class PixelOwnership {
+  copy,    ///< always an image of its own: the result outlives the sample it came from
+  borrow,  ///< bgr8 is viewed in place (`borrowed` set): valid only while the bytes are; read only
+};
+
 /// The decoded image (CV_8UC3 bgr8; mono8 is expanded to three equal channels, `was_mono` set) or,
-/// when `error` is not empty, why the bytes were refused. Raw encodings are copied, never viewed, so
-/// the result outlives the sample it came from.
+/// when `error` is not empty, why the bytes were refused.
 struct DecodedFrame {
   cv::Mat bgr;
   bool was_mono{false};
+  bool borrowed{false};  ///< `bgr` views the frame's bytes (PixelOwnership::borrow and bgr8)
   std::string error;
   [[nodiscard]] bool ok() const { return error.empty(); }
 };
 
 /// Checks the declared size against `limits`, then decodes: bgr8 and mono8 must hold exactly
 /// width x height x channels bytes; png and jpeg must decode, and to the declared width x height.
-[[nodiscard]] DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits = {});
+[[nodiscard]] DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits = {},
+                                        PixelOwnership ownership = PixelOwnership::copy);
 
 /// Checks intrinsics: finite, positive focal lengths, principal point inside a generous margin of
 /// the image. Returns an empty string when they are usable.
