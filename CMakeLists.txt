@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.22)
+# Build time on two cores. RelWithDebInfo keeps line tables only (-g1): backtraces, perf and the
+# sanitizers still name file and line, and full -g cost a fifth of the compile time. Set before
+# project(), so a cache given on the command line still wins.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
 project(datethin
   VERSION 0.1.0
   DESCRIPTION "Motion stack for a Medjool date thinning robot: DDS services, bunch model, perception, learned TDMP"
@@ -10,6 +15,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# Unity sources (up to 8 files of a target compiled as one): the headers every room shares (Cyclone,
+# spdlog, nlohmann-json, CLI11, Eigen, OpenCV, GoogleTest) are parsed and their templates
+# instantiated once per batch, not once per file. -DCMAKE_UNITY_BUILD=OFF builds file by file.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
 endif()
 
 # Every program lands in build/bin, every library in build/lib.

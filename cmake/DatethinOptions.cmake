@@ -7,6 +7,11 @@ target_compile_options(datethin_warnings INTERFACE
 if(DATETHIN_WERROR)
   target_compile_options(datethin_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # A unity source includes the .cpp files, and GCC then takes a test fixture in a file's anonymous
+  # namespace (gtest derives a class from it) for a header's type with internal linkage.
+  target_compile_options(datethin_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
+endif()
 
 if(DATETHIN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -3,10 +3,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "datethin/runtime/units.hpp"
+
 namespace datethin::generator {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kReferenceWidthPx = 1280;  // camera_focal_length_px is given for this width
 constexpr int kMaxFrameSidePx = 4096;    // 4096 x 4096 x 3 = MAX_IMAGE_BYTES of the contract
 constexpr std::size_t kMaxLabelChars = 31;  // string<32> in the IDL
@@ -117,11 +118,11 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
 
 Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg, double roll_deg) {
   // Pitch up turns the optical axis (base +x at rest) toward +z: a negative rotation about base y.
-  const Eigen::Matrix3d r = (Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitY()))
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(yaw_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(-pitch_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitY()))
                                 .toRotationMatrix() *
                             bunch::default_camera_pose().linear() *
-                            Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                            Eigen::AngleAxisd(roll_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = r;
   pose.translation() = position_m;
@@ -130,9 +131,9 @@ Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg,
 
 Eigen::Isometry3d tool_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg, double roll_deg) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = (Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(pitch_deg * kDegToRad, Eigen::Vector3d::UnitY()) *
-                   Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitX()))
+  pose.linear() = (Eigen::AngleAxisd(yaw_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(pitch_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(roll_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitX()))
                       .toRotationMatrix();
   pose.translation() = position_m;
   return pose;

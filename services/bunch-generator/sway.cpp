@@ -5,11 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-namespace datethin::generator {
-namespace {
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-}
+#include "datethin/runtime/units.hpp"
 
+namespace datethin::generator {
 double SwayMotion::angle_deg_at(std::int64_t time_ns) const {
   if (amplitude_deg == 0.0) return 0.0;
   // Reduce the elapsed time modulo the period in integer nanoseconds first: hours into a run the
@@ -22,7 +20,7 @@ double SwayMotion::angle_deg_at(std::int64_t time_ns) const {
 }
 
 Eigen::Isometry3d SwayMotion::pose_at(const Eigen::Isometry3d& rest_base_T_bunch, std::int64_t time_ns) const {
-  const double angle_rad = angle_deg_at(time_ns) * kDegToRad;
+  const double angle_rad = angle_deg_at(time_ns) * runtime::kRadPerDeg;
   Eigen::Isometry3d swing = Eigen::Isometry3d::Identity();
   swing.linear() = Eigen::AngleAxisd(angle_rad, axis).toRotationMatrix();
   // Rotate about the pivot: p -> pivot + R (p - pivot).
@@ -36,7 +34,7 @@ SwayMotion make_sway(const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_ba
   // The bunch hangs from the tree at the top of its viewed rachis; the stalk continues upward.
   const Eigen::Vector3d rachis_top_cm = bunch.rachis.viewed_length_cm * bunch.rachis.axis();
   sway.pivot_m = bunch::to_base_m(rest_base_T_bunch, rachis_top_cm) + settings.stalk_length_m * Eigen::Vector3d::UnitZ();
-  const double azimuth_rad = settings.axis_azimuth_deg * kDegToRad;
+  const double azimuth_rad = settings.axis_azimuth_deg * runtime::kRadPerDeg;
   sway.axis = Eigen::Vector3d(std::cos(azimuth_rad), std::sin(azimuth_rad), 0.0);
   sway.amplitude_deg = settings.amplitude_deg;
   sway.period_s = settings.period_s;

@@ -4,6 +4,7 @@
 // e.g. "arm busy" once arm-sim's queue is full), and every frame the generator published is in the
 // recording, dropped by the recorder's bounded queue, or counted as lost before it. The 60-second version with resident memory
 // is bench/load/ten_times_nominal.sh.
+#include "probe.hpp"
 #include "process.hpp"
 #include "recorded.hpp"
 
@@ -22,14 +23,6 @@ using namespace datethin::testkit;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-namespace {
-std::uint64_t counter(const datethin_ServiceStatus& s, std::string_view name) {
-  for (std::uint32_t i = 0; i < s.counters._length; ++i) {
-    if (dds::get_string(s.counters._buffer[i].name) == name) return s.counters._buffer[i].value;
-  }
-  return 0;
-}
-}  // namespace
 
 TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame) {
 #if defined(__SANITIZE_ADDRESS__)

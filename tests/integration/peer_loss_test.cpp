@@ -18,13 +18,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::uint64_t counter(const datethin_ServiceStatus& s, std::string_view name) {
-  for (const auto& c : dds::view(s.counters)) {
-    if (dds::get_string(c.name) == name) return c.value;
-  }
-  return 0;
-}
-
 // Waits until tdmp-planner publishes a status that satisfies `ok`.
 bool wait_for_status(Probe<datethin_ServiceStatus>& status, const std::function<bool(const datethin_ServiceStatus&)>& ok) {
   bool found = false;

@@ -11,6 +11,7 @@
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
+#include "probe.hpp"
 #include "process.hpp"
 
 #include <gtest/gtest.h>
@@ -51,14 +52,6 @@ std::vector<dds::Owned<T>> collect(const dds::Participant& p, const dds::Reader<
     if (left <= std::chrono::nanoseconds::zero()) return got;
     (void)ws.wait(std::chrono::duration_cast<std::chrono::nanoseconds>(left));
   }
-}
-
-template <class T>
-bool has_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
-  for (const auto& s : samples) {
-    if (s->task_id == task_id) return true;
-  }
-  return false;
 }
 
 // The build's security folder (CA, identities, signed governance and permissions), made by the

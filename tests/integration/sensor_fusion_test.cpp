@@ -27,19 +27,6 @@ namespace dv = datethin::vision;
 
 namespace {
 
-template <class T>
-bool has_task(const std::vector<dds::Owned<T>>& v, std::uint64_t id) {
-  return std::any_of(v.begin(), v.end(), [id](const auto& s) { return s->task_id == id; });
-}
-
-template <class T>
-const T* find_task(const std::vector<dds::Owned<T>>& v, std::uint64_t id) {
-  for (const auto& s : v) {
-    if (s->task_id == id) return s.get();
-  }
-  return nullptr;
-}
-
 std::string config_file(const std::string& json) {
   const auto path = std::filesystem::temp_directory_path() / ("fusion-test-" + std::to_string(::getpid()) + ".json");
   std::ofstream(path) << json;

@@ -155,13 +155,6 @@ std::size_t expect_each_rejected(const Process& service, std::string_view topic,
   return cases.size();
 }
 
-inline std::uint64_t counter(const datethin_ServiceStatus& s, const std::string& name) {
-  for (const auto& c : dds::view(s.counters)) {
-    if (dds::get_string(c.name) == name) return c.value;
-  }
-  return 0;
-}
-
 // The first ServiceStatus of `service` for which `done` holds (nullopt when none came in time).
 inline std::optional<dds::Owned<datethin_ServiceStatus>> wait_status(
     Probe<datethin_ServiceStatus>& status, std::string_view service,

@@ -4,10 +4,13 @@
 
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/waitset.hpp"
+#include "datethin/dds/sample.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 namespace datethin::testkit {
@@ -51,5 +54,29 @@ class Probe {
   dds::Writer<T> writer_;
   std::vector<dds::Owned<T>> collected_;
 };
+
+// Whether any of `samples` is of task `task_id`; the first such sample, or nullptr.
+template <class T>
+bool has_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
+  for (const auto& s : samples) {
+    if (s->task_id == task_id) return true;
+  }
+  return false;
+}
+template <class T>
+const T* find_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
+  for (const auto& s : samples) {
+    if (s->task_id == task_id) return s.get();
+  }
+  return nullptr;
+}
+
+/// A ServiceStatus counter's value, 0 when the status does not carry it.
+inline std::uint64_t counter(const datethin_ServiceStatus& s, std::string_view name) {
+  for (const auto& c : dds::view(s.counters)) {
+    if (dds::get_string(c.name) == name) return c.value;
+  }
+  return 0;
+}
 
 }  // namespace datethin::testkit
