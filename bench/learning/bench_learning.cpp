@@ -83,7 +83,7 @@ BENCHMARK(BM_MlpBatch200)->Unit(benchmark::kMicrosecond);
 void BM_MlpSingleSampleHalf(benchmark::State& state) {
   const dl::HalfPrecisionMlp half(bench_network(state));
   time_single_sample(state, half);
-  state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) + " KiB), float32 math");
+  state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) + " KiB), float32 math, zero units skipped");
 }
 BENCHMARK(BM_MlpSingleSampleHalf)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
 

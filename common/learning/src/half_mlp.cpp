@@ -37,12 +37,16 @@ float from_half(std::uint16_t bits) {
 
 #if DATETHIN_HALF_SIMD
 /// y[0 .. 8V) = b + W x for one block of 8V rows (column-major, leading dimension ld), optional ReLU.
+/// Only the inputs listed in `active` are read: the others are zero (ReLU), and adding 0 * w
+/// leaves every float sum as it was, so skipping them changes no bit of the result.
 template <int V>
-inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x, int inputs, float* y, bool relu) {
+inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x, const int* active, int count,
+                  float* y, bool relu) {
   __m256 acc[V];
 #pragma GCC unroll 8
   for (int v = 0; v < V; ++v) acc[v] = _mm256_load_ps(b + 8 * v);
-  for (int i = 0; i < inputs; ++i) {
+  for (int k = 0; k < count; ++k) {
+    const int i = active[k];
     const __m256 xi = _mm256_broadcast_ss(x + i);
     const std::uint16_t* col = w + static_cast<std::size_t>(i) * ld;
 #pragma GCC unroll 8
@@ -108,7 +112,13 @@ void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<E
   if (workspace.pong.size() < width) workspace.pong.resize(width);
   float* in = workspace.ping.data();
   float* out = workspace.pong.data();
-  for (Eigen::Index i = 0; i < x.size(); ++i) in[i] = x(i);
+  if (workspace.active.size() < width) workspace.active.resize(width);
+  int* active = workspace.active.data();
+  int count = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    in[i] = x(i);
+    if (in[i] != 0.0F) active[count++] = static_cast<int>(i);
+  }
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const Layer& layer = layers_[l];
     const bool relu = l + 1 < layers_.size();
@@ -117,16 +127,25 @@ void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<E
     const auto ld = static_cast<std::size_t>(layer.padded_outputs);
 #if DATETHIN_HALF_SIMD
     int o = 0;
-    for (; o + 64 <= layer.padded_outputs; o += 64) block<8>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
-    for (; o + 32 <= layer.padded_outputs; o += 32) block<4>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
-    for (; o + 8 <= layer.padded_outputs; o += 8) block<1>(w + o, ld, b + o, in, layer.inputs, out + o, relu);
+    for (; o + 64 <= layer.padded_outputs; o += 64) block<8>(w + o, ld, b + o, in, active, count, out + o, relu);
+    for (; o + 32 <= layer.padded_outputs; o += 32) block<4>(w + o, ld, b + o, in, active, count, out + o, relu);
+    for (; o + 8 <= layer.padded_outputs; o += 8) block<1>(w + o, ld, b + o, in, active, count, out + o, relu);
 #else
     for (int o = 0; o < layer.padded_outputs; ++o) {
       float acc = b[o];
-      for (int i = 0; i < layer.inputs; ++i) acc += from_half(w[static_cast<std::size_t>(o) + static_cast<std::size_t>(i) * ld]) * in[i];
+      for (int k = 0; k < count; ++k) {
+        const auto i = static_cast<std::size_t>(active[k]);
+        acc = std::fma(from_half(w[static_cast<std::size_t>(o) + i * ld]), in[i], acc);  // as the vector path
+      }
       out[o] = relu ? std::max(acc, 0.0F) : acc;
     }
 #endif
+    // The next layer reads only the units this ReLU left above zero (about half of them).
+    count = 0;
+    for (int unit = 0; unit < layer.outputs; ++unit) {
+      active[count] = unit;
+      count += out[unit] != 0.0F ? 1 : 0;
+    }
     std::swap(in, out);
   }
   for (Eigen::Index o = 0; o < y.size(); ++o) y(o) = in[o];

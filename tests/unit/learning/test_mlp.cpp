@@ -236,6 +236,49 @@ TEST(LearningMlp, TrainingStepsMatchAPlainDoublePrecisionReference) {
   }
 }
 
+TEST(LearningHalfPrecisionMlp, SkippingTheUnitsAReluZeroedChangesNoBit) {
+  // The single-sample pass reads only the inputs a ReLU left above zero. The reference here reads
+  // every input: each weight rounded to float16 and back, one fused multiply-add per input in
+  // ascending order from the bias. Equal to the bit, on networks where about half the units are
+  // zero for a given input; it fails when a nonzero unit is left out.
+  for (const std::uint64_t seed : {3U, 4U}) {
+    dl::Rng rng(seed);
+    const dl::Mlp net({4, 1, 9, 64}, dl::Initialisation::he_uniform, rng);
+    const dl::HalfPrecisionMlp half(net);
+    const auto sizes = net.architecture().layer_sizes();
+    dl::MlpWorkspace ws;
+    int zeroed = 0;
+    int units = 0;
+    for (int sample = 0; sample < 20; ++sample) {
+      Eigen::VectorXf x(4);
+      for (Eigen::Index k = 0; k < 4; ++k) x(k) = rng.uniform_float();
+      std::vector<float> in(x.data(), x.data() + 4);
+      for (std::size_t l = 1; l < sizes.size(); ++l) {
+        const auto inputs = static_cast<std::size_t>(sizes[l - 1]);
+        const auto outputs = static_cast<std::size_t>(sizes[l]);
+        const float* w = net.parameters().data() + net.weight_offset(l - 1);
+        std::vector<float> out(outputs);
+        for (std::size_t o = 0; o < outputs; ++o) {
+          float acc = w[outputs * inputs + o];
+          for (std::size_t i = 0; i < inputs; ++i)
+            acc = std::fma(static_cast<float>(static_cast<_Float16>(w[o + i * outputs])), in[i], acc);
+          const bool hidden = l + 1 < sizes.size();
+          out[o] = hidden ? std::max(acc, 0.0F) : acc;
+          if (hidden) {
+            ++units;
+            zeroed += out[o] == 0.0F ? 1 : 0;
+          }
+        }
+        in = out;
+      }
+      Eigen::VectorXf y(1);
+      half.forward(x, y, ws);
+      EXPECT_EQ(y(0), in[0]) << "seed " << seed << " sample " << sample;
+    }
+    EXPECT_GT(zeroed, units / 4) << "the case is only a test when many units are zero";
+  }
+}
+
 TEST(LearningHalfPrecisionMlp, PredictsLikeTheFloat32NetworkAndKeepsTheTestError) {
   // A trained 4 -> 1 network (thinning-shaped) and the thesis' 21 x 128 at initialisation.
   dl::Rng data_rng(12);

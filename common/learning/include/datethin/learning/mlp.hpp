@@ -64,6 +64,7 @@ struct TrainingHistory {
 struct MlpWorkspace {
   AlignedFloats ping;
   AlignedFloats pong;
+  std::vector<int> active;  ///< indices of the nonzero inputs of the layer being computed
 };
 
 /// The network on normalised data. Parameters live in one flat float vector, per layer the weight
