@@ -1,7 +1,5 @@
 #include "fusion_node.hpp"
 
-#include <opencv2/core/utility.hpp>
-
 #include "datethin/runtime/clock.hpp"
 
 namespace datethin::fusion {
@@ -14,10 +12,6 @@ FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
       outcomes_in_(node.participant()),
       parameters_(node.participant()),
       outcomes_(node.participant()) {
-  // Perception runs on the node's one thread: OpenCV's thread pool would only contend with the
-  // recorder and the other services for the two cores (and spin between frames); more throughput
-  // comes from more instances (--scale), each owning a share of the tasks.
-  cv::setNumThreads(1);
   // Scale-out: frames of another partition's tasks are left to that instance; readings without a
   // bunch id (a live feed) pair by time, so every instance keeps them.
   node_.subscribe<datethin_CameraFrame>(frames_, [this](const auto& s) {

@@ -108,11 +108,15 @@ bool reaches(const cv::Mat& labels, const MainReach& main, int j, const cv::Rect
   return false;
 }
 
-// Bounding box of each label of `labels` (n labels, 0 the background) and, into `spikelet_count`,
-// how many of its pixels are strand or fruit in `materials`. Walks the rows run by run: a label's
-// pixels in a row are mostly contiguous, so a box is updated once per run, not once per pixel.
-std::vector<cv::Rect> component_boxes(const cv::Mat& labels, const cv::Mat& materials, int n,
-                                      std::vector<int>& spikelet_count) {
+struct Components {
+  std::vector<cv::Rect> boxes;       ///< per label (0 the background: empty)
+  std::vector<int> spikelet_pixels;  ///< per label: its strand and fruit pixels
+};
+
+// Bounding box and spikelet pixel count of each label of `labels` (n labels, 0 the background).
+// Walks the rows run by run: a label's pixels in a row are mostly contiguous, so a box is updated
+// once per run, not once per pixel.
+Components component_boxes(const cv::Mat& labels, const cv::Mat& materials, int n) {
   struct Extent {
     int x_lo{std::numeric_limits<int>::max()};
     int y_lo{std::numeric_limits<int>::max()};
@@ -120,6 +124,7 @@ std::vector<cv::Rect> component_boxes(const cv::Mat& labels, const cv::Mat& mate
     int y_hi{-1};
   };
   std::vector<Extent> extent(static_cast<std::size_t>(n));
+  Components out{std::vector<cv::Rect>(static_cast<std::size_t>(n)), std::vector<int>(static_cast<std::size_t>(n), 0)};
   for (int y = 0; y < labels.rows; ++y) {
     const auto* l = labels.ptr<int>(y);
     const auto* m = materials.ptr<std::uint8_t>(y);
@@ -137,15 +142,14 @@ std::vector<cv::Rect> component_boxes(const cv::Mat& labels, const cv::Mat& mate
       e.x_hi = std::max(e.x_hi, x - 1);
       e.y_lo = std::min(e.y_lo, y);
       e.y_hi = y;
-      spikelet_count[static_cast<std::size_t>(label)] += spikelets;
+      out.spikelet_pixels[static_cast<std::size_t>(label)] += spikelets;
     }
   }
-  std::vector<cv::Rect> boxes(static_cast<std::size_t>(n));
   for (std::size_t j = 1; j < extent.size(); ++j) {
     const Extent& e = extent[j];
-    if (e.x_hi >= 0) boxes[j] = cv::Rect(e.x_lo, e.y_lo, e.x_hi - e.x_lo + 1, e.y_hi - e.y_lo + 1);
+    if (e.x_hi >= 0) out.boxes[j] = cv::Rect(e.x_lo, e.y_lo, e.x_hi - e.x_lo + 1, e.y_hi - e.y_lo + 1);
   }
-  return boxes;
+  return out;
 }
 
 // Works inside `roi`, the bounding box of every classified pixel: connected components over the
@@ -166,8 +170,9 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   // the labelling; the boxes and spikelet counts come from one pass over the label runs instead.
   const int n = cv::connectedComponents(any, labels, 8, CV_32S);
   if (n <= 1) return out;
-  std::vector<int> spikelet_count(static_cast<std::size_t>(n), 0);
-  const std::vector<cv::Rect> boxes = component_boxes(labels, materials, n, spikelet_count);
+  const Components components = component_boxes(labels, materials, n);
+  const std::vector<int>& spikelet_count = components.spikelet_pixels;
+  const auto box = [&components](int label) { return components.boxes[static_cast<std::size_t>(label)]; };
   const auto best = static_cast<int>(std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) -
                                      spikelet_count.begin());
   if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
@@ -175,7 +180,6 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
     out.rachis = full_rachis;
     return out;
   }
-  const auto box = [&](int label) { return boxes[static_cast<std::size_t>(label)]; };
   // Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
   // behind other fruit, a strand hidden by the rachis): spikelet-coloured components within
   // `merge_gap_px` of the main one join it. Clutter rarely passes the colour test, so this costs
