@@ -11,6 +11,7 @@
 // The summation order is fixed (k ascending per element), so results do not depend on the
 // buffers' addresses.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #if defined(__AVX2__) && defined(__FMA__)
@@ -167,5 +168,39 @@ inline void transpose(const float* in, int rows, int cols, float* out) {
 
 /// True when `multiply` covers M completely.
 inline bool supports_rows(int M) { return M > 0 && M % 8 == 0; }
+
+/// One Adam step over n parameters in one pass (three passes read the 1.3 MB arrays of a
+/// 21 x 128 network seven times instead of four):
+///   m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2;  w -= lr (m c1) / (sqrt(v c2) + eps)
+/// with c1, c2 the bias corrections. The vector and scalar paths do the same single-precision
+/// operations in the same order, so every element gets the same bits either way.
+struct AdamStep {
+  float b1 = 0, b2 = 0, c1 = 0, c2 = 0, lr = 0, eps = 0;
+};
+
+inline void adam_update(const AdamStep& a, std::size_t n, const float* g, float* m, float* v, float* w) {
+  const float one_minus_b1 = 1.0F - a.b1;
+  const float one_minus_b2 = 1.0F - a.b2;
+  std::size_t i = 0;
+#if DATETHIN_LEARNING_KERNELS
+  const __m256 b1 = _mm256_set1_ps(a.b1), b2 = _mm256_set1_ps(a.b2), nb1 = _mm256_set1_ps(one_minus_b1),
+               nb2 = _mm256_set1_ps(one_minus_b2), c1 = _mm256_set1_ps(a.c1), c2 = _mm256_set1_ps(a.c2),
+               lr = _mm256_set1_ps(a.lr), eps = _mm256_set1_ps(a.eps);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 gi = _mm256_loadu_ps(g + i);
+    const __m256 mi = _mm256_add_ps(_mm256_mul_ps(b1, _mm256_loadu_ps(m + i)), _mm256_mul_ps(nb1, gi));
+    const __m256 vi = _mm256_add_ps(_mm256_mul_ps(b2, _mm256_loadu_ps(v + i)), _mm256_mul_ps(nb2, _mm256_mul_ps(gi, gi)));
+    _mm256_storeu_ps(m + i, mi);
+    _mm256_storeu_ps(v + i, vi);
+    const __m256 step = _mm256_div_ps(_mm256_mul_ps(lr, _mm256_mul_ps(mi, c1)), _mm256_add_ps(_mm256_sqrt_ps(_mm256_mul_ps(vi, c2)), eps));
+    _mm256_storeu_ps(w + i, _mm256_sub_ps(_mm256_loadu_ps(w + i), step));
+  }
+#endif
+  for (; i < n; ++i) {
+    m[i] = a.b1 * m[i] + one_minus_b1 * g[i];
+    v[i] = a.b2 * v[i] + one_minus_b2 * (g[i] * g[i]);
+    w[i] -= (a.lr * (m[i] * a.c1)) / (std::sqrt(v[i] * a.c2) + a.eps);
+  }
+}
 
 }  // namespace datethin::learning::kernels

@@ -265,14 +265,8 @@ class Trainer {
     const auto c2 = static_cast<float>(1.0 / (1.0 - std::pow(static_cast<double>(b2), t)));
     const float lr = options_.learning_rate;
     const float eps = options_.adam_epsilon;
-    const auto n = static_cast<Eigen::Index>(gradient_.size());
-    VectorMap w(net_.mutable_parameters().data(), n);
-    const VectorMap g(gradient_.data(), n);
-    VectorMap m(first_moment_.data(), n);
-    VectorMap v(second_moment_.data(), n);
-    m = b1 * m + (1.0F - b1) * g;
-    v = b2 * v + (1.0F - b2) * g.cwiseAbs2();
-    w.array() -= lr * (m.array() * c1) / ((v.array() * c2).sqrt() + eps);
+    kernels::adam_update({.b1 = b1, .b2 = b2, .c1 = c1, .c2 = c2, .lr = lr, .eps = eps}, gradient_.size(), gradient_.data(),
+                         first_moment_.data(), second_moment_.data(), net_.mutable_parameters().data());
   }
 
  private:
