@@ -1,7 +1,6 @@
 #include "generator_config.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #include "datethin/runtime/units.hpp"
 

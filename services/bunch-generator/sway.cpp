@@ -8,6 +8,7 @@
 #include "datethin/runtime/units.hpp"
 
 namespace datethin::generator {
+
 double SwayMotion::angle_deg_at(std::int64_t time_ns) const {
   if (amplitude_deg == 0.0) return 0.0;
   // Reduce the elapsed time modulo the period in integer nanoseconds first: hours into a run the

@@ -1,12 +1,12 @@
 #include "feed_settings.hpp"
 
 #include <cmath>
-#include <numbers>
+
+#include "datethin/runtime/units.hpp"
 
 namespace datethin::live {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kReferenceWidthPx = 1280;     // default_focal_length_px is given for this width
 constexpr std::size_t kMaxLabelChars = 31;  // string<32> in the IDL
 
@@ -88,10 +88,10 @@ Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg,
   rest.col(1) = -Eigen::Vector3d::UnitZ();
   rest.col(2) = Eigen::Vector3d::UnitX();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = (Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitY()))
+  pose.linear() = (Eigen::AngleAxisd(yaw_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(-pitch_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitY()))
                       .toRotationMatrix() *
-                  rest * Eigen::AngleAxisd(roll_deg * kDegToRad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+                  rest * Eigen::AngleAxisd(roll_deg * runtime::kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.translation() = position_m;
   return pose;
 }

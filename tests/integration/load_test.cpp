@@ -23,7 +23,6 @@ using namespace datethin::testkit;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-
 TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "ten times the nominal rate needs the optimised build: the -O0 sanitizer stack keeps up with "

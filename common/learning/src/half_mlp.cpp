@@ -140,11 +140,13 @@ void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<E
       out[o] = relu ? std::max(acc, 0.0F) : acc;
     }
 #endif
-    // The next layer reads only the units this ReLU left above zero (about half of them).
-    count = 0;
-    for (int unit = 0; unit < layer.outputs; ++unit) {
-      active[count] = unit;
-      count += out[unit] != 0.0F ? 1 : 0;
+    if (relu) {
+      // The next layer reads only the units this ReLU left above zero (about half of them).
+      count = 0;
+      for (int unit = 0; unit < layer.outputs; ++unit) {
+        active[count] = unit;
+        count += out[unit] != 0.0F ? 1 : 0;
+      }
     }
     std::swap(in, out);
   }

@@ -55,20 +55,18 @@ class Probe {
   std::vector<dds::Owned<T>> collected_;
 };
 
-// Whether any of `samples` is of task `task_id`; the first such sample, or nullptr.
-template <class T>
-bool has_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
-  for (const auto& s : samples) {
-    if (s->task_id == task_id) return true;
-  }
-  return false;
-}
+/// The first of `samples` that is of task `task_id`, or nullptr.
 template <class T>
 const T* find_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
   for (const auto& s : samples) {
     if (s->task_id == task_id) return s.get();
   }
   return nullptr;
+}
+/// Whether any of `samples` is of task `task_id`.
+template <class T>
+bool has_task(const std::vector<dds::Owned<T>>& samples, std::uint64_t task_id) {
+  return find_task(samples, task_id) != nullptr;
 }
 
 /// A ServiceStatus counter's value, 0 when the status does not carry it.
