@@ -79,7 +79,7 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
   app.add_option("--outcome-timeout", s.outcome_timeout_s, "seconds each bunch waits for its TaskOutcome")
       ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--wait-matched", s.wait_matched,
-                 "before the first bunch, wait for this many readers of CameraFrame and SonarReading");
+                 "before the first bunch, wait for this many readers of each of CameraFrame, SonarReading and BunchTruth");
   app.add_option("--camera", s.camera, "camera mount: fixed (platform) or arm (ArmState tool pose + hand-eye)")
       ->check(CLI::IsMember({"fixed", "arm"}));
   app.add_option("--arm-id", s.arm_id, "arm camera: follow this arm's ArmState (default: any arm)");

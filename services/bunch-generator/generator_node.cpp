@@ -104,12 +104,15 @@ BunchGeneratorNode::BunchGeneratorNode(dds::ServiceNode& node, GeneratorSettings
 
 bool BunchGeneratorNode::ready_to_start() {
   if (settings_.wait_matched == 0) return true;
-  if (frame_writer_.matched() >= settings_.wait_matched && sonar_writer_.matched() >= settings_.wait_matched) {
+  // CameraFrame and SonarReading are volatile: a reader that matches later misses them. BunchTruth
+  // is transient-local, but an arm that matches it only after its task ended cannot score that task.
+  if (frame_writer_.matched() >= settings_.wait_matched && sonar_writer_.matched() >= settings_.wait_matched &&
+      truth_writer_.matched() >= settings_.wait_matched) {
     return true;
   }
   if (elapsed_.elapsed_s() >= next_wait_log_at_s_) {
-    node_.log().info("\"waiting for readers\" CameraFrame={} SonarReading={} wanted={}", frame_writer_.matched(),
-                     sonar_writer_.matched(), settings_.wait_matched);
+    node_.log().info("\"waiting for readers\" CameraFrame={} SonarReading={} BunchTruth={} wanted={}",
+                     frame_writer_.matched(), sonar_writer_.matched(), truth_writer_.matched(), settings_.wait_matched);
     next_wait_log_at_s_ = elapsed_.elapsed_s() + kWaitLogPeriodS;
   }
   return false;

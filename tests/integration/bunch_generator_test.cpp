@@ -250,6 +250,7 @@ TEST(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
 TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
+  Probe<datethin_BunchTruth> truth(participant);  // --wait-matched 1 counts it too
   Probe<datethin_CameraFrame> frames(participant);
   Probe<datethin_SonarReading> sonar(participant);
   Probe<datethin_ArmState> arm(participant);

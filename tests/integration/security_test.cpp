@@ -229,12 +229,13 @@ TEST_F(SecureStack, EveryComposeServiceRunsOnItsGrantsAndABunchReachesAnOutcome)
   // table against the code; one bunch then travels the whole chain to a TaskOutcome.
   dds::Reader<datethin_ServiceStatus> status(*participant_);
   dds::Reader<datethin_TaskOutcome> outcomes(*participant_);
-  // A third CameraFrame and SonarReading reader (with sensor-fusion's and the recorder's): the
-  // generator, whose batch of one is over in half a second, starts only once this participant's
-  // handshake with it is done, so its ServiceStatus is seen before it exits (secure discovery can
-  // take longer than its run).
+  // A third CameraFrame, SonarReading and BunchTruth reader (with sensor-fusion's or arm-sim's and
+  // the recorder's): the generator, whose batch of one is over in half a second, starts only once
+  // this participant's handshake with it is done, so its ServiceStatus is seen before it exits
+  // (secure discovery can take longer than its run).
   dds::Reader<datethin_CameraFrame> frames(*participant_);
   dds::Reader<datethin_SonarReading> sonar(*participant_);
+  dds::Reader<datethin_BunchTruth> truth(*participant_);
   const std::string recording = (work_ / "recording.db").string();
   Process stack(bin_path("datethin-launch"),
                 {"--secure", dir_.string(), "--extra", "recorder=--out " + recording, "--extra",
