@@ -84,6 +84,19 @@ TEST(Json, FindNonFiniteWalksNestedAndSequences) {
   EXPECT_EQ(find_non_finite(*t), std::optional<std::string>("waypoints[3].velocity_m_s.y"));
 }
 
+TEST(Json, FindNonFiniteSeesEveryElementOfFixedArraysAndTheLastField) {
+  // The quick pass that finds nothing must miss nothing the naming pass would name.
+  for (int j = 0; j < 6; ++j) {
+    datethin_ArmState s{};
+    EXPECT_FALSE(find_non_finite(s).has_value());
+    s.joint_velocity_rad_s[j] = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(find_non_finite(s), std::optional<std::string>("joint_velocity_rad_s[" + std::to_string(j) + "]"));
+  }
+  datethin_ArmState s{};
+  s.tracking_error_m = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(find_non_finite(s), std::optional<std::string>("tracking_error_m"));
+}
+
 TEST(Json, ErrorsNameTheField) {
   Owned<datethin_TaskParameters> p;
   auto message = [&](const nlohmann::json& j) {

@@ -243,6 +243,33 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
   }
 }
 
+// Whether any number in a sample is NaN or infinite, building no strings: every sample a service
+// takes is checked (ArmState arrives 2000 times a second at 20x), almost always finite.
+struct NonFiniteDetector {
+  bool found = false;
+  template <class F>
+  void operator()(const char* /*name*/, const F& f) {
+    visit_value(f);
+  }
+  template <class F>
+  void visit_value(const F& f) {
+    if (found) return;
+    if constexpr (std::is_floating_point_v<F>) {
+      found = !std::isfinite(f);
+    } else if constexpr (std::is_array_v<F> && !IsCharArray<F>::value) {
+      for (std::size_t i = 0; i < std::extent_v<F> && !found; ++i) visit_value(f[i]);
+    } else if constexpr (DdsSequence<F>) {
+      if constexpr (!std::is_arithmetic_v<SequenceElement<F>> || std::is_floating_point_v<SequenceElement<F>>) {
+        const auto v = view(f);
+        for (std::size_t i = 0; i < v.size() && !found; ++i) visit_value(v[i]);
+      }
+    } else if constexpr (HasFields<const F>) {
+      visit_fields(*this, f);
+    }
+  }
+};
+
+// The path of the first non-finite number; the slow pass, run once NonFiniteDetector found one.
 struct NonFiniteFinder {
   std::string path;
   std::optional<std::string> found;
@@ -288,6 +315,9 @@ void from_json(const nlohmann::json& j, T& sample) {
 // The path of the first NaN or infinite number in `sample` ("header.x", "waypoints[3].t_s").
 template <class T>
 std::optional<std::string> find_non_finite(const T& sample) {
+  detail::NonFiniteDetector detector;
+  visit_fields(detector, sample);
+  if (!detector.found) return std::nullopt;
   detail::NonFiniteFinder finder{"", std::nullopt};
   visit_fields(finder, sample);
   return finder.found;
