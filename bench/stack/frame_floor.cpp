@@ -19,6 +19,7 @@
 #include "datethin/dds/topics.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "datethin/runtime/clock.hpp"
+#include "datethin/runtime/memory.hpp"
 
 namespace {
 
@@ -34,15 +35,33 @@ void print_quantiles(const char* what, std::vector<double> ms) {
   std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, at(0.5), at(0.9), ms.size());
 }
 
-int read_frames(int domain, int count) {
+dds::Qos with_depth(dds::Qos qos, int depth) {
+  if (depth > 0) dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, depth);
+  return qos;
+}
+
+// reuse: every take deserialises into the same sample, whose pixel buffer Cyclone then reuses,
+// in place of a new sample (a fresh 3.7 MB allocation) per take as dds::Reader::take does.
+int read_frames(int domain, int count, int depth, bool reuse) {
   const dds::Participant participant(domain);
-  const dds::Reader<datethin_CameraFrame> reader(participant);
+  const dds::Reader<datethin_CameraFrame> reader(participant,
+                                                 with_depth(dds::reader_qos(dds::QosProfile::Sensor), depth));
   const dds::ReadCondition readable(reader.handle());
   dds::WaitSet waitset(participant.handle());
   waitset.attach(readable.handle(), 1);
   std::vector<double> receive_ms;
   // Ends after `count` frames, or 10 s without one (the writer gone).
   while (static_cast<int>(receive_ms.size()) < count && !waitset.wait(std::chrono::seconds(10)).empty()) {
+    if (reuse) {
+      static dds::Owned<datethin_CameraFrame> kept;
+      void* buffer = kept.get();
+      dds_sample_info_t info;
+      while (dds_take(reader.handle(), &buffer, &info, 1, 1) == 1) {
+        const std::int64_t now_ns = runtime::wall_now_ns();
+        if (info.valid_data) receive_ms.push_back(static_cast<double>(now_ns - kept->header.wall_time_ns) * 1e-6);
+      }
+      continue;
+    }
     for (const auto& s : reader.take(4)) {
       const std::int64_t now_ns = runtime::wall_now_ns();  // after the take, as a service sees it
       if (s.info.valid_data) receive_ms.push_back(static_cast<double>(now_ns - s.data->header.wall_time_ns) * 1e-6);
@@ -52,9 +71,10 @@ int read_frames(int domain, int count) {
   return 0;
 }
 
-int write_frames(int domain, int count, unsigned readers, double rate_hz, int width_px, int height_px) {
+int write_frames(int domain, int count, int depth, unsigned readers, double rate_hz, int width_px, int height_px) {
   const dds::Participant participant(domain);
-  const dds::Writer<datethin_CameraFrame> writer(participant);
+  const dds::Writer<datethin_CameraFrame> writer(participant,
+                                                 with_depth(dds::writer_qos(dds::QosProfile::Sensor), depth));
   if (!writer.wait_for_matched(readers, std::chrono::seconds(20))) {
     std::fprintf(stderr, "frame_floor: %u reader(s) did not match within 20 s\n", readers);
     return 3;
@@ -90,6 +110,8 @@ int main(int argc, char** argv) {
   int domain = 66;
   int count = 40;
   unsigned readers = 1;
+  int depth = 0;
+  bool reuse = false;
   double rate_hz = 5.6;
   int width_px = 1280;
   int height_px = 960;
@@ -97,16 +119,20 @@ int main(int argc, char** argv) {
   app.fallthrough();  // --domain and --count after the subcommand too
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 230));
   app.add_option("--count", count, "frames")->check(CLI::Range(1, 100000));
+  app.add_option("--depth", depth, "history depth (default: the Sensor profile's)")->check(CLI::Range(1, 1000));
   auto* read = app.add_subcommand("read", "take frames, print the one-way time (wall stamp to after the take)");
+  read->add_flag("--reuse", reuse, "take every frame into the same sample (its pixel buffer reused)");
   auto* write = app.add_subcommand("write", "write frames once the readers match, print the write call's time");
   write->add_option("--readers", readers, "readers to wait for")->check(CLI::Range(1U, 16U));
   write->add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 1000.0));
   write->add_option("--width", width_px, "frame width, px")->check(CLI::Range(16, 4096));
   write->add_option("--height", height_px, "frame height, px")->check(CLI::Range(16, 4096));
   CLI11_PARSE(app, argc, argv);
+  // As every service does (service_main): freed frame buffers are reused, not faulted in anew.
+  (void)runtime::reuse_freed_memory_for_large_buffers();
   try {
-    if (read->parsed()) return read_frames(domain, count);
-    return write_frames(domain, count, readers, rate_hz, width_px, height_px);
+    if (read->parsed()) return read_frames(domain, count, depth, reuse);
+    return write_frames(domain, count, depth, readers, rate_hz, width_px, height_px);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "frame_floor: %s\n", e.what());
     return 1;
