@@ -3,9 +3,9 @@
 // else running. ddsperf's ping/pong floor is half a round trip of its own sample type; this is the
 // one-way time of our type through our API, to one or several reader processes.
 //
-//   frame_floor read  [--domain N] [--count N]          prints "receive_ms p50 P p90 Q n N"
-//   frame_floor write [--domain N] [--count N] [--readers N] [--rate HZ] [--width PX --height PX]
-//                                                        prints "write_ms p50 P p90 Q n N"
+//   frame_floor read  [--domain N] [--count N] [--depth D] [--reuse]   prints "receive_ms p50 P p90 Q n N"
+//   frame_floor write [--domain N] [--count N] [--depth D] [--readers N] [--rate HZ] [--width PX --height PX]
+//                                                                     prints "write_ms p50 P p90 Q n N"
 // Start the readers first; the writer waits until they match. Prints figures; asserts nothing.
 #include <CLI/CLI.hpp>
 
@@ -50,10 +50,10 @@ int read_frames(int domain, int count, int depth, bool reuse) {
   dds::WaitSet waitset(participant.handle());
   waitset.attach(readable.handle(), 1);
   std::vector<double> receive_ms;
+  dds::Owned<datethin_CameraFrame> kept;  // with --reuse
   // Ends after `count` frames, or 10 s without one (the writer gone).
   while (static_cast<int>(receive_ms.size()) < count && !waitset.wait(std::chrono::seconds(10)).empty()) {
     if (reuse) {
-      static dds::Owned<datethin_CameraFrame> kept;
       void* buffer = kept.get();
       dds_sample_info_t info;
       while (dds_take(reader.handle(), &buffer, &info, 1, 1) == 1) {
