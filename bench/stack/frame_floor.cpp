@@ -20,19 +20,14 @@
 #include "datethin/dds/waitset.hpp"
 #include "datethin/runtime/clock.hpp"
 #include "datethin/runtime/memory.hpp"
+#include "quantile.hpp"
 
 namespace {
 
 using namespace datethin;
 
-void print_quantiles(const char* what, std::vector<double> ms) {
-  if (ms.empty()) {
-    std::printf("%s n 0\n", what);
-    return;
-  }
-  std::sort(ms.begin(), ms.end());
-  const auto at = [&](double q) { return ms[static_cast<std::size_t>(q * static_cast<double>(ms.size() - 1))]; };
-  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, at(0.5), at(0.9), ms.size());
+void print_quantiles(const char* what, const std::vector<double>& ms) {
+  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, bench::quantile(ms, 0.5), bench::quantile(ms, 0.9), ms.size());
 }
 
 dds::Qos with_depth(dds::Qos qos, int depth) {
@@ -53,18 +48,20 @@ int read_frames(int domain, int count, int depth, bool reuse) {
   dds::Owned<datethin_CameraFrame> kept;  // with --reuse
   // Ends after `count` frames, or 10 s without one (the writer gone).
   while (static_cast<int>(receive_ms.size()) < count && !waitset.wait(std::chrono::seconds(10)).empty()) {
+    // Stamped after the take, as a service sees the frame.
+    const auto received = [&](const datethin_Header& h) {
+      receive_ms.push_back(static_cast<double>(runtime::wall_now_ns() - h.wall_time_ns) * 1e-6);
+    };
     if (reuse) {
       void* buffer = kept.get();
       dds_sample_info_t info;
       while (dds_take(reader.handle(), &buffer, &info, 1, 1) == 1) {
-        const std::int64_t now_ns = runtime::wall_now_ns();
-        if (info.valid_data) receive_ms.push_back(static_cast<double>(now_ns - kept->header.wall_time_ns) * 1e-6);
+        if (info.valid_data) received(kept->header);
       }
-      continue;
-    }
-    for (const auto& s : reader.take(4)) {
-      const std::int64_t now_ns = runtime::wall_now_ns();  // after the take, as a service sees it
-      if (s.info.valid_data) receive_ms.push_back(static_cast<double>(now_ns - s.data->header.wall_time_ns) * 1e-6);
+    } else {
+      for (const auto& s : reader.take(4)) {
+        if (s.info.valid_data) received(s.data->header);
+      }
     }
   }
   print_quantiles("receive_ms", receive_ms);

@@ -7,6 +7,7 @@
 //   fusion_frame_speed [frames=18] [width=1280] [height=960] [repeats=7]
 #include "fusion_logic.hpp"
 #include "samples.hpp"
+#include "quantile.hpp"
 
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
@@ -27,10 +28,7 @@ namespace dv = datethin::vision;
 
 namespace {
 
-double quantile(std::vector<double> v, double f) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)];
-}
+using datethin::bench::quantile;
 
 template <class F>
 double fastest_ms(int repeats, F&& f) {

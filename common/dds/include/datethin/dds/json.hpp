@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -243,58 +244,49 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
   }
 }
 
-// Whether any number in a sample is NaN or infinite, building no strings: every sample a service
-// takes is checked (ArmState arrives 2000 times a second at 20x), almost always finite.
-struct NonFiniteDetector {
-  bool found = false;
-  template <class F>
-  void operator()(const char* /*name*/, const F& f) {
-    visit_value(f);
-  }
-  template <class F>
-  void visit_value(const F& f) {
-    if (found) return;
-    if constexpr (std::is_floating_point_v<F>) {
-      found = !std::isfinite(f);
-    } else if constexpr (std::is_array_v<F> && !IsCharArray<F>::value) {
-      for (std::size_t i = 0; i < std::extent_v<F> && !found; ++i) visit_value(f[i]);
-    } else if constexpr (DdsSequence<F>) {
-      if constexpr (!std::is_arithmetic_v<SequenceElement<F>> || std::is_floating_point_v<SequenceElement<F>>) {
-        const auto v = view(f);
-        for (std::size_t i = 0; i < v.size() && !found; ++i) visit_value(v[i]);
-      }
-    } else if constexpr (HasFields<const F>) {
-      visit_fields(*this, f);
-    }
-  }
-};
-
-// The path of the first non-finite number; the slow pass, run once NonFiniteDetector found one.
+// Finds the first NaN or infinite number in a sample. Named = false builds no strings and only says
+// whether there is one: every sample a service takes is checked (ArmState arrives 2000 times a
+// second at 20x) and almost all are finite; Named = true, run once one was found, names its path.
+template <bool Named>
 struct NonFiniteFinder {
-  std::string path;
-  std::optional<std::string> found;
+  struct NoPath {};
+  using Path = std::conditional_t<Named, std::string, NoPath>;
+  Path path{};
+  bool found = false;
+  Path found_at{};
+
+  static Path field(const Path& parent, const char* name) {
+    if constexpr (Named) return parent.empty() ? std::string(name) : parent + "." + name;
+    else return {};
+  }
+  static Path element(const Path& parent, std::size_t i) {
+    if constexpr (Named) return parent + "[" + std::to_string(i) + "]";
+    else return {};
+  }
   template <class F>
   void operator()(const char* name, const F& f) {
-    if (found) return;
-    const std::string here = path.empty() ? std::string(name) : path + "." + name;
-    visit_value(here, f);
+    if (!found) visit_value(field(path, name), f);
   }
   template <class F>
-  void visit_value(const std::string& here, const F& f) {
+  void visit_value(const Path& here, const F& f) {
     if (found) return;
     if constexpr (std::is_floating_point_v<F>) {
-      if (!std::isfinite(f)) found = here;
+      if (!std::isfinite(f)) {
+        found = true;
+        found_at = here;
+      }
     } else if constexpr (std::is_array_v<F> && !IsCharArray<F>::value) {
-      for (std::size_t i = 0; i < std::extent_v<F>; ++i) visit_value(here + "[" + std::to_string(i) + "]", f[i]);
+      for (std::size_t i = 0; i < std::extent_v<F> && !found; ++i) visit_value(element(here, i), f[i]);
     } else if constexpr (DdsSequence<F>) {
       if constexpr (!std::is_arithmetic_v<SequenceElement<F>> || std::is_floating_point_v<SequenceElement<F>>) {
         const auto v = view(f);
-        for (std::size_t i = 0; i < v.size(); ++i) visit_value(here + "[" + std::to_string(i) + "]", v[i]);
+        for (std::size_t i = 0; i < v.size() && !found; ++i) visit_value(element(here, i), v[i]);
       }
     } else if constexpr (HasFields<const F>) {
-      NonFiniteFinder inner{here, std::nullopt};
+      NonFiniteFinder inner{here};
       visit_fields(inner, f);
       found = inner.found;
+      found_at = std::move(inner.found_at);
     }
   }
 };
@@ -315,12 +307,12 @@ void from_json(const nlohmann::json& j, T& sample) {
 // The path of the first NaN or infinite number in `sample` ("header.x", "waypoints[3].t_s").
 template <class T>
 std::optional<std::string> find_non_finite(const T& sample) {
-  detail::NonFiniteDetector detector;
-  visit_fields(detector, sample);
-  if (!detector.found) return std::nullopt;
-  detail::NonFiniteFinder finder{"", std::nullopt};
-  visit_fields(finder, sample);
-  return finder.found;
+  detail::NonFiniteFinder<false> quick;
+  visit_fields(quick, sample);
+  if (!quick.found) return std::nullopt;
+  detail::NonFiniteFinder<true> named;
+  visit_fields(named, sample);
+  return named.found_at;
 }
 
 }  // namespace datethin::dds
