@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "datethin/vision/perception.hpp"
+#include "datethin/vision/row_scan.hpp"
 
 namespace datethin::vision {
 namespace {
@@ -17,15 +18,9 @@ std::vector<cv::Point2f> row_extremes(const cv::Mat& mask, const cv::Rect& bound
   points.reserve(static_cast<std::size_t>(2 * bounds.height));
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y) {
     const auto* m = mask.ptr<std::uint8_t>(y);
-    int lo = -1;
-    int hi = -1;
-    for (int x = bounds.x; x < bounds.x + bounds.width; ++x) {
-      if (m[x] != 0) {
-        if (lo < 0) lo = x;
-        hi = x;
-      }
-    }
+    const int lo = first_nonzero(m, bounds.x, bounds.x + bounds.width);
     if (lo < 0) continue;
+    const int hi = last_nonzero(m, lo, bounds.x + bounds.width);
     points.emplace_back(static_cast<float>(lo), static_cast<float>(y));
     if (hi != lo) points.emplace_back(static_cast<float>(hi), static_cast<float>(y));
   }
@@ -49,7 +44,10 @@ std::optional<Eigen::Vector2d> bundling_point_on_rachis(const Segmentation& seg,
   const cv::Rect& b = seg.bounds;
   for (int y = b.y; y < b.y + b.height; ++y) {
     const auto* r = seg.rachis.ptr<std::uint8_t>(y);
-    for (int x = b.x; x < b.x + b.width; ++x) {
+    const int lo = first_nonzero(r, b.x, b.x + b.width);
+    if (lo < 0) continue;
+    const int hi = last_nonzero(r, lo, b.x + b.width);
+    for (int x = lo; x <= hi; ++x) {
       if (r[x] != 0) rachis.emplace_back(x, y);
     }
   }
@@ -86,9 +84,30 @@ std::optional<Eigen::Vector2d> bundling_point_on_rachis(const Segmentation& seg,
     ++r_count[bin];
     r_offset[bin] += (rachis[i] - mean).dot(normal);
   }
-  for (int y = b.y; y < b.y + b.height; ++y) {
+  // Only the band's bounding box can hold pixels inside the band: the box of its four corners,
+  // a pixel wider each way for rounding.
+  cv::Rect band_box;
+  {
+    double x_lo = 1e300;
+    double x_hi = -1e300;
+    double y_lo = 1e300;
+    double y_hi = -1e300;
+    for (const double a : {static_cast<double>(s0), static_cast<double>(s1)}) {
+      for (const double c : {-half_width, half_width}) {
+        const Eigen::Vector2d corner = mean + a * axis + c * normal;
+        x_lo = std::min(x_lo, corner.x());
+        x_hi = std::max(x_hi, corner.x());
+        y_lo = std::min(y_lo, corner.y());
+        y_hi = std::max(y_hi, corner.y());
+      }
+    }
+    const int x0 = static_cast<int>(std::floor(x_lo)) - 1;
+    const int y0 = static_cast<int>(std::floor(y_lo)) - 1;
+    band_box = cv::Rect(x0, y0, static_cast<int>(std::ceil(x_hi)) + 2 - x0, static_cast<int>(std::ceil(y_hi)) + 2 - y0) & b;
+  }
+  for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
     const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
-    for (int x = b.x; x < b.x + b.width; ++x) {
+    for (int x = band_box.x; x < band_box.x + band_box.width; ++x) {
       if (s[x] == 0) continue;
       const Eigen::Vector2d d = Eigen::Vector2d(x, y) - mean;
       const double a = d.dot(axis);

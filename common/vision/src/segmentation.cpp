@@ -222,22 +222,31 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   for (int j = 1; j < n; ++j) {
     if (keep[static_cast<std::size_t>(j)] != 0) out.bounds |= box(j);
   }
+  // Without branches: whether a pixel is kept follows the labels, which no predictor guesses.
+  // keep[0] (the background) is 0, and both masks start at zero, so every pixel is written.
+  const int x_begin = out.bounds.x;
+  const int x_end = out.bounds.x + out.bounds.width;
+  const std::uint8_t rachis_code = has_rachis ? rachis : 0xFF;  // no material is 0xFF
+  int spikelet_pixels = 0;
+  int rachis_pixels = 0;
   for (int y = out.bounds.y; y < out.bounds.y + out.bounds.height; ++y) {
     const auto* m = materials.ptr<std::uint8_t>(y);
     const auto* l = labels.ptr<int>(y);
     auto* s = out.spikelets.ptr<std::uint8_t>(y);
     auto* r = out.rachis.ptr<std::uint8_t>(y);
-    for (int x = out.bounds.x; x < out.bounds.x + out.bounds.width; ++x) {
-      if (keep[static_cast<std::size_t>(l[x])] == 0 || l[x] == 0) continue;
-      if (m[x] == rachis && has_rachis) {
-        r[x] = 255;
-        ++out.rachis_pixels;
-      } else {
-        s[x] = 255;
-        ++out.spikelet_pixels;
-      }
+    for (int x = x_begin; x < x_end; ++x) {
+      const int kept = keep[static_cast<std::size_t>(l[x])];
+      const int is_rachis = m[x] == rachis_code ? 1 : 0;
+      const int to_rachis = kept & is_rachis;
+      const int to_spikelets = kept & (is_rachis ^ 1);
+      r[x] = static_cast<std::uint8_t>(-to_rachis);
+      s[x] = static_cast<std::uint8_t>(-to_spikelets);
+      rachis_pixels += to_rachis;
+      spikelet_pixels += to_spikelets;
     }
   }
+  out.spikelet_pixels = spikelet_pixels;
+  out.rachis_pixels = rachis_pixels;
   out.spikelets = full_spikelets;
   out.rachis = full_rachis;
   out.bounds += roi.tl();
