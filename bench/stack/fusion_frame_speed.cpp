@@ -14,6 +14,9 @@
 #include "datethin/bunch/sonar.hpp"
 #include "datethin/vision/frame.hpp"
 #include "datethin/vision/perception.hpp"
+#include "datethin/runtime/memory.hpp"
+
+#include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -49,6 +52,9 @@ int main(int argc, char** argv) {
   const int height = argc > 3 ? std::atoi(argv[3]) : 960;
   const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 7;
 
+  // As sensor-fusion runs: perception on one thread (its main.cpp), freed buffers reused (service_main).
+  cv::setNumThreads(1);
+  (void)datethin::runtime::reuse_freed_memory_for_large_buffers();
   df::FusionLogic logic({});
   const dg::CaptureLabels labels{"cam-bench", "sonar-bench", "", ""};
   std::vector<double> whole_ms, decode_ms, perceive_ms;

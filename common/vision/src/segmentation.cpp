@@ -222,31 +222,29 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   for (int j = 1; j < n; ++j) {
     if (keep[static_cast<std::size_t>(j)] != 0) out.bounds |= box(j);
   }
-  // Without branches: whether a pixel is kept follows the labels, which no predictor guesses.
-  // keep[0] (the background) is 0, and both masks start at zero, so every pixel is written.
-  const int x_begin = out.bounds.x;
-  const int x_end = out.bounds.x + out.bounds.width;
-  const std::uint8_t rachis_code = has_rachis ? rachis : 0xFF;  // no material is 0xFF
-  int spikelet_pixels = 0;
-  int rachis_pixels = 0;
-  for (int y = out.bounds.y; y < out.bounds.y + out.bounds.height; ++y) {
-    const auto* m = materials.ptr<std::uint8_t>(y);
-    const auto* l = labels.ptr<int>(y);
-    auto* s = out.spikelets.ptr<std::uint8_t>(y);
-    auto* r = out.rachis.ptr<std::uint8_t>(y);
-    for (int x = x_begin; x < x_end; ++x) {
-      const int kept = keep[static_cast<std::size_t>(l[x])];
-      const int is_rachis = m[x] == rachis_code ? 1 : 0;
-      const int to_rachis = kept & is_rachis;
-      const int to_spikelets = kept & (is_rachis ^ 1);
-      r[x] = static_cast<std::uint8_t>(-to_rachis);
-      s[x] = static_cast<std::uint8_t>(-to_spikelets);
-      rachis_pixels += to_rachis;
-      spikelet_pixels += to_spikelets;
-    }
+  // The kept pixels: the main component over the bounds, then each other kept component in its
+  // own box, by OpenCV's vector compares (a per-pixel look-up of the label's verdict stalls on
+  // every load); then split by material. Outside the bounds both masks stay zero.
+  const cv::Rect& k = out.bounds;
+  cv::Mat kept = labels(k) == best;
+  for (int j = 1; j < n; ++j) {
+    if (j == best || keep[static_cast<std::size_t>(j)] == 0) continue;
+    const cv::Rect in_bounds = box(j) - k.tl();
+    cv::Mat part = kept(in_bounds);
+    cv::bitwise_or(part, labels(box(j)) == j, part);
   }
-  out.spikelet_pixels = spikelet_pixels;
-  out.rachis_pixels = rachis_pixels;
+  if (has_rachis) {
+    const cv::Mat is_rachis = materials(k) == rachis;
+    cv::Mat spikelets = out.spikelets(k);
+    cv::Mat rachis_mask = out.rachis(k);
+    cv::bitwise_and(kept, is_rachis, rachis_mask);
+    cv::bitwise_and(kept, ~is_rachis, spikelets);
+    out.rachis_pixels = cv::countNonZero(rachis_mask);
+    out.spikelet_pixels = cv::countNonZero(spikelets);
+  } else {
+    kept.copyTo(out.spikelets(k));
+    out.spikelet_pixels = cv::countNonZero(kept);
+  }
   out.spikelets = full_spikelets;
   out.rachis = full_rachis;
   out.bounds += roi.tl();
