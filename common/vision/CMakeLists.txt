@@ -4,6 +4,7 @@
 add_library(datethin_vision
   src/frame.cpp
   src/segmentation.cpp
+  src/colour_classes.cpp
   src/rectangle.cpp
   src/perception.cpp
   src/draw.cpp)

@@ -6,72 +6,23 @@
 #include <limits>
 #include <vector>
 
-#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "colour_classes.hpp"
 #include "datethin/vision/perception.hpp"
+#include "datethin/vision/row_scan.hpp"
 
 namespace datethin::vision {
 namespace {
 
-enum Material : std::uint8_t { other = 0, strand = 1, fruit = 2, rachis = 3 };
-
-struct Bands {
-  float strand_lo, strand_hi, strand_s;
-  float fruit_lo, fruit_hi, fruit_s;
-  float rachis_lo, rachis_hi, rachis_s;
-  float value_min;
-  float any_s;  // the lowest saturation of any band: cheap early rejection of sky and haze
-};
-
-Bands bands_of(const ColourModel& c) {
-  Bands b{};
-  b.strand_lo = static_cast<float>(c.strand_hue_min_deg);
-  b.strand_hi = static_cast<float>(c.strand_hue_max_deg);
-  b.strand_s = static_cast<float>(c.strand_saturation_min);
-  b.fruit_lo = static_cast<float>(c.fruit_hue_min_deg);
-  b.fruit_hi = static_cast<float>(c.fruit_hue_max_deg);
-  b.fruit_s = static_cast<float>(c.fruit_saturation_min);
-  b.rachis_lo = static_cast<float>(c.rachis_hue_min_deg);
-  b.rachis_hi = static_cast<float>(c.rachis_hue_max_deg);
-  b.rachis_s = static_cast<float>(c.rachis_saturation_min);
-  b.value_min = static_cast<float>(c.value_min);
-  b.any_s = std::min({b.strand_s, b.fruit_s, b.rachis_s});
-  return b;
-}
-
-// Hue in degrees computed in float from the 8-bit channels: OpenCV's 8-bit HSV quantises hue to
-// 2 degrees, too coarse for the 4 degrees between strand and rachis. The brightest channel is found
-// first so sky (blue brightest) leaves after two comparisons; the float arithmetic is the same for
-// every pixel that reaches it.
-[[gnu::always_inline]] inline Material classify(int bl, int gr, int rd, const Bands& b) {
-  int mx;
-  int mn;
-  bool red_max;
-  if (rd >= gr && rd >= bl) {
-    if (gr < bl) return other;  // hue above 300 degrees: in no band
-    mx = rd;
-    mn = bl;
-    red_max = true;
-  } else if (gr >= bl) {
-    mx = gr;
-    mn = std::min(rd, bl);
-    red_max = false;
-  } else {
-    return other;  // blue is brightest: sky
-  }
-  const auto v = static_cast<float>(mx);
-  if (v < b.value_min) return other;
-  const auto d = static_cast<float>(mx - mn);
-  if (d < b.any_s * v) return other;
-  const float h = red_max ? 60.0F * static_cast<float>(gr - bl) / d
-                          : 60.0F * (2.0F + static_cast<float>(bl - rd) / d);
-  const float s = d / v;
-  if (h >= b.strand_lo && h <= b.strand_hi && s >= b.strand_s) return strand;
-  if (h >= b.fruit_lo && h <= b.fruit_hi && s >= b.fruit_s) return fruit;
-  if (h >= b.rachis_lo && h < b.rachis_hi && s >= b.rachis_s) return rachis;
-  return other;
-}
+using colour::Bands;
+using colour::bands_of;
+using colour::classify;
+using colour::Material;
+using colour::other;
+using colour::strand;
+using colour::fruit;
+using colour::rachis;
 
 // Whether a pixel of component `main` lies within `gap` (Chebyshev distance, the square
 // structuring element) of a given pixel: a window sum of the main component's integral image over
@@ -255,103 +206,19 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
 
 namespace {
 
-#if CV_SIMD128
-// classify() on 16 pixels at once with OpenCV's universal intrinsics (SSE2 here, the build's
-// baseline): the same single-precision operations in the same order, so every pixel gets the
-// material the scalar classify() gives it (Segmentation.VectorClassificationMatchesScalar).
-struct BandsSimd {
-  explicit BandsSimd(const Bands& b)
-      : strand_lo(cv::v_setall_f32(b.strand_lo)), strand_hi(cv::v_setall_f32(b.strand_hi)),
-        strand_s(cv::v_setall_f32(b.strand_s)), fruit_lo(cv::v_setall_f32(b.fruit_lo)),
-        fruit_hi(cv::v_setall_f32(b.fruit_hi)), fruit_s(cv::v_setall_f32(b.fruit_s)),
-        rachis_lo(cv::v_setall_f32(b.rachis_lo)), rachis_hi(cv::v_setall_f32(b.rachis_hi)),
-        rachis_s(cv::v_setall_f32(b.rachis_s)), value_min(cv::v_setall_f32(b.value_min)),
-        any_s(cv::v_setall_f32(b.any_s)) {}
-  cv::v_float32x4 strand_lo, strand_hi, strand_s, fruit_lo, fruit_hi, fruit_s, rachis_lo, rachis_hi, rachis_s,
-      value_min, any_s;
-};
-
-[[gnu::always_inline]] inline cv::v_int32x4 classify4(const cv::v_float32x4& bl, const cv::v_float32x4& gr, const cv::v_float32x4& rd,
-                        const BandsSimd& b) {
-  const cv::v_float32x4 zero = cv::v_setzero_f32();
-  const cv::v_float32x4 red_max = (rd >= gr) & (rd >= bl);
-  const cv::v_float32x4 green_max = cv::v_select(red_max, zero, gr >= bl);
-  // In a band: red brightest with green above blue (hue below 300 degrees), or green brightest.
-  const cv::v_float32x4 hued = (red_max & (gr >= bl)) | green_max;
-  const cv::v_float32x4 mx = cv::v_max(rd, cv::v_max(gr, bl));
-  const cv::v_float32x4 mn = cv::v_select(red_max, bl, cv::v_min(rd, bl));
-  const cv::v_float32x4 d = mx - mn;
-  const cv::v_float32x4 pass = hued & (mx >= b.value_min) & (d >= b.any_s * mx);
-  if (!cv::v_check_any(cv::v_reinterpret_as_s32(pass))) return cv::v_setzero_s32();  // sky, haze: no division
-  const cv::v_float32x4 sixty = cv::v_setall_f32(60.0F);
-  const cv::v_float32x4 h_red = (sixty * (gr - bl)) / d;
-  const cv::v_float32x4 h_green = sixty * (cv::v_setall_f32(2.0F) + (bl - rd) / d);
-  const cv::v_float32x4 h = cv::v_select(red_max, h_red, h_green);
-  const cv::v_float32x4 s = d / mx;
-  const cv::v_float32x4 is_strand = (h >= b.strand_lo) & (h <= b.strand_hi) & (s >= b.strand_s);
-  const cv::v_float32x4 is_fruit = (h >= b.fruit_lo) & (h <= b.fruit_hi) & (s >= b.fruit_s);
-  const cv::v_float32x4 is_rachis = (h >= b.rachis_lo) & (h < b.rachis_hi) & (s >= b.rachis_s);
-  const cv::v_float32x4 code =
-      cv::v_select(is_strand, cv::v_setall_f32(strand),
-                   cv::v_select(is_fruit, cv::v_setall_f32(fruit), cv::v_select(is_rachis, cv::v_setall_f32(rachis), zero)));
-  return cv::v_trunc(cv::v_select(pass, code, zero));
-}
-
-[[gnu::always_inline]] inline void to_float(const cv::v_uint8x16& v, cv::v_float32x4 (&out)[4]) {
-  cv::v_uint16x8 lo;
-  cv::v_uint16x8 hi;
-  cv::v_expand(v, lo, hi);
-  cv::v_uint32x4 q[4];
-  cv::v_expand(lo, q[0], q[1]);
-  cv::v_expand(hi, q[2], q[3]);
-  for (int i = 0; i < 4; ++i) out[i] = cv::v_cvt_f32(cv::v_reinterpret_as_s32(q[i]));
-}
-
-// Materials of `count` pixels (a multiple of 16) of one row.
-void classify_run(const std::uint8_t* bgr, std::uint8_t* materials, int count, const BandsSimd& b) {
-  for (int x = 0; x < count; x += 16, bgr += 48) {
-    cv::v_uint8x16 bl8;
-    cv::v_uint8x16 gr8;
-    cv::v_uint8x16 rd8;
-    cv::v_load_deinterleave(bgr, bl8, gr8, rd8);
-    cv::v_float32x4 bl[4];
-    cv::v_float32x4 gr[4];
-    cv::v_float32x4 rd[4];
-    to_float(bl8, bl);
-    to_float(gr8, gr);
-    to_float(rd8, rd);
-    const cv::v_int16x8 lo = cv::v_pack(classify4(bl[0], gr[0], rd[0], b), classify4(bl[1], gr[1], rd[1], b));
-    const cv::v_int16x8 hi = cv::v_pack(classify4(bl[2], gr[2], rd[2], b), classify4(bl[3], gr[3], rd[3], b));
-    cv::v_store(materials + x, cv::v_pack_u(lo, hi));
-  }
-}
-#endif
-
 // Classifies the pixels of `rect` into `materials` (same size as `bgr`); returns the bounding box
 // of the bunch-coloured ones (empty when none).
 cv::Rect classify_region(const cv::Mat& bgr, const cv::Rect& rect, const Bands& b, cv::Mat& materials) {
-#if CV_SIMD128
-  const BandsSimd vb(b);
-  const int vector_width = rect.width / 16 * 16;
-#else
-  const int vector_width = 0;
-#endif
   int x_lo = rect.x + rect.width;
   int x_hi = -1;
   int y_lo = rect.y + rect.height;
   int y_hi = -1;
   for (int y = rect.y; y < rect.y + rect.height; ++y) {
-    const auto* p = bgr.ptr<std::uint8_t>(y) + 3 * rect.x;
     auto* m = materials.ptr<std::uint8_t>(y) + rect.x;
-#if CV_SIMD128
-    classify_run(p, m, vector_width, vb);
-#endif
-    for (int x = vector_width; x < rect.width; ++x) m[x] = classify(p[3 * x], p[3 * x + 1], p[3 * x + 2], b);
-    int row_lo = 0;
-    while (row_lo < rect.width && m[row_lo] == other) ++row_lo;
-    if (row_lo == rect.width) continue;
-    int row_hi = rect.width - 1;
-    while (m[row_hi] == other) --row_hi;
+    colour::classify_row(bgr.ptr<std::uint8_t>(y) + 3 * rect.x, m, rect.width, b);
+    const int row_lo = first_nonzero(m, 0, rect.width);  // `other` is 0
+    if (row_lo < 0) continue;
+    const int row_hi = last_nonzero(m, row_lo, rect.width);
     x_lo = std::min(x_lo, rect.x + row_lo);
     x_hi = std::max(x_hi, rect.x + row_hi);
     y_lo = std::min(y_lo, y);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -187,4 +188,21 @@ TEST(Segmentation, NoiseMatchesTheReference) {
     expect_same(dv::segment_spikelets(bgr, false, params), reference_segmentation(bgr, params),
                 "noise " + std::to_string(size.width) + "x" + std::to_string(size.height));
   }
+}
+
+TEST(ColourKernel, IsTheOneTheEnvironmentAndTheCpuAllow) {
+  // The tests run twice (CMakeLists.txt): as the CPU allows, and with DATETHIN_CPU_DISABLE=AVX2,
+  // where the references above must hold for the 128-bit kernel too.
+  const std::string name = dv::colour_kernel_name();
+  const char* disabled = std::getenv("DATETHIN_CPU_DISABLE");
+#if defined(__x86_64__)
+  if (disabled != nullptr && std::string(disabled).find("AVX2") != std::string::npos) {
+    EXPECT_EQ(name, "sse2");
+  } else {
+    EXPECT_EQ(name, __builtin_cpu_supports("avx2") ? "avx2" : "sse2");
+  }
+#else
+  (void)disabled;
+  EXPECT_FALSE(name.empty());
+#endif
 }

@@ -82,6 +82,11 @@ struct Segmentation {
 /// to it is dropped.
 [[nodiscard]] Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const SegmentationParams& params = {});
 
+/// The vector kernel of the colour test: "avx2" when the CPU has it, else "sse2" ("scalar" off
+/// x86). Chosen once per process; DATETHIN_CPU_DISABLE=AVX2 in the environment forces "sse2".
+/// Every kernel gives every pixel the same material.
+[[nodiscard]] const char* colour_kernel_name();
+
 /// A minimum-area rectangle in ideal pixels with the task's reading of it.
 struct PixelRectangle {
   cv::RotatedRect rect;          ///< in ideal pixels (see the header comment)
