@@ -35,8 +35,9 @@ dds::Qos with_depth(dds::Qos qos, int depth) {
   return qos;
 }
 
-// reuse: every take deserialises into the same sample, whose pixel buffer Cyclone then reuses,
-// in place of a new sample (a fresh 3.7 MB allocation) per take as dds::Reader::take does.
+// reuse: the copying take, every frame deserialised into the same sample (whose pixel buffer
+// Cyclone then reuses), for comparison with dds::Reader::take, which leaves the pixels where they
+// arrived (in_place.hpp).
 int read_frames(int domain, int count, int depth, bool reuse) {
   const dds::Participant participant(domain);
   const dds::Reader<datethin_CameraFrame> reader(participant,
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "frames")->check(CLI::Range(1, 100000));
   app.add_option("--depth", depth, "history depth (default: the Sensor profile's)")->check(CLI::Range(1, 1000));
   auto* read = app.add_subcommand("read", "take frames, print the one-way time (wall stamp to after the take)");
-  read->add_flag("--reuse", reuse, "take every frame into the same sample (its pixel buffer reused)");
+  read->add_flag("--reuse", reuse, "the copying take, into one reused sample (default: pixels taken in place)");
   auto* write = app.add_subcommand("write", "write frames once the readers match, print the write call's time");
   write->add_option("--readers", readers, "readers to wait for")->check(CLI::Range(1U, 16U));
   write->add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 1000.0));

@@ -19,6 +19,7 @@ add_library(datethin_dds STATIC
   src/node.cpp
   src/service_main.cpp
   src/raw.cpp
+  src/in_place.cpp
   src/sequence_gaps.cpp
   src/checks.cpp)
 target_include_directories(datethin_dds PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

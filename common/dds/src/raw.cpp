@@ -2,6 +2,7 @@
 
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/qos.hpp"
+#include "cdr.hpp"
 
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <dds/ddsi/ddsi_serdata.h>
@@ -13,8 +14,9 @@
 
 namespace datethin::dds {
 namespace {
-constexpr std::uint8_t kCdrLe[4] = {0x00, 0x01, 0x00, 0x00};  // encapsulation: CDR, little-endian
-constexpr std::uint32_t kXcdr1 = 1;
+using detail::kCdrLe;
+using detail::kXcdr1;
+using detail::SerdataRef;
 
 // Whether `bytes` are CDR_LE with a body: every topic type starts with a Header (strings,
 // numbers), so no sample has an empty body. The body check also keeps an empty vector's null
@@ -35,21 +37,6 @@ bool normalize_and_read(char* body, std::uint32_t size, const std::uint32_t* ops
   dds_istream_fini(&is);
   return true;
 }
-
-// One reference to a received sample's serialized form, released on scope exit.
-class SerdataRef {
- public:
-  explicit SerdataRef(ddsi_serdata* data) : data_(data) {}
-  ~SerdataRef() {
-    if (data_ != nullptr) ddsi_serdata_unref(data_);
-  }
-  SerdataRef(const SerdataRef&) = delete;
-  SerdataRef& operator=(const SerdataRef&) = delete;
-  [[nodiscard]] ddsi_serdata* get() const { return data_; }
-
- private:
-  ddsi_serdata* data_;
-};
 
 // The wire form pads the body to a multiple of 4 and says how many bytes it added in the
 // encapsulation options (the low two bits, XTypes 7.6.3.1.2). Dropped, with the options, so the

@@ -2,6 +2,7 @@
 // Typed topics, writers and readers over the generated descriptors, with the QoS of topics.hpp.
 
 #include "datethin/dds/entity.hpp"
+#include "datethin/dds/in_place.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/topics.hpp"
 
@@ -71,17 +72,23 @@ class Reader {
                              "create reader")) {}
 
   // Takes up to `max` samples (valid data and instance-state notifications alike).
+  // A CameraFrame's pixels stay in the received serialized form (in_place.hpp), which the
+  // sample keeps alive.
   [[nodiscard]] std::vector<Received<T>> take(std::size_t max = 64) const {
-    std::vector<Received<T>> out(max);
-    std::vector<void*> buffers(max);
-    std::vector<dds_sample_info_t> infos(max);
-    for (std::size_t i = 0; i < max; ++i) buffers[i] = out[i].data.get();
-    const dds_return_t n = check(dds_take(entity_.handle(), buffers.data(), infos.data(), max,
-                                          static_cast<uint32_t>(max)),
-                                 "take");
-    out.resize(static_cast<std::size_t>(n));
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].info = infos[i];
-    return out;
+    if constexpr (std::is_same_v<T, datethin_CameraFrame>) {
+      return take_frames_in_place(entity_.handle(), max);
+    } else {
+      std::vector<Received<T>> out(max);
+      std::vector<void*> buffers(max);
+      std::vector<dds_sample_info_t> infos(max);
+      for (std::size_t i = 0; i < max; ++i) buffers[i] = out[i].data.get();
+      const dds_return_t n = check(dds_take(entity_.handle(), buffers.data(), infos.data(), max,
+                                            static_cast<uint32_t>(max)),
+                                   "take");
+      out.resize(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < out.size(); ++i) out[i].info = infos[i];
+      return out;
+    }
   }
 
   [[nodiscard]] std::uint32_t matched() const {

@@ -6,6 +6,7 @@
 #include "datethin/dds/topics.hpp"
 
 #include <cstring>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -75,7 +76,7 @@ class Owned {
   Owned() { std::memset(static_cast<void*>(&value_), 0, sizeof(T)); }
   Owned(const Owned&) = delete;
   Owned& operator=(const Owned&) = delete;
-  Owned(Owned&& other) noexcept {
+  Owned(Owned&& other) noexcept : borrowed_from_(std::move(other.borrowed_from_)) {
     std::memcpy(static_cast<void*>(&value_), &other.value_, sizeof(T));
     std::memset(static_cast<void*>(&other.value_), 0, sizeof(T));
   }
@@ -84,6 +85,7 @@ class Owned {
       release();
       std::memcpy(static_cast<void*>(&value_), &other.value_, sizeof(T));
       std::memset(static_cast<void*>(&other.value_), 0, sizeof(T));
+      borrowed_from_ = std::move(other.borrowed_from_);
     }
     return *this;
   }
@@ -96,12 +98,19 @@ class Owned {
   T* get() { return &value_; }
   const T* get() const { return &value_; }
 
+  /// Memory that borrowed sequences of the sample point into (a received CameraFrame's pixels,
+  /// in_place.hpp): held as long as the sample, and moved with it.
+  void keep_alive(std::shared_ptr<const void> memory) { borrowed_from_ = std::move(memory); }
+  [[nodiscard]] bool borrows() const { return borrowed_from_ != nullptr; }
+
  private:
   void release() {
     dds_sample_free(&value_, TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS);
     std::memset(static_cast<void*>(&value_), 0, sizeof(T));
+    borrowed_from_.reset();  // after the sample: nothing points into it any more
   }
   T value_;
+  std::shared_ptr<const void> borrowed_from_;
 };
 
 template <TopicType T>
