@@ -87,7 +87,7 @@ const HeadOps& head_ops() {
 }
 
 // The serialized form a borrowed sample points into: a contiguous view of its bytes and, once the
-// pixels are borrowed, the take's reference; both released when the last Received holding it goes.
+// pixels are borrowed, the take's reference; both released when the sample holding it goes.
 struct SerializedForm {
   SerializedForm(ddsi_serdata* sample, std::uint32_t size) : viewed(ddsi_serdata_to_ser_ref(sample, 0, size, &bytes)) {}
   ~SerializedForm() {
