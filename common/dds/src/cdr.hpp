@@ -24,8 +24,6 @@ class SerdataRef {
   SerdataRef(SerdataRef&& other) noexcept : data_(std::exchange(other.data_, nullptr)) {}
   SerdataRef& operator=(SerdataRef&&) = delete;
   [[nodiscard]] ddsi_serdata* get() const { return data_; }
-  /// The reference, now the caller's to release.
-  [[nodiscard]] ddsi_serdata* release() { return std::exchange(data_, nullptr); }
 
  private:
   ddsi_serdata* data_;

@@ -86,29 +86,25 @@ const HeadOps& head_ops() {
   return head;
 }
 
-// The serialized form a borrowed sample points into: a contiguous view of its bytes and, once the
-// pixels are borrowed, the take's reference; both released when the sample holding it goes.
+// The serialized form a borrowed sample points into: a contiguous view of its bytes, which holds
+// a reference of its own to the form (ddsi_serdata_to_ser_ref) until the sample holding it goes.
 struct SerializedForm {
   SerializedForm(ddsi_serdata* sample, std::uint32_t size) : viewed(ddsi_serdata_to_ser_ref(sample, 0, size, &bytes)) {}
-  ~SerializedForm() {
-    ddsi_serdata_to_ser_unref(viewed, &bytes);
-    if (taken != nullptr) ddsi_serdata_unref(taken);
-  }
+  ~SerializedForm() { ddsi_serdata_to_ser_unref(viewed, &bytes); }
   SerializedForm(const SerializedForm&) = delete;
   SerializedForm& operator=(const SerializedForm&) = delete;
   ddsrt_iovec_t bytes{};
   ddsi_serdata* viewed;
-  ddsi_serdata* taken = nullptr;
 };
 
 // Reads `taken` into `out` with the pixels borrowed; false (`out` untouched but for fields the
-// normal read overwrites, `taken` still the caller's) when the sample does not lend itself.
-bool read_in_place(detail::SerdataRef& taken, Received<datethin_CameraFrame>& out) {
+// normal read overwrites) when the sample does not lend itself.
+bool read_in_place(ddsi_serdata* taken, Received<datethin_CameraFrame>& out) {
   const HeadOps& head = head_ops();
-  if (head.ops.empty() || !out.info.valid_data || taken.get() == nullptr) return false;
-  const std::uint32_t size = ddsi_serdata_size(taken.get());
+  if (head.ops.empty() || !out.info.valid_data || taken == nullptr) return false;
+  const std::uint32_t size = ddsi_serdata_size(taken);
   if (size <= 8) return false;
-  auto form = std::make_shared<SerializedForm>(taken.get(), size);
+  auto form = std::make_shared<SerializedForm>(taken, size);
   const auto* bytes = static_cast<const std::uint8_t*>(form->bytes.iov_base);
   if (form->bytes.iov_len != size || std::memcmp(bytes, detail::kCdrLe, 2) != 0) return false;
   // Read only: a little-endian form on a little-endian machine is never byte-swapped in place.
@@ -131,7 +127,6 @@ bool read_in_place(detail::SerdataRef& taken, Received<datethin_CameraFrame>& ou
   std::memcpy(&length, body + length_at, sizeof length);
   if (length != body_size - length_at - 4) return false;  // the pixels do not close the form
   borrow(out.data->pixels, reinterpret_cast<std::uint8_t*>(body + length_at + 4), length);
-  form->taken = taken.release();
   out.data.keep_alive(std::move(form));
   return true;
 }
@@ -158,7 +153,7 @@ std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t re
       (void)dds_instance_get_key(reader, infos[i].instance_handle, out[i].data.get());
       continue;
     }
-    if (read_in_place(taken[i], out[i])) continue;
+    if (read_in_place(taken[i].get(), out[i])) continue;
     // A form that does not lend itself (not little-endian CDR, pixels not last): copied.
     if (taken[i].get() == nullptr || !ddsi_serdata_to_sample(taken[i].get(), out[i].data.get(), nullptr, nullptr)) {
       throw Error("take CameraFrame: a sample that does not deserialize", DDS_RETCODE_ERROR);
