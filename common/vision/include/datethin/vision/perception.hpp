@@ -34,6 +34,8 @@ inline constexpr std::uint32_t few_spikelet_pixels = 2;
 inline constexpr std::uint32_t range_implausible = 4;
 inline constexpr std::uint32_t no_sonar = 8;
 inline constexpr std::uint32_t context_unknown = 16;
+inline constexpr std::uint32_t first_fruitlet_unmeasured = 32;  ///< FD could not be read from the frame
+inline constexpr std::uint32_t axis_above_horizontal = 64;      ///< the spikelets' axis points above the horizontal
 }  // namespace quality
 
 /// Colour model of a date bunch (HSV, hue in degrees 0..360, saturation 0..1, value 0..255).
@@ -150,7 +152,11 @@ struct PerceptionResult {
   double spikelet_length_cm{};        ///< LS
   double spikelet_width_cm{};         ///< WS
   double spikelet_angle_deg{};        ///< AS
-  PixelRectangle rectangle;
+  double first_fruitlet_distance_cm{};  ///< FD; 0 with quality::first_fruitlet_unmeasured
+  /// The spikelets' axis in the ideal image, unit, from the bundling point toward the silhouette's
+  /// centroid (the direction along which L is laid off).
+  Eigen::Vector2d spikelet_axis_down{0.0, 1.0};
+  PixelRectangle rectangle;           ///< the box along the axis; corners_image are its corners in pixels
   Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};   ///< in the image
   bool bundling_point_from_rachis{false};  ///< false: fallback (top of the rectangle)
   Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
