@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::note(std::string("perceived: found ") + (result.found ? "yes" : "no") + ", " +
              std::to_string(result.spikelet_pixels) + " spikelet pixels");
   if (result.found) {
-    fuzz::require(std::isfinite(result.rectangle.long_side_px) && std::isfinite(result.rectangle.short_side_px),
+    fuzz::require(std::isfinite(result.rectangle.along_axis_px) && std::isfinite(result.rectangle.across_axis_px),
                   "a found rectangle has finite sides");
     fuzz::require(result.spikelet_angle_deg > -90.0 - 1e-9 && result.spikelet_angle_deg <= 90.0 + 1e-9,
                   "AS lies in (-90, 90]");

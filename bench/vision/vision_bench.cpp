@@ -1,25 +1,33 @@
-// Perception against truth: for each whorl x epoch, N bunches rendered clean and cluttered, LS, WS,
-// AS from the image against the minimum-area rectangle of the exact projected 3-D silhouette
-// (silhouette_outline_points + cv::minAreaRect, converted at the same depth); the bundling point
-// against the true one; and the time per frame of perceive().
-//   vision_bench [bunches_per_combination=100] [width=640] [height=480] [dump_dir]
-// With dump_dir, frames with an LS or WS error over 2 % or an AS error over 1 degree are written there.
+// Perception against the exact reference (DESIGN 4.3; issue 19's goals): for each whorl x epoch, N
+// bunches rendered clean and cluttered; the bundling point against the true one (cm in the frontal
+// plane at its depth), AS against the reference axis (true bundling point to the centroid of the
+// projected 3-D silhouette), LS and WS against the projected silhouette's box along that axis, FD
+// against the axial distance to the bottom cluster's first fruitlets; and the time per frame.
+//   vision_bench [--calibrate] [bunches_per_combination=150] [width=640] [height=480] [dump_dir]
+// --calibrate fits FD = scale * crossing + offset on bunches of their own seed stream (never the
+// ones measured without it) and prints the constants for vision::FirstFruitletParams.
+// With dump_dir, frames with a bundling point error over 1 cm, an AS error over 3 degrees or an
+// FD error over 1.2 cm are written there.
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
+#include "datethin/bunch/dataset.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/vision/draw.hpp"
 #include "datethin/vision/perception.hpp"
-
-#include <opencv2/imgcodecs.hpp>
 
 namespace db = datethin::bunch;
 namespace dv = datethin::vision;
@@ -43,32 +51,47 @@ double thread_cpu_ms() {
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
-dv::CameraIntrinsics intrinsics(const db::PinholeCamera& c) {
-  return {c.fx_px, c.fy_px, c.cx_px, c.cy_px, {}};
+dv::CameraIntrinsics intrinsics(const db::PinholeCamera& c) { return {c.fx_px, c.fy_px, c.cx_px, c.cy_px, {}}; }
+
+// The measured seeds and the calibration's are two streams of the dataset seed function.
+constexpr std::uint64_t kMeasureSeed = 0x5EED0001ULL;
+constexpr std::uint64_t kCalibrationSeed = 0xCA11B000ULL;
+
+void usage(std::FILE* to) {
+  std::fprintf(to,
+               "usage: vision_bench [--calibrate] [bunches_per_combination=150] [width=640] [height=480] [dump_dir]\n"
+               "Perception against the exact reference for all nine whorl x epoch combinations, clean and\n"
+               "cluttered (bundling point, AS, LS, WS, FD) and perceive()'s time per frame. --calibrate fits\n"
+               "FD's linear calibration on a seed stream of its own and prints it.\n");
 }
 
-}  // namespace
+struct Sample {
+  db::Whorl whorl;
+  db::Epoch epoch;
+  bool clutter;
+  int index;
+  const db::Bunch* bunch;
+  const Eigen::Isometry3d* pose;
+  const cv::Mat* image;
+  const dv::PerceptionResult* result;
+  const db::AxialTruth* truth;
+  double true_depth_m;
+};
 
-int main(int argc, char** argv) {
-  const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 100;
-  const int width = argc > 2 ? std::atoi(argv[2]) : 640;
-  const int height = argc > 3 ? std::atoi(argv[3]) : 480;
-  const std::string dump = argc > 4 ? argv[4] : "";
-  const db::PinholeCamera camera = db::PinholeCamera{}.resized(width, height);
+// Every combination, clean and cluttered, n bunches each from `base_seed`'s stream: render,
+// perceive as sensor-fusion does (range to the bundling point, the epoch from the context).
+template <typename Visit, typename Done>
+void for_each_bunch(int n, const db::PinholeCamera& camera, const dv::PerceptionParams& params, std::uint64_t base_seed,
+                    Stats& wall_ms, Stats& cpu_ms, Visit&& visit, Done&& done) {
   const dv::CameraIntrinsics k = intrinsics(camera);
   db::BunchRenderer renderer;
-  std::printf("%d bunches per combination, %dx%d; relative errors in %%, AS in degrees, bundling point in px\n", n, width, height);
-  std::printf("| whorl | epoch | background | LS median | LS p90 | LS max | WS median | WS p90 | WS max | AS median | AS p90 | AS max | BP median px | BP p90 px | flagged | ms/frame median |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  Stats all_time;
-  Stats all_cpu;
+  cv::Mat image;
   for (const auto& set : db::table2_all()) {
     for (const bool clutter : {false, true}) {
-      Stats ls, ws, as, bp, ms;
-      int flagged = 0;
-      cv::Mat image;
+      const std::uint64_t stream = base_seed + 10 * static_cast<std::uint64_t>(set.whorl) +
+                                   static_cast<std::uint64_t>(set.epoch) + (clutter ? 100 : 0);
       for (int i = 0; i < n; ++i) {
-        const std::uint64_t seed = 7919ULL * static_cast<std::uint64_t>(i) + 101ULL;
+        const std::uint64_t seed = db::bunch_seed(stream, static_cast<std::uint64_t>(i));
         const db::Bunch bunch = db::generate_bunch(set.whorl, set.epoch, seed);
         const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
         renderer.render(bunch, pose, camera, {.clutter = clutter, .clutter_seed = seed}, image);
@@ -79,38 +102,147 @@ int main(int argc, char** argv) {
         in.base_T_camera = camera.base_T_camera;
         in.range = dv::RangeMeasurement{.range_m = (bp_true - camera.base_T_camera.translation()).norm(),
                                         .sensor_position_base_m = camera.base_T_camera.translation()};
+        in.whorl = static_cast<int>(set.whorl);
+        in.epoch = static_cast<int>(set.epoch);
         const double c0 = thread_cpu_ms();
         const auto t0 = std::chrono::steady_clock::now();
-        const dv::PerceptionResult r = dv::perceive(in);
+        const dv::PerceptionResult r = dv::perceive(in, params);
         const auto t1 = std::chrono::steady_clock::now();
-        all_cpu.add(thread_cpu_ms() - c0);
-        ms.add(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        all_time.add(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        if (r.quality_flags != 0) ++flagged;
-        const auto points = db::silhouette_outline_points(db::silhouette(bunch, pose), camera);
-        const dv::PixelRectangle ref = dv::measure_rectangle(points, k, 0.0);
-        const double ref_ls = dv::pixels_to_cm(ref.long_side_px, r.bundling_depth_m, k);
-        const double ref_ws = dv::pixels_to_cm(ref.short_side_px, r.bundling_depth_m, k);
-        ls.add(100.0 * std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
-        ws.add(100.0 * std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
-        as.add(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
-        const auto bp_px = camera.project(bp_true);
-        bp.add(bp_px ? (r.bundling_point_px - *bp_px).norm() : 1e9);
-        if (!dump.empty() && (ls.v.back() > 2.0 || ws.v.back() > 2.0 || as.v.back() > 1.0)) {
-          const std::string name = dump + "/w" + std::to_string(static_cast<int>(set.whorl)) + "e" +
-                                   std::to_string(static_cast<int>(set.epoch)) + (clutter ? "c" : "n") + "-" + std::to_string(i) + ".png";
-          cv::imwrite(name, dv::draw_result(image, r, &ref));
-        }
+        cpu_ms.add(thread_cpu_ms() - c0);
+        wall_ms.add(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        const db::AxialTruth truth = db::axial_truth(bunch, pose, camera);
+        visit(Sample{set.whorl, set.epoch, clutter, i, &bunch, &pose, &image, &r, &truth, camera.to_camera(bp_true).z()});
       }
-      std::printf("| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %d | %.2f |\n",
-                  static_cast<int>(set.whorl), static_cast<int>(set.epoch), clutter ? "cluttered" : "clean", ls.q(0.5),
-                  ls.q(0.9), ls.q(1.0), ws.q(0.5), ws.q(0.9), ws.q(1.0), as.q(0.5), as.q(0.9), as.q(1.0), bp.q(0.5),
-                  bp.q(0.9), flagged, ms.q(0.5));
-      std::fflush(stdout);
+      done(set.whorl, set.epoch, clutter);
     }
   }
+}
+
+double median_of(std::vector<double> v) {
+  Stats s{std::move(v)};
+  return s.q(0.5);
+}
+
+// Fits the shipped calibration on the calibration stream, per whorl x epoch: first the
+// bundling-point shift (the median of the true point's offset along the rachis), then, with those
+// shifts applied, FD's scale and offset by least squares.
+int calibrate(int n, const db::PinholeCamera& camera) {
+  const dv::CameraIntrinsics k = intrinsics(camera);
+  dv::PerceptionParams params;
+  params.calibration = {};
+  Stats wall, cpu;
+  const auto cell = [](const Sample& s) {
+    return *dv::calibration_index(static_cast<int>(s.whorl), static_cast<int>(s.epoch));
+  };
+  std::array<std::vector<double>, 9> shift_cm;
+  for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
+    if (!s.result->bundling_point_from_rachis) return;
+    const db::Silhouette sil = db::silhouette(*s.bunch, *s.pose);
+    const auto bottom = camera.project(sil.rachis.points_m.front());
+    const auto top = camera.project(sil.rachis.points_m.back());
+    if (!bottom || !top) return;
+    const Eigen::Vector2d down = (*bottom - *top).normalized();
+    const double px = (s.truth->axis.bundling_point_px - s.result->bundling_point_px).dot(down);
+    shift_cm[cell(s)].push_back(dv::pixels_to_cm(px, s.true_depth_m, k));
+  }, [](db::Whorl, db::Epoch, bool) {});
+  for (std::size_t c = 0; c < 9; ++c) params.calibration[c].bundling_point_shift_cm = median_of(shift_cm[c]);
+  std::array<std::vector<std::pair<double, double>>, 9> fd;  // (uncalibrated FD, true FD)
+  for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
+    if (s.result->quality_flags & dv::quality::first_fruitlet_unmeasured) return;
+    fd[cell(s)].emplace_back(s.result->first_fruitlet_distance_cm, s.truth->first_fruitlet_distance_cm);
+  }, [](db::Whorl, db::Epoch, bool) {});
+  std::printf("calibration on %d bunches per combination and background, %dx%d (kContextCalibration):\n", n,
+              camera.width_px, camera.height_px);
+  for (std::size_t c = 0; c < 9; ++c) {
+    const auto m = static_cast<Eigen::Index>(fd[c].size());
+    if (m < 2) {
+      std::fprintf(stderr, "vision_bench: FD measured on %ld bunches of whorl %zu epoch %zu, too few to calibrate\n",
+                   static_cast<long>(m), c / 3 + 1, c % 3 + 1);
+      return 1;
+    }
+    Eigen::MatrixXd a(m, 2);
+    Eigen::VectorXd y(m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      a(i, 0) = fd[c][static_cast<std::size_t>(i)].first;
+      a(i, 1) = 1.0;
+      y(i) = fd[c][static_cast<std::size_t>(i)].second;
+    }
+    const Eigen::Vector2d fit = a.colPivHouseholderQr().solve(y);
+    Stats residual;
+    for (Eigen::Index i = 0; i < m; ++i) residual.add(std::abs(a.row(i).dot(fit) - y(i)));
+    std::printf("    {%.4f, %.4f, %.4f},  // whorl %zu epoch %zu: %zu shifts, %ld FDs (residual p50 %.2f cm, p90 %.2f cm)\n",
+                params.calibration[c].bundling_point_shift_cm, fit(0), fit(1), c / 3 + 1, c % 3 + 1,
+                shift_cm[c].size(), static_cast<long>(m), residual.q(0.5), residual.q(0.9));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    usage(stdout);
+    return 0;
+  }
+  const bool calibration_run = !args.empty() && args[0] == "--calibrate";
+  if (calibration_run) args.erase(args.begin());
+  const int n = !args.empty() ? std::max(1, std::atoi(args[0].c_str())) : 150;
+  const int width = args.size() > 1 ? std::atoi(args[1].c_str()) : 640;
+  const int height = args.size() > 2 ? std::atoi(args[2].c_str()) : 480;
+  const std::string dump = args.size() > 3 ? args[3] : "";
+  if (width < 16 || height < 16) {
+    usage(stderr);
+    return 2;
+  }
+  const db::PinholeCamera camera = db::PinholeCamera{}.resized(width, height);
+  if (calibration_run) return calibrate(n, camera);
+  const dv::CameraIntrinsics k = intrinsics(camera);
+  std::printf("%d bunches per combination, %dx%d; errors: bundling point in cm, AS in degrees, LS and WS relative "
+              "in %%, FD in cm (signed median, absolute p50 and p90)\n", n, width, height);
+  std::printf("| whorl | epoch | background | BP p50 | BP p90 | AS p50 | AS p99 | LS p50 | WS p50 | FD p50 | FD abs p50 | "
+              "FD abs p90 | flagged | ms/frame p50 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  Stats all_time, all_cpu;
+  Stats bp, as, ls, ws, fd, fd_abs, ms;
+  int flagged = 0;
+  for_each_bunch(n, camera, dv::PerceptionParams{}, kMeasureSeed, all_time, all_cpu, [&](const Sample& s) {
+    const dv::PerceptionResult& r = *s.result;
+    ms.add(all_time.v.back());
+    if (r.quality_flags != 0) ++flagged;
+    const auto points = db::silhouette_outline_points(db::silhouette(*s.bunch, *s.pose), camera);
+    const dv::PixelRectangle ref = dv::measure_along_axis(points, k, s.truth->axis.direction_ideal, 0.0);
+    const double ref_ls = dv::pixels_to_cm(ref.along_axis_px, s.true_depth_m, k);
+    const double ref_ws = dv::pixels_to_cm(ref.across_axis_px, s.true_depth_m, k);
+    bp.add(dv::pixels_to_cm((r.bundling_point_px - s.truth->axis.bundling_point_px).norm(), s.true_depth_m, k));
+    as.add(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
+    ls.add(100.0 * std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
+    ws.add(100.0 * std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
+    const bool fd_measured = (r.quality_flags & dv::quality::first_fruitlet_unmeasured) == 0;
+    const double fd_error = fd_measured ? r.first_fruitlet_distance_cm - s.truth->first_fruitlet_distance_cm : 1e9;
+    fd.add(fd_error);
+    fd_abs.add(std::abs(fd_error));
+    if (!dump.empty() && (bp.v.back() > 1.0 || as.v.back() > 3.0 || std::abs(fd_error) > 1.2)) {
+      const std::string name = dump + "/w" + std::to_string(static_cast<int>(s.whorl)) + "e" +
+                               std::to_string(static_cast<int>(s.epoch)) + (s.clutter ? "c" : "n") + "-" +
+                               std::to_string(s.index) + ".png";
+      cv::Mat picture = dv::draw_result(*s.image, r, &ref);
+      const Eigen::Vector2d t = s.truth->axis.bundling_point_px;  // the true bundling point, green
+      cv::drawMarker(picture, cv::Point(static_cast<int>(std::lround(t.x())), static_cast<int>(std::lround(t.y()))),
+                     cv::Scalar(0, 200, 0), cv::MARKER_TILTED_CROSS, 10, 2, cv::LINE_AA);
+      cv::imwrite(name, picture);
+    }
+  }, [&](db::Whorl w, db::Epoch e, bool clutter) {
+    std::printf("| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %+.2f | %.2f | %.2f | %d | %.2f |\n",
+                static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean", bp.q(0.5), bp.q(0.9),
+                as.q(0.5), as.q(0.99), ls.q(0.5), ws.q(0.5), fd.q(0.5), fd_abs.q(0.5), fd_abs.q(0.9), flagged,
+                ms.q(0.5));
+    std::fflush(stdout);
+    bp = as = ls = ws = fd = fd_abs = ms = Stats{};
+    flagged = 0;
+  });
   std::printf("\nperceive() per frame at %dx%d: wall median %.2f ms, p90 %.2f ms, max %.2f ms; "
-              "CPU median %.2f ms, p90 %.2f ms, max %.2f ms\n", width, height, all_time.q(0.5), all_time.q(0.9),
-              all_time.q(1.0), all_cpu.q(0.5), all_cpu.q(0.9), all_cpu.q(1.0));
+              "CPU median %.2f ms, p90 %.2f ms, max %.2f ms\n",
+              width, height, all_time.q(0.5), all_time.q(0.9), all_time.q(1.0), all_cpu.q(0.5), all_cpu.q(0.9),
+              all_cpu.q(1.0));
   return 0;
 }

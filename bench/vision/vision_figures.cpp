@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
       cv::imwrite(path.string(), out);
       std::printf("wrote %s  LS %.1f WS %.1f AS %.1f (reference %.1f %.1f %.1f at the same depth) flags %u\n", path.c_str(),
                   r.spikelet_length_cm, r.spikelet_width_cm, r.spikelet_angle_deg,
-                  dv::pixels_to_cm(ref.long_side_px, r.bundling_depth_m, k), dv::pixels_to_cm(ref.short_side_px, r.bundling_depth_m, k),
+                  dv::pixels_to_cm(ref.along_axis_px, r.bundling_depth_m, k), dv::pixels_to_cm(ref.across_axis_px, r.bundling_depth_m, k),
                   ref.angle_deg, r.quality_flags);
     }
   }

@@ -273,6 +273,11 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
                                       .sensor_position_base_m = sonar.position_base_m,
                                       .min_plausible_m = config_.min_plausible_range_m,
                                       .max_plausible_m = config_.max_plausible_range_m};
+  // The capture context selects perception's calibration (bundling point, FD).
+  if (frame.whorl != datethin_WHORL_UNKNOWN && frame.epoch != datethin_EPOCH_UNKNOWN) {
+    in.whorl = static_cast<int>(dds::enum_raw(frame.whorl));
+    in.epoch = static_cast<int>(dds::enum_raw(frame.epoch));
+  }
   const vision::PerceptionResult r = vision::perceive(in, params_);
   if (!r.found) {
     refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns,

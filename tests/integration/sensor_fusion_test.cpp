@@ -72,8 +72,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   EXPECT_EQ(dds::get_string(p->camera_id), "cam-test");
   EXPECT_NEAR(p->camera_pose.position_m.z, 1.2, 1e-12);
   const dv::CameraIntrinsics k = scene.intrinsics();
-  const double ref_ls = dv::pixels_to_cm(scene.reference.long_side_px, scene.reference_depth_m, k);
-  const double ref_ws = dv::pixels_to_cm(scene.reference.short_side_px, scene.reference_depth_m, k);
+  const double ref_ls = dv::pixels_to_cm(scene.reference.along_axis_px, scene.reference_depth_m, k);
+  const double ref_ws = dv::pixels_to_cm(scene.reference.across_axis_px, scene.reference_depth_m, k);
   EXPECT_NEAR(p->spikelet_length_cm, ref_ls, 0.03 * ref_ls);
   EXPECT_NEAR(p->spikelet_width_cm, ref_ws, 0.03 * ref_ws);
   // A single bunch: AS of a slender bunch moves by a few degrees with a pixel at a corner (the

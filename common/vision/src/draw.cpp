@@ -33,8 +33,9 @@ cv::Mat draw_result(const cv::Mat& bgr, const PerceptionResult& result, const Pi
                        static_cast<int>(std::lround(result.bundling_point_px.y())));
     cv::drawMarker(out, bp, cv::Scalar(255, 0, 0), cv::MARKER_CROSS, 10 * thick, 2 * thick, cv::LINE_AA);
     char text[160];
-    std::snprintf(text, sizeof text, "LS %.1f cm  WS %.1f cm  AS %.1f deg  flags %u", result.spikelet_length_cm,
-                  result.spikelet_width_cm, result.spikelet_angle_deg, result.quality_flags);
+    std::snprintf(text, sizeof text, "LS %.1f cm  WS %.1f cm  AS %.1f deg  FD %.1f cm  flags %u",
+                  result.spikelet_length_cm, result.spikelet_width_cm, result.spikelet_angle_deg,
+                  result.first_fruitlet_distance_cm, result.quality_flags);
     cv::putText(out, text, cv::Point(8 * thick, 20 * thick), cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, cv::Scalar(0, 0, 0),
                 thick, cv::LINE_AA);
   }

@@ -36,7 +36,17 @@ struct BundlingPoint {
 // walking along its axis from its free end toward the spikelets, the bundling point is where
 // spikelet pixels start to outnumber rachis pixels inside the band (the strands leave the ring
 // there and cover the hidden cone below it).
-std::optional<Eigen::Vector2d> bundling_point_on_rachis(const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid) {
+// The highest spikelet pixel along the band marks the bundling point better where strands rise
+// from the ring before they fall (arched bunches, which cover the band well above the ring): the
+// ring lies a calibrated distance below it (ContextCalibration).
+struct RachisReading {
+  Eigen::Vector2d crossing_px;       ///< spikelet pixels start to outnumber rachis pixels here
+  Eigen::Vector2d highest_spikelet_px;  ///< the band's centre line level with the highest spikelet pixel
+  Eigen::Vector2d toward_spikelets;  ///< unit, along the rachis band
+};
+
+std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid,
+                                                      std::span<const cv::Point2f> spikelet_row_extremes) {
   constexpr int min_rachis_pixels = 20;
   if (seg.rachis_pixels < min_rachis_pixels) return std::nullopt;
   std::vector<Eigen::Vector2d> rachis;
@@ -146,10 +156,89 @@ std::optional<Eigen::Vector2d> bundling_point_on_rachis(const Segmentation& seg,
     count += r_count[j];
   }
   if (count > 0) offset /= count;
-  return mean + axis * (static_cast<double>(crossing) + s0) + normal * offset;
+  // Along the band, spikelet pixels are lowest at one end of their row: the row extremes suffice.
+  double highest = 1e300;
+  for (const auto& p : spikelet_row_extremes) highest = std::min(highest, (Eigen::Vector2d(p.x, p.y) - mean).dot(axis));
+  return RachisReading{mean + axis * (static_cast<double>(crossing) + s0) + normal * offset,
+                       mean + axis * highest + normal * offset, axis};
+}
+
+// The area centroid of the spikelet mask, in image pixels.
+Eigen::Vector2d mask_centroid(const cv::Mat& mask, const cv::Rect& bounds) {
+  const cv::Moments m = cv::moments(mask(bounds), true);
+  if (m.m00 <= 0.0) return {bounds.x + 0.5 * bounds.width, bounds.y + 0.5 * bounds.height};
+  return {bounds.x + m.m10 / m.m00, bounds.y + m.m01 / m.m00};
+}
+
+Eigen::Vector2d to_ideal(const Eigen::Vector2d& image_px, const CameraIntrinsics& k) {
+  const std::vector<cv::Point2f> in{cv::Point2f(static_cast<float>(image_px.x()), static_cast<float>(image_px.y()))};
+  const cv::Point2f out = to_ideal(in, k)[0];
+  return {out.x, out.y};
+}
+
+// Where the fruitlets start along the spikelets' axis, in ideal pixels from the bundling point:
+// the first window of axial bins in which fruitlet pixels outnumber strand pixels. Pixels map to
+// ideal coordinates by the y scale only (distortion is small near the bunch; docs/vision.md).
+std::optional<double> first_fruitlet_crossing_px(const Segmentation& seg, const Eigen::Vector2d& bp_ideal,
+                                                 const Eigen::Vector2d& axis, const CameraIntrinsics& k,
+                                                 double window_px) {
+  if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return std::nullopt;
+  const cv::Rect& b = seg.bounds;
+  const double y_scale = k.fx_px / k.fy_px;
+  // Axial bins of one ideal pixel from the bundling point to the far corner of the bounds.
+  double reach = 0.0;
+  for (const double x : {double(b.x), double(b.x + b.width)}) {
+    for (const double y : {double(b.y), double(b.y + b.height)}) {
+      reach = std::max(reach, (Eigen::Vector2d(x, k.cy_px + (y - k.cy_px) * y_scale) - bp_ideal).norm());
+    }
+  }
+  const auto bins = static_cast<std::size_t>(reach) + 2;
+  std::vector<int> strand(bins, 0);
+  std::vector<int> fruit(bins, 0);
+  // Every second row of a tall bunch: the ratio of the counts is what matters.
+  const int row_step = b.height > 600 ? 2 : 1;
+  for (int y = b.y; y < b.y + b.height; y += row_step) {
+    const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
+    const auto* f = seg.fruitlets.ptr<std::uint8_t>(y);
+    const int lo = first_nonzero(s, b.x, b.x + b.width);
+    if (lo < 0) continue;
+    const int hi = last_nonzero(s, lo, b.x + b.width);
+    const double row_along = (k.cy_px + (y - k.cy_px) * y_scale - bp_ideal.y()) * axis.y() - bp_ideal.x() * axis.x();
+    for (int x = lo; x <= hi; ++x) {
+      if (s[x] == 0) continue;
+      const double a = row_along + x * axis.x();
+      if (a < 0.0) continue;
+      const auto bin = static_cast<std::size_t>(a);
+      if (f[x] != 0) {
+        ++fruit[bin];
+      } else {
+        ++strand[bin];
+      }
+    }
+  }
+  const auto w = static_cast<std::size_t>(std::max(1.0, window_px));
+  if (bins <= w) return std::nullopt;
+  long long s_sum = 0;
+  long long f_sum = 0;
+  for (std::size_t i = 0; i < w; ++i) {
+    s_sum += strand[i];
+    f_sum += fruit[i];
+  }
+  for (std::size_t i = 0;; ++i) {
+    if (f_sum > s_sum && f_sum > 0) return static_cast<double>(i) + 0.5 * static_cast<double>(w);
+    if (i + w >= bins) break;
+    s_sum += strand[i + w] - strand[i];
+    f_sum += fruit[i + w] - fruit[i];
+  }
+  return std::nullopt;
 }
 
 }  // namespace
+
+std::optional<std::size_t> calibration_index(std::optional<int> whorl, std::optional<int> epoch) {
+  if (!whorl || !epoch || *whorl < 1 || *whorl > 3 || *epoch < 1 || *epoch > 3) return std::nullopt;
+  return static_cast<std::size_t>((*whorl - 1) * 3 + (*epoch - 1));
+}
 
 PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& params) {
   PerceptionResult out;
@@ -163,8 +252,6 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   if (seg.spikelet_pixels == 0) return out;
 
   const std::vector<cv::Point2f> points = row_extremes(seg.spikelets, seg.bounds);
-  out.rectangle = measure_rectangle(points, k, 0.5);
-  out.spikelet_angle_deg = out.rectangle.angle_deg;
   out.found = true;
 
   // Border: spikelet pixels touching the frame mean the bunch continues outside it. The rachis
@@ -173,61 +260,97 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   int x_hi = -1;
   int y_lo = input.bgr.rows;
   int y_hi = -1;
-  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const auto& p : points) {
     x_lo = std::min(x_lo, static_cast<int>(p.x));
     x_hi = std::max(x_hi, static_cast<int>(p.x));
     y_lo = std::min(y_lo, static_cast<int>(p.y));
     y_hi = std::max(y_hi, static_cast<int>(p.y));
-    centroid += Eigen::Vector2d(p.x, p.y);
   }
-  centroid /= static_cast<double>(points.size());
   const int m = params.border_margin_px;
   if (x_lo < m || y_lo < m || x_hi >= input.bgr.cols - m || y_hi >= input.bgr.rows - m) {
     out.quality_flags |= quality::cut_by_border;
   }
 
-  if (const auto bp = bundling_point_on_rachis(seg, centroid)) {
-    out.bundling_point_px = *bp;
+  const Eigen::Vector2d centroid = mask_centroid(seg.spikelets, seg.bounds);
+  const PixelRectangle min_area = measure_rectangle(points, k, 0.5);
+  const std::optional<std::size_t> context = calibration_index(input.whorl, input.epoch);
+  const ContextCalibration calibration = context ? params.calibration[*context] : ContextCalibration{};
+  const std::optional<RachisReading> rachis = bundling_point_on_rachis(seg, centroid, points);
+  if (rachis) {
+    out.bundling_point_px = rachis->crossing_px;
     out.bundling_point_from_rachis = true;
   } else {
-    // No rachis seen: the middle of the rectangle's upper short side, where a broom-shaped bunch's
-    // spikelets converge.
-    const auto& r = out.rectangle;
-    const cv::Point2f c = r.rect.center;
-    const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * r.long_side_px * r.long_axis_down;
+    // No rachis seen: the middle of the minimum-area box's upper short side, where a broom-shaped
+    // bunch's spikelets converge.
+    const cv::Point2f c = min_area.rect.center;
+    const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * min_area.along_axis_px * min_area.axis_down;
     const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
     const auto image = from_ideal(ideal, k);
     out.bundling_point_px = Eigen::Vector2d(image[0].x, image[0].y);
   }
 
+  // The range turns pixels into cm at the bundling point (and the combination's calibration,
+  // which is in cm, into pixels).
+  bool range_usable = false;
   if (!input.range) {
     out.quality_flags |= quality::no_sonar;
-    return out;
+  } else {
+    const RangeMeasurement& range = *input.range;
+    if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m || range.range_m > range.max_plausible_m) {
+      out.quality_flags |= quality::range_implausible;
+    }
+    range_usable = std::isfinite(range.range_m) && range.range_m > 0.0;
   }
-  const RangeMeasurement& range = *input.range;
-  if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m || range.range_m > range.max_plausible_m) {
-    out.quality_flags |= quality::range_implausible;
+  const auto locate = [&](const Eigen::Vector2d& bp_ideal) {
+    const RangeMeasurement& range = *input.range;
+    std::optional<Eigen::Vector3d> point = point_on_ray_at_range(bp_ideal, k, input.base_T_camera, range);
+    if (!point) {
+      // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
+      // ray as the best guess and say it is not to be trusted.
+      out.quality_flags |= quality::range_implausible;
+      const Eigen::Vector3d ray =
+          Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px, (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0).normalized();
+      point = input.base_T_camera * (range.range_m * ray);
+    }
+    out.bundling_point_base_m = *point;
+    out.bundling_depth_m = (input.base_T_camera.inverse(Eigen::Isometry) * *point).z();
+    out.cm_per_px = pixels_to_cm(1.0, out.bundling_depth_m, k);
+  };
+  Eigen::Vector2d bp_ideal = to_ideal(out.bundling_point_px, k);
+  if (range_usable) {
+    locate(bp_ideal);
+    if (rachis && context && out.cm_per_px > 0.0) {
+      // The calibrated reading: the calibrated distance below the highest spikelet pixel. The
+      // band's direction is the same in image and ideal pixels up to the y scale.
+      Eigen::Vector2d along = rachis->toward_spikelets;
+      along.y() *= k.fx_px / k.fy_px;
+      bp_ideal = to_ideal(rachis->highest_spikelet_px, k) +
+                 along.normalized() * (calibration.bundling_point_shift_cm / out.cm_per_px);
+      const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
+      const cv::Point2f image = from_ideal(ideal, k)[0];
+      out.bundling_point_px = Eigen::Vector2d(image.x, image.y);
+      locate(bp_ideal);
+    }
   }
-  const std::vector<cv::Point2f> bp_image{
-      cv::Point2f(static_cast<float>(out.bundling_point_px.x()), static_cast<float>(out.bundling_point_px.y()))};
-  const cv::Point2f bp_ideal = to_ideal(bp_image, k)[0];
-  const Eigen::Vector2d ideal(bp_ideal.x, bp_ideal.y);
-  std::optional<Eigen::Vector3d> point = point_on_ray_at_range(ideal, k, input.base_T_camera, range);
-  if (!point) {
-    // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
-    // ray as the best guess and say it is not to be trusted.
-    out.quality_flags |= quality::range_implausible;
-    if (!std::isfinite(range.range_m) || range.range_m <= 0.0) return out;
-    const Eigen::Vector3d ray =
-        Eigen::Vector3d((ideal.x() - k.cx_px) / k.fx_px, (ideal.y() - k.cy_px) / k.fx_px, 1.0).normalized();
-    point = input.base_T_camera * (range.range_m * ray);
+
+  // The spikelets' axis: from the bundling point to the silhouette's centroid (DESIGN 4.3).
+  const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, to_ideal(centroid, k));
+  out.spikelet_axis_down = axis.value_or(min_area.axis_down);
+  if (axis_above_horizontal(out.spikelet_axis_down)) out.quality_flags |= quality::axis_above_horizontal;
+  out.rectangle = measure_along_axis(points, k, out.spikelet_axis_down, 0.5);
+  out.spikelet_angle_deg = out.rectangle.angle_deg;
+
+  const FirstFruitletParams& fd = params.first_fruitlet;
+  const double window_px = std::max<double>(fd.min_window_px, fd.window_fraction * out.rectangle.along_axis_px);
+  const std::optional<double> fruit_px = first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
+  if (!fruit_px) out.quality_flags |= quality::first_fruitlet_unmeasured;
+  if (!range_usable) return out;
+  out.spikelet_length_cm = out.rectangle.along_axis_px * out.cm_per_px;
+  out.spikelet_width_cm = out.rectangle.across_axis_px * out.cm_per_px;
+  if (fruit_px) {
+    out.first_fruitlet_distance_cm =
+        calibration.first_fruitlet_scale * *fruit_px * out.cm_per_px + calibration.first_fruitlet_offset_cm;
   }
-  out.bundling_point_base_m = *point;
-  out.bundling_depth_m = (input.base_T_camera.inverse(Eigen::Isometry) * *point).z();
-  out.cm_per_px = pixels_to_cm(1.0, out.bundling_depth_m, k);
-  out.spikelet_length_cm = out.rectangle.long_side_px * out.cm_per_px;
-  out.spikelet_width_cm = out.rectangle.short_side_px * out.cm_per_px;
   return out;
 }
 

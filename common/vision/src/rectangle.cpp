@@ -69,28 +69,82 @@ double angle_difference_deg(double a_deg, double b_deg) {
   return d;
 }
 
-PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
-                                 double point_radius_px) {
+double axis_angle_deg(const Eigen::Vector2d& axis_down) {
+  return std::atan2(-axis_down.x(), axis_down.y()) * 180.0 / std::numbers::pi;
+}
+
+bool axis_above_horizontal(const Eigen::Vector2d& axis_down) {
+  const double a = axis_angle_deg(axis_down);
+  return a <= -90.0 || a > 90.0;
+}
+
+std::optional<Eigen::Vector2d> spikelet_axis(const Eigen::Vector2d& bundling_point_ideal,
+                                             const Eigen::Vector2d& silhouette_centroid_ideal) {
+  const Eigen::Vector2d d = silhouette_centroid_ideal - bundling_point_ideal;
+  const double n = d.norm();
+  if (!(n > 1e-9)) return std::nullopt;
+  return Eigen::Vector2d(d / n);
+}
+
+namespace {
+
+PixelRectangle box_along(std::span<const cv::Point2f> ideal, const CameraIntrinsics& k, const Eigen::Vector2d& axis,
+                         double point_radius_px) {
   PixelRectangle out;
-  if (image_points.empty()) return out;
-  const std::vector<cv::Point2f> ideal = to_ideal(image_points, k);
-  out.rect = cv::minAreaRect(ideal);
-  out.rect.size.width += static_cast<float>(2.0 * point_radius_px);
-  out.rect.size.height += static_cast<float>(2.0 * point_radius_px);
+  out.axis_down = axis;
+  const Eigen::Vector2d across(-axis.y(), axis.x());
+  double a_lo = 1e300, a_hi = -1e300, c_lo = 1e300, c_hi = -1e300;
+  for (const auto& p : ideal) {
+    const Eigen::Vector2d q(p.x, p.y);
+    const double a = q.dot(axis);
+    const double c = q.dot(across);
+    a_lo = std::min(a_lo, a);
+    a_hi = std::max(a_hi, a);
+    c_lo = std::min(c_lo, c);
+    c_hi = std::max(c_hi, c);
+  }
+  out.along_axis_px = a_hi - a_lo + 2.0 * point_radius_px;
+  out.across_axis_px = c_hi - c_lo + 2.0 * point_radius_px;
+  const Eigen::Vector2d centre = 0.5 * (a_lo + a_hi) * axis + 0.5 * (c_lo + c_hi) * across;
+  out.angle_deg = axis_above_horizontal(axis) ? angle_from_vertical_deg(axis) : axis_angle_deg(axis);
+  // OpenCV's angle is the width side's angle from the image x axis: width across, height along.
+  out.rect = cv::RotatedRect(cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y())),
+                             cv::Size2f(static_cast<float>(out.across_axis_px), static_cast<float>(out.along_axis_px)),
+                             static_cast<float>(std::atan2(across.y(), across.x()) * 180.0 / std::numbers::pi));
   std::array<cv::Point2f, 4> c{};
-  out.rect.points(c.data());
-  const Eigen::Vector2d e1(c[1].x - c[0].x, c[1].y - c[0].y);
-  const Eigen::Vector2d e2(c[2].x - c[1].x, c[2].y - c[1].y);
-  const bool first_long = e1.norm() >= e2.norm();
-  const Eigen::Vector2d along = first_long ? e1 : e2;
-  out.long_side_px = std::max(e1.norm(), e2.norm());
-  out.short_side_px = std::min(e1.norm(), e2.norm());
-  out.angle_deg = angle_from_vertical_deg(along);
-  const double a = out.angle_deg * std::numbers::pi / 180.0;
-  out.long_axis_down = Eigen::Vector2d(-std::sin(a), std::cos(a));
+  const double ha = 0.5 * out.along_axis_px;
+  const double hc = 0.5 * out.across_axis_px;
+  int i = 0;
+  for (const auto& [sa, sc] : {std::pair{-1.0, -1.0}, {-1.0, 1.0}, {1.0, 1.0}, {1.0, -1.0}}) {
+    const Eigen::Vector2d p = centre + sa * ha * axis + sc * hc * across;
+    c[static_cast<std::size_t>(i++)] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
   const std::vector<cv::Point2f> back = from_ideal(c, k);
   std::copy(back.begin(), back.end(), out.corners_image.begin());
   return out;
+}
+
+}  // namespace
+
+PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
+                                 double point_radius_px) {
+  if (image_points.empty()) return {};
+  const std::vector<cv::Point2f> ideal = to_ideal(image_points, k);
+  const cv::RotatedRect rect = cv::minAreaRect(ideal);
+  std::array<cv::Point2f, 4> c{};
+  rect.points(c.data());
+  const Eigen::Vector2d e1(c[1].x - c[0].x, c[1].y - c[0].y);
+  const Eigen::Vector2d e2(c[2].x - c[1].x, c[2].y - c[1].y);
+  Eigen::Vector2d along = (e1.norm() >= e2.norm() ? e1 : e2).normalized();
+  if (along.y() < 0.0 || (along.y() == 0.0 && along.x() > 0.0)) along = -along;  // pointing down
+  return box_along(ideal, k, along, point_radius_px);
+}
+
+PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
+                                  const Eigen::Vector2d& axis_down_ideal, double point_radius_px) {
+  if (image_points.empty()) return {};
+  const std::vector<cv::Point2f> ideal = to_ideal(image_points, k);
+  return box_along(ideal, k, axis_down_ideal.normalized(), point_radius_px);
 }
 
 double pixels_to_cm(double pixels, double depth_m, const CameraIntrinsics& k) {

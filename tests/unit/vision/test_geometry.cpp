@@ -35,14 +35,50 @@ TEST(VisionGeometry, RectangleSidesAndAngle) {
   const float a = 20.0F;
   const auto pts = rectangle_points({320, 240}, 40, 200, a);
   const dv::PixelRectangle r = dv::measure_rectangle(pts, kCam, 0.0);
-  EXPECT_NEAR(r.long_side_px, 200.0, 1e-3);
-  EXPECT_NEAR(r.short_side_px, 40.0, 1e-3);
+  EXPECT_NEAR(r.along_axis_px, 200.0, 1e-3);
+  EXPECT_NEAR(r.across_axis_px, 40.0, 1e-3);
   EXPECT_NEAR(r.angle_deg, 20.0, 1e-3);
-  EXPECT_NEAR(r.long_axis_down.y(), std::cos(20.0 * std::numbers::pi / 180.0), 1e-6);
-  EXPECT_LT(r.long_axis_down.x(), 0.0);
+  EXPECT_NEAR(r.axis_down.y(), std::cos(20.0 * std::numbers::pi / 180.0), 1e-6);
+  EXPECT_LT(r.axis_down.x(), 0.0);
   // The pixel-cell correction adds one pixel to each side.
   const dv::PixelRectangle cells = dv::measure_rectangle(pts, kCam, 0.5);
-  EXPECT_NEAR(cells.long_side_px, 201.0, 1e-3);
+  EXPECT_NEAR(cells.along_axis_px, 201.0, 1e-3);
+}
+
+TEST(VisionGeometry, AxisAngleIsFromTheDownwardVerticalPositiveLeaningLeft) {
+  EXPECT_NEAR(dv::axis_angle_deg({0, 1}), 0.0, 1e-12);
+  EXPECT_NEAR(dv::axis_angle_deg({-1, 1}), 45.0, 1e-12);
+  EXPECT_NEAR(dv::axis_angle_deg({1, 1}), -45.0, 1e-12);
+  EXPECT_NEAR(dv::axis_angle_deg({-1, 0}), 90.0, 1e-12);
+  EXPECT_FALSE(dv::axis_above_horizontal({-1, 0}));
+  EXPECT_TRUE(dv::axis_above_horizontal({1, 0}));  // -90 is outside (-90, 90]
+  EXPECT_TRUE(dv::axis_above_horizontal({0.2, -1}));
+}
+
+TEST(VisionGeometry, BoxAlongAnAxisHasItsExtentsAlongAndAcross) {
+  // A near-square: the minimum-area box may take either side as the long one; the box along a
+  // given axis does not care.
+  const auto pts = rectangle_points({320, 240}, 100, 98, 30.0F);
+  const double a = 30.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector2d along_98(-std::sin(a), std::cos(a));  // the 98 px side, pointing down
+  const dv::PixelRectangle r = dv::measure_along_axis(pts, kCam, along_98, 0.0);
+  EXPECT_NEAR(r.along_axis_px, 98.0, 1e-3);
+  EXPECT_NEAR(r.across_axis_px, 100.0, 1e-3);
+  EXPECT_NEAR(r.angle_deg, 30.0, 1e-9);
+  // Its corners are the rectangle's.
+  for (const auto& c : r.corners_image) {
+    double nearest = 1e9;
+    for (const auto& p : pts) nearest = std::min(nearest, static_cast<double>(cv::norm(c - p)));
+    EXPECT_LT(nearest, 1e-3);
+  }
+}
+
+TEST(VisionGeometry, SpikeletAxisRunsFromTheBundlingPointToTheCentroid) {
+  const auto axis = dv::spikelet_axis({100, 100}, {70, 140});
+  ASSERT_TRUE(axis.has_value());
+  EXPECT_NEAR(axis->x(), -0.6, 1e-12);
+  EXPECT_NEAR(axis->y(), 0.8, 1e-12);
+  EXPECT_FALSE(dv::spikelet_axis({100, 100}, {100, 100}).has_value());
 }
 
 TEST(VisionGeometry, NonSquarePixelsAreMeasuredInFxUnits) {
@@ -50,8 +86,8 @@ TEST(VisionGeometry, NonSquarePixelsAreMeasuredInFxUnits) {
   k.fy_px = 250.0;  // every image row is two fx-pixels tall
   const auto pts = rectangle_points({320, 240}, 20, 100, 0.0F);
   const dv::PixelRectangle r = dv::measure_rectangle(pts, k, 0.0);
-  EXPECT_NEAR(r.long_side_px, 200.0, 1e-3);
-  EXPECT_NEAR(r.short_side_px, 20.0, 1e-3);
+  EXPECT_NEAR(r.along_axis_px, 200.0, 1e-3);
+  EXPECT_NEAR(r.across_axis_px, 20.0, 1e-3);
 }
 
 TEST(VisionGeometry, DistortionIsUndoneAndRedone) {
@@ -91,7 +127,7 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   // A straw-coloured block (the strand colour) touching the left border.
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(220, 210, 200));
   cv::rectangle(img, cv::Rect(0, 100, 120, 200), cv::Scalar(62, 164, 222), cv::FILLED);
-  dv::PerceptionInput in{img, false, kCam, Eigen::Isometry3d::Identity(), std::nullopt};
+  dv::PerceptionInput in{img, false, kCam, Eigen::Isometry3d::Identity(), std::nullopt, std::nullopt, std::nullopt};
   dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
   EXPECT_TRUE(r.quality_flags & dv::quality::cut_by_border);
@@ -102,8 +138,9 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   cv::rectangle(img, cv::Rect(200, 100, 120, 200), cv::Scalar(62, 164, 222), cv::FILLED);
   in.range = dv::RangeMeasurement{.range_m = 10.0};
   r = dv::perceive(in);
-  EXPECT_EQ(r.quality_flags, dv::quality::range_implausible);
-  EXPECT_NEAR(r.rectangle.long_side_px, 200.0, 1e-3);
+  // A strand block without fruit: nowhere do fruitlets start.
+  EXPECT_EQ(r.quality_flags, dv::quality::range_implausible | dv::quality::first_fruitlet_unmeasured);
+  EXPECT_NEAR(r.rectangle.along_axis_px, 200.0, 1e-3);
   EXPECT_NEAR(r.spikelet_length_cm, 200.0 * r.bundling_depth_m / 500.0 * 100.0, 1e-9);
   // A few pixels only.
   img.setTo(cv::Scalar(220, 210, 200));
@@ -116,4 +153,109 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   r = dv::perceive(in);
   EXPECT_FALSE(r.found);
   EXPECT_TRUE(r.quality_flags & dv::quality::few_spikelet_pixels);
+}
+
+namespace {
+
+// Painted bunches in the renderer's material colours (perception.hpp's ColourModel): a rachis band
+// from the top, strands below it, fruit below the strands.
+const cv::Scalar kPaintSky(220, 210, 200);
+const cv::Scalar kPaintRachis(54, 125, 180);  // hue 33.8, saturation 0.70
+const cv::Scalar kPaintStrand(62, 164, 222);  // hue 38.3, saturation 0.72
+const cv::Scalar kPaintFruit(63, 180, 159);   // hue 70.8, saturation 0.65
+
+dv::PerceptionInput painted_input(const cv::Mat& img) {
+  dv::PerceptionInput in{img, false, kCam, Eigen::Isometry3d::Identity(), std::nullopt, std::nullopt, std::nullopt};
+  in.range = dv::RangeMeasurement{.range_m = 1.6};
+  return in;
+}
+
+void paint_square(cv::Mat& img, cv::Point2f centre, float side, float angle_deg, const cv::Scalar& colour) {
+  cv::Point2f c[4];
+  cv::RotatedRect(centre, cv::Size2f(side, side * 0.97F), angle_deg).points(c);
+  std::vector<cv::Point> poly;
+  for (const auto& p : c) poly.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  cv::fillConvexPoly(img, poly, colour);
+}
+
+}  // namespace
+
+TEST(VisionAxisRule, NearSquareSilhouetteBelowTheRachisKeepsAnUprightAxis) {
+  // The minimum-area box of a near-square turned 30 degrees reads AS as 30 or -60; the axis from
+  // the bundling point to the centroid stays vertical whatever the square's turn.
+  for (const float turn : {30.0F, -40.0F, 45.0F}) {
+    cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+    cv::rectangle(img, cv::Rect(314, 10, 12, 190), kPaintRachis, cv::FILLED);
+    paint_square(img, {320, 250}, 170, turn, kPaintStrand);
+    const dv::PerceptionResult r = dv::perceive(painted_input(img));
+    ASSERT_TRUE(r.found);
+    ASSERT_TRUE(r.bundling_point_from_rachis);
+    EXPECT_NEAR(r.spikelet_angle_deg, 0.0, 2.0) << "square turned " << turn;
+    EXPECT_FALSE(r.quality_flags & dv::quality::axis_above_horizontal);
+  }
+}
+
+TEST(VisionAxisRule, SilhouetteOffToTheLeftLeansTheAxisLeft) {
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(394, 10, 12, 150), kPaintRachis, cv::FILLED);
+  // The square's centroid 120 px left of and 120 px below the rachis's end: AS = +45 degrees.
+  paint_square(img, {280, 250}, 150, 10.0F, kPaintStrand);
+  cv::rectangle(img, cv::Rect(330, 140, 80, 50), kPaintStrand, cv::FILLED);  // strands joining it to the rachis
+  const dv::PerceptionResult r = dv::perceive(painted_input(img));
+  ASSERT_TRUE(r.bundling_point_from_rachis);
+  cv::Mat strands;
+  cv::inRange(img, kPaintStrand, kPaintStrand, strands);
+  const cv::Moments m = cv::moments(strands, true);
+  const Eigen::Vector2d to_centroid = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - r.bundling_point_px;
+  EXPECT_NEAR(r.spikelet_angle_deg, dv::axis_angle_deg(to_centroid.normalized()), 0.5);
+  EXPECT_GT(r.spikelet_angle_deg, 30.0);
+}
+
+TEST(VisionAxisRule, AxisAboveTheHorizontalIsFlagged) {
+  // Rachis below the strands: the spikelets rise from the bundling point.
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 300, 12, 150), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 120, 120, 181), kPaintStrand, cv::FILLED);
+  const dv::PerceptionResult r = dv::perceive(painted_input(img));
+  ASSERT_TRUE(r.found);
+  EXPECT_TRUE(r.quality_flags & dv::quality::axis_above_horizontal);
+}
+
+TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);   // ends at y = 140
+  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);  // strands 100 px
+  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);   // then fruit
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 1;
+  in.epoch = 2;
+  dv::PerceptionParams uncalibrated;
+  uncalibrated.calibration = {};
+  const dv::PerceptionResult r = dv::perceive(in, uncalibrated);
+  ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
+  const double along_px = 240.0 - r.bundling_point_px.y();
+  EXPECT_NEAR(r.first_fruitlet_distance_cm, along_px * r.cm_per_px, 3.0 * r.cm_per_px);
+  // The combination's calibration is applied to the crossing: scale then offset.
+  dv::PerceptionParams calibrated = uncalibrated;
+  calibrated.calibration[*dv::calibration_index(1, 2)] = {
+      .bundling_point_shift_cm = 0.0, .first_fruitlet_scale = 2.0, .first_fruitlet_offset_cm = -1.5};
+  EXPECT_DOUBLE_EQ(dv::perceive(in, calibrated).first_fruitlet_distance_cm, 2.0 * r.first_fruitlet_distance_cm - 1.5);
+}
+
+TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpikelets) {
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 2;
+  in.epoch = 3;
+  dv::PerceptionParams none;
+  none.calibration = {};
+  const dv::PerceptionResult plain = dv::perceive(in, none);
+  dv::PerceptionParams shifted = none;
+  shifted.calibration[*dv::calibration_index(2, 3)].bundling_point_shift_cm = 5.0;
+  const dv::PerceptionResult r = dv::perceive(in, shifted);
+  ASSERT_TRUE(r.bundling_point_from_rachis);
+  EXPECT_NEAR(r.bundling_point_px.x(), plain.bundling_point_px.x(), 0.5);
+  EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, 5.0, 0.05);
 }

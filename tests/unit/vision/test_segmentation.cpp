@@ -61,6 +61,7 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
   dv::Segmentation out;
   out.spikelets = cv::Mat::zeros(bgr.size(), CV_8UC1);
   out.rachis = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  out.fruitlets = cv::Mat::zeros(bgr.size(), CV_8UC1);
   cv::Mat labels;
   cv::Mat stats;
   cv::Mat centroids;
@@ -102,6 +103,10 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
       } else {
         out.spikelets.at<std::uint8_t>(y, x) = 255;
         ++out.spikelet_pixels;
+        if (materials.at<std::uint8_t>(y, x) == kFruit) {
+          out.fruitlets.at<std::uint8_t>(y, x) = 255;
+          ++out.fruitlet_pixels;
+        }
       }
     }
   }
@@ -115,6 +120,8 @@ void expect_same(const dv::Segmentation& got, const dv::Segmentation& want, cons
   ASSERT_EQ(got.spikelets.size(), want.spikelets.size()) << what;
   EXPECT_EQ(cv::countNonZero(got.spikelets != want.spikelets), 0) << what << ": spikelet masks differ";
   EXPECT_EQ(cv::countNonZero(got.rachis != want.rachis), 0) << what << ": rachis masks differ";
+  EXPECT_EQ(got.fruitlet_pixels, want.fruitlet_pixels) << what;
+  EXPECT_EQ(cv::countNonZero(got.fruitlets != want.fruitlets), 0) << what << ": fruitlet masks differ";
 }
 
 // BGR colours inside each band of the default colour model (hue 38, 70 and 34 degrees).

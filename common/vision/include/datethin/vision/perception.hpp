@@ -13,6 +13,7 @@
 //  - AS [deg] in (-90, 90]: the long side's angle from the image vertical, positive when its upper
 //    end leans to the image right. The long side pointing down, in the camera frame, is
 //    (-sin AS, cos AS, 0): that is the direction along which the mapper lays off L.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -73,8 +74,10 @@ struct SegmentationParams {
 struct Segmentation {
   cv::Mat spikelets;  ///< strands and fruitlets of the selected bunch
   cv::Mat rachis;     ///< rachis pixels of the selected bunch (empty mask for grey frames)
+  cv::Mat fruitlets;  ///< the fruitlet-coloured part of `spikelets` (empty mask for grey frames)
   int spikelet_pixels{};
   int rachis_pixels{};
+  int fruitlet_pixels{};
   cv::Rect bounds;    ///< bounding box of the selected bunch (spikelets and rachis)
 };
 
@@ -89,13 +92,14 @@ struct Segmentation {
 /// Every kernel gives every pixel the same material.
 [[nodiscard]] const char* colour_kernel_name();
 
-/// A minimum-area rectangle in ideal pixels with the task's reading of it.
+/// A box around the spikelets in ideal pixels with the task's reading of it: its sides run along
+/// and across an axis pointing down the bunch.
 struct PixelRectangle {
   cv::RotatedRect rect;          ///< in ideal pixels (see the header comment)
-  double long_side_px{};
-  double short_side_px{};
+  double along_axis_px{};        ///< LS in pixels: the extent along the axis
+  double across_axis_px{};       ///< WS in pixels: the extent across it
   double angle_deg{};            ///< AS convention, (-90, 90]
-  Eigen::Vector2d long_axis_down{0.0, 1.0};  ///< unit vector along the long side, pointing down
+  Eigen::Vector2d axis_down{0.0, 1.0};  ///< unit vector of the axis, pointing down the bunch
   std::array<cv::Point2f, 4> corners_image{};  ///< corners back in the (distorted) image, for drawing
 };
 
@@ -103,11 +107,28 @@ struct PixelRectangle {
 [[nodiscard]] std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k);
 [[nodiscard]] std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points, const CameraIntrinsics& k);
 
-/// cv::minAreaRect of `image_points` after to_ideal. `point_radius_px` grows both sides by twice
-/// that radius: mask pixels stand for unit cells, whose centres lie on average half a pixel
-/// inside the true outline, so 0.5 for pixel centres and 0 for exact outline points.
+/// cv::minAreaRect of `image_points` after to_ideal, its long side taken as the axis (the thesis's
+/// box; perception uses it only where no bundling point is seen, docs/vision.md compares the two).
+/// `point_radius_px` grows both sides by twice that radius: mask pixels stand for unit cells, whose
+/// centres lie on average half a pixel inside the true outline, so 0.5 for pixel centres and 0 for
+/// exact outline points.
 [[nodiscard]] PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
                                                double point_radius_px);
+
+/// The tightest box of `image_points` (after to_ideal) whose sides run along and across
+/// `axis_down_ideal` (unit, ideal pixels): LS and WS of DESIGN 4.3. `point_radius_px` as above.
+[[nodiscard]] PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
+                                                const Eigen::Vector2d& axis_down_ideal, double point_radius_px);
+
+/// The spikelets' axis (DESIGN 4.3): the unit direction from the bundling point to the centroid of
+/// the spikelet silhouette, both in ideal pixels. nullopt when the two coincide.
+[[nodiscard]] std::optional<Eigen::Vector2d> spikelet_axis(const Eigen::Vector2d& bundling_point_ideal,
+                                                           const Eigen::Vector2d& silhouette_centroid_ideal);
+/// AS of an axis pointing down the bunch: its angle from the image's downward vertical, positive
+/// when it leans toward the image's left. Beyond (-90, 90] when the axis points above the horizontal.
+[[nodiscard]] double axis_angle_deg(const Eigen::Vector2d& axis_down);
+/// The axis pointing above the horizontal (AS outside (-90, 90]): no cut can follow it.
+[[nodiscard]] bool axis_above_horizontal(const Eigen::Vector2d& axis_down);
 
 /// AS of a direction in the image: (-90, 90], from the vertical, positive leaning right at the top.
 [[nodiscard]] double angle_from_vertical_deg(const Eigen::Vector2d& direction);
@@ -130,8 +151,44 @@ struct RangeMeasurement {
                                                                    const Eigen::Isometry3d& base_T_camera,
                                                                    const RangeMeasurement& range);
 
+/// How FD is read from the frame: walking the spikelets' axis from the bundling point, the first
+/// place where fruitlet pixels outnumber strand pixels over a window.
+struct FirstFruitletParams {
+  double window_fraction{0.01};  ///< of LS: the window of the count, so one stray fruit does not end it
+  int min_window_px{3};
+};
+
+/// What perception learns from training bunches of one whorl x epoch combination
+/// (bench/vision/vision_bench --calibrate, docs/vision.md): never fitted on the bunches it is
+/// measured on.
+struct ContextCalibration {
+  /// The bundling point lies this far along the rachis below the highest spikelet pixel (about
+  /// 0.4 cm on broom-shaped 1st-epoch bunches, 8-11 cm where strands arch up from the ring).
+  double bundling_point_shift_cm{0.0};
+  double first_fruitlet_scale{1.0};  ///< FD = scale * the crossing's axial distance + offset
+  double first_fruitlet_offset_cm{0.0};
+};
+
+/// The shipped calibration, by (whorl - 1) * 3 + (epoch - 1).
+inline constexpr std::array<ContextCalibration, 9> kContextCalibration{{
+    // vision_bench --calibrate 60 640 480: 120 bunches per combination, clean and cluttered.
+    {0.4145, 0.9619, 2.9815},   // whorl 1 epoch 1
+    {9.4245, 0.9808, 3.9775},   // whorl 1 epoch 2
+    {9.9396, 1.0018, 4.1860},   // whorl 1 epoch 3
+    {0.4703, 0.8592, 5.1230},   // whorl 2 epoch 1
+    {9.1459, 0.8574, 3.8907},   // whorl 2 epoch 2
+    {11.2259, 0.8980, 4.5139},  // whorl 2 epoch 3
+    {0.4370, 0.8903, 2.9123},   // whorl 3 epoch 1
+    {8.2671, 0.9811, 1.6159},   // whorl 3 epoch 2
+    {10.6327, 0.8849, 2.4447},  // whorl 3 epoch 3
+}};
+/// The index of a combination in a calibration table; nullopt when either is not 1..3.
+[[nodiscard]] std::optional<std::size_t> calibration_index(std::optional<int> whorl, std::optional<int> epoch);
+
 struct PerceptionParams {
   SegmentationParams segmentation;
+  FirstFruitletParams first_fruitlet;
+  std::array<ContextCalibration, 9> calibration{kContextCalibration};  ///< by calibration_index
   double min_spikelet_fraction{0.002};  ///< of the image's pixels: fewer means FEW_SPIKELET_PIXELS
   int min_spikelet_pixels{150};
   int border_margin_px{1};              ///< mask this close to the border: CUT_BY_BORDER
@@ -144,6 +201,10 @@ struct PerceptionInput {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d base_T_camera{Eigen::Isometry3d::Identity()};  ///< camera optical frame in the base frame
   std::optional<RangeMeasurement> range;  ///< nullopt: no sonar, sizes stay in pixels, NO_SONAR
+  /// 1..3 each, from the capture context: they select the calibration. nullopt: none is applied
+  /// (the service flags such a frame CONTEXT_UNKNOWN).
+  std::optional<int> whorl;
+  std::optional<int> epoch;
 };
 
 /// Task parameters of one frame (FL comes from the sonar, outside perception).
