@@ -33,17 +33,14 @@ cv::Mat annotated(const db::Bunch& bunch, const db::PinholeCamera& camera) {
     return cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y()));
   };
   const Eigen::Vector3d bp = db::bundling_point_base_m(bunch, pose);
-  const double l_m = 0.01 * db::remaining_length_cm(bunch);
+  const db::AxialTruth truth = db::axial_truth(bunch, pose, camera);
+  const double l_m = 0.01 * truth.remaining_length_cm;
   // Bunch frame axes at the bundling point, 15 cm long: x red, y green, z blue.
   cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0.15, 0, 0)), cv::Scalar(0, 0, 255), 3, cv::LINE_AA);
   cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0.15, 0)), cv::Scalar(0, 160, 0), 3, cv::LINE_AA);
   cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0, 0.15)), cv::Scalar(255, 0, 0), 3, cv::LINE_AA);
-  // L along the bunch's hanging direction (mean bottom-spikelet direction).
-  Eigen::Vector3d hang = Eigen::Vector3d::Zero();
-  for (const auto& s : bunch.spikelets) {
-    if (s.cluster == db::Cluster::bottom) hang += s.curve_cm.back() - s.curve_cm.front();
-  }
-  hang = pose.linear() * hang.normalized();
+  // L along the spikelets' axis (the exact reference's, DESIGN 4.3).
+  const Eigen::Vector3d hang = truth.axis.direction_base;
   const Eigen::Vector3d goal = bp + l_m * hang;
   cv::circle(image, px(bp), 8, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
   cv::line(image, px(bp), px(goal), cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
@@ -53,7 +50,7 @@ cv::Mat annotated(const db::Bunch& bunch, const db::PinholeCamera& camera) {
   const db::CutPlane cut{goal, hang};
   char text[160];
   std::snprintf(text, sizeof text, "FL %d  L %.1f cm  fruits left %d", db::fruitlet_load(bunch),
-                db::remaining_length_cm(bunch), db::fruits_left_after_cut(bunch, pose, cut));
+                truth.remaining_length_cm, db::fruits_left_after_cut(bunch, pose, cut));
   cv::putText(image, text, cv::Point(30, 50), cv::FONT_HERSHEY_SIMPLEX, 1.1, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
   cv::putText(image, "bunch frame at the bundling point: x red, y green, z blue; magenta: L and the cut",
               cv::Point(30, 90), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
@@ -110,7 +107,7 @@ int main(int argc, char** argv) {
       lo = std::min(lo, m);
       hi = std::max(hi, m);
       if (m >= set.p13_fruitlets_per_bottom_spikelet.a && m <= set.p13_fruitlets_per_bottom_spikelet.b) ++in_range;
-      l_sum += db::remaining_length_cm(b);
+      l_sum += db::remaining_length_cm(b, -Eigen::Vector3d::UnitZ());  // along the hanging direction
       fl_sum += db::fruitlet_load(b);
       for (const auto& s : b.spikelets) {
         if (s.cluster != db::Cluster::bottom) continue;

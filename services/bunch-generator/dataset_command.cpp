@@ -70,6 +70,26 @@ vision::CameraIntrinsics intrinsics_of(const bunch::PinholeCamera& camera) {
   return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
 }
 
+// The exact reference of AS, LS and WS (DESIGN 4.3): the projected 3-D silhouette's box along the
+// reference axis, in cm at the true bundling point's depth.
+struct ExactReference {
+  vision::PixelRectangle box;
+  double length_cm{};
+  double width_cm{};
+};
+
+ExactReference exact_reference(const bunch::Bunch& built, const Eigen::Isometry3d& pose,
+                               const bunch::PinholeCamera& camera, const bunch::ReferenceAxis& axis) {
+  const vision::CameraIntrinsics k = intrinsics_of(camera);
+  ExactReference out;
+  out.box = vision::measure_along_axis(bunch::silhouette_outline_points(bunch::silhouette(built, pose), camera), k,
+                                       axis.direction_ideal, 0.0);
+  const double depth_m = camera.to_camera(pose.translation()).z();
+  out.length_cm = vision::pixels_to_cm(out.box.along_axis_px, depth_m, k);
+  out.width_cm = vision::pixels_to_cm(out.box.across_axis_px, depth_m, k);
+  return out;
+}
+
 struct PerceivedRow {
   std::string text;
   bool flagged{false};
@@ -81,7 +101,8 @@ struct PerceivedRow {
 PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t index, bunch::BunchRenderer& renderer,
                             cv::Mat& image) {
   const std::uint64_t id = config.first_bunch_id + index;
-  const bunch::Bunch built = bunch::generate_bunch(config.whorl, config.epoch, bunch::bunch_seed(config.seed, index));
+  const bunch::Bunch built =
+      bunch::generate_bunch(config.whorl, config.epoch, bunch::bunch_seed(config.seed, index), config.rules);
   const Eigen::Isometry3d pose = bunch::default_bunch_pose(built, config.camera, config.bunch_distance_m);
   bunch::RenderOptions options;
   options.clutter = config.clutter;
@@ -103,9 +124,12 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   input.base_T_camera = config.camera.base_T_camera;
   input.range = vision::RangeMeasurement{.range_m = reading.range_m,
                                          .sensor_position_base_m = sonar.base_T_sonar.translation()};
+  input.whorl = static_cast<int>(config.whorl);  // the capture context a CameraFrame carries
+  input.epoch = static_cast<int>(config.epoch);
   const vision::PerceptionResult r = vision::perceive(input);
 
-  const bunch::BunchRecord record = bunch::make_record(id, built, pose);
+  const bunch::BunchRecord record = bunch::make_record(id, built, pose, config.camera);
+  const ExactReference reference = exact_reference(built, pose, config.camera, record.axial.axis);
   PerceivedRow row;
   row.text = bunch::csv_row(record);
   const auto add = [&row](const std::string& s) {
@@ -116,7 +140,8 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   add(number(r.spikelet_length_cm));
   add(number(r.spikelet_width_cm));
   add(number(r.spikelet_angle_deg));
-  add(number(record.remaining_length_cm));
+  add(number(r.first_fruitlet_distance_cm));
+  add(number(record.axial.remaining_length_cm));
   add(std::to_string(r.quality_flags));
   add(number(reading.range_m));
   add(number(r.bundling_point_px.x()));
@@ -125,6 +150,10 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   add(number(r.bundling_point_base_m.y()));
   add(number(r.bundling_point_base_m.z()));
   add(std::to_string(r.spikelet_pixels));
+  add(number(reference.box.angle_deg));
+  add(number(reference.length_cm));
+  add(number(reference.width_cm));
+  add(number(record.axial.first_fruitlet_distance_cm));
   row.flagged = r.quality_flags != vision::quality::ok;
   row.missing = !r.found;
 
@@ -137,9 +166,7 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
     ++row.images;
   }
   if (config.debug_images) {
-    const vision::PixelRectangle reference = vision::measure_rectangle(
-        bunch::silhouette_outline_points(bunch::silhouette(built, pose), config.camera), input.intrinsics, 0.0);
-    write(file_name("debug", id), vision::draw_result(image, r, &reference));
+    write(file_name("debug", id), vision::draw_result(image, r, &reference.box));
     ++row.images;
   }
   return row;
@@ -159,8 +186,9 @@ void write_rows(const std::filesystem::path& path, const std::vector<PerceivedRo
 
 std::string perception_csv_header() {
   return bunch::csv_header() +
-         ",FL,LS,WS,AS,L,quality_flags,range_m,bundling_point_u_px,bundling_point_v_px,"
-         "perceived_bundling_point_x_m,perceived_bundling_point_y_m,perceived_bundling_point_z_m,spikelet_pixels";
+         ",FL,LS,WS,AS,FD,L,quality_flags,range_m,bundling_point_u_px,bundling_point_v_px,"
+         "perceived_bundling_point_x_m,perceived_bundling_point_y_m,perceived_bundling_point_z_m,spikelet_pixels,"
+         "true_AS,true_LS,true_WS,true_FD";
 }
 
 PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig& config,
@@ -193,8 +221,8 @@ PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig&
 
 namespace {
 
-int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCamera& camera, ProgressBar& bar,
-                         std::ostream& err) {
+int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCamera& camera,
+                         const bunch::GeometryRules& rules, ProgressBar& bar, std::ostream& err) {
   if (options.clutter && !options.images) {
     err << "bunch-generator dataset: --clutter with --count needs --images (bunches.csv has no image columns)\n";
     return runtime::kExitUsage;
@@ -210,6 +238,7 @@ int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCame
                                    : (options.clutter ? bunch::ImageMode::cluttered : bunch::ImageMode::clean);
   dataset.threads = options.threads;
   dataset.camera = camera;
+  dataset.rules = rules;
   const auto started = std::chrono::steady_clock::now();
   const bunch::DatasetSummary summary =
       bunch::write_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
@@ -223,7 +252,7 @@ int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCame
 }
 
 int thesis_dataset(const DatasetOptions& options, const runtime::Config& config, const bunch::PinholeCamera& camera,
-                   ProgressBar& bar, std::ostream& err) {
+                   const bunch::GeometryRules& rules, ProgressBar& bar, std::ostream& err) {
   if (options.train + options.test < 1) {
     err << "bunch-generator dataset: --train and --test are both 0, nothing to write\n";
     return runtime::kExitUsage;
@@ -241,6 +270,7 @@ int thesis_dataset(const DatasetOptions& options, const runtime::Config& config,
   dataset.debug_images = options.debug_images;
   dataset.threads = options.threads;
   dataset.camera = camera;
+  dataset.rules = rules;
   dataset.bunch_distance_m = config.number("bunch_distance_m");
   dataset.sonar_load_error_fraction = config.number("sonar_load_error_fraction");
   dataset.sonar_range_error_m = config.number("sonar_range_error_m");
@@ -274,8 +304,10 @@ int run_dataset(const DatasetOptions& options, const runtime::Config& config, st
                          options.height_px.value_or(static_cast<int>(config.integer("frame_height_px"))));
   ProgressBar bar(err, ::isatty(STDERR_FILENO) == 1);
   try {
-    return options.count > 0 ? ground_truth_dataset(options, camera, bar, err)
-                             : thesis_dataset(options, config, camera, bar, err);
+    bunch::GeometryRules rules;
+    rules.first_fruitlet = first_fruitlet_reading(options.first_fruitlet.value_or(config.string("first_fruitlet")));
+    return options.count > 0 ? ground_truth_dataset(options, camera, rules, bar, err)
+                             : thesis_dataset(options, config, camera, rules, bar, err);
   } catch (const std::exception& e) {
     err << "\nbunch-generator dataset: " << e.what() << "\n";
     return runtime::kExitFailure;

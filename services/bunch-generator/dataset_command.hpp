@@ -38,6 +38,7 @@ struct PerceptionDatasetConfig {
   bool debug_images{false};  ///< debug_000001.png: vision::draw_result with the exact reference rectangle
   int threads{0};            ///< 0: all cores
   bunch::PinholeCamera camera{};
+  bunch::GeometryRules rules{};
   double bunch_distance_m{1.6};
   double sonar_load_error_fraction{0.10};
   double sonar_range_error_m{0.01};

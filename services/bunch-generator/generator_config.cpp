@@ -58,7 +58,16 @@ runtime::ConfigSchema config_schema() {
       .string("tree_label", "synthetic", "capture context tree label")
       .string("row_label", "", "capture context row label")
       .number("sonar_load_error_fraction", 0.10, "half-width of the sonar's uniform fruitlet-load error", 0.0, 0.5)
-      .number("sonar_range_error_m", 0.01, "half-width of the sonar's uniform range error", 0.0, 0.5);
+      .number("sonar_range_error_m", 0.01, "half-width of the sonar's uniform range error", 0.0, 0.5)
+      .string("first_fruitlet", "per-bunch",
+              "how p14 is drawn: per-bunch (the bunch model) or per-spikelet (thesis 3.2.3's per-curve reading, for "
+              "the sensitivity run only; --first-fruitlet overrides)");
+}
+
+bunch::FirstFruitletReading first_fruitlet_reading(const std::string& name) {
+  if (name == "per-bunch") return bunch::FirstFruitletReading::per_bunch;
+  if (name == "per-spikelet") return bunch::FirstFruitletReading::per_spikelet;
+  throw runtime::ConfigError("first_fruitlet is '" + name + "': per-bunch or per-spikelet");
 }
 
 CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) {
@@ -110,6 +119,9 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
       ->excludes(count);
   cmd->add_flag("--clutter", d.clutter, "cluttered background in the frames (with --count: in the PNGs, needs --images)");
   cmd->add_option("--threads", d.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 256));
+  cmd->add_option("--first-fruitlet", d.first_fruitlet,
+                  "how p14 is drawn: per-bunch (default, the bunch model) or per-spikelet (sensitivity run)")
+      ->check(CLI::IsMember({"per-bunch", "per-spikelet"}));
   cmd->add_option("--width", d.width_px, "image width in pixels")->check(CLI::Range(16, kMaxFrameSidePx));
   cmd->add_option("--height", d.height_px, "image height in pixels")->check(CLI::Range(16, kMaxFrameSidePx));
   return cmd;
@@ -187,6 +199,7 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
                               config.number("hand_eye_yaw_deg"), config.number("hand_eye_pitch_deg"),
                               config.number("hand_eye_roll_deg"));
   s.bunch_distance_m = config.number("bunch_distance_m");
+  s.rules.first_fruitlet = first_fruitlet_reading(config.string("first_fruitlet"));
 
   s.sway_amplitude_deg = config.number("sway_amplitude_deg");
   s.sway_period_s = config.number("sway_period_s");

@@ -61,7 +61,11 @@ struct DatasetOptions {
   int threads = 0;
   std::optional<int> width_px;
   std::optional<int> height_px;
+  std::optional<std::string> first_fruitlet;  // overrides the config key first_fruitlet
 };
+
+// The config value or --first-fruitlet: "per-bunch" or "per-spikelet"; ConfigError otherwise.
+[[nodiscard]] bunch::FirstFruitletReading first_fruitlet_reading(const std::string& name);
 
 // Adds the service options to the top-level app and the `dataset` subcommand; returns it.
 CLI::App* add_command_line(CLI::App& app, ServiceOptions& service, DatasetOptions& dataset);
@@ -93,6 +97,7 @@ struct GeneratorSettings {
   std::string arm_id;
   double arm_state_max_age_s = 1.0;
 
+  bunch::GeometryRules rules;                 // the bunch model's choices (config key first_fruitlet)
   bunch::PinholeCamera fixed_camera;          // platform camera (also places the bunch)
   Eigen::Isometry3d tool_T_camera{Eigen::Isometry3d::Identity()};  // hand-eye transform
   double bunch_distance_m = 1.6;              // bunch centre along the fixed camera's optical axis

@@ -272,14 +272,14 @@ void BunchGeneratorNode::publish_bunch(std::size_t index) {
     return;
   }
   try {
-    bunch::Bunch built = bunch::generate_bunch(whorl, epoch, seed);
+    bunch::Bunch built = bunch::generate_bunch(whorl, epoch, seed, settings_.rules);
     LiveBunch live;
     live.id = id;
     live.rest_base_T_bunch = bunch::default_bunch_pose(built, settings_.fixed_camera, settings_.bunch_distance_m);
     bunch::Engine sway_engine(bunch::mix_seed(seed ^ kSwaySalt));
     live.sway = make_sway(built, live.rest_base_T_bunch, sway_settings_, node_.clock().now_ns(), sway_engine);
     live.sonar_noise = bunch::Engine(bunch::mix_seed(seed ^ kSonarSalt));
-    TruthSample truth(id, built, live.rest_base_T_bunch, live.sway);
+    TruthSample truth(id, built, live.rest_base_T_bunch, live.sway, settings_.fixed_camera);
     live.published_at_s = elapsed_.elapsed_s();
     // After a restart an outcome since the first start is this batch's (it may predate this offer).
     live.published_wall_ns = settings_.resume_since_wall_ns.value_or(runtime::wall_now_ns());

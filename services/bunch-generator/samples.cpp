@@ -69,20 +69,8 @@ std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(const bunch:
           p.p18_bending};
 }
 
-int target_fruits_left(const bunch::Bunch& bunch, const Eigen::Isometry3d& base_T_bunch) {
-  Eigen::Vector3d hang_cm = Eigen::Vector3d::Zero();
-  for (const auto& s : bunch.spikelets) {
-    if (s.cluster == bunch::Cluster::bottom) hang_cm += s.curve_cm.back() - s.curve_cm.front();
-  }
-  if (hang_cm.squaredNorm() == 0.0) return 0;  // no bottom spikelet: nothing to keep
-  const Eigen::Vector3d hang = base_T_bunch.linear() * hang_cm.normalized();
-  const Eigen::Vector3d goal =
-      bunch::bundling_point_base_m(bunch, base_T_bunch) + 0.01 * bunch::remaining_length_cm(bunch) * hang;
-  return bunch::fruits_left_after_cut(bunch, base_T_bunch, bunch::CutPlane{goal, hang});
-}
-
 TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_base_T_bunch,
-                         const SwayMotion& sway) {
+                         const SwayMotion& sway, const bunch::PinholeCamera& camera) {
   if (bunch.spikelets.size() > datethin_MAX_SPIKELETS) {
     throw std::length_error("bunch has " + std::to_string(bunch.spikelets.size()) + " spikelets, the contract allows " +
                             std::to_string(datethin_MAX_SPIKELETS));
@@ -94,10 +82,11 @@ TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, cons
   const auto drawn = drawn_parameters(bunch.parameters);
   std::copy(drawn.begin(), drawn.end(), sample_.drawn_parameters);
   sample_.fruitlet_load = static_cast<std::uint32_t>(bunch::fruitlet_load(bunch));
-  sample_.remaining_length_cm = bunch::remaining_length_cm(bunch);
+  const bunch::AxialTruth axial = bunch::axial_truth(bunch, rest_base_T_bunch, camera);
+  sample_.remaining_length_cm = axial.remaining_length_cm;
   sample_.target_fruitlets_per_spikelet =
       static_cast<std::uint32_t>(bunch::table2(bunch.whorl, bunch.epoch).kept_fruitlets_per_bottom_spikelet);
-  sample_.target_fruits_left = static_cast<std::uint32_t>(target_fruits_left(bunch, rest_base_T_bunch));
+  sample_.target_fruits_left = static_cast<std::uint32_t>(axial.target_fruits_left);
   sample_.bundling_point_m = to_vector(bunch::bundling_point_base_m(bunch, rest_base_T_bunch));
   sample_.bunch_pose = to_pose(rest_base_T_bunch);
   sample_.sway.pivot_m = to_vector(sway.pivot_m);

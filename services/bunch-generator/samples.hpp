@@ -30,17 +30,14 @@ namespace datethin::generator {
 // offset fraction, p9 the bottom cluster's share (the one that defines L). The CSV has all three.
 [[nodiscard]] std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(const bunch::BunchParameters& p);
 
-// The fruits a perfect cut keeps: the bottom-cluster fruitlets on the rachis side of the plane
-// through bundling point + L along the bunch's hanging direction (the mean bottom-spikelet direction,
-// base to tip), normal to that direction.
-[[nodiscard]] int target_fruits_left(const bunch::Bunch& bunch, const Eigen::Isometry3d& base_T_bunch);
-
 // BunchTruth with its spikelet and fruitlet sequences; geometry in the base frame at the rest pose.
 class TruthSample {
  public:
   // Throws std::length_error when the bunch exceeds the contract's sequence bounds.
+  // L, FD and the target are axial along the reference axis seen by `camera` at the rest pose
+  // (the platform camera the rest pose is placed for; DESIGN 4.0).
   TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_base_T_bunch,
-              const SwayMotion& sway);
+              const SwayMotion& sway, const bunch::PinholeCamera& camera);
   TruthSample(const TruthSample&) = delete;
   TruthSample& operator=(const TruthSample&) = delete;
   datethin_BunchTruth& sample() { return sample_; }

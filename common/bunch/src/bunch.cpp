@@ -106,7 +106,9 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
   const auto& p = ctx.p;
   const auto& rules = ctx.rules;
   spikelet.first_fruitlet_distance_cm =
-      p.p14_first_fruitlet_distance_cm * (1.0 + clipped_normal(engine, rules.first_fruitlet_noise));
+      rules.first_fruitlet == FirstFruitletReading::per_spikelet
+          ? ctx.set.p14_first_fruitlet_distance_cm.sample(engine)
+          : p.p14_first_fruitlet_distance_cm * (1.0 + clipped_normal(engine, rules.first_fruitlet_noise));
   const double spiral_phase_turns = uniform01(engine);
   const double spiral_radius_cm =
       std::max(p.p11_spikelet_radius_cm - p.p15_fruitlet_radius_cm, rules.min_spiral_radius_cm);

@@ -150,4 +150,35 @@ cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camer
   return mask;
 }
 
+ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette, const Eigen::Isometry3d& base_T_bunch,
+                                      const PinholeCamera& camera) {
+  ReferenceAxis out;
+  const auto bp = camera.project(base_T_bunch.translation());
+  if (!bp) return out;
+  out.bundling_point_px = *bp;
+  const cv::Mat mask = silhouette_mask(silhouette, camera);
+  const cv::Moments m = cv::moments(mask, true);
+  if (m.m00 <= 0.0) return out;
+  out.silhouette_centroid_px = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+  const double y_scale = camera.fx_px / camera.fy_px;
+  const Eigen::Vector2d d = out.silhouette_centroid_px - out.bundling_point_px;
+  const Eigen::Vector2d ideal(d.x(), d.y() * y_scale);
+  if (!(ideal.norm() > 1e-9)) return out;
+  out.direction_ideal = ideal.normalized();
+  // Image x and y are the camera frame's x and y: the frontal plane's direction.
+  out.direction_base =
+      (camera.base_T_camera.linear() * Eigen::Vector3d(out.direction_ideal.x(), out.direction_ideal.y(), 0.0)).normalized();
+  return out;
+}
+
+AxialTruth axial_truth(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera) {
+  AxialTruth out;
+  out.axis = reference_spikelet_axis(silhouette(bunch, base_T_bunch), base_T_bunch, camera);
+  const Eigen::Vector3d axis_bunch = base_T_bunch.linear().transpose() * out.axis.direction_base;
+  out.remaining_length_cm = remaining_length_cm(bunch, axis_bunch);
+  out.first_fruitlet_distance_cm = first_fruitlet_distance_cm(bunch, axis_bunch);
+  out.target_fruits_left = target_fruits_left(bunch, base_T_bunch, out.axis.direction_base);
+  return out;
+}
+
 }  // namespace datethin::bunch

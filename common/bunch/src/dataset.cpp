@@ -10,6 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 
 namespace datethin::bunch {
@@ -27,7 +28,8 @@ std::uint64_t bunch_seed(std::uint64_t dataset_seed, std::uint64_t index) {
   return mix_seed(mix_seed(dataset_seed) + index);
 }
 
-BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch) {
+BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                        const PinholeCamera& camera) {
   BunchRecord record;
   record.bunch_id = bunch_id;
   record.seed = bunch.seed;
@@ -35,7 +37,7 @@ BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen:
   record.epoch = bunch.epoch;
   record.parameters = bunch.parameters;
   record.fruitlet_load = fruitlet_load(bunch);
-  record.remaining_length_cm = remaining_length_cm(bunch);
+  record.axial = axial_truth(bunch, base_T_bunch, camera);
   record.bundling_point_base_m = bundling_point_base_m(bunch, base_T_bunch);
   return record;
 }
@@ -49,7 +51,8 @@ std::string csv_header() {
          "p10_spikelet_length_cm,p11_spikelet_radius_cm,p12_clamp_width_cm,p13_fruitlets_per_bottom_spikelet,"
          "p14_first_fruitlet_distance_cm,p15_fruitlet_radius_cm,p16_mean_fruitlet_gap_cm,"
          "p17_fallout_probability,p18_bending,"
-         "fruitlet_load,remaining_length_cm,bundling_point_x_m,bundling_point_y_m,bundling_point_z_m";
+         "fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_fruits_left,"
+         "bundling_point_x_m,bundling_point_y_m,bundling_point_z_m";
 }
 
 std::string csv_row(const BunchRecord& r) {
@@ -79,7 +82,9 @@ std::string csv_row(const BunchRecord& r) {
   add(number(p.p17_fallout_probability));
   add(number(p.p18_bending));
   add(std::to_string(r.fruitlet_load));
-  add(number(r.remaining_length_cm));
+  add(number(r.axial.remaining_length_cm));
+  add(number(r.axial.first_fruitlet_distance_cm));
+  add(std::to_string(r.axial.target_fruits_left));
   add(number(r.bundling_point_base_m.x()));
   add(number(r.bundling_point_base_m.y()));
   add(number(r.bundling_point_base_m.z()));
@@ -98,9 +103,9 @@ DatasetSummary write_dataset(const DatasetConfig& config, const DatasetProgress&
     return [&, renderer = BunchRenderer(), image = cv::Mat()](int i) mutable {
       const auto index = static_cast<std::uint64_t>(i);
       const std::uint64_t id = config.first_bunch_id + index;
-      const Bunch bunch = generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index));
+      const Bunch bunch = generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index), config.rules);
       const Eigen::Isometry3d pose = default_bunch_pose(bunch, config.camera);
-      rows[static_cast<std::size_t>(i)] = csv_row(make_record(id, bunch, pose));
+      rows[static_cast<std::size_t>(i)] = csv_row(make_record(id, bunch, pose, config.camera));
       if (config.images == ImageMode::none) return;
       RenderOptions options;
       options.clutter = config.images == ImageMode::cluttered;

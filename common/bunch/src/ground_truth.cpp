@@ -1,29 +1,44 @@
 #include "datethin/bunch/ground_truth.hpp"
 
+#include <algorithm>
+
 namespace datethin::bunch {
 
 int fruitlet_load(const Bunch& bunch) { return count_fruitlets(bunch); }
 
-Eigen::Vector3d kth_fruitlet_or_tip_cm(const Spikelet& spikelet, int k) {
-  if (k >= 1 && static_cast<std::size_t>(k) <= spikelet.fruitlets.size()) {
-    return spikelet.fruitlets[static_cast<std::size_t>(k - 1)].center_cm;
-  }
-  return spikelet.curve_cm.back();
-}
-
-double remaining_length_cm(const Bunch& bunch, int kept_fruitlets) {
+double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch, int kept_fruitlets) {
+  // The bundling point is the bunch frame's origin: a point's axial distance is its dot product.
   double sum = 0.0;
   int count = 0;
   for (const auto& spikelet : bunch.spikelets) {
     if (spikelet.cluster != Cluster::bottom) continue;
-    sum += (kth_fruitlet_or_tip_cm(spikelet, kept_fruitlets) - spikelet.curve_cm.front()).norm();
+    double axial = 0.0;
+    if (kept_fruitlets >= 1 && static_cast<std::size_t>(kept_fruitlets) <= spikelet.fruitlets.size()) {
+      axial = spikelet.fruitlets[static_cast<std::size_t>(kept_fruitlets - 1)].center_cm.dot(axis_bunch);
+    } else {
+      axial = -1e300;
+      for (const auto& p : spikelet.curve_cm) axial = std::max(axial, p.dot(axis_bunch));
+      for (const auto& f : spikelet.fruitlets) axial = std::max(axial, f.center_cm.dot(axis_bunch));
+    }
+    sum += axial;
     ++count;
   }
   return count > 0 ? sum / count : 0.0;
 }
 
-double remaining_length_cm(const Bunch& bunch) {
-  return remaining_length_cm(bunch, table2(bunch.whorl, bunch.epoch).kept_fruitlets_per_bottom_spikelet);
+double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch) {
+  return remaining_length_cm(bunch, axis_bunch, table2(bunch.whorl, bunch.epoch).kept_fruitlets_per_bottom_spikelet);
+}
+
+double first_fruitlet_distance_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch) {
+  double sum = 0.0;
+  int count = 0;
+  for (const auto& spikelet : bunch.spikelets) {
+    if (spikelet.cluster != Cluster::bottom || spikelet.fruitlets.empty()) continue;
+    sum += spikelet.fruitlets.front().center_cm.dot(axis_bunch);
+    ++count;
+  }
+  return count > 0 ? sum / count : 0.0;
 }
 
 Eigen::Vector3d bundling_point_cm(const Bunch& /*bunch*/) { return Eigen::Vector3d::Zero(); }
@@ -50,6 +65,13 @@ int fruits_left_after_cut(const Bunch& bunch, const Eigen::Isometry3d& base_T_bu
     }
   }
   return left;
+}
+
+int target_fruits_left(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const Eigen::Vector3d& axis_base) {
+  const Eigen::Vector3d axis_bunch = base_T_bunch.linear().transpose() * axis_base;
+  const Eigen::Vector3d goal =
+      bundling_point_base_m(bunch, base_T_bunch) + 0.01 * remaining_length_cm(bunch, axis_bunch) * axis_base;
+  return fruits_left_after_cut(bunch, base_T_bunch, CutPlane{goal, axis_base});
 }
 
 Silhouette silhouette(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const GeometryRules& rules) {

@@ -226,8 +226,9 @@ void check_chain(const ChainRun& run) {
                                                      bunch::bunch_seed(run.seed, id - 1));
     const Eigen::Isometry3d pose = bunch::default_bunch_pose(built, camera);
     EXPECT_EQ(rec.fruitlet_load.at(id), static_cast<std::uint32_t>(bunch::fruitlet_load(built)));
-    EXPECT_EQ(rec.truth.at(id).true_remaining_length_cm, bunch::remaining_length_cm(built));
-    EXPECT_EQ(rec.truth.at(id).target_fruits_left, generator::target_fruits_left(built, pose));
+    const bunch::AxialTruth axial = bunch::axial_truth(built, pose, camera);
+    EXPECT_EQ(rec.truth.at(id).true_remaining_length_cm, axial.remaining_length_cm);
+    EXPECT_EQ(rec.truth.at(id).target_fruits_left, axial.target_fruits_left);
     // ... and the same picture.
     const cv::Mat image = renderer.render(built, pose, camera);
     const Frame& frame = rec.first_frame.at(id);
@@ -241,6 +242,8 @@ void check_chain(const ChainRun& run) {
     in.intrinsics = frame.intrinsics;
     in.base_T_camera = frame.base_T_camera;
     in.range = vision::RangeMeasurement{.range_m = sonar.range_m, .sensor_position_base_m = vec(sonar.sensor_pose.position_m)};
+    in.whorl = whorl;
+    in.epoch = epoch;
     const vision::PerceptionResult seen = vision::perceive(in);
     ASSERT_TRUE(seen.found);
     const datethin_TaskParameters& tp = rec.parameters.at(id);
@@ -268,7 +271,7 @@ void check_chain(const ChainRun& run) {
     EXPECT_NEAR(o.achieved_remaining_length_cm, score.achieved_length_m * 100.0, 1e-6);
     EXPECT_EQ(o.fruits_left, score.fruitlets_left);
     EXPECT_EQ(o.fruits_target, truth.target_fruits_left);
-    EXPECT_DOUBLE_EQ(o.true_remaining_length_cm, bunch::remaining_length_cm(built));
+    EXPECT_DOUBLE_EQ(o.true_remaining_length_cm, axial.remaining_length_cm);
   }
 
   // The learned mapping through the offline command on the offline task parameters: the L each

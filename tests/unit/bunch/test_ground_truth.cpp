@@ -33,13 +33,41 @@ db::Bunch straight_bunch() {
 
 }  // namespace
 
-TEST(GroundTruth, RemainingLengthIsDistanceToKthFruitlet) {
+TEST(GroundTruth, RemainingLengthIsTheAxialDistanceToTheKthFruitlet) {
   const db::Bunch b = straight_bunch();
-  EXPECT_DOUBLE_EQ(db::remaining_length_cm(b), 12.0);  // 1st/1st keeps 12
-  EXPECT_DOUBLE_EQ(db::remaining_length_cm(b, 5), 5.0);
-  // Fewer fruitlets than k: the tip counts, nothing is cut.
-  EXPECT_NEAR(db::remaining_length_cm(b, 30), 24.9, 1e-12);
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  EXPECT_DOUBLE_EQ(db::remaining_length_cm(b, down), 12.0);  // 1st/1st keeps 12
+  EXPECT_DOUBLE_EQ(db::remaining_length_cm(b, down, 5), 5.0);
   EXPECT_EQ(db::fruitlet_load(b), 25);
+}
+
+TEST(GroundTruth, RemainingLengthOfASpikeletWithFewerThanKFruitletsIsItsFarthestPoint) {
+  const db::Bunch b = straight_bunch();
+  // Nothing of it is cut: the tip of the 24.9 cm strand, the farthest point along the axis.
+  EXPECT_NEAR(db::remaining_length_cm(b, -Eigen::Vector3d::UnitZ(), 30), 24.9, 1e-12);
+}
+
+TEST(GroundTruth, RemainingLengthShrinksByTheCosineOfAnAxisTurnedAway) {
+  const db::Bunch b = straight_bunch();
+  const double a = 0.3;
+  const Eigen::Vector3d axis(std::sin(a), 0.0, -std::cos(a));
+  EXPECT_NEAR(db::remaining_length_cm(b, axis), 12.0 * std::cos(a), 1e-12);
+}
+
+TEST(GroundTruth, FirstFruitletDistanceIsTheAxialDistanceToTheFirstFruitlet) {
+  const db::Bunch b = straight_bunch();  // the middle cluster's spikelet does not count
+  EXPECT_DOUBLE_EQ(db::first_fruitlet_distance_cm(b, -Eigen::Vector3d::UnitZ()), 1.0);
+  db::Bunch bare = b;
+  for (auto& s : bare.spikelets) s.fruitlets.clear();
+  EXPECT_DOUBLE_EQ(db::first_fruitlet_distance_cm(bare, -Eigen::Vector3d::UnitZ()), 0.0);
+}
+
+TEST(GroundTruth, TargetFruitsLeftCutsAtLAlongTheAxis) {
+  const db::Bunch b = straight_bunch();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(1.5, 0.2, 1.4);
+  // L = 12 cm along -z: the plane sits on the 12th fruitlet's centre, which is not on the rachis side.
+  EXPECT_EQ(db::target_fruits_left(b, pose, -Eigen::Vector3d::UnitZ()), 11);
 }
 
 TEST(GroundTruth, FruitsLeftCountsBottomClusterOnRachisSide) {
@@ -143,4 +171,27 @@ TEST(Geometry, FruitletsNearTheirSpikelet) {
       ASSERT_GT(f.arc_cm, s.first_fruitlet_distance_cm - 1e-9);
     }
   }
+}
+
+TEST(FirstFruitletReading, PerBunchKeepsEverySpikeletNearTheBunchsDraw) {
+  const db::Bunch b = db::generate_bunch(db::Whorl::first, db::Epoch::first, 31);
+  const double p14 = b.parameters.p14_first_fruitlet_distance_cm;
+  for (const auto& s : b.spikelets) {
+    ASSERT_LE(std::abs(s.first_fruitlet_distance_cm - p14), 2.0 * 0.05 * p14 + 1e-9);  // clipped at 2 sigma
+  }
+}
+
+TEST(FirstFruitletReading, PerSpikeletDrawsEachSpikeletFromTheTable) {
+  db::GeometryRules rules;
+  rules.first_fruitlet = db::FirstFruitletReading::per_spikelet;
+  const db::Bunch b = db::generate_bunch(db::Whorl::first, db::Epoch::first, 31, rules);
+  const db::Distribution& table = db::table2(db::Whorl::first, db::Epoch::first).p14_first_fruitlet_distance_cm;
+  const double p14 = b.parameters.p14_first_fruitlet_distance_cm;
+  int far_from_bunch = 0;
+  for (const auto& s : b.spikelets) {
+    EXPECT_GE(s.first_fruitlet_distance_cm, table.a);  // triangular: minimum a, maximum c
+    EXPECT_LE(s.first_fruitlet_distance_cm, table.c);
+    if (std::abs(s.first_fruitlet_distance_cm - p14) > 0.1 * p14) ++far_from_bunch;
+  }
+  EXPECT_GT(far_from_bunch, static_cast<int>(b.spikelets.size()) / 4);
 }

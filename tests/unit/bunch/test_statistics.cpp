@@ -225,15 +225,16 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vecto
   }
 }
 
-// L is a distance from each bottom spikelet's base to its k-th fruitlet: positive, no longer than
-// the spikelet, and it grows with k.
+// L is an axial distance from the bundling point to each bottom spikelet's k-th fruitlet (here
+// along the hanging direction, -z): positive, no longer than the spikelet, and it grows with k.
 void check_RemainingLengthIsConsistent(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
   const int k = set.kept_fruitlets_per_bottom_spikelet;
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
   for (const auto& b : sample) {
-    const double l = db::remaining_length_cm(b);
+    const double l = db::remaining_length_cm(b, down);
     ASSERT_GT(l, 0.0);
     ASSERT_LE(l, b.parameters.p10_spikelet_length_cm * 1.07);
-    EXPECT_LE(db::remaining_length_cm(b, k - 4), l + 1e-9);
+    EXPECT_LE(db::remaining_length_cm(b, down, k - 4), l + 1e-9);
   }
 }
 

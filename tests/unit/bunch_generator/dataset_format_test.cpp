@@ -83,10 +83,19 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
       const double ws = data.inputs(r, 2);
       const double as = data.inputs(r, 3);
       EXPECT_GT(ws, 1.0);
-      EXPECT_GE(ls, ws);
+      EXPECT_GT(ls, 1.0);  // along the axis: shorter than WS on some wide 3rd-epoch bunches
       EXPECT_LT(ls, 200.0);
       EXPECT_GT(as, -90.0);
       EXPECT_LE(as, 90.0);
+      // The exact reference beside each perceived value (DESIGN 4.3), and FD between them.
+      EXPECT_NEAR(ls, cell(t, r, "true_LS"), 0.05 * cell(t, r, "true_LS"));
+      EXPECT_NEAR(ws, cell(t, r, "true_WS"), 0.05 * cell(t, r, "true_WS"));
+      EXPECT_NEAR(as, cell(t, r, "true_AS"), 10.0);
+      const double fd = cell(t, r, "FD");
+      EXPECT_GT(fd, 0.0);
+      EXPECT_LT(fd, ls);
+      EXPECT_NEAR(fd, cell(t, r, "true_FD"), 5.0);
+      EXPECT_EQ(cell(t, r, "true_FD"), cell(t, r, "first_fruitlet_distance_cm"));
       EXPECT_EQ(data.outputs(r, 0), cell(t, r, "remaining_length_cm")) << "L is the true remaining length";
       EXPECT_GT(data.outputs(r, 0), 0.0);
       EXPECT_EQ(cell(t, r, "quality_flags"), 0.0F);

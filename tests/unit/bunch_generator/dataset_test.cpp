@@ -103,12 +103,15 @@ TEST(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
     in.base_T_camera = config.camera.base_T_camera;
     in.range = dv::RangeMeasurement{.range_m = column(table, r, "range_m"),
                                     .sensor_position_base_m = config.camera.base_T_camera.translation()};
+    in.whorl = static_cast<int>(config.whorl);
+    in.epoch = static_cast<int>(config.epoch);
     const dv::PerceptionResult result = dv::perceive(in);
     ASSERT_TRUE(result.found);
     // 17 significant digits read back to the same double.
     EXPECT_EQ(result.spikelet_length_cm, column(table, r, "LS"));
     EXPECT_EQ(result.spikelet_width_cm, column(table, r, "WS"));
     EXPECT_EQ(result.spikelet_angle_deg, column(table, r, "AS"));
+    EXPECT_EQ(result.first_fruitlet_distance_cm, column(table, r, "FD"));
     EXPECT_EQ(result.bundling_point_px.x(), column(table, r, "bundling_point_u_px"));
     EXPECT_EQ(result.quality_flags, column(table, r, "quality_flags"));
     EXPECT_GT(result.spikelet_length_cm, 5.0);

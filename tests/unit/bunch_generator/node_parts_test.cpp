@@ -170,14 +170,16 @@ TEST(BunchGeneratorSamples, TruthCarriesTheLibrarysGroundTruthInTheBaseFrame) {
   const Eigen::Isometry3d rest = db::default_bunch_pose(bunch, camera);
   db::Engine phase(1);
   const auto sway = gen::make_sway(bunch, rest, {}, 0, phase);
-  gen::TruthSample truth(77, bunch, rest, sway);
+  gen::TruthSample truth(77, bunch, rest, sway, camera);
   const auto& t = truth.sample();
   EXPECT_EQ(t.bunch_id, 77u);
   EXPECT_EQ(t.seed, 21u);
   EXPECT_EQ(t.whorl, datethin_WHORL_2);
   EXPECT_EQ(t.epoch, datethin_EPOCH_3);
   EXPECT_EQ(t.fruitlet_load, static_cast<std::uint32_t>(db::fruitlet_load(bunch)));
-  EXPECT_DOUBLE_EQ(t.remaining_length_cm, db::remaining_length_cm(bunch));
+  const db::AxialTruth axial = db::axial_truth(bunch, rest, camera);
+  EXPECT_DOUBLE_EQ(t.remaining_length_cm, axial.remaining_length_cm);
+  EXPECT_EQ(t.target_fruits_left, static_cast<std::uint32_t>(axial.target_fruits_left));
   EXPECT_EQ(t.target_fruitlets_per_spikelet, 16u);
   EXPECT_DOUBLE_EQ(t.drawn_parameters[0], bunch.parameters.p1_rachis_width_cm);
   EXPECT_DOUBLE_EQ(t.drawn_parameters[17], bunch.parameters.p18_bending);

@@ -49,9 +49,16 @@ struct BunchParameters {
   double p18_bending{};
 };
 
+/// How p14, the first-fruitlet distance, is drawn (DESIGN 4.0).
+enum class FirstFruitletReading {
+  per_bunch,     ///< once per bunch, each spikelet within first_fruitlet_noise of it (the model)
+  per_spikelet,  ///< thesis 3.2.3's per-curve wording: each spikelet draws its own p14 (sensitivity run)
+};
+
 /// Small per-spikelet and per-fruitlet variation around the bunch's values, and the geometric
 /// choices the thesis leaves open. Defaults are the documented model (docs/bunch-model.md).
 struct GeometryRules {
+  FirstFruitletReading first_fruitlet{FirstFruitletReading::per_bunch};
   double spikelet_length_noise{0.03};        ///< relative sigma of each spikelet's length
   double first_fruitlet_noise{0.05};         ///< relative sigma of each spikelet's p14
   double fruitlet_radius_noise{0.05};        ///< relative sigma of each fruitlet's radius (uniform)

@@ -85,4 +85,28 @@ class BunchRenderer {
 [[nodiscard]] cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camera,
                                       bool include_rachis = false);
 
+/// The spikelets' axis of the exact reference (DESIGN 4.3): in the image, from the projected
+/// bundling point to the centroid of the projected spikelet silhouette (silhouette_mask without the
+/// rachis); in 3-D, that direction turned into the camera's frontal plane.
+struct ReferenceAxis {
+  Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};
+  Eigen::Vector2d silhouette_centroid_px{Eigen::Vector2d::Zero()};
+  Eigen::Vector2d direction_ideal{0.0, 1.0};  ///< unit, in square (ideal) pixels: y scaled by fx / fy
+  Eigen::Vector3d direction_base{-Eigen::Vector3d::UnitZ()};  ///< unit, base frame
+};
+/// `silhouette` is silhouette(bunch, base_T_bunch); the bundling point is the bunch frame's origin.
+[[nodiscard]] ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette, const Eigen::Isometry3d& base_T_bunch,
+                                                    const PinholeCamera& camera);
+
+/// The ground truth that depends on the view (DESIGN 4.0 and 4.3): the reference axis and the
+/// axial L, FD and target fruits left along it.
+struct AxialTruth {
+  ReferenceAxis axis;
+  double remaining_length_cm{};
+  double first_fruitlet_distance_cm{};
+  int target_fruits_left{};
+};
+[[nodiscard]] AxialTruth axial_truth(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                                     const PinholeCamera& camera);
+
 }  // namespace datethin::bunch

@@ -25,6 +25,7 @@ struct DatasetConfig {
   ImageMode images{ImageMode::none};
   int threads{0};  ///< 0: std::thread::hardware_concurrency()
   PinholeCamera camera{};
+  GeometryRules rules{};  ///< the bunch model's choices (FirstFruitletReading among them)
 };
 
 /// Seed of the bunch at `index` in a dataset seeded with `dataset_seed`.
@@ -38,11 +39,13 @@ struct BunchRecord {
   Epoch epoch{Epoch::first};
   BunchParameters parameters;
   int fruitlet_load{};
-  double remaining_length_cm{};
+  AxialTruth axial;  ///< L, FD and the fruits a perfect cut keeps, along the reference axis
   Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
 };
 
-[[nodiscard]] BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch);
+/// The record of a bunch at `base_T_bunch` seen by `camera` (the view sets the axis of L and FD).
+[[nodiscard]] BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                                      const PinholeCamera& camera);
 /// The CSV header line (no newline) and one row (no newline). Doubles are printed with 17
 /// significant digits so a row reads back to the same value.
 [[nodiscard]] std::string csv_header();

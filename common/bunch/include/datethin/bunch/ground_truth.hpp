@@ -16,16 +16,20 @@ namespace datethin::bunch {
 /// Fruitlet load FL: the number of attached fruitlets on the whole bunch.
 [[nodiscard]] int fruitlet_load(const Bunch& bunch);
 
-/// The k-th fruitlet (1-based) along a spikelet, or its tip when it carries fewer than k.
-[[nodiscard]] Eigen::Vector3d kth_fruitlet_or_tip_cm(const Spikelet& spikelet, int k);
-
-/// Remaining spikelet length L (DESIGN 4.0): the mean straight-line distance from the base of each
-/// bottom-cluster spikelet to its k-th fruitlet, k = table2(whorl, epoch).kept_fruitlets_per_bottom_spikelet
-/// (12 for 1st whorl / 1st epoch). A spikelet with fewer fruitlets counts with its tip: nothing of it
-/// is cut. 0 when the bunch has no bottom spikelet.
-[[nodiscard]] double remaining_length_cm(const Bunch& bunch);
+/// Remaining spikelet length L (DESIGN 4.0), axial: the mean, over the bottom-cluster spikelets,
+/// of the distance along `axis_bunch` (unit, bunch frame: the spikelets' axis turned into the
+/// camera's frontal plane) from the bundling point to the centre of the spikelet's k-th fruitlet,
+/// k = table2(whorl, epoch).kept_fruitlets_per_bottom_spikelet (12 for 1st whorl / 1st epoch). A
+/// spikelet with fewer than k fruitlets counts with the largest axial distance of any of its
+/// points: the cut leaves it whole. 0 when the bunch has no bottom spikelet.
+[[nodiscard]] double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch);
 /// Same with an explicit k.
-[[nodiscard]] double remaining_length_cm(const Bunch& bunch, int kept_fruitlets);
+[[nodiscard]] double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch, int kept_fruitlets);
+
+/// The reference of FD (DESIGN 4.3): the mean, over the bottom-cluster spikelets that carry a
+/// fruitlet, of the axial distance from the bundling point to the centre of the first one. 0 when
+/// none does.
+[[nodiscard]] double first_fruitlet_distance_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch);
 
 /// Where the spikelets leave the rachis: the centre of the bottom cluster ring, the bunch frame origin.
 [[nodiscard]] Eigen::Vector3d bundling_point_cm(const Bunch& bunch);
@@ -44,6 +48,11 @@ struct CutPlane {
 /// clusters and shortens the bottom cluster, so the fruits left are the bottom-cluster fruitlets
 /// whose centres lie on the bundling point's side of the plane.
 [[nodiscard]] int fruits_left_after_cut(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const CutPlane& cut);
+
+/// The fruits a perfect cut keeps: the cut through bundling point + L along `axis_base` (unit,
+/// base frame), normal to it (DESIGN 4.0).
+[[nodiscard]] int target_fruits_left(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                                     const Eigen::Vector3d& axis_base);
 
 /// The 3-D silhouette perception tests project (DESIGN 4.3): spikelet tubes and fruitlet spheres in
 /// the base frame, metres. Each tube is a polyline with a constant radius (the strand); the rachis
