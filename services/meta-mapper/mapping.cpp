@@ -18,7 +18,7 @@ std::string ModelKey::describe() const {
 
 std::string unit_for(const std::string& name) {
   static const std::map<std::string, std::string> units{{"FL", "count"}, {"LS", "cm"},    {"WS", "cm"},
-                                                        {"AS", "deg"},   {"L", "cm"},     {"r", "m"},
+                                                        {"AS", "deg"},   {"FD", "cm"},    {"L", "cm"},     {"r", "m"},
                                                         {"alpha", "deg"}, {"beta", "deg"}, {"h", "m"},
                                                         {"R", "m"}};
   const auto it = units.find(name);
