@@ -1,5 +1,6 @@
 // One frame to task parameters: segmentation, rectangle, bundling point, scale, quality flags.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -163,11 +164,36 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
                        mean + axis * highest + normal * offset, axis};
 }
 
-// The area centroid of the spikelet mask, in image pixels.
+// Large bunches in the image (large frames) are sampled every second row and column in the passes
+// below that need proportions only; up to 120,000 pixels of bunch (any bunch at 640x480) are read
+// whole.
+int sample_step(const cv::Rect& bounds) { return bounds.area() > 120000 ? 2 : 1; }
+
+// The area centroid of the spikelet mask, in image pixels (sampled rows, see sample_step).
 Eigen::Vector2d mask_centroid(const cv::Mat& mask, const cv::Rect& bounds) {
-  const cv::Moments m = cv::moments(mask(bounds), true);
-  if (m.m00 <= 0.0) return {bounds.x + 0.5 * bounds.width, bounds.y + 0.5 * bounds.height};
-  return {bounds.x + m.m10 / m.m00, bounds.y + m.m01 / m.m00};
+  const int step = sample_step(bounds);
+  long long count = 0;
+  double sum_x = 0.0;
+  double sum_y = 0.0;
+  for (int y = bounds.y; y < bounds.y + bounds.height; y += step) {
+    const auto* m = mask.ptr<std::uint8_t>(y);
+    const int lo = first_nonzero(m, bounds.x, bounds.x + bounds.width);
+    if (lo < 0) continue;
+    const int hi = last_nonzero(m, lo, bounds.x + bounds.width);
+    // Every pixel of the row, without branches (mask values are 0 or 255), so it vectorises.
+    int row_count = 0;
+    int row_x = 0;
+    for (int x = lo; x <= hi; ++x) {
+      const int in = m[x] >> 7;
+      row_count += in;
+      row_x += in * x;
+    }
+    count += row_count;
+    sum_x += static_cast<double>(row_x);
+    sum_y += static_cast<double>(row_count) * y;
+  }
+  if (count == 0) return {bounds.x + 0.5 * bounds.width, bounds.y + 0.5 * bounds.height};
+  return {sum_x / static_cast<double>(count), sum_y / static_cast<double>(count)};
 }
 
 Eigen::Vector2d to_ideal(const Eigen::Vector2d& image_px, const CameraIntrinsics& k) {
@@ -195,25 +221,21 @@ std::optional<double> first_fruitlet_crossing_px(const Segmentation& seg, const 
   const auto bins = static_cast<std::size_t>(reach) + 2;
   std::vector<int> strand(bins, 0);
   std::vector<int> fruit(bins, 0);
-  // Every second row of a tall bunch: the ratio of the counts is what matters.
-  const int row_step = b.height > 600 ? 2 : 1;
-  for (int y = b.y; y < b.y + b.height; y += row_step) {
+  // The ratio of the counts is what matters: a tall bunch is sampled (sample_step).
+  const int step = sample_step(b);
+  std::array<int*, 2> counts{strand.data(), fruit.data()};
+  for (int y = b.y; y < b.y + b.height; y += step) {
     const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
-    const auto* f = seg.fruitlets.ptr<std::uint8_t>(y);
+    const auto* f = seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
     const int lo = first_nonzero(s, b.x, b.x + b.width);
     if (lo < 0) continue;
     const int hi = last_nonzero(s, lo, b.x + b.width);
     const double row_along = (k.cy_px + (y - k.cy_px) * y_scale - bp_ideal.y()) * axis.y() - bp_ideal.x() * axis.x();
-    for (int x = lo; x <= hi; ++x) {
+    for (int x = lo; x <= hi; x += step) {
       if (s[x] == 0) continue;
       const double a = row_along + x * axis.x();
       if (a < 0.0) continue;
-      const auto bin = static_cast<std::size_t>(a);
-      if (f[x] != 0) {
-        ++fruit[bin];
-      } else {
-        ++strand[bin];
-      }
+      ++counts[f[x] != 0 ? 1 : 0][static_cast<std::size_t>(a)];
     }
   }
   const auto w = static_cast<std::size_t>(std::max(1.0, window_px));

@@ -109,14 +109,11 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   Segmentation out;
   out.spikelets = cv::Mat::zeros(full_materials.size(), CV_8UC1);
   out.rachis = cv::Mat::zeros(full_materials.size(), CV_8UC1);
-  out.fruitlets = cv::Mat::zeros(full_materials.size(), CV_8UC1);
   if (roi.area() == 0) return out;
   cv::Mat full_spikelets = out.spikelets;
   cv::Mat full_rachis = out.rachis;
-  cv::Mat full_fruitlets = out.fruitlets;
   out.spikelets = full_spikelets(roi);
   out.rachis = full_rachis(roi);
-  out.fruitlets = full_fruitlets(roi);
   const cv::Mat materials = full_materials(roi);
   const cv::Mat any = materials > 0;
   cv::Mat labels;
@@ -132,7 +129,6 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
     out.spikelets = full_spikelets;
     out.rachis = full_rachis;
-    out.fruitlets = full_fruitlets;
     return out;
   }
   // Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
@@ -189,23 +185,23 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
     cv::bitwise_or(part, labels(box(j)) == j, part);
   }
   if (has_rachis) {
-    const cv::Mat is_rachis = materials(k) == rachis;
     cv::Mat spikelets = out.spikelets(k);
     cv::Mat rachis_mask = out.rachis(k);
-    cv::bitwise_and(kept, is_rachis, rachis_mask);
-    cv::bitwise_and(kept, ~is_rachis, spikelets);
-    cv::Mat fruitlets = out.fruitlets(k);
-    cv::bitwise_and(kept, materials(k) == fruit, fruitlets);
+    cv::compare(materials(k), rachis, rachis_mask, cv::CMP_EQ);
+    cv::bitwise_and(rachis_mask, kept, rachis_mask);
+    cv::subtract(kept, rachis_mask, spikelets);  // both 0 or 255: kept and not rachis
+    // Over the bounds only: a full-frame mask would cost its zeroing on every frame.
+    cv::compare(materials(k), fruit, out.fruitlets, cv::CMP_EQ);
+    cv::bitwise_and(out.fruitlets, kept, out.fruitlets);
     out.rachis_pixels = cv::countNonZero(rachis_mask);
     out.spikelet_pixels = cv::countNonZero(spikelets);
-    out.fruitlet_pixels = cv::countNonZero(fruitlets);
+    out.fruitlet_pixels = cv::countNonZero(out.fruitlets);
   } else {
     kept.copyTo(out.spikelets(k));
     out.spikelet_pixels = cv::countNonZero(kept);
   }
   out.spikelets = full_spikelets;
   out.rachis = full_rachis;
-  out.fruitlets = full_fruitlets;
   out.bounds += roi.tl();
   return out;
 }

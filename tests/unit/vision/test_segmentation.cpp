@@ -121,7 +121,10 @@ void expect_same(const dv::Segmentation& got, const dv::Segmentation& want, cons
   EXPECT_EQ(cv::countNonZero(got.spikelets != want.spikelets), 0) << what << ": spikelet masks differ";
   EXPECT_EQ(cv::countNonZero(got.rachis != want.rachis), 0) << what << ": rachis masks differ";
   EXPECT_EQ(got.fruitlet_pixels, want.fruitlet_pixels) << what;
-  EXPECT_EQ(cv::countNonZero(got.fruitlets != want.fruitlets), 0) << what << ": fruitlet masks differ";
+  if (want.fruitlet_pixels > 0) {
+    ASSERT_EQ(got.fruitlets.size(), want.bounds.size()) << what << ": the fruitlet mask covers the bounds";
+    EXPECT_EQ(cv::countNonZero(got.fruitlets != want.fruitlets(want.bounds)), 0) << what << ": fruitlet masks differ";
+  }
 }
 
 // BGR colours inside each band of the default colour model (hue 38, 70 and 34 degrees).

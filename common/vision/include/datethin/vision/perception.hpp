@@ -70,11 +70,11 @@ struct SegmentationParams {
   double merge_gap_fraction{0.025};
 };
 
-/// Result of segmentation, all masks CV_8UC1 (255 inside), the size of the image.
+/// Result of segmentation, all masks CV_8UC1 (255 inside), the size of the image but `fruitlets`.
 struct Segmentation {
   cv::Mat spikelets;  ///< strands and fruitlets of the selected bunch
   cv::Mat rachis;     ///< rachis pixels of the selected bunch (empty mask for grey frames)
-  cv::Mat fruitlets;  ///< the fruitlet-coloured part of `spikelets` (empty mask for grey frames)
+  cv::Mat fruitlets;  ///< the fruitlet-coloured part of `spikelets`, over `bounds` only (empty for grey frames)
   int spikelet_pixels{};
   int rachis_pixels{};
   int fruitlet_pixels{};
