@@ -128,6 +128,13 @@ put("json_sample", "camera_frame", b"\x00" + json.dumps({
     "header": {"source_time_ns": 5, "producer": "cam"}, "camera_id": "front", "width_px": 2, "height_px": 1,
     "encoding": "ENCODING_BGR8", "pixels": "AAECAwQF", "intrinsics": {"fx_px": 1.5}}).encode())
 put("json_sample", "non_finite", b"\x01" + json.dumps({"range_m": "NaN", "fruitlet_load_estimate": "-Infinity"}).encode())
+put("json_sample", "task_parameters", b"\x03" + json.dumps({
+    "task_id": 7, "kind": "TASK_THINNING", "spikelet_angle_deg": 12.5, "first_fruitlet_distance_cm": 9.5,
+    "quality_flags": 96, "bundling_point_px": {"u_px": 320.5, "v_px": 101.0},
+    "box_corners_px": [{"u_px": 300, "v_px": 100}, {"u_px": 340, "v_px": 100}, {"u_px": 340, "v_px": 400},
+                       {"u_px": 300, "v_px": "NaN"}]}).encode())
+put("json_sample", "meta_parameters", b"\x05" + json.dumps({
+    "task_id": 7, "remaining_length_cm": 30.5, "fixed_length_cm": 31.25, "model_id": "thinning_w1_e1.json"}).encode())
 
 # --- recording_file: an SQLite recording (format_version 1) with two samples -----------------------
 if shutil.which("sqlite3"):
@@ -150,5 +157,13 @@ VACUUM;
         subprocess.run(["sqlite3", db], input=sql.encode(), check=True)
         with open(db, "rb") as f:
             put("recording_file", "two_samples", f.read())
+        # A recording that stores its contract (recorder record since TaskParameters carried FD),
+        # one field short: the readers refuse it naming the field.
+        db2 = os.path.join(t, "c.sqlite")
+        contract = sql.replace("('producer','make_seeds');", "('producer','make_seeds'),"
+                               "('contract.SonarReading','header.producer:string<64>,range_m:f64');")
+        subprocess.run(["sqlite3", db2], input=contract.encode(), check=True)
+        with open(db2, "rb") as f:
+            put("recording_file", "stored_contract", f.read())
 put("recording_file", "not_a_database", b"SQLite format 3\0" + b"\0" * 84)
 print("seeds written under", CORPUS, file=sys.stderr)

@@ -1,9 +1,11 @@
 // Fuzz target: a recording file (common/recording, SQLite) read the way datethin-report and the
 // recorder's replay read it: open, topics(), meta(), every sample in order, each sample's bytes
-// decoded as its topic type (when the topic is known) and converted to JSON. The input is the
-// file's bytes, written to a scratch directory (SQLite opens files by path).
+// decoded as its topic type (when the topic is known) and converted to JSON, once the recording's
+// contract is this build's (dds::require_contract). The input is the file's bytes, written to a
+// scratch directory (SQLite opens files by path).
 #include "fuzz_support.hpp"
 
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/registry.hpp"
@@ -19,6 +21,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)reader.topics();
     (void)reader.meta("producer");
     (void)reader.file_size_bytes();
+    try {
+      dds::require_contract(reader, path.string());
+    } catch (const dds::ContractError& e) {
+      fuzz::note(e.what());
+      fuzz::require(std::string(e.what()).find(path.string()) != std::string::npos, "contract errors name the file");
+      return 0;
+    }
     std::size_t visited = 0;
     reader.for_each({}, 0, [&](const recording::Sample& s) {
       if (const auto* type = dds::find_topic_type(s.topic)) {

@@ -21,7 +21,8 @@ add_library(datethin_dds STATIC
   src/raw.cpp
   src/in_place.cpp
   src/sequence_gaps.cpp
-  src/checks.cpp)
+  src/checks.cpp
+  src/contract.cpp)
 target_include_directories(datethin_dds PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(datethin_dds
   PUBLIC datethin::idl datethin::runtime nlohmann_json::nlohmann_json

@@ -1,5 +1,6 @@
 #include "recorder.hpp"
 
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/sequence_gaps.hpp"
 #include "datethin/recording/recording.hpp"
@@ -156,6 +157,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   for (const auto& name : names) {
     const auto* type = dds::find_topic_type(name);
     file.add_topic(name, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
+    file.set_meta(std::string(dds::kContractMetaPrefix) + name, dds::contract_text(*type));
     readers.push_back(std::make_unique<dds::RawReader>(node.participant(), *type));
     stats[name] = {};
     if (every_sample_counts(type->profile)) gaps[name] = {};

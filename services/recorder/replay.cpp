@@ -1,5 +1,6 @@
 #include "recorder.hpp"
 
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/recording/recording.hpp"
@@ -30,6 +31,14 @@ int info(const std::string& file, std::ostream& out) {
   out << "file:     " << file << "\n"
       << "size:     " << rec.file_size_bytes() << " bytes\n"
       << "format:   " << rec.meta("format_version").value_or("?") << "\n"
+      << "contract: " << [&] {
+           try {
+             dds::require_contract(rec, file);
+             return std::string("this build's");
+           } catch (const dds::ContractError& e) {
+             return std::string("another (play, export and the report refuse it): ") + e.what();
+           }
+         }() << "\n"
       << "samples:  " << total << "\n"
       << "duration: " << std::fixed << std::setprecision(3) << static_cast<double>(last - first) * 1e-9 << " s\n"
       << "complete: " << (rec.meta("stopped_wall_ns") ? "yes" : "no (recorder did not stop cleanly; committed batches are intact)")
@@ -48,6 +57,7 @@ int info(const std::string& file, std::ostream& out) {
 
 int play(const dds::Participant& participant, const PlayOptions& o, std::ostream& log) {
   const recording::Reader rec(o.file);
+  dds::require_contract(rec, o.file);
   std::map<std::string, std::unique_ptr<dds::RawWriter>> writers;
   for (const auto& t : rec.topics()) {
     if (t.count == 0) continue;
@@ -114,6 +124,7 @@ std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path
 
 int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log) {
   const recording::Reader rec(file);
+  dds::require_contract(rec, file);
   const std::filesystem::path dir(out_dir);
   std::filesystem::create_directories(dir);
   std::map<std::string, std::ofstream> outs;

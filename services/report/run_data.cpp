@@ -4,6 +4,7 @@
 
 #include "sway.hpp"  // bunch-generator's pendulum: the formula BunchTruth.sway carries
 
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/fields.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/sample.hpp"
@@ -207,6 +208,7 @@ std::optional<std::int64_t> cut_source_ns(const RunData& run, std::uint64_t task
 RunData read_run(const std::string& path) {
   RunData run;
   const recording::Reader file(path);
+  dds::require_contract(file, path);
   Reader reader(run);
   file.for_each({}, 0, [&](const recording::Sample& s) {
     reader.on(s);

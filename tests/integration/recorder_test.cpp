@@ -1,11 +1,13 @@
 // The recorder against real topics: every topic type recorded, replayed, received byte-equal and
 // in order; a kill -9 leaves a readable file; status, shutdown and bad config.
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/recording/recording.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -223,4 +225,84 @@ TEST(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
   EXPECT_EQ(st.code, 1);
   EXPECT_NE(err.find(junk.string()), std::string::npos) << err;
   std::filesystem::remove(junk);
+}
+
+namespace {
+// A recording with a TaskParameters and a TaskOutcome sample. StoredContract::none is how the
+// recorder made them before recordings stored their contract (the main branch before
+// TaskParameters carried FD): the same file format, no "contract.<Topic>" meta. The bytes are
+// today's (for `none` they are never decoded: the refusal comes first).
+enum class StoredContract { none, this_builds };
+std::string recording_of(const std::string& name, StoredContract contract) {
+  const std::string file = temp_file(name);
+  std::filesystem::remove(file);
+  recording::Writer w(file);
+  std::vector<recording::Sample> batch;
+  for (const std::string topic : {"TaskParameters", "TaskOutcome"}) {
+    const auto* type = dds::find_topic_type(topic);
+    w.add_topic(topic, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
+    if (contract == StoredContract::this_builds) {
+      w.set_meta(std::string(dds::kContractMetaPrefix) + topic, dds::contract_text(*type));
+    }
+    dds::ErasedSample sample(*type);
+    type->from_json(nlohmann::json{{"task_id", 5}}, sample.get());
+    batch.push_back({topic, 1, 2, "old-writer", 1, dds::serialize_sample(*type, sample.get())});
+  }
+  w.append(batch);
+  w.set_meta("stopped_wall_ns", "3");
+  return file;
+}
+}  // namespace
+
+TEST(Recorder, PlayRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+  DomainLease domain;
+  const auto file = recording_of("old-contract-play", StoredContract::none);
+  std::string err;
+  const auto st = run_to_end(bin_path("recorder"), {"play", file}, domain.id(), 20s, nullptr, &err);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_THAT(err, ::testing::HasSubstr("older contract"));
+  EXPECT_THAT(err, ::testing::HasSubstr("TaskParameters"));
+  EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+  std::filesystem::remove(file);
+}
+
+TEST(Recorder, ExportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+  DomainLease domain;
+  const auto file = recording_of("old-contract-export", StoredContract::none);
+  const auto out = std::filesystem::path(file + "-export");
+  std::string err;
+  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()}, domain.id(), 20s, nullptr, &err);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
+  EXPECT_FALSE(std::filesystem::exists(out / "TaskParameters.jsonl"));
+  std::filesystem::remove(file);
+  std::filesystem::remove_all(out);
+}
+
+TEST(Recorder, TheReportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+  const auto file = recording_of("old-contract-report", StoredContract::none);
+  const auto out = std::filesystem::path(file + "-report");
+  std::string err;
+  const auto st = run_to_end(bin_path("datethin-report"), {file, "--out", out.string(), "--no-plots"}, std::nullopt, 30s,
+                             nullptr, &err);
+  EXPECT_EQ(st.code, 1);
+  EXPECT_THAT(err, ::testing::HasSubstr("TaskParameters is of the older contract"));
+  EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+  std::filesystem::remove(file);
+  std::filesystem::remove_all(out);
+}
+
+TEST(Recorder, ExportReadsARecordingThatStoresThisBuildsContract) {
+  DomainLease domain;
+  const auto file = recording_of("this-contract-export", StoredContract::this_builds);
+  const auto out = std::filesystem::path(file + "-export");
+  std::string err;
+  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()}, domain.id(), 20s, nullptr, &err);
+  EXPECT_EQ(st.code, 0) << err;
+  std::ifstream lines(out / "TaskParameters.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line)) << err;
+  EXPECT_THAT(line, ::testing::HasSubstr("\"first_fruitlet_distance_cm\""));
+  std::filesystem::remove(file);
+  std::filesystem::remove_all(out);
 }

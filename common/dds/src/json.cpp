@@ -1,3 +1,4 @@
+#include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
 
 #include "datethin/dds/registry.hpp"
@@ -75,6 +76,7 @@ TopicTypeInfo info_for() {
       sizeof(T),
       [](const void* s) { return to_json(*static_cast<const T*>(s)); },
       [](const nlohmann::json& j, void* s) { from_json(j, *static_cast<T*>(s)); },
+      &field_paths<T>,
   };
 }
 

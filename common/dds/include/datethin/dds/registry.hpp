@@ -7,7 +7,9 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace datethin::dds {
 
@@ -19,6 +21,7 @@ struct TopicTypeInfo {
   nlohmann::json (*to_json)(const void* sample);
   // `sample` must be zeroed memory of sample_size bytes; free it with dds_sample_free.
   void (*from_json)(const nlohmann::json& j, void* sample);
+  std::vector<std::string> (*field_paths)();  // contract.hpp
 };
 
 std::span<const TopicTypeInfo> topic_types();
