@@ -17,6 +17,8 @@ static_assert(vision::quality::few_spikelet_pixels == datethin_QUALITY_FEW_SPIKE
 static_assert(vision::quality::range_implausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
 static_assert(vision::quality::no_sonar == datethin_QUALITY_NO_SONAR);
 static_assert(vision::quality::context_unknown == datethin_QUALITY_CONTEXT_UNKNOWN);
+static_assert(vision::quality::first_fruitlet_unmeasured == datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
+static_assert(vision::quality::axis_above_horizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
 
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
@@ -295,6 +297,11 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   out.spikelet_length_cm = r.spikelet_length_cm;
   out.spikelet_width_cm = r.spikelet_width_cm;
   out.spikelet_angle_deg = r.spikelet_angle_deg;
+  out.first_fruitlet_distance_cm = r.first_fruitlet_distance_cm;
+  out.bundling_point_px = {r.bundling_point_px.x(), r.bundling_point_px.y()};
+  for (std::size_t i = 0; i < r.rectangle.corners_image.size(); ++i) {
+    out.box_corners_px[i] = {r.rectangle.corners_image[i].x, r.rectangle.corners_image[i].y};
+  }
   out.bundling_point_m = to_idl(r.bundling_point_base_m);
   out.camera_pose = frame.camera_pose;
   out.range_m = sonar.range_m;

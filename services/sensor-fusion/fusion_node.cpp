@@ -35,8 +35,9 @@ void FusionNode::apply(const FusionEvents& events) {
   for (const datethin_TaskParameters& p : events.parameters) {
     datethin_TaskParameters out = p;
     node_.publish(parameters_, out);
-    node_.log().debug("task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg flags {}", p.task_id, p.revision,
-                      p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg, p.quality_flags);
+    node_.log().debug("task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg FD {:.1f} cm flags {}", p.task_id,
+                      p.revision, p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg,
+                      p.first_fruitlet_distance_cm, p.quality_flags);
   }
   for (const Rejection& r : events.rejections) {
     node_.reject(r.input, r.reason);

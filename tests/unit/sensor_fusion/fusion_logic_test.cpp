@@ -8,6 +8,7 @@
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/vision/perception.hpp"
 
 #include <gtest/gtest.h>
 
@@ -132,6 +133,35 @@ TEST(FusionLogic, BunchIdPairsSonarThenFrameAndFrameThenSonar) {
   EXPECT_EQ(e.parameters[0].fruitlet_load, 1234.0);
   EXPECT_EQ(logic.pending_frames(), 0U);
   EXPECT_EQ(logic.tasks_in_flight(), 2U);
+}
+
+TEST(FusionLogic, TaskParametersCarryPerceptionsFirstFruitletBundlingPointAndBoxInPixels) {
+  // The library call sensor-fusion makes, on the same frame and range.
+  const Scene& s = scene();
+  dv::PerceptionInput in;
+  in.bgr = s.image;
+  in.intrinsics = {s.camera.fx_px, s.camera.fy_px, s.camera.cx_px, s.camera.cy_px, {}};
+  in.base_T_camera = s.camera.base_T_camera;
+  in.range = dv::RangeMeasurement{.range_m = s.range_m, .sensor_position_base_m = s.camera.base_T_camera.translation()};
+  const dv::PerceptionResult r = dv::perceive(in, {});
+  ASSERT_TRUE(r.found);
+
+  df::FusionLogic logic({});
+  auto bytes = scene_bytes();
+  (void)logic.on_sonar(sonar(7, 0, 4321.0), 0);
+  const auto e = logic.on_frame(frame(7, 1, 10 * kMs, bytes), 10 * kMs);
+  ASSERT_EQ(e.parameters.size(), 1U);
+  const datethin_TaskParameters& p = e.parameters[0];
+  EXPECT_NEAR(p.first_fruitlet_distance_cm, r.first_fruitlet_distance_cm, 1e-6);
+  EXPECT_NEAR(p.bundling_point_px.u_px, r.bundling_point_px.x(), 1e-6);
+  EXPECT_NEAR(p.bundling_point_px.v_px, r.bundling_point_px.y(), 1e-6);
+  for (std::size_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE("corner " + std::to_string(i));
+    EXPECT_NEAR(p.box_corners_px[i].u_px, r.rectangle.corners_image[i].x, 1e-3);
+    EXPECT_NEAR(p.box_corners_px[i].v_px, r.rectangle.corners_image[i].y, 1e-3);
+  }
+  EXPECT_GT(p.bundling_point_px.u_px, 0.0) << "a bundling point inside the image";
+  EXPECT_EQ(p.quality_flags, r.quality_flags);
 }
 
 TEST(FusionLogic, AWaitingFrameKeepsItsPixelsAfterTheSampleIsGone) {
