@@ -6,14 +6,25 @@
 
 namespace datethin::mapper {
 
+// The logic's quality bits are the contract's.
+static_assert(quality::kCutByBorder == datethin_QUALITY_CUT_BY_BORDER);
+static_assert(quality::kFewSpikeletPixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
+static_assert(quality::kRangeImplausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
+static_assert(quality::kNoSonar == datethin_QUALITY_NO_SONAR);
+static_assert(quality::kContextUnknown == datethin_QUALITY_CONTEXT_UNKNOWN);
+static_assert(quality::kFirstFruitletUnmeasured == datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
+static_assert(quality::kAxisAboveHorizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
+
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
       .string("model_dir", "", "folder of model files (*.json headers with *.weights.bin beside); --models overrides")
       .boolean("allow_missing_models", false,
                "start even when the folder is missing, holds no model or holds bad files (they are skipped and "
                "logged; tasks without a model are rejected)")
-      .integer("reject_quality_flags", 31, "QUALITY_* bits of TaskParameters that make the mapper refuse a task", 0,
-               31)
+      .integer("reject_quality_flags", 31,
+               "QUALITY_* bits of TaskParameters that make the mapper refuse a task (the axis and FD bits "
+               "refuse by their own rules, docs/meta-mapper.md)",
+               0, 127)
       .number("domain_margin", 0.0, "in_domain widens each training input range by this share of it", 0.0, 1.0)
       .number("throw_duration_s", 5.0, "duration tau of every throw", 0.1, 60.0)
       .integer("revision_memory", 100000, "task ids whose newest revision is remembered", 16, 10000000);
@@ -162,6 +173,7 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
   in.spikelet_length_cm = t.spikelet_length_cm;
   in.spikelet_width_cm = t.spikelet_width_cm;
   in.spikelet_angle_deg = t.spikelet_angle_deg;
+  in.first_fruitlet_distance_cm = t.first_fruitlet_distance_cm;
   in.bundling_point_m = vec(t.bundling_point_m);
   const auto& q = t.camera_pose.orientation;
   in.camera_orientation = Eigen::Quaterniond(q.w, q.x, q.y, q.z);
@@ -172,6 +184,7 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
   auto m = meta_of(node_, "task parameters", t.task_id, t.revision, datethin_TASK_THINNING, r);
   m->bunch_id = t.bunch_id;
   m->remaining_length_cm = r.remaining_length_cm;
+  m->fixed_length_cm = r.fixed_length_cm;
   m->bundling_point_m = t.bundling_point_m;
   m->cut_direction = vec(r.cut_direction);
   m->goal_m = vec(r.goal_m);

@@ -18,7 +18,7 @@ std::string ModelKey::describe() const {
 
 std::string unit_for(const std::string& name) {
   static const std::map<std::string, std::string> units{{"FL", "count"}, {"LS", "cm"},    {"WS", "cm"},
-                                                        {"AS", "deg"},   {"L", "cm"},     {"r", "m"},
+                                                        {"AS", "deg"},   {"FD", "cm"},    {"L", "cm"},     {"r", "m"},
                                                         {"alpha", "deg"}, {"beta", "deg"}, {"h", "m"},
                                                         {"R", "m"}};
   const auto it = units.find(name);
@@ -29,6 +29,25 @@ namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
   throw std::runtime_error(path.string() + ": " + what);
+}
+
+// Which task input feeds each of the model's inputs; each must be one the task provides, once.
+std::vector<std::size_t> input_sources(const std::vector<learning::VariableSpec>& model_inputs,
+                                       const std::vector<std::string>& task_inputs, const std::filesystem::path& path) {
+  std::vector<std::size_t> out;
+  for (const auto& v : model_inputs) {
+    const auto it = std::find(task_inputs.begin(), task_inputs.end(), v.name);
+    if (it == task_inputs.end()) {
+      std::string known;
+      for (const auto& n : task_inputs) known += (known.empty() ? "" : ", ") + n;
+      fail(path, "model input '" + v.name + "' is not one the task provides (" + known + ")");
+    }
+    const auto source = static_cast<std::size_t>(it - task_inputs.begin());
+    if (std::find(out.begin(), out.end(), source) != out.end()) fail(path, "model lists input '" + v.name + "' twice");
+    out.push_back(source);
+  }
+  if (out.empty()) fail(path, "model has no inputs");
+  return out;
 }
 
 std::vector<Eigen::Index> columns_for(const std::vector<std::string>& wanted,
@@ -57,19 +76,28 @@ LoadedModel prepare_model(learning::Model model, const std::filesystem::path& pa
     }
     m.key.whorl = *h.whorl;
     m.key.epoch = *h.epoch;
-    m.input_columns = columns_for(kThinningInputs, h.inputs, "input", path);
+    m.input_sources = input_sources(h.inputs, kThinningInputs, path);
     m.output_columns = columns_for(kThinningOutputs, h.outputs, "output", path);
+    // The fixed-length predictor every summary scores the chain against.
+    const Eigen::Index l = m.output_columns.front();
+    if (h.training.output_mean.size() != static_cast<Eigen::Index>(h.outputs.size()) ||
+        !std::isfinite(h.training.output_mean(l))) {
+      fail(path, "model has no finite training mean of L (training.output_mean)");
+    }
+    m.fixed_length_cm = static_cast<double>(h.training.output_mean(l));
   } else if (h.task == "throwing") {
-    m.input_columns = columns_for(kThrowingInputs, h.inputs, "input", path);
+    m.input_sources = input_sources(h.inputs, kThrowingInputs, path);
     m.output_columns = columns_for(kThrowingOutputs, h.outputs, "output", path);
   } else {
     fail(path, "unknown task '" + h.task + "' (thinning or throwing)");
   }
-  // Every model input must be fed: a model with an input the service does not know cannot be used.
-  const auto& wanted = h.task == "thinning" ? kThinningInputs : kThrowingInputs;
-  if (h.inputs.size() != wanted.size()) fail(path, "model has " + std::to_string(h.inputs.size()) + " inputs, the task gives " + std::to_string(wanted.size()));
   m.model = std::move(model);
   return m;
+}
+
+bool LoadedModel::uses_input(const std::string& name) const {
+  const auto& known = key.task == "thinning" ? kThinningInputs : kThrowingInputs;
+  return std::any_of(input_sources.begin(), input_sources.end(), [&](std::size_t i) { return known[i] == name; });
 }
 
 ModelRegistry::LoadReport ModelRegistry::load_directory(const std::filesystem::path& directory) {
@@ -167,8 +195,13 @@ Eigen::Vector3d thinning_goal(const Eigen::Vector3d& bundling_point_m, double re
 
 std::string describe_quality_flags(std::uint32_t flags) {
   static const std::pair<std::uint32_t, const char*> names[] = {
-      {1, "QUALITY_CUT_BY_BORDER"}, {2, "QUALITY_FEW_SPIKELET_PIXELS"}, {4, "QUALITY_RANGE_IMPLAUSIBLE"},
-      {8, "QUALITY_NO_SONAR"},      {16, "QUALITY_CONTEXT_UNKNOWN"}};
+      {quality::kCutByBorder, "QUALITY_CUT_BY_BORDER"},
+      {quality::kFewSpikeletPixels, "QUALITY_FEW_SPIKELET_PIXELS"},
+      {quality::kRangeImplausible, "QUALITY_RANGE_IMPLAUSIBLE"},
+      {quality::kNoSonar, "QUALITY_NO_SONAR"},
+      {quality::kContextUnknown, "QUALITY_CONTEXT_UNKNOWN"},
+      {quality::kFirstFruitletUnmeasured, "QUALITY_FIRST_FRUITLET_UNMEASURED"},
+      {quality::kAxisAboveHorizontal, "QUALITY_AXIS_ABOVE_HORIZONTAL"}};
   std::string out;
   std::uint32_t known = 0;
   for (const auto& [bit, name] : names) {
@@ -185,7 +218,7 @@ std::string describe_quality_flags(std::uint32_t flags) {
 
 namespace {
 
-constexpr std::uint32_t kKnownQualityFlags = 31;  // QUALITY_CUT_BY_BORDER .. QUALITY_CONTEXT_UNKNOWN
+constexpr std::uint32_t kKnownQualityFlags = 127;  // QUALITY_CUT_BY_BORDER .. QUALITY_AXIS_ABOVE_HORIZONTAL
 constexpr double kMaxSpikeletSideCm = 500.0;      // a bunch's rectangle side; real ones are below 1.5 m
 constexpr double kMaxLandingRadiusM = 50.0;       // a soft ball thrown by an HP6-class arm lands far closer
 
@@ -194,7 +227,9 @@ template <class R>
 std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vector<double>& task_inputs,
                                             const Settings& settings, R& result, std::string& rejection) {
   Eigen::RowVectorXf x(static_cast<Eigen::Index>(m.model.header().inputs.size()));
-  for (std::size_t i = 0; i < task_inputs.size(); ++i) x(m.input_columns[i]) = static_cast<float>(task_inputs[i]);
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    x(k) = static_cast<float>(task_inputs[m.input_sources[static_cast<std::size_t>(k)]]);
+  }
   result.model_id = m.model_id;
   result.out_of_domain = m.model.out_of_domain_inputs(x, settings.domain_margin);
   result.in_domain = result.out_of_domain.empty();
@@ -212,9 +247,13 @@ std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vec
 
 Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models, const Settings& settings) {
   Mapped<ThinningResult> out;
-  const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm, in.spikelet_angle_deg};
-  const char* names[] = {"fruitlet_load", "spikelet_length_cm", "spikelet_width_cm", "spikelet_angle_deg"};
-  for (std::size_t i = 0; i < 4; ++i) {
+  // In kThinningInputs order.
+  const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm, in.spikelet_angle_deg,
+                           in.first_fruitlet_distance_cm};
+  const char* names[] = {"fruitlet_load", "spikelet_length_cm", "spikelet_width_cm", "spikelet_angle_deg",
+                         "first_fruitlet_distance_cm"};
+  static_assert(std::size(inputs) == std::size(names));
+  for (std::size_t i = 0; i < std::size(inputs); ++i) {
     if (!std::isfinite(inputs[i])) return {std::nullopt, std::string(names[i]) + " is not finite"};
   }
   if (!in.bundling_point_m.allFinite()) return {std::nullopt, "bundling_point_m is not finite"};
@@ -227,12 +266,18 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   if (const auto bad = in.quality_flags & settings.reject_quality_flags) {
     return {std::nullopt, "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
   }
+  // The cut is laid off along the axis, downward: an axis above the horizontal is no bunch hanging.
+  if (in.quality_flags & quality::kAxisAboveHorizontal) {
+    return {std::nullopt, "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)"};
+  }
   runtime::Validator v;
   const Eigen::Vector3d& b = in.bundling_point_m;
   v.in_range("fruitlet_load", in.fruitlet_load, 0.0, runtime::limits::kMaxFruitletLoad)
       .positive("spikelet_length_cm", in.spikelet_length_cm)
       .in_range("spikelet_length_cm", in.spikelet_length_cm, 0.0, kMaxSpikeletSideCm)
       .in_range("spikelet_width_cm", in.spikelet_width_cm, 0.0, kMaxSpikeletSideCm)
+      .in_range("first_fruitlet_distance_cm", in.first_fruitlet_distance_cm, 0.0,
+                runtime::limits::kMaxFirstFruitletDistanceCm)
       .distance_at_most("bundling_point_m", b.x(), b.y(), b.z(), runtime::limits::kMaxDistanceFromBaseM);
   if (!v.ok()) return {std::nullopt, v.rejection()->reason};
   if (in.spikelet_angle_deg <= -90.0 || in.spikelet_angle_deg > 90.0) {
@@ -251,11 +296,16 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   }
   const LoadedModel* m = models.find(key);
   if (m == nullptr) return {std::nullopt, "no model for " + key.describe()};
+  if ((in.quality_flags & quality::kFirstFruitletUnmeasured) && m->uses_input("FD")) {
+    return {std::nullopt, "model " + m->model_id +
+                              " needs FD and the first fruitlet was not measured (QUALITY_FIRST_FRUITLET_UNMEASURED)"};
+  }
 
   ThinningResult r;
   const auto y = run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings, r, out.rejection);
   if (!y) return out;
   r.remaining_length_cm = static_cast<double>((*y)(0));
+  r.fixed_length_cm = m->fixed_length_cm;
   if (r.remaining_length_cm <= 0.0) {
     return {std::nullopt, "model " + m->model_id + " predicted a non-positive remaining length " +
                               std::to_string(r.remaining_length_cm) + " cm"};

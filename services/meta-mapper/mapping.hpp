@@ -3,12 +3,11 @@
 // filter, the checks on task parameters, and the thinning goal geometry. The node only converts
 // samples to these types and back, so everything here is unit-tested directly.
 //
-// Goal geometry (docs/meta-mapper.md): AS is the long side of the spikelets' minimum-area rectangle,
-// measured from the image vertical in (-90, 90] degrees, positive when the long side's upper end leans
-// to the image right (sensor-fusion's convention). In the camera frame (x right, y down, z forward)
-// the long side's axis is the image "up" direction (0, -1, 0) rotated by AS about the optical axis
-// (towards +x). The cut direction is that axis with the sense that points from the bundling point
-// into the hanging spikelets, i.e. towards the image bottom: d_cam = (-sin AS, cos AS, 0). It is
+// Goal geometry (docs/meta-mapper.md): AS is the angle of the spikelets' axis (from the bundling
+// point to the silhouette's centroid) from the image's downward vertical, in (-90, 90] degrees,
+// positive when the axis leans toward the image's left (sensor-fusion's convention). In the camera
+// frame (x right, y down, z forward) the cut direction, from the bundling point into the hanging
+// spikelets, is the image "down" direction turned by AS toward -x: d_cam = (-sin AS, cos AS, 0). It is
 // rotated into the base frame with the camera pose of the frame AS was measured in, and the goal is
 // bundling_point_m + (L_cm / 100) * d_base.
 
@@ -28,6 +27,17 @@
 
 namespace datethin::mapper {
 
+// The QUALITY_* bits of TaskParameters (idl/datethin.idl; mapper_node.cpp asserts they agree).
+namespace quality {
+inline constexpr std::uint32_t kCutByBorder = 1;
+inline constexpr std::uint32_t kFewSpikeletPixels = 2;
+inline constexpr std::uint32_t kRangeImplausible = 4;
+inline constexpr std::uint32_t kNoSonar = 8;
+inline constexpr std::uint32_t kContextUnknown = 16;
+inline constexpr std::uint32_t kFirstFruitletUnmeasured = 32;
+inline constexpr std::uint32_t kAxisAboveHorizontal = 64;
+}  // namespace quality
+
 // ---- Models --------------------------------------------------------------------------------
 
 // Which model serves a task: thinning models per whorl and season epoch (1..3), throwing models
@@ -40,8 +50,10 @@ struct ModelKey {
   [[nodiscard]] std::string describe() const;
 };
 
-// The inputs and outputs each task reads and writes, by column name (the names `train` uses).
-inline const std::vector<std::string> kThinningInputs{"FL", "LS", "WS", "AS"};
+// The inputs each task provides and the outputs it reads, by column name (the names `train`
+// uses). A model uses any of the task's inputs, in any order: the shipped thinning models use FL,
+// LS, WS, AS (the thesis's mapping), retrained ones add FD.
+inline const std::vector<std::string> kThinningInputs{"FL", "LS", "WS", "AS", "FD"};
 inline const std::vector<std::string> kThinningOutputs{"L"};
 inline const std::vector<std::string> kThrowingInputs{"r", "alpha"};
 inline const std::vector<std::string> kThrowingOutputs{"beta", "h", "R"};
@@ -49,21 +61,24 @@ inline const std::vector<std::string> kThrowingOutputs{"beta", "h", "R"};
 // The unit of a known task or meta parameter ("count", "cm", "deg", "m"); "1" for another name.
 [[nodiscard]] std::string unit_for(const std::string& name);
 
-// A loaded model with what the service needs to feed it: for each of the task's inputs (in the
-// order of kThinningInputs / kThrowingInputs) the model's input column, and for each task output
-// the model's output column. A model may list its inputs in any order.
+// A loaded model with what the service needs to feed it: for each of the model's input columns
+// the task input that feeds it (an index into kThinningInputs / kThrowingInputs), and for each
+// task output the model's output column.
 struct LoadedModel {
   ModelKey key;
   std::string model_id;  // the header's file name, e.g. "thinning_w1_e1.json"
   std::filesystem::path path;
   learning::Model model;
-  std::vector<Eigen::Index> input_columns;   // task input i -> model input column
+  std::vector<std::size_t> input_sources;    // model input column k -> task input
   std::vector<Eigen::Index> output_columns;  // task output j -> model output column
+  double fixed_length_cm = 0;                // thinning: the training mean of L
+
+  [[nodiscard]] bool uses_input(const std::string& name) const;
 };
 
-// Checks that `model` can serve its task (task name known, whorl/epoch set for thinning, the
-// task's inputs and outputs present) and returns it ready to use. Throws std::runtime_error whose
-// message starts with the file's path.
+// Checks that `model` can serve its task (task name known, whorl/epoch set for thinning, each
+// model input one the task provides, the task's outputs present) and returns it ready to use.
+// Throws std::runtime_error whose message starts with the file's path.
 [[nodiscard]] LoadedModel prepare_model(learning::Model model, const std::filesystem::path& path);
 
 class ModelRegistry {
@@ -125,7 +140,8 @@ class RevisionFilter {
 // ---- Mapping -------------------------------------------------------------------------------
 
 struct Settings {
-  std::uint32_t reject_quality_flags = 31;  // QUALITY_* bits that make a task untrusted
+  std::uint32_t reject_quality_flags = 31;  // QUALITY_* bits that make any task untrusted; the axis
+                                           // and FD bits have their own rules (map_thinning)
   float domain_margin = 0.0F;              // in_domain widens training ranges by this share
   double throw_duration_s = 5.0;           // tau of every throw (thesis 5.1.1)
   double quaternion_tolerance = 1e-3;      // | |q| - 1 | allowed before a pose is refused
@@ -139,6 +155,7 @@ struct ThinningInput {
   double spikelet_length_cm = 0;
   double spikelet_width_cm = 0;
   double spikelet_angle_deg = 0;
+  double first_fruitlet_distance_cm = 0;
   Eigen::Vector3d bundling_point_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond camera_orientation{1, 0, 0, 0};  // w, x, y, z as read, not normalised
   std::uint32_t quality_flags = 0;
@@ -149,6 +166,7 @@ struct ThinningResult {
   bool in_domain = false;
   std::vector<std::string> out_of_domain;  // input names outside the training ranges
   double remaining_length_cm = 0;
+  double fixed_length_cm = 0;  // the model's training mean of L
   Eigen::Vector3d cut_direction = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
 };

@@ -2,6 +2,9 @@
 // checks on task parameters and the model registry (bad files named, duplicates refused).
 #include "mapping.hpp"
 
+#include "datethin/runtime/validate.hpp"
+
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,6 +53,30 @@ dl::Model half_fruitlet_load_model(int whorl = 1, int epoch = 1) {
   return dl::Model(h, r);
 }
 
+// A five-input thinning model with L = FD cm: FL, LS, WS, AS, FD with FD trained on 0..50 and L
+// on 0..50, the hidden unit passing FD through.
+dl::Model first_fruitlet_distance_model() {
+  dl::MlpRegressor r;
+  r.input_scaler.min = Eigen::RowVectorXf(5);
+  r.input_scaler.min << 0, 0, 0, -90, 0;
+  r.input_scaler.max = Eigen::RowVectorXf(5);
+  r.input_scaler.max << 100, 100, 50, 90, 50;
+  r.output_scaler.min = Eigen::RowVectorXf::Constant(1, 0.0F);
+  r.output_scaler.max = Eigen::RowVectorXf::Constant(1, 50.0F);
+  r.network = dl::Mlp(dl::MlpArchitecture{5, 1, 1, 1}, dl::AlignedFloats{0, 0, 0, 0, 1, 0, 1, 0});
+  dl::ModelHeader h;
+  h.task = "thinning";
+  h.whorl = 1;
+  h.epoch = 1;
+  h.inputs = {{"FL", "count"}, {"LS", "cm"}, {"WS", "cm"}, {"AS", "deg"}, {"FD", "cm"}};
+  h.outputs = {{"L", "cm"}};
+  h.command = "unit test";
+  h.training.samples = 10;
+  h.training.output_mean = Eigen::RowVectorXf::Constant(1, 21.5F);
+  for (const auto& n : {"FL", "LS", "WS", "AS", "FD", "L"}) h.training.columns.push_back({n, 0, 1, 0, 1});
+  return dl::Model(h, r);
+}
+
 ThinningInput task(double fl = 60) {
   ThinningInput in;
   in.whorl = 1;
@@ -58,6 +85,7 @@ ThinningInput task(double fl = 60) {
   in.spikelet_length_cm = 40;
   in.spikelet_width_cm = 20;
   in.spikelet_angle_deg = 30;
+  in.first_fruitlet_distance_cm = 12;
   in.bundling_point_m = {1.2, 0.1, 1.6};
   in.camera_orientation = camera_facing_plus_x();
   return in;
@@ -219,14 +247,14 @@ TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
   EXPECT_EQ(none.load_directory(dir / "missing").errors.size(), 1U);
 }
 
-TEST(MetaMapperModels, ModelWithoutTheTaskInputsIsRefused) {
+TEST(MetaMapperModels, ModelWithAnInputTheTaskDoesNotProvideIsRefused) {
   auto m = half_fruitlet_load_model();
   m.header().inputs[3].name = "angle";
   try {
     (void)prepare_model(std::move(m), "odd.json");
-    FAIL() << "accepted a model without AS";
+    FAIL() << "accepted a model with an input the task does not provide";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "odd.json: model has no input 'AS'");
+    EXPECT_EQ(std::string(e.what()), "odd.json: model input 'angle' is not one the task provides (FL, LS, WS, AS, FD)");
   }
 }
 
@@ -289,4 +317,77 @@ TEST(MetaMapperModels, TheShippedThinningModelsServeAllNineCombinations) {
       EXPECT_LT(l, l_column.max);
     }
   }
+}
+
+TEST(MetaMapperModels, ModelListingAnInputTwiceIsRefused) {
+  auto m = half_fruitlet_load_model();
+  m.header().inputs[3].name = "LS";
+  try {
+    (void)prepare_model(std::move(m), "twice.json");
+    FAIL() << "accepted a model listing LS twice";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "twice.json: model lists input 'LS' twice");
+  }
+}
+
+TEST(MetaMapperMapping, FiveInputModelIsFedTheFirstFruitletDistance) {
+  const auto reg = registry_with(first_fruitlet_distance_model());
+  const auto m = map_thinning(task(), reg, {});
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_NEAR(m.result->remaining_length_cm, 12.0, 1e-4);
+}
+
+TEST(MetaMapperMapping, FixedLengthIsTheModelsTrainingMeanOfL) {
+  const auto reg = registry_with(first_fruitlet_distance_model());
+  const auto m = map_thinning(task(), reg, {});
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_DOUBLE_EQ(m.result->fixed_length_cm, 21.5);
+}
+
+TEST(MetaMapperMapping, FiveInputModelRefusesAnUnmeasuredFirstFruitlet) {
+  const auto reg = registry_with(first_fruitlet_distance_model());
+  auto in = task();
+  in.quality_flags = quality::kFirstFruitletUnmeasured;
+  EXPECT_EQ(map_thinning(in, reg, {}).rejection,
+            "model thinning_w1_e1.json needs FD and the first fruitlet was not measured "
+            "(QUALITY_FIRST_FRUITLET_UNMEASURED)");
+}
+
+TEST(MetaMapperMapping, FourInputModelServesATaskWithoutFirstFruitlet) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  auto in = task();
+  in.quality_flags = quality::kFirstFruitletUnmeasured;
+  const auto m = map_thinning(in, reg, {});
+  ASSERT_TRUE(m.ok()) << m.rejection;
+  EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
+}
+
+TEST(MetaMapperMapping, AxisAboveTheHorizontalIsRefusedWhateverTheModel) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  auto in = task();
+  in.quality_flags = quality::kAxisAboveHorizontal;
+  EXPECT_EQ(map_thinning(in, reg, {}).rejection,
+            "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)");
+}
+
+TEST(MetaMapperMapping, NonFiniteFirstFruitletDistanceIsRefused) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  auto in = task();
+  in.first_fruitlet_distance_cm = std::nan("");
+  EXPECT_EQ(map_thinning(in, reg, {}).rejection, "first_fruitlet_distance_cm is not finite");
+}
+
+TEST(MetaMapperMapping, FirstFruitletDistanceOutsideItsPhysicalRangeIsRefused) {
+  const auto reg = registry_with(half_fruitlet_load_model());
+  auto below = task();
+  below.first_fruitlet_distance_cm = -1;
+  EXPECT_THAT(map_thinning(below, reg, {}).rejection, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+  auto above = task();
+  above.first_fruitlet_distance_cm = runtime::limits::kMaxFirstFruitletDistanceCm + 1;
+  EXPECT_THAT(map_thinning(above, reg, {}).rejection, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+}
+
+TEST(MetaMapperMapping, DescribesTheAxisAndFirstFruitletBits) {
+  EXPECT_EQ(describe_quality_flags(quality::kFirstFruitletUnmeasured | quality::kAxisAboveHorizontal),
+            "QUALITY_FIRST_FRUITLET_UNMEASURED|QUALITY_AXIS_ABOVE_HORIZONTAL");
 }

@@ -15,6 +15,7 @@ namespace datethin::runtime {
 namespace limits {
 inline constexpr double kMaxDistanceFromBaseM = 20.0;     // nothing of this robot's scene is farther
 inline constexpr double kMaxFruitletLoad = 1e5;           // fruitlets on one bunch (real ones: hundreds)
+inline constexpr double kMaxFirstFruitletDistanceCm = 200.0;  // FD; strands of real bunches are under 1 m
 inline constexpr double kUnitQuaternionTolerance = 1e-3;  // | |q| - 1 | of an orientation
 inline constexpr double kMaxToolSpeedMps = 10.0;          // an HP6-class tool moves at a few m/s at most
 }  // namespace limits
