@@ -83,6 +83,15 @@ namespace {
 
 double ms_between(const Stamp& from, const Stamp& to) { return static_cast<double>(to.wall_ns - from.wall_ns) * 1e-6; }
 
+// The stage record of the revision an outcome ended: the outcome's own, else the task's newest.
+const StageRecord* revision_run(const std::map<std::pair<std::uint64_t, std::uint32_t>, StageRecord>& records,
+                                const OutcomeRecord& o) {
+  if (const auto it = records.find({o.task_id, o.revision}); it != records.end()) return &it->second;
+  const auto it = records.upper_bound({o.task_id, std::numeric_limits<std::uint32_t>::max()});
+  if (it != records.begin() && std::prev(it)->first.first == o.task_id) return &std::prev(it)->second;
+  return nullptr;
+}
+
 }  // namespace
 
 ChainSummary ChainBook::summarize() const {
@@ -176,17 +185,8 @@ ChainSummary ChainBook::summarize() const {
       end_to_end.samples_ms.push_back(ms_between(it->second, o.stamp));
     }
     if (!o.done) continue;
-    // The trajectory the arm ran: the outcome's revision, else the task's newest.
-    auto it = trajectories_.find({o.task_id, o.revision});
-    if (it == trajectories_.end()) {
-      it = trajectories_.upper_bound({o.task_id, std::numeric_limits<std::uint32_t>::max()});
-      if (it != trajectories_.begin() && std::prev(it)->first.first == o.task_id) {
-        it = std::prev(it);
-      } else {
-        it = trajectories_.end();
-      }
-    }
-    if (it != trajectories_.end()) arm.samples_ms.push_back(ms_between(it->second.stamp, o.stamp));
+    // The trajectory the arm ran.
+    if (const StageRecord* t = revision_run(trajectories_, o)) arm.samples_ms.push_back(ms_between(t->stamp, o.stamp));
   }
   for (auto* row : {&fusion, &mapper, &planner, &to_plan, &arm, &end_to_end}) {
     row->ms = distribution(row->samples_ms);
@@ -212,6 +212,7 @@ ChainSummary ChainBook::summarize() const {
     st.true_cm = t->second.remaining_length_cm;
     st.planned_cm = o.planned_remaining_length_cm;
     st.achieved_cm = o.achieved_remaining_length_cm;
+    if (const StageRecord* m = revision_run(meta_, o)) st.fixed_cm = m->fixed_length_cm;
     st.movement_error_mm = o.movement_error_m * 1e3;
     st.fruits_left = o.fruits_left;
     st.fruits_target = t->second.target_fruits_left;
@@ -241,12 +242,19 @@ ChainSummary ChainBook::summarize() const {
       if (st.fruits_left == st.fruits_target) ++exact;
     }
     try {
-      s.chain_msae = mean_scaled_absolute_error(truth, achieved);
-      s.mapping_msae = mean_scaled_absolute_error(truth, planned);
       s.trivial_msae = mean_scaled_absolute_error(truth, trivial);
     } catch (const std::domain_error&) {
       // A true L of zero: MSAE undefined; the signed errors below still say how the cuts went.
     }
+    for (const auto& [combination, sum] : sums) {
+      std::vector<ScoredTask> cuts;
+      std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
+                   [&](const ScoredTask& st) { return std::pair(st.whorl, st.epoch) == combination; });
+      s.accuracy.push_back(accuracy_of(cuts, combination.first, combination.second));
+    }
+    s.accuracy.push_back(accuracy_of(s.scored));
+    s.chain_msae = s.accuracy.back().chain_msae;
+    s.mapping_msae = s.accuracy.back().mapping_msae;
     s.length_error_cm = distribution(length_error);
     s.movement_error_mm = distribution(movement);
     s.fruit_error = distribution(fruit_error);
@@ -256,6 +264,44 @@ ChainSummary ChainBook::summarize() const {
     s.fruits_exact_fraction = static_cast<double>(exact) / n;
   }
   return s;
+}
+
+AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl, int epoch) {
+  AccuracyRow row;
+  row.whorl = whorl;
+  row.epoch = epoch;
+  row.cuts = cuts.size();
+  if (cuts.empty()) return row;
+  std::vector<double> truth, achieved, planned, fixed;
+  std::size_t on_target = 0;
+  for (const auto& c : cuts) {
+    truth.push_back(c.true_cm);
+    achieved.push_back(c.achieved_cm);
+    planned.push_back(c.planned_cm);
+    if (c.fixed_cm > 0) fixed.push_back(c.fixed_cm);
+    const auto off = static_cast<double>(std::abs(c.fruits_left - c.fruits_target));
+    if (off <= kFruitsLeftTolerance * static_cast<double>(c.fruits_target)) ++on_target;
+  }
+  row.fruits_on_target_fraction = static_cast<double>(on_target) / static_cast<double>(cuts.size());
+  try {
+    row.chain_msae = mean_scaled_absolute_error(truth, achieved);
+    row.mapping_msae = mean_scaled_absolute_error(truth, planned);
+    if (fixed.size() == truth.size()) row.fixed_length_msae = mean_scaled_absolute_error(truth, fixed);
+  } catch (const std::domain_error&) {
+    // A true L of zero: MSAE undefined (the row keeps its count and fruits).
+  }
+  return row;
+}
+
+nlohmann::json AccuracyRow::to_json() const {
+  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  return {{"whorl", whorl},
+          {"epoch", epoch},
+          {"cuts", cuts},
+          {"chain_msae_L", opt(chain_msae)},
+          {"mapping_msae_L", opt(mapping_msae)},
+          {"fixed_length_msae_L", opt(fixed_length_msae)},
+          {"fruits_on_target_fraction", fruits_on_target_fraction}};
 }
 
 nlohmann::json ChainSummary::to_json() const {
@@ -284,6 +330,8 @@ nlohmann::json ChainSummary::to_json() const {
   j["chain_msae_L"] = opt(chain_msae);
   j["mapping_msae_L"] = opt(mapping_msae);
   j["trivial_msae_L"] = opt(trivial_msae);
+  j["accuracy"] = nlohmann::json::array();
+  for (const auto& row : accuracy) j["accuracy"].push_back(row.to_json());
   j["length_error_cm"] = length_error_cm.to_json();
   j["movement_error_mm"] = movement_error_mm.to_json();
   j["fruit_error"] = fruit_error.to_json();
@@ -298,7 +346,8 @@ std::string format_summary(const ChainSummary& s) {
   auto it = std::back_inserter(out);
   fmt::format_to(it, "bunches            {}: {} completed, {} not completed, {} without an outcome, {} with more than one\n",
                  s.bunches, s.completed, s.not_completed, s.missing, s.duplicates);
-  for (const auto& g : s.rejections) fmt::format_to(it, "  {:4} {} at {}: {}\n", g.count, g.status, g.stage, g.example);
+  // Grouped by cause: status, stage and the reason with its numbers as '#'.
+  for (const auto& g : s.rejections) fmt::format_to(it, "  {:4} {} at {}: {}\n", g.count, g.status, g.stage, g.pattern);
   fmt::format_to(it, "latency (wall ms)  {:50} {:>8} {:>8} {:>8} {:>6}\n", "", "p50", "p99", "max", "n");
   for (const auto& row : s.latency) {
     fmt::format_to(it, "  {:66} {:8.2f} {:8.2f} {:8.2f} {:6}\n", row.name, row.ms.p50, row.ms.p99, row.ms.max, row.ms.count);
@@ -316,6 +365,13 @@ std::string format_summary(const ChainSummary& s) {
                  "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping MSAE {} (planned L), "
                  "trivial {} (batch mean per whorl x epoch), {} cuts\n",
                  pct(s.chain_msae), pct(s.mapping_msae), pct(s.trivial_msae), s.scored.size());
+  fmt::format_to(it, "  MSAE(L)          {:13} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts", "chain", "mapping",
+                 "fixed length", "fruits in 10 %");
+  for (const auto& row : s.accuracy) {
+    const std::string name = row.whorl == 0 ? std::string("all") : fmt::format("whorl {} epoch {}", row.whorl, row.epoch);
+    fmt::format_to(it, "    {:27} {:5} {:>9} {:>9} {:>13} {:>14.0f} %\n", name, row.cuts, pct(row.chain_msae),
+                   pct(row.mapping_msae), pct(row.fixed_length_msae), row.fruits_on_target_fraction * 100.0);
+  }
   fmt::format_to(it, "  length error     achieved - true: mean {:+.2f} cm, p50 {:+.2f}, p99 {:+.2f}, range {:+.2f} .. {:+.2f} cm\n",
                  s.length_error_cm.mean, s.length_error_cm.p50, s.length_error_cm.p99, s.length_error_cm.min,
                  s.length_error_cm.max);

@@ -65,8 +65,9 @@ struct ParametersRecord {
 struct StageRecord {
   std::uint64_t task_id = 0;
   std::uint32_t revision = 0;
-  bool replanned = false;  // Trajectory only
+  bool replanned = false;        // Trajectory only
   Stamp stamp;
+  double fixed_length_cm = 0.0;  // MetaParameters only: the model's training mean of L (0: none)
 };
 
 struct OutcomeRecord {
@@ -111,9 +112,26 @@ struct ScoredTask {
   std::uint64_t task_id = 0;
   int whorl = 0, epoch = 0;
   double true_cm = 0, planned_cm = 0, achieved_cm = 0;
+  double fixed_cm = 0;  // the fixed-length predictor the mapper carried (0: no MetaParameters recorded)
   double movement_error_mm = 0;
   long fruits_left = 0, fruits_target = 0;
 };
+
+// A cut's fruits left count as on target within this share of the target (issue 19's goal).
+inline constexpr double kFruitsLeftTolerance = 0.1;
+
+// The accuracy of a set of scored cuts: one whorl x epoch, or all of them (whorl = epoch = 0).
+struct AccuracyRow {
+  int whorl = 0, epoch = 0;
+  std::size_t cuts = 0;
+  std::optional<double> chain_msae;         // achieved L vs true L
+  std::optional<double> mapping_msae;       // planned L vs true L
+  std::optional<double> fixed_length_msae;  // MetaParameters.fixed_length_cm vs true L (every cut needs one)
+  double fruits_on_target_fraction = 0;     // |left - target| <= kFruitsLeftTolerance * target
+  [[nodiscard]] nlohmann::json to_json() const;
+};
+// Empty optionals where the set is empty or a true L is zero.
+[[nodiscard]] AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl = 0, int epoch = 0);
 
 struct ChainSummary {
   std::size_t bunches = 0;        // BunchTruth ids, or distinct task ids when no truth was recorded
@@ -134,6 +152,7 @@ struct ChainSummary {
   std::optional<double> chain_msae;    // achieved L vs true L
   std::optional<double> mapping_msae;  // planned L (the model's) vs true L
   std::optional<double> trivial_msae;  // per whorl x epoch mean of true L in this batch vs true L
+  std::vector<AccuracyRow> accuracy;   // per whorl x epoch present, in order, then all (0, 0)
   Distribution length_error_cm;        // achieved - true, signed
   Distribution movement_error_mm;
   Distribution fruit_error;            // left - target, signed

@@ -306,11 +306,26 @@ void write_page(const std::filesystem::path& dir, const ChainSummary& summary, c
                         html_escape(row.name), row.ms.count, row.ms.p50, row.ms.p99, row.ms.max);
   }
   html += "</table>\n";
+  if (!summary.accuracy.empty()) {
+    const auto pct = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a"); };
+    html += "<h2>Remaining length L: the chain against the mapping and the fixed length</h2>\n<table><tr>"
+            "<th>whorl x epoch</th><th>cuts</th><th>chain MSAE (achieved vs true L)</th><th>mapping MSAE (planned vs "
+            "true L)</th><th>fixed-length MSAE (training mean of L vs true L)</th><th>fruits left within 10 % of the "
+            "target</th></tr>\n";
+    for (const auto& row : summary.accuracy) {
+      const std::string name = row.whorl == 0 ? std::string("all") : fmt::format("{} x {}", row.whorl, row.epoch);
+      html += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f} %</td></tr>\n", name,
+                          row.cuts, pct(row.chain_msae), pct(row.mapping_msae), pct(row.fixed_length_msae),
+                          row.fruits_on_target_fraction * 100.0);
+    }
+    html += "</table>\n";
+  }
   if (!summary.rejections.empty()) {
-    html += "<h2>Not completed</h2>\n<table><tr><th>reason</th><th>status</th><th>stage</th><th>tasks</th></tr>\n";
+    html += "<h2>Not completed, by cause</h2>\n<table><tr><th>cause (numbers as #)</th><th>status</th><th>stage</th>"
+            "<th>tasks</th><th>example</th></tr>\n";
     for (const auto& g : summary.rejections) {
-      html += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", html_escape(g.example), g.status,
-                          g.stage, g.count);
+      html += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", html_escape(g.pattern),
+                          g.status, g.stage, g.count, html_escape(g.example));
     }
     html += "</table>\n";
   }

@@ -121,7 +121,7 @@ class Reader {
   }
 
   void meta(const datethin_MetaParameters& m) {
-    run_.book.add_meta({m.task_id, m.revision, false, stamp(m.header)});
+    run_.book.add_meta({m.task_id, m.revision, false, stamp(m.header), m.fixed_length_cm});
     auto& newest = meta_revision_[m.task_id];
     if (m.revision >= newest) {
       newest = m.revision;

@@ -2,6 +2,7 @@
 // of samples by task id, revision and frame.
 #include "chain.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -42,6 +43,34 @@ OutcomeRecord rejected(std::uint64_t id, std::int64_t wall_ms, const std::string
 
 TruthRecord truth(std::uint64_t id, int whorl, int epoch, double l_cm, long target) {
   return {id, whorl, epoch, l_cm, target, {}};
+}
+
+StageRecord meta(std::uint64_t id, double fixed_length_cm) { return {id, 1, false, {}, fixed_length_cm}; }
+
+// Three cuts worked by hand (MSAE = mean |true - estimate| / true):
+//   task  whorl x epoch  true L  planned  achieved  fixed  fruits left / target
+//   1     1 x 1          40      44       42        45     105 / 100 (5 %: on target)
+//   2     1 x 1          50      50       45        45     112 / 100 (12 %: not)
+//   3     2 x 3          20      18       19        25      50 / 50  (on target)
+ChainBook three_cuts() {
+  ChainBook book;
+  book.add_truth(truth(1, 1, 1, 40.0, 100));
+  book.add_truth(truth(2, 1, 1, 50.0, 100));
+  book.add_truth(truth(3, 2, 3, 20.0, 50));
+  book.add_outcome(done(1, 10, 40.0, 44.0, 42.0, 0.001, 105, 100));
+  book.add_outcome(done(2, 20, 50.0, 50.0, 45.0, 0.001, 112, 100));
+  book.add_outcome(done(3, 30, 20.0, 18.0, 19.0, 0.001, 50, 50));
+  book.add_meta(meta(1, 45.0));
+  book.add_meta(meta(2, 45.0));
+  book.add_meta(meta(3, 25.0));
+  return book;
+}
+
+const AccuracyRow& accuracy_row(const ChainSummary& s, int whorl, int epoch) {
+  for (const auto& r : s.accuracy) {
+    if (r.whorl == whorl && r.epoch == epoch) return r;
+  }
+  throw std::runtime_error("no accuracy row");
 }
 
 const LatencyRow& row(const ChainSummary& s, const std::string& prefix) {
@@ -191,8 +220,84 @@ TEST(ReportChain, FormatsASummaryWithoutScoredCuts) {
   EXPECT_EQ(s.bunches, 1U);  // no truth: the outcomes' task ids
   const std::string text = format_summary(s);
   EXPECT_NE(text.find("1 not completed"), std::string::npos);
-  EXPECT_NE(text.find("no SonarReading for bunch 1"), std::string::npos);
+  EXPECT_NE(text.find("no SonarReading for bunch # after waiting # s"), std::string::npos);
   EXPECT_NE(text.find("no scored cuts"), std::string::npos);
   EXPECT_FALSE(s.chain_msae.has_value());
   EXPECT_TRUE(s.to_json()["chain_msae_L"].is_null());
+}
+
+TEST(ReportAccuracy, OneRowPerWhorlAndEpochThenAllInOrder) {
+  const ChainSummary s = three_cuts().summarize();
+  ASSERT_EQ(s.accuracy.size(), 3U);
+  EXPECT_EQ(std::pair(s.accuracy[0].whorl, s.accuracy[0].epoch), std::pair(1, 1));
+  EXPECT_EQ(std::pair(s.accuracy[1].whorl, s.accuracy[1].epoch), std::pair(2, 3));
+  EXPECT_EQ(std::pair(s.accuracy[2].whorl, s.accuracy[2].epoch), std::pair(0, 0));
+  EXPECT_EQ(s.accuracy[0].cuts, 2U);
+  EXPECT_EQ(s.accuracy[2].cuts, 3U);
+}
+
+TEST(ReportAccuracy, ChainMappingAndFixedLengthPerCombination) {
+  const AccuracyRow& r = accuracy_row(three_cuts().summarize(), 1, 1);
+  EXPECT_NEAR(*r.chain_msae, (2.0 / 40 + 5.0 / 50) / 2, 1e-12);
+  EXPECT_NEAR(*r.mapping_msae, (4.0 / 40 + 0.0) / 2, 1e-12);
+  EXPECT_NEAR(*r.fixed_length_msae, (5.0 / 40 + 5.0 / 50) / 2, 1e-12);
+}
+
+TEST(ReportAccuracy, ChainMappingAndFixedLengthOverall) {
+  const ChainSummary s = three_cuts().summarize();
+  const AccuracyRow& r = accuracy_row(s, 0, 0);
+  EXPECT_NEAR(*r.chain_msae, (2.0 / 40 + 5.0 / 50 + 1.0 / 20) / 3, 1e-12);
+  EXPECT_NEAR(*r.mapping_msae, (4.0 / 40 + 0.0 + 2.0 / 20) / 3, 1e-12);
+  EXPECT_NEAR(*r.fixed_length_msae, (5.0 / 40 + 5.0 / 50 + 5.0 / 20) / 3, 1e-12);
+  EXPECT_EQ(s.chain_msae, r.chain_msae);
+}
+
+TEST(ReportAccuracy, ShareOfCutsWithFruitsLeftWithinTenPercentOfTheTarget) {
+  const ChainSummary s = three_cuts().summarize();
+  EXPECT_DOUBLE_EQ(accuracy_row(s, 1, 1).fruits_on_target_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(accuracy_row(s, 2, 3).fruits_on_target_fraction, 1.0);
+  EXPECT_DOUBLE_EQ(accuracy_row(s, 0, 0).fruits_on_target_fraction, 2.0 / 3.0);
+}
+
+TEST(ReportAccuracy, TenPercentOffTheTargetStillCounts) {
+  ChainBook book;
+  book.add_truth(truth(1, 1, 1, 40.0, 100));
+  book.add_truth(truth(2, 1, 1, 40.0, 100));
+  book.add_outcome(done(1, 10, 40.0, 40.0, 40.0, 0.001, 90, 100));   // exactly 10 % under
+  book.add_outcome(done(2, 20, 40.0, 40.0, 40.0, 0.001, 111, 100));  // 11 % over
+  EXPECT_DOUBLE_EQ(accuracy_row(book.summarize(), 0, 0).fruits_on_target_fraction, 0.5);
+}
+
+TEST(ReportAccuracy, NoFixedLengthWhenACutHasNoMetaParameters) {
+  ChainBook book = three_cuts();
+  book.add_truth(truth(4, 2, 3, 20.0, 50));
+  book.add_outcome(done(4, 40, 20.0, 20.0, 20.0, 0.001, 50, 50));
+  const ChainSummary s = book.summarize();
+  EXPECT_FALSE(accuracy_row(s, 2, 3).fixed_length_msae.has_value());
+  EXPECT_TRUE(accuracy_row(s, 1, 1).fixed_length_msae.has_value());
+}
+
+TEST(ReportAccuracy, TheSummaryPrintsARowPerCombination) {
+  const std::string text = format_summary(three_cuts().summarize());
+  // whorl 2 epoch 3: chain 5.0 %, mapping 10.0 %, fixed 25.0 %, all its fruits on target.
+  EXPECT_THAT(text, ::testing::ContainsRegex("whorl 2 epoch 3 +1 +5\\.0 % +10\\.0 % +25\\.0 % +100 %"));
+  EXPECT_THAT(text, ::testing::ContainsRegex("all +3 "));
+}
+
+TEST(ReportAccuracy, TheSummaryJsonCarriesTheRows) {
+  const auto j = three_cuts().summarize().to_json();
+  ASSERT_EQ(j["accuracy"].size(), 3U);
+  EXPECT_NEAR(j["accuracy"][1]["fixed_length_msae_L"].get<double>(), 0.25, 1e-12);
+}
+
+TEST(ReportRefusals, GroupedByStageAndReasonWithoutItsNumbers) {
+  ChainBook book;
+  book.add_outcome(rejected(1, 10, "STAGE_MAPPER", "no model for thinning whorl 2 epoch 1"));
+  book.add_outcome(rejected(2, 20, "STAGE_MAPPER", "no model for thinning whorl 3 epoch 2"));
+  book.add_outcome(rejected(3, 30, "STAGE_PLANNER", "no model for thinning whorl 3 epoch 2"));
+  const ChainSummary s = book.summarize();
+  ASSERT_EQ(s.rejections.size(), 2U);
+  EXPECT_EQ(s.rejections[0].count, 2U);
+  EXPECT_EQ(s.rejections[0].stage, "STAGE_MAPPER");
+  EXPECT_THAT(format_summary(s), ::testing::HasSubstr("2 STATUS_REJECTED at STAGE_MAPPER: no model for thinning whorl # epoch #"));
 }
