@@ -40,6 +40,34 @@ TEST(Json, TaskParametersRoundTrip) {
   EXPECT_EQ(to_json(*back), j);
 }
 
+TEST(Json, TaskParametersCarryTheFirstFruitletAndPixelPoints) {
+  const auto j = nlohmann::json::parse(R"({"first_fruitlet_distance_cm": 9.5,
+      "bundling_point_px": {"u_px": 320.5, "v_px": 101},
+      "box_corners_px": [{"u_px": 1, "v_px": 2}, {"u_px": 3, "v_px": 4}, {"u_px": 5, "v_px": 6}, {"u_px": 7, "v_px": 8}]})");
+  Owned<datethin_TaskParameters> p;
+  from_json(j, *p);
+  EXPECT_DOUBLE_EQ(p->first_fruitlet_distance_cm, 9.5);
+  EXPECT_DOUBLE_EQ(p->bundling_point_px.u_px, 320.5);
+  EXPECT_DOUBLE_EQ(p->box_corners_px[3].v_px, 8.0);
+  EXPECT_EQ(to_json(*p)["box_corners_px"], j["box_corners_px"]);
+}
+
+TEST(Json, ThreeBoxCornersAreRefusedByName) {
+  Owned<datethin_TaskParameters> p;
+  try {
+    from_json(nlohmann::json::parse(R"({"box_corners_px": [{}, {}, {}]})"), *p);
+    FAIL() << "accepted three corners";
+  } catch (const JsonError& e) {
+    EXPECT_EQ(std::string(e.what()), "field 'box_corners_px': expected an array of 4 elements");
+  }
+}
+
+TEST(Json, MetaParametersCarryTheFixedLength) {
+  Owned<datethin_MetaParameters> m;
+  m->fixed_length_cm = 31.25;
+  EXPECT_DOUBLE_EQ(to_json(*m)["fixed_length_cm"].get<double>(), 31.25);
+}
+
 TEST(Json, SequencesAndImageBytes) {
   Owned<datethin_CameraFrame> f;
   auto pixels = allocate(f->pixels, 5);
