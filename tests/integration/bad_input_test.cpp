@@ -395,8 +395,16 @@ TEST(BadInput, TaskParameters) {
       {"camera orientation not a unit quaternion", "camera_pose.orientation is not a unit quaternion",
        [](auto& t) { t.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
       {"zero range", "range_m = 0 must be positive", [](auto& t) { t.range_m = 0; }},
-      {"unknown quality bit", "quality_flags has unknown bits 0x40", [](auto& t) { t.quality_flags = 64; }},
+      {"negative first-fruitlet distance", "first_fruitlet_distance_cm = -1 is outside",
+       [](auto& t) { t.first_fruitlet_distance_cm = -1; }},
+      {"first-fruitlet distance 10 m", "first_fruitlet_distance_cm = 1000 is outside",
+       [](auto& t) { t.first_fruitlet_distance_cm = 1000; }},
+      {"first-fruitlet distance NaN", "first_fruitlet_distance_cm is not finite",
+       [](auto& t) { t.first_fruitlet_distance_cm = std::numeric_limits<double>::quiet_NaN(); }},
+      {"unknown quality bit", "quality_flags has unknown bits 0x80", [](auto& t) { t.quality_flags = 128; }},
       {"untrusted quality", "QUALITY_NO_SONAR", [](auto& t) { t.quality_flags = datethin_QUALITY_NO_SONAR; }},
+      {"axis above the horizontal", "spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)",
+       [](auto& t) { t.quality_flags = datethin_QUALITY_AXIS_ABOVE_HORIZONTAL; }},
   };
   auto numeric = non_finite_cases(*task(1, 1));
   cases.insert(cases.end(), numeric.begin(), numeric.end());

@@ -62,6 +62,20 @@ void write_dataset(const fs::path& csv, int rows, std::uint64_t seed) {
   }
 }
 
+// The same design with an FD column [cm] that L also follows (the five-input mapping).
+void write_dataset_with_first_fruitlet(const fs::path& csv, int rows, std::uint64_t seed) {
+  std::ofstream f(csv);
+  f << "FL,LS,WS,AS,FD,L\n";
+  DesignDraws draws(seed);
+  const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
+  for (int i = 0; i < rows; ++i) {
+    const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
+    const double fd = uniform(2, 20);
+    f << fl << "," << ls << "," << ws << "," << as << "," << fd << "," << true_length_cm(fl, ls, ws, as) + 0.8 * fd
+      << "\n";
+  }
+}
+
 struct Run {
   ExitStatus status;
   std::string out, err;
@@ -182,6 +196,47 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
   fs::remove_all(dir);
+}
+
+TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
+  DomainLease domain;
+  const auto dir = work_dir("first-fruitlet");
+  write_dataset_with_first_fruitlet(dir / "train.csv", 300, 7);
+  const auto model = dir / "thinning_w1_e1.json";
+  const auto tr = run_mapper({"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS,FD", "--outputs",
+                              "L", "--out", model.string(), "--grid", "quick", "--whorl", "1", "--epoch", "1", "--seed",
+                              "3", "--threads", "2", "--max-epochs", "400"},
+                             domain.id());
+  ASSERT_EQ(tr.status.code, 0) << tr.err;
+  nlohmann::json header;
+  std::ifstream(model) >> header;
+  EXPECT_EQ(header["inputs"][4], (nlohmann::json{{"name", "FD"}, {"unit", "cm"}}));
+  write_dataset_with_first_fruitlet(dir / "test.csv", 100, 99);
+  const auto ev = run_mapper({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  ASSERT_EQ(ev.status.code, 0) << ev.err;
+  const auto metrics = nlohmann::json::parse(ev.out);
+  EXPECT_LT(metrics.at("msae_L").get<double>(), metrics.at("trivial_msae_L").get<double>() / 2) << ev.out;
+}
+
+TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
+  DomainLease domain;
+  const auto dir = work_dir("fixed-length");
+  const auto model = train_model(dir, domain.id());
+  nlohmann::json header;
+  std::ifstream(model) >> header;
+  const double training_mean = header["training"]["output_mean"][0].get<double>();
+
+  const dds::Participant participant(domain.id());
+  Probe<datethin_TaskParameters> tasks(participant);
+  Probe<datethin_MetaParameters> meta(participant);
+  Process mapper(bin_path("meta-mapper"), {"--models", (dir / "models").string()}, domain.id());
+  ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << mapper.stderr_text();
+  ASSERT_TRUE(meta.reader().wait_for_matched(1, 20s));
+  tasks.writer().write(*thinning_task(12, 1));
+  const auto got = meta.collect_n(1, 10s);
+  ASSERT_EQ(got.size(), 1U) << mapper.stderr_text();
+  EXPECT_DOUBLE_EQ(got[0]->fixed_length_cm, static_cast<double>(static_cast<float>(training_mean)));
+  EXPECT_GT(got[0]->fixed_length_cm, 0.0);
 }
 
 TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {

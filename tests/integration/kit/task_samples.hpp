@@ -26,6 +26,7 @@ inline dds::Owned<datethin_TaskParameters> thinning_task(std::uint64_t id, std::
   t->spikelet_length_cm = 40;
   t->spikelet_width_cm = 20;
   t->spikelet_angle_deg = 30;
+  t->first_fruitlet_distance_cm = 10;
   t->bundling_point_m = {1.2, 0.1, 1.6};
   t->camera_pose.orientation = kCameraLookingAlongX;
   t->range_m = 1.0;
