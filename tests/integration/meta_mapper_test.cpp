@@ -50,29 +50,22 @@ fs::path work_dir(const std::string& name) {
   return d;
 }
 
-// `rows` tuples on a fixed pseudo-random design (a small LCG: the test needs no library RNG).
-void write_dataset(const fs::path& csv, int rows, std::uint64_t seed) {
+// `rows` tuples on a fixed pseudo-random design (a small LCG: the test needs no library RNG). With
+// `first_fruitlet` an FD column [cm] that L also follows (the five-input mapping).
+void write_dataset(const fs::path& csv, int rows, std::uint64_t seed, bool first_fruitlet = false) {
   std::ofstream f(csv);
-  f << "FL,LS,WS,AS,L\n";
+  f << (first_fruitlet ? "FL,LS,WS,AS,FD,L\n" : "FL,LS,WS,AS,L\n");
   DesignDraws draws(seed);
   const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
   for (int i = 0; i < rows; ++i) {
     const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
-    f << fl << "," << ls << "," << ws << "," << as << "," << true_length_cm(fl, ls, ws, as) << "\n";
-  }
-}
-
-// The same design with an FD column [cm] that L also follows (the five-input mapping).
-void write_dataset_with_first_fruitlet(const fs::path& csv, int rows, std::uint64_t seed) {
-  std::ofstream f(csv);
-  f << "FL,LS,WS,AS,FD,L\n";
-  DesignDraws draws(seed);
-  const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
-  for (int i = 0; i < rows; ++i) {
-    const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
+    f << fl << "," << ls << "," << ws << "," << as << ",";
+    if (!first_fruitlet) {
+      f << true_length_cm(fl, ls, ws, as) << "\n";
+      continue;
+    }
     const double fd = uniform(2, 20);
-    f << fl << "," << ls << "," << ws << "," << as << "," << fd << "," << true_length_cm(fl, ls, ws, as) + 0.8 * fd
-      << "\n";
+    f << fd << "," << true_length_cm(fl, ls, ws, as) + 0.8 * fd << "\n";
   }
 }
 
@@ -201,7 +194,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   DomainLease domain;
   const auto dir = work_dir("first-fruitlet");
-  write_dataset_with_first_fruitlet(dir / "train.csv", 300, 7);
+  write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
   const auto tr = run_mapper({"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS,FD", "--outputs",
                               "L", "--out", model.string(), "--grid", "quick", "--whorl", "1", "--epoch", "1", "--seed",
@@ -211,7 +204,7 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   nlohmann::json header;
   std::ifstream(model) >> header;
   EXPECT_EQ(header["inputs"][4], (nlohmann::json{{"name", "FD"}, {"unit", "cm"}}));
-  write_dataset_with_first_fruitlet(dir / "test.csv", 100, 99);
+  write_dataset(dir / "test.csv", 100, 99, true);
   const auto ev = run_mapper({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
