@@ -365,7 +365,7 @@ std::string format_summary(const ChainSummary& s) {
                  "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping MSAE {} (planned L), "
                  "trivial {} (batch mean per whorl x epoch), {} cuts\n",
                  pct(s.chain_msae), pct(s.mapping_msae), pct(s.trivial_msae), s.scored.size());
-  fmt::format_to(it, "  MSAE(L)          {:13} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts", "chain", "mapping",
+  fmt::format_to(it, "  MSAE(L)          {:12} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts", "chain", "mapping",
                  "fixed length", "fruits in 10 %");
   for (const auto& row : s.accuracy) {
     const std::string name = row.whorl == 0 ? std::string("all") : fmt::format("whorl {} epoch {}", row.whorl, row.epoch);
