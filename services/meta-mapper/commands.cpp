@@ -318,7 +318,7 @@ void Commands::add_to(CLI::App& app, int argc, char** argv) {
   train_.command_line = join_command_line(argc, argv);
   train_cmd_ = app.add_subcommand("train", "train a model (grid-searched MLP or kernel regression) from a CSV file");
   train_cmd_->add_option("--data", train_.data, "training CSV (header row)")->required();
-  train_cmd_->add_option("--inputs", train_.inputs, "input columns, e.g. FL,LS,WS,AS")->required();
+  train_cmd_->add_option("--inputs", train_.inputs, "input columns, e.g. FL,LS,WS,AS,FD (or FL,LS,WS,AS: the thesis mapping)")->required();
   train_cmd_->add_option("--outputs", train_.outputs, "output columns, e.g. L")->required();
   train_cmd_->add_option("--out", train_.out, "model header to write (NAME.json, weights in NAME.weights.bin)")->required();
   train_cmd_->add_option("--grid", train_.grid, "grid preset: thinning, thinning-small, throwing or quick (default: the task's)");
