@@ -31,6 +31,26 @@ TEST(TopicTool, PubDeliversTheGivenSample) {
   EXPECT_EQ(st->code, 0);
 }
 
+TEST(TopicTool, PubAndEchoCarryTheFirstFruitletAndTheBoxInPixels) {
+  DomainLease domain;
+  Process echo(bin_path("datethin-topic"), {"echo", "TaskParameters", "--count", "1", "--timeout", "20"}, domain.id());
+  const std::string sample = R"({"task_id": 5, "first_fruitlet_distance_cm": 9.5,
+      "bundling_point_px": {"u_px": 320.5, "v_px": 101.0},
+      "box_corners_px": [{"u_px": 300.0, "v_px": 100.0}, {"u_px": 340.0, "v_px": 100.0},
+                         {"u_px": 340.0, "v_px": 400.0}, {"u_px": 300.0, "v_px": 400.0}]})";
+  Process pub(bin_path("datethin-topic"), {"pub", "TaskParameters", sample, "--wait-matched", "1"}, domain.id());
+  const auto st = echo.wait_for_exit(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 0) << echo.stderr_text();
+  std::stringstream lines(echo.stdout_text());
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line)) << pub.stderr_text();
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["first_fruitlet_distance_cm"], 9.5);
+  EXPECT_EQ(j["bundling_point_px"], nlohmann::json::parse(sample)["bundling_point_px"]);
+  EXPECT_EQ(j["box_corners_px"], nlohmann::json::parse(sample)["box_corners_px"]);
+}
+
 TEST(TopicTool, PubRefusesABadFieldAndNamesIt) {
   DomainLease domain;
   std::string err;
