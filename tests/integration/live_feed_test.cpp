@@ -83,6 +83,8 @@ dv::PerceptionResult offline(const Recorded& r) {
   in.intrinsics = {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
   in.base_T_camera = camera.base_T_camera;
   in.range = dv::RangeMeasurement{.range_m = r.range_m, .sensor_position_base_m = camera.base_T_camera.translation()};
+  in.whorl = 2;  // the feed's capture context (--whorl 2 --epoch 3)
+  in.epoch = 3;
   return dv::perceive(in);
 }
 

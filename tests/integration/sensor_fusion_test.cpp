@@ -75,7 +75,9 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   const double ref_ls = dv::pixels_to_cm(scene.reference.along_axis_px, scene.reference_depth_m, k);
   const double ref_ws = dv::pixels_to_cm(scene.reference.across_axis_px, scene.reference_depth_m, k);
   EXPECT_NEAR(p->spikelet_length_cm, ref_ls, 0.03 * ref_ls);
-  EXPECT_NEAR(p->spikelet_width_cm, ref_ws, 0.03 * ref_ws);
+  // WS across the axis moves with AS: a degree turns a 90 cm bunch's width by about 1.6 cm, so one
+  // bunch gets a wider bound than LS (the accuracy tests bound the median over many at 1.5 %).
+  EXPECT_NEAR(p->spikelet_width_cm, ref_ws, 0.06 * ref_ws);
   // A single bunch: AS of a slender bunch moves by a few degrees with a pixel at a corner (the
   // accuracy tests bound the median over many bunches at 1 degree).
   EXPECT_NEAR(dv::angle_difference_deg(p->spikelet_angle_deg, scene.reference.angle_deg), 0.0, 4.0);
@@ -85,6 +87,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   offline_in.intrinsics = k;
   offline_in.base_T_camera = scene.camera.base_T_camera;
   offline_in.range = dv::RangeMeasurement{.range_m = scene.range_m, .sensor_position_base_m = scene.camera.base_T_camera.translation()};
+  offline_in.whorl = 1;  // the frame's capture context
+  offline_in.epoch = 1;
   const dv::PerceptionResult offline = dv::perceive(offline_in);
   EXPECT_NEAR(p->spikelet_length_cm, offline.spikelet_length_cm, 1e-6);
   EXPECT_NEAR(p->spikelet_width_cm, offline.spikelet_width_cm, 1e-6);

@@ -28,7 +28,11 @@ struct Scene {
     image = datethin::bunch::render_bunch(bunch, pose, camera, {.clutter = true, .clutter_seed = seed});
     bundling_point_m = datethin::bunch::bundling_point_base_m(bunch, pose);
     range_m = (bundling_point_m - camera.base_T_camera.translation()).norm();
-    reference = datethin::vision::measure_rectangle(datethin::bunch::silhouette_outline_points(datethin::bunch::silhouette(bunch, pose), camera), intrinsics(), 0.0);
+    // The exact reference of DESIGN 4.3: the projected silhouette's box along the reference axis.
+    const datethin::bunch::AxialTruth truth = datethin::bunch::axial_truth(bunch, pose, camera);
+    reference = datethin::vision::measure_along_axis(
+        datethin::bunch::silhouette_outline_points(datethin::bunch::silhouette(bunch, pose), camera), intrinsics(),
+        truth.axis.direction_ideal, 0.0);
     reference_depth_m = camera.to_camera(bundling_point_m).z();
   }
   [[nodiscard]] datethin::vision::CameraIntrinsics intrinsics() const { return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}}; }

@@ -52,7 +52,7 @@ TEST(Dataset, CsvIsWellFormedAndIndependentOfThreadCount) {
   std::getline(lines, line);
   EXPECT_EQ(line, db::csv_header());
   const auto columns = std::count(line.begin(), line.end(), ',') + 1;
-  EXPECT_EQ(columns, 31);
+  EXPECT_EQ(columns, 33);
   int rows = 0;
   while (std::getline(lines, line)) {
     ++rows;

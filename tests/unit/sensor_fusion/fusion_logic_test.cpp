@@ -143,6 +143,8 @@ TEST(FusionLogic, TaskParametersCarryPerceptionsFirstFruitletBundlingPointAndBox
   in.intrinsics = {s.camera.fx_px, s.camera.fy_px, s.camera.cx_px, s.camera.cy_px, {}};
   in.base_T_camera = s.camera.base_T_camera;
   in.range = dv::RangeMeasurement{.range_m = s.range_m, .sensor_position_base_m = s.camera.base_T_camera.translation()};
+  in.whorl = 1;  // the frame's capture context
+  in.epoch = 1;
   const dv::PerceptionResult r = dv::perceive(in, {});
   ASSERT_TRUE(r.found);
 
