@@ -246,6 +246,11 @@ ChainSummary ChainBook::summarize() const {
     } catch (const std::domain_error&) {
       // A true L of zero: MSAE undefined; the signed errors below still say how the cuts went.
     }
+    try {
+      s.execution_msae = mean_scaled_absolute_error(planned, achieved);
+    } catch (const std::domain_error&) {
+      // A planned L of zero: the execution error has no scale.
+    }
     for (const auto& [combination, sum] : sums) {
       std::vector<ScoredTask> cuts;
       std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
@@ -330,6 +335,7 @@ nlohmann::json ChainSummary::to_json() const {
   j["chain_msae_L"] = opt(chain_msae);
   j["mapping_msae_L"] = opt(mapping_msae);
   j["trivial_msae_L"] = opt(trivial_msae);
+  j["execution_msae_L"] = opt(execution_msae);
   j["accuracy"] = nlohmann::json::array();
   for (const auto& row : accuracy) j["accuracy"].push_back(row.to_json());
   j["length_error_cm"] = length_error_cm.to_json();
@@ -363,8 +369,8 @@ std::string format_summary(const ChainSummary& s) {
   const auto pct = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a"); };
   fmt::format_to(it,
                  "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping MSAE {} (planned L), "
-                 "trivial {} (batch mean per whorl x epoch), {} cuts\n",
-                 pct(s.chain_msae), pct(s.mapping_msae), pct(s.trivial_msae), s.scored.size());
+                 "execution MSAE {} (achieved vs planned L), trivial {} (batch mean per whorl x epoch), {} cuts\n",
+                 pct(s.chain_msae), pct(s.mapping_msae), pct(s.execution_msae), pct(s.trivial_msae), s.scored.size());
   fmt::format_to(it, "  MSAE(L)          {:12} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts", "chain", "mapping",
                  "fixed length", "fruits in 10 %");
   for (const auto& row : s.accuracy) {

@@ -151,6 +151,7 @@ struct ChainSummary {
   std::vector<ScoredTask> scored;
   std::optional<double> chain_msae;    // achieved L vs true L
   std::optional<double> mapping_msae;  // planned L (the model's) vs true L
+  std::optional<double> execution_msae;  // achieved L vs planned L: the arm's share of the error
   std::optional<double> trivial_msae;  // per whorl x epoch mean of true L in this batch vs true L
   std::vector<AccuracyRow> accuracy;   // per whorl x epoch present, in order, then all (0, 0)
   Distribution length_error_cm;        // achieved - true, signed

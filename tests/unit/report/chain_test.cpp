@@ -202,6 +202,8 @@ TEST(ReportChain, AccuracyAgainstBunchTruth) {
   ASSERT_TRUE(s.chain_msae.has_value());
   EXPECT_NEAR(*s.chain_msae, (0.10 + 0.05 + 0.10) / 3.0, 1e-12);
   EXPECT_NEAR(*s.mapping_msae, (0.10 + 0.10 + 0.0) / 3.0, 1e-12);
+  // Execution: achieved against planned (44 vs 44, 57 vs 54, 33 vs 30).
+  EXPECT_NEAR(*s.execution_msae, (0.0 + 3.0 / 54.0 + 0.1) / 3.0, 1e-12);
   // Trivial: whorl 1 mean 50 -> |40-50|/40 and |60-50|/60; whorl 2 (only task 3 scored) mean 30 -> 0.
   EXPECT_NEAR(*s.trivial_msae, (0.25 + 10.0 / 60.0 + 0.0) / 3.0, 1e-12);
   EXPECT_NEAR(s.length_error_cm.mean, (4.0 - 3.0 + 3.0) / 3.0, 1e-12);
