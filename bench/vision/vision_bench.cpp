@@ -201,9 +201,10 @@ int main(int argc, char** argv) {
   std::printf("%d bunches per combination, %dx%d; errors: bundling point in cm, AS in degrees, LS and WS relative "
               "in %%, FD in cm (signed median, absolute p50 and p90)\n", n, width, height);
   std::printf("| whorl | epoch | background | BP p50 | BP p90 | AS p50 | AS p99 | LS p50 | WS p50 | FD p50 | FD abs p50 | "
-              "FD abs p90 | flagged | ms/frame p50 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "FD abs p90 | flagged | ms/frame p50 | min-area box vs axis: LS p50 | WS p50 | AS p50 | AS p90 |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   Stats all_time, all_cpu;
-  Stats bp, as, ls, ws, fd, fd_abs, ms;
+  Stats bp, as, ls, ws, fd, fd_abs, ms, box_ls, box_ws, box_as;
   int flagged = 0;
   for_each_bunch(n, camera, dv::PerceptionParams{}, kMeasureSeed, all_time, all_cpu, [&](const Sample& s) {
     const dv::PerceptionResult& r = *s.result;
@@ -211,6 +212,11 @@ int main(int argc, char** argv) {
     if (r.quality_flags != 0) ++flagged;
     const auto points = db::silhouette_outline_points(db::silhouette(*s.bunch, *s.pose), camera);
     const dv::PixelRectangle ref = dv::measure_along_axis(points, k, s.truth->axis.direction_ideal, 0.0);
+    // How far the axis rule departs from the thesis's minimum-area box, both on the exact silhouette.
+    const dv::PixelRectangle box = dv::measure_rectangle(points, k, 0.0);
+    box_ls.add(100.0 * std::abs(box.along_axis_px - ref.along_axis_px) / ref.along_axis_px);
+    box_ws.add(100.0 * std::abs(box.across_axis_px - ref.across_axis_px) / ref.across_axis_px);
+    box_as.add(std::abs(dv::angle_difference_deg(box.angle_deg, ref.angle_deg)));
     const double ref_ls = dv::pixels_to_cm(ref.along_axis_px, s.true_depth_m, k);
     const double ref_ws = dv::pixels_to_cm(ref.across_axis_px, s.true_depth_m, k);
     bp.add(dv::pixels_to_cm((r.bundling_point_px - s.truth->axis.bundling_point_px).norm(), s.true_depth_m, k));
@@ -232,12 +238,13 @@ int main(int argc, char** argv) {
       cv::imwrite(name, picture);
     }
   }, [&](db::Whorl w, db::Epoch e, bool clutter) {
-    std::printf("| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %+.2f | %.2f | %.2f | %d | %.2f |\n",
+    std::printf("| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %+.2f | %.2f | %.2f | %d | %.2f | %.2f | %.2f | "
+                "%.2f | %.2f |\n",
                 static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean", bp.q(0.5), bp.q(0.9),
                 as.q(0.5), as.q(0.99), ls.q(0.5), ws.q(0.5), fd.q(0.5), fd_abs.q(0.5), fd_abs.q(0.9), flagged,
-                ms.q(0.5));
+                ms.q(0.5), box_ls.q(0.5), box_ws.q(0.5), box_as.q(0.5), box_as.q(0.9));
     std::fflush(stdout);
-    bp = as = ls = ws = fd = fd_abs = ms = Stats{};
+    bp = as = ls = ws = fd = fd_abs = ms = box_ls = box_ws = box_as = Stats{};
     flagged = 0;
   });
   std::printf("\nperceive() per frame at %dx%d: wall median %.2f ms, p90 %.2f ms, max %.2f ms; "

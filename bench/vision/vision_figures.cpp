@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
     const db::Bunch bunch = db::generate_bunch(c.whorl, c.epoch, c.seed);
     const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
     const Eigen::Vector3d bp = db::bundling_point_base_m(bunch, pose);
-    const dv::PixelRectangle ref = dv::measure_rectangle(db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, 0.0);
+    // The exact reference (DESIGN 4.3): the projected silhouette's box along the reference axis.
+    const db::AxialTruth truth_axis = db::axial_truth(bunch, pose, camera);
+    const dv::PixelRectangle ref = dv::measure_along_axis(db::silhouette_outline_points(db::silhouette(bunch, pose), camera),
+                                                          k, truth_axis.axis.direction_ideal, 0.0);
     for (const bool clutter : {false, true}) {
       dv::PerceptionInput in;
       in.bgr = db::render_bunch(bunch, pose, camera, {.clutter = clutter, .clutter_seed = 7});
@@ -40,6 +43,8 @@ int main(int argc, char** argv) {
       in.base_T_camera = camera.base_T_camera;
       in.range = dv::RangeMeasurement{.range_m = (bp - camera.base_T_camera.translation()).norm(),
                                       .sensor_position_base_m = camera.base_T_camera.translation()};
+      in.whorl = static_cast<int>(c.whorl);
+      in.epoch = static_cast<int>(c.epoch);
       const dv::PerceptionResult r = dv::perceive(in);
       cv::Mat out = dv::draw_result(in.bgr, r, &ref);
       if (const auto truth = camera.project(bp)) {
