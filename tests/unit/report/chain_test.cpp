@@ -239,7 +239,8 @@ TEST(ReportAccuracy, OneRowPerWhorlAndEpochThenAllInOrder) {
 }
 
 TEST(ReportAccuracy, ChainMappingAndFixedLengthPerCombination) {
-  const AccuracyRow& r = accuracy_row(three_cuts().summarize(), 1, 1);
+  const ChainSummary s = three_cuts().summarize();  // the row is a reference into it
+  const AccuracyRow& r = accuracy_row(s, 1, 1);
   EXPECT_NEAR(*r.chain_msae, (2.0 / 40 + 5.0 / 50) / 2, 1e-12);
   EXPECT_NEAR(*r.mapping_msae, (4.0 / 40 + 0.0) / 2, 1e-12);
   EXPECT_NEAR(*r.fixed_length_msae, (5.0 / 40 + 5.0 / 50) / 2, 1e-12);
