@@ -2,7 +2,8 @@
 // sensor-fusion's FusionLogic::on_frame (decode_frame, check_intrinsics, perceive).
 //
 // Input layout: encoding (1 byte, 0..3 the IDL's order, 4 an unknown value), declared width and
-// height (2 bytes each, little-endian), sonar (1 byte: 0 none, else a range of 0.2..5.3 m), then
+// height (2 bytes each, little-endian), sonar (1 byte: 0 none, else a range of 0.2..5.3 m and a
+// capture context), then
 // the pixel bytes. Frames are limited to 256 x 256 so a run covers many of them.
 #include "fuzz_support.hpp"
 
@@ -35,7 +36,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   input.grey = decoded.was_mono;
   input.intrinsics = {static_cast<double>(width_px), static_cast<double>(width_px), width_px / 2.0, height_px / 2.0, {}};
   fuzz::require(vision::check_intrinsics(input.intrinsics, width_px, height_px).empty(), "plain intrinsics are usable");
-  if (sonar != 0) input.range = vision::RangeMeasurement{0.2 + sonar / 50.0};
+  if (sonar != 0) {
+    input.range = vision::RangeMeasurement{0.2 + sonar / 50.0};
+    // The sonar byte also picks a capture context, so the calibrated paths run too.
+    input.whorl = 1 + sonar % 3;
+    input.epoch = 1 + (sonar / 3) % 3;
+  }
   const vision::PerceptionResult result = vision::perceive(input);
   fuzz::note(std::string("perceived: found ") + (result.found ? "yes" : "no") + ", " +
              std::to_string(result.spikelet_pixels) + " spikelet pixels");

@@ -218,6 +218,8 @@ std::optional<double> first_fruitlet_crossing_px(const Segmentation& seg, const 
       reach = std::max(reach, (Eigen::Vector2d(x, k.cy_px + (y - k.cy_px) * y_scale) - bp_ideal).norm());
     }
   }
+  // A bundling point far from the bunch (a wrong range moves it) gives no reading, and no huge bins.
+  if (!(reach <= 2.0 * std::hypot(b.width, b.height) + 2.0)) return std::nullopt;
   const auto bins = static_cast<std::size_t>(reach) + 2;
   std::vector<int> strand(bins, 0);
   std::vector<int> fruit(bins, 0);
@@ -341,7 +343,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   Eigen::Vector2d bp_ideal = to_ideal(out.bundling_point_px, k);
   if (range_usable) {
     locate(bp_ideal);
-    if (rachis && context && out.cm_per_px > 0.0) {
+    // An implausible range gives no trustworthy cm: the calibration is not applied then.
+    if (rachis && context && out.cm_per_px > 0.0 && (out.quality_flags & quality::range_implausible) == 0) {
       // The calibrated reading: the calibrated distance below the highest spikelet pixel. The
       // band's direction is the same in image and ideal pixels up to the y scale.
       Eigen::Vector2d along = rachis->toward_spikelets;

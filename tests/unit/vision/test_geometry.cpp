@@ -259,3 +259,20 @@ TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpik
   EXPECT_NEAR(r.bundling_point_px.x(), plain.bundling_point_px.x(), 0.5);
   EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, 5.0, 0.05);
 }
+
+TEST(VisionBundlingPoint, AnImplausibleRangeAppliesNoCalibration) {
+  // A range of 0.1 mm would turn the 3rd epoch's 10 cm shift into millions of pixels.
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 3;
+  in.epoch = 3;
+  in.range->range_m = 1e-4;
+  const dv::PerceptionResult r = dv::perceive(in);
+  ASSERT_TRUE(r.found);
+  EXPECT_TRUE(r.quality_flags & dv::quality::range_implausible);
+  EXPECT_GT(r.bundling_point_px.y(), 100.0);
+  EXPECT_LT(r.bundling_point_px.y(), 160.0);  // on the bunch, not shifted off the image
+}
