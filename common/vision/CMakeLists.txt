@@ -9,9 +9,14 @@ add_library(datethin_vision
   src/perception.cpp
   src/draw.cpp)
 add_library(datethin::vision ALIAS datethin_vision)
+# The quality bits alone (datethin/vision/quality.hpp), for the services that read them.
+add_library(datethin_vision_quality INTERFACE)
+add_library(datethin::vision_quality ALIAS datethin_vision_quality)
+target_include_directories(datethin_vision_quality INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(datethin_vision PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(datethin_vision
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc datethin::vision_quality
   PRIVATE opencv_imgcodecs opencv_calib3d datethin::warnings)
 set_target_properties(datethin_vision PROPERTIES POSITION_INDEPENDENT_CODE ON)

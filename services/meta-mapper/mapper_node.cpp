@@ -6,15 +6,6 @@
 
 namespace datethin::mapper {
 
-// The logic's quality bits are the contract's.
-static_assert(quality::kCutByBorder == datethin_QUALITY_CUT_BY_BORDER);
-static_assert(quality::kFewSpikeletPixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
-static_assert(quality::kRangeImplausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
-static_assert(quality::kNoSonar == datethin_QUALITY_NO_SONAR);
-static_assert(quality::kContextUnknown == datethin_QUALITY_CONTEXT_UNKNOWN);
-static_assert(quality::kFirstFruitletUnmeasured == datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
-static_assert(quality::kAxisAboveHorizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
-
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
       .string("model_dir", "", "folder of model files (*.json headers with *.weights.bin beside); --models overrides")

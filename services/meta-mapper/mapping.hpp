@@ -12,6 +12,7 @@
 // bundling_point_m + (L_cm / 100) * d_base.
 
 #include "datethin/learning/model_file.hpp"
+#include "datethin/vision/quality.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -27,16 +28,8 @@
 
 namespace datethin::mapper {
 
-// The QUALITY_* bits of TaskParameters (idl/datethin.idl; mapper_node.cpp asserts they agree).
-namespace quality {
-inline constexpr std::uint32_t kCutByBorder = 1;
-inline constexpr std::uint32_t kFewSpikeletPixels = 2;
-inline constexpr std::uint32_t kRangeImplausible = 4;
-inline constexpr std::uint32_t kNoSonar = 8;
-inline constexpr std::uint32_t kContextUnknown = 16;
-inline constexpr std::uint32_t kFirstFruitletUnmeasured = 32;
-inline constexpr std::uint32_t kAxisAboveHorizontal = 64;
-}  // namespace quality
+// The QUALITY_* bits of TaskParameters, defined once by perception (datethin/vision/quality.hpp).
+namespace quality = vision::quality;
 
 // ---- Models --------------------------------------------------------------------------------
 

@@ -296,7 +296,12 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   }
 
   const Eigen::Vector2d centroid = mask_centroid(seg.spikelets, seg.bounds);
-  const PixelRectangle min_area = measure_rectangle(points, k, 0.5);
+  // The minimum-area box is only the fallback (no rachis, or no axis): measured when needed.
+  std::optional<PixelRectangle> min_area_box;
+  const auto min_area = [&]() -> const PixelRectangle& {
+    if (!min_area_box) min_area_box = measure_rectangle(points, k, 0.5);
+    return *min_area_box;
+  };
   const std::optional<std::size_t> context = calibration_index(input.whorl, input.epoch);
   const ContextCalibration calibration = context ? params.calibration[*context] : ContextCalibration{};
   const std::optional<RachisReading> rachis = bundling_point_on_rachis(seg, centroid, points);
@@ -306,8 +311,9 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   } else {
     // No rachis seen: the middle of the minimum-area box's upper short side, where a broom-shaped
     // bunch's spikelets converge.
-    const cv::Point2f c = min_area.rect.center;
-    const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * min_area.along_axis_px * min_area.axis_down;
+    const PixelRectangle& box = min_area();
+    const cv::Point2f c = box.rect.center;
+    const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * box.along_axis_px * box.axis_down;
     const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
     const auto image = from_ideal(ideal, k);
     out.bundling_point_px = Eigen::Vector2d(image[0].x, image[0].y);
@@ -360,7 +366,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
 
   // The spikelets' axis: from the bundling point to the silhouette's centroid (DESIGN 4.3).
   const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, to_ideal(centroid, k));
-  out.spikelet_axis_down = axis.value_or(min_area.axis_down);
+  out.spikelet_axis_down = axis ? *axis : min_area().axis_down;
   if (axis_above_horizontal(out.spikelet_axis_down)) out.quality_flags |= quality::axis_above_horizontal;
   out.rectangle = measure_along_axis(points, k, out.spikelet_axis_down, 0.5);
   out.spikelet_angle_deg = out.rectangle.angle_deg;

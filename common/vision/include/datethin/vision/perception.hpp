@@ -24,20 +24,9 @@
 #include <opencv2/core.hpp>
 
 #include "datethin/vision/frame.hpp"
+#include "datethin/vision/quality.hpp"
 
 namespace datethin::vision {
-
-/// Quality bits; the same values as QUALITY_* in idl/datethin.idl (the service checks this).
-namespace quality {
-inline constexpr std::uint32_t ok = 0;
-inline constexpr std::uint32_t cut_by_border = 1;
-inline constexpr std::uint32_t few_spikelet_pixels = 2;
-inline constexpr std::uint32_t range_implausible = 4;
-inline constexpr std::uint32_t no_sonar = 8;
-inline constexpr std::uint32_t context_unknown = 16;
-inline constexpr std::uint32_t first_fruitlet_unmeasured = 32;  ///< FD could not be read from the frame
-inline constexpr std::uint32_t axis_above_horizontal = 64;      ///< the spikelets' axis points above the horizontal
-}  // namespace quality
 
 /// Colour model of a date bunch (HSV, hue in degrees 0..360, saturation 0..1, value 0..255).
 /// Defaults are the renderer's materials (common/bunch render.cpp) with margins: straw-orange
