@@ -4,8 +4,9 @@
 // projected 3-D silhouette), LS and WS against the projected silhouette's box along that axis, FD
 // against the axial distance to the bottom cluster's first fruitlets; and the time per frame.
 //   vision_bench [--calibrate] [bunches_per_combination=150] [width=640] [height=480] [dump_dir]
-// --calibrate fits FD = scale * crossing + offset on bunches of their own seed stream (never the
-// ones measured without it) and prints the constants for vision::FirstFruitletParams.
+// --calibrate fits the bundling point's shift and FD = scale * crossing + offset on bunches of their
+// own seed stream (never the ones measured without it) and writes common/vision/src/calibration_table.cpp
+// to stdout.
 // With dump_dir, frames with a bundling point error over 1 cm, an AS error over 3 degrees or an
 // FD error over 1.2 cm are written there.
 #include <algorithm>
@@ -62,7 +63,8 @@ void usage(std::FILE* to) {
                "usage: vision_bench [--calibrate] [bunches_per_combination=150] [width=640] [height=480] [dump_dir]\n"
                "Perception against the exact reference for all nine whorl x epoch combinations, clean and\n"
                "cluttered (bundling point, AS, LS, WS, FD) and perceive()'s time per frame. --calibrate fits\n"
-               "FD's linear calibration on a seed stream of its own and prints it.\n");
+               "the bundling point's shift and FD's calibration on a seed stream of its own and writes\n"
+               "common/vision/src/calibration_table.cpp to stdout (progress on stderr).\n");
 }
 
 struct Sample {
@@ -123,9 +125,98 @@ double median_of(std::vector<double> v) {
   return s.q(0.5);
 }
 
+// The bundling point's shift below the highest spikelet pixel, fixed (the median) or linear in the
+// dome's features (ridge regression on standardised features, refitted once without the rows whose
+// residual exceeds 3 robust sigmas: a misread rachis must not steer the fit).
+struct ShiftRow {
+  dv::BundlingPointFeatures features;
+  double shift_cm;
+};
+
+struct ShiftFit {
+  double intercept_cm{0.0};
+  dv::BundlingPointFeatures weights{};
+  [[nodiscard]] double predict(const dv::BundlingPointFeatures& f) const {
+    double y = intercept_cm;
+    for (std::size_t i = 0; i < f.size(); ++i) y += weights[i] * f[i];
+    return y;
+  }
+};
+
+ShiftFit fit_fixed(const std::vector<ShiftRow>& rows) {
+  std::vector<double> y;
+  for (const auto& r : rows) y.push_back(r.shift_cm);
+  return {median_of(y), {}};
+}
+
+ShiftFit fit_ridge_once(const std::vector<ShiftRow>& rows, double lambda) {
+  constexpr auto F = static_cast<Eigen::Index>(dv::kBundlingPointFeatures);
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  Eigen::MatrixXd x(n, F);
+  Eigen::VectorXd y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < F; ++j) x(i, j) = rows[static_cast<std::size_t>(i)].features[static_cast<std::size_t>(j)];
+    y(i) = rows[static_cast<std::size_t>(i)].shift_cm;
+  }
+  const Eigen::RowVectorXd mean = x.colwise().mean();
+  const Eigen::MatrixXd centred = x.rowwise() - mean;
+  Eigen::RowVectorXd sd = (centred.colwise().squaredNorm() / static_cast<double>(n)).cwiseSqrt();
+  for (Eigen::Index j = 0; j < F; ++j) sd(j) = sd(j) > 1e-9 ? sd(j) : 0.0;  // constant feature: unused
+  Eigen::MatrixXd z = centred;
+  for (Eigen::Index j = 0; j < F; ++j) z.col(j) = sd(j) > 0.0 ? Eigen::VectorXd(z.col(j) / sd(j)) : Eigen::VectorXd::Zero(n);
+  const double y_mean = y.mean();
+  const Eigen::MatrixXd a = z.transpose() * z + lambda * Eigen::MatrixXd::Identity(F, F);
+  const Eigen::VectorXd wz = a.ldlt().solve(z.transpose() * (y.array() - y_mean).matrix());
+  ShiftFit fit;
+  fit.intercept_cm = y_mean;
+  for (Eigen::Index j = 0; j < F; ++j) {
+    const double w = sd(j) > 0.0 ? wz(j) / sd(j) : 0.0;
+    fit.weights[static_cast<std::size_t>(j)] = w;
+    fit.intercept_cm -= w * mean(j);
+  }
+  return fit;
+}
+
+ShiftFit fit_ridge(const std::vector<ShiftRow>& rows, double lambda) {
+  const ShiftFit first = fit_ridge_once(rows, lambda);
+  std::vector<double> residual;
+  for (const auto& r : rows) residual.push_back(std::abs(r.shift_cm - first.predict(r.features)));
+  const double limit = 3.0 * 1.4826 * median_of(residual);
+  std::vector<ShiftRow> kept;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (residual[i] <= limit) kept.push_back(rows[i]);
+  }
+  return kept.size() > dv::kBundlingPointFeatures ? fit_ridge_once(kept, lambda) : first;
+}
+
+double p90_error(const ShiftFit& fit, const std::vector<ShiftRow>& rows) {
+  Stats s;
+  for (const auto& r : rows) s.add(std::abs(r.shift_cm - fit.predict(r.features)));
+  return s.q(0.9);
+}
+
+// The candidate (fixed, or ridge with one of a few strengths) with the lower p90 error in a two-fold
+// cross-validation on the calibration rows, refitted on all of them. Returns its label and p90.
+std::pair<ShiftFit, std::string> choose_shift(const std::vector<ShiftRow>& rows, double& cv_p90) {
+  std::array<std::vector<ShiftRow>, 2> fold;
+  for (std::size_t i = 0; i < rows.size(); ++i) fold[i % 2].push_back(rows[i]);
+  const auto cv = [&](auto&& fit) { return 0.5 * (p90_error(fit(fold[0]), fold[1]) + p90_error(fit(fold[1]), fold[0])); };
+  cv_p90 = cv(fit_fixed);
+  std::pair<ShiftFit, std::string> best{fit_fixed(rows), "fixed"};
+  if (rows.size() < 4 * dv::kBundlingPointFeatures) return best;  // too few rows for the dome's model
+  for (const double lambda : {10.0, 30.0, 100.0, 300.0}) {
+    const double e = cv([&](const std::vector<ShiftRow>& r) { return fit_ridge(r, lambda); });
+    if (e < cv_p90) {
+      cv_p90 = e;
+      best = {fit_ridge(rows, lambda), "dome, ridge " + std::to_string(static_cast<int>(lambda))};
+    }
+  }
+  return best;
+}
+
 // Fits the shipped calibration on the calibration stream, per whorl x epoch: first the
-// bundling-point shift (the median of the true point's offset along the rachis), then, with those
-// shifts applied, FD's scale and offset by least squares.
+// bundling-point shift (choose_shift), then, with those shifts applied, FD's scale and offset by
+// least squares. Writes calibration_table.cpp to stdout, the fit's figures to stderr.
 int calibrate(int n, const db::PinholeCamera& camera) {
   const dv::CameraIntrinsics k = intrinsics(camera);
   dv::PerceptionParams params;
@@ -134,7 +225,7 @@ int calibrate(int n, const db::PinholeCamera& camera) {
   const auto cell = [](const Sample& s) {
     return *dv::calibration_index(static_cast<int>(s.whorl), static_cast<int>(s.epoch));
   };
-  std::array<std::vector<double>, 9> shift_cm;
+  std::array<std::vector<ShiftRow>, 9> shift_rows;
   for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
     if (!s.result->bundling_point_from_rachis) return;
     const db::Silhouette sil = db::silhouette(*s.bunch, *s.pose);
@@ -143,16 +234,33 @@ int calibrate(int n, const db::PinholeCamera& camera) {
     if (!bottom || !top) return;
     const Eigen::Vector2d down = (*bottom - *top).normalized();
     const double px = (s.truth->axis.bundling_point_px - s.result->bundling_point_px).dot(down);
-    shift_cm[cell(s)].push_back(dv::pixels_to_cm(px, s.true_depth_m, k));
-  }, [](db::Whorl, db::Epoch, bool) {});
-  for (std::size_t c = 0; c < 9; ++c) params.calibration[c].bundling_point_shift_cm = median_of(shift_cm[c]);
+    shift_rows[cell(s)].push_back({s.result->bundling_point_features, dv::pixels_to_cm(px, s.true_depth_m, k)});
+  }, [](db::Whorl w, db::Epoch e, bool clutter) {
+    std::fprintf(stderr, "vision_bench: shifts of whorl %d epoch %d %s read\n", static_cast<int>(w), static_cast<int>(e),
+                 clutter ? "cluttered" : "clean");
+  });
+  std::array<std::string, 9> shift_model;
+  std::array<double, 9> shift_p90{};
+  for (std::size_t c = 0; c < 9; ++c) {
+    if (shift_rows[c].empty()) {
+      std::fprintf(stderr, "vision_bench: no rachis read on whorl %zu epoch %zu, cannot calibrate\n", c / 3 + 1, c % 3 + 1);
+      return 1;
+    }
+    auto [fit, label] = choose_shift(shift_rows[c], shift_p90[c]);
+    params.calibration[c].bundling_point_shift_cm = fit.intercept_cm;
+    params.calibration[c].bundling_point_weights = fit.weights;
+    shift_model[c] = label;
+  }
   std::array<std::vector<std::pair<double, double>>, 9> fd;  // (uncalibrated FD, true FD)
   for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
     if (s.result->quality_flags & dv::quality::first_fruitlet_unmeasured) return;
     fd[cell(s)].emplace_back(s.result->first_fruitlet_distance_cm, s.truth->first_fruitlet_distance_cm);
   }, [](db::Whorl, db::Epoch, bool) {});
-  std::printf("calibration on %d bunches per combination and background, %dx%d (kContextCalibration):\n", n,
-              camera.width_px, camera.height_px);
+  std::printf("// Written by `vision_bench --calibrate %d %d %d` (bench/vision): fitted on its own seed stream,\n"
+              "// never on the bunches measured, tested or learned on. Regenerate, do not edit.\n"
+              "#include \"datethin/vision/perception.hpp\"\n\nnamespace datethin::vision {\n\n"
+              "const std::array<ContextCalibration, 9> kContextCalibration{{\n",
+              n, camera.width_px, camera.height_px);
   for (std::size_t c = 0; c < 9; ++c) {
     const auto m = static_cast<Eigen::Index>(fd[c].size());
     if (m < 2) {
@@ -170,10 +278,19 @@ int calibrate(int n, const db::PinholeCamera& camera) {
     const Eigen::Vector2d fit = a.colPivHouseholderQr().solve(y);
     Stats residual;
     for (Eigen::Index i = 0; i < m; ++i) residual.add(std::abs(a.row(i).dot(fit) - y(i)));
-    std::printf("    {%.4f, %.4f, %.4f},  // whorl %zu epoch %zu: %zu shifts, %ld FDs (residual p50 %.2f cm, p90 %.2f cm)\n",
-                params.calibration[c].bundling_point_shift_cm, fit(0), fit(1), c / 3 + 1, c % 3 + 1,
-                shift_cm[c].size(), static_cast<long>(m), residual.q(0.5), residual.q(0.9));
+    const dv::ContextCalibration& cal = params.calibration[c];
+    std::printf("    // whorl %zu epoch %zu: bundling point %s from %zu bunches (cross-validated p90 %.2f cm); FD from %ld\n"
+                "    // (residual p50 %.2f cm, p90 %.2f cm)\n    {%.4f, %.4f, %.4f, {",
+                c / 3 + 1, c % 3 + 1, shift_model[c].c_str(), shift_rows[c].size(), shift_p90[c], static_cast<long>(m),
+                residual.q(0.5), residual.q(0.9), cal.bundling_point_shift_cm, fit(0), fit(1));
+    const bool fixed = std::all_of(cal.bundling_point_weights.begin(), cal.bundling_point_weights.end(),
+                                   [](double w) { return w == 0.0; });
+    for (std::size_t i = 0; !fixed && i < cal.bundling_point_weights.size(); ++i) {
+      std::printf("%s%.6g", i == 0 ? "" : i % 6 == 0 ? ",\n      " : ", ", cal.bundling_point_weights[i]);
+    }
+    std::printf("}},\n");
   }
+  std::printf("}};\n\n}  // namespace datethin::vision\n");
   return 0;
 }
 

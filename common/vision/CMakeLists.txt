@@ -7,6 +7,7 @@ add_library(datethin_vision
   src/colour_classes.cpp
   src/rectangle.cpp
   src/perception.cpp
+  src/calibration_table.cpp
   src/draw.cpp)
 add_library(datethin::vision ALIAS datethin_vision)
 # The quality bits alone (datethin/vision/quality.hpp), for the services that read them.

@@ -202,6 +202,60 @@ Eigen::Vector2d to_ideal(const Eigen::Vector2d& image_px, const CameraIntrinsics
   return {out.x, out.y};
 }
 
+// The dome below the highest spikelet pixel (BundlingPointFeatures), in ideal pixels turned into cm
+// at the bundling point's scale; `down` is the band's unit direction toward the spikelets.
+BundlingPointFeatures dome_features(const Segmentation& seg, const Eigen::Vector2d& top_ideal, const Eigen::Vector2d& down,
+                                    const Eigen::Vector2d& centroid_ideal, double cm_per_px, const CameraIntrinsics& k) {
+  std::array<double, kDomeSlices> lo;
+  std::array<double, kDomeSlices> hi;
+  std::array<long long, kDomeSlices> count{};
+  lo.fill(1e300);
+  hi.fill(-1e300);
+  const Eigen::Vector2d normal(-down.y(), down.x());
+  const double y_scale = k.fx_px / k.fy_px;
+  const double reach_px = (kDomeSlices + 0.5) / cm_per_px;
+  const double near_px = 0.5 / cm_per_px;
+  const cv::Rect& b = seg.bounds;
+  const int step = sample_step(b);
+  for (int y = b.y; y < b.y + b.height; y += step) {
+    const auto* m = seg.spikelets.ptr<std::uint8_t>(y);
+    const int x_lo = first_nonzero(m, b.x, b.x + b.width);
+    if (x_lo < 0) continue;
+    const int x_hi = last_nonzero(m, x_lo, b.x + b.width);
+    const double dy = k.cy_px + (y - k.cy_px) * y_scale - top_ideal.y();
+    const double along0 = dy * down.y() - top_ideal.x() * down.x();
+    const double across0 = dy * normal.y() - top_ideal.x() * normal.x();
+    // Along the band is linear in x: the row's ends bound it.
+    const double a_lo = along0 + x_lo * down.x();
+    const double a_hi = along0 + x_hi * down.x();
+    if (std::min(a_lo, a_hi) >= reach_px || std::max(a_lo, a_hi) < near_px) continue;
+    for (int x = x_lo; x <= x_hi; x += step) {
+      if (m[x] == 0) continue;
+      const double a_cm = (along0 + x * down.x()) * cm_per_px;
+      const long slice = std::lround(a_cm) - 1;
+      if (slice < 0 || slice >= kDomeSlices) continue;
+      const double c_cm = (across0 + x * normal.x()) * cm_per_px;
+      const auto j = static_cast<std::size_t>(slice);
+      lo[j] = std::min(lo[j], c_cm);
+      hi[j] = std::max(hi[j], c_cm);
+      ++count[j];
+    }
+  }
+  BundlingPointFeatures f{};
+  const double area_cm2 = static_cast<double>(step) * step * cm_per_px * cm_per_px * y_scale;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kDomeSlices); ++j) {
+    if (count[j] == 0) continue;
+    f[j] = lo[j];
+    f[kDomeSlices + j] = hi[j];
+    f[2 * kDomeSlices + j] = static_cast<double>(count[j]) * area_cm2;
+  }
+  const Eigen::Vector2d to_centroid = centroid_ideal - top_ideal;
+  f[3 * kDomeSlices] = to_centroid.dot(down) * cm_per_px;
+  f[3 * kDomeSlices + 1] = to_centroid.dot(normal) * cm_per_px;
+  f[3 * kDomeSlices + 2] = std::abs(std::atan2(-down.x(), down.y())) * 180.0 / 3.14159265358979323846;
+  return f;
+}
+
 // Where the fruitlets start along the spikelets' axis, in ideal pixels from the bundling point:
 // the first window of axial bins in which fruitlet pixels outnumber strand pixels. Pixels map to
 // ideal coordinates by the y scale only (distortion is small near the bunch; docs/vision.md).
@@ -351,12 +405,19 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     locate(bp_ideal);
     // An implausible range gives no trustworthy cm: the calibration is not applied then.
     if (rachis && context && out.cm_per_px > 0.0 && (out.quality_flags & quality::range_implausible) == 0) {
-      // The calibrated reading: the calibrated distance below the highest spikelet pixel. The
-      // band's direction is the same in image and ideal pixels up to the y scale.
+      // The calibrated reading: the calibrated distance below the highest spikelet pixel, fixed or
+      // read from the dome. The band's direction is the same in image and ideal pixels up to the y
+      // scale.
       Eigen::Vector2d along = rachis->toward_spikelets;
       along.y() *= k.fx_px / k.fy_px;
-      bp_ideal = to_ideal(rachis->highest_spikelet_px, k) +
-                 along.normalized() * (calibration.bundling_point_shift_cm / out.cm_per_px);
+      along.normalize();
+      const Eigen::Vector2d top = to_ideal(rachis->highest_spikelet_px, k);
+      double shift_cm = calibration.bundling_point_shift_cm;
+      out.bundling_point_features = dome_features(seg, top, along, to_ideal(centroid, k), out.cm_per_px, k);
+      for (std::size_t i = 0; i < kBundlingPointFeatures; ++i) {
+        shift_cm += calibration.bundling_point_weights[i] * out.bundling_point_features[i];
+      }
+      bp_ideal = top + along * (shift_cm / out.cm_per_px);
       const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
       const cv::Point2f image = from_ideal(ideal, k)[0];
       out.bundling_point_px = Eigen::Vector2d(image.x, image.y);

@@ -260,6 +260,53 @@ TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpik
   EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, 5.0, 0.05);
 }
 
+TEST(VisionBundlingPoint, TheDomeFeaturesAreTheSlicesExtentsAndAreas) {
+  // A 120 px wide block of strands below a vertical rachis: every 1 cm slice below its top spans
+  // 60 px to either side of the band and holds 120 px x 1 cm of mask.
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 2;
+  in.epoch = 3;
+  dv::PerceptionParams none;
+  none.calibration = {};
+  const dv::PerceptionResult r = dv::perceive(in, none);
+  ASSERT_TRUE(r.bundling_point_from_rachis);
+  const double cm = r.cm_per_px;
+  const auto& f = r.bundling_point_features;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(dv::kDomeSlices); ++j) {
+    EXPECT_NEAR(f[dv::kDomeSlices + j] - f[j], 119.0 * cm, 1.5 * cm) << "slice " << j;
+    EXPECT_NEAR(f[j] + f[dv::kDomeSlices + j], 0.0, 2.0 * cm) << "slice " << j;  // centred on the band
+    // 1 cm of rows, give or take the one row that rounds into the next slice.
+    EXPECT_NEAR(f[2 * dv::kDomeSlices + j], 120.0 * cm, 1.05 * 120.0 * cm * cm) << "slice " << j;
+  }
+  EXPECT_NEAR(f[3 * dv::kDomeSlices], 130.0 * cm, 1.0 * cm);  // the centroid lies 130 px below the top
+  EXPECT_NEAR(f[3 * dv::kDomeSlices + 1], 0.0, 1.0 * cm);
+  EXPECT_NEAR(f[3 * dv::kDomeSlices + 2], 0.0, 1.0);  // the band hangs vertically
+}
+
+TEST(VisionBundlingPoint, TheDomeWeightsMoveItByTheirFeatures) {
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 2;
+  in.epoch = 3;
+  dv::PerceptionParams none;
+  none.calibration = {};
+  const dv::PerceptionResult plain = dv::perceive(in, none);
+  dv::PerceptionParams weighted = none;
+  auto& cal = weighted.calibration[*dv::calibration_index(2, 3)];
+  cal.bundling_point_shift_cm = 1.0;
+  const std::size_t width_of_slice_3 = dv::kDomeSlices + 2;
+  cal.bundling_point_weights[width_of_slice_3] = 0.25;
+  const dv::PerceptionResult r = dv::perceive(in, weighted);
+  const double expected_cm = 1.0 + 0.25 * plain.bundling_point_features[width_of_slice_3];
+  EXPECT_NEAR(r.bundling_point_px.x(), plain.bundling_point_px.x(), 0.5);
+  EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, expected_cm, 0.05);
+}
+
 TEST(VisionBundlingPoint, AnImplausibleRangeAppliesNoCalibration) {
   // A range of 0.1 mm would turn the 3rd epoch's 10 cm shift into millions of pixels.
   cv::Mat img(480, 640, CV_8UC3, kPaintSky);

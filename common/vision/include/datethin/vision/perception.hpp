@@ -147,30 +147,32 @@ struct FirstFruitletParams {
   int min_window_px{3};
 };
 
+/// What the calibrated bundling point reads from the dome of an arched bunch, where the strands
+/// rise from the ring and hide it: below the highest spikelet pixel, in slices of 1 cm along the
+/// rachis band (centred 1..kDomeSlices cm below it), the spikelet mask's extent to either side of
+/// the band's centre line (cm, signed, 0 for an empty slice) and its area (cm^2); then the mask
+/// centroid's offsets along and across the band (cm) and the band's angle from the image's vertical
+/// (degrees, absolute). How the dome widens below its top says how far below it the ring lies.
+inline constexpr int kDomeSlices = 12;
+inline constexpr std::size_t kBundlingPointFeatures = 3 * kDomeSlices + 3;
+using BundlingPointFeatures = std::array<double, kBundlingPointFeatures>;
+
 /// What perception learns from training bunches of one whorl x epoch combination
 /// (bench/vision/vision_bench --calibrate, docs/vision.md): never fitted on the bunches it is
 /// measured on.
 struct ContextCalibration {
   /// The bundling point lies this far along the rachis below the highest spikelet pixel (about
-  /// 0.4 cm on broom-shaped 1st-epoch bunches, 8-11 cm where strands arch up from the ring).
+  /// 0.4 cm on broom-shaped 1st-epoch bunches, 8-11 cm where strands arch up from the ring), plus
+  /// bundling_point_weights . BundlingPointFeatures.
   double bundling_point_shift_cm{0.0};
   double first_fruitlet_scale{1.0};  ///< FD = scale * the crossing's axial distance + offset
   double first_fruitlet_offset_cm{0.0};
+  BundlingPointFeatures bundling_point_weights{};  ///< cm per unit of each feature; all 0: a fixed shift
 };
 
-/// The shipped calibration, by (whorl - 1) * 3 + (epoch - 1).
-inline constexpr std::array<ContextCalibration, 9> kContextCalibration{{
-    // vision_bench --calibrate 60 640 480: 120 bunches per combination, clean and cluttered.
-    {0.4145, 0.9619, 2.9815},   // whorl 1 epoch 1
-    {9.4245, 0.9808, 3.9775},   // whorl 1 epoch 2
-    {9.9396, 1.0018, 4.1860},   // whorl 1 epoch 3
-    {0.4703, 0.8592, 5.1230},   // whorl 2 epoch 1
-    {9.1459, 0.8574, 3.8907},   // whorl 2 epoch 2
-    {11.2259, 0.8980, 4.5139},  // whorl 2 epoch 3
-    {0.4370, 0.8903, 2.9123},   // whorl 3 epoch 1
-    {8.2671, 0.9811, 1.6159},   // whorl 3 epoch 2
-    {10.6327, 0.8849, 2.4447},  // whorl 3 epoch 3
-}};
+/// The shipped calibration, by (whorl - 1) * 3 + (epoch - 1): calibration_table.cpp, written by
+/// vision_bench --calibrate.
+extern const std::array<ContextCalibration, 9> kContextCalibration;
 /// The index of a combination in a calibration table; nullopt when either is not 1..3.
 [[nodiscard]] std::optional<std::size_t> calibration_index(std::optional<int> whorl, std::optional<int> epoch);
 
@@ -209,6 +211,8 @@ struct PerceptionResult {
   PixelRectangle rectangle;           ///< the box along the axis; corners_image are its corners in pixels
   Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};   ///< in the image
   bool bundling_point_from_rachis{false};  ///< false: fallback (top of the rectangle)
+  /// What the calibrated bundling point was computed from; all 0 when no calibration applied.
+  BundlingPointFeatures bundling_point_features{};
   Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
   double bundling_depth_m{};          ///< camera-frame z of the bundling point (the cm scale)
   double cm_per_px{};
