@@ -9,6 +9,7 @@
 
 #include "datethin/vision/perception.hpp"
 #include "datethin/vision/row_scan.hpp"
+#include "colour_classes.hpp"
 
 namespace datethin::vision {
 namespace {
@@ -26,6 +27,57 @@ std::vector<cv::Point2f> row_extremes(const cv::Mat& mask, const cv::Rect& bound
     if (hi != lo) points.emplace_back(static_cast<float>(hi), static_cast<float>(y));
   }
   return points;
+}
+
+// The lit centres of the bunch's fruitlets (ColourModel::fruit_lit_saturation_min): grown from its
+// fruit pixels through lit-fruit-coloured ones, one pixel a step, so clutter's paler fruit away from
+// the bunch stays out and the highlights are counted as the reference silhouette counts them.
+void add_lit_fruit(const cv::Mat& bgr, const ColourModel& colour, Segmentation& seg) {
+  if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return;
+  const int reach = static_cast<int>(std::lround(colour.lit_fruit_reach_fraction * std::min(bgr.cols, bgr.rows)));
+  if (reach < 1) return;
+  const cv::Rect& b = seg.bounds;
+  colour::Bands lit = colour::bands_of(colour);
+  lit.fruit_s = static_cast<float>(colour.fruit_lit_saturation_min);
+  lit.strand_s = lit.rachis_s = 2.0F;  // no saturation reaches these: only the fruit band is tested
+  lit.any_s = lit.fruit_s;
+  // The candidates: not yet bunch, within reach of its fruit, lit-fruit-coloured.
+  cv::Mat near;
+  cv::dilate(seg.fruitlets, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
+  cv::Mat spikelets_in_bounds = seg.spikelets(b);
+  cv::Mat candidates(b.size(), CV_8UC1, cv::Scalar(0));
+  bool any = false;
+  for (int y = 0; y < b.height; ++y) {
+    const auto* n = near.ptr<std::uint8_t>(y);
+    const auto* s = spikelets_in_bounds.ptr<std::uint8_t>(y);
+    const auto* rc = seg.rachis.ptr<std::uint8_t>(b.y + y) + b.x;
+    const auto* px = bgr.ptr<std::uint8_t>(b.y + y) + 3 * b.x;
+    auto* c = candidates.ptr<std::uint8_t>(y);
+    for (int x = 0; x < b.width; ++x) {
+      if (n[x] == 0 || s[x] != 0 || rc[x] != 0) continue;
+      if (colour::classify(px[3 * x], px[3 * x + 1], px[3 * x + 2], lit) == colour::fruit) {
+        c[x] = 255;
+        any = true;
+      }
+    }
+  }
+  if (!any) return;
+  // Grown from the fruit, a pixel a step (8-connected), through candidates only.
+  cv::Mat grown = seg.fruitlets.clone();
+  cv::Mat step;
+  for (int i = 0; i < reach; ++i) {
+    cv::dilate(grown, step, cv::Mat());
+    cv::bitwise_and(step, candidates, step);
+    cv::bitwise_or(grown, step, grown);
+  }
+  cv::Mat added;
+  cv::bitwise_and(grown, candidates, added);
+  const int count = cv::countNonZero(added);
+  if (count == 0) return;
+  cv::bitwise_or(seg.fruitlets, added, seg.fruitlets);
+  cv::bitwise_or(spikelets_in_bounds, added, spikelets_in_bounds);
+  seg.fruitlet_pixels += count;
+  seg.spikelet_pixels += count;
 }
 
 struct BundlingPoint {
@@ -322,6 +374,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   PerceptionResult out;
   const CameraIntrinsics& k = input.intrinsics;
   out.segmentation = segment_spikelets(input.bgr, input.grey, params.segmentation);
+  if (!input.grey) add_lit_fruit(input.bgr, params.segmentation.colour, out.segmentation);
   const Segmentation& seg = out.segmentation;
   out.spikelet_pixels = seg.spikelet_pixels;
   const double image_pixels = static_cast<double>(input.bgr.rows) * input.bgr.cols;

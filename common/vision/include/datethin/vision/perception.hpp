@@ -47,6 +47,12 @@ struct ColourModel {
   double rachis_hue_max_deg{36.0};  ///< below the strand band: the rachis is redder than the strands
   double rachis_saturation_min{0.675};
   double value_min{18.0};           ///< darker pixels carry no usable hue
+  /// The lit centre of a fruitlet keeps the fruit's hue with less saturation (0.43-0.6 on the
+  /// renderer's spheres, a quarter of the silhouette on 3rd-epoch bunches, all on the lit side): such
+  /// pixels count as fruit where they grow from the bunch's fruit pixels, at most
+  /// `lit_fruit_reach_fraction` of the frame's short side away (3 px at 640x480).
+  double fruit_lit_saturation_min{0.35};
+  double lit_fruit_reach_fraction{0.00625};
 };
 
 struct SegmentationParams {
