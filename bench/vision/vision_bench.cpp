@@ -125,98 +125,116 @@ double median_of(std::vector<double> v) {
   return s.q(0.5);
 }
 
-// The bundling point's shift below the highest spikelet pixel, fixed (the median) or linear in the
-// dome's features (ridge regression on standardised features, refitted once without the rows whose
-// residual exceeds 3 robust sigmas: a misread rachis must not steer the fit).
-struct ShiftRow {
-  dv::BundlingPointFeatures features;
-  double shift_cm;
+// The calibration's two readings are linear in features perception reports: the bundling point's
+// shift below the highest spikelet pixel (fixed, the median, or linear in the dome's features) and FD
+// (linear in the crossing alone, or in the crossing and the fruit's quantiles). Linear fits are ridge
+// regressions on standardised features, refitted once without the rows whose residual exceeds 3
+// robust sigmas (a misread rachis or a stray fruit must not steer the fit).
+struct Row {
+  std::vector<double> x;
+  double y;
 };
 
-struct ShiftFit {
-  double intercept_cm{0.0};
-  dv::BundlingPointFeatures weights{};
-  [[nodiscard]] double predict(const dv::BundlingPointFeatures& f) const {
-    double y = intercept_cm;
-    for (std::size_t i = 0; i < f.size(); ++i) y += weights[i] * f[i];
+struct LinearFit {
+  double intercept{0.0};
+  std::vector<double> weights;  // empty: the intercept alone
+  [[nodiscard]] double predict(const std::vector<double>& x) const {
+    double y = intercept;
+    for (std::size_t i = 0; i < weights.size(); ++i) y += weights[i] * x[i];
     return y;
   }
 };
 
-ShiftFit fit_fixed(const std::vector<ShiftRow>& rows) {
+LinearFit fit_median(const std::vector<Row>& rows) {
   std::vector<double> y;
-  for (const auto& r : rows) y.push_back(r.shift_cm);
+  for (const auto& r : rows) y.push_back(r.y);
   return {median_of(y), {}};
 }
 
-ShiftFit fit_ridge_once(const std::vector<ShiftRow>& rows, double lambda) {
-  constexpr auto F = static_cast<Eigen::Index>(dv::kBundlingPointFeatures);
+LinearFit fit_ridge_once(const std::vector<Row>& rows, double lambda) {
   const auto n = static_cast<Eigen::Index>(rows.size());
-  Eigen::MatrixXd x(n, F);
+  const auto f = static_cast<Eigen::Index>(rows.front().x.size());
+  Eigen::MatrixXd x(n, f);
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = 0; j < F; ++j) x(i, j) = rows[static_cast<std::size_t>(i)].features[static_cast<std::size_t>(j)];
-    y(i) = rows[static_cast<std::size_t>(i)].shift_cm;
+    for (Eigen::Index j = 0; j < f; ++j) x(i, j) = rows[static_cast<std::size_t>(i)].x[static_cast<std::size_t>(j)];
+    y(i) = rows[static_cast<std::size_t>(i)].y;
   }
   const Eigen::RowVectorXd mean = x.colwise().mean();
-  const Eigen::MatrixXd centred = x.rowwise() - mean;
-  Eigen::RowVectorXd sd = (centred.colwise().squaredNorm() / static_cast<double>(n)).cwiseSqrt();
-  for (Eigen::Index j = 0; j < F; ++j) sd(j) = sd(j) > 1e-9 ? sd(j) : 0.0;  // constant feature: unused
-  Eigen::MatrixXd z = centred;
-  for (Eigen::Index j = 0; j < F; ++j) z.col(j) = sd(j) > 0.0 ? Eigen::VectorXd(z.col(j) / sd(j)) : Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd z = x.rowwise() - mean;
+  Eigen::RowVectorXd sd = (z.colwise().squaredNorm() / static_cast<double>(n)).cwiseSqrt();
+  for (Eigen::Index j = 0; j < f; ++j) {
+    sd(j) = sd(j) > 1e-9 ? sd(j) : 0.0;  // a constant feature is not used
+    z.col(j) = sd(j) > 0.0 ? Eigen::VectorXd(z.col(j) / sd(j)) : Eigen::VectorXd::Zero(n);
+  }
   const double y_mean = y.mean();
-  const Eigen::MatrixXd a = z.transpose() * z + lambda * Eigen::MatrixXd::Identity(F, F);
+  const Eigen::MatrixXd a = z.transpose() * z + lambda * Eigen::MatrixXd::Identity(f, f);
   const Eigen::VectorXd wz = a.ldlt().solve(z.transpose() * (y.array() - y_mean).matrix());
-  ShiftFit fit;
-  fit.intercept_cm = y_mean;
-  for (Eigen::Index j = 0; j < F; ++j) {
+  LinearFit fit{y_mean, std::vector<double>(static_cast<std::size_t>(f), 0.0)};
+  for (Eigen::Index j = 0; j < f; ++j) {
     const double w = sd(j) > 0.0 ? wz(j) / sd(j) : 0.0;
     fit.weights[static_cast<std::size_t>(j)] = w;
-    fit.intercept_cm -= w * mean(j);
+    fit.intercept -= w * mean(j);
   }
   return fit;
 }
 
-ShiftFit fit_ridge(const std::vector<ShiftRow>& rows, double lambda) {
-  const ShiftFit first = fit_ridge_once(rows, lambda);
+LinearFit fit_ridge(const std::vector<Row>& rows, double lambda) {
+  const LinearFit first = fit_ridge_once(rows, lambda);
   std::vector<double> residual;
-  for (const auto& r : rows) residual.push_back(std::abs(r.shift_cm - first.predict(r.features)));
+  for (const auto& r : rows) residual.push_back(std::abs(r.y - first.predict(r.x)));
   const double limit = 3.0 * 1.4826 * median_of(residual);
-  std::vector<ShiftRow> kept;
+  std::vector<Row> kept;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (residual[i] <= limit) kept.push_back(rows[i]);
   }
-  return kept.size() > dv::kBundlingPointFeatures ? fit_ridge_once(kept, lambda) : first;
+  return kept.size() > 2 * rows.front().x.size() ? fit_ridge_once(kept, lambda) : first;
 }
 
-double p90_error(const ShiftFit& fit, const std::vector<ShiftRow>& rows) {
+double p90_error(const LinearFit& fit, const std::vector<Row>& rows) {
   Stats s;
-  for (const auto& r : rows) s.add(std::abs(r.shift_cm - fit.predict(r.features)));
+  for (const auto& r : rows) s.add(std::abs(r.y - fit.predict(r.x)));
   return s.q(0.9);
 }
 
-// The candidate (fixed, or ridge with one of a few strengths) with the lower p90 error in a two-fold
-// cross-validation on the calibration rows, refitted on all of them. Returns its label and p90.
-std::pair<ShiftFit, std::string> choose_shift(const std::vector<ShiftRow>& rows, double& cv_p90) {
-  std::array<std::vector<ShiftRow>, 2> fold;
+std::vector<Row> first_features(const std::vector<Row>& rows) {
+  std::vector<Row> out;
+  for (const auto& r : rows) out.push_back({{r.x.front()}, r.y});
+  return out;
+}
+
+struct Choice {
+  LinearFit fit;
+  std::string label;
+  double cv_p90;
+};
+
+// The plain reading (the median when `plain_is_median`, else least squares on the first feature
+// alone) or ridge on all features with one of a few strengths: whichever has the lower p90 error in a
+// two-fold cross-validation on the rows, refitted on all of them. The full model needs 4 rows per
+// feature.
+Choice choose_fit(const std::vector<Row>& rows, bool plain_is_median, const char* full_label) {
+  std::array<std::vector<Row>, 2> fold;
   for (std::size_t i = 0; i < rows.size(); ++i) fold[i % 2].push_back(rows[i]);
   const auto cv = [&](auto&& fit) { return 0.5 * (p90_error(fit(fold[0]), fold[1]) + p90_error(fit(fold[1]), fold[0])); };
-  cv_p90 = cv(fit_fixed);
-  std::pair<ShiftFit, std::string> best{fit_fixed(rows), "fixed"};
-  if (rows.size() < 4 * dv::kBundlingPointFeatures) return best;  // too few rows for the dome's model
-  for (const double lambda : {10.0, 30.0, 100.0, 300.0}) {
-    const double e = cv([&](const std::vector<ShiftRow>& r) { return fit_ridge(r, lambda); });
-    if (e < cv_p90) {
-      cv_p90 = e;
-      best = {fit_ridge(rows, lambda), "dome, ridge " + std::to_string(static_cast<int>(lambda))};
-    }
+  const auto plain = [&](const std::vector<Row>& r) {
+    if (plain_is_median) return fit_median(r);
+    LinearFit one = fit_ridge_once(first_features(r), 0.0);
+    one.weights.resize(r.front().x.size(), 0.0);
+    return one;
+  };
+  Choice best{plain(rows), plain_is_median ? "fixed" : "crossing alone", cv(plain)};
+  if (rows.size() < 4 * rows.front().x.size()) return best;
+  for (const double lambda : {1.0, 3.0, 10.0, 30.0, 100.0, 300.0}) {
+    const double e = cv([&](const std::vector<Row>& r) { return fit_ridge(r, lambda); });
+    if (e < best.cv_p90) best = {fit_ridge(rows, lambda), std::string(full_label) + ", ridge " + std::to_string(static_cast<int>(lambda)), e};
   }
   return best;
 }
 
 // Fits the shipped calibration on the calibration stream, per whorl x epoch: first the
-// bundling-point shift (choose_shift), then, with those shifts applied, FD's scale and offset by
-// least squares. Writes calibration_table.cpp to stdout, the fit's figures to stderr.
+// bundling-point shift, then, with those shifts applied, FD (choose_fit for both). Writes
+// calibration_table.cpp to stdout, progress to stderr.
 int calibrate(int n, const db::PinholeCamera& camera) {
   const dv::CameraIntrinsics k = intrinsics(camera);
   dv::PerceptionParams params;
@@ -225,7 +243,13 @@ int calibrate(int n, const db::PinholeCamera& camera) {
   const auto cell = [](const Sample& s) {
     return *dv::calibration_index(static_cast<int>(s.whorl), static_cast<int>(s.epoch));
   };
-  std::array<std::vector<ShiftRow>, 9> shift_rows;
+  const auto progress = [](const char* what) {
+    return [what](db::Whorl w, db::Epoch e, bool clutter) {
+      std::fprintf(stderr, "vision_bench: %s of whorl %d epoch %d %s read\n", what, static_cast<int>(w),
+                   static_cast<int>(e), clutter ? "cluttered" : "clean");
+    };
+  };
+  std::array<std::vector<Row>, 9> shift_rows;
   for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
     if (!s.result->bundling_point_from_rachis) return;
     const db::Silhouette sil = db::silhouette(*s.bunch, *s.pose);
@@ -234,60 +258,49 @@ int calibrate(int n, const db::PinholeCamera& camera) {
     if (!bottom || !top) return;
     const Eigen::Vector2d down = (*bottom - *top).normalized();
     const double px = (s.truth->axis.bundling_point_px - s.result->bundling_point_px).dot(down);
-    shift_rows[cell(s)].push_back({s.result->bundling_point_features, dv::pixels_to_cm(px, s.true_depth_m, k)});
-  }, [](db::Whorl w, db::Epoch e, bool clutter) {
-    std::fprintf(stderr, "vision_bench: shifts of whorl %d epoch %d %s read\n", static_cast<int>(w), static_cast<int>(e),
-                 clutter ? "cluttered" : "clean");
-  });
-  std::array<std::string, 9> shift_model;
-  std::array<double, 9> shift_p90{};
+    const auto& f = s.result->bundling_point_features;
+    shift_rows[cell(s)].push_back({{f.begin(), f.end()}, dv::pixels_to_cm(px, s.true_depth_m, k)});
+  }, progress("shifts"));
+  std::array<Choice, 9> shift;
   for (std::size_t c = 0; c < 9; ++c) {
     if (shift_rows[c].empty()) {
       std::fprintf(stderr, "vision_bench: no rachis read on whorl %zu epoch %zu, cannot calibrate\n", c / 3 + 1, c % 3 + 1);
       return 1;
     }
-    auto [fit, label] = choose_shift(shift_rows[c], shift_p90[c]);
-    params.calibration[c].bundling_point_shift_cm = fit.intercept_cm;
-    params.calibration[c].bundling_point_weights = fit.weights;
-    shift_model[c] = label;
+    shift[c] = choose_fit(shift_rows[c], true, "dome");
+    params.calibration[c].bundling_point_shift_cm = shift[c].fit.intercept;
+    std::copy(shift[c].fit.weights.begin(), shift[c].fit.weights.end(), params.calibration[c].bundling_point_weights.begin());
   }
-  std::array<std::vector<std::pair<double, double>>, 9> fd;  // (uncalibrated FD, true FD)
+  std::array<std::vector<Row>, 9> fd_rows;
   for_each_bunch(n, camera, params, kCalibrationSeed, wall, cpu, [&](const Sample& s) {
     if (s.result->quality_flags & dv::quality::first_fruitlet_unmeasured) return;
-    fd[cell(s)].emplace_back(s.result->first_fruitlet_distance_cm, s.truth->first_fruitlet_distance_cm);
-  }, [](db::Whorl, db::Epoch, bool) {});
+    std::vector<double> x{s.result->first_fruitlet_crossing_cm};
+    x.insert(x.end(), s.result->first_fruit_quantiles_cm.begin(), s.result->first_fruit_quantiles_cm.end());
+    fd_rows[cell(s)].push_back({x, s.truth->first_fruitlet_distance_cm});
+  }, progress("first fruitlets"));
   std::printf("// Written by `vision_bench --calibrate %d %d %d` (bench/vision): fitted on its own seed stream,\n"
               "// never on the bunches measured, tested or learned on. Regenerate, do not edit.\n"
               "#include \"datethin/vision/perception.hpp\"\n\nnamespace datethin::vision {\n\n"
               "const std::array<ContextCalibration, 9> kContextCalibration{{\n",
               n, camera.width_px, camera.height_px);
+  const auto print_weights = [](const std::vector<double>& w) {
+    if (std::all_of(w.begin(), w.end(), [](double v) { return v == 0.0; })) return;
+    for (std::size_t i = 0; i < w.size(); ++i) std::printf("%s%.6g", i == 0 ? "" : i % 6 == 0 ? ",\n      " : ", ", w[i]);
+  };
   for (std::size_t c = 0; c < 9; ++c) {
-    const auto m = static_cast<Eigen::Index>(fd[c].size());
-    if (m < 2) {
-      std::fprintf(stderr, "vision_bench: FD measured on %ld bunches of whorl %zu epoch %zu, too few to calibrate\n",
-                   static_cast<long>(m), c / 3 + 1, c % 3 + 1);
+    if (fd_rows[c].size() < 2) {
+      std::fprintf(stderr, "vision_bench: FD measured on %zu bunches of whorl %zu epoch %zu, too few to calibrate\n",
+                   fd_rows[c].size(), c / 3 + 1, c % 3 + 1);
       return 1;
     }
-    Eigen::MatrixXd a(m, 2);
-    Eigen::VectorXd y(m);
-    for (Eigen::Index i = 0; i < m; ++i) {
-      a(i, 0) = fd[c][static_cast<std::size_t>(i)].first;
-      a(i, 1) = 1.0;
-      y(i) = fd[c][static_cast<std::size_t>(i)].second;
-    }
-    const Eigen::Vector2d fit = a.colPivHouseholderQr().solve(y);
-    Stats residual;
-    for (Eigen::Index i = 0; i < m; ++i) residual.add(std::abs(a.row(i).dot(fit) - y(i)));
-    const dv::ContextCalibration& cal = params.calibration[c];
-    std::printf("    // whorl %zu epoch %zu: bundling point %s from %zu bunches (cross-validated p90 %.2f cm); FD from %ld\n"
-                "    // (residual p50 %.2f cm, p90 %.2f cm)\n    {%.4f, %.4f, %.4f, {",
-                c / 3 + 1, c % 3 + 1, shift_model[c].c_str(), shift_rows[c].size(), shift_p90[c], static_cast<long>(m),
-                residual.q(0.5), residual.q(0.9), cal.bundling_point_shift_cm, fit(0), fit(1));
-    const bool fixed = std::all_of(cal.bundling_point_weights.begin(), cal.bundling_point_weights.end(),
-                                   [](double w) { return w == 0.0; });
-    for (std::size_t i = 0; !fixed && i < cal.bundling_point_weights.size(); ++i) {
-      std::printf("%s%.6g", i == 0 ? "" : i % 6 == 0 ? ",\n      " : ", ", cal.bundling_point_weights[i]);
-    }
+    const Choice fd = choose_fit(fd_rows[c], false, "crossing and quantiles");
+    std::printf("    // whorl %zu epoch %zu: bundling point %s from %zu bunches (cross-validated p90 %.2f cm);\n"
+                "    // FD %s from %zu (cross-validated p90 %.2f cm)\n    {%.4f, %.4f, %.4f, {",
+                c / 3 + 1, c % 3 + 1, shift[c].label.c_str(), shift_rows[c].size(), shift[c].cv_p90, fd.label.c_str(),
+                fd_rows[c].size(), fd.cv_p90, shift[c].fit.intercept, fd.fit.weights.front(), fd.fit.intercept);
+    print_weights(shift[c].fit.weights);
+    std::printf("}, {");
+    print_weights({fd.fit.weights.begin() + 1, fd.fit.weights.end()});
     std::printf("}},\n");
   }
   std::printf("}};\n\n}  // namespace datethin::vision\n");

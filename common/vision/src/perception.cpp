@@ -311,9 +311,14 @@ BundlingPointFeatures dome_features(const Segmentation& seg, const Eigen::Vector
 // Where the fruitlets start along the spikelets' axis, in ideal pixels from the bundling point:
 // the first window of axial bins in which fruitlet pixels outnumber strand pixels. Pixels map to
 // ideal coordinates by the y scale only (distortion is small near the bunch; docs/vision.md).
-std::optional<double> first_fruitlet_crossing_px(const Segmentation& seg, const Eigen::Vector2d& bp_ideal,
-                                                 const Eigen::Vector2d& axis, const CameraIntrinsics& k,
-                                                 double window_px) {
+struct FirstFruitletReading {
+  double crossing_px;
+  FirstFruitletQuantiles quantiles_px;
+};
+
+std::optional<FirstFruitletReading> first_fruitlet_crossing_px(const Segmentation& seg, const Eigen::Vector2d& bp_ideal,
+                                                               const Eigen::Vector2d& axis, const CameraIntrinsics& k,
+                                                               double window_px) {
   if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return std::nullopt;
   const cv::Rect& b = seg.bounds;
   const double y_scale = k.fx_px / k.fy_px;
@@ -354,13 +359,30 @@ std::optional<double> first_fruitlet_crossing_px(const Segmentation& seg, const 
     s_sum += strand[i];
     f_sum += fruit[i];
   }
+  std::optional<double> crossing;
   for (std::size_t i = 0;; ++i) {
-    if (f_sum > s_sum && f_sum > 0) return static_cast<double>(i) + 0.5 * static_cast<double>(w);
+    if (f_sum > s_sum && f_sum > 0) {
+      crossing = static_cast<double>(i) + 0.5 * static_cast<double>(w);
+      break;
+    }
     if (i + w >= bins) break;
     s_sum += strand[i + w] - strand[i];
     f_sum += fruit[i + w] - fruit[i];
   }
-  return std::nullopt;
+  if (!crossing) return std::nullopt;
+  FirstFruitletReading reading{*crossing, {}};
+  long long total = 0;
+  for (const int n : fruit) total += n;
+  long long below = 0;
+  std::size_t q = 0;
+  for (std::size_t i = 0; i < bins && q < kFirstFruitletQuantiles.size(); ++i) {
+    below += fruit[i];
+    while (q < kFirstFruitletQuantiles.size() &&
+           static_cast<double>(below) >= kFirstFruitletQuantiles[q] * static_cast<double>(total)) {
+      reading.quantiles_px[q++] = static_cast<double>(i) + 0.5;
+    }
+  }
+  return reading;
 }
 
 }  // namespace
@@ -487,14 +509,20 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
 
   const FirstFruitletParams& fd = params.first_fruitlet;
   const double window_px = std::max<double>(fd.min_window_px, fd.window_fraction * out.rectangle.along_axis_px);
-  const std::optional<double> fruit_px = first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
+  const std::optional<FirstFruitletReading> fruit_px =
+      first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
   if (!fruit_px) out.quality_flags |= quality::first_fruitlet_unmeasured;
   if (!range_usable) return out;
   out.spikelet_length_cm = out.rectangle.along_axis_px * out.cm_per_px;
   out.spikelet_width_cm = out.rectangle.across_axis_px * out.cm_per_px;
   if (fruit_px) {
+    out.first_fruitlet_crossing_cm = fruit_px->crossing_px * out.cm_per_px;
     out.first_fruitlet_distance_cm =
-        calibration.first_fruitlet_scale * *fruit_px * out.cm_per_px + calibration.first_fruitlet_offset_cm;
+        calibration.first_fruitlet_scale * out.first_fruitlet_crossing_cm + calibration.first_fruitlet_offset_cm;
+    for (std::size_t q = 0; q < kFirstFruitletQuantiles.size(); ++q) {
+      out.first_fruit_quantiles_cm[q] = fruit_px->quantiles_px[q] * out.cm_per_px;
+      out.first_fruitlet_distance_cm += calibration.first_fruitlet_quantile_weights[q] * out.first_fruit_quantiles_cm[q];
+    }
   }
   return out;
 }

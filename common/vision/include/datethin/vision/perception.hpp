@@ -163,6 +163,12 @@ inline constexpr int kDomeSlices = 12;
 inline constexpr std::size_t kBundlingPointFeatures = 3 * kDomeSlices + 3;
 using BundlingPointFeatures = std::array<double, kBundlingPointFeatures>;
 
+/// Where along the spikelets' axis the first fruit pixels lie: the axial distances (cm, from the
+/// bundling point) below which these shares of the fruit pixels fall. Beside the crossing they say
+/// how the fruit begins (a few fruitlets far ahead of the rest, or a clear front).
+inline constexpr std::array<double, 7> kFirstFruitletQuantiles{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3};
+using FirstFruitletQuantiles = std::array<double, kFirstFruitletQuantiles.size()>;
+
 /// What perception learns from training bunches of one whorl x epoch combination
 /// (bench/vision/vision_bench --calibrate, docs/vision.md): never fitted on the bunches it is
 /// measured on.
@@ -171,9 +177,12 @@ struct ContextCalibration {
   /// 0.4 cm on broom-shaped 1st-epoch bunches, 8-11 cm where strands arch up from the ring), plus
   /// bundling_point_weights . BundlingPointFeatures.
   double bundling_point_shift_cm{0.0};
-  double first_fruitlet_scale{1.0};  ///< FD = scale * the crossing's axial distance + offset
+  /// FD = scale * the crossing's axial distance + offset + first_fruitlet_quantile_weights . the
+  /// fruit's quantiles (FirstFruitletQuantiles).
+  double first_fruitlet_scale{1.0};
   double first_fruitlet_offset_cm{0.0};
   BundlingPointFeatures bundling_point_weights{};  ///< cm per unit of each feature; all 0: a fixed shift
+  FirstFruitletQuantiles first_fruitlet_quantile_weights{};
 };
 
 /// The shipped calibration, by (whorl - 1) * 3 + (epoch - 1): calibration_table.cpp, written by
@@ -211,6 +220,10 @@ struct PerceptionResult {
   double spikelet_width_cm{};         ///< WS
   double spikelet_angle_deg{};        ///< AS
   double first_fruitlet_distance_cm{};  ///< FD; 0 with quality::first_fruitlet_unmeasured
+  /// What FD was computed from (cm along the axis from the bundling point; 0 when unmeasured): the
+  /// crossing, and the fruit pixels' quantiles.
+  double first_fruitlet_crossing_cm{};
+  FirstFruitletQuantiles first_fruit_quantiles_cm{};
   /// The spikelets' axis in the ideal image, unit, from the bundling point toward the silhouette's
   /// centroid (the direction along which L is laid off).
   Eigen::Vector2d spikelet_axis_down{0.0, 1.0};
