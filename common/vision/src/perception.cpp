@@ -29,53 +29,43 @@ std::vector<cv::Point2f> row_extremes(const cv::Mat& mask, const cv::Rect& bound
   return points;
 }
 
-// The lit centres of the bunch's fruitlets (ColourModel::fruit_lit_saturation_min): grown from its
-// fruit pixels through lit-fruit-coloured ones, one pixel a step, so clutter's paler fruit away from
-// the bunch stays out and the highlights are counted as the reference silhouette counts them.
+// The lit centres of the bunch's fruitlets (ColourModel::fruit_lit_saturation_min): in each row, the
+// gaps in the spikelet mask no longer than lit_fruit_gap_fraction that touch a fruit pixel, where
+// their pixels are lit-fruit-coloured. A highlight is a hole inside a fruitlet, so every row through it
+// finds such a gap; clutter's paler fruit beyond the bunch's outline lies in no gap of it.
 void add_lit_fruit(const cv::Mat& bgr, const ColourModel& colour, Segmentation& seg) {
   if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return;
-  const int reach = static_cast<int>(std::lround(colour.lit_fruit_reach_fraction * std::min(bgr.cols, bgr.rows)));
-  if (reach < 1) return;
+  const int longest_gap = static_cast<int>(std::lround(colour.lit_fruit_gap_fraction * std::min(bgr.cols, bgr.rows)));
+  if (longest_gap < 1) return;
   const cv::Rect& b = seg.bounds;
   colour::Bands lit = colour::bands_of(colour);
   lit.fruit_s = static_cast<float>(colour.fruit_lit_saturation_min);
   lit.strand_s = lit.rachis_s = 2.0F;  // no saturation reaches these: only the fruit band is tested
   lit.any_s = lit.fruit_s;
-  // The candidates: not yet bunch, within reach of its fruit, lit-fruit-coloured.
-  cv::Mat near;
-  cv::dilate(seg.fruitlets, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
-  cv::Mat spikelets_in_bounds = seg.spikelets(b);
-  cv::Mat candidates(b.size(), CV_8UC1, cv::Scalar(0));
-  bool any = false;
-  for (int y = 0; y < b.height; ++y) {
-    const auto* n = near.ptr<std::uint8_t>(y);
-    const auto* s = spikelets_in_bounds.ptr<std::uint8_t>(y);
-    const auto* rc = seg.rachis.ptr<std::uint8_t>(b.y + y) + b.x;
-    const auto* px = bgr.ptr<std::uint8_t>(b.y + y) + 3 * b.x;
-    auto* c = candidates.ptr<std::uint8_t>(y);
-    for (int x = 0; x < b.width; ++x) {
-      if (n[x] == 0 || s[x] != 0 || rc[x] != 0) continue;
-      if (colour::classify(px[3 * x], px[3 * x + 1], px[3 * x + 2], lit) == colour::fruit) {
-        c[x] = 255;
-        any = true;
+  int count = 0;
+  for (int y = b.y; y < b.y + b.height; ++y) {
+    auto* m = seg.spikelets.ptr<std::uint8_t>(y);
+    auto* f = seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
+    const auto* r = seg.rachis.ptr<std::uint8_t>(y);
+    const auto* px = bgr.ptr<std::uint8_t>(y);
+    const int lo = first_nonzero(m, b.x, b.x + b.width);
+    if (lo < 0) continue;
+    const int hi = last_nonzero(m, lo, b.x + b.width) + 1;
+    for (int x = lo; x < hi;) {
+      const int g0 = first_zero(m, x, hi);
+      if (g0 < 0) break;
+      const int g1 = first_nonzero(m, g0, hi);  // hi - 1 is in the mask: there is one
+      if (g1 - g0 <= longest_gap && (f[g0 - 1] != 0 || f[g1] != 0)) {
+        for (int g = g0; g < g1; ++g) {
+          if (r[g] != 0 || colour::classify(px[3 * g], px[3 * g + 1], px[3 * g + 2], lit) != colour::fruit) continue;
+          m[g] = 255;
+          f[g] = 255;
+          ++count;
+        }
       }
+      x = g1;
     }
   }
-  if (!any) return;
-  // Grown from the fruit, a pixel a step (8-connected), through candidates only.
-  cv::Mat grown = seg.fruitlets.clone();
-  cv::Mat step;
-  for (int i = 0; i < reach; ++i) {
-    cv::dilate(grown, step, cv::Mat());
-    cv::bitwise_and(step, candidates, step);
-    cv::bitwise_or(grown, step, grown);
-  }
-  cv::Mat added;
-  cv::bitwise_and(grown, candidates, added);
-  const int count = cv::countNonZero(added);
-  if (count == 0) return;
-  cv::bitwise_or(seg.fruitlets, added, seg.fruitlets);
-  cv::bitwise_or(spikelets_in_bounds, added, spikelets_in_bounds);
   seg.fruitlet_pixels += count;
   seg.spikelet_pixels += count;
 }

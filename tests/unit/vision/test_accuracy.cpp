@@ -102,12 +102,12 @@ TEST_P(VisionAccuracy, TaskParametersMatchTheExactReference) {
   const bool arched = c.epoch != db::Epoch::first;
   EXPECT_LE(median(ls), 0.015);
   EXPECT_LE(median(ws), 0.015);
-  // 3rd-epoch bunches read AS about 1.5 degrees off: their segmented silhouette loses more shaded
-  // pixels on one side than on the other (docs/vision.md).
-  EXPECT_LE(median(as), c.epoch == db::Epoch::third ? 3.0 : 1.0);
+  // 3rd-epoch bunches read AS up to about 1.2 degrees off (median over 150): their segmented
+  // silhouette still misses the thin shaded strands of the dome (docs/vision.md).
+  EXPECT_LE(median(as), c.epoch == db::Epoch::third ? 2.0 : 1.0);
   EXPECT_LE(*std::max_element(as.begin(), as.end()), 10.0);
-  EXPECT_LE(median(bp_cm), arched ? 1.5 : 0.5);
-  EXPECT_LE(median(fd_cm), arched ? 1.5 : 1.0);
+  EXPECT_LE(median(bp_cm), arched ? 1.0 : 0.5);
+  EXPECT_LE(median(fd_cm), arched ? 1.25 : 0.75);
   RecordProperty("median_ls_error", std::to_string(median(ls)));
   RecordProperty("median_ws_error", std::to_string(median(ws)));
   RecordProperty("median_as_error_deg", std::to_string(median(as)));

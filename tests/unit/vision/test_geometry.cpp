@@ -242,6 +242,34 @@ TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
   EXPECT_DOUBLE_EQ(dv::perceive(in, calibrated).first_fruitlet_distance_cm, 2.0 * r.first_fruitlet_distance_cm - 1.5);
 }
 
+TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
+  // Fruit fills 120 px x 160 rows from 100 px below the bundling point: a share q of its pixels
+  // lies within 100 + 160 q px along the axis.
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = 1;
+  in.epoch = 2;
+  dv::PerceptionParams uncalibrated;
+  uncalibrated.calibration = {};
+  const dv::PerceptionResult r = dv::perceive(in, uncalibrated);
+  ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
+  const double fruit_start_px = 240.0 - r.bundling_point_px.y();
+  for (std::size_t q = 0; q < dv::kFirstFruitletQuantiles.size(); ++q) {
+    const double expected_px = fruit_start_px + 160.0 * dv::kFirstFruitletQuantiles[q];
+    EXPECT_NEAR(r.first_fruit_quantiles_cm[q], expected_px * r.cm_per_px, 1.5 * r.cm_per_px) << "quantile " << q;
+  }
+  EXPECT_DOUBLE_EQ(r.first_fruitlet_distance_cm, r.first_fruitlet_crossing_cm);
+  dv::PerceptionParams weighted = uncalibrated;
+  auto& cal = weighted.calibration[*dv::calibration_index(1, 2)];
+  cal.first_fruitlet_scale = 0.5;
+  cal.first_fruitlet_quantile_weights[3] = 0.25;  // the 5 % quantile
+  EXPECT_NEAR(dv::perceive(in, weighted).first_fruitlet_distance_cm,
+              0.5 * r.first_fruitlet_crossing_cm + 0.25 * r.first_fruit_quantiles_cm[3], 1e-9);
+}
+
 TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpikelets) {
   cv::Mat img(480, 640, CV_8UC3, kPaintSky);
   cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
@@ -258,6 +286,42 @@ TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpik
   ASSERT_TRUE(r.bundling_point_from_rachis);
   EXPECT_NEAR(r.bundling_point_px.x(), plain.bundling_point_px.x(), 0.5);
   EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, 5.0, 0.05);
+}
+
+TEST(VisionLitFruit, ALitCentreInsideTheFruitIsFruitAndTheSameColourOutsideIsNot) {
+  const cv::Scalar lit(98, 180, 182);  // hue 58.6, saturation 0.46: below the fruit band's 0.605
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
+  cv::rectangle(img, cv::Rect(300, 300, 5, 4), lit, cv::FILLED);  // a highlight inside the fruit
+  cv::rectangle(img, cv::Rect(390, 300, 5, 4), lit, cv::FILLED);  // 10 px off the bunch's edge
+  const dv::PerceptionResult r = dv::perceive(painted_input(img));
+  const dv::Segmentation& seg = r.segmentation;
+  ASSERT_TRUE(r.found);
+  const auto in_fruit = [&](int x, int y) { return seg.fruitlets.at<std::uint8_t>(y - seg.bounds.y, x - seg.bounds.x) != 0; };
+  for (int y = 300; y < 304; ++y) {
+    for (int x = 300; x < 305; ++x) {
+      EXPECT_TRUE(in_fruit(x, y)) << x << "," << y;
+      EXPECT_NE(seg.spikelets.at<std::uint8_t>(y, x), 0) << x << "," << y;
+    }
+  }
+  EXPECT_EQ(seg.spikelets.at<std::uint8_t>(302, 392), 0);
+  EXPECT_EQ(seg.fruitlet_pixels, 120 * 160);
+  EXPECT_EQ(seg.spikelet_pixels, 120 * 260);
+}
+
+TEST(VisionLitFruit, AGapLongerThanAHighlightStaysOpen) {
+  // A 20 px wide lit band across the fruit: longer than the 10 px gap a highlight fills at 640x480.
+  const cv::Scalar lit(98, 180, 182);
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
+  cv::rectangle(img, cv::Rect(310, 250, 20, 100), lit, cv::FILLED);
+  const dv::PerceptionResult r = dv::perceive(painted_input(img));
+  EXPECT_EQ(r.segmentation.spikelets.at<std::uint8_t>(300, 320), 0);
+  EXPECT_EQ(r.segmentation.fruitlet_pixels, 120 * 160 - 20 * 100);
 }
 
 TEST(VisionBundlingPoint, TheDomeFeaturesAreTheSlicesExtentsAndAreas) {

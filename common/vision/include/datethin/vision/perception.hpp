@@ -49,10 +49,10 @@ struct ColourModel {
   double value_min{18.0};           ///< darker pixels carry no usable hue
   /// The lit centre of a fruitlet keeps the fruit's hue with less saturation (0.43-0.6 on the
   /// renderer's spheres, a quarter of the silhouette on 3rd-epoch bunches, all on the lit side): such
-  /// pixels count as fruit where they grow from the bunch's fruit pixels, at most
-  /// `lit_fruit_reach_fraction` of the frame's short side away (3 px at 640x480).
+  /// pixels count as fruit in a row's gap of the bunch's mask that touches its fruit and is at most
+  /// `lit_fruit_gap_fraction` of the frame's short side long (10 px at 640x480).
   double fruit_lit_saturation_min{0.35};
-  double lit_fruit_reach_fraction{0.00625};
+  double lit_fruit_gap_fraction{0.02};
 };
 
 struct SegmentationParams {

@@ -37,4 +37,23 @@ namespace datethin::vision {
   return -1;
 }
 
+/// Column of the first zero byte of row[lo, hi), or -1 when there is none: a mask row (bytes 0 or
+/// 255), so inside a run of 255s a word with any zero byte is one that differs from all ones.
+[[nodiscard]] inline int first_zero(const std::uint8_t* row, int lo, int hi) {
+  int x = lo;
+  for (; x + 8 <= hi; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, sizeof word);
+    if (word != ~std::uint64_t{0}) {
+      for (int i = 0; i < 8; ++i) {
+        if (row[x + i] == 0) return x + i;
+      }
+    }
+  }
+  for (; x < hi; ++x) {
+    if (row[x] == 0) return x;
+  }
+  return -1;
+}
+
 }  // namespace datethin::vision
