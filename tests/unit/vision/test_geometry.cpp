@@ -170,6 +170,31 @@ dv::PerceptionInput painted_input(const cv::Mat& img) {
   return in;
 }
 
+// The painted bunch of the bundling-point, FD and lit-fruit tests: a vertical rachis ending at
+// y = 140, strands below it to y = 240 and fruit to y = 400 (strands to y = 400 without fruit).
+cv::Mat painted_bunch(bool with_fruit) {
+  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
+  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
+  cv::rectangle(img, cv::Rect(260, 140, 120, with_fruit ? 100 : 260), kPaintStrand, cv::FILLED);
+  if (with_fruit) cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
+  return img;
+}
+
+dv::PerceptionInput painted_input(const cv::Mat& img, int whorl, int epoch) {
+  dv::PerceptionInput in = painted_input(img);
+  in.whorl = whorl;
+  in.epoch = epoch;
+  return in;
+}
+
+dv::PerceptionParams uncalibrated() {
+  dv::PerceptionParams params;
+  params.calibration = {};
+  return params;
+}
+
+const cv::Scalar kPaintLitFruit(98, 180, 182);  // hue 58.6, saturation 0.46: below the fruit band's 0.605
+
 void paint_square(cv::Mat& img, cv::Point2f centre, float side, float angle_deg, const cv::Scalar& colour) {
   cv::Point2f c[4];
   cv::RotatedRect(centre, cv::Size2f(side, side * 0.97F), angle_deg).points(c);
@@ -222,21 +247,15 @@ TEST(VisionAxisRule, AxisAboveTheHorizontalIsFlagged) {
 }
 
 TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);   // ends at y = 140
-  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);  // strands 100 px
-  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);   // then fruit
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 1;
-  in.epoch = 2;
-  dv::PerceptionParams uncalibrated;
-  uncalibrated.calibration = {};
-  const dv::PerceptionResult r = dv::perceive(in, uncalibrated);
+  cv::Mat img = painted_bunch(true);
+  const dv::PerceptionInput in = painted_input(img, 1, 2);
+  const dv::PerceptionParams none = uncalibrated();
+  const dv::PerceptionResult r = dv::perceive(in, none);
   ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
   const double along_px = 240.0 - r.bundling_point_px.y();
   EXPECT_NEAR(r.first_fruitlet_distance_cm, along_px * r.cm_per_px, 3.0 * r.cm_per_px);
   // The combination's calibration is applied to the crossing: scale then offset.
-  dv::PerceptionParams calibrated = uncalibrated;
+  dv::PerceptionParams calibrated = none;
   calibrated.calibration[*dv::calibration_index(1, 2)] = {
       .bundling_point_shift_cm = 0.0, .first_fruitlet_scale = 2.0, .first_fruitlet_offset_cm = -1.5};
   EXPECT_DOUBLE_EQ(dv::perceive(in, calibrated).first_fruitlet_distance_cm, 2.0 * r.first_fruitlet_distance_cm - 1.5);
@@ -245,16 +264,10 @@ TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
 TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
   // Fruit fills 120 px x 160 rows from 100 px below the bundling point: a share q of its pixels
   // lies within 100 + 160 q px along the axis.
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 1;
-  in.epoch = 2;
-  dv::PerceptionParams uncalibrated;
-  uncalibrated.calibration = {};
-  const dv::PerceptionResult r = dv::perceive(in, uncalibrated);
+  cv::Mat img = painted_bunch(true);
+  const dv::PerceptionInput in = painted_input(img, 1, 2);
+  const dv::PerceptionParams none = uncalibrated();
+  const dv::PerceptionResult r = dv::perceive(in, none);
   ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
   const double fruit_start_px = 240.0 - r.bundling_point_px.y();
   for (std::size_t q = 0; q < dv::kFirstFruitletQuantiles.size(); ++q) {
@@ -262,7 +275,7 @@ TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
     EXPECT_NEAR(r.first_fruit_quantiles_cm[q], expected_px * r.cm_per_px, 1.5 * r.cm_per_px) << "quantile " << q;
   }
   EXPECT_DOUBLE_EQ(r.first_fruitlet_distance_cm, r.first_fruitlet_crossing_cm);
-  dv::PerceptionParams weighted = uncalibrated;
+  dv::PerceptionParams weighted = none;
   auto& cal = weighted.calibration[*dv::calibration_index(1, 2)];
   cal.first_fruitlet_scale = 0.5;
   cal.first_fruitlet_quantile_weights[3] = 0.25;  // the 5 % quantile
@@ -271,14 +284,9 @@ TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
 }
 
 TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpikelets) {
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 2;
-  in.epoch = 3;
-  dv::PerceptionParams none;
-  none.calibration = {};
+  cv::Mat img = painted_bunch(false);
+  const dv::PerceptionInput in = painted_input(img, 2, 3);
+  const dv::PerceptionParams none = uncalibrated();
   const dv::PerceptionResult plain = dv::perceive(in, none);
   dv::PerceptionParams shifted = none;
   shifted.calibration[*dv::calibration_index(2, 3)].bundling_point_shift_cm = 5.0;
@@ -289,13 +297,9 @@ TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpik
 }
 
 TEST(VisionLitFruit, ALitCentreInsideTheFruitIsFruitAndTheSameColourOutsideIsNot) {
-  const cv::Scalar lit(98, 180, 182);  // hue 58.6, saturation 0.46: below the fruit band's 0.605
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
-  cv::rectangle(img, cv::Rect(300, 300, 5, 4), lit, cv::FILLED);  // a highlight inside the fruit
-  cv::rectangle(img, cv::Rect(390, 300, 5, 4), lit, cv::FILLED);  // 10 px off the bunch's edge
+  cv::Mat img = painted_bunch(true);
+  cv::rectangle(img, cv::Rect(300, 300, 5, 4), kPaintLitFruit, cv::FILLED);  // a highlight inside the fruit
+  cv::rectangle(img, cv::Rect(390, 300, 5, 4), kPaintLitFruit, cv::FILLED);  // 10 px off the bunch's edge
   const dv::PerceptionResult r = dv::perceive(painted_input(img));
   const dv::Segmentation& seg = r.segmentation;
   ASSERT_TRUE(r.found);
@@ -313,12 +317,8 @@ TEST(VisionLitFruit, ALitCentreInsideTheFruitIsFruitAndTheSameColourOutsideIsNot
 
 TEST(VisionLitFruit, AGapLongerThanAHighlightStaysOpen) {
   // A 20 px wide lit band across the fruit: longer than the 10 px gap a highlight fills at 640x480.
-  const cv::Scalar lit(98, 180, 182);
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
-  cv::rectangle(img, cv::Rect(310, 250, 20, 100), lit, cv::FILLED);
+  cv::Mat img = painted_bunch(true);
+  cv::rectangle(img, cv::Rect(310, 250, 20, 100), kPaintLitFruit, cv::FILLED);
   const dv::PerceptionResult r = dv::perceive(painted_input(img));
   EXPECT_EQ(r.segmentation.spikelets.at<std::uint8_t>(300, 320), 0);
   EXPECT_EQ(r.segmentation.fruitlet_pixels, 120 * 160 - 20 * 100);
@@ -327,14 +327,9 @@ TEST(VisionLitFruit, AGapLongerThanAHighlightStaysOpen) {
 TEST(VisionBundlingPoint, TheDomeFeaturesAreTheSlicesExtentsAndAreas) {
   // A 120 px wide block of strands below a vertical rachis: every 1 cm slice below its top spans
   // 60 px to either side of the band and holds 120 px x 1 cm of mask.
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 2;
-  in.epoch = 3;
-  dv::PerceptionParams none;
-  none.calibration = {};
+  cv::Mat img = painted_bunch(false);
+  const dv::PerceptionInput in = painted_input(img, 2, 3);
+  const dv::PerceptionParams none = uncalibrated();
   const dv::PerceptionResult r = dv::perceive(in, none);
   ASSERT_TRUE(r.bundling_point_from_rachis);
   const double cm = r.cm_per_px;
@@ -351,14 +346,9 @@ TEST(VisionBundlingPoint, TheDomeFeaturesAreTheSlicesExtentsAndAreas) {
 }
 
 TEST(VisionBundlingPoint, TheDomeWeightsMoveItByTheirFeatures) {
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 260), kPaintStrand, cv::FILLED);
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 2;
-  in.epoch = 3;
-  dv::PerceptionParams none;
-  none.calibration = {};
+  cv::Mat img = painted_bunch(false);
+  const dv::PerceptionInput in = painted_input(img, 2, 3);
+  const dv::PerceptionParams none = uncalibrated();
   const dv::PerceptionResult plain = dv::perceive(in, none);
   dv::PerceptionParams weighted = none;
   auto& cal = weighted.calibration[*dv::calibration_index(2, 3)];
@@ -373,13 +363,8 @@ TEST(VisionBundlingPoint, TheDomeWeightsMoveItByTheirFeatures) {
 
 TEST(VisionBundlingPoint, AnImplausibleRangeAppliesNoCalibration) {
   // A range of 0.1 mm would turn the 3rd epoch's 10 cm shift into millions of pixels.
-  cv::Mat img(480, 640, CV_8UC3, kPaintSky);
-  cv::rectangle(img, cv::Rect(314, 10, 12, 130), kPaintRachis, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 140, 120, 100), kPaintStrand, cv::FILLED);
-  cv::rectangle(img, cv::Rect(260, 240, 120, 160), kPaintFruit, cv::FILLED);
-  dv::PerceptionInput in = painted_input(img);
-  in.whorl = 3;
-  in.epoch = 3;
+  cv::Mat img = painted_bunch(true);
+  dv::PerceptionInput in = painted_input(img, 3, 3);
   in.range->range_m = 1e-4;
   const dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
