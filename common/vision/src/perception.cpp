@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -294,7 +295,7 @@ BundlingPointFeatures dome_features(const Segmentation& seg, const Eigen::Vector
   const Eigen::Vector2d to_centroid = centroid_ideal - top_ideal;
   f[3 * kDomeSlices] = to_centroid.dot(down) * cm_per_px;
   f[3 * kDomeSlices + 1] = to_centroid.dot(normal) * cm_per_px;
-  f[3 * kDomeSlices + 2] = std::abs(std::atan2(-down.x(), down.y())) * 180.0 / 3.14159265358979323846;
+  f[3 * kDomeSlices + 2] = std::abs(axis_angle_deg(down));
   return f;
 }
 
@@ -415,6 +416,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   }
 
   const Eigen::Vector2d centroid = mask_centroid(seg.spikelets, seg.bounds);
+  const Eigen::Vector2d centroid_ideal = to_ideal(centroid, k);
   // The minimum-area box is only the fallback (no rachis, or no axis): measured when needed.
   std::optional<PixelRectangle> min_area_box;
   const auto min_area = [&]() -> const PixelRectangle& {
@@ -477,11 +479,10 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
       along.y() *= k.fx_px / k.fy_px;
       along.normalize();
       const Eigen::Vector2d top = to_ideal(rachis->highest_spikelet_px, k);
-      double shift_cm = calibration.bundling_point_shift_cm;
-      out.bundling_point_features = dome_features(seg, top, along, to_ideal(centroid, k), out.cm_per_px, k);
-      for (std::size_t i = 0; i < kBundlingPointFeatures; ++i) {
-        shift_cm += calibration.bundling_point_weights[i] * out.bundling_point_features[i];
-      }
+      out.bundling_point_features = dome_features(seg, top, along, centroid_ideal, out.cm_per_px, k);
+      const double shift_cm = std::inner_product(out.bundling_point_features.begin(), out.bundling_point_features.end(),
+                                                 calibration.bundling_point_weights.begin(),
+                                                 calibration.bundling_point_shift_cm);
       bp_ideal = top + along * (shift_cm / out.cm_per_px);
       const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
       const cv::Point2f image = from_ideal(ideal, k)[0];
@@ -491,7 +492,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   }
 
   // The spikelets' axis: from the bundling point to the silhouette's centroid (DESIGN 4.3).
-  const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, to_ideal(centroid, k));
+  const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, centroid_ideal);
   out.spikelet_axis_down = axis ? *axis : min_area().axis_down;
   if (axis_above_horizontal(out.spikelet_axis_down)) out.quality_flags |= quality::axis_above_horizontal;
   out.rectangle = measure_along_axis(points, k, out.spikelet_axis_down, 0.5);
