@@ -33,6 +33,7 @@ PACKAGES=(
   iproute2 procps                        # netns tests, process inspection
   openssl                                # deploy/security/make-security.sh: CA, identities, signed policies
   clang-14 libclang-rt-14-dev            # fuzz preset: clang 14 and libFuzzer (scripts/test-fuzz.sh)
+  clang-format-14 clang-tidy-14          # the layout and naming checks (scripts/check-format.sh, check-naming.sh)
 )
 if [ "$MODE" = containers ]; then
   # docs/deployment.md: compose through podman's Docker API, a base image made with debootstrap.

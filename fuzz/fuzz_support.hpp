@@ -17,7 +17,8 @@ namespace datethin::fuzz {
 /// own temporary directory) and removed at exit.
 inline const std::filesystem::path& scratch_dir() {
   static const std::filesystem::path dir = [] {
-    std::string pattern = (std::filesystem::temp_directory_path() / "datethin-fuzz.XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "datethin-fuzz.XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) std::abort();
     std::atexit([] { std::filesystem::remove_all(scratch_dir()); });
     return std::filesystem::path(pattern);

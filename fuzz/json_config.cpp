@@ -33,17 +33,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto config = schema().parse(text, "fuzz.json");
     for (const auto& key : schema().keys()) {
       switch (key.type) {
-        case datethin::runtime::ConfigType::Number: (void)config.number(key.name); break;
-        case datethin::runtime::ConfigType::Integer: (void)config.integer(key.name); break;
-        case datethin::runtime::ConfigType::Boolean: (void)config.boolean(key.name); break;
-        case datethin::runtime::ConfigType::String: (void)config.string(key.name); break;
-        case datethin::runtime::ConfigType::StringList: (void)config.string_list(key.name); break;
+        case datethin::runtime::ConfigType::Number:
+          (void)config.number(key.name);
+          break;
+        case datethin::runtime::ConfigType::Integer:
+          (void)config.integer(key.name);
+          break;
+        case datethin::runtime::ConfigType::Boolean:
+          (void)config.boolean(key.name);
+          break;
+        case datethin::runtime::ConfigType::String:
+          (void)config.string(key.name);
+          break;
+        case datethin::runtime::ConfigType::StringList:
+          (void)config.string_list(key.name);
+          break;
       }
     }
     datethin::fuzz::note("accepted");
   } catch (const ConfigError& e) {
     datethin::fuzz::note(e.what());
-    datethin::fuzz::require(std::string(e.what()).find("fuzz.json") != std::string::npos, "errors name the file");
+    datethin::fuzz::require(std::string(e.what()).find("fuzz.json") != std::string::npos,
+                            "errors name the file");
   }
   return 0;
 }

@@ -32,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   const std::vector<std::uint8_t> bytes = dds::serialize_sample(type, sample.get());
   dds::ErasedSample decoded(type);
-  fuzz::require(dds::deserialize_sample(type, bytes, decoded.get()), "our own CDR bytes deserialize");
+  fuzz::require(dds::deserialize_sample(type, bytes, decoded.get()),
+                "our own CDR bytes deserialize");
   fuzz::require(type.to_json(decoded.get()) == once, "sample -> CDR -> sample is stable");
   fuzz::note("accepted as " + std::string(type.name));
   return 0;

@@ -22,13 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto nul = std::find(input.begin(), input.end(), std::uint8_t{0});
   std::string header(input.begin(), nul);
   const bool has_weights = nul != input.end();
-  const std::span<const std::uint8_t> weights = has_weights ? input.subspan(static_cast<std::size_t>(nul - input.begin()) + 1)
-                                                            : std::span<const std::uint8_t>{};
+  const std::span<const std::uint8_t> weights =
+      has_weights ? input.subspan(static_cast<std::size_t>(nul - input.begin()) + 1)
+                  : std::span<const std::uint8_t>{};
 
   nlohmann::json j = nlohmann::json::parse(header, nullptr, false);
   if (!j.is_discarded() && j.is_object() && j.contains("weights") && j["weights"].is_object() &&
       j["weights"].value("fnv1a64", "") == "auto") {
-    const auto payload = weights.size() > 24 ? weights.subspan(24) : std::span<const std::uint8_t>{};
+    const auto payload =
+        weights.size() > 24 ? weights.subspan(24) : std::span<const std::uint8_t>{};
     std::ostringstream hex;
     hex << std::hex << std::setw(16) << std::setfill('0') << learning::fnv1a64(payload);
     j["weights"]["fnv1a64"] = hex.str();
@@ -38,7 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& dir = fuzz::scratch_dir();
   const auto json_path = dir / "model.json";
   const auto bin_path = dir / "model.weights.bin";
-  fuzz::write_file(json_path, {reinterpret_cast<const std::uint8_t*>(header.data()), header.size()});
+  fuzz::write_file(json_path,
+                   {reinterpret_cast<const std::uint8_t*>(header.data()), header.size()});
   std::filesystem::remove(bin_path);
   if (has_weights) fuzz::write_file(bin_path, weights);
 
@@ -55,7 +58,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const learning::ModelFileError& e) {
     const std::string what = e.what();
     fuzz::note(what);
-    fuzz::require(what.find("model.json") != std::string::npos || what.find("model.weights.bin") != std::string::npos,
+    fuzz::require(what.find("model.json") != std::string::npos ||
+                      what.find("model.weights.bin") != std::string::npos,
                   "errors name the file");
   }
   return 0;

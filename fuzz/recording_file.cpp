@@ -14,7 +14,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace datethin;
   const auto path = fuzz::scratch_dir() / "fuzz.sqlite";
-  for (const char* suffix : {"-wal", "-shm", "-journal"}) std::filesystem::remove(path.string() + suffix);
+  for (const char* suffix : {"-wal", "-shm", "-journal"})
+    std::filesystem::remove(path.string() + suffix);
   fuzz::write_file(path, {data, size});
   try {
     const recording::Reader reader(path.string());
@@ -25,14 +26,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       dds::require_contract(reader, path.string());
     } catch (const dds::ContractError& e) {
       fuzz::note(e.what());
-      fuzz::require(std::string(e.what()).find(path.string()) != std::string::npos, "contract errors name the file");
+      fuzz::require(std::string(e.what()).find(path.string()) != std::string::npos,
+                    "contract errors name the file");
       return 0;
     }
     std::size_t visited = 0;
     reader.for_each({}, 0, [&](const recording::Sample& s) {
       if (const auto* type = dds::find_topic_type(s.topic)) {
         dds::ErasedSample sample(*type);
-        if (dds::deserialize_sample(*type, s.bytes, sample.get())) (void)type->to_json(sample.get());
+        if (dds::deserialize_sample(*type, s.bytes, sample.get()))
+          (void)type->to_json(sample.get());
       }
       return ++visited < 1000;
     });
@@ -40,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::note("read: " + std::to_string(visited) + " samples");
   } catch (const recording::RecordingError& e) {
     fuzz::note(e.what());
-    fuzz::require(std::string(e.what()).find(path.string()) != std::string::npos, "errors name the file");
+    fuzz::require(std::string(e.what()).find(path.string()) != std::string::npos,
+                  "errors name the file");
   }
   return 0;
 }

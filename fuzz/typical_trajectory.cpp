@@ -12,13 +12,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const motion::TypicalTrajectory t = motion::parseTypicalTrajectory(text, "fuzz.csv");
-    fuzz::require(t.size() >= 3 && t.time_s.front() == 0.0, "a loaded trajectory starts at 0 with >= 3 samples");
+    fuzz::require(t.size() >= 3 && t.time_s.front() == 0.0,
+                  "a loaded trajectory starts at 0 with >= 3 samples");
     const motion::TypicalTrajectory u = t.resampledUniform(50);
     for (const auto& p : u.position_m) fuzz::require(p.allFinite(), "resampling stays finite");
     fuzz::note("loaded " + std::to_string(t.size()) + " samples");
   } catch (const motion::TypicalTrajectoryError& e) {
     fuzz::note(e.what());
-    fuzz::require(std::string(e.what()).find("fuzz.csv") != std::string::npos, "errors name the file");
+    fuzz::require(std::string(e.what()).find("fuzz.csv") != std::string::npos,
+                  "errors name the file");
   }
   return 0;
 }

@@ -22,7 +22,8 @@ void BM_Geometry(benchmark::State& state) {
     benchmark::DoNotOptimize(bunch.spikelets.data());
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["bunches_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["bunches_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Geometry)->Unit(benchmark::kMicrosecond);
 
@@ -33,7 +34,8 @@ void BM_GeometryFresh(benchmark::State& state) {
     const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, seed++);
     benchmark::DoNotOptimize(bunch.spikelets.data());
   }
-  state.counters["bunches_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["bunches_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_GeometryFresh)->Unit(benchmark::kMicrosecond);
 
@@ -53,9 +55,15 @@ void BM_GeometryAndRender(benchmark::State& state) {
     renderer.render(bunch, db::default_bunch_pose(bunch, camera), camera, options, image);
     benchmark::DoNotOptimize(image.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GeometryAndRender)->Args({640, 0})->Args({1280, 0})->Args({640, 1})->Args({1280, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GeometryAndRender)
+    ->Args({640, 0})
+    ->Args({1280, 0})
+    ->Args({640, 1})
+    ->Args({1280, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // Render only (geometry made once), 1280x960 clean.
 void BM_RenderOnly(benchmark::State& state) {
@@ -68,7 +76,8 @@ void BM_RenderOnly(benchmark::State& state) {
     renderer.render(bunch, pose, camera, {}, image);
     benchmark::DoNotOptimize(image.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderOnly)->Unit(benchmark::kMillisecond);
 
@@ -86,11 +95,14 @@ void BM_AllCores(benchmark::State& state) {
         db::BunchRenderer renderer;
         cv::Mat image;
         db::Bunch bunch;
-        const db::PinholeCamera camera = db::PinholeCamera{}.resized(std::max(width, 64), std::max(width, 64) * 3 / 4);
+        const db::PinholeCamera camera =
+            db::PinholeCamera{}.resized(std::max(width, 64), std::max(width, 64) * 3 / 4);
         for (int i = 0; i < per_thread; ++i) {
-          const auto seed = (round * 1000 + static_cast<std::uint64_t>(t)) * 100 + static_cast<std::uint64_t>(i);
+          const auto seed =
+              (round * 1000 + static_cast<std::uint64_t>(t)) * 100 + static_cast<std::uint64_t>(i);
           db::generate_bunch(db::Whorl::first, db::Epoch::first, seed, bunch);
-          if (width > 0) renderer.render(bunch, db::default_bunch_pose(bunch, camera), camera, {}, image);
+          if (width > 0)
+            renderer.render(bunch, db::default_bunch_pose(bunch, camera), camera, {}, image);
           benchmark::DoNotOptimize(bunch.spikelets.data());
         }
       });
@@ -99,8 +111,8 @@ void BM_AllCores(benchmark::State& state) {
     ++round;
   }
   state.counters["threads"] = threads;
-  state.counters["bunches_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * threads * per_thread, benchmark::Counter::kIsRate);
+  state.counters["bunches_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * threads * per_thread, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_AllCores)->Arg(0)->Arg(640)->Arg(1280)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -36,9 +36,12 @@ cv::Mat annotated(const db::Bunch& bunch, const db::PinholeCamera& camera) {
   const db::AxialTruth truth = db::axial_truth(bunch, pose, camera);
   const double l_m = 0.01 * truth.remaining_length_cm;
   // Bunch frame axes at the bundling point, 15 cm long: x red, y green, z blue.
-  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0.15, 0, 0)), cv::Scalar(0, 0, 255), 3, cv::LINE_AA);
-  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0.15, 0)), cv::Scalar(0, 160, 0), 3, cv::LINE_AA);
-  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0, 0.15)), cv::Scalar(255, 0, 0), 3, cv::LINE_AA);
+  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0.15, 0, 0)),
+           cv::Scalar(0, 0, 255), 3, cv::LINE_AA);
+  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0.15, 0)),
+           cv::Scalar(0, 160, 0), 3, cv::LINE_AA);
+  cv::line(image, px(bp), px(bp + pose.linear() * Eigen::Vector3d(0, 0, 0.15)),
+           cv::Scalar(255, 0, 0), 3, cv::LINE_AA);
   // L along the spikelets' axis (the exact reference's, DESIGN 4.3).
   const Eigen::Vector3d hang = truth.axis.direction_base;
   const Eigen::Vector3d goal = bp + l_m * hang;
@@ -46,20 +49,24 @@ cv::Mat annotated(const db::Bunch& bunch, const db::PinholeCamera& camera) {
   cv::line(image, px(bp), px(goal), cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
   const Eigen::Vector3d side = camera.base_T_camera.linear().col(0);
   const Eigen::Vector3d across = (side - side.dot(hang) * hang).normalized();
-  cv::line(image, px(goal - 0.25 * across), px(goal + 0.25 * across), cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
+  cv::line(image, px(goal - 0.25 * across), px(goal + 0.25 * across), cv::Scalar(255, 0, 255), 2,
+           cv::LINE_AA);
   const db::CutPlane cut{goal, hang};
   char text[160];
   std::snprintf(text, sizeof text, "FL %d  L %.1f cm  fruits left %d", db::fruitlet_load(bunch),
                 truth.remaining_length_cm, db::fruits_left_after_cut(bunch, pose, cut));
-  cv::putText(image, text, cv::Point(30, 50), cv::FONT_HERSHEY_SIMPLEX, 1.1, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
-  cv::putText(image, "bunch frame at the bundling point: x red, y green, z blue; magenta: L and the cut",
-              cv::Point(30, 90), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
+  cv::putText(image, text, cv::Point(30, 50), cv::FONT_HERSHEY_SIMPLEX, 1.1, cv::Scalar(20, 20, 20),
+              2, cv::LINE_AA);
+  cv::putText(
+      image, "bunch frame at the bundling point: x red, y green, z blue; magenta: L and the cut",
+      cv::Point(30, 90), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
   // Reference rectangle from the projected silhouette.
   const auto points = db::silhouette_outline_points(db::silhouette(bunch, pose), camera);
   const cv::RotatedRect rect = cv::minAreaRect(points);
   cv::Point2f corners[4];
   rect.points(corners);
-  for (int i = 0; i < 4; ++i) cv::line(image, corners[i], corners[(i + 1) % 4], cv::Scalar(0, 200, 255), 2, cv::LINE_AA);
+  for (int i = 0; i < 4; ++i)
+    cv::line(image, corners[i], corners[(i + 1) % 4], cv::Scalar(0, 200, 255), 2, cv::LINE_AA);
   return image;
 }
 
@@ -84,9 +91,11 @@ int main(int argc, char** argv) {
     db::RenderOptions clutter;
     clutter.clutter = true;
     clutter.clutter_seed = 7;
-    save(dir, std::string(s.name) + "-cluttered.png", db::render_bunch(bunch, pose, camera, clutter));
+    save(dir, std::string(s.name) + "-cluttered.png",
+         db::render_bunch(bunch, pose, camera, clutter));
   }
-  save(dir, "bunch-frames.png", annotated(db::generate_bunch(db::Whorl::first, db::Epoch::first, 3), camera));
+  save(dir, "bunch-frames.png",
+       annotated(db::generate_bunch(db::Whorl::first, db::Epoch::first, 3), camera));
   {
     // Mask of the projected silhouette next to its rendering.
     const db::Bunch bunch = db::generate_bunch(db::Whorl::first, db::Epoch::first, 42);
@@ -94,20 +103,26 @@ int main(int argc, char** argv) {
     save(dir, "bunch-w1e1-mask.png", db::silhouette_mask(db::silhouette(bunch, pose), camera));
   }
 
-  std::printf("\n| whorl | epoch | p13 thesis | mean | min | max | share in range | per-spikelet min..max | k | L mean cm | FL mean |\n");
+  std::printf(
+      "\n| whorl | epoch | p13 thesis | mean | min | max | share in range | per-spikelet min..max "
+      "| k | L mean cm | FL mean |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& set : db::table2_all()) {
     double sum = 0.0, lo = 1e9, hi = -1e9, l_sum = 0.0, fl_sum = 0.0;
     int in_range = 0;
     std::size_t spike_lo = 100000, spike_hi = 0;
     for (int i = 0; i < n; ++i) {
-      const db::Bunch b = db::generate_bunch(set.whorl, set.epoch, static_cast<std::uint64_t>(1000003 * i + 17));
+      const db::Bunch b =
+          db::generate_bunch(set.whorl, set.epoch, static_cast<std::uint64_t>(1000003 * i + 17));
       const double m = b.parameters.p13_fruitlets_per_bottom_spikelet;
       sum += m;
       lo = std::min(lo, m);
       hi = std::max(hi, m);
-      if (m >= set.p13_fruitlets_per_bottom_spikelet.a && m <= set.p13_fruitlets_per_bottom_spikelet.b) ++in_range;
-      l_sum += db::remaining_length_cm(b, -Eigen::Vector3d::UnitZ());  // along the hanging direction
+      if (m >= set.p13_fruitlets_per_bottom_spikelet.a &&
+          m <= set.p13_fruitlets_per_bottom_spikelet.b)
+        ++in_range;
+      l_sum +=
+          db::remaining_length_cm(b, -Eigen::Vector3d::UnitZ());  // along the hanging direction
       fl_sum += db::fruitlet_load(b);
       for (const auto& s : b.spikelets) {
         if (s.cluster != db::Cluster::bottom) continue;
@@ -115,9 +130,11 @@ int main(int argc, char** argv) {
         spike_hi = std::max(spike_hi, s.fruitlets.size());
       }
     }
-    std::printf("| %d | %d | %s | %.1f | %.1f | %.1f | %.0f %% | %zu..%zu | %d | %.1f | %.0f |\n", static_cast<int>(set.whorl),
-                static_cast<int>(set.epoch), set.p13_fruitlets_per_bottom_spikelet.to_string().c_str(), sum / n, lo, hi,
-                100.0 * in_range / n, spike_lo, spike_hi, set.kept_fruitlets_per_bottom_spikelet, l_sum / n, fl_sum / n);
+    std::printf("| %d | %d | %s | %.1f | %.1f | %.1f | %.0f %% | %zu..%zu | %d | %.1f | %.0f |\n",
+                static_cast<int>(set.whorl), static_cast<int>(set.epoch),
+                set.p13_fruitlets_per_bottom_spikelet.to_string().c_str(), sum / n, lo, hi,
+                100.0 * in_range / n, spike_lo, spike_hi, set.kept_fruitlets_per_bottom_spikelet,
+                l_sum / n, fl_sum / n);
   }
   return 0;
 }

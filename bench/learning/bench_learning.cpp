@@ -41,10 +41,15 @@ void BM_MlpEpoch(benchmark::State& state) {
     const auto history = dl::train_network(net, x, y, none, none_y, options, rng);
     benchmark::DoNotOptimize(history.training_mae.data());
   }
-  state.counters["epoch_s"] = benchmark::Counter(kEpochs, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["epoch_s"] = benchmark::Counter(
+      kEpochs, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel("800 tuples, batch 32, 10 epochs per iteration");
 }
-BENCHMARK(BM_MlpEpoch)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpEpoch)
+    ->Args({9, 64})
+    ->Args({21, 128})
+    ->Args({33, 128})
+    ->Unit(benchmark::kMillisecond);
 
 /// One sample through `net` (Mlp or HalfPrecisionMlp), normalised input, no allocation.
 template <typename Network>
@@ -60,14 +65,20 @@ void time_single_sample(benchmark::State& state, const Network& net) {
 
 dl::Mlp bench_network(const benchmark::State& state) {
   dl::Rng rng(1);
-  return {{4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))}, dl::Initialisation::glorot_uniform, rng};
+  return {{4, 1, static_cast<int>(state.range(0)), static_cast<int>(state.range(1))},
+          dl::Initialisation::glorot_uniform,
+          rng};
 }
 
 void BM_MlpSingleSample(benchmark::State& state) {
   time_single_sample(state, bench_network(state));
   state.SetLabel("normalised input, no allocation");
 }
-BENCHMARK(BM_MlpSingleSample)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MlpSingleSample)
+    ->Args({9, 64})
+    ->Args({21, 128})
+    ->Args({33, 128})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_MlpBatch200(benchmark::State& state) {
   dl::Rng rng(1);
@@ -83,9 +94,14 @@ BENCHMARK(BM_MlpBatch200)->Unit(benchmark::kMicrosecond);
 void BM_MlpSingleSampleHalf(benchmark::State& state) {
   const dl::HalfPrecisionMlp half(bench_network(state));
   time_single_sample(state, half);
-  state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) + " KiB), float32 math, zero units skipped");
+  state.SetLabel("float16 weights (" + std::to_string(half.weight_bytes() / 1024) +
+                 " KiB), float32 math, zero units skipped");
 }
-BENCHMARK(BM_MlpSingleSampleHalf)->Args({9, 64})->Args({21, 128})->Args({33, 128})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MlpSingleSampleHalf)
+    ->Args({9, 64})
+    ->Args({21, 128})
+    ->Args({33, 128})
+    ->Unit(benchmark::kMicrosecond);
 
 dl::Dataset kernel_data(Eigen::Index n) {
   Eigen::MatrixXf x, y;
@@ -98,13 +114,15 @@ void BM_KernelPredict(benchmark::State& state) {
   dl::KernelOptions options;
   options.bandwidths = {0.2F};
   options.ridges = {1e-3F};
-  const auto model = state.range(0) == 0 ? dl::fit_nadaraya_watson(d, options) : dl::fit_kernel_ridge(d, options);
+  const auto model =
+      state.range(0) == 0 ? dl::fit_nadaraya_watson(d, options) : dl::fit_kernel_ridge(d, options);
   const Eigen::RowVectorXf x = d.inputs.row(3);
   for (auto _ : state) {
     const Eigen::RowVectorXf y = model.predict(x);
     benchmark::DoNotOptimize(y.data());
   }
-  state.SetLabel(state.range(0) == 0 ? "Nadaraya-Watson, 800 centres, 1 sample" : "kernel ridge, 800 centres, 1 sample");
+  state.SetLabel(state.range(0) == 0 ? "Nadaraya-Watson, 800 centres, 1 sample"
+                                     : "kernel ridge, 800 centres, 1 sample");
 }
 BENCHMARK(BM_KernelPredict)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
@@ -120,7 +138,8 @@ BENCHMARK(BM_KernelRidgeFit)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_Lle(benchmark::State& state) {
   dl::Rng rng(3);
-  const Eigen::MatrixXf x = Eigen::MatrixXf::NullaryExpr(800, 5, [&]() { return rng.uniform_float(); });
+  const Eigen::MatrixXf x =
+      Eigen::MatrixXf::NullaryExpr(800, 5, [&]() { return rng.uniform_float(); });
   for (auto _ : state) {
     const auto r = dl::locally_linear_embedding(x);
     benchmark::DoNotOptimize(r.embedding.data());

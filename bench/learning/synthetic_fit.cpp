@@ -1,6 +1,6 @@
-// Sanity experiment: does the deep (21 x 128) ReLU net train with Glorot init, Adam and early stopping,
-// and how does it compare with kernel ridge and the trivial predictor? Synthetic data only.
-// Run: build/bin/learning_synthetic_fit [hidden_layers neurons learning_rate]
+// Sanity experiment: does the deep (21 x 128) ReLU net train with Glorot init, Adam and early
+// stopping, and how does it compare with kernel ridge and the trivial predictor? Synthetic data
+// only. Run: build/bin/learning_synthetic_fit [hidden_layers neurons learning_rate]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto mlp = dl::train_mlp(train, {layers, neurons, lr}, options, 1);
   const double mlp_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto mlp_report = dl::evaluate(test.outputs, mlp.model.predict(test.inputs), mean, {"L"}, {"cm"});
+  const auto mlp_report =
+      dl::evaluate(test.outputs, mlp.model.predict(test.inputs), mean, {"L"}, {"cm"});
 
   const auto t1 = std::chrono::steady_clock::now();
   const auto krr = dl::fit_kernel_ridge(train);
@@ -50,12 +51,14 @@ int main(int argc, char** argv) {
   const auto nw = dl::fit_nadaraya_watson(train);
   const auto nw_report = dl::evaluate(test.outputs, nw.predict(test.inputs), mean, {"L"}, {"cm"});
 
-  std::printf("MLP %dx%d lr %g: epochs %d (best %d, early stop %s), %.1f s, %.3f s/epoch\n", layers, neurons,
-              static_cast<double>(lr), mlp.history.epochs_run, mlp.history.best_epoch,
+  std::printf("MLP %dx%d lr %g: epochs %d (best %d, early stop %s), %.1f s, %.3f s/epoch\n", layers,
+              neurons, static_cast<double>(lr), mlp.history.epochs_run, mlp.history.best_epoch,
               mlp.history.stopped_early ? "yes" : "no", mlp_s, mlp_s / mlp.history.epochs_run);
-  std::printf("  MSAE_L: MLP %.4f | kernel ridge %.4f (h %.3f, ridge %g, %.1f s) | Nadaraya-Watson %.4f (h %.3f) | trivial %.4f\n",
-              mlp_report.outputs[0].model, krr_report.outputs[0].model, static_cast<double>(krr.bandwidth),
-              static_cast<double>(krr.ridge), krr_s, nw_report.outputs[0].model, static_cast<double>(nw.bandwidth),
-              mlp_report.outputs[0].trivial);
+  std::printf(
+      "  MSAE_L: MLP %.4f | kernel ridge %.4f (h %.3f, ridge %g, %.1f s) | Nadaraya-Watson %.4f (h "
+      "%.3f) | trivial %.4f\n",
+      mlp_report.outputs[0].model, krr_report.outputs[0].model, static_cast<double>(krr.bandwidth),
+      static_cast<double>(krr.ridge), krr_s, nw_report.outputs[0].model,
+      static_cast<double>(nw.bandwidth), mlp_report.outputs[0].trivial);
   return 0;
 }

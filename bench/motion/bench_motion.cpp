@@ -1,5 +1,6 @@
-// DMP benchmarks (issue 6 goals: step < 1 us, 1000-step rollout < 0.3 ms, fit from a 1000-sample demo
-// < 1 ms, reproduction error <= 1e-5 m). 3-D, 50 basis functions, shipped thinning approach demo.
+// DMP benchmarks (issue 6 goals: step < 1 us, 1000-step rollout < 0.3 ms, fit from a 1000-sample
+// demo < 1 ms, reproduction error <= 1e-5 m). 3-D, 50 basis functions, shipped thinning approach
+// demo.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -13,10 +14,13 @@ namespace {
 using namespace datethin::motion;
 
 const TypicalTrajectory& demo() {
-  static const TypicalTrajectory t = loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv");
+  static const TypicalTrajectory t =
+      loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv");
   return t;
 }
-double demoDt() { return demo().duration_s() / static_cast<double>(demo().size() - 1); }
+double demoDt() {
+  return demo().duration_s() / static_cast<double>(demo().size() - 1);
+}
 const Dmp& fitted() {
   static const Dmp d = Dmp::fit(DmpConfig{}, demo().position_m, demoDt());
   return d;
@@ -70,18 +74,21 @@ void BM_TdmpPlan(benchmark::State& state) {
 BENCHMARK(BM_TdmpPlan)->Unit(benchmark::kMicrosecond);
 
 void printReproductionError() {
-  const auto states = rollout(fitted(), demo().start(), demo().goal(), demo().duration_s(), demoDt(),
-                              static_cast<int>(demo().size() - 1));
+  const auto states = rollout(fitted(), demo().start(), demo().goal(), demo().duration_s(),
+                              demoDt(), static_cast<int>(demo().size() - 1));
   double sq = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < demo().size(); ++k) {
     const double e = (states[k].position_m - demo().position_m[k]).norm();
     sq += e * e;
     worst = std::max(worst, e);
   }
-  std::printf("reproduction of thinning_approach.csv (%zu samples, %d basis functions): RMSE %.3g m, max %.3g m, "
-              "goal error %.3g m\n",
-              demo().size(), fitted().config().basis_count, std::sqrt(sq / static_cast<double>(demo().size())), worst,
-              (states.back().position_m - demo().goal()).norm());
+  std::printf(
+      "reproduction of thinning_approach.csv (%zu samples, %d basis functions): RMSE %.3g m, max "
+      "%.3g m, "
+      "goal error %.3g m\n",
+      demo().size(), fitted().config().basis_count,
+      std::sqrt(sq / static_cast<double>(demo().size())), worst,
+      (states.back().position_m - demo().goal()).norm());
 }
 
 }  // namespace

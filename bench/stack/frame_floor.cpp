@@ -3,9 +3,11 @@
 // else running. ddsperf's ping/pong floor is half a round trip of its own sample type; this is the
 // one-way time of our type through our API, to one or several reader processes.
 //
-//   frame_floor read  [--domain N] [--count N] [--depth D] [--reuse]   prints "receive_ms p50 P p90 Q n N"
-//   frame_floor write [--domain N] [--count N] [--depth D] [--readers N] [--rate HZ] [--width PX --height PX]
-//                                                                     prints "write_ms p50 P p90 Q n N"
+//   frame_floor read  [--domain N] [--count N] [--depth D] [--reuse]   prints "receive_ms p50 P p90
+//   Q n N" frame_floor write [--domain N] [--count N] [--depth D] [--readers N] [--rate HZ]
+//   [--width PX --height PX]
+//                                                                     prints "write_ms p50 P p90 Q
+//                                                                     n N"
 // Start the readers first; the writer waits until they match. Prints figures; asserts nothing.
 #include <CLI/CLI.hpp>
 
@@ -27,7 +29,8 @@ namespace {
 using namespace datethin;
 
 void print_quantiles(const char* what, const std::vector<double>& ms) {
-  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, bench::quantile(ms, 0.5), bench::quantile(ms, 0.9), ms.size());
+  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, bench::quantile(ms, 0.5),
+              bench::quantile(ms, 0.9), ms.size());
 }
 
 dds::Qos with_depth(dds::Qos qos, int depth) {
@@ -40,15 +43,16 @@ dds::Qos with_depth(dds::Qos qos, int depth) {
 // arrived (in_place.hpp).
 int read_frames(int domain, int count, int depth, bool reuse) {
   const dds::Participant participant(domain);
-  const dds::Reader<datethin_CameraFrame> reader(participant,
-                                                 with_depth(dds::reader_qos(dds::QosProfile::Sensor), depth));
+  const dds::Reader<datethin_CameraFrame> reader(
+      participant, with_depth(dds::reader_qos(dds::QosProfile::Sensor), depth));
   const dds::ReadCondition readable(reader.handle());
   dds::WaitSet waitset(participant.handle());
   waitset.attach(readable.handle(), 1);
   std::vector<double> receive_ms;
   dds::Owned<datethin_CameraFrame> kept;  // with --reuse
   // Ends after `count` frames, or 10 s without one (the writer gone).
-  while (static_cast<int>(receive_ms.size()) < count && !waitset.wait(std::chrono::seconds(10)).empty()) {
+  while (static_cast<int>(receive_ms.size()) < count &&
+         !waitset.wait(std::chrono::seconds(10)).empty()) {
     // Stamped after the take, as a service sees the frame.
     const auto received = [&](const datethin_Header& h) {
       receive_ms.push_back(static_cast<double>(runtime::wall_now_ns() - h.wall_time_ns) * 1e-6);
@@ -69,18 +73,21 @@ int read_frames(int domain, int count, int depth, bool reuse) {
   return 0;
 }
 
-int write_frames(int domain, int count, int depth, unsigned readers, double rate_hz, int width_px, int height_px) {
+int write_frames(int domain, int count, int depth, unsigned readers, double rate_hz, int width_px,
+                 int height_px) {
   const dds::Participant participant(domain);
-  const dds::Writer<datethin_CameraFrame> writer(participant,
-                                                 with_depth(dds::writer_qos(dds::QosProfile::Sensor), depth));
+  const dds::Writer<datethin_CameraFrame> writer(
+      participant, with_depth(dds::writer_qos(dds::QosProfile::Sensor), depth));
   if (!writer.wait_for_matched(readers, std::chrono::seconds(20))) {
     std::fprintf(stderr, "frame_floor: %u reader(s) did not match within 20 s\n", readers);
     return 3;
   }
   std::this_thread::sleep_for(std::chrono::seconds(1));  // the readers' side of the match
-  std::vector<std::uint8_t> pixels(static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px) * 3, 128);
+  std::vector<std::uint8_t> pixels(
+      static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px) * 3, 128);
   std::vector<double> write_ms;
-  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(1.0 / rate_hz));
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < count; ++i) {
     std::this_thread::sleep_until(next);
@@ -95,7 +102,8 @@ int write_frames(int domain, int count, int depth, unsigned readers, double rate
     frame.header.wall_time_ns = runtime::wall_now_ns();
     const auto t0 = std::chrono::steady_clock::now();
     writer.write(frame);
-    write_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    write_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   print_quantiles("write_ms", write_ms);
   return 0;
@@ -104,7 +112,8 @@ int write_frames(int domain, int count, int depth, unsigned readers, double rate
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"A CameraFrame through the project's typed DDS writer and reader, nothing else running"};
+  CLI::App app{
+      "A CameraFrame through the project's typed DDS writer and reader, nothing else running"};
   int domain = 66;
   int count = 40;
   unsigned readers = 1;
@@ -117,10 +126,14 @@ int main(int argc, char** argv) {
   app.fallthrough();  // --domain and --count after the subcommand too
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 230));
   app.add_option("--count", count, "frames")->check(CLI::Range(1, 100000));
-  app.add_option("--depth", depth, "history depth (default: the Sensor profile's)")->check(CLI::Range(1, 1000));
-  auto* read = app.add_subcommand("read", "take frames, print the one-way time (wall stamp to after the take)");
-  read->add_flag("--reuse", reuse, "the copying take, into one reused sample (default: pixels taken in place)");
-  auto* write = app.add_subcommand("write", "write frames once the readers match, print the write call's time");
+  app.add_option("--depth", depth, "history depth (default: the Sensor profile's)")
+      ->check(CLI::Range(1, 1000));
+  auto* read = app.add_subcommand(
+      "read", "take frames, print the one-way time (wall stamp to after the take)");
+  read->add_flag("--reuse", reuse,
+                 "the copying take, into one reused sample (default: pixels taken in place)");
+  auto* write = app.add_subcommand(
+      "write", "write frames once the readers match, print the write call's time");
   write->add_option("--readers", readers, "readers to wait for")->check(CLI::Range(1U, 16U));
   write->add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 1000.0));
   write->add_option("--width", width_px, "frame width, px")->check(CLI::Range(16, 4096));

@@ -1,20 +1,21 @@
 // Where sensor-fusion's time goes for one camera frame, in-process (no DDS): the frame and sonar
 // reading are built as bunch-generator builds them, then FusionLogic::on_sonar + on_frame (what the
-// service does per frame: checks, decode, perceive, pairing) is timed against its parts, decode_frame
-// and perceive alone. Each frame is measured `repeats` times (a fresh task id each) and its fastest
-// run kept; prints median and p90 over frames. Compare with the stack's "fusion: CameraFrame ->
-// TaskParameters" (bench/stack/stack_vs_ddsperf.sh): the rest is transport and scheduling.
+// service does per frame: checks, decode, perceive, pairing) is timed against its parts,
+// decode_frame and perceive alone. Each frame is measured `repeats` times (a fresh task id each)
+// and its fastest run kept; prints median and p90 over frames. Compare with the stack's "fusion:
+// CameraFrame -> TaskParameters" (bench/stack/stack_vs_ddsperf.sh): the rest is transport and
+// scheduling.
 //   fusion_frame_speed [frames=18] [width=1280] [height=960] [repeats=7]
 #include "fusion_logic.hpp"
-#include "samples.hpp"
 #include "quantile.hpp"
+#include "samples.hpp"
 
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/sonar.hpp"
+#include "datethin/runtime/memory.hpp"
 #include "datethin/vision/frame.hpp"
 #include "datethin/vision/perception.hpp"
-#include "datethin/runtime/memory.hpp"
 
 #include <opencv2/core/utility.hpp>
 
@@ -39,7 +40,9 @@ double fastest_ms(int repeats, F&& f) {
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     f(r);
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    best = std::min(
+        best,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   return best;
 }
@@ -52,7 +55,8 @@ int main(int argc, char** argv) {
   const int height = argc > 3 ? std::atoi(argv[3]) : 960;
   const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 7;
 
-  // As sensor-fusion runs: perception on one thread (its main.cpp), freed buffers reused (service_main).
+  // As sensor-fusion runs: perception on one thread (its main.cpp), freed buffers reused
+  // (service_main).
   cv::setNumThreads(1);
   (void)datethin::runtime::reuse_freed_memory_for_large_buffers();
   df::FusionLogic logic({});
@@ -88,7 +92,8 @@ int main(int argc, char** argv) {
       done.task_id = id;
       (void)logic.on_outcome(done, now_ns);
     }));
-    const dv::FrameView view{{image.data, image.total() * image.elemSize()}, image.cols, image.rows, dv::Encoding::bgr8};
+    const dv::FrameView view{
+        {image.data, image.total() * image.elemSize()}, image.cols, image.rows, dv::Encoding::bgr8};
     decode_ms.push_back(fastest_ms(repeats, [&](int) { (void)dv::decode_frame(view); }));
     dv::PerceptionInput in;
     in.bgr = image;
@@ -97,10 +102,11 @@ int main(int argc, char** argv) {
     in.range = dv::RangeMeasurement{measured.range_m, camera.base_T_camera.translation()};
     perceive_ms.push_back(fastest_ms(repeats, [&](int) { (void)dv::perceive(in, {}); }));
   }
-  std::printf("%d frames %dx%d, fastest of %d runs each; %d of %d gave TaskParameters\n", frames, width, height,
-              repeats, published, frames * repeats);
+  std::printf("%d frames %dx%d, fastest of %d runs each; %d of %d gave TaskParameters\n", frames,
+              width, height, repeats, published, frames * repeats);
   const auto line = [](const char* what, const std::vector<double>& v) {
-    std::printf("  %-44s median %7.3f ms  p90 %7.3f ms\n", what, quantile(v, 0.5), quantile(v, 0.9));
+    std::printf("  %-44s median %7.3f ms  p90 %7.3f ms\n", what, quantile(v, 0.5),
+                quantile(v, 0.9));
   };
   line("on_sonar + on_frame (the service's per frame)", whole_ms);
   line("decode_frame (bgr8 copy)", decode_ms);

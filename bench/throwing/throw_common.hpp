@@ -1,7 +1,7 @@
 #pragma once
-// Shared by throw_dataset and throw_movement: the offline throw set-up, a small CSV reader/writer and
-// a parallel map over indices (results land in their own slot, so the output does not depend on the
-// thread count).
+// Shared by throw_dataset and throw_movement: the offline throw set-up, a small CSV reader/writer
+// and a parallel map over indices (results land in their own slot, so the output does not depend on
+// the thread count).
 
 #include "datethin/robot/throw_sim.hpp"
 
@@ -24,9 +24,12 @@ inline robot::ThrowSimulator make_simulator(const std::string& typical_path) {
   return robot::ThrowSimulator(motion::TdmpPlanner(motion::loadTypicalTrajectory(typical_path)));
 }
 
-inline std::string default_typical() { return std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv"; }
+inline std::string default_typical() {
+  return std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv";
+}
 
-// Walks the options of a command line: `for (Args a(argc, argv, 1); a.next();) { a.name(); a.value(); }`.
+// Walks the options of a command line: `for (Args a(argc, argv, 1); a.next();) { a.name();
+// a.value(); }`.
 class Args {
  public:
   Args(int argc, char** argv, int first) : argc_(argc), argv_(argv), i_(first - 1) {}
@@ -87,15 +90,17 @@ inline Table read_table(const std::string& path) {
     }
     const auto cells = split(line);
     if (cells.size() != t.names.size()) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
-                               " cells, header has " + std::to_string(t.names.size()));
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " +
+                               std::to_string(cells.size()) + " cells, header has " +
+                               std::to_string(t.names.size()));
     }
     std::vector<double> row;
     for (const auto& c : cells) {
       try {
         row.push_back(std::stod(c));
       } catch (const std::exception&) {
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number: '" + c + "'");
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number: '" + c +
+                                 "'");
       }
     }
     t.rows.push_back(std::move(row));
@@ -104,7 +109,8 @@ inline Table read_table(const std::string& path) {
   return t;
 }
 
-// Runs f(i) for i in [0, n) on `threads` threads (0: all cores); `progress(done)` from one thread at a time.
+// Runs f(i) for i in [0, n) on `threads` threads (0: all cores); `progress(done)` from one thread
+// at a time.
 template <typename F, typename P>
 void parallel_for(std::size_t n, unsigned threads, F&& f, P&& progress) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());

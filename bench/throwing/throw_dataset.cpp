@@ -13,7 +13,8 @@ using namespace datethin;
 
 namespace {
 
-constexpr const char* kHelp = R"(throw_dataset: soft-ball throwing datasets (thesis 5.2.1), CSV columns r,alpha,beta,h,R
+constexpr const char* kHelp =
+    R"(throw_dataset: soft-ball throwing datasets (thesis 5.2.1), CSV columns r,alpha,beta,h,R
 
   throw_dataset --out DIR [--seed 1] [--sizes 8,27,64,125,216,343,512,729,1000] [--test-size 125]
                 [--models ballistic,adapted] [--threads 0] [--typical common/motion/data/throw.csv]
@@ -73,7 +74,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::vector<int> sizes{8, 27, 64, 125, 216, 343, 512, 729, 1000};
   int test_size = 125;
-  std::vector<robot::FlightModel> models{robot::FlightModel::kBallistic, robot::FlightModel::kAdapted};
+  std::vector<robot::FlightModel> models{robot::FlightModel::kBallistic,
+                                         robot::FlightModel::kAdapted};
   unsigned threads = 0;
   std::string typical = throwing::default_typical();
   try {
@@ -96,7 +98,8 @@ int main(int argc, char** argv) {
         models.clear();
         for (const auto& m : throwing::split(value())) {
           const auto model = robot::flightModelFromString(m);
-          if (!model) throw std::invalid_argument("unknown flight model '" + m + "' (ballistic, adapted)");
+          if (!model)
+            throw std::invalid_argument("unknown flight model '" + m + "' (ballistic, adapted)");
           models.push_back(*model);
         }
       } else if (a == "--threads") {
@@ -122,7 +125,8 @@ int main(int argc, char** argv) {
       int n;
     };
     std::vector<Set> sets;
-    for (const int n : sizes) sets.push_back({"train_" + std::to_string(n), static_cast<std::uint64_t>(n), n});
+    for (const int n : sizes)
+      sets.push_back({"train_" + std::to_string(n), static_cast<std::uint64_t>(n), n});
     sets.push_back({"test", 0, test_size});
     const auto t0 = std::chrono::steady_clock::now();
     std::size_t throws = 0;
@@ -130,15 +134,19 @@ int main(int argc, char** argv) {
       const std::vector<Draw> draws = draw_set(seed, set.index, set.n);
       for (const robot::FlightModel model : models) {
         std::vector<robot::ThrowOutcome> results(draws.size());
-        const std::string file = (fs::path(out_dir) / (std::string(robot::toString(model)) + "_" + set.name + ".csv")).string();
+        const std::string file =
+            (fs::path(out_dir) / (std::string(robot::toString(model)) + "_" + set.name + ".csv"))
+                .string();
         throwing::parallel_for(
             draws.size(), threads,
             [&](std::size_t i) {
-              results[i] = sim.simulate({draws[i].beta_deg, draws[i].h_m, draws[i].R_m, 5.0}, model);
+              results[i] =
+                  sim.simulate({draws[i].beta_deg, draws[i].h_m, draws[i].R_m, 5.0}, model);
             },
             [&](std::size_t done) {
               if (done % 100 == 0 || done == draws.size()) {
-                std::cerr << "\rthrow_dataset: " << file << " " << done << "/" << draws.size() << std::flush;
+                std::cerr << "\rthrow_dataset: " << file << " " << done << "/" << draws.size()
+                          << std::flush;
               }
             });
         std::cerr << "\n";
@@ -149,12 +157,13 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < draws.size(); ++i) {
           const robot::ThrowOutcome& o = results[i];
           if (!o.ok) {
-            throw std::runtime_error(file + ": tuple " + std::to_string(i) + " (beta " + std::to_string(draws[i].beta_deg) +
-                                     " deg, h " + std::to_string(draws[i].h_m) + " m, R " + std::to_string(draws[i].R_m) +
-                                     " m) failed: " + o.reason);
+            throw std::runtime_error(file + ": tuple " + std::to_string(i) + " (beta " +
+                                     std::to_string(draws[i].beta_deg) + " deg, h " +
+                                     std::to_string(draws[i].h_m) + " m, R " +
+                                     std::to_string(draws[i].R_m) + " m) failed: " + o.reason);
           }
-          std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g\n", o.landing.radius_m, o.landing.angle_deg,
-                        draws[i].beta_deg, draws[i].h_m, draws[i].R_m);
+          std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g\n", o.landing.radius_m,
+                        o.landing.angle_deg, draws[i].beta_deg, draws[i].h_m, draws[i].R_m);
           csv << line;
         }
         if (!csv) throw std::runtime_error(file + ": write failed");
@@ -162,8 +171,8 @@ int main(int argc, char** argv) {
       }
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cerr << "throw_dataset: " << throws << " throws in " << s << " s (" << 1e3 * s / static_cast<double>(throws)
-              << " ms per throw, wall)\n";
+    std::cerr << "throw_dataset: " << throws << " throws in " << s << " s ("
+              << 1e3 * s / static_cast<double>(throws) << " ms per throw, wall)\n";
   } catch (const std::exception& e) {
     std::cerr << "throw_dataset: " << e.what() << "\n";
     return 1;

@@ -1,5 +1,6 @@
-// throw_movement: the throwing experiment's evaluation (issue 7 items 4-5): baseline mappings, and the
-// meta-parameter and movement errors of a mapping's predictions on the test set (thesis 5.5, fig. 14).
+// throw_movement: the throwing experiment's evaluation (issue 7 items 4-5): baseline mappings, and
+// the meta-parameter and movement errors of a mapping's predictions on the test set (thesis 5.5,
+// fig. 14).
 #include "throw_common.hpp"
 
 #include <Eigen/Dense>
@@ -11,7 +12,8 @@ using namespace datethin;
 
 namespace {
 
-constexpr const char* kHelp = R"(throw_movement: baselines and movement error for the soft-ball throwing experiment
+constexpr const char* kHelp =
+    R"(throw_movement: baselines and movement error for the soft-ball throwing experiment
 
   throw_movement baseline --kind geometric|linear --train TRAIN.csv --test TEST.csv --out PRED.csv
       geometric: beta = alpha, R = r, h = the training mean of h (the identity-like guess);
@@ -47,8 +49,8 @@ struct Columns {
 Columns columns(const std::string& path) {
   const throwing::Table t = throwing::read_table(path);
   Columns c;
-  const std::size_t ir = t.column("r", path), ia = t.column("alpha", path), ib = t.column("beta", path),
-                    ih = t.column("h", path), iR = t.column("R", path);
+  const std::size_t ir = t.column("r", path), ia = t.column("alpha", path),
+                    ib = t.column("beta", path), ih = t.column("h", path), iR = t.column("R", path);
   for (const auto& row : t.rows) {
     c.r.push_back(row[ir]);
     c.alpha.push_back(row[ia]);
@@ -78,7 +80,8 @@ int baseline(const Options& o) {
       Y.row(i) << train.beta[i], train.h[i], train.R[i];
     }
     const Eigen::MatrixXd A = X.colPivHouseholderQr().solve(Y);
-    for (Eigen::Index i = 0; i < n; ++i) pred.row(i) = Eigen::RowVector3d(1.0, test.r[i], test.alpha[i]) * A;
+    for (Eigen::Index i = 0; i < n; ++i)
+      pred.row(i) = Eigen::RowVector3d(1.0, test.r[i], test.alpha[i]) * A;
   } else {
     std::cerr << "throw_movement: --kind must be geometric or linear\n";
     return 2;
@@ -88,8 +91,8 @@ int baseline(const Options& o) {
   csv << "r,alpha,beta,h,R\n";
   char line[200];
   for (Eigen::Index i = 0; i < n; ++i) {
-    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g\n", test.r[i], test.alpha[i], pred(i, 0), pred(i, 1),
-                  pred(i, 2));
+    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g\n", test.r[i], test.alpha[i],
+                  pred(i, 0), pred(i, 1), pred(i, 2));
     csv << line;
   }
   if (!csv) throw std::runtime_error(o.out + ": write failed");
@@ -105,14 +108,15 @@ int score(const Options& o) {
   const Columns test = columns(o.test);
   const Columns pred = columns(o.predictions);
   if (pred.r.size() != test.r.size()) {
-    throw std::runtime_error(o.predictions + ": " + std::to_string(pred.r.size()) + " rows, " + o.test + " has " +
-                             std::to_string(test.r.size()));
+    throw std::runtime_error(o.predictions + ": " + std::to_string(pred.r.size()) + " rows, " +
+                             o.test + " has " + std::to_string(test.r.size()));
   }
   const std::size_t n = test.r.size();
   for (std::size_t i = 0; i < n; ++i) {
     if (std::abs(pred.r[i] - test.r[i]) > 1e-5 * std::max(1.0, std::abs(test.r[i])) ||
         std::abs(pred.alpha[i] - test.alpha[i]) > 1e-4) {
-      throw std::runtime_error(o.predictions + ": row " + std::to_string(i + 1) + " is not the test set's (r, alpha)");
+      throw std::runtime_error(o.predictions + ": row " + std::to_string(i + 1) +
+                               " is not the test set's (r, alpha)");
     }
   }
   double mae_beta = 0, msae_h = 0, msae_R = 0;
@@ -126,7 +130,9 @@ int score(const Options& o) {
   std::vector<robot::ThrowOutcome> thrown(n);
   throwing::parallel_for(
       n, o.threads,
-      [&](std::size_t i) { thrown[i] = sim.simulate({pred.beta[i], pred.h[i], pred.R[i], 5.0}, *model); },
+      [&](std::size_t i) {
+        thrown[i] = sim.simulate({pred.beta[i], pred.h[i], pred.R[i], 5.0}, *model);
+      },
       [](std::size_t) {});
   double msae_r = 0, mae_alpha = 0;
   std::size_t failed = 0;
@@ -140,9 +146,12 @@ int score(const Options& o) {
     mae_alpha += std::abs(thrown[i].landing.angle_deg - test.alpha[i]);
   }
   const double thrown_n = static_cast<double>(n - failed);
-  if (o.header) std::cout << "mae_beta_deg,msae_h,msae_R,movement_msae_r,movement_mae_alpha_deg,failed_throws,n\n";
+  if (o.header)
+    std::cout
+        << "mae_beta_deg,msae_h,msae_R,movement_msae_r,movement_mae_alpha_deg,failed_throws,n\n";
   std::printf("%.6g,%.6g,%.6g,%.6g,%.6g,%zu,%zu\n", mae_beta / dn, msae_h / dn, msae_R / dn,
-              thrown_n > 0 ? msae_r / thrown_n : std::nan(""), thrown_n > 0 ? mae_alpha / thrown_n : std::nan(""), failed, n);
+              thrown_n > 0 ? msae_r / thrown_n : std::nan(""),
+              thrown_n > 0 ? mae_alpha / thrown_n : std::nan(""), failed, n);
   return 0;
 }
 
@@ -154,22 +163,26 @@ int profile(const Options& o) {
   }
   const robot::ThrowSimulator sim = throwing::make_simulator(throwing::default_typical());
   std::vector<robot::ThrowTracePoint> trace;
-  const robot::ThrowOutcome t = sim.simulateFrom({o.beta, o.h, o.R, 5.0}, *model, sim.typicalStartJoints(), &trace);
+  const robot::ThrowOutcome t =
+      sim.simulateFrom({o.beta, o.h, o.R, 5.0}, *model, sim.typicalStartJoints(), &trace);
   if (!t.ok) throw std::runtime_error("throw failed: " + t.reason);
   std::ofstream csv(o.out);
   if (!csv) throw std::runtime_error(o.out + ": cannot write");
   csv << "t_s,planned_speed_mps,executed_speed_mps,x_m,y_m,z_m\n";
   char line[200];
   for (const auto& p : trace) {
-    std::snprintf(line, sizeof line, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f\n", p.time_s, p.planned_speed_mps,
-                  p.tool_velocity_mps.norm(), p.tool_m.x(), p.tool_m.y(), p.tool_m.z());
+    std::snprintf(line, sizeof line, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f\n", p.time_s,
+                  p.planned_speed_mps, p.tool_velocity_mps.norm(), p.tool_m.x(), p.tool_m.y(),
+                  p.tool_m.z());
     csv << line;
   }
   std::snprintf(line, sizeof line,
-                "# release t_s %.3f speed_mps %.4f at (%.4f, %.4f, %.4f) velocity (%.4f, %.4f, %.4f); landing r %.4f m alpha %.3f deg after %.3f s\n",
-                t.release_time_s, t.peak_speed_mps, t.release.position_m.x(), t.release.position_m.y(),
-                t.release.position_m.z(), t.release.velocity_mps.x(), t.release.velocity_mps.y(),
-                t.release.velocity_mps.z(), t.landing.radius_m, t.landing.angle_deg, t.landing.flight_time_s);
+                "# release t_s %.3f speed_mps %.4f at (%.4f, %.4f, %.4f) velocity (%.4f, %.4f, "
+                "%.4f); landing r %.4f m alpha %.3f deg after %.3f s\n",
+                t.release_time_s, t.peak_speed_mps, t.release.position_m.x(),
+                t.release.position_m.y(), t.release.position_m.z(), t.release.velocity_mps.x(),
+                t.release.velocity_mps.y(), t.release.velocity_mps.z(), t.landing.radius_m,
+                t.landing.angle_deg, t.landing.flight_time_s);
   csv << line;
   std::cout << line;
   return 0;
@@ -186,32 +199,46 @@ int main(int argc, char** argv) {
       std::cout << kHelp;
       return 0;
     }
-    if (o.command != "baseline" && o.command != "score" && o.command != "profile") throw std::invalid_argument("unknown command " + o.command);
+    if (o.command != "baseline" && o.command != "score" && o.command != "profile")
+      throw std::invalid_argument("unknown command " + o.command);
     for (throwing::Args args(argc, argv, 2); args.next();) {
       const std::string& a = args.name();
       auto value = [&args] { return args.value(); };
       if (args.is_help()) {
         std::cout << kHelp;
         return 0;
-      } else if (a == "--kind") o.kind = value();
-      else if (a == "--train") o.train = value();
-      else if (a == "--test") o.test = value();
-      else if (a == "--out") o.out = value();
-      else if (a == "--predictions") o.predictions = value();
-      else if (a == "--model") o.model = value();
-      else if (a == "--threads") o.threads = static_cast<unsigned>(std::stoul(value()));
-      else if (a == "--header") o.header = true;
-      else if (a == "--beta") o.beta = std::stod(value());
-      else if (a == "--h") o.h = std::stod(value());
-      else if (a == "--R") o.R = std::stod(value());
-      else throw std::invalid_argument("unknown option " + a);
+      } else if (a == "--kind")
+        o.kind = value();
+      else if (a == "--train")
+        o.train = value();
+      else if (a == "--test")
+        o.test = value();
+      else if (a == "--out")
+        o.out = value();
+      else if (a == "--predictions")
+        o.predictions = value();
+      else if (a == "--model")
+        o.model = value();
+      else if (a == "--threads")
+        o.threads = static_cast<unsigned>(std::stoul(value()));
+      else if (a == "--header")
+        o.header = true;
+      else if (a == "--beta")
+        o.beta = std::stod(value());
+      else if (a == "--h")
+        o.h = std::stod(value());
+      else if (a == "--R")
+        o.R = std::stod(value());
+      else
+        throw std::invalid_argument("unknown option " + a);
     }
     if (o.command == "profile" && o.out.empty()) throw std::invalid_argument("profile needs --out");
     if (o.command != "profile" && o.test.empty()) throw std::invalid_argument("--test is required");
     if (o.command == "baseline" && (o.train.empty() || o.out.empty() || o.kind.empty())) {
       throw std::invalid_argument("baseline needs --kind, --train and --out");
     }
-    if (o.command == "score" && o.predictions.empty()) throw std::invalid_argument("score needs --predictions");
+    if (o.command == "score" && o.predictions.empty())
+      throw std::invalid_argument("score needs --predictions");
   } catch (const std::exception& e) {
     std::cerr << "throw_movement: " << e.what() << "\n(see --help)\n";
     return 2;

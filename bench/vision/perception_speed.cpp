@@ -49,7 +49,8 @@ Timed fastest(int repeats, F&& f) {
     f();
     const auto t1 = std::chrono::steady_clock::now();
     best.cpu_ms = std::min(best.cpu_ms, thread_cpu_ms() - c0);
-    best.wall_ms = std::min(best.wall_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    best.wall_ms =
+        std::min(best.wall_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
   return best;
 }
@@ -69,16 +70,19 @@ int main(int argc, char** argv) {
     for (int e = 1; e <= 3; ++e) {
       for (int i = 0; i < n; ++i) {
         const auto seed = static_cast<std::uint64_t>(7919 * (i + 1) + 13 * w + e);
-        const db::Bunch bunch = db::generate_bunch(*db::whorl_from_int(w), *db::epoch_from_int(e), seed);
+        const db::Bunch bunch =
+            db::generate_bunch(*db::whorl_from_int(w), *db::epoch_from_int(e), seed);
         const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
         const Eigen::Vector3d bp = db::bundling_point_base_m(bunch, pose);
         for (const bool clutter : {false, true}) {
           dv::PerceptionInput in;
-          in.bgr = db::render_bunch(bunch, pose, camera, {.clutter = clutter, .clutter_seed = seed});
+          in.bgr =
+              db::render_bunch(bunch, pose, camera, {.clutter = clutter, .clutter_seed = seed});
           in.intrinsics = {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
           in.base_T_camera = camera.base_T_camera;
-          in.range = dv::RangeMeasurement{.range_m = (bp - camera.base_T_camera.translation()).norm(),
-                                          .sensor_position_base_m = camera.base_T_camera.translation()};
+          in.range =
+              dv::RangeMeasurement{.range_m = (bp - camera.base_T_camera.translation()).norm(),
+                                   .sensor_position_base_m = camera.base_T_camera.translation()};
           inputs.push_back(in);
         }
       }
@@ -94,13 +98,19 @@ int main(int argc, char** argv) {
     seg_cpu.push_back(s.cpu_ms);
     seg_wall.push_back(s.wall_ms);
   }
-  std::printf("%zu frames %dx%d (nine combinations x %d, clean and cluttered), fastest of %d runs each, OpenCV threads %d\n",
-              inputs.size(), width, height, n, repeats, cv::getNumThreads());
-  std::printf("perceive():          CPU median %.2f ms, p90 %.2f ms; wall median %.2f ms, p90 %.2f ms (%.0f frames/s)\n",
-              quantile(cpu, 0.5), quantile(cpu, 0.9), quantile(wall, 0.5), quantile(wall, 0.9),
-              1e3 / quantile(wall, 0.5));
-  std::printf("segment_spikelets(): CPU median %.2f ms, p90 %.2f ms; wall median %.2f ms, p90 %.2f ms\n",
-              quantile(seg_cpu, 0.5), quantile(seg_cpu, 0.9), quantile(seg_wall, 0.5), quantile(seg_wall, 0.9));
+  std::printf(
+      "%zu frames %dx%d (nine combinations x %d, clean and cluttered), fastest of %d runs each, "
+      "OpenCV threads %d\n",
+      inputs.size(), width, height, n, repeats, cv::getNumThreads());
+  std::printf(
+      "perceive():          CPU median %.2f ms, p90 %.2f ms; wall median %.2f ms, p90 %.2f ms "
+      "(%.0f frames/s)\n",
+      quantile(cpu, 0.5), quantile(cpu, 0.9), quantile(wall, 0.5), quantile(wall, 0.9),
+      1e3 / quantile(wall, 0.5));
+  std::printf(
+      "segment_spikelets(): CPU median %.2f ms, p90 %.2f ms; wall median %.2f ms, p90 %.2f ms\n",
+      quantile(seg_cpu, 0.5), quantile(seg_cpu, 0.9), quantile(seg_wall, 0.5),
+      quantile(seg_wall, 0.9));
   std::printf("found %d of %zu\n", found / repeats, inputs.size());
   return 0;
 }

@@ -9,7 +9,9 @@
 namespace datethin::armsim {
 
 namespace {
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 }  // namespace
 
 // ---- TaskBook ---------------------------------------------------------------------------------
@@ -76,8 +78,8 @@ void TaskBook::remember_ended(std::uint64_t task_id) {
 
 // ---- SafetyLatch ------------------------------------------------------------------------------
 
-void SafetyLatch::apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason,
-                        std::int64_t wall_time_ns) {
+void SafetyLatch::apply(const std::string& source, datethin_SafetyCommand command,
+                        const std::string& reason, std::int64_t wall_time_ns) {
   by_source_.insert_or_assign(source, Entry{command, reason, wall_time_ns});
 }
 
@@ -92,8 +94,9 @@ bool SafetyLatch::holding() const {
 }
 
 bool SafetyLatch::emergency() const {
-  return std::any_of(by_source_.begin(), by_source_.end(),
-                     [](const auto& e) { return e.second.command == datethin_SAFETY_EMERGENCY_STOP; });
+  return std::any_of(by_source_.begin(), by_source_.end(), [](const auto& e) {
+    return e.second.command == datethin_SAFETY_EMERGENCY_STOP;
+  });
 }
 
 std::string SafetyLatch::why() const {
@@ -109,7 +112,8 @@ std::string SafetyLatch::why() const {
 // ---- StepSchedule -----------------------------------------------------------------------------
 
 StepSchedule::StepSchedule(std::int64_t period_ns, int max_steps_per_tick)
-    : period_ns_(std::max<std::int64_t>(1, period_ns)), max_steps_(std::max(1, max_steps_per_tick)) {}
+    : period_ns_(std::max<std::int64_t>(1, period_ns)),
+      max_steps_(std::max(1, max_steps_per_tick)) {}
 
 int StepSchedule::due(std::int64_t now_ns) {
   last_skipped_ = 0;
@@ -127,14 +131,16 @@ int StepSchedule::due(std::int64_t now_ns) {
 
 // ---- OwnedTimeline ----------------------------------------------------------------------------
 
-OwnedTimeline::OwnedTimeline(std::int64_t sim_start_ns, std::int64_t monotonic_start_ns, double rate_factor)
+OwnedTimeline::OwnedTimeline(std::int64_t sim_start_ns, std::int64_t monotonic_start_ns,
+                             double rate_factor)
     : sim_start_ns_(sim_start_ns),
       anchor_monotonic_ns_(static_cast<double>(monotonic_start_ns)),
       rate_factor_(rate_factor) {}
 
 std::int64_t OwnedTimeline::sim_at(std::int64_t monotonic_ns) const {
   return sim_start_ns_ +
-         static_cast<std::int64_t>((static_cast<double>(monotonic_ns) - anchor_monotonic_ns_) * rate_factor_);
+         static_cast<std::int64_t>((static_cast<double>(monotonic_ns) - anchor_monotonic_ns_) *
+                                   rate_factor_);
 }
 
 void OwnedTimeline::slip(std::int64_t sim_ns) {
@@ -149,7 +155,8 @@ TruthSummary summarize(const datethin_BunchTruth& truth) {
   s.bundling_point_m = vec(truth.bundling_point_m);
   const auto& q = truth.bunch_pose.orientation;
   Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
-  if (rotation.norm() > 1e-9) s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
+  if (rotation.norm() > 1e-9)
+    s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
   s.true_remaining_length_cm = truth.remaining_length_cm;
   s.source_time_ns = truth.header.source_time_ns;
   s.target_fruits_left = static_cast<int>(truth.target_fruits_left);
@@ -167,7 +174,8 @@ robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d&
   robot::CutGeometry g;
   g.bundling_point_m = truth.bundling_point_m;
   const Eigen::Vector3d towards_goal = goal_m - truth.bundling_point_m;
-  g.cut_direction = towards_goal.norm() > 1e-3 ? Eigen::Vector3d(towards_goal.normalized()) : truth.hanging_direction;
+  g.cut_direction = towards_goal.norm() > 1e-3 ? Eigen::Vector3d(towards_goal.normalized())
+                                               : truth.hanging_direction;
   g.true_remaining_length_m = truth.true_remaining_length_cm * 0.01;
   g.bottom_cluster_fruitlets_m = truth.bottom_cluster_fruitlets_m;
   g.target_fruitlets_left = truth.target_fruits_left;
@@ -179,11 +187,15 @@ robot::FlightModel flightModel(const datethin_FlightModel& model) {
   std::uint32_t raw = 0;
   static_assert(sizeof raw == sizeof model);
   std::memcpy(&raw, &model, sizeof raw);
-  return raw == static_cast<std::uint32_t>(datethin_FLIGHT_ADAPTED) ? robot::FlightModel::kAdapted : robot::FlightModel::kBallistic;
+  return raw == static_cast<std::uint32_t>(datethin_FLIGHT_ADAPTED)
+             ? robot::FlightModel::kAdapted
+             : robot::FlightModel::kBallistic;
 }
 
-std::optional<robot::Landing> throwLanding(const TaskInfo& task, const robot::ReleaseState& release) {
-  return robot::land(flightModel(task.flight_model), release, task.throw_angle_deg, task.throw_radius_m);
+std::optional<robot::Landing> throwLanding(const TaskInfo& task,
+                                           const robot::ReleaseState& release) {
+  return robot::land(flightModel(task.flight_model), release, task.throw_angle_deg,
+                     task.throw_radius_m);
 }
 
 }  // namespace datethin::armsim

@@ -94,7 +94,10 @@ class SafetyLatch {
 class StepSchedule {
  public:
   StepSchedule(std::int64_t period_ns, int max_steps_per_tick);
-  void start(std::int64_t now_ns) { next_ns_ = now_ns; started_ = true; }
+  void start(std::int64_t now_ns) {
+    next_ns_ = now_ns;
+    started_ = true;
+  }
   // Steps due at `now_ns`; the caller runs them at next_ns(), advancing with advance().
   [[nodiscard]] int due(std::int64_t now_ns);
   [[nodiscard]] std::int64_t next_ns() const { return next_ns_; }
@@ -132,11 +135,13 @@ class OwnedTimeline {
 // The part of a BunchTruth the cut is scored against (sway ignored: phase-0 positions).
 struct TruthSummary {
   Eigen::Vector3d bundling_point_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d hanging_direction = -Eigen::Vector3d::UnitZ();  // bunch frame -z in the base frame
+  Eigen::Vector3d hanging_direction =
+      -Eigen::Vector3d::UnitZ();  // bunch frame -z in the base frame
   double true_remaining_length_cm = 0.0;
   int target_fruits_left = 0;
   std::vector<Eigen::Vector3d> bottom_cluster_fruitlets_m;
-  std::int64_t source_time_ns = 0;  // header.source_time_ns: a later truth of the bunch must be newer
+  std::int64_t source_time_ns =
+      0;  // header.source_time_ns: a later truth of the bunch must be newer
 };
 TruthSummary summarize(const datethin_BunchTruth& truth);
 
@@ -148,6 +153,7 @@ robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d&
 robot::FlightModel flightModel(const datethin_FlightModel& model);
 
 // Landing of a throw released in `release` under the task's flight model (robot::land).
-std::optional<robot::Landing> throwLanding(const TaskInfo& task, const robot::ReleaseState& release);
+std::optional<robot::Landing> throwLanding(const TaskInfo& task,
+                                           const robot::ReleaseState& release);
 
 }  // namespace datethin::armsim

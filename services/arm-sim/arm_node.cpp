@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <limits>
 
 namespace datethin::armsim {
@@ -17,7 +17,7 @@ namespace {
 constexpr std::size_t kTruthCapacity = 1024;
 constexpr double kMaxRemainingLengthCm = 200.0;  // as the planner's InputRules
 constexpr double kMinFruitletRadiusM = 1e-4;
-constexpr double kMaxFruitletRadiusM = 0.1;      // a date fruitlet is about a centimetre
+constexpr double kMaxFruitletRadiusM = 0.1;  // a date fruitlet is about a centimetre
 // The HP6's reach about its shoulder (docs/robot.md): 0.15 + 0.57 + |(0.155, 0.635)| + 0.095 m. The
 // planner plans inside a smaller, configurable shell; this one only refuses what no HP6 reaches.
 motion::Workspace hp6_reach() {
@@ -32,8 +32,12 @@ motion::Workspace hp6_reach() {
 // Trajectory dispose_grace_s = 2 s of wall time after its outcome) before it ends FAILED.
 constexpr std::int64_t kRestartQuarantineNs = 3'000'000'000;
 
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
-datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
+datethin_Vector3 to_idl(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 robot::FollowerConfig follower_config(const runtime::Config& c) {
   robot::FollowerConfig f;
@@ -48,14 +52,17 @@ robot::FollowerConfig follower_config(const runtime::Config& c) {
 // Why a Trajectory cannot be run at all (empty when it can): ids, enums, numbers, timing, the
 // tool orientations, a service limit on its duration, and the goal and every waypoint within the
 // arm's reach.
-std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s, const motion::Workspace& reach) {
+std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s,
+                             const motion::Workspace& reach) {
   if (t.task_id == 0) return "task_id 0 is reserved (ArmState uses it for idle)";
   // Raw values first: an out-of-range enum from the wire must not be loaded as the enum type.
-  if (const auto kind = dds::enum_raw(t.kind); kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
+  if (const auto kind = dds::enum_raw(t.kind);
+      kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
     return "unknown task kind " + std::to_string(kind);
   }
   runtime::Validator v;
-  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok()) return v.rejection()->reason;
+  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok())
+    return v.rejection()->reason;
   if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
   if (!v.positive("dt_s", t.dt_s).ok()) return v.rejection()->reason;
   const auto waypoints = dds::view(t.waypoints);
@@ -67,16 +74,19 @@ std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s
     }
   }
   if (waypoints.back().t_s > max_duration_s) {
-    return fmt::format("the motion lasts {:.1f} s, longer than max_trajectory_s {:.1f} s", waypoints.back().t_s,
-                       max_duration_s);
+    return fmt::format("the motion lasts {:.1f} s, longer than max_trajectory_s {:.1f} s",
+                       waypoints.back().t_s, max_duration_s);
   }
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const auto& q = waypoints[i].tool_orientation;
-    if (!v.unit_quaternion("waypoints[" + std::to_string(i) + "].tool_orientation", q.w, q.x, q.y, q.z).ok()) {
+    if (!v.unit_quaternion("waypoints[" + std::to_string(i) + "].tool_orientation", q.w, q.x, q.y,
+                           q.z)
+             .ok()) {
       return v.rejection()->reason;
     }
   }
-  if (const std::string why = reach.check(vec(t.goal_m)); !why.empty()) return "goal outside the workspace: " + why;
+  if (const std::string why = reach.check(vec(t.goal_m)); !why.empty())
+    return "goal outside the workspace: " + why;
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     if (const std::string why = reach.check(vec(waypoints[i].position_m)); !why.empty()) {
       return "waypoint " + std::to_string(i) + ": " + why;
@@ -104,17 +114,19 @@ std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets)
   const auto spikelets = dds::view(t.spikelets);
   for (std::size_t i = 0; i < spikelets.size() && v.ok(); ++i) {
     const std::string at = "spikelets[" + std::to_string(i) + "]";
-    v.check(spikelets[i].cluster <= 2, at + ".cluster " + std::to_string(spikelets[i].cluster) + " is not 0, 1 or 2");
+    v.check(spikelets[i].cluster <= 2,
+            at + ".cluster " + std::to_string(spikelets[i].cluster) + " is not 0, 1 or 2");
     const auto fs = dds::view(spikelets[i].fruitlets);
     for (std::size_t k = 0; k < fs.size() && v.ok(); ++k) {
-      v.in_range(at + ".fruitlets[" + std::to_string(k) + "].radius_m", fs[k].radius_m, kMinFruitletRadiusM,
-                 kMaxFruitletRadiusM);
+      v.in_range(at + ".fruitlets[" + std::to_string(k) + "].radius_m", fs[k].radius_m,
+                 kMinFruitletRadiusM, kMaxFruitletRadiusM);
     }
     fruitlets += fs.size();
   }
   if (!v.ok()) return v.rejection()->reason;
   if (fruitlets > max_fruitlets) {
-    return std::to_string(fruitlets) + " fruitlets, at most " + std::to_string(max_fruitlets) + " (max_truth_fruitlets)";
+    return std::to_string(fruitlets) + " fruitlets, at most " + std::to_string(max_fruitlets) +
+           " (max_truth_fruitlets)";
   }
   return {};
 }
@@ -132,7 +144,8 @@ motion::Trajectory to_motion(const datethin_Trajectory& t) {
     o.position_m = vec(w.position_m);
     o.velocity_mps = vec(w.velocity_m_s);
     o.acceleration_mps2 = vec(w.acceleration_m_s2);
-    Eigen::Quaterniond q(w.tool_orientation.w, w.tool_orientation.x, w.tool_orientation.y, w.tool_orientation.z);
+    Eigen::Quaterniond q(w.tool_orientation.w, w.tool_orientation.x, w.tool_orientation.y,
+                         w.tool_orientation.z);
     o.tool_orientation = q.norm() > 1e-9 ? q.normalized() : Eigen::Quaterniond::Identity();
     m.waypoints.push_back(o);
   }
@@ -142,10 +155,14 @@ motion::Trajectory to_motion(const datethin_Trajectory& t) {
 
 datethin_ArmMode to_idl(robot::ArmMode mode) {
   switch (mode) {
-    case robot::ArmMode::kIdle: return datethin_ARM_IDLE;
-    case robot::ArmMode::kRunning: return datethin_ARM_MOVING;
-    case robot::ArmMode::kHolding: return datethin_ARM_HOLDING;
-    case robot::ArmMode::kEmergencyStopped: return datethin_ARM_EMERGENCY_STOPPED;
+    case robot::ArmMode::kIdle:
+      return datethin_ARM_IDLE;
+    case robot::ArmMode::kRunning:
+      return datethin_ARM_MOVING;
+    case robot::ArmMode::kHolding:
+      return datethin_ARM_HOLDING;
+    case robot::ArmMode::kEmergencyStopped:
+      return datethin_ARM_EMERGENCY_STOPPED;
   }
   return datethin_ARM_FAULT;
 }
@@ -154,17 +171,25 @@ datethin_ArmMode to_idl(robot::ArmMode mode) {
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
       .number("control_rate_hz", 100.0, "control steps per simulated second", 1.0, 2000.0)
-      .number("goal_tolerance_m", 0.002, "a task is done when the tool is this close to its last waypoint", 1e-5, 0.1)
-      .number("settle_timeout_s", 1.0, "time after the trajectory's end allowed to reach the goal", 0.0, 60.0)
-      .number("source_silence_s", 0.5,
-              "hold when no Trajectory writer has been matched for this long (runtime clock; 0: never)", 0.0, 600.0)
+      .number("goal_tolerance_m", 0.002,
+              "a task is done when the tool is this close to its last waypoint", 1e-5, 0.1)
+      .number("settle_timeout_s", 1.0, "time after the trajectory's end allowed to reach the goal",
+              0.0, 60.0)
+      .number(
+          "source_silence_s", 0.5,
+          "hold when no Trajectory writer has been matched for this long (runtime clock; 0: never)",
+          0.0, 600.0)
       .boolean("track_orientation", false, "IK on position and the waypoints' tool orientation")
-      .integer("max_catch_up_steps", 50, "control steps run at once when the loop fell behind", 1, 10000)
-      .number("sim_clock_period_ms", 20.0, "wall time between SimClock samples when owning the clock", 1.0, 1000.0)
-      .integer("max_queued_tasks", 8, "tasks waiting behind the running one; more are rejected (arm busy)", 1, 100000)
-      .number("max_trajectory_s", 120.0, "longest Trajectory accepted (its last waypoint's t_s)", 1.0, 3600.0)
-      .integer("max_truth_fruitlets", 50000, "most fruitlets a BunchTruth may hold (memory: 1024 truths are kept)",
-               1, 184320);
+      .integer("max_catch_up_steps", 50, "control steps run at once when the loop fell behind", 1,
+               10000)
+      .number("sim_clock_period_ms", 20.0,
+              "wall time between SimClock samples when owning the clock", 1.0, 1000.0)
+      .integer("max_queued_tasks", 8,
+               "tasks waiting behind the running one; more are rejected (arm busy)", 1, 100000)
+      .number("max_trajectory_s", 120.0, "longest Trajectory accepted (its last waypoint's t_s)",
+              1.0, 3600.0)
+      .integer("max_truth_fruitlets", 50000,
+               "most fruitlets a BunchTruth may hold (memory: 1024 truths are kept)", 1, 184320);
 }
 
 ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const ArmOptions& options)
@@ -200,18 +225,23 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
   node_.subscribe_all<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) {
     if (s.valid()) {
       on_trajectory(*s.data);
-    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED && quarantined_.erase(s.data->task_id) > 0) {
-      node_.add_to_counter("trajectory.ended_before_restart");  // its outcome was published before the restart
+    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED &&
+               quarantined_.erase(s.data->task_id) > 0) {
+      node_.add_to_counter(
+          "trajectory.ended_before_restart");  // its outcome was published before the restart
     }
   });
-  node_.subscribe<datethin_TaskCancel>(cancel_reader_, [this](const auto& s) { on_cancel(*s.data); });
-  node_.subscribe<datethin_SafetyStop>(safety_reader_, [this](const auto& s) { on_safety(*s.data); });
+  node_.subscribe<datethin_TaskCancel>(cancel_reader_,
+                                       [this](const auto& s) { on_cancel(*s.data); });
+  node_.subscribe<datethin_SafetyStop>(safety_reader_,
+                                       [this](const auto& s) { on_safety(*s.data); });
   node_.subscribe<datethin_BunchTruth>(truth_reader_, [this](const auto& s) { on_truth(*s.data); });
   // Wall period of one control step; at a rate factor above 1 the loop wakes that much sooner.
   const double rate = owned_ ? owned_->rate_factor() : 1.0;
-  node_.every(std::chrono::nanoseconds(static_cast<std::int64_t>(control_period_s_ * 1e9 / rate)), [this] { tick(); });
-  node_.log().info("\"arm ready\" arm_id={} control_rate_hz={} owns_clock={} rate_factor={}", runtime::quoted(arm_id_),
-                   1.0 / control_period_s_, owned_.has_value(), rate);
+  node_.every(std::chrono::nanoseconds(static_cast<std::int64_t>(control_period_s_ * 1e9 / rate)),
+              [this] { tick(); });
+  node_.log().info("\"arm ready\" arm_id={} control_rate_hz={} owns_clock={} rate_factor={}",
+                   runtime::quoted(arm_id_), 1.0 / control_period_s_, owned_.has_value(), rate);
 }
 
 // ---- inputs -----------------------------------------------------------------------------------
@@ -230,7 +260,8 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   info.bunch_id = t.bunch_id;
   info.goal_m = vec(t.goal_m);
   info.remaining_length_cm = t.remaining_length_cm;
-  info.flight_model = dds::enum_in_range(t.flight_model) ? t.flight_model : datethin_FLIGHT_BALLISTIC;
+  info.flight_model =
+      dds::enum_in_range(t.flight_model) ? t.flight_model : datethin_FLIGHT_BALLISTIC;
   info.throw_angle_deg = t.throw_angle_deg;
   info.throw_radius_m = t.throw_radius_m;
   info.capture_time_ns = t.capture_time_ns;
@@ -244,7 +275,8 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     // Ignored: the newer (or this same) revision is the one the arm runs.
     const bool duplicate = book_.find(t.task_id)->revision == t.revision;
     node_.reject("Trajectory", std::string(duplicate ? "duplicate" : "stale") + " revision " +
-                                   std::to_string(t.revision) + " of task " + std::to_string(t.task_id));
+                                   std::to_string(t.revision) + " of task " +
+                                   std::to_string(t.task_id));
     node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
     return;
   }
@@ -255,24 +287,28 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   const bool is_new = verdict == TaskBook::Verdict::kNew;
   if (const std::string why = check_trajectory(t, max_trajectory_s_, reach_); !why.empty()) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + ": " + why);
-    if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, why);  // a newer bad revision keeps the old plan
+    if (is_new)
+      publish_unrun(info, datethin_STATUS_REJECTED,
+                    why);  // a newer bad revision keeps the old plan
     return;
   }
   if (estopped_) {
-    if (is_new) publish_unrun(info, datethin_STATUS_CANCELLED, "emergency stop in force: " + latch_.why());
+    if (is_new)
+      publish_unrun(info, datethin_STATUS_CANCELLED, "emergency stop in force: " + latch_.why());
     return;
   }
   // Bounded backlog: a camera that finds bunches faster than the arm cuts them must not grow the
   // queue (and its memory) without end, nor leave tasks waiting past the producers' timeouts.
   if (is_new && follower_.status().queue_length >= max_queued_tasks_) {
     publish_unrun(info, datethin_STATUS_REJECTED,
-                  "arm busy: " + std::to_string(max_queued_tasks_) + " tasks already queued (max_queued_tasks)");
+                  "arm busy: " + std::to_string(max_queued_tasks_) +
+                      " tasks already queued (max_queued_tasks)");
     node_.add_to_counter("rejected.queue_full");
     return;
   }
   // The goal must have an IK solution at all (any branch) before the arm commits to the task.
-  const robot::IkResult ik =
-      follower_.kinematics().solvePosition(info.goal_m, follower_.status().joint_position_rad, {}, &ik_rng_);
+  const robot::IkResult ik = follower_.kinematics().solvePosition(
+      info.goal_m, follower_.status().joint_position_rad, {}, &ik_rng_);
   if (!ik.success) {
     const std::string why = "goal unreachable: " + ik.reason;
     if (is_new) {
@@ -287,7 +323,8 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   motion::Trajectory trajectory = to_motion(t);
   if (const std::string why = planned_before_restart(t, trajectory); !why.empty()) {
     node_.add_to_counter("trajectory.planned_before_restart");
-    if (is_new) quarantined_[t.task_id] = {info, runtime::monotonic_now_ns() + kRestartQuarantineNs, why};
+    if (is_new)
+      quarantined_[t.task_id] = {info, runtime::monotonic_now_ns() + kRestartQuarantineNs, why};
     return;
   }
   quarantined_.erase(t.task_id);
@@ -296,23 +333,28 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
   // close ones: the end of the planner's dwell, before its retreat (motion::cutIndex).
   std::optional<double> cut_time_s;
-  if (info.kind == datethin_TASK_THINNING) cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
+  if (info.kind == datethin_TASK_THINNING)
+    cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
   if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory), cut_time_s})) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower");
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
     return;
   }
   book_.track(info);
-  node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}", t.task_id, t.revision,
-                   t.replanned, t.waypoints._length, follower_.status().queue_length);
+  node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}",
+                   t.task_id, t.revision, t.replanned, t.waypoints._length,
+                   follower_.status().queue_length);
 }
 
-std::string ArmNode::planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const {
+std::string ArmNode::planned_before_restart(const datethin_Trajectory& t,
+                                            const motion::Trajectory& m) const {
   if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return {};
   // Not run even when it starts at the tool: it may have been done before the restart (the outcome
   // went with the old arm's writer), and a second cut of the same bunch is worse than a failure.
   const double off_m = (m.start_m - follower_.status().tool_pose.translation()).norm();
-  return fmt::format("arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away", off_m);
+  return fmt::format(
+      "arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away",
+      off_m);
 }
 
 void ArmNode::on_cancel(const datethin_TaskCancel& c) {
@@ -322,7 +364,8 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
   }
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
   if (book_.find(c.task_id) == nullptr) {
-    // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes nothing.
+    // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes
+    // nothing.
     if (const auto v = book_.offer(c.task_id, 0);
         v == TaskBook::Verdict::kEnded || v == TaskBook::Verdict::kCancelledEarly) {
       node_.add_to_counter("cancel.duplicate");
@@ -341,7 +384,8 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
 
 void ArmNode::on_safety(const datethin_SafetyStop& s) {
   if (const auto command = dds::enum_raw(s.command); command != datethin_SAFETY_HOLD &&
-      command != datethin_SAFETY_RESUME && command != datethin_SAFETY_EMERGENCY_STOP) {
+                                                     command != datethin_SAFETY_RESUME &&
+                                                     command != datethin_SAFETY_EMERGENCY_STOP) {
     node_.reject("SafetyStop", "unknown command " + std::to_string(dds::enum_raw(s.command)));
     return;
   }
@@ -355,13 +399,16 @@ void ArmNode::on_safety(const datethin_SafetyStop& s) {
   if (s.command == datethin_SAFETY_RESUME && s.header.wall_time_ns != 0 &&
       s.header.wall_time_ns < latch_.wall_time_ns(source)) {
     // A late RESUME must not release a newer HOLD or emergency stop (a stale HOLD still holds).
-    node_.reject("SafetyStop", "stale RESUME from " + source + ": sent before the command in force");
+    node_.reject("SafetyStop",
+                 "stale RESUME from " + source + ": sent before the command in force");
     node_.add_to_counter("safety.stale_resume");
     return;
   }
   latch_.apply(source, s.command, std::string(dds::get_string(s.reason)), s.header.wall_time_ns);
-  node_.log().warn("\"safety\" source={} command={} reason={}", runtime::quoted(std::string(dds::get_string(s.source))),
-                   dds::enum_name(s.command), runtime::quoted(std::string(dds::get_string(s.reason))));
+  node_.log().warn("\"safety\" source={} command={} reason={}",
+                   runtime::quoted(std::string(dds::get_string(s.source))),
+                   dds::enum_name(s.command),
+                   runtime::quoted(std::string(dds::get_string(s.reason))));
   apply_safety();
 }
 
@@ -372,7 +419,8 @@ void ArmNode::apply_safety() {
     estopped_ = true;
     if (const auto r = follower_.emergencyStop(why)) publish_result(*r, datethin_STATUS_CANCELLED);
     for (const std::uint64_t id : open) {
-      if (const TaskInfo* info = book_.find(id)) publish_unrun(*info, datethin_STATUS_CANCELLED, "emergency stop: " + why);
+      if (const TaskInfo* info = book_.find(id))
+        publish_unrun(*info, datethin_STATUS_CANCELLED, "emergency stop: " + why);
     }
     node_.error("emergency stop: " + why);
   } else if (!latch_.emergency() && estopped_) {
@@ -397,13 +445,15 @@ void ArmNode::on_truth(const datethin_BunchTruth& truth) {
       it != truths_.end() && truth.header.source_time_ns <= it->second.source_time_ns) {
     // Ignored: the truth in hand is newer (or this same one, delivered again).
     const bool duplicate = truth.header.source_time_ns == it->second.source_time_ns;
-    node_.reject("BunchTruth", std::string(duplicate ? "duplicate" : "stale") + " BunchTruth for bunch " +
-                                   std::to_string(truth.bunch_id) +
-                                   (duplicate ? ": the same source time as the one in hand" : ": older than the one in hand"));
+    node_.reject("BunchTruth", std::string(duplicate ? "duplicate" : "stale") +
+                                   " BunchTruth for bunch " + std::to_string(truth.bunch_id) +
+                                   (duplicate ? ": the same source time as the one in hand"
+                                              : ": older than the one in hand"));
     node_.add_to_counter(duplicate ? "truth.duplicate" : "truth.stale");
     return;
   }
-  if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second) truth_order_.push_back(truth.bunch_id);
+  if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second)
+    truth_order_.push_back(truth.bunch_id);
   node_.add_to_counter("truth.accepted");
   while (truth_order_.size() > kTruthCapacity) {
     truths_.erase(truth_order_.front());
@@ -489,7 +539,8 @@ void ArmNode::control_step(std::int64_t now_ns) {
   if (status.source_silent != silent_) {
     silent_ = status.source_silent;
     if (silent_) {
-      node_.error("trajectory source silent for more than " + std::to_string(source_silence_s_) + " s: holding");
+      node_.error("trajectory source silent for more than " + std::to_string(source_silence_s_) +
+                  " s: holding");
     } else {
       node_.log().info("\"trajectory source back\"");
     }
@@ -512,7 +563,8 @@ void ArmNode::publish_arm_state(const robot::ArmStatus& status) {
   s.mode = to_idl(status.mode);
   s.active_task_id = status.active_task_id.value_or(0);
   if (status.active_task_id) {
-    if (const TaskInfo* info = book_.find(*status.active_task_id)) s.active_revision = info->revision;
+    if (const TaskInfo* info = book_.find(*status.active_task_id))
+      s.active_revision = info->revision;
   }
   s.queue_length = static_cast<std::uint32_t>(status.queue_length);
   s.tracking_error_m = status.tracking_error_m;
@@ -521,14 +573,21 @@ void ArmNode::publish_arm_state(const robot::ArmStatus& status) {
 
 // ---- outcomes ---------------------------------------------------------------------------------
 
-void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_TaskStatus> status_override) {
+void ArmNode::publish_result(const robot::TaskResult& r,
+                             std::optional<datethin_TaskStatus> status_override) {
   const TaskInfo* found = book_.find(r.task_id);
   TaskInfo info = found != nullptr ? *found : TaskInfo{r.task_id, r.revision};
   datethin_TaskOutcome o{};
   switch (r.status) {
-    case robot::TaskStatus::kDone: o.status = datethin_STATUS_DONE; break;
-    case robot::TaskStatus::kFailed: o.status = datethin_STATUS_FAILED; break;
-    case robot::TaskStatus::kCancelled: o.status = datethin_STATUS_CANCELLED; break;
+    case robot::TaskStatus::kDone:
+      o.status = datethin_STATUS_DONE;
+      break;
+    case robot::TaskStatus::kFailed:
+      o.status = datethin_STATUS_FAILED;
+      break;
+    case robot::TaskStatus::kCancelled:
+      o.status = datethin_STATUS_CANCELLED;
+      break;
   }
   if (status_override) o.status = *status_override;
   o.revision = r.revision;
@@ -544,8 +603,8 @@ void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_
     // Scored only when the cut happened: a task that ended before its cut time cut nothing.
     const auto truth = truths_.find(info.bunch_id);
     if (info.bunch_id != 0 && truth != truths_.end()) {
-      const robot::CutScore score =
-          robot::scoreCut(r.cut_tool_position_m, info.goal_m, cutGeometry(truth->second, info.goal_m));
+      const robot::CutScore score = robot::scoreCut(r.cut_tool_position_m, info.goal_m,
+                                                    cutGeometry(truth->second, info.goal_m));
       o.achieved_remaining_length_cm = score.achieved_length_m * 100.0;
       o.true_remaining_length_cm = truth->second.true_remaining_length_cm;
       o.fruits_left = score.fruitlets_left;
@@ -562,7 +621,8 @@ void ArmNode::publish_result(const robot::TaskResult& r, std::optional<datethin_
   send_outcome(o, info);
 }
 
-void ArmNode::publish_unrun(const TaskInfo& info, datethin_TaskStatus status, const std::string& reason) {
+void ArmNode::publish_unrun(const TaskInfo& info, datethin_TaskStatus status,
+                            const std::string& reason) {
   datethin_TaskOutcome o{};
   o.status = status;
   o.revision = info.revision;
@@ -581,16 +641,19 @@ void ArmNode::send_outcome(datethin_TaskOutcome& o, const TaskInfo& info) {
   o.stage = datethin_STAGE_ARM;
   o.bunch_id = info.bunch_id;
   dds::set_string(o.arm_id, arm_id_);
-  o.planned_remaining_length_cm = std::isfinite(info.remaining_length_cm) ? info.remaining_length_cm : 0.0;
+  o.planned_remaining_length_cm =
+      std::isfinite(info.remaining_length_cm) ? info.remaining_length_cm : 0.0;
   o.capture_time_ns = info.capture_time_ns;
   const std::uint64_t task_id = info.task_id;
   book_.end(task_id);
   (void)node_.publish(outcome_writer_, o);
   node_.add_to_counter(std::string("outcome.") + std::string(dds::enum_name(o.status)));
-  node_.log().info("\"task ended\" task_id={} revision={} status={} movement_error_m={:.5f} tracking_error_max_m={:.5f} "
-                   "duration_s={:.3f} reason={}",
-                   task_id, o.revision, dds::enum_name(o.status), o.movement_error_m, o.tracking_error_max_m,
-                   o.duration_s, runtime::quoted(std::string(dds::get_string(o.reason))));
+  node_.log().info(
+      "\"task ended\" task_id={} revision={} status={} movement_error_m={:.5f} "
+      "tracking_error_max_m={:.5f} "
+      "duration_s={:.3f} reason={}",
+      task_id, o.revision, dds::enum_name(o.status), o.movement_error_m, o.tracking_error_max_m,
+      o.duration_s, runtime::quoted(std::string(dds::get_string(o.reason))));
 }
 
 }  // namespace datethin::armsim

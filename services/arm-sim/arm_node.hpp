@@ -34,7 +34,8 @@ class ArmNode {
   void on_trajectory(const datethin_Trajectory& t);
   // Why a trajectory planned before this arm started must not run (empty: it was not): after a
   // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
-  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t, const motion::Trajectory& m) const;
+  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t,
+                                                   const motion::Trajectory& m) const;
   void on_cancel(const datethin_TaskCancel& c);
   void on_safety(const datethin_SafetyStop& s);
   void on_truth(const datethin_BunchTruth& truth);
@@ -43,7 +44,8 @@ class ArmNode {
   void apply_safety();
   void publish_arm_state(const robot::ArmStatus& status);
   // Outcome of a task the follower ended (done, failed, cancelled).
-  void publish_result(const robot::TaskResult& result, std::optional<datethin_TaskStatus> status_override = {});
+  void publish_result(const robot::TaskResult& result,
+                      std::optional<datethin_TaskStatus> status_override = {});
   // Outcome of a task that ends without running (cancelled in the queue, refused on arrival).
   void publish_unrun(const TaskInfo& info, datethin_TaskStatus status, const std::string& reason);
   void send_outcome(datethin_TaskOutcome& o, const TaskInfo& info);
@@ -75,7 +77,8 @@ class ArmNode {
   double max_trajectory_s_;
   std::size_t max_queued_tasks_;
   std::size_t max_truth_fruitlets_;
-  motion::Workspace reach_;  // what any HP6 reaches: Trajectory goals and waypoints beyond are refused
+  motion::Workspace
+      reach_;  // what any HP6 reaches: Trajectory goals and waypoints beyond are refused
   std::map<std::uint64_t, TruthSummary> truths_;  // by bunch_id, bounded (oldest dropped)
   std::deque<std::uint64_t> truth_order_;
   std::mt19937_64 ik_rng_{20260101};

@@ -1,8 +1,8 @@
 #include "dataset_command.hpp"
 
 #include "datethin/bunch/dataset.hpp"
-#include "datethin/bunch/parallel.hpp"
 #include "datethin/bunch/ground_truth.hpp"
+#include "datethin/bunch/parallel.hpp"
 #include "datethin/bunch/sonar.hpp"
 #include "datethin/runtime/options.hpp"
 #include "datethin/vision/draw.hpp"
@@ -38,8 +38,8 @@ class ProgressBar {
       constexpr int kWidth = 40;
       const int filled = percent * kWidth / 100;
       out_ << "\rdataset [" << std::string(static_cast<std::size_t>(filled), '#')
-           << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << percent << "% " << done << "/"
-           << total << " bunches" << std::flush;
+           << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << percent << "% "
+           << done << "/" << total << " bunches" << std::flush;
       if (done == total) out_ << "\n";
     } else {
       if (percent / 10 == last_percent_ / 10 && done != total) return;
@@ -79,11 +79,13 @@ struct ExactReference {
 };
 
 ExactReference exact_reference(const bunch::Bunch& built, const Eigen::Isometry3d& pose,
-                               const bunch::PinholeCamera& camera, const bunch::ReferenceAxis& axis) {
+                               const bunch::PinholeCamera& camera,
+                               const bunch::ReferenceAxis& axis) {
   const vision::CameraIntrinsics k = intrinsics_of(camera);
   ExactReference out;
-  out.box = vision::measure_along_axis(bunch::silhouette_outline_points(bunch::silhouette(built, pose), camera), k,
-                                       axis.direction_ideal, 0.0);
+  out.box = vision::measure_along_axis(
+      bunch::silhouette_outline_points(bunch::silhouette(built, pose), camera), k,
+      axis.direction_ideal, 0.0);
   const double depth_m = camera.to_camera(pose.translation()).z();
   out.length_cm = vision::pixels_to_cm(out.box.along_axis_px, depth_m, k);
   out.width_cm = vision::pixels_to_cm(out.box.across_axis_px, depth_m, k);
@@ -98,12 +100,13 @@ struct PerceivedRow {
 };
 
 // One bunch: render, sonar, perception, row; the pictures when asked for.
-PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t index, bunch::BunchRenderer& renderer,
-                            cv::Mat& image) {
+PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t index,
+                            bunch::BunchRenderer& renderer, cv::Mat& image) {
   const std::uint64_t id = config.first_bunch_id + index;
-  const bunch::Bunch built =
-      bunch::generate_bunch(config.whorl, config.epoch, bunch::bunch_seed(config.seed, index), config.rules);
-  const Eigen::Isometry3d pose = bunch::default_bunch_pose(built, config.camera, config.bunch_distance_m);
+  const bunch::Bunch built = bunch::generate_bunch(
+      config.whorl, config.epoch, bunch::bunch_seed(config.seed, index), config.rules);
+  const Eigen::Isometry3d pose =
+      bunch::default_bunch_pose(built, config.camera, config.bunch_distance_m);
   bunch::RenderOptions options;
   options.clutter = config.clutter;
   options.clutter_seed = bunch::mix_seed(built.seed ^ kClutterSalt);
@@ -122,8 +125,8 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   input.bgr = image;
   input.intrinsics = intrinsics_of(config.camera);
   input.base_T_camera = config.camera.base_T_camera;
-  input.range = vision::RangeMeasurement{.range_m = reading.range_m,
-                                         .sensor_position_base_m = sonar.base_T_sonar.translation()};
+  input.range = vision::RangeMeasurement{
+      .range_m = reading.range_m, .sensor_position_base_m = sonar.base_T_sonar.translation()};
   input.whorl = static_cast<int>(config.whorl);  // the capture context a CameraFrame carries
   input.epoch = static_cast<int>(config.epoch);
   const vision::PerceptionResult r = vision::perceive(input);
@@ -159,7 +162,8 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
 
   const auto write = [&config](const std::string& name, const cv::Mat& picture) {
     const std::filesystem::path path = config.out_dir / name;
-    if (!cv::imwrite(path.string(), picture)) throw std::runtime_error("dataset: cannot write " + path.string());
+    if (!cv::imwrite(path.string(), picture))
+      throw std::runtime_error("dataset: cannot write " + path.string());
   };
   if (config.images) {
     write(file_name("bunch", id), image);
@@ -172,8 +176,8 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   return row;
 }
 
-void write_rows(const std::filesystem::path& path, const std::vector<PerceivedRow>& rows, std::size_t begin,
-                std::size_t end) {
+void write_rows(const std::filesystem::path& path, const std::vector<PerceivedRow>& rows,
+                std::size_t begin, std::size_t end) {
   std::ofstream csv(path, std::ios::binary | std::ios::trunc);
   if (!csv) throw std::runtime_error("dataset: cannot write " + path.string());
   csv << perception_csv_header() << '\n';
@@ -187,19 +191,22 @@ void write_rows(const std::filesystem::path& path, const std::vector<PerceivedRo
 std::string perception_csv_header() {
   return bunch::csv_header() +
          ",FL,LS,WS,AS,FD,L,quality_flags,range_m,bundling_point_u_px,bundling_point_v_px,"
-         "perceived_bundling_point_x_m,perceived_bundling_point_y_m,perceived_bundling_point_z_m,spikelet_pixels,"
+         "perceived_bundling_point_x_m,perceived_bundling_point_y_m,perceived_bundling_point_z_m,"
+         "spikelet_pixels,"
          "true_AS,true_LS,true_WS,true_FD";
 }
 
 PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig& config,
                                                   const std::function<void(int, int)>& progress) {
-  if (config.train_count < 0 || config.test_count < 0) throw std::runtime_error("dataset: negative row count");
+  if (config.train_count < 0 || config.test_count < 0)
+    throw std::runtime_error("dataset: negative row count");
   std::filesystem::create_directories(config.out_dir);
   const int total = config.train_count + config.test_count;
   std::vector<PerceivedRow> rows(static_cast<std::size_t>(total));
   const auto make_worker = [&]() {
     return [&, renderer = bunch::BunchRenderer(), image = cv::Mat()](int i) mutable {
-      rows[static_cast<std::size_t>(i)] = perceive_bunch(config, static_cast<std::uint64_t>(i), renderer, image);
+      rows[static_cast<std::size_t>(i)] =
+          perceive_bunch(config, static_cast<std::uint64_t>(i), renderer, image);
     };
   };
   bunch::parallel_for(total, bunch::worker_count(config.threads, total), make_worker, progress);
@@ -224,7 +231,8 @@ namespace {
 int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCamera& camera,
                          const bunch::GeometryRules& rules, ProgressBar& bar, std::ostream& err) {
   if (options.clutter && !options.images) {
-    err << "bunch-generator dataset: --clutter with --count needs --images (bunches.csv has no image columns)\n";
+    err << "bunch-generator dataset: --clutter with --count needs --images (bunches.csv has no "
+           "image columns)\n";
     return runtime::kExitUsage;
   }
   bunch::DatasetConfig dataset;
@@ -234,25 +242,31 @@ int ground_truth_dataset(const DatasetOptions& options, const bunch::PinholeCame
   dataset.seed = options.seed;
   dataset.first_bunch_id = options.first_id;
   dataset.out_dir = options.out_dir;
-  dataset.images = !options.images ? bunch::ImageMode::none
-                                   : (options.clutter ? bunch::ImageMode::cluttered : bunch::ImageMode::clean);
+  dataset.images = !options.images
+                       ? bunch::ImageMode::none
+                       : (options.clutter ? bunch::ImageMode::cluttered : bunch::ImageMode::clean);
   dataset.threads = options.threads;
   dataset.camera = camera;
   dataset.rules = rules;
   const auto started = std::chrono::steady_clock::now();
   const bunch::DatasetSummary summary =
       bunch::write_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   char line[512];
-  std::snprintf(line, sizeof line, "bunch-generator dataset: %d bunches, %d images, whorl %d epoch %d, seed %llu -> %s (%.2f s)\n",
+  std::snprintf(line, sizeof line,
+                "bunch-generator dataset: %d bunches, %d images, whorl %d epoch %d, seed %llu -> "
+                "%s (%.2f s)\n",
                 summary.bunches, summary.images, options.whorl, options.epoch,
-                static_cast<unsigned long long>(options.seed), summary.csv_path.string().c_str(), seconds);
+                static_cast<unsigned long long>(options.seed), summary.csv_path.string().c_str(),
+                seconds);
   err << line;
   return runtime::kExitOk;
 }
 
-int thesis_dataset(const DatasetOptions& options, const runtime::Config& config, const bunch::PinholeCamera& camera,
-                   const bunch::GeometryRules& rules, ProgressBar& bar, std::ostream& err) {
+int thesis_dataset(const DatasetOptions& options, const runtime::Config& config,
+                   const bunch::PinholeCamera& camera, const bunch::GeometryRules& rules,
+                   ProgressBar& bar, std::ostream& err) {
   if (options.train + options.test < 1) {
     err << "bunch-generator dataset: --train and --test are both 0, nothing to write\n";
     return runtime::kExitUsage;
@@ -277,15 +291,17 @@ int thesis_dataset(const DatasetOptions& options, const runtime::Config& config,
   const auto started = std::chrono::steady_clock::now();
   const PerceptionDatasetSummary summary =
       write_perception_dataset(dataset, [&bar](int done, int total) { bar.update(done, total); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   char line[1024];
   std::snprintf(line, sizeof line,
-                "bunch-generator dataset: %d train + %d test rows (%d flagged, %d without a bunch found), %d images, "
+                "bunch-generator dataset: %d train + %d test rows (%d flagged, %d without a bunch "
+                "found), %d images, "
                 "whorl %d epoch %d, seed %llu, %dx%d%s -> %s, %s (%.2f s)\n",
-                options.train, options.test, summary.flagged, summary.missing, summary.images, options.whorl,
-                options.epoch, static_cast<unsigned long long>(options.seed), camera.width_px, camera.height_px,
-                options.clutter ? " cluttered" : "", summary.train_csv.string().c_str(),
-                summary.test_csv.string().c_str(), seconds);
+                options.train, options.test, summary.flagged, summary.missing, summary.images,
+                options.whorl, options.epoch, static_cast<unsigned long long>(options.seed),
+                camera.width_px, camera.height_px, options.clutter ? " cluttered" : "",
+                summary.train_csv.string().c_str(), summary.test_csv.string().c_str(), seconds);
   err << line;
   return runtime::kExitOk;
 }
@@ -296,16 +312,18 @@ int run_dataset(const DatasetOptions& options, const runtime::Config& config, st
   const std::filesystem::path out_dir(options.out_dir);
   std::error_code ec;
   if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) {
-    err << "bunch-generator dataset: --out " << out_dir.string() << " exists and is not a directory\n";
+    err << "bunch-generator dataset: --out " << out_dir.string()
+        << " exists and is not a directory\n";
     return runtime::kExitUsage;
   }
-  const bunch::PinholeCamera camera =
-      camera_from_config(config, options.width_px.value_or(static_cast<int>(config.integer("frame_width_px"))),
-                         options.height_px.value_or(static_cast<int>(config.integer("frame_height_px"))));
+  const bunch::PinholeCamera camera = camera_from_config(
+      config, options.width_px.value_or(static_cast<int>(config.integer("frame_width_px"))),
+      options.height_px.value_or(static_cast<int>(config.integer("frame_height_px"))));
   ProgressBar bar(err, ::isatty(STDERR_FILENO) == 1);
   try {
     bunch::GeometryRules rules;
-    rules.first_fruitlet = first_fruitlet_reading(options.first_fruitlet.value_or(config.string("first_fruitlet")));
+    rules.first_fruitlet =
+        first_fruitlet_reading(options.first_fruitlet.value_or(config.string("first_fruitlet")));
     return options.count > 0 ? ground_truth_dataset(options, camera, rules, bar, err)
                              : thesis_dataset(options, config, camera, rules, bar, err);
   } catch (const std::exception& e) {

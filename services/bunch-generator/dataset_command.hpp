@@ -29,14 +29,16 @@ struct PerceptionDatasetConfig {
   bunch::Whorl whorl{bunch::Whorl::first};
   bunch::Epoch epoch{bunch::Epoch::first};
   int train_count{800};
-  int test_count{200};  ///< the bunches after the train rows: indices train_count ... (disjoint seeds)
+  int test_count{
+      200};  ///< the bunches after the train rows: indices train_count ... (disjoint seeds)
   std::uint64_t seed{1};
   std::uint64_t first_bunch_id{1};
   std::filesystem::path out_dir;
   bool clutter{false};
-  bool images{false};        ///< bunch_000001.png: the rendered frame
-  bool debug_images{false};  ///< debug_000001.png: vision::draw_result with the exact reference rectangle
-  int threads{0};            ///< 0: all cores
+  bool images{false};  ///< bunch_000001.png: the rendered frame
+  bool debug_images{
+      false};      ///< debug_000001.png: vision::draw_result with the exact reference rectangle
+  int threads{0};  ///< 0: all cores
   bunch::PinholeCamera camera{};
   bunch::GeometryRules rules{};
   double bunch_distance_m{1.6};
@@ -46,8 +48,8 @@ struct PerceptionDatasetConfig {
 
 struct PerceptionDatasetSummary {
   int rows{};
-  int flagged{};   ///< rows with quality_flags != 0
-  int missing{};   ///< rows where perception found no bunch (LS = WS = AS = 0, flagged)
+  int flagged{};  ///< rows with quality_flags != 0
+  int missing{};  ///< rows where perception found no bunch (LS = WS = AS = 0, flagged)
   int images{};
   std::filesystem::path train_csv;
   std::filesystem::path test_csv;
@@ -59,8 +61,9 @@ struct PerceptionDatasetSummary {
 
 /// Writes both files; the bytes depend on the config only (not on the thread count). Throws
 /// std::runtime_error when a file cannot be written.
-PerceptionDatasetSummary write_perception_dataset(const PerceptionDatasetConfig& config,
-                                                  const std::function<void(int done, int total)>& progress = {});
+PerceptionDatasetSummary write_perception_dataset(
+    const PerceptionDatasetConfig& config,
+    const std::function<void(int done, int total)>& progress = {});
 
 // Returns the exit code: 0 written, 1 the files could not be written, 2 bad arguments.
 int run_dataset(const DatasetOptions& options, const runtime::Config& config, std::ostream& err);

@@ -12,7 +12,8 @@ namespace datethin::generator {
 
 namespace {
 std::runtime_error ledger_error(const std::string& path, const std::string& what) {
-  return std::runtime_error("ended-bunches file " + path + ": " + what + " (" + std::strerror(errno) + ")");
+  return std::runtime_error("ended-bunches file " + path + ": " + what + " (" +
+                            std::strerror(errno) + ")");
 }
 }  // namespace
 
@@ -46,7 +47,8 @@ EndedLedger::EndedLedger(std::string path, std::optional<std::int64_t> resume_si
   file_.reset(std::fopen(path_.c_str(), resume_since_wall_ns ? "a" : "w"));
   if (!file_) throw ledger_error(path_, "cannot open for writing");
   // The next record starts on a line of its own, not glued to the cut one.
-  if (last_line_cut && std::fputc('\n', file_.get()) == EOF) throw ledger_error(path_, "write failed");
+  if (last_line_cut && std::fputc('\n', file_.get()) == EOF)
+    throw ledger_error(path_, "write failed");
 }
 
 void EndedLedger::record(std::uint64_t bunch_id, std::int64_t wall_time_ns) {

@@ -97,15 +97,15 @@ struct GeneratorSettings {
   std::string arm_id;
   double arm_state_max_age_s = 1.0;
 
-  bunch::GeometryRules rules;                 // the bunch model's choices (config key first_fruitlet)
-  bunch::PinholeCamera fixed_camera;          // platform camera (also places the bunch)
+  bunch::GeometryRules rules;         // the bunch model's choices (config key first_fruitlet)
+  bunch::PinholeCamera fixed_camera;  // platform camera (also places the bunch)
   Eigen::Isometry3d tool_T_camera{Eigen::Isometry3d::Identity()};  // hand-eye transform
-  double bunch_distance_m = 1.6;              // bunch centre along the fixed camera's optical axis
+  double bunch_distance_m = 1.6;  // bunch centre along the fixed camera's optical axis
 
   double sway_amplitude_deg = 4.0;
   double sway_period_s = 6.0;
-  double sway_axis_azimuth_deg = 0.0;         // horizontal axis, from base +x toward base +y
-  double sway_stalk_length_m = 0.4;           // pivot above the top of the viewed rachis
+  double sway_axis_azimuth_deg = 0.0;  // horizontal axis, from base +x toward base +y
+  double sway_stalk_length_m = 0.4;    // pivot above the top of the viewed rachis
 
   std::string camera_id = "generator-camera";
   std::string sonar_id = "generator-sonar";
@@ -116,19 +116,21 @@ struct GeneratorSettings {
 };
 
 // Throws runtime::ConfigError (exit 2) on a combination the schema cannot check alone.
-[[nodiscard]] GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceOptions& options);
+[[nodiscard]] GeneratorSettings resolve_settings(const runtime::Config& config,
+                                                 const ServiceOptions& options);
 
 // The pinhole camera of the config at a frame size: fx = fy = focal * width / 1280 (square pixels,
 // the same horizontal field of view at every size), principal point at the image centre.
-[[nodiscard]] bunch::PinholeCamera camera_from_config(const runtime::Config& config, int width_px, int height_px);
+[[nodiscard]] bunch::PinholeCamera camera_from_config(const runtime::Config& config, int width_px,
+                                                      int height_px);
 
 // Pose from a position and yaw/pitch/roll in degrees, as documented in docs/bunch-generator.md.
-// Camera: starts from the library's default orientation (optical axis along base +x), then yaw about
-// base z (toward +y is positive), pitch up about the horizontal, roll about the optical axis.
-[[nodiscard]] Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg,
-                                            double roll_deg);
+// Camera: starts from the library's default orientation (optical axis along base +x), then yaw
+// about base z (toward +y is positive), pitch up about the horizontal, roll about the optical axis.
+[[nodiscard]] Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg,
+                                            double pitch_deg, double roll_deg);
 // Hand-eye: tool_T_camera = translation * Rz(yaw) * Ry(pitch) * Rx(roll), all about tool axes.
-[[nodiscard]] Eigen::Isometry3d tool_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg,
-                                          double roll_deg);
+[[nodiscard]] Eigen::Isometry3d tool_pose(const Eigen::Vector3d& position_m, double yaw_deg,
+                                          double pitch_deg, double roll_deg);
 
 }  // namespace datethin::generator

@@ -46,7 +46,7 @@ class BunchGeneratorNode {
  private:
   struct LiveBunch {
     std::uint64_t id = 0;
-    double published_at_s = 0.0;       // elapsed runtime-clock seconds
+    double published_at_s = 0.0;  // elapsed runtime-clock seconds
     std::int64_t published_wall_ns = 0;
     bool timed_out = false;
     // Kept while frames repeat (sway); a still bunch needs none of it after its first frame.
@@ -75,7 +75,8 @@ class BunchGeneratorNode {
   void on_parameters(const datethin_TaskParameters& parameters);
   void reoffer_lost_frames();
   void fail_bunch(std::uint64_t id, const std::string& reason);
-  void publish_view(LiveBunch& live, const bunch::Bunch& bunch, const Eigen::Isometry3d& base_T_camera);
+  void publish_view(LiveBunch& live, const bunch::Bunch& bunch,
+                    const Eigen::Isometry3d& base_T_camera);
   void on_outcome(const datethin_TaskOutcome& outcome);
   void on_arm_state(const datethin_ArmState& state);
   void mark_ended(std::uint64_t bunch_id);  // arrived_, and the ledger on disk

@@ -8,7 +8,9 @@
 
 namespace datethin::generator {
 
-datethin_Vector3 to_vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+datethin_Vector3 to_vector(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 datethin_Pose to_pose(const Eigen::Isometry3d& pose) {
   Eigen::Quaterniond q(pose.linear());
@@ -22,7 +24,8 @@ datethin_Pose to_pose(const Eigen::Isometry3d& pose) {
 }
 
 Eigen::Isometry3d from_pose(const datethin_Pose& pose) {
-  Eigen::Quaterniond q(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z);
+  Eigen::Quaterniond q(pose.orientation.w, pose.orientation.x, pose.orientation.y,
+                       pose.orientation.z);
   q.normalize();
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   out.linear() = q.toRotationMatrix();
@@ -32,23 +35,30 @@ Eigen::Isometry3d from_pose(const datethin_Pose& pose) {
 
 datethin_Whorl to_idl(bunch::Whorl whorl) {
   switch (whorl) {
-    case bunch::Whorl::first: return datethin_WHORL_1;
-    case bunch::Whorl::second: return datethin_WHORL_2;
-    case bunch::Whorl::third: return datethin_WHORL_3;
+    case bunch::Whorl::first:
+      return datethin_WHORL_1;
+    case bunch::Whorl::second:
+      return datethin_WHORL_2;
+    case bunch::Whorl::third:
+      return datethin_WHORL_3;
   }
   return datethin_WHORL_UNKNOWN;
 }
 
 datethin_Epoch to_idl(bunch::Epoch epoch) {
   switch (epoch) {
-    case bunch::Epoch::first: return datethin_EPOCH_1;
-    case bunch::Epoch::second: return datethin_EPOCH_2;
-    case bunch::Epoch::third: return datethin_EPOCH_3;
+    case bunch::Epoch::first:
+      return datethin_EPOCH_1;
+    case bunch::Epoch::second:
+      return datethin_EPOCH_2;
+    case bunch::Epoch::third:
+      return datethin_EPOCH_3;
   }
   return datethin_EPOCH_UNKNOWN;
 }
 
-std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(const bunch::BunchParameters& p) {
+std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(
+    const bunch::BunchParameters& p) {
   return {p.p1_rachis_width_cm,
           p.p2_rachis_depth_cm,
           p.p3_viewed_rachis_length_cm,
@@ -69,10 +79,12 @@ std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(const bunch:
           p.p18_bending};
 }
 
-TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_base_T_bunch,
-                         const SwayMotion& sway, const bunch::PinholeCamera& camera) {
+TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch,
+                         const Eigen::Isometry3d& rest_base_T_bunch, const SwayMotion& sway,
+                         const bunch::PinholeCamera& camera) {
   if (bunch.spikelets.size() > datethin_MAX_SPIKELETS) {
-    throw std::length_error("bunch has " + std::to_string(bunch.spikelets.size()) + " spikelets, the contract allows " +
+    throw std::length_error("bunch has " + std::to_string(bunch.spikelets.size()) +
+                            " spikelets, the contract allows " +
                             std::to_string(datethin_MAX_SPIKELETS));
   }
   sample_.bunch_id = bunch_id;
@@ -84,8 +96,8 @@ TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, cons
   sample_.fruitlet_load = static_cast<std::uint32_t>(bunch::fruitlet_load(bunch));
   const bunch::AxialTruth axial = bunch::axial_truth(bunch, rest_base_T_bunch, camera);
   sample_.remaining_length_cm = axial.remaining_length_cm;
-  sample_.target_fruitlets_per_spikelet =
-      static_cast<std::uint32_t>(bunch::table2(bunch.whorl, bunch.epoch).kept_fruitlets_per_bottom_spikelet);
+  sample_.target_fruitlets_per_spikelet = static_cast<std::uint32_t>(
+      bunch::table2(bunch.whorl, bunch.epoch).kept_fruitlets_per_bottom_spikelet);
   sample_.target_fruits_left = static_cast<std::uint32_t>(axial.target_fruits_left);
   sample_.bundling_point_m = to_vector(bunch::bundling_point_base_m(bunch, rest_base_T_bunch));
   sample_.bunch_pose = to_pose(rest_base_T_bunch);
@@ -101,29 +113,34 @@ TruthSample::TruthSample(std::uint64_t bunch_id, const bunch::Bunch& bunch, cons
   for (std::size_t i = 0; i < bunch.spikelets.size(); ++i) {
     const auto& from = bunch.spikelets[i];
     if (from.fruitlets.size() > datethin_MAX_FRUITLETS_PER_SPIKELET) {
-      throw std::length_error("spikelet " + std::to_string(i) + " has " + std::to_string(from.fruitlets.size()) +
-                              " fruitlets, the contract allows " + std::to_string(datethin_MAX_FRUITLETS_PER_SPIKELET));
+      throw std::length_error(
+          "spikelet " + std::to_string(i) + " has " + std::to_string(from.fruitlets.size()) +
+          " fruitlets, the contract allows " + std::to_string(datethin_MAX_FRUITLETS_PER_SPIKELET));
     }
     auto& to = spikelets_[i];
     to.cluster = static_cast<std::uint8_t>(from.cluster);
     for (std::size_t k = 0; k < 4; ++k) {
-      to.bezier_control_points_m[k] = to_vector(bunch::to_base_m(rest_base_T_bunch, from.control_cm[k]));
+      to.bezier_control_points_m[k] =
+          to_vector(bunch::to_base_m(rest_base_T_bunch, from.control_cm[k]));
     }
     to.length_m = 0.01 * from.length_cm;
     auto& fruit = fruitlets_[i];
     fruit.reserve(from.fruitlets.size());
     for (const auto& f : from.fruitlets) {
-      fruit.push_back({to_vector(bunch::to_base_m(rest_base_T_bunch, f.center_cm)), 0.01 * f.radius_cm});
+      fruit.push_back(
+          {to_vector(bunch::to_base_m(rest_base_T_bunch, f.center_cm)), 0.01 * f.radius_cm});
     }
     dds::borrow(to.fruitlets, fruit.data(), fruit.size());
   }
   dds::borrow(sample_.spikelets, spikelets_.data(), spikelets_.size());
 }
 
-void fill_camera_frame(datethin_CameraFrame& frame, const cv::Mat& image, const bunch::PinholeCamera& camera,
-                       std::uint64_t bunch_id, std::uint64_t frame_sequence, const bunch::Bunch& bunch,
+void fill_camera_frame(datethin_CameraFrame& frame, const cv::Mat& image,
+                       const bunch::PinholeCamera& camera, std::uint64_t bunch_id,
+                       std::uint64_t frame_sequence, const bunch::Bunch& bunch,
                        const CaptureLabels& labels) {
-  if (image.type() != CV_8UC3 || !image.isContinuous()) throw std::logic_error("camera frame must be continuous bgr8");
+  if (image.type() != CV_8UC3 || !image.isContinuous())
+    throw std::logic_error("camera frame must be continuous bgr8");
   dds::set_string(frame.camera_id, labels.camera_id);
   frame.frame_sequence = frame_sequence;
   frame.bunch_id = bunch_id;
@@ -140,12 +157,14 @@ void fill_camera_frame(datethin_CameraFrame& frame, const cv::Mat& image, const 
   frame.intrinsics.cy_px = camera.cy_px;
   for (double& d : frame.intrinsics.distortion) d = 0.0;  // synthetic pinhole: no distortion
   frame.camera_pose = to_pose(camera.base_T_camera);
-  dds::borrow(frame.pixels, const_cast<std::uint8_t*>(image.ptr<std::uint8_t>()), image.total() * image.elemSize());
+  dds::borrow(frame.pixels, const_cast<std::uint8_t*>(image.ptr<std::uint8_t>()),
+              image.total() * image.elemSize());
 }
 
 void fill_sonar_reading(datethin_SonarReading& reading, const bunch::SonarReading& measured,
-                        const Eigen::Isometry3d& base_T_sonar, double load_error_fraction, std::uint64_t bunch_id,
-                        std::uint64_t frame_sequence, const CaptureLabels& labels) {
+                        const Eigen::Isometry3d& base_T_sonar, double load_error_fraction,
+                        std::uint64_t bunch_id, std::uint64_t frame_sequence,
+                        const CaptureLabels& labels) {
   dds::set_string(reading.sensor_id, labels.sonar_id);
   reading.bunch_id = bunch_id;
   reading.frame_sequence = frame_sequence;

@@ -20,7 +20,8 @@ double SwayMotion::angle_deg_at(std::int64_t time_ns) const {
   return amplitude_deg * std::sin(phase_rad + 2.0 * std::numbers::pi * cycle);
 }
 
-Eigen::Isometry3d SwayMotion::pose_at(const Eigen::Isometry3d& rest_base_T_bunch, std::int64_t time_ns) const {
+Eigen::Isometry3d SwayMotion::pose_at(const Eigen::Isometry3d& rest_base_T_bunch,
+                                      std::int64_t time_ns) const {
   const double angle_rad = angle_deg_at(time_ns) * runtime::kRadPerDeg;
   Eigen::Isometry3d swing = Eigen::Isometry3d::Identity();
   swing.linear() = Eigen::AngleAxisd(angle_rad, axis).toRotationMatrix();
@@ -30,11 +31,13 @@ Eigen::Isometry3d SwayMotion::pose_at(const Eigen::Isometry3d& rest_base_T_bunch
 }
 
 SwayMotion make_sway(const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_base_T_bunch,
-                     const SwaySettings& settings, std::int64_t start_time_ns, bunch::Engine& phase_engine) {
+                     const SwaySettings& settings, std::int64_t start_time_ns,
+                     bunch::Engine& phase_engine) {
   SwayMotion sway;
   // The bunch hangs from the tree at the top of its viewed rachis; the stalk continues upward.
   const Eigen::Vector3d rachis_top_cm = bunch.rachis.viewed_length_cm * bunch.rachis.axis();
-  sway.pivot_m = bunch::to_base_m(rest_base_T_bunch, rachis_top_cm) + settings.stalk_length_m * Eigen::Vector3d::UnitZ();
+  sway.pivot_m = bunch::to_base_m(rest_base_T_bunch, rachis_top_cm) +
+                 settings.stalk_length_m * Eigen::Vector3d::UnitZ();
   const double azimuth_rad = settings.axis_azimuth_deg * runtime::kRadPerDeg;
   sway.axis = Eigen::Vector3d(std::cos(azimuth_rad), std::sin(azimuth_rad), 0.0);
   sway.amplitude_deg = settings.amplitude_deg;

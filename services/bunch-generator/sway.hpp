@@ -23,7 +23,8 @@ struct SwayMotion {
   // theta(t) = amplitude * sin(phase + 2 pi (t - start) / period); 0 is the rest pose.
   [[nodiscard]] double angle_deg_at(std::int64_t time_ns) const;
   // base_T_bunch at `time_ns`: the rest pose turned by theta(t) about the axis through the pivot.
-  [[nodiscard]] Eigen::Isometry3d pose_at(const Eigen::Isometry3d& rest_base_T_bunch, std::int64_t time_ns) const;
+  [[nodiscard]] Eigen::Isometry3d pose_at(const Eigen::Isometry3d& rest_base_T_bunch,
+                                          std::int64_t time_ns) const;
 };
 
 struct SwaySettings {
@@ -36,7 +37,8 @@ struct SwaySettings {
 // The sway of `bunch` placed at `rest_base_T_bunch`: pivot at the top of the viewed rachis plus the
 // stalk straight up, axis horizontal at the azimuth, phase drawn U(0, 2 pi) from `phase_engine`
 // (one engine call). Amplitude 0 gives a still bunch with the same fields filled.
-[[nodiscard]] SwayMotion make_sway(const bunch::Bunch& bunch, const Eigen::Isometry3d& rest_base_T_bunch,
+[[nodiscard]] SwayMotion make_sway(const bunch::Bunch& bunch,
+                                   const Eigen::Isometry3d& rest_base_T_bunch,
                                    const SwaySettings& settings, std::int64_t start_time_ns,
                                    bunch::Engine& phase_engine);
 

@@ -24,7 +24,8 @@ struct ServiceSpec {
   // Scale-out (x-replica-args): appended to replica K of N when the service runs N > 1 times,
   // with {k} and {n} replaced; empty: the service does not scale out.
   std::vector<std::string> replica_args;
-  std::string scale_with;  // x-scale-with: a service that must run as many replicas (planner and arms pair up)
+  std::string scale_with;  // x-scale-with: a service that must run as many replicas (planner and
+                           // arms pair up)
   std::string base_name;   // the compose name; `name` is NAME-K for a replica
   std::string dds_config_uri;  // when set, this service's CYCLONEDDS_URI instead of the launcher's
   // Faults (docs/services.md): x-restart-args are appended when the launcher restarts the service,
@@ -47,12 +48,14 @@ std::vector<ServiceSpec> parse_compose(const std::string& yaml_text, const std::
 // CYCLONEDDS_URI for `identity` in a secure stack: `base_uri` (the loopback config) followed by the
 // identity's DDS Security fragment, `security_dir`/identities/<identity>/security.xml, as made by
 // deploy/security/make-security.sh. Throws ComposeError when that fragment is missing.
-std::string secure_dds_uri(const std::string& base_uri, const std::string& security_dir, const std::string& identity);
+std::string secure_dds_uri(const std::string& base_uri, const std::string& security_dir,
+                           const std::string& identity);
 
 RestartPolicy parse_restart(const std::string& text, const std::string& where);
 // Whether a service that ended with `exit_code` (or was killed: `signaled`) should start again.
 bool should_restart(RestartPolicy policy, bool signaled, int exit_code);
 // x-restart-args of `spec` for a restart of a service first started at `first_start_wall_ns`.
-std::vector<std::string> restart_arguments(const ServiceSpec& spec, std::int64_t first_start_wall_ns);
+std::vector<std::string> restart_arguments(const ServiceSpec& spec,
+                                           std::int64_t first_start_wall_ns);
 
 }  // namespace datethin::launcher

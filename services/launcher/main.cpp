@@ -5,19 +5,20 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <sstream>
-#include <iostream>
-#include <unistd.h>
 
 using namespace datethin;
 
 int main(int argc, char** argv) {
-  CLI::App app{"Start the services of deploy/docker-compose.yml as local processes: one log stream with "
-               "service-name prefixes, restarts by each service's restart policy, Ctrl-C stops all",
-               "datethin-launch"};
+  CLI::App app{
+      "Start the services of deploy/docker-compose.yml as local processes: one log stream with "
+      "service-name prefixes, restarts by each service's restart policy, Ctrl-C stops all",
+      "datethin-launch"};
   std::string file = std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml";
   std::vector<std::string> only, extra, scale;
   std::uint32_t domain = 0;
@@ -29,20 +30,26 @@ int main(int argc, char** argv) {
   app.add_option("--file", file, "compose file with the service list")->check(CLI::ExistingFile);
   app.add_option("--only", only, "start only these services (comma separated)")->delimiter(',');
   app.add_option("--scale", scale,
-                 "SERVICE=N: run N instances of a service that scales out (x-replica-args in the compose file), "
+                 "SERVICE=N: run N instances of a service that scales out (x-replica-args in the "
+                 "compose file), "
                  "or N: every such service N times (repeatable; docs/services.md, Scale-out)");
   app.add_option("--extra", extra,
-                 "SERVICE=ARGS: append arguments to a service's command; with --scale, NAME=ARGS goes to every "
+                 "SERVICE=ARGS: append arguments to a service's command; with --scale, NAME=ARGS "
+                 "goes to every "
                  "instance and NAME-K=ARGS to instance K (repeatable)");
-  app.add_option("--domain", domain, "DDS domain id passed to every service")->check(CLI::Range(0, 230));
-  app.add_option("--dds-config", dds_config, "Cyclone DDS config for every service (default: loopback)")
+  app.add_option("--domain", domain, "DDS domain id passed to every service")
+      ->check(CLI::Range(0, 230));
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS config for every service (default: loopback)")
       ->check(CLI::ExistingFile);
   app.add_option("--secure", secure_dir,
                  "DDS Security: each service its own identity from this folder (made by "
                  "deploy/security/make-security.sh DIR), on top of the DDS config")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--bin-dir", options.bin_dir, "where the programs are (default: beside this launcher)");
-  app.add_option("--exit-with", options.exit_with, "when this service ends, stop the rest and exit with its code");
+  app.add_option("--bin-dir", options.bin_dir,
+                 "where the programs are (default: beside this launcher)");
+  app.add_option("--exit-with", options.exit_with,
+                 "when this service ends, stop the rest and exit with its code");
   app.add_option("--max-restarts", options.max_restarts, "restarts per service before giving up");
   try {
     app.parse(argc, argv);
@@ -55,8 +62,10 @@ int main(int argc, char** argv) {
     if (!only.empty()) {
       std::vector<launcher::ServiceSpec> kept;
       for (const auto& name : only) {
-        const auto it = std::find_if(services.begin(), services.end(), [&](const auto& s) { return s.name == name; });
-        if (it == services.end()) throw launcher::ComposeError(file + ": no service '" + name + "'");
+        const auto it = std::find_if(services.begin(), services.end(),
+                                     [&](const auto& s) { return s.name == name; });
+        if (it == services.end())
+          throw launcher::ComposeError(file + ": no service '" + name + "'");
         kept.push_back(*it);
       }
       services = kept;
@@ -92,16 +101,21 @@ int main(int argc, char** argv) {
         for (std::string w; words >> w;) s.command.push_back(w);
         matched = true;
       }
-      if (!matched) throw launcher::ComposeError("--extra " + e + ": expected SERVICE=ARGS for a listed service");
+      if (!matched)
+        throw launcher::ComposeError("--extra " + e +
+                                     ": expected SERVICE=ARGS for a listed service");
     }
     if (domain_given) options.domain = domain;
-    options.dds_config_uri = dds_config.empty()
-                                 ? (std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI")
-                                                                  : "file://" + std::string(DATETHIN_SOURCE_DIR) +
-                                                                        "/deploy/cyclonedds-loopback.xml")
-                                 : "file://" + std::filesystem::absolute(dds_config).string();
+    options.dds_config_uri =
+        dds_config.empty()
+            ? (std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI")
+                                             : "file://" + std::string(DATETHIN_SOURCE_DIR) +
+                                                   "/deploy/cyclonedds-loopback.xml")
+            : "file://" + std::filesystem::absolute(dds_config).string();
     if (!secure_dir.empty()) {
-      for (auto& s : services) s.dds_config_uri = launcher::secure_dds_uri(options.dds_config_uri, secure_dir, s.base_name);
+      for (auto& s : services)
+        s.dds_config_uri =
+            launcher::secure_dds_uri(options.dds_config_uri, secure_dir, s.base_name);
     }
     launcher::Supervisor supervisor(std::move(services), options, std::cout);
     return supervisor.run();

@@ -1,20 +1,21 @@
 #include "supervisor.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/signalfd.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <ctime>
-#include <fcntl.h>
 #include <ostream>
-#include <poll.h>
-#include <sys/signalfd.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace datethin::launcher {
 
-Supervisor::Supervisor(std::vector<ServiceSpec> services, SupervisorOptions options, std::ostream& out)
+Supervisor::Supervisor(std::vector<ServiceSpec> services, SupervisorOptions options,
+                       std::ostream& out)
     : services_(std::move(services)), options_(std::move(options)), out_(out) {
   for (auto& s : services_) {
     Child c;
@@ -47,7 +48,8 @@ void Supervisor::start(Child& c) {
   } else {
     for (auto& a : restart_arguments(c.spec, c.first_start_wall_ns)) args.push_back(std::move(a));
   }
-  const std::string program = args[0].find('/') == std::string::npos ? options_.bin_dir + "/" + args[0] : args[0];
+  const std::string program =
+      args[0].find('/') == std::string::npos ? options_.bin_dir + "/" + args[0] : args[0];
   if (options_.domain) {
     args.push_back("--domain");
     args.push_back(std::to_string(*options_.domain));
@@ -64,9 +66,11 @@ void Supervisor::start(Child& c) {
     ::dup2(out_pipe[1], 1);
     ::dup2(err_pipe[1], 2);
     for (const auto& [k, v] : c.spec.environment) {
-      if (k != "CYCLONEDDS_URI") ::setenv(k.c_str(), v.c_str(), 1);  // the launcher decides DDS config
+      if (k != "CYCLONEDDS_URI")
+        ::setenv(k.c_str(), v.c_str(), 1);  // the launcher decides DDS config
     }
-    const std::string& uri = c.spec.dds_config_uri.empty() ? options_.dds_config_uri : c.spec.dds_config_uri;
+    const std::string& uri =
+        c.spec.dds_config_uri.empty() ? options_.dds_config_uri : c.spec.dds_config_uri;
     if (!uri.empty()) ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
     ::execv(program.c_str(), argv.data());
     std::fprintf(stderr, "cannot start %s: %s\n", program.c_str(), std::strerror(errno));
@@ -114,24 +118,30 @@ void Supervisor::reap() {
       c.pid = -1;
       const bool signaled = WIFSIGNALED(status);
       c.last_code = signaled ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
-      say("launcher", c.spec.name + (signaled ? " killed by signal " + std::to_string(WTERMSIG(status))
-                                              : " exited with code " + std::to_string(c.last_code)));
-      const bool final_answer = !signaled && std::find(c.spec.final_exit_codes.begin(), c.spec.final_exit_codes.end(),
-                                                       c.last_code) != c.spec.final_exit_codes.end();
+      say("launcher",
+          c.spec.name + (signaled ? " killed by signal " + std::to_string(WTERMSIG(status))
+                                  : " exited with code " + std::to_string(c.last_code)));
+      const bool final_answer =
+          !signaled && std::find(c.spec.final_exit_codes.begin(), c.spec.final_exit_codes.end(),
+                                 c.last_code) != c.spec.final_exit_codes.end();
       if (final_answer) {
         c.done = true;
         continue;
       }
-      if (should_restart(c.spec.restart, signaled, c.last_code) && c.restarts < options_.max_restarts) {
+      if (should_restart(c.spec.restart, signaled, c.last_code) &&
+          c.restarts < options_.max_restarts) {
         ++c.restarts;
         const auto backoff = std::chrono::milliseconds(250 << std::min(c.restarts, 5));
         c.restart_pending = true;
         c.restart_at = std::chrono::steady_clock::now() + backoff;
-        say("launcher", "restarting " + c.spec.name + " in " + std::to_string(backoff.count()) + " ms (restart " +
-                            std::to_string(c.restarts) + " of " + std::to_string(options_.max_restarts) + ")");
+        say("launcher", "restarting " + c.spec.name + " in " + std::to_string(backoff.count()) +
+                            " ms (restart " + std::to_string(c.restarts) + " of " +
+                            std::to_string(options_.max_restarts) + ")");
       } else {
-        if (c.restarts >= options_.max_restarts && should_restart(c.spec.restart, signaled, c.last_code)) {
-          say("launcher", c.spec.name + " gave up after " + std::to_string(c.restarts) + " restarts");
+        if (c.restarts >= options_.max_restarts &&
+            should_restart(c.spec.restart, signaled, c.last_code)) {
+          say("launcher",
+              c.spec.name + " gave up after " + std::to_string(c.restarts) + " restarts");
         }
         c.done = true;
       }
@@ -154,7 +164,9 @@ void Supervisor::stop_all() {
     while (std::chrono::steady_clock::now() < until) {
       reap();
       for (auto& c : children_) c.restart_pending = false;
-      if (std::none_of(children_.begin(), children_.end(), [](const Child& c) { return c.pid > 0; })) break;
+      if (std::none_of(children_.begin(), children_.end(),
+                       [](const Child& c) { return c.pid > 0; }))
+        break;
       // Keep draining output so children blocked on a full pipe can exit.
       for (auto& c : children_) {
         for (int* fd : {&c.out_fd, &c.err_fd}) {
@@ -202,7 +214,8 @@ int Supervisor::run() {
       signalfd_siginfo info{};
       while (::read(sfd, &info, sizeof info) == sizeof info) {
         if (info.ssi_signo == SIGINT || info.ssi_signo == SIGTERM) {
-          say("launcher", std::string("received ") + (info.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM") +
+          say("launcher", std::string("received ") +
+                              (info.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM") +
                               ": stopping every service");
           stopping = true;
         }
@@ -222,7 +235,8 @@ int Supervisor::run() {
         stopping = true;
       }
     }
-    if (std::all_of(children_.begin(), children_.end(), [](const Child& c) { return c.done; })) break;
+    if (std::all_of(children_.begin(), children_.end(), [](const Child& c) { return c.done; }))
+      break;
   }
   stop_all();
   ::close(sfd);

@@ -6,9 +6,9 @@
 
 #include "compose.hpp"
 
+#include <sys/types.h>
 #include <chrono>
 #include <cstdint>
-#include <sys/types.h>
 #include <iosfwd>
 #include <optional>
 #include <string>

@@ -24,7 +24,8 @@ datethin_Pose to_pose(const Eigen::Isometry3d& pose) {
 
 }  // namespace
 
-LiveFeedNode::LiveFeedNode(dds::ServiceNode& node, FeedSettings settings, std::unique_ptr<FrameSource> source,
+LiveFeedNode::LiveFeedNode(dds::ServiceNode& node, FeedSettings settings,
+                           std::unique_ptr<FrameSource> source,
                            std::map<std::uint64_t, SonarRow> sonar)
     : node_(node),
       settings_(std::move(settings)),
@@ -34,21 +35,26 @@ LiveFeedNode::LiveFeedNode(dds::ServiceNode& node, FeedSettings settings, std::u
       sonar_writer_(node.participant()) {
   node_.every(kTickPeriod, [this] { tick(); });
   node_.set_state(datethin_SERVICE_RUNNING);
-  node_.log().info("\"live feed ready\" source={} sonar_readings={} rate_hz={} count={} whorl={} epoch={} camera_id={}",
-                   source_->describe(), sonar_.size(), settings_.options.rate_hz, settings_.options.count,
-                   settings_.options.whorl, settings_.options.epoch, settings_.camera_id);
+  node_.log().info(
+      "\"live feed ready\" source={} sonar_readings={} rate_hz={} count={} whorl={} epoch={} "
+      "camera_id={}",
+      source_->describe(), sonar_.size(), settings_.options.rate_hz, settings_.options.count,
+      settings_.options.whorl, settings_.options.epoch, settings_.camera_id);
 }
 
-int LiveFeedNode::exit_code() const { return published_ > 0 || !finished_ ? 0 : 1; }
+int LiveFeedNode::exit_code() const {
+  return published_ > 0 || !finished_ ? 0 : 1;
+}
 
 bool LiveFeedNode::ready_to_start() {
   const std::uint32_t wanted = settings_.options.wait_matched;
   if (wanted == 0) return true;
-  if (frame_writer_.matched() >= wanted && (sonar_.empty() || sonar_writer_.matched() >= wanted)) return true;
+  if (frame_writer_.matched() >= wanted && (sonar_.empty() || sonar_writer_.matched() >= wanted))
+    return true;
   const std::int64_t now = runtime::monotonic_now_ns();
   if (now >= next_wait_log_ns_) {
-    node_.log().info("\"waiting for readers\" CameraFrame={} SonarReading={} wanted={}", frame_writer_.matched(),
-                     sonar_writer_.matched(), wanted);
+    node_.log().info("\"waiting for readers\" CameraFrame={} SonarReading={} wanted={}",
+                     frame_writer_.matched(), sonar_writer_.matched(), wanted);
     next_wait_log_ns_ = now + kWaitLogPeriodNs;
   }
   return false;
@@ -57,7 +63,8 @@ bool LiveFeedNode::ready_to_start() {
 void LiveFeedNode::tick() {
   const std::int64_t now = runtime::monotonic_now_ns();
   if (finished_) {
-    if (now - finished_ns_ >= static_cast<std::int64_t>(settings_.options.linger_s * 1e9)) node_.stop();
+    if (now - finished_ns_ >= static_cast<std::int64_t>(settings_.options.linger_s * 1e9))
+      node_.stop();
     return;
   }
   if (!started_) {
@@ -67,7 +74,8 @@ void LiveFeedNode::tick() {
   }
   const double period_ns = 1e9 / settings_.options.rate_hz;
   // One frame per tick at most: a slow source (a camera) sets its own pace below the rate.
-  if (static_cast<double>(now - start_ns_) >= static_cast<double>(sequence_) * period_ns) publish_next();
+  if (static_cast<double>(now - start_ns_) >= static_cast<double>(sequence_) * period_ns)
+    publish_next();
   node_.set_counter("frames.published", published_);
 }
 
@@ -87,12 +95,14 @@ void LiveFeedNode::publish_next() {
   if (!captured) return finish("source exhausted");
   const std::uint64_t sequence = ++sequence_;
   if (captured->bytes.size() > kMaxImageBytes) {
-    node_.drop("frames", 1, captured->origin + ": " + std::to_string(captured->bytes.size()) +
-                                " bytes, more than a CameraFrame holds");
+    node_.drop("frames", 1,
+               captured->origin + ": " + std::to_string(captured->bytes.size()) +
+                   " bytes, more than a CameraFrame holds");
     return;
   }
 
-  const FrameIntrinsics k = intrinsics_for(settings_.intrinsics, captured->width_px, captured->height_px);
+  const FrameIntrinsics k =
+      intrinsics_for(settings_.intrinsics, captured->width_px, captured->height_px);
   const datethin_Pose camera_pose = to_pose(settings_.base_T_camera);
   // The sonar reading first: sensor-fusion finds it when the frame arrives.
   if (const auto it = sonar_.find(sequence); it != sonar_.end()) {
@@ -123,13 +133,15 @@ void LiveFeedNode::publish_next() {
   frame.intrinsics.fy_px = k.fy_px;
   frame.intrinsics.cx_px = k.cx_px;
   frame.intrinsics.cy_px = k.cy_px;
-  for (std::size_t i = 0; i < k.distortion.size(); ++i) frame.intrinsics.distortion[i] = k.distortion[i];
+  for (std::size_t i = 0; i < k.distortion.size(); ++i)
+    frame.intrinsics.distortion[i] = k.distortion[i];
   frame.camera_pose = camera_pose;
   dds::borrow(frame.pixels, captured->bytes.data(), captured->bytes.size());
   if (node_.publish(frame_writer_, frame)) {
     ++published_;
-    node_.log().debug("\"frame published\" sequence={} origin={} size={}x{} bytes={}", sequence, captured->origin,
-                      captured->width_px, captured->height_px, captured->bytes.size());
+    node_.log().debug("\"frame published\" sequence={} origin={} size={}x{} bytes={}", sequence,
+                      captured->origin, captured->width_px, captured->height_px,
+                      captured->bytes.size());
   }
 }
 
@@ -138,8 +150,9 @@ void LiveFeedNode::finish(const std::string& why) {
   finished_ns_ = runtime::monotonic_now_ns();
   std::size_t unused = 0;
   for (const auto& [frame, row] : sonar_) unused += frame > sequence_ ? 1 : 0;
-  node_.log().info("\"feed finished\" reason={} frames_published={} frames_skipped={} sonar_rows_unused={}", why,
-                   published_, source_->skipped.size(), unused);
+  node_.log().info(
+      "\"feed finished\" reason={} frames_published={} frames_skipped={} sonar_rows_unused={}", why,
+      published_, source_->skipped.size(), unused);
   node_.set_counter("frames.published", published_);
 }
 

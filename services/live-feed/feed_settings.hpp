@@ -51,13 +51,14 @@ struct FrameIntrinsics {
   double fx_px, fy_px, cx_px, cy_px;
   std::array<double, 5> distortion;
 };
-[[nodiscard]] FrameIntrinsics intrinsics_for(const IntrinsicsSettings& s, int width_px, int height_px);
+[[nodiscard]] FrameIntrinsics intrinsics_for(const IntrinsicsSettings& s, int width_px,
+                                             int height_px);
 
 /// Camera pose from a position and yaw/pitch/roll in degrees, the bunch-generator's convention
-/// (docs/bunch-generator.md): optical axis along base +x at rest, image right = base -y, image down =
-/// base -z; then yaw about base z, pitch up about the horizontal, roll about the optical axis.
-[[nodiscard]] Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg,
-                                            double roll_deg);
+/// (docs/bunch-generator.md): optical axis along base +x at rest, image right = base -y, image down
+/// = base -z; then yaw about base z, pitch up about the horizontal, roll about the optical axis.
+[[nodiscard]] Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg,
+                                            double pitch_deg, double roll_deg);
 
 struct FeedSettings {
   FeedOptions options;
@@ -66,12 +67,14 @@ struct FeedSettings {
   std::string sonar_id;
   IntrinsicsSettings intrinsics;
   Eigen::Isometry3d base_T_camera{Eigen::Isometry3d::Identity()};
-  Eigen::Vector3d sonar_offset_m{Eigen::Vector3d::Zero()};  ///< sonar = camera position + this (base frame)
+  Eigen::Vector3d sonar_offset_m{
+      Eigen::Vector3d::Zero()};  ///< sonar = camera position + this (base frame)
   double load_error_fraction{0.10};
 };
 
 /// Throws runtime::ConfigError (exit 2) on what the schema and CLI11 cannot check alone: not
 /// exactly one source, an unknown encoding, labels too long for the contract.
-[[nodiscard]] FeedSettings resolve_settings(const runtime::Config& config, const FeedOptions& options);
+[[nodiscard]] FeedSettings resolve_settings(const runtime::Config& config,
+                                            const FeedOptions& options);
 
 }  // namespace datethin::live

@@ -20,20 +20,23 @@ constexpr int kPng = 2;
 constexpr int kJpeg = 3;
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
 class ImageDirectory final : public FrameSource {
  public:
-  ImageDirectory(std::filesystem::path dir, std::vector<std::filesystem::path> files, WireEncoding encoding)
+  ImageDirectory(std::filesystem::path dir, std::vector<std::filesystem::path> files,
+                 WireEncoding encoding)
       : dir_(std::move(dir)), files_(std::move(files)), encoding_(encoding) {}
 
   std::optional<CapturedFrame> next() override {
     while (next_ < files_.size()) {
       const std::filesystem::path& path = files_[next_++];
       std::ifstream in(path, std::ios::binary);
-      std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                      std::istreambuf_iterator<char>());
       if (!in.good() && !in.eof()) {
         skipped.push_back(path.filename().string() + ": cannot be read");
         continue;
@@ -137,25 +140,31 @@ CapturedFrame encode_frame(const cv::Mat& bgr, WireEncoding encoding, std::strin
   return frame;
 }
 
-std::unique_ptr<FrameSource> open_image_directory(const std::filesystem::path& dir, WireEncoding encoding) {
-  static const std::set<std::string> kImageExtensions = {".png", ".jpg", ".jpeg", ".bmp", ".tif",
-                                                         ".tiff", ".ppm", ".pgm", ".pnm", ".webp"};
+std::unique_ptr<FrameSource> open_image_directory(const std::filesystem::path& dir,
+                                                  WireEncoding encoding) {
+  static const std::set<std::string> kImageExtensions = {".png",  ".jpg", ".jpeg", ".bmp", ".tif",
+                                                         ".tiff", ".ppm", ".pgm",  ".pnm", ".webp"};
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) throw std::runtime_error(dir.string() + " is not a directory");
+  if (!std::filesystem::is_directory(dir, ec))
+    throw std::runtime_error(dir.string() + " is not a directory");
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    if (entry.is_regular_file() && kImageExtensions.contains(lower(entry.path().extension().string()))) {
+    if (entry.is_regular_file() &&
+        kImageExtensions.contains(lower(entry.path().extension().string()))) {
       files.push_back(entry.path());
     }
   }
   if (ec) throw std::runtime_error(dir.string() + ": " + ec.message());
-  if (files.empty()) throw std::runtime_error(dir.string() + " holds no image files (png, jpg, bmp, tif, ppm, webp)");
+  if (files.empty())
+    throw std::runtime_error(dir.string() +
+                             " holds no image files (png, jpg, bmp, tif, ppm, webp)");
   std::sort(files.begin(), files.end());
   return std::make_unique<ImageDirectory>(dir, std::move(files), encoding);
 }
 
 std::unique_ptr<FrameSource> open_video(const std::string& path, WireEncoding encoding) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("video file " + path + " does not exist");
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error("video file " + path + " does not exist");
   cv::VideoCapture capture(path);
   if (!capture.isOpened()) throw std::runtime_error("OpenCV cannot open the video file " + path);
   return std::make_unique<Capture>("video " + path, std::move(capture), encoding);
@@ -163,15 +172,16 @@ std::unique_ptr<FrameSource> open_video(const std::string& path, WireEncoding en
 
 std::unique_ptr<FrameSource> open_device(const std::string& device, WireEncoding encoding) {
   cv::VideoCapture capture;
-  const bool is_index = !device.empty() && device.size() <= 4 && std::all_of(device.begin(), device.end(), [](unsigned char c) {
-    return std::isdigit(c) != 0;
-  });
+  const bool is_index = !device.empty() && device.size() <= 4 &&
+                        std::all_of(device.begin(), device.end(),
+                                    [](unsigned char c) { return std::isdigit(c) != 0; });
   if (is_index) {
     capture.open(std::stoi(device));
   } else {
     capture.open(device);
   }
-  if (!capture.isOpened()) throw std::runtime_error("OpenCV cannot open the camera device " + device);
+  if (!capture.isOpened())
+    throw std::runtime_error("OpenCV cannot open the camera device " + device);
   return std::make_unique<Capture>("camera " + device, std::move(capture), encoding);
 }
 

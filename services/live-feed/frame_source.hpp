@@ -39,13 +39,18 @@ class FrameSource {
 
 /// Image files (png, jpg, jpeg, bmp, tif, tiff, ppm, pgm, pnm, webp) directly in `dir`, sorted by
 /// name. Throws std::runtime_error when the directory is missing or holds no image file.
-[[nodiscard]] std::unique_ptr<FrameSource> open_image_directory(const std::filesystem::path& dir, WireEncoding encoding);
+[[nodiscard]] std::unique_ptr<FrameSource> open_image_directory(const std::filesystem::path& dir,
+                                                                WireEncoding encoding);
 /// A video file. Throws std::runtime_error when OpenCV cannot open it.
-[[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path, WireEncoding encoding);
-/// A camera: a device index ("0") or a device path ("/dev/video0"). Throws when it cannot be opened.
-[[nodiscard]] std::unique_ptr<FrameSource> open_device(const std::string& device, WireEncoding encoding);
+[[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path,
+                                                      WireEncoding encoding);
+/// A camera: a device index ("0") or a device path ("/dev/video0"). Throws when it cannot be
+/// opened.
+[[nodiscard]] std::unique_ptr<FrameSource> open_device(const std::string& device,
+                                                       WireEncoding encoding);
 
 /// Encodes a decoded bgr8 image for the wire (as_file means bgr8 here).
-[[nodiscard]] CapturedFrame encode_frame(const cv::Mat& bgr, WireEncoding encoding, std::string origin);
+[[nodiscard]] CapturedFrame encode_frame(const cv::Mat& bgr, WireEncoding encoding,
+                                         std::string origin);
 
 }  // namespace datethin::live

@@ -21,7 +21,8 @@ std::vector<std::string> cells_of(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    cells.push_back(
+        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) return cells;
     start = comma + 1;
   }
@@ -29,7 +30,8 @@ std::vector<std::string> cells_of(const std::string& line) {
 
 }  // namespace
 
-std::map<std::uint64_t, SonarRow> read_sonar_log(const std::filesystem::path& path, double default_error_fraction) {
+std::map<std::uint64_t, SonarRow> read_sonar_log(const std::filesystem::path& path,
+                                                 double default_error_fraction) {
   std::ifstream in(path);
   if (!in) throw SonarLogError(path.string() + ": cannot open for reading");
   const auto fail = [&path](std::size_t line, const std::string& what) {
@@ -56,11 +58,13 @@ std::map<std::uint64_t, SonarRow> read_sonar_log(const std::filesystem::path& pa
         if (header[c] == "frame") frame_col = c;
         if (header[c] == "fruitlet_load_error_fraction") error_col = c;
       }
-      if (!range_col || !load_col) throw fail(line_number, "the header needs the columns range_m and fruitlet_load");
+      if (!range_col || !load_col)
+        throw fail(line_number, "the header needs the columns range_m and fruitlet_load");
       continue;
     }
     if (cells.size() != header.size()) {
-      throw fail(line_number, "expected " + std::to_string(header.size()) + " cells, found " + std::to_string(cells.size()));
+      throw fail(line_number, "expected " + std::to_string(header.size()) + " cells, found " +
+                                  std::to_string(cells.size()));
     }
     const auto number = [&](std::size_t c) {
       double v = 0.0;
@@ -76,12 +80,15 @@ std::map<std::uint64_t, SonarRow> read_sonar_log(const std::filesystem::path& pa
     if (frame_col) {
       const double f = number(*frame_col);
       if (f < 1.0 || f != std::floor(f) || f > 9e15) {
-        throw fail(line_number, "column frame: '" + cells[*frame_col] + "' is not a frame sequence (1, 2, ...)");
+        throw fail(line_number,
+                   "column frame: '" + cells[*frame_col] + "' is not a frame sequence (1, 2, ...)");
       }
       frame = static_cast<std::uint64_t>(f);
     }
-    SonarRow row{number(*range_col), number(*load_col), error_col ? number(*error_col) : default_error_fraction};
-    if (!rows.emplace(frame, row).second) throw fail(line_number, "a second reading for frame " + std::to_string(frame));
+    SonarRow row{number(*range_col), number(*load_col),
+                 error_col ? number(*error_col) : default_error_fraction};
+    if (!rows.emplace(frame, row).second)
+      throw fail(line_number, "a second reading for frame " + std::to_string(frame));
   }
   if (header.empty()) throw SonarLogError(path.string() + ": empty file, no header row");
   return rows;

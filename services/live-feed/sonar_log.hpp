@@ -1,6 +1,6 @@
 #pragma once
-// Sonar readings of a live feed from a CSV file (docs/vision.md, "Live feed"): a header row, then one reading
-// per row. Columns by name, in any order, others ignored:
+// Sonar readings of a live feed from a CSV file (docs/vision.md, "Live feed"): a header row, then
+// one reading per row. Columns by name, in any order, others ignored:
 //   range_m          distance to the bunch (m), required
 //   fruitlet_load    the sensor's fruitlet-load estimate, required
 //   frame            the frame sequence (1 = the first frame the feed publishes) the reading goes
@@ -26,7 +26,8 @@ struct SonarRow {
 };
 
 /// Readings by frame sequence. Throws SonarLogError naming file, line and column for a missing
-/// column, a cell that is not a finite number, a negative or fractional frame, or a frame given twice.
+/// column, a cell that is not a finite number, a negative or fractional frame, or a frame given
+/// twice.
 [[nodiscard]] std::map<std::uint64_t, SonarRow> read_sonar_log(const std::filesystem::path& path,
                                                                double default_error_fraction);
 

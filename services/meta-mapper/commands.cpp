@@ -51,7 +51,8 @@ std::string join_command_line(int argc, char** argv) {
 }
 
 // Metrics of `model` on rows `indices` of `data`, beside the trivial predictor (training mean).
-json validation_metrics(const dl::Model& model, const dl::Dataset& data, const std::vector<Eigen::Index>& indices) {
+json validation_metrics(const dl::Model& model, const dl::Dataset& data,
+                        const std::vector<Eigen::Index>& indices) {
   if (indices.empty()) return {{"split", "validation"}, {"note", "no validation samples"}};
   const dl::Dataset part = data.subset(indices);
   try {
@@ -74,11 +75,14 @@ void write_text(const fs::path& path, const std::string& text) {
 int train(const TrainOptions& o, std::ostream& progress) {
   const auto inputs = names_option("--inputs", o.inputs);
   const auto outputs = names_option("--outputs", o.outputs);
-  const std::string task = !o.task.empty() ? o.task : (contains(outputs, "L") ? "thinning" : "throwing");
-  if (task != "thinning" && task != "throwing") throw UsageError("--task must be thinning or throwing, not '" + task + "'");
+  const std::string task =
+      !o.task.empty() ? o.task : (contains(outputs, "L") ? "thinning" : "throwing");
+  if (task != "thinning" && task != "throwing")
+    throw UsageError("--task must be thinning or throwing, not '" + task + "'");
   if (task == "thinning") {
     if (!o.whorl || !o.epoch) throw UsageError("a thinning model needs --whorl and --epoch (1..3)");
-    if (*o.whorl < 1 || *o.whorl > 3 || *o.epoch < 1 || *o.epoch > 3) throw UsageError("--whorl and --epoch must be 1..3");
+    if (*o.whorl < 1 || *o.whorl > 3 || *o.epoch < 1 || *o.epoch > 3)
+      throw UsageError("--whorl and --epoch must be 1..3");
   } else if (o.whorl || o.epoch) {
     throw UsageError("a throwing model has no whorl or epoch");
   }
@@ -96,7 +100,9 @@ int train(const TrainOptions& o, std::ostream& progress) {
   }
 
   const dl::Dataset data = dl::read_dataset(o.data, inputs, outputs);
-  if (data.size() < 4) throw std::runtime_error(o.data + ": " + std::to_string(data.size()) + " rows, training needs at least 4");
+  if (data.size() < 4)
+    throw std::runtime_error(o.data + ": " + std::to_string(data.size()) +
+                             " rows, training needs at least 4");
 
   dl::ModelHeader header;
   header.task = task;
@@ -118,34 +124,41 @@ int train(const TrainOptions& o, std::ostream& progress) {
     options.validation_fraction = o.validation_fraction;
     options.max_epochs = o.max_epochs;
     options.patience = o.patience;
-    progress << "meta-mapper train: " << data.size() << " tuples from " << o.data << ", grid '" << grid.name << "' ("
-             << grid.points().size() << " configurations), seed " << o.seed << ", " << o.threads << " threads\n";
-    const auto outcome = dl::grid_search(data, grid, options, o.seed, o.threads, [&](const dl::GridProgress& p) {
-      char line[256];
-      std::snprintf(line, sizeof line,
-                    "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d (best %d), %.2f s\n",
-                    p.completed, p.total, p.hyperparameters.hidden_layers, p.hyperparameters.neurons,
-                    static_cast<double>(p.hyperparameters.learning_rate), static_cast<double>(p.validation_mae),
-                    p.epochs_run, p.best_epoch, p.seconds);
-      progress << line << std::flush;
-    });
+    progress << "meta-mapper train: " << data.size() << " tuples from " << o.data << ", grid '"
+             << grid.name << "' (" << grid.points().size() << " configurations), seed " << o.seed
+             << ", " << o.threads << " threads\n";
+    const auto outcome =
+        dl::grid_search(data, grid, options, o.seed, o.threads, [&](const dl::GridProgress& p) {
+          char line[256];
+          std::snprintf(
+              line, sizeof line,
+              "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d "
+              "(best %d), %.2f s\n",
+              p.completed, p.total, p.hyperparameters.hidden_layers, p.hyperparameters.neurons,
+              static_cast<double>(p.hyperparameters.learning_rate),
+              static_cast<double>(p.validation_mae), p.epochs_run, p.best_epoch, p.seconds);
+          progress << line << std::flush;
+        });
     validation = outcome.best.split.validation;
     json table = json::array();
     for (const auto& r : outcome.results) {
-      table.push_back({{"hidden_layers", r.hyperparameters.hidden_layers}, {"neurons", r.hyperparameters.neurons},
+      table.push_back({{"hidden_layers", r.hyperparameters.hidden_layers},
+                       {"neurons", r.hyperparameters.neurons},
                        {"learning_rate", static_cast<double>(r.hyperparameters.learning_rate)},
                        {"validation_mae", static_cast<double>(r.history.best_validation_mae)},
-                       {"epochs_run", r.history.epochs_run}, {"best_epoch", r.history.best_epoch}});
+                       {"epochs_run", r.history.epochs_run},
+                       {"best_epoch", r.history.best_epoch}});
     }
     const auto& best = outcome.results[outcome.best_index];
-    header.training.details = {{"method", "mlp"},
-                               {"grid", grid.name},
-                               {"best_index", outcome.best_index},
-                               {"learning_rate", static_cast<double>(best.hyperparameters.learning_rate)},
-                               {"epochs_run", outcome.best.history.epochs_run},
-                               {"best_epoch", outcome.best.history.best_epoch},
-                               {"validation_fraction", static_cast<double>(o.validation_fraction)},
-                               {"configurations", table}};
+    header.training.details = {
+        {"method", "mlp"},
+        {"grid", grid.name},
+        {"best_index", outcome.best_index},
+        {"learning_rate", static_cast<double>(best.hyperparameters.learning_rate)},
+        {"epochs_run", outcome.best.history.epochs_run},
+        {"best_epoch", outcome.best.history.best_epoch},
+        {"validation_fraction", static_cast<double>(o.validation_fraction)},
+        {"configurations", table}};
     model.emplace(header, outcome.best.model);
   } else {
     // Kernel methods choose their bandwidth by leave-one-out on the part they are fitted on; the
@@ -155,11 +168,12 @@ int train(const TrainOptions& o, std::ostream& progress) {
     const dl::Dataset fit_part = data.subset(split.training);
     dl::KernelFitReport report;
     const bool ridge = o.method == "kernel-ridge";
-    progress << "meta-mapper train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on " << fit_part.size()
-             << " of " << data.size() << " tuples from " << o.data << "\n";
-    dl::KernelRegressor k = ridge ? dl::fit_kernel_ridge(fit_part, {}, &report) : dl::fit_nadaraya_watson(fit_part, {}, &report);
-    progress << "bandwidth " << report.bandwidth << " ridge " << report.ridge << ": leave-one-out MAE " << report.best_mae
-             << " (normalised)\n";
+    progress << "meta-mapper train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on "
+             << fit_part.size() << " of " << data.size() << " tuples from " << o.data << "\n";
+    dl::KernelRegressor k = ridge ? dl::fit_kernel_ridge(fit_part, {}, &report)
+                                  : dl::fit_nadaraya_watson(fit_part, {}, &report);
+    progress << "bandwidth " << report.bandwidth << " ridge " << report.ridge
+             << ": leave-one-out MAE " << report.best_mae << " (normalised)\n";
     header.training.details = {{"method", dl::to_string(k.method)},
                                {"bandwidth", static_cast<double>(report.bandwidth)},
                                {"ridge", static_cast<double>(report.ridge)},
@@ -175,8 +189,8 @@ int train(const TrainOptions& o, std::ostream& progress) {
     fs::create_directories(parent, ec);  // a failure shows as save_model's error naming the file
   }
   dl::save_model(*model, o.out);
-  progress << "wrote " << o.out << " and " << dl::weights_path_for(o.out).string() << "; validation metrics "
-           << model->header().metrics.dump() << "\n";
+  progress << "wrote " << o.out << " and " << dl::weights_path_for(o.out).string()
+           << "; validation metrics " << model->header().metrics.dump() << "\n";
   return 0;
 }
 
@@ -228,7 +242,8 @@ int predict(const PredictOptions& o, std::ostream& out) {
 
 int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   const dl::CsvTable table = dl::read_csv(o.data);
-  const std::vector<std::string> columns = o.columns.empty() ? table.columns : names_option("--columns", o.columns);
+  const std::vector<std::string> columns =
+      o.columns.empty() ? table.columns : names_option("--columns", o.columns);
   if (columns.size() < 3) throw UsageError("--columns: the 3-D plots need at least 3 columns");
   Eigen::MatrixXf tuples(table.values.rows(), static_cast<Eigen::Index>(columns.size()));
   for (std::size_t i = 0; i < columns.size(); ++i) {
@@ -251,8 +266,8 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   std::ostringstream variance, loadings, scores, embedding;
   variance << "component,explained_variance,ratio,cumulative_ratio\n" << std::setprecision(9);
   for (Eigen::Index k = 0; k < pca.explained_variance.size(); ++k) {
-    variance << k + 1 << "," << pca.explained_variance(k) << "," << pca.explained_variance_ratio(k) << ","
-             << pca.cumulative_variance_ratio(k) << "\n";
+    variance << k + 1 << "," << pca.explained_variance(k) << "," << pca.explained_variance_ratio(k)
+             << "," << pca.cumulative_variance_ratio(k) << "\n";
   }
   loadings << "component" << std::setprecision(9);
   for (const auto& c : columns) loadings << "," << c;
@@ -266,7 +281,8 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   embedding << "lle1,lle2,lle3\n" << std::setprecision(9);
   for (Eigen::Index r = 0; r < tuples.rows(); ++r) {
     scores << pca.scores(r, 0) << "," << pca.scores(r, 1) << "," << pca.scores(r, 2) << "\n";
-    embedding << lle.embedding(r, 0) << "," << lle.embedding(r, 1) << "," << lle.embedding(r, 2) << "\n";
+    embedding << lle.embedding(r, 0) << "," << lle.embedding(r, 1) << "," << lle.embedding(r, 2)
+              << "\n";
   }
   write_text(dir / "pca_variance.csv", variance.str());
   write_text(dir / "pca_loadings.csv", loadings.str());
@@ -277,10 +293,11 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   const std::vector<dl::PlotFiles> plots = {
       dl::write_variance_plot(pca, dir, "pca_variance", "PCA: explained and cumulative variance"),
       dl::write_loadings_plot(pca, dir, "pca_loadings", 0, "PCA: loadings per parameter"),
-      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca_scatter3d", "PCA: scores on the first three components",
-                               {"PC1", "PC2", "PC3"}),
+      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca_scatter3d",
+                               "PCA: scores on the first three components", {"PC1", "PC2", "PC3"}),
       dl::write_scatter3d_plot(lle.embedding.leftCols(3), dir, "lle_scatter3d",
-                               "LLE: 3-D embedding (k = " + std::to_string(o.neighbours) + ")", {"LLE1", "LLE2", "LLE3"})};
+                               "LLE: 3-D embedding (k = " + std::to_string(o.neighbours) + ")",
+                               {"LLE1", "LLE2", "LLE3"})};
   json plot_files = json::array();
   for (const auto& p : plots) {
     plot_files.push_back(p.data.filename().string());
@@ -288,64 +305,92 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
     plot_files.push_back(p.png.filename().string());
   }
 
-  json summary = {{"data", o.data},
-                  {"samples", tuples.rows()},
-                  {"columns", columns},
-                  {"pca", pca.to_json()},
-                  {"components_for_95_percent", pca.components_for(0.95)},
-                  {"lle", {{"neighbours", o.neighbours},
-                           {"dimensions", 3},
-                           {"reconstruction_error", lle.reconstruction_error},
-                           {"embedding_cost", lle.embedding_cost}}},
-                  {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv"}},
-                  {"plots", plot_files}};
+  json summary = {
+      {"data", o.data},
+      {"samples", tuples.rows()},
+      {"columns", columns},
+      {"pca", pca.to_json()},
+      {"components_for_95_percent", pca.components_for(0.95)},
+      {"lle",
+       {{"neighbours", o.neighbours},
+        {"dimensions", 3},
+        {"reconstruction_error", lle.reconstruction_error},
+        {"embedding_cost", lle.embedding_cost}}},
+      {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv"}},
+      {"plots", plot_files}};
   write_text(dir / "summary.json", summary.dump(2) + "\n");
   // Render last, so a missing gnuplot still leaves every table, the summary and the scripts.
   if (!dl::find_gnuplot()) {
-    throw std::runtime_error("gnuplot is not on PATH (Debian package gnuplot-nox, deploy/install-deps.sh): wrote the "
-                             "tables, summary.json and the plot data and scripts in " + o.out +
-                             "; the PNGs need `gnuplot NAME.gp` there");
+    throw std::runtime_error(
+        "gnuplot is not on PATH (Debian package gnuplot-nox, deploy/install-deps.sh): wrote the "
+        "tables, summary.json and the plot data and scripts in " +
+        o.out + "; the PNGs need `gnuplot NAME.gp` there");
   }
   for (const auto& p : plots) dl::render_plot(p);
-  progress << "meta-mapper analyze: " << tuples.rows() << " tuples of " << columns.size() << " columns; "
-           << pca.components_for(0.95) << " components explain 95 % of the variance; LLE reconstruction error "
-           << lle.reconstruction_error << "; wrote " << o.out << "/summary.json and 4 plots (gnuplot scripts beside them)\n";
+  progress << "meta-mapper analyze: " << tuples.rows() << " tuples of " << columns.size()
+           << " columns; " << pca.components_for(0.95)
+           << " components explain 95 % of the variance; LLE reconstruction error "
+           << lle.reconstruction_error << "; wrote " << o.out
+           << "/summary.json and 4 plots (gnuplot scripts beside them)\n";
   return 0;
 }
 
 void Commands::add_to(CLI::App& app, int argc, char** argv) {
   app.require_subcommand(0, 1);
   train_.command_line = join_command_line(argc, argv);
-  train_cmd_ = app.add_subcommand("train", "train a model (grid-searched MLP or kernel regression) from a CSV file");
+  train_cmd_ = app.add_subcommand(
+      "train", "train a model (grid-searched MLP or kernel regression) from a CSV file");
   train_cmd_->add_option("--data", train_.data, "training CSV (header row)")->required();
-  train_cmd_->add_option("--inputs", train_.inputs, "input columns, e.g. FL,LS,WS,AS,FD (or FL,LS,WS,AS: the thesis mapping)")->required();
+  train_cmd_
+      ->add_option("--inputs", train_.inputs,
+                   "input columns, e.g. FL,LS,WS,AS,FD (or FL,LS,WS,AS: the thesis mapping)")
+      ->required();
   train_cmd_->add_option("--outputs", train_.outputs, "output columns, e.g. L")->required();
-  train_cmd_->add_option("--out", train_.out, "model header to write (NAME.json, weights in NAME.weights.bin)")->required();
-  train_cmd_->add_option("--grid", train_.grid, "grid preset: thinning, thinning-small, throwing or quick (default: the task's)");
-  train_cmd_->add_option("--method", train_.method, "mlp, kernel (Nadaraya-Watson) or kernel-ridge");
-  train_cmd_->add_option("--task", train_.task, "thinning or throwing (default: thinning when the outputs include L)");
+  train_cmd_
+      ->add_option("--out", train_.out,
+                   "model header to write (NAME.json, weights in NAME.weights.bin)")
+      ->required();
+  train_cmd_->add_option(
+      "--grid", train_.grid,
+      "grid preset: thinning, thinning-small, throwing or quick (default: the task's)");
+  train_cmd_->add_option("--method", train_.method,
+                         "mlp, kernel (Nadaraya-Watson) or kernel-ridge");
+  train_cmd_->add_option("--task", train_.task,
+                         "thinning or throwing (default: thinning when the outputs include L)");
   train_cmd_->add_option("--whorl", train_.whorl, "whorl 1..3 (thinning)");
   train_cmd_->add_option("--epoch", train_.epoch, "season epoch 1..3 (thinning)");
   train_cmd_->add_option("--seed", train_.seed, "seed of every random draw");
-  train_cmd_->add_option("--threads", train_.threads, "grid configurations trained in parallel (0 = all cores)");
-  train_cmd_->add_option("--validation-fraction", train_.validation_fraction, "share held out for early stopping and metrics");
-  train_cmd_->add_option("--max-epochs", train_.max_epochs, "epochs at most per configuration")->check(CLI::PositiveNumber);
-  train_cmd_->add_option("--patience", train_.patience, "early-stopping patience in epochs")->check(CLI::PositiveNumber);
+  train_cmd_->add_option("--threads", train_.threads,
+                         "grid configurations trained in parallel (0 = all cores)");
+  train_cmd_->add_option("--validation-fraction", train_.validation_fraction,
+                         "share held out for early stopping and metrics");
+  train_cmd_->add_option("--max-epochs", train_.max_epochs, "epochs at most per configuration")
+      ->check(CLI::PositiveNumber);
+  train_cmd_->add_option("--patience", train_.patience, "early-stopping patience in epochs")
+      ->check(CLI::PositiveNumber);
 
-  evaluate_cmd_ = app.add_subcommand("evaluate", "print JSON metrics of a model on a test CSV, beside the trivial predictor");
+  evaluate_cmd_ = app.add_subcommand(
+      "evaluate", "print JSON metrics of a model on a test CSV, beside the trivial predictor");
   evaluate_cmd_->add_option("--model", evaluate_.model, "model header (.json)")->required();
-  evaluate_cmd_->add_option("--data", evaluate_.data, "test CSV with the model's input and output columns")->required();
+  evaluate_cmd_
+      ->add_option("--data", evaluate_.data, "test CSV with the model's input and output columns")
+      ->required();
 
-  predict_cmd_ = app.add_subcommand("predict", "predict the model's outputs for every row of a CSV");
+  predict_cmd_ =
+      app.add_subcommand("predict", "predict the model's outputs for every row of a CSV");
   predict_cmd_->add_option("--model", predict_.model, "model header (.json)")->required();
-  predict_cmd_->add_option("--data", predict_.data, "CSV with the model's input columns")->required();
+  predict_cmd_->add_option("--data", predict_.data, "CSV with the model's input columns")
+      ->required();
   predict_cmd_->add_option("--out", predict_.out, "CSV to write (default: stdout)");
 
-  analyze_cmd_ = app.add_subcommand("analyze", "dataset complexity: PCA and LLE as JSON/CSV and PNG plots");
+  analyze_cmd_ =
+      app.add_subcommand("analyze", "dataset complexity: PCA and LLE as JSON/CSV and PNG plots");
   analyze_cmd_->add_option("--data", analyze_.data, "CSV of tuples")->required();
-  analyze_cmd_->add_option("--columns", analyze_.columns, "columns to analyse (default: all), e.g. FL,LS,WS,AS,L");
+  analyze_cmd_->add_option("--columns", analyze_.columns,
+                           "columns to analyse (default: all), e.g. FL,LS,WS,AS,L");
   analyze_cmd_->add_option("--out", analyze_.out, "output folder")->required();
-  analyze_cmd_->add_option("--neighbours", analyze_.neighbours, "LLE neighbours k")->check(CLI::PositiveNumber);
+  analyze_cmd_->add_option("--neighbours", analyze_.neighbours, "LLE neighbours k")
+      ->check(CLI::PositiveNumber);
 }
 
 std::optional<int> Commands::run(std::ostream& out, std::ostream& err) const {

@@ -14,9 +14,9 @@ namespace datethin::mapper {
 
 struct TrainOptions {
   std::string data, inputs, outputs, out;
-  std::string grid;    // empty: the task's preset
+  std::string grid;  // empty: the task's preset
   std::string method = "mlp";
-  std::string task;    // empty: thinning when the outputs include L, else throwing
+  std::string task;  // empty: thinning when the outputs include L, else throwing
   std::optional<int> whorl, epoch;
   std::uint64_t seed = 1;
   unsigned threads = 2;

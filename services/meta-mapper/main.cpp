@@ -13,25 +13,29 @@ using namespace datethin;
 int main(int argc, char** argv) {
   mapper::Commands commands;
   std::string models_dir;
-  return dds::service_main(argc, argv, {
-      .name = "meta-mapper",
-      .description = "Task parameters in, DMP meta parameters out (learned models); offline: train, evaluate, "
-                     "predict, analyze",
-      .schema = mapper::config_schema(),
-      .add_options =
-          [&](CLI::App& app) {
-            app.add_option("--models", models_dir, "model directory (overrides the config's model_dir)");
-            commands.add_to(app, argc, argv);
-          },
-      .offline = [&](const runtime::RuntimeOptions&, const runtime::Config&) -> std::optional<int> {
-        return commands.run(std::cout, std::cerr);
-      },
-      .partitioned = true,
-      .run =
-          [&](dds::ServiceNode& node, const runtime::Config& config) {
-            // Models first: a bad file stops the service before it joins the task chain.
-            mapper::MapperNode mapper(node, config, mapper::load_models(models_dir, config, node.log()));
-            return node.run();
-          },
-  });
+  return dds::service_main(
+      argc, argv,
+      {
+          .name = "meta-mapper",
+          .description = "Task parameters in, DMP meta parameters out (learned models); offline: "
+                         "train, evaluate, "
+                         "predict, analyze",
+          .schema = mapper::config_schema(),
+          .add_options =
+              [&](CLI::App& app) {
+                app.add_option("--models", models_dir,
+                               "model directory (overrides the config's model_dir)");
+                commands.add_to(app, argc, argv);
+              },
+          .offline = [&](const runtime::RuntimeOptions&, const runtime::Config&)
+              -> std::optional<int> { return commands.run(std::cout, std::cerr); },
+          .partitioned = true,
+          .run =
+              [&](dds::ServiceNode& node, const runtime::Config& config) {
+                // Models first: a bad file stops the service before it joins the task chain.
+                mapper::MapperNode mapper(node, config,
+                                          mapper::load_models(models_dir, config, node.log()));
+                return node.run();
+              },
+      });
 }

@@ -8,20 +8,27 @@ namespace datethin::mapper {
 
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
-      .string("model_dir", "", "folder of model files (*.json headers with *.weights.bin beside); --models overrides")
+      .string(
+          "model_dir", "",
+          "folder of model files (*.json headers with *.weights.bin beside); --models overrides")
       .boolean("allow_missing_models", false,
-               "start even when the folder is missing, holds no model or holds bad files (they are skipped and "
+               "start even when the folder is missing, holds no model or holds bad files (they are "
+               "skipped and "
                "logged; tasks without a model are rejected)")
       .integer("reject_quality_flags", 31,
-               "QUALITY_* bits of TaskParameters that make the mapper refuse a task (the axis and FD bits "
+               "QUALITY_* bits of TaskParameters that make the mapper refuse a task (the axis and "
+               "FD bits "
                "refuse by their own rules, docs/meta-mapper.md)",
                0, 127)
-      .number("domain_margin", 0.0, "in_domain widens each training input range by this share of it", 0.0, 1.0)
+      .number("domain_margin", 0.0,
+              "in_domain widens each training input range by this share of it", 0.0, 1.0)
       .number("throw_duration_s", 5.0, "duration tau of every throw", 0.1, 60.0)
-      .integer("revision_memory", 100000, "task ids whose newest revision is remembered", 16, 10000000);
+      .integer("revision_memory", 100000, "task ids whose newest revision is remembered", 16,
+               10000000);
 }
 
-LoadedModels load_models(const std::string& models_option, const runtime::Config& config, spdlog::logger& log) {
+LoadedModels load_models(const std::string& models_option, const runtime::Config& config,
+                         spdlog::logger& log) {
   const std::string dir = models_option.empty() ? config.string("model_dir") : models_option;
   const bool allow_missing = config.boolean("allow_missing_models");
   ModelRegistry models;
@@ -31,7 +38,8 @@ LoadedModels load_models(const std::string& models_option, const runtime::Config
   } else {
     auto report = models.load_directory(dir);
     errors = std::move(report.errors);
-    for (const auto& id : report.loaded) log.info("\"model loaded\" model_id={}", runtime::quoted(id));
+    for (const auto& id : report.loaded)
+      log.info("\"model loaded\" model_id={}", runtime::quoted(id));
     if (models.size() == 0 && errors.empty()) errors.push_back(dir + ": no model files (*.json)");
   }
   for (const auto& e : errors) log.error("\"model not usable\" reason={}", runtime::quoted(e));
@@ -44,11 +52,19 @@ LoadedModels load_models(const std::string& models_option, const runtime::Config
 }
 
 namespace {
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
-datethin_Vector3 vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
+datethin_Vector3 vec(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 // Raw values (checked known before): WHORL_UNKNOWN = 0, WHORL_1 = 1, ...
-int whorl_number(const datethin_Whorl& w) { return static_cast<int>(dds::enum_raw(w)); }
-int epoch_number(const datethin_Epoch& e) { return static_cast<int>(dds::enum_raw(e)); }
+int whorl_number(const datethin_Whorl& w) {
+  return static_cast<int>(dds::enum_raw(w));
+}
+int epoch_number(const datethin_Epoch& e) {
+  return static_cast<int>(dds::enum_raw(e));
+}
 
 std::string join(const std::vector<std::string>& v) {
   std::string out;
@@ -59,12 +75,13 @@ std::string join(const std::vector<std::string>& v) {
 // The MetaParameters fields every mapped task has (ids, model, domain flag); inputs outside the
 // model's training ranges are counted and logged, and the task goes on (in_domain = false).
 template <class Result>
-dds::Owned<datethin_MetaParameters> meta_of(dds::ServiceNode& node, const char* what, std::uint64_t task_id,
-                                            std::uint32_t revision, datethin_TaskKind kind, const Result& r) {
+dds::Owned<datethin_MetaParameters> meta_of(dds::ServiceNode& node, const char* what,
+                                            std::uint64_t task_id, std::uint32_t revision,
+                                            datethin_TaskKind kind, const Result& r) {
   if (!r.in_domain) {
     node.add_to_counter("out_of_domain");
-    node.log().warn("\"{} outside the training ranges\" task_id={} inputs={} model_id={}", what, task_id,
-                    join(r.out_of_domain), r.model_id);
+    node.log().warn("\"{} outside the training ranges\" task_id={} inputs={} model_id={}", what,
+                    task_id, join(r.out_of_domain), r.model_id);
   }
   dds::Owned<datethin_MetaParameters> m;
   m->task_id = task_id;
@@ -86,7 +103,8 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Lo
       outcomes_(node.participant()),
       meta_(node.participant()),
       outcome_writer_(node.participant()) {
-  settings_.reject_quality_flags = static_cast<std::uint32_t>(config.integer("reject_quality_flags"));
+  settings_.reject_quality_flags =
+      static_cast<std::uint32_t>(config.integer("reject_quality_flags"));
   settings_.domain_margin = static_cast<float>(config.number("domain_margin"));
   settings_.throw_duration_s = config.number("throw_duration_s");
   node_.set_counter("models", models_.size());
@@ -94,10 +112,12 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Lo
   node_.subscribe<datethin_ThrowRequest>(throws_, [this](const auto& s) { on_throw(*s.data); });
   node_.subscribe<datethin_TaskOutcome>(outcomes_, [this](const auto& s) { on_outcome(*s.data); });
   if (!models.errors.empty()) node_.error(models.errors.front());
-  node_.set_state(models_.size() && models.errors.empty() ? datethin_SERVICE_RUNNING : datethin_SERVICE_DEGRADED);
+  node_.set_state(models_.size() && models.errors.empty() ? datethin_SERVICE_RUNNING
+                                                          : datethin_SERVICE_DEGRADED);
 }
 
-bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision) {
+bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id,
+                       std::uint32_t revision) {
   if (task_id == 0) {
     // No outcome either: 0 names no task (ArmState uses it for idle).
     node_.reject(topic, "task_id 0 is reserved (ArmState uses it for idle)");
@@ -110,9 +130,10 @@ bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t 
     case RevisionFilter::Verdict::stale: {
       // Ignored, never answered with an outcome: the newer revision is the one in flight.
       const bool duplicate = newest && *newest == revision;
-      node_.reject(topic, std::string(duplicate ? "duplicate" : "stale") + " revision " + std::to_string(revision) +
-                              " of task " + std::to_string(task_id) +
-                              (duplicate ? " (already mapped)" : " (newest " + std::to_string(newest.value_or(0)) + ")"));
+      node_.reject(topic, std::string(duplicate ? "duplicate" : "stale") + " revision " +
+                              std::to_string(revision) + " of task " + std::to_string(task_id) +
+                              (duplicate ? " (already mapped)"
+                                         : " (newest " + std::to_string(newest.value_or(0)) + ")"));
       node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
       return false;
     }
@@ -123,9 +144,11 @@ bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t 
   return false;
 }
 
-void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision, datethin_TaskKind kind,
-                        std::uint64_t bunch_id, std::int64_t capture_time_ns, const std::string& reason) {
-  node_.reject(topic, "task " + std::to_string(task_id) + " revision " + std::to_string(revision) + ": " + reason);
+void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
+                        datethin_TaskKind kind, std::uint64_t bunch_id,
+                        std::int64_t capture_time_ns, const std::string& reason) {
+  node_.reject(topic, "task " + std::to_string(task_id) + " revision " + std::to_string(revision) +
+                          ": " + reason);
   dds::Owned<datethin_TaskOutcome> o;
   o->task_id = task_id;
   o->revision = revision;
@@ -190,7 +213,8 @@ void MapperNode::on_throw(const datethin_ThrowRequest& t) {
     refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);
   };
   runtime::Validator v;
-  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok()) return refuse_throw(v.rejection()->reason);
+  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok())
+    return refuse_throw(v.rejection()->reason);
   if (const auto bad = dds::find_non_finite(t)) return refuse_throw(*bad + " is not finite");
   const auto mapped = map_throwing({t.landing_radius_m, t.landing_angle_deg}, models_, settings_);
   if (!mapped.ok()) return refuse_throw(mapped.rejection);
@@ -214,7 +238,8 @@ void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
     thinning_revisions_.mark_ended(o.task_id);
   }
   if (published_.erase(o.task_id) != 0) {
-    node_.retire(meta_, o.task_id, dds::QosLimits::kRetireGrace, dds::ServiceNode::Retire::dispose_and_unregister);
+    node_.retire(meta_, o.task_id, dds::QosLimits::kRetireGrace,
+                 dds::ServiceNode::Retire::dispose_and_unregister);
   }
 }
 

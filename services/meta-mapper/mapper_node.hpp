@@ -24,8 +24,8 @@ struct LoadedModels {
 
 // Loads the model directory (`--models` wins over the config's model_dir) and applies the
 // allow_missing_models rule. Throws std::runtime_error naming every bad file when it must refuse.
-[[nodiscard]] LoadedModels load_models(const std::string& models_option, const runtime::Config& config,
-                                       spdlog::logger& log);
+[[nodiscard]] LoadedModels load_models(const std::string& models_option,
+                                       const runtime::Config& config, spdlog::logger& log);
 
 class MapperNode {
  public:
@@ -37,9 +37,11 @@ class MapperNode {
   void on_throw(const datethin_ThrowRequest& t);
   void on_outcome(const datethin_TaskOutcome& o);
   // False (and counted) when the revision is stale or the task already ended.
-  bool admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id, std::uint32_t revision);
-  void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision, datethin_TaskKind kind,
-              std::uint64_t bunch_id, std::int64_t capture_time_ns, const std::string& reason);
+  bool admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id,
+             std::uint32_t revision);
+  void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
+              datethin_TaskKind kind, std::uint64_t bunch_id, std::int64_t capture_time_ns,
+              const std::string& reason);
 
   dds::ServiceNode& node_;
   ModelRegistry models_;

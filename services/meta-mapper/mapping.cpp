@@ -12,15 +12,15 @@
 namespace datethin::mapper {
 
 std::string ModelKey::describe() const {
-  if (task == "thinning") return task + " whorl " + std::to_string(whorl) + " epoch " + std::to_string(epoch);
+  if (task == "thinning")
+    return task + " whorl " + std::to_string(whorl) + " epoch " + std::to_string(epoch);
   return task;
 }
 
 std::string unit_for(const std::string& name) {
-  static const std::map<std::string, std::string> units{{"FL", "count"}, {"LS", "cm"},    {"WS", "cm"},
-                                                        {"AS", "deg"},   {"FD", "cm"},    {"L", "cm"},     {"r", "m"},
-                                                        {"alpha", "deg"}, {"beta", "deg"}, {"h", "m"},
-                                                        {"R", "m"}};
+  static const std::map<std::string, std::string> units{
+      {"FL", "count"}, {"LS", "cm"},     {"WS", "cm"},    {"AS", "deg"}, {"FD", "cm"}, {"L", "cm"},
+      {"r", "m"},      {"alpha", "deg"}, {"beta", "deg"}, {"h", "m"},    {"R", "m"}};
   const auto it = units.find(name);
   return it == units.end() ? "1" : it->second;
 }
@@ -33,7 +33,8 @@ namespace {
 
 // Which task input feeds each of the model's inputs; each must be one the task provides, once.
 std::vector<std::size_t> input_sources(const std::vector<learning::VariableSpec>& model_inputs,
-                                       const std::vector<std::string>& task_inputs, const std::filesystem::path& path) {
+                                       const std::vector<std::string>& task_inputs,
+                                       const std::filesystem::path& path) {
   std::vector<std::size_t> out;
   for (const auto& v : model_inputs) {
     const auto it = std::find(task_inputs.begin(), task_inputs.end(), v.name);
@@ -43,7 +44,8 @@ std::vector<std::size_t> input_sources(const std::vector<learning::VariableSpec>
       fail(path, "model input '" + v.name + "' is not one the task provides (" + known + ")");
     }
     const auto source = static_cast<std::size_t>(it - task_inputs.begin());
-    if (std::find(out.begin(), out.end(), source) != out.end()) fail(path, "model lists input '" + v.name + "' twice");
+    if (std::find(out.begin(), out.end(), source) != out.end())
+      fail(path, "model lists input '" + v.name + "' twice");
     out.push_back(source);
   }
   if (out.empty()) fail(path, "model has no inputs");
@@ -51,11 +53,12 @@ std::vector<std::size_t> input_sources(const std::vector<learning::VariableSpec>
 }
 
 std::vector<Eigen::Index> columns_for(const std::vector<std::string>& wanted,
-                                      const std::vector<learning::VariableSpec>& have, const char* what,
-                                      const std::filesystem::path& path) {
+                                      const std::vector<learning::VariableSpec>& have,
+                                      const char* what, const std::filesystem::path& path) {
   std::vector<Eigen::Index> out;
   for (const auto& name : wanted) {
-    const auto it = std::find_if(have.begin(), have.end(), [&](const auto& v) { return v.name == name; });
+    const auto it =
+        std::find_if(have.begin(), have.end(), [&](const auto& v) { return v.name == name; });
     if (it == have.end()) fail(path, std::string("model has no ") + what + " '" + name + "'");
     out.push_back(static_cast<Eigen::Index>(it - have.begin()));
   }
@@ -97,14 +100,16 @@ LoadedModel prepare_model(learning::Model model, const std::filesystem::path& pa
 
 bool LoadedModel::uses_input(const std::string& name) const {
   const auto& known = key.task == "thinning" ? kThinningInputs : kThrowingInputs;
-  return std::any_of(input_sources.begin(), input_sources.end(), [&](std::size_t i) { return known[i] == name; });
+  return std::any_of(input_sources.begin(), input_sources.end(),
+                     [&](std::size_t i) { return known[i] == name; });
 }
 
 ModelRegistry::LoadReport ModelRegistry::load_directory(const std::filesystem::path& directory) {
   LoadReport report;
   std::error_code ec;
   if (!std::filesystem::is_directory(directory, ec)) {
-    report.errors.push_back(directory.string() + ": model directory does not exist or is not a directory");
+    report.errors.push_back(directory.string() +
+                            ": model directory does not exist or is not a directory");
     return report;
   }
   std::vector<std::filesystem::path> headers;
@@ -129,8 +134,8 @@ ModelRegistry::LoadReport ModelRegistry::load_directory(const std::filesystem::p
 
 void ModelRegistry::add(LoadedModel model) {
   if (const auto it = models_.find(model.key); it != models_.end()) {
-    throw std::runtime_error(model.path.string() + ": a second model for " + model.key.describe() + " (first: " +
-                             it->second.path.string() + ")");
+    throw std::runtime_error(model.path.string() + ": a second model for " + model.key.describe() +
+                             " (first: " + it->second.path.string() + ")");
   }
   const ModelKey key = model.key;
   models_.emplace(key, std::move(model));
@@ -171,7 +176,9 @@ RevisionFilter::Verdict RevisionFilter::offer(std::uint64_t task_id, std::uint32
   return Verdict::accept;
 }
 
-void RevisionFilter::mark_ended(std::uint64_t task_id) { entry(task_id).ended = true; }
+void RevisionFilter::mark_ended(std::uint64_t task_id) {
+  entry(task_id).ended = true;
+}
 
 std::optional<std::uint32_t> RevisionFilter::newest(std::uint64_t task_id) const {
   const auto it = tasks_.find(task_id);
@@ -180,7 +187,8 @@ std::optional<std::uint32_t> RevisionFilter::newest(std::uint64_t task_id) const
 
 // ---- Geometry ------------------------------------------------------------------------------
 
-Eigen::Vector3d cut_direction(double spikelet_angle_deg, const Eigen::Quaterniond& camera_orientation) {
+Eigen::Vector3d cut_direction(double spikelet_angle_deg,
+                              const Eigen::Quaterniond& camera_orientation) {
   const double a = spikelet_angle_deg * std::numbers::pi / 180.0;
   const Eigen::Vector3d in_camera(-std::sin(a), std::cos(a), 0.0);
   return (camera_orientation.normalized() * in_camera).normalized();
@@ -208,24 +216,29 @@ std::string describe_quality_flags(std::uint32_t flags) {
     known |= bit;
     if (flags & bit) out += (out.empty() ? "" : "|") + std::string(name);
   }
-  if (flags & ~known) out += (out.empty() ? "" : "|") + std::string("bits 0x") + [&] {
-    char buf[16];
-    std::snprintf(buf, sizeof buf, "%x", flags & ~known);
-    return std::string(buf);
-  }();
+  if (flags & ~known)
+    out += (out.empty() ? "" : "|") + std::string("bits 0x") + [&] {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%x", flags & ~known);
+      return std::string(buf);
+    }();
   return out;
 }
 
 namespace {
 
-constexpr std::uint32_t kKnownQualityFlags = 127;  // QUALITY_CUT_BY_BORDER .. QUALITY_AXIS_ABOVE_HORIZONTAL
-constexpr double kMaxSpikeletSideCm = 500.0;      // a bunch's rectangle side; real ones are below 1.5 m
-constexpr double kMaxLandingRadiusM = 50.0;       // a soft ball thrown by an HP6-class arm lands far closer
+constexpr std::uint32_t kKnownQualityFlags =
+    127;  // QUALITY_CUT_BY_BORDER .. QUALITY_AXIS_ABOVE_HORIZONTAL
+constexpr double kMaxSpikeletSideCm = 500.0;  // a bunch's rectangle side; real ones are below 1.5 m
+constexpr double kMaxLandingRadiusM =
+    50.0;  // a soft ball thrown by an HP6-class arm lands far closer
 
 // Runs the model on the task's inputs (task order) and returns the task's outputs (task order).
 template <class R>
-std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vector<double>& task_inputs,
-                                            const Settings& settings, R& result, std::string& rejection) {
+std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m,
+                                            const std::vector<double>& task_inputs,
+                                            const Settings& settings, R& result,
+                                            std::string& rejection) {
   Eigen::RowVectorXf x(static_cast<Eigen::Index>(m.model.header().inputs.size()));
   for (Eigen::Index k = 0; k < x.size(); ++k) {
     x(k) = static_cast<float>(task_inputs[m.input_sources[static_cast<std::size_t>(k)]]);
@@ -235,7 +248,8 @@ std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vec
   result.in_domain = result.out_of_domain.empty();
   const Eigen::RowVectorXf y = m.model.predict(x);
   Eigen::RowVectorXf out(static_cast<Eigen::Index>(m.output_columns.size()));
-  for (std::size_t j = 0; j < m.output_columns.size(); ++j) out(static_cast<Eigen::Index>(j)) = y(m.output_columns[j]);
+  for (std::size_t j = 0; j < m.output_columns.size(); ++j)
+    out(static_cast<Eigen::Index>(j)) = y(m.output_columns[j]);
   if (!out.allFinite()) {
     rejection = "model " + m.model_id + " gave a non-finite output";
     return std::nullopt;
@@ -245,30 +259,34 @@ std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m, const std::vec
 
 }  // namespace
 
-Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models, const Settings& settings) {
+Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models,
+                                    const Settings& settings) {
   Mapped<ThinningResult> out;
   // In kThinningInputs order.
-  const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm, in.spikelet_angle_deg,
-                           in.first_fruitlet_distance_cm};
-  const char* names[] = {"fruitlet_load", "spikelet_length_cm", "spikelet_width_cm", "spikelet_angle_deg",
-                         "first_fruitlet_distance_cm"};
+  const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm,
+                           in.spikelet_angle_deg, in.first_fruitlet_distance_cm};
+  const char* names[] = {"fruitlet_load", "spikelet_length_cm", "spikelet_width_cm",
+                         "spikelet_angle_deg", "first_fruitlet_distance_cm"};
   static_assert(std::size(inputs) == std::size(names));
   for (std::size_t i = 0; i < std::size(inputs); ++i) {
     if (!std::isfinite(inputs[i])) return {std::nullopt, std::string(names[i]) + " is not finite"};
   }
   if (!in.bundling_point_m.allFinite()) return {std::nullopt, "bundling_point_m is not finite"};
-  if (!in.camera_orientation.coeffs().allFinite()) return {std::nullopt, "camera_pose.orientation is not finite"};
+  if (!in.camera_orientation.coeffs().allFinite())
+    return {std::nullopt, "camera_pose.orientation is not finite"};
   if (const std::uint32_t unknown = in.quality_flags & ~kKnownQualityFlags) {
     std::ostringstream hex;
     hex << std::hex << unknown;
     return {std::nullopt, "quality_flags has unknown bits 0x" + hex.str()};
   }
   if (const auto bad = in.quality_flags & settings.reject_quality_flags) {
-    return {std::nullopt, "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
+    return {std::nullopt,
+            "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
   }
   // The cut is laid off along the axis, downward: an axis above the horizontal is no bunch hanging.
   if (in.quality_flags & quality::axis_above_horizontal) {
-    return {std::nullopt, "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)"};
+    return {std::nullopt,
+            "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)"};
   }
   runtime::Validator v;
   const Eigen::Vector3d& b = in.bundling_point_m;
@@ -278,7 +296,8 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
       .in_range("spikelet_width_cm", in.spikelet_width_cm, 0.0, kMaxSpikeletSideCm)
       .in_range("first_fruitlet_distance_cm", in.first_fruitlet_distance_cm, 0.0,
                 runtime::limits::kMaxFirstFruitletDistanceCm)
-      .distance_at_most("bundling_point_m", b.x(), b.y(), b.z(), runtime::limits::kMaxDistanceFromBaseM);
+      .distance_at_most("bundling_point_m", b.x(), b.y(), b.z(),
+                        runtime::limits::kMaxDistanceFromBaseM);
   if (!v.ok()) return {std::nullopt, v.rejection()->reason};
   if (in.spikelet_angle_deg <= -90.0 || in.spikelet_angle_deg > 90.0) {
     std::ostringstream angle;
@@ -291,18 +310,20 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   }
   const ModelKey key{"thinning", in.whorl, in.epoch};
   if (in.whorl < 1 || in.whorl > 3 || in.epoch < 1 || in.epoch > 3) {
-    return {std::nullopt, "no model: whorl/epoch unknown (whorl " + std::to_string(in.whorl) + ", epoch " +
-                              std::to_string(in.epoch) + ")"};
+    return {std::nullopt, "no model: whorl/epoch unknown (whorl " + std::to_string(in.whorl) +
+                              ", epoch " + std::to_string(in.epoch) + ")"};
   }
   const LoadedModel* m = models.find(key);
   if (m == nullptr) return {std::nullopt, "no model for " + key.describe()};
   if ((in.quality_flags & quality::first_fruitlet_unmeasured) && m->uses_input("FD")) {
     return {std::nullopt, "model " + m->model_id +
-                              " needs FD and the first fruitlet was not measured (QUALITY_FIRST_FRUITLET_UNMEASURED)"};
+                              " needs FD and the first fruitlet was not measured "
+                              "(QUALITY_FIRST_FRUITLET_UNMEASURED)"};
   }
 
   ThinningResult r;
-  const auto y = run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings, r, out.rejection);
+  const auto y = run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings,
+                           r, out.rejection);
   if (!y) return out;
   r.remaining_length_cm = static_cast<double>((*y)(0));
   r.fixed_length_cm = m->fixed_length_cm;
@@ -316,10 +337,12 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   return out;
 }
 
-Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models, const Settings& settings) {
+Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models,
+                                    const Settings& settings) {
   Mapped<ThrowingResult> out;
   if (!std::isfinite(in.landing_radius_m)) return {std::nullopt, "landing_radius_m is not finite"};
-  if (!std::isfinite(in.landing_angle_deg)) return {std::nullopt, "landing_angle_deg is not finite"};
+  if (!std::isfinite(in.landing_angle_deg))
+    return {std::nullopt, "landing_angle_deg is not finite"};
   runtime::Validator v;
   v.positive("landing_radius_m", in.landing_radius_m)
       .in_range("landing_radius_m", in.landing_radius_m, 0.0, kMaxLandingRadiusM)
@@ -328,7 +351,8 @@ Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry
   const LoadedModel* m = models.find(ModelKey{"throwing", 0, 0});
   if (m == nullptr) return {std::nullopt, "no model for throwing"};
   ThrowingResult r;
-  const auto y = run_model(*m, {in.landing_radius_m, in.landing_angle_deg}, settings, r, out.rejection);
+  const auto y =
+      run_model(*m, {in.landing_radius_m, in.landing_angle_deg}, settings, r, out.rejection);
   if (!y) return out;
   r.throw_angle_deg = static_cast<double>((*y)(0));
   r.throw_height_m = static_cast<double>((*y)(1));

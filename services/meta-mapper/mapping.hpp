@@ -7,9 +7,9 @@
 // point to the silhouette's centroid) from the image's downward vertical, in (-90, 90] degrees,
 // positive when the axis leans toward the image's left (sensor-fusion's convention). In the camera
 // frame (x right, y down, z forward) the cut direction, from the bundling point into the hanging
-// spikelets, is the image "down" direction turned by AS toward -x: d_cam = (-sin AS, cos AS, 0). It is
-// rotated into the base frame with the camera pose of the frame AS was measured in, and the goal is
-// bundling_point_m + (L_cm / 100) * d_base.
+// spikelets, is the image "down" direction turned by AS toward -x: d_cam = (-sin AS, cos AS, 0). It
+// is rotated into the base frame with the camera pose of the frame AS was measured in, and the goal
+// is bundling_point_m + (L_cm / 100) * d_base.
 
 #include "datethin/learning/model_file.hpp"
 #include "datethin/vision/quality.hpp"
@@ -125,19 +125,21 @@ class RevisionFilter {
 
 // Unit cut direction in the base frame for AS [deg] seen by a camera whose frame (x right, y down,
 // z forward) has orientation `camera_orientation` in the base frame (see the file comment).
-[[nodiscard]] Eigen::Vector3d cut_direction(double spikelet_angle_deg, const Eigen::Quaterniond& camera_orientation);
+[[nodiscard]] Eigen::Vector3d cut_direction(double spikelet_angle_deg,
+                                            const Eigen::Quaterniond& camera_orientation);
 // bundling_point_m + remaining_length_cm / 100 * direction.
-[[nodiscard]] Eigen::Vector3d thinning_goal(const Eigen::Vector3d& bundling_point_m, double remaining_length_cm,
+[[nodiscard]] Eigen::Vector3d thinning_goal(const Eigen::Vector3d& bundling_point_m,
+                                            double remaining_length_cm,
                                             const Eigen::Vector3d& direction);
 
 // ---- Mapping -------------------------------------------------------------------------------
 
 struct Settings {
   std::uint32_t reject_quality_flags = 31;  // QUALITY_* bits that make any task untrusted; the axis
-                                           // and FD bits have their own rules (map_thinning)
-  float domain_margin = 0.0F;              // in_domain widens training ranges by this share
-  double throw_duration_s = 5.0;           // tau of every throw (thesis 5.1.1)
-  double quaternion_tolerance = 1e-3;      // | |q| - 1 | allowed before a pose is refused
+                                            // and FD bits have their own rules (map_thinning)
+  float domain_margin = 0.0F;               // in_domain widens training ranges by this share
+  double throw_duration_s = 5.0;            // tau of every throw (thesis 5.1.1)
+  double quaternion_tolerance = 1e-3;       // | |q| - 1 | allowed before a pose is refused
 };
 
 // What the node read from TaskParameters (no DDS types here).
@@ -190,9 +192,11 @@ struct Mapped {
 // Names the quality bits set in `flags` ("QUALITY_NO_SONAR|QUALITY_CUT_BY_BORDER").
 [[nodiscard]] std::string describe_quality_flags(std::uint32_t flags);
 
-[[nodiscard]] Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models,
+[[nodiscard]] Mapped<ThinningResult> map_thinning(const ThinningInput& in,
+                                                  const ModelRegistry& models,
                                                   const Settings& settings);
-[[nodiscard]] Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models,
+[[nodiscard]] Mapped<ThrowingResult> map_throwing(const ThrowingInput& in,
+                                                  const ModelRegistry& models,
                                                   const Settings& settings);
 
 }  // namespace datethin::mapper

@@ -16,7 +16,8 @@
 
 namespace datethin::recorder {
 
-std::vector<std::string> select_topics(const std::vector<std::string>& topics, const std::vector<std::string>& exclude) {
+std::vector<std::string> select_topics(const std::vector<std::string>& topics,
+                                       const std::vector<std::string>& exclude) {
   for (const auto& list : {topics, exclude}) {
     for (const auto& name : list) {
       if (!dds::find_topic_type(name)) throw std::invalid_argument("unknown topic '" + name + "'");
@@ -41,7 +42,8 @@ namespace {
 // recording of a run must have, and they are small next to the frames that fill the queue.
 class BatchWriter {
  public:
-  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period, std::size_t max_queued_bytes)
+  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period,
+              std::size_t max_queued_bytes)
       : file_(file), period_(period), max_queued_bytes_(max_queued_bytes) {
     thread_ = std::thread([this] { loop(); });
   }
@@ -120,10 +122,12 @@ bool every_sample_counts(dds::QosProfile profile) {
     case dds::QosProfile::Sensor:
     case dds::QosProfile::Task:
     case dds::QosProfile::Command:
-    case dds::QosProfile::Safety: return true;
+    case dds::QosProfile::Safety:
+      return true;
     case dds::QosProfile::ArmState:
     case dds::QosProfile::Status:
-    case dds::QosProfile::Clock: return false;
+    case dds::QosProfile::Clock:
+      return false;
   }
   return false;
 }
@@ -134,7 +138,8 @@ std::string fresh_path(const std::string& wanted) {
   if (!std::filesystem::exists(wanted)) return wanted;
   const std::filesystem::path p(wanted);
   for (int n = 1;; ++n) {
-    auto candidate = p.parent_path() / (p.stem().string() + "." + std::to_string(n) + p.extension().string());
+    auto candidate =
+        p.parent_path() / (p.stem().string() + "." + std::to_string(n) + p.extension().string());
     if (!std::filesystem::exists(candidate)) return candidate.string();
   }
 }
@@ -143,7 +148,9 @@ std::string fresh_path(const std::string& wanted) {
 int record(dds::ServiceNode& node, const RecordOptions& o) {
   const auto names = select_topics(o.topics, o.exclude);
   const std::string path = fresh_path(o.out);
-  if (path != o.out) node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out), runtime::quoted(path));
+  if (path != o.out)
+    node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out),
+                    runtime::quoted(path));
   recording::Writer file(path);
   file.set_meta("recorder_instance", node.instance());
   file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
@@ -162,7 +169,9 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
     stats[name] = {};
     if (every_sample_counts(type->profile)) gaps[name] = {};
   }
-  BatchWriter batches(file, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.batch_period_s)),
+  BatchWriter batches(file,
+                      std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::duration<double>(o.batch_period_s)),
                       static_cast<std::size_t>(o.max_queued_mib * 1024.0 * 1024.0));
   std::map<std::string, std::uint64_t> queue_full;  // refused since the last report, per topic
 
@@ -186,7 +195,8 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
                            std::string(dds::get_string(s.header.instance)) + "#" +
                            std::to_string(s.info.publication_handle);
               out.sequence_number = s.header.sequence_number;
-              if (topic_gaps) topic_gaps->on_sample(s.info.publication_handle, s.header.sequence_number);
+              if (topic_gaps)
+                topic_gaps->on_sample(s.info.publication_handle, s.header.sequence_number);
               out.bytes = std::move(s.bytes);
               ++stats[name].received;
               if (!batches.push(std::move(out), sensor)) ++queue_full[name];
@@ -198,9 +208,11 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
           const auto rejected = r->take_rejected_count();
           stats[name].dds_lost += lost;
           stats[name].dds_rejected += rejected;
-          if (lost + rejected) node.drop(name, lost + rejected, "DDS reported samples lost or rejected");
+          if (lost + rejected)
+            node.drop(name, lost + rejected, "DDS reported samples lost or rejected");
           if (const auto missed = topic_gaps ? topic_gaps->take_new_missing() : 0) {
-            node.drop(name, missed, "never reached the recorder (gaps in the writer's sequence numbers)");
+            node.drop(name, missed,
+                      "never reached the recorder (gaps in the writer's sequence numbers)");
           }
         });
   }
@@ -220,7 +232,8 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
     if (const auto e = batches.error(); !e.empty()) node.error(e);
   });
   if (o.duration_s > 0) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
     node.every(std::chrono::milliseconds(50), [&node, until] {
       if (std::chrono::steady_clock::now() >= until) node.stop();
     });
@@ -232,11 +245,13 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   for (auto& [name, st] : stats) {
     st.written = written.count(name) ? written.at(name) : 0;
     st.dropped = st.received - std::min(st.received, st.written);
-    if (gaps.count(name)) st.dds_lost += gaps.at(name).missing();  // exact now: late arrivals are in
+    if (gaps.count(name))
+      st.dds_lost += gaps.at(name).missing();  // exact now: late arrivals are in
     file.set_stats(name, st);
     if (st.received || st.dds_lost) {
-      node.log().info("\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,
-                      st.received, st.written, st.dropped, st.dds_lost, st.dds_rejected);
+      node.log().info(
+          "\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,
+          st.received, st.written, st.dropped, st.dds_lost, st.dds_rejected);
     }
   }
   file.set_meta("stopped_wall_ns", std::to_string(runtime::wall_now_ns()));

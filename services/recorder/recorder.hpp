@@ -13,11 +13,12 @@ namespace datethin::recorder {
 
 struct RecordOptions {
   std::string out;
-  std::vector<std::string> topics;   // empty: all
+  std::vector<std::string> topics;  // empty: all
   std::vector<std::string> exclude;
-  double duration_s = 0.0;           // 0: until stopped
-  double batch_period_s = 0.1;       // one transaction per period: at most this much is lost on kill -9
-  double max_queued_mib = 128.0;     // samples waiting for the disk; beyond it they are dropped, counted
+  double duration_s = 0.0;      // 0: until stopped
+  double batch_period_s = 0.1;  // one transaction per period: at most this much is lost on kill -9
+  double max_queued_mib =
+      128.0;  // samples waiting for the disk; beyond it they are dropped, counted
 };
 
 struct PlayOptions {
@@ -32,7 +33,8 @@ struct PlayOptions {
 
 // Topics of the contract selected by --topics / --exclude; throws std::invalid_argument for an
 // unknown name.
-std::vector<std::string> select_topics(const std::vector<std::string>& topics, const std::vector<std::string>& exclude);
+std::vector<std::string> select_topics(const std::vector<std::string>& topics,
+                                       const std::vector<std::string>& exclude);
 
 int record(dds::ServiceNode& node, const RecordOptions& options);
 int info(const std::string& file, std::ostream& out);

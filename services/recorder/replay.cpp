@@ -31,26 +31,34 @@ int info(const std::string& file, std::ostream& out) {
   out << "file:     " << file << "\n"
       << "size:     " << rec.file_size_bytes() << " bytes\n"
       << "format:   " << rec.meta("format_version").value_or("?") << "\n"
-      << "contract: " << [&] {
-           try {
-             dds::require_contract(rec, file);
-             return std::string("this build's");
-           } catch (const dds::ContractError& e) {
-             return std::string("another (play, export and the report refuse it): ") + e.what();
-           }
-         }() << "\n"
+      << "contract: " <<
+      [&] {
+        try {
+          dds::require_contract(rec, file);
+          return std::string("this build's");
+        } catch (const dds::ContractError& e) {
+          return std::string("another (play, export and the report refuse it): ") + e.what();
+        }
+      }()
+      << "\n"
       << "samples:  " << total << "\n"
-      << "duration: " << std::fixed << std::setprecision(3) << static_cast<double>(last - first) * 1e-9 << " s\n"
-      << "complete: " << (rec.meta("stopped_wall_ns") ? "yes" : "no (recorder did not stop cleanly; committed batches are intact)")
+      << "duration: " << std::fixed << std::setprecision(3)
+      << static_cast<double>(last - first) * 1e-9 << " s\n"
+      << "complete: "
+      << (rec.meta("stopped_wall_ns")
+              ? "yes"
+              : "no (recorder did not stop cleanly; committed batches are intact)")
       << "\n\n"
-      << std::left << std::setw(16) << "topic" << std::setw(28) << "type" << std::right << std::setw(9) << "count"
-      << std::setw(13) << "bytes" << std::setw(10) << "received" << std::setw(9) << "written" << std::setw(9)
-      << "dropped" << std::setw(9) << "dds_lost" << std::setw(13) << "dds_rejected" << "\n";
+      << std::left << std::setw(16) << "topic" << std::setw(28) << "type" << std::right
+      << std::setw(9) << "count" << std::setw(13) << "bytes" << std::setw(10) << "received"
+      << std::setw(9) << "written" << std::setw(9) << "dropped" << std::setw(9) << "dds_lost"
+      << std::setw(13) << "dds_rejected"
+      << "\n";
   for (const auto& t : topics) {
-    out << std::left << std::setw(16) << t.name << std::setw(28) << t.type_name << std::right << std::setw(9)
-        << t.count << std::setw(13) << t.bytes << std::setw(10) << t.stats.received << std::setw(9)
-        << t.stats.written << std::setw(9) << t.stats.dropped << std::setw(9) << t.stats.dds_lost << std::setw(13)
-        << t.stats.dds_rejected << "\n";
+    out << std::left << std::setw(16) << t.name << std::setw(28) << t.type_name << std::right
+        << std::setw(9) << t.count << std::setw(13) << t.bytes << std::setw(10) << t.stats.received
+        << std::setw(9) << t.stats.written << std::setw(9) << t.stats.dropped << std::setw(9)
+        << t.stats.dds_lost << std::setw(13) << t.stats.dds_rejected << "\n";
   }
   return 0;
 }
@@ -61,7 +69,8 @@ int play(const dds::Participant& participant, const PlayOptions& o, std::ostream
   std::map<std::string, std::unique_ptr<dds::RawWriter>> writers;
   for (const auto& t : rec.topics()) {
     if (t.count == 0) continue;
-    if (!o.topics.empty() && std::find(o.topics.begin(), o.topics.end(), t.name) == o.topics.end()) continue;
+    if (!o.topics.empty() && std::find(o.topics.begin(), o.topics.end(), t.name) == o.topics.end())
+      continue;
     const auto* type = dds::find_topic_type(t.name);
     if (!type) {
       log << "play: skipping topic " << t.name << ": not in this build's contract\n";
@@ -69,10 +78,12 @@ int play(const dds::Participant& participant, const PlayOptions& o, std::ostream
     }
     writers[t.name] = std::make_unique<dds::RawWriter>(participant, *type);
   }
-  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.wait_timeout_s));
+  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(o.wait_timeout_s));
   for (const auto& [name, w] : writers) {
     if (o.wait_matched && !w->wait_for_matched(o.wait_matched, timeout)) {
-      log << "play: " << name << ": " << w->matched() << " of " << o.wait_matched << " readers matched\n";
+      log << "play: " << name << ": " << w->matched() << " of " << o.wait_matched
+          << " readers matched\n";
       return 3;
     }
   }
@@ -80,23 +91,27 @@ int play(const dds::Participant& participant, const PlayOptions& o, std::ostream
   do {
     std::int64_t t0 = -1;
     const auto wall0 = std::chrono::steady_clock::now();
-    rec.for_each(o.topics, static_cast<std::int64_t>(o.start_offset_s * 1e9), [&](const recording::Sample& s) {
-      if (dds::Shutdown::requested()) return false;
-      const auto it = writers.find(s.topic);
-      if (it == writers.end()) return true;
-      if (t0 < 0) t0 = s.receive_time_ns;
-      // Original timing, scaled by the rate.
-      const auto due = wall0 + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(s.receive_time_ns - t0) / o.rate));
-      std::this_thread::sleep_until(due);
-      try {
-        it->second->write(s.bytes);
-        ++played;
-      } catch (const dds::Error& e) {
-        ++malformed;
-        log << "play: " << s.topic << " sample " << s.sequence_number << ": " << e.what() << "\n";
-      }
-      return true;
-    });
+    rec.for_each(o.topics, static_cast<std::int64_t>(o.start_offset_s * 1e9),
+                 [&](const recording::Sample& s) {
+                   if (dds::Shutdown::requested()) return false;
+                   const auto it = writers.find(s.topic);
+                   if (it == writers.end()) return true;
+                   if (t0 < 0) t0 = s.receive_time_ns;
+                   // Original timing, scaled by the rate.
+                   const auto due =
+                       wall0 + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                   static_cast<double>(s.receive_time_ns - t0) / o.rate));
+                   std::this_thread::sleep_until(due);
+                   try {
+                     it->second->write(s.bytes);
+                     ++played;
+                   } catch (const dds::Error& e) {
+                     ++malformed;
+                     log << "play: " << s.topic << " sample " << s.sequence_number << ": "
+                         << e.what() << "\n";
+                   }
+                   return true;
+                 });
   } while (o.loop && !dds::Shutdown::requested());
   for (const auto& [name, w] : writers) dds_wait_for_acks(w->handle(), DDS_SECS(2));
   log << "play: " << played << " samples published, " << malformed << " malformed skipped\n";
@@ -105,7 +120,8 @@ int play(const dds::Participant& participant, const PlayOptions& o, std::ostream
 
 namespace {
 // Writes a CameraFrame's pixels as PNG; returns the file name or an empty string.
-std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path& dir, std::uint64_t index) {
+std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path& dir,
+                      std::uint64_t index) {
   const std::string name = "CameraFrame-" + std::to_string(index) + ".png";
   cv::Mat image;
   const auto w = static_cast<int>(f.width_px), h = static_cast<int>(f.height_px);
@@ -114,8 +130,10 @@ std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path
     image = cv::Mat(h, w, CV_8UC3, f.pixels._buffer).clone();
   } else if (f.encoding == datethin_ENCODING_MONO8 && n == f.width_px * f.height_px) {
     image = cv::Mat(h, w, CV_8UC1, f.pixels._buffer).clone();
-  } else if ((f.encoding == datethin_ENCODING_PNG || f.encoding == datethin_ENCODING_JPEG) && n > 0) {
-    image = cv::imdecode(cv::Mat(1, static_cast<int>(n), CV_8UC1, f.pixels._buffer), cv::IMREAD_UNCHANGED);
+  } else if ((f.encoding == datethin_ENCODING_PNG || f.encoding == datethin_ENCODING_JPEG) &&
+             n > 0) {
+    image = cv::imdecode(cv::Mat(1, static_cast<int>(n), CV_8UC1, f.pixels._buffer),
+                         cv::IMREAD_UNCHANGED);
   }
   if (image.empty()) return "";
   return cv::imwrite((dir / name).string(), image) ? name : "";
@@ -139,18 +157,22 @@ int export_recording(const std::string& file, const std::string& out_dir, std::o
     }
     auto j = type->to_json(sample.get());
     if (s.topic == "CameraFrame") {
-      const auto png = write_png(*static_cast<const datethin_CameraFrame*>(sample.get()), dir, frames++);
+      const auto png =
+          write_png(*static_cast<const datethin_CameraFrame*>(sample.get()), dir, frames++);
       j["pixels"] = png.empty() ? nlohmann::json("<undecodable>") : nlohmann::json(png);
     }
-    nlohmann::json line{{"topic", s.topic}, {"receive_time_ns", s.receive_time_ns}, {"writer", s.writer}, {"sample", j}};
+    nlohmann::json line{{"topic", s.topic},
+                        {"receive_time_ns", s.receive_time_ns},
+                        {"writer", s.writer},
+                        {"sample", j}};
     auto& out = outs[s.topic];
     if (!out.is_open()) out.open(dir / (s.topic + ".jsonl"));
     out << line.dump() << "\n";
     ++exported;
     return true;
   });
-  log << "export: " << exported << " samples to " << out_dir << " (" << frames << " frames as PNG, " << malformed
-      << " malformed skipped)\n";
+  log << "export: " << exported << " samples to " << out_dir << " (" << frames << " frames as PNG, "
+      << malformed << " malformed skipped)\n";
   return malformed ? 1 : 0;
 }
 

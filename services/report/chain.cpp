@@ -15,7 +15,8 @@ namespace datethin::report {
 
 double percentile(std::vector<double> values, double fraction) {
   if (values.empty()) throw std::invalid_argument("percentile of an empty set");
-  if (!(fraction >= 0.0 && fraction <= 1.0)) throw std::invalid_argument("percentile fraction outside [0, 1]");
+  if (!(fraction >= 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("percentile fraction outside [0, 1]");
   std::sort(values.begin(), values.end());
   const double rank = fraction * static_cast<double>(values.size() - 1);
   const auto below = static_cast<std::size_t>(std::floor(rank));
@@ -42,7 +43,8 @@ nlohmann::json Distribution::to_json() const {
 }
 
 double mean_scaled_absolute_error(std::span<const double> truth, std::span<const double> estimate) {
-  if (truth.size() != estimate.size()) throw std::invalid_argument("MSAE: truth and estimate differ in size");
+  if (truth.size() != estimate.size())
+    throw std::invalid_argument("MSAE: truth and estimate differ in size");
   if (truth.empty()) throw std::invalid_argument("MSAE of an empty set");
   double sum = 0.0;
   for (std::size_t i = 0; i < truth.size(); ++i) {
@@ -58,7 +60,8 @@ std::string reason_pattern(std::string_view reason) {
     if (std::isdigit(static_cast<unsigned char>(reason[i])) != 0) {
       while (i < reason.size() &&
              (std::isdigit(static_cast<unsigned char>(reason[i])) != 0 ||
-              (reason[i] == '.' && i + 1 < reason.size() && std::isdigit(static_cast<unsigned char>(reason[i + 1])) != 0))) {
+              (reason[i] == '.' && i + 1 < reason.size() &&
+               std::isdigit(static_cast<unsigned char>(reason[i + 1])) != 0))) {
         ++i;
       }
       out += '#';
@@ -73,22 +76,37 @@ void ChainBook::add_frame(FrameRecord r) {
   FrameKey key{r.camera_id, r.frame_sequence};
   frames_.emplace(std::move(key), std::move(r));
 }
-void ChainBook::add_parameters(ParametersRecord r) { parameters_.emplace(TaskKey{r.task_id, r.revision}, std::move(r)); }
-void ChainBook::add_meta(StageRecord r) { meta_.emplace(TaskKey{r.task_id, r.revision}, r); }
-void ChainBook::add_trajectory(StageRecord r) { trajectories_.emplace(TaskKey{r.task_id, r.revision}, r); }
-void ChainBook::add_outcome(OutcomeRecord r) { outcomes_.push_back(std::move(r)); }
-void ChainBook::add_truth(TruthRecord r) { truths_.emplace(r.bunch_id, r); }
+void ChainBook::add_parameters(ParametersRecord r) {
+  parameters_.emplace(TaskKey{r.task_id, r.revision}, std::move(r));
+}
+void ChainBook::add_meta(StageRecord r) {
+  meta_.emplace(TaskKey{r.task_id, r.revision}, r);
+}
+void ChainBook::add_trajectory(StageRecord r) {
+  trajectories_.emplace(TaskKey{r.task_id, r.revision}, r);
+}
+void ChainBook::add_outcome(OutcomeRecord r) {
+  outcomes_.push_back(std::move(r));
+}
+void ChainBook::add_truth(TruthRecord r) {
+  truths_.emplace(r.bunch_id, r);
+}
 
 namespace {
 
-double ms_between(const Stamp& from, const Stamp& to) { return static_cast<double>(to.wall_ns - from.wall_ns) * 1e-6; }
+double ms_between(const Stamp& from, const Stamp& to) {
+  return static_cast<double>(to.wall_ns - from.wall_ns) * 1e-6;
+}
 
 // The stage record of the revision an outcome ended: the outcome's own, else the task's newest.
-const StageRecord* revision_run(const std::map<std::pair<std::uint64_t, std::uint32_t>, StageRecord>& records,
-                                const OutcomeRecord& o) {
-  if (const auto it = records.find({o.task_id, o.revision}); it != records.end()) return &it->second;
+const StageRecord* revision_run(
+    const std::map<std::pair<std::uint64_t, std::uint32_t>, StageRecord>& records,
+    const OutcomeRecord& o) {
+  if (const auto it = records.find({o.task_id, o.revision}); it != records.end())
+    return &it->second;
   const auto it = records.upper_bound({o.task_id, std::numeric_limits<std::uint32_t>::max()});
-  if (it != records.begin() && std::prev(it)->first.first == o.task_id) return &std::prev(it)->second;
+  if (it != records.begin() && std::prev(it)->first.first == o.task_id)
+    return &std::prev(it)->second;
   return nullptr;
 }
 
@@ -101,7 +119,8 @@ ChainSummary ChainBook::summarize() const {
   std::map<std::uint64_t, std::vector<const OutcomeRecord*>> by_task;
   for (const auto& o : outcomes_) by_task[o.task_id].push_back(&o);
   for (auto& [id, list] : by_task) {
-    std::sort(list.begin(), list.end(), [](const auto* a, const auto* b) { return a->stamp.wall_ns < b->stamp.wall_ns; });
+    std::sort(list.begin(), list.end(),
+              [](const auto* a, const auto* b) { return a->stamp.wall_ns < b->stamp.wall_ns; });
     if (list.size() > 1) {
       ++s.duplicates;
       s.duplicate_ids.push_back(id);
@@ -139,7 +158,8 @@ ChainSummary ChainBook::summarize() const {
     ++g.count;
   }
   for (auto& [key, g] : groups) s.rejections.push_back(g);
-  std::stable_sort(s.rejections.begin(), s.rejections.end(), [](const auto& a, const auto& b) { return a.count > b.count; });
+  std::stable_sort(s.rejections.begin(), s.rejections.end(),
+                   [](const auto& a, const auto& b) { return a.count > b.count; });
 
   // Latency per stage, matched by (task id, revision) and the frame's (camera id, sequence).
   LatencyRow fusion{"fusion: CameraFrame -> TaskParameters", {}, {}};
@@ -162,9 +182,11 @@ ChainSummary ChainBook::summarize() const {
   }
   for (const auto& [key, t] : trajectories_) {
     if (t.replanned) ++s.replanned;
-    if (const auto it = meta_.find(key); it != meta_.end()) planner.samples_ms.push_back(ms_between(it->second.stamp, t.stamp));
+    if (const auto it = meta_.find(key); it != meta_.end())
+      planner.samples_ms.push_back(ms_between(it->second.stamp, t.stamp));
     if (const auto it = parameters_.find(key); it != parameters_.end()) {
-      if (const auto* f = frame_of(it->second)) to_plan.samples_ms.push_back(ms_between(f->stamp, t.stamp));
+      if (const auto* f = frame_of(it->second))
+        to_plan.samples_ms.push_back(ms_between(f->stamp, t.stamp));
     }
   }
   std::map<std::uint64_t, Stamp> first_frame;  // per bunch id
@@ -186,7 +208,8 @@ ChainSummary ChainBook::summarize() const {
     }
     if (!o.done) continue;
     // The trajectory the arm ran.
-    if (const StageRecord* t = revision_run(trajectories_, o)) arm.samples_ms.push_back(ms_between(t->stamp, o.stamp));
+    if (const StageRecord* t = revision_run(trajectories_, o))
+      arm.samples_ms.push_back(ms_between(t->stamp, o.stamp));
   }
   for (auto* row : {&fusion, &mapper, &planner, &to_plan, &arm, &end_to_end}) {
     row->ms = distribution(row->samples_ms);
@@ -220,7 +243,8 @@ ChainSummary ChainBook::summarize() const {
   }
   if (!s.scored.empty()) {
     std::vector<double> truth, achieved, planned, trivial, length_error, movement, fruit_error;
-    std::map<std::pair<int, int>, std::pair<double, int>> sums;  // per combination: sum of true L, count
+    std::map<std::pair<int, int>, std::pair<double, int>>
+        sums;  // per combination: sum of true L, count
     for (const auto& st : s.scored) {
       auto& [sum, n] = sums[{st.whorl, st.epoch}];
       sum += st.true_cm;
@@ -253,8 +277,9 @@ ChainSummary ChainBook::summarize() const {
     }
     for (const auto& [combination, sum] : sums) {
       std::vector<ScoredTask> cuts;
-      std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
-                   [&](const ScoredTask& st) { return std::pair(st.whorl, st.epoch) == combination; });
+      std::copy_if(
+          s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
+          [&](const ScoredTask& st) { return std::pair(st.whorl, st.epoch) == combination; });
       s.accuracy.push_back(accuracy_of(cuts, combination.first, combination.second));
     }
     s.accuracy.push_back(accuracy_of(s.scored));
@@ -291,7 +316,8 @@ AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl, int epoch) 
   try {
     row.chain_msae = mean_scaled_absolute_error(truth, achieved);
     row.mapping_msae = mean_scaled_absolute_error(truth, planned);
-    if (fixed.size() == truth.size()) row.fixed_length_msae = mean_scaled_absolute_error(truth, fixed);
+    if (fixed.size() == truth.size())
+      row.fixed_length_msae = mean_scaled_absolute_error(truth, fixed);
   } catch (const std::domain_error&) {
     // A true L of zero: MSAE undefined (the row keeps its count and fruits).
   }
@@ -299,7 +325,9 @@ AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl, int epoch) 
 }
 
 nlohmann::json AccuracyRow::to_json() const {
-  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  const auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
   return {{"whorl", whorl},
           {"epoch", epoch},
           {"cuts", cuts},
@@ -320,18 +348,24 @@ nlohmann::json ChainSummary::to_json() const {
   j["duplicate_ids"] = duplicate_ids;
   j["rejections"] = nlohmann::json::array();
   for (const auto& g : rejections) {
-    j["rejections"].push_back(
-        {{"status", g.status}, {"stage", g.stage}, {"reason", g.pattern}, {"example", g.example}, {"count", g.count}});
+    j["rejections"].push_back({{"status", g.status},
+                               {"stage", g.stage},
+                               {"reason", g.pattern},
+                               {"example", g.example},
+                               {"count", g.count}});
   }
   j["latency_ms"] = nlohmann::json::array();
-  for (const auto& row : latency) j["latency_ms"].push_back({{"stage", row.name}, {"wall_ms", row.ms.to_json()}});
+  for (const auto& row : latency)
+    j["latency_ms"].push_back({{"stage", row.name}, {"wall_ms", row.ms.to_json()}});
   j["wall_span_s"] = wall_span_s;
   j["source_span_s"] = source_span_s;
   j["throughput_bunches_per_s"] = throughput_per_s;
   j["task_parameter_revisions"] = revisions;
   j["replanned_trajectories"] = replanned;
   j["scored"] = scored.size();
-  const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  const auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
   j["chain_msae_L"] = opt(chain_msae);
   j["mapping_msae_L"] = opt(mapping_msae);
   j["trivial_msae_L"] = opt(trivial_msae);
@@ -350,40 +384,60 @@ nlohmann::json ChainSummary::to_json() const {
 std::string format_summary(const ChainSummary& s) {
   std::string out;
   auto it = std::back_inserter(out);
-  fmt::format_to(it, "bunches            {}: {} completed, {} not completed, {} without an outcome, {} with more than one\n",
+  fmt::format_to(it,
+                 "bunches            {}: {} completed, {} not completed, {} without an outcome, {} "
+                 "with more than one\n",
                  s.bunches, s.completed, s.not_completed, s.missing, s.duplicates);
   // Grouped by cause: status, stage and the reason with its numbers as '#'.
-  for (const auto& g : s.rejections) fmt::format_to(it, "  {:4} {} at {}: {}\n", g.count, g.status, g.stage, g.pattern);
-  fmt::format_to(it, "latency (wall ms)  {:50} {:>8} {:>8} {:>8} {:>6}\n", "", "p50", "p99", "max", "n");
+  for (const auto& g : s.rejections)
+    fmt::format_to(it, "  {:4} {} at {}: {}\n", g.count, g.status, g.stage, g.pattern);
+  fmt::format_to(it, "latency (wall ms)  {:50} {:>8} {:>8} {:>8} {:>6}\n", "", "p50", "p99", "max",
+                 "n");
   for (const auto& row : s.latency) {
-    fmt::format_to(it, "  {:66} {:8.2f} {:8.2f} {:8.2f} {:6}\n", row.name, row.ms.p50, row.ms.p99, row.ms.max, row.ms.count);
+    fmt::format_to(it, "  {:66} {:8.2f} {:8.2f} {:8.2f} {:6}\n", row.name, row.ms.p50, row.ms.p99,
+                   row.ms.max, row.ms.count);
   }
-  fmt::format_to(it, "throughput         {:.2f} bunches/s (wall {:.1f} s, source clock {:.1f} s: {:.1f}x)\n",
-                 s.throughput_per_s, s.wall_span_s, s.source_span_s,
-                 s.wall_span_s > 0 ? s.source_span_s / s.wall_span_s : 0.0);
-  fmt::format_to(it, "revisions          {} TaskParameters samples, {} re-planned trajectories\n", s.revisions, s.replanned);
+  fmt::format_to(
+      it, "throughput         {:.2f} bunches/s (wall {:.1f} s, source clock {:.1f} s: {:.1f}x)\n",
+      s.throughput_per_s, s.wall_span_s, s.source_span_s,
+      s.wall_span_s > 0 ? s.source_span_s / s.wall_span_s : 0.0);
+  fmt::format_to(it, "revisions          {} TaskParameters samples, {} re-planned trajectories\n",
+                 s.revisions, s.replanned);
   if (s.scored.empty()) {
     fmt::format_to(it, "accuracy           no scored cuts (no DONE outcome with a BunchTruth)\n");
     return out;
   }
-  const auto pct = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a"); };
+  const auto pct = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a");
+  };
   fmt::format_to(it,
-                 "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping MSAE {} (planned L), "
-                 "execution MSAE {} (achieved vs planned L), trivial {} (batch mean per whorl x epoch), {} cuts\n",
-                 pct(s.chain_msae), pct(s.mapping_msae), pct(s.execution_msae), pct(s.trivial_msae), s.scored.size());
-  fmt::format_to(it, "  MSAE(L)          {:12} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts", "chain", "mapping",
-                 "fixed length", "fruits in 10 %");
+                 "remaining length   full-chain MSAE {} (achieved cut vs BunchTruth L), mapping "
+                 "MSAE {} (planned L), "
+                 "execution MSAE {} (achieved vs planned L), trivial {} (batch mean per whorl x "
+                 "epoch), {} cuts\n",
+                 pct(s.chain_msae), pct(s.mapping_msae), pct(s.execution_msae), pct(s.trivial_msae),
+                 s.scored.size());
+  fmt::format_to(it, "  MSAE(L)          {:12} {:>5} {:>9} {:>9} {:>13} {:>16}\n", "", "cuts",
+                 "chain", "mapping", "fixed length", "fruits in 10 %");
   for (const auto& row : s.accuracy) {
-    const std::string name = row.whorl == 0 ? std::string("all") : fmt::format("whorl {} epoch {}", row.whorl, row.epoch);
-    fmt::format_to(it, "    {:27} {:5} {:>9} {:>9} {:>13} {:>14.0f} %\n", name, row.cuts, pct(row.chain_msae),
-                   pct(row.mapping_msae), pct(row.fixed_length_msae), row.fruits_on_target_fraction * 100.0);
+    const std::string name = row.whorl == 0
+                                 ? std::string("all")
+                                 : fmt::format("whorl {} epoch {}", row.whorl, row.epoch);
+    fmt::format_to(it, "    {:27} {:5} {:>9} {:>9} {:>13} {:>14.0f} %\n", name, row.cuts,
+                   pct(row.chain_msae), pct(row.mapping_msae), pct(row.fixed_length_msae),
+                   row.fruits_on_target_fraction * 100.0);
   }
-  fmt::format_to(it, "  length error     achieved - true: mean {:+.2f} cm, p50 {:+.2f}, p99 {:+.2f}, range {:+.2f} .. {:+.2f} cm\n",
-                 s.length_error_cm.mean, s.length_error_cm.p50, s.length_error_cm.p99, s.length_error_cm.min,
-                 s.length_error_cm.max);
-  fmt::format_to(it, "movement error     mean {:.4f} mm, p50 {:.4f}, p99 {:.4f}, max {:.4f} mm\n", s.movement_error_mm.mean,
-                 s.movement_error_mm.p50, s.movement_error_mm.p99, s.movement_error_mm.max);
-  fmt::format_to(it, "fruits left        mean {:.1f} against a target of {:.1f}; left - target p50 {:+.0f}, p99 {:+.0f}, exact in {:.0f} %\n",
+  fmt::format_to(it,
+                 "  length error     achieved - true: mean {:+.2f} cm, p50 {:+.2f}, p99 {:+.2f}, "
+                 "range {:+.2f} .. {:+.2f} cm\n",
+                 s.length_error_cm.mean, s.length_error_cm.p50, s.length_error_cm.p99,
+                 s.length_error_cm.min, s.length_error_cm.max);
+  fmt::format_to(it, "movement error     mean {:.4f} mm, p50 {:.4f}, p99 {:.4f}, max {:.4f} mm\n",
+                 s.movement_error_mm.mean, s.movement_error_mm.p50, s.movement_error_mm.p99,
+                 s.movement_error_mm.max);
+  fmt::format_to(it,
+                 "fruits left        mean {:.1f} against a target of {:.1f}; left - target p50 "
+                 "{:+.0f}, p99 {:+.0f}, exact in {:.0f} %\n",
                  s.fruits_left_mean, s.fruits_target_mean, s.fruit_error.p50, s.fruit_error.p99,
                  s.fruits_exact_fraction * 100.0);
   return out;

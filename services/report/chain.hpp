@@ -34,7 +34,8 @@ struct Distribution {
 
 // Thesis eq. 10: (1/n) sum |truth - estimate| / |truth|, a fraction. Throws std::invalid_argument
 // when the sizes differ or the set is empty, std::domain_error when a true value is zero.
-[[nodiscard]] double mean_scaled_absolute_error(std::span<const double> truth, std::span<const double> estimate);
+[[nodiscard]] double mean_scaled_absolute_error(std::span<const double> truth,
+                                                std::span<const double> estimate);
 
 // A rejection reason with every run of digits (and decimal point inside it) replaced by '#', so
 // "no spikelets found in the frame (12 spikelet pixels)" and "(40 ...)" fall into one group.
@@ -65,7 +66,7 @@ struct ParametersRecord {
 struct StageRecord {
   std::uint64_t task_id = 0;
   std::uint32_t revision = 0;
-  bool replanned = false;        // Trajectory only
+  bool replanned = false;  // Trajectory only
   Stamp stamp;
   double fixed_length_cm = 0.0;  // MetaParameters only: the model's training mean of L (0: none)
 };
@@ -112,7 +113,8 @@ struct ScoredTask {
   std::uint64_t task_id = 0;
   int whorl = 0, epoch = 0;
   double true_cm = 0, planned_cm = 0, achieved_cm = 0;
-  double fixed_cm = 0;  // the fixed-length predictor the mapper carried (0: no MetaParameters recorded)
+  double fixed_cm =
+      0;  // the fixed-length predictor the mapper carried (0: no MetaParameters recorded)
   double movement_error_mm = 0;
   long fruits_left = 0, fruits_target = 0;
 };
@@ -124,14 +126,16 @@ inline constexpr double kFruitsLeftTolerance = 0.1;
 struct AccuracyRow {
   int whorl = 0, epoch = 0;
   std::size_t cuts = 0;
-  std::optional<double> chain_msae;         // achieved L vs true L
-  std::optional<double> mapping_msae;       // planned L vs true L
-  std::optional<double> fixed_length_msae;  // MetaParameters.fixed_length_cm vs true L (every cut needs one)
-  double fruits_on_target_fraction = 0;     // |left - target| <= kFruitsLeftTolerance * target
+  std::optional<double> chain_msae;    // achieved L vs true L
+  std::optional<double> mapping_msae;  // planned L vs true L
+  std::optional<double>
+      fixed_length_msae;  // MetaParameters.fixed_length_cm vs true L (every cut needs one)
+  double fruits_on_target_fraction = 0;  // |left - target| <= kFruitsLeftTolerance * target
   [[nodiscard]] nlohmann::json to_json() const;
 };
 // Empty optionals where the set is empty or a true L is zero.
-[[nodiscard]] AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl = 0, int epoch = 0);
+[[nodiscard]] AccuracyRow accuracy_of(std::span<const ScoredTask> cuts, int whorl = 0,
+                                      int epoch = 0);
 
 struct ChainSummary {
   std::size_t bunches = 0;        // BunchTruth ids, or distinct task ids when no truth was recorded
@@ -142,21 +146,21 @@ struct ChainSummary {
   std::vector<std::uint64_t> missing_ids, duplicate_ids;
   std::vector<RejectionGroup> rejections;  // largest group first
   std::vector<LatencyRow> latency;
-  double wall_span_s = 0;         // first CameraFrame to last TaskOutcome, wall clock
-  double source_span_s = 0;       // the same on the source clock (simulated time with SimClock)
-  double throughput_per_s = 0;    // completed / wall_span_s
-  std::size_t revisions = 0;      // TaskParameters samples (more than bunches: re-estimates)
-  std::size_t replanned = 0;      // Trajectory samples with `replanned`
+  double wall_span_s = 0;       // first CameraFrame to last TaskOutcome, wall clock
+  double source_span_s = 0;     // the same on the source clock (simulated time with SimClock)
+  double throughput_per_s = 0;  // completed / wall_span_s
+  std::size_t revisions = 0;    // TaskParameters samples (more than bunches: re-estimates)
+  std::size_t replanned = 0;    // Trajectory samples with `replanned`
   // Accuracy, over tasks DONE and scored (fruits_left >= 0) with a BunchTruth.
   std::vector<ScoredTask> scored;
-  std::optional<double> chain_msae;    // achieved L vs true L
-  std::optional<double> mapping_msae;  // planned L (the model's) vs true L
+  std::optional<double> chain_msae;      // achieved L vs true L
+  std::optional<double> mapping_msae;    // planned L (the model's) vs true L
   std::optional<double> execution_msae;  // achieved L vs planned L: the arm's share of the error
-  std::optional<double> trivial_msae;  // per whorl x epoch mean of true L in this batch vs true L
-  std::vector<AccuracyRow> accuracy;   // per whorl x epoch present, in order, then all (0, 0)
-  Distribution length_error_cm;        // achieved - true, signed
+  std::optional<double> trivial_msae;    // per whorl x epoch mean of true L in this batch vs true L
+  std::vector<AccuracyRow> accuracy;     // per whorl x epoch present, in order, then all (0, 0)
+  Distribution length_error_cm;          // achieved - true, signed
   Distribution movement_error_mm;
-  Distribution fruit_error;            // left - target, signed
+  Distribution fruit_error;  // left - target, signed
   double fruits_left_mean = 0, fruits_target_mean = 0, fruits_exact_fraction = 0;
   [[nodiscard]] nlohmann::json to_json() const;
 };

@@ -19,7 +19,8 @@ struct Figure {
 
 // Pixel of a base-frame point in an example frame (pinhole, the frame's intrinsics and pose);
 // nullopt behind the camera.
-[[nodiscard]] std::optional<Eigen::Vector2d> project(const ExampleFrame& frame, const Eigen::Vector3d& point_base_m);
+[[nodiscard]] std::optional<Eigen::Vector2d> project(const ExampleFrame& frame,
+                                                     const Eigen::Vector3d& point_base_m);
 
 // One PNG per example frame: perception re-run on the frame with its sonar range (the same library
 // call as sensor-fusion) and drawn by vision::draw_result, plus the bundling point sensor-fusion
@@ -31,7 +32,8 @@ struct Figure {
 // program to run). Data and the script go to dir/plots/. Throws std::runtime_error when gnuplot
 // fails.
 [[nodiscard]] std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary,
-                                               const std::filesystem::path& dir, const std::string& gnuplot);
+                                               const std::filesystem::path& dir,
+                                               const std::string& gnuplot);
 
 // Swaying bunches: distance from the arm's cut position to the moving target, i.e. the true goal
 // (true bundling point + true L along the hanging direction, rest pose) moved by the bunch's sway
@@ -40,8 +42,8 @@ struct Figure {
 [[nodiscard]] std::vector<double> moving_target_errors_mm(const RunData& run);
 
 // index.html with the summary text and the figures.
-void write_page(const std::filesystem::path& dir, const ChainSummary& summary, const std::vector<Figure>& figures,
-                const std::string& recording_path, const std::string& summary_text,
-                const std::vector<double>& moving_errors_mm);
+void write_page(const std::filesystem::path& dir, const ChainSummary& summary,
+                const std::vector<Figure>& figures, const std::string& recording_path,
+                const std::string& summary_text, const std::vector<double>& moving_errors_mm);
 
 }  // namespace datethin::report

@@ -7,8 +7,8 @@
 #include "datethin/dds/contract.hpp"
 #include "datethin/dds/fields.hpp"
 #include "datethin/dds/raw.hpp"
-#include "datethin/dds/sample.hpp"
 #include "datethin/dds/registry.hpp"
+#include "datethin/dds/sample.hpp"
 #include "datethin/recording/recording.hpp"
 
 #include <set>
@@ -16,8 +16,12 @@
 namespace datethin::report {
 namespace {
 
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
-Stamp stamp(const datethin_Header& h) { return {h.wall_time_ns, h.source_time_ns}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
+Stamp stamp(const datethin_Header& h) {
+  return {h.wall_time_ns, h.source_time_ns};
+}
 
 class Reader {
  public:
@@ -42,8 +46,10 @@ class Reader {
     if (s.topic == "Trajectory") header = dispatch(p, &Reader::trajectory);
     if (s.topic == "TaskOutcome") header = dispatch(p, &Reader::outcome);
     if (s.topic == "ArmState") arm(*static_cast<const datethin_ArmState*>(p));
-    if (header != nullptr && header->wall_time_ns > 0 && s.receive_time_ns >= header->wall_time_ns) {
-      run_.transit_to_recorder_ms[s.topic].push_back(static_cast<double>(s.receive_time_ns - header->wall_time_ns) * 1e-6);
+    if (header != nullptr && header->wall_time_ns > 0 &&
+        s.receive_time_ns >= header->wall_time_ns) {
+      run_.transit_to_recorder_ms[s.topic].push_back(
+          static_cast<double>(s.receive_time_ns - header->wall_time_ns) * 1e-6);
     }
   }
 
@@ -60,16 +66,20 @@ class Reader {
     if (run_.first_frame_wall_ns == 0 || f.header.wall_time_ns < run_.first_frame_wall_ns) {
       run_.first_frame_wall_ns = f.header.wall_time_ns;
     }
-    run_.book.add_frame({std::string(dds::get_string(f.camera_id)), f.frame_sequence, f.bunch_id, stamp(f.header)});
+    run_.book.add_frame(
+        {std::string(dds::get_string(f.camera_id)), f.frame_sequence, f.bunch_id, stamp(f.header)});
     const int whorl = static_cast<int>(dds::enum_raw(f.context.whorl));
     const int epoch = static_cast<int>(dds::enum_raw(f.context.epoch));
     // The first frame of the first bunch of each whorl x epoch.
     if (f.bunch_id == 0 || !combinations_.insert({whorl, epoch}).second) return;
     if (!dds::enum_in_range(f.encoding)) return;
-    const auto encoding = static_cast<vision::Encoding>(dds::enum_raw(f.encoding));  // same order as the IDL
+    const auto encoding =
+        static_cast<vision::Encoding>(dds::enum_raw(f.encoding));  // same order as the IDL
     const auto bytes = dds::view(f.pixels);
-    auto decoded = vision::decode_frame(
-        {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), encoding});
+    auto decoded = vision::decode_frame({{bytes.data(), bytes.size()},
+                                         static_cast<int>(f.width_px),
+                                         static_cast<int>(f.height_px),
+                                         encoding});
     if (!decoded.ok()) return;
     ExampleFrame e;
     e.bunch_id = f.bunch_id;
@@ -79,10 +89,15 @@ class Reader {
     e.bgr = decoded.bgr;
     e.grey = decoded.was_mono;
     const auto& k = f.intrinsics;
-    e.intrinsics = {k.fx_px, k.fy_px, k.cx_px, k.cy_px,
-                    {k.distortion[0], k.distortion[1], k.distortion[2], k.distortion[3], k.distortion[4]}};
+    e.intrinsics = {
+        k.fx_px,
+        k.fy_px,
+        k.cx_px,
+        k.cy_px,
+        {k.distortion[0], k.distortion[1], k.distortion[2], k.distortion[3], k.distortion[4]}};
     const auto& q = f.camera_pose.orientation;
-    e.base_T_camera.linear() = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+    e.base_T_camera.linear() =
+        Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
     e.base_T_camera.translation() = vec(f.camera_pose.position_m);
     run_.frames.push_back(std::move(e));
   }
@@ -92,8 +107,9 @@ class Reader {
   }
 
   void truth(const datethin_BunchTruth& t) {
-    run_.book.add_truth({t.bunch_id, static_cast<int>(dds::enum_raw(t.whorl)), static_cast<int>(dds::enum_raw(t.epoch)),
-                         t.remaining_length_cm, static_cast<long>(t.target_fruits_left), stamp(t.header)});
+    run_.book.add_truth({t.bunch_id, static_cast<int>(dds::enum_raw(t.whorl)),
+                         static_cast<int>(dds::enum_raw(t.epoch)), t.remaining_length_cm,
+                         static_cast<long>(t.target_fruits_left), stamp(t.header)});
     if (t.sway.amplitude_deg != 0.0) {
       SwayRecord s;
       s.pivot_m = vec(t.sway.pivot_m);
@@ -105,14 +121,15 @@ class Reader {
       s.bundling_point_m = vec(t.bundling_point_m);
       const auto& q = t.bunch_pose.orientation;
       const Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
-      if (rotation.norm() > 1e-9) s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
+      if (rotation.norm() > 1e-9)
+        s.hanging_direction = -(rotation.normalized() * Eigen::Vector3d::UnitZ());
       run_.sway[t.bunch_id] = s;
     }
   }
 
   void parameters(const datethin_TaskParameters& p) {
-    run_.book.add_parameters(
-        {p.task_id, p.revision, std::string(dds::get_string(p.camera_id)), p.frame_sequence, stamp(p.header)});
+    run_.book.add_parameters({p.task_id, p.revision, std::string(dds::get_string(p.camera_id)),
+                              p.frame_sequence, stamp(p.header)});
     auto& g = run_.geometry[p.task_id];
     if (p.revision >= g.revisions) {
       g.revisions = p.revision;
@@ -158,7 +175,8 @@ class Reader {
     r.fruits_target = o.fruits_target;
     r.stamp = stamp(o.header);
     run_.book.add_outcome(std::move(r));
-    if (o.status == datethin_STATUS_DONE) run_.geometry[o.task_id].cut_position_m = vec(o.cut_position_m);
+    if (o.status == datethin_STATUS_DONE)
+      run_.geometry[o.task_id].cut_position_m = vec(o.cut_position_m);
     run_.outcome_source_ns.emplace(o.task_id, o.header.source_time_ns);
   }
 
@@ -198,7 +216,8 @@ std::optional<std::int64_t> cut_source_ns(const RunData& run, std::uint64_t task
   }
   std::size_t best = 0;
   for (std::size_t i = 1; i < path->second.size(); ++i) {
-    if ((path->second[i] - *g->second.cut_position_m).norm() < (path->second[best] - *g->second.cut_position_m).norm()) {
+    if ((path->second[i] - *g->second.cut_position_m).norm() <
+        (path->second[best] - *g->second.cut_position_m).norm()) {
       best = i;
     }
   }

@@ -13,8 +13,8 @@
 
 #include <cstdint>
 #include <map>
-#include <set>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -64,12 +64,14 @@ struct SwayRecord {
 struct RunData {
   ChainBook book;
   std::vector<ExampleFrame> frames;
-  std::map<std::pair<std::uint64_t, std::uint64_t>, SonarRecord> sonar;  // (bunch id, frame sequence)
-  std::map<std::uint64_t, std::vector<PlannedPath>> planned;             // per task, in arrival order
-  std::map<std::uint64_t, std::vector<Eigen::Vector3d>> executed;        // tool positions while active
-  std::map<std::uint64_t, std::vector<std::int64_t>> executed_source_ns; // their ArmState source times
+  std::map<std::pair<std::uint64_t, std::uint64_t>, SonarRecord>
+      sonar;                                                       // (bunch id, frame sequence)
+  std::map<std::uint64_t, std::vector<PlannedPath>> planned;       // per task, in arrival order
+  std::map<std::uint64_t, std::vector<Eigen::Vector3d>> executed;  // tool positions while active
+  std::map<std::uint64_t, std::vector<std::int64_t>>
+      executed_source_ns;  // their ArmState source times
   std::map<std::uint64_t, TaskGeometry> geometry;
-  std::map<std::uint64_t, SwayRecord> sway;      // per bunch id, when its amplitude is not zero
+  std::map<std::uint64_t, SwayRecord> sway;  // per bunch id, when its amplitude is not zero
   std::map<std::uint64_t, std::int64_t> outcome_source_ns;  // per task
   std::map<std::string, std::uint64_t> samples_per_topic;
   // Per topic: the recorder's receive time - the producer's header.wall_time_ns, ms (one machine,

@@ -17,21 +17,30 @@ static_assert(vision::quality::few_spikelet_pixels == datethin_QUALITY_FEW_SPIKE
 static_assert(vision::quality::range_implausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
 static_assert(vision::quality::no_sonar == datethin_QUALITY_NO_SONAR);
 static_assert(vision::quality::context_unknown == datethin_QUALITY_CONTEXT_UNKNOWN);
-static_assert(vision::quality::first_fruitlet_unmeasured == datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
+static_assert(vision::quality::first_fruitlet_unmeasured ==
+              datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
 static_assert(vision::quality::axis_above_horizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
 
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
-      .number("pairing_window_s", 0.2, "live feed (bunch_id 0): a sonar reading pairs with a frame whose source "
-              "time is at most this far from its own", 0.0, 10.0)
-      .number("sonar_wait_s", 1.0, "how long a frame waits for its sonar reading before it is rejected", 0.0, 60.0)
-      .number("sonar_keep_s", 30.0, "how long a sonar reading stays available for frames of its bunch", 0.1, 3600.0)
-      .integer("max_pending_frames", 16, "frames waiting for a sonar reading; the oldest is rejected beyond", 1, 1000)
+      .number("pairing_window_s", 0.2,
+              "live feed (bunch_id 0): a sonar reading pairs with a frame whose source "
+              "time is at most this far from its own",
+              0.0, 10.0)
+      .number("sonar_wait_s", 1.0,
+              "how long a frame waits for its sonar reading before it is rejected", 0.0, 60.0)
+      .number("sonar_keep_s", 30.0,
+              "how long a sonar reading stays available for frames of its bunch", 0.1, 3600.0)
+      .integer("max_pending_frames", 16,
+               "frames waiting for a sonar reading; the oldest is rejected beyond", 1, 1000)
       .integer("max_width_px", 4096, "widest frame accepted", 16, 16384)
       .integer("max_height_px", 4096, "tallest frame accepted", 16, 16384)
-      .number("max_sonar_range_m", 50.0, "sonar ranges above this are rejected as invalid", 0.1, 1000.0)
-      .number("min_plausible_range_m", 0.3, "ranges below this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 100.0)
-      .number("max_plausible_range_m", 5.0, "ranges above this give QUALITY_RANGE_IMPLAUSIBLE", 0.0, 1000.0);
+      .number("max_sonar_range_m", 50.0, "sonar ranges above this are rejected as invalid", 0.1,
+              1000.0)
+      .number("min_plausible_range_m", 0.3, "ranges below this give QUALITY_RANGE_IMPLAUSIBLE", 0.0,
+              100.0)
+      .number("max_plausible_range_m", 5.0, "ranges above this give QUALITY_RANGE_IMPLAUSIBLE", 0.0,
+              1000.0);
 }
 
 FusionConfig fusion_config(const runtime::Config& config) {
@@ -62,22 +71,33 @@ namespace {
 
 constexpr std::size_t kMaxLiveSonar = 256;
 
-Eigen::Vector3d to_eigen(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
-datethin_Vector3 to_idl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d to_eigen(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
+datethin_Vector3 to_idl(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // By reference and by raw value: an out-of-range enum from the wire must not be loaded as the
 // enum type (UB; UBSan's "load of value 9").
 std::optional<vision::Encoding> encoding_of(const datethin_ImageEncoding& e) {
   switch (dds::enum_raw(e)) {
-    case datethin_ENCODING_BGR8: return vision::Encoding::bgr8;
-    case datethin_ENCODING_MONO8: return vision::Encoding::mono8;
-    case datethin_ENCODING_PNG: return vision::Encoding::png;
-    case datethin_ENCODING_JPEG: return vision::Encoding::jpeg;
-    default: return std::nullopt;
+    case datethin_ENCODING_BGR8:
+      return vision::Encoding::bgr8;
+    case datethin_ENCODING_MONO8:
+      return vision::Encoding::mono8;
+    case datethin_ENCODING_PNG:
+      return vision::Encoding::png;
+    case datethin_ENCODING_JPEG:
+      return vision::Encoding::jpeg;
+    default:
+      return std::nullopt;
   }
 }
 
-std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(s * 1e9); }
+std::int64_t seconds_to_ns(double s) {
+  return static_cast<std::int64_t>(s * 1e9);
+}
 
 }  // namespace
 
@@ -85,7 +105,8 @@ FusionLogic::FusionLogic(FusionConfig config, vision::PerceptionParams params)
     : config_(config), params_(std::move(params)) {}
 
 void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
-                         std::int64_t capture_time_ns, const std::string& reason, FusionEvents& events) const {
+                         std::int64_t capture_time_ns, const std::string& reason,
+                         FusionEvents& events) const {
   Rejection r{std::string(input), reason, std::nullopt, {}};
   if (task_id != 0) {  // 0: no task to end (a live sonar reading)
     datethin_TaskOutcome out{};
@@ -104,7 +125,8 @@ void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uin
 }
 
 std::uint64_t task_id_of(const datethin_CameraFrame& f) {
-  return f.bunch_id != 0 ? f.bunch_id : live_task_id(dds::get_string(f.camera_id), f.frame_sequence);
+  return f.bunch_id != 0 ? f.bunch_id
+                         : live_task_id(dds::get_string(f.camera_id), f.frame_sequence);
 }
 
 FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t now_ns) {
@@ -115,21 +137,26 @@ FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t 
   const auto& p = r.sensor_pose.position_m;
   v.positive("range_m", r.range_m)
       .in_range("range_m", r.range_m, 0.0, config_.max_sonar_range_m)
-      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0, runtime::limits::kMaxFruitletLoad)
+      .in_range("fruitlet_load_estimate", r.fruitlet_load_estimate, 0.0,
+                runtime::limits::kMaxFruitletLoad)
       .in_range("fruitlet_load_error_fraction", r.fruitlet_load_error_fraction, 0.0, 1.0)
-      .distance_at_most("sensor_pose.position_m", p.x, p.y, p.z, runtime::limits::kMaxDistanceFromBaseM)
+      .distance_at_most("sensor_pose.position_m", p.x, p.y, p.z,
+                        runtime::limits::kMaxDistanceFromBaseM)
       .unit_quaternion("sensor_pose.orientation", q.w, q.x, q.y, q.z);
   if (!v.ok()) {
-    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason, events);
+    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason,
+           events);
     return events;
   }
-  if (const auto it = sonar_by_bunch_.find(r.bunch_id); r.bunch_id != 0 && it != sonar_by_bunch_.end() &&
-                                                         r.header.source_time_ns <= it->second.source_time_ns) {
+  if (const auto it = sonar_by_bunch_.find(r.bunch_id);
+      r.bunch_id != 0 && it != sonar_by_bunch_.end() &&
+      r.header.source_time_ns <= it->second.source_time_ns) {
     // Not the task's end: the newer reading in hand stays in use.
     const bool duplicate = r.header.source_time_ns == it->second.source_time_ns;
     events.rejections.push_back({"SonarReading",
-                                 std::string(duplicate ? "duplicate" : "stale") + " SonarReading for bunch " +
-                                     std::to_string(r.bunch_id) + ": " +
+                                 std::string(duplicate ? "duplicate" : "stale") +
+                                     " SonarReading for bunch " + std::to_string(r.bunch_id) +
+                                     ": " +
                                      (duplicate ? "the same source time as the reading in use"
                                                 : "taken before the reading in use"),
                                  std::nullopt, duplicate ? "duplicate_sonar" : "stale_sonar"});
@@ -205,7 +232,8 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     const auto& q = f.camera_pose.orientation;
     const auto& p = f.camera_pose.position_m;
     v.unit_quaternion("camera_pose.orientation", q.w, q.x, q.y, q.z)
-        .distance_at_most("camera_pose.position_m", p.x, p.y, p.z, runtime::limits::kMaxDistanceFromBaseM);
+        .distance_at_most("camera_pose.position_m", p.x, p.y, p.z,
+                          runtime::limits::kMaxDistanceFromBaseM);
     if (!v.ok()) return reject(v.rejection()->reason);
   }
   frame.whorl = f.context.whorl;
@@ -214,18 +242,27 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   if (!encoding) return reject("unknown encoding " + std::to_string(dds::enum_raw(f.encoding)));
   if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
       f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
-    return reject("impossible frame size " + std::to_string(f.width_px) + "x" + std::to_string(f.height_px));
+    return reject("impossible frame size " + std::to_string(f.width_px) + "x" +
+                  std::to_string(f.height_px));
   }
   const auto bytes = dds::view(f.pixels);
-  const vision::DecodedFrame decoded = vision::decode_frame(
-      {{bytes.data(), bytes.size()}, static_cast<int>(f.width_px), static_cast<int>(f.height_px), *encoding},
-      config_.limits, vision::PixelOwnership::borrow);
+  const vision::DecodedFrame decoded =
+      vision::decode_frame({{bytes.data(), bytes.size()},
+                            static_cast<int>(f.width_px),
+                            static_cast<int>(f.height_px),
+                            *encoding},
+                           config_.limits, vision::PixelOwnership::borrow);
   if (!decoded.ok()) return reject(decoded.error);
 
   const datethin_CameraIntrinsics& in = f.intrinsics;
-  vision::CameraIntrinsics k{in.fx_px, in.fy_px, in.cx_px, in.cy_px,
-                             {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
-  if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows); !bad.empty()) {
+  vision::CameraIntrinsics k{
+      in.fx_px,
+      in.fy_px,
+      in.cx_px,
+      in.cy_px,
+      {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
+  if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows);
+      !bad.empty()) {
     return reject(bad);
   }
   const datethin_Pose& p = f.camera_pose;
@@ -237,8 +274,8 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     // Not the task's end: a newer (or this same) estimate exists.
     const bool duplicate = frame.capture_time_ns == it->second.last_capture_time_ns;
     events.rejections.push_back({"CameraFrame",
-                                 std::string(duplicate ? "duplicate" : "stale") + " frame for task " +
-                                     std::to_string(frame.task_id) +
+                                 std::string(duplicate ? "duplicate" : "stale") +
+                                     " frame for task " + std::to_string(frame.task_id) +
                                      (duplicate ? ": captured at the same time as the last estimate"
                                                 : ": captured before the last estimate"),
                                  std::nullopt, duplicate ? "duplicate_frames" : "stale_frames"});
@@ -263,7 +300,9 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     Frame old = std::move(pending_.front());
     pending_.pop_front();
     refuse("CameraFrame", old.task_id, old.bunch_id, old.capture_time_ns,
-           "too many frames waiting for sonar readings (" + std::to_string(config_.max_pending_frames) + ")", events);
+           "too many frames waiting for sonar readings (" +
+               std::to_string(config_.max_pending_frames) + ")",
+           events);
   }
   pending_.push_back(std::move(frame));
   return events;
@@ -283,7 +322,9 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   const vision::PerceptionResult r = vision::perceive(in, params_);
   if (!r.found) {
     refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns,
-           "no spikelets found in the frame (" + std::to_string(r.spikelet_pixels) + " spikelet pixels)", events);
+           "no spikelets found in the frame (" + std::to_string(r.spikelet_pixels) +
+               " spikelet pixels)",
+           events);
     return;
   }
   Task& task = tasks_[frame.task_id];
@@ -342,22 +383,26 @@ FusionEvents FusionLogic::tick(std::int64_t now_ns) {
     pending_.pop_front();
     if (ended_at_ns_.contains(f.task_id)) {
       // The task already has its outcome: refuse the frame, but publish no second TaskOutcome.
-      events.rejections.push_back({"CameraFrame",
-                                   "task " + std::to_string(f.task_id) +
-                                       " ended while its frame waited for a SonarReading",
-                                   std::nullopt, {}});
+      events.rejections.push_back(
+          {"CameraFrame",
+           "task " + std::to_string(f.task_id) + " ended while its frame waited for a SonarReading",
+           std::nullopt,
+           {}});
       continue;
     }
     refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
            (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
-                            : "no SonarReading within " + std::to_string(config_.pairing_window_s) + " s of the frame") +
+                            : "no SonarReading within " + std::to_string(config_.pairing_window_s) +
+                                  " s of the frame") +
                " after waiting " + std::to_string(config_.sonar_wait_s) + " s",
            events);
   }
   const std::int64_t keep_ns = seconds_to_ns(config_.sonar_keep_s);
-  std::erase_if(sonar_by_bunch_, [&](const auto& kv) { return now_ns - kv.second.received_ns > keep_ns; });
+  std::erase_if(sonar_by_bunch_,
+                [&](const auto& kv) { return now_ns - kv.second.received_ns > keep_ns; });
   std::erase_if(ended_at_ns_, [&](const auto& kv) { return now_ns - kv.second > keep_ns; });
-  while (!live_sonar_.empty() && now_ns - live_sonar_.front().received_ns > keep_ns) live_sonar_.pop_front();
+  while (!live_sonar_.empty() && now_ns - live_sonar_.front().received_ns > keep_ns)
+    live_sonar_.pop_front();
   return events;
 }
 

@@ -100,8 +100,8 @@ class FusionLogic {
 
   std::optional<Sonar> match(const Frame& frame) const;
   void process(Frame& frame, const Sonar& sonar, FusionEvents& events);
-  void refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id, std::int64_t capture_time_ns,
-              const std::string& reason, FusionEvents& events) const;
+  void refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
+              std::int64_t capture_time_ns, const std::string& reason, FusionEvents& events) const;
 
   FusionConfig config_;
   vision::PerceptionParams params_;

@@ -22,7 +22,9 @@ FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
     if (s.data->bunch_id != 0 && !node_.owns(s.data->bunch_id)) return;
     apply(logic_.on_sonar(*s.data, runtime::monotonic_now_ns()));
   });
-  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) { apply(logic_.on_outcome(*s.data, runtime::monotonic_now_ns())); });
+  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) {
+    apply(logic_.on_outcome(*s.data, runtime::monotonic_now_ns()));
+  });
   node_.every(std::chrono::milliseconds(50), [this] {
     apply(logic_.tick(runtime::monotonic_now_ns()));
     node_.set_counter("pending_frames", logic_.pending_frames());
@@ -35,9 +37,10 @@ void FusionNode::apply(const FusionEvents& events) {
   for (const datethin_TaskParameters& p : events.parameters) {
     datethin_TaskParameters out = p;
     node_.publish(parameters_, out);
-    node_.log().debug("task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg FD {:.1f} cm flags {}", p.task_id,
-                      p.revision, p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg,
-                      p.first_fruitlet_distance_cm, p.quality_flags);
+    node_.log().debug(
+        "task {} revision {}: LS {:.1f} cm WS {:.1f} cm AS {:.1f} deg FD {:.1f} cm flags {}",
+        p.task_id, p.revision, p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg,
+        p.first_fruitlet_distance_cm, p.quality_flags);
   }
   for (const Rejection& r : events.rejections) {
     node_.reject(r.input, r.reason);
@@ -48,7 +51,8 @@ void FusionNode::apply(const FusionEvents& events) {
     }
   }
   for (const std::uint64_t id : events.disposed) {
-    node_.retire(parameters_, id, dds::QosLimits::kRetireGrace, dds::ServiceNode::Retire::dispose_and_unregister);
+    node_.retire(parameters_, id, dds::QosLimits::kRetireGrace,
+                 dds::ServiceNode::Retire::dispose_and_unregister);
   }
 }
 

@@ -3,33 +3,40 @@
 #include "datethin/dds/json.hpp"
 #include "datethin/robot/throw_sim.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <numbers>
 
 namespace datethin::planner {
 
 namespace {
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 
 }  // namespace
 
-motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m, const Eigen::Vector3d& cut_direction,
+motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m,
+                                   const Eigen::Vector3d& cut_direction,
                                    double remaining_length_m) const {
   const Eigen::Vector3d d = cut_direction.normalized();
   motion::KeepOut k;
   k.goal_clearance_m = goal_clearance_m;
-  k.volumes.push_back({bundling_point_m, bundling_point_m - rachis_length_m * d, rachis_radius_m, "rachis"});
+  k.volumes.push_back(
+      {bundling_point_m, bundling_point_m - rachis_length_m * d, rachis_radius_m, "rachis"});
   // The kept strands: a sphere at the bundling point when L leaves no room for a segment.
   const double kept_m = std::max(0.0, remaining_length_m - bunch_end_clearance_m);
-  k.volumes.push_back({bundling_point_m, bundling_point_m + kept_m * d, bunch_radius_m, "kept bunch"});
+  k.volumes.push_back(
+      {bundling_point_m, bundling_point_m + kept_m * d, bunch_radius_m, "kept bunch"});
   return k;
 }
 
-motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
-                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
-                             const motion::CutStroke& stroke, const motion::Workspace& workspace, bool stroke_only) {
+motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in,
+                             const Eigen::Vector3d& start_m,
+                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
+                             double settle_s, const motion::CutStroke& stroke,
+                             const motion::Workspace& workspace, bool stroke_only) {
   motion::CutRequest cut;
   cut.stroke_only = stroke_only;
   cut.start_m = start_m;
@@ -44,7 +51,8 @@ motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput
   return motion::planCut(planner, cut, stroke, workspace, in.keep_out);
 }
 
-PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, const KeepOutRule& keep_out) {
+PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
+                    const KeepOutRule& keep_out) {
   PlanInput in;
   if (const auto field = dds::find_non_finite(m)) {
     in.rejection = "non-finite value in " + *field;
@@ -55,25 +63,29 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     return in;
   }
   // Raw value first: an out-of-range enum from the wire must not be loaded as the enum type.
-  if (const auto kind = dds::enum_raw(m.kind); kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
+  if (const auto kind = dds::enum_raw(m.kind);
+      kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
     in.rejection = "unknown task kind " + std::to_string(kind);
     return in;
   }
-  if (const auto flight = dds::enum_raw(m.flight_model); flight != datethin_FLIGHT_BALLISTIC && flight != datethin_FLIGHT_ADAPTED) {
+  if (const auto flight = dds::enum_raw(m.flight_model);
+      flight != datethin_FLIGHT_BALLISTIC && flight != datethin_FLIGHT_ADAPTED) {
     in.rejection = "flight_model " + std::to_string(flight) + " is not a FlightModel";
     return in;
   }
   in.kind = m.kind;
-  const double default_tau = m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
+  const double default_tau =
+      m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
   in.tau_s = m.duration_s == 0.0 ? default_tau : m.duration_s;
   if (in.tau_s < rules.min_tau_s || in.tau_s > rules.max_tau_s) {
-    in.rejection = fmt::format("duration_s {:.3f} s outside [{:.3f}, {:.3f}] s", in.tau_s, rules.min_tau_s, rules.max_tau_s);
+    in.rejection = fmt::format("duration_s {:.3f} s outside [{:.3f}, {:.3f}] s", in.tau_s,
+                               rules.min_tau_s, rules.max_tau_s);
     return in;
   }
   if (m.kind == datethin_TASK_THINNING) {
     if (m.remaining_length_cm < 0.0 || m.remaining_length_cm > rules.max_remaining_length_cm) {
-      in.rejection = fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm", m.remaining_length_cm,
-                            rules.max_remaining_length_cm);
+      in.rejection = fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm",
+                                 m.remaining_length_cm, rules.max_remaining_length_cm);
       return in;
     }
     const Eigen::Vector3d dir = vec(m.cut_direction);
@@ -86,14 +98,16 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules, c
     in.goal_m = vec(m.goal_m);
     const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
     if (mismatch > rules.goal_consistency_m) {
-      in.rejection = fmt::format("goal_m is {:.4f} m from bundling_point_m + L * cut_direction (allowed {:.4f} m)", mismatch,
-                            rules.goal_consistency_m);
+      in.rejection = fmt::format(
+          "goal_m is {:.4f} m from bundling_point_m + L * cut_direction (allowed {:.4f} m)",
+          mismatch, rules.goal_consistency_m);
       return in;
     }
     in.cut_direction = dir.normalized();
     in.keep_out = keep_out.build(bundling, dir, length_m);
     // The blade's normal along the cut direction: the cut plane is normal to AS (DESIGN 4.0).
-    in.tool_orientation = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
+    in.tool_orientation =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
   } else {
     if (!(m.throw_radius_m > 0.0)) {
       in.rejection = fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m);

@@ -34,27 +34,28 @@ struct KeepOutRule {
   double bunch_end_clearance_m = 0.08;
   double goal_clearance_m = 0.05;
 
-  [[nodiscard]] motion::KeepOut build(const Eigen::Vector3d& bundling_point_m, const Eigen::Vector3d& cut_direction,
+  [[nodiscard]] motion::KeepOut build(const Eigen::Vector3d& bundling_point_m,
+                                      const Eigen::Vector3d& cut_direction,
                                       double remaining_length_m) const;
 };
 
 struct InputRules {
-  double thinning_tau_s = 2.0;          // when MetaParameters.duration_s is 0
+  double thinning_tau_s = 2.0;  // when MetaParameters.duration_s is 0
   double throwing_tau_s = 5.0;
   double min_tau_s = 0.2;
   double max_tau_s = 20.0;
   double max_remaining_length_cm = 200.0;
-  double goal_consistency_m = 0.01;     // |goal - (bundling point + L * direction)| allowed
-  double unit_tolerance = 0.01;         // | |cut_direction| - 1 | allowed
+  double goal_consistency_m = 0.01;  // |goal - (bundling point + L * direction)| allowed
+  double unit_tolerance = 0.01;      // | |cut_direction| - 1 | allowed
 };
 
 // What one MetaParameters sample asks the planner to do, or why it cannot.
 struct PlanInput {
-  std::string rejection;                // empty when the input is acceptable
+  std::string rejection;  // empty when the input is acceptable
   datethin_TaskKind kind = datethin_TASK_THINNING;
-  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();  // thinning: the cut point
+  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();         // thinning: the cut point
   Eigen::Vector3d cut_direction = Eigen::Vector3d::Zero();  // thinning: unit, the bunch axis
-  double tau_s = 0.0;                                // thinning: the TDMP approach to the pre-cut point
+  double tau_s = 0.0;                       // thinning: the TDMP approach to the pre-cut point
   std::optional<motion::KeepOut> keep_out;  // thinning only
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
   [[nodiscard]] bool ok() const { return rejection.empty(); }
@@ -63,19 +64,20 @@ struct PlanInput {
 // Validates `meta` (finite, task id, kind, ranges, a unit cut direction, a goal that agrees with
 // bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation.
 // The workspace is checked when planning (motion::planAndCheck).
-PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules, const KeepOutRule& keep_out);
+PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules,
+                    const KeepOutRule& keep_out);
 
 // The thinning motion for an accepted thinning input (docs/tdmp-planner.md, "The thinning
 // motion"): the TDMP approach over tau_s from `start_m` to the pre-cut point on the arm's side
 // (the side reference is the workspace's shoulder), the stroke into the cut point, the dwell, the
 // retreat to the pre-cut point and settle_s at rest there; checked against the workspace and
-// in.keep_out. `stroke_only` re-plans inside the stroke: tau_s is then what is left of it, and there
-// is no approach. Precondition: in.ok() and in.kind is thinning.
-motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
-                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
-                             const motion::CutStroke& stroke, const motion::Workspace& workspace,
-                             bool stroke_only = false);
-
+// in.keep_out. `stroke_only` re-plans inside the stroke: tau_s is then what is left of it, and
+// there is no approach. Precondition: in.ok() and in.kind is thinning.
+motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in,
+                             const Eigen::Vector3d& start_m,
+                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
+                             double settle_s, const motion::CutStroke& stroke,
+                             const motion::Workspace& workspace, bool stroke_only = false);
 
 // Newest revision per task, and tasks that have ended (outcome seen, cancelled): a later sample of
 // an ended task is refused. Ended ids are remembered up to a bound, oldest forgotten first.
@@ -107,9 +109,10 @@ class PlanChain {
     std::uint32_t revision = 0;
     Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();  // the cut point of a thinning task
-    Eigen::Vector3d end_m = Eigen::Vector3d::Zero();   // the last waypoint (thinning: the retreat point)
-    double tau_s = 0.0;                                // the TDMP segment's duration (0: a stroke re-plan)
-    double stroke_end_s = 0.0;                         // thinning: the stroke reaches the cut point
+    Eigen::Vector3d end_m =
+        Eigen::Vector3d::Zero();  // the last waypoint (thinning: the retreat point)
+    double tau_s = 0.0;           // the TDMP segment's duration (0: a stroke re-plan)
+    double stroke_end_s = 0.0;    // thinning: the stroke reaches the cut point
     std::int64_t start_time_ns = 0;
   };
   // Replaces the entry of the same task in place (keeps its place), else appends.

@@ -51,21 +51,24 @@ class PlannerNode {
 
   void on_meta(const datethin_MetaParameters& meta);
   void on_arm_state(const datethin_ArmState& state);
-  // Why an ArmState cannot be followed (dds::check_arm_state, joint limits, reach); nullopt if it can.
+  // Why an ArmState cannot be followed (dds::check_arm_state, joint limits, reach); nullopt if it
+  // can.
   [[nodiscard]] std::optional<std::string> check_arm_state(const datethin_ArmState& state) const;
   void on_outcome(const datethin_TaskOutcome& outcome);
   void on_cancel(const datethin_TaskCancel& cancel);
   void tick();
 
   // A newer revision of a task that already has a trajectory: throttled re-plan.
-  void revise(const datethin_MetaParameters& meta, const PlanInput& in, const PlanChain::Entry& entry);
+  void revise(const datethin_MetaParameters& meta, const PlanInput& in,
+              const PlanChain::Entry& entry);
   // Plans from `start` and publishes; returns the reason on failure (empty on success).
   // `stroke_only`: a thinning re-plan inside the stroke (tau_s is the stroke left, no approach).
-  std::string plan_and_publish(const datethin_MetaParameters& meta, const PlanInput& in, const Eigen::Vector3d& start_m,
-                               const Eigen::Vector3d& start_velocity_mps, double tau_s, bool replanned,
-                               bool stroke_only = false);
-  void publish_outcome(const datethin_MetaParameters& meta, datethin_TaskStatus status, const std::string& reason,
-                       const Eigen::Vector3d& goal_m);
+  std::string plan_and_publish(const datethin_MetaParameters& meta, const PlanInput& in,
+                               const Eigen::Vector3d& start_m,
+                               const Eigen::Vector3d& start_velocity_mps, double tau_s,
+                               bool replanned, bool stroke_only = false);
+  void publish_outcome(const datethin_MetaParameters& meta, datethin_TaskStatus status,
+                       const std::string& reason, const Eigen::Vector3d& goal_m);
   void end_task(std::uint64_t task_id);
 
   dds::ServiceNode& node_;
@@ -73,14 +76,15 @@ class PlannerNode {
   motion::TdmpPlanner thinning_;
   motion::TdmpPlanner throwing_;
   Eigen::Vector3d home_tool_m_;
-  std::chrono::nanoseconds dispose_grace_;  // after a task's outcome, before its Trajectory is retired
+  std::chrono::nanoseconds
+      dispose_grace_;  // after a task's outcome, before its Trajectory is retired
   TaskRevisions revisions_;
   PlanChain chain_;
   std::map<std::uint64_t, motion::ReplanThrottle> throttles_;
   std::map<std::uint64_t, datethin_MetaParameters> pending_;  // re-plans waiting for their interval
   static constexpr std::size_t kCancelledUnseenCapacity = 4096;
-  std::set<std::uint64_t> cancelled_unseen_;                  // cancelled before any MetaParameters
-  std::deque<std::uint64_t> cancelled_unseen_order_;          // insertion order, oldest forgotten first
+  std::set<std::uint64_t> cancelled_unseen_;          // cancelled before any MetaParameters
+  std::deque<std::uint64_t> cancelled_unseen_order_;  // insertion order, oldest forgotten first
   std::optional<ArmSnapshot> arm_;
   std::int64_t active_segment_start_ns_ = 0;  // when the arm's active task (re)started its clock
   std::vector<datethin_Waypoint> waypoints_;  // reused sample buffers

@@ -19,7 +19,8 @@ namespace {
 const dds::TopicTypeInfo& topic_or_throw(const std::string& name) {
   if (const auto* t = dds::find_topic_type(name)) return *t;
   std::string known;
-  for (const auto& t : dds::topic_types()) known += (known.empty() ? "" : ", ") + std::string(t.name);
+  for (const auto& t : dds::topic_types())
+    known += (known.empty() ? "" : ", ") + std::string(t.name);
   throw std::invalid_argument("unknown topic '" + name + "' (topics: " + known + ")");
 }
 
@@ -28,7 +29,8 @@ void elide_bytes(nlohmann::json& j) {
   if (j.is_object()) {
     for (auto& [k, v] : j.items()) {
       if (v.is_string() && v.get_ref<const std::string&>().size() > 256 && k == "pixels") {
-        v = "<" + std::to_string(v.get_ref<const std::string&>().size() / 4 * 3) + " bytes, --bytes to show>";
+        v = "<" + std::to_string(v.get_ref<const std::string&>().size() / 4 * 3) +
+            " bytes, --bytes to show>";
       } else {
         elide_bytes(v);
       }
@@ -39,7 +41,8 @@ void elide_bytes(nlohmann::json& j) {
 }
 
 // Waits on `reader` for data, a shutdown, or `timeout`.
-bool wait_for_data(const dds::Participant& p, dds_entity_t reader, std::chrono::nanoseconds timeout) {
+bool wait_for_data(const dds::Participant& p, dds_entity_t reader,
+                   std::chrono::nanoseconds timeout) {
   dds::WaitSet ws(p.handle());
   dds::ReadCondition rc(reader);
   dds::GuardCondition stop(p.handle());
@@ -58,7 +61,8 @@ bool wait_for_data(const dds::Participant& p, dds_entity_t reader, std::chrono::
 
 int list(const dds::Participant& participant, double wait_s, std::ostream& out) {
   std::vector<std::unique_ptr<dds::RawReader>> readers;
-  for (const auto& t : dds::topic_types()) readers.push_back(std::make_unique<dds::RawReader>(participant, t));
+  for (const auto& t : dds::topic_types())
+    readers.push_back(std::make_unique<dds::RawReader>(participant, t));
   // Let discovery run, then report how many writers each topic has.
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (std::chrono::steady_clock::now() < until && !dds::Shutdown::requested()) {
@@ -78,13 +82,17 @@ int echo(const dds::Participant& participant, const EchoOptions& o, std::ostream
   const auto& type = topic_or_throw(o.topic);
   dds::RawReader reader(participant, type);
   std::uint64_t printed = 0;
-  const auto deadline = o.timeout_s > 0 ? std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.timeout_s))
+  const auto deadline = o.timeout_s > 0 ? std::chrono::steady_clock::now() +
+                                              std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                  std::chrono::duration<double>(o.timeout_s))
                                         : std::chrono::steady_clock::time_point::max();
   while (!dds::Shutdown::requested() && (o.count == 0 || printed < o.count)) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) return o.count == 0 ? 0 : 3;  // 3: timed out before --count samples
-    const auto left = deadline == std::chrono::steady_clock::time_point::max() ? std::chrono::nanoseconds(std::chrono::seconds(1))
-                                                                               : std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::seconds(1));
+    const auto left =
+        deadline == std::chrono::steady_clock::time_point::max()
+            ? std::chrono::nanoseconds(std::chrono::seconds(1))
+            : std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::seconds(1));
     if (!wait_for_data(participant, reader.handle(), left)) continue;
     for (const auto& s : reader.take()) {
       dds::ErasedSample sample(type);
@@ -116,16 +124,18 @@ int pub(const dds::Participant& participant, const PubOptions& o, std::ostream& 
   }
   dds::RawWriter writer(participant, type);
   if (o.wait_matched > 0 &&
-      !writer.wait_for_matched(o.wait_matched, std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.timeout_s)))) {
-    err << "pub: " << o.topic << ": " << writer.matched() << " of " << o.wait_matched << " readers matched within "
-        << o.timeout_s << " s\n";
+      !writer.wait_for_matched(o.wait_matched, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                   std::chrono::duration<double>(o.timeout_s)))) {
+    err << "pub: " << o.topic << ": " << writer.matched() << " of " << o.wait_matched
+        << " readers matched within " << o.timeout_s << " s\n";
     return 3;
   }
   // Every topic type starts with a Header; stamp it unless the caller gave one.
   auto* header = static_cast<datethin_Header*>(sample.get());
   const bool stamp = !j.contains("header");
   if (stamp) dds::set_string(header->producer, "datethin-topic");
-  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(1.0 / o.rate_hz));
+  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(1.0 / o.rate_hz));
   auto next = std::chrono::steady_clock::now();
   for (std::uint64_t i = 0; i < o.count && !dds::Shutdown::requested(); ++i) {
     if (stamp) {
@@ -151,7 +161,9 @@ int hz(const dds::Participant& participant, const HzOptions& o, std::ostream& ou
   while (!dds::Shutdown::requested()) {
     const auto now = std::chrono::steady_clock::now();
     if (o.duration_s > 0 && now - start >= std::chrono::duration<double>(o.duration_s)) break;
-    if (wait_for_data(participant, reader.handle(), std::max<std::chrono::nanoseconds>(next_report - now, std::chrono::nanoseconds(0)))) {
+    if (wait_for_data(
+            participant, reader.handle(),
+            std::max<std::chrono::nanoseconds>(next_report - now, std::chrono::nanoseconds(0)))) {
       for (const auto& s : reader.take()) {
         (void)s;
         arrivals.push_back(runtime::monotonic_now_ns());
@@ -163,10 +175,12 @@ int hz(const dds::Participant& participant, const HzOptions& o, std::ostream& ou
       while (!arrivals.empty() && arrivals.front() < t - 10'000'000'000LL) arrivals.pop_front();
       double rate = 0.0;
       if (arrivals.size() >= 2) {
-        rate = static_cast<double>(arrivals.size() - 1) / (static_cast<double>(arrivals.back() - arrivals.front()) * 1e-9);
+        rate = static_cast<double>(arrivals.size() - 1) /
+               (static_cast<double>(arrivals.back() - arrivals.front()) * 1e-9);
       }
       out << "topic=" << o.topic << " rate_hz=" << std::fixed << std::setprecision(2) << rate
-          << " window_samples=" << arrivals.size() << " total=" << total << "\n" << std::flush;
+          << " window_samples=" << arrivals.size() << " total=" << total << "\n"
+          << std::flush;
       next_report += std::chrono::seconds(1);
     }
   }

@@ -42,15 +42,17 @@ void set_raw(E& field, std::uint32_t raw) {
 // The end of every test: ServiceStatus of `service` says exactly `rejected` refusals, the last
 // naming `last_reason`, and the named counters hold their values; the service still runs and
 // stops cleanly.
-void expect_status_and_clean_stop(Process& service, Probe<datethin_ServiceStatus>& status, const std::string& name,
-                                  std::uint64_t rejected, const std::string& last_reason,
-                                  const std::vector<std::pair<std::string, std::uint64_t>>& counters = {}) {
+void expect_status_and_clean_stop(
+    Process& service, Probe<datethin_ServiceStatus>& status, const std::string& name,
+    std::uint64_t rejected, const std::string& last_reason,
+    const std::vector<std::pair<std::string, std::uint64_t>>& counters = {}) {
   const auto st = wait_status(status, name, [&](const datethin_ServiceStatus& s) {
     bool all = s.rejected >= rejected;
     for (const auto& [c, v] : counters) all = all && counter(s, c) >= v;
     return all;
   });
-  ASSERT_TRUE(st.has_value()) << name << ": no ServiceStatus with " << rejected << " rejected\n" << service.stderr_text();
+  ASSERT_TRUE(st.has_value()) << name << ": no ServiceStatus with " << rejected << " rejected\n"
+                              << service.stderr_text();
   EXPECT_EQ((*st)->rejected, rejected);
   EXPECT_NE(std::string(dds::get_string((*st)->last_error)).find(last_reason), std::string::npos)
       << dds::get_string((*st)->last_error);
@@ -62,8 +64,10 @@ void expect_status_and_clean_stop(Process& service, Probe<datethin_ServiceStatus
 }
 
 // The refusals logged so far for `topic` and one more, whose reason must name `fragment`.
-void expect_one_more_rejection(const Process& service, const char* topic, std::size_t& count, const std::string& fragment) {
-  ASSERT_TRUE(wait_rejections(service, topic, ++count)) << topic << ": no refusal naming " << fragment;
+void expect_one_more_rejection(const Process& service, const char* topic, std::size_t& count,
+                               const std::string& fragment) {
+  ASSERT_TRUE(wait_rejections(service, topic, ++count))
+      << topic << ": no refusal naming " << fragment;
   const auto reasons = rejected_reasons(service, topic);
   ASSERT_EQ(reasons.size(), count);
   EXPECT_NE(reasons.back().find(fragment), std::string::npos) << reasons.back();
@@ -85,7 +89,8 @@ struct TrajectorySample {
       const double s = u * u * (3.0 - 2.0 * u);  // smoothstep: at rest at both ends
       datethin_Waypoint w{};
       w.t_s = i * dt;
-      w.position_m = {home.x + s * (goal.x - home.x), home.y + s * (goal.y - home.y), home.z + s * (goal.z - home.z)};
+      w.position_m = {home.x + s * (goal.x - home.x), home.y + s * (goal.y - home.y),
+                      home.z + s * (goal.z - home.z)};
       w.tool_orientation = {1.0, 0.0, 0.0, 0.0};
       waypoints.push_back(w);
     }
@@ -126,7 +131,10 @@ struct LoneArm {
   }
   std::optional<dds::Owned<datethin_TaskOutcome>> outcome_of(std::uint64_t task_id) {
     auto got = outcomes.collect(
-        [&](const auto& v) { return std::any_of(v.begin(), v.end(), [&](const auto& o) { return o->task_id == task_id; }); },
+        [&](const auto& v) {
+          return std::any_of(v.begin(), v.end(),
+                             [&](const auto& o) { return o->task_id == task_id; });
+        },
         30s);
     for (auto& o : got) {
       if (o->task_id == task_id) return std::move(o);
@@ -211,41 +219,69 @@ TEST(BadInput, CameraFrame) {
   std::vector<std::uint8_t> good = bytes_of(scene.image);
   const auto png = encoded(scene.image, ".png");
   const auto jpeg = encoded(scene.image, ".jpg");
-  const auto half_png = std::make_shared<std::vector<std::uint8_t>>(png->begin(), png->begin() + static_cast<long>(png->size() / 2));
-  const auto half_jpeg = std::make_shared<std::vector<std::uint8_t>>(jpeg->begin(), jpeg->begin() + static_cast<long>(jpeg->size() / 2));
+  const auto half_png = std::make_shared<std::vector<std::uint8_t>>(
+      png->begin(), png->begin() + static_cast<long>(png->size() / 2));
+  const auto half_jpeg = std::make_shared<std::vector<std::uint8_t>>(
+      jpeg->begin(), jpeg->begin() + static_cast<long>(jpeg->size() / 2));
   const auto garbage = std::make_shared<std::vector<std::uint8_t>>(4096, 0x5A);
-  const auto png_signature_only = std::make_shared<std::vector<std::uint8_t>>(
-      std::vector<std::uint8_t>{0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0, 0, 0, 13, 'I', 'H', 'D', 'R'});
-  const auto truncated = std::make_shared<std::vector<std::uint8_t>>(good.begin(), good.end() - 1000);
+  const auto png_signature_only =
+      std::make_shared<std::vector<std::uint8_t>>(std::vector<std::uint8_t>{
+          0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A, 0, 0, 0, 13, 'I', 'H', 'D', 'R'});
+  const auto truncated =
+      std::make_shared<std::vector<std::uint8_t>>(good.begin(), good.end() - 1000);
 
   using Case = BadCase<datethin_CameraFrame>;
   // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
   // so no service sees one; the services check them too.
   std::vector<Case> unsendable{
       {"unknown encoding", "unknown encoding 7", [](auto& f) { set_raw(f.encoding, 7); }},
-      {"unknown whorl", "context.whorl 9 is not a Whorl", [](auto& f) { set_raw(f.context.whorl, 9); }},
-      {"unknown epoch", "context.epoch 9 is not an Epoch", [](auto& f) { set_raw(f.context.epoch, 9); }},
+      {"unknown whorl", "context.whorl 9 is not a Whorl",
+       [](auto& f) { set_raw(f.context.whorl, 9); }},
+      {"unknown epoch", "context.epoch 9 is not an Epoch",
+       [](auto& f) { set_raw(f.context.epoch, 9); }},
   };
   std::vector<Case> cases{
       {"png bytes that are not a PNG", "does not start with a png signature",
-       [&](auto& f) { f.encoding = datethin_ENCODING_PNG; use_pixels(f, garbage); }},
+       [&](auto& f) {
+         f.encoding = datethin_ENCODING_PNG;
+         use_pixels(f, garbage);
+       }},
       {"a PNG signature and nothing else", "png frame does not decode",
-       [&](auto& f) { f.encoding = datethin_ENCODING_PNG; use_pixels(f, png_signature_only); }},
+       [&](auto& f) {
+         f.encoding = datethin_ENCODING_PNG;
+         use_pixels(f, png_signature_only);
+       }},
       {"a PNG cut in half", "png frame does not decode",
-       [&](auto& f) { f.encoding = datethin_ENCODING_PNG; use_pixels(f, half_png); }},
+       [&](auto& f) {
+         f.encoding = datethin_ENCODING_PNG;
+         use_pixels(f, half_png);
+       }},
       {"a JPEG cut in half", "jpeg frame is truncated",
-       [&](auto& f) { f.encoding = datethin_ENCODING_JPEG; use_pixels(f, half_jpeg); }},
-      {"bgr8 bytes 1000 short", "needs 921600 bytes, got 920600", [&](auto& f) { use_pixels(f, truncated); }},
-      {"height one row less than the bytes", "needs 919680 bytes, got 921600", [](auto& f) { f.height_px = 479; }},
-      {"bgr8 bytes labelled mono8", "mono8 frame 640x480 needs 307200 bytes", [](auto& f) { f.encoding = datethin_ENCODING_MONO8; }},
-      {"oversized: wider than max_width_px", "impossible frame size 5000x480", [](auto& f) { f.width_px = 5000; }},
+       [&](auto& f) {
+         f.encoding = datethin_ENCODING_JPEG;
+         use_pixels(f, half_jpeg);
+       }},
+      {"bgr8 bytes 1000 short", "needs 921600 bytes, got 920600",
+       [&](auto& f) { use_pixels(f, truncated); }},
+      {"height one row less than the bytes", "needs 919680 bytes, got 921600",
+       [](auto& f) { f.height_px = 479; }},
+      {"bgr8 bytes labelled mono8", "mono8 frame 640x480 needs 307200 bytes",
+       [](auto& f) { f.encoding = datethin_ENCODING_MONO8; }},
+      {"oversized: wider than max_width_px", "impossible frame size 5000x480",
+       [](auto& f) { f.width_px = 5000; }},
       {"zero width", "impossible frame size 0x480", [](auto& f) { f.width_px = 0; }},
-      {"focal length below a pixel", "focal length must be > 1 px", [](auto& f) { f.intrinsics.fx_px = 0.5; }},
+      {"focal length below a pixel", "focal length must be > 1 px",
+       [](auto& f) { f.intrinsics.fx_px = 0.5; }},
       {"principal point far outside", "principal point", [](auto& f) { f.intrinsics.cx_px = 1e5; }},
-      {"camera orientation not a unit quaternion", "camera_pose.orientation is not a unit quaternion",
-       [](auto& f) { f.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
+      {"camera orientation not a unit quaternion",
+       "camera_pose.orientation is not a unit quaternion",
+       [](auto& f) {
+         f.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0};
+       }},
       {"camera 100 m from the robot", "camera_pose.position_m distance from the base",
-       [](auto& f) { f.camera_pose.position_m = {100.0, 0.0, 1.2}; }},
+       [](auto& f) {
+         f.camera_pose.position_m = {100.0, 0.0, 1.2};
+       }},
   };
   {
     dds::Owned<datethin_CameraFrame> sample;
@@ -255,13 +291,16 @@ TEST(BadInput, CameraFrame) {
   }
   // Every bad frame is its own bunch and camera: a new instance, so none replaces another unread.
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_CameraFrame>(fusion, "CameraFrame", cases, [&](const Case& c) {
-    dds::Owned<datethin_CameraFrame> f;
-    fill_frame(*f, scene, ++next_id, 1, good);
-    dds::set_string(f->camera_id, "cam-" + std::to_string(next_id));
-    c.spoil(*f);
-    frames.write(*f);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_CameraFrame>(
+      fusion, "CameraFrame", cases,
+      [&](const Case& c) {
+        dds::Owned<datethin_CameraFrame> f;
+        fill_frame(*f, scene, ++next_id, 1, good);
+        dds::set_string(f->camera_id, "cam-" + std::to_string(next_id));
+        c.spoil(*f);
+        frames.write(*f);
+      },
+      unsendable);
 
   // The next good frame (with its sonar reading) gives TaskParameters.
   dds::Owned<datethin_SonarReading> sonar;
@@ -278,13 +317,16 @@ TEST(BadInput, CameraFrame) {
   // The same frame again, then one captured before it: ignored, counted, no new revision.
   std::size_t refusals = rejected_reasons(fusion, "CameraFrame").size();
   frames.write(*frame);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "CameraFrame", refusals, "duplicate frame for task 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(fusion, "CameraFrame", refusals, "duplicate frame for task 7"));
   frame->header.source_time_ns -= 1'000'000;
   frames.write(*frame);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "CameraFrame", refusals, "stale frame for task 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(fusion, "CameraFrame", refusals, "stale frame for task 7"));
   EXPECT_TRUE(parameters.collect([](const auto&) { return false; }, 300ms).empty());
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(fusion, status, "sensor-fusion", sent + 2, "stale frame",
-                                                       {{"duplicate_frames", 1}, {"stale_frames", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(fusion, status, "sensor-fusion", sent + 2, "stale frame",
+                                   {{"duplicate_frames", 1}, {"stale_frames", 1}}));
 }
 
 TEST(BadInput, SonarReading) {
@@ -297,16 +339,23 @@ TEST(BadInput, SonarReading) {
   std::vector<Case> cases{
       {"zero range", "range_m = 0 must be positive", [](auto& r) { r.range_m = 0.0; }},
       {"negative range", "range_m = -1 must be positive", [](auto& r) { r.range_m = -1.0; }},
-      {"range beyond the sonar", "range_m = 100 is outside [0, 50]", [](auto& r) { r.range_m = 100.0; }},
-      {"negative fruitlet load", "fruitlet_load_estimate = -1 is outside", [](auto& r) { r.fruitlet_load_estimate = -1.0; }},
+      {"range beyond the sonar", "range_m = 100 is outside [0, 50]",
+       [](auto& r) { r.range_m = 100.0; }},
+      {"negative fruitlet load", "fruitlet_load_estimate = -1 is outside",
+       [](auto& r) { r.fruitlet_load_estimate = -1.0; }},
       {"impossible fruitlet load", "fruitlet_load_estimate = 1e+07 is outside",
        [](auto& r) { r.fruitlet_load_estimate = 1e7; }},
       {"error fraction above 1", "fruitlet_load_error_fraction = 2 is outside [0, 1]",
        [](auto& r) { r.fruitlet_load_error_fraction = 2.0; }},
       {"sensor 100 m from the robot", "sensor_pose.position_m distance from the base",
-       [](auto& r) { r.sensor_pose.position_m = {100.0, 0.0, 1.2}; }},
-      {"sensor orientation not a unit quaternion", "sensor_pose.orientation is not a unit quaternion",
-       [](auto& r) { r.sensor_pose.orientation = {0.0, 0.0, 0.0, 0.0}; }},
+       [](auto& r) {
+         r.sensor_pose.position_m = {100.0, 0.0, 1.2};
+       }},
+      {"sensor orientation not a unit quaternion",
+       "sensor_pose.orientation is not a unit quaternion",
+       [](auto& r) {
+         r.sensor_pose.orientation = {0.0, 0.0, 0.0, 0.0};
+       }},
   };
   {
     dds::Owned<datethin_SonarReading> sample;
@@ -315,26 +364,30 @@ TEST(BadInput, SonarReading) {
     cases.insert(cases.end(), numeric.begin(), numeric.end());
   }
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_SonarReading>(fusion, "SonarReading", cases, [&](const Case& c) {
-    dds::Owned<datethin_SonarReading> r;
-    fill_sonar(*r, scene, ++next_id, runtime::wall_now_ns());
-    dds::set_string(r->sensor_id, "sonar-" + std::to_string(next_id));
-    c.spoil(*r);
-    sonars.write(*r);
-  });
+  const std::size_t sent = expect_each_rejected<datethin_SonarReading>(
+      fusion, "SonarReading", cases, [&](const Case& c) {
+        dds::Owned<datethin_SonarReading> r;
+        fill_sonar(*r, scene, ++next_id, runtime::wall_now_ns());
+        dds::set_string(r->sensor_id, "sonar-" + std::to_string(next_id));
+        c.spoil(*r);
+        sonars.write(*r);
+      });
 
-  // A good reading, then the same reading again and an older one: the older ones are ignored, counted.
+  // A good reading, then the same reading again and an older one: the older ones are ignored,
+  // counted.
   const std::int64_t t_ns = runtime::wall_now_ns();
   dds::Owned<datethin_SonarReading> sonar;
   fill_sonar(*sonar, scene, 7, t_ns);
   sonars.write(*sonar);
   std::size_t refusals = rejected_reasons(fusion, "SonarReading").size();
   sonars.write(*sonar);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "SonarReading", refusals, "duplicate SonarReading for bunch 7"));
+  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "SonarReading", refusals,
+                                                    "duplicate SonarReading for bunch 7"));
   sonar->header.source_time_ns = t_ns - 1'000'000;
   sonar->range_m = 3.0;  // would move the bundling point if it were taken
   sonars.write(*sonar);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "SonarReading", refusals, "stale SonarReading for bunch 7"));
+  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(fusion, "SonarReading", refusals,
+                                                    "stale SonarReading for bunch 7"));
 
   // The frame pairs with the good reading.
   std::vector<std::uint8_t> bytes = bytes_of(scene.image);
@@ -346,8 +399,9 @@ TEST(BadInput, SonarReading) {
   EXPECT_EQ(got[0]->task_id, 7U);
   EXPECT_DOUBLE_EQ(got[0]->range_m, scene.range_m);
   EXPECT_DOUBLE_EQ(got[0]->fruitlet_load, 4321.0);
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(fusion, status, "sensor-fusion", sent + 2, "stale SonarReading",
-                                                       {{"duplicate_sonar", 1}, {"stale_sonar", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(fusion, status, "sensor-fusion", sent + 2, "stale SonarReading",
+                                   {{"duplicate_sonar", 1}, {"stale_sonar", 1}}));
 }
 
 TEST(BadInput, TaskParameters) {
@@ -380,20 +434,34 @@ TEST(BadInput, TaskParameters) {
   };
   std::vector<Case> cases{
       {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
-      {"a throw as TaskParameters", "TaskParameters of kind TASK_THROWING", [](auto& t) { t.kind = datethin_TASK_THROWING; }},
+      {"a throw as TaskParameters", "TaskParameters of kind TASK_THROWING",
+       [](auto& t) { t.kind = datethin_TASK_THROWING; }},
       {"whorl not given", "whorl/epoch unknown", [](auto& t) { t.whorl = datethin_WHORL_UNKNOWN; }},
-      {"negative fruitlet load", "fruitlet_load = -1 is outside", [](auto& t) { t.fruitlet_load = -1; }},
-      {"impossible fruitlet load", "fruitlet_load = 1e+07 is outside", [](auto& t) { t.fruitlet_load = 1e7; }},
-      {"zero spikelet length", "spikelet_length_cm = 0 must be positive", [](auto& t) { t.spikelet_length_cm = 0; }},
-      {"spikelet length 100 m", "spikelet_length_cm = 10000 is outside", [](auto& t) { t.spikelet_length_cm = 1e4; }},
-      {"negative spikelet width", "spikelet_width_cm = -1 is outside", [](auto& t) { t.spikelet_width_cm = -1; }},
-      {"spikelet width 100 m", "spikelet_width_cm = 10000 is outside", [](auto& t) { t.spikelet_width_cm = 1e4; }},
-      {"angle above 90", "spikelet_angle_deg = 90.5 is outside (-90, 90]", [](auto& t) { t.spikelet_angle_deg = 90.5; }},
-      {"angle -90 (excluded)", "spikelet_angle_deg = -90 is outside (-90, 90]", [](auto& t) { t.spikelet_angle_deg = -90; }},
+      {"negative fruitlet load", "fruitlet_load = -1 is outside",
+       [](auto& t) { t.fruitlet_load = -1; }},
+      {"impossible fruitlet load", "fruitlet_load = 1e+07 is outside",
+       [](auto& t) { t.fruitlet_load = 1e7; }},
+      {"zero spikelet length", "spikelet_length_cm = 0 must be positive",
+       [](auto& t) { t.spikelet_length_cm = 0; }},
+      {"spikelet length 100 m", "spikelet_length_cm = 10000 is outside",
+       [](auto& t) { t.spikelet_length_cm = 1e4; }},
+      {"negative spikelet width", "spikelet_width_cm = -1 is outside",
+       [](auto& t) { t.spikelet_width_cm = -1; }},
+      {"spikelet width 100 m", "spikelet_width_cm = 10000 is outside",
+       [](auto& t) { t.spikelet_width_cm = 1e4; }},
+      {"angle above 90", "spikelet_angle_deg = 90.5 is outside (-90, 90]",
+       [](auto& t) { t.spikelet_angle_deg = 90.5; }},
+      {"angle -90 (excluded)", "spikelet_angle_deg = -90 is outside (-90, 90]",
+       [](auto& t) { t.spikelet_angle_deg = -90; }},
       {"bundling point 1 km away", "bundling_point_m distance from the base",
-       [](auto& t) { t.bundling_point_m = {1000.0, 0.0, 1.0}; }},
-      {"camera orientation not a unit quaternion", "camera_pose.orientation is not a unit quaternion",
-       [](auto& t) { t.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
+       [](auto& t) {
+         t.bundling_point_m = {1000.0, 0.0, 1.0};
+       }},
+      {"camera orientation not a unit quaternion",
+       "camera_pose.orientation is not a unit quaternion",
+       [](auto& t) {
+         t.camera_pose.orientation = {2.0, 0.0, 0.0, 0.0};
+       }},
       {"zero range", "range_m = 0 must be positive", [](auto& t) { t.range_m = 0; }},
       {"negative first-fruitlet distance", "first_fruitlet_distance_cm = -1 is outside",
        [](auto& t) { t.first_fruitlet_distance_cm = -1; }},
@@ -401,19 +469,25 @@ TEST(BadInput, TaskParameters) {
        [](auto& t) { t.first_fruitlet_distance_cm = 1000; }},
       {"first-fruitlet distance NaN", "first_fruitlet_distance_cm is not finite",
        [](auto& t) { t.first_fruitlet_distance_cm = std::numeric_limits<double>::quiet_NaN(); }},
-      {"unknown quality bit", "quality_flags has unknown bits 0x80", [](auto& t) { t.quality_flags = 128; }},
-      {"untrusted quality", "QUALITY_NO_SONAR", [](auto& t) { t.quality_flags = datethin_QUALITY_NO_SONAR; }},
-      {"axis above the horizontal", "spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)",
+      {"unknown quality bit", "quality_flags has unknown bits 0x80",
+       [](auto& t) { t.quality_flags = 128; }},
+      {"untrusted quality", "QUALITY_NO_SONAR",
+       [](auto& t) { t.quality_flags = datethin_QUALITY_NO_SONAR; }},
+      {"axis above the horizontal",
+       "spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)",
        [](auto& t) { t.quality_flags = datethin_QUALITY_AXIS_ABOVE_HORIZONTAL; }},
   };
   auto numeric = non_finite_cases(*task(1, 1));
   cases.insert(cases.end(), numeric.begin(), numeric.end());
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_TaskParameters>(mapper, "TaskParameters", cases, [&](const Case& c) {
-    auto t = task(++next_id, 1);
-    c.spoil(*t);
-    tasks.writer().write(*t);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_TaskParameters>(
+      mapper, "TaskParameters", cases,
+      [&](const Case& c) {
+        auto t = task(++next_id, 1);
+        c.spoil(*t);
+        tasks.writer().write(*t);
+      },
+      unsendable);
 
   // The next good task is mapped; then the same revision again and an older one are counted.
   auto good = task(7, 2);
@@ -424,26 +498,31 @@ TEST(BadInput, TaskParameters) {
   EXPECT_GT(got[0]->remaining_length_cm, 0.0);
   std::size_t refusals = rejected_reasons(mapper, "TaskParameters").size();
   tasks.writer().write(*good);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "TaskParameters", refusals, "duplicate revision 2 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "TaskParameters", refusals,
+                                                    "duplicate revision 2 of task 7"));
   auto older = task(7, 1);
   tasks.writer().write(*older);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "TaskParameters", refusals, "stale revision 1 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(mapper, "TaskParameters", refusals, "stale revision 1 of task 7"));
   EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 300ms).empty());
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(mapper, status, "meta-mapper", sent + 2, "stale revision",
-                                                       {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(mapper, status, "meta-mapper", sent + 2, "stale revision",
+                                   {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
 }
 
 TEST(BadInput, ThrowRequest) {
   DomainLease domain;
-  const auto dir = fs::temp_directory_path() / "datethin-bad-input" / ("throw-" + std::to_string(::getpid()));
+  const auto dir =
+      fs::temp_directory_path() / "datethin-bad-input" / ("throw-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "models");
   write_throw_dataset(dir / "throws.csv", 200);
   std::string err;
   const ExitStatus trained =
       run_to_end(bin_path("meta-mapper"),
-                 {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha", "--outputs", "beta,h,R", "--out",
-                  (dir / "models" / "throwing.json").string(), "--method", "kernel-ridge"},
+                 {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
+                  "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
+                  "--method", "kernel-ridge"},
                  domain.id(), 60s, nullptr, &err);
   ASSERT_EQ(trained.code, 0) << err;
 
@@ -468,23 +547,30 @@ TEST(BadInput, ThrowRequest) {
   // Unknown enum values: the DDS writer refuses them (Cyclone checks enums when it serializes),
   // so no service sees one; the services check them too.
   std::vector<Case> unsendable{
-      {"unknown flight model", "flight_model 5 is not a FlightModel", [](auto& r) { set_raw(r.flight_model, 5); }},
+      {"unknown flight model", "flight_model 5 is not a FlightModel",
+       [](auto& r) { set_raw(r.flight_model, 5); }},
   };
   std::vector<Case> cases{
       {"task id 0", "task_id 0 is reserved", [](auto& r) { r.task_id = 0; }},
-      {"zero radius", "landing_radius_m = 0 must be positive", [](auto& r) { r.landing_radius_m = 0; }},
-      {"radius 1 km", "landing_radius_m = 1000 is outside", [](auto& r) { r.landing_radius_m = 1000; }},
-      {"angle 400 deg", "landing_angle_deg = 400 is outside [-180, 180]", [](auto& r) { r.landing_angle_deg = 400; }},
+      {"zero radius", "landing_radius_m = 0 must be positive",
+       [](auto& r) { r.landing_radius_m = 0; }},
+      {"radius 1 km", "landing_radius_m = 1000 is outside",
+       [](auto& r) { r.landing_radius_m = 1000; }},
+      {"angle 400 deg", "landing_angle_deg = 400 is outside [-180, 180]",
+       [](auto& r) { r.landing_angle_deg = 400; }},
   };
   auto base = request(1, 1);
   auto numeric = non_finite_cases(base);
   cases.insert(cases.end(), numeric.begin(), numeric.end());
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_ThrowRequest>(mapper, "ThrowRequest", cases, [&](const Case& c) {
-    auto r = request(++next_id, 1);
-    c.spoil(r);
-    throws.writer().write(r);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_ThrowRequest>(
+      mapper, "ThrowRequest", cases,
+      [&](const Case& c) {
+        auto r = request(++next_id, 1);
+        c.spoil(r);
+        throws.writer().write(r);
+      },
+      unsendable);
 
   auto good = request(7, 2);
   throws.writer().write(good);
@@ -494,12 +580,15 @@ TEST(BadInput, ThrowRequest) {
   EXPECT_EQ(got[0]->kind, datethin_TASK_THROWING);
   std::size_t refusals = rejected_reasons(mapper, "ThrowRequest").size();
   throws.writer().write(good);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "ThrowRequest", refusals, "duplicate revision 2 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "ThrowRequest", refusals,
+                                                    "duplicate revision 2 of task 7"));
   auto older = request(7, 1);
   throws.writer().write(older);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(mapper, "ThrowRequest", refusals, "stale revision 1 of task 7"));
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(mapper, status, "meta-mapper", sent + 2, "stale revision",
-                                                       {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(mapper, "ThrowRequest", refusals, "stale revision 1 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(mapper, status, "meta-mapper", sent + 2, "stale revision",
+                                   {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
   fs::remove_all(dir);
 }
 
@@ -525,29 +614,50 @@ TEST(BadInput, MetaParameters) {
   // so no service sees one; the services check them too.
   std::vector<Case> unsendable{
       {"unknown kind", "unknown task kind 9", [](auto& m) { set_raw(m.kind, 9); }},
-      {"unknown flight model", "flight_model 9 is not a FlightModel", [](auto& m) { set_raw(m.flight_model, 9); }},
+      {"unknown flight model", "flight_model 9 is not a FlightModel",
+       [](auto& m) { set_raw(m.flight_model, 9); }},
   };
   std::vector<Case> cases{
       {"task id 0", "task_id 0 is reserved", [](auto& m) { m.task_id = 0; }},
       {"duration 100 s", "duration_s 100.000 s outside", [](auto& m) { m.duration_s = 100; }},
       {"negative duration", "duration_s -1.000 s outside", [](auto& m) { m.duration_s = -1; }},
-      {"negative remaining length", "remaining_length_cm -1.00 outside", [](auto& m) { m.remaining_length_cm = -1; }},
-      {"remaining length 10 m", "remaining_length_cm 1000.00 outside", [](auto& m) { m.remaining_length_cm = 1000; }},
-      {"cut direction not a unit vector", "cut_direction is not a unit vector", [](auto& m) { m.cut_direction = {0, 0, -2}; }},
-      {"goal off bundling point + L * direction", "goal_m is 0.1000 m from bundling_point_m", [](auto& m) { m.goal_m.x += 0.1; }},
-      {"thinning goal outside the workspace", "workspace", [](auto& m) { m = thinning_meta(m.task_id, {3.0, 0.0, 1.0}); }},
-      {"throw radius 0", "throw_radius_m 0.000 must be > 0", [&](auto& m) { throwing(m); m.throw_radius_m = 0; }},
-      {"throw end point outside the workspace", "workspace", [&](auto& m) { throwing(m); m.throw_radius_m = 5; }},
+      {"negative remaining length", "remaining_length_cm -1.00 outside",
+       [](auto& m) { m.remaining_length_cm = -1; }},
+      {"remaining length 10 m", "remaining_length_cm 1000.00 outside",
+       [](auto& m) { m.remaining_length_cm = 1000; }},
+      {"cut direction not a unit vector", "cut_direction is not a unit vector",
+       [](auto& m) {
+         m.cut_direction = {0, 0, -2};
+       }},
+      {"goal off bundling point + L * direction", "goal_m is 0.1000 m from bundling_point_m",
+       [](auto& m) { m.goal_m.x += 0.1; }},
+      {"thinning goal outside the workspace", "workspace",
+       [](auto& m) {
+         m = thinning_meta(m.task_id, {3.0, 0.0, 1.0});
+       }},
+      {"throw radius 0", "throw_radius_m 0.000 must be > 0",
+       [&](auto& m) {
+         throwing(m);
+         m.throw_radius_m = 0;
+       }},
+      {"throw end point outside the workspace", "workspace",
+       [&](auto& m) {
+         throwing(m);
+         m.throw_radius_m = 5;
+       }},
   };
   auto base = thinning_meta(1, kGoalA);
   auto numeric = non_finite_cases(base);
   cases.insert(cases.end(), numeric.begin(), numeric.end());
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_MetaParameters>(planner, "MetaParameters", cases, [&](const Case& c) {
-    auto m = thinning_meta(++next_id, kGoalA);
-    c.spoil(m);
-    meta.writer().write(m);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_MetaParameters>(
+      planner, "MetaParameters", cases,
+      [&](const Case& c) {
+        auto m = thinning_meta(++next_id, kGoalA);
+        c.spoil(m);
+        meta.writer().write(m);
+      },
+      unsendable);
 
   auto good = thinning_meta(7, kGoalA);
   good.revision = 2;
@@ -558,13 +668,16 @@ TEST(BadInput, MetaParameters) {
   EXPECT_GT(got[0]->waypoints._length, 10U);
   std::size_t refusals = rejected_reasons(planner, "MetaParameters").size();
   meta.writer().write(good);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(planner, "MetaParameters", refusals, "duplicate revision 2 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(planner, "MetaParameters", refusals,
+                                                    "duplicate revision 2 of task 7"));
   good.revision = 1;
   meta.writer().write(good);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(planner, "MetaParameters", refusals, "stale revision 1 of task 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(planner, "MetaParameters", refusals, "stale revision 1 of task 7"));
   EXPECT_TRUE(trajectories.collect([](const auto&) { return false; }, 300ms).empty());
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(planner, status, "tdmp-planner", sent + 2, "stale revision",
-                                                       {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(planner, status, "tdmp-planner", sent + 2, "stale revision",
+                                   {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
 }
 
 TEST(BadInput, ArmState) {
@@ -597,7 +710,9 @@ TEST(BadInput, ArmState) {
   bool first_taken = false;
   for (int attempt = 0; attempt < 15 && !first_taken; ++attempt) {
     arm.write(first);
-    first_taken = wait_status(status, "tdmp-planner", [](const auto& s) { return s.received >= 1; }, 1500ms).has_value();
+    first_taken = wait_status(
+                      status, "tdmp-planner", [](const auto& s) { return s.received >= 1; }, 1500ms)
+                      .has_value();
   }
   ASSERT_TRUE(first_taken) << planner.stderr_text();
 
@@ -608,25 +723,43 @@ TEST(BadInput, ArmState) {
       {"unknown mode", "mode 9 is not an ArmMode", [](auto& s) { set_raw(s.mode, 9); }},
   };
   std::vector<Case> cases{
-      {"joint beyond its limit", "joint_position_rad[1] = 10 is outside", [](auto& s) { s.joint_position_rad[1] = 10.0; }},
-      {"joint speed 100 rad/s", "joint_velocity_rad_s[0] = 100 is outside", [](auto& s) { s.joint_velocity_rad_s[0] = 100.0; }},
-      {"tool 100 m away", "tool_pose.position_m distance from the base", [](auto& s) { s.tool_pose.position_m = {100.0, 0.0, 1.0}; }},
-      {"tool beyond the arm's reach", "beyond the reach", [](auto& s) { s.tool_pose.position_m = {3.0, 0.0, 1.0}; }},
+      {"joint beyond its limit", "joint_position_rad[1] = 10 is outside",
+       [](auto& s) { s.joint_position_rad[1] = 10.0; }},
+      {"joint speed 100 rad/s", "joint_velocity_rad_s[0] = 100 is outside",
+       [](auto& s) { s.joint_velocity_rad_s[0] = 100.0; }},
+      {"tool 100 m away", "tool_pose.position_m distance from the base",
+       [](auto& s) {
+         s.tool_pose.position_m = {100.0, 0.0, 1.0};
+       }},
+      {"tool beyond the arm's reach", "beyond the reach",
+       [](auto& s) {
+         s.tool_pose.position_m = {3.0, 0.0, 1.0};
+       }},
       {"tool orientation not a unit quaternion", "tool_pose.orientation is not a unit quaternion",
-       [](auto& s) { s.tool_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
-      {"tool speed 100 m/s", "tool_velocity_m_s speed", [](auto& s) { s.tool_velocity_m_s = {100.0, 0.0, 0.0}; }},
-      {"negative tracking error", "tracking_error_m = -1 is outside", [](auto& s) { s.tracking_error_m = -1.0; }},
+       [](auto& s) {
+         s.tool_pose.orientation = {2.0, 0.0, 0.0, 0.0};
+       }},
+      {"tool speed 100 m/s", "tool_velocity_m_s speed",
+       [](auto& s) {
+         s.tool_velocity_m_s = {100.0, 0.0, 0.0};
+       }},
+      {"negative tracking error", "tracking_error_m = -1 is outside",
+       [](auto& s) { s.tracking_error_m = -1.0; }},
   };
   auto base = state("arm-x", {0.785, 0.0, 1.08});
   auto numeric = non_finite_cases(base);
   cases.insert(cases.end(), numeric.begin(), numeric.end());
-  // Each bad state under its own arm id (ArmState is keep-last 1 per arm: none replaces another unread).
+  // Each bad state under its own arm id (ArmState is keep-last 1 per arm: none replaces another
+  // unread).
   int next_arm = 100;
-  const std::size_t sent = expect_each_rejected<datethin_ArmState>(planner, "ArmState", cases, [&](const Case& c) {
-    auto s = state(("arm-" + std::to_string(++next_arm)).c_str(), {0.785, 0.0, 1.08});
-    c.spoil(s);
-    arm.write(s);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_ArmState>(
+      planner, "ArmState", cases,
+      [&](const Case& c) {
+        auto s = state(("arm-" + std::to_string(++next_arm)).c_str(), {0.785, 0.0, 1.08});
+        c.spoil(s);
+        arm.write(s);
+      },
+      unsendable);
 
   // A task now starts where the good state put the tool: no bad state was taken.
   meta.writer().write(thinning_meta(7, kGoalA));
@@ -643,8 +776,9 @@ TEST(BadInput, ArmState) {
   const datethin_Vector3 next_tool{0.78, -0.05, 1.10};
   arm.write(state("arm-1", next_tool));
   // Received: the first state, the bad ones, task 7, its outcome and this state.
-  ASSERT_TRUE(wait_status(status, "tdmp-planner", [&](const auto& s) { return s.received >= sent + 4; }))
-      << planner.stderr_text();
+  ASSERT_TRUE(wait_status(status, "tdmp-planner", [&](const auto& s) {
+    return s.received >= sent + 4;
+  })) << planner.stderr_text();
   meta.writer().write(thinning_meta(8, kGoalB));
   got = trajectories.collect_n(1, 20s);
   ASSERT_EQ(got.size(), 1U) << planner.stderr_text();
@@ -652,7 +786,8 @@ TEST(BadInput, ArmState) {
   // Each bad state came from an arm id that then went silent, so the planner's deadline notice
   // ("ArmState deadline missed") may be the last error instead of the last refusal; every
   // refusal's reason was checked in the log above.
-  const auto last = wait_status(status, "tdmp-planner", [&](const auto& s) { return s.rejected >= sent; });
+  const auto last =
+      wait_status(status, "tdmp-planner", [&](const auto& s) { return s.rejected >= sent; });
   ASSERT_TRUE(last.has_value());
   const std::string last_error(dds::get_string((*last)->last_error));
   EXPECT_TRUE(last_error.find("tracking_error_m") != std::string::npos ||
@@ -668,7 +803,8 @@ TEST(BadInput, TaskOutcome) {
   Probe<datethin_TaskOutcome> outcomes(participant);
   Probe<datethin_ServiceStatus> status(participant);
   Process generator(bin_path("bunch-generator"),
-                    {"--count", "2", "--rate", "20", "--width", "320", "--height", "240", "--outcome-timeout", "120"},
+                    {"--count", "2", "--rate", "20", "--width", "320", "--height", "240",
+                     "--outcome-timeout", "120"},
                     domain.id());
   ASSERT_TRUE(outcomes.writer().wait_for_matched(1, 20s)) << generator.stderr_text();
   ASSERT_EQ(truths.collect_n(2, 20s).size(), 2U) << generator.stderr_text();
@@ -699,31 +835,41 @@ TEST(BadInput, TaskOutcome) {
       {"task id 0", "task_id is 0", [](auto& o) { o.task_id = 0; }},
       {"another bunch's id", "bunch_id 5 differs from task_id 1", [](auto& o) { o.bunch_id = 5; }},
       {"negative duration", "duration_s = -1 is outside", [](auto& o) { o.duration_s = -1; }},
-      {"negative movement error", "movement_error_m = -1 is outside", [](auto& o) { o.movement_error_m = -1; }},
-      {"negative tracking error", "tracking_error_max_m = -1 is outside", [](auto& o) { o.tracking_error_max_m = -1; }},
+      {"negative movement error", "movement_error_m = -1 is outside",
+       [](auto& o) { o.movement_error_m = -1; }},
+      {"negative tracking error", "tracking_error_max_m = -1 is outside",
+       [](auto& o) { o.tracking_error_max_m = -1; }},
       {"fruits left below -1", "fruits_left = -2 is outside", [](auto& o) { o.fruits_left = -2; }},
-      {"fruits target below -1", "fruits_target = -5 is outside", [](auto& o) { o.fruits_target = -5; }},
+      {"fruits target below -1", "fruits_target = -5 is outside",
+       [](auto& o) { o.fruits_target = -5; }},
   };
   auto base = outcome(1);
   auto numeric = non_finite_cases(base);
   cases.insert(cases.end(), numeric.begin(), numeric.end());
-  const std::size_t sent = expect_each_rejected<datethin_TaskOutcome>(generator, "TaskOutcome", cases, [&](const Case& c) {
-    auto o = outcome(1);
-    c.spoil(o);
-    outcomes.writer().write(o);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_TaskOutcome>(
+      generator, "TaskOutcome", cases,
+      [&](const Case& c) {
+        auto o = outcome(1);
+        c.spoil(o);
+        outcomes.writer().write(o);
+      },
+      unsendable);
 
   // The good outcome ends bunch 1; the same again is a duplicate; one older than bunch 2 is stale.
   outcomes.writer().write(outcome(1));
-  ASSERT_TRUE(wait_status(status, "bunch-generator", [](const auto& s) { return counter(s, "outcomes.arrived") == 1; }))
-      << generator.stderr_text();
+  ASSERT_TRUE(wait_status(status, "bunch-generator", [](const auto& s) {
+    return counter(s, "outcomes.arrived") == 1;
+  })) << generator.stderr_text();
   outcomes.writer().write(outcome(1));
   auto old = outcome(2);
   old.header.wall_time_ns = 1;
   outcomes.writer().write(old);
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(
-      generator, status, "bunch-generator", sent, "landing_angle_deg",
-      {{"outcomes.arrived", 1}, {"outcomes.duplicate", 1}, {"outcomes.stale", 1}, {"bunches.pending", 1}}));
+  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(generator, status, "bunch-generator", sent,
+                                                       "landing_angle_deg",
+                                                       {{"outcomes.arrived", 1},
+                                                        {"outcomes.duplicate", 1},
+                                                        {"outcomes.stale", 1},
+                                                        {"bunches.pending", 1}}));
 }
 
 TEST(BadInput, Trajectory) {
@@ -736,7 +882,8 @@ TEST(BadInput, Trajectory) {
   // so no service sees one; the services check them too.
   std::vector<Case> unsendable{
       {"unknown kind", "unknown task kind 9", [](auto& t) { set_raw(t.kind, 9); }},
-      {"unknown flight model", "flight_model 9 is not a FlightModel", [](auto& t) { set_raw(t.flight_model, 9); }},
+      {"unknown flight model", "flight_model 9 is not a FlightModel",
+       [](auto& t) { set_raw(t.flight_model, 9); }},
   };
   std::vector<Case> cases{
       {"task id 0", "task_id 0 is reserved", [](auto& t) { t.task_id = 0; }},
@@ -744,11 +891,20 @@ TEST(BadInput, Trajectory) {
       {"no waypoints", "no waypoints", [](auto& t) { t.waypoints._length = 0; }},
       {"waypoint times not increasing", "waypoint times not increasing at index 3",
        [](auto& t) { t.waypoints._buffer[3].t_s = t.waypoints._buffer[2].t_s; }},
-      {"first waypoint before 0", "first waypoint before t = 0", [](auto& t) { t.waypoints._buffer[0].t_s = -0.5; }},
-      {"a waypoint beyond the reach", "waypoint 5: ", [](auto& t) { t.waypoints._buffer[5].position_m = {5.0, 0.0, 1.0}; }},
-      {"goal outside the workspace", "goal outside the workspace", [](auto& t) { t.goal_m = {3.0, 0.0, 1.0}; }},
+      {"first waypoint before 0", "first waypoint before t = 0",
+       [](auto& t) { t.waypoints._buffer[0].t_s = -0.5; }},
+      {"a waypoint beyond the reach", "waypoint 5: ",
+       [](auto& t) {
+         t.waypoints._buffer[5].position_m = {5.0, 0.0, 1.0};
+       }},
+      {"goal outside the workspace", "goal outside the workspace",
+       [](auto& t) {
+         t.goal_m = {3.0, 0.0, 1.0};
+       }},
       {"tool orientation zero", "waypoints[4].tool_orientation is not a unit quaternion",
-       [](auto& t) { t.waypoints._buffer[4].tool_orientation = {0.0, 0.0, 0.0, 0.0}; }},
+       [](auto& t) {
+         t.waypoints._buffer[4].tool_orientation = {0.0, 0.0, 0.0, 0.0};
+       }},
       {"oversized: motion of 3 hours", "longer than max_trajectory_s",
        [](auto& t) { t.waypoints._buffer[t.waypoints._length - 1].t_s = 1e4; }},
   };
@@ -758,11 +914,14 @@ TEST(BadInput, Trajectory) {
     cases.insert(cases.end(), numeric.begin(), numeric.end());
   }
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_Trajectory>(a.arm, "Trajectory", cases, [&](const Case& c) {
-    TrajectorySample s(++next_id, kGoalA);
-    c.spoil(s.t);
-    a.trajectories.write(s.t);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_Trajectory>(
+      a.arm, "Trajectory", cases,
+      [&](const Case& c) {
+        TrajectorySample s(++next_id, kGoalA);
+        c.spoil(s.t);
+        a.trajectories.write(s.t);
+      },
+      unsendable);
 
   // The next good trajectory runs to its end.
   {
@@ -778,15 +937,20 @@ TEST(BadInput, Trajectory) {
   TrajectorySample running(8, kGoalB, 10.0);
   running.t.revision = 2;
   a.trajectories.write(running.t);
-  ASSERT_TRUE(wait_until([&] { return a.arm.stderr_text().find("\"task accepted\" task_id=8") != std::string::npos; }, 10s));
+  ASSERT_TRUE(wait_until(
+      [&] { return a.arm.stderr_text().find("\"task accepted\" task_id=8") != std::string::npos; },
+      10s));
   std::size_t refusals = rejected_reasons(a.arm, "Trajectory").size();
   a.trajectories.write(running.t);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "Trajectory", refusals, "duplicate revision 2 of task 8"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "Trajectory", refusals, "duplicate revision 2 of task 8"));
   running.t.revision = 1;
   a.trajectories.write(running.t);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "Trajectory", refusals, "stale revision 1 of task 8"));
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(a.arm, a.status, "arm-sim", sent + 2, "stale revision",
-                                                       {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "Trajectory", refusals, "stale revision 1 of task 8"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", sent + 2, "stale revision",
+                                   {{"duplicate_revisions", 1}, {"stale_revisions", 1}}));
 }
 
 TEST(BadInput, TaskCancel) {
@@ -804,11 +968,14 @@ TEST(BadInput, TaskCancel) {
 
   std::size_t refusals = 0;
   cancel(0);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "TaskCancel", refusals, "task_id 0 is reserved"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "TaskCancel", refusals, "task_id 0 is reserved"));
 
   // A cancel before the task's trajectory: the trajectory ends it as cancelled on arrival.
   cancel(5);
-  ASSERT_TRUE(wait_status(a.status, "arm-sim", [](const auto& s) { return counter(s, "cancel.before_trajectory") == 1; }));
+  ASSERT_TRUE(wait_status(a.status, "arm-sim", [](const auto& s) {
+    return counter(s, "cancel.before_trajectory") == 1;
+  }));
   {
     TrajectorySample early(5, kGoalA);
     a.trajectories.write(early.t);
@@ -820,15 +987,18 @@ TEST(BadInput, TaskCancel) {
   // A running task is cancelled; the same cancel again is a counted duplicate.
   TrajectorySample running(7, kGoalA, 10.0);
   a.trajectories.write(running.t);
-  ASSERT_TRUE(wait_until([&] { return a.arm.stderr_text().find("\"task accepted\" task_id=7") != std::string::npos; }, 10s));
+  ASSERT_TRUE(wait_until(
+      [&] { return a.arm.stderr_text().find("\"task accepted\" task_id=7") != std::string::npos; },
+      10s));
   cancel(7);
   o = a.outcome_of(7);
   ASSERT_TRUE(o.has_value()) << a.arm.stderr_text();
   EXPECT_EQ((*o)->status, datethin_STATUS_CANCELLED);
   EXPECT_NE(std::string(dds::get_string((*o)->reason)).find("operator"), std::string::npos);
   cancel(7);
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(a.arm, a.status, "arm-sim", 1, "task_id 0",
-                                                       {{"cancel.before_trajectory", 1}, {"cancel.duplicate", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", 1, "task_id 0",
+                                   {{"cancel.before_trajectory", 1}, {"cancel.duplicate", 1}}));
 }
 
 TEST(BadInput, SafetyStop) {
@@ -868,7 +1038,8 @@ TEST(BadInput, SafetyStop) {
 #endif
   std::size_t refusals = 0;
   stop("", datethin_SAFETY_HOLD, runtime::wall_now_ns());
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "SafetyStop", refusals, "source is empty"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "SafetyStop", refusals, "source is empty"));
   EXPECT_EQ(next_mode(), static_cast<std::uint32_t>(datethin_ARM_IDLE));  // neither held the arm
 
   const std::int64_t hold_ns = runtime::wall_now_ns();
@@ -876,12 +1047,13 @@ TEST(BadInput, SafetyStop) {
   ASSERT_TRUE(mode_becomes(datethin_ARM_HOLDING)) << a.arm.stderr_text();
   // A resume older than the hold in force (a late retransmission) must not release the arm.
   stop("operator", datethin_SAFETY_RESUME, hold_ns - 10'000'000'000);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "SafetyStop", refusals, "stale RESUME from operator"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "SafetyStop", refusals, "stale RESUME from operator"));
   EXPECT_EQ(next_mode(), static_cast<std::uint32_t>(datethin_ARM_HOLDING));
   stop("operator", datethin_SAFETY_RESUME, runtime::wall_now_ns());
   ASSERT_TRUE(mode_becomes(datethin_ARM_IDLE)) << a.arm.stderr_text();
-  ASSERT_NO_FATAL_FAILURE(
-      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", 2, "stale RESUME", {{"safety.stale_resume", 1}}));
+  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(
+      a.arm, a.status, "arm-sim", 2, "stale RESUME", {{"safety.stale_resume", 1}}));
 }
 
 TEST(BadInput, BunchTruth) {
@@ -892,7 +1064,8 @@ TEST(BadInput, BunchTruth) {
   ASSERT_TRUE(a.outcomes.reader().wait_for_matched(1, 20s));
 
   // Oversized: more fruitlets than any bunch has (the IDL bounds allow 720 x 256).
-  auto many = std::make_shared<std::vector<datethin_Fruitlet>>(256, datethin_Fruitlet{{0.85, 0.12, 1.4}, 0.01});
+  auto many = std::make_shared<std::vector<datethin_Fruitlet>>(
+      256, datethin_Fruitlet{{0.85, 0.12, 1.4}, 0.01});
   auto crowded = std::make_shared<std::vector<datethin_Spikelet>>(200);
   for (auto& sp : *crowded) dds::borrow(sp.fruitlets, many->data(), many->size());
   using Case = BadCase<datethin_BunchTruth>;
@@ -904,15 +1077,27 @@ TEST(BadInput, BunchTruth) {
   };
   std::vector<Case> cases{
       {"bunch id 0", "bunch_id 0 is reserved", [](auto& t) { t.bunch_id = 0; }},
-      {"negative remaining length", "remaining_length_cm = -1 is outside", [](auto& t) { t.remaining_length_cm = -1; }},
-      {"bundling point 100 m away", "bundling_point_m distance from the base", [](auto& t) { t.bundling_point_m = {100, 0, 1}; }},
+      {"negative remaining length", "remaining_length_cm = -1 is outside",
+       [](auto& t) { t.remaining_length_cm = -1; }},
+      {"bundling point 100 m away", "bundling_point_m distance from the base",
+       [](auto& t) {
+         t.bundling_point_m = {100, 0, 1};
+       }},
       {"bunch orientation not a unit quaternion", "bunch_pose.orientation is not a unit quaternion",
-       [](auto& t) { t.bunch_pose.orientation = {2.0, 0.0, 0.0, 0.0}; }},
-      {"unknown cluster", "spikelets[0].cluster 7 is not 0, 1 or 2", [](auto& t) { t.spikelets._buffer[0].cluster = 7; }},
+       [](auto& t) {
+         t.bunch_pose.orientation = {2.0, 0.0, 0.0, 0.0};
+       }},
+      {"unknown cluster", "spikelets[0].cluster 7 is not 0, 1 or 2",
+       [](auto& t) { t.spikelets._buffer[0].cluster = 7; }},
       {"negative fruitlet radius", "spikelets[0].fruitlets[1].radius_m = -0.01 is outside",
        [](auto& t) { t.spikelets._buffer[0].fruitlets._buffer[1].radius_m = -0.01; }},
-      {"sway of 200 deg", "sway.amplitude_deg = 200 is outside [0, 90]", [](auto& t) { t.sway.amplitude_deg = 200; }},
-      {"sway without a period", "sway.period_s = 0 must be positive", [](auto& t) { t.sway.amplitude_deg = 4; t.sway.period_s = 0; }},
+      {"sway of 200 deg", "sway.amplitude_deg = 200 is outside [0, 90]",
+       [](auto& t) { t.sway.amplitude_deg = 200; }},
+      {"sway without a period", "sway.period_s = 0 must be positive",
+       [](auto& t) {
+         t.sway.amplitude_deg = 4;
+         t.sway.period_s = 0;
+       }},
       {"oversized: 51200 fruitlets", "51200 fruitlets, at most 50000",
        [crowded](auto& t) { dds::borrow(t.spikelets, crowded->data(), crowded->size()); }},
   };
@@ -922,26 +1107,32 @@ TEST(BadInput, BunchTruth) {
     cases.insert(cases.end(), numeric.begin(), numeric.end());
   }
   std::uint64_t next_id = 1000;
-  const std::size_t sent = expect_each_rejected<datethin_BunchTruth>(a.arm, "BunchTruth", cases, [&](const Case& c) {
-    TruthSample s(++next_id);
-    c.spoil(s.t);
-    truths.write(s.t);
-  }, unsendable);
+  const std::size_t sent = expect_each_rejected<datethin_BunchTruth>(
+      a.arm, "BunchTruth", cases,
+      [&](const Case& c) {
+        TruthSample s(++next_id);
+        c.spoil(s.t);
+        truths.write(s.t);
+      },
+      unsendable);
 
   // The good truth of bunch 7, then the same again and an older one (with another L): counted.
   TruthSample good(7);
   truths.write(good.t);
   // Taken before the same again is written: keep-last 1 per bunch, so a second write that reached
   // the arm's history first would replace the first one, and nothing would be a duplicate.
-  ASSERT_TRUE(wait_status(a.status, "arm-sim", [](const auto& s) { return counter(s, "truth.accepted") >= 1; }))
-      << a.arm.stderr_text();
+  ASSERT_TRUE(wait_status(a.status, "arm-sim", [](const auto& s) {
+    return counter(s, "truth.accepted") >= 1;
+  })) << a.arm.stderr_text();
   std::size_t refusals = rejected_reasons(a.arm, "BunchTruth").size();
   truths.write(good.t);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "BunchTruth", refusals, "duplicate BunchTruth for bunch 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "BunchTruth", refusals, "duplicate BunchTruth for bunch 7"));
   good.t.header.source_time_ns -= 1;
   good.t.remaining_length_cm = 30.0;
   truths.write(good.t);
-  ASSERT_NO_FATAL_FAILURE(expect_one_more_rejection(a.arm, "BunchTruth", refusals, "stale BunchTruth for bunch 7"));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_one_more_rejection(a.arm, "BunchTruth", refusals, "stale BunchTruth for bunch 7"));
 
   // Bunch 7's cut is scored against the good truth.
   TrajectorySample cut(7, kGoalA);
@@ -953,6 +1144,7 @@ TEST(BadInput, BunchTruth) {
   EXPECT_DOUBLE_EQ((*o)->true_remaining_length_cm, 14.0);
   EXPECT_EQ((*o)->fruits_left, 1);
   EXPECT_EQ((*o)->fruits_target, 1);
-  ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(a.arm, a.status, "arm-sim", sent + 2, "stale BunchTruth",
-                                                       {{"truth.duplicate", 1}, {"truth.stale", 1}}));
+  ASSERT_NO_FATAL_FAILURE(
+      expect_status_and_clean_stop(a.arm, a.status, "arm-sim", sent + 2, "stale BunchTruth",
+                                   {{"truth.duplicate", 1}, {"truth.stale", 1}}));
 }

@@ -1,6 +1,6 @@
-// The bunch-generator against real topics: it publishes truth, frames and sonar per bunch, ends when
-// every outcome has arrived (or names the missing ones after a timeout), is deterministic per seed,
-// keeps a swaying bunch in view, writes offline datasets, and stops cleanly on SIGINT.
+// The bunch-generator against real topics: it publishes truth, frames and sonar per bunch, ends
+// when every outcome has arrived (or names the missing ones after a timeout), is deterministic per
+// seed, keeps a swaying bunch in view, writes offline datasets, and stops cleanly on SIGINT.
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/clock.hpp"
@@ -10,13 +10,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-#include <atomic>
-#include <cmath>
 #include <thread>
 
 using namespace datethin;
@@ -84,7 +84,8 @@ TEST(BunchGenerator, PublishesTruthFrameAndSonarPerBunchAndExitsWhenEveryOutcome
   Probe<datethin_SonarReading> sonar(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
   Process gen(bin_path("bunch-generator"),
-              args({"--count", "3", "--rate", "20", "--seed", "7", "--wait-matched", "1", "--outcome-timeout", "60"}),
+              args({"--count", "3", "--rate", "20", "--seed", "7", "--wait-matched", "1",
+                    "--outcome-timeout", "60"}),
               domain.id());
 
   const auto truths = truth.collect_n(3, 30s);
@@ -159,14 +160,15 @@ TEST(BunchGenerator, TimesOutNamingTheMissingIdAndRefusesAMismatchedOutcome) {
   Probe<datethin_SonarReading> sonar(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
   Process gen(bin_path("bunch-generator"),
-              args({"--count", "2", "--rate", "20", "--first-id", "40", "--wait-matched", "1", "--outcome-timeout",
-                    "2"}),
+              args({"--count", "2", "--rate", "20", "--first-id", "40", "--wait-matched", "1",
+                    "--outcome-timeout", "2"}),
               domain.id());
   const auto truths = truth.collect_n(2, 30s);
   ASSERT_EQ(bunch_ids(truths), (std::set<std::uint64_t>{40, 41})) << gen.stderr_text();
   ASSERT_TRUE(outcomes.writer().wait_for_matched(1, 20s));
   publish_outcome(outcomes.writer(), 40);
-  publish_outcome(outcomes.writer(), 41, 99);  // bunch_id contradicts task_id: refused, 41 stays open
+  publish_outcome(outcomes.writer(), 41,
+                  99);  // bunch_id contradicts task_id: refused, 41 stays open
 
   const auto st = gen.wait_for_exit(30s);
   ASSERT_TRUE(st.has_value()) << gen.stderr_text();
@@ -186,11 +188,14 @@ TEST(BunchGenerator, SameSeedGivesByteIdenticalTruth) {
     Probe<datethin_BunchTruth> truth(participant);
     Probe<datethin_CameraFrame> frames(participant);
     Probe<datethin_SonarReading> sonar(participant);
-    Process gen(bin_path("bunch-generator"),
-                args({"--count", "2", "--rate", "20", "--mix", "--seed", seed, "--wait-matched", "1"}), domain.id());
+    Process gen(
+        bin_path("bunch-generator"),
+        args({"--count", "2", "--rate", "20", "--mix", "--seed", seed, "--wait-matched", "1"}),
+        domain.id());
     auto truths = truth.collect_n(2, 30s);
     EXPECT_EQ(truths.size(), 2u) << gen.stderr_text();
-    std::sort(truths.begin(), truths.end(), [](const auto& a, const auto& b) { return a->bunch_id < b->bunch_id; });
+    std::sort(truths.begin(), truths.end(),
+              [](const auto& a, const auto& b) { return a->bunch_id < b->bunch_id; });
     std::vector<std::vector<std::uint8_t>> bytes;
     for (auto& t : truths) {
       t->header.source_time_ns = t->header.wall_time_ns = 0;
@@ -219,7 +224,8 @@ TEST(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
   Probe<datethin_SonarReading> sonar(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
   Process gen(bin_path("bunch-generator"),
-              args({"--count", "1", "--sway", "--camera-rate", "20", "--wait-matched", "1", "--outcome-timeout", "60"}),
+              args({"--count", "1", "--sway", "--camera-rate", "20", "--wait-matched", "1",
+                    "--outcome-timeout", "60"}),
               domain.id());
   const auto truths = truth.collect_n(1, 30s);
   ASSERT_EQ(truths.size(), 1u) << gen.stderr_text();
@@ -257,10 +263,12 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   Probe<datethin_TaskOutcome> outcomes(participant);
   Probe<datethin_ServiceStatus> status(participant);
   Process gen(bin_path("bunch-generator"),
-              args({"--count", "1", "--camera", "arm", "--arm-id", "arm-1", "--wait-matched", "1"}), domain.id());
+              args({"--count", "1", "--camera", "arm", "--arm-id", "arm-1", "--wait-matched", "1"}),
+              domain.id());
   ASSERT_TRUE(arm.writer().wait_for_matched(1, 20s)) << gen.stderr_text();
 
-  // The tool looks along base +x like the default camera (hand-eye identity): q = (0.5, -0.5, 0.5, -0.5).
+  // The tool looks along base +x like the default camera (hand-eye identity): q = (0.5, -0.5, 0.5,
+  // -0.5).
   const auto state = [](const char* arm_id, double x, double y, double z) {
     datethin_ArmState s{};
     dds::set_string(s.arm_id, arm_id);
@@ -290,7 +298,8 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   publisher.join();
   ASSERT_EQ(seen.size(), 1u) << gen.stderr_text();
   ASSERT_FALSE(refused.empty()) << gen.stderr_text();
-  EXPECT_NE(std::string(dds::get_string(refused.back()->last_error)).find("ArmState"), std::string::npos);
+  EXPECT_NE(std::string(dds::get_string(refused.back()->last_error)).find("ArmState"),
+            std::string::npos);
   const auto& pose = seen[0]->camera_pose;
   EXPECT_NEAR(pose.position_m.x, 0.3, 1e-9);
   EXPECT_NEAR(pose.position_m.y, 0.1, 1e-9);
@@ -305,22 +314,26 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   const auto st = gen.wait_for_exit(20s);
   ASSERT_TRUE(st.has_value()) << gen.stderr_text();
   EXPECT_EQ(st->code, 0) << gen.stderr_text();
-  EXPECT_NE(gen.stderr_text().find("input=ArmState reason=\"tool_pose.position_m.y is not finite\""), std::string::npos)
+  EXPECT_NE(
+      gen.stderr_text().find("input=ArmState reason=\"tool_pose.position_m.y is not finite\""),
+      std::string::npos)
       << gen.stderr_text();
 }
 
 TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
   DomainLease domain;
   const int rows = 6;
-  for (const auto& [whorl, epoch] : std::vector<std::pair<std::string, std::string>>{{"1", "1"}, {"2", "3"}}) {
+  for (const auto& [whorl, epoch] :
+       std::vector<std::pair<std::string, std::string>>{{"1", "1"}, {"2", "3"}}) {
     std::vector<std::string> csv;
     for (int run = 0; run < 2; ++run) {
       const auto dir = temp_dir("dataset-w" + whorl + "e" + epoch + "-" + std::to_string(run));
       std::string err;
-      const auto st = run_to_end(bin_path("bunch-generator"),
-                                 {"dataset", "--whorl", whorl, "--epoch", epoch, "--count", std::to_string(rows),
-                                  "--seed", "11", "--out", dir.string(), "--threads", run == 0 ? "1" : "2"},
-                                 domain.id(), 60s, nullptr, &err);
+      const auto st = run_to_end(
+          bin_path("bunch-generator"),
+          {"dataset", "--whorl", whorl, "--epoch", epoch, "--count", std::to_string(rows), "--seed",
+           "11", "--out", dir.string(), "--threads", run == 0 ? "1" : "2"},
+          domain.id(), 60s, nullptr, &err);
       ASSERT_TRUE(st.exited);
       ASSERT_EQ(st.code, 0) << err;
       EXPECT_NE(err.find("100%"), std::string::npos) << err;  // the progress bar reached the end
@@ -331,8 +344,9 @@ TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
     const auto lines = lines_of(csv[0]);
     ASSERT_EQ(lines.size(), static_cast<std::size_t>(rows + 1));
     EXPECT_EQ(lines[0].rfind("bunch_id,seed,whorl,epoch,p1_rachis_width_cm,", 0), 0u) << lines[0];
-    EXPECT_NE(lines[0].find(",fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_fruits_left,bundling_point_x_m,"
-                             "bundling_point_y_m,bundling_point_z_m"),
+    EXPECT_NE(lines[0].find(",fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_"
+                            "fruits_left,bundling_point_x_m,"
+                            "bundling_point_y_m,bundling_point_z_m"),
               std::string::npos);
     const auto columns = std::count(lines[0].begin(), lines[0].end(), ',');
     for (int i = 1; i <= rows; ++i) {
@@ -348,10 +362,15 @@ TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
   DomainLease domain;
   const auto dir = temp_dir("dataset-bad");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"dataset", "--whorl", "4", "--epoch", "1", "--count", "3", "--seed", "1", "--out", dir.string()}, "--whorl"},
+      {{"dataset", "--whorl", "4", "--epoch", "1", "--count", "3", "--seed", "1", "--out",
+        dir.string()},
+       "--whorl"},
       {{"dataset", "--whorl", "1", "--epoch", "1", "--count", "3", "--seed", "1"}, "--out"},
-      {{"dataset", "--whorl", "1", "--epoch", "1", "--count", "0", "--seed", "1", "--out", dir.string()}, "--count"},
-      {{"dataset", "--whorl", "1", "--epoch", "1", "--count", "3", "--seed", "1", "--out", dir.string(), "--clutter"},
+      {{"dataset", "--whorl", "1", "--epoch", "1", "--count", "0", "--seed", "1", "--out",
+        dir.string()},
+       "--count"},
+      {{"dataset", "--whorl", "1", "--epoch", "1", "--count", "3", "--seed", "1", "--out",
+        dir.string(), "--clutter"},
        "--images"},
   };
   for (const auto& [argv, mentions] : cases) {
@@ -362,9 +381,11 @@ TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
     EXPECT_NE((out + err).find(mentions), std::string::npos) << out << err;
   }
   std::string out;
-  const auto st = run_to_end(bin_path("bunch-generator"), {"dataset", "--help"}, domain.id(), 20s, &out);
+  const auto st =
+      run_to_end(bin_path("bunch-generator"), {"dataset", "--help"}, domain.id(), 20s, &out);
   EXPECT_EQ(st.code, 0);
-  for (const char* option : {"--whorl", "--epoch", "--count", "--seed", "--out", "--images", "--clutter", "--threads"}) {
+  for (const char* option :
+       {"--whorl", "--epoch", "--count", "--seed", "--out", "--images", "--clutter", "--threads"}) {
     EXPECT_NE(out.find(option), std::string::npos) << option << " missing from: " << out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "bunches.csv"));
@@ -374,7 +395,8 @@ TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_ServiceStatus> status(participant);
-  Process gen(bin_path("bunch-generator"), args({"--count", "2", "--instance", "gen-7", "--outcome-timeout", "600"}),
+  Process gen(bin_path("bunch-generator"),
+              args({"--count", "2", "--instance", "gen-7", "--outcome-timeout", "600"}),
               domain.id());
   const auto running = status.collect(
       [](const auto& v) {
@@ -389,7 +411,8 @@ TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << gen.stderr_text();
   EXPECT_LT(gen.last_stop_duration(), 2000ms);
-  EXPECT_NE(gen.stderr_text().find("stopped before every outcome arrived"), std::string::npos) << gen.stderr_text();
+  EXPECT_NE(gen.stderr_text().find("stopped before every outcome arrived"), std::string::npos)
+      << gen.stderr_text();
 }
 
 TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
@@ -403,8 +426,9 @@ TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
     const auto path = dir / "gen.json";
     std::ofstream(path) << json;
     std::string err;
-    const auto st = run_to_end(bin_path("bunch-generator"), {"--config", path.string(), "--count", "1"}, domain.id(),
-                               20s, nullptr, &err);
+    const auto st =
+        run_to_end(bin_path("bunch-generator"), {"--config", path.string(), "--count", "1"},
+                   domain.id(), 20s, nullptr, &err);
     EXPECT_TRUE(st.exited);
     EXPECT_EQ(st.code, 2) << json << ": " << err;
     EXPECT_NE(err.find(mentions), std::string::npos) << err;

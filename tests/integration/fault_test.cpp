@@ -35,7 +35,9 @@ constexpr std::size_t kOutcomesBeforeKill = 3;
 
 std::size_t count_of(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
-  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
+  for (auto at = text.find(needle); at != std::string::npos;
+       at = text.find(needle, at + needle.size()))
+    ++n;
   return n;
 }
 
@@ -43,7 +45,8 @@ std::size_t count_of(const std::string& text, const std::string& needle) {
 std::optional<pid_t> launched_pid(const std::string& launcher_out, const std::string& service) {
   const std::regex started("started " + service + R"( \(pid (\d+)\))");
   std::optional<pid_t> pid;
-  for (auto it = std::sregex_iterator(launcher_out.begin(), launcher_out.end(), started); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(launcher_out.begin(), launcher_out.end(), started);
+       it != std::sregex_iterator(); ++it) {
     pid = static_cast<pid_t>(std::stol((*it)[1]));
   }
   return pid;
@@ -68,7 +71,8 @@ struct Outcome {
   std::string reason;
 };
 
-// Runs the batch, kills `victim` once kOutcomesBeforeKill outcomes have arrived, and checks as described above.
+// Runs the batch, kills `victim` once kOutcomesBeforeKill outcomes have arrived, and checks as
+// described above.
 void kill_one_service_mid_batch(const std::string& victim) {
   DomainLease lease;
   ChainRun run = prepare_chain("datethin-fault-tests-" + victim, lease.id());
@@ -80,8 +84,9 @@ void kill_one_service_mid_batch(const std::string& victim) {
       run.generator_json.string();
   Process launcher(bin_path("datethin-launch"),
                    {"--exit-with", "bunch-generator", "--max-restarts", "2", "--extra",
-                    "recorder=--out " + run.db.string(), "--extra", "meta-mapper=--models " + run.models.string(),
-                    "--extra", "arm-sim=--rate-factor 20", "--extra", "bunch-generator=" + generator_args},
+                    "recorder=--out " + run.db.string(), "--extra",
+                    "meta-mapper=--models " + run.models.string(), "--extra",
+                    "arm-sim=--rate-factor 20", "--extra", "bunch-generator=" + generator_args},
                    lease.id());
   const std::string outcome_line = "bunch-generator | ";
   const auto outcomes_logged = [&] {
@@ -89,25 +94,33 @@ void kill_one_service_mid_batch(const std::string& victim) {
     std::size_t n = 0;
     std::istringstream lines(out);
     for (std::string line; std::getline(lines, line);) {
-      if (line.starts_with(outcome_line) && line.find("\"outcome\" bunch_id=") != std::string::npos) ++n;
+      if (line.starts_with(outcome_line) && line.find("\"outcome\" bunch_id=") != std::string::npos)
+        ++n;
     }
     return n;
   };
   ASSERT_TRUE(wait_until([&] { return outcomes_logged() >= kOutcomesBeforeKill; }, 60s))
-      << "the batch did not get under way\n" << launcher.stdout_text();
+      << "the batch did not get under way\n"
+      << launcher.stdout_text();
   const auto pid = launched_pid(launcher.stdout_text(), victim);
-  ASSERT_TRUE(pid.has_value()) << "the launcher did not report " << victim << "'s pid\n" << launcher.stdout_text();
-  ASSERT_EQ(parent_of(*pid), launcher.pid()) << victim << " pid " << *pid << " is not this test's launcher's child";
+  ASSERT_TRUE(pid.has_value()) << "the launcher did not report " << victim << "'s pid\n"
+                               << launcher.stdout_text();
+  ASSERT_EQ(parent_of(*pid), launcher.pid())
+      << victim << " pid " << *pid << " is not this test's launcher's child";
   ASSERT_EQ(::kill(*pid, SIGKILL), 0) << victim << " pid " << *pid;
-  std::printf("fault: killed %s (pid %d) after %zu outcomes\n", victim.c_str(), static_cast<int>(*pid), outcomes_logged());
+  std::printf("fault: killed %s (pid %d) after %zu outcomes\n", victim.c_str(),
+              static_cast<int>(*pid), outcomes_logged());
 
   const auto ended = launcher.wait_for_exit(120s);
   const std::string log = launcher.stdout_text();
   ASSERT_TRUE(ended.has_value()) << "the stack did not finish the batch\n" << log;
-  EXPECT_TRUE(ended->exited && ended->code == 0) << "the generator's exit code (3: outcomes missing)\n" << log;
+  EXPECT_TRUE(ended->exited && ended->code == 0)
+      << "the generator's exit code (3: outcomes missing)\n"
+      << log;
   EXPECT_NE(log.find(victim + " killed by signal 9"), std::string::npos) << log;
   EXPECT_NE(log.find("restarting " + victim + " in "), std::string::npos) << log;
-  EXPECT_EQ(count_of(log, "started " + victim + " (pid "), 2U) << "started once, restarted once\n" << log;
+  EXPECT_EQ(count_of(log, "started " + victim + " (pid "), 2U) << "started once, restarted once\n"
+                                                               << log;
 
   // Every recording file (the restarted recorder starts run.1.db beside run.db) opens and reads.
   std::vector<fs::path> files;
@@ -121,17 +134,21 @@ void kill_one_service_mid_batch(const std::string& victim) {
   }
   // One outcome is one sample: the same one recorded twice (a restarted recorder gets the
   // transient-local history again) has the same producer, instance and sequence number.
-  std::map<std::uint64_t, std::map<std::tuple<std::string, std::string, std::uint64_t>, Outcome>> outcomes;
+  std::map<std::uint64_t, std::map<std::tuple<std::string, std::string, std::uint64_t>, Outcome>>
+      outcomes;
   for (const auto& file : files) {
     SCOPED_TRACE(file.string());
     std::string info;
-    const auto st = run_to_end(bin_path("recorder"), {"info", file.string()}, lease.id(), 30s, &info);
+    const auto st =
+        run_to_end(bin_path("recorder"), {"info", file.string()}, lease.id(), 30s, &info);
     EXPECT_TRUE(st.exited && st.code == 0) << info;
     for_each_recorded(file, [&](const std::string& topic, const void* p) {
       if (topic != "TaskOutcome") return;
       const auto& o = *static_cast<const datethin_TaskOutcome*>(p);
-      outcomes[o.task_id][{std::string(dds::get_string(o.header.producer)), std::string(dds::get_string(o.header.instance)),
-                           o.header.sequence_number}] = {o.status, o.stage, std::string(dds::get_string(o.reason))};
+      outcomes[o.task_id]
+              [{std::string(dds::get_string(o.header.producer)),
+                std::string(dds::get_string(o.header.instance)), o.header.sequence_number}] = {
+                  o.status, o.stage, std::string(dds::get_string(o.reason))};
     });
   }
   int done = 0;
@@ -146,22 +163,36 @@ void kill_one_service_mid_batch(const std::string& victim) {
       continue;
     }
     std::printf("fault: bunch %llu %s at %s: %s\n", static_cast<unsigned long long>(id),
-                std::string(dds::enum_name(o.status)).c_str(), std::string(dds::enum_name(o.stage)).c_str(),
-                o.reason.c_str());
+                std::string(dds::enum_name(o.status)).c_str(),
+                std::string(dds::enum_name(o.stage)).c_str(), o.reason.c_str());
     EXPECT_NE(o.stage, datethin_STAGE_UNKNOWN);
     EXPECT_FALSE(o.reason.empty()) << dds::enum_name(o.status);
   }
-  std::printf("fault: %s killed: %d of %d bunches DONE; bunches offered again %zu, writers lost %zu, back %zu\n",
-              victim.c_str(), done, run.bunches, count_of(log, "\"bunch offered again\""), count_of(log, "\"writer lost\""),
-              count_of(log, "\"writer back\""));
+  std::printf(
+      "fault: %s killed: %d of %d bunches DONE; bunches offered again %zu, writers lost %zu, back "
+      "%zu\n",
+      victim.c_str(), done, run.bunches, count_of(log, "\"bunch offered again\""),
+      count_of(log, "\"writer lost\""), count_of(log, "\"writer back\""));
   if (!::testing::Test::HasFailure()) fs::remove_all(run.dir);
 }
 
 }  // namespace
 
-TEST(Faults, SensorFusionKilledMidBatch) { kill_one_service_mid_batch("sensor-fusion"); }
-TEST(Faults, MetaMapperKilledMidBatch) { kill_one_service_mid_batch("meta-mapper"); }
-TEST(Faults, TdmpPlannerKilledMidBatch) { kill_one_service_mid_batch("tdmp-planner"); }
-TEST(Faults, ArmSimKilledMidBatch) { kill_one_service_mid_batch("arm-sim"); }
-TEST(Faults, RecorderKilledMidBatch) { kill_one_service_mid_batch("recorder"); }
-TEST(Faults, BunchGeneratorKilledMidBatch) { kill_one_service_mid_batch("bunch-generator"); }
+TEST(Faults, SensorFusionKilledMidBatch) {
+  kill_one_service_mid_batch("sensor-fusion");
+}
+TEST(Faults, MetaMapperKilledMidBatch) {
+  kill_one_service_mid_batch("meta-mapper");
+}
+TEST(Faults, TdmpPlannerKilledMidBatch) {
+  kill_one_service_mid_batch("tdmp-planner");
+}
+TEST(Faults, ArmSimKilledMidBatch) {
+  kill_one_service_mid_batch("arm-sim");
+}
+TEST(Faults, RecorderKilledMidBatch) {
+  kill_one_service_mid_batch("recorder");
+}
+TEST(Faults, BunchGeneratorKilledMidBatch) {
+  kill_one_service_mid_batch("bunch-generator");
+}

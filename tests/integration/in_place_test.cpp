@@ -4,8 +4,8 @@
 // copies; the two must serialize to the same bytes. Frames come from a writer in this process
 // (pixel lengths that leave every amount of end padding) and from bunch-generator in its own
 // process (1280x960 frames arriving in fragments over loopback).
-#include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/in_place.hpp"
+#include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "process.hpp"
@@ -27,12 +27,14 @@ namespace {
 
 struct Taken {
   std::vector<dds::Owned<datethin_CameraFrame>> in_place;
-  std::map<std::pair<std::uint64_t, std::uint64_t>, std::vector<std::uint8_t>> wire_bytes;  // by bunch, frame
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::vector<std::uint8_t>>
+      wire_bytes;  // by bunch, frame
 };
 
 // Takes `n` frames from both readers (or what came within `timeout`).
-Taken take_both(const dds::Participant& participant, const dds::Reader<datethin_CameraFrame>& frames,
-                const dds::RawReader& raw, std::size_t n, std::chrono::seconds timeout) {
+Taken take_both(const dds::Participant& participant,
+                const dds::Reader<datethin_CameraFrame>& frames, const dds::RawReader& raw,
+                std::size_t n, std::chrono::seconds timeout) {
   Taken out;
   dds::WaitSet ws(participant.handle());
   const dds::ReadCondition a(frames.handle());
@@ -40,7 +42,8 @@ Taken take_both(const dds::Participant& participant, const dds::Reader<datethin_
   ws.attach(a.handle(), 1);
   ws.attach(b.handle(), 2);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while ((out.in_place.size() < n || out.wire_bytes.size() < n) && std::chrono::steady_clock::now() < deadline) {
+  while ((out.in_place.size() < n || out.wire_bytes.size() < n) &&
+         std::chrono::steady_clock::now() < deadline) {
     (void)ws.wait(100ms);
     for (auto& s : frames.take(4)) {
       if (s.valid()) out.in_place.push_back(std::move(s.data));  // moved out: the form goes along
@@ -57,8 +60,9 @@ Taken take_both(const dds::Participant& participant, const dds::Reader<datethin_
 void expect_as_on_the_wire(const Taken& taken, std::size_t n) {
   ASSERT_EQ(taken.in_place.size(), n);
   for (const auto& f : taken.in_place) {
-    SCOPED_TRACE("bunch " + std::to_string(f->bunch_id) + " frame " + std::to_string(f->frame_sequence) + ", " +
-                 std::to_string(f->pixels._length) + " pixel bytes");
+    SCOPED_TRACE("bunch " + std::to_string(f->bunch_id) + " frame " +
+                 std::to_string(f->frame_sequence) + ", " + std::to_string(f->pixels._length) +
+                 " pixel bytes");
     EXPECT_TRUE(f.borrows());
     EXPECT_FALSE(f->pixels._release);  // never freed with the sample
     const auto wire = taken.wire_bytes.find({f->bunch_id, f->frame_sequence});
@@ -69,7 +73,9 @@ void expect_as_on_the_wire(const Taken& taken, std::size_t n) {
 
 }  // namespace
 
-TEST(InPlaceFrames, CameraFrameLendsItsPixels) { EXPECT_TRUE(dds::camera_frames_borrow_pixels()); }
+TEST(InPlaceFrames, CameraFrameLendsItsPixels) {
+  EXPECT_TRUE(dds::camera_frames_borrow_pixels());
+}
 
 TEST(InPlaceFrames, EveryFieldIsWhatTheWriterWroteWhateverThePadding) {
   DomainLease domain;
@@ -101,7 +107,8 @@ TEST(InPlaceFrames, EveryFieldIsWhatTheWriterWroteWhateverThePadding) {
     f->camera_pose.orientation.w = 1.0;
     f->camera_pose.position_m.z = 1.25;
     const auto pixels = dds::allocate(f->pixels, lengths[i]);
-    for (std::size_t k = 0; k < pixels.size(); ++k) pixels[k] = static_cast<std::uint8_t>((k * 131 + i) & 0xFF);
+    for (std::size_t k = 0; k < pixels.size(); ++k)
+      pixels[k] = static_cast<std::uint8_t>((k * 131 + i) & 0xFF);
     writer.write(*f);
   }
   expect_as_on_the_wire(take_both(participant, frames, raw, lengths.size(), 30s), lengths.size());
@@ -134,8 +141,8 @@ TEST(InPlaceFrames, FramesFromAnotherProcessArriveWhole) {
   const dds::Reader<datethin_BunchTruth> truth(participant);
   // Two readers of CameraFrame in this participant; one each of the others.
   Process gen(bin_path("bunch-generator"),
-              {"--count", "3", "--rate", "20", "--seed", "11", "--width", "1280", "--height", "960", "--wait-matched",
-               "1", "--outcome-timeout", "60"},
+              {"--count", "3", "--rate", "20", "--seed", "11", "--width", "1280", "--height", "960",
+               "--wait-matched", "1", "--outcome-timeout", "60"},
               domain.id());
   const Taken taken = take_both(participant, frames, raw, 3, 60s);
   expect_as_on_the_wire(taken, 3);

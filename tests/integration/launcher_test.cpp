@@ -21,15 +21,17 @@ bool wait_for_text(Process& p, const std::string& needle, std::chrono::milliseco
 
 TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
   DomainLease domain;
-  const auto dir = std::filesystem::temp_directory_path() / ("datethin-launcher-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("datethin-launcher-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto compose = dir / "compose.yml";
   std::ofstream(compose) << "services:\n"
-                         << "  rec:\n    command: [recorder, record, --out, " << (dir / "r.db").string()
-                         << "]\n    restart: on-failure\n";
+                         << "  rec:\n    command: [recorder, record, --out, "
+                         << (dir / "r.db").string() << "]\n    restart: on-failure\n";
   Process launcher(bin_path("datethin-launch"), {"--file", compose.string()}, domain.id());
   ASSERT_TRUE(wait_for_text(launcher, "SERVICE_RUNNING", 20s)) << launcher.stdout_text();
-  EXPECT_NE(launcher.stdout_text().find("rec      | ts="), std::string::npos) << "lines carry the service name";
+  EXPECT_NE(launcher.stdout_text().find("rec      | ts="), std::string::npos)
+      << "lines carry the service name";
 
   const std::regex started(R"(started rec \(pid (\d+)\))");
   std::smatch m;
@@ -54,7 +56,8 @@ TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
 TEST(Launcher, UnknownServiceIsAUsageError) {
   DomainLease domain;
   std::string err;
-  const auto st = run_to_end(bin_path("datethin-launch"), {"--only", "no-such-service"}, domain.id(), 10s, nullptr, &err);
+  const auto st = run_to_end(bin_path("datethin-launch"), {"--only", "no-such-service"},
+                             domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
   EXPECT_NE(err.find("no service 'no-such-service'"), std::string::npos) << err;
 }

@@ -1,8 +1,9 @@
 // datethin-live-feed against real topics: a directory of rendered PNG files and a sonar CSV go
 // through the live feed and sensor-fusion, and the TaskParameters that come out carry live task ids
-// (no bunch ids: paired by time), the operator's capture context, the CSV's fruitlet load and range,
-// and exactly the LS, WS, AS that offline perception computes from the same files; a frame without
-// a sonar row is rejected by sensor-fusion; the feed ends by itself with exit 0; bad inputs exit 2.
+// (no bunch ids: paired by time), the operator's capture context, the CSV's fruitlet load and
+// range, and exactly the LS, WS, AS that offline perception computes from the same files; a frame
+// without a sonar row is rejected by sensor-fusion; the feed ends by itself with exit 0; bad inputs
+// exit 2.
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
@@ -12,8 +13,8 @@
 #include "process.hpp"
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,8 @@ constexpr std::uint64_t kLiveBit = 1ULL << 63U;
 constexpr std::uint64_t kSequenceMask = (1ULL << 39U) - 1ULL;
 
 std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("live-feed-test-" + name + "-" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("live-feed-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -56,19 +58,24 @@ std::vector<Recorded> write_recording(const std::filesystem::path& dir, int coun
   csv << "# a live sonar log\nframe,fruitlet_load,range_m,operator_note\n";
   for (int i = 0; i < count; ++i) {
     const auto epoch = static_cast<db::Epoch>(i % 3 + 1);
-    const db::Bunch bunch = db::generate_bunch(db::Whorl::second, epoch, 900 + static_cast<std::uint64_t>(i));
+    const db::Bunch bunch =
+        db::generate_bunch(db::Whorl::second, epoch, 900 + static_cast<std::uint64_t>(i));
     const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
-    const cv::Mat image = db::render_bunch(bunch, pose, camera, {.clutter = true, .clutter_seed = 77U + static_cast<std::uint64_t>(i)});
+    const cv::Mat image =
+        db::render_bunch(bunch, pose, camera,
+                         {.clutter = true, .clutter_seed = 77U + static_cast<std::uint64_t>(i)});
     char name[32];
     std::snprintf(name, sizeof name, "frame_%03d.png", i + 1);
     Recorded r;
     r.png = dir / name;
     EXPECT_TRUE(cv::imwrite(r.png.string(), image));
-    r.range_m = (db::bundling_point_base_m(bunch, pose) - camera.base_T_camera.translation()).norm();
+    r.range_m =
+        (db::bundling_point_base_m(bunch, pose) - camera.base_T_camera.translation()).norm();
     r.fruitlet_load = 1000.0 + 10.0 * i;
     if (i < with_sonar) {
       char line[128];
-      std::snprintf(line, sizeof line, "%d,%.1f,%.17g,%s\n", i + 1, r.fruitlet_load, r.range_m, "ok");
+      std::snprintf(line, sizeof line, "%d,%.1f,%.17g,%s\n", i + 1, r.fruitlet_load, r.range_m,
+                    "ok");
       csv << line;
     }
     frames.push_back(r);
@@ -82,7 +89,8 @@ dv::PerceptionResult offline(const Recorded& r) {
   in.bgr = cv::imread(r.png.string(), cv::IMREAD_COLOR);
   in.intrinsics = {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
   in.base_T_camera = camera.base_T_camera;
-  in.range = dv::RangeMeasurement{.range_m = r.range_m, .sensor_position_base_m = camera.base_T_camera.translation()};
+  in.range = dv::RangeMeasurement{.range_m = r.range_m,
+                                  .sensor_position_base_m = camera.base_T_camera.translation()};
   in.whorl = 2;  // the feed's capture context (--whorl 2 --epoch 3)
   in.epoch = 3;
   return dv::perceive(in);
@@ -100,10 +108,11 @@ TEST(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
   Process fusion(bin_path("sensor-fusion"), {}, domain.id());
   ASSERT_TRUE(parameters.reader().wait_for_matched(1, 20s)) << fusion.stderr_text();
 
-  Process feed(bin_path("datethin-live-feed"),
-               {"--images", dir.string(), "--sonar", (dir / "sonar.csv").string(), "--rate", "2", "--whorl", "2",
-                "--epoch", "3", "--tree-label", "T-17", "--wait-matched", "1", "--linger", "0.5"},
-               domain.id());
+  Process feed(
+      bin_path("datethin-live-feed"),
+      {"--images", dir.string(), "--sonar", (dir / "sonar.csv").string(), "--rate", "2", "--whorl",
+       "2", "--epoch", "3", "--tree-label", "T-17", "--wait-matched", "1", "--linger", "0.5"},
+      domain.id());
   // 2 frames per second: 0.5 s apart, more than sensor-fusion's pairing window (0.2 s), so frame 4
   // cannot take frame 3's reading.
   const auto got = parameters.collect([](const auto& v) { return v.size() >= 3; }, 30000ms);
@@ -135,13 +144,18 @@ TEST(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
   }
   // The fourth frame has no sonar reading within the window: rejected, with its live task id.
   const auto out = outcomes.collect(
-      [](const auto& v) { return std::any_of(v.begin(), v.end(), [](const auto& o) { return (o->task_id & kSequenceMask) == 4; }); },
+      [](const auto& v) {
+        return std::any_of(v.begin(), v.end(),
+                           [](const auto& o) { return (o->task_id & kSequenceMask) == 4; });
+      },
       20000ms);
-  const auto rejected = std::find_if(out.begin(), out.end(), [](const auto& o) { return (o->task_id & kSequenceMask) == 4; });
+  const auto rejected = std::find_if(
+      out.begin(), out.end(), [](const auto& o) { return (o->task_id & kSequenceMask) == 4; });
   ASSERT_NE(rejected, out.end()) << fusion.stderr_text();
   EXPECT_EQ((*rejected)->status, datethin_STATUS_REJECTED);
   EXPECT_EQ((*rejected)->stage, datethin_STAGE_FUSION);
-  EXPECT_NE(std::string(dds::get_string((*rejected)->reason)).find("no SonarReading"), std::string::npos)
+  EXPECT_NE(std::string(dds::get_string((*rejected)->reason)).find("no SonarReading"),
+            std::string::npos)
       << dds::get_string((*rejected)->reason);
 
   const auto st = feed.wait_for_exit(20s);
@@ -159,11 +173,12 @@ TEST(LiveFeed, BadInputsExitTwoNamingTheProblem) {
   std::ofstream(dir / "nan.csv") << "range_m,fruitlet_load\n1.5,nan\n";
   write_recording(dir, 1, 1);
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{}, "--images"},                                                            // no source
-      {{"--images", dir.string(), "--video", "x.avi"}, "--images"},                // two sources
+      {{}, "--images"},                                              // no source
+      {{"--images", dir.string(), "--video", "x.avi"}, "--images"},  // two sources
       {{"--images", (dir / "missing").string()}, "not a directory"},
       {{"--video", (dir / "missing.avi").string()}, "does not exist"},
-      {{"--images", dir.string(), "--sonar", (dir / "bad.csv").string()}, "range_m and fruitlet_load"},
+      {{"--images", dir.string(), "--sonar", (dir / "bad.csv").string()},
+       "range_m and fruitlet_load"},
       {{"--images", dir.string(), "--sonar", (dir / "nan.csv").string()}, "nan.csv:2"},
       {{"--images", dir.string(), "--whorl", "4"}, "--whorl"},
       {{"--images", dir.string(), "--encoding", "gif"}, "--encoding"},
@@ -179,7 +194,8 @@ TEST(LiveFeed, BadInputsExitTwoNamingTheProblem) {
   std::string out;
   const auto st = run_to_end(bin_path("datethin-live-feed"), {"--help"}, domain.id(), 20s, &out);
   EXPECT_EQ(st.code, 0);
-  for (const char* option : {"--images", "--video", "--device", "--sonar", "--rate", "--whorl", "--epoch", "--count"}) {
+  for (const char* option :
+       {"--images", "--video", "--device", "--sonar", "--rate", "--whorl", "--epoch", "--count"}) {
     EXPECT_NE(out.find(option), std::string::npos) << option << " missing from: " << out;
   }
   std::filesystem::remove_all(dir);

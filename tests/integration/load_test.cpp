@@ -2,8 +2,8 @@
 // whole stack gets 100 bunches per wall second (a camera frame and a sonar reading each) for four
 // seconds. Every bunch ends in exactly one TaskOutcome (DONE, or refused with a stage and a reason,
 // e.g. "arm busy" once arm-sim's queue is full), and every frame the generator published is in the
-// recording, dropped by the recorder's bounded queue, or counted as lost before it. The 60-second version with resident memory
-// is bench/load/ten_times_nominal.sh.
+// recording, dropped by the recorder's bounded queue, or counted as lost before it. The 60-second
+// version with resident memory is bench/load/ten_times_nominal.sh.
 #include "probe.hpp"
 #include "process.hpp"
 #include "recorded.hpp"
@@ -25,14 +25,16 @@ namespace fs = std::filesystem;
 
 TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame) {
 #if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "ten times the nominal rate needs the optimised build: the -O0 sanitizer stack keeps up with "
+  GTEST_SKIP() << "ten times the nominal rate needs the optimised build: the -O0 sanitizer stack "
+                  "keeps up with "
                   "a fraction of it and the bunches time out";
 #endif
   constexpr int kBunches = 400;
   constexpr double kRateFactor = 20.0;
   constexpr double kFramesPerWallSecond = 100.0;
   DomainLease domain;
-  const fs::path dir = fs::temp_directory_path() / "datethin-load-test" / std::to_string(::getpid());
+  const fs::path dir =
+      fs::temp_directory_path() / "datethin-load-test" / std::to_string(::getpid());
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path db = dir / "run.db";
@@ -43,14 +45,17 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
   Process fusion(bin_path("sensor-fusion"), {}, domain.id());
   Process mapper(bin_path("meta-mapper"), {"--models", source_path("models")}, domain.id());
   Process planner(bin_path("tdmp-planner"), {}, domain.id());
-  Process arm(bin_path("arm-sim"), {"--instance", "arm-1", "--rate-factor", std::to_string(kRateFactor)}, domain.id());
-  Process generator(bin_path("bunch-generator"),
-                    {"--count", std::to_string(kBunches), "--mix", "--seed", "3", "--rate",
-                     std::to_string(kFramesPerWallSecond / kRateFactor), "--width", "640", "--height", "480",
-                     "--wait-matched", "2", "--outcome-timeout", "180", "--config", generator_json.string()},
-                    domain.id());
+  Process arm(bin_path("arm-sim"),
+              {"--instance", "arm-1", "--rate-factor", std::to_string(kRateFactor)}, domain.id());
+  Process generator(
+      bin_path("bunch-generator"),
+      {"--count", std::to_string(kBunches), "--mix", "--seed", "3", "--rate",
+       std::to_string(kFramesPerWallSecond / kRateFactor), "--width", "640", "--height", "480",
+       "--wait-matched", "2", "--outcome-timeout", "180", "--config", generator_json.string()},
+      domain.id());
   const auto generated = generator.wait_for_exit(180s);
-  ASSERT_TRUE(generated.has_value()) << "bunch-generator did not finish\n" << generator.stderr_text();
+  ASSERT_TRUE(generated.has_value()) << "bunch-generator did not finish\n"
+                                     << generator.stderr_text();
   EXPECT_TRUE(generated->exited && generated->code == 0) << generator.stderr_text();
   for (auto* p : {&arm, &planner, &mapper, &fusion, &recorder}) {
     EXPECT_TRUE(p->running()) << "a service ended under load\n" << p->stderr_text();
@@ -69,7 +74,8 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
         EXPECT_NE(o.stage, datethin_STAGE_UNKNOWN) << "task " << o.task_id;
         EXPECT_FALSE(dds::get_string(o.reason).empty()) << "task " << o.task_id;
         const std::string reason(dds::get_string(o.reason));
-        ++not_done[std::string(dds::enum_name(o.stage)) + ": " + reason.substr(0, reason.find(':'))];
+        ++not_done[std::string(dds::enum_name(o.stage)) + ": " +
+                   reason.substr(0, reason.find(':'))];
       }
     } else if (topic == "ServiceStatus") {
       const auto& s = *static_cast<const datethin_ServiceStatus*>(sample);
@@ -94,10 +100,14 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
     frames_queue_full = t.stats.dropped;
     frames_lost = t.stats.dds_lost;
   }
-  std::printf("load: %llu frames published, %llu recorded, %llu dropped by the recorder's queue, %llu counted lost "
-              "before it\n",
-              static_cast<unsigned long long>(frames_published), static_cast<unsigned long long>(frames_recorded),
-              static_cast<unsigned long long>(frames_queue_full), static_cast<unsigned long long>(frames_lost));
+  std::printf(
+      "load: %llu frames published, %llu recorded, %llu dropped by the recorder's queue, %llu "
+      "counted lost "
+      "before it\n",
+      static_cast<unsigned long long>(frames_published),
+      static_cast<unsigned long long>(frames_recorded),
+      static_cast<unsigned long long>(frames_queue_full),
+      static_cast<unsigned long long>(frames_lost));
   EXPECT_GE(frames_published, static_cast<std::uint64_t>(kBunches));
   EXPECT_EQ(frames_recorded + frames_queue_full + frames_lost, frames_published);
   if (!HasFailure()) fs::remove_all(dir);

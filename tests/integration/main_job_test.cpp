@@ -37,8 +37,9 @@ TEST(MainJobChain, WithTheShippedModelsTheChainCutsCloserThanAFixedLength) {
   ASSERT_NO_FATAL_FAILURE(run_chain(run));
   const auto report = run.dir / "report";
   std::string err;
-  const auto r = run_to_end(bin_path("datethin-report"), {run.db.string(), "--out", report.string(), "--no-plots"},
-                            std::nullopt, 120s, nullptr, &err);
+  const auto r = run_to_end(bin_path("datethin-report"),
+                            {run.db.string(), "--out", report.string(), "--no-plots"}, std::nullopt,
+                            120s, nullptr, &err);
   ASSERT_TRUE(r.exited && r.code == 0) << err;
   const nlohmann::json summary = nlohmann::json::parse(std::ifstream(report / "summary.json"));
   const nlohmann::json* overall = nullptr;
@@ -49,8 +50,8 @@ TEST(MainJobChain, WithTheShippedModelsTheChainCutsCloserThanAFixedLength) {
   ASSERT_GE(overall->at("cuts").get<int>(), run.bunches * 3 / 4) << summary.dump(2);
   const double chain = overall->at("chain_msae_L").get<double>();
   const double fixed = overall->at("fixed_length_msae_L").get<double>();
-  std::printf("chain with the shipped models: MSAE(L) %.2f %% over %d cuts, fixed length %.2f %%\n", 100.0 * chain,
-              overall->at("cuts").get<int>(), 100.0 * fixed);
+  std::printf("chain with the shipped models: MSAE(L) %.2f %% over %d cuts, fixed length %.2f %%\n",
+              100.0 * chain, overall->at("cuts").get<int>(), 100.0 * fixed);
   EXPECT_LT(chain, fixed);
   if (!HasFailure()) std::filesystem::remove_all(run.dir);
 }

@@ -3,12 +3,12 @@
 // (L close to the function the data came from, the goal as docs/meta-mapper.md specifies), ignores
 // and counts a stale revision, rejects an unknown whorl/epoch with a TaskOutcome, refuses to start
 // on a corrupt model file naming it, and exits 0 on SIGINT.
-#include "datethin/dds/sample.hpp"
 #include "bad_input.hpp"
-#include "probe.hpp"
-#include "task_samples.hpp"
+#include "datethin/dds/sample.hpp"
 #include "design.hpp"
+#include "probe.hpp"
 #include "process.hpp"
+#include "task_samples.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -44,7 +44,8 @@ double true_length_cm(double fl, double ls, double ws, double as) {
 }
 
 fs::path work_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / "datethin-meta-mapper-tests" / (name + "-" + std::to_string(::getpid()));
+  const auto d = fs::temp_directory_path() / "datethin-meta-mapper-tests" /
+                 (name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -58,7 +59,8 @@ void write_dataset(const fs::path& csv, int rows, std::uint64_t seed, bool first
   DesignDraws draws(seed);
   const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
   for (int i = 0; i < rows; ++i) {
-    const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30), as = uniform(-40, 40);
+    const double fl = uniform(40, 100), ls = uniform(20, 60), ws = uniform(10, 30),
+                 as = uniform(-40, 40);
     f << fl << "," << ls << "," << ws << "," << as << ",";
     if (!first_fruitlet) {
       f << true_length_cm(fl, ls, ws, as) << "\n";
@@ -74,7 +76,8 @@ struct Run {
   std::string out, err;
 };
 
-Run run_mapper(const std::vector<std::string>& args, std::uint32_t domain, std::chrono::milliseconds timeout = 60s) {
+Run run_mapper(const std::vector<std::string>& args, std::uint32_t domain,
+               std::chrono::milliseconds timeout = 60s) {
   Run r;
   r.status = run_to_end(bin_path("meta-mapper"), args, domain, timeout, &r.out, &r.err);
   return r;
@@ -85,9 +88,27 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
   write_dataset(dir / "train.csv", 300, 7);
   fs::create_directories(dir / "models");
   const auto model = dir / "models" / "thinning_w1_e1.json";
-  const auto r = run_mapper({"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS", "--outputs",
-                             "L", "--out", model.string(), "--grid", "quick", "--whorl", "1", "--epoch", "1",
-                             "--seed", "3", "--threads", "2", "--max-epochs", "400"},
+  const auto r = run_mapper({"train",
+                             "--data",
+                             (dir / "train.csv").string(),
+                             "--inputs",
+                             "FL,LS,WS,AS",
+                             "--outputs",
+                             "L",
+                             "--out",
+                             model.string(),
+                             "--grid",
+                             "quick",
+                             "--whorl",
+                             "1",
+                             "--epoch",
+                             "1",
+                             "--seed",
+                             "3",
+                             "--threads",
+                             "2",
+                             "--max-epochs",
+                             "400"},
                             domain);
   EXPECT_TRUE(r.status.exited && r.status.code == 0) << r.err;
   return model;
@@ -102,19 +123,23 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   ASSERT_TRUE(fs::exists(model));
   ASSERT_TRUE(fs::exists(dir / "models" / "thinning_w1_e1.weights.bin"));
 
-  // Self-describing header: the command, the whorl/epoch and validation metrics beside the trivial predictor.
+  // Self-describing header: the command, the whorl/epoch and validation metrics beside the trivial
+  // predictor.
   nlohmann::json header;
   std::ifstream(model) >> header;
-  EXPECT_NE(header["command"].get<std::string>().find("meta-mapper train --data"), std::string::npos);
+  EXPECT_NE(header["command"].get<std::string>().find("meta-mapper train --data"),
+            std::string::npos);
   EXPECT_EQ(header["task"], "thinning");
   EXPECT_EQ(header["whorl"], 1);
   EXPECT_EQ(header["metrics"]["split"], "validation");
-  EXPECT_LT(header["metrics"]["msae_L"].get<double>(), header["metrics"]["trivial_msae_L"].get<double>());
+  EXPECT_LT(header["metrics"]["msae_L"].get<double>(),
+            header["metrics"]["trivial_msae_L"].get<double>());
   EXPECT_EQ(header["inputs"][3]["unit"], "deg");
 
   // evaluate on a fresh test set prints JSON metrics; the model beats the training mean clearly.
   write_dataset(dir / "test.csv", 100, 99);
-  const auto ev = run_mapper({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  const auto ev = run_mapper(
+      {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
   const double msae = metrics.at("msae_L").get<double>();
@@ -124,8 +149,8 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_EQ(metrics.at("samples"), 100);
 
   // predict writes the inputs, the outputs and the in-domain flag.
-  const auto pr = run_mapper({"predict", "--model", model.string(), "--data", (dir / "test.csv").string(), "--out",
-                              (dir / "pred.csv").string()},
+  const auto pr = run_mapper({"predict", "--model", model.string(), "--data",
+                              (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()},
                              domain.id());
   ASSERT_EQ(pr.status.code, 0) << pr.err;
   std::ifstream pred(dir / "pred.csv");
@@ -137,8 +162,8 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_EQ(lines, 100);
 
   // analyze: PCA and LLE summary, tables and the four plots (data, gnuplot script, PNG each).
-  const auto an = run_mapper({"analyze", "--data", (dir / "train.csv").string(), "--columns", "FL,LS,WS,AS,L", "--out",
-                              (dir / "analysis").string()},
+  const auto an = run_mapper({"analyze", "--data", (dir / "train.csv").string(), "--columns",
+                              "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()},
                              domain.id());
   const bool have_gnuplot = gnuplot_on_path();
   if (have_gnuplot) {
@@ -156,12 +181,14 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   // L is nearly a linear function of the inputs, so the last component carries almost nothing.
   EXPECT_LE(summary["components_for_95_percent"].get<int>(), 4);
   EXPECT_EQ(summary["plots"].size(), 12U) << summary.dump();
-  for (const char* f : {"pca_loadings.csv", "lle_embedding.csv", "pca_variance.gp", "pca_variance.dat", "pca_loadings.gp",
-                        "pca_scatter3d.gp", "lle_scatter3d.gp", "lle_scatter3d.dat"}) {
+  for (const char* f :
+       {"pca_loadings.csv", "lle_embedding.csv", "pca_variance.gp", "pca_variance.dat",
+        "pca_loadings.gp", "pca_scatter3d.gp", "lle_scatter3d.gp", "lle_scatter3d.dat"}) {
     EXPECT_GT(fs::file_size(dir / "analysis" / f), 100U) << f;
   }
   if (have_gnuplot) {
-    for (const char* f : {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}) {
+    for (const char* f :
+         {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}) {
       std::ifstream png(dir / "analysis" / f, std::ios::binary);
       char magic[8] = {};
       png.read(magic, 8);
@@ -171,20 +198,24 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   }
 
   // Bad files exit 1 naming the file; bad arguments exit 2.
-  const auto missing = run_mapper({"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()}, domain.id());
+  const auto missing = run_mapper(
+      {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()},
+      domain.id());
   EXPECT_EQ(missing.status.code, 1);
   EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
-  const auto no_column = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs", "L",
-                                     "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
-                                    domain.id());
+  const auto no_column =
+      run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
+                  "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
+                 domain.id());
   EXPECT_EQ(no_column.status.code, 1);
   EXPECT_NE(no_column.err.find("XX"), std::string::npos) << no_column.err;
-  const auto bad_method = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L",
-                                      "--out", (dir / "x.json").string(), "--method", "forest", "--whorl", "1", "--epoch", "1"},
-                                     domain.id());
+  const auto bad_method = run_mapper(
+      {"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L", "--out",
+       (dir / "x.json").string(), "--method", "forest", "--whorl", "1", "--epoch", "1"},
+      domain.id());
   EXPECT_EQ(bad_method.status.code, 2) << bad_method.err;
-  const auto no_whorl = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L",
-                                    "--out", (dir / "x.json").string()},
+  const auto no_whorl = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs",
+                                    "FL", "--outputs", "L", "--out", (dir / "x.json").string()},
                                    domain.id());
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
@@ -196,19 +227,39 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   const auto dir = work_dir("first-fruitlet");
   write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
-  const auto tr = run_mapper({"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS,FD", "--outputs",
-                              "L", "--out", model.string(), "--grid", "quick", "--whorl", "1", "--epoch", "1", "--seed",
-                              "3", "--threads", "2", "--max-epochs", "400"},
+  const auto tr = run_mapper({"train",
+                              "--data",
+                              (dir / "train.csv").string(),
+                              "--inputs",
+                              "FL,LS,WS,AS,FD",
+                              "--outputs",
+                              "L",
+                              "--out",
+                              model.string(),
+                              "--grid",
+                              "quick",
+                              "--whorl",
+                              "1",
+                              "--epoch",
+                              "1",
+                              "--seed",
+                              "3",
+                              "--threads",
+                              "2",
+                              "--max-epochs",
+                              "400"},
                              domain.id());
   ASSERT_EQ(tr.status.code, 0) << tr.err;
   nlohmann::json header;
   std::ifstream(model) >> header;
   EXPECT_EQ(header["inputs"][4], (nlohmann::json{{"name", "FD"}, {"unit", "cm"}}));
   write_dataset(dir / "test.csv", 100, 99, true);
-  const auto ev = run_mapper({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  const auto ev = run_mapper(
+      {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
-  EXPECT_LT(metrics.at("msae_L").get<double>(), metrics.at("trivial_msae_L").get<double>() / 2) << ev.out;
+  EXPECT_LT(metrics.at("msae_L").get<double>(), metrics.at("trivial_msae_L").get<double>() / 2)
+      << ev.out;
 }
 
 TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
@@ -237,9 +288,11 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   const auto dir = work_dir("service");
   train_model(dir, domain.id());
   write_throw_dataset(dir / "throws.csv", 200);
-  const auto thr = run_mapper({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha", "--outputs", "beta,h,R",
-                               "--out", (dir / "models" / "throwing.json").string(), "--method", "kernel-ridge"},
-                              domain.id());
+  const auto thr =
+      run_mapper({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
+                  "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
+                  "--method", "kernel-ridge"},
+                 domain.id());
   ASSERT_EQ(thr.status.code, 0) << thr.err;
 
   const dds::Participant participant(domain.id());
@@ -303,7 +356,8 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_EQ(got[0]->task_id, 14U);
   EXPECT_FALSE(got[0]->in_domain);
 
-  // Revision 3, then a stale revision 2 of the same task: only revision 3 is mapped, the stale one counted.
+  // Revision 3, then a stale revision 2 of the same task: only revision 3 is mapped, the stale one
+  // counted.
   auto r3 = thinning_task(12, 3);
   tasks.writer().write(*r3);
   got = meta.collect_n(1, 10s);
@@ -314,7 +368,8 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   tasks.writer().write(*r2);
   const auto statuses = status.collect(
       [](const auto& v) {
-        return !v.empty() && dds::get_string(v.back()->service) == "meta-mapper" && counter(*v.back(), "stale_revisions") >= 1;
+        return !v.empty() && dds::get_string(v.back()->service) == "meta-mapper" &&
+               counter(*v.back(), "stale_revisions") >= 1;
       },
       10s);
   ASSERT_FALSE(statuses.empty());
@@ -322,7 +377,8 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   EXPECT_GE(statuses.back()->rejected, 1U);
   EXPECT_NE(dds::get_string(statuses.back()->last_error).find("stale revision"), std::string::npos);
 
-  // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no MetaParameters.
+  // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no
+  // MetaParameters.
   auto w2 = thinning_task(13, 1, datethin_WHORL_2);
   tasks.writer().write(*w2);
   const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
@@ -335,7 +391,8 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   // Nothing else was mapped: neither the stale revision nor the rejected task.
   EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 500ms).empty());
 
-  // A TaskOutcome for task 11 ends it: its MetaParameters instance is retired (disposed, unregistered), a later revision ignored.
+  // A TaskOutcome for task 11 ends it: its MetaParameters instance is retired (disposed,
+  // unregistered), a later revision ignored.
   dds::Owned<datethin_TaskOutcome> done;
   done->task_id = 11;
   done->revision = 1;
@@ -344,14 +401,16 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   done->stage = datethin_STAGE_ARM;
   outcomes.writer().write(*done);
   const auto disposed = status.collect(
-      [](const auto& v) { return !v.empty() && counter(*v.back(), "retired.MetaParameters") >= 1; }, 10s);
+      [](const auto& v) { return !v.empty() && counter(*v.back(), "retired.MetaParameters") >= 1; },
+      10s);
   ASSERT_FALSE(disposed.empty());
   EXPECT_EQ(counter(*disposed.back(), "retired.MetaParameters"), 1U);
   auto late = thinning_task(11, 5);
   tasks.writer().write(*late);
   const auto ended = status.collect(
       [](const auto& v) {
-        return !v.empty() && dds::get_string(v.back()->last_error).find("task already ended") != std::string::npos;
+        return !v.empty() && dds::get_string(v.back()->last_error).find("task already ended") !=
+                                 std::string::npos;
       },
       10s);
   EXPECT_FALSE(ended.empty());
@@ -385,8 +444,10 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
     std::ofstream c(dir / "config.json");
     c << "{\"allow_missing_models\": true}";
   }
-  Process lenient(bin_path("meta-mapper"), {"--models", (dir / "models").string(), "--config", (dir / "config.json").string()},
-                  domain.id());
+  Process lenient(
+      bin_path("meta-mapper"),
+      {"--models", (dir / "models").string(), "--config", (dir / "config.json").string()},
+      domain.id());
   const dds::Participant participant(domain.id());
   Probe<datethin_TaskParameters> tasks(participant);
   Probe<datethin_TaskOutcome> outcomes(participant);
@@ -394,7 +455,8 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << lenient.stderr_text();
   // Running without models is reported, not hidden: DEGRADED with the reason.
   const auto degraded = status.collect(
-      [](const auto& v) { return !v.empty() && v.back()->state == datethin_SERVICE_DEGRADED; }, 10s);
+      [](const auto& v) { return !v.empty() && v.back()->state == datethin_SERVICE_DEGRADED; },
+      10s);
   ASSERT_FALSE(degraded.empty());
   EXPECT_NE(dds::get_string(degraded.back()->last_error).find("no model files"), std::string::npos);
   auto t = thinning_task(21, 1);

@@ -4,8 +4,8 @@
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "probe.hpp"
-#include "task_samples.hpp"
 #include "process.hpp"
+#include "task_samples.hpp"
 
 #include <gtest/gtest.h>
 
@@ -32,16 +32,18 @@ class MotionServices : public ::testing::Test {
     outcomes_ = std::make_unique<Probe<datethin_TaskOutcome>>(*participant_);
     safety_ = std::make_unique<dds::Writer<datethin_SafetyStop>>(*participant_);
     arm_states_ = std::make_unique<dds::Reader<datethin_ArmState>>(*participant_);
-    planner_ = std::make_unique<Process>(bin_path("tdmp-planner"), std::vector<std::string>{}, domain_.id());
-    arm_ = std::make_unique<Process>(bin_path("arm-sim"), std::vector<std::string>{"--rate-factor", "10"},
-                                     domain_.id());
+    planner_ = std::make_unique<Process>(bin_path("tdmp-planner"), std::vector<std::string>{},
+                                         domain_.id());
+    arm_ = std::make_unique<Process>(bin_path("arm-sim"),
+                                     std::vector<std::string>{"--rate-factor", "10"}, domain_.id());
     ASSERT_TRUE(meta_->writer().wait_for_matched(1, 20s)) << planner_->stderr_text();
     ASSERT_TRUE(trajectories_->reader().wait_for_matched(1, 20s)) << planner_->stderr_text();
     ASSERT_TRUE(outcomes_->reader().wait_for_matched(2, 20s)) << arm_->stderr_text();
     ASSERT_TRUE(safety_->wait_for_matched(1, 20s)) << arm_->stderr_text();
     ASSERT_TRUE(arm_states_->wait_for_matched(1, 20s)) << arm_->stderr_text();
     // The arm is up and stepping when its first ArmState arrives.
-    ASSERT_TRUE(wait_arm([](const datethin_ArmState&) { return true; }, 20s)) << arm_->stderr_text();
+    ASSERT_TRUE(wait_arm([](const datethin_ArmState&) { return true; }, 20s))
+        << arm_->stderr_text();
   }
 
   void TearDown() override {
@@ -55,8 +57,9 @@ class MotionServices : public ::testing::Test {
   }
 
   // Takes ArmState samples until `done` holds for one (returned) or the deadline passes.
-  std::optional<datethin_ArmState> wait_arm(const std::function<bool(const datethin_ArmState&)>& done,
-                                            std::chrono::milliseconds timeout) {
+  std::optional<datethin_ArmState> wait_arm(
+      const std::function<bool(const datethin_ArmState&)>& done,
+      std::chrono::milliseconds timeout) {
     dds::WaitSet ws(participant_->handle());
     dds::ReadCondition rc(arm_states_->handle());
     ws.attach(rc.handle(), 1);
@@ -79,7 +82,8 @@ class MotionServices : public ::testing::Test {
     dds::set_string(s.reason, "test");
     safety_->write(s);
   }
-  std::vector<dds::Owned<datethin_TaskOutcome>> outcomes_for(std::size_t n, std::chrono::milliseconds timeout) {
+  std::vector<dds::Owned<datethin_TaskOutcome>> outcomes_for(std::size_t n,
+                                                             std::chrono::milliseconds timeout) {
     return outcomes_->collect_n(n, timeout);
   }
 
@@ -112,7 +116,8 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
     // the goal; the trajectory ends at rest on the retreat point, cut_offset_m (0.12 m) from it.
     std::size_t cut = 0;
     for (std::size_t i = 0; i < t->waypoints._length; ++i) {
-      if (distance(t->waypoints._buffer[i].position_m, t->goal_m) <= distance(t->waypoints._buffer[cut].position_m, t->goal_m)) {
+      if (distance(t->waypoints._buffer[i].position_m, t->goal_m) <=
+          distance(t->waypoints._buffer[cut].position_m, t->goal_m)) {
         cut = i;
       }
     }
@@ -126,10 +131,12 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
   }
   EXPECT_EQ(trajectories[0]->task_id, 1u);
   EXPECT_EQ(trajectories[1]->task_id, 2u);
-  // Task 2 is planned from where task 1 ends (its retreat point): the arm runs them one after the other.
+  // Task 2 is planned from where task 1 ends (its retreat point): the arm runs them one after the
+  // other.
   const auto& first = *trajectories[0];
   EXPECT_LT(distance(trajectories[1]->waypoints._buffer[0].position_m,
-                     first.waypoints._buffer[first.waypoints._length - 1].position_m), 1e-9);
+                     first.waypoints._buffer[first.waypoints._length - 1].position_m),
+            1e-9);
 
   const auto outcomes = outcomes_for(2, 30s);
   ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
@@ -140,14 +147,16 @@ TEST_F(MotionServices, TwoTasksQueuedOnOneArmEndDoneInOrder) {
     EXPECT_EQ(o->stage, datethin_STAGE_ARM);
     EXPECT_EQ(dds::get_string(o->arm_id), "arm-sim");
     EXPECT_LT(o->movement_error_m, 0.005);
-    EXPECT_LT(distance(o->cut_position_m, o->goal_m), 0.005);  // the tool at the cut, not at the retreat point
+    EXPECT_LT(distance(o->cut_position_m, o->goal_m),
+              0.005);  // the tool at the cut, not at the retreat point
     EXPECT_LT(o->tracking_error_max_m, 0.05);
     EXPECT_GT(o->duration_s, 1.0);
     EXPECT_EQ(o->fruits_left, -1);  // no BunchTruth: movement error only
   }
   // Queued, not parallel: task 2's motion took place after task 1 ended (simulated time).
   const double between_s =
-      static_cast<double>(outcomes[1]->header.source_time_ns - outcomes[0]->header.source_time_ns) * 1e-9;
+      static_cast<double>(outcomes[1]->header.source_time_ns - outcomes[0]->header.source_time_ns) *
+      1e-9;
   EXPECT_GE(between_s, 0.9 * outcomes[1]->duration_s) << arm_->stderr_text();
 }
 
@@ -164,7 +173,8 @@ TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
 
 TEST_F(MotionServices, SafetyHoldStopsTheToolAndResumeContinues) {
   send(thinning_meta(7, kGoalA, 10.0));  // 10 s of simulated motion: 1 s of wall time at 10x
-  ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 7; }, 20s))
+  ASSERT_TRUE(wait_arm(
+      [](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 7; }, 20s))
       << arm_->stderr_text();
   safety(datethin_SAFETY_HOLD);
   const auto held = wait_arm([](const auto& s) { return s.mode == datethin_ARM_HOLDING; }, 10s);
@@ -197,12 +207,14 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-motion-tests";
   std::filesystem::create_directories(dir);
   const std::string out = (dir / ("plan-" + std::to_string(::getpid()) + ".csv")).string();
-  const std::string typical = (std::filesystem::path(DATETHIN_MOTION_DATA_DIR) / "thinning_approach.csv").string();
+  const std::string typical =
+      (std::filesystem::path(DATETHIN_MOTION_DATA_DIR) / "thinning_approach.csv").string();
   std::string err;
-  const ExitStatus ok = run_to_end(bin_path("tdmp-planner"),
-                                   {"plan", "--typical", typical, "--start", "0.785,0,1.08", "--goal", "0.85,0.12,1.35",
-                                    "--tau", "2", "--dt", "0.01", "--out", out},
-                                   domain.id(), 30s, nullptr, &err);
+  const ExitStatus ok =
+      run_to_end(bin_path("tdmp-planner"),
+                 {"plan", "--typical", typical, "--start", "0.785,0,1.08", "--goal",
+                  "0.85,0.12,1.35", "--tau", "2", "--dt", "0.01", "--out", out},
+                 domain.id(), 30s, nullptr, &err);
   EXPECT_TRUE(ok.exited);
   EXPECT_EQ(ok.code, 0) << err;
   std::ifstream in(out);
@@ -214,8 +226,8 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   EXPECT_EQ(rows, 201u);
 
   const ExitStatus bad = run_to_end(bin_path("tdmp-planner"),
-                                    {"plan", "--typical", typical, "--start", "0.785,zero,1.08", "--goal",
-                                     "0.85,0.12,1.35", "--tau", "2", "--out", out},
+                                    {"plan", "--typical", typical, "--start", "0.785,zero,1.08",
+                                     "--goal", "0.85,0.12,1.35", "--tau", "2", "--out", out},
                                     domain.id(), 30s, nullptr, &err);
   EXPECT_TRUE(bad.exited);
   EXPECT_EQ(bad.code, 2);
@@ -232,7 +244,8 @@ TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {
   // Well under way: the tool is 5 cm from where the task started.
   const auto moving = wait_arm(
       [&](const auto& s) {
-        return s.mode == datethin_ARM_MOVING && s.active_task_id == 9 && distance(s.tool_pose.position_m, start) > 0.05;
+        return s.mode == datethin_ARM_MOVING && s.active_task_id == 9 &&
+               distance(s.tool_pose.position_m, start) > 0.05;
       },
       20s);
   ASSERT_TRUE(moving.has_value()) << arm_->stderr_text();
@@ -265,7 +278,8 @@ TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
   ASSERT_TRUE(cancel.wait_for_matched(2, 20s));  // planner and arm
   send(thinning_meta(11, kGoalA, 10.0));
   send(thinning_meta(12, kGoalB, 10.0));
-  ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 11 && s.queue_length == 1; }, 20s))
+  ASSERT_TRUE(
+      wait_arm([](const auto& s) { return s.active_task_id == 11 && s.queue_length == 1; }, 20s))
       << arm_->stderr_text();
   for (const std::uint64_t id : {12u, 11u}) {
     datethin_TaskCancel c{};
@@ -280,13 +294,15 @@ TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
     EXPECT_EQ(o->stage, datethin_STAGE_ARM);
     EXPECT_NE(std::string(dds::get_string(o->reason)).find("operator"), std::string::npos);
   }
-  EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_IDLE && s.queue_length == 0; }, 10s));
+  EXPECT_TRUE(wait_arm(
+      [](const auto& s) { return s.mode == datethin_ARM_IDLE && s.queue_length == 0; }, 10s));
 }
 
 TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
   send(thinning_meta(13, kGoalA, 10.0));
   send(thinning_meta(14, kGoalB, 10.0));
-  ASSERT_TRUE(wait_arm([](const auto& s) { return s.active_task_id == 13 && s.queue_length == 1; }, 20s))
+  ASSERT_TRUE(
+      wait_arm([](const auto& s) { return s.active_task_id == 13 && s.queue_length == 1; }, 20s))
       << arm_->stderr_text();
   safety(datethin_SAFETY_EMERGENCY_STOP);
   const auto outcomes = outcomes_for(2, 20s);
@@ -295,7 +311,8 @@ TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
     EXPECT_EQ(o->status, datethin_STATUS_CANCELLED);
     EXPECT_NE(std::string(dds::get_string(o->reason)).find("emergency stop"), std::string::npos);
   }
-  EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_EMERGENCY_STOPPED; }, 10s));
+  EXPECT_TRUE(
+      wait_arm([](const auto& s) { return s.mode == datethin_ARM_EMERGENCY_STOPPED; }, 10s));
   safety(datethin_SAFETY_RESUME);
   EXPECT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_IDLE; }, 10s));
 }
@@ -303,7 +320,8 @@ TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
 TEST_F(MotionServices, ArmHoldsByItselfWhenItsTrajectorySourceGoesSilent) {
   dds::Reader<datethin_ServiceStatus> status(*participant_);
   send(thinning_meta(15, kGoalA, 10.0));
-  ASSERT_TRUE(wait_arm([](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 15; }, 20s))
+  ASSERT_TRUE(wait_arm(
+      [](const auto& s) { return s.mode == datethin_ARM_MOVING && s.active_task_id == 15; }, 20s))
       << arm_->stderr_text();
   // No Trajectory writer left: the probe's and then the planner's go away.
   trajectories_.reset();
@@ -322,7 +340,8 @@ TEST_F(MotionServices, ArmHoldsByItselfWhenItsTrajectorySourceGoesSilent) {
   const auto until = std::chrono::steady_clock::now() + 10s;
   while (!degraded && std::chrono::steady_clock::now() < until) {
     for (const auto& s : status.take()) {
-      if (s.valid() && dds::get_string(s.data->service) == "arm-sim" && s.data->state == datethin_SERVICE_DEGRADED &&
+      if (s.valid() && dds::get_string(s.data->service) == "arm-sim" &&
+          s.data->state == datethin_SERVICE_DEGRADED &&
           std::string(dds::get_string(s.data->last_error)).find("silent") != std::string::npos) {
         degraded = true;
       }
@@ -348,7 +367,8 @@ TEST_F(MotionServices, ThrowEndsDoneWithReleaseAtPeakSpeedAndABallisticLanding) 
   ASSERT_EQ(outcomes.size(), 1u) << arm_->stderr_text();
   const auto& o = outcomes[0];
   EXPECT_EQ(o->kind, datethin_TASK_THROWING);
-  EXPECT_EQ(o->status, datethin_STATUS_DONE) << dds::get_string(o->reason) << planner_->stderr_text();
+  EXPECT_EQ(o->status, datethin_STATUS_DONE)
+      << dds::get_string(o->reason) << planner_->stderr_text();
   EXPECT_LT(o->movement_error_m, 0.005);
   const double beta = 18.0 * std::numbers::pi / 180.0;
   EXPECT_LT(distance(o->goal_m, {0.95 * std::cos(beta), 0.95 * std::sin(beta), 0.6}), 1e-9);
@@ -364,7 +384,8 @@ TEST_F(MotionServices, ThinningIsScoredAgainstTheBunchTruth) {
   m.bunch_id = 31;
   // One bottom-cluster spikelet with a fruitlet on each side of the cut, one inner-cluster one.
   const datethin_Vector3 b = m.bundling_point_m;
-  std::vector<datethin_Fruitlet> kept{{{b.x, b.y, b.z - 0.05}, 0.01}, {{b.x, b.y, b.z - 0.25}, 0.01}};
+  std::vector<datethin_Fruitlet> kept{{{b.x, b.y, b.z - 0.05}, 0.01},
+                                      {{b.x, b.y, b.z - 0.25}, 0.01}};
   std::vector<datethin_Fruitlet> inner{{{b.x, b.y, b.z - 0.02}, 0.01}};
   std::vector<datethin_Spikelet> spikelets(2);
   spikelets[0].cluster = 0;

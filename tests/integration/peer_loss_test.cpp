@@ -19,7 +19,8 @@ using namespace std::chrono_literals;
 namespace {
 
 // Waits until tdmp-planner publishes a status that satisfies `ok`.
-bool wait_for_status(Probe<datethin_ServiceStatus>& status, const std::function<bool(const datethin_ServiceStatus&)>& ok) {
+bool wait_for_status(Probe<datethin_ServiceStatus>& status,
+                     const std::function<bool(const datethin_ServiceStatus&)>& ok) {
   bool found = false;
   (void)status.collect(
       [&](const auto& all) {
@@ -46,14 +47,16 @@ TEST(PeerLoss, ServiceStatusSaysWhenTheLastWriterOfAnInputIsLostAndWhenOneIsBack
   dds::set_string(state->arm_id, "arm-1");
   state->tool_pose.orientation.w = 1.0;
   state->tool_pose.position_m = {0.5, 0.0, 0.5};
-  // ArmState is best-effort: write until the planner has one (a status arrives about once a second).
+  // ArmState is best-effort: write until the planner has one (a status arrives about once a
+  // second).
   EXPECT_TRUE(wait_for_status(status, [&](const auto& s) {
     arm->write(*state);
     return s.received >= 1;
   })) << planner.stderr_text();
   // Then silence: the reader's deadline (twice the writer's 500 ms) passes.
-  EXPECT_TRUE(wait_for_status(status, [](const auto& s) { return counter(s, "deadline_missed.ArmState") >= 1; }))
-      << planner.stderr_text();
+  EXPECT_TRUE(wait_for_status(status, [](const auto& s) {
+    return counter(s, "deadline_missed.ArmState") >= 1;
+  })) << planner.stderr_text();
 
   arm.reset();  // the last (only) live writer of ArmState goes away
   std::string last_error;
@@ -63,11 +66,13 @@ TEST(PeerLoss, ServiceStatusSaysWhenTheLastWriterOfAnInputIsLostAndWhenOneIsBack
     return true;
   })) << planner.stderr_text();
   EXPECT_EQ(last_error, "no live writer of ArmState (writer lost)");
-  EXPECT_NE(planner.stderr_text().find("\"writer lost\" topic=ArmState"), std::string::npos) << planner.stderr_text();
+  EXPECT_NE(planner.stderr_text().find("\"writer lost\" topic=ArmState"), std::string::npos)
+      << planner.stderr_text();
 
   arm.emplace(participant);  // a writer again
-  EXPECT_TRUE(wait_for_status(status, [](const auto& s) { return counter(s, "peers_back.ArmState") == 1; }))
-      << planner.stderr_text();
+  EXPECT_TRUE(wait_for_status(status, [](const auto& s) {
+    return counter(s, "peers_back.ArmState") == 1;
+  })) << planner.stderr_text();
   EXPECT_NE(planner.stderr_text().find("\"writer back\" topic=ArmState"), std::string::npos);
 
   const auto stopped = planner.stop();

@@ -16,15 +16,20 @@ std::vector<std::string> split(const std::string& list) {
   for (std::string p; std::getline(s, p, ',');) out.push_back(p);
   return out;
 }
-std::vector<std::string> programs() { return split(DATETHIN_PROGRAMS); }
-std::vector<std::string> services() { return split(DATETHIN_SERVICES); }
+std::vector<std::string> programs() {
+  return split(DATETHIN_PROGRAMS);
+}
+std::vector<std::string> services() {
+  return split(DATETHIN_SERVICES);
+}
 }  // namespace
 
 TEST(Programs, HelpExitsZeroForEveryProgram) {
   DomainLease domain;
   for (const auto& p : programs()) {
     std::string out;
-    const auto st = run_to_end(bin_path(p), {"--help"}, domain.id(), std::chrono::seconds(10), &out);
+    const auto st =
+        run_to_end(bin_path(p), {"--help"}, domain.id(), std::chrono::seconds(10), &out);
     EXPECT_TRUE(st.exited) << p;
     EXPECT_EQ(st.code, 0) << p;
     EXPECT_NE(out.find("Usage"), std::string::npos) << p << " printed: " << out;
@@ -36,7 +41,8 @@ TEST(Programs, UnknownOptionIsAUsageError) {
   DomainLease domain;
   for (const auto& p : programs()) {
     std::string err;
-    const auto st = run_to_end(bin_path(p), {"--no-such-option"}, domain.id(), std::chrono::seconds(10), nullptr, &err);
+    const auto st = run_to_end(bin_path(p), {"--no-such-option"}, domain.id(),
+                               std::chrono::seconds(10), nullptr, &err);
     EXPECT_TRUE(st.exited) << p;
     EXPECT_EQ(st.code, 2) << p << ": " << err;
   }
@@ -44,17 +50,21 @@ TEST(Programs, UnknownOptionIsAUsageError) {
 
 TEST(Programs, EveryServicePrintsItsConfigAndNamesABadKey) {
   DomainLease domain;
-  const auto bad = std::filesystem::temp_directory_path() / ("datethin-bad-key-" + std::to_string(::getpid()) + ".json");
+  const auto bad = std::filesystem::temp_directory_path() /
+                   ("datethin-bad-key-" + std::to_string(::getpid()) + ".json");
   std::ofstream(bad) << R"({"no_such_key_anywhere": 1})";
   ASSERT_FALSE(services().empty());
   for (const auto& p : services()) {
     std::string out, err;
-    auto st = run_to_end(bin_path(p), {"--print-config"}, domain.id(), std::chrono::seconds(10), &out, &err);
+    auto st = run_to_end(bin_path(p), {"--print-config"}, domain.id(), std::chrono::seconds(10),
+                         &out, &err);
     EXPECT_EQ(st.code, 0) << p << ": " << err;
     EXPECT_NE(out.find('{'), std::string::npos) << p;
-    st = run_to_end(bin_path(p), {"--config", bad.string()}, domain.id(), std::chrono::seconds(10), &out, &err);
+    st = run_to_end(bin_path(p), {"--config", bad.string()}, domain.id(), std::chrono::seconds(10),
+                    &out, &err);
     EXPECT_EQ(st.code, 2) << p;
-    EXPECT_NE(err.find("unknown key 'no_such_key_anywhere'"), std::string::npos) << p << ": " << err;
+    EXPECT_NE(err.find("unknown key 'no_such_key_anywhere'"), std::string::npos)
+        << p << ": " << err;
   }
   std::filesystem::remove(bad);
 }

@@ -23,13 +23,15 @@ using namespace std::chrono_literals;
 namespace {
 constexpr int kPerTopic = 3;
 const std::map<std::string, std::string> kKeyField = {
-    {"CameraFrame", "camera_id"}, {"SonarReading", "sensor_id"}, {"BunchTruth", "bunch_id"},
-    {"TaskParameters", "task_id"}, {"ThrowRequest", "task_id"},  {"MetaParameters", "task_id"},
-    {"Trajectory", "task_id"},     {"TaskOutcome", "task_id"},   {"TaskCancel", "task_id"},
-    {"ArmState", "arm_id"},        {"SafetyStop", "source"},     {"ServiceStatus", "service"}};
+    {"CameraFrame", "camera_id"},  {"SonarReading", "sensor_id"}, {"BunchTruth", "bunch_id"},
+    {"TaskParameters", "task_id"}, {"ThrowRequest", "task_id"},   {"MetaParameters", "task_id"},
+    {"Trajectory", "task_id"},     {"TaskOutcome", "task_id"},    {"TaskCancel", "task_id"},
+    {"ArmState", "arm_id"},        {"SafetyStop", "source"},      {"ServiceStatus", "service"}};
 
 nlohmann::json sample_json(const std::string& topic, int i) {
-  nlohmann::json j{{"header", {{"producer", "roundtrip-test"}, {"sequence_number", i + 1}, {"source_time_ns", 1000 + i}}}};
+  nlohmann::json j{
+      {"header",
+       {{"producer", "roundtrip-test"}, {"sequence_number", i + 1}, {"source_time_ns", 1000 + i}}}};
   if (const auto k = kKeyField.find(topic); k != kKeyField.end()) {
     if (k->second == "task_id" || k->second == "bunch_id") {
       j[k->second] = 100 + i;
@@ -37,8 +39,10 @@ nlohmann::json sample_json(const std::string& topic, int i) {
       j[k->second] = "key-" + std::to_string(i);
     }
   }
-  if (topic == "CameraFrame") j["pixels"] = dds::base64_encode(std::vector<std::uint8_t>(3000, static_cast<std::uint8_t>(i)));
-  if (topic == "Trajectory") j["waypoints"] = nlohmann::json::array({{{"t_s", 0.1 * i}}, {{"t_s", 0.2}}});
+  if (topic == "CameraFrame")
+    j["pixels"] = dds::base64_encode(std::vector<std::uint8_t>(3000, static_cast<std::uint8_t>(i)));
+  if (topic == "Trajectory")
+    j["waypoints"] = nlohmann::json::array({{{"t_s", 0.1 * i}}, {{"t_s", 0.2}}});
   return j;
 }
 
@@ -49,17 +53,20 @@ bool best_effort(const std::string& topic) {
   return t->profile == dds::QosProfile::ArmState || t->profile == dds::QosProfile::Clock;
 }
 
-::testing::AssertionResult same_in_order(const std::string& topic, const std::vector<std::vector<std::uint8_t>>& got,
+::testing::AssertionResult same_in_order(const std::string& topic,
+                                         const std::vector<std::vector<std::uint8_t>>& got,
                                          const std::vector<std::vector<std::uint8_t>>& sent) {
   if (!best_effort(topic)) {
     if (got == sent) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << topic << ": " << got.size() << " samples, not byte-equal to the "
-                                         << sent.size() << " sent";
+    return ::testing::AssertionFailure()
+           << topic << ": " << got.size() << " samples, not byte-equal to the " << sent.size()
+           << " sent";
   }
   std::size_t j = 0;
   for (const auto& g : got) {
     while (j < sent.size() && sent[j] != g) ++j;
-    if (j == sent.size()) return ::testing::AssertionFailure() << topic << ": a sample out of order or altered";
+    if (j == sent.size())
+      return ::testing::AssertionFailure() << topic << ": a sample out of order or altered";
     ++j;
   }
   if (got.empty()) return ::testing::AssertionFailure() << topic << ": nothing arrived";
@@ -82,9 +89,11 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
   {
     const dds::Participant participant(domain.id());
     std::vector<std::unique_ptr<dds::RawWriter>> writers;
-    for (const auto& t : dds::topic_types()) writers.push_back(std::make_unique<dds::RawWriter>(participant, t));
+    for (const auto& t : dds::topic_types())
+      writers.push_back(std::make_unique<dds::RawWriter>(participant, t));
     Process rec(bin_path("recorder"), {"record", "--out", file}, domain.id());
-    for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, 20s)) << w->topic().type().name;
+    for (const auto& w : writers)
+      ASSERT_TRUE(w->wait_for_matched(1, 20s)) << w->topic().type().name;
     for (int i = 0; i < kPerTopic; ++i) {
       for (const auto& w : writers) {
         const auto& type = w->topic().type();
@@ -112,14 +121,17 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
       if (s.writer.rfind("roundtrip-test/", 0) == 0) recorded[s.topic].push_back(s.bytes);
       return true;
     });
-    for (const auto& [topic, bytes] : sent) EXPECT_TRUE(same_in_order(topic, recorded[topic], bytes));
+    for (const auto& [topic, bytes] : sent)
+      EXPECT_TRUE(same_in_order(topic, recorded[topic], bytes));
   }
 
   // Replayed onto the topics, they arrive byte-equal and in order.
   const dds::Participant participant(domain.id());
   std::vector<std::unique_ptr<dds::RawReader>> readers;
-  for (const auto& t : dds::topic_types()) readers.push_back(std::make_unique<dds::RawReader>(participant, t));
-  Process play(bin_path("recorder"), {"play", file, "--wait-matched", "1", "--rate", "1"}, domain.id());
+  for (const auto& t : dds::topic_types())
+    readers.push_back(std::make_unique<dds::RawReader>(participant, t));
+  Process play(bin_path("recorder"), {"play", file, "--wait-matched", "1", "--rate", "1"},
+               domain.id());
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> received;
   const bool all = wait_until(
       [&] {
@@ -150,7 +162,8 @@ TEST(Recorder, KillNineLeavesAReadableFile) {
   std::filesystem::remove(file);
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_TaskCancel> writer(participant);
-  Process rec(bin_path("recorder"), {"record", "--out", file, "--topics", "TaskCancel"}, domain.id());
+  Process rec(bin_path("recorder"), {"record", "--out", file, "--topics", "TaskCancel"},
+              domain.id());
   ASSERT_TRUE(writer.wait_for_matched(1, 20s));
   dds::Owned<datethin_TaskCancel> cancel;
   for (int i = 0; i < 200; ++i) {
@@ -186,7 +199,8 @@ TEST(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
   const auto running = status.collect(
       [](const auto& v) {
         for (const auto& s : v) {
-          if (s->state == datethin_SERVICE_RUNNING && dds::get_string(s->instance) == "rec-7") return true;
+          if (s->state == datethin_SERVICE_RUNNING && dds::get_string(s->instance) == "rec-7")
+            return true;
         }
         return false;
       },
@@ -203,10 +217,12 @@ TEST(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
 
 TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
   DomainLease domain;
-  const auto path = std::filesystem::temp_directory_path() / ("datethin-bad-config-" + std::to_string(::getpid()) + ".json");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("datethin-bad-config-" + std::to_string(::getpid()) + ".json");
   std::ofstream(path) << R"({"batch_period_seconds": 0.2})";
   std::string err;
-  const auto st = run_to_end(bin_path("recorder"), {"--config", path.string(), "record", "--out", temp_file("badcfg")},
+  const auto st = run_to_end(bin_path("recorder"),
+                             {"--config", path.string(), "record", "--out", temp_file("badcfg")},
                              domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
   EXPECT_NE(err.find("unknown key 'batch_period_seconds'"), std::string::npos) << err;
@@ -216,10 +232,12 @@ TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
 TEST(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
   DomainLease domain;
   std::string err;
-  auto st = run_to_end(bin_path("recorder"), {"info", "/nonexistent/x.db"}, domain.id(), 10s, nullptr, &err);
+  auto st = run_to_end(bin_path("recorder"), {"info", "/nonexistent/x.db"}, domain.id(), 10s,
+                       nullptr, &err);
   EXPECT_EQ(st.code, 1);
   EXPECT_NE(err.find("no such file"), std::string::npos) << err;
-  const auto junk = std::filesystem::temp_directory_path() / ("datethin-junk-" + std::to_string(::getpid()) + ".db");
+  const auto junk = std::filesystem::temp_directory_path() /
+                    ("datethin-junk-" + std::to_string(::getpid()) + ".db");
   std::ofstream(junk) << "this is not a database";
   st = run_to_end(bin_path("recorder"), {"info", junk.string()}, domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
@@ -271,9 +289,11 @@ TEST(Recorder, ExportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
   const auto file = recording_of("old-contract-export", StoredContract::none);
   const auto out = std::filesystem::path(file + "-export");
   std::string err;
-  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()}, domain.id(), 20s, nullptr, &err);
+  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()},
+                             domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
-  EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
+  EXPECT_THAT(
+      err, ::testing::HasSubstr("first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
   EXPECT_FALSE(std::filesystem::exists(out / "TaskParameters.jsonl"));
   std::filesystem::remove(file);
   std::filesystem::remove_all(out);
@@ -283,8 +303,9 @@ TEST(Recorder, TheReportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) 
   const auto file = recording_of("old-contract-report", StoredContract::none);
   const auto out = std::filesystem::path(file + "-report");
   std::string err;
-  const auto st = run_to_end(bin_path("datethin-report"), {file, "--out", out.string(), "--no-plots"}, std::nullopt, 30s,
-                             nullptr, &err);
+  const auto st =
+      run_to_end(bin_path("datethin-report"), {file, "--out", out.string(), "--no-plots"},
+                 std::nullopt, 30s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
   EXPECT_THAT(err, ::testing::HasSubstr("TaskParameters is of the older contract"));
   EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm"));
@@ -297,7 +318,8 @@ TEST(Recorder, ExportReadsARecordingThatStoresThisBuildsContract) {
   const auto file = recording_of("this-contract-export", StoredContract::this_builds);
   const auto out = std::filesystem::path(file + "-export");
   std::string err;
-  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()}, domain.id(), 20s, nullptr, &err);
+  const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()},
+                             domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 0) << err;
   std::ifstream lines(out / "TaskParameters.jsonl");
   std::string line;

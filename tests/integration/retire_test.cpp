@@ -63,7 +63,8 @@ TEST(Retire, MoreTasksThanAReaderHoldsAllArriveWhenFinishedOnesAreRetired) {
   loop.join();
 
   EXPECT_FALSE(write_failed);
-  EXPECT_EQ(received, tasks) << notifications << " instance-state notifications, " << rejected << " rejected";
+  EXPECT_EQ(received, tasks) << notifications << " instance-state notifications, " << rejected
+                             << " rejected";
   EXPECT_EQ(rejected, 0U);
   EXPECT_GT(notifications, 0U);  // the readers learn that the tasks ended (disposed)
 }

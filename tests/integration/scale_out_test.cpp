@@ -29,7 +29,9 @@ struct PerTask {
   std::vector<std::pair<datethin_TaskStatus, std::string>> outcomes;  // status, arm_id
 };
 
-std::string text(const char* field) { return std::string(field); }
+std::string text(const char* field) {
+  return std::string(field);
+}
 
 std::map<std::uint64_t, PerTask> read_tasks(const fs::path& db, std::set<std::uint64_t>& bunches) {
   std::map<std::uint64_t, PerTask> tasks;
@@ -61,25 +63,30 @@ void run_scaled(int instances) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path db = dir / "run.db";
-  std::ofstream(dir / "generator.json") << R"({"camera_x_m": -0.5})";  // the main job's camera place
+  std::ofstream(dir / "generator.json")
+      << R"({"camera_x_m": -0.5})";  // the main job's camera place
   const int bunches = 15;
   const std::string n = std::to_string(instances);
   // The first arm owns the clock (20x); the others follow it.
   const std::string clock_owner = instances == 1 ? "arm-sim" : "arm-sim-1";
-  // The generator starts when every sensor-fusion instance and the recorder listen (CameraFrame is volatile).
-  const std::string generator_args = "--count " + std::to_string(bunches) + " --mix --seed 9 --rate " +
-                                     std::to_string(0.4 * instances) + " --width 640 --height 480 --wait-matched " +
-                                     std::to_string(instances + 1) + " --outcome-timeout 600 --config " +
-                                     (dir / "generator.json").string();
+  // The generator starts when every sensor-fusion instance and the recorder listen (CameraFrame is
+  // volatile).
+  const std::string generator_args =
+      "--count " + std::to_string(bunches) + " --mix --seed 9 --rate " +
+      std::to_string(0.4 * instances) + " --width 640 --height 480 --wait-matched " +
+      std::to_string(instances + 1) + " --outcome-timeout 600 --config " +
+      (dir / "generator.json").string();
   std::vector<std::string> args = {
-      "--scale", n, "--exit-with", "bunch-generator",
-      "--extra", "recorder=--out " + db.string(),
-      "--extra", "meta-mapper=--models " + std::string(DATETHIN_SOURCE_DIR) + "/models",
-      "--extra", clock_owner + "=--rate-factor 20",
-      "--extra", "bunch-generator=" + generator_args};
+      "--scale",     n,
+      "--exit-with", "bunch-generator",
+      "--extra",     "recorder=--out " + db.string(),
+      "--extra",     "meta-mapper=--models " + std::string(DATETHIN_SOURCE_DIR) + "/models",
+      "--extra",     clock_owner + "=--rate-factor 20",
+      "--extra",     "bunch-generator=" + generator_args};
   Process launcher(bin_path("datethin-launch"), args, lease.id());
   const auto ended = launcher.wait_for_exit(110s);
-  ASSERT_TRUE(ended.has_value()) << "the batch did not finish\n" << launcher.stdout_text().substr(0, 20000);
+  ASSERT_TRUE(ended.has_value()) << "the batch did not finish\n"
+                                 << launcher.stdout_text().substr(0, 20000);
   EXPECT_TRUE(ended->exited && ended->code == 0) << "launcher exit " << ended->code << "\n"
                                                  << launcher.stdout_text().substr(0, 20000);
 
@@ -105,7 +112,8 @@ void run_scaled(int instances) {
       arms.insert(arm);
       if (instances > 1) {
         ASSERT_EQ(t.addressed_arm.size(), 1U);
-        EXPECT_EQ(*t.addressed_arm.begin(), arm) << "bunch " << id << " run by an arm its planner did not address";
+        EXPECT_EQ(*t.addressed_arm.begin(), arm)
+            << "bunch " << id << " run by an arm its planner did not address";
         // Planner K addresses arm K.
         EXPECT_EQ(t.planner.begin()->back(), arm.back()) << *t.planner.begin() << " -> " << arm;
       }
@@ -123,5 +131,9 @@ void run_scaled(int instances) {
 
 }  // namespace
 
-TEST(ScaleOut, OneInstanceOfEachStageHandlesEveryTaskOnce) { run_scaled(1); }
-TEST(ScaleOut, ThreeInstancesOfEachStageShareTheTasksWithNoneTwiceAndNoneLost) { run_scaled(3); }
+TEST(ScaleOut, OneInstanceOfEachStageHandlesEveryTaskOnce) {
+  run_scaled(1);
+}
+TEST(ScaleOut, ThreeInstancesOfEachStageShareTheTasksWithNoneTwiceAndNoneLost) {
+  run_scaled(3);
+}

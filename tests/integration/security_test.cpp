@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -24,7 +25,6 @@
 #include <regex>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 using namespace datethin;
 using namespace datethin::testkit;
@@ -35,9 +35,10 @@ namespace {
 
 // Takes valid samples from `reader` until `done(samples)` holds or `timeout` passes.
 template <class T>
-std::vector<dds::Owned<T>> collect(const dds::Participant& p, const dds::Reader<T>& reader,
-                                   const std::function<bool(const std::vector<dds::Owned<T>>&)>& done,
-                                   std::chrono::milliseconds timeout) {
+std::vector<dds::Owned<T>> collect(
+    const dds::Participant& p, const dds::Reader<T>& reader,
+    const std::function<bool(const std::vector<dds::Owned<T>>&)>& done,
+    std::chrono::milliseconds timeout) {
   dds::WaitSet ws(p.handle());
   dds::ReadCondition rc(reader.handle());
   ws.attach(rc.handle(), 1);
@@ -63,9 +64,12 @@ class SecureStack : public ::testing::Test {
     const char* env = std::getenv("DATETHIN_TEST_SECURITY_DIR");
     dir_ = env != nullptr && *env != '\0' ? env : DATETHIN_TEST_SECURITY_DIR;
     ASSERT_TRUE(fs::exists(dir_ / "identities" / "operator" / "security.xml"))
-        << dir_ << ": no security folder (build the topic_tests target, or run deploy/security/make-security.sh DIR)";
-    work_ = fs::temp_directory_path() / ("datethin-security-" + std::to_string(::getpid()) + "-" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        << dir_
+        << ": no security folder (build the topic_tests target, or run "
+           "deploy/security/make-security.sh DIR)";
+    work_ = fs::temp_directory_path() /
+            ("datethin-security-" + std::to_string(::getpid()) + "-" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(work_);
     // This process joins as the operator (after DomainLease pointed it at the loopback config).
     ::setenv("CYCLONEDDS_URI", identity_uri("operator").c_str(), 1);
@@ -79,7 +83,8 @@ class SecureStack : public ::testing::Test {
 
   // CYCLONEDDS_URI of a program running as `identity`: the loopback config plus its fragment.
   [[nodiscard]] std::string identity_uri(const std::string& identity) const {
-    return loopback_config_uri() + ",file://" + (dir_ / "identities" / identity / "security.xml").string();
+    return loopback_config_uri() + ",file://" +
+           (dir_ / "identities" / identity / "security.xml").string();
   }
   [[nodiscard]] LaunchOptions as(const std::string& identity) const {
     return LaunchOptions{.netns = "", .dds_config_uri = identity_uri(identity)};
@@ -93,29 +98,35 @@ class SecureStack : public ::testing::Test {
 
 TEST_F(SecureStack, UnauthenticatedParticipantReadsNoCameraFrame) {
   // The unauthenticated reader listens from before the stack starts to after it delivered.
-  Process intruder(bin_path("datethin-topic"), {"echo", "CameraFrame", "--count", "1", "--timeout", "60"}, domain_.id());
+  Process intruder(bin_path("datethin-topic"),
+                   {"echo", "CameraFrame", "--count", "1", "--timeout", "60"}, domain_.id());
   dds::Reader<datethin_CameraFrame> frames(*participant_);
   dds::Reader<datethin_TaskParameters> parameters(*participant_);
-  Process stack(bin_path("datethin-launch"),
-                {"--secure", dir_.string(), "--only", "bunch-generator,sensor-fusion", "--extra",
-                 "bunch-generator=--count 1000 --rate 2 --width 320 --height 240 --outcome-timeout 600"},
-                domain_.id());
+  Process stack(
+      bin_path("datethin-launch"),
+      {"--secure", dir_.string(), "--only", "bunch-generator,sensor-fusion", "--extra",
+       "bunch-generator=--count 1000 --rate 2 --width 320 --height 240 --outcome-timeout 600"},
+      domain_.id());
   ASSERT_TRUE(frames.wait_for_matched(1, 30s)) << stack.stdout_text();
   // The authenticated side works: frames arrive, and sensor-fusion (its own identity) reads them
   // and publishes task parameters.
-  const auto got = collect<datethin_CameraFrame>(*participant_, frames, [](const auto& v) { return v.size() >= 2; }, 30s);
+  const auto got = collect<datethin_CameraFrame>(
+      *participant_, frames, [](const auto& v) { return v.size() >= 2; }, 30s);
   EXPECT_GE(got.size(), 2U) << stack.stdout_text();
-  const auto tasks = collect<datethin_TaskParameters>(*participant_, parameters, [](const auto& v) { return !v.empty(); }, 30s);
+  const auto tasks = collect<datethin_TaskParameters>(
+      *participant_, parameters, [](const auto& v) { return !v.empty(); }, 30s);
   EXPECT_FALSE(tasks.empty()) << stack.stdout_text();
 
   // Meanwhile the plain participant saw no writer of any topic and read nothing.
   std::string listing;
-  const auto list = run_to_end(bin_path("datethin-topic"), {"list", "--wait", "3"}, domain_.id(), 20s, &listing);
+  const auto list =
+      run_to_end(bin_path("datethin-topic"), {"list", "--wait", "3"}, domain_.id(), 20s, &listing);
   EXPECT_TRUE(list.exited && list.code == 0) << listing;
   const std::regex camera_line(R"((^|\n)CameraFrame +\S+ +\S+ +(\d+))");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(listing, m, camera_line)) << listing;
-  EXPECT_EQ(m[2].str(), "0") << "an unauthenticated participant discovered a CameraFrame writer\n" << listing;
+  EXPECT_EQ(m[2].str(), "0") << "an unauthenticated participant discovered a CameraFrame writer\n"
+                             << listing;
   // It listened all along (--count 1 would have ended it at the first sample): stop it now.
   ASSERT_TRUE(intruder.running()) << intruder.stdout_text() << intruder.stderr_text();
   const auto intruder_end = intruder.stop();
@@ -143,27 +154,34 @@ TEST_F(SecureStack, UnauthenticatedMetaParametersNeverReachThePlanner) {
   };
   constexpr std::uint64_t kIntruderTask = 7001, kMapperTask = 7002;
   std::string err;
-  const auto intruder = run_to_end(bin_path("datethin-topic"),
-                                   {"pub", "MetaParameters", sample(kIntruderTask), "--count", "20", "--rate", "10"},
-                                   domain_.id(), 30s, nullptr, &err);
+  const auto intruder =
+      run_to_end(bin_path("datethin-topic"),
+                 {"pub", "MetaParameters", sample(kIntruderTask), "--count", "20", "--rate", "10"},
+                 domain_.id(), 30s, nullptr, &err);
   ASSERT_TRUE(intruder.exited && intruder.code == 0) << "the plain publisher itself runs: " << err;
   // The same sample from meta-mapper's identity reaches the planner (the control).
-  const auto mapper = run_to_end(bin_path("datethin-topic"),
-                                 {"pub", "MetaParameters", sample(kMapperTask), "--wait-matched", "2", "--timeout", "30"},
-                                 domain_.id(), 40s, nullptr, &err, as("meta-mapper"));
+  const auto mapper = run_to_end(
+      bin_path("datethin-topic"),
+      {"pub", "MetaParameters", sample(kMapperTask), "--wait-matched", "2", "--timeout", "30"},
+      domain_.id(), 40s, nullptr, &err, as("meta-mapper"));
   ASSERT_TRUE(mapper.exited && mapper.code == 0) << err;
 
   const auto planned = collect<datethin_Trajectory>(
       *participant_, trajectories, [&](const auto& v) { return has_task(v, kMapperTask); }, 20s);
-  const auto ended = collect<datethin_TaskOutcome>(*participant_, outcomes, [](const auto&) { return true; }, 0ms);
+  const auto ended = collect<datethin_TaskOutcome>(
+      *participant_, outcomes, [](const auto&) { return true; }, 0ms);
   EXPECT_TRUE(has_task(planned, kMapperTask) || has_task(ended, kMapperTask))
-      << "the planner answered meta-mapper's sample\n" << planner.stderr_text();
-  const auto seen = collect<datethin_MetaParameters>(*participant_, meta, [](const auto&) { return true; }, 0ms);
+      << "the planner answered meta-mapper's sample\n"
+      << planner.stderr_text();
+  const auto seen = collect<datethin_MetaParameters>(
+      *participant_, meta, [](const auto&) { return true; }, 0ms);
   EXPECT_TRUE(has_task(seen, kMapperTask));
-  EXPECT_FALSE(has_task(seen, kIntruderTask)) << "an unauthenticated MetaParameters sample got into the stack";
+  EXPECT_FALSE(has_task(seen, kIntruderTask))
+      << "an unauthenticated MetaParameters sample got into the stack";
   EXPECT_FALSE(has_task(planned, kIntruderTask));
   EXPECT_FALSE(has_task(ended, kIntruderTask));
-  EXPECT_EQ(planner.stderr_text().find(std::to_string(kIntruderTask)), std::string::npos) << planner.stderr_text();
+  EXPECT_EQ(planner.stderr_text().find(std::to_string(kIntruderTask)), std::string::npos)
+      << planner.stderr_text();
 
   const auto st = planner.stop();
   EXPECT_TRUE(st.exited && st.code == 0) << planner.stderr_text();
@@ -175,25 +193,30 @@ TEST_F(SecureStack, AnIdentityCannotPublishATopicItIsNotGranted) {
   std::string err;
   // sensor-fusion's permissions grant TaskParameters ...
   const auto granted = run_to_end(bin_path("datethin-topic"),
-                                  {"pub", "TaskParameters", R"({"task_id": 9001, "revision": 1})", "--wait-matched", "1",
-                                   "--timeout", "30"},
+                                  {"pub", "TaskParameters", R"({"task_id": 9001, "revision": 1})",
+                                   "--wait-matched", "1", "--timeout", "30"},
                                   domain_.id(), 40s, nullptr, &err, as("sensor-fusion"));
   EXPECT_TRUE(granted.exited && granted.code == 0) << err;
-  EXPECT_TRUE(has_task(collect<datethin_TaskParameters>(*participant_, parameters,
-                                                        [](const auto& v) { return has_task(v, 9001); }, 10s),
-                       9001));
+  EXPECT_TRUE(
+      has_task(collect<datethin_TaskParameters>(
+                   *participant_, parameters, [](const auto& v) { return has_task(v, 9001); }, 10s),
+               9001));
   // ... and not Trajectory: creating the writer is refused, with DDS Security's return code.
   err.clear();
-  const auto refused = run_to_end(bin_path("datethin-topic"), {"pub", "Trajectory", R"({"task_id": 9002, "revision": 1})"},
+  const auto refused = run_to_end(bin_path("datethin-topic"),
+                                  {"pub", "Trajectory", R"({"task_id": 9002, "revision": 1})"},
                                   domain_.id(), 40s, nullptr, &err, as("sensor-fusion"));
   EXPECT_TRUE(refused.exited);
   EXPECT_EQ(refused.code, 1) << err;
   EXPECT_NE(err.find("Not Allowed By Security"), std::string::npos) << err;
-  EXPECT_TRUE(collect<datethin_Trajectory>(*participant_, trajectories, [](const auto&) { return false; }, 2s).empty());
+  EXPECT_TRUE(collect<datethin_Trajectory>(
+                  *participant_, trajectories, [](const auto&) { return false; }, 2s)
+                  .empty());
   // The operator may not publish a stage's output either (it sends only the operator's commands).
   err.clear();
-  const auto operator_refused = run_to_end(bin_path("datethin-topic"), {"pub", "Trajectory", R"({"task_id": 9003})"},
-                                           domain_.id(), 40s, nullptr, &err, as("operator"));
+  const auto operator_refused =
+      run_to_end(bin_path("datethin-topic"), {"pub", "Trajectory", R"({"task_id": 9003})"},
+                 domain_.id(), 40s, nullptr, &err, as("operator"));
   EXPECT_EQ(operator_refused.code, 1) << err;
 }
 
@@ -201,12 +224,14 @@ TEST_F(SecureStack, ACertificateFromAnotherCaCannotJoin) {
   // A second, independent security folder made by the same script: a different CA, and an
   // identity with sensor-fusion's name and grants.
   const fs::path rogue = work_ / "rogue";
-  std::ofstream(work_ / "grants") << "sensor-fusion TaskParameters,TaskOutcome,ServiceStatus CameraFrame,SonarReading\n";
+  std::ofstream(work_ / "grants")
+      << "sensor-fusion TaskParameters,TaskOutcome,ServiceStatus CameraFrame,SonarReading\n";
   std::string out, err;
-  const auto made = run_to_end("/bin/bash",
-                               {source_path("deploy/security/make-security.sh"), "--table", (work_ / "grants").string(),
-                                "--compose", "/dev/null", rogue.string()},
-                               std::nullopt, 120s, &out, &err);
+  const auto made =
+      run_to_end("/bin/bash",
+                 {source_path("deploy/security/make-security.sh"), "--table",
+                  (work_ / "grants").string(), "--compose", "/dev/null", rogue.string()},
+                 std::nullopt, 120s, &out, &err);
   ASSERT_TRUE(made.exited && made.code == 0) << out << err;
   dds::Reader<datethin_TaskParameters> parameters(*participant_);
   // Its "sensor-fusion" creates its participant and writer (its own CA signed its permissions),
@@ -214,12 +239,15 @@ TEST_F(SecureStack, ACertificateFromAnotherCaCannotJoin) {
   err.clear();
   const auto st = run_to_end(
       bin_path("datethin-topic"),
-      {"pub", "TaskParameters", R"({"task_id": 9101})", "--wait-matched", "1", "--timeout", "5"}, domain_.id(), 30s,
-      nullptr, &err,
-      LaunchOptions{.netns = "", .dds_config_uri = loopback_config_uri() + ",file://" +
-                                      (rogue / "identities" / "sensor-fusion" / "security.xml").string()});
+      {"pub", "TaskParameters", R"({"task_id": 9101})", "--wait-matched", "1", "--timeout", "5"},
+      domain_.id(), 30s, nullptr, &err,
+      LaunchOptions{
+          .netns = "",
+          .dds_config_uri = loopback_config_uri() + ",file://" +
+                            (rogue / "identities" / "sensor-fusion" / "security.xml").string()});
   EXPECT_EQ(st.code, 3) << "no reader matched within the timeout\n" << err;
-  EXPECT_FALSE(has_task(collect<datethin_TaskParameters>(*participant_, parameters, [](const auto&) { return false; }, 1s),
+  EXPECT_FALSE(has_task(collect<datethin_TaskParameters>(
+                            *participant_, parameters, [](const auto&) { return false; }, 1s),
                         9101));
 }
 
@@ -237,13 +265,15 @@ TEST_F(SecureStack, EveryComposeServiceRunsOnItsGrantsAndABunchReachesAnOutcome)
   dds::Reader<datethin_SonarReading> sonar(*participant_);
   dds::Reader<datethin_BunchTruth> truth(*participant_);
   const std::string recording = (work_ / "recording.db").string();
-  Process stack(bin_path("datethin-launch"),
-                {"--secure", dir_.string(), "--extra", "recorder=--out " + recording, "--extra",
-                 "meta-mapper=--models " + source_path("models"), "--extra", "arm-sim=--rate-factor 10", "--extra",
-                 "bunch-generator=--count 1 --width 320 --height 240 --wait-matched 3 --outcome-timeout 120"},
-                domain_.id());
-  const std::vector<std::string> services{"recorder",    "sensor-fusion", "meta-mapper",
-                                          "tdmp-planner", "arm-sim",      "bunch-generator"};
+  Process stack(
+      bin_path("datethin-launch"),
+      {"--secure", dir_.string(), "--extra", "recorder=--out " + recording, "--extra",
+       "meta-mapper=--models " + source_path("models"), "--extra", "arm-sim=--rate-factor 10",
+       "--extra",
+       "bunch-generator=--count 1 --width 320 --height 240 --wait-matched 3 --outcome-timeout 120"},
+      domain_.id());
+  const std::vector<std::string> services{"recorder",     "sensor-fusion", "meta-mapper",
+                                          "tdmp-planner", "arm-sim",       "bunch-generator"};
   std::set<std::string> running;
   (void)collect<datethin_ServiceStatus>(
       *participant_, status,
@@ -259,10 +289,13 @@ TEST_F(SecureStack, EveryComposeServiceRunsOnItsGrantsAndABunchReachesAnOutcome)
         return running.size() >= services.size();
       },
       60s);
-  for (const auto& name : services) EXPECT_TRUE(running.count(name)) << name << " never ran\n" << stack.stdout_text();
-  const auto ended = collect<datethin_TaskOutcome>(*participant_, outcomes, [](const auto& v) { return has_task(v, 1); }, 90s);
+  for (const auto& name : services)
+    EXPECT_TRUE(running.count(name)) << name << " never ran\n" << stack.stdout_text();
+  const auto ended = collect<datethin_TaskOutcome>(
+      *participant_, outcomes, [](const auto& v) { return has_task(v, 1); }, 90s);
   EXPECT_TRUE(has_task(ended, 1)) << "bunch 1 ended in no TaskOutcome\n" << stack.stdout_text();
-  EXPECT_EQ(stack.stdout_text().find("Not Allowed By Security"), std::string::npos) << stack.stdout_text();
+  EXPECT_EQ(stack.stdout_text().find("Not Allowed By Security"), std::string::npos)
+      << stack.stdout_text();
   const auto st = stack.stop(10000ms);
   EXPECT_TRUE(st.exited) << stack.stdout_text();
 }

@@ -1,7 +1,8 @@
 // sensor-fusion against real topics: a rendered frame and a sonar reading in, TaskParameters out
 // with the right task id and values close to the exact silhouette reference; a second frame of the
 // same bunch is revision 2; bad frames and sonar readings end their task with a REJECTED outcome
-// naming the problem and the next good frame still works; the live feed pairs by time; SIGINT exits 0.
+// naming the problem and the next good frame still works; the live feed pairs by time; SIGINT exits
+// 0.
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
@@ -28,7 +29,8 @@ namespace dv = datethin::vision;
 namespace {
 
 std::string config_file(const std::string& json) {
-  const auto path = std::filesystem::temp_directory_path() / ("fusion-test-" + std::to_string(::getpid()) + ".json");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("fusion-test-" + std::to_string(::getpid()) + ".json");
   std::ofstream(path) << json;
   return path.string();
 }
@@ -73,7 +75,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   EXPECT_NEAR(p->camera_pose.position_m.z, 1.2, 1e-12);
   const dv::CameraIntrinsics k = scene.intrinsics();
   const double ref_ls = dv::pixels_to_cm(scene.reference.along_axis_px, scene.reference_depth_m, k);
-  const double ref_ws = dv::pixels_to_cm(scene.reference.across_axis_px, scene.reference_depth_m, k);
+  const double ref_ws =
+      dv::pixels_to_cm(scene.reference.across_axis_px, scene.reference_depth_m, k);
   EXPECT_NEAR(p->spikelet_length_cm, ref_ls, 0.03 * ref_ls);
   // WS across the axis moves with AS: a degree turns a 90 cm bunch's width by about 1.6 cm, so one
   // bunch gets a wider bound than LS (the accuracy tests bound the median over many at 1.5 %).
@@ -86,7 +89,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   offline_in.bgr = scene.image;
   offline_in.intrinsics = k;
   offline_in.base_T_camera = scene.camera.base_T_camera;
-  offline_in.range = dv::RangeMeasurement{.range_m = scene.range_m, .sensor_position_base_m = scene.camera.base_T_camera.translation()};
+  offline_in.range = dv::RangeMeasurement{
+      .range_m = scene.range_m, .sensor_position_base_m = scene.camera.base_T_camera.translation()};
   offline_in.whorl = 1;  // the frame's capture context
   offline_in.epoch = 1;
   const dv::PerceptionResult offline = dv::perceive(offline_in);
@@ -94,14 +98,20 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   EXPECT_NEAR(p->spikelet_width_cm, offline.spikelet_width_cm, 1e-6);
   EXPECT_NEAR(p->spikelet_angle_deg, offline.spikelet_angle_deg, 1e-6);
   const Eigen::Vector3d bp(p->bundling_point_m.x, p->bundling_point_m.y, p->bundling_point_m.z);
-  EXPECT_LT((bp - scene.bundling_point_m).norm(), 0.02) << "bundling point " << bp.transpose() << " truth "
-                                                         << scene.bundling_point_m.transpose();
+  EXPECT_LT((bp - scene.bundling_point_m).norm(), 0.02)
+      << "bundling point " << bp.transpose() << " truth " << scene.bundling_point_m.transpose();
 
   // A newer frame of the same bunch: revision 2.
   fill_frame(*frame, scene, 501, 2, bytes);
   frames.write(*frame);
-  got = parameters.collect([](const auto& v) { return std::any_of(v.begin(), v.end(), [](const auto& s) { return s->task_id == 501 && s->revision == 2; }); }, 20000ms);
-  ASSERT_TRUE(std::any_of(got.begin(), got.end(), [](const auto& s) { return s->task_id == 501 && s->revision == 2; }));
+  got = parameters.collect(
+      [](const auto& v) {
+        return std::any_of(v.begin(), v.end(),
+                           [](const auto& s) { return s->task_id == 501 && s->revision == 2; });
+      },
+      20000ms);
+  ASSERT_TRUE(std::any_of(got.begin(), got.end(),
+                          [](const auto& s) { return s->task_id == 501 && s->revision == 2; }));
 
   // Truncated pixel bytes: REJECTED from STAGE_FUSION naming the byte counts.
   std::vector<std::uint8_t> truncated(bytes.begin(), bytes.end() - 1000);
@@ -158,7 +168,8 @@ TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
   dds::Owned<datethin_CameraFrame> frame;
   fill_frame(*frame, scene, 0, 7, bytes);
   dds::Owned<datethin_SonarReading> sonar;
-  fill_sonar(*sonar, scene, 0, frame->header.source_time_ns + 50'000'000);  // 50 ms later: inside the window
+  fill_sonar(*sonar, scene, 0,
+             frame->header.source_time_ns + 50'000'000);  // 50 ms later: inside the window
   sonars.write(*sonar);
   frames.write(*frame);
   auto got = parameters.collect([](const auto& v) { return !v.empty(); }, 20000ms);
@@ -177,7 +188,8 @@ TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
   ASSERT_FALSE(out.empty());
   EXPECT_NE(out.front()->task_id, first_live_id);
   EXPECT_EQ(out.front()->status, datethin_STATUS_REJECTED);
-  EXPECT_NE(std::string(dds::get_string(out.front()->reason)).find("no SonarReading"), std::string::npos)
+  EXPECT_NE(std::string(dds::get_string(out.front()->reason)).find("no SonarReading"),
+            std::string::npos)
       << dds::get_string(out.front()->reason);
 
   const auto st = fusion.stop();

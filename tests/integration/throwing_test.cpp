@@ -1,6 +1,7 @@
-// The throwing task over DDS (issue 7 item 6): ThrowRequest -> meta-mapper (a throwing model trained
-// here) -> tdmp-planner -> arm-sim -> TaskOutcome with the landing point, checked against the offline
-// path (robot::ThrowSimulator) for the same meta parameters, arm state and flight model.
+// The throwing task over DDS (issue 7 item 6): ThrowRequest -> meta-mapper (a throwing model
+// trained here) -> tdmp-planner -> arm-sim -> TaskOutcome with the landing point, checked against
+// the offline path (robot::ThrowSimulator) for the same meta parameters, arm state and flight
+// model.
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "datethin/robot/throw_sim.hpp"
@@ -23,11 +24,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 
 robot::ThrowSimulator simulator() {
-  return robot::ThrowSimulator(
-      motion::TdmpPlanner(motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
+  return robot::ThrowSimulator(motion::TdmpPlanner(
+      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
 }
 
 // Training throws from the thesis's domain through the offline path (ballistic flight).
@@ -37,17 +40,19 @@ void write_throws(const fs::path& file, const robot::ThrowSimulator& sim, int n)
   std::ofstream csv(file);
   csv << "r,alpha,beta,h,R\n" << std::setprecision(10);
   for (int i = 0; i < n; ++i) {
-    const double beta = -45.0 + 90.0 * uniform(), h = 0.04 + 0.10 * uniform(), R = 0.5 + 0.2 * uniform();
+    const double beta = -45.0 + 90.0 * uniform(), h = 0.04 + 0.10 * uniform(),
+                 R = 0.5 + 0.2 * uniform();
     const robot::ThrowOutcome o = sim.simulate({beta, h, R, 5.0}, robot::FlightModel::kBallistic);
     ASSERT_TRUE(o.ok) << o.reason;
-    csv << o.landing.radius_m << "," << o.landing.angle_deg << "," << beta << "," << h << "," << R << "\n";
+    csv << o.landing.radius_m << "," << o.landing.angle_deg << "," << beta << "," << h << "," << R
+        << "\n";
   }
 }
 
 // A minimum-jerk straight line from `a` to `b` over `duration_s`: brings the arm from home to the
 // thesis's throwing start (a throw planned from home would pass too close to the shoulder).
-datethin_Trajectory move(std::uint64_t task_id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double duration_s,
-                         std::vector<datethin_Waypoint>& storage) {
+datethin_Trajectory move(std::uint64_t task_id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         double duration_s, std::vector<datethin_Waypoint>& storage) {
   const double dt = 0.01;
   const auto n = static_cast<std::size_t>(std::lround(duration_s / dt)) + 1;
   storage.resize(n);
@@ -55,7 +60,8 @@ datethin_Trajectory move(std::uint64_t task_id, const Eigen::Vector3d& a, const 
     const double u = static_cast<double>(k) / static_cast<double>(n - 1);
     const double s = 10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5);
     const Eigen::Vector3d p = a + s * (b - a);
-    storage[k] = datethin_Waypoint{static_cast<double>(k) * dt, {p.x(), p.y(), p.z()}, {0, 0, 0}, {0, 0, 0}, {1, 0, 0, 0}};
+    storage[k] = datethin_Waypoint{
+        static_cast<double>(k) * dt, {p.x(), p.y(), p.z()}, {0, 0, 0}, {0, 0, 0}, {1, 0, 0, 0}};
   }
   datethin_Trajectory t{};
   t.task_id = task_id;
@@ -74,10 +80,12 @@ datethin_Trajectory move(std::uint64_t task_id, const Eigen::Vector3d& a, const 
 // The first sample of `task_id` on a probe's topic (nullopt after `timeout`). A shallow copy: its
 // sequences point into freed samples, only its plain fields may be read.
 template <typename T>
-std::optional<T> first_of(Probe<T>& probe, std::uint64_t task_id, std::chrono::milliseconds timeout) {
+std::optional<T> first_of(Probe<T>& probe, std::uint64_t task_id,
+                          std::chrono::milliseconds timeout) {
   const auto got = probe.collect(
       [&](const auto& all) {
-        return std::any_of(all.begin(), all.end(), [&](const auto& s) { return s->task_id == task_id; });
+        return std::any_of(all.begin(), all.end(),
+                           [&](const auto& s) { return s->task_id == task_id; });
       },
       timeout);
   for (const auto& s : got) {
@@ -90,17 +98,19 @@ std::optional<T> first_of(Probe<T>& probe, std::uint64_t task_id, std::chrono::m
 
 TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
   DomainLease domain;
-  const fs::path dir = fs::temp_directory_path() / "datethin-throwing-tests" / std::to_string(::getpid());
+  const fs::path dir =
+      fs::temp_directory_path() / "datethin-throwing-tests" / std::to_string(::getpid());
   fs::remove_all(dir);
   fs::create_directories(dir / "models");
   const robot::ThrowSimulator sim = simulator();
   write_throws(dir / "throws.csv", sim, 100);
   std::string err;
-  const ExitStatus trained = run_to_end(bin_path("meta-mapper"),
-                                        {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
-                                         "--outputs", "beta,h,R", "--method", "kernel-ridge", "--out",
-                                         (dir / "models" / "throwing.json").string()},
-                                        domain.id(), 120s, nullptr, &err);
+  const ExitStatus trained =
+      run_to_end(bin_path("meta-mapper"),
+                 {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
+                  "--outputs", "beta,h,R", "--method", "kernel-ridge", "--out",
+                  (dir / "models" / "throwing.json").string()},
+                 domain.id(), 120s, nullptr, &err);
   ASSERT_EQ(trained.code, 0) << err;
   // The throwing experiment's workspace: the thesis's h starts at 40 mm (docs/throwing.md).
   std::ofstream(dir / "planner.json") << "{\"workspace_min_height_m\": 0.02}\n";
@@ -111,7 +121,8 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
   Probe<datethin_TaskOutcome> outcomes(participant);
   dds::Reader<datethin_ArmState> arm_states(participant);
   Process mapper(bin_path("meta-mapper"), {"--models", (dir / "models").string()}, domain.id());
-  Process planner(bin_path("tdmp-planner"), {"--config", (dir / "planner.json").string()}, domain.id());
+  Process planner(bin_path("tdmp-planner"), {"--config", (dir / "planner.json").string()},
+                  domain.id());
   Process arm(bin_path("arm-sim"), {"--rate-factor", "10"}, domain.id());
   ASSERT_TRUE(requests.writer().wait_for_matched(1, 20s)) << mapper.stderr_text();
   ASSERT_TRUE(trajectories.reader().wait_for_matched(1, 20s)) << planner.stderr_text();
@@ -127,7 +138,8 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     while (std::chrono::steady_clock::now() < until) {
       std::optional<datethin_ArmState> last;
       for (const auto& s : arm_states.take()) {
-        if (s.valid() && s.data->mode == datethin_ARM_IDLE && s.data->active_task_id == 0 && s.data->queue_length == 0) {
+        if (s.valid() && s.data->mode == datethin_ARM_IDLE && s.data->active_task_id == 0 &&
+            s.data->queue_length == 0) {
           last = *s.data;
         }
       }
@@ -204,13 +216,14 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     ASSERT_EQ(outcome->status, datethin_STATUS_DONE) << dds::get_string(outcome->reason);
     EXPECT_EQ(outcome->stage, datethin_STAGE_ARM);
 
-    // The offline path with the meta parameters the mapper chose, the start the planner used and the
-    // arm's joints: the same release and landing.
-    const robot::FlightModel model =
-        q.model == datethin_FLIGHT_ADAPTED ? robot::FlightModel::kAdapted : robot::FlightModel::kBallistic;
-    const robot::ThrowOutcome offline =
-        sim.simulateFrom({plan->throw_angle_deg, plan->throw_height_m, plan->throw_radius_m, plan->dmp.tau_s}, model,
-                         joints, nullptr, vec(plan->dmp.start_m));
+    // The offline path with the meta parameters the mapper chose, the start the planner used and
+    // the arm's joints: the same release and landing.
+    const robot::FlightModel model = q.model == datethin_FLIGHT_ADAPTED
+                                         ? robot::FlightModel::kAdapted
+                                         : robot::FlightModel::kBallistic;
+    const robot::ThrowOutcome offline = sim.simulateFrom(
+        {plan->throw_angle_deg, plan->throw_height_m, plan->throw_radius_m, plan->dmp.tau_s}, model,
+        joints, nullptr, vec(plan->dmp.start_m));
     ASSERT_TRUE(offline.ok) << offline.reason;
     EXPECT_LT((vec(outcome->release_position_m) - offline.release.position_m).norm(), 1e-9);
     EXPECT_LT((vec(outcome->release_velocity_m_s) - offline.release.velocity_mps).norm(), 1e-7);

@@ -16,11 +16,12 @@ TEST(TopicTool, PubDeliversTheGivenSample) {
   const dds::Participant participant(domain.id());
   Probe<datethin_TaskCancel> probe(participant);
   Process pub(bin_path("datethin-topic"),
-              {"pub", "TaskCancel", R"({"task_id": 42, "reason": "hold that bunch"})", "--count", "3", "--rate", "50",
-               "--wait-matched", "1"},
+              {"pub", "TaskCancel", R"({"task_id": 42, "reason": "hold that bunch"})", "--count",
+               "3", "--rate", "50", "--wait-matched", "1"},
               domain.id());
   // Keep-last 1 per task: the reader may see only the newest of the three; it must see that one.
-  const auto got = probe.collect([](const auto& v) { return !v.empty() && v.back()->header.sequence_number == 3; }, 15s);
+  const auto got = probe.collect(
+      [](const auto& v) { return !v.empty() && v.back()->header.sequence_number == 3; }, 15s);
   ASSERT_FALSE(got.empty());
   EXPECT_EQ(got.back()->task_id, 42u);
   EXPECT_EQ(dds::get_string(got.back()->reason), "hold that bunch");
@@ -33,12 +34,14 @@ TEST(TopicTool, PubDeliversTheGivenSample) {
 
 TEST(TopicTool, PubAndEchoCarryTheFirstFruitletAndTheBoxInPixels) {
   DomainLease domain;
-  Process echo(bin_path("datethin-topic"), {"echo", "TaskParameters", "--count", "1", "--timeout", "20"}, domain.id());
+  Process echo(bin_path("datethin-topic"),
+               {"echo", "TaskParameters", "--count", "1", "--timeout", "20"}, domain.id());
   const std::string sample = R"({"task_id": 5, "first_fruitlet_distance_cm": 9.5,
       "bundling_point_px": {"u_px": 320.5, "v_px": 101.0},
       "box_corners_px": [{"u_px": 300.0, "v_px": 100.0}, {"u_px": 340.0, "v_px": 100.0},
                          {"u_px": 340.0, "v_px": 400.0}, {"u_px": 300.0, "v_px": 400.0}]})";
-  Process pub(bin_path("datethin-topic"), {"pub", "TaskParameters", sample, "--wait-matched", "1"}, domain.id());
+  Process pub(bin_path("datethin-topic"), {"pub", "TaskParameters", sample, "--wait-matched", "1"},
+              domain.id());
   const auto st = echo.wait_for_exit(20s);
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->code, 0) << echo.stderr_text();
@@ -54,11 +57,13 @@ TEST(TopicTool, PubAndEchoCarryTheFirstFruitletAndTheBoxInPixels) {
 TEST(TopicTool, PubRefusesABadFieldAndNamesIt) {
   DomainLease domain;
   std::string err;
-  const auto st = run_to_end(bin_path("datethin-topic"), {"pub", "SonarReading", R"({"range": 1.0})"}, domain.id(),
-                             10s, nullptr, &err);
+  const auto st =
+      run_to_end(bin_path("datethin-topic"), {"pub", "SonarReading", R"({"range": 1.0})"},
+                 domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
   EXPECT_NE(err.find("'range': unknown field"), std::string::npos) << err;
-  const auto unknown = run_to_end(bin_path("datethin-topic"), {"pub", "NoSuchTopic", "{}"}, domain.id(), 10s, nullptr, &err);
+  const auto unknown = run_to_end(bin_path("datethin-topic"), {"pub", "NoSuchTopic", "{}"},
+                                  domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(err.find("unknown topic 'NoSuchTopic'"), std::string::npos) << err;
 }
@@ -67,7 +72,8 @@ TEST(TopicTool, EchoPrintsJsonLinesAndExitsAfterCount) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_SafetyStop> writer(participant);
-  Process echo(bin_path("datethin-topic"), {"echo", "SafetyStop", "--count", "1", "--timeout", "20"}, domain.id());
+  Process echo(bin_path("datethin-topic"),
+               {"echo", "SafetyStop", "--count", "1", "--timeout", "20"}, domain.id());
   ASSERT_TRUE(writer.wait_for_matched(1, 15s));
   dds::Owned<datethin_SafetyStop> stop;
   dds::set_string(stop->source, "operator");
@@ -87,7 +93,8 @@ TEST(TopicTool, EchoPrintsJsonLinesAndExitsAfterCount) {
 
 TEST(TopicTool, EchoTimesOutWithExitCodeThree) {
   DomainLease domain;
-  const auto st = run_to_end(bin_path("datethin-topic"), {"echo", "ArmState", "--count", "1", "--timeout", "0.5"},
-                             domain.id(), 10s);
+  const auto st =
+      run_to_end(bin_path("datethin-topic"),
+                 {"echo", "ArmState", "--count", "1", "--timeout", "0.5"}, domain.id(), 10s);
   EXPECT_EQ(st.code, 3);
 }

@@ -35,7 +35,7 @@ namespace {
 constexpr const char* kPrefix = "dtns-";  // dtns-<role>-<pid>
 
 struct CommandResult {
-  int code = -1;  // exit code, -1 when it did not exit normally
+  int code = -1;       // exit code, -1 when it did not exit normally
   std::string output;  // stdout and stderr
 };
 
@@ -46,7 +46,8 @@ CommandResult run_command(const std::vector<std::string>& argv) {
   for (auto& a : copy) args.push_back(a.data());
   args.push_back(nullptr);
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
@@ -81,10 +82,14 @@ std::string joined(const std::vector<std::string>& argv) {
 // Throws with the command and its output when it fails.
 void must(const std::vector<std::string>& argv) {
   const auto r = run_command(argv);
-  if (r.code != 0) throw std::runtime_error(joined(argv) + " failed (" + std::to_string(r.code) + "): " + r.output);
+  if (r.code != 0)
+    throw std::runtime_error(joined(argv) + " failed (" + std::to_string(r.code) +
+                             "): " + r.output);
 }
 
-bool have_ip() { return run_command({"ip", "-V"}).code == 0; }
+bool have_ip() {
+  return run_command({"ip", "-V"}).code == 0;
+}
 
 // Namespaces named by an earlier run of this test whose process is gone (killed before cleanup),
 // with what still runs in them.
@@ -152,14 +157,16 @@ class Hosts {
     must({"ip", "-n", hub_, "link", "add", "br0", "type", "bridge"});
     must({"ip", "-n", hub_, "link", "set", "br0", "up"});
     std::vector<std::string> peers;
-    for (std::size_t i = 0; i < roles.size(); ++i) peers.push_back("10.77.0." + std::to_string(i + 1));
+    for (std::size_t i = 0; i < roles.size(); ++i)
+      peers.push_back("10.77.0." + std::to_string(i + 1));
     for (std::size_t i = 0; i < roles.size(); ++i) {
       Host h{kPrefix + roles[i] + "-" + pid, peers[i], ""};
       must({"ip", "netns", "add", h.netns});
       made_.push_back(h.netns);
       // One veth pair: "eth0" in the host, "v-<role>" on the hub's bridge.
       const std::string hub_end = "v-" + roles[i];
-      must({"ip", "-n", hub_, "link", "add", hub_end, "type", "veth", "peer", "name", "eth0", "netns", h.netns});
+      must({"ip", "-n", hub_, "link", "add", hub_end, "type", "veth", "peer", "name", "eth0",
+            "netns", h.netns});
       must({"ip", "-n", hub_, "link", "set", hub_end, "master", "br0"});
       must({"ip", "-n", hub_, "link", "set", hub_end, "up"});
       must({"ip", "-n", h.netns, "addr", "add", h.address + "/24", "dev", "eth0"});
@@ -167,8 +174,13 @@ class Hosts {
       must({"ip", "-n", h.netns, "link", "set", "lo", "up"});
       // The deployment's config generator, as on a real host.
       const fs::path xml = dir / ("cyclonedds-" + roles[i] + ".xml");
-      std::vector<std::string> cmd{source_dir() + "/deploy/make-unicast-config.sh", "--address", h.address,
-                                   "--max-participants", "20", "--out", xml.string()};
+      std::vector<std::string> cmd{source_dir() + "/deploy/make-unicast-config.sh",
+                                   "--address",
+                                   h.address,
+                                   "--max-participants",
+                                   "20",
+                                   "--out",
+                                   xml.string()};
       for (const auto& p : peers) {
         cmd.push_back("--peer");
         cmd.push_back(p);
@@ -179,7 +191,8 @@ class Hosts {
     }
   }
   void remove() {
-    for (auto it = made_.rbegin(); it != made_.rend(); ++it) (void)run_command({"ip", "netns", "delete", *it});
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it)
+      (void)run_command({"ip", "netns", "delete", *it});
     made_.clear();
   }
 
@@ -190,15 +203,17 @@ class Hosts {
 
 // Which host each service runs on.
 const std::map<std::string, std::string> kHostOf = {
-    {"bunch-generator", "a"}, {"recorder", "a"},   {"sensor-fusion", "b"},
+    {"bunch-generator", "a"}, {"recorder", "a"},     {"sensor-fusion", "b"},
     {"meta-mapper", "b"},     {"tdmp-planner", "c"}, {"arm-sim", "c"},
 };
 
 }  // namespace
 
 TEST(NetnsChain, ServicesOnThreeHostsWithUnicastPeersCompleteTheWholeChain) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root to make network namespaces (ip netns add); not root here";
-  if (!have_ip()) GTEST_SKIP() << "needs `ip` (Debian package iproute2) on PATH to make network namespaces";
+  if (::geteuid() != 0)
+    GTEST_SKIP() << "needs root to make network namespaces (ip netns add); not root here";
+  if (!have_ip())
+    GTEST_SKIP() << "needs `ip` (Debian package iproute2) on PATH to make network namespaces";
   delete_stale_namespaces();
 
   DomainLease lease;

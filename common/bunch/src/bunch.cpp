@@ -12,7 +12,9 @@ namespace {
 constexpr double deg_to_rad = std::numbers::pi / 180.0;
 constexpr double slot_step_deg = 360.0 / slots_per_cluster;
 
-Eigen::Vector3d radial(double angle_rad) { return {std::cos(angle_rad), std::sin(angle_rad), 0.0}; }
+Eigen::Vector3d radial(double angle_rad) {
+  return {std::cos(angle_rad), std::sin(angle_rad), 0.0};
+}
 
 Eigen::Vector3d noise3(Engine& engine, double sigma_xy, double sigma_z) {
   const double x = clipped_normal(engine, sigma_xy);
@@ -29,7 +31,8 @@ void cumulative_arc(const std::vector<Eigen::Vector3d>& points, std::vector<doub
   }
 }
 
-void bezier_into(const std::array<Eigen::Vector3d, 4>& control, int points, std::vector<Eigen::Vector3d>& out) {
+void bezier_into(const std::array<Eigen::Vector3d, 4>& control, int points,
+                 std::vector<Eigen::Vector3d>& out) {
   out.resize(static_cast<std::size_t>(std::max(points, 0)));
   const double last = static_cast<double>(std::max(points - 1, 1));
   for (int i = 0; i < points; ++i) {
@@ -40,7 +43,8 @@ void bezier_into(const std::array<Eigen::Vector3d, 4>& control, int points, std:
     const double b1 = 3.0 * s * s * t;
     const double b2 = 3.0 * s * t * t;
     const double b3 = t * t * t;
-    out[static_cast<std::size_t>(i)] = b0 * control[0] + b1 * control[1] + b2 * control[2] + b3 * control[3];
+    out[static_cast<std::size_t>(i)] =
+        b0 * control[0] + b1 * control[1] + b2 * control[2] + b3 * control[3];
   }
 }
 
@@ -53,20 +57,24 @@ struct BuildContext {
   Eigen::Matrix3d strand_tilt;  // the share of p5 the spikelet shapes follow
 };
 
-// The four Bezier points of one spikelet before it is scaled to its length. The shapes follow thesis
-// 3.2.3: in the 1st epoch the spikelets hang like a broom with the tip at half the clamp width;
-// in the 2nd and 3rd epochs they first rise (V1 above V0, V2 at the eq. 9 height) and V2, V3 lie
-// 90 degrees apart around the rachis, which makes the drooping, fanned-out shape of heavier bunches.
-std::array<Eigen::Vector3d, 4> control_points(const BuildContext& ctx, Cluster cluster, double angle_rad,
-                                              double length_cm, double tip_radius_cm, bool typical,
+// The four Bezier points of one spikelet before it is scaled to its length. The shapes follow
+// thesis 3.2.3: in the 1st epoch the spikelets hang like a broom with the tip at half the clamp
+// width; in the 2nd and 3rd epochs they first rise (V1 above V0, V2 at the eq. 9 height) and V2, V3
+// lie 90 degrees apart around the rachis, which makes the drooping, fanned-out shape of heavier
+// bunches.
+std::array<Eigen::Vector3d, 4> control_points(const BuildContext& ctx, Cluster cluster,
+                                              double angle_rad, double length_cm,
+                                              double tip_radius_cm, bool typical,
                                               const Eigen::Vector3d& v0, Engine& engine) {
   const auto& p = ctx.p;
   const auto& rules = ctx.rules;
-  const double offset_cm = p.p8_cluster_offset_fraction[static_cast<std::size_t>(cluster)] * p.p4_hidden_rachis_length_cm;
+  const double offset_cm = p.p8_cluster_offset_fraction[static_cast<std::size_t>(cluster)] *
+                           p.p4_hidden_rachis_length_cm;
   // Eq. 8 in this frame: a straight hanging spikelet reaches z = -(p10 + offset); bending p18 lifts
   // the tip by p18 * (p3 + p10).
   const double hang_level_cm = -(length_cm + offset_cm);
-  const double tip_z_cm = hang_level_cm + p.p18_bending * (p.p3_viewed_rachis_length_cm + p.p10_spikelet_length_cm);
+  const double tip_z_cm =
+      hang_level_cm + p.p18_bending * (p.p3_viewed_rachis_length_cm + p.p10_spikelet_length_cm);
   const double sigma = rules.typical_control_noise_cm;
   const double sigma_big = rules.disordered_control_noise_cm;
   const double base_radius_cm = std::hypot(v0.x(), v0.y());
@@ -74,11 +82,12 @@ std::array<Eigen::Vector3d, 4> control_points(const BuildContext& ctx, Cluster c
   std::array<Eigen::Vector3d, 4> v{v0, v0, v0, v0};
   if (ctx.epoch == Epoch::first) {
     const Eigen::Vector3d u = radial(angle_rad);
-    v[1] = u * (base_radius_cm + 0.55 * tip_radius_cm) + Eigen::Vector3d(0, 0, v0.z() - length_cm / 3.0);
+    v[1] = u * (base_radius_cm + 0.55 * tip_radius_cm) +
+           Eigen::Vector3d(0, 0, v0.z() - length_cm / 3.0);
     v[2] = u * (0.9 * tip_radius_cm) + Eigen::Vector3d(0, 0, v0.z() - 2.0 * length_cm / 3.0);
     v[3] = u * tip_radius_cm + Eigen::Vector3d(0, 0, tip_z_cm);
-    // Typical spikelets: small white noise everywhere; the rest: much larger noise on the heights of
-    // V1 and V2 (natural disorder).
+    // Typical spikelets: small white noise everywhere; the rest: much larger noise on the heights
+    // of V1 and V2 (natural disorder).
     const double sigma_z = typical ? sigma : sigma_big;
     v[1] += noise3(engine, sigma, sigma_z);
     v[2] += noise3(engine, sigma, sigma_z);
@@ -88,7 +97,8 @@ std::array<Eigen::Vector3d, 4> control_points(const BuildContext& ctx, Cluster c
     v[1] = radial(angle_rad) * (base_radius_cm + 0.25 * tip_radius_cm) +
            Eigen::Vector3d(0, 0, v0.z() + 0.12 * length_cm);
     // Eq. 9: V2 sits at height p3 + p10 above the hanging level of a bottom spikelet.
-    const double v2_z_cm = -p.p10_spikelet_length_cm + p.p3_viewed_rachis_length_cm + p.p10_spikelet_length_cm;
+    const double v2_z_cm =
+        -p.p10_spikelet_length_cm + p.p3_viewed_rachis_length_cm + p.p10_spikelet_length_cm;
     v[2] = radial(angle_rad - quarter) * (0.85 * tip_radius_cm) + Eigen::Vector3d(0, 0, v2_z_cm);
     v[3] = radial(angle_rad + quarter) * tip_radius_cm + Eigen::Vector3d(0, 0, tip_z_cm);
     const double sigma_xy = typical ? sigma : sigma_big;
@@ -102,13 +112,15 @@ std::array<Eigen::Vector3d, 4> control_points(const BuildContext& ctx, Cluster c
 // Fruitlet sites along the spikelet (DESIGN 4.0): the first at the first curve point past p14
 // from the base, then exponential gaps with rate p16 per cm of arc; each site
 // loses its fruitlet with probability p17. Fruitlets sit on a spiral around the curve.
-void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vector<double>& arc, Engine& engine) {
+void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vector<double>& arc,
+                     Engine& engine) {
   const auto& p = ctx.p;
   const auto& rules = ctx.rules;
   spikelet.first_fruitlet_distance_cm =
       rules.first_fruitlet == FirstFruitletReading::per_spikelet
           ? ctx.set.p14_first_fruitlet_distance_cm.sample(engine)
-          : p.p14_first_fruitlet_distance_cm * (1.0 + clipped_normal(engine, rules.first_fruitlet_noise));
+          : p.p14_first_fruitlet_distance_cm *
+                (1.0 + clipped_normal(engine, rules.first_fruitlet_noise));
   const double spiral_phase_turns = uniform01(engine);
   const double spiral_radius_cm =
       std::max(p.p11_spikelet_radius_cm - p.p15_fruitlet_radius_cm, rules.min_spiral_radius_cm);
@@ -117,13 +129,15 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
 
   // p14 is measured along the spikelet (arc length), as a grower measures a strand; a straight-line
   // reading would shorten the fruit-bearing part of the arched 2nd/3rd-epoch spikelets by a third.
-  const auto first_it = std::upper_bound(arc.begin(), arc.end(), spikelet.first_fruitlet_distance_cm);
+  const auto first_it =
+      std::upper_bound(arc.begin(), arc.end(), spikelet.first_fruitlet_distance_cm);
   if (first_it == arc.end()) return;
   const auto first = static_cast<std::size_t>(first_it - arc.begin());
 
   const Eigen::Vector3d outward = ctx.strand_tilt * radial(spikelet.angle_rad);
   const Eigen::Vector3d up = ctx.strand_tilt * Eigen::Vector3d::UnitZ();
-  const auto expected_sites = static_cast<std::size_t>(rate * (spikelet.length_cm - arc[first]) * 1.25) + 8;
+  const auto expected_sites =
+      static_cast<std::size_t>(rate * (spikelet.length_cm - arc[first]) * 1.25) + 8;
   spikelet.site_arc_cm.reserve(expected_sites);
   spikelet.fruitlets.reserve(expected_sites);
   // Uniform relative noise with the documented sigma: one engine call per fruitlet, no logarithm.
@@ -132,7 +146,8 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
   for (double s = arc[first]; s <= spikelet.length_cm; s += exponential(engine, rate)) {
     spikelet.site_arc_cm.push_back(s);
     if (bernoulli(engine, p.p17_fallout_probability)) continue;
-    const double radius_cm = p.p15_fruitlet_radius_cm * (1.0 + uniform(engine, -radius_half_width, radius_half_width));
+    const double radius_cm =
+        p.p15_fruitlet_radius_cm * (1.0 + uniform(engine, -radius_half_width, radius_half_width));
     while (segment + 2 < curve.size() && arc[segment + 1] < s) ++segment;
     const double seg_len = arc[segment + 1] - arc[segment];
     const double w = seg_len > 0.0 ? std::clamp((s - arc[segment]) / seg_len, 0.0, 1.0) : 0.0;
@@ -155,8 +170,8 @@ void place_fruitlets(const BuildContext& ctx, Spikelet& spikelet, const std::vec
 
 // Builds into `spikelet`, reusing its buffers: a generator making bunches in a loop allocates
 // nothing after the first few.
-void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& engine, Spikelet& spikelet,
-                    std::vector<double>& arc) {
+void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& engine,
+                    Spikelet& spikelet, std::vector<double>& arc) {
   const auto& p = ctx.p;
   const auto& rules = ctx.rules;
   const auto k = static_cast<std::size_t>(cluster);
@@ -164,19 +179,23 @@ void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& 
   spikelet.fruitlets.clear();
   spikelet.cluster = cluster;
   spikelet.slot = slot;
-  spikelet.angle_rad = (slot * slot_step_deg + clipped_normal(engine, rules.slot_angle_noise_deg)) * deg_to_rad;
+  spikelet.angle_rad =
+      (slot * slot_step_deg + clipped_normal(engine, rules.slot_angle_noise_deg)) * deg_to_rad;
 
-  // Cluster ring: an ellipse on the cone, parallel to its base; the cone narrows linearly to its apex.
+  // Cluster ring: an ellipse on the cone, parallel to its base; the cone narrows linearly to its
+  // apex.
   const double offset_cm = p.p8_cluster_offset_fraction[k] * p.p4_hidden_rachis_length_cm;
   const double shrink = 1.0 - p.p8_cluster_offset_fraction[k];
   const Eigen::Vector3d v0(0.5 * p.p2_rachis_depth_cm * shrink * std::cos(spikelet.angle_rad),
-                           0.5 * p.p1_rachis_width_cm * shrink * std::sin(spikelet.angle_rad), -offset_cm);
+                           0.5 * p.p1_rachis_width_cm * shrink * std::sin(spikelet.angle_rad),
+                           -offset_cm);
 
   // Inner clusters start lower on the cone; their spikelets end at about the same level, so they
   // are shorter by the cluster's offset (thesis: higher clusters carry shorter spikelets).
-  const double length_cm =
-      std::max(p.p10_spikelet_length_cm * (1.0 + clipped_normal(engine, rules.spikelet_length_noise)) - offset_cm,
-               0.25 * p.p10_spikelet_length_cm);
+  const double length_cm = std::max(
+      p.p10_spikelet_length_cm * (1.0 + clipped_normal(engine, rules.spikelet_length_noise)) -
+          offset_cm,
+      0.25 * p.p10_spikelet_length_cm);
   const double tip_radius_cm = 0.5 * p.p12_clamp_width_cm * rules.tip_radius_share[k] *
                                (1.0 + clipped_normal(engine, rules.clamp_radius_noise));
   spikelet.typical = bernoulli(engine, rules.typical_share);
@@ -241,13 +260,15 @@ BunchParameters draw_parameters(const ParameterSet& set, Engine& engine) {
   return p;
 }
 
-std::vector<Eigen::Vector3d> bezier_points(const std::array<Eigen::Vector3d, 4>& control, int points) {
+std::vector<Eigen::Vector3d> bezier_points(const std::array<Eigen::Vector3d, 4>& control,
+                                           int points) {
   std::vector<Eigen::Vector3d> out;
   bezier_into(control, points, out);
   return out;
 }
 
-void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch, const GeometryRules& rules) {
+void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch,
+                    const GeometryRules& rules) {
   const ParameterSet& set = table2(whorl, epoch);
   bunch.seed = 0;
   bunch.whorl = whorl;
@@ -259,21 +280,26 @@ void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch, cons
   bunch.rachis.depth_cm = p.p2_rachis_depth_cm;
   bunch.rachis.viewed_length_cm = p.p3_viewed_rachis_length_cm;
   bunch.rachis.hidden_length_cm = p.p4_hidden_rachis_length_cm;
-  bunch.rachis.rotation = Eigen::AngleAxisd(p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  bunch.rachis.rotation =
+      Eigen::AngleAxisd(p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX())
+          .toRotationMatrix();
 
-  // Tilt p5 turns the rachis about the bundling point; each spikelet's base rides on the tilted cone,
-  // while its shape turns by only a share of the tilt: the fruit's weight pulls the strands back
-  // toward the vertical (a rigid turn would make 60-90 degree bunches stick out sideways).
+  // Tilt p5 turns the rachis about the bundling point; each spikelet's base rides on the tilted
+  // cone, while its shape turns by only a share of the tilt: the fruit's weight pulls the strands
+  // back toward the vertical (a rigid turn would make 60-90 degree bunches stick out sideways).
   const Eigen::Matrix3d strand_tilt =
-      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * deg_to_rad,
+                        Eigen::Vector3d::UnitX())
+          .toRotationMatrix();
   const BuildContext ctx{set, p, rules, epoch, bunch.rachis.rotation, strand_tilt};
   std::vector<double> arc;
   arc.reserve(spikelet_curve_points);
   std::size_t used = 0;
   for (int k = 0; k < cluster_count; ++k) {
     // Each 3-degree slot is filled with the probability that makes the expected count p9 * p6.
-    const double fill = std::min(1.0, p.p9_cluster_share[static_cast<std::size_t>(k)] * p.p6_spikelet_count /
-                                          static_cast<double>(slots_per_cluster));
+    const double fill =
+        std::min(1.0, p.p9_cluster_share[static_cast<std::size_t>(k)] * p.p6_spikelet_count /
+                          static_cast<double>(slots_per_cluster));
     int filled = 0;
     for (int slot = 0; slot < slots_per_cluster; ++slot) {
       if (!bernoulli(engine, fill)) continue;
@@ -291,7 +317,8 @@ void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch, cons
   double gap_sum = 0.0;
   std::size_t gaps = 0;
   for (const auto& spikelet : bunch.spikelets) {
-    if (spikelet.cluster == Cluster::bottom) bottom_fruitlets += static_cast<double>(spikelet.fruitlets.size());
+    if (spikelet.cluster == Cluster::bottom)
+      bottom_fruitlets += static_cast<double>(spikelet.fruitlets.size());
     for (std::size_t i = 1; i < spikelet.site_arc_cm.size(); ++i) {
       gap_sum += spikelet.site_arc_cm[i] - spikelet.site_arc_cm[i - 1];
       ++gaps;
@@ -302,7 +329,8 @@ void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch, cons
   bunch.parameters.p16_mean_fruitlet_gap_cm = gaps > 0 ? gap_sum / static_cast<double>(gaps) : 0.0;
 }
 
-void generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed, Bunch& bunch, const GeometryRules& rules) {
+void generate_bunch(Whorl whorl, Epoch epoch, std::uint64_t seed, Bunch& bunch,
+                    const GeometryRules& rules) {
   Engine engine(seed);
   generate_bunch(whorl, epoch, engine, bunch, rules);
   bunch.seed = seed;
@@ -333,11 +361,12 @@ std::vector<std::uint8_t> serialize(const Bunch& bunch) {
   append(out, static_cast<std::int32_t>(bunch.whorl));
   append(out, static_cast<std::int32_t>(bunch.epoch));
   const auto& p = bunch.parameters;
-  for (double v : {p.p1_rachis_width_cm, p.p2_rachis_depth_cm, p.p3_viewed_rachis_length_cm,
-                   p.p4_hidden_rachis_length_cm, p.p5_rachis_tilt_deg, p.p10_spikelet_length_cm,
-                   p.p11_spikelet_radius_cm, p.p12_clamp_width_cm, p.p13_fruitlets_per_bottom_spikelet,
-                   p.p14_first_fruitlet_distance_cm, p.p15_fruitlet_radius_cm, p.p16_mean_fruitlet_gap_cm,
-                   p.p17_fallout_probability, p.p18_bending}) {
+  for (double v :
+       {p.p1_rachis_width_cm, p.p2_rachis_depth_cm, p.p3_viewed_rachis_length_cm,
+        p.p4_hidden_rachis_length_cm, p.p5_rachis_tilt_deg, p.p10_spikelet_length_cm,
+        p.p11_spikelet_radius_cm, p.p12_clamp_width_cm, p.p13_fruitlets_per_bottom_spikelet,
+        p.p14_first_fruitlet_distance_cm, p.p15_fruitlet_radius_cm, p.p16_mean_fruitlet_gap_cm,
+        p.p17_fallout_probability, p.p18_bending}) {
     append(out, v);
   }
   append(out, static_cast<std::int32_t>(p.p6_spikelet_count));

@@ -10,7 +10,8 @@ namespace datethin::bunch {
 
 Eigen::Isometry3d default_camera_pose() {
   Eigen::Matrix3d r;
-  // Columns: camera x (image right) = base -y, camera y (image down) = base -z, optical axis = base +x.
+  // Columns: camera x (image right) = base -y, camera y (image down) = base -z, optical axis = base
+  // +x.
   r << 0, 0, 1,  //
       -1, 0, 0,  //
       0, -1, 0;
@@ -20,7 +21,8 @@ Eigen::Isometry3d default_camera_pose() {
   return pose;
 }
 
-Eigen::Isometry3d arm_mounted_camera_pose(const Eigen::Isometry3d& base_T_tool, const Eigen::Isometry3d& tool_T_camera) {
+Eigen::Isometry3d arm_mounted_camera_pose(const Eigen::Isometry3d& base_T_tool,
+                                          const Eigen::Isometry3d& tool_T_camera) {
   return base_T_tool * tool_T_camera;
 }
 
@@ -47,7 +49,8 @@ std::optional<Eigen::Vector2d> PinholeCamera::project(const Eigen::Vector3d& poi
   return Eigen::Vector2d(fx_px * c.x() / c.z() + cx_px, fy_px * c.y() / c.z() + cy_px);
 }
 
-Eigen::Isometry3d default_bunch_pose(const Bunch& bunch, const PinholeCamera& camera, double distance_m) {
+Eigen::Isometry3d default_bunch_pose(const Bunch& bunch, const PinholeCamera& camera,
+                                     double distance_m) {
   Eigen::Vector3d low = Eigen::Vector3d::Zero();
   Eigen::Vector3d high = Eigen::Vector3d::Zero();
   const auto extend = [&](const Eigen::Vector3d& p) {
@@ -70,8 +73,8 @@ namespace {
 
 // Circle of tangency of a sphere seen from the origin (camera frame): centre c', radius r'.
 template <typename Sink>
-void sphere_outline(const Eigen::Vector3d& centre_cam, double radius, const PinholeCamera& camera, int samples,
-                    Sink&& sink) {
+void sphere_outline(const Eigen::Vector3d& centre_cam, double radius, const PinholeCamera& camera,
+                    int samples, Sink&& sink) {
   const double d2 = centre_cam.squaredNorm();
   if (d2 <= radius * radius) return;
   const double k = 1.0 - radius * radius / d2;
@@ -91,30 +94,35 @@ void sphere_outline(const Eigen::Vector3d& centre_cam, double radius, const Pinh
 
 }  // namespace
 
-std::vector<cv::Point2f> silhouette_outline_points(const Silhouette& silhouette, const PinholeCamera& camera,
-                                                   int samples, bool include_rachis) {
+std::vector<cv::Point2f> silhouette_outline_points(const Silhouette& silhouette,
+                                                   const PinholeCamera& camera, int samples,
+                                                   bool include_rachis) {
   std::vector<cv::Point2f> points;
   const Eigen::Isometry3d camera_T_base = camera.base_T_camera.inverse(Eigen::Isometry);
   const auto sink = [&](const cv::Point2f& p) { points.push_back(p); };
   const auto add_tube = [&](const Tube& tube) {
-    for (const auto& p : tube.points_m) sphere_outline(camera_T_base * p, tube.radius_m, camera, samples, sink);
+    for (const auto& p : tube.points_m)
+      sphere_outline(camera_T_base * p, tube.radius_m, camera, samples, sink);
   };
   for (const auto& tube : silhouette.spikelets) add_tube(tube);
-  for (const auto& s : silhouette.fruitlets) sphere_outline(camera_T_base * s.center_m, s.radius_m, camera, samples, sink);
+  for (const auto& s : silhouette.fruitlets)
+    sphere_outline(camera_T_base * s.center_m, s.radius_m, camera, samples, sink);
   if (include_rachis && silhouette.rachis.points_m.size() >= 2) {
     // Dense spheres along the rachis axis so their hull covers the tube.
     const Eigen::Vector3d a = silhouette.rachis.points_m.front();
     const Eigen::Vector3d b = silhouette.rachis.points_m.back();
-    const int steps = std::max(2, static_cast<int>((b - a).norm() / std::max(silhouette.rachis.radius_m, 1e-3)));
+    const int steps =
+        std::max(2, static_cast<int>((b - a).norm() / std::max(silhouette.rachis.radius_m, 1e-3)));
     for (int i = 0; i <= steps; ++i) {
-      sphere_outline(camera_T_base * (a + (b - a) * (static_cast<double>(i) / steps)), silhouette.rachis.radius_m,
-                     camera, samples, sink);
+      sphere_outline(camera_T_base * (a + (b - a) * (static_cast<double>(i) / steps)),
+                     silhouette.rachis.radius_m, camera, samples, sink);
     }
   }
   return points;
 }
 
-cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camera, bool include_rachis) {
+cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camera,
+                        bool include_rachis) {
   cv::Mat mask(camera.height_px, camera.width_px, CV_8UC1, cv::Scalar(0));
   const Eigen::Isometry3d camera_T_base = camera.base_T_camera.inverse(Eigen::Isometry);
   std::vector<cv::Point> polygon;
@@ -122,7 +130,8 @@ cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camer
   const auto fill_sphere = [&](const Eigen::Vector3d& centre_base, double radius) {
     polygon.clear();
     sphere_outline(camera_T_base * centre_base, radius, camera, samples, [&](const cv::Point2f& p) {
-      polygon.emplace_back(static_cast<int>(std::lround(p.x * 16.0F)), static_cast<int>(std::lround(p.y * 16.0F)));
+      polygon.emplace_back(static_cast<int>(std::lround(p.x * 16.0F)),
+                           static_cast<int>(std::lround(p.y * 16.0F)));
     });
     if (polygon.size() >= 3) cv::fillConvexPoly(mask, polygon, cv::Scalar(255), cv::LINE_8, 4);
   };
@@ -139,7 +148,8 @@ cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camer
       cv::convexHull(pair, hull);
       polygon.clear();
       for (const auto& p : hull) {
-        polygon.emplace_back(static_cast<int>(std::lround(p.x * 16.0F)), static_cast<int>(std::lround(p.y * 16.0F)));
+        polygon.emplace_back(static_cast<int>(std::lround(p.x * 16.0F)),
+                             static_cast<int>(std::lround(p.y * 16.0F)));
       }
       cv::fillConvexPoly(mask, polygon, cv::Scalar(255), cv::LINE_8, 4);
     }
@@ -150,7 +160,8 @@ cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camer
   return mask;
 }
 
-ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette, const Eigen::Isometry3d& base_T_bunch,
+ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette,
+                                      const Eigen::Isometry3d& base_T_bunch,
                                       const PinholeCamera& camera) {
   ReferenceAxis out;
   const auto bp = camera.project(base_T_bunch.translation());
@@ -166,12 +177,14 @@ ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette, const Eigen:
   if (!(ideal.norm() > 1e-9)) return out;
   out.direction_ideal = ideal.normalized();
   // Image x and y are the camera frame's x and y: the frontal plane's direction.
-  out.direction_base =
-      (camera.base_T_camera.linear() * Eigen::Vector3d(out.direction_ideal.x(), out.direction_ideal.y(), 0.0)).normalized();
+  out.direction_base = (camera.base_T_camera.linear() *
+                        Eigen::Vector3d(out.direction_ideal.x(), out.direction_ideal.y(), 0.0))
+                           .normalized();
   return out;
 }
 
-AxialTruth axial_truth(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera) {
+AxialTruth axial_truth(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                       const PinholeCamera& camera) {
   AxialTruth out;
   out.axis = reference_spikelet_axis(silhouette(bunch, base_T_bunch), base_T_bunch, camera);
   const Eigen::Vector3d axis_bunch = base_T_bunch.linear().transpose() * out.axis.direction_base;

@@ -28,8 +28,8 @@ std::uint64_t bunch_seed(std::uint64_t dataset_seed, std::uint64_t index) {
   return mix_seed(mix_seed(dataset_seed) + index);
 }
 
-BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
-                        const PinholeCamera& camera) {
+BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch,
+                        const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera) {
   BunchRecord record;
   record.bunch_id = bunch_id;
   record.seed = bunch.seed;
@@ -44,11 +44,13 @@ BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen:
 
 std::string csv_header() {
   return "bunch_id,seed,whorl,epoch,"
-         "p1_rachis_width_cm,p2_rachis_depth_cm,p3_viewed_rachis_length_cm,p4_hidden_rachis_length_cm,"
+         "p1_rachis_width_cm,p2_rachis_depth_cm,p3_viewed_rachis_length_cm,p4_hidden_rachis_length_"
+         "cm,"
          "p5_rachis_tilt_deg,p6_spikelet_count,p7_cluster_count,"
          "p8_bottom_offset_fraction,p8_middle_offset_fraction,p8_top_offset_fraction,"
          "p9_bottom_share,p9_middle_share,p9_top_share,"
-         "p10_spikelet_length_cm,p11_spikelet_radius_cm,p12_clamp_width_cm,p13_fruitlets_per_bottom_spikelet,"
+         "p10_spikelet_length_cm,p11_spikelet_radius_cm,p12_clamp_width_cm,p13_fruitlets_per_"
+         "bottom_spikelet,"
          "p14_first_fruitlet_distance_cm,p15_fruitlet_radius_cm,p16_mean_fruitlet_gap_cm,"
          "p17_fallout_probability,p18_bending,"
          "fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_fruits_left,"
@@ -58,7 +60,8 @@ std::string csv_header() {
 std::string csv_row(const BunchRecord& r) {
   const auto& p = r.parameters;
   std::string row = std::to_string(r.bunch_id) + "," + std::to_string(r.seed) + "," +
-                    std::to_string(static_cast<int>(r.whorl)) + "," + std::to_string(static_cast<int>(r.epoch));
+                    std::to_string(static_cast<int>(r.whorl)) + "," +
+                    std::to_string(static_cast<int>(r.epoch));
   const auto add = [&row](const std::string& s) {
     row += ',';
     row += s;
@@ -103,7 +106,8 @@ DatasetSummary write_dataset(const DatasetConfig& config, const DatasetProgress&
     return [&, renderer = BunchRenderer(), image = cv::Mat()](int i) mutable {
       const auto index = static_cast<std::uint64_t>(i);
       const std::uint64_t id = config.first_bunch_id + index;
-      const Bunch bunch = generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index), config.rules);
+      const Bunch bunch =
+          generate_bunch(config.whorl, config.epoch, bunch_seed(config.seed, index), config.rules);
       const Eigen::Isometry3d pose = default_bunch_pose(bunch, config.camera);
       rows[static_cast<std::size_t>(i)] = csv_row(make_record(id, bunch, pose, config.camera));
       if (config.images == ImageMode::none) return;

@@ -9,7 +9,9 @@
 
 namespace datethin::bunch {
 
-double uniform(Engine& engine, double low, double high) { return low + (high - low) * uniform01(engine); }
+double uniform(Engine& engine, double low, double high) {
+  return low + (high - low) * uniform01(engine);
+}
 
 double triangular(Engine& engine, double minimum, double mode, double maximum) {
   const double u = uniform01(engine);
@@ -33,33 +35,48 @@ double clipped_normal(Engine& engine, double sigma) {
 
 double Distribution::sample(Engine& engine) const {
   switch (kind) {
-    case DistributionKind::uniform: return bunch::uniform(engine, a, b);
-    case DistributionKind::triangular: return bunch::triangular(engine, a, b, c);
-    case DistributionKind::bernoulli: return bunch::bernoulli(engine, a) ? 1.0 : 0.0;
-    case DistributionKind::exponential: return bunch::exponential(engine, a);
-    case DistributionKind::constant: return a;
+    case DistributionKind::uniform:
+      return bunch::uniform(engine, a, b);
+    case DistributionKind::triangular:
+      return bunch::triangular(engine, a, b, c);
+    case DistributionKind::bernoulli:
+      return bunch::bernoulli(engine, a) ? 1.0 : 0.0;
+    case DistributionKind::exponential:
+      return bunch::exponential(engine, a);
+    case DistributionKind::constant:
+      return a;
   }
   return a;
 }
 
 double Distribution::mean() const {
   switch (kind) {
-    case DistributionKind::uniform: return 0.5 * (a + b);
-    case DistributionKind::triangular: return (a + b + c) / 3.0;
-    case DistributionKind::bernoulli: return a;
-    case DistributionKind::exponential: return 1.0 / a;
-    case DistributionKind::constant: return a;
+    case DistributionKind::uniform:
+      return 0.5 * (a + b);
+    case DistributionKind::triangular:
+      return (a + b + c) / 3.0;
+    case DistributionKind::bernoulli:
+      return a;
+    case DistributionKind::exponential:
+      return 1.0 / a;
+    case DistributionKind::constant:
+      return a;
   }
   return a;
 }
 
 double Distribution::variance() const {
   switch (kind) {
-    case DistributionKind::uniform: return (b - a) * (b - a) / 12.0;
-    case DistributionKind::triangular: return (a * a + b * b + c * c - a * b - a * c - b * c) / 18.0;
-    case DistributionKind::bernoulli: return a * (1.0 - a);
-    case DistributionKind::exponential: return 1.0 / (a * a);
-    case DistributionKind::constant: return 0.0;
+    case DistributionKind::uniform:
+      return (b - a) * (b - a) / 12.0;
+    case DistributionKind::triangular:
+      return (a * a + b * b + c * c - a * b - a * c - b * c) / 18.0;
+    case DistributionKind::bernoulli:
+      return a * (1.0 - a);
+    case DistributionKind::exponential:
+      return 1.0 / (a * a);
+    case DistributionKind::constant:
+      return 0.0;
   }
   return 0.0;
 }
@@ -67,18 +84,25 @@ double Distribution::variance() const {
 double Distribution::minimum() const {
   switch (kind) {
     case DistributionKind::exponential:
-    case DistributionKind::bernoulli: return 0.0;
-    default: return a;
+    case DistributionKind::bernoulli:
+      return 0.0;
+    default:
+      return a;
   }
 }
 
 double Distribution::maximum() const {
   switch (kind) {
-    case DistributionKind::uniform: return b;
-    case DistributionKind::triangular: return c;
-    case DistributionKind::bernoulli: return 1.0;
-    case DistributionKind::exponential: return HUGE_VAL;
-    case DistributionKind::constant: return a;
+    case DistributionKind::uniform:
+      return b;
+    case DistributionKind::triangular:
+      return c;
+    case DistributionKind::bernoulli:
+      return 1.0;
+    case DistributionKind::exponential:
+      return HUGE_VAL;
+    case DistributionKind::constant:
+      return a;
   }
   return a;
 }
@@ -86,11 +110,21 @@ double Distribution::maximum() const {
 std::string Distribution::to_string() const {
   std::ostringstream out;
   switch (kind) {
-    case DistributionKind::uniform: out << "U(" << a << ", " << b << ")"; break;
-    case DistributionKind::triangular: out << "Triang(" << a << ", " << b << ", " << c << ")"; break;
-    case DistributionKind::bernoulli: out << "Bern(" << a << ")"; break;
-    case DistributionKind::exponential: out << "Exp(rate " << a << ")"; break;
-    case DistributionKind::constant: out << "Const(" << a << ")"; break;
+    case DistributionKind::uniform:
+      out << "U(" << a << ", " << b << ")";
+      break;
+    case DistributionKind::triangular:
+      out << "Triang(" << a << ", " << b << ", " << c << ")";
+      break;
+    case DistributionKind::bernoulli:
+      out << "Bern(" << a << ")";
+      break;
+    case DistributionKind::exponential:
+      out << "Exp(rate " << a << ")";
+      break;
+    case DistributionKind::constant:
+      out << "Const(" << a << ")";
+      break;
   }
   return out.str();
 }

@@ -1,7 +1,7 @@
 // Software renderer for the synthetic camera. Spheres (fruitlets, and strands as chains of small
 // spheres) are splatted with exact per-pixel depth; the rachis (elliptical cylinder and cone) is
-// ray-cast. A float z-buffer gives the depth order; shading is Lambert plus a Phong highlight on the
-// fruitlets, lit from the sky. Float arithmetic: images are deterministic for a build, and no
+// ray-cast. A float z-buffer gives the depth order; shading is Lambert plus a Phong highlight on
+// the fruitlets, lit from the sky. Float arithmetic: images are deterministic for a build, and no
 // ground truth depends on them.
 #include <algorithm>
 #include <array>
@@ -21,13 +21,15 @@ struct Rgb {
 };
 
 struct Shading {
-  Eigen::Vector3f light;     // unit, camera frame, toward the light
-  Eigen::Vector3f halfway;   // Blinn half vector for a viewer along -z
+  Eigen::Vector3f light;    // unit, camera frame, toward the light
+  Eigen::Vector3f halfway;  // Blinn half vector for a viewer along -z
   float ambient{0.40F};
   float diffuse{0.72F};
 };
 
-inline std::uint8_t to_byte(float v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0F, 255.0F)); }
+inline std::uint8_t to_byte(float v) {
+  return static_cast<std::uint8_t>(std::clamp(v, 0.0F, 255.0F));
+}
 
 // Cheap deterministic hash for per-fruitlet colour jitter (no engine: rendering must not change
 // what a seed means).
@@ -42,13 +44,20 @@ inline float hash_unit(std::uint32_t x) {
 
 class Canvas {
  public:
-  Canvas(cv::Mat& image, std::vector<float>& depth, const PinholeCamera& camera, const Shading& shading)
-      : image_(image), depth_(depth), camera_(camera), shading_(shading),
-        fx_(static_cast<float>(camera.fx_px)), fy_(static_cast<float>(camera.fy_px)),
-        cx_(static_cast<float>(camera.cx_px)), cy_(static_cast<float>(camera.cy_px)) {}
+  Canvas(cv::Mat& image, std::vector<float>& depth, const PinholeCamera& camera,
+         const Shading& shading)
+      : image_(image),
+        depth_(depth),
+        camera_(camera),
+        shading_(shading),
+        fx_(static_cast<float>(camera.fx_px)),
+        fy_(static_cast<float>(camera.fy_px)),
+        cx_(static_cast<float>(camera.cx_px)),
+        cy_(static_cast<float>(camera.cy_px)) {}
 
   // A sphere at camera-frame centre c (m) with radius r (m).
-  void sphere(const Eigen::Vector3f& c, float r, const Rgb& colour, float specular, float min_radius_px) {
+  void sphere(const Eigen::Vector3f& c, float r, const Rgb& colour, float specular,
+              float min_radius_px) {
     if (c.z() <= r + 0.01F) return;
     const float inv_z = 1.0F / c.z();
     const float u = fx_ * c.x() * inv_z + cx_;
@@ -73,7 +82,8 @@ class Canvas {
       const float half = rx * std::sqrt(1.0F - dy2);
       const int xa = std::max(x0, static_cast<int>(std::ceil(u - half)));
       const int xb = std::min(x1, static_cast<int>(std::floor(u + half)));
-      float* zrow = depth_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_.width_px);
+      float* zrow =
+          depth_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_.width_px);
       auto* prow = image_.ptr<std::uint8_t>(y);
       for (int x = xa; x <= xb; ++x) {
         // Spheres come front to back: most hidden pixels fail here, before any square root.
@@ -105,8 +115,9 @@ class Canvas {
     }
   }
 
-  // The rachis, ray-cast in its own frame (cm): elliptical cylinder z in [0, p3], cone z in [-p4, 0].
-  // local_T_camera maps camera coordinates (m) to rachis-local cm; camera_R_local turns normals back.
+  // The rachis, ray-cast in its own frame (cm): elliptical cylinder z in [0, p3], cone z in [-p4,
+  // 0]. local_T_camera maps camera coordinates (m) to rachis-local cm; camera_R_local turns normals
+  // back.
   void rachis(const Rachis& rachis, const Eigen::Isometry3d& camera_T_local_m, const Rgb& colour) {
     const double a = 0.5 * rachis.depth_cm;
     const double b = 0.5 * rachis.width_cm;
@@ -135,11 +146,13 @@ class Canvas {
     const double ib2 = 1.0 / (b * b);
     const double ic2 = 1.0 / (cone * cone);
     for (int y = y0; y <= y1; ++y) {
-      float* zrow = depth_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_.width_px);
+      float* zrow =
+          depth_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(camera_.width_px);
       auto* prow = image_.ptr<std::uint8_t>(y);
       for (int x = x0; x <= x1; ++x) {
         // Ray o + t d with the camera-frame direction's z = 1, so t (m) is the depth.
-        const Eigen::Vector3d dir_cam((x - camera_.cx_px) / camera_.fx_px, (y - camera_.cy_px) / camera_.fy_px, 1.0);
+        const Eigen::Vector3d dir_cam((x - camera_.cx_px) / camera_.fx_px,
+                                      (y - camera_.cy_px) / camera_.fy_px, 1.0);
         const Eigen::Vector3d d = to_local * dir_cam;  // local cm per metre of depth
         double best_t = std::numeric_limits<double>::infinity();
         Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
@@ -179,7 +192,8 @@ class Canvas {
               if (t > 0.0 && p.z() >= -cone && p.z() <= 0.0) {
                 if (t < best_t) {
                   best_t = t;
-                  best_n = Eigen::Vector3d(p.x() * ia2, p.y() * ib2, -(1.0 + p.z() / cone) * ic2 * cone);
+                  best_n =
+                      Eigen::Vector3d(p.x() * ia2, p.y() * ib2, -(1.0 + p.z() / cone) * ic2 * cone);
                 }
                 break;
               }
@@ -228,8 +242,9 @@ void draw_frond(cv::Mat& image, Engine& engine, double scale) {
   const double w = image.cols;
   const double h = image.rows;
   const bool from_left = bernoulli(engine, 0.5);
-  const cv::Point2d start(from_left ? uniform(engine, -0.1, 0.2) * w : uniform(engine, 0.8, 1.1) * w,
-                          uniform(engine, -0.1, 0.5) * h);
+  const cv::Point2d start(
+      from_left ? uniform(engine, -0.1, 0.2) * w : uniform(engine, 0.8, 1.1) * w,
+      uniform(engine, -0.1, 0.5) * h);
   const double angle = (from_left ? 0.0 : std::numbers::pi) + uniform(engine, -0.5, 0.9);
   const double length = uniform(engine, 0.4, 0.9) * w;
   const double droop = uniform(engine, 0.1, 0.5) * length;
@@ -240,8 +255,10 @@ void draw_frond(cv::Mat& image, Engine& engine, double scale) {
   cv::Point2d previous = start;
   for (int i = 1; i <= steps; ++i) {
     const double t = static_cast<double>(i) / steps;
-    const cv::Point2d p(start.x + std::cos(angle) * length * t, start.y + std::sin(angle) * length * t + droop * t * t);
-    cv::line(image, previous, p, rib, std::max(1, static_cast<int>(4 * scale * (1.0 - 0.7 * t))), cv::LINE_AA);
+    const cv::Point2d p(start.x + std::cos(angle) * length * t,
+                        start.y + std::sin(angle) * length * t + droop * t * t);
+    cv::line(image, previous, p, rib, std::max(1, static_cast<int>(4 * scale * (1.0 - 0.7 * t))),
+             cv::LINE_AA);
     const cv::Point2d dir = (p - previous) * (1.0 / std::max(1e-6, cv::norm(p - previous)));
     for (int side = -1; side <= 1; side += 2) {
       const double spread = 0.9 + uniform(engine, -0.15, 0.15);
@@ -249,7 +266,8 @@ void draw_frond(cv::Mat& image, Engine& engine, double scale) {
       const double sa = std::sin(side * spread);
       const cv::Point2d leaf_dir(dir.x * ca - dir.y * sa, dir.x * sa + dir.y * ca + 0.35);
       const double len = leaflet * (1.0 - 0.6 * t) * uniform(engine, 0.8, 1.2);
-      cv::line(image, p, p + leaf_dir * len, leaf, std::max(1, static_cast<int>(3 * scale)), cv::LINE_AA);
+      cv::line(image, p, p + leaf_dir * len, leaf, std::max(1, static_cast<int>(3 * scale)),
+               cv::LINE_AA);
     }
     previous = p;
   }
@@ -264,8 +282,8 @@ void draw_far_bunch(cv::Mat& image, Engine& engine, double scale) {
   const double width = size * uniform(engine, 0.3, 0.7);
   const cv::Scalar strand(70, 150, 205);
   const cv::Scalar fruit = jitter(cv::Scalar(70, 165, 150), engine, 0.2);
-  cv::line(image, top - cv::Point2d(uniform(engine, -0.1, 0.1) * size, 0.3 * size), top, cv::Scalar(60, 120, 170),
-           std::max(1, static_cast<int>(5 * scale)), cv::LINE_AA);
+  cv::line(image, top - cv::Point2d(uniform(engine, -0.1, 0.1) * size, 0.3 * size), top,
+           cv::Scalar(60, 120, 170), std::max(1, static_cast<int>(5 * scale)), cv::LINE_AA);
   const int strands = static_cast<int>(uniform(engine, 25, 45));
   for (int i = 0; i < strands; ++i) {
     const double spread = uniform(engine, -1.0, 1.0);
@@ -276,8 +294,10 @@ void draw_far_bunch(cv::Mat& image, Engine& engine, double scale) {
     const int dots = static_cast<int>(uniform(engine, 6, 14));
     for (int k = 0; k < dots; ++k) {
       const double t = uniform(engine, 0.35, 1.0);
-      const cv::Point2d p = t < 0.45 ? top + (mid - top) * (t / 0.45) : mid + (tip - mid) * ((t - 0.45) / 0.55);
-      cv::circle(image, p, std::max(1, static_cast<int>(4 * scale)), jitter(fruit, engine, 0.15), cv::FILLED, cv::LINE_AA);
+      const cv::Point2d p =
+          t < 0.45 ? top + (mid - top) * (t / 0.45) : mid + (tip - mid) * ((t - 0.45) / 0.55);
+      cv::circle(image, p, std::max(1, static_cast<int>(4 * scale)), jitter(fruit, engine, 0.15),
+                 cv::FILLED, cv::LINE_AA);
     }
   }
 }
@@ -291,8 +311,10 @@ void draw_trunk(cv::Mat& image, Engine& engine, double scale) {
   // Leaf-base scars: the diamond pattern of a date palm trunk.
   const int step = std::max(6, static_cast<int>(28 * scale));
   for (int y = static_cast<int>(uniform(engine, 0, step)); y < image.rows; y += step) {
-    cv::line(image, cv::Point(x - half, y), cv::Point(x, y + step / 2), cv::Scalar(40, 62, 85), std::max(1, static_cast<int>(3 * scale)));
-    cv::line(image, cv::Point(x, y + step / 2), cv::Point(x + half, y), cv::Scalar(40, 62, 85), std::max(1, static_cast<int>(3 * scale)));
+    cv::line(image, cv::Point(x - half, y), cv::Point(x, y + step / 2), cv::Scalar(40, 62, 85),
+             std::max(1, static_cast<int>(3 * scale)));
+    cv::line(image, cv::Point(x, y + step / 2), cv::Point(x + half, y), cv::Scalar(40, 62, 85),
+             std::max(1, static_cast<int>(3 * scale)));
   }
 }
 
@@ -312,11 +334,13 @@ void draw_clutter(cv::Mat& image, std::uint64_t seed) {
 
 }  // namespace
 
-void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera,
-                           const RenderOptions& options, cv::Mat& image) {
+void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                           const PinholeCamera& camera, const RenderOptions& options,
+                           cv::Mat& image) {
   image.create(camera.height_px, camera.width_px, CV_8UC3);
-  depth_.assign(static_cast<std::size_t>(camera.width_px) * static_cast<std::size_t>(camera.height_px),
-                std::numeric_limits<float>::infinity());
+  depth_.assign(
+      static_cast<std::size_t>(camera.width_px) * static_cast<std::size_t>(camera.height_px),
+      std::numeric_limits<float>::infinity());
   if (options.clutter) {
     draw_clutter(image, options.clutter_seed);
   } else {
@@ -332,9 +356,12 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
   shading.halfway = (shading.light + Eigen::Vector3f(0, 0, -1)).normalized();
   Canvas canvas(image, depth_, camera, shading);
 
-  const Eigen::Matrix3f r = (camera_T_bunch.linear() * 0.01).cast<float>();  // cm -> m, bunch -> camera
+  const Eigen::Matrix3f r =
+      (camera_T_bunch.linear() * 0.01).cast<float>();  // cm -> m, bunch -> camera
   const Eigen::Vector3f t = camera_T_bunch.translation().cast<float>();
-  const auto to_cam = [&](const Eigen::Vector3d& p_cm) -> Eigen::Vector3f { return r * p_cm.cast<float>() + t; };
+  const auto to_cam = [&](const Eigen::Vector3d& p_cm) -> Eigen::Vector3f {
+    return r * p_cm.cast<float>() + t;
+  };
 
   Eigen::Isometry3d camera_T_local_m = camera_T_bunch;
   camera_T_local_m.linear() = camera_T_bunch.linear() * bunch.rachis.rotation;
@@ -343,7 +370,8 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
 
   static constexpr std::array<float, cluster_count> cluster_shade{1.0F, 0.86F, 0.74F};
   // Fruitlets: green in the 1st epoch, turning yellow-green later; darker deep inside the bunch.
-  static constexpr std::array<Rgb, 3> epoch_colour{{{118, 158, 58}, {146, 166, 54}, {170, 168, 60}}};
+  static constexpr std::array<Rgb, 3> epoch_colour{
+      {{118, 158, 58}, {146, 166, 54}, {170, 168, 60}}};
   const Rgb base = epoch_colour[static_cast<std::size_t>(static_cast<int>(bunch.epoch) - 1)];
   const Eigen::Vector3d axis = bunch.rachis.axis();
   const double spread_cm = std::max(1.0, 0.5 * bunch.parameters.p12_clamp_width_cm);
@@ -357,12 +385,16 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
       const float j = 0.9F + 0.2F * hash_unit(++index);
       const float k = shade * occlusion * j;
       const Eigen::Vector3f c = to_cam(f.center_cm);
-      splats_.push_back({c.x(), c.y(), c.z(), static_cast<float>(0.01 * f.radius_cm), base.r * k, base.g * k, base.b * k});
+      splats_.push_back({c.x(), c.y(), c.z(), static_cast<float>(0.01 * f.radius_cm), base.r * k,
+                         base.g * k, base.b * k});
     }
   }
-  // Front to back, so the z-test rejects hidden fruit early (stable: equal depths keep bunch order).
-  std::stable_sort(splats_.begin(), splats_.end(), [](const Splat& a, const Splat& b) { return a.z < b.z; });
-  for (const auto& f : splats_) canvas.sphere(Eigen::Vector3f(f.x, f.y, f.z), f.radius, Rgb{f.r, f.g, f.b}, 0.35F, 0.8F);
+  // Front to back, so the z-test rejects hidden fruit early (stable: equal depths keep bunch
+  // order).
+  std::stable_sort(splats_.begin(), splats_.end(),
+                   [](const Splat& a, const Splat& b) { return a.z < b.z; });
+  for (const auto& f : splats_)
+    canvas.sphere(Eigen::Vector3f(f.x, f.y, f.z), f.radius, Rgb{f.r, f.g, f.b}, 0.35F, 0.8F);
 
   const float strand_m = static_cast<float>(0.01 * options.rules.strand_radius_cm);
   const Rgb strand_colour{222, 164, 62};
@@ -373,15 +405,15 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
   }
 }
 
-cv::Mat BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera,
-                              const RenderOptions& options) {
+cv::Mat BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                              const PinholeCamera& camera, const RenderOptions& options) {
   cv::Mat image;
   render(bunch, base_T_bunch, camera, options, image);
   return image;
 }
 
-cv::Mat render_bunch(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera,
-                     const RenderOptions& options) {
+cv::Mat render_bunch(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                     const PinholeCamera& camera, const RenderOptions& options) {
   BunchRenderer renderer;
   return renderer.render(bunch, base_T_bunch, camera, options);
 }

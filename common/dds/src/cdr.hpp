@@ -9,7 +9,8 @@
 
 namespace datethin::dds::detail {
 
-inline constexpr std::uint8_t kCdrLe[4] = {0x00, 0x01, 0x00, 0x00};  // encapsulation: CDR, little-endian
+inline constexpr std::uint8_t kCdrLe[4] = {0x00, 0x01, 0x00,
+                                           0x00};  // encapsulation: CDR, little-endian
 inline constexpr std::uint32_t kXcdr1 = 1;
 
 // Released on scope exit.

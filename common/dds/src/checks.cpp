@@ -22,11 +22,13 @@ std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
   const auto& u = s.tool_velocity_m_s;
   runtime::Validator v;
   v.unit_quaternion("tool_pose.orientation", q.w, q.x, q.y, q.z)
-      .distance_at_most("tool_pose.position_m", p.x, p.y, p.z, runtime::limits::kMaxDistanceFromBaseM)
+      .distance_at_most("tool_pose.position_m", p.x, p.y, p.z,
+                        runtime::limits::kMaxDistanceFromBaseM)
       .in_range("tool_velocity_m_s speed", std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z), 0.0,
                 runtime::limits::kMaxToolSpeedMps);
   known_enum(v, "mode", s.mode, "an ArmMode")
-      .in_range("tracking_error_m", s.tracking_error_m, 0.0, runtime::limits::kMaxDistanceFromBaseM);
+      .in_range("tracking_error_m", s.tracking_error_m, 0.0,
+                runtime::limits::kMaxDistanceFromBaseM);
   return verdict(v);
 }
 

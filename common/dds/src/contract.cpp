@@ -15,7 +15,8 @@ struct AddedSinceUndescribed {
   std::string_view fields;
 };
 constexpr std::array kAddedSinceUndescribed{
-    AddedSinceUndescribed{"TaskParameters", "first_fruitlet_distance_cm, bundling_point_px, box_corners_px"},
+    AddedSinceUndescribed{"TaskParameters",
+                          "first_fruitlet_distance_cm, bundling_point_px, box_corners_px"},
     AddedSinceUndescribed{"MetaParameters", "fixed_length_cm"},
 };
 
@@ -35,7 +36,8 @@ std::string join(const std::vector<std::string>& items) {
 }
 
 // Items of `a` not in `b`, in a's order.
-std::vector<std::string> minus(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+std::vector<std::string> minus(const std::vector<std::string>& a,
+                               const std::vector<std::string>& b) {
   std::vector<std::string> out;
   for (const auto& x : a) {
     if (std::find(b.begin(), b.end(), x) == b.end()) out.push_back(x);
@@ -51,11 +53,13 @@ std::string contract_text(const TopicTypeInfo& type) {
   return out;
 }
 
-std::optional<std::string> contract_mismatch(const TopicTypeInfo& type, const std::optional<std::string>& recorded) {
+std::optional<std::string> contract_mismatch(const TopicTypeInfo& type,
+                                             const std::optional<std::string>& recorded) {
   if (!recorded) {
     for (const auto& added : kAddedSinceUndescribed) {
       if (added.topic == type.name) {
-        return std::string(type.name) + " is of the older contract (the recording stores no field list): it lacks " +
+        return std::string(type.name) +
+               " is of the older contract (the recording stores no field list): it lacks " +
                std::string(added.fields);
       }
     }
@@ -68,7 +72,9 @@ std::optional<std::string> contract_mismatch(const TopicTypeInfo& type, const st
   const auto extra = minus(then, now);
   std::string why = std::string(type.name) + " was recorded with another contract:";
   if (!missing.empty()) why += " it lacks " + join(missing);
-  if (!extra.empty()) why += std::string(missing.empty() ? "" : ";") + " it has " + join(extra) + " that this build has not";
+  if (!extra.empty())
+    why += std::string(missing.empty() ? "" : ";") + " it has " + join(extra) +
+           " that this build has not";
   if (missing.empty() && extra.empty()) why += " its fields are in another order";
   return why;
 }
@@ -84,7 +90,8 @@ void require_contract(const std::string& file, const std::vector<std::string>& r
     }
   }
   if (problems.empty()) return;
-  std::string text = "recording " + file + " was made with a contract other than this build's and cannot be read: ";
+  std::string text = "recording " + file +
+                     " was made with a contract other than this build's and cannot be read: ";
   for (std::size_t i = 0; i < problems.size(); ++i) text += (i ? "; " : "") + problems[i];
   throw ContractError(text + " (record it again with this build)");
 }

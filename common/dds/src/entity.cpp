@@ -5,24 +5,34 @@
 namespace datethin::dds {
 
 Participant::Participant(dds_domainid_t domain_id)
-    : entity_(check_entity(dds_create_participant(domain_id, nullptr, nullptr), "create participant")),
+    : entity_(
+          check_entity(dds_create_participant(domain_id, nullptr, nullptr), "create participant")),
       domain_id_(domain_id) {}
 
 std::string_view to_string(QosProfile profile) {
   switch (profile) {
-    case QosProfile::Sensor: return "sensor";
-    case QosProfile::Task: return "task";
-    case QosProfile::Command: return "command";
-    case QosProfile::ArmState: return "arm-state";
-    case QosProfile::Safety: return "safety";
-    case QosProfile::Status: return "status";
-    case QosProfile::Clock: return "clock";
+    case QosProfile::Sensor:
+      return "sensor";
+    case QosProfile::Task:
+      return "task";
+    case QosProfile::Command:
+      return "command";
+    case QosProfile::ArmState:
+      return "arm-state";
+    case QosProfile::Safety:
+      return "safety";
+    case QosProfile::Status:
+      return "status";
+    case QosProfile::Clock:
+      return "clock";
   }
   return "?";
 }
 
 namespace {
-dds_duration_t ns(std::chrono::nanoseconds d) { return static_cast<dds_duration_t>(d.count()); }
+dds_duration_t ns(std::chrono::nanoseconds d) {
+  return static_cast<dds_duration_t>(d.count());
+}
 
 void common(dds_qos_t* q, QosProfile profile) {
   switch (profile) {

@@ -29,9 +29,13 @@ std::optional<std::size_t> ops_end(const std::uint32_t* ops, std::size_t start, 
       case DDS_OP_VAL_2BY:
       case DDS_OP_VAL_4BY:
       case DDS_OP_VAL_8BY:
-      case DDS_OP_VAL_BLN: i += 2; break;  // op, offset
+      case DDS_OP_VAL_BLN:
+        i += 2;
+        break;  // op, offset
       case DDS_OP_VAL_BST:
-      case DDS_OP_VAL_ENU: i += 3; break;  // op, offset, bound or largest value
+      case DDS_OP_VAL_ENU:
+        i += 3;
+        break;  // op, offset, bound or largest value
       case DDS_OP_VAL_ARR:
       case DDS_OP_VAL_BSQ:
         switch (DDS_OP_SUBTYPE(op)) {
@@ -39,21 +43,27 @@ std::optional<std::size_t> ops_end(const std::uint32_t* ops, std::size_t start, 
           case DDS_OP_VAL_2BY:
           case DDS_OP_VAL_4BY:
           case DDS_OP_VAL_8BY:
-          case DDS_OP_VAL_BLN: i += 3; break;  // op, offset, count or bound
-          default: return std::nullopt;
+          case DDS_OP_VAL_BLN:
+            i += 3;
+            break;  // op, offset, count or bound
+          default:
+            return std::nullopt;
         }
         break;
       case DDS_OP_VAL_EXT: {
         // op, offset, (instruction length << 16) + jump to the nested struct's ops from here
         if ((op & DDS_OP_FLAG_EXT) != 0 || DDS_OP_ADR_JMP(ops[i + 2]) != 3) return std::nullopt;
-        const auto nested = ops_end(ops, static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + DDS_OP_ADR_JSR(ops[i + 2])),
-                                    depth + 1);
+        const auto nested = ops_end(
+            ops,
+            static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + DDS_OP_ADR_JSR(ops[i + 2])),
+            depth + 1);
         if (!nested) return std::nullopt;
         end = std::max(end, *nested);
         i += 3;
         break;
       }
-      default: return std::nullopt;
+      default:
+        return std::nullopt;
     }
   }
 }
@@ -69,10 +79,12 @@ HeadOps make_head_ops() {
   const auto end = ops_end(ops, 0, 0);
   if (!end) return {};
   // The top level: find the pixels instruction, and check it is the last before the RTS.
-  constexpr std::uint32_t pixels_op = static_cast<std::uint32_t>(DDS_OP_ADR) | static_cast<std::uint32_t>(DDS_OP_TYPE_BSQ) |
+  constexpr std::uint32_t pixels_op = static_cast<std::uint32_t>(DDS_OP_ADR) |
+                                      static_cast<std::uint32_t>(DDS_OP_TYPE_BSQ) |
                                       static_cast<std::uint32_t>(DDS_OP_SUBTYPE_1BY);
   for (std::size_t i = 0; i + 3 < *end; ++i) {
-    if (ops[i] == pixels_op && ops[i + 1] == offsetof(datethin_CameraFrame, pixels) && DDS_OP(ops[i + 3]) == DDS_OP_RTS) {
+    if (ops[i] == pixels_op && ops[i + 1] == offsetof(datethin_CameraFrame, pixels) &&
+        DDS_OP(ops[i + 3]) == DDS_OP_RTS) {
       HeadOps head{std::vector<std::uint32_t>(ops, ops + *end)};
       head.ops[i] = DDS_OP_RTS;
       return head;
@@ -89,7 +101,8 @@ const HeadOps& head_ops() {
 // The serialized form a borrowed sample points into: a contiguous view of its bytes, which holds
 // a reference of its own to the form (ddsi_serdata_to_ser_ref) until the sample holding it goes.
 struct SerializedForm {
-  SerializedForm(ddsi_serdata* sample, std::uint32_t size) : viewed(ddsi_serdata_to_ser_ref(sample, 0, size, &bytes)) {}
+  SerializedForm(ddsi_serdata* sample, std::uint32_t size)
+      : viewed(ddsi_serdata_to_ser_ref(sample, 0, size, &bytes)) {}
   ~SerializedForm() { ddsi_serdata_to_ser_unref(viewed, &bytes); }
   SerializedForm(const SerializedForm&) = delete;
   SerializedForm& operator=(const SerializedForm&) = delete;
@@ -113,8 +126,8 @@ bool read_in_place(ddsi_serdata* taken, Received<datethin_CameraFrame>& out) {
   // Cyclone validated the sample on receipt; validated again (no copy, no swap) so that no bound
   // is taken on trust before the pixels are located from it.
   std::uint32_t offset = 0;
-  if (dds_stream_normalize_data(body, &offset, body_size, false, detail::kXcdr1, datethin_CameraFrame_desc.m_ops) ==
-      nullptr) {
+  if (dds_stream_normalize_data(body, &offset, body_size, false, detail::kXcdr1,
+                                datethin_CameraFrame_desc.m_ops) == nullptr) {
     return false;
   }
   dds_istream_t is;
@@ -133,12 +146,16 @@ bool read_in_place(ddsi_serdata* taken, Received<datethin_CameraFrame>& out) {
 
 }  // namespace
 
-bool camera_frames_borrow_pixels() { return !head_ops().ops.empty(); }
+bool camera_frames_borrow_pixels() {
+  return !head_ops().ops.empty();
+}
 
-std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t reader, std::size_t max) {
+std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t reader,
+                                                                 std::size_t max) {
   std::vector<ddsi_serdata*> data(max, nullptr);
   std::vector<dds_sample_info_t> infos(max);
-  const dds_return_t n = dds_takecdr(reader, data.data(), static_cast<std::uint32_t>(max), infos.data(), DDS_ANY_STATE);
+  const dds_return_t n = dds_takecdr(reader, data.data(), static_cast<std::uint32_t>(max),
+                                     infos.data(), DDS_ANY_STATE);
   std::vector<detail::SerdataRef> taken;
   taken.reserve(n > 0 ? static_cast<std::size_t>(n) : 0);
   for (dds_return_t i = 0; i < n; ++i) taken.emplace_back(data[static_cast<std::size_t>(i)]);
@@ -155,7 +172,8 @@ std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t re
     }
     if (read_in_place(taken[i].get(), out[i])) continue;
     // A form that does not lend itself (not little-endian CDR, pixels not last): copied.
-    if (taken[i].get() == nullptr || !ddsi_serdata_to_sample(taken[i].get(), out[i].data.get(), nullptr, nullptr)) {
+    if (taken[i].get() == nullptr ||
+        !ddsi_serdata_to_sample(taken[i].get(), out[i].data.get(), nullptr, nullptr)) {
       throw Error("take CameraFrame: a sample that does not deserialize", DDS_RETCODE_ERROR);
     }
   }

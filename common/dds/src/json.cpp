@@ -1,5 +1,5 @@
-#include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
+#include "datethin/dds/contract.hpp"
 
 #include "datethin/dds/registry.hpp"
 
@@ -22,7 +22,8 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const std::uint32_t v = (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
+    const std::uint32_t v =
+        (std::uint32_t{bytes[i]} << 16) | (std::uint32_t{bytes[i + 1]} << 8) | bytes[i + 2];
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
     out += kAlphabet[(v >> 6) & 63];
@@ -41,7 +42,8 @@ std::string base64_encode(std::span<const std::uint8_t> bytes) {
 
 std::vector<std::uint8_t> base64_decode(std::string_view text) {
   static constexpr auto table = decode_table();
-  if (text.size() % 4 != 0) throw JsonError("base64 length " + std::to_string(text.size()) + " is not a multiple of 4");
+  if (text.size() % 4 != 0)
+    throw JsonError("base64 length " + std::to_string(text.size()) + " is not a multiple of 4");
   std::vector<std::uint8_t> out;
   out.reserve(text.size() / 4 * 3);
   for (std::size_t i = 0; i < text.size(); i += 4) {
@@ -54,11 +56,14 @@ std::vector<std::uint8_t> base64_decode(std::string_view text) {
         ++pad;
       } else {
         v[k] = pad ? -1 : table[static_cast<unsigned char>(c)];
-        if (v[k] < 0) throw JsonError("invalid base64 character at " + std::to_string(i + static_cast<std::size_t>(k)));
+        if (v[k] < 0)
+          throw JsonError("invalid base64 character at " +
+                          std::to_string(i + static_cast<std::size_t>(k)));
       }
     }
-    const std::uint32_t w = (static_cast<std::uint32_t>(v[0]) << 18) | (static_cast<std::uint32_t>(v[1]) << 12) |
-                            (static_cast<std::uint32_t>(v[2]) << 6) | static_cast<std::uint32_t>(v[3]);
+    const std::uint32_t w =
+        (static_cast<std::uint32_t>(v[0]) << 18) | (static_cast<std::uint32_t>(v[1]) << 12) |
+        (static_cast<std::uint32_t>(v[2]) << 6) | static_cast<std::uint32_t>(v[3]);
     out.push_back(static_cast<std::uint8_t>(w >> 16));
     if (pad < 2) out.push_back(static_cast<std::uint8_t>(w >> 8));
     if (pad < 1) out.push_back(static_cast<std::uint8_t>(w));

@@ -11,7 +11,9 @@
 
 namespace datethin::dds {
 
-std::string_view loopback_dds_config() { return kLoopbackDdsConfig; }
+std::string_view loopback_dds_config() {
+  return kLoopbackDdsConfig;
+}
 
 std::string apply_dds_config(const std::string& dds_config_path) {
   if (!dds_config_path.empty()) {
@@ -57,13 +59,20 @@ ServiceNode::ServiceNode(Settings settings)
   publish_status();
 }
 
-ServiceNode::~ServiceNode() { Shutdown::remove_guard(shutdown_id_); }
+ServiceNode::~ServiceNode() {
+  Shutdown::remove_guard(shutdown_id_);
+}
 
 void ServiceNode::watch(dds_entity_t reader, std::function<void()> drain_fn,
-                                   std::function<void()> poll_losses) {
-  Subscription sub{std::make_unique<ReadCondition>(reader), std::move(drain_fn), std::move(poll_losses), reader, {}};
+                        std::function<void()> poll_losses) {
+  Subscription sub{std::make_unique<ReadCondition>(reader),
+                   std::move(drain_fn),
+                   std::move(poll_losses),
+                   reader,
+                   {}};
   std::array<char, 128> name{};
-  if (dds_get_name(dds_get_topic(reader), name.data(), name.size()) > 0) sub.writers.topic = name.data();
+  if (dds_get_name(dds_get_topic(reader), name.data(), name.size()) > 0)
+    sub.writers.topic = name.data();
   const auto token = static_cast<dds_attach_t>(subscriptions_.size() + 1);
   waitset_.attach(sub.condition->handle(), token);
   subscriptions_.push_back(std::move(sub));
@@ -91,9 +100,11 @@ void ServiceNode::reject(std::string_view input, const std::string& reason) {
 void ServiceNode::drop(std::string_view what, std::uint64_t count, const std::string& reason) {
   counters_.dropped += count;
   extra_counters_[std::string("dropped.") + std::string(what)] += count;
-  last_error_ = std::string("dropped ") + std::to_string(count) + " " + std::string(what) + ": " + reason;
+  last_error_ =
+      std::string("dropped ") + std::to_string(count) + " " + std::string(what) + ": " + reason;
   last_error_time_ns_ = runtime::wall_now_ns();
-  log_->warn("\"dropped samples\" topic={} count={} reason={}", what, count, runtime::quoted(reason));
+  log_->warn("\"dropped samples\" topic={} count={} reason={}", what, count,
+             runtime::quoted(reason));
 }
 
 void ServiceNode::error(const std::string& message) {
@@ -102,7 +113,9 @@ void ServiceNode::error(const std::string& message) {
   log_->error("{}", runtime::quoted(message));
 }
 
-void ServiceNode::add_to_counter(const std::string& name, std::uint64_t delta) { extra_counters_[name] += delta; }
+void ServiceNode::add_to_counter(const std::string& name, std::uint64_t delta) {
+  extra_counters_[name] += delta;
+}
 
 bool ServiceNode::owns(std::uint64_t task_id) {
   if (settings_.options.partition.owns(task_id)) return true;
@@ -110,7 +123,9 @@ bool ServiceNode::owns(std::uint64_t task_id) {
   return false;
 }
 
-void ServiceNode::set_counter(const std::string& name, std::uint64_t value) { extra_counters_[name] = value; }
+void ServiceNode::set_counter(const std::string& name, std::uint64_t value) {
+  extra_counters_[name] = value;
+}
 
 void ServiceNode::set_state(datethin_ServiceState state) {
   if (state == state_) return;
@@ -169,7 +184,9 @@ void ServiceNode::watch_writers(Subscription& sub) {
       ++extra_counters_["peers_lost." + w.topic];
       last_error_ = "no live writer of " + w.topic + " (writer lost)";
       last_error_time_ns_ = runtime::wall_now_ns();
-      log_->warn("\"writer lost\" topic={} reason=\"no live writer (stopped, or its lease expired)\"", w.topic);
+      log_->warn(
+          "\"writer lost\" topic={} reason=\"no live writer (stopped, or its lease expired)\"",
+          w.topic);
     }
     w.seen_writer = w.seen_writer || now_live;
     w.live = now_live;
@@ -191,9 +208,13 @@ void ServiceNode::watch_writers(Subscription& sub) {
   }
 }
 
-bool ServiceNode::stopping() const { return Shutdown::requested() || stop_guard_.triggered(); }
+bool ServiceNode::stopping() const {
+  return Shutdown::requested() || stop_guard_.triggered();
+}
 
-void ServiceNode::stop() { stop_guard_.trigger(); }
+void ServiceNode::stop() {
+  stop_guard_.trigger();
+}
 
 int ServiceNode::run() {
   if (state_ == datethin_SERVICE_STARTING) set_state(datethin_SERVICE_RUNNING);
@@ -203,7 +224,8 @@ int ServiceNode::run() {
     auto wake = next_status;
     for (const auto& t : timers_) wake = std::min(wake, t.due);
     if (!retirements_.empty()) {
-      const auto until_due = std::chrono::nanoseconds(retirements_.begin()->first - runtime::monotonic_now_ns());
+      const auto until_due =
+          std::chrono::nanoseconds(retirements_.begin()->first - runtime::monotonic_now_ns());
       wake = std::min(wake, now + std::max(until_due, std::chrono::nanoseconds::zero()));
     }
     const auto triggered = waitset_.wait(std::max(std::chrono::nanoseconds::zero(), wake - now));
@@ -237,8 +259,9 @@ int ServiceNode::run() {
   retire_due(std::numeric_limits<std::int64_t>::max());
   state_ = datethin_SERVICE_STOPPING;
   publish_status();
-  log_->info("\"stopped\" signal={} received={} published={} rejected={} dropped={}", Shutdown::signal_received(),
-             counters_.received, counters_.published, counters_.rejected, counters_.dropped);
+  log_->info("\"stopped\" signal={} received={} published={} rejected={} dropped={}",
+             Shutdown::signal_received(), counters_.received, counters_.published,
+             counters_.rejected, counters_.dropped);
   return runtime::kExitOk;
 }
 

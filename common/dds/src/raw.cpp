@@ -1,8 +1,8 @@
 #include "datethin/dds/raw.hpp"
 
+#include "cdr.hpp"
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/qos.hpp"
-#include "cdr.hpp"
 
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <dds/ddsi/ddsi_serdata.h>
@@ -62,15 +62,17 @@ std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void
   return out;
 }
 
-bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample) {
+bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes,
+                        void* sample) {
   if (!is_cdr_le_with_body(bytes)) return false;
   std::vector<char> body(bytes.begin() + 4, bytes.end());
-  return normalize_and_read(body.data(), static_cast<std::uint32_t>(body.size()), type.descriptor->m_ops, sample);
+  return normalize_and_read(body.data(), static_cast<std::uint32_t>(body.size()),
+                            type.descriptor->m_ops, sample);
 }
 
-#define DATETHIN_SERIALIZE(T)                                      \
-  template <>                                                      \
-  std::vector<std::uint8_t> serialize<T>(const T& sample) {        \
+#define DATETHIN_SERIALIZE(T)                                                 \
+  template <>                                                                 \
+  std::vector<std::uint8_t> serialize<T>(const T& sample) {                   \
     return serialize_sample(*find_topic_type(TopicTraits<T>::name), &sample); \
   }
 DATETHIN_SERIALIZE(datethin_CameraFrame)
@@ -90,11 +92,14 @@ DATETHIN_SERIALIZE(datethin_SimClock)
 
 RawTopic::RawTopic(const Participant& participant, const TopicTypeInfo& type)
     : type_(&type),
-      entity_(check_entity(dds_create_topic(participant.handle(), type.descriptor, std::string(type.name).c_str(),
-                                            topic_qos(type.profile).get(), nullptr),
-                           "create topic")) {}
+      entity_(check_entity(
+          dds_create_topic(participant.handle(), type.descriptor, std::string(type.name).c_str(),
+                           topic_qos(type.profile).get(), nullptr),
+          "create topic")) {}
 
-std::vector<std::uint8_t> RawTopic::serialize(const void* sample) const { return serialize_sample(*type_, sample); }
+std::vector<std::uint8_t> RawTopic::serialize(const void* sample) const {
+  return serialize_sample(*type_, sample);
+}
 
 bool RawTopic::deserialize(std::span<const std::uint8_t> bytes, void* sample) const {
   return deserialize_sample(*type_, bytes, sample);
@@ -128,7 +133,8 @@ std::vector<RawSample> RawReader::take(std::uint32_t max) const {
   for (std::uint32_t i = 0; i < max; ++i) {
     ddsi_serdata* data[1] = {nullptr};
     dds_sample_info_t info{};
-    const dds_return_t n = check(dds_takecdr(entity_.handle(), data, 1, &info, DDS_ANY_STATE), "take");
+    const dds_return_t n =
+        check(dds_takecdr(entity_.handle(), data, 1, &info, DDS_ANY_STATE), "take");
     if (n == 0) break;
     const SerdataRef ref(data[0]);
     if (!info.valid_data || ref.get() == nullptr) continue;
@@ -140,8 +146,9 @@ std::vector<RawSample> RawReader::take(std::uint32_t max) const {
     // Cyclone validated the sample on receipt; a prefix that does not read as a Header would be
     // a sample of another type, which the reader's topic rules out.
     if (!read_header(s.bytes, s.header)) {
-      throw Error("take " + std::string(topic_.type().name) + ": a sample without a readable Header",
-                  DDS_RETCODE_ERROR);
+      throw Error(
+          "take " + std::string(topic_.type().name) + ": a sample without a readable Header",
+          DDS_RETCODE_ERROR);
     }
     out.push_back(std::move(s));
   }
@@ -172,7 +179,8 @@ RawWriter::RawWriter(const Participant& participant, const TopicTypeInfo& type)
 void RawWriter::write(std::span<const std::uint8_t> bytes) const {
   ErasedSample sample(topic_.type());
   if (!topic_.deserialize(bytes, sample.get())) {
-    throw Error("write " + std::string(topic_.type().name) + ": malformed bytes", DDS_RETCODE_BAD_PARAMETER);
+    throw Error("write " + std::string(topic_.type().name) + ": malformed bytes",
+                DDS_RETCODE_BAD_PARAMETER);
   }
   check(dds_write(entity_.handle(), sample.get()), "write");
 }
@@ -184,8 +192,9 @@ std::uint32_t RawWriter::matched() const {
 }
 
 bool RawWriter::wait_for_matched(std::uint32_t count, std::chrono::nanoseconds timeout) const {
-  return wait_for_status(entity_.handle(), DDS_PUBLICATION_MATCHED_STATUS, [&] { return matched() >= count; },
-                         timeout);
+  return wait_for_status(
+      entity_.handle(), DDS_PUBLICATION_MATCHED_STATUS, [&] { return matched() >= count; },
+      timeout);
 }
 
 }  // namespace datethin::dds

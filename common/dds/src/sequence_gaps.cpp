@@ -6,7 +6,8 @@ namespace datethin::dds {
 
 void SequenceGaps::on_sample(dds_instance_handle_t writer, std::uint64_t sequence_number) {
   if (sequence_number == 0) return;  // not stamped (a foreign writer): nothing to count
-  Span& span = writers_.try_emplace(writer, Span{sequence_number, sequence_number, 0}).first->second;
+  Span& span =
+      writers_.try_emplace(writer, Span{sequence_number, sequence_number, 0}).first->second;
   span.first = std::min(span.first, sequence_number);
   span.last = std::max(span.last, sequence_number);
   ++span.received;

@@ -58,9 +58,11 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
       if (const auto code = def.offline(options, config)) return *code;
     }
     log->info("\"starting\" domain={} dds_config={} config={} partition={}", options.domain_id,
-              runtime::quoted(dds_config), runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path),
+              runtime::quoted(dds_config),
+              runtime::quoted(options.config_path.empty() ? "(defaults)" : options.config_path),
               options.partition.to_string());
-    ServiceNode node(ServiceNode::Settings{options, def.owns_clock && def.owns_clock(), std::chrono::milliseconds(1000)});
+    ServiceNode node(ServiceNode::Settings{options, def.owns_clock && def.owns_clock(),
+                                           std::chrono::milliseconds(1000)});
     return def.run(node, config);
   } catch (const runtime::ConfigError& e) {
     log->error("{}", runtime::quoted(e.what()));

@@ -1,23 +1,27 @@
 #include "datethin/dds/waitset.hpp"
 
+#include <fcntl.h>
+#include <pthread.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
-#include <fcntl.h>
-#include <stdexcept>
-#include <unistd.h>
 #include <map>
 #include <mutex>
-#include <pthread.h>
+#include <stdexcept>
 #include <thread>
 
 namespace datethin::dds {
 
 GuardCondition::GuardCondition(dds_entity_t owner)
     : entity_(check_entity(dds_create_guardcondition(owner), "create guard condition")) {}
-void GuardCondition::trigger() const { check(dds_set_guardcondition(entity_.handle(), true), "trigger guard"); }
-void GuardCondition::reset() const { check(dds_set_guardcondition(entity_.handle(), false), "reset guard"); }
+void GuardCondition::trigger() const {
+  check(dds_set_guardcondition(entity_.handle(), true), "trigger guard");
+}
+void GuardCondition::reset() const {
+  check(dds_set_guardcondition(entity_.handle(), false), "reset guard");
+}
 bool GuardCondition::triggered() const {
   bool value = false;
   check(dds_read_guardcondition(entity_.handle(), &value), "read guard");
@@ -25,9 +29,11 @@ bool GuardCondition::triggered() const {
 }
 
 ReadCondition::ReadCondition(dds_entity_t reader)
-    : entity_(check_entity(dds_create_readcondition(reader, DDS_ANY_STATE), "create read condition")) {}
+    : entity_(
+          check_entity(dds_create_readcondition(reader, DDS_ANY_STATE), "create read condition")) {}
 
-WaitSet::WaitSet(dds_entity_t owner) : entity_(check_entity(dds_create_waitset(owner), "create waitset")) {}
+WaitSet::WaitSet(dds_entity_t owner)
+    : entity_(check_entity(dds_create_waitset(owner), "create waitset")) {}
 
 void WaitSet::attach(dds_entity_t entity, dds_attach_t token) {
   check(dds_waitset_attach(entity_.handle(), entity, token), "attach to waitset");
@@ -45,7 +51,8 @@ std::vector<dds_attach_t> WaitSet::wait(std::chrono::nanoseconds timeout) const 
       dds_waitset_wait(entity_.handle(), triggered.data(), triggered.size(),
                        static_cast<dds_duration_t>(std::max<std::int64_t>(0, timeout.count()))),
       "waitset wait");
-  triggered.resize(static_cast<std::size_t>(std::min<dds_return_t>(n, static_cast<dds_return_t>(triggered.size()))));
+  triggered.resize(static_cast<std::size_t>(
+      std::min<dds_return_t>(n, static_cast<dds_return_t>(triggered.size()))));
   return triggered;
 }
 
@@ -70,10 +77,10 @@ void fire() {
 }
 
 // The handler only writes the signal number into a pipe (write is async-signal-safe); the waiter
-// thread does the work. Why a handler at all, when install() blocks the signals: a library may start
-// threads before main runs (OpenBLAS's pthread build, which OpenCV pulls in, does so in its
-// constructor), and those threads have the signals unblocked. Without a handler, a SIGINT the kernel
-// hands to one of them takes the default action and kills the process.
+// thread does the work. Why a handler at all, when install() blocks the signals: a library may
+// start threads before main runs (OpenBLAS's pthread build, which OpenCV pulls in, does so in its
+// constructor), and those threads have the signals unblocked. Without a handler, a SIGINT the
+// kernel hands to one of them takes the default action and kills the process.
 int shutdown_pipe_write_end = -1;
 
 extern "C" void on_shutdown_signal(int sig) {
@@ -125,9 +132,15 @@ void Shutdown::install() {
   }).detach();
 }
 
-bool Shutdown::requested() { return state().requested; }
-void Shutdown::request() { fire(); }
-int Shutdown::signal_received() { return state().signal; }
+bool Shutdown::requested() {
+  return state().requested;
+}
+void Shutdown::request() {
+  fire();
+}
+int Shutdown::signal_received() {
+  return state().signal;
+}
 
 int Shutdown::add_guard(dds_entity_t guard) {
   auto& s = state();

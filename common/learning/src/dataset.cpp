@@ -25,14 +25,16 @@ std::vector<std::string> split_cells(const std::string& line) {
   return cells;
 }
 
-[[noreturn]] void fail(const std::filesystem::path& path, std::size_t line, const std::string& what) {
+[[noreturn]] void fail(const std::filesystem::path& path, std::size_t line,
+                       const std::string& what) {
   throw DatasetError(path.string() + ":" + std::to_string(line) + ": " + what);
 }
 
 }  // namespace
 
 Dataset Dataset::subset(const std::vector<Eigen::Index>& indices) const {
-  Dataset out{input_names, output_names, Eigen::MatrixXf(static_cast<Eigen::Index>(indices.size()), inputs.cols()),
+  Dataset out{input_names, output_names,
+              Eigen::MatrixXf(static_cast<Eigen::Index>(indices.size()), inputs.cols()),
               Eigen::MatrixXf(static_cast<Eigen::Index>(indices.size()), outputs.cols())};
   for (std::size_t i = 0; i < indices.size(); ++i) {
     out.inputs.row(static_cast<Eigen::Index>(i)) = inputs.row(indices[i]);
@@ -77,9 +79,11 @@ CsvTable read_csv(const std::filesystem::path& path) {
     auto cells = split_cells(content);
     if (!have_header) {
       for (std::size_t c = 0; c < cells.size(); ++c) {
-        if (cells[c].empty()) fail(path, line_number, "header column " + std::to_string(c + 1) + " is empty");
+        if (cells[c].empty())
+          fail(path, line_number, "header column " + std::to_string(c + 1) + " is empty");
         for (std::size_t p = 0; p < c; ++p)
-          if (cells[p] == cells[c]) fail(path, line_number, "header repeats column '" + cells[c] + "'");
+          if (cells[p] == cells[c])
+            fail(path, line_number, "header repeats column '" + cells[c] + "'");
       }
       table.columns = std::move(cells);
       have_header = true;
@@ -87,7 +91,8 @@ CsvTable read_csv(const std::filesystem::path& path) {
     }
     if (cells.size() != table.columns.size())
       fail(path, line_number,
-           "expected " + std::to_string(table.columns.size()) + " cells, found " + std::to_string(cells.size()));
+           "expected " + std::to_string(table.columns.size()) + " cells, found " +
+               std::to_string(cells.size()));
     std::vector<float> row(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const std::string& cell = cells[c];
@@ -102,25 +107,31 @@ CsvTable read_csv(const std::filesystem::path& path) {
     rows.push_back(std::move(row));
   }
   if (!have_header) throw DatasetError(path.string() + ": empty file, no header row");
-  table.values.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(table.columns.size()));
+  table.values.resize(static_cast<Eigen::Index>(rows.size()),
+                      static_cast<Eigen::Index>(table.columns.size()));
   for (std::size_t r = 0; r < rows.size(); ++r)
     for (std::size_t c = 0; c < rows[r].size(); ++c)
       table.values(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c];
   return table;
 }
 
-Dataset read_dataset(const std::filesystem::path& path, const std::vector<std::string>& input_columns,
+Dataset read_dataset(const std::filesystem::path& path,
+                     const std::vector<std::string>& input_columns,
                      const std::vector<std::string>& output_columns) {
   if (input_columns.empty()) throw DatasetError(path.string() + ": no input columns selected");
   if (output_columns.empty()) throw DatasetError(path.string() + ": no output columns selected");
   const CsvTable table = read_csv(path);
   if (table.values.rows() == 0) throw DatasetError(path.string() + ": header only, no data rows");
-  Dataset data{input_columns, output_columns, Eigen::MatrixXf(table.values.rows(), static_cast<Eigen::Index>(input_columns.size())),
-               Eigen::MatrixXf(table.values.rows(), static_cast<Eigen::Index>(output_columns.size()))};
+  Dataset data{
+      input_columns, output_columns,
+      Eigen::MatrixXf(table.values.rows(), static_cast<Eigen::Index>(input_columns.size())),
+      Eigen::MatrixXf(table.values.rows(), static_cast<Eigen::Index>(output_columns.size()))};
   for (std::size_t i = 0; i < input_columns.size(); ++i)
-    data.inputs.col(static_cast<Eigen::Index>(i)) = table.values.col(table.column_index(input_columns[i]));
+    data.inputs.col(static_cast<Eigen::Index>(i)) =
+        table.values.col(table.column_index(input_columns[i]));
   for (std::size_t i = 0; i < output_columns.size(); ++i)
-    data.outputs.col(static_cast<Eigen::Index>(i)) = table.values.col(table.column_index(output_columns[i]));
+    data.outputs.col(static_cast<Eigen::Index>(i)) =
+        table.values.col(table.column_index(output_columns[i]));
   return data;
 }
 

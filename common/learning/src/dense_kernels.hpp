@@ -48,7 +48,8 @@ inline void tile(const Product& p, int m0, int n0) {
   __m256 acc[MV][NR];
 #pragma GCC unroll 12
   for (int n = 0; n < NR; ++n) {
-    const __m256 start = p.init != nullptr ? _mm256_broadcast_ss(p.init + n0 + n) : _mm256_setzero_ps();
+    const __m256 start =
+        p.init != nullptr ? _mm256_broadcast_ss(p.init + n0 + n) : _mm256_setzero_ps();
 #pragma GCC unroll 4
     for (int v = 0; v < MV; ++v) acc[v][n] = start;
   }
@@ -75,7 +76,8 @@ inline void tile(const Product& p, int m0, int n0) {
       __m256 r = acc[v][n];
       if constexpr (E == Epilogue::relu) r = _mm256_max_ps(r, _mm256_setzero_ps());
       if constexpr (E == Epilogue::mask_pos) {
-        const __m256 m = _mm256_loadu_ps(p.mask + static_cast<std::ptrdiff_t>(n0 + n) * p.ldc + m0 + 8 * v);
+        const __m256 m =
+            _mm256_loadu_ps(p.mask + static_cast<std::ptrdiff_t>(n0 + n) * p.ldc + m0 + 8 * v);
         r = _mm256_and_ps(r, _mm256_cmp_ps(m, _mm256_setzero_ps(), _CMP_GT_OQ));
       }
       _mm256_storeu_ps(c + 8 * v, r);
@@ -93,11 +95,21 @@ inline void row_block(const Product& p, int m0) {
     if (rest > 0) {
       // A narrower tile for the last columns (rest < NR).
       switch (rest) {
-        case 1: tile<MV, 1, E>(p, m0, n); break;
-        case 2: if constexpr (NR > 2) tile<MV, 2, E>(p, m0, n); break;
-        case 3: if constexpr (NR > 3) tile<MV, 3, E>(p, m0, n); break;
-        case 4: if constexpr (NR > 4) tile<MV, 4, E>(p, m0, n); break;
-        case 5: if constexpr (NR > 5) tile<MV, 5, E>(p, m0, n); break;
+        case 1:
+          tile<MV, 1, E>(p, m0, n);
+          break;
+        case 2:
+          if constexpr (NR > 2) tile<MV, 2, E>(p, m0, n);
+          break;
+        case 3:
+          if constexpr (NR > 3) tile<MV, 3, E>(p, m0, n);
+          break;
+        case 4:
+          if constexpr (NR > 4) tile<MV, 4, E>(p, m0, n);
+          break;
+        case 5:
+          if constexpr (NR > 5) tile<MV, 5, E>(p, m0, n);
+          break;
         default:
           for (; n < p.N; ++n) tile<MV, 1, E>(p, m0, n);
           break;
@@ -124,9 +136,12 @@ inline void multiply(const Product& p) {
   for (int n = 0; n < p.N; ++n) {
     for (int m = 0; m < p.M; ++m) {
       float acc = p.init != nullptr ? p.init[n] : 0.0F;
-      for (int k = 0; k < p.K; ++k) acc += p.A[m + static_cast<std::ptrdiff_t>(k) * p.lda] * p.B[static_cast<std::ptrdiff_t>(k) * p.b_k + static_cast<std::ptrdiff_t>(n) * p.b_n];
+      for (int k = 0; k < p.K; ++k)
+        acc += p.A[m + static_cast<std::ptrdiff_t>(k) * p.lda] *
+               p.B[static_cast<std::ptrdiff_t>(k) * p.b_k + static_cast<std::ptrdiff_t>(n) * p.b_n];
       if constexpr (E == Epilogue::relu) acc = std::max(acc, 0.0F);
-      if constexpr (E == Epilogue::mask_pos) acc = p.mask[m + static_cast<std::ptrdiff_t>(n) * p.ldc] > 0.0F ? acc : 0.0F;
+      if constexpr (E == Epilogue::mask_pos)
+        acc = p.mask[m + static_cast<std::ptrdiff_t>(n) * p.ldc] > 0.0F ? acc : 0.0F;
       p.C[m + static_cast<std::ptrdiff_t>(n) * p.ldc] = acc;
     }
   }
@@ -143,7 +158,8 @@ inline void transpose(const float* in, int rows, int cols, float* out) {
     for (; c + 8 <= cols; c += 8) {
       // 8 x 8 block: load 8 input columns (8 rows each), shuffle, store 8 output columns.
       __m256 v[8];
-      for (int k = 0; k < 8; ++k) v[k] = _mm256_loadu_ps(in + r + static_cast<std::ptrdiff_t>(c + k) * rows);
+      for (int k = 0; k < 8; ++k)
+        v[k] = _mm256_loadu_ps(in + r + static_cast<std::ptrdiff_t>(c + k) * rows);
       const __m256 t0 = _mm256_unpacklo_ps(v[0], v[1]), t1 = _mm256_unpackhi_ps(v[0], v[1]);
       const __m256 t2 = _mm256_unpacklo_ps(v[2], v[3]), t3 = _mm256_unpackhi_ps(v[2], v[3]);
       const __m256 t4 = _mm256_unpacklo_ps(v[4], v[5]), t5 = _mm256_unpackhi_ps(v[4], v[5]);
@@ -152,22 +168,30 @@ inline void transpose(const float* in, int rows, int cols, float* out) {
       const __m256 s2 = _mm256_shuffle_ps(t1, t3, 0x44), s3 = _mm256_shuffle_ps(t1, t3, 0xEE);
       const __m256 s4 = _mm256_shuffle_ps(t4, t6, 0x44), s5 = _mm256_shuffle_ps(t4, t6, 0xEE);
       const __m256 s6 = _mm256_shuffle_ps(t5, t7, 0x44), s7 = _mm256_shuffle_ps(t5, t7, 0xEE);
-      const __m256 o[8] = {_mm256_permute2f128_ps(s0, s4, 0x20), _mm256_permute2f128_ps(s1, s5, 0x20),
-                           _mm256_permute2f128_ps(s2, s6, 0x20), _mm256_permute2f128_ps(s3, s7, 0x20),
-                           _mm256_permute2f128_ps(s0, s4, 0x31), _mm256_permute2f128_ps(s1, s5, 0x31),
-                           _mm256_permute2f128_ps(s2, s6, 0x31), _mm256_permute2f128_ps(s3, s7, 0x31)};
-      for (int k = 0; k < 8; ++k) _mm256_storeu_ps(out + c + static_cast<std::ptrdiff_t>(r + k) * cols, o[k]);
+      const __m256 o[8] = {
+          _mm256_permute2f128_ps(s0, s4, 0x20), _mm256_permute2f128_ps(s1, s5, 0x20),
+          _mm256_permute2f128_ps(s2, s6, 0x20), _mm256_permute2f128_ps(s3, s7, 0x20),
+          _mm256_permute2f128_ps(s0, s4, 0x31), _mm256_permute2f128_ps(s1, s5, 0x31),
+          _mm256_permute2f128_ps(s2, s6, 0x31), _mm256_permute2f128_ps(s3, s7, 0x31)};
+      for (int k = 0; k < 8; ++k)
+        _mm256_storeu_ps(out + c + static_cast<std::ptrdiff_t>(r + k) * cols, o[k]);
     }
     for (; c < cols; ++c)
-      for (int k = 0; k < 8; ++k) out[c + static_cast<std::ptrdiff_t>(r + k) * cols] = in[r + k + static_cast<std::ptrdiff_t>(c) * rows];
+      for (int k = 0; k < 8; ++k)
+        out[c + static_cast<std::ptrdiff_t>(r + k) * cols] =
+            in[r + k + static_cast<std::ptrdiff_t>(c) * rows];
   }
 #endif
   for (; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) out[c + static_cast<std::ptrdiff_t>(r) * cols] = in[r + static_cast<std::ptrdiff_t>(c) * rows];
+    for (int c = 0; c < cols; ++c)
+      out[c + static_cast<std::ptrdiff_t>(r) * cols] =
+          in[r + static_cast<std::ptrdiff_t>(c) * rows];
 }
 
 /// True when `multiply` covers M completely.
-inline bool supports_rows(int M) { return M > 0 && M % 8 == 0; }
+inline bool supports_rows(int M) {
+  return M > 0 && M % 8 == 0;
+}
 
 /// One Adam step over n parameters in one pass (three passes read the 1.3 MB arrays of a
 /// 21 x 128 network seven times instead of four):
@@ -178,21 +202,26 @@ struct AdamStep {
   float b1 = 0, b2 = 0, c1 = 0, c2 = 0, lr = 0, eps = 0;
 };
 
-inline void adam_update(const AdamStep& a, std::size_t n, const float* g, float* m, float* v, float* w) {
+inline void adam_update(const AdamStep& a, std::size_t n, const float* g, float* m, float* v,
+                        float* w) {
   const float one_minus_b1 = 1.0F - a.b1;
   const float one_minus_b2 = 1.0F - a.b2;
   std::size_t i = 0;
 #if DATETHIN_LEARNING_KERNELS
-  const __m256 b1 = _mm256_set1_ps(a.b1), b2 = _mm256_set1_ps(a.b2), nb1 = _mm256_set1_ps(one_minus_b1),
-               nb2 = _mm256_set1_ps(one_minus_b2), c1 = _mm256_set1_ps(a.c1), c2 = _mm256_set1_ps(a.c2),
-               lr = _mm256_set1_ps(a.lr), eps = _mm256_set1_ps(a.eps);
+  const __m256 b1 = _mm256_set1_ps(a.b1), b2 = _mm256_set1_ps(a.b2),
+               nb1 = _mm256_set1_ps(one_minus_b1), nb2 = _mm256_set1_ps(one_minus_b2),
+               c1 = _mm256_set1_ps(a.c1), c2 = _mm256_set1_ps(a.c2), lr = _mm256_set1_ps(a.lr),
+               eps = _mm256_set1_ps(a.eps);
   for (; i + 8 <= n; i += 8) {
     const __m256 gi = _mm256_loadu_ps(g + i);
-    const __m256 mi = _mm256_add_ps(_mm256_mul_ps(b1, _mm256_loadu_ps(m + i)), _mm256_mul_ps(nb1, gi));
-    const __m256 vi = _mm256_add_ps(_mm256_mul_ps(b2, _mm256_loadu_ps(v + i)), _mm256_mul_ps(nb2, _mm256_mul_ps(gi, gi)));
+    const __m256 mi =
+        _mm256_add_ps(_mm256_mul_ps(b1, _mm256_loadu_ps(m + i)), _mm256_mul_ps(nb1, gi));
+    const __m256 vi = _mm256_add_ps(_mm256_mul_ps(b2, _mm256_loadu_ps(v + i)),
+                                    _mm256_mul_ps(nb2, _mm256_mul_ps(gi, gi)));
     _mm256_storeu_ps(m + i, mi);
     _mm256_storeu_ps(v + i, vi);
-    const __m256 step = _mm256_div_ps(_mm256_mul_ps(lr, _mm256_mul_ps(mi, c1)), _mm256_add_ps(_mm256_sqrt_ps(_mm256_mul_ps(vi, c2)), eps));
+    const __m256 step = _mm256_div_ps(_mm256_mul_ps(lr, _mm256_mul_ps(mi, c1)),
+                                      _mm256_add_ps(_mm256_sqrt_ps(_mm256_mul_ps(vi, c2)), eps));
     _mm256_storeu_ps(w + i, _mm256_sub_ps(_mm256_loadu_ps(w + i), step));
   }
 #endif

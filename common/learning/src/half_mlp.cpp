@@ -36,12 +36,12 @@ float from_half(std::uint16_t bits) {
 #endif
 
 #if DATETHIN_HALF_SIMD
-/// y[0 .. 8V) = b + W x for one block of 8V rows (column-major, leading dimension ld), optional ReLU.
-/// Only the inputs listed in `active` are read: the others are zero (ReLU), and adding 0 * w
+/// y[0 .. 8V) = b + W x for one block of 8V rows (column-major, leading dimension ld), optional
+/// ReLU. Only the inputs listed in `active` are read: the others are zero (ReLU), and adding 0 * w
 /// leaves every float sum as it was, so skipping them changes no bit of the result.
 template <int V>
-inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x, const int* active, int count,
-                  float* y, bool relu) {
+inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x,
+                  const int* active, int count, float* y, bool relu) {
   __m256 acc[V];
 #pragma GCC unroll 8
   for (int v = 0; v < V; ++v) acc[v] = _mm256_load_ps(b + 8 * v);
@@ -51,12 +51,14 @@ inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const 
     const std::uint16_t* col = w + static_cast<std::size_t>(i) * ld;
 #pragma GCC unroll 8
     for (int v = 0; v < V; ++v) {
-      const __m256 wv = _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(col + 8 * v)));
+      const __m256 wv =
+          _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(col + 8 * v)));
       acc[v] = _mm256_fmadd_ps(wv, xi, acc[v]);
     }
   }
 #pragma GCC unroll 8
-  for (int v = 0; v < V; ++v) _mm256_store_ps(y + 8 * v, relu ? _mm256_max_ps(acc[v], _mm256_setzero_ps()) : acc[v]);
+  for (int v = 0; v < V; ++v)
+    _mm256_store_ps(y + 8 * v, relu ? _mm256_max_ps(acc[v], _mm256_setzero_ps()) : acc[v]);
 }
 #endif
 
@@ -73,7 +75,8 @@ HalfPrecisionMlp::HalfPrecisionMlp(const Mlp& network) : architecture_(network.a
     layer.weights = weights;
     layer.bias = biases;
     // Column starts stay 16-byte aligned: padded_outputs is a multiple of 8 halves.
-    weights += static_cast<std::size_t>(layer.padded_outputs) * static_cast<std::size_t>(layer.inputs);
+    weights +=
+        static_cast<std::size_t>(layer.padded_outputs) * static_cast<std::size_t>(layer.inputs);
     biases += static_cast<std::size_t>(layer.padded_outputs);
     layers_.push_back(layer);
   }
@@ -85,15 +88,19 @@ HalfPrecisionMlp::HalfPrecisionMlp(const Mlp& network) : architecture_(network.a
     const float* w = p.data() + network.weight_offset(l);
     for (int i = 0; i < layer.inputs; ++i) {
       for (int o = 0; o < layer.outputs; ++o) {
-        const float v = w[static_cast<std::size_t>(o) + static_cast<std::size_t>(i) * static_cast<std::size_t>(layer.outputs)];
+        const float v = w[static_cast<std::size_t>(o) +
+                          static_cast<std::size_t>(i) * static_cast<std::size_t>(layer.outputs)];
         if (!(std::abs(v) <= 65504.0F))
-          throw std::invalid_argument("HalfPrecisionMlp: weight " + std::to_string(v) + " of layer " + std::to_string(l) +
+          throw std::invalid_argument("HalfPrecisionMlp: weight " + std::to_string(v) +
+                                      " of layer " + std::to_string(l) +
                                       " is outside the float16 range");
         half_weights_[layer.weights + static_cast<std::size_t>(o) +
-                      static_cast<std::size_t>(i) * static_cast<std::size_t>(layer.padded_outputs)] = to_half(v);
+                      static_cast<std::size_t>(i) *
+                          static_cast<std::size_t>(layer.padded_outputs)] = to_half(v);
       }
     }
-    const float* b = w + static_cast<std::size_t>(layer.outputs) * static_cast<std::size_t>(layer.inputs);
+    const float* b =
+        w + static_cast<std::size_t>(layer.outputs) * static_cast<std::size_t>(layer.inputs);
     std::copy(b, b + layer.outputs, biases_.begin() + static_cast<std::ptrdiff_t>(layer.bias));
   }
 }
@@ -102,12 +109,14 @@ std::size_t HalfPrecisionMlp::weight_bytes() const noexcept {
   return half_weights_.size() * sizeof(std::uint16_t) + biases_.size() * sizeof(float);
 }
 
-void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const {
+void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y,
+                               MlpWorkspace& workspace) const {
   if (layers_.empty()) throw std::logic_error("HalfPrecisionMlp::forward: no network");
   if (x.size() != architecture_.inputs || y.size() != architecture_.outputs)
     throw std::invalid_argument("HalfPrecisionMlp::forward: input or output size mismatch");
   std::size_t width = static_cast<std::size_t>(architecture_.inputs);
-  for (const auto& layer : layers_) width = std::max(width, static_cast<std::size_t>(layer.padded_outputs));
+  for (const auto& layer : layers_)
+    width = std::max(width, static_cast<std::size_t>(layer.padded_outputs));
   if (workspace.ping.size() < width) workspace.ping.resize(width);
   if (workspace.pong.size() < width) workspace.pong.resize(width);
   float* in = workspace.ping.data();
@@ -127,15 +136,19 @@ void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<E
     const auto ld = static_cast<std::size_t>(layer.padded_outputs);
 #if DATETHIN_HALF_SIMD
     int o = 0;
-    for (; o + 64 <= layer.padded_outputs; o += 64) block<8>(w + o, ld, b + o, in, active, count, out + o, relu);
-    for (; o + 32 <= layer.padded_outputs; o += 32) block<4>(w + o, ld, b + o, in, active, count, out + o, relu);
-    for (; o + 8 <= layer.padded_outputs; o += 8) block<1>(w + o, ld, b + o, in, active, count, out + o, relu);
+    for (; o + 64 <= layer.padded_outputs; o += 64)
+      block<8>(w + o, ld, b + o, in, active, count, out + o, relu);
+    for (; o + 32 <= layer.padded_outputs; o += 32)
+      block<4>(w + o, ld, b + o, in, active, count, out + o, relu);
+    for (; o + 8 <= layer.padded_outputs; o += 8)
+      block<1>(w + o, ld, b + o, in, active, count, out + o, relu);
 #else
     for (int o = 0; o < layer.padded_outputs; ++o) {
       float acc = b[o];
       for (int k = 0; k < count; ++k) {
         const auto i = static_cast<std::size_t>(active[k]);
-        acc = std::fma(from_half(w[static_cast<std::size_t>(o) + i * ld]), in[i], acc);  // as the vector path
+        acc = std::fma(from_half(w[static_cast<std::size_t>(o) + i * ld]), in[i],
+                       acc);  // as the vector path
       }
       out[o] = relu ? std::max(acc, 0.0F) : acc;
     }

@@ -33,7 +33,8 @@ struct Prepared {
 };
 
 Prepared prepare(const Dataset& train) {
-  if (train.size() < 3) throw std::invalid_argument("kernel regression needs at least 3 training samples");
+  if (train.size() < 3)
+    throw std::invalid_argument("kernel regression needs at least 3 training samples");
   Prepared p;
   p.in = MinMaxScaler::fit(train.inputs);
   p.out = MinMaxScaler::fit(train.outputs);
@@ -44,9 +45,11 @@ Prepared prepare(const Dataset& train) {
 }
 
 void check_positive(const std::vector<float>& values, const char* what) {
-  if (values.empty()) throw std::invalid_argument(std::string("kernel regression: no candidate ") + what);
+  if (values.empty())
+    throw std::invalid_argument(std::string("kernel regression: no candidate ") + what);
   for (const float v : values)
-    if (!(v > 0.0F) || !std::isfinite(v)) throw std::invalid_argument(std::string("kernel regression: ") + what + " must be positive");
+    if (!(v > 0.0F) || !std::isfinite(v))
+      throw std::invalid_argument(std::string("kernel regression: ") + what + " must be positive");
 }
 
 }  // namespace
@@ -58,29 +61,36 @@ const char* to_string(KernelMethod method) noexcept {
 KernelMethod kernel_method_from_string(const std::string& name) {
   if (name == "nadaraya_watson") return KernelMethod::nadaraya_watson;
   if (name == "kernel_ridge") return KernelMethod::kernel_ridge;
-  throw std::invalid_argument("unknown kernel method '" + name + "' (known: nadaraya_watson, kernel_ridge)");
+  throw std::invalid_argument("unknown kernel method '" + name +
+                              "' (known: nadaraya_watson, kernel_ridge)");
 }
 
 void KernelRegressor::validate() const {
   const Eigen::Index n = centres.cols();
   if (n == 0) throw std::invalid_argument("kernel model has no centres");
-  if (centres.rows() != input_scaler.features()) throw std::invalid_argument("kernel centres do not match the input count");
+  if (centres.rows() != input_scaler.features())
+    throw std::invalid_argument("kernel centres do not match the input count");
   if (coefficients.rows() != n || coefficients.cols() != output_scaler.features())
     throw std::invalid_argument("kernel coefficients are not centres x outputs");
-  if (offset.size() != output_scaler.features()) throw std::invalid_argument("kernel offset does not match the output count");
-  if (!(bandwidth > 0.0F) || !std::isfinite(bandwidth)) throw std::invalid_argument("kernel bandwidth must be positive");
-  if (!(ridge >= 0.0F) || !std::isfinite(ridge)) throw std::invalid_argument("kernel ridge must be >= 0");
+  if (offset.size() != output_scaler.features())
+    throw std::invalid_argument("kernel offset does not match the output count");
+  if (!(bandwidth > 0.0F) || !std::isfinite(bandwidth))
+    throw std::invalid_argument("kernel bandwidth must be positive");
+  if (!(ridge >= 0.0F) || !std::isfinite(ridge))
+    throw std::invalid_argument("kernel ridge must be >= 0");
   if (!centres.allFinite() || !coefficients.allFinite() || !offset.allFinite())
     throw std::invalid_argument("kernel model holds a NaN or infinite value");
 }
 
 Eigen::MatrixXf KernelRegressor::predict(const Eigen::MatrixXf& rows) const {
-  if (rows.cols() != centres.rows()) throw std::invalid_argument("kernel predict: input count mismatch");
+  if (rows.cols() != centres.rows())
+    throw std::invalid_argument("kernel predict: input count mismatch");
   const Eigen::MatrixXf xn = input_scaler.transform(rows);
   const Eigen::Index n = centres.cols();
   const Eigen::Index dims = centres.rows();
   const Eigen::Index outputs = coefficients.cols();
-  const double inv2h2 = 1.0 / (2.0 * static_cast<double>(bandwidth) * static_cast<double>(bandwidth));
+  const double inv2h2 =
+      1.0 / (2.0 * static_cast<double>(bandwidth) * static_cast<double>(bandwidth));
   // Plain loops in double: a fixed summation order, so a loaded model predicts bit for bit what the
   // trained one did, whatever the buffer alignment (Eigen's vector kernels peel by alignment).
   std::vector<double> d2(static_cast<std::size_t>(n));
@@ -104,11 +114,14 @@ Eigen::MatrixXf KernelRegressor::predict(const Eigen::MatrixXf& rows) const {
     for (Eigen::Index j = 0; j < n; ++j) {
       const double k = std::exp(-(d2[static_cast<std::size_t>(j)] - shift) * inv2h2);
       weight_sum += k;
-      for (Eigen::Index o = 0; o < outputs; ++o) acc[static_cast<std::size_t>(o)] += k * static_cast<double>(coefficients(j, o));
+      for (Eigen::Index o = 0; o < outputs; ++o)
+        acc[static_cast<std::size_t>(o)] += k * static_cast<double>(coefficients(j, o));
     }
     for (Eigen::Index o = 0; o < outputs; ++o) {
       const double a = acc[static_cast<std::size_t>(o)];
-      const double yn = method == KernelMethod::nadaraya_watson ? a / weight_sum : a + static_cast<double>(offset(o));
+      const double yn = method == KernelMethod::nadaraya_watson
+                            ? a / weight_sum
+                            : a + static_cast<double>(offset(o));
       out(r, o) = static_cast<float>(yn);
     }
   }
@@ -119,7 +132,8 @@ Eigen::RowVectorXf KernelRegressor::predict(const Eigen::RowVectorXf& x) const {
   return predict(Eigen::MatrixXf(x));
 }
 
-KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& options, KernelFitReport* report) {
+KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& options,
+                                    KernelFitReport* report) {
   const Prepared p = prepare(train);
   const Eigen::Index n = p.d2.rows();
   // Per-row shift by the nearest other sample keeps exp() away from underflow for small h.
@@ -135,7 +149,8 @@ KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& o
   std::vector<double> spacing(nearest.data(), nearest.data() + n);
   std::nth_element(spacing.begin(), spacing.begin() + n / 2, spacing.end());
   const double lo = std::max(1e-4, 0.5 * std::sqrt(spacing[static_cast<std::size_t>(n / 2)]));
-  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(std::min(lo, 0.5), 1.0, 40) : options.bandwidths;
+  const std::vector<float> bandwidths =
+      options.bandwidths.empty() ? log_grid(std::min(lo, 0.5), 1.0, 40) : options.bandwidths;
   check_positive(bandwidths, "bandwidths");
   Eigen::MatrixXd cv(1, static_cast<Eigen::Index>(bandwidths.size()));
   std::size_t best = 0;
@@ -157,26 +172,32 @@ KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& o
   model.offset = Eigen::RowVectorXf::Zero(p.y.cols());
   model.bandwidth = bandwidths[best];
   model.ridge = 0.0F;
-  if (report) *report = {bandwidths, {0.0F}, cv, model.bandwidth, 0.0F, cv(0, static_cast<Eigen::Index>(best))};
+  if (report)
+    *report = {bandwidths,      {0.0F}, cv,
+               model.bandwidth, 0.0F,   cv(0, static_cast<Eigen::Index>(best))};
   return model;
 }
 
-KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& options, KernelFitReport* report) {
+KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& options,
+                                 KernelFitReport* report) {
   const Prepared p = prepare(train);
-  const std::vector<float> bandwidths = options.bandwidths.empty() ? log_grid(0.03, 10.0, 18) : options.bandwidths;
-  const std::vector<float> ridges = options.ridges.empty() ? log_grid(1e-8, 1.0, 9) : options.ridges;
+  const std::vector<float> bandwidths =
+      options.bandwidths.empty() ? log_grid(0.03, 10.0, 18) : options.bandwidths;
+  const std::vector<float> ridges =
+      options.ridges.empty() ? log_grid(1e-8, 1.0, 9) : options.ridges;
   check_positive(bandwidths, "bandwidths");
   check_positive(ridges, "ridges");
   const Eigen::RowVectorXd mean = p.y.colwise().mean();
   const Eigen::MatrixXd yc = p.y.rowwise() - mean;
-  Eigen::MatrixXd cv(static_cast<Eigen::Index>(ridges.size()), static_cast<Eigen::Index>(bandwidths.size()));
+  Eigen::MatrixXd cv(static_cast<Eigen::Index>(ridges.size()),
+                     static_cast<Eigen::Index>(bandwidths.size()));
   double best_mae = std::numeric_limits<double>::infinity();
   std::size_t best_b = 0, best_r = 0;
   for (std::size_t b = 0; b < bandwidths.size(); ++b) {
     const double h = bandwidths[b];
     const Eigen::MatrixXd k = (-p.d2.array() / (2.0 * h * h)).exp().matrix();
-    // K = Q diag(l) Q^T: for every ridge, the hat matrix is Q diag(l / (l + ridge)) Q^T and the exact
-    // leave-one-out residual is (y_i - y_hat_i) / (1 - H_ii).
+    // K = Q diag(l) Q^T: for every ridge, the hat matrix is Q diag(l / (l + ridge)) Q^T and the
+    // exact leave-one-out residual is (y_i - y_hat_i) / (1 - H_ii).
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(k);
     const Eigen::VectorXd l = eig.eigenvalues().cwiseMax(0.0);
     const Eigen::MatrixXd& q = eig.eigenvectors();
@@ -184,15 +205,18 @@ KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& opti
     const Eigen::MatrixXd q2 = q.cwiseAbs2();
     for (std::size_t r = 0; r < ridges.size(); ++r) {
       // The dual weights are stored as float32: a system conditioned worse than 1e6 would lose the
-      // prediction to cancellation (seen: large bandwidth, ridge 1e-8), so such pairs are not candidates.
+      // prediction to cancellation (seen: large bandwidth, ridge 1e-8), so such pairs are not
+      // candidates.
       if (l.maxCoeff() / static_cast<double>(ridges[r]) > 1e6) {
-        cv(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(b)) = std::numeric_limits<double>::infinity();
+        cv(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(b)) =
+            std::numeric_limits<double>::infinity();
         continue;
       }
       const Eigen::VectorXd shrink = l.array() / (l.array() + static_cast<double>(ridges[r]));
       const Eigen::MatrixXd fitted = q * (qty.array().colwise() * shrink.array()).matrix();
       const Eigen::VectorXd hat_diag = q2 * shrink;
-      const Eigen::MatrixXd loo = (yc - fitted).array().colwise() / (1.0 - hat_diag.array()).max(1e-12);
+      const Eigen::MatrixXd loo =
+          (yc - fitted).array().colwise() / (1.0 - hat_diag.array()).max(1e-12);
       const double mae = loo.cwiseAbs().mean();
       cv(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(b)) = mae;
       if (mae < best_mae) {
@@ -216,7 +240,8 @@ KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& opti
   model.offset = mean.cast<float>();
   model.bandwidth = bandwidths[best_b];
   model.ridge = ridges[best_r];
-  if (!model.coefficients.allFinite()) throw std::runtime_error("kernel ridge: the solve produced non-finite weights");
+  if (!model.coefficients.allFinite())
+    throw std::runtime_error("kernel ridge: the solve produced non-finite weights");
   if (report) *report = {bandwidths, ridges, cv, model.bandwidth, model.ridge, best_mae};
   return model;
 }

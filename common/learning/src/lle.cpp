@@ -12,7 +12,8 @@ nlohmann::json LleResult::to_json() const {
   nlohmann::json j;
   j["dimensions"] = embedding.cols();
   j["samples"] = embedding.rows();
-  j["eigenvalues"] = std::vector<double>(eigenvalues.data(), eigenvalues.data() + eigenvalues.size());
+  j["eigenvalues"] =
+      std::vector<double>(eigenvalues.data(), eigenvalues.data() + eigenvalues.size());
   j["reconstruction_error"] = reconstruction_error;
   j["embedding_cost"] = embedding_cost;
   return j;
@@ -22,9 +23,12 @@ LleResult locally_linear_embedding(const Eigen::MatrixXf& tuples, const LleOptio
   const Eigen::Index n = tuples.rows();
   const Eigen::Index k = options.neighbours;
   const Eigen::Index d = options.dimensions;
-  if (k < 1 || d < 1) throw std::invalid_argument("LLE: neighbours and dimensions must be positive");
-  if (n < k + 1 || n < d + 2) throw std::invalid_argument("LLE: too few samples for the neighbours and dimensions asked");
-  if (!(options.regularisation > 0.0)) throw std::invalid_argument("LLE: regularisation must be positive");
+  if (k < 1 || d < 1)
+    throw std::invalid_argument("LLE: neighbours and dimensions must be positive");
+  if (n < k + 1 || n < d + 2)
+    throw std::invalid_argument("LLE: too few samples for the neighbours and dimensions asked");
+  if (!(options.regularisation > 0.0))
+    throw std::invalid_argument("LLE: regularisation must be positive");
 
   const Eigen::MatrixXd x = MinMaxScaler::fit(tuples).transform(tuples).cast<double>();
   const Eigen::VectorXd norms = x.rowwise().squaredNorm();
@@ -39,13 +43,16 @@ LleResult locally_linear_embedding(const Eigen::MatrixXf& tuples, const LleOptio
   for (Eigen::Index i = 0; i < n; ++i) {
     std::iota(order.begin(), order.end(), Eigen::Index{0});
     std::swap(order[static_cast<std::size_t>(i)], order.back());  // exclude the sample itself
-    const auto less = [&](Eigen::Index a, Eigen::Index b) { return d2(i, a) < d2(i, b) || (d2(i, a) == d2(i, b) && a < b); };
+    const auto less = [&](Eigen::Index a, Eigen::Index b) {
+      return d2(i, a) < d2(i, b) || (d2(i, a) == d2(i, b) && a < b);
+    };
     std::partial_sort(order.begin(), order.begin() + k, order.end() - 1, less);
     auto& nb = result.neighbours[static_cast<std::size_t>(i)];
     nb.assign(order.begin(), order.begin() + k);
 
     Eigen::MatrixXd z(k, x.cols());
-    for (Eigen::Index j = 0; j < k; ++j) z.row(j) = x.row(nb[static_cast<std::size_t>(j)]) - x.row(i);
+    for (Eigen::Index j = 0; j < k; ++j)
+      z.row(j) = x.row(nb[static_cast<std::size_t>(j)]) - x.row(i);
     Eigen::MatrixXd gram = z * z.transpose();
     const double trace = gram.trace();
     gram.diagonal().array() += options.regularisation * (trace > 0.0 ? trace : 1.0);

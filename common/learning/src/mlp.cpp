@@ -17,9 +17,11 @@ using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXf>;
 using VectorMap = Eigen::Map<Eigen::VectorXf>;
 using ConstVectorMap = Eigen::Map<const Eigen::VectorXf>;
 
-Eigen::MatrixXf gather_columns(const Eigen::MatrixXf& rows, const std::vector<Eigen::Index>& indices) {
+Eigen::MatrixXf gather_columns(const Eigen::MatrixXf& rows,
+                               const std::vector<Eigen::Index>& indices) {
   Eigen::MatrixXf columns(rows.cols(), static_cast<Eigen::Index>(indices.size()));
-  for (std::size_t i = 0; i < indices.size(); ++i) columns.col(static_cast<Eigen::Index>(i)) = rows.row(indices[i]).transpose();
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    columns.col(static_cast<Eigen::Index>(i)) = rows.row(indices[i]).transpose();
   return columns;
 }
 
@@ -44,9 +46,10 @@ std::size_t MlpArchitecture::parameter_count() const {
 
 void MlpArchitecture::validate() const {
   if (inputs <= 0 || outputs <= 0 || hidden_layers <= 0 || neurons <= 0)
-    throw std::invalid_argument("MLP architecture needs positive sizes (inputs " + std::to_string(inputs) +
-                                ", outputs " + std::to_string(outputs) + ", hidden layers " +
-                                std::to_string(hidden_layers) + ", neurons " + std::to_string(neurons) + ")");
+    throw std::invalid_argument("MLP architecture needs positive sizes (inputs " +
+                                std::to_string(inputs) + ", outputs " + std::to_string(outputs) +
+                                ", hidden layers " + std::to_string(hidden_layers) + ", neurons " +
+                                std::to_string(neurons) + ")");
 }
 
 void Mlp::build_offsets() {
@@ -60,15 +63,18 @@ void Mlp::build_offsets() {
   }
 }
 
-Mlp::Mlp(const MlpArchitecture& architecture, Initialisation initialisation, Rng& rng) : architecture_(architecture) {
+Mlp::Mlp(const MlpArchitecture& architecture, Initialisation initialisation, Rng& rng)
+    : architecture_(architecture) {
   build_offsets();
   parameters_.assign(architecture_.parameter_count(), 0.0F);  // biases stay zero
   for (std::size_t l = 1; l < sizes_.size(); ++l) {
     const auto fan_in = static_cast<float>(sizes_[l - 1]);
     const auto fan_out = static_cast<float>(sizes_[l]);
-    const float limit = initialisation == Initialisation::glorot_uniform ? std::sqrt(6.0F / (fan_in + fan_out))
-                                                                          : std::sqrt(6.0F / fan_in);
-    const std::size_t count = static_cast<std::size_t>(sizes_[l]) * static_cast<std::size_t>(sizes_[l - 1]);
+    const float limit = initialisation == Initialisation::glorot_uniform
+                            ? std::sqrt(6.0F / (fan_in + fan_out))
+                            : std::sqrt(6.0F / fan_in);
+    const std::size_t count =
+        static_cast<std::size_t>(sizes_[l]) * static_cast<std::size_t>(sizes_[l - 1]);
     float* w = parameters_.data() + offsets_[l - 1];
     for (std::size_t i = 0; i < count; ++i) w[i] = rng.uniform_float(-limit, limit);
   }
@@ -78,14 +84,17 @@ Mlp::Mlp(const MlpArchitecture& architecture, AlignedFloats parameters)
     : architecture_(architecture), parameters_(std::move(parameters)) {
   build_offsets();
   if (parameters_.size() != architecture_.parameter_count())
-    throw std::invalid_argument("MLP parameters: expected " + std::to_string(architecture_.parameter_count()) +
-                                " floats, got " + std::to_string(parameters_.size()));
+    throw std::invalid_argument("MLP parameters: expected " +
+                                std::to_string(architecture_.parameter_count()) + " floats, got " +
+                                std::to_string(parameters_.size()));
 }
 
-void Mlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const {
+void Mlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y,
+                  MlpWorkspace& workspace) const {
   if (x.size() != architecture_.inputs || y.size() != architecture_.outputs)
     throw std::invalid_argument("Mlp::forward: input or output size mismatch");
-  const auto width = static_cast<std::size_t>(std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
+  const auto width = static_cast<std::size_t>(
+      std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
   if (workspace.ping.size() < width) workspace.ping.resize(width);
   if (workspace.pong.size() < width) workspace.pong.resize(width);
   float* in = workspace.ping.data();
@@ -108,10 +117,13 @@ void Mlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorX
 }
 
 Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
-  if (columns.rows() != architecture_.inputs) throw std::invalid_argument("Mlp::forward: input size mismatch");
+  if (columns.rows() != architecture_.inputs)
+    throw std::invalid_argument("Mlp::forward: input size mismatch");
   const Eigen::Index n = columns.cols();
-  const auto width = static_cast<std::size_t>(std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
-  AlignedFloats ping(width * static_cast<std::size_t>(n)), pong(width * static_cast<std::size_t>(n));
+  const auto width = static_cast<std::size_t>(
+      std::max({architecture_.neurons, architecture_.inputs, architecture_.outputs}));
+  AlignedFloats ping(width * static_cast<std::size_t>(n)),
+      pong(width * static_cast<std::size_t>(n));
   float* in = ping.data();
   float* out = pong.data();
   MatrixMap(in, columns.rows(), n) = columns;
@@ -134,11 +146,11 @@ Eigen::MatrixXf Mlp::forward(const Eigen::MatrixXf& columns) const {
 namespace {
 
 /// Everything one training run needs, allocated once. The batch is stored "samples down": layer l's
-/// activations are a (padded batch x width) column-major block, so a feature's values over the batch
-/// are contiguous. With that layout the forward product (A W^T) and the delta product (D W) both
-/// read the weights in their stored (out x in, column-major) order, and only the small delta block
-/// is transposed for the weight gradient (D^T A). The batch is padded to a multiple of 8 with zero
-/// deltas, so a short last batch runs the same kernels and the padding contributes nothing.
+/// activations are a (padded batch x width) column-major block, so a feature's values over the
+/// batch are contiguous. With that layout the forward product (A W^T) and the delta product (D W)
+/// both read the weights in their stored (out x in, column-major) order, and only the small delta
+/// block is transposed for the weight gradient (D^T A). The batch is padded to a multiple of 8 with
+/// zero deltas, so a short last batch runs the same kernels and the padding contributes nothing.
 class Trainer {
  public:
   Trainer(Mlp& network, const TrainingOptions& options)
@@ -157,14 +169,17 @@ class Trainer {
     gradient_.assign(n, 0.0F);
     first_moment_.assign(n, 0.0F);
     second_moment_.assign(n, 0.0F);
-    for (std::size_t l = 0; l + 1 < sizes_.size(); ++l) offsets_.push_back(network.weight_offset(l));
+    for (std::size_t l = 0; l + 1 < sizes_.size(); ++l)
+      offsets_.push_back(network.weight_offset(l));
   }
 
   /// Puts sample `x -> y` into batch row j.
-  void set_sample(Eigen::Index j, const Eigen::Ref<const Eigen::VectorXf>& x, const Eigen::Ref<const Eigen::VectorXf>& y) {
+  void set_sample(Eigen::Index j, const Eigen::Ref<const Eigen::VectorXf>& x,
+                  const Eigen::Ref<const Eigen::VectorXf>& y) {
     float* in = activations_.front().data();
     for (Eigen::Index i = 0; i < x.size(); ++i) in[j + i * padded_] = x(i);
-    for (Eigen::Index o = 0; o < y.size(); ++o) target_[static_cast<std::size_t>(j + o * padded_)] = y(o);
+    for (Eigen::Index o = 0; o < y.size(); ++o)
+      target_[static_cast<std::size_t>(j + o * padded_)] = y(o);
   }
 
   /// Zeroes the input rows from `count` on (their deltas are zero; this keeps them finite).
@@ -183,9 +198,19 @@ class Trainer {
       const int n_in = sizes_[l];
       const int n_out = sizes_[l + 1];
       // W(o, i) at o + i * n_out is B(k = i, n = o); the bias initialises column o.
-      const kernels::Product p{.M = rows, .N = n_out, .K = n_in, .A = activations_[l].data(), .lda = rows,
-                               .B = params + offsets_[l], .b_k = n_out, .b_n = 1, .C = activations_[l + 1].data(),
-                               .ldc = rows, .init = params + offsets_[l] + static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in)};
+      const kernels::Product p{
+          .M = rows,
+          .N = n_out,
+          .K = n_in,
+          .A = activations_[l].data(),
+          .lda = rows,
+          .B = params + offsets_[l],
+          .b_k = n_out,
+          .b_n = 1,
+          .C = activations_[l + 1].data(),
+          .ldc = rows,
+          .init = params + offsets_[l] +
+                  static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in)};
       if (l + 1 < layers) {
         kernels::multiply<kernels::Epilogue::relu>(p);
       } else {
@@ -195,7 +220,8 @@ class Trainer {
     const float* out = activations_.back().data();
     float sum = 0.0F;
     for (Eigen::Index o = 0; o < sizes_.back(); ++o)
-      for (Eigen::Index j = 0; j < count; ++j) sum += std::abs(out[j + o * padded_] - target_[static_cast<std::size_t>(j + o * padded_)]);
+      for (Eigen::Index j = 0; j < count; ++j)
+        sum += std::abs(out[j + o * padded_] - target_[static_cast<std::size_t>(j + o * padded_)]);
     return sum;
   }
 
@@ -238,17 +264,35 @@ class Trainer {
       if (kernels::supports_rows(n_out)) {
         // gW(o, i) = sum_j D(j, o) A(j, i).
         // A(j, i) at j + i * rows is B(k = j, n = i).
-        const kernels::Product p{.M = n_out, .N = n_in, .K = rows, .A = dt, .lda = n_out, .B = a_in, .b_k = 1,
-                                 .b_n = rows, .C = gw, .ldc = n_out};
+        const kernels::Product p{.M = n_out,
+                                 .N = n_in,
+                                 .K = rows,
+                                 .A = dt,
+                                 .lda = n_out,
+                                 .B = a_in,
+                                 .b_k = 1,
+                                 .b_n = rows,
+                                 .C = gw,
+                                 .ldc = n_out};
         kernels::multiply<kernels::Epilogue::store>(p);
       } else {
-        MatrixMap(gw, n_out, n_in).noalias() = ConstMatrixMap(delta, rows, n_out).transpose() * ConstMatrixMap(a_in, rows, n_in);
+        MatrixMap(gw, n_out, n_in).noalias() =
+            ConstMatrixMap(delta, rows, n_out).transpose() * ConstMatrixMap(a_in, rows, n_in);
       }
       if (l > 0) {
         // dA(j, i) = sum_o D(j, o) W(o, i), passed where the activation was positive (ReLU).
         // W(o, i) at o + i * n_out is B(k = o, n = i).
-        const kernels::Product p{.M = rows, .N = n_in, .K = n_out, .A = delta, .lda = rows, .B = params + off, .b_k = 1,
-                                 .b_n = n_out, .C = next, .ldc = rows, .mask = a_in};
+        const kernels::Product p{.M = rows,
+                                 .N = n_in,
+                                 .K = n_out,
+                                 .A = delta,
+                                 .lda = rows,
+                                 .B = params + off,
+                                 .b_k = 1,
+                                 .b_n = n_out,
+                                 .C = next,
+                                 .ldc = rows,
+                                 .mask = a_in};
         kernels::multiply<kernels::Epilogue::mask_pos>(p);
         std::swap(delta, next);
       }
@@ -265,8 +309,9 @@ class Trainer {
     const auto c2 = static_cast<float>(1.0 / (1.0 - std::pow(static_cast<double>(b2), t)));
     const float lr = options_.learning_rate;
     const float eps = options_.adam_epsilon;
-    kernels::adam_update({.b1 = b1, .b2 = b2, .c1 = c1, .c2 = c2, .lr = lr, .eps = eps}, gradient_.size(), gradient_.data(),
-                         first_moment_.data(), second_moment_.data(), net_.mutable_parameters().data());
+    kernels::adam_update({.b1 = b1, .b2 = b2, .c1 = c1, .c2 = c2, .lr = lr, .eps = eps},
+                         gradient_.size(), gradient_.data(), first_moment_.data(),
+                         second_moment_.data(), net_.mutable_parameters().data());
   }
 
  private:
@@ -285,18 +330,22 @@ class Trainer {
 
 }  // namespace
 
-TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, const Eigen::MatrixXf& train_y,
-                              const Eigen::MatrixXf& validation_x, const Eigen::MatrixXf& validation_y,
-                              const TrainingOptions& options, Rng& rng, const EpochCallback& on_epoch) {
+TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x,
+                              const Eigen::MatrixXf& train_y, const Eigen::MatrixXf& validation_x,
+                              const Eigen::MatrixXf& validation_y, const TrainingOptions& options,
+                              Rng& rng, const EpochCallback& on_epoch) {
   const auto& arch = network.architecture();
-  if (train_x.rows() != arch.inputs || train_y.rows() != arch.outputs || train_x.cols() != train_y.cols())
+  if (train_x.rows() != arch.inputs || train_y.rows() != arch.outputs ||
+      train_x.cols() != train_y.cols())
     throw std::invalid_argument("train_network: training data does not match the architecture");
   if (validation_x.cols() != validation_y.cols() ||
-      (validation_x.cols() > 0 && (validation_x.rows() != arch.inputs || validation_y.rows() != arch.outputs)))
+      (validation_x.cols() > 0 &&
+       (validation_x.rows() != arch.inputs || validation_y.rows() != arch.outputs)))
     throw std::invalid_argument("train_network: validation data does not match the architecture");
   if (train_x.cols() == 0) throw std::invalid_argument("train_network: no training samples");
   if (options.batch_size <= 0 || options.max_epochs <= 0 || options.learning_rate <= 0.0F)
-    throw std::invalid_argument("train_network: batch size, epochs and learning rate must be positive");
+    throw std::invalid_argument(
+        "train_network: batch size, epochs and learning rate must be positive");
 
   const auto start = std::chrono::steady_clock::now();
   Trainer trainer(network, options);
@@ -334,7 +383,8 @@ TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, cons
       float sum = 0.0F;
       for (Eigen::Index first = 0; first < n_val; first += batch) {
         const Eigen::Index count = std::min(batch, n_val - first);
-        for (Eigen::Index j = 0; j < count; ++j) trainer.set_sample(j, validation_x.col(first + j), validation_y.col(first + j));
+        for (Eigen::Index j = 0; j < count; ++j)
+          trainer.set_sample(j, validation_x.col(first + j), validation_y.col(first + j));
         trainer.clear_rows_from(count);
         sum += trainer.forward(count);
       }
@@ -356,7 +406,8 @@ TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, cons
       break;
     }
   }
-  if (early_stopping && history.best_epoch > 0) network.mutable_parameters() = std::move(best_parameters);
+  if (early_stopping && history.best_epoch > 0)
+    network.mutable_parameters() = std::move(best_parameters);
   history.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return history;
 }
@@ -374,7 +425,8 @@ Eigen::MatrixXf MlpRegressor::predict(const Eigen::MatrixXf& rows) const {
   return output_scaler.inverse_transform(network.forward(xn).transpose());
 }
 
-ValidationSplit split_for_validation(Eigen::Index samples, float validation_fraction, std::uint64_t seed) {
+ValidationSplit split_for_validation(Eigen::Index samples, float validation_fraction,
+                                     std::uint64_t seed) {
   if (samples <= 0) throw std::invalid_argument("split_for_validation: no samples");
   if (!(validation_fraction >= 0.0F && validation_fraction < 1.0F))
     throw std::invalid_argument("split_for_validation: fraction must be in [0, 1)");
@@ -382,7 +434,8 @@ ValidationSplit split_for_validation(Eigen::Index samples, float validation_frac
   for (Eigen::Index i = 0; i < samples; ++i) order[static_cast<std::size_t>(i)] = i;
   Rng rng(seed);
   rng.shuffle(order);
-  auto n_val = static_cast<std::size_t>(std::lround(static_cast<double>(validation_fraction) * static_cast<double>(samples)));
+  auto n_val = static_cast<std::size_t>(
+      std::lround(static_cast<double>(validation_fraction) * static_cast<double>(samples)));
   n_val = std::min(n_val, order.size() - 1U);
   ValidationSplit split;
   split.validation.assign(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n_val));
@@ -393,15 +446,17 @@ ValidationSplit split_for_validation(Eigen::Index samples, float validation_frac
   return split;
 }
 
-MlpTrainingResult train_mlp(const Dataset& train, const ValidationSplit& split, const Hyperparameters& hyperparameters,
-                            const TrainingOptions& options, std::uint64_t init_seed, const EpochCallback& on_epoch) {
+MlpTrainingResult train_mlp(const Dataset& train, const ValidationSplit& split,
+                            const Hyperparameters& hyperparameters, const TrainingOptions& options,
+                            std::uint64_t init_seed, const EpochCallback& on_epoch) {
   if (train.size() == 0) throw std::invalid_argument("train_mlp: empty training set");
   MlpRegressor model;
   // Fitted on the training data only: whatever is used for testing never reaches this function.
   model.input_scaler = MinMaxScaler::fit(train.inputs);
   model.output_scaler = MinMaxScaler::fit(train.outputs);
-  const MlpArchitecture arch{static_cast<int>(train.inputs.cols()), static_cast<int>(train.outputs.cols()),
-                             hyperparameters.hidden_layers, hyperparameters.neurons};
+  const MlpArchitecture arch{static_cast<int>(train.inputs.cols()),
+                             static_cast<int>(train.outputs.cols()), hyperparameters.hidden_layers,
+                             hyperparameters.neurons};
   TrainingOptions opts = options;
   opts.learning_rate = hyperparameters.learning_rate;
   Rng rng(init_seed);
@@ -420,8 +475,10 @@ MlpTrainingResult train_mlp(const Dataset& train, const ValidationSplit& split, 
 }
 
 MlpTrainingResult train_mlp(const Dataset& train, const Hyperparameters& hyperparameters,
-                            const TrainingOptions& options, std::uint64_t seed, const EpochCallback& on_epoch) {
-  const ValidationSplit split = split_for_validation(train.size(), options.validation_fraction, derive_seed(seed, 0xC0FFEEU));
+                            const TrainingOptions& options, std::uint64_t seed,
+                            const EpochCallback& on_epoch) {
+  const ValidationSplit split =
+      split_for_validation(train.size(), options.validation_fraction, derive_seed(seed, 0xC0FFEEU));
   return train_mlp(train, split, hyperparameters, options, seed, on_epoch);
 }
 

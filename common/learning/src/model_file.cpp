@@ -10,7 +10,8 @@
 
 namespace datethin::learning {
 
-static_assert(std::endian::native == std::endian::little, "weights files are little-endian float32");
+static_assert(std::endian::native == std::endian::little,
+              "weights files are little-endian float32");
 
 namespace {
 
@@ -49,7 +50,9 @@ class Reader {
  public:
   explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
 
-  [[noreturn]] void fail(Reason reason, const std::string& detail) const { throw ModelFileError(reason, file_, detail); }
+  [[noreturn]] void fail(Reason reason, const std::string& detail) const {
+    throw ModelFileError(reason, file_, detail);
+  }
 
   const json& at(const json& j, const std::string& key, const std::string& path) const {
     if (!j.is_object()) fail(Reason::bad_value, "'" + path + "' is not an object");
@@ -66,7 +69,8 @@ class Reader {
   }
   long long integer(const json& j, const std::string& key, const std::string& path) const {
     const json& v = at(j, key, path);
-    if (!v.is_number_integer()) fail(Reason::bad_value, "'" + join(path, key) + "' is not an integer");
+    if (!v.is_number_integer())
+      fail(Reason::bad_value, "'" + join(path, key) + "' is not an integer");
     return v.get<long long>();
   }
   std::string text(const json& j, const std::string& key, const std::string& path) const {
@@ -74,18 +78,22 @@ class Reader {
     if (!v.is_string()) fail(Reason::bad_value, "'" + join(path, key) + "' is not a string");
     return v.get<std::string>();
   }
-  Eigen::RowVectorXf vector(const json& j, const std::string& key, const std::string& path, Eigen::Index size) const {
+  Eigen::RowVectorXf vector(const json& j, const std::string& key, const std::string& path,
+                            Eigen::Index size) const {
     const json& v = at(j, key, path);
     const std::string p = join(path, key);
     if (!v.is_array()) fail(Reason::bad_value, "'" + p + "' is not an array");
     if (static_cast<Eigen::Index>(v.size()) != size)
-      fail(Reason::shape_mismatch, "'" + p + "' has " + std::to_string(v.size()) + " values, expected " + std::to_string(size));
+      fail(Reason::shape_mismatch, "'" + p + "' has " + std::to_string(v.size()) +
+                                       " values, expected " + std::to_string(size));
     Eigen::RowVectorXf out(size);
     for (Eigen::Index i = 0; i < size; ++i) {
       const json& e = v[static_cast<std::size_t>(i)];
-      if (!e.is_number()) fail(Reason::bad_value, "'" + p + "[" + std::to_string(i) + "]' is not a number");
+      if (!e.is_number())
+        fail(Reason::bad_value, "'" + p + "[" + std::to_string(i) + "]' is not a number");
       out(i) = static_cast<float>(e.get<double>());
-      if (!std::isfinite(out(i))) fail(Reason::non_finite, "'" + p + "[" + std::to_string(i) + "]' is not finite");
+      if (!std::isfinite(out(i)))
+        fail(Reason::non_finite, "'" + p + "[" + std::to_string(i) + "]' is not finite");
     }
     return out;
   }
@@ -98,7 +106,8 @@ class Reader {
   }
   std::vector<VariableSpec> variables(const json& j, const std::string& key) const {
     const json& v = at(j, key, "");
-    if (!v.is_array() || v.empty()) fail(Reason::bad_value, "'" + key + "' must be a non-empty array");
+    if (!v.is_array() || v.empty())
+      fail(Reason::bad_value, "'" + key + "' must be a non-empty array");
     std::vector<VariableSpec> out;
     for (std::size_t i = 0; i < v.size(); ++i) {
       const std::string p = key + "[" + std::to_string(i) + "]";
@@ -109,7 +118,9 @@ class Reader {
     return out;
   }
 
-  static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
 
  private:
   std::filesystem::path file_;
@@ -121,20 +132,23 @@ AlignedFloats pack_weights(const Model& model) {
   if (kp == nullptr) return {};
   const KernelRegressor& k = *kp;
   AlignedFloats out(static_cast<std::size_t>(k.centres.size() + k.coefficients.size()));
-  std::memcpy(out.data(), k.centres.data(), static_cast<std::size_t>(k.centres.size()) * sizeof(float));
+  std::memcpy(out.data(), k.centres.data(),
+              static_cast<std::size_t>(k.centres.size()) * sizeof(float));
   std::memcpy(out.data() + k.centres.size(), k.coefficients.data(),
               static_cast<std::size_t>(k.coefficients.size()) * sizeof(float));
   return out;
 }
 
 std::uint64_t checksum(const AlignedFloats& values) {
-  return fnv1a64({reinterpret_cast<const std::uint8_t*>(values.data()), values.size() * sizeof(float)});
+  return fnv1a64(
+      {reinterpret_cast<const std::uint8_t*>(values.data()), values.size() * sizeof(float)});
 }
 
 json summary_to_json(const TrainingSummary& t) {
   json columns = json::array();
   for (const auto& c : t.columns)
-    columns.push_back({{"name", c.name}, {"mean", c.mean}, {"std", c.stddev}, {"min", c.min}, {"max", c.max}});
+    columns.push_back(
+        {{"name", c.name}, {"mean", c.mean}, {"std", c.stddev}, {"min", c.min}, {"max", c.max}});
   return {{"data_file", t.data_file},
           {"samples", t.samples},
           {"validation_samples", t.validation_samples},
@@ -146,28 +160,45 @@ json summary_to_json(const TrainingSummary& t) {
 
 }  // namespace
 
-const char* to_string(ModelKind kind) noexcept { return kind == ModelKind::mlp ? "mlp" : "kernel"; }
+const char* to_string(ModelKind kind) noexcept {
+  return kind == ModelKind::mlp ? "mlp" : "kernel";
+}
 
 const char* to_string(ModelFileError::Reason reason) noexcept {
   switch (reason) {
-    case Reason::cannot_open: return "cannot_open";
-    case Reason::malformed_json: return "malformed_json";
-    case Reason::wrong_format: return "wrong_format";
-    case Reason::wrong_version: return "wrong_version";
-    case Reason::missing_key: return "missing_key";
-    case Reason::bad_value: return "bad_value";
-    case Reason::shape_mismatch: return "shape_mismatch";
-    case Reason::weights_missing: return "weights_missing";
-    case Reason::truncated_weights: return "truncated_weights";
-    case Reason::checksum_mismatch: return "checksum_mismatch";
-    case Reason::non_finite: return "non_finite";
-    case Reason::write_failed: return "write_failed";
+    case Reason::cannot_open:
+      return "cannot_open";
+    case Reason::malformed_json:
+      return "malformed_json";
+    case Reason::wrong_format:
+      return "wrong_format";
+    case Reason::wrong_version:
+      return "wrong_version";
+    case Reason::missing_key:
+      return "missing_key";
+    case Reason::bad_value:
+      return "bad_value";
+    case Reason::shape_mismatch:
+      return "shape_mismatch";
+    case Reason::weights_missing:
+      return "weights_missing";
+    case Reason::truncated_weights:
+      return "truncated_weights";
+    case Reason::checksum_mismatch:
+      return "checksum_mismatch";
+    case Reason::non_finite:
+      return "non_finite";
+    case Reason::write_failed:
+      return "write_failed";
   }
   return "unknown";
 }
 
-ModelFileError::ModelFileError(Reason reason, const std::filesystem::path& file, const std::string& detail)
-    : std::runtime_error(file.string() + ": " + detail + " [" + to_string(reason) + "]"), reason_(reason), file_(file) {}
+ModelFileError::ModelFileError(Reason reason, const std::filesystem::path& file,
+                               const std::string& detail)
+    : std::runtime_error(file.string() + ": " + detail + " [" + to_string(reason) + "]"),
+      reason_(reason),
+      file_(file) {}
 
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) noexcept {
   std::uint64_t h = 0xCBF29CE484222325ULL;
@@ -187,14 +218,19 @@ TrainingSummary summarise_training_data(const Dataset& train) {
   for (Eigen::Index c = 0; c < all.cols(); ++c) {
     const Eigen::VectorXd col = all.col(c);
     const double mean = col.mean();
-    const double var = all.rows() > 1 ? (col.array() - mean).square().sum() / static_cast<double>(all.rows() - 1) : 0.0;
-    s.columns.push_back({names[static_cast<std::size_t>(c)], mean, std::sqrt(var), col.minCoeff(), col.maxCoeff()});
+    const double var =
+        all.rows() > 1 ? (col.array() - mean).square().sum() / static_cast<double>(all.rows() - 1)
+                       : 0.0;
+    s.columns.push_back(
+        {names[static_cast<std::size_t>(c)], mean, std::sqrt(var), col.minCoeff(), col.maxCoeff()});
   }
   return s;
 }
 
-Model::Model(ModelHeader header, MlpRegressor mlp) : header_(std::move(header)), mapping_(std::move(mlp)) {}
-Model::Model(ModelHeader header, KernelRegressor kernel) : header_(std::move(header)), mapping_(std::move(kernel)) {}
+Model::Model(ModelHeader header, MlpRegressor mlp)
+    : header_(std::move(header)), mapping_(std::move(mlp)) {}
+Model::Model(ModelHeader header, KernelRegressor kernel)
+    : header_(std::move(header)), mapping_(std::move(kernel)) {}
 
 ModelKind Model::kind() const noexcept {
   return std::holds_alternative<MlpRegressor>(mapping_) ? ModelKind::mlp : ModelKind::kernel;
@@ -223,22 +259,27 @@ Eigen::MatrixXf Model::predict(const Eigen::MatrixXf& rows) const {
   return std::visit([&](const auto& m) { return Eigen::MatrixXf(m.predict(rows)); }, mapping_);
 }
 
-std::vector<std::string> Model::out_of_domain_inputs(const Eigen::RowVectorXf& x, float margin) const {
+std::vector<std::string> Model::out_of_domain_inputs(const Eigen::RowVectorXf& x,
+                                                     float margin) const {
   const MinMaxScaler& s = input_scaler();
   if (x.size() != s.features())
-    throw std::invalid_argument("in_domain: expected " + std::to_string(s.features()) + " inputs, got " + std::to_string(x.size()));
+    throw std::invalid_argument("in_domain: expected " + std::to_string(s.features()) +
+                                " inputs, got " + std::to_string(x.size()));
   std::vector<std::string> out;
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     const float pad = margin * (s.max(i) - s.min(i));
     // Written so that NaN fails the test.
     if (!(x(i) >= s.min(i) - pad && x(i) <= s.max(i) + pad))
-      out.push_back(static_cast<std::size_t>(i) < header_.inputs.size() ? header_.inputs[static_cast<std::size_t>(i)].name
-                                                                       : "input " + std::to_string(i));
+      out.push_back(static_cast<std::size_t>(i) < header_.inputs.size()
+                        ? header_.inputs[static_cast<std::size_t>(i)].name
+                        : "input " + std::to_string(i));
   }
   return out;
 }
 
-bool Model::in_domain(const Eigen::RowVectorXf& x, float margin) const { return out_of_domain_inputs(x, margin).empty(); }
+bool Model::in_domain(const Eigen::RowVectorXf& x, float margin) const {
+  return out_of_domain_inputs(x, margin).empty();
+}
 
 std::filesystem::path weights_path_for(const std::filesystem::path& json_path) {
   std::filesystem::path p = json_path;
@@ -248,13 +289,17 @@ std::filesystem::path weights_path_for(const std::filesystem::path& json_path) {
 
 void save_model(const Model& model, const std::filesystem::path& json_path) {
   const ModelHeader& h = model.header();
-  const auto fail = [&](const std::string& what) { throw ModelFileError(Reason::write_failed, json_path, what); };
+  const auto fail = [&](const std::string& what) {
+    throw ModelFileError(Reason::write_failed, json_path, what);
+  };
   if (h.task.empty()) fail("header has no task");
   const MinMaxScaler& in = model.input_scaler();
   const MinMaxScaler& out = model.output_scaler();
-  if (static_cast<Eigen::Index>(h.inputs.size()) != in.features() || static_cast<Eigen::Index>(h.outputs.size()) != out.features())
+  if (static_cast<Eigen::Index>(h.inputs.size()) != in.features() ||
+      static_cast<Eigen::Index>(h.outputs.size()) != out.features())
     fail("header inputs/outputs do not match the model's sizes");
-  if (h.training.output_mean.size() != out.features()) fail("training.output_mean does not match the output count");
+  if (h.training.output_mean.size() != out.features())
+    fail("training.output_mean does not match the output count");
   const AlignedFloats weights = pack_weights(model);
   for (const float w : weights)
     if (!std::isfinite(w)) fail("model holds a NaN or infinite weight");
@@ -275,30 +320,47 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
   std::string layout;
   if (const auto* m = model.mlp()) {
     const auto& a = m->network.architecture();
-    j["architecture"] = {{"hidden_layers", a.hidden_layers}, {"neurons", a.neurons}, {"activation", "relu"},
-                         {"output_activation", "linear"}, {"layer_sizes", a.layer_sizes()},
+    j["architecture"] = {{"hidden_layers", a.hidden_layers},
+                         {"neurons", a.neurons},
+                         {"activation", "relu"},
+                         {"output_activation", "linear"},
+                         {"layer_sizes", a.layer_sizes()},
                          {"parameters", a.parameter_count()}};
     layout = "per layer from the input: weights (out x in, column-major) then biases (out)";
   } else if (const auto* k = model.kernel()) {
-    j["architecture"] = {{"method", to_string(k->method)}, {"kernel", "gaussian"}, {"bandwidth", static_cast<double>(k->bandwidth)},
-                         {"ridge", static_cast<double>(k->ridge)}, {"centres", k->centres.cols()},
+    j["architecture"] = {{"method", to_string(k->method)},
+                         {"kernel", "gaussian"},
+                         {"bandwidth", static_cast<double>(k->bandwidth)},
+                         {"ridge", static_cast<double>(k->ridge)},
+                         {"centres", k->centres.cols()},
                          {"offset", to_json_array(k->offset)}};
-    layout = "centres (inputs x centres, column-major, normalised) then coefficients (centres x outputs, column-major)";
+    layout =
+        "centres (inputs x centres, column-major, normalised) then coefficients (centres x "
+        "outputs, column-major)";
   }
-  j["normalisation"] = {{"method", "min-max"}, {"input_min", to_json_array(in.min)}, {"input_max", to_json_array(in.max)},
-                        {"output_min", to_json_array(out.min)}, {"output_max", to_json_array(out.max)}};
+  j["normalisation"] = {{"method", "min-max"},
+                        {"input_min", to_json_array(in.min)},
+                        {"input_max", to_json_array(in.max)},
+                        {"output_min", to_json_array(out.min)},
+                        {"output_max", to_json_array(out.max)}};
   json ranges = json::array();
   for (std::size_t i = 0; i < h.inputs.size(); ++i) {
     const auto c = static_cast<Eigen::Index>(i);
-    ranges.push_back({{"name", h.inputs[i].name}, {"min", static_cast<double>(in.min(c))}, {"max", static_cast<double>(in.max(c))}});
+    ranges.push_back({{"name", h.inputs[i].name},
+                      {"min", static_cast<double>(in.min(c))},
+                      {"max", static_cast<double>(in.max(c))}});
   }
   j["input_ranges"] = ranges;
   j["training"] = summary_to_json(h.training);
   j["metrics"] = h.metrics;
   j["command"] = h.command;
   j["created_utc"] = h.created_utc.empty() ? utc_now() : h.created_utc;
-  j["weights"] = {{"file", bin_path.filename().string()}, {"dtype", "float32"}, {"byte_order", "little"},
-                  {"count", weights.size()}, {"fnv1a64", hex64(checksum(weights))}, {"layout", layout}};
+  j["weights"] = {{"file", bin_path.filename().string()},
+                  {"dtype", "float32"},
+                  {"byte_order", "little"},
+                  {"count", weights.size()},
+                  {"fnv1a64", hex64(checksum(weights))},
+                  {"layout", layout}};
 
   // Write both files under temporary names, then rename: a crash never leaves a half-written model.
   const auto write = [&](const std::filesystem::path& target, const auto& body) {
@@ -320,25 +382,30 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
     f.write(reinterpret_cast<const char*>(&version), sizeof(version));
     f.write(reinterpret_cast<const char*>(&reserved), sizeof(reserved));
     f.write(reinterpret_cast<const char*>(&count), sizeof(count));
-    f.write(reinterpret_cast<const char*>(weights.data()), static_cast<std::streamsize>(weights.size() * sizeof(float)));
+    f.write(reinterpret_cast<const char*>(weights.data()),
+            static_cast<std::streamsize>(weights.size() * sizeof(float)));
   });
   write(json_path, [&](std::ofstream& f) { f << j.dump(2) << '\n'; });
 }
 
 EvaluationReport evaluate_model(const Model& model, const Dataset& test) {
   const ModelHeader& h = model.header();
-  const auto column = [](const std::vector<std::string>& names, const std::string& wanted, const char* what) {
+  const auto column = [](const std::vector<std::string>& names, const std::string& wanted,
+                         const char* what) {
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == wanted) return static_cast<Eigen::Index>(i);
-    throw std::invalid_argument(std::string("evaluate_model: test set has no ") + what + " '" + wanted + "'");
+    throw std::invalid_argument(std::string("evaluate_model: test set has no ") + what + " '" +
+                                wanted + "'");
   };
   Eigen::MatrixXf x(test.size(), static_cast<Eigen::Index>(h.inputs.size()));
   Eigen::MatrixXf y(test.size(), static_cast<Eigen::Index>(h.outputs.size()));
   std::vector<std::string> names, units;
   for (std::size_t i = 0; i < h.inputs.size(); ++i)
-    x.col(static_cast<Eigen::Index>(i)) = test.inputs.col(column(test.input_names, h.inputs[i].name, "input"));
+    x.col(static_cast<Eigen::Index>(i)) =
+        test.inputs.col(column(test.input_names, h.inputs[i].name, "input"));
   for (std::size_t i = 0; i < h.outputs.size(); ++i) {
-    y.col(static_cast<Eigen::Index>(i)) = test.outputs.col(column(test.output_names, h.outputs[i].name, "output"));
+    y.col(static_cast<Eigen::Index>(i)) =
+        test.outputs.col(column(test.output_names, h.outputs[i].name, "output"));
     names.push_back(h.outputs[i].name);
     units.push_back(h.outputs[i].unit);
   }
@@ -350,7 +417,8 @@ Model load_model(const std::filesystem::path& json_path) {
   json j;
   {
     std::error_code ec;
-    if (std::filesystem::is_directory(json_path, ec)) r.fail(Reason::cannot_open, "is a directory, not a model header");
+    if (std::filesystem::is_directory(json_path, ec))
+      r.fail(Reason::cannot_open, "is a directory, not a model header");
     std::ifstream f(json_path);
     if (!f) r.fail(Reason::cannot_open, "cannot open model header");
     try {
@@ -360,10 +428,12 @@ Model load_model(const std::filesystem::path& json_path) {
     }
   }
   if (!j.is_object()) r.fail(Reason::malformed_json, "top level is not a JSON object");
-  if (r.text(j, "format", "") != kModelFormatName) r.fail(Reason::wrong_format, "'format' is not '" + std::string(kModelFormatName) + "'");
+  if (r.text(j, "format", "") != kModelFormatName)
+    r.fail(Reason::wrong_format, "'format' is not '" + std::string(kModelFormatName) + "'");
   const long long version = r.integer(j, "format_version", "");
   if (version != kModelFormatVersion)
-    r.fail(Reason::wrong_version, "format_version " + std::to_string(version) + " is not supported (this build reads " +
+    r.fail(Reason::wrong_version, "format_version " + std::to_string(version) +
+                                      " is not supported (this build reads " +
                                       std::to_string(kModelFormatVersion) + ")");
   ModelHeader h;
   h.task = r.text(j, "task", "");
@@ -375,14 +445,18 @@ Model load_model(const std::filesystem::path& json_path) {
   h.command = r.text(j, "command", "");
   h.created_utc = r.text(j, "created_utc", "");
   const std::string kind = r.text(j, "kind", "");
-  if (kind != "mlp" && kind != "kernel") r.fail(Reason::bad_value, "'kind' must be 'mlp' or 'kernel', not '" + kind + "'");
+  if (kind != "mlp" && kind != "kernel")
+    r.fail(Reason::bad_value, "'kind' must be 'mlp' or 'kernel', not '" + kind + "'");
   const auto n_in = static_cast<Eigen::Index>(h.inputs.size());
   const auto n_out = static_cast<Eigen::Index>(h.outputs.size());
 
   const json& norm = r.at(j, "normalisation", "");
-  if (r.text(norm, "method", "normalisation") != "min-max") r.fail(Reason::bad_value, "'normalisation.method' must be 'min-max'");
-  const MinMaxScaler in{r.vector(norm, "input_min", "normalisation", n_in), r.vector(norm, "input_max", "normalisation", n_in)};
-  const MinMaxScaler out{r.vector(norm, "output_min", "normalisation", n_out), r.vector(norm, "output_max", "normalisation", n_out)};
+  if (r.text(norm, "method", "normalisation") != "min-max")
+    r.fail(Reason::bad_value, "'normalisation.method' must be 'min-max'");
+  const MinMaxScaler in{r.vector(norm, "input_min", "normalisation", n_in),
+                        r.vector(norm, "input_max", "normalisation", n_in)};
+  const MinMaxScaler out{r.vector(norm, "output_min", "normalisation", n_out),
+                         r.vector(norm, "output_max", "normalisation", n_out)};
   if ((in.max.array() < in.min.array()).any() || (out.max.array() < out.min.array()).any())
     r.fail(Reason::bad_value, "normalisation has a maximum below its minimum");
 
@@ -392,24 +466,29 @@ Model load_model(const std::filesystem::path& json_path) {
   for (std::size_t i = 0; i < ranges.size(); ++i) {
     const std::string p = "input_ranges[" + std::to_string(i) + "]";
     const auto c = static_cast<Eigen::Index>(i);
-    if (r.text(ranges[i], "name", p) != h.inputs[i].name) r.fail(Reason::bad_value, "'" + p + ".name' does not match inputs");
-    if (static_cast<float>(r.number(ranges[i], "min", p)) != in.min(c) || static_cast<float>(r.number(ranges[i], "max", p)) != in.max(c))
+    if (r.text(ranges[i], "name", p) != h.inputs[i].name)
+      r.fail(Reason::bad_value, "'" + p + ".name' does not match inputs");
+    if (static_cast<float>(r.number(ranges[i], "min", p)) != in.min(c) ||
+        static_cast<float>(r.number(ranges[i], "max", p)) != in.max(c))
       r.fail(Reason::bad_value, "'" + p + "' disagrees with normalisation.input_min/max");
   }
 
   const json& t = r.at(j, "training", "");
   h.training.data_file = r.text(t, "data_file", "training");
   h.training.samples = static_cast<Eigen::Index>(r.integer(t, "samples", "training"));
-  h.training.validation_samples = static_cast<Eigen::Index>(r.integer(t, "validation_samples", "training"));
-  h.training.seed = r.at(t, "seed", "training").is_number_unsigned() ? r.at(t, "seed", "training").get<std::uint64_t>()
-                                                                     : static_cast<std::uint64_t>(r.integer(t, "seed", "training"));
+  h.training.validation_samples =
+      static_cast<Eigen::Index>(r.integer(t, "validation_samples", "training"));
+  h.training.seed = r.at(t, "seed", "training").is_number_unsigned()
+                        ? r.at(t, "seed", "training").get<std::uint64_t>()
+                        : static_cast<std::uint64_t>(r.integer(t, "seed", "training"));
   h.training.output_mean = r.vector(t, "output_mean", "training", n_out);
   const json& cols = r.at(t, "columns", "training");
   if (!cols.is_array()) r.fail(Reason::bad_value, "'training.columns' is not an array");
   for (std::size_t i = 0; i < cols.size(); ++i) {
     const std::string p = "training.columns[" + std::to_string(i) + "]";
-    h.training.columns.push_back({r.text(cols[i], "name", p), r.number(cols[i], "mean", p), r.number(cols[i], "std", p),
-                                  r.number(cols[i], "min", p), r.number(cols[i], "max", p)});
+    h.training.columns.push_back({r.text(cols[i], "name", p), r.number(cols[i], "mean", p),
+                                  r.number(cols[i], "std", p), r.number(cols[i], "min", p),
+                                  r.number(cols[i], "max", p)});
   }
   h.training.details = r.at(t, "details", "training");
   h.metrics = r.at(j, "metrics", "");
@@ -426,28 +505,37 @@ Model load_model(const std::filesystem::path& json_path) {
     const long long hidden_layers = r.integer(a, "hidden_layers", "architecture");
     const long long neurons = r.integer(a, "neurons", "architecture");
     if (hidden_layers <= 0 || neurons <= 0 || hidden_layers > 10000 || neurons > 100000)
-      r.fail(Reason::bad_value, "'architecture' needs positive hidden_layers (at most 10000) and neurons (at most 100000)");
-    arch = {static_cast<int>(n_in), static_cast<int>(n_out), static_cast<int>(hidden_layers), static_cast<int>(neurons)};
-    if (r.text(a, "activation", "architecture") != "relu" || r.text(a, "output_activation", "architecture") != "linear")
+      r.fail(Reason::bad_value,
+             "'architecture' needs positive hidden_layers (at most 10000) and neurons (at most "
+             "100000)");
+    arch = {static_cast<int>(n_in), static_cast<int>(n_out), static_cast<int>(hidden_layers),
+            static_cast<int>(neurons)};
+    if (r.text(a, "activation", "architecture") != "relu" ||
+        r.text(a, "output_activation", "architecture") != "linear")
       r.fail(Reason::bad_value, "only relu hidden layers with a linear output are supported");
     const json& sizes = r.at(a, "layer_sizes", "architecture");
     if (!sizes.is_array() || sizes != json(arch.layer_sizes()))
-      r.fail(Reason::shape_mismatch, "'architecture.layer_sizes' does not match inputs, outputs, hidden_layers and neurons");
+      r.fail(
+          Reason::shape_mismatch,
+          "'architecture.layer_sizes' does not match inputs, outputs, hidden_layers and neurons");
     expected = arch.parameter_count();
     if (static_cast<std::size_t>(r.integer(a, "parameters", "architecture")) != expected)
-      r.fail(Reason::shape_mismatch, "'architecture.parameters' is not " + std::to_string(expected));
+      r.fail(Reason::shape_mismatch,
+             "'architecture.parameters' is not " + std::to_string(expected));
   } else {
     try {
       kr.method = kernel_method_from_string(r.text(a, "method", "architecture"));
     } catch (const std::invalid_argument& e) {
       r.fail(Reason::bad_value, e.what());
     }
-    if (r.text(a, "kernel", "architecture") != "gaussian") r.fail(Reason::bad_value, "only the gaussian kernel is supported");
+    if (r.text(a, "kernel", "architecture") != "gaussian")
+      r.fail(Reason::bad_value, "only the gaussian kernel is supported");
     kr.bandwidth = static_cast<float>(r.number(a, "bandwidth", "architecture"));
     kr.ridge = static_cast<float>(r.number(a, "ridge", "architecture"));
     kr.offset = r.vector(a, "offset", "architecture", n_out);
     const long long centres = r.integer(a, "centres", "architecture");
-    if (centres <= 0 || centres > 10'000'000) r.fail(Reason::bad_value, "'architecture.centres' must be in 1..10000000");
+    if (centres <= 0 || centres > 10'000'000)
+      r.fail(Reason::bad_value, "'architecture.centres' must be in 1..10000000");
     n_centres = static_cast<Eigen::Index>(centres);
     // Allocated only once the weights file is known to hold them (below).
     expected = static_cast<std::size_t>(n_centres) * static_cast<std::size_t>(n_in + n_out);
@@ -457,7 +545,8 @@ Model load_model(const std::filesystem::path& json_path) {
     r.fail(Reason::bad_value, "weights must be little-endian float32");
   const long long count = r.integer(w, "count", "weights");
   if (count < 0 || static_cast<std::size_t>(count) != expected)
-    r.fail(Reason::shape_mismatch, "'weights.count' is " + std::to_string(count) + " but the architecture needs " + std::to_string(expected));
+    r.fail(Reason::shape_mismatch, "'weights.count' is " + std::to_string(count) +
+                                       " but the architecture needs " + std::to_string(expected));
   const std::string file = r.text(w, "file", "weights");
   if (file.empty() || std::filesystem::path(file).filename() != std::filesystem::path(file))
     r.fail(Reason::bad_value, "'weights.file' must be a plain file name beside the header");
@@ -465,13 +554,17 @@ Model load_model(const std::filesystem::path& json_path) {
   const Reader rb(bin_path);
   std::error_code ec;
   if (std::filesystem::exists(bin_path, ec) && !std::filesystem::is_regular_file(bin_path, ec))
-    rb.fail(Reason::weights_missing, "weights path is not a regular file (named by " + json_path.string() + ")");
+    rb.fail(Reason::weights_missing,
+            "weights path is not a regular file (named by " + json_path.string() + ")");
   std::ifstream bf(bin_path, std::ios::binary);
-  if (!bf) rb.fail(Reason::weights_missing, "weights file missing or unreadable (named by " + json_path.string() + ")");
+  if (!bf)
+    rb.fail(Reason::weights_missing,
+            "weights file missing or unreadable (named by " + json_path.string() + ")");
   bf.seekg(0, std::ios::end);
   const auto size = static_cast<std::size_t>(bf.tellg());
   bf.seekg(0);
-  if (size < kWeightsHeaderBytes) rb.fail(Reason::truncated_weights, "weights file is shorter than its header");
+  if (size < kWeightsHeaderBytes)
+    rb.fail(Reason::truncated_weights, "weights file is shorter than its header");
   char magic[8];
   std::uint32_t bin_version = 0, reserved = 0;
   std::uint64_t bin_count = 0;
@@ -479,22 +572,30 @@ Model load_model(const std::filesystem::path& json_path) {
   bf.read(reinterpret_cast<char*>(&bin_version), sizeof(bin_version));
   bf.read(reinterpret_cast<char*>(&reserved), sizeof(reserved));
   bf.read(reinterpret_cast<char*>(&bin_count), sizeof(bin_count));
-  if (std::memcmp(magic, kWeightsMagic, sizeof(magic)) != 0) rb.fail(Reason::wrong_format, "not a datethin weights file (bad magic)");
-  if (bin_version != 1) rb.fail(Reason::wrong_version, "weights file version " + std::to_string(bin_version) + " is not supported");
+  if (std::memcmp(magic, kWeightsMagic, sizeof(magic)) != 0)
+    rb.fail(Reason::wrong_format, "not a datethin weights file (bad magic)");
+  if (bin_version != 1)
+    rb.fail(Reason::wrong_version,
+            "weights file version " + std::to_string(bin_version) + " is not supported");
   if (bin_count != expected)
-    rb.fail(Reason::shape_mismatch, "weights file holds " + std::to_string(bin_count) + " floats, the header needs " + std::to_string(expected));
+    rb.fail(Reason::shape_mismatch, "weights file holds " + std::to_string(bin_count) +
+                                        " floats, the header needs " + std::to_string(expected));
   const std::size_t payload = expected * sizeof(float);
   if (size < kWeightsHeaderBytes + payload)
-    rb.fail(Reason::truncated_weights, "weights file is truncated: " + std::to_string(size - kWeightsHeaderBytes) + " of " +
-                                           std::to_string(payload) + " bytes");
-  if (size > kWeightsHeaderBytes + payload) rb.fail(Reason::shape_mismatch, "weights file has trailing bytes");
+    rb.fail(Reason::truncated_weights,
+            "weights file is truncated: " + std::to_string(size - kWeightsHeaderBytes) + " of " +
+                std::to_string(payload) + " bytes");
+  if (size > kWeightsHeaderBytes + payload)
+    rb.fail(Reason::shape_mismatch, "weights file has trailing bytes");
   AlignedFloats weights(expected);
   bf.read(reinterpret_cast<char*>(weights.data()), static_cast<std::streamsize>(payload));
   if (!bf) rb.fail(Reason::truncated_weights, "weights file read failed");
   if (hex64(checksum(weights)) != r.text(w, "fnv1a64", "weights"))
-    rb.fail(Reason::checksum_mismatch, "weights checksum does not match 'weights.fnv1a64' in " + json_path.string());
+    rb.fail(Reason::checksum_mismatch,
+            "weights checksum does not match 'weights.fnv1a64' in " + json_path.string());
   for (std::size_t i = 0; i < weights.size(); ++i)
-    if (!std::isfinite(weights[i])) rb.fail(Reason::non_finite, "weight " + std::to_string(i) + " is NaN or infinite");
+    if (!std::isfinite(weights[i]))
+      rb.fail(Reason::non_finite, "weight " + std::to_string(i) + " is NaN or infinite");
 
   if (kind == "mlp") {
     MlpRegressor m{in, out, Mlp(arch, std::move(weights))};
@@ -504,8 +605,10 @@ Model load_model(const std::filesystem::path& json_path) {
   kr.output_scaler = out;
   kr.centres.resize(n_in, n_centres);
   kr.coefficients.resize(n_centres, n_out);
-  std::memcpy(kr.centres.data(), weights.data(), static_cast<std::size_t>(kr.centres.size()) * sizeof(float));
-  std::memcpy(kr.coefficients.data(), weights.data() + kr.centres.size(), static_cast<std::size_t>(kr.coefficients.size()) * sizeof(float));
+  std::memcpy(kr.centres.data(), weights.data(),
+              static_cast<std::size_t>(kr.centres.size()) * sizeof(float));
+  std::memcpy(kr.coefficients.data(), weights.data() + kr.centres.size(),
+              static_cast<std::size_t>(kr.coefficients.size()) * sizeof(float));
   try {
     kr.validate();
   } catch (const std::invalid_argument& e) {

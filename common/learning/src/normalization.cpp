@@ -19,7 +19,8 @@ Eigen::RowVectorXf MinMaxScaler::scale() const {
 }
 
 Eigen::MatrixXf MinMaxScaler::transform(const Eigen::MatrixXf& rows) const {
-  if (rows.cols() != min.size()) throw std::invalid_argument("MinMaxScaler::transform: column count mismatch");
+  if (rows.cols() != min.size())
+    throw std::invalid_argument("MinMaxScaler::transform: column count mismatch");
   return (rows.rowwise() - min).array().rowwise() * scale().array();
 }
 

@@ -39,7 +39,8 @@ void write_file(const fs::path& path, const std::string& text) {
 }
 
 PlotFiles files_for(const fs::path& dir, const std::string& stem) {
-  if (stem.empty() || stem.find('/') != std::string::npos) throw std::invalid_argument("plot stem must be a plain file name, not '" + stem + "'");
+  if (stem.empty() || stem.find('/') != std::string::npos)
+    throw std::invalid_argument("plot stem must be a plain file name, not '" + stem + "'");
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw PlotError(dir.string() + ": cannot create the plot folder: " + ec.message());
@@ -47,13 +48,15 @@ PlotFiles files_for(const fs::path& dir, const std::string& stem) {
 }
 
 /// The lines every script starts with: what it is, how to re-plot, the terminal and the output.
-std::string preamble(const PlotFiles& f, const std::string& what, int width, int height, const std::string& title) {
+std::string preamble(const PlotFiles& f, const std::string& what, int width, int height,
+                     const std::string& title) {
   std::ostringstream s;
   s << "# " << what << "\n"
     << "# Written by datethin::learning (meta-mapper analyze). Re-plot in this folder: gnuplot "
     << f.script.filename().string() << "\n"
     << "# Data: " << f.data.filename().string() << "\n"
-    << "set terminal pngcairo noenhanced size " << width << "," << height << " font 'DejaVu Sans,12'\n"
+    << "set terminal pngcairo noenhanced size " << width << "," << height
+    << " font 'DejaVu Sans,12'\n"
     << "set output " << gp_string(f.png.filename().string()) << "\n"
     << "set datafile missing 'nan'\n"
     << "set title " << gp_string(title) << "\n";
@@ -88,17 +91,20 @@ std::optional<fs::path> find_gnuplot() {
 void render_plot(const PlotFiles& plot) {
   const auto gnuplot = find_gnuplot();
   if (!gnuplot) {
-    throw PlotError(plot.script.string() + ": gnuplot is not on PATH (Debian package gnuplot-nox, installed by "
+    throw PlotError(plot.script.string() +
+                    ": gnuplot is not on PATH (Debian package gnuplot-nox, installed by "
                     "deploy/install-deps.sh); the data and the script are written, run `gnuplot " +
-                    plot.script.filename().string() + "` in " + plot.script.parent_path().string() + " to make " +
-                    plot.png.filename().string());
+                    plot.script.filename().string() + "` in " + plot.script.parent_path().string() +
+                    " to make " + plot.png.filename().string());
   }
   std::error_code ec;
   fs::remove(plot.png, ec);  // a PNG left from an earlier run must not pass for this one
   int pipe_fds[2];
-  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) throw PlotError(std::string("render_plot: pipe: ") + std::strerror(errno));
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0)
+    throw PlotError(std::string("render_plot: pipe: ") + std::strerror(errno));
   // Everything the child needs is prepared before fork (only async-signal-safe calls after it).
-  std::string dir = plot.script.parent_path().empty() ? std::string(".") : plot.script.parent_path().string();
+  std::string dir =
+      plot.script.parent_path().empty() ? std::string(".") : plot.script.parent_path().string();
   std::vector<std::string> args = {gnuplot->string(), plot.script.filename().string()};
   std::vector<char*> storage;
   char* const* argv = argv_of(args, storage);
@@ -134,9 +140,11 @@ void render_plot(const PlotFiles& plot) {
   }
   const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (!ok) {
-    const std::string how = WIFEXITED(status) ? "exited with " + std::to_string(WEXITSTATUS(status))
-                                              : "was killed by signal " + std::to_string(WTERMSIG(status));
-    throw PlotError(plot.script.string() + ": gnuplot " + how + (output.empty() ? "" : ": " + output));
+    const std::string how = WIFEXITED(status)
+                                ? "exited with " + std::to_string(WEXITSTATUS(status))
+                                : "was killed by signal " + std::to_string(WTERMSIG(status));
+    throw PlotError(plot.script.string() + ": gnuplot " + how +
+                    (output.empty() ? "" : ": " + output));
   }
   if (!fs::exists(plot.png) || fs::file_size(plot.png) == 0) {
     throw PlotError(plot.script.string() + ": gnuplot wrote no " + plot.png.filename().string() +
@@ -144,7 +152,8 @@ void render_plot(const PlotFiles& plot) {
   }
 }
 
-PlotFiles write_variance_plot(const PcaResult& pca, const fs::path& dir, const std::string& stem, const std::string& title) {
+PlotFiles write_variance_plot(const PcaResult& pca, const fs::path& dir, const std::string& stem,
+                              const std::string& title) {
   const PlotFiles f = files_for(dir, stem);
   const Eigen::Index n = pca.explained_variance.size();
   if (n == 0) throw std::invalid_argument("write_variance_plot: no components");
@@ -152,13 +161,16 @@ PlotFiles write_variance_plot(const PcaResult& pca, const fs::path& dir, const s
   data.precision(9);
   data << "# component explained_variance ratio cumulative_ratio\n";
   for (Eigen::Index k = 0; k < n; ++k) {
-    data << k + 1 << " " << pca.explained_variance(k) << " " << pca.explained_variance_ratio(k) << " "
-         << pca.cumulative_variance_ratio(k) << "\n";
+    data << k + 1 << " " << pca.explained_variance(k) << " " << pca.explained_variance_ratio(k)
+         << " " << pca.cumulative_variance_ratio(k) << "\n";
   }
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 11 / 15A: explained variance share per principal component and the cumulative share", 1000, 700, title)
+  gp << preamble(f,
+                 "Thesis figure 11 / 15A: explained variance share per principal component and the "
+                 "cumulative share",
+                 1000, 700, title)
      << "set xlabel 'principal component'\n"
      << "set ylabel 'share of the total variance'\n"
      << "set xrange [0.4:" << n << ".6]\n"
@@ -171,21 +183,26 @@ PlotFiles write_variance_plot(const PcaResult& pca, const fs::path& dir, const s
      << "set boxwidth 0.6\n"
      << "data = " << gp_string(f.data.filename().string()) << "\n"
      << "plot data using 1:3 with boxes lc rgb '#1f77b4' title 'explained (per component)', \\\n"
-     << "     data using 1:3:(sprintf('%.1f %%', 100*$3)) with labels offset 0,0.8 font ',10' notitle, \\\n"
-     << "     data using 1:4 with linespoints lw 2 pt 7 ps 1.2 lc rgb '#d62728' title 'cumulative', \\\n"
+     << "     data using 1:3:(sprintf('%.1f %%', 100*$3)) with labels offset 0,0.8 font ',10' "
+        "notitle, \\\n"
+     << "     data using 1:4 with linespoints lw 2 pt 7 ps 1.2 lc rgb '#d62728' title "
+        "'cumulative', \\\n"
      << "     0.95 with lines dt 2 lw 1.5 lc rgb '#555555' title '95 % of the variance'\n";
   write_file(f.script, gp.str());
   return f;
 }
 
-PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const std::string& stem, int components,
-                              const std::string& title) {
+PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const std::string& stem,
+                              int components, const std::string& title) {
   const PlotFiles f = files_for(dir, stem);
   const Eigen::Index parameters = pca.loadings.cols();
-  if (pca.loadings.rows() == 0 || parameters == 0) throw std::invalid_argument("write_loadings_plot: no loadings");
+  if (pca.loadings.rows() == 0 || parameters == 0)
+    throw std::invalid_argument("write_loadings_plot: no loadings");
   if (static_cast<std::size_t>(parameters) != pca.parameter_names.size())
     throw std::invalid_argument("write_loadings_plot: parameter names do not match the loadings");
-  const Eigen::Index shown = components <= 0 ? pca.loadings.rows() : std::min<Eigen::Index>(components, pca.loadings.rows());
+  const Eigen::Index shown = components <= 0
+                                 ? pca.loadings.rows()
+                                 : std::min<Eigen::Index>(components, pca.loadings.rows());
   std::ostringstream data;
   data.precision(9);
   data << "component";
@@ -193,7 +210,8 @@ PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const s
   data << "\n";
   for (Eigen::Index k = 0; k < shown; ++k) {
     char label[48];
-    std::snprintf(label, sizeof label, "PC%d (%.0f %%)", static_cast<int>(k + 1), 100.0 * pca.explained_variance_ratio(k));
+    std::snprintf(label, sizeof label, "PC%d (%.0f %%)", static_cast<int>(k + 1),
+                  100.0 * pca.explained_variance_ratio(k));
     data << field(label);
     for (Eigen::Index c = 0; c < parameters; ++c) data << " " << pca.loadings(k, c);
     data << "\n";
@@ -201,7 +219,10 @@ PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const s
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 12 / 15B: weight of each parameter in each principal component (unit eigenvectors)", 1100, 700, title)
+  gp << preamble(f,
+                 "Thesis figure 12 / 15B: weight of each parameter in each principal component "
+                 "(unit eigenvectors)",
+                 1100, 700, title)
      << "set xlabel 'principal component (share of the variance)'\n"
      << "set ylabel 'loading (weight of the parameter)'\n"
      << "set yrange [-1.05:1.05]\n"
@@ -219,19 +240,26 @@ PlotFiles write_loadings_plot(const PcaResult& pca, const fs::path& dir, const s
   return f;
 }
 
-PlotFiles write_scatter3d_plot(const Eigen::MatrixXd& points, const fs::path& dir, const std::string& stem,
-                               const std::string& title, const std::array<std::string, 3>& axis_labels) {
-  if (points.cols() < 3) throw std::invalid_argument("write_scatter3d_plot: need at least 3 columns, got " + std::to_string(points.cols()));
+PlotFiles write_scatter3d_plot(const Eigen::MatrixXd& points, const fs::path& dir,
+                               const std::string& stem, const std::string& title,
+                               const std::array<std::string, 3>& axis_labels) {
+  if (points.cols() < 3)
+    throw std::invalid_argument("write_scatter3d_plot: need at least 3 columns, got " +
+                                std::to_string(points.cols()));
   if (points.rows() == 0) throw std::invalid_argument("write_scatter3d_plot: no points");
   const PlotFiles f = files_for(dir, stem);
   std::ostringstream data;
   data.precision(9);
   data << "# " << axis_labels[0] << " " << axis_labels[1] << " " << axis_labels[2] << "\n";
-  for (Eigen::Index r = 0; r < points.rows(); ++r) data << points(r, 0) << " " << points(r, 1) << " " << points(r, 2) << "\n";
+  for (Eigen::Index r = 0; r < points.rows(); ++r)
+    data << points(r, 0) << " " << points(r, 1) << " " << points(r, 2) << "\n";
   write_file(f.data, data.str());
 
   std::ostringstream gp;
-  gp << preamble(f, "Thesis figure 13 / 15C-D: 3-D scatter of the tuples in the first three coordinates; colour = the third", 1000, 800, title)
+  gp << preamble(f,
+                 "Thesis figure 13 / 15C-D: 3-D scatter of the tuples in the first three "
+                 "coordinates; colour = the third",
+                 1000, 800, title)
      << "set xlabel " << gp_string(axis_labels[0]) << " offset 0,-1\n"
      << "set ylabel " << gp_string(axis_labels[1]) << " offset 1,-1\n"
      << "set zlabel " << gp_string(axis_labels[2]) << " rotate parallel offset -1,0\n"
@@ -240,10 +268,12 @@ PlotFiles write_scatter3d_plot(const Eigen::MatrixXd& points, const fs::path& di
      << "set xyplane relative 0\n"
      << "set grid x y z vertical lc rgb '#dddddd'\n"
      << "set border 4095 lc rgb '#555555'\n"
-     << "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725')\n"
+     << "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 "
+        "'#fde725')\n"
      << "set colorbox vertical\n"
      << "unset key\n"
-     << "splot " << gp_string(f.data.filename().string()) << " using 1:2:3:3 with points pt 7 ps 0.7 palette\n";
+     << "splot " << gp_string(f.data.filename().string())
+     << " using 1:2:3:3 with points pt 7 ps 0.7 palette\n";
   write_file(f.script, gp.str());
   return f;
 }

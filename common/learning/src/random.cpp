@@ -13,7 +13,9 @@ std::uint64_t splitmix64(std::uint64_t& x) noexcept {
   return z ^ (z >> 31U);
 }
 
-constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
+constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept {
+  return (x << k) | (x >> (64 - k));
+}
 
 }  // namespace
 
@@ -38,9 +40,13 @@ float Rng::uniform_float() noexcept {
   return static_cast<float>(next_u64() >> 40U) * 0x1.0p-24F;
 }
 
-double Rng::uniform_double() noexcept { return static_cast<double>(next_u64() >> 11U) * 0x1.0p-53; }
+double Rng::uniform_double() noexcept {
+  return static_cast<double>(next_u64() >> 11U) * 0x1.0p-53;
+}
 
-float Rng::uniform_float(float lo, float hi) noexcept { return lo + (hi - lo) * uniform_float(); }
+float Rng::uniform_float(float lo, float hi) noexcept {
+  return lo + (hi - lo) * uniform_float();
+}
 
 std::uint64_t Rng::uniform_index(std::uint64_t n) noexcept {
   // Reject the top partial block so every index is equally likely.

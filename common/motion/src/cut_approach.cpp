@@ -13,11 +13,11 @@ namespace {
 // continuous at both ends (minimum jerk when v0 = a0 = 0).
 class Quintic {
  public:
-  Quintic(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0, const Eigen::Vector3d& p1,
-          double duration_s)
+  Quintic(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Vector3d& a0,
+          const Eigen::Vector3d& p1, double duration_s)
       : t_(duration_s) {
     const Eigen::Vector3d h = p1 - p0;
-    const Eigen::Vector3d v = v0 * t_;        // in u = t / T
+    const Eigen::Vector3d v = v0 * t_;  // in u = t / T
     const Eigen::Vector3d a = a0 * t_ * t_;
     c_[0] = p0;
     c_[1] = v;
@@ -44,7 +44,9 @@ class Quintic {
   Eigen::Vector3d c_[6];
 };
 
-int stepsFor(double duration_s, double dt_s) { return std::max(1, static_cast<int>(std::lround(duration_s / dt_s))); }
+int stepsFor(double duration_s, double dt_s) {
+  return std::max(1, static_cast<int>(std::lround(duration_s / dt_s)));
+}
 
 // Appends `steps` waypoints of a quintic from the trajectory's last waypoint to p1 (at rest),
 // the last one exactly on p1.
@@ -91,7 +93,8 @@ Eigen::Vector3d cutSide(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3
 CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke& stroke,
                 const std::optional<Workspace>& workspace, const std::optional<KeepOut>& keep_out) {
   CutPlan plan;
-  if (!r.cut_point_m.allFinite() || !r.cut_direction.allFinite() || !r.side_reference_m.allFinite()) {
+  if (!r.cut_point_m.allFinite() || !r.cut_direction.allFinite() ||
+      !r.side_reference_m.allFinite()) {
     plan.reason = "cut point, cut direction or side reference is not finite";
     return plan;
   }
@@ -99,11 +102,13 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     plan.reason = "cut direction is zero";
     return plan;
   }
-  if (!(stroke.offset_m > 0.0) || !(stroke.stroke_s > 0.0) || !(stroke.retreat_s > 0.0) || !(stroke.dwell_s >= 0.0)) {
+  if (!(stroke.offset_m > 0.0) || !(stroke.stroke_s > 0.0) || !(stroke.retreat_s > 0.0) ||
+      !(stroke.dwell_s >= 0.0)) {
     plan.reason = "cut stroke needs offset_m, stroke_s, retreat_s > 0 and dwell_s >= 0";
     return plan;
   }
-  plan.pre_cut_m = r.cut_point_m + stroke.offset_m * cutSide(r.cut_point_m, r.cut_direction, r.side_reference_m);
+  plan.pre_cut_m =
+      r.cut_point_m + stroke.offset_m * cutSide(r.cut_point_m, r.cut_direction, r.side_reference_m);
   if (workspace) {
     if (const std::string why = workspace->check(r.cut_point_m); !why.empty()) {
       plan.reason = "goal outside the workspace: " + why;
@@ -152,7 +157,8 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     plan.dmp = std::move(tdmp.dmp);
     t = std::move(tdmp.trajectory);
   }
-  t.goal_m = r.cut_point_m;  // the trajectory's goal is the cut point: the keep-out exemption and cutIndex use it
+  t.goal_m = r.cut_point_m;  // the trajectory's goal is the cut point: the keep-out exemption and
+                             // cutIndex use it
   plan.approach_end_s = t.waypoints.back().time_s;
   appendQuintic(t, r.cut_point_m, stroke_steps);
   plan.stroke_end_s = t.waypoints.back().time_s;

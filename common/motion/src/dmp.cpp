@@ -17,15 +17,19 @@ namespace {
 // (far below the 1e-5 m reproduction target), and it cuts the early, heavy-tailed phase Gaussians.
 constexpr double kSkipExponent = 27.6;  // exp(-27.6) ~ 1e-12
 
-// Symplectic Euler update of the three transformation systems; shared by step() and by fit()'s inverse.
+// Symplectic Euler update of the three transformation systems; shared by step() and by fit()'s
+// inverse.
 inline double springForce(const DmpConfig& c, double goal, double y, double z) {
   return c.alpha_z * (c.beta_z * (goal - y) - z);
 }
 }  // namespace
 
 BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) : alpha_x_(alpha_x) {
-  if (!(overlap > 0.0 && overlap < 1.0)) throw std::invalid_argument("BasisSet: overlap must be in (0, 1)");
-  if (basis_count < 2) throw std::invalid_argument("BasisSet: basis_count must be >= 2, got " + std::to_string(basis_count));
+  if (!(overlap > 0.0 && overlap < 1.0))
+    throw std::invalid_argument("BasisSet: overlap must be in (0, 1)");
+  if (basis_count < 2)
+    throw std::invalid_argument("BasisSet: basis_count must be >= 2, got " +
+                                std::to_string(basis_count));
   centers_.resize(static_cast<std::size_t>(basis_count));
   widths_.resize(static_cast<std::size_t>(basis_count));
   for (int i = 0; i < basis_count; ++i) {
@@ -33,7 +37,8 @@ BasisSet::BasisSet(int basis_count, double alpha_x, double overlap) : alpha_x_(a
     centers_[static_cast<std::size_t>(i)] = std::exp(-alpha_x * t_rel);
   }
   for (std::size_t i = 0; i < centers_.size(); ++i) {
-    const double gap = (i + 1 < centers_.size()) ? centers_[i] - centers_[i + 1] : centers_[i - 1] - centers_[i];
+    const double gap =
+        (i + 1 < centers_.size()) ? centers_[i] - centers_[i + 1] : centers_[i - 1] - centers_[i];
     // Neighbours cross at height `overlap`: exp(-h (gap/2)^2) = overlap.
     widths_[i] = -4.0 * std::log(overlap) / (gap * gap);
   }
@@ -95,21 +100,24 @@ Dmp::Dmp(const DmpConfig& config, Weights weights, const Eigen::Vector3d& demo_s
       demo_goal_m_(demo_goal_m),
       demo_tau_s_(demo_tau_s) {
   if (weights_.rows() != config.basis_count)
-    throw std::invalid_argument("Dmp: weights have " + std::to_string(weights_.rows()) + " rows, basis_count is " +
-                                std::to_string(config.basis_count));
+    throw std::invalid_argument("Dmp: weights have " + std::to_string(weights_.rows()) +
+                                " rows, basis_count is " + std::to_string(config.basis_count));
   if (config.basis_count > DmpRunner::kMaxBasis)
     throw std::invalid_argument("Dmp: basis_count above " + std::to_string(DmpRunner::kMaxBasis));
   if (!(demo_tau_s > 0.0)) throw std::invalid_argument("Dmp: demo tau must be > 0");
 }
 
-Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positions_m, double dt_s) {
+Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positions_m,
+             double dt_s) {
   const std::size_t n = positions_m.size();
-  if (n < 3) throw std::invalid_argument("Dmp::fit: need at least 3 samples, got " + std::to_string(n));
+  if (n < 3)
+    throw std::invalid_argument("Dmp::fit: need at least 3 samples, got " + std::to_string(n));
   if (!(dt_s > 0.0)) throw std::invalid_argument("Dmp::fit: dt must be > 0");
   if (config.basis_count > DmpRunner::kMaxBasis || config.basis_count < 2)
     throw std::invalid_argument("Dmp::fit: basis_count out of range");
   for (const Eigen::Vector3d& p : positions_m)
-    if (!p.allFinite()) throw std::invalid_argument("Dmp::fit: demo contains a non-finite position");
+    if (!p.allFinite())
+      throw std::invalid_argument("Dmp::fit: demo contains a non-finite position");
   const double tau = dt_s * static_cast<double>(n - 1);
   const Eigen::Vector3d y0 = positions_m.front();
   const Eigen::Vector3d g = positions_m.back();
@@ -122,7 +130,8 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
   // F_k = tau (z_{k+1} - z_k) / dt - spring(y_k, z_k); shape target s_k = F_k / K + (g - y0) x_k.
   // Normal equations accumulated over each sample's active band only (the Gram matrix is banded).
   Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(nb, nb);
-  Eigen::Matrix<double, Eigen::Dynamic, 3> rhs = Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(nb, 3);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> rhs =
+      Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(nb, 3);
   double act[DmpRunner::kMaxBasis];
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   for (Eigen::Index k = 0; k < rows; ++k) {
@@ -132,7 +141,8 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
     const Eigen::Vector3d z_next = tau * (positions_m[ku + 1] - positions_m[ku]) / dt_s;
     Eigen::Vector3d target;
     for (int a = 0; a < 3; ++a) {
-      const double force = tau * (z_next[a] - z[a]) / dt_s - springForce(config, g[a], positions_m[ku][a], z[a]);
+      const double force =
+          tau * (z_next[a] - z[a]) / dt_s - springForce(config, g[a], positions_m[ku][a], z[a]);
       target[a] = force / k_spring + (g[a] - y0[a]) * x;
     }
     for (int i = band.first; i < band.last; ++i) {
@@ -148,11 +158,16 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
   return Dmp(config, std::move(w), y0, g, tau);
 }
 
-DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m, double tau_s,
-                     const Eigen::Vector3d& initial_velocity_mps)
-    : dmp_(&dmp), start_m_(start_m), goal_m_(goal_m), tau_s_(tau_s), z_(tau_s * initial_velocity_mps) {
+DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
+                     double tau_s, const Eigen::Vector3d& initial_velocity_mps)
+    : dmp_(&dmp),
+      start_m_(start_m),
+      goal_m_(goal_m),
+      tau_s_(tau_s),
+      z_(tau_s * initial_velocity_mps) {
   if (!(tau_s > 0.0)) throw std::invalid_argument("DmpRunner: tau must be > 0");
-  if (dmp.weights().rows() < 2) throw std::invalid_argument("DmpRunner: the Dmp has no fitted weights");
+  if (dmp.weights().rows() < 2)
+    throw std::invalid_argument("DmpRunner: the Dmp has no fitted weights");
   state_.position_m = start_m;
   state_.velocity_mps = initial_velocity_mps;
   updateShapeTransform();
@@ -160,7 +175,8 @@ DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen
 
 void DmpRunner::updateShapeTransform() noexcept {
   if (dmp_->config().shape_scaling == ShapeScaling::kSimilarity) {
-    shape_transform_ = similarityFor(dmp_->demoStart(), dmp_->demoGoal(), start_m_, goal_m_).linear();
+    shape_transform_ =
+        similarityFor(dmp_->demoStart(), dmp_->demoGoal(), start_m_, goal_m_).linear();
   } else {
     shape_transform_.setIdentity();
   }
@@ -220,8 +236,9 @@ std::string toJson(const Dmp& dmp) {
   return j.dump();
 }
 
-std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
-                              double tau_s, double dt_s, int n_steps, const Eigen::Vector3d& initial_velocity_mps) {
+std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m,
+                              const Eigen::Vector3d& goal_m, double tau_s, double dt_s, int n_steps,
+                              const Eigen::Vector3d& initial_velocity_mps) {
   if (n_steps < 0) throw std::invalid_argument("rollout: n_steps < 0");
   std::vector<DmpState> out;
   out.reserve(static_cast<std::size_t>(n_steps) + 1);

@@ -19,14 +19,16 @@ Eigen::Vector3d parseVector3(const std::string& text) {
     } catch (const std::exception&) {
       throw std::invalid_argument("not a number '" + cell + "' in '" + text + "'");
     }
-    if (used != cell.size()) throw std::invalid_argument("not a number '" + cell + "' in '" + text + "'");
+    if (used != cell.size())
+      throw std::invalid_argument("not a number '" + cell + "' in '" + text + "'");
     ++i;
   }
   if (i != 3 || !v.allFinite()) throw std::invalid_argument("expected x,y,z, got '" + text + "'");
   return v;
 }
 
-PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, const std::optional<Workspace>& workspace,
+PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request,
+                        const std::optional<Workspace>& workspace,
                         const std::optional<KeepOut>& keep_out) {
   PlanResult result;
   if (workspace) {
@@ -65,7 +67,8 @@ PlanResult planOffline(const OfflinePlanRequest& request) {
     r.tau_s = request.tau_s;
     r.dt_s = request.dt_s;
     result = planAndCheck(planner, r, request.workspace, request.keep_out);
-    if (result.ok && !request.out_path.empty()) writeTrajectoryCsv(request.out_path, result.trajectory);
+    if (result.ok && !request.out_path.empty())
+      writeTrajectoryCsv(request.out_path, result.trajectory);
   } catch (const std::exception& e) {
     result.ok = false;
     result.reason = e.what();

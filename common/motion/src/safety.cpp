@@ -14,7 +14,8 @@ double Capsule::distance(const Eigen::Vector3d& p_m) const noexcept {
 
 std::string KeepOutViolation::reason() const {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "path enters keep-out volume '%s' at waypoint %zu (t = %.3f s, depth %.3f m)",
+  std::snprintf(buf, sizeof buf,
+                "path enters keep-out volume '%s' at waypoint %zu (t = %.3f s, depth %.3f m)",
                 volume.c_str(), waypoint_index, time_s, depth_m);
   return buf;
 }
@@ -36,15 +37,18 @@ std::string Workspace::check(const Eigen::Vector3d& p_m) const {
   if (!p_m.allFinite()) return "position is not finite";
   const double r = (p_m - shoulder_m).norm();
   if (r > max_radius_m) {
-    std::snprintf(buf, sizeof buf, "%.3f m from the shoulder, beyond the reach %.3f m", r, max_radius_m);
+    std::snprintf(buf, sizeof buf, "%.3f m from the shoulder, beyond the reach %.3f m", r,
+                  max_radius_m);
     return buf;
   }
   if (r < min_radius_m) {
-    std::snprintf(buf, sizeof buf, "%.3f m from the shoulder, inside the inner limit %.3f m", r, min_radius_m);
+    std::snprintf(buf, sizeof buf, "%.3f m from the shoulder, inside the inner limit %.3f m", r,
+                  min_radius_m);
     return buf;
   }
   if (p_m.z() < min_height_m || p_m.z() > max_height_m) {
-    std::snprintf(buf, sizeof buf, "height %.3f m outside [%.3f, %.3f] m", p_m.z(), min_height_m, max_height_m);
+    std::snprintf(buf, sizeof buf, "height %.3f m outside [%.3f, %.3f] m", p_m.z(), min_height_m,
+                  max_height_m);
     return buf;
   }
   return {};

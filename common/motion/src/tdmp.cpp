@@ -9,12 +9,15 @@
 namespace datethin::motion {
 
 namespace {
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 }  // namespace
 
 TdmpPlanner::TdmpPlanner(TypicalTrajectory typical, DmpConfig config, std::size_t fit_samples)
     : typical_(std::move(typical)), config_(config) {
-  if (typical_.size() < 3) throw std::invalid_argument("TdmpPlanner: typical trajectory needs >= 3 samples");
+  if (typical_.size() < 3)
+    throw std::invalid_argument("TdmpPlanner: typical trajectory needs >= 3 samples");
   if (fit_samples != 0 || !typical_.isUniform()) {
     typical_ = typical_.resampledUniform(fit_samples != 0 ? fit_samples : typical_.size());
   }
@@ -45,11 +48,21 @@ PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
     result.reason = "start, goal or start velocity is not finite";
     return result;
   }
-  if (!(r.tau_s > 0.0) || !std::isfinite(r.tau_s)) { result.reason = "tau_s must be > 0"; return result; }
-  if (!(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s)) { result.reason = "dt_s must be in (0, tau_s]"; return result; }
-  if (!(r.settle_s >= 0.0)) { result.reason = "settle_s must be >= 0"; return result; }
+  if (!(r.tau_s > 0.0) || !std::isfinite(r.tau_s)) {
+    result.reason = "tau_s must be > 0";
+    return result;
+  }
+  if (!(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s)) {
+    result.reason = "dt_s must be in (0, tau_s]";
+    return result;
+  }
+  if (!(r.settle_s >= 0.0)) {
+    result.reason = "settle_s must be >= 0";
+    return result;
+  }
   const std::vector<Eigen::Vector3d> path = transformedPath(r.start_m, r.goal_m);
-  // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the request's.
+  // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the
+  // request's.
   result.dmp = Dmp::fit(config_, path, demo_dt_s_);
   const int n_steps = static_cast<int>(std::lround((r.tau_s + r.settle_s) / r.dt_s));
   // Integrate at (about) the fit's normalised step dt/tau, so the rollout inherits the fit's
@@ -76,15 +89,20 @@ PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
     w.velocity_mps = runner.state().velocity_mps;
     w.acceleration_mps2 = runner.state().acceleration_mps2;
     w.tool_orientation = q;
-    if (!w.position_m.allFinite()) { result.reason = "rollout produced a non-finite position"; return result; }
+    if (!w.position_m.allFinite()) {
+      result.reason = "rollout produced a non-finite position";
+      return result;
+    }
     t.waypoints.push_back(w);
   }
-  if (t.waypoints.size() > 1) t.waypoints.front().acceleration_mps2 = t.waypoints[1].acceleration_mps2;
+  if (t.waypoints.size() > 1)
+    t.waypoints.front().acceleration_mps2 = t.waypoints[1].acceleration_mps2;
   result.ok = true;
   return result;
 }
 
-PlanResult TdmpPlanner::replan(const Eigen::Vector3d& current_position_m, const Eigen::Vector3d& current_velocity_mps,
+PlanResult TdmpPlanner::replan(const Eigen::Vector3d& current_position_m,
+                               const Eigen::Vector3d& current_velocity_mps,
                                const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
                                const Eigen::Quaterniond& tool_orientation) const {
   PlanRequest r;

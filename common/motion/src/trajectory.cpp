@@ -43,7 +43,8 @@ std::size_t peakSpeedIndex(const Trajectory& trajectory) {
 std::size_t cutIndex(const Trajectory& trajectory) {
   if (trajectory.waypoints.empty()) throw std::logic_error("cutIndex on an empty trajectory");
   double best_m = std::numeric_limits<double>::infinity();
-  for (const Waypoint& w : trajectory.waypoints) best_m = std::min(best_m, (w.position_m - trajectory.goal_m).norm());
+  for (const Waypoint& w : trajectory.waypoints)
+    best_m = std::min(best_m, (w.position_m - trajectory.goal_m).norm());
   std::size_t best = 0;
   for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
     if ((trajectory.waypoints[i].position_m - trajectory.goal_m).norm() <= best_m + 1e-9) best = i;
@@ -57,8 +58,9 @@ void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory) {
   out.precision(17);
   out << "t,x,y,z,vx,vy,vz\n";
   for (const Waypoint& w : trajectory.waypoints) {
-    out << w.time_s << ',' << w.position_m.x() << ',' << w.position_m.y() << ',' << w.position_m.z() << ','
-        << w.velocity_mps.x() << ',' << w.velocity_mps.y() << ',' << w.velocity_mps.z() << '\n';
+    out << w.time_s << ',' << w.position_m.x() << ',' << w.position_m.y() << ',' << w.position_m.z()
+        << ',' << w.velocity_mps.x() << ',' << w.velocity_mps.y() << ',' << w.velocity_mps.z()
+        << '\n';
   }
   if (!out) throw std::runtime_error(path + ": write failed");
 }

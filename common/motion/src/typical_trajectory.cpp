@@ -34,7 +34,8 @@ bool TypicalTrajectory::isUniform() const noexcept {
 }
 
 TypicalTrajectory TypicalTrajectory::resampledUniform(std::size_t n) const {
-  if (n < 2 || time_s.size() < 2) throw TypicalTrajectoryError("resampledUniform: need >= 2 samples");
+  if (n < 2 || time_s.size() < 2)
+    throw TypicalTrajectoryError("resampledUniform: need >= 2 samples");
   TypicalTrajectory out;
   out.time_s.resize(n);
   out.position_m.resize(n);
@@ -54,7 +55,8 @@ TypicalTrajectory TypicalTrajectory::resampledUniform(std::size_t n) const {
   return out;
 }
 
-TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std::string& source_name) {
+TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
+                                         const std::string& source_name) {
   std::istringstream in(csv_text);
   std::string line;
   std::size_t line_no = 0;
@@ -66,8 +68,10 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std:
     if (t.empty() || t[0] == '#') continue;
     if (!header_seen) {
       std::string compact;
-      for (char c : t) if (c != ' ' && c != '\t') compact += c;
-      if (compact != "t,x,y,z") fail(source_name, line_no, "expected header 't,x,y,z', found '" + t + "'");
+      for (char c : t)
+        if (c != ' ' && c != '\t') compact += c;
+      if (compact != "t,x,y,z")
+        fail(source_name, line_no, "expected header 't,x,y,z', found '" + t + "'");
       header_seen = true;
       continue;
     }
@@ -81,25 +85,31 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std:
       char* end = nullptr;
       v[field] = std::strtod(c.c_str(), &end);
       if (c.empty() || end != c.c_str() + c.size())
-        fail(source_name, line_no, "column " + std::to_string(field + 1) + " is not a number: '" + c + "'");
-      if (!std::isfinite(v[field])) fail(source_name, line_no, "non-finite value in column " + std::to_string(field + 1));
+        fail(source_name, line_no,
+             "column " + std::to_string(field + 1) + " is not a number: '" + c + "'");
+      if (!std::isfinite(v[field]))
+        fail(source_name, line_no, "non-finite value in column " + std::to_string(field + 1));
       // Bounds that keep every difference finite (resampling, DMP fitting) and catch wrong units.
       const double limit = field == 0 ? kMaxAbsTime_s : kMaxAbsPosition_m;
       if (std::abs(v[field]) > limit)
-        fail(source_name, line_no, "column " + std::to_string(field + 1) + " = " + c + " is beyond +-" +
-                                       std::to_string(static_cast<long long>(limit)) +
-                                       (field == 0 ? " s" : " m (wrong units?)"));
+        fail(source_name, line_no,
+             "column " + std::to_string(field + 1) + " = " + c + " is beyond +-" +
+                 std::to_string(static_cast<long long>(limit)) +
+                 (field == 0 ? " s" : " m (wrong units?)"));
       ++field;
     }
-    if (field != 4) fail(source_name, line_no, "expected 4 columns, found " + std::to_string(field));
+    if (field != 4)
+      fail(source_name, line_no, "expected 4 columns, found " + std::to_string(field));
     if (!out.time_s.empty() && !(v[0] > out.time_s.back()))
-      fail(source_name, line_no, "time not strictly increasing (" + std::to_string(v[0]) + " after " +
-                                     std::to_string(out.time_s.back()) + ")");
+      fail(source_name, line_no,
+           "time not strictly increasing (" + std::to_string(v[0]) + " after " +
+               std::to_string(out.time_s.back()) + ")");
     out.time_s.push_back(v[0]);
     out.position_m.emplace_back(v[1], v[2], v[3]);
   }
   if (!header_seen) fail(source_name, line_no, "empty file (no 't,x,y,z' header)");
-  if (out.size() < 3) fail(source_name, line_no, "need at least 3 samples, found " + std::to_string(out.size()));
+  if (out.size() < 3)
+    fail(source_name, line_no, "need at least 3 samples, found " + std::to_string(out.size()));
   const double t0 = out.time_s.front();
   for (double& ti : out.time_s) ti -= t0;
   return out;
@@ -107,7 +117,8 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std:
 
 TypicalTrajectory loadTypicalTrajectory(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw TypicalTrajectoryError(path + ": is a directory, not a typical trajectory");
+  if (std::filesystem::is_directory(path, ec))
+    throw TypicalTrajectoryError(path + ": is a directory, not a typical trajectory");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw TypicalTrajectoryError(path + ": cannot open typical trajectory");
   std::ostringstream ss;

@@ -39,7 +39,8 @@ class Statement {
   // The error of the last call, naming the file; a damaged file says so.
   RecordingError error() const {
     const bool damaged = sqlite3_errcode(db_) == SQLITE_CORRUPT;
-    return RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_) + (damaged ? " (truncated or corrupt file?)" : ""));
+    return RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_) +
+                          (damaged ? " (truncated or corrupt file?)" : ""));
   }
 
  private:
@@ -59,7 +60,8 @@ Writer::Writer(const std::string& path) : path_(path) {
   std::filesystem::remove(path);
   std::filesystem::remove(path + "-wal");
   std::filesystem::remove(path + "-shm");
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     throw RecordingError("recording " + path + ": cannot create: " + message);
@@ -76,7 +78,8 @@ Writer::Writer(const std::string& path) : path_(path) {
        path_);
   set_meta("format_version", std::to_string(kFormatVersion));
   if (sqlite3_prepare_v2(db_,
-                         "INSERT INTO samples(topic_id, source_time_ns, receive_time_ns, writer, sequence_number, data)"
+                         "INSERT INTO samples(topic_id, source_time_ns, receive_time_ns, writer, "
+                         "sequence_number, data)"
                          " VALUES(?,?,?,?,?,?)",
                          -1, &insert_, nullptr) != SQLITE_OK) {
     throw RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_));
@@ -95,12 +98,14 @@ void Writer::set_meta(const std::string& key, const std::string& value) {
   (void)s.step();
 }
 
-void Writer::add_topic(const std::string& name, const std::string& type_name, const std::string& qos) {
+void Writer::add_topic(const std::string& name, const std::string& type_name,
+                       const std::string& qos) {
   Statement s(db_, "INSERT INTO topics(name, type_name, qos) VALUES(?, ?, ?)", path_);
   sqlite3_bind_text(s.get(), 1, name.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_text(s.get(), 2, type_name.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_text(s.get(), 3, qos.c_str(), -1, SQLITE_TRANSIENT);
-  if (sqlite3_step(s.get()) != SQLITE_DONE) throw RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_));
+  if (sqlite3_step(s.get()) != SQLITE_DONE)
+    throw RecordingError("recording " + path_ + ": " + sqlite3_errmsg(db_));
   topics_.emplace_back(name, sqlite3_last_insert_rowid(db_));
 }
 
@@ -133,7 +138,8 @@ void Writer::append(const std::vector<Sample>& batch) {
 
 void Writer::set_stats(const std::string& topic, const TopicStats& st) {
   Statement s(db_,
-              "INSERT OR REPLACE INTO topic_stats(topic_id, received, written, dropped, dds_lost, dds_rejected)"
+              "INSERT OR REPLACE INTO topic_stats(topic_id, received, written, dropped, dds_lost, "
+              "dds_rejected)"
               " VALUES(?,?,?,?,?,?)",
               path_);
   sqlite3_bind_int64(s.get(), 1, topic_id(topic));
@@ -155,10 +161,11 @@ Reader::Reader(const std::string& path) : path_(path) {
   }
   try {
     const auto version = meta("format_version");
-    if (!version) throw RecordingError("recording " + path + ": no format_version: not a recording");
+    if (!version)
+      throw RecordingError("recording " + path + ": no format_version: not a recording");
     if (*version != std::to_string(kFormatVersion)) {
-      throw RecordingError("recording " + path + ": format version " + *version + ", this build reads " +
-                           std::to_string(kFormatVersion));
+      throw RecordingError("recording " + path + ": format version " + *version +
+                           ", this build reads " + std::to_string(kFormatVersion));
     }
   } catch (...) {
     sqlite3_close(db_);
@@ -167,7 +174,9 @@ Reader::Reader(const std::string& path) : path_(path) {
   }
 }
 
-Reader::~Reader() { sqlite3_close(db_); }
+Reader::~Reader() {
+  sqlite3_close(db_);
+}
 
 std::optional<std::string> Reader::meta(const std::string& key) const {
   std::optional<Statement> s;
@@ -194,7 +203,8 @@ std::vector<TopicSummary> Reader::topics() const {
               " COALESCE(MIN(s.receive_time_ns),0), COALESCE(MAX(s.receive_time_ns),0),"
               " COALESCE(st.received,0), COALESCE(st.written,0), COALESCE(st.dropped,0),"
               " COALESCE(st.dds_lost,0), COALESCE(st.dds_rejected,0)"
-              " FROM topics t LEFT JOIN samples s ON s.topic_id = t.id LEFT JOIN topic_stats st ON st.topic_id = t.id"
+              " FROM topics t LEFT JOIN samples s ON s.topic_id = t.id LEFT JOIN topic_stats st ON "
+              "st.topic_id = t.id"
               " GROUP BY t.id ORDER BY t.name",
               path_);
   std::vector<TopicSummary> out;
@@ -221,20 +231,23 @@ void Reader::for_each(const std::vector<std::string>& topics, std::int64_t start
                       const std::function<bool(const Sample&)>& visit) const {
   Statement first(db_, "SELECT COALESCE(MIN(receive_time_ns), 0) FROM samples", path_);
   const std::int64_t t0 = first.step() ? sqlite3_column_int64(first.get(), 0) : 0;
-  Statement s(db_,
-              "SELECT t.name, s.source_time_ns, s.receive_time_ns, s.writer, s.sequence_number, s.data"
-              " FROM samples s JOIN topics t ON t.id = s.topic_id WHERE s.receive_time_ns >= ?"
-              " ORDER BY s.receive_time_ns, s.id",
-              path_);
+  Statement s(
+      db_,
+      "SELECT t.name, s.source_time_ns, s.receive_time_ns, s.writer, s.sequence_number, s.data"
+      " FROM samples s JOIN topics t ON t.id = s.topic_id WHERE s.receive_time_ns >= ?"
+      " ORDER BY s.receive_time_ns, s.id",
+      path_);
   std::int64_t from_ns = 0;
   if (__builtin_add_overflow(t0, start_offset_ns, &from_ns)) {
-    from_ns = start_offset_ns > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+    from_ns = start_offset_ns > 0 ? std::numeric_limits<std::int64_t>::max()
+                                  : std::numeric_limits<std::int64_t>::min();
   }
   sqlite3_bind_int64(s.get(), 1, from_ns);
   while (s.step()) {
     Sample out;
     out.topic = text(s.get(), 0);
-    if (!topics.empty() && std::find(topics.begin(), topics.end(), out.topic) == topics.end()) continue;
+    if (!topics.empty() && std::find(topics.begin(), topics.end(), out.topic) == topics.end())
+      continue;
     out.source_time_ns = sqlite3_column_int64(s.get(), 1);
     out.receive_time_ns = sqlite3_column_int64(s.get(), 2);
     out.writer = text(s.get(), 3);

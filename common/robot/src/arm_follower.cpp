@@ -8,26 +8,35 @@ namespace datethin::robot {
 
 const char* toString(ArmMode mode) noexcept {
   switch (mode) {
-    case ArmMode::kIdle: return "idle";
-    case ArmMode::kRunning: return "running";
-    case ArmMode::kHolding: return "holding";
-    case ArmMode::kEmergencyStopped: return "emergency_stopped";
+    case ArmMode::kIdle:
+      return "idle";
+    case ArmMode::kRunning:
+      return "running";
+    case ArmMode::kHolding:
+      return "holding";
+    case ArmMode::kEmergencyStopped:
+      return "emergency_stopped";
   }
   return "unknown";
 }
 
 const char* toString(TaskStatus status) noexcept {
   switch (status) {
-    case TaskStatus::kDone: return "done";
-    case TaskStatus::kFailed: return "failed";
-    case TaskStatus::kCancelled: return "cancelled";
+    case TaskStatus::kDone:
+      return "done";
+    case TaskStatus::kFailed:
+      return "failed";
+    case TaskStatus::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }
 
-ArmFollower::ArmFollower(Hp6Kinematics kinematics, FollowerConfig config, const JointVector& initial_q)
+ArmFollower::ArmFollower(Hp6Kinematics kinematics, FollowerConfig config,
+                         const JointVector& initial_q)
     : kinematics_(std::move(kinematics)), config_(config), q_(initial_q) {
-  if (!(config_.control_period_s > 0.0)) throw std::invalid_argument("ArmFollower: control period must be > 0");
+  if (!(config_.control_period_s > 0.0))
+    throw std::invalid_argument("ArmFollower: control period must be > 0");
   const std::string why = kinematics_.config().joint_limits.firstViolation(initial_q);
   if (!why.empty()) throw std::invalid_argument("ArmFollower: initial joint position: " + why);
 }
@@ -65,7 +74,8 @@ TaskResult ArmFollower::finish(TaskStatus status, std::string reason) {
     r.goal_m = cut_->goal_m;
   } else {
     r.cut_tool_position_m = r.final_tool_position_m;
-    r.goal_m = active_->cut_time_s ? traj.sample(*active_->cut_time_s).position_m : traj.waypoints.back().position_m;
+    r.goal_m = active_->cut_time_s ? traj.sample(*active_->cut_time_s).position_m
+                                   : traj.waypoints.back().position_m;
   }
   r.movement_error_m = (r.cut_tool_position_m - r.goal_m).norm();
   cut_.reset();
@@ -83,7 +93,8 @@ std::optional<TaskResult> ArmFollower::cancel(std::uint64_t task_id, const std::
     qd_.setZero();
     return finish(TaskStatus::kCancelled, reason);
   }
-  queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](const ArmTask& t) { return t.task_id == task_id; }),
+  queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
+                              [&](const ArmTask& t) { return t.task_id == task_id; }),
                queue_.end());
   return std::nullopt;
 }
@@ -96,7 +107,9 @@ std::optional<TaskResult> ArmFollower::emergencyStop(const std::string& reason) 
   return std::nullopt;
 }
 
-void ArmFollower::resetEmergencyStop() noexcept { estopped_ = false; }
+void ArmFollower::resetEmergencyStop() noexcept {
+  estopped_ = false;
+}
 
 std::optional<TaskResult> ArmFollower::step(double now_s) {
   const double dt = config_.control_period_s;
@@ -144,7 +157,8 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
   const Eigen::Vector3d tool = kinematics_.forward(q_).translation();
   tracking_error_m_ = (tool - target.position_m).norm();
   max_tracking_error_m_ = std::max(max_tracking_error_m_, tracking_error_m_);
-  // The cut happens once per task: a newer revision after it (its clock restarted) does not cut again.
+  // The cut happens once per task: a newer revision after it (its clock restarted) does not cut
+  // again.
   if (active_->cut_time_s && !cut_ && task_time_s_ >= *active_->cut_time_s - 1e-9) {
     cut_ = Cut{tool, traj.sample(*active_->cut_time_s).position_m};
   }
@@ -158,7 +172,8 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
     if (task_time_s_ >= end_s + config_.settle_timeout_s) {
       qd_.setZero();
       char buf[120];
-      std::snprintf(buf, sizeof buf, "goal not reached within the settle time (%.4f m off)", goal_error);
+      std::snprintf(buf, sizeof buf, "goal not reached within the settle time (%.4f m off)",
+                    goal_error);
       return finish(TaskStatus::kFailed, buf);
     }
   }
@@ -172,10 +187,14 @@ ArmStatus ArmFollower::status() const {
   s.tool_pose = kinematics_.forward(q_);
   s.hold_requested = hold_requested_;
   s.source_silent = source_silent_;
-  if (estopped_) s.mode = ArmMode::kEmergencyStopped;
-  else if (hold_requested_ || source_silent_) s.mode = ArmMode::kHolding;
-  else if (active_) s.mode = ArmMode::kRunning;
-  else s.mode = ArmMode::kIdle;
+  if (estopped_)
+    s.mode = ArmMode::kEmergencyStopped;
+  else if (hold_requested_ || source_silent_)
+    s.mode = ArmMode::kHolding;
+  else if (active_)
+    s.mode = ArmMode::kRunning;
+  else
+    s.mode = ArmMode::kIdle;
   if (active_) s.active_task_id = active_->task_id;
   s.queue_length = queue_.size();
   s.tracking_error_m = tracking_error_m_;

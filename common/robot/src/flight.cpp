@@ -26,24 +26,30 @@ State rk4(const State& s, double h, double c, double g) {
   const Eigen::Vector3d k3v = acceleration(v3, c, g);
   const Eigen::Vector3d v4 = s.v + h * k3v;
   const Eigen::Vector3d k4v = acceleration(v4, c, g);
-  return {s.p + h / 6.0 * (k1p + 2.0 * v2 + 2.0 * v3 + v4), s.v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)};
+  return {s.p + h / 6.0 * (k1p + 2.0 * v2 + 2.0 * v3 + v4),
+          s.v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)};
 }
 
 // Cubic Hermite interpolant of one coordinate over a step of length h, at s in [0, 1].
 double hermite(double y0, double dy0, double y1, double dy1, double h, double s) {
   const double s2 = s * s;
   const double s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * dy0 + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * dy1;
+  return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * dy0 + (-2 * s3 + 3 * s2) * y1 +
+         (s3 - s2) * h * dy1;
 }
 
-bool finite(const ReleaseState& r) { return r.position_m.allFinite() && r.velocity_mps.allFinite(); }
+bool finite(const ReleaseState& r) {
+  return r.position_m.allFinite() && r.velocity_mps.allFinite();
+}
 
 }  // namespace
 
 const char* toString(FlightModel model) noexcept {
   switch (model) {
-    case FlightModel::kBallistic: return "ballistic";
-    case FlightModel::kAdapted: return "adapted";
+    case FlightModel::kBallistic:
+      return "ballistic";
+    case FlightModel::kAdapted:
+      return "adapted";
   }
   return "unknown";
 }
@@ -54,7 +60,8 @@ std::optional<FlightModel> flightModelFromString(std::string_view name) noexcept
   return std::nullopt;
 }
 
-Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s, const Eigen::Vector3d& launch_velocity_mps) {
+Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s,
+                  const Eigen::Vector3d& launch_velocity_mps) {
   Landing l;
   l.position_m = Eigen::Vector3d(floor_point_m.x(), floor_point_m.y(), 0.0);
   l.radius_m = std::hypot(floor_point_m.x(), floor_point_m.y());
@@ -73,8 +80,10 @@ std::optional<Landing> ballisticLanding(const ReleaseState& r, double g) {
   return landingAt({p.x() + v.x() * t, p.y() + v.y() * t, 0.0}, t, v);
 }
 
-std::optional<Landing> dragLanding(const ReleaseState& r, double c, double g, double h, double max_time_s) {
-  if (!finite(r) || !(g > 0.0) || !(c >= 0.0) || !(h > 0.0) || r.position_m.z() < 0.0) return std::nullopt;
+std::optional<Landing> dragLanding(const ReleaseState& r, double c, double g, double h,
+                                   double max_time_s) {
+  if (!finite(r) || !(g > 0.0) || !(c >= 0.0) || !(h > 0.0) || r.position_m.z() < 0.0)
+    return std::nullopt;
   State s{r.position_m, r.velocity_mps};
   if (s.p.z() == 0.0 && s.v.z() <= 0.0) return landingAt(s.p, 0.0, r.velocity_mps);
   const auto steps = static_cast<long>(std::ceil(max_time_s / h));
@@ -88,7 +97,10 @@ std::optional<Landing> dragLanding(const ReleaseState& r, double c, double g, do
       double hi = 1.0;
       for (int i = 0; i < 80 && hi - lo > 1e-16; ++i) {
         const double mid = 0.5 * (lo + hi);
-        if (hermite(s.p.z(), s.v.z(), next.p.z(), next.v.z(), h, mid) > 0.0) lo = mid; else hi = mid;
+        if (hermite(s.p.z(), s.v.z(), next.p.z(), next.v.z(), h, mid) > 0.0)
+          lo = mid;
+        else
+          hi = mid;
       }
       const double u = 0.5 * (lo + hi);
       const Eigen::Vector3d floor(hermite(s.p.x(), s.v.x(), next.p.x(), next.v.x(), h, u),
@@ -115,9 +127,10 @@ std::optional<Landing> adaptedLanding(const ReleaseState& r, double beta_deg, do
   return dragLanding(launched, a.drag_per_m, g, a.step_s, a.max_time_s);
 }
 
-std::optional<Landing> land(FlightModel model, const ReleaseState& r, double beta_deg, double radius_m,
-                            const FlightParameters& f) {
-  if (model == FlightModel::kAdapted) return adaptedLanding(r, beta_deg, radius_m, f.adapted, f.gravity_mps2);
+std::optional<Landing> land(FlightModel model, const ReleaseState& r, double beta_deg,
+                            double radius_m, const FlightParameters& f) {
+  if (model == FlightModel::kAdapted)
+    return adaptedLanding(r, beta_deg, radius_m, f.adapted, f.gravity_mps2);
   return ballisticLanding(r, f.gravity_mps2);
 }
 

@@ -9,7 +9,9 @@ namespace datethin::robot {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double deg(double d) { return d * kPi / 180.0; }
+constexpr double deg(double d) {
+  return d * kPi / 180.0;
+}
 constexpr const char* kJointNames[kJointCount] = {"S", "L", "U", "R", "B", "T"};
 
 Eigen::Isometry3d dhTransform(const DhRow& row, double q_dh) {
@@ -17,10 +19,8 @@ Eigen::Isometry3d dhTransform(const DhRow& row, double q_dh) {
   const double ct = std::cos(th), st = std::sin(th);
   const double ca = std::cos(row.alpha_rad), sa = std::sin(row.alpha_rad);
   Eigen::Matrix4d m;
-  m << ct, -st * ca, st * sa, row.a_m * ct,
-       st, ct * ca, -ct * sa, row.a_m * st,
-       0.0, sa, ca, row.d_m,
-       0.0, 0.0, 0.0, 1.0;
+  m << ct, -st * ca, st * sa, row.a_m * ct, st, ct * ca, -ct * sa, row.a_m * st, 0.0, sa, ca,
+      row.d_m, 0.0, 0.0, 0.0, 1.0;
   Eigen::Isometry3d t;
   t.matrix() = m;
   return t;
@@ -61,7 +61,9 @@ JointVector hp6DefaultSpeedLimits() {
 }
 
 bool JointLimits::contains(const JointVector& q, double tolerance_rad) const noexcept {
-  return ((q.array() >= lower_rad.array() - tolerance_rad) && (q.array() <= upper_rad.array() + tolerance_rad)).all();
+  return ((q.array() >= lower_rad.array() - tolerance_rad) &&
+          (q.array() <= upper_rad.array() + tolerance_rad))
+      .all();
 }
 
 JointVector JointLimits::clamp(const JointVector& q) const noexcept {
@@ -72,8 +74,9 @@ std::string JointLimits::firstViolation(const JointVector& q) const {
   char buf[160];
   for (int i = 0; i < kJointCount; ++i) {
     if (!(q[i] >= lower_rad[i] && q[i] <= upper_rad[i])) {
-      std::snprintf(buf, sizeof buf, "joint %s at %.2f deg outside [%.1f, %.1f] deg", kJointNames[i],
-                    q[i] * 180.0 / kPi, lower_rad[i] * 180.0 / kPi, upper_rad[i] * 180.0 / kPi);
+      std::snprintf(buf, sizeof buf, "joint %s at %.2f deg outside [%.1f, %.1f] deg",
+                    kJointNames[i], q[i] * 180.0 / kPi, lower_rad[i] * 180.0 / kPi,
+                    upper_rad[i] * 180.0 / kPi);
       return buf;
     }
   }
@@ -82,12 +85,15 @@ std::string JointLimits::firstViolation(const JointVector& q) const {
 
 Hp6Kinematics::Hp6Kinematics(Hp6Config config) : config_(std::move(config)), dh_(hp6DhTable()) {}
 
-std::array<Eigen::Isometry3d, kJointCount + 1> Hp6Kinematics::frames(const JointVector& q_ctrl) const noexcept {
+std::array<Eigen::Isometry3d, kJointCount + 1> Hp6Kinematics::frames(
+    const JointVector& q_ctrl) const noexcept {
   const JointVector q = toDh(q_ctrl);
   std::array<Eigen::Isometry3d, kJointCount + 1> f;
   f[0] = Eigen::Isometry3d::Identity();
   f[0].translation() = Eigen::Vector3d(0.0, 0.0, config_.base_height_m);
-  for (int i = 0; i < kJointCount; ++i) f[static_cast<std::size_t>(i) + 1] = f[static_cast<std::size_t>(i)] * dhTransform(dh_[static_cast<std::size_t>(i)], q[i]);
+  for (int i = 0; i < kJointCount; ++i)
+    f[static_cast<std::size_t>(i) + 1] =
+        f[static_cast<std::size_t>(i)] * dhTransform(dh_[static_cast<std::size_t>(i)], q[i]);
   return f;
 }
 
@@ -108,7 +114,8 @@ Jacobian Hp6Kinematics::jacobian(const JointVector& q_ctrl) const noexcept {
   return j;
 }
 
-IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation, JointVector q,
+IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m,
+                                  const Eigen::Matrix3d* target_rotation, JointVector q,
                                   const IkOptions& o) const {
   IkResult r;
   const JointLimits& lim = config_.joint_limits;
@@ -138,7 +145,8 @@ IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m, const Eigen::
     } else {
       Eigen::Matrix<double, 6, 1> e;
       e << e_pos, e_rot;
-      const Eigen::Matrix<double, 6, 6> a = j * j.transpose() + lambda2 * Eigen::Matrix<double, 6, 6>::Identity();
+      const Eigen::Matrix<double, 6, 6> a =
+          j * j.transpose() + lambda2 * Eigen::Matrix<double, 6, 6>::Identity();
       dq = j.transpose() * a.ldlt().solve(e);
     }
     const double n = dq.cwiseAbs().maxCoeff();
@@ -149,8 +157,9 @@ IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m, const Eigen::
   return r;
 }
 
-IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
-                              const JointVector& seed, const IkOptions& o, std::mt19937_64* rng) const {
+IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
+                              const Eigen::Matrix3d* target_rotation, const JointVector& seed,
+                              const IkOptions& o, std::mt19937_64* rng) const {
   IkResult best;
   best.position_error_m = 1e300;
   if (!target_m.allFinite() || (target_rotation != nullptr && !target_rotation->allFinite())) {
@@ -180,25 +189,28 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m, const Eigen::Matr
       r.iterations = total_iterations;
       return r;
     }
-    if (r.position_error_m + r.orientation_error_rad < best.position_error_m + best.orientation_error_rad) best = r;
+    if (r.position_error_m + r.orientation_error_rad <
+        best.position_error_m + best.orientation_error_rad)
+      best = r;
   }
   best.success = false;
   best.iterations = total_iterations;
   char buf[200];
   std::snprintf(buf, sizeof buf,
-                "no solution within joint limits from %zu seeds (best residual %.4f m, %.4f rad): target unreachable",
+                "no solution within joint limits from %zu seeds (best residual %.4f m, %.4f rad): "
+                "target unreachable",
                 seeds.size(), best.position_error_m, best.orientation_error_rad);
   best.reason = buf;
   return best;
 }
 
-IkResult Hp6Kinematics::solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed, const IkOptions& o,
-                                      std::mt19937_64* rng) const {
+IkResult Hp6Kinematics::solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed,
+                                      const IkOptions& o, std::mt19937_64* rng) const {
   return solve(target_m, nullptr, seed, o, rng);
 }
 
-IkResult Hp6Kinematics::solvePose(const Eigen::Isometry3d& target, const JointVector& seed, const IkOptions& o,
-                                  std::mt19937_64* rng) const {
+IkResult Hp6Kinematics::solvePose(const Eigen::Isometry3d& target, const JointVector& seed,
+                                  const IkOptions& o, std::mt19937_64* rng) const {
   const Eigen::Matrix3d rot = target.linear();
   return solve(target.translation(), &rot, seed, o, rng);
 }

@@ -10,7 +10,8 @@
 
 namespace datethin::robot {
 
-void ReleaseTracker::observe(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& tool_velocity_mps,
+void ReleaseTracker::observe(const Eigen::Vector3d& tool_m,
+                             const Eigen::Vector3d& tool_velocity_mps,
                              double task_time_s) noexcept {
   const double speed = tool_velocity_mps.norm();
   if (speed > peak_speed_mps_) {
@@ -31,29 +32,34 @@ motion::Workspace throwingWorkspace() {
   return w;
 }
 
-ThrowSimulator::ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfig config, Hp6Kinematics kinematics)
+ThrowSimulator::ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfig config,
+                               Hp6Kinematics kinematics)
     : planner_(std::move(planner)), config_(std::move(config)), kinematics_(std::move(kinematics)) {
-  if (planner_.typical().size() < 2) throw std::invalid_argument("ThrowSimulator: empty typical trajectory");
+  if (planner_.typical().size() < 2)
+    throw std::invalid_argument("ThrowSimulator: empty typical trajectory");
   // Fixed seed: the random IK restarts (used only if the home seed fails) are part of the setup.
   std::mt19937_64 rng(7);
-  const IkResult ik = kinematics_.solvePosition(typicalStart(), kinematics_.home(), IkOptions{}, &rng);
-  if (!ik.success) throw std::invalid_argument("ThrowSimulator: typical start unreachable: " + ik.reason);
+  const IkResult ik =
+      kinematics_.solvePosition(typicalStart(), kinematics_.home(), IkOptions{}, &rng);
+  if (!ik.success)
+    throw std::invalid_argument("ThrowSimulator: typical start unreachable: " + ik.reason);
   start_joints_ = ik.joint_position_rad;
 }
 
-Eigen::Vector3d ThrowSimulator::typicalStart() const { return planner_.typical().start(); }
+Eigen::Vector3d ThrowSimulator::typicalStart() const {
+  return planner_.typical().start();
+}
 
 ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightModel model) const {
   return simulateFrom(meta, model, start_joints_);
 }
 
-ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
-                                          const JointVector& initial_joints_rad,
-                                          std::vector<ThrowTracePoint>* trace,
-                                          const std::optional<Eigen::Vector3d>& plan_start_m) const {
+ThrowOutcome ThrowSimulator::simulateFrom(
+    const ThrowMetaParameters& meta, FlightModel model, const JointVector& initial_joints_rad,
+    std::vector<ThrowTracePoint>* trace, const std::optional<Eigen::Vector3d>& plan_start_m) const {
   ThrowOutcome out;
-  if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) || !std::isfinite(meta.radius_m) ||
-      !std::isfinite(meta.tau_s)) {
+  if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) ||
+      !std::isfinite(meta.radius_m) || !std::isfinite(meta.tau_s)) {
     out.reason = "meta parameters not finite";
     return out;
   }
@@ -81,22 +87,26 @@ ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, Fligh
   request.tau_s = meta.tau_s;
   request.dt_s = config_.dt_s;
   request.settle_s = config_.settle_s;
-  const motion::PlanResult plan = motion::planAndCheck(planner_, request, config_.workspace, std::nullopt);
+  const motion::PlanResult plan =
+      motion::planAndCheck(planner_, request, config_.workspace, std::nullopt);
   if (!plan.ok) {
     out.reason = "planner: " + plan.reason;
     return out;
   }
 
-  // arm-sim: one follower step per control period; the tool velocity is the finite difference over one
-  // period; the task's first period is not a release candidate (arm-sim starts tracking the task there).
+  // arm-sim: one follower step per control period; the tool velocity is the finite difference over
+  // one period; the task's first period is not a release candidate (arm-sim starts tracking the
+  // task there).
   ArmFollower arm(kinematics_, config_.follower, initial_joints_rad);
   if (!arm.submit(ArmTask{1, 1, plan.trajectory})) {
     out.reason = "arm: trajectory refused";
     return out;
   }
   const double period = config_.follower.control_period_s;
-  const auto max_steps = static_cast<long>(
-      std::ceil((plan.trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) + 2;
+  const auto max_steps =
+      static_cast<long>(
+          std::ceil((plan.trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) +
+      2;
   Eigen::Vector3d last_tool = tool_start;
   ReleaseTracker tracker;
   std::optional<TaskResult> result;
@@ -107,7 +117,8 @@ ThrowOutcome ThrowSimulator::simulateFrom(const ThrowMetaParameters& meta, Fligh
     last_tool = tool;
     const double t = static_cast<double>(k) * period;
     if (k > 1) tracker.observe(tool, velocity, t);
-    if (trace != nullptr) trace->push_back({t, tool, velocity, plan.trajectory.sample(t).velocity_mps.norm()});
+    if (trace != nullptr)
+      trace->push_back({t, tool, velocity, plan.trajectory.sample(t).velocity_mps.norm()});
   }
   if (!result) {
     out.reason = "arm: the task did not end";

@@ -14,16 +14,22 @@ std::int64_t read_clock(clockid_t id) {
 }
 }  // namespace
 
-std::int64_t wall_now_ns() { return read_clock(CLOCK_REALTIME); }
-std::int64_t monotonic_now_ns() { return read_clock(CLOCK_MONOTONIC); }
+std::int64_t wall_now_ns() {
+  return read_clock(CLOCK_REALTIME);
+}
+std::int64_t monotonic_now_ns() {
+  return read_clock(CLOCK_MONOTONIC);
+}
 
-void SimulatedTimeline::update(std::int64_t sim_time_ns, double rate_factor, std::int64_t monotonic_ns) {
+void SimulatedTimeline::update(std::int64_t sim_time_ns, double rate_factor,
+                               std::int64_t monotonic_ns) {
   if (!std::isfinite(rate_factor) || rate_factor < 0.0) rate_factor = 0.0;
   // A sample further behind than the rate covers in kOwnerRestartWall is a new clock owner (the
   // old one restarted and began its time anew), not jitter: follow it back. Holding the high
   // water would stop this clock for good, as the new owner runs at the same rate behind it.
   if (last_) {
-    const double restart_gap_ns = std::max(1.0, rate_factor) * static_cast<double>(kOwnerRestartWall.count());
+    const double restart_gap_ns =
+        std::max(1.0, rate_factor) * static_cast<double>(kOwnerRestartWall.count());
     if (static_cast<double>(high_water_ns_) - static_cast<double>(sim_time_ns) > restart_gap_ns) {
       high_water_ns_ = sim_time_ns;
     }
@@ -36,7 +42,8 @@ std::int64_t SimulatedTimeline::sim_at(std::int64_t monotonic_ns) const {
   // In double and clamped: SimClock samples come off the network, and a huge rate factor or
   // time stamps near the int64 limits must saturate rather than overflow.
   const double elapsed =
-      (static_cast<double>(monotonic_ns) - static_cast<double>(last_->monotonic_ns)) * last_->rate_factor;
+      (static_cast<double>(monotonic_ns) - static_cast<double>(last_->monotonic_ns)) *
+      last_->rate_factor;
   std::int64_t t = last_->sim_ns;
   if (elapsed > 0.0) {
     const bool fits = elapsed < 9.0e18;  // below 2^63, so the conversion is defined
@@ -69,7 +76,8 @@ std::chrono::nanoseconds Clock::wall_duration(std::chrono::nanoseconds sim_durat
   const double rate = rate_factor();
   if (rate <= 0.0) return std::chrono::milliseconds(10);  // paused: poll
   // Clamped to a day: a rate factor of 1e-300 off the network must not overflow the conversion.
-  const double wall_ns = std::clamp(static_cast<double>(sim_duration.count()) / rate, -86'400e9, 86'400e9);
+  const double wall_ns =
+      std::clamp(static_cast<double>(sim_duration.count()) / rate, -86'400e9, 86'400e9);
   return std::chrono::nanoseconds(static_cast<std::int64_t>(wall_ns));
 }
 

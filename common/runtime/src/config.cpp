@@ -12,25 +12,34 @@ namespace {
 
 const char* type_name(ConfigType t) {
   switch (t) {
-    case ConfigType::Number: return "a number";
-    case ConfigType::Integer: return "an integer";
-    case ConfigType::Boolean: return "true or false";
-    case ConfigType::String: return "a string";
-    case ConfigType::StringList: return "a list of strings";
+    case ConfigType::Number:
+      return "a number";
+    case ConfigType::Integer:
+      return "an integer";
+    case ConfigType::Boolean:
+      return "true or false";
+    case ConfigType::String:
+      return "a string";
+    case ConfigType::StringList:
+      return "a list of strings";
   }
   return "?";
 }
 
 bool has_type(const nlohmann::json& v, ConfigType t) {
   switch (t) {
-    case ConfigType::Number: return v.is_number();
+    case ConfigType::Number:
+      return v.is_number();
     case ConfigType::Integer:
       return v.is_number_integer() ||
              (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
-    case ConfigType::Boolean: return v.is_boolean();
-    case ConfigType::String: return v.is_string();
+    case ConfigType::Boolean:
+      return v.is_boolean();
+    case ConfigType::String:
+      return v.is_string();
     case ConfigType::StringList:
-      return v.is_array() && std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_string(); });
+      return v.is_array() &&
+             std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_string(); });
   }
   return false;
 }
@@ -48,7 +57,9 @@ std::string shown(const nlohmann::json& v) {
 // Integers must fit long long, which Config::integer returns: 2^63 and beyond (or a float
 // written like 1e300) would overflow the conversion.
 bool fits_int64(const nlohmann::json& v) {
-  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<long long>::max());
+  if (v.is_number_unsigned())
+    return v.get<std::uint64_t>() <=
+           static_cast<std::uint64_t>(std::numeric_limits<long long>::max());
   if (v.is_number_integer()) return true;
   const double d = v.get<double>();
   return d >= -9223372036854775808.0 && d < 9223372036854775808.0;
@@ -84,7 +95,12 @@ ConfigSchema& ConfigSchema::boolean(std::string name, bool default_value, std::s
 }
 ConfigSchema& ConfigSchema::string(std::string name, std::string default_value, std::string help,
                                    std::vector<std::string> choices) {
-  return add({std::move(name), ConfigType::String, default_value, std::move(help), {}, {},
+  return add({std::move(name),
+              ConfigType::String,
+              default_value,
+              std::move(help),
+              {},
+              {},
               std::move(choices)});
 }
 ConfigSchema& ConfigSchema::string_list(std::string name, std::vector<std::string> default_value,
@@ -103,12 +119,13 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
     // Named copies, not structured bindings: clang 14 (the fuzz build) cannot capture those.
     const std::string& name = item.key();
     const nlohmann::json& value = item.value();
-    const auto it = std::find_if(keys_.begin(), keys_.end(), [&](const ConfigKey& k) { return k.name == name; });
+    const auto it = std::find_if(keys_.begin(), keys_.end(),
+                                 [&](const ConfigKey& k) { return k.name == name; });
     if (it == keys_.end()) {
       std::string known;
       for (const auto& k : keys_) known += (known.empty() ? "" : ", ") + k.name;
-      throw ConfigError("config " + origin + ": unknown key '" + name + "' (known keys: " +
-                        (known.empty() ? "none" : known) + ")");
+      throw ConfigError("config " + origin + ": unknown key '" + name +
+                        "' (known keys: " + (known.empty() ? "none" : known) + ")");
     }
     const ConfigKey& k = *it;
     if (!has_type(value, k.type)) {
@@ -127,7 +144,8 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
       }
     }
     if (k.type == ConfigType::String && !k.choices.empty() &&
-        std::find(k.choices.begin(), k.choices.end(), value.get<std::string>()) == k.choices.end()) {
+        std::find(k.choices.begin(), k.choices.end(), value.get<std::string>()) ==
+            k.choices.end()) {
       std::string choices;
       for (const auto& c : k.choices) choices += (choices.empty() ? "" : ", ") + c;
       throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
@@ -152,11 +170,13 @@ Config ConfigSchema::parse(const std::string& text, const std::string& origin) c
   return validate(parse_json(text, origin), origin);
 }
 
-Config ConfigSchema::load(const std::string& path, const std::vector<std::string>& overrides) const {
+Config ConfigSchema::load(const std::string& path,
+                          const std::vector<std::string>& overrides) const {
   nlohmann::json document = nlohmann::json::object();
   if (!path.empty()) {
     std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw ConfigError("config " + path + ": is a directory");
+    if (std::filesystem::is_directory(path, ec))
+      throw ConfigError("config " + path + ": is a directory");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw ConfigError("config " + path + ": cannot open file");
     std::ostringstream text;
@@ -169,12 +189,18 @@ Config ConfigSchema::load(const std::string& path, const std::vector<std::string
   for (const auto& text : overrides) {
     const auto eq = text.find('=');
     const std::string name = text.substr(0, eq);
-    const auto key = std::find_if(keys_.begin(), keys_.end(), [&](const ConfigKey& k) { return k.name == name; });
-    if (eq == std::string::npos || name.empty()) throw ConfigError("--set " + text + ": expected KEY=VALUE");
-    if (key == keys_.end()) throw ConfigError("--set " + text + ": unknown key '" + name + "' (--print-config lists them)");
+    const auto key = std::find_if(keys_.begin(), keys_.end(),
+                                  [&](const ConfigKey& k) { return k.name == name; });
+    if (eq == std::string::npos || name.empty())
+      throw ConfigError("--set " + text + ": expected KEY=VALUE");
+    if (key == keys_.end())
+      throw ConfigError("--set " + text + ": unknown key '" + name +
+                        "' (--print-config lists them)");
     const std::string value = text.substr(eq + 1);
     switch (key->type) {
-      case ConfigType::String: document[name] = value; break;
+      case ConfigType::String:
+        document[name] = value;
+        break;
       case ConfigType::StringList: {
         nlohmann::json list = nlohmann::json::array();
         for (std::size_t start = 0; !value.empty() && start <= value.size();) {
@@ -197,7 +223,9 @@ Config ConfigSchema::load(const std::string& path, const std::vector<std::string
   return validate(document, path.empty() ? "--set" : path + " with --set");
 }
 
-Config ConfigSchema::defaults() const { return validate(nlohmann::json::object(), "(defaults)"); }
+Config ConfigSchema::defaults() const {
+  return validate(nlohmann::json::object(), "(defaults)");
+}
 
 std::string ConfigSchema::describe() const {
   std::ostringstream s;
@@ -218,14 +246,20 @@ const nlohmann::json& Config::at(const std::string& key) const {
   if (it == values_.end()) throw std::logic_error("config key not in schema: " + key);
   return *it;
 }
-double Config::number(const std::string& key) const { return at(key).get<double>(); }
+double Config::number(const std::string& key) const {
+  return at(key).get<double>();
+}
 long long Config::integer(const std::string& key) const {
   const nlohmann::json& v = at(key);
   // Exact for integers written as such; whole floats (2.0) were checked to fit by validate().
   return v.is_number_integer() ? v.get<long long>() : static_cast<long long>(v.get<double>());
 }
-bool Config::boolean(const std::string& key) const { return at(key).get<bool>(); }
-std::string Config::string(const std::string& key) const { return at(key).get<std::string>(); }
+bool Config::boolean(const std::string& key) const {
+  return at(key).get<bool>();
+}
+std::string Config::string(const std::string& key) const {
+  return at(key).get<std::string>();
+}
 std::vector<std::string> Config::string_list(const std::string& key) const {
   return at(key).get<std::vector<std::string>>();
 }

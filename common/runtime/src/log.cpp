@@ -6,7 +6,8 @@
 
 namespace datethin::runtime {
 
-std::shared_ptr<spdlog::logger> init_logging(const std::string& service, const std::string& instance,
+std::shared_ptr<spdlog::logger> init_logging(const std::string& service,
+                                             const std::string& instance,
                                              const std::string& level) {
   const auto parsed = spdlog::level::from_str(level);
   if (parsed == spdlog::level::off && level != "off") {
@@ -16,7 +17,8 @@ std::shared_ptr<spdlog::logger> init_logging(const std::string& service, const s
   // stderr, unbuffered per line, so a launcher that prefixes lines sees them at once.
   auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>(service + "/" + instance, sink);
-  logger->set_pattern("ts=%Y-%m-%dT%H:%M:%S.%fZ level=%l svc=%n msg=%v", spdlog::pattern_time_type::utc);
+  logger->set_pattern("ts=%Y-%m-%dT%H:%M:%S.%fZ level=%l svc=%n msg=%v",
+                      spdlog::pattern_time_type::utc);
   logger->set_level(parsed);
   logger->flush_on(spdlog::level::trace);
   spdlog::set_default_logger(logger);

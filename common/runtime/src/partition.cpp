@@ -37,6 +37,8 @@ bool Partition::owns(std::uint64_t task_id) const {
   return count == 1 || mix(task_id) % count == index - 1;
 }
 
-std::string Partition::to_string() const { return std::to_string(index) + "/" + std::to_string(count); }
+std::string Partition::to_string() const {
+  return std::to_string(index) + "/" + std::to_string(count);
+}
 
 }  // namespace datethin::runtime

@@ -4,6 +4,8 @@
 
 namespace datethin::vision {
 
+// The generator's layout.
+// clang-format off
 const std::array<ContextCalibration, 9> kContextCalibration{{
     // whorl 1 epoch 1: bundling point dome, ridge 300 from 300 bunches (cross-validated p90 0.10 cm);
     // FD crossing and quantiles, ridge 1 from 300 (cross-validated p90 0.72 cm)
@@ -90,5 +92,6 @@ const std::array<ContextCalibration, 9> kContextCalibration{{
       0.138419, -0.067765, -0.00460833}, {0.0797805, -0.0141393, 0.286612, 0.36683, 0.411112, 0.237802,
       -0.359478}},
 }};
+// clang-format on
 
 }  // namespace datethin::vision

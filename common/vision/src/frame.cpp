@@ -11,10 +11,14 @@ namespace datethin::vision {
 
 std::string_view to_string(Encoding encoding) {
   switch (encoding) {
-    case Encoding::bgr8: return "bgr8";
-    case Encoding::mono8: return "mono8";
-    case Encoding::png: return "png";
-    case Encoding::jpeg: return "jpeg";
+    case Encoding::bgr8:
+      return "bgr8";
+    case Encoding::mono8:
+      return "mono8";
+    case Encoding::png:
+      return "png";
+    case Encoding::jpeg:
+      return "jpeg";
   }
   return "unknown";
 }
@@ -28,7 +32,9 @@ bool CameraIntrinsics::has_distortion() const {
 
 namespace {
 
-std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+std::string size_text(int w, int h) {
+  return std::to_string(w) + "x" + std::to_string(h);
+}
 
 // PNG and JPEG start with fixed signatures; checking them first gives a clearer reason than
 // "does not decode" when a frame is labelled with the wrong encoding.
@@ -42,11 +48,14 @@ bool has_signature(std::span<const std::uint8_t> bytes, Encoding encoding) {
 
 // A PNG's IHDR (bytes 16..23, big-endian) holds its size: checking it before decoding keeps a
 // small file that declares a huge image from allocating gigabytes.
-std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const std::uint8_t> bytes) {
+std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(
+    std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 24) return std::nullopt;
   const auto be32 = [&](std::size_t i) {
-    return (static_cast<std::uint32_t>(bytes[i]) << 24U) | (static_cast<std::uint32_t>(bytes[i + 1]) << 16U) |
-           (static_cast<std::uint32_t>(bytes[i + 2]) << 8U) | static_cast<std::uint32_t>(bytes[i + 3]);
+    return (static_cast<std::uint32_t>(bytes[i]) << 24U) |
+           (static_cast<std::uint32_t>(bytes[i + 1]) << 16U) |
+           (static_cast<std::uint32_t>(bytes[i + 2]) << 8U) |
+           static_cast<std::uint32_t>(bytes[i + 3]);
   };
   return std::make_pair(be32(16), be32(20));
 }
@@ -55,7 +64,8 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const 
 // before decoding for the same reason as png_size: OpenCV allocates the image the header declares
 // (up to 2^30 pixels) before it finds the data missing, so 700 bytes declaring 32768 x 32768 took
 // 3 GB (reproduced with fuzz/frame_perception: out-of-memory).
-std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const std::uint8_t> bytes) {
+std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(
+    std::span<const std::uint8_t> bytes) {
   std::size_t i = 2;  // after SOI
   while (i + 4 <= bytes.size()) {
     if (bytes[i] != 0xFF) return std::nullopt;  // not at a marker: corrupt
@@ -71,7 +81,8 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const
     if (marker == 0xD9 || marker == 0xDA) return std::nullopt;  // EOI or scan data before any SOF
     const std::size_t length = (static_cast<std::size_t>(bytes[i + 2]) << 8U) | bytes[i + 3];
     if (length < 2) return std::nullopt;
-    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    const bool sof =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (sof) {
       if (length < 7 || i + 9 > bytes.size()) return std::nullopt;
       const std::uint32_t height = (static_cast<std::uint32_t>(bytes[i + 5]) << 8U) | bytes[i + 6];
@@ -92,13 +103,16 @@ bool has_jpeg_end(std::span<const std::uint8_t> bytes) {
 
 }  // namespace
 
-DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, PixelOwnership ownership) {
+DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits,
+                          PixelOwnership ownership) {
   DecodedFrame out;
   const int w = frame.width_px;
   const int h = frame.height_px;
-  if (w < limits.min_side_px || h < limits.min_side_px || w > limits.max_width_px || h > limits.max_height_px) {
-    out.error = "impossible frame size " + size_text(w, h) + " (allowed " + std::to_string(limits.min_side_px) +
-                ".." + std::to_string(limits.max_width_px) + " x " + std::to_string(limits.min_side_px) + ".." +
+  if (w < limits.min_side_px || h < limits.min_side_px || w > limits.max_width_px ||
+      h > limits.max_height_px) {
+    out.error = "impossible frame size " + size_text(w, h) + " (allowed " +
+                std::to_string(limits.min_side_px) + ".." + std::to_string(limits.max_width_px) +
+                " x " + std::to_string(limits.min_side_px) + ".." +
                 std::to_string(limits.max_height_px) + ")";
     return out;
   }
@@ -108,13 +122,15 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, Pix
     case Encoding::mono8: {
       const std::size_t channels = frame.encoding == Encoding::bgr8 ? 3 : 1;
       if (frame.bytes.size() != pixels * channels) {
-        out.error = std::string(to_string(frame.encoding)) + " frame " + size_text(w, h) + " needs " +
-                    std::to_string(pixels * channels) + " bytes, got " + std::to_string(frame.bytes.size());
+        out.error = std::string(to_string(frame.encoding)) + " frame " + size_text(w, h) +
+                    " needs " + std::to_string(pixels * channels) + " bytes, got " +
+                    std::to_string(frame.bytes.size());
         return out;
       }
       // cv::Mat over const bytes: the data is only read, then copied or converted, or handed out
       // as a borrowed view that the caller promises not to write through.
-      const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<std::uint8_t*>(frame.bytes.data()));
+      const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1,
+                         const_cast<std::uint8_t*>(frame.bytes.data()));
       if (channels == 3 && ownership == PixelOwnership::borrow) {
         out.bgr = view;
         out.borrowed = true;
@@ -134,24 +150,28 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, Pix
       }
       if (!has_signature(frame.bytes, frame.encoding)) {
         out.error = std::string(to_string(frame.encoding)) + " frame does not start with a " +
-                    std::string(to_string(frame.encoding)) + " signature (" + std::to_string(frame.bytes.size()) +
-                    " bytes)";
+                    std::string(to_string(frame.encoding)) + " signature (" +
+                    std::to_string(frame.bytes.size()) + " bytes)";
         return out;
       }
       {
-        const auto header = frame.encoding == Encoding::png ? png_size(frame.bytes) : jpeg_size(frame.bytes);
+        const auto header =
+            frame.encoding == Encoding::png ? png_size(frame.bytes) : jpeg_size(frame.bytes);
         const std::string name(to_string(frame.encoding));
         if (!header) {
-          out.error = name + " frame does not decode (" + std::to_string(frame.bytes.size()) + " bytes, no " +
-                      (frame.encoding == Encoding::png ? "header" : "SOF header") + ")";
+          out.error = name + " frame does not decode (" + std::to_string(frame.bytes.size()) +
+                      " bytes, no " + (frame.encoding == Encoding::png ? "header" : "SOF header") +
+                      ")";
           return out;
         }
         if (frame.encoding == Encoding::jpeg && !has_jpeg_end(frame.bytes)) {
           // libjpeg fills a truncated scan with grey and only warns: refuse it here instead.
-          out.error = "jpeg frame is truncated (" + std::to_string(frame.bytes.size()) + " bytes, no end-of-image marker)";
+          out.error = "jpeg frame is truncated (" + std::to_string(frame.bytes.size()) +
+                      " bytes, no end-of-image marker)";
           return out;
         }
-        if (header->first != static_cast<std::uint32_t>(w) || header->second != static_cast<std::uint32_t>(h)) {
+        if (header->first != static_cast<std::uint32_t>(w) ||
+            header->second != static_cast<std::uint32_t>(h)) {
           out.error = name + " frame header says " + std::to_string(header->first) + "x" +
                       std::to_string(header->second) + ", declared " + size_text(w, h);
           return out;
@@ -172,8 +192,8 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, Pix
         return out;
       }
       if (decoded.cols != w || decoded.rows != h) {
-        out.error = std::string(to_string(frame.encoding)) + " frame decodes to " + size_text(decoded.cols, decoded.rows) +
-                    ", declared " + size_text(w, h);
+        out.error = std::string(to_string(frame.encoding)) + " frame decodes to " +
+                    size_text(decoded.cols, decoded.rows) + ", declared " + size_text(w, h);
         return out;
       }
       if (decoded.depth() != CV_8U) {
@@ -185,11 +205,15 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits, Pix
           cv::cvtColor(decoded, out.bgr, cv::COLOR_GRAY2BGR);
           out.was_mono = true;
           break;
-        case 3: out.bgr = decoded; break;
-        case 4: cv::cvtColor(decoded, out.bgr, cv::COLOR_BGRA2BGR); break;
+        case 3:
+          out.bgr = decoded;
+          break;
+        case 4:
+          cv::cvtColor(decoded, out.bgr, cv::COLOR_BGRA2BGR);
+          break;
         default:
-          out.error = std::string(to_string(frame.encoding)) + " frame has " + std::to_string(decoded.channels()) +
-                      " channels";
+          out.error = std::string(to_string(frame.encoding)) + " frame has " +
+                      std::to_string(decoded.channels()) + " channels";
           return out;
       }
       return out;
@@ -208,9 +232,11 @@ std::string check_intrinsics(const CameraIntrinsics& k, int width_px, int height
   }
   if (k.fx_px <= 1.0 || k.fy_px <= 1.0) return "focal length must be > 1 px";
   // A principal point far outside the image means wrong units or a wrong camera.
-  if (k.cx_px < -width_px || k.cx_px > 2.0 * width_px || k.cy_px < -height_px || k.cy_px > 2.0 * height_px) {
-    return "principal point (" + std::to_string(k.cx_px) + ", " + std::to_string(k.cy_px) + ") far outside the " +
-           std::to_string(width_px) + "x" + std::to_string(height_px) + " image";
+  if (k.cx_px < -width_px || k.cx_px > 2.0 * width_px || k.cy_px < -height_px ||
+      k.cy_px > 2.0 * height_px) {
+    return "principal point (" + std::to_string(k.cx_px) + ", " + std::to_string(k.cy_px) +
+           ") far outside the " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+           " image";
   }
   return {};
 }

@@ -8,9 +8,9 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
 
+#include "colour_classes.hpp"
 #include "datethin/vision/perception.hpp"
 #include "datethin/vision/row_scan.hpp"
-#include "colour_classes.hpp"
 
 namespace datethin::vision {
 namespace {
@@ -30,13 +30,15 @@ std::vector<cv::Point2f> row_extremes(const cv::Mat& mask, const cv::Rect& bound
   return points;
 }
 
-// The lit centres of the bunch's fruitlets (ColourModel::fruit_lit_saturation_min): in each row, the
-// gaps in the spikelet mask no longer than lit_fruit_gap_fraction that touch a fruit pixel, where
-// their pixels are lit-fruit-coloured. A highlight is a hole inside a fruitlet, so every row through it
-// finds such a gap; clutter's paler fruit beyond the bunch's outline lies in no gap of it.
+// The lit centres of the bunch's fruitlets (ColourModel::fruit_lit_saturation_min): in each row,
+// the gaps in the spikelet mask no longer than lit_fruit_gap_fraction that touch a fruit pixel,
+// where their pixels are lit-fruit-coloured. A highlight is a hole inside a fruitlet, so every row
+// through it finds such a gap; clutter's paler fruit beyond the bunch's outline lies in no gap of
+// it.
 void add_lit_fruit(const cv::Mat& bgr, const ColourModel& colour, Segmentation& seg) {
   if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return;
-  const int longest_gap = static_cast<int>(std::lround(colour.lit_fruit_gap_fraction * std::min(bgr.cols, bgr.rows)));
+  const int longest_gap =
+      static_cast<int>(std::lround(colour.lit_fruit_gap_fraction * std::min(bgr.cols, bgr.rows)));
   if (longest_gap < 1) return;
   const cv::Rect& b = seg.bounds;
   colour::Bands lit = colour::bands_of(colour);
@@ -46,7 +48,8 @@ void add_lit_fruit(const cv::Mat& bgr, const ColourModel& colour, Segmentation& 
   int count = 0;
   for (int y = b.y; y < b.y + b.height; ++y) {
     auto* m = seg.spikelets.ptr<std::uint8_t>(y);
-    auto* f = seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
+    auto* f =
+        seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
     const auto* r = seg.rachis.ptr<std::uint8_t>(y);
     const auto* px = bgr.ptr<std::uint8_t>(y);
     const int lo = first_nonzero(m, b.x, b.x + b.width);
@@ -58,7 +61,9 @@ void add_lit_fruit(const cv::Mat& bgr, const ColourModel& colour, Segmentation& 
       const int g1 = first_nonzero(m, g0, hi);  // hi - 1 is in the mask: there is one
       if (g1 - g0 <= longest_gap && (f[g0 - 1] != 0 || f[g1] != 0)) {
         for (int g = g0; g < g1; ++g) {
-          if (r[g] != 0 || colour::classify(px[3 * g], px[3 * g + 1], px[3 * g + 2], lit) != colour::fruit) continue;
+          if (r[g] != 0 ||
+              colour::classify(px[3 * g], px[3 * g + 1], px[3 * g + 2], lit) != colour::fruit)
+            continue;
           m[g] = 255;
           f[g] = 255;
           ++count;
@@ -84,13 +89,15 @@ struct BundlingPoint {
 // from the ring before they fall (arched bunches, which cover the band well above the ring): the
 // ring lies a calibrated distance below it (ContextCalibration).
 struct RachisReading {
-  Eigen::Vector2d crossing_px;       ///< spikelet pixels start to outnumber rachis pixels here
-  Eigen::Vector2d highest_spikelet_px;  ///< the band's centre line level with the highest spikelet pixel
+  Eigen::Vector2d crossing_px;  ///< spikelet pixels start to outnumber rachis pixels here
+  Eigen::Vector2d
+      highest_spikelet_px;  ///< the band's centre line level with the highest spikelet pixel
   Eigen::Vector2d toward_spikelets;  ///< unit, along the rachis band
 };
 
-std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid,
-                                                      std::span<const cv::Point2f> spikelet_row_extremes) {
+std::optional<RachisReading> bundling_point_on_rachis(
+    const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid,
+    std::span<const cv::Point2f> spikelet_row_extremes) {
   constexpr int min_rachis_pixels = 20;
   if (seg.rachis_pixels < min_rachis_pixels) return std::nullopt;
   std::vector<Eigen::Vector2d> rachis;
@@ -111,7 +118,7 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   for (const auto& p : rachis) cov += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  Eigen::Vector2d axis = eig.eigenvectors().col(1);  // largest eigenvalue last
+  Eigen::Vector2d axis = eig.eigenvectors().col(1);            // largest eigenvalue last
   if (axis.dot(spikelet_centroid - mean) < 0.0) axis = -axis;  // toward the spikelets
   const Eigen::Vector2d normal(-axis.y(), axis.x());
 
@@ -122,7 +129,8 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
     across[i] = std::abs((rachis[i] - mean).dot(normal));
   }
   std::vector<double> sorted = across;
-  const auto q = sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
+  const auto q =
+      sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
   std::nth_element(sorted.begin(), q, sorted.end());
   const double half_width = std::max(1.5, *q);
   const auto [min_it, max_it] = std::minmax_element(along.begin(), along.end());
@@ -157,7 +165,9 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
     }
     const int x0 = static_cast<int>(std::floor(x_lo)) - 1;
     const int y0 = static_cast<int>(std::floor(y_lo)) - 1;
-    band_box = cv::Rect(x0, y0, static_cast<int>(std::ceil(x_hi)) + 2 - x0, static_cast<int>(std::ceil(y_hi)) + 2 - y0) & b;
+    band_box = cv::Rect(x0, y0, static_cast<int>(std::ceil(x_hi)) + 2 - x0,
+                        static_cast<int>(std::ceil(y_hi)) + 2 - y0) &
+               b;
   }
   for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
     const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
@@ -202,7 +212,8 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
   if (count > 0) offset /= count;
   // Along the band, spikelet pixels are lowest at one end of their row: the row extremes suffice.
   double highest = 1e300;
-  for (const auto& p : spikelet_row_extremes) highest = std::min(highest, (Eigen::Vector2d(p.x, p.y) - mean).dot(axis));
+  for (const auto& p : spikelet_row_extremes)
+    highest = std::min(highest, (Eigen::Vector2d(p.x, p.y) - mean).dot(axis));
   return RachisReading{mean + axis * (static_cast<double>(crossing) + s0) + normal * offset,
                        mean + axis * highest + normal * offset, axis};
 }
@@ -210,7 +221,9 @@ std::optional<RachisReading> bundling_point_on_rachis(const Segmentation& seg, c
 // Large bunches in the image (large frames) are sampled every second row and column in the passes
 // below that need proportions only; up to 120,000 pixels of bunch (any bunch at 640x480) are read
 // whole.
-int sample_step(const cv::Rect& bounds) { return bounds.area() > 120000 ? 2 : 1; }
+int sample_step(const cv::Rect& bounds) {
+  return bounds.area() > 120000 ? 2 : 1;
+}
 
 // The area centroid of the spikelet mask, in image pixels (sampled rows, see sample_step).
 Eigen::Vector2d mask_centroid(const cv::Mat& mask, const cv::Rect& bounds) {
@@ -240,15 +253,18 @@ Eigen::Vector2d mask_centroid(const cv::Mat& mask, const cv::Rect& bounds) {
 }
 
 Eigen::Vector2d to_ideal(const Eigen::Vector2d& image_px, const CameraIntrinsics& k) {
-  const std::vector<cv::Point2f> in{cv::Point2f(static_cast<float>(image_px.x()), static_cast<float>(image_px.y()))};
+  const std::vector<cv::Point2f> in{
+      cv::Point2f(static_cast<float>(image_px.x()), static_cast<float>(image_px.y()))};
   const cv::Point2f out = to_ideal(in, k)[0];
   return {out.x, out.y};
 }
 
 // The dome below the highest spikelet pixel (BundlingPointFeatures), in ideal pixels turned into cm
 // at the bundling point's scale; `down` is the band's unit direction toward the spikelets.
-BundlingPointFeatures dome_features(const Segmentation& seg, const Eigen::Vector2d& top_ideal, const Eigen::Vector2d& down,
-                                    const Eigen::Vector2d& centroid_ideal, double cm_per_px, const CameraIntrinsics& k) {
+BundlingPointFeatures dome_features(const Segmentation& seg, const Eigen::Vector2d& top_ideal,
+                                    const Eigen::Vector2d& down,
+                                    const Eigen::Vector2d& centroid_ideal, double cm_per_px,
+                                    const CameraIntrinsics& k) {
   std::array<double, kDomeSlices> lo;
   std::array<double, kDomeSlices> hi;
   std::array<long long, kDomeSlices> count{};
@@ -307,8 +323,10 @@ struct FirstFruitletReading {
   FirstFruitletQuantiles quantiles_px;
 };
 
-std::optional<FirstFruitletReading> first_fruitlet_crossing_px(const Segmentation& seg, const Eigen::Vector2d& bp_ideal,
-                                                               const Eigen::Vector2d& axis, const CameraIntrinsics& k,
+std::optional<FirstFruitletReading> first_fruitlet_crossing_px(const Segmentation& seg,
+                                                               const Eigen::Vector2d& bp_ideal,
+                                                               const Eigen::Vector2d& axis,
+                                                               const CameraIntrinsics& k,
                                                                double window_px) {
   if (seg.fruitlet_pixels == 0 || seg.fruitlets.empty()) return std::nullopt;
   const cv::Rect& b = seg.bounds;
@@ -317,10 +335,12 @@ std::optional<FirstFruitletReading> first_fruitlet_crossing_px(const Segmentatio
   double reach = 0.0;
   for (const double x : {double(b.x), double(b.x + b.width)}) {
     for (const double y : {double(b.y), double(b.y + b.height)}) {
-      reach = std::max(reach, (Eigen::Vector2d(x, k.cy_px + (y - k.cy_px) * y_scale) - bp_ideal).norm());
+      reach = std::max(reach,
+                       (Eigen::Vector2d(x, k.cy_px + (y - k.cy_px) * y_scale) - bp_ideal).norm());
     }
   }
-  // A bundling point far from the bunch (a wrong range moves it) gives no reading, and no huge bins.
+  // A bundling point far from the bunch (a wrong range moves it) gives no reading, and no huge
+  // bins.
   if (!(reach <= 2.0 * std::hypot(b.width, b.height) + 2.0)) return std::nullopt;
   const auto bins = static_cast<std::size_t>(reach) + 2;
   std::vector<int> strand(bins, 0);
@@ -330,11 +350,13 @@ std::optional<FirstFruitletReading> first_fruitlet_crossing_px(const Segmentatio
   std::array<int*, 2> counts{strand.data(), fruit.data()};
   for (int y = b.y; y < b.y + b.height; y += step) {
     const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
-    const auto* f = seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
+    const auto* f =
+        seg.fruitlets.ptr<std::uint8_t>(y - b.y) - b.x;  // the fruitlet mask covers the bounds
     const int lo = first_nonzero(s, b.x, b.x + b.width);
     if (lo < 0) continue;
     const int hi = last_nonzero(s, lo, b.x + b.width);
-    const double row_along = (k.cy_px + (y - k.cy_px) * y_scale - bp_ideal.y()) * axis.y() - bp_ideal.x() * axis.x();
+    const double row_along =
+        (k.cy_px + (y - k.cy_px) * y_scale - bp_ideal.y()) * axis.y() - bp_ideal.x() * axis.x();
     for (int x = lo; x <= hi; x += step) {
       if (s[x] == 0) continue;
       const double a = row_along + x * axis.x();
@@ -391,7 +413,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   const Segmentation& seg = out.segmentation;
   out.spikelet_pixels = seg.spikelet_pixels;
   const double image_pixels = static_cast<double>(input.bgr.rows) * input.bgr.cols;
-  const double min_pixels = std::max<double>(params.min_spikelet_pixels, params.min_spikelet_fraction * image_pixels);
+  const double min_pixels =
+      std::max<double>(params.min_spikelet_pixels, params.min_spikelet_fraction * image_pixels);
   if (seg.spikelet_pixels < min_pixels) out.quality_flags |= quality::few_spikelet_pixels;
   if (seg.spikelet_pixels == 0) return out;
 
@@ -424,7 +447,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     return *min_area_box;
   };
   const std::optional<std::size_t> context = calibration_index(input.whorl, input.epoch);
-  const ContextCalibration calibration = context ? params.calibration[*context] : ContextCalibration{};
+  const ContextCalibration calibration =
+      context ? params.calibration[*context] : ContextCalibration{};
   const std::optional<RachisReading> rachis = bundling_point_on_rachis(seg, centroid, points);
   if (rachis) {
     out.bundling_point_px = rachis->crossing_px;
@@ -435,7 +459,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     const PixelRectangle& box = min_area();
     const cv::Point2f c = box.rect.center;
     const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * box.along_axis_px * box.axis_down;
-    const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
+    const std::vector<cv::Point2f> ideal{
+        cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
     const auto image = from_ideal(ideal, k);
     out.bundling_point_px = Eigen::Vector2d(image[0].x, image[0].y);
   }
@@ -447,20 +472,23 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     out.quality_flags |= quality::no_sonar;
   } else {
     const RangeMeasurement& range = *input.range;
-    if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m || range.range_m > range.max_plausible_m) {
+    if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m ||
+        range.range_m > range.max_plausible_m) {
       out.quality_flags |= quality::range_implausible;
     }
     range_usable = std::isfinite(range.range_m) && range.range_m > 0.0;
   }
   const auto locate = [&](const Eigen::Vector2d& bp_ideal) {
     const RangeMeasurement& range = *input.range;
-    std::optional<Eigen::Vector3d> point = point_on_ray_at_range(bp_ideal, k, input.base_T_camera, range);
+    std::optional<Eigen::Vector3d> point =
+        point_on_ray_at_range(bp_ideal, k, input.base_T_camera, range);
     if (!point) {
       // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
       // ray as the best guess and say it is not to be trusted.
       out.quality_flags |= quality::range_implausible;
-      const Eigen::Vector3d ray =
-          Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px, (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0).normalized();
+      const Eigen::Vector3d ray = Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px,
+                                                  (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0)
+                                      .normalized();
       point = input.base_T_camera * (range.range_m * ray);
     }
     out.bundling_point_base_m = *point;
@@ -471,7 +499,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   if (range_usable) {
     locate(bp_ideal);
     // An implausible range gives no trustworthy cm: the calibration is not applied then.
-    if (rachis && context && out.cm_per_px > 0.0 && (out.quality_flags & quality::range_implausible) == 0) {
+    if (rachis && context && out.cm_per_px > 0.0 &&
+        (out.quality_flags & quality::range_implausible) == 0) {
       // The calibrated reading: the calibrated distance below the highest spikelet pixel, fixed or
       // read from the dome. The band's direction is the same in image and ideal pixels up to the y
       // scale.
@@ -479,12 +508,14 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
       along.y() *= k.fx_px / k.fy_px;
       along.normalize();
       const Eigen::Vector2d top = to_ideal(rachis->highest_spikelet_px, k);
-      out.bundling_point_features = dome_features(seg, top, along, centroid_ideal, out.cm_per_px, k);
-      const double shift_cm = std::inner_product(out.bundling_point_features.begin(), out.bundling_point_features.end(),
-                                                 calibration.bundling_point_weights.begin(),
-                                                 calibration.bundling_point_shift_cm);
+      out.bundling_point_features =
+          dome_features(seg, top, along, centroid_ideal, out.cm_per_px, k);
+      const double shift_cm = std::inner_product(
+          out.bundling_point_features.begin(), out.bundling_point_features.end(),
+          calibration.bundling_point_weights.begin(), calibration.bundling_point_shift_cm);
       bp_ideal = top + along * (shift_cm / out.cm_per_px);
-      const std::vector<cv::Point2f> ideal{cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
+      const std::vector<cv::Point2f> ideal{
+          cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
       const cv::Point2f image = from_ideal(ideal, k)[0];
       out.bundling_point_px = Eigen::Vector2d(image.x, image.y);
       locate(bp_ideal);
@@ -494,12 +525,14 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   // The spikelets' axis: from the bundling point to the silhouette's centroid (DESIGN 4.3).
   const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, centroid_ideal);
   out.spikelet_axis_down = axis ? *axis : min_area().axis_down;
-  if (axis_above_horizontal(out.spikelet_axis_down)) out.quality_flags |= quality::axis_above_horizontal;
+  if (axis_above_horizontal(out.spikelet_axis_down))
+    out.quality_flags |= quality::axis_above_horizontal;
   out.rectangle = measure_along_axis(points, k, out.spikelet_axis_down, 0.5);
   out.spikelet_angle_deg = out.rectangle.angle_deg;
 
   const FirstFruitletParams& fd = params.first_fruitlet;
-  const double window_px = std::max<double>(fd.min_window_px, fd.window_fraction * out.rectangle.along_axis_px);
+  const double window_px =
+      std::max<double>(fd.min_window_px, fd.window_fraction * out.rectangle.along_axis_px);
   const std::optional<FirstFruitletReading> fruit_px =
       first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
   if (!fruit_px) out.quality_flags |= quality::first_fruitlet_unmeasured;
@@ -509,10 +542,12 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   if (fruit_px) {
     out.first_fruitlet_crossing_cm = fruit_px->crossing_px * out.cm_per_px;
     out.first_fruitlet_distance_cm =
-        calibration.first_fruitlet_scale * out.first_fruitlet_crossing_cm + calibration.first_fruitlet_offset_cm;
+        calibration.first_fruitlet_scale * out.first_fruitlet_crossing_cm +
+        calibration.first_fruitlet_offset_cm;
     for (std::size_t q = 0; q < kFirstFruitletQuantiles.size(); ++q) {
       out.first_fruit_quantiles_cm[q] = fruit_px->quantiles_px[q] * out.cm_per_px;
-      out.first_fruitlet_distance_cm += calibration.first_fruitlet_quantile_weights[q] * out.first_fruit_quantiles_cm[q];
+      out.first_fruitlet_distance_cm +=
+          calibration.first_fruitlet_quantile_weights[q] * out.first_fruit_quantiles_cm[q];
     }
   }
   return out;

@@ -16,7 +16,8 @@ cv::Matx33d camera_matrix(const CameraIntrinsics& k) {
 
 }  // namespace
 
-std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k) {
+std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points,
+                                  const CameraIntrinsics& k) {
   std::vector<cv::Point2f> out(image_points.begin(), image_points.end());
   if (out.empty()) return out;
   if (k.has_distortion()) {
@@ -35,16 +36,19 @@ std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points, con
   return out;
 }
 
-std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points, const CameraIntrinsics& k) {
+std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points,
+                                    const CameraIntrinsics& k) {
   std::vector<cv::Point2f> out(ideal_points.begin(), ideal_points.end());
   if (out.empty()) return out;
   if (k.has_distortion()) {
     std::vector<cv::Point3f> rays;
     rays.reserve(out.size());
     for (const auto& p : out) {
-      rays.emplace_back(static_cast<float>((double(p.x) - k.cx_px) / k.fx_px), static_cast<float>((double(p.y) - k.cy_px) / k.fx_px), 1.0F);
+      rays.emplace_back(static_cast<float>((double(p.x) - k.cx_px) / k.fx_px),
+                        static_cast<float>((double(p.y) - k.cy_px) / k.fx_px), 1.0F);
     }
-    cv::projectPoints(rays, cv::Vec3d::zeros(), cv::Vec3d::zeros(), camera_matrix(k), k.distortion, out);
+    cv::projectPoints(rays, cv::Vec3d::zeros(), cv::Vec3d::zeros(), camera_matrix(k), k.distortion,
+                      out);
     return out;
   }
   if (k.fx_px != k.fy_px) {
@@ -88,8 +92,8 @@ std::optional<Eigen::Vector2d> spikelet_axis(const Eigen::Vector2d& bundling_poi
 
 namespace {
 
-PixelRectangle box_along(std::span<const cv::Point2f> ideal, const CameraIntrinsics& k, const Eigen::Vector2d& axis,
-                         double point_radius_px) {
+PixelRectangle box_along(std::span<const cv::Point2f> ideal, const CameraIntrinsics& k,
+                         const Eigen::Vector2d& axis, double point_radius_px) {
   PixelRectangle out;
   out.axis_down = axis;
   const Eigen::Vector2d across(-axis.y(), axis.x());
@@ -106,18 +110,21 @@ PixelRectangle box_along(std::span<const cv::Point2f> ideal, const CameraIntrins
   out.along_axis_px = a_hi - a_lo + 2.0 * point_radius_px;
   out.across_axis_px = c_hi - c_lo + 2.0 * point_radius_px;
   const Eigen::Vector2d centre = 0.5 * (a_lo + a_hi) * axis + 0.5 * (c_lo + c_hi) * across;
-  out.angle_deg = axis_above_horizontal(axis) ? angle_from_vertical_deg(axis) : axis_angle_deg(axis);
+  out.angle_deg =
+      axis_above_horizontal(axis) ? angle_from_vertical_deg(axis) : axis_angle_deg(axis);
   // OpenCV's angle is the width side's angle from the image x axis: width across, height along.
-  out.rect = cv::RotatedRect(cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y())),
-                             cv::Size2f(static_cast<float>(out.across_axis_px), static_cast<float>(out.along_axis_px)),
-                             static_cast<float>(std::atan2(across.y(), across.x()) * 180.0 / std::numbers::pi));
+  out.rect = cv::RotatedRect(
+      cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y())),
+      cv::Size2f(static_cast<float>(out.across_axis_px), static_cast<float>(out.along_axis_px)),
+      static_cast<float>(std::atan2(across.y(), across.x()) * 180.0 / std::numbers::pi));
   std::array<cv::Point2f, 4> c{};
   const double ha = 0.5 * out.along_axis_px;
   const double hc = 0.5 * out.across_axis_px;
   int i = 0;
   for (const auto& [sa, sc] : {std::pair{-1.0, -1.0}, {-1.0, 1.0}, {1.0, 1.0}, {1.0, -1.0}}) {
     const Eigen::Vector2d p = centre + sa * ha * axis + sc * hc * across;
-    c[static_cast<std::size_t>(i++)] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    c[static_cast<std::size_t>(i++)] =
+        cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
   }
   const std::vector<cv::Point2f> back = from_ideal(c, k);
   std::copy(back.begin(), back.end(), out.corners_image.begin());
@@ -126,8 +133,8 @@ PixelRectangle box_along(std::span<const cv::Point2f> ideal, const CameraIntrins
 
 }  // namespace
 
-PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
-                                 double point_radius_px) {
+PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points,
+                                 const CameraIntrinsics& k, double point_radius_px) {
   if (image_points.empty()) return {};
   const std::vector<cv::Point2f> ideal = to_ideal(image_points, k);
   const cv::RotatedRect rect = cv::minAreaRect(ideal);
@@ -140,8 +147,9 @@ PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, cons
   return box_along(ideal, k, along, point_radius_px);
 }
 
-PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
-                                  const Eigen::Vector2d& axis_down_ideal, double point_radius_px) {
+PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points,
+                                  const CameraIntrinsics& k, const Eigen::Vector2d& axis_down_ideal,
+                                  double point_radius_px) {
   if (image_points.empty()) return {};
   const std::vector<cv::Point2f> ideal = to_ideal(image_points, k);
   return box_along(ideal, k, axis_down_ideal.normalized(), point_radius_px);
@@ -151,14 +159,17 @@ double pixels_to_cm(double pixels, double depth_m, const CameraIntrinsics& k) {
   return pixels * depth_m / k.fx_px * 100.0;
 }
 
-std::optional<Eigen::Vector3d> point_on_ray_at_range(const Eigen::Vector2d& ideal_px, const CameraIntrinsics& k,
+std::optional<Eigen::Vector3d> point_on_ray_at_range(const Eigen::Vector2d& ideal_px,
+                                                     const CameraIntrinsics& k,
                                                      const Eigen::Isometry3d& base_T_camera,
                                                      const RangeMeasurement& range) {
-  if (!std::isfinite(range.range_m) || range.range_m <= 0.0 || !range.sensor_position_base_m.allFinite()) {
+  if (!std::isfinite(range.range_m) || range.range_m <= 0.0 ||
+      !range.sensor_position_base_m.allFinite()) {
     return std::nullopt;
   }
   const Eigen::Vector3d ray_camera =
-      Eigen::Vector3d((ideal_px.x() - k.cx_px) / k.fx_px, (ideal_px.y() - k.cy_px) / k.fx_px, 1.0).normalized();
+      Eigen::Vector3d((ideal_px.x() - k.cx_px) / k.fx_px, (ideal_px.y() - k.cy_px) / k.fx_px, 1.0)
+          .normalized();
   const Eigen::Vector3d origin = base_T_camera.translation();
   const Eigen::Vector3d dir = base_T_camera.linear() * ray_camera;
   const Eigen::Vector3d from_sensor = origin - range.sensor_position_base_m;

@@ -1,6 +1,7 @@
 // Colour segmentation of a date bunch. Each pixel is classified once by hue and saturation into
-// strand, fruitlet, rachis or other; the bunch is the 8-connected component of bunch-coloured pixels
-// (rachis included, so the rachis joins strands it separates) holding the most spikelet pixels.
+// strand, fruitlet, rachis or other; the bunch is the 8-connected component of bunch-coloured
+// pixels (rachis included, so the rachis joins strands it separates) holding the most spikelet
+// pixels.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,11 +19,11 @@ namespace {
 using colour::Bands;
 using colour::bands_of;
 using colour::classify;
+using colour::fruit;
 using colour::Material;
 using colour::other;
-using colour::strand;
-using colour::fruit;
 using colour::rachis;
+using colour::strand;
 
 // Whether a pixel of component `main` lies within `gap` (Chebyshev distance, the square
 // structuring element) of a given pixel: a window sum of the main component's integral image over
@@ -30,7 +31,8 @@ using colour::rachis;
 // 81 px square of a 1280x960 frame cost more than the labelling.
 class MainReach {
  public:
-  MainReach(const cv::Mat& labels, int main, const cv::Rect& area, int gap) : area_(area), gap_(gap) {
+  MainReach(const cv::Mat& labels, int main, const cv::Rect& area, int gap)
+      : area_(area), gap_(gap) {
     cv::integral(labels(area) == main, sum_, CV_32S);
   }
   /// (x, y) in `labels` coordinates, inside `area`.
@@ -39,7 +41,9 @@ class MainReach {
     const int x1 = std::min(x - area_.x + gap_ + 1, area_.width);
     const int y0 = std::max(y - area_.y - gap_, 0);
     const int y1 = std::min(y - area_.y + gap_ + 1, area_.height);
-    return sum_.at<int>(y1, x1) - sum_.at<int>(y0, x1) - sum_.at<int>(y1, x0) + sum_.at<int>(y0, x0) > 0;
+    return sum_.at<int>(y1, x1) - sum_.at<int>(y0, x1) - sum_.at<int>(y1, x0) +
+               sum_.at<int>(y0, x0) >
+           0;
   }
 
  private:
@@ -75,7 +79,8 @@ Components component_boxes(const cv::Mat& labels, const cv::Mat& materials, int 
     int y_hi{-1};
   };
   std::vector<Extent> extent(static_cast<std::size_t>(n));
-  Components out{std::vector<cv::Rect>(static_cast<std::size_t>(n)), std::vector<int>(static_cast<std::size_t>(n), 0)};
+  Components out{std::vector<cv::Rect>(static_cast<std::size_t>(n)),
+                 std::vector<int>(static_cast<std::size_t>(n), 0)};
   for (int y = 0; y < labels.rows; ++y) {
     const auto* l = labels.ptr<int>(y);
     const auto* m = materials.ptr<std::uint8_t>(y);
@@ -87,7 +92,8 @@ Components component_boxes(const cv::Mat& labels, const cv::Mat& materials, int 
       }
       const int x0 = x;
       int spikelets = 0;
-      for (; x < labels.cols && l[x] == label; ++x) spikelets += (m[x] == strand || m[x] == fruit) ? 1 : 0;
+      for (; x < labels.cols && l[x] == label; ++x)
+        spikelets += (m[x] == strand || m[x] == fruit) ? 1 : 0;
       Extent& e = extent[static_cast<std::size_t>(label)];
       e.x_lo = std::min(e.x_lo, x0);
       e.x_hi = std::max(e.x_hi, x - 1);
@@ -98,14 +104,16 @@ Components component_boxes(const cv::Mat& labels, const cv::Mat& materials, int 
   }
   for (std::size_t j = 1; j < extent.size(); ++j) {
     const Extent& e = extent[j];
-    if (e.x_hi >= 0) out.boxes[j] = cv::Rect(e.x_lo, e.y_lo, e.x_hi - e.x_lo + 1, e.y_hi - e.y_lo + 1);
+    if (e.x_hi >= 0)
+      out.boxes[j] = cv::Rect(e.x_lo, e.y_lo, e.x_hi - e.x_lo + 1, e.y_hi - e.y_lo + 1);
   }
   return out;
 }
 
 // Works inside `roi`, the bounding box of every classified pixel: connected components over the
 // whole frame would cost more than the classification itself.
-Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi, bool has_rachis, double merge_gap_px) {
+Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi, bool has_rachis,
+                              double merge_gap_px) {
   Segmentation out;
   out.spikelets = cv::Mat::zeros(full_materials.size(), CV_8UC1);
   out.rachis = cv::Mat::zeros(full_materials.size(), CV_8UC1);
@@ -123,9 +131,11 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   if (n <= 1) return out;
   const Components components = component_boxes(labels, materials, n);
   const std::vector<int>& spikelet_count = components.spikelet_pixels;
-  const auto box = [&components](int label) { return components.boxes[static_cast<std::size_t>(label)]; };
-  const auto best = static_cast<int>(std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) -
-                                     spikelet_count.begin());
+  const auto box = [&components](int label) {
+    return components.boxes[static_cast<std::size_t>(label)];
+  };
+  const auto best = static_cast<int>(
+      std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) - spikelet_count.begin());
   if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
     out.spikelets = full_spikelets;
     out.rachis = full_rachis;
@@ -165,7 +175,8 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
         const auto* l = labels.ptr<int>(y);
         for (int x = near.x; x < near.x + near.width; ++x) {
           const auto j = static_cast<std::size_t>(l[x]);
-          if (j > 0 && keep[j] == 0 && spikelet_count[j] > 0 && main_reach.reaches(x, y)) keep[j] = 1;
+          if (j > 0 && keep[j] == 0 && spikelet_count[j] > 0 && main_reach.reaches(x, y))
+            keep[j] = 1;
         }
       }
     }
@@ -212,7 +223,8 @@ namespace {
 
 // Classifies the pixels of `rect` into `materials` (same size as `bgr`); returns the bounding box
 // of the bunch-coloured ones (empty when none).
-cv::Rect classify_region(const cv::Mat& bgr, const cv::Rect& rect, const Bands& b, cv::Mat& materials) {
+cv::Rect classify_region(const cv::Mat& bgr, const cv::Rect& rect, const Bands& b,
+                         cv::Mat& materials) {
   int x_lo = rect.x + rect.width;
   int x_hi = -1;
   int y_lo = rect.y + rect.height;
@@ -233,7 +245,9 @@ cv::Rect classify_region(const cv::Mat& bgr, const cv::Rect& rect, const Bands& 
 
 // Sampling step of the coarse pass: about 240 samples along the shorter side; 1 (no coarse pass)
 // for frames up to 479 px.
-int coarse_step(const cv::Mat& bgr) { return std::max(1, std::min(bgr.cols, bgr.rows) / 240); }
+int coarse_step(const cv::Mat& bgr) {
+  return std::max(1, std::min(bgr.cols, bgr.rows) / 240);
+}
 
 // Where to look at full resolution: the bunch found on every `step`-th pixel of every `step`-th
 // row, grown by the merge gap and a margin for thin strands the samples missed. Empty when the
@@ -262,23 +276,28 @@ cv::Rect coarse_region(const cv::Mat& bgr, int step, const Bands& b, double merg
     }
   }
   if (x_hi < 0) return {};
-  const Segmentation seg = select_component(coarse, cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1), true,
-                                            merge_gap_px / step);
+  const Segmentation seg = select_component(
+      coarse, cv::Rect(x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1), true, merge_gap_px / step);
   if (seg.spikelet_pixels == 0) return {};
-  const cv::Rect box(seg.bounds.x * step, seg.bounds.y * step, seg.bounds.width * step, seg.bounds.height * step);
+  const cv::Rect box(seg.bounds.x * step, seg.bounds.y * step, seg.bounds.width * step,
+                     seg.bounds.height * step);
   const int margin = static_cast<int>(std::ceil(merge_gap_px)) + 4 * step;
-  return (box + cv::Size(2 * margin, 2 * margin) - cv::Point(margin, margin)) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  return (box + cv::Size(2 * margin, 2 * margin) - cv::Point(margin, margin)) &
+         cv::Rect(0, 0, bgr.cols, bgr.rows);
 }
 
 // The selection found inside `region` is the whole frame's when the kept components, grown by the
 // merge gap, stay off the region's edges (other than the frame's own border).
-bool inside_region(const Segmentation& seg, const cv::Rect& region, const cv::Size& frame, double merge_gap_px) {
+bool inside_region(const Segmentation& seg, const cv::Rect& region, const cv::Size& frame,
+                   double merge_gap_px) {
   const int gap = static_cast<int>(std::ceil(merge_gap_px)) + 1;
   const cv::Rect& k = seg.bounds;
   const bool left = region.x == 0 || k.x - gap > region.x;
   const bool top = region.y == 0 || k.y - gap > region.y;
-  const bool right = region.x + region.width == frame.width || k.x + k.width + gap < region.x + region.width;
-  const bool bottom = region.y + region.height == frame.height || k.y + k.height + gap < region.y + region.height;
+  const bool right =
+      region.x + region.width == frame.width || k.x + k.width + gap < region.x + region.width;
+  const bool bottom =
+      region.y + region.height == frame.height || k.y + k.height + gap < region.y + region.height;
   return left && top && right && bottom;
 }
 
@@ -293,7 +312,9 @@ Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const Segmentation
     cv::Mat materials(bgr.size(), CV_8UC1);
     cv::Mat g;
     cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
-    cv::threshold(g, materials, 0, fruit, (params.mono_dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
+    cv::threshold(
+        g, materials, 0, fruit,
+        (params.mono_dark_object ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
     return select_component(materials, cv::Rect(0, 0, bgr.cols, bgr.rows), false, merge_gap);
   }
   const Bands b = bands_of(params.colour);

@@ -43,7 +43,8 @@ struct DoubleFields {
     if constexpr (std::is_same_v<F, double>) {
       out->emplace_back(here, &f);
     } else if constexpr (std::is_array_v<F> && !IsCharArray<F>::value) {
-      for (std::size_t i = 0; i < std::extent_v<F>; ++i) visit(here + "[" + std::to_string(i) + "]", f[i]);
+      for (std::size_t i = 0; i < std::extent_v<F>; ++i)
+        visit(here + "[" + std::to_string(i) + "]", f[i]);
     } else if constexpr (dds::DdsSequence<F>) {
       if (f._length > 0) visit(here + "[0]", f._buffer[0]);
     } else if constexpr (dds::HasFields<F>) {
@@ -90,7 +91,8 @@ std::vector<BadCase<T>> non_finite_cases(T& good) {
   std::vector<BadCase<T>> cases;
   for (const auto& [path, address] : double_fields(good)) {
     (void)address;
-    for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    for (const double bad :
+         {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
       cases.push_back({path + " = " + std::to_string(bad), path,
                        [path = path, bad](T& s) { set_double(s, path, bad); }});
     }
@@ -129,27 +131,32 @@ inline bool wait_rejections(const Process& service, std::string_view topic, std:
 // how many were sent. The `unsendable` cases must be refused by the DDS writer itself (it throws
 // dds::Error: no reader ever gets them). Use with ASSERT_NO_FATAL_FAILURE.
 template <class T>
-std::size_t expect_each_rejected(const Process& service, std::string_view topic, const std::vector<BadCase<T>>& cases,
+std::size_t expect_each_rejected(const Process& service, std::string_view topic,
+                                 const std::vector<BadCase<T>>& cases,
                                  const std::function<void(const BadCase<T>&)>& publish,
                                  const std::vector<BadCase<T>>& unsendable = {}) {
 #if !defined(__SANITIZE_ADDRESS__)
   // Not under ASan: Cyclone leaks its serialisation buffer when it refuses a sample (LeakSanitizer
   // reports it in libddsc at exit).
-  for (const BadCase<T>& c : unsendable) EXPECT_THROW(publish(c), dds::Error) << topic << ": " << c.what;
+  for (const BadCase<T>& c : unsendable)
+    EXPECT_THROW(publish(c), dds::Error) << topic << ": " << c.what;
 #else
   (void)unsendable;
 #endif
   std::size_t before = rejected_reasons(service, topic).size();
   for (const BadCase<T>& c : cases) {
     publish(c);
-    EXPECT_TRUE(wait_rejections(service, topic, before + 1)) << topic << ": not refused: " << c.what;
+    EXPECT_TRUE(wait_rejections(service, topic, before + 1))
+        << topic << ": not refused: " << c.what;
     const auto reasons = rejected_reasons(service, topic);
     if (reasons.size() != before + 1) {
-      ADD_FAILURE() << topic << ": " << c.what << " gave " << reasons.size() - before << " refusals";
+      ADD_FAILURE() << topic << ": " << c.what << " gave " << reasons.size() - before
+                    << " refusals";
       return cases.size();
     }
     EXPECT_NE(reasons.back().find(c.reason), std::string::npos)
-        << topic << ": " << c.what << ": reason " << reasons.back() << " does not name '" << c.reason << "'";
+        << topic << ": " << c.what << ": reason " << reasons.back() << " does not name '"
+        << c.reason << "'";
     ++before;
   }
   return cases.size();
@@ -165,7 +172,8 @@ inline std::optional<dds::Owned<datethin_ServiceStatus>> wait_status(
         return !v.empty() && dds::get_string(v.back()->service) == service && done(*v.back());
       },
       timeout);
-  if (got.empty() || dds::get_string(got.back()->service) != service || !done(*got.back())) return std::nullopt;
+  if (got.empty() || dds::get_string(got.back()->service) != service || !done(*got.back()))
+    return std::nullopt;
   return std::move(got.back());
 }
 

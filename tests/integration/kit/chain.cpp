@@ -1,6 +1,6 @@
 #include "chain.hpp"
-#include "recorded.hpp"
 #include "design.hpp"
+#include "recorded.hpp"
 
 #include "arm_logic.hpp"
 #include "generator_config.hpp"
@@ -48,10 +48,13 @@ void write_training_csv(const fs::path& csv, std::uint64_t seed) {
   f << "FL,LS,WS,AS,L\n";
   DesignDraws draws(seed);
   const auto uniform = [&draws](double lo, double hi) { return draws.uniform(lo, hi); };
-  // The ranges sensor-fusion reports for the generator's bunches at 640x480 (all nine combinations).
+  // The ranges sensor-fusion reports for the generator's bunches at 640x480 (all nine
+  // combinations).
   for (int i = 0; i < 300; ++i) {
-    const double fl = uniform(100, 7500), ls = uniform(40, 120), ws = uniform(20, 95), as = uniform(-90, 90);
-    f << fl << "," << ls << "," << ws << "," << as << "," << 25.0 + 10.0 * (ls - 40.0) / 80.0 << "\n";
+    const double fl = uniform(100, 7500), ls = uniform(40, 120), ws = uniform(20, 95),
+                 as = uniform(-90, 90);
+    f << fl << "," << ls << "," << ws << "," << as << "," << 25.0 + 10.0 * (ls - 40.0) / 80.0
+      << "\n";
   }
 }
 
@@ -62,13 +65,15 @@ fs::path train_models(const fs::path& dir, std::uint32_t domain) {
   write_training_csv(dir / "train.csv", 11);
   for (int w = 1; w <= 3; ++w) {
     for (int e = 1; e <= 3; ++e) {
-      const auto out = models / ("thinning_w" + std::to_string(w) + "_e" + std::to_string(e) + ".json");
+      const auto out =
+          models / ("thinning_w" + std::to_string(w) + "_e" + std::to_string(e) + ".json");
       std::string err;
-      const auto r = run_to_end(bin_path("meta-mapper"),
-                                {"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS", "--outputs",
-                                 "L", "--out", out.string(), "--method", "kernel", "--whorl", std::to_string(w),
-                                 "--epoch", std::to_string(e), "--seed", "3"},
-                                domain, 60s, nullptr, &err);
+      const auto r =
+          run_to_end(bin_path("meta-mapper"),
+                     {"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS",
+                      "--outputs", "L", "--out", out.string(), "--method", "kernel", "--whorl",
+                      std::to_string(w), "--epoch", std::to_string(e), "--seed", "3"},
+                     domain, 60s, nullptr, &err);
       EXPECT_TRUE(r.exited && r.code == 0) << err;
     }
   }
@@ -96,8 +101,9 @@ struct Recorded {
   std::map<std::uint64_t, std::pair<int, int>> combination;  // whorl, epoch
   std::map<std::uint64_t, std::uint32_t> fruitlet_load;
   std::map<std::uint64_t, Frame> first_frame;
-  std::map<std::pair<std::uint64_t, std::uint64_t>, datethin_SonarReading> sonar;  // (bunch, frame sequence)
-  std::map<std::uint64_t, datethin_TaskParameters> parameters;                    // newest revision
+  std::map<std::pair<std::uint64_t, std::uint64_t>, datethin_SonarReading>
+      sonar;                                                    // (bunch, frame sequence)
+  std::map<std::uint64_t, datethin_TaskParameters> parameters;  // newest revision
 };
 
 Recorded read_recording(const fs::path& db) {
@@ -109,7 +115,8 @@ Recorded read_recording(const fs::path& db) {
     } else if (topic == "BunchTruth") {
       const auto& t = *static_cast<const datethin_BunchTruth*>(p);
       r.truth[t.bunch_id] = armsim::summarize(t);
-      r.combination[t.bunch_id] = {static_cast<int>(dds::enum_raw(t.whorl)), static_cast<int>(dds::enum_raw(t.epoch))};
+      r.combination[t.bunch_id] = {static_cast<int>(dds::enum_raw(t.whorl)),
+                                   static_cast<int>(dds::enum_raw(t.epoch))};
       r.fruitlet_load[t.bunch_id] = t.fruitlet_load;
     } else if (topic == "CameraFrame") {
       const auto& f = *static_cast<const datethin_CameraFrame*>(p);
@@ -122,7 +129,8 @@ Recorded read_recording(const fs::path& db) {
       frame.intrinsics = {k.fx_px, k.fy_px, k.cx_px, k.cy_px, {}};
       const auto& q = f.camera_pose.orientation;
       frame.orientation = Eigen::Quaterniond(q.w, q.x, q.y, q.z);
-      frame.base_T_camera.linear() = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+      frame.base_T_camera.linear() =
+          Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
       const auto& t = f.camera_pose.position_m;
       frame.base_T_camera.translation() = Eigen::Vector3d(t.x, t.y, t.z);
       r.first_frame[f.bunch_id] = std::move(frame);
@@ -138,7 +146,9 @@ Recorded read_recording(const fs::path& db) {
   return r;
 }
 
-Eigen::Vector3d vec(const datethin_Vector3& v) { return {v.x, v.y, v.z}; }
+Eigen::Vector3d vec(const datethin_Vector3& v) {
+  return {v.x, v.y, v.z};
+}
 
 }  // namespace
 
@@ -159,23 +169,32 @@ ChainRun prepare_chain(const std::string& name, std::uint32_t domain) {
 }
 
 void run_chain(const ChainRun& run, const Placement& placement) {
-  const auto where = [&](const std::string& service) { return placement ? placement(service) : LaunchOptions{}; };
-  Process recorder(bin_path("recorder"), {"record", "--out", run.db.string()}, run.domain, where("recorder"));
+  const auto where = [&](const std::string& service) {
+    return placement ? placement(service) : LaunchOptions{};
+  };
+  Process recorder(bin_path("recorder"), {"record", "--out", run.db.string()}, run.domain,
+                   where("recorder"));
   Process fusion(bin_path("sensor-fusion"), {}, run.domain, where("sensor-fusion"));
-  Process mapper(bin_path("meta-mapper"), {"--models", run.models.string()}, run.domain, where("meta-mapper"));
+  Process mapper(bin_path("meta-mapper"), {"--models", run.models.string()}, run.domain,
+                 where("meta-mapper"));
   Process planner(bin_path("tdmp-planner"), {}, run.domain, where("tdmp-planner"));
   // A queue deep enough for the whole batch: under a sanitizer the arm falls behind the bunch rate,
-  // and this check is about the chain's results, not the arm's backlog ("arm busy", tested by Load).
-  Process arm(bin_path("arm-sim"), {"--instance", "arm-1", "--rate-factor", "20", "--set", "max_queued_tasks=64"},
+  // and this check is about the chain's results, not the arm's backlog ("arm busy", tested by
+  // Load).
+  Process arm(bin_path("arm-sim"),
+              {"--instance", "arm-1", "--rate-factor", "20", "--set", "max_queued_tasks=64"},
               run.domain, where("arm-sim"));
   // CameraFrame and SonarReading are volatile: start when sensor-fusion and the recorder listen.
-  Process generator(bin_path("bunch-generator"),
-                    {"--count", std::to_string(run.bunches), "--mix", "--seed", std::to_string(run.seed), "--rate",
-                     "0.5", "--width", std::to_string(run.width_px), "--height", std::to_string(run.height_px),
-                     "--wait-matched", "2", "--outcome-timeout", "600", "--config", run.generator_json.string()},
-                    run.domain, where("bunch-generator"));
+  Process generator(
+      bin_path("bunch-generator"),
+      {"--count", std::to_string(run.bunches), "--mix", "--seed", std::to_string(run.seed),
+       "--rate", "0.5", "--width", std::to_string(run.width_px), "--height",
+       std::to_string(run.height_px), "--wait-matched", "2", "--outcome-timeout", "600", "--config",
+       run.generator_json.string()},
+      run.domain, where("bunch-generator"));
   const auto generated = generator.wait_for_exit(100s);
-  ASSERT_TRUE(generated.has_value()) << "bunch-generator did not finish\n" << generator.stderr_text();
+  ASSERT_TRUE(generated.has_value()) << "bunch-generator did not finish\n"
+                                     << generator.stderr_text();
   EXPECT_TRUE(generated->exited && generated->code == 0) << generator.stderr_text();
   for (auto* p : {&arm, &planner, &mapper, &fusion, &recorder}) {
     const auto stopped = p->stop();
@@ -192,11 +211,13 @@ void check_chain(const ChainRun& run) {
 
   // The offline path's pieces: the generator's camera, the same models, the mapper's settings.
   const auto generator_config = generator::config_schema().load(run.generator_json.string());
-  const bunch::PinholeCamera camera = generator::camera_from_config(generator_config, run.width_px, run.height_px);
+  const bunch::PinholeCamera camera =
+      generator::camera_from_config(generator_config, run.width_px, run.height_px);
   bunch::BunchRenderer renderer;
 
   int done = 0;
-  std::map<std::pair<int, int>, std::vector<std::pair<std::uint64_t, std::array<double, 4>>>> mapping_rows;
+  std::map<std::pair<int, int>, std::vector<std::pair<std::uint64_t, std::array<double, 4>>>>
+      mapping_rows;
   for (std::uint64_t id = 1; id <= bunches; ++id) {
     SCOPED_TRACE("bunch " + std::to_string(id));
     // Exactly one outcome per bunch id; anything but DONE names its stage and reason.
@@ -206,7 +227,8 @@ void check_chain(const ChainRun& run) {
     const datethin_TaskOutcome& o = it->second.front();
     if (o.status != datethin_STATUS_DONE) {
       std::printf("chain: bunch %llu %s at %s: %s\n", static_cast<unsigned long long>(id),
-                  std::string(dds::enum_name(o.status)).c_str(), std::string(dds::enum_name(o.stage)).c_str(),
+                  std::string(dds::enum_name(o.status)).c_str(),
+                  std::string(dds::enum_name(o.stage)).c_str(),
                   std::string(dds::get_string(o.reason)).c_str());
       EXPECT_NE(o.stage, datethin_STAGE_UNKNOWN);
       EXPECT_FALSE(dds::get_string(o.reason).empty()) << dds::enum_name(o.status);
@@ -222,8 +244,9 @@ void check_chain(const ChainRun& run) {
 
     // Same seed, same bunch: regenerated from (seed, index) it has the recorded truth ...
     const auto [whorl, epoch] = rec.combination.at(id);
-    const bunch::Bunch built = bunch::generate_bunch(static_cast<bunch::Whorl>(whorl), static_cast<bunch::Epoch>(epoch),
-                                                     bunch::bunch_seed(run.seed, id - 1));
+    const bunch::Bunch built =
+        bunch::generate_bunch(static_cast<bunch::Whorl>(whorl), static_cast<bunch::Epoch>(epoch),
+                              bunch::bunch_seed(run.seed, id - 1));
     const Eigen::Isometry3d pose = bunch::default_bunch_pose(built, camera);
     EXPECT_EQ(rec.fruitlet_load.at(id), static_cast<std::uint32_t>(bunch::fruitlet_load(built)));
     const bunch::AxialTruth axial = bunch::axial_truth(built, pose, camera);
@@ -233,7 +256,8 @@ void check_chain(const ChainRun& run) {
     const cv::Mat image = renderer.render(built, pose, camera);
     const Frame& frame = rec.first_frame.at(id);
     ASSERT_EQ(frame.pixels.size(), image.total() * image.elemSize());
-    EXPECT_EQ(std::memcmp(frame.pixels.data(), image.data, frame.pixels.size()), 0) << "rendered frame differs";
+    EXPECT_EQ(std::memcmp(frame.pixels.data(), image.data, frame.pixels.size()), 0)
+        << "rendered frame differs";
 
     // Perception on the offline frame with the recorded sonar reading: the TaskParameters.
     const datethin_SonarReading& sonar = rec.sonar.at({id, frame.frame_sequence});
@@ -241,7 +265,8 @@ void check_chain(const ChainRun& run) {
     in.bgr = image;
     in.intrinsics = frame.intrinsics;
     in.base_T_camera = frame.base_T_camera;
-    in.range = vision::RangeMeasurement{.range_m = sonar.range_m, .sensor_position_base_m = vec(sonar.sensor_pose.position_m)};
+    in.range = vision::RangeMeasurement{
+        .range_m = sonar.range_m, .sensor_position_base_m = vec(sonar.sensor_pose.position_m)};
     in.whorl = whorl;
     in.epoch = epoch;
     const vision::PerceptionResult seen = vision::perceive(in);
@@ -256,14 +281,20 @@ void check_chain(const ChainRun& run) {
     // The goal sensor-fusion's estimate implies (docs/meta-mapper.md): bundling point + L along
     // AS in the camera's frontal plane, d_cam = (-sin AS, cos AS, 0).
     const double as_rad = seen.spikelet_angle_deg * std::numbers::pi / 180.0;
-    const Eigen::Vector3d direction = frame.orientation.normalized() * Eigen::Vector3d(-std::sin(as_rad), std::cos(as_rad), 0.0);
-    EXPECT_LT((vec(o.goal_m) - (seen.bundling_point_base_m + o.planned_remaining_length_cm * 0.01 * direction)).norm(), 1e-9);
-    mapping_rows[{whorl, epoch}].push_back({id, {sonar.fruitlet_load_estimate, seen.spikelet_length_cm,
-                                                 seen.spikelet_width_cm, seen.spikelet_angle_deg}});
+    const Eigen::Vector3d direction =
+        frame.orientation.normalized() * Eigen::Vector3d(-std::sin(as_rad), std::cos(as_rad), 0.0);
+    EXPECT_LT((vec(o.goal_m) -
+               (seen.bundling_point_base_m + o.planned_remaining_length_cm * 0.01 * direction))
+                  .norm(),
+              1e-9);
+    mapping_rows[{whorl, epoch}].push_back({id,
+                                            {sonar.fruitlet_load_estimate, seen.spikelet_length_cm,
+                                             seen.spikelet_width_cm, seen.spikelet_angle_deg}});
 
     // The arm's scoring as a library call on the cut the arm made.
     const armsim::TruthSummary& truth = rec.truth.at(id);
-    const robot::CutScore score = robot::scoreCut(vec(o.cut_position_m), vec(o.goal_m), armsim::cutGeometry(truth, vec(o.goal_m)));
+    const robot::CutScore score = robot::scoreCut(vec(o.cut_position_m), vec(o.goal_m),
+                                                  armsim::cutGeometry(truth, vec(o.goal_m)));
     // arm-sim's movement error is the tool at the cut against the cut waypoint, which the planner's
     // dwell puts on the goal; the arm then retreats, and DONE means it reached the retreat point.
     EXPECT_LE(o.movement_error_m, 0.002);
@@ -283,14 +314,18 @@ void check_chain(const ChainRun& run) {
       std::ofstream csv(dir / (name + ".csv"));
       csv.precision(17);
       csv << "FL,LS,WS,AS\n";
-      for (const auto& [id, x] : rows) csv << x[0] << "," << x[1] << "," << x[2] << "," << x[3] << "\n";
+      for (const auto& [id, x] : rows)
+        csv << x[0] << "," << x[1] << "," << x[2] << "," << x[3] << "\n";
     }
     std::string err;
-    const auto r = run_to_end(bin_path("meta-mapper"),
-                              {"predict", "--model", (models / ("thinning_w" + std::to_string(whorl) + "_e" +
-                                                                std::to_string(epoch) + ".json")).string(),
-                               "--data", (dir / (name + ".csv")).string(), "--out", (dir / (name + ".pred.csv")).string()},
-                              run.domain, 60s, nullptr, &err);
+    const auto r = run_to_end(
+        bin_path("meta-mapper"),
+        {"predict", "--model",
+         (models / ("thinning_w" + std::to_string(whorl) + "_e" + std::to_string(epoch) + ".json"))
+             .string(),
+         "--data", (dir / (name + ".csv")).string(), "--out",
+         (dir / (name + ".pred.csv")).string()},
+        run.domain, 60s, nullptr, &err);
     ASSERT_TRUE(r.exited && r.code == 0) << err;
     std::ifstream pred(dir / (name + ".pred.csv"));
     std::string line;
@@ -303,7 +338,8 @@ void check_chain(const ChainRun& run) {
       for (std::string c; std::getline(cols, c, ',');) cells.push_back(std::stod(c));
       ASSERT_EQ(cells.size(), 6U);
       const datethin_TaskOutcome& o = rec.outcomes.at(id).front();
-      EXPECT_NEAR(o.planned_remaining_length_cm, cells[4], 1e-4 * std::abs(cells[4])) << "bunch " << id;
+      EXPECT_NEAR(o.planned_remaining_length_cm, cells[4], 1e-4 * std::abs(cells[4]))
+          << "bunch " << id;
     }
   }
   // The agreement above is only worth something when tasks complete: with a model for every

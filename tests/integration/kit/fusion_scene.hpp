@@ -23,29 +23,36 @@ struct Scene {
   datethin::vision::PixelRectangle reference;
   double reference_depth_m{};
 
-  explicit Scene(std::uint64_t seed) : bunch(datethin::bunch::generate_bunch(datethin::bunch::Whorl::first, datethin::bunch::Epoch::first, seed)) {
+  explicit Scene(std::uint64_t seed)
+      : bunch(datethin::bunch::generate_bunch(datethin::bunch::Whorl::first,
+                                              datethin::bunch::Epoch::first, seed)) {
     pose = datethin::bunch::default_bunch_pose(bunch, camera);
-    image = datethin::bunch::render_bunch(bunch, pose, camera, {.clutter = true, .clutter_seed = seed});
+    image =
+        datethin::bunch::render_bunch(bunch, pose, camera, {.clutter = true, .clutter_seed = seed});
     bundling_point_m = datethin::bunch::bundling_point_base_m(bunch, pose);
     range_m = (bundling_point_m - camera.base_T_camera.translation()).norm();
     // The exact reference of DESIGN 4.3: the projected silhouette's box along the reference axis.
     const datethin::bunch::AxialTruth truth = datethin::bunch::axial_truth(bunch, pose, camera);
-    reference = datethin::vision::measure_along_axis(
-        datethin::bunch::silhouette_outline_points(datethin::bunch::silhouette(bunch, pose), camera), intrinsics(),
-        truth.axis.direction_ideal, 0.0);
+    reference =
+        datethin::vision::measure_along_axis(datethin::bunch::silhouette_outline_points(
+                                                 datethin::bunch::silhouette(bunch, pose), camera),
+                                             intrinsics(), truth.axis.direction_ideal, 0.0);
     reference_depth_m = camera.to_camera(bundling_point_m).z();
   }
-  [[nodiscard]] datethin::vision::CameraIntrinsics intrinsics() const { return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}}; }
+  [[nodiscard]] datethin::vision::CameraIntrinsics intrinsics() const {
+    return {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px, {}};
+  }
 };
 
 inline datethin_Pose to_pose(const Eigen::Isometry3d& t) {
   const Eigen::Quaterniond q(t.linear());
-  return {{t.translation().x(), t.translation().y(), t.translation().z()}, {q.w(), q.x(), q.y(), q.z()}};
+  return {{t.translation().x(), t.translation().y(), t.translation().z()},
+          {q.w(), q.x(), q.y(), q.z()}};
 }
 
 // A CameraFrame viewing `bytes` (kept alive by the caller).
-inline void fill_frame(datethin_CameraFrame& f, const Scene& s, std::uint64_t bunch_id, std::uint64_t sequence,
-                std::vector<std::uint8_t>& bytes) {
+inline void fill_frame(datethin_CameraFrame& f, const Scene& s, std::uint64_t bunch_id,
+                       std::uint64_t sequence, std::vector<std::uint8_t>& bytes) {
   f.header.source_time_ns = runtime::wall_now_ns();
   dds::set_string(f.camera_id, "cam-test");
   f.frame_sequence = sequence;
@@ -60,7 +67,8 @@ inline void fill_frame(datethin_CameraFrame& f, const Scene& s, std::uint64_t bu
   dds::borrow(f.pixels, bytes.data(), bytes.size());
 }
 
-inline void fill_sonar(datethin_SonarReading& r, const Scene& s, std::uint64_t bunch_id, std::int64_t time_ns) {
+inline void fill_sonar(datethin_SonarReading& r, const Scene& s, std::uint64_t bunch_id,
+                       std::int64_t time_ns) {
   r.header.source_time_ns = time_ns;
   dds::set_string(r.sensor_id, "sonar-test");
   r.bunch_id = bunch_id;
@@ -70,6 +78,8 @@ inline void fill_sonar(datethin_SonarReading& r, const Scene& s, std::uint64_t b
   r.sensor_pose = to_pose(s.camera.base_T_camera);
 }
 
-inline std::vector<std::uint8_t> bytes_of(const cv::Mat& m) { return {m.data, m.data + m.total() * m.elemSize()}; }
+inline std::vector<std::uint8_t> bytes_of(const cv::Mat& m) {
+  return {m.data, m.data + m.total() * m.elemSize()};
+}
 
 }  // namespace datethin::testkit

@@ -3,8 +3,8 @@
 // deadlines, never on a blind sleep.
 
 #include "datethin/dds/endpoint.hpp"
-#include "datethin/dds/waitset.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/waitset.hpp"
 
 #include <chrono>
 #include <cstdint>

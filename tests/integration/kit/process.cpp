@@ -1,19 +1,19 @@
 #include "process.hpp"
 
-#include <cerrno>
+#include <fcntl.h>
 #include <sched.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <sys/file.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 namespace datethin::testkit {
 namespace {
@@ -71,10 +71,12 @@ std::string source_path(const std::string& relative) {
   return env_or("DATETHIN_SOURCE_DIR", DATETHIN_SOURCE_DIR_DEFAULT) + "/" + relative;
 }
 
-std::string loopback_config_uri() { return "file://" + source_path("deploy/cyclonedds-loopback.xml"); }
+std::string loopback_config_uri() {
+  return "file://" + source_path("deploy/cyclonedds-loopback.xml");
+}
 
-Process::Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
-                 LaunchOptions options)
+Process::Process(std::string program, std::vector<std::string> args,
+                 std::optional<std::uint32_t> domain, LaunchOptions options)
     : program_(std::move(program)) {
   const auto dir = std::filesystem::temp_directory_path() / "datethin-test-logs";
   std::filesystem::create_directories(dir);
@@ -93,7 +95,8 @@ Process::Process(std::string program, std::vector<std::string> args, std::option
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const std::string uri = options.dds_config_uri.empty() ? loopback_config_uri() : options.dds_config_uri;
+  const std::string uri =
+      options.dds_config_uri.empty() ? loopback_config_uri() : options.dds_config_uri;
   const std::string netns_path = options.netns.empty() ? "" : "/run/netns/" + options.netns;
 
   pid_ = ::fork();
@@ -113,7 +116,8 @@ Process::Process(std::string program, std::vector<std::string> args, std::option
     if (!netns_path.empty()) {
       const int ns = ::open(netns_path.c_str(), O_RDONLY | O_CLOEXEC);
       if (ns < 0 || ::setns(ns, CLONE_NEWNET) != 0) {
-        std::fprintf(stderr, "enter network namespace %s: %s\n", netns_path.c_str(), std::strerror(errno));
+        std::fprintf(stderr, "enter network namespace %s: %s\n", netns_path.c_str(),
+                     std::strerror(errno));
         ::_exit(127);
       }
       ::close(ns);
@@ -159,7 +163,8 @@ ExitStatus Process::stop(std::chrono::milliseconds grace) {
     ::kill(pid_, SIGKILL);
     (void)wait_for_exit(std::chrono::milliseconds(5000));
   }
-  last_stop_ = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start);
+  last_stop_ = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
   return status_.value_or(ExitStatus{});
 }
 
@@ -170,8 +175,12 @@ void Process::kill9() {
   }
 }
 
-std::string Process::stdout_text() const { return read_file(out_path_); }
-std::string Process::stderr_text() const { return read_file(err_path_); }
+std::string Process::stdout_text() const {
+  return read_file(out_path_);
+}
+std::string Process::stderr_text() const {
+  return read_file(err_path_);
+}
 
 bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
   const auto until = std::chrono::steady_clock::now() + timeout;
@@ -183,8 +192,8 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
 }
 
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
-                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out,
-                      std::string* err, LaunchOptions options) {
+                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout,
+                      std::string* out, std::string* err, LaunchOptions options) {
   Process p(program, args, domain, std::move(options));
   auto st = p.wait_for_exit(timeout);
   ExitStatus result = st ? *st : p.stop();

@@ -36,14 +36,14 @@ std::string source_path(const std::string& relative);  // a file of the source t
 std::string loopback_config_uri();
 
 struct ExitStatus {
-  bool exited = false;   // normal exit
-  int code = -1;         // exit code when exited
-  int signal = 0;        // terminating signal otherwise
+  bool exited = false;  // normal exit
+  int code = -1;        // exit code when exited
+  int signal = 0;       // terminating signal otherwise
 };
 
 // Where a started program runs: by default in this network namespace on the loopback DDS config.
 struct LaunchOptions {
-  std::string netns;           // a named network namespace (/run/netns/NAME, `ip netns add`) to enter
+  std::string netns;  // a named network namespace (/run/netns/NAME, `ip netns add`) to enter
   std::string dds_config_uri;  // CYCLONEDDS_URI for the program (default: the loopback config)
 };
 
@@ -82,7 +82,8 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
 
 // Runs a program to completion (with a timeout after which it is killed).
 ExitStatus run_to_end(const std::string& program, const std::vector<std::string>& args,
-                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout, std::string* out = nullptr,
-                      std::string* err = nullptr, LaunchOptions options = {});
+                      std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout,
+                      std::string* out = nullptr, std::string* err = nullptr,
+                      LaunchOptions options = {});
 
 }  // namespace datethin::testkit

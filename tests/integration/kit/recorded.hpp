@@ -16,8 +16,9 @@ namespace datethin::testkit {
 
 // Calls `on_sample(topic, sample)` for every recorded sample in recording order; `sample` points at
 // the decoded type of `topic` (e.g. a datethin_TaskOutcome) and lives for the call only.
-inline void for_each_recorded(const std::filesystem::path& db,
-                              const std::function<void(const std::string& topic, const void* sample)>& on_sample) {
+inline void for_each_recorded(
+    const std::filesystem::path& db,
+    const std::function<void(const std::string& topic, const void* sample)>& on_sample) {
   const recording::Reader file(db.string());
   file.for_each({}, 0, [&](const recording::Sample& s) {
     const auto* type = dds::find_topic_type(s.topic);

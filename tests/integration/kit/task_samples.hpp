@@ -38,11 +38,13 @@ inline dds::Owned<datethin_TaskParameters> thinning_task(std::uint64_t id, std::
 // Goals near the shipped thinning approach's cut point (0.85, 0.12, 1.35), 1.15 m from the
 // shoulder, well inside the HP6 reach (docs/robot.md, docs/motion.md).
 constexpr datethin_Vector3 kGoalA{0.85, 0.12, 1.35};
-constexpr datethin_Vector3 kGoalB{0.80, -0.10, 1.45};  // reached from A without entering its kept strands
+constexpr datethin_Vector3 kGoalB{0.80, -0.10,
+                                  1.45};  // reached from A without entering its kept strands
 constexpr double kRemainingLengthCm = 15.0;
 
 // A thinning task whose bunch hangs straight down from a bundling point above the goal.
-inline datethin_MetaParameters thinning_meta(std::uint64_t task_id, datethin_Vector3 goal, double duration_s = 0.0) {
+inline datethin_MetaParameters thinning_meta(std::uint64_t task_id, datethin_Vector3 goal,
+                                             double duration_s = 0.0) {
   datethin_MetaParameters m{};
   m.task_id = task_id;
   m.revision = 1;
@@ -58,7 +60,8 @@ inline datethin_MetaParameters thinning_meta(std::uint64_t task_id, datethin_Vec
 }
 
 inline double distance(const datethin_Vector3& a, const datethin_Vector3& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
+                   (a.z - b.z) * (a.z - b.z));
 }
 
 // `rows` throws for `meta-mapper train --inputs r,alpha --outputs beta,h,R`: beta = 1.1 alpha,
@@ -67,8 +70,10 @@ inline void write_throw_dataset(const std::filesystem::path& csv, int rows) {
   std::ofstream f(csv);
   f << "r,alpha,beta,h,R\n";
   for (int i = 0; i < rows; ++i) {
-    const double r = 1.0 + 2.0 * ((i * 37) % rows) / rows, alpha = -30.0 + 60.0 * ((i * 53) % rows) / rows;
-    f << r << "," << alpha << "," << 1.1 * alpha << "," << 1.0 + 0.1 * r << "," << 0.9 * r + 0.1 << "\n";
+    const double r = 1.0 + 2.0 * ((i * 37) % rows) / rows,
+                 alpha = -30.0 + 60.0 * ((i * 53) % rows) / rows;
+    f << r << "," << alpha << "," << 1.1 * alpha << "," << 1.0 + 0.1 * r << "," << 0.9 * r + 0.1
+      << "\n";
   }
 }
 

@@ -1,4 +1,5 @@
-// arm-sim's bookkeeping: task book, SafetyStop latch, control schedule, owned clock, scoring inputs.
+// arm-sim's bookkeeping: task book, SafetyStop latch, control schedule, owned clock, scoring
+// inputs.
 #include "arm_logic.hpp"
 
 #include <gtest/gtest.h>

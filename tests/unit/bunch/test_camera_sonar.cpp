@@ -31,7 +31,9 @@ TEST(Camera, ArmMountedPoseComposes) {
   tool.translation() = Eigen::Vector3d(0.5, 0, 1);
   Eigen::Isometry3d hand_eye = Eigen::Isometry3d::Identity();
   hand_eye.translation() = Eigen::Vector3d(0, 0, 0.1);
-  EXPECT_TRUE(db::arm_mounted_camera_pose(tool, hand_eye).translation().isApprox(Eigen::Vector3d(0.5, 0, 1.1)));
+  EXPECT_TRUE(db::arm_mounted_camera_pose(tool, hand_eye)
+                  .translation()
+                  .isApprox(Eigen::Vector3d(0.5, 0, 1.1)));
 }
 
 class Rendering : public ::testing::Test {
@@ -70,10 +72,14 @@ TEST_F(Rendering, BunchIsDrawnWhereItsSilhouetteProjects) {
   for (const auto& f : sil.fruitlets) {
     const auto uv = camera.project(f.center_m);
     ASSERT_TRUE(uv.has_value());
-    ASSERT_GE(cv::pointPolygonTest(hull, cv::Point2f(static_cast<float>(uv->x()), static_cast<float>(uv->y())), false), 0);
+    ASSERT_GE(
+        cv::pointPolygonTest(
+            hull, cv::Point2f(static_cast<float>(uv->x()), static_cast<float>(uv->y())), false),
+        0);
   }
   // A 1st-epoch bunch hangs: its box is taller than wide.
-  EXPECT_GT(std::max(rect.size.width, rect.size.height), 1.5F * std::min(rect.size.width, rect.size.height));
+  EXPECT_GT(std::max(rect.size.width, rect.size.height),
+            1.5F * std::min(rect.size.width, rect.size.height));
 }
 
 TEST_F(Rendering, ShadedAndNothingBehindTheCamera) {
@@ -95,8 +101,8 @@ TEST_F(Rendering, ShadedAndNothingBehindTheCamera) {
   }
 }
 
-// Depth order: the clutter lies behind the bunch, so where the bunch's fruit projects, two different
-// backgrounds give the same pixels.
+// Depth order: the clutter lies behind the bunch, so where the bunch's fruit projects, two
+// different backgrounds give the same pixels.
 TEST_F(Rendering, ClutterChangesBackgroundOnly) {
   db::RenderOptions clutter;
   clutter.clutter = true;

@@ -23,7 +23,8 @@ std::string read(const std::filesystem::path& p) {
 }  // namespace
 
 TEST(Dataset, CsvIsWellFormedAndIndependentOfThreadCount) {
-  const auto root = std::filesystem::temp_directory_path() / ("bunch_dataset_test_" + std::to_string(::getpid()));
+  const auto root =
+      std::filesystem::temp_directory_path() / ("bunch_dataset_test_" + std::to_string(::getpid()));
   db::DatasetConfig config;
   config.whorl = db::Whorl::second;
   config.epoch = db::Epoch::third;
@@ -57,8 +58,9 @@ TEST(Dataset, CsvIsWellFormedAndIndependentOfThreadCount) {
   while (std::getline(lines, line)) {
     ++rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), ',') + 1, columns);
-    const std::string prefix = std::to_string(rows) + "," +
-                               std::to_string(db::bunch_seed(5, static_cast<std::uint64_t>(rows - 1))) + ",2,3,";
+    const std::string prefix =
+        std::to_string(rows) + "," +
+        std::to_string(db::bunch_seed(5, static_cast<std::uint64_t>(rows - 1))) + ",2,3,";
     EXPECT_EQ(line.rfind(prefix, 0), 0U) << line;
   }
   EXPECT_EQ(rows, 24);

@@ -20,7 +20,8 @@ TEST(Determinism, EngineOverloadMatchesSeedOverload) {
   db::Engine engine(77);
   db::Bunch from_engine = db::generate_bunch(db::Whorl::third, db::Epoch::second, engine);
   from_engine.seed = 77;
-  EXPECT_EQ(db::serialize(from_engine), db::serialize(db::generate_bunch(db::Whorl::third, db::Epoch::second, 77)));
+  EXPECT_EQ(db::serialize(from_engine),
+            db::serialize(db::generate_bunch(db::Whorl::third, db::Epoch::second, 77)));
 }
 
 TEST(Determinism, SameSeedSameImage) {
@@ -32,6 +33,7 @@ TEST(Determinism, SameSeedSameImage) {
   options.clutter_seed = 1;
   db::BunchRenderer renderer;
   const cv::Mat a = renderer.render(bunch, pose, camera, options);
-  const cv::Mat b = db::render_bunch(db::generate_bunch(db::Whorl::second, db::Epoch::third, 8), pose, camera, options);
+  const cv::Mat b = db::render_bunch(db::generate_bunch(db::Whorl::second, db::Epoch::third, 8),
+                                     pose, camera, options);
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
 }

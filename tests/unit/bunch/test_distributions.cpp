@@ -41,7 +41,8 @@ void check_moments(const db::Distribution& d, int n = 200000) {
   const double var = sum2 / n - mean * mean;
   const double se = std::sqrt(d.variance() / n);
   EXPECT_NEAR(mean, d.mean(), 5.0 * se + 1e-12) << d.to_string();
-  // Variance of the sample variance ~ 2 sigma^4 / n for these light-tailed laws (exponential: 8 sigma^4 / n).
+  // Variance of the sample variance ~ 2 sigma^4 / n for these light-tailed laws (exponential: 8
+  // sigma^4 / n).
   EXPECT_NEAR(var, d.variance(), 5.0 * std::sqrt(8.0 / n) * d.variance() + 1e-12) << d.to_string();
 }
 
@@ -59,7 +60,8 @@ TEST(Distributions, TriangularModeIsDensest) {
   // Histogram of Triang(0, 2, 10): the bin holding the mode is the fullest.
   db::Engine engine(5);
   std::vector<int> bins(10, 0);
-  for (int i = 0; i < 100000; ++i) ++bins[static_cast<std::size_t>(db::triangular(engine, 0, 2, 10))];
+  for (int i = 0; i < 100000; ++i)
+    ++bins[static_cast<std::size_t>(db::triangular(engine, 0, 2, 10))];
   for (std::size_t b = 0; b < bins.size(); ++b) {
     // Bin [2, 3) holds 0.1875 of the mass, more than any other unit bin.
     if (b != 2) {

@@ -21,7 +21,8 @@ db::Bunch straight_bunch() {
   s.cluster = db::Cluster::bottom;
   for (int i = 0; i < db::spikelet_curve_points; ++i) s.curve_cm.emplace_back(0.0, 0.0, -0.1 * i);
   s.length_cm = 24.9;
-  for (int i = 1; i <= 20; ++i) s.fruitlets.push_back({Eigen::Vector3d(0.0, 0.0, -1.0 * i), 1.0, 1.0 * i});
+  for (int i = 1; i <= 20; ++i)
+    s.fruitlets.push_back({Eigen::Vector3d(0.0, 0.0, -1.0 * i), 1.0, 1.0 * i});
   b.spikelets.push_back(s);
   db::Spikelet m = s;
   m.cluster = db::Cluster::middle;
@@ -66,7 +67,8 @@ TEST(GroundTruth, TargetFruitsLeftCutsAtLAlongTheAxis) {
   const db::Bunch b = straight_bunch();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = Eigen::Vector3d(1.5, 0.2, 1.4);
-  // L = 12 cm along -z: the plane sits on the 12th fruitlet's centre, which is not on the rachis side.
+  // L = 12 cm along -z: the plane sits on the 12th fruitlet's centre, which is not on the rachis
+  // side.
   EXPECT_EQ(db::target_fruits_left(b, pose, -Eigen::Vector3d::UnitZ()), 11);
 }
 
@@ -77,10 +79,16 @@ TEST(GroundTruth, FruitsLeftCountsBottomClusterOnRachisSide) {
   const Eigen::Vector3d bp = db::bundling_point_base_m(b, pose);
   EXPECT_TRUE(bp.isApprox(Eigen::Vector3d(1.5, 0.2, 1.4)));
   // Cut 10.5 cm below the bundling point, normal pointing either way: 10 fruitlets stay.
-  EXPECT_EQ(db::fruits_left_after_cut(b, pose, {bp - Eigen::Vector3d(0, 0, 0.105), Eigen::Vector3d::UnitZ()}), 10);
-  EXPECT_EQ(db::fruits_left_after_cut(b, pose, {bp - Eigen::Vector3d(0, 0, 0.105), -Eigen::Vector3d::UnitZ()}), 10);
+  EXPECT_EQ(db::fruits_left_after_cut(
+                b, pose, {bp - Eigen::Vector3d(0, 0, 0.105), Eigen::Vector3d::UnitZ()}),
+            10);
+  EXPECT_EQ(db::fruits_left_after_cut(
+                b, pose, {bp - Eigen::Vector3d(0, 0, 0.105), -Eigen::Vector3d::UnitZ()}),
+            10);
   // Below everything: the whole bottom cluster; the middle cluster is always removed.
-  EXPECT_EQ(db::fruits_left_after_cut(b, pose, {bp - Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d::UnitZ()}), 20);
+  EXPECT_EQ(db::fruits_left_after_cut(b, pose,
+                                      {bp - Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d::UnitZ()}),
+            20);
   // A rotated pose moves the fruit with it.
   pose.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Eigen::Vector3d down = pose.linear() * -Eigen::Vector3d::UnitZ();
@@ -115,15 +123,18 @@ TEST(GroundTruth, SilhouetteHasEveryTubeAndSphere) {
   const db::Silhouette sil = db::silhouette(b, pose);
   EXPECT_EQ(sil.spikelets.size(), b.spikelets.size());
   EXPECT_EQ(static_cast<int>(sil.fruitlets.size()), db::fruitlet_load(b));
-  for (const auto& t : sil.spikelets) ASSERT_EQ(t.points_m.size(), static_cast<std::size_t>(db::spikelet_curve_points));
-  EXPECT_TRUE(sil.spikelets.front().points_m.front().isApprox(db::to_base_m(pose, b.spikelets.front().curve_cm.front())));
-  EXPECT_NEAR(sil.fruitlets.front().radius_m, 0.01 * b.spikelets.front().fruitlets.front().radius_cm, 1e-15);
+  for (const auto& t : sil.spikelets)
+    ASSERT_EQ(t.points_m.size(), static_cast<std::size_t>(db::spikelet_curve_points));
+  EXPECT_TRUE(sil.spikelets.front().points_m.front().isApprox(
+      db::to_base_m(pose, b.spikelets.front().curve_cm.front())));
+  EXPECT_NEAR(sil.fruitlets.front().radius_m,
+              0.01 * b.spikelets.front().fruitlets.front().radius_cm, 1e-15);
   EXPECT_TRUE(sil.rachis.points_m.front().isApprox(Eigen::Vector3d(2, 0, 1)));
 }
 
 TEST(Geometry, BezierEndsAtItsEndPoints) {
-  const std::array<Eigen::Vector3d, 4> v{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 1, 0),
-                                         Eigen::Vector3d(0, 1, 2)};
+  const std::array<Eigen::Vector3d, 4> v{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
+                                         Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(0, 1, 2)};
   const auto pts = db::bezier_points(v, 250);
   ASSERT_EQ(pts.size(), 250U);
   EXPECT_TRUE(pts.front().isApprox(v[0]));
@@ -162,7 +173,8 @@ TEST(Geometry, SpikeletBasesOnTheirClusterRings) {
 
 TEST(Geometry, FruitletsNearTheirSpikelet) {
   const db::Bunch b = db::generate_bunch(db::Whorl::first, db::Epoch::first, 13);
-  const double spiral = std::max(b.parameters.p11_spikelet_radius_cm - b.parameters.p15_fruitlet_radius_cm, 0.35);
+  const double spiral =
+      std::max(b.parameters.p11_spikelet_radius_cm - b.parameters.p15_fruitlet_radius_cm, 0.35);
   for (const auto& s : b.spikelets) {
     for (const auto& f : s.fruitlets) {
       double best = 1e9;
@@ -177,7 +189,8 @@ TEST(FirstFruitletReading, PerBunchKeepsEverySpikeletNearTheBunchsDraw) {
   const db::Bunch b = db::generate_bunch(db::Whorl::first, db::Epoch::first, 31);
   const double p14 = b.parameters.p14_first_fruitlet_distance_cm;
   for (const auto& s : b.spikelets) {
-    ASSERT_LE(std::abs(s.first_fruitlet_distance_cm - p14), 2.0 * 0.05 * p14 + 1e-9);  // clipped at 2 sigma
+    ASSERT_LE(std::abs(s.first_fruitlet_distance_cm - p14),
+              2.0 * 0.05 * p14 + 1e-9);  // clipped at 2 sigma
   }
 }
 
@@ -185,7 +198,8 @@ TEST(FirstFruitletReading, PerSpikeletDrawsEachSpikeletFromTheTable) {
   db::GeometryRules rules;
   rules.first_fruitlet = db::FirstFruitletReading::per_spikelet;
   const db::Bunch b = db::generate_bunch(db::Whorl::first, db::Epoch::first, 31, rules);
-  const db::Distribution& table = db::table2(db::Whorl::first, db::Epoch::first).p14_first_fruitlet_distance_cm;
+  const db::Distribution& table =
+      db::table2(db::Whorl::first, db::Epoch::first).p14_first_fruitlet_distance_cm;
   const double p14 = b.parameters.p14_first_fruitlet_distance_cm;
   int far_from_bunch = 0;
   for (const auto& s : b.spikelets) {

@@ -1,5 +1,5 @@
-// The thesis's own checks (Table 1 note b, Table 2) for all nine combinations over 200 bunches each.
-// Tolerances are standard errors of the sampling statistic, so a wrong model fails.
+// The thesis's own checks (Table 1 note b, Table 2) for all nine combinations over 200 bunches
+// each. Tolerances are standard errors of the sampling statistic, so a wrong model fails.
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -24,7 +24,8 @@ struct Combination {
 };
 
 std::string name_of(const Combination& c) {
-  return "W" + std::to_string(static_cast<int>(c.whorl)) + "E" + std::to_string(static_cast<int>(c.epoch));
+  return "W" + std::to_string(static_cast<int>(c.whorl)) + "E" +
+         std::to_string(static_cast<int>(c.epoch));
 }
 
 const std::vector<db::Bunch>& bunches(const Combination& c) {
@@ -33,7 +34,8 @@ const std::vector<db::Bunch>& bunches(const Combination& c) {
   if (v.empty()) {
     v.reserve(bunches_per_combination);
     for (int i = 0; i < bunches_per_combination; ++i) {
-      v.push_back(db::generate_bunch(c.whorl, c.epoch, 0x5EED0000ULL + static_cast<std::uint64_t>(i)));
+      v.push_back(
+          db::generate_bunch(c.whorl, c.epoch, 0x5EED0000ULL + static_cast<std::uint64_t>(i)));
     }
   }
   return v;
@@ -52,11 +54,12 @@ MeanSe mean_se(const std::vector<double>& x) {
   return {mean, std::sqrt(ss / (n - 1.0) / n)};
 }
 
-
 // p13: fruitlets per bottom-cluster spikelet. Two combinations cannot meet Table 2's p13 with the
 // other Table 2 values (docs/bunch-model.md gives the numbers): for them the test pins the model's
 // own prediction and that it lies outside the thesis range in the documented direction.
-void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set,
+                                         const std::vector<db::Bunch>& sample,
+                                         [[maybe_unused]] const Combination& combination) {
   std::vector<double> per_bunch;
   for (const auto& b : sample) per_bunch.push_back(b.parameters.p13_fruitlets_per_bottom_spikelet);
   const MeanSe m = mean_se(per_bunch);
@@ -65,12 +68,15 @@ void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set, const std:
   // spikelet's length, each kept with 1 - p17.
   const double rate = set.p16_fruitlet_gap_per_cm.a;
   const double keep = 1.0 - set.p17_fallout_probability.a;
-  const double expected = keep * (1.0 + rate * (set.p10_spikelet_length_cm.mean() - set.p14_first_fruitlet_distance_cm.mean()));
-  // The analytic form ignores p14 > length (rare) and the half curve step past p14: 0.5 fruitlet slack.
+  const double expected = keep * (1.0 + rate * (set.p10_spikelet_length_cm.mean() -
+                                                set.p14_first_fruitlet_distance_cm.mean()));
+  // The analytic form ignores p14 > length (rare) and the half curve step past p14: 0.5 fruitlet
+  // slack.
   EXPECT_NEAR(m.mean, expected, z_limit * m.se + 0.5) << name_of(combination);
   ::testing::Test::RecordProperty("p13_mean", std::to_string(m.mean));
-  const bool thesis_inconsistent = (combination.whorl == db::Whorl::second && combination.epoch == db::Epoch::second) ||
-                                   (combination.whorl == db::Whorl::third && combination.epoch == db::Epoch::first);
+  const bool thesis_inconsistent =
+      (combination.whorl == db::Whorl::second && combination.epoch == db::Epoch::second) ||
+      (combination.whorl == db::Whorl::third && combination.epoch == db::Epoch::first);
   if (thesis_inconsistent) {
     EXPECT_TRUE(m.mean > p13.b + z_limit * m.se || m.mean < p13.a - z_limit * m.se)
         << name_of(combination) << ": documented as outside the thesis range, mean " << m.mean;
@@ -83,7 +89,8 @@ void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set, const std:
 // p16: gaps between adjacent fruitlet sites are Exp(rate). Only gaps starting at least 10 / rate
 // before the spikelet's end are used, so the end of the spikelet does not truncate them
 // (probability e^-10).
-void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
+                                 [[maybe_unused]] const Combination& combination) {
   const double rate = set.p16_fruitlet_gap_per_cm.a;
   std::vector<double> gaps;
   for (const auto& b : sample) {
@@ -103,7 +110,8 @@ void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<
     const double p = std::exp(-multiple);
     double above = 0.0;
     for (double g : gaps) above += g > multiple / rate ? 1.0 : 0.0;
-    EXPECT_NEAR(above / n, p, z_limit * std::sqrt(p * (1.0 - p) / n)) << name_of(combination) << " x" << multiple;
+    EXPECT_NEAR(above / n, p, z_limit * std::sqrt(p * (1.0 - p) / n))
+        << name_of(combination) << " x" << multiple;
   }
   // The first site is never closer to the base than this spikelet's p14.
   for (const auto& b : sample) {
@@ -117,14 +125,17 @@ void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<
 
 // p6 and p9: each 3-degree slot is a Bernoulli trial, so each cluster's count is binomial around
 // p9 * p6; the pooled z-score over all bunches must be small. The drawn p6 follows its triangle.
-void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
+                                   const std::vector<db::Bunch>& sample,
+                                   [[maybe_unused]] const Combination& combination) {
   std::vector<double> p6;
   for (int k = 0; k < db::cluster_count; ++k) {
     double observed = 0.0;
     double expected = 0.0;
     double variance = 0.0;
     for (const auto& b : sample) {
-      const double q = set.p9_cluster_share[static_cast<std::size_t>(k)] * b.parameters.p6_spikelet_count / db::slots_per_cluster;
+      const double q = set.p9_cluster_share[static_cast<std::size_t>(k)] *
+                       b.parameters.p6_spikelet_count / db::slots_per_cluster;
       observed += b.spikelets_per_cluster[static_cast<std::size_t>(k)];
       expected += db::slots_per_cluster * q;
       variance += db::slots_per_cluster * q * (1.0 - q);
@@ -132,7 +143,8 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set, const std::vecto
       for (const auto& s : b.spikelets) counted += static_cast<int>(s.cluster) == k ? 1 : 0;
       ASSERT_EQ(counted, b.spikelets_per_cluster[static_cast<std::size_t>(k)]);
     }
-    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), z_limit) << name_of(combination) << " cluster " << k;
+    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), z_limit)
+        << name_of(combination) << " cluster " << k;
   }
   for (const auto& b : sample) p6.push_back(b.parameters.p6_spikelet_count);
   const MeanSe m = mean_se(p6);
@@ -140,12 +152,16 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set, const std::vecto
   // Slots are 3 degrees apart: never two spikelets in one slot of one cluster.
   for (const auto& b : sample) {
     std::vector<int> used(db::cluster_count * db::slots_per_cluster, 0);
-    for (const auto& s : b.spikelets) ASSERT_EQ(used[static_cast<std::size_t>(static_cast<int>(s.cluster) * db::slots_per_cluster + s.slot)]++, 0);
+    for (const auto& s : b.spikelets)
+      ASSERT_EQ(used[static_cast<std::size_t>(static_cast<int>(s.cluster) * db::slots_per_cluster +
+                                              s.slot)]++,
+                0);
   }
 }
 
 // p17: each site loses its fruitlet with probability p17 (pooled binomial).
-void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
+                           [[maybe_unused]] const Combination& combination) {
   double sites = 0.0;
   double fallen = 0.0;
   for (const auto& b : sample) {
@@ -155,12 +171,15 @@ void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bu
     }
   }
   const double p = set.p17_fallout_probability.a;
-  EXPECT_NEAR(fallen / sites, p, z_limit * std::sqrt(p * (1.0 - p) / sites)) << name_of(combination);
+  EXPECT_NEAR(fallen / sites, p, z_limit * std::sqrt(p * (1.0 - p) / sites))
+      << name_of(combination);
 }
 
-// p10: the drawn length follows its triangle; bottom spikelets are p10 long up to their small noise;
-// inner clusters are shorter; every curve has 250 points and its polyline length is its length.
-void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+// p10: the drawn length follows its triangle; bottom spikelets are p10 long up to their small
+// noise; inner clusters are shorter; every curve has 250 points and its polyline length is its
+// length.
+void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
+                             [[maybe_unused]] const Combination& combination) {
   std::vector<double> drawn;
   std::vector<double> relative;
   for (const auto& b : sample) {
@@ -170,12 +189,14 @@ void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::
     for (const auto& s : b.spikelets) {
       ASSERT_EQ(s.curve_cm.size(), static_cast<std::size_t>(db::spikelet_curve_points));
       double polyline = 0.0;
-      for (std::size_t i = 1; i < s.curve_cm.size(); ++i) polyline += (s.curve_cm[i] - s.curve_cm[i - 1]).norm();
+      for (std::size_t i = 1; i < s.curve_cm.size(); ++i)
+        polyline += (s.curve_cm[i] - s.curve_cm[i - 1]).norm();
       ASSERT_NEAR(polyline, s.length_cm, 1e-9 * s.length_cm);
       const auto k = static_cast<std::size_t>(s.cluster);
       sum[k] += s.length_cm;
       ++count[k];
-      if (s.cluster == db::Cluster::bottom) relative.push_back(s.length_cm / b.parameters.p10_spikelet_length_cm - 1.0);
+      if (s.cluster == db::Cluster::bottom)
+        relative.push_back(s.length_cm / b.parameters.p10_spikelet_length_cm - 1.0);
     }
     if (count[0] > 0 && count[2] > 0) {
       EXPECT_LT(sum[2] / count[2], sum[0] / count[0]);
@@ -190,7 +211,9 @@ void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::
 }
 
 // The other drawn values stay inside their Table 2 support and follow their means.
-void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_DrawnValuesFollowTable2(const db::ParameterSet& set,
+                                   const std::vector<db::Bunch>& sample,
+                                   [[maybe_unused]] const Combination& combination) {
   const auto& s = set;
   struct Field {
     const char* name;
@@ -198,14 +221,22 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vecto
     double (*get)(const db::BunchParameters&);
   };
   const std::vector<Field> fields{
-      {"p1", &s.p1_rachis_width_cm, [](const db::BunchParameters& p) { return p.p1_rachis_width_cm; }},
-      {"p2/p1", &s.p2_rachis_depth_factor, [](const db::BunchParameters& p) { return p.p2_rachis_depth_cm / p.p1_rachis_width_cm; }},
-      {"p4", &s.p4_hidden_rachis_length_cm, [](const db::BunchParameters& p) { return p.p4_hidden_rachis_length_cm; }},
-      {"p5", &s.p5_rachis_tilt_deg, [](const db::BunchParameters& p) { return p.p5_rachis_tilt_deg; }},
-      {"p11", &s.p11_spikelet_radius_cm, [](const db::BunchParameters& p) { return p.p11_spikelet_radius_cm; }},
-      {"p12", &s.p12_clamp_width_cm, [](const db::BunchParameters& p) { return p.p12_clamp_width_cm; }},
-      {"p14", &s.p14_first_fruitlet_distance_cm, [](const db::BunchParameters& p) { return p.p14_first_fruitlet_distance_cm; }},
-      {"p15", &s.p15_fruitlet_radius_cm, [](const db::BunchParameters& p) { return p.p15_fruitlet_radius_cm; }},
+      {"p1", &s.p1_rachis_width_cm,
+       [](const db::BunchParameters& p) { return p.p1_rachis_width_cm; }},
+      {"p2/p1", &s.p2_rachis_depth_factor,
+       [](const db::BunchParameters& p) { return p.p2_rachis_depth_cm / p.p1_rachis_width_cm; }},
+      {"p4", &s.p4_hidden_rachis_length_cm,
+       [](const db::BunchParameters& p) { return p.p4_hidden_rachis_length_cm; }},
+      {"p5", &s.p5_rachis_tilt_deg,
+       [](const db::BunchParameters& p) { return p.p5_rachis_tilt_deg; }},
+      {"p11", &s.p11_spikelet_radius_cm,
+       [](const db::BunchParameters& p) { return p.p11_spikelet_radius_cm; }},
+      {"p12", &s.p12_clamp_width_cm,
+       [](const db::BunchParameters& p) { return p.p12_clamp_width_cm; }},
+      {"p14", &s.p14_first_fruitlet_distance_cm,
+       [](const db::BunchParameters& p) { return p.p14_first_fruitlet_distance_cm; }},
+      {"p15", &s.p15_fruitlet_radius_cm,
+       [](const db::BunchParameters& p) { return p.p15_fruitlet_radius_cm; }},
   };
   for (const auto& f : fields) {
     std::vector<double> x;
@@ -216,7 +247,8 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vecto
       x.push_back(v);
     }
     const double se = std::sqrt(f.d->variance() / static_cast<double>(x.size()));
-    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), z_limit * se + 1e-12) << name_of(combination) << " " << f.name;
+    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), z_limit * se + 1e-12)
+        << name_of(combination) << " " << f.name;
   }
   for (const auto& b : sample) {
     EXPECT_EQ(b.parameters.p3_viewed_rachis_length_cm, s.p3_viewed_rachis_length_cm.a);
@@ -227,7 +259,9 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set, const std::vecto
 
 // L is an axial distance from the bundling point to each bottom spikelet's k-th fruitlet (here
 // along the hanging direction, -z): positive, no longer than the spikelet, and it grows with k.
-void check_RemainingLengthIsConsistent(const db::ParameterSet& set, const std::vector<db::Bunch>& sample, [[maybe_unused]] const Combination& combination) {
+void check_RemainingLengthIsConsistent(const db::ParameterSet& set,
+                                       const std::vector<db::Bunch>& sample,
+                                       [[maybe_unused]] const Combination& combination) {
   const int k = set.kept_fruitlets_per_bottom_spikelet;
   const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
   for (const auto& b : sample) {
@@ -275,11 +309,17 @@ TEST_P(BunchStatistics, ThesisChecks) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllNine, BunchStatistics,
-                         ::testing::Values(Combination{db::Whorl::first, db::Epoch::first}, Combination{db::Whorl::first, db::Epoch::second},
-                                           Combination{db::Whorl::first, db::Epoch::third}, Combination{db::Whorl::second, db::Epoch::first},
-                                           Combination{db::Whorl::second, db::Epoch::second}, Combination{db::Whorl::second, db::Epoch::third},
-                                           Combination{db::Whorl::third, db::Epoch::first}, Combination{db::Whorl::third, db::Epoch::second},
+                         ::testing::Values(Combination{db::Whorl::first, db::Epoch::first},
+                                           Combination{db::Whorl::first, db::Epoch::second},
+                                           Combination{db::Whorl::first, db::Epoch::third},
+                                           Combination{db::Whorl::second, db::Epoch::first},
+                                           Combination{db::Whorl::second, db::Epoch::second},
+                                           Combination{db::Whorl::second, db::Epoch::third},
+                                           Combination{db::Whorl::third, db::Epoch::first},
+                                           Combination{db::Whorl::third, db::Epoch::second},
                                            Combination{db::Whorl::third, db::Epoch::third}),
-                         [](const ::testing::TestParamInfo<Combination>& param_info) { return name_of(param_info.param); });
+                         [](const ::testing::TestParamInfo<Combination>& param_info) {
+                           return name_of(param_info.param);
+                         });
 
 }  // namespace

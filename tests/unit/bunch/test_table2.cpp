@@ -25,7 +25,8 @@ TEST(Table2, NineCombinationsInOrder) {
 }
 
 TEST(Table2, BlanksRepeatTheFilledCellAbove) {
-  // DESIGN 4.0: p6, p10 vary by whorl only; p17, p18 by epoch only; the rest are shared by all nine.
+  // DESIGN 4.0: p6, p10 vary by whorl only; p17, p18 by epoch only; the rest are shared by all
+  // nine.
   const auto& ref = db::table2(db::Whorl::first, db::Epoch::first);
   for (const auto& row : db::table2_all()) {
     const auto& same_whorl = db::table2(row.whorl, db::Epoch::first);
@@ -34,9 +35,11 @@ TEST(Table2, BlanksRepeatTheFilledCellAbove) {
     EXPECT_TRUE(same(row.p10_spikelet_length_cm, same_whorl.p10_spikelet_length_cm));
     EXPECT_TRUE(same(row.p17_fallout_probability, same_epoch.p17_fallout_probability));
     EXPECT_TRUE(same(row.p18_bending, same_epoch.p18_bending));
-    for (const auto field : {&db::ParameterSet::p2_rachis_depth_factor, &db::ParameterSet::p3_viewed_rachis_length_cm,
-                              &db::ParameterSet::p7_cluster_count, &db::ParameterSet::p11_spikelet_radius_cm,
-                              &db::ParameterSet::p14_first_fruitlet_distance_cm, &db::ParameterSet::p16_fruitlet_gap_per_cm}) {
+    for (const auto field :
+         {&db::ParameterSet::p2_rachis_depth_factor, &db::ParameterSet::p3_viewed_rachis_length_cm,
+          &db::ParameterSet::p7_cluster_count, &db::ParameterSet::p11_spikelet_radius_cm,
+          &db::ParameterSet::p14_first_fruitlet_distance_cm,
+          &db::ParameterSet::p16_fruitlet_gap_per_cm}) {
       EXPECT_TRUE(same(row.*field, ref.*field));
     }
     EXPECT_EQ(row.p8_cluster_offset_fraction, ref.p8_cluster_offset_fraction);

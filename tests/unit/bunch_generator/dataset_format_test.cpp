@@ -1,8 +1,9 @@
-// `bunch-generator dataset` (run_dataset, no process): DIR/train.csv and DIR/test.csv are well formed
-// for every combination and read by the mapper's CSV reader as `--inputs FL,LS,WS,AS --outputs L`;
-// the same seed gives the same bytes whatever the thread count, another seed other bytes; the test
-// bunches are not train bunches. A binary of its own: datethin::learning is built with AVX2 Eigen,
-// so no Eigen object may cross into the bunch or vision libraries here (only options and text do).
+// `bunch-generator dataset` (run_dataset, no process): DIR/train.csv and DIR/test.csv are well
+// formed for every combination and read by the mapper's CSV reader as `--inputs FL,LS,WS,AS
+// --outputs L`; the same seed gives the same bytes whatever the thread count, another seed other
+// bytes; the test bunches are not train bunches. A binary of its own: datethin::learning is built
+// with AVX2 Eigen, so no Eigen object may cross into the bunch or vision libraries here (only
+// options and text do).
 #include "dataset_command.hpp"
 #include "dataset_files.hpp"
 #include "generator_config.hpp"
@@ -47,7 +48,9 @@ int run(const gen::DatasetOptions& options, std::string* log = nullptr) {
   return code;
 }
 
-double cell(const dl::CsvTable& t, Eigen::Index row, const std::string& name) { return t.values(row, t.column_index(name)); }
+double cell(const dl::CsvTable& t, Eigen::Index row, const std::string& name) {
+  return t.values(row, t.column_index(name));
+}
 
 }  // namespace
 
@@ -60,13 +63,17 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
   std::string log;
   ASSERT_EQ(run(small_options(dir, whorl, epoch), &log), 0) << log;
   EXPECT_NE(log.find("100%"), std::string::npos) << log;
-  EXPECT_NE(log.find("4 train + 2 test rows (0 flagged, 0 without a bunch found)"), std::string::npos) << log;
+  EXPECT_NE(log.find("4 train + 2 test rows (0 flagged, 0 without a bunch found)"),
+            std::string::npos)
+      << log;
 
   std::set<std::string> train_seeds;
-  for (const auto& [name, rows, first_id] : {std::tuple{"train.csv", 4, 1}, std::tuple{"test.csv", 2, 5}}) {
+  for (const auto& [name, rows, first_id] :
+       {std::tuple{"train.csv", 4, 1}, std::tuple{"test.csv", 2, 5}}) {
     const auto path = dir / name;
     // `meta-mapper train --data DIR/train.csv --inputs FL,LS,WS,AS --outputs L`
-    const dl::Dataset data = dl::read_dataset(path, dl::split_names("FL,LS,WS,AS"), dl::split_names("L"));
+    const dl::Dataset data =
+        dl::read_dataset(path, dl::split_names("FL,LS,WS,AS"), dl::split_names("L"));
     ASSERT_EQ(data.size(), rows) << path;
     const dl::CsvTable t = dl::read_csv(path);
     EXPECT_EQ(t.columns.front(), "bunch_id");
@@ -96,7 +103,8 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
       EXPECT_LT(fd, ls);
       EXPECT_NEAR(fd, cell(t, r, "true_FD"), 5.0);
       EXPECT_EQ(cell(t, r, "true_FD"), cell(t, r, "first_fruitlet_distance_cm"));
-      EXPECT_EQ(data.outputs(r, 0), cell(t, r, "remaining_length_cm")) << "L is the true remaining length";
+      EXPECT_EQ(data.outputs(r, 0), cell(t, r, "remaining_length_cm"))
+          << "L is the true remaining length";
       EXPECT_GT(data.outputs(r, 0), 0.0);
       EXPECT_EQ(cell(t, r, "quality_flags"), 0.0F);
       EXPECT_NEAR(cell(t, r, "range_m"), 1.6, 0.5);
@@ -111,7 +119,8 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
       if (first_id == 1) {
         train_seeds.insert(seed);
       } else {
-        EXPECT_FALSE(train_seeds.contains(seed)) << "test bunch seed " << seed << " is a train bunch's";
+        EXPECT_FALSE(train_seeds.contains(seed))
+            << "test bunch seed " << seed << " is a train bunch's";
       }
     }
   }
@@ -123,8 +132,10 @@ INSTANTIATE_TEST_SUITE_P(Combinations, DatasetFormatAllNine, ::testing::Range(0,
 
 TEST(DatasetFormat, SameSeedSameBytesWhateverTheThreadCountAnotherSeedDiffers) {
   std::vector<std::string> files;
-  for (const auto& [threads, seed] : {std::pair{1, 31ULL}, std::pair{2, 31ULL}, std::pair{2, 32ULL}}) {
-    const auto dir = fresh_dir("dataset-format-determinism-" + std::to_string(threads) + "-" + std::to_string(seed));
+  for (const auto& [threads, seed] :
+       {std::pair{1, 31ULL}, std::pair{2, 31ULL}, std::pair{2, 32ULL}}) {
+    const auto dir = fresh_dir("dataset-format-determinism-" + std::to_string(threads) + "-" +
+                               std::to_string(seed));
     auto options = small_options(dir, 2, 3);
     options.threads = threads;
     options.seed = seed;

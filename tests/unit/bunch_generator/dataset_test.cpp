@@ -1,7 +1,7 @@
 // `bunch-generator dataset` train/test rows hold what perception measures on the saved frame with
 // the sonar's range (the sensor-fusion path), and the debug pictures are written. (The file format
-// against the mapper's reader: dataset_format_test.cpp, a separate binary because datethin::learning
-// is built with other Eigen flags than the bunch and vision libraries.)
+// against the mapper's reader: dataset_format_test.cpp, a separate binary because
+// datethin::learning is built with other Eigen flags than the bunch and vision libraries.)
 #include "dataset_command.hpp"
 #include "dataset_files.hpp"
 
@@ -13,11 +13,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,7 +30,8 @@ using datethin::generator::test_files::read_text;
 
 namespace {
 
-gen::PerceptionDatasetConfig small_config(const std::filesystem::path& dir, db::Whorl whorl, db::Epoch epoch) {
+gen::PerceptionDatasetConfig small_config(const std::filesystem::path& dir, db::Whorl whorl,
+                                          db::Epoch epoch) {
   gen::PerceptionDatasetConfig c;
   c.whorl = whorl;
   c.epoch = epoch;
@@ -95,14 +96,17 @@ TEST(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
     std::snprintf(name, sizeof name, "debug_%06d.png", static_cast<int>(r + 1));
     const cv::Mat debug = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
     ASSERT_EQ(debug.size(), frame.size()) << name;
-    EXPECT_GT(cv::norm(debug, frame, cv::NORM_L1), 0.0) << "the debug picture has the result drawn on it";
+    EXPECT_GT(cv::norm(debug, frame, cv::NORM_L1), 0.0)
+        << "the debug picture has the result drawn on it";
 
     dv::PerceptionInput in;
     in.bgr = frame;
-    in.intrinsics = {config.camera.fx_px, config.camera.fy_px, config.camera.cx_px, config.camera.cy_px, {}};
+    in.intrinsics = {
+        config.camera.fx_px, config.camera.fy_px, config.camera.cx_px, config.camera.cy_px, {}};
     in.base_T_camera = config.camera.base_T_camera;
-    in.range = dv::RangeMeasurement{.range_m = column(table, r, "range_m"),
-                                    .sensor_position_base_m = config.camera.base_T_camera.translation()};
+    in.range =
+        dv::RangeMeasurement{.range_m = column(table, r, "range_m"),
+                             .sensor_position_base_m = config.camera.base_T_camera.translation()};
     in.whorl = static_cast<int>(config.whorl);
     in.epoch = static_cast<int>(config.epoch);
     const dv::PerceptionResult result = dv::perceive(in);

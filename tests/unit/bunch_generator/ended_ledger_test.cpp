@@ -1,4 +1,5 @@
-// The ended-bunches file a restarted generator resumes from (services/bunch-generator/ended_ledger.hpp).
+// The ended-bunches file a restarted generator resumes from
+// (services/bunch-generator/ended_ledger.hpp).
 #include "ended_ledger.hpp"
 
 #include <gtest/gtest.h>
@@ -10,7 +11,8 @@ using datethin::generator::EndedLedger;
 
 namespace {
 std::string temp_file(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ended-ledger-test-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ended-ledger-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
@@ -27,8 +29,10 @@ TEST(EndedLedger, AResumedBatchReadsTheBunchesEndedSinceItsFirstStart) {
     first_run.record(3, 100);
     first_run.record(4, 200);
   }
-  // A previous batch's line (before the first start) and a line a kill cut short are not this batch's.
-  std::ofstream(path, std::ios::app) << "9 50\n" << "12 3";
+  // A previous batch's line (before the first start) and a line a kill cut short are not this
+  // batch's.
+  std::ofstream(path, std::ios::app) << "9 50\n"
+                                     << "12 3";
   EndedLedger resumed(path, std::int64_t{100});
   EXPECT_EQ(resumed.ended(), (std::set<std::uint64_t>{3, 4}));
   EXPECT_EQ(resumed.malformed_lines(), 1U);

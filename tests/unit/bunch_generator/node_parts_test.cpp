@@ -53,9 +53,12 @@ TEST(BunchGeneratorSway, PoseTurnsAboutThePivotAndKeepsDistances) {
   const Eigen::Vector3d bundling_rest = rest.translation();
   const Eigen::Vector3d bundling_moved = moved.translation();
   EXPECT_NEAR((bundling_moved - sway.pivot_m).norm(), (bundling_rest - sway.pivot_m).norm(), 1e-12);
-  const double angle = std::acos((bundling_rest - sway.pivot_m).normalized().dot((bundling_moved - sway.pivot_m).normalized()));
+  const double angle = std::acos((bundling_rest - sway.pivot_m)
+                                     .normalized()
+                                     .dot((bundling_moved - sway.pivot_m).normalized()));
   EXPECT_NEAR(angle * 180.0 / std::numbers::pi, 5.0, 1e-9);
-  EXPECT_NEAR(bundling_moved.x(), bundling_rest.x(), 1e-12);  // a swing about x stays in the y-z plane
+  EXPECT_NEAR(bundling_moved.x(), bundling_rest.x(),
+              1e-12);  // a swing about x stays in the y-z plane
   EXPECT_TRUE(sway.pose_at(rest, sway.start_time_ns).isApprox(rest, 1e-12));
 }
 
@@ -81,7 +84,8 @@ TEST(BunchGeneratorElapsedClock, CountsRuntimeSecondsAndIgnoresClockSwitches) {
   // SimClock appears at simulated time 5 s: no leap back or forth.
   EXPECT_NEAR(clock.update(5 * kSecond, true), 2.0, 1e-12);
   EXPECT_NEAR(clock.update(8 * kSecond, true), 5.0, 1e-12);
-  EXPECT_NEAR(clock.update(7 * kSecond, true), 5.0, 1e-12);  // backwards (a restarted clock owner): not subtracted
+  EXPECT_NEAR(clock.update(7 * kSecond, true), 5.0,
+              1e-12);  // backwards (a restarted clock owner): not subtracted
   EXPECT_NEAR(clock.update(9 * kSecond, true), 7.0, 1e-12);  // and counted on from the new time
 }
 
@@ -142,9 +146,11 @@ TEST(BunchGeneratorConfig, DefaultCameraIsTheLibrarysAndAnglesTurnTheOpticalAxis
   const auto small = gen::camera_from_config(config, 320, 240);
   EXPECT_DOUBLE_EQ(small.fx_px, 250.0);
   EXPECT_DOUBLE_EQ(small.cx_px, 159.5);
-  const Eigen::Vector3d up = gen::camera_pose(Eigen::Vector3d::Zero(), 0.0, 30.0, 0.0).linear().col(2);
+  const Eigen::Vector3d up =
+      gen::camera_pose(Eigen::Vector3d::Zero(), 0.0, 30.0, 0.0).linear().col(2);
   EXPECT_NEAR(up.z(), 0.5, 1e-12);  // pitched up 30 degrees
-  const Eigen::Vector3d left = gen::camera_pose(Eigen::Vector3d::Zero(), 90.0, 0.0, 0.0).linear().col(2);
+  const Eigen::Vector3d left =
+      gen::camera_pose(Eigen::Vector3d::Zero(), 90.0, 0.0, 0.0).linear().col(2);
   EXPECT_NEAR(left.y(), 1.0, 1e-12);  // yawed toward +y
 }
 

@@ -12,7 +12,9 @@ using namespace datethin;
 using ::testing::HasSubstr;
 
 namespace {
-const dds::TopicTypeInfo& topic(const char* name) { return *dds::find_topic_type(name); }
+const dds::TopicTypeInfo& topic(const char* name) {
+  return *dds::find_topic_type(name);
+}
 
 std::string without(const std::string& text, const std::string& item) {
   std::string out;
@@ -29,7 +31,8 @@ TEST(Contract, FieldPathsNameNestedArraysAndTypes) {
   EXPECT_THAT(paths, ::testing::Contains("first_fruitlet_distance_cm:f64"));
   EXPECT_THAT(paths, ::testing::Contains("box_corners_px[4].v_px:f64"));
   EXPECT_THAT(paths, ::testing::Contains("header.producer:string<64>"));
-  EXPECT_THAT(dds::field_paths<datethin_BunchTruth>(), ::testing::Contains("spikelets[].fruitlets[].radius_m:f64"));
+  EXPECT_THAT(dds::field_paths<datethin_BunchTruth>(),
+              ::testing::Contains("spikelets[].fruitlets[].radius_m:f64"));
 }
 
 TEST(Contract, ThisBuildsFieldListIsAccepted) {
@@ -43,12 +46,15 @@ TEST(Contract, AFieldTheRecordingLacksIsNamed) {
   const auto recorded = without(dds::contract_text(type), "fixed_length_cm:f64");
   const auto why = dds::contract_mismatch(type, recorded);
   ASSERT_TRUE(why.has_value());
-  EXPECT_THAT(*why, HasSubstr("MetaParameters was recorded with another contract: it lacks fixed_length_cm:f64"));
+  EXPECT_THAT(
+      *why,
+      HasSubstr("MetaParameters was recorded with another contract: it lacks fixed_length_cm:f64"));
 }
 
 TEST(Contract, AFieldOnlyTheRecordingHasIsNamed) {
   const auto& type = topic("TaskCancel");
-  const auto why = dds::contract_mismatch(type, dds::contract_text(type) + ",operator_note:string<64>");
+  const auto why =
+      dds::contract_mismatch(type, dds::contract_text(type) + ",operator_note:string<64>");
   ASSERT_TRUE(why.has_value());
   EXPECT_THAT(*why, HasSubstr("it has operator_note:string<64> that this build has not"));
 }
@@ -56,7 +62,8 @@ TEST(Contract, AFieldOnlyTheRecordingHasIsNamed) {
 TEST(Contract, ARecordingWithoutFieldListsIsTheOlderContractForTaskParameters) {
   const auto why = dds::contract_mismatch(topic("TaskParameters"), std::nullopt);
   ASSERT_TRUE(why.has_value());
-  EXPECT_THAT(*why, HasSubstr("lacks first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
+  EXPECT_THAT(*why,
+              HasSubstr("lacks first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
 }
 
 TEST(Contract, ARecordingWithoutFieldListsIsReadForATopicThatDidNotChange) {

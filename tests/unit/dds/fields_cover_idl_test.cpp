@@ -36,7 +36,8 @@ std::map<std::string, std::vector<std::string>> idl_struct_members() {
   for (std::sregex_iterator s(text.begin(), text.end(), struct_re), end; s != end; ++s) {
     auto& members = out[(*s)[1].str()];
     const std::string body = (*s)[2].str();
-    for (std::sregex_iterator m(body.begin(), body.end(), member_re); m != end; ++m) members.push_back((*m)[1].str());
+    for (std::sregex_iterator m(body.begin(), body.end(), member_re); m != end; ++m)
+      members.push_back((*m)[1].str());
   }
   return out;
 }
@@ -49,7 +50,8 @@ std::map<std::string, std::vector<std::string>> idl_enum_values() {
   for (std::sregex_iterator e(text.begin(), text.end(), enum_re), end; e != end; ++e) {
     auto& values = out[(*e)[1].str()];
     const std::string body = (*e)[2].str();
-    for (std::sregex_iterator v(body.begin(), body.end(), value_re); v != end; ++v) values.push_back(v->str());
+    for (std::sregex_iterator v(body.begin(), body.end(), value_re); v != end; ++v)
+      values.push_back(v->str());
   }
   return out;
 }
@@ -63,15 +65,19 @@ struct NameCollector {
 };
 
 // Every struct of the IDL, by its IDL name. A struct missing here fails StructsAreAllListed.
-#define DATETHIN_STRUCT(Type) std::pair<const char*, datethin_##Type*>{#Type, nullptr}
+#define DATETHIN_STRUCT(Type)                \
+  std::pair<const char*, datethin_##Type*> { \
+#Type, nullptr                           \
+  }
 const auto kStructs = std::make_tuple(
-    DATETHIN_STRUCT(Header), DATETHIN_STRUCT(Vector3), DATETHIN_STRUCT(Quaternion), DATETHIN_STRUCT(Pose),
-    DATETHIN_STRUCT(PixelPoint), DATETHIN_STRUCT(CameraIntrinsics), DATETHIN_STRUCT(CaptureContext),
-    DATETHIN_STRUCT(CameraFrame), DATETHIN_STRUCT(SonarReading), DATETHIN_STRUCT(Fruitlet), DATETHIN_STRUCT(Spikelet),
-    DATETHIN_STRUCT(BunchSway), DATETHIN_STRUCT(BunchTruth), DATETHIN_STRUCT(TaskParameters),
-    DATETHIN_STRUCT(ThrowRequest), DATETHIN_STRUCT(MetaParameters), DATETHIN_STRUCT(Waypoint),
-    DATETHIN_STRUCT(DmpParameters), DATETHIN_STRUCT(Trajectory), DATETHIN_STRUCT(TaskOutcome),
-    DATETHIN_STRUCT(TaskCancel), DATETHIN_STRUCT(ArmState), DATETHIN_STRUCT(SafetyStop), DATETHIN_STRUCT(Counter),
+    DATETHIN_STRUCT(Header), DATETHIN_STRUCT(Vector3), DATETHIN_STRUCT(Quaternion),
+    DATETHIN_STRUCT(Pose), DATETHIN_STRUCT(PixelPoint), DATETHIN_STRUCT(CameraIntrinsics),
+    DATETHIN_STRUCT(CaptureContext), DATETHIN_STRUCT(CameraFrame), DATETHIN_STRUCT(SonarReading),
+    DATETHIN_STRUCT(Fruitlet), DATETHIN_STRUCT(Spikelet), DATETHIN_STRUCT(BunchSway),
+    DATETHIN_STRUCT(BunchTruth), DATETHIN_STRUCT(TaskParameters), DATETHIN_STRUCT(ThrowRequest),
+    DATETHIN_STRUCT(MetaParameters), DATETHIN_STRUCT(Waypoint), DATETHIN_STRUCT(DmpParameters),
+    DATETHIN_STRUCT(Trajectory), DATETHIN_STRUCT(TaskOutcome), DATETHIN_STRUCT(TaskCancel),
+    DATETHIN_STRUCT(ArmState), DATETHIN_STRUCT(SafetyStop), DATETHIN_STRUCT(Counter),
     DATETHIN_STRUCT(ServiceStatus), DATETHIN_STRUCT(SimClock));
 #undef DATETHIN_STRUCT
 
@@ -94,8 +100,11 @@ std::map<std::string, std::vector<std::string>> field_list_members() {
   return out;
 }
 
-#define DATETHIN_ENUM_VALUES(Type) \
-  { #Type, std::vector<std::string>(dds::EnumNames<datethin_##Type>::names.begin(), dds::EnumNames<datethin_##Type>::names.end()) }
+#define DATETHIN_ENUM_VALUES(Type)                                                     \
+  {                                                                                    \
+#Type, std::vector < std::string>(dds::EnumNames <datethin_##Type>::names.begin(), \
+                                      dds::EnumNames <datethin_##Type>::names.end())   \
+  }
 
 }  // namespace
 
@@ -109,7 +118,8 @@ TEST(FieldsCoverIdl, TheIdlIsRead) {
 TEST(FieldsCoverIdl, StructsAreAllListed) {
   const auto lists = field_list_members();
   for (const auto& [name, members] : idl_struct_members()) {
-    EXPECT_TRUE(lists.contains(name)) << "IDL struct " << name << " is not checked here (kStructs) ";
+    EXPECT_TRUE(lists.contains(name))
+        << "IDL struct " << name << " is not checked here (kStructs) ";
   }
 }
 
@@ -124,9 +134,10 @@ TEST(FieldsCoverIdl, EveryStructsFieldListHoldsItsIdlMembersInOrder) {
 
 TEST(FieldsCoverIdl, EveryEnumsNamesAreItsIdlValuesInOrder) {
   const std::map<std::string, std::vector<std::string>> listed{
-      DATETHIN_ENUM_VALUES(TaskKind),      DATETHIN_ENUM_VALUES(Whorl),       DATETHIN_ENUM_VALUES(Epoch),
-      DATETHIN_ENUM_VALUES(Stage),         DATETHIN_ENUM_VALUES(TaskStatus),  DATETHIN_ENUM_VALUES(ImageEncoding),
-      DATETHIN_ENUM_VALUES(FlightModel),   DATETHIN_ENUM_VALUES(ArmMode),     DATETHIN_ENUM_VALUES(SafetyCommand),
-      DATETHIN_ENUM_VALUES(ServiceState)};
+      DATETHIN_ENUM_VALUES(TaskKind),      DATETHIN_ENUM_VALUES(Whorl),
+      DATETHIN_ENUM_VALUES(Epoch),         DATETHIN_ENUM_VALUES(Stage),
+      DATETHIN_ENUM_VALUES(TaskStatus),    DATETHIN_ENUM_VALUES(ImageEncoding),
+      DATETHIN_ENUM_VALUES(FlightModel),   DATETHIN_ENUM_VALUES(ArmMode),
+      DATETHIN_ENUM_VALUES(SafetyCommand), DATETHIN_ENUM_VALUES(ServiceState)};
   EXPECT_EQ(listed, idl_enum_values());
 }

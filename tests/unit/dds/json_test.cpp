@@ -118,7 +118,8 @@ TEST(Json, FindNonFiniteSeesEveryElementOfFixedArraysAndTheLastField) {
     datethin_ArmState s{};
     EXPECT_FALSE(find_non_finite(s).has_value());
     s.joint_velocity_rad_s[j] = std::numeric_limits<double>::quiet_NaN();
-    EXPECT_EQ(find_non_finite(s), std::optional<std::string>("joint_velocity_rad_s[" + std::to_string(j) + "]"));
+    EXPECT_EQ(find_non_finite(s),
+              std::optional<std::string>("joint_velocity_rad_s[" + std::to_string(j) + "]"));
   }
   datethin_ArmState s{};
   s.tracking_error_m = -std::numeric_limits<double>::infinity();
@@ -136,8 +137,10 @@ TEST(Json, ErrorsNameTheField) {
     return std::string();
   };
   EXPECT_NE(message({{"revisoin", 1}}).find("'revisoin': unknown field"), std::string::npos);
-  EXPECT_NE(message({{"kind", "TASK_JUGGLING"}}).find("unknown value 'TASK_JUGGLING'"), std::string::npos);
-  EXPECT_NE(message({{"bundling_point_m", {{"x", "far"}}}}).find("'bundling_point_m.x': expected a number"),
+  EXPECT_NE(message({{"kind", "TASK_JUGGLING"}}).find("unknown value 'TASK_JUGGLING'"),
+            std::string::npos);
+  EXPECT_NE(message({{"bundling_point_m", {{"x", "far"}}}})
+                .find("'bundling_point_m.x': expected a number"),
             std::string::npos);
   EXPECT_NE(message({{"revision", -1}}).find("non-negative"), std::string::npos);
   EXPECT_NE(message({{"camera_id", std::string(40, 'c')}}).find("bound of 32"), std::string::npos);
@@ -148,7 +151,8 @@ TEST(Registry, EveryTopicHasAnEntry) {
   EXPECT_EQ(types.size(), std::tuple_size_v<AllTopicTypes>);
   for (const auto& t : types) {
     EXPECT_EQ(find_topic_type(t.name), &t);
-    EXPECT_STREQ(t.descriptor->m_typename, (std::string("datethin::") + std::string(t.name)).c_str());
+    EXPECT_STREQ(t.descriptor->m_typename,
+                 (std::string("datethin::") + std::string(t.name)).c_str());
     // Zeroed sample -> JSON -> sample -> JSON is stable for every type.
     std::vector<unsigned char> a(t.sample_size, 0), b(t.sample_size, 0);
     const auto j = t.to_json(a.data());
@@ -177,19 +181,24 @@ TEST(Json, SequencesLongerThanTheirIdlBoundAreRefusedByName) {
   nlohmann::json counters = nlohmann::json::array();
   for (int i = 0; i < 33; ++i) counters.push_back(nlohmann::json::object());
   const auto m = from_json_error<datethin_ServiceStatus>({{"counters", counters}});
-  EXPECT_NE(m.find("field 'counters': 33 elements, more than its bound of 32"), std::string::npos) << m;
+  EXPECT_NE(m.find("field 'counters': 33 elements, more than its bound of 32"), std::string::npos)
+      << m;
   counters.erase(counters.begin());
   EXPECT_EQ(from_json_error<datethin_ServiceStatus>({{"counters", counters}}), "");
   // Nested: the path names the spikelet.
   nlohmann::json spikelet = {{"fruitlets", nlohmann::json::array()}};
   for (int i = 0; i < 257; ++i) spikelet["fruitlets"].push_back(nlohmann::json::object());
-  const auto n = from_json_error<datethin_BunchTruth>({{"spikelets", {nlohmann::json::object(), spikelet}}});
-  EXPECT_NE(n.find("field 'spikelets[1].fruitlets': 257 elements, more than its bound of 256"), std::string::npos) << n;
+  const auto n =
+      from_json_error<datethin_BunchTruth>({{"spikelets", {nlohmann::json::object(), spikelet}}});
+  EXPECT_NE(n.find("field 'spikelets[1].fruitlets': 257 elements, more than its bound of 256"),
+            std::string::npos)
+      << n;
 }
 
 TEST(Json, NulInAStringIsRefused) {
   // "cam\u0000front" became "cam" silently.
-  const auto m = from_json_error<datethin_TaskParameters>({{"camera_id", std::string("cam\0front", 9)}});
+  const auto m =
+      from_json_error<datethin_TaskParameters>({{"camera_id", std::string("cam\0front", 9)}});
   EXPECT_NE(m.find("field 'camera_id': string contains a NUL character"), std::string::npos) << m;
 }
 
@@ -205,5 +214,7 @@ TEST(Json, DeeplyNestedValuesGiveShortMessages) {
   nlohmann::json sample = nlohmann::json::object();
   sample["revision"] = std::move(deep);
   const auto m = from_json_error<datethin_TaskParameters>(sample);
-  EXPECT_NE(m.find("field 'revision': expected an integer, got an array of 1 elements"), std::string::npos) << m;
+  EXPECT_NE(m.find("field 'revision': expected an integer, got an array of 1 elements"),
+            std::string::npos)
+      << m;
 }

@@ -1,5 +1,5 @@
-#include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
+#include "datethin/dds/json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,9 +29,11 @@ TEST(Cdr, MalformedBytesAreRefused) {
   allocate(f->pixels, 1000);
   auto bytes = serialize(*f);
   const auto* type = find_topic_type("CameraFrame");
-  for (const std::size_t cut : {std::size_t{0}, std::size_t{3}, std::size_t{10}, bytes.size() / 2, bytes.size() - 1}) {
+  for (const std::size_t cut :
+       {std::size_t{0}, std::size_t{3}, std::size_t{10}, bytes.size() / 2, bytes.size() - 1}) {
     Owned<datethin_CameraFrame> back;
-    EXPECT_FALSE(deserialize_sample(*type, std::span(bytes.data(), cut), back.get())) << "cut at " << cut;
+    EXPECT_FALSE(deserialize_sample(*type, std::span(bytes.data(), cut), back.get()))
+        << "cut at " << cut;
   }
   bytes[0] = 0x7f;  // unknown encapsulation
   Owned<datethin_CameraFrame> back;

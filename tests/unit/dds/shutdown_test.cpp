@@ -1,10 +1,10 @@
 // Shutdown must turn SIGINT into a clean stop even when the signal lands on a thread that a
 // library started before main (OpenBLAS's pthread build does, and it has the signals unblocked):
 // seen as services dying of SIGINT once Debian's OpenBLAS became the system BLAS.
+#include <pthread.h>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <pthread.h>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -28,7 +28,8 @@ namespace {
   for (int i = 0; i < 400 && !datethin::dds::Shutdown::requested(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const bool seen = datethin::dds::Shutdown::requested() && datethin::dds::Shutdown::signal_received() == SIGINT;
+  const bool seen =
+      datethin::dds::Shutdown::requested() && datethin::dds::Shutdown::signal_received() == SIGINT;
   stop = true;
   early.join();
   std::_Exit(seen ? 0 : 3);

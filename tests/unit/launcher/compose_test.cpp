@@ -2,17 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 using namespace datethin::launcher;
 
 TEST(Compose, TheShippedFileListsTheSixServices) {
-  const auto services = load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
+  const auto services =
+      load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
   std::vector<std::string> names;
   for (const auto& s : services) names.push_back(s.name);
-  for (const char* expected : {"bunch-generator", "sensor-fusion", "meta-mapper", "tdmp-planner", "arm-sim", "recorder"}) {
+  for (const char* expected :
+       {"bunch-generator", "sensor-fusion", "meta-mapper", "tdmp-planner", "arm-sim", "recorder"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
   for (const auto& s : services) EXPECT_EQ(s.command.front(), s.name) << "program name first";
@@ -24,7 +26,8 @@ services:
   a: {command: "recorder record --out x.db", restart: on-failure}
   b: {command: [arm-sim, --instance, arm-2], restart: always, environment: {FOO: bar}}
   c: {command: [tdmp-planner]}
-)", "t.yml");
+)",
+                                      "t.yml");
   ASSERT_EQ(services.size(), 3u);
   EXPECT_EQ(services[0].command, (std::vector<std::string>{"recorder", "record", "--out", "x.db"}));
   EXPECT_EQ(services[0].restart, RestartPolicy::OnFailure);
@@ -42,8 +45,11 @@ TEST(Compose, ErrorsNameFileAndService) {
     }
     return std::string();
   };
-  EXPECT_NE(message("services:\n  a: {restart: no}\n").find("bad.yml: service 'a': no command"), std::string::npos);
-  EXPECT_NE(message("services:\n  a: {command: [x], restart: sometimes}\n").find("restart 'sometimes'"), std::string::npos);
+  EXPECT_NE(message("services:\n  a: {restart: no}\n").find("bad.yml: service 'a': no command"),
+            std::string::npos);
+  EXPECT_NE(
+      message("services:\n  a: {command: [x], restart: sometimes}\n").find("restart 'sometimes'"),
+      std::string::npos);
   EXPECT_NE(message("nothing: here\n").find("no 'services'"), std::string::npos);
   EXPECT_NE(message("services: [unclosed\n").find("not valid YAML"), std::string::npos);
   EXPECT_THROW(load_compose("/nonexistent.yml"), ComposeError);
@@ -55,9 +61,11 @@ services:
   gen: {command: [bunch-generator], restart: on-failure, x-restart-args: [--resume-since, "{first_start_wall_ns}"],
         x-final-exit-codes: [2, 3]}
   rec: {command: [recorder]}
-)", "t.yml");
+)",
+                                      "t.yml");
   ASSERT_EQ(services.size(), 2u);
-  EXPECT_EQ(restart_arguments(services[0], 1234), (std::vector<std::string>{"--resume-since", "1234"}));
+  EXPECT_EQ(restart_arguments(services[0], 1234),
+            (std::vector<std::string>{"--resume-since", "1234"}));
   EXPECT_EQ(services[0].final_exit_codes, (std::vector<int>{2, 3}));
   EXPECT_TRUE(restart_arguments(services[1], 1234).empty());
   EXPECT_TRUE(services[1].final_exit_codes.empty());
@@ -79,18 +87,22 @@ services:
   planner: {command: [tdmp-planner], x-replica-args: [--set, "arm_id=arm-{k}"], x-scale-with: arm}
   arm: {command: [arm-sim, --instance, arm-1], x-replica-args: [--instance, "arm-{k}"]}
   recorder: {command: [recorder]}
-)", "t.yml");
+)",
+                                      "t.yml");
   const auto one = expand_replicas(services, {});
   ASSERT_EQ(one.size(), 4u);
-  EXPECT_EQ(one[0].command, (std::vector<std::string>{"sensor-fusion"})) << "one instance: the command as written";
+  EXPECT_EQ(one[0].command, (std::vector<std::string>{"sensor-fusion"}))
+      << "one instance: the command as written";
 
   const auto three = expand_replicas(services, {{"fusion", 3}, {"planner", 2}, {"arm", 2}});
   ASSERT_EQ(three.size(), 8u);
   EXPECT_EQ(three[0].name, "fusion-1");
-  EXPECT_EQ(three[2].command, (std::vector<std::string>{"sensor-fusion", "--instance", "f-3", "--partition", "3/3"}));
+  EXPECT_EQ(three[2].command,
+            (std::vector<std::string>{"sensor-fusion", "--instance", "f-3", "--partition", "3/3"}));
   EXPECT_EQ(three[2].base_name, "fusion");
   EXPECT_EQ(three[4].command, (std::vector<std::string>{"tdmp-planner", "--set", "arm_id=arm-2"}));
-  EXPECT_EQ(three[6].command, (std::vector<std::string>{"arm-sim", "--instance", "arm-1", "--instance", "arm-2"}));
+  EXPECT_EQ(three[6].command,
+            (std::vector<std::string>{"arm-sim", "--instance", "arm-1", "--instance", "arm-2"}));
   EXPECT_EQ(three[7].name, "recorder");
 }
 
@@ -100,7 +112,8 @@ services:
   planner: {command: [tdmp-planner], x-replica-args: [--set, "arm_id=arm-{k}"], x-scale-with: arm}
   arm: {command: [arm-sim], x-replica-args: [--instance, "arm-{k}"]}
   recorder: {command: [recorder]}
-)", "t.yml");
+)",
+                                      "t.yml");
   const auto message = [&](const std::map<std::string, int>& counts) {
     try {
       expand_replicas(services, counts);
@@ -117,7 +130,8 @@ services:
 }
 
 TEST(Compose, TheShippedStagesScaleOut) {
-  const auto services = load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
+  const auto services =
+      load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
   const auto scaled = expand_replicas(
       services, {{"sensor-fusion", 3}, {"meta-mapper", 3}, {"tdmp-planner", 3}, {"arm-sim", 3}});
   int partitioned = 0;
@@ -125,22 +139,27 @@ TEST(Compose, TheShippedStagesScaleOut) {
     const auto& c = s.command;
     if (std::find(c.begin(), c.end(), "--partition") != c.end()) ++partitioned;
   }
-  EXPECT_EQ(partitioned, 9) << "three instances of fusion, mapper and planner, each with its partition";
+  EXPECT_EQ(partitioned, 9)
+      << "three instances of fusion, mapper and planner, each with its partition";
   EXPECT_EQ(scaled.size(), services.size() + 8);
 }
 
 TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
   fs::create_directories(dir / "identities" / "sensor-fusion");
   std::ofstream(dir / "identities" / "sensor-fusion" / "security.xml") << "<CycloneDDS/>";
   EXPECT_EQ(secure_dds_uri("file:///x/loopback.xml", dir.string(), "sensor-fusion"),
-            "file:///x/loopback.xml,file://" + (dir / "identities" / "sensor-fusion" / "security.xml").string());
+            "file:///x/loopback.xml,file://" +
+                (dir / "identities" / "sensor-fusion" / "security.xml").string());
   try {
     (void)secure_dds_uri("file:///x/loopback.xml", dir.string(), "arm-sim");
     ADD_FAILURE() << "a missing identity must be refused";
   } catch (const ComposeError& e) {
-    EXPECT_NE(std::string(e.what()).find("no DDS Security identity for 'arm-sim'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no DDS Security identity for 'arm-sim'"),
+              std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("make-security.sh"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);

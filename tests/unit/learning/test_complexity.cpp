@@ -10,9 +10,7 @@
 
 namespace dl = datethin::learning;
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 TEST(LearningPca, FindsTheKnownComponentsOfCorrelatedData) {
   // p0 = p1 = t (perfectly correlated), p2 = s independent; t, s ~ U(0, 1).
@@ -23,9 +21,13 @@ TEST(LearningPca, FindsTheKnownComponentsOfCorrelatedData) {
   Eigen::MatrixXf x(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     const float t = rng.uniform_float(), s = rng.uniform_float();
-    x.row(i) << 10.0F * t + 5.0F, 2.0F * t, 100.0F * s;  // different units: normalisation equalises them
+    x.row(i) << 10.0F * t + 5.0F, 2.0F * t,
+        100.0F * s;  // different units: normalisation equalises them
   }
-  x(0, 0) = 5.0F; x(0, 1) = 0.0F; x(1, 0) = 15.0F; x(1, 1) = 2.0F;  // exact extremes of the shared t
+  x(0, 0) = 5.0F;
+  x(0, 1) = 0.0F;
+  x(1, 0) = 15.0F;
+  x(1, 1) = 2.0F;  // exact extremes of the shared t
   const auto r = dl::principal_components(x, {"a", "b", "c"});
   EXPECT_NEAR(r.explained_variance_ratio(0), 2.0 / 3.0, 0.03);
   EXPECT_NEAR(r.explained_variance_ratio(1), 1.0 / 3.0, 0.03);
@@ -50,7 +52,8 @@ TEST(LearningLle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
   Eigen::VectorXd t(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     t(i) = 3.0 * rng.uniform_double();
-    x.row(i) << static_cast<float>(std::cos(t(i))), static_cast<float>(std::sin(t(i))), static_cast<float>(0.3 * t(i));
+    x.row(i) << static_cast<float>(std::cos(t(i))), static_cast<float>(std::sin(t(i))),
+        static_cast<float>(0.3 * t(i));
   }
   dl::LleOptions options;
   options.neighbours = 8;
@@ -63,13 +66,16 @@ TEST(LearningLle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
     std::vector<Eigen::Index> idx(static_cast<std::size_t>(n));
     std::iota(idx.begin(), idx.end(), Eigen::Index{0});
     idx.erase(idx.begin() + i);
-    std::partial_sort(idx.begin(), idx.begin() + k, idx.end(), [&](auto a, auto b) { return distance(i, a) < distance(i, b); });
+    std::partial_sort(idx.begin(), idx.begin() + k, idx.end(),
+                      [&](auto a, auto b) { return distance(i, a) < distance(i, b); });
     idx.resize(static_cast<std::size_t>(k));
     std::sort(idx.begin(), idx.end());
     return idx;
   };
   const auto along = [&](Eigen::Index i, Eigen::Index j) { return std::abs(t(i) - t(j)); };
-  const auto embedded = [&](Eigen::Index i, Eigen::Index j) { return (r.embedding.row(i) - r.embedding.row(j)).squaredNorm(); };
+  const auto embedded = [&](Eigen::Index i, Eigen::Index j) {
+    return (r.embedding.row(i) - r.embedding.row(j)).squaredNorm();
+  };
   double kept = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto a = nearest(along, i, 6), b = nearest(embedded, i, 6);
@@ -82,7 +88,9 @@ TEST(LearningLle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
   Eigen::MatrixXd shuffled = r.embedding;
   for (Eigen::Index i = 0; i < n; ++i) shuffled.row(i) = r.embedding.row((i * 7919) % n);
   double kept_random = 0.0;
-  const auto embedded_random = [&](Eigen::Index i, Eigen::Index j) { return (shuffled.row(i) - shuffled.row(j)).squaredNorm(); };
+  const auto embedded_random = [&](Eigen::Index i, Eigen::Index j) {
+    return (shuffled.row(i) - shuffled.row(j)).squaredNorm();
+  };
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto a = nearest(along, i, 6), b = nearest(embedded_random, i, 6);
     std::vector<Eigen::Index> common;
@@ -95,7 +103,9 @@ TEST(LearningLle, KeepsTheNeighbourhoodOrderOfACurveAndReconstructsItLocally) {
   // Neighbours are the k closest points, nearest first, never the point itself.
   for (std::size_t i = 0; i < r.neighbours.size(); ++i) {
     EXPECT_EQ(r.neighbours[i].size(), 8U);
-    EXPECT_EQ(std::count(r.neighbours[i].begin(), r.neighbours[i].end(), static_cast<Eigen::Index>(i)), 0);
+    EXPECT_EQ(
+        std::count(r.neighbours[i].begin(), r.neighbours[i].end(), static_cast<Eigen::Index>(i)),
+        0);
   }
 }
 

@@ -18,7 +18,8 @@ dl::Dataset wave(Eigen::Index n, float frequency, float noise, std::uint64_t see
   for (Eigen::Index i = 0; i < n; ++i) {
     const float x = rng.uniform_float();
     d.inputs(i, 0) = x;
-    d.outputs(i, 0) = 2.0F + std::sin(frequency * std::numbers::pi_v<float> * x) + noise * static_cast<float>(rng.normal());
+    d.outputs(i, 0) = 2.0F + std::sin(frequency * std::numbers::pi_v<float> * x) +
+                      noise * static_cast<float>(rng.normal());
   }
   return d;
 }
@@ -42,7 +43,8 @@ TEST(LearningNadarayaWatson, PredictsTheSmoothFunctionAndStaysFiniteFarAway) {
   const dl::Dataset train = wave(300, 2.0F, 0.05F, 3);
   const dl::Dataset test = wave(200, 2.0F, 0.0F, 4);
   const auto model = dl::fit_nadaraya_watson(train);
-  const auto report = dl::evaluate(test.outputs, model.predict(test.inputs), train.outputs.colwise().mean(), {"y"}, {"cm"});
+  const auto report = dl::evaluate(test.outputs, model.predict(test.inputs),
+                                   train.outputs.colwise().mean(), {"y"}, {"cm"});
   EXPECT_LT(report.outputs[0].model, 0.2 * report.outputs[0].trivial);
   const Eigen::RowVectorXf far = Eigen::RowVectorXf::Constant(1, 100.0F);
   EXPECT_TRUE(model.predict(far).allFinite());
@@ -51,15 +53,20 @@ TEST(LearningNadarayaWatson, PredictsTheSmoothFunctionAndStaysFiniteFarAway) {
 TEST(LearningKernelRidge, ComesCloseToTheNoiseFloorOnASmoothTask) {
   const float noise = 0.05F;
   const dl::Dataset train = wave(300, 2.0F, noise, 5);
-  const dl::Dataset test = wave(300, 2.0F, 0.0F, 6);  // noise-free truth: error is the model's alone
+  const dl::Dataset test =
+      wave(300, 2.0F, 0.0F, 6);  // noise-free truth: error is the model's alone
   dl::KernelFitReport report;
   const auto model = dl::fit_kernel_ridge(train, {}, &report);
-  const double mae = dl::mean_absolute_error(test.outputs.col(0), model.predict(test.inputs).col(0));
+  const double mae =
+      dl::mean_absolute_error(test.outputs.col(0), model.predict(test.inputs).col(0));
   // A perfect estimate from noisy labels still carries part of the noise; E|noise| = 0.04.
-  EXPECT_LT(mae, 0.8 * static_cast<double>(noise)) << "bandwidth " << static_cast<double>(model.bandwidth) << " ridge " << static_cast<double>(model.ridge);
+  EXPECT_LT(mae, 0.8 * static_cast<double>(noise))
+      << "bandwidth " << static_cast<double>(model.bandwidth) << " ridge "
+      << static_cast<double>(model.ridge);
   EXPECT_GT(model.ridge, 0.0F);
   const auto nw = dl::fit_nadaraya_watson(train);
-  const double nw_mae = dl::mean_absolute_error(test.outputs.col(0), nw.predict(test.inputs).col(0));
+  const double nw_mae =
+      dl::mean_absolute_error(test.outputs.col(0), nw.predict(test.inputs).col(0));
   EXPECT_LT(mae, nw_mae);  // ridge handles the boundary better than a local average
 }
 

@@ -13,8 +13,9 @@ TEST(LearningMetrics, MatchHandComputedValues) {
   Eigen::VectorXf truth(3), estimate(3);
   truth << 10.0F, 20.0F, 40.0F;
   estimate << 11.0F, 18.0F, 40.0F;
-  EXPECT_DOUBLE_EQ(dl::mean_absolute_error(truth, estimate), 1.0);             // (1 + 2 + 0) / 3
-  EXPECT_NEAR(dl::mean_scaled_absolute_error(truth, estimate), 0.2 / 3.0, 1e-12);  // (0.1 + 0.1 + 0) / 3
+  EXPECT_DOUBLE_EQ(dl::mean_absolute_error(truth, estimate), 1.0);  // (1 + 2 + 0) / 3
+  EXPECT_NEAR(dl::mean_scaled_absolute_error(truth, estimate), 0.2 / 3.0,
+              1e-12);  // (0.1 + 0.1 + 0) / 3
   Eigen::VectorXf zero(1), one(1);
   zero << 0.0F;
   one << 1.0F;

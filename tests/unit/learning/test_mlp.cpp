@@ -66,7 +66,8 @@ TEST(LearningMlp, LearnsASmoothFunctionFarBelowTheTrivialPredictor) {
   const dl::Dataset test = smooth_dataset(200, 2);
   const auto result = dl::train_mlp(train, {2, 32, 0.01F}, fast_options(), 7);
   const Eigen::MatrixXf prediction = result.model.predict(test.inputs);
-  const auto report = dl::evaluate(test.outputs, prediction, train.outputs.colwise().mean(), {"y"}, {"cm"});
+  const auto report =
+      dl::evaluate(test.outputs, prediction, train.outputs.colwise().mean(), {"y"}, {"cm"});
   ASSERT_EQ(report.outputs.size(), 1U);
   const auto& e = report.outputs[0];
   EXPECT_EQ(e.measure, dl::ErrorMeasure::msae);
@@ -112,7 +113,8 @@ TEST(LearningMlp, EarlyStoppingRestoresTheBestWeights) {
   ASSERT_LT(r.history.best_epoch, r.history.epochs_run);
   EXPECT_EQ(r.history.epochs_run - r.history.best_epoch, options.patience);
   EXPECT_GT(r.history.validation_mae.back(), r.history.best_validation_mae);
-  // Recompute the validation MAE of the kept weights: it must be the best epoch's, not the last one's.
+  // Recompute the validation MAE of the kept weights: it must be the best epoch's, not the last
+  // one's.
   const dl::Dataset validation = train.subset(r.split.validation);
   const Eigen::MatrixXf xn = r.model.input_scaler.transform(validation.inputs).transpose();
   const Eigen::MatrixXf yn = r.model.output_scaler.transform(validation.outputs).transpose();
@@ -146,7 +148,9 @@ TEST(LearningGridSearch, PresetsMatchTheThesisGrids) {
   EXPECT_EQ(thinning.points().size(), 32U);
   const auto small = dl::grid_preset("thinning-small");
   EXPECT_EQ(small.points().size(), 8U);
-  for (const auto& p : small.points()) EXPECT_NE(std::find(thinning.points().begin(), thinning.points().end(), p), thinning.points().end());
+  for (const auto& p : small.points())
+    EXPECT_NE(std::find(thinning.points().begin(), thinning.points().end(), p),
+              thinning.points().end());
   EXPECT_THROW((void)dl::grid_preset("huge"), std::invalid_argument);
 }
 
@@ -154,8 +158,8 @@ namespace {
 
 /// Two Adam steps of full-batch training computed from scratch in double with plain Eigen: the
 /// reference for the blocked float32 training kernels (layouts, padding, transposes).
-std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::MatrixXf& x, const Eigen::MatrixXf& y,
-                                        const dl::TrainingOptions& o) {
+std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::MatrixXf& x,
+                                        const Eigen::MatrixXf& y, const dl::TrainingOptions& o) {
   const auto sizes = start.architecture().layer_sizes();
   const std::size_t layers = sizes.size() - 1;
   std::vector<Eigen::MatrixXd> w(layers);
@@ -163,7 +167,8 @@ std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::Matri
   for (std::size_t l = 0; l < layers; ++l) {
     const float* p = start.parameters().data() + start.weight_offset(l);
     w[l] = Eigen::Map<const Eigen::MatrixXf>(p, sizes[l + 1], sizes[l]).cast<double>();
-    b[l] = Eigen::Map<const Eigen::VectorXf>(p + sizes[l + 1] * sizes[l], sizes[l + 1]).cast<double>();
+    b[l] =
+        Eigen::Map<const Eigen::VectorXf>(p + sizes[l + 1] * sizes[l], sizes[l + 1]).cast<double>();
   }
   std::vector<Eigen::MatrixXd> mw(layers), vw(layers);
   std::vector<Eigen::VectorXd> mb(layers), vb(layers);
@@ -179,18 +184,22 @@ std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::Matri
       if (l + 1 < layers) z = z.cwiseMax(0.0);
       a.push_back(z);
     }
-    Eigen::MatrixXd d = (a.back() - y.cast<double>()).unaryExpr([&](double e) { return (e > 0 ? 1.0 : e < 0 ? -1.0 : 0.0) / n; });
+    Eigen::MatrixXd d = (a.back() - y.cast<double>()).unaryExpr([&](double e) {
+      return (e > 0 ? 1.0 : e < 0 ? -1.0 : 0.0) / n;
+    });
     const double c1 = 1.0 / (1.0 - std::pow(double(o.adam_beta1), step));
     const double c2 = 1.0 / (1.0 - std::pow(double(o.adam_beta2), step));
     auto adam = [&](auto& param, auto& m, auto& v, const auto& g) {
       m = double(o.adam_beta1) * m + (1.0 - double(o.adam_beta1)) * g;
       v = double(o.adam_beta2) * v + (1.0 - double(o.adam_beta2)) * g.cwiseAbs2();
-      param.array() -= double(o.learning_rate) * (m.array() * c1) / ((v.array() * c2).sqrt() + double(o.adam_epsilon));
+      param.array() -= double(o.learning_rate) * (m.array() * c1) /
+                       ((v.array() * c2).sqrt() + double(o.adam_epsilon));
     };
     for (std::size_t l = layers; l-- > 0;) {
       const Eigen::MatrixXd gw = d * a[l].transpose();
       const Eigen::VectorXd gb = d.rowwise().sum();
-      if (l > 0) d = ((w[l].transpose() * d).array() * (a[l].array() > 0.0).cast<double>()).matrix();
+      if (l > 0)
+        d = ((w[l].transpose() * d).array() * (a[l].array() > 0.0).cast<double>()).matrix();
       adam(w[l], mw[l], vw[l], gw);
       adam(b[l], mb[l], vb[l], gb);
     }
@@ -208,9 +217,13 @@ std::vector<double> reference_two_steps(const dl::Mlp& start, const Eigen::Matri
 TEST(LearningMlp, TrainingStepsMatchAPlainDoublePrecisionReference) {
   // (neurons, samples = batch): 16 wide with a batch padded from 13 to 16, 32 wide with a full
   // batch of 32, 10 wide (weight gradient through the generic path), 3 outputs.
-  struct Case { int inputs, outputs, layers, neurons, samples; };
-  for (const Case c : {Case{3, 1, 2, 16, 13}, Case{4, 1, 3, 32, 32}, Case{2, 3, 2, 10, 7}, Case{4, 2, 2, 24, 40}}) {
-    SCOPED_TRACE(::testing::Message() << c.layers << "x" << c.neurons << ", " << c.samples << " samples");
+  struct Case {
+    int inputs, outputs, layers, neurons, samples;
+  };
+  for (const Case c : {Case{3, 1, 2, 16, 13}, Case{4, 1, 3, 32, 32}, Case{2, 3, 2, 10, 7},
+                       Case{4, 2, 2, 24, 40}}) {
+    SCOPED_TRACE(::testing::Message()
+                 << c.layers << "x" << c.neurons << ", " << c.samples << " samples");
     dl::Rng rng(8);
     dl::Mlp net({c.inputs, c.outputs, c.layers, c.neurons}, dl::Initialisation::he_uniform, rng);
     // Non-zero biases, so their gradient path is exercised from the first step.
@@ -220,18 +233,22 @@ TEST(LearningMlp, TrainingStepsMatchAPlainDoublePrecisionReference) {
       float* bias = net.mutable_parameters().data() + net.weight_offset(l) + out * in;
       for (int o = 0; o < out; ++o) bias[o] = rng.uniform_float(-0.1F, 0.1F);
     }
-    const Eigen::MatrixXf x = Eigen::MatrixXf::NullaryExpr(c.inputs, c.samples, [&]() { return rng.uniform_float(); });
-    const Eigen::MatrixXf y = Eigen::MatrixXf::NullaryExpr(c.outputs, c.samples, [&]() { return rng.uniform_float(); });
+    const Eigen::MatrixXf x =
+        Eigen::MatrixXf::NullaryExpr(c.inputs, c.samples, [&]() { return rng.uniform_float(); });
+    const Eigen::MatrixXf y =
+        Eigen::MatrixXf::NullaryExpr(c.outputs, c.samples, [&]() { return rng.uniform_float(); });
     dl::TrainingOptions o;
     o.batch_size = c.samples;  // one full batch per epoch: the visiting order does not matter
     o.max_epochs = 2;
     o.learning_rate = 0.01F;
     const auto expected = reference_two_steps(net, x, y, o);
     dl::Rng train_rng(1);
-    (void)dl::train_network(net, x, y, Eigen::MatrixXf(c.inputs, 0), Eigen::MatrixXf(c.outputs, 0), o, train_rng);
+    (void)dl::train_network(net, x, y, Eigen::MatrixXf(c.inputs, 0), Eigen::MatrixXf(c.outputs, 0),
+                            o, train_rng);
     ASSERT_EQ(net.parameters().size(), expected.size());
     double worst = 0.0;
-    for (std::size_t i = 0; i < expected.size(); ++i) worst = std::max(worst, std::abs(double(net.parameters()[i]) - expected[i]));
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      worst = std::max(worst, std::abs(double(net.parameters()[i]) - expected[i]));
     EXPECT_LT(worst, 2e-5) << "largest parameter difference to the reference";
   }
 }
@@ -261,7 +278,8 @@ TEST(LearningHalfPrecisionMlp, SkippingTheUnitsAReluZeroedChangesNoBit) {
         for (std::size_t o = 0; o < outputs; ++o) {
           float acc = w[outputs * inputs + o];
           for (std::size_t i = 0; i < inputs; ++i)
-            acc = std::fma(static_cast<float>(static_cast<_Float16>(w[o + i * outputs])), in[i], acc);
+            acc =
+                std::fma(static_cast<float>(static_cast<_Float16>(w[o + i * outputs])), in[i], acc);
           const bool hidden = l + 1 < sizes.size();
           out[o] = hidden ? std::max(acc, 0.0F) : acc;
           if (hidden) {
@@ -286,7 +304,8 @@ TEST(LearningHalfPrecisionMlp, PredictsLikeTheFloat32NetworkAndKeepsTheTestError
     dl::Dataset d{{"a", "b", "c", "d"}, {"y"}, Eigen::MatrixXf(n, 4), Eigen::MatrixXf(n, 1)};
     for (Eigen::Index i = 0; i < n; ++i) {
       for (Eigen::Index k = 0; k < 4; ++k) d.inputs(i, k) = data_rng.uniform_float();
-      d.outputs(i, 0) = 20.0F + 5.0F * std::sin(3.0F * d.inputs(i, 0)) * d.inputs(i, 1) + 3.0F * d.inputs(i, 2) * d.inputs(i, 3);
+      d.outputs(i, 0) = 20.0F + 5.0F * std::sin(3.0F * d.inputs(i, 0)) * d.inputs(i, 1) +
+                        3.0F * d.inputs(i, 2) * d.inputs(i, 3);
     }
     return d;
   };
@@ -303,7 +322,8 @@ TEST(LearningHalfPrecisionMlp, PredictsLikeTheFloat32NetworkAndKeepsTheTestError
     Eigen::VectorXf y32(1), y16(1);
     double worst = 0.0;
     for (Eigen::Index i = 0; i < test.size(); ++i) {
-      const Eigen::VectorXf xn = trained.model.input_scaler.transform(test.inputs.row(i)).transpose();
+      const Eigen::VectorXf xn =
+          trained.model.input_scaler.transform(test.inputs.row(i)).transpose();
       net->forward(xn, y32, ws);
       half.forward(xn, y16, ws);
       worst = std::max(worst, double(std::abs(y16(0) - y32(0))));
@@ -322,7 +342,8 @@ TEST(LearningHalfPrecisionMlp, PredictsLikeTheFloat32NetworkAndKeepsTheTestError
     predicted.row(i) = trained.model.output_scaler.inverse_transform(yn.transpose());
   }
   const Eigen::RowVectorXf mean = train.outputs.colwise().mean();
-  const auto full = dl::evaluate(test.outputs, trained.model.predict(test.inputs), mean, {"y"}, {"cm"});
+  const auto full =
+      dl::evaluate(test.outputs, trained.model.predict(test.inputs), mean, {"y"}, {"cm"});
   const auto reduced = dl::evaluate(test.outputs, predicted, mean, {"y"}, {"cm"});
   EXPECT_LT(full.outputs[0].model, 0.3 * full.outputs[0].trivial);  // the network did learn
   EXPECT_NEAR(reduced.outputs[0].model, full.outputs[0].model, 1e-4);

@@ -41,7 +41,9 @@ nlohmann::json read_json(const fs::path& p) {
   std::ifstream f(p);
   return nlohmann::json::parse(f);
 }
-void write_json(const fs::path& p, const nlohmann::json& j) { std::ofstream(p) << j.dump(2); }
+void write_json(const fs::path& p, const nlohmann::json& j) {
+  std::ofstream(p) << j.dump(2);
+}
 
 std::vector<char> read_bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -52,7 +54,8 @@ void write_bytes(const fs::path& p, const std::vector<char>& b) {
 }
 
 /// Expects load_model to fail with `reason` and a message naming `file`.
-void expect_rejected(const fs::path& json, Reason reason, const fs::path& file, const std::string& words = {}) {
+void expect_rejected(const fs::path& json, Reason reason, const fs::path& file,
+                     const std::string& words = {}) {
   try {
     (void)dl::load_model(json);
     ADD_FAILURE() << "loaded a corrupt model, expected " << dl::to_string(reason);
@@ -106,7 +109,8 @@ TEST(LearningModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
   const fs::path dir = dl::test::temp_dir("kernel_round_trip");
   const dl::Dataset train = dl::test::smooth_dataset(60, 4);
   for (const auto method : {dl::KernelMethod::nadaraya_watson, dl::KernelMethod::kernel_ridge}) {
-    auto k = method == dl::KernelMethod::kernel_ridge ? dl::fit_kernel_ridge(train) : dl::fit_nadaraya_watson(train);
+    auto k = method == dl::KernelMethod::kernel_ridge ? dl::fit_kernel_ridge(train)
+                                                      : dl::fit_nadaraya_watson(train);
     const dl::Model model(header_for(train), std::move(k));
     dl::save_model(model, dir / "k.json");
     const dl::Model loaded = dl::load_model(dir / "k.json");
@@ -115,7 +119,8 @@ TEST(LearningModelFile, KernelRoundTripGivesBitIdenticalPredictions) {
     EXPECT_THROW((void)loaded.as_mlp(), std::logic_error);
     const dl::Dataset probe = dl::test::smooth_dataset(30, 9);
     const Eigen::MatrixXf a = model.predict(probe.inputs), b = loaded.predict(probe.inputs);
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())), 0);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())),
+              0);
   }
 }
 
@@ -124,7 +129,8 @@ TEST(LearningModelFile, EvaluateModelMatchesColumnsByNameAndUsesTheStoredTrivial
   dl::Dataset test = dl::test::smooth_dataset(40, 12);
   const auto report = dl::evaluate_model(model, test);
   ASSERT_EQ(report.outputs.size(), 1U);
-  const auto expected = dl::evaluate(test.outputs, model.predict(test.inputs), model.header().training.output_mean, {"y"}, {"cm"});
+  const auto expected = dl::evaluate(test.outputs, model.predict(test.inputs),
+                                     model.header().training.output_mean, {"y"}, {"cm"});
   EXPECT_EQ(report.outputs[0].model, expected.outputs[0].model);
   EXPECT_EQ(report.outputs[0].trivial, expected.outputs[0].trivial);
   // Columns in another order are found by name.
@@ -250,24 +256,29 @@ TEST_F(LearningCorruptModel, BadWhorlAndInputRangeDisagreementAreRejected) {
 
 namespace {
 /// Rewrites the 24-byte weights file header: magic, version, count.
-void patch_weights_header(const fs::path& bin, const char* magic, std::uint32_t version, std::uint64_t count) {
+void patch_weights_header(const fs::path& bin, const char* magic, std::uint32_t version,
+                          std::uint64_t count) {
   auto bytes = read_bytes(bin);
   std::memcpy(bytes.data(), magic, 8);
   std::memcpy(bytes.data() + 8, &version, 4);
   std::memcpy(bytes.data() + 16, &count, 8);
   write_bytes(bin, bytes);
 }
-std::uint64_t weight_count(const fs::path& json) { return read_json(json)["weights"]["count"].get<std::uint64_t>(); }
+std::uint64_t weight_count(const fs::path& json) {
+  return read_json(json)["weights"]["count"].get<std::uint64_t>();
+}
 }  // namespace
 
 TEST_F(LearningCorruptModel, WeightsFileOfTheWrongVersionOrKindIsNamed) {
   const auto count = weight_count(json_path);
   patch_weights_header(bin_path, "DTLWGT01", 2, count);
-  expect_rejected(json_path, Reason::wrong_version, bin_path, "weights file version 2 is not supported");
+  expect_rejected(json_path, Reason::wrong_version, bin_path,
+                  "weights file version 2 is not supported");
   patch_weights_header(bin_path, "PK\x03\x04zip!", 1, count);
   expect_rejected(json_path, Reason::wrong_format, bin_path, "bad magic");
   patch_weights_header(bin_path, "DTLWGT01", 1, count + 1);
-  expect_rejected(json_path, Reason::shape_mismatch, bin_path, "weights file holds " + std::to_string(count + 1));
+  expect_rejected(json_path, Reason::shape_mismatch, bin_path,
+                  "weights file holds " + std::to_string(count + 1));
 }
 
 TEST_F(LearningCorruptModel, WeightsFileShorterThanItsHeaderOrWithTrailingBytes) {
@@ -299,7 +310,8 @@ TEST_F(LearningCorruptModel, EmptyTruncatedAndDirectoryHeadersAreNamed) {
 
 TEST_F(LearningCorruptModel, OutOfRangeArchitectureIsRefusedBeforeNarrowing) {
   auto j = read_json(json_path);
-  j["architecture"]["hidden_layers"] = (1LL << 32) + 2;  // narrowed to int this was 2, the real value
+  j["architecture"]["hidden_layers"] =
+      (1LL << 32) + 2;  // narrowed to int this was 2, the real value
   write_json(json_path, j);
   expect_rejected(json_path, Reason::bad_value, json_path, "hidden_layers (at most 10000)");
 }

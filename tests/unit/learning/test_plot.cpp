@@ -29,8 +29,8 @@ Eigen::MatrixXf thinning_like_tuples() {
   Eigen::MatrixXf x(n, 5);
   for (Eigen::Index i = 0; i < n; ++i) {
     const float a = rng.uniform_float(), b = rng.uniform_float(), c = rng.uniform_float();
-    x.row(i) << 60.0F + 40.0F * a, 30.0F + 10.0F * b + 5.0F * a, 10.0F + 4.0F * c, -30.0F + 60.0F * rng.uniform_float(),
-        25.0F + 8.0F * a + 2.0F * b;
+    x.row(i) << 60.0F + 40.0F * a, 30.0F + 10.0F * b + 5.0F * a, 10.0F + 4.0F * c,
+        -30.0F + 60.0F * rng.uniform_float(), 25.0F + 8.0F * a + 2.0F * b;
   }
   return x;
 }
@@ -47,7 +47,8 @@ TEST(LearningPlot, WritesDataAndAScriptPerFigureThatNameFilesRelativeToTheFolder
   const std::string script = slurp(variance.script);
   EXPECT_NE(script.find("set output 'pca_variance.png'"), std::string::npos) << script;
   EXPECT_NE(script.find("'pca_variance.dat'"), std::string::npos) << script;
-  EXPECT_EQ(script.find(dir.string()), std::string::npos) << "scripts must not name absolute paths: " << script;
+  EXPECT_EQ(script.find(dir.string()), std::string::npos)
+      << "scripts must not name absolute paths: " << script;
   // One data row per component, the cumulative share ends at 1.
   std::ifstream data(variance.data);
   std::string line;
@@ -65,25 +66,31 @@ TEST(LearningPlot, WritesDataAndAScriptPerFigureThatNameFilesRelativeToTheFolder
 
   const auto loadings = dl::write_loadings_plot(pca, dir, "loadings", 3, "a title with 'quotes'");
   const std::string loadings_data = slurp(loadings.data);
-  EXPECT_EQ(loadings_data.rfind("component \"FL\" \"LS\" \"WS\" \"AS\" \"L\"\n", 0), 0U) << loadings_data;
-  EXPECT_EQ(std::count(loadings_data.begin(), loadings_data.end(), '\n'), 4);  // header + 3 components
+  EXPECT_EQ(loadings_data.rfind("component \"FL\" \"LS\" \"WS\" \"AS\" \"L\"\n", 0), 0U)
+      << loadings_data;
+  EXPECT_EQ(std::count(loadings_data.begin(), loadings_data.end(), '\n'),
+            4);  // header + 3 components
   EXPECT_NE(slurp(loadings.script).find("set title 'a title with ''quotes'''"), std::string::npos);
 
-  EXPECT_THROW((void)dl::write_scatter3d_plot(Eigen::MatrixXd(3, 2), dir, "bad", "x", {"a", "b", "c"}), std::invalid_argument);
+  EXPECT_THROW(
+      (void)dl::write_scatter3d_plot(Eigen::MatrixXd(3, 2), dir, "bad", "x", {"a", "b", "c"}),
+      std::invalid_argument);
   EXPECT_THROW((void)dl::write_variance_plot(pca, dir, "sub/dir"), std::invalid_argument);
 }
 
 TEST(LearningPlot, GnuplotRendersTheComplexityFiguresAsValidPngs) {
-  if (!dl::find_gnuplot()) GTEST_SKIP() << "gnuplot is not on PATH (deploy/install-deps.sh installs gnuplot-nox)";
+  if (!dl::find_gnuplot())
+    GTEST_SKIP() << "gnuplot is not on PATH (deploy/install-deps.sh installs gnuplot-nox)";
   const auto dir = dl::test::temp_dir("plots");
   const Eigen::MatrixXf x = thinning_like_tuples();
   const auto pca = dl::principal_components(x, {"FL", "LS", "WS", "AS", "L"});
   const auto lle = dl::locally_linear_embedding(x);
   const std::vector<dl::PlotFiles> plots = {
-      dl::write_variance_plot(pca, dir),
-      dl::write_loadings_plot(pca, dir),
-      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca3d", "PCA: top 3 components", {"PC1", "PC2", "PC3"}),
-      dl::write_scatter3d_plot(lle.embedding, dir, "lle3d", "LLE: 3-D embedding", {"LLE1", "LLE2", "LLE3"})};
+      dl::write_variance_plot(pca, dir), dl::write_loadings_plot(pca, dir),
+      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca3d", "PCA: top 3 components",
+                               {"PC1", "PC2", "PC3"}),
+      dl::write_scatter3d_plot(lle.embedding, dir, "lle3d", "LLE: 3-D embedding",
+                               {"LLE1", "LLE2", "LLE3"})};
   for (const auto& p : plots) {
     fs::remove(p.png);
     ASSERT_NO_THROW(dl::render_plot(p)) << p.script;
@@ -111,10 +118,12 @@ TEST(LearningPlot, GnuplotRendersTheComplexityFiguresAsValidPngs) {
 }
 
 TEST(LearningPlot, AFailingScriptNamesItselfAndCarriesGnuplotsMessage) {
-  if (!dl::find_gnuplot()) GTEST_SKIP() << "gnuplot is not on PATH (deploy/install-deps.sh installs gnuplot-nox)";
+  if (!dl::find_gnuplot())
+    GTEST_SKIP() << "gnuplot is not on PATH (deploy/install-deps.sh installs gnuplot-nox)";
   const auto dir = dl::test::temp_dir("plot_error");
   const dl::PlotFiles broken{dir / "broken.dat", dir / "broken.gp", dir / "broken.png"};
-  std::ofstream(broken.script) << "set terminal pngcairo\nset output 'broken.png'\nplot 'no_such_file.dat'\n";
+  std::ofstream(broken.script)
+      << "set terminal pngcairo\nset output 'broken.png'\nplot 'no_such_file.dat'\n";
   try {
     dl::render_plot(broken);
     FAIL() << "expected a PlotError";

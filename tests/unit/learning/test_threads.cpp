@@ -29,5 +29,7 @@ TEST(LearningGridSearch, ResultDoesNotDependOnThreadCountAndReportsEveryConfigur
     EXPECT_EQ(one.results[i].hyperparameters, grid.points()[i]);
   }
   EXPECT_EQ(one.best.model.network.parameters(), two.best.model.network.parameters());
-  for (const auto& r : one.results) EXPECT_GE(r.history.best_validation_mae, one.results[one.best_index].history.best_validation_mae);
+  for (const auto& r : one.results)
+    EXPECT_GE(r.history.best_validation_mae,
+              one.results[one.best_index].history.best_validation_mae);
 }

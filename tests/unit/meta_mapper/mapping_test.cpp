@@ -18,7 +18,8 @@ namespace dl = datethin::learning;
 
 namespace {
 
-// A camera looking along base +x from behind the bunch: image right = base -y, image down = base -z.
+// A camera looking along base +x from behind the bunch: image right = base -y, image down = base
+// -z.
 Eigen::Quaterniond camera_facing_plus_x() {
   Eigen::Matrix3d r;
   r.col(0) = Eigen::Vector3d(0, -1, 0);  // camera x (right) in the base frame
@@ -73,7 +74,8 @@ dl::Model first_fruitlet_distance_model() {
   h.command = "unit test";
   h.training.samples = 10;
   h.training.output_mean = Eigen::RowVectorXf::Constant(1, 21.5F);
-  for (const auto& n : {"FL", "LS", "WS", "AS", "FD", "L"}) h.training.columns.push_back({n, 0, 1, 0, 1});
+  for (const auto& n : {"FL", "LS", "WS", "AS", "FD", "L"})
+    h.training.columns.push_back({n, 0, 1, 0, 1});
   return dl::Model(h, r);
 }
 
@@ -128,8 +130,9 @@ TEST(MetaMapperGeometry, PositiveAngleLeansTheLowerEndToTheImageLeft) {
 }
 
 TEST(MetaMapperGeometry, DirectionLiesInTheFrontalPlane) {
-  const Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())) *
-                               camera_facing_plus_x();
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())) *
+      camera_facing_plus_x();
   const Eigen::Vector3d optical_axis = q * Eigen::Vector3d::UnitZ();
   for (double as : {-89.0, -30.0, 0.0, 12.5, 90.0}) {
     const Eigen::Vector3d d = cut_direction(as, q);
@@ -152,7 +155,8 @@ TEST(MetaMapperMapping, ThinningGivesModelLengthAndGoal) {
   EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
   EXPECT_EQ(m.result->model_id, "thinning_w1_e1.json");
   EXPECT_TRUE(m.result->in_domain);
-  const Eigen::Vector3d expected = Eigen::Vector3d(1.2, 0.1, 1.6) + 0.30 * Eigen::Vector3d(0, 0.5, -std::sqrt(3.0) / 2);
+  const Eigen::Vector3d expected =
+      Eigen::Vector3d(1.2, 0.1, 1.6) + 0.30 * Eigen::Vector3d(0, 0.5, -std::sqrt(3.0) / 2);
   EXPECT_NEAR((m.result->goal_m - expected).norm(), 0.0, 1e-6);
 }
 
@@ -176,8 +180,9 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
 
   auto flagged = task();
   flagged.quality_flags = 8 | 1;
-  EXPECT_EQ(map_thinning(flagged, reg, {}).rejection,
-            "quality flags say not to trust the task parameters: QUALITY_CUT_BY_BORDER|QUALITY_NO_SONAR");
+  EXPECT_EQ(
+      map_thinning(flagged, reg, {}).rejection,
+      "quality flags say not to trust the task parameters: QUALITY_CUT_BY_BORDER|QUALITY_NO_SONAR");
   Settings lenient;
   lenient.reject_quality_flags = 16;
   EXPECT_TRUE(map_thinning(flagged, reg, lenient).ok());
@@ -187,11 +192,13 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
   EXPECT_EQ(map_thinning(other, reg, {}).rejection, "no model for thinning whorl 2 epoch 1");
   auto unknown = task();
   unknown.epoch = 0;
-  EXPECT_NE(map_thinning(unknown, reg, {}).rejection.find("whorl/epoch unknown"), std::string::npos);
+  EXPECT_NE(map_thinning(unknown, reg, {}).rejection.find("whorl/epoch unknown"),
+            std::string::npos);
 
   auto angle = task();
   angle.spikelet_angle_deg = -90.0;
-  EXPECT_EQ(map_thinning(angle, reg, {}).rejection, "spikelet_angle_deg = -90 is outside (-90, 90]");
+  EXPECT_EQ(map_thinning(angle, reg, {}).rejection,
+            "spikelet_angle_deg = -90 is outside (-90, 90]");
   auto pose = task();
   pose.camera_orientation = Eigen::Quaterniond(2, 0, 0, 0);
   EXPECT_NE(map_thinning(pose, reg, {}).rejection.find("not a unit quaternion"), std::string::npos);
@@ -205,7 +212,7 @@ TEST(MetaMapperRevisions, KeepsOnlyTheNewestPerTask) {
   EXPECT_EQ(f.offer(7, 1), V::accept);
   EXPECT_EQ(f.offer(7, 3), V::accept);
   EXPECT_EQ(f.offer(7, 2), V::stale);
-  EXPECT_EQ(f.offer(7, 3), V::stale);  // a re-delivered sample is processed once
+  EXPECT_EQ(f.offer(7, 3), V::stale);   // a re-delivered sample is processed once
   EXPECT_EQ(f.offer(8, 0), V::accept);  // tasks are independent
   EXPECT_EQ(f.offer(7, 4), V::accept);
   EXPECT_EQ(*f.newest(7), 4U);
@@ -215,7 +222,8 @@ TEST(MetaMapperRevisions, KeepsOnlyTheNewestPerTask) {
 
 TEST(MetaMapperRevisions, MemoryIsBounded) {
   RevisionFilter f(3);
-  for (std::uint64_t id = 1; id <= 10; ++id) EXPECT_EQ(f.offer(id, 1), RevisionFilter::Verdict::accept);
+  for (std::uint64_t id = 1; id <= 10; ++id)
+    EXPECT_EQ(f.offer(id, 1), RevisionFilter::Verdict::accept);
   EXPECT_EQ(f.size(), 3U);
   EXPECT_EQ(f.offer(10, 1), RevisionFilter::Verdict::stale);  // recent tasks still remembered
   EXPECT_FALSE(f.newest(1).has_value());
@@ -240,7 +248,8 @@ TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
   ASSERT_EQ(report.errors.size(), 2U);
   EXPECT_NE(report.errors[0].find("thinning_w1_e2.json"), std::string::npos) << report.errors[0];
   EXPECT_NE(report.errors[1].find("z_copy.json"), std::string::npos) << report.errors[1];
-  EXPECT_NE(report.errors[1].find("a second model for thinning whorl 1 epoch 1"), std::string::npos);
+  EXPECT_NE(report.errors[1].find("a second model for thinning whorl 1 epoch 1"),
+            std::string::npos);
   EXPECT_EQ(bad.size(), 1U);
 
   ModelRegistry none;
@@ -254,7 +263,8 @@ TEST(MetaMapperModels, ModelWithAnInputTheTaskDoesNotProvideIsRefused) {
     (void)prepare_model(std::move(m), "odd.json");
     FAIL() << "accepted a model with an input the task does not provide";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "odd.json: model input 'angle' is not one the task provides (FL, LS, WS, AS, FD)");
+    EXPECT_EQ(std::string(e.what()),
+              "odd.json: model input 'angle' is not one the task provides (FL, LS, WS, AS, FD)");
   }
 }
 
@@ -268,7 +278,8 @@ TEST(MetaMapperMapping, ThrowingFeedsColumnsByNameWhateverTheirOrder) {
   r.output_scaler.min = Eigen::RowVectorXf::Zero(3);
   r.output_scaler.max = Eigen::RowVectorXf(3);
   r.output_scaler.max << 4, 2, 10;  // R, h, beta
-  r.network = dl::Mlp(dl::MlpArchitecture{2, 3, 1, 1}, dl::AlignedFloats{0, 1, 0, 1, 1, 1, 0, 0, 0});
+  r.network =
+      dl::Mlp(dl::MlpArchitecture{2, 3, 1, 1}, dl::AlignedFloats{0, 1, 0, 1, 1, 1, 0, 0, 0});
   dl::ModelHeader h;
   h.task = "throwing";
   h.inputs = {{"alpha", "deg"}, {"r", "m"}};
@@ -290,9 +301,9 @@ TEST(MetaMapperMapping, ThrowingFeedsColumnsByNameWhateverTheirOrder) {
 }
 
 TEST(MetaMapperModels, TheShippedThinningModelsServeAllNineCombinations) {
-  // models/ in the repository (bench/learning/thinning_experiment.sh, docs/learning.md): loadable by
-  // the service, one per (whorl, epoch), each better than the trivial predictor on its validation
-  // split, and predicting a plausible L for a typical bunch of its training data.
+  // models/ in the repository (bench/learning/thinning_experiment.sh, docs/learning.md): loadable
+  // by the service, one per (whorl, epoch), each better than the trivial predictor on its
+  // validation split, and predicting a plausible L for a typical bunch of its training data.
   const std::filesystem::path dir = std::filesystem::path(DATETHIN_SOURCE_DIR) / "models";
   ModelRegistry registry;
   const auto report = registry.load_directory(dir);
@@ -303,12 +314,14 @@ TEST(MetaMapperModels, TheShippedThinningModelsServeAllNineCombinations) {
       SCOPED_TRACE(::testing::Message() << "whorl " << whorl << " epoch " << epoch);
       const LoadedModel* m = registry.find({"thinning", whorl, epoch});
       ASSERT_NE(m, nullptr);
-      EXPECT_EQ(m->model_id, "thinning_w" + std::to_string(whorl) + "_e" + std::to_string(epoch) + ".json");
+      EXPECT_EQ(m->model_id,
+                "thinning_w" + std::to_string(whorl) + "_e" + std::to_string(epoch) + ".json");
       const auto& h = m->model.header();
       EXPECT_LT(h.metrics.at("msae_L").get<double>(), h.metrics.at("trivial_msae_L").get<double>());
       // The training means of the inputs are a typical bunch; L must land inside the trained range.
       Eigen::RowVectorXf x(static_cast<Eigen::Index>(h.inputs.size()));
-      for (std::size_t i = 0; i < h.inputs.size(); ++i) x(static_cast<Eigen::Index>(i)) = static_cast<float>(h.training.columns.at(i).mean);
+      for (std::size_t i = 0; i < h.inputs.size(); ++i)
+        x(static_cast<Eigen::Index>(i)) = static_cast<float>(h.training.columns.at(i).mean);
       ASSERT_TRUE(m->model.in_domain(x));
       const auto& l_column = h.training.columns.at(h.inputs.size());
       ASSERT_EQ(l_column.name, "L");
@@ -381,13 +394,16 @@ TEST(MetaMapperMapping, FirstFruitletDistanceOutsideItsPhysicalRangeIsRefused) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto below = task();
   below.first_fruitlet_distance_cm = -1;
-  EXPECT_THAT(map_thinning(below, reg, {}).rejection, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+  EXPECT_THAT(map_thinning(below, reg, {}).rejection,
+              ::testing::HasSubstr("first_fruitlet_distance_cm"));
   auto above = task();
   above.first_fruitlet_distance_cm = runtime::limits::kMaxFirstFruitletDistanceCm + 1;
-  EXPECT_THAT(map_thinning(above, reg, {}).rejection, ::testing::HasSubstr("first_fruitlet_distance_cm"));
+  EXPECT_THAT(map_thinning(above, reg, {}).rejection,
+              ::testing::HasSubstr("first_fruitlet_distance_cm"));
 }
 
 TEST(MetaMapperMapping, DescribesTheAxisAndFirstFruitletBits) {
-  EXPECT_EQ(describe_quality_flags(quality::first_fruitlet_unmeasured | quality::axis_above_horizontal),
-            "QUALITY_FIRST_FRUITLET_UNMEASURED|QUALITY_AXIS_ABOVE_HORIZONTAL");
+  EXPECT_EQ(
+      describe_quality_flags(quality::first_fruitlet_unmeasured | quality::axis_above_horizontal),
+      "QUALITY_FIRST_FRUITLET_UNMEASURED|QUALITY_AXIS_ABOVE_HORIZONTAL");
 }

@@ -14,7 +14,7 @@ namespace datethin::motion {
 namespace {
 
 const std::string kDataDir = DATETHIN_MOTION_DATA_DIR;
-const Eigen::Vector3d kHome(0.785, 0.0, 1.08);       // the HP6's tool at zero joints
+const Eigen::Vector3d kHome(0.785, 0.0, 1.08);  // the HP6's tool at zero joints
 const Eigen::Vector3d kShoulder(0.0, 0.0, 0.45);
 
 // A bunch as the main job sees it (scripts/run.sh: 1.1 m in front of the base): it hangs from the
@@ -28,7 +28,8 @@ struct Bunch {
   KeepOut keepOut() const {
     KeepOut k;
     k.volumes.push_back({bundling_m, bundling_m - 0.5 * direction, 0.04, "rachis"});
-    k.volumes.push_back({bundling_m, bundling_m + std::max(0.0, length_m - 0.08) * direction, 0.06, "kept bunch"});
+    k.volumes.push_back(
+        {bundling_m, bundling_m + std::max(0.0, length_m - 0.08) * direction, 0.06, "kept bunch"});
     return k;
   }
 };
@@ -73,7 +74,8 @@ TEST(MotionCutApproach, CutSideIsNormalToTheBunchAxisTowardsTheReference) {
   EXPECT_NEAR(on_axis.norm(), 1.0, 1e-12);
   EXPECT_NEAR(on_axis.dot(d), 0.0, 1e-12);
   EXPECT_NEAR(on_axis.z(), 0.0, 1e-12);
-  const Eigen::Vector3d vertical = cutSide(cut, Eigen::Vector3d::UnitZ(), cut + Eigen::Vector3d(0, 0, 1));
+  const Eigen::Vector3d vertical =
+      cutSide(cut, Eigen::Vector3d::UnitZ(), cut + Eigen::Vector3d(0, 0, 1));
   EXPECT_NEAR(vertical.norm(), 1.0, 1e-12);
   EXPECT_NEAR(vertical.z(), 0.0, 1e-12);
 }
@@ -81,12 +83,14 @@ TEST(MotionCutApproach, CutSideIsNormalToTheBunchAxisTowardsTheReference) {
 TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   const Bunch b = bunch(10.0, 0.3);
   const CutStroke stroke;
-  const CutPlan plan = planCut(thinningPlanner(), request(b, kHome), stroke, Workspace{}, b.keepOut());
+  const CutPlan plan =
+      planCut(thinningPlanner(), request(b, kHome), stroke, Workspace{}, b.keepOut());
   ASSERT_TRUE(plan.ok) << plan.reason;
   const Trajectory& t = plan.trajectory;
   EXPECT_EQ(t.goal_m, b.cut());
   // Uniform grid: approach tau, stroke, dwell, retreat, settle.
-  EXPECT_EQ(t.waypoints.size(), static_cast<std::size_t>(std::lround((2.0 + 0.5 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
+  EXPECT_EQ(t.waypoints.size(),
+            static_cast<std::size_t>(std::lround((2.0 + 0.5 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
   for (std::size_t i = 1; i < t.waypoints.size(); ++i) {
     ASSERT_NEAR(t.waypoints[i].time_s - t.waypoints[i - 1].time_s, 0.01, 1e-9) << i;
   }
@@ -97,7 +101,9 @@ TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   EXPECT_NEAR((plan.pre_cut_m - b.cut()).dot(b.direction), 0.0, 1e-12);
   EXPECT_GT((plan.pre_cut_m - b.cut()).dot(kShoulder - b.cut()), 0.0);
   // The TDMP segment ends on the pre-cut point, the trajectory ends at rest there (the retreat).
-  const auto at = [&](double time_s) { return t.waypoints[static_cast<std::size_t>(std::lround(time_s / 0.01))]; };
+  const auto at = [&](double time_s) {
+    return t.waypoints[static_cast<std::size_t>(std::lround(time_s / 0.01))];
+  };
   EXPECT_LT((at(plan.approach_end_s).position_m - plan.pre_cut_m).norm(), 1e-4);
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
   EXPECT_EQ(t.waypoints.back().velocity_mps, Eigen::Vector3d::Zero());
@@ -117,7 +123,10 @@ TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
     EXPECT_LT((c.position_m - a.position_m).norm(), 0.02) << i;
     EXPECT_LT((c.velocity_mps - a.velocity_mps).norm(), 0.1) << i;
     // Velocity agrees with the positions (finite difference) on every segment.
-    EXPECT_LT(((c.position_m - a.position_m) / 0.01 - 0.5 * (a.velocity_mps + c.velocity_mps)).norm(), 0.01) << i;
+    EXPECT_LT(
+        ((c.position_m - a.position_m) / 0.01 - 0.5 * (a.velocity_mps + c.velocity_mps)).norm(),
+        0.01)
+        << i;
   }
 }
 
@@ -136,13 +145,16 @@ TEST(MotionCutApproach, ClearsTheKeepOutForTypicalBunchesFromHomeAndFromThePrevi
       std::vector<Eigen::Vector3d> starts{kHome};
       if (previous_end) starts.push_back(*previous_end);
       for (const Eigen::Vector3d& start : starts) {
-        ASSERT_GT(clearance(k, start), 0.0) << "start " << start.transpose() << " inside this bunch";
-        const CutPlan plan = planCut(thinningPlanner(), request(b, start), CutStroke{}, Workspace{}, k);
+        ASSERT_GT(clearance(k, start), 0.0)
+            << "start " << start.transpose() << " inside this bunch";
+        const CutPlan plan =
+            planCut(thinningPlanner(), request(b, start), CutStroke{}, Workspace{}, k);
         ASSERT_TRUE(plan.ok) << plan.reason << " from " << start.transpose();
         ++planned;
         const Trajectory& t = plan.trajectory;
         EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, b.cut());
-        // The retreat leaves the bunch: the end is outside every volume by the offset less the radius.
+        // The retreat leaves the bunch: the end is outside every volume by the offset less the
+        // radius.
         EXPECT_GT(clearance(k, t.waypoints.back().position_m), CutStroke{}.offset_m - 0.06 - 1e-9);
         previous_end = t.waypoints.back().position_m;
       }
@@ -155,12 +167,14 @@ TEST(MotionCutApproach, ThePreviousRetreatPointLiesOutsideTheNextBunchAtTheSameP
   // The chain case that made the old plans fail at waypoint 0: the last cut point lies inside the
   // next bunch's kept strands, the retreat point does not.
   const Bunch first = bunch(5.0, 0.25), next = bunch(15.0, 0.45);
-  const CutPlan a = planCut(thinningPlanner(), request(first, kHome), CutStroke{}, Workspace{}, first.keepOut());
+  const CutPlan a =
+      planCut(thinningPlanner(), request(first, kHome), CutStroke{}, Workspace{}, first.keepOut());
   ASSERT_TRUE(a.ok) << a.reason;
   EXPECT_LT(clearance(next.keepOut(), first.cut()), 0.0);
   EXPECT_GT(clearance(next.keepOut(), a.trajectory.waypoints.back().position_m), 0.0);
-  const CutPlan b = planCut(thinningPlanner(), request(next, a.trajectory.waypoints.back().position_m), CutStroke{},
-                            Workspace{}, next.keepOut());
+  const CutPlan b =
+      planCut(thinningPlanner(), request(next, a.trajectory.waypoints.back().position_m),
+              CutStroke{}, Workspace{}, next.keepOut());
   EXPECT_TRUE(b.ok) << b.reason;
 }
 
@@ -168,24 +182,29 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
   // The tool starts behind the bunch (the tree side): the way to the pre-cut point in front of it
   // goes through the strands that stay.
   const Bunch b = bunch(0.0, 0.4);
-  const Eigen::Vector3d behind = b.bundling_m + 0.15 * b.direction + Eigen::Vector3d(0.15, 0.0, 0.0);
-  const CutPlan plan = planCut(thinningPlanner(), request(b, behind), CutStroke{}, std::nullopt, b.keepOut());
+  const Eigen::Vector3d behind =
+      b.bundling_m + 0.15 * b.direction + Eigen::Vector3d(0.15, 0.0, 0.0);
+  const CutPlan plan =
+      planCut(thinningPlanner(), request(b, behind), CutStroke{}, std::nullopt, b.keepOut());
   EXPECT_FALSE(plan.ok);
   EXPECT_NE(plan.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << plan.reason;
-  // And a start inside the kept strands (an old-style chain start at a cut point) is refused at waypoint 0.
+  // And a start inside the kept strands (an old-style chain start at a cut point) is refused at
+  // waypoint 0.
   const Bunch next = bunch(15.0, 0.45);
-  const CutPlan inside = planCut(thinningPlanner(), request(next, bunch(5.0, 0.25).cut()), CutStroke{}, Workspace{},
-                                 next.keepOut());
+  const CutPlan inside = planCut(thinningPlanner(), request(next, bunch(5.0, 0.25).cut()),
+                                 CutStroke{}, Workspace{}, next.keepOut());
   EXPECT_FALSE(inside.ok);
   EXPECT_NE(inside.reason.find("'kept bunch' at waypoint 0"), std::string::npos) << inside.reason;
 }
 
 TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStrokes) {
   const Bunch far = bunch(0.0, 0.3, {2.5, 0.0, 1.5});
-  const CutPlan out = planCut(thinningPlanner(), request(far, kHome), CutStroke{}, Workspace{}, far.keepOut());
+  const CutPlan out =
+      planCut(thinningPlanner(), request(far, kHome), CutStroke{}, Workspace{}, far.keepOut());
   EXPECT_FALSE(out.ok);
   EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos) << out.reason;
-  // A cut point just inside the reach whose pre-cut point, on the side of a reference beyond it, is not.
+  // A cut point just inside the reach whose pre-cut point, on the side of a reference beyond it, is
+  // not.
   const Bunch edge = bunch(0.0, 0.3, {1.3, 0.0, 1.0});
   CutRequest r = request(edge, kHome);
   r.side_reference_m = edge.cut() + Eigen::Vector3d(1.0, 0.0, 0.0);
@@ -193,10 +212,12 @@ TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStro
   ws.max_radius_m = (edge.cut() - ws.shoulder_m).norm() + 0.01;
   const CutPlan pre = planCut(thinningPlanner(), r, CutStroke{}, ws, std::nullopt);
   EXPECT_FALSE(pre.ok);
-  EXPECT_NE(pre.reason.find("pre-cut point outside the workspace"), std::string::npos) << pre.reason;
+  EXPECT_NE(pre.reason.find("pre-cut point outside the workspace"), std::string::npos)
+      << pre.reason;
   CutStroke bad;
   bad.stroke_s = 0.0;
-  EXPECT_NE(planCut(thinningPlanner(), request(edge, kHome), bad, std::nullopt, std::nullopt).reason.find("stroke"),
+  EXPECT_NE(planCut(thinningPlanner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
+                .reason.find("stroke"),
             std::string::npos);
 }
 
@@ -217,10 +238,11 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   // The bunch moved 2 cm while the blade was on its way in: the rest of the stroke goes from the
   // arm's state to the new cut point, then the dwell and the retreat to the new pre-cut point.
   const Bunch moved = bunch(10.0, 0.3, {1.1, 0.02, 1.45});
-  const CutPlan first = planCut(thinningPlanner(), request(bunch(10.0, 0.3), kHome), CutStroke{}, Workspace{},
-                                bunch(10.0, 0.3).keepOut());
+  const CutPlan first = planCut(thinningPlanner(), request(bunch(10.0, 0.3), kHome), CutStroke{},
+                                Workspace{}, bunch(10.0, 0.3).keepOut());
   ASSERT_TRUE(first.ok) << first.reason;
-  const Waypoint mid = first.trajectory.sample(first.approach_end_s + 0.25);  // half-way into the stroke
+  const Waypoint mid =
+      first.trajectory.sample(first.approach_end_s + 0.25);  // half-way into the stroke
   CutRequest r = request(moved, mid.position_m);
   r.start_velocity_mps = mid.velocity_mps;
   r.stroke_only = true;
@@ -235,7 +257,8 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   EXPECT_NEAR(plan.cut_time_s, 0.35, 1e-9);
   EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, moved.cut());
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
-  EXPECT_EQ(t.waypoints.size(), static_cast<std::size_t>(std::lround((0.25 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
+  EXPECT_EQ(t.waypoints.size(),
+            static_cast<std::size_t>(std::lround((0.25 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
   EXPECT_EQ(plan.dmp.weights().size(), 0);
   // Continuous with the arm's state.
   EXPECT_LT((t.waypoints[1].velocity_mps - mid.velocity_mps).norm(), 0.05);

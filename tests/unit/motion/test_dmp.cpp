@@ -18,11 +18,21 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace datethin::motion {
 namespace {
@@ -32,7 +42,9 @@ constexpr double kDemoTau = 2.0;
 const Eigen::Vector3d kStart(0.5, 0.0, 1.0);
 const Eigen::Vector3d kGoal(0.9, 0.2, 1.5);
 
-double demoDt() { return kDemoTau / static_cast<double>(kSamples - 1); }
+double demoDt() {
+  return kDemoTau / static_cast<double>(kSamples - 1);
+}
 
 Dmp fitDemo(ShapeScaling scaling = ShapeScaling::kNone) {
   DmpConfig c;
@@ -57,7 +69,8 @@ TEST(MotionBasis, ActivationsAreNormalisedAndScaledByPhase) {
 TEST(MotionDmp, ReachesGoal) {
   const Dmp dmp = fitDemo();
   const double dt = 0.01;
-  const auto states = rollout(dmp, kStart, kGoal, kDemoTau, dt, static_cast<int>(1.5 * kDemoTau / dt));
+  const auto states =
+      rollout(dmp, kStart, kGoal, kDemoTau, dt, static_cast<int>(1.5 * kDemoTau / dt));
   EXPECT_LT((states.back().position_m - kGoal).norm(), 1e-4);
   EXPECT_LT(states.back().velocity_mps.norm(), 1e-3);
 }
@@ -72,7 +85,8 @@ TEST(MotionDmp, ReachesNewGoal) {
 TEST(MotionDmp, ReproducesDemoOnItsOwnGrid) {
   const auto demo = test::bumpDemo(kSamples, kStart, kGoal);
   const Dmp dmp = Dmp::fit(DmpConfig{}, demo, demoDt());
-  const auto states = rollout(dmp, kStart, kGoal, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
+  const auto states =
+      rollout(dmp, kStart, kGoal, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
   double sq = 0.0;
   for (std::size_t k = 0; k < kSamples; ++k) sq += (states[k].position_m - demo[k]).squaredNorm();
   const double rmse = std::sqrt(sq / static_cast<double>(kSamples));
@@ -86,9 +100,11 @@ TEST(MotionDmp, TooFewBasisFunctionsShowReproductionError) {
   c.basis_count = 4;
   const auto demo = test::bumpDemo(kSamples, kStart, kGoal);
   const Dmp dmp = Dmp::fit(c, demo, demoDt());
-  const auto states = rollout(dmp, kStart, kGoal, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
+  const auto states =
+      rollout(dmp, kStart, kGoal, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
   double worst = 0.0;
-  for (std::size_t k = 0; k < kSamples; ++k) worst = std::max(worst, (states[k].position_m - demo[k]).norm());
+  for (std::size_t k = 0; k < kSamples; ++k)
+    worst = std::max(worst, (states[k].position_m - demo[k]).norm());
   EXPECT_GT(worst, 1e-4);
 }
 
@@ -108,9 +124,11 @@ TEST(MotionDmp, FiniteWhenGoalEqualsStart) {
   auto loop = test::bumpDemo(kSamples, kStart, kStart, 0.2);
   const Dmp dmp = Dmp::fit(DmpConfig{}, loop, demoDt());
   EXPECT_TRUE(dmp.weights().allFinite());
-  const auto states = rollout(dmp, kStart, kStart, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
+  const auto states =
+      rollout(dmp, kStart, kStart, kDemoTau, demoDt(), static_cast<int>(kSamples - 1));
   double max_dev = 0.0;
-  for (std::size_t k = 0; k < kSamples; ++k) max_dev = std::max(max_dev, (states[k].position_m - loop[k]).norm());
+  for (std::size_t k = 0; k < kSamples; ++k)
+    max_dev = std::max(max_dev, (states[k].position_m - loop[k]).norm());
   EXPECT_LT(max_dev, 1e-4);  // the shape is kept (Hoffmann form), not collapsed
 }
 
@@ -128,7 +146,8 @@ TEST(MotionDmp, SimilarityScalingIsInvariantToTranslationScaleAndRotation) {
   const Dmp dmp = fitDemo(ShapeScaling::kSimilarity);
   const Eigen::Vector3d offset(-0.3, 0.4, 0.1);
   const Eigen::Vector3d new_start = kStart + offset;
-  const Eigen::Vector3d new_goal = new_start + 1.7 * (Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()) * (kGoal - kStart));
+  const Eigen::Vector3d new_goal =
+      new_start + 1.7 * (Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()) * (kGoal - kStart));
   const Similarity sim = similarityFor(kStart, kGoal, new_start, new_goal);
   const auto base = rollout(dmp, kStart, kGoal, kDemoTau, 0.01, 300);
   const auto moved = rollout(dmp, new_start, new_goal, kDemoTau, 0.01, 300);
@@ -191,7 +210,8 @@ TEST(MotionDmp, StepDoesNotAllocate) {
 
 TEST(MotionDmp, RejectsBadInput) {
   EXPECT_THROW(Dmp::fit(DmpConfig{}, std::vector<Eigen::Vector3d>(2), 0.01), std::invalid_argument);
-  EXPECT_THROW(Dmp::fit(DmpConfig{}, test::bumpDemo(10, kStart, kGoal), 0.0), std::invalid_argument);
+  EXPECT_THROW(Dmp::fit(DmpConfig{}, test::bumpDemo(10, kStart, kGoal), 0.0),
+               std::invalid_argument);
   auto bad = test::bumpDemo(10, kStart, kGoal);
   bad[3].y() = std::nan("");
   EXPECT_THROW(Dmp::fit(DmpConfig{}, bad, 0.01), std::invalid_argument);

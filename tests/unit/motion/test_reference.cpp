@@ -32,18 +32,20 @@ std::string vec(const Eigen::Vector3d& v) {
 }
 
 std::vector<std::array<double, 7>> runReference(const Dmp& dmp, const Run& r) {
-  const auto dir = std::filesystem::temp_directory_path() / ("datethin_ref_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("datethin_ref_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto params = dir / "params.json", req = dir / "run.json", out = dir / "out.csv";
   std::ofstream(params) << toJson(dmp);
   {
     std::ofstream f(req);
     f.precision(17);
-    f << "{\"start_m\":" << vec(r.start_m) << ",\"goal_m\":" << vec(r.goal_m) << ",\"initial_velocity_mps\":"
-      << vec(r.v0_mps) << ",\"tau_s\":" << r.tau_s << ",\"dt_s\":" << r.dt_s << ",\"steps\":" << r.steps << "}";
+    f << "{\"start_m\":" << vec(r.start_m) << ",\"goal_m\":" << vec(r.goal_m)
+      << ",\"initial_velocity_mps\":" << vec(r.v0_mps) << ",\"tau_s\":" << r.tau_s
+      << ",\"dt_s\":" << r.dt_s << ",\"steps\":" << r.steps << "}";
   }
-  const std::string cmd = std::string(kPython) + " " + DATETHIN_REFERENCE_DMP_PY + " " + params.string() + " " +
-                          req.string() + " " + out.string();
+  const std::string cmd = std::string(kPython) + " " + DATETHIN_REFERENCE_DMP_PY + " " +
+                          params.string() + " " + req.string() + " " + out.string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::vector<std::array<double, 7>> rows;
   std::ifstream in(out);
@@ -69,8 +71,10 @@ void expectParity(const Dmp& dmp, const Run& r) {
   ASSERT_EQ(ref.size(), cpp.size());
   double worst_p = 0.0, worst_v = 0.0;
   for (std::size_t k = 0; k < cpp.size(); ++k) {
-    worst_p = std::max(worst_p, (cpp[k].position_m - Eigen::Vector3d(ref[k][1], ref[k][2], ref[k][3])).norm());
-    worst_v = std::max(worst_v, (cpp[k].velocity_mps - Eigen::Vector3d(ref[k][4], ref[k][5], ref[k][6])).norm());
+    worst_p = std::max(
+        worst_p, (cpp[k].position_m - Eigen::Vector3d(ref[k][1], ref[k][2], ref[k][3])).norm());
+    worst_v = std::max(
+        worst_v, (cpp[k].velocity_mps - Eigen::Vector3d(ref[k][4], ref[k][5], ref[k][6])).norm());
   }
   EXPECT_LT(worst_p, 1e-9);
   EXPECT_LT(worst_v, 1e-8);
@@ -81,7 +85,8 @@ void expectParity(const Dmp& dmp, const Run& r) {
   const auto cpp2 = rollout(perturbed, r.start_m, r.goal_m, r.tau_s, r.dt_s, r.steps, r.v0_mps);
   double diff = 0.0;
   for (std::size_t k = 0; k < cpp2.size(); ++k)
-    diff = std::max(diff, (cpp2[k].position_m - Eigen::Vector3d(ref[k][1], ref[k][2], ref[k][3])).norm());
+    diff = std::max(diff,
+                    (cpp2[k].position_m - Eigen::Vector3d(ref[k][1], ref[k][2], ref[k][3])).norm());
   EXPECT_GT(diff, 1e-7);
 }
 
@@ -97,7 +102,8 @@ class MotionReference : public ::testing::Test {
 
 TEST_F(MotionReference, HoffmannFormMatches) {
   const Dmp dmp = Dmp::fit(DmpConfig{}, demo, 2.0 / 999.0);
-  expectParity(dmp, {a, b + Eigen::Vector3d(0.1, -0.2, 0.05), Eigen::Vector3d::Zero(), 1.5, 0.004, 500});
+  expectParity(dmp,
+               {a, b + Eigen::Vector3d(0.1, -0.2, 0.05), Eigen::Vector3d::Zero(), 1.5, 0.004, 500});
 }
 
 TEST_F(MotionReference, SimilarityScalingWithInitialVelocityMatches) {
@@ -105,8 +111,8 @@ TEST_F(MotionReference, SimilarityScalingWithInitialVelocityMatches) {
   c.shape_scaling = ShapeScaling::kSimilarity;
   c.basis_count = 30;
   const Dmp dmp = Dmp::fit(c, demo, 2.0 / 999.0);
-  expectParity(dmp, {a + Eigen::Vector3d(0.1, 0.1, 0.0), Eigen::Vector3d(0.3, 0.6, 1.1), Eigen::Vector3d(0.2, -0.1, 0.3),
-                     2.5, 0.01, 300});
+  expectParity(dmp, {a + Eigen::Vector3d(0.1, 0.1, 0.0), Eigen::Vector3d(0.3, 0.6, 1.1),
+                     Eigen::Vector3d(0.2, -0.1, 0.3), 2.5, 0.01, 300});
 }
 
 TEST_F(MotionReference, GoalEqualsStartMatches) {

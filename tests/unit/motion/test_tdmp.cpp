@@ -19,7 +19,9 @@ namespace {
 const std::string kDataDir = DATETHIN_MOTION_DATA_DIR;
 
 std::string tempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("datethin_motion_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("datethin_motion_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 void writeFile(const std::string& path, const std::string& text) {
@@ -46,8 +48,8 @@ TEST(MotionTypicalTrajectory, ShippedFilesLoad) {
   EXPECT_GT(approach.goal().z(), approach.start().z());  // rises into the canopy
   const TypicalTrajectory throw_demo = loadTypicalTrajectory(kDataDir + "/throw.csv");
   EXPECT_NEAR(throw_demo.duration_s(), 5.0, 1e-9);
-  EXPECT_LT(throw_demo.start().head<2>().norm(), 0.4);   // close to the base
-  EXPECT_LT(throw_demo.start().z(), 0.2);                // and low
+  EXPECT_LT(throw_demo.start().head<2>().norm(), 0.4);  // close to the base
+  EXPECT_LT(throw_demo.start().z(), 0.2);               // and low
 }
 
 TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
@@ -56,9 +58,12 @@ TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
   const std::string e1 = loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,zz,0\n0.2,0,0,0\n");
   EXPECT_NE(e1.find("bad.csv:3"), std::string::npos) << e1;
   EXPECT_NE(e1.find("not a number"), std::string::npos) << e1;
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"), std::string::npos);
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"), std::string::npos);
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"), std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"),
+            std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"),
+            std::string::npos);
+  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"),
+            std::string::npos);
   EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n").find("at least 3"), std::string::npos);
   try {
     (void)loadTypicalTrajectory("/nonexistent/typical.csv");
@@ -77,7 +82,9 @@ TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
   const std::string e2 = loadErrorOf("t,x,y,z\n-1e308,0,0,0\n0,0,0,0\n1e308,0,0,0\n");
   EXPECT_NE(e2.find("bad.csv:2: column 1 = -1e308 is beyond +-1000000 s"), std::string::npos) << e2;
   const std::string e3 = loadErrorOf("t,x,y,z\n0,0,0,0\n1,1e308,0,0\n2,-1e308,0,0\n");
-  EXPECT_NE(e3.find("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"), std::string::npos) << e3;
+  EXPECT_NE(e3.find("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"),
+            std::string::npos)
+      << e3;
   // Millimetres instead of metres are still inside the bounds: no false alarm on plausible data.
   EXPECT_EQ(loadErrorOf("t,x,y,z\n0,0,0,0\n1,500,0,0\n2,900,0,0\n"), "");
   // A directory where the file should be.
@@ -91,11 +98,13 @@ TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
   }
   std::filesystem::remove(dir);
   // Binary junk.
-  EXPECT_NE(loadErrorOf(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"), std::string::npos);
+  EXPECT_NE(loadErrorOf(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"),
+            std::string::npos);
 }
 
 TEST(MotionTypicalTrajectory, NonUniformIsResampled) {
-  const TypicalTrajectory t = parseTypicalTrajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
+  const TypicalTrajectory t =
+      parseTypicalTrajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
   EXPECT_FALSE(t.isUniform());
   const TypicalTrajectory u = t.resampledUniform(5);
   EXPECT_TRUE(u.isUniform());
@@ -150,13 +159,17 @@ TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
   a.dt_s = 0.01;
   PlanRequest b = a;
   b.start_m = a.start_m + Eigen::Vector3d(-0.2, 0.3, 0.1);
-  b.goal_m = b.start_m + 0.6 * (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) * (a.goal_m - a.start_m));
+  b.goal_m = b.start_m +
+             0.6 * (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) * (a.goal_m - a.start_m));
   const PlanResult ra = planner.plan(a);
   const PlanResult rb = planner.plan(b);
   ASSERT_TRUE(ra.ok && rb.ok);
   const Similarity sim = similarityFor(a.start_m, a.goal_m, b.start_m, b.goal_m);
   for (std::size_t k = 0; k < ra.trajectory.waypoints.size(); ++k) {
-    ASSERT_LT((sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m).norm(), 1e-9);
+    ASSERT_LT(
+        (sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m)
+            .norm(),
+        1e-9);
   }
   EXPECT_LT((rb.trajectory.waypoints.back().position_m - b.goal_m).norm(), 1e-4);
 }
@@ -169,7 +182,8 @@ TEST(MotionTdmp, GoalEqualsStartIsFinite) {
   r.dt_s = 0.01;
   const PlanResult res = planner.plan(r);
   ASSERT_TRUE(res.ok) << res.reason;
-  for (const Waypoint& w : res.trajectory.waypoints) ASSERT_LT((w.position_m - r.goal_m).norm(), 1e-6);
+  for (const Waypoint& w : res.trajectory.waypoints)
+    ASSERT_LT((w.position_m - r.goal_m).norm(), 1e-6);
 }
 
 TEST(MotionTdmp, RefusesBadRequests) {
@@ -209,7 +223,8 @@ TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
   EXPECT_LT((w[1].position_m - now.position_m - r.dt_s * now.velocity_mps).norm(), 2e-3);
   EXPECT_LT((w[1].velocity_mps - now.velocity_mps).norm(), 0.25);
   double max_dv = 0.0;
-  for (std::size_t k = 1; k < w.size(); ++k) max_dv = std::max(max_dv, (w[k].velocity_mps - w[k - 1].velocity_mps).norm());
+  for (std::size_t k = 1; k < w.size(); ++k)
+    max_dv = std::max(max_dv, (w[k].velocity_mps - w[k - 1].velocity_mps).norm());
   EXPECT_LT(max_dv, 0.25);
   const PlanResult longer = [&] {
     PlanRequest q;
@@ -236,11 +251,13 @@ TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
   const PlanResult res = planner.plan(r);
   ASSERT_TRUE(res.ok);
   KeepOut ko;
-  ko.volumes.push_back({Eigen::Vector3d(2.0, 0.0, 2.0), Eigen::Vector3d(2.0, 0.0, 3.0), 0.05, "rachis"});
+  ko.volumes.push_back(
+      {Eigen::Vector3d(2.0, 0.0, 2.0), Eigen::Vector3d(2.0, 0.0, 3.0), 0.05, "rachis"});
   EXPECT_FALSE(ko.firstViolation(res.trajectory).has_value());
   // A capsule across the middle of the path.
   const Eigen::Vector3d mid = res.trajectory.sample(1.0).position_m;
-  ko.volumes.push_back({mid - Eigen::Vector3d(0, 0.3, 0), mid + Eigen::Vector3d(0, 0.3, 0), 0.04, "bunch"});
+  ko.volumes.push_back(
+      {mid - Eigen::Vector3d(0, 0.3, 0), mid + Eigen::Vector3d(0, 0.3, 0), 0.04, "bunch"});
   const auto v = ko.firstViolation(res.trajectory);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->volume, "bunch");

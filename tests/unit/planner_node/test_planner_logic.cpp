@@ -33,7 +33,8 @@ TEST(PlannerInput, AcceptsAConsistentThinningTaskWithDefaultsAndAKeepOut) {
   ASSERT_TRUE(in.keep_out.has_value());
   EXPECT_EQ(in.keep_out->volumes.size(), 2u);
   // The tool's z axis points along the cut direction.
-  EXPECT_LT((in.tool_orientation * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(0, 0, -1)).norm(), 1e-9);
+  EXPECT_LT((in.tool_orientation * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(0, 0, -1)).norm(),
+            1e-9);
 }
 
 TEST(PlannerInput, RefusesNonFiniteValuesNamingTheField) {
@@ -102,7 +103,8 @@ TEST(KeepOutRule, GuardsRachisAndKeptStrandsButNotTheCutPoint) {
 namespace {
 // A thinning task as sensor-fusion and meta-mapper give it for the main job's bunches (1.1 m in
 // front of the base): the bunch hangs from the bundling point along AS in the frontal plane.
-datethin_MetaParameters hanging(double as_deg, double length_cm, const Eigen::Vector3d& bundling = {1.1, 0.0, 1.45}) {
+datethin_MetaParameters hanging(double as_deg, double length_cm,
+                                const Eigen::Vector3d& bundling = {1.1, 0.0, 1.45}) {
   const double a = as_deg * std::numbers::pi / 180.0;
   const Eigen::Vector3d d(0.0, -std::sin(a), -std::cos(a));
   const Eigen::Vector3d goal = bundling + length_cm * 0.01 * d;
@@ -113,14 +115,14 @@ datethin_MetaParameters hanging(double as_deg, double length_cm, const Eigen::Ve
 }
 
 const motion::TdmpPlanner& thinningPlanner() {
-  static const motion::TdmpPlanner planner(
-      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
+  static const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(
+      std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
   return planner;
 }
 
 motion::CutPlan plan(const PlanInput& in, const Eigen::Vector3d& start) {
-  return planThinning(thinningPlanner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3, motion::CutStroke{},
-                      motion::Workspace{});
+  return planThinning(thinningPlanner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3,
+                      motion::CutStroke{}, motion::Workspace{});
 }
 
 const Eigen::Vector3d kHome(0.785, 0.0, 1.08);
@@ -146,7 +148,8 @@ TEST(ThinningMotion, ApproachesFromTheArmSideAndClearsTheDefaultKeepOutForSevera
       const Eigen::Vector3d shoulder = motion::Workspace{}.shoulder_m;
       EXPECT_LT((p.pre_cut_m - shoulder).norm(), (in.goal_m - shoulder).norm());
       // The retreat leaves the bunch: the end is outside both volumes.
-      for (const auto& v : in.keep_out->volumes) EXPECT_GT(v.distance(t.waypoints.back().position_m), 0.0) << v.name;
+      for (const auto& v : in.keep_out->volumes)
+        EXPECT_GT(v.distance(t.waypoints.back().position_m), 0.0) << v.name;
       start = t.waypoints.back().position_m;
     }
   }
@@ -164,13 +167,15 @@ TEST(ThinningMotion, TheOldStraightApproachWouldCrossTheKeptStrandsAndIsRefused)
   straight.goal_m = next.goal_m;
   straight.tau_s = 2.0;
   straight.dt_s = 0.01;
-  const motion::PlanResult old = motion::planAndCheck(thinningPlanner(), straight, motion::Workspace{}, next.keep_out);
+  const motion::PlanResult old =
+      motion::planAndCheck(thinningPlanner(), straight, motion::Workspace{}, next.keep_out);
   EXPECT_FALSE(old.ok);
   EXPECT_NE(old.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << old.reason;
   // ... and so is the new motion from there: the check is the same.
   const motion::CutPlan from_cut = plan(next, first.goal_m);
   EXPECT_FALSE(from_cut.ok);
-  EXPECT_NE(from_cut.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << from_cut.reason;
+  EXPECT_NE(from_cut.reason.find("keep-out volume 'kept bunch'"), std::string::npos)
+      << from_cut.reason;
   // From where the first motion ends (its retreat point) the next one is fine.
   const motion::CutPlan a = plan(first, kHome);
   ASSERT_TRUE(a.ok) << a.reason;
@@ -186,8 +191,9 @@ TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
   // (That rachis is beyond the HP6's reach; the workspace is widened so the keep-out decides.)
   motion::Workspace wide;
   wide.max_radius_m = 3.0;
-  const motion::CutPlan p = planThinning(thinningPlanner(), in, Eigen::Vector3d(1.15, 0.0, 1.75), Eigen::Vector3d::Zero(),
-                                         2.0, 0.01, 0.3, motion::CutStroke{}, wide);
+  const motion::CutPlan p =
+      planThinning(thinningPlanner(), in, Eigen::Vector3d(1.15, 0.0, 1.75), Eigen::Vector3d::Zero(),
+                   2.0, 0.01, 0.3, motion::CutStroke{}, wide);
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("keep-out volume 'rachis'"), std::string::npos) << p.reason;
 }
@@ -217,7 +223,8 @@ TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {
   c.published({1, 1, arm, {0.85, 0.12, 1.35}, {0.75, 0.12, 1.35}, 2.0, 2.5, 0});
   c.published({2, 1, {0.75, 0.12, 1.35}, {0.8, -0.1, 1.3}, {0.7, -0.1, 1.3}, 2.0, 2.5, 0});
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
-  c.published({1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 2.5, 0});  // a revision keeps its place
+  c.published(
+      {1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 2.5, 0});  // a revision keeps its place
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
   c.ended(2);
   EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, 0.0, 1.3));

@@ -32,13 +32,16 @@ fs::path write_recording(const std::string& name, int samples) {
   w.add_topic("SonarReading", "datethin::SonarReading", "sensor");
   std::vector<Sample> batch;
   for (int i = 0; i < samples; ++i) {
-    batch.push_back({"SonarReading", i, 1000 + i, "w", static_cast<std::uint64_t>(i), std::vector<std::uint8_t>(1024, 7)});
+    batch.push_back({"SonarReading", i, 1000 + i, "w", static_cast<std::uint64_t>(i),
+                     std::vector<std::uint8_t>(1024, 7)});
   }
   w.append(batch);
   return p;
 }
 
-void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
 
 void run_sql(const fs::path& p, const char* sql) {
   sqlite3* db = nullptr;
@@ -97,7 +100,9 @@ TEST(RecordingBadFiles, EmptyFileIsNotARecording) {
 
 TEST(RecordingBadFiles, OtherSqliteDatabaseIsNotARecording) {
   const fs::path p = temp_path("other.sqlite");
-  run_sql(p, "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT); INSERT INTO meta VALUES('producer','x');");
+  run_sql(p,
+          "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT); INSERT INTO meta "
+          "VALUES('producer','x');");
   expect_error(p, "no format_version: not a recording");
 }
 
@@ -136,8 +141,10 @@ TEST(RecordingBadFiles, HugeStartOffsetDoesNotOverflow) {
   const fs::path p = write_recording("offset.sqlite", 3);
   const Reader r(p.string());
   int n = 0;
-  r.for_each({}, std::numeric_limits<std::int64_t>::max(), [&](const Sample&) { return ++n, true; });
+  r.for_each({}, std::numeric_limits<std::int64_t>::max(),
+             [&](const Sample&) { return ++n, true; });
   EXPECT_EQ(n, 0);
-  r.for_each({}, std::numeric_limits<std::int64_t>::min(), [&](const Sample&) { return ++n, true; });
+  r.for_each({}, std::numeric_limits<std::int64_t>::min(),
+             [&](const Sample&) { return ++n, true; });
   EXPECT_EQ(n, 3);
 }

@@ -13,8 +13,8 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-OutcomeRecord done(std::uint64_t id, std::int64_t wall_ms, double true_cm, double planned_cm, double achieved_cm,
-                   double movement_m, long left, long target) {
+OutcomeRecord done(std::uint64_t id, std::int64_t wall_ms, double true_cm, double planned_cm,
+                   double achieved_cm, double movement_m, long left, long target) {
   OutcomeRecord o;
   o.task_id = o.bunch_id = id;
   o.revision = 1;
@@ -31,7 +31,8 @@ OutcomeRecord done(std::uint64_t id, std::int64_t wall_ms, double true_cm, doubl
   return o;
 }
 
-OutcomeRecord rejected(std::uint64_t id, std::int64_t wall_ms, const std::string& stage, const std::string& reason) {
+OutcomeRecord rejected(std::uint64_t id, std::int64_t wall_ms, const std::string& stage,
+                       const std::string& reason) {
   OutcomeRecord o;
   o.task_id = o.bunch_id = id;
   o.status = "STATUS_REJECTED";
@@ -45,7 +46,9 @@ TruthRecord truth(std::uint64_t id, int whorl, int epoch, double l_cm, long targ
   return {id, whorl, epoch, l_cm, target, {}};
 }
 
-StageRecord meta(std::uint64_t id, double fixed_length_cm) { return {id, 1, false, {}, fixed_length_cm}; }
+StageRecord meta(std::uint64_t id, double fixed_length_cm) {
+  return {id, 1, false, {}, fixed_length_cm};
+}
 
 // Three cuts worked by hand (MSAE = mean |true - estimate| / true):
 //   task  whorl x epoch  true L  planned  achieved  fixed  fruits left / target
@@ -112,16 +115,20 @@ TEST(ReportMsae, IsTheMeanOfAbsoluteErrorsScaledByTheTruth) {
   // (0.1 + 0.1 + 0.1) / 3
   EXPECT_NEAR(mean_scaled_absolute_error(truth, estimate), 0.1, 1e-12);
   EXPECT_DOUBLE_EQ(mean_scaled_absolute_error(truth, truth), 0.0);
-  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{0.0}, std::vector<double>{1.0}), std::domain_error);
-  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{1.0}, std::vector<double>{}), std::invalid_argument);
-  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{}, std::vector<double>{}), std::invalid_argument);
+  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{0.0}, std::vector<double>{1.0}),
+               std::domain_error);
+  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{1.0}, std::vector<double>{}),
+               std::invalid_argument);
+  EXPECT_THROW((void)mean_scaled_absolute_error(std::vector<double>{}, std::vector<double>{}),
+               std::invalid_argument);
 }
 
 TEST(ReportReasons, NumbersFallIntoOneGroup) {
   EXPECT_EQ(reason_pattern("no spikelets found in the frame (12 spikelet pixels)"),
             "no spikelets found in the frame (# spikelet pixels)");
   EXPECT_EQ(reason_pattern("goal 1.25 m out of reach, task 17."), "goal # m out of reach, task #.");
-  EXPECT_EQ(reason_pattern("no model for thinning whorl 2 epoch 3"), reason_pattern("no model for thinning whorl 1 epoch 1"));
+  EXPECT_EQ(reason_pattern("no model for thinning whorl 2 epoch 3"),
+            reason_pattern("no model for thinning whorl 1 epoch 1"));
 }
 
 TEST(ReportChain, CountsCompletedRejectedMissingAndDuplicates) {
@@ -131,7 +138,8 @@ TEST(ReportChain, CountsCompletedRejectedMissingAndDuplicates) {
   book.add_outcome(rejected(2, 110, "STAGE_MAPPER", "no model for thinning whorl 2 epoch 1"));
   book.add_outcome(rejected(3, 120, "STAGE_MAPPER", "no model for thinning whorl 3 epoch 1"));
   book.add_outcome(done(4, 130, 40.0, 40.0, 40.0, 0.0, 100, 100));
-  book.add_outcome(rejected(4, 140, "STAGE_ARM", "late second outcome"));  // a second outcome for task 4
+  book.add_outcome(
+      rejected(4, 140, "STAGE_ARM", "late second outcome"));  // a second outcome for task 4
   const ChainSummary s = book.summarize();
   EXPECT_EQ(s.bunches, 5U);
   EXPECT_EQ(s.completed, 2U);      // 1 and 4 (the first outcome of 4 decides)
@@ -170,7 +178,8 @@ TEST(ReportChain, MatchesStagesByTaskRevisionAndFrame) {
   EXPECT_EQ(row(s, "end to end").samples_ms, (std::vector<double>{2150.0}));
   EXPECT_EQ(s.replanned, 1U);
   EXPECT_EQ(s.revisions, 2U);
-  EXPECT_NEAR(s.wall_span_s, 3.15, 1e-9);  // first frame (wall 0 of the other camera) to the outcome
+  EXPECT_NEAR(s.wall_span_s, 3.15,
+              1e-9);  // first frame (wall 0 of the other camera) to the outcome
 }
 
 TEST(ReportChain, ArmLatencyFallsBackToTheNewestTrajectoryOfTheTask) {
@@ -195,7 +204,7 @@ TEST(ReportChain, AccuracyAgainstBunchTruth) {
   book.add_outcome(done(1, 10, 99.0, 44.0, 44.0, 0.002, 104, 100));  // +10 %
   book.add_outcome(done(2, 20, 99.0, 54.0, 57.0, 0.001, 118, 120));  // -5 %
   book.add_outcome(done(3, 30, 99.0, 30.0, 33.0, 0.003, 80, 80));    // +10 %
-  auto unscored = done(4, 40, 0.0, 30.0, 0.0, 0.001, -1, -1);         // no BunchTruth at the arm
+  auto unscored = done(4, 40, 0.0, 30.0, 0.0, 0.001, -1, -1);        // no BunchTruth at the arm
   book.add_outcome(unscored);
   const ChainSummary s = book.summarize();
   ASSERT_EQ(s.scored.size(), 3U);
@@ -204,7 +213,8 @@ TEST(ReportChain, AccuracyAgainstBunchTruth) {
   EXPECT_NEAR(*s.mapping_msae, (0.10 + 0.10 + 0.0) / 3.0, 1e-12);
   // Execution: achieved against planned (44 vs 44, 57 vs 54, 33 vs 30).
   EXPECT_NEAR(*s.execution_msae, (0.0 + 3.0 / 54.0 + 0.1) / 3.0, 1e-12);
-  // Trivial: whorl 1 mean 50 -> |40-50|/40 and |60-50|/60; whorl 2 (only task 3 scored) mean 30 -> 0.
+  // Trivial: whorl 1 mean 50 -> |40-50|/40 and |60-50|/60; whorl 2 (only task 3 scored) mean 30 ->
+  // 0.
   EXPECT_NEAR(*s.trivial_msae, (0.25 + 10.0 / 60.0 + 0.0) / 3.0, 1e-12);
   EXPECT_NEAR(s.length_error_cm.mean, (4.0 - 3.0 + 3.0) / 3.0, 1e-12);
   EXPECT_NEAR(s.movement_error_mm.max, 3.0, 1e-12);
@@ -217,7 +227,8 @@ TEST(ReportChain, AccuracyAgainstBunchTruth) {
 
 TEST(ReportChain, FormatsASummaryWithoutScoredCuts) {
   ChainBook book;
-  book.add_outcome(rejected(1, 10, "STAGE_FUSION", "no SonarReading for bunch 1 after waiting 1.000000 s"));
+  book.add_outcome(
+      rejected(1, 10, "STAGE_FUSION", "no SonarReading for bunch 1 after waiting 1.000000 s"));
   const ChainSummary s = book.summarize();
   EXPECT_EQ(s.bunches, 1U);  // no truth: the outcomes' task ids
   const std::string text = format_summary(s);
@@ -283,7 +294,8 @@ TEST(ReportAccuracy, NoFixedLengthWhenACutHasNoMetaParameters) {
 TEST(ReportAccuracy, TheSummaryPrintsARowPerCombination) {
   const std::string text = format_summary(three_cuts().summarize());
   // whorl 2 epoch 3: chain 5.0 %, mapping 10.0 %, fixed 25.0 %, all its fruits on target.
-  EXPECT_THAT(text, ::testing::ContainsRegex("whorl 2 epoch 3 +1 +5\\.0 % +10\\.0 % +25\\.0 % +100 %"));
+  EXPECT_THAT(text,
+              ::testing::ContainsRegex("whorl 2 epoch 3 +1 +5\\.0 % +10\\.0 % +25\\.0 % +100 %"));
   EXPECT_THAT(text, ::testing::ContainsRegex("all +3 "));
 }
 
@@ -302,5 +314,7 @@ TEST(ReportRefusals, GroupedByStageAndReasonWithoutItsNumbers) {
   ASSERT_EQ(s.rejections.size(), 2U);
   EXPECT_EQ(s.rejections[0].count, 2U);
   EXPECT_EQ(s.rejections[0].stage, "STAGE_MAPPER");
-  EXPECT_THAT(format_summary(s), ::testing::HasSubstr("2 STATUS_REJECTED at STAGE_MAPPER: no model for thinning whorl # epoch #"));
+  EXPECT_THAT(format_summary(s),
+              ::testing::HasSubstr(
+                  "2 STATUS_REJECTED at STAGE_MAPPER: no model for thinning whorl # epoch #"));
 }

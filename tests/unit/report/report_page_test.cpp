@@ -59,7 +59,8 @@ TEST(ReportSway, CutErrorIsMeasuredAgainstTheMovedTarget) {
   const double a = 10.0 * std::numbers::pi / 180.0;
   const Eigen::Vector3d moved(1.5, 1.5 * std::sin(a), 2.0 - 1.5 * std::cos(a));
   EXPECT_NEAR((s.at({1.5, 0.0, 0.5}, quarter_ns) - moved).norm(), 0.0, 1e-9);
-  run.geometry[1].cut_position_m = moved + Eigen::Vector3d(0.0, 0.0, 0.004);  // 4 mm above the moving target
+  run.geometry[1].cut_position_m =
+      moved + Eigen::Vector3d(0.0, 0.0, 0.004);  // 4 mm above the moving target
   run.outcome_source_ns[1] = quarter_ns;
   const auto errors = moving_target_errors_mm(run);
   ASSERT_EQ(errors.size(), 1U);
@@ -67,7 +68,8 @@ TEST(ReportSway, CutErrorIsMeasuredAgainstTheMovedTarget) {
   // With the arm's path recorded, the target is taken at the moment the tool was at the cut (the
   // arm retreats afterwards, so the outcome comes later): the same 4 mm, not the later position.
   run.outcome_source_ns[1] = 3 * quarter_ns;
-  run.executed[1] = {Eigen::Vector3d(1.0, 0.0, 1.0), *run.geometry[1].cut_position_m, Eigen::Vector3d(1.2, 0.0, 0.6)};
+  run.executed[1] = {Eigen::Vector3d(1.0, 0.0, 1.0), *run.geometry[1].cut_position_m,
+                     Eigen::Vector3d(1.2, 0.0, 0.6)};
   run.executed_source_ns[1] = {quarter_ns / 2, quarter_ns, 2 * quarter_ns};
   EXPECT_EQ(cut_source_ns(run, 1), quarter_ns);
   const auto at_cut = moving_target_errors_mm(run);

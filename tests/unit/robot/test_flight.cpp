@@ -29,7 +29,8 @@ TEST(FlightBallistic, RangeFormulaFromTheFloor) {
     const double v = 3.0;
     const double th = theta_deg * std::numbers::pi / 180.0;
     const double az = std::numbers::pi / 6.0;
-    const Eigen::Vector3d vel(v * std::cos(th) * std::cos(az), v * std::cos(th) * std::sin(az), v * std::sin(th));
+    const Eigen::Vector3d vel(v * std::cos(th) * std::cos(az), v * std::cos(th) * std::sin(az),
+                              v * std::sin(th));
     const auto l = ballisticLanding({{0.0, 0.0, 0.0}, vel});
     ASSERT_TRUE(l.has_value());
     EXPECT_NEAR(l->radius_m, v * v * std::sin(2 * th) / kG, 1e-12) << theta_deg;
@@ -74,8 +75,8 @@ TEST(FlightAdapted, DragShortensTheThrow) {
 }
 
 TEST(FlightAdapted, DragStepConvergesAndMatchesTheVerticalClosedForm) {
-  // Straight drop with drag: z(t) = z0 - ln(cosh(t sqrt(g c))) / c. The landing time from RK4 + Hermite
-  // agrees with the closed form to better than 1e-9 s.
+  // Straight drop with drag: z(t) = z0 - ln(cosh(t sqrt(g c))) / c. The landing time from RK4 +
+  // Hermite agrees with the closed form to better than 1e-9 s.
   const double c = 0.184;
   const double z0 = 1.5;
   const double t_closed = std::acosh(std::exp(c * z0)) / std::sqrt(kG * c);
@@ -113,8 +114,10 @@ TEST(FlightModels, NamesAndDispatch) {
   EXPECT_FALSE(flightModelFromString("drag").has_value());
   EXPECT_STREQ(toString(FlightModel::kAdapted), "adapted");
   const ReleaseState r{{0.43, 0.0, 0.34}, {0.3, 0.0, -0.02}};
-  EXPECT_EQ(land(FlightModel::kBallistic, r, 45.0, 0.5)->position_m, ballisticLanding(r)->position_m);
-  EXPECT_EQ(land(FlightModel::kAdapted, r, 45.0, 0.5)->position_m, adaptedLanding(r, 45.0, 0.5)->position_m);
+  EXPECT_EQ(land(FlightModel::kBallistic, r, 45.0, 0.5)->position_m,
+            ballisticLanding(r)->position_m);
+  EXPECT_EQ(land(FlightModel::kAdapted, r, 45.0, 0.5)->position_m,
+            adaptedLanding(r, 45.0, 0.5)->position_m);
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 namespace datethin::robot {
 namespace {
 
-motion::Trajectory lineTrajectory(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double duration_s,
-                                  double dt_s = 0.01) {
+motion::Trajectory lineTrajectory(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  double duration_s, double dt_s = 0.01) {
   motion::Trajectory t;
   t.dt_s = dt_s;
   t.tau_s = duration_s;
@@ -72,7 +72,8 @@ TEST_F(RobotFollower, TracksToolOrientationWhenAsked) {
   // Tool pitched 20 deg away from straight down, held along the whole path.
   const Eigen::Quaterniond tool(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitY()) *
                                 Eigen::Quaterniond(kin.forward(kin.home()).linear()));
-  motion::Trajectory t = lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.05, 0.1, 0.1), 1.0);
+  motion::Trajectory t =
+      lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.05, 0.1, 0.1), 1.0);
   for (motion::Waypoint& w : t.waypoints) w.tool_orientation = tool;
   ASSERT_TRUE(oriented.submit({1, 1, t}));
   std::optional<TaskResult> r;
@@ -139,8 +140,10 @@ TEST_F(RobotFollower, RevisionsReplaceAndStaleOnesAreRefused) {
 }
 
 TEST_F(RobotFollower, EmergencyStopLatches) {
-  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
-  ASSERT_TRUE(arm.submit({2, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(
+      arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(
+      arm.submit({2, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
   run(20);
   const auto r = arm.emergencyStop("operator");
   ASSERT_TRUE(r.has_value());
@@ -154,7 +157,8 @@ TEST_F(RobotFollower, EmergencyStopLatches) {
   run(100);
   EXPECT_TRUE(arm.status().joint_position_rad == q);
   arm.resetEmergencyStop();
-  EXPECT_TRUE(arm.submit({3, 1, lineTrajectory(arm.status().tool_pose.translation(), home_tool, 0.3)}));
+  EXPECT_TRUE(
+      arm.submit({3, 1, lineTrajectory(arm.status().tool_pose.translation(), home_tool, 0.3)}));
   EXPECT_EQ(run(1000).size(), 1u);
 }
 
@@ -162,12 +166,14 @@ TEST_F(RobotFollower, HoldsByItselfWhenTheSourceGoesSilent) {
   FollowerConfig c = cfg;
   c.source_timeout_s = 0.1;
   ArmFollower silent_arm(kin, c, kin.home());
-  ASSERT_TRUE(silent_arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0, 0.2, 0), 1.0)}));
+  ASSERT_TRUE(silent_arm.submit(
+      {1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0, 0.2, 0), 1.0)}));
   double t = 0.0;
   silent_arm.noteSourceAlive(t);
   for (int i = 0; i < 20; ++i) silent_arm.step(t += c.control_period_s);
   EXPECT_EQ(silent_arm.status().mode, ArmMode::kRunning);
-  for (int i = 0; i < 30; ++i) silent_arm.step(t += c.control_period_s);  // 0.2 s since the last sign of life
+  for (int i = 0; i < 30; ++i)
+    silent_arm.step(t += c.control_period_s);  // 0.2 s since the last sign of life
   EXPECT_EQ(silent_arm.status().mode, ArmMode::kHolding);
   EXPECT_TRUE(silent_arm.status().source_silent);
   silent_arm.noteSourceAlive(t);
@@ -185,7 +191,8 @@ TEST_F(RobotFollower, UnreachableWaypointFailsTheTask) {
 }
 
 TEST_F(RobotFollower, CancelRemovesQueuedAndAbortsActive) {
-  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(
+      arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
   ASSERT_TRUE(arm.submit({2, 1, lineTrajectory(home_tool, home_tool, 0.5)}));
   run(5);
   EXPECT_FALSE(arm.cancel(2, "operator").has_value());
@@ -215,7 +222,8 @@ TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
   const CutScore deep = scoreCut(Eigen::Vector3d(1.0, 0.0, 1.1), goal, g);
   EXPECT_EQ(deep.fruitlets_left, 3);
   EXPECT_EQ(deep.fruitlet_error, 1);
-  EXPECT_THROW(scoreCut(goal, goal, CutGeometry{{}, Eigen::Vector3d::Zero(), 0, {}, 0}), std::invalid_argument);
+  EXPECT_THROW(scoreCut(goal, goal, CutGeometry{{}, Eigen::Vector3d::Zero(), 0, {}, 0}),
+               std::invalid_argument);
 }
 
 }  // namespace
@@ -226,12 +234,14 @@ TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
 namespace datethin::robot {
 namespace {
 
-// The shipped typical trajectories, planned with their own start and goal, are executable by the arm.
+// The shipped typical trajectories, planned with their own start and goal, are executable by the
+// arm.
 TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
   const Hp6Kinematics kin;
   std::mt19937_64 rng(11);
   for (const char* name : {"thinning_approach.csv", "throw.csv"}) {
-    const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/" + name));
+    const motion::TdmpPlanner planner(
+        motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/" + name));
     motion::PlanRequest r;
     r.start_m = planner.typical().start();
     r.goal_m = planner.typical().goal();
@@ -266,14 +276,15 @@ namespace {
 // base): the arm cuts at the cut time, on the cut point, then retreats to the pre-cut point.
 TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   const Hp6Kinematics kin;
-  const motion::TdmpPlanner planner(
-      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
+  const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(
+      std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
   motion::CutRequest r;
   r.start_m = kin.forward(kin.home()).translation();
   const Eigen::Vector3d bundling(1.1, 0.0, 1.45), d = Eigen::Vector3d(0.0, 0.3, -1.0).normalized();
   r.cut_point_m = bundling + 0.3 * d;
   r.cut_direction = d;
-  const motion::CutPlan plan = motion::planCut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
+  const motion::CutPlan plan =
+      motion::planCut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
   ASSERT_TRUE(plan.ok) << plan.reason;
   const double cut_time_s = plan.trajectory.waypoints[motion::cutIndex(plan.trajectory)].time_s;
   EXPECT_NEAR(cut_time_s, plan.cut_time_s, 1e-9);

@@ -11,7 +11,8 @@ namespace {
 JointVector randomJoints(const JointLimits& lim, std::mt19937_64& rng, double margin_rad = 0.0) {
   JointVector q;
   for (int i = 0; i < kJointCount; ++i) {
-    std::uniform_real_distribution<double> d(lim.lower_rad[i] + margin_rad, lim.upper_rad[i] - margin_rad);
+    std::uniform_real_distribution<double> d(lim.lower_rad[i] + margin_rad,
+                                             lim.upper_rad[i] - margin_rad);
     q[i] = d(rng);
   }
   return q;
@@ -21,7 +22,8 @@ TEST(RobotHp6, HomeIsControllerZeroAndInsideLimits) {
   const Hp6Kinematics k;
   EXPECT_TRUE(k.config().joint_limits.contains(k.home()));
   EXPECT_TRUE(k.toDh(k.home()).isApprox(hp6DhHome()));
-  // Read naively as controller angles, the DH home would violate B's range (documented reason for the offsets).
+  // Read naively as controller angles, the DH home would violate B's range (documented reason for
+  // the offsets).
   EXPECT_NE(k.config().joint_limits.firstViolation(hp6DhHome()).find("joint B"), std::string::npos);
 }
 
@@ -29,7 +31,9 @@ TEST(RobotHp6, HomePoseGeometry) {
   const Hp6Kinematics k;
   const Eigen::Isometry3d home = k.forward(k.home());
   // Upper arm vertical, forearm horizontal, flange pointing down (docs/robot.md).
-  EXPECT_LT((home.translation() - Eigen::Vector3d(0.15 + 0.635, 0.0, 0.45 + 0.57 + 0.155 - 0.095)).norm(), 1e-12);
+  EXPECT_LT(
+      (home.translation() - Eigen::Vector3d(0.15 + 0.635, 0.0, 0.45 + 0.57 + 0.155 - 0.095)).norm(),
+      1e-12);
   EXPECT_LT((home.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
 }
 
@@ -44,7 +48,8 @@ TEST(RobotHp6, JacobianMatchesFiniteDifferences) {
       JointVector qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const Eigen::Vector3d dp = (k.forward(qp).translation() - k.forward(qm).translation()) / (2 * h);
+      const Eigen::Vector3d dp =
+          (k.forward(qp).translation() - k.forward(qm).translation()) / (2 * h);
       EXPECT_LT((dp - j.block<3, 1>(0, i)).norm(), 1e-6);
       const Eigen::AngleAxisd dr(k.forward(qp).linear() * k.forward(qm).linear().transpose());
       EXPECT_LT((dr.angle() * dr.axis() / (2 * h) - j.block<3, 1>(3, i)).norm(), 1e-6);
@@ -58,12 +63,14 @@ TEST(RobotHp6, FkOfIkReproducesRandomReachableTargets) {
   int solved = 0;
   const int trials = 300;
   for (int n = 0; n < trials; ++n) {
-    const Eigen::Vector3d target = k.forward(randomJoints(k.config().joint_limits, rng)).translation();
+    const Eigen::Vector3d target =
+        k.forward(randomJoints(k.config().joint_limits, rng)).translation();
     const IkResult r = k.solvePosition(target, k.home(), IkOptions{}, &rng);
     if (!r.success) continue;
     ++solved;
     EXPECT_LT((k.forward(r.joint_position_rad).translation() - target).norm(), 1e-6);
-    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad)) << k.config().joint_limits.firstViolation(r.joint_position_rad);
+    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad))
+        << k.config().joint_limits.firstViolation(r.joint_position_rad);
   }
   EXPECT_GE(solved, trials * 97 / 100);
 }
@@ -101,7 +108,8 @@ TEST(RobotHp6, UnreachableTargetsAreRefused) {
 }
 
 TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
-  // Limits are enforced inside the solver: with S locked to [0, 10] deg a target behind the robot fails.
+  // Limits are enforced inside the solver: with S locked to [0, 10] deg a target behind the robot
+  // fails.
   Hp6Config c;
   c.joint_limits.lower_rad[0] = 0.0;
   c.joint_limits.upper_rad[0] = 10.0 * M_PI / 180.0;

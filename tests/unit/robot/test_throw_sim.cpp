@@ -12,13 +12,15 @@ namespace datethin::robot {
 namespace {
 
 ThrowSimulator simulator() {
-  return ThrowSimulator(
-      motion::TdmpPlanner(motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
+  return ThrowSimulator(motion::TdmpPlanner(
+      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
 }
 
 TEST(ThrowSimulation, StraightThrowReleasesAtPeakSpeedAndLandsAhead) {
   const ThrowSimulator sim = simulator();
-  EXPECT_LT((sim.kinematics().forward(sim.typicalStartJoints()).translation() - sim.typicalStart()).norm(), 1e-6);
+  EXPECT_LT((sim.kinematics().forward(sim.typicalStartJoints()).translation() - sim.typicalStart())
+                .norm(),
+            1e-6);
   const ThrowOutcome o = sim.simulate({0.0, 0.09, 0.6, 5.0}, FlightModel::kBallistic);
   ASSERT_TRUE(o.ok) << o.reason;
   EXPECT_EQ(o.arm.status, TaskStatus::kDone);
@@ -27,7 +29,8 @@ TEST(ThrowSimulation, StraightThrowReleasesAtPeakSpeedAndLandsAhead) {
   EXPECT_GT(o.release_time_s, 1.0);
   EXPECT_LT(o.release_time_s, 4.0);
   EXPECT_NEAR(o.peak_speed_mps, o.release.velocity_mps.norm(), 1e-12);
-  // The release is the fastest the tool moved; the ball lands beyond the release point, in the plane.
+  // The release is the fastest the tool moved; the ball lands beyond the release point, in the
+  // plane.
   EXPECT_GT(o.landing.radius_m, std::hypot(o.release.position_m.x(), o.release.position_m.y()));
   EXPECT_NEAR(o.landing.angle_deg, 0.0, 1e-6);
   EXPECT_NEAR(o.release.position_m.y(), 0.0, 1e-9);
@@ -39,8 +42,10 @@ TEST(ThrowSimulation, ReleaseIsWherePlannedSpeedPeaks) {
   const ThrowSimulator sim = simulator();
   const ThrowOutcome o = sim.simulate({30.0, 0.12, 0.55, 5.0}, FlightModel::kBallistic);
   ASSERT_TRUE(o.ok) << o.reason;
-  // Plan the same throw: the follower tracks it closely, so its speed peaks within a few periods of the plan's.
-  const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv"));
+  // Plan the same throw: the follower tracks it closely, so its speed peaks within a few periods of
+  // the plan's.
+  const motion::TdmpPlanner planner(
+      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv"));
   motion::PlanRequest r;
   r.start_m = sim.typicalStart();
   r.goal_m = throwEndPoint(30.0, 0.12, 0.55);
@@ -97,8 +102,9 @@ TEST(ThrowSimulation, RefusesWhatThePlannerOrArmRefuses) {
   EXPECT_FALSE(sim.simulate({0.0, 0.1, -0.6}, FlightModel::kBallistic).ok);
   JointVector bad = JointVector::Zero();
   bad[4] = -3.0;  // B beyond its limit
-  EXPECT_NE(sim.simulateFrom({0.0, 0.1, 0.6}, FlightModel::kBallistic, bad).reason.find("initial joints"),
-            std::string::npos);
+  EXPECT_NE(
+      sim.simulateFrom({0.0, 0.1, 0.6}, FlightModel::kBallistic, bad).reason.find("initial joints"),
+      std::string::npos);
 }
 
 TEST(ThrowSimulation, ChainsFromTheLastThrowsEndLikeTheServices) {
@@ -106,12 +112,15 @@ TEST(ThrowSimulation, ChainsFromTheLastThrowsEndLikeTheServices) {
   const ThrowSimulator sim = simulator();
   const ThrowOutcome first = sim.simulate({20.0, 0.1, 0.6}, FlightModel::kBallistic);
   ASSERT_TRUE(first.ok) << first.reason;
-  const ThrowOutcome second = sim.simulateFrom({-20.0, 0.08, 0.55}, FlightModel::kBallistic, first.final_joints_rad);
+  const ThrowOutcome second =
+      sim.simulateFrom({-20.0, 0.08, 0.55}, FlightModel::kBallistic, first.final_joints_rad);
   ASSERT_TRUE(second.ok) << second.reason;
   EXPECT_LT((second.start_m - first.end_point_m).norm(), 0.002);
   EXPECT_LT((second.arm.final_tool_position_m - second.end_point_m).norm(), 0.002);
-  // From home (0.785, 0, 1.08) the transformed typical throw passes too close to the shoulder: refused.
-  const ThrowOutcome home = sim.simulateFrom({0.0, 0.1, 0.6}, FlightModel::kBallistic, JointVector::Zero());
+  // From home (0.785, 0, 1.08) the transformed typical throw passes too close to the shoulder:
+  // refused.
+  const ThrowOutcome home =
+      sim.simulateFrom({0.0, 0.1, 0.6}, FlightModel::kBallistic, JointVector::Zero());
   EXPECT_FALSE(home.ok);
   EXPECT_NE(home.reason.find("workspace"), std::string::npos) << home.reason;
 }

@@ -29,7 +29,8 @@ TEST(SimulatedTimeline, NeverGoesBackwards) {
 TEST(SimulatedTimeline, FollowsARestartedClockOwnerBack) {
   SimulatedTimeline t;
   t.update(100'000'000'000, 20.0, 0);
-  EXPECT_EQ(t.sim_at(10'000'000'000), 300'000'000'000);  // 10 s of wall at 20x since the last sample
+  EXPECT_EQ(t.sim_at(10'000'000'000),
+            300'000'000'000);  // 10 s of wall at 20x since the last sample
   // The owner restarted and began at 50 s: 250 s behind, more than 2 s of wall at 20x.
   t.update(50'000'000'000, 20.0, 10'000'000'000);
   EXPECT_EQ(t.sim_at(10'000'000'000), 50'000'000'000);
@@ -65,7 +66,8 @@ TEST(SimulatedTimeline, OutlandishSamplesSaturateInsteadOfOverflowing) {
   EXPECT_EQ(t.sim_at(1'000'000'000), std::numeric_limits<std::int64_t>::max());
   SimulatedTimeline u;
   u.update(0, 1.0, std::numeric_limits<std::int64_t>::max());
-  EXPECT_EQ(u.sim_at(std::numeric_limits<std::int64_t>::min()), 0);  // elapsed overflows: counts as none
+  EXPECT_EQ(u.sim_at(std::numeric_limits<std::int64_t>::min()),
+            0);  // elapsed overflows: counts as none
   Clock c;
   c.on_sim_clock(0, 1e-300);
   EXPECT_EQ(c.wall_duration(std::chrono::seconds(1)), std::chrono::hours(24));

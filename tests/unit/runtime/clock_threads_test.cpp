@@ -33,7 +33,8 @@ TEST(ClockThreads, ReadersSeeMonotoneTimeWhileSimClockSamplesArrive) {
   }
   // The listener: samples with jitter (an older time now and then), rate changes, a pause.
   for (int i = 0; i < 2000; ++i) {
-    const std::int64_t sim = 1'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000 - (i % 7 == 0 ? 3'000'000 : 0);
+    const std::int64_t sim =
+        1'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000 - (i % 7 == 0 ? 3'000'000 : 0);
     clock.on_sim_clock(sim, i % 500 == 0 ? 0.0 : 1.0 + (i % 5));
   }
   while (reads.load() < 3000) std::this_thread::yield();

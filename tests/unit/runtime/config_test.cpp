@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-using datethin::runtime::ConfigError;
 using datethin::runtime::Config;
+using datethin::runtime::ConfigError;
 using datethin::runtime::ConfigSchema;
 
 namespace {
@@ -122,17 +122,21 @@ std::string load_error_of(const std::string& name, const std::string& text) {
     message = e.what();
   }
   std::filesystem::remove(path);
-  EXPECT_NE(message.find(path.string()), std::string::npos) << "message does not name the file: " << message;
+  EXPECT_NE(message.find(path.string()), std::string::npos)
+      << "message does not name the file: " << message;
   return message;
 }
 }  // namespace
 
 TEST(ConfigBadFiles, EmptyTruncatedAndBinaryFilesAreNotJson) {
   EXPECT_NE(load_error_of("empty.json", "").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(load_error_of("truncated.json", "{\"rate_hz\": 20, \"cou").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(load_error_of("binary.json", std::string("\x89PNG\r\n\x1a\n\0\0", 10)).find("not valid JSON"),
+  EXPECT_NE(load_error_of("truncated.json", "{\"rate_hz\": 20, \"cou").find("not valid JSON"),
             std::string::npos);
-  EXPECT_NE(load_error_of("bad_utf8.json", "{\"encoding\": \"\xff\xfe\"}").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(
+      load_error_of("binary.json", std::string("\x89PNG\r\n\x1a\n\0\0", 10)).find("not valid JSON"),
+      std::string::npos);
+  EXPECT_NE(load_error_of("bad_utf8.json", "{\"encoding\": \"\xff\xfe\"}").find("not valid JSON"),
+            std::string::npos);
 }
 
 TEST(ConfigBadFiles, AConfigOfAnotherVersionNamesTheUnknownKey) {
@@ -149,7 +153,8 @@ TEST(ConfigBadFiles, DirectoryIsNamed) {
     (void)schema().load(dir.string());
     ADD_FAILURE() << "loaded a directory";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory"), std::string::npos)
+        << e.what();
   }
   std::filesystem::remove(dir);
 }
@@ -159,7 +164,8 @@ TEST(ConfigBadFiles, IntegersBeyondSixtyFourBitsAreRefused) {
   // Config::integer's cast to long long was undefined behaviour.
   ConfigSchema s;
   s.integer("seed", 1, "unbounded");
-  for (const char* text : {R"({"seed": 1e300})", R"({"seed": 18446744073709551615})", R"({"seed": -1e19})"}) {
+  for (const char* text :
+       {R"({"seed": 1e300})", R"({"seed": 18446744073709551615})", R"({"seed": -1e19})"}) {
     try {
       (void)s.parse(text, "seed.json");
       ADD_FAILURE() << "accepted " << text;
@@ -168,8 +174,10 @@ TEST(ConfigBadFiles, IntegersBeyondSixtyFourBitsAreRefused) {
       EXPECT_NE(std::string(e.what()).find("64-bit"), std::string::npos) << e.what();
     }
   }
-  EXPECT_EQ(s.parse(R"({"seed": 9223372036854775807})", "seed.json").integer("seed"), 9223372036854775807LL);
-  EXPECT_EQ(s.parse(R"({"seed": -4e18})", "seed.json").integer("seed"), -4'000'000'000'000'000'000LL);
+  EXPECT_EQ(s.parse(R"({"seed": 9223372036854775807})", "seed.json").integer("seed"),
+            9223372036854775807LL);
+  EXPECT_EQ(s.parse(R"({"seed": -4e18})", "seed.json").integer("seed"),
+            -4'000'000'000'000'000'000LL);
 }
 
 TEST(ConfigBadFiles, DeeplyNestedValueGivesAShortMessage) {
@@ -180,8 +188,9 @@ TEST(ConfigBadFiles, DeeplyNestedValueGivesAShortMessage) {
 }
 
 TEST(ConfigBadFiles, NumberTooLargeForADoubleIsNotValidJson) {
-  // Found by fuzz/json_config (input "1e30308s"): nlohmann throws out_of_range, not parse_error, for
-  // a number beyond double, and load let it escape as an uncaught exception.
+  // Found by fuzz/json_config (input "1e30308s"): nlohmann throws out_of_range, not parse_error,
+  // for a number beyond double, and load let it escape as an uncaught exception.
   EXPECT_NE(load_error_of("overflow.json", "1e30308s").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(load_error_of("overflow_value.json", R"({"rate_hz": 1e400})").find("number overflow"), std::string::npos);
+  EXPECT_NE(load_error_of("overflow_value.json", R"({"rate_hz": 1e400})").find("number overflow"),
+            std::string::npos);
 }

@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <cstring>
 #include <memory>
-#include <sys/resource.h>
 
 namespace {
 
@@ -46,7 +46,8 @@ TEST(Memory, AFreedFrameBuffersPagesAreReusedByTheNextFrame) {
   (void)faults_for_one_frame(kFrameBytes);  // the first frame faults its pages in
   long later = 0;
   for (int i = 0; i < 5; ++i) later += faults_for_one_frame(kFrameBytes);
-  // Without the setting every frame maps fresh memory and faults on each of its ~900 pages, once per copy.
+  // Without the setting every frame maps fresh memory and faults on each of its ~900 pages, once
+  // per copy.
   EXPECT_LT(later, kPages / 4) << "frames after the first faulted in " << later << " pages in all";
 #endif
 }

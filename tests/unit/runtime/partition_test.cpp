@@ -20,14 +20,16 @@ TEST(Partition, EveryTaskHasExactlyOneOwner) {
       }
       ASSERT_EQ(owners, 1) << "task " << id << " with " << n << " instances";
     }
-    for (const int count : per_instance) EXPECT_NEAR(count, 3000.0 / n, 0.15 * 3000.0 / n) << "uneven with " << n;
+    for (const int count : per_instance)
+      EXPECT_NEAR(count, 3000.0 / n, 0.15 * 3000.0 / n) << "uneven with " << n;
   }
 }
 
 TEST(Partition, LiveFeedIdsSpreadToo) {
   // Live-feed ids: bit 63, a camera hash, the frame sequence; consecutive frames of one camera.
   int first = 0;
-  for (std::uint64_t seq = 0; seq < 999; ++seq) first += Partition{1, 3}.owns((1ULL << 63U) | (0xABCDEFULL << 39U) | seq);
+  for (std::uint64_t seq = 0; seq < 999; ++seq)
+    first += Partition{1, 3}.owns((1ULL << 63U) | (0xABCDEFULL << 39U) | seq);
   EXPECT_NEAR(first, 333, 60);
 }
 

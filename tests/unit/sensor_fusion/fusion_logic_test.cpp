@@ -49,7 +49,8 @@ const Scene& scene() {
 
 datethin_Pose pose_of(const Eigen::Isometry3d& t) {
   const Eigen::Quaterniond q(t.linear());
-  return {{t.translation().x(), t.translation().y(), t.translation().z()}, {q.w(), q.x(), q.y(), q.z()}};
+  return {{t.translation().x(), t.translation().y(), t.translation().z()},
+          {q.w(), q.x(), q.y(), q.z()}};
 }
 
 // A bgr8 frame of `bytes` (the caller keeps them alive).
@@ -96,7 +97,9 @@ datethin_TaskOutcome outcome(std::uint64_t task_id) {
   return o;
 }
 
-bool mentions(const df::Rejection& r, const std::string& text) { return r.reason.find(text) != std::string::npos; }
+bool mentions(const df::Rejection& r, const std::string& text) {
+  return r.reason.find(text) != std::string::npos;
+}
 
 }  // namespace
 
@@ -126,7 +129,8 @@ TEST(FusionLogic, BunchIdPairsSonarThenFrameAndFrameThenSonar) {
   e = logic.on_frame(frame(8, 2, 20 * kMs, bytes), 20 * kMs);
   EXPECT_TRUE(e.parameters.empty());
   EXPECT_EQ(logic.pending_frames(), 1U);
-  EXPECT_TRUE(logic.on_sonar(sonar(9, 25 * kMs, 1.0), 25 * kMs).parameters.empty()) << "another bunch's reading";
+  EXPECT_TRUE(logic.on_sonar(sonar(9, 25 * kMs, 1.0), 25 * kMs).parameters.empty())
+      << "another bunch's reading";
   e = logic.on_sonar(sonar(8, 30 * kMs, 1234.0), 30 * kMs);
   ASSERT_EQ(e.parameters.size(), 1U);
   EXPECT_EQ(e.parameters[0].task_id, 8U);
@@ -142,7 +146,8 @@ TEST(FusionLogic, TaskParametersCarryPerceptionsFirstFruitletBundlingPointAndBox
   in.bgr = s.image;
   in.intrinsics = {s.camera.fx_px, s.camera.fy_px, s.camera.cx_px, s.camera.cy_px, {}};
   in.base_T_camera = s.camera.base_T_camera;
-  in.range = dv::RangeMeasurement{.range_m = s.range_m, .sensor_position_base_m = s.camera.base_T_camera.translation()};
+  in.range = dv::RangeMeasurement{.range_m = s.range_m,
+                                  .sensor_position_base_m = s.camera.base_T_camera.translation()};
   in.whorl = 1;  // the frame's capture context
   in.epoch = 1;
   const dv::PerceptionResult r = dv::perceive(in, {});
@@ -177,7 +182,8 @@ TEST(FusionLogic, AWaitingFrameKeepsItsPixelsAfterTheSampleIsGone) {
 
   auto waiting_bytes = scene_bytes();
   EXPECT_TRUE(logic.on_frame(frame(8, 2, 20 * kMs, waiting_bytes), 20 * kMs).parameters.empty());
-  std::fill(waiting_bytes.begin(), waiting_bytes.end(), std::uint8_t{0});  // the sample's memory, reused
+  std::fill(waiting_bytes.begin(), waiting_bytes.end(),
+            std::uint8_t{0});  // the sample's memory, reused
   waiting_bytes.clear();
   waiting_bytes.shrink_to_fit();
   const auto later = logic.on_sonar(sonar(8, 30 * kMs, 1.0), 30 * kMs);
@@ -203,7 +209,8 @@ TEST(FusionLogic, AFrameWithoutItsReadingIsRejectedAfterTheWaitWithAnOutcome) {
   EXPECT_EQ(r.outcome->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(r.outcome->stage, datethin_STAGE_FUSION);
   EXPECT_EQ(r.outcome->bunch_id, 11U);
-  EXPECT_NE(std::string(get_string(r.outcome->reason)).find("CameraFrame: no SonarReading"), std::string::npos);
+  EXPECT_NE(std::string(get_string(r.outcome->reason)).find("CameraFrame: no SonarReading"),
+            std::string::npos);
   EXPECT_EQ(logic.pending_frames(), 0U);
 }
 
@@ -287,7 +294,8 @@ TEST(FusionLogic, AFrameStillInFlightWhenItsTaskEndedGetsNoSecondOutcome) {
   (void)logic.on_sonar(sonar(5, 0, 10.0), 0);
   ASSERT_EQ(logic.on_frame(frame(5, 1, 0, bytes), 0).parameters.size(), 1U);
   (void)logic.on_outcome(outcome(5), 100 * kMs);
-  EXPECT_TRUE(logic.on_frame(frame(5, 2, 110 * kMs, bytes), 110 * kMs).parameters.empty()) << "its reading is gone";
+  EXPECT_TRUE(logic.on_frame(frame(5, 2, 110 * kMs, bytes), 110 * kMs).parameters.empty())
+      << "its reading is gone";
   const auto e = logic.tick(110 * kMs + kSecond);
   ASSERT_EQ(e.rejections.size(), 1U);
   EXPECT_TRUE(mentions(e.rejections[0], "ended while its frame waited")) << e.rejections[0].reason;
@@ -308,7 +316,8 @@ TEST(FusionLogic, UnknownContextIsFlagged) {
   f.context.epoch = datethin_EPOCH_UNKNOWN;
   const auto e = logic.on_frame(f, 0);
   ASSERT_EQ(e.parameters.size(), 1U);
-  EXPECT_EQ(e.parameters[0].quality_flags, static_cast<std::uint32_t>(datethin_QUALITY_CONTEXT_UNKNOWN));
+  EXPECT_EQ(e.parameters[0].quality_flags,
+            static_cast<std::uint32_t>(datethin_QUALITY_CONTEXT_UNKNOWN));
 }
 
 TEST(FusionLogic, BadFramesAreRejectedWithAReasonAndAnOutcome) {
@@ -364,7 +373,8 @@ TEST(FusionLogic, BadSonarReadingsAreRejectedWithAnOutcomeOnlyWhenTheyNameABunch
   EXPECT_TRUE(mentions(e.rejections[0], "range_m")) << e.rejections[0].reason;
   ASSERT_TRUE(e.rejections[0].outcome.has_value());
   EXPECT_EQ(e.rejections[0].outcome->task_id, 30U);
-  EXPECT_NE(std::string(get_string(e.rejections[0].outcome->reason)).find("SonarReading"), std::string::npos);
+  EXPECT_NE(std::string(get_string(e.rejections[0].outcome->reason)).find("SonarReading"),
+            std::string::npos);
 
   r = sonar(0, 0, 10.0);
   r.range_m = 60.0;  // above max_sonar_range_m
@@ -398,8 +408,10 @@ TEST(FusionLogic, TooManyWaitingFramesRejectTheOldestAndOldReadingsAreForgotten)
   df::FusionLogic keeping(config);
   (void)keeping.on_sonar(sonar(50, 0, 10.0), 0);
   (void)keeping.tick(5 * kSecond);
-  EXPECT_EQ(keeping.on_frame(frame(50, 1, 0, bytes), 5 * kSecond).parameters.size(), 1U) << "kept 5 s";
+  EXPECT_EQ(keeping.on_frame(frame(50, 1, 0, bytes), 5 * kSecond).parameters.size(), 1U)
+      << "kept 5 s";
   (void)keeping.on_sonar(sonar(51, 0, 10.0), 0);
   (void)keeping.tick(5 * kSecond + 1);
-  EXPECT_TRUE(keeping.on_frame(frame(51, 1, 0, bytes), 5 * kSecond + 1).parameters.empty()) << "forgotten after 5 s";
+  EXPECT_TRUE(keeping.on_frame(frame(51, 1, 0, bytes), 5 * kSecond + 1).parameters.empty())
+      << "forgotten after 5 s";
 }

@@ -1,9 +1,9 @@
 // Perception against the exact reference (DESIGN 4.3), all nine whorl x epoch combinations, clean
 // and cluttered, 10 bunches each: the reference axis runs from the true bundling point to the
-// centroid of the projected 3-D silhouette (spikelet tubes and fruitlet spheres), LS and WS are that
-// silhouette's extents along and across it, FD the axial distance to the bottom cluster's first
-// fruitlets. Bounds are loose enough not to flake on 10 bunches; the goals' percentiles are measured
-// over 150 bunches per cell by bench/vision/vision_bench.
+// centroid of the projected 3-D silhouette (spikelet tubes and fruitlet spheres), LS and WS are
+// that silhouette's extents along and across it, FD the axial distance to the bottom cluster's
+// first fruitlets. Bounds are loose enough not to flake on 10 bunches; the goals' percentiles are
+// measured over 150 bunches per cell by bench/vision/vision_bench.
 #include <algorithm>
 #include <cmath>
 #include <ostream>
@@ -45,7 +45,8 @@ struct Combination {
 
 std::string name_of(const ::testing::TestParamInfo<Combination>& info) {
   return "Whorl" + std::to_string(static_cast<int>(info.param.whorl)) + "Epoch" +
-         std::to_string(static_cast<int>(info.param.epoch)) + (info.param.clutter ? "Cluttered" : "Clean");
+         std::to_string(static_cast<int>(info.param.epoch)) +
+         (info.param.clutter ? "Cluttered" : "Clean");
 }
 
 std::vector<Combination> all_combinations() {
@@ -69,10 +70,12 @@ TEST_P(VisionAccuracy, TaskParametersMatchTheExactReference) {
   std::vector<double> ls, ws, as, bp_cm, fd_cm;
   int found = 0;
   for (int i = 0; i < kBunches; ++i) {
-    const std::uint64_t seed = 104729ULL * static_cast<std::uint64_t>(i + 1) + static_cast<std::uint64_t>(c.epoch);
+    const std::uint64_t seed =
+        104729ULL * static_cast<std::uint64_t>(i + 1) + static_cast<std::uint64_t>(c.epoch);
     const db::Bunch bunch = db::generate_bunch(c.whorl, c.epoch, seed);
     const Eigen::Isometry3d pose = db::default_bunch_pose(bunch, camera);
-    renderer.render(bunch, pose, camera, {.clutter = c.clutter, .clutter_seed = seed ^ 0x5EEDULL}, image);
+    renderer.render(bunch, pose, camera, {.clutter = c.clutter, .clutter_seed = seed ^ 0x5EEDULL},
+                    image);
     const Eigen::Vector3d bp = db::bundling_point_base_m(bunch, pose);
     dv::PerceptionInput in;
     in.bgr = image;
@@ -86,15 +89,17 @@ TEST_P(VisionAccuracy, TaskParametersMatchTheExactReference) {
     if (!r.found) continue;
     ++found;
     const db::AxialTruth truth = db::axial_truth(bunch, pose, camera);
-    const dv::PixelRectangle ref = dv::measure_along_axis(
-        db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, truth.axis.direction_ideal, 0.0);
+    const dv::PixelRectangle ref =
+        dv::measure_along_axis(db::silhouette_outline_points(db::silhouette(bunch, pose), camera),
+                               k, truth.axis.direction_ideal, 0.0);
     const double depth_m = camera.to_camera(bp).z();
     const double ref_ls = dv::pixels_to_cm(ref.along_axis_px, depth_m, k);
     const double ref_ws = dv::pixels_to_cm(ref.across_axis_px, depth_m, k);
     ls.push_back(std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
     ws.push_back(std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
     as.push_back(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
-    bp_cm.push_back(dv::pixels_to_cm((r.bundling_point_px - truth.axis.bundling_point_px).norm(), depth_m, k));
+    bp_cm.push_back(
+        dv::pixels_to_cm((r.bundling_point_px - truth.axis.bundling_point_px).norm(), depth_m, k));
     fd_cm.push_back(std::abs(r.first_fruitlet_distance_cm - truth.first_fruitlet_distance_cm));
     EXPECT_EQ(r.quality_flags, dv::quality::ok) << "seed " << seed;
   }
@@ -135,8 +140,8 @@ TEST(VisionGrey, Mono8FrameFindsTheBunch) {
   in.base_T_camera = camera.base_T_camera;
   const dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
-  const dv::PixelRectangle ref =
-      dv::measure_rectangle(db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, 0.0);
+  const dv::PixelRectangle ref = dv::measure_rectangle(
+      db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, 0.0);
   EXPECT_GE(r.rectangle.along_axis_px, 0.97 * ref.along_axis_px);
   EXPECT_NEAR(r.rectangle.across_axis_px, ref.across_axis_px, 0.1 * ref.across_axis_px);
   EXPECT_TRUE(r.quality_flags & dv::quality::no_sonar);

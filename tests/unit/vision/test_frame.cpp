@@ -12,7 +12,9 @@ cv::Mat test_image() {
   cv::randu(m, cv::Scalar::all(0), cv::Scalar::all(255));
   return m;
 }
-std::vector<std::uint8_t> bytes_of(const cv::Mat& m) { return {m.data, m.data + m.total() * m.elemSize()}; }
+std::vector<std::uint8_t> bytes_of(const cv::Mat& m) {
+  return {m.data, m.data + m.total() * m.elemSize()};
+}
 std::vector<std::uint8_t> encoded(const cv::Mat& m, const char* ext) {
   std::vector<std::uint8_t> out;
   cv::imencode(ext, m, out);
@@ -35,7 +37,8 @@ TEST(VisionFrame, Bgr8IsCopiedUnlessBorrowingIsAsked) {
   const auto copied = dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8});
   EXPECT_FALSE(copied.borrowed);
   EXPECT_NE(copied.bgr.data, bytes.data());
-  const auto borrowed = dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8}, {}, dv::PixelOwnership::borrow);
+  const auto borrowed =
+      dv::decode_frame({bytes, 64, 48, dv::Encoding::bgr8}, {}, dv::PixelOwnership::borrow);
   ASSERT_TRUE(borrowed.ok()) << borrowed.error;
   EXPECT_TRUE(borrowed.borrowed);
   EXPECT_EQ(borrowed.bgr.data, bytes.data());
@@ -43,7 +46,8 @@ TEST(VisionFrame, Bgr8IsCopiedUnlessBorrowingIsAsked) {
   // Other encodings are converted, so they own their pixels whatever was asked.
   const cv::Mat g(48, 64, CV_8UC1, cv::Scalar(9));
   const auto grey = bytes_of(g);
-  EXPECT_FALSE(dv::decode_frame({grey, 64, 48, dv::Encoding::mono8}, {}, dv::PixelOwnership::borrow).borrowed);
+  EXPECT_FALSE(dv::decode_frame({grey, 64, 48, dv::Encoding::mono8}, {}, dv::PixelOwnership::borrow)
+                   .borrowed);
 }
 
 TEST(VisionFrame, Mono8ExpandsToThreeChannels) {
@@ -71,7 +75,8 @@ TEST(VisionFrame, PngIsLosslessAndJpegClose) {
 
 TEST(VisionFrame, WrongByteCountNamesBothCounts) {
   const auto bytes = bytes_of(test_image());
-  const auto d = dv::decode_frame({std::span(bytes).first(bytes.size() - 1), 64, 48, dv::Encoding::bgr8});
+  const auto d =
+      dv::decode_frame({std::span(bytes).first(bytes.size() - 1), 64, 48, dv::Encoding::bgr8});
   EXPECT_FALSE(d.ok());
   EXPECT_NE(d.error.find("9216"), std::string::npos) << d.error;
   EXPECT_NE(d.error.find("9215"), std::string::npos) << d.error;
@@ -79,7 +84,8 @@ TEST(VisionFrame, WrongByteCountNamesBothCounts) {
 
 TEST(VisionFrame, TruncatedPngDoesNotDecode) {
   const auto png = encoded(test_image(), ".png");
-  const auto d = dv::decode_frame({std::span(png).first(png.size() / 2), 64, 48, dv::Encoding::png});
+  const auto d =
+      dv::decode_frame({std::span(png).first(png.size() / 2), 64, 48, dv::Encoding::png});
   EXPECT_FALSE(d.ok());
   EXPECT_NE(d.error.find("does not decode"), std::string::npos) << d.error;
 }
@@ -93,10 +99,15 @@ TEST(VisionFrame, PngOfAnotherSizeIsRefused) {
 
 TEST(VisionFrame, MislabelledAndEmptyAndImpossibleSizes) {
   const auto png = encoded(test_image(), ".png");
-  EXPECT_NE(dv::decode_frame({png, 64, 48, dv::Encoding::jpeg}).error.find("signature"), std::string::npos);
-  EXPECT_NE(dv::decode_frame({{}, 64, 48, dv::Encoding::png}).error.find("no bytes"), std::string::npos);
-  EXPECT_NE(dv::decode_frame({png, 0, 48, dv::Encoding::png}).error.find("impossible frame size"), std::string::npos);
-  EXPECT_NE(dv::decode_frame({png, 100000, 48, dv::Encoding::bgr8}).error.find("impossible frame size"), std::string::npos);
+  EXPECT_NE(dv::decode_frame({png, 64, 48, dv::Encoding::jpeg}).error.find("signature"),
+            std::string::npos);
+  EXPECT_NE(dv::decode_frame({{}, 64, 48, dv::Encoding::png}).error.find("no bytes"),
+            std::string::npos);
+  EXPECT_NE(dv::decode_frame({png, 0, 48, dv::Encoding::png}).error.find("impossible frame size"),
+            std::string::npos);
+  EXPECT_NE(
+      dv::decode_frame({png, 100000, 48, dv::Encoding::bgr8}).error.find("impossible frame size"),
+      std::string::npos);
   std::vector<std::uint8_t> garbage(200, 0xAB);
   garbage[0] = 0xFF;
   garbage[1] = 0xD8;
@@ -139,17 +150,21 @@ TEST(VisionFrame, JpegHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
   }
   const auto d = dv::decode_frame({jpg, 64, 48, dv::Encoding::jpeg});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("jpeg frame header says 32768x32768, declared 64x48"), std::string::npos) << d.error;
+  EXPECT_NE(d.error.find("jpeg frame header says 32768x32768, declared 64x48"), std::string::npos)
+      << d.error;
 }
 
 TEST(VisionFrame, JpegWithoutAFrameHeaderIsRefused) {
   // SOI, then straight into scan data: nothing says how big the image is.
-  const std::vector<std::uint8_t> bytes{0xFF, 0xD8, 0xFF, 0xDA, 0x00, 0x08, 1, 2, 3, 4, 5, 6, 0xFF, 0xD9};
+  const std::vector<std::uint8_t> bytes{0xFF, 0xD8, 0xFF, 0xDA, 0x00, 0x08, 1,
+                                        2,    3,    4,    5,    6,    0xFF, 0xD9};
   const auto d = dv::decode_frame({bytes, 64, 48, dv::Encoding::jpeg});
-  EXPECT_NE(d.error.find("jpeg frame does not decode (14 bytes, no SOF header)"), std::string::npos) << d.error;
+  EXPECT_NE(d.error.find("jpeg frame does not decode (14 bytes, no SOF header)"), std::string::npos)
+      << d.error;
   // A truncated JPEG that still has its SOF: libjpeg would fill the missing scan with grey.
   cv::Mat smooth(48, 64, CV_8UC3, cv::Scalar(40, 120, 200));
   const auto jpg = encoded(smooth, ".jpg");
-  const auto t = dv::decode_frame({std::span(jpg).first(jpg.size() / 3), 64, 48, dv::Encoding::jpeg});
+  const auto t =
+      dv::decode_frame({std::span(jpg).first(jpg.size() / 3), 64, 48, dv::Encoding::jpeg});
   EXPECT_NE(t.error.find("jpeg frame is truncated"), std::string::npos) << t.error;
 }

@@ -96,7 +96,8 @@ TEST(VisionGeometry, DistortionIsUndoneAndRedone) {
   const std::vector<cv::Point2f> image{{100, 80}, {500, 400}, {320, 240}};
   const auto ideal = dv::to_ideal(image, k);
   const auto back = dv::from_ideal(ideal, k);
-  for (std::size_t i = 0; i < image.size(); ++i) EXPECT_NEAR(cv::norm(back[i] - image[i]), 0.0, 0.05);
+  for (std::size_t i = 0; i < image.size(); ++i)
+    EXPECT_NEAR(cv::norm(back[i] - image[i]), 0.0, 0.05);
   EXPECT_GT(cv::norm(ideal[0] - image[0]), 1.0);  // barrel distortion moved the corner point
 }
 
@@ -127,19 +128,22 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   // A straw-coloured block (the strand colour) touching the left border.
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(220, 210, 200));
   cv::rectangle(img, cv::Rect(0, 100, 120, 200), cv::Scalar(62, 164, 222), cv::FILLED);
-  dv::PerceptionInput in{img, false, kCam, Eigen::Isometry3d::Identity(), std::nullopt, std::nullopt, std::nullopt};
+  dv::PerceptionInput in{img,          false,        kCam,        Eigen::Isometry3d::Identity(),
+                         std::nullopt, std::nullopt, std::nullopt};
   dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
   EXPECT_TRUE(r.quality_flags & dv::quality::cut_by_border);
   EXPECT_TRUE(r.quality_flags & dv::quality::no_sonar);
   EXPECT_FALSE(r.quality_flags & dv::quality::few_spikelet_pixels);
-  // Moved inside, with an implausible range: 200 rows of pixel cells are LS = 200 px at 10 m / 500 px.
+  // Moved inside, with an implausible range: 200 rows of pixel cells are LS = 200 px at 10 m / 500
+  // px.
   img.setTo(cv::Scalar(220, 210, 200));
   cv::rectangle(img, cv::Rect(200, 100, 120, 200), cv::Scalar(62, 164, 222), cv::FILLED);
   in.range = dv::RangeMeasurement{.range_m = 10.0};
   r = dv::perceive(in);
   // A strand block without fruit: nowhere do fruitlets start.
-  EXPECT_EQ(r.quality_flags, dv::quality::range_implausible | dv::quality::first_fruitlet_unmeasured);
+  EXPECT_EQ(r.quality_flags,
+            dv::quality::range_implausible | dv::quality::first_fruitlet_unmeasured);
   EXPECT_NEAR(r.rectangle.along_axis_px, 200.0, 1e-3);
   EXPECT_NEAR(r.spikelet_length_cm, 200.0 * r.bundling_depth_m / 500.0 * 100.0, 1e-9);
   // A few pixels only.
@@ -165,7 +169,8 @@ const cv::Scalar kPaintStrand(62, 164, 222);  // hue 38.3, saturation 0.72
 const cv::Scalar kPaintFruit(63, 180, 159);   // hue 70.8, saturation 0.65
 
 dv::PerceptionInput painted_input(const cv::Mat& img) {
-  dv::PerceptionInput in{img, false, kCam, Eigen::Isometry3d::Identity(), std::nullopt, std::nullopt, std::nullopt};
+  dv::PerceptionInput in{img,          false,        kCam,        Eigen::Isometry3d::Identity(),
+                         std::nullopt, std::nullopt, std::nullopt};
   in.range = dv::RangeMeasurement{.range_m = 1.6};
   return in;
 }
@@ -193,13 +198,16 @@ dv::PerceptionParams uncalibrated() {
   return params;
 }
 
-const cv::Scalar kPaintLitFruit(98, 180, 182);  // hue 58.6, saturation 0.46: below the fruit band's 0.605
+const cv::Scalar kPaintLitFruit(98, 180,
+                                182);  // hue 58.6, saturation 0.46: below the fruit band's 0.605
 
-void paint_square(cv::Mat& img, cv::Point2f centre, float side, float angle_deg, const cv::Scalar& colour) {
+void paint_square(cv::Mat& img, cv::Point2f centre, float side, float angle_deg,
+                  const cv::Scalar& colour) {
   cv::Point2f c[4];
   cv::RotatedRect(centre, cv::Size2f(side, side * 0.97F), angle_deg).points(c);
   std::vector<cv::Point> poly;
-  for (const auto& p : c) poly.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  for (const auto& p : c)
+    poly.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
   cv::fillConvexPoly(img, poly, colour);
 }
 
@@ -225,13 +233,15 @@ TEST(VisionAxisRule, SilhouetteOffToTheLeftLeansTheAxisLeft) {
   cv::rectangle(img, cv::Rect(394, 10, 12, 150), kPaintRachis, cv::FILLED);
   // The square's centroid 120 px left of and 120 px below the rachis's end: AS = +45 degrees.
   paint_square(img, {280, 250}, 150, 10.0F, kPaintStrand);
-  cv::rectangle(img, cv::Rect(330, 140, 80, 50), kPaintStrand, cv::FILLED);  // strands joining it to the rachis
+  cv::rectangle(img, cv::Rect(330, 140, 80, 50), kPaintStrand,
+                cv::FILLED);  // strands joining it to the rachis
   const dv::PerceptionResult r = dv::perceive(painted_input(img));
   ASSERT_TRUE(r.bundling_point_from_rachis);
   cv::Mat strands;
   cv::inRange(img, kPaintStrand, kPaintStrand, strands);
   const cv::Moments m = cv::moments(strands, true);
-  const Eigen::Vector2d to_centroid = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - r.bundling_point_px;
+  const Eigen::Vector2d to_centroid =
+      Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00) - r.bundling_point_px;
   EXPECT_NEAR(r.spikelet_angle_deg, dv::axis_angle_deg(to_centroid.normalized()), 0.5);
   EXPECT_GT(r.spikelet_angle_deg, 30.0);
 }
@@ -256,9 +266,11 @@ TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
   EXPECT_NEAR(r.first_fruitlet_distance_cm, along_px * r.cm_per_px, 3.0 * r.cm_per_px);
   // The combination's calibration is applied to the crossing: scale then offset.
   dv::PerceptionParams calibrated = none;
-  calibrated.calibration[*dv::calibration_index(1, 2)] = {
-      .bundling_point_shift_cm = 0.0, .first_fruitlet_scale = 2.0, .first_fruitlet_offset_cm = -1.5};
-  EXPECT_DOUBLE_EQ(dv::perceive(in, calibrated).first_fruitlet_distance_cm, 2.0 * r.first_fruitlet_distance_cm - 1.5);
+  calibrated.calibration[*dv::calibration_index(1, 2)] = {.bundling_point_shift_cm = 0.0,
+                                                          .first_fruitlet_scale = 2.0,
+                                                          .first_fruitlet_offset_cm = -1.5};
+  EXPECT_DOUBLE_EQ(dv::perceive(in, calibrated).first_fruitlet_distance_cm,
+                   2.0 * r.first_fruitlet_distance_cm - 1.5);
 }
 
 TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
@@ -272,7 +284,8 @@ TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
   const double fruit_start_px = 240.0 - r.bundling_point_px.y();
   for (std::size_t q = 0; q < dv::kFirstFruitletQuantiles.size(); ++q) {
     const double expected_px = fruit_start_px + 160.0 * dv::kFirstFruitletQuantiles[q];
-    EXPECT_NEAR(r.first_fruit_quantiles_cm[q], expected_px * r.cm_per_px, 1.5 * r.cm_per_px) << "quantile " << q;
+    EXPECT_NEAR(r.first_fruit_quantiles_cm[q], expected_px * r.cm_per_px, 1.5 * r.cm_per_px)
+        << "quantile " << q;
   }
   EXPECT_DOUBLE_EQ(r.first_fruitlet_distance_cm, r.first_fruitlet_crossing_cm);
   dv::PerceptionParams weighted = none;
@@ -298,12 +311,16 @@ TEST(VisionBundlingPoint, TheCombinationsShiftMovesItAlongTheRachisTowardTheSpik
 
 TEST(VisionLitFruit, ALitCentreInsideTheFruitIsFruitAndTheSameColourOutsideIsNot) {
   cv::Mat img = painted_bunch(true);
-  cv::rectangle(img, cv::Rect(300, 300, 5, 4), kPaintLitFruit, cv::FILLED);  // a highlight inside the fruit
-  cv::rectangle(img, cv::Rect(390, 300, 5, 4), kPaintLitFruit, cv::FILLED);  // 10 px off the bunch's edge
+  cv::rectangle(img, cv::Rect(300, 300, 5, 4), kPaintLitFruit,
+                cv::FILLED);  // a highlight inside the fruit
+  cv::rectangle(img, cv::Rect(390, 300, 5, 4), kPaintLitFruit,
+                cv::FILLED);  // 10 px off the bunch's edge
   const dv::PerceptionResult r = dv::perceive(painted_input(img));
   const dv::Segmentation& seg = r.segmentation;
   ASSERT_TRUE(r.found);
-  const auto in_fruit = [&](int x, int y) { return seg.fruitlets.at<std::uint8_t>(y - seg.bounds.y, x - seg.bounds.x) != 0; };
+  const auto in_fruit = [&](int x, int y) {
+    return seg.fruitlets.at<std::uint8_t>(y - seg.bounds.y, x - seg.bounds.x) != 0;
+  };
   for (int y = 300; y < 304; ++y) {
     for (int x = 300; x < 305; ++x) {
       EXPECT_TRUE(in_fruit(x, y)) << x << "," << y;
@@ -336,11 +353,13 @@ TEST(VisionBundlingPoint, TheDomeFeaturesAreTheSlicesExtentsAndAreas) {
   const auto& f = r.bundling_point_features;
   for (std::size_t j = 0; j < static_cast<std::size_t>(dv::kDomeSlices); ++j) {
     EXPECT_NEAR(f[dv::kDomeSlices + j] - f[j], 119.0 * cm, 1.5 * cm) << "slice " << j;
-    EXPECT_NEAR(f[j] + f[dv::kDomeSlices + j], 0.0, 2.0 * cm) << "slice " << j;  // centred on the band
+    EXPECT_NEAR(f[j] + f[dv::kDomeSlices + j], 0.0, 2.0 * cm)
+        << "slice " << j;  // centred on the band
     // 1 cm of rows, give or take the one row that rounds into the next slice.
     EXPECT_NEAR(f[2 * dv::kDomeSlices + j], 120.0 * cm, 1.05 * 120.0 * cm * cm) << "slice " << j;
   }
-  EXPECT_NEAR(f[3 * dv::kDomeSlices], 130.0 * cm, 1.0 * cm);  // the centroid lies 130 px below the top
+  EXPECT_NEAR(f[3 * dv::kDomeSlices], 130.0 * cm,
+              1.0 * cm);  // the centroid lies 130 px below the top
   EXPECT_NEAR(f[3 * dv::kDomeSlices + 1], 0.0, 1.0 * cm);
   EXPECT_NEAR(f[3 * dv::kDomeSlices + 2], 0.0, 1.0);  // the band hangs vertically
 }
@@ -358,7 +377,8 @@ TEST(VisionBundlingPoint, TheDomeWeightsMoveItByTheirFeatures) {
   const dv::PerceptionResult r = dv::perceive(in, weighted);
   const double expected_cm = 1.0 + 0.25 * plain.bundling_point_features[width_of_slice_3];
   EXPECT_NEAR(r.bundling_point_px.x(), plain.bundling_point_px.x(), 0.5);
-  EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, expected_cm, 0.05);
+  EXPECT_NEAR((r.bundling_point_px.y() - plain.bundling_point_px.y()) * r.cm_per_px, expected_cm,
+              0.05);
 }
 
 TEST(VisionBundlingPoint, AnImplausibleRangeAppliesNoCalibration) {

@@ -1,5 +1,5 @@
-// first_nonzero / last_nonzero / first_zero against a byte-by-byte scan, for every placement of one or two
-// set bytes in rows of 0..40 bytes and every [lo, hi) window: the word steps and their tails
+// first_nonzero / last_nonzero / first_zero against a byte-by-byte scan, for every placement of one
+// or two set bytes in rows of 0..40 bytes and every [lo, hi) window: the word steps and their tails
 // meet at every offset.
 #include <cstdint>
 #include <vector>

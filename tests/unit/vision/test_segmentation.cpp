@@ -35,16 +35,18 @@ std::uint8_t reference_material(int b, int g, int r, const dv::ColourModel& c) {
   const int mn = red_max ? b : std::min(r, b);
   const auto v = static_cast<float>(mx);
   const auto d = static_cast<float>(mx - mn);
-  const float any_s = static_cast<float>(std::min({c.strand_saturation_min, c.fruit_saturation_min,
-                                                   c.rachis_saturation_min}));
+  const float any_s = static_cast<float>(
+      std::min({c.strand_saturation_min, c.fruit_saturation_min, c.rachis_saturation_min}));
   if (v < static_cast<float>(c.value_min) || d < any_s * v) return kOther;
-  const float h = red_max ? 60.0F * static_cast<float>(g - b) / d : 60.0F * (2.0F + static_cast<float>(b - r) / d);
+  const float h = red_max ? 60.0F * static_cast<float>(g - b) / d
+                          : 60.0F * (2.0F + static_cast<float>(b - r) / d);
   const float s = d / v;
   const auto in = [&](double lo, double hi, double s_min, bool hi_open) {
     const bool below_hi = hi_open ? h < static_cast<float>(hi) : h <= static_cast<float>(hi);
     return h >= static_cast<float>(lo) && below_hi && s >= static_cast<float>(s_min);
   };
-  if (in(c.strand_hue_min_deg, c.strand_hue_max_deg, c.strand_saturation_min, false)) return kStrand;
+  if (in(c.strand_hue_min_deg, c.strand_hue_max_deg, c.strand_saturation_min, false))
+    return kStrand;
   if (in(c.fruit_hue_min_deg, c.fruit_hue_max_deg, c.fruit_saturation_min, false)) return kFruit;
   if (in(c.rachis_hue_min_deg, c.rachis_hue_max_deg, c.rachis_saturation_min, true)) return kRachis;
   return kOther;
@@ -65,7 +67,8 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
   cv::Mat labels;
   cv::Mat stats;
   cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(materials > 0, labels, stats, centroids, 8, CV_32S);
+  const int n =
+      cv::connectedComponentsWithStats(materials > 0, labels, stats, centroids, 8, CV_32S);
   std::vector<int> spikelets(static_cast<std::size_t>(n), 0);
   for (int y = 0; y < bgr.rows; ++y) {
     for (int x = 0; x < bgr.cols; ++x) {
@@ -74,11 +77,14 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
     }
   }
   if (n <= 1) return out;
-  const auto best = static_cast<int>(std::max_element(spikelets.begin() + 1, spikelets.end()) - spikelets.begin());
+  const auto best = static_cast<int>(std::max_element(spikelets.begin() + 1, spikelets.end()) -
+                                     spikelets.begin());
   if (spikelets[static_cast<std::size_t>(best)] == 0) return out;
-  const int gap = std::max(1, static_cast<int>(std::lround(params.merge_gap_fraction * std::hypot(bgr.cols, bgr.rows))));
+  const int gap = std::max(
+      1, static_cast<int>(std::lround(params.merge_gap_fraction * std::hypot(bgr.cols, bgr.rows))));
   cv::Mat reach;
-  cv::dilate(labels == best, reach, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * gap + 1, 2 * gap + 1)));
+  cv::dilate(labels == best, reach,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * gap + 1, 2 * gap + 1)));
   std::vector<char> keep(static_cast<std::size_t>(n), 0);
   for (int y = 0; y < bgr.rows; ++y) {
     for (int x = 0; x < bgr.cols; ++x) {
@@ -113,17 +119,21 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
   return out;
 }
 
-void expect_same(const dv::Segmentation& got, const dv::Segmentation& want, const std::string& what) {
+void expect_same(const dv::Segmentation& got, const dv::Segmentation& want,
+                 const std::string& what) {
   EXPECT_EQ(got.spikelet_pixels, want.spikelet_pixels) << what;
   EXPECT_EQ(got.rachis_pixels, want.rachis_pixels) << what;
   EXPECT_EQ(got.bounds, want.bounds) << what;
   ASSERT_EQ(got.spikelets.size(), want.spikelets.size()) << what;
-  EXPECT_EQ(cv::countNonZero(got.spikelets != want.spikelets), 0) << what << ": spikelet masks differ";
+  EXPECT_EQ(cv::countNonZero(got.spikelets != want.spikelets), 0)
+      << what << ": spikelet masks differ";
   EXPECT_EQ(cv::countNonZero(got.rachis != want.rachis), 0) << what << ": rachis masks differ";
   EXPECT_EQ(got.fruitlet_pixels, want.fruitlet_pixels) << what;
   if (want.fruitlet_pixels > 0) {
-    ASSERT_EQ(got.fruitlets.size(), want.bounds.size()) << what << ": the fruitlet mask covers the bounds";
-    EXPECT_EQ(cv::countNonZero(got.fruitlets != want.fruitlets(want.bounds)), 0) << what << ": fruitlet masks differ";
+    ASSERT_EQ(got.fruitlets.size(), want.bounds.size())
+        << what << ": the fruitlet mask covers the bounds";
+    EXPECT_EQ(cv::countNonZero(got.fruitlets != want.fruitlets(want.bounds)), 0)
+        << what << ": fruitlet masks differ";
   }
 }
 
@@ -139,15 +149,17 @@ TEST(Segmentation, RenderedBunchesMatchTheReferenceAtBothSizes) {
     for (const bool clutter : {false, true}) {
       for (const cv::Size size : {cv::Size(1280, 960), cv::Size(640, 480)}) {
         const db::PinholeCamera camera = db::PinholeCamera{}.resized(size.width, size.height);
-        const std::uint64_t seed = 31 + 7 * static_cast<std::uint64_t>(set.whorl) + static_cast<std::uint64_t>(set.epoch);
+        const std::uint64_t seed =
+            31 + 7 * static_cast<std::uint64_t>(set.whorl) + static_cast<std::uint64_t>(set.epoch);
         const db::Bunch bunch = db::generate_bunch(set.whorl, set.epoch, seed);
-        const cv::Mat bgr =
-            db::render_bunch(bunch, db::default_bunch_pose(bunch, camera), camera, {.clutter = clutter, .clutter_seed = seed});
+        const cv::Mat bgr = db::render_bunch(bunch, db::default_bunch_pose(bunch, camera), camera,
+                                             {.clutter = clutter, .clutter_seed = seed});
         const dv::SegmentationParams params;
         expect_same(dv::segment_spikelets(bgr, false, params), reference_segmentation(bgr, params),
                     "whorl " + std::to_string(static_cast<int>(set.whorl)) + " epoch " +
-                        std::to_string(static_cast<int>(set.epoch)) + (clutter ? " cluttered " : " clean ") +
-                        std::to_string(size.width) + "x" + std::to_string(size.height));
+                        std::to_string(static_cast<int>(set.epoch)) +
+                        (clutter ? " cluttered " : " clean ") + std::to_string(size.width) + "x" +
+                        std::to_string(size.height));
       }
     }
   }
@@ -161,8 +173,10 @@ TEST(Segmentation, FragmentsJoinWithinTheGapAndOnlyThere) {
     cv::RNG rng(20261221);
     cv::Mat bgr(size, CV_8UC3, cv::Scalar(230, 180, 120));  // sky: blue brightest
     const cv::Point centre(size.width / 2, size.height / 2);
-    cv::ellipse(bgr, centre, cv::Size(size.width / 10, size.height / 6), 15.0, 0.0, 360.0, kStrandBgr, cv::FILLED);
-    cv::rectangle(bgr, cv::Rect(centre.x - 4, centre.y - size.height / 3, 9, size.height / 6), kRachisBgr, cv::FILLED);
+    cv::ellipse(bgr, centre, cv::Size(size.width / 10, size.height / 6), 15.0, 0.0, 360.0,
+                kStrandBgr, cv::FILLED);
+    cv::rectangle(bgr, cv::Rect(centre.x - 4, centre.y - size.height / 3, 9, size.height / 6),
+                  kRachisBgr, cv::FILLED);
     for (int i = 0; i < 400; ++i) {
       const cv::Point p(rng.uniform(0, size.width), rng.uniform(0, size.height));
       cv::circle(bgr, p, rng.uniform(0, 4), i % 5 == 0 ? kRachisBgr : kFruitBgr, cv::FILLED);
@@ -170,17 +184,19 @@ TEST(Segmentation, FragmentsJoinWithinTheGapAndOnlyThere) {
     const dv::SegmentationParams params;
     const dv::Segmentation got = dv::segment_spikelets(bgr, false, params);
     const dv::Segmentation want = reference_segmentation(bgr, params);
-    expect_same(got, want, "fragments " + std::to_string(size.width) + "x" + std::to_string(size.height));
+    expect_same(got, want,
+                "fragments " + std::to_string(size.width) + "x" + std::to_string(size.height));
     // Not trivially so: some fragments joined the blob and some did not.
-    const int blob = cv::countNonZero(dv::segment_spikelets(
-                                          [&] {
-                                            cv::Mat only(size, CV_8UC3, cv::Scalar(230, 180, 120));
-                                            cv::ellipse(only, centre, cv::Size(size.width / 10, size.height / 6), 15.0,
-                                                        0.0, 360.0, kStrandBgr, cv::FILLED);
-                                            return only;
-                                          }(),
-                                          false, params)
-                                          .spikelets);
+    const int blob =
+        cv::countNonZero(dv::segment_spikelets(
+                             [&] {
+                               cv::Mat only(size, CV_8UC3, cv::Scalar(230, 180, 120));
+                               cv::ellipse(only, centre, cv::Size(size.width / 10, size.height / 6),
+                                           15.0, 0.0, 360.0, kStrandBgr, cv::FILLED);
+                               return only;
+                             }(),
+                             false, params)
+                             .spikelets);
     EXPECT_GT(got.spikelet_pixels, blob);
     cv::Mat fruit_anywhere;
     cv::inRange(bgr, kFruitBgr, kFruitBgr, fruit_anywhere);

@@ -47,9 +47,9 @@ struct PinholeCamera {
                                                    double distance_m = 1.6);
 
 struct RenderOptions {
-  bool clutter{false};                ///< procedural sky, fronds, trunk and other bunches behind the bunch
-  std::uint64_t clutter_seed{0};      ///< seeds the background; the bunch itself is unaffected
-  GeometryRules rules{};              ///< strand radius used for drawing
+  bool clutter{false};  ///< procedural sky, fronds, trunk and other bunches behind the bunch
+  std::uint64_t clutter_seed{0};  ///< seeds the background; the bunch itself is unaffected
+  GeometryRules rules{};          ///< strand radius used for drawing
 };
 
 /// Software renderer with a z-buffer and Lambert/Phong shading. Keeps its buffers between frames
@@ -57,8 +57,8 @@ struct RenderOptions {
 class BunchRenderer {
  public:
   /// Renders into `image` (resized to the camera, CV_8UC3, bgr8).
-  void render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const PinholeCamera& camera,
-              const RenderOptions& options, cv::Mat& image);
+  void render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+              const PinholeCamera& camera, const RenderOptions& options, cv::Mat& image);
   [[nodiscard]] cv::Mat render(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
                                const PinholeCamera& camera, const RenderOptions& options = {});
 
@@ -77,9 +77,11 @@ class BunchRenderer {
 /// Exact outline points of the projected silhouette: for every sphere (fruitlets, and spheres swept
 /// along every tube) the projection of its circle of tangency seen from the camera centre. The
 /// convex hull of these points is the hull of the projected silhouette, so cv::minAreaRect on them
-/// gives the reference rectangle. `samples` points per sphere. Spheres behind the camera are skipped.
+/// gives the reference rectangle. `samples` points per sphere. Spheres behind the camera are
+/// skipped.
 [[nodiscard]] std::vector<cv::Point2f> silhouette_outline_points(const Silhouette& silhouette,
-                                                                 const PinholeCamera& camera, int samples = 16,
+                                                                 const PinholeCamera& camera,
+                                                                 int samples = 16,
                                                                  bool include_rachis = false);
 /// Binary mask (CV_8UC1, 255 inside) of the projected spikelet tubes and fruitlet spheres.
 [[nodiscard]] cv::Mat silhouette_mask(const Silhouette& silhouette, const PinholeCamera& camera,
@@ -91,11 +93,13 @@ class BunchRenderer {
 struct ReferenceAxis {
   Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};
   Eigen::Vector2d silhouette_centroid_px{Eigen::Vector2d::Zero()};
-  Eigen::Vector2d direction_ideal{0.0, 1.0};  ///< unit, in square (ideal) pixels: y scaled by fx / fy
+  Eigen::Vector2d direction_ideal{0.0,
+                                  1.0};  ///< unit, in square (ideal) pixels: y scaled by fx / fy
   Eigen::Vector3d direction_base{-Eigen::Vector3d::UnitZ()};  ///< unit, base frame
 };
 /// `silhouette` is silhouette(bunch, base_T_bunch); the bundling point is the bunch frame's origin.
-[[nodiscard]] ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette, const Eigen::Isometry3d& base_T_bunch,
+[[nodiscard]] ReferenceAxis reference_spikelet_axis(const Silhouette& silhouette,
+                                                    const Eigen::Isometry3d& base_T_bunch,
                                                     const PinholeCamera& camera);
 
 /// The ground truth that depends on the view (DESIGN 4.0 and 4.3): the reference axis and the

@@ -1,8 +1,8 @@
 #pragma once
 // Offline dataset writer: DIR/bunches.csv and optionally one PNG per bunch, using all cores.
-// Output is a function of (whorl, epoch, count, seed, first id, image mode, camera) only: each bunch
-// has its own seed derived from the dataset seed and its index, and rows are written in id order,
-// so the thread count changes nothing.
+// Output is a function of (whorl, epoch, count, seed, first id, image mode, camera) only: each
+// bunch has its own seed derived from the dataset seed and its index, and rows are written in id
+// order, so the thread count changes nothing.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -44,7 +44,8 @@ struct BunchRecord {
 };
 
 /// The record of a bunch at `base_T_bunch` seen by `camera` (the view sets the axis of L and FD).
-[[nodiscard]] BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+[[nodiscard]] BunchRecord make_record(std::uint64_t bunch_id, const Bunch& bunch,
+                                      const Eigen::Isometry3d& base_T_bunch,
                                       const PinholeCamera& camera);
 /// The CSV header line (no newline) and one row (no newline). Doubles are printed with 17
 /// significant digits so a row reads back to the same value.

@@ -20,7 +20,8 @@ struct Distribution {
   [[nodiscard]] static constexpr Distribution uniform(double low, double high) {
     return {DistributionKind::uniform, low, high, 0.0};
   }
-  [[nodiscard]] static constexpr Distribution triangular(double minimum, double mode, double maximum) {
+  [[nodiscard]] static constexpr Distribution triangular(double minimum, double mode,
+                                                         double maximum) {
     return {DistributionKind::triangular, minimum, mode, maximum};
   }
   [[nodiscard]] static constexpr Distribution bernoulli(double p) {

@@ -24,19 +24,24 @@ namespace datethin::bunch {
 /// points: the cut leaves it whole. 0 when the bunch has no bottom spikelet.
 [[nodiscard]] double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch);
 /// Same with an explicit k.
-[[nodiscard]] double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch, int kept_fruitlets);
+[[nodiscard]] double remaining_length_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch,
+                                         int kept_fruitlets);
 
 /// The reference of FD (DESIGN 4.3): the mean, over the bottom-cluster spikelets that carry a
 /// fruitlet, of the axial distance from the bundling point to the centre of the first one. 0 when
 /// none does.
-[[nodiscard]] double first_fruitlet_distance_cm(const Bunch& bunch, const Eigen::Vector3d& axis_bunch);
+[[nodiscard]] double first_fruitlet_distance_cm(const Bunch& bunch,
+                                                const Eigen::Vector3d& axis_bunch);
 
-/// Where the spikelets leave the rachis: the centre of the bottom cluster ring, the bunch frame origin.
+/// Where the spikelets leave the rachis: the centre of the bottom cluster ring, the bunch frame
+/// origin.
 [[nodiscard]] Eigen::Vector3d bundling_point_cm(const Bunch& bunch);
-[[nodiscard]] Eigen::Vector3d bundling_point_base_m(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch);
+[[nodiscard]] Eigen::Vector3d bundling_point_base_m(const Bunch& bunch,
+                                                    const Eigen::Isometry3d& base_T_bunch);
 
 /// A bunch-frame point in cm -> base frame in m.
-[[nodiscard]] Eigen::Vector3d to_base_m(const Eigen::Isometry3d& base_T_bunch, const Eigen::Vector3d& point_cm);
+[[nodiscard]] Eigen::Vector3d to_base_m(const Eigen::Isometry3d& base_T_bunch,
+                                        const Eigen::Vector3d& point_cm);
 
 /// A cut: the plane through `goal_base_m` with normal `normal_base` (any length > 0).
 struct CutPlane {
@@ -47,7 +52,8 @@ struct CutPlane {
 /// Fruits left after thinning with `cut` (DESIGN 4.0): thinning removes the inner (middle and top)
 /// clusters and shortens the bottom cluster, so the fruits left are the bottom-cluster fruitlets
 /// whose centres lie on the bundling point's side of the plane.
-[[nodiscard]] int fruits_left_after_cut(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch, const CutPlane& cut);
+[[nodiscard]] int fruits_left_after_cut(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
+                                        const CutPlane& cut);
 
 /// The fruits a perfect cut keeps: the cut through bundling point + L along `axis_base` (unit,
 /// base frame), normal to it (DESIGN 4.0).

@@ -21,10 +21,10 @@ struct ParameterSet {
   Whorl whorl{Whorl::first};
   Epoch epoch{Epoch::first};
   Distribution p1_rachis_width_cm;
-  Distribution p2_rachis_depth_factor;   ///< p2 = factor * p1
+  Distribution p2_rachis_depth_factor;  ///< p2 = factor * p1
   Distribution p3_viewed_rachis_length_cm;
   Distribution p4_hidden_rachis_length_cm;
-  Distribution p5_rachis_tilt_deg;       ///< angle between rachis and tree trunk
+  Distribution p5_rachis_tilt_deg;  ///< angle between rachis and tree trunk
   Distribution p6_spikelet_count;
   Distribution p7_cluster_count;
   /// p8: distance of each cluster from the top of the viewed rachis, as a fraction of p4
@@ -38,7 +38,7 @@ struct ParameterSet {
   Distribution p13_fruitlets_per_bottom_spikelet;  ///< outcome check, never drawn (Table 1 note b)
   Distribution p14_first_fruitlet_distance_cm;
   Distribution p15_fruitlet_radius_cm;
-  Distribution p16_fruitlet_gap_per_cm;           ///< exponential gap, rate per cm (DESIGN 4.0)
+  Distribution p16_fruitlet_gap_per_cm;  ///< exponential gap, rate per cm (DESIGN 4.0)
   Distribution p17_fallout_probability;
   Distribution p18_bending;
   /// The fruitlet index that defines L (12 for 1st whorl / 1st epoch, thesis 3.2.4). Ours for the
@@ -53,7 +53,8 @@ inline constexpr double harvest_target_fruits = 450.0;
 /// used for all nine.
 inline constexpr double survival_after_thinning = 0.84;
 
-/// The rule behind kept_fruitlets_per_bottom_spikelet: round(target / (E[bottom spikelets] * survival)).
+/// The rule behind kept_fruitlets_per_bottom_spikelet: round(target / (E[bottom spikelets] *
+/// survival)).
 [[nodiscard]] int kept_fruitlets_rule(const ParameterSet& set);
 
 /// Table 2 for one combination.

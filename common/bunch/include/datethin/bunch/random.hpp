@@ -11,9 +11,10 @@ namespace datethin::bunch {
 
 using Engine = std::mt19937_64;
 
-// The per-fruitlet draws are inline where no multiply-add can be fused into them (a bunch takes about
-// 9,000 of each, and a call costs as much as the draw). `uniform` stays in distribution.cpp, which is
-// compiled with -ffp-contract=off: inlined into a caller built with FMA it could round differently.
+// The per-fruitlet draws are inline where no multiply-add can be fused into them (a bunch takes
+// about 9,000 of each, and a call costs as much as the draw). `uniform` stays in distribution.cpp,
+// which is compiled with -ffp-contract=off: inlined into a caller built with FMA it could round
+// differently.
 
 /// Uniform on [0, 1) with 53 random bits (one engine call).
 [[nodiscard]] inline double uniform01(Engine& engine) {
@@ -25,7 +26,9 @@ using Engine = std::mt19937_64;
 /// Triangular with minimum, mode and maximum (thesis notation Triang(a, b, c)); inverse CDF.
 [[nodiscard]] double triangular(Engine& engine, double minimum, double mode, double maximum);
 /// True with probability p (one engine call).
-[[nodiscard]] inline bool bernoulli(Engine& engine, double p) { return uniform01(engine) < p; }
+[[nodiscard]] inline bool bernoulli(Engine& engine, double p) {
+  return uniform01(engine) < p;
+}
 /// Exponential with the given rate (mean 1 / rate); inverse CDF.
 [[nodiscard]] inline double exponential(Engine& engine, double rate) {
   // 1 - u lies in (0, 1], so the logarithm is finite.

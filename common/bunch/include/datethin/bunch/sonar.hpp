@@ -24,8 +24,8 @@ struct SonarReading {
   int true_fruitlet_load{};
 };
 
-/// One reading. Range is measured to the bundling point (the thesis converts image pixels to cm with
-/// the range there). Consumes exactly two engine calls.
+/// One reading. Range is measured to the bundling point (the thesis converts image pixels to cm
+/// with the range there). Consumes exactly two engine calls.
 [[nodiscard]] SonarReading read_sonar(const Bunch& bunch, const Eigen::Isometry3d& base_T_bunch,
                                       const SonarConfig& config, Engine& engine);
 

@@ -15,14 +15,15 @@ namespace datethin::dds {
 
 // The raw value of `value` names one of E's values; `type` with its article ("a Whorl").
 template <NamedEnum E>
-runtime::Validator& known_enum(runtime::Validator& v, std::string_view field, const E& value, std::string_view type) {
+runtime::Validator& known_enum(runtime::Validator& v, std::string_view field, const E& value,
+                               std::string_view type) {
   return v.known(field, enum_raw(value), EnumNames<E>::names.size(), type);
 }
 
 // An ArmState a consumer can act on: every number finite (named by path), the tool orientation a
 // unit quaternion, the tool within limits::kMaxDistanceFromBaseM of the base and slower than
-// limits::kMaxToolSpeedMps, a known mode, a tracking error >= 0. Arm-specific limits (joints, reach)
-// are the consumer's.
+// limits::kMaxToolSpeedMps, a known mode, a tracking error >= 0. Arm-specific limits (joints,
+// reach) are the consumer's.
 std::optional<std::string> check_arm_state(const datethin_ArmState& state);
 
 // A TaskOutcome a consumer can act on: task_id set, known status, stage and kind, every number

@@ -28,12 +28,18 @@ namespace detail {
 
 template <class F>
 std::string type_tag() {
-  if constexpr (std::is_same_v<F, bool>) return "bool";
-  else if constexpr (NamedEnum<F>) return "enum";
-  else if constexpr (std::is_same_v<F, double>) return "f64";
-  else if constexpr (std::is_same_v<F, float>) return "f32";
-  else if constexpr (std::is_integral_v<F>) return (std::is_signed_v<F> ? "i" : "u") + std::to_string(8 * sizeof(F));
-  else return "?";
+  if constexpr (std::is_same_v<F, bool>)
+    return "bool";
+  else if constexpr (NamedEnum<F>)
+    return "enum";
+  else if constexpr (std::is_same_v<F, double>)
+    return "f64";
+  else if constexpr (std::is_same_v<F, float>)
+    return "f32";
+  else if constexpr (std::is_integral_v<F>)
+    return (std::is_signed_v<F> ? "i" : "u") + std::to_string(8 * sizeof(F));
+  else
+    return "?";
 }
 
 // Collects "path:type" for every leaf, in IDL order.
@@ -81,7 +87,8 @@ std::string contract_text(const TopicTypeInfo& type);
 // Why samples of `type` recorded under `recorded` (the stored text; nullopt when the recording
 // stores none, i.e. it was made before recordings carried their contract) cannot be read by this
 // build; nullopt when they can.
-std::optional<std::string> contract_mismatch(const TopicTypeInfo& type, const std::optional<std::string>& recorded);
+std::optional<std::string> contract_mismatch(const TopicTypeInfo& type,
+                                             const std::optional<std::string>& recorded);
 
 // Throws ContractError naming the file and, per topic, what differs, when a topic of
 // `recorded_topics` (those holding samples) was recorded with another contract. `meta` reads

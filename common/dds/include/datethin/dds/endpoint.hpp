@@ -17,15 +17,17 @@ namespace datethin::dds {
 // Waits until `entity`'s status `mask` is raised and `done()` holds, or the deadline passes.
 // Returns done() at the end. Used for matched counts: no blind sleeps.
 template <class Done>
-bool wait_for_status(dds_entity_t entity, uint32_t mask, Done done, std::chrono::nanoseconds timeout);
+bool wait_for_status(dds_entity_t entity, uint32_t mask, Done done,
+                     std::chrono::nanoseconds timeout);
 
 template <TopicType T>
 class Topic {
  public:
   explicit Topic(const Participant& participant, const std::string& name = TopicTraits<T>::name)
-      : entity_(check_entity(dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(), name.c_str(),
-                                              topic_qos(TopicTraits<T>::profile).get(), nullptr),
-                             "create topic")) {}
+      : entity_(check_entity(
+            dds_create_topic(participant.handle(), TopicTraits<T>::descriptor(), name.c_str(),
+                             topic_qos(TopicTraits<T>::profile).get(), nullptr),
+            "create topic")) {}
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
 
  private:
@@ -35,10 +37,12 @@ class Topic {
 template <TopicType T>
 class Writer {
  public:
-  explicit Writer(const Participant& participant, const Qos& qos = writer_qos(TopicTraits<T>::profile))
+  explicit Writer(const Participant& participant,
+                  const Qos& qos = writer_qos(TopicTraits<T>::profile))
       : topic_(participant),
-        entity_(check_entity(dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
-                             "create writer")) {}
+        entity_(check_entity(
+            dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
+            "create writer")) {}
 
   void write(const T& sample) const { check(dds_write(entity_.handle(), &sample), "write"); }
   // Removes the instance keyed by `sample` from the writer's history (bounded memory).
@@ -53,8 +57,9 @@ class Writer {
     return st.current_count;
   }
   bool wait_for_matched(std::uint32_t count, std::chrono::nanoseconds timeout) const {
-    return wait_for_status(entity_.handle(), DDS_PUBLICATION_MATCHED_STATUS,
-                           [&] { return matched() >= count; }, timeout);
+    return wait_for_status(
+        entity_.handle(), DDS_PUBLICATION_MATCHED_STATUS, [&] { return matched() >= count; },
+        timeout);
   }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
 
@@ -66,10 +71,12 @@ class Writer {
 template <TopicType T>
 class Reader {
  public:
-  explicit Reader(const Participant& participant, const Qos& qos = reader_qos(TopicTraits<T>::profile))
+  explicit Reader(const Participant& participant,
+                  const Qos& qos = reader_qos(TopicTraits<T>::profile))
       : topic_(participant),
-        entity_(check_entity(dds_create_reader(participant.handle(), topic_.handle(), qos.get(), nullptr),
-                             "create reader")) {}
+        entity_(check_entity(
+            dds_create_reader(participant.handle(), topic_.handle(), qos.get(), nullptr),
+            "create reader")) {}
 
   // Takes up to `max` samples (valid data and instance-state notifications alike).
   // A CameraFrame's pixels stay in the received serialized form (in_place.hpp), which the
@@ -82,9 +89,9 @@ class Reader {
       std::vector<void*> buffers(max);
       std::vector<dds_sample_info_t> infos(max);
       for (std::size_t i = 0; i < max; ++i) buffers[i] = out[i].data.get();
-      const dds_return_t n = check(dds_take(entity_.handle(), buffers.data(), infos.data(), max,
-                                            static_cast<uint32_t>(max)),
-                                   "take");
+      const dds_return_t n = check(
+          dds_take(entity_.handle(), buffers.data(), infos.data(), max, static_cast<uint32_t>(max)),
+          "take");
       out.resize(static_cast<std::size_t>(n));
       for (std::size_t i = 0; i < out.size(); ++i) out[i].info = infos[i];
       return out;
@@ -93,12 +100,14 @@ class Reader {
 
   [[nodiscard]] std::uint32_t matched() const {
     dds_subscription_matched_status_t st{};
-    check(dds_get_subscription_matched_status(entity_.handle(), &st), "subscription matched status");
+    check(dds_get_subscription_matched_status(entity_.handle(), &st),
+          "subscription matched status");
     return st.current_count;
   }
   bool wait_for_matched(std::uint32_t count, std::chrono::nanoseconds timeout) const {
-    return wait_for_status(entity_.handle(), DDS_SUBSCRIPTION_MATCHED_STATUS,
-                           [&] { return matched() >= count; }, timeout);
+    return wait_for_status(
+        entity_.handle(), DDS_SUBSCRIPTION_MATCHED_STATUS, [&] { return matched() >= count; },
+        timeout);
   }
   // Samples DDS itself lost or rejected since the last call (never silent).
   [[nodiscard]] std::uint32_t take_lost_count() const {
@@ -113,7 +122,8 @@ class Reader {
   }
   [[nodiscard]] std::uint32_t take_deadline_missed_count() const {
     dds_requested_deadline_missed_status_t st{};
-    check(dds_get_requested_deadline_missed_status(entity_.handle(), &st), "deadline missed status");
+    check(dds_get_requested_deadline_missed_status(entity_.handle(), &st),
+          "deadline missed status");
     return st.total_count_change;
   }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
@@ -124,7 +134,8 @@ class Reader {
 };
 
 template <class Done>
-bool wait_for_status(dds_entity_t entity, uint32_t mask, Done done, std::chrono::nanoseconds timeout) {
+bool wait_for_status(dds_entity_t entity, uint32_t mask, Done done,
+                     std::chrono::nanoseconds timeout) {
   if (done()) return true;
   const dds_entity_t participant = dds_get_participant(entity);
   Entity waitset(check_entity(dds_create_waitset(participant), "create waitset"));
@@ -134,7 +145,8 @@ bool wait_for_status(dds_entity_t entity, uint32_t mask, Done done, std::chrono:
   while (!done()) {
     const auto left = deadline - std::chrono::steady_clock::now();
     if (left <= std::chrono::nanoseconds::zero()) break;
-    check(dds_waitset_wait(waitset.handle(), nullptr, 0, static_cast<dds_duration_t>(left.count())), "wait");
+    check(dds_waitset_wait(waitset.handle(), nullptr, 0, static_cast<dds_duration_t>(left.count())),
+          "wait");
     uint32_t status = 0;
     (void)dds_take_status(entity, &status, mask);  // re-arm
   }

@@ -20,7 +20,8 @@ namespace datethin::dds {
 /// Up to `max` samples from a CameraFrame reader, as dds_take would give them, the pixels of each
 /// valid one borrowed from its serialized form. A sample that cannot be read in place (another
 /// encoding, a key-only notification) is deserialized, copied, as dds_take would.
-std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t reader, std::size_t max);
+std::vector<Received<datethin_CameraFrame>> take_frames_in_place(dds_entity_t reader,
+                                                                 std::size_t max);
 
 /// Whether CameraFrame's generated ops allow it (`pixels` its last member); when false every
 /// take copies (a test asserts it is true).

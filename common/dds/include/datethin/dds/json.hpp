@@ -119,15 +119,16 @@ struct FromJsonVisitor {
 // unique): from_json refuses a longer sequence, which Cyclone's CDR code would refuse later with
 // no field named (a recorder or datethin-topic writing it got "malformed bytes").
 inline constexpr std::pair<std::string_view, std::size_t> kSequenceBounds[] = {
-    {"pixels", datethin_MAX_IMAGE_BYTES},        {"fruitlets", datethin_MAX_FRUITLETS_PER_SPIKELET},
-    {"spikelets", datethin_MAX_SPIKELETS},       {"weights", datethin_MAX_DMP_WEIGHTS},
-    {"waypoints", datethin_MAX_WAYPOINTS},       {"counters", datethin_MAX_STATUS_COUNTERS},
+    {"pixels", datethin_MAX_IMAGE_BYTES},  {"fruitlets", datethin_MAX_FRUITLETS_PER_SPIKELET},
+    {"spikelets", datethin_MAX_SPIKELETS}, {"weights", datethin_MAX_DMP_WEIGHTS},
+    {"waypoints", datethin_MAX_WAYPOINTS}, {"counters", datethin_MAX_STATUS_COUNTERS},
 };
 
 // The bound of the sequence at `path` ("spikelets[3].fruitlets" -> fruitlets); 0 when unknown.
 inline std::size_t sequence_bound(const std::string& path) {
   const auto dot = path.rfind('.');
-  const std::string_view field = dot == std::string::npos ? std::string_view(path) : std::string_view(path).substr(dot + 1);
+  const std::string_view field =
+      dot == std::string::npos ? std::string_view(path) : std::string_view(path).substr(dot + 1);
   for (const auto& [name, bound] : kSequenceBounds) {
     if (name == field) return bound;
   }
@@ -171,7 +172,8 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
     } else if (j.is_string() && (j == "NaN" || j == "Infinity" || j == "-Infinity")) {
       const std::string s = j.get<std::string>();
       f = s == "NaN" ? std::numeric_limits<F>::quiet_NaN()
-                     : (s == "Infinity" ? std::numeric_limits<F>::infinity() : -std::numeric_limits<F>::infinity());
+                     : (s == "Infinity" ? std::numeric_limits<F>::infinity()
+                                        : -std::numeric_limits<F>::infinity());
     } else {
       fail(path, "expected a number, got " + shown(j));
     }
@@ -197,12 +199,15 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
     // A NUL would end the C string early: "a\u0000b" would silently become "a".
     if (text.find('\0') != std::string::npos) fail(path, "string contains a NUL character");
     if (!set_string(f, text)) {
-      fail(path, "string longer than its bound of " + std::to_string(sizeof(F) - 1) + " characters");
+      fail(path,
+           "string longer than its bound of " + std::to_string(sizeof(F) - 1) + " characters");
     }
   } else if constexpr (std::is_array_v<F>) {
     constexpr std::size_t n = std::extent_v<F>;
-    if (!j.is_array() || j.size() != n) fail(path, "expected an array of " + std::to_string(n) + " elements");
-    for (std::size_t i = 0; i < n; ++i) value_from_json(j[i], f[i], path + "[" + std::to_string(i) + "]");
+    if (!j.is_array() || j.size() != n)
+      fail(path, "expected an array of " + std::to_string(n) + " elements");
+    for (std::size_t i = 0; i < n; ++i)
+      value_from_json(j[i], f[i], path + "[" + std::to_string(i) + "]");
   } else if constexpr (DdsSequence<F>) {
     using E = SequenceElement<F>;
     if constexpr (std::is_same_v<E, std::uint8_t>) {
@@ -214,14 +219,16 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
         fail(path, e.what());
       }
       if (const std::size_t bound = sequence_bound(path); bound != 0 && bytes.size() > bound) {
-        fail(path, std::to_string(bytes.size()) + " bytes, more than its bound of " + std::to_string(bound));
+        fail(path, std::to_string(bytes.size()) + " bytes, more than its bound of " +
+                       std::to_string(bound));
       }
       auto out = allocate(f, bytes.size());
       std::copy(bytes.begin(), bytes.end(), out.begin());
     } else {
       if (!j.is_array()) fail(path, "expected an array, got " + shown(j));
       if (const std::size_t bound = sequence_bound(path); bound != 0 && j.size() > bound) {
-        fail(path, std::to_string(j.size()) + " elements, more than its bound of " + std::to_string(bound));
+        fail(path, std::to_string(j.size()) + " elements, more than its bound of " +
+                       std::to_string(bound));
       }
       auto out = allocate(f, j.size());
       for (std::size_t i = 0; i < out.size(); ++i) {
@@ -256,12 +263,16 @@ struct NonFiniteFinder {
   Path found_at{};
 
   static Path field(const Path& parent, const char* name) {
-    if constexpr (Named) return parent.empty() ? std::string(name) : parent + "." + name;
-    else return {};
+    if constexpr (Named)
+      return parent.empty() ? std::string(name) : parent + "." + name;
+    else
+      return {};
   }
   static Path element(const Path& parent, std::size_t i) {
-    if constexpr (Named) return parent + "[" + std::to_string(i) + "]";
-    else return {};
+    if constexpr (Named)
+      return parent + "[" + std::to_string(i) + "]";
+    else
+      return {};
   }
   template <class F>
   void operator()(const char* name, const F& f) {
@@ -276,9 +287,11 @@ struct NonFiniteFinder {
         found_at = here;
       }
     } else if constexpr (std::is_array_v<F> && !IsCharArray<F>::value) {
-      for (std::size_t i = 0; i < std::extent_v<F> && !found; ++i) visit_value(element(here, i), f[i]);
+      for (std::size_t i = 0; i < std::extent_v<F> && !found; ++i)
+        visit_value(element(here, i), f[i]);
     } else if constexpr (DdsSequence<F>) {
-      if constexpr (!std::is_arithmetic_v<SequenceElement<F>> || std::is_floating_point_v<SequenceElement<F>>) {
+      if constexpr (!std::is_arithmetic_v<SequenceElement<F>> ||
+                    std::is_floating_point_v<SequenceElement<F>>) {
         const auto v = view(f);
         for (std::size_t i = 0; i < v.size() && !found; ++i) visit_value(element(here, i), v[i]);
       }

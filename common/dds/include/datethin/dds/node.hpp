@@ -89,7 +89,8 @@ class ServiceNode {
   // would lose it. Counted as retired.<Topic>; a second call for a pending one is ignored; run()
   // carries out the pending ones when the service stops.
   template <TopicType T>
-  void retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace, Retire how);
+  void retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace,
+              Retire how);
   // Retirements scheduled and not yet carried out (tests, status).
   [[nodiscard]] std::size_t retirements_pending() const { return retirements_.size(); }
 
@@ -114,7 +115,8 @@ class ServiceNode {
  private:
   // Whether an input still has a live writer: once one was seen, losing the last one (a peer
   // stopped or was killed: its lease ran out) is said in the log, last_error and the counters
-  // peers_lost.<Topic> / peers_back.<Topic>; a missed requested deadline in deadline_missed.<Topic>.
+  // peers_lost.<Topic> / peers_back.<Topic>; a missed requested deadline in
+  // deadline_missed.<Topic>.
   struct WriterWatch {
     std::string topic;
     bool seen_writer = false;
@@ -145,9 +147,11 @@ class ServiceNode {
   void watch_writers(Subscription& sub);
   void stamp(datethin_Header& header, dds_entity_t writer);
   template <TopicType T>
-  void subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample, bool all);
+  void subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
+                      bool all);
   template <TopicType T>
-  void drain(const Reader<T>& reader, const std::function<void(const Received<T>&)>& on_sample, bool all);
+  void drain(const Reader<T>& reader, const std::function<void(const Received<T>&)>& on_sample,
+             bool all);
 
   Settings settings_;
   std::shared_ptr<spdlog::logger> log_;
@@ -174,31 +178,38 @@ class ServiceNode {
 // ---- template members ----------------------------------------------------------------------
 
 template <TopicType T>
-void ServiceNode::subscribe(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample) {
+void ServiceNode::subscribe(const Reader<T>& reader,
+                            std::function<void(const Received<T>&)> on_sample) {
   subscribe_impl(reader, std::move(on_sample), false);
 }
 
 template <TopicType T>
-void ServiceNode::subscribe_all(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample) {
+void ServiceNode::subscribe_all(const Reader<T>& reader,
+                                std::function<void(const Received<T>&)> on_sample) {
   subscribe_impl(reader, std::move(on_sample), true);
 }
 
 template <TopicType T>
-void ServiceNode::subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
-                                 bool all) {
+void ServiceNode::subscribe_impl(const Reader<T>& reader,
+                                 std::function<void(const Received<T>&)> on_sample, bool all) {
   // Sensor samples are each wanted (every frame is a bunch to thin), so the ones that never arrive
   // are counted from the writers' sequence numbers (Cyclone raises no SAMPLE_LOST for a sample a
   // full keep-last history overwrote). Task topics keep the newest revision by design: a gap
   // there is a superseded revision, not a loss.
   std::shared_ptr<SequenceGaps> gaps;
-  if constexpr (TopicTraits<T>::profile == QosProfile::Sensor) gaps = std::make_shared<SequenceGaps>();
+  if constexpr (TopicTraits<T>::profile == QosProfile::Sensor)
+    gaps = std::make_shared<SequenceGaps>();
   watch(
       reader.handle(),
       [this, &reader, on_sample, all, gaps] {
-        drain<T>(reader, [&](const Received<T>& s) {
-          if (gaps && s.valid()) gaps->on_sample(s.info.publication_handle, s.data->header.sequence_number);
-          on_sample(s);
-        }, all);
+        drain<T>(
+            reader,
+            [&](const Received<T>& s) {
+              if (gaps && s.valid())
+                gaps->on_sample(s.info.publication_handle, s.data->header.sequence_number);
+              on_sample(s);
+            },
+            all);
       },
       [this, &reader, gaps] {
         if (const auto lost = reader.take_lost_count()) {
@@ -209,14 +220,15 @@ void ServiceNode::subscribe_impl(const Reader<T>& reader, std::function<void(con
         }
         if (const auto missed = gaps ? gaps->take_new_missing() : 0) {
           drop(TopicTraits<T>::name, missed,
-               "never received (gaps in the writer's sequence numbers: overwritten in a full history)");
+               "never received (gaps in the writer's sequence numbers: overwritten in a full "
+               "history)");
         }
       });
 }
 
 template <TopicType T>
-void ServiceNode::drain(const Reader<T>& reader, const std::function<void(const Received<T>&)>& on_sample,
-                        bool all) {
+void ServiceNode::drain(const Reader<T>& reader,
+                        const std::function<void(const Received<T>&)>& on_sample, bool all) {
   for (;;) {
     auto samples = reader.take(16);
     if (samples.empty()) return;
@@ -249,24 +261,28 @@ bool ServiceNode::publish(const Writer<T>& writer, T& sample) {
 }
 
 template <TopicType T>
-void ServiceNode::retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace, Retire how) {
+void ServiceNode::retire(const Writer<T>& writer, std::uint64_t task_id,
+                         std::chrono::nanoseconds grace, Retire how) {
   if (!retiring_.emplace(writer.handle(), task_id).second) return;
-  const std::int64_t due_ns = runtime::monotonic_now_ns() + static_cast<std::int64_t>(grace.count());
-  retirements_.emplace(due_ns, Retirement{writer.handle(), task_id, [this, &writer, task_id, how] {
-    T key{};
-    if constexpr (requires { key.task_id; }) {
-      key.task_id = task_id;
-    } else {
-      key.bunch_id = task_id;
-    }
-    try {
-      if (how == Retire::dispose_and_unregister) writer.dispose(key);
-      writer.unregister(key);
-      ++extra_counters_[std::string("retired.") + TopicTraits<T>::name];
-    } catch (const Error& e) {
-      error(std::string("retiring ") + TopicTraits<T>::name + " " + std::to_string(task_id) + ": " + e.what());
-    }
-  }});
+  const std::int64_t due_ns =
+      runtime::monotonic_now_ns() + static_cast<std::int64_t>(grace.count());
+  retirements_.emplace(
+      due_ns, Retirement{writer.handle(), task_id, [this, &writer, task_id, how] {
+                           T key{};
+                           if constexpr (requires { key.task_id; }) {
+                             key.task_id = task_id;
+                           } else {
+                             key.bunch_id = task_id;
+                           }
+                           try {
+                             if (how == Retire::dispose_and_unregister) writer.dispose(key);
+                             writer.unregister(key);
+                             ++extra_counters_[std::string("retired.") + TopicTraits<T>::name];
+                           } catch (const Error& e) {
+                             error(std::string("retiring ") + TopicTraits<T>::name + " " +
+                                   std::to_string(task_id) + ": " + e.what());
+                           }
+                         }});
 }
 
 }  // namespace datethin::dds

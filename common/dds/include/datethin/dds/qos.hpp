@@ -9,13 +9,13 @@
 namespace datethin::dds {
 
 enum class QosProfile {
-  Sensor,     // CameraFrame, SonarReading: reliable, keep-last small depth, volatile
-  Task,       // task topics: reliable, transient-local, keep-last 1 per instance, resource limits
-  Command,    // TaskCancel: reliable, keep-last per instance, transient-local so late joiners see it
-  ArmState,   // best-effort, keep-last 1, deadline (the planner's watchdog)
-  Safety,     // SafetyStop: reliable, transient-local, keep-last 1
-  Status,     // ServiceStatus: reliable, transient-local, keep-last 1, automatic liveliness
-  Clock,      // SimClock: best-effort, keep-last 1
+  Sensor,    // CameraFrame, SonarReading: reliable, keep-last small depth, volatile
+  Task,      // task topics: reliable, transient-local, keep-last 1 per instance, resource limits
+  Command,   // TaskCancel: reliable, keep-last per instance, transient-local so late joiners see it
+  ArmState,  // best-effort, keep-last 1, deadline (the planner's watchdog)
+  Safety,    // SafetyStop: reliable, transient-local, keep-last 1
+  Status,    // ServiceStatus: reliable, transient-local, keep-last 1, automatic liveliness
+  Clock,     // SimClock: best-effort, keep-last 1
 };
 
 std::string_view to_string(QosProfile profile);
@@ -26,7 +26,7 @@ struct QosLimits {
   // write, a loaded 2-core machine) still gets every frame; beyond it, frames are overwritten and
   // counted from the sequence numbers (SequenceGaps). 4 lost 1-2 of 300 frames at 60/s.
   static constexpr int kSensorDepth = 16;
-  static constexpr int kTaskMaxInstances = 4096;     // tasks in flight per writer/reader
+  static constexpr int kTaskMaxInstances = 4096;  // tasks in flight per writer/reader
   // How long a finished task's instances stay after its TaskOutcome (ServiceNode::retire): the
   // intermediate topics' a short grace for retransmissions, the outcome itself long enough for a
   // restarted service to learn from it which tasks are over. At 100 tasks/s well under

@@ -62,7 +62,8 @@ class RawTopic {
 
 // The same, without a topic: serialize / validate-and-read with a type's descriptor.
 std::vector<std::uint8_t> serialize_sample(const TopicTypeInfo& type, const void* sample);
-bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes, void* sample);
+bool deserialize_sample(const TopicTypeInfo& type, std::span<const std::uint8_t> bytes,
+                        void* sample);
 
 // The Header at the start of any topic sample's bytes; false when they do not begin with one.
 bool read_header(std::span<const std::uint8_t> bytes, datethin_Header& header);

@@ -12,11 +12,11 @@ namespace datethin::dds {
 template <class T>
 struct TopicTraits;  // specialised below for every topic type
 
-#define DATETHIN_TOPIC(Type, Name, Profile)                                              \
-  template <>                                                                            \
-  struct TopicTraits<datethin_##Type> {                                                  \
-    static constexpr const char* name = Name;                                            \
-    static constexpr QosProfile profile = QosProfile::Profile;                           \
+#define DATETHIN_TOPIC(Type, Name, Profile)                                               \
+  template <>                                                                             \
+  struct TopicTraits<datethin_##Type> {                                                   \
+    static constexpr const char* name = Name;                                             \
+    static constexpr QosProfile profile = QosProfile::Profile;                            \
     static const dds_topic_descriptor_t* descriptor() { return &datethin_##Type##_desc; } \
   };
 
@@ -37,12 +37,14 @@ DATETHIN_TOPIC(SimClock, "SimClock", Clock)
 
 // Every topic type, for code that handles all of them (recorder, topic tool, JSON).
 using AllTopicTypes =
-    std::tuple<datethin_CameraFrame, datethin_SonarReading, datethin_BunchTruth, datethin_TaskParameters,
-               datethin_ThrowRequest, datethin_MetaParameters, datethin_Trajectory, datethin_TaskOutcome,
-               datethin_TaskCancel, datethin_ArmState, datethin_SafetyStop, datethin_ServiceStatus,
-               datethin_SimClock>;
+    std::tuple<datethin_CameraFrame, datethin_SonarReading, datethin_BunchTruth,
+               datethin_TaskParameters, datethin_ThrowRequest, datethin_MetaParameters,
+               datethin_Trajectory, datethin_TaskOutcome, datethin_TaskCancel, datethin_ArmState,
+               datethin_SafetyStop, datethin_ServiceStatus, datethin_SimClock>;
 
 template <class T>
-concept TopicType = requires { TopicTraits<T>::name; };
+concept TopicType = requires {
+  TopicTraits<T>::name;
+};
 
 }  // namespace datethin::dds

@@ -48,9 +48,9 @@ class WaitSet {
 
 // Process-wide shutdown on SIGINT/SIGTERM. install() (call it first in main) installs a handler
 // that only writes the signal number into a pipe, blocks both signals in the calling thread (so
-// threads made later inherit the mask), and starts one thread that reads the pipe and triggers every
-// registered guard. No work runs in the handler; threads a library started before main (OpenBLAS)
-// take the signal through the same handler instead of dying of it.
+// threads made later inherit the mask), and starts one thread that reads the pipe and triggers
+// every registered guard. No work runs in the handler; threads a library started before main
+// (OpenBLAS) take the signal through the same handler instead of dying of it.
 class Shutdown {
  public:
   static void install();

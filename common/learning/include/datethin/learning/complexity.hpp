@@ -20,7 +20,7 @@ struct PcaResult {
   /// components x parameters; row k is the unit direction of component k, the weight of each
   /// parameter in it (sign fixed so that the largest |weight| is positive).
   Eigen::MatrixXd loadings;
-  Eigen::MatrixXd scores;                    ///< samples x components
+  Eigen::MatrixXd scores;  ///< samples x components
 
   /// Smallest number of components whose cumulative ratio reaches `fraction` (e.g. 0.95).
   [[nodiscard]] int components_for(double fraction) const;
@@ -28,19 +28,20 @@ struct PcaResult {
 };
 
 /// PCA of `tuples` (samples x parameters) after min-max normalisation fitted on `tuples`.
-[[nodiscard]] PcaResult principal_components(const Eigen::MatrixXf& tuples, std::vector<std::string> parameter_names);
+[[nodiscard]] PcaResult principal_components(const Eigen::MatrixXf& tuples,
+                                             std::vector<std::string> parameter_names);
 
 struct LleOptions {
   int neighbours = 12;
   int dimensions = 3;
-  /// Tikhonov term added to the local Gram matrix: C += regularisation * trace(C) * I (as scikit-learn),
-  /// needed whenever k exceeds the data dimension.
+  /// Tikhonov term added to the local Gram matrix: C += regularisation * trace(C) * I (as
+  /// scikit-learn), needed whenever k exceeds the data dimension.
   double regularisation = 1e-3;
 };
 
 struct LleResult {
-  Eigen::MatrixXd embedding;                   ///< samples x dimensions (unit-norm columns)
-  Eigen::VectorXd eigenvalues;                 ///< of M = (I - W)^T (I - W) for the kept coordinates
+  Eigen::MatrixXd embedding;    ///< samples x dimensions (unit-norm columns)
+  Eigen::VectorXd eigenvalues;  ///< of M = (I - W)^T (I - W) for the kept coordinates
   std::vector<std::vector<Eigen::Index>> neighbours;  ///< per sample, nearest first
   /// mean over samples of |x_i - sum_j w_ij x_j|^2 in normalised units (how well the local
   /// linear patches reconstruct the data)
@@ -53,6 +54,7 @@ struct LleResult {
 
 /// Locally linear embedding (Roweis and Saul 2000) of min-max normalised `tuples`.
 /// Deterministic up to rounding: neighbour ties break by index, eigenvector signs are fixed.
-[[nodiscard]] LleResult locally_linear_embedding(const Eigen::MatrixXf& tuples, const LleOptions& options = {});
+[[nodiscard]] LleResult locally_linear_embedding(const Eigen::MatrixXf& tuples,
+                                                 const LleOptions& options = {});
 
 }  // namespace datethin::learning

@@ -25,7 +25,8 @@ struct Dataset {
   [[nodiscard]] Eigen::Index size() const noexcept { return inputs.rows(); }
   /// Rows `indices` as a new dataset (names kept).
   [[nodiscard]] Dataset subset(const std::vector<Eigen::Index>& indices) const;
-  /// Inputs and outputs side by side (samples x (in + out)), the tuple the complexity analysis uses.
+  /// Inputs and outputs side by side (samples x (in + out)), the tuple the complexity analysis
+  /// uses.
   [[nodiscard]] Eigen::MatrixXf tuples() const;
   [[nodiscard]] std::vector<std::string> tuple_names() const;
 };

@@ -30,7 +30,7 @@ struct GridSpec {
 struct GridProgress {
   std::size_t completed = 0;  ///< configurations finished so far, this one included
   std::size_t total = 0;
-  std::size_t index = 0;      ///< this configuration's index in GridSpec::points()
+  std::size_t index = 0;  ///< this configuration's index in GridSpec::points()
   Hyperparameters hyperparameters;
   float validation_mae = 0.0F;
   int epochs_run = 0;
@@ -54,8 +54,9 @@ struct GridSearchOutcome {
 
 /// Trains every configuration of `grid` on `train` and keeps the best by validation MAE.
 /// `threads` = 0 uses std::thread::hardware_concurrency().
-[[nodiscard]] GridSearchOutcome grid_search(const Dataset& train, const GridSpec& grid, const TrainingOptions& options,
-                                            std::uint64_t seed, unsigned threads = 0,
+[[nodiscard]] GridSearchOutcome grid_search(const Dataset& train, const GridSpec& grid,
+                                            const TrainingOptions& options, std::uint64_t seed,
+                                            unsigned threads = 0,
                                             const GridProgressCallback& on_progress = {});
 
 }  // namespace datethin::learning

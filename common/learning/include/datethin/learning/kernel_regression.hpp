@@ -1,8 +1,8 @@
 #pragma once
-// Kernel regression, the second mapping method: Nadaraya-Watson with a Gaussian kernel (bandwidth by
-// leave-one-out cross-validation) and Gaussian kernel ridge regression (bandwidth and ridge by exact
-// leave-one-out, from one eigendecomposition per bandwidth). Both work on min-max normalised inputs
-// and outputs fitted on the training set; the bandwidth is in normalised input units.
+// Kernel regression, the second mapping method: Nadaraya-Watson with a Gaussian kernel (bandwidth
+// by leave-one-out cross-validation) and Gaussian kernel ridge regression (bandwidth and ridge by
+// exact leave-one-out, from one eigendecomposition per bandwidth). Both work on min-max normalised
+// inputs and outputs fitted on the training set; the bandwidth is in normalised input units.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -30,11 +30,13 @@ struct KernelRegressor {
   KernelMethod method = KernelMethod::nadaraya_watson;
   MinMaxScaler input_scaler;
   MinMaxScaler output_scaler;
-  Eigen::MatrixXf centres;       ///< normalised training inputs, one per column (inputs x n)
-  Eigen::MatrixXf coefficients;  ///< n x outputs: normalised targets (NW) or dual weights alpha (ridge)
-  Eigen::RowVectorXf offset;     ///< added to the ridge prediction (normalised training mean); zero for NW
+  Eigen::MatrixXf centres;  ///< normalised training inputs, one per column (inputs x n)
+  Eigen::MatrixXf
+      coefficients;  ///< n x outputs: normalised targets (NW) or dual weights alpha (ridge)
+  Eigen::RowVectorXf
+      offset;  ///< added to the ridge prediction (normalised training mean); zero for NW
   float bandwidth = 0.0F;
-  float ridge = 0.0F;            ///< 0 for NW
+  float ridge = 0.0F;  ///< 0 for NW
 
   [[nodiscard]] Eigen::RowVectorXf predict(const Eigen::RowVectorXf& x) const;
   [[nodiscard]] Eigen::MatrixXf predict(const Eigen::MatrixXf& rows) const;
@@ -44,16 +46,19 @@ struct KernelRegressor {
 
 struct KernelFitReport {
   std::vector<float> bandwidths;
-  std::vector<float> ridges;            ///< {0} for NW
-  Eigen::MatrixXd cross_validation_mae;  ///< ridges x bandwidths, LOO MAE in normalised output units
+  std::vector<float> ridges;  ///< {0} for NW
+  Eigen::MatrixXd
+      cross_validation_mae;  ///< ridges x bandwidths, LOO MAE in normalised output units
   float bandwidth = 0.0F;
   float ridge = 0.0F;
   double best_mae = 0.0;
 };
 
-[[nodiscard]] KernelRegressor fit_nadaraya_watson(const Dataset& train, const KernelOptions& options = {},
+[[nodiscard]] KernelRegressor fit_nadaraya_watson(const Dataset& train,
+                                                  const KernelOptions& options = {},
                                                   KernelFitReport* report = nullptr);
-[[nodiscard]] KernelRegressor fit_kernel_ridge(const Dataset& train, const KernelOptions& options = {},
+[[nodiscard]] KernelRegressor fit_kernel_ridge(const Dataset& train,
+                                               const KernelOptions& options = {},
                                                KernelFitReport* report = nullptr);
 
 }  // namespace datethin::learning

@@ -19,10 +19,12 @@ enum class ErrorMeasure {
 [[nodiscard]] ErrorMeasure measure_for_unit(const std::string& unit) noexcept;
 
 /// Thesis eq. 9.
-[[nodiscard]] double mean_absolute_error(const Eigen::VectorXf& truth, const Eigen::VectorXf& estimate);
+[[nodiscard]] double mean_absolute_error(const Eigen::VectorXf& truth,
+                                         const Eigen::VectorXf& estimate);
 /// Thesis eq. 10 (divides by |y_t|, so the sign of a negative distance does not flip the error).
 /// Throws std::domain_error when a true value is zero.
-[[nodiscard]] double mean_scaled_absolute_error(const Eigen::VectorXf& truth, const Eigen::VectorXf& estimate);
+[[nodiscard]] double mean_scaled_absolute_error(const Eigen::VectorXf& truth,
+                                                const Eigen::VectorXf& estimate);
 
 struct OutputError {
   std::string name;
@@ -44,7 +46,8 @@ struct EvaluationReport {
 
 /// Compares `estimate` with `truth` (samples x outputs) per output; `training_mean` is the trivial
 /// predictor (one value per output), `units` decide the measure (see measure_for_unit).
-[[nodiscard]] EvaluationReport evaluate(const Eigen::MatrixXf& truth, const Eigen::MatrixXf& estimate,
+[[nodiscard]] EvaluationReport evaluate(const Eigen::MatrixXf& truth,
+                                        const Eigen::MatrixXf& estimate,
                                         const Eigen::RowVectorXf& training_mean,
                                         const std::vector<std::string>& output_names,
                                         const std::vector<std::string>& output_units);

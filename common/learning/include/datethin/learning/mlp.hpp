@@ -1,7 +1,7 @@
 #pragma once
-// Multilayer perceptron: ReLU hidden layers, linear output, MAE loss, Adam, mini-batches, early stopping.
-// Hand-written forward/backward in float32 (blocked AVX2/FMA products, src/dense_kernels.hpp); all
-// buffers are allocated once per training run.
+// Multilayer perceptron: ReLU hidden layers, linear output, MAE loss, Adam, mini-batches, early
+// stopping. Hand-written forward/backward in float32 (blocked AVX2/FMA products,
+// src/dense_kernels.hpp); all buffers are allocated once per training run.
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -31,7 +31,8 @@ struct MlpArchitecture {
 };
 
 enum class Initialisation {
-  glorot_uniform,  ///< U(-a, a), a = sqrt(6 / (fan_in + fan_out)); the default, trains 21-layer ReLU nets
+  glorot_uniform,  ///< U(-a, a), a = sqrt(6 / (fan_in + fan_out)); the default, trains 21-layer
+                   ///< ReLU nets
   he_uniform,      ///< U(-a, a), a = sqrt(6 / fan_in)
 };
 
@@ -39,22 +40,25 @@ struct TrainingOptions {
   float learning_rate = 1e-3F;
   int batch_size = 32;
   int max_epochs = 1000;
-  /// Stop when the validation MAE has not improved for this many epochs; the best weights are restored.
+  /// Stop when the validation MAE has not improved for this many epochs; the best weights are
+  /// restored.
   int patience = 50;
   /// Share of the training data held out for early stopping and model selection.
   float validation_fraction = 0.2F;
   float adam_beta1 = 0.9F;
   float adam_beta2 = 0.999F;
-  /// Added outside the square root: w -= lr * m_hat / (sqrt(v_hat) + epsilon). Keras' default value.
+  /// Added outside the square root: w -= lr * m_hat / (sqrt(v_hat) + epsilon). Keras' default
+  /// value.
   float adam_epsilon = 1e-7F;
   Initialisation initialisation = Initialisation::glorot_uniform;
 };
 
 struct TrainingHistory {
-  std::vector<float> training_mae;    ///< per epoch, normalised output units, mean over batches
-  std::vector<float> validation_mae;  ///< per epoch, normalised output units (empty without validation)
+  std::vector<float> training_mae;  ///< per epoch, normalised output units, mean over batches
+  std::vector<float>
+      validation_mae;  ///< per epoch, normalised output units (empty without validation)
   int epochs_run = 0;
-  int best_epoch = 0;                 ///< 1-based epoch whose weights were kept
+  int best_epoch = 0;  ///< 1-based epoch whose weights were kept
   float best_validation_mae = 0.0F;
   bool stopped_early = false;
   double seconds = 0.0;
@@ -83,7 +87,8 @@ class Mlp {
 
   /// One sample, no allocation once `workspace` has grown to the layer width. Gives exactly the
   /// same floats as the batch forward for that sample only up to rounding (different kernels).
-  void forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y, MlpWorkspace& workspace) const;
+  void forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<Eigen::VectorXf> y,
+               MlpWorkspace& workspace) const;
   /// Many samples, one per column (features x samples).
   [[nodiscard]] Eigen::MatrixXf forward(const Eigen::MatrixXf& columns) const;
 
@@ -103,11 +108,13 @@ using EpochCallback = std::function<bool(int epoch, float training_mae, float va
 
 /// Trains `network` in place on normalised data, one sample per column. An empty validation set
 /// disables early stopping (all epochs run, the last weights are kept).
-TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x, const Eigen::MatrixXf& train_y,
-                              const Eigen::MatrixXf& validation_x, const Eigen::MatrixXf& validation_y,
-                              const TrainingOptions& options, Rng& rng, const EpochCallback& on_epoch = {});
+TrainingHistory train_network(Mlp& network, const Eigen::MatrixXf& train_x,
+                              const Eigen::MatrixXf& train_y, const Eigen::MatrixXf& validation_x,
+                              const Eigen::MatrixXf& validation_y, const TrainingOptions& options,
+                              Rng& rng, const EpochCallback& on_epoch = {});
 
-/// An MLP with the normalisation it was trained with: maps raw task parameters to raw meta parameters.
+/// An MLP with the normalisation it was trained with: maps raw task parameters to raw meta
+/// parameters.
 struct MlpRegressor {
   MinMaxScaler input_scaler;
   MinMaxScaler output_scaler;
@@ -132,7 +139,8 @@ struct ValidationSplit {
   std::vector<Eigen::Index> validation;
 };
 /// Random split drawn from `seed`; at least one sample stays in training.
-[[nodiscard]] ValidationSplit split_for_validation(Eigen::Index samples, float validation_fraction, std::uint64_t seed);
+[[nodiscard]] ValidationSplit split_for_validation(Eigen::Index samples, float validation_fraction,
+                                                   std::uint64_t seed);
 
 struct MlpTrainingResult {
   MlpRegressor model;
@@ -140,15 +148,18 @@ struct MlpTrainingResult {
   ValidationSplit split;
 };
 
-/// Fits the min-max scalers on `train` (all of it: the test set never reaches this function), splits
-/// off the validation part, initialises from `seed` and trains. Same inputs and seed -> identical weights.
-[[nodiscard]] MlpTrainingResult train_mlp(const Dataset& train, const Hyperparameters& hyperparameters,
+/// Fits the min-max scalers on `train` (all of it: the test set never reaches this function),
+/// splits off the validation part, initialises from `seed` and trains. Same inputs and seed ->
+/// identical weights.
+[[nodiscard]] MlpTrainingResult train_mlp(const Dataset& train,
+                                          const Hyperparameters& hyperparameters,
                                           const TrainingOptions& options, std::uint64_t seed,
                                           const EpochCallback& on_epoch = {});
 
 /// Like train_mlp, with an explicit split and initialisation seed (grid search shares one split).
 [[nodiscard]] MlpTrainingResult train_mlp(const Dataset& train, const ValidationSplit& split,
-                                          const Hyperparameters& hyperparameters, const TrainingOptions& options,
-                                          std::uint64_t init_seed, const EpochCallback& on_epoch = {});
+                                          const Hyperparameters& hyperparameters,
+                                          const TrainingOptions& options, std::uint64_t init_seed,
+                                          const EpochCallback& on_epoch = {});
 
 }  // namespace datethin::learning

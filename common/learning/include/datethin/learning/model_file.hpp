@@ -52,9 +52,10 @@ struct TrainingSummary {
   Eigen::Index samples = 0;             ///< all tuples handed to training (validation included)
   Eigen::Index validation_samples = 0;  ///< held out for early stopping / model selection
   std::uint64_t seed = 0;
-  Eigen::RowVectorXf output_mean;       ///< the trivial predictor, kept for evaluation
-  std::vector<ColumnSummary> columns;   ///< inputs then outputs
-  nlohmann::json details = nlohmann::json::object();  ///< method-specific: grid, epochs, CV table, ...
+  Eigen::RowVectorXf output_mean;      ///< the trivial predictor, kept for evaluation
+  std::vector<ColumnSummary> columns;  ///< inputs then outputs
+  nlohmann::json details =
+      nlohmann::json::object();  ///< method-specific: grid, epochs, CV table, ...
 };
 
 /// Fills samples, output_mean and columns from a training set.
@@ -62,13 +63,13 @@ struct TrainingSummary {
 
 struct ModelHeader {
   int format_version = kModelFormatVersion;
-  std::string task;                 ///< "thinning", "throwing", ...
-  std::optional<int> whorl;         ///< 1..3, thinning only
-  std::optional<int> epoch;         ///< 1..3 (season epoch), thinning only
+  std::string task;          ///< "thinning", "throwing", ...
+  std::optional<int> whorl;  ///< 1..3, thinning only
+  std::optional<int> epoch;  ///< 1..3 (season epoch), thinning only
   std::vector<VariableSpec> inputs;
   std::vector<VariableSpec> outputs;
-  std::string command;              ///< the command line that made the model
-  std::string created_utc;          ///< ISO 8601; filled by save_model when empty
+  std::string command;      ///< the command line that made the model
+  std::string created_utc;  ///< ISO 8601; filled by save_model when empty
   TrainingSummary training;
   nlohmann::json metrics = nlohmann::json::object();
 };
@@ -83,8 +84,12 @@ class Model {
   [[nodiscard]] const ModelHeader& header() const noexcept { return header_; }
   [[nodiscard]] ModelHeader& header() noexcept { return header_; }
   [[nodiscard]] ModelKind kind() const noexcept;
-  [[nodiscard]] const MlpRegressor* mlp() const noexcept { return std::get_if<MlpRegressor>(&mapping_); }
-  [[nodiscard]] const KernelRegressor* kernel() const noexcept { return std::get_if<KernelRegressor>(&mapping_); }
+  [[nodiscard]] const MlpRegressor* mlp() const noexcept {
+    return std::get_if<MlpRegressor>(&mapping_);
+  }
+  [[nodiscard]] const KernelRegressor* kernel() const noexcept {
+    return std::get_if<KernelRegressor>(&mapping_);
+  }
   /// The mapping of the expected kind; throws std::logic_error for the other kind.
   [[nodiscard]] const MlpRegressor& as_mlp() const;
   [[nodiscard]] const KernelRegressor& as_kernel() const;
@@ -98,7 +103,8 @@ class Model {
   /// range on each side. Never extrapolate silently: callers flag samples for which this is false.
   [[nodiscard]] bool in_domain(const Eigen::RowVectorXf& x, float margin = 0.0F) const;
   /// Names of the inputs outside the training range (empty when in domain); NaN counts as outside.
-  [[nodiscard]] std::vector<std::string> out_of_domain_inputs(const Eigen::RowVectorXf& x, float margin = 0.0F) const;
+  [[nodiscard]] std::vector<std::string> out_of_domain_inputs(const Eigen::RowVectorXf& x,
+                                                              float margin = 0.0F) const;
 
  private:
   ModelHeader header_;
@@ -140,8 +146,8 @@ void save_model(const Model& model, const std::filesystem::path& json_path);
 [[nodiscard]] Model load_model(const std::filesystem::path& json_path);
 
 /// Evaluates `model` on `test` (columns matched by the model's input/output names; throws
-/// std::invalid_argument when one is missing) with the units and the trivial predictor (training mean)
-/// stored in the model. What `meta-mapper evaluate` prints.
+/// std::invalid_argument when one is missing) with the units and the trivial predictor (training
+/// mean) stored in the model. What `meta-mapper evaluate` prints.
 [[nodiscard]] EvaluationReport evaluate_model(const Model& model, const Dataset& test);
 
 /// 64-bit FNV-1a over bytes, as stored in the header ("fnv1a64", 16 hex digits).

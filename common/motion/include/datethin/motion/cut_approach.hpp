@@ -25,32 +25,37 @@
 namespace datethin::motion {
 
 struct CutStroke {
-  double offset_m = 0.12;   ///< |pre-cut point - cut point|, in the cut plane
-  double stroke_s = 0.5;    ///< pre-cut point -> cut point
-  double dwell_s = 0.1;     ///< at rest on the cut point; the cut is at its end
-  double retreat_s = 0.5;   ///< cut point -> pre-cut point
+  double offset_m = 0.12;  ///< |pre-cut point - cut point|, in the cut plane
+  double stroke_s = 0.5;   ///< pre-cut point -> cut point
+  double dwell_s = 0.1;    ///< at rest on the cut point; the cut is at its end
+  double retreat_s = 0.5;  ///< cut point -> pre-cut point
 };
 
 struct CutRequest {
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d start_velocity_mps = Eigen::Vector3d::Zero();  ///< non-zero when re-planning mid-approach
+  Eigen::Vector3d start_velocity_mps =
+      Eigen::Vector3d::Zero();  ///< non-zero when re-planning mid-approach
   Eigen::Vector3d cut_point_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d cut_direction = -Eigen::Vector3d::UnitZ();     ///< the bunch axis, from the bundling point outward
-  Eigen::Vector3d side_reference_m{0.0, 0.0, 0.45};              ///< the pre-cut point lies on this point's side (the shoulder)
-  double tau_s = 2.0;       ///< the TDMP approach (stroke_only: the stroke)
-  /// Re-plan inside the stroke (the approach is over): no TDMP, the stroke runs from the start state
-  /// straight to the cut point over tau_s, then the dwell, the retreat and the settling as usual.
+  Eigen::Vector3d cut_direction =
+      -Eigen::Vector3d::UnitZ();  ///< the bunch axis, from the bundling point outward
+  Eigen::Vector3d side_reference_m{
+      0.0, 0.0, 0.45};  ///< the pre-cut point lies on this point's side (the shoulder)
+  double tau_s = 2.0;   ///< the TDMP approach (stroke_only: the stroke)
+  /// Re-plan inside the stroke (the approach is over): no TDMP, the stroke runs from the start
+  /// state straight to the cut point over tau_s, then the dwell, the retreat and the settling as
+  /// usual.
   bool stroke_only = false;
   double dt_s = 0.01;
-  double settle_s = 0.3;    ///< at rest on the pre-cut point after the retreat
+  double settle_s = 0.3;  ///< at rest on the pre-cut point after the retreat
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
 };
 
 struct CutPlan : PlanResult {
   Eigen::Vector3d pre_cut_m = Eigen::Vector3d::Zero();  ///< also where the trajectory ends
-  double approach_end_s = 0.0;  ///< end of the TDMP segment, start of the stroke (0 for stroke_only)
-  double stroke_end_s = 0.0;    ///< the stroke reaches the cut point, the dwell begins
-  double cut_time_s = 0.0;      ///< end of the dwell (the waypoint cutIndex finds)
+  double approach_end_s =
+      0.0;                    ///< end of the TDMP segment, start of the stroke (0 for stroke_only)
+  double stroke_end_s = 0.0;  ///< the stroke reaches the cut point, the dwell begins
+  double cut_time_s = 0.0;    ///< end of the dwell (the waypoint cutIndex finds)
 };
 
 /// Unit vector normal to the bunch axis `cut_direction`, towards `side_reference_m` from the cut

@@ -3,10 +3,11 @@
 //   tau z' = alpha_z (beta_z (g - y) - z) - K (g - y0) x + K M s(x),   K = alpha_z beta_z
 //   tau y' = z,   tau x' = -alpha_x x  (solved analytically: x(t) = exp(-alpha_x t / tau))
 //   s(x)   = x * sum_i psi_i(x) w_i / sum_i psi_i(x),   psi_i(x) = exp(-h_i (x - c_i)^2)
-// This is the Hoffmann/Pastor 2009 formulation written in the DESIGN's f(x) slot: nothing divides by
-// (g - y0), so goal == start stays finite and keeps the demonstrated shape. M is a 3x3 shape transform
-// (identity, or the similarity carrying the demo start->goal onto the new one, see ShapeScaling).
-// Integrator: semi-implicit (symplectic) Euler; fitting inverts exactly this discretisation.
+// This is the Hoffmann/Pastor 2009 formulation written in the DESIGN's f(x) slot: nothing divides
+// by (g - y0), so goal == start stays finite and keeps the demonstrated shape. M is a 3x3 shape
+// transform (identity, or the similarity carrying the demo start->goal onto the new one, see
+// ShapeScaling). Integrator: semi-implicit (symplectic) Euler; fitting inverts exactly this
+// discretisation.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -20,23 +21,24 @@ namespace datethin::motion {
 /// How the learned shape follows a new start/goal.
 enum class ShapeScaling {
   kNone,        ///< M = I: pure Hoffmann 2009; shape kept in metres, translation invariant.
-  kSimilarity,  ///< M = s R from the demo start->goal vector to the new one (scale and rotation invariant).
+  kSimilarity,  ///< M = s R from the demo start->goal vector to the new one (scale and rotation
+                ///< invariant).
 };
 
 struct DmpConfig {
   int basis_count = 50;
   double alpha_z = 25.0;
-  double beta_z = 25.0 / 4.0;        ///< critical damping: alpha_z / 4
-  double alpha_x = 25.0 / 3.0;       ///< phase at t = tau is exp(-alpha_x) ~ 2.4e-4
-  double basis_overlap = 0.8;        ///< height at which neighbouring Gaussians cross, in (0, 1)
+  double beta_z = 25.0 / 4.0;   ///< critical damping: alpha_z / 4
+  double alpha_x = 25.0 / 3.0;  ///< phase at t = tau is exp(-alpha_x) ~ 2.4e-4
+  double basis_overlap = 0.8;   ///< height at which neighbouring Gaussians cross, in (0, 1)
   ShapeScaling shape_scaling = ShapeScaling::kNone;
 };
 
 /// Kinematic state of the three transformation systems and the phase.
 struct DmpState {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();      ///< y' = z / tau
-  Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero(); ///< y'' = z' / tau of the last step
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();       ///< y' = z / tau
+  Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero();  ///< y'' = z' / tau of the last step
   double time_s = 0.0;
   double canonical_phase = 1.0;
 };
@@ -57,9 +59,9 @@ class BasisSet {
     int last = 0;
   };
 
-  /// Writes x * psi_i(x) / sum psi into out[i] for i in the returned band (other entries untouched).
-  /// Stabilised by the largest term; terms below 1e-12 of it are dropped, so only the basis functions
-  /// near the phase (~13 of 50) cost an exp(). No allocation.
+  /// Writes x * psi_i(x) / sum psi into out[i] for i in the returned band (other entries
+  /// untouched). Stabilised by the largest term; terms below 1e-12 of it are dropped, so only the
+  /// basis functions near the phase (~13 of 50) cost an exp(). No allocation.
   Band activations(double canonical_phase, double* out) const noexcept;
   /// Same, dense: out[0..size) with zeros outside the band.
   void activationsDense(double canonical_phase, double* out) const noexcept;
@@ -79,9 +81,11 @@ class Dmp {
   Dmp(const DmpConfig& config, Weights weights, const Eigen::Vector3d& demo_start_m,
       const Eigen::Vector3d& demo_goal_m, double demo_tau_s);
 
-  /// Least-squares fit to a uniformly sampled demo (positions at t_k = k dt, k = 0..n-1, demo at rest at
-  /// t=0). Targets come from inverting the integrator, so only basis approximation error remains.
-  static Dmp fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positions_m, double dt_s);
+  /// Least-squares fit to a uniformly sampled demo (positions at t_k = k dt, k = 0..n-1, demo at
+  /// rest at t=0). Targets come from inverting the integrator, so only basis approximation error
+  /// remains.
+  static Dmp fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positions_m,
+                 double dt_s);
 
   const DmpConfig& config() const noexcept { return config_; }
   const BasisSet& basis() const noexcept { return basis_; }
@@ -106,13 +110,14 @@ class DmpRunner {
   static constexpr int kMaxBasis = 256;
 
   /// Starts at start_m with initial_velocity_mps (re-planning passes the arm's current velocity).
-  DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m, double tau_s,
-            const Eigen::Vector3d& initial_velocity_mps = Eigen::Vector3d::Zero());
+  DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
+            double tau_s, const Eigen::Vector3d& initial_velocity_mps = Eigen::Vector3d::Zero());
 
   /// Advances by dt_s (symplectic Euler; phase analytical). noexcept, no heap use.
   void step(double dt_s) noexcept;
 
-  /// Moves the attractor mid-motion; state (position, velocity, phase) is untouched, so both stay continuous.
+  /// Moves the attractor mid-motion; state (position, velocity, phase) is untouched, so both stay
+  /// continuous.
   void setGoal(const Eigen::Vector3d& goal_m) noexcept;
 
   const DmpState& state() const noexcept { return state_; }
@@ -138,8 +143,9 @@ class DmpRunner {
 std::string toJson(const Dmp& dmp);
 
 /// Full rollout: n_steps steps of dt_s, the start state included (n_steps + 1 states).
-std::vector<DmpState> rollout(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m,
-                              double tau_s, double dt_s, int n_steps,
-                              const Eigen::Vector3d& initial_velocity_mps = Eigen::Vector3d::Zero());
+std::vector<DmpState> rollout(
+    const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m, double tau_s,
+    double dt_s, int n_steps,
+    const Eigen::Vector3d& initial_velocity_mps = Eigen::Vector3d::Zero());
 
 }  // namespace datethin::motion

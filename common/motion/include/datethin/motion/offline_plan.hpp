@@ -1,5 +1,6 @@
 #pragma once
-// The library side of `tdmp-planner plan --typical FILE --start x,y,z --goal x,y,z --tau S --dt S --out F`.
+// The library side of `tdmp-planner plan --typical FILE --start x,y,z --goal x,y,z --tau S --dt S
+// --out F`.
 
 #include <Eigen/Core>
 
@@ -16,15 +17,16 @@ struct OfflinePlanRequest {
   Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
   double tau_s = 1.0;
   double dt_s = 0.01;
-  std::string out_path;               ///< empty: do not write
-  std::optional<Workspace> workspace; ///< checked when set
-  std::optional<KeepOut> keep_out;    ///< checked when set
+  std::string out_path;                ///< empty: do not write
+  std::optional<Workspace> workspace;  ///< checked when set
+  std::optional<KeepOut> keep_out;     ///< checked when set
 };
 
 /// Plans, then applies the checks the planner service must apply: goal inside the workspace before
-/// planning, every waypoint inside it after, and no waypoint in the keep-out volume. ok=false with the
-/// reason otherwise.
-PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, const std::optional<Workspace>& workspace,
+/// planning, every waypoint inside it after, and no waypoint in the keep-out volume. ok=false with
+/// the reason otherwise.
+PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request,
+                        const std::optional<Workspace>& workspace,
                         const std::optional<KeepOut>& keep_out);
 
 /// The checks on a planned path: every waypoint inside the workspace ("path leaves the workspace:
@@ -32,7 +34,8 @@ PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request, 
 std::string checkPath(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
                       const std::optional<KeepOut>& keep_out);
 
-/// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the problem.
+/// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the
+/// problem.
 PlanResult planOffline(const OfflinePlanRequest& request);
 
 /// Parses "x,y,z" (metres). Throws std::invalid_argument with the text on failure.

@@ -36,7 +36,8 @@ struct KeepOut {
   std::optional<KeepOutViolation> firstViolation(const Trajectory& trajectory) const;
 };
 
-/// Reachable workspace: a spherical shell around the shoulder (L axis) plus height bounds, base frame.
+/// Reachable workspace: a spherical shell around the shoulder (L axis) plus height bounds, base
+/// frame.
 struct Workspace {
   Eigen::Vector3d shoulder_m{0.0, 0.0, 0.45};  // on the S axis at the L-axis height (HP6 defaults)
   double min_radius_m = 0.25;

@@ -1,7 +1,7 @@
 #pragma once
 // Tight DMP (thesis 2.3.2.1): the typical trajectory is transformed to the requested start and goal
-// with a similarity (see similarity.hpp), the DMP weights are fitted to the transformed path by least
-// squares, and the DMP is rolled out with the requested tau and dt.
+// with a similarity (see similarity.hpp), the DMP weights are fitted to the transformed path by
+// least squares, and the DMP is rolled out with the requested tau and dt.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -30,27 +30,32 @@ struct PlanResult {
   bool ok = false;
   std::string reason;  ///< empty when ok
   Trajectory trajectory;
-  Dmp dmp;             ///< the fitted DMP (exportable parameters)
+  Dmp dmp;  ///< the fitted DMP (exportable parameters)
 };
 
 class TdmpPlanner {
  public:
-  /// The typical trajectory is resampled to a uniform grid of fit_samples (0: keep its own count when uniform).
-  explicit TdmpPlanner(TypicalTrajectory typical, DmpConfig config = {}, std::size_t fit_samples = 0);
+  /// The typical trajectory is resampled to a uniform grid of fit_samples (0: keep its own count
+  /// when uniform).
+  explicit TdmpPlanner(TypicalTrajectory typical, DmpConfig config = {},
+                       std::size_t fit_samples = 0);
 
   const TypicalTrajectory& typical() const noexcept { return typical_; }
   const DmpConfig& config() const noexcept { return config_; }
 
   /// The typical path carried onto request start/goal (same sample count and relative timing).
-  std::vector<Eigen::Vector3d> transformedPath(const Eigen::Vector3d& start_m, const Eigen::Vector3d& goal_m) const;
+  std::vector<Eigen::Vector3d> transformedPath(const Eigen::Vector3d& start_m,
+                                               const Eigen::Vector3d& goal_m) const;
 
   /// Validates inputs (finite, tau and dt > 0, dt <= tau), transforms, fits and rolls out.
   PlanResult plan(const PlanRequest& request) const;
 
-  /// Re-plan mid-motion: restarts the DMP at the arm's current position and velocity towards new_goal_m.
-  PlanResult replan(const Eigen::Vector3d& current_position_m, const Eigen::Vector3d& current_velocity_mps,
-                    const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
-                    const Eigen::Quaterniond& tool_orientation = Eigen::Quaterniond::Identity()) const;
+  /// Re-plan mid-motion: restarts the DMP at the arm's current position and velocity towards
+  /// new_goal_m.
+  PlanResult replan(
+      const Eigen::Vector3d& current_position_m, const Eigen::Vector3d& current_velocity_mps,
+      const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
+      const Eigen::Quaterniond& tool_orientation = Eigen::Quaterniond::Identity()) const;
 
  private:
   TypicalTrajectory typical_;

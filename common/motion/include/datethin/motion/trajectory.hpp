@@ -17,7 +17,8 @@ struct Waypoint {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();  ///< constant per task for now
+  Eigen::Quaterniond tool_orientation =
+      Eigen::Quaterniond::Identity();  ///< constant per task for now
 };
 
 struct Trajectory {
@@ -25,7 +26,8 @@ struct Trajectory {
   double tau_s = 0.0;
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
-  DmpConfig dmp_config{};  ///< formulation constants used (part of the planner's output, DESIGN 4.0)
+  DmpConfig
+      dmp_config{};  ///< formulation constants used (part of the planner's output, DESIGN 4.0)
   std::vector<Waypoint> waypoints;
 
   bool empty() const noexcept { return waypoints.empty(); }
@@ -45,7 +47,8 @@ std::size_t peakSpeedIndex(const Trajectory& trajectory);
 /// cut where the tool is at this waypoint's time. Precondition: !trajectory.empty().
 std::size_t cutIndex(const Trajectory& trajectory);
 
-/// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on failure.
+/// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on
+/// failure.
 void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
 
 }  // namespace datethin::motion

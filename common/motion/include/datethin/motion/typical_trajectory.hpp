@@ -16,11 +16,13 @@ class TypicalTrajectoryError : public std::runtime_error {
 };
 
 struct TypicalTrajectory {
-  std::vector<double> time_s;                ///< strictly increasing, starts at 0 after loading
+  std::vector<double> time_s;  ///< strictly increasing, starts at 0 after loading
   std::vector<Eigen::Vector3d> position_m;
 
   std::size_t size() const noexcept { return time_s.size(); }
-  double duration_s() const noexcept { return time_s.empty() ? 0.0 : time_s.back() - time_s.front(); }
+  double duration_s() const noexcept {
+    return time_s.empty() ? 0.0 : time_s.back() - time_s.front();
+  }
   const Eigen::Vector3d& start() const { return position_m.front(); }
   const Eigen::Vector3d& goal() const { return position_m.back(); }
   /// True when every step equals the mean step within 1e-9 relative.
@@ -31,6 +33,7 @@ struct TypicalTrajectory {
 
 TypicalTrajectory loadTypicalTrajectory(const std::string& path);
 /// `source_name` is used in error messages (the file name when read from a file).
-TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text, const std::string& source_name);
+TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
+                                         const std::string& source_name);
 
 }  // namespace datethin::motion

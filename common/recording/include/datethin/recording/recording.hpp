@@ -32,7 +32,7 @@ struct Sample {
   std::int64_t receive_time_ns = 0;  // wall clock at the recorder
   std::string writer;                // producer/instance of the header, plus the DDS writer handle
   std::uint64_t sequence_number = 0;
-  std::vector<std::uint8_t> bytes;   // serialized sample (XCDR1 LE with encapsulation header)
+  std::vector<std::uint8_t> bytes;  // serialized sample (XCDR1 LE with encapsulation header)
 };
 
 struct TopicStats {

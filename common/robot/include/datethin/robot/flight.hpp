@@ -3,10 +3,12 @@
 // throwing task (thesis 5.1.1; DESIGN 4.0, 4.6). Two models, both documented in docs/throwing.md:
 //
 // * ballistic: gravity only, closed form.
-// * adapted:   the arm reaches lower release speeds for sideways throws (large |beta|) and for short
+// * adapted:   the arm reaches lower release speeds for sideways throws (large |beta|) and for
+// short
 //              end radii (small R), so the release velocity is scaled by k(beta, R) <= 1; then the
-//              soft ball flies with quadratic air drag, a = -g e_z - c |v| v, integrated by fixed-step
-//              RK4 up to the floor crossing, which is located on the step's cubic Hermite interpolant.
+//              soft ball flies with quadratic air drag, a = -g e_z - c |v| v, integrated by
+//              fixed-step RK4 up to the floor crossing, which is located on the step's cubic
+//              Hermite interpolant.
 //
 // The landing point is reported in cylindrical coordinates around the arm's base axis: radius r and
 // angle alpha (degrees, from base +x towards +y). Pure functions, no state.
@@ -32,17 +34,19 @@ struct ReleaseState {
 
 /// Where and when the ball reaches the floor.
 struct Landing {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();         ///< z = 0
-  double radius_m = 0.0;                                         ///< r = |(x, y)|
-  double angle_deg = 0.0;                                        ///< alpha = atan2(y, x)
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< z = 0
+  double radius_m = 0.0;                                 ///< r = |(x, y)|
+  double angle_deg = 0.0;                                ///< alpha = atan2(y, x)
   double flight_time_s = 0.0;
-  Eigen::Vector3d launch_velocity_mps = Eigen::Vector3d::Zero(); ///< after the adapted model's speed factor
+  Eigen::Vector3d launch_velocity_mps =
+      Eigen::Vector3d::Zero();  ///< after the adapted model's speed factor
 };
 
 /// Constants of the adapted model (defaults: see docs/throwing.md for where they come from).
 struct AdaptedFlightParameters {
   /// Speed factor k = clamp(1 - angle_penalty (beta / angle_reference)^2
-  ///                          - radius_penalty max(0, (radius_reference - R) / radius_span), min_factor, 1).
+  ///                          - radius_penalty max(0, (radius_reference - R) / radius_span),
+  ///                          min_factor, 1).
   double angle_penalty = 0.25;
   double angle_reference_deg = 45.0;
   double radius_penalty = 0.20;
@@ -62,23 +66,28 @@ struct FlightParameters {
 };
 
 /// Cylindrical landing coordinates of a floor point.
-Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s, const Eigen::Vector3d& launch_velocity_mps);
+Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s,
+                  const Eigen::Vector3d& launch_velocity_mps);
 
-/// Drag-free flight: z(t) = z0 + vz t - g t^2 / 2 = 0 at its later root. nullopt when the release is
-/// below the floor or not finite.
+/// Drag-free flight: z(t) = z0 + vz t - g t^2 / 2 = 0 at its later root. nullopt when the release
+/// is below the floor or not finite.
 std::optional<Landing> ballisticLanding(const ReleaseState& release, double gravity_mps2 = 9.81);
 
 /// Flight with quadratic drag `drag_per_m` (0 allowed), fixed-step RK4, floor crossing on the cubic
-/// Hermite interpolant of the last step. nullopt when below the floor, not finite or longer than max_time_s.
-std::optional<Landing> dragLanding(const ReleaseState& release, double drag_per_m, double gravity_mps2, double step_s,
-                                   double max_time_s);
+/// Hermite interpolant of the last step. nullopt when below the floor, not finite or longer than
+/// max_time_s.
+std::optional<Landing> dragLanding(const ReleaseState& release, double drag_per_m,
+                                   double gravity_mps2, double step_s, double max_time_s);
 
 /// The adapted model's release speed factor k(beta, R) in [min_factor, 1].
-double releaseSpeedFactor(const AdaptedFlightParameters& parameters, double throw_angle_deg, double throw_radius_m);
+double releaseSpeedFactor(const AdaptedFlightParameters& parameters, double throw_angle_deg,
+                          double throw_radius_m);
 
 /// Adapted model: release velocity scaled by k(beta, R), then dragLanding.
-std::optional<Landing> adaptedLanding(const ReleaseState& release, double throw_angle_deg, double throw_radius_m,
-                                      const AdaptedFlightParameters& parameters = {}, double gravity_mps2 = 9.81);
+std::optional<Landing> adaptedLanding(const ReleaseState& release, double throw_angle_deg,
+                                      double throw_radius_m,
+                                      const AdaptedFlightParameters& parameters = {},
+                                      double gravity_mps2 = 9.81);
 
 /// Either model; beta and R are the throw's meta parameters (the ballistic model ignores them).
 std::optional<Landing> land(FlightModel model, const ReleaseState& release, double throw_angle_deg,

@@ -4,8 +4,8 @@
 //
 // Conventions (docs/robot.md):
 //   base frame: on the mounting surface, z up; DH frame 0 sits base_height_m above it.
-//   controller angle q_ctrl and DH angle q_dh: q_dh = q_ctrl + dh_offset_rad, dh_offset = Corke's q0,
-//   so the home pose is q_ctrl = 0 and every limit below is in q_ctrl.
+//   controller angle q_ctrl and DH angle q_dh: q_dh = q_ctrl + dh_offset_rad, dh_offset = Corke's
+//   q0, so the home pose is q_ctrl = 0 and every limit below is in q_ctrl.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -20,7 +20,8 @@ namespace datethin::robot {
 
 inline constexpr int kJointCount = 6;
 using JointVector = Eigen::Matrix<double, kJointCount, 1>;
-using Jacobian = Eigen::Matrix<double, 6, kJointCount>;  ///< rows: linear (m/rad), angular (rad/rad)
+using Jacobian =
+    Eigen::Matrix<double, 6, kJointCount>;  ///< rows: linear (m/rad), angular (rad/rad)
 
 struct DhRow {
   double theta_rad;  ///< offset added to the joint angle
@@ -46,12 +47,13 @@ struct JointLimits {
 /// Defaults from one public HP6 script (S +-170, L -90..155, U -175..255, R +-180, B -45..225,
 /// T +-360 degrees, controller convention); not confirmed against Yaskawa documentation.
 JointLimits hp6DefaultJointLimits();
-/// Defaults (deg/s): S 150, L 160, U 170, R 300, B 300, T 400: catalogue-class HP6 values, unconfirmed.
+/// Defaults (deg/s): S 150, L 160, U 170, R 300, B 300, T 400: catalogue-class HP6 values,
+/// unconfirmed.
 JointVector hp6DefaultSpeedLimits();
 
 struct Hp6Config {
-  double base_height_m = 0.45;                  ///< DH frame 0 above the mounting surface (documented estimate)
-  JointVector dh_offset_rad = hp6DhHome();      ///< q_dh = q_ctrl + dh_offset
+  double base_height_m = 0.45;  ///< DH frame 0 above the mounting surface (documented estimate)
+  JointVector dh_offset_rad = hp6DhHome();  ///< q_dh = q_ctrl + dh_offset
   JointLimits joint_limits = hp6DefaultJointLimits();
   JointVector speed_limit_radps = hp6DefaultSpeedLimits();
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< flange -> tool point
@@ -61,10 +63,10 @@ struct IkOptions {
   double position_tolerance_m = 1e-6;
   double orientation_tolerance_rad = 1e-5;
   int max_iterations = 200;
-  double damping = 0.01;          ///< lambda in (J J^T + lambda^2 I)
-  double max_step_rad = 0.2;      ///< per-iteration joint step bound
-  int random_seeds = 8;           ///< extra seeds after the caller's seed and home
-  bool try_home_seed = true;      ///< false for tracking: never jump to another IK branch
+  double damping = 0.01;      ///< lambda in (J J^T + lambda^2 I)
+  double max_step_rad = 0.2;  ///< per-iteration joint step bound
+  int random_seeds = 8;       ///< extra seeds after the caller's seed and home
+  bool try_home_seed = true;  ///< false for tracking: never jump to another IK branch
 };
 
 struct IkResult {
@@ -83,28 +85,33 @@ class Hp6Kinematics {
   const Hp6Config& config() const noexcept { return config_; }
   JointVector home() const noexcept { return JointVector::Zero(); }
 
-  JointVector toDh(const JointVector& q_ctrl_rad) const noexcept { return q_ctrl_rad + config_.dh_offset_rad; }
-  JointVector fromDh(const JointVector& q_dh_rad) const noexcept { return q_dh_rad - config_.dh_offset_rad; }
+  JointVector toDh(const JointVector& q_ctrl_rad) const noexcept {
+    return q_ctrl_rad + config_.dh_offset_rad;
+  }
+  JointVector fromDh(const JointVector& q_dh_rad) const noexcept {
+    return q_dh_rad - config_.dh_offset_rad;
+  }
 
   /// Tool pose in the base frame for controller joint angles.
   Eigen::Isometry3d forward(const JointVector& q_ctrl_rad) const noexcept;
   /// Frames 0..6 (base, after joint 1, ..., flange; tool not applied) in the base frame.
-  std::array<Eigen::Isometry3d, kJointCount + 1> frames(const JointVector& q_ctrl_rad) const noexcept;
+  std::array<Eigen::Isometry3d, kJointCount + 1> frames(
+      const JointVector& q_ctrl_rad) const noexcept;
   /// Geometric Jacobian of the tool point, base frame (same in both angle conventions: sign +1).
   Jacobian jacobian(const JointVector& q_ctrl_rad) const noexcept;
 
   /// Position-only IK. Seeds: seed_rad, home, then options.random_seeds draws from rng (if given).
-  IkResult solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed_rad, const IkOptions& options = {},
-                         std::mt19937_64* rng = nullptr) const;
+  IkResult solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed_rad,
+                         const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
   /// Position + tool orientation IK.
-  IkResult solvePose(const Eigen::Isometry3d& target, const JointVector& seed_rad, const IkOptions& options = {},
-                     std::mt19937_64* rng = nullptr) const;
+  IkResult solvePose(const Eigen::Isometry3d& target, const JointVector& seed_rad,
+                     const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
 
  private:
-  IkResult solve(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation, const JointVector& seed_rad,
-                 const IkOptions& options, std::mt19937_64* rng) const;
-  IkResult solveFrom(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation, JointVector q,
-                     const IkOptions& options) const;
+  IkResult solve(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
+                 const JointVector& seed_rad, const IkOptions& options, std::mt19937_64* rng) const;
+  IkResult solveFrom(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
+                     JointVector q, const IkOptions& options) const;
 
   Hp6Config config_;
   std::array<DhRow, kJointCount> dh_;

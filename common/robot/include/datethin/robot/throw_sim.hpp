@@ -1,8 +1,9 @@
 #pragma once
 // A throw without DDS, through the code the services run (issue 7 item 1, docs/throwing.md):
-// meta parameters (beta, h, R, tau) -> the end point (R cos beta, R sin beta, h) -> Tight DMP of the
-// typical throw (motion::planAndCheck with tdmp-planner's defaults) -> robot::ArmFollower at arm-sim's
-// control rate and limits -> release at the peak tool speed (ReleaseTracker, which arm-sim uses too)
+// meta parameters (beta, h, R, tau) -> the end point (R cos beta, R sin beta, h) -> Tight DMP of
+// the typical throw (motion::planAndCheck with tdmp-planner's defaults) -> robot::ArmFollower at
+// arm-sim's control rate and limits -> release at the peak tool speed (ReleaseTracker, which
+// arm-sim uses too)
 // -> flight model -> landing (r, alpha).
 
 #include <Eigen/Core>
@@ -19,13 +20,14 @@
 
 namespace datethin::robot {
 
-/// Release at the moment of peak tool speed. Feed it the tool position and the finite-difference tool
-/// velocity of every control period of one task (arm-sim: every period after the task's first);
-/// the fastest observation is the release.
+/// Release at the moment of peak tool speed. Feed it the tool position and the finite-difference
+/// tool velocity of every control period of one task (arm-sim: every period after the task's
+/// first); the fastest observation is the release.
 class ReleaseTracker {
  public:
   void reset() noexcept { peak_speed_mps_ = -1.0; }
-  void observe(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& tool_velocity_mps, double task_time_s) noexcept;
+  void observe(const Eigen::Vector3d& tool_m, const Eigen::Vector3d& tool_velocity_mps,
+               double task_time_s) noexcept;
   [[nodiscard]] bool released() const noexcept { return peak_speed_mps_ >= 0.0; }
   [[nodiscard]] const ReleaseState& release() const noexcept { return release_; }
   [[nodiscard]] double release_time_s() const noexcept { return release_time_s_; }
@@ -47,12 +49,14 @@ struct ThrowMetaParameters {
 /// The throw's end point in the base frame: (R cos beta, R sin beta, h) (as tdmp-planner).
 Eigen::Vector3d throwEndPoint(double angle_deg, double height_m, double radius_m);
 
-/// The workspace the throwing experiment runs tdmp-planner with: its defaults except the lowest tool
-/// height, 0.02 m instead of 0.05 m, since the thesis's end heights h start at 40 mm above the floor.
+/// The workspace the throwing experiment runs tdmp-planner with: its defaults except the lowest
+/// tool height, 0.02 m instead of 0.05 m, since the thesis's end heights h start at 40 mm above the
+/// floor.
 motion::Workspace throwingWorkspace();
 
 /// The defaults are the services' defaults: tdmp-planner (dt_s 0.01, settle_s 0.3, workspace as
-/// throwingWorkspace()) and arm-sim (control_rate_hz 100, goal_tolerance_m 0.002, settle_timeout_s 1).
+/// throwingWorkspace()) and arm-sim (control_rate_hz 100, goal_tolerance_m 0.002, settle_timeout_s
+/// 1).
 struct ThrowSimulationConfig {
   double dt_s = 0.01;
   double settle_s = 0.3;
@@ -69,32 +73,35 @@ struct ThrowSimulationConfig {
 
 struct ThrowOutcome {
   bool ok = false;
-  std::string reason;           ///< empty when ok
+  std::string reason;  ///< empty when ok
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d end_point_m = Eigen::Vector3d::Zero();
   ReleaseState release{};
   double release_time_s = 0.0;  ///< task clock
   double peak_speed_mps = 0.0;
   Landing landing{};
-  TaskResult arm{};             ///< the follower's result (movement error, tracking error, ...)
+  TaskResult arm{};  ///< the follower's result (movement error, tracking error, ...)
   JointVector final_joints_rad = JointVector::Zero();
 };
 
 /// One control period of the executed throw (for plots of the velocity profile).
 struct ThrowTracePoint {
-  double time_s = 0.0;                                        ///< task clock
+  double time_s = 0.0;  ///< task clock
   Eigen::Vector3d tool_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d tool_velocity_mps = Eigen::Vector3d::Zero();  ///< finite difference over the period
-  double planned_speed_mps = 0.0;                               ///< |velocity| of the planned waypoint then
+  Eigen::Vector3d tool_velocity_mps =
+      Eigen::Vector3d::Zero();     ///< finite difference over the period
+  double planned_speed_mps = 0.0;  ///< |velocity| of the planned waypoint then
 };
 
 class ThrowSimulator {
  public:
-  /// `planner` holds the typical throwing trajectory (common/motion/data/throw.csv for the services).
+  /// `planner` holds the typical throwing trajectory (common/motion/data/throw.csv for the
+  /// services).
   explicit ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfig config = {},
                           Hp6Kinematics kinematics = Hp6Kinematics());
 
-  /// The thesis's start (5.2.1: the tool low and close to the base): the typical trajectory's first point.
+  /// The thesis's start (5.2.1: the tool low and close to the base): the typical trajectory's first
+  /// point.
   [[nodiscard]] Eigen::Vector3d typicalStart() const;
   /// Joints that put the tool on typicalStart() (IK from the home seed; deterministic).
   [[nodiscard]] const JointVector& typicalStartJoints() const noexcept { return start_joints_; }
@@ -103,13 +110,13 @@ class ThrowSimulator {
   [[nodiscard]] ThrowOutcome simulate(const ThrowMetaParameters& meta, FlightModel model) const;
   /// The throw from the arm at `initial_joints_rad` (the plan starts at its tool position, as
   /// tdmp-planner plans from ArmState). Never throws for bad input: ok = false with the reason.
-  /// `trace`, when given, receives every control period. `plan_start_m`, when given, is where the plan
-  /// starts instead of the arm's tool position (tdmp-planner starts a queued task at the previous
-  /// task's goal, which the arm reached only within its goal tolerance).
-  [[nodiscard]] ThrowOutcome simulateFrom(const ThrowMetaParameters& meta, FlightModel model,
-                                          const JointVector& initial_joints_rad,
-                                          std::vector<ThrowTracePoint>* trace = nullptr,
-                                          const std::optional<Eigen::Vector3d>& plan_start_m = std::nullopt) const;
+  /// `trace`, when given, receives every control period. `plan_start_m`, when given, is where the
+  /// plan starts instead of the arm's tool position (tdmp-planner starts a queued task at the
+  /// previous task's goal, which the arm reached only within its goal tolerance).
+  [[nodiscard]] ThrowOutcome simulateFrom(
+      const ThrowMetaParameters& meta, FlightModel model, const JointVector& initial_joints_rad,
+      std::vector<ThrowTracePoint>* trace = nullptr,
+      const std::optional<Eigen::Vector3d>& plan_start_m = std::nullopt) const;
 
   [[nodiscard]] const ThrowSimulationConfig& config() const noexcept { return config_; }
   [[nodiscard]] const Hp6Kinematics& kinematics() const noexcept { return kinematics_; }

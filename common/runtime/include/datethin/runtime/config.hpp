@@ -53,7 +53,8 @@ class ConfigSchema {
   [[nodiscard]] Config parse(const std::string& text, const std::string& origin) const;
   // Reads and validates a file (an empty path: the defaults), then applies `overrides`
   // ("KEY=VALUE", from --set; a string list as comma-separated items), validated the same way.
-  [[nodiscard]] Config load(const std::string& path, const std::vector<std::string>& overrides = {}) const;
+  [[nodiscard]] Config load(const std::string& path,
+                            const std::vector<std::string>& overrides = {}) const;
   [[nodiscard]] Config defaults() const;
 
   [[nodiscard]] const std::vector<ConfigKey>& keys() const { return keys_; }

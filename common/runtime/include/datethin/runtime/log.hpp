@@ -12,8 +12,8 @@ namespace datethin::runtime {
 
 // Creates the process logger for `service`/`instance` at `level` (trace, debug, info, warn,
 // error, off) and makes it spdlog's default. Throws std::invalid_argument on an unknown level.
-std::shared_ptr<spdlog::logger> init_logging(const std::string& service, const std::string& instance,
-                                             const std::string& level);
+std::shared_ptr<spdlog::logger> init_logging(const std::string& service,
+                                             const std::string& instance, const std::string& level);
 
 // Quotes a value for logfmt when it holds spaces, quotes or '='.
 std::string quoted(const std::string& value);

@@ -1,5 +1,6 @@
 #pragma once
-// Allocator settings for programs that handle camera frames (megabytes per sample, many per second).
+// Allocator settings for programs that handle camera frames (megabytes per sample, many per
+// second).
 
 #include <cstddef>
 

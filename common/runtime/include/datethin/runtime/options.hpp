@@ -15,15 +15,15 @@
 namespace datethin::runtime {
 
 struct RuntimeOptions {
-  std::string service;             // program name, e.g. "sensor-fusion"
-  std::string instance;            // defaults to the service name
+  std::string service;   // program name, e.g. "sensor-fusion"
+  std::string instance;  // defaults to the service name
   std::uint32_t domain_id = 0;
-  std::string config_path;         // empty: defaults only
+  std::string config_path;                    // empty: defaults only
   std::vector<std::string> config_overrides;  // --set KEY=VALUE, applied over the file
   std::string log_level = "info";
-  std::string dds_config;          // empty: CYCLONEDDS_URI, else the project's loopback config
+  std::string dds_config;  // empty: CYCLONEDDS_URI, else the project's loopback config
   bool print_config = false;
-  Partition partition;             // 1/1: every task (only stages that scale out take --partition)
+  Partition partition;  // 1/1: every task (only stages that scale out take --partition)
 };
 
 // Adds the shared options to `app`. `schema` is the service's config schema (for --print-config).

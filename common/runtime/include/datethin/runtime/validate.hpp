@@ -13,11 +13,12 @@ namespace datethin::runtime {
 
 // Physical bounds the services' input checks share, so what one stage emits the next accepts.
 namespace limits {
-inline constexpr double kMaxDistanceFromBaseM = 20.0;     // nothing of this robot's scene is farther
-inline constexpr double kMaxFruitletLoad = 1e5;           // fruitlets on one bunch (real ones: hundreds)
-inline constexpr double kMaxFirstFruitletDistanceCm = 200.0;  // FD; strands of real bunches are under 1 m
+inline constexpr double kMaxDistanceFromBaseM = 20.0;  // nothing of this robot's scene is farther
+inline constexpr double kMaxFruitletLoad = 1e5;  // fruitlets on one bunch (real ones: hundreds)
+inline constexpr double kMaxFirstFruitletDistanceCm =
+    200.0;  // FD; strands of real bunches are under 1 m
 inline constexpr double kUnitQuaternionTolerance = 1e-3;  // | |q| - 1 | of an orientation
-inline constexpr double kMaxToolSpeedMps = 10.0;          // an HP6-class tool moves at a few m/s at most
+inline constexpr double kMaxToolSpeedMps = 10.0;  // an HP6-class tool moves at a few m/s at most
 }  // namespace limits
 
 struct Rejection {
@@ -39,7 +40,8 @@ class Validator {
   // |(x, y, z)| at most `max`, named "FIELD distance from the base".
   Validator& distance_at_most(std::string_view field, double x, double y, double z, double max);
   // An enum's raw value below `count`; `type` with its article ("a Whorl", "an Epoch").
-  Validator& known(std::string_view field, std::uint32_t raw, std::size_t count, std::string_view type);
+  Validator& known(std::string_view field, std::uint32_t raw, std::size_t count,
+                   std::string_view type);
 
   [[nodiscard]] bool ok() const { return !rejection_; }
   [[nodiscard]] const std::optional<Rejection>& rejection() const { return rejection_; }

@@ -63,6 +63,7 @@ struct DecodedFrame {
 
 /// Checks intrinsics: finite, positive focal lengths, principal point inside a generous margin of
 /// the image. Returns an empty string when they are usable.
-[[nodiscard]] std::string check_intrinsics(const CameraIntrinsics& intrinsics, int width_px, int height_px);
+[[nodiscard]] std::string check_intrinsics(const CameraIntrinsics& intrinsics, int width_px,
+                                           int height_px);
 
 }  // namespace datethin::vision

@@ -44,13 +44,14 @@ struct ColourModel {
   double fruit_hue_max_deg{95.0};
   double fruit_saturation_min{0.605};
   double rachis_hue_min_deg{31.5};
-  double rachis_hue_max_deg{36.0};  ///< below the strand band: the rachis is redder than the strands
+  double rachis_hue_max_deg{
+      36.0};  ///< below the strand band: the rachis is redder than the strands
   double rachis_saturation_min{0.675};
-  double value_min{18.0};           ///< darker pixels carry no usable hue
+  double value_min{18.0};  ///< darker pixels carry no usable hue
   /// The lit centre of a fruitlet keeps the fruit's hue with less saturation (0.43-0.6 on the
-  /// renderer's spheres, a quarter of the silhouette on 3rd-epoch bunches, all on the lit side): such
-  /// pixels count as fruit in a row's gap of the bunch's mask that touches its fruit and is at most
-  /// `lit_fruit_gap_fraction` of the frame's short side long (10 px at 640x480).
+  /// renderer's spheres, a quarter of the silhouette on 3rd-epoch bunches, all on the lit side):
+  /// such pixels count as fruit in a row's gap of the bunch's mask that touches its fruit and is at
+  /// most `lit_fruit_gap_fraction` of the frame's short side long (10 px at 640x480).
   double fruit_lit_saturation_min{0.35};
   double lit_fruit_gap_fraction{0.02};
 };
@@ -69,18 +70,20 @@ struct SegmentationParams {
 struct Segmentation {
   cv::Mat spikelets;  ///< strands and fruitlets of the selected bunch
   cv::Mat rachis;     ///< rachis pixels of the selected bunch (empty mask for grey frames)
-  cv::Mat fruitlets;  ///< the fruitlet-coloured part of `spikelets`, over `bounds` only (empty for grey frames)
+  cv::Mat fruitlets;  ///< the fruitlet-coloured part of `spikelets`, over `bounds` only (empty for
+                      ///< grey frames)
   int spikelet_pixels{};
   int rachis_pixels{};
   int fruitlet_pixels{};
-  cv::Rect bounds;    ///< bounding box of the selected bunch (spikelets and rachis)
+  cv::Rect bounds;  ///< bounding box of the selected bunch (spikelets and rachis)
 };
 
 /// Classifies every pixel by colour (strand, fruitlet, rachis, other), keeps the connected bunch
 /// (8-connected strands + fruitlets + rachis) holding the most spikelet pixels, and returns its
 /// spikelet and rachis pixels. Clutter behind the bunch that is not bunch-coloured or not connected
 /// to it is dropped.
-[[nodiscard]] Segmentation segment_spikelets(const cv::Mat& bgr, bool grey, const SegmentationParams& params = {});
+[[nodiscard]] Segmentation segment_spikelets(const cv::Mat& bgr, bool grey,
+                                             const SegmentationParams& params = {});
 
 /// The vector kernel of the colour test: "avx2" when the CPU has it, else "sse2" ("scalar" off
 /// x86). Chosen once per process; DATETHIN_CPU_DISABLE=AVX2 in the environment forces "sse2".
@@ -90,37 +93,44 @@ struct Segmentation {
 /// A box around the spikelets in ideal pixels with the task's reading of it: its sides run along
 /// and across an axis pointing down the bunch.
 struct PixelRectangle {
-  cv::RotatedRect rect;          ///< in ideal pixels (see the header comment)
-  double along_axis_px{};        ///< LS in pixels: the extent along the axis
-  double across_axis_px{};       ///< WS in pixels: the extent across it
-  double angle_deg{};            ///< AS convention, (-90, 90]
+  cv::RotatedRect rect;                 ///< in ideal pixels (see the header comment)
+  double along_axis_px{};               ///< LS in pixels: the extent along the axis
+  double across_axis_px{};              ///< WS in pixels: the extent across it
+  double angle_deg{};                   ///< AS convention, (-90, 90]
   Eigen::Vector2d axis_down{0.0, 1.0};  ///< unit vector of the axis, pointing down the bunch
-  std::array<cv::Point2f, 4> corners_image{};  ///< corners back in the (distorted) image, for drawing
+  std::array<cv::Point2f, 4>
+      corners_image{};  ///< corners back in the (distorted) image, for drawing
 };
 
-/// Maps image pixels to ideal pixels (undistorts when the intrinsics have distortion, scales y by fx/fy).
-[[nodiscard]] std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k);
-[[nodiscard]] std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points, const CameraIntrinsics& k);
+/// Maps image pixels to ideal pixels (undistorts when the intrinsics have distortion, scales y by
+/// fx/fy).
+[[nodiscard]] std::vector<cv::Point2f> to_ideal(std::span<const cv::Point2f> image_points,
+                                                const CameraIntrinsics& k);
+[[nodiscard]] std::vector<cv::Point2f> from_ideal(std::span<const cv::Point2f> ideal_points,
+                                                  const CameraIntrinsics& k);
 
 /// cv::minAreaRect of `image_points` after to_ideal, its long side taken as the axis (the thesis's
 /// box; perception uses it only where no bundling point is seen, docs/vision.md compares the two).
 /// `point_radius_px` grows both sides by twice that radius: mask pixels stand for unit cells, whose
 /// centres lie on average half a pixel inside the true outline, so 0.5 for pixel centres and 0 for
 /// exact outline points.
-[[nodiscard]] PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
-                                               double point_radius_px);
+[[nodiscard]] PixelRectangle measure_rectangle(std::span<const cv::Point2f> image_points,
+                                               const CameraIntrinsics& k, double point_radius_px);
 
 /// The tightest box of `image_points` (after to_ideal) whose sides run along and across
 /// `axis_down_ideal` (unit, ideal pixels): LS and WS of DESIGN 4.3. `point_radius_px` as above.
-[[nodiscard]] PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points, const CameraIntrinsics& k,
-                                                const Eigen::Vector2d& axis_down_ideal, double point_radius_px);
+[[nodiscard]] PixelRectangle measure_along_axis(std::span<const cv::Point2f> image_points,
+                                                const CameraIntrinsics& k,
+                                                const Eigen::Vector2d& axis_down_ideal,
+                                                double point_radius_px);
 
 /// The spikelets' axis (DESIGN 4.3): the unit direction from the bundling point to the centroid of
 /// the spikelet silhouette, both in ideal pixels. nullopt when the two coincide.
-[[nodiscard]] std::optional<Eigen::Vector2d> spikelet_axis(const Eigen::Vector2d& bundling_point_ideal,
-                                                           const Eigen::Vector2d& silhouette_centroid_ideal);
+[[nodiscard]] std::optional<Eigen::Vector2d> spikelet_axis(
+    const Eigen::Vector2d& bundling_point_ideal, const Eigen::Vector2d& silhouette_centroid_ideal);
 /// AS of an axis pointing down the bunch: its angle from the image's downward vertical, positive
-/// when it leans toward the image's left. Beyond (-90, 90] when the axis points above the horizontal.
+/// when it leans toward the image's left. Beyond (-90, 90] when the axis points above the
+/// horizontal.
 [[nodiscard]] double axis_angle_deg(const Eigen::Vector2d& axis_down);
 /// The axis pointing above the horizontal (AS outside (-90, 90]): no cut can follow it.
 [[nodiscard]] bool axis_above_horizontal(const Eigen::Vector2d& axis_down);
@@ -132,8 +142,8 @@ struct PixelRectangle {
 
 /// The range sensor that gives the depth of the bundling point.
 struct RangeMeasurement {
-  double range_m{};                                                    ///< sensor to the bundling point
-  Eigen::Vector3d sensor_position_base_m{Eigen::Vector3d::Zero()};     ///< where the sensor sits
+  double range_m{};  ///< sensor to the bundling point
+  Eigen::Vector3d sensor_position_base_m{Eigen::Vector3d::Zero()};  ///< where the sensor sits
   double min_plausible_m{0.3};  ///< closer than this the arm's tool would touch the bunch
   double max_plausible_m{5.0};  ///< farther than this the platform is not at the tree
 };
@@ -141,15 +151,15 @@ struct RangeMeasurement {
 /// The 3-D point on the camera ray through `ideal_px` at `range.range_m` from the sensor (the far
 /// intersection of ray and sphere; the camera centre when the sensor sits there). nullopt when the
 /// ray misses the sphere or the range is not finite.
-[[nodiscard]] std::optional<Eigen::Vector3d> point_on_ray_at_range(const Eigen::Vector2d& ideal_px,
-                                                                   const CameraIntrinsics& k,
-                                                                   const Eigen::Isometry3d& base_T_camera,
-                                                                   const RangeMeasurement& range);
+[[nodiscard]] std::optional<Eigen::Vector3d> point_on_ray_at_range(
+    const Eigen::Vector2d& ideal_px, const CameraIntrinsics& k,
+    const Eigen::Isometry3d& base_T_camera, const RangeMeasurement& range);
 
 /// How FD is read from the frame: walking the spikelets' axis from the bundling point, the first
 /// place where fruitlet pixels outnumber strand pixels over a window.
 struct FirstFruitletParams {
-  double window_fraction{0.01};  ///< of LS: the window of the count, so one stray fruit does not end it
+  double window_fraction{
+      0.01};  ///< of LS: the window of the count, so one stray fruit does not end it
   int min_window_px{3};
 };
 
@@ -166,7 +176,8 @@ using BundlingPointFeatures = std::array<double, kBundlingPointFeatures>;
 /// Where along the spikelets' axis the first fruit pixels lie: the axial distances (cm, from the
 /// bundling point) below which these shares of the fruit pixels fall. Beside the crossing they say
 /// how the fruit begins (a few fruitlets far ahead of the rest, or a clear front).
-inline constexpr std::array<double, 7> kFirstFruitletQuantiles{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3};
+inline constexpr std::array<double, 7> kFirstFruitletQuantiles{0.005, 0.01, 0.02, 0.05,
+                                                               0.1,   0.2,  0.3};
 using FirstFruitletQuantiles = std::array<double, kFirstFruitletQuantiles.size()>;
 
 /// What perception learns from training bunches of one whorl x epoch combination
@@ -181,7 +192,8 @@ struct ContextCalibration {
   /// fruit's quantiles (FirstFruitletQuantiles).
   double first_fruitlet_scale{1.0};
   double first_fruitlet_offset_cm{0.0};
-  BundlingPointFeatures bundling_point_weights{};  ///< cm per unit of each feature; all 0: a fixed shift
+  BundlingPointFeatures
+      bundling_point_weights{};  ///< cm per unit of each feature; all 0: a fixed shift
   FirstFruitletQuantiles first_fruitlet_quantile_weights{};
 };
 
@@ -189,7 +201,8 @@ struct ContextCalibration {
 /// vision_bench --calibrate.
 extern const std::array<ContextCalibration, 9> kContextCalibration;
 /// The index of a combination in a calibration table; nullopt when either is not 1..3.
-[[nodiscard]] std::optional<std::size_t> calibration_index(std::optional<int> whorl, std::optional<int> epoch);
+[[nodiscard]] std::optional<std::size_t> calibration_index(std::optional<int> whorl,
+                                                           std::optional<int> epoch);
 
 struct PerceptionParams {
   SegmentationParams segmentation;
@@ -197,15 +210,16 @@ struct PerceptionParams {
   std::array<ContextCalibration, 9> calibration{kContextCalibration};  ///< by calibration_index
   double min_spikelet_fraction{0.002};  ///< of the image's pixels: fewer means FEW_SPIKELET_PIXELS
   int min_spikelet_pixels{150};
-  int border_margin_px{1};              ///< mask this close to the border: CUT_BY_BORDER
+  int border_margin_px{1};  ///< mask this close to the border: CUT_BY_BORDER
 };
 
 /// Everything perception reads from one frame.
 struct PerceptionInput {
-  cv::Mat bgr;                 ///< CV_8UC3
-  bool grey{false};            ///< the frame came as mono8 (no colour to segment with)
+  cv::Mat bgr;       ///< CV_8UC3
+  bool grey{false};  ///< the frame came as mono8 (no colour to segment with)
   CameraIntrinsics intrinsics;
-  Eigen::Isometry3d base_T_camera{Eigen::Isometry3d::Identity()};  ///< camera optical frame in the base frame
+  Eigen::Isometry3d base_T_camera{
+      Eigen::Isometry3d::Identity()};     ///< camera optical frame in the base frame
   std::optional<RangeMeasurement> range;  ///< nullopt: no sonar, sizes stay in pixels, NO_SONAR
   /// 1..3 each, from the capture context: they select the calibration. nullopt: none is applied
   /// (the service flags such a frame CONTEXT_UNKNOWN).
@@ -215,10 +229,10 @@ struct PerceptionInput {
 
 /// Task parameters of one frame (FL comes from the sonar, outside perception).
 struct PerceptionResult {
-  bool found{false};                  ///< a bunch was segmented and a rectangle measured
-  double spikelet_length_cm{};        ///< LS
-  double spikelet_width_cm{};         ///< WS
-  double spikelet_angle_deg{};        ///< AS
+  bool found{false};                    ///< a bunch was segmented and a rectangle measured
+  double spikelet_length_cm{};          ///< LS
+  double spikelet_width_cm{};           ///< WS
+  double spikelet_angle_deg{};          ///< AS
   double first_fruitlet_distance_cm{};  ///< FD; 0 with quality::first_fruitlet_unmeasured
   /// What FD was computed from (cm along the axis from the bundling point; 0 when unmeasured): the
   /// crossing, and the fruit pixels' quantiles.
@@ -227,22 +241,24 @@ struct PerceptionResult {
   /// The spikelets' axis in the ideal image, unit, from the bundling point toward the silhouette's
   /// centroid (the direction along which L is laid off).
   Eigen::Vector2d spikelet_axis_down{0.0, 1.0};
-  PixelRectangle rectangle;           ///< the box along the axis; corners_image are its corners in pixels
-  Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};   ///< in the image
+  PixelRectangle rectangle;  ///< the box along the axis; corners_image are its corners in pixels
+  Eigen::Vector2d bundling_point_px{Eigen::Vector2d::Zero()};  ///< in the image
   bool bundling_point_from_rachis{false};  ///< false: fallback (top of the rectangle)
   /// What the calibrated bundling point was computed from; all 0 when no calibration applied.
   BundlingPointFeatures bundling_point_features{};
   Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
-  double bundling_depth_m{};          ///< camera-frame z of the bundling point (the cm scale)
+  double bundling_depth_m{};  ///< camera-frame z of the bundling point (the cm scale)
   double cm_per_px{};
   std::uint32_t quality_flags{quality::ok};
   int spikelet_pixels{};
   Segmentation segmentation;
 };
 
-[[nodiscard]] PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& params = {});
+[[nodiscard]] PerceptionResult perceive(const PerceptionInput& input,
+                                        const PerceptionParams& params = {});
 
-/// Sides in ideal pixels to cm at the given depth (the same conversion for estimates and references).
+/// Sides in ideal pixels to cm at the given depth (the same conversion for estimates and
+/// references).
 [[nodiscard]] double pixels_to_cm(double pixels, double depth_m, const CameraIntrinsics& k);
 
 }  // namespace datethin::vision

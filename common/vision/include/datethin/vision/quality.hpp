@@ -14,8 +14,10 @@ inline constexpr std::uint32_t few_spikelet_pixels = 2;
 inline constexpr std::uint32_t range_implausible = 4;
 inline constexpr std::uint32_t no_sonar = 8;
 inline constexpr std::uint32_t context_unknown = 16;
-inline constexpr std::uint32_t first_fruitlet_unmeasured = 32;  ///< FD could not be read from the frame
-inline constexpr std::uint32_t axis_above_horizontal = 64;      ///< the spikelets' axis points above the horizontal
+inline constexpr std::uint32_t first_fruitlet_unmeasured =
+    32;  ///< FD could not be read from the frame
+inline constexpr std::uint32_t axis_above_horizontal =
+    64;  ///< the spikelets' axis points above the horizontal
 }  // namespace quality
 
 }  // namespace datethin::vision

@@ -10,7 +10,8 @@ namespace datethin::vision {
 
 /// Column of the first non-zero byte of row[lo, hi), or -1 when there is none.
 [[nodiscard]] inline int first_nonzero(const std::uint8_t* row, int lo, int hi) {
-  static_assert(std::endian::native == std::endian::little, "the lowest address is the word's lowest byte");
+  static_assert(std::endian::native == std::endian::little,
+                "the lowest address is the word's lowest byte");
   int x = lo;
   for (; x + 8 <= hi; x += 8) {
     std::uint64_t word;
