@@ -33,19 +33,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto config = schema().parse(text, "fuzz.json");
     for (const auto& key : schema().keys()) {
       switch (key.type) {
-        case datethin::runtime::ConfigType::Number:
+        case datethin::runtime::ConfigType::number:
           (void)config.number(key.name);
           break;
-        case datethin::runtime::ConfigType::Integer:
+        case datethin::runtime::ConfigType::integer:
           (void)config.integer(key.name);
           break;
-        case datethin::runtime::ConfigType::Boolean:
+        case datethin::runtime::ConfigType::boolean:
           (void)config.boolean(key.name);
           break;
-        case datethin::runtime::ConfigType::String:
+        case datethin::runtime::ConfigType::string:
           (void)config.string(key.name);
           break;
-        case datethin::runtime::ConfigType::StringList:
+        case datethin::runtime::ConfigType::string_list:
           (void)config.string_list(key.name);
           break;
       }

@@ -15,20 +15,20 @@ using namespace datethin::motion;
 
 const TypicalTrajectory& demo() {
   static const TypicalTrajectory t =
-      loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv");
+      load_typical_trajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv");
   return t;
 }
-double demoDt() {
+double demo_dt() {
   return demo().duration_s() / static_cast<double>(demo().size() - 1);
 }
 const Dmp& fitted() {
-  static const Dmp d = Dmp::fit(DmpConfig{}, demo().position_m, demoDt());
+  static const Dmp d = Dmp::fit(DmpConfig{}, demo().position_m, demo_dt());
   return d;
 }
 
 void BM_DmpStep(benchmark::State& state) {
   const Dmp& dmp = fitted();
-  const double dt = demoDt();
+  const double dt = demo_dt();
   DmpRunner runner(dmp, demo().start(), demo().goal(), demo().duration_s());
   int k = 0;
   for (auto _ : state) {
@@ -45,7 +45,7 @@ BENCHMARK(BM_DmpStep);
 void BM_DmpRollout1000(benchmark::State& state) {
   const Dmp& dmp = fitted();
   for (auto _ : state) {
-    auto states = rollout(dmp, demo().start(), demo().goal(), demo().duration_s(), demoDt(), 1000);
+    auto states = rollout(dmp, demo().start(), demo().goal(), demo().duration_s(), demo_dt(), 1000);
     benchmark::DoNotOptimize(states.data());
   }
 }
@@ -53,7 +53,7 @@ BENCHMARK(BM_DmpRollout1000)->Unit(benchmark::kMicrosecond);
 
 void BM_DmpFit1000Samples(benchmark::State& state) {
   for (auto _ : state) {
-    Dmp d = Dmp::fit(DmpConfig{}, demo().position_m, demoDt());
+    Dmp d = Dmp::fit(DmpConfig{}, demo().position_m, demo_dt());
     benchmark::DoNotOptimize(d.weights().data());
   }
 }
@@ -65,7 +65,7 @@ void BM_TdmpPlan(benchmark::State& state) {
   r.start_m = demo().start() + Eigen::Vector3d(0.05, -0.1, 0.0);
   r.goal_m = demo().goal() + Eigen::Vector3d(-0.1, 0.05, 0.1);
   r.tau_s = demo().duration_s();
-  r.dt_s = demoDt();
+  r.dt_s = demo_dt();
   for (auto _ : state) {
     PlanResult res = planner.plan(r);
     benchmark::DoNotOptimize(res.trajectory.waypoints.data());
@@ -73,9 +73,9 @@ void BM_TdmpPlan(benchmark::State& state) {
 }
 BENCHMARK(BM_TdmpPlan)->Unit(benchmark::kMicrosecond);
 
-void printReproductionError() {
+void print_reproduction_error() {
   const auto states = rollout(fitted(), demo().start(), demo().goal(), demo().duration_s(),
-                              demoDt(), static_cast<int>(demo().size() - 1));
+                              demo_dt(), static_cast<int>(demo().size() - 1));
   double sq = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < demo().size(); ++k) {
     const double e = (states[k].position_m - demo().position_m[k]).norm();
@@ -94,7 +94,7 @@ void printReproductionError() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  printReproductionError();
+  print_reproduction_error();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

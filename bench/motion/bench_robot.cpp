@@ -24,7 +24,7 @@ void BM_Hp6IkPositionFromHome(benchmark::State& state) {
   const Eigen::Vector3d target(0.8, 0.2, 1.2);
   for (auto _ : state)
     benchmark::DoNotOptimize(
-        k.solvePosition(target, k.home(), IkOptions{}, &rng).joint_position_rad.data());
+        k.solve_position(target, k.home(), IkOptions{}, &rng).joint_position_rad.data());
 }
 BENCHMARK(BM_Hp6IkPositionFromHome)->Unit(benchmark::kMicrosecond);
 

@@ -44,7 +44,7 @@ dds::Qos with_depth(dds::Qos qos, int depth) {
 int read_frames(int domain, int count, int depth, bool reuse) {
   const dds::Participant participant(domain);
   const dds::Reader<datethin_CameraFrame> reader(
-      participant, with_depth(dds::reader_qos(dds::QosProfile::Sensor), depth));
+      participant, with_depth(dds::reader_qos(dds::QosProfile::sensor), depth));
   const dds::ReadCondition readable(reader.handle());
   dds::WaitSet waitset(participant.handle());
   waitset.attach(readable.handle(), 1);
@@ -77,7 +77,7 @@ int write_frames(int domain, int count, int depth, unsigned readers, double rate
                  int height_px) {
   const dds::Participant participant(domain);
   const dds::Writer<datethin_CameraFrame> writer(
-      participant, with_depth(dds::writer_qos(dds::QosProfile::Sensor), depth));
+      participant, with_depth(dds::writer_qos(dds::QosProfile::sensor), depth));
   if (!writer.wait_for_matched(readers, std::chrono::seconds(20))) {
     std::fprintf(stderr, "frame_floor: %u reader(s) did not match within 20 s\n", readers);
     return 3;

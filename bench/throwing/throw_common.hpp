@@ -21,7 +21,7 @@
 namespace datethin::throwing {
 
 inline robot::ThrowSimulator make_simulator(const std::string& typical_path) {
-  return robot::ThrowSimulator(motion::TdmpPlanner(motion::loadTypicalTrajectory(typical_path)));
+  return robot::ThrowSimulator(motion::TdmpPlanner(motion::load_typical_trajectory(typical_path)));
 }
 
 inline std::string default_typical() {

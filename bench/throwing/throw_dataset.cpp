@@ -74,8 +74,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::vector<int> sizes{8, 27, 64, 125, 216, 343, 512, 729, 1000};
   int test_size = 125;
-  std::vector<robot::FlightModel> models{robot::FlightModel::kBallistic,
-                                         robot::FlightModel::kAdapted};
+  std::vector<robot::FlightModel> models{robot::FlightModel::ballistic,
+                                         robot::FlightModel::adapted};
   unsigned threads = 0;
   std::string typical = throwing::default_typical();
   try {
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       } else if (a == "--models") {
         models.clear();
         for (const auto& m : throwing::split(value())) {
-          const auto model = robot::flightModelFromString(m);
+          const auto model = robot::flight_model_from_string(m);
           if (!model)
             throw std::invalid_argument("unknown flight model '" + m + "' (ballistic, adapted)");
           models.push_back(*model);
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
       for (const robot::FlightModel model : models) {
         std::vector<robot::ThrowOutcome> results(draws.size());
         const std::string file =
-            (fs::path(out_dir) / (std::string(robot::toString(model)) + "_" + set.name + ".csv"))
+            (fs::path(out_dir) / (std::string(robot::to_string(model)) + "_" + set.name + ".csv"))
                 .string();
         throwing::parallel_for(
             draws.size(), threads,

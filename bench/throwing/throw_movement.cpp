@@ -100,7 +100,7 @@ int baseline(const Options& o) {
 }
 
 int score(const Options& o) {
-  const auto model = robot::flightModelFromString(o.model);
+  const auto model = robot::flight_model_from_string(o.model);
   if (!model) {
     std::cerr << "throw_movement: --model must be ballistic or adapted\n";
     return 2;
@@ -156,7 +156,7 @@ int score(const Options& o) {
 }
 
 int profile(const Options& o) {
-  const auto model = robot::flightModelFromString(o.model);
+  const auto model = robot::flight_model_from_string(o.model);
   if (!model) {
     std::cerr << "throw_movement: --model must be ballistic or adapted\n";
     return 2;
@@ -164,7 +164,7 @@ int profile(const Options& o) {
   const robot::ThrowSimulator sim = throwing::make_simulator(throwing::default_typical());
   std::vector<robot::ThrowTracePoint> trace;
   const robot::ThrowOutcome t =
-      sim.simulateFrom({o.beta, o.h, o.R, 5.0}, *model, sim.typicalStartJoints(), &trace);
+      sim.simulate_from({o.beta, o.h, o.R, 5.0}, *model, sim.typical_start_joints(), &trace);
   if (!t.ok) throw std::runtime_error("throw failed: " + t.reason);
   std::ofstream csv(o.out);
   if (!csv) throw std::runtime_error(o.out + ": cannot write");

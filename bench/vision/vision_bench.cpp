@@ -294,7 +294,7 @@ int calibrate(int n, const db::PinholeCamera& camera) {
   for_each_bunch(
       n, camera, params, kCalibrationSeed, wall, cpu,
       [&](const Sample& s) {
-        if (s.result->quality_flags & dv::quality::first_fruitlet_unmeasured) return;
+        if (s.result->quality_flags & dv::quality::kFirstFruitletUnmeasured) return;
         std::vector<double> x{s.result->first_fruitlet_crossing_cm};
         x.insert(x.end(), s.result->first_fruit_quantiles_cm.begin(),
                  s.result->first_fruit_quantiles_cm.end());
@@ -397,7 +397,7 @@ int main(int argc, char** argv) {
         as.add(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
         ls.add(100.0 * std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
         ws.add(100.0 * std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
-        const bool fd_measured = (r.quality_flags & dv::quality::first_fruitlet_unmeasured) == 0;
+        const bool fd_measured = (r.quality_flags & dv::quality::kFirstFruitletUnmeasured) == 0;
         const double fd_error =
             fd_measured ? r.first_fruitlet_distance_cm - s.truth->first_fruitlet_distance_cm : 1e9;
         fd.add(fd_error);

@@ -170,7 +170,7 @@ TruthSummary summarize(const datethin_BunchTruth& truth) {
   return s;
 }
 
-robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m) {
+robot::CutGeometry cut_geometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m) {
   robot::CutGeometry g;
   g.bundling_point_m = truth.bundling_point_m;
   const Eigen::Vector3d towards_goal = goal_m - truth.bundling_point_m;
@@ -182,19 +182,18 @@ robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d&
   return g;
 }
 
-robot::FlightModel flightModel(const datethin_FlightModel& model) {
+robot::FlightModel flight_model(const datethin_FlightModel& model) {
   // Read as the raw 32-bit value: an out-of-range enum from the wire is not UB here.
   std::uint32_t raw = 0;
   static_assert(sizeof raw == sizeof model);
   std::memcpy(&raw, &model, sizeof raw);
-  return raw == static_cast<std::uint32_t>(datethin_FLIGHT_ADAPTED)
-             ? robot::FlightModel::kAdapted
-             : robot::FlightModel::kBallistic;
+  return raw == static_cast<std::uint32_t>(datethin_FLIGHT_ADAPTED) ? robot::FlightModel::adapted
+                                                                    : robot::FlightModel::ballistic;
 }
 
-std::optional<robot::Landing> throwLanding(const TaskInfo& task,
-                                           const robot::ReleaseState& release) {
-  return robot::land(flightModel(task.flight_model), release, task.throw_angle_deg,
+std::optional<robot::Landing> throw_landing(const TaskInfo& task,
+                                            const robot::ReleaseState& release) {
+  return robot::land(flight_model(task.flight_model), release, task.throw_angle_deg,
                      task.throw_radius_m);
 }
 

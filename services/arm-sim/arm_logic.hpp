@@ -147,13 +147,13 @@ TruthSummary summarize(const datethin_BunchTruth& truth);
 
 // The cut geometry for scoring: the cut direction is from the true bundling point to the planned
 // goal (the plane the planner aimed at); the bunch's hanging direction when the goal sits on it.
-robot::CutGeometry cutGeometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m);
+robot::CutGeometry cut_geometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m);
 
 // The flight model a Trajectory asks for (an unknown raw value: ballistic).
-robot::FlightModel flightModel(const datethin_FlightModel& model);
+robot::FlightModel flight_model(const datethin_FlightModel& model);
 
 // Landing of a throw released in `release` under the task's flight model (robot::land).
-std::optional<robot::Landing> throwLanding(const TaskInfo& task,
-                                           const robot::ReleaseState& release);
+std::optional<robot::Landing> throw_landing(const TaskInfo& task,
+                                            const robot::ReleaseState& release);
 
 }  // namespace datethin::armsim

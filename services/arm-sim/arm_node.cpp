@@ -155,13 +155,13 @@ motion::Trajectory to_motion(const datethin_Trajectory& t) {
 
 datethin_ArmMode to_idl(robot::ArmMode mode) {
   switch (mode) {
-    case robot::ArmMode::kIdle:
+    case robot::ArmMode::idle:
       return datethin_ARM_IDLE;
-    case robot::ArmMode::kRunning:
+    case robot::ArmMode::running:
       return datethin_ARM_MOVING;
-    case robot::ArmMode::kHolding:
+    case robot::ArmMode::holding:
       return datethin_ARM_HOLDING;
-    case robot::ArmMode::kEmergencyStopped:
+    case robot::ArmMode::emergency_stopped:
       return datethin_ARM_EMERGENCY_STOPPED;
   }
   return datethin_ARM_FAULT;
@@ -307,7 +307,7 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   // The goal must have an IK solution at all (any branch) before the arm commits to the task.
-  const robot::IkResult ik = follower_.kinematics().solvePosition(
+  const robot::IkResult ik = follower_.kinematics().solve_position(
       info.goal_m, follower_.status().joint_position_rad, {}, &ik_rng_);
   if (!ik.success) {
     const std::string why = "goal unreachable: " + ik.reason;
@@ -328,13 +328,13 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     return;
   }
   quarantined_.erase(t.task_id);
-  const std::size_t peak = motion::peakSpeedIndex(trajectory);
+  const std::size_t peak = motion::peak_speed_index(trajectory);
   info.planned_peak_speed_time_s = trajectory.waypoints[peak].time_s;
   // Thinning: the cut is at the waypoint closest to the goal (the cut point), the last of equally
-  // close ones: the end of the planner's dwell, before its retreat (motion::cutIndex).
+  // close ones: the end of the planner's dwell, before its retreat (motion::cut_index).
   std::optional<double> cut_time_s;
   if (info.kind == datethin_TASK_THINNING)
-    cut_time_s = trajectory.waypoints[motion::cutIndex(trajectory)].time_s;
+    cut_time_s = trajectory.waypoints[motion::cut_index(trajectory)].time_s;
   if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory), cut_time_s})) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower");
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
@@ -417,14 +417,14 @@ void ArmNode::apply_safety() {
     const std::string why = latch_.why();
     const std::vector<std::uint64_t> open = book_.open_ids();
     estopped_ = true;
-    if (const auto r = follower_.emergencyStop(why)) publish_result(*r, datethin_STATUS_CANCELLED);
+    if (const auto r = follower_.emergency_stop(why)) publish_result(*r, datethin_STATUS_CANCELLED);
     for (const std::uint64_t id : open) {
       if (const TaskInfo* info = book_.find(id))
         publish_unrun(*info, datethin_STATUS_CANCELLED, "emergency stop: " + why);
     }
     node_.error("emergency stop: " + why);
   } else if (!latch_.emergency() && estopped_) {
-    follower_.resetEmergencyStop();
+    follower_.reset_emergency_stop();
     estopped_ = false;
     node_.log().warn("\"emergency stop cleared\"");
   }
@@ -516,7 +516,8 @@ void ArmNode::tick() {
 
 void ArmNode::control_step(std::int64_t now_ns) {
   const double now_s = static_cast<double>(now_ns) * 1e-9;
-  if (source_silence_s_ > 0.0 && trajectory_reader_.matched() > 0) follower_.noteSourceAlive(now_s);
+  if (source_silence_s_ > 0.0 && trajectory_reader_.matched() > 0)
+    follower_.note_source_alive(now_s);
   const std::optional<robot::TaskResult> result = follower_.step(now_s);
   const robot::ArmStatus status = follower_.status();
   const Eigen::Vector3d tool = status.tool_pose.translation();
@@ -579,13 +580,13 @@ void ArmNode::publish_result(const robot::TaskResult& r,
   TaskInfo info = found != nullptr ? *found : TaskInfo{r.task_id, r.revision};
   datethin_TaskOutcome o{};
   switch (r.status) {
-    case robot::TaskStatus::kDone:
+    case robot::TaskStatus::done:
       o.status = datethin_STATUS_DONE;
       break;
-    case robot::TaskStatus::kFailed:
+    case robot::TaskStatus::failed:
       o.status = datethin_STATUS_FAILED;
       break;
-    case robot::TaskStatus::kCancelled:
+    case robot::TaskStatus::cancelled:
       o.status = datethin_STATUS_CANCELLED;
       break;
   }
@@ -603,8 +604,8 @@ void ArmNode::publish_result(const robot::TaskResult& r,
     // Scored only when the cut happened: a task that ended before its cut time cut nothing.
     const auto truth = truths_.find(info.bunch_id);
     if (info.bunch_id != 0 && truth != truths_.end()) {
-      const robot::CutScore score = robot::scoreCut(r.cut_tool_position_m, info.goal_m,
-                                                    cutGeometry(truth->second, info.goal_m));
+      const robot::CutScore score = robot::score_cut(r.cut_tool_position_m, info.goal_m,
+                                                     cut_geometry(truth->second, info.goal_m));
       o.achieved_remaining_length_cm = score.achieved_length_m * 100.0;
       o.true_remaining_length_cm = truth->second.true_remaining_length_cm;
       o.fruits_left = score.fruitlets_left;
@@ -613,7 +614,7 @@ void ArmNode::publish_result(const robot::TaskResult& r,
   } else if (release_.released()) {
     o.release_position_m = to_idl(release_.release().position_m);
     o.release_velocity_m_s = to_idl(release_.release().velocity_mps);
-    if (const auto landing = throwLanding(info, release_.release())) {
+    if (const auto landing = throw_landing(info, release_.release())) {
       o.landing_radius_m = landing->radius_m;
       o.landing_angle_deg = landing->angle_deg;
     }

@@ -157,7 +157,7 @@ PerceivedRow perceive_bunch(const PerceptionDatasetConfig& config, std::uint64_t
   add(number(reference.length_cm));
   add(number(reference.width_cm));
   add(number(record.axial.first_fruitlet_distance_cm));
-  row.flagged = r.quality_flags != vision::quality::ok;
+  row.flagged = r.quality_flags != vision::quality::kOk;
   row.missing = !r.found;
 
   const auto write = [&config](const std::string& name, const cv::Mat& picture) {

@@ -10,22 +10,22 @@
 namespace datethin::launcher {
 
 RestartPolicy parse_restart(const std::string& text, const std::string& where) {
-  if (text == "no" || text.empty()) return RestartPolicy::No;
-  if (text == "on-failure" || text.rfind("on-failure:", 0) == 0) return RestartPolicy::OnFailure;
-  if (text == "always") return RestartPolicy::Always;
-  if (text == "unless-stopped") return RestartPolicy::UnlessStopped;
+  if (text == "no" || text.empty()) return RestartPolicy::no;
+  if (text == "on-failure" || text.rfind("on-failure:", 0) == 0) return RestartPolicy::on_failure;
+  if (text == "always") return RestartPolicy::always;
+  if (text == "unless-stopped") return RestartPolicy::unless_stopped;
   throw ComposeError(where + ": restart '" + text +
                      "' is not one of no, on-failure, always, unless-stopped");
 }
 
 bool should_restart(RestartPolicy policy, bool signaled, int exit_code) {
   switch (policy) {
-    case RestartPolicy::No:
+    case RestartPolicy::no:
       return false;
-    case RestartPolicy::OnFailure:
+    case RestartPolicy::on_failure:
       return signaled || exit_code != 0;
-    case RestartPolicy::Always:
-    case RestartPolicy::UnlessStopped:
+    case RestartPolicy::always:
+    case RestartPolicy::unless_stopped:
       return true;
   }
   return false;
@@ -115,7 +115,7 @@ std::vector<ServiceSpec> expand_replicas(const std::vector<ServiceSpec>& service
   };
   for (const auto& [name, n] : counts) {
     const auto it = std::find_if(services.begin(), services.end(),
-                                 [&](const auto& s) { return s.name == name; });
+                                 [&name = name](const auto& s) { return s.name == name; });
     if (it == services.end()) throw ComposeError("--scale " + name + ": no such service");
     if (n < 1 || n > 64)
       throw ComposeError("--scale " + name + "=" + std::to_string(n) + ": need 1 to 64 instances");

@@ -14,12 +14,12 @@ class ComposeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class RestartPolicy { No, OnFailure, Always, UnlessStopped };
+enum class RestartPolicy { no, on_failure, always, unless_stopped };
 
 struct ServiceSpec {
   std::string name;
   std::vector<std::string> command;  // program first
-  RestartPolicy restart = RestartPolicy::No;
+  RestartPolicy restart = RestartPolicy::no;
   std::map<std::string, std::string> environment;
   // Scale-out (x-replica-args): appended to replica K of N when the service runs N > 1 times,
   // with {k} and {n} replaced; empty: the service does not scale out.

@@ -203,13 +203,13 @@ Eigen::Vector3d thinning_goal(const Eigen::Vector3d& bundling_point_m, double re
 
 std::string describe_quality_flags(std::uint32_t flags) {
   static const std::pair<std::uint32_t, const char*> names[] = {
-      {quality::cut_by_border, "QUALITY_CUT_BY_BORDER"},
-      {quality::few_spikelet_pixels, "QUALITY_FEW_SPIKELET_PIXELS"},
-      {quality::range_implausible, "QUALITY_RANGE_IMPLAUSIBLE"},
-      {quality::no_sonar, "QUALITY_NO_SONAR"},
-      {quality::context_unknown, "QUALITY_CONTEXT_UNKNOWN"},
-      {quality::first_fruitlet_unmeasured, "QUALITY_FIRST_FRUITLET_UNMEASURED"},
-      {quality::axis_above_horizontal, "QUALITY_AXIS_ABOVE_HORIZONTAL"}};
+      {quality::kCutByBorder, "QUALITY_CUT_BY_BORDER"},
+      {quality::kFewSpikeletPixels, "QUALITY_FEW_SPIKELET_PIXELS"},
+      {quality::kRangeImplausible, "QUALITY_RANGE_IMPLAUSIBLE"},
+      {quality::kNoSonar, "QUALITY_NO_SONAR"},
+      {quality::kContextUnknown, "QUALITY_CONTEXT_UNKNOWN"},
+      {quality::kFirstFruitletUnmeasured, "QUALITY_FIRST_FRUITLET_UNMEASURED"},
+      {quality::kAxisAboveHorizontal, "QUALITY_AXIS_ABOVE_HORIZONTAL"}};
   std::string out;
   std::uint32_t known = 0;
   for (const auto& [bit, name] : names) {
@@ -284,7 +284,7 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
             "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
   }
   // The cut is laid off along the axis, downward: an axis above the horizontal is no bunch hanging.
-  if (in.quality_flags & quality::axis_above_horizontal) {
+  if (in.quality_flags & quality::kAxisAboveHorizontal) {
     return {std::nullopt,
             "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)"};
   }
@@ -315,7 +315,7 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
   }
   const LoadedModel* m = models.find(key);
   if (m == nullptr) return {std::nullopt, "no model for " + key.describe()};
-  if ((in.quality_flags & quality::first_fruitlet_unmeasured) && m->uses_input("FD")) {
+  if ((in.quality_flags & quality::kFirstFruitletUnmeasured) && m->uses_input("FD")) {
     return {std::nullopt, "model " + m->model_id +
                               " needs FD and the first fruitlet was not measured "
                               "(QUALITY_FIRST_FRUITLET_UNMEASURED)"};

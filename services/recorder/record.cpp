@@ -119,14 +119,14 @@ class BatchWriter {
 namespace {
 bool every_sample_counts(dds::QosProfile profile) {
   switch (profile) {
-    case dds::QosProfile::Sensor:
-    case dds::QosProfile::Task:
-    case dds::QosProfile::Command:
-    case dds::QosProfile::Safety:
+    case dds::QosProfile::sensor:
+    case dds::QosProfile::task:
+    case dds::QosProfile::command:
+    case dds::QosProfile::safety:
       return true;
-    case dds::QosProfile::ArmState:
-    case dds::QosProfile::Status:
-    case dds::QosProfile::Clock:
+    case dds::QosProfile::arm_state:
+    case dds::QosProfile::status:
+    case dds::QosProfile::clock:
       return false;
   }
   return false;
@@ -179,7 +179,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
     const std::string name(reader->topic().type().name);
     auto* r = reader.get();
     dds::SequenceGaps* topic_gaps = gaps.count(name) ? &gaps.at(name) : nullptr;
-    const bool sensor = reader->topic().type().profile == dds::QosProfile::Sensor;
+    const bool sensor = reader->topic().type().profile == dds::QosProfile::sensor;
     node.watch(
         r->handle(),
         [&, r, name, topic_gaps, sensor] {

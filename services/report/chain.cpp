@@ -277,9 +277,10 @@ ChainSummary ChainBook::summarize() const {
     }
     for (const auto& [combination, sum] : sums) {
       std::vector<ScoredTask> cuts;
-      std::copy_if(
-          s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
-          [&](const ScoredTask& st) { return std::pair(st.whorl, st.epoch) == combination; });
+      std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
+                   [&combination = combination](const ScoredTask& st) {
+                     return std::pair(st.whorl, st.epoch) == combination;
+                   });
       s.accuracy.push_back(accuracy_of(cuts, combination.first, combination.second));
     }
     s.accuracy.push_back(accuracy_of(s.scored));

@@ -12,14 +12,14 @@
 namespace datethin::fusion {
 
 // The library's quality bits are the contract's.
-static_assert(vision::quality::cut_by_border == datethin_QUALITY_CUT_BY_BORDER);
-static_assert(vision::quality::few_spikelet_pixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
-static_assert(vision::quality::range_implausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
-static_assert(vision::quality::no_sonar == datethin_QUALITY_NO_SONAR);
-static_assert(vision::quality::context_unknown == datethin_QUALITY_CONTEXT_UNKNOWN);
-static_assert(vision::quality::first_fruitlet_unmeasured ==
+static_assert(vision::quality::kCutByBorder == datethin_QUALITY_CUT_BY_BORDER);
+static_assert(vision::quality::kFewSpikeletPixels == datethin_QUALITY_FEW_SPIKELET_PIXELS);
+static_assert(vision::quality::kRangeImplausible == datethin_QUALITY_RANGE_IMPLAUSIBLE);
+static_assert(vision::quality::kNoSonar == datethin_QUALITY_NO_SONAR);
+static_assert(vision::quality::kContextUnknown == datethin_QUALITY_CONTEXT_UNKNOWN);
+static_assert(vision::quality::kFirstFruitletUnmeasured ==
               datethin_QUALITY_FIRST_FRUITLET_UNMEASURED);
-static_assert(vision::quality::axis_above_horizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
+static_assert(vision::quality::kAxisAboveHorizontal == datethin_QUALITY_AXIS_ABOVE_HORIZONTAL);
 
 runtime::ConfigSchema config_schema() {
   return runtime::ConfigSchema()
@@ -353,7 +353,7 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   out.range_m = sonar.range_m;
   std::uint32_t flags = r.quality_flags;
   if (frame.whorl == datethin_WHORL_UNKNOWN || frame.epoch == datethin_EPOCH_UNKNOWN) {
-    flags |= vision::quality::context_unknown;
+    flags |= vision::quality::kContextUnknown;
   }
   out.quality_flags = flags;
   dds::set_string(out.camera_id, frame.camera_id);

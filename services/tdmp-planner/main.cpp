@@ -41,8 +41,8 @@ int main(int argc, char** argv) {
          if (plan_cmd == nullptr || !*plan_cmd) return std::nullopt;
          motion::OfflinePlanRequest request;
          try {
-           request.start_m = motion::parseVector3(start);
-           request.goal_m = motion::parseVector3(goal);
+           request.start_m = motion::parse_vector3(start);
+           request.goal_m = motion::parse_vector3(goal);
          } catch (const std::invalid_argument& e) {
            std::cerr << "tdmp-planner plan: " << e.what() << "\n";
            return runtime::kExitUsage;
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
          request.dt_s = dt_s;
          request.out_path = out;
          if (!no_checks) request.workspace = planner::settings_from(config).workspace;
-         const motion::PlanResult result = motion::planOffline(request);
+         const motion::PlanResult result = motion::plan_offline(request);
          if (!result.ok) {
            std::cerr << "tdmp-planner plan: " << result.reason << "\n";
            return runtime::kExitUsage;

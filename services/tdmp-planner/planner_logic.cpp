@@ -32,11 +32,11 @@ motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m,
   return k;
 }
 
-motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in,
-                             const Eigen::Vector3d& start_m,
-                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
-                             double settle_s, const motion::CutStroke& stroke,
-                             const motion::Workspace& workspace, bool stroke_only) {
+motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInput& in,
+                              const Eigen::Vector3d& start_m,
+                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
+                              double settle_s, const motion::CutStroke& stroke,
+                              const motion::Workspace& workspace, bool stroke_only) {
   motion::CutRequest cut;
   cut.stroke_only = stroke_only;
   cut.start_m = start_m;
@@ -48,7 +48,7 @@ motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput
   cut.dt_s = dt_s;
   cut.settle_s = settle_s;
   cut.tool_orientation = in.tool_orientation;
-  return motion::planCut(planner, cut, stroke, workspace, in.keep_out);
+  return motion::plan_cut(planner, cut, stroke, workspace, in.keep_out);
 }
 
 PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
@@ -113,7 +113,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
       in.rejection = fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m);
       return in;
     }
-    in.goal_m = robot::throwEndPoint(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
+    in.goal_m = robot::throw_end_point(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
   }
   return in;
 }
@@ -168,8 +168,8 @@ const PlanChain::Entry* PlanChain::find(std::uint64_t task_id) const {
   return nullptr;
 }
 
-Eigen::Vector3d PlanChain::nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
-                                     const Eigen::Vector3d& fallback_m) const {
+Eigen::Vector3d PlanChain::next_start(const std::optional<Eigen::Vector3d>& arm_tool_m,
+                                      const Eigen::Vector3d& fallback_m) const {
   if (!entries_.empty()) return entries_.back().end_m;
   return arm_tool_m.value_or(fallback_m);
 }

@@ -63,7 +63,7 @@ struct PlanInput {
 
 // Validates `meta` (finite, task id, kind, ranges, a unit cut direction, a goal that agrees with
 // bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation.
-// The workspace is checked when planning (motion::planAndCheck).
+// The workspace is checked when planning (motion::plan_and_check).
 PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules,
                     const KeepOutRule& keep_out);
 
@@ -73,11 +73,11 @@ PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules
 // retreat to the pre-cut point and settle_s at rest there; checked against the workspace and
 // in.keep_out. `stroke_only` re-plans inside the stroke: tau_s is then what is left of it, and
 // there is no approach. Precondition: in.ok() and in.kind is thinning.
-motion::CutPlan planThinning(const motion::TdmpPlanner& planner, const PlanInput& in,
-                             const Eigen::Vector3d& start_m,
-                             const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
-                             double settle_s, const motion::CutStroke& stroke,
-                             const motion::Workspace& workspace, bool stroke_only = false);
+motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInput& in,
+                              const Eigen::Vector3d& start_m,
+                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
+                              double settle_s, const motion::CutStroke& stroke,
+                              const motion::Workspace& workspace, bool stroke_only = false);
 
 // Newest revision per task, and tasks that have ended (outcome seen, cancelled): a later sample of
 // an ended task is refused. Ended ids are remembered up to a bound, oldest forgotten first.
@@ -121,8 +121,8 @@ class PlanChain {
   [[nodiscard]] const Entry* find(std::uint64_t task_id) const;
   // Start of a new task's plan: the end of the last published task still open, else the arm's
   // tool position, else `fallback_m` (the home tool position) before any ArmState arrived.
-  [[nodiscard]] Eigen::Vector3d nextStart(const std::optional<Eigen::Vector3d>& arm_tool_m,
-                                          const Eigen::Vector3d& fallback_m) const;
+  [[nodiscard]] Eigen::Vector3d next_start(const std::optional<Eigen::Vector3d>& arm_tool_m,
+                                           const Eigen::Vector3d& fallback_m) const;
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
 
  private:

@@ -31,7 +31,7 @@ constexpr double kThrowStartToleranceM = 0.05;
 
 motion::TdmpPlanner load_planner(const std::string& key, const std::string& path) {
   try {
-    return motion::TdmpPlanner(motion::loadTypicalTrajectory(path));
+    return motion::TdmpPlanner(motion::load_typical_trajectory(path));
   } catch (const std::exception& e) {
     throw runtime::ConfigError(key + ": " + e.what());
   }
@@ -186,7 +186,7 @@ void PlannerNode::on_meta(const datethin_MetaParameters& m) {
     return;
   }
   const std::optional<Eigen::Vector3d> arm_tool = arm_ ? std::optional(arm_->tool_m) : std::nullopt;
-  const Eigen::Vector3d start = chain_.nextStart(arm_tool, home_tool_m_);
+  const Eigen::Vector3d start = chain_.next_start(arm_tool, home_tool_m_);
   const std::string why = plan_and_publish(m, in, start, Eigen::Vector3d::Zero(), in.tau_s, false);
   if (!why.empty()) {
     node_.reject("MetaParameters", "task " + std::to_string(m.task_id) + ": " + why);
@@ -207,7 +207,7 @@ void PlannerNode::revise(const datethin_MetaParameters& m, const PlanInput& in,
   }
   auto throttle = throttles_.find(m.task_id);
   if (throttle != throttles_.end() &&
-      !throttle->second.shouldReplan(node_.clock().now_s(), in.goal_m)) {
+      !throttle->second.should_replan(node_.clock().now_s(), in.goal_m)) {
     pending_.insert_or_assign(m.task_id, m);  // newest waits for the interval (tick)
     node_.add_to_counter("replan.deferred");
     return;
@@ -268,8 +268,8 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
   }
   motion::CutPlan plan;
   if (thinning) {
-    plan = planThinning(thinning_, in, start_m, start_velocity_mps, tau_s, settings_.dt_s,
-                        settings_.settle_s, settings_.cut, settings_.workspace, stroke_only);
+    plan = plan_thinning(thinning_, in, start_m, start_velocity_mps, tau_s, settings_.dt_s,
+                         settings_.settle_s, settings_.cut, settings_.workspace, stroke_only);
   } else {
     motion::PlanRequest request;
     request.start_m = start_m;
@@ -280,7 +280,7 @@ std::string PlannerNode::plan_and_publish(const datethin_MetaParameters& m, cons
     request.tool_orientation = in.tool_orientation;
     request.settle_s = settings_.settle_s;
     static_cast<motion::PlanResult&>(plan) =
-        motion::planAndCheck(throwing_, request, settings_.workspace, in.keep_out);
+        motion::plan_and_check(throwing_, request, settings_.workspace, in.keep_out);
     // A throw is the typical throw carried onto (start, end point): from far away (the home pose)
     // the carried arc leaves the workspace. Say where throws start, so the operator knows the fix.
     const Eigen::Vector3d throw_start = throwing_.typical().start();
@@ -380,8 +380,8 @@ std::optional<std::string> PlannerNode::check_arm_state(const datethin_ArmState&
   // The arm's own limits: joints inside their range (and speed, with room for the follower's
   // rounding), the tool within reach of the shoulder (with the same room).
   constexpr double kLimitMargin = 1.1;
-  const robot::JointLimits limits = robot::hp6DefaultJointLimits();
-  const robot::JointVector speed = robot::hp6DefaultSpeedLimits();
+  const robot::JointLimits limits = robot::hp6_default_joint_limits();
+  const robot::JointVector speed = robot::hp6_default_speed_limits();
   runtime::Validator v;
   for (int j = 0; j < robot::kJointCount; ++j) {
     const std::string index = "[" + std::to_string(j) + "]";
@@ -463,7 +463,7 @@ void PlannerNode::tick() {
       continue;
     }
     const PlanInput in = interpret(it->second, settings_.rules, settings_.keep_out);
-    if (!throttle->second.shouldReplan(now_s, in.goal_m)) {
+    if (!throttle->second.should_replan(now_s, in.goal_m)) {
       ++it;
       continue;
     }

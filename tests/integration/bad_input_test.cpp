@@ -293,7 +293,7 @@ TEST(BadInput, CameraFrame) {
   std::uint64_t next_id = 1000;
   const std::size_t sent = expect_each_rejected<datethin_CameraFrame>(
       fusion, "CameraFrame", cases,
-      [&](const Case& c) {
+      [&, &frames = frames](const Case& c) {
         dds::Owned<datethin_CameraFrame> f;
         fill_frame(*f, scene, ++next_id, 1, good);
         dds::set_string(f->camera_id, "cam-" + std::to_string(next_id));
@@ -365,7 +365,7 @@ TEST(BadInput, SonarReading) {
   }
   std::uint64_t next_id = 1000;
   const std::size_t sent = expect_each_rejected<datethin_SonarReading>(
-      fusion, "SonarReading", cases, [&](const Case& c) {
+      fusion, "SonarReading", cases, [&, &sonars = sonars](const Case& c) {
         dds::Owned<datethin_SonarReading> r;
         fill_sonar(*r, scene, ++next_id, runtime::wall_now_ns());
         dds::set_string(r->sensor_id, "sonar-" + std::to_string(next_id));

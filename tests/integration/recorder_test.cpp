@@ -50,7 +50,7 @@ nlohmann::json sample_json(const std::string& topic, int i) {
 // be byte-equal and in order (a subsequence of what was sent), and something must arrive.
 bool best_effort(const std::string& topic) {
   const auto* t = dds::find_topic_type(topic);
-  return t->profile == dds::QosProfile::ArmState || t->profile == dds::QosProfile::Clock;
+  return t->profile == dds::QosProfile::arm_state || t->profile == dds::QosProfile::clock;
 }
 
 ::testing::AssertionResult same_in_order(const std::string& topic,

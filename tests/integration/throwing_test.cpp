@@ -30,7 +30,7 @@ Eigen::Vector3d vec(const datethin_Vector3& v) {
 
 robot::ThrowSimulator simulator() {
   return robot::ThrowSimulator(motion::TdmpPlanner(
-      motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
+      motion::load_typical_trajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/throw.csv")));
 }
 
 // Training throws from the thesis's domain through the offline path (ballistic flight).
@@ -42,7 +42,7 @@ void write_throws(const fs::path& file, const robot::ThrowSimulator& sim, int n)
   for (int i = 0; i < n; ++i) {
     const double beta = -45.0 + 90.0 * uniform(), h = 0.04 + 0.10 * uniform(),
                  R = 0.5 + 0.2 * uniform();
-    const robot::ThrowOutcome o = sim.simulate({beta, h, R, 5.0}, robot::FlightModel::kBallistic);
+    const robot::ThrowOutcome o = sim.simulate({beta, h, R, 5.0}, robot::FlightModel::ballistic);
     ASSERT_TRUE(o.ok) << o.reason;
     csv << o.landing.radius_m << "," << o.landing.angle_deg << "," << beta << "," << h << "," << R
         << "\n";
@@ -155,7 +155,7 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
   std::vector<datethin_Waypoint> storage;
   std::uint64_t move_id = 100;
   auto to_start = [&](const Eigen::Vector3d& from) {
-    trajectories.writer().write(move(++move_id, from, sim.typicalStart(), 3.0, storage));
+    trajectories.writer().write(move(++move_id, from, sim.typical_start(), 3.0, storage));
     const auto moved = outcome_of(move_id);
     ASSERT_TRUE(moved.has_value()) << arm.stderr_text();
     ASSERT_EQ(moved->status, datethin_STATUS_DONE) << dds::get_string(moved->reason);
@@ -219,9 +219,9 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     // The offline path with the meta parameters the mapper chose, the start the planner used and
     // the arm's joints: the same release and landing.
     const robot::FlightModel model = q.model == datethin_FLIGHT_ADAPTED
-                                         ? robot::FlightModel::kAdapted
-                                         : robot::FlightModel::kBallistic;
-    const robot::ThrowOutcome offline = sim.simulateFrom(
+                                         ? robot::FlightModel::adapted
+                                         : robot::FlightModel::ballistic;
+    const robot::ThrowOutcome offline = sim.simulate_from(
         {plan->throw_angle_deg, plan->throw_height_m, plan->throw_radius_m, plan->dmp.tau_s}, model,
         joints, nullptr, vec(plan->dmp.start_m));
     ASSERT_TRUE(offline.ok) << offline.reason;

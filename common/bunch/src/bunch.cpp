@@ -9,8 +9,8 @@
 namespace datethin::bunch {
 namespace {
 
-constexpr double deg_to_rad = std::numbers::pi / 180.0;
-constexpr double slot_step_deg = 360.0 / slots_per_cluster;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr double kSlotStepDeg = 360.0 / kSlotsPerCluster;
 
 Eigen::Vector3d radial(double angle_rad) {
   return {std::cos(angle_rad), std::sin(angle_rad), 0.0};
@@ -180,7 +180,7 @@ void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& 
   spikelet.cluster = cluster;
   spikelet.slot = slot;
   spikelet.angle_rad =
-      (slot * slot_step_deg + clipped_normal(engine, rules.slot_angle_noise_deg)) * deg_to_rad;
+      (slot * kSlotStepDeg + clipped_normal(engine, rules.slot_angle_noise_deg)) * kDegToRad;
 
   // Cluster ring: an ellipse on the cone, parallel to its base; the cone narrows linearly to its
   // apex.
@@ -210,7 +210,7 @@ void build_spikelet(const BuildContext& ctx, Cluster cluster, int slot, Engine& 
   std::array<Eigen::Vector3d, 4> turned;
   for (std::size_t i = 0; i < 4; ++i) turned[i] = ctx.strand_tilt * (control[i] - v0);
   std::vector<Eigen::Vector3d>& curve = spikelet.curve_cm;
-  bezier_into(turned, spikelet_curve_points, curve);
+  bezier_into(turned, kSpikeletCurvePoints, curve);
   cumulative_arc(curve, arc);
   const double raw_length = arc.empty() ? 0.0 : arc.back();
   const double scale = raw_length > 0.0 ? length_cm / raw_length : 1.0;
@@ -281,27 +281,27 @@ void generate_bunch(Whorl whorl, Epoch epoch, Engine& engine, Bunch& bunch,
   bunch.rachis.viewed_length_cm = p.p3_viewed_rachis_length_cm;
   bunch.rachis.hidden_length_cm = p.p4_hidden_rachis_length_cm;
   bunch.rachis.rotation =
-      Eigen::AngleAxisd(p.p5_rachis_tilt_deg * deg_to_rad, Eigen::Vector3d::UnitX())
+      Eigen::AngleAxisd(p.p5_rachis_tilt_deg * kDegToRad, Eigen::Vector3d::UnitX())
           .toRotationMatrix();
 
   // Tilt p5 turns the rachis about the bundling point; each spikelet's base rides on the tilted
   // cone, while its shape turns by only a share of the tilt: the fruit's weight pulls the strands
   // back toward the vertical (a rigid turn would make 60-90 degree bunches stick out sideways).
   const Eigen::Matrix3d strand_tilt =
-      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * deg_to_rad,
+      Eigen::AngleAxisd(rules.strand_tilt_share * p.p5_rachis_tilt_deg * kDegToRad,
                         Eigen::Vector3d::UnitX())
           .toRotationMatrix();
   const BuildContext ctx{set, p, rules, epoch, bunch.rachis.rotation, strand_tilt};
   std::vector<double> arc;
-  arc.reserve(spikelet_curve_points);
+  arc.reserve(kSpikeletCurvePoints);
   std::size_t used = 0;
-  for (int k = 0; k < cluster_count; ++k) {
+  for (int k = 0; k < kClusterCount; ++k) {
     // Each 3-degree slot is filled with the probability that makes the expected count p9 * p6.
     const double fill =
         std::min(1.0, p.p9_cluster_share[static_cast<std::size_t>(k)] * p.p6_spikelet_count /
-                          static_cast<double>(slots_per_cluster));
+                          static_cast<double>(kSlotsPerCluster));
     int filled = 0;
-    for (int slot = 0; slot < slots_per_cluster; ++slot) {
+    for (int slot = 0; slot < kSlotsPerCluster; ++slot) {
       if (!bernoulli(engine, fill)) continue;
       if (used == bunch.spikelets.size()) bunch.spikelets.emplace_back();
       build_spikelet(ctx, static_cast<Cluster>(k), slot, engine, bunch.spikelets[used], arc);

@@ -7,13 +7,13 @@ namespace {
 
 using D = Distribution;
 
-constexpr std::array<double, cluster_count> p8{0.0, 0.4, 0.6};
-constexpr std::array<double, cluster_count> p9{0.5, 0.3, 0.2};
+constexpr std::array<double, kClusterCount> kP8{0.0, 0.4, 0.6};
+constexpr std::array<double, kClusterCount> kP9{0.5, 0.3, 0.2};
 
 // One row per combination, whorl-major. Columns follow Table 2 top to bottom. Cells that are blank
 // in the thesis carry the value of the filled cell above them (p6, p10 per whorl; p17, p18 per
 // epoch; p2, p3, p7, p8, p9, p11, p14, p16 for all nine).
-constexpr std::array<ParameterSet, 9> table{{
+constexpr std::array<ParameterSet, 9> kTable{{
     // whorl 1
     {Whorl::first,
      Epoch::first,
@@ -24,8 +24,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(0, 10),
      D::triangular(80, 85, 100),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(75, 80, 100),
      D::uniform(2, 2.5),
      D::triangular(25, 27, 35),
@@ -45,8 +45,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(10, 20),
      D::triangular(80, 85, 100),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(75, 80, 100),
      D::uniform(2, 2.5),
      D::triangular(35, 40, 45),
@@ -66,8 +66,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(15, 30),
      D::triangular(80, 85, 100),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(75, 80, 100),
      D::uniform(2, 2.5),
      D::triangular(70, 80, 100),
@@ -88,8 +88,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(10, 17),
      D::triangular(50, 70, 80),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(65, 79, 89),
      D::uniform(2, 2.5),
      D::triangular(20, 24, 30),
@@ -109,8 +109,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(15, 25),
      D::triangular(50, 70, 80),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(65, 79, 89),
      D::uniform(2, 2.5),
      D::triangular(30, 35, 40),
@@ -130,8 +130,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(45, 60),
      D::triangular(50, 70, 80),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(65, 79, 89),
      D::uniform(2, 2.5),
      D::triangular(50, 70, 90),
@@ -152,8 +152,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(10, 20),
      D::triangular(50, 60, 65),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(50, 60, 65),
      D::uniform(2, 2.5),
      D::triangular(20, 21, 24),
@@ -173,8 +173,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(30, 40),
      D::triangular(50, 60, 65),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(50, 60, 65),
      D::uniform(2, 2.5),
      D::triangular(24, 30, 35),
@@ -194,8 +194,8 @@ constexpr std::array<ParameterSet, 9> table{{
      D::uniform(60, 90),
      D::triangular(50, 60, 65),
      D::constant(3),
-     p8,
-     p9,
+     kP8,
+     kP9,
      D::triangular(50, 60, 65),
      D::uniform(2, 2.5),
      D::triangular(50, 70, 85),
@@ -217,7 +217,7 @@ constexpr std::size_t index_of(Whorl whorl, Epoch epoch) {
 constexpr bool rows_in_order() {
   for (int w = 1; w <= 3; ++w) {
     for (int e = 1; e <= 3; ++e) {
-      const auto& row = table[index_of(static_cast<Whorl>(w), static_cast<Epoch>(e))];
+      const auto& row = kTable[index_of(static_cast<Whorl>(w), static_cast<Epoch>(e))];
       if (static_cast<int>(row.whorl) != w || static_cast<int>(row.epoch) != e) return false;
     }
   }
@@ -230,15 +230,15 @@ static_assert(rows_in_order(), "Table 2 rows out of order");
 int kept_fruitlets_rule(const ParameterSet& set) {
   const double bottom_spikelets = set.p9_cluster_share[0] * set.p6_spikelet_count.mean();
   return static_cast<int>(
-      std::lround(harvest_target_fruits / (bottom_spikelets * survival_after_thinning)));
+      std::lround(kHarvestTargetFruits / (bottom_spikelets * kSurvivalAfterThinning)));
 }
 
 const ParameterSet& table2(Whorl whorl, Epoch epoch) {
-  return table[index_of(whorl, epoch)];
+  return kTable[index_of(whorl, epoch)];
 }
 
 const std::array<ParameterSet, 9>& table2_all() {
-  return table;
+  return kTable;
 }
 
 std::string_view to_string(Whorl whorl) {

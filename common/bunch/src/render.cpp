@@ -368,7 +368,7 @@ void BunchRenderer::render(const Bunch& bunch, const Eigen::Isometry3d& base_T_b
   // camera_T_local_m maps metres; the canvas scales cm itself.
   canvas.rachis(bunch.rachis, camera_T_local_m, Rgb{176, 122, 52});
 
-  static constexpr std::array<float, cluster_count> cluster_shade{1.0F, 0.86F, 0.74F};
+  static constexpr std::array<float, kClusterCount> cluster_shade{1.0F, 0.86F, 0.74F};
   // Fruitlets: green in the 1st epoch, turning yellow-green later; darker deep inside the bunch.
   static constexpr std::array<Rgb, 3> epoch_colour{
       {{118, 158, 58}, {146, 166, 54}, {170, 168, 60}}};

@@ -11,19 +11,19 @@ Participant::Participant(dds_domainid_t domain_id)
 
 std::string_view to_string(QosProfile profile) {
   switch (profile) {
-    case QosProfile::Sensor:
+    case QosProfile::sensor:
       return "sensor";
-    case QosProfile::Task:
+    case QosProfile::task:
       return "task";
-    case QosProfile::Command:
+    case QosProfile::command:
       return "command";
-    case QosProfile::ArmState:
+    case QosProfile::arm_state:
       return "arm-state";
-    case QosProfile::Safety:
+    case QosProfile::safety:
       return "safety";
-    case QosProfile::Status:
+    case QosProfile::status:
       return "status";
-    case QosProfile::Clock:
+    case QosProfile::clock:
       return "clock";
   }
   return "?";
@@ -36,12 +36,12 @@ dds_duration_t ns(std::chrono::nanoseconds d) {
 
 void common(dds_qos_t* q, QosProfile profile) {
   switch (profile) {
-    case QosProfile::Sensor:
+    case QosProfile::sensor:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, ns(QosLimits::kMaxBlocking));
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, QosLimits::kSensorDepth);
       break;
-    case QosProfile::Task:
+    case QosProfile::task:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, ns(QosLimits::kMaxBlocking));
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
@@ -49,30 +49,30 @@ void common(dds_qos_t* q, QosProfile profile) {
       // disposes an instance once its TaskOutcome is seen.
       dds_qset_resource_limits(q, QosLimits::kTaskMaxInstances, QosLimits::kTaskMaxInstances, 1);
       break;
-    case QosProfile::Command:
+    case QosProfile::command:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, ns(QosLimits::kMaxBlocking));
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_resource_limits(q, QosLimits::kTaskMaxInstances, QosLimits::kTaskMaxInstances, 1);
       break;
-    case QosProfile::ArmState:
+    case QosProfile::arm_state:
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_deadline(q, ns(QosLimits::kArmStateDeadline));
       break;
-    case QosProfile::Safety:
+    case QosProfile::safety:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, ns(QosLimits::kMaxBlocking));
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       break;
-    case QosProfile::Status:
+    case QosProfile::status:
       dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, ns(QosLimits::kMaxBlocking));
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(QosLimits::kStatusLease));
       break;
-    case QosProfile::Clock:
+    case QosProfile::clock:
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
@@ -91,7 +91,7 @@ Qos writer_qos(QosProfile profile) {
   Qos q;
   common(q.get(), profile);
   // Samples written and then the writer deleted are still delivered (clean shutdown).
-  dds_qset_writer_data_lifecycle(q.get(), profile != QosProfile::Task);
+  dds_qset_writer_data_lifecycle(q.get(), profile != QosProfile::task);
   // Every writer offers automatic liveliness with the status lease: readers see a killed process's
   // writers not alive within kStatusLease, not only when its participant's lease (10 s) runs out.
   dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, ns(QosLimits::kStatusLease));
@@ -101,7 +101,7 @@ Qos writer_qos(QosProfile profile) {
 Qos reader_qos(QosProfile profile) {
   Qos q;
   common(q.get(), profile);
-  if (profile == QosProfile::ArmState) {
+  if (profile == QosProfile::arm_state) {
     // A reader asks for no more than twice the writer's promise: silence beyond it is a fault.
     dds_qset_deadline(q.get(), ns(2 * QosLimits::kArmStateDeadline));
   }

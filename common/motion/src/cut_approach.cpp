@@ -44,13 +44,13 @@ class Quintic {
   Eigen::Vector3d c_[6];
 };
 
-int stepsFor(double duration_s, double dt_s) {
+int steps_for(double duration_s, double dt_s) {
   return std::max(1, static_cast<int>(std::lround(duration_s / dt_s)));
 }
 
 // Appends `steps` waypoints of a quintic from the trajectory's last waypoint to p1 (at rest),
 // the last one exactly on p1.
-void appendQuintic(Trajectory& t, const Eigen::Vector3d& p1, int steps) {
+void append_quintic(Trajectory& t, const Eigen::Vector3d& p1, int steps) {
   const Waypoint from = t.waypoints.back();
   const double duration_s = steps * t.dt_s;
   const Quintic q(from.position_m, from.velocity_mps, from.acceleration_mps2, p1, duration_s);
@@ -66,7 +66,7 @@ void appendQuintic(Trajectory& t, const Eigen::Vector3d& p1, int steps) {
   last.acceleration_mps2.setZero();
 }
 
-void appendRest(Trajectory& t, int steps) {
+void append_rest(Trajectory& t, int steps) {
   const Waypoint at = t.waypoints.back();
   for (int k = 1; k <= steps; ++k) {
     Waypoint w = at;
@@ -79,8 +79,8 @@ void appendRest(Trajectory& t, int steps) {
 
 }  // namespace
 
-Eigen::Vector3d cutSide(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3d& cut_direction,
-                        const Eigen::Vector3d& side_reference_m) {
+Eigen::Vector3d cut_side(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3d& cut_direction,
+                         const Eigen::Vector3d& side_reference_m) {
   const Eigen::Vector3d d = cut_direction.normalized();
   const Eigen::Vector3d to_ref = side_reference_m - cut_point_m;
   const Eigen::Vector3d normal = to_ref - to_ref.dot(d) * d;
@@ -90,8 +90,9 @@ Eigen::Vector3d cutSide(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3
   return d.cross(Eigen::Vector3d::UnitX()).normalized();
 }
 
-CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke& stroke,
-                const std::optional<Workspace>& workspace, const std::optional<KeepOut>& keep_out) {
+CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke& stroke,
+                 const std::optional<Workspace>& workspace,
+                 const std::optional<KeepOut>& keep_out) {
   CutPlan plan;
   if (!r.cut_point_m.allFinite() || !r.cut_direction.allFinite() ||
       !r.side_reference_m.allFinite()) {
@@ -107,8 +108,8 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     plan.reason = "cut stroke needs offset_m, stroke_s, retreat_s > 0 and dwell_s >= 0";
     return plan;
   }
-  plan.pre_cut_m =
-      r.cut_point_m + stroke.offset_m * cutSide(r.cut_point_m, r.cut_direction, r.side_reference_m);
+  plan.pre_cut_m = r.cut_point_m +
+                   stroke.offset_m * cut_side(r.cut_point_m, r.cut_direction, r.side_reference_m);
   if (workspace) {
     if (const std::string why = workspace->check(r.cut_point_m); !why.empty()) {
       plan.reason = "goal outside the workspace: " + why;
@@ -121,7 +122,7 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
   }
 
   Trajectory& t = plan.trajectory;
-  int stroke_steps = stepsFor(stroke.stroke_s, r.dt_s);
+  int stroke_steps = steps_for(stroke.stroke_s, r.dt_s);
   if (r.stroke_only) {
     if (!r.start_m.allFinite() || !r.start_velocity_mps.allFinite()) {
       plan.reason = "start or start velocity is not finite";
@@ -139,7 +140,7 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     w.velocity_mps = r.start_velocity_mps;
     w.tool_orientation = r.tool_orientation.normalized();
     t.waypoints.push_back(w);
-    stroke_steps = stepsFor(r.tau_s, r.dt_s);
+    stroke_steps = steps_for(r.tau_s, r.dt_s);
   } else {
     PlanRequest approach;
     approach.start_m = r.start_m;
@@ -158,16 +159,16 @@ CutPlan planCut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke
     t = std::move(tdmp.trajectory);
   }
   t.goal_m = r.cut_point_m;  // the trajectory's goal is the cut point: the keep-out exemption and
-                             // cutIndex use it
+                             // cut_index use it
   plan.approach_end_s = t.waypoints.back().time_s;
-  appendQuintic(t, r.cut_point_m, stroke_steps);
+  append_quintic(t, r.cut_point_m, stroke_steps);
   plan.stroke_end_s = t.waypoints.back().time_s;
-  appendRest(t, stroke.dwell_s > 0.0 ? stepsFor(stroke.dwell_s, r.dt_s) : 0);
+  append_rest(t, stroke.dwell_s > 0.0 ? steps_for(stroke.dwell_s, r.dt_s) : 0);
   plan.cut_time_s = t.waypoints.back().time_s;
-  appendQuintic(t, plan.pre_cut_m, stepsFor(stroke.retreat_s, r.dt_s));
-  appendRest(t, static_cast<int>(std::lround(r.settle_s / r.dt_s)));
+  append_quintic(t, plan.pre_cut_m, steps_for(stroke.retreat_s, r.dt_s));
+  append_rest(t, static_cast<int>(std::lround(r.settle_s / r.dt_s)));
 
-  plan.reason = checkPath(t, workspace, keep_out);
+  plan.reason = check_path(t, workspace, keep_out);
   plan.ok = plan.reason.empty();
   return plan;
 }

@@ -19,7 +19,7 @@ constexpr double kSkipExponent = 27.6;  // exp(-27.6) ~ 1e-12
 
 // Symplectic Euler update of the three transformation systems; shared by step() and by fit()'s
 // inverse.
-inline double springForce(const DmpConfig& c, double goal, double y, double z) {
+inline double spring_force(const DmpConfig& c, double goal, double y, double z) {
   return c.alpha_z * (c.beta_z * (goal - y) - z);
 }
 }  // namespace
@@ -85,7 +85,7 @@ BasisSet::Band BasisSet::activations(double canonical_phase, double* out) const 
   return {first, last};
 }
 
-void BasisSet::activationsDense(double canonical_phase, double* out) const noexcept {
+void BasisSet::activations_dense(double canonical_phase, double* out) const noexcept {
   const Band b = activations(canonical_phase, out);
   for (int i = 0; i < b.first; ++i) out[i] = 0.0;
   for (int i = b.last; i < size(); ++i) out[i] = 0.0;
@@ -142,7 +142,7 @@ Dmp Dmp::fit(const DmpConfig& config, const std::vector<Eigen::Vector3d>& positi
     Eigen::Vector3d target;
     for (int a = 0; a < 3; ++a) {
       const double force =
-          tau * (z_next[a] - z[a]) / dt_s - springForce(config, g[a], positions_m[ku][a], z[a]);
+          tau * (z_next[a] - z[a]) / dt_s - spring_force(config, g[a], positions_m[ku][a], z[a]);
       target[a] = force / k_spring + (g[a] - y0[a]) * x;
     }
     for (int i = band.first; i < band.last; ++i) {
@@ -170,21 +170,21 @@ DmpRunner::DmpRunner(const Dmp& dmp, const Eigen::Vector3d& start_m, const Eigen
     throw std::invalid_argument("DmpRunner: the Dmp has no fitted weights");
   state_.position_m = start_m;
   state_.velocity_mps = initial_velocity_mps;
-  updateShapeTransform();
+  update_shape_transform();
 }
 
-void DmpRunner::updateShapeTransform() noexcept {
-  if (dmp_->config().shape_scaling == ShapeScaling::kSimilarity) {
+void DmpRunner::update_shape_transform() noexcept {
+  if (dmp_->config().shape_scaling == ShapeScaling::similarity) {
     shape_transform_ =
-        similarityFor(dmp_->demoStart(), dmp_->demoGoal(), start_m_, goal_m_).linear();
+        similarity_for(dmp_->demo_start(), dmp_->demo_goal(), start_m_, goal_m_).linear();
   } else {
     shape_transform_.setIdentity();
   }
 }
 
-void DmpRunner::setGoal(const Eigen::Vector3d& goal_m) noexcept {
+void DmpRunner::set_goal(const Eigen::Vector3d& goal_m) noexcept {
   goal_m_ = goal_m;
-  updateShapeTransform();
+  update_shape_transform();
 }
 
 void DmpRunner::step(double dt_s) noexcept {
@@ -212,13 +212,13 @@ void DmpRunner::step(double dt_s) noexcept {
   state_.canonical_phase = std::exp(-c.alpha_x * state_.time_s / tau_s_);
 }
 
-std::string toJson(const Dmp& dmp) {
+std::string to_json(const Dmp& dmp) {
   nlohmann::json j;
   const DmpConfig& c = dmp.config();
   j["formulation"] = "hoffmann2009";
   j["integrator"] = "symplectic_euler";
   j["phase"] = "analytic";
-  j["shape_scaling"] = c.shape_scaling == ShapeScaling::kSimilarity ? "similarity" : "none";
+  j["shape_scaling"] = c.shape_scaling == ShapeScaling::similarity ? "similarity" : "none";
   j["basis_count"] = c.basis_count;
   j["alpha_z"] = c.alpha_z;
   j["beta_z"] = c.beta_z;
@@ -230,9 +230,9 @@ std::string toJson(const Dmp& dmp) {
   for (Eigen::Index i = 0; i < dmp.weights().rows(); ++i)
     w.push_back({dmp.weights()(i, 0), dmp.weights()(i, 1), dmp.weights()(i, 2)});
   j["weights_m"] = w;
-  j["demo_start_m"] = {dmp.demoStart().x(), dmp.demoStart().y(), dmp.demoStart().z()};
-  j["demo_goal_m"] = {dmp.demoGoal().x(), dmp.demoGoal().y(), dmp.demoGoal().z()};
-  j["demo_tau_s"] = dmp.demoTau();
+  j["demo_start_m"] = {dmp.demo_start().x(), dmp.demo_start().y(), dmp.demo_start().z()};
+  j["demo_goal_m"] = {dmp.demo_goal().x(), dmp.demo_goal().y(), dmp.demo_goal().z()};
+  j["demo_tau_s"] = dmp.demo_tau();
   return j.dump();
 }
 

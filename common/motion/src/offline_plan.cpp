@@ -6,7 +6,7 @@
 
 namespace datethin::motion {
 
-Eigen::Vector3d parseVector3(const std::string& text) {
+Eigen::Vector3d parse_vector3(const std::string& text) {
   std::stringstream ss(text);
   std::string cell;
   Eigen::Vector3d v;
@@ -27,9 +27,9 @@ Eigen::Vector3d parseVector3(const std::string& text) {
   return v;
 }
 
-PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request,
-                        const std::optional<Workspace>& workspace,
-                        const std::optional<KeepOut>& keep_out) {
+PlanResult plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
+                          const std::optional<Workspace>& workspace,
+                          const std::optional<KeepOut>& keep_out) {
   PlanResult result;
   if (workspace) {
     const std::string why = workspace->check(request.goal_m);
@@ -40,35 +40,35 @@ PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request,
   }
   result = planner.plan(request);
   if (!result.ok) return result;
-  result.reason = checkPath(result.trajectory, workspace, keep_out);
+  result.reason = check_path(result.trajectory, workspace, keep_out);
   result.ok = result.reason.empty();
   return result;
 }
 
-std::string checkPath(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
-                      const std::optional<KeepOut>& keep_out) {
+std::string check_path(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
+                       const std::optional<KeepOut>& keep_out) {
   if (workspace) {
-    const std::string why = workspace->checkTrajectory(trajectory);
+    const std::string why = workspace->check_trajectory(trajectory);
     if (!why.empty()) return "path leaves the workspace: " + why;
   }
   if (keep_out) {
-    if (const auto v = keep_out->firstViolation(trajectory)) return v->reason();
+    if (const auto v = keep_out->first_violation(trajectory)) return v->reason();
   }
   return {};
 }
 
-PlanResult planOffline(const OfflinePlanRequest& request) {
+PlanResult plan_offline(const OfflinePlanRequest& request) {
   PlanResult result;
   try {
-    const TdmpPlanner planner(loadTypicalTrajectory(request.typical_path));
+    const TdmpPlanner planner(load_typical_trajectory(request.typical_path));
     PlanRequest r;
     r.start_m = request.start_m;
     r.goal_m = request.goal_m;
     r.tau_s = request.tau_s;
     r.dt_s = request.dt_s;
-    result = planAndCheck(planner, r, request.workspace, request.keep_out);
+    result = plan_and_check(planner, r, request.workspace, request.keep_out);
     if (result.ok && !request.out_path.empty())
-      writeTrajectoryCsv(request.out_path, result.trajectory);
+      write_trajectory_csv(request.out_path, result.trajectory);
   } catch (const std::exception& e) {
     result.ok = false;
     result.reason = e.what();

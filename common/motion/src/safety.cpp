@@ -20,7 +20,7 @@ std::string KeepOutViolation::reason() const {
   return buf;
 }
 
-std::optional<KeepOutViolation> KeepOut::firstViolation(const Trajectory& trajectory) const {
+std::optional<KeepOutViolation> KeepOut::first_violation(const Trajectory& trajectory) const {
   for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
     const Waypoint& w = trajectory.waypoints[i];
     if ((w.position_m - trajectory.goal_m).norm() <= goal_clearance_m) continue;
@@ -54,7 +54,7 @@ std::string Workspace::check(const Eigen::Vector3d& p_m) const {
   return {};
 }
 
-std::string Workspace::checkTrajectory(const Trajectory& trajectory) const {
+std::string Workspace::check_trajectory(const Trajectory& trajectory) const {
   for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
     const std::string why = check(trajectory.waypoints[i].position_m);
     if (!why.empty()) return "waypoint " + std::to_string(i) + ": " + why;
@@ -68,7 +68,7 @@ void ReplanThrottle::planned(double now_s, const Eigen::Vector3d& goal_m) noexce
   last_goal_m_ = goal_m;
 }
 
-bool ReplanThrottle::shouldReplan(double now_s, const Eigen::Vector3d& goal_m) const noexcept {
+bool ReplanThrottle::should_replan(double now_s, const Eigen::Vector3d& goal_m) const noexcept {
   if (!has_plan_) return true;
   if (now_s - last_time_s_ < min_interval_s_) return false;
   return (goal_m - last_goal_m_).norm() > min_goal_shift_m_;

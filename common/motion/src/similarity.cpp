@@ -4,7 +4,7 @@
 
 namespace datethin::motion {
 
-Eigen::Matrix3d directionFrame(const Eigen::Vector3d& unit_direction) {
+Eigen::Matrix3d direction_frame(const Eigen::Vector3d& unit_direction) {
   Eigen::Vector3d ref = Eigen::Vector3d::UnitZ();
   if (unit_direction.cross(ref).norm() < 1e-6) ref = Eigen::Vector3d::UnitX();  // vertical motion
   const Eigen::Vector3d e2 = ref.cross(unit_direction).normalized();
@@ -15,8 +15,8 @@ Eigen::Matrix3d directionFrame(const Eigen::Vector3d& unit_direction) {
   return f;
 }
 
-Similarity similarityFor(const Eigen::Vector3d& demo_start_m, const Eigen::Vector3d& demo_goal_m,
-                         const Eigen::Vector3d& new_start_m, const Eigen::Vector3d& new_goal_m) {
+Similarity similarity_for(const Eigen::Vector3d& demo_start_m, const Eigen::Vector3d& demo_goal_m,
+                          const Eigen::Vector3d& new_start_m, const Eigen::Vector3d& new_goal_m) {
   Similarity sim;
   sim.demo_start_m = demo_start_m;
   sim.new_start_m = new_start_m;
@@ -34,7 +34,7 @@ Similarity similarityFor(const Eigen::Vector3d& demo_start_m, const Eigen::Vecto
   sim.scale = n_new / n_demo;
   // Frames built from the direction and world up compose exactly (R_ac = R_bc R_ab), unlike the
   // minimal rotation, whose roll about the direction depends on the path taken.
-  sim.rotation = directionFrame(d_new / n_new) * directionFrame(d_demo / n_demo).transpose();
+  sim.rotation = direction_frame(d_new / n_new) * direction_frame(d_demo / n_demo).transpose();
   return sim;
 }
 

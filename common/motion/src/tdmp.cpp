@@ -18,15 +18,15 @@ TdmpPlanner::TdmpPlanner(TypicalTrajectory typical, DmpConfig config, std::size_
     : typical_(std::move(typical)), config_(config) {
   if (typical_.size() < 3)
     throw std::invalid_argument("TdmpPlanner: typical trajectory needs >= 3 samples");
-  if (fit_samples != 0 || !typical_.isUniform()) {
-    typical_ = typical_.resampledUniform(fit_samples != 0 ? fit_samples : typical_.size());
+  if (fit_samples != 0 || !typical_.is_uniform()) {
+    typical_ = typical_.resampled_uniform(fit_samples != 0 ? fit_samples : typical_.size());
   }
   demo_dt_s_ = typical_.duration_s() / static_cast<double>(typical_.size() - 1);
 }
 
-std::vector<Eigen::Vector3d> TdmpPlanner::transformedPath(const Eigen::Vector3d& start_m,
-                                                          const Eigen::Vector3d& goal_m) const {
-  const Similarity sim = similarityFor(typical_.start(), typical_.goal(), start_m, goal_m);
+std::vector<Eigen::Vector3d> TdmpPlanner::transformed_path(const Eigen::Vector3d& start_m,
+                                                           const Eigen::Vector3d& goal_m) const {
+  const Similarity sim = similarity_for(typical_.start(), typical_.goal(), start_m, goal_m);
   std::vector<Eigen::Vector3d> out;
   out.reserve(typical_.size());
   const bool demo_degenerate = (typical_.goal() - typical_.start()).norm() < kMinDisplacementM;
@@ -60,7 +60,7 @@ PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
     result.reason = "settle_s must be >= 0";
     return result;
   }
-  const std::vector<Eigen::Vector3d> path = transformedPath(r.start_m, r.goal_m);
+  const std::vector<Eigen::Vector3d> path = transformed_path(r.start_m, r.goal_m);
   // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the
   // request's.
   result.dmp = Dmp::fit(config_, path, demo_dt_s_);

@@ -26,8 +26,9 @@ Waypoint Trajectory::sample(double time_s) const {
   return w;
 }
 
-std::size_t peakSpeedIndex(const Trajectory& trajectory) {
-  if (trajectory.waypoints.empty()) throw std::logic_error("peakSpeedIndex on an empty trajectory");
+std::size_t peak_speed_index(const Trajectory& trajectory) {
+  if (trajectory.waypoints.empty())
+    throw std::logic_error("peak_speed_index on an empty trajectory");
   std::size_t best = 0;
   double best_speed = -1.0;
   for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
@@ -40,8 +41,8 @@ std::size_t peakSpeedIndex(const Trajectory& trajectory) {
   return best;
 }
 
-std::size_t cutIndex(const Trajectory& trajectory) {
-  if (trajectory.waypoints.empty()) throw std::logic_error("cutIndex on an empty trajectory");
+std::size_t cut_index(const Trajectory& trajectory) {
+  if (trajectory.waypoints.empty()) throw std::logic_error("cut_index on an empty trajectory");
   double best_m = std::numeric_limits<double>::infinity();
   for (const Waypoint& w : trajectory.waypoints)
     best_m = std::min(best_m, (w.position_m - trajectory.goal_m).norm());
@@ -52,7 +53,7 @@ std::size_t cutIndex(const Trajectory& trajectory) {
   return best;
 }
 
-void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory) {
+void write_trajectory_csv(const std::string& path, const Trajectory& trajectory) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot open for writing");
   out.precision(17);

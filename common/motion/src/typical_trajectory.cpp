@@ -9,8 +9,8 @@
 namespace datethin::motion {
 
 namespace {
-constexpr double kMaxAbsTime_s = 1e6;
-constexpr double kMaxAbsPosition_m = 1e3;
+constexpr double kMaxAbsTimeS = 1e6;
+constexpr double kMaxAbsPositionM = 1e3;
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -24,7 +24,7 @@ std::string trim(const std::string& s) {
 }
 }  // namespace
 
-bool TypicalTrajectory::isUniform() const noexcept {
+bool TypicalTrajectory::is_uniform() const noexcept {
   if (time_s.size() < 3) return true;
   const double mean = duration_s() / static_cast<double>(time_s.size() - 1);
   for (std::size_t i = 1; i < time_s.size(); ++i) {
@@ -33,9 +33,9 @@ bool TypicalTrajectory::isUniform() const noexcept {
   return true;
 }
 
-TypicalTrajectory TypicalTrajectory::resampledUniform(std::size_t n) const {
+TypicalTrajectory TypicalTrajectory::resampled_uniform(std::size_t n) const {
   if (n < 2 || time_s.size() < 2)
-    throw TypicalTrajectoryError("resampledUniform: need >= 2 samples");
+    throw TypicalTrajectoryError("resampled_uniform: need >= 2 samples");
   TypicalTrajectory out;
   out.time_s.resize(n);
   out.position_m.resize(n);
@@ -55,8 +55,8 @@ TypicalTrajectory TypicalTrajectory::resampledUniform(std::size_t n) const {
   return out;
 }
 
-TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
-                                         const std::string& source_name) {
+TypicalTrajectory parse_typical_trajectory(const std::string& csv_text,
+                                           const std::string& source_name) {
   std::istringstream in(csv_text);
   std::string line;
   std::size_t line_no = 0;
@@ -90,7 +90,7 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
       if (!std::isfinite(v[field]))
         fail(source_name, line_no, "non-finite value in column " + std::to_string(field + 1));
       // Bounds that keep every difference finite (resampling, DMP fitting) and catch wrong units.
-      const double limit = field == 0 ? kMaxAbsTime_s : kMaxAbsPosition_m;
+      const double limit = field == 0 ? kMaxAbsTimeS : kMaxAbsPositionM;
       if (std::abs(v[field]) > limit)
         fail(source_name, line_no,
              "column " + std::to_string(field + 1) + " = " + c + " is beyond +-" +
@@ -115,7 +115,7 @@ TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
   return out;
 }
 
-TypicalTrajectory loadTypicalTrajectory(const std::string& path) {
+TypicalTrajectory load_typical_trajectory(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw TypicalTrajectoryError(path + ": is a directory, not a typical trajectory");
@@ -123,7 +123,7 @@ TypicalTrajectory loadTypicalTrajectory(const std::string& path) {
   if (!f) throw TypicalTrajectoryError(path + ": cannot open typical trajectory");
   std::ostringstream ss;
   ss << f.rdbuf();
-  return parseTypicalTrajectory(ss.str(), path);
+  return parse_typical_trajectory(ss.str(), path);
 }
 
 }  // namespace datethin::motion

@@ -6,27 +6,27 @@
 
 namespace datethin::robot {
 
-const char* toString(ArmMode mode) noexcept {
+const char* to_string(ArmMode mode) noexcept {
   switch (mode) {
-    case ArmMode::kIdle:
+    case ArmMode::idle:
       return "idle";
-    case ArmMode::kRunning:
+    case ArmMode::running:
       return "running";
-    case ArmMode::kHolding:
+    case ArmMode::holding:
       return "holding";
-    case ArmMode::kEmergencyStopped:
+    case ArmMode::emergency_stopped:
       return "emergency_stopped";
   }
   return "unknown";
 }
 
-const char* toString(TaskStatus status) noexcept {
+const char* to_string(TaskStatus status) noexcept {
   switch (status) {
-    case TaskStatus::kDone:
+    case TaskStatus::done:
       return "done";
-    case TaskStatus::kFailed:
+    case TaskStatus::failed:
       return "failed";
-    case TaskStatus::kCancelled:
+    case TaskStatus::cancelled:
       return "cancelled";
   }
   return "unknown";
@@ -37,7 +37,7 @@ ArmFollower::ArmFollower(Hp6Kinematics kinematics, FollowerConfig config,
     : kinematics_(std::move(kinematics)), config_(config), q_(initial_q) {
   if (!(config_.control_period_s > 0.0))
     throw std::invalid_argument("ArmFollower: control period must be > 0");
-  const std::string why = kinematics_.config().joint_limits.firstViolation(initial_q);
+  const std::string why = kinematics_.config().joint_limits.first_violation(initial_q);
   if (!why.empty()) throw std::invalid_argument("ArmFollower: initial joint position: " + why);
 }
 
@@ -91,7 +91,7 @@ TaskResult ArmFollower::finish(TaskStatus status, std::string reason) {
 std::optional<TaskResult> ArmFollower::cancel(std::uint64_t task_id, const std::string& reason) {
   if (active_ && active_->task_id == task_id) {
     qd_.setZero();
-    return finish(TaskStatus::kCancelled, reason);
+    return finish(TaskStatus::cancelled, reason);
   }
   queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
                               [&](const ArmTask& t) { return t.task_id == task_id; }),
@@ -99,15 +99,15 @@ std::optional<TaskResult> ArmFollower::cancel(std::uint64_t task_id, const std::
   return std::nullopt;
 }
 
-std::optional<TaskResult> ArmFollower::emergencyStop(const std::string& reason) {
+std::optional<TaskResult> ArmFollower::emergency_stop(const std::string& reason) {
   estopped_ = true;
   qd_.setZero();
   queue_.clear();
-  if (active_) return finish(TaskStatus::kFailed, "emergency stop: " + reason);
+  if (active_) return finish(TaskStatus::failed, "emergency stop: " + reason);
   return std::nullopt;
 }
 
-void ArmFollower::resetEmergencyStop() noexcept {
+void ArmFollower::reset_emergency_stop() noexcept {
   estopped_ = false;
 }
 
@@ -138,15 +138,15 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = target.tool_orientation.normalized().toRotationMatrix();
     pose.translation() = target.position_m;
-    ik = kinematics_.solvePose(pose, q_, config_.ik);
+    ik = kinematics_.solve_pose(pose, q_, config_.ik);
   } else {
-    ik = kinematics_.solvePosition(target.position_m, q_, config_.ik);
+    ik = kinematics_.solve_position(target.position_m, q_, config_.ik);
   }
   if (!ik.success) {
     qd_.setZero();
     char buf[160];
     std::snprintf(buf, sizeof buf, "waypoint at t = %.3f s unreachable: ", task_time_s_);
-    return finish(TaskStatus::kFailed, buf + ik.reason);
+    return finish(TaskStatus::failed, buf + ik.reason);
   }
   // Speed limits: move at most speed_limit * dt per joint towards the IK solution, then the box.
   const JointVector& vmax = kinematics_.config().speed_limit_radps;
@@ -167,14 +167,14 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
     const double goal_error = (tool - traj.waypoints.back().position_m).norm();
     if (goal_error <= config_.goal_tolerance_m) {
       qd_.setZero();
-      return finish(TaskStatus::kDone, {});
+      return finish(TaskStatus::done, {});
     }
     if (task_time_s_ >= end_s + config_.settle_timeout_s) {
       qd_.setZero();
       char buf[120];
       std::snprintf(buf, sizeof buf, "goal not reached within the settle time (%.4f m off)",
                     goal_error);
-      return finish(TaskStatus::kFailed, buf);
+      return finish(TaskStatus::failed, buf);
     }
   }
   return std::nullopt;
@@ -188,13 +188,13 @@ ArmStatus ArmFollower::status() const {
   s.hold_requested = hold_requested_;
   s.source_silent = source_silent_;
   if (estopped_)
-    s.mode = ArmMode::kEmergencyStopped;
+    s.mode = ArmMode::emergency_stopped;
   else if (hold_requested_ || source_silent_)
-    s.mode = ArmMode::kHolding;
+    s.mode = ArmMode::holding;
   else if (active_)
-    s.mode = ArmMode::kRunning;
+    s.mode = ArmMode::running;
   else
-    s.mode = ArmMode::kIdle;
+    s.mode = ArmMode::idle;
   if (active_) s.active_task_id = active_->task_id;
   s.queue_length = queue_.size();
   s.tracking_error_m = tracking_error_m_;

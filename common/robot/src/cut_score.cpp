@@ -4,17 +4,17 @@
 
 namespace datethin::robot {
 
-Eigen::Vector3d cutGoal(const Eigen::Vector3d& bundling_point_m,
-                        const Eigen::Vector3d& cut_direction, double remaining_length_m) {
+Eigen::Vector3d cut_goal(const Eigen::Vector3d& bundling_point_m,
+                         const Eigen::Vector3d& cut_direction, double remaining_length_m) {
   const double n = cut_direction.norm();
-  if (!(n > 0.0)) throw std::invalid_argument("cutGoal: cut direction has zero length");
+  if (!(n > 0.0)) throw std::invalid_argument("cut_goal: cut direction has zero length");
   return bundling_point_m + remaining_length_m * cut_direction / n;
 }
 
-CutScore scoreCut(const Eigen::Vector3d& tool_final_m, const Eigen::Vector3d& goal_m,
-                  const CutGeometry& g) {
+CutScore score_cut(const Eigen::Vector3d& tool_final_m, const Eigen::Vector3d& goal_m,
+                   const CutGeometry& g) {
   const double n = g.cut_direction.norm();
-  if (!(n > 0.0)) throw std::invalid_argument("scoreCut: cut direction has zero length");
+  if (!(n > 0.0)) throw std::invalid_argument("score_cut: cut direction has zero length");
   const Eigen::Vector3d dir = g.cut_direction / n;
   CutScore s;
   s.movement_error_m = (tool_final_m - goal_m).norm();

@@ -44,24 +44,24 @@ bool finite(const ReleaseState& r) {
 
 }  // namespace
 
-const char* toString(FlightModel model) noexcept {
+const char* to_string(FlightModel model) noexcept {
   switch (model) {
-    case FlightModel::kBallistic:
+    case FlightModel::ballistic:
       return "ballistic";
-    case FlightModel::kAdapted:
+    case FlightModel::adapted:
       return "adapted";
   }
   return "unknown";
 }
 
-std::optional<FlightModel> flightModelFromString(std::string_view name) noexcept {
-  if (name == "ballistic") return FlightModel::kBallistic;
-  if (name == "adapted") return FlightModel::kAdapted;
+std::optional<FlightModel> flight_model_from_string(std::string_view name) noexcept {
+  if (name == "ballistic") return FlightModel::ballistic;
+  if (name == "adapted") return FlightModel::adapted;
   return std::nullopt;
 }
 
-Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s,
-                  const Eigen::Vector3d& launch_velocity_mps) {
+Landing landing_at(const Eigen::Vector3d& floor_point_m, double flight_time_s,
+                   const Eigen::Vector3d& launch_velocity_mps) {
   Landing l;
   l.position_m = Eigen::Vector3d(floor_point_m.x(), floor_point_m.y(), 0.0);
   l.radius_m = std::hypot(floor_point_m.x(), floor_point_m.y());
@@ -71,21 +71,21 @@ Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s,
   return l;
 }
 
-std::optional<Landing> ballisticLanding(const ReleaseState& r, double g) {
+std::optional<Landing> ballistic_landing(const ReleaseState& r, double g) {
   if (!finite(r) || !(g > 0.0) || r.position_m.z() < 0.0) return std::nullopt;
   const Eigen::Vector3d& p = r.position_m;
   const Eigen::Vector3d& v = r.velocity_mps;
   // z(t) = p.z + v.z t - g t^2 / 2 = 0, the later root (p.z >= 0, so the discriminant is >= 0).
   const double t = (v.z() + std::sqrt(v.z() * v.z() + 2.0 * g * p.z())) / g;
-  return landingAt({p.x() + v.x() * t, p.y() + v.y() * t, 0.0}, t, v);
+  return landing_at({p.x() + v.x() * t, p.y() + v.y() * t, 0.0}, t, v);
 }
 
-std::optional<Landing> dragLanding(const ReleaseState& r, double c, double g, double h,
-                                   double max_time_s) {
+std::optional<Landing> drag_landing(const ReleaseState& r, double c, double g, double h,
+                                    double max_time_s) {
   if (!finite(r) || !(g > 0.0) || !(c >= 0.0) || !(h > 0.0) || r.position_m.z() < 0.0)
     return std::nullopt;
   State s{r.position_m, r.velocity_mps};
-  if (s.p.z() == 0.0 && s.v.z() <= 0.0) return landingAt(s.p, 0.0, r.velocity_mps);
+  if (s.p.z() == 0.0 && s.v.z() <= 0.0) return landing_at(s.p, 0.0, r.velocity_mps);
   const auto steps = static_cast<long>(std::ceil(max_time_s / h));
   for (long k = 0; k < steps; ++k) {
     const State next = rk4(s, h, c, g);
@@ -105,33 +105,33 @@ std::optional<Landing> dragLanding(const ReleaseState& r, double c, double g, do
       const double u = 0.5 * (lo + hi);
       const Eigen::Vector3d floor(hermite(s.p.x(), s.v.x(), next.p.x(), next.v.x(), h, u),
                                   hermite(s.p.y(), s.v.y(), next.p.y(), next.v.y(), h, u), 0.0);
-      return landingAt(floor, (static_cast<double>(k) + u) * h, r.velocity_mps);
+      return landing_at(floor, (static_cast<double>(k) + u) * h, r.velocity_mps);
     }
     s = next;
   }
   return std::nullopt;
 }
 
-double releaseSpeedFactor(const AdaptedFlightParameters& a, double beta_deg, double radius_m) {
+double release_speed_factor(const AdaptedFlightParameters& a, double beta_deg, double radius_m) {
   const double angle = beta_deg / a.angle_reference_deg;
   const double shortfall = std::max(0.0, (a.radius_reference_m - radius_m) / a.radius_span_m);
   const double k = 1.0 - a.angle_penalty * angle * angle - a.radius_penalty * shortfall;
   return std::clamp(k, a.min_factor, 1.0);
 }
 
-std::optional<Landing> adaptedLanding(const ReleaseState& r, double beta_deg, double radius_m,
-                                      const AdaptedFlightParameters& a, double g) {
+std::optional<Landing> adapted_landing(const ReleaseState& r, double beta_deg, double radius_m,
+                                       const AdaptedFlightParameters& a, double g) {
   if (!std::isfinite(beta_deg) || !std::isfinite(radius_m)) return std::nullopt;
   ReleaseState launched = r;
-  launched.velocity_mps = releaseSpeedFactor(a, beta_deg, radius_m) * r.velocity_mps;
-  return dragLanding(launched, a.drag_per_m, g, a.step_s, a.max_time_s);
+  launched.velocity_mps = release_speed_factor(a, beta_deg, radius_m) * r.velocity_mps;
+  return drag_landing(launched, a.drag_per_m, g, a.step_s, a.max_time_s);
 }
 
 std::optional<Landing> land(FlightModel model, const ReleaseState& r, double beta_deg,
                             double radius_m, const FlightParameters& f) {
-  if (model == FlightModel::kAdapted)
-    return adaptedLanding(r, beta_deg, radius_m, f.adapted, f.gravity_mps2);
-  return ballisticLanding(r, f.gravity_mps2);
+  if (model == FlightModel::adapted)
+    return adapted_landing(r, beta_deg, radius_m, f.adapted, f.gravity_mps2);
+  return ballistic_landing(r, f.gravity_mps2);
 }
 
 }  // namespace datethin::robot

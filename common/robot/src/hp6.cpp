@@ -14,7 +14,7 @@ constexpr double deg(double d) {
 }
 constexpr const char* kJointNames[kJointCount] = {"S", "L", "U", "R", "B", "T"};
 
-Eigen::Isometry3d dhTransform(const DhRow& row, double q_dh) {
+Eigen::Isometry3d dh_transform(const DhRow& row, double q_dh) {
   const double th = q_dh + row.theta_rad;
   const double ct = std::cos(th), st = std::sin(th);
   const double ca = std::cos(row.alpha_rad), sa = std::sin(row.alpha_rad);
@@ -26,13 +26,13 @@ Eigen::Isometry3d dhTransform(const DhRow& row, double q_dh) {
   return t;
 }
 
-Eigen::Vector3d rotationError(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& target, const Eigen::Matrix3d& current) {
   const Eigen::AngleAxisd aa(target * current.transpose());
   return aa.angle() * aa.axis();
 }
 }  // namespace
 
-std::array<DhRow, kJointCount> hp6DhTable() {
+std::array<DhRow, kJointCount> hp6_dh_table() {
   return {{{0.0, 0.0, 0.15, -kPi / 2},
            {0.0, 0.0, 0.57, -kPi},
            {0.0, 0.0, 0.155, -kPi / 2},
@@ -41,20 +41,20 @@ std::array<DhRow, kJointCount> hp6DhTable() {
            {0.0, -0.095, 0.0, kPi}}};
 }
 
-JointVector hp6DhHome() {
+JointVector hp6_dh_home() {
   JointVector q;
   q << 0.0, -kPi / 2, 0.0, 0.0, -kPi / 2, 0.0;
   return q;
 }
 
-JointLimits hp6DefaultJointLimits() {
+JointLimits hp6_default_joint_limits() {
   JointLimits l;
   l.lower_rad << deg(-170), deg(-90), deg(-175), deg(-180), deg(-45), deg(-360);
   l.upper_rad << deg(170), deg(155), deg(255), deg(180), deg(225), deg(360);
   return l;
 }
 
-JointVector hp6DefaultSpeedLimits() {
+JointVector hp6_default_speed_limits() {
   JointVector v;
   v << deg(150), deg(160), deg(170), deg(300), deg(300), deg(400);
   return v;
@@ -70,7 +70,7 @@ JointVector JointLimits::clamp(const JointVector& q) const noexcept {
   return q.cwiseMax(lower_rad).cwiseMin(upper_rad);
 }
 
-std::string JointLimits::firstViolation(const JointVector& q) const {
+std::string JointLimits::first_violation(const JointVector& q) const {
   char buf[160];
   for (int i = 0; i < kJointCount; ++i) {
     if (!(q[i] >= lower_rad[i] && q[i] <= upper_rad[i])) {
@@ -83,17 +83,17 @@ std::string JointLimits::firstViolation(const JointVector& q) const {
   return {};
 }
 
-Hp6Kinematics::Hp6Kinematics(Hp6Config config) : config_(std::move(config)), dh_(hp6DhTable()) {}
+Hp6Kinematics::Hp6Kinematics(Hp6Config config) : config_(std::move(config)), dh_(hp6_dh_table()) {}
 
 std::array<Eigen::Isometry3d, kJointCount + 1> Hp6Kinematics::frames(
     const JointVector& q_ctrl) const noexcept {
-  const JointVector q = toDh(q_ctrl);
+  const JointVector q = to_dh(q_ctrl);
   std::array<Eigen::Isometry3d, kJointCount + 1> f;
   f[0] = Eigen::Isometry3d::Identity();
   f[0].translation() = Eigen::Vector3d(0.0, 0.0, config_.base_height_m);
   for (int i = 0; i < kJointCount; ++i)
     f[static_cast<std::size_t>(i) + 1] =
-        f[static_cast<std::size_t>(i)] * dhTransform(dh_[static_cast<std::size_t>(i)], q[i]);
+        f[static_cast<std::size_t>(i)] * dh_transform(dh_[static_cast<std::size_t>(i)], q[i]);
   return f;
 }
 
@@ -114,9 +114,9 @@ Jacobian Hp6Kinematics::jacobian(const JointVector& q_ctrl) const noexcept {
   return j;
 }
 
-IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m,
-                                  const Eigen::Matrix3d* target_rotation, JointVector q,
-                                  const IkOptions& o) const {
+IkResult Hp6Kinematics::solve_from(const Eigen::Vector3d& target_m,
+                                   const Eigen::Matrix3d* target_rotation, JointVector q,
+                                   const IkOptions& o) const {
   IkResult r;
   const JointLimits& lim = config_.joint_limits;
   q = lim.clamp(q);
@@ -125,7 +125,7 @@ IkResult Hp6Kinematics::solveFrom(const Eigen::Vector3d& target_m,
     const Eigen::Isometry3d pose = forward(q);
     const Eigen::Vector3d e_pos = target_m - pose.translation();
     Eigen::Vector3d e_rot = Eigen::Vector3d::Zero();
-    if (target_rotation != nullptr) e_rot = rotationError(*target_rotation, pose.linear());
+    if (target_rotation != nullptr) e_rot = rotation_error(*target_rotation, pose.linear());
     r.iterations = it;
     r.position_error_m = e_pos.norm();
     r.orientation_error_rad = e_rot.norm();
@@ -182,7 +182,7 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
   }
   int total_iterations = 0;
   for (const JointVector& s : seeds) {
-    IkResult r = solveFrom(target_m, target_rotation, s, o);
+    IkResult r = solve_from(target_m, target_rotation, s, o);
     total_iterations += r.iterations;
     // Independent check: the result must reproduce the target through FK and sit inside the limits.
     if (r.success && lim.contains(r.joint_position_rad)) {
@@ -204,13 +204,13 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
   return best;
 }
 
-IkResult Hp6Kinematics::solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed,
-                                      const IkOptions& o, std::mt19937_64* rng) const {
+IkResult Hp6Kinematics::solve_position(const Eigen::Vector3d& target_m, const JointVector& seed,
+                                       const IkOptions& o, std::mt19937_64* rng) const {
   return solve(target_m, nullptr, seed, o, rng);
 }
 
-IkResult Hp6Kinematics::solvePose(const Eigen::Isometry3d& target, const JointVector& seed,
-                                  const IkOptions& o, std::mt19937_64* rng) const {
+IkResult Hp6Kinematics::solve_pose(const Eigen::Isometry3d& target, const JointVector& seed,
+                                   const IkOptions& o, std::mt19937_64* rng) const {
   const Eigen::Matrix3d rot = target.linear();
   return solve(target.translation(), &rot, seed, o, rng);
 }

@@ -21,12 +21,12 @@ void ReleaseTracker::observe(const Eigen::Vector3d& tool_m,
   }
 }
 
-Eigen::Vector3d throwEndPoint(double angle_deg, double height_m, double radius_m) {
+Eigen::Vector3d throw_end_point(double angle_deg, double height_m, double radius_m) {
   const double a = angle_deg * std::numbers::pi / 180.0;
   return {radius_m * std::cos(a), radius_m * std::sin(a), height_m};
 }
 
-motion::Workspace throwingWorkspace() {
+motion::Workspace throwing_workspace() {
   motion::Workspace w;
   w.min_height_m = 0.02;
   return w;
@@ -40,21 +40,21 @@ ThrowSimulator::ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfi
   // Fixed seed: the random IK restarts (used only if the home seed fails) are part of the setup.
   std::mt19937_64 rng(7);
   const IkResult ik =
-      kinematics_.solvePosition(typicalStart(), kinematics_.home(), IkOptions{}, &rng);
+      kinematics_.solve_position(typical_start(), kinematics_.home(), IkOptions{}, &rng);
   if (!ik.success)
     throw std::invalid_argument("ThrowSimulator: typical start unreachable: " + ik.reason);
   start_joints_ = ik.joint_position_rad;
 }
 
-Eigen::Vector3d ThrowSimulator::typicalStart() const {
+Eigen::Vector3d ThrowSimulator::typical_start() const {
   return planner_.typical().start();
 }
 
 ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightModel model) const {
-  return simulateFrom(meta, model, start_joints_);
+  return simulate_from(meta, model, start_joints_);
 }
 
-ThrowOutcome ThrowSimulator::simulateFrom(
+ThrowOutcome ThrowSimulator::simulate_from(
     const ThrowMetaParameters& meta, FlightModel model, const JointVector& initial_joints_rad,
     std::vector<ThrowTracePoint>* trace, const std::optional<Eigen::Vector3d>& plan_start_m) const {
   ThrowOutcome out;
@@ -67,7 +67,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(
     out.reason = "throw radius must be > 0";
     return out;
   }
-  const std::string limits = kinematics_.config().joint_limits.firstViolation(initial_joints_rad);
+  const std::string limits = kinematics_.config().joint_limits.first_violation(initial_joints_rad);
   if (!limits.empty()) {
     out.reason = "initial joints: " + limits;
     return out;
@@ -78,7 +78,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(
     out.reason = "plan start not finite";
     return out;
   }
-  out.end_point_m = throwEndPoint(meta.angle_deg, meta.height_m, meta.radius_m);
+  out.end_point_m = throw_end_point(meta.angle_deg, meta.height_m, meta.radius_m);
 
   // tdmp-planner: plan from the arm's tool position, identity tool orientation, tau + settle.
   motion::PlanRequest request;
@@ -88,7 +88,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(
   request.dt_s = config_.dt_s;
   request.settle_s = config_.settle_s;
   const motion::PlanResult plan =
-      motion::planAndCheck(planner_, request, config_.workspace, std::nullopt);
+      motion::plan_and_check(planner_, request, config_.workspace, std::nullopt);
   if (!plan.ok) {
     out.reason = "planner: " + plan.reason;
     return out;
@@ -126,7 +126,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(
   }
   out.arm = *result;
   out.final_joints_rad = arm.status().joint_position_rad;
-  if (result->status != TaskStatus::kDone) {
+  if (result->status != TaskStatus::done) {
     out.reason = "arm: " + result->reason;
     return out;
   }
@@ -140,7 +140,7 @@ ThrowOutcome ThrowSimulator::simulateFrom(
   const std::optional<Landing> landing =
       land(model, out.release, meta.angle_deg, meta.radius_m, config_.flight);
   if (!landing) {
-    out.reason = std::string("flight (") + toString(model) + "): no landing on the floor";
+    out.reason = std::string("flight (") + to_string(model) + "): no landing on the floor";
     return out;
   }
   out.landing = *landing;

@@ -12,15 +12,15 @@ namespace {
 
 const char* type_name(ConfigType t) {
   switch (t) {
-    case ConfigType::Number:
+    case ConfigType::number:
       return "a number";
-    case ConfigType::Integer:
+    case ConfigType::integer:
       return "an integer";
-    case ConfigType::Boolean:
+    case ConfigType::boolean:
       return "true or false";
-    case ConfigType::String:
+    case ConfigType::string:
       return "a string";
-    case ConfigType::StringList:
+    case ConfigType::string_list:
       return "a list of strings";
   }
   return "?";
@@ -28,16 +28,16 @@ const char* type_name(ConfigType t) {
 
 bool has_type(const nlohmann::json& v, ConfigType t) {
   switch (t) {
-    case ConfigType::Number:
+    case ConfigType::number:
       return v.is_number();
-    case ConfigType::Integer:
+    case ConfigType::integer:
       return v.is_number_integer() ||
              (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
-    case ConfigType::Boolean:
+    case ConfigType::boolean:
       return v.is_boolean();
-    case ConfigType::String:
+    case ConfigType::string:
       return v.is_string();
-    case ConfigType::StringList:
+    case ConfigType::string_list:
       return v.is_array() &&
              std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_string(); });
   }
@@ -84,19 +84,19 @@ ConfigSchema& ConfigSchema::add(ConfigKey key) {
 
 ConfigSchema& ConfigSchema::number(std::string name, double default_value, std::string help,
                                    std::optional<double> min, std::optional<double> max) {
-  return add({std::move(name), ConfigType::Number, default_value, std::move(help), min, max, {}});
+  return add({std::move(name), ConfigType::number, default_value, std::move(help), min, max, {}});
 }
 ConfigSchema& ConfigSchema::integer(std::string name, long long default_value, std::string help,
                                     std::optional<double> min, std::optional<double> max) {
-  return add({std::move(name), ConfigType::Integer, default_value, std::move(help), min, max, {}});
+  return add({std::move(name), ConfigType::integer, default_value, std::move(help), min, max, {}});
 }
 ConfigSchema& ConfigSchema::boolean(std::string name, bool default_value, std::string help) {
-  return add({std::move(name), ConfigType::Boolean, default_value, std::move(help), {}, {}, {}});
+  return add({std::move(name), ConfigType::boolean, default_value, std::move(help), {}, {}, {}});
 }
 ConfigSchema& ConfigSchema::string(std::string name, std::string default_value, std::string help,
                                    std::vector<std::string> choices) {
   return add({std::move(name),
-              ConfigType::String,
+              ConfigType::string,
               default_value,
               std::move(help),
               {},
@@ -105,7 +105,8 @@ ConfigSchema& ConfigSchema::string(std::string name, std::string default_value, 
 }
 ConfigSchema& ConfigSchema::string_list(std::string name, std::vector<std::string> default_value,
                                         std::string help) {
-  return add({std::move(name), ConfigType::StringList, default_value, std::move(help), {}, {}, {}});
+  return add(
+      {std::move(name), ConfigType::string_list, default_value, std::move(help), {}, {}, {}});
 }
 
 Config ConfigSchema::validate(const nlohmann::json& document, const std::string& origin) const {
@@ -132,18 +133,18 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
       throw ConfigError("config " + origin + ": key '" + name + "' must be " + type_name(k.type) +
                         ", got " + shown(value));
     }
-    if (k.type == ConfigType::Integer && !fits_int64(value)) {
+    if (k.type == ConfigType::integer && !fits_int64(value)) {
       throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
                         " does not fit a 64-bit integer");
     }
-    if (k.type == ConfigType::Number || k.type == ConfigType::Integer) {
+    if (k.type == ConfigType::number || k.type == ConfigType::integer) {
       const double v = value.get<double>();
       if (!std::isfinite(v) || (k.min && v < *k.min) || (k.max && v > *k.max)) {
         throw ConfigError("config " + origin + ": key '" + name + "' = " + shown(value) +
                           " is outside its range " + range_text(k));
       }
     }
-    if (k.type == ConfigType::String && !k.choices.empty() &&
+    if (k.type == ConfigType::string && !k.choices.empty() &&
         std::find(k.choices.begin(), k.choices.end(), value.get<std::string>()) ==
             k.choices.end()) {
       std::string choices;
@@ -198,10 +199,10 @@ Config ConfigSchema::load(const std::string& path,
                         "' (--print-config lists them)");
     const std::string value = text.substr(eq + 1);
     switch (key->type) {
-      case ConfigType::String:
+      case ConfigType::string:
         document[name] = value;
         break;
-      case ConfigType::StringList: {
+      case ConfigType::string_list: {
         nlohmann::json list = nlohmann::json::array();
         for (std::size_t start = 0; !value.empty() && start <= value.size();) {
           const auto comma = std::min(value.find(',', start), value.size());

@@ -415,7 +415,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   const double image_pixels = static_cast<double>(input.bgr.rows) * input.bgr.cols;
   const double min_pixels =
       std::max<double>(params.min_spikelet_pixels, params.min_spikelet_fraction * image_pixels);
-  if (seg.spikelet_pixels < min_pixels) out.quality_flags |= quality::few_spikelet_pixels;
+  if (seg.spikelet_pixels < min_pixels) out.quality_flags |= quality::kFewSpikeletPixels;
   if (seg.spikelet_pixels == 0) return out;
 
   const std::vector<cv::Point2f> points = row_extremes(seg.spikelets, seg.bounds);
@@ -435,7 +435,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   }
   const int m = params.border_margin_px;
   if (x_lo < m || y_lo < m || x_hi >= input.bgr.cols - m || y_hi >= input.bgr.rows - m) {
-    out.quality_flags |= quality::cut_by_border;
+    out.quality_flags |= quality::kCutByBorder;
   }
 
   const Eigen::Vector2d centroid = mask_centroid(seg.spikelets, seg.bounds);
@@ -469,12 +469,12 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   // which is in cm, into pixels).
   bool range_usable = false;
   if (!input.range) {
-    out.quality_flags |= quality::no_sonar;
+    out.quality_flags |= quality::kNoSonar;
   } else {
     const RangeMeasurement& range = *input.range;
     if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m ||
         range.range_m > range.max_plausible_m) {
-      out.quality_flags |= quality::range_implausible;
+      out.quality_flags |= quality::kRangeImplausible;
     }
     range_usable = std::isfinite(range.range_m) && range.range_m > 0.0;
   }
@@ -485,7 +485,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     if (!point) {
       // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
       // ray as the best guess and say it is not to be trusted.
-      out.quality_flags |= quality::range_implausible;
+      out.quality_flags |= quality::kRangeImplausible;
       const Eigen::Vector3d ray = Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px,
                                                   (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0)
                                       .normalized();
@@ -500,7 +500,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     locate(bp_ideal);
     // An implausible range gives no trustworthy cm: the calibration is not applied then.
     if (rachis && context && out.cm_per_px > 0.0 &&
-        (out.quality_flags & quality::range_implausible) == 0) {
+        (out.quality_flags & quality::kRangeImplausible) == 0) {
       // The calibrated reading: the calibrated distance below the highest spikelet pixel, fixed or
       // read from the dome. The band's direction is the same in image and ideal pixels up to the y
       // scale.
@@ -526,7 +526,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
   const std::optional<Eigen::Vector2d> axis = spikelet_axis(bp_ideal, centroid_ideal);
   out.spikelet_axis_down = axis ? *axis : min_area().axis_down;
   if (axis_above_horizontal(out.spikelet_axis_down))
-    out.quality_flags |= quality::axis_above_horizontal;
+    out.quality_flags |= quality::kAxisAboveHorizontal;
   out.rectangle = measure_along_axis(points, k, out.spikelet_axis_down, 0.5);
   out.spikelet_angle_deg = out.rectangle.angle_deg;
 
@@ -535,7 +535,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
       std::max<double>(fd.min_window_px, fd.window_fraction * out.rectangle.along_axis_px);
   const std::optional<FirstFruitletReading> fruit_px =
       first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
-  if (!fruit_px) out.quality_flags |= quality::first_fruitlet_unmeasured;
+  if (!fruit_px) out.quality_flags |= quality::kFirstFruitletUnmeasured;
   if (!range_usable) return out;
   out.spikelet_length_cm = out.rectangle.along_axis_px * out.cm_per_px;
   out.spikelet_width_cm = out.rectangle.across_axis_px * out.cm_per_px;

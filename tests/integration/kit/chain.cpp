@@ -293,8 +293,8 @@ void check_chain(const ChainRun& run) {
 
     // The arm's scoring as a library call on the cut the arm made.
     const armsim::TruthSummary& truth = rec.truth.at(id);
-    const robot::CutScore score = robot::scoreCut(vec(o.cut_position_m), vec(o.goal_m),
-                                                  armsim::cutGeometry(truth, vec(o.goal_m)));
+    const robot::CutScore score = robot::score_cut(vec(o.cut_position_m), vec(o.goal_m),
+                                                   armsim::cut_geometry(truth, vec(o.goal_m)));
     // arm-sim's movement error is the tool at the cut against the cut waypoint, which the planner's
     // dwell puts on the goal; the arm then retreats, and DONE means it reached the retreat point.
     EXPECT_LE(o.movement_error_m, 0.002);

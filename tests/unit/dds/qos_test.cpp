@@ -35,8 +35,8 @@ TEST(Qos, TaskTopicsAreReliableTransientLocalKeepLastOne) {
 }
 
 TEST(Qos, ArmStateIsBestEffortWithDeadline) {
-  const auto w = writer_qos(QosProfile::ArmState);
-  const auto r = reader_qos(QosProfile::ArmState);
+  const auto w = writer_qos(QosProfile::arm_state);
+  const auto r = reader_qos(QosProfile::arm_state);
   EXPECT_EQ(reliability(w), DDS_RELIABILITY_BEST_EFFORT);
   dds_duration_t offered = 0, requested = 0;
   ASSERT_TRUE(dds_qget_deadline(w.get(), &offered));
@@ -46,20 +46,20 @@ TEST(Qos, ArmStateIsBestEffortWithDeadline) {
 }
 
 TEST(Qos, SafetyAndStatusSurviveLateJoiners) {
-  EXPECT_EQ(durability(writer_qos(QosProfile::Safety)), DDS_DURABILITY_TRANSIENT_LOCAL);
-  EXPECT_EQ(durability(writer_qos(QosProfile::Status)), DDS_DURABILITY_TRANSIENT_LOCAL);
+  EXPECT_EQ(durability(writer_qos(QosProfile::safety)), DDS_DURABILITY_TRANSIENT_LOCAL);
+  EXPECT_EQ(durability(writer_qos(QosProfile::status)), DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_liveliness_kind_t kind{};
   dds_duration_t lease = 0;
-  ASSERT_TRUE(dds_qget_liveliness(reader_qos(QosProfile::Status).get(), &kind, &lease));
+  ASSERT_TRUE(dds_qget_liveliness(reader_qos(QosProfile::status).get(), &kind, &lease));
   EXPECT_EQ(kind, DDS_LIVELINESS_AUTOMATIC);
-  EXPECT_EQ(reliability(writer_qos(QosProfile::Sensor)), DDS_RELIABILITY_RELIABLE);
-  EXPECT_EQ(reliability(writer_qos(QosProfile::Clock)), DDS_RELIABILITY_BEST_EFFORT);
+  EXPECT_EQ(reliability(writer_qos(QosProfile::sensor)), DDS_RELIABILITY_RELIABLE);
+  EXPECT_EQ(reliability(writer_qos(QosProfile::clock)), DDS_RELIABILITY_BEST_EFFORT);
 }
 
 TEST(Qos, EveryWriterOffersAutomaticLivelinessWithTheStatusLease) {
   // So a killed process's writers are not alive for readers within the lease (docs/services.md).
-  for (auto p : {QosProfile::Sensor, QosProfile::Task, QosProfile::Command, QosProfile::ArmState,
-                 QosProfile::Safety, QosProfile::Status, QosProfile::Clock}) {
+  for (auto p : {QosProfile::sensor, QosProfile::task, QosProfile::command, QosProfile::arm_state,
+                 QosProfile::safety, QosProfile::status, QosProfile::clock}) {
     dds_liveliness_kind_t kind{};
     dds_duration_t lease = 0;
     ASSERT_TRUE(dds_qget_liveliness(writer_qos(p).get(), &kind, &lease)) << to_string(p);
@@ -69,8 +69,8 @@ TEST(Qos, EveryWriterOffersAutomaticLivelinessWithTheStatusLease) {
 }
 
 TEST(Qos, EveryProfileHasAName) {
-  for (auto p : {QosProfile::Sensor, QosProfile::Task, QosProfile::Command, QosProfile::ArmState,
-                 QosProfile::Safety, QosProfile::Status, QosProfile::Clock}) {
+  for (auto p : {QosProfile::sensor, QosProfile::task, QosProfile::command, QosProfile::arm_state,
+                 QosProfile::safety, QosProfile::status, QosProfile::clock}) {
     EXPECT_NE(to_string(p), "?");
   }
 }

@@ -30,10 +30,10 @@ services:
                                       "t.yml");
   ASSERT_EQ(services.size(), 3u);
   EXPECT_EQ(services[0].command, (std::vector<std::string>{"recorder", "record", "--out", "x.db"}));
-  EXPECT_EQ(services[0].restart, RestartPolicy::OnFailure);
-  EXPECT_EQ(services[1].restart, RestartPolicy::Always);
+  EXPECT_EQ(services[0].restart, RestartPolicy::on_failure);
+  EXPECT_EQ(services[1].restart, RestartPolicy::always);
   EXPECT_EQ(services[1].environment.at("FOO"), "bar");
-  EXPECT_EQ(services[2].restart, RestartPolicy::No);
+  EXPECT_EQ(services[2].restart, RestartPolicy::no);
 }
 
 TEST(Compose, ErrorsNameFileAndService) {
@@ -72,11 +72,11 @@ services:
 }
 
 TEST(RestartPolicy, DecidesByExit) {
-  EXPECT_FALSE(should_restart(RestartPolicy::No, true, 0));
-  EXPECT_TRUE(should_restart(RestartPolicy::OnFailure, true, 0));
-  EXPECT_TRUE(should_restart(RestartPolicy::OnFailure, false, 3));
-  EXPECT_FALSE(should_restart(RestartPolicy::OnFailure, false, 0));
-  EXPECT_TRUE(should_restart(RestartPolicy::Always, false, 0));
+  EXPECT_FALSE(should_restart(RestartPolicy::no, true, 0));
+  EXPECT_TRUE(should_restart(RestartPolicy::on_failure, true, 0));
+  EXPECT_TRUE(should_restart(RestartPolicy::on_failure, false, 3));
+  EXPECT_FALSE(should_restart(RestartPolicy::on_failure, false, 0));
+  EXPECT_TRUE(should_restart(RestartPolicy::always, false, 0));
 }
 
 // Scale-out: replicas named NAME-K with their x-replica-args, planner and arm counts tied.

@@ -360,7 +360,7 @@ TEST(MetaMapperMapping, FixedLengthIsTheModelsTrainingMeanOfL) {
 TEST(MetaMapperMapping, FiveInputModelRefusesAnUnmeasuredFirstFruitlet) {
   const auto reg = registry_with(first_fruitlet_distance_model());
   auto in = task();
-  in.quality_flags = quality::first_fruitlet_unmeasured;
+  in.quality_flags = quality::kFirstFruitletUnmeasured;
   EXPECT_EQ(map_thinning(in, reg, {}).rejection,
             "model thinning_w1_e1.json needs FD and the first fruitlet was not measured "
             "(QUALITY_FIRST_FRUITLET_UNMEASURED)");
@@ -369,7 +369,7 @@ TEST(MetaMapperMapping, FiveInputModelRefusesAnUnmeasuredFirstFruitlet) {
 TEST(MetaMapperMapping, FourInputModelServesATaskWithoutFirstFruitlet) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto in = task();
-  in.quality_flags = quality::first_fruitlet_unmeasured;
+  in.quality_flags = quality::kFirstFruitletUnmeasured;
   const auto m = map_thinning(in, reg, {});
   ASSERT_TRUE(m.ok()) << m.rejection;
   EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
@@ -378,7 +378,7 @@ TEST(MetaMapperMapping, FourInputModelServesATaskWithoutFirstFruitlet) {
 TEST(MetaMapperMapping, AxisAboveTheHorizontalIsRefusedWhateverTheModel) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto in = task();
-  in.quality_flags = quality::axis_above_horizontal;
+  in.quality_flags = quality::kAxisAboveHorizontal;
   EXPECT_EQ(map_thinning(in, reg, {}).rejection,
             "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)");
 }
@@ -404,6 +404,6 @@ TEST(MetaMapperMapping, FirstFruitletDistanceOutsideItsPhysicalRangeIsRefused) {
 
 TEST(MetaMapperMapping, DescribesTheAxisAndFirstFruitletBits) {
   EXPECT_EQ(
-      describe_quality_flags(quality::first_fruitlet_unmeasured | quality::axis_above_horizontal),
+      describe_quality_flags(quality::kFirstFruitletUnmeasured | quality::kAxisAboveHorizontal),
       "QUALITY_FIRST_FRUITLET_UNMEASURED|QUALITY_AXIS_ABOVE_HORIZONTAL");
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Independent reference DMP (plain Python, no numpy) for the C++ parity test.
 
-Reads the JSON that datethin::motion::toJson exports plus a run request, recomputes the basis from
+Reads the JSON that datethin::motion::to_json exports plus a run request, recomputes the basis from
 (basis_count, alpha_x, basis_overlap) itself, integrates
 
     tau z' = alpha_z (beta_z (g - y) - z) - K (g - y0) x + K M s(x),   K = alpha_z beta_z

@@ -7,8 +7,8 @@
 
 namespace datethin::motion::test {
 
-inline std::vector<Eigen::Vector3d> bumpDemo(std::size_t n, const Eigen::Vector3d& a,
-                                             const Eigen::Vector3d& b, double bump_m = 0.1) {
+inline std::vector<Eigen::Vector3d> bump_demo(std::size_t n, const Eigen::Vector3d& a,
+                                              const Eigen::Vector3d& b, double bump_m = 0.1) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {

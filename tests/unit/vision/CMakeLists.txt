@@ -1,5 +1,5 @@
 datethin_add_unit_test(vision_test
-  SOURCES test_frame.cpp test_geometry.cpp test_accuracy.cpp test_segmentation.cpp test_row_scan.cpp
+  SOURCES frame_test.cpp geometry_test.cpp accuracy_test.cpp segmentation_test.cpp row_scan_test.cpp
   LIBS datethin::vision datethin::bunch opencv_imgcodecs)
 # The segmentation references once more with the 128-bit colour kernel: the CPUs here have AVX2,
 # so without this the baseline kernel would never run in a test.

@@ -23,9 +23,9 @@
 namespace datethin::bunch {
 
 /// Number of points per spikelet curve (thesis 3.2.3).
-inline constexpr int spikelet_curve_points = 250;
+inline constexpr int kSpikeletCurvePoints = 250;
 /// Slots every 3 degrees around each cluster ring.
-inline constexpr int slots_per_cluster = 120;
+inline constexpr int kSlotsPerCluster = 120;
 
 /// The values drawn for one bunch, once each (DESIGN 4.0). p13 and p16 are outcomes of the
 /// generation and are filled from the built geometry.
@@ -37,8 +37,8 @@ struct BunchParameters {
   double p5_rachis_tilt_deg{};
   int p6_spikelet_count{};  ///< drawn p6 rounded to the nearest whole spikelet: the bunch's target
   int p7_cluster_count{};
-  std::array<double, cluster_count> p8_cluster_offset_fraction{};
-  std::array<double, cluster_count> p9_cluster_share{};
+  std::array<double, kClusterCount> p8_cluster_offset_fraction{};
+  std::array<double, kClusterCount> p9_cluster_share{};
   double p10_spikelet_length_cm{};
   double p11_spikelet_radius_cm{};
   double p12_clamp_width_cm{};
@@ -71,7 +71,7 @@ struct GeometryRules {
   double typical_share{0.7};                ///< Bern(0.7) of spikelets keep the typical curvature
   double typical_control_noise_cm{1.5};     ///< white noise on control points, typical spikelets
   double disordered_control_noise_cm{7.0};  ///< larger noise for the remaining spikelets
-  std::array<double, cluster_count> tip_radius_share{1.0, 0.7, 0.45};  ///< tip radius / (p12 / 2)
+  std::array<double, kClusterCount> tip_radius_share{1.0, 0.7, 0.45};  ///< tip radius / (p12 / 2)
   double strand_radius_cm{0.3};       ///< drawn thickness of a spikelet strand
   double spiral_pitch_cm{3.0};        ///< arc length per turn of the fruitlet spiral
   double min_spiral_radius_cm{0.35};  ///< fruitlet centres stay off the strand axis
@@ -90,7 +90,7 @@ struct Spikelet {
   double angle_rad{};                           ///< angle around the rachis, slot angle plus noise
   bool typical{true};                           ///< typical curvature (true) or disordered (false)
   std::array<Eigen::Vector3d, 4> control_cm{};  ///< V0..V3 of thesis eq. 7, after scaling
-  std::vector<Eigen::Vector3d> curve_cm;        ///< spikelet_curve_points points, V0 first
+  std::vector<Eigen::Vector3d> curve_cm;        ///< kSpikeletCurvePoints points, V0 first
   double length_cm{};                           ///< arc length of the 250-point polyline
   double first_fruitlet_distance_cm{};          ///< this spikelet's p14
   std::vector<double> site_arc_cm;              ///< every fruitlet site before fallout
@@ -113,7 +113,7 @@ struct Bunch {
   BunchParameters parameters;
   Rachis rachis;
   std::vector<Spikelet> spikelets;  ///< bottom cluster first, then middle, then top
-  std::array<int, cluster_count> spikelets_per_cluster{};
+  std::array<int, kClusterCount> spikelets_per_cluster{};
 };
 
 /// Draws one value of every Table 2 parameter (p13 and p16 left for the geometry to fill).

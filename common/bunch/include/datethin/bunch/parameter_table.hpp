@@ -13,7 +13,7 @@ namespace datethin::bunch {
 enum class Whorl { first = 1, second = 2, third = 3 };
 enum class Epoch { first = 1, second = 2, third = 3 };
 
-inline constexpr int cluster_count = 3;  ///< p7, a constant in every combination
+inline constexpr int kClusterCount = 3;  ///< p7, a constant in every combination
 enum class Cluster { bottom = 0, middle = 1, top = 2 };
 
 /// The Table 2 row set for one whorl x epoch combination.
@@ -29,9 +29,9 @@ struct ParameterSet {
   Distribution p7_cluster_count;
   /// p8: distance of each cluster from the top of the viewed rachis, as a fraction of p4
   /// (bottom, middle, top cluster).
-  std::array<double, cluster_count> p8_cluster_offset_fraction{};
+  std::array<double, kClusterCount> p8_cluster_offset_fraction{};
   /// p9: share of p6 in each cluster (bottom, middle, top).
-  std::array<double, cluster_count> p9_cluster_share{};
+  std::array<double, kClusterCount> p9_cluster_share{};
   Distribution p10_spikelet_length_cm;
   Distribution p11_spikelet_radius_cm;
   Distribution p12_clamp_width_cm;
@@ -47,11 +47,11 @@ struct ParameterSet {
 };
 
 /// Fruits wanted at harvest (thesis 3.2.4: 400-500).
-inline constexpr double harvest_target_fruits = 450.0;
+inline constexpr double kHarvestTargetFruits = 450.0;
 /// Share of the kept fruitlets that still falls between thinning and harvest. Calibrated on the one
 /// combination the thesis gives (1st/1st: 12 kept x 44.2 bottom spikelets x 0.84 = 446 fruits) and
 /// used for all nine.
-inline constexpr double survival_after_thinning = 0.84;
+inline constexpr double kSurvivalAfterThinning = 0.84;
 
 /// The rule behind kept_fruitlets_per_bottom_spikelet: round(target / (E[bottom spikelets] *
 /// survival)).

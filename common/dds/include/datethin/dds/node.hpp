@@ -197,7 +197,7 @@ void ServiceNode::subscribe_impl(const Reader<T>& reader,
   // full keep-last history overwrote). Task topics keep the newest revision by design: a gap
   // there is a superseded revision, not a loss.
   std::shared_ptr<SequenceGaps> gaps;
-  if constexpr (TopicTraits<T>::profile == QosProfile::Sensor)
+  if constexpr (TopicTraits<T>::profile == QosProfile::sensor)
     gaps = std::make_shared<SequenceGaps>();
   watch(
       reader.handle(),

@@ -9,13 +9,13 @@
 namespace datethin::dds {
 
 enum class QosProfile {
-  Sensor,    // CameraFrame, SonarReading: reliable, keep-last small depth, volatile
-  Task,      // task topics: reliable, transient-local, keep-last 1 per instance, resource limits
-  Command,   // TaskCancel: reliable, keep-last per instance, transient-local so late joiners see it
-  ArmState,  // best-effort, keep-last 1, deadline (the planner's watchdog)
-  Safety,    // SafetyStop: reliable, transient-local, keep-last 1
-  Status,    // ServiceStatus: reliable, transient-local, keep-last 1, automatic liveliness
-  Clock,     // SimClock: best-effort, keep-last 1
+  sensor,   // CameraFrame, SonarReading: reliable, keep-last small depth, volatile
+  task,     // task topics: reliable, transient-local, keep-last 1 per instance, resource limits
+  command,  // TaskCancel: reliable, keep-last per instance, transient-local so late joiners see it
+  arm_state,  // best-effort, keep-last 1, deadline (the planner's watchdog)
+  safety,     // SafetyStop: reliable, transient-local, keep-last 1
+  status,     // ServiceStatus: reliable, transient-local, keep-last 1, automatic liveliness
+  clock,      // SimClock: best-effort, keep-last 1
 };
 
 std::string_view to_string(QosProfile profile);

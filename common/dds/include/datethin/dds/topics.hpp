@@ -12,27 +12,27 @@ namespace datethin::dds {
 template <class T>
 struct TopicTraits;  // specialised below for every topic type
 
-#define DATETHIN_TOPIC(Type, Name, Profile)                                               \
+#define DATETHIN_TOPIC(Type, Name, qos)                                                   \
   template <>                                                                             \
   struct TopicTraits<datethin_##Type> {                                                   \
     static constexpr const char* name = Name;                                             \
-    static constexpr QosProfile profile = QosProfile::Profile;                            \
+    static constexpr QosProfile profile = QosProfile::qos;                                \
     static const dds_topic_descriptor_t* descriptor() { return &datethin_##Type##_desc; } \
   };
 
-DATETHIN_TOPIC(CameraFrame, "CameraFrame", Sensor)
-DATETHIN_TOPIC(SonarReading, "SonarReading", Sensor)
-DATETHIN_TOPIC(BunchTruth, "BunchTruth", Task)
-DATETHIN_TOPIC(TaskParameters, "TaskParameters", Task)
-DATETHIN_TOPIC(ThrowRequest, "ThrowRequest", Task)
-DATETHIN_TOPIC(MetaParameters, "MetaParameters", Task)
-DATETHIN_TOPIC(Trajectory, "Trajectory", Task)
-DATETHIN_TOPIC(TaskOutcome, "TaskOutcome", Task)
-DATETHIN_TOPIC(TaskCancel, "TaskCancel", Command)
-DATETHIN_TOPIC(ArmState, "ArmState", ArmState)
-DATETHIN_TOPIC(SafetyStop, "SafetyStop", Safety)
-DATETHIN_TOPIC(ServiceStatus, "ServiceStatus", Status)
-DATETHIN_TOPIC(SimClock, "SimClock", Clock)
+DATETHIN_TOPIC(CameraFrame, "CameraFrame", sensor)
+DATETHIN_TOPIC(SonarReading, "SonarReading", sensor)
+DATETHIN_TOPIC(BunchTruth, "BunchTruth", task)
+DATETHIN_TOPIC(TaskParameters, "TaskParameters", task)
+DATETHIN_TOPIC(ThrowRequest, "ThrowRequest", task)
+DATETHIN_TOPIC(MetaParameters, "MetaParameters", task)
+DATETHIN_TOPIC(Trajectory, "Trajectory", task)
+DATETHIN_TOPIC(TaskOutcome, "TaskOutcome", task)
+DATETHIN_TOPIC(TaskCancel, "TaskCancel", command)
+DATETHIN_TOPIC(ArmState, "ArmState", arm_state)
+DATETHIN_TOPIC(SafetyStop, "SafetyStop", safety)
+DATETHIN_TOPIC(ServiceStatus, "ServiceStatus", status)
+DATETHIN_TOPIC(SimClock, "SimClock", clock)
 #undef DATETHIN_TOPIC
 
 // Every topic type, for code that handles all of them (recorder, topic tool, JSON).

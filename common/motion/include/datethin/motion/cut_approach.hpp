@@ -2,7 +2,7 @@
 // The thinning motion (docs/motion.md section 8): a Tight DMP approach to a pre-cut point beside
 // the bunch, a short stroke in the cut plane into the cut point, a dwell there while the blade
 // closes, and a retreat back out to the pre-cut point. One Trajectory holds all of it, on one time
-// grid; the cut is the end of the dwell (cutIndex, trajectory.hpp).
+// grid; the cut is the end of the dwell (cut_index, trajectory.hpp).
 //
 //   pre-cut point  P = C + offset_m * n,  n = the unit component of (side_reference - C) normal to
 //                  the bunch axis d (the cut direction): P lies in the cut plane through C, on the
@@ -55,19 +55,19 @@ struct CutPlan : PlanResult {
   double approach_end_s =
       0.0;                    ///< end of the TDMP segment, start of the stroke (0 for stroke_only)
   double stroke_end_s = 0.0;  ///< the stroke reaches the cut point, the dwell begins
-  double cut_time_s = 0.0;    ///< end of the dwell (the waypoint cutIndex finds)
+  double cut_time_s = 0.0;    ///< end of the dwell (the waypoint cut_index finds)
 };
 
 /// Unit vector normal to the bunch axis `cut_direction`, towards `side_reference_m` from the cut
 /// point. When the reference lies on the axis (no such component), the horizontal normal
 /// d x z (or d x x for a vertical axis) is used. Precondition: cut_direction non-zero.
-Eigen::Vector3d cutSide(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3d& cut_direction,
-                        const Eigen::Vector3d& side_reference_m);
+Eigen::Vector3d cut_side(const Eigen::Vector3d& cut_point_m, const Eigen::Vector3d& cut_direction,
+                         const Eigen::Vector3d& side_reference_m);
 
-/// Plans the whole thinning motion and checks it like planAndCheck: the cut point and the pre-cut
+/// Plans the whole thinning motion and checks it like plan_and_check: the cut point and the pre-cut
 /// point inside the workspace, every waypoint inside it, no waypoint in the keep-out volume (the
 /// ones within goal_clearance_m of the cut point exempt). ok = false with the reason otherwise.
-CutPlan planCut(const TdmpPlanner& planner, const CutRequest& request, const CutStroke& stroke,
-                const std::optional<Workspace>& workspace, const std::optional<KeepOut>& keep_out);
+CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& request, const CutStroke& stroke,
+                 const std::optional<Workspace>& workspace, const std::optional<KeepOut>& keep_out);
 
 }  // namespace datethin::motion

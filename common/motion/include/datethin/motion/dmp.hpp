@@ -20,9 +20,9 @@ namespace datethin::motion {
 
 /// How the learned shape follows a new start/goal.
 enum class ShapeScaling {
-  kNone,        ///< M = I: pure Hoffmann 2009; shape kept in metres, translation invariant.
-  kSimilarity,  ///< M = s R from the demo start->goal vector to the new one (scale and rotation
-                ///< invariant).
+  none,        ///< M = I: pure Hoffmann 2009; shape kept in metres, translation invariant.
+  similarity,  ///< M = s R from the demo start->goal vector to the new one (scale and rotation
+               ///< invariant).
 };
 
 struct DmpConfig {
@@ -31,7 +31,7 @@ struct DmpConfig {
   double beta_z = 25.0 / 4.0;   ///< critical damping: alpha_z / 4
   double alpha_x = 25.0 / 3.0;  ///< phase at t = tau is exp(-alpha_x) ~ 2.4e-4
   double basis_overlap = 0.8;   ///< height at which neighbouring Gaussians cross, in (0, 1)
-  ShapeScaling shape_scaling = ShapeScaling::kNone;
+  ShapeScaling shape_scaling = ShapeScaling::none;
 };
 
 /// Kinematic state of the three transformation systems and the phase.
@@ -64,7 +64,7 @@ class BasisSet {
   /// basis functions near the phase (~13 of 50) cost an exp(). No allocation.
   Band activations(double canonical_phase, double* out) const noexcept;
   /// Same, dense: out[0..size) with zeros outside the band.
-  void activationsDense(double canonical_phase, double* out) const noexcept;
+  void activations_dense(double canonical_phase, double* out) const noexcept;
 
  private:
   std::vector<double> centers_;
@@ -90,9 +90,9 @@ class Dmp {
   const DmpConfig& config() const noexcept { return config_; }
   const BasisSet& basis() const noexcept { return basis_; }
   const Weights& weights() const noexcept { return weights_; }
-  const Eigen::Vector3d& demoStart() const noexcept { return demo_start_m_; }
-  const Eigen::Vector3d& demoGoal() const noexcept { return demo_goal_m_; }
-  double demoTau() const noexcept { return demo_tau_s_; }
+  const Eigen::Vector3d& demo_start() const noexcept { return demo_start_m_; }
+  const Eigen::Vector3d& demo_goal() const noexcept { return demo_goal_m_; }
+  double demo_tau() const noexcept { return demo_tau_s_; }
 
  private:
   DmpConfig config_{};
@@ -118,16 +118,16 @@ class DmpRunner {
 
   /// Moves the attractor mid-motion; state (position, velocity, phase) is untouched, so both stay
   /// continuous.
-  void setGoal(const Eigen::Vector3d& goal_m) noexcept;
+  void set_goal(const Eigen::Vector3d& goal_m) noexcept;
 
   const DmpState& state() const noexcept { return state_; }
   const Eigen::Vector3d& goal() const noexcept { return goal_m_; }
   const Eigen::Vector3d& start() const noexcept { return start_m_; }
   double tau() const noexcept { return tau_s_; }
-  const Eigen::Matrix3d& shapeTransform() const noexcept { return shape_transform_; }
+  const Eigen::Matrix3d& shape_transform() const noexcept { return shape_transform_; }
 
  private:
-  void updateShapeTransform() noexcept;
+  void update_shape_transform() noexcept;
 
   const Dmp* dmp_;
   Eigen::Vector3d start_m_;
@@ -140,7 +140,7 @@ class DmpRunner {
 
 /// Formulation, constants, basis, weights and demo data as JSON (formulation "hoffmann2009",
 /// integrator "symplectic_euler"): what a consumer needs to re-run the DMP independently.
-std::string toJson(const Dmp& dmp);
+std::string to_json(const Dmp& dmp);
 
 /// Full rollout: n_steps steps of dt_s, the start state included (n_steps + 1 states).
 std::vector<DmpState> rollout(

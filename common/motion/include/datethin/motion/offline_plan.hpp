@@ -25,20 +25,20 @@ struct OfflinePlanRequest {
 /// Plans, then applies the checks the planner service must apply: goal inside the workspace before
 /// planning, every waypoint inside it after, and no waypoint in the keep-out volume. ok=false with
 /// the reason otherwise.
-PlanResult planAndCheck(const TdmpPlanner& planner, const PlanRequest& request,
-                        const std::optional<Workspace>& workspace,
-                        const std::optional<KeepOut>& keep_out);
+PlanResult plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
+                          const std::optional<Workspace>& workspace,
+                          const std::optional<KeepOut>& keep_out);
 
 /// The checks on a planned path: every waypoint inside the workspace ("path leaves the workspace:
 /// ..."), none in the keep-out volume. Empty when the path passes, else the reason.
-std::string checkPath(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
-                      const std::optional<KeepOut>& keep_out);
+std::string check_path(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
+                       const std::optional<KeepOut>& keep_out);
 
 /// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the
 /// problem.
-PlanResult planOffline(const OfflinePlanRequest& request);
+PlanResult plan_offline(const OfflinePlanRequest& request);
 
 /// Parses "x,y,z" (metres). Throws std::invalid_argument with the text on failure.
-Eigen::Vector3d parseVector3(const std::string& text);
+Eigen::Vector3d parse_vector3(const std::string& text);
 
 }  // namespace datethin::motion

@@ -33,7 +33,7 @@ struct KeepOutViolation {
 struct KeepOut {
   std::vector<Capsule> volumes;
   double goal_clearance_m = 0.05;
-  std::optional<KeepOutViolation> firstViolation(const Trajectory& trajectory) const;
+  std::optional<KeepOutViolation> first_violation(const Trajectory& trajectory) const;
 };
 
 /// Reachable workspace: a spherical shell around the shoulder (L axis) plus height bounds, base
@@ -47,7 +47,7 @@ struct Workspace {
   /// Empty string when inside; otherwise the reason (with the value and the bound).
   std::string check(const Eigen::Vector3d& p_m) const;
   /// First waypoint outside; empty when all are inside.
-  std::string checkTrajectory(const Trajectory& trajectory) const;
+  std::string check_trajectory(const Trajectory& trajectory) const;
 };
 
 /// DESIGN 3: a new revision only when the goal moved more than min_goal_shift_m, and at most every
@@ -60,8 +60,8 @@ class ReplanThrottle {
   /// Records the goal that the current plan was made for.
   void planned(double now_s, const Eigen::Vector3d& goal_m) noexcept;
   /// True if a re-plan towards goal_m is due now. Does not change state.
-  bool shouldReplan(double now_s, const Eigen::Vector3d& goal_m) const noexcept;
-  bool hasPlan() const noexcept { return has_plan_; }
+  bool should_replan(double now_s, const Eigen::Vector3d& goal_m) const noexcept;
+  bool has_plan() const noexcept { return has_plan_; }
 
  private:
   double min_goal_shift_m_;

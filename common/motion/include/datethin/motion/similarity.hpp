@@ -1,6 +1,6 @@
 #pragma once
 // Similarity transform p' = new_start + s R (p - demo_start) used by TDMP and by
-// ShapeScaling::kSimilarity.
+// ShapeScaling::similarity.
 //   s = |new_goal - new_start| / |demo_goal - demo_start|
 //   R = F(d_new) F(d_demo)^T, F(d) = [d, u x d / |u x d|, d x (u x d) / |u x d|] with u = world z:
 //       carries the demo direction onto the new one and keeps the path's plane through "up" upright
@@ -34,9 +34,9 @@ struct Similarity {
 };
 
 /// Orthonormal frame whose first column is unit_direction (see above).
-Eigen::Matrix3d directionFrame(const Eigen::Vector3d& unit_direction);
+Eigen::Matrix3d direction_frame(const Eigen::Vector3d& unit_direction);
 
-Similarity similarityFor(const Eigen::Vector3d& demo_start_m, const Eigen::Vector3d& demo_goal_m,
-                         const Eigen::Vector3d& new_start_m, const Eigen::Vector3d& new_goal_m);
+Similarity similarity_for(const Eigen::Vector3d& demo_start_m, const Eigen::Vector3d& demo_goal_m,
+                          const Eigen::Vector3d& new_start_m, const Eigen::Vector3d& new_goal_m);
 
 }  // namespace datethin::motion

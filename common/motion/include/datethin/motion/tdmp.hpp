@@ -44,8 +44,8 @@ class TdmpPlanner {
   const DmpConfig& config() const noexcept { return config_; }
 
   /// The typical path carried onto request start/goal (same sample count and relative timing).
-  std::vector<Eigen::Vector3d> transformedPath(const Eigen::Vector3d& start_m,
-                                               const Eigen::Vector3d& goal_m) const;
+  std::vector<Eigen::Vector3d> transformed_path(const Eigen::Vector3d& start_m,
+                                                const Eigen::Vector3d& goal_m) const;
 
   /// Validates inputs (finite, tau and dt > 0, dt <= tau), transforms, fits and rolls out.
   PlanResult plan(const PlanRequest& request) const;

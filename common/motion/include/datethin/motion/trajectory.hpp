@@ -38,17 +38,17 @@ struct Trajectory {
 
 /// Index of the waypoint with the highest tool speed (the throw's release point, DESIGN 4.0).
 /// Precondition: !trajectory.empty().
-std::size_t peakSpeedIndex(const Trajectory& trajectory);
+std::size_t peak_speed_index(const Trajectory& trajectory);
 
 /// Index of the cut waypoint of a thinning trajectory: the one closest to goal_m (the cut point);
 /// of several equally close (within 1e-9 m), the last, so a dwell on the cut point ends at its
 /// end. A plain TDMP plan that ends on its goal cuts at (about) its last waypoint; the planner's
 /// cut motion (cut_approach.hpp) at the end of the dwell, before the retreat. arm-sim scores the
 /// cut where the tool is at this waypoint's time. Precondition: !trajectory.empty().
-std::size_t cutIndex(const Trajectory& trajectory);
+std::size_t cut_index(const Trajectory& trajectory);
 
 /// Writes `t,x,y,z,vx,vy,vz` (header included). Throws std::runtime_error naming the file on
 /// failure.
-void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
+void write_trajectory_csv(const std::string& path, const Trajectory& trajectory);
 
 }  // namespace datethin::motion

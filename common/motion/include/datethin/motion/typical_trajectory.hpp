@@ -26,14 +26,14 @@ struct TypicalTrajectory {
   const Eigen::Vector3d& start() const { return position_m.front(); }
   const Eigen::Vector3d& goal() const { return position_m.back(); }
   /// True when every step equals the mean step within 1e-9 relative.
-  bool isUniform() const noexcept;
+  bool is_uniform() const noexcept;
   /// Linear resampling onto n uniform samples over the same duration.
-  TypicalTrajectory resampledUniform(std::size_t n) const;
+  TypicalTrajectory resampled_uniform(std::size_t n) const;
 };
 
-TypicalTrajectory loadTypicalTrajectory(const std::string& path);
+TypicalTrajectory load_typical_trajectory(const std::string& path);
 /// `source_name` is used in error messages (the file name when read from a file).
-TypicalTrajectory parseTypicalTrajectory(const std::string& csv_text,
-                                         const std::string& source_name);
+TypicalTrajectory parse_typical_trajectory(const std::string& csv_text,
+                                           const std::string& source_name);
 
 }  // namespace datethin::motion

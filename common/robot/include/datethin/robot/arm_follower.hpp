@@ -17,18 +17,19 @@
 
 namespace datethin::robot {
 
-enum class ArmMode { kIdle, kRunning, kHolding, kEmergencyStopped };
-enum class TaskStatus { kDone, kFailed, kCancelled };
+enum class ArmMode { idle, running, holding, emergency_stopped };
+enum class TaskStatus { done, failed, cancelled };
 
-const char* toString(ArmMode mode) noexcept;
-const char* toString(TaskStatus status) noexcept;
+const char* to_string(ArmMode mode) noexcept;
+const char* to_string(TaskStatus status) noexcept;
 
 struct FollowerConfig {
   double control_period_s = 0.004;  ///< 250 Hz
   double goal_tolerance_m =
       0.002;  ///< done when the tool is this close to the goal after the trajectory ends
   double settle_timeout_s = 1.0;  ///< after the trajectory's end, time allowed to reach the goal
-  double source_timeout_s = 0.0;  ///< > 0: hold by itself when noteSourceAlive() is older than this
+  double source_timeout_s =
+      0.0;  ///< > 0: hold by itself when note_source_alive() is older than this
   bool track_orientation = false;  ///< IK on position + waypoint tool orientation
   /// Tracking IK: seeded with the current joints only (no branch jumps), few iterations.
   IkOptions ik{1e-6, 1e-5, 50, 0.01, 0.2, 0, false};
@@ -43,7 +44,7 @@ struct ArmTask {
   std::uint64_t task_id = 0;
   std::uint32_t revision = 0;
   motion::Trajectory trajectory;
-  /// Thinning: the moment of the cut on the trajectory's clock (motion::cutIndex's waypoint). The
+  /// Thinning: the moment of the cut on the trajectory's clock (motion::cut_index's waypoint). The
   /// tool position then is the task's cut position and the waypoint there its goal. Empty: the end.
   std::optional<double> cut_time_s;
 };
@@ -51,7 +52,7 @@ struct ArmTask {
 struct TaskResult {
   std::uint64_t task_id = 0;
   std::uint32_t revision = 0;
-  TaskStatus status = TaskStatus::kDone;
+  TaskStatus status = TaskStatus::done;
   std::string reason;  ///< empty when done
   Eigen::Vector3d final_tool_position_m = Eigen::Vector3d::Zero();
   /// Where the tool was at the cut time (the first control period at or after it); the final tool
@@ -69,7 +70,7 @@ struct ArmStatus {
   JointVector joint_position_rad = JointVector::Zero();
   JointVector joint_velocity_radps = JointVector::Zero();
   Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
-  ArmMode mode = ArmMode::kIdle;
+  ArmMode mode = ArmMode::idle;
   bool hold_requested = false;
   bool source_silent = false;
   std::optional<std::uint64_t> active_task_id;
@@ -93,11 +94,11 @@ class ArmFollower {
   void hold() noexcept { hold_requested_ = true; }
   void resume() noexcept { hold_requested_ = false; }
   /// Latches: stops immediately, fails the active task, drops the queue. Cleared by
-  /// resetEmergencyStop().
-  std::optional<TaskResult> emergencyStop(const std::string& reason);
-  void resetEmergencyStop() noexcept;
+  /// reset_emergency_stop().
+  std::optional<TaskResult> emergency_stop(const std::string& reason);
+  void reset_emergency_stop() noexcept;
   /// The trajectory source was heard from at now_s (for the silent-source hold).
-  void noteSourceAlive(double now_s) noexcept { last_source_s_ = now_s; }
+  void note_source_alive(double now_s) noexcept { last_source_s_ = now_s; }
 
   /// One control period at runtime time now_s. Returns a result when a task ends this period.
   std::optional<TaskResult> step(double now_s);

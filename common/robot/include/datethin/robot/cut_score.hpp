@@ -25,11 +25,11 @@ struct CutScore {
   int fruitlet_error = 0;          ///< left - target (signed)
 };
 
-CutScore scoreCut(const Eigen::Vector3d& tool_final_m, const Eigen::Vector3d& goal_m,
-                  const CutGeometry& geometry);
+CutScore score_cut(const Eigen::Vector3d& tool_final_m, const Eigen::Vector3d& goal_m,
+                   const CutGeometry& geometry);
 
 /// The thinning goal: bundling point + L along the cut direction.
-Eigen::Vector3d cutGoal(const Eigen::Vector3d& bundling_point_m,
-                        const Eigen::Vector3d& cut_direction, double remaining_length_m);
+Eigen::Vector3d cut_goal(const Eigen::Vector3d& bundling_point_m,
+                         const Eigen::Vector3d& cut_direction, double remaining_length_m);
 
 }  // namespace datethin::robot

@@ -20,11 +20,11 @@
 
 namespace datethin::robot {
 
-enum class FlightModel { kBallistic, kAdapted };
+enum class FlightModel { ballistic, adapted };
 
-const char* toString(FlightModel model) noexcept;
+const char* to_string(FlightModel model) noexcept;
 /// "ballistic" or "adapted"; nullopt otherwise.
-std::optional<FlightModel> flightModelFromString(std::string_view name) noexcept;
+std::optional<FlightModel> flight_model_from_string(std::string_view name) noexcept;
 
 /// The ball's state when the gripper lets go.
 struct ReleaseState {
@@ -66,28 +66,28 @@ struct FlightParameters {
 };
 
 /// Cylindrical landing coordinates of a floor point.
-Landing landingAt(const Eigen::Vector3d& floor_point_m, double flight_time_s,
-                  const Eigen::Vector3d& launch_velocity_mps);
+Landing landing_at(const Eigen::Vector3d& floor_point_m, double flight_time_s,
+                   const Eigen::Vector3d& launch_velocity_mps);
 
 /// Drag-free flight: z(t) = z0 + vz t - g t^2 / 2 = 0 at its later root. nullopt when the release
 /// is below the floor or not finite.
-std::optional<Landing> ballisticLanding(const ReleaseState& release, double gravity_mps2 = 9.81);
+std::optional<Landing> ballistic_landing(const ReleaseState& release, double gravity_mps2 = 9.81);
 
 /// Flight with quadratic drag `drag_per_m` (0 allowed), fixed-step RK4, floor crossing on the cubic
 /// Hermite interpolant of the last step. nullopt when below the floor, not finite or longer than
 /// max_time_s.
-std::optional<Landing> dragLanding(const ReleaseState& release, double drag_per_m,
-                                   double gravity_mps2, double step_s, double max_time_s);
+std::optional<Landing> drag_landing(const ReleaseState& release, double drag_per_m,
+                                    double gravity_mps2, double step_s, double max_time_s);
 
 /// The adapted model's release speed factor k(beta, R) in [min_factor, 1].
-double releaseSpeedFactor(const AdaptedFlightParameters& parameters, double throw_angle_deg,
-                          double throw_radius_m);
+double release_speed_factor(const AdaptedFlightParameters& parameters, double throw_angle_deg,
+                            double throw_radius_m);
 
-/// Adapted model: release velocity scaled by k(beta, R), then dragLanding.
-std::optional<Landing> adaptedLanding(const ReleaseState& release, double throw_angle_deg,
-                                      double throw_radius_m,
-                                      const AdaptedFlightParameters& parameters = {},
-                                      double gravity_mps2 = 9.81);
+/// Adapted model: release velocity scaled by k(beta, R), then drag_landing.
+std::optional<Landing> adapted_landing(const ReleaseState& release, double throw_angle_deg,
+                                       double throw_radius_m,
+                                       const AdaptedFlightParameters& parameters = {},
+                                       double gravity_mps2 = 9.81);
 
 /// Either model; beta and R are the throw's meta parameters (the ballistic model ignores them).
 std::optional<Landing> land(FlightModel model, const ReleaseState& release, double throw_angle_deg,

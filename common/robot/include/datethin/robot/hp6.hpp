@@ -31,9 +31,9 @@ struct DhRow {
 };
 
 /// Corke, Robotics Toolbox, mdl_motomanHP6 (standard DH).
-std::array<DhRow, kJointCount> hp6DhTable();
+std::array<DhRow, kJointCount> hp6_dh_table();
 /// Corke's home pose in DH angles: (0, -pi/2, 0, 0, -pi/2, 0).
-JointVector hp6DhHome();
+JointVector hp6_dh_home();
 
 struct JointLimits {
   JointVector lower_rad;
@@ -41,21 +41,21 @@ struct JointLimits {
   bool contains(const JointVector& q_ctrl_rad, double tolerance_rad = 0.0) const noexcept;
   JointVector clamp(const JointVector& q_ctrl_rad) const noexcept;
   /// Name of the first violated joint (S, L, U, R, B, T) and by how much; empty if none.
-  std::string firstViolation(const JointVector& q_ctrl_rad) const;
+  std::string first_violation(const JointVector& q_ctrl_rad) const;
 };
 
 /// Defaults from one public HP6 script (S +-170, L -90..155, U -175..255, R +-180, B -45..225,
 /// T +-360 degrees, controller convention); not confirmed against Yaskawa documentation.
-JointLimits hp6DefaultJointLimits();
+JointLimits hp6_default_joint_limits();
 /// Defaults (deg/s): S 150, L 160, U 170, R 300, B 300, T 400: catalogue-class HP6 values,
 /// unconfirmed.
-JointVector hp6DefaultSpeedLimits();
+JointVector hp6_default_speed_limits();
 
 struct Hp6Config {
   double base_height_m = 0.45;  ///< DH frame 0 above the mounting surface (documented estimate)
-  JointVector dh_offset_rad = hp6DhHome();  ///< q_dh = q_ctrl + dh_offset
-  JointLimits joint_limits = hp6DefaultJointLimits();
-  JointVector speed_limit_radps = hp6DefaultSpeedLimits();
+  JointVector dh_offset_rad = hp6_dh_home();  ///< q_dh = q_ctrl + dh_offset
+  JointLimits joint_limits = hp6_default_joint_limits();
+  JointVector speed_limit_radps = hp6_default_speed_limits();
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< flange -> tool point
 };
 
@@ -85,10 +85,10 @@ class Hp6Kinematics {
   const Hp6Config& config() const noexcept { return config_; }
   JointVector home() const noexcept { return JointVector::Zero(); }
 
-  JointVector toDh(const JointVector& q_ctrl_rad) const noexcept {
+  JointVector to_dh(const JointVector& q_ctrl_rad) const noexcept {
     return q_ctrl_rad + config_.dh_offset_rad;
   }
-  JointVector fromDh(const JointVector& q_dh_rad) const noexcept {
+  JointVector from_dh(const JointVector& q_dh_rad) const noexcept {
     return q_dh_rad - config_.dh_offset_rad;
   }
 
@@ -101,17 +101,17 @@ class Hp6Kinematics {
   Jacobian jacobian(const JointVector& q_ctrl_rad) const noexcept;
 
   /// Position-only IK. Seeds: seed_rad, home, then options.random_seeds draws from rng (if given).
-  IkResult solvePosition(const Eigen::Vector3d& target_m, const JointVector& seed_rad,
-                         const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
+  IkResult solve_position(const Eigen::Vector3d& target_m, const JointVector& seed_rad,
+                          const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
   /// Position + tool orientation IK.
-  IkResult solvePose(const Eigen::Isometry3d& target, const JointVector& seed_rad,
-                     const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
+  IkResult solve_pose(const Eigen::Isometry3d& target, const JointVector& seed_rad,
+                      const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
 
  private:
   IkResult solve(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
                  const JointVector& seed_rad, const IkOptions& options, std::mt19937_64* rng) const;
-  IkResult solveFrom(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
-                     JointVector q, const IkOptions& options) const;
+  IkResult solve_from(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
+                      JointVector q, const IkOptions& options) const;
 
   Hp6Config config_;
   std::array<DhRow, kJointCount> dh_;

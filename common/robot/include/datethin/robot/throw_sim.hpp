@@ -1,7 +1,7 @@
 #pragma once
 // A throw without DDS, through the code the services run (issue 7 item 1, docs/throwing.md):
 // meta parameters (beta, h, R, tau) -> the end point (R cos beta, R sin beta, h) -> Tight DMP of
-// the typical throw (motion::planAndCheck with tdmp-planner's defaults) -> robot::ArmFollower at
+// the typical throw (motion::plan_and_check with tdmp-planner's defaults) -> robot::ArmFollower at
 // arm-sim's control rate and limits -> release at the peak tool speed (ReleaseTracker, which
 // arm-sim uses too)
 // -> flight model -> landing (r, alpha).
@@ -47,20 +47,20 @@ struct ThrowMetaParameters {
 };
 
 /// The throw's end point in the base frame: (R cos beta, R sin beta, h) (as tdmp-planner).
-Eigen::Vector3d throwEndPoint(double angle_deg, double height_m, double radius_m);
+Eigen::Vector3d throw_end_point(double angle_deg, double height_m, double radius_m);
 
 /// The workspace the throwing experiment runs tdmp-planner with: its defaults except the lowest
 /// tool height, 0.02 m instead of 0.05 m, since the thesis's end heights h start at 40 mm above the
 /// floor.
-motion::Workspace throwingWorkspace();
+motion::Workspace throwing_workspace();
 
 /// The defaults are the services' defaults: tdmp-planner (dt_s 0.01, settle_s 0.3, workspace as
-/// throwingWorkspace()) and arm-sim (control_rate_hz 100, goal_tolerance_m 0.002, settle_timeout_s
+/// throwing_workspace()) and arm-sim (control_rate_hz 100, goal_tolerance_m 0.002, settle_timeout_s
 /// 1).
 struct ThrowSimulationConfig {
   double dt_s = 0.01;
   double settle_s = 0.3;
-  std::optional<motion::Workspace> workspace = throwingWorkspace();
+  std::optional<motion::Workspace> workspace = throwing_workspace();
   FollowerConfig follower = [] {
     FollowerConfig f;
     f.control_period_s = 0.01;
@@ -102,18 +102,18 @@ class ThrowSimulator {
 
   /// The thesis's start (5.2.1: the tool low and close to the base): the typical trajectory's first
   /// point.
-  [[nodiscard]] Eigen::Vector3d typicalStart() const;
-  /// Joints that put the tool on typicalStart() (IK from the home seed; deterministic).
-  [[nodiscard]] const JointVector& typicalStartJoints() const noexcept { return start_joints_; }
+  [[nodiscard]] Eigen::Vector3d typical_start() const;
+  /// Joints that put the tool on typical_start() (IK from the home seed; deterministic).
+  [[nodiscard]] const JointVector& typical_start_joints() const noexcept { return start_joints_; }
 
-  /// The throw from typicalStartJoints().
+  /// The throw from typical_start_joints().
   [[nodiscard]] ThrowOutcome simulate(const ThrowMetaParameters& meta, FlightModel model) const;
   /// The throw from the arm at `initial_joints_rad` (the plan starts at its tool position, as
   /// tdmp-planner plans from ArmState). Never throws for bad input: ok = false with the reason.
   /// `trace`, when given, receives every control period. `plan_start_m`, when given, is where the
   /// plan starts instead of the arm's tool position (tdmp-planner starts a queued task at the
   /// previous task's goal, which the arm reached only within its goal tolerance).
-  [[nodiscard]] ThrowOutcome simulateFrom(
+  [[nodiscard]] ThrowOutcome simulate_from(
       const ThrowMetaParameters& meta, FlightModel model, const JointVector& initial_joints_rad,
       std::vector<ThrowTracePoint>* trace = nullptr,
       const std::optional<Eigen::Vector3d>& plan_start_m = std::nullopt) const;

@@ -19,7 +19,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class ConfigType { Number, Integer, Boolean, String, StringList };
+enum class ConfigType { number, integer, boolean, string, string_list };
 
 struct ConfigKey {
   std::string name;

@@ -233,7 +233,7 @@ struct PerceptionResult {
   double spikelet_length_cm{};          ///< LS
   double spikelet_width_cm{};           ///< WS
   double spikelet_angle_deg{};          ///< AS
-  double first_fruitlet_distance_cm{};  ///< FD; 0 with quality::first_fruitlet_unmeasured
+  double first_fruitlet_distance_cm{};  ///< FD; 0 with quality::kFirstFruitletUnmeasured
   /// What FD was computed from (cm along the axis from the bundling point; 0 when unmeasured): the
   /// crossing, and the fruit pixels' quantiles.
   double first_fruitlet_crossing_cm{};
@@ -249,7 +249,7 @@ struct PerceptionResult {
   Eigen::Vector3d bundling_point_base_m{Eigen::Vector3d::Zero()};
   double bundling_depth_m{};  ///< camera-frame z of the bundling point (the cm scale)
   double cm_per_px{};
-  std::uint32_t quality_flags{quality::ok};
+  std::uint32_t quality_flags{quality::kOk};
   int spikelet_pixels{};
   Segmentation segmentation;
 };

@@ -8,15 +8,15 @@ namespace datethin::vision {
 
 /// Quality bits; the same values as QUALITY_* in idl/datethin.idl (the service checks this).
 namespace quality {
-inline constexpr std::uint32_t ok = 0;
-inline constexpr std::uint32_t cut_by_border = 1;
-inline constexpr std::uint32_t few_spikelet_pixels = 2;
-inline constexpr std::uint32_t range_implausible = 4;
-inline constexpr std::uint32_t no_sonar = 8;
-inline constexpr std::uint32_t context_unknown = 16;
-inline constexpr std::uint32_t first_fruitlet_unmeasured =
+inline constexpr std::uint32_t kOk = 0;
+inline constexpr std::uint32_t kCutByBorder = 1;
+inline constexpr std::uint32_t kFewSpikeletPixels = 2;
+inline constexpr std::uint32_t kRangeImplausible = 4;
+inline constexpr std::uint32_t kNoSonar = 8;
+inline constexpr std::uint32_t kContextUnknown = 16;
+inline constexpr std::uint32_t kFirstFruitletUnmeasured =
     32;  ///< FD could not be read from the frame
-inline constexpr std::uint32_t axis_above_horizontal =
+inline constexpr std::uint32_t kAxisAboveHorizontal =
     64;  ///< the spikelets' axis points above the horizontal
 }  // namespace quality
 

@@ -8,8 +8,8 @@
 namespace datethin::robot {
 namespace {
 
-motion::Trajectory lineTrajectory(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                  double duration_s, double dt_s = 0.01) {
+motion::Trajectory line_trajectory(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   double duration_s, double dt_s = 0.01) {
   motion::Trajectory t;
   t.dt_s = dt_s;
   t.tau_s = duration_s;
@@ -48,7 +48,7 @@ using RobotFollower = Fixture;
 
 TEST_F(RobotFollower, FollowsTrajectoryToGoalWithinLimits) {
   const Eigen::Vector3d goal = home_tool + Eigen::Vector3d(0.1, 0.15, 0.2);
-  ASSERT_TRUE(arm.submit({1, 1, lineTrajectory(home_tool, goal, 1.5)}));
+  ASSERT_TRUE(arm.submit({1, 1, line_trajectory(home_tool, goal, 1.5)}));
   std::vector<TaskResult> results;
   const JointVector vmax = kin.config().speed_limit_radps;
   for (int i = 0; i < 1000 && results.empty(); ++i) {
@@ -59,10 +59,10 @@ TEST_F(RobotFollower, FollowsTrajectoryToGoalWithinLimits) {
     ASSERT_TRUE((s.joint_velocity_radps.cwiseAbs().array() <= vmax.array() * (1 + 1e-9)).all());
   }
   ASSERT_EQ(results.size(), 1u);
-  EXPECT_EQ(results[0].status, TaskStatus::kDone) << results[0].reason;
+  EXPECT_EQ(results[0].status, TaskStatus::done) << results[0].reason;
   EXPECT_LT(results[0].movement_error_m, cfg.goal_tolerance_m);
   EXPECT_LT(results[0].max_tracking_error_m, 0.005);
-  EXPECT_EQ(arm.status().mode, ArmMode::kIdle);
+  EXPECT_EQ(arm.status().mode, ArmMode::idle);
 }
 
 TEST_F(RobotFollower, TracksToolOrientationWhenAsked) {
@@ -73,26 +73,26 @@ TEST_F(RobotFollower, TracksToolOrientationWhenAsked) {
   const Eigen::Quaterniond tool(Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitY()) *
                                 Eigen::Quaterniond(kin.forward(kin.home()).linear()));
   motion::Trajectory t =
-      lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.05, 0.1, 0.1), 1.0);
+      line_trajectory(home_tool, home_tool + Eigen::Vector3d(0.05, 0.1, 0.1), 1.0);
   for (motion::Waypoint& w : t.waypoints) w.tool_orientation = tool;
   ASSERT_TRUE(oriented.submit({1, 1, t}));
   std::optional<TaskResult> r;
   double now = 0.0;
   for (int i = 0; i < 1000 && !r; ++i) r = oriented.step(now += c.control_period_s);
   ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status, TaskStatus::kDone) << r->reason;
+  EXPECT_EQ(r->status, TaskStatus::done) << r->reason;
   const Eigen::Quaterniond got(oriented.status().tool_pose.linear());
   EXPECT_LT(got.angularDistance(tool), 1e-3);
 }
 
 TEST_F(RobotFollower, HoldFreezesTheArmAndResumeCompletes) {
   const Eigen::Vector3d goal = home_tool + Eigen::Vector3d(0.0, 0.2, 0.1);
-  ASSERT_TRUE(arm.submit({7, 1, lineTrajectory(home_tool, goal, 1.0)}));
+  ASSERT_TRUE(arm.submit({7, 1, line_trajectory(home_tool, goal, 1.0)}));
   run(100);
   arm.hold();
   run(1);  // honoured within one control period
   const JointVector frozen = arm.status().joint_position_rad;
-  EXPECT_EQ(arm.status().mode, ArmMode::kHolding);
+  EXPECT_EQ(arm.status().mode, ArmMode::holding);
   EXPECT_TRUE(run(500).empty());
   EXPECT_TRUE(arm.status().joint_position_rad == frozen);
   EXPECT_TRUE(arm.status().joint_velocity_radps.isZero());
@@ -100,7 +100,7 @@ TEST_F(RobotFollower, HoldFreezesTheArmAndResumeCompletes) {
   arm.resume();
   const auto results = run(1000);
   ASSERT_EQ(results.size(), 1u);
-  EXPECT_EQ(results[0].status, TaskStatus::kDone);
+  EXPECT_EQ(results[0].status, TaskStatus::done);
   EXPECT_NEAR(results[0].elapsed_s, 1.0, 0.1);  // the held time is not counted
 }
 
@@ -108,9 +108,9 @@ TEST_F(RobotFollower, QueuedTasksRunInOrder) {
   const Eigen::Vector3d a = home_tool + Eigen::Vector3d(0.1, 0.0, 0.0);
   const Eigen::Vector3d b = home_tool + Eigen::Vector3d(0.1, 0.1, 0.1);
   const Eigen::Vector3d c = home_tool + Eigen::Vector3d(0.0, -0.1, 0.05);
-  ASSERT_TRUE(arm.submit({30, 1, lineTrajectory(home_tool, a, 0.5)}));
-  ASSERT_TRUE(arm.submit({10, 1, lineTrajectory(a, b, 0.5)}));
-  ASSERT_TRUE(arm.submit({20, 1, lineTrajectory(b, c, 0.5)}));
+  ASSERT_TRUE(arm.submit({30, 1, line_trajectory(home_tool, a, 0.5)}));
+  ASSERT_TRUE(arm.submit({10, 1, line_trajectory(a, b, 0.5)}));
+  ASSERT_TRUE(arm.submit({20, 1, line_trajectory(b, c, 0.5)}));
   EXPECT_EQ(arm.status().queue_length, 3u);
   run(1);
   EXPECT_EQ(arm.status().queue_length, 2u);
@@ -120,19 +120,19 @@ TEST_F(RobotFollower, QueuedTasksRunInOrder) {
   EXPECT_EQ(results[0].task_id, 30u);
   EXPECT_EQ(results[1].task_id, 10u);
   EXPECT_EQ(results[2].task_id, 20u);
-  for (const TaskResult& r : results) EXPECT_EQ(r.status, TaskStatus::kDone) << r.reason;
+  for (const TaskResult& r : results) EXPECT_EQ(r.status, TaskStatus::done) << r.reason;
 }
 
 TEST_F(RobotFollower, RevisionsReplaceAndStaleOnesAreRefused) {
   const Eigen::Vector3d a = home_tool + Eigen::Vector3d(0.1, 0.0, 0.0);
-  ASSERT_TRUE(arm.submit({1, 2, lineTrajectory(home_tool, a, 0.5)}));
-  EXPECT_FALSE(arm.submit({1, 2, lineTrajectory(home_tool, a, 0.5)}));
-  EXPECT_FALSE(arm.submit({1, 1, lineTrajectory(home_tool, a, 0.5)}));
+  ASSERT_TRUE(arm.submit({1, 2, line_trajectory(home_tool, a, 0.5)}));
+  EXPECT_FALSE(arm.submit({1, 2, line_trajectory(home_tool, a, 0.5)}));
+  EXPECT_FALSE(arm.submit({1, 1, line_trajectory(home_tool, a, 0.5)}));
   EXPECT_FALSE(arm.submit({2, 1, motion::Trajectory{}}));  // empty
   run(50);
   const Eigen::Vector3d now_tool = arm.status().tool_pose.translation();
   const Eigen::Vector3d b = home_tool + Eigen::Vector3d(0.05, 0.1, 0.0);
-  ASSERT_TRUE(arm.submit({1, 3, lineTrajectory(now_tool, b, 0.5)}));
+  ASSERT_TRUE(arm.submit({1, 3, line_trajectory(now_tool, b, 0.5)}));
   const auto results = run(1000);
   ASSERT_EQ(results.size(), 1u);
   EXPECT_EQ(results[0].revision, 3u);
@@ -141,24 +141,24 @@ TEST_F(RobotFollower, RevisionsReplaceAndStaleOnesAreRefused) {
 
 TEST_F(RobotFollower, EmergencyStopLatches) {
   ASSERT_TRUE(
-      arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+      arm.submit({1, 1, line_trajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
   ASSERT_TRUE(
-      arm.submit({2, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+      arm.submit({2, 1, line_trajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
   run(20);
-  const auto r = arm.emergencyStop("operator");
+  const auto r = arm.emergency_stop("operator");
   ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status, TaskStatus::kFailed);
+  EXPECT_EQ(r->status, TaskStatus::failed);
   EXPECT_NE(r->reason.find("emergency stop"), std::string::npos);
-  EXPECT_EQ(arm.status().mode, ArmMode::kEmergencyStopped);
+  EXPECT_EQ(arm.status().mode, ArmMode::emergency_stopped);
   EXPECT_EQ(arm.status().queue_length, 0u);
   const JointVector q = arm.status().joint_position_rad;
-  EXPECT_FALSE(arm.submit({3, 1, lineTrajectory(home_tool, home_tool, 0.1)}));
+  EXPECT_FALSE(arm.submit({3, 1, line_trajectory(home_tool, home_tool, 0.1)}));
   arm.resume();  // resume does not clear an e-stop
   run(100);
   EXPECT_TRUE(arm.status().joint_position_rad == q);
-  arm.resetEmergencyStop();
+  arm.reset_emergency_stop();
   EXPECT_TRUE(
-      arm.submit({3, 1, lineTrajectory(arm.status().tool_pose.translation(), home_tool, 0.3)}));
+      arm.submit({3, 1, line_trajectory(arm.status().tool_pose.translation(), home_tool, 0.3)}));
   EXPECT_EQ(run(1000).size(), 1u);
 }
 
@@ -167,40 +167,40 @@ TEST_F(RobotFollower, HoldsByItselfWhenTheSourceGoesSilent) {
   c.source_timeout_s = 0.1;
   ArmFollower silent_arm(kin, c, kin.home());
   ASSERT_TRUE(silent_arm.submit(
-      {1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0, 0.2, 0), 1.0)}));
+      {1, 1, line_trajectory(home_tool, home_tool + Eigen::Vector3d(0, 0.2, 0), 1.0)}));
   double t = 0.0;
-  silent_arm.noteSourceAlive(t);
+  silent_arm.note_source_alive(t);
   for (int i = 0; i < 20; ++i) silent_arm.step(t += c.control_period_s);
-  EXPECT_EQ(silent_arm.status().mode, ArmMode::kRunning);
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::running);
   for (int i = 0; i < 30; ++i)
     silent_arm.step(t += c.control_period_s);  // 0.2 s since the last sign of life
-  EXPECT_EQ(silent_arm.status().mode, ArmMode::kHolding);
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::holding);
   EXPECT_TRUE(silent_arm.status().source_silent);
-  silent_arm.noteSourceAlive(t);
+  silent_arm.note_source_alive(t);
   silent_arm.step(t += c.control_period_s);
-  EXPECT_EQ(silent_arm.status().mode, ArmMode::kRunning);
+  EXPECT_EQ(silent_arm.status().mode, ArmMode::running);
 }
 
 TEST_F(RobotFollower, UnreachableWaypointFailsTheTask) {
-  ASSERT_TRUE(arm.submit({5, 1, lineTrajectory(home_tool, Eigen::Vector3d(2.5, 0.0, 1.0), 1.0)}));
+  ASSERT_TRUE(arm.submit({5, 1, line_trajectory(home_tool, Eigen::Vector3d(2.5, 0.0, 1.0), 1.0)}));
   const auto results = run(1000);
   ASSERT_EQ(results.size(), 1u);
-  EXPECT_EQ(results[0].status, TaskStatus::kFailed);
+  EXPECT_EQ(results[0].status, TaskStatus::failed);
   EXPECT_NE(results[0].reason.find("unreachable"), std::string::npos);
   EXPECT_TRUE(kin.config().joint_limits.contains(arm.status().joint_position_rad));
 }
 
 TEST_F(RobotFollower, CancelRemovesQueuedAndAbortsActive) {
   ASSERT_TRUE(
-      arm.submit({1, 1, lineTrajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
-  ASSERT_TRUE(arm.submit({2, 1, lineTrajectory(home_tool, home_tool, 0.5)}));
+      arm.submit({1, 1, line_trajectory(home_tool, home_tool + Eigen::Vector3d(0.1, 0, 0), 0.5)}));
+  ASSERT_TRUE(arm.submit({2, 1, line_trajectory(home_tool, home_tool, 0.5)}));
   run(5);
   EXPECT_FALSE(arm.cancel(2, "operator").has_value());
   EXPECT_EQ(arm.status().queue_length, 0u);
   const auto r = arm.cancel(1, "operator");
   ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->status, TaskStatus::kCancelled);
-  EXPECT_EQ(arm.status().mode, ArmMode::kIdle);
+  EXPECT_EQ(r->status, TaskStatus::cancelled);
+  EXPECT_EQ(arm.status().mode, ArmMode::idle);
 }
 
 TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
@@ -211,18 +211,18 @@ TEST(RobotCutScore, ScoresAgainstTheCutPlane) {
   g.target_fruitlets_left = 2;
   g.bottom_cluster_fruitlets_m = {Eigen::Vector3d(1.0, 0.0, 1.40), Eigen::Vector3d(1.0, 0.05, 1.25),
                                   Eigen::Vector3d(1.0, 0.0, 1.15), Eigen::Vector3d(1.0, 0.0, 1.00)};
-  const Eigen::Vector3d goal = cutGoal(g.bundling_point_m, g.cut_direction, 0.30);
+  const Eigen::Vector3d goal = cut_goal(g.bundling_point_m, g.cut_direction, 0.30);
   EXPECT_LT((goal - Eigen::Vector3d(1.0, 0.0, 1.2)).norm(), 1e-12);
-  const CutScore s = scoreCut(goal + Eigen::Vector3d(0.003, 0.0, 0.004), goal, g);
+  const CutScore s = score_cut(goal + Eigen::Vector3d(0.003, 0.0, 0.004), goal, g);
   EXPECT_NEAR(s.movement_error_m, 0.005, 1e-12);
   EXPECT_NEAR(s.achieved_length_m, 0.296, 1e-12);
   EXPECT_NEAR(s.length_error_m, -0.004, 1e-12);
   EXPECT_EQ(s.fruitlets_left, 2);
   EXPECT_EQ(s.fruitlet_error, 0);
-  const CutScore deep = scoreCut(Eigen::Vector3d(1.0, 0.0, 1.1), goal, g);
+  const CutScore deep = score_cut(Eigen::Vector3d(1.0, 0.0, 1.1), goal, g);
   EXPECT_EQ(deep.fruitlets_left, 3);
   EXPECT_EQ(deep.fruitlet_error, 1);
-  EXPECT_THROW(scoreCut(goal, goal, CutGeometry{{}, Eigen::Vector3d::Zero(), 0, {}, 0}),
+  EXPECT_THROW(score_cut(goal, goal, CutGeometry{{}, Eigen::Vector3d::Zero(), 0, {}, 0}),
                std::invalid_argument);
 }
 
@@ -241,7 +241,7 @@ TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
   std::mt19937_64 rng(11);
   for (const char* name : {"thinning_approach.csv", "throw.csv"}) {
     const motion::TdmpPlanner planner(
-        motion::loadTypicalTrajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/" + name));
+        motion::load_typical_trajectory(std::string(DATETHIN_MOTION_DATA_DIR) + "/" + name));
     motion::PlanRequest r;
     r.start_m = planner.typical().start();
     r.goal_m = planner.typical().goal();
@@ -249,7 +249,7 @@ TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
     r.dt_s = 0.01;
     const motion::PlanResult plan = planner.plan(r);
     ASSERT_TRUE(plan.ok) << plan.reason;
-    const IkResult start = kin.solvePosition(r.start_m, kin.home(), IkOptions{}, &rng);
+    const IkResult start = kin.solve_position(r.start_m, kin.home(), IkOptions{}, &rng);
     ASSERT_TRUE(start.success) << name << ": " << start.reason;
     FollowerConfig cfg;
     ArmFollower arm(kin, cfg, start.joint_position_rad);
@@ -258,7 +258,7 @@ TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
     double t = 0.0;
     for (int i = 0; i < 3000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
     ASSERT_TRUE(result.has_value()) << name;
-    EXPECT_EQ(result->status, TaskStatus::kDone) << name << ": " << result->reason;
+    EXPECT_EQ(result->status, TaskStatus::done) << name << ": " << result->reason;
     EXPECT_LT(result->movement_error_m, cfg.goal_tolerance_m) << name;
     EXPECT_LT(result->max_tracking_error_m, 0.01) << name;
   }
@@ -276,7 +276,7 @@ namespace {
 // base): the arm cuts at the cut time, on the cut point, then retreats to the pre-cut point.
 TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   const Hp6Kinematics kin;
-  const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(
+  const motion::TdmpPlanner planner(motion::load_typical_trajectory(
       std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
   motion::CutRequest r;
   r.start_m = kin.forward(kin.home()).translation();
@@ -284,9 +284,9 @@ TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   r.cut_point_m = bundling + 0.3 * d;
   r.cut_direction = d;
   const motion::CutPlan plan =
-      motion::planCut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
+      motion::plan_cut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
   ASSERT_TRUE(plan.ok) << plan.reason;
-  const double cut_time_s = plan.trajectory.waypoints[motion::cutIndex(plan.trajectory)].time_s;
+  const double cut_time_s = plan.trajectory.waypoints[motion::cut_index(plan.trajectory)].time_s;
   EXPECT_NEAR(cut_time_s, plan.cut_time_s, 1e-9);
 
   FollowerConfig cfg;
@@ -297,7 +297,7 @@ TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   double t = 0.0;
   for (int i = 0; i < 1000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
   ASSERT_TRUE(result.has_value());
-  EXPECT_EQ(result->status, TaskStatus::kDone) << result->reason;
+  EXPECT_EQ(result->status, TaskStatus::done) << result->reason;
   EXPECT_TRUE(result->cut_reached);
   EXPECT_EQ(result->goal_m, r.cut_point_m);
   EXPECT_LT((result->cut_tool_position_m - r.cut_point_m).norm(), cfg.goal_tolerance_m);

@@ -8,7 +8,7 @@
 namespace datethin::robot {
 namespace {
 
-JointVector randomJoints(const JointLimits& lim, std::mt19937_64& rng, double margin_rad = 0.0) {
+JointVector random_joints(const JointLimits& lim, std::mt19937_64& rng, double margin_rad = 0.0) {
   JointVector q;
   for (int i = 0; i < kJointCount; ++i) {
     std::uniform_real_distribution<double> d(lim.lower_rad[i] + margin_rad,
@@ -21,10 +21,11 @@ JointVector randomJoints(const JointLimits& lim, std::mt19937_64& rng, double ma
 TEST(RobotHp6, HomeIsControllerZeroAndInsideLimits) {
   const Hp6Kinematics k;
   EXPECT_TRUE(k.config().joint_limits.contains(k.home()));
-  EXPECT_TRUE(k.toDh(k.home()).isApprox(hp6DhHome()));
+  EXPECT_TRUE(k.to_dh(k.home()).isApprox(hp6_dh_home()));
   // Read naively as controller angles, the DH home would violate B's range (documented reason for
   // the offsets).
-  EXPECT_NE(k.config().joint_limits.firstViolation(hp6DhHome()).find("joint B"), std::string::npos);
+  EXPECT_NE(k.config().joint_limits.first_violation(hp6_dh_home()).find("joint B"),
+            std::string::npos);
 }
 
 TEST(RobotHp6, HomePoseGeometry) {
@@ -41,7 +42,7 @@ TEST(RobotHp6, JacobianMatchesFiniteDifferences) {
   const Hp6Kinematics k;
   std::mt19937_64 rng(7);
   for (int n = 0; n < 20; ++n) {
-    const JointVector q = randomJoints(k.config().joint_limits, rng, 0.01);
+    const JointVector q = random_joints(k.config().joint_limits, rng, 0.01);
     const Jacobian j = k.jacobian(q);
     const double h = 1e-7;
     for (int i = 0; i < kJointCount; ++i) {
@@ -64,13 +65,13 @@ TEST(RobotHp6, FkOfIkReproducesRandomReachableTargets) {
   const int trials = 300;
   for (int n = 0; n < trials; ++n) {
     const Eigen::Vector3d target =
-        k.forward(randomJoints(k.config().joint_limits, rng)).translation();
-    const IkResult r = k.solvePosition(target, k.home(), IkOptions{}, &rng);
+        k.forward(random_joints(k.config().joint_limits, rng)).translation();
+    const IkResult r = k.solve_position(target, k.home(), IkOptions{}, &rng);
     if (!r.success) continue;
     ++solved;
     EXPECT_LT((k.forward(r.joint_position_rad).translation() - target).norm(), 1e-6);
     EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad))
-        << k.config().joint_limits.firstViolation(r.joint_position_rad);
+        << k.config().joint_limits.first_violation(r.joint_position_rad);
   }
   EXPECT_GE(solved, trials * 97 / 100);
 }
@@ -81,8 +82,8 @@ TEST(RobotHp6, FkOfIkReproducesRandomReachablePoses) {
   int solved = 0;
   const int trials = 200;
   for (int n = 0; n < trials; ++n) {
-    const Eigen::Isometry3d target = k.forward(randomJoints(k.config().joint_limits, rng));
-    const IkResult r = k.solvePose(target, k.home(), IkOptions{}, &rng);
+    const Eigen::Isometry3d target = k.forward(random_joints(k.config().joint_limits, rng));
+    const IkResult r = k.solve_pose(target, k.home(), IkOptions{}, &rng);
     if (!r.success) continue;
     ++solved;
     const Eigen::Isometry3d got = k.forward(r.joint_position_rad);
@@ -98,12 +99,12 @@ TEST(RobotHp6, UnreachableTargetsAreRefused) {
   std::mt19937_64 rng(1);
   for (const Eigen::Vector3d& t : {Eigen::Vector3d(2.0, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 3.0),
                                    Eigen::Vector3d(-1.2, 1.2, 0.45)}) {
-    const IkResult r = k.solvePosition(t, k.home(), IkOptions{}, &rng);
+    const IkResult r = k.solve_position(t, k.home(), IkOptions{}, &rng);
     EXPECT_FALSE(r.success) << t.transpose();
     EXPECT_NE(r.reason.find("unreachable"), std::string::npos);
     EXPECT_GT(r.position_error_m, 0.01);
   }
-  const IkResult nan = k.solvePosition(Eigen::Vector3d(std::nan(""), 0, 0), k.home());
+  const IkResult nan = k.solve_position(Eigen::Vector3d(std::nan(""), 0, 0), k.home());
   EXPECT_FALSE(nan.success);
 }
 
@@ -117,20 +118,20 @@ TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
   const Hp6Kinematics free_arm;
   const Eigen::Vector3d behind(-0.7, -0.3, 0.9);
   std::mt19937_64 rng(5);
-  EXPECT_TRUE(free_arm.solvePosition(behind, free_arm.home(), IkOptions{}, &rng).success);
-  const IkResult r = tight.solvePosition(behind, tight.home(), IkOptions{}, &rng);
+  EXPECT_TRUE(free_arm.solve_position(behind, free_arm.home(), IkOptions{}, &rng).success);
+  const IkResult r = tight.solve_position(behind, tight.home(), IkOptions{}, &rng);
   EXPECT_FALSE(r.success);
   EXPECT_TRUE(tight.config().joint_limits.contains(r.joint_position_rad));
 }
 
 TEST(RobotHp6, DefaultLimitsAreTheDocumentedDegrees) {
-  const JointLimits l = hp6DefaultJointLimits();
+  const JointLimits l = hp6_default_joint_limits();
   const double d = M_PI / 180.0;
   EXPECT_NEAR(l.lower_rad[1], -90 * d, 1e-12);
   EXPECT_NEAR(l.upper_rad[2], 255 * d, 1e-12);
   EXPECT_NEAR(l.lower_rad[4], -45 * d, 1e-12);
   EXPECT_NEAR(l.upper_rad[5], 360 * d, 1e-12);
-  EXPECT_TRUE((hp6DefaultSpeedLimits().array() > 0.0).all());
+  EXPECT_TRUE((hp6_default_speed_limits().array() > 0.0).all());
 }
 
 }  // namespace

@@ -101,7 +101,7 @@ TEST_P(VisionAccuracy, TaskParametersMatchTheExactReference) {
     bp_cm.push_back(
         dv::pixels_to_cm((r.bundling_point_px - truth.axis.bundling_point_px).norm(), depth_m, k));
     fd_cm.push_back(std::abs(r.first_fruitlet_distance_cm - truth.first_fruitlet_distance_cm));
-    EXPECT_EQ(r.quality_flags, dv::quality::ok) << "seed " << seed;
+    EXPECT_EQ(r.quality_flags, dv::quality::kOk) << "seed " << seed;
   }
   ASSERT_EQ(found, kBunches);
   const bool arched = c.epoch != db::Epoch::first;
@@ -144,7 +144,7 @@ TEST(VisionGrey, Mono8FrameFindsTheBunch) {
       db::silhouette_outline_points(db::silhouette(bunch, pose), camera), k, 0.0);
   EXPECT_GE(r.rectangle.along_axis_px, 0.97 * ref.along_axis_px);
   EXPECT_NEAR(r.rectangle.across_axis_px, ref.across_axis_px, 0.1 * ref.across_axis_px);
-  EXPECT_TRUE(r.quality_flags & dv::quality::no_sonar);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kNoSonar);
   // No colour tells fruit from strands: FD cannot be read, and says so.
-  EXPECT_TRUE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kFirstFruitletUnmeasured);
 }

@@ -129,16 +129,16 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
                                    const std::vector<db::Bunch>& sample,
                                    [[maybe_unused]] const Combination& combination) {
   std::vector<double> p6;
-  for (int k = 0; k < db::cluster_count; ++k) {
+  for (int k = 0; k < db::kClusterCount; ++k) {
     double observed = 0.0;
     double expected = 0.0;
     double variance = 0.0;
     for (const auto& b : sample) {
       const double q = set.p9_cluster_share[static_cast<std::size_t>(k)] *
-                       b.parameters.p6_spikelet_count / db::slots_per_cluster;
+                       b.parameters.p6_spikelet_count / db::kSlotsPerCluster;
       observed += b.spikelets_per_cluster[static_cast<std::size_t>(k)];
-      expected += db::slots_per_cluster * q;
-      variance += db::slots_per_cluster * q * (1.0 - q);
+      expected += db::kSlotsPerCluster * q;
+      variance += db::kSlotsPerCluster * q * (1.0 - q);
       int counted = 0;
       for (const auto& s : b.spikelets) counted += static_cast<int>(s.cluster) == k ? 1 : 0;
       ASSERT_EQ(counted, b.spikelets_per_cluster[static_cast<std::size_t>(k)]);
@@ -151,9 +151,9 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
   EXPECT_NEAR(m.mean, set.p6_spikelet_count.mean(), z_limit * m.se) << name_of(combination);
   // Slots are 3 degrees apart: never two spikelets in one slot of one cluster.
   for (const auto& b : sample) {
-    std::vector<int> used(db::cluster_count * db::slots_per_cluster, 0);
+    std::vector<int> used(db::kClusterCount * db::kSlotsPerCluster, 0);
     for (const auto& s : b.spikelets)
-      ASSERT_EQ(used[static_cast<std::size_t>(static_cast<int>(s.cluster) * db::slots_per_cluster +
+      ASSERT_EQ(used[static_cast<std::size_t>(static_cast<int>(s.cluster) * db::kSlotsPerCluster +
                                               s.slot)]++,
                 0);
   }
@@ -184,10 +184,10 @@ void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::
   std::vector<double> relative;
   for (const auto& b : sample) {
     drawn.push_back(b.parameters.p10_spikelet_length_cm);
-    std::array<double, db::cluster_count> sum{};
-    std::array<int, db::cluster_count> count{};
+    std::array<double, db::kClusterCount> sum{};
+    std::array<int, db::kClusterCount> count{};
     for (const auto& s : b.spikelets) {
-      ASSERT_EQ(s.curve_cm.size(), static_cast<std::size_t>(db::spikelet_curve_points));
+      ASSERT_EQ(s.curve_cm.size(), static_cast<std::size_t>(db::kSpikeletCurvePoints));
       double polyline = 0.0;
       for (std::size_t i = 1; i < s.curve_cm.size(); ++i)
         polyline += (s.curve_cm[i] - s.curve_cm[i - 1]).norm();
@@ -252,7 +252,7 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set,
   }
   for (const auto& b : sample) {
     EXPECT_EQ(b.parameters.p3_viewed_rachis_length_cm, s.p3_viewed_rachis_length_cm.a);
-    EXPECT_EQ(b.parameters.p7_cluster_count, db::cluster_count);
+    EXPECT_EQ(b.parameters.p7_cluster_count, db::kClusterCount);
     EXPECT_EQ(b.parameters.p18_bending, s.p18_bending.a);
   }
 }

@@ -13,7 +13,7 @@ constexpr double kG = 9.81;
 
 TEST(FlightBallistic, HorizontalReleaseFallsForTheFreeFallTime) {
   // 1.226 m high at 1 m/s along x: t = sqrt(2 h / g) = 0.5 s.
-  const auto l = ballisticLanding({{0.0, 0.0, kG / 8.0}, {1.0, 0.0, 0.0}});
+  const auto l = ballistic_landing({{0.0, 0.0, kG / 8.0}, {1.0, 0.0, 0.0}});
   ASSERT_TRUE(l.has_value());
   EXPECT_NEAR(l->flight_time_s, 0.5, 1e-12);
   EXPECT_NEAR(l->position_m.x(), 0.5, 1e-12);
@@ -31,7 +31,7 @@ TEST(FlightBallistic, RangeFormulaFromTheFloor) {
     const double az = std::numbers::pi / 6.0;
     const Eigen::Vector3d vel(v * std::cos(th) * std::cos(az), v * std::cos(th) * std::sin(az),
                               v * std::sin(th));
-    const auto l = ballisticLanding({{0.0, 0.0, 0.0}, vel});
+    const auto l = ballistic_landing({{0.0, 0.0, 0.0}, vel});
     ASSERT_TRUE(l.has_value());
     EXPECT_NEAR(l->radius_m, v * v * std::sin(2 * th) / kG, 1e-12) << theta_deg;
     EXPECT_NEAR(l->angle_deg, 30.0, 1e-9) << theta_deg;
@@ -39,9 +39,9 @@ TEST(FlightBallistic, RangeFormulaFromTheFloor) {
 }
 
 TEST(FlightBallistic, RefusesAReleaseBelowTheFloorOrNotFinite) {
-  EXPECT_FALSE(ballisticLanding({{0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}}).has_value());
-  EXPECT_FALSE(ballisticLanding({{0.0, 0.0, -0.1}, {0.0, 0.0, 5.0}}).has_value());
-  EXPECT_FALSE(ballisticLanding({{0.0, NAN, 1.0}, {0.0, 0.0, 0.0}}).has_value());
+  EXPECT_FALSE(ballistic_landing({{0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}}).has_value());
+  EXPECT_FALSE(ballistic_landing({{0.0, 0.0, -0.1}, {0.0, 0.0, 5.0}}).has_value());
+  EXPECT_FALSE(ballistic_landing({{0.0, NAN, 1.0}, {0.0, 0.0, 0.0}}).has_value());
 }
 
 TEST(FlightAdapted, WithoutDragOrSpeedPenaltyItIsBallistic) {
@@ -52,8 +52,8 @@ TEST(FlightAdapted, WithoutDragOrSpeedPenaltyItIsBallistic) {
   for (const ReleaseState& r : {ReleaseState{{0.43, 0.1, 0.34}, {0.3, 0.05, -0.02}},
                                 ReleaseState{{0.2, -0.3, 0.05}, {-0.4, 0.2, 1.5}},
                                 ReleaseState{{0.6, 0.0, 1.2}, {0.0, 0.0, 0.0}}}) {
-    const auto a = adaptedLanding(r, 40.0, 0.5, p);
-    const auto b = ballisticLanding(r);
+    const auto a = adapted_landing(r, 40.0, 0.5, p);
+    const auto b = ballistic_landing(r);
     ASSERT_TRUE(a && b);
     EXPECT_NEAR((a->position_m - b->position_m).norm(), 0.0, 1e-9);
     EXPECT_NEAR(a->flight_time_s, b->flight_time_s, 1e-9);
@@ -63,10 +63,10 @@ TEST(FlightAdapted, WithoutDragOrSpeedPenaltyItIsBallistic) {
 
 TEST(FlightAdapted, DragShortensTheThrow) {
   const ReleaseState r{{0.4, 0.0, 0.4}, {2.0, 0.0, 1.0}};
-  const auto ballistic = ballisticLanding(r);
+  const auto ballistic = ballistic_landing(r);
   double previous = ballistic->radius_m;
   for (const double c : {0.05, 0.184, 0.5, 2.0}) {
-    const auto d = dragLanding(r, c, kG, 1e-3, 10.0);
+    const auto d = drag_landing(r, c, kG, 1e-3, 10.0);
     ASSERT_TRUE(d.has_value());
     EXPECT_LT(d->radius_m, previous) << c;  // more drag, shorter
     EXPECT_NEAR(d->angle_deg, 0.0, 1e-12);
@@ -80,44 +80,44 @@ TEST(FlightAdapted, DragStepConvergesAndMatchesTheVerticalClosedForm) {
   const double c = 0.184;
   const double z0 = 1.5;
   const double t_closed = std::acosh(std::exp(c * z0)) / std::sqrt(kG * c);
-  const auto d = dragLanding({{0.5, 0.0, z0}, {0.0, 0.0, 0.0}}, c, kG, 1e-3, 10.0);
+  const auto d = drag_landing({{0.5, 0.0, z0}, {0.0, 0.0, 0.0}}, c, kG, 1e-3, 10.0);
   ASSERT_TRUE(d.has_value());
   EXPECT_NEAR(d->flight_time_s, t_closed, 1e-9);
   EXPECT_NEAR(d->position_m.x(), 0.5, 1e-12);
   // Halving the step changes an oblique landing by less than 1e-9 m.
   const ReleaseState r{{0.4, 0.1, 0.4}, {2.0, 0.5, 1.0}};
-  const auto coarse = dragLanding(r, c, kG, 2e-3, 10.0);
-  const auto fine = dragLanding(r, c, kG, 1e-3, 10.0);
+  const auto coarse = drag_landing(r, c, kG, 2e-3, 10.0);
+  const auto fine = drag_landing(r, c, kG, 1e-3, 10.0);
   EXPECT_LT((coarse->position_m - fine->position_m).norm(), 1e-9);
 }
 
 TEST(FlightAdapted, SpeedFactorFallsForSidewaysAndShortThrows) {
   const AdaptedFlightParameters p;
-  EXPECT_DOUBLE_EQ(releaseSpeedFactor(p, 0.0, 0.7), 1.0);
-  EXPECT_DOUBLE_EQ(releaseSpeedFactor(p, 0.0, 0.8), 1.0);
-  EXPECT_NEAR(releaseSpeedFactor(p, 45.0, 0.7), 0.75, 1e-12);
-  EXPECT_NEAR(releaseSpeedFactor(p, -45.0, 0.7), 0.75, 1e-12);
-  EXPECT_NEAR(releaseSpeedFactor(p, 0.0, 0.5), 0.80, 1e-12);
-  EXPECT_NEAR(releaseSpeedFactor(p, 45.0, 0.5), 0.55, 1e-12);
-  EXPECT_DOUBLE_EQ(releaseSpeedFactor(p, 180.0, 0.0), p.min_factor);
+  EXPECT_DOUBLE_EQ(release_speed_factor(p, 0.0, 0.7), 1.0);
+  EXPECT_DOUBLE_EQ(release_speed_factor(p, 0.0, 0.8), 1.0);
+  EXPECT_NEAR(release_speed_factor(p, 45.0, 0.7), 0.75, 1e-12);
+  EXPECT_NEAR(release_speed_factor(p, -45.0, 0.7), 0.75, 1e-12);
+  EXPECT_NEAR(release_speed_factor(p, 0.0, 0.5), 0.80, 1e-12);
+  EXPECT_NEAR(release_speed_factor(p, 45.0, 0.5), 0.55, 1e-12);
+  EXPECT_DOUBLE_EQ(release_speed_factor(p, 180.0, 0.0), p.min_factor);
   // A slower release lands shorter than the ballistic one from the same state.
   const ReleaseState r{{0.43, 0.0, 0.34}, {0.3, 0.0, -0.02}};
-  const auto adapted = adaptedLanding(r, 45.0, 0.5);
+  const auto adapted = adapted_landing(r, 45.0, 0.5);
   ASSERT_TRUE(adapted.has_value());
-  EXPECT_LT(adapted->radius_m, ballisticLanding(r)->radius_m);
+  EXPECT_LT(adapted->radius_m, ballistic_landing(r)->radius_m);
   EXPECT_NEAR(adapted->launch_velocity_mps.norm(), 0.55 * r.velocity_mps.norm(), 1e-12);
 }
 
 TEST(FlightModels, NamesAndDispatch) {
-  EXPECT_EQ(flightModelFromString("ballistic"), FlightModel::kBallistic);
-  EXPECT_EQ(flightModelFromString("adapted"), FlightModel::kAdapted);
-  EXPECT_FALSE(flightModelFromString("drag").has_value());
-  EXPECT_STREQ(toString(FlightModel::kAdapted), "adapted");
+  EXPECT_EQ(flight_model_from_string("ballistic"), FlightModel::ballistic);
+  EXPECT_EQ(flight_model_from_string("adapted"), FlightModel::adapted);
+  EXPECT_FALSE(flight_model_from_string("drag").has_value());
+  EXPECT_STREQ(to_string(FlightModel::adapted), "adapted");
   const ReleaseState r{{0.43, 0.0, 0.34}, {0.3, 0.0, -0.02}};
-  EXPECT_EQ(land(FlightModel::kBallistic, r, 45.0, 0.5)->position_m,
-            ballisticLanding(r)->position_m);
-  EXPECT_EQ(land(FlightModel::kAdapted, r, 45.0, 0.5)->position_m,
-            adaptedLanding(r, 45.0, 0.5)->position_m);
+  EXPECT_EQ(land(FlightModel::ballistic, r, 45.0, 0.5)->position_m,
+            ballistic_landing(r)->position_m);
+  EXPECT_EQ(land(FlightModel::adapted, r, 45.0, 0.5)->position_m,
+            adapted_landing(r, 45.0, 0.5)->position_m);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The thinning motion (cut_approach.hpp): a TDMP approach to a pre-cut point beside the bunch, the
-// stroke in the cut plane into the cut point, the dwell, the retreat back out; and cutIndex.
+// stroke in the cut plane into the cut point, the dwell, the retreat back out; and cut_index.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,7 +25,7 @@ struct Bunch {
   double length_m;
   Eigen::Vector3d cut() const { return bundling_m + length_m * direction; }
   // The planner's default keep-out rule (docs/tdmp-planner.md): rachis and kept strands.
-  KeepOut keepOut() const {
+  KeepOut keep_out() const {
     KeepOut k;
     k.volumes.push_back({bundling_m, bundling_m - 0.5 * direction, 0.04, "rachis"});
     k.volumes.push_back(
@@ -57,25 +57,25 @@ double clearance(const KeepOut& k, const Eigen::Vector3d& p) {
   return d;
 }
 
-const TdmpPlanner& thinningPlanner() {
-  static const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+const TdmpPlanner& thinning_planner() {
+  static const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   return planner;
 }
 
 TEST(MotionCutApproach, CutSideIsNormalToTheBunchAxisTowardsTheReference) {
   const Eigen::Vector3d cut(1.1, 0.1, 1.2), d = Eigen::Vector3d(0.0, 0.3, -1.0).normalized();
-  const Eigen::Vector3d n = cutSide(cut, d, kShoulder);
+  const Eigen::Vector3d n = cut_side(cut, d, kShoulder);
   EXPECT_NEAR(n.norm(), 1.0, 1e-12);
   EXPECT_NEAR(n.dot(d), 0.0, 1e-12);
   EXPECT_GT(n.dot(kShoulder - cut), 0.0);
   EXPECT_LT(n.x(), -0.8);  // mostly towards the base, out of the bunch's frontal plane
   // A reference on the axis has no normal component: the horizontal normal d x z instead.
-  const Eigen::Vector3d on_axis = cutSide(cut, d, cut - 0.5 * d);
+  const Eigen::Vector3d on_axis = cut_side(cut, d, cut - 0.5 * d);
   EXPECT_NEAR(on_axis.norm(), 1.0, 1e-12);
   EXPECT_NEAR(on_axis.dot(d), 0.0, 1e-12);
   EXPECT_NEAR(on_axis.z(), 0.0, 1e-12);
   const Eigen::Vector3d vertical =
-      cutSide(cut, Eigen::Vector3d::UnitZ(), cut + Eigen::Vector3d(0, 0, 1));
+      cut_side(cut, Eigen::Vector3d::UnitZ(), cut + Eigen::Vector3d(0, 0, 1));
   EXPECT_NEAR(vertical.norm(), 1.0, 1e-12);
   EXPECT_NEAR(vertical.z(), 0.0, 1e-12);
 }
@@ -84,7 +84,7 @@ TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   const Bunch b = bunch(10.0, 0.3);
   const CutStroke stroke;
   const CutPlan plan =
-      planCut(thinningPlanner(), request(b, kHome), stroke, Workspace{}, b.keepOut());
+      plan_cut(thinning_planner(), request(b, kHome), stroke, Workspace{}, b.keep_out());
   ASSERT_TRUE(plan.ok) << plan.reason;
   const Trajectory& t = plan.trajectory;
   EXPECT_EQ(t.goal_m, b.cut());
@@ -107,11 +107,11 @@ TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   EXPECT_LT((at(plan.approach_end_s).position_m - plan.pre_cut_m).norm(), 1e-4);
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
   EXPECT_EQ(t.waypoints.back().velocity_mps, Eigen::Vector3d::Zero());
-  // The cut: the dwell sits exactly on the cut point, and cutIndex finds its end.
+  // The cut: the dwell sits exactly on the cut point, and cut_index finds its end.
   for (double s = plan.approach_end_s + stroke.stroke_s; s <= plan.cut_time_s + 1e-9; s += 0.01) {
     EXPECT_EQ(at(s).position_m, b.cut()) << s;
   }
-  EXPECT_NEAR(t.waypoints[cutIndex(t)].time_s, plan.cut_time_s, 1e-9);
+  EXPECT_NEAR(t.waypoints[cut_index(t)].time_s, plan.cut_time_s, 1e-9);
   // The stroke and the retreat stay in the cut plane (within the DMP's last sub-millimetre).
   for (const Waypoint& w : t.waypoints) {
     if (w.time_s < plan.approach_end_s) continue;
@@ -141,18 +141,18 @@ TEST(MotionCutApproach, ClearsTheKeepOutForTypicalBunchesFromHomeAndFromThePrevi
     for (const double length : lengths_m) {
       const Bunch b = bunch(as, length, {1.1, 0.01 * as / 10.0, 1.45});
       SCOPED_TRACE("AS " + std::to_string(as) + " deg, L " + std::to_string(length) + " m");
-      const KeepOut k = b.keepOut();
+      const KeepOut k = b.keep_out();
       std::vector<Eigen::Vector3d> starts{kHome};
       if (previous_end) starts.push_back(*previous_end);
       for (const Eigen::Vector3d& start : starts) {
         ASSERT_GT(clearance(k, start), 0.0)
             << "start " << start.transpose() << " inside this bunch";
         const CutPlan plan =
-            planCut(thinningPlanner(), request(b, start), CutStroke{}, Workspace{}, k);
+            plan_cut(thinning_planner(), request(b, start), CutStroke{}, Workspace{}, k);
         ASSERT_TRUE(plan.ok) << plan.reason << " from " << start.transpose();
         ++planned;
         const Trajectory& t = plan.trajectory;
-        EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, b.cut());
+        EXPECT_EQ(t.waypoints[cut_index(t)].position_m, b.cut());
         // The retreat leaves the bunch: the end is outside every volume by the offset less the
         // radius.
         EXPECT_GT(clearance(k, t.waypoints.back().position_m), CutStroke{}.offset_m - 0.06 - 1e-9);
@@ -167,14 +167,14 @@ TEST(MotionCutApproach, ThePreviousRetreatPointLiesOutsideTheNextBunchAtTheSameP
   // The chain case that made the old plans fail at waypoint 0: the last cut point lies inside the
   // next bunch's kept strands, the retreat point does not.
   const Bunch first = bunch(5.0, 0.25), next = bunch(15.0, 0.45);
-  const CutPlan a =
-      planCut(thinningPlanner(), request(first, kHome), CutStroke{}, Workspace{}, first.keepOut());
+  const CutPlan a = plan_cut(thinning_planner(), request(first, kHome), CutStroke{}, Workspace{},
+                             first.keep_out());
   ASSERT_TRUE(a.ok) << a.reason;
-  EXPECT_LT(clearance(next.keepOut(), first.cut()), 0.0);
-  EXPECT_GT(clearance(next.keepOut(), a.trajectory.waypoints.back().position_m), 0.0);
+  EXPECT_LT(clearance(next.keep_out(), first.cut()), 0.0);
+  EXPECT_GT(clearance(next.keep_out(), a.trajectory.waypoints.back().position_m), 0.0);
   const CutPlan b =
-      planCut(thinningPlanner(), request(next, a.trajectory.waypoints.back().position_m),
-              CutStroke{}, Workspace{}, next.keepOut());
+      plan_cut(thinning_planner(), request(next, a.trajectory.waypoints.back().position_m),
+               CutStroke{}, Workspace{}, next.keep_out());
   EXPECT_TRUE(b.ok) << b.reason;
 }
 
@@ -185,14 +185,14 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
   const Eigen::Vector3d behind =
       b.bundling_m + 0.15 * b.direction + Eigen::Vector3d(0.15, 0.0, 0.0);
   const CutPlan plan =
-      planCut(thinningPlanner(), request(b, behind), CutStroke{}, std::nullopt, b.keepOut());
+      plan_cut(thinning_planner(), request(b, behind), CutStroke{}, std::nullopt, b.keep_out());
   EXPECT_FALSE(plan.ok);
   EXPECT_NE(plan.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << plan.reason;
   // And a start inside the kept strands (an old-style chain start at a cut point) is refused at
   // waypoint 0.
   const Bunch next = bunch(15.0, 0.45);
-  const CutPlan inside = planCut(thinningPlanner(), request(next, bunch(5.0, 0.25).cut()),
-                                 CutStroke{}, Workspace{}, next.keepOut());
+  const CutPlan inside = plan_cut(thinning_planner(), request(next, bunch(5.0, 0.25).cut()),
+                                  CutStroke{}, Workspace{}, next.keep_out());
   EXPECT_FALSE(inside.ok);
   EXPECT_NE(inside.reason.find("'kept bunch' at waypoint 0"), std::string::npos) << inside.reason;
 }
@@ -200,7 +200,7 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
 TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStrokes) {
   const Bunch far = bunch(0.0, 0.3, {2.5, 0.0, 1.5});
   const CutPlan out =
-      planCut(thinningPlanner(), request(far, kHome), CutStroke{}, Workspace{}, far.keepOut());
+      plan_cut(thinning_planner(), request(far, kHome), CutStroke{}, Workspace{}, far.keep_out());
   EXPECT_FALSE(out.ok);
   EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos) << out.reason;
   // A cut point just inside the reach whose pre-cut point, on the side of a reference beyond it, is
@@ -210,13 +210,13 @@ TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStro
   r.side_reference_m = edge.cut() + Eigen::Vector3d(1.0, 0.0, 0.0);
   Workspace ws;
   ws.max_radius_m = (edge.cut() - ws.shoulder_m).norm() + 0.01;
-  const CutPlan pre = planCut(thinningPlanner(), r, CutStroke{}, ws, std::nullopt);
+  const CutPlan pre = plan_cut(thinning_planner(), r, CutStroke{}, ws, std::nullopt);
   EXPECT_FALSE(pre.ok);
   EXPECT_NE(pre.reason.find("pre-cut point outside the workspace"), std::string::npos)
       << pre.reason;
   CutStroke bad;
   bad.stroke_s = 0.0;
-  EXPECT_NE(planCut(thinningPlanner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
+  EXPECT_NE(plan_cut(thinning_planner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
                 .reason.find("stroke"),
             std::string::npos);
 }
@@ -226,11 +226,11 @@ TEST(MotionCutApproach, ReplanFromAMovingArmKeepsTheShapeAndEndsOnTheRetreatPoin
   CutRequest r = request(b, Eigen::Vector3d(0.9, 0.05, 1.15));
   r.start_velocity_mps = Eigen::Vector3d(0.1, 0.05, 0.1);
   r.tau_s = 0.8;
-  const CutPlan plan = planCut(thinningPlanner(), r, CutStroke{}, Workspace{}, b.keepOut());
+  const CutPlan plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, b.keep_out());
   ASSERT_TRUE(plan.ok) << plan.reason;
   const Trajectory& t = plan.trajectory;
   EXPECT_LT((t.waypoints[1].velocity_mps - r.start_velocity_mps).norm(), 0.05);
-  EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, b.cut());
+  EXPECT_EQ(t.waypoints[cut_index(t)].position_m, b.cut());
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
 }
 
@@ -238,8 +238,8 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   // The bunch moved 2 cm while the blade was on its way in: the rest of the stroke goes from the
   // arm's state to the new cut point, then the dwell and the retreat to the new pre-cut point.
   const Bunch moved = bunch(10.0, 0.3, {1.1, 0.02, 1.45});
-  const CutPlan first = planCut(thinningPlanner(), request(bunch(10.0, 0.3), kHome), CutStroke{},
-                                Workspace{}, bunch(10.0, 0.3).keepOut());
+  const CutPlan first = plan_cut(thinning_planner(), request(bunch(10.0, 0.3), kHome), CutStroke{},
+                                 Workspace{}, bunch(10.0, 0.3).keep_out());
   ASSERT_TRUE(first.ok) << first.reason;
   const Waypoint mid =
       first.trajectory.sample(first.approach_end_s + 0.25);  // half-way into the stroke
@@ -247,7 +247,7 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   r.start_velocity_mps = mid.velocity_mps;
   r.stroke_only = true;
   r.tau_s = 0.25;
-  const CutPlan plan = planCut(thinningPlanner(), r, CutStroke{}, Workspace{}, moved.keepOut());
+  const CutPlan plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, moved.keep_out());
   ASSERT_TRUE(plan.ok) << plan.reason;
   const Trajectory& t = plan.trajectory;
   EXPECT_EQ(t.waypoints.front().position_m, mid.position_m);
@@ -255,7 +255,7 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   EXPECT_NEAR(plan.approach_end_s, 0.0, 1e-12);
   EXPECT_NEAR(plan.stroke_end_s, 0.25, 1e-9);
   EXPECT_NEAR(plan.cut_time_s, 0.35, 1e-9);
-  EXPECT_EQ(t.waypoints[cutIndex(t)].position_m, moved.cut());
+  EXPECT_EQ(t.waypoints[cut_index(t)].position_m, moved.cut());
   EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
   EXPECT_EQ(t.waypoints.size(),
             static_cast<std::size_t>(std::lround((0.25 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
@@ -264,7 +264,7 @@ TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   EXPECT_LT((t.waypoints[1].velocity_mps - mid.velocity_mps).norm(), 0.05);
   CutRequest bad = r;
   bad.tau_s = 0.0;
-  EXPECT_FALSE(planCut(thinningPlanner(), bad, CutStroke{}, Workspace{}, std::nullopt).ok);
+  EXPECT_FALSE(plan_cut(thinning_planner(), bad, CutStroke{}, Workspace{}, std::nullopt).ok);
 }
 
 TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
@@ -276,7 +276,7 @@ TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
     w.position_m = Eigen::Vector3d(x, 0, 0);
     t.waypoints.push_back(w);
   }
-  EXPECT_EQ(cutIndex(t), 4u);
+  EXPECT_EQ(cut_index(t), 4u);
   // A plain TDMP plan ends on its goal: the cut is its last waypoint.
   PlanRequest p;
   p.start_m = kHome;
@@ -284,10 +284,10 @@ TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
   p.tau_s = 2.0;
   p.dt_s = 0.01;
   p.settle_s = 0.3;
-  const PlanResult plain = thinningPlanner().plan(p);
+  const PlanResult plain = thinning_planner().plan(p);
   ASSERT_TRUE(plain.ok);
-  EXPECT_GT(plain.trajectory.waypoints[cutIndex(plain.trajectory)].time_s, 2.0);
-  EXPECT_THROW((void)cutIndex(Trajectory{}), std::logic_error);
+  EXPECT_GT(plain.trajectory.waypoints[cut_index(plain.trajectory)].time_s, 2.0);
+  EXPECT_THROW((void)cut_index(Trajectory{}), std::logic_error);
 }
 
 }  // namespace

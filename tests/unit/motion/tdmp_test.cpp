@@ -18,21 +18,21 @@ namespace {
 
 const std::string kDataDir = DATETHIN_MOTION_DATA_DIR;
 
-std::string tempPath(const std::string& name) {
+std::string temp_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
           ("datethin_motion_" + std::to_string(::getpid()) + "_" + name))
       .string();
 }
 
-void writeFile(const std::string& path, const std::string& text) {
+void write_file(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
 
-std::string loadErrorOf(const std::string& text) {
-  const std::string path = tempPath("bad.csv");
-  writeFile(path, text);
+std::string load_error_of(const std::string& text) {
+  const std::string path = temp_path("bad.csv");
+  write_file(path, text);
   try {
-    (void)loadTypicalTrajectory(path);
+    (void)load_typical_trajectory(path);
   } catch (const TypicalTrajectoryError& e) {
     std::filesystem::remove(path);
     return e.what();
@@ -42,31 +42,31 @@ std::string loadErrorOf(const std::string& text) {
 }
 
 TEST(MotionTypicalTrajectory, ShippedFilesLoad) {
-  const TypicalTrajectory approach = loadTypicalTrajectory(kDataDir + "/thinning_approach.csv");
+  const TypicalTrajectory approach = load_typical_trajectory(kDataDir + "/thinning_approach.csv");
   EXPECT_EQ(approach.size(), 1000u);
-  EXPECT_TRUE(approach.isUniform());
+  EXPECT_TRUE(approach.is_uniform());
   EXPECT_GT(approach.goal().z(), approach.start().z());  // rises into the canopy
-  const TypicalTrajectory throw_demo = loadTypicalTrajectory(kDataDir + "/throw.csv");
+  const TypicalTrajectory throw_demo = load_typical_trajectory(kDataDir + "/throw.csv");
   EXPECT_NEAR(throw_demo.duration_s(), 5.0, 1e-9);
   EXPECT_LT(throw_demo.start().head<2>().norm(), 0.4);  // close to the base
   EXPECT_LT(throw_demo.start().z(), 0.2);               // and low
 }
 
 TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
-  EXPECT_NE(loadErrorOf("").find("header"), std::string::npos);
-  EXPECT_NE(loadErrorOf("a,b,c\n0,0,0,0\n").find("expected header"), std::string::npos);
-  const std::string e1 = loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,zz,0\n0.2,0,0,0\n");
+  EXPECT_NE(load_error_of("").find("header"), std::string::npos);
+  EXPECT_NE(load_error_of("a,b,c\n0,0,0,0\n").find("expected header"), std::string::npos);
+  const std::string e1 = load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,zz,0\n0.2,0,0,0\n");
   EXPECT_NE(e1.find("bad.csv:3"), std::string::npos) << e1;
   EXPECT_NE(e1.find("not a number"), std::string::npos) << e1;
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"),
+  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"),
             std::string::npos);
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"),
+  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"),
             std::string::npos);
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"),
+  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"),
             std::string::npos);
-  EXPECT_NE(loadErrorOf("t,x,y,z\n0,0,0,0\n").find("at least 3"), std::string::npos);
+  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n").find("at least 3"), std::string::npos);
   try {
-    (void)loadTypicalTrajectory("/nonexistent/typical.csv");
+    (void)load_typical_trajectory("/nonexistent/typical.csv");
     FAIL() << "no throw";
   } catch (const TypicalTrajectoryError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/typical.csv"), std::string::npos);
@@ -75,63 +75,63 @@ TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
 
 TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
   // A file cut in the middle of a line: the short last row is named.
-  const std::string e1 = loadErrorOf("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.2,0.1,0.");
+  const std::string e1 = load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.2,0.1,0.");
   EXPECT_NE(e1.find("bad.csv:4"), std::string::npos) << e1;
   EXPECT_NE(e1.find("expected 4 columns, found 3"), std::string::npos) << e1;
   // Values whose differences overflow (resampling made NaN of them): refused with the unit.
-  const std::string e2 = loadErrorOf("t,x,y,z\n-1e308,0,0,0\n0,0,0,0\n1e308,0,0,0\n");
+  const std::string e2 = load_error_of("t,x,y,z\n-1e308,0,0,0\n0,0,0,0\n1e308,0,0,0\n");
   EXPECT_NE(e2.find("bad.csv:2: column 1 = -1e308 is beyond +-1000000 s"), std::string::npos) << e2;
-  const std::string e3 = loadErrorOf("t,x,y,z\n0,0,0,0\n1,1e308,0,0\n2,-1e308,0,0\n");
+  const std::string e3 = load_error_of("t,x,y,z\n0,0,0,0\n1,1e308,0,0\n2,-1e308,0,0\n");
   EXPECT_NE(e3.find("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"),
             std::string::npos)
       << e3;
   // Millimetres instead of metres are still inside the bounds: no false alarm on plausible data.
-  EXPECT_EQ(loadErrorOf("t,x,y,z\n0,0,0,0\n1,500,0,0\n2,900,0,0\n"), "");
+  EXPECT_EQ(load_error_of("t,x,y,z\n0,0,0,0\n1,500,0,0\n2,900,0,0\n"), "");
   // A directory where the file should be.
-  const std::string dir = tempPath("a_directory.csv");
+  const std::string dir = temp_path("a_directory.csv");
   std::filesystem::create_directories(dir);
   try {
-    (void)loadTypicalTrajectory(dir);
+    (void)load_typical_trajectory(dir);
     ADD_FAILURE() << "loaded a directory";
   } catch (const TypicalTrajectoryError& e) {
     EXPECT_NE(std::string(e.what()).find(dir + ": is a directory"), std::string::npos) << e.what();
   }
   std::filesystem::remove(dir);
   // Binary junk.
-  EXPECT_NE(loadErrorOf(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"),
+  EXPECT_NE(load_error_of(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"),
             std::string::npos);
 }
 
 TEST(MotionTypicalTrajectory, NonUniformIsResampled) {
   const TypicalTrajectory t =
-      parseTypicalTrajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
-  EXPECT_FALSE(t.isUniform());
-  const TypicalTrajectory u = t.resampledUniform(5);
-  EXPECT_TRUE(u.isUniform());
+      parse_typical_trajectory("t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.3,3,0,0\n0.4,4,0,0\n", "mem");
+  EXPECT_FALSE(t.is_uniform());
+  const TypicalTrajectory u = t.resampled_uniform(5);
+  EXPECT_TRUE(u.is_uniform());
   EXPECT_NEAR(u.position_m[2].x(), 2.0, 1e-12);
   EXPECT_NEAR(u.position_m[4].x(), 4.0, 1e-12);
 }
 
 TEST(MotionSimilarity, CarriesStartAndGoalAndHandlesDegenerateCases) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(1, 1, 1), d(1, 1, 3);
-  const Similarity s = similarityFor(a, b, c, d);
+  const Similarity s = similarity_for(a, b, c, d);
   EXPECT_LT((s.apply(a) - c).norm(), 1e-12);
   EXPECT_LT((s.apply(b) - d).norm(), 1e-12);
   EXPECT_NEAR(s.scale, 2.0, 1e-12);
   // Antiparallel: a proper rotation, still maps the goal.
-  const Similarity anti = similarityFor(a, b, c, c - Eigen::Vector3d(0.5, 0, 0));
+  const Similarity anti = similarity_for(a, b, c, c - Eigen::Vector3d(0.5, 0, 0));
   EXPECT_LT((anti.apply(b) - (c - Eigen::Vector3d(0.5, 0, 0))).norm(), 1e-12);
   EXPECT_NEAR(anti.rotation.determinant(), 1.0, 1e-12);
   // New start == goal: collapses (scale 0); demo start == goal: translation only.
-  EXPECT_EQ(similarityFor(a, b, c, c).scale, 0.0);
-  const Similarity tr = similarityFor(a, a, c, d);
+  EXPECT_EQ(similarity_for(a, b, c, c).scale, 0.0);
+  const Similarity tr = similarity_for(a, a, c, d);
   EXPECT_EQ(tr.scale, 1.0);
   EXPECT_TRUE(tr.rotation.isIdentity());
 }
 
 TEST(MotionTdmp, ReproducesShippedDemoOnItsOwnGrid) {
   for (const char* name : {"thinning_approach.csv", "throw.csv"}) {
-    const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/" + name));
+    const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/" + name));
     const TypicalTrajectory& demo = planner.typical();
     PlanRequest r;
     r.start_m = demo.start();
@@ -151,7 +151,7 @@ TEST(MotionTdmp, ReproducesShippedDemoOnItsOwnGrid) {
 }
 
 TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   PlanRequest a;
   a.start_m = Eigen::Vector3d(0.5, 0.1, 0.9);
   a.goal_m = Eigen::Vector3d(1.0, 0.3, 1.5);
@@ -164,7 +164,7 @@ TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
   const PlanResult ra = planner.plan(a);
   const PlanResult rb = planner.plan(b);
   ASSERT_TRUE(ra.ok && rb.ok);
-  const Similarity sim = similarityFor(a.start_m, a.goal_m, b.start_m, b.goal_m);
+  const Similarity sim = similarity_for(a.start_m, a.goal_m, b.start_m, b.goal_m);
   for (std::size_t k = 0; k < ra.trajectory.waypoints.size(); ++k) {
     ASSERT_LT(
         (sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m)
@@ -175,7 +175,7 @@ TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
 }
 
 TEST(MotionTdmp, GoalEqualsStartIsFinite) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   PlanRequest r;
   r.start_m = r.goal_m = Eigen::Vector3d(0.8, 0.0, 1.2);
   r.tau_s = 2.0;
@@ -187,7 +187,7 @@ TEST(MotionTdmp, GoalEqualsStartIsFinite) {
 }
 
 TEST(MotionTdmp, RefusesBadRequests) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/throw.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/throw.csv"));
   PlanRequest r;
   r.goal_m = Eigen::Vector3d(1, 0, 0);
   r.tau_s = 0.0;
@@ -203,7 +203,7 @@ TEST(MotionTdmp, RefusesBadRequests) {
 }
 
 TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   PlanRequest r;
   r.start_m = planner.typical().start();
   r.goal_m = planner.typical().goal();
@@ -242,7 +242,7 @@ TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
 }
 
 TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   PlanRequest r;
   r.start_m = planner.typical().start();
   r.goal_m = planner.typical().goal();
@@ -253,19 +253,19 @@ TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
   KeepOut ko;
   ko.volumes.push_back(
       {Eigen::Vector3d(2.0, 0.0, 2.0), Eigen::Vector3d(2.0, 0.0, 3.0), 0.05, "rachis"});
-  EXPECT_FALSE(ko.firstViolation(res.trajectory).has_value());
+  EXPECT_FALSE(ko.first_violation(res.trajectory).has_value());
   // A capsule across the middle of the path.
   const Eigen::Vector3d mid = res.trajectory.sample(1.0).position_m;
   ko.volumes.push_back(
       {mid - Eigen::Vector3d(0, 0.3, 0), mid + Eigen::Vector3d(0, 0.3, 0), 0.04, "bunch"});
-  const auto v = ko.firstViolation(res.trajectory);
+  const auto v = ko.first_violation(res.trajectory);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->volume, "bunch");
   EXPECT_NE(v->reason().find("bunch"), std::string::npos);
   // The cut point itself sits at the bunch: exempt within goal_clearance_m.
   KeepOut at_goal;
   at_goal.volumes.push_back({r.goal_m, r.goal_m, 0.03, "cut"});
-  EXPECT_FALSE(at_goal.firstViolation(res.trajectory).has_value());
+  EXPECT_FALSE(at_goal.first_violation(res.trajectory).has_value());
 }
 
 TEST(MotionSafety, WorkspaceRefusesFarGoal) {
@@ -279,36 +279,36 @@ TEST(MotionSafety, WorkspaceRefusesFarGoal) {
 TEST(MotionSafety, ReplanThrottle) {
   ReplanThrottle th(0.01, 0.2);
   const Eigen::Vector3d g(1, 0, 1);
-  EXPECT_TRUE(th.shouldReplan(0.0, g));
+  EXPECT_TRUE(th.should_replan(0.0, g));
   th.planned(0.0, g);
-  EXPECT_FALSE(th.shouldReplan(0.5, g + Eigen::Vector3d(0.005, 0, 0)));  // moved too little
-  EXPECT_FALSE(th.shouldReplan(0.1, g + Eigen::Vector3d(0.05, 0, 0)));   // too soon
-  EXPECT_TRUE(th.shouldReplan(0.25, g + Eigen::Vector3d(0.05, 0, 0)));
+  EXPECT_FALSE(th.should_replan(0.5, g + Eigen::Vector3d(0.005, 0, 0)));  // moved too little
+  EXPECT_FALSE(th.should_replan(0.1, g + Eigen::Vector3d(0.05, 0, 0)));   // too soon
+  EXPECT_TRUE(th.should_replan(0.25, g + Eigen::Vector3d(0.05, 0, 0)));
 }
 
 TEST(MotionOfflinePlan, PlanAndCheckRefusesWithReasons) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/thinning_approach.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/thinning_approach.csv"));
   PlanRequest r;
   r.start_m = planner.typical().start();
   r.goal_m = planner.typical().goal();
   r.tau_s = 2.0;
   r.dt_s = 0.01;
-  EXPECT_TRUE(planAndCheck(planner, r, Workspace{}, KeepOut{}).ok);
+  EXPECT_TRUE(plan_and_check(planner, r, Workspace{}, KeepOut{}).ok);
   KeepOut ko;
   const Eigen::Vector3d mid = planner.typical().position_m[500];
   ko.volumes.push_back({mid, mid + Eigen::Vector3d(0, 0, 0.1), 0.05, "rachis"});
-  const PlanResult refused = planAndCheck(planner, r, Workspace{}, ko);
+  const PlanResult refused = plan_and_check(planner, r, Workspace{}, ko);
   EXPECT_FALSE(refused.ok);
   EXPECT_NE(refused.reason.find("rachis"), std::string::npos);
   Workspace small;
   small.max_radius_m = 0.9;
-  const PlanResult out = planAndCheck(planner, r, small, std::nullopt);
+  const PlanResult out = plan_and_check(planner, r, small, std::nullopt);
   EXPECT_FALSE(out.ok);
   EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos);
 }
 
 TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
-  const TdmpPlanner planner(loadTypicalTrajectory(kDataDir + "/throw.csv"));
+  const TdmpPlanner planner(load_typical_trajectory(kDataDir + "/throw.csv"));
   PlanRequest r;
   r.start_m = planner.typical().start();
   r.goal_m = planner.typical().goal();
@@ -316,7 +316,7 @@ TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
   r.dt_s = 0.01;
   const PlanResult res = planner.plan(r);
   ASSERT_TRUE(res.ok);
-  const std::size_t i = peakSpeedIndex(res.trajectory);
+  const std::size_t i = peak_speed_index(res.trajectory);
   const double t = res.trajectory.waypoints[i].time_s;
   EXPECT_GT(t, 1.0);
   EXPECT_LT(t, 4.0);
@@ -327,13 +327,13 @@ TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
 TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
   OfflinePlanRequest req;
   req.typical_path = kDataDir + "/thinning_approach.csv";
-  req.start_m = parseVector3("0.5,0,1.0");
-  req.goal_m = parseVector3("0.9,0.1,1.5");
+  req.start_m = parse_vector3("0.5,0,1.0");
+  req.goal_m = parse_vector3("0.9,0.1,1.5");
   req.tau_s = 2.0;
   req.dt_s = 0.01;
-  req.out_path = tempPath("traj.csv");
+  req.out_path = temp_path("traj.csv");
   req.workspace = Workspace{};
-  const PlanResult res = planOffline(req);
+  const PlanResult res = plan_offline(req);
   ASSERT_TRUE(res.ok) << res.reason;
   std::ifstream in(req.out_path);
   std::string header;
@@ -345,12 +345,12 @@ TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
   std::filesystem::remove(req.out_path);
 
   req.goal_m = Eigen::Vector3d(4, 0, 1);
-  EXPECT_NE(planOffline(req).reason.find("workspace"), std::string::npos);
+  EXPECT_NE(plan_offline(req).reason.find("workspace"), std::string::npos);
   req.goal_m = Eigen::Vector3d(0.9, 0.1, 1.5);
   req.typical_path = "/nonexistent.csv";
-  EXPECT_NE(planOffline(req).reason.find("/nonexistent.csv"), std::string::npos);
-  EXPECT_THROW(parseVector3("1,2"), std::invalid_argument);
-  EXPECT_THROW(parseVector3("1,2,x"), std::invalid_argument);
+  EXPECT_NE(plan_offline(req).reason.find("/nonexistent.csv"), std::string::npos);
+  EXPECT_THROW(parse_vector3("1,2"), std::invalid_argument);
+  EXPECT_THROW(parse_vector3("1,2,x"), std::invalid_argument);
 }
 
 }  // namespace

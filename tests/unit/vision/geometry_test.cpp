@@ -132,9 +132,9 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
                          std::nullopt, std::nullopt, std::nullopt};
   dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
-  EXPECT_TRUE(r.quality_flags & dv::quality::cut_by_border);
-  EXPECT_TRUE(r.quality_flags & dv::quality::no_sonar);
-  EXPECT_FALSE(r.quality_flags & dv::quality::few_spikelet_pixels);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kCutByBorder);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kNoSonar);
+  EXPECT_FALSE(r.quality_flags & dv::quality::kFewSpikeletPixels);
   // Moved inside, with an implausible range: 200 rows of pixel cells are LS = 200 px at 10 m / 500
   // px.
   img.setTo(cv::Scalar(220, 210, 200));
@@ -143,7 +143,7 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   r = dv::perceive(in);
   // A strand block without fruit: nowhere do fruitlets start.
   EXPECT_EQ(r.quality_flags,
-            dv::quality::range_implausible | dv::quality::first_fruitlet_unmeasured);
+            dv::quality::kRangeImplausible | dv::quality::kFirstFruitletUnmeasured);
   EXPECT_NEAR(r.rectangle.along_axis_px, 200.0, 1e-3);
   EXPECT_NEAR(r.spikelet_length_cm, 200.0 * r.bundling_depth_m / 500.0 * 100.0, 1e-9);
   // A few pixels only.
@@ -151,12 +151,12 @@ TEST(VisionGeometry, QualityFlagsOnPaintedShapes) {
   cv::circle(img, {300, 200}, 3, cv::Scalar(62, 164, 222), cv::FILLED);
   in.range = dv::RangeMeasurement{.range_m = 1.6};
   r = dv::perceive(in);
-  EXPECT_TRUE(r.quality_flags & dv::quality::few_spikelet_pixels);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kFewSpikeletPixels);
   // Nothing at all: no rectangle, no crash.
   img.setTo(cv::Scalar(220, 210, 200));
   r = dv::perceive(in);
   EXPECT_FALSE(r.found);
-  EXPECT_TRUE(r.quality_flags & dv::quality::few_spikelet_pixels);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kFewSpikeletPixels);
 }
 
 namespace {
@@ -224,7 +224,7 @@ TEST(VisionAxisRule, NearSquareSilhouetteBelowTheRachisKeepsAnUprightAxis) {
     ASSERT_TRUE(r.found);
     ASSERT_TRUE(r.bundling_point_from_rachis);
     EXPECT_NEAR(r.spikelet_angle_deg, 0.0, 2.0) << "square turned " << turn;
-    EXPECT_FALSE(r.quality_flags & dv::quality::axis_above_horizontal);
+    EXPECT_FALSE(r.quality_flags & dv::quality::kAxisAboveHorizontal);
   }
 }
 
@@ -253,7 +253,7 @@ TEST(VisionAxisRule, AxisAboveTheHorizontalIsFlagged) {
   cv::rectangle(img, cv::Rect(260, 120, 120, 181), kPaintStrand, cv::FILLED);
   const dv::PerceptionResult r = dv::perceive(painted_input(img));
   ASSERT_TRUE(r.found);
-  EXPECT_TRUE(r.quality_flags & dv::quality::axis_above_horizontal);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kAxisAboveHorizontal);
 }
 
 TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
@@ -261,7 +261,7 @@ TEST(VisionFirstFruitlet, FdIsTheAxialDistanceWhereFruitOutnumbersStrands) {
   const dv::PerceptionInput in = painted_input(img, 1, 2);
   const dv::PerceptionParams none = uncalibrated();
   const dv::PerceptionResult r = dv::perceive(in, none);
-  ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
+  ASSERT_FALSE(r.quality_flags & dv::quality::kFirstFruitletUnmeasured);
   const double along_px = 240.0 - r.bundling_point_px.y();
   EXPECT_NEAR(r.first_fruitlet_distance_cm, along_px * r.cm_per_px, 3.0 * r.cm_per_px);
   // The combination's calibration is applied to the crossing: scale then offset.
@@ -280,7 +280,7 @@ TEST(VisionFirstFruitlet, TheFruitsQuantilesAreReadAndWeighted) {
   const dv::PerceptionInput in = painted_input(img, 1, 2);
   const dv::PerceptionParams none = uncalibrated();
   const dv::PerceptionResult r = dv::perceive(in, none);
-  ASSERT_FALSE(r.quality_flags & dv::quality::first_fruitlet_unmeasured);
+  ASSERT_FALSE(r.quality_flags & dv::quality::kFirstFruitletUnmeasured);
   const double fruit_start_px = 240.0 - r.bundling_point_px.y();
   for (std::size_t q = 0; q < dv::kFirstFruitletQuantiles.size(); ++q) {
     const double expected_px = fruit_start_px + 160.0 * dv::kFirstFruitletQuantiles[q];
@@ -388,7 +388,7 @@ TEST(VisionBundlingPoint, AnImplausibleRangeAppliesNoCalibration) {
   in.range->range_m = 1e-4;
   const dv::PerceptionResult r = dv::perceive(in);
   ASSERT_TRUE(r.found);
-  EXPECT_TRUE(r.quality_flags & dv::quality::range_implausible);
+  EXPECT_TRUE(r.quality_flags & dv::quality::kRangeImplausible);
   EXPECT_GT(r.bundling_point_px.y(), 100.0);
   EXPECT_LT(r.bundling_point_px.y(), 160.0);  // on the bunch, not shifted off the image
 }

@@ -19,7 +19,7 @@ db::Bunch straight_bunch() {
   b.rachis.width_cm = 2.5;
   db::Spikelet s;
   s.cluster = db::Cluster::bottom;
-  for (int i = 0; i < db::spikelet_curve_points; ++i) s.curve_cm.emplace_back(0.0, 0.0, -0.1 * i);
+  for (int i = 0; i < db::kSpikeletCurvePoints; ++i) s.curve_cm.emplace_back(0.0, 0.0, -0.1 * i);
   s.length_cm = 24.9;
   for (int i = 1; i <= 20; ++i)
     s.fruitlets.push_back({Eigen::Vector3d(0.0, 0.0, -1.0 * i), 1.0, 1.0 * i});
@@ -124,7 +124,7 @@ TEST(GroundTruth, SilhouetteHasEveryTubeAndSphere) {
   EXPECT_EQ(sil.spikelets.size(), b.spikelets.size());
   EXPECT_EQ(static_cast<int>(sil.fruitlets.size()), db::fruitlet_load(b));
   for (const auto& t : sil.spikelets)
-    ASSERT_EQ(t.points_m.size(), static_cast<std::size_t>(db::spikelet_curve_points));
+    ASSERT_EQ(t.points_m.size(), static_cast<std::size_t>(db::kSpikeletCurvePoints));
   EXPECT_TRUE(sil.spikelets.front().points_m.front().isApprox(
       db::to_base_m(pose, b.spikelets.front().curve_cm.front())));
   EXPECT_NEAR(sil.fruitlets.front().radius_m,

@@ -95,7 +95,7 @@ TEST(KeepOutRule, GuardsRachisAndKeptStrandsButNotTheCutPoint) {
   through.waypoints.resize(2);
   through.waypoints[0].position_m = bundling + Eigen::Vector3d(0, 0, 0.2);  // inside the rachis
   through.waypoints[1].position_m = goal;
-  const auto v = k.firstViolation(through);
+  const auto v = k.first_violation(through);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->volume, "rachis");
 }
@@ -114,15 +114,15 @@ datethin_MetaParameters hanging(double as_deg, double length_cm,
   return m;
 }
 
-const motion::TdmpPlanner& thinningPlanner() {
-  static const motion::TdmpPlanner planner(motion::loadTypicalTrajectory(
+const motion::TdmpPlanner& thinning_planner() {
+  static const motion::TdmpPlanner planner(motion::load_typical_trajectory(
       std::string(DATETHIN_MOTION_DATA_DIR) + "/thinning_approach.csv"));
   return planner;
 }
 
 motion::CutPlan plan(const PlanInput& in, const Eigen::Vector3d& start) {
-  return planThinning(thinningPlanner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3,
-                      motion::CutStroke{}, motion::Workspace{});
+  return plan_thinning(thinning_planner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3,
+                       motion::CutStroke{}, motion::Workspace{});
 }
 
 const Eigen::Vector3d kHome(0.785, 0.0, 1.08);
@@ -141,8 +141,8 @@ TEST(ThinningMotion, ApproachesFromTheArmSideAndClearsTheDefaultKeepOutForSevera
       ASSERT_TRUE(p.ok) << p.reason;
       ++planned;
       const motion::Trajectory& t = p.trajectory;
-      // Ends on the cut point at the cut (arm-sim's cutIndex), on the retreat point at the end.
-      EXPECT_EQ(t.waypoints[motion::cutIndex(t)].position_m, in.goal_m);
+      // Ends on the cut point at the cut (arm-sim's cut_index), on the retreat point at the end.
+      EXPECT_EQ(t.waypoints[motion::cut_index(t)].position_m, in.goal_m);
       EXPECT_EQ(t.waypoints.back().position_m, p.pre_cut_m);
       // The pre-cut point is on the arm's side: closer to the shoulder than the cut point.
       const Eigen::Vector3d shoulder = motion::Workspace{}.shoulder_m;
@@ -168,7 +168,7 @@ TEST(ThinningMotion, TheOldStraightApproachWouldCrossTheKeptStrandsAndIsRefused)
   straight.tau_s = 2.0;
   straight.dt_s = 0.01;
   const motion::PlanResult old =
-      motion::planAndCheck(thinningPlanner(), straight, motion::Workspace{}, next.keep_out);
+      motion::plan_and_check(thinning_planner(), straight, motion::Workspace{}, next.keep_out);
   EXPECT_FALSE(old.ok);
   EXPECT_NE(old.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << old.reason;
   // ... and so is the new motion from there: the check is the same.
@@ -192,8 +192,8 @@ TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
   motion::Workspace wide;
   wide.max_radius_m = 3.0;
   const motion::CutPlan p =
-      planThinning(thinningPlanner(), in, Eigen::Vector3d(1.15, 0.0, 1.75), Eigen::Vector3d::Zero(),
-                   2.0, 0.01, 0.3, motion::CutStroke{}, wide);
+      plan_thinning(thinning_planner(), in, Eigen::Vector3d(1.15, 0.0, 1.75),
+                    Eigen::Vector3d::Zero(), 2.0, 0.01, 0.3, motion::CutStroke{}, wide);
   EXPECT_FALSE(p.ok);
   EXPECT_NE(p.reason.find("keep-out volume 'rachis'"), std::string::npos) << p.reason;
 }
@@ -217,17 +217,17 @@ TEST(TaskRevisions, KeepsTheNewestAndRefusesStaleAndEnded) {
 TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {
   PlanChain c;
   const Eigen::Vector3d home(0.785, 0, 1.08), arm(0.7, 0, 1.0);
-  EXPECT_EQ(c.nextStart(std::nullopt, home), home);
-  EXPECT_EQ(c.nextStart(arm, home), arm);
+  EXPECT_EQ(c.next_start(std::nullopt, home), home);
+  EXPECT_EQ(c.next_start(arm, home), arm);
   // A thinning trajectory ends at its retreat point, not on its goal (the cut point).
   c.published({1, 1, arm, {0.85, 0.12, 1.35}, {0.75, 0.12, 1.35}, 2.0, 2.5, 0});
   c.published({2, 1, {0.75, 0.12, 1.35}, {0.8, -0.1, 1.3}, {0.7, -0.1, 1.3}, 2.0, 2.5, 0});
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
+  EXPECT_EQ(c.next_start(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
   c.published(
       {1, 2, arm, {0.9, 0.0, 1.3}, {0.8, 0.0, 1.3}, 2.0, 2.5, 0});  // a revision keeps its place
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
+  EXPECT_EQ(c.next_start(arm, home), Eigen::Vector3d(0.7, -0.1, 1.3));
   c.ended(2);
-  EXPECT_EQ(c.nextStart(arm, home), Eigen::Vector3d(0.8, 0.0, 1.3));
+  EXPECT_EQ(c.next_start(arm, home), Eigen::Vector3d(0.8, 0.0, 1.3));
   c.ended(1);
-  EXPECT_EQ(c.nextStart(arm, home), arm);
+  EXPECT_EQ(c.next_start(arm, home), arm);
 }

@@ -82,9 +82,9 @@ TEST(Scoring, CutDirectionFromTheTrueBundlingPointToTheGoal) {
   truth.true_remaining_length_cm = 15.0;
   truth.target_fruits_left = 1;
   truth.bottom_cluster_fruitlets_m = {{0.8, 0.0, 1.40}, {0.8, 0.0, 1.30}};
-  const robot::CutGeometry g = cutGeometry(truth, {0.8, 0.0, 1.35});
+  const robot::CutGeometry g = cut_geometry(truth, {0.8, 0.0, 1.35});
   EXPECT_LT((g.cut_direction - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
-  const robot::CutScore score = robot::scoreCut({0.8, 0.0, 1.35}, {0.8, 0.0, 1.35}, g);
+  const robot::CutScore score = robot::score_cut({0.8, 0.0, 1.35}, {0.8, 0.0, 1.35}, g);
   EXPECT_NEAR(score.achieved_length_m, 0.15, 1e-12);
   EXPECT_EQ(score.fruitlets_left, 1);
 }
@@ -97,19 +97,19 @@ TEST(Scoring, ThrowLandsWithTheTasksFlightModel) {
   task.throw_angle_deg = 45.0;
   task.throw_radius_m = 0.5;
   task.flight_model = datethin_FLIGHT_BALLISTIC;
-  const auto ballistic = throwLanding(task, release);
+  const auto ballistic = throw_landing(task, release);
   ASSERT_TRUE(ballistic.has_value());
   EXPECT_NEAR(ballistic->radius_m, 0.5, 1e-12);
   EXPECT_NEAR(ballistic->angle_deg, 0.0, 1e-12);
   // The adapted model slows a sideways, short throw and adds drag: it lands shorter.
   task.flight_model = datethin_FLIGHT_ADAPTED;
-  const auto adapted = throwLanding(task, release);
+  const auto adapted = throw_landing(task, release);
   ASSERT_TRUE(adapted.has_value());
   EXPECT_LT(adapted->radius_m, 0.5 * 0.56);
-  EXPECT_EQ(adapted->position_m, robot::adaptedLanding(release, 45.0, 0.5)->position_m);
+  EXPECT_EQ(adapted->position_m, robot::adapted_landing(release, 45.0, 0.5)->position_m);
   // An out-of-range raw enum value falls back to ballistic.
   std::uint32_t raw = 7;
   std::memcpy(&task.flight_model, &raw, sizeof raw);
-  EXPECT_EQ(flightModel(task.flight_model), robot::FlightModel::kBallistic);
-  EXPECT_FALSE(throwLanding(task, {{0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}}).has_value());
+  EXPECT_EQ(flight_model(task.flight_model), robot::FlightModel::ballistic);
+  EXPECT_FALSE(throw_landing(task, {{0.0, 0.0, -1.0}, {0.0, 0.0, -1.0}}).has_value());
 }

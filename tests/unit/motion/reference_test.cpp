@@ -31,12 +31,12 @@ std::string vec(const Eigen::Vector3d& v) {
   return s.str();
 }
 
-std::vector<std::array<double, 7>> runReference(const Dmp& dmp, const Run& r) {
+std::vector<std::array<double, 7>> run_reference(const Dmp& dmp, const Run& r) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("datethin_ref_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto params = dir / "params.json", req = dir / "run.json", out = dir / "out.csv";
-  std::ofstream(params) << toJson(dmp);
+  std::ofstream(params) << to_json(dmp);
   {
     std::ofstream f(req);
     f.precision(17);
@@ -65,8 +65,8 @@ std::vector<std::array<double, 7>> runReference(const Dmp& dmp, const Run& r) {
   return rows;
 }
 
-void expectParity(const Dmp& dmp, const Run& r) {
-  const auto ref = runReference(dmp, r);
+void expect_parity(const Dmp& dmp, const Run& r) {
+  const auto ref = run_reference(dmp, r);
   const auto cpp = rollout(dmp, r.start_m, r.goal_m, r.tau_s, r.dt_s, r.steps, r.v0_mps);
   ASSERT_EQ(ref.size(), cpp.size());
   double worst_p = 0.0, worst_v = 0.0;
@@ -81,7 +81,7 @@ void expectParity(const Dmp& dmp, const Run& r) {
   // The comparison is sensitive: a perturbed weight shows up well above the tolerance.
   Dmp::Weights w = dmp.weights();
   w(dmp.config().basis_count / 3, 1) += 1e-3;
-  const Dmp perturbed(dmp.config(), w, dmp.demoStart(), dmp.demoGoal(), dmp.demoTau());
+  const Dmp perturbed(dmp.config(), w, dmp.demo_start(), dmp.demo_goal(), dmp.demo_tau());
   const auto cpp2 = rollout(perturbed, r.start_m, r.goal_m, r.tau_s, r.dt_s, r.steps, r.v0_mps);
   double diff = 0.0;
   for (std::size_t k = 0; k < cpp2.size(); ++k)
@@ -97,27 +97,27 @@ class MotionReference : public ::testing::Test {
   }
   const Eigen::Vector3d a{0.5, 0.0, 1.0};
   const Eigen::Vector3d b{0.9, 0.2, 1.5};
-  const std::vector<Eigen::Vector3d> demo = test::bumpDemo(1000, a, b);
+  const std::vector<Eigen::Vector3d> demo = test::bump_demo(1000, a, b);
 };
 
 TEST_F(MotionReference, HoffmannFormMatches) {
   const Dmp dmp = Dmp::fit(DmpConfig{}, demo, 2.0 / 999.0);
-  expectParity(dmp,
-               {a, b + Eigen::Vector3d(0.1, -0.2, 0.05), Eigen::Vector3d::Zero(), 1.5, 0.004, 500});
+  expect_parity(
+      dmp, {a, b + Eigen::Vector3d(0.1, -0.2, 0.05), Eigen::Vector3d::Zero(), 1.5, 0.004, 500});
 }
 
 TEST_F(MotionReference, SimilarityScalingWithInitialVelocityMatches) {
   DmpConfig c;
-  c.shape_scaling = ShapeScaling::kSimilarity;
+  c.shape_scaling = ShapeScaling::similarity;
   c.basis_count = 30;
   const Dmp dmp = Dmp::fit(c, demo, 2.0 / 999.0);
-  expectParity(dmp, {a + Eigen::Vector3d(0.1, 0.1, 0.0), Eigen::Vector3d(0.3, 0.6, 1.1),
-                     Eigen::Vector3d(0.2, -0.1, 0.3), 2.5, 0.01, 300});
+  expect_parity(dmp, {a + Eigen::Vector3d(0.1, 0.1, 0.0), Eigen::Vector3d(0.3, 0.6, 1.1),
+                      Eigen::Vector3d(0.2, -0.1, 0.3), 2.5, 0.01, 300});
 }
 
 TEST_F(MotionReference, GoalEqualsStartMatches) {
   const Dmp dmp = Dmp::fit(DmpConfig{}, demo, 2.0 / 999.0);
-  expectParity(dmp, {a, a, Eigen::Vector3d::Zero(), 2.0, 0.01, 300});
+  expect_parity(dmp, {a, a, Eigen::Vector3d::Zero(), 2.0, 0.01, 300});
 }
 
 }  // namespace
