@@ -8,7 +8,8 @@ add_library(datethin_runtime STATIC
   src/options.cpp
   src/validate.cpp
   src/partition.cpp
-  src/memory.cpp)
+  src/memory.cpp
+  src/task_book.cpp)
 target_include_directories(datethin_runtime PUBLIC include)
 target_link_libraries(datethin_runtime
   PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11 Threads::Threads

@@ -16,64 +16,8 @@ Eigen::Vector3d vec(const datethin_Vector3& v) {
 
 // ---- TaskBook ---------------------------------------------------------------------------------
 
-TaskBook::Verdict TaskBook::offer(std::uint64_t task_id, std::uint32_t revision) const {
-  if (cancelled_early_.contains(task_id)) return Verdict::kCancelledEarly;
-  if (ended_.contains(task_id)) return Verdict::kEnded;
-  const TaskInfo* open = find(task_id);
-  if (open == nullptr) return Verdict::kNew;
-  return revision > open->revision ? Verdict::kNewer : Verdict::kStale;
-}
-
-void TaskBook::track(const TaskInfo& info) {
-  for (TaskInfo& t : open_) {
-    if (t.task_id == info.task_id) {
-      t = info;
-      return;
-    }
-  }
-  open_.push_back(info);
-}
-
-const TaskInfo* TaskBook::find(std::uint64_t task_id) const {
-  for (const TaskInfo& t : open_) {
-    if (t.task_id == task_id) return &t;
-  }
-  return nullptr;
-}
-
-void TaskBook::end(std::uint64_t task_id) {
-  std::erase_if(open_, [&](const TaskInfo& t) { return t.task_id == task_id; });
-  cancelled_early_.erase(task_id);
-  remember_ended(task_id);
-}
-
-bool TaskBook::cancel(std::uint64_t task_id) {
-  if (find(task_id) != nullptr) return true;
-  if (!ended_.contains(task_id) && cancelled_early_.insert(task_id).second) {
-    // A flood of cancels for ids that never come must not grow memory.
-    cancelled_early_order_.push_back(task_id);
-    while (cancelled_early_order_.size() > ended_capacity_) {
-      cancelled_early_.erase(cancelled_early_order_.front());
-      cancelled_early_order_.pop_front();
-    }
-  }
-  return false;
-}
-
-std::vector<std::uint64_t> TaskBook::open_ids() const {
-  std::vector<std::uint64_t> ids;
-  ids.reserve(open_.size());
-  for (const TaskInfo& t : open_) ids.push_back(t.task_id);
-  return ids;
-}
-
-void TaskBook::remember_ended(std::uint64_t task_id) {
-  if (!ended_.insert(task_id).second) return;
-  ended_order_.push_back(task_id);
-  while (ended_order_.size() > ended_capacity_) {
-    ended_.erase(ended_order_.front());
-    ended_order_.pop_front();
-  }
+void track(TaskBook& book, const TaskInfo& info) {
+  book.record(info.task_id, info.revision) = info;
 }
 
 // ---- SafetyLatch ------------------------------------------------------------------------------

@@ -1,22 +1,20 @@
 #pragma once
-// arm-sim's bookkeeping without DDS: which Trajectory revisions count and what is remembered of
-// each task until its outcome, the SafetyStop latch over all sources, the fixed-rate control
-// schedule, the simulated clock arm-sim owns with --rate-factor, the thinning truth it scores
-// against and the flight model of a throw. ArmNode wires these to topics.
+// arm-sim's bookkeeping without DDS: what is remembered of each task until its outcome, the
+// SafetyStop latch over all sources, the fixed-rate control schedule, the simulated clock arm-sim
+// owns with --rate-factor, the thinning truth it scores against and the flight model of a throw.
+// ArmNode wires these to topics.
 
 #include "datethin.h"
 #include "datethin/robot/cut_score.hpp"
 #include "datethin/robot/flight.hpp"
+#include "datethin/runtime/task_book.hpp"
 
 #include <Eigen/Core>
 
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <optional>
 #include <string>
-#include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace datethin::armsim {
@@ -36,34 +34,13 @@ struct TaskInfo {
   std::int64_t capture_time_ns = 0;
 };
 
-// Open tasks in arrival order (the queue order), newest revision per task, tasks that ended
-// (refused afterwards: transient-local re-delivery must not run a task twice) and tasks cancelled
-// before their Trajectory arrived (they end as cancelled on arrival).
-class TaskBook {
- public:
-  enum class Verdict { kNew, kNewer, kStale, kEnded, kCancelledEarly };
-  explicit TaskBook(std::size_t ended_capacity = 4096) : ended_capacity_(ended_capacity) {}
+// What the arm remembers of its tasks: the open ones in arrival order (the queue order) with their
+// TaskInfo, the ended ones (refused afterwards: transient-local re-delivery must not run a task
+// twice) and those cancelled before their Trajectory arrived (they end as cancelled on arrival).
+using TaskBook = runtime::TaskBook<std::uint32_t, TaskInfo>;
 
-  [[nodiscard]] Verdict offer(std::uint64_t task_id, std::uint32_t revision) const;
-  // Inserts or replaces (a newer revision keeps the task's place).
-  void track(const TaskInfo& info);
-  [[nodiscard]] const TaskInfo* find(std::uint64_t task_id) const;
-  // The task's outcome was published.
-  void end(std::uint64_t task_id);
-  // TaskCancel: returns true when the task is open (the caller ends it); otherwise remembers it.
-  bool cancel(std::uint64_t task_id);
-  [[nodiscard]] std::vector<std::uint64_t> open_ids() const;
-  [[nodiscard]] std::size_t open_count() const { return open_.size(); }
-
- private:
-  void remember_ended(std::uint64_t task_id);
-  std::size_t ended_capacity_;
-  std::deque<TaskInfo> open_;
-  std::unordered_set<std::uint64_t> ended_;
-  std::deque<std::uint64_t> ended_order_;
-  std::unordered_set<std::uint64_t> cancelled_early_;
-  std::deque<std::uint64_t> cancelled_early_order_;  // bounded like ended_: oldest forgotten first
-};
+// Opens or revises the task of `info` (a newer revision keeps the task's place).
+void track(TaskBook& book, const TaskInfo& info);
 
 // SafetyStop is keyed by source: the arm holds while any source's latest command is HOLD, and is
 // emergency-stopped while any source's latest command is EMERGENCY_STOP (that source's RESUME

@@ -54,7 +54,7 @@ robot::FollowerConfig follower_config(const runtime::Config& c) {
 // arm's reach.
 std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s,
                              const motion::Workspace& reach) {
-  if (t.task_id == 0) return "task_id 0 is reserved (ArmState uses it for idle)";
+  if (runtime::is_reserved_task_id(t.task_id)) return std::string(runtime::kReservedTaskIdReason);
   // Raw values first: an out-of-range enum from the wire must not be loaded as the enum type.
   if (const auto kind = dds::enum_raw(t.kind);
       kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
@@ -266,25 +266,19 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
   info.throw_radius_m = t.throw_radius_m;
   info.capture_time_ns = t.capture_time_ns;
 
-  const TaskBook::Verdict verdict = book_.offer(t.task_id, t.revision);
-  if (verdict == TaskBook::Verdict::kEnded) {
-    node_.reject("Trajectory", "task " + std::to_string(t.task_id) + " already ended");
+  const runtime::RevisionVerdict verdict = book_.verdict(t.task_id, t.revision);
+  // Stale and duplicate revisions are ignored: the newer (or this same) one is the one the arm
+  // runs.
+  if (const auto refused =
+          runtime::revision_rejection(verdict, t.task_id, t.revision, book_.newest(t.task_id))) {
+    node_.reject("Trajectory", *refused);
     return;
   }
-  if (verdict == TaskBook::Verdict::kStale) {
-    // Ignored: the newer (or this same) revision is the one the arm runs.
-    const bool duplicate = book_.find(t.task_id)->revision == t.revision;
-    node_.reject("Trajectory", std::string(duplicate ? "duplicate" : "stale") + " revision " +
-                                   std::to_string(t.revision) + " of task " +
-                                   std::to_string(t.task_id));
-    node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
-    return;
-  }
-  if (verdict == TaskBook::Verdict::kCancelledEarly) {
+  if (verdict == runtime::RevisionVerdict::cancelled) {
     publish_unrun(info, datethin_STATUS_CANCELLED, "cancelled before its trajectory arrived");
     return;
   }
-  const bool is_new = verdict == TaskBook::Verdict::kNew;
+  const bool is_new = verdict == runtime::RevisionVerdict::first;
   if (const std::string why = check_trajectory(t, max_trajectory_s_, reach_); !why.empty()) {
     node_.reject("Trajectory", "task " + std::to_string(t.task_id) + ": " + why);
     if (is_new)
@@ -316,7 +310,7 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     } else if (const auto r = follower_.cancel(t.task_id, why)) {
       publish_result(*r, datethin_STATUS_FAILED);
     } else {
-      publish_unrun(*book_.find(t.task_id), datethin_STATUS_FAILED, why);
+      publish_unrun(*book_.payload(t.task_id), datethin_STATUS_FAILED, why);
     }
     return;
   }
@@ -340,7 +334,7 @@ void ArmNode::on_trajectory(const datethin_Trajectory& t) {
     if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower");
     return;
   }
-  book_.track(info);
+  track(book_, info);
   node_.log().info("\"task accepted\" task_id={} revision={} replanned={} waypoints={} queue={}",
                    t.task_id, t.revision, t.replanned, t.waypoints._length,
                    follower_.status().queue_length);
@@ -358,16 +352,16 @@ std::string ArmNode::planned_before_restart(const datethin_Trajectory& t,
 }
 
 void ArmNode::on_cancel(const datethin_TaskCancel& c) {
-  if (c.task_id == 0) {
-    node_.reject("TaskCancel", "task_id 0 is reserved (ArmState uses it for idle)");
+  if (runtime::is_reserved_task_id(c.task_id)) {
+    node_.reject("TaskCancel", std::string(runtime::kReservedTaskIdReason));
     return;
   }
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
-  if (book_.find(c.task_id) == nullptr) {
+  if (book_.payload(c.task_id) == nullptr) {
     // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes
     // nothing.
-    if (const auto v = book_.offer(c.task_id, 0);
-        v == TaskBook::Verdict::kEnded || v == TaskBook::Verdict::kCancelledEarly) {
+    if (const auto v = book_.verdict(c.task_id, 0);
+        v == runtime::RevisionVerdict::ended || v == runtime::RevisionVerdict::cancelled) {
       node_.add_to_counter("cancel.duplicate");
       return;
     }
@@ -378,7 +372,7 @@ void ArmNode::on_cancel(const datethin_TaskCancel& c) {
   if (const auto r = follower_.cancel(c.task_id, reason)) {
     publish_result(*r);
   } else {
-    publish_unrun(*book_.find(c.task_id), datethin_STATUS_CANCELLED, reason);
+    publish_unrun(*book_.payload(c.task_id), datethin_STATUS_CANCELLED, reason);
   }
 }
 
@@ -419,7 +413,7 @@ void ArmNode::apply_safety() {
     estopped_ = true;
     if (const auto r = follower_.emergency_stop(why)) publish_result(*r, datethin_STATUS_CANCELLED);
     for (const std::uint64_t id : open) {
-      if (const TaskInfo* info = book_.find(id))
+      if (const TaskInfo* info = book_.payload(id))
         publish_unrun(*info, datethin_STATUS_CANCELLED, "emergency stop: " + why);
     }
     node_.error("emergency stop: " + why);
@@ -472,7 +466,7 @@ void ArmNode::end_quarantined() {
     }
     const Quarantined q = std::move(it->second);
     it = quarantined_.erase(it);
-    if (book_.offer(q.info.task_id, q.info.revision) == TaskBook::Verdict::kNew) {
+    if (book_.verdict(q.info.task_id, q.info.revision) == runtime::RevisionVerdict::first) {
       publish_unrun(q.info, datethin_STATUS_FAILED, q.reason);
     }
   }
@@ -564,7 +558,7 @@ void ArmNode::publish_arm_state(const robot::ArmStatus& status) {
   s.mode = to_idl(status.mode);
   s.active_task_id = status.active_task_id.value_or(0);
   if (status.active_task_id) {
-    if (const TaskInfo* info = book_.find(*status.active_task_id))
+    if (const TaskInfo* info = book_.payload(*status.active_task_id))
       s.active_revision = info->revision;
   }
   s.queue_length = static_cast<std::uint32_t>(status.queue_length);
@@ -576,7 +570,7 @@ void ArmNode::publish_arm_state(const robot::ArmStatus& status) {
 
 void ArmNode::publish_result(const robot::TaskResult& r,
                              std::optional<datethin_TaskStatus> status_override) {
-  const TaskInfo* found = book_.find(r.task_id);
+  const TaskInfo* found = book_.payload(r.task_id);
   TaskInfo info = found != nullptr ? *found : TaskInfo{r.task_id, r.revision};
   datethin_TaskOutcome o{};
   switch (r.status) {

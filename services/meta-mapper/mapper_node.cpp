@@ -96,8 +96,8 @@ dds::Owned<datethin_MetaParameters> meta_of(dds::ServiceNode& node, const char* 
 MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, LoadedModels models)
     : node_(node),
       models_(std::move(models.registry)),
-      thinning_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
-      throwing_revisions_(static_cast<std::size_t>(config.integer("revision_memory"))),
+      thinning_tasks_(static_cast<std::size_t>(config.integer("revision_memory"))),
+      throwing_tasks_(static_cast<std::size_t>(config.integer("revision_memory"))),
       tasks_(node.participant()),
       throws_(node.participant()),
       outcomes_(node.participant()),
@@ -116,31 +116,19 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Lo
                                                           : datethin_SERVICE_DEGRADED);
 }
 
-bool MapperNode::admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id,
+bool MapperNode::admit(runtime::TaskBook<>& tasks, const char* topic, std::uint64_t task_id,
                        std::uint32_t revision) {
-  if (task_id == 0) {
-    // No outcome either: 0 names no task (ArmState uses it for idle).
-    node_.reject(topic, "task_id 0 is reserved (ArmState uses it for idle)");
+  if (runtime::is_reserved_task_id(task_id)) {
+    // No outcome either: 0 names no task.
+    node_.reject(topic, std::string(runtime::kReservedTaskIdReason));
     return false;
   }
-  const std::optional<std::uint32_t> newest = filter.newest(task_id);
-  switch (filter.offer(task_id, revision)) {
-    case RevisionFilter::Verdict::accept:
-      return true;
-    case RevisionFilter::Verdict::stale: {
-      // Ignored, never answered with an outcome: the newer revision is the one in flight.
-      const bool duplicate = newest && *newest == revision;
-      node_.reject(topic, std::string(duplicate ? "duplicate" : "stale") + " revision " +
-                              std::to_string(revision) + " of task " + std::to_string(task_id) +
-                              (duplicate ? " (already mapped)"
-                                         : " (newest " + std::to_string(newest.value_or(0)) + ")"));
-      node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
-      return false;
-    }
-    case RevisionFilter::Verdict::ended:
-      node_.reject(topic, "task already ended");
-      return false;
-  }
+  const std::optional<std::uint32_t> newest = tasks.newest(task_id);
+  const runtime::RevisionVerdict verdict = tasks.offer(task_id, revision);
+  if (runtime::accepted(verdict)) return true;
+  // Ignored, never answered with an outcome: the newer revision is the one in flight.
+  if (const auto refused = runtime::revision_rejection(verdict, task_id, revision, newest))
+    node_.reject(topic, *refused);
   return false;
 }
 
@@ -163,7 +151,7 @@ void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t 
 
 void MapperNode::on_task(const datethin_TaskParameters& t) {
   if (!node_.owns(t.task_id)) return;  // another mapper instance's partition
-  if (!admit(thinning_revisions_, "TaskParameters", t.task_id, t.revision)) return;
+  if (!admit(thinning_tasks_, "TaskParameters", t.task_id, t.revision)) return;
   const auto refuse_task = [&](const std::string& reason) {
     // An unknown kind from the wire is not loaded as the enum type: the outcome says thinning.
     const datethin_TaskKind kind = dds::enum_in_range(t.kind) ? t.kind : datethin_TASK_THINNING;
@@ -208,7 +196,7 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
 
 void MapperNode::on_throw(const datethin_ThrowRequest& t) {
   if (!node_.owns(t.task_id)) return;
-  if (!admit(throwing_revisions_, "ThrowRequest", t.task_id, t.revision)) return;
+  if (!admit(throwing_tasks_, "ThrowRequest", t.task_id, t.revision)) return;
   const auto refuse_throw = [&](const std::string& reason) {
     refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);
   };
@@ -233,9 +221,9 @@ void MapperNode::on_outcome(const datethin_TaskOutcome& o) {
   // so the writer's and the readers' instances (transient-local, keep-last 1) stay bounded.
   // Raw value: an out-of-range kind from the wire must not be loaded as the enum type.
   if (dds::enum_raw(o.kind) == datethin_TASK_THROWING) {
-    throwing_revisions_.mark_ended(o.task_id);
+    throwing_tasks_.end(o.task_id);
   } else {
-    thinning_revisions_.mark_ended(o.task_id);
+    thinning_tasks_.end(o.task_id);
   }
   if (published_.erase(o.task_id) != 0) {
     node_.retire(meta_, o.task_id, dds::QosLimits::kRetireGrace,

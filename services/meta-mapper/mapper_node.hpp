@@ -7,6 +7,7 @@
 
 #include "datethin/dds/node.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/task_book.hpp"
 
 #include <cstdint>
 #include <set>
@@ -37,7 +38,7 @@ class MapperNode {
   void on_throw(const datethin_ThrowRequest& t);
   void on_outcome(const datethin_TaskOutcome& o);
   // False (and counted) when the revision is stale or the task already ended.
-  bool admit(RevisionFilter& filter, const char* topic, std::uint64_t task_id,
+  bool admit(runtime::TaskBook<>& tasks, const char* topic, std::uint64_t task_id,
              std::uint32_t revision);
   void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
               datethin_TaskKind kind, std::uint64_t bunch_id, std::int64_t capture_time_ns,
@@ -46,8 +47,8 @@ class MapperNode {
   dds::ServiceNode& node_;
   ModelRegistry models_;
   Settings settings_;
-  RevisionFilter thinning_revisions_;
-  RevisionFilter throwing_revisions_;
+  runtime::TaskBook<> thinning_tasks_;
+  runtime::TaskBook<> throwing_tasks_;
   std::set<std::uint64_t> published_;  // task ids with a live MetaParameters instance
   dds::Reader<datethin_TaskParameters> tasks_;
   dds::Reader<datethin_ThrowRequest> throws_;

@@ -152,39 +152,6 @@ std::vector<ModelKey> ModelRegistry::keys() const {
   return out;
 }
 
-// ---- Revisions -----------------------------------------------------------------------------
-
-RevisionFilter::Entry& RevisionFilter::entry(std::uint64_t task_id) {
-  auto [it, inserted] = tasks_.try_emplace(task_id);
-  if (inserted) {
-    order_.push_back(task_id);
-    if (order_.size() > capacity_) {
-      const auto oldest = order_.front();
-      order_.pop_front();
-      if (oldest != task_id) tasks_.erase(oldest);
-      it = tasks_.find(task_id);
-    }
-  }
-  return it->second;
-}
-
-RevisionFilter::Verdict RevisionFilter::offer(std::uint64_t task_id, std::uint32_t revision) {
-  Entry& e = entry(task_id);
-  if (e.ended) return Verdict::ended;
-  if (e.newest && revision <= *e.newest) return Verdict::stale;
-  e.newest = revision;
-  return Verdict::accept;
-}
-
-void RevisionFilter::mark_ended(std::uint64_t task_id) {
-  entry(task_id).ended = true;
-}
-
-std::optional<std::uint32_t> RevisionFilter::newest(std::uint64_t task_id) const {
-  const auto it = tasks_.find(task_id);
-  return it == tasks_.end() ? std::nullopt : it->second.newest;
-}
-
 // ---- Geometry ------------------------------------------------------------------------------
 
 Eigen::Vector3d cut_direction(double spikelet_angle_deg,

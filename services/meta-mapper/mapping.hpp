@@ -18,12 +18,10 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace datethin::mapper {
@@ -92,33 +90,6 @@ class ModelRegistry {
 
  private:
   std::map<ModelKey, LoadedModel> models_;
-};
-
-// ---- Revisions -----------------------------------------------------------------------------
-
-// Keeps the newest revision seen per task_id and says whether a sample is new. A revision equal to
-// or lower than the newest seen is stale (a replayed or re-delivered sample is processed once).
-// Tasks whose outcome was seen are remembered as ended. Bounded: beyond `capacity` task ids the
-// oldest-inserted ones are forgotten (a sample for a forgotten task counts as new).
-class RevisionFilter {
- public:
-  enum class Verdict { accept, stale, ended };
-  explicit RevisionFilter(std::size_t capacity = 100000) : capacity_(capacity) {}
-
-  Verdict offer(std::uint64_t task_id, std::uint32_t revision);
-  void mark_ended(std::uint64_t task_id);
-  [[nodiscard]] std::optional<std::uint32_t> newest(std::uint64_t task_id) const;
-  [[nodiscard]] std::size_t size() const { return tasks_.size(); }
-
- private:
-  struct Entry {
-    std::optional<std::uint32_t> newest;
-    bool ended = false;
-  };
-  Entry& entry(std::uint64_t task_id);
-  std::size_t capacity_;
-  std::unordered_map<std::uint64_t, Entry> tasks_;
-  std::deque<std::uint64_t> order_;
 };
 
 // ---- Geometry ------------------------------------------------------------------------------

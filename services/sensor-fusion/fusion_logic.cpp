@@ -111,8 +111,8 @@ void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uin
   if (task_id != 0) {  // 0: no task to end (a live sonar reading)
     datethin_TaskOutcome out{};
     out.task_id = task_id;
-    const auto it = tasks_.find(task_id);
-    out.revision = it != tasks_.end() ? it->second.revision : 0;
+    const Task* task = tasks_.payload(task_id);
+    out.revision = task != nullptr ? task->revision : 0;
     out.kind = datethin_TASK_THINNING;
     out.status = datethin_STATUS_REJECTED;
     out.stage = datethin_STAGE_FUSION;
@@ -269,10 +269,11 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   const Eigen::Vector3d t = to_eigen(p.position_m);
 
-  if (const auto it = tasks_.find(frame.task_id);
-      it != tasks_.end() && frame.capture_time_ns <= it->second.last_capture_time_ns) {
+  if (const auto verdict = tasks_.verdict(frame.task_id, frame.capture_time_ns);
+      verdict == runtime::RevisionVerdict::stale ||
+      verdict == runtime::RevisionVerdict::duplicate) {
     // Not the task's end: a newer (or this same) estimate exists.
-    const bool duplicate = frame.capture_time_ns == it->second.last_capture_time_ns;
+    const bool duplicate = verdict == runtime::RevisionVerdict::duplicate;
     events.rejections.push_back({"CameraFrame",
                                  std::string(duplicate ? "duplicate" : "stale") +
                                      " frame for task " + std::to_string(frame.task_id) +
@@ -327,10 +328,8 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
            events);
     return;
   }
-  Task& task = tasks_[frame.task_id];
+  Task& task = tasks_.record(frame.task_id, frame.capture_time_ns);
   ++task.revision;
-  task.last_capture_time_ns = frame.capture_time_ns;
-  task.published = true;
 
   datethin_TaskParameters out{};
   out.task_id = frame.task_id;
@@ -365,10 +364,11 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
 FusionEvents FusionLogic::on_outcome(const datethin_TaskOutcome& outcome, std::int64_t now_ns) {
   FusionEvents events;
   const std::uint64_t id = outcome.task_id;
-  if (const auto it = tasks_.find(id); it != tasks_.end()) {
-    // The task has ended: its TaskParameters instance leaves the writer's history.
-    if (it->second.published) events.disposed.push_back(id);
-    tasks_.erase(it);
+  if (tasks_.is_open(id)) {
+    // The task has ended: its TaskParameters instance leaves the writer's history. The book
+    // forgets it (a later frame of the bunch starts it over); ended_at_ns_ remembers it a while.
+    events.disposed.push_back(id);
+    tasks_.forget(id);
   }
   if (id < (1ULL << 63U)) sonar_by_bunch_.erase(id);
   ended_at_ns_[id] = now_ns;

@@ -13,6 +13,7 @@
 
 #include "datethin.h"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/task_book.hpp"
 #include "datethin/vision/perception.hpp"
 
 namespace datethin::fusion {
@@ -68,7 +69,7 @@ class FusionLogic {
   FusionEvents tick(std::int64_t now_ns);
 
   [[nodiscard]] std::size_t pending_frames() const { return pending_.size(); }
-  [[nodiscard]] std::size_t tasks_in_flight() const { return tasks_.size(); }
+  [[nodiscard]] std::size_t tasks_in_flight() const { return tasks_.open_count(); }
   [[nodiscard]] const FusionConfig& config() const { return config_; }
 
  private:
@@ -93,9 +94,7 @@ class FusionLogic {
     std::int64_t deadline_ns{};
   };
   struct Task {
-    std::uint32_t revision{0};
-    std::int64_t last_capture_time_ns{};
-    bool published{false};
+    std::uint32_t revision{0};  ///< of the last TaskParameters published
   };
 
   std::optional<Sonar> match(const Frame& frame) const;
@@ -108,7 +107,9 @@ class FusionLogic {
   std::map<std::uint64_t, Sonar> sonar_by_bunch_;
   std::deque<Sonar> live_sonar_;
   std::deque<Frame> pending_;
-  std::map<std::uint64_t, Task> tasks_;
+  /// Tasks with a published estimate, ordered by capture time: a frame captured at or before the
+  /// task's last estimate is stale.
+  runtime::TaskBook<std::int64_t, Task> tasks_;
   // Tasks whose outcome was seen (monotonic ns), kept for sonar_keep_s: a frame of such a task that
   // was still in flight (a swaying bunch) and then waits in vain for its erased sonar reading is
   // dropped, not answered with a second TaskOutcome.

@@ -2,6 +2,7 @@
 
 #include "datethin/dds/json.hpp"
 #include "datethin/robot/throw_sim.hpp"
+#include "datethin/runtime/task_book.hpp"
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -58,8 +59,8 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
     in.rejection = "non-finite value in " + *field;
     return in;
   }
-  if (m.task_id == 0) {
-    in.rejection = "task_id 0 is reserved (ArmState uses it for idle)";
+  if (runtime::is_reserved_task_id(m.task_id)) {
+    in.rejection = runtime::kReservedTaskIdReason;
     return in;
   }
   // Raw value first: an out-of-range enum from the wire must not be loaded as the enum type.
@@ -116,35 +117,6 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
     in.goal_m = robot::throw_end_point(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
   }
   return in;
-}
-
-TaskRevisions::Verdict TaskRevisions::offer(std::uint64_t task_id, std::uint32_t revision) {
-  if (ended(task_id)) return Verdict::kEnded;
-  const auto it = newest_.find(task_id);
-  if (it == newest_.end()) {
-    newest_.emplace(task_id, revision);
-    return Verdict::kNew;
-  }
-  if (revision <= it->second) return Verdict::kStale;
-  it->second = revision;
-  return Verdict::kNewer;
-}
-
-void TaskRevisions::end(std::uint64_t task_id) {
-  newest_.erase(task_id);
-  if (ended_.insert(task_id).second) {
-    ended_order_.push_back(task_id);
-    while (ended_order_.size() > ended_capacity_) {
-      ended_.erase(ended_order_.front());
-      ended_order_.pop_front();
-    }
-  }
-}
-
-std::optional<std::uint32_t> TaskRevisions::newest(std::uint64_t task_id) const {
-  const auto it = newest_.find(task_id);
-  if (it == newest_.end()) return std::nullopt;
-  return it->second;
 }
 
 void PlanChain::published(const Entry& entry) {

@@ -12,11 +12,8 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
-#include <deque>
 #include <optional>
 #include <string>
-#include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 namespace datethin::planner {
@@ -78,27 +75,6 @@ motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInpu
                               const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
                               double settle_s, const motion::CutStroke& stroke,
                               const motion::Workspace& workspace, bool stroke_only = false);
-
-// Newest revision per task, and tasks that have ended (outcome seen, cancelled): a later sample of
-// an ended task is refused. Ended ids are remembered up to a bound, oldest forgotten first.
-class TaskRevisions {
- public:
-  enum class Verdict { kNew, kNewer, kStale, kEnded };
-  explicit TaskRevisions(std::size_t ended_capacity = 4096) : ended_capacity_(ended_capacity) {}
-
-  // Records the revision when it is new or newer.
-  Verdict offer(std::uint64_t task_id, std::uint32_t revision);
-  void end(std::uint64_t task_id);
-  [[nodiscard]] bool ended(std::uint64_t task_id) const { return ended_.contains(task_id); }
-  [[nodiscard]] std::optional<std::uint32_t> newest(std::uint64_t task_id) const;
-  [[nodiscard]] std::size_t open_count() const { return newest_.size(); }
-
- private:
-  std::size_t ended_capacity_;
-  std::unordered_map<std::uint64_t, std::uint32_t> newest_;
-  std::unordered_set<std::uint64_t> ended_;
-  std::deque<std::uint64_t> ended_order_;
-};
 
 // The trajectories published and not yet ended, in publish order. One arm runs them one after
 // the other, so a task planned behind others starts where the last of them ends.

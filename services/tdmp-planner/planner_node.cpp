@@ -151,23 +151,16 @@ PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
 
 void PlannerNode::on_meta(const datethin_MetaParameters& m) {
   if (!node_.owns(m.task_id)) return;  // another planner instance's partition
-  using Verdict = TaskRevisions::Verdict;
-  const Verdict verdict = revisions_.offer(m.task_id, m.revision);
-  if (verdict == Verdict::kEnded) {
-    if (cancelled_unseen_.erase(m.task_id) > 0) {
-      publish_outcome(m, datethin_STATUS_CANCELLED, "cancelled before planning", vec(m.goal_m));
-      return;
-    }
-    node_.reject("MetaParameters", "task " + std::to_string(m.task_id) + " already ended");
+  const std::optional<std::uint32_t> newest = tasks_.newest(m.task_id);
+  const runtime::RevisionVerdict verdict = tasks_.offer(m.task_id, m.revision);
+  if (verdict == runtime::RevisionVerdict::cancelled) {
+    publish_outcome(m, datethin_STATUS_CANCELLED, "cancelled before planning", vec(m.goal_m));
+    end_task(m.task_id);
     return;
   }
-  if (verdict == Verdict::kStale) {
-    // Ignored: the newer (or this same) revision is the one in hand.
-    const bool duplicate = revisions_.newest(m.task_id) == m.revision;
-    node_.reject("MetaParameters", std::string(duplicate ? "duplicate" : "stale") + " revision " +
-                                       std::to_string(m.revision) + " of task " +
-                                       std::to_string(m.task_id));
-    node_.add_to_counter(duplicate ? "duplicate_revisions" : "stale_revisions");
+  // Stale and duplicate revisions are ignored: the newer (or this same) one is in hand.
+  if (const auto refused = runtime::revision_rejection(verdict, m.task_id, m.revision, newest)) {
+    node_.reject("MetaParameters", *refused);
     return;
   }
   const PlanInput in = interpret(m, settings_.rules, settings_.keep_out);
@@ -422,24 +415,16 @@ void PlannerNode::on_outcome(const datethin_TaskOutcome& o) {
 }
 
 void PlannerNode::on_cancel(const datethin_TaskCancel& c) {
-  if (c.task_id == 0) {
-    node_.reject("TaskCancel", "task_id 0 is reserved (ArmState uses it for idle)");
+  if (runtime::is_reserved_task_id(c.task_id)) {
+    node_.reject("TaskCancel", std::string(runtime::kReservedTaskIdReason));
     return;
   }
   if (!node_.owns(c.task_id)) return;
   pending_.erase(c.task_id);
-  if (chain_.find(c.task_id) == nullptr && !revisions_.newest(c.task_id) &&
-      !revisions_.ended(c.task_id)) {
-    // Its MetaParameters, if it comes, ends as cancelled here. Bounded like the ended ids: a flood
-    // of cancels for ids that never come must not grow memory.
-    if (cancelled_unseen_.insert(c.task_id).second) cancelled_unseen_order_.push_back(c.task_id);
-    while (cancelled_unseen_order_.size() > kCancelledUnseenCapacity) {
-      cancelled_unseen_.erase(cancelled_unseen_order_.front());
-      cancelled_unseen_order_.pop_front();
-    }
-  }
-  // The arm publishes the CANCELLED outcome of a planned task; its Trajectory is disposed then.
-  revisions_.end(c.task_id);
+  // An open task ends here (the arm publishes the CANCELLED outcome of a planned task and its
+  // Trajectory is disposed then); one not seen yet is remembered, and its MetaParameters, if it
+  // comes, ends as cancelled.
+  if (tasks_.cancel(c.task_id)) tasks_.end(c.task_id);
 }
 
 void PlannerNode::end_task(std::uint64_t task_id) {
@@ -447,7 +432,7 @@ void PlannerNode::end_task(std::uint64_t task_id) {
     node_.retire(trajectory_writer_, task_id, dispose_grace_,
                  dds::ServiceNode::Retire::dispose_and_unregister);
   }
-  revisions_.end(task_id);
+  tasks_.end(task_id);
   chain_.ended(task_id);
   throttles_.erase(task_id);
   pending_.erase(task_id);

@@ -9,11 +9,10 @@
 #include "datethin/motion/offline_plan.hpp"
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/task_book.hpp"
 
-#include <deque>
 #include <map>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -78,13 +77,10 @@ class PlannerNode {
   Eigen::Vector3d home_tool_m_;
   std::chrono::nanoseconds
       dispose_grace_;  // after a task's outcome, before its Trajectory is retired
-  TaskRevisions revisions_;
+  runtime::TaskBook<> tasks_;
   PlanChain chain_;
   std::map<std::uint64_t, motion::ReplanThrottle> throttles_;
   std::map<std::uint64_t, datethin_MetaParameters> pending_;  // re-plans waiting for their interval
-  static constexpr std::size_t kCancelledUnseenCapacity = 4096;
-  std::set<std::uint64_t> cancelled_unseen_;          // cancelled before any MetaParameters
-  std::deque<std::uint64_t> cancelled_unseen_order_;  // insertion order, oldest forgotten first
   std::optional<ArmSnapshot> arm_;
   std::int64_t active_segment_start_ns_ = 0;  // when the arm's active task (re)started its clock
   std::vector<datethin_Waypoint> waypoints_;  // reused sample buffers

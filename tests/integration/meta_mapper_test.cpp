@@ -409,7 +409,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   tasks.writer().write(*late);
   const auto ended = status.collect(
       [](const auto& v) {
-        return !v.empty() && dds::get_string(v.back()->last_error).find("task already ended") !=
+        return !v.empty() && dds::get_string(v.back()->last_error).find("task 11 already ended") !=
                                  std::string::npos;
       },
       10s);

@@ -9,29 +9,18 @@
 using namespace datethin;
 using namespace datethin::armsim;
 
-TEST(TaskBook, NewestRevisionOpenInArrivalOrderAndEndedRefused) {
+TEST(TaskBook, ANewerRevisionReplacesTheTaskInfoInItsQueuePlace) {
   TaskBook book;
-  EXPECT_EQ(book.offer(1, 1), TaskBook::Verdict::kNew);
-  book.track({1, 1});
-  book.track({2, 1});
-  EXPECT_EQ(book.offer(1, 1), TaskBook::Verdict::kStale);
-  EXPECT_EQ(book.offer(1, 2), TaskBook::Verdict::kNewer);
-  book.track({1, 2});
+  track(book, {1, 1});
+  track(book, {2, 1});
+  TaskInfo newer{1, 2};
+  newer.remaining_length_cm = 41.5;
+  track(book, newer);
   EXPECT_EQ(book.open_ids(), (std::vector<std::uint64_t>{1, 2}));
-  EXPECT_EQ(book.find(1)->revision, 2u);
-  book.end(1);
-  EXPECT_EQ(book.offer(1, 3), TaskBook::Verdict::kEnded);
-  EXPECT_EQ(book.open_ids(), (std::vector<std::uint64_t>{2}));
-}
-
-TEST(TaskBook, CancelBeforeTheTrajectoryIsRemembered) {
-  TaskBook book;
-  book.track({2, 1});
-  EXPECT_TRUE(book.cancel(2));   // open: the caller ends it
-  EXPECT_FALSE(book.cancel(9));  // unknown: remembered
-  EXPECT_EQ(book.offer(9, 1), TaskBook::Verdict::kCancelledEarly);
-  book.end(9);
-  EXPECT_EQ(book.offer(9, 1), TaskBook::Verdict::kEnded);
+  ASSERT_NE(book.payload(1), nullptr);
+  EXPECT_EQ(book.payload(1)->revision, 2U);
+  EXPECT_EQ(book.payload(1)->remaining_length_cm, 41.5);
+  EXPECT_EQ(book.newest(1), 2U);
 }
 
 TEST(SafetyLatch, AnySourceHoldsAndEachSourceResumesItsOwn) {

@@ -206,29 +206,6 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
   EXPECT_EQ(map_throwing({2.0, 10.0}, reg, {}).rejection, "no model for throwing");
 }
 
-TEST(MetaMapperRevisions, KeepsOnlyTheNewestPerTask) {
-  RevisionFilter f;
-  using V = RevisionFilter::Verdict;
-  EXPECT_EQ(f.offer(7, 1), V::accept);
-  EXPECT_EQ(f.offer(7, 3), V::accept);
-  EXPECT_EQ(f.offer(7, 2), V::stale);
-  EXPECT_EQ(f.offer(7, 3), V::stale);   // a re-delivered sample is processed once
-  EXPECT_EQ(f.offer(8, 0), V::accept);  // tasks are independent
-  EXPECT_EQ(f.offer(7, 4), V::accept);
-  EXPECT_EQ(*f.newest(7), 4U);
-  f.mark_ended(7);
-  EXPECT_EQ(f.offer(7, 5), V::ended);
-}
-
-TEST(MetaMapperRevisions, MemoryIsBounded) {
-  RevisionFilter f(3);
-  for (std::uint64_t id = 1; id <= 10; ++id)
-    EXPECT_EQ(f.offer(id, 1), RevisionFilter::Verdict::accept);
-  EXPECT_EQ(f.size(), 3U);
-  EXPECT_EQ(f.offer(10, 1), RevisionFilter::Verdict::stale);  // recent tasks still remembered
-  EXPECT_FALSE(f.newest(1).has_value());
-}
-
 TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
   const auto dir = temp_dir("models");
   dl::save_model(half_fruitlet_load_model(1, 1), dir / "thinning_w1_e1.json");

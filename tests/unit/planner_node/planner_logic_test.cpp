@@ -198,22 +198,6 @@ TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
   EXPECT_NE(p.reason.find("keep-out volume 'rachis'"), std::string::npos) << p.reason;
 }
 
-TEST(TaskRevisions, KeepsTheNewestAndRefusesStaleAndEnded) {
-  TaskRevisions r(2);
-  EXPECT_EQ(r.offer(1, 1), TaskRevisions::Verdict::kNew);
-  EXPECT_EQ(r.offer(1, 1), TaskRevisions::Verdict::kStale);
-  EXPECT_EQ(r.offer(1, 3), TaskRevisions::Verdict::kNewer);
-  EXPECT_EQ(r.offer(1, 2), TaskRevisions::Verdict::kStale);
-  EXPECT_EQ(*r.newest(1), 3u);
-  r.end(1);
-  EXPECT_EQ(r.offer(1, 4), TaskRevisions::Verdict::kEnded);
-  // Ended ids are remembered up to the capacity, oldest forgotten first.
-  r.end(2);
-  r.end(3);
-  EXPECT_FALSE(r.ended(1));
-  EXPECT_TRUE(r.ended(3));
-}
-
 TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {
   PlanChain c;
   const Eigen::Vector3d home(0.785, 0, 1.08), arm(0.7, 0, 1.0);
