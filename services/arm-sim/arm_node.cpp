@@ -4,6 +4,7 @@
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/log.hpp"
+#include "datethin/runtime/validate.hpp"
 
 #include <Eigen/Geometry>
 
@@ -15,7 +16,6 @@ namespace datethin::armsim {
 
 namespace {
 constexpr std::size_t kTruthCapacity = 1024;
-constexpr double kMaxRemainingLengthCm = 200.0;  // as the planner's InputRules
 constexpr double kMinFruitletRadiusM = 1e-4;
 constexpr double kMaxFruitletRadiusM = 0.1;  // a date fruitlet is about a centimetre
 // The HP6's reach about its shoulder (docs/robot.md): 0.15 + 0.57 + |(0.155, 0.635)| + 0.095 m. The
@@ -28,9 +28,11 @@ motion::Workspace hp6_reach() {
   w.max_height_m = std::numeric_limits<double>::max();
   return w;
 }
-// How long a plan from before a restart waits for the planner's dispose (tdmp-planner disposes a
-// Trajectory dispose_grace_s = 2 s of wall time after its outcome) before it ends FAILED.
-constexpr std::int64_t kRestartQuarantineNs = 3'000'000'000;
+// How long a plan from before a restart waits for the planner's dispose before it ends FAILED.
+constexpr auto kRestartQuarantineNs =
+    static_cast<std::int64_t>(runtime::limits::kRestartQuarantineS * 1e9);
+static_assert(runtime::limits::kRestartQuarantineS > runtime::limits::kMaxDisposeGraceS,
+              "a plan from before a restart must outwait the planner's dispose");
 
 Eigen::Vector3d vec(const datethin_Vector3& v) {
   return {v.x, v.y, v.z};
@@ -105,7 +107,8 @@ std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets)
   if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
   const auto& b = t.bundling_point_m;
   const auto& q = t.bunch_pose.orientation;
-  v.in_range("remaining_length_cm", t.remaining_length_cm, 0.0, kMaxRemainingLengthCm)
+  v.in_range("remaining_length_cm", t.remaining_length_cm, 0.0,
+             runtime::limits::kMaxRemainingLengthCm)
       .distance_at_most("bundling_point_m", b.x, b.y, b.z, runtime::limits::kMaxDistanceFromBaseM)
       .unit_quaternion("bunch_pose.orientation", q.w, q.x, q.y, q.z)
       .in_range("sway.amplitude_deg", t.sway.amplitude_deg, 0.0, 90.0);

@@ -7,6 +7,7 @@
 #include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
+#include "datethin/runtime/validate.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -41,7 +42,7 @@ struct InputRules {
   double throwing_tau_s = 5.0;
   double min_tau_s = 0.2;
   double max_tau_s = 20.0;
-  double max_remaining_length_cm = 200.0;
+  double max_remaining_length_cm = runtime::limits::kMaxRemainingLengthCm;
   double goal_consistency_m = 0.01;  // |goal - (bundling point + L * direction)| allowed
   double unit_tolerance = 0.01;      // | |cut_direction| - 1 | allowed
 };

@@ -83,8 +83,10 @@ runtime::ConfigSchema config_schema() {
       .number("workspace_max_height_m", 2.2, "highest tool height", -5.0, 10.0)
       .string("arm_id", "",
               "follow only this arm's ArmState and address Trajectory to it (empty: any arm)")
-      .number("dispose_grace_s", 2.0,
-              "wall seconds after a task's outcome before its Trajectory is disposed", 0.0, 600.0);
+      .number("dispose_grace_s", runtime::limits::kDefaultDisposeGraceS,
+              "wall seconds after a task's outcome before its Trajectory is disposed (arm-sim's "
+              "restart quarantine waits for it)",
+              0.0, runtime::limits::kMaxDisposeGraceS);
 }
 
 PlannerSettings settings_from(const runtime::Config& c) {

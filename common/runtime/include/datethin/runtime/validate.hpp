@@ -13,12 +13,24 @@ namespace datethin::runtime {
 
 // Physical bounds the services' input checks share, so what one stage emits the next accepts.
 namespace limits {
-inline constexpr double kMaxDistanceFromBaseM = 20.0;  // nothing of this robot's scene is farther
-inline constexpr double kMaxFruitletLoad = 1e5;  // fruitlets on one bunch (real ones: hundreds)
-inline constexpr double kMaxFirstFruitletDistanceCm =
-    200.0;  // FD; strands of real bunches are under 1 m
-inline constexpr double kUnitQuaternionTolerance = 1e-3;  // | |q| - 1 | of an orientation
-inline constexpr double kMaxToolSpeedMps = 10.0;  // an HP6-class tool moves at a few m/s at most
+// Nothing of this robot's scene is farther.
+inline constexpr double kMaxDistanceFromBaseM = 20.0;
+// Fruitlets on one bunch (real ones: hundreds).
+inline constexpr double kMaxFruitletLoad = 1e5;
+// FD; the strands of real bunches are under 1 m.
+inline constexpr double kMaxFirstFruitletDistanceCm = 200.0;
+// L that tdmp-planner plans and arm-sim runs.
+inline constexpr double kMaxRemainingLengthCm = 200.0;
+// | |q| - 1 | of an orientation.
+inline constexpr double kUnitQuaternionTolerance = 1e-3;
+// An HP6-class tool moves at a few m/s at most.
+inline constexpr double kMaxToolSpeedMps = 10.0;
+// tdmp-planner disposes a task's Trajectory dispose_grace_s (wall) after the task's outcome, at
+// most this long; arm-sim holds a plan from before its own restart kRestartQuarantineS before it
+// ends the task FAILED, so a plan whose task had already ended is disposed before then.
+inline constexpr double kDefaultDisposeGraceS = 2.0;
+inline constexpr double kMaxDisposeGraceS = 2.0;
+inline constexpr double kRestartQuarantineS = kMaxDisposeGraceS + 1.0;
 }  // namespace limits
 
 struct Rejection {
