@@ -29,7 +29,7 @@ PACKAGES=(
   libspdlog-dev                          # structured logs on stderr
   libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
   libbenchmark-dev                       # bench/
-  gnuplot-nox                            # plots: meta-mapper analyze (PCA/LLE), bench/throwing figure 14, the main job report
+  gnuplot-nox                            # plots: datethin-learn analyze (PCA/LLE), bench/throwing figure 14, the main job report
   iproute2 procps                        # netns tests, process inspection
   openssl                                # deploy/security/make-security.sh: CA, identities, signed policies
   clang-14 libclang-rt-14-dev            # fuzz preset: clang 14 and libFuzzer (scripts/test-fuzz.sh)

@@ -7,7 +7,7 @@
 #     the training rows (bunch seeds 800..999 of the same stream). For 1st/1st also the same seed
 #     with the first-fruitlet distance drawn per spikelet (`--first-fruitlet per-spikelet`, thesis
 #     3.2.3's per-curve reading: the sensitivity run).
-#  2. the complexity analysis of 1st whorl / 1st epoch (meta-mapper analyze: PCA, LLE, figures
+#  2. the complexity analysis of 1st whorl / 1st epoch (datethin-learn analyze: PCA, LLE, figures
 #     11, 12, 13, 15 with gnuplot) on its training tuples FL,LS,WS,AS,FD,L.
 #  3. per combination, on the 800 training tuples FL,LS,WS,AS,FD: a grid-searched MLP (the thesis
 #     grid `thinning`, 32 configurations, for 1st/1st; `$GRID_OTHERS`, by default `thinning-small`
@@ -22,7 +22,7 @@
 #     meta-mapper service's model directory, docs/meta-mapper.md).
 #     Then, for 1st/1st, kernel ridge on ground-truth inputs: what limits the error.
 #  6. a fresh 1st/1st test set (200 bunches) from a seed drawn at run time (or $FRESH_SEED),
-#     evaluated with the shipped 1st/1st model (`meta-mapper evaluate`).
+#     evaluated with the shipped 1st/1st model (`datethin-learn evaluate`).
 #
 # Prints table (a), the 1st/1st reproduction (4 vs 5 inputs x per-bunch vs per-spikelet first
 # fruitlet), and table (b), all nine with 5 inputs (markdown), and writes them to $OUT/table.md;
@@ -34,7 +34,7 @@ usage() {
   cat <<'EOF'
 usage: bench/learning/thinning_experiment.sh [--help]
 Environment (defaults):
-  BUILD=build               build folder with bin/bunch-generator and bin/meta-mapper
+  BUILD=build               build folder with bin/bunch-generator and bin/datethin-learn
   OUT=$BUILD/thinning       where datasets, models, evaluations and the table go
   MODELS=models             where the winning models are copied (the service's model directory)
   THREADS=1                 threads for dataset generation and grid search
@@ -62,10 +62,10 @@ REUSE=${REUSE:-0}
 SHIP=${SHIP:-1}
 FRESH_SEED=${FRESH_SEED:-$(od -An -N4 -tu4 /dev/urandom | tr -d ' ')}
 GEN=$BUILD/bin/bunch-generator
-MAPPER=$BUILD/bin/meta-mapper
+LEARN=$BUILD/bin/datethin-learn
 PY=/usr/bin/python3
-for b in "$GEN" "$MAPPER"; do
-  [[ -x "$b" ]] || { echo "thinning_experiment: $b missing; build it: cmake --build $BUILD --target bunch-generator meta-mapper" >&2; exit 1; }
+for b in "$GEN" "$LEARN"; do
+  [[ -x "$b" ]] || { echo "thinning_experiment: $b missing; build it: cmake --build $BUILD --target bunch-generator datethin-learn" >&2; exit 1; }
 done
 command -v gnuplot >/dev/null || echo "thinning_experiment: gnuplot not on PATH: the analysis writes no PNGs (deploy/install-deps.sh)" >&2
 mkdir -p "$OUT/data" "$OUT/models" "$OUT/eval"
@@ -85,7 +85,7 @@ dataset "$OUT/data/w1e1_per_spikelet" 1 1 per-spikelet
 
 # 2. Complexity analysis of 1st/1st.
 stage "analyze whorl 1 epoch 1"
-"$MAPPER" analyze --data "$OUT/data/w1e1/train.csv" --columns FL,LS,WS,AS,FD,L --out "$OUT/analysis_w1e1" >&2 || \
+"$LEARN" analyze --data "$OUT/data/w1e1/train.csv" --columns FL,LS,WS,AS,FD,L --out "$OUT/analysis_w1e1" >&2 || \
   echo "thinning_experiment: analyze failed (see above); continuing" >&2
 
 # 3-4. Models and their test errors. A run is named CASE: data folder, inputs, whorl, epoch.
@@ -95,10 +95,10 @@ train_case() {  # name data_dir inputs whorl epoch grid
     local m=$OUT/models/${name}_${method}.json
     if [[ "$REUSE" == 1 && -s $m && -s $OUT/eval/${name}_${method}.json ]]; then continue; fi
     if [[ $method == mlp ]]; then stage "$name: train mlp (grid $grid)"; else stage "$name: train $method"; fi
-    "$MAPPER" train --data "$data/train.csv" --inputs "$inputs" --outputs L --whorl "$w" --epoch "$e" \
+    "$LEARN" train --data "$data/train.csv" --inputs "$inputs" --outputs L --whorl "$w" --epoch "$e" \
       --method "$method" --grid "$grid" --seed 1 --threads "$THREADS" --out "$m" 2> "$OUT/models/${name}_${method}.log"
     tail -1 "$OUT/models/${name}_${method}.log" | cut -c1-200 >&2
-    "$MAPPER" evaluate --model "$m" --data "$data/test.csv" > "$OUT/eval/${name}_${method}.json"
+    "$LEARN" evaluate --model "$m" --data "$data/test.csv" > "$OUT/eval/${name}_${method}.json"
   done
 }
 for w in 1 2 3; do for e in 1 2 3; do
@@ -182,9 +182,9 @@ stage "diagnostics: kernel ridge on ground-truth inputs (1st/1st)"
 diag() {  # name inputs
   local m=$OUT/models/w1e1_diag_$1.json
   if [[ "$REUSE" != 1 || ! -s $OUT/eval/w1e1_diag_$1.json ]]; then
-    "$MAPPER" train --data "$OUT/data/w1e1/train.csv" --inputs "$2" --outputs L --whorl 1 --epoch 1 --method kernel-ridge \
+    "$LEARN" train --data "$OUT/data/w1e1/train.csv" --inputs "$2" --outputs L --whorl 1 --epoch 1 --method kernel-ridge \
       --seed 1 --out "$m" 2> "$OUT/models/w1e1_diag_$1.log"
-    "$MAPPER" evaluate --model "$m" --data "$OUT/data/w1e1/test.csv" > "$OUT/eval/w1e1_diag_$1.json"
+    "$LEARN" evaluate --model "$m" --data "$OUT/data/w1e1/test.csv" > "$OUT/eval/w1e1_diag_$1.json"
   fi
   "$PY" -c "import json,sys; j=json.load(open(sys.argv[1])); print(f'1st/1st kernel ridge on {sys.argv[2]}: MSAE(L) {100*j[\"msae_L\"]:.2f} %')" \
     "$OUT/eval/w1e1_diag_$1.json" "$2"
@@ -199,7 +199,7 @@ stage "fresh whorl 1 epoch 1 test set, seed $FRESH_SEED"
   --width "$WIDTH" --height "$HEIGHT" --threads "$THREADS" 2>&1 | tail -1 >&2
 shipped=$MODELS/thinning_w1_e1.json
 [[ "$SHIP" == 1 ]] || shipped=$OUT/models/w1e1_$(awk '$1 == "w1e1" {print $4}' <<< "$SELECTION").json
-"$MAPPER" evaluate --model "$shipped" --data "$OUT/data/fresh_w1e1/test.csv" > "$OUT/eval/fresh_w1e1.json"
+"$LEARN" evaluate --model "$shipped" --data "$OUT/data/fresh_w1e1/test.csv" > "$OUT/eval/fresh_w1e1.json"
 "$PY" -c "import json,sys; j=json.load(open(sys.argv[1])); print(f'fresh 1st/1st test set (seed {sys.argv[2]}, 200 bunches): MSAE(L) {100*j[\"msae_L\"]:.2f} %, trivial {100*j[\"trivial_msae_L\"]:.2f} %')" \
   "$OUT/eval/fresh_w1e1.json" "$FRESH_SEED"
 stage "done"

@@ -7,7 +7,7 @@
 #   bench/throwing/reproduce.sh [--out DIR] [--sizes 8,27,...,1000] [--threads N] [--seed S] [--bin DIR]
 #
 # Defaults: --out build/throwing, all nine thesis sizes, --threads 2, --seed 1, --bin build/bin
-# (build first: cmake --build build --target meta-mapper throw_dataset throw_movement).
+# (build first: cmake --build build --target datethin-learn throw_dataset throw_movement).
 # The same seed gives the same files (the MLP grid search is deterministic for any thread count).
 set -euo pipefail
 
@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
     *) echo "reproduce.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
-for p in meta-mapper throw_dataset throw_movement; do
+for p in datethin-learn throw_dataset throw_movement; do
   [ -x "$bin/$p" ] || { echo "reproduce.sh: $bin/$p missing; build it first" >&2; exit 2; }
 done
 py=/usr/bin/python3
@@ -70,10 +70,10 @@ for model in ballistic adapted; do
         mlp|kernel|kernel-ridge)
           extra=()
           [ "$method" = mlp ] && extra=(--grid throwing)
-          "$bin/meta-mapper" train --data "$train" --inputs r,alpha --outputs beta,h,R --task throwing \
+          "$bin/datethin-learn" train --data "$train" --inputs r,alpha --outputs beta,h,R --task throwing \
             --method "$method" "${extra[@]}" --seed "$seed" --threads "$threads" \
             --out "$out/models/$tag.json" 2> "$out/logs/$tag.train.log"
-          "$bin/meta-mapper" predict --model "$out/models/$tag.json" --data "$test" --out "$pred"
+          "$bin/datethin-learn" predict --model "$out/models/$tag.json" --data "$test" --out "$pred"
           hp=$(hyper "$out/models/$tag.json")
           ;;
         geometric|linear)

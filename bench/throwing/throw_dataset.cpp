@@ -25,7 +25,7 @@ from --seed and 0); the same draws are thrown with every flight model. Every thr
 offline path (docs/throwing.md); the task parameters are the landing radius r (m) and angle
 alpha (deg). Writes DIR/<model>_train_<N>.csv and DIR/<model>_test.csv. A throw that fails (the
 planner or arm refuses it) stops the program with exit code 1 naming the tuple.
-Columns and units are those `meta-mapper train --inputs r,alpha --outputs beta,h,R` expects.
+Columns and units are those `datethin-learn train --inputs r,alpha --outputs beta,h,R` expects.
 
   --threads N   worker threads (0: all cores); the files do not depend on it
 Exit codes: 0 done, 1 a throw failed or a file could not be written, 2 bad command line.

@@ -43,14 +43,16 @@ list(FILTER _topic_test_sources EXCLUDE REGEX "/fault_test\\.cpp$")
 # And the load test (below): it must have the machine to itself.
 list(FILTER _topic_test_sources EXCLUDE REGEX "/load_test\\.cpp$")
 add_executable(topic_tests ${_topic_test_sources})
-target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gtest_main datethin::warnings)
+target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gmock GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
   DATETHIN_MOTION_DATA_DIR="${CMAKE_SOURCE_DIR}/common/motion/data" DATETHIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(topic_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 # Offline programs some topic tests run (no DDS, so not in the --help/--domain list above).
-if(TARGET datethin-report)
-  add_dependencies(topic_tests datethin-report)
-endif()
+foreach(_offline datethin-report datethin-learn)
+  if(TARGET ${_offline})
+    add_dependencies(topic_tests ${_offline})
+  endif()
+endforeach()
 # The DDS Security tests' CA, identities and signed policies, made once per build by the shipped
 # script from the shipped grants table (again whenever either, or the compose list, changes).
 set(DATETHIN_TEST_SECURITY_DIR ${CMAKE_BINARY_DIR}/security-test)

@@ -519,11 +519,11 @@ TEST(BadInput, ThrowRequest) {
   write_throw_dataset(dir / "throws.csv", 200);
   std::string err;
   const ExitStatus trained =
-      run_to_end(bin_path("meta-mapper"),
+      run_to_end(bin_path("datethin-learn"),
                  {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
                   "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
                   "--method", "kernel-ridge"},
-                 domain.id(), 60s, nullptr, &err);
+                 std::nullopt, 60s, nullptr, &err);
   ASSERT_EQ(trained.code, 0) << err;
 
   const dds::Participant participant(domain.id());

@@ -1,5 +1,5 @@
-// meta-mapper against real topics and real files: the offline commands train, evaluate and predict
-// a tiny model on a synthetic CSV; the service loads it, maps TaskParameters to MetaParameters
+// meta-mapper against real topics and real files: datethin-learn trains, evaluates and predicts
+// with a tiny model on a synthetic CSV; the service loads it, maps TaskParameters to MetaParameters
 // (L close to the function the data came from, the goal as docs/meta-mapper.md specifies), ignores
 // and counts a stale revision, rejects an unknown whorl/epoch with a TaskOutcome, refuses to start
 // on a corrupt model file naming it, and exits 0 on SIGINT.
@@ -10,6 +10,7 @@
 #include "process.hpp"
 #include "task_samples.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -28,7 +29,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// meta-mapper analyze renders its plots with gnuplot; without it the PNGs cannot exist.
+// datethin-learn analyze renders its plots with gnuplot; without it the PNGs cannot exist.
 bool gnuplot_on_path() {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path != nullptr ? path : "");
@@ -76,11 +77,19 @@ struct Run {
   std::string out, err;
 };
 
+Run run_program(const std::string& program, const std::vector<std::string>& args,
+                std::optional<std::uint32_t> domain, std::chrono::milliseconds timeout = 60s) {
+  Run r;
+  r.status = run_to_end(bin_path(program), args, domain, timeout, &r.out, &r.err);
+  return r;
+}
 Run run_mapper(const std::vector<std::string>& args, std::uint32_t domain,
                std::chrono::milliseconds timeout = 60s) {
-  Run r;
-  r.status = run_to_end(bin_path("meta-mapper"), args, domain, timeout, &r.out, &r.err);
-  return r;
+  return run_program("meta-mapper", args, domain, timeout);
+}
+// The offline workbench (train, evaluate, predict, analyze): no DDS, so no domain.
+Run run_learn(const std::vector<std::string>& args, std::uint32_t /*domain*/) {
+  return run_program("datethin-learn", args, std::nullopt);
 }
 
 // Trains the model the service tests use (quick grid, a few hundred tuples: about a second).
@@ -88,28 +97,28 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
   write_dataset(dir / "train.csv", 300, 7);
   fs::create_directories(dir / "models");
   const auto model = dir / "models" / "thinning_w1_e1.json";
-  const auto r = run_mapper({"train",
-                             "--data",
-                             (dir / "train.csv").string(),
-                             "--inputs",
-                             "FL,LS,WS,AS",
-                             "--outputs",
-                             "L",
-                             "--out",
-                             model.string(),
-                             "--grid",
-                             "quick",
-                             "--whorl",
-                             "1",
-                             "--epoch",
-                             "1",
-                             "--seed",
-                             "3",
-                             "--threads",
-                             "2",
-                             "--max-epochs",
-                             "400"},
-                            domain);
+  const auto r = run_learn({"train",
+                            "--data",
+                            (dir / "train.csv").string(),
+                            "--inputs",
+                            "FL,LS,WS,AS",
+                            "--outputs",
+                            "L",
+                            "--out",
+                            model.string(),
+                            "--grid",
+                            "quick",
+                            "--whorl",
+                            "1",
+                            "--epoch",
+                            "1",
+                            "--seed",
+                            "3",
+                            "--threads",
+                            "2",
+                            "--max-epochs",
+                            "400"},
+                           domain);
   EXPECT_TRUE(r.status.exited && r.status.code == 0) << r.err;
   return model;
 }
@@ -127,7 +136,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   // predictor.
   nlohmann::json header;
   std::ifstream(model) >> header;
-  EXPECT_NE(header["command"].get<std::string>().find("meta-mapper train --data"),
+  EXPECT_NE(header["command"].get<std::string>().find("datethin-learn train --data"),
             std::string::npos);
   EXPECT_EQ(header["task"], "thinning");
   EXPECT_EQ(header["whorl"], 1);
@@ -138,7 +147,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 
   // evaluate on a fresh test set prints JSON metrics; the model beats the training mean clearly.
   write_dataset(dir / "test.csv", 100, 99);
-  const auto ev = run_mapper(
+  const auto ev = run_learn(
       {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
@@ -149,9 +158,9 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_EQ(metrics.at("samples"), 100);
 
   // predict writes the inputs, the outputs and the in-domain flag.
-  const auto pr = run_mapper({"predict", "--model", model.string(), "--data",
-                              (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()},
-                             domain.id());
+  const auto pr = run_learn({"predict", "--model", model.string(), "--data",
+                             (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()},
+                            domain.id());
   ASSERT_EQ(pr.status.code, 0) << pr.err;
   std::ifstream pred(dir / "pred.csv");
   std::string first;
@@ -162,9 +171,9 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_EQ(lines, 100);
 
   // analyze: PCA and LLE summary, tables and the four plots (data, gnuplot script, PNG each).
-  const auto an = run_mapper({"analyze", "--data", (dir / "train.csv").string(), "--columns",
-                              "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()},
-                             domain.id());
+  const auto an = run_learn({"analyze", "--data", (dir / "train.csv").string(), "--columns",
+                             "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()},
+                            domain.id());
   const bool have_gnuplot = gnuplot_on_path();
   if (have_gnuplot) {
     ASSERT_EQ(an.status.code, 0) << an.err;
@@ -198,27 +207,50 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   }
 
   // Bad files exit 1 naming the file; bad arguments exit 2.
-  const auto missing = run_mapper(
+  const auto missing = run_learn(
       {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()},
       domain.id());
   EXPECT_EQ(missing.status.code, 1);
   EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
   const auto no_column =
-      run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
-                  "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
-                 domain.id());
+      run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
+                 "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
+                domain.id());
   EXPECT_EQ(no_column.status.code, 1);
   EXPECT_NE(no_column.err.find("XX"), std::string::npos) << no_column.err;
-  const auto bad_method = run_mapper(
+  const auto bad_method = run_learn(
       {"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L", "--out",
        (dir / "x.json").string(), "--method", "forest", "--whorl", "1", "--epoch", "1"},
       domain.id());
   EXPECT_EQ(bad_method.status.code, 2) << bad_method.err;
-  const auto no_whorl = run_mapper({"train", "--data", (dir / "test.csv").string(), "--inputs",
-                                    "FL", "--outputs", "L", "--out", (dir / "x.json").string()},
-                                   domain.id());
+  const auto no_whorl = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL",
+                                   "--outputs", "L", "--out", (dir / "x.json").string()},
+                                  domain.id());
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
+  fs::remove_all(dir);
+}
+
+TEST(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
+  DomainLease domain;
+  const auto help = run_learn({"--help"}, domain.id());
+  EXPECT_EQ(help.status.code, 0);
+  for (const char* command : {"train", "evaluate", "predict", "analyze"})
+    EXPECT_THAT(help.out, ::testing::HasSubstr(command));
+  EXPECT_EQ(run_learn({"--no-such-option"}, domain.id()).status.code, 2);
+  EXPECT_EQ(run_learn({}, domain.id()).status.code, 2) << "a command is required";
+}
+
+TEST(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
+  DomainLease domain;
+  const auto dir = work_dir("alias");
+  write_dataset(dir / "test.csv", 20, 3);
+  const auto missing = run_mapper(
+      {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()},
+      domain.id());
+  EXPECT_EQ(missing.status.code, 1) << "the alias runs the command";
+  EXPECT_THAT(missing.err, ::testing::HasSubstr("is now `datethin-learn evaluate`"));
+  EXPECT_THAT(missing.err, ::testing::HasSubstr("nope.json"));
   fs::remove_all(dir);
 }
 
@@ -227,34 +259,34 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   const auto dir = work_dir("first-fruitlet");
   write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
-  const auto tr = run_mapper({"train",
-                              "--data",
-                              (dir / "train.csv").string(),
-                              "--inputs",
-                              "FL,LS,WS,AS,FD",
-                              "--outputs",
-                              "L",
-                              "--out",
-                              model.string(),
-                              "--grid",
-                              "quick",
-                              "--whorl",
-                              "1",
-                              "--epoch",
-                              "1",
-                              "--seed",
-                              "3",
-                              "--threads",
-                              "2",
-                              "--max-epochs",
-                              "400"},
-                             domain.id());
+  const auto tr = run_learn({"train",
+                             "--data",
+                             (dir / "train.csv").string(),
+                             "--inputs",
+                             "FL,LS,WS,AS,FD",
+                             "--outputs",
+                             "L",
+                             "--out",
+                             model.string(),
+                             "--grid",
+                             "quick",
+                             "--whorl",
+                             "1",
+                             "--epoch",
+                             "1",
+                             "--seed",
+                             "3",
+                             "--threads",
+                             "2",
+                             "--max-epochs",
+                             "400"},
+                            domain.id());
   ASSERT_EQ(tr.status.code, 0) << tr.err;
   nlohmann::json header;
   std::ifstream(model) >> header;
   EXPECT_EQ(header["inputs"][4], (nlohmann::json{{"name", "FD"}, {"unit", "cm"}}));
   write_dataset(dir / "test.csv", 100, 99, true);
-  const auto ev = run_mapper(
+  const auto ev = run_learn(
       {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
@@ -289,10 +321,10 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   train_model(dir, domain.id());
   write_throw_dataset(dir / "throws.csv", 200);
   const auto thr =
-      run_mapper({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
-                  "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
-                  "--method", "kernel-ridge"},
-                 domain.id());
+      run_learn({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
+                 "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
+                 "--method", "kernel-ridge"},
+                domain.id());
   ASSERT_EQ(thr.status.code, 0) << thr.err;
 
   const dds::Participant participant(domain.id());

@@ -106,11 +106,11 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
   write_throws(dir / "throws.csv", sim, 100);
   std::string err;
   const ExitStatus trained =
-      run_to_end(bin_path("meta-mapper"),
+      run_to_end(bin_path("datethin-learn"),
                  {"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
                   "--outputs", "beta,h,R", "--method", "kernel-ridge", "--out",
                   (dir / "models" / "throwing.json").string()},
-                 domain.id(), 120s, nullptr, &err);
+                 std::nullopt, 120s, nullptr, &err);
   ASSERT_EQ(trained.code, 0) << err;
   // The throwing experiment's workspace: the thesis's h starts at 40 mm (docs/throwing.md).
   std::ofstream(dir / "planner.json") << "{\"workspace_min_height_m\": 0.02}\n";

@@ -52,7 +52,7 @@ std::string preamble(const PlotFiles& f, const std::string& what, int width, int
                      const std::string& title) {
   std::ostringstream s;
   s << "# " << what << "\n"
-    << "# Written by datethin::learning (meta-mapper analyze). Re-plot in this folder: gnuplot "
+    << "# Written by datethin::learning (datethin-learn analyze). Re-plot in this folder: gnuplot "
     << f.script.filename().string() << "\n"
     << "# Data: " << f.data.filename().string() << "\n"
     << "set terminal pngcairo noenhanced size " << width << "," << height

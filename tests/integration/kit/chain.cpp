@@ -59,7 +59,7 @@ void write_training_csv(const fs::path& csv, std::uint64_t seed) {
 }
 
 // One kernel-regression model per whorl x epoch (a fraction of a second each).
-fs::path train_models(const fs::path& dir, std::uint32_t domain) {
+fs::path train_models(const fs::path& dir) {
   const auto models = dir / "models";
   fs::create_directories(models);
   write_training_csv(dir / "train.csv", 11);
@@ -69,11 +69,11 @@ fs::path train_models(const fs::path& dir, std::uint32_t domain) {
           models / ("thinning_w" + std::to_string(w) + "_e" + std::to_string(e) + ".json");
       std::string err;
       const auto r =
-          run_to_end(bin_path("meta-mapper"),
+          run_to_end(bin_path("datethin-learn"),
                      {"train", "--data", (dir / "train.csv").string(), "--inputs", "FL,LS,WS,AS",
                       "--outputs", "L", "--out", out.string(), "--method", "kernel", "--whorl",
                       std::to_string(w), "--epoch", std::to_string(e), "--seed", "3"},
-                     domain, 60s, nullptr, &err);
+                     std::nullopt, 60s, nullptr, &err);
       EXPECT_TRUE(r.exited && r.code == 0) << err;
     }
   }
@@ -158,7 +158,7 @@ ChainRun prepare_chain(const std::string& name, std::uint32_t domain) {
   run.dir = fs::temp_directory_path() / name / std::to_string(::getpid());
   fs::remove_all(run.dir);
   fs::create_directories(run.dir);
-  run.models = train_models(run.dir, domain);
+  run.models = train_models(run.dir);
   run.db = run.dir / "run.db";
   // The main job's camera place (scripts/run.sh): the bunch hangs inside the arm's reach.
   run.generator_json = run.dir / "generator.json";
@@ -319,13 +319,13 @@ void check_chain(const ChainRun& run) {
     }
     std::string err;
     const auto r = run_to_end(
-        bin_path("meta-mapper"),
+        bin_path("datethin-learn"),
         {"predict", "--model",
          (models / ("thinning_w" + std::to_string(whorl) + "_e" + std::to_string(epoch) + ".json"))
              .string(),
          "--data", (dir / (name + ".csv")).string(), "--out",
          (dir / (name + ".pred.csv")).string()},
-        run.domain, 60s, nullptr, &err);
+        std::nullopt, 60s, nullptr, &err);
     ASSERT_TRUE(r.exited && r.code == 0) << err;
     std::ifstream pred(dir / (name + ".pred.csv"));
     std::string line;

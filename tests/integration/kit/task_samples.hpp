@@ -64,7 +64,7 @@ inline double distance(const datethin_Vector3& a, const datethin_Vector3& b) {
                    (a.z - b.z) * (a.z - b.z));
 }
 
-// `rows` throws for `meta-mapper train --inputs r,alpha --outputs beta,h,R`: beta = 1.1 alpha,
+// `rows` throws for `datethin-learn train --inputs r,alpha --outputs beta,h,R`: beta = 1.1 alpha,
 // h = 1 + 0.1 r, R = 0.9 r + 0.1 (smooth, never zero), on a fixed design.
 inline void write_throw_dataset(const std::filesystem::path& csv, int rows) {
   std::ofstream f(csv);

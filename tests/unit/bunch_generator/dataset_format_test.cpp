@@ -71,7 +71,7 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
   for (const auto& [name, rows, first_id] :
        {std::tuple{"train.csv", 4, 1}, std::tuple{"test.csv", 2, 5}}) {
     const auto path = dir / name;
-    // `meta-mapper train --data DIR/train.csv --inputs FL,LS,WS,AS --outputs L`
+    // `datethin-learn train --data DIR/train.csv --inputs FL,LS,WS,AS --outputs L`
     const dl::Dataset data =
         dl::read_dataset(path, dl::split_names("FL,LS,WS,AS"), dl::split_names("L"));
     ASSERT_EQ(data.size(), rows) << path;

@@ -147,7 +147,7 @@ void save_model(const Model& model, const std::filesystem::path& json_path);
 
 /// Evaluates `model` on `test` (columns matched by the model's input/output names; throws
 /// std::invalid_argument when one is missing) with the units and the trivial predictor (training
-/// mean) stored in the model. What `meta-mapper evaluate` prints.
+/// mean) stored in the model. What `datethin-learn evaluate` prints.
 [[nodiscard]] EvaluationReport evaluate_model(const Model& model, const Dataset& test);
 
 /// 64-bit FNV-1a over bytes, as stored in the header ("fnv1a64", 16 hex digits).

@@ -1,6 +1,6 @@
 #include "commands.hpp"
 
-#include "mapping.hpp"
+#include "mapping.hpp"  // unit_for: the units the service reads models with
 
 #include "datethin/learning/complexity.hpp"
 #include "datethin/learning/dataset.hpp"
@@ -18,7 +18,7 @@
 #include <iostream>
 #include <sstream>
 
-namespace datethin::mapper {
+namespace datethin::learn {
 
 namespace dl = datethin::learning;
 namespace fs = std::filesystem;
@@ -110,8 +110,8 @@ int train(const TrainOptions& o, std::ostream& progress) {
     header.whorl = *o.whorl;
     header.epoch = *o.epoch;
   }
-  for (const auto& n : inputs) header.inputs.push_back({n, unit_for(n)});
-  for (const auto& n : outputs) header.outputs.push_back({n, unit_for(n)});
+  for (const auto& n : inputs) header.inputs.push_back({n, mapper::unit_for(n)});
+  for (const auto& n : outputs) header.outputs.push_back({n, mapper::unit_for(n)});
   header.command = o.command_line;
   header.training = dl::summarise_training_data(data);
   header.training.data_file = fs::path(o.data).filename().string();
@@ -124,7 +124,7 @@ int train(const TrainOptions& o, std::ostream& progress) {
     options.validation_fraction = o.validation_fraction;
     options.max_epochs = o.max_epochs;
     options.patience = o.patience;
-    progress << "meta-mapper train: " << data.size() << " tuples from " << o.data << ", grid '"
+    progress << "datethin-learn train: " << data.size() << " tuples from " << o.data << ", grid '"
              << grid.name << "' (" << grid.points().size() << " configurations), seed " << o.seed
              << ", " << o.threads << " threads\n";
     const auto outcome =
@@ -168,7 +168,7 @@ int train(const TrainOptions& o, std::ostream& progress) {
     const dl::Dataset fit_part = data.subset(split.training);
     dl::KernelFitReport report;
     const bool ridge = o.method == "kernel-ridge";
-    progress << "meta-mapper train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on "
+    progress << "datethin-learn train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on "
              << fit_part.size() << " of " << data.size() << " tuples from " << o.data << "\n";
     dl::KernelRegressor k = ridge ? dl::fit_kernel_ridge(fit_part, {}, &report)
                                   : dl::fit_nadaraya_watson(fit_part, {}, &report);
@@ -327,7 +327,7 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
         o.out + "; the PNGs need `gnuplot NAME.gp` there");
   }
   for (const auto& p : plots) dl::render_plot(p);
-  progress << "meta-mapper analyze: " << tuples.rows() << " tuples of " << columns.size()
+  progress << "datethin-learn analyze: " << tuples.rows() << " tuples of " << columns.size()
            << " columns; " << pca.components_for(0.95)
            << " components explain 95 % of the variance; LLE reconstruction error "
            << lle.reconstruction_error << "; wrote " << o.out
@@ -393,6 +393,13 @@ void Commands::add_to(CLI::App& app, int argc, char** argv) {
       ->check(CLI::PositiveNumber);
 }
 
+std::optional<std::string> Commands::chosen() const {
+  for (const CLI::App* cmd : {train_cmd_, evaluate_cmd_, predict_cmd_, analyze_cmd_}) {
+    if (cmd != nullptr && *cmd) return cmd->get_name();
+  }
+  return std::nullopt;
+}
+
 std::optional<int> Commands::run(std::ostream& out, std::ostream& err) const {
   const char* name = nullptr;
   try {
@@ -413,13 +420,13 @@ std::optional<int> Commands::run(std::ostream& out, std::ostream& err) const {
       return analyze(analyze_, err);
     }
   } catch (const UsageError& e) {
-    err << "meta-mapper " << name << ": " << e.what() << "\n";
+    err << program_ << " " << name << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {  // files: DatasetError and ModelFileError name the file
-    err << "meta-mapper " << name << ": " << e.what() << "\n";
+    err << program_ << " " << name << ": " << e.what() << "\n";
     return 1;
   }
   return std::nullopt;
 }
 
-}  // namespace datethin::mapper
+}  // namespace datethin::learn

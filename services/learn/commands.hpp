@@ -1,5 +1,5 @@
 #pragma once
-// The offline commands of meta-mapper (no DDS): train, evaluate, predict, analyze.
+// The offline learning workbench, datethin-learn (no DDS): train, evaluate, predict, analyze.
 // Each returns the process exit code: 0 ok, 1 a file could not be read or written or the work
 // failed (the message names the file and the problem), 2 a bad command line.
 
@@ -9,8 +9,9 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <utility>
 
-namespace datethin::mapper {
+namespace datethin::learn {
 
 struct TrainOptions {
   std::string data, inputs, outputs, out;
@@ -50,13 +51,18 @@ int evaluate(const EvaluateOptions& o, std::ostream& out);
 int predict(const PredictOptions& o, std::ostream& out);
 int analyze(const AnalyzeOptions& o, std::ostream& progress);
 
-// The subcommands on `app`; `run()` runs the chosen one (nullopt: none chosen, run the service).
+// The subcommands on `app`; `run()` runs the chosen one (nullopt: none chosen). `program` names
+// the program in messages ("datethin-learn train: ...").
 class Commands {
  public:
+  explicit Commands(std::string program = "datethin-learn") : program_(std::move(program)) {}
   void add_to(CLI::App& app, int argc, char** argv);
+  // The subcommand chosen on the command line, if any.
+  [[nodiscard]] std::optional<std::string> chosen() const;
   std::optional<int> run(std::ostream& out, std::ostream& err) const;
 
  private:
+  std::string program_;
   TrainOptions train_;
   EvaluateOptions evaluate_;
   PredictOptions predict_;
@@ -68,4 +74,4 @@ class Commands {
   CLI::App* analyze_cmd_ = nullptr;
 };
 
-}  // namespace datethin::mapper
+}  // namespace datethin::learn
