@@ -18,7 +18,7 @@ constexpr const char* kHelp =
   throw_movement baseline --kind geometric|linear --train TRAIN.csv --test TEST.csv --out PRED.csv
       geometric: beta = alpha, R = r, h = the training mean of h (the identity-like guess);
       linear:    least squares (beta, h, R) = A [1, r, alpha] on the training set.
-      Writes r,alpha,beta,h,R per test row (the columns `meta-mapper predict` writes, in_domain aside).
+      Writes r,alpha,beta,h,R per test row (the columns `datethin-learn predict` writes, in_domain aside).
 
   throw_movement score --model ballistic|adapted --test TEST.csv --predictions PRED.csv [--threads 0] [--header]
       Meta-parameter errors of the predictions against the test set's (MAE beta in deg, MSAE h and
@@ -50,13 +50,14 @@ Columns columns(const std::string& path) {
   const throwing::Table t = throwing::read_table(path);
   Columns c;
   const std::size_t ir = t.column("r", path), ia = t.column("alpha", path),
-                    ib = t.column("beta", path), ih = t.column("h", path), iR = t.column("R", path);
+                    ib = t.column("beta", path), ih = t.column("h", path),
+                    i_radius = t.column("R", path);
   for (const auto& row : t.rows) {
     c.r.push_back(row[ir]);
     c.alpha.push_back(row[ia]);
     c.beta.push_back(row[ib]);
     c.h.push_back(row[ih]);
-    c.R.push_back(row[iR]);
+    c.R.push_back(row[i_radius]);
   }
   if (c.r.empty()) throw std::runtime_error(path + ": no rows");
   return c;

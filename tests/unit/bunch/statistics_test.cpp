@@ -15,8 +15,8 @@ namespace db = datethin::bunch;
 
 namespace {
 
-constexpr int bunches_per_combination = 200;
-constexpr double z_limit = 4.0;  // |z| > 4 happens by chance with probability 6e-5 per check
+constexpr int kBunchesPerCombination = 200;
+constexpr double kZLimit = 4.0;  // |z| > 4 happens by chance with probability 6e-5 per check
 
 struct Combination {
   db::Whorl whorl;
@@ -32,8 +32,8 @@ const std::vector<db::Bunch>& bunches(const Combination& c) {
   static std::map<std::pair<int, int>, std::vector<db::Bunch>> cache;
   auto& v = cache[{static_cast<int>(c.whorl), static_cast<int>(c.epoch)}];
   if (v.empty()) {
-    v.reserve(bunches_per_combination);
-    for (int i = 0; i < bunches_per_combination; ++i) {
+    v.reserve(kBunchesPerCombination);
+    for (int i = 0; i < kBunchesPerCombination; ++i) {
       v.push_back(
           db::generate_bunch(c.whorl, c.epoch, 0x5EED0000ULL + static_cast<std::uint64_t>(i)));
     }
@@ -57,9 +57,9 @@ MeanSe mean_se(const std::vector<double>& x) {
 // p13: fruitlets per bottom-cluster spikelet. Two combinations cannot meet Table 2's p13 with the
 // other Table 2 values (docs/bunch-model.md gives the numbers): for them the test pins the model's
 // own prediction and that it lies outside the thesis range in the documented direction.
-void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set,
-                                         const std::vector<db::Bunch>& sample,
-                                         [[maybe_unused]] const Combination& combination) {
+void check_p13_fruitlets_per_bottom_spikelet(const db::ParameterSet& set,
+                                             const std::vector<db::Bunch>& sample,
+                                             [[maybe_unused]] const Combination& combination) {
   std::vector<double> per_bunch;
   for (const auto& b : sample) per_bunch.push_back(b.parameters.p13_fruitlets_per_bottom_spikelet);
   const MeanSe m = mean_se(per_bunch);
@@ -72,25 +72,26 @@ void check_P13FruitletsPerBottomSpikelet(const db::ParameterSet& set,
                                                 set.p14_first_fruitlet_distance_cm.mean()));
   // The analytic form ignores p14 > length (rare) and the half curve step past p14: 0.5 fruitlet
   // slack.
-  EXPECT_NEAR(m.mean, expected, z_limit * m.se + 0.5) << name_of(combination);
+  EXPECT_NEAR(m.mean, expected, kZLimit * m.se + 0.5) << name_of(combination);
   ::testing::Test::RecordProperty("p13_mean", std::to_string(m.mean));
   const bool thesis_inconsistent =
       (combination.whorl == db::Whorl::second && combination.epoch == db::Epoch::second) ||
       (combination.whorl == db::Whorl::third && combination.epoch == db::Epoch::first);
   if (thesis_inconsistent) {
-    EXPECT_TRUE(m.mean > p13.b + z_limit * m.se || m.mean < p13.a - z_limit * m.se)
+    EXPECT_TRUE(m.mean > p13.b + kZLimit * m.se || m.mean < p13.a - kZLimit * m.se)
         << name_of(combination) << ": documented as outside the thesis range, mean " << m.mean;
   } else {
-    EXPECT_GE(m.mean, p13.a - z_limit * m.se) << name_of(combination);
-    EXPECT_LE(m.mean, p13.b + z_limit * m.se) << name_of(combination);
+    EXPECT_GE(m.mean, p13.a - kZLimit * m.se) << name_of(combination);
+    EXPECT_LE(m.mean, p13.b + kZLimit * m.se) << name_of(combination);
   }
 }
 
 // p16: gaps between adjacent fruitlet sites are Exp(rate). Only gaps starting at least 10 / rate
 // before the spikelet's end are used, so the end of the spikelet does not truncate them
 // (probability e^-10).
-void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
-                                 [[maybe_unused]] const Combination& combination) {
+void check_p16_gaps_are_exponential(const db::ParameterSet& set,
+                                    const std::vector<db::Bunch>& sample,
+                                    [[maybe_unused]] const Combination& combination) {
   const double rate = set.p16_fruitlet_gap_per_cm.a;
   std::vector<double> gaps;
   for (const auto& b : sample) {
@@ -104,13 +105,13 @@ void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<
   ASSERT_GT(gaps.size(), 5000U);
   const double n = static_cast<double>(gaps.size());
   const double mean = std::accumulate(gaps.begin(), gaps.end(), 0.0) / n;
-  EXPECT_NEAR(mean, 1.0 / rate, z_limit * (1.0 / rate) / std::sqrt(n)) << name_of(combination);
+  EXPECT_NEAR(mean, 1.0 / rate, kZLimit * (1.0 / rate) / std::sqrt(n)) << name_of(combination);
   // Shape, not only the mean: the share of gaps above the mean is e^-1, above twice the mean e^-2.
   for (double multiple : {1.0, 2.0}) {
     const double p = std::exp(-multiple);
     double above = 0.0;
     for (double g : gaps) above += g > multiple / rate ? 1.0 : 0.0;
-    EXPECT_NEAR(above / n, p, z_limit * std::sqrt(p * (1.0 - p) / n))
+    EXPECT_NEAR(above / n, p, kZLimit * std::sqrt(p * (1.0 - p) / n))
         << name_of(combination) << " x" << multiple;
   }
   // The first site is never closer to the base than this spikelet's p14.
@@ -125,9 +126,9 @@ void check_P16GapsAreExponential(const db::ParameterSet& set, const std::vector<
 
 // p6 and p9: each 3-degree slot is a Bernoulli trial, so each cluster's count is binomial around
 // p9 * p6; the pooled z-score over all bunches must be small. The drawn p6 follows its triangle.
-void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
-                                   const std::vector<db::Bunch>& sample,
-                                   [[maybe_unused]] const Combination& combination) {
+void check_p6_p9_spikelets_per_cluster(const db::ParameterSet& set,
+                                       const std::vector<db::Bunch>& sample,
+                                       [[maybe_unused]] const Combination& combination) {
   std::vector<double> p6;
   for (int k = 0; k < db::kClusterCount; ++k) {
     double observed = 0.0;
@@ -143,12 +144,12 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
       for (const auto& s : b.spikelets) counted += static_cast<int>(s.cluster) == k ? 1 : 0;
       ASSERT_EQ(counted, b.spikelets_per_cluster[static_cast<std::size_t>(k)]);
     }
-    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), z_limit)
+    EXPECT_LT(std::abs(observed - expected) / std::sqrt(variance), kZLimit)
         << name_of(combination) << " cluster " << k;
   }
   for (const auto& b : sample) p6.push_back(b.parameters.p6_spikelet_count);
   const MeanSe m = mean_se(p6);
-  EXPECT_NEAR(m.mean, set.p6_spikelet_count.mean(), z_limit * m.se) << name_of(combination);
+  EXPECT_NEAR(m.mean, set.p6_spikelet_count.mean(), kZLimit * m.se) << name_of(combination);
   // Slots are 3 degrees apart: never two spikelets in one slot of one cluster.
   for (const auto& b : sample) {
     std::vector<int> used(db::kClusterCount * db::kSlotsPerCluster, 0);
@@ -160,8 +161,8 @@ void check_P6P9SpikeletsPerCluster(const db::ParameterSet& set,
 }
 
 // p17: each site loses its fruitlet with probability p17 (pooled binomial).
-void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
-                           [[maybe_unused]] const Combination& combination) {
+void check_p17_fallout_share(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
+                             [[maybe_unused]] const Combination& combination) {
   double sites = 0.0;
   double fallen = 0.0;
   for (const auto& b : sample) {
@@ -171,15 +172,15 @@ void check_P17FalloutShare(const db::ParameterSet& set, const std::vector<db::Bu
     }
   }
   const double p = set.p17_fallout_probability.a;
-  EXPECT_NEAR(fallen / sites, p, z_limit * std::sqrt(p * (1.0 - p) / sites))
+  EXPECT_NEAR(fallen / sites, p, kZLimit * std::sqrt(p * (1.0 - p) / sites))
       << name_of(combination);
 }
 
 // p10: the drawn length follows its triangle; bottom spikelets are p10 long up to their small
 // noise; inner clusters are shorter; every curve has 250 points and its polyline length is its
 // length.
-void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
-                             [[maybe_unused]] const Combination& combination) {
+void check_p10_spikelet_length(const db::ParameterSet& set, const std::vector<db::Bunch>& sample,
+                               [[maybe_unused]] const Combination& combination) {
   std::vector<double> drawn;
   std::vector<double> relative;
   for (const auto& b : sample) {
@@ -203,17 +204,17 @@ void check_P10SpikeletLength(const db::ParameterSet& set, const std::vector<db::
     }
   }
   const MeanSe d = mean_se(drawn);
-  EXPECT_NEAR(d.mean, set.p10_spikelet_length_cm.mean(), z_limit * d.se) << name_of(combination);
+  EXPECT_NEAR(d.mean, set.p10_spikelet_length_cm.mean(), kZLimit * d.se) << name_of(combination);
   const MeanSe r = mean_se(relative);
-  EXPECT_NEAR(r.mean, 0.0, z_limit * r.se) << name_of(combination);
+  EXPECT_NEAR(r.mean, 0.0, kZLimit * r.se) << name_of(combination);
   // Documented per-spikelet noise: sigma 3 % clipped at 2 sigma.
   for (double v : relative) ASSERT_LE(std::abs(v), 0.06 + 1e-12);
 }
 
 // The other drawn values stay inside their Table 2 support and follow their means.
-void check_DrawnValuesFollowTable2(const db::ParameterSet& set,
-                                   const std::vector<db::Bunch>& sample,
-                                   [[maybe_unused]] const Combination& combination) {
+void check_drawn_values_follow_table2(const db::ParameterSet& set,
+                                      const std::vector<db::Bunch>& sample,
+                                      [[maybe_unused]] const Combination& combination) {
   const auto& s = set;
   struct Field {
     const char* name;
@@ -247,7 +248,7 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set,
       x.push_back(v);
     }
     const double se = std::sqrt(f.d->variance() / static_cast<double>(x.size()));
-    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), z_limit * se + 1e-12)
+    EXPECT_NEAR(mean_se(x).mean, f.d->mean(), kZLimit * se + 1e-12)
         << name_of(combination) << " " << f.name;
   }
   for (const auto& b : sample) {
@@ -259,9 +260,9 @@ void check_DrawnValuesFollowTable2(const db::ParameterSet& set,
 
 // L is an axial distance from the bundling point to each bottom spikelet's k-th fruitlet (here
 // along the hanging direction, -z): positive, no longer than the spikelet, and it grows with k.
-void check_RemainingLengthIsConsistent(const db::ParameterSet& set,
-                                       const std::vector<db::Bunch>& sample,
-                                       [[maybe_unused]] const Combination& combination) {
+void check_remaining_length_is_consistent(const db::ParameterSet& set,
+                                          const std::vector<db::Bunch>& sample,
+                                          [[maybe_unused]] const Combination& combination) {
   const int k = set.kept_fruitlets_per_bottom_spikelet;
   const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
   for (const auto& b : sample) {
@@ -280,31 +281,31 @@ TEST_P(BunchStatistics, ThesisChecks) {
   const std::vector<db::Bunch>& sample = bunches(GetParam());
   {
     SCOPED_TRACE("P13FruitletsPerBottomSpikelet");
-    check_P13FruitletsPerBottomSpikelet(set, sample, GetParam());
+    check_p13_fruitlets_per_bottom_spikelet(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("P16GapsAreExponential");
-    check_P16GapsAreExponential(set, sample, GetParam());
+    check_p16_gaps_are_exponential(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("P6P9SpikeletsPerCluster");
-    check_P6P9SpikeletsPerCluster(set, sample, GetParam());
+    check_p6_p9_spikelets_per_cluster(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("P17FalloutShare");
-    check_P17FalloutShare(set, sample, GetParam());
+    check_p17_fallout_share(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("P10SpikeletLength");
-    check_P10SpikeletLength(set, sample, GetParam());
+    check_p10_spikelet_length(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("DrawnValuesFollowTable2");
-    check_DrawnValuesFollowTable2(set, sample, GetParam());
+    check_drawn_values_follow_table2(set, sample, GetParam());
   }
   {
     SCOPED_TRACE("RemainingLengthIsConsistent");
-    check_RemainingLengthIsConsistent(set, sample, GetParam());
+    check_remaining_length_is_consistent(set, sample, GetParam());
   }
 }
 

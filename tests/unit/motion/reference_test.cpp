@@ -16,7 +16,7 @@
 namespace datethin::motion {
 namespace {
 
-const char* kPython = "/usr/bin/python3";
+constexpr const char* kPython = "/usr/bin/python3";
 
 struct Run {
   Eigen::Vector3d start_m, goal_m, v0_mps;

@@ -23,21 +23,21 @@ namespace dv = datethin::vision;
 
 namespace {
 
-enum : std::uint8_t { kOther = 0, kStrand = 1, kFruit = 2, kRachis = 3 };
+enum : std::uint8_t { class_other = 0, class_strand = 1, class_fruit = 2, class_rachis = 3 };
 
 // DESIGN 4.3's colour test: value and saturation from the brightest and darkest channel, hue in
 // degrees in single precision; hues above 300 degrees and blue-brightest pixels are in no band.
 std::uint8_t reference_material(int b, int g, int r, const dv::ColourModel& c) {
   const int mx = std::max({b, g, r});
   const bool red_max = r >= g && r >= b;
-  if (red_max && g < b) return kOther;
-  if (!red_max && g < b) return kOther;
+  if (red_max && g < b) return class_other;
+  if (!red_max && g < b) return class_other;
   const int mn = red_max ? b : std::min(r, b);
   const auto v = static_cast<float>(mx);
   const auto d = static_cast<float>(mx - mn);
   const float any_s = static_cast<float>(
       std::min({c.strand_saturation_min, c.fruit_saturation_min, c.rachis_saturation_min}));
-  if (v < static_cast<float>(c.value_min) || d < any_s * v) return kOther;
+  if (v < static_cast<float>(c.value_min) || d < any_s * v) return class_other;
   const float h = red_max ? 60.0F * static_cast<float>(g - b) / d
                           : 60.0F * (2.0F + static_cast<float>(b - r) / d);
   const float s = d / v;
@@ -46,10 +46,12 @@ std::uint8_t reference_material(int b, int g, int r, const dv::ColourModel& c) {
     return h >= static_cast<float>(lo) && below_hi && s >= static_cast<float>(s_min);
   };
   if (in(c.strand_hue_min_deg, c.strand_hue_max_deg, c.strand_saturation_min, false))
-    return kStrand;
-  if (in(c.fruit_hue_min_deg, c.fruit_hue_max_deg, c.fruit_saturation_min, false)) return kFruit;
-  if (in(c.rachis_hue_min_deg, c.rachis_hue_max_deg, c.rachis_saturation_min, true)) return kRachis;
-  return kOther;
+    return class_strand;
+  if (in(c.fruit_hue_min_deg, c.fruit_hue_max_deg, c.fruit_saturation_min, false))
+    return class_fruit;
+  if (in(c.rachis_hue_min_deg, c.rachis_hue_max_deg, c.rachis_saturation_min, true))
+    return class_rachis;
+  return class_other;
 }
 
 dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::SegmentationParams& params) {
@@ -73,7 +75,8 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
   for (int y = 0; y < bgr.rows; ++y) {
     for (int x = 0; x < bgr.cols; ++x) {
       const std::uint8_t m = materials.at<std::uint8_t>(y, x);
-      if (m == kStrand || m == kFruit) ++spikelets[static_cast<std::size_t>(labels.at<int>(y, x))];
+      if (m == class_strand || m == class_fruit)
+        ++spikelets[static_cast<std::size_t>(labels.at<int>(y, x))];
     }
   }
   if (n <= 1) return out;
@@ -103,13 +106,13 @@ dv::Segmentation reference_segmentation(const cv::Mat& bgr, const dv::Segmentati
   for (int y = 0; y < bgr.rows; ++y) {
     for (int x = 0; x < bgr.cols; ++x) {
       if (keep[static_cast<std::size_t>(labels.at<int>(y, x))] == 0) continue;
-      if (materials.at<std::uint8_t>(y, x) == kRachis) {
+      if (materials.at<std::uint8_t>(y, x) == class_rachis) {
         out.rachis.at<std::uint8_t>(y, x) = 255;
         ++out.rachis_pixels;
       } else {
         out.spikelets.at<std::uint8_t>(y, x) = 255;
         ++out.spikelet_pixels;
-        if (materials.at<std::uint8_t>(y, x) == kFruit) {
+        if (materials.at<std::uint8_t>(y, x) == class_fruit) {
           out.fruitlets.at<std::uint8_t>(y, x) = 255;
           ++out.fruitlet_pixels;
         }

@@ -174,7 +174,8 @@ class TaskBook {
 
   std::size_t capacity_;
   std::list<OpenTask> open_;
-  std::unordered_map<std::uint64_t, typename std::list<OpenTask>::iterator> index_;
+  using OpenIterator = typename std::list<OpenTask>::iterator;
+  std::unordered_map<std::uint64_t, OpenIterator> index_;
   std::unordered_set<std::uint64_t> ended_;
   std::list<std::uint64_t> ended_order_;
   std::unordered_set<std::uint64_t> cancelled_early_;
