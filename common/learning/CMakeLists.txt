@@ -1,5 +1,5 @@
 # datethin::learning — MLP, kernel regression, PCA/LLE, metrics, model files. Pure C++ on Eigen.
-option(DATETHIN_LEARNING_AVX2 "Build the learning library with AVX2/FMA/F16C (allowed by issue 5; not the bunch library)" ON)
+option(DATETHIN_LEARNING_AVX2 "Build the learning kernels with AVX2/FMA/F16C (allowed by issue 5)" ON)
 
 add_library(datethin_learning
   src/random.cpp
@@ -14,6 +14,7 @@ add_library(datethin_learning
   src/pca.cpp
   src/lle.cpp
   src/plot.cpp
+  src/simd_kernels.cpp
 )
 add_library(datethin::learning ALIAS datethin_learning)
 target_include_directories(datethin_learning PUBLIC
@@ -22,14 +23,13 @@ target_link_libraries(datethin_learning
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Threads::Threads datethin::warnings)
 if(DATETHIN_LEARNING_AVX2)
-  # PUBLIC on purpose: Eigen is header-only and its configuration must be the same in every
-  # translation unit of a program. Built with AVX, Eigen aligns its heap blocks to 32 bytes with its
-  # own allocator; a consumer built without AVX uses plain malloc/free, so a matrix crossing the
-  # boundary is freed by the wrong allocator (seen here: "double free or corruption"), and pinning the
-  # alignment to 16 instead crashes the AVX packing kernels. So everything that links
-  # datethin::learning is compiled with the same flags. A program that also links an Eigen-using
-  # library built without them (e.g. the bunch library, kept at the baseline ISA for determinism) must
-  # not pass Eigen objects between the two, or must configure with -DDATETHIN_LEARNING_AVX2=OFF.
-  target_compile_options(datethin_learning PUBLIC -mavx2 -mfma -mf16c)
+  # Only the kernels (simd_kernels.cpp) are built with AVX2/FMA/F16C. They take raw pointers and no
+  # Eigen type, so no Eigen object built with one alignment meets code built with another (with
+  # the flags PUBLIC, Eigen's 32-byte heap blocks were freed by a baseline consumer's allocator:
+  # "double free or corruption"); the rest of the library and everything that links it stay at
+  # the baseline ISA. Kept out of the unity batches, which would give their other files the flags.
+  set_source_files_properties(src/simd_kernels.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mfma;-mf16c"
+    SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 set_target_properties(datethin_learning PROPERTIES POSITION_INDEPENDENT_CODE ON)

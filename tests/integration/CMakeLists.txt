@@ -20,9 +20,8 @@ foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm
   endif()
 endforeach()
 # Domain libraries some topic tests use to build inputs (e.g. rendered frames) or references; the
-# whole-chain test (main_job_test.cpp) also runs the services' pure logic as its offline path. Not
-# datethin_meta_mapper: it carries the learning library's AVX2 flags, whose Eigen layout must not
-# meet these baseline-ISA libraries in one program.
+# whole-chain test (main_job_test.cpp) also runs the services' pure logic as its offline path; the
+# learned mapping it runs as the datethin-learn program, as a user does.
 set(DATETHIN_TOPIC_TEST_LIBS "")
 foreach(_lib datethin_bunch datethin_vision bunch_generator_core arm_sim_logic datethin_robot)
   if(TARGET ${_lib})

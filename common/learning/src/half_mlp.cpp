@@ -1,68 +1,16 @@
 #include "datethin/learning/half_mlp.hpp"
 
+#include "dense_kernels.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
-#if defined(__AVX2__) && defined(__FMA__) && defined(__F16C__)
-#include <immintrin.h>
-#define DATETHIN_HALF_SIMD 1
-#else
-#define DATETHIN_HALF_SIMD 0
-#endif
-
 namespace datethin::learning {
-namespace {
 
-std::uint16_t to_half(float v) {
-#if DATETHIN_HALF_SIMD
-  return static_cast<std::uint16_t>(_cvtss_sh(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
-#else
-  const _Float16 h = static_cast<_Float16>(v);
-  std::uint16_t bits = 0;
-  std::memcpy(&bits, &h, sizeof bits);
-  return bits;
-#endif
-}
-
-#if !DATETHIN_HALF_SIMD
-float from_half(std::uint16_t bits) {
-  _Float16 h;
-  std::memcpy(&h, &bits, sizeof bits);
-  return static_cast<float>(h);
-}
-#endif
-
-#if DATETHIN_HALF_SIMD
-/// y[0 .. 8V) = b + W x for one block of 8V rows (column-major, leading dimension ld), optional
-/// ReLU. Only the inputs listed in `active` are read: the others are zero (ReLU), and adding 0 * w
-/// leaves every float sum as it was, so skipping them changes no bit of the result.
-template <int V>
-inline void block(const std::uint16_t* w, std::size_t ld, const float* b, const float* x,
-                  const int* active, int count, float* y, bool relu) {
-  __m256 acc[V];
-#pragma GCC unroll 8
-  for (int v = 0; v < V; ++v) acc[v] = _mm256_load_ps(b + 8 * v);
-  for (int k = 0; k < count; ++k) {
-    const int i = active[k];
-    const __m256 xi = _mm256_broadcast_ss(x + i);
-    const std::uint16_t* col = w + static_cast<std::size_t>(i) * ld;
-#pragma GCC unroll 8
-    for (int v = 0; v < V; ++v) {
-      const __m256 wv =
-          _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(col + 8 * v)));
-      acc[v] = _mm256_fmadd_ps(wv, xi, acc[v]);
-    }
-  }
-#pragma GCC unroll 8
-  for (int v = 0; v < V; ++v)
-    _mm256_store_ps(y + 8 * v, relu ? _mm256_max_ps(acc[v], _mm256_setzero_ps()) : acc[v]);
-}
-#endif
-
-}  // namespace
+using kernels::to_half;
 
 HalfPrecisionMlp::HalfPrecisionMlp(const Mlp& network) : architecture_(network.architecture()) {
   const auto sizes = architecture_.layer_sizes();
@@ -134,25 +82,7 @@ void HalfPrecisionMlp::forward(Eigen::Ref<const Eigen::VectorXf> x, Eigen::Ref<E
     const std::uint16_t* w = half_weights_.data() + layer.weights;
     const float* b = biases_.data() + layer.bias;
     const auto ld = static_cast<std::size_t>(layer.padded_outputs);
-#if DATETHIN_HALF_SIMD
-    int o = 0;
-    for (; o + 64 <= layer.padded_outputs; o += 64)
-      block<8>(w + o, ld, b + o, in, active, count, out + o, relu);
-    for (; o + 32 <= layer.padded_outputs; o += 32)
-      block<4>(w + o, ld, b + o, in, active, count, out + o, relu);
-    for (; o + 8 <= layer.padded_outputs; o += 8)
-      block<1>(w + o, ld, b + o, in, active, count, out + o, relu);
-#else
-    for (int o = 0; o < layer.padded_outputs; ++o) {
-      float acc = b[o];
-      for (int k = 0; k < count; ++k) {
-        const auto i = static_cast<std::size_t>(active[k]);
-        acc = std::fma(from_half(w[static_cast<std::size_t>(o) + i * ld]), in[i],
-                       acc);  // as the vector path
-      }
-      out[o] = relu ? std::max(acc, 0.0F) : acc;
-    }
-#endif
+    kernels::half_layer(w, ld, layer.padded_outputs, b, in, active, count, out, relu);
     if (relu) {
       // The next layer reads only the units this ReLU left above zero (about half of them).
       count = 0;

@@ -212,9 +212,9 @@ class Trainer {
           .init = params + offsets_[l] +
                   static_cast<std::size_t>(n_out) * static_cast<std::size_t>(n_in)};
       if (l + 1 < layers) {
-        kernels::multiply<kernels::Epilogue::relu>(p);
+        kernels::multiply(kernels::Epilogue::relu, p);
       } else {
-        kernels::multiply<kernels::Epilogue::store>(p);
+        kernels::multiply(kernels::Epilogue::store, p);
       }
     }
     const float* out = activations_.back().data();
@@ -274,7 +274,7 @@ class Trainer {
                                  .b_n = rows,
                                  .C = gw,
                                  .ldc = n_out};
-        kernels::multiply<kernels::Epilogue::store>(p);
+        kernels::multiply(kernels::Epilogue::store, p);
       } else {
         MatrixMap(gw, n_out, n_in).noalias() =
             ConstMatrixMap(delta, rows, n_out).transpose() * ConstMatrixMap(a_in, rows, n_in);
@@ -293,7 +293,7 @@ class Trainer {
                                  .C = next,
                                  .ldc = rows,
                                  .mask = a_in};
-        kernels::multiply<kernels::Epilogue::mask_pos>(p);
+        kernels::multiply(kernels::Epilogue::mask_pos, p);
         std::swap(delta, next);
       }
     }

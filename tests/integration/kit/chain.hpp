@@ -5,9 +5,7 @@
 // TaskOutcome (DONE, or refused with a stage and a reason), and every DONE outcome agrees with the
 // offline library path for the same seed: the bunch regenerated from (seed, index), its frame
 // rendered again, perception and the arm's cut scoring as library calls, the learned mapping
-// through its offline command (`datethin-learn predict`: the learning library is built with AVX2
-// and its Eigen objects must not meet the baseline-ISA bunch and vision libraries in one program,
-// see common/learning/CMakeLists.txt).
+// through its offline program (`datethin-learn predict`, as a user runs it).
 
 #include "process.hpp"
 

@@ -1,8 +1,7 @@
 datethin_add_unit_test(bunch_generator_unit_tests
   SOURCES node_parts_test.cpp dataset_test.cpp ended_ledger_test.cpp
   LIBS bunch_generator_core datethin::vision opencv_imgcodecs)
-# The dataset files against the mapper's reader. datethin::learning brings its AVX2 Eigen flags, so
-# this binary only hands options and text to the dataset writer (see common/learning/CMakeLists.txt).
+# The dataset files against the mapper's reader (datethin::learning's dataset parser).
 datethin_add_unit_test(bunch_generator_dataset_format_tests
   SOURCES dataset_format_test.cpp
   LIBS bunch_generator_core datethin::learning)
