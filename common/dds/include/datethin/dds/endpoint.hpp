@@ -38,8 +38,10 @@ template <TopicType T>
 class Writer {
  public:
   explicit Writer(const Participant& participant,
-                  const Qos& qos = writer_qos(TopicTraits<T>::profile))
-      : topic_(participant),
+                  const Qos& qos = writer_qos(TopicTraits<T>::profile),
+                  WriterPolicy policy = default_writer_policy<T>())
+      : policy_(policy),
+        topic_(participant),
         entity_(check_entity(
             dds_create_writer(participant.handle(), topic_.handle(), qos.get(), nullptr),
             "create writer")) {}
@@ -62,8 +64,10 @@ class Writer {
         timeout);
   }
   [[nodiscard]] dds_entity_t handle() const { return entity_.handle(); }
+  [[nodiscard]] const WriterPolicy& policy() const { return policy_; }
 
  private:
+  WriterPolicy policy_;
   Topic<T> topic_;
   Entity entity_;
 };

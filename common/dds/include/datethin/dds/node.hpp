@@ -76,19 +76,20 @@ class ServiceNode {
 
   // Stamps the header (producer, instance, per-writer sequence number, source and wall time),
   // writes, and counts. Returns false (counted as dropped, logged) when the write fails.
-  // A TaskOutcome's instance is retired (unregistered) QosLimits::kOutcomeRetention later.
+  // The instance is then retired as the writer's policy says (WriterPolicy: a TaskOutcome's is
+  // unregistered QosLimits::kOutcomeRetention later).
   template <TopicType T>
   bool publish(const Writer<T>& writer, T& sample);
 
   enum class Retire { unregister, dispose_and_unregister };
-  // Ends task `task_id`'s instance in `writer` after `grace` (monotonic time): disposes it first
-  // when asked (readers learn the task is over), then unregisters it, which frees the instance in
-  // the writer's history and, once they have taken its last sample, in every reader. Without it
-  // the readers' max_instances (QosLimits::kTaskMaxInstances) fill after that many tasks and
-  // every later task is refused. Not at once: with keep-last 1 a dispose replaces the sample in
-  // the writer's history, and a reader still waiting for a retransmission (a loaded recorder)
-  // would lose it. Counted as retired.<Topic>; a second call for a pending one is ignored; run()
-  // carries out the pending ones when the service stops.
+  // Ends task `task_id`'s instance (keyed by TaskKey<T>) in `writer` after `grace` (monotonic
+  // time): disposes it first when asked (readers learn the task is over), then unregisters it,
+  // which frees the instance in the writer's history and, once they have taken its last sample, in
+  // every reader. Without it the readers' max_instances (QosLimits::kTaskMaxInstances) fill after
+  // that many tasks and every later task is refused. Not at once: with keep-last 1 a dispose
+  // replaces the sample in the writer's history, and a reader still waiting for a retransmission (a
+  // loaded recorder) would lose it. Counted as retired.<Topic>; a second call for a pending one is
+  // ignored; run() carries out the pending ones when the service stops.
   template <TopicType T>
   void retire(const Writer<T>& writer, std::uint64_t task_id, std::chrono::nanoseconds grace,
               Retire how);
@@ -257,8 +258,9 @@ bool ServiceNode::publish(const Writer<T>& writer, T& sample) {
     return false;
   }
   ++counters_.published;
-  if constexpr (std::is_same_v<T, datethin_TaskOutcome>) {
-    retire(writer, sample.task_id, QosLimits::kOutcomeRetention, Retire::unregister);
+  if constexpr (requires { TaskKey<T>::field; }) {
+    if (const auto& after = writer.policy().unregister_after_publish)
+      retire(writer, sample.*TaskKey<T>::field, *after, Retire::unregister);
   }
   return true;
 }
@@ -272,11 +274,7 @@ void ServiceNode::retire(const Writer<T>& writer, std::uint64_t task_id,
   retirements_.emplace(
       due_ns, Retirement{writer.handle(), task_id, [this, &writer, task_id, how] {
                            T key{};
-                           if constexpr (requires { key.task_id; }) {
-                             key.task_id = task_id;
-                           } else {
-                             key.bunch_id = task_id;
-                           }
+                           key.*TaskKey<T>::field = task_id;
                            try {
                              if (how == Retire::dispose_and_unregister) writer.dispose(key);
                              writer.unregister(key);
