@@ -1,3 +1,5 @@
+# Helpers for every test binary (the temporary-directory fixture).
+add_subdirectory(support)
 # Unit tests: one folder per library or service node under unit/, discovered.
 datethin_add_rooms(${CMAKE_CURRENT_SOURCE_DIR}/unit)
 

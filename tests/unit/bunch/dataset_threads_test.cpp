@@ -1,11 +1,12 @@
 // The multi-threaded dataset writer: its own binary, labelled `tsan` as well as `unit`, so
 // scripts/test-tsan.sh runs it under ThreadSanitizer without the rest of the bunch tests.
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "datethin/test_support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,8 +24,8 @@ std::string read(const std::filesystem::path& p) {
 }  // namespace
 
 TEST(Dataset, CsvIsWellFormedAndIndependentOfThreadCount) {
-  const auto root =
-      std::filesystem::temp_directory_path() / ("bunch_dataset_test_" + std::to_string(::getpid()));
+  const datethin::test_support::TempDir temp("bunch-dataset-test");
+  const std::filesystem::path& root = temp.path();
   db::DatasetConfig config;
   config.whorl = db::Whorl::second;
   config.epoch = db::Epoch::third;
@@ -73,5 +74,4 @@ TEST(Dataset, CsvIsWellFormedAndIndependentOfThreadCount) {
   const auto with_images = db::write_dataset(config);
   EXPECT_EQ(with_images.images, 3);
   EXPECT_TRUE(std::filesystem::exists(root / "images" / "bunch_000003.png"));
-  std::filesystem::remove_all(root);
 }

@@ -2,6 +2,8 @@
 // (services/bunch-generator/ended_ledger.hpp).
 #include "ended_ledger.hpp"
 
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,19 +12,19 @@
 using datethin::generator::EndedLedger;
 
 namespace {
-std::string temp_file(const std::string& name) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("ended-ledger-test-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
+class EndedLedgerTest : public datethin::test_support::TempDirTest {
+ protected:
+  [[nodiscard]] std::string temp_file(const std::string& name) const {
+    return (temp_dir_ / name).string();
+  }
+};
 std::string contents(const std::string& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 }  // namespace
 
-TEST(EndedLedger, AResumedBatchReadsTheBunchesEndedSinceItsFirstStart) {
+TEST_F(EndedLedgerTest, AResumedBatchReadsTheBunchesEndedSinceItsFirstStart) {
   const std::string path = temp_file("resume.ended");
   {
     EndedLedger first_run(path, std::nullopt);
@@ -42,7 +44,7 @@ TEST(EndedLedger, AResumedBatchReadsTheBunchesEndedSinceItsFirstStart) {
   EXPECT_EQ(again.ended(), (std::set<std::uint64_t>{3, 4, 5}));
 }
 
-TEST(EndedLedger, AFreshBatchEmptiesTheFile) {
+TEST_F(EndedLedgerTest, AFreshBatchEmptiesTheFile) {
   const std::string path = temp_file("fresh.ended");
   { EndedLedger(path, std::nullopt).record(7, 1); }
   EXPECT_EQ(contents(path), "7 1\n");
@@ -51,7 +53,7 @@ TEST(EndedLedger, AFreshBatchEmptiesTheFile) {
   EXPECT_EQ(contents(path), "");
 }
 
-TEST(EndedLedger, AFileThatCannotBeOpenedIsAnErrorNamingIt) {
+TEST_F(EndedLedgerTest, AFileThatCannotBeOpenedIsAnErrorNamingIt) {
   const std::string path = temp_file("no-such-dir") + "/x/y.ended";
   try {
     EndedLedger ledger(path, std::nullopt);

@@ -1,8 +1,9 @@
 #include "compose.hpp"
 
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 
@@ -146,8 +147,8 @@ TEST(Compose, TheShippedStagesScaleOut) {
 
 TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
   namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("datethin-secure-uri-" + std::to_string(::getpid()));
+  const datethin::test_support::TempDir temp("datethin-secure-uri");
+  const fs::path& dir = temp.path();
   fs::create_directories(dir / "identities" / "sensor-fusion");
   std::ofstream(dir / "identities" / "sensor-fusion" / "security.xml") << "<CycloneDDS/>";
   EXPECT_EQ(secure_dds_uri("file:///x/loopback.xml", dir.string(), "sensor-fusion"),
@@ -162,5 +163,4 @@ TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
         << e.what();
     EXPECT_NE(std::string(e.what()).find("make-security.sh"), std::string::npos) << e.what();
   }
-  fs::remove_all(dir);
 }

@@ -1,8 +1,8 @@
 // Parity with an independent implementation: tests/unit/motion/reference_dmp.py (plain Python)
 // re-runs the DMP from the exported JSON; the C++ rollout must agree.
-#include <gtest/gtest.h>
+#include "datethin/test_support/temp_dir.hpp"
 
-#include <unistd.h>
+#include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -32,9 +32,7 @@ std::string vec(const Eigen::Vector3d& v) {
 }
 
 std::vector<std::array<double, 7>> run_reference(const Dmp& dmp, const Run& r) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("datethin_ref_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const datethin::test_support::TempDir dir("datethin-reference");
   const auto params = dir / "params.json", req = dir / "run.json", out = dir / "out.csv";
   std::ofstream(params) << to_json(dmp);
   {
@@ -61,7 +59,6 @@ std::vector<std::array<double, 7>> run_reference(const Dmp& dmp, const Run& r) {
     }
     rows.push_back(row);
   }
-  std::filesystem::remove_all(dir);
   return rows;
 }
 

@@ -1,3 +1,5 @@
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,10 +20,13 @@ namespace {
 
 const std::string kDataDir = DATETHIN_MOTION_DATA_DIR;
 
+// One directory for this binary's files, removed when it ends.
+const datethin::test_support::TempDir& temp_dir() {
+  static const datethin::test_support::TempDir dir("datethin-motion-test");
+  return dir;
+}
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("datethin_motion_" + std::to_string(::getpid()) + "_" + name))
-      .string();
+  return (temp_dir() / name).string();
 }
 
 void write_file(const std::string& path, const std::string& text) {

@@ -1,5 +1,7 @@
 #include "datethin/runtime/config.hpp"
 
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -66,7 +68,8 @@ TEST(ConfigSchema, TopLevelMustBeObject) {
 }
 
 TEST(ConfigSchema, LoadReportsBadJsonWithFileName) {
-  const auto path = std::filesystem::temp_directory_path() / "datethin_config_test_bad.json";
+  const datethin::test_support::TempDir temp("datethin-config-test");
+  const auto path = temp / "bad.json";
   std::ofstream(path) << "{ \"count\": ";
   try {
     (void)schema().load(path.string());
@@ -113,7 +116,8 @@ TEST(ConfigOverrides, SetKeysOverTheFileAndValidatesThem) {
 namespace {
 /// Writes `text` to a file of its own and returns the ConfigError's message of loading it.
 std::string load_error_of(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("datethin_config_test_" + name);
+  const datethin::test_support::TempDir temp("datethin-config-test");
+  const auto path = temp / name;
   std::ofstream(path, std::ios::binary) << text;
   std::string message;
   try {
@@ -147,7 +151,8 @@ TEST(ConfigBadFiles, AConfigOfAnotherVersionNamesTheUnknownKey) {
 }
 
 TEST(ConfigBadFiles, DirectoryIsNamed) {
-  const auto dir = std::filesystem::temp_directory_path() / "datethin_config_test_dir.json";
+  const datethin::test_support::TempDir temp("datethin-config-test");
+  const auto dir = temp / "dir.json";
   std::filesystem::create_directories(dir);
   try {
     (void)schema().load(dir.string());
