@@ -1,7 +1,7 @@
 # Topic-level tests: real programs, real topics, each test in its own DDS domain (DomainLease).
 add_library(datethin_testkit STATIC kit/process.cpp)
 target_include_directories(datethin_testkit PUBLIC kit)
-target_link_libraries(datethin_testkit PUBLIC datethin::dds PRIVATE datethin::warnings)
+target_link_libraries(datethin_testkit PUBLIC datethin::dds datethin_test_support PRIVATE datethin::warnings)
 # Where the programs and the loopback config are; the environment may override both.
 target_compile_definitions(datethin_testkit PRIVATE
   DATETHIN_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin"

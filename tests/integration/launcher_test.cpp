@@ -2,6 +2,8 @@
 // stops everything on SIGINT.
 #include "process.hpp"
 
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -21,9 +23,8 @@ bool wait_for_text(Process& p, const std::string& needle, std::chrono::milliseco
 
 TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
   DomainLease domain;
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("datethin-launcher-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const datethin::test_support::TempDir temp("datethin-launcher");
+  const std::filesystem::path& dir = temp.path();
   const auto compose = dir / "compose.yml";
   std::ofstream(compose) << "services:\n"
                          << "  rec:\n    command: [recorder, record, --out, "
@@ -50,7 +51,6 @@ TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << launcher.stdout_text();
   EXPECT_NE(launcher.stdout_text().find("all services stopped"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Launcher, UnknownServiceIsAUsageError) {

@@ -1,6 +1,8 @@
 // Every program: --help exits 0 and says what it is.
 #include "process.hpp"
 
+#include "datethin/test_support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -50,8 +52,8 @@ TEST(Programs, UnknownOptionIsAUsageError) {
 
 TEST(Programs, EveryServicePrintsItsConfigAndNamesABadKey) {
   DomainLease domain;
-  const auto bad = std::filesystem::temp_directory_path() /
-                   ("datethin-bad-key-" + std::to_string(::getpid()) + ".json");
+  const datethin::test_support::TempDir temp("datethin-bad-key");
+  const auto bad = temp / "bad.json";
   std::ofstream(bad) << R"({"no_such_key_anywhere": 1})";
   ASSERT_FALSE(services().empty());
   for (const auto& p : services()) {
