@@ -401,32 +401,20 @@ std::optional<std::string> Commands::chosen() const {
 }
 
 std::optional<int> Commands::run(std::ostream& out, std::ostream& err) const {
-  const char* name = nullptr;
+  const std::optional<std::string> name = chosen();
+  if (!name) return std::nullopt;
   try {
-    if (*train_cmd_) {
-      name = "train";
-      return train(train_, err);
-    }
-    if (*evaluate_cmd_) {
-      name = "evaluate";
-      return evaluate(evaluate_, out);
-    }
-    if (*predict_cmd_) {
-      name = "predict";
-      return predict(predict_, out);
-    }
-    if (*analyze_cmd_) {
-      name = "analyze";
-      return analyze(analyze_, err);
-    }
+    if (*name == "train") return train(train_, err);
+    if (*name == "evaluate") return evaluate(evaluate_, out);
+    if (*name == "predict") return predict(predict_, out);
+    return analyze(analyze_, err);
   } catch (const UsageError& e) {
-    err << program_ << " " << name << ": " << e.what() << "\n";
+    err << program_ << " " << *name << ": " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {  // files: DatasetError and ModelFileError name the file
-    err << program_ << " " << name << ": " << e.what() << "\n";
+    err << program_ << " " << *name << ": " << e.what() << "\n";
     return 1;
   }
-  return std::nullopt;
 }
 
 }  // namespace datethin::learn

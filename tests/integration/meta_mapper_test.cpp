@@ -88,12 +88,12 @@ Run run_mapper(const std::vector<std::string>& args, std::uint32_t domain,
   return run_program("meta-mapper", args, domain, timeout);
 }
 // The offline workbench (train, evaluate, predict, analyze): no DDS, so no domain.
-Run run_learn(const std::vector<std::string>& args, std::uint32_t /*domain*/) {
+Run run_learn(const std::vector<std::string>& args) {
   return run_program("datethin-learn", args, std::nullopt);
 }
 
 // Trains the model the service tests use (quick grid, a few hundred tuples: about a second).
-fs::path train_model(const fs::path& dir, std::uint32_t domain) {
+fs::path train_model(const fs::path& dir) {
   write_dataset(dir / "train.csv", 300, 7);
   fs::create_directories(dir / "models");
   const auto model = dir / "models" / "thinning_w1_e1.json";
@@ -117,8 +117,7 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
                             "--threads",
                             "2",
                             "--max-epochs",
-                            "400"},
-                           domain);
+                            "400"});
   EXPECT_TRUE(r.status.exited && r.status.code == 0) << r.err;
   return model;
 }
@@ -126,9 +125,8 @@ fs::path train_model(const fs::path& dir, std::uint32_t domain) {
 }  // namespace
 
 TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
-  DomainLease domain;
   const auto dir = work_dir("commands");
-  const auto model = train_model(dir, domain.id());
+  const auto model = train_model(dir);
   ASSERT_TRUE(fs::exists(model));
   ASSERT_TRUE(fs::exists(dir / "models" / "thinning_w1_e1.weights.bin"));
 
@@ -147,8 +145,8 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 
   // evaluate on a fresh test set prints JSON metrics; the model beats the training mean clearly.
   write_dataset(dir / "test.csv", 100, 99);
-  const auto ev = run_learn(
-      {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  const auto ev =
+      run_learn({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()});
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
   const double msae = metrics.at("msae_L").get<double>();
@@ -159,8 +157,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 
   // predict writes the inputs, the outputs and the in-domain flag.
   const auto pr = run_learn({"predict", "--model", model.string(), "--data",
-                             (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()},
-                            domain.id());
+                             (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()});
   ASSERT_EQ(pr.status.code, 0) << pr.err;
   std::ifstream pred(dir / "pred.csv");
   std::string first;
@@ -172,8 +169,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 
   // analyze: PCA and LLE summary, tables and the four plots (data, gnuplot script, PNG each).
   const auto an = run_learn({"analyze", "--data", (dir / "train.csv").string(), "--columns",
-                             "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()},
-                            domain.id());
+                             "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()});
   const bool have_gnuplot = gnuplot_on_path();
   if (have_gnuplot) {
     ASSERT_EQ(an.status.code, 0) << an.err;
@@ -208,37 +204,32 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
 
   // Bad files exit 1 naming the file; bad arguments exit 2.
   const auto missing = run_learn(
-      {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()},
-      domain.id());
+      {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()});
   EXPECT_EQ(missing.status.code, 1);
   EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
   const auto no_column =
       run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
-                 "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"},
-                domain.id());
+                 "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"});
   EXPECT_EQ(no_column.status.code, 1);
   EXPECT_NE(no_column.err.find("XX"), std::string::npos) << no_column.err;
-  const auto bad_method = run_learn(
-      {"train", "--data", (dir / "test.csv").string(), "--inputs", "FL", "--outputs", "L", "--out",
-       (dir / "x.json").string(), "--method", "forest", "--whorl", "1", "--epoch", "1"},
-      domain.id());
+  const auto bad_method = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs",
+                                     "FL", "--outputs", "L", "--out", (dir / "x.json").string(),
+                                     "--method", "forest", "--whorl", "1", "--epoch", "1"});
   EXPECT_EQ(bad_method.status.code, 2) << bad_method.err;
   const auto no_whorl = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL",
-                                   "--outputs", "L", "--out", (dir / "x.json").string()},
-                                  domain.id());
+                                   "--outputs", "L", "--out", (dir / "x.json").string()});
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
   fs::remove_all(dir);
 }
 
 TEST(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
-  DomainLease domain;
-  const auto help = run_learn({"--help"}, domain.id());
+  const auto help = run_learn({"--help"});
   EXPECT_EQ(help.status.code, 0);
   for (const char* command : {"train", "evaluate", "predict", "analyze"})
     EXPECT_THAT(help.out, ::testing::HasSubstr(command));
-  EXPECT_EQ(run_learn({"--no-such-option"}, domain.id()).status.code, 2);
-  EXPECT_EQ(run_learn({}, domain.id()).status.code, 2) << "a command is required";
+  EXPECT_EQ(run_learn({"--no-such-option"}).status.code, 2);
+  EXPECT_EQ(run_learn({}).status.code, 2) << "a command is required";
 }
 
 TEST(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
@@ -255,7 +246,6 @@ TEST(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
 }
 
 TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
-  DomainLease domain;
   const auto dir = work_dir("first-fruitlet");
   write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
@@ -279,15 +269,14 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
                              "--threads",
                              "2",
                              "--max-epochs",
-                             "400"},
-                            domain.id());
+                             "400"});
   ASSERT_EQ(tr.status.code, 0) << tr.err;
   nlohmann::json header;
   std::ifstream(model) >> header;
   EXPECT_EQ(header["inputs"][4], (nlohmann::json{{"name", "FD"}, {"unit", "cm"}}));
   write_dataset(dir / "test.csv", 100, 99, true);
-  const auto ev = run_learn(
-      {"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()}, domain.id());
+  const auto ev =
+      run_learn({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()});
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
   EXPECT_LT(metrics.at("msae_L").get<double>(), metrics.at("trivial_msae_L").get<double>() / 2)
@@ -297,7 +286,7 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
 TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
   DomainLease domain;
   const auto dir = work_dir("fixed-length");
-  const auto model = train_model(dir, domain.id());
+  const auto model = train_model(dir);
   nlohmann::json header;
   std::ifstream(model) >> header;
   const double training_mean = header["training"]["output_mean"][0].get<double>();
@@ -318,13 +307,12 @@ TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
 TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   DomainLease domain;
   const auto dir = work_dir("service");
-  train_model(dir, domain.id());
+  train_model(dir);
   write_throw_dataset(dir / "throws.csv", 200);
   const auto thr =
       run_learn({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
                  "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
-                 "--method", "kernel-ridge"},
-                domain.id());
+                 "--method", "kernel-ridge"});
   ASSERT_EQ(thr.status.code, 0) << thr.err;
 
   const dds::Participant participant(domain.id());
