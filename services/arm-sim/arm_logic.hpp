@@ -1,136 +1,154 @@
 #pragma once
-// arm-sim's bookkeeping without DDS: what is remembered of each task until its outcome, the
-// SafetyStop latch over all sources, the fixed-rate control schedule, the simulated clock arm-sim
-// owns with --rate-factor, the thinning truth it scores against and the flight model of a throw.
-// ArmNode wires these to topics.
+// arm-sim's logic without DDS: which Trajectory runs and which is refused, the queue bound, the
+// quarantine of plans from before a restart, cancels, SafetyStop holds and emergency stops, the
+// truths a cut is scored against, and one control step of the arm. Every call says what the node
+// is to publish (ArmEvents); time comes in as an argument, so tests need no clock. ArmNode keeps
+// the control schedule and the clock it may own.
+
+#include "arm_parts.hpp"
 
 #include "datethin.h"
-#include "datethin/robot/cut_score.hpp"
-#include "datethin/robot/flight.hpp"
+#include "datethin/motion/safety.hpp"
+#include "datethin/robot/arm_follower.hpp"
+#include "datethin/robot/throw_sim.hpp"
+#include "datethin/runtime/config.hpp"
 #include "datethin/runtime/task_book.hpp"
-
-#include <Eigen/Core>
+#include "datethin/runtime/validate.hpp"
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 namespace datethin::armsim {
 
-// What the arm keeps of a task from its Trajectory until the task's outcome is published.
-struct TaskInfo {
-  std::uint64_t task_id = 0;
-  std::uint32_t revision = 0;
-  datethin_TaskKind kind = datethin_TASK_THINNING;
-  std::uint64_t bunch_id = 0;
-  Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();
-  double remaining_length_cm = 0.0;
-  double planned_peak_speed_time_s = 0.0;  // throwing: release time on the planned trajectory
-  datethin_FlightModel flight_model = datethin_FLIGHT_BALLISTIC;
-  double throw_angle_deg = 0.0;  // throwing: beta and R, which the adapted flight model needs
-  double throw_radius_m = 0.0;
-  std::int64_t capture_time_ns = 0;
+[[nodiscard]] runtime::ConfigSchema config_schema();
+
+// The config keys of config_schema() in one struct.
+struct ArmSettings {
+  robot::FollowerConfig follower;  // control period, goal tolerance, settle and silence timeouts
+  int max_catch_up_steps = 50;
+  double sim_clock_period_ms = 20.0;
+  std::size_t max_queued_tasks = 8;
+  double max_trajectory_s = 120.0;
+  std::size_t max_truth_fruitlets = 50000;
+};
+[[nodiscard]] ArmSettings arm_settings(const runtime::Config& config);
+
+// How long a plan from before a restart waits for the planner's dispose before it ends FAILED.
+inline constexpr auto kRestartQuarantineNs =
+    static_cast<std::int64_t>(runtime::limits::kRestartQuarantineS * 1e9);
+static_assert(runtime::limits::kRestartQuarantineS > runtime::limits::kMaxDisposeGraceS,
+              "a plan from before a restart must outwait the planner's dispose");
+
+// BunchTruths kept for scoring (the oldest bunch is forgotten first).
+inline constexpr std::size_t kTruthCapacity = 1024;
+
+// A refused input: the node rejects it (and counts it under rejection.counter when set).
+struct InputRejection {
+  std::string input;  // "Trajectory", "TaskCancel", "SafetyStop", "BunchTruth"
+  runtime::CountedRejection rejection;
 };
 
-// What the arm remembers of its tasks: the open ones in arrival order (the queue order) with their
-// TaskInfo, the ended ones (refused afterwards: transient-local re-delivery must not run a task
-// twice) and those cancelled before their Trajectory arrived (they end as cancelled on arrival).
-using TaskBook = runtime::TaskBook<std::uint32_t, TaskInfo>;
+struct LogLine {
+  enum class Level { info, warn };
+  Level level = Level::info;
+  std::string text;
+};
 
-// Opens or revises the task of `info` (a newer revision keeps the task's place).
-void track(TaskBook& book, const TaskInfo& info);
+// What one call asks the node to do: publish `outcomes` and `arm_state`, refuse `rejections`,
+// count `counters` once each, report `errors` (last_error without a rejection), log `log`, and
+// set the service state when `service_state` is set.
+struct ArmEvents {
+  std::vector<datethin_TaskOutcome> outcomes;
+  std::vector<InputRejection> rejections;
+  std::vector<std::string> counters;
+  std::vector<std::string> errors;
+  std::vector<LogLine> log;
+  std::optional<datethin_ServiceState> service_state;
+  std::optional<datethin_ArmState> arm_state;
+};
 
-// SafetyStop is keyed by source: the arm holds while any source's latest command is HOLD, and is
-// emergency-stopped while any source's latest command is EMERGENCY_STOP (that source's RESUME
-// clears it). A source that disappears keeps its last command: silence is not consent.
-class SafetyLatch {
+class ArmLogic {
  public:
-  // `wall_time_ns`: the command's header.wall_time_ns (0: not stamped).
-  void apply(const std::string& source, datethin_SafetyCommand command, const std::string& reason,
-             std::int64_t wall_time_ns = 0);
-  // Wall time of `source`'s command in force (0: none, or not stamped).
-  [[nodiscard]] std::int64_t wall_time_ns(const std::string& source) const;
-  [[nodiscard]] bool holding() const;
-  [[nodiscard]] bool emergency() const;
-  // "source: reason" of the first source that holds or stops (empty when none).
-  [[nodiscard]] std::string why() const;
+  // `started_wall_ns`: when this arm started; a Trajectory stamped earlier was planned before a
+  // restart. `ik_seed` seeds the reachability check's IK restarts.
+  ArmLogic(const ArmSettings& settings, std::string arm_id, std::int64_t started_wall_ns,
+           std::uint64_t ik_seed = 20260101);
+
+  // `monotonic_ns` starts the restart quarantine of a plan from before a restart.
+  ArmEvents on_trajectory(const datethin_Trajectory& t, std::int64_t monotonic_ns);
+  // The planner disposed a task's Trajectory: a quarantined plan of it ended before the restart.
+  ArmEvents on_trajectory_disposed(std::uint64_t task_id);
+  ArmEvents on_cancel(const datethin_TaskCancel& c);
+  ArmEvents on_safety(const datethin_SafetyStop& s);
+  ArmEvents on_truth(const datethin_BunchTruth& truth);
+  // Ends FAILED the quarantined plans whose wait has passed at `monotonic_ns`.
+  ArmEvents end_quarantined(std::int64_t monotonic_ns);
+  // One control period at `now_ns` (the clock the arm runs on). `source_matched`: a Trajectory
+  // writer is matched (the silent-source hold).
+  ArmEvents control_step(std::int64_t now_ns, bool source_matched);
+
+  [[nodiscard]] const std::string& arm_id() const { return arm_id_; }
+  [[nodiscard]] double control_period_s() const { return settings_.follower.control_period_s; }
+  [[nodiscard]] robot::ArmStatus status() const { return follower_.status(); }
+  [[nodiscard]] std::size_t quarantined() const { return quarantined_.size(); }
+  [[nodiscard]] std::size_t truths() const { return truths_.size(); }
 
  private:
-  struct Entry {
-    datethin_SafetyCommand command;
+  // A plan from before a restart, held until its quarantine ends.
+  struct Quarantined {
+    TaskInfo info;
+    std::int64_t fail_at_monotonic_ns = 0;
     std::string reason;
-    std::int64_t wall_time_ns = 0;
   };
-  std::map<std::string, Entry> by_source_;
+
+  // Why a trajectory planned before this arm started must not run (empty: it was not): after a
+  // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
+  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t,
+                                                   const motion::Trajectory& m) const;
+  // The checks of a trajectory that passed the revision verdict; false when it was refused.
+  bool admit(const datethin_Trajectory& t, const TaskInfo& info, bool is_new, ArmEvents& events);
+  void refuse_unreachable(const datethin_Trajectory& t, const TaskInfo& info, bool is_new,
+                          const std::string& reason, ArmEvents& events);
+  void submit(const datethin_Trajectory& t, TaskInfo info, motion::Trajectory trajectory,
+              bool is_new, ArmEvents& events);
+  void apply_safety(ArmEvents& events);
+  [[nodiscard]] datethin_ServiceState service_state() const;
+  void track_release(const std::optional<robot::TaskResult>& result,
+                     const robot::ArmStatus& status);
+  [[nodiscard]] datethin_ArmState arm_state(const robot::ArmStatus& status) const;
+  // Outcome of a task the follower ended (done, failed, cancelled).
+  void publish_result(const robot::TaskResult& result, ArmEvents& events,
+                      std::optional<datethin_TaskStatus> status_override = {});
+  void score(const robot::TaskResult& r, const TaskInfo& info, datethin_TaskOutcome& o) const;
+  // Outcome of a task that ends without running (cancelled in the queue, refused on arrival).
+  void publish_unrun(const TaskInfo& info, datethin_TaskStatus status, const std::string& reason,
+                     ArmEvents& events);
+  void send_outcome(datethin_TaskOutcome& o, const TaskInfo& info, ArmEvents& events);
+
+  ArmSettings settings_;
+  std::string arm_id_;
+  std::int64_t started_wall_ns_;
+  robot::ArmFollower follower_;
+  motion::Workspace reach_;
+  TaskBook book_;
+  std::map<std::uint64_t, Quarantined> quarantined_;
+  SafetyLatch latch_;
+  bool estopped_ = false;
+  bool silent_ = false;
+  std::map<std::uint64_t, TruthSummary> truths_;  // by bunch_id, bounded (oldest dropped)
+  std::deque<std::uint64_t> truth_order_;
+  std::mt19937_64 ik_rng_;
+  // Per-step state of the running task (throwing: the release at peak tool speed).
+  Eigen::Vector3d last_tool_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tool_velocity_mps_ = Eigen::Vector3d::Zero();
+  std::uint64_t tracked_task_ = 0;
+  double tracked_time_s_ = 0.0;
+  robot::ReleaseTracker release_;
 };
-
-// Fixed-period control steps on a clock: how many are due now. More than `max_steps_per_tick`
-// due at once means the loop fell behind; the excess is skipped (counted) so the arm never races.
-class StepSchedule {
- public:
-  StepSchedule(std::int64_t period_ns, int max_steps_per_tick);
-  void start(std::int64_t now_ns) {
-    next_ns_ = now_ns;
-    started_ = true;
-  }
-  // Steps due at `now_ns`; the caller runs them at next_ns(), advancing with advance().
-  [[nodiscard]] int due(std::int64_t now_ns);
-  [[nodiscard]] std::int64_t next_ns() const { return next_ns_; }
-  void advance() { next_ns_ += period_ns_; }
-  [[nodiscard]] std::int64_t period_ns() const { return period_ns_; }
-  [[nodiscard]] std::uint64_t skipped() const { return skipped_; }
-  // Steps skipped by the last due() (the owned clock slips by them instead of jumping).
-  [[nodiscard]] int last_skipped() const { return last_skipped_; }
-
- private:
-  std::int64_t period_ns_;
-  int max_steps_;
-  std::int64_t next_ns_ = 0;
-  bool started_ = false;
-  std::uint64_t skipped_ = 0;
-  int last_skipped_ = 0;
-};
-
-// The simulated clock arm-sim owns with --rate-factor: sim = start + rate * (monotonic - anchor).
-// When the control loop falls behind, the clock slips (runs slower) instead of jumping, so
-// simulated time and the arm's motion stay in step.
-class OwnedTimeline {
- public:
-  OwnedTimeline(std::int64_t sim_start_ns, std::int64_t monotonic_start_ns, double rate_factor);
-  [[nodiscard]] std::int64_t sim_at(std::int64_t monotonic_ns) const;
-  void slip(std::int64_t sim_ns);
-  [[nodiscard]] double rate_factor() const { return rate_factor_; }
-
- private:
-  std::int64_t sim_start_ns_;
-  double anchor_monotonic_ns_;
-  double rate_factor_;
-};
-
-// The part of a BunchTruth the cut is scored against (sway ignored: phase-0 positions).
-struct TruthSummary {
-  Eigen::Vector3d bundling_point_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d hanging_direction =
-      -Eigen::Vector3d::UnitZ();  // bunch frame -z in the base frame
-  double true_remaining_length_cm = 0.0;
-  int target_fruits_left = 0;
-  std::vector<Eigen::Vector3d> bottom_cluster_fruitlets_m;
-  std::int64_t source_time_ns =
-      0;  // header.source_time_ns: a later truth of the bunch must be newer
-};
-TruthSummary summarize(const datethin_BunchTruth& truth);
-
-// The cut geometry for scoring: the cut direction is from the true bundling point to the planned
-// goal (the plane the planner aimed at); the bunch's hanging direction when the goal sits on it.
-robot::CutGeometry cut_geometry(const TruthSummary& truth, const Eigen::Vector3d& goal_m);
-
-// The flight model a Trajectory asks for (an unknown raw value: ballistic).
-robot::FlightModel flight_model(const datethin_FlightModel& model);
-
-// Landing of a throw released in `release` under the task's flight model (robot::land).
-std::optional<robot::Landing> throw_landing(const TaskInfo& task,
-                                            const robot::ReleaseState& release);
 
 }  // namespace datethin::armsim

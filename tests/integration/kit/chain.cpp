@@ -2,7 +2,7 @@
 #include "design.hpp"
 #include "recorded.hpp"
 
-#include "arm_logic.hpp"
+#include "arm_parts.hpp"
 #include "generator_config.hpp"
 #include "samples.hpp"
 
