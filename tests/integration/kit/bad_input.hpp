@@ -1,7 +1,10 @@
 #pragma once
-// Feeding a running service bad samples in a topic test: the numeric fields of a sample by path
-// (so NaN and infinity reach every one of them, table-driven from the IDL field lists), the
-// service's refusals read back from its log one by one, and its ServiceStatus counters.
+// Feeding a running service bad samples in a topic test (the bad_input_*_test.cpp files, one per
+// input topic; the consuming service runs alone in its own domain, a table of bad samples goes in
+// one at a time, each must be refused with a reason that names the problem and counted in
+// ServiceStatus, and the next good sample must give the normal output): the numeric fields of a
+// sample by path (so NaN and infinity reach every one of them, table-driven from the IDL field
+// lists), the service's refusals read back from its log one by one, and its ServiceStatus counters.
 #include "datethin/dds/error.hpp"
 #include "datethin/dds/fields.hpp"
 #include "datethin/dds/sample.hpp"
@@ -11,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -175,6 +179,47 @@ inline std::optional<dds::Owned<datethin_ServiceStatus>> wait_status(
   if (got.empty() || dds::get_string(got.back()->service) != service || !done(*got.back()))
     return std::nullopt;
   return std::move(got.back());
+}
+
+// Writes an out-of-range raw value into an IDL enum field (what a foreign writer can send).
+template <class E>
+void set_raw(E& field, std::uint32_t raw) {
+  static_assert(sizeof(E) == sizeof raw);
+  std::memcpy(&field, &raw, sizeof raw);
+}
+
+// The end of every test: ServiceStatus of `service` says exactly `rejected` refusals, the last
+// naming `last_reason`, and the named counters hold their values; the service still runs and
+// stops cleanly.
+inline void expect_status_and_clean_stop(
+    Process& service, Probe<datethin_ServiceStatus>& status, const std::string& name,
+    std::uint64_t rejected, const std::string& last_reason,
+    const std::vector<std::pair<std::string, std::uint64_t>>& counters = {}) {
+  const auto st = wait_status(status, name, [&](const datethin_ServiceStatus& s) {
+    bool all = s.rejected >= rejected;
+    for (const auto& [c, v] : counters) all = all && counter(s, c) >= v;
+    return all;
+  });
+  ASSERT_TRUE(st.has_value()) << name << ": no ServiceStatus with " << rejected << " rejected\n"
+                              << service.stderr_text();
+  EXPECT_EQ((*st)->rejected, rejected);
+  EXPECT_NE(std::string(dds::get_string((*st)->last_error)).find(last_reason), std::string::npos)
+      << dds::get_string((*st)->last_error);
+  for (const auto& [c, v] : counters) EXPECT_EQ(counter(**st, c), v) << c;
+  EXPECT_TRUE(service.running()) << service.stderr_text();
+  const ExitStatus stopped = service.stop();
+  EXPECT_TRUE(stopped.exited);
+  EXPECT_EQ(stopped.code, 0) << service.stderr_text();
+}
+
+// The refusals logged so far for `topic` and one more, whose reason must name `fragment`.
+inline void expect_one_more_rejection(const Process& service, const char* topic, std::size_t& count,
+                                      const std::string& fragment) {
+  ASSERT_TRUE(wait_rejections(service, topic, ++count))
+      << topic << ": no refusal naming " << fragment;
+  const auto reasons = rejected_reasons(service, topic);
+  ASSERT_EQ(reasons.size(), count);
+  EXPECT_NE(reasons.back().find(fragment), std::string::npos) << reasons.back();
 }
 
 }  // namespace datethin::testkit
