@@ -11,12 +11,15 @@
 
 namespace datethin::planner {
 
-namespace {
-Eigen::Vector3d vec(const datethin_Vector3& v) {
+Eigen::Vector3d to_eigen(const datethin_Vector3& v) {
   return {v.x, v.y, v.z};
 }
-
-}  // namespace
+datethin_Vector3 to_idl(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+datethin_Quaternion to_idl(const Eigen::Quaterniond& q) {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
 
 motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m,
                                    const Eigen::Vector3d& cut_direction,
@@ -89,14 +92,14 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
                                  m.remaining_length_cm, rules.max_remaining_length_cm);
       return in;
     }
-    const Eigen::Vector3d dir = vec(m.cut_direction);
+    const Eigen::Vector3d dir = to_eigen(m.cut_direction);
     if (std::abs(dir.norm() - 1.0) > rules.unit_tolerance) {
       in.rejection = fmt::format("cut_direction is not a unit vector (norm {:.4f})", dir.norm());
       return in;
     }
-    const Eigen::Vector3d bundling = vec(m.bundling_point_m);
+    const Eigen::Vector3d bundling = to_eigen(m.bundling_point_m);
     const double length_m = m.remaining_length_cm * 0.01;
-    in.goal_m = vec(m.goal_m);
+    in.goal_m = to_eigen(m.goal_m);
     const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
     if (mismatch > rules.goal_consistency_m) {
       in.rejection = fmt::format(
