@@ -23,31 +23,24 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
       schedule_(static_cast<std::int64_t>(std::llround(settings_.follower.control_period_s * 1e9)),
                 settings_.max_catch_up_steps),
       sim_clock_period_ns_(static_cast<std::int64_t>(settings_.sim_clock_period_ms * 1e6)),
-      trajectory_reader_(node.participant()),
-      cancel_reader_(node.participant()),
-      safety_reader_(node.participant()),
-      truth_reader_(node.participant()),
-      state_writer_(node.participant()),
-      outcome_writer_(node.participant()) {
+      state_writer_(node.create_writer<datethin_ArmState>()),
+      outcome_writer_(node.create_writer<datethin_TaskOutcome>()) {
   if (options.rate_factor) {
     // Start simulated time at the wall clock, so time stamps stay readable; it then runs faster.
     owned_.emplace(runtime::wall_now_ns(), runtime::monotonic_now_ns(), *options.rate_factor);
-    clock_writer_.emplace(node.participant());
+    clock_writer_ = &node.create_writer<datethin_SimClock>();
     node_.clock().on_sim_clock(owned_->sim_at(runtime::monotonic_now_ns()), owned_->rate_factor());
   }
-  node_.subscribe_all<datethin_Trajectory>(trajectory_reader_, [this](const auto& s) {
+  trajectory_reader_ = &node_.subscribe_all<datethin_Trajectory>([this](const auto& s) {
     if (s.valid()) {
       apply(logic_.on_trajectory(*s.data, runtime::monotonic_now_ns()));
     } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
       apply(logic_.on_trajectory_disposed(s.data->task_id));
     }
   });
-  node_.subscribe<datethin_TaskCancel>(cancel_reader_,
-                                       [this](const auto& s) { apply(logic_.on_cancel(*s.data)); });
-  node_.subscribe<datethin_SafetyStop>(safety_reader_,
-                                       [this](const auto& s) { apply(logic_.on_safety(*s.data)); });
-  node_.subscribe<datethin_BunchTruth>(truth_reader_,
-                                       [this](const auto& s) { apply(logic_.on_truth(*s.data)); });
+  node_.subscribe<datethin_TaskCancel>([this](const auto& s) { apply(logic_.on_cancel(*s.data)); });
+  node_.subscribe<datethin_SafetyStop>([this](const auto& s) { apply(logic_.on_safety(*s.data)); });
+  node_.subscribe<datethin_BunchTruth>([this](const auto& s) { apply(logic_.on_truth(*s.data)); });
   // Wall period of one control step; at a rate factor above 1 the loop wakes that much sooner.
   const double rate = owned_ ? owned_->rate_factor() : 1.0;
   const double period_s = settings_.follower.control_period_s;
@@ -87,7 +80,7 @@ std::int64_t ArmNode::run_due_steps(std::int64_t monotonic_ns) {
     // Owning the clock, a step happens at its own time: what it publishes is stamped with it,
     // not with the end of a catch-up burst.
     if (owned_) node_.clock().on_sim_clock(schedule_.next_ns(), owned_->rate_factor());
-    apply(logic_.control_step(schedule_.next_ns(), trajectory_reader_.matched() > 0));
+    apply(logic_.control_step(schedule_.next_ns(), trajectory_reader_->matched() > 0));
     schedule_.advance();
   }
   return now_ns;

@@ -38,13 +38,10 @@ class ArmNode {
   std::int64_t last_sim_clock_wall_ns_ = 0;
   std::int64_t sim_clock_period_ns_;
 
-  dds::Reader<datethin_Trajectory> trajectory_reader_;
-  dds::Reader<datethin_TaskCancel> cancel_reader_;
-  dds::Reader<datethin_SafetyStop> safety_reader_;
-  dds::Reader<datethin_BunchTruth> truth_reader_;
-  dds::Writer<datethin_ArmState> state_writer_;
-  dds::Writer<datethin_TaskOutcome> outcome_writer_;
-  std::optional<dds::Writer<datethin_SimClock>> clock_writer_;
+  const dds::Writer<datethin_ArmState>& state_writer_;
+  const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
+  const dds::Writer<datethin_SimClock>* clock_writer_ = nullptr;  // when owning the clock
+  const dds::Reader<datethin_Trajectory>* trajectory_reader_ = nullptr;
 };
 
 }  // namespace datethin::armsim

@@ -66,21 +66,15 @@ BunchGeneratorNode::BunchGeneratorNode(dds::ServiceNode& node, GeneratorSettings
       labels_{settings_.camera_id, settings_.sonar_id, settings_.tree_label, settings_.row_label},
       sway_settings_{settings_.sway ? settings_.sway_amplitude_deg : 0.0, settings_.sway_period_s,
                      settings_.sway_axis_azimuth_deg, settings_.sway_stalk_length_m},
-      truth_writer_(node.participant()),
-      frame_writer_(node.participant()),
-      sonar_writer_(node.participant()),
-      outcome_reader_(node.participant()),
-      parameters_reader_(node.participant()),
-      outcome_writer_(node.participant()),
+      truth_writer_(node.create_writer<datethin_BunchTruth>()),
+      frame_writer_(node.create_writer<datethin_CameraFrame>()),
+      sonar_writer_(node.create_writer<datethin_SonarReading>()),
+      outcome_writer_(node.create_writer<datethin_TaskOutcome>()),
       mix_engine_(bunch::mix_seed(settings_.seed ^ kMixSalt)) {
-  node_.subscribe<datethin_TaskOutcome>(outcome_reader_,
-                                        [this](const auto& s) { on_outcome(*s.data); });
-  node_.subscribe<datethin_TaskParameters>(parameters_reader_,
-                                           [this](const auto& s) { on_parameters(*s.data); });
+  node_.subscribe<datethin_TaskOutcome>([this](const auto& s) { on_outcome(*s.data); });
+  node_.subscribe<datethin_TaskParameters>([this](const auto& s) { on_parameters(*s.data); });
   if (settings_.mount == CameraMount::arm) {
-    arm_reader_.emplace(node.participant());
-    node_.subscribe<datethin_ArmState>(*arm_reader_,
-                                       [this](const auto& s) { on_arm_state(*s.data); });
+    node_.subscribe<datethin_ArmState>([this](const auto& s) { on_arm_state(*s.data); });
   }
   const std::string ledger_path =
       settings_.ended_file.empty()

@@ -89,14 +89,10 @@ class BunchGeneratorNode {
   GeneratorSettings settings_;
   CaptureLabels labels_;
   SwaySettings sway_settings_;
-  // Declared after node_: destroyed before the participant goes.
-  dds::Writer<datethin_BunchTruth> truth_writer_;
-  dds::Writer<datethin_CameraFrame> frame_writer_;
-  dds::Writer<datethin_SonarReading> sonar_writer_;
-  dds::Reader<datethin_TaskOutcome> outcome_reader_;
-  dds::Reader<datethin_TaskParameters> parameters_reader_;
-  dds::Writer<datethin_TaskOutcome> outcome_writer_;
-  std::optional<dds::Reader<datethin_ArmState>> arm_reader_;
+  const dds::Writer<datethin_BunchTruth>& truth_writer_;
+  const dds::Writer<datethin_CameraFrame>& frame_writer_;
+  const dds::Writer<datethin_SonarReading>& sonar_writer_;
+  const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
 
   bunch::Engine mix_engine_;
   bunch::BunchRenderer renderer_;

@@ -31,8 +31,8 @@ LiveFeedNode::LiveFeedNode(dds::ServiceNode& node, FeedSettings settings,
       settings_(std::move(settings)),
       source_(std::move(source)),
       sonar_(std::move(sonar)),
-      frame_writer_(node.participant()),
-      sonar_writer_(node.participant()) {
+      frame_writer_(node.create_writer<datethin_CameraFrame>()),
+      sonar_writer_(node.create_writer<datethin_SonarReading>()) {
   node_.every(kTickPeriod, [this] { tick(); });
   node_.set_state(datethin_SERVICE_RUNNING);
   node_.log().info(

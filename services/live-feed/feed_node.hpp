@@ -31,8 +31,8 @@ class LiveFeedNode {
   FeedSettings settings_;
   std::unique_ptr<FrameSource> source_;
   std::map<std::uint64_t, SonarRow> sonar_;
-  dds::Writer<datethin_CameraFrame> frame_writer_;
-  dds::Writer<datethin_SonarReading> sonar_writer_;
+  const dds::Writer<datethin_CameraFrame>& frame_writer_;
+  const dds::Writer<datethin_SonarReading>& sonar_writer_;
   bool started_{false};
   bool finished_{false};
   std::int64_t start_ns_{};

@@ -98,19 +98,16 @@ MapperNode::MapperNode(dds::ServiceNode& node, const runtime::Config& config, Lo
       models_(std::move(models.registry)),
       thinning_tasks_(static_cast<std::size_t>(config.integer("revision_memory"))),
       throwing_tasks_(static_cast<std::size_t>(config.integer("revision_memory"))),
-      tasks_(node.participant()),
-      throws_(node.participant()),
-      outcomes_(node.participant()),
-      meta_(node.participant()),
-      outcome_writer_(node.participant()) {
+      meta_(node.create_writer<datethin_MetaParameters>()),
+      outcome_writer_(node.create_writer<datethin_TaskOutcome>()) {
   settings_.reject_quality_flags =
       static_cast<std::uint32_t>(config.integer("reject_quality_flags"));
   settings_.domain_margin = static_cast<float>(config.number("domain_margin"));
   settings_.throw_duration_s = config.number("throw_duration_s");
   node_.set_counter("models", models_.size());
-  node_.subscribe<datethin_TaskParameters>(tasks_, [this](const auto& s) { on_task(*s.data); });
-  node_.subscribe<datethin_ThrowRequest>(throws_, [this](const auto& s) { on_throw(*s.data); });
-  node_.subscribe<datethin_TaskOutcome>(outcomes_, [this](const auto& s) { on_outcome(*s.data); });
+  node_.subscribe<datethin_TaskParameters>([this](const auto& s) { on_task(*s.data); });
+  node_.subscribe<datethin_ThrowRequest>([this](const auto& s) { on_throw(*s.data); });
+  node_.subscribe<datethin_TaskOutcome>([this](const auto& s) { on_outcome(*s.data); });
   if (!models.errors.empty()) node_.error(models.errors.front());
   node_.set_state(models_.size() && models.errors.empty() ? datethin_SERVICE_RUNNING
                                                           : datethin_SERVICE_DEGRADED);

@@ -50,11 +50,8 @@ class MapperNode {
   runtime::TaskBook<> thinning_tasks_;
   runtime::TaskBook<> throwing_tasks_;
   std::set<std::uint64_t> published_;  // task ids with a live MetaParameters instance
-  dds::Reader<datethin_TaskParameters> tasks_;
-  dds::Reader<datethin_ThrowRequest> throws_;
-  dds::Reader<datethin_TaskOutcome> outcomes_;
-  dds::Writer<datethin_MetaParameters> meta_;
-  dds::Writer<datethin_TaskOutcome> outcome_writer_;
+  const dds::Writer<datethin_MetaParameters>& meta_;
+  const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
 };
 
 }  // namespace datethin::mapper

@@ -7,24 +7,20 @@ namespace datethin::fusion {
 FusionNode::FusionNode(dds::ServiceNode& node, const runtime::Config& config)
     : node_(node),
       logic_(fusion_config(config)),
-      frames_(node.participant()),
-      sonars_(node.participant()),
-      outcomes_in_(node.participant()),
-      parameters_(node.participant()),
-      outcomes_(node.participant()) {
+      parameters_(node.create_writer<datethin_TaskParameters>()),
+      outcomes_(node.create_writer<datethin_TaskOutcome>()) {
   // Scale-out: frames of another partition's tasks are left to that instance; readings without a
   // bunch id (a live feed) pair by time, so every instance keeps them.
-  node_.subscribe<datethin_CameraFrame>(frames_, [this](const auto& s) {
+  node_.subscribe<datethin_CameraFrame>([this](const auto& s) {
     if (!node_.owns(task_id_of(*s.data))) return;
     apply(logic_.on_frame(*s.data, runtime::monotonic_now_ns()));
   });
-  node_.subscribe<datethin_SonarReading>(sonars_, [this](const auto& s) {
+  node_.subscribe<datethin_SonarReading>([this](const auto& s) {
     if (s.data->bunch_id != 0 && !node_.owns(s.data->bunch_id)) return;
     apply(logic_.on_sonar(*s.data, runtime::monotonic_now_ns()));
   });
-  node_.subscribe<datethin_TaskOutcome>(outcomes_in_, [this](const auto& s) {
-    apply(logic_.on_outcome(*s.data, runtime::monotonic_now_ns()));
-  });
+  node_.subscribe<datethin_TaskOutcome>(
+      [this](const auto& s) { apply(logic_.on_outcome(*s.data, runtime::monotonic_now_ns())); });
   node_.every(std::chrono::milliseconds(50), [this] {
     apply(logic_.tick(runtime::monotonic_now_ns()));
     node_.set_counter("pending_frames", logic_.pending_frames());

@@ -17,11 +17,8 @@ class FusionNode {
 
   dds::ServiceNode& node_;
   FusionLogic logic_;
-  dds::Reader<datethin_CameraFrame> frames_;
-  dds::Reader<datethin_SonarReading> sonars_;
-  dds::Reader<datethin_TaskOutcome> outcomes_in_;
-  dds::Writer<datethin_TaskParameters> parameters_;
-  dds::Writer<datethin_TaskOutcome> outcomes_;
+  const dds::Writer<datethin_TaskParameters>& parameters_;
+  const dds::Writer<datethin_TaskOutcome>& outcomes_;
 };
 
 }  // namespace datethin::fusion

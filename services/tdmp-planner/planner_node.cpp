@@ -9,22 +9,17 @@ namespace datethin::planner {
 PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
     : node_(node),
       logic_(settings_from(config)),
-      meta_reader_(node.participant()),
-      arm_reader_(node.participant()),
-      outcome_reader_(node.participant()),
-      cancel_reader_(node.participant()),
-      trajectory_writer_(node.participant()),
-      outcome_writer_(node.participant()) {
-  node_.subscribe<datethin_MetaParameters>(meta_reader_, [this](const auto& s) {
+      trajectory_writer_(node.create_writer<datethin_Trajectory>()),
+      outcome_writer_(node.create_writer<datethin_TaskOutcome>()) {
+  node_.subscribe<datethin_MetaParameters>([this](const auto& s) {
     if (!node_.owns(s.data->task_id)) return;  // another planner instance's partition
     apply(logic_.on_meta(*s.data, node_.clock().now_ns()));
   });
-  node_.subscribe<datethin_ArmState>(arm_reader_, [this](const auto& s) {
-    apply(logic_.on_arm_state(*s.data, node_.clock().now_ns()));
-  });
+  node_.subscribe<datethin_ArmState>(
+      [this](const auto& s) { apply(logic_.on_arm_state(*s.data, node_.clock().now_ns())); });
   node_.subscribe<datethin_TaskOutcome>(
-      outcome_reader_, [this](const auto& s) { apply(logic_.on_outcome(*s.data)); });
-  node_.subscribe<datethin_TaskCancel>(cancel_reader_, [this](const auto& s) {
+      [this](const auto& s) { apply(logic_.on_outcome(*s.data)); });
+  node_.subscribe<datethin_TaskCancel>([this](const auto& s) {
     // The reserved id is refused by every instance; any other is left to its partition's.
     if (!runtime::is_reserved_task_id(s.data->task_id) && !node_.owns(s.data->task_id)) return;
     apply(logic_.on_cancel(*s.data));

@@ -23,13 +23,8 @@ class PlannerNode {
   dds::ServiceNode& node_;
   PlannerLogic logic_;
 
-  // Declared after node_: destroyed before it.
-  dds::Reader<datethin_MetaParameters> meta_reader_;
-  dds::Reader<datethin_ArmState> arm_reader_;
-  dds::Reader<datethin_TaskOutcome> outcome_reader_;
-  dds::Reader<datethin_TaskCancel> cancel_reader_;
-  dds::Writer<datethin_Trajectory> trajectory_writer_;
-  dds::Writer<datethin_TaskOutcome> outcome_writer_;
+  const dds::Writer<datethin_Trajectory>& trajectory_writer_;
+  const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
 };
 
 }  // namespace datethin::planner

@@ -51,8 +51,7 @@ ServiceNode::ServiceNode(Settings settings)
   waitset_.attach(stop_guard_.handle(), 0);
   shutdown_id_ = Shutdown::add_guard(stop_guard_.handle());
   if (!settings_.owns_clock) {
-    sim_clock_reader_ = std::make_unique<Reader<datethin_SimClock>>(participant_);
-    subscribe<datethin_SimClock>(*sim_clock_reader_, [this](const Received<datethin_SimClock>& s) {
+    subscribe<datethin_SimClock>([this](const Received<datethin_SimClock>& s) {
       clock_.on_sim_clock(s.data->sim_time_ns, s.data->rate_factor);
     });
   }

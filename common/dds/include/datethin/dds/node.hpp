@@ -62,12 +62,18 @@ class ServiceNode {
   // A task of another partition is counted as "other_partition" here when it is not.
   [[nodiscard]] bool owns(std::uint64_t task_id);
 
-  // Calls `on_sample` on the loop thread for every valid sample `reader` receives.
+  // A reader of T on this participant that calls `on_sample` on the loop thread for every valid
+  // sample. The node owns its readers and writers: they live exactly as long as the node, so a
+  // service's callbacks and the retirements pending at stop never meet a destroyed entity,
+  // whatever the order of the service's members. The reference stays valid as long as the node.
   template <TopicType T>
-  void subscribe(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample);
+  const Reader<T>& subscribe(std::function<void(const Received<T>&)> on_sample);
   // Also hands over instance-state notifications (disposed, no writers).
   template <TopicType T>
-  void subscribe_all(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample);
+  const Reader<T>& subscribe_all(std::function<void(const Received<T>&)> on_sample);
+  // A writer of T on this participant, owned by the node (see subscribe).
+  template <TopicType T>
+  const Writer<T>& create_writer();
   // Low-level: calls `on_data` on the loop thread when `reader` has samples (it must take them),
   // and `poll_losses` once a second to report DDS's own losses. For type-erased readers.
   void watch(dds_entity_t reader, std::function<void()> on_data, std::function<void()> poll_losses);
@@ -150,6 +156,11 @@ class ServiceNode {
   void retire_due(std::int64_t monotonic_ns);
   void watch_writers(Subscription& sub);
   void stamp(datethin_Header& header, dds_entity_t writer);
+  template <class E>
+  const E& own(std::shared_ptr<E> endpoint) {
+    endpoints_.push_back(endpoint);
+    return *endpoint;
+  }
   template <TopicType T>
   void subscribe_impl(const Reader<T>& reader, std::function<void(const Received<T>&)> on_sample,
                       bool all);
@@ -165,7 +176,8 @@ class ServiceNode {
   GuardCondition stop_guard_;
   int shutdown_id_ = 0;
   Writer<datethin_ServiceStatus> status_writer_;
-  std::unique_ptr<Reader<datethin_SimClock>> sim_clock_reader_;
+  // The services' readers and writers; before subscriptions_, whose read conditions go first.
+  std::vector<std::shared_ptr<const void>> endpoints_;
   std::vector<Subscription> subscriptions_;
   std::vector<Timer> timers_;
   std::multimap<std::int64_t, Retirement> retirements_;  // by monotonic due time, ns
@@ -182,15 +194,22 @@ class ServiceNode {
 // ---- template members ----------------------------------------------------------------------
 
 template <TopicType T>
-void ServiceNode::subscribe(const Reader<T>& reader,
-                            std::function<void(const Received<T>&)> on_sample) {
+const Reader<T>& ServiceNode::subscribe(std::function<void(const Received<T>&)> on_sample) {
+  const Reader<T>& reader = own(std::make_shared<Reader<T>>(participant_));
   subscribe_impl(reader, std::move(on_sample), false);
+  return reader;
 }
 
 template <TopicType T>
-void ServiceNode::subscribe_all(const Reader<T>& reader,
-                                std::function<void(const Received<T>&)> on_sample) {
+const Reader<T>& ServiceNode::subscribe_all(std::function<void(const Received<T>&)> on_sample) {
+  const Reader<T>& reader = own(std::make_shared<Reader<T>>(participant_));
   subscribe_impl(reader, std::move(on_sample), true);
+  return reader;
+}
+
+template <TopicType T>
+const Writer<T>& ServiceNode::create_writer() {
+  return own(std::make_shared<Writer<T>>(participant_));
 }
 
 template <TopicType T>
