@@ -72,7 +72,7 @@ gtest_discover_tests(topic_tests
 # Faults (label faults, scripts/test-faults.sh): one service killed with SIGKILL in the middle of a
 # batch run through the launcher, one test per service (docs/services.md, Faults and restarts).
 add_executable(fault_tests fault_test.cpp)
-target_link_libraries(fault_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording GTest::gtest
+target_link_libraries(fault_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording GTest::gtest GTest::gmock
   GTest::gtest_main datethin::warnings)
 add_dependencies(fault_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(fault_tests

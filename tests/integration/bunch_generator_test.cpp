@@ -7,6 +7,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -142,7 +143,7 @@ TEST(BunchGenerator, PublishesTruthFrameAndSonarPerBunchAndExitsWhenEveryOutcome
   ASSERT_TRUE(st.has_value()) << gen.stderr_text();
   EXPECT_TRUE(st->exited);
   EXPECT_EQ(st->code, 0) << gen.stderr_text();
-  EXPECT_NE(gen.stderr_text().find("all outcomes arrived"), std::string::npos) << gen.stderr_text();
+  EXPECT_THAT(gen.stderr_text(), testing::HasSubstr("all outcomes arrived"));
 
   // Each bunch's truth was disposed once its outcome was seen.
   std::set<std::uint64_t> disposed;
@@ -175,9 +176,9 @@ TEST(BunchGenerator, TimesOutNamingTheMissingIdAndRefusesAMismatchedOutcome) {
   EXPECT_TRUE(st->exited);
   EXPECT_EQ(st->code, 3) << gen.stderr_text();
   const std::string log = gen.stderr_text();
-  EXPECT_NE(log.find("missing_ids=41 "), std::string::npos) << log;
-  EXPECT_NE(log.find("rejected input"), std::string::npos) << log;
-  EXPECT_NE(log.find("differs from task_id 41"), std::string::npos) << log;
+  EXPECT_THAT(log, testing::HasSubstr("missing_ids=41 "));
+  EXPECT_THAT(log, testing::HasSubstr("rejected input"));
+  EXPECT_THAT(log, testing::HasSubstr("differs from task_id 41"));
 }
 
 TEST(BunchGenerator, SameSeedGivesByteIdenticalTruth) {
@@ -298,8 +299,8 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   publisher.join();
   ASSERT_EQ(seen.size(), 1u) << gen.stderr_text();
   ASSERT_FALSE(refused.empty()) << gen.stderr_text();
-  EXPECT_NE(std::string(dds::get_string(refused.back()->last_error)).find("ArmState"),
-            std::string::npos);
+  EXPECT_THAT(std::string(dds::get_string(refused.back()->last_error)),
+              testing::HasSubstr("ArmState"));
   const auto& pose = seen[0]->camera_pose;
   EXPECT_NEAR(pose.position_m.x, 0.3, 1e-9);
   EXPECT_NEAR(pose.position_m.y, 0.1, 1e-9);
@@ -314,10 +315,8 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   const auto st = gen.wait_for_exit(20s);
   ASSERT_TRUE(st.has_value()) << gen.stderr_text();
   EXPECT_EQ(st->code, 0) << gen.stderr_text();
-  EXPECT_NE(
-      gen.stderr_text().find("input=ArmState reason=\"tool_pose.position_m.y is not finite\""),
-      std::string::npos)
-      << gen.stderr_text();
+  EXPECT_THAT(gen.stderr_text(),
+              testing::HasSubstr("input=ArmState reason=\"tool_pose.position_m.y is not finite\""));
 }
 
 TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
@@ -336,7 +335,7 @@ TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
           domain.id(), 60s, nullptr, &err);
       ASSERT_TRUE(st.exited);
       ASSERT_EQ(st.code, 0) << err;
-      EXPECT_NE(err.find("100%"), std::string::npos) << err;  // the progress bar reached the end
+      EXPECT_THAT(err, testing::HasSubstr("100%"));  // the progress bar reached the end
       csv.push_back(read_text(dir / "bunches.csv"));
       std::filesystem::remove_all(dir);
     }
@@ -353,7 +352,7 @@ TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
       const auto& row = lines[static_cast<std::size_t>(i)];
       EXPECT_EQ(std::count(row.begin(), row.end(), ','), columns) << row;
       EXPECT_EQ(row.rfind(std::to_string(i) + ",", 0), 0u) << row;  // ids from 1, in order
-      EXPECT_NE(row.find("," + whorl + "," + epoch + ","), std::string::npos) << row;
+      EXPECT_THAT(row, testing::HasSubstr("," + whorl + "," + epoch + ","));
     }
   }
 }
@@ -378,7 +377,7 @@ TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
     const auto st = run_to_end(bin_path("bunch-generator"), argv, domain.id(), 20s, &out, &err);
     EXPECT_TRUE(st.exited);
     EXPECT_EQ(st.code, 2) << mentions << ": " << err;
-    EXPECT_NE((out + err).find(mentions), std::string::npos) << out << err;
+    EXPECT_THAT((out + err), testing::HasSubstr(mentions)) << out << err;
   }
   std::string out;
   const auto st =
@@ -386,7 +385,7 @@ TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
   EXPECT_EQ(st.code, 0);
   for (const char* option :
        {"--whorl", "--epoch", "--count", "--seed", "--out", "--images", "--clutter", "--threads"}) {
-    EXPECT_NE(out.find(option), std::string::npos) << option << " missing from: " << out;
+    EXPECT_THAT(out, testing::HasSubstr(option)) << option << " missing from: " << out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "bunches.csv"));
 }
@@ -411,8 +410,7 @@ TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << gen.stderr_text();
   EXPECT_LT(gen.last_stop_duration(), 2000ms);
-  EXPECT_NE(gen.stderr_text().find("stopped before every outcome arrived"), std::string::npos)
-      << gen.stderr_text();
+  EXPECT_THAT(gen.stderr_text(), testing::HasSubstr("stopped before every outcome arrived"));
 }
 
 TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
@@ -431,7 +429,7 @@ TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
                    domain.id(), 20s, nullptr, &err);
     EXPECT_TRUE(st.exited);
     EXPECT_EQ(st.code, 2) << json << ": " << err;
-    EXPECT_NE(err.find(mentions), std::string::npos) << err;
+    EXPECT_THAT(err, testing::HasSubstr(mentions));
   }
   std::filesystem::remove_all(dir);
 }

@@ -10,6 +10,7 @@
 
 #include "datethin/dds/fields.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -117,8 +118,8 @@ void kill_one_service_mid_batch(const std::string& victim) {
   EXPECT_TRUE(ended->exited && ended->code == 0)
       << "the generator's exit code (3: outcomes missing)\n"
       << log;
-  EXPECT_NE(log.find(victim + " killed by signal 9"), std::string::npos) << log;
-  EXPECT_NE(log.find("restarting " + victim + " in "), std::string::npos) << log;
+  EXPECT_THAT(log, testing::HasSubstr(victim + " killed by signal 9"));
+  EXPECT_THAT(log, testing::HasSubstr("restarting " + victim + " in "));
   EXPECT_EQ(count_of(log, "started " + victim + " (pid "), 2U) << "started once, restarted once\n"
                                                                << log;
 

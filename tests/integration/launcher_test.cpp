@@ -4,6 +4,7 @@
 
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -31,7 +32,7 @@ TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
                          << (dir / "r.db").string() << "]\n    restart: on-failure\n";
   Process launcher(bin_path("datethin-launch"), {"--file", compose.string()}, domain.id());
   ASSERT_TRUE(wait_for_text(launcher, "SERVICE_RUNNING", 20s)) << launcher.stdout_text();
-  EXPECT_NE(launcher.stdout_text().find("rec      | ts="), std::string::npos)
+  EXPECT_THAT(launcher.stdout_text(), testing::HasSubstr("rec      | ts="))
       << "lines carry the service name";
 
   const std::regex started(R"(started rec \(pid (\d+)\))");
@@ -50,7 +51,7 @@ TEST(Launcher, RestartsAKilledServiceAndStopsAllOnSigint) {
   const auto st = launcher.stop(10000ms);
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << launcher.stdout_text();
-  EXPECT_NE(launcher.stdout_text().find("all services stopped"), std::string::npos);
+  EXPECT_THAT(launcher.stdout_text(), testing::HasSubstr("all services stopped"));
 }
 
 TEST(Launcher, UnknownServiceIsAUsageError) {
@@ -59,5 +60,5 @@ TEST(Launcher, UnknownServiceIsAUsageError) {
   const auto st = run_to_end(bin_path("datethin-launch"), {"--only", "no-such-service"},
                              domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
-  EXPECT_NE(err.find("no service 'no-such-service'"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("no service 'no-such-service'"));
 }

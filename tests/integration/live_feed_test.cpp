@@ -12,6 +12,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <opencv2/imgcodecs.hpp>
@@ -154,15 +155,15 @@ TEST(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
   ASSERT_NE(rejected, out.end()) << fusion.stderr_text();
   EXPECT_EQ((*rejected)->status, datethin_STATUS_REJECTED);
   EXPECT_EQ((*rejected)->stage, datethin_STAGE_FUSION);
-  EXPECT_NE(std::string(dds::get_string((*rejected)->reason)).find("no SonarReading"),
-            std::string::npos)
+  EXPECT_THAT(std::string(dds::get_string((*rejected)->reason)),
+              testing::HasSubstr("no SonarReading"))
       << dds::get_string((*rejected)->reason);
 
   const auto st = feed.wait_for_exit(20s);
   ASSERT_TRUE(st.has_value()) << "the feed ends after its last frame";
   EXPECT_TRUE(st->exited);
   EXPECT_EQ(st->code, 0) << feed.stderr_text();
-  EXPECT_NE(feed.stderr_text().find("frames_published=4"), std::string::npos) << feed.stderr_text();
+  EXPECT_THAT(feed.stderr_text(), testing::HasSubstr("frames_published=4"));
   std::filesystem::remove_all(dir);
 }
 
@@ -189,14 +190,14 @@ TEST(LiveFeed, BadInputsExitTwoNamingTheProblem) {
     const auto st = run_to_end(bin_path("datethin-live-feed"), argv, domain.id(), 20s, &out, &err);
     EXPECT_TRUE(st.exited);
     EXPECT_EQ(st.code, 2) << mentions << ": " << out << err;
-    EXPECT_NE((out + err).find(mentions), std::string::npos) << mentions << ": " << out << err;
+    EXPECT_THAT((out + err), testing::HasSubstr(mentions)) << mentions << ": " << out << err;
   }
   std::string out;
   const auto st = run_to_end(bin_path("datethin-live-feed"), {"--help"}, domain.id(), 20s, &out);
   EXPECT_EQ(st.code, 0);
   for (const char* option :
        {"--images", "--video", "--device", "--sonar", "--rate", "--whorl", "--epoch", "--count"}) {
-    EXPECT_NE(out.find(option), std::string::npos) << option << " missing from: " << out;
+    EXPECT_THAT(out, testing::HasSubstr(option)) << option << " missing from: " << out;
   }
   std::filesystem::remove_all(dir);
 }

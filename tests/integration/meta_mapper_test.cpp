@@ -134,8 +134,8 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   // predictor.
   nlohmann::json header;
   std::ifstream(model) >> header;
-  EXPECT_NE(header["command"].get<std::string>().find("datethin-learn train --data"),
-            std::string::npos);
+  EXPECT_THAT(header["command"].get<std::string>(),
+              testing::HasSubstr("datethin-learn train --data"));
   EXPECT_EQ(header["task"], "thinning");
   EXPECT_EQ(header["whorl"], 1);
   EXPECT_EQ(header["metrics"]["split"], "validation");
@@ -175,7 +175,7 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
     ASSERT_EQ(an.status.code, 0) << an.err;
   } else {  // the tables and scripts are written, the error says what is missing
     EXPECT_EQ(an.status.code, 1) << an.err;
-    EXPECT_NE(an.err.find("gnuplot"), std::string::npos) << an.err;
+    EXPECT_THAT(an.err, testing::HasSubstr("gnuplot"));
   }
   nlohmann::json summary;
   std::ifstream(dir / "analysis" / "summary.json") >> summary;
@@ -206,12 +206,12 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   const auto missing = run_learn(
       {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()});
   EXPECT_EQ(missing.status.code, 1);
-  EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
+  EXPECT_THAT(missing.err, testing::HasSubstr("nope.json"));
   const auto no_column =
       run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
                  "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"});
   EXPECT_EQ(no_column.status.code, 1);
-  EXPECT_NE(no_column.err.find("XX"), std::string::npos) << no_column.err;
+  EXPECT_THAT(no_column.err, testing::HasSubstr("XX"));
   const auto bad_method = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs",
                                      "FL", "--outputs", "L", "--out", (dir / "x.json").string(),
                                      "--method", "forest", "--whorl", "1", "--epoch", "1"});
@@ -395,7 +395,7 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   ASSERT_FALSE(statuses.empty());
   EXPECT_EQ(counter(*statuses.back(), "stale_revisions"), 1U);
   EXPECT_GE(statuses.back()->rejected, 1U);
-  EXPECT_NE(dds::get_string(statuses.back()->last_error).find("stale revision"), std::string::npos);
+  EXPECT_THAT(dds::get_string(statuses.back()->last_error), testing::HasSubstr("stale revision"));
 
   // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no
   // MetaParameters.
@@ -453,13 +453,13 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   const auto r = run_mapper({"--models", (dir / "models").string()}, domain.id(), 20s);
   EXPECT_TRUE(r.status.exited);
   EXPECT_EQ(r.status.code, 1) << r.err;
-  EXPECT_NE(r.err.find("thinning_w2_e1.json"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, testing::HasSubstr("thinning_w2_e1.json"));
 
   // An empty model folder is refused too, unless allow_missing_models says otherwise.
   fs::remove(dir / "models" / "thinning_w2_e1.json");
   const auto empty = run_mapper({"--models", (dir / "models").string()}, domain.id(), 20s);
   EXPECT_EQ(empty.status.code, 1) << empty.err;
-  EXPECT_NE(empty.err.find("no model files"), std::string::npos) << empty.err;
+  EXPECT_THAT(empty.err, testing::HasSubstr("no model files"));
   {
     std::ofstream c(dir / "config.json");
     c << "{\"allow_missing_models\": true}";
@@ -478,7 +478,7 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
       [](const auto& v) { return !v.empty() && v.back()->state == datethin_SERVICE_DEGRADED; },
       10s);
   ASSERT_FALSE(degraded.empty());
-  EXPECT_NE(dds::get_string(degraded.back()->last_error).find("no model files"), std::string::npos);
+  EXPECT_THAT(dds::get_string(degraded.back()->last_error), testing::HasSubstr("no model files"));
   auto t = thinning_task(21, 1);
   tasks.writer().write(*t);
   const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);

@@ -7,6 +7,7 @@
 #include "process.hpp"
 #include "task_samples.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -167,7 +168,7 @@ TEST_F(MotionServices, GoalOutsideTheWorkspaceIsRejectedByThePlanner) {
   EXPECT_EQ(outcomes[0]->task_id, 5u);
   EXPECT_EQ(outcomes[0]->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(outcomes[0]->stage, datethin_STAGE_PLANNER);
-  EXPECT_NE(std::string(dds::get_string(outcomes[0]->reason)).find("workspace"), std::string::npos)
+  EXPECT_THAT(std::string(dds::get_string(outcomes[0]->reason)), testing::HasSubstr("workspace"))
       << dds::get_string(outcomes[0]->reason);
 }
 
@@ -231,7 +232,7 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
                                     domain.id(), 30s, nullptr, &err);
   EXPECT_TRUE(bad.exited);
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(err.find("not a number"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("not a number"));
   std::filesystem::remove(out);
 }
 
@@ -292,7 +293,7 @@ TEST_F(MotionServices, CancelEndsTheQueuedAndTheRunningTask) {
   for (const auto& o : outcomes) {
     EXPECT_EQ(o->status, datethin_STATUS_CANCELLED);
     EXPECT_EQ(o->stage, datethin_STAGE_ARM);
-    EXPECT_NE(std::string(dds::get_string(o->reason)).find("operator"), std::string::npos);
+    EXPECT_THAT(std::string(dds::get_string(o->reason)), testing::HasSubstr("operator"));
   }
   EXPECT_TRUE(wait_arm(
       [](const auto& s) { return s.mode == datethin_ARM_IDLE && s.queue_length == 0; }, 10s));
@@ -309,7 +310,7 @@ TEST_F(MotionServices, EmergencyStopCancelsEveryTaskAndLatches) {
   ASSERT_EQ(outcomes.size(), 2u) << arm_->stderr_text();
   for (const auto& o : outcomes) {
     EXPECT_EQ(o->status, datethin_STATUS_CANCELLED);
-    EXPECT_NE(std::string(dds::get_string(o->reason)).find("emergency stop"), std::string::npos);
+    EXPECT_THAT(std::string(dds::get_string(o->reason)), testing::HasSubstr("emergency stop"));
   }
   EXPECT_TRUE(
       wait_arm([](const auto& s) { return s.mode == datethin_ARM_EMERGENCY_STOPPED; }, 10s));
@@ -431,5 +432,5 @@ TEST_F(MotionServices, PathThroughTheRachisIsRejectedByThePlanner) {
   EXPECT_EQ(outcomes[0]->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(outcomes[0]->stage, datethin_STAGE_PLANNER);
   const std::string reason(dds::get_string(outcomes[0]->reason));
-  EXPECT_NE(reason.find("keep-out volume 'rachis'"), std::string::npos) << reason;
+  EXPECT_THAT(reason, testing::HasSubstr("keep-out volume 'rachis'"));
 }

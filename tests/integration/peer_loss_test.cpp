@@ -7,6 +7,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -66,14 +67,13 @@ TEST(PeerLoss, ServiceStatusSaysWhenTheLastWriterOfAnInputIsLostAndWhenOneIsBack
     return true;
   })) << planner.stderr_text();
   EXPECT_EQ(last_error, "no live writer of ArmState (writer lost)");
-  EXPECT_NE(planner.stderr_text().find("\"writer lost\" topic=ArmState"), std::string::npos)
-      << planner.stderr_text();
+  EXPECT_THAT(planner.stderr_text(), testing::HasSubstr("\"writer lost\" topic=ArmState"));
 
   arm.emplace(participant);  // a writer again
   EXPECT_TRUE(wait_for_status(status, [](const auto& s) {
     return counter(s, "peers_back.ArmState") == 1;
   })) << planner.stderr_text();
-  EXPECT_NE(planner.stderr_text().find("\"writer back\" topic=ArmState"), std::string::npos);
+  EXPECT_THAT(planner.stderr_text(), testing::HasSubstr("\"writer back\" topic=ArmState"));
 
   const auto stopped = planner.stop();
   EXPECT_TRUE(stopped.exited && stopped.code == 0) << planner.stderr_text();

@@ -3,6 +3,7 @@
 
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -34,8 +35,8 @@ TEST(Programs, HelpExitsZeroForEveryProgram) {
         run_to_end(bin_path(p), {"--help"}, domain.id(), std::chrono::seconds(10), &out);
     EXPECT_TRUE(st.exited) << p;
     EXPECT_EQ(st.code, 0) << p;
-    EXPECT_NE(out.find("Usage"), std::string::npos) << p << " printed: " << out;
-    EXPECT_NE(out.find("--domain"), std::string::npos) << p;
+    EXPECT_THAT(out, testing::HasSubstr("Usage")) << p << " printed: " << out;
+    EXPECT_THAT(out, testing::HasSubstr("--domain")) << p;
   }
 }
 
@@ -61,12 +62,11 @@ TEST(Programs, EveryServicePrintsItsConfigAndNamesABadKey) {
     auto st = run_to_end(bin_path(p), {"--print-config"}, domain.id(), std::chrono::seconds(10),
                          &out, &err);
     EXPECT_EQ(st.code, 0) << p << ": " << err;
-    EXPECT_NE(out.find('{'), std::string::npos) << p;
+    EXPECT_THAT(out, testing::HasSubstr("{")) << p;
     st = run_to_end(bin_path(p), {"--config", bad.string()}, domain.id(), std::chrono::seconds(10),
                     &out, &err);
     EXPECT_EQ(st.code, 2) << p;
-    EXPECT_NE(err.find("unknown key 'no_such_key_anywhere'"), std::string::npos)
-        << p << ": " << err;
+    EXPECT_THAT(err, testing::HasSubstr("unknown key 'no_such_key_anywhere'")) << p << ": " << err;
   }
   std::filesystem::remove(bad);
 }

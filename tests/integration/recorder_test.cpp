@@ -177,8 +177,8 @@ TEST(Recorder, KillNineLeavesAReadableFile) {
   std::string out;
   const auto st = run_to_end(bin_path("recorder"), {"info", file}, domain.id(), 20s, &out);
   EXPECT_EQ(st.code, 0) << out;
-  EXPECT_NE(out.find("TaskCancel"), std::string::npos) << out;
-  EXPECT_NE(out.find("complete: no"), std::string::npos) << out;
+  EXPECT_THAT(out, testing::HasSubstr("TaskCancel"));
+  EXPECT_THAT(out, testing::HasSubstr("complete: no"));
   const recording::Reader reader(file);
   std::uint64_t count = 0;
   for (const auto& t : reader.topics()) {
@@ -225,7 +225,7 @@ TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
                              {"--config", path.string(), "record", "--out", temp_file("badcfg")},
                              domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
-  EXPECT_NE(err.find("unknown key 'batch_period_seconds'"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("unknown key 'batch_period_seconds'"));
   std::filesystem::remove(path);
 }
 
@@ -235,13 +235,13 @@ TEST(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
   auto st = run_to_end(bin_path("recorder"), {"info", "/nonexistent/x.db"}, domain.id(), 10s,
                        nullptr, &err);
   EXPECT_EQ(st.code, 1);
-  EXPECT_NE(err.find("no such file"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("no such file"));
   const auto junk = std::filesystem::temp_directory_path() /
                     ("datethin-junk-" + std::to_string(::getpid()) + ".db");
   std::ofstream(junk) << "this is not a database";
   st = run_to_end(bin_path("recorder"), {"info", junk.string()}, domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
-  EXPECT_NE(err.find(junk.string()), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr(junk.string()));
   std::filesystem::remove(junk);
 }
 

@@ -14,6 +14,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -180,7 +181,8 @@ TEST_F(SecureStack, UnauthenticatedMetaParametersNeverReachThePlanner) {
       << "an unauthenticated MetaParameters sample got into the stack";
   EXPECT_FALSE(has_task(planned, kIntruderTask));
   EXPECT_FALSE(has_task(ended, kIntruderTask));
-  EXPECT_EQ(planner.stderr_text().find(std::to_string(kIntruderTask)), std::string::npos)
+  EXPECT_THAT(planner.stderr_text(),
+              testing::Not(testing::HasSubstr(std::to_string(kIntruderTask))))
       << planner.stderr_text();
 
   const auto st = planner.stop();
@@ -208,7 +210,7 @@ TEST_F(SecureStack, AnIdentityCannotPublishATopicItIsNotGranted) {
                                   domain_.id(), 40s, nullptr, &err, as("sensor-fusion"));
   EXPECT_TRUE(refused.exited);
   EXPECT_EQ(refused.code, 1) << err;
-  EXPECT_NE(err.find("Not Allowed By Security"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("Not Allowed By Security"));
   EXPECT_TRUE(collect<datethin_Trajectory>(
                   *participant_, trajectories, [](const auto&) { return false; }, 2s)
                   .empty());
@@ -294,7 +296,7 @@ TEST_F(SecureStack, EveryComposeServiceRunsOnItsGrantsAndABunchReachesAnOutcome)
   const auto ended = collect<datethin_TaskOutcome>(
       *participant_, outcomes, [](const auto& v) { return has_task(v, 1); }, 90s);
   EXPECT_TRUE(has_task(ended, 1)) << "bunch 1 ended in no TaskOutcome\n" << stack.stdout_text();
-  EXPECT_EQ(stack.stdout_text().find("Not Allowed By Security"), std::string::npos)
+  EXPECT_THAT(stack.stdout_text(), testing::Not(testing::HasSubstr("Not Allowed By Security")))
       << stack.stdout_text();
   const auto st = stack.stop(10000ms);
   EXPECT_TRUE(st.exited) << stack.stdout_text();

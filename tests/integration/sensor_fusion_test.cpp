@@ -13,6 +13,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -123,8 +124,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   EXPECT_EQ(o->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(o->stage, datethin_STAGE_FUSION);
   const std::string reason(dds::get_string(o->reason));
-  EXPECT_NE(reason.find("921600"), std::string::npos) << reason;
-  EXPECT_NE(reason.find(std::to_string(truncated.size())), std::string::npos) << reason;
+  EXPECT_THAT(reason, testing::HasSubstr("921600"));
+  EXPECT_THAT(reason, testing::HasSubstr(std::to_string(truncated.size())));
 
   // A NaN sonar reading is refused, with an outcome for its bunch.
   fill_sonar(*sonar, scene, 504, runtime::wall_now_ns());
@@ -133,8 +134,8 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   out = outcomes.collect([](const auto& v) { return has_task(v, 504); }, 20000ms);
   ASSERT_TRUE(has_task(out, 504));
   const std::string sonar_reason(dds::get_string(find_task(out, 504)->reason));
-  EXPECT_NE(sonar_reason.find("SonarReading"), std::string::npos) << sonar_reason;
-  EXPECT_NE(sonar_reason.find("range_m"), std::string::npos) << sonar_reason;
+  EXPECT_THAT(sonar_reason, testing::HasSubstr("SonarReading"));
+  EXPECT_THAT(sonar_reason, testing::HasSubstr("range_m"));
 
   // The next good frame still works.
   fill_sonar(*sonar, scene, 503, runtime::wall_now_ns());
@@ -188,8 +189,8 @@ TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
   ASSERT_FALSE(out.empty());
   EXPECT_NE(out.front()->task_id, first_live_id);
   EXPECT_EQ(out.front()->status, datethin_STATUS_REJECTED);
-  EXPECT_NE(std::string(dds::get_string(out.front()->reason)).find("no SonarReading"),
-            std::string::npos)
+  EXPECT_THAT(std::string(dds::get_string(out.front()->reason)),
+              testing::HasSubstr("no SonarReading"))
       << dds::get_string(out.front()->reason);
 
   const auto st = fusion.stop();

@@ -51,7 +51,8 @@ TEST_F(ServiceNodeEndpoints, ARetirementPendingAtStopIsCarriedOutAfterTheService
     t.revision = 1;
     t.kind = datethin_TASK_THINNING;
     ASSERT_TRUE(node_.publish(writer, t));
-    node_.retire(writer, 5, std::chrono::hours(1), dds::ServiceNode::Retire::dispose_and_unregister);
+    node_.retire(writer, 5, std::chrono::hours(1),
+                 dds::ServiceNode::Retire::dispose_and_unregister);
   }
   node_.stop();
   EXPECT_EQ(node_.run(), 0);

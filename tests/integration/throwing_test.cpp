@@ -8,6 +8,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -173,8 +174,7 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     ASSERT_TRUE(refused.has_value()) << planner.stderr_text();
     EXPECT_EQ(refused->status, datethin_STATUS_REJECTED) << dds::get_string(refused->reason);
     EXPECT_EQ(refused->stage, datethin_STAGE_PLANNER);
-    EXPECT_NE(dds::get_string(refused->reason).find("from the throwing start"), std::string::npos)
-        << dds::get_string(refused->reason);
+    EXPECT_THAT(dds::get_string(refused->reason), testing::HasSubstr("from the throwing start"));
   }
   to_start(sim.kinematics().forward(robot::JointVector::Zero()).translation());
 

@@ -3,6 +3,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <sstream>
@@ -61,11 +62,11 @@ TEST(TopicTool, PubRefusesABadFieldAndNamesIt) {
       run_to_end(bin_path("datethin-topic"), {"pub", "SonarReading", R"({"range": 1.0})"},
                  domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
-  EXPECT_NE(err.find("'range': unknown field"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("'range': unknown field"));
   const auto unknown = run_to_end(bin_path("datethin-topic"), {"pub", "NoSuchTopic", "{}"},
                                   domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(unknown.code, 2);
-  EXPECT_NE(err.find("unknown topic 'NoSuchTopic'"), std::string::npos) << err;
+  EXPECT_THAT(err, testing::HasSubstr("unknown topic 'NoSuchTopic'"));
 }
 
 TEST(TopicTool, EchoPrintsJsonLinesAndExitsAfterCount) {

@@ -11,6 +11,7 @@
 #include "probe.hpp"
 #include "process.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -158,7 +159,7 @@ std::size_t expect_each_rejected(const Process& service, std::string_view topic,
                     << " refusals";
       return cases.size();
     }
-    EXPECT_NE(reasons.back().find(c.reason), std::string::npos)
+    EXPECT_THAT(reasons.back(), testing::HasSubstr(c.reason))
         << topic << ": " << c.what << ": reason " << reasons.back() << " does not name '"
         << c.reason << "'";
     ++before;
@@ -203,7 +204,7 @@ inline void expect_status_and_clean_stop(
   ASSERT_TRUE(st.has_value()) << name << ": no ServiceStatus with " << rejected << " rejected\n"
                               << service.stderr_text();
   EXPECT_EQ((*st)->rejected, rejected);
-  EXPECT_NE(std::string(dds::get_string((*st)->last_error)).find(last_reason), std::string::npos)
+  EXPECT_THAT(std::string(dds::get_string((*st)->last_error)), testing::HasSubstr(last_reason))
       << dds::get_string((*st)->last_error);
   for (const auto& [c, v] : counters) EXPECT_EQ(counter(**st, c), v) << c;
   EXPECT_TRUE(service.running()) << service.stderr_text();
@@ -219,7 +220,7 @@ inline void expect_one_more_rejection(const Process& service, const char* topic,
       << topic << ": no refusal naming " << fragment;
   const auto reasons = rejected_reasons(service, topic);
   ASSERT_EQ(reasons.size(), count);
-  EXPECT_NE(reasons.back().find(fragment), std::string::npos) << reasons.back();
+  EXPECT_THAT(reasons.back(), testing::HasSubstr(fragment));
 }
 
 }  // namespace datethin::testkit

@@ -2,6 +2,7 @@
 
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -46,13 +47,12 @@ TEST(Compose, ErrorsNameFileAndService) {
     }
     return std::string();
   };
-  EXPECT_NE(message("services:\n  a: {restart: no}\n").find("bad.yml: service 'a': no command"),
-            std::string::npos);
-  EXPECT_NE(
-      message("services:\n  a: {command: [x], restart: sometimes}\n").find("restart 'sometimes'"),
-      std::string::npos);
-  EXPECT_NE(message("nothing: here\n").find("no 'services'"), std::string::npos);
-  EXPECT_NE(message("services: [unclosed\n").find("not valid YAML"), std::string::npos);
+  EXPECT_THAT(message("services:\n  a: {restart: no}\n"),
+              testing::HasSubstr("bad.yml: service 'a': no command"));
+  EXPECT_THAT(message("services:\n  a: {command: [x], restart: sometimes}\n"),
+              testing::HasSubstr("restart 'sometimes'"));
+  EXPECT_THAT(message("nothing: here\n"), testing::HasSubstr("no 'services'"));
+  EXPECT_THAT(message("services: [unclosed\n"), testing::HasSubstr("not valid YAML"));
   EXPECT_THROW(load_compose("/nonexistent.yml"), ComposeError);
 }
 
@@ -123,10 +123,10 @@ services:
     }
     return std::string();
   };
-  EXPECT_NE(message({{"recorder", 2}}).find("does not scale out"), std::string::npos);
-  EXPECT_NE(message({{"nobody", 2}}).find("no such service"), std::string::npos);
-  EXPECT_NE(message({{"arm", 0}}).find("1 to 64"), std::string::npos);
-  EXPECT_NE(message({{"planner", 3}}).find("give both the same count"), std::string::npos);
+  EXPECT_THAT(message({{"recorder", 2}}), testing::HasSubstr("does not scale out"));
+  EXPECT_THAT(message({{"nobody", 2}}), testing::HasSubstr("no such service"));
+  EXPECT_THAT(message({{"arm", 0}}), testing::HasSubstr("1 to 64"));
+  EXPECT_THAT(message({{"planner", 3}}), testing::HasSubstr("give both the same count"));
   EXPECT_EQ(message({{"planner", 3}, {"arm", 3}}), "");
 }
 
@@ -158,9 +158,8 @@ TEST(Compose, SecureUriAppendsTheIdentityFragmentOrNamesWhatIsMissing) {
     (void)secure_dds_uri("file:///x/loopback.xml", dir.string(), "arm-sim");
     ADD_FAILURE() << "a missing identity must be refused";
   } catch (const ComposeError& e) {
-    EXPECT_NE(std::string(e.what()).find("no DDS Security identity for 'arm-sim'"),
-              std::string::npos)
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr("no DDS Security identity for 'arm-sim'"))
         << e.what();
-    EXPECT_NE(std::string(e.what()).find("make-security.sh"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr("make-security.sh")) << e.what();
   }
 }

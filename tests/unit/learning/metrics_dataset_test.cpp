@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -81,8 +82,8 @@ TEST(LearningCsv, ErrorsNameFileLineAndColumn) {
       ADD_FAILURE() << "accepted: " << content;
     } catch (const dl::DatasetError& e) {
       const std::string what = e.what();
-      EXPECT_NE(what.find("bad.csv"), std::string::npos) << what;
-      EXPECT_NE(what.find(words), std::string::npos) << what;
+      EXPECT_THAT(what, testing::HasSubstr("bad.csv"));
+      EXPECT_THAT(what, testing::HasSubstr(words));
     }
   };
   expect_error("FL,L\n1,2\n3,abc\n", ":3: column 2 ('L'): 'abc'");

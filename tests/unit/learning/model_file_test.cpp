@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,9 +62,9 @@ void expect_rejected(const fs::path& json, Reason reason, const fs::path& file,
     ADD_FAILURE() << "loaded a corrupt model, expected " << dl::to_string(reason);
   } catch (const dl::ModelFileError& e) {
     EXPECT_EQ(e.reason(), reason) << e.what();
-    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr(file.string())) << e.what();
     if (!words.empty()) {
-      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), testing::HasSubstr(words)) << e.what();
     }
   }
 }

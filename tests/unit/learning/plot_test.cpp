@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,9 +46,9 @@ TEST(LearningPlot, WritesDataAndAScriptPerFigureThatNameFilesRelativeToTheFolder
   EXPECT_EQ(variance.script, dir / "pca_variance.gp");
   EXPECT_EQ(variance.png, dir / "pca_variance.png");
   const std::string script = slurp(variance.script);
-  EXPECT_NE(script.find("set output 'pca_variance.png'"), std::string::npos) << script;
-  EXPECT_NE(script.find("'pca_variance.dat'"), std::string::npos) << script;
-  EXPECT_EQ(script.find(dir.string()), std::string::npos)
+  EXPECT_THAT(script, testing::HasSubstr("set output 'pca_variance.png'"));
+  EXPECT_THAT(script, testing::HasSubstr("'pca_variance.dat'"));
+  EXPECT_THAT(script, testing::Not(testing::HasSubstr(dir.string())))
       << "scripts must not name absolute paths: " << script;
   // One data row per component, the cumulative share ends at 1.
   std::ifstream data(variance.data);
@@ -70,7 +71,7 @@ TEST(LearningPlot, WritesDataAndAScriptPerFigureThatNameFilesRelativeToTheFolder
       << loadings_data;
   EXPECT_EQ(std::count(loadings_data.begin(), loadings_data.end(), '\n'),
             4);  // header + 3 components
-  EXPECT_NE(slurp(loadings.script).find("set title 'a title with ''quotes'''"), std::string::npos);
+  EXPECT_THAT(slurp(loadings.script), testing::HasSubstr("set title 'a title with ''quotes'''"));
 
   EXPECT_THROW(
       (void)dl::write_scatter3d_plot(Eigen::MatrixXd(3, 2), dir, "bad", "x", {"a", "b", "c"}),
@@ -129,7 +130,7 @@ TEST(LearningPlot, AFailingScriptNamesItselfAndCarriesGnuplotsMessage) {
     FAIL() << "expected a PlotError";
   } catch (const dl::PlotError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("broken.gp"), std::string::npos) << what;
-    EXPECT_NE(what.find("no_such_file.dat"), std::string::npos) << what;
+    EXPECT_THAT(what, testing::HasSubstr("broken.gp"));
+    EXPECT_THAT(what, testing::HasSubstr("no_such_file.dat"));
   }
 }

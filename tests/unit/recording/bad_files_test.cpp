@@ -2,6 +2,7 @@
 // the problem, never a crash and never a silently short read.
 #include "datethin/recording/recording.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <sqlite3.h>
@@ -64,8 +65,8 @@ std::string read_error(const fs::path& p) {
 
 void expect_error(const fs::path& p, const std::string& words) {
   const std::string m = read_error(p);
-  EXPECT_NE(m.find(p.string()), std::string::npos) << "message does not name the file: " << m;
-  EXPECT_NE(m.find(words), std::string::npos) << "expected '" << words << "' in: " << m;
+  EXPECT_THAT(m, testing::HasSubstr(p.string())) << "message does not name the file: " << m;
+  EXPECT_THAT(m, testing::HasSubstr(words)) << "expected '" << words << "' in: " << m;
 }
 
 }  // namespace

@@ -232,9 +232,9 @@ TEST(ReportChain, FormatsASummaryWithoutScoredCuts) {
   const ChainSummary s = book.summarize();
   EXPECT_EQ(s.bunches, 1U);  // no truth: the outcomes' task ids
   const std::string text = format_summary(s);
-  EXPECT_NE(text.find("1 not completed"), std::string::npos);
-  EXPECT_NE(text.find("no SonarReading for bunch # after waiting # s"), std::string::npos);
-  EXPECT_NE(text.find("no scored cuts"), std::string::npos);
+  EXPECT_THAT(text, testing::HasSubstr("1 not completed"));
+  EXPECT_THAT(text, testing::HasSubstr("no SonarReading for bunch # after waiting # s"));
+  EXPECT_THAT(text, testing::HasSubstr("no scored cuts"));
   EXPECT_FALSE(s.chain_msae.has_value());
   EXPECT_TRUE(s.to_json()["chain_msae_L"].is_null());
 }

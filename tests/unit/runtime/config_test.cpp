@@ -2,6 +2,7 @@
 
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -43,20 +44,20 @@ TEST(ConfigSchema, DefaultsFillAbsentKeys) {
 
 TEST(ConfigSchema, UnknownKeyIsNamed) {
   const auto m = message_of({{"rate_hzz", 3}});
-  EXPECT_NE(m.find("unknown key 'rate_hzz'"), std::string::npos) << m;
-  EXPECT_NE(m.find("test.json"), std::string::npos) << m;
+  EXPECT_THAT(m, testing::HasSubstr("unknown key 'rate_hzz'"));
+  EXPECT_THAT(m, testing::HasSubstr("test.json"));
 }
 
 TEST(ConfigSchema, WrongTypeIsNamed) {
   const auto m = message_of({{"sway", "yes"}});
-  EXPECT_NE(m.find("'sway' must be true or false"), std::string::npos) << m;
-  EXPECT_NE(message_of({{"count", 2.5}}).find("'count' must be an integer"), std::string::npos);
+  EXPECT_THAT(m, testing::HasSubstr("'sway' must be true or false"));
+  EXPECT_THAT(message_of({{"count", 2.5}}), testing::HasSubstr("'count' must be an integer"));
 }
 
 TEST(ConfigSchema, OutOfRangeIsNamed) {
   const auto m = message_of({{"rate_hz", 5000}});
-  EXPECT_NE(m.find("'rate_hz'"), std::string::npos) << m;
-  EXPECT_NE(m.find("outside its range"), std::string::npos) << m;
+  EXPECT_THAT(m, testing::HasSubstr("'rate_hz'"));
+  EXPECT_THAT(m, testing::HasSubstr("outside its range"));
 }
 
 TEST(ConfigSchema, ChoiceIsEnforced) {
@@ -64,7 +65,7 @@ TEST(ConfigSchema, ChoiceIsEnforced) {
 }
 
 TEST(ConfigSchema, TopLevelMustBeObject) {
-  EXPECT_NE(message_of(nlohmann::json::array()).find("JSON object"), std::string::npos);
+  EXPECT_THAT(message_of(nlohmann::json::array()), testing::HasSubstr("JSON object"));
 }
 
 TEST(ConfigSchema, LoadReportsBadJsonWithFileName) {
@@ -75,8 +76,8 @@ TEST(ConfigSchema, LoadReportsBadJsonWithFileName) {
     (void)schema().load(path.string());
     FAIL() << "expected an error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos);
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr(path.string()));
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr("not valid JSON"));
   }
   std::filesystem::remove(path);
 }
@@ -84,7 +85,7 @@ TEST(ConfigSchema, LoadReportsBadJsonWithFileName) {
 TEST(ConfigSchema, DescribeListsEveryKey) {
   const auto s = schema();
   const auto text = s.describe();
-  for (const auto& k : s.keys()) EXPECT_NE(text.find("\"" + k.name + "\""), std::string::npos);
+  for (const auto& k : s.keys()) EXPECT_THAT(text, testing::HasSubstr("\"" + k.name + "\""));
 }
 
 TEST(ConfigOverrides, SetKeysOverTheFileAndValidatesThem) {
@@ -106,11 +107,11 @@ TEST(ConfigOverrides, SetKeysOverTheFileAndValidatesThem) {
     }
     return std::string();
   };
-  EXPECT_NE(error("rate_hz=1000").find("rate_hz"), std::string::npos) << "out of range";
-  EXPECT_NE(error("speed=1").find("unknown key 'speed'"), std::string::npos);
-  EXPECT_NE(error("rate_hz").find("KEY=VALUE"), std::string::npos);
-  EXPECT_NE(error("rate_hz=fast").find("not a value"), std::string::npos);
-  EXPECT_NE(error("sway=1").find("sway"), std::string::npos) << "a number is not a boolean";
+  EXPECT_THAT(error("rate_hz=1000"), testing::HasSubstr("rate_hz")) << "out of range";
+  EXPECT_THAT(error("speed=1"), testing::HasSubstr("unknown key 'speed'"));
+  EXPECT_THAT(error("rate_hz"), testing::HasSubstr("KEY=VALUE"));
+  EXPECT_THAT(error("rate_hz=fast"), testing::HasSubstr("not a value"));
+  EXPECT_THAT(error("sway=1"), testing::HasSubstr("sway")) << "a number is not a boolean";
 }
 
 namespace {
@@ -126,27 +127,26 @@ std::string load_error_of(const std::string& name, const std::string& text) {
     message = e.what();
   }
   std::filesystem::remove(path);
-  EXPECT_NE(message.find(path.string()), std::string::npos)
+  EXPECT_THAT(message, testing::HasSubstr(path.string()))
       << "message does not name the file: " << message;
   return message;
 }
 }  // namespace
 
 TEST(ConfigBadFiles, EmptyTruncatedAndBinaryFilesAreNotJson) {
-  EXPECT_NE(load_error_of("empty.json", "").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(load_error_of("truncated.json", "{\"rate_hz\": 20, \"cou").find("not valid JSON"),
-            std::string::npos);
-  EXPECT_NE(
-      load_error_of("binary.json", std::string("\x89PNG\r\n\x1a\n\0\0", 10)).find("not valid JSON"),
-      std::string::npos);
-  EXPECT_NE(load_error_of("bad_utf8.json", "{\"encoding\": \"\xff\xfe\"}").find("not valid JSON"),
-            std::string::npos);
+  EXPECT_THAT(load_error_of("empty.json", ""), testing::HasSubstr("not valid JSON"));
+  EXPECT_THAT(load_error_of("truncated.json", "{\"rate_hz\": 20, \"cou"),
+              testing::HasSubstr("not valid JSON"));
+  EXPECT_THAT(load_error_of("binary.json", std::string("\x89PNG\r\n\x1a\n\0\0", 10)),
+              testing::HasSubstr("not valid JSON"));
+  EXPECT_THAT(load_error_of("bad_utf8.json", "{\"encoding\": \"\xff\xfe\"}"),
+              testing::HasSubstr("not valid JSON"));
 }
 
 TEST(ConfigBadFiles, AConfigOfAnotherVersionNamesTheUnknownKey) {
   // A key renamed between versions: the old file names the key and lists the known ones.
   const auto m = load_error_of("old.json", R"({"frame_rate_hz": 20})");
-  EXPECT_NE(m.find("unknown key 'frame_rate_hz'"), std::string::npos) << m;
+  EXPECT_THAT(m, testing::HasSubstr("unknown key 'frame_rate_hz'"));
   EXPECT_NE(m.find("known keys: rate_hz, count"), std::string::npos) << m;
 }
 
@@ -158,7 +158,7 @@ TEST(ConfigBadFiles, DirectoryIsNamed) {
     (void)schema().load(dir.string());
     ADD_FAILURE() << "loaded a directory";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(dir.string() + ": is a directory"), std::string::npos)
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr(dir.string() + ": is a directory"))
         << e.what();
   }
   std::filesystem::remove(dir);
@@ -175,8 +175,8 @@ TEST(ConfigBadFiles, IntegersBeyondSixtyFourBitsAreRefused) {
       (void)s.parse(text, "seed.json");
       ADD_FAILURE() << "accepted " << text;
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("seed.json: key 'seed'"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("64-bit"), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), testing::HasSubstr("seed.json: key 'seed'")) << e.what();
+      EXPECT_THAT(std::string(e.what()), testing::HasSubstr("64-bit")) << e.what();
     }
   }
   EXPECT_EQ(s.parse(R"({"seed": 9223372036854775807})", "seed.json").integer("seed"),
@@ -188,14 +188,14 @@ TEST(ConfigBadFiles, IntegersBeyondSixtyFourBitsAreRefused) {
 TEST(ConfigBadFiles, DeeplyNestedValueGivesAShortMessage) {
   const std::string deep = "{\"count\": " + std::string(20000, '[') + std::string(20000, ']') + "}";
   const auto m = load_error_of("deep.json", deep);
-  EXPECT_NE(m.find("'count' must be an integer"), std::string::npos) << m.substr(0, 200);
+  EXPECT_THAT(m, testing::HasSubstr("'count' must be an integer")) << m.substr(0, 200);
   EXPECT_LT(m.size(), 400u);
 }
 
 TEST(ConfigBadFiles, NumberTooLargeForADoubleIsNotValidJson) {
   // Found by fuzz/json_config (input "1e30308s"): nlohmann throws out_of_range, not parse_error,
   // for a number beyond double, and load let it escape as an uncaught exception.
-  EXPECT_NE(load_error_of("overflow.json", "1e30308s").find("not valid JSON"), std::string::npos);
-  EXPECT_NE(load_error_of("overflow_value.json", R"({"rate_hz": 1e400})").find("number overflow"),
-            std::string::npos);
+  EXPECT_THAT(load_error_of("overflow.json", "1e30308s"), testing::HasSubstr("not valid JSON"));
+  EXPECT_THAT(load_error_of("overflow_value.json", R"({"rate_hz": 1e400})"),
+              testing::HasSubstr("number overflow"));
 }

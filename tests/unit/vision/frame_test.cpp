@@ -1,4 +1,5 @@
 // Decoding: every encoding, and a clear reason for bytes that do not fit the declared frame.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -78,8 +79,8 @@ TEST(VisionFrame, WrongByteCountNamesBothCounts) {
   const auto d =
       dv::decode_frame({std::span(bytes).first(bytes.size() - 1), 64, 48, dv::Encoding::bgr8});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("9216"), std::string::npos) << d.error;
-  EXPECT_NE(d.error.find("9215"), std::string::npos) << d.error;
+  EXPECT_THAT(d.error, testing::HasSubstr("9216"));
+  EXPECT_THAT(d.error, testing::HasSubstr("9215"));
 }
 
 TEST(VisionFrame, TruncatedPngDoesNotDecode) {
@@ -87,27 +88,26 @@ TEST(VisionFrame, TruncatedPngDoesNotDecode) {
   const auto d =
       dv::decode_frame({std::span(png).first(png.size() / 2), 64, 48, dv::Encoding::png});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("does not decode"), std::string::npos) << d.error;
+  EXPECT_THAT(d.error, testing::HasSubstr("does not decode"));
 }
 
 TEST(VisionFrame, PngOfAnotherSizeIsRefused) {
   const auto png = encoded(test_image(), ".png");
   const auto d = dv::decode_frame({png, 640, 480, dv::Encoding::png});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("64x48"), std::string::npos) << d.error;
+  EXPECT_THAT(d.error, testing::HasSubstr("64x48"));
 }
 
 TEST(VisionFrame, MislabelledAndEmptyAndImpossibleSizes) {
   const auto png = encoded(test_image(), ".png");
-  EXPECT_NE(dv::decode_frame({png, 64, 48, dv::Encoding::jpeg}).error.find("signature"),
-            std::string::npos);
-  EXPECT_NE(dv::decode_frame({{}, 64, 48, dv::Encoding::png}).error.find("no bytes"),
-            std::string::npos);
-  EXPECT_NE(dv::decode_frame({png, 0, 48, dv::Encoding::png}).error.find("impossible frame size"),
-            std::string::npos);
-  EXPECT_NE(
-      dv::decode_frame({png, 100000, 48, dv::Encoding::bgr8}).error.find("impossible frame size"),
-      std::string::npos);
+  EXPECT_THAT(dv::decode_frame({png, 64, 48, dv::Encoding::jpeg}).error,
+              testing::HasSubstr("signature"));
+  EXPECT_THAT(dv::decode_frame({{}, 64, 48, dv::Encoding::png}).error,
+              testing::HasSubstr("no bytes"));
+  EXPECT_THAT(dv::decode_frame({png, 0, 48, dv::Encoding::png}).error,
+              testing::HasSubstr("impossible frame size"));
+  EXPECT_THAT(dv::decode_frame({png, 100000, 48, dv::Encoding::bgr8}).error,
+              testing::HasSubstr("impossible frame size"));
   std::vector<std::uint8_t> garbage(200, 0xAB);
   garbage[0] = 0xFF;
   garbage[1] = 0xD8;
@@ -131,7 +131,7 @@ TEST(VisionFrame, PngHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
   png[19] = 0x40;
   const auto d = dv::decode_frame({png, 64, 48, dv::Encoding::png});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("header says 40000x48"), std::string::npos) << d.error;
+  EXPECT_THAT(d.error, testing::HasSubstr("header says 40000x48"));
 }
 
 TEST(VisionFrame, JpegHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
@@ -159,12 +159,11 @@ TEST(VisionFrame, JpegWithoutAFrameHeaderIsRefused) {
   const std::vector<std::uint8_t> bytes{0xFF, 0xD8, 0xFF, 0xDA, 0x00, 0x08, 1,
                                         2,    3,    4,    5,    6,    0xFF, 0xD9};
   const auto d = dv::decode_frame({bytes, 64, 48, dv::Encoding::jpeg});
-  EXPECT_NE(d.error.find("jpeg frame does not decode (14 bytes, no SOF header)"), std::string::npos)
-      << d.error;
+  EXPECT_THAT(d.error, testing::HasSubstr("jpeg frame does not decode (14 bytes, no SOF header)"));
   // A truncated JPEG that still has its SOF: libjpeg would fill the missing scan with grey.
   cv::Mat smooth(48, 64, CV_8UC3, cv::Scalar(40, 120, 200));
   const auto jpg = encoded(smooth, ".jpg");
   const auto t =
       dv::decode_frame({std::span(jpg).first(jpg.size() / 3), 64, 48, dv::Encoding::jpeg});
-  EXPECT_NE(t.error.find("jpeg frame is truncated"), std::string::npos) << t.error;
+  EXPECT_THAT(t.error, testing::HasSubstr("jpeg frame is truncated"));
 }
