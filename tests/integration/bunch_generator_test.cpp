@@ -4,6 +4,7 @@
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/clock.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 
@@ -54,12 +55,14 @@ void publish_outcome(const dds::Writer<datethin_TaskOutcome>& writer, std::uint6
   writer.write(*outcome);
 }
 
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "datethin-bunch-generator-tests" /
-                   (name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+// Each test's files live in its own temporary directory.
+class BunchGenerator : public datethin::test_support::TempDirTest {
+ protected:
+  // A path under it that does not exist yet.
+  [[nodiscard]] std::filesystem::path temp_dir(const std::string& name) const {
+    return temp_dir_ / name;
+  }
+};
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -77,7 +80,7 @@ std::vector<std::string> lines_of(const std::string& text) {
 
 }  // namespace
 
-TEST(BunchGenerator, PublishesTruthFrameAndSonarPerBunchAndExitsWhenEveryOutcomeArrived) {
+TEST_F(BunchGenerator, PublishesTruthFrameAndSonarPerBunchAndExitsWhenEveryOutcomeArrived) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_BunchTruth> truth(participant);
@@ -153,7 +156,7 @@ TEST(BunchGenerator, PublishesTruthFrameAndSonarPerBunchAndExitsWhenEveryOutcome
   EXPECT_EQ(disposed, expected);
 }
 
-TEST(BunchGenerator, TimesOutNamingTheMissingIdAndRefusesAMismatchedOutcome) {
+TEST_F(BunchGenerator, TimesOutNamingTheMissingIdAndRefusesAMismatchedOutcome) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_BunchTruth> truth(participant);
@@ -181,7 +184,7 @@ TEST(BunchGenerator, TimesOutNamingTheMissingIdAndRefusesAMismatchedOutcome) {
   EXPECT_THAT(log, testing::HasSubstr("differs from task_id 41"));
 }
 
-TEST(BunchGenerator, SameSeedGivesByteIdenticalTruth) {
+TEST_F(BunchGenerator, SameSeedGivesByteIdenticalTruth) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   // Everything but the time stamps, which differ between runs by nature.
@@ -217,7 +220,7 @@ TEST(BunchGenerator, SameSeedGivesByteIdenticalTruth) {
   EXPECT_NE(first[0], other[0]);
 }
 
-TEST(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
+TEST_F(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_BunchTruth> truth(participant);
@@ -254,7 +257,7 @@ TEST(BunchGenerator, SwayKeepsPublishingMovingFramesWhileTheOutcomeIsPending) {
   EXPECT_EQ(st->code, 0) << gen.stderr_text();
 }
 
-TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
+TEST_F(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_BunchTruth> truth(participant);  // --wait-matched 1 counts it too
@@ -319,7 +322,7 @@ TEST(BunchGenerator, ArmCameraTakesItsPoseFromTheArmsStateAndRefusesBadStates) {
               testing::HasSubstr("input=ArmState reason=\"tool_pose.position_m.y is not finite\""));
 }
 
-TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
+TEST_F(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
   DomainLease domain;
   const int rows = 6;
   for (const auto& [whorl, epoch] :
@@ -337,7 +340,6 @@ TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
       ASSERT_EQ(st.code, 0) << err;
       EXPECT_THAT(err, testing::HasSubstr("100%"));  // the progress bar reached the end
       csv.push_back(read_text(dir / "bunches.csv"));
-      std::filesystem::remove_all(dir);
     }
     EXPECT_EQ(csv[0], csv[1]) << "w" << whorl << "e" << epoch;
     const auto lines = lines_of(csv[0]);
@@ -357,7 +359,7 @@ TEST(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
   }
 }
 
-TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
+TEST_F(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
   DomainLease domain;
   const auto dir = temp_dir("dataset-bad");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -390,7 +392,7 @@ TEST(BunchGenerator, DatasetRefusesBadArgumentsWithExitTwo) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bunches.csv"));
 }
 
-TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
+TEST_F(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   Probe<datethin_ServiceStatus> status(participant);
@@ -413,7 +415,7 @@ TEST(BunchGenerator, PublishesRunningStatusAndStopsCleanlyOnSigint) {
   EXPECT_THAT(gen.stderr_text(), testing::HasSubstr("stopped before every outcome arrived"));
 }
 
-TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
+TEST_F(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
   DomainLease domain;
   const auto dir = temp_dir("config");
   std::filesystem::create_directories(dir);
@@ -431,5 +433,4 @@ TEST(BunchGenerator, BadConfigNamesTheKeyAndExitsTwo) {
     EXPECT_EQ(st.code, 2) << json << ": " << err;
     EXPECT_THAT(err, testing::HasSubstr(mentions));
   }
-  std::filesystem::remove_all(dir);
 }

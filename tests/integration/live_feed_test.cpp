@@ -8,6 +8,7 @@
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "datethin/vision/perception.hpp"
 #include "probe.hpp"
 #include "process.hpp"
@@ -36,13 +37,15 @@ namespace {
 constexpr std::uint64_t kLiveBit = 1ULL << 63U;
 constexpr std::uint64_t kSequenceMask = (1ULL << 39U) - 1ULL;
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("live-feed-test-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+// Each test's files live in its own temporary directory.
+class LiveFeed : public datethin::test_support::TempDirTest {
+ protected:
+  [[nodiscard]] std::filesystem::path fresh_dir(const std::string& name) const {
+    const auto dir = temp_dir_ / name;
+    std::filesystem::create_directories(dir);
+    return dir;
+  }
+};
 
 struct Recorded {
   std::filesystem::path png;
@@ -99,7 +102,7 @@ dv::PerceptionResult offline(const Recorded& r) {
 
 }  // namespace
 
-TEST(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
+TEST_F(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
   DomainLease domain;
   const auto dir = fresh_dir("pngs");
   const auto frames = write_recording(dir, 4, 3);  // frame 4 has no sonar reading
@@ -164,10 +167,9 @@ TEST(LiveFeed, PngDirectoryThroughSensorFusionGivesTheOfflinePerception) {
   EXPECT_TRUE(st->exited);
   EXPECT_EQ(st->code, 0) << feed.stderr_text();
   EXPECT_THAT(feed.stderr_text(), testing::HasSubstr("frames_published=4"));
-  std::filesystem::remove_all(dir);
 }
 
-TEST(LiveFeed, BadInputsExitTwoNamingTheProblem) {
+TEST_F(LiveFeed, BadInputsExitTwoNamingTheProblem) {
   DomainLease domain;
   const auto dir = fresh_dir("bad");
   std::ofstream(dir / "bad.csv") << "frame,range\n1,1.5\n";
@@ -199,5 +201,4 @@ TEST(LiveFeed, BadInputsExitTwoNamingTheProblem) {
        {"--images", "--video", "--device", "--sonar", "--rate", "--whorl", "--epoch", "--count"}) {
     EXPECT_THAT(out, testing::HasSubstr(option)) << option << " missing from: " << out;
   }
-  std::filesystem::remove_all(dir);
 }

@@ -4,6 +4,7 @@
 // e.g. "arm busy" once arm-sim's queue is full), and every frame the generator published is in the
 // recording, dropped by the recorder's bounded queue, or counted as lost before it. The 60-second
 // version with resident memory is bench/load/ten_times_nominal.sh.
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 #include "recorded.hpp"
@@ -33,10 +34,8 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
   constexpr double kRateFactor = 20.0;
   constexpr double kFramesPerWallSecond = 100.0;
   DomainLease domain;
-  const fs::path dir =
-      fs::temp_directory_path() / "datethin-load-test" / std::to_string(::getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  datethin::test_support::TempDir temp("datethin-load");
+  const fs::path& dir = temp.path();
   const fs::path db = dir / "run.db";
   const fs::path generator_json = dir / "generator.json";
   std::ofstream(generator_json) << R"({"camera_x_m": -0.5})";  // the main job's camera place
@@ -110,5 +109,5 @@ TEST(Load, TenTimesTheNominalFrameRateEndsEveryBunchOnceAndAccountsForEveryFrame
       static_cast<unsigned long long>(frames_lost));
   EXPECT_GE(frames_published, static_cast<std::uint64_t>(kBunches));
   EXPECT_EQ(frames_recorded + frames_queue_full + frames_lost, frames_published);
-  if (!HasFailure()) fs::remove_all(dir);
+  temp.keep_if_failed();
 }

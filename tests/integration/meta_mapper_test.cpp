@@ -5,6 +5,7 @@
 // on a corrupt model file naming it, and exits 0 on SIGINT.
 #include "bad_input.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "design.hpp"
 #include "probe.hpp"
 #include "process.hpp"
@@ -44,13 +45,18 @@ double true_length_cm(double fl, double ls, double ws, double as) {
   return 10.0 + 0.15 * fl + 0.2 * ls + 0.1 * ws + 0.02 * as + 1.5 * std::sin(ls / 15.0);
 }
 
-fs::path work_dir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / "datethin-meta-mapper-tests" /
-                 (name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// Each test's files live in its own temporary directory.
+class WorkDirTest : public datethin::test_support::TempDirTest {
+ protected:
+  [[nodiscard]] fs::path work_dir(const std::string& name) const {
+    const auto d = temp_dir_ / name;
+    fs::create_directories(d);
+    return d;
+  }
+};
+class DatethinLearn : public WorkDirTest {};
+class MetaMapperCommands : public WorkDirTest {};
+class MetaMapperService : public WorkDirTest {};
 
 // `rows` tuples on a fixed pseudo-random design (a small LCG: the test needs no library RNG). With
 // `first_fruitlet` an FD column [cm] that L also follows (the five-input mapping).
@@ -124,7 +130,7 @@ fs::path train_model(const fs::path& dir) {
 
 }  // namespace
 
-TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
+TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   const auto dir = work_dir("commands");
   const auto model = train_model(dir);
   ASSERT_TRUE(fs::exists(model));
@@ -220,10 +226,9 @@ TEST(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
                                    "--outputs", "L", "--out", (dir / "x.json").string()});
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
   EXPECT_FALSE(fs::exists(dir / "x.json"));
-  fs::remove_all(dir);
 }
 
-TEST(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
+TEST_F(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
   const auto help = run_learn({"--help"});
   EXPECT_EQ(help.status.code, 0);
   for (const char* command : {"train", "evaluate", "predict", "analyze"})
@@ -232,7 +237,7 @@ TEST(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
   EXPECT_EQ(run_learn({}).status.code, 2) << "a command is required";
 }
 
-TEST(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
+TEST_F(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
   DomainLease domain;
   const auto dir = work_dir("alias");
   write_dataset(dir / "test.csv", 20, 3);
@@ -242,10 +247,9 @@ TEST(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
   EXPECT_EQ(missing.status.code, 1) << "the alias runs the command";
   EXPECT_THAT(missing.err, ::testing::HasSubstr("is now `datethin-learn evaluate`"));
   EXPECT_THAT(missing.err, ::testing::HasSubstr("nope.json"));
-  fs::remove_all(dir);
 }
 
-TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
+TEST_F(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   const auto dir = work_dir("first-fruitlet");
   write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
@@ -283,7 +287,7 @@ TEST(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
       << ev.out;
 }
 
-TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
+TEST_F(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
   DomainLease domain;
   const auto dir = work_dir("fixed-length");
   const auto model = train_model(dir);
@@ -304,7 +308,7 @@ TEST(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
   EXPECT_GT(got[0]->fixed_length_cm, 0.0);
 }
 
-TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
+TEST_F(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   DomainLease domain;
   const auto dir = work_dir("service");
   train_model(dir);
@@ -439,10 +443,9 @@ TEST(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
   const auto st = mapper.stop();
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << mapper.stderr_text();
-  fs::remove_all(dir);
 }
 
-TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
+TEST_F(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   DomainLease domain;
   const auto dir = work_dir("corrupt");
   fs::create_directories(dir / "models");
@@ -486,5 +489,4 @@ TEST(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   EXPECT_EQ(dds::get_string(out[0]->reason), "no model for thinning whorl 1 epoch 1");
   const auto st = lenient.stop();
   EXPECT_EQ(st.code, 0) << lenient.stderr_text();
-  fs::remove_all(dir);
 }

@@ -3,6 +3,7 @@
 // and the planner's offline `plan` subcommand. arm-sim runs at 10x and owns the clock.
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 #include "task_samples.hpp"
@@ -205,9 +206,8 @@ TEST_F(MotionServices, SafetyHoldStopsTheToolAndResumeContinues) {
 
 TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   DomainLease domain;
-  const auto dir = std::filesystem::temp_directory_path() / "datethin-motion-tests";
-  std::filesystem::create_directories(dir);
-  const std::string out = (dir / ("plan-" + std::to_string(::getpid()) + ".csv")).string();
+  const datethin::test_support::TempDir dir("datethin-motion-plan");
+  const std::string out = (dir / "plan.csv").string();
   const std::string typical =
       (std::filesystem::path(DATETHIN_MOTION_DATA_DIR) / "thinning_approach.csv").string();
   std::string err;
@@ -233,7 +233,6 @@ TEST(MotionServicesOffline, PlanWritesTheTrajectoryAndRefusesBadArguments) {
   EXPECT_TRUE(bad.exited);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(err, testing::HasSubstr("not a number"));
-  std::filesystem::remove(out);
 }
 
 TEST_F(MotionServices, NewerRevisionOfTheRunningTaskIsReplannedFromTheArm) {

@@ -4,6 +4,7 @@
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/recording/recording.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 
@@ -73,18 +74,19 @@ bool best_effort(const std::string& topic) {
   return ::testing::AssertionSuccess();
 }
 
-std::string temp_file(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "datethin-recorder-tests";
-  std::filesystem::create_directories(dir);
-  return (dir / (name + "-" + std::to_string(::getpid()) + ".db")).string();
-}
+// Each test's files live in its own temporary directory.
+class Recorder : public datethin::test_support::TempDirTest {
+ protected:
+  [[nodiscard]] std::string temp_file(const std::string& name) const {
+    return (temp_dir_ / (name + ".db")).string();
+  }
+};
 
 }  // namespace
 
-TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
+TEST_F(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
   DomainLease domain;
   const std::string file = temp_file("roundtrip");
-  std::filesystem::remove(file);
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> sent;
   {
     const dds::Participant participant(domain.id());
@@ -153,13 +155,11 @@ TEST(Recorder, RecordsEveryTopicAndReplaysByteEqualInOrder) {
   const auto st = play.wait_for_exit(30s);
   ASSERT_TRUE(st.has_value()) << play.stderr_text();
   EXPECT_EQ(st->code, 0) << play.stderr_text();
-  std::filesystem::remove(file);
 }
 
-TEST(Recorder, KillNineLeavesAReadableFile) {
+TEST_F(Recorder, KillNineLeavesAReadableFile) {
   DomainLease domain;
   const std::string file = temp_file("kill9");
-  std::filesystem::remove(file);
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_TaskCancel> writer(participant);
   Process rec(bin_path("recorder"), {"record", "--out", file, "--topics", "TaskCancel"},
@@ -187,10 +187,9 @@ TEST(Recorder, KillNineLeavesAReadableFile) {
   // At most the batch in flight (about 100 ms) may be lost; all 200 were sent 400 ms before.
   EXPECT_GT(count, 150u);
   EXPECT_LE(count, 200u);
-  std::filesystem::remove(file);
 }
 
-TEST(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
+TEST_F(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
   DomainLease domain;
   const std::string file = temp_file("status");
   const dds::Participant participant(domain.id());
@@ -212,13 +211,11 @@ TEST(Recorder, PublishesStatusAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0);
   EXPECT_LT(rec.last_stop_duration(), 2000ms);  // the contract: clean stop within 2 s
-  std::filesystem::remove(file);
 }
 
-TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
+TEST_F(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
   DomainLease domain;
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("datethin-bad-config-" + std::to_string(::getpid()) + ".json");
+  const auto path = temp_dir_ / "bad-config.json";
   std::ofstream(path) << R"({"batch_period_seconds": 0.2})";
   std::string err;
   const auto st = run_to_end(bin_path("recorder"),
@@ -226,23 +223,20 @@ TEST(Recorder, BadConfigNamesTheKeyAndExitsTwo) {
                              domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 2);
   EXPECT_THAT(err, testing::HasSubstr("unknown key 'batch_period_seconds'"));
-  std::filesystem::remove(path);
 }
 
-TEST(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
+TEST_F(Recorder, InfoOnAMissingOrForeignFileFailsWithTheReason) {
   DomainLease domain;
   std::string err;
   auto st = run_to_end(bin_path("recorder"), {"info", "/nonexistent/x.db"}, domain.id(), 10s,
                        nullptr, &err);
   EXPECT_EQ(st.code, 1);
   EXPECT_THAT(err, testing::HasSubstr("no such file"));
-  const auto junk = std::filesystem::temp_directory_path() /
-                    ("datethin-junk-" + std::to_string(::getpid()) + ".db");
+  const auto junk = temp_dir_ / "junk.db";
   std::ofstream(junk) << "this is not a database";
   st = run_to_end(bin_path("recorder"), {"info", junk.string()}, domain.id(), 10s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
   EXPECT_THAT(err, testing::HasSubstr(junk.string()));
-  std::filesystem::remove(junk);
 }
 
 namespace {
@@ -251,9 +245,7 @@ namespace {
 // TaskParameters carried FD): the same file format, no "contract.<Topic>" meta. The bytes are
 // today's (for `none` they are never decoded: the refusal comes first).
 enum class StoredContract { none, this_builds };
-std::string recording_of(const std::string& name, StoredContract contract) {
-  const std::string file = temp_file(name);
-  std::filesystem::remove(file);
+std::string recording_of(const std::string& file, StoredContract contract) {
   recording::Writer w(file);
   std::vector<recording::Sample> batch;
   for (const std::string topic : {"TaskParameters", "TaskOutcome"}) {
@@ -272,21 +264,20 @@ std::string recording_of(const std::string& name, StoredContract contract) {
 }
 }  // namespace
 
-TEST(Recorder, PlayRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+TEST_F(Recorder, PlayRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
   DomainLease domain;
-  const auto file = recording_of("old-contract-play", StoredContract::none);
+  const auto file = recording_of(temp_file("old-contract-play"), StoredContract::none);
   std::string err;
   const auto st = run_to_end(bin_path("recorder"), {"play", file}, domain.id(), 20s, nullptr, &err);
   EXPECT_EQ(st.code, 1);
   EXPECT_THAT(err, ::testing::HasSubstr("older contract"));
   EXPECT_THAT(err, ::testing::HasSubstr("TaskParameters"));
   EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm"));
-  std::filesystem::remove(file);
 }
 
-TEST(Recorder, ExportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+TEST_F(Recorder, ExportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
   DomainLease domain;
-  const auto file = recording_of("old-contract-export", StoredContract::none);
+  const auto file = recording_of(temp_file("old-contract-export"), StoredContract::none);
   const auto out = std::filesystem::path(file + "-export");
   std::string err;
   const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()},
@@ -295,12 +286,10 @@ TEST(Recorder, ExportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
   EXPECT_THAT(
       err, ::testing::HasSubstr("first_fruitlet_distance_cm, bundling_point_px, box_corners_px"));
   EXPECT_FALSE(std::filesystem::exists(out / "TaskParameters.jsonl"));
-  std::filesystem::remove(file);
-  std::filesystem::remove_all(out);
 }
 
-TEST(Recorder, TheReportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
-  const auto file = recording_of("old-contract-report", StoredContract::none);
+TEST_F(Recorder, TheReportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) {
+  const auto file = recording_of(temp_file("old-contract-report"), StoredContract::none);
   const auto out = std::filesystem::path(file + "-report");
   std::string err;
   const auto st =
@@ -309,13 +298,11 @@ TEST(Recorder, TheReportRefusesARecordingOfTheOlderContractNamingWhatIsMissing) 
   EXPECT_EQ(st.code, 1);
   EXPECT_THAT(err, ::testing::HasSubstr("TaskParameters is of the older contract"));
   EXPECT_THAT(err, ::testing::HasSubstr("first_fruitlet_distance_cm"));
-  std::filesystem::remove(file);
-  std::filesystem::remove_all(out);
 }
 
-TEST(Recorder, ExportReadsARecordingThatStoresThisBuildsContract) {
+TEST_F(Recorder, ExportReadsARecordingThatStoresThisBuildsContract) {
   DomainLease domain;
-  const auto file = recording_of("this-contract-export", StoredContract::this_builds);
+  const auto file = recording_of(temp_file("this-contract-export"), StoredContract::this_builds);
   const auto out = std::filesystem::path(file + "-export");
   std::string err;
   const auto st = run_to_end(bin_path("recorder"), {"export", file, "--out", out.string()},
@@ -325,6 +312,4 @@ TEST(Recorder, ExportReadsARecordingThatStoresThisBuildsContract) {
   std::string line;
   ASSERT_TRUE(std::getline(lines, line)) << err;
   EXPECT_THAT(line, ::testing::HasSubstr("\"first_fruitlet_distance_cm\""));
-  std::filesystem::remove(file);
-  std::filesystem::remove_all(out);
 }

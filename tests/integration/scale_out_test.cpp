@@ -3,6 +3,7 @@
 // one TaskOutcome, and every task is handled by exactly one instance of each stage: all its
 // TaskParameters come from one fusion instance, its MetaParameters from one mapper, its
 // Trajectory from one planner, and the arm that ends it is the one that planner addresses.
+#include "datethin/test_support/temp_dir.hpp"
 #include "process.hpp"
 #include "recorded.hpp"
 
@@ -58,10 +59,8 @@ std::map<std::uint64_t, PerTask> read_tasks(const fs::path& db, std::set<std::ui
 
 void run_scaled(int instances) {
   DomainLease lease;
-  const fs::path dir = fs::temp_directory_path() / "datethin-scale-out-tests" /
-                       (std::to_string(::getpid()) + "-" + std::to_string(instances));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  datethin::test_support::TempDir temp("datethin-scale-out-" + std::to_string(instances));
+  const fs::path& dir = temp.path();
   const fs::path db = dir / "run.db";
   std::ofstream(dir / "generator.json")
       << R"({"camera_x_m": -0.5})";  // the main job's camera place
@@ -126,7 +125,7 @@ void run_scaled(int instances) {
     EXPECT_EQ(mappers.size(), static_cast<std::size_t>(instances));
     EXPECT_GE(planners.size(), 2U);
   }
-  fs::remove_all(dir);
+  temp.keep_if_failed();
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 
@@ -23,6 +24,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <set>
 #include <string>
@@ -68,10 +70,9 @@ class SecureStack : public ::testing::Test {
         << dir_
         << ": no security folder (build the topic_tests target, or run "
            "deploy/security/make-security.sh DIR)";
-    work_ = fs::temp_directory_path() /
-            ("datethin-security-" + std::to_string(::getpid()) + "-" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(work_);
+    work_dir_.emplace(std::string("datethin-security-") +
+                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    work_ = work_dir_->path();
     // This process joins as the operator (after DomainLease pointed it at the loopback config).
     ::setenv("CYCLONEDDS_URI", identity_uri("operator").c_str(), 1);
     participant_ = std::make_unique<dds::Participant>(domain_.id());
@@ -79,7 +80,7 @@ class SecureStack : public ::testing::Test {
   void TearDown() override {
     participant_.reset();
     ::setenv("CYCLONEDDS_URI", loopback_config_uri().c_str(), 1);
-    fs::remove_all(work_);
+    if (work_dir_) work_dir_->keep_if_failed();
   }
 
   // CYCLONEDDS_URI of a program running as `identity`: the loopback config plus its fragment.
@@ -92,7 +93,8 @@ class SecureStack : public ::testing::Test {
   }
 
   DomainLease domain_;
-  fs::path dir_;   // the security folder (shared, read only)
+  fs::path dir_;  // the security folder (shared, read only)
+  std::optional<datethin::test_support::TempDir> work_dir_;
   fs::path work_;  // this test's own files
   std::unique_ptr<dds::Participant> participant_;
 };

@@ -8,6 +8,7 @@
 #include "datethin/bunch/ground_truth.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/clock.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "datethin/vision/perception.hpp"
 #include "fusion_scene.hpp"
 #include "probe.hpp"
@@ -29,16 +30,19 @@ namespace dv = datethin::vision;
 
 namespace {
 
-std::string config_file(const std::string& json) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("fusion-test-" + std::to_string(::getpid()) + ".json");
-  std::ofstream(path) << json;
-  return path.string();
-}
+// Each test's files live in its own temporary directory.
+class SensorFusion : public datethin::test_support::TempDirTest {
+ protected:
+  [[nodiscard]] std::string config_file(const std::string& json) const {
+    const auto path = temp_dir_ / "fusion.json";
+    std::ofstream(path) << json;
+    return path.string();
+  }
+};
 
 }  // namespace
 
-TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
+TEST_F(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_CameraFrame> frames(participant);
@@ -151,7 +155,7 @@ TEST(SensorFusion, RenderedFrameGivesTaskParametersAndRevisions) {
   EXPECT_EQ(st.code, 0) << fusion.stderr_text();
 }
 
-TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
+TEST_F(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
   DomainLease domain;
   const dds::Participant participant(domain.id());
   dds::Writer<datethin_CameraFrame> frames(participant);
@@ -196,5 +200,4 @@ TEST(SensorFusion, LiveFeedPairsByTimeAndRejectsFramesWithoutSonar) {
   const auto st = fusion.stop();
   EXPECT_TRUE(st.exited);
   EXPECT_EQ(st.code, 0) << fusion.stderr_text();
-  std::filesystem::remove(config);
 }

@@ -5,6 +5,7 @@
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/waitset.hpp"
 #include "datethin/robot/throw_sim.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "probe.hpp"
 #include "process.hpp"
 
@@ -99,9 +100,8 @@ std::optional<T> first_of(Probe<T>& probe, std::uint64_t task_id,
 
 TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
   DomainLease domain;
-  const fs::path dir =
-      fs::temp_directory_path() / "datethin-throwing-tests" / std::to_string(::getpid());
-  fs::remove_all(dir);
+  datethin::test_support::TempDir temp("datethin-throwing");
+  const fs::path& dir = temp.path();
   fs::create_directories(dir / "models");
   const robot::ThrowSimulator sim = simulator();
   write_throws(dir / "throws.csv", sim, 100);
@@ -239,5 +239,5 @@ TEST(ThrowingServices, RequestsLandWhereTheOfflinePathLandsThem) {
     EXPECT_TRUE(st.exited) << "signal " << st.signal << ": " << p->stderr_text();
     EXPECT_EQ(st.code, 0) << p->stderr_text();
   }
-  fs::remove_all(dir);
+  temp.keep_if_failed();
 }

@@ -155,9 +155,11 @@ Eigen::Vector3d vec(const datethin_Vector3& v) {
 ChainRun prepare_chain(const std::string& name, std::uint32_t domain) {
   ChainRun run;
   run.domain = domain;
-  run.dir = fs::temp_directory_path() / name / std::to_string(::getpid());
-  fs::remove_all(run.dir);
-  fs::create_directories(run.dir);
+  run.work.reset(new datethin::test_support::TempDir(name), [](datethin::test_support::TempDir* t) {
+    t->keep_if_failed();
+    delete t;
+  });
+  run.dir = run.work->path();
   run.models = train_models(run.dir);
   run.db = run.dir / "run.db";
   // The main job's camera place (scripts/run.sh): the bunch hangs inside the arm's reach.
@@ -347,7 +349,6 @@ void check_chain(const ChainRun& run) {
   // refused (10 of 12 done when this was written: two goals 1.46 and 1.55 m from the shoulder).
   std::printf("chain: %d of %d bunches DONE\n", done, run.bunches);
   EXPECT_GE(done, 3 * run.bunches / 4);
-  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
 }  // namespace datethin::testkit

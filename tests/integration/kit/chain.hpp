@@ -7,11 +7,13 @@
 // rendered again, perception and the arm's cut scoring as library calls, the learned mapping
 // through its offline program (`datethin-learn predict`, as a user runs it).
 
+#include "datethin/test_support/temp_dir.hpp"
 #include "process.hpp"
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace datethin::testkit {
@@ -23,13 +25,15 @@ struct ChainRun {
   int width_px = 640;
   int height_px = 480;
   std::uint32_t domain = 0;
-  std::filesystem::path dir;             // work folder, removed by the check when everything passed
+  // The work folder (a TempDir: removed with the last copy of the run, kept when a test failed).
+  std::shared_ptr<datethin::test_support::TempDir> work;
+  std::filesystem::path dir;
   std::filesystem::path models;          // one kernel-regression model per whorl x epoch
   std::filesystem::path db;              // the recorder's file
   std::filesystem::path generator_json;  // the main job's camera place (scripts/run.sh)
 };
 
-// Makes the work folder `<tmp>/<name>/<pid>`, trains the models and writes the configs.
+// Makes the work folder (a fresh `<tmp>/<name>-XXXXXX`), trains the models and writes the configs.
 // Check HasFailure() after it (model training reports with EXPECT).
 ChainRun prepare_chain(const std::string& name, std::uint32_t domain);
 
