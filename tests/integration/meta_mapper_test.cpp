@@ -55,7 +55,6 @@ class WorkDirTest : public datethin::test_support::TempDirTest {
   }
 };
 class DatethinLearn : public WorkDirTest {};
-class MetaMapperCommands : public WorkDirTest {};
 class MetaMapperService : public WorkDirTest {};
 
 // `rows` tuples on a fixed pseudo-random design (a small LCG: the test needs no library RNG). With
@@ -130,16 +129,38 @@ fs::path train_model(const fs::path& dir) {
 
 }  // namespace
 
-TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
-  const auto dir = work_dir("commands");
-  const auto model = train_model(dir);
-  ASSERT_TRUE(fs::exists(model));
-  ASSERT_TRUE(fs::exists(dir / "models" / "thinning_w1_e1.weights.bin"));
+// The workbench's commands on one model, trained once for the suite (about a second).
+class DatethinLearnCommands : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    work_ = new datethin::test_support::TempDir("datethin-learn-commands");
+    model_ = new fs::path(train_model(dir()));
+    write_dataset(dir() / "test.csv", 100, 99);
+  }
+  static void TearDownTestSuite() {
+    delete model_;
+    delete work_;
+  }
+  void SetUp() override { ASSERT_TRUE(fs::exists(model())) << "training failed"; }
 
-  // Self-describing header: the command, the whorl/epoch and validation metrics beside the trivial
+  static const fs::path& dir() { return work_->path(); }
+  static const fs::path& model() { return *model_; }
+  static fs::path test_csv() { return dir() / "test.csv"; }
+
+ private:
+  static inline datethin::test_support::TempDir* work_ = nullptr;
+  static inline fs::path* model_ = nullptr;
+};
+
+TEST_F(DatethinLearnCommands, TrainWritesTheWeightsBesideTheModel) {
+  EXPECT_TRUE(fs::exists(dir() / "models" / "thinning_w1_e1.weights.bin"));
+}
+
+TEST_F(DatethinLearnCommands, TheModelHeaderSaysHowItWasMadeAndHowWellItDoes) {
+  // Self-describing: the command, the whorl/epoch and validation metrics beside the trivial
   // predictor.
   nlohmann::json header;
-  std::ifstream(model) >> header;
+  std::ifstream(model()) >> header;
   EXPECT_THAT(header["command"].get<std::string>(),
               testing::HasSubstr("datethin-learn train --data"));
   EXPECT_EQ(header["task"], "thinning");
@@ -148,11 +169,11 @@ TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_LT(header["metrics"]["msae_L"].get<double>(),
             header["metrics"]["trivial_msae_L"].get<double>());
   EXPECT_EQ(header["inputs"][3]["unit"], "deg");
+}
 
-  // evaluate on a fresh test set prints JSON metrics; the model beats the training mean clearly.
-  write_dataset(dir / "test.csv", 100, 99);
+TEST_F(DatethinLearnCommands, EvaluateOnAFreshTestSetBeatsTheTrainingMeanClearly) {
   const auto ev =
-      run_learn({"evaluate", "--model", model.string(), "--data", (dir / "test.csv").string()});
+      run_learn({"evaluate", "--model", model().string(), "--data", test_csv().string()});
   ASSERT_EQ(ev.status.code, 0) << ev.err;
   const auto metrics = nlohmann::json::parse(ev.out);
   const double msae = metrics.at("msae_L").get<double>();
@@ -160,22 +181,25 @@ TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   EXPECT_LT(msae, 0.06);
   EXPECT_LT(msae, trivial / 2) << ev.out;
   EXPECT_EQ(metrics.at("samples"), 100);
+}
 
-  // predict writes the inputs, the outputs and the in-domain flag.
-  const auto pr = run_learn({"predict", "--model", model.string(), "--data",
-                             (dir / "test.csv").string(), "--out", (dir / "pred.csv").string()});
+TEST_F(DatethinLearnCommands, PredictWritesTheInputsTheOutputsAndTheInDomainFlag) {
+  const auto pr = run_learn({"predict", "--model", model().string(), "--data", test_csv().string(),
+                             "--out", (dir() / "pred.csv").string()});
   ASSERT_EQ(pr.status.code, 0) << pr.err;
-  std::ifstream pred(dir / "pred.csv");
+  std::ifstream pred(dir() / "pred.csv");
   std::string first;
   std::getline(pred, first);
   EXPECT_EQ(first, "FL,LS,WS,AS,L,in_domain");
   int lines = 0;
   for (std::string l; std::getline(pred, l);) ++lines;
   EXPECT_EQ(lines, 100);
+}
 
-  // analyze: PCA and LLE summary, tables and the four plots (data, gnuplot script, PNG each).
-  const auto an = run_learn({"analyze", "--data", (dir / "train.csv").string(), "--columns",
-                             "FL,LS,WS,AS,L", "--out", (dir / "analysis").string()});
+TEST_F(DatethinLearnCommands, AnalyzeWritesThePcaAndLleTablesScriptsAndPlots) {
+  const fs::path out = dir() / "analysis";
+  const auto an = run_learn({"analyze", "--data", (dir() / "train.csv").string(), "--columns",
+                             "FL,LS,WS,AS,L", "--out", out.string()});
   const bool have_gnuplot = gnuplot_on_path();
   if (have_gnuplot) {
     ASSERT_EQ(an.status.code, 0) << an.err;
@@ -184,7 +208,7 @@ TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
     EXPECT_THAT(an.err, testing::HasSubstr("gnuplot"));
   }
   nlohmann::json summary;
-  std::ifstream(dir / "analysis" / "summary.json") >> summary;
+  std::ifstream(out / "summary.json") >> summary;
   EXPECT_EQ(summary["samples"], 300);
   const auto cumulative = summary["pca"]["cumulative_variance_ratio"];
   ASSERT_EQ(cumulative.size(), 5U) << summary.dump();
@@ -195,37 +219,48 @@ TEST_F(MetaMapperCommands, TrainEvaluatePredictAndBadArguments) {
   for (const char* f :
        {"pca_loadings.csv", "lle_embedding.csv", "pca_variance.gp", "pca_variance.dat",
         "pca_loadings.gp", "pca_scatter3d.gp", "lle_scatter3d.gp", "lle_scatter3d.dat"}) {
-    EXPECT_GT(fs::file_size(dir / "analysis" / f), 100U) << f;
+    EXPECT_GT(fs::file_size(out / f), 100U) << f;
   }
-  if (have_gnuplot) {
-    for (const char* f :
-         {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}) {
-      std::ifstream png(dir / "analysis" / f, std::ios::binary);
-      char magic[8] = {};
-      png.read(magic, 8);
-      EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
-      EXPECT_GT(fs::file_size(dir / "analysis" / f), 10000U) << f;
-    }
+  if (!have_gnuplot) return;
+  for (const char* f :
+       {"pca_variance.png", "pca_loadings.png", "pca_scatter3d.png", "lle_scatter3d.png"}) {
+    std::ifstream png(out / f, std::ios::binary);
+    char magic[8] = {};
+    png.read(magic, 8);
+    EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
+    EXPECT_GT(fs::file_size(out / f), 10000U) << f;
   }
+}
 
-  // Bad files exit 1 naming the file; bad arguments exit 2.
+TEST_F(DatethinLearnCommands, AMissingModelFileExitsOneNamingIt) {
   const auto missing = run_learn(
-      {"evaluate", "--model", (dir / "nope.json").string(), "--data", (dir / "test.csv").string()});
+      {"evaluate", "--model", (dir() / "nope.json").string(), "--data", test_csv().string()});
   EXPECT_EQ(missing.status.code, 1);
   EXPECT_THAT(missing.err, testing::HasSubstr("nope.json"));
+}
+
+TEST_F(DatethinLearnCommands, AnInputColumnTheDataLacksExitsOneNamingIt) {
   const auto no_column =
-      run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL,XX", "--outputs",
-                 "L", "--out", (dir / "x.json").string(), "--whorl", "1", "--epoch", "1"});
+      run_learn({"train", "--data", test_csv().string(), "--inputs", "FL,XX", "--outputs", "L",
+                 "--out", (dir() / "x.json").string(), "--whorl", "1", "--epoch", "1"});
   EXPECT_EQ(no_column.status.code, 1);
   EXPECT_THAT(no_column.err, testing::HasSubstr("XX"));
-  const auto bad_method = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs",
-                                     "FL", "--outputs", "L", "--out", (dir / "x.json").string(),
+  EXPECT_FALSE(fs::exists(dir() / "x.json"));
+}
+
+TEST_F(DatethinLearnCommands, AnUnknownMethodIsAUsageError) {
+  const auto bad_method = run_learn({"train", "--data", test_csv().string(), "--inputs", "FL",
+                                     "--outputs", "L", "--out", (dir() / "x.json").string(),
                                      "--method", "forest", "--whorl", "1", "--epoch", "1"});
   EXPECT_EQ(bad_method.status.code, 2) << bad_method.err;
-  const auto no_whorl = run_learn({"train", "--data", (dir / "test.csv").string(), "--inputs", "FL",
-                                   "--outputs", "L", "--out", (dir / "x.json").string()});
+  EXPECT_FALSE(fs::exists(dir() / "x.json"));
+}
+
+TEST_F(DatethinLearnCommands, TrainingWithoutAWhorlAndEpochIsAUsageError) {
+  const auto no_whorl = run_learn({"train", "--data", test_csv().string(), "--inputs", "FL",
+                                   "--outputs", "L", "--out", (dir() / "x.json").string()});
   EXPECT_EQ(no_whorl.status.code, 2) << no_whorl.err;
-  EXPECT_FALSE(fs::exists(dir / "x.json"));
+  EXPECT_FALSE(fs::exists(dir() / "x.json"));
 }
 
 TEST_F(DatethinLearn, HelpNamesTheCommandsAndAnUnknownOptionIsAUsageError) {
@@ -249,7 +284,7 @@ TEST_F(DatethinLearn, MetaMapperSubcommandStillRunsAndSaysWhereItWent) {
   EXPECT_THAT(missing.err, ::testing::HasSubstr("nope.json"));
 }
 
-TEST_F(MetaMapperCommands, TrainAndEvaluateTakeTheFirstFruitletDistance) {
+TEST_F(DatethinLearn, TrainAndEvaluateTakeTheFirstFruitletDistance) {
   const auto dir = work_dir("first-fruitlet");
   write_dataset(dir / "train.csv", 300, 7, true);
   const auto model = dir / "thinning_w1_e1.json";
