@@ -1,5 +1,6 @@
 # Service runtime, the part without DDS: command line, JSON config with a schema, structured logs,
-# the clock that follows simulated time, counters, and input validation helpers.
+# the clock that follows simulated time, counters, input validation helpers and
+# the one shape of a refusal.
 find_package(spdlog REQUIRED)
 add_library(datethin_runtime STATIC
   src/config.cpp
@@ -7,6 +8,7 @@ add_library(datethin_runtime STATIC
   src/clock.cpp
   src/options.cpp
   src/validate.cpp
+  src/refusal.cpp
   src/partition.cpp
   src/memory.cpp
   src/task_book.cpp)
