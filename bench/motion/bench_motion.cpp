@@ -67,8 +67,8 @@ void BM_TdmpPlan(benchmark::State& state) {
   r.tau_s = demo().duration_s();
   r.dt_s = demo_dt();
   for (auto _ : state) {
-    PlanResult res = planner.plan(r);
-    benchmark::DoNotOptimize(res.trajectory.waypoints.data());
+    datethin::runtime::Result<Plan> res = planner.plan(r);
+    benchmark::DoNotOptimize(res.ok() ? res->trajectory.waypoints.data() : nullptr);
   }
 }
 BENCHMARK(BM_TdmpPlan)->Unit(benchmark::kMicrosecond);

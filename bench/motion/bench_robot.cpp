@@ -22,9 +22,10 @@ void BM_Hp6IkPositionFromHome(benchmark::State& state) {
   const Hp6Kinematics k;
   std::mt19937_64 rng(1);
   const Eigen::Vector3d target(0.8, 0.2, 1.2);
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        k.solve_position(target, k.home(), IkOptions{}, &rng).joint_position_rad.data());
+  for (auto _ : state) {
+    const auto ik = k.solve_position(target, k.home(), IkOptions{}, &rng);
+    benchmark::DoNotOptimize(ik.ok() ? ik->joint_position_rad.data() : nullptr);
+  }
 }
 BENCHMARK(BM_Hp6IkPositionFromHome)->Unit(benchmark::kMicrosecond);
 

@@ -11,7 +11,7 @@ add_library(datethin_motion
 add_library(datethin::motion ALIAS datethin_motion)
 target_include_directories(datethin_motion PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(datethin_motion PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json datethin::warnings)
+target_link_libraries(datethin_motion PUBLIC Eigen3::Eigen datethin::runtime PRIVATE nlohmann_json::nlohmann_json datethin::warnings)
 target_compile_features(datethin_motion PUBLIC cxx_std_20)
 # Shipped typical trajectories (thinning approach, throw).
 set(DATETHIN_MOTION_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data CACHE INTERNAL "typical trajectories")

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <limits>
+#include <utility>
 
 namespace datethin::armsim {
 
@@ -16,28 +17,36 @@ namespace {
 constexpr double kMinFruitletRadiusM = 1e-4;
 constexpr double kMaxFruitletRadiusM = 0.1;  // a date fruitlet is about a centimetre
 
-// The ids, enums, numbers and waypoint timing of a Trajectory (empty when they are sound).
-std::string check_trajectory_fields(const datethin_Trajectory& t) {
-  if (runtime::is_reserved_task_id(t.task_id)) return std::string(runtime::kReservedTaskIdReason);
+runtime::Refusal invalid_field(std::string reason) {
+  return {runtime::Stage::arm, runtime::RefusalCode::invalid_input, std::move(reason)};
+}
+runtime::Refusal out_of_reach(std::string reason) {
+  return {runtime::Stage::arm, runtime::RefusalCode::unreachable, std::move(reason)};
+}
+
+// The ids, enums, numbers and waypoint timing of a Trajectory (nullopt when they are sound).
+std::optional<runtime::Refusal> check_trajectory_fields(const datethin_Trajectory& t) {
+  if (runtime::is_reserved_task_id(t.task_id))
+    return runtime::reserved_task_id_refusal(runtime::Stage::arm);
   // Raw values first: an out-of-range enum from the wire must not be loaded as the enum type.
   if (const auto kind = dds::enum_raw(t.kind);
       kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
-    return "unknown task kind " + std::to_string(kind);
+    return invalid_field("unknown task kind " + std::to_string(kind));
   }
-  runtime::Validator v;
-  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok())
-    return v.rejection()->reason;
-  if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
-  if (!v.positive("dt_s", t.dt_s).ok()) return v.rejection()->reason;
+  runtime::Validator v(runtime::Stage::arm);
+  if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok()) return v.refusal();
+  if (const auto field = dds::find_non_finite(t))
+    return invalid_field("non-finite value in " + *field);
+  if (!v.positive("dt_s", t.dt_s).ok()) return v.refusal();
   const auto waypoints = dds::view(t.waypoints);
-  if (waypoints.empty()) return "no waypoints";
-  if (waypoints.front().t_s < 0.0) return "first waypoint before t = 0";
+  if (waypoints.empty()) return invalid_field("no waypoints");
+  if (waypoints.front().t_s < 0.0) return invalid_field("first waypoint before t = 0");
   for (std::size_t i = 1; i < waypoints.size(); ++i) {
     if (!(waypoints[i].t_s > waypoints[i - 1].t_s)) {
-      return "waypoint times not increasing at index " + std::to_string(i);
+      return invalid_field("waypoint times not increasing at index " + std::to_string(i));
     }
   }
-  return {};
+  return std::nullopt;
 }
 }  // namespace
 
@@ -51,40 +60,44 @@ motion::Workspace hp6_reach() {
   return w;
 }
 
-std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s,
-                             const motion::Workspace& reach) {
-  if (std::string why = check_trajectory_fields(t); !why.empty()) return why;
+std::optional<runtime::Refusal> check_trajectory(const datethin_Trajectory& t,
+                                                 double max_duration_s,
+                                                 const motion::Workspace& reach) {
+  if (auto refused_fields = check_trajectory_fields(t)) return refused_fields;
   const auto waypoints = dds::view(t.waypoints);
   if (waypoints.back().t_s > max_duration_s) {
-    return fmt::format("the motion lasts {:.1f} s, longer than max_trajectory_s {:.1f} s",
-                       waypoints.back().t_s, max_duration_s);
+    return invalid_field(
+        fmt::format("the motion lasts {:.1f} s, longer than max_trajectory_s {:.1f} s",
+                    waypoints.back().t_s, max_duration_s));
   }
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::arm);
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const auto& q = waypoints[i].tool_orientation;
     if (!v.unit_quaternion("waypoints[" + std::to_string(i) + "].tool_orientation", q.w, q.x, q.y,
                            q.z)
              .ok()) {
-      return v.rejection()->reason;
+      return v.refusal();
     }
   }
   if (const std::string why = reach.check(dds::to_eigen(t.goal_m)); !why.empty())
-    return "goal outside the workspace: " + why;
+    return out_of_reach("goal outside the workspace: " + why);
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     if (const std::string why = reach.check(dds::to_eigen(waypoints[i].position_m)); !why.empty()) {
-      return "waypoint " + std::to_string(i) + ": " + why;
+      return out_of_reach("waypoint " + std::to_string(i) + ": " + why);
     }
   }
-  return {};
+  return std::nullopt;
 }
 
-std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets) {
-  runtime::Validator v;
+std::optional<runtime::Refusal> check_truth(const datethin_BunchTruth& t,
+                                            std::size_t max_fruitlets) {
+  runtime::Validator v(runtime::Stage::arm);
   v.check(t.bunch_id != 0, "bunch_id 0 is reserved (0: bunch unknown)");
   dds::known_enum(v, "whorl", t.whorl, "a Whorl");
   dds::known_enum(v, "epoch", t.epoch, "an Epoch");
-  if (!v.ok()) return v.rejection()->reason;
-  if (const auto field = dds::find_non_finite(t)) return "non-finite value in " + *field;
+  if (!v.ok()) return v.refusal();
+  if (const auto field = dds::find_non_finite(t))
+    return invalid_field("non-finite value in " + *field);
   const auto& b = t.bundling_point_m;
   const auto& q = t.bunch_pose.orientation;
   v.in_range("remaining_length_cm", t.remaining_length_cm, 0.0,
@@ -106,12 +119,12 @@ std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets)
     }
     fruitlets += fs.size();
   }
-  if (!v.ok()) return v.rejection()->reason;
+  if (!v.ok()) return v.refusal();
   if (fruitlets > max_fruitlets) {
-    return std::to_string(fruitlets) + " fruitlets, at most " + std::to_string(max_fruitlets) +
-           " (max_truth_fruitlets)";
+    return invalid_field(std::to_string(fruitlets) + " fruitlets, at most " +
+                         std::to_string(max_fruitlets) + " (max_truth_fruitlets)");
   }
-  return {};
+  return std::nullopt;
 }
 
 motion::Trajectory to_motion(const datethin_Trajectory& t) {

@@ -5,9 +5,10 @@
 #include "datethin.h"
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/trajectory.hpp"
+#include "datethin/runtime/refusal.hpp"
 
 #include <cstddef>
-#include <string>
+#include <optional>
 
 namespace datethin::armsim {
 
@@ -15,14 +16,16 @@ namespace datethin::armsim {
 // it are refused. The planner plans inside a smaller, configurable shell.
 [[nodiscard]] motion::Workspace hp6_reach();
 
-// Why a Trajectory cannot be run at all (empty when it can): ids, enums, numbers, timing, the
+// Why a Trajectory cannot be run at all (nullopt when it can): ids, enums, numbers, timing, the
 // tool orientations, a service limit on its duration, and the goal and every waypoint within
 // `reach`.
-[[nodiscard]] std::string check_trajectory(const datethin_Trajectory& t, double max_duration_s,
-                                           const motion::Workspace& reach);
+[[nodiscard]] std::optional<runtime::Refusal> check_trajectory(const datethin_Trajectory& t,
+                                                               double max_duration_s,
+                                                               const motion::Workspace& reach);
 
-// Why a BunchTruth cannot be scored against (empty when it can).
-[[nodiscard]] std::string check_truth(const datethin_BunchTruth& t, std::size_t max_fruitlets);
+// Why a BunchTruth cannot be scored against (nullopt when it can).
+[[nodiscard]] std::optional<runtime::Refusal> check_truth(const datethin_BunchTruth& t,
+                                                          std::size_t max_fruitlets);
 
 // The motion a checked Trajectory describes (tool orientations normalized).
 [[nodiscard]] motion::Trajectory to_motion(const datethin_Trajectory& t);

@@ -58,8 +58,9 @@ TaskInfo task_info(const datethin_Trajectory& t) {
   return info;
 }
 
-InputRejection rejection(std::string input, std::string reason, std::string counter = {}) {
-  return {std::move(input), {std::move(reason), std::move(counter)}};
+runtime::Refusal arm_refusal(runtime::RefusalCode code, std::string reason,
+                             std::string counter = {}) {
+  return {runtime::Stage::arm, code, std::move(reason), std::move(counter)};
 }
 }  // namespace
 
@@ -126,9 +127,9 @@ ArmEvents ArmLogic::on_trajectory(const datethin_Trajectory& t, std::int64_t mon
   const runtime::RevisionVerdict verdict = book_.verdict(t.task_id, t.revision);
   // Stale and duplicate revisions are ignored: the newer (or this same) one is the one the arm
   // runs.
-  if (const auto refused =
-          runtime::revision_rejection(verdict, t.task_id, t.revision, book_.newest(t.task_id))) {
-    events.rejections.push_back({"Trajectory", *refused});
+  if (auto refusal = runtime::revision_refusal(runtime::Stage::arm, verdict, t.task_id, t.revision,
+                                               book_.newest(t.task_id))) {
+    events.rejections.emplace_back("Trajectory", std::move(*refusal));
     return events;
   }
   if (verdict == runtime::RevisionVerdict::cancelled) {
@@ -139,9 +140,11 @@ ArmEvents ArmLogic::on_trajectory(const datethin_Trajectory& t, std::int64_t mon
   const bool is_new = verdict == runtime::RevisionVerdict::first;
   if (!admit(t, info, is_new, events)) return events;
   motion::Trajectory trajectory = to_motion(t);
-  if (const std::string why = planned_before_restart(t, trajectory); !why.empty()) {
+  if (const auto restarted = planned_before_restart(t, trajectory)) {
     events.counters.emplace_back("trajectory.planned_before_restart");
-    if (is_new) quarantined_[t.task_id] = {info, monotonic_ns + kRestartQuarantineNs, why};
+    if (is_new) {
+      quarantined_[t.task_id] = {info, monotonic_ns + kRestartQuarantineNs, restarted->reason()};
+    }
     return events;
   }
   quarantined_.erase(t.task_id);
@@ -151,12 +154,12 @@ ArmEvents ArmLogic::on_trajectory(const datethin_Trajectory& t, std::int64_t mon
 
 bool ArmLogic::admit(const datethin_Trajectory& t, const TaskInfo& info, bool is_new,
                      ArmEvents& events) {
-  if (const std::string why = check_trajectory(t, settings_.max_trajectory_s, reach_);
-      !why.empty()) {
-    events.rejections.push_back(
-        rejection("Trajectory", "task " + std::to_string(t.task_id) + ": " + why));
+  if (const auto refusal = check_trajectory(t, settings_.max_trajectory_s, reach_)) {
+    events.rejections.emplace_back(
+        "Trajectory",
+        refusal->with_reason("task " + std::to_string(t.task_id) + ": " + refusal->reason()));
     // A newer bad revision keeps the old plan.
-    if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, why, events);
+    if (is_new) publish_unrun(info, datethin_STATUS_REJECTED, refusal->reason(), events);
     return false;
   }
   if (estopped_) {
@@ -177,10 +180,10 @@ bool ArmLogic::admit(const datethin_Trajectory& t, const TaskInfo& info, bool is
     return false;
   }
   // The goal must have an IK solution at all (any branch) before the arm commits to the task.
-  const robot::IkResult ik = follower_.kinematics().solve_position(
+  const runtime::Result<robot::IkSolution> ik = follower_.kinematics().solve_position(
       info.goal_m, follower_.status().joint_position_rad, {}, &ik_rng_);
-  if (!ik.success) {
-    refuse_unreachable(t, info, is_new, "goal unreachable: " + ik.reason, events);
+  if (!ik) {
+    refuse_unreachable(t, info, is_new, "goal unreachable: " + ik.refusal().reason(), events);
     return false;
   }
   return true;
@@ -207,8 +210,9 @@ void ArmLogic::submit(const datethin_Trajectory& t, TaskInfo info, motion::Traje
   if (info.kind == datethin_TASK_THINNING)
     cut_time_s = trajectory.waypoints[motion::cut_index(trajectory)].time_s;
   if (!follower_.submit(robot::ArmTask{t.task_id, t.revision, std::move(trajectory), cut_time_s})) {
-    events.rejections.push_back(
-        rejection("Trajectory", "task " + std::to_string(t.task_id) + " refused by the follower"));
+    events.rejections.emplace_back("Trajectory", arm_refusal(runtime::RefusalCode::invalid_input,
+                                                             "task " + std::to_string(t.task_id) +
+                                                                 " refused by the follower"));
     if (is_new)
       publish_unrun(info, datethin_STATUS_REJECTED, "refused by the arm follower", events);
     return;
@@ -221,15 +225,17 @@ void ArmLogic::submit(const datethin_Trajectory& t, TaskInfo info, motion::Traje
                    follower_.status().queue_length)});
 }
 
-std::string ArmLogic::planned_before_restart(const datethin_Trajectory& t,
-                                             const motion::Trajectory& m) const {
-  if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return {};
+std::optional<runtime::Refusal> ArmLogic::planned_before_restart(
+    const datethin_Trajectory& t, const motion::Trajectory& m) const {
+  if (t.header.wall_time_ns == 0 || t.header.wall_time_ns >= started_wall_ns_) return std::nullopt;
   // Not run even when it starts at the tool: it may have been done before the restart (the outcome
   // went with the old arm's writer), and a second cut of the same bunch is worse than a failure.
   const double off_m = (m.start_m - follower_.status().tool_pose.translation()).norm();
-  return fmt::format(
-      "arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away",
-      off_m);
+  return arm_refusal(
+      runtime::RefusalCode::restarted,
+      fmt::format(
+          "arm restarted mid-task: trajectory planned before this arm started, from {:.3f} m away",
+          off_m));
 }
 
 ArmEvents ArmLogic::on_trajectory_disposed(std::uint64_t task_id) {
@@ -243,8 +249,8 @@ ArmEvents ArmLogic::on_trajectory_disposed(std::uint64_t task_id) {
 ArmEvents ArmLogic::on_cancel(const datethin_TaskCancel& c) {
   ArmEvents events;
   if (runtime::is_reserved_task_id(c.task_id)) {
-    events.rejections.push_back(
-        rejection("TaskCancel", std::string(runtime::kReservedTaskIdReason)));
+    events.rejections.emplace_back("TaskCancel",
+                                   runtime::reserved_task_id_refusal(runtime::Stage::arm));
     return events;
   }
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
@@ -273,24 +279,28 @@ ArmEvents ArmLogic::on_safety(const datethin_SafetyStop& s) {
   if (const auto command = dds::enum_raw(s.command); command != datethin_SAFETY_HOLD &&
                                                      command != datethin_SAFETY_RESUME &&
                                                      command != datethin_SAFETY_EMERGENCY_STOP) {
-    events.rejections.push_back(
-        rejection("SafetyStop", "unknown command " + std::to_string(dds::enum_raw(s.command))));
+    events.rejections.emplace_back(
+        "SafetyStop", arm_refusal(runtime::RefusalCode::invalid_input,
+                                  "unknown command " + std::to_string(dds::enum_raw(s.command))));
     return events;
   }
   const std::string source(dds::get_string(s.source));
   if (source.empty()) {
     // Refused like an unknown command: a RESUME clears only its own source's HOLD, so a command
     // must say whose it is.
-    events.rejections.push_back(
-        rejection("SafetyStop", "source is empty: a command must name who gave it"));
+    events.rejections.emplace_back("SafetyStop",
+                                   arm_refusal(runtime::RefusalCode::invalid_input,
+                                               "source is empty: a command must name who gave it"));
     return events;
   }
   if (s.command == datethin_SAFETY_RESUME && s.header.wall_time_ns != 0 &&
       s.header.wall_time_ns < latch_.wall_time_ns(source)) {
     // A late RESUME must not release a newer HOLD or emergency stop (a stale HOLD still holds).
-    events.rejections.push_back(rejection(
-        "SafetyStop", "stale RESUME from " + source + ": sent before the command in force",
-        "safety.stale_resume"));
+    events.rejections.emplace_back(
+        "SafetyStop",
+        arm_refusal(runtime::RefusalCode::stale_sample,
+                    "stale RESUME from " + source + ": sent before the command in force",
+                    "safety.stale_resume"));
     return events;
   }
   const std::string reason(dds::get_string(s.reason));
@@ -334,22 +344,24 @@ datethin_ServiceState ArmLogic::service_state() const {
 
 ArmEvents ArmLogic::on_truth(const datethin_BunchTruth& truth) {
   ArmEvents events;
-  if (const std::string why = check_truth(truth, settings_.max_truth_fruitlets); !why.empty()) {
-    events.rejections.push_back(
-        rejection("BunchTruth", "bunch " + std::to_string(truth.bunch_id) + ": " + why));
+  if (const auto refusal = check_truth(truth, settings_.max_truth_fruitlets)) {
+    events.rejections.emplace_back(
+        "BunchTruth",
+        refusal->with_reason("bunch " + std::to_string(truth.bunch_id) + ": " + refusal->reason()));
     return events;
   }
   if (const auto it = truths_.find(truth.bunch_id);
       it != truths_.end() && truth.header.source_time_ns <= it->second.source_time_ns) {
     // Ignored: the truth in hand is newer (or this same one, delivered again).
     const bool duplicate = truth.header.source_time_ns == it->second.source_time_ns;
-    events.rejections.push_back(
-        rejection("BunchTruth",
-                  std::string(duplicate ? "duplicate" : "stale") + " BunchTruth for bunch " +
-                      std::to_string(truth.bunch_id) +
-                      (duplicate ? ": the same source time as the one in hand"
-                                 : ": older than the one in hand"),
-                  duplicate ? "truth.duplicate" : "truth.stale"));
+    events.rejections.emplace_back(
+        "BunchTruth", arm_refusal(duplicate ? runtime::RefusalCode::duplicate_sample
+                                            : runtime::RefusalCode::stale_sample,
+                                  std::string(duplicate ? "duplicate" : "stale") +
+                                      " BunchTruth for bunch " + std::to_string(truth.bunch_id) +
+                                      (duplicate ? ": the same source time as the one in hand"
+                                                 : ": older than the one in hand"),
+                                  duplicate ? "truth.duplicate" : "truth.stale"));
     return events;
   }
   if (truths_.insert_or_assign(truth.bunch_id, summarize(truth)).second)

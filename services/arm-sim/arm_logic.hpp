@@ -8,6 +8,7 @@
 #include "arm_parts.hpp"
 
 #include "datethin.h"
+#include "datethin/dds/input_refusal.hpp"
 #include "datethin/motion/safety.hpp"
 #include "datethin/robot/arm_follower.hpp"
 #include "datethin/robot/throw_sim.hpp"
@@ -47,12 +48,6 @@ static_assert(runtime::limits::kRestartQuarantineS > runtime::limits::kMaxDispos
 // BunchTruths kept for scoring (the oldest bunch is forgotten first).
 inline constexpr std::size_t kTruthCapacity = 1024;
 
-// A refused input: the node rejects it (and counts it under rejection.counter when set).
-struct InputRejection {
-  std::string input;  // "Trajectory", "TaskCancel", "SafetyStop", "BunchTruth"
-  runtime::CountedRejection rejection;
-};
-
 struct LogLine {
   enum class Level { info, warn };
   Level level = Level::info;
@@ -64,7 +59,7 @@ struct LogLine {
 // set the service state when `service_state` is set.
 struct ArmEvents {
   std::vector<datethin_TaskOutcome> outcomes;
-  std::vector<InputRejection> rejections;
+  std::vector<dds::InputRefusal> rejections;
   std::vector<std::string> counters;
   std::vector<std::string> errors;
   std::vector<LogLine> log;
@@ -106,10 +101,10 @@ class ArmLogic {
     std::string reason;
   };
 
-  // Why a trajectory planned before this arm started must not run (empty: it was not): after a
+  // Why a trajectory planned before this arm started must not run (nullopt: it was not): after a
   // restart the arm is at home, not where the old plan left it (docs/services.md, Faults).
-  [[nodiscard]] std::string planned_before_restart(const datethin_Trajectory& t,
-                                                   const motion::Trajectory& m) const;
+  [[nodiscard]] std::optional<runtime::Refusal> planned_before_restart(
+      const datethin_Trajectory& t, const motion::Trajectory& m) const;
   // The checks of a trajectory that passed the revision verdict; false when it was refused.
   bool admit(const datethin_Trajectory& t, const TaskInfo& info, bool is_new, ArmEvents& events);
   void refuse_unreachable(const datethin_Trajectory& t, const TaskInfo& info, bool is_new,

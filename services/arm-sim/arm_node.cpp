@@ -87,7 +87,7 @@ std::int64_t ArmNode::run_due_steps(std::int64_t monotonic_ns) {
 }
 
 void ArmNode::apply(const ArmEvents& events) {
-  for (const InputRejection& r : events.rejections) node_.reject(r.input, r.rejection);
+  for (const dds::InputRefusal& r : events.rejections) node_.reject(r.input, r.refusal);
   for (const datethin_TaskOutcome& o : events.outcomes) {
     datethin_TaskOutcome out = o;
     (void)node_.publish(outcome_writer_, out);

@@ -47,16 +47,18 @@ std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine
   return {static_cast<bunch::Whorl>(index / 3 + 1), static_cast<bunch::Epoch>(index % 3 + 1)};
 }
 
-std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& o) {
-  if (auto why = dds::check_task_outcome(o)) return why;
+std::optional<runtime::Refusal> check_task_outcome(const datethin_TaskOutcome& o) {
+  if (auto refused = dds::check_task_outcome(o)) return refused;
   if (o.bunch_id != 0 && o.bunch_id != o.task_id) {
-    return "bunch_id " + std::to_string(o.bunch_id) + " differs from task_id " +
-           std::to_string(o.task_id) + " (task_id = bunch_id for synthetic bunches)";
+    return runtime::Refusal(runtime::Stage::generator, runtime::RefusalCode::invalid_input,
+                            "bunch_id " + std::to_string(o.bunch_id) + " differs from task_id " +
+                                std::to_string(o.task_id) +
+                                " (task_id = bunch_id for synthetic bunches)");
   }
   return std::nullopt;
 }
 
-std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
+std::optional<runtime::Refusal> check_arm_state(const datethin_ArmState& s) {
   return dds::check_arm_state(s);
 }
 
@@ -370,8 +372,8 @@ void BunchGeneratorNode::publish_view(LiveBunch& live, const bunch::Bunch& built
 }
 
 void BunchGeneratorNode::on_outcome(const datethin_TaskOutcome& outcome) {
-  if (const auto why = check_task_outcome(outcome)) {
-    node_.reject("TaskOutcome", *why);
+  if (const auto refused = check_task_outcome(outcome)) {
+    node_.reject("TaskOutcome", *refused);
     return;
   }
   const std::uint64_t id = outcome.task_id;
@@ -422,8 +424,8 @@ void BunchGeneratorNode::on_outcome(const datethin_TaskOutcome& outcome) {
 
 void BunchGeneratorNode::on_arm_state(const datethin_ArmState& state) {
   if (!settings_.arm_id.empty() && dds::get_string(state.arm_id) != settings_.arm_id) return;
-  if (const auto why = check_arm_state(state)) {
-    node_.reject("ArmState", *why);
+  if (const auto refused = check_arm_state(state)) {
+    node_.reject("ArmState", *refused);
     return;
   }
   base_T_tool_ = from_pose(state.tool_pose);

@@ -15,6 +15,7 @@
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/random.hpp"
 #include "datethin/dds/node.hpp"
+#include "datethin/runtime/refusal.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -32,8 +33,9 @@ namespace datethin::generator {
 [[nodiscard]] std::pair<bunch::Whorl, bunch::Epoch> draw_combination(bunch::Engine& mix_engine);
 
 // Why an incoming sample is refused; nullopt when it is acceptable.
-[[nodiscard]] std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& outcome);
-[[nodiscard]] std::optional<std::string> check_arm_state(const datethin_ArmState& state);
+[[nodiscard]] std::optional<runtime::Refusal> check_task_outcome(
+    const datethin_TaskOutcome& outcome);
+[[nodiscard]] std::optional<runtime::Refusal> check_arm_state(const datethin_ArmState& state);
 
 class BunchGeneratorNode {
  public:

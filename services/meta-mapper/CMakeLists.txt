@@ -4,7 +4,7 @@
 # aliases.
 add_library(datethin_meta_mapper STATIC mapping.cpp)
 target_include_directories(datethin_meta_mapper PUBLIC .)
-target_link_libraries(datethin_meta_mapper PUBLIC datethin::learning datethin::vision_quality PRIVATE datethin::runtime datethin::warnings)
+target_link_libraries(datethin_meta_mapper PUBLIC datethin::learning datethin::vision_quality datethin::runtime PRIVATE datethin::warnings)
 
 add_executable(meta-mapper main.cpp mapper_node.cpp)
 target_link_libraries(meta-mapper PRIVATE datethin_meta_mapper datethin_learn_commands datethin::dds datethin::warnings)

@@ -52,6 +52,9 @@ LoadedModels load_models(const std::string& models_option, const runtime::Config
 }
 
 namespace {
+runtime::Refusal invalid_task(std::string reason) {
+  return {runtime::Stage::mapper, runtime::RefusalCode::invalid_input, std::move(reason)};
+}
 Eigen::Vector3d vec(const datethin_Vector3& v) {
   return {v.x, v.y, v.z};
 }
@@ -117,23 +120,25 @@ bool MapperNode::admit(runtime::TaskBook<>& tasks, const char* topic, std::uint6
                        std::uint32_t revision) {
   if (runtime::is_reserved_task_id(task_id)) {
     // No outcome either: 0 names no task.
-    node_.reject(topic, std::string(runtime::kReservedTaskIdReason));
+    node_.reject(topic, runtime::reserved_task_id_refusal(runtime::Stage::mapper));
     return false;
   }
   const std::optional<std::uint32_t> newest = tasks.newest(task_id);
   const runtime::RevisionVerdict verdict = tasks.offer(task_id, revision);
   if (runtime::accepted(verdict)) return true;
   // Ignored, never answered with an outcome: the newer revision is the one in flight.
-  if (const auto refused = runtime::revision_rejection(verdict, task_id, revision, newest))
+  if (const auto refused =
+          runtime::revision_refusal(runtime::Stage::mapper, verdict, task_id, revision, newest))
     node_.reject(topic, *refused);
   return false;
 }
 
 void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
                         datethin_TaskKind kind, std::uint64_t bunch_id,
-                        std::int64_t capture_time_ns, const std::string& reason) {
-  node_.reject(topic, "task " + std::to_string(task_id) + " revision " + std::to_string(revision) +
-                          ": " + reason);
+                        std::int64_t capture_time_ns, const runtime::Refusal& refusal) {
+  const std::string& reason = refusal.reason();
+  node_.reject(topic, refusal.with_reason("task " + std::to_string(task_id) + " revision " +
+                                          std::to_string(revision) + ": " + reason));
   dds::Owned<datethin_TaskOutcome> o;
   o->task_id = task_id;
   o->revision = revision;
@@ -149,21 +154,23 @@ void MapperNode::refuse(const char* topic, std::uint64_t task_id, std::uint32_t 
 void MapperNode::on_task(const datethin_TaskParameters& t) {
   if (!node_.owns(t.task_id)) return;  // another mapper instance's partition
   if (!admit(thinning_tasks_, "TaskParameters", t.task_id, t.revision)) return;
-  const auto refuse_task = [&](const std::string& reason) {
+  const auto refuse_task = [&](const runtime::Refusal& refusal) {
     // An unknown kind from the wire is not loaded as the enum type: the outcome says thinning.
     const datethin_TaskKind kind = dds::enum_in_range(t.kind) ? t.kind : datethin_TASK_THINNING;
-    refuse("TaskParameters", t.task_id, t.revision, kind, t.bunch_id, t.capture_time_ns, reason);
+    refuse("TaskParameters", t.task_id, t.revision, kind, t.bunch_id, t.capture_time_ns, refusal);
   };
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::mapper);
   dds::known_enum(v, "kind", t.kind, "a TaskKind");
   dds::known_enum(v, "whorl", t.whorl, "a Whorl");
   dds::known_enum(v, "epoch", t.epoch, "an Epoch");
-  if (!v.ok()) return refuse_task(v.rejection()->reason);
+  if (!v.ok()) return refuse_task(*v.refusal());
   if (dds::enum_raw(t.kind) != datethin_TASK_THINNING) {
-    return refuse_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest");
+    return refuse_task(
+        invalid_task("TaskParameters of kind TASK_THROWING: throws come as ThrowRequest"));
   }
-  if (const auto bad = dds::find_non_finite(t)) return refuse_task(*bad + " is not finite");
-  if (!v.positive("range_m", t.range_m).ok()) return refuse_task(v.rejection()->reason);
+  if (const auto bad = dds::find_non_finite(t))
+    return refuse_task(invalid_task(*bad + " is not finite"));
+  if (!v.positive("range_m", t.range_m).ok()) return refuse_task(*v.refusal());
 
   ThinningInput in;
   in.whorl = whorl_number(t.whorl);
@@ -178,8 +185,8 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
   in.camera_orientation = Eigen::Quaterniond(q.w, q.x, q.y, q.z);
   in.quality_flags = t.quality_flags;
   const auto mapped = map_thinning(in, models_, settings_);
-  if (!mapped.ok()) return refuse_task(mapped.rejection);
-  const ThinningResult& r = *mapped.result;
+  if (!mapped) return refuse_task(mapped.refusal());
+  const ThinningResult& r = *mapped;
   auto m = meta_of(node_, "task parameters", t.task_id, t.revision, datethin_TASK_THINNING, r);
   m->bunch_id = t.bunch_id;
   m->remaining_length_cm = r.remaining_length_cm;
@@ -194,16 +201,17 @@ void MapperNode::on_task(const datethin_TaskParameters& t) {
 void MapperNode::on_throw(const datethin_ThrowRequest& t) {
   if (!node_.owns(t.task_id)) return;
   if (!admit(throwing_tasks_, "ThrowRequest", t.task_id, t.revision)) return;
-  const auto refuse_throw = [&](const std::string& reason) {
-    refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, reason);
+  const auto refuse_throw = [&](const runtime::Refusal& refusal) {
+    refuse("ThrowRequest", t.task_id, t.revision, datethin_TASK_THROWING, 0, 0, refusal);
   };
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::mapper);
   if (!dds::known_enum(v, "flight_model", t.flight_model, "a FlightModel").ok())
-    return refuse_throw(v.rejection()->reason);
-  if (const auto bad = dds::find_non_finite(t)) return refuse_throw(*bad + " is not finite");
+    return refuse_throw(*v.refusal());
+  if (const auto bad = dds::find_non_finite(t))
+    return refuse_throw(invalid_task(*bad + " is not finite"));
   const auto mapped = map_throwing({t.landing_radius_m, t.landing_angle_deg}, models_, settings_);
-  if (!mapped.ok()) return refuse_throw(mapped.rejection);
-  const ThrowingResult& r = *mapped.result;
+  if (!mapped) return refuse_throw(mapped.refusal());
+  const ThrowingResult& r = *mapped;
   auto m = meta_of(node_, "throw request", t.task_id, t.revision, datethin_TASK_THROWING, r);
   m->throw_angle_deg = r.throw_angle_deg;
   m->throw_height_m = r.throw_height_m;

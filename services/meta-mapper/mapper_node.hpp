@@ -42,7 +42,7 @@ class MapperNode {
              std::uint32_t revision);
   void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
               datethin_TaskKind kind, std::uint64_t bunch_id, std::int64_t capture_time_ns,
-              const std::string& reason);
+              const runtime::Refusal& refusal);
 
   dds::ServiceNode& node_;
   ModelRegistry models_;

@@ -200,12 +200,18 @@ constexpr double kMaxSpikeletSideCm = 500.0;  // a bunch's rectangle side; real 
 constexpr double kMaxLandingRadiusM =
     50.0;  // a soft ball thrown by an HP6-class arm lands far closer
 
+runtime::Refusal mapper_refusal(runtime::RefusalCode code, std::string reason) {
+  return {runtime::Stage::mapper, code, std::move(reason)};
+}
+runtime::Refusal invalid_task(std::string reason) {
+  return mapper_refusal(runtime::RefusalCode::invalid_input, std::move(reason));
+}
+
 // Runs the model on the task's inputs (task order) and returns the task's outputs (task order).
 template <class R>
-std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m,
-                                            const std::vector<double>& task_inputs,
-                                            const Settings& settings, R& result,
-                                            std::string& rejection) {
+runtime::Result<Eigen::RowVectorXf> run_model(const LoadedModel& m,
+                                              const std::vector<double>& task_inputs,
+                                              const Settings& settings, R& result) {
   Eigen::RowVectorXf x(static_cast<Eigen::Index>(m.model.header().inputs.size()));
   for (Eigen::Index k = 0; k < x.size(); ++k) {
     x(k) = static_cast<float>(task_inputs[m.input_sources[static_cast<std::size_t>(k)]]);
@@ -218,17 +224,16 @@ std::optional<Eigen::RowVectorXf> run_model(const LoadedModel& m,
   for (std::size_t j = 0; j < m.output_columns.size(); ++j)
     out(static_cast<Eigen::Index>(j)) = y(m.output_columns[j]);
   if (!out.allFinite()) {
-    rejection = "model " + m.model_id + " gave a non-finite output";
-    return std::nullopt;
+    return mapper_refusal(runtime::RefusalCode::model_failed,
+                          "model " + m.model_id + " gave a non-finite output");
   }
   return out;
 }
 
 }  // namespace
 
-Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models,
-                                    const Settings& settings) {
-  Mapped<ThinningResult> out;
+runtime::Result<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry& models,
+                                             const Settings& settings) {
   // In kThinningInputs order.
   const double inputs[] = {in.fruitlet_load, in.spikelet_length_cm, in.spikelet_width_cm,
                            in.spikelet_angle_deg, in.first_fruitlet_distance_cm};
@@ -236,26 +241,26 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
                          "spikelet_angle_deg", "first_fruitlet_distance_cm"};
   static_assert(std::size(inputs) == std::size(names));
   for (std::size_t i = 0; i < std::size(inputs); ++i) {
-    if (!std::isfinite(inputs[i])) return {std::nullopt, std::string(names[i]) + " is not finite"};
+    if (!std::isfinite(inputs[i])) return invalid_task(std::string(names[i]) + " is not finite");
   }
-  if (!in.bundling_point_m.allFinite()) return {std::nullopt, "bundling_point_m is not finite"};
+  if (!in.bundling_point_m.allFinite()) return invalid_task("bundling_point_m is not finite");
   if (!in.camera_orientation.coeffs().allFinite())
-    return {std::nullopt, "camera_pose.orientation is not finite"};
+    return invalid_task("camera_pose.orientation is not finite");
   if (const std::uint32_t unknown = in.quality_flags & ~kKnownQualityFlags) {
     std::ostringstream hex;
     hex << std::hex << unknown;
-    return {std::nullopt, "quality_flags has unknown bits 0x" + hex.str()};
+    return invalid_task("quality_flags has unknown bits 0x" + hex.str());
   }
   if (const auto bad = in.quality_flags & settings.reject_quality_flags) {
-    return {std::nullopt,
-            "quality flags say not to trust the task parameters: " + describe_quality_flags(bad)};
+    return invalid_task("quality flags say not to trust the task parameters: " +
+                        describe_quality_flags(bad));
   }
   // The cut is laid off along the axis, downward: an axis above the horizontal is no bunch hanging.
   if (in.quality_flags & quality::kAxisAboveHorizontal) {
-    return {std::nullopt,
-            "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)"};
+    return invalid_task(
+        "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)");
   }
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::mapper);
   const Eigen::Vector3d& b = in.bundling_point_m;
   v.in_range("fruitlet_load", in.fruitlet_load, 0.0, runtime::limits::kMaxFruitletLoad)
       .positive("spikelet_length_cm", in.spikelet_length_cm)
@@ -265,68 +270,66 @@ Mapped<ThinningResult> map_thinning(const ThinningInput& in, const ModelRegistry
                 runtime::limits::kMaxFirstFruitletDistanceCm)
       .distance_at_most("bundling_point_m", b.x(), b.y(), b.z(),
                         runtime::limits::kMaxDistanceFromBaseM);
-  if (!v.ok()) return {std::nullopt, v.rejection()->reason};
+  if (!v.ok()) return *v.refusal();
   if (in.spikelet_angle_deg <= -90.0 || in.spikelet_angle_deg > 90.0) {
     std::ostringstream angle;
     angle << in.spikelet_angle_deg;
-    return {std::nullopt, "spikelet_angle_deg = " + angle.str() + " is outside (-90, 90]"};
+    return invalid_task("spikelet_angle_deg = " + angle.str() + " is outside (-90, 90]");
   }
   if (std::abs(in.camera_orientation.norm() - 1.0) > settings.quaternion_tolerance) {
-    return {std::nullopt, "camera_pose.orientation is not a unit quaternion (norm " +
-                              std::to_string(in.camera_orientation.norm()) + ")"};
+    return invalid_task("camera_pose.orientation is not a unit quaternion (norm " +
+                        std::to_string(in.camera_orientation.norm()) + ")");
   }
   const ModelKey key{"thinning", in.whorl, in.epoch};
   if (in.whorl < 1 || in.whorl > 3 || in.epoch < 1 || in.epoch > 3) {
-    return {std::nullopt, "no model: whorl/epoch unknown (whorl " + std::to_string(in.whorl) +
-                              ", epoch " + std::to_string(in.epoch) + ")"};
+    return mapper_refusal(runtime::RefusalCode::no_model,
+                          "no model: whorl/epoch unknown (whorl " + std::to_string(in.whorl) +
+                              ", epoch " + std::to_string(in.epoch) + ")");
   }
   const LoadedModel* m = models.find(key);
-  if (m == nullptr) return {std::nullopt, "no model for " + key.describe()};
+  if (m == nullptr)
+    return mapper_refusal(runtime::RefusalCode::no_model, "no model for " + key.describe());
   if ((in.quality_flags & quality::kFirstFruitletUnmeasured) && m->uses_input("FD")) {
-    return {std::nullopt, "model " + m->model_id +
-                              " needs FD and the first fruitlet was not measured "
-                              "(QUALITY_FIRST_FRUITLET_UNMEASURED)"};
+    return invalid_task("model " + m->model_id +
+                        " needs FD and the first fruitlet was not measured "
+                        "(QUALITY_FIRST_FRUITLET_UNMEASURED)");
   }
 
   ThinningResult r;
-  const auto y = run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings,
-                           r, out.rejection);
-  if (!y) return out;
+  const auto y =
+      run_model(*m, std::vector<double>(std::begin(inputs), std::end(inputs)), settings, r);
+  if (!y) return y.refusal();
   r.remaining_length_cm = static_cast<double>((*y)(0));
   r.fixed_length_cm = m->fixed_length_cm;
   if (r.remaining_length_cm <= 0.0) {
-    return {std::nullopt, "model " + m->model_id + " predicted a non-positive remaining length " +
-                              std::to_string(r.remaining_length_cm) + " cm"};
+    return mapper_refusal(runtime::RefusalCode::model_failed,
+                          "model " + m->model_id + " predicted a non-positive remaining length " +
+                              std::to_string(r.remaining_length_cm) + " cm");
   }
   r.cut_direction = cut_direction(in.spikelet_angle_deg, in.camera_orientation);
   r.goal_m = thinning_goal(in.bundling_point_m, r.remaining_length_cm, r.cut_direction);
-  out.result = std::move(r);
-  return out;
+  return r;
 }
 
-Mapped<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models,
-                                    const Settings& settings) {
-  Mapped<ThrowingResult> out;
-  if (!std::isfinite(in.landing_radius_m)) return {std::nullopt, "landing_radius_m is not finite"};
-  if (!std::isfinite(in.landing_angle_deg))
-    return {std::nullopt, "landing_angle_deg is not finite"};
-  runtime::Validator v;
+runtime::Result<ThrowingResult> map_throwing(const ThrowingInput& in, const ModelRegistry& models,
+                                             const Settings& settings) {
+  if (!std::isfinite(in.landing_radius_m)) return invalid_task("landing_radius_m is not finite");
+  if (!std::isfinite(in.landing_angle_deg)) return invalid_task("landing_angle_deg is not finite");
+  runtime::Validator v(runtime::Stage::mapper);
   v.positive("landing_radius_m", in.landing_radius_m)
       .in_range("landing_radius_m", in.landing_radius_m, 0.0, kMaxLandingRadiusM)
       .in_range("landing_angle_deg", in.landing_angle_deg, -180.0, 180.0);
-  if (!v.ok()) return {std::nullopt, v.rejection()->reason};
+  if (!v.ok()) return *v.refusal();
   const LoadedModel* m = models.find(ModelKey{"throwing", 0, 0});
-  if (m == nullptr) return {std::nullopt, "no model for throwing"};
+  if (m == nullptr) return mapper_refusal(runtime::RefusalCode::no_model, "no model for throwing");
   ThrowingResult r;
-  const auto y =
-      run_model(*m, {in.landing_radius_m, in.landing_angle_deg}, settings, r, out.rejection);
-  if (!y) return out;
+  const auto y = run_model(*m, {in.landing_radius_m, in.landing_angle_deg}, settings, r);
+  if (!y) return y.refusal();
   r.throw_angle_deg = static_cast<double>((*y)(0));
   r.throw_height_m = static_cast<double>((*y)(1));
   r.throw_radius_m = static_cast<double>((*y)(2));
   r.duration_s = settings.throw_duration_s;
-  out.result = std::move(r);
-  return out;
+  return r;
 }
 
 }  // namespace datethin::mapper

@@ -12,6 +12,7 @@
 // is bundling_point_m + (L_cm / 100) * d_base.
 
 #include "datethin/learning/model_file.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/vision/quality.hpp"
 
 #include <Eigen/Core>
@@ -152,22 +153,15 @@ struct ThrowingResult {
   double duration_s = 0;
 };
 
-// Either a result or the reason for refusing the task.
-template <class R>
-struct Mapped {
-  std::optional<R> result;
-  std::string rejection;
-  [[nodiscard]] bool ok() const { return result.has_value(); }
-};
-
 // Names the quality bits set in `flags` ("QUALITY_NO_SONAR|QUALITY_CUT_BY_BORDER").
 [[nodiscard]] std::string describe_quality_flags(std::uint32_t flags);
 
-[[nodiscard]] Mapped<ThinningResult> map_thinning(const ThinningInput& in,
-                                                  const ModelRegistry& models,
-                                                  const Settings& settings);
-[[nodiscard]] Mapped<ThrowingResult> map_throwing(const ThrowingInput& in,
-                                                  const ModelRegistry& models,
-                                                  const Settings& settings);
+// The result, or the refusal of the task (Stage::mapper).
+[[nodiscard]] runtime::Result<ThinningResult> map_thinning(const ThinningInput& in,
+                                                           const ModelRegistry& models,
+                                                           const Settings& settings);
+[[nodiscard]] runtime::Result<ThrowingResult> map_throwing(const ThrowingInput& in,
+                                                           const ModelRegistry& models,
+                                                           const Settings& settings);
 
 }  // namespace datethin::mapper

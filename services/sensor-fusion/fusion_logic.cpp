@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
@@ -99,15 +100,23 @@ std::int64_t seconds_to_ns(double s) {
   return static_cast<std::int64_t>(s * 1e9);
 }
 
+runtime::Refusal fusion_refusal(runtime::RefusalCode code, std::string reason,
+                                std::string counter = {}) {
+  return {runtime::Stage::fusion, code, std::move(reason), std::move(counter)};
+}
+runtime::Refusal invalid_frame(std::string reason) {
+  return fusion_refusal(runtime::RefusalCode::invalid_input, std::move(reason));
+}
+
 }  // namespace
 
 FusionLogic::FusionLogic(FusionConfig config, vision::PerceptionParams params)
     : config_(config), params_(std::move(params)) {}
 
 void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
-                         std::int64_t capture_time_ns, const std::string& reason,
+                         std::int64_t capture_time_ns, runtime::Refusal refusal,
                          FusionEvents& events) const {
-  Rejection r{std::string(input), reason, std::nullopt, {}};
+  dds::InputRefusal r(std::string(input), std::move(refusal));
   if (task_id != 0) {  // 0: no task to end (a live sonar reading)
     datethin_TaskOutcome out{};
     out.task_id = task_id;
@@ -116,7 +125,7 @@ void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uin
     out.kind = datethin_TASK_THINNING;
     out.status = datethin_STATUS_REJECTED;
     out.stage = datethin_STAGE_FUSION;
-    dds::set_string(out.reason, std::string(input) + ": " + reason);
+    dds::set_string(out.reason, std::string(input) + ": " + r.refusal.reason());
     out.bunch_id = bunch_id;
     out.capture_time_ns = capture_time_ns;
     r.outcome = out;
@@ -131,7 +140,7 @@ std::uint64_t task_id_of(const datethin_CameraFrame& f) {
 
 FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t now_ns) {
   FusionEvents events;
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::fusion);
   if (const auto bad = dds::find_non_finite(r)) v.check(false, "non-finite value in " + *bad);
   const auto& q = r.sensor_pose.orientation;
   const auto& p = r.sensor_pose.position_m;
@@ -144,8 +153,7 @@ FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t 
                         runtime::limits::kMaxDistanceFromBaseM)
       .unit_quaternion("sensor_pose.orientation", q.w, q.x, q.y, q.z);
   if (!v.ok()) {
-    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, v.rejection()->reason,
-           events);
+    refuse("SonarReading", r.bunch_id, r.bunch_id, r.header.source_time_ns, *v.refusal(), events);
     return events;
   }
   if (const auto it = sonar_by_bunch_.find(r.bunch_id);
@@ -153,13 +161,15 @@ FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t 
       r.header.source_time_ns <= it->second.source_time_ns) {
     // Not the task's end: the newer reading in hand stays in use.
     const bool duplicate = r.header.source_time_ns == it->second.source_time_ns;
-    events.rejections.push_back({"SonarReading",
-                                 std::string(duplicate ? "duplicate" : "stale") +
-                                     " SonarReading for bunch " + std::to_string(r.bunch_id) +
-                                     ": " +
-                                     (duplicate ? "the same source time as the reading in use"
-                                                : "taken before the reading in use"),
-                                 std::nullopt, duplicate ? "duplicate_sonar" : "stale_sonar"});
+    events.rejections.emplace_back(
+        "SonarReading",
+        fusion_refusal(
+            duplicate ? runtime::RefusalCode::duplicate_sample : runtime::RefusalCode::stale_sample,
+            std::string(duplicate ? "duplicate" : "stale") + " SonarReading for bunch " +
+                std::to_string(r.bunch_id) + ": " +
+                (duplicate ? "the same source time as the reading in use"
+                           : "taken before the reading in use"),
+            duplicate ? "duplicate_sonar" : "stale_sonar"));
     return events;
   }
   Sonar s;
@@ -218,15 +228,17 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
   frame.task_id = task_id_of(f);
   frame.capture_time_ns = f.header.source_time_ns;
   frame.camera_pose = f.camera_pose;
-  const auto reject = [&](const std::string& reason) {
-    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns, reason, events);
+  const auto reject = [&](runtime::Refusal refusal) {
+    refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns, std::move(refusal),
+           events);
     return events;
   };
 
   // Numbers and enums first: a NaN names its field, and an unknown enum is never loaded as one.
-  if (const auto bad = dds::find_non_finite(f)) return reject(*bad + " is not finite");
+  if (const auto bad = dds::find_non_finite(f))
+    return reject(invalid_frame(*bad + " is not finite"));
   {
-    runtime::Validator v;
+    runtime::Validator v(runtime::Stage::fusion);
     dds::known_enum(v, "context.whorl", f.context.whorl, "a Whorl");
     dds::known_enum(v, "context.epoch", f.context.epoch, "an Epoch");
     const auto& q = f.camera_pose.orientation;
@@ -234,16 +246,17 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     v.unit_quaternion("camera_pose.orientation", q.w, q.x, q.y, q.z)
         .distance_at_most("camera_pose.position_m", p.x, p.y, p.z,
                           runtime::limits::kMaxDistanceFromBaseM);
-    if (!v.ok()) return reject(v.rejection()->reason);
+    if (!v.ok()) return reject(*v.refusal());
   }
   frame.whorl = f.context.whorl;
   frame.epoch = f.context.epoch;
   const auto encoding = encoding_of(f.encoding);
-  if (!encoding) return reject("unknown encoding " + std::to_string(dds::enum_raw(f.encoding)));
+  if (!encoding)
+    return reject(invalid_frame("unknown encoding " + std::to_string(dds::enum_raw(f.encoding))));
   if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
       f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
-    return reject("impossible frame size " + std::to_string(f.width_px) + "x" +
-                  std::to_string(f.height_px));
+    return reject(invalid_frame("impossible frame size " + std::to_string(f.width_px) + "x" +
+                                std::to_string(f.height_px)));
   }
   const auto bytes = dds::view(f.pixels);
   const vision::DecodedFrame decoded =
@@ -252,7 +265,7 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
                             static_cast<int>(f.height_px),
                             *encoding},
                            config_.limits, vision::PixelOwnership::borrow);
-  if (!decoded.ok()) return reject(decoded.error);
+  if (!decoded.ok()) return reject(invalid_frame(decoded.error));
 
   const datethin_CameraIntrinsics& in = f.intrinsics;
   vision::CameraIntrinsics k{
@@ -263,7 +276,7 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
       {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
   if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows);
       !bad.empty()) {
-    return reject(bad);
+    return reject(invalid_frame(bad));
   }
   const datethin_Pose& p = f.camera_pose;
   const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
@@ -274,12 +287,15 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
       verdict == runtime::RevisionVerdict::duplicate) {
     // Not the task's end: a newer (or this same) estimate exists.
     const bool duplicate = verdict == runtime::RevisionVerdict::duplicate;
-    events.rejections.push_back({"CameraFrame",
-                                 std::string(duplicate ? "duplicate" : "stale") +
-                                     " frame for task " + std::to_string(frame.task_id) +
-                                     (duplicate ? ": captured at the same time as the last estimate"
-                                                : ": captured before the last estimate"),
-                                 std::nullopt, duplicate ? "duplicate_frames" : "stale_frames"});
+    events.rejections.emplace_back(
+        "CameraFrame",
+        fusion_refusal(
+            duplicate ? runtime::RefusalCode::duplicate_sample : runtime::RefusalCode::stale_sample,
+            std::string(duplicate ? "duplicate" : "stale") + " frame for task " +
+                std::to_string(frame.task_id) +
+                (duplicate ? ": captured at the same time as the last estimate"
+                           : ": captured before the last estimate"),
+            duplicate ? "duplicate_frames" : "stale_frames"));
     return events;
   }
 
@@ -301,8 +317,9 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
     Frame old = std::move(pending_.front());
     pending_.pop_front();
     refuse("CameraFrame", old.task_id, old.bunch_id, old.capture_time_ns,
-           "too many frames waiting for sonar readings (" +
-               std::to_string(config_.max_pending_frames) + ")",
+           fusion_refusal(runtime::RefusalCode::busy,
+                          "too many frames waiting for sonar readings (" +
+                              std::to_string(config_.max_pending_frames) + ")"),
            events);
   }
   pending_.push_back(std::move(frame));
@@ -323,8 +340,9 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   const vision::PerceptionResult r = vision::perceive(in, params_);
   if (!r.found) {
     refuse("CameraFrame", frame.task_id, frame.bunch_id, frame.capture_time_ns,
-           "no spikelets found in the frame (" + std::to_string(r.spikelet_pixels) +
-               " spikelet pixels)",
+           fusion_refusal(runtime::RefusalCode::not_found, "no spikelets found in the frame (" +
+                                                               std::to_string(r.spikelet_pixels) +
+                                                               " spikelet pixels)"),
            events);
     return;
   }
@@ -383,18 +401,19 @@ FusionEvents FusionLogic::tick(std::int64_t now_ns) {
     pending_.pop_front();
     if (ended_at_ns_.contains(f.task_id)) {
       // The task already has its outcome: refuse the frame, but publish no second TaskOutcome.
-      events.rejections.push_back(
-          {"CameraFrame",
-           "task " + std::to_string(f.task_id) + " ended while its frame waited for a SonarReading",
-           std::nullopt,
-           {}});
+      events.rejections.emplace_back(
+          "CameraFrame", fusion_refusal(runtime::RefusalCode::task_ended,
+                                        "task " + std::to_string(f.task_id) +
+                                            " ended while its frame waited for a SonarReading"));
       continue;
     }
     refuse("CameraFrame", f.task_id, f.bunch_id, f.capture_time_ns,
-           (f.bunch_id != 0 ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
-                            : "no SonarReading within " + std::to_string(config_.pairing_window_s) +
-                                  " s of the frame") +
-               " after waiting " + std::to_string(config_.sonar_wait_s) + " s",
+           fusion_refusal(runtime::RefusalCode::timed_out,
+                          (f.bunch_id != 0
+                               ? "no SonarReading for bunch " + std::to_string(f.bunch_id)
+                               : "no SonarReading within " +
+                                     std::to_string(config_.pairing_window_s) + " s of the frame") +
+                              " after waiting " + std::to_string(config_.sonar_wait_s) + " s"),
            events);
   }
   const std::int64_t keep_ns = seconds_to_ns(config_.sonar_keep_s);

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "datethin.h"
+#include "datethin/dds/input_refusal.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/task_book.hpp"
 #include "datethin/vision/perception.hpp"
 
@@ -39,20 +41,13 @@ struct FusionConfig {
 /// The config keys of config_schema() in one struct.
 [[nodiscard]] FusionConfig fusion_config(const runtime::Config& config);
 
-/// A refused input: counted and logged by the node; `outcome` (STATUS_REJECTED, STAGE_FUSION) is
-/// published when a task exists for it.
-struct Rejection {
-  std::string input;  ///< "CameraFrame" or "SonarReading"
-  std::string reason;
-  std::optional<datethin_TaskOutcome> outcome;
-  std::string counter;  ///< also counted under this ServiceStatus counter when set ("stale_frames")
-};
-
 /// What one call asks the node to do, in this order: publish `parameters`, refuse `rejections`,
 /// dispose the TaskParameters instances of `disposed`.
 struct FusionEvents {
   std::vector<datethin_TaskParameters> parameters;
-  std::vector<Rejection> rejections;
+  /// "CameraFrame" or "SonarReading"; with the task's outcome (STATUS_REJECTED, STAGE_FUSION) when
+  /// a task exists for it.
+  std::vector<dds::InputRefusal> rejections;
   std::vector<std::uint64_t> disposed;
 };
 
@@ -100,7 +95,7 @@ class FusionLogic {
   std::optional<Sonar> match(const Frame& frame) const;
   void process(Frame& frame, const Sonar& sonar, FusionEvents& events);
   void refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
-              std::int64_t capture_time_ns, const std::string& reason, FusionEvents& events) const;
+              std::int64_t capture_time_ns, runtime::Refusal refusal, FusionEvents& events) const;
 
   FusionConfig config_;
   vision::PerceptionParams params_;

@@ -38,9 +38,8 @@ void FusionNode::apply(const FusionEvents& events) {
         p.task_id, p.revision, p.spikelet_length_cm, p.spikelet_width_cm, p.spikelet_angle_deg,
         p.first_fruitlet_distance_cm, p.quality_flags);
   }
-  for (const Rejection& r : events.rejections) {
-    node_.reject(r.input, r.reason);
-    if (!r.counter.empty()) node_.add_to_counter(r.counter);
+  for (const dds::InputRefusal& r : events.rejections) {
+    node_.reject(r.input, r.refusal);
     if (r.outcome) {
       datethin_TaskOutcome out = *r.outcome;
       node_.publish(outcomes_, out);

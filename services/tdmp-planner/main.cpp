@@ -57,12 +57,12 @@ int main(int argc, char** argv) {
          request.dt_s = dt_s;
          request.out_path = out;
          if (!no_checks) request.workspace = planner::settings_from(config).workspace;
-         const motion::PlanResult result = motion::plan_offline(request);
-         if (!result.ok) {
-           std::cerr << "tdmp-planner plan: " << result.reason << "\n";
+         const runtime::Result<motion::Plan> result = motion::plan_offline(request);
+         if (!result) {
+           std::cerr << "tdmp-planner plan: " << result.refusal().reason() << "\n";
            return runtime::kExitUsage;
          }
-         std::cerr << "tdmp-planner plan: " << result.trajectory.waypoints.size()
+         std::cerr << "tdmp-planner plan: " << result->trajectory.waypoints.size()
                    << " waypoints written to " << out << "\n";
          return runtime::kExitOk;
        },

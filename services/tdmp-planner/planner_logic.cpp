@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
 
 namespace datethin::planner {
 
@@ -36,11 +38,10 @@ motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m,
   return k;
 }
 
-motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInput& in,
-                              const Eigen::Vector3d& start_m,
-                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
-                              double settle_s, const motion::CutStroke& stroke,
-                              const motion::Workspace& workspace, bool stroke_only) {
+runtime::Result<motion::CutPlan> plan_thinning(
+    const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
+    const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
+    const motion::CutStroke& stroke, const motion::Workspace& workspace, bool stroke_only) {
   motion::CutRequest cut;
   cut.stroke_only = stroke_only;
   cut.start_m = start_m;
@@ -55,57 +56,52 @@ motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInpu
   return motion::plan_cut(planner, cut, stroke, workspace, in.keep_out);
 }
 
-PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
-                    const KeepOutRule& keep_out) {
+runtime::Result<PlanInput> interpret(const datethin_MetaParameters& m, const InputRules& rules,
+                                     const KeepOutRule& keep_out) {
+  const auto invalid = [](std::string reason) {
+    return runtime::Refusal(runtime::Stage::planner, runtime::RefusalCode::invalid_input,
+                            std::move(reason));
+  };
   PlanInput in;
   if (const auto field = dds::find_non_finite(m)) {
-    in.rejection = "non-finite value in " + *field;
-    return in;
+    return invalid("non-finite value in " + *field);
   }
-  if (runtime::is_reserved_task_id(m.task_id)) {
-    in.rejection = runtime::kReservedTaskIdReason;
-    return in;
-  }
+  if (runtime::is_reserved_task_id(m.task_id))
+    return runtime::reserved_task_id_refusal(runtime::Stage::planner);
   // Raw value first: an out-of-range enum from the wire must not be loaded as the enum type.
   if (const auto kind = dds::enum_raw(m.kind);
       kind != datethin_TASK_THINNING && kind != datethin_TASK_THROWING) {
-    in.rejection = "unknown task kind " + std::to_string(kind);
-    return in;
+    return invalid("unknown task kind " + std::to_string(kind));
   }
   if (const auto flight = dds::enum_raw(m.flight_model);
       flight != datethin_FLIGHT_BALLISTIC && flight != datethin_FLIGHT_ADAPTED) {
-    in.rejection = "flight_model " + std::to_string(flight) + " is not a FlightModel";
-    return in;
+    return invalid("flight_model " + std::to_string(flight) + " is not a FlightModel");
   }
   in.kind = m.kind;
   const double default_tau =
       m.kind == datethin_TASK_THINNING ? rules.thinning_tau_s : rules.throwing_tau_s;
   in.tau_s = m.duration_s == 0.0 ? default_tau : m.duration_s;
   if (in.tau_s < rules.min_tau_s || in.tau_s > rules.max_tau_s) {
-    in.rejection = fmt::format("duration_s {:.3f} s outside [{:.3f}, {:.3f}] s", in.tau_s,
-                               rules.min_tau_s, rules.max_tau_s);
-    return in;
+    return invalid(fmt::format("duration_s {:.3f} s outside [{:.3f}, {:.3f}] s", in.tau_s,
+                               rules.min_tau_s, rules.max_tau_s));
   }
   if (m.kind == datethin_TASK_THINNING) {
     if (m.remaining_length_cm < 0.0 || m.remaining_length_cm > rules.max_remaining_length_cm) {
-      in.rejection = fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm",
-                                 m.remaining_length_cm, rules.max_remaining_length_cm);
-      return in;
+      return invalid(fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm",
+                                 m.remaining_length_cm, rules.max_remaining_length_cm));
     }
     const Eigen::Vector3d dir = to_eigen(m.cut_direction);
     if (std::abs(dir.norm() - 1.0) > rules.unit_tolerance) {
-      in.rejection = fmt::format("cut_direction is not a unit vector (norm {:.4f})", dir.norm());
-      return in;
+      return invalid(fmt::format("cut_direction is not a unit vector (norm {:.4f})", dir.norm()));
     }
     const Eigen::Vector3d bundling = to_eigen(m.bundling_point_m);
     const double length_m = m.remaining_length_cm * 0.01;
     in.goal_m = to_eigen(m.goal_m);
     const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
     if (mismatch > rules.goal_consistency_m) {
-      in.rejection = fmt::format(
+      return invalid(fmt::format(
           "goal_m is {:.4f} m from bundling_point_m + L * cut_direction (allowed {:.4f} m)",
-          mismatch, rules.goal_consistency_m);
-      return in;
+          mismatch, rules.goal_consistency_m));
     }
     in.cut_direction = dir.normalized();
     in.keep_out = keep_out.build(bundling, dir, length_m);
@@ -114,8 +110,7 @@ PlanInput interpret(const datethin_MetaParameters& m, const InputRules& rules,
         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir.normalized());
   } else {
     if (!(m.throw_radius_m > 0.0)) {
-      in.rejection = fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m);
-      return in;
+      return invalid(fmt::format("throw_radius_m {:.3f} must be > 0", m.throw_radius_m));
     }
     in.goal_m = robot::throw_end_point(m.throw_angle_deg, m.throw_height_m, m.throw_radius_m);
   }

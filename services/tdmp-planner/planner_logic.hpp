@@ -7,6 +7,7 @@
 #include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/validate.hpp"
 
 #include <Eigen/Core>
@@ -51,35 +52,33 @@ struct InputRules {
   double unit_tolerance = 0.01;      // | |cut_direction| - 1 | allowed
 };
 
-// What one MetaParameters sample asks the planner to do, or why it cannot.
+// What one accepted MetaParameters sample asks the planner to do.
 struct PlanInput {
-  std::string rejection;  // empty when the input is acceptable
   datethin_TaskKind kind = datethin_TASK_THINNING;
   Eigen::Vector3d goal_m = Eigen::Vector3d::Zero();         // thinning: the cut point
   Eigen::Vector3d cut_direction = Eigen::Vector3d::Zero();  // thinning: unit, the bunch axis
   double tau_s = 0.0;                       // thinning: the TDMP approach to the pre-cut point
   std::optional<motion::KeepOut> keep_out;  // thinning only
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
-  [[nodiscard]] bool ok() const { return rejection.empty(); }
 };
 
 // Validates `meta` (finite, task id, kind, ranges, a unit cut direction, a goal that agrees with
-// bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation.
-// The workspace is checked when planning (motion::plan_and_check).
-PlanInput interpret(const datethin_MetaParameters& meta, const InputRules& rules,
-                    const KeepOutRule& keep_out);
+// bundling point + L * direction) and derives the goal, duration, keep-out and tool orientation;
+// else the refusal (Stage::planner). The workspace is checked when planning
+// (motion::plan_and_check).
+runtime::Result<PlanInput> interpret(const datethin_MetaParameters& meta, const InputRules& rules,
+                                     const KeepOutRule& keep_out);
 
 // The thinning motion for an accepted thinning input (docs/tdmp-planner.md, "The thinning
 // motion"): the TDMP approach over tau_s from `start_m` to the pre-cut point on the arm's side
 // (the side reference is the workspace's shoulder), the stroke into the cut point, the dwell, the
 // retreat to the pre-cut point and settle_s at rest there; checked against the workspace and
 // in.keep_out. `stroke_only` re-plans inside the stroke: tau_s is then what is left of it, and
-// there is no approach. Precondition: in.ok() and in.kind is thinning.
-motion::CutPlan plan_thinning(const motion::TdmpPlanner& planner, const PlanInput& in,
-                              const Eigen::Vector3d& start_m,
-                              const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s,
-                              double settle_s, const motion::CutStroke& stroke,
-                              const motion::Workspace& workspace, bool stroke_only = false);
+// there is no approach. Precondition: in.kind is thinning.
+runtime::Result<motion::CutPlan> plan_thinning(
+    const motion::TdmpPlanner& planner, const PlanInput& in, const Eigen::Vector3d& start_m,
+    const Eigen::Vector3d& start_velocity_mps, double tau_s, double dt_s, double settle_s,
+    const motion::CutStroke& stroke, const motion::Workspace& workspace, bool stroke_only = false);
 
 // The trajectories published and not yet ended, in publish order. One arm runs them one after
 // the other, so a task planned behind others starts where the last of them ends.

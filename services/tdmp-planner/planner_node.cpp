@@ -38,10 +38,7 @@ PlannerNode::PlannerNode(dds::ServiceNode& node, const runtime::Config& config)
 
 void PlannerNode::apply(PlannerEvents events) {
   for (PlannedTrajectory& planned : events.trajectories) publish(planned);
-  for (const Rejection& r : events.rejections) {
-    node_.reject(r.input, r.reason);
-    if (!r.counter.empty()) node_.add_to_counter(r.counter);
-  }
+  for (const dds::InputRefusal& r : events.rejections) node_.reject(r.input, r.refusal);
   for (const datethin_TaskOutcome& outcome : events.outcomes) {
     datethin_TaskOutcome out = outcome;
     (void)node_.publish(outcome_writer_, out);

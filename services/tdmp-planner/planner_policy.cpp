@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <string>
 #include <utility>
 
 #ifndef DATETHIN_MOTION_DATA_DIR
@@ -21,6 +22,17 @@ namespace datethin::planner {
 namespace {
 // Farther than this from the typical throw's first point, a refused throw names the throwing start.
 constexpr double kThrowStartToleranceM = 0.05;
+
+runtime::Refusal planner_refusal(runtime::RefusalCode code, std::string reason) {
+  return {runtime::Stage::planner, code, std::move(reason)};
+}
+
+// A newer revision not re-planned: the previous revision's trajectory stays in force.
+dds::InputRefusal not_replanned(const datethin_MetaParameters& m, const runtime::Refusal& why) {
+  return {"MetaParameters",
+          why.with_reason("task " + std::to_string(m.task_id) + " revision " +
+                          std::to_string(m.revision) + " not re-planned: " + why.reason())};
+}
 
 motion::TdmpPlanner load_planner(const std::string& key, const std::string& path) {
   try {
@@ -136,26 +148,28 @@ PlannerEvents PlannerLogic::on_meta(const datethin_MetaParameters& m, std::int64
     return events;
   }
   // Stale and duplicate revisions are ignored: the newer (or this same) one is in hand.
-  if (const auto refused = runtime::revision_rejection(verdict, m.task_id, m.revision, newest)) {
-    events.rejections.push_back({"MetaParameters", refused->reason, refused->counter});
+  if (auto refused = runtime::revision_refusal(runtime::Stage::planner, verdict, m.task_id,
+                                               m.revision, newest)) {
+    events.rejections.emplace_back("MetaParameters", std::move(*refused));
     return events;
   }
-  const PlanInput in = interpret(m, settings_.rules, settings_.keep_out);
+  const runtime::Result<PlanInput> in = interpret(m, settings_.rules, settings_.keep_out);
   const PlanChain::Entry* entry = chain_.find(m.task_id);
-  if (!in.ok()) {
+  if (!in) {
     // A task already under way keeps its plan: a bad newer revision must not end it twice.
     if (entry == nullptr) {
-      refuse_task(m, in.rejection, to_eigen(m.goal_m), events);
+      refuse_task(m, in.refusal(), to_eigen(m.goal_m), events);
     } else {
-      events.rejections.push_back(
-          {"MetaParameters", "task " + std::to_string(m.task_id) + ": " + in.rejection, {}});
+      events.rejections.emplace_back(
+          "MetaParameters", in.refusal().with_reason("task " + std::to_string(m.task_id) + ": " +
+                                                     in.refusal().reason()));
     }
     return events;
   }
   if (entry != nullptr) {
-    revise(m, in, *entry, now_ns, events);
+    revise(m, *in, *entry, now_ns, events);
   } else {
-    plan_first(m, in, now_ns, events);
+    plan_first(m, *in, now_ns, events);
   }
   return events;
 }
@@ -166,8 +180,8 @@ void PlannerLogic::plan_first(const datethin_MetaParameters& m, const PlanInput&
   PlanStart start;
   start.position_m = chain_.next_start(arm_tool, home_tool_m_);
   start.tau_s = in.tau_s;
-  const std::string why = plan_and_publish(m, in, start, now_ns, events);
-  if (!why.empty()) refuse_task(m, why, in.goal_m, events);
+  if (const auto refused = plan_and_publish(m, in, start, now_ns, events))
+    refuse_task(m, *refused, in.goal_m, events);
 }
 
 void PlannerLogic::revise(const datethin_MetaParameters& m, const PlanInput& in,
@@ -190,33 +204,30 @@ void PlannerLogic::revise(const datethin_MetaParameters& m, const PlanInput& in,
     events.counters.emplace_back("replan.deferred");
     return;
   }
-  std::string why;
+  std::optional<runtime::Refusal> refused;
   if (arm_ && arm_->active_task_id == m.task_id) {
-    const std::optional<std::string> active_why = revise_active(m, in, entry, now_ns, events);
-    if (!active_why) return;
-    why = *active_why;
+    const runtime::Result<bool> replanned = revise_active(m, in, entry, now_ns, events);
+    if (replanned && !*replanned) return;
+    if (!replanned) refused = replanned.refusal();
   } else {
     // Still queued on the arm: a fresh plan from where this task will start.
     PlanStart start;
     start.position_m = entry.start_m;
     start.tau_s = in.tau_s;
-    why = plan_and_publish(m, in, start, now_ns, events);
+    refused = plan_and_publish(m, in, start, now_ns, events);
   }
-  if (!why.empty()) {
-    // The previous revision's trajectory stays in force; the task does not end here.
-    events.rejections.push_back({"MetaParameters",
-                                 "task " + std::to_string(m.task_id) + " revision " +
-                                     std::to_string(m.revision) + " not re-planned: " + why,
-                                 {}});
+  if (refused) {
+    // The task does not end here.
+    events.rejections.push_back(not_replanned(m, *refused));
   } else {
     events.trajectories.back().counters.emplace_back("replan.published");
   }
 }
 
-std::optional<std::string> PlannerLogic::revise_active(const datethin_MetaParameters& m,
-                                                       const PlanInput& in,
-                                                       const PlanChain::Entry& entry,
-                                                       std::int64_t now_ns, PlannerEvents& events) {
+runtime::Result<bool> PlannerLogic::revise_active(const datethin_MetaParameters& m,
+                                                  const PlanInput& in,
+                                                  const PlanChain::Entry& entry,
+                                                  std::int64_t now_ns, PlannerEvents& events) {
   // Mid-motion: continue from the arm's tool position and velocity over what is left of tau.
   const double elapsed_s = static_cast<double>(now_ns - active_segment_start_ns_) * 1e-9;
   PlanStart start;
@@ -231,7 +242,7 @@ std::optional<std::string> PlannerLogic::revise_active(const datethin_MetaParame
         {LogLine::Level::debug,
          fmt::format("\"re-plan skipped\" task_id={} revision={} reason=\"cut under way\"",
                      m.task_id, m.revision)});
-    return std::nullopt;
+    return false;
   }
   if (in_cut) {
     // In the stroke: a new stroke from where the tool is to the new cut point, no new approach.
@@ -240,17 +251,18 @@ std::optional<std::string> PlannerLogic::revise_active(const datethin_MetaParame
   } else {
     start.tau_s = std::max(settings_.replan_min_tau_s, entry.tau_s - elapsed_s);
   }
-  std::string why = plan_and_publish(m, in, start, now_ns, events);
-  if (!why.empty()) return why;
+  if (auto refused = plan_and_publish(m, in, start, now_ns, events)) return std::move(*refused);
   unwritten_[m.task_id].previous_segment_start_ns = active_segment_start_ns_;
   active_segment_start_ns_ = now_ns;
   if (start.stroke_only) events.trajectories.back().counters.emplace_back("replan.stroke");
-  return std::string();
+  return true;
 }
 
-std::string PlannerLogic::plan_and_publish(const datethin_MetaParameters& m, const PlanInput& in,
-                                           const PlanStart& start, std::int64_t now_ns,
-                                           PlannerEvents& events) {
+std::optional<runtime::Refusal> PlannerLogic::plan_and_publish(const datethin_MetaParameters& m,
+                                                               const PlanInput& in,
+                                                               const PlanStart& start,
+                                                               std::int64_t now_ns,
+                                                               PlannerEvents& events) {
   const bool thinning = in.kind == datethin_TASK_THINNING;
   // Thinning: the approach (tau_s) plus the stroke, the dwell and the retreat; then settle_s at
   // rest.
@@ -259,13 +271,16 @@ std::string PlannerLogic::plan_and_publish(const datethin_MetaParameters& m, con
       (thinning ? settings_.cut.stroke_s + settings_.cut.dwell_s + settings_.cut.retreat_s : 0.0);
   // (A stroke re-plan is shorter: its tau_s is the stroke, counted twice here; the bound holds.)
   if (motion_s / settings_.dt_s + 4.0 > static_cast<double>(datethin_MAX_WAYPOINTS)) {
-    return "the motion needs more than MAX_WAYPOINTS waypoints at dt_s";
+    return planner_refusal(runtime::RefusalCode::plan_failed,
+                           "the motion needs more than MAX_WAYPOINTS waypoints at dt_s");
   }
-  const motion::CutPlan plan = plan_motion(in, start);
-  if (!plan.ok) return plan.reason;
-  PlannedTrajectory planned = trajectory_of(m, in, plan, start, now_ns);
-  if (planned.dmp_weights.size() > datethin_MAX_DMP_WEIGHTS)
-    return "DMP has more weights than MAX_DMP_WEIGHTS";
+  const runtime::Result<motion::CutPlan> plan = plan_motion(in, start);
+  if (!plan) return plan.refusal();
+  PlannedTrajectory planned = trajectory_of(m, in, *plan, start, now_ns);
+  if (planned.dmp_weights.size() > datethin_MAX_DMP_WEIGHTS) {
+    return planner_refusal(runtime::RefusalCode::plan_failed,
+                           "DMP has more weights than MAX_DMP_WEIGHTS");
+  }
 
   Unwritten undo;
   undo.meta = m;
@@ -275,24 +290,24 @@ std::string PlannerLogic::plan_and_publish(const datethin_MetaParameters& m, con
     undo.previous_throttle = t->second;
   unwritten_.insert_or_assign(m.task_id, undo);
 
-  const motion::Trajectory& traj = plan.trajectory;
+  const motion::Trajectory& traj = plan->trajectory;
   chain_.published({m.task_id, m.revision, start.position_m, in.goal_m,
                     traj.waypoints.back().position_m, start.stroke_only ? 0.0 : start.tau_s,
-                    plan.stroke_end_s, now_ns});
+                    plan->stroke_end_s, now_ns});
   auto [it, inserted] = throttles_.try_emplace(m.task_id, settings_.replan_min_goal_shift_m,
                                                settings_.replan_min_interval_s);
   it->second.planned(static_cast<double>(now_ns) * 1e-9, in.goal_m);
   events.trajectories.push_back(std::move(planned));
-  return {};
+  return std::nullopt;
 }
 
-motion::CutPlan PlannerLogic::plan_motion(const PlanInput& in, const PlanStart& start) const {
+runtime::Result<motion::CutPlan> PlannerLogic::plan_motion(const PlanInput& in,
+                                                           const PlanStart& start) const {
   if (in.kind == datethin_TASK_THINNING) {
     return plan_thinning(thinning_, in, start.position_m, start.velocity_mps, start.tau_s,
                          settings_.dt_s, settings_.settle_s, settings_.cut, settings_.workspace,
                          start.stroke_only);
   }
-  motion::CutPlan plan;
   motion::PlanRequest request;
   request.start_m = start.position_m;
   request.goal_m = in.goal_m;
@@ -301,19 +316,23 @@ motion::CutPlan PlannerLogic::plan_motion(const PlanInput& in, const PlanStart& 
   request.start_velocity_mps = start.velocity_mps;
   request.tool_orientation = in.tool_orientation;
   request.settle_s = settings_.settle_s;
-  static_cast<motion::PlanResult&>(plan) =
+  runtime::Result<motion::Plan> thrown =
       motion::plan_and_check(throwing_, request, settings_.workspace, in.keep_out);
+  if (thrown) {
+    motion::CutPlan plan;
+    static_cast<motion::Plan&>(plan) = std::move(*thrown);
+    return plan;
+  }
   // A throw is the typical throw carried onto (start, end point): from far away (the home pose)
   // the carried arc leaves the workspace. Say where throws start, so the operator knows the fix.
   const Eigen::Vector3d throw_start = throwing_.typical().start();
   const double from_throw_start_m = (start.position_m - throw_start).norm();
-  if (!plan.ok && from_throw_start_m > kThrowStartToleranceM) {
-    plan.reason += fmt::format(
-        " (the arm is {:.2f} m from the throwing start ({:.2f}, {:.2f}, {:.2f}) where the "
-        "typical throw begins: move it there first, docs/throwing.md)",
-        from_throw_start_m, throw_start.x(), throw_start.y(), throw_start.z());
-  }
-  return plan;
+  if (from_throw_start_m <= kThrowStartToleranceM) return thrown.refusal();
+  return thrown.refusal().with_reason(
+      thrown.refusal().reason() +
+      fmt::format(" (the arm is {:.2f} m from the throwing start ({:.2f}, {:.2f}, {:.2f}) where "
+                  "the typical throw begins: move it there first, docs/throwing.md)",
+                  from_throw_start_m, throw_start.x(), throw_start.y(), throw_start.z()));
 }
 
 PlannedTrajectory PlannerLogic::trajectory_of(const datethin_MetaParameters& m, const PlanInput& in,
@@ -388,23 +407,22 @@ PlannerEvents PlannerLogic::on_trajectory_not_written(std::uint64_t task_id) {
     throttles_.erase(task_id);
   }
   if (undo.previous_segment_start_ns) active_segment_start_ns_ = *undo.previous_segment_start_ns;
-  const std::string why = "trajectory write failed";
+  const runtime::Refusal why =
+      planner_refusal(runtime::RefusalCode::plan_failed, "trajectory write failed");
   if (!undo.previous_entry) {
     refuse_task(undo.meta, why, undo.goal_m, events);
   } else {
-    events.rejections.push_back({"MetaParameters",
-                                 "task " + std::to_string(task_id) + " revision " +
-                                     std::to_string(undo.meta.revision) + " not re-planned: " + why,
-                                 {}});
+    events.rejections.push_back(not_replanned(undo.meta, why));
   }
   return events;
 }
 
-void PlannerLogic::refuse_task(const datethin_MetaParameters& m, const std::string& why,
+void PlannerLogic::refuse_task(const datethin_MetaParameters& m, const runtime::Refusal& refusal,
                                const Eigen::Vector3d& goal_m, PlannerEvents& events) {
-  events.rejections.push_back(
-      {"MetaParameters", "task " + std::to_string(m.task_id) + ": " + why, {}});
-  events.outcomes.push_back(outcome_of(m, datethin_STATUS_REJECTED, why, goal_m));
+  events.rejections.emplace_back(
+      "MetaParameters",
+      refusal.with_reason("task " + std::to_string(m.task_id) + ": " + refusal.reason()));
+  events.outcomes.push_back(outcome_of(m, datethin_STATUS_REJECTED, refusal.reason(), goal_m));
   end_task(m.task_id, events);
 }
 
@@ -429,14 +447,14 @@ datethin_TaskOutcome PlannerLogic::outcome_of(const datethin_MetaParameters& m,
   return o;
 }
 
-std::optional<std::string> PlannerLogic::check_arm_state(const datethin_ArmState& s) const {
-  if (auto why = dds::check_arm_state(s)) return why;
+std::optional<runtime::Refusal> PlannerLogic::check_arm_state(const datethin_ArmState& s) const {
+  if (auto refused = dds::check_arm_state(s)) return refused;
   // The arm's own limits: joints inside their range (and speed, with room for the follower's
   // rounding), the tool within reach of the shoulder (with the same room).
   constexpr double kLimitMargin = 1.1;
   const robot::JointLimits limits = robot::hp6_default_joint_limits();
   const robot::JointVector speed = robot::hp6_default_speed_limits();
-  runtime::Validator v;
+  runtime::Validator v(runtime::Stage::planner);
   for (int j = 0; j < robot::kJointCount; ++j) {
     const std::string index = "[" + std::to_string(j) + "]";
     v.in_range("joint_position_rad" + index, s.joint_position_rad[j], limits.lower_rad[j],
@@ -444,14 +462,15 @@ std::optional<std::string> PlannerLogic::check_arm_state(const datethin_ArmState
         .in_range("joint_velocity_rad_s" + index, s.joint_velocity_rad_s[j],
                   -kLimitMargin * speed[j], kLimitMargin * speed[j]);
   }
-  if (!v.ok()) return v.rejection()->reason;
+  if (!v.ok()) return v.refusal();
   const double reach_m = kLimitMargin * settings_.workspace.max_radius_m;
   const double from_shoulder_m =
       (to_eigen(s.tool_pose.position_m) - settings_.workspace.shoulder_m).norm();
   if (from_shoulder_m > reach_m) {
-    return fmt::format(
-        "tool_pose.position_m is {:.3f} m from the shoulder, beyond the reach {:.3f} m",
-        from_shoulder_m, reach_m);
+    return planner_refusal(
+        runtime::RefusalCode::unreachable,
+        fmt::format("tool_pose.position_m is {:.3f} m from the shoulder, beyond the reach {:.3f} m",
+                    from_shoulder_m, reach_m));
   }
   return std::nullopt;
 }
@@ -459,8 +478,8 @@ std::optional<std::string> PlannerLogic::check_arm_state(const datethin_ArmState
 PlannerEvents PlannerLogic::on_arm_state(const datethin_ArmState& s, std::int64_t now_ns) {
   PlannerEvents events;
   if (!settings_.arm_id.empty() && dds::get_string(s.arm_id) != settings_.arm_id) return events;
-  if (const auto why = check_arm_state(s)) {
-    events.rejections.push_back({"ArmState", *why, {}});
+  if (auto refused = check_arm_state(s)) {
+    events.rejections.emplace_back("ArmState", std::move(*refused));
     return events;
   }
   ArmSnapshot snap;
@@ -481,7 +500,8 @@ PlannerEvents PlannerLogic::on_outcome(const datethin_TaskOutcome& o) {
 PlannerEvents PlannerLogic::on_cancel(const datethin_TaskCancel& c) {
   PlannerEvents events;
   if (runtime::is_reserved_task_id(c.task_id)) {
-    events.rejections.push_back({"TaskCancel", std::string(runtime::kReservedTaskIdReason), {}});
+    events.rejections.emplace_back("TaskCancel",
+                                   runtime::reserved_task_id_refusal(runtime::Stage::planner));
     return events;
   }
   pending_.erase(c.task_id);
@@ -511,14 +531,20 @@ PlannerEvents PlannerLogic::tick(std::int64_t now_ns) {
       it = pending_.erase(it);
       continue;
     }
-    const PlanInput in = interpret(it->second, settings_.rules, settings_.keep_out);
-    if (!throttle->second.should_replan(now_s, in.goal_m)) {
+    // Accepted when it was deferred, so interpreted alike now.
+    const runtime::Result<PlanInput> in =
+        interpret(it->second, settings_.rules, settings_.keep_out);
+    if (!in) {
+      it = pending_.erase(it);
+      continue;
+    }
+    if (!throttle->second.should_replan(now_s, in->goal_m)) {
       ++it;
       continue;
     }
     const datethin_MetaParameters meta = it->second;
     it = pending_.erase(it);
-    revise(meta, in, *entry, now_ns, events);
+    revise(meta, *in, *entry, now_ns, events);
   }
   return events;
 }

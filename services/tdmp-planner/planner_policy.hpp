@@ -8,10 +8,12 @@
 #include "planner_logic.hpp"
 
 #include "datethin.h"
+#include "datethin/dds/input_refusal.hpp"
 #include "datethin/motion/cut_approach.hpp"
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/task_book.hpp"
 
 #include <Eigen/Core>
@@ -45,14 +47,6 @@ struct PlannerSettings {
 };
 PlannerSettings settings_from(const runtime::Config& config);
 
-// A refused input: the node rejects it (logged, last_error) and counts it under `counter` when set
-// ("stale_revisions").
-struct Rejection {
-  std::string input;  // "MetaParameters", "ArmState" or "TaskCancel"
-  std::string reason;
-  std::string counter;
-};
-
 // A Trajectory to publish. Its sequences are left empty: the node points them at `waypoints` and
 // `dmp_weights` (axis-major) when it writes. Only once written does the node log `log_line` (info)
 // and add `counters`; a failed write goes back to PlannerLogic::on_trajectory_not_written.
@@ -81,7 +75,7 @@ struct LogLine {
 // publish `outcomes`, retire `retirements`, add 1 to each of `counters`, log `logs`.
 struct PlannerEvents {
   std::vector<PlannedTrajectory> trajectories;
-  std::vector<Rejection> rejections;
+  std::vector<dds::InputRefusal> rejections;  // "MetaParameters", "ArmState", "TaskCancel"
   std::vector<datethin_TaskOutcome> outcomes;
   std::vector<Retirement> retirements;
   std::vector<std::string> counters;
@@ -137,27 +131,30 @@ class PlannerLogic {
 
   // Why an ArmState cannot be followed (dds::check_arm_state, joint limits, reach); nullopt if it
   // can.
-  [[nodiscard]] std::optional<std::string> check_arm_state(const datethin_ArmState& state) const;
+  [[nodiscard]] std::optional<runtime::Refusal> check_arm_state(
+      const datethin_ArmState& state) const;
   void plan_first(const datethin_MetaParameters& meta, const PlanInput& in, std::int64_t now_ns,
                   PlannerEvents& events);
   // A newer revision of a task that already has a trajectory: throttled re-plan.
   void revise(const datethin_MetaParameters& meta, const PlanInput& in,
               const PlanChain::Entry& entry, std::int64_t now_ns, PlannerEvents& events);
-  // The active task's re-plan from the arm's tool position and velocity: the reason on failure,
-  // empty on success, nullopt when the cut is under way and nothing is re-planned.
-  std::optional<std::string> revise_active(const datethin_MetaParameters& meta, const PlanInput& in,
-                                           const PlanChain::Entry& entry, std::int64_t now_ns,
-                                           PlannerEvents& events);
-  // Plans and adds the Trajectory to `events`, recording it in the chain and the throttle; returns
-  // the reason on failure (empty on success).
-  std::string plan_and_publish(const datethin_MetaParameters& meta, const PlanInput& in,
-                               const PlanStart& start, std::int64_t now_ns, PlannerEvents& events);
-  [[nodiscard]] motion::CutPlan plan_motion(const PlanInput& in, const PlanStart& start) const;
+  // The active task's re-plan from the arm's tool position and velocity: whether it re-planned
+  // (false: the cut is under way and nothing is re-planned), or the refusal.
+  runtime::Result<bool> revise_active(const datethin_MetaParameters& meta, const PlanInput& in,
+                                      const PlanChain::Entry& entry, std::int64_t now_ns,
+                                      PlannerEvents& events);
+  // Plans and adds the Trajectory to `events`, recording it in the chain and the throttle; the
+  // refusal on failure.
+  std::optional<runtime::Refusal> plan_and_publish(const datethin_MetaParameters& meta,
+                                                   const PlanInput& in, const PlanStart& start,
+                                                   std::int64_t now_ns, PlannerEvents& events);
+  [[nodiscard]] runtime::Result<motion::CutPlan> plan_motion(const PlanInput& in,
+                                                             const PlanStart& start) const;
   [[nodiscard]] PlannedTrajectory trajectory_of(const datethin_MetaParameters& meta,
                                                 const PlanInput& in, const motion::CutPlan& plan,
                                                 const PlanStart& start, std::int64_t now_ns) const;
   // The refusal of a task's first plan: rejected, a REJECTED outcome, the task ended.
-  void refuse_task(const datethin_MetaParameters& meta, const std::string& why,
+  void refuse_task(const datethin_MetaParameters& meta, const runtime::Refusal& refusal,
                    const Eigen::Vector3d& goal_m, PlannerEvents& events);
   [[nodiscard]] datethin_TaskOutcome outcome_of(const datethin_MetaParameters& meta,
                                                 datethin_TaskStatus status,

@@ -4,19 +4,19 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace datethin::dds {
 
 namespace {
-std::optional<std::string> verdict(const runtime::Validator& v) {
-  if (v.ok()) return std::nullopt;
-  return v.rejection()->reason;
+runtime::Refusal invalid(std::string reason) {
+  return {runtime::Stage::input, runtime::RefusalCode::invalid_input, std::move(reason)};
 }
 constexpr double kLargeCount = 1e9;  // fruit counts: any sane bunch is far below
 }  // namespace
 
-std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
-  if (const auto field = find_non_finite(s)) return *field + " is not finite";
+std::optional<runtime::Refusal> check_arm_state(const datethin_ArmState& s) {
+  if (const auto field = find_non_finite(s)) return invalid(*field + " is not finite");
   const auto& q = s.tool_pose.orientation;
   const auto& p = s.tool_pose.position_m;
   const auto& u = s.tool_velocity_m_s;
@@ -29,24 +29,24 @@ std::optional<std::string> check_arm_state(const datethin_ArmState& s) {
   known_enum(v, "mode", s.mode, "an ArmMode")
       .in_range("tracking_error_m", s.tracking_error_m, 0.0,
                 runtime::limits::kMaxDistanceFromBaseM);
-  return verdict(v);
+  return v.refusal();
 }
 
-std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& o) {
+std::optional<runtime::Refusal> check_task_outcome(const datethin_TaskOutcome& o) {
   runtime::Validator v;
   v.check(o.task_id != 0, "task_id is 0");
   known_enum(v, "status", o.status, "a TaskStatus");
   known_enum(v, "stage", o.stage, "a Stage");
   known_enum(v, "kind", o.kind, "a TaskKind");
-  if (!v.ok()) return verdict(v);
-  if (const auto field = find_non_finite(o)) return *field + " is not finite";
+  if (!v.ok()) return v.refusal();
+  if (const auto field = find_non_finite(o)) return invalid(*field + " is not finite");
   const double big = std::numeric_limits<double>::max();
   v.in_range("duration_s", o.duration_s, 0.0, big)
       .in_range("movement_error_m", o.movement_error_m, 0.0, big)
       .in_range("tracking_error_max_m", o.tracking_error_max_m, 0.0, big)
       .in_range("fruits_left", static_cast<double>(o.fruits_left), -1.0, kLargeCount)
       .in_range("fruits_target", static_cast<double>(o.fruits_target), -1.0, kLargeCount);
-  return verdict(v);
+  return v.refusal();
 }
 
 }  // namespace datethin::dds

@@ -96,9 +96,9 @@ void ServiceNode::reject(std::string_view input, const std::string& reason) {
   log_->warn("\"rejected input\" input={} reason={}", input, runtime::quoted(reason));
 }
 
-void ServiceNode::reject(std::string_view input, const runtime::CountedRejection& rejection) {
-  reject(input, rejection.reason);
-  if (!rejection.counter.empty()) add_to_counter(rejection.counter);
+void ServiceNode::reject(std::string_view input, const runtime::Refusal& refusal) {
+  reject(input, refusal.reason());
+  if (!refusal.counter().empty()) add_to_counter(refusal.counter());
 }
 
 void ServiceNode::drop(std::string_view what, std::uint64_t count, const std::string& reason) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "datethin/motion/offline_plan.hpp"
 
@@ -90,47 +92,44 @@ Eigen::Vector3d cut_side(const Eigen::Vector3d& cut_point_m, const Eigen::Vector
   return d.cross(Eigen::Vector3d::UnitX()).normalized();
 }
 
-CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& r, const CutStroke& stroke,
-                 const std::optional<Workspace>& workspace,
-                 const std::optional<KeepOut>& keep_out) {
+runtime::Result<CutPlan> plan_cut(const TdmpPlanner& planner, const CutRequest& r,
+                                  const CutStroke& stroke,
+                                  const std::optional<Workspace>& workspace,
+                                  const std::optional<KeepOut>& keep_out) {
+  using runtime::RefusalCode;
+  const auto refuse = [](RefusalCode code, std::string reason) {
+    return runtime::Refusal(runtime::Stage::motion, code, std::move(reason));
+  };
   CutPlan plan;
   if (!r.cut_point_m.allFinite() || !r.cut_direction.allFinite() ||
       !r.side_reference_m.allFinite()) {
-    plan.reason = "cut point, cut direction or side reference is not finite";
-    return plan;
+    return refuse(RefusalCode::invalid_input,
+                  "cut point, cut direction or side reference is not finite");
   }
-  if (r.cut_direction.norm() < 1e-9) {
-    plan.reason = "cut direction is zero";
-    return plan;
-  }
+  if (r.cut_direction.norm() < 1e-9)
+    return refuse(RefusalCode::invalid_input, "cut direction is zero");
   if (!(stroke.offset_m > 0.0) || !(stroke.stroke_s > 0.0) || !(stroke.retreat_s > 0.0) ||
       !(stroke.dwell_s >= 0.0)) {
-    plan.reason = "cut stroke needs offset_m, stroke_s, retreat_s > 0 and dwell_s >= 0";
-    return plan;
+    return refuse(RefusalCode::invalid_input,
+                  "cut stroke needs offset_m, stroke_s, retreat_s > 0 and dwell_s >= 0");
   }
   plan.pre_cut_m = r.cut_point_m +
                    stroke.offset_m * cut_side(r.cut_point_m, r.cut_direction, r.side_reference_m);
   if (workspace) {
-    if (const std::string why = workspace->check(r.cut_point_m); !why.empty()) {
-      plan.reason = "goal outside the workspace: " + why;
-      return plan;
-    }
-    if (const std::string why = workspace->check(plan.pre_cut_m); !why.empty()) {
-      plan.reason = "pre-cut point outside the workspace: " + why;
-      return plan;
-    }
+    if (const std::string why = workspace->check(r.cut_point_m); !why.empty())
+      return refuse(RefusalCode::unreachable, "goal outside the workspace: " + why);
+    if (const std::string why = workspace->check(plan.pre_cut_m); !why.empty())
+      return refuse(RefusalCode::unreachable, "pre-cut point outside the workspace: " + why);
   }
 
   Trajectory& t = plan.trajectory;
   int stroke_steps = steps_for(stroke.stroke_s, r.dt_s);
   if (r.stroke_only) {
-    if (!r.start_m.allFinite() || !r.start_velocity_mps.allFinite()) {
-      plan.reason = "start or start velocity is not finite";
-      return plan;
-    }
+    if (!r.start_m.allFinite() || !r.start_velocity_mps.allFinite())
+      return refuse(RefusalCode::invalid_input, "start or start velocity is not finite");
     if (!(r.tau_s > 0.0) || !(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s) || !(r.settle_s >= 0.0)) {
-      plan.reason = "stroke re-plan needs tau_s > 0, dt_s in (0, tau_s] and settle_s >= 0";
-      return plan;
+      return refuse(RefusalCode::invalid_input,
+                    "stroke re-plan needs tau_s > 0, dt_s in (0, tau_s] and settle_s >= 0");
     }
     t.dt_s = r.dt_s;
     t.tau_s = r.tau_s;
@@ -150,13 +149,10 @@ CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& r, const CutStrok
     approach.dt_s = r.dt_s;
     approach.tool_orientation = r.tool_orientation;
     approach.settle_s = 0.0;
-    PlanResult tdmp = planner.plan(approach);
-    if (!tdmp.ok) {
-      plan.reason = tdmp.reason;
-      return plan;
-    }
-    plan.dmp = std::move(tdmp.dmp);
-    t = std::move(tdmp.trajectory);
+    runtime::Result<Plan> tdmp = planner.plan(approach);
+    if (!tdmp) return tdmp.refusal();
+    plan.dmp = std::move(tdmp->dmp);
+    t = std::move(tdmp->trajectory);
   }
   t.goal_m = r.cut_point_m;  // the trajectory's goal is the cut point: the keep-out exemption and
                              // cut_index use it
@@ -168,8 +164,7 @@ CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& r, const CutStrok
   append_quintic(t, plan.pre_cut_m, steps_for(stroke.retreat_s, r.dt_s));
   append_rest(t, static_cast<int>(std::lround(r.settle_s / r.dt_s)));
 
-  plan.reason = check_path(t, workspace, keep_out);
-  plan.ok = plan.reason.empty();
+  if (auto unsafe = check_path(t, workspace, keep_out)) return *unsafe;
   return plan;
 }
 

@@ -3,6 +3,7 @@
 #include <exception>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace datethin::motion {
 
@@ -27,38 +28,40 @@ Eigen::Vector3d parse_vector3(const std::string& text) {
   return v;
 }
 
-PlanResult plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
-                          const std::optional<Workspace>& workspace,
-                          const std::optional<KeepOut>& keep_out) {
-  PlanResult result;
+runtime::Result<Plan> plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
+                                     const std::optional<Workspace>& workspace,
+                                     const std::optional<KeepOut>& keep_out) {
   if (workspace) {
     const std::string why = workspace->check(request.goal_m);
     if (!why.empty()) {
-      result.reason = "goal outside the workspace: " + why;
-      return result;
+      return runtime::Refusal(runtime::Stage::motion, runtime::RefusalCode::unreachable,
+                              "goal outside the workspace: " + why);
     }
   }
-  result = planner.plan(request);
-  if (!result.ok) return result;
-  result.reason = check_path(result.trajectory, workspace, keep_out);
-  result.ok = result.reason.empty();
+  runtime::Result<Plan> result = planner.plan(request);
+  if (!result) return result;
+  if (auto refused = check_path(result->trajectory, workspace, keep_out)) return *refused;
   return result;
 }
 
-std::string check_path(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
-                       const std::optional<KeepOut>& keep_out) {
+std::optional<runtime::Refusal> check_path(const Trajectory& trajectory,
+                                           const std::optional<Workspace>& workspace,
+                                           const std::optional<KeepOut>& keep_out) {
+  const auto unsafe = [](std::string reason) {
+    return runtime::Refusal(runtime::Stage::motion, runtime::RefusalCode::unsafe_path,
+                            std::move(reason));
+  };
   if (workspace) {
     const std::string why = workspace->check_trajectory(trajectory);
-    if (!why.empty()) return "path leaves the workspace: " + why;
+    if (!why.empty()) return unsafe("path leaves the workspace: " + why);
   }
   if (keep_out) {
-    if (const auto v = keep_out->first_violation(trajectory)) return v->reason();
+    if (const auto v = keep_out->first_violation(trajectory)) return unsafe(v->reason());
   }
-  return {};
+  return std::nullopt;
 }
 
-PlanResult plan_offline(const OfflinePlanRequest& request) {
-  PlanResult result;
+runtime::Result<Plan> plan_offline(const OfflinePlanRequest& request) {
   try {
     const TdmpPlanner planner(load_typical_trajectory(request.typical_path));
     PlanRequest r;
@@ -66,14 +69,14 @@ PlanResult plan_offline(const OfflinePlanRequest& request) {
     r.goal_m = request.goal_m;
     r.tau_s = request.tau_s;
     r.dt_s = request.dt_s;
-    result = plan_and_check(planner, r, request.workspace, request.keep_out);
-    if (result.ok && !request.out_path.empty())
-      write_trajectory_csv(request.out_path, result.trajectory);
+    runtime::Result<Plan> result = plan_and_check(planner, r, request.workspace, request.keep_out);
+    if (result && !request.out_path.empty())
+      write_trajectory_csv(request.out_path, result->trajectory);
+    return result;
   } catch (const std::exception& e) {
-    result.ok = false;
-    result.reason = e.what();
+    // The typical trajectory could not be read, or the plan not written.
+    return runtime::Refusal(runtime::Stage::motion, runtime::RefusalCode::invalid_input, e.what());
   }
-  return result;
 }
 
 }  // namespace datethin::motion

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "datethin/motion/similarity.hpp"
 
@@ -11,6 +12,9 @@ namespace datethin::motion {
 namespace {
 bool finite(const Eigen::Vector3d& v) {
   return v.allFinite();
+}
+runtime::Refusal refused(runtime::RefusalCode code, std::string reason) {
+  return {runtime::Stage::motion, code, std::move(reason)};
 }
 }  // namespace
 
@@ -42,24 +46,16 @@ std::vector<Eigen::Vector3d> TdmpPlanner::transformed_path(const Eigen::Vector3d
   return out;
 }
 
-PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
-  PlanResult result;
-  if (!finite(r.start_m) || !finite(r.goal_m) || !finite(r.start_velocity_mps)) {
-    result.reason = "start, goal or start velocity is not finite";
-    return result;
-  }
-  if (!(r.tau_s > 0.0) || !std::isfinite(r.tau_s)) {
-    result.reason = "tau_s must be > 0";
-    return result;
-  }
-  if (!(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s)) {
-    result.reason = "dt_s must be in (0, tau_s]";
-    return result;
-  }
-  if (!(r.settle_s >= 0.0)) {
-    result.reason = "settle_s must be >= 0";
-    return result;
-  }
+runtime::Result<Plan> TdmpPlanner::plan(const PlanRequest& r) const {
+  using runtime::RefusalCode;
+  if (!finite(r.start_m) || !finite(r.goal_m) || !finite(r.start_velocity_mps))
+    return refused(RefusalCode::invalid_input, "start, goal or start velocity is not finite");
+  if (!(r.tau_s > 0.0) || !std::isfinite(r.tau_s))
+    return refused(RefusalCode::invalid_input, "tau_s must be > 0");
+  if (!(r.dt_s > 0.0) || !(r.dt_s <= r.tau_s))
+    return refused(RefusalCode::invalid_input, "dt_s must be in (0, tau_s]");
+  if (!(r.settle_s >= 0.0)) return refused(RefusalCode::invalid_input, "settle_s must be >= 0");
+  Plan result;
   const std::vector<Eigen::Vector3d> path = transformed_path(r.start_m, r.goal_m);
   // Fit on the demo's own grid; the fitted tau equals the demo duration, rollout tau is the
   // request's.
@@ -89,22 +85,20 @@ PlanResult TdmpPlanner::plan(const PlanRequest& r) const {
     w.velocity_mps = runner.state().velocity_mps;
     w.acceleration_mps2 = runner.state().acceleration_mps2;
     w.tool_orientation = q;
-    if (!w.position_m.allFinite()) {
-      result.reason = "rollout produced a non-finite position";
-      return result;
-    }
+    if (!w.position_m.allFinite())
+      return refused(RefusalCode::plan_failed, "rollout produced a non-finite position");
     t.waypoints.push_back(w);
   }
   if (t.waypoints.size() > 1)
     t.waypoints.front().acceleration_mps2 = t.waypoints[1].acceleration_mps2;
-  result.ok = true;
   return result;
 }
 
-PlanResult TdmpPlanner::replan(const Eigen::Vector3d& current_position_m,
-                               const Eigen::Vector3d& current_velocity_mps,
-                               const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
-                               const Eigen::Quaterniond& tool_orientation) const {
+runtime::Result<Plan> TdmpPlanner::replan(const Eigen::Vector3d& current_position_m,
+                                          const Eigen::Vector3d& current_velocity_mps,
+                                          const Eigen::Vector3d& new_goal_m, double tau_s,
+                                          double dt_s,
+                                          const Eigen::Quaterniond& tool_orientation) const {
   PlanRequest r;
   r.start_m = current_position_m;
   r.start_velocity_mps = current_velocity_mps;

@@ -133,24 +133,23 @@ std::optional<TaskResult> ArmFollower::step(double now_s) {
   task_time_s_ += dt;
   const motion::Trajectory& traj = active_->trajectory;
   const motion::Waypoint target = traj.sample(task_time_s_);
-  IkResult ik;
-  if (config_.track_orientation) {
+  const runtime::Result<IkSolution> ik = [&] {
+    if (!config_.track_orientation)
+      return kinematics_.solve_position(target.position_m, q_, config_.ik);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = target.tool_orientation.normalized().toRotationMatrix();
     pose.translation() = target.position_m;
-    ik = kinematics_.solve_pose(pose, q_, config_.ik);
-  } else {
-    ik = kinematics_.solve_position(target.position_m, q_, config_.ik);
-  }
-  if (!ik.success) {
+    return kinematics_.solve_pose(pose, q_, config_.ik);
+  }();
+  if (!ik) {
     qd_.setZero();
     char buf[160];
     std::snprintf(buf, sizeof buf, "waypoint at t = %.3f s unreachable: ", task_time_s_);
-    return finish(TaskStatus::failed, buf + ik.reason);
+    return finish(TaskStatus::failed, buf + ik.refusal().reason());
   }
   // Speed limits: move at most speed_limit * dt per joint towards the IK solution, then the box.
   const JointVector& vmax = kinematics_.config().speed_limit_radps;
-  const JointVector dq = (ik.joint_position_rad - q_).cwiseMax(-vmax * dt).cwiseMin(vmax * dt);
+  const JointVector dq = (ik->joint_position_rad - q_).cwiseMax(-vmax * dt).cwiseMin(vmax * dt);
   const JointVector q_next = kinematics_.config().joint_limits.clamp(q_ + dq);
   qd_ = (q_next - q_) / dt;
   q_ = q_next;

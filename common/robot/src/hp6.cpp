@@ -114,10 +114,11 @@ Jacobian Hp6Kinematics::jacobian(const JointVector& q_ctrl) const noexcept {
   return j;
 }
 
-IkResult Hp6Kinematics::solve_from(const Eigen::Vector3d& target_m,
-                                   const Eigen::Matrix3d* target_rotation, JointVector q,
-                                   const IkOptions& o) const {
-  IkResult r;
+Hp6Kinematics::Descent Hp6Kinematics::solve_from(const Eigen::Vector3d& target_m,
+                                                 const Eigen::Matrix3d* target_rotation,
+                                                 JointVector q, const IkOptions& o) const {
+  Descent d;
+  IkSolution& r = d.solution;
   const JointLimits& lim = config_.joint_limits;
   q = lim.clamp(q);
   const double lambda2 = o.damping * o.damping;
@@ -132,8 +133,8 @@ IkResult Hp6Kinematics::solve_from(const Eigen::Vector3d& target_m,
     r.joint_position_rad = q;
     if (r.position_error_m <= o.position_tolerance_m &&
         (target_rotation == nullptr || r.orientation_error_rad <= o.orientation_tolerance_rad)) {
-      r.success = true;
-      return r;
+      d.converged = true;
+      return d;
     }
     if (it == o.max_iterations) break;
     const Jacobian j = jacobian(q);
@@ -153,20 +154,19 @@ IkResult Hp6Kinematics::solve_from(const Eigen::Vector3d& target_m,
     if (n > o.max_step_rad) dq *= o.max_step_rad / n;
     q = lim.clamp(q + dq);  // joint-limit handling: project back into the box each iteration
   }
-  r.success = false;
-  return r;
+  return d;
 }
 
-IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
-                              const Eigen::Matrix3d* target_rotation, const JointVector& seed,
-                              const IkOptions& o, std::mt19937_64* rng) const {
-  IkResult best;
-  best.position_error_m = 1e300;
+runtime::Result<IkSolution> Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
+                                                 const Eigen::Matrix3d* target_rotation,
+                                                 const JointVector& seed, const IkOptions& o,
+                                                 std::mt19937_64* rng) const {
   if (!target_m.allFinite() || (target_rotation != nullptr && !target_rotation->allFinite())) {
-    best.position_error_m = 0.0;
-    best.reason = "target is not finite";
-    return best;
+    return runtime::Refusal(runtime::Stage::robot, runtime::RefusalCode::invalid_input,
+                            "target is not finite");
   }
+  IkSolution best;
+  best.position_error_m = 1e300;
   const JointLimits& lim = config_.joint_limits;
   std::vector<JointVector> seeds{seed.allFinite() ? seed : home()};
   if (o.try_home_seed) seeds.push_back(home());
@@ -182,10 +182,11 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
   }
   int total_iterations = 0;
   for (const JointVector& s : seeds) {
-    IkResult r = solve_from(target_m, target_rotation, s, o);
+    const Descent descent = solve_from(target_m, target_rotation, s, o);
+    IkSolution r = descent.solution;
     total_iterations += r.iterations;
     // Independent check: the result must reproduce the target through FK and sit inside the limits.
-    if (r.success && lim.contains(r.joint_position_rad)) {
+    if (descent.converged && lim.contains(r.joint_position_rad)) {
       r.iterations = total_iterations;
       return r;
     }
@@ -193,24 +194,24 @@ IkResult Hp6Kinematics::solve(const Eigen::Vector3d& target_m,
         best.position_error_m + best.orientation_error_rad)
       best = r;
   }
-  best.success = false;
-  best.iterations = total_iterations;
   char buf[200];
   std::snprintf(buf, sizeof buf,
                 "no solution within joint limits from %zu seeds (best residual %.4f m, %.4f rad): "
                 "target unreachable",
                 seeds.size(), best.position_error_m, best.orientation_error_rad);
-  best.reason = buf;
-  return best;
+  return runtime::Refusal(runtime::Stage::robot, runtime::RefusalCode::unreachable, buf);
 }
 
-IkResult Hp6Kinematics::solve_position(const Eigen::Vector3d& target_m, const JointVector& seed,
-                                       const IkOptions& o, std::mt19937_64* rng) const {
+runtime::Result<IkSolution> Hp6Kinematics::solve_position(const Eigen::Vector3d& target_m,
+                                                          const JointVector& seed,
+                                                          const IkOptions& o,
+                                                          std::mt19937_64* rng) const {
   return solve(target_m, nullptr, seed, o, rng);
 }
 
-IkResult Hp6Kinematics::solve_pose(const Eigen::Isometry3d& target, const JointVector& seed,
-                                   const IkOptions& o, std::mt19937_64* rng) const {
+runtime::Result<IkSolution> Hp6Kinematics::solve_pose(const Eigen::Isometry3d& target,
+                                                      const JointVector& seed, const IkOptions& o,
+                                                      std::mt19937_64* rng) const {
   const Eigen::Matrix3d rot = target.linear();
   return solve(target.translation(), &rot, seed, o, rng);
 }

@@ -39,11 +39,13 @@ ThrowSimulator::ThrowSimulator(motion::TdmpPlanner planner, ThrowSimulationConfi
     throw std::invalid_argument("ThrowSimulator: empty typical trajectory");
   // Fixed seed: the random IK restarts (used only if the home seed fails) are part of the setup.
   std::mt19937_64 rng(7);
-  const IkResult ik =
+  const runtime::Result<IkSolution> ik =
       kinematics_.solve_position(typical_start(), kinematics_.home(), IkOptions{}, &rng);
-  if (!ik.success)
-    throw std::invalid_argument("ThrowSimulator: typical start unreachable: " + ik.reason);
-  start_joints_ = ik.joint_position_rad;
+  if (!ik) {
+    throw std::invalid_argument("ThrowSimulator: typical start unreachable: " +
+                                ik.refusal().reason());
+  }
+  start_joints_ = ik->joint_position_rad;
 }
 
 Eigen::Vector3d ThrowSimulator::typical_start() const {
@@ -87,10 +89,10 @@ ThrowOutcome ThrowSimulator::simulate_from(
   request.tau_s = meta.tau_s;
   request.dt_s = config_.dt_s;
   request.settle_s = config_.settle_s;
-  const motion::PlanResult plan =
+  const runtime::Result<motion::Plan> plan =
       motion::plan_and_check(planner_, request, config_.workspace, std::nullopt);
-  if (!plan.ok) {
-    out.reason = "planner: " + plan.reason;
+  if (!plan) {
+    out.reason = "planner: " + plan.refusal().reason();
     return out;
   }
 
@@ -98,14 +100,14 @@ ThrowOutcome ThrowSimulator::simulate_from(
   // one period; the task's first period is not a release candidate (arm-sim starts tracking the
   // task there).
   ArmFollower arm(kinematics_, config_.follower, initial_joints_rad);
-  if (!arm.submit(ArmTask{1, 1, plan.trajectory})) {
+  if (!arm.submit(ArmTask{1, 1, plan->trajectory})) {
     out.reason = "arm: trajectory refused";
     return out;
   }
   const double period = config_.follower.control_period_s;
   const auto max_steps =
       static_cast<long>(
-          std::ceil((plan.trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) +
+          std::ceil((plan->trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) +
       2;
   Eigen::Vector3d last_tool = tool_start;
   ReleaseTracker tracker;
@@ -118,7 +120,7 @@ ThrowOutcome ThrowSimulator::simulate_from(
     const double t = static_cast<double>(k) * period;
     if (k > 1) tracker.observe(tool, velocity, t);
     if (trace != nullptr)
-      trace->push_back({t, tool, velocity, plan.trajectory.sample(t).velocity_mps.norm()});
+      trace->push_back({t, tool, velocity, plan->trajectory.sample(t).velocity_mps.norm()});
   }
   if (!result) {
     out.reason = "arm: the task did not end";

@@ -12,7 +12,7 @@ std::string number(double v) {
 }  // namespace
 
 void Validator::fail(std::string reason) {
-  if (!rejection_) rejection_ = Rejection{std::move(reason)};
+  if (!refusal_) refusal_ = Refusal(stage_, RefusalCode::invalid_input, std::move(reason));
 }
 
 Validator& Validator::finite(std::string_view field, double value) {

@@ -107,7 +107,7 @@ class ArmLogicTest : public testing::Test {
 
   static std::vector<std::string> rejection_reasons(const ArmEvents& e) {
     std::vector<std::string> reasons;
-    for (const InputRejection& r : e.rejections) reasons.push_back(r.rejection.reason);
+    for (const datethin::dds::InputRefusal& r : e.rejections) reasons.push_back(r.refusal.reason());
     return reasons;
   }
 
@@ -153,7 +153,7 @@ TEST_F(ArmLogicTest, ADuplicateRevisionIsRefusedAndCounted) {
   const ArmEvents e = logic().on_trajectory(trajectory(7), 0);
   ASSERT_EQ(e.rejections.size(), 1U);
   EXPECT_EQ(e.rejections[0].input, "Trajectory");
-  EXPECT_EQ(e.rejections[0].rejection.counter, "duplicate_revisions");
+  EXPECT_EQ(e.rejections[0].refusal.counter(), "duplicate_revisions");
   EXPECT_THAT(e.outcomes, IsEmpty());
 }
 
@@ -161,7 +161,7 @@ TEST_F(ArmLogicTest, AStaleRevisionIsRefusedAndCounted) {
   (void)logic().on_trajectory(trajectory(7, 3), 0);
   const ArmEvents e = logic().on_trajectory(trajectory(7, 2), 0);
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_EQ(e.rejections[0].rejection.counter, "stale_revisions");
+  EXPECT_EQ(e.rejections[0].refusal.counter(), "stale_revisions");
 }
 
 TEST_F(ArmLogicTest, ATrajectoryOfAnEndedTaskIsRefused) {
@@ -289,7 +289,7 @@ TEST_F(ArmLogicTest, AStaleResumeDoesNotReleaseANewerHold) {
   (void)logic().on_safety(safety("operator", datethin_SAFETY_HOLD, 20 * kSecond));
   const ArmEvents e = logic().on_safety(safety("operator", datethin_SAFETY_RESUME, 10 * kSecond));
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_EQ(e.rejections[0].rejection.counter, "safety.stale_resume");
+  EXPECT_EQ(e.rejections[0].refusal.counter(), "safety.stale_resume");
   EXPECT_EQ(logic().control_step(now_ns_, true).arm_state->mode, datethin_ARM_HOLDING);
 }
 
@@ -344,14 +344,14 @@ TEST_F(ArmLogicTest, AnOlderTruthOfABunchIsRefusedAsStale) {
   EXPECT_THAT(logic().on_truth(truth(7, 2 * kSecond)).counters, Contains("truth.accepted"));
   const ArmEvents e = logic().on_truth(truth(7, kSecond));
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_EQ(e.rejections[0].rejection.counter, "truth.stale");
+  EXPECT_EQ(e.rejections[0].refusal.counter(), "truth.stale");
 }
 
 TEST_F(ArmLogicTest, TheSameTruthAgainIsRefusedAsADuplicate) {
   (void)logic().on_truth(truth(7, kSecond));
   const ArmEvents e = logic().on_truth(truth(7, kSecond));
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_EQ(e.rejections[0].rejection.counter, "truth.duplicate");
+  EXPECT_EQ(e.rejections[0].refusal.counter(), "truth.duplicate");
 }
 
 TEST_F(ArmLogicTest, TruthsBeyondTheCapacityForgetTheOldestBunch) {

@@ -151,37 +151,37 @@ TEST(MetaMapperGeometry, GoalIsBundlingPointPlusLengthInMetres) {
 TEST(MetaMapperMapping, ThinningGivesModelLengthAndGoal) {
   const auto reg = registry_with(half_fruitlet_load_model());
   const auto m = map_thinning(task(60), reg, {});
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
-  EXPECT_EQ(m.result->model_id, "thinning_w1_e1.json");
-  EXPECT_TRUE(m.result->in_domain);
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_NEAR(m->remaining_length_cm, 30.0, 1e-4);
+  EXPECT_EQ(m->model_id, "thinning_w1_e1.json");
+  EXPECT_TRUE(m->in_domain);
   const Eigen::Vector3d expected =
       Eigen::Vector3d(1.2, 0.1, 1.6) + 0.30 * Eigen::Vector3d(0, 0.5, -std::sqrt(3.0) / 2);
-  EXPECT_NEAR((m.result->goal_m - expected).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((m->goal_m - expected).norm(), 0.0, 1e-6);
 }
 
 TEST(MetaMapperMapping, OutsideTheTrainingRangesIsFlaggedNotRefused) {
   const auto reg = registry_with(half_fruitlet_load_model());
   const auto m = map_thinning(task(150), reg, {});
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_FALSE(m.result->in_domain);
-  ASSERT_EQ(m.result->out_of_domain.size(), 1U);
-  EXPECT_EQ(m.result->out_of_domain[0], "FL");
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_FALSE(m->in_domain);
+  ASSERT_EQ(m->out_of_domain.size(), 1U);
+  EXPECT_EQ(m->out_of_domain[0], "FL");
   Settings wide;
   wide.domain_margin = 0.6F;
-  EXPECT_TRUE(map_thinning(task(150), reg, wide).result->in_domain);
+  EXPECT_TRUE(map_thinning(task(150), reg, wide)->in_domain);
 }
 
 TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto nan = task();
   nan.spikelet_length_cm = std::nan("");
-  EXPECT_EQ(map_thinning(nan, reg, {}).rejection, "spikelet_length_cm is not finite");
+  EXPECT_EQ(map_thinning(nan, reg, {}).refusal().reason(), "spikelet_length_cm is not finite");
 
   auto flagged = task();
   flagged.quality_flags = 8 | 1;
   EXPECT_EQ(
-      map_thinning(flagged, reg, {}).rejection,
+      map_thinning(flagged, reg, {}).refusal().reason(),
       "quality flags say not to trust the task parameters: QUALITY_CUT_BY_BORDER|QUALITY_NO_SONAR");
   Settings lenient;
   lenient.reject_quality_flags = 16;
@@ -189,21 +189,23 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
 
   auto other = task();
   other.whorl = 2;
-  EXPECT_EQ(map_thinning(other, reg, {}).rejection, "no model for thinning whorl 2 epoch 1");
+  EXPECT_EQ(map_thinning(other, reg, {}).refusal().reason(),
+            "no model for thinning whorl 2 epoch 1");
   auto unknown = task();
   unknown.epoch = 0;
-  EXPECT_NE(map_thinning(unknown, reg, {}).rejection.find("whorl/epoch unknown"),
+  EXPECT_NE(map_thinning(unknown, reg, {}).refusal().reason().find("whorl/epoch unknown"),
             std::string::npos);
 
   auto angle = task();
   angle.spikelet_angle_deg = -90.0;
-  EXPECT_EQ(map_thinning(angle, reg, {}).rejection,
+  EXPECT_EQ(map_thinning(angle, reg, {}).refusal().reason(),
             "spikelet_angle_deg = -90 is outside (-90, 90]");
   auto pose = task();
   pose.camera_orientation = Eigen::Quaterniond(2, 0, 0, 0);
-  EXPECT_NE(map_thinning(pose, reg, {}).rejection.find("not a unit quaternion"), std::string::npos);
+  EXPECT_NE(map_thinning(pose, reg, {}).refusal().reason().find("not a unit quaternion"),
+            std::string::npos);
 
-  EXPECT_EQ(map_throwing({2.0, 10.0}, reg, {}).rejection, "no model for throwing");
+  EXPECT_EQ(map_throwing({2.0, 10.0}, reg, {}).refusal().reason(), "no model for throwing");
 }
 
 TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
@@ -267,14 +269,15 @@ TEST(MetaMapperMapping, ThrowingFeedsColumnsByNameWhateverTheirOrder) {
   Settings s;
   s.throw_duration_s = 5.0;
   const auto m = map_throwing({2.0, 10.0}, reg, s);
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_NEAR(m.result->throw_radius_m, 2.0, 1e-5);  // r_norm 0.5 of 0..4
-  EXPECT_NEAR(m.result->throw_height_m, 1.0, 1e-5);
-  EXPECT_NEAR(m.result->throw_angle_deg, 5.0, 1e-5);
-  EXPECT_DOUBLE_EQ(m.result->duration_s, 5.0);
-  EXPECT_TRUE(m.result->in_domain);
-  EXPECT_FALSE(map_throwing({5.0, 10.0}, reg, s).result->in_domain);
-  EXPECT_EQ(map_throwing({std::nan(""), 10.0}, reg, s).rejection, "landing_radius_m is not finite");
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_NEAR(m->throw_radius_m, 2.0, 1e-5);  // r_norm 0.5 of 0..4
+  EXPECT_NEAR(m->throw_height_m, 1.0, 1e-5);
+  EXPECT_NEAR(m->throw_angle_deg, 5.0, 1e-5);
+  EXPECT_DOUBLE_EQ(m->duration_s, 5.0);
+  EXPECT_TRUE(m->in_domain);
+  EXPECT_FALSE(map_throwing({5.0, 10.0}, reg, s)->in_domain);
+  EXPECT_EQ(map_throwing({std::nan(""), 10.0}, reg, s).refusal().reason(),
+            "landing_radius_m is not finite");
 }
 
 TEST(MetaMapperModels, TheShippedThinningModelsServeAllNineCombinations) {
@@ -323,22 +326,22 @@ TEST(MetaMapperModels, ModelListingAnInputTwiceIsRefused) {
 TEST(MetaMapperMapping, FiveInputModelIsFedTheFirstFruitletDistance) {
   const auto reg = registry_with(first_fruitlet_distance_model());
   const auto m = map_thinning(task(), reg, {});
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_NEAR(m.result->remaining_length_cm, 12.0, 1e-4);
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_NEAR(m->remaining_length_cm, 12.0, 1e-4);
 }
 
 TEST(MetaMapperMapping, FixedLengthIsTheModelsTrainingMeanOfL) {
   const auto reg = registry_with(first_fruitlet_distance_model());
   const auto m = map_thinning(task(), reg, {});
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_DOUBLE_EQ(m.result->fixed_length_cm, 21.5);
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_DOUBLE_EQ(m->fixed_length_cm, 21.5);
 }
 
 TEST(MetaMapperMapping, FiveInputModelRefusesAnUnmeasuredFirstFruitlet) {
   const auto reg = registry_with(first_fruitlet_distance_model());
   auto in = task();
   in.quality_flags = quality::kFirstFruitletUnmeasured;
-  EXPECT_EQ(map_thinning(in, reg, {}).rejection,
+  EXPECT_EQ(map_thinning(in, reg, {}).refusal().reason(),
             "model thinning_w1_e1.json needs FD and the first fruitlet was not measured "
             "(QUALITY_FIRST_FRUITLET_UNMEASURED)");
 }
@@ -348,15 +351,15 @@ TEST(MetaMapperMapping, FourInputModelServesATaskWithoutFirstFruitlet) {
   auto in = task();
   in.quality_flags = quality::kFirstFruitletUnmeasured;
   const auto m = map_thinning(in, reg, {});
-  ASSERT_TRUE(m.ok()) << m.rejection;
-  EXPECT_NEAR(m.result->remaining_length_cm, 30.0, 1e-4);
+  ASSERT_TRUE(m.ok()) << m.refusal().reason();
+  EXPECT_NEAR(m->remaining_length_cm, 30.0, 1e-4);
 }
 
 TEST(MetaMapperMapping, AxisAboveTheHorizontalIsRefusedWhateverTheModel) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto in = task();
   in.quality_flags = quality::kAxisAboveHorizontal;
-  EXPECT_EQ(map_thinning(in, reg, {}).rejection,
+  EXPECT_EQ(map_thinning(in, reg, {}).refusal().reason(),
             "the spikelets' axis points above the horizontal (QUALITY_AXIS_ABOVE_HORIZONTAL)");
 }
 
@@ -364,18 +367,19 @@ TEST(MetaMapperMapping, NonFiniteFirstFruitletDistanceIsRefused) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto in = task();
   in.first_fruitlet_distance_cm = std::nan("");
-  EXPECT_EQ(map_thinning(in, reg, {}).rejection, "first_fruitlet_distance_cm is not finite");
+  EXPECT_EQ(map_thinning(in, reg, {}).refusal().reason(),
+            "first_fruitlet_distance_cm is not finite");
 }
 
 TEST(MetaMapperMapping, FirstFruitletDistanceOutsideItsPhysicalRangeIsRefused) {
   const auto reg = registry_with(half_fruitlet_load_model());
   auto below = task();
   below.first_fruitlet_distance_cm = -1;
-  EXPECT_THAT(map_thinning(below, reg, {}).rejection,
+  EXPECT_THAT(map_thinning(below, reg, {}).refusal().reason(),
               ::testing::HasSubstr("first_fruitlet_distance_cm"));
   auto above = task();
   above.first_fruitlet_distance_cm = runtime::limits::kMaxFirstFruitletDistanceCm + 1;
-  EXPECT_THAT(map_thinning(above, reg, {}).rejection,
+  EXPECT_THAT(map_thinning(above, reg, {}).refusal().reason(),
               ::testing::HasSubstr("first_fruitlet_distance_cm"));
 }
 

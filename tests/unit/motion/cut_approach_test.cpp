@@ -83,10 +83,10 @@ TEST(MotionCutApproach, CutSideIsNormalToTheBunchAxisTowardsTheReference) {
 TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   const Bunch b = bunch(10.0, 0.3);
   const CutStroke stroke;
-  const CutPlan plan =
+  const auto plan =
       plan_cut(thinning_planner(), request(b, kHome), stroke, Workspace{}, b.keep_out());
-  ASSERT_TRUE(plan.ok) << plan.reason;
-  const Trajectory& t = plan.trajectory;
+  ASSERT_TRUE(plan.ok()) << plan.refusal().reason();
+  const Trajectory& t = plan->trajectory;
   EXPECT_EQ(t.goal_m, b.cut());
   // Uniform grid: approach tau, stroke, dwell, retreat, settle.
   EXPECT_EQ(t.waypoints.size(),
@@ -94,27 +94,27 @@ TEST(MotionCutApproach, ShapeIsApproachStrokeDwellRetreatOnOneGrid) {
   for (std::size_t i = 1; i < t.waypoints.size(); ++i) {
     ASSERT_NEAR(t.waypoints[i].time_s - t.waypoints[i - 1].time_s, 0.01, 1e-9) << i;
   }
-  EXPECT_NEAR(plan.approach_end_s, 2.0, 1e-9);
-  EXPECT_NEAR(plan.cut_time_s, 2.6, 1e-9);
+  EXPECT_NEAR(plan->approach_end_s, 2.0, 1e-9);
+  EXPECT_NEAR(plan->cut_time_s, 2.6, 1e-9);
   // The pre-cut point: offset_m from the cut point, in the cut plane, on the arm's side.
-  EXPECT_NEAR((plan.pre_cut_m - b.cut()).norm(), stroke.offset_m, 1e-12);
-  EXPECT_NEAR((plan.pre_cut_m - b.cut()).dot(b.direction), 0.0, 1e-12);
-  EXPECT_GT((plan.pre_cut_m - b.cut()).dot(kShoulder - b.cut()), 0.0);
+  EXPECT_NEAR((plan->pre_cut_m - b.cut()).norm(), stroke.offset_m, 1e-12);
+  EXPECT_NEAR((plan->pre_cut_m - b.cut()).dot(b.direction), 0.0, 1e-12);
+  EXPECT_GT((plan->pre_cut_m - b.cut()).dot(kShoulder - b.cut()), 0.0);
   // The TDMP segment ends on the pre-cut point, the trajectory ends at rest there (the retreat).
   const auto at = [&](double time_s) {
     return t.waypoints[static_cast<std::size_t>(std::lround(time_s / 0.01))];
   };
-  EXPECT_LT((at(plan.approach_end_s).position_m - plan.pre_cut_m).norm(), 1e-4);
-  EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
+  EXPECT_LT((at(plan->approach_end_s).position_m - plan->pre_cut_m).norm(), 1e-4);
+  EXPECT_EQ(t.waypoints.back().position_m, plan->pre_cut_m);
   EXPECT_EQ(t.waypoints.back().velocity_mps, Eigen::Vector3d::Zero());
   // The cut: the dwell sits exactly on the cut point, and cut_index finds its end.
-  for (double s = plan.approach_end_s + stroke.stroke_s; s <= plan.cut_time_s + 1e-9; s += 0.01) {
+  for (double s = plan->approach_end_s + stroke.stroke_s; s <= plan->cut_time_s + 1e-9; s += 0.01) {
     EXPECT_EQ(at(s).position_m, b.cut()) << s;
   }
-  EXPECT_NEAR(t.waypoints[cut_index(t)].time_s, plan.cut_time_s, 1e-9);
+  EXPECT_NEAR(t.waypoints[cut_index(t)].time_s, plan->cut_time_s, 1e-9);
   // The stroke and the retreat stay in the cut plane (within the DMP's last sub-millimetre).
   for (const Waypoint& w : t.waypoints) {
-    if (w.time_s < plan.approach_end_s) continue;
+    if (w.time_s < plan->approach_end_s) continue;
     EXPECT_LT(std::abs((w.position_m - b.cut()).dot(b.direction)), 1e-4) << w.time_s;
   }
   // Continuous: no step in position or velocity anywhere, the acceleration bounded.
@@ -147,11 +147,11 @@ TEST(MotionCutApproach, ClearsTheKeepOutForTypicalBunchesFromHomeAndFromThePrevi
       for (const Eigen::Vector3d& start : starts) {
         ASSERT_GT(clearance(k, start), 0.0)
             << "start " << start.transpose() << " inside this bunch";
-        const CutPlan plan =
+        const auto plan =
             plan_cut(thinning_planner(), request(b, start), CutStroke{}, Workspace{}, k);
-        ASSERT_TRUE(plan.ok) << plan.reason << " from " << start.transpose();
+        ASSERT_TRUE(plan.ok()) << plan.refusal().reason() << " from " << start.transpose();
         ++planned;
-        const Trajectory& t = plan.trajectory;
+        const Trajectory& t = plan->trajectory;
         EXPECT_EQ(t.waypoints[cut_index(t)].position_m, b.cut());
         // The retreat leaves the bunch: the end is outside every volume by the offset less the
         // radius.
@@ -167,15 +167,15 @@ TEST(MotionCutApproach, ThePreviousRetreatPointLiesOutsideTheNextBunchAtTheSameP
   // The chain case that made the old plans fail at waypoint 0: the last cut point lies inside the
   // next bunch's kept strands, the retreat point does not.
   const Bunch first = bunch(5.0, 0.25), next = bunch(15.0, 0.45);
-  const CutPlan a = plan_cut(thinning_planner(), request(first, kHome), CutStroke{}, Workspace{},
-                             first.keep_out());
-  ASSERT_TRUE(a.ok) << a.reason;
+  const auto a = plan_cut(thinning_planner(), request(first, kHome), CutStroke{}, Workspace{},
+                          first.keep_out());
+  ASSERT_TRUE(a.ok()) << a.refusal().reason();
   EXPECT_LT(clearance(next.keep_out(), first.cut()), 0.0);
-  EXPECT_GT(clearance(next.keep_out(), a.trajectory.waypoints.back().position_m), 0.0);
-  const CutPlan b =
-      plan_cut(thinning_planner(), request(next, a.trajectory.waypoints.back().position_m),
+  EXPECT_GT(clearance(next.keep_out(), a->trajectory.waypoints.back().position_m), 0.0);
+  const auto b =
+      plan_cut(thinning_planner(), request(next, a->trajectory.waypoints.back().position_m),
                CutStroke{}, Workspace{}, next.keep_out());
-  EXPECT_TRUE(b.ok) << b.reason;
+  EXPECT_TRUE(b.ok()) << b.refusal().reason();
 }
 
 TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
@@ -184,25 +184,28 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
   const Bunch b = bunch(0.0, 0.4);
   const Eigen::Vector3d behind =
       b.bundling_m + 0.15 * b.direction + Eigen::Vector3d(0.15, 0.0, 0.0);
-  const CutPlan plan =
+  const auto plan =
       plan_cut(thinning_planner(), request(b, behind), CutStroke{}, std::nullopt, b.keep_out());
-  EXPECT_FALSE(plan.ok);
-  EXPECT_NE(plan.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << plan.reason;
+  ASSERT_FALSE(plan.ok());
+  EXPECT_NE(plan.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+      << plan.refusal().reason();
   // And a start inside the kept strands (an old-style chain start at a cut point) is refused at
   // waypoint 0.
   const Bunch next = bunch(15.0, 0.45);
-  const CutPlan inside = plan_cut(thinning_planner(), request(next, bunch(5.0, 0.25).cut()),
-                                  CutStroke{}, Workspace{}, next.keep_out());
-  EXPECT_FALSE(inside.ok);
-  EXPECT_NE(inside.reason.find("'kept bunch' at waypoint 0"), std::string::npos) << inside.reason;
+  const auto inside = plan_cut(thinning_planner(), request(next, bunch(5.0, 0.25).cut()),
+                               CutStroke{}, Workspace{}, next.keep_out());
+  ASSERT_FALSE(inside.ok());
+  EXPECT_NE(inside.refusal().reason().find("'kept bunch' at waypoint 0"), std::string::npos)
+      << inside.refusal().reason();
 }
 
 TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStrokes) {
   const Bunch far = bunch(0.0, 0.3, {2.5, 0.0, 1.5});
-  const CutPlan out =
+  const auto out =
       plan_cut(thinning_planner(), request(far, kHome), CutStroke{}, Workspace{}, far.keep_out());
-  EXPECT_FALSE(out.ok);
-  EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos) << out.reason;
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.refusal().reason().find("goal outside the workspace"), std::string::npos)
+      << out.refusal().reason();
   // A cut point just inside the reach whose pre-cut point, on the side of a reference beyond it, is
   // not.
   const Bunch edge = bunch(0.0, 0.3, {1.3, 0.0, 1.0});
@@ -210,14 +213,16 @@ TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStro
   r.side_reference_m = edge.cut() + Eigen::Vector3d(1.0, 0.0, 0.0);
   Workspace ws;
   ws.max_radius_m = (edge.cut() - ws.shoulder_m).norm() + 0.01;
-  const CutPlan pre = plan_cut(thinning_planner(), r, CutStroke{}, ws, std::nullopt);
-  EXPECT_FALSE(pre.ok);
-  EXPECT_NE(pre.reason.find("pre-cut point outside the workspace"), std::string::npos)
-      << pre.reason;
+  const auto pre = plan_cut(thinning_planner(), r, CutStroke{}, ws, std::nullopt);
+  ASSERT_FALSE(pre.ok());
+  EXPECT_NE(pre.refusal().reason().find("pre-cut point outside the workspace"), std::string::npos)
+      << pre.refusal().reason();
   CutStroke bad;
   bad.stroke_s = 0.0;
   EXPECT_NE(plan_cut(thinning_planner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
-                .reason.find("stroke"),
+                .refusal()
+                .reason()
+                .find("stroke"),
             std::string::npos);
 }
 
@@ -226,45 +231,45 @@ TEST(MotionCutApproach, ReplanFromAMovingArmKeepsTheShapeAndEndsOnTheRetreatPoin
   CutRequest r = request(b, Eigen::Vector3d(0.9, 0.05, 1.15));
   r.start_velocity_mps = Eigen::Vector3d(0.1, 0.05, 0.1);
   r.tau_s = 0.8;
-  const CutPlan plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, b.keep_out());
-  ASSERT_TRUE(plan.ok) << plan.reason;
-  const Trajectory& t = plan.trajectory;
+  const auto plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, b.keep_out());
+  ASSERT_TRUE(plan.ok()) << plan.refusal().reason();
+  const Trajectory& t = plan->trajectory;
   EXPECT_LT((t.waypoints[1].velocity_mps - r.start_velocity_mps).norm(), 0.05);
   EXPECT_EQ(t.waypoints[cut_index(t)].position_m, b.cut());
-  EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
+  EXPECT_EQ(t.waypoints.back().position_m, plan->pre_cut_m);
 }
 
 TEST(MotionCutApproach, StrokeReplanGoesStraightFromTheArmToTheMovedCutPoint) {
   // The bunch moved 2 cm while the blade was on its way in: the rest of the stroke goes from the
   // arm's state to the new cut point, then the dwell and the retreat to the new pre-cut point.
   const Bunch moved = bunch(10.0, 0.3, {1.1, 0.02, 1.45});
-  const CutPlan first = plan_cut(thinning_planner(), request(bunch(10.0, 0.3), kHome), CutStroke{},
-                                 Workspace{}, bunch(10.0, 0.3).keep_out());
-  ASSERT_TRUE(first.ok) << first.reason;
+  const auto first = plan_cut(thinning_planner(), request(bunch(10.0, 0.3), kHome), CutStroke{},
+                              Workspace{}, bunch(10.0, 0.3).keep_out());
+  ASSERT_TRUE(first.ok()) << first.refusal().reason();
   const Waypoint mid =
-      first.trajectory.sample(first.approach_end_s + 0.25);  // half-way into the stroke
+      first->trajectory.sample(first->approach_end_s + 0.25);  // half-way into the stroke
   CutRequest r = request(moved, mid.position_m);
   r.start_velocity_mps = mid.velocity_mps;
   r.stroke_only = true;
   r.tau_s = 0.25;
-  const CutPlan plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, moved.keep_out());
-  ASSERT_TRUE(plan.ok) << plan.reason;
-  const Trajectory& t = plan.trajectory;
+  const auto plan = plan_cut(thinning_planner(), r, CutStroke{}, Workspace{}, moved.keep_out());
+  ASSERT_TRUE(plan.ok()) << plan.refusal().reason();
+  const Trajectory& t = plan->trajectory;
   EXPECT_EQ(t.waypoints.front().position_m, mid.position_m);
   EXPECT_EQ(t.waypoints.front().velocity_mps, mid.velocity_mps);
-  EXPECT_NEAR(plan.approach_end_s, 0.0, 1e-12);
-  EXPECT_NEAR(plan.stroke_end_s, 0.25, 1e-9);
-  EXPECT_NEAR(plan.cut_time_s, 0.35, 1e-9);
+  EXPECT_NEAR(plan->approach_end_s, 0.0, 1e-12);
+  EXPECT_NEAR(plan->stroke_end_s, 0.25, 1e-9);
+  EXPECT_NEAR(plan->cut_time_s, 0.35, 1e-9);
   EXPECT_EQ(t.waypoints[cut_index(t)].position_m, moved.cut());
-  EXPECT_EQ(t.waypoints.back().position_m, plan.pre_cut_m);
+  EXPECT_EQ(t.waypoints.back().position_m, plan->pre_cut_m);
   EXPECT_EQ(t.waypoints.size(),
             static_cast<std::size_t>(std::lround((0.25 + 0.1 + 0.5 + 0.3) / 0.01)) + 1);
-  EXPECT_EQ(plan.dmp.weights().size(), 0);
+  EXPECT_EQ(plan->dmp.weights().size(), 0);
   // Continuous with the arm's state.
   EXPECT_LT((t.waypoints[1].velocity_mps - mid.velocity_mps).norm(), 0.05);
   CutRequest bad = r;
   bad.tau_s = 0.0;
-  EXPECT_FALSE(plan_cut(thinning_planner(), bad, CutStroke{}, Workspace{}, std::nullopt).ok);
+  EXPECT_FALSE(plan_cut(thinning_planner(), bad, CutStroke{}, Workspace{}, std::nullopt).ok());
 }
 
 TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
@@ -284,9 +289,9 @@ TEST(MotionTrajectory, CutIndexIsTheLastWaypointClosestToTheGoal) {
   p.tau_s = 2.0;
   p.dt_s = 0.01;
   p.settle_s = 0.3;
-  const PlanResult plain = thinning_planner().plan(p);
-  ASSERT_TRUE(plain.ok);
-  EXPECT_GT(plain.trajectory.waypoints[cut_index(plain.trajectory)].time_s, 2.0);
+  const auto plain = thinning_planner().plan(p);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_GT(plain->trajectory.waypoints[cut_index(plain->trajectory)].time_s, 2.0);
   EXPECT_THROW((void)cut_index(Trajectory{}), std::logic_error);
 }
 

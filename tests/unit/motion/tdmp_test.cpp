@@ -143,15 +143,15 @@ TEST(MotionTdmp, ReproducesShippedDemoOnItsOwnGrid) {
     r.goal_m = demo.goal();
     r.tau_s = demo.duration_s();
     r.dt_s = demo.duration_s() / static_cast<double>(demo.size() - 1);
-    const PlanResult res = planner.plan(r);
-    ASSERT_TRUE(res.ok) << res.reason;
-    ASSERT_EQ(res.trajectory.waypoints.size(), demo.size());
+    const auto res = planner.plan(r);
+    ASSERT_TRUE(res.ok()) << res.refusal().reason();
+    ASSERT_EQ(res->trajectory.waypoints.size(), demo.size());
     double sq = 0.0;
     for (std::size_t k = 0; k < demo.size(); ++k)
-      sq += (res.trajectory.waypoints[k].position_m - demo.position_m[k]).squaredNorm();
+      sq += (res->trajectory.waypoints[k].position_m - demo.position_m[k]).squaredNorm();
     const double rmse = std::sqrt(sq / static_cast<double>(demo.size()));
     EXPECT_LT(rmse, 1e-5) << name;
-    EXPECT_LT((res.trajectory.waypoints.back().position_m - demo.goal()).norm(), 1e-5) << name;
+    EXPECT_LT((res->trajectory.waypoints.back().position_m - demo.goal()).norm(), 1e-5) << name;
   }
 }
 
@@ -166,17 +166,17 @@ TEST(MotionTdmp, InvariantToTranslatingScalingAndRotatingStartAndGoal) {
   b.start_m = a.start_m + Eigen::Vector3d(-0.2, 0.3, 0.1);
   b.goal_m = b.start_m +
              0.6 * (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) * (a.goal_m - a.start_m));
-  const PlanResult ra = planner.plan(a);
-  const PlanResult rb = planner.plan(b);
-  ASSERT_TRUE(ra.ok && rb.ok);
+  const auto ra = planner.plan(a);
+  const auto rb = planner.plan(b);
+  ASSERT_TRUE(ra.ok() && rb.ok());
   const Similarity sim = similarity_for(a.start_m, a.goal_m, b.start_m, b.goal_m);
-  for (std::size_t k = 0; k < ra.trajectory.waypoints.size(); ++k) {
+  for (std::size_t k = 0; k < ra->trajectory.waypoints.size(); ++k) {
     ASSERT_LT(
-        (sim.apply(ra.trajectory.waypoints[k].position_m) - rb.trajectory.waypoints[k].position_m)
+        (sim.apply(ra->trajectory.waypoints[k].position_m) - rb->trajectory.waypoints[k].position_m)
             .norm(),
         1e-9);
   }
-  EXPECT_LT((rb.trajectory.waypoints.back().position_m - b.goal_m).norm(), 1e-4);
+  EXPECT_LT((rb->trajectory.waypoints.back().position_m - b.goal_m).norm(), 1e-4);
 }
 
 TEST(MotionTdmp, GoalEqualsStartIsFinite) {
@@ -185,9 +185,9 @@ TEST(MotionTdmp, GoalEqualsStartIsFinite) {
   r.start_m = r.goal_m = Eigen::Vector3d(0.8, 0.0, 1.2);
   r.tau_s = 2.0;
   r.dt_s = 0.01;
-  const PlanResult res = planner.plan(r);
-  ASSERT_TRUE(res.ok) << res.reason;
-  for (const Waypoint& w : res.trajectory.waypoints)
+  const auto res = planner.plan(r);
+  ASSERT_TRUE(res.ok()) << res.refusal().reason();
+  for (const Waypoint& w : res->trajectory.waypoints)
     ASSERT_LT((w.position_m - r.goal_m).norm(), 1e-6);
 }
 
@@ -196,15 +196,15 @@ TEST(MotionTdmp, RefusesBadRequests) {
   PlanRequest r;
   r.goal_m = Eigen::Vector3d(1, 0, 0);
   r.tau_s = 0.0;
-  EXPECT_FALSE(planner.plan(r).ok);
+  EXPECT_FALSE(planner.plan(r).ok());
   r.tau_s = 1.0;
   r.dt_s = 2.0;
-  EXPECT_FALSE(planner.plan(r).ok);
+  EXPECT_FALSE(planner.plan(r).ok());
   r.dt_s = 0.01;
   r.goal_m.x() = std::nan("");
-  const PlanResult res = planner.plan(r);
-  EXPECT_FALSE(res.ok);
-  EXPECT_NE(res.reason.find("finite"), std::string::npos);
+  const auto res = planner.plan(r);
+  ASSERT_FALSE(res.ok());
+  EXPECT_NE(res.refusal().reason().find("finite"), std::string::npos);
 }
 
 TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
@@ -214,14 +214,14 @@ TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
   r.goal_m = planner.typical().goal();
   r.tau_s = 2.0;
   r.dt_s = 0.004;
-  const PlanResult first = planner.plan(r);
-  ASSERT_TRUE(first.ok);
-  const Waypoint now = first.trajectory.sample(0.8);  // mid-motion, moving fast
+  const auto first = planner.plan(r);
+  ASSERT_TRUE(first.ok());
+  const Waypoint now = first->trajectory.sample(0.8);  // mid-motion, moving fast
   ASSERT_GT(now.velocity_mps.norm(), 0.1);
   const Eigen::Vector3d new_goal = r.goal_m + Eigen::Vector3d(-0.05, 0.08, 0.04);
-  const PlanResult second = planner.replan(now.position_m, now.velocity_mps, new_goal, 1.5, r.dt_s);
-  ASSERT_TRUE(second.ok) << second.reason;
-  const auto& w = second.trajectory.waypoints;
+  const auto second = planner.replan(now.position_m, now.velocity_mps, new_goal, 1.5, r.dt_s);
+  ASSERT_TRUE(second.ok()) << second.refusal().reason();
+  const auto& w = second->trajectory.waypoints;
   EXPECT_LT((w[0].position_m - now.position_m).norm(), 1e-12);
   EXPECT_LT((w[0].velocity_mps - now.velocity_mps).norm(), 1e-12);
   // First period after the switch: no jump beyond what the old velocity explains.
@@ -231,7 +231,7 @@ TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
   for (std::size_t k = 1; k < w.size(); ++k)
     max_dv = std::max(max_dv, (w[k].velocity_mps - w[k - 1].velocity_mps).norm());
   EXPECT_LT(max_dv, 0.25);
-  const PlanResult longer = [&] {
+  const auto longer = [&] {
     PlanRequest q;
     q.start_m = now.position_m;
     q.start_velocity_mps = now.velocity_mps;
@@ -241,8 +241,8 @@ TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
     q.settle_s = 1.0;
     return planner.plan(q);
   }();
-  ASSERT_TRUE(longer.ok);
-  EXPECT_LT((longer.trajectory.waypoints.back().position_m - new_goal).norm(), 1e-4);
+  ASSERT_TRUE(longer.ok());
+  EXPECT_LT((longer->trajectory.waypoints.back().position_m - new_goal).norm(), 1e-4);
   EXPECT_LT((w.back().position_m - new_goal).norm(), 5e-3);
 }
 
@@ -253,24 +253,24 @@ TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
   r.goal_m = planner.typical().goal();
   r.tau_s = 2.0;
   r.dt_s = 0.01;
-  const PlanResult res = planner.plan(r);
-  ASSERT_TRUE(res.ok);
+  const auto res = planner.plan(r);
+  ASSERT_TRUE(res.ok());
   KeepOut ko;
   ko.volumes.push_back(
       {Eigen::Vector3d(2.0, 0.0, 2.0), Eigen::Vector3d(2.0, 0.0, 3.0), 0.05, "rachis"});
-  EXPECT_FALSE(ko.first_violation(res.trajectory).has_value());
+  EXPECT_FALSE(ko.first_violation(res->trajectory).has_value());
   // A capsule across the middle of the path.
-  const Eigen::Vector3d mid = res.trajectory.sample(1.0).position_m;
+  const Eigen::Vector3d mid = res->trajectory.sample(1.0).position_m;
   ko.volumes.push_back(
       {mid - Eigen::Vector3d(0, 0.3, 0), mid + Eigen::Vector3d(0, 0.3, 0), 0.04, "bunch"});
-  const auto v = ko.first_violation(res.trajectory);
+  const auto v = ko.first_violation(res->trajectory);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->volume, "bunch");
   EXPECT_NE(v->reason().find("bunch"), std::string::npos);
   // The cut point itself sits at the bunch: exempt within goal_clearance_m.
   KeepOut at_goal;
   at_goal.volumes.push_back({r.goal_m, r.goal_m, 0.03, "cut"});
-  EXPECT_FALSE(at_goal.first_violation(res.trajectory).has_value());
+  EXPECT_FALSE(at_goal.first_violation(res->trajectory).has_value());
 }
 
 TEST(MotionSafety, WorkspaceRefusesFarGoal) {
@@ -298,18 +298,18 @@ TEST(MotionOfflinePlan, PlanAndCheckRefusesWithReasons) {
   r.goal_m = planner.typical().goal();
   r.tau_s = 2.0;
   r.dt_s = 0.01;
-  EXPECT_TRUE(plan_and_check(planner, r, Workspace{}, KeepOut{}).ok);
+  EXPECT_TRUE(plan_and_check(planner, r, Workspace{}, KeepOut{}).ok());
   KeepOut ko;
   const Eigen::Vector3d mid = planner.typical().position_m[500];
   ko.volumes.push_back({mid, mid + Eigen::Vector3d(0, 0, 0.1), 0.05, "rachis"});
-  const PlanResult refused = plan_and_check(planner, r, Workspace{}, ko);
-  EXPECT_FALSE(refused.ok);
-  EXPECT_NE(refused.reason.find("rachis"), std::string::npos);
+  const auto refused = plan_and_check(planner, r, Workspace{}, ko);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.refusal().reason().find("rachis"), std::string::npos);
   Workspace small;
   small.max_radius_m = 0.9;
-  const PlanResult out = plan_and_check(planner, r, small, std::nullopt);
-  EXPECT_FALSE(out.ok);
-  EXPECT_NE(out.reason.find("goal outside the workspace"), std::string::npos);
+  const auto out = plan_and_check(planner, r, small, std::nullopt);
+  ASSERT_FALSE(out.ok());
+  EXPECT_NE(out.refusal().reason().find("goal outside the workspace"), std::string::npos);
 }
 
 TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
@@ -319,14 +319,14 @@ TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
   r.goal_m = planner.typical().goal();
   r.tau_s = 5.0;
   r.dt_s = 0.01;
-  const PlanResult res = planner.plan(r);
-  ASSERT_TRUE(res.ok);
-  const std::size_t i = peak_speed_index(res.trajectory);
-  const double t = res.trajectory.waypoints[i].time_s;
+  const auto res = planner.plan(r);
+  ASSERT_TRUE(res.ok());
+  const std::size_t i = peak_speed_index(res->trajectory);
+  const double t = res->trajectory.waypoints[i].time_s;
   EXPECT_GT(t, 1.0);
   EXPECT_LT(t, 4.0);
-  for (const Waypoint& w : res.trajectory.waypoints)
-    EXPECT_LE(w.velocity_mps.norm(), res.trajectory.waypoints[i].velocity_mps.norm());
+  for (const Waypoint& w : res->trajectory.waypoints)
+    EXPECT_LE(w.velocity_mps.norm(), res->trajectory.waypoints[i].velocity_mps.norm());
 }
 
 TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
@@ -338,22 +338,22 @@ TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
   req.dt_s = 0.01;
   req.out_path = temp_path("traj.csv");
   req.workspace = Workspace{};
-  const PlanResult res = plan_offline(req);
-  ASSERT_TRUE(res.ok) << res.reason;
+  const auto res = plan_offline(req);
+  ASSERT_TRUE(res.ok()) << res.refusal().reason();
   std::ifstream in(req.out_path);
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "t,x,y,z,vx,vy,vz");
   std::size_t lines = 0;
   for (std::string l; std::getline(in, l);) ++lines;
-  EXPECT_EQ(lines, res.trajectory.waypoints.size());
+  EXPECT_EQ(lines, res->trajectory.waypoints.size());
   std::filesystem::remove(req.out_path);
 
   req.goal_m = Eigen::Vector3d(4, 0, 1);
-  EXPECT_NE(plan_offline(req).reason.find("workspace"), std::string::npos);
+  EXPECT_NE(plan_offline(req).refusal().reason().find("workspace"), std::string::npos);
   req.goal_m = Eigen::Vector3d(0.9, 0.1, 1.5);
   req.typical_path = "/nonexistent.csv";
-  EXPECT_NE(plan_offline(req).reason.find("/nonexistent.csv"), std::string::npos);
+  EXPECT_NE(plan_offline(req).refusal().reason().find("/nonexistent.csv"), std::string::npos);
   EXPECT_THROW(parse_vector3("1,2"), std::invalid_argument);
   EXPECT_THROW(parse_vector3("1,2,x"), std::invalid_argument);
 }

@@ -27,43 +27,44 @@ datethin_MetaParameters thinning(const Eigen::Vector3d& goal, double length_cm =
 }  // namespace
 
 TEST(PlannerInput, AcceptsAConsistentThinningTaskWithDefaultsAndAKeepOut) {
-  const PlanInput in = interpret(thinning({0.85, 0.12, 1.35}), {}, {});
-  ASSERT_TRUE(in.ok()) << in.rejection;
-  EXPECT_DOUBLE_EQ(in.tau_s, 2.0);
-  ASSERT_TRUE(in.keep_out.has_value());
-  EXPECT_EQ(in.keep_out->volumes.size(), 2u);
+  const auto in = interpret(thinning({0.85, 0.12, 1.35}), {}, {});
+  ASSERT_TRUE(in.ok()) << in.refusal().reason();
+  EXPECT_DOUBLE_EQ(in->tau_s, 2.0);
+  ASSERT_TRUE(in->keep_out.has_value());
+  EXPECT_EQ(in->keep_out->volumes.size(), 2u);
   // The tool's z axis points along the cut direction.
-  EXPECT_LT((in.tool_orientation * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(0, 0, -1)).norm(),
+  EXPECT_LT((in->tool_orientation * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(0, 0, -1)).norm(),
             1e-9);
 }
 
 TEST(PlannerInput, RefusesNonFiniteValuesNamingTheField) {
   auto m = thinning({0.85, 0.12, 1.35});
   m.goal_m.y = std::numeric_limits<double>::quiet_NaN();
-  const PlanInput in = interpret(m, {}, {});
-  EXPECT_FALSE(in.ok());
-  EXPECT_NE(in.rejection.find("goal_m.y"), std::string::npos) << in.rejection;
+  const auto in = interpret(m, {}, {});
+  ASSERT_FALSE(in.ok());
+  EXPECT_NE(in.refusal().reason().find("goal_m.y"), std::string::npos) << in.refusal().reason();
 }
 
 TEST(PlannerInput, RefusesAnUnknownKindTaskZeroAndABadDuration) {
   auto m = thinning({0.85, 0.12, 1.35});
   m.kind = static_cast<datethin_TaskKind>(7);
-  EXPECT_NE(interpret(m, {}, {}).rejection.find("kind"), std::string::npos);
+  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("kind"), std::string::npos);
   m = thinning({0.85, 0.12, 1.35});
   m.task_id = 0;
-  EXPECT_NE(interpret(m, {}, {}).rejection.find("task_id 0"), std::string::npos);
+  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("task_id 0"), std::string::npos);
   m = thinning({0.85, 0.12, 1.35});
   m.duration_s = 100.0;
-  EXPECT_NE(interpret(m, {}, {}).rejection.find("duration_s"), std::string::npos);
+  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("duration_s"), std::string::npos);
 }
 
 TEST(PlannerInput, RefusesAGoalThatDisagreesWithBundlingPointAndLength) {
   auto m = thinning({0.85, 0.12, 1.35});
   m.goal_m.x += 0.05;
-  EXPECT_NE(interpret(m, {}, {}).rejection.find("bundling_point_m + L"), std::string::npos);
+  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("bundling_point_m + L"),
+            std::string::npos);
   m = thinning({0.85, 0.12, 1.35});
   m.cut_direction = {0.0, 0.0, -2.0};
-  EXPECT_NE(interpret(m, {}, {}).rejection.find("unit vector"), std::string::npos);
+  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("unit vector"), std::string::npos);
 }
 
 TEST(PlannerInput, ThrowingGoalIsCylindricalAboutTheBase) {
@@ -73,11 +74,11 @@ TEST(PlannerInput, ThrowingGoalIsCylindricalAboutTheBase) {
   m.throw_angle_deg = 90.0;
   m.throw_height_m = 0.1;
   m.throw_radius_m = 0.6;
-  const PlanInput in = interpret(m, {}, {});
-  ASSERT_TRUE(in.ok()) << in.rejection;
-  EXPECT_LT((in.goal_m - Eigen::Vector3d(0.0, 0.6, 0.1)).norm(), 1e-12);
-  EXPECT_DOUBLE_EQ(in.tau_s, 5.0);
-  EXPECT_FALSE(in.keep_out.has_value());
+  const auto in = interpret(m, {}, {});
+  ASSERT_TRUE(in.ok()) << in.refusal().reason();
+  EXPECT_LT((in->goal_m - Eigen::Vector3d(0.0, 0.6, 0.1)).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(in->tau_s, 5.0);
+  EXPECT_FALSE(in->keep_out.has_value());
 }
 
 TEST(KeepOutRule, GuardsRachisAndKeptStrandsButNotTheCutPoint) {
@@ -120,7 +121,7 @@ const motion::TdmpPlanner& thinning_planner() {
   return planner;
 }
 
-motion::CutPlan plan(const PlanInput& in, const Eigen::Vector3d& start) {
+runtime::Result<motion::CutPlan> plan(const PlanInput& in, const Eigen::Vector3d& start) {
   return plan_thinning(thinning_planner(), in, start, Eigen::Vector3d::Zero(), in.tau_s, 0.01, 0.3,
                        motion::CutStroke{}, motion::Workspace{});
 }
@@ -135,20 +136,20 @@ TEST(ThinningMotion, ApproachesFromTheArmSideAndClearsTheDefaultKeepOutForSevera
   for (const double as : {-35.0, -20.0, -5.0, 0.0, 10.0, 25.0, 40.0}) {
     for (const double length_cm : {18.0, 30.0, 45.0}) {
       SCOPED_TRACE("AS " + std::to_string(as) + " deg, L " + std::to_string(length_cm) + " cm");
-      const PlanInput in = interpret(hanging(as, length_cm), {}, {});
-      ASSERT_TRUE(in.ok()) << in.rejection;
-      const motion::CutPlan p = plan(in, start);
-      ASSERT_TRUE(p.ok) << p.reason;
+      const auto in = interpret(hanging(as, length_cm), {}, {});
+      ASSERT_TRUE(in.ok()) << in.refusal().reason();
+      const auto p = plan(*in, start);
+      ASSERT_TRUE(p.ok()) << p.refusal().reason();
       ++planned;
-      const motion::Trajectory& t = p.trajectory;
+      const motion::Trajectory& t = p->trajectory;
       // Ends on the cut point at the cut (arm-sim's cut_index), on the retreat point at the end.
-      EXPECT_EQ(t.waypoints[motion::cut_index(t)].position_m, in.goal_m);
-      EXPECT_EQ(t.waypoints.back().position_m, p.pre_cut_m);
+      EXPECT_EQ(t.waypoints[motion::cut_index(t)].position_m, in->goal_m);
+      EXPECT_EQ(t.waypoints.back().position_m, p->pre_cut_m);
       // The pre-cut point is on the arm's side: closer to the shoulder than the cut point.
       const Eigen::Vector3d shoulder = motion::Workspace{}.shoulder_m;
-      EXPECT_LT((p.pre_cut_m - shoulder).norm(), (in.goal_m - shoulder).norm());
+      EXPECT_LT((p->pre_cut_m - shoulder).norm(), (in->goal_m - shoulder).norm());
       // The retreat leaves the bunch: the end is outside both volumes.
-      for (const auto& v : in.keep_out->volumes)
+      for (const auto& v : in->keep_out->volumes)
         EXPECT_GT(v.distance(t.waypoints.back().position_m), 0.0) << v.name;
       start = t.waypoints.back().position_m;
     }
@@ -159,43 +160,44 @@ TEST(ThinningMotion, ApproachesFromTheArmSideAndClearsTheDefaultKeepOutForSevera
 TEST(ThinningMotion, TheOldStraightApproachWouldCrossTheKeptStrandsAndIsRefused) {
   // The plain TDMP from the cut point of a bunch at the same place, straight at the cut point:
   // it starts inside the kept strands of the next bunch, so the check refuses it ...
-  const PlanInput first = interpret(hanging(5.0, 25.0), {}, {});
-  const PlanInput next = interpret(hanging(15.0, 45.0), {}, {});
+  const auto first = interpret(hanging(5.0, 25.0), {}, {});
+  const auto next = interpret(hanging(15.0, 45.0), {}, {});
   ASSERT_TRUE(first.ok() && next.ok());
   motion::PlanRequest straight;
-  straight.start_m = first.goal_m;
-  straight.goal_m = next.goal_m;
+  straight.start_m = first->goal_m;
+  straight.goal_m = next->goal_m;
   straight.tau_s = 2.0;
   straight.dt_s = 0.01;
-  const motion::PlanResult old =
-      motion::plan_and_check(thinning_planner(), straight, motion::Workspace{}, next.keep_out);
-  EXPECT_FALSE(old.ok);
-  EXPECT_NE(old.reason.find("keep-out volume 'kept bunch'"), std::string::npos) << old.reason;
+  const auto old =
+      motion::plan_and_check(thinning_planner(), straight, motion::Workspace{}, next->keep_out);
+  ASSERT_FALSE(old.ok());
+  EXPECT_NE(old.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+      << old.refusal().reason();
   // ... and so is the new motion from there: the check is the same.
-  const motion::CutPlan from_cut = plan(next, first.goal_m);
-  EXPECT_FALSE(from_cut.ok);
-  EXPECT_NE(from_cut.reason.find("keep-out volume 'kept bunch'"), std::string::npos)
-      << from_cut.reason;
+  const auto from_cut = plan(*next, first->goal_m);
+  ASSERT_FALSE(from_cut.ok());
+  EXPECT_NE(from_cut.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+      << from_cut.refusal().reason();
   // From where the first motion ends (its retreat point) the next one is fine.
-  const motion::CutPlan a = plan(first, kHome);
-  ASSERT_TRUE(a.ok) << a.reason;
-  const motion::CutPlan b = plan(next, a.trajectory.waypoints.back().position_m);
-  EXPECT_TRUE(b.ok) << b.reason;
+  const auto a = plan(*first, kHome);
+  ASSERT_TRUE(a.ok()) << a.refusal().reason();
+  const auto b = plan(*next, a->trajectory.waypoints.back().position_m);
+  EXPECT_TRUE(b.ok()) << b.refusal().reason();
 }
 
 TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
   // The tool starts behind and above the bundling point (the tree side): its way to the pre-cut
   // point in front of the bunch runs through the rachis.
-  const PlanInput in = interpret(hanging(0.0, 30.0), {}, {});
+  const auto in = interpret(hanging(0.0, 30.0), {}, {});
   ASSERT_TRUE(in.ok());
   // (That rachis is beyond the HP6's reach; the workspace is widened so the keep-out decides.)
   motion::Workspace wide;
   wide.max_radius_m = 3.0;
-  const motion::CutPlan p =
-      plan_thinning(thinning_planner(), in, Eigen::Vector3d(1.15, 0.0, 1.75),
-                    Eigen::Vector3d::Zero(), 2.0, 0.01, 0.3, motion::CutStroke{}, wide);
-  EXPECT_FALSE(p.ok);
-  EXPECT_NE(p.reason.find("keep-out volume 'rachis'"), std::string::npos) << p.reason;
+  const auto p = plan_thinning(thinning_planner(), *in, Eigen::Vector3d(1.15, 0.0, 1.75),
+                               Eigen::Vector3d::Zero(), 2.0, 0.01, 0.3, motion::CutStroke{}, wide);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.refusal().reason().find("keep-out volume 'rachis'"), std::string::npos)
+      << p.refusal().reason();
 }
 
 TEST(PlanChain, NextTaskStartsWhereTheLastOpenOneEnds) {

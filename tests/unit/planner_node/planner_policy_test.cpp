@@ -116,7 +116,8 @@ class PlannerPolicy : public testing::Test {
 
   static std::vector<std::string> reasons(const PlannerEvents& events) {
     std::vector<std::string> out;
-    for (const Rejection& r : events.rejections) out.push_back(r.input + ": " + r.reason);
+    for (const datethin::dds::InputRefusal& r : events.rejections)
+      out.push_back(r.input + ": " + r.refusal.reason());
     return out;
   }
 
@@ -151,8 +152,9 @@ TEST_F(PlannerPolicy, AStaleRevisionIsRefusedAndCounted) {
   EXPECT_THAT(events.trajectories, IsEmpty());
   ASSERT_EQ(events.rejections.size(), 1U);
   EXPECT_EQ(events.rejections[0].input, "MetaParameters");
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("stale revision 1 of task 1 (newest 2)"));
-  EXPECT_EQ(events.rejections[0].counter, "stale_revisions");
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
+              HasSubstr("stale revision 1 of task 1 (newest 2)"));
+  EXPECT_EQ(events.rejections[0].refusal.counter(), "stale_revisions");
   EXPECT_THAT(events.outcomes, IsEmpty());
 }
 
@@ -161,8 +163,8 @@ TEST_F(PlannerPolicy, ADuplicateRevisionIsRefusedAndCounted) {
   const PlannerEvents events = logic_.on_meta(thinning_task(1, 1), kT0 + kSecond);
   EXPECT_THAT(events.trajectories, IsEmpty());
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("duplicate revision 1 of task 1"));
-  EXPECT_EQ(events.rejections[0].counter, "duplicate_revisions");
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("duplicate revision 1 of task 1"));
+  EXPECT_EQ(events.rejections[0].refusal.counter(), "duplicate_revisions");
 }
 
 TEST_F(PlannerPolicy, ANewerRevisionWithinTheIntervalWaitsAndIsPlannedAtTickAfterIt) {
@@ -255,8 +257,8 @@ TEST_F(PlannerPolicy, ACancelEndsTheTaskAndDropsItsPendingReplan) {
   const PlannerEvents later = logic_.on_meta(thinning_task(1, 3), kT0 + kSecond);
   EXPECT_THAT(later.trajectories, IsEmpty());
   ASSERT_EQ(later.rejections.size(), 1U);
-  EXPECT_THAT(later.rejections[0].reason, HasSubstr("task 1 already ended"));
-  EXPECT_TRUE(later.rejections[0].counter.empty());
+  EXPECT_THAT(later.rejections[0].refusal.reason(), HasSubstr("task 1 already ended"));
+  EXPECT_TRUE(later.rejections[0].refusal.counter().empty());
 }
 
 TEST_F(PlannerPolicy, TheOutcomeAfterACancelRetiresTheTrajectoryAfterTheDisposeGrace) {
@@ -293,7 +295,7 @@ TEST_F(PlannerPolicy, AnOutcomeEndsTheTaskAndRetiresItsTrajectory) {
   EXPECT_EQ(logic.tasks_open(), 0U);
   const PlannerEvents later = logic.on_meta(thinning_task(1, 2), kT0 + kSecond);
   ASSERT_EQ(later.rejections.size(), 1U);
-  EXPECT_THAT(later.rejections[0].reason, HasSubstr("task 1 already ended"));
+  EXPECT_THAT(later.rejections[0].refusal.reason(), HasSubstr("task 1 already ended"));
 }
 
 TEST_F(PlannerPolicy, AnOutcomeOfATaskWithoutATrajectoryRetiresNothing) {
@@ -304,14 +306,14 @@ TEST_F(PlannerPolicy, ACancelOfTheReservedTaskIdIsRefused) {
   const PlannerEvents events = logic_.on_cancel(cancel_of(0));
   ASSERT_EQ(events.rejections.size(), 1U);
   EXPECT_EQ(events.rejections[0].input, "TaskCancel");
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task_id 0 is reserved"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("task_id 0 is reserved"));
 }
 
 TEST_F(PlannerPolicy, MetaParametersOfTheReservedTaskIdAreRejectedWithAnOutcome) {
   const PlannerEvents events = logic_.on_meta(thinning_task(0, 1), kT0);
   EXPECT_THAT(events.trajectories, IsEmpty());
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 0: task_id 0 is reserved"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("task 0: task_id 0 is reserved"));
   ASSERT_EQ(events.outcomes.size(), 1U);
   EXPECT_EQ(events.outcomes[0].status, datethin_STATUS_REJECTED);
 }
@@ -322,7 +324,8 @@ TEST_F(PlannerPolicy, AnArmStateWithANonFiniteToolPositionIsRefused) {
   const PlannerEvents events = logic_.on_arm_state(s, kT0);
   ASSERT_EQ(events.rejections.size(), 1U);
   EXPECT_EQ(events.rejections[0].input, "ArmState");
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("tool_pose.position_m.y is not finite"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
+              HasSubstr("tool_pose.position_m.y is not finite"));
 }
 
 TEST_F(PlannerPolicy, AnArmStateWithAJointOutOfRangeIsRefused) {
@@ -330,13 +333,13 @@ TEST_F(PlannerPolicy, AnArmStateWithAJointOutOfRangeIsRefused) {
   s.joint_position_rad[2] = 10.0;
   const PlannerEvents events = logic_.on_arm_state(s, kT0);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("joint_position_rad[2]"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("joint_position_rad[2]"));
 }
 
 TEST_F(PlannerPolicy, AnArmStateBeyondReachIsRefused) {
   const PlannerEvents events = logic_.on_arm_state(arm_state({2.4, 0.0, 0.45}, 0), kT0);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("beyond the reach"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("beyond the reach"));
 }
 
 TEST_F(PlannerPolicy, AnotherArmsStateIsIgnoredWhenAnArmIsNamed) {
@@ -352,12 +355,12 @@ TEST_F(PlannerPolicy, APlanThatFailsIsRejectedWithARejectedOutcome) {
   const PlannerEvents events = logic_.on_meta(thinning_task(1, 1, {2.5, 0.0, 1.45}), kT0);
   EXPECT_THAT(events.trajectories, IsEmpty());
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 1: "));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("task 1: "));
   ASSERT_EQ(events.outcomes.size(), 1U);
   const datethin_TaskOutcome& o = events.outcomes[0];
   EXPECT_EQ(o.status, datethin_STATUS_REJECTED);
   EXPECT_EQ(o.stage, datethin_STAGE_PLANNER);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr(std::string(get_string(o.reason))));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr(std::string(get_string(o.reason))));
   EXPECT_EQ(to_eigen(o.goal_m), Eigen::Vector3d(2.5, 0.0, 1.15));
   EXPECT_EQ(o.fruits_left, -1);
   EXPECT_THAT(events.retirements, IsEmpty());
@@ -369,7 +372,8 @@ TEST_F(PlannerPolicy, ABadFirstRevisionIsRejectedWithARejectedOutcome) {
   m.cut_direction = {0.0, 0.0, -2.0};
   const PlannerEvents events = logic_.on_meta(m, kT0);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 1: cut_direction is not a unit vector"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
+              HasSubstr("task 1: cut_direction is not a unit vector"));
   ASSERT_EQ(events.outcomes.size(), 1U);
   EXPECT_EQ(events.outcomes[0].status, datethin_STATUS_REJECTED);
 }
@@ -380,7 +384,8 @@ TEST_F(PlannerPolicy, ABadNewerRevisionKeepsThePlanInForce) {
   m.cut_direction = {0.0, 0.0, -2.0};
   const PlannerEvents events = logic_.on_meta(m, kT0 + kSecond);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 1: cut_direction is not a unit vector"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
+              HasSubstr("task 1: cut_direction is not a unit vector"));
   EXPECT_THAT(events.outcomes, IsEmpty());
   EXPECT_THAT(events.retirements, IsEmpty());
   EXPECT_EQ(logic_.tasks_open(), 1U);
@@ -391,7 +396,8 @@ TEST_F(PlannerPolicy, AReplanThatFailsKeepsThePreviousPlan) {
   const PlannerEvents events = revise_task_one({2.5, 0.0, 1.45}, kT0 + kSecond);
   EXPECT_THAT(events.trajectories, IsEmpty());
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 1 revision 2 not re-planned: "));
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
+              HasSubstr("task 1 revision 2 not re-planned: "));
   EXPECT_THAT(events.outcomes, IsEmpty());
   EXPECT_EQ(logic_.tasks_open(), 1U);
 }
@@ -400,7 +406,7 @@ TEST_F(PlannerPolicy, AFirstTrajectoryNotWrittenEndsTheTaskAsRejected) {
   plan_task_one();
   const PlannerEvents events = logic_.on_trajectory_not_written(1);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason, HasSubstr("task 1: trajectory write failed"));
+  EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr("task 1: trajectory write failed"));
   ASSERT_EQ(events.outcomes.size(), 1U);
   EXPECT_EQ(events.outcomes[0].status, datethin_STATUS_REJECTED);
   // Nothing was written, so there is nothing to retire.
@@ -413,7 +419,7 @@ TEST_F(PlannerPolicy, AReplanNotWrittenKeepsThePreviousPlanAndItsThrottle) {
   ASSERT_EQ(revise_task_one(kMovedBundlingM, kT0 + kSecond).trajectories.size(), 1U);
   const PlannerEvents events = logic_.on_trajectory_not_written(1);
   ASSERT_EQ(events.rejections.size(), 1U);
-  EXPECT_THAT(events.rejections[0].reason,
+  EXPECT_THAT(events.rejections[0].refusal.reason(),
               HasSubstr("task 1 revision 2 not re-planned: trajectory write failed"));
   EXPECT_THAT(events.outcomes, IsEmpty());
   EXPECT_EQ(logic_.tasks_open(), 1U);

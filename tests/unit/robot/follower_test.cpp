@@ -247,13 +247,13 @@ TEST(RobotShippedTrajectories, ArmFollowsPlannedApproachAndThrow) {
     r.goal_m = planner.typical().goal();
     r.tau_s = planner.typical().duration_s();
     r.dt_s = 0.01;
-    const motion::PlanResult plan = planner.plan(r);
-    ASSERT_TRUE(plan.ok) << plan.reason;
-    const IkResult start = kin.solve_position(r.start_m, kin.home(), IkOptions{}, &rng);
-    ASSERT_TRUE(start.success) << name << ": " << start.reason;
+    const auto plan = planner.plan(r);
+    ASSERT_TRUE(plan.ok()) << plan.refusal().reason();
+    const auto start = kin.solve_position(r.start_m, kin.home(), IkOptions{}, &rng);
+    ASSERT_TRUE(start.ok()) << name << ": " << start.refusal().reason();
     FollowerConfig cfg;
-    ArmFollower arm(kin, cfg, start.joint_position_rad);
-    ASSERT_TRUE(arm.submit({1, 1, plan.trajectory}));
+    ArmFollower arm(kin, cfg, start->joint_position_rad);
+    ASSERT_TRUE(arm.submit({1, 1, plan->trajectory}));
     std::optional<TaskResult> result;
     double t = 0.0;
     for (int i = 0; i < 3000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
@@ -283,16 +283,16 @@ TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   const Eigen::Vector3d bundling(1.1, 0.0, 1.45), d = Eigen::Vector3d(0.0, 0.3, -1.0).normalized();
   r.cut_point_m = bundling + 0.3 * d;
   r.cut_direction = d;
-  const motion::CutPlan plan =
+  const auto plan =
       motion::plan_cut(planner, r, motion::CutStroke{}, motion::Workspace{}, std::nullopt);
-  ASSERT_TRUE(plan.ok) << plan.reason;
-  const double cut_time_s = plan.trajectory.waypoints[motion::cut_index(plan.trajectory)].time_s;
-  EXPECT_NEAR(cut_time_s, plan.cut_time_s, 1e-9);
+  ASSERT_TRUE(plan.ok()) << plan.refusal().reason();
+  const double cut_time_s = plan->trajectory.waypoints[motion::cut_index(plan->trajectory)].time_s;
+  EXPECT_NEAR(cut_time_s, plan->cut_time_s, 1e-9);
 
   FollowerConfig cfg;
   cfg.control_period_s = 0.01;  // arm-sim's 100 Hz
   ArmFollower arm(kin, cfg, kin.home());
-  ASSERT_TRUE(arm.submit({1, 1, plan.trajectory, cut_time_s}));
+  ASSERT_TRUE(arm.submit({1, 1, plan->trajectory, cut_time_s}));
   std::optional<TaskResult> result;
   double t = 0.0;
   for (int i = 0; i < 1000 && !result; ++i) result = arm.step(t += cfg.control_period_s);
@@ -303,11 +303,11 @@ TEST(RobotShippedTrajectories, ArmCutsAtTheCutTimeAndEndsOnTheRetreatPoint) {
   EXPECT_LT((result->cut_tool_position_m - r.cut_point_m).norm(), cfg.goal_tolerance_m);
   EXPECT_LT(result->movement_error_m, cfg.goal_tolerance_m);
   // The task ended at the retreat point, not on the cut point.
-  EXPECT_LT((result->final_tool_position_m - plan.pre_cut_m).norm(), cfg.goal_tolerance_m);
+  EXPECT_LT((result->final_tool_position_m - plan->pre_cut_m).norm(), cfg.goal_tolerance_m);
   EXPECT_GT((result->final_tool_position_m - r.cut_point_m).norm(), 0.1);
 
   // Cancelled on the way in: no cut happened, the result says so.
-  ASSERT_TRUE(arm.submit({2, 1, plan.trajectory, cut_time_s}));
+  ASSERT_TRUE(arm.submit({2, 1, plan->trajectory, cut_time_s}));
   for (int i = 0; i < 50; ++i) (void)arm.step(t += cfg.control_period_s);
   const auto cancelled = arm.cancel(2, "operator");
   ASSERT_TRUE(cancelled.has_value());

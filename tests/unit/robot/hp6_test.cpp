@@ -66,12 +66,12 @@ TEST(RobotHp6, FkOfIkReproducesRandomReachableTargets) {
   for (int n = 0; n < trials; ++n) {
     const Eigen::Vector3d target =
         k.forward(random_joints(k.config().joint_limits, rng)).translation();
-    const IkResult r = k.solve_position(target, k.home(), IkOptions{}, &rng);
-    if (!r.success) continue;
+    const auto r = k.solve_position(target, k.home(), IkOptions{}, &rng);
+    if (!r.ok()) continue;
     ++solved;
-    EXPECT_LT((k.forward(r.joint_position_rad).translation() - target).norm(), 1e-6);
-    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad))
-        << k.config().joint_limits.first_violation(r.joint_position_rad);
+    EXPECT_LT((k.forward(r->joint_position_rad).translation() - target).norm(), 1e-6);
+    EXPECT_TRUE(k.config().joint_limits.contains(r->joint_position_rad))
+        << k.config().joint_limits.first_violation(r->joint_position_rad);
   }
   EXPECT_GE(solved, trials * 97 / 100);
 }
@@ -83,13 +83,13 @@ TEST(RobotHp6, FkOfIkReproducesRandomReachablePoses) {
   const int trials = 200;
   for (int n = 0; n < trials; ++n) {
     const Eigen::Isometry3d target = k.forward(random_joints(k.config().joint_limits, rng));
-    const IkResult r = k.solve_pose(target, k.home(), IkOptions{}, &rng);
-    if (!r.success) continue;
+    const auto r = k.solve_pose(target, k.home(), IkOptions{}, &rng);
+    if (!r.ok()) continue;
     ++solved;
-    const Eigen::Isometry3d got = k.forward(r.joint_position_rad);
+    const Eigen::Isometry3d got = k.forward(r->joint_position_rad);
     EXPECT_LT((got.translation() - target.translation()).norm(), 1e-6);
     EXPECT_LT(Eigen::AngleAxisd(got.linear() * target.linear().transpose()).angle(), 1e-5);
-    EXPECT_TRUE(k.config().joint_limits.contains(r.joint_position_rad));
+    EXPECT_TRUE(k.config().joint_limits.contains(r->joint_position_rad));
   }
   EXPECT_GE(solved, trials * 90 / 100);
 }
@@ -99,13 +99,20 @@ TEST(RobotHp6, UnreachableTargetsAreRefused) {
   std::mt19937_64 rng(1);
   for (const Eigen::Vector3d& t : {Eigen::Vector3d(2.0, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 3.0),
                                    Eigen::Vector3d(-1.2, 1.2, 0.45)}) {
-    const IkResult r = k.solve_position(t, k.home(), IkOptions{}, &rng);
-    EXPECT_FALSE(r.success) << t.transpose();
-    EXPECT_NE(r.reason.find("unreachable"), std::string::npos);
-    EXPECT_GT(r.position_error_m, 0.01);
+    const auto r = k.solve_position(t, k.home(), IkOptions{}, &rng);
+    ASSERT_FALSE(r.ok()) << t.transpose();
+    EXPECT_EQ(r.refusal().stage(), datethin::runtime::Stage::robot);
+    EXPECT_EQ(r.refusal().code(), datethin::runtime::RefusalCode::unreachable);
+    EXPECT_NE(r.refusal().reason().find("unreachable"), std::string::npos);
+    // The best residual is in the reason.
+    const std::string& reason = r.refusal().reason();
+    const std::size_t at = reason.find("best residual ");
+    ASSERT_NE(at, std::string::npos) << reason;
+    EXPECT_GT(std::stod(reason.substr(at + 14)), 0.01) << reason;
   }
-  const IkResult nan = k.solve_position(Eigen::Vector3d(std::nan(""), 0, 0), k.home());
-  EXPECT_FALSE(nan.success);
+  const auto nan = k.solve_position(Eigen::Vector3d(std::nan(""), 0, 0), k.home());
+  ASSERT_FALSE(nan.ok());
+  EXPECT_EQ(nan.refusal().code(), datethin::runtime::RefusalCode::invalid_input);
 }
 
 TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
@@ -118,10 +125,11 @@ TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
   const Hp6Kinematics free_arm;
   const Eigen::Vector3d behind(-0.7, -0.3, 0.9);
   std::mt19937_64 rng(5);
-  EXPECT_TRUE(free_arm.solve_position(behind, free_arm.home(), IkOptions{}, &rng).success);
-  const IkResult r = tight.solve_position(behind, tight.home(), IkOptions{}, &rng);
-  EXPECT_FALSE(r.success);
-  EXPECT_TRUE(tight.config().joint_limits.contains(r.joint_position_rad));
+  EXPECT_TRUE(free_arm.solve_position(behind, free_arm.home(), IkOptions{}, &rng).ok());
+  const auto r = tight.solve_position(behind, tight.home(), IkOptions{}, &rng);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.refusal().reason().find("no solution within joint limits"), std::string::npos)
+      << r.refusal().reason();
 }
 
 TEST(RobotHp6, DefaultLimitsAreTheDocumentedDegrees) {

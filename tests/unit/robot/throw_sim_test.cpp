@@ -53,10 +53,10 @@ TEST(ThrowSimulation, ReleaseIsWherePlannedSpeedPeaks) {
   r.tau_s = 5.0;
   r.dt_s = 0.01;
   r.settle_s = 0.3;
-  const motion::PlanResult plan = planner.plan(r);
-  ASSERT_TRUE(plan.ok);
+  const auto plan = planner.plan(r);
+  ASSERT_TRUE(plan.ok());
   const motion::Waypoint& peak =
-      plan.trajectory.waypoints[motion::peak_speed_index(plan.trajectory)];
+      plan->trajectory.waypoints[motion::peak_speed_index(plan->trajectory)];
   EXPECT_NEAR(o.release_time_s, peak.time_s, 0.1);
   EXPECT_NEAR(o.peak_speed_mps, peak.velocity_mps.norm(), 0.02 * peak.velocity_mps.norm());
   EXPECT_LT((o.release.position_m - peak.position_m).norm(), 0.02);

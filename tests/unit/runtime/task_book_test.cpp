@@ -126,31 +126,35 @@ TEST(ReservedTaskId, ZeroIsReserved) {
   EXPECT_THAT(std::string(kReservedTaskIdReason), HasSubstr("ArmState"));
 }
 
-TEST(RevisionRejection, StaleNamesTheNewestAndIsCounted) {
-  const auto r = revision_rejection(RevisionVerdict::stale, 7, 2, 3U);
+TEST(RevisionRefusal, StaleNamesTheNewestAndIsCounted) {
+  const auto r = revision_refusal(Stage::planner, RevisionVerdict::stale, 7, 2, 3U);
   ASSERT_TRUE(r);
-  EXPECT_EQ(r->reason, "stale revision 2 of task 7 (newest 3)");
-  EXPECT_EQ(r->counter, "stale_revisions");
+  EXPECT_EQ(r->reason(), "stale revision 2 of task 7 (newest 3)");
+  EXPECT_EQ(r->counter(), "stale_revisions");
+  EXPECT_EQ(r->stage(), Stage::planner);
+  EXPECT_EQ(r->code(), RefusalCode::stale_revision);
 }
 
-TEST(RevisionRejection, DuplicateIsCounted) {
-  const auto r = revision_rejection(RevisionVerdict::duplicate, 7, 3, 3U);
+TEST(RevisionRefusal, DuplicateIsCounted) {
+  const auto r = revision_refusal(Stage::planner, RevisionVerdict::duplicate, 7, 3, 3U);
   ASSERT_TRUE(r);
-  EXPECT_EQ(r->reason, "duplicate revision 3 of task 7");
-  EXPECT_EQ(r->counter, "duplicate_revisions");
+  EXPECT_EQ(r->reason(), "duplicate revision 3 of task 7");
+  EXPECT_EQ(r->counter(), "duplicate_revisions");
+  EXPECT_EQ(r->code(), RefusalCode::duplicate_revision);
 }
 
-TEST(RevisionRejection, EndedIsRefusedUncounted) {
-  const auto r = revision_rejection(RevisionVerdict::ended, 7, 3, std::nullopt);
+TEST(RevisionRefusal, EndedIsRefusedUncounted) {
+  const auto r = revision_refusal(Stage::planner, RevisionVerdict::ended, 7, 3, std::nullopt);
   ASSERT_TRUE(r);
-  EXPECT_THAT(r->reason, HasSubstr("already ended"));
-  EXPECT_TRUE(r->counter.empty());
+  EXPECT_THAT(r->reason(), HasSubstr("already ended"));
+  EXPECT_TRUE(r->counter().empty());
+  EXPECT_EQ(r->code(), RefusalCode::task_ended);
 }
 
-TEST(RevisionRejection, AcceptedAndCancelledAreTheStagesToAnswer) {
-  EXPECT_FALSE(revision_rejection(RevisionVerdict::first, 7, 1, std::nullopt));
-  EXPECT_FALSE(revision_rejection(RevisionVerdict::newer, 7, 2, 1U));
-  EXPECT_FALSE(revision_rejection(RevisionVerdict::cancelled, 7, 1, std::nullopt));
+TEST(RevisionRefusal, AcceptedAndCancelledAreTheStagesToAnswer) {
+  EXPECT_FALSE(revision_refusal(Stage::planner, RevisionVerdict::first, 7, 1, std::nullopt));
+  EXPECT_FALSE(revision_refusal(Stage::planner, RevisionVerdict::newer, 7, 2, 1U));
+  EXPECT_FALSE(revision_refusal(Stage::planner, RevisionVerdict::cancelled, 7, 1, std::nullopt));
 }
 
 }  // namespace

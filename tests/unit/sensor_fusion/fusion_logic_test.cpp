@@ -97,8 +97,8 @@ datethin_TaskOutcome outcome(std::uint64_t task_id) {
   return o;
 }
 
-bool mentions(const df::Rejection& r, const std::string& text) {
-  return r.reason.find(text) != std::string::npos;
+bool mentions(const datethin::dds::InputRefusal& r, const std::string& text) {
+  return r.refusal.reason().find(text) != std::string::npos;
 }
 
 }  // namespace
@@ -201,9 +201,9 @@ TEST(FusionLogic, AFrameWithoutItsReadingIsRejectedAfterTheWaitWithAnOutcome) {
   EXPECT_TRUE(logic.tick(999 * kMs).rejections.empty()) << "still within sonar_wait_s";
   const auto e = logic.tick(kSecond);
   ASSERT_EQ(e.rejections.size(), 1U);
-  const df::Rejection& r = e.rejections[0];
+  const datethin::dds::InputRefusal& r = e.rejections[0];
   EXPECT_EQ(r.input, "CameraFrame");
-  EXPECT_TRUE(mentions(r, "no SonarReading for bunch 11")) << r.reason;
+  EXPECT_TRUE(mentions(r, "no SonarReading for bunch 11")) << r.refusal.reason();
   ASSERT_TRUE(r.outcome.has_value());
   EXPECT_EQ(r.outcome->task_id, 11U);
   EXPECT_EQ(r.outcome->status, datethin_STATUS_REJECTED);
@@ -241,7 +241,8 @@ TEST(FusionLogic, LiveFramesPairWithTheClosestReadingInsideTheWindow) {
   e = logic.on_frame(frame(0, 8, 9000 * kMs, bytes), 0);
   e = logic.tick(2 * kSecond);
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_TRUE(mentions(e.rejections[0], "no SonarReading within 0.2")) << e.rejections[0].reason;
+  EXPECT_TRUE(mentions(e.rejections[0], "no SonarReading within 0.2"))
+      << e.rejections[0].refusal.reason();
   ASSERT_TRUE(e.rejections[0].outcome.has_value());
   EXPECT_EQ(e.rejections[0].outcome->task_id, df::live_task_id("cam-unit", 8));
 }
@@ -264,7 +265,8 @@ TEST(FusionLogic, RevisionsGrowStaleFramesAreRefusedAndAnOutcomeEndsTheTask) {
   auto e = logic.on_frame(frame(3, 3, 150 * kMs, bytes), 0);
   EXPECT_TRUE(e.parameters.empty());
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_TRUE(mentions(e.rejections[0], "stale frame for task 3")) << e.rejections[0].reason;
+  EXPECT_TRUE(mentions(e.rejections[0], "stale frame for task 3"))
+      << e.rejections[0].refusal.reason();
   EXPECT_FALSE(e.rejections[0].outcome.has_value());
   EXPECT_EQ(logic.on_frame(frame(3, 4, 300 * kMs, bytes), 0).parameters.at(0).revision, 3U);
 
@@ -298,7 +300,8 @@ TEST(FusionLogic, AFrameStillInFlightWhenItsTaskEndedGetsNoSecondOutcome) {
       << "its reading is gone";
   const auto e = logic.tick(110 * kMs + kSecond);
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_TRUE(mentions(e.rejections[0], "ended while its frame waited")) << e.rejections[0].reason;
+  EXPECT_TRUE(mentions(e.rejections[0], "ended while its frame waited"))
+      << e.rejections[0].refusal.reason();
   EXPECT_FALSE(e.rejections[0].outcome.has_value()) << "the task already has its one outcome";
   // After sonar_keep_s the ended task is forgotten: a new frame of that bunch is a new task again.
   (void)logic.tick(100 * kMs + 31 * kSecond);
@@ -353,9 +356,9 @@ TEST(FusionLogic, BadFramesAreRejectedWithAReasonAndAnOutcome) {
     const auto e = logic.on_frame(c.f, 0);
     EXPECT_TRUE(e.parameters.empty()) << c.name;
     ASSERT_EQ(e.rejections.size(), 1U) << c.name;
-    const df::Rejection& r = e.rejections[0];
+    const datethin::dds::InputRefusal& r = e.rejections[0];
     EXPECT_EQ(r.input, "CameraFrame") << c.name;
-    EXPECT_TRUE(mentions(r, c.reason)) << c.name << ": " << r.reason;
+    EXPECT_TRUE(mentions(r, c.reason)) << c.name << ": " << r.refusal.reason();
     ASSERT_TRUE(r.outcome.has_value()) << c.name;
     EXPECT_EQ(r.outcome->task_id, 20U);
     EXPECT_EQ(r.outcome->status, datethin_STATUS_REJECTED);
@@ -370,7 +373,7 @@ TEST(FusionLogic, BadSonarReadingsAreRejectedWithAnOutcomeOnlyWhenTheyNameABunch
   r.range_m = std::nan("");
   auto e = logic.on_sonar(r, 0);
   ASSERT_EQ(e.rejections.size(), 1U);
-  EXPECT_TRUE(mentions(e.rejections[0], "range_m")) << e.rejections[0].reason;
+  EXPECT_TRUE(mentions(e.rejections[0], "range_m")) << e.rejections[0].refusal.reason();
   ASSERT_TRUE(e.rejections[0].outcome.has_value());
   EXPECT_EQ(e.rejections[0].outcome->task_id, 30U);
   EXPECT_NE(std::string(get_string(e.rejections[0].outcome->reason)).find("SonarReading"),
@@ -402,7 +405,8 @@ TEST(FusionLogic, TooManyWaitingFramesRejectTheOldestAndOldReadingsAreForgotten)
   const auto e = logic.on_frame(frame(43, 1, 0, bytes), 0);
   ASSERT_EQ(e.rejections.size(), 1U);
   EXPECT_EQ(e.rejections[0].outcome->task_id, 41U);
-  EXPECT_TRUE(mentions(e.rejections[0], "too many frames waiting")) << e.rejections[0].reason;
+  EXPECT_TRUE(mentions(e.rejections[0], "too many frames waiting"))
+      << e.rejections[0].refusal.reason();
   EXPECT_EQ(logic.pending_frames(), 2U);
 
   df::FusionLogic keeping(config);

@@ -1,8 +1,10 @@
 #pragma once
 // Checks of incoming samples that more than one service makes, in one place so they refuse alike
-// and name the field at fault. Nothing here throws on bad data; nullopt means acceptable.
+// and name the field at fault. Nothing here throws on bad data; nullopt means acceptable, else the
+// Refusal (Stage::input, invalid_input).
 
 #include "datethin/dds/fields.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/validate.hpp"
 
 #include "datethin.h"
@@ -24,10 +26,11 @@ runtime::Validator& known_enum(runtime::Validator& v, std::string_view field, co
 // unit quaternion, the tool within limits::kMaxDistanceFromBaseM of the base and slower than
 // limits::kMaxToolSpeedMps, a known mode, a tracking error >= 0. Arm-specific limits (joints,
 // reach) are the consumer's.
-std::optional<std::string> check_arm_state(const datethin_ArmState& state);
+[[nodiscard]] std::optional<runtime::Refusal> check_arm_state(const datethin_ArmState& state);
 
 // A TaskOutcome a consumer can act on: task_id set, known status, stage and kind, every number
 // finite, durations and errors >= 0, fruit counts >= -1 (-1: not scored).
-std::optional<std::string> check_task_outcome(const datethin_TaskOutcome& outcome);
+[[nodiscard]] std::optional<runtime::Refusal> check_task_outcome(
+    const datethin_TaskOutcome& outcome);
 
 }  // namespace datethin::dds

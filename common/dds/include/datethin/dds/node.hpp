@@ -15,6 +15,7 @@
 #include "datethin/runtime/clock.hpp"
 #include "datethin/runtime/config.hpp"
 #include "datethin/runtime/options.hpp"
+#include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/task_book.hpp"
 
 #include <spdlog/spdlog.h>
@@ -104,8 +105,8 @@ class ServiceNode {
 
   // Counts a refused input and records the reason in the log and in ServiceStatus.
   void reject(std::string_view input, const std::string& reason);
-  // The same, also counted under rejection.counter when it names one (stale_revisions).
-  void reject(std::string_view input, const runtime::CountedRejection& rejection);
+  // The same, also counted under refusal.counter() when it names one (stale_revisions).
+  void reject(std::string_view input, const runtime::Refusal& refusal);
   void drop(std::string_view what, std::uint64_t count, const std::string& reason);
   void error(const std::string& message);  // last_error without a rejection
   void add_to_counter(const std::string& name, std::uint64_t delta = 1);

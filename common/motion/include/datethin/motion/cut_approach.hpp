@@ -21,6 +21,7 @@
 
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
+#include "datethin/runtime/refusal.hpp"
 
 namespace datethin::motion {
 
@@ -50,7 +51,7 @@ struct CutRequest {
   Eigen::Quaterniond tool_orientation = Eigen::Quaterniond::Identity();
 };
 
-struct CutPlan : PlanResult {
+struct CutPlan : Plan {
   Eigen::Vector3d pre_cut_m = Eigen::Vector3d::Zero();  ///< also where the trajectory ends
   double approach_end_s =
       0.0;                    ///< end of the TDMP segment, start of the stroke (0 for stroke_only)
@@ -66,8 +67,10 @@ Eigen::Vector3d cut_side(const Eigen::Vector3d& cut_point_m, const Eigen::Vector
 
 /// Plans the whole thinning motion and checks it like plan_and_check: the cut point and the pre-cut
 /// point inside the workspace, every waypoint inside it, no waypoint in the keep-out volume (the
-/// ones within goal_clearance_m of the cut point exempt). ok = false with the reason otherwise.
-CutPlan plan_cut(const TdmpPlanner& planner, const CutRequest& request, const CutStroke& stroke,
-                 const std::optional<Workspace>& workspace, const std::optional<KeepOut>& keep_out);
+/// ones within goal_clearance_m of the cut point exempt). The refusal (Stage::motion) otherwise.
+runtime::Result<CutPlan> plan_cut(const TdmpPlanner& planner, const CutRequest& request,
+                                  const CutStroke& stroke,
+                                  const std::optional<Workspace>& workspace,
+                                  const std::optional<KeepOut>& keep_out);
 
 }  // namespace datethin::motion

@@ -4,10 +4,12 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
+#include "datethin/runtime/refusal.hpp"
 
 namespace datethin::motion {
 
@@ -23,20 +25,21 @@ struct OfflinePlanRequest {
 };
 
 /// Plans, then applies the checks the planner service must apply: goal inside the workspace before
-/// planning, every waypoint inside it after, and no waypoint in the keep-out volume. ok=false with
-/// the reason otherwise.
-PlanResult plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
-                          const std::optional<Workspace>& workspace,
-                          const std::optional<KeepOut>& keep_out);
+/// planning, every waypoint inside it after, and no waypoint in the keep-out volume. The refusal
+/// otherwise.
+runtime::Result<Plan> plan_and_check(const TdmpPlanner& planner, const PlanRequest& request,
+                                     const std::optional<Workspace>& workspace,
+                                     const std::optional<KeepOut>& keep_out);
 
 /// The checks on a planned path: every waypoint inside the workspace ("path leaves the workspace:
-/// ..."), none in the keep-out volume. Empty when the path passes, else the reason.
-std::string check_path(const Trajectory& trajectory, const std::optional<Workspace>& workspace,
-                       const std::optional<KeepOut>& keep_out);
+/// ..."), none in the keep-out volume. nullopt when the path passes, else the refusal
+/// (unsafe_path).
+std::optional<runtime::Refusal> check_path(const Trajectory& trajectory,
+                                           const std::optional<Workspace>& workspace,
+                                           const std::optional<KeepOut>& keep_out);
 
-/// Loads, plans, checks and writes. Never throws for bad input: ok=false with a reason naming the
-/// problem.
-PlanResult plan_offline(const OfflinePlanRequest& request);
+/// Loads, plans, checks and writes. Never throws for bad input: the refusal names the problem.
+runtime::Result<Plan> plan_offline(const OfflinePlanRequest& request);
 
 /// Parses "x,y,z" (metres). Throws std::invalid_argument with the text on failure.
 Eigen::Vector3d parse_vector3(const std::string& text);

@@ -11,6 +11,7 @@
 #include "datethin/motion/dmp.hpp"
 #include "datethin/motion/trajectory.hpp"
 #include "datethin/motion/typical_trajectory.hpp"
+#include "datethin/runtime/refusal.hpp"
 
 namespace datethin::motion {
 
@@ -26,9 +27,7 @@ struct PlanRequest {
   double settle_s = 0.0;
 };
 
-struct PlanResult {
-  bool ok = false;
-  std::string reason;  ///< empty when ok
+struct Plan {
   Trajectory trajectory;
   Dmp dmp;  ///< the fitted DMP (exportable parameters)
 };
@@ -47,12 +46,13 @@ class TdmpPlanner {
   std::vector<Eigen::Vector3d> transformed_path(const Eigen::Vector3d& start_m,
                                                 const Eigen::Vector3d& goal_m) const;
 
-  /// Validates inputs (finite, tau and dt > 0, dt <= tau), transforms, fits and rolls out.
-  PlanResult plan(const PlanRequest& request) const;
+  /// Validates inputs (finite, tau and dt > 0, dt <= tau), transforms, fits and rolls out; the
+  /// refusal is Stage::motion's.
+  runtime::Result<Plan> plan(const PlanRequest& request) const;
 
   /// Re-plan mid-motion: restarts the DMP at the arm's current position and velocity towards
   /// new_goal_m.
-  PlanResult replan(
+  runtime::Result<Plan> replan(
       const Eigen::Vector3d& current_position_m, const Eigen::Vector3d& current_velocity_mps,
       const Eigen::Vector3d& new_goal_m, double tau_s, double dt_s,
       const Eigen::Quaterniond& tool_orientation = Eigen::Quaterniond::Identity()) const;

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "datethin/runtime/refusal.hpp"
+
 namespace datethin::robot {
 
 inline constexpr int kJointCount = 6;
@@ -69,13 +71,11 @@ struct IkOptions {
   bool try_home_seed = true;  ///< false for tracking: never jump to another IK branch
 };
 
-struct IkResult {
-  bool success = false;
+struct IkSolution {
   JointVector joint_position_rad = JointVector::Zero();  ///< controller convention
   double position_error_m = 0.0;
   double orientation_error_rad = 0.0;
   int iterations = 0;
-  std::string reason;  ///< why it failed; empty on success
 };
 
 class Hp6Kinematics {
@@ -101,17 +101,29 @@ class Hp6Kinematics {
   Jacobian jacobian(const JointVector& q_ctrl_rad) const noexcept;
 
   /// Position-only IK. Seeds: seed_rad, home, then options.random_seeds draws from rng (if given).
-  IkResult solve_position(const Eigen::Vector3d& target_m, const JointVector& seed_rad,
-                          const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
+  /// The refusal (Stage::robot): the target is not finite, or unreachable within the joint limits
+  /// (the best residual in its reason).
+  runtime::Result<IkSolution> solve_position(const Eigen::Vector3d& target_m,
+                                             const JointVector& seed_rad,
+                                             const IkOptions& options = {},
+                                             std::mt19937_64* rng = nullptr) const;
   /// Position + tool orientation IK.
-  IkResult solve_pose(const Eigen::Isometry3d& target, const JointVector& seed_rad,
-                      const IkOptions& options = {}, std::mt19937_64* rng = nullptr) const;
+  runtime::Result<IkSolution> solve_pose(const Eigen::Isometry3d& target,
+                                         const JointVector& seed_rad, const IkOptions& options = {},
+                                         std::mt19937_64* rng = nullptr) const;
 
  private:
-  IkResult solve(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
-                 const JointVector& seed_rad, const IkOptions& options, std::mt19937_64* rng) const;
-  IkResult solve_from(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
-                      JointVector q, const IkOptions& options) const;
+  // One seed's descent: where it ended, and whether that is within the tolerances.
+  struct Descent {
+    IkSolution solution;
+    bool converged = false;
+  };
+  runtime::Result<IkSolution> solve(const Eigen::Vector3d& target_m,
+                                    const Eigen::Matrix3d* target_rotation,
+                                    const JointVector& seed_rad, const IkOptions& options,
+                                    std::mt19937_64* rng) const;
+  Descent solve_from(const Eigen::Vector3d& target_m, const Eigen::Matrix3d* target_rotation,
+                     JointVector q, const IkOptions& options) const;
 
   Hp6Config config_;
   std::array<DhRow, kJointCount> dh_;

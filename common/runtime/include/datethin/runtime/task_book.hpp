@@ -18,6 +18,8 @@
 #include <variant>
 #include <vector>
 
+#include "datethin/runtime/refusal.hpp"
+
 namespace datethin::runtime {
 
 // task_id 0 names no task: ArmState reports it while the arm is idle.
@@ -27,6 +29,8 @@ inline constexpr std::string_view kReservedTaskIdReason =
 [[nodiscard]] constexpr bool is_reserved_task_id(std::uint64_t task_id) {
   return task_id == kIdleTaskId;
 }
+// `stage`'s refusal of task_id 0 (kReservedTaskIdReason).
+[[nodiscard]] Refusal reserved_task_id_refusal(Stage stage);
 
 // Ids a stage remembers unless configured otherwise.
 inline constexpr std::size_t kDefaultTaskMemory = 4096;
@@ -44,19 +48,13 @@ enum class RevisionVerdict {
   return v == RevisionVerdict::first || v == RevisionVerdict::newer;
 }
 
-// A refused sample's reason and the ServiceStatus counter it is counted under (empty: not counted).
-struct CountedRejection {
-  std::string reason;
-  std::string counter;
-};
-
-// The refusal of a stale, duplicate or ended revision, worded alike by every stage:
+// `stage`'s refusal of a stale, duplicate or ended revision, worded alike by every stage:
 // "stale revision 2 of task 7 (newest 3)", "duplicate revision 3 of task 7",
 // "task 7 already ended"; counted as stale_revisions / duplicate_revisions. nullopt for the other
 // verdicts, which are the stage's to answer.
-[[nodiscard]] std::optional<CountedRejection> revision_rejection(
-    RevisionVerdict verdict, std::uint64_t task_id, std::uint32_t revision,
-    std::optional<std::uint32_t> newest);
+[[nodiscard]] std::optional<Refusal> revision_refusal(Stage stage, RevisionVerdict verdict,
+                                                      std::uint64_t task_id, std::uint32_t revision,
+                                                      std::optional<std::uint32_t> newest);
 
 // `Order` is what orders a task's samples (a revision number; sensor-fusion uses capture time),
 // `Payload` what the stage keeps of an open task, kept in the order the tasks opened.

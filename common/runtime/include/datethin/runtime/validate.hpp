@@ -1,6 +1,7 @@
 #pragma once
 // Input validation: every service checks what it receives before acting on it, and turns a
-// problem into a Rejection with a reason a person can act on. Nothing here throws on bad data.
+// problem into a Refusal (invalid_input) with a reason a person can act on. Nothing here throws on
+// bad data.
 
 #include <cmath>
 #include <cstddef>
@@ -8,6 +9,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+
+#include "datethin/runtime/refusal.hpp"
 
 namespace datethin::runtime {
 
@@ -33,13 +36,12 @@ inline constexpr double kMaxDisposeGraceS = 2.0;
 inline constexpr double kRestartQuarantineS = kMaxDisposeGraceS + 1.0;
 }  // namespace limits
 
-struct Rejection {
-  std::string reason;
-};
-
 // Collects the first problem found; checks after a failure are skipped.
 class Validator {
  public:
+  // `stage`: who refuses what fails here.
+  explicit Validator(Stage stage = Stage::input) : stage_(stage) {}
+
   Validator& finite(std::string_view field, double value);
   Validator& in_range(std::string_view field, double value, double min, double max);
   Validator& positive(std::string_view field, double value);
@@ -55,12 +57,14 @@ class Validator {
   Validator& known(std::string_view field, std::uint32_t raw, std::size_t count,
                    std::string_view type);
 
-  [[nodiscard]] bool ok() const { return !rejection_; }
-  [[nodiscard]] const std::optional<Rejection>& rejection() const { return rejection_; }
+  [[nodiscard]] bool ok() const { return !refusal_; }
+  // The first failure; nullopt while every check passed.
+  [[nodiscard]] const std::optional<Refusal>& refusal() const { return refusal_; }
 
  private:
   void fail(std::string reason);
-  std::optional<Rejection> rejection_;
+  Stage stage_;
+  std::optional<Refusal> refusal_;
 };
 
 }  // namespace datethin::runtime
