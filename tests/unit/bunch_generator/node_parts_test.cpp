@@ -1,7 +1,7 @@
 // The bunch-generator's pure parts, without DDS: the sway pendulum, the elapsed-time counter, the
 // mix draw, input checks, poses from config, and the truth sample built from a bunch.
 #include "generator_config.hpp"
-#include "generator_node.hpp"
+#include "generator_logic.hpp"
 #include "samples.hpp"
 #include "sway.hpp"
 
