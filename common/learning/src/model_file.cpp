@@ -287,7 +287,10 @@ std::filesystem::path weights_path_for(const std::filesystem::path& json_path) {
   return p;
 }
 
-void save_model(const Model& model, const std::filesystem::path& json_path) {
+namespace {
+
+/// Refuses a model that would not load back; returns its weights in file order.
+AlignedFloats saveable_weights(const Model& model, const std::filesystem::path& json_path) {
   const ModelHeader& h = model.header();
   const auto fail = [&](const std::string& what) {
     throw ModelFileError(Reason::write_failed, json_path, what);
@@ -300,11 +303,67 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
     fail("header inputs/outputs do not match the model's sizes");
   if (h.training.output_mean.size() != out.features())
     fail("training.output_mean does not match the output count");
-  const AlignedFloats weights = pack_weights(model);
+  AlignedFloats weights = pack_weights(model);
   for (const float w : weights)
     if (!std::isfinite(w)) fail("model holds a NaN or infinite weight");
+  return weights;
+}
 
-  const std::filesystem::path bin_path = weights_path_for(json_path);
+json variables_to_json(const std::vector<VariableSpec>& variables) {
+  json out = json::array();
+  for (const auto& v : variables) out.push_back({{"name", v.name}, {"unit", v.unit}});
+  return out;
+}
+
+/// The "architecture" object, and in `layout` how the weights file orders the floats.
+json architecture_to_json(const Model& model, std::string& layout) {
+  if (const auto* m = model.mlp()) {
+    const auto& a = m->network.architecture();
+    layout = "per layer from the input: weights (out x in, column-major) then biases (out)";
+    return {{"hidden_layers", a.hidden_layers},
+            {"neurons", a.neurons},
+            {"activation", "relu"},
+            {"output_activation", "linear"},
+            {"layer_sizes", a.layer_sizes()},
+            {"parameters", a.parameter_count()}};
+  }
+  if (const auto* k = model.kernel()) {
+    layout =
+        "centres (inputs x centres, column-major, normalised) then coefficients (centres x "
+        "outputs, column-major)";
+    return {{"method", to_string(k->method)},
+            {"kernel", "gaussian"},
+            {"bandwidth", static_cast<double>(k->bandwidth)},
+            {"ridge", static_cast<double>(k->ridge)},
+            {"centres", k->centres.cols()},
+            {"offset", to_json_array(k->offset)}};
+  }
+  return json();
+}
+
+json normalisation_to_json(const MinMaxScaler& in, const MinMaxScaler& out) {
+  return {{"method", "min-max"},
+          {"input_min", to_json_array(in.min)},
+          {"input_max", to_json_array(in.max)},
+          {"output_min", to_json_array(out.min)},
+          {"output_max", to_json_array(out.max)}};
+}
+
+json input_ranges_to_json(const std::vector<VariableSpec>& inputs, const MinMaxScaler& in) {
+  json ranges = json::array();
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    ranges.push_back({{"name", inputs[i].name},
+                      {"min", static_cast<double>(in.min(c))},
+                      {"max", static_cast<double>(in.max(c))}});
+  }
+  return ranges;
+}
+
+json header_to_json(const Model& model, const AlignedFloats& weights,
+                    const std::filesystem::path& bin_path) {
+  const ModelHeader& h = model.header();
+  const MinMaxScaler& in = model.input_scaler();
   json j;
   j["format"] = kModelFormatName;
   j["format_version"] = kModelFormatVersion;
@@ -312,45 +371,12 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
   j["whorl"] = h.whorl ? json(*h.whorl) : json(nullptr);
   j["epoch"] = h.epoch ? json(*h.epoch) : json(nullptr);
   j["kind"] = to_string(model.kind());
-  json inputs = json::array(), outputs = json::array();
-  for (const auto& v : h.inputs) inputs.push_back({{"name", v.name}, {"unit", v.unit}});
-  for (const auto& v : h.outputs) outputs.push_back({{"name", v.name}, {"unit", v.unit}});
-  j["inputs"] = inputs;
-  j["outputs"] = outputs;
+  j["inputs"] = variables_to_json(h.inputs);
+  j["outputs"] = variables_to_json(h.outputs);
   std::string layout;
-  if (const auto* m = model.mlp()) {
-    const auto& a = m->network.architecture();
-    j["architecture"] = {{"hidden_layers", a.hidden_layers},
-                         {"neurons", a.neurons},
-                         {"activation", "relu"},
-                         {"output_activation", "linear"},
-                         {"layer_sizes", a.layer_sizes()},
-                         {"parameters", a.parameter_count()}};
-    layout = "per layer from the input: weights (out x in, column-major) then biases (out)";
-  } else if (const auto* k = model.kernel()) {
-    j["architecture"] = {{"method", to_string(k->method)},
-                         {"kernel", "gaussian"},
-                         {"bandwidth", static_cast<double>(k->bandwidth)},
-                         {"ridge", static_cast<double>(k->ridge)},
-                         {"centres", k->centres.cols()},
-                         {"offset", to_json_array(k->offset)}};
-    layout =
-        "centres (inputs x centres, column-major, normalised) then coefficients (centres x "
-        "outputs, column-major)";
-  }
-  j["normalisation"] = {{"method", "min-max"},
-                        {"input_min", to_json_array(in.min)},
-                        {"input_max", to_json_array(in.max)},
-                        {"output_min", to_json_array(out.min)},
-                        {"output_max", to_json_array(out.max)}};
-  json ranges = json::array();
-  for (std::size_t i = 0; i < h.inputs.size(); ++i) {
-    const auto c = static_cast<Eigen::Index>(i);
-    ranges.push_back({{"name", h.inputs[i].name},
-                      {"min", static_cast<double>(in.min(c))},
-                      {"max", static_cast<double>(in.max(c))}});
-  }
-  j["input_ranges"] = ranges;
+  if (json a = architecture_to_json(model, layout); !a.is_null()) j["architecture"] = a;
+  j["normalisation"] = normalisation_to_json(in, model.output_scaler());
+  j["input_ranges"] = input_ranges_to_json(h.inputs, in);
   j["training"] = summary_to_json(h.training);
   j["metrics"] = h.metrics;
   j["command"] = h.command;
@@ -361,31 +387,44 @@ void save_model(const Model& model, const std::filesystem::path& json_path) {
                   {"count", weights.size()},
                   {"fnv1a64", hex64(checksum(weights))},
                   {"layout", layout}};
+  return j;
+}
 
-  // Write both files under temporary names, then rename: a crash never leaves a half-written model.
-  const auto write = [&](const std::filesystem::path& target, const auto& body) {
-    std::filesystem::path tmp = target;
-    tmp += ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw ModelFileError(Reason::write_failed, target, "cannot open for writing");
-      body(f);
-      f.flush();
-      if (!f) throw ModelFileError(Reason::write_failed, target, "write failed");
-    }
-    std::filesystem::rename(tmp, target);
-  };
-  write(bin_path, [&](std::ofstream& f) {
-    const std::uint32_t version = 1, reserved = 0;
-    const std::uint64_t count = weights.size();
-    f.write(kWeightsMagic, sizeof(kWeightsMagic));
-    f.write(reinterpret_cast<const char*>(&version), sizeof(version));
-    f.write(reinterpret_cast<const char*>(&reserved), sizeof(reserved));
-    f.write(reinterpret_cast<const char*>(&count), sizeof(count));
-    f.write(reinterpret_cast<const char*>(weights.data()),
-            static_cast<std::streamsize>(weights.size() * sizeof(float)));
-  });
-  write(json_path, [&](std::ofstream& f) { f << j.dump(2) << '\n'; });
+// Writes under a temporary name, then renames: a crash never leaves a half-written model.
+template <typename Body>
+void write_atomically(const std::filesystem::path& target, const Body& body) {
+  std::filesystem::path tmp = target;
+  tmp += ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw ModelFileError(Reason::write_failed, target, "cannot open for writing");
+    body(f);
+    f.flush();
+    if (!f) throw ModelFileError(Reason::write_failed, target, "write failed");
+  }
+  std::filesystem::rename(tmp, target);
+}
+
+void write_weights(std::ofstream& f, const AlignedFloats& weights) {
+  const std::uint32_t version = 1, reserved = 0;
+  const std::uint64_t count = weights.size();
+  f.write(kWeightsMagic, sizeof(kWeightsMagic));
+  f.write(reinterpret_cast<const char*>(&version), sizeof(version));
+  f.write(reinterpret_cast<const char*>(&reserved), sizeof(reserved));
+  f.write(reinterpret_cast<const char*>(&count), sizeof(count));
+  f.write(reinterpret_cast<const char*>(weights.data()),
+          static_cast<std::streamsize>(weights.size() * sizeof(float)));
+}
+
+}  // namespace
+
+void save_model(const Model& model, const std::filesystem::path& json_path) {
+  const AlignedFloats weights = saveable_weights(model, json_path);
+  const std::filesystem::path bin_path = weights_path_for(json_path);
+  const json j = header_to_json(model, weights, bin_path);
+  // The weights first: a header is never in place before the weights it names.
+  write_atomically(bin_path, [&](std::ofstream& f) { write_weights(f, weights); });
+  write_atomically(json_path, [&](std::ofstream& f) { f << j.dump(2) << '\n'; });
 }
 
 EvaluationReport evaluate_model(const Model& model, const Dataset& test) {
@@ -412,20 +451,19 @@ EvaluationReport evaluate_model(const Model& model, const Dataset& test) {
   return evaluate(y, model.predict(x), h.training.output_mean, names, units);
 }
 
-Model load_model(const std::filesystem::path& json_path) {
-  const Reader r(json_path);
+namespace {
+
+json parse_header(const Reader& r, const std::filesystem::path& json_path) {
   json j;
-  {
-    std::error_code ec;
-    if (std::filesystem::is_directory(json_path, ec))
-      r.fail(Reason::cannot_open, "is a directory, not a model header");
-    std::ifstream f(json_path);
-    if (!f) r.fail(Reason::cannot_open, "cannot open model header");
-    try {
-      j = json::parse(f);
-    } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
-      r.fail(Reason::malformed_json, std::string("not valid JSON: ") + e.what());
-    }
+  std::error_code ec;
+  if (std::filesystem::is_directory(json_path, ec))
+    r.fail(Reason::cannot_open, "is a directory, not a model header");
+  std::ifstream f(json_path);
+  if (!f) r.fail(Reason::cannot_open, "cannot open model header");
+  try {
+    j = json::parse(f);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
+    r.fail(Reason::malformed_json, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) r.fail(Reason::malformed_json, "top level is not a JSON object");
   if (r.text(j, "format", "") != kModelFormatName)
@@ -435,7 +473,11 @@ Model load_model(const std::filesystem::path& json_path) {
     r.fail(Reason::wrong_version, "format_version " + std::to_string(version) +
                                       " is not supported (this build reads " +
                                       std::to_string(kModelFormatVersion) + ")");
-  ModelHeader h;
+  return j;
+}
+
+/// Task, whorl, epoch, variables and provenance; returns the "kind" ("mlp" or "kernel").
+std::string read_identity(const Reader& r, const json& j, ModelHeader& h) {
   h.task = r.text(j, "task", "");
   if (h.task.empty()) r.fail(Reason::bad_value, "'task' is empty");
   h.whorl = r.optional_index(j, "whorl");
@@ -447,100 +489,113 @@ Model load_model(const std::filesystem::path& json_path) {
   const std::string kind = r.text(j, "kind", "");
   if (kind != "mlp" && kind != "kernel")
     r.fail(Reason::bad_value, "'kind' must be 'mlp' or 'kernel', not '" + kind + "'");
-  const auto n_in = static_cast<Eigen::Index>(h.inputs.size());
-  const auto n_out = static_cast<Eigen::Index>(h.outputs.size());
+  return kind;
+}
 
+struct Scalers {
+  MinMaxScaler in;
+  MinMaxScaler out;
+};
+
+Scalers read_normalisation(const Reader& r, const json& j, Eigen::Index n_in, Eigen::Index n_out) {
   const json& norm = r.at(j, "normalisation", "");
   if (r.text(norm, "method", "normalisation") != "min-max")
     r.fail(Reason::bad_value, "'normalisation.method' must be 'min-max'");
-  const MinMaxScaler in{r.vector(norm, "input_min", "normalisation", n_in),
-                        r.vector(norm, "input_max", "normalisation", n_in)};
-  const MinMaxScaler out{r.vector(norm, "output_min", "normalisation", n_out),
-                         r.vector(norm, "output_max", "normalisation", n_out)};
-  if ((in.max.array() < in.min.array()).any() || (out.max.array() < out.min.array()).any())
+  Scalers s{{r.vector(norm, "input_min", "normalisation", n_in),
+             r.vector(norm, "input_max", "normalisation", n_in)},
+            {r.vector(norm, "output_min", "normalisation", n_out),
+             r.vector(norm, "output_max", "normalisation", n_out)}};
+  if ((s.in.max.array() < s.in.min.array()).any() || (s.out.max.array() < s.out.min.array()).any())
     r.fail(Reason::bad_value, "normalisation has a maximum below its minimum");
+  return s;
+}
 
+/// "input_ranges" repeats the input normalisation for readers; it must agree with it.
+void check_input_ranges(const Reader& r, const json& j, const std::vector<VariableSpec>& inputs,
+                        const MinMaxScaler& in) {
   const json& ranges = r.at(j, "input_ranges", "");
-  if (!ranges.is_array() || static_cast<Eigen::Index>(ranges.size()) != n_in)
+  if (!ranges.is_array() || ranges.size() != inputs.size())
     r.fail(Reason::shape_mismatch, "'input_ranges' must list one range per input");
   for (std::size_t i = 0; i < ranges.size(); ++i) {
     const std::string p = "input_ranges[" + std::to_string(i) + "]";
     const auto c = static_cast<Eigen::Index>(i);
-    if (r.text(ranges[i], "name", p) != h.inputs[i].name)
+    if (r.text(ranges[i], "name", p) != inputs[i].name)
       r.fail(Reason::bad_value, "'" + p + ".name' does not match inputs");
     if (static_cast<float>(r.number(ranges[i], "min", p)) != in.min(c) ||
         static_cast<float>(r.number(ranges[i], "max", p)) != in.max(c))
       r.fail(Reason::bad_value, "'" + p + "' disagrees with normalisation.input_min/max");
   }
+}
 
+TrainingSummary read_training(const Reader& r, const json& j, Eigen::Index n_out) {
+  TrainingSummary s;
   const json& t = r.at(j, "training", "");
-  h.training.data_file = r.text(t, "data_file", "training");
-  h.training.samples = static_cast<Eigen::Index>(r.integer(t, "samples", "training"));
-  h.training.validation_samples =
-      static_cast<Eigen::Index>(r.integer(t, "validation_samples", "training"));
-  h.training.seed = r.at(t, "seed", "training").is_number_unsigned()
-                        ? r.at(t, "seed", "training").get<std::uint64_t>()
-                        : static_cast<std::uint64_t>(r.integer(t, "seed", "training"));
-  h.training.output_mean = r.vector(t, "output_mean", "training", n_out);
+  s.data_file = r.text(t, "data_file", "training");
+  s.samples = static_cast<Eigen::Index>(r.integer(t, "samples", "training"));
+  s.validation_samples = static_cast<Eigen::Index>(r.integer(t, "validation_samples", "training"));
+  s.seed = r.at(t, "seed", "training").is_number_unsigned()
+               ? r.at(t, "seed", "training").get<std::uint64_t>()
+               : static_cast<std::uint64_t>(r.integer(t, "seed", "training"));
+  s.output_mean = r.vector(t, "output_mean", "training", n_out);
   const json& cols = r.at(t, "columns", "training");
   if (!cols.is_array()) r.fail(Reason::bad_value, "'training.columns' is not an array");
   for (std::size_t i = 0; i < cols.size(); ++i) {
     const std::string p = "training.columns[" + std::to_string(i) + "]";
-    h.training.columns.push_back({r.text(cols[i], "name", p), r.number(cols[i], "mean", p),
-                                  r.number(cols[i], "std", p), r.number(cols[i], "min", p),
-                                  r.number(cols[i], "max", p)});
+    s.columns.push_back({r.text(cols[i], "name", p), r.number(cols[i], "mean", p),
+                         r.number(cols[i], "std", p), r.number(cols[i], "min", p),
+                         r.number(cols[i], "max", p)});
   }
-  h.training.details = r.at(t, "details", "training");
-  h.metrics = r.at(j, "metrics", "");
-  if (!h.metrics.is_object()) r.fail(Reason::bad_value, "'metrics' is not an object");
+  s.details = r.at(t, "details", "training");
+  return s;
+}
 
-  // Weights: the count from the architecture, the header and the binary file must all agree.
-  const json& a = r.at(j, "architecture", "");
-  std::size_t expected = 0;
-  MlpArchitecture arch;
-  KernelRegressor kr;
-  Eigen::Index n_centres = 0;
-  if (kind == "mlp") {
-    // Range-checked before narrowing to int: 2^32 + 1 hidden layers must not pass as 1.
-    const long long hidden_layers = r.integer(a, "hidden_layers", "architecture");
-    const long long neurons = r.integer(a, "neurons", "architecture");
-    if (hidden_layers <= 0 || neurons <= 0 || hidden_layers > 10000 || neurons > 100000)
-      r.fail(Reason::bad_value,
-             "'architecture' needs positive hidden_layers (at most 10000) and neurons (at most "
-             "100000)");
-    arch = {static_cast<int>(n_in), static_cast<int>(n_out), static_cast<int>(hidden_layers),
-            static_cast<int>(neurons)};
-    if (r.text(a, "activation", "architecture") != "relu" ||
-        r.text(a, "output_activation", "architecture") != "linear")
-      r.fail(Reason::bad_value, "only relu hidden layers with a linear output are supported");
-    const json& sizes = r.at(a, "layer_sizes", "architecture");
-    if (!sizes.is_array() || sizes != json(arch.layer_sizes()))
-      r.fail(
-          Reason::shape_mismatch,
-          "'architecture.layer_sizes' does not match inputs, outputs, hidden_layers and neurons");
-    expected = arch.parameter_count();
-    if (static_cast<std::size_t>(r.integer(a, "parameters", "architecture")) != expected)
-      r.fail(Reason::shape_mismatch,
-             "'architecture.parameters' is not " + std::to_string(expected));
-  } else {
-    try {
-      kr.method = kernel_method_from_string(r.text(a, "method", "architecture"));
-    } catch (const std::invalid_argument& e) {
-      r.fail(Reason::bad_value, e.what());
-    }
-    if (r.text(a, "kernel", "architecture") != "gaussian")
-      r.fail(Reason::bad_value, "only the gaussian kernel is supported");
-    kr.bandwidth = static_cast<float>(r.number(a, "bandwidth", "architecture"));
-    kr.ridge = static_cast<float>(r.number(a, "ridge", "architecture"));
-    kr.offset = r.vector(a, "offset", "architecture", n_out);
-    const long long centres = r.integer(a, "centres", "architecture");
-    if (centres <= 0 || centres > 10'000'000)
-      r.fail(Reason::bad_value, "'architecture.centres' must be in 1..10000000");
-    n_centres = static_cast<Eigen::Index>(centres);
-    // Allocated only once the weights file is known to hold them (below).
-    expected = static_cast<std::size_t>(n_centres) * static_cast<std::size_t>(n_in + n_out);
+MlpArchitecture read_mlp_architecture(const Reader& r, const json& a, Eigen::Index n_in,
+                                      Eigen::Index n_out) {
+  // Range-checked before narrowing to int: 2^32 + 1 hidden layers must not pass as 1.
+  const long long hidden_layers = r.integer(a, "hidden_layers", "architecture");
+  const long long neurons = r.integer(a, "neurons", "architecture");
+  if (hidden_layers <= 0 || neurons <= 0 || hidden_layers > 10000 || neurons > 100000)
+    r.fail(Reason::bad_value,
+           "'architecture' needs positive hidden_layers (at most 10000) and neurons (at most "
+           "100000)");
+  const MlpArchitecture arch{static_cast<int>(n_in), static_cast<int>(n_out),
+                             static_cast<int>(hidden_layers), static_cast<int>(neurons)};
+  if (r.text(a, "activation", "architecture") != "relu" ||
+      r.text(a, "output_activation", "architecture") != "linear")
+    r.fail(Reason::bad_value, "only relu hidden layers with a linear output are supported");
+  const json& sizes = r.at(a, "layer_sizes", "architecture");
+  if (!sizes.is_array() || sizes != json(arch.layer_sizes()))
+    r.fail(Reason::shape_mismatch,
+           "'architecture.layer_sizes' does not match inputs, outputs, hidden_layers and neurons");
+  const std::size_t expected = arch.parameter_count();
+  if (static_cast<std::size_t>(r.integer(a, "parameters", "architecture")) != expected)
+    r.fail(Reason::shape_mismatch, "'architecture.parameters' is not " + std::to_string(expected));
+  return arch;
+}
+
+/// Everything of the kernel model but its centres and coefficients; returns the centre count.
+Eigen::Index read_kernel_architecture(const Reader& r, const json& a, Eigen::Index n_out,
+                                      KernelRegressor& kr) {
+  try {
+    kr.method = kernel_method_from_string(r.text(a, "method", "architecture"));
+  } catch (const std::invalid_argument& e) {
+    r.fail(Reason::bad_value, e.what());
   }
-  const json& w = r.at(j, "weights", "");
+  if (r.text(a, "kernel", "architecture") != "gaussian")
+    r.fail(Reason::bad_value, "only the gaussian kernel is supported");
+  kr.bandwidth = static_cast<float>(r.number(a, "bandwidth", "architecture"));
+  kr.ridge = static_cast<float>(r.number(a, "ridge", "architecture"));
+  kr.offset = r.vector(a, "offset", "architecture", n_out);
+  const long long centres = r.integer(a, "centres", "architecture");
+  if (centres <= 0 || centres > 10'000'000)
+    r.fail(Reason::bad_value, "'architecture.centres' must be in 1..10000000");
+  return static_cast<Eigen::Index>(centres);
+}
+
+/// The "weights" object's path to the binary file, once its type and count are checked.
+std::filesystem::path weights_file_of(const Reader& r, const json& w,
+                                      const std::filesystem::path& json_path,
+                                      std::size_t expected) {
   if (r.text(w, "dtype", "weights") != "float32" || r.text(w, "byte_order", "weights") != "little")
     r.fail(Reason::bad_value, "weights must be little-endian float32");
   const long long count = r.integer(w, "count", "weights");
@@ -550,13 +605,18 @@ Model load_model(const std::filesystem::path& json_path) {
   const std::string file = r.text(w, "file", "weights");
   if (file.empty() || std::filesystem::path(file).filename() != std::filesystem::path(file))
     r.fail(Reason::bad_value, "'weights.file' must be a plain file name beside the header");
-  const std::filesystem::path bin_path = json_path.parent_path() / file;
-  const Reader rb(bin_path);
+  return json_path.parent_path() / file;
+}
+
+/// Opens the weights file and checks its header; returns the file's size in bytes.
+std::size_t open_weights(const Reader& rb, const std::filesystem::path& bin_path,
+                         const std::filesystem::path& json_path, std::size_t expected,
+                         std::ifstream& bf) {
   std::error_code ec;
   if (std::filesystem::exists(bin_path, ec) && !std::filesystem::is_regular_file(bin_path, ec))
     rb.fail(Reason::weights_missing,
             "weights path is not a regular file (named by " + json_path.string() + ")");
-  std::ifstream bf(bin_path, std::ios::binary);
+  bf.open(bin_path, std::ios::binary);
   if (!bf)
     rb.fail(Reason::weights_missing,
             "weights file missing or unreadable (named by " + json_path.string() + ")");
@@ -580,6 +640,17 @@ Model load_model(const std::filesystem::path& json_path) {
   if (bin_count != expected)
     rb.fail(Reason::shape_mismatch, "weights file holds " + std::to_string(bin_count) +
                                         " floats, the header needs " + std::to_string(expected));
+  return size;
+}
+
+/// The weights: the count from the architecture, the header and the binary file must all agree.
+AlignedFloats read_weights(const Reader& r, const json& j, const std::filesystem::path& json_path,
+                           std::size_t expected) {
+  const json& w = r.at(j, "weights", "");
+  const std::filesystem::path bin_path = weights_file_of(r, w, json_path, expected);
+  const Reader rb(bin_path);
+  std::ifstream bf;
+  const std::size_t size = open_weights(rb, bin_path, json_path, expected, bf);
   const std::size_t payload = expected * sizeof(float);
   if (size < kWeightsHeaderBytes + payload)
     rb.fail(Reason::truncated_weights,
@@ -596,13 +667,15 @@ Model load_model(const std::filesystem::path& json_path) {
   for (std::size_t i = 0; i < weights.size(); ++i)
     if (!std::isfinite(weights[i]))
       rb.fail(Reason::non_finite, "weight " + std::to_string(i) + " is NaN or infinite");
+  return weights;
+}
 
-  if (kind == "mlp") {
-    MlpRegressor m{in, out, Mlp(arch, std::move(weights))};
-    return Model(std::move(h), std::move(m));
-  }
-  kr.input_scaler = in;
-  kr.output_scaler = out;
+Model kernel_model(const Reader& r, ModelHeader h, KernelRegressor kr, const Scalers& s,
+                   Eigen::Index n_centres, const AlignedFloats& weights) {
+  const auto n_in = static_cast<Eigen::Index>(h.inputs.size());
+  const auto n_out = static_cast<Eigen::Index>(h.outputs.size());
+  kr.input_scaler = s.in;
+  kr.output_scaler = s.out;
   kr.centres.resize(n_in, n_centres);
   kr.coefficients.resize(n_centres, n_out);
   std::memcpy(kr.centres.data(), weights.data(),
@@ -615,6 +688,37 @@ Model load_model(const std::filesystem::path& json_path) {
     r.fail(Reason::bad_value, e.what());
   }
   return Model(std::move(h), std::move(kr));
+}
+
+}  // namespace
+
+Model load_model(const std::filesystem::path& json_path) {
+  const Reader r(json_path);
+  const json j = parse_header(r, json_path);
+  ModelHeader h;
+  const std::string kind = read_identity(r, j, h);
+  const auto n_in = static_cast<Eigen::Index>(h.inputs.size());
+  const auto n_out = static_cast<Eigen::Index>(h.outputs.size());
+  const Scalers scalers = read_normalisation(r, j, n_in, n_out);
+  check_input_ranges(r, j, h.inputs, scalers.in);
+  h.training = read_training(r, j, n_out);
+  h.metrics = r.at(j, "metrics", "");
+  if (!h.metrics.is_object()) r.fail(Reason::bad_value, "'metrics' is not an object");
+
+  const json& a = r.at(j, "architecture", "");
+  if (kind == "mlp") {
+    const MlpArchitecture arch = read_mlp_architecture(r, a, n_in, n_out);
+    AlignedFloats weights = read_weights(r, j, json_path, arch.parameter_count());
+    MlpRegressor m{scalers.in, scalers.out, Mlp(arch, std::move(weights))};
+    return Model(std::move(h), std::move(m));
+  }
+  KernelRegressor kr;
+  const Eigen::Index n_centres = read_kernel_architecture(r, a, n_out, kr);
+  // Allocated only once the weights file is known to hold them.
+  const std::size_t expected =
+      static_cast<std::size_t>(n_centres) * static_cast<std::size_t>(n_in + n_out);
+  const AlignedFloats weights = read_weights(r, j, json_path, expected);
+  return kernel_model(r, std::move(h), std::move(kr), scalers, n_centres, weights);
 }
 
 }  // namespace datethin::learning
