@@ -112,12 +112,19 @@ const StageRecord* revision_run(
 
 }  // namespace
 
-ChainSummary ChainBook::summarize() const {
-  ChainSummary s;
+namespace {
 
-  // Outcomes per task, the first (by wall time) decides how the task ended.
-  std::map<std::uint64_t, std::vector<const OutcomeRecord*>> by_task;
-  for (const auto& o : outcomes_) by_task[o.task_id].push_back(&o);
+using TaskKey = std::pair<std::uint64_t, std::uint32_t>;
+using FrameMap = std::map<std::pair<std::string, std::uint64_t>, FrameRecord>;
+using ParametersMap = std::map<TaskKey, ParametersRecord>;
+using StageMap = std::map<TaskKey, StageRecord>;
+using TruthMap = std::map<std::uint64_t, TruthRecord>;
+// Outcomes per task id, by wall time: the first decides how the task ended.
+using OutcomesByTask = std::map<std::uint64_t, std::vector<const OutcomeRecord*>>;
+
+OutcomesByTask outcomes_by_task(const std::vector<OutcomeRecord>& outcomes, ChainSummary& s) {
+  OutcomesByTask by_task;
+  for (const auto& o : outcomes) by_task[o.task_id].push_back(&o);
   for (auto& [id, list] : by_task) {
     std::sort(list.begin(), list.end(),
               [](const auto* a, const auto* b) { return a->stamp.wall_ns < b->stamp.wall_ns; });
@@ -126,9 +133,12 @@ ChainSummary ChainBook::summarize() const {
       s.duplicate_ids.push_back(id);
     }
   }
+  return by_task;
+}
 
+void count_bunches(const TruthMap& truths, const OutcomesByTask& by_task, ChainSummary& s) {
   std::set<std::uint64_t> ids;
-  for (const auto& [id, t] : truths_) ids.insert(id);
+  for (const auto& [id, t] : truths) ids.insert(id);
   if (ids.empty()) {
     for (const auto& [id, list] : by_task) ids.insert(id);
   }
@@ -139,7 +149,9 @@ ChainSummary ChainBook::summarize() const {
       s.missing_ids.push_back(id);
     }
   }
+}
 
+void group_rejections(const OutcomesByTask& by_task, ChainSummary& s) {
   std::map<std::tuple<std::string, std::string, std::string>, RejectionGroup> groups;
   for (const auto& [id, list] : by_task) {
     const OutcomeRecord& o = *list.front();
@@ -160,44 +172,61 @@ ChainSummary ChainBook::summarize() const {
   for (auto& [key, g] : groups) s.rejections.push_back(g);
   std::stable_sort(s.rejections.begin(), s.rejections.end(),
                    [](const auto& a, const auto& b) { return a.count > b.count; });
+}
 
-  // Latency per stage, matched by (task id, revision) and the frame's (camera id, sequence).
+struct PlanningLatency {
   LatencyRow fusion{"fusion: CameraFrame -> TaskParameters", {}, {}};
   LatencyRow mapper{"mapper: TaskParameters -> MetaParameters", {}, {}};
   LatencyRow planner{"planner: MetaParameters -> Trajectory", {}, {}};
   LatencyRow to_plan{"frame to plan: CameraFrame -> Trajectory", {}, {}};
-  LatencyRow arm{"arm: Trajectory -> TaskOutcome (queue + motion)", {}, {}};
-  LatencyRow end_to_end{"end to end: first CameraFrame -> TaskOutcome", {}, {}};
+};
+
+// Matched by (task id, revision) and the frame's (camera id, sequence); counts re-plans.
+PlanningLatency planning_latency(const FrameMap& frames, const ParametersMap& parameters,
+                                 const StageMap& meta, const StageMap& trajectories,
+                                 ChainSummary& s) {
+  PlanningLatency l;
   const auto frame_of = [&](const ParametersRecord& p) -> const FrameRecord* {
-    const auto it = frames_.find({p.camera_id, p.frame_sequence});
-    return it == frames_.end() ? nullptr : &it->second;
+    const auto it = frames.find({p.camera_id, p.frame_sequence});
+    return it == frames.end() ? nullptr : &it->second;
   };
-  for (const auto& [key, p] : parameters_) {
-    if (const auto* f = frame_of(p)) fusion.samples_ms.push_back(ms_between(f->stamp, p.stamp));
+  for (const auto& [key, p] : parameters) {
+    if (const auto* f = frame_of(p)) l.fusion.samples_ms.push_back(ms_between(f->stamp, p.stamp));
   }
-  for (const auto& [key, m] : meta_) {
-    if (const auto it = parameters_.find(key); it != parameters_.end()) {
-      mapper.samples_ms.push_back(ms_between(it->second.stamp, m.stamp));
+  for (const auto& [key, m] : meta) {
+    if (const auto it = parameters.find(key); it != parameters.end()) {
+      l.mapper.samples_ms.push_back(ms_between(it->second.stamp, m.stamp));
     }
   }
-  for (const auto& [key, t] : trajectories_) {
+  for (const auto& [key, t] : trajectories) {
     if (t.replanned) ++s.replanned;
-    if (const auto it = meta_.find(key); it != meta_.end())
-      planner.samples_ms.push_back(ms_between(it->second.stamp, t.stamp));
-    if (const auto it = parameters_.find(key); it != parameters_.end()) {
+    if (const auto it = meta.find(key); it != meta.end())
+      l.planner.samples_ms.push_back(ms_between(it->second.stamp, t.stamp));
+    if (const auto it = parameters.find(key); it != parameters.end()) {
       if (const auto* f = frame_of(it->second))
-        to_plan.samples_ms.push_back(ms_between(f->stamp, t.stamp));
+        l.to_plan.samples_ms.push_back(ms_between(f->stamp, t.stamp));
     }
   }
-  std::map<std::uint64_t, Stamp> first_frame;  // per bunch id
+  return l;
+}
+
+/// The earliest frame stamp of the run; per bunch id, the earliest frame of that bunch.
+Stamp first_frames(const FrameMap& frames, std::map<std::uint64_t, Stamp>& first_frame) {
   Stamp first{std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
-  for (const auto& [key, f] : frames_) {
+  for (const auto& [key, f] : frames) {
     first.wall_ns = std::min(first.wall_ns, f.stamp.wall_ns);
     first.source_ns = std::min(first.source_ns, f.stamp.source_ns);
     if (f.bunch_id == 0) continue;
     auto [it, inserted] = first_frame.emplace(f.bunch_id, f.stamp);
     if (!inserted && f.stamp.wall_ns < it->second.wall_ns) it->second = f.stamp;
   }
+  return first;
+}
+
+/// Fills the arm and end-to-end rows; returns the latest deciding outcome's stamp.
+Stamp outcome_latency(const OutcomesByTask& by_task, const StageMap& trajectories,
+                      const std::map<std::uint64_t, Stamp>& first_frame, LatencyRow& arm,
+                      LatencyRow& end_to_end) {
   Stamp last{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min()};
   for (const auto& [id, list] : by_task) {
     const OutcomeRecord& o = *list.front();
@@ -208,10 +237,116 @@ ChainSummary ChainBook::summarize() const {
     }
     if (!o.done) continue;
     // The trajectory the arm ran.
-    if (const StageRecord* t = revision_run(trajectories_, o))
+    if (const StageRecord* t = revision_run(trajectories, o))
       arm.samples_ms.push_back(ms_between(t->stamp, o.stamp));
   }
-  for (auto* row : {&fusion, &mapper, &planner, &to_plan, &arm, &end_to_end}) {
+  return last;
+}
+
+void score_tasks(const OutcomesByTask& by_task, const TruthMap& truths, const StageMap& meta,
+                 ChainSummary& s) {
+  for (const auto& [id, list] : by_task) {
+    const OutcomeRecord& o = *list.front();
+    if (!o.done || o.fruits_left < 0) continue;
+    const auto t = truths.find(o.bunch_id);
+    if (t == truths.end()) continue;
+    ScoredTask st;
+    st.task_id = id;
+    st.whorl = t->second.whorl;
+    st.epoch = t->second.epoch;
+    st.true_cm = t->second.remaining_length_cm;
+    st.planned_cm = o.planned_remaining_length_cm;
+    st.achieved_cm = o.achieved_remaining_length_cm;
+    if (const StageRecord* m = revision_run(meta, o)) st.fixed_cm = m->fixed_length_cm;
+    st.movement_error_mm = o.movement_error_m * 1e3;
+    st.fruits_left = o.fruits_left;
+    st.fruits_target = t->second.target_fruits_left;
+    s.scored.push_back(st);
+  }
+}
+
+// Per whorl x epoch: the sum of true L and the count.
+using TrueLengthSums = std::map<std::pair<int, int>, std::pair<double, int>>;
+
+TrueLengthSums true_length_sums(const std::vector<ScoredTask>& scored) {
+  TrueLengthSums sums;
+  for (const auto& st : scored) {
+    auto& [sum, n] = sums[{st.whorl, st.epoch}];
+    sum += st.true_cm;
+    ++n;
+  }
+  return sums;
+}
+
+void add_accuracy_rows(const TrueLengthSums& sums, ChainSummary& s) {
+  for (const auto& [combination, sum] : sums) {
+    std::vector<ScoredTask> cuts;
+    std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
+                 [&combination = combination](const ScoredTask& st) {
+                   return std::pair(st.whorl, st.epoch) == combination;
+                 });
+    s.accuracy.push_back(accuracy_of(cuts, combination.first, combination.second));
+  }
+  s.accuracy.push_back(accuracy_of(s.scored));
+  s.chain_msae = s.accuracy.back().chain_msae;
+  s.mapping_msae = s.accuracy.back().mapping_msae;
+}
+
+void summarize_accuracy(ChainSummary& s) {
+  if (s.scored.empty()) return;
+  std::vector<double> truth, achieved, planned, trivial, length_error, movement, fruit_error;
+  TrueLengthSums sums = true_length_sums(s.scored);
+  double left = 0, target = 0;
+  std::size_t exact = 0;
+  for (const auto& st : s.scored) {
+    truth.push_back(st.true_cm);
+    achieved.push_back(st.achieved_cm);
+    planned.push_back(st.planned_cm);
+    const auto& [sum, n] = sums[{st.whorl, st.epoch}];
+    trivial.push_back(sum / n);
+    length_error.push_back(st.achieved_cm - st.true_cm);
+    movement.push_back(st.movement_error_mm);
+    fruit_error.push_back(static_cast<double>(st.fruits_left - st.fruits_target));
+    left += static_cast<double>(st.fruits_left);
+    target += static_cast<double>(st.fruits_target);
+    if (st.fruits_left == st.fruits_target) ++exact;
+  }
+  try {
+    s.trivial_msae = mean_scaled_absolute_error(truth, trivial);
+  } catch (const std::domain_error&) {
+    // A true L of zero: MSAE undefined; the signed errors below still say how the cuts went.
+  }
+  try {
+    s.execution_msae = mean_scaled_absolute_error(planned, achieved);
+  } catch (const std::domain_error&) {
+    // A planned L of zero: the execution error has no scale.
+  }
+  add_accuracy_rows(sums, s);
+  s.length_error_cm = distribution(length_error);
+  s.movement_error_mm = distribution(movement);
+  s.fruit_error = distribution(fruit_error);
+  const auto n = static_cast<double>(s.scored.size());
+  s.fruits_left_mean = left / n;
+  s.fruits_target_mean = target / n;
+  s.fruits_exact_fraction = static_cast<double>(exact) / n;
+}
+
+}  // namespace
+
+ChainSummary ChainBook::summarize() const {
+  ChainSummary s;
+  const OutcomesByTask by_task = outcomes_by_task(outcomes_, s);
+  count_bunches(truths_, by_task, s);
+  group_rejections(by_task, s);
+
+  PlanningLatency planning = planning_latency(frames_, parameters_, meta_, trajectories_, s);
+  std::map<std::uint64_t, Stamp> first_frame;  // per bunch id
+  const Stamp first = first_frames(frames_, first_frame);
+  LatencyRow arm{"arm: Trajectory -> TaskOutcome (queue + motion)", {}, {}};
+  LatencyRow end_to_end{"end to end: first CameraFrame -> TaskOutcome", {}, {}};
+  const Stamp last = outcome_latency(by_task, trajectories_, first_frame, arm, end_to_end);
+  for (auto* row : {&planning.fusion, &planning.mapper, &planning.planner, &planning.to_plan, &arm,
+                    &end_to_end}) {
     row->ms = distribution(row->samples_ms);
     s.latency.push_back(*row);
   }
@@ -222,78 +357,8 @@ ChainSummary ChainBook::summarize() const {
     s.throughput_per_s = static_cast<double>(s.completed) / s.wall_span_s;
   }
 
-  // Accuracy against BunchTruth.
-  for (const auto& [id, list] : by_task) {
-    const OutcomeRecord& o = *list.front();
-    if (!o.done || o.fruits_left < 0) continue;
-    const auto t = truths_.find(o.bunch_id);
-    if (t == truths_.end()) continue;
-    ScoredTask st;
-    st.task_id = id;
-    st.whorl = t->second.whorl;
-    st.epoch = t->second.epoch;
-    st.true_cm = t->second.remaining_length_cm;
-    st.planned_cm = o.planned_remaining_length_cm;
-    st.achieved_cm = o.achieved_remaining_length_cm;
-    if (const StageRecord* m = revision_run(meta_, o)) st.fixed_cm = m->fixed_length_cm;
-    st.movement_error_mm = o.movement_error_m * 1e3;
-    st.fruits_left = o.fruits_left;
-    st.fruits_target = t->second.target_fruits_left;
-    s.scored.push_back(st);
-  }
-  if (!s.scored.empty()) {
-    std::vector<double> truth, achieved, planned, trivial, length_error, movement, fruit_error;
-    std::map<std::pair<int, int>, std::pair<double, int>>
-        sums;  // per combination: sum of true L, count
-    for (const auto& st : s.scored) {
-      auto& [sum, n] = sums[{st.whorl, st.epoch}];
-      sum += st.true_cm;
-      ++n;
-    }
-    double left = 0, target = 0;
-    std::size_t exact = 0;
-    for (const auto& st : s.scored) {
-      truth.push_back(st.true_cm);
-      achieved.push_back(st.achieved_cm);
-      planned.push_back(st.planned_cm);
-      const auto& [sum, n] = sums[{st.whorl, st.epoch}];
-      trivial.push_back(sum / n);
-      length_error.push_back(st.achieved_cm - st.true_cm);
-      movement.push_back(st.movement_error_mm);
-      fruit_error.push_back(static_cast<double>(st.fruits_left - st.fruits_target));
-      left += static_cast<double>(st.fruits_left);
-      target += static_cast<double>(st.fruits_target);
-      if (st.fruits_left == st.fruits_target) ++exact;
-    }
-    try {
-      s.trivial_msae = mean_scaled_absolute_error(truth, trivial);
-    } catch (const std::domain_error&) {
-      // A true L of zero: MSAE undefined; the signed errors below still say how the cuts went.
-    }
-    try {
-      s.execution_msae = mean_scaled_absolute_error(planned, achieved);
-    } catch (const std::domain_error&) {
-      // A planned L of zero: the execution error has no scale.
-    }
-    for (const auto& [combination, sum] : sums) {
-      std::vector<ScoredTask> cuts;
-      std::copy_if(s.scored.begin(), s.scored.end(), std::back_inserter(cuts),
-                   [&combination = combination](const ScoredTask& st) {
-                     return std::pair(st.whorl, st.epoch) == combination;
-                   });
-      s.accuracy.push_back(accuracy_of(cuts, combination.first, combination.second));
-    }
-    s.accuracy.push_back(accuracy_of(s.scored));
-    s.chain_msae = s.accuracy.back().chain_msae;
-    s.mapping_msae = s.accuracy.back().mapping_msae;
-    s.length_error_cm = distribution(length_error);
-    s.movement_error_mm = distribution(movement);
-    s.fruit_error = distribution(fruit_error);
-    const auto n = static_cast<double>(s.scored.size());
-    s.fruits_left_mean = left / n;
-    s.fruits_target_mean = target / n;
-    s.fruits_exact_fraction = static_cast<double>(exact) / n;
-  }
+  score_tasks(by_task, truths_, meta_, s);
+  summarize_accuracy(s);
   return s;
 }
 
