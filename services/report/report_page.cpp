@@ -184,20 +184,16 @@ std::vector<double> moving_target_errors_mm(const RunData& run) {
   return out;
 }
 
-std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary,
-                                 const std::filesystem::path& dir, const std::string& gnuplot) {
-  const auto data = dir / "plots";
-  std::filesystem::create_directories(data);
-  std::vector<Figure> figures;
-  std::string script =
-      "set terminal pngcairo size 900,600 enhanced font 'sans,11'\n"
-      "set grid\n"
-      "set style fill solid 0.6 border -1\n"
-      "bin(x, w) = w * floor(x / w) + w / 2.0\n";
+namespace {
 
-  const auto histogram = [&](const std::string& name, const std::vector<double>& values,
-                             const std::string& xlabel, const std::string& title,
-                             const std::string& caption) {
+// The gnuplot script being written, the figures it will draw and the folder of its data files.
+struct PlotScript {
+  std::filesystem::path data;
+  std::string script;
+  std::vector<Figure> figures;
+
+  void histogram(const std::string& name, const std::vector<double>& values,
+                 const std::string& xlabel, const std::string& title, const std::string& caption) {
     if (values.empty()) return;
     std::string text;
     for (const double v : values) text += fmt::format("{}\n", v);
@@ -211,121 +207,147 @@ std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary
         "notitle\n",
         name, title, xlabel, width);
     figures.push_back({name + ".png", caption});
-  };
+  }
+};
 
+void add_error_histograms(const RunData& run, const ChainSummary& summary, PlotScript& plots) {
   std::vector<double> length_error, movement;
   for (const auto& st : summary.scored) {
     length_error.push_back(st.achieved_cm - st.true_cm);
     movement.push_back(st.movement_error_mm);
   }
-  histogram("length_error", length_error, "achieved - true remaining length L [cm]",
-            fmt::format("Remaining length error over {} cuts", length_error.size()),
-            "Length error: the remaining length the arm's cut achieved minus BunchTruth's L (full "
-            "chain: perception, "
-            "learned mapping, planning, arm).");
-  histogram("movement_error", movement, "|tool at the cut - goal| [mm]",
-            fmt::format("Movement error over {} tasks", movement.size()),
-            "Movement error: distance from the arm's tool at the cut (thinning; the final tool "
-            "position for a throw) to the planned goal.");
+  plots.histogram("length_error", length_error, "achieved - true remaining length L [cm]",
+                  fmt::format("Remaining length error over {} cuts", length_error.size()),
+                  "Length error: the remaining length the arm's cut achieved minus BunchTruth's L "
+                  "(full chain: perception, "
+                  "learned mapping, planning, arm).");
+  plots.histogram("movement_error", movement, "|tool at the cut - goal| [mm]",
+                  fmt::format("Movement error over {} tasks", movement.size()),
+                  "Movement error: distance from the arm's tool at the cut (thinning; the final "
+                  "tool position for a throw) to the planned goal.");
   const auto moving = moving_target_errors_mm(run);
-  histogram("moving_target_error", moving, "|cut position - moving true goal| [mm]",
-            fmt::format("Cut error against the swaying target, {} bunches", moving.size()),
-            "Swaying bunches: distance from the final cut position to the true goal moved by the "
-            "sway at the moment "
-            "of the cut.");
+  plots.histogram("moving_target_error", moving, "|cut position - moving true goal| [mm]",
+                  fmt::format("Cut error against the swaying target, {} bunches", moving.size()),
+                  "Swaying bunches: distance from the final cut position to the true goal moved "
+                  "by the sway at the moment "
+                  "of the cut.");
+}
 
-  // Latency per stage: p50 and p99, log scale (the arm stage is seconds, the others milliseconds).
-  {
-    std::string text;
-    int rows = 0;
-    for (const auto& row : summary.latency) {
-      if (row.ms.count == 0) continue;
-      const auto colon = row.name.find(':');
-      text += fmt::format("\"{}\" {} {}\n", row.name.substr(0, colon), std::max(row.ms.p50, 1e-3),
-                          std::max(row.ms.p99, 1e-3));
-      ++rows;
-    }
-    if (rows > 0) {
-      write_file(data / "latency.dat", text);
-      script +=
-          "set output '../latency.png'\nset title 'Latency per stage (wall clock)'\nset xlabel ''\n"
-          "set ylabel 'ms'\nset logscale y\nset style data histograms\nset style histogram "
-          "clustered gap 1\n"
-          "set xtics rotate by -20\n"
-          "plot 'latency.dat' using 2:xtic(1) title 'p50' lc rgb '#4477aa', '' using 3 title 'p99' "
-          "lc rgb '#ee6677'\n"
-          "unset logscale\nset xtics norotate\nset style data points\n";
-      figures.push_back(
-          {"latency.png",
-           "Latency per stage from the samples' header wall-clock stamps, matched by task id and "
-           "revision: p50 and p99. The arm stage includes the queue and the motion (on the "
-           "simulated "
-           "clock, faster than real time)."});
-    }
+// Latency per stage: p50 and p99, log scale (the arm stage is seconds, the others milliseconds).
+void add_latency_plot(const ChainSummary& summary, PlotScript& plots) {
+  std::string text;
+  int rows = 0;
+  for (const auto& row : summary.latency) {
+    if (row.ms.count == 0) continue;
+    const auto colon = row.name.find(':');
+    text += fmt::format("\"{}\" {} {}\n", row.name.substr(0, colon), std::max(row.ms.p50, 1e-3),
+                        std::max(row.ms.p99, 1e-3));
+    ++rows;
   }
+  if (rows == 0) return;
+  write_file(plots.data / "latency.dat", text);
+  plots.script +=
+      "set output '../latency.png'\nset title 'Latency per stage (wall clock)'\nset xlabel ''\n"
+      "set ylabel 'ms'\nset logscale y\nset style data histograms\nset style histogram "
+      "clustered gap 1\n"
+      "set xtics rotate by -20\n"
+      "plot 'latency.dat' using 2:xtic(1) title 'p50' lc rgb '#4477aa', '' using 3 title 'p99' "
+      "lc rgb '#ee6677'\n"
+      "unset logscale\nset xtics norotate\nset style data points\n";
+  plots.figures.push_back(
+      {"latency.png",
+       "Latency per stage from the samples' header wall-clock stamps, matched by task id and "
+       "revision: p50 and p99. The arm stage includes the queue and the motion (on the "
+       "simulated "
+       "clock, faster than real time)."});
+}
 
-  // Planned paths (every revision) against the executed tool path.
-  for (const auto id : path_examples(run, 3)) {
-    const auto& paths = run.planned.at(id);
-    std::string plot = "splot ";
-    for (std::size_t i = 0; i < paths.size(); ++i) {
-      std::string text;
-      for (const auto& p : paths[i].points_m)
-        text += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
-      const std::string file = fmt::format("path_{}_planned_r{}.dat", id, paths[i].revision);
-      write_file(data / file, text);
-      // A legend entry for the first and the last plan; the re-plans between are thin lines.
-      const bool named = i == 0 || i + 1 == paths.size();
-      plot +=
-          named
-              ? fmt::format("'{}' using 1:2:3 with lines lw 2 title 'planned, revision {}{}', ",
-                            file, paths[i].revision,
-                            paths[i].replanned ? " (re-planned, last)" : "")
-              : fmt::format("'{}' using 1:2:3 with lines lw 0.5 lc rgb '#999999' notitle, ", file);
-    }
-    std::string text;
-    for (const auto& p : run.executed.at(id))
-      text += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
-    write_file(data / fmt::format("path_{}_executed.dat", id), text);
+std::string points_text(const std::vector<Eigen::Vector3d>& points_m) {
+  std::string text;
+  for (const auto& p : points_m) text += fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
+  return text;
+}
+
+// Writes each revision's planned path of task `id`; returns the splot clauses that draw them.
+std::string planned_path_clauses(std::uint64_t id, const std::vector<PlannedPath>& paths,
+                                 PlotScript& plots) {
+  std::string plot;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const std::string file = fmt::format("path_{}_planned_r{}.dat", id, paths[i].revision);
+    write_file(plots.data / file, points_text(paths[i].points_m));
+    // A legend entry for the first and the last plan; the re-plans between are thin lines.
+    const bool named = i == 0 || i + 1 == paths.size();
+    plot +=
+        named
+            ? fmt::format("'{}' using 1:2:3 with lines lw 2 title 'planned, revision {}{}', ", file,
+                          paths[i].revision, paths[i].replanned ? " (re-planned, last)" : "")
+            : fmt::format("'{}' using 1:2:3 with lines lw 0.5 lc rgb '#999999' notitle, ", file);
+  }
+  return plot;
+}
+
+// Planned paths (every revision) against the executed tool path.
+void add_path_plot(const RunData& run, std::uint64_t id, PlotScript& plots) {
+  const auto& paths = run.planned.at(id);
+  std::string plot = "splot " + planned_path_clauses(id, paths, plots);
+  write_file(plots.data / fmt::format("path_{}_executed.dat", id),
+             points_text(run.executed.at(id)));
+  plot += fmt::format(
+      "'path_{}_executed.dat' using 1:2:3 with lines lw 1 dt 2 lc rgb 'black' title 'executed "
+      "(ArmState)'",
+      id);
+  const auto& g = run.geometry.at(id);
+  if (g.goal_m) {
+    write_file(plots.data / fmt::format("path_{}_goal.dat", id),
+               fmt::format("{} {} {}\n", g.goal_m->x(), g.goal_m->y(), g.goal_m->z()));
     plot += fmt::format(
-        "'path_{}_executed.dat' using 1:2:3 with lines lw 1 dt 2 lc rgb 'black' title 'executed "
-        "(ArmState)'",
-        id);
-    const auto& g = run.geometry.at(id);
-    if (g.goal_m) {
-      write_file(data / fmt::format("path_{}_goal.dat", id),
-                 fmt::format("{} {} {}\n", g.goal_m->x(), g.goal_m->y(), g.goal_m->z()));
-      plot += fmt::format(
-          ", 'path_{}_goal.dat' using 1:2:3 with points pt 7 ps 2 lc rgb 'red' title 'goal'", id);
-    }
-    script += fmt::format(
-        "set output '../path_task{0}.png'\nset title 'Task {0}: planned and executed tool path "
-        "(base frame)'\n"
-        "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\nset view 60, 30\nset "
-        "ticslevel 0\n{1}\n",
-        id, plot);
-    figures.push_back(
-        {fmt::format("path_task{}.png", id),
-         fmt::format(
-             "Task {}: the planner's Tight DMP path{} and the tool path the arm executed.", id,
-             paths.size() > 1
-                 ? fmt::format(" ({} revisions: re-planned as the estimate moved)", paths.size())
-                 : std::string())});
+        ", 'path_{}_goal.dat' using 1:2:3 with points pt 7 ps 2 lc rgb 'red' title 'goal'", id);
   }
+  plots.script += fmt::format(
+      "set output '../path_task{0}.png'\nset title 'Task {0}: planned and executed tool path "
+      "(base frame)'\n"
+      "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\nset view 60, 30\nset "
+      "ticslevel 0\n{1}\n",
+      id, plot);
+  plots.figures.push_back(
+      {fmt::format("path_task{}.png", id),
+       fmt::format(
+           "Task {}: the planner's Tight DMP path{} and the tool path the arm executed.", id,
+           paths.size() > 1
+               ? fmt::format(" ({} revisions: re-planned as the estimate moved)", paths.size())
+               : std::string())});
+}
 
-  write_file(data / "plots.gp", script);
-  if (const int rc = run_in(data, gnuplot, "plots.gp"); rc != 0) {
+}  // namespace
+
+std::vector<Figure> plot_figures(const RunData& run, const ChainSummary& summary,
+                                 const std::filesystem::path& dir, const std::string& gnuplot) {
+  PlotScript plots{dir / "plots", {}, {}};
+  std::filesystem::create_directories(plots.data);
+  plots.script =
+      "set terminal pngcairo size 900,600 enhanced font 'sans,11'\n"
+      "set grid\n"
+      "set style fill solid 0.6 border -1\n"
+      "bin(x, w) = w * floor(x / w) + w / 2.0\n";
+  add_error_histograms(run, summary, plots);
+  add_latency_plot(summary, plots);
+  for (const auto id : path_examples(run, 3)) add_path_plot(run, id, plots);
+
+  write_file(plots.data / "plots.gp", plots.script);
+  if (const int rc = run_in(plots.data, gnuplot, "plots.gp"); rc != 0) {
     throw std::runtime_error(
         fmt::format("{} plots.gp in {} failed (exit code {}); is gnuplot installed "
                     "(deploy/install-deps.sh)?",
-                    gnuplot, data.string(), rc));
+                    gnuplot, plots.data.string(), rc));
   }
-  return figures;
+  return plots.figures;
 }
 
-void write_page(const std::filesystem::path& dir, const ChainSummary& summary,
-                const std::vector<Figure>& figures, const std::string& recording_path,
-                const std::string& summary_text, const std::vector<double>& moving_errors_mm) {
+namespace {
+
+std::string page_head(const ChainSummary& summary, const std::string& recording_path,
+                      const std::string& summary_text,
+                      const std::vector<double>& moving_errors_mm) {
   std::string html =
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>datethin main job "
       "report</title>\n"
@@ -353,7 +375,11 @@ void write_page(const std::filesystem::path& dir, const ChainSummary& summary,
         "over {} bunches.</p>\n",
         d.p50, d.p99, d.count);
   }
-  html +=
+  return html;
+}
+
+std::string latency_table(const ChainSummary& summary) {
+  std::string html =
       "<h2>Latency per stage (wall clock, "
       "ms)</h2>\n<table><tr><th>stage</th><th>n</th><th>p50</th><th>p99</th>"
       "<th>max</th></tr>\n";
@@ -362,62 +388,82 @@ void write_page(const std::filesystem::path& dir, const ChainSummary& summary,
         "<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td></tr>\n",
         html_escape(row.name), row.ms.count, row.ms.p50, row.ms.p99, row.ms.max);
   }
-  html += "</table>\n";
-  if (!summary.accuracy.empty()) {
-    const auto pct = [](const std::optional<double>& v) {
-      return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a");
-    };
-    html +=
-        "<h2>Remaining length L: the chain against the mapping and the fixed "
-        "length</h2>\n<table><tr>"
-        "<th>whorl x epoch</th><th>cuts</th><th>chain MSAE (achieved vs true L)</th><th>mapping "
-        "MSAE (planned vs "
-        "true L)</th><th>fixed-length MSAE (training mean of L vs true L)</th><th>fruits left "
-        "within 10 % of the "
-        "target</th></tr>\n";
-    for (const auto& row : summary.accuracy) {
-      const std::string name =
-          row.whorl == 0 ? std::string("all") : fmt::format("{} x {}", row.whorl, row.epoch);
-      html += fmt::format(
-          "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f} %</td></tr>\n",
-          name, row.cuts, pct(row.chain_msae), pct(row.mapping_msae), pct(row.fixed_length_msae),
-          row.fruits_on_target_fraction * 100.0);
-    }
-    html += "</table>\n";
-  }
-  if (!summary.rejections.empty()) {
-    html +=
-        "<h2>Not completed, by cause</h2>\n<table><tr><th>cause (numbers as "
-        "#)</th><th>status</th><th>stage</th>"
-        "<th>tasks</th><th>example</th></tr>\n";
-    for (const auto& g : summary.rejections) {
-      html +=
-          fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                      html_escape(g.pattern), g.status, g.stage, g.count, html_escape(g.example));
-    }
-    html += "</table>\n";
-  }
-  const auto section = [&](const std::string& title, const auto& keep) {
-    std::string body;
-    for (const auto& f : figures) {
-      if (!keep(f.file)) continue;
-      body += fmt::format(
-          "<figure><a href=\"{0}\"><img src=\"{0}\" "
-          "alt=\"{0}\"></a><figcaption>{1}</figcaption></figure>\n",
-          f.file, html_escape(f.caption));
-    }
-    if (!body.empty()) html += "<h2>" + title + "</h2>\n" + body;
+  return html + "</table>\n";
+}
+
+std::string accuracy_table(const ChainSummary& summary) {
+  if (summary.accuracy.empty()) return {};
+  const auto pct = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.1f} %", *v * 100.0) : std::string("n/a");
   };
-  section("Camera frames", [](const std::string& f) { return f.starts_with("frame_"); });
+  std::string html =
+      "<h2>Remaining length L: the chain against the mapping and the fixed "
+      "length</h2>\n<table><tr>"
+      "<th>whorl x epoch</th><th>cuts</th><th>chain MSAE (achieved vs true L)</th><th>mapping "
+      "MSAE (planned vs "
+      "true L)</th><th>fixed-length MSAE (training mean of L vs true L)</th><th>fruits left "
+      "within 10 % of the "
+      "target</th></tr>\n";
+  for (const auto& row : summary.accuracy) {
+    const std::string name =
+        row.whorl == 0 ? std::string("all") : fmt::format("{} x {}", row.whorl, row.epoch);
+    html += fmt::format(
+        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.0f} %</td></tr>\n", name,
+        row.cuts, pct(row.chain_msae), pct(row.mapping_msae), pct(row.fixed_length_msae),
+        row.fruits_on_target_fraction * 100.0);
+  }
+  return html + "</table>\n";
+}
+
+std::string rejection_table(const ChainSummary& summary) {
+  if (summary.rejections.empty()) return {};
+  std::string html =
+      "<h2>Not completed, by cause</h2>\n<table><tr><th>cause (numbers as "
+      "#)</th><th>status</th><th>stage</th>"
+      "<th>tasks</th><th>example</th></tr>\n";
+  for (const auto& g : summary.rejections) {
+    html += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                        html_escape(g.pattern), g.status, g.stage, g.count, html_escape(g.example));
+  }
+  return html + "</table>\n";
+}
+
+template <typename Keep>
+std::string figure_section(const std::vector<Figure>& figures, const std::string& title,
+                           const Keep& keep) {
+  std::string body;
+  for (const auto& f : figures) {
+    if (!keep(f.file)) continue;
+    body += fmt::format(
+        "<figure><a href=\"{0}\"><img src=\"{0}\" "
+        "alt=\"{0}\"></a><figcaption>{1}</figcaption></figure>\n",
+        f.file, html_escape(f.caption));
+  }
+  return body.empty() ? std::string() : "<h2>" + title + "</h2>\n" + body;
+}
+
+}  // namespace
+
+void write_page(const std::filesystem::path& dir, const ChainSummary& summary,
+                const std::vector<Figure>& figures, const std::string& recording_path,
+                const std::string& summary_text, const std::vector<double>& moving_errors_mm) {
+  std::string html = page_head(summary, recording_path, summary_text, moving_errors_mm);
+  html += latency_table(summary);
+  html += accuracy_table(summary);
+  html += rejection_table(summary);
+  html += figure_section(figures, "Camera frames",
+                         [](const std::string& f) { return f.starts_with("frame_"); });
   html +=
       "<p>Drawn on each frame: spikelet outline (cyan), rachis outline (magenta), minimum-area "
       "rectangle (red box), "
       "detected bundling point (blue cross), bundling point in TaskParameters (blue circle), "
       "planned cut point "
       "from MetaParameters (yellow cross), the arm's final cut position (red circle).</p>\n";
-  section("Paths", [](const std::string& f) { return f.starts_with("path_"); });
-  section("Errors and latency",
-          [](const std::string& f) { return !f.starts_with("frame_") && !f.starts_with("path_"); });
+  html +=
+      figure_section(figures, "Paths", [](const std::string& f) { return f.starts_with("path_"); });
+  html += figure_section(figures, "Errors and latency", [](const std::string& f) {
+    return !f.starts_with("frame_") && !f.starts_with("path_");
+  });
   html +=
       "<p>Figures: <code>summary.json</code> holds every number above. Plot data and the gnuplot "
       "script are in "
