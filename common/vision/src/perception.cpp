@@ -95,11 +95,7 @@ struct RachisReading {
   Eigen::Vector2d toward_spikelets;  ///< unit, along the rachis band
 };
 
-std::optional<RachisReading> bundling_point_on_rachis(
-    const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid,
-    std::span<const cv::Point2f> spikelet_row_extremes) {
-  constexpr int min_rachis_pixels = 20;
-  if (seg.rachis_pixels < min_rachis_pixels) return std::nullopt;
+std::vector<Eigen::Vector2d> rachis_pixels(const Segmentation& seg) {
   std::vector<Eigen::Vector2d> rachis;
   rachis.reserve(static_cast<std::size_t>(seg.rachis_pixels));
   const cv::Rect& b = seg.bounds;
@@ -112,6 +108,26 @@ std::optional<RachisReading> bundling_point_on_rachis(
       if (r[x] != 0) rachis.emplace_back(x, y);
     }
   }
+  return rachis;
+}
+
+// The rachis band: its principal axis through the pixels' mean, and per pixel the position along
+// the axis and the distance across it.
+struct RachisBand {
+  Eigen::Vector2d mean;
+  Eigen::Vector2d axis;  ///< unit, toward the spikelets
+  Eigen::Vector2d normal;
+  std::vector<double> along_px;
+  std::vector<double> across_px;
+  double half_width_px = 0.0;
+  int s0 = 0;  ///< the first axial bin, in pixels from the mean
+  int s1 = 0;  ///< the last axial bin
+  [[nodiscard]] std::size_t bins() const { return static_cast<std::size_t>(s1 - s0 + 1); }
+};
+
+RachisBand rachis_band(const std::vector<Eigen::Vector2d>& rachis,
+                       const Eigen::Vector2d& spikelet_centroid) {
+  RachisBand band;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : rachis) mean += p;
   mean /= static_cast<double>(rachis.size());
@@ -132,53 +148,62 @@ std::optional<RachisReading> bundling_point_on_rachis(
   const auto q =
       sorted.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(sorted.size() - 1));
   std::nth_element(sorted.begin(), q, sorted.end());
-  const double half_width = std::max(1.5, *q);
+  band.half_width_px = std::max(1.5, *q);
   const auto [min_it, max_it] = std::minmax_element(along.begin(), along.end());
-  const int s0 = static_cast<int>(std::floor(*min_it));
-  const int s1 = static_cast<int>(std::ceil(*max_it)) + 2;
-  const auto bins = static_cast<std::size_t>(s1 - s0 + 1);
-  std::vector<int> r_count(bins, 0);
-  std::vector<int> s_count(bins, 0);
-  std::vector<double> r_offset(bins, 0.0);
-  for (std::size_t i = 0; i < rachis.size(); ++i) {
-    if (across[i] > half_width) continue;
-    const auto bin = static_cast<std::size_t>(std::lround(along[i]) - s0);
-    ++r_count[bin];
-    r_offset[bin] += (rachis[i] - mean).dot(normal);
-  }
-  // Only the band's bounding box can hold pixels inside the band: the box of its four corners,
-  // a pixel wider each way for rounding.
-  cv::Rect band_box;
-  {
-    double x_lo = 1e300;
-    double x_hi = -1e300;
-    double y_lo = 1e300;
-    double y_hi = -1e300;
-    for (const double a : {static_cast<double>(s0), static_cast<double>(s1)}) {
-      for (const double c : {-half_width, half_width}) {
-        const Eigen::Vector2d corner = mean + a * axis + c * normal;
-        x_lo = std::min(x_lo, corner.x());
-        x_hi = std::max(x_hi, corner.x());
-        y_lo = std::min(y_lo, corner.y());
-        y_hi = std::max(y_hi, corner.y());
-      }
+  band.s0 = static_cast<int>(std::floor(*min_it));
+  band.s1 = static_cast<int>(std::ceil(*max_it)) + 2;
+  band.mean = mean;
+  band.axis = axis;
+  band.normal = normal;
+  band.along_px = std::move(along);
+  band.across_px = std::move(across);
+  return band;
+}
+
+// Only the band's bounding box can hold pixels inside the band: the box of its four corners,
+// a pixel wider each way for rounding.
+cv::Rect band_box(const RachisBand& band, const cv::Rect& bounds) {
+  double x_lo = 1e300;
+  double x_hi = -1e300;
+  double y_lo = 1e300;
+  double y_hi = -1e300;
+  for (const double a : {static_cast<double>(band.s0), static_cast<double>(band.s1)}) {
+    for (const double c : {-band.half_width_px, band.half_width_px}) {
+      const Eigen::Vector2d corner = band.mean + a * band.axis + c * band.normal;
+      x_lo = std::min(x_lo, corner.x());
+      x_hi = std::max(x_hi, corner.x());
+      y_lo = std::min(y_lo, corner.y());
+      y_hi = std::max(y_hi, corner.y());
     }
-    const int x0 = static_cast<int>(std::floor(x_lo)) - 1;
-    const int y0 = static_cast<int>(std::floor(y_lo)) - 1;
-    band_box = cv::Rect(x0, y0, static_cast<int>(std::ceil(x_hi)) + 2 - x0,
-                        static_cast<int>(std::ceil(y_hi)) + 2 - y0) &
-               b;
   }
-  for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
+  const int x0 = static_cast<int>(std::floor(x_lo)) - 1;
+  const int y0 = static_cast<int>(std::floor(y_lo)) - 1;
+  return cv::Rect(x0, y0, static_cast<int>(std::ceil(x_hi)) + 2 - x0,
+                  static_cast<int>(std::ceil(y_hi)) + 2 - y0) &
+         bounds;
+}
+
+// Spikelet pixels inside the band, per axial bin.
+std::vector<int> spikelets_along_band(const Segmentation& seg, const RachisBand& band) {
+  std::vector<int> s_count(band.bins(), 0);
+  const cv::Rect box = band_box(band, seg.bounds);
+  for (int y = box.y; y < box.y + box.height; ++y) {
     const auto* s = seg.spikelets.ptr<std::uint8_t>(y);
-    for (int x = band_box.x; x < band_box.x + band_box.width; ++x) {
+    for (int x = box.x; x < box.x + box.width; ++x) {
       if (s[x] == 0) continue;
-      const Eigen::Vector2d d = Eigen::Vector2d(x, y) - mean;
-      const double a = d.dot(axis);
-      if (a < s0 || a > s1 || std::abs(d.dot(normal)) > half_width) continue;
-      ++s_count[static_cast<std::size_t>(std::lround(a) - s0)];
+      const Eigen::Vector2d d = Eigen::Vector2d(x, y) - band.mean;
+      const double a = d.dot(band.axis);
+      if (a < band.s0 || a > band.s1 || std::abs(d.dot(band.normal)) > band.half_width_px) continue;
+      ++s_count[static_cast<std::size_t>(std::lround(a) - band.s0)];
     }
   }
+  return s_count;
+}
+
+// The bin where spikelet pixels start to outnumber rachis pixels, past the first bin of rachis.
+std::optional<std::size_t> crossing_bin(const std::vector<int>& r_count,
+                                        const std::vector<int>& s_count) {
+  const std::size_t bins = r_count.size();
   // A window of a few pixels, so one strand crossing the band does not end the rachis.
   constexpr std::size_t window = 5;
   std::size_t first_rachis = bins;
@@ -202,6 +227,32 @@ std::optional<RachisReading> bundling_point_on_rachis(
       break;
     }
   }
+  return crossing;
+}
+
+std::optional<RachisReading> bundling_point_on_rachis(
+    const Segmentation& seg, const Eigen::Vector2d& spikelet_centroid,
+    std::span<const cv::Point2f> spikelet_row_extremes) {
+  constexpr int min_rachis_pixels = 20;
+  if (seg.rachis_pixels < min_rachis_pixels) return std::nullopt;
+  const std::vector<Eigen::Vector2d> rachis = rachis_pixels(seg);
+  const RachisBand band = rachis_band(rachis, spikelet_centroid);
+  const Eigen::Vector2d& mean = band.mean;
+  const Eigen::Vector2d& axis = band.axis;
+  const Eigen::Vector2d& normal = band.normal;
+  const std::size_t bins = band.bins();
+  std::vector<int> r_count(bins, 0);
+  std::vector<double> r_offset(bins, 0.0);
+  for (std::size_t i = 0; i < rachis.size(); ++i) {
+    if (band.across_px[i] > band.half_width_px) continue;
+    const auto bin = static_cast<std::size_t>(std::lround(band.along_px[i]) - band.s0);
+    ++r_count[bin];
+    r_offset[bin] += (rachis[i] - mean).dot(normal);
+  }
+  const std::optional<std::size_t> crossing_at =
+      crossing_bin(r_count, spikelets_along_band(seg, band));
+  if (!crossing_at) return std::nullopt;
+  const std::size_t crossing = *crossing_at;
   // Lateral position: the band's centre just above the crossing.
   double offset = 0.0;
   int count = 0;
@@ -214,7 +265,7 @@ std::optional<RachisReading> bundling_point_on_rachis(
   double highest = 1e300;
   for (const auto& p : spikelet_row_extremes)
     highest = std::min(highest, (Eigen::Vector2d(p.x, p.y) - mean).dot(axis));
-  return RachisReading{mean + axis * (static_cast<double>(crossing) + s0) + normal * offset,
+  return RachisReading{mean + axis * (static_cast<double>(crossing) + band.s0) + normal * offset,
                        mean + axis * highest + normal * offset, axis};
 }
 
@@ -405,6 +456,117 @@ std::optional<std::size_t> calibration_index(std::optional<int> whorl, std::opti
   return static_cast<std::size_t>((*whorl - 1) * 3 + (*epoch - 1));
 }
 
+namespace {
+
+// Spikelet pixels touching the frame mean the bunch continues outside it. The rachis leaving the
+// top of the frame is normal and does not count.
+bool cut_by_border(std::span<const cv::Point2f> points, const cv::Mat& bgr, int margin_px) {
+  int x_lo = bgr.cols;
+  int x_hi = -1;
+  int y_lo = bgr.rows;
+  int y_hi = -1;
+  for (const auto& p : points) {
+    x_lo = std::min(x_lo, static_cast<int>(p.x));
+    x_hi = std::max(x_hi, static_cast<int>(p.x));
+    y_lo = std::min(y_lo, static_cast<int>(p.y));
+    y_hi = std::max(y_hi, static_cast<int>(p.y));
+  }
+  const int m = margin_px;
+  return x_lo < m || y_lo < m || x_hi >= bgr.cols - m || y_hi >= bgr.rows - m;
+}
+
+// No rachis seen: the middle of the minimum-area box's upper short side, where a broom-shaped
+// bunch's spikelets converge.
+Eigen::Vector2d bundling_point_of_box_px(const PixelRectangle& box, const CameraIntrinsics& k) {
+  const cv::Point2f c = box.rect.center;
+  const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * box.along_axis_px * box.axis_down;
+  const std::vector<cv::Point2f> ideal{
+      cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
+  const auto image = from_ideal(ideal, k);
+  return Eigen::Vector2d(image[0].x, image[0].y);
+}
+
+// Flags a missing or implausible range; true when it can turn pixels into cm.
+bool range_is_usable(const std::optional<RangeMeasurement>& range_reading,
+                     std::uint32_t& quality_flags) {
+  if (!range_reading) {
+    quality_flags |= quality::kNoSonar;
+    return false;
+  }
+  const RangeMeasurement& range = *range_reading;
+  if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m ||
+      range.range_m > range.max_plausible_m) {
+    quality_flags |= quality::kRangeImplausible;
+  }
+  return std::isfinite(range.range_m) && range.range_m > 0.0;
+}
+
+// The bundling point in the base frame at the measured range, its depth and the cm per pixel there.
+void locate_bundling_point(const PerceptionInput& input, const Eigen::Vector2d& bp_ideal,
+                           PerceptionResult& out) {
+  const CameraIntrinsics& k = input.intrinsics;
+  const RangeMeasurement& range = *input.range;
+  std::optional<Eigen::Vector3d> point =
+      point_on_ray_at_range(bp_ideal, k, input.base_T_camera, range);
+  if (!point) {
+    // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
+    // ray as the best guess and say it is not to be trusted.
+    out.quality_flags |= quality::kRangeImplausible;
+    const Eigen::Vector3d ray =
+        Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px, (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0)
+            .normalized();
+    point = input.base_T_camera * (range.range_m * ray);
+  }
+  out.bundling_point_base_m = *point;
+  out.bundling_depth_m = (input.base_T_camera.inverse(Eigen::Isometry) * *point).z();
+  out.cm_per_px = pixels_to_cm(1.0, out.bundling_depth_m, k);
+}
+
+// The calibrated reading: the calibrated distance below the highest spikelet pixel, fixed or read
+// from the dome. Moves the bundling point there; returns it in ideal pixels.
+Eigen::Vector2d calibrated_bundling_point_ideal(const PerceptionInput& input,
+                                                const RachisReading& rachis,
+                                                const Eigen::Vector2d& centroid_ideal,
+                                                const ContextCalibration& calibration,
+                                                PerceptionResult& out) {
+  const CameraIntrinsics& k = input.intrinsics;
+  // The band's direction is the same in image and ideal pixels up to the y scale.
+  Eigen::Vector2d along = rachis.toward_spikelets;
+  along.y() *= k.fx_px / k.fy_px;
+  along.normalize();
+  const Eigen::Vector2d top = to_ideal(rachis.highest_spikelet_px, k);
+  out.bundling_point_features =
+      dome_features(out.segmentation, top, along, centroid_ideal, out.cm_per_px, k);
+  const double shift_cm = std::inner_product(
+      out.bundling_point_features.begin(), out.bundling_point_features.end(),
+      calibration.bundling_point_weights.begin(), calibration.bundling_point_shift_cm);
+  const Eigen::Vector2d bp_ideal = top + along * (shift_cm / out.cm_per_px);
+  const std::vector<cv::Point2f> ideal{
+      cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
+  const cv::Point2f image = from_ideal(ideal, k)[0];
+  out.bundling_point_px = Eigen::Vector2d(image.x, image.y);
+  return bp_ideal;
+}
+
+// Lengths in cm at the bundling point's scale, and the first fruitlet's calibrated distance.
+void measure_in_cm(const std::optional<FirstFruitletReading>& fruit_px,
+                   const ContextCalibration& calibration, PerceptionResult& out) {
+  out.spikelet_length_cm = out.rectangle.along_axis_px * out.cm_per_px;
+  out.spikelet_width_cm = out.rectangle.across_axis_px * out.cm_per_px;
+  if (!fruit_px) return;
+  out.first_fruitlet_crossing_cm = fruit_px->crossing_px * out.cm_per_px;
+  out.first_fruitlet_distance_cm =
+      calibration.first_fruitlet_scale * out.first_fruitlet_crossing_cm +
+      calibration.first_fruitlet_offset_cm;
+  for (std::size_t q = 0; q < kFirstFruitletQuantiles.size(); ++q) {
+    out.first_fruit_quantiles_cm[q] = fruit_px->quantiles_px[q] * out.cm_per_px;
+    out.first_fruitlet_distance_cm +=
+        calibration.first_fruitlet_quantile_weights[q] * out.first_fruit_quantiles_cm[q];
+  }
+}
+
+}  // namespace
+
 PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& params) {
   PerceptionResult out;
   const CameraIntrinsics& k = input.intrinsics;
@@ -420,23 +582,8 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
 
   const std::vector<cv::Point2f> points = row_extremes(seg.spikelets, seg.bounds);
   out.found = true;
-
-  // Border: spikelet pixels touching the frame mean the bunch continues outside it. The rachis
-  // leaving the top of the frame is normal and does not count.
-  int x_lo = input.bgr.cols;
-  int x_hi = -1;
-  int y_lo = input.bgr.rows;
-  int y_hi = -1;
-  for (const auto& p : points) {
-    x_lo = std::min(x_lo, static_cast<int>(p.x));
-    x_hi = std::max(x_hi, static_cast<int>(p.x));
-    y_lo = std::min(y_lo, static_cast<int>(p.y));
-    y_hi = std::max(y_hi, static_cast<int>(p.y));
-  }
-  const int m = params.border_margin_px;
-  if (x_lo < m || y_lo < m || x_hi >= input.bgr.cols - m || y_hi >= input.bgr.rows - m) {
+  if (cut_by_border(points, input.bgr, params.border_margin_px))
     out.quality_flags |= quality::kCutByBorder;
-  }
 
   const Eigen::Vector2d centroid = mask_centroid(seg.spikelets, seg.bounds);
   const Eigen::Vector2d centroid_ideal = to_ideal(centroid, k);
@@ -454,71 +601,20 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
     out.bundling_point_px = rachis->crossing_px;
     out.bundling_point_from_rachis = true;
   } else {
-    // No rachis seen: the middle of the minimum-area box's upper short side, where a broom-shaped
-    // bunch's spikelets converge.
-    const PixelRectangle& box = min_area();
-    const cv::Point2f c = box.rect.center;
-    const Eigen::Vector2d top = Eigen::Vector2d(c.x, c.y) - 0.5 * box.along_axis_px * box.axis_down;
-    const std::vector<cv::Point2f> ideal{
-        cv::Point2f(static_cast<float>(top.x()), static_cast<float>(top.y()))};
-    const auto image = from_ideal(ideal, k);
-    out.bundling_point_px = Eigen::Vector2d(image[0].x, image[0].y);
+    out.bundling_point_px = bundling_point_of_box_px(min_area(), k);
   }
 
   // The range turns pixels into cm at the bundling point (and the combination's calibration,
   // which is in cm, into pixels).
-  bool range_usable = false;
-  if (!input.range) {
-    out.quality_flags |= quality::kNoSonar;
-  } else {
-    const RangeMeasurement& range = *input.range;
-    if (!std::isfinite(range.range_m) || range.range_m < range.min_plausible_m ||
-        range.range_m > range.max_plausible_m) {
-      out.quality_flags |= quality::kRangeImplausible;
-    }
-    range_usable = std::isfinite(range.range_m) && range.range_m > 0.0;
-  }
-  const auto locate = [&](const Eigen::Vector2d& bp_ideal) {
-    const RangeMeasurement& range = *input.range;
-    std::optional<Eigen::Vector3d> point =
-        point_on_ray_at_range(bp_ideal, k, input.base_T_camera, range);
-    if (!point) {
-      // The ray misses the range sphere: the sensor and camera disagree. Keep the range along the
-      // ray as the best guess and say it is not to be trusted.
-      out.quality_flags |= quality::kRangeImplausible;
-      const Eigen::Vector3d ray = Eigen::Vector3d((bp_ideal.x() - k.cx_px) / k.fx_px,
-                                                  (bp_ideal.y() - k.cy_px) / k.fx_px, 1.0)
-                                      .normalized();
-      point = input.base_T_camera * (range.range_m * ray);
-    }
-    out.bundling_point_base_m = *point;
-    out.bundling_depth_m = (input.base_T_camera.inverse(Eigen::Isometry) * *point).z();
-    out.cm_per_px = pixels_to_cm(1.0, out.bundling_depth_m, k);
-  };
+  const bool range_usable = range_is_usable(input.range, out.quality_flags);
   Eigen::Vector2d bp_ideal = to_ideal(out.bundling_point_px, k);
   if (range_usable) {
-    locate(bp_ideal);
+    locate_bundling_point(input, bp_ideal, out);
     // An implausible range gives no trustworthy cm: the calibration is not applied then.
     if (rachis && context && out.cm_per_px > 0.0 &&
         (out.quality_flags & quality::kRangeImplausible) == 0) {
-      // The calibrated reading: the calibrated distance below the highest spikelet pixel, fixed or
-      // read from the dome. The band's direction is the same in image and ideal pixels up to the y
-      // scale.
-      Eigen::Vector2d along = rachis->toward_spikelets;
-      along.y() *= k.fx_px / k.fy_px;
-      along.normalize();
-      const Eigen::Vector2d top = to_ideal(rachis->highest_spikelet_px, k);
-      out.bundling_point_features =
-          dome_features(seg, top, along, centroid_ideal, out.cm_per_px, k);
-      const double shift_cm = std::inner_product(
-          out.bundling_point_features.begin(), out.bundling_point_features.end(),
-          calibration.bundling_point_weights.begin(), calibration.bundling_point_shift_cm);
-      bp_ideal = top + along * (shift_cm / out.cm_per_px);
-      const std::vector<cv::Point2f> ideal{
-          cv::Point2f(static_cast<float>(bp_ideal.x()), static_cast<float>(bp_ideal.y()))};
-      const cv::Point2f image = from_ideal(ideal, k)[0];
-      out.bundling_point_px = Eigen::Vector2d(image.x, image.y);
-      locate(bp_ideal);
+      bp_ideal = calibrated_bundling_point_ideal(input, *rachis, centroid_ideal, calibration, out);
+      locate_bundling_point(input, bp_ideal, out);
     }
   }
 
@@ -537,19 +633,7 @@ PerceptionResult perceive(const PerceptionInput& input, const PerceptionParams& 
       first_fruitlet_crossing_px(seg, bp_ideal, out.spikelet_axis_down, k, window_px);
   if (!fruit_px) out.quality_flags |= quality::kFirstFruitletUnmeasured;
   if (!range_usable) return out;
-  out.spikelet_length_cm = out.rectangle.along_axis_px * out.cm_per_px;
-  out.spikelet_width_cm = out.rectangle.across_axis_px * out.cm_per_px;
-  if (fruit_px) {
-    out.first_fruitlet_crossing_cm = fruit_px->crossing_px * out.cm_per_px;
-    out.first_fruitlet_distance_cm =
-        calibration.first_fruitlet_scale * out.first_fruitlet_crossing_cm +
-        calibration.first_fruitlet_offset_cm;
-    for (std::size_t q = 0; q < kFirstFruitletQuantiles.size(); ++q) {
-      out.first_fruit_quantiles_cm[q] = fruit_px->quantiles_px[q] * out.cm_per_px;
-      out.first_fruitlet_distance_cm +=
-          calibration.first_fruitlet_quantile_weights[q] * out.first_fruit_quantiles_cm[q];
-    }
-  }
+  measure_in_cm(fruit_px, calibration, out);
   return out;
 }
 
