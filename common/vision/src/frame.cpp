@@ -103,6 +103,120 @@ bool has_jpeg_end(std::span<const std::uint8_t> bytes) {
 
 }  // namespace
 
+namespace {
+
+// bgr8 or mono8: the bytes are the pixels.
+void decode_raw(const FrameView& frame, PixelOwnership ownership, DecodedFrame& out) {
+  const int w = frame.width_px;
+  const int h = frame.height_px;
+  const auto pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const std::size_t channels = frame.encoding == Encoding::bgr8 ? 3 : 1;
+  if (frame.bytes.size() != pixels * channels) {
+    out.error = std::string(to_string(frame.encoding)) + " frame " + size_text(w, h) + " needs " +
+                std::to_string(pixels * channels) + " bytes, got " +
+                std::to_string(frame.bytes.size());
+    return;
+  }
+  // cv::Mat over const bytes: the data is only read, then copied or converted, or handed out
+  // as a borrowed view that the caller promises not to write through.
+  const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1,
+                     const_cast<std::uint8_t*>(frame.bytes.data()));
+  if (channels == 3 && ownership == PixelOwnership::borrow) {
+    out.bgr = view;
+    out.borrowed = true;
+  } else if (channels == 3) {
+    out.bgr = view.clone();
+  } else {
+    cv::cvtColor(view, out.bgr, cv::COLOR_GRAY2BGR);
+    out.was_mono = true;
+  }
+}
+
+// Why a PNG or JPEG must not be decoded (its signature, header or end), or empty to go on.
+std::string compressed_header_error(const FrameView& frame) {
+  const int w = frame.width_px;
+  const int h = frame.height_px;
+  if (frame.bytes.empty()) return std::string(to_string(frame.encoding)) + " frame has no bytes";
+  if (!has_signature(frame.bytes, frame.encoding)) {
+    return std::string(to_string(frame.encoding)) + " frame does not start with a " +
+           std::string(to_string(frame.encoding)) + " signature (" +
+           std::to_string(frame.bytes.size()) + " bytes)";
+  }
+  const auto header =
+      frame.encoding == Encoding::png ? png_size(frame.bytes) : jpeg_size(frame.bytes);
+  const std::string name(to_string(frame.encoding));
+  if (!header) {
+    return name + " frame does not decode (" + std::to_string(frame.bytes.size()) + " bytes, no " +
+           (frame.encoding == Encoding::png ? "header" : "SOF header") + ")";
+  }
+  if (frame.encoding == Encoding::jpeg && !has_jpeg_end(frame.bytes)) {
+    // libjpeg fills a truncated scan with grey and only warns: refuse it here instead.
+    return "jpeg frame is truncated (" + std::to_string(frame.bytes.size()) +
+           " bytes, no end-of-image marker)";
+  }
+  if (header->first != static_cast<std::uint32_t>(w) ||
+      header->second != static_cast<std::uint32_t>(h)) {
+    return name + " frame header says " + std::to_string(header->first) + "x" +
+           std::to_string(header->second) + ", declared " + size_text(w, h);
+  }
+  return {};
+}
+
+// An 8-bit BGR image from what imdecode gave.
+void to_bgr8(cv::Mat& decoded, Encoding encoding, DecodedFrame& out) {
+  if (decoded.depth() != CV_8U) {
+    // 16-bit PNGs: scale to 8 bits rather than refuse; perception works on 8-bit colour.
+    decoded.convertTo(decoded, CV_8U, decoded.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
+  }
+  switch (decoded.channels()) {
+    case 1:
+      cv::cvtColor(decoded, out.bgr, cv::COLOR_GRAY2BGR);
+      out.was_mono = true;
+      break;
+    case 3:
+      out.bgr = decoded;
+      break;
+    case 4:
+      cv::cvtColor(decoded, out.bgr, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      out.error = std::string(to_string(encoding)) + " frame has " +
+                  std::to_string(decoded.channels()) + " channels";
+      break;
+  }
+}
+
+void decode_compressed(const FrameView& frame, DecodedFrame& out) {
+  const int w = frame.width_px;
+  const int h = frame.height_px;
+  if (std::string error = compressed_header_error(frame); !error.empty()) {
+    out.error = std::move(error);
+    return;
+  }
+  const cv::Mat buffer(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
+                       const_cast<std::uint8_t*>(frame.bytes.data()));
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    out.error = std::string(to_string(frame.encoding)) + " frame does not decode: " + e.what();
+    return;
+  }
+  if (decoded.empty()) {
+    out.error = std::string(to_string(frame.encoding)) + " frame does not decode (" +
+                std::to_string(frame.bytes.size()) + " bytes, truncated or corrupt)";
+    return;
+  }
+  if (decoded.cols != w || decoded.rows != h) {
+    out.error = std::string(to_string(frame.encoding)) + " frame decodes to " +
+                size_text(decoded.cols, decoded.rows) + ", declared " + size_text(w, h);
+    return;
+  }
+  to_bgr8(decoded, frame.encoding, out);
+}
+
+}  // namespace
+
 DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits,
                           PixelOwnership ownership) {
   DecodedFrame out;
@@ -116,108 +230,15 @@ DecodedFrame decode_frame(const FrameView& frame, const FrameLimits& limits,
                 std::to_string(limits.max_height_px) + ")";
     return out;
   }
-  const auto pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   switch (frame.encoding) {
     case Encoding::bgr8:
-    case Encoding::mono8: {
-      const std::size_t channels = frame.encoding == Encoding::bgr8 ? 3 : 1;
-      if (frame.bytes.size() != pixels * channels) {
-        out.error = std::string(to_string(frame.encoding)) + " frame " + size_text(w, h) +
-                    " needs " + std::to_string(pixels * channels) + " bytes, got " +
-                    std::to_string(frame.bytes.size());
-        return out;
-      }
-      // cv::Mat over const bytes: the data is only read, then copied or converted, or handed out
-      // as a borrowed view that the caller promises not to write through.
-      const cv::Mat view(h, w, channels == 3 ? CV_8UC3 : CV_8UC1,
-                         const_cast<std::uint8_t*>(frame.bytes.data()));
-      if (channels == 3 && ownership == PixelOwnership::borrow) {
-        out.bgr = view;
-        out.borrowed = true;
-      } else if (channels == 3) {
-        out.bgr = view.clone();
-      } else {
-        cv::cvtColor(view, out.bgr, cv::COLOR_GRAY2BGR);
-        out.was_mono = true;
-      }
+    case Encoding::mono8:
+      decode_raw(frame, ownership, out);
       return out;
-    }
     case Encoding::png:
-    case Encoding::jpeg: {
-      if (frame.bytes.empty()) {
-        out.error = std::string(to_string(frame.encoding)) + " frame has no bytes";
-        return out;
-      }
-      if (!has_signature(frame.bytes, frame.encoding)) {
-        out.error = std::string(to_string(frame.encoding)) + " frame does not start with a " +
-                    std::string(to_string(frame.encoding)) + " signature (" +
-                    std::to_string(frame.bytes.size()) + " bytes)";
-        return out;
-      }
-      {
-        const auto header =
-            frame.encoding == Encoding::png ? png_size(frame.bytes) : jpeg_size(frame.bytes);
-        const std::string name(to_string(frame.encoding));
-        if (!header) {
-          out.error = name + " frame does not decode (" + std::to_string(frame.bytes.size()) +
-                      " bytes, no " + (frame.encoding == Encoding::png ? "header" : "SOF header") +
-                      ")";
-          return out;
-        }
-        if (frame.encoding == Encoding::jpeg && !has_jpeg_end(frame.bytes)) {
-          // libjpeg fills a truncated scan with grey and only warns: refuse it here instead.
-          out.error = "jpeg frame is truncated (" + std::to_string(frame.bytes.size()) +
-                      " bytes, no end-of-image marker)";
-          return out;
-        }
-        if (header->first != static_cast<std::uint32_t>(w) ||
-            header->second != static_cast<std::uint32_t>(h)) {
-          out.error = name + " frame header says " + std::to_string(header->first) + "x" +
-                      std::to_string(header->second) + ", declared " + size_text(w, h);
-          return out;
-        }
-      }
-      const cv::Mat buffer(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
-                           const_cast<std::uint8_t*>(frame.bytes.data()));
-      cv::Mat decoded;
-      try {
-        decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-      } catch (const cv::Exception& e) {
-        out.error = std::string(to_string(frame.encoding)) + " frame does not decode: " + e.what();
-        return out;
-      }
-      if (decoded.empty()) {
-        out.error = std::string(to_string(frame.encoding)) + " frame does not decode (" +
-                    std::to_string(frame.bytes.size()) + " bytes, truncated or corrupt)";
-        return out;
-      }
-      if (decoded.cols != w || decoded.rows != h) {
-        out.error = std::string(to_string(frame.encoding)) + " frame decodes to " +
-                    size_text(decoded.cols, decoded.rows) + ", declared " + size_text(w, h);
-        return out;
-      }
-      if (decoded.depth() != CV_8U) {
-        // 16-bit PNGs: scale to 8 bits rather than refuse; perception works on 8-bit colour.
-        decoded.convertTo(decoded, CV_8U, decoded.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
-      }
-      switch (decoded.channels()) {
-        case 1:
-          cv::cvtColor(decoded, out.bgr, cv::COLOR_GRAY2BGR);
-          out.was_mono = true;
-          break;
-        case 3:
-          out.bgr = decoded;
-          break;
-        case 4:
-          cv::cvtColor(decoded, out.bgr, cv::COLOR_BGRA2BGR);
-          break;
-        default:
-          out.error = std::string(to_string(frame.encoding)) + " frame has " +
-                      std::to_string(decoded.channels()) + " channels";
-          return out;
-      }
+    case Encoding::jpeg:
+      decode_compressed(frame, out);
       return out;
-    }
   }
   out.error = "unknown encoding " + std::to_string(static_cast<int>(frame.encoding));
   return out;
