@@ -110,6 +110,90 @@ Components component_boxes(const cv::Mat& labels, const cv::Mat& materials, int 
   return out;
 }
 
+// Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
+// behind other fruit, a strand hidden by the rachis): spikelet-coloured components within `gap`
+// pixels of the main one `best` join it. Clutter rarely passes the colour test, so this costs
+// little on cluttered frames. Returns per label whether it is kept.
+std::vector<char> merge_near_components(const cv::Mat& labels, const Components& components,
+                                        int best, int gap) {
+  const auto n = static_cast<int>(components.boxes.size());
+  const std::vector<int>& spikelet_count = components.spikelet_pixels;
+  const auto box = [&components](int label) {
+    return components.boxes[static_cast<std::size_t>(label)];
+  };
+  std::vector<char> keep(static_cast<std::size_t>(n), 0);
+  keep[static_cast<std::size_t>(best)] = 1;
+  const cv::Rect image_rect(0, 0, labels.cols, labels.rows);
+  const cv::Rect main_box = box(best);
+  const cv::Rect near = (main_box + cv::Size(2 * gap, 2 * gap) - cv::Point(gap, gap)) & image_rect;
+  // Candidates: other spikelet components whose box meets the main box grown by the gap. Each is
+  // searched in its own box (a fruit group is small); when the boxes together would exceed the
+  // grown box, one pass over it tests them all.
+  std::vector<int> candidates;
+  long long candidate_area = 0;
+  for (int j = 1; j < n; ++j) {
+    if (j == best || spikelet_count[static_cast<std::size_t>(j)] == 0) continue;
+    const cv::Rect cand = box(j) & near;
+    if (cand.area() == 0) continue;
+    candidates.push_back(j);
+    candidate_area += cand.area();
+  }
+  if (candidates.empty()) return keep;
+  const MainReach main_reach(labels, best, near, gap);
+  if (candidate_area < near.area()) {
+    for (const int j : candidates) {
+      if (reaches(labels, main_reach, j, box(j) & near)) keep[static_cast<std::size_t>(j)] = 1;
+    }
+    return keep;
+  }
+  for (int y = near.y; y < near.y + near.height; ++y) {
+    const auto* l = labels.ptr<int>(y);
+    for (int x = near.x; x < near.x + near.width; ++x) {
+      const auto j = static_cast<std::size_t>(l[x]);
+      if (j > 0 && keep[j] == 0 && spikelet_count[j] > 0 && main_reach.reaches(x, y)) keep[j] = 1;
+    }
+  }
+  return keep;
+}
+
+// The kept pixels over `bounds`: the main component over the bounds, then each other kept
+// component in its own box, by OpenCV's vector compares (a per-pixel look-up of the label's
+// verdict stalls on every load).
+cv::Mat kept_pixels(const cv::Mat& labels, const Components& components,
+                    const std::vector<char>& keep, int best, const cv::Rect& bounds) {
+  cv::Mat kept = labels(bounds) == best;
+  for (std::size_t j = 1; j < keep.size(); ++j) {
+    if (static_cast<int>(j) == best || keep[j] == 0) continue;
+    const cv::Rect in_bounds = components.boxes[j] - bounds.tl();
+    cv::Mat part = kept(in_bounds);
+    cv::bitwise_or(part, labels(components.boxes[j]) == static_cast<int>(j), part);
+  }
+  return kept;
+}
+
+// Splits the kept pixels by material into `out`'s masks over its bounds (`out.spikelets` and
+// `out.rachis` are views of the region); outside the bounds both masks stay zero.
+void split_by_material(const cv::Mat& materials, const cv::Mat& kept, bool has_rachis,
+                       Segmentation& out) {
+  const cv::Rect& k = out.bounds;
+  if (has_rachis) {
+    cv::Mat spikelets = out.spikelets(k);
+    cv::Mat rachis_mask = out.rachis(k);
+    cv::compare(materials(k), rachis, rachis_mask, cv::CMP_EQ);
+    cv::bitwise_and(rachis_mask, kept, rachis_mask);
+    cv::subtract(kept, rachis_mask, spikelets);  // both 0 or 255: kept and not rachis
+    // Over the bounds only: a full-frame mask would cost its zeroing on every frame.
+    cv::compare(materials(k), fruit, out.fruitlets, cv::CMP_EQ);
+    cv::bitwise_and(out.fruitlets, kept, out.fruitlets);
+    out.rachis_pixels = cv::countNonZero(rachis_mask);
+    out.spikelet_pixels = cv::countNonZero(spikelets);
+    out.fruitlet_pixels = cv::countNonZero(out.fruitlets);
+  } else {
+    kept.copyTo(out.spikelets(k));
+    out.spikelet_pixels = cv::countNonZero(kept);
+  }
+}
+
 // Works inside `roi`, the bounding box of every classified pixel: connected components over the
 // whole frame would cost more than the classification itself.
 Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi, bool has_rachis,
@@ -131,9 +215,6 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
   if (n <= 1) return out;
   const Components components = component_boxes(labels, materials, n);
   const std::vector<int>& spikelet_count = components.spikelet_pixels;
-  const auto box = [&components](int label) {
-    return components.boxes[static_cast<std::size_t>(label)];
-  };
   const auto best = static_cast<int>(
       std::max_element(spikelet_count.begin() + 1, spikelet_count.end()) - spikelet_count.begin());
   if (spikelet_count[static_cast<std::size_t>(best)] == 0) {
@@ -141,76 +222,15 @@ Segmentation select_component(const cv::Mat& full_materials, const cv::Rect& roi
     out.rachis = full_rachis;
     return out;
   }
-  // Parts of the same bunch can be cut off from it in the image (a fruit group whose strand runs
-  // behind other fruit, a strand hidden by the rachis): spikelet-coloured components within
-  // `merge_gap_px` of the main one join it. Clutter rarely passes the colour test, so this costs
-  // little on cluttered frames.
-  std::vector<char> keep(static_cast<std::size_t>(n), 0);
-  keep[static_cast<std::size_t>(best)] = 1;
   const int gap = std::max(1, static_cast<int>(std::lround(merge_gap_px)));
-  const cv::Rect image_rect(0, 0, materials.cols, materials.rows);
-  const cv::Rect main_box = box(best);
-  const cv::Rect near = (main_box + cv::Size(2 * gap, 2 * gap) - cv::Point(gap, gap)) & image_rect;
-  // Candidates: other spikelet components whose box meets the main box grown by the gap. Each is
-  // searched in its own box (a fruit group is small); when the boxes together would exceed the
-  // grown box, one pass over it tests them all.
-  std::vector<int> candidates;
-  long long candidate_area = 0;
+  const std::vector<char> keep = merge_near_components(labels, components, best, gap);
+  out.bounds = components.boxes[static_cast<std::size_t>(best)];
   for (int j = 1; j < n; ++j) {
-    if (j == best || spikelet_count[static_cast<std::size_t>(j)] == 0) continue;
-    const cv::Rect cand = box(j) & near;
-    if (cand.area() == 0) continue;
-    candidates.push_back(j);
-    candidate_area += cand.area();
+    const auto label = static_cast<std::size_t>(j);
+    if (keep[label] != 0) out.bounds |= components.boxes[label];
   }
-  out.bounds = main_box;
-  if (!candidates.empty()) {
-    const MainReach main_reach(labels, best, near, gap);
-    if (candidate_area < near.area()) {
-      for (const int j : candidates) {
-        if (reaches(labels, main_reach, j, box(j) & near)) keep[static_cast<std::size_t>(j)] = 1;
-      }
-    } else {
-      for (int y = near.y; y < near.y + near.height; ++y) {
-        const auto* l = labels.ptr<int>(y);
-        for (int x = near.x; x < near.x + near.width; ++x) {
-          const auto j = static_cast<std::size_t>(l[x]);
-          if (j > 0 && keep[j] == 0 && spikelet_count[j] > 0 && main_reach.reaches(x, y))
-            keep[j] = 1;
-        }
-      }
-    }
-  }
-  for (int j = 1; j < n; ++j) {
-    if (keep[static_cast<std::size_t>(j)] != 0) out.bounds |= box(j);
-  }
-  // The kept pixels: the main component over the bounds, then each other kept component in its
-  // own box, by OpenCV's vector compares (a per-pixel look-up of the label's verdict stalls on
-  // every load); then split by material. Outside the bounds both masks stay zero.
-  const cv::Rect& k = out.bounds;
-  cv::Mat kept = labels(k) == best;
-  for (int j = 1; j < n; ++j) {
-    if (j == best || keep[static_cast<std::size_t>(j)] == 0) continue;
-    const cv::Rect in_bounds = box(j) - k.tl();
-    cv::Mat part = kept(in_bounds);
-    cv::bitwise_or(part, labels(box(j)) == j, part);
-  }
-  if (has_rachis) {
-    cv::Mat spikelets = out.spikelets(k);
-    cv::Mat rachis_mask = out.rachis(k);
-    cv::compare(materials(k), rachis, rachis_mask, cv::CMP_EQ);
-    cv::bitwise_and(rachis_mask, kept, rachis_mask);
-    cv::subtract(kept, rachis_mask, spikelets);  // both 0 or 255: kept and not rachis
-    // Over the bounds only: a full-frame mask would cost its zeroing on every frame.
-    cv::compare(materials(k), fruit, out.fruitlets, cv::CMP_EQ);
-    cv::bitwise_and(out.fruitlets, kept, out.fruitlets);
-    out.rachis_pixels = cv::countNonZero(rachis_mask);
-    out.spikelet_pixels = cv::countNonZero(spikelets);
-    out.fruitlet_pixels = cv::countNonZero(out.fruitlets);
-  } else {
-    kept.copyTo(out.spikelets(k));
-    out.spikelet_pixels = cv::countNonZero(kept);
-  }
+  split_by_material(materials, kept_pixels(labels, components, keep, best, out.bounds), has_rachis,
+                    out);
   out.spikelets = full_spikelets;
   out.rachis = full_rachis;
   out.bounds += roi.tl();
