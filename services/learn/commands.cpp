@@ -72,9 +72,10 @@ void write_text(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-int train(const TrainOptions& o, std::ostream& progress) {
-  const auto inputs = names_option("--inputs", o.inputs);
-  const auto outputs = names_option("--outputs", o.outputs);
+namespace {
+
+// The task the model is for, from --task or else from its outputs; refuses options it cannot use.
+std::string checked_task(const TrainOptions& o, const std::vector<std::string>& outputs) {
   const std::string task =
       !o.task.empty() ? o.task : (contains(outputs, "L") ? "thinning" : "throwing");
   if (task != "thinning" && task != "throwing")
@@ -92,18 +93,20 @@ int train(const TrainOptions& o, std::ostream& progress) {
   if (!(o.validation_fraction > 0.0F && o.validation_fraction < 1.0F)) {
     throw UsageError("--validation-fraction must lie in (0, 1)");
   }
-  dl::GridSpec grid;
+  return task;
+}
+
+dl::GridSpec grid_for(const TrainOptions& o, const std::string& task) {
   try {
-    grid = dl::grid_preset(o.grid.empty() ? task : o.grid);
+    return dl::grid_preset(o.grid.empty() ? task : o.grid);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--grid: ") + e.what());
   }
+}
 
-  const dl::Dataset data = dl::read_dataset(o.data, inputs, outputs);
-  if (data.size() < 4)
-    throw std::runtime_error(o.data + ": " + std::to_string(data.size()) +
-                             " rows, training needs at least 4");
-
+dl::ModelHeader train_header(const TrainOptions& o, const std::string& task,
+                             const std::vector<std::string>& inputs,
+                             const std::vector<std::string>& outputs, const dl::Dataset& data) {
   dl::ModelHeader header;
   header.task = task;
   if (task == "thinning") {
@@ -116,81 +119,110 @@ int train(const TrainOptions& o, std::ostream& progress) {
   header.training = dl::summarise_training_data(data);
   header.training.data_file = fs::path(o.data).filename().string();
   header.training.seed = o.seed;
+  return header;
+}
 
-  std::optional<dl::Model> model;
-  std::vector<Eigen::Index> validation;
-  if (o.method == "mlp") {
-    dl::TrainingOptions options;
-    options.validation_fraction = o.validation_fraction;
-    options.max_epochs = o.max_epochs;
-    options.patience = o.patience;
-    progress << "datethin-learn train: " << data.size() << " tuples from " << o.data << ", grid '"
-             << grid.name << "' (" << grid.points().size() << " configurations), seed " << o.seed
-             << ", " << o.threads << " threads\n";
-    const auto outcome =
-        dl::grid_search(data, grid, options, o.seed, o.threads, [&](const dl::GridProgress& p) {
-          char line[256];
-          std::snprintf(
-              line, sizeof line,
-              "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d "
-              "(best %d), %.2f s\n",
-              p.completed, p.total, p.hyperparameters.hidden_layers, p.hyperparameters.neurons,
-              static_cast<double>(p.hyperparameters.learning_rate),
-              static_cast<double>(p.validation_mae), p.epochs_run, p.best_epoch, p.seconds);
-          progress << line << std::flush;
-        });
-    validation = outcome.best.split.validation;
-    json table = json::array();
-    for (const auto& r : outcome.results) {
-      table.push_back({{"hidden_layers", r.hyperparameters.hidden_layers},
-                       {"neurons", r.hyperparameters.neurons},
-                       {"learning_rate", static_cast<double>(r.hyperparameters.learning_rate)},
-                       {"validation_mae", static_cast<double>(r.history.best_validation_mae)},
-                       {"epochs_run", r.history.epochs_run},
-                       {"best_epoch", r.history.best_epoch}});
-    }
-    const auto& best = outcome.results[outcome.best_index];
-    header.training.details = {
-        {"method", "mlp"},
-        {"grid", grid.name},
-        {"best_index", outcome.best_index},
-        {"learning_rate", static_cast<double>(best.hyperparameters.learning_rate)},
-        {"epochs_run", outcome.best.history.epochs_run},
-        {"best_epoch", outcome.best.history.best_epoch},
-        {"validation_fraction", static_cast<double>(o.validation_fraction)},
-        {"configurations", table}};
-    model.emplace(header, outcome.best.model);
-  } else {
-    // Kernel methods choose their bandwidth by leave-one-out on the part they are fitted on; the
-    // validation split is held out like the MLP's so the stored metrics mean the same thing.
-    const auto split = dl::split_for_validation(data.size(), o.validation_fraction, o.seed);
-    validation = split.validation;
-    const dl::Dataset fit_part = data.subset(split.training);
-    dl::KernelFitReport report;
-    const bool ridge = o.method == "kernel-ridge";
-    progress << "datethin-learn train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on "
-             << fit_part.size() << " of " << data.size() << " tuples from " << o.data << "\n";
-    dl::KernelRegressor k = ridge ? dl::fit_kernel_ridge(fit_part, {}, &report)
-                                  : dl::fit_nadaraya_watson(fit_part, {}, &report);
-    progress << "bandwidth " << report.bandwidth << " ridge " << report.ridge
-             << ": leave-one-out MAE " << report.best_mae << " (normalised)\n";
-    header.training.details = {{"method", dl::to_string(k.method)},
-                               {"bandwidth", static_cast<double>(report.bandwidth)},
-                               {"ridge", static_cast<double>(report.ridge)},
-                               {"loo_mae", report.best_mae},
-                               {"fitted_samples", fit_part.size()},
-                               {"validation_fraction", static_cast<double>(o.validation_fraction)}};
-    model.emplace(header, std::move(k));
+json grid_table(const std::vector<dl::GridResult>& results) {
+  json table = json::array();
+  for (const auto& r : results) {
+    table.push_back({{"hidden_layers", r.hyperparameters.hidden_layers},
+                     {"neurons", r.hyperparameters.neurons},
+                     {"learning_rate", static_cast<double>(r.hyperparameters.learning_rate)},
+                     {"validation_mae", static_cast<double>(r.history.best_validation_mae)},
+                     {"epochs_run", r.history.epochs_run},
+                     {"best_epoch", r.history.best_epoch}});
   }
-  model->header().training.validation_samples = static_cast<Eigen::Index>(validation.size());
-  model->header().metrics = validation_metrics(*model, data, validation);
+  return table;
+}
+
+// The best MLP of the grid; `validation` gets the rows it was validated on.
+dl::Model train_mlp(const TrainOptions& o, const dl::Dataset& data, const dl::GridSpec& grid,
+                    dl::ModelHeader header, std::vector<Eigen::Index>& validation,
+                    std::ostream& progress) {
+  dl::TrainingOptions options;
+  options.validation_fraction = o.validation_fraction;
+  options.max_epochs = o.max_epochs;
+  options.patience = o.patience;
+  progress << "datethin-learn train: " << data.size() << " tuples from " << o.data << ", grid '"
+           << grid.name << "' (" << grid.points().size() << " configurations), seed " << o.seed
+           << ", " << o.threads << " threads\n";
+  const auto outcome =
+      dl::grid_search(data, grid, options, o.seed, o.threads, [&](const dl::GridProgress& p) {
+        char line[256];
+        std::snprintf(
+            line, sizeof line,
+            "[%zu/%zu] layers %d neurons %d lr %g: validation MAE %.5f (normalised), epochs %d "
+            "(best %d), %.2f s\n",
+            p.completed, p.total, p.hyperparameters.hidden_layers, p.hyperparameters.neurons,
+            static_cast<double>(p.hyperparameters.learning_rate),
+            static_cast<double>(p.validation_mae), p.epochs_run, p.best_epoch, p.seconds);
+        progress << line << std::flush;
+      });
+  validation = outcome.best.split.validation;
+  const auto& best = outcome.results[outcome.best_index];
+  header.training.details = {
+      {"method", "mlp"},
+      {"grid", grid.name},
+      {"best_index", outcome.best_index},
+      {"learning_rate", static_cast<double>(best.hyperparameters.learning_rate)},
+      {"epochs_run", outcome.best.history.epochs_run},
+      {"best_epoch", outcome.best.history.best_epoch},
+      {"validation_fraction", static_cast<double>(o.validation_fraction)},
+      {"configurations", grid_table(outcome.results)}};
+  return dl::Model(std::move(header), outcome.best.model);
+}
+
+// Kernel methods choose their bandwidth by leave-one-out on the part they are fitted on; the
+// validation split is held out like the MLP's so the stored metrics mean the same thing.
+dl::Model train_kernel(const TrainOptions& o, const dl::Dataset& data, dl::ModelHeader header,
+                       std::vector<Eigen::Index>& validation, std::ostream& progress) {
+  const auto split = dl::split_for_validation(data.size(), o.validation_fraction, o.seed);
+  validation = split.validation;
+  const dl::Dataset fit_part = data.subset(split.training);
+  dl::KernelFitReport report;
+  const bool ridge = o.method == "kernel-ridge";
+  progress << "datethin-learn train: " << (ridge ? "kernel ridge" : "Nadaraya-Watson") << " on "
+           << fit_part.size() << " of " << data.size() << " tuples from " << o.data << "\n";
+  dl::KernelRegressor k = ridge ? dl::fit_kernel_ridge(fit_part, {}, &report)
+                                : dl::fit_nadaraya_watson(fit_part, {}, &report);
+  progress << "bandwidth " << report.bandwidth << " ridge " << report.ridge
+           << ": leave-one-out MAE " << report.best_mae << " (normalised)\n";
+  header.training.details = {{"method", dl::to_string(k.method)},
+                             {"bandwidth", static_cast<double>(report.bandwidth)},
+                             {"ridge", static_cast<double>(report.ridge)},
+                             {"loo_mae", report.best_mae},
+                             {"fitted_samples", fit_part.size()},
+                             {"validation_fraction", static_cast<double>(o.validation_fraction)}};
+  return dl::Model(std::move(header), std::move(k));
+}
+
+}  // namespace
+
+int train(const TrainOptions& o, std::ostream& progress) {
+  const auto inputs = names_option("--inputs", o.inputs);
+  const auto outputs = names_option("--outputs", o.outputs);
+  const std::string task = checked_task(o, outputs);
+  const dl::GridSpec grid = grid_for(o, task);
+
+  const dl::Dataset data = dl::read_dataset(o.data, inputs, outputs);
+  if (data.size() < 4)
+    throw std::runtime_error(o.data + ": " + std::to_string(data.size()) +
+                             " rows, training needs at least 4");
+
+  dl::ModelHeader header = train_header(o, task, inputs, outputs, data);
+  std::vector<Eigen::Index> validation;
+  dl::Model model = o.method == "mlp"
+                        ? train_mlp(o, data, grid, std::move(header), validation, progress)
+                        : train_kernel(o, data, std::move(header), validation, progress);
+  model.header().training.validation_samples = static_cast<Eigen::Index>(validation.size());
+  model.header().metrics = validation_metrics(model, data, validation);
   if (const auto parent = fs::path(o.out).parent_path(); !parent.empty()) {
     std::error_code ec;
     fs::create_directories(parent, ec);  // a failure shows as save_model's error naming the file
   }
-  dl::save_model(*model, o.out);
+  dl::save_model(model, o.out);
   progress << "wrote " << o.out << " and " << dl::weights_path_for(o.out).string()
-           << "; validation metrics " << model->header().metrics.dump() << "\n";
+           << "; validation metrics " << model.header().metrics.dump() << "\n";
   return 0;
 }
 
@@ -240,6 +272,78 @@ int predict(const PredictOptions& o, std::ostream& out) {
   return 0;
 }
 
+namespace {
+
+// The PCA and LLE results as CSV tables in `dir`.
+void write_analysis_tables(const dl::PcaResult& pca, const dl::LleResult& lle,
+                           const std::vector<std::string>& columns, Eigen::Index samples,
+                           const fs::path& dir) {
+  std::ostringstream variance, loadings, scores, embedding;
+  variance << "component,explained_variance,ratio,cumulative_ratio\n" << std::setprecision(9);
+  for (Eigen::Index k = 0; k < pca.explained_variance.size(); ++k) {
+    variance << k + 1 << "," << pca.explained_variance(k) << "," << pca.explained_variance_ratio(k)
+             << "," << pca.cumulative_variance_ratio(k) << "\n";
+  }
+  loadings << "component" << std::setprecision(9);
+  for (const auto& c : columns) loadings << "," << c;
+  loadings << "\n";
+  for (Eigen::Index k = 0; k < pca.loadings.rows(); ++k) {
+    loadings << k + 1;
+    for (Eigen::Index c = 0; c < pca.loadings.cols(); ++c) loadings << "," << pca.loadings(k, c);
+    loadings << "\n";
+  }
+  scores << "pc1,pc2,pc3\n" << std::setprecision(9);
+  embedding << "lle1,lle2,lle3\n" << std::setprecision(9);
+  for (Eigen::Index r = 0; r < samples; ++r) {
+    scores << pca.scores(r, 0) << "," << pca.scores(r, 1) << "," << pca.scores(r, 2) << "\n";
+    embedding << lle.embedding(r, 0) << "," << lle.embedding(r, 1) << "," << lle.embedding(r, 2)
+              << "\n";
+  }
+  write_text(dir / "pca_variance.csv", variance.str());
+  write_text(dir / "pca_loadings.csv", loadings.str());
+  write_text(dir / "pca_scores.csv", scores.str());
+  write_text(dir / "lle_embedding.csv", embedding.str());
+}
+
+// Thesis figures 11, 12, 13 and 15 with gnuplot: per plot the data, the script and the PNG.
+std::vector<dl::PlotFiles> write_analysis_plots(const dl::PcaResult& pca, const dl::LleResult& lle,
+                                                int neighbours, const fs::path& dir) {
+  return {
+      dl::write_variance_plot(pca, dir, "pca_variance", "PCA: explained and cumulative variance"),
+      dl::write_loadings_plot(pca, dir, "pca_loadings", 0, "PCA: loadings per parameter"),
+      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca_scatter3d",
+                               "PCA: scores on the first three components", {"PC1", "PC2", "PC3"}),
+      dl::write_scatter3d_plot(lle.embedding.leftCols(3), dir, "lle_scatter3d",
+                               "LLE: 3-D embedding (k = " + std::to_string(neighbours) + ")",
+                               {"LLE1", "LLE2", "LLE3"})};
+}
+
+json analysis_summary(const AnalyzeOptions& o, const std::vector<std::string>& columns,
+                      Eigen::Index samples, const dl::PcaResult& pca, const dl::LleResult& lle,
+                      const std::vector<dl::PlotFiles>& plots) {
+  json plot_files = json::array();
+  for (const auto& p : plots) {
+    plot_files.push_back(p.data.filename().string());
+    plot_files.push_back(p.script.filename().string());
+    plot_files.push_back(p.png.filename().string());
+  }
+  return {
+      {"data", o.data},
+      {"samples", samples},
+      {"columns", columns},
+      {"pca", pca.to_json()},
+      {"components_for_95_percent", pca.components_for(0.95)},
+      {"lle",
+       {{"neighbours", o.neighbours},
+        {"dimensions", 3},
+        {"reconstruction_error", lle.reconstruction_error},
+        {"embedding_cost", lle.embedding_cost}}},
+      {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv"}},
+      {"plots", plot_files}};
+}
+
+}  // namespace
+
 int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   const dl::CsvTable table = dl::read_csv(o.data);
   const std::vector<std::string> columns =
@@ -262,62 +366,9 @@ int analyze(const AnalyzeOptions& o, std::ostream& progress) {
   dl::LleOptions lle_options;
   lle_options.neighbours = o.neighbours;
   const dl::LleResult lle = dl::locally_linear_embedding(tuples, lle_options);
-
-  std::ostringstream variance, loadings, scores, embedding;
-  variance << "component,explained_variance,ratio,cumulative_ratio\n" << std::setprecision(9);
-  for (Eigen::Index k = 0; k < pca.explained_variance.size(); ++k) {
-    variance << k + 1 << "," << pca.explained_variance(k) << "," << pca.explained_variance_ratio(k)
-             << "," << pca.cumulative_variance_ratio(k) << "\n";
-  }
-  loadings << "component" << std::setprecision(9);
-  for (const auto& c : columns) loadings << "," << c;
-  loadings << "\n";
-  for (Eigen::Index k = 0; k < pca.loadings.rows(); ++k) {
-    loadings << k + 1;
-    for (Eigen::Index c = 0; c < pca.loadings.cols(); ++c) loadings << "," << pca.loadings(k, c);
-    loadings << "\n";
-  }
-  scores << "pc1,pc2,pc3\n" << std::setprecision(9);
-  embedding << "lle1,lle2,lle3\n" << std::setprecision(9);
-  for (Eigen::Index r = 0; r < tuples.rows(); ++r) {
-    scores << pca.scores(r, 0) << "," << pca.scores(r, 1) << "," << pca.scores(r, 2) << "\n";
-    embedding << lle.embedding(r, 0) << "," << lle.embedding(r, 1) << "," << lle.embedding(r, 2)
-              << "\n";
-  }
-  write_text(dir / "pca_variance.csv", variance.str());
-  write_text(dir / "pca_loadings.csv", loadings.str());
-  write_text(dir / "pca_scores.csv", scores.str());
-  write_text(dir / "lle_embedding.csv", embedding.str());
-
-  // Thesis figures 11, 12, 13 and 15 with gnuplot: per plot the data, the script and the PNG.
-  const std::vector<dl::PlotFiles> plots = {
-      dl::write_variance_plot(pca, dir, "pca_variance", "PCA: explained and cumulative variance"),
-      dl::write_loadings_plot(pca, dir, "pca_loadings", 0, "PCA: loadings per parameter"),
-      dl::write_scatter3d_plot(pca.scores.leftCols(3), dir, "pca_scatter3d",
-                               "PCA: scores on the first three components", {"PC1", "PC2", "PC3"}),
-      dl::write_scatter3d_plot(lle.embedding.leftCols(3), dir, "lle_scatter3d",
-                               "LLE: 3-D embedding (k = " + std::to_string(o.neighbours) + ")",
-                               {"LLE1", "LLE2", "LLE3"})};
-  json plot_files = json::array();
-  for (const auto& p : plots) {
-    plot_files.push_back(p.data.filename().string());
-    plot_files.push_back(p.script.filename().string());
-    plot_files.push_back(p.png.filename().string());
-  }
-
-  json summary = {
-      {"data", o.data},
-      {"samples", tuples.rows()},
-      {"columns", columns},
-      {"pca", pca.to_json()},
-      {"components_for_95_percent", pca.components_for(0.95)},
-      {"lle",
-       {{"neighbours", o.neighbours},
-        {"dimensions", 3},
-        {"reconstruction_error", lle.reconstruction_error},
-        {"embedding_cost", lle.embedding_cost}}},
-      {"files", {"pca_variance.csv", "pca_loadings.csv", "pca_scores.csv", "lle_embedding.csv"}},
-      {"plots", plot_files}};
+  write_analysis_tables(pca, lle, columns, tuples.rows(), dir);
+  const std::vector<dl::PlotFiles> plots = write_analysis_plots(pca, lle, o.neighbours, dir);
+  const json summary = analysis_summary(o, columns, tuples.rows(), pca, lle, plots);
   write_text(dir / "summary.json", summary.dump(2) + "\n");
   // Render last, so a missing gnuplot still leaves every table, the summary and the scripts.
   if (!dl::find_gnuplot()) {
