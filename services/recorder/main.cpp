@@ -7,7 +7,10 @@
 
 using namespace datethin;
 
-int main(int argc, char** argv) {
+namespace {
+
+// The subcommands and what they were given.
+struct Commands {
   recorder::RecordOptions rec;
   recorder::PlayOptions play;
   std::string info_file, export_file, export_dir;
@@ -16,7 +19,66 @@ int main(int argc, char** argv) {
   CLI::App* info_cmd = nullptr;
   CLI::App* play_cmd = nullptr;
   CLI::App* export_cmd = nullptr;
+};
 
+void add_record_and_info(CLI::App& app, Commands& c) {
+  c.record_cmd = app.add_subcommand("record", "record topics until stopped (SIGINT) or --duration");
+  c.record_cmd->add_option("--out", c.rec.out, "recording file")->required();
+  c.record_cmd->add_option("--topics", c.rec.topics, "topics to record (comma separated)")
+      ->delimiter(',');
+  c.record_cmd->add_flag("--all", c.all, "record every topic (the default)");
+  c.record_cmd->add_option("--exclude", c.rec.exclude, "topics not to record")->delimiter(',');
+  c.record_cmd->add_option("--duration", c.rec.duration_s, "stop after this many seconds");
+
+  c.info_cmd = app.add_subcommand("info", "topics, types, counts, time span, size, per-topic loss");
+  c.info_cmd->add_option("file", c.info_file, "recording file")->required();
+}
+
+void add_play_and_export(CLI::App& app, Commands& c) {
+  c.play_cmd = app.add_subcommand("play", "republish a recording with its original timing");
+  c.play_cmd->add_option("file", c.play.file, "recording file")->required();
+  c.play_cmd->add_option("--rate", c.play.rate, "speed factor")->check(CLI::PositiveNumber);
+  c.play_cmd->add_flag("--loop", c.play.loop, "start again at the end");
+  c.play_cmd->add_option("--start-offset", c.play.start_offset_s, "skip this many seconds");
+  c.play_cmd->add_option("--topics", c.play.topics, "only these topics")->delimiter(',');
+  c.play_cmd->add_option("--wait-matched", c.play.wait_matched,
+                         "wait for this many readers per topic");
+  c.play_cmd->add_option("--wait-timeout", c.play.wait_timeout_s, "seconds to wait for readers");
+
+  c.export_cmd = app.add_subcommand("export", "JSON lines per topic, camera frames as PNG");
+  c.export_cmd->add_option("file", c.export_file, "recording file")->required();
+  c.export_cmd->add_option("--out", c.export_dir, "output folder")->required();
+}
+
+// info, export and play run without a service node; record only checks its topics here.
+std::optional<int> run_offline(const Commands& c, const runtime::RuntimeOptions& options) {
+  try {
+    if (*c.info_cmd) return recorder::info(c.info_file, std::cout);
+    if (*c.export_cmd) return recorder::export_recording(c.export_file, c.export_dir, std::cerr);
+    if (*c.play_cmd) {
+      const dds::Participant participant(static_cast<dds_domainid_t>(options.domain_id));
+      return recorder::play(participant, c.play, std::cerr);
+    }
+    if (!*c.record_cmd) {
+      std::cerr << "recorder: a command is required: record, info, play or export (see "
+                   "--help)\n";
+      return runtime::kExitUsage;
+    }
+    (void)recorder::select_topics(c.rec.topics, c.rec.exclude);  // unknown names: usage error
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "recorder: " << e.what() << "\n";
+    return runtime::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "recorder: " << e.what() << "\n";
+    return runtime::kExitFailure;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Commands c;
   return dds::service_main(
       argc, argv,
       {
@@ -32,70 +94,16 @@ int main(int argc, char** argv) {
           .add_options =
               [&](CLI::App& app) {
                 app.require_subcommand(0, 1);
-                record_cmd = app.add_subcommand(
-                    "record", "record topics until stopped (SIGINT) or --duration");
-                record_cmd->add_option("--out", rec.out, "recording file")->required();
-                record_cmd->add_option("--topics", rec.topics, "topics to record (comma separated)")
-                    ->delimiter(',');
-                record_cmd->add_flag("--all", all, "record every topic (the default)");
-                record_cmd->add_option("--exclude", rec.exclude, "topics not to record")
-                    ->delimiter(',');
-                record_cmd->add_option("--duration", rec.duration_s,
-                                       "stop after this many seconds");
-
-                info_cmd = app.add_subcommand(
-                    "info", "topics, types, counts, time span, size, per-topic loss");
-                info_cmd->add_option("file", info_file, "recording file")->required();
-
-                play_cmd =
-                    app.add_subcommand("play", "republish a recording with its original timing");
-                play_cmd->add_option("file", play.file, "recording file")->required();
-                play_cmd->add_option("--rate", play.rate, "speed factor")
-                    ->check(CLI::PositiveNumber);
-                play_cmd->add_flag("--loop", play.loop, "start again at the end");
-                play_cmd->add_option("--start-offset", play.start_offset_s,
-                                     "skip this many seconds");
-                play_cmd->add_option("--topics", play.topics, "only these topics")->delimiter(',');
-                play_cmd->add_option("--wait-matched", play.wait_matched,
-                                     "wait for this many readers per topic");
-                play_cmd->add_option("--wait-timeout", play.wait_timeout_s,
-                                     "seconds to wait for readers");
-
-                export_cmd =
-                    app.add_subcommand("export", "JSON lines per topic, camera frames as PNG");
-                export_cmd->add_option("file", export_file, "recording file")->required();
-                export_cmd->add_option("--out", export_dir, "output folder")->required();
+                add_record_and_info(app, c);
+                add_play_and_export(app, c);
               },
-          .offline = [&](const runtime::RuntimeOptions& options,
-                         const runtime::Config&) -> std::optional<int> {
-            try {
-              if (*info_cmd) return recorder::info(info_file, std::cout);
-              if (*export_cmd)
-                return recorder::export_recording(export_file, export_dir, std::cerr);
-              if (*play_cmd) {
-                const dds::Participant participant(static_cast<dds_domainid_t>(options.domain_id));
-                return recorder::play(participant, play, std::cerr);
-              }
-              if (!*record_cmd) {
-                std::cerr << "recorder: a command is required: record, info, play or export (see "
-                             "--help)\n";
-                return runtime::kExitUsage;
-              }
-              (void)recorder::select_topics(rec.topics, rec.exclude);  // unknown names: usage error
-            } catch (const std::invalid_argument& e) {
-              std::cerr << "recorder: " << e.what() << "\n";
-              return runtime::kExitUsage;
-            } catch (const std::exception& e) {
-              std::cerr << "recorder: " << e.what() << "\n";
-              return runtime::kExitFailure;
-            }
-            return std::nullopt;
-          },
+          .offline = [&](const runtime::RuntimeOptions& options, const runtime::Config&)
+              -> std::optional<int> { return run_offline(c, options); },
           .run =
               [&](dds::ServiceNode& node, const runtime::Config& config) {
-                rec.batch_period_s = config.number("batch_period_s");
-                rec.max_queued_mib = config.number("max_queued_mib");
-                return recorder::record(node, rec);
+                c.rec.batch_period_s = config.number("batch_period_s");
+                c.rec.max_queued_mib = config.number("max_queued_mib");
+                return recorder::record(node, c.rec);
               },
       });
 }

@@ -145,15 +145,10 @@ std::string fresh_path(const std::string& wanted) {
 }
 }  // namespace
 
-int record(dds::ServiceNode& node, const RecordOptions& o) {
-  const auto names = select_topics(o.topics, o.exclude);
-  const std::string path = fresh_path(o.out);
-  if (path != o.out)
-    node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out),
-                    runtime::quoted(path));
-  recording::Writer file(path);
-  file.set_meta("recorder_instance", node.instance());
-  file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
+namespace {
+
+// One reader per recorded topic, with the topic's statistics.
+struct RecordedTopics {
   std::vector<std::unique_ptr<dds::RawReader>> readers;
   std::map<std::string, recording::TopicStats> stats;
   // Samples that never reached the recorder, from the writers' sequence numbers (Cyclone reports
@@ -161,40 +156,50 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   // every sample counts; ArmState, SimClock (best effort, high rate) and ServiceStatus (the newest
   // state is what matters) skip samples by design.
   std::map<std::string, dds::SequenceGaps> gaps;
+  std::map<std::string, std::uint64_t> queue_full;  // refused since the last report, per topic
+};
+
+void open_topics(dds::ServiceNode& node, recording::Writer& file,
+                 const std::vector<std::string>& names, RecordedTopics& topics) {
   for (const auto& name : names) {
     const auto* type = dds::find_topic_type(name);
     file.add_topic(name, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
     file.set_meta(std::string(dds::kContractMetaPrefix) + name, dds::contract_text(*type));
-    readers.push_back(std::make_unique<dds::RawReader>(node.participant(), *type));
-    stats[name] = {};
-    if (every_sample_counts(type->profile)) gaps[name] = {};
+    topics.readers.push_back(std::make_unique<dds::RawReader>(node.participant(), *type));
+    topics.stats[name] = {};
+    if (every_sample_counts(type->profile)) topics.gaps[name] = {};
   }
-  BatchWriter batches(file,
-                      std::chrono::duration_cast<std::chrono::nanoseconds>(
-                          std::chrono::duration<double>(o.batch_period_s)),
-                      static_cast<std::size_t>(o.max_queued_mib * 1024.0 * 1024.0));
-  std::map<std::string, std::uint64_t> queue_full;  // refused since the last report, per topic
+}
 
-  for (const auto& reader : readers) {
+recording::Sample to_recorded(const std::string& topic, const dds::RawSample& s) {
+  recording::Sample out;
+  out.topic = topic;
+  out.source_time_ns = s.header.source_time_ns;
+  out.receive_time_ns = runtime::wall_now_ns();
+  out.writer = std::string(dds::get_string(s.header.producer)) + "/" +
+               std::string(dds::get_string(s.header.instance)) + "#" +
+               std::to_string(s.info.publication_handle);
+  out.sequence_number = s.header.sequence_number;
+  return out;
+}
+
+// On data: queue every sample for the batch writer. On status: count what DDS lost or refused.
+void watch_topics(dds::ServiceNode& node, BatchWriter& batches, RecordedTopics& topics) {
+  auto& stats = topics.stats;
+  auto& queue_full = topics.queue_full;
+  for (const auto& reader : topics.readers) {
     const std::string name(reader->topic().type().name);
     auto* r = reader.get();
-    dds::SequenceGaps* topic_gaps = gaps.count(name) ? &gaps.at(name) : nullptr;
+    dds::SequenceGaps* topic_gaps = topics.gaps.count(name) ? &topics.gaps.at(name) : nullptr;
     const bool sensor = reader->topic().type().profile == dds::QosProfile::sensor;
     node.watch(
         r->handle(),
-        [&, r, name, topic_gaps, sensor] {
+        [&stats, &queue_full, &batches, r, name, topic_gaps, sensor] {
           for (;;) {
             auto samples = r->take(32);
             if (samples.empty()) return;
             for (auto& s : samples) {
-              recording::Sample out;
-              out.topic = name;
-              out.source_time_ns = s.header.source_time_ns;
-              out.receive_time_ns = runtime::wall_now_ns();
-              out.writer = std::string(dds::get_string(s.header.producer)) + "/" +
-                           std::string(dds::get_string(s.header.instance)) + "#" +
-                           std::to_string(s.info.publication_handle);
-              out.sequence_number = s.header.sequence_number;
+              recording::Sample out = to_recorded(name, s);
               if (topic_gaps)
                 topic_gaps->on_sample(s.info.publication_handle, s.header.sequence_number);
               out.bytes = std::move(s.bytes);
@@ -203,7 +208,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
             }
           }
         },
-        [&, r, name, topic_gaps] {
+        [&stats, &node, r, name, topic_gaps] {
           const auto lost = r->take_lost_count();
           const auto rejected = r->take_rejected_count();
           stats[name].dds_lost += lost;
@@ -216,21 +221,64 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
           }
         });
   }
-  node.every(std::chrono::seconds(1), [&] {
-    for (auto& [name, refused] : queue_full) {
+}
+
+// Once a second: refused samples as drops, and the received and written counters.
+void report_every_second(dds::ServiceNode& node, BatchWriter& batches, RecordedTopics& topics) {
+  node.every(std::chrono::seconds(1), [&node, &batches, &topics] {
+    for (auto& [name, refused] : topics.queue_full) {
       if (refused == 0) continue;
       node.drop(name, refused, "recorder queue full (the disk is behind; max_queued_mib)");
       node.add_to_counter("queue_full." + name, refused);
       refused = 0;
     }
     const auto written = batches.written();
-    for (const auto& [name, st] : stats) {
+    for (const auto& [name, st] : topics.stats) {
       if (st.received == 0) continue;
       node.set_counter("received." + name, st.received);
       node.set_counter("written." + name, written.count(name) ? written.at(name) : 0);
     }
     if (const auto e = batches.error(); !e.empty()) node.error(e);
   });
+}
+
+// The final statistics per topic, into the file and the log.
+void close_topics(dds::ServiceNode& node, recording::Writer& file, const BatchWriter& batches,
+                  RecordedTopics& topics) {
+  const auto written = batches.written();
+  for (auto& [name, st] : topics.stats) {
+    st.written = written.count(name) ? written.at(name) : 0;
+    st.dropped = st.received - std::min(st.received, st.written);
+    if (topics.gaps.count(name))
+      st.dds_lost += topics.gaps.at(name).missing();  // exact now: late arrivals are in
+    file.set_stats(name, st);
+    if (st.received || st.dds_lost) {
+      node.log().info(
+          "\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,
+          st.received, st.written, st.dropped, st.dds_lost, st.dds_rejected);
+    }
+  }
+}
+
+}  // namespace
+
+int record(dds::ServiceNode& node, const RecordOptions& o) {
+  const auto names = select_topics(o.topics, o.exclude);
+  const std::string path = fresh_path(o.out);
+  if (path != o.out)
+    node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out),
+                    runtime::quoted(path));
+  recording::Writer file(path);
+  file.set_meta("recorder_instance", node.instance());
+  file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
+  RecordedTopics topics;
+  open_topics(node, file, names, topics);
+  BatchWriter batches(file,
+                      std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::duration<double>(o.batch_period_s)),
+                      static_cast<std::size_t>(o.max_queued_mib * 1024.0 * 1024.0));
+  watch_topics(node, batches, topics);
+  report_every_second(node, batches, topics);
   if (o.duration_s > 0) {
     const auto until =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(o.duration_s);
@@ -241,19 +289,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   node.log().info("\"recording\" out={} topics={}", runtime::quoted(path), names.size());
   const int code = node.run();
   batches.finish();
-  const auto written = batches.written();
-  for (auto& [name, st] : stats) {
-    st.written = written.count(name) ? written.at(name) : 0;
-    st.dropped = st.received - std::min(st.received, st.written);
-    if (gaps.count(name))
-      st.dds_lost += gaps.at(name).missing();  // exact now: late arrivals are in
-    file.set_stats(name, st);
-    if (st.received || st.dds_lost) {
-      node.log().info(
-          "\"topic\" name={} received={} written={} dropped={} dds_lost={} dds_rejected={}", name,
-          st.received, st.written, st.dropped, st.dds_lost, st.dds_rejected);
-    }
-  }
+  close_topics(node, file, batches, topics);
   file.set_meta("stopped_wall_ns", std::to_string(runtime::wall_now_ns()));
   return batches.error().empty() ? code : runtime::kExitFailure;
 }
