@@ -244,24 +244,26 @@ Choice choose_fit(const std::vector<Row>& rows, bool plain_is_median, const char
   return best;
 }
 
-// Fits the shipped calibration on the calibration stream, per whorl x epoch: first the
-// bundling-point shift, then, with those shifts applied, FD (choose_fit for both). Writes
-// calibration_table.cpp to stdout, progress to stderr.
-int calibrate(int n, const db::PinholeCamera& camera) {
+std::size_t calibration_cell(const Sample& s) {
+  return *dv::calibration_index(static_cast<int>(s.whorl), static_cast<int>(s.epoch));
+}
+
+// The progress line of one calibration pass, after each combination and background.
+auto calibration_progress(const char* what) {
+  return [what](db::Whorl w, db::Epoch e, bool clutter) {
+    std::fprintf(stderr, "vision_bench: %s of whorl %d epoch %d %s read\n", what,
+                 static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean");
+  };
+}
+
+using CellRows = std::array<std::vector<Row>, 9>;
+
+// Per whorl x epoch: the dome features against the shift (cm, along the true rachis) from the
+// read bundling point to the true one.
+CellRows read_shift_rows(int n, const db::PinholeCamera& camera, const dv::PerceptionParams& params,
+                         Stats& wall, Stats& cpu) {
   const dv::CameraIntrinsics k = intrinsics(camera);
-  dv::PerceptionParams params;
-  params.calibration = {};
-  Stats wall, cpu;
-  const auto cell = [](const Sample& s) {
-    return *dv::calibration_index(static_cast<int>(s.whorl), static_cast<int>(s.epoch));
-  };
-  const auto progress = [](const char* what) {
-    return [what](db::Whorl w, db::Epoch e, bool clutter) {
-      std::fprintf(stderr, "vision_bench: %s of whorl %d epoch %d %s read\n", what,
-                   static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean");
-    };
-  };
-  std::array<std::vector<Row>, 9> shift_rows;
+  CellRows shift_rows;
   for_each_bunch(
       n, camera, params, kCalibrationSeed, wall, cpu,
       [&](const Sample& s) {
@@ -273,10 +275,69 @@ int calibrate(int n, const db::PinholeCamera& camera) {
         const Eigen::Vector2d down = (*bottom - *top).normalized();
         const double px = (s.truth->axis.bundling_point_px - s.result->bundling_point_px).dot(down);
         const auto& f = s.result->bundling_point_features;
-        shift_rows[cell(s)].push_back(
+        shift_rows[calibration_cell(s)].push_back(
             {{f.begin(), f.end()}, dv::pixels_to_cm(px, s.true_depth_m, k)});
       },
-      progress("shifts"));
+      calibration_progress("shifts"));
+  return shift_rows;
+}
+
+// Per whorl x epoch: the crossing and quantiles (cm) against the true FD.
+CellRows read_fd_rows(int n, const db::PinholeCamera& camera, const dv::PerceptionParams& params,
+                      Stats& wall, Stats& cpu) {
+  CellRows fd_rows;
+  for_each_bunch(
+      n, camera, params, kCalibrationSeed, wall, cpu,
+      [&](const Sample& s) {
+        if (s.result->quality_flags & dv::quality::kFirstFruitletUnmeasured) return;
+        std::vector<double> x{s.result->first_fruitlet_crossing_cm};
+        x.insert(x.end(), s.result->first_fruit_quantiles_cm.begin(),
+                 s.result->first_fruit_quantiles_cm.end());
+        fd_rows[calibration_cell(s)].push_back({x, s.truth->first_fruitlet_distance_cm});
+      },
+      calibration_progress("first fruitlets"));
+  return fd_rows;
+}
+
+void print_table_head(int n, const db::PinholeCamera& camera) {
+  std::printf(
+      "// Written by `vision_bench --calibrate %d %d %d` (bench/vision): fitted on its own seed "
+      "stream,\n"
+      "// never on the bunches measured, tested or learned on. Regenerate, do not edit.\n"
+      "#include \"datethin/vision/perception.hpp\"\n\nnamespace datethin::vision {\n\n"
+      "// The generator's layout.\n// clang-format off\n"
+      "const std::array<ContextCalibration, 9> kContextCalibration{{\n",
+      n, camera.width_px, camera.height_px);
+}
+
+void print_weights(const std::vector<double>& w) {
+  if (std::all_of(w.begin(), w.end(), [](double v) { return v == 0.0; })) return;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    std::printf("%s%.6g", i == 0 ? "" : i % 6 == 0 ? ",\n      " : ", ", w[i]);
+}
+
+void print_cell(std::size_t c, const Choice& shift, std::size_t shift_samples, const Choice& fd,
+                std::size_t fd_samples) {
+  std::printf(
+      "    // whorl %zu epoch %zu: bundling point %s from %zu bunches (cross-validated p90 %.2f "
+      "cm);\n"
+      "    // FD %s from %zu (cross-validated p90 %.2f cm)\n    {%.4f, %.4f, %.4f, {",
+      c / 3 + 1, c % 3 + 1, shift.label.c_str(), shift_samples, shift.cv_p90, fd.label.c_str(),
+      fd_samples, fd.cv_p90, shift.fit.intercept, fd.fit.weights.front(), fd.fit.intercept);
+  print_weights(shift.fit.weights);
+  std::printf("}, {");
+  print_weights({fd.fit.weights.begin() + 1, fd.fit.weights.end()});
+  std::printf("}},\n");
+}
+
+// Fits the shipped calibration on the calibration stream, per whorl x epoch: first the
+// bundling-point shift, then, with those shifts applied, FD (choose_fit for both). Writes
+// calibration_table.cpp to stdout, progress to stderr.
+int calibrate(int n, const db::PinholeCamera& camera) {
+  dv::PerceptionParams params;
+  params.calibration = {};
+  Stats wall, cpu;
+  const CellRows shift_rows = read_shift_rows(n, camera, params, wall, cpu);
   std::array<Choice, 9> shift;
   for (std::size_t c = 0; c < 9; ++c) {
     if (shift_rows[c].empty()) {
@@ -290,30 +351,8 @@ int calibrate(int n, const db::PinholeCamera& camera) {
     std::copy(shift[c].fit.weights.begin(), shift[c].fit.weights.end(),
               params.calibration[c].bundling_point_weights.begin());
   }
-  std::array<std::vector<Row>, 9> fd_rows;
-  for_each_bunch(
-      n, camera, params, kCalibrationSeed, wall, cpu,
-      [&](const Sample& s) {
-        if (s.result->quality_flags & dv::quality::kFirstFruitletUnmeasured) return;
-        std::vector<double> x{s.result->first_fruitlet_crossing_cm};
-        x.insert(x.end(), s.result->first_fruit_quantiles_cm.begin(),
-                 s.result->first_fruit_quantiles_cm.end());
-        fd_rows[cell(s)].push_back({x, s.truth->first_fruitlet_distance_cm});
-      },
-      progress("first fruitlets"));
-  std::printf(
-      "// Written by `vision_bench --calibrate %d %d %d` (bench/vision): fitted on its own seed "
-      "stream,\n"
-      "// never on the bunches measured, tested or learned on. Regenerate, do not edit.\n"
-      "#include \"datethin/vision/perception.hpp\"\n\nnamespace datethin::vision {\n\n"
-      "// The generator's layout.\n// clang-format off\n"
-      "const std::array<ContextCalibration, 9> kContextCalibration{{\n",
-      n, camera.width_px, camera.height_px);
-  const auto print_weights = [](const std::vector<double>& w) {
-    if (std::all_of(w.begin(), w.end(), [](double v) { return v == 0.0; })) return;
-    for (std::size_t i = 0; i < w.size(); ++i)
-      std::printf("%s%.6g", i == 0 ? "" : i % 6 == 0 ? ",\n      " : ", ", w[i]);
-  };
+  const CellRows fd_rows = read_fd_rows(n, camera, params, wall, cpu);
+  print_table_head(n, camera);
   for (std::size_t c = 0; c < 9; ++c) {
     if (fd_rows[c].size() < 2) {
       std::fprintf(
@@ -323,19 +362,107 @@ int calibrate(int n, const db::PinholeCamera& camera) {
       return 1;
     }
     const Choice fd = choose_fit(fd_rows[c], false, "crossing and quantiles");
-    std::printf(
-        "    // whorl %zu epoch %zu: bundling point %s from %zu bunches (cross-validated p90 %.2f "
-        "cm);\n"
-        "    // FD %s from %zu (cross-validated p90 %.2f cm)\n    {%.4f, %.4f, %.4f, {",
-        c / 3 + 1, c % 3 + 1, shift[c].label.c_str(), shift_rows[c].size(), shift[c].cv_p90,
-        fd.label.c_str(), fd_rows[c].size(), fd.cv_p90, shift[c].fit.intercept,
-        fd.fit.weights.front(), fd.fit.intercept);
-    print_weights(shift[c].fit.weights);
-    std::printf("}, {");
-    print_weights({fd.fit.weights.begin() + 1, fd.fit.weights.end()});
-    std::printf("}},\n");
+    print_cell(c, shift[c], shift_rows[c].size(), fd, fd_rows[c].size());
   }
   std::printf("}};\n// clang-format on\n\n}  // namespace datethin::vision\n");
+  return 0;
+}
+
+// The measured errors of one whorl x epoch x background, printed as a table row.
+struct CombinationErrors {
+  Stats bp, as, ls, ws, fd, fd_abs, ms, box_ls, box_ws, box_as;
+  int flagged = 0;
+
+  void print_row(db::Whorl w, db::Epoch e, bool clutter) {
+    std::printf(
+        "| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %+.2f | %.2f | %.2f | %d | "
+        "%.2f | %.2f | %.2f | "
+        "%.2f | %.2f |\n",
+        static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean", bp.q(0.5),
+        bp.q(0.9), as.q(0.5), as.q(0.99), ls.q(0.5), ws.q(0.5), fd.q(0.5), fd_abs.q(0.5),
+        fd_abs.q(0.9), flagged, ms.q(0.5), box_ls.q(0.5), box_ws.q(0.5), box_as.q(0.5),
+        box_as.q(0.9));
+    std::fflush(stdout);
+  }
+};
+
+// A frame with a large error, with the reference box and the true bundling point (green).
+void dump_frame(const std::string& dump, const Sample& s, const dv::PixelRectangle& ref) {
+  const std::string name = dump + "/w" + std::to_string(static_cast<int>(s.whorl)) + "e" +
+                           std::to_string(static_cast<int>(s.epoch)) + (s.clutter ? "c" : "n") +
+                           "-" + std::to_string(s.index) + ".png";
+  cv::Mat picture = dv::draw_result(*s.image, *s.result, &ref);
+  const Eigen::Vector2d t = s.truth->axis.bundling_point_px;  // the true bundling point, green
+  cv::drawMarker(
+      picture,
+      cv::Point(static_cast<int>(std::lround(t.x())), static_cast<int>(std::lround(t.y()))),
+      cv::Scalar(0, 200, 0), cv::MARKER_TILTED_CROSS, 10, 2, cv::LINE_AA);
+  cv::imwrite(name, picture);
+}
+
+void add_errors(const Sample& s, const db::PinholeCamera& camera, double frame_ms,
+                const std::string& dump, CombinationErrors& e) {
+  const dv::CameraIntrinsics k = intrinsics(camera);
+  const dv::PerceptionResult& r = *s.result;
+  e.ms.add(frame_ms);
+  if (r.quality_flags != 0) ++e.flagged;
+  const auto points = db::silhouette_outline_points(db::silhouette(*s.bunch, *s.pose), camera);
+  const dv::PixelRectangle ref =
+      dv::measure_along_axis(points, k, s.truth->axis.direction_ideal, 0.0);
+  // How far the axis rule departs from the thesis's minimum-area box, both on the exact
+  // silhouette.
+  const dv::PixelRectangle box = dv::measure_rectangle(points, k, 0.0);
+  e.box_ls.add(100.0 * std::abs(box.along_axis_px - ref.along_axis_px) / ref.along_axis_px);
+  e.box_ws.add(100.0 * std::abs(box.across_axis_px - ref.across_axis_px) / ref.across_axis_px);
+  e.box_as.add(std::abs(dv::angle_difference_deg(box.angle_deg, ref.angle_deg)));
+  const double ref_ls = dv::pixels_to_cm(ref.along_axis_px, s.true_depth_m, k);
+  const double ref_ws = dv::pixels_to_cm(ref.across_axis_px, s.true_depth_m, k);
+  e.bp.add(dv::pixels_to_cm((r.bundling_point_px - s.truth->axis.bundling_point_px).norm(),
+                            s.true_depth_m, k));
+  e.as.add(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
+  e.ls.add(100.0 * std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
+  e.ws.add(100.0 * std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
+  const bool fd_measured = (r.quality_flags & dv::quality::kFirstFruitletUnmeasured) == 0;
+  const double fd_error =
+      fd_measured ? r.first_fruitlet_distance_cm - s.truth->first_fruitlet_distance_cm : 1e9;
+  e.fd.add(fd_error);
+  e.fd_abs.add(std::abs(fd_error));
+  if (!dump.empty() && (e.bp.v.back() > 1.0 || e.as.v.back() > 3.0 || std::abs(fd_error) > 1.2))
+    dump_frame(dump, s, ref);
+}
+
+void print_measure_head(int n, int width, int height) {
+  std::printf(
+      "%d bunches per combination, %dx%d; errors: bundling point in cm, AS in degrees, LS and WS "
+      "relative "
+      "in %%, FD in cm (signed median, absolute p50 and p90)\n",
+      n, width, height);
+  std::printf(
+      "| whorl | epoch | background | BP p50 | BP p90 | AS p50 | AS p99 | LS p50 | WS p50 | FD p50 "
+      "| FD abs p50 | "
+      "FD abs p90 | flagged | ms/frame p50 | min-area box vs axis: LS p50 | WS p50 | AS p50 | AS "
+      "p90 |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+// The measured stream against the reference, one table row per combination and background.
+int measure(int n, int width, int height, const db::PinholeCamera& camera,
+            const std::string& dump) {
+  print_measure_head(n, width, height);
+  Stats all_time, all_cpu;
+  CombinationErrors errors;
+  for_each_bunch(
+      n, camera, dv::PerceptionParams{}, kMeasureSeed, all_time, all_cpu,
+      [&](const Sample& s) { add_errors(s, camera, all_time.v.back(), dump, errors); },
+      [&](db::Whorl w, db::Epoch e, bool clutter) {
+        errors.print_row(w, e, clutter);
+        errors = CombinationErrors{};
+      });
+  std::printf(
+      "\nperceive() per frame at %dx%d: wall median %.2f ms, p90 %.2f ms, max %.2f ms; "
+      "CPU median %.2f ms, p90 %.2f ms, max %.2f ms\n",
+      width, height, all_time.q(0.5), all_time.q(0.9), all_time.q(1.0), all_cpu.q(0.5),
+      all_cpu.q(0.9), all_cpu.q(1.0));
   return 0;
 }
 
@@ -359,80 +486,5 @@ int main(int argc, char** argv) {
   }
   const db::PinholeCamera camera = db::PinholeCamera{}.resized(width, height);
   if (calibration_run) return calibrate(n, camera);
-  const dv::CameraIntrinsics k = intrinsics(camera);
-  std::printf(
-      "%d bunches per combination, %dx%d; errors: bundling point in cm, AS in degrees, LS and WS "
-      "relative "
-      "in %%, FD in cm (signed median, absolute p50 and p90)\n",
-      n, width, height);
-  std::printf(
-      "| whorl | epoch | background | BP p50 | BP p90 | AS p50 | AS p99 | LS p50 | WS p50 | FD p50 "
-      "| FD abs p50 | "
-      "FD abs p90 | flagged | ms/frame p50 | min-area box vs axis: LS p50 | WS p50 | AS p50 | AS "
-      "p90 |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  Stats all_time, all_cpu;
-  Stats bp, as, ls, ws, fd, fd_abs, ms, box_ls, box_ws, box_as;
-  int flagged = 0;
-  for_each_bunch(
-      n, camera, dv::PerceptionParams{}, kMeasureSeed, all_time, all_cpu,
-      [&](const Sample& s) {
-        const dv::PerceptionResult& r = *s.result;
-        ms.add(all_time.v.back());
-        if (r.quality_flags != 0) ++flagged;
-        const auto points =
-            db::silhouette_outline_points(db::silhouette(*s.bunch, *s.pose), camera);
-        const dv::PixelRectangle ref =
-            dv::measure_along_axis(points, k, s.truth->axis.direction_ideal, 0.0);
-        // How far the axis rule departs from the thesis's minimum-area box, both on the exact
-        // silhouette.
-        const dv::PixelRectangle box = dv::measure_rectangle(points, k, 0.0);
-        box_ls.add(100.0 * std::abs(box.along_axis_px - ref.along_axis_px) / ref.along_axis_px);
-        box_ws.add(100.0 * std::abs(box.across_axis_px - ref.across_axis_px) / ref.across_axis_px);
-        box_as.add(std::abs(dv::angle_difference_deg(box.angle_deg, ref.angle_deg)));
-        const double ref_ls = dv::pixels_to_cm(ref.along_axis_px, s.true_depth_m, k);
-        const double ref_ws = dv::pixels_to_cm(ref.across_axis_px, s.true_depth_m, k);
-        bp.add(dv::pixels_to_cm((r.bundling_point_px - s.truth->axis.bundling_point_px).norm(),
-                                s.true_depth_m, k));
-        as.add(std::abs(dv::angle_difference_deg(r.spikelet_angle_deg, ref.angle_deg)));
-        ls.add(100.0 * std::abs(r.spikelet_length_cm - ref_ls) / ref_ls);
-        ws.add(100.0 * std::abs(r.spikelet_width_cm - ref_ws) / ref_ws);
-        const bool fd_measured = (r.quality_flags & dv::quality::kFirstFruitletUnmeasured) == 0;
-        const double fd_error =
-            fd_measured ? r.first_fruitlet_distance_cm - s.truth->first_fruitlet_distance_cm : 1e9;
-        fd.add(fd_error);
-        fd_abs.add(std::abs(fd_error));
-        if (!dump.empty() && (bp.v.back() > 1.0 || as.v.back() > 3.0 || std::abs(fd_error) > 1.2)) {
-          const std::string name = dump + "/w" + std::to_string(static_cast<int>(s.whorl)) + "e" +
-                                   std::to_string(static_cast<int>(s.epoch)) +
-                                   (s.clutter ? "c" : "n") + "-" + std::to_string(s.index) + ".png";
-          cv::Mat picture = dv::draw_result(*s.image, r, &ref);
-          const Eigen::Vector2d t =
-              s.truth->axis.bundling_point_px;  // the true bundling point, green
-          cv::drawMarker(
-              picture,
-              cv::Point(static_cast<int>(std::lround(t.x())), static_cast<int>(std::lround(t.y()))),
-              cv::Scalar(0, 200, 0), cv::MARKER_TILTED_CROSS, 10, 2, cv::LINE_AA);
-          cv::imwrite(name, picture);
-        }
-      },
-      [&](db::Whorl w, db::Epoch e, bool clutter) {
-        std::printf(
-            "| %d | %d | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %+.2f | %.2f | %.2f | %d | "
-            "%.2f | %.2f | %.2f | "
-            "%.2f | %.2f |\n",
-            static_cast<int>(w), static_cast<int>(e), clutter ? "cluttered" : "clean", bp.q(0.5),
-            bp.q(0.9), as.q(0.5), as.q(0.99), ls.q(0.5), ws.q(0.5), fd.q(0.5), fd_abs.q(0.5),
-            fd_abs.q(0.9), flagged, ms.q(0.5), box_ls.q(0.5), box_ws.q(0.5), box_as.q(0.5),
-            box_as.q(0.9));
-        std::fflush(stdout);
-        bp = as = ls = ws = fd = fd_abs = ms = box_ls = box_ws = box_as = Stats{};
-        flagged = 0;
-      });
-  std::printf(
-      "\nperceive() per frame at %dx%d: wall median %.2f ms, p90 %.2f ms, max %.2f ms; "
-      "CPU median %.2f ms, p90 %.2f ms, max %.2f ms\n",
-      width, height, all_time.q(0.5), all_time.q(0.9), all_time.q(1.0), all_cpu.q(0.5),
-      all_cpu.q(0.9), all_cpu.q(1.0));
-  return 0;
+  return measure(n, width, height, camera, dump);
 }
