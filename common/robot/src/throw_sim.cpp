@@ -56,19 +56,67 @@ ThrowOutcome ThrowSimulator::simulate(const ThrowMetaParameters& meta, FlightMod
   return simulate_from(meta, model, start_joints_);
 }
 
+namespace {
+
+// Why the meta parameters cannot be thrown, or empty.
+std::string meta_problem(const ThrowMetaParameters& meta) {
+  if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) ||
+      !std::isfinite(meta.radius_m) || !std::isfinite(meta.tau_s)) {
+    return "meta parameters not finite";
+  }
+  if (!(meta.radius_m > 0.0)) return "throw radius must be > 0";
+  return {};
+}
+
+// arm-sim: one follower step per control period; the tool velocity is the finite difference over
+// one period; the task's first period is not a release candidate (arm-sim starts tracking the
+// task there). Fills out.arm and out.final_joints_rad; false with out.reason when the arm failed.
+bool follow_throw(const Hp6Kinematics& kinematics, const FollowerConfig& follower,
+                  const JointVector& initial_joints_rad, const motion::Trajectory& trajectory,
+                  const Eigen::Vector3d& tool_start, std::vector<ThrowTracePoint>* trace,
+                  ReleaseTracker& tracker, ThrowOutcome& out) {
+  ArmFollower arm(kinematics, follower, initial_joints_rad);
+  if (!arm.submit(ArmTask{1, 1, trajectory})) {
+    out.reason = "arm: trajectory refused";
+    return false;
+  }
+  const double period = follower.control_period_s;
+  const auto max_steps =
+      static_cast<long>(std::ceil((trajectory.duration_s() + follower.settle_timeout_s) / period)) +
+      2;
+  Eigen::Vector3d last_tool = tool_start;
+  std::optional<TaskResult> result;
+  for (long k = 1; k <= max_steps && !result; ++k) {
+    result = arm.step(static_cast<double>(k) * period);
+    const Eigen::Vector3d tool = arm.status().tool_pose.translation();
+    const Eigen::Vector3d velocity = (tool - last_tool) / period;
+    last_tool = tool;
+    const double t = static_cast<double>(k) * period;
+    if (k > 1) tracker.observe(tool, velocity, t);
+    if (trace != nullptr)
+      trace->push_back({t, tool, velocity, trajectory.sample(t).velocity_mps.norm()});
+  }
+  if (!result) {
+    out.reason = "arm: the task did not end";
+    return false;
+  }
+  out.arm = *result;
+  out.final_joints_rad = arm.status().joint_position_rad;
+  if (result->status != TaskStatus::done) {
+    out.reason = "arm: " + result->reason;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 ThrowOutcome ThrowSimulator::simulate_from(
     const ThrowMetaParameters& meta, FlightModel model, const JointVector& initial_joints_rad,
     std::vector<ThrowTracePoint>* trace, const std::optional<Eigen::Vector3d>& plan_start_m) const {
   ThrowOutcome out;
-  if (!std::isfinite(meta.angle_deg) || !std::isfinite(meta.height_m) ||
-      !std::isfinite(meta.radius_m) || !std::isfinite(meta.tau_s)) {
-    out.reason = "meta parameters not finite";
-    return out;
-  }
-  if (!(meta.radius_m > 0.0)) {
-    out.reason = "throw radius must be > 0";
-    return out;
-  }
+  out.reason = meta_problem(meta);
+  if (!out.reason.empty()) return out;
   const std::string limits = kinematics_.config().joint_limits.first_violation(initial_joints_rad);
   if (!limits.empty()) {
     out.reason = "initial joints: " + limits;
@@ -96,42 +144,10 @@ ThrowOutcome ThrowSimulator::simulate_from(
     return out;
   }
 
-  // arm-sim: one follower step per control period; the tool velocity is the finite difference over
-  // one period; the task's first period is not a release candidate (arm-sim starts tracking the
-  // task there).
-  ArmFollower arm(kinematics_, config_.follower, initial_joints_rad);
-  if (!arm.submit(ArmTask{1, 1, plan->trajectory})) {
-    out.reason = "arm: trajectory refused";
-    return out;
-  }
-  const double period = config_.follower.control_period_s;
-  const auto max_steps =
-      static_cast<long>(
-          std::ceil((plan->trajectory.duration_s() + config_.follower.settle_timeout_s) / period)) +
-      2;
-  Eigen::Vector3d last_tool = tool_start;
   ReleaseTracker tracker;
-  std::optional<TaskResult> result;
-  for (long k = 1; k <= max_steps && !result; ++k) {
-    result = arm.step(static_cast<double>(k) * period);
-    const Eigen::Vector3d tool = arm.status().tool_pose.translation();
-    const Eigen::Vector3d velocity = (tool - last_tool) / period;
-    last_tool = tool;
-    const double t = static_cast<double>(k) * period;
-    if (k > 1) tracker.observe(tool, velocity, t);
-    if (trace != nullptr)
-      trace->push_back({t, tool, velocity, plan->trajectory.sample(t).velocity_mps.norm()});
-  }
-  if (!result) {
-    out.reason = "arm: the task did not end";
+  if (!follow_throw(kinematics_, config_.follower, initial_joints_rad, plan->trajectory, tool_start,
+                    trace, tracker, out))
     return out;
-  }
-  out.arm = *result;
-  out.final_joints_rad = arm.status().joint_position_rad;
-  if (result->status != TaskStatus::done) {
-    out.reason = "arm: " + result->reason;
-    return out;
-  }
   if (!tracker.released()) {
     out.reason = "arm: no release (the task ended in its first period)";
     return out;
