@@ -88,7 +88,10 @@ bunch::FirstFruitletReading first_fruitlet_reading(const std::string& name) {
   throw runtime::ConfigError("first_fruitlet is '" + name + "': per-bunch or per-spikelet");
 }
 
-CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) {
+namespace {
+
+// The options of the service itself (publishing bunches over DDS).
+void add_service_options(CLI::App& app, ServiceOptions& s) {
   app.add_option("--count", s.count, "bunches to publish")->check(CLI::Range(1, 1000000));
   app.add_option("--rate", s.rate_hz, "bunches per second (runtime clock)")
       ->check(CLI::Range(0.001, 1000.0));
@@ -129,7 +132,10 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
                  "where the ended bunches are kept for a resume (default: "
                  "datethin-INSTANCE-domainN.ended in the "
                  "temporary directory; emptied by a fresh batch)");
+}
 
+// The offline `dataset` subcommand.
+CLI::App* add_dataset_command(CLI::App& app, DatasetOptions& d) {
   CLI::App* cmd = app.add_subcommand(
       "dataset",
       "offline, no DDS: DIR/train.csv and DIR/test.csv (task parameters perceived from the "
@@ -169,6 +175,13 @@ CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) 
   cmd->add_option("--height", d.height_px, "image height in pixels")
       ->check(CLI::Range(16, kMaxFrameSidePx));
   return cmd;
+}
+
+}  // namespace
+
+CLI::App* add_command_line(CLI::App& app, ServiceOptions& s, DatasetOptions& d) {
+  add_service_options(app, s);
+  return add_dataset_command(app, d);
 }
 
 Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position_m, double yaw_deg, double pitch_deg,
