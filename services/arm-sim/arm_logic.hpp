@@ -13,6 +13,7 @@
 #include "datethin/robot/arm_follower.hpp"
 #include "datethin/robot/throw_sim.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/log.hpp"
 #include "datethin/runtime/task_book.hpp"
 #include "datethin/runtime/validate.hpp"
 
@@ -48,11 +49,7 @@ static_assert(runtime::limits::kRestartQuarantineS > runtime::limits::kMaxDispos
 // BunchTruths kept for scoring (the oldest bunch is forgotten first).
 inline constexpr std::size_t kTruthCapacity = 1024;
 
-struct LogLine {
-  enum class Level { info, warn };
-  Level level = Level::info;
-  std::string text;
-};
+using runtime::LogLine;
 
 // What one call asks the node to do: publish `outcomes` and `arm_state`, refuse `rejections`,
 // count `counters` once each, report `errors` (last_error without a rejection), log `log`, and

@@ -93,13 +93,7 @@ void ArmNode::apply(const ArmEvents& events) {
     (void)node_.publish(outcome_writer_, out);
   }
   for (const std::string& counter : events.counters) node_.add_to_counter(counter);
-  for (const LogLine& line : events.log) {
-    if (line.level == LogLine::Level::warn) {
-      node_.log().warn("{}", line.text);
-    } else {
-      node_.log().info("{}", line.text);
-    }
-  }
+  for (const LogLine& line : events.log) runtime::write(node_.log(), line);
   for (const std::string& error : events.errors) node_.error(error);
   if (events.service_state) node_.set_state(*events.service_state);
   if (events.arm_state) {

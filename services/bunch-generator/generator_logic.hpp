@@ -13,6 +13,7 @@
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/random.hpp"
 #include "datethin/dds/input_refusal.hpp"
+#include "datethin/runtime/log.hpp"
 #include "datethin/runtime/refusal.hpp"
 
 #include <Eigen/Geometry>
@@ -57,11 +58,7 @@ struct Readers {
   ReaderCounts ever;
 };
 
-struct LogLine {
-  enum class Level { debug, info, warn, error };
-  Level level = Level::info;
-  std::string text;
-};
+using runtime::LogLine;
 // node.error: the log at error level and ServiceStatus.last_error.
 struct ErrorReport {
   std::string message;

@@ -108,7 +108,7 @@ void BunchGeneratorNode::apply_one(const GeneratorEvent& event) {
       [this](const auto& e) {
         using E = std::decay_t<decltype(e)>;
         if constexpr (std::is_same_v<E, LogLine>) {
-          this->log(e);
+          runtime::write(node_.log(), e);
         } else if constexpr (std::is_same_v<E, ErrorReport>) {
           node_.error(e.message);
         } else if constexpr (std::is_same_v<E, dds::InputRefusal>) {
@@ -140,13 +140,6 @@ void BunchGeneratorNode::apply_one(const GeneratorEvent& event) {
         }
       },
       event);
-}
-
-void BunchGeneratorNode::log(const LogLine& line) const {
-  // In the order of LogLine::Level.
-  constexpr std::array kLevels{spdlog::level::debug, spdlog::level::info, spdlog::level::warn,
-                               spdlog::level::err};
-  node_.log().log(kLevels.at(static_cast<std::size_t>(line.level)), "{}", line.text);
 }
 
 void BunchGeneratorNode::publish_bunch(const BunchOffer& offer) {
@@ -232,7 +225,7 @@ void BunchGeneratorNode::record_ended(std::uint64_t bunch_id) {
 }
 
 void BunchGeneratorNode::log_pending_on_stop() const {
-  if (const auto line = logic_.pending_on_stop()) log(*line);
+  if (const auto line = logic_.pending_on_stop()) runtime::write(node_.log(), *line);
 }
 
 }  // namespace datethin::generator

@@ -50,7 +50,6 @@ class BunchGeneratorNode {
   [[nodiscard]] ReaderCounts readers_ever() const;
   void apply(const GeneratorEvents& events);
   void apply_one(const GeneratorEvent& event);
-  void log(const LogLine& line) const;
   void publish_bunch(const BunchOffer& offer);
   void publish_frame(const FrameOffer& offer);
   void publish_failure(const BunchFailure& failure);

@@ -48,13 +48,7 @@ void PlannerNode::apply(PlannerEvents events) {
                  dds::ServiceNode::Retire::dispose_and_unregister);
   }
   for (const std::string& counter : events.counters) node_.add_to_counter(counter);
-  for (const LogLine& line : events.logs) {
-    if (line.level == LogLine::Level::info) {
-      node_.log().info("{}", line.text);
-    } else {
-      node_.log().debug("{}", line.text);
-    }
-  }
+  for (const LogLine& line : events.logs) runtime::write(node_.log(), line);
 }
 
 void PlannerNode::publish(PlannedTrajectory& planned) {

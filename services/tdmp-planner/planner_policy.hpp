@@ -13,6 +13,7 @@
 #include "datethin/motion/safety.hpp"
 #include "datethin/motion/tdmp.hpp"
 #include "datethin/runtime/config.hpp"
+#include "datethin/runtime/log.hpp"
 #include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/task_book.hpp"
 
@@ -65,11 +66,7 @@ struct Retirement {
   std::chrono::nanoseconds grace{0};
 };
 
-struct LogLine {
-  enum class Level { debug, info };
-  Level level = Level::debug;
-  std::string text;
-};
+using runtime::LogLine;
 
 // What one call asks the node to do, in this order: publish `trajectories`, refuse `rejections`,
 // publish `outcomes`, retire `retirements`, add 1 to each of `counters`, log `logs`.

@@ -35,4 +35,21 @@ std::string quoted(const std::string& value) {
   return out + "\"";
 }
 
+void write(spdlog::logger& logger, const LogLine& line) {
+  switch (line.level) {
+    case LogLine::Level::debug:
+      logger.debug("{}", line.text);
+      return;
+    case LogLine::Level::info:
+      logger.info("{}", line.text);
+      return;
+    case LogLine::Level::warn:
+      logger.warn("{}", line.text);
+      return;
+    case LogLine::Level::error:
+      logger.error("{}", line.text);
+      return;
+  }
+}
+
 }  // namespace datethin::runtime

@@ -18,4 +18,15 @@ std::shared_ptr<spdlog::logger> init_logging(const std::string& service,
 // Quotes a value for logfmt when it holds spaces, quotes or '='.
 std::string quoted(const std::string& value);
 
+// A line a service's logic asks its node to log: the logic holds no logger, its calls return what
+// happened and the node writes it (`text` is the whole message, keys included).
+struct LogLine {
+  enum class Level { debug, info, warn, error };
+  Level level = Level::info;
+  std::string text;
+};
+
+// Writes `line` to `logger` at its level.
+void write(spdlog::logger& logger, const LogLine& line);
+
 }  // namespace datethin::runtime
