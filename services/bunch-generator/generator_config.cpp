@@ -7,19 +7,8 @@
 namespace datethin::generator {
 namespace {
 
-constexpr int kReferenceWidthPx = 1280;     // camera_focal_length_px is given for this width
-constexpr int kMaxFrameSidePx = 4096;       // 4096 x 4096 x 3 = MAX_IMAGE_BYTES of the contract
-constexpr std::size_t kMaxLabelChars = 31;  // string<32> in the IDL
-
-// `what` names the setting: "config key 'camera_id'" or "--arm-id".
-void check_label(const std::string& what, const std::string& value, bool required) {
-  if (required && value.empty()) throw runtime::ConfigError(what + " must not be empty");
-  if (value.size() > kMaxLabelChars) {
-    throw runtime::ConfigError(what + " is " + std::to_string(value.size()) +
-                               " characters long; at most " + std::to_string(kMaxLabelChars) +
-                               " fit the contract");
-  }
-}
+constexpr int kReferenceWidthPx = 1280;  // camera_focal_length_px is given for this width
+constexpr int kMaxFrameSidePx = 4096;    // 4096 x 4096 x 3 = MAX_IMAGE_BYTES of the contract
 
 }  // namespace
 
@@ -253,7 +242,7 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
   s.ended_file = o.ended_file;
   s.mount = o.camera == "arm" ? CameraMount::arm : CameraMount::fixed;
   s.arm_id = o.arm_id;
-  check_label("--arm-id", s.arm_id, false);
+  runtime::check_label("--arm-id", s.arm_id, false);
   s.arm_state_max_age_s = config.number("arm_state_max_age_s");
 
   const int width = o.width_px.value_or(static_cast<int>(config.integer("frame_width_px")));
@@ -275,10 +264,10 @@ GeneratorSettings resolve_settings(const runtime::Config& config, const ServiceO
   s.sonar_id = config.string("sonar_id");
   s.tree_label = config.string("tree_label");
   s.row_label = config.string("row_label");
-  check_label("config key 'camera_id'", s.camera_id, true);
-  check_label("config key 'sonar_id'", s.sonar_id, true);
-  check_label("config key 'tree_label'", s.tree_label, false);
-  check_label("config key 'row_label'", s.row_label, false);
+  runtime::check_label("config key 'camera_id'", s.camera_id, true);
+  runtime::check_label("config key 'sonar_id'", s.sonar_id, true);
+  runtime::check_label("config key 'tree_label'", s.tree_label, false);
+  runtime::check_label("config key 'row_label'", s.row_label, false);
   s.sonar_load_error_fraction = config.number("sonar_load_error_fraction");
   s.sonar_range_error_m = config.number("sonar_range_error_m");
   return s;

@@ -7,17 +7,7 @@
 namespace datethin::live {
 namespace {
 
-constexpr int kReferenceWidthPx = 1280;     // default_focal_length_px is given for this width
-constexpr std::size_t kMaxLabelChars = 31;  // string<32> in the IDL
-
-void check_label(const std::string& what, const std::string& value, bool required) {
-  if (required && value.empty()) throw runtime::ConfigError(what + " must not be empty");
-  if (value.size() > kMaxLabelChars) {
-    throw runtime::ConfigError(what + " is " + std::to_string(value.size()) +
-                               " characters long; at most " + std::to_string(kMaxLabelChars) +
-                               " fit the contract");
-  }
-}
+constexpr int kReferenceWidthPx = 1280;  // default_focal_length_px is given for this width
 
 }  // namespace
 
@@ -132,10 +122,10 @@ FeedSettings resolve_settings(const runtime::Config& config, const FeedOptions& 
   s.encoding = *encoding;
   s.camera_id = config.string("camera_id");
   s.sonar_id = config.string("sonar_id");
-  check_label("config key 'camera_id'", s.camera_id, true);
-  check_label("config key 'sonar_id'", s.sonar_id, true);
-  check_label("--tree-label", options.tree_label, false);
-  check_label("--row-label", options.row_label, false);
+  runtime::check_label("config key 'camera_id'", s.camera_id, true);
+  runtime::check_label("config key 'sonar_id'", s.sonar_id, true);
+  runtime::check_label("--tree-label", options.tree_label, false);
+  runtime::check_label("--row-label", options.row_label, false);
   s.intrinsics.fx_px = config.number("fx_px");
   s.intrinsics.fy_px = config.number("fy_px");
   s.intrinsics.cx_px = config.number("cx_px");

@@ -265,4 +265,12 @@ std::vector<std::string> Config::string_list(const std::string& key) const {
   return at(key).get<std::vector<std::string>>();
 }
 
+void check_label(const std::string& what, const std::string& value, bool required) {
+  if (required && value.empty()) throw ConfigError(what + " must not be empty");
+  if (value.size() > kMaxLabelChars) {
+    throw ConfigError(what + " is " + std::to_string(value.size()) + " characters long; at most " +
+                      std::to_string(kMaxLabelChars) + " fit the contract");
+  }
+}
+
 }  // namespace datethin::runtime

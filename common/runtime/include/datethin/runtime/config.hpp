@@ -19,6 +19,14 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Most characters of a label the samples carry (string<32> in the IDL: camera_id, sonar_id,
+// arm_id, the tree and row labels).
+inline constexpr std::size_t kMaxLabelChars = 31;
+
+// Throws ConfigError when `value` is longer than kMaxLabelChars, or empty and `required`. `what`
+// names the setting: "config key 'camera_id'" or "--arm-id".
+void check_label(const std::string& what, const std::string& value, bool required);
+
 enum class ConfigType { number, integer, boolean, string, string_list };
 
 struct ConfigKey {
