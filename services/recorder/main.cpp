@@ -65,12 +65,8 @@ std::optional<int> run_offline(const Commands& c, const runtime::RuntimeOptions&
       return runtime::kExitUsage;
     }
     (void)recorder::select_topics(c.rec.topics, c.rec.exclude);  // unknown names: usage error
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "recorder: " << e.what() << "\n";
-    return runtime::kExitUsage;
   } catch (const std::exception& e) {
-    std::cerr << "recorder: " << e.what() << "\n";
-    return runtime::kExitFailure;
+    return runtime::exit_on_exception("recorder", e, std::cerr);
   }
   return std::nullopt;
 }

@@ -69,12 +69,8 @@ int main(int argc, char** argv) {
     if (*echo_cmd) return topic_tool::echo(participant, echo, std::cout);
     if (*pub_cmd) return topic_tool::pub(participant, pub, std::cerr);
     if (*hz_cmd) return topic_tool::hz(participant, hz, std::cout);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "datethin-topic: " << e.what() << "\n";
-    return runtime::kExitUsage;
   } catch (const std::exception& e) {
-    std::cerr << "datethin-topic: " << e.what() << "\n";
-    return runtime::kExitFailure;
+    return runtime::exit_on_exception("datethin-topic", e, std::cerr);
   }
   return runtime::kExitUsage;
 }

@@ -37,4 +37,9 @@ void add_partition_option(CLI::App& app, RuntimeOptions& options) {
       });
 }
 
+int exit_on_exception(std::string_view program, const std::exception& e, std::ostream& err) {
+  err << program << ": " << e.what() << "\n";
+  return dynamic_cast<const std::invalid_argument*>(&e) != nullptr ? kExitUsage : kExitFailure;
+}
+
 }  // namespace datethin::runtime

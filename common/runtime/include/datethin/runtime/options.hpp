@@ -9,7 +9,10 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <exception>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace datethin::runtime {
@@ -36,5 +39,9 @@ void add_partition_option(CLI::App& app, RuntimeOptions& options);
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;  // bad command line or config
+
+// The end of a program on an exception: "program: what" on `err`, and kExitUsage for a
+// std::invalid_argument (a bad argument), else kExitFailure.
+int exit_on_exception(std::string_view program, const std::exception& e, std::ostream& err);
 
 }  // namespace datethin::runtime
