@@ -8,36 +8,26 @@
 #include "datethin/runtime/log.hpp"
 
 #include <fmt/format.h>
+#include <array>
 #include <cmath>
 #include <utility>
 
 namespace datethin::armsim {
 
 namespace {
+// The IDL's names of the follower's modes and results, in the order robot::ArmMode and
+// robot::TaskStatus declare theirs.
+constexpr std::array kArmModes{datethin_ARM_IDLE, datethin_ARM_MOVING, datethin_ARM_HOLDING,
+                               datethin_ARM_EMERGENCY_STOPPED};
+constexpr std::array kTaskStatuses{datethin_STATUS_DONE, datethin_STATUS_FAILED,
+                                   datethin_STATUS_CANCELLED};
+
 datethin_ArmMode to_idl(robot::ArmMode mode) {
-  switch (mode) {
-    case robot::ArmMode::idle:
-      return datethin_ARM_IDLE;
-    case robot::ArmMode::running:
-      return datethin_ARM_MOVING;
-    case robot::ArmMode::holding:
-      return datethin_ARM_HOLDING;
-    case robot::ArmMode::emergency_stopped:
-      return datethin_ARM_EMERGENCY_STOPPED;
-  }
-  return datethin_ARM_FAULT;
+  return kArmModes.at(static_cast<std::size_t>(mode));
 }
 
 datethin_TaskStatus to_idl(robot::TaskStatus status) {
-  switch (status) {
-    case robot::TaskStatus::done:
-      return datethin_STATUS_DONE;
-    case robot::TaskStatus::failed:
-      return datethin_STATUS_FAILED;
-    case robot::TaskStatus::cancelled:
-      return datethin_STATUS_CANCELLED;
-  }
-  return datethin_STATUS_FAILED;
+  return kTaskStatuses.at(static_cast<std::size_t>(status));
 }
 
 // What the arm keeps of a Trajectory. Unknown enums from the wire are not loaded as the enum type

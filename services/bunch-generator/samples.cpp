@@ -33,28 +33,18 @@ Eigen::Isometry3d from_pose(const datethin_Pose& pose) {
   return out;
 }
 
+// The IDL numbers whorls and epochs as the parameter table does: 1 to 3 (0: unknown).
+static_assert(static_cast<int>(datethin_WHORL_1) == static_cast<int>(bunch::Whorl::first) &&
+              static_cast<int>(datethin_WHORL_3) == static_cast<int>(bunch::Whorl::third));
+static_assert(static_cast<int>(datethin_EPOCH_1) == static_cast<int>(bunch::Epoch::first) &&
+              static_cast<int>(datethin_EPOCH_3) == static_cast<int>(bunch::Epoch::third));
+
 datethin_Whorl to_idl(bunch::Whorl whorl) {
-  switch (whorl) {
-    case bunch::Whorl::first:
-      return datethin_WHORL_1;
-    case bunch::Whorl::second:
-      return datethin_WHORL_2;
-    case bunch::Whorl::third:
-      return datethin_WHORL_3;
-  }
-  return datethin_WHORL_UNKNOWN;
+  return static_cast<datethin_Whorl>(static_cast<int>(whorl));
 }
 
 datethin_Epoch to_idl(bunch::Epoch epoch) {
-  switch (epoch) {
-    case bunch::Epoch::first:
-      return datethin_EPOCH_1;
-    case bunch::Epoch::second:
-      return datethin_EPOCH_2;
-    case bunch::Epoch::third:
-      return datethin_EPOCH_3;
-  }
-  return datethin_EPOCH_UNKNOWN;
+  return static_cast<datethin_Epoch>(static_cast<int>(epoch));
 }
 
 std::array<double, datethin_BUNCH_PARAMETER_COUNT> drawn_parameters(
