@@ -133,23 +133,23 @@ fs::path train_model(const fs::path& dir) {
 class DatethinLearnCommands : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    work_ = new datethin::test_support::TempDir("datethin-learn-commands");
-    model_ = new fs::path(train_model(dir()));
+    suite_work = new datethin::test_support::TempDir("datethin-learn-commands");
+    suite_model = new fs::path(train_model(dir()));
     write_dataset(dir() / "test.csv", 100, 99);
   }
   static void TearDownTestSuite() {
-    delete model_;
-    delete work_;
+    delete suite_model;
+    delete suite_work;
   }
   void SetUp() override { ASSERT_TRUE(fs::exists(model())) << "training failed"; }
 
-  static const fs::path& dir() { return work_->path(); }
-  static const fs::path& model() { return *model_; }
+  static const fs::path& dir() { return suite_work->path(); }
+  static const fs::path& model() { return *suite_model; }
   static fs::path test_csv() { return dir() / "test.csv"; }
 
  private:
-  static inline datethin::test_support::TempDir* work_ = nullptr;
-  static inline fs::path* model_ = nullptr;
+  static inline datethin::test_support::TempDir* suite_work = nullptr;
+  static inline fs::path* suite_model = nullptr;
 };
 
 TEST_F(DatethinLearnCommands, TrainWritesTheWeightsBesideTheModel) {
