@@ -237,12 +237,9 @@ ArmEvents ArmLogic::on_trajectory_disposed(std::uint64_t task_id) {
 }
 
 ArmEvents ArmLogic::on_cancel(const datethin_TaskCancel& c) {
+  if (auto reserved = dds::reserved_id_refusal("TaskCancel", c.task_id, runtime::Stage::arm))
+    return {.rejections = {std::move(*reserved)}};
   ArmEvents events;
-  if (runtime::is_reserved_task_id(c.task_id)) {
-    events.rejections.emplace_back("TaskCancel",
-                                   runtime::reserved_task_id_refusal(runtime::Stage::arm));
-    return events;
-  }
   const std::string reason = "cancelled: " + std::string(dds::get_string(c.reason));
   if (book_.payload(c.task_id) == nullptr) {
     // Ended (or cancelled) already: a repeated cancel (`datethin-topic pub --count 3`) changes

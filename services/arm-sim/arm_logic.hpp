@@ -55,13 +55,13 @@ using runtime::LogLine;
 // count `counters` once each, report `errors` (last_error without a rejection), log `log`, and
 // set the service state when `service_state` is set.
 struct ArmEvents {
-  std::vector<datethin_TaskOutcome> outcomes;
-  std::vector<dds::InputRefusal> rejections;
-  std::vector<std::string> counters;
-  std::vector<std::string> errors;
-  std::vector<LogLine> log;
-  std::optional<datethin_ServiceState> service_state;
-  std::optional<datethin_ArmState> arm_state;
+  std::vector<datethin_TaskOutcome> outcomes{};
+  std::vector<dds::InputRefusal> rejections{};
+  std::vector<std::string> counters{};
+  std::vector<std::string> errors{};
+  std::vector<LogLine> log{};
+  std::optional<datethin_ServiceState> service_state{};
+  std::optional<datethin_ArmState> arm_state{};
 };
 
 class ArmLogic {

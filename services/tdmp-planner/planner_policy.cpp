@@ -498,12 +498,9 @@ PlannerEvents PlannerLogic::on_outcome(const datethin_TaskOutcome& o) {
 }
 
 PlannerEvents PlannerLogic::on_cancel(const datethin_TaskCancel& c) {
+  if (auto reserved = dds::reserved_id_refusal("TaskCancel", c.task_id, runtime::Stage::planner))
+    return {.rejections = {std::move(*reserved)}};
   PlannerEvents events;
-  if (runtime::is_reserved_task_id(c.task_id)) {
-    events.rejections.emplace_back("TaskCancel",
-                                   runtime::reserved_task_id_refusal(runtime::Stage::planner));
-    return events;
-  }
   pending_.erase(c.task_id);
   // An open task ends here (the arm publishes the CANCELLED outcome of a planned task and its
   // Trajectory is disposed then); one not seen yet is remembered, and its MetaParameters, if it

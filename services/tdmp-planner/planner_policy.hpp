@@ -71,12 +71,12 @@ using runtime::LogLine;
 // What one call asks the node to do, in this order: publish `trajectories`, refuse `rejections`,
 // publish `outcomes`, retire `retirements`, add 1 to each of `counters`, log `logs`.
 struct PlannerEvents {
-  std::vector<PlannedTrajectory> trajectories;
-  std::vector<dds::InputRefusal> rejections;  // "MetaParameters", "ArmState", "TaskCancel"
-  std::vector<datethin_TaskOutcome> outcomes;
-  std::vector<Retirement> retirements;
-  std::vector<std::string> counters;
-  std::vector<LogLine> logs;
+  std::vector<PlannedTrajectory> trajectories{};
+  std::vector<dds::InputRefusal> rejections{};  // "MetaParameters", "ArmState", "TaskCancel"
+  std::vector<datethin_TaskOutcome> outcomes{};
+  std::vector<Retirement> retirements{};
+  std::vector<std::string> counters{};
+  std::vector<LogLine> logs{};
 };
 
 class PlannerLogic {

@@ -4,9 +4,11 @@
 // goes with it when the refusal ends a task right there (sensor-fusion's REJECTED outcome).
 
 #include "datethin/runtime/refusal.hpp"
+#include "datethin/runtime/task_book.hpp"
 
 #include "datethin.h"
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
@@ -22,5 +24,13 @@ struct InputRefusal {
   runtime::Refusal refusal;
   std::optional<datethin_TaskOutcome> outcome;  // published after the refusal when set
 };
+
+// The refusal of a sample of `input` that names the reserved task id 0 (nullopt for any other id).
+[[nodiscard]] inline std::optional<InputRefusal> reserved_id_refusal(std::string input,
+                                                                     std::uint64_t task_id,
+                                                                     runtime::Stage stage) {
+  if (!runtime::is_reserved_task_id(task_id)) return std::nullopt;
+  return InputRefusal(std::move(input), runtime::reserved_task_id_refusal(stage));
+}
 
 }  // namespace datethin::dds
