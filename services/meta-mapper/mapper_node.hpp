@@ -1,22 +1,17 @@
 #pragma once
 // The meta-mapper service: TaskParameters (thinning) and ThrowRequest (throwing) in, MetaParameters
-// out, TaskOutcome REJECTED for every refusal. A thin node: conversion to and from the pure types
-// of mapping.hpp, the revision filter, and instance disposal once a task's outcome is seen.
+// out, TaskOutcome REJECTED for every refusal. Only the DDS wiring and the model folder: the
+// decisions are MapperLogic's (mapper_logic.hpp), the mapping mapping.hpp's.
 
-#include "mapping.hpp"
+#include "mapper_logic.hpp"
 
 #include "datethin/dds/node.hpp"
 #include "datethin/runtime/config.hpp"
-#include "datethin/runtime/task_book.hpp"
 
-#include <cstdint>
-#include <set>
 #include <string>
+#include <vector>
 
 namespace datethin::mapper {
-
-// The config keys of the service (see docs/meta-mapper.md).
-[[nodiscard]] runtime::ConfigSchema config_schema();
 
 struct LoadedModels {
   ModelRegistry registry;
@@ -34,22 +29,10 @@ class MapperNode {
   MapperNode(dds::ServiceNode& node, const runtime::Config& config, LoadedModels models);
 
  private:
-  void on_task(const datethin_TaskParameters& t);
-  void on_throw(const datethin_ThrowRequest& t);
-  void on_outcome(const datethin_TaskOutcome& o);
-  // False (and counted) when the revision is stale or the task already ended.
-  bool admit(runtime::TaskBook<>& tasks, const char* topic, std::uint64_t task_id,
-             std::uint32_t revision);
-  void refuse(const char* topic, std::uint64_t task_id, std::uint32_t revision,
-              datethin_TaskKind kind, std::uint64_t bunch_id, std::int64_t capture_time_ns,
-              const runtime::Refusal& refusal);
+  void apply(const MapperEvents& events);
 
   dds::ServiceNode& node_;
-  ModelRegistry models_;
-  Settings settings_;
-  runtime::TaskBook<> thinning_tasks_;
-  runtime::TaskBook<> throwing_tasks_;
-  std::set<std::uint64_t> published_;  // task ids with a live MetaParameters instance
+  MapperLogic logic_;
   const dds::Writer<datethin_MetaParameters>& meta_;
   const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
 };
