@@ -219,6 +219,75 @@ std::optional<FusionLogic::Sonar> FusionLogic::match(const Frame& frame) const {
   return *best;
 }
 
+namespace {
+// Numbers and enums first: a NaN names its field, and an unknown enum is never loaded as one.
+std::optional<runtime::Refusal> check_frame_fields(const datethin_CameraFrame& f) {
+  if (const auto bad = dds::find_non_finite(f)) return invalid_frame(*bad + " is not finite");
+  runtime::Validator v(runtime::Stage::fusion);
+  dds::known_enum(v, "context.whorl", f.context.whorl, "a Whorl");
+  dds::known_enum(v, "context.epoch", f.context.epoch, "an Epoch");
+  const auto& q = f.camera_pose.orientation;
+  const auto& p = f.camera_pose.position_m;
+  v.unit_quaternion("camera_pose.orientation", q.w, q.x, q.y, q.z)
+      .distance_at_most("camera_pose.position_m", p.x, p.y, p.z,
+                        runtime::limits::kMaxDistanceFromBaseM);
+  return v.refusal();
+}
+
+vision::CameraIntrinsics intrinsics_of(const datethin_CameraIntrinsics& in) {
+  return {
+      in.fx_px,
+      in.fy_px,
+      in.cx_px,
+      in.cy_px,
+      {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
+}
+
+// The camera's pose in the base frame (the orientation normalized: checked unit before).
+Eigen::Isometry3d camera_pose_in_base(const datethin_Pose& p) {
+  const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = q.normalized().toRotationMatrix();
+  t.translation() = to_eigen(p.position_m);
+  return t;
+}
+}  // namespace
+
+runtime::Result<vision::DecodedFrame> FusionLogic::decode(const datethin_CameraFrame& f) const {
+  const auto encoding = encoding_of(f.encoding);
+  if (!encoding)
+    return invalid_frame("unknown encoding " + std::to_string(dds::enum_raw(f.encoding)));
+  if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
+      f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
+    return invalid_frame("impossible frame size " + std::to_string(f.width_px) + "x" +
+                         std::to_string(f.height_px));
+  }
+  const auto bytes = dds::view(f.pixels);
+  vision::DecodedFrame decoded =
+      vision::decode_frame({{bytes.data(), bytes.size()},
+                            static_cast<int>(f.width_px),
+                            static_cast<int>(f.height_px),
+                            *encoding},
+                           config_.limits, vision::PixelOwnership::borrow);
+  if (!decoded.ok()) return invalid_frame(decoded.error);
+  return decoded;
+}
+
+std::optional<runtime::Refusal> FusionLogic::stale_frame(const Frame& frame) const {
+  const auto verdict = tasks_.verdict(frame.task_id, frame.capture_time_ns);
+  if (verdict != runtime::RevisionVerdict::stale && verdict != runtime::RevisionVerdict::duplicate)
+    return std::nullopt;
+  // Not the task's end: a newer (or this same) estimate exists.
+  const bool duplicate = verdict == runtime::RevisionVerdict::duplicate;
+  return fusion_refusal(
+      duplicate ? runtime::RefusalCode::duplicate_sample : runtime::RefusalCode::stale_sample,
+      std::string(duplicate ? "duplicate" : "stale") + " frame for task " +
+          std::to_string(frame.task_id) +
+          (duplicate ? ": captured at the same time as the last estimate"
+                     : ": captured before the last estimate"),
+      duplicate ? "duplicate_frames" : "stale_frames");
+}
+
 FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t now_ns) {
   FusionEvents events;
   Frame frame;
@@ -233,86 +302,36 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
            events);
     return events;
   };
-
-  // Numbers and enums first: a NaN names its field, and an unknown enum is never loaded as one.
-  if (const auto bad = dds::find_non_finite(f))
-    return reject(invalid_frame(*bad + " is not finite"));
-  {
-    runtime::Validator v(runtime::Stage::fusion);
-    dds::known_enum(v, "context.whorl", f.context.whorl, "a Whorl");
-    dds::known_enum(v, "context.epoch", f.context.epoch, "an Epoch");
-    const auto& q = f.camera_pose.orientation;
-    const auto& p = f.camera_pose.position_m;
-    v.unit_quaternion("camera_pose.orientation", q.w, q.x, q.y, q.z)
-        .distance_at_most("camera_pose.position_m", p.x, p.y, p.z,
-                          runtime::limits::kMaxDistanceFromBaseM);
-    if (!v.ok()) return reject(*v.refusal());
-  }
+  if (auto refused = check_frame_fields(f)) return reject(std::move(*refused));
   frame.whorl = f.context.whorl;
   frame.epoch = f.context.epoch;
-  const auto encoding = encoding_of(f.encoding);
-  if (!encoding)
-    return reject(invalid_frame("unknown encoding " + std::to_string(dds::enum_raw(f.encoding))));
-  if (f.width_px > static_cast<std::uint32_t>(config_.limits.max_width_px) ||
-      f.height_px > static_cast<std::uint32_t>(config_.limits.max_height_px)) {
-    return reject(invalid_frame("impossible frame size " + std::to_string(f.width_px) + "x" +
-                                std::to_string(f.height_px)));
-  }
-  const auto bytes = dds::view(f.pixels);
-  const vision::DecodedFrame decoded =
-      vision::decode_frame({{bytes.data(), bytes.size()},
-                            static_cast<int>(f.width_px),
-                            static_cast<int>(f.height_px),
-                            *encoding},
-                           config_.limits, vision::PixelOwnership::borrow);
-  if (!decoded.ok()) return reject(invalid_frame(decoded.error));
-
-  const datethin_CameraIntrinsics& in = f.intrinsics;
-  vision::CameraIntrinsics k{
-      in.fx_px,
-      in.fy_px,
-      in.cx_px,
-      in.cy_px,
-      {in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3], in.distortion[4]}};
-  if (const std::string bad = vision::check_intrinsics(k, decoded.bgr.cols, decoded.bgr.rows);
+  runtime::Result<vision::DecodedFrame> decoded = decode(f);
+  if (!decoded) return reject(decoded.refusal());
+  const vision::CameraIntrinsics k = intrinsics_of(f.intrinsics);
+  if (const std::string bad = vision::check_intrinsics(k, decoded->bgr.cols, decoded->bgr.rows);
       !bad.empty()) {
     return reject(invalid_frame(bad));
   }
-  const datethin_Pose& p = f.camera_pose;
-  const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-  const Eigen::Vector3d t = to_eigen(p.position_m);
-
-  if (const auto verdict = tasks_.verdict(frame.task_id, frame.capture_time_ns);
-      verdict == runtime::RevisionVerdict::stale ||
-      verdict == runtime::RevisionVerdict::duplicate) {
-    // Not the task's end: a newer (or this same) estimate exists.
-    const bool duplicate = verdict == runtime::RevisionVerdict::duplicate;
-    events.rejections.emplace_back(
-        "CameraFrame",
-        fusion_refusal(
-            duplicate ? runtime::RefusalCode::duplicate_sample : runtime::RefusalCode::stale_sample,
-            std::string(duplicate ? "duplicate" : "stale") + " frame for task " +
-                std::to_string(frame.task_id) +
-                (duplicate ? ": captured at the same time as the last estimate"
-                           : ": captured before the last estimate"),
-            duplicate ? "duplicate_frames" : "stale_frames"));
+  if (auto stale = stale_frame(frame)) {
+    events.rejections.emplace_back("CameraFrame", std::move(*stale));
     return events;
   }
-
-  frame.input.bgr = decoded.bgr;
-  frame.input.grey = decoded.was_mono;
+  frame.input.bgr = decoded->bgr;
+  frame.input.grey = decoded->was_mono;
   frame.input.intrinsics = k;
-  frame.input.base_T_camera = Eigen::Isometry3d::Identity();
-  frame.input.base_T_camera.linear() = q.normalized().toRotationMatrix();
-  frame.input.base_T_camera.translation() = t;
+  frame.input.base_T_camera = camera_pose_in_base(f.camera_pose);
   frame.deadline_ns = now_ns + seconds_to_ns(config_.sonar_wait_s);
-
   if (const auto m = match(frame)) {
     process(frame, *m, events);
     return events;
   }
   // Waiting for its sonar reading: the frame outlives the sample, so it needs pixels of its own.
-  if (decoded.borrowed) frame.input.bgr = decoded.bgr.clone();
+  if (decoded->borrowed) frame.input.bgr = decoded->bgr.clone();
+  wait_for_sonar(std::move(frame), events);
+  return events;
+}
+
+void FusionLogic::wait_for_sonar(Frame frame, FusionEvents& events) {
   if (pending_.size() >= config_.max_pending_frames) {
     Frame old = std::move(pending_.front());
     pending_.pop_front();
@@ -323,7 +342,6 @@ FusionEvents FusionLogic::on_frame(const datethin_CameraFrame& f, std::int64_t n
            events);
   }
   pending_.push_back(std::move(frame));
-  return events;
 }
 
 void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events) {

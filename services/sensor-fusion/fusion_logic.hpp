@@ -16,6 +16,7 @@
 #include "datethin/runtime/config.hpp"
 #include "datethin/runtime/refusal.hpp"
 #include "datethin/runtime/task_book.hpp"
+#include "datethin/vision/frame.hpp"
 #include "datethin/vision/perception.hpp"
 
 namespace datethin::fusion {
@@ -93,6 +94,12 @@ class FusionLogic {
   };
 
   std::optional<Sonar> match(const Frame& frame) const;
+  // The frame's pixels decoded (borrowing the sample's where it can), or why they cannot be.
+  [[nodiscard]] runtime::Result<vision::DecodedFrame> decode(const datethin_CameraFrame& f) const;
+  // Why a frame of an estimated task is refused (captured at or before the last estimate).
+  [[nodiscard]] std::optional<runtime::Refusal> stale_frame(const Frame& frame) const;
+  // Queues a frame until its sonar reading comes; the oldest is refused when the queue is full.
+  void wait_for_sonar(Frame frame, FusionEvents& events);
   void process(Frame& frame, const Sonar& sonar, FusionEvents& events);
   void refuse(std::string_view input, std::uint64_t task_id, std::uint64_t bunch_id,
               std::int64_t capture_time_ns, runtime::Refusal refusal, FusionEvents& events) const;
