@@ -5,6 +5,7 @@
 #include "datethin/dds/checks.hpp"
 #include "datethin/dds/geometry.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/task_outcome.hpp"
 #include "datethin/runtime/log.hpp"
 
 #include <fmt/format.h>
@@ -448,19 +449,15 @@ void ArmLogic::publish_result(const robot::TaskResult& r, ArmEvents& events,
                               std::optional<datethin_TaskStatus> status_override) {
   const TaskInfo* found = book_.payload(r.task_id);
   const TaskInfo info = found != nullptr ? *found : TaskInfo{r.task_id, r.revision};
-  datethin_TaskOutcome o{};
-  o.status = status_override.value_or(to_idl(r.status));
-  o.revision = r.revision;
-  dds::set_string(o.reason, r.reason);
+  datethin_TaskOutcome o =
+      outcome_of(info, r.revision, status_override.value_or(to_idl(r.status)), r.reason);
   o.duration_s = r.elapsed_s;
   o.movement_error_m = r.movement_error_m;
   o.tracking_error_max_m = r.max_tracking_error_m;
   o.goal_m = dds::to_idl(info.goal_m);
   o.cut_position_m = dds::to_idl(r.cut_tool_position_m);
-  o.fruits_left = -1;  // not scored
-  o.fruits_target = -1;
   score(r, info, o);
-  send_outcome(o, info, events);
+  send_outcome(o, events);
 }
 
 void ArmLogic::score(const robot::TaskResult& r, const TaskInfo& info,
@@ -487,28 +484,28 @@ void ArmLogic::score(const robot::TaskResult& r, const TaskInfo& info,
 
 void ArmLogic::publish_unrun(const TaskInfo& info, datethin_TaskStatus status,
                              const std::string& reason, ArmEvents& events) {
-  datethin_TaskOutcome o{};
-  o.status = status;
-  o.revision = info.revision;
-  dds::set_string(o.reason, reason);
+  datethin_TaskOutcome o = outcome_of(info, info.revision, status, reason);
   o.goal_m = dds::to_idl(info.goal_m.allFinite() ? info.goal_m : Eigen::Vector3d::Zero());
   o.cut_position_m = dds::to_idl(last_tool_m_);
-  o.fruits_left = -1;
-  o.fruits_target = -1;
-  const TaskInfo copy = info;  // `info` may live in the book, which send_outcome changes
-  send_outcome(o, copy, events);
+  send_outcome(o, events);
 }
 
-void ArmLogic::send_outcome(datethin_TaskOutcome& o, const TaskInfo& info, ArmEvents& events) {
-  o.task_id = info.task_id;
-  o.kind = info.kind;
-  o.stage = datethin_STAGE_ARM;
-  o.bunch_id = info.bunch_id;
+datethin_TaskOutcome ArmLogic::outcome_of(const TaskInfo& info, std::uint32_t revision,
+                                          datethin_TaskStatus status,
+                                          std::string_view reason) const {
+  dds::OutcomeHead head = dds::head_of(info, status, datethin_STAGE_ARM, reason);
+  head.revision = revision;  // the follower's result names the revision it ran
+  datethin_TaskOutcome o = dds::task_outcome(head);
   dds::set_string(o.arm_id, arm_id_);
   o.planned_remaining_length_cm =
       std::isfinite(info.remaining_length_cm) ? info.remaining_length_cm : 0.0;
-  o.capture_time_ns = info.capture_time_ns;
-  book_.end(info.task_id);
+  o.fruits_left = -1;  // not scored
+  o.fruits_target = -1;
+  return o;
+}
+
+void ArmLogic::send_outcome(const datethin_TaskOutcome& o, ArmEvents& events) {
+  book_.end(o.task_id);
   events.outcomes.push_back(o);
   events.counters.push_back(std::string("outcome.") + std::string(dds::enum_name(o.status)));
   events.log.push_back(

@@ -23,6 +23,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace datethin::armsim {
@@ -120,7 +121,12 @@ class ArmLogic {
   // Outcome of a task that ends without running (cancelled in the queue, refused on arrival).
   void publish_unrun(const TaskInfo& info, datethin_TaskStatus status, const std::string& reason,
                      ArmEvents& events);
-  void send_outcome(datethin_TaskOutcome& o, const TaskInfo& info, ArmEvents& events);
+  // The arm's outcome of `info` before its run's figures: not scored (fruits -1).
+  [[nodiscard]] datethin_TaskOutcome outcome_of(const TaskInfo& info, std::uint32_t revision,
+                                                datethin_TaskStatus status,
+                                                std::string_view reason) const;
+  // Ends the task in the book: take `o` apart from any TaskInfo that lives there.
+  void send_outcome(const datethin_TaskOutcome& o, ArmEvents& events);
 
   ArmSettings settings_;
   std::string arm_id_;

@@ -7,6 +7,7 @@
 #include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/task_outcome.hpp"
 #include "datethin/runtime/log.hpp"
 #include "datethin/runtime/options.hpp"
 
@@ -312,15 +313,14 @@ void GeneratorLogic::reoffer_lost_frames(const Instant& now, const Readers& read
 
 void GeneratorLogic::fail_bunch(std::uint64_t id, const std::string& reason,
                                 GeneratorEvents& events) {
-  datethin_TaskOutcome o{};
-  o.task_id = id;
-  o.bunch_id = id;
-  o.kind = datethin_TASK_THINNING;
-  o.status = datethin_STATUS_FAILED;
-  o.stage = datethin_STAGE_GENERATOR;
+  datethin_TaskOutcome o = dds::task_outcome({.task_id = id,
+                                              .kind = datethin_TASK_THINNING,
+                                              .status = datethin_STATUS_FAILED,
+                                              .stage = datethin_STAGE_GENERATOR,
+                                              .reason = reason,
+                                              .bunch_id = id});
   o.fruits_left = -1;
   o.fruits_target = -1;
-  dds::set_string(o.reason, reason);
   events.emplace_back(ErrorReport{"bunch " + std::to_string(id) + " failed: " + reason});
   // Ended here (on_failure_written): the sample that comes back to our own reader counts as a
   // duplicate.

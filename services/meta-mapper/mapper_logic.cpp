@@ -4,6 +4,7 @@
 #include "datethin/dds/geometry.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/task_outcome.hpp"
 
 #include <fmt/format.h>
 #include <utility>
@@ -123,15 +124,14 @@ void MapperLogic::refuse(const char* topic, std::uint64_t task_id, std::uint32_t
                          std::int64_t capture_time_ns, const runtime::Refusal& refusal,
                          MapperEvents& events) {
   const std::string& reason = refusal.reason();
-  datethin_TaskOutcome o{};
-  o.task_id = task_id;
-  o.revision = revision;
-  o.kind = kind;
-  o.status = datethin_STATUS_REJECTED;
-  o.stage = datethin_STAGE_MAPPER;
-  dds::set_string(o.reason, reason);
-  o.bunch_id = bunch_id;
-  o.capture_time_ns = capture_time_ns;
+  const datethin_TaskOutcome o = dds::task_outcome({.task_id = task_id,
+                                                    .revision = revision,
+                                                    .kind = kind,
+                                                    .status = datethin_STATUS_REJECTED,
+                                                    .stage = datethin_STAGE_MAPPER,
+                                                    .reason = reason,
+                                                    .bunch_id = bunch_id,
+                                                    .capture_time_ns = capture_time_ns});
   events.rejections.emplace_back(
       topic,
       refusal.with_reason("task " + std::to_string(task_id) + " revision " +

@@ -8,6 +8,7 @@
 #include "datethin/dds/checks.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/task_outcome.hpp"
 #include "datethin/runtime/validate.hpp"
 
 namespace datethin::fusion {
@@ -118,17 +119,15 @@ void FusionLogic::refuse(std::string_view input, std::uint64_t task_id, std::uin
                          FusionEvents& events) const {
   dds::InputRefusal r(std::string(input), std::move(refusal));
   if (task_id != 0) {  // 0: no task to end (a live sonar reading)
-    datethin_TaskOutcome out{};
-    out.task_id = task_id;
     const Task* task = tasks_.payload(task_id);
-    out.revision = task != nullptr ? task->revision : 0;
-    out.kind = datethin_TASK_THINNING;
-    out.status = datethin_STATUS_REJECTED;
-    out.stage = datethin_STAGE_FUSION;
-    dds::set_string(out.reason, std::string(input) + ": " + r.refusal.reason());
-    out.bunch_id = bunch_id;
-    out.capture_time_ns = capture_time_ns;
-    r.outcome = out;
+    r.outcome = dds::task_outcome({.task_id = task_id,
+                                   .revision = task != nullptr ? task->revision : 0,
+                                   .kind = datethin_TASK_THINNING,
+                                   .status = datethin_STATUS_REJECTED,
+                                   .stage = datethin_STAGE_FUSION,
+                                   .reason = std::string(input) + ": " + r.refusal.reason(),
+                                   .bunch_id = bunch_id,
+                                   .capture_time_ns = capture_time_ns});
   }
   events.rejections.push_back(std::move(r));
 }

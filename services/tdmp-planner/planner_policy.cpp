@@ -2,6 +2,7 @@
 
 #include "datethin/dds/checks.hpp"
 #include "datethin/dds/sample.hpp"
+#include "datethin/dds/task_outcome.hpp"
 #include "datethin/motion/offline_plan.hpp"
 #include "datethin/robot/hp6.hpp"
 #include "datethin/runtime/validate.hpp"
@@ -429,21 +430,14 @@ void PlannerLogic::refuse_task(const datethin_MetaParameters& m, const runtime::
 datethin_TaskOutcome PlannerLogic::outcome_of(const datethin_MetaParameters& m,
                                               datethin_TaskStatus status, const std::string& reason,
                                               const Eigen::Vector3d& goal_m) const {
-  datethin_TaskOutcome o{};
-  o.task_id = m.task_id;
-  o.revision = m.revision;
-  o.kind = m.kind;
-  o.status = status;
-  o.stage = datethin_STAGE_PLANNER;
-  dds::set_string(o.reason, reason);
-  o.bunch_id = m.bunch_id;
+  datethin_TaskOutcome o =
+      dds::task_outcome(dds::head_of(m, status, datethin_STAGE_PLANNER, reason));
   dds::set_string(o.arm_id, settings_.arm_id);
   o.goal_m = to_idl(goal_m.allFinite() ? goal_m : Eigen::Vector3d::Zero());
   o.planned_remaining_length_cm =
       std::isfinite(m.remaining_length_cm) ? m.remaining_length_cm : 0.0;
   o.fruits_left = -1;
   o.fruits_target = -1;
-  o.capture_time_ns = m.capture_time_ns;
   return o;
 }
 
