@@ -99,29 +99,29 @@ PlannerSettings settings_from(const runtime::Config& c) {
   PlannerSettings s;
   s.typical_thinning_path = c.string("typical_thinning");
   s.typical_throwing_path = c.string("typical_throwing");
-  s.dt_s = c.number("dt_s");
-  s.settle_s = c.number("settle_s");
-  s.rules.thinning_tau_s = c.number("thinning_tau_s");
-  s.rules.throwing_tau_s = c.number("throwing_tau_s");
-  s.rules.goal_consistency_m = c.number("goal_consistency_m");
-  s.replan_min_goal_shift_m = c.number("replan_min_goal_shift_m");
-  s.replan_min_interval_s = c.number("replan_min_interval_s");
-  s.replan_min_tau_s = c.number("replan_min_tau_s");
-  s.keep_out.rachis_length_m = c.number("keepout_rachis_length_m");
-  s.keep_out.rachis_radius_m = c.number("keepout_rachis_radius_m");
-  s.keep_out.bunch_radius_m = c.number("keepout_bunch_radius_m");
-  s.keep_out.bunch_end_clearance_m = c.number("keepout_bunch_end_clearance_m");
-  s.keep_out.goal_clearance_m = c.number("keepout_goal_clearance_m");
-  s.cut.offset_m = c.number("cut_offset_m");
-  s.cut.stroke_s = c.number("cut_stroke_s");
-  s.cut.dwell_s = c.number("cut_dwell_s");
-  s.cut.retreat_s = c.number("cut_retreat_s");
-  s.workspace.min_radius_m = c.number("workspace_min_radius_m");
-  s.workspace.max_radius_m = c.number("workspace_max_radius_m");
-  s.workspace.min_height_m = c.number("workspace_min_height_m");
-  s.workspace.max_height_m = c.number("workspace_max_height_m");
   s.arm_id = c.string("arm_id");
-  s.dispose_grace_s = c.number("dispose_grace_s");
+  c.read_numbers({{"dt_s", s.dt_s},
+                  {"settle_s", s.settle_s},
+                  {"replan_min_goal_shift_m", s.replan_min_goal_shift_m},
+                  {"replan_min_interval_s", s.replan_min_interval_s},
+                  {"replan_min_tau_s", s.replan_min_tau_s},
+                  {"dispose_grace_s", s.dispose_grace_s}});
+  c.read_numbers({{"thinning_tau_s", s.rules.thinning_tau_s},
+                  {"throwing_tau_s", s.rules.throwing_tau_s},
+                  {"goal_consistency_m", s.rules.goal_consistency_m}});
+  c.read_numbers({{"keepout_rachis_length_m", s.keep_out.rachis_length_m},
+                  {"keepout_rachis_radius_m", s.keep_out.rachis_radius_m},
+                  {"keepout_bunch_radius_m", s.keep_out.bunch_radius_m},
+                  {"keepout_bunch_end_clearance_m", s.keep_out.bunch_end_clearance_m},
+                  {"keepout_goal_clearance_m", s.keep_out.goal_clearance_m}});
+  c.read_numbers({{"cut_offset_m", s.cut.offset_m},
+                  {"cut_stroke_s", s.cut.stroke_s},
+                  {"cut_dwell_s", s.cut.dwell_s},
+                  {"cut_retreat_s", s.cut.retreat_s}});
+  c.read_numbers({{"workspace_min_radius_m", s.workspace.min_radius_m},
+                  {"workspace_max_radius_m", s.workspace.max_radius_m},
+                  {"workspace_min_height_m", s.workspace.min_height_m},
+                  {"workspace_max_height_m", s.workspace.max_height_m}});
   if (s.workspace.min_radius_m >= s.workspace.max_radius_m) {
     throw runtime::ConfigError("workspace_min_radius_m must be below workspace_max_radius_m");
   }

@@ -250,6 +250,9 @@ const nlohmann::json& Config::at(const std::string& key) const {
 double Config::number(const std::string& key) const {
   return at(key).get<double>();
 }
+void Config::read_numbers(std::initializer_list<NumberInto> table) const {
+  for (const NumberInto& entry : table) entry.value = number(std::string(entry.key));
+}
 long long Config::integer(const std::string& key) const {
   const nlohmann::json& v = at(key);
   // Exact for integers written as such; whole floats (2.0) were checked to fit by validate().

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 using datethin::runtime::Config;
 using datethin::runtime::ConfigError;
@@ -86,6 +87,28 @@ TEST(ConfigSchema, DescribeListsEveryKey) {
   const auto s = schema();
   const auto text = s.describe();
   for (const auto& k : s.keys()) EXPECT_THAT(text, testing::HasSubstr("\"" + k.name + "\""));
+}
+
+TEST(ConfigSchema, ReadNumbersFillsEachMemberFromItsKey) {
+  struct Rates {
+    double rate_hz = 0.0;
+    double again_hz = 0.0;
+  } r;
+  const auto c = schema().validate(nlohmann::json{{"rate_hz", 2.5}}, "t");
+  c.read_numbers({{"rate_hz", r.rate_hz}, {"rate_hz", r.again_hz}});
+  EXPECT_DOUBLE_EQ(r.rate_hz, 2.5);
+  EXPECT_DOUBLE_EQ(r.again_hz, 2.5);
+}
+
+TEST(ConfigSchema, ReadNumbersNamesAKeyOutsideTheSchema) {
+  double value = 0.0;
+  const auto c = schema().validate(nlohmann::json::object(), "t");
+  try {
+    c.read_numbers({{"rate_hzz", value}});
+    FAIL() << "read_numbers accepted a key outside the schema";
+  } catch (const std::logic_error& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("rate_hzz"));
+  }
 }
 
 TEST(ConfigOverrides, SetKeysOverTheFileAndValidatesThem) {

@@ -7,9 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace datethin::runtime {
@@ -85,6 +87,14 @@ class Config {
   [[nodiscard]] std::string string(const std::string& key) const;
   [[nodiscard]] std::vector<std::string> string_list(const std::string& key) const;
   [[nodiscard]] const nlohmann::json& json() const { return values_; }
+
+  // A settings struct read as a table, key beside the member it fills: one statement, no key
+  // written twice (an unknown key throws as number() does).
+  struct NumberInto {
+    std::string_view key;
+    double& value;
+  };
+  void read_numbers(std::initializer_list<NumberInto> table) const;
 
  private:
   const nlohmann::json& at(const std::string& key) const;
