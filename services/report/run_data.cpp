@@ -6,6 +6,7 @@
 
 #include "datethin/dds/contract.hpp"
 #include "datethin/dds/fields.hpp"
+#include "datethin/dds/geometry.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/registry.hpp"
 #include "datethin/dds/sample.hpp"
@@ -16,9 +17,6 @@
 namespace datethin::report {
 namespace {
 
-Eigen::Vector3d vec(const datethin_Vector3& v) {
-  return {v.x, v.y, v.z};
-}
 Stamp stamp(const datethin_Header& h) {
   return {h.wall_time_ns, h.source_time_ns};
 }
@@ -98,12 +96,13 @@ class Reader {
     const auto& q = f.camera_pose.orientation;
     e.base_T_camera.linear() =
         Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
-    e.base_T_camera.translation() = vec(f.camera_pose.position_m);
+    e.base_T_camera.translation() = dds::to_eigen(f.camera_pose.position_m);
     run_.frames.push_back(std::move(e));
   }
 
   void sonar(const datethin_SonarReading& r) {
-    run_.sonar[{r.bunch_id, r.frame_sequence}] = {r.range_m, vec(r.sensor_pose.position_m)};
+    run_.sonar[{r.bunch_id, r.frame_sequence}] = {r.range_m,
+                                                  dds::to_eigen(r.sensor_pose.position_m)};
   }
 
   void truth(const datethin_BunchTruth& t) {
@@ -112,13 +111,13 @@ class Reader {
                          static_cast<long>(t.target_fruits_left), stamp(t.header)});
     if (t.sway.amplitude_deg != 0.0) {
       SwayRecord s;
-      s.pivot_m = vec(t.sway.pivot_m);
-      s.axis = vec(t.sway.axis);
+      s.pivot_m = dds::to_eigen(t.sway.pivot_m);
+      s.axis = dds::to_eigen(t.sway.axis);
       s.amplitude_deg = t.sway.amplitude_deg;
       s.period_s = t.sway.period_s;
       s.phase_rad = t.sway.phase_rad;
       s.start_time_ns = t.sway.start_time_ns;
-      s.bundling_point_m = vec(t.bundling_point_m);
+      s.bundling_point_m = dds::to_eigen(t.bundling_point_m);
       const auto& q = t.bunch_pose.orientation;
       const Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
       if (rotation.norm() > 1e-9)
@@ -133,7 +132,7 @@ class Reader {
     auto& g = run_.geometry[p.task_id];
     if (p.revision >= g.revisions) {
       g.revisions = p.revision;
-      g.bundling_point_m = vec(p.bundling_point_m);
+      g.bundling_point_m = dds::to_eigen(p.bundling_point_m);
     }
   }
 
@@ -142,7 +141,7 @@ class Reader {
     auto& newest = meta_revision_[m.task_id];
     if (m.revision >= newest) {
       newest = m.revision;
-      run_.geometry[m.task_id].goal_m = vec(m.goal_m);
+      run_.geometry[m.task_id].goal_m = dds::to_eigen(m.goal_m);
     }
   }
 
@@ -154,7 +153,8 @@ class Reader {
     path.revision = t.revision;
     path.replanned = t.replanned;
     path.start_time_ns = t.start_time_ns;
-    for (const auto& w : dds::view(t.waypoints)) path.points_m.push_back(vec(w.position_m));
+    for (const auto& w : dds::view(t.waypoints))
+      path.points_m.push_back(dds::to_eigen(w.position_m));
     run_.planned[t.task_id].push_back(std::move(path));
   }
 
@@ -176,13 +176,13 @@ class Reader {
     r.stamp = stamp(o.header);
     run_.book.add_outcome(std::move(r));
     if (o.status == datethin_STATUS_DONE)
-      run_.geometry[o.task_id].cut_position_m = vec(o.cut_position_m);
+      run_.geometry[o.task_id].cut_position_m = dds::to_eigen(o.cut_position_m);
     run_.outcome_source_ns.emplace(o.task_id, o.header.source_time_ns);
   }
 
   void arm(const datethin_ArmState& a) {
     if (a.active_task_id == 0) return;
-    run_.executed[a.active_task_id].push_back(vec(a.tool_pose.position_m));
+    run_.executed[a.active_task_id].push_back(dds::to_eigen(a.tool_pose.position_m));
     run_.executed_source_ns[a.active_task_id].push_back(a.header.source_time_ns);
   }
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "datethin/dds/checks.hpp"
+#include "datethin/dds/geometry.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/task_outcome.hpp"
@@ -72,13 +73,6 @@ std::uint64_t live_task_id(std::string_view camera_id, std::uint64_t frame_seque
 namespace {
 
 constexpr std::size_t kMaxLiveSonar = 256;
-
-Eigen::Vector3d to_eigen(const datethin_Vector3& v) {
-  return {v.x, v.y, v.z};
-}
-datethin_Vector3 to_idl(const Eigen::Vector3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
 
 // By reference and by raw value: an out-of-range enum from the wire must not be loaded as the
 // enum type (UB; UBSan's "load of value 9").
@@ -174,7 +168,7 @@ FusionEvents FusionLogic::on_sonar(const datethin_SonarReading& r, std::int64_t 
   Sonar s;
   s.range_m = r.range_m;
   s.fruitlet_load = r.fruitlet_load_estimate;
-  s.position_base_m = to_eigen(r.sensor_pose.position_m);
+  s.position_base_m = dds::to_eigen(r.sensor_pose.position_m);
   s.source_time_ns = r.header.source_time_ns;
   s.received_ns = now_ns;
   s.bunch_id = r.bunch_id;
@@ -247,7 +241,7 @@ Eigen::Isometry3d camera_pose_in_base(const datethin_Pose& p) {
   const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = q.normalized().toRotationMatrix();
-  t.translation() = to_eigen(p.position_m);
+  t.translation() = dds::to_eigen(p.position_m);
   return t;
 }
 }  // namespace
@@ -382,7 +376,7 @@ void FusionLogic::process(Frame& frame, const Sonar& sonar, FusionEvents& events
   for (std::size_t i = 0; i < r.rectangle.corners_image.size(); ++i) {
     out.box_corners_px[i] = {r.rectangle.corners_image[i].x, r.rectangle.corners_image[i].y};
   }
-  out.bundling_point_m = to_idl(r.bundling_point_base_m);
+  out.bundling_point_m = dds::to_idl(r.bundling_point_base_m);
   out.camera_pose = frame.camera_pose;
   out.range_m = sonar.range_m;
   std::uint32_t flags = r.quality_flags;

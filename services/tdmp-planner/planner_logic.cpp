@@ -1,5 +1,6 @@
 #include "planner_logic.hpp"
 
+#include "datethin/dds/geometry.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/robot/throw_sim.hpp"
 #include "datethin/runtime/task_book.hpp"
@@ -12,16 +13,6 @@
 #include <utility>
 
 namespace datethin::planner {
-
-Eigen::Vector3d to_eigen(const datethin_Vector3& v) {
-  return {v.x, v.y, v.z};
-}
-datethin_Vector3 to_idl(const Eigen::Vector3d& v) {
-  return {v.x(), v.y(), v.z()};
-}
-datethin_Quaternion to_idl(const Eigen::Quaterniond& q) {
-  return {q.w(), q.x(), q.y(), q.z()};
-}
 
 motion::KeepOut KeepOutRule::build(const Eigen::Vector3d& bundling_point_m,
                                    const Eigen::Vector3d& cut_direction,
@@ -90,13 +81,13 @@ runtime::Result<PlanInput> interpret(const datethin_MetaParameters& m, const Inp
       return invalid(fmt::format("remaining_length_cm {:.2f} outside [0, {:.1f}] cm",
                                  m.remaining_length_cm, rules.max_remaining_length_cm));
     }
-    const Eigen::Vector3d dir = to_eigen(m.cut_direction);
+    const Eigen::Vector3d dir = dds::to_eigen(m.cut_direction);
     if (std::abs(dir.norm() - 1.0) > rules.unit_tolerance) {
       return invalid(fmt::format("cut_direction is not a unit vector (norm {:.4f})", dir.norm()));
     }
-    const Eigen::Vector3d bundling = to_eigen(m.bundling_point_m);
+    const Eigen::Vector3d bundling = dds::to_eigen(m.bundling_point_m);
     const double length_m = m.remaining_length_cm * 0.01;
-    in.goal_m = to_eigen(m.goal_m);
+    in.goal_m = dds::to_eigen(m.goal_m);
     const double mismatch = (in.goal_m - (bundling + length_m * dir.normalized())).norm();
     if (mismatch > rules.goal_consistency_m) {
       return invalid(fmt::format(

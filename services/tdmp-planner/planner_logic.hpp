@@ -20,10 +20,6 @@
 
 namespace datethin::planner {
 
-[[nodiscard]] Eigen::Vector3d to_eigen(const datethin_Vector3& v);
-[[nodiscard]] datethin_Vector3 to_idl(const Eigen::Vector3d& v);
-[[nodiscard]] datethin_Quaternion to_idl(const Eigen::Quaterniond& q);
-
 // The keep-out rule (docs/tdmp-planner.md). The bunch hangs from the bundling point along the cut
 // direction; the rachis continues from the bundling point the other way, towards the tree. Two
 // capsules are kept out of: the rachis, and the part of the strands that stays on the bunch after

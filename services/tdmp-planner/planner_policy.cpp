@@ -1,6 +1,7 @@
 #include "planner_policy.hpp"
 
 #include "datethin/dds/checks.hpp"
+#include "datethin/dds/geometry.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/dds/task_outcome.hpp"
 #include "datethin/motion/offline_plan.hpp"
@@ -143,8 +144,8 @@ PlannerEvents PlannerLogic::on_meta(const datethin_MetaParameters& m, std::int64
   const std::optional<std::uint32_t> newest = tasks_.newest(m.task_id);
   const runtime::RevisionVerdict verdict = tasks_.offer(m.task_id, m.revision);
   if (verdict == runtime::RevisionVerdict::cancelled) {
-    events.outcomes.push_back(
-        outcome_of(m, datethin_STATUS_CANCELLED, "cancelled before planning", to_eigen(m.goal_m)));
+    events.outcomes.push_back(outcome_of(m, datethin_STATUS_CANCELLED, "cancelled before planning",
+                                         dds::to_eigen(m.goal_m)));
     end_task(m.task_id, events);
     return events;
   }
@@ -159,7 +160,7 @@ PlannerEvents PlannerLogic::on_meta(const datethin_MetaParameters& m, std::int64
   if (!in) {
     // A task already under way keeps its plan: a bad newer revision must not end it twice.
     if (entry == nullptr) {
-      refuse_task(m, in.refusal(), to_eigen(m.goal_m), events);
+      refuse_task(m, in.refusal(), dds::to_eigen(m.goal_m), events);
     } else {
       events.rejections.emplace_back(
           "MetaParameters", in.refusal().with_reason("task " + std::to_string(m.task_id) + ": " +
@@ -343,9 +344,9 @@ PlannedTrajectory PlannerLogic::trajectory_of(const datethin_MetaParameters& m, 
   const motion::Trajectory& traj = plan.trajectory;
   p.waypoints.reserve(traj.waypoints.size());
   for (const motion::Waypoint& w : traj.waypoints) {
-    p.waypoints.push_back(datethin_Waypoint{w.time_s, to_idl(w.position_m), to_idl(w.velocity_mps),
-                                            to_idl(w.acceleration_mps2),
-                                            to_idl(w.tool_orientation)});
+    p.waypoints.push_back(
+        datethin_Waypoint{w.time_s, dds::to_idl(w.position_m), dds::to_idl(w.velocity_mps),
+                          dds::to_idl(w.acceleration_mps2), dds::to_idl(w.tool_orientation)});
   }
   const motion::Dmp::Weights& w = plan.dmp.weights();
   p.dmp_weights.reserve(static_cast<std::size_t>(w.size()));
@@ -361,7 +362,7 @@ PlannedTrajectory PlannerLogic::trajectory_of(const datethin_MetaParameters& m, 
   t.start_time_ns = now_ns;
   t.replanned = start.replanned;
   t.dt_s = traj.dt_s;
-  t.goal_m = to_idl(in.goal_m);
+  t.goal_m = dds::to_idl(in.goal_m);
   t.remaining_length_cm = m.remaining_length_cm;
   t.throw_angle_deg = m.throw_angle_deg;
   t.throw_height_m = m.throw_height_m;
@@ -375,9 +376,9 @@ PlannedTrajectory PlannerLogic::trajectory_of(const datethin_MetaParameters& m, 
   t.dmp.alpha_x = dc.alpha_x;
   t.dmp.tau_s = start.tau_s;
   t.dmp.basis_count = start.stroke_only ? 0U : static_cast<std::uint32_t>(dc.basis_count);
-  t.dmp.start_m = to_idl(start.position_m);
+  t.dmp.start_m = dds::to_idl(start.position_m);
   // The DMP's own goal: for thinning the pre-cut point, where the TDMP segment ends.
-  t.dmp.goal_m = to_idl(in.kind == datethin_TASK_THINNING ? plan.pre_cut_m : in.goal_m);
+  t.dmp.goal_m = dds::to_idl(in.kind == datethin_TASK_THINNING ? plan.pre_cut_m : in.goal_m);
   t.capture_time_ns = m.capture_time_ns;
   const Eigen::Vector3d& s = start.position_m;
   const Eigen::Vector3d& g = in.goal_m;
@@ -433,7 +434,7 @@ datethin_TaskOutcome PlannerLogic::outcome_of(const datethin_MetaParameters& m,
   datethin_TaskOutcome o =
       dds::task_outcome(dds::head_of(m, status, datethin_STAGE_PLANNER, reason));
   dds::set_string(o.arm_id, settings_.arm_id);
-  o.goal_m = to_idl(goal_m.allFinite() ? goal_m : Eigen::Vector3d::Zero());
+  o.goal_m = dds::to_idl(goal_m.allFinite() ? goal_m : Eigen::Vector3d::Zero());
   o.planned_remaining_length_cm =
       std::isfinite(m.remaining_length_cm) ? m.remaining_length_cm : 0.0;
   o.fruits_left = -1;
@@ -459,7 +460,7 @@ std::optional<runtime::Refusal> PlannerLogic::check_arm_state(const datethin_Arm
   if (!v.ok()) return v.refusal();
   const double reach_m = kLimitMargin * settings_.workspace.max_radius_m;
   const double from_shoulder_m =
-      (to_eigen(s.tool_pose.position_m) - settings_.workspace.shoulder_m).norm();
+      (dds::to_eigen(s.tool_pose.position_m) - settings_.workspace.shoulder_m).norm();
   if (from_shoulder_m > reach_m) {
     return planner_refusal(
         runtime::RefusalCode::unreachable,
@@ -477,8 +478,8 @@ PlannerEvents PlannerLogic::on_arm_state(const datethin_ArmState& s, std::int64_
     return events;
   }
   ArmSnapshot snap;
-  snap.tool_m = to_eigen(s.tool_pose.position_m);
-  snap.velocity_mps = to_eigen(s.tool_velocity_m_s);
+  snap.tool_m = dds::to_eigen(s.tool_pose.position_m);
+  snap.velocity_mps = dds::to_eigen(s.tool_velocity_m_s);
   snap.active_task_id = s.active_task_id;
   if (!arm_ || arm_->active_task_id != snap.active_task_id) active_segment_start_ns_ = now_ns;
   arm_ = snap;

@@ -4,6 +4,7 @@
 // ArmState, failed plans and failed writes.
 #include "planner_policy.hpp"
 
+#include "datethin/dds/geometry.hpp"
 #include "datethin/dds/sample.hpp"
 #include "datethin/runtime/task_book.hpp"
 
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+namespace dds = datethin::dds;
 using datethin::dds::get_string;
 using datethin::dds::set_string;
 using testing::ElementsAre;
@@ -44,8 +46,8 @@ datethin_MetaParameters thinning_task(std::uint64_t task_id, std::uint32_t revis
   m.bunch_id = 40 + task_id;
   m.remaining_length_cm = kLengthCm;
   m.cut_direction = {0.0, 0.0, -1.0};
-  m.goal_m = to_idl(goal_m);
-  m.bundling_point_m = to_idl(bundling_m);
+  m.goal_m = dds::to_idl(goal_m);
+  m.bundling_point_m = dds::to_idl(bundling_m);
   m.capture_time_ns = 77;
   return m;
 }
@@ -54,9 +56,9 @@ datethin_MetaParameters thinning_task(std::uint64_t task_id, std::uint32_t revis
 datethin_ArmState arm_state(const Eigen::Vector3d& tool_m, std::uint64_t active_task_id,
                             const Eigen::Vector3d& velocity_mps = Eigen::Vector3d::Zero()) {
   datethin_ArmState s{};
-  s.tool_pose.position_m = to_idl(tool_m);
+  s.tool_pose.position_m = dds::to_idl(tool_m);
   s.tool_pose.orientation = {1.0, 0.0, 0.0, 0.0};
-  s.tool_velocity_m_s = to_idl(velocity_mps);
+  s.tool_velocity_m_s = dds::to_idl(velocity_mps);
   s.mode = datethin_ARM_MOVING;
   s.active_task_id = active_task_id;
   return s;
@@ -103,7 +105,7 @@ class PlannerPolicy : public testing::Test {
   PlannerEvents revise_while_active(double elapsed_s,
                                     const Eigen::Vector3d& bundling_m = kMovedBundlingM) {
     const PlannedTrajectory first = plan_task_one();
-    tool_m_ = to_eigen(waypoint_at(first, elapsed_s).position_m);
+    tool_m_ = dds::to_eigen(waypoint_at(first, elapsed_s).position_m);
     EXPECT_THAT(logic_.on_arm_state(arm_state(tool_m_, 1), kT0).rejections, IsEmpty());
     return revise_task_one(bundling_m, kT0 + std::llround(elapsed_s * 1e9));
   }
@@ -213,7 +215,7 @@ TEST_F(PlannerPolicy, TheActiveTaskContinuesFromTheArmOverWhatIsLeftOfTau) {
   const datethin_Trajectory& t = events.trajectories[0].sample;
   EXPECT_TRUE(t.replanned);
   EXPECT_NEAR(t.dmp.tau_s, 1.5, 1e-9);
-  EXPECT_EQ(to_eigen(t.dmp.start_m), tool_m_);
+  EXPECT_EQ(dds::to_eigen(t.dmp.start_m), tool_m_);
   EXPECT_THAT(events.trajectories[0].counters, ElementsAre("replan.published"));
 }
 
@@ -361,7 +363,7 @@ TEST_F(PlannerPolicy, APlanThatFailsIsRejectedWithARejectedOutcome) {
   EXPECT_EQ(o.status, datethin_STATUS_REJECTED);
   EXPECT_EQ(o.stage, datethin_STAGE_PLANNER);
   EXPECT_THAT(events.rejections[0].refusal.reason(), HasSubstr(std::string(get_string(o.reason))));
-  EXPECT_EQ(to_eigen(o.goal_m), Eigen::Vector3d(2.5, 0.0, 1.15));
+  EXPECT_EQ(dds::to_eigen(o.goal_m), Eigen::Vector3d(2.5, 0.0, 1.15));
   EXPECT_EQ(o.fruits_left, -1);
   EXPECT_THAT(events.retirements, IsEmpty());
   EXPECT_EQ(logic_.tasks_open(), 0U);
