@@ -24,20 +24,14 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
                 settings_.max_catch_up_steps),
       sim_clock_period_ns_(static_cast<std::int64_t>(settings_.sim_clock_period_ms * 1e6)),
       state_writer_(node.create_writer<datethin_ArmState>()),
-      outcome_writer_(node.create_writer<datethin_TaskOutcome>()) {
+      outcome_writer_(node.create_writer<datethin_TaskOutcome>()),
+      trajectory_reader_(subscribe_trajectories()) {
   if (options.rate_factor) {
     // Start simulated time at the wall clock, so time stamps stay readable; it then runs faster.
     owned_.emplace(runtime::wall_now_ns(), runtime::monotonic_now_ns(), *options.rate_factor);
     clock_writer_ = &node.create_writer<datethin_SimClock>();
     node_.clock().on_sim_clock(owned_->sim_at(runtime::monotonic_now_ns()), owned_->rate_factor());
   }
-  trajectory_reader_ = &node_.subscribe_all<datethin_Trajectory>([this](const auto& s) {
-    if (s.valid()) {
-      apply(logic_.on_trajectory(*s.data, runtime::monotonic_now_ns()));
-    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
-      apply(logic_.on_trajectory_disposed(s.data->task_id));
-    }
-  });
   node_.subscribe<datethin_TaskCancel>([this](const auto& s) { apply(logic_.on_cancel(*s.data)); });
   node_.subscribe<datethin_SafetyStop>([this](const auto& s) { apply(logic_.on_safety(*s.data)); });
   node_.subscribe<datethin_BunchTruth>([this](const auto& s) { apply(logic_.on_truth(*s.data)); });
@@ -48,6 +42,17 @@ ArmNode::ArmNode(dds::ServiceNode& node, const runtime::Config& config, const Ar
               [this] { tick(); });
   node_.log().info("\"arm ready\" arm_id={} control_rate_hz={} owns_clock={} rate_factor={}",
                    runtime::quoted(logic_.arm_id()), 1.0 / period_s, owned_.has_value(), rate);
+}
+
+// Every sample, disposals too: a disposed Trajectory cancels its task (DESIGN, the task lifecycle).
+const dds::Reader<datethin_Trajectory>& ArmNode::subscribe_trajectories() {
+  return node_.subscribe_all<datethin_Trajectory>([this](const auto& s) {
+    if (s.valid()) {
+      apply(logic_.on_trajectory(*s.data, runtime::monotonic_now_ns()));
+    } else if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) {
+      apply(logic_.on_trajectory_disposed(s.data->task_id));
+    }
+  });
 }
 
 void ArmNode::tick() {
@@ -80,7 +85,7 @@ std::int64_t ArmNode::run_due_steps(std::int64_t monotonic_ns) {
     // Owning the clock, a step happens at its own time: what it publishes is stamped with it,
     // not with the end of a catch-up burst.
     if (owned_) node_.clock().on_sim_clock(schedule_.next_ns(), owned_->rate_factor());
-    apply(logic_.control_step(schedule_.next_ns(), trajectory_reader_->matched() > 0));
+    apply(logic_.control_step(schedule_.next_ns(), trajectory_reader_.matched() > 0));
     schedule_.advance();
   }
   return now_ns;

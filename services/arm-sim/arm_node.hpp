@@ -29,6 +29,7 @@ class ArmNode {
   // clock's time they ran up to.
   std::int64_t run_due_steps(std::int64_t monotonic_ns);
   void apply(const ArmEvents& events);
+  [[nodiscard]] const dds::Reader<datethin_Trajectory>& subscribe_trajectories();
 
   dds::ServiceNode& node_;
   ArmSettings settings_;
@@ -41,7 +42,7 @@ class ArmNode {
   const dds::Writer<datethin_ArmState>& state_writer_;
   const dds::Writer<datethin_TaskOutcome>& outcome_writer_;
   const dds::Writer<datethin_SimClock>* clock_writer_ = nullptr;  // when owning the clock
-  const dds::Reader<datethin_Trajectory>* trajectory_reader_ = nullptr;
+  const dds::Reader<datethin_Trajectory>& trajectory_reader_;
 };
 
 }  // namespace datethin::armsim
