@@ -31,7 +31,7 @@ endforeach()
 # The whole-chain run and check (kit/chain.hpp), shared by main_job_test.cpp and tests/netns.
 add_library(datethin_testkit_chain STATIC kit/chain.cpp)
 target_link_libraries(datethin_testkit_chain PUBLIC datethin_testkit
-  PRIVATE datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest datethin::warnings)
+  PRIVATE datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gmock datethin::warnings)
 string(REPLACE ";" "," _programs "${DATETHIN_TOPIC_TEST_PROGRAMS}")
 string(REPLACE ";" "," _services "${DATETHIN_SERVICE_PROGRAMS}")
 

@@ -7,6 +7,7 @@
 #include "process.hpp"
 #include "task_samples.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -128,8 +129,7 @@ TEST(BadInput, ArmState) {
       wait_status(status, "tdmp-planner", [&](const auto& s) { return s.rejected >= sent; });
   ASSERT_TRUE(last.has_value());
   const std::string last_error(dds::get_string((*last)->last_error));
-  EXPECT_TRUE(last_error.find("tracking_error_m") != std::string::npos ||
-              last_error.find("ArmState deadline missed") != std::string::npos)
-      << last_error;
+  EXPECT_THAT(last_error, testing::AnyOf(testing::HasSubstr("tracking_error_m"),
+                                         testing::HasSubstr("ArmState deadline missed")));
   ASSERT_NO_FATAL_FAILURE(expect_status_and_clean_stop(planner, status, "tdmp-planner", sent, ""));
 }

@@ -345,10 +345,11 @@ TEST_F(BunchGenerator, DatasetWritesAWellFormedCsvDeterministicPerSeed) {
     const auto lines = lines_of(csv[0]);
     ASSERT_EQ(lines.size(), static_cast<std::size_t>(rows + 1));
     EXPECT_EQ(lines[0].rfind("bunch_id,seed,whorl,epoch,p1_rachis_width_cm,", 0), 0u) << lines[0];
-    EXPECT_NE(lines[0].find(",fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_"
-                            "fruits_left,bundling_point_x_m,"
-                            "bundling_point_y_m,bundling_point_z_m"),
-              std::string::npos);
+    EXPECT_THAT(
+        lines[0],
+        testing::HasSubstr(",fruitlet_load,remaining_length_cm,first_fruitlet_distance_cm,target_"
+                           "fruits_left,bundling_point_x_m,"
+                           "bundling_point_y_m,bundling_point_z_m"));
     const auto columns = std::count(lines[0].begin(), lines[0].end(), ',');
     for (int i = 1; i <= rows; ++i) {
       const auto& row = lines[static_cast<std::size_t>(i)];

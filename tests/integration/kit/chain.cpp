@@ -18,6 +18,7 @@
 #include "datethin/robot/cut_score.hpp"
 #include "datethin/vision/perception.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -237,9 +238,8 @@ void check_chain(const ChainRun& run) {
       // With the side approach the default keep-out refuses none of these bunches; what is not
       // done is out of the arm's reach (the workspace shell, or no IK solution at the arm).
       const std::string reason(dds::get_string(o.reason));
-      EXPECT_TRUE(reason.find("goal outside the workspace") != std::string::npos ||
-                  reason.find("goal unreachable") != std::string::npos)
-          << reason;
+      EXPECT_THAT(reason, testing::AnyOf(testing::HasSubstr("goal outside the workspace"),
+                                         testing::HasSubstr("goal unreachable")));
       continue;
     }
     ++done;

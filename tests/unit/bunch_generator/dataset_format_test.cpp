@@ -10,6 +10,7 @@
 
 #include "datethin/learning/dataset.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -62,9 +63,8 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
   const auto dir = fresh_dir("dataset-format-" + std::to_string(GetParam()));
   std::string log;
   ASSERT_EQ(run(small_options(dir, whorl, epoch), &log), 0) << log;
-  EXPECT_NE(log.find("100%"), std::string::npos) << log;
-  EXPECT_NE(log.find("4 train + 2 test rows (0 flagged, 0 without a bunch found)"),
-            std::string::npos)
+  EXPECT_THAT(log, testing::HasSubstr("100%")) << log;
+  EXPECT_THAT(log, testing::HasSubstr("4 train + 2 test rows (0 flagged, 0 without a bunch found)"))
       << log;
 
   std::set<std::string> train_seeds;
@@ -158,11 +158,11 @@ TEST(DatasetFormat, CountWritesOnlyTheGroundTruthAndEmptySplitsAreRefused) {
   options.clutter = true;  // clutter only means something for the PNGs there
   std::string log;
   EXPECT_EQ(run(options, &log), 2);
-  EXPECT_NE(log.find("--images"), std::string::npos) << log;
+  EXPECT_THAT(log, testing::HasSubstr("--images")) << log;
   options = small_options(dir, 1, 1);
   options.train = 0;
   options.test = 0;
   EXPECT_EQ(run(options, &log), 2);
-  EXPECT_NE(log.find("--train"), std::string::npos) << log;
+  EXPECT_THAT(log, testing::HasSubstr("--train")) << log;
   std::filesystem::remove_all(dir);
 }

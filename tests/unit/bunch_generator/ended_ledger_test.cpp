@@ -4,6 +4,7 @@
 
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -59,6 +60,6 @@ TEST_F(EndedLedgerTest, AFileThatCannotBeOpenedIsAnErrorNamingIt) {
     EndedLedger ledger(path, std::nullopt);
     FAIL() << "opened " << path;
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr(path)) << e.what();
   }
 }

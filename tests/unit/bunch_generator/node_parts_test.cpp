@@ -7,6 +7,7 @@
 
 #include "datethin/bunch/ground_truth.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -110,12 +111,12 @@ TEST(BunchGeneratorInputs, TaskOutcomeChecksNameTheProblem) {
   EXPECT_FALSE(gen::check_task_outcome(o).has_value());
   o.bunch_id = 6;
   ASSERT_TRUE(gen::check_task_outcome(o).has_value());
-  EXPECT_NE(gen::check_task_outcome(o)->reason().find("differs from task_id 5"), std::string::npos);
+  EXPECT_THAT(gen::check_task_outcome(o)->reason(), testing::HasSubstr("differs from task_id 5"));
   o.bunch_id = 5;
   const std::uint32_t not_a_status = 17;  // as it may arrive; a cast to the enum would be UB
   std::memcpy(&o.status, &not_a_status, sizeof not_a_status);
   ASSERT_TRUE(gen::check_task_outcome(o).has_value());
-  EXPECT_NE(gen::check_task_outcome(o)->reason().find("status 17"), std::string::npos);
+  EXPECT_THAT(gen::check_task_outcome(o)->reason(), testing::HasSubstr("status 17"));
   o.status = datethin_STATUS_DONE;
   o.task_id = 0;
   EXPECT_TRUE(gen::check_task_outcome(o).has_value());
@@ -128,11 +129,11 @@ TEST(BunchGeneratorInputs, ArmStateChecksRefuseNanAndNonUnitQuaternions) {
   EXPECT_FALSE(gen::check_arm_state(s).has_value());
   s.tool_pose.position_m.y = std::nan("");
   ASSERT_TRUE(gen::check_arm_state(s).has_value());
-  EXPECT_NE(gen::check_arm_state(s)->reason().find("tool_pose.position_m.y"), std::string::npos);
+  EXPECT_THAT(gen::check_arm_state(s)->reason(), testing::HasSubstr("tool_pose.position_m.y"));
   s.tool_pose.position_m.y = 0.0;
   s.tool_pose.orientation.w = 2.0;
   ASSERT_TRUE(gen::check_arm_state(s).has_value());
-  EXPECT_NE(gen::check_arm_state(s)->reason().find("orientation"), std::string::npos);
+  EXPECT_THAT(gen::check_arm_state(s)->reason(), testing::HasSubstr("orientation"));
 }
 
 TEST(BunchGeneratorConfig, DefaultCameraIsTheLibrarysAndAnglesTurnTheOpticalAxis) {

@@ -1,6 +1,7 @@
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/registry.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -136,14 +137,13 @@ TEST(Json, ErrorsNameTheField) {
     }
     return std::string();
   };
-  EXPECT_NE(message({{"revisoin", 1}}).find("'revisoin': unknown field"), std::string::npos);
-  EXPECT_NE(message({{"kind", "TASK_JUGGLING"}}).find("unknown value 'TASK_JUGGLING'"),
-            std::string::npos);
-  EXPECT_NE(message({{"bundling_point_m", {{"x", "far"}}}})
-                .find("'bundling_point_m.x': expected a number"),
-            std::string::npos);
-  EXPECT_NE(message({{"revision", -1}}).find("non-negative"), std::string::npos);
-  EXPECT_NE(message({{"camera_id", std::string(40, 'c')}}).find("bound of 32"), std::string::npos);
+  EXPECT_THAT(message({{"revisoin", 1}}), testing::HasSubstr("'revisoin': unknown field"));
+  EXPECT_THAT(message({{"kind", "TASK_JUGGLING"}}),
+              testing::HasSubstr("unknown value 'TASK_JUGGLING'"));
+  EXPECT_THAT(message({{"bundling_point_m", {{"x", "far"}}}}),
+              testing::HasSubstr("'bundling_point_m.x': expected a number"));
+  EXPECT_THAT(message({{"revision", -1}}), testing::HasSubstr("non-negative"));
+  EXPECT_THAT(message({{"camera_id", std::string(40, 'c')}}), testing::HasSubstr("bound of 32"));
 }
 
 TEST(Registry, EveryTopicHasAnEntry) {
@@ -181,7 +181,7 @@ TEST(Json, SequencesLongerThanTheirIdlBoundAreRefusedByName) {
   nlohmann::json counters = nlohmann::json::array();
   for (int i = 0; i < 33; ++i) counters.push_back(nlohmann::json::object());
   const auto m = from_json_error<datethin_ServiceStatus>({{"counters", counters}});
-  EXPECT_NE(m.find("field 'counters': 33 elements, more than its bound of 32"), std::string::npos)
+  EXPECT_THAT(m, testing::HasSubstr("field 'counters': 33 elements, more than its bound of 32"))
       << m;
   counters.erase(counters.begin());
   EXPECT_EQ(from_json_error<datethin_ServiceStatus>({{"counters", counters}}), "");
@@ -190,8 +190,8 @@ TEST(Json, SequencesLongerThanTheirIdlBoundAreRefusedByName) {
   for (int i = 0; i < 257; ++i) spikelet["fruitlets"].push_back(nlohmann::json::object());
   const auto n =
       from_json_error<datethin_BunchTruth>({{"spikelets", {nlohmann::json::object(), spikelet}}});
-  EXPECT_NE(n.find("field 'spikelets[1].fruitlets': 257 elements, more than its bound of 256"),
-            std::string::npos)
+  EXPECT_THAT(n, testing::HasSubstr(
+                     "field 'spikelets[1].fruitlets': 257 elements, more than its bound of 256"))
       << n;
 }
 
@@ -199,7 +199,7 @@ TEST(Json, NulInAStringIsRefused) {
   // "cam\u0000front" became "cam" silently.
   const auto m =
       from_json_error<datethin_TaskParameters>({{"camera_id", std::string("cam\0front", 9)}});
-  EXPECT_NE(m.find("field 'camera_id': string contains a NUL character"), std::string::npos) << m;
+  EXPECT_THAT(m, testing::HasSubstr("field 'camera_id': string contains a NUL character")) << m;
 }
 
 TEST(Json, DeeplyNestedValuesGiveShortMessages) {
@@ -214,7 +214,7 @@ TEST(Json, DeeplyNestedValuesGiveShortMessages) {
   nlohmann::json sample = nlohmann::json::object();
   sample["revision"] = std::move(deep);
   const auto m = from_json_error<datethin_TaskParameters>(sample);
-  EXPECT_NE(m.find("field 'revision': expected an integer, got an array of 1 elements"),
-            std::string::npos)
+  EXPECT_THAT(
+      m, testing::HasSubstr("field 'revision': expected an integer, got an array of 1 elements"))
       << m;
 }

@@ -153,8 +153,8 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
             "no model for thinning whorl 2 epoch 1");
   auto unknown = task();
   unknown.epoch = 0;
-  EXPECT_NE(map_thinning(unknown, reg, {}).refusal().reason().find("whorl/epoch unknown"),
-            std::string::npos);
+  EXPECT_THAT(map_thinning(unknown, reg, {}).refusal().reason(),
+              testing::HasSubstr("whorl/epoch unknown"));
 
   auto angle = task();
   angle.spikelet_angle_deg = -90.0;
@@ -162,8 +162,8 @@ TEST(MetaMapperMapping, RefusesBadInputWithReasons) {
             "spikelet_angle_deg = -90 is outside (-90, 90]");
   auto pose = task();
   pose.camera_orientation = Eigen::Quaterniond(2, 0, 0, 0);
-  EXPECT_NE(map_thinning(pose, reg, {}).refusal().reason().find("not a unit quaternion"),
-            std::string::npos);
+  EXPECT_THAT(map_thinning(pose, reg, {}).refusal().reason(),
+              testing::HasSubstr("not a unit quaternion"));
 
   EXPECT_EQ(map_throwing({2.0, 10.0}, reg, {}).refusal().reason(), "no model for throwing");
 }
@@ -185,10 +185,9 @@ TEST(MetaMapperModels, LoadsADirectoryAndNamesBadFiles) {
   ModelRegistry bad;
   const auto report = bad.load_directory(dir);
   ASSERT_EQ(report.errors.size(), 2U);
-  EXPECT_NE(report.errors[0].find("thinning_w1_e2.json"), std::string::npos) << report.errors[0];
-  EXPECT_NE(report.errors[1].find("z_copy.json"), std::string::npos) << report.errors[1];
-  EXPECT_NE(report.errors[1].find("a second model for thinning whorl 1 epoch 1"),
-            std::string::npos);
+  EXPECT_THAT(report.errors[0], testing::HasSubstr("thinning_w1_e2.json")) << report.errors[0];
+  EXPECT_THAT(report.errors[1], testing::HasSubstr("z_copy.json")) << report.errors[1];
+  EXPECT_THAT(report.errors[1], testing::HasSubstr("a second model for thinning whorl 1 epoch 1"));
   EXPECT_EQ(bad.size(), 1U);
 
   ModelRegistry none;

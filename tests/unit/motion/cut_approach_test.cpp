@@ -1,5 +1,6 @@
 // The thinning motion (cut_approach.hpp): a TDMP approach to a pre-cut point beside the bunch, the
 // stroke in the cut plane into the cut point, the dwell, the retreat back out; and cut_index.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -187,7 +188,7 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
   const auto plan =
       plan_cut(thinning_planner(), request(b, behind), CutStroke{}, std::nullopt, b.keep_out());
   ASSERT_FALSE(plan.ok());
-  EXPECT_NE(plan.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+  EXPECT_THAT(plan.refusal().reason(), testing::HasSubstr("keep-out volume 'kept bunch'"))
       << plan.refusal().reason();
   // And a start inside the kept strands (an old-style chain start at a cut point) is refused at
   // waypoint 0.
@@ -195,7 +196,7 @@ TEST(MotionCutApproach, APathThatReallyCrossesTheKeptStrandsIsStillRefused) {
   const auto inside = plan_cut(thinning_planner(), request(next, bunch(5.0, 0.25).cut()),
                                CutStroke{}, Workspace{}, next.keep_out());
   ASSERT_FALSE(inside.ok());
-  EXPECT_NE(inside.refusal().reason().find("'kept bunch' at waypoint 0"), std::string::npos)
+  EXPECT_THAT(inside.refusal().reason(), testing::HasSubstr("'kept bunch' at waypoint 0"))
       << inside.refusal().reason();
 }
 
@@ -204,7 +205,7 @@ TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStro
   const auto out =
       plan_cut(thinning_planner(), request(far, kHome), CutStroke{}, Workspace{}, far.keep_out());
   ASSERT_FALSE(out.ok());
-  EXPECT_NE(out.refusal().reason().find("goal outside the workspace"), std::string::npos)
+  EXPECT_THAT(out.refusal().reason(), testing::HasSubstr("goal outside the workspace"))
       << out.refusal().reason();
   // A cut point just inside the reach whose pre-cut point, on the side of a reference beyond it, is
   // not.
@@ -215,15 +216,14 @@ TEST(MotionCutApproach, RefusesGoalsAndPreCutPointsOutsideTheWorkspaceAndBadStro
   ws.max_radius_m = (edge.cut() - ws.shoulder_m).norm() + 0.01;
   const auto pre = plan_cut(thinning_planner(), r, CutStroke{}, ws, std::nullopt);
   ASSERT_FALSE(pre.ok());
-  EXPECT_NE(pre.refusal().reason().find("pre-cut point outside the workspace"), std::string::npos)
+  EXPECT_THAT(pre.refusal().reason(), testing::HasSubstr("pre-cut point outside the workspace"))
       << pre.refusal().reason();
   CutStroke bad;
   bad.stroke_s = 0.0;
-  EXPECT_NE(plan_cut(thinning_planner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
-                .refusal()
-                .reason()
-                .find("stroke"),
-            std::string::npos);
+  EXPECT_THAT(plan_cut(thinning_planner(), request(edge, kHome), bad, std::nullopt, std::nullopt)
+                  .refusal()
+                  .reason(),
+              testing::HasSubstr("stroke"));
 }
 
 TEST(MotionCutApproach, ReplanFromAMovingArmKeepsTheShapeAndEndsOnTheRetreatPoint) {

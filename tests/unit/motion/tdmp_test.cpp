@@ -1,5 +1,6 @@
 #include "datethin/test_support/temp_dir.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,37 +59,37 @@ TEST(MotionTypicalTrajectory, ShippedFilesLoad) {
 }
 
 TEST(MotionTypicalTrajectory, LoadErrorsNameFileAndProblem) {
-  EXPECT_NE(load_error_of("").find("header"), std::string::npos);
-  EXPECT_NE(load_error_of("a,b,c\n0,0,0,0\n").find("expected header"), std::string::npos);
+  EXPECT_THAT(load_error_of(""), testing::HasSubstr("header"));
+  EXPECT_THAT(load_error_of("a,b,c\n0,0,0,0\n"), testing::HasSubstr("expected header"));
   const std::string e1 = load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,zz,0\n0.2,0,0,0\n");
-  EXPECT_NE(e1.find("bad.csv:3"), std::string::npos) << e1;
-  EXPECT_NE(e1.find("not a number"), std::string::npos) << e1;
-  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n").find("expected 4 columns"),
-            std::string::npos);
-  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n").find("strictly increasing"),
-            std::string::npos);
-  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n").find("non-finite"),
-            std::string::npos);
-  EXPECT_NE(load_error_of("t,x,y,z\n0,0,0,0\n").find("at least 3"), std::string::npos);
+  EXPECT_THAT(e1, testing::HasSubstr("bad.csv:3")) << e1;
+  EXPECT_THAT(e1, testing::HasSubstr("not a number")) << e1;
+  EXPECT_THAT(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0\n0.2,0,0,0\n"),
+              testing::HasSubstr("expected 4 columns"));
+  EXPECT_THAT(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n"),
+              testing::HasSubstr("strictly increasing"));
+  EXPECT_THAT(load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,nan\n0.2,0,0,0\n"),
+              testing::HasSubstr("non-finite"));
+  EXPECT_THAT(load_error_of("t,x,y,z\n0,0,0,0\n"), testing::HasSubstr("at least 3"));
   try {
     (void)load_typical_trajectory("/nonexistent/typical.csv");
     FAIL() << "no throw";
   } catch (const TypicalTrajectoryError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/typical.csv"), std::string::npos);
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr("/nonexistent/typical.csv"));
   }
 }
 
 TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
   // A file cut in the middle of a line: the short last row is named.
   const std::string e1 = load_error_of("t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.2,0.1,0.");
-  EXPECT_NE(e1.find("bad.csv:4"), std::string::npos) << e1;
-  EXPECT_NE(e1.find("expected 4 columns, found 3"), std::string::npos) << e1;
+  EXPECT_THAT(e1, testing::HasSubstr("bad.csv:4")) << e1;
+  EXPECT_THAT(e1, testing::HasSubstr("expected 4 columns, found 3")) << e1;
   // Values whose differences overflow (resampling made NaN of them): refused with the unit.
   const std::string e2 = load_error_of("t,x,y,z\n-1e308,0,0,0\n0,0,0,0\n1e308,0,0,0\n");
-  EXPECT_NE(e2.find("bad.csv:2: column 1 = -1e308 is beyond +-1000000 s"), std::string::npos) << e2;
+  EXPECT_THAT(e2, testing::HasSubstr("bad.csv:2: column 1 = -1e308 is beyond +-1000000 s")) << e2;
   const std::string e3 = load_error_of("t,x,y,z\n0,0,0,0\n1,1e308,0,0\n2,-1e308,0,0\n");
-  EXPECT_NE(e3.find("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"),
-            std::string::npos)
+  EXPECT_THAT(e3,
+              testing::HasSubstr("bad.csv:3: column 2 = 1e308 is beyond +-1000 m (wrong units?)"))
       << e3;
   // Millimetres instead of metres are still inside the bounds: no false alarm on plausible data.
   EXPECT_EQ(load_error_of("t,x,y,z\n0,0,0,0\n1,500,0,0\n2,900,0,0\n"), "");
@@ -99,12 +100,12 @@ TEST(MotionTypicalTrajectory, TruncatedAndOutlandishFilesNameTheLine) {
     (void)load_typical_trajectory(dir);
     ADD_FAILURE() << "loaded a directory";
   } catch (const TypicalTrajectoryError& e) {
-    EXPECT_NE(std::string(e.what()).find(dir + ": is a directory"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), testing::HasSubstr(dir + ": is a directory")) << e.what();
   }
   std::filesystem::remove(dir);
   // Binary junk.
-  EXPECT_NE(load_error_of(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)).find("expected header"),
-            std::string::npos);
+  EXPECT_THAT(load_error_of(std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)),
+              testing::HasSubstr("expected header"));
 }
 
 TEST(MotionTypicalTrajectory, NonUniformIsResampled) {
@@ -204,7 +205,7 @@ TEST(MotionTdmp, RefusesBadRequests) {
   r.goal_m.x() = std::nan("");
   const auto res = planner.plan(r);
   ASSERT_FALSE(res.ok());
-  EXPECT_NE(res.refusal().reason().find("finite"), std::string::npos);
+  EXPECT_THAT(res.refusal().reason(), testing::HasSubstr("finite"));
 }
 
 TEST(MotionTdmp, ReplanKeepsPositionAndVelocityContinuousAndReachesNewGoal) {
@@ -266,7 +267,7 @@ TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
   const auto v = ko.first_violation(res->trajectory);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(v->volume, "bunch");
-  EXPECT_NE(v->reason().find("bunch"), std::string::npos);
+  EXPECT_THAT(v->reason(), testing::HasSubstr("bunch"));
   // The cut point itself sits at the bunch: exempt within goal_clearance_m.
   KeepOut at_goal;
   at_goal.volumes.push_back({r.goal_m, r.goal_m, 0.03, "cut"});
@@ -276,9 +277,9 @@ TEST(MotionSafety, KeepOutRefusesPathThroughRachis) {
 TEST(MotionSafety, WorkspaceRefusesFarGoal) {
   const Workspace ws;
   EXPECT_EQ(ws.check(Eigen::Vector3d(0.9, 0.0, 1.2)), "");
-  EXPECT_NE(ws.check(Eigen::Vector3d(3.0, 0.0, 1.2)).find("beyond the reach"), std::string::npos);
-  EXPECT_NE(ws.check(Eigen::Vector3d(0.2, 0.0, 0.5)).find("inner"), std::string::npos);
-  EXPECT_NE(ws.check(Eigen::Vector3d(0.9, 0.0, 0.0)).find("height"), std::string::npos);
+  EXPECT_THAT(ws.check(Eigen::Vector3d(3.0, 0.0, 1.2)), testing::HasSubstr("beyond the reach"));
+  EXPECT_THAT(ws.check(Eigen::Vector3d(0.2, 0.0, 0.5)), testing::HasSubstr("inner"));
+  EXPECT_THAT(ws.check(Eigen::Vector3d(0.9, 0.0, 0.0)), testing::HasSubstr("height"));
 }
 
 TEST(MotionSafety, ReplanThrottle) {
@@ -304,12 +305,12 @@ TEST(MotionOfflinePlan, PlanAndCheckRefusesWithReasons) {
   ko.volumes.push_back({mid, mid + Eigen::Vector3d(0, 0, 0.1), 0.05, "rachis"});
   const auto refused = plan_and_check(planner, r, Workspace{}, ko);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.refusal().reason().find("rachis"), std::string::npos);
+  EXPECT_THAT(refused.refusal().reason(), testing::HasSubstr("rachis"));
   Workspace small;
   small.max_radius_m = 0.9;
   const auto out = plan_and_check(planner, r, small, std::nullopt);
   ASSERT_FALSE(out.ok());
-  EXPECT_NE(out.refusal().reason().find("goal outside the workspace"), std::string::npos);
+  EXPECT_THAT(out.refusal().reason(), testing::HasSubstr("goal outside the workspace"));
 }
 
 TEST(MotionTrajectory, ThrowReleasesAtPeakSpeedMidMotion) {
@@ -350,10 +351,10 @@ TEST(MotionOfflinePlan, WritesCsvAndReportsProblems) {
   std::filesystem::remove(req.out_path);
 
   req.goal_m = Eigen::Vector3d(4, 0, 1);
-  EXPECT_NE(plan_offline(req).refusal().reason().find("workspace"), std::string::npos);
+  EXPECT_THAT(plan_offline(req).refusal().reason(), testing::HasSubstr("workspace"));
   req.goal_m = Eigen::Vector3d(0.9, 0.1, 1.5);
   req.typical_path = "/nonexistent.csv";
-  EXPECT_NE(plan_offline(req).refusal().reason().find("/nonexistent.csv"), std::string::npos);
+  EXPECT_THAT(plan_offline(req).refusal().reason(), testing::HasSubstr("/nonexistent.csv"));
   EXPECT_THROW(parse_vector3("1,2"), std::invalid_argument);
   EXPECT_THROW(parse_vector3("1,2,x"), std::invalid_argument);
 }

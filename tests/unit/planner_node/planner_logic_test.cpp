@@ -3,6 +3,7 @@
 
 #include "datethin/motion/offline_plan.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,29 +43,28 @@ TEST(PlannerInput, RefusesNonFiniteValuesNamingTheField) {
   m.goal_m.y = std::numeric_limits<double>::quiet_NaN();
   const auto in = interpret(m, {}, {});
   ASSERT_FALSE(in.ok());
-  EXPECT_NE(in.refusal().reason().find("goal_m.y"), std::string::npos) << in.refusal().reason();
+  EXPECT_THAT(in.refusal().reason(), testing::HasSubstr("goal_m.y")) << in.refusal().reason();
 }
 
 TEST(PlannerInput, RefusesAnUnknownKindTaskZeroAndABadDuration) {
   auto m = thinning({0.85, 0.12, 1.35});
   m.kind = static_cast<datethin_TaskKind>(7);
-  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("kind"), std::string::npos);
+  EXPECT_THAT(interpret(m, {}, {}).refusal().reason(), testing::HasSubstr("kind"));
   m = thinning({0.85, 0.12, 1.35});
   m.task_id = 0;
-  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("task_id 0"), std::string::npos);
+  EXPECT_THAT(interpret(m, {}, {}).refusal().reason(), testing::HasSubstr("task_id 0"));
   m = thinning({0.85, 0.12, 1.35});
   m.duration_s = 100.0;
-  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("duration_s"), std::string::npos);
+  EXPECT_THAT(interpret(m, {}, {}).refusal().reason(), testing::HasSubstr("duration_s"));
 }
 
 TEST(PlannerInput, RefusesAGoalThatDisagreesWithBundlingPointAndLength) {
   auto m = thinning({0.85, 0.12, 1.35});
   m.goal_m.x += 0.05;
-  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("bundling_point_m + L"),
-            std::string::npos);
+  EXPECT_THAT(interpret(m, {}, {}).refusal().reason(), testing::HasSubstr("bundling_point_m + L"));
   m = thinning({0.85, 0.12, 1.35});
   m.cut_direction = {0.0, 0.0, -2.0};
-  EXPECT_NE(interpret(m, {}, {}).refusal().reason().find("unit vector"), std::string::npos);
+  EXPECT_THAT(interpret(m, {}, {}).refusal().reason(), testing::HasSubstr("unit vector"));
 }
 
 TEST(PlannerInput, ThrowingGoalIsCylindricalAboutTheBase) {
@@ -171,12 +171,12 @@ TEST(ThinningMotion, TheOldStraightApproachWouldCrossTheKeptStrandsAndIsRefused)
   const auto old =
       motion::plan_and_check(thinning_planner(), straight, motion::Workspace{}, next->keep_out);
   ASSERT_FALSE(old.ok());
-  EXPECT_NE(old.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+  EXPECT_THAT(old.refusal().reason(), testing::HasSubstr("keep-out volume 'kept bunch'"))
       << old.refusal().reason();
   // ... and so is the new motion from there: the check is the same.
   const auto from_cut = plan(*next, first->goal_m);
   ASSERT_FALSE(from_cut.ok());
-  EXPECT_NE(from_cut.refusal().reason().find("keep-out volume 'kept bunch'"), std::string::npos)
+  EXPECT_THAT(from_cut.refusal().reason(), testing::HasSubstr("keep-out volume 'kept bunch'"))
       << from_cut.refusal().reason();
   // From where the first motion ends (its retreat point) the next one is fine.
   const auto a = plan(*first, kHome);
@@ -196,7 +196,7 @@ TEST(ThinningMotion, APathThroughTheRachisIsStillRefused) {
   const auto p = plan_thinning(thinning_planner(), *in, Eigen::Vector3d(1.15, 0.0, 1.75),
                                Eigen::Vector3d::Zero(), 2.0, 0.01, 0.3, motion::CutStroke{}, wide);
   ASSERT_FALSE(p.ok());
-  EXPECT_NE(p.refusal().reason().find("keep-out volume 'rachis'"), std::string::npos)
+  EXPECT_THAT(p.refusal().reason(), testing::HasSubstr("keep-out volume 'rachis'"))
       << p.refusal().reason();
 }
 

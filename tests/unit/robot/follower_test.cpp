@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -148,7 +149,7 @@ TEST_F(RobotFollower, EmergencyStopLatches) {
   const auto r = arm.emergency_stop("operator");
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->status, TaskStatus::failed);
-  EXPECT_NE(r->reason.find("emergency stop"), std::string::npos);
+  EXPECT_THAT(r->reason, testing::HasSubstr("emergency stop"));
   EXPECT_EQ(arm.status().mode, ArmMode::emergency_stopped);
   EXPECT_EQ(arm.status().queue_length, 0u);
   const JointVector q = arm.status().joint_position_rad;
@@ -186,7 +187,7 @@ TEST_F(RobotFollower, UnreachableWaypointFailsTheTask) {
   const auto results = run(1000);
   ASSERT_EQ(results.size(), 1u);
   EXPECT_EQ(results[0].status, TaskStatus::failed);
-  EXPECT_NE(results[0].reason.find("unreachable"), std::string::npos);
+  EXPECT_THAT(results[0].reason, testing::HasSubstr("unreachable"));
   EXPECT_TRUE(kin.config().joint_limits.contains(arm.status().joint_position_rad));
 }
 

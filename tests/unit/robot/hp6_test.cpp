@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,8 +25,8 @@ TEST(RobotHp6, HomeIsControllerZeroAndInsideLimits) {
   EXPECT_TRUE(k.to_dh(k.home()).isApprox(hp6_dh_home()));
   // Read naively as controller angles, the DH home would violate B's range (documented reason for
   // the offsets).
-  EXPECT_NE(k.config().joint_limits.first_violation(hp6_dh_home()).find("joint B"),
-            std::string::npos);
+  EXPECT_THAT(k.config().joint_limits.first_violation(hp6_dh_home()),
+              testing::HasSubstr("joint B"));
 }
 
 TEST(RobotHp6, HomePoseGeometry) {
@@ -103,7 +104,7 @@ TEST(RobotHp6, UnreachableTargetsAreRefused) {
     ASSERT_FALSE(r.ok()) << t.transpose();
     EXPECT_EQ(r.refusal().stage(), datethin::runtime::Stage::robot);
     EXPECT_EQ(r.refusal().code(), datethin::runtime::RefusalCode::unreachable);
-    EXPECT_NE(r.refusal().reason().find("unreachable"), std::string::npos);
+    EXPECT_THAT(r.refusal().reason(), testing::HasSubstr("unreachable"));
     // The best residual is in the reason.
     const std::string& reason = r.refusal().reason();
     const std::size_t at = reason.find("best residual ");
@@ -128,7 +129,7 @@ TEST(RobotHp6, TightLimitsMakeOtherwiseReachableTargetsFail) {
   EXPECT_TRUE(free_arm.solve_position(behind, free_arm.home(), IkOptions{}, &rng).ok());
   const auto r = tight.solve_position(behind, tight.home(), IkOptions{}, &rng);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.refusal().reason().find("no solution within joint limits"), std::string::npos)
+  EXPECT_THAT(r.refusal().reason(), testing::HasSubstr("no solution within joint limits"))
       << r.refusal().reason();
 }
 

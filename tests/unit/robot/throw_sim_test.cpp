@@ -3,6 +3,7 @@
 
 #include "datethin/motion/typical_trajectory.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,14 +100,13 @@ TEST(ThrowSimulation, RefusesWhatThePlannerOrArmRefuses) {
   const ThrowSimulator sim = simulator();
   const ThrowOutcome far = sim.simulate({0.0, 0.1, 2.5}, FlightModel::ballistic);
   EXPECT_FALSE(far.ok);
-  EXPECT_NE(far.reason.find("planner"), std::string::npos) << far.reason;
+  EXPECT_THAT(far.reason, testing::HasSubstr("planner")) << far.reason;
   EXPECT_FALSE(sim.simulate({NAN, 0.1, 0.6}, FlightModel::ballistic).ok);
   EXPECT_FALSE(sim.simulate({0.0, 0.1, -0.6}, FlightModel::ballistic).ok);
   JointVector bad = JointVector::Zero();
   bad[4] = -3.0;  // B beyond its limit
-  EXPECT_NE(
-      sim.simulate_from({0.0, 0.1, 0.6}, FlightModel::ballistic, bad).reason.find("initial joints"),
-      std::string::npos);
+  EXPECT_THAT(sim.simulate_from({0.0, 0.1, 0.6}, FlightModel::ballistic, bad).reason,
+              testing::HasSubstr("initial joints"));
 }
 
 TEST(ThrowSimulation, ChainsFromTheLastThrowsEndLikeTheServices) {
@@ -124,7 +124,7 @@ TEST(ThrowSimulation, ChainsFromTheLastThrowsEndLikeTheServices) {
   const ThrowOutcome home =
       sim.simulate_from({0.0, 0.1, 0.6}, FlightModel::ballistic, JointVector::Zero());
   EXPECT_FALSE(home.ok);
-  EXPECT_NE(home.reason.find("workspace"), std::string::npos) << home.reason;
+  EXPECT_THAT(home.reason, testing::HasSubstr("workspace")) << home.reason;
 }
 
 }  // namespace

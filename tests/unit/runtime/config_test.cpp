@@ -62,7 +62,7 @@ TEST(ConfigSchema, OutOfRangeIsNamed) {
 }
 
 TEST(ConfigSchema, ChoiceIsEnforced) {
-  EXPECT_NE(message_of({{"encoding", "tiff"}}).find("not one of: bgr8, png"), std::string::npos);
+  EXPECT_THAT(message_of({{"encoding", "tiff"}}), testing::HasSubstr("not one of: bgr8, png"));
 }
 
 TEST(ConfigSchema, TopLevelMustBeObject) {
@@ -170,7 +170,7 @@ TEST(ConfigBadFiles, AConfigOfAnotherVersionNamesTheUnknownKey) {
   // A key renamed between versions: the old file names the key and lists the known ones.
   const auto m = load_error_of("old.json", R"({"frame_rate_hz": 20})");
   EXPECT_THAT(m, testing::HasSubstr("unknown key 'frame_rate_hz'"));
-  EXPECT_NE(m.find("known keys: rate_hz, count"), std::string::npos) << m;
+  EXPECT_THAT(m, testing::HasSubstr("known keys: rate_hz, count")) << m;
 }
 
 TEST(ConfigBadFiles, DirectoryIsNamed) {

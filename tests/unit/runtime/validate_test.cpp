@@ -1,5 +1,6 @@
 #include "datethin/runtime/validate.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -20,14 +21,14 @@ TEST(Validator, NamesTheFirstProblem) {
   v.finite("fruitlet_load", std::numeric_limits<double>::quiet_NaN())
       .in_range("angle_deg", 400.0, -90.0, 90.0);
   ASSERT_FALSE(v.ok());
-  EXPECT_NE(v.refusal()->reason().find("fruitlet_load is not finite"), std::string::npos);
+  EXPECT_THAT(v.refusal()->reason(), testing::HasSubstr("fruitlet_load is not finite"));
 }
 
 TEST(Validator, RangeAndSizes) {
-  EXPECT_NE(Validator().in_range("a", 5, 0, 1).refusal()->reason().find("outside [0, 1]"),
-            std::string::npos);
-  EXPECT_NE(Validator().size_equals("pixels", 10, 12).refusal()->reason().find("expected 12"),
-            std::string::npos);
+  EXPECT_THAT(Validator().in_range("a", 5, 0, 1).refusal()->reason(),
+              testing::HasSubstr("outside [0, 1]"));
+  EXPECT_THAT(Validator().size_equals("pixels", 10, 12).refusal()->reason(),
+              testing::HasSubstr("expected 12"));
   EXPECT_FALSE(Validator().positive("r", 0.0).ok());
   EXPECT_FALSE(Validator().in_range("r", std::numeric_limits<double>::infinity(), 0, 1).ok());
   EXPECT_FALSE(Validator().non_empty("id", "").ok());

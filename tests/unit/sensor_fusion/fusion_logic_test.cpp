@@ -10,6 +10,7 @@
 #include "datethin/dds/sample.hpp"
 #include "datethin/vision/perception.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -209,8 +210,8 @@ TEST(FusionLogic, AFrameWithoutItsReadingIsRejectedAfterTheWaitWithAnOutcome) {
   EXPECT_EQ(r.outcome->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(r.outcome->stage, datethin_STAGE_FUSION);
   EXPECT_EQ(r.outcome->bunch_id, 11U);
-  EXPECT_NE(std::string(get_string(r.outcome->reason)).find("CameraFrame: no SonarReading"),
-            std::string::npos);
+  EXPECT_THAT(std::string(get_string(r.outcome->reason)),
+              testing::HasSubstr("CameraFrame: no SonarReading"));
   EXPECT_EQ(logic.pending_frames(), 0U);
 }
 
@@ -376,8 +377,8 @@ TEST(FusionLogic, BadSonarReadingsAreRejectedWithAnOutcomeOnlyWhenTheyNameABunch
   EXPECT_TRUE(mentions(e.rejections[0], "range_m")) << e.rejections[0].refusal.reason();
   ASSERT_TRUE(e.rejections[0].outcome.has_value());
   EXPECT_EQ(e.rejections[0].outcome->task_id, 30U);
-  EXPECT_NE(std::string(get_string(e.rejections[0].outcome->reason)).find("SonarReading"),
-            std::string::npos);
+  EXPECT_THAT(std::string(get_string(e.rejections[0].outcome->reason)),
+              testing::HasSubstr("SonarReading"));
 
   r = sonar(0, 0, 10.0);
   r.range_m = 60.0;  // above max_sonar_range_m

@@ -150,7 +150,7 @@ TEST(VisionFrame, JpegHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
   }
   const auto d = dv::decode_frame({jpg, 64, 48, dv::Encoding::jpeg});
   EXPECT_FALSE(d.ok());
-  EXPECT_NE(d.error.find("jpeg frame header says 32768x32768, declared 64x48"), std::string::npos)
+  EXPECT_THAT(d.error, testing::HasSubstr("jpeg frame header says 32768x32768, declared 64x48"))
       << d.error;
 }
 
