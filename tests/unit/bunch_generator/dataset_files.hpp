@@ -1,7 +1,5 @@
 #pragma once
-// Files of the dataset unit tests: a fresh temp folder per test process, a file's text, its lines.
-#include <unistd.h>
-
+// Files of the dataset unit tests: a file's text, its lines.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -9,13 +7,6 @@
 #include <vector>
 
 namespace datethin::generator::test_files {
-
-inline std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("datethin-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  return dir;
-}
 
 inline std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

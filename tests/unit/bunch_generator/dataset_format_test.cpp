@@ -9,6 +9,7 @@
 #include "generator_config.hpp"
 
 #include "datethin/learning/dataset.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -23,8 +24,8 @@
 
 namespace dl = datethin::learning;
 namespace gen = datethin::generator;
-using datethin::generator::test_files::fresh_dir;
 using datethin::generator::test_files::read_text;
+using datethin::test_support::TempDir;
 
 namespace {
 
@@ -55,12 +56,16 @@ double cell(const dl::CsvTable& t, Eigen::Index row, const std::string& name) {
 
 }  // namespace
 
-class DatasetFormatAllNine : public ::testing::TestWithParam<int> {};
+class DatasetFormatAllNine : public ::testing::TestWithParam<int> {
+ protected:
+  void TearDown() override { temp_dir_.keep_if_failed(); }
+  TempDir temp_dir_;
+};
 
 TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns) {
   const int whorl = GetParam() / 3 + 1;
   const int epoch = GetParam() % 3 + 1;
-  const auto dir = fresh_dir("dataset-format-" + std::to_string(GetParam()));
+  const std::filesystem::path& dir = temp_dir_.path();
   std::string log;
   ASSERT_EQ(run(small_options(dir, whorl, epoch), &log), 0) << log;
   EXPECT_THAT(log, testing::HasSubstr("100%")) << log;
@@ -125,31 +130,31 @@ TEST_P(DatasetFormatAllNine, TrainAndTestAreReadByTheMapperWithTheThesisColumns)
     }
   }
   EXPECT_EQ(train_seeds.size(), 4U);
-  std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Combinations, DatasetFormatAllNine, ::testing::Range(0, 9));
 
-TEST(DatasetFormat, SameSeedSameBytesWhateverTheThreadCountAnotherSeedDiffers) {
+class DatasetFormat : public datethin::test_support::TempDirTest {};
+
+TEST_F(DatasetFormat, SameSeedSameBytesWhateverTheThreadCountAnotherSeedDiffers) {
   std::vector<std::string> files;
   for (const auto& [threads, seed] :
        {std::pair{1, 31ULL}, std::pair{2, 31ULL}, std::pair{2, 32ULL}}) {
-    const auto dir = fresh_dir("dataset-format-determinism-" + std::to_string(threads) + "-" +
-                               std::to_string(seed));
+    const std::filesystem::path dir =
+        temp_dir_ / ("threads-" + std::to_string(threads) + "-seed-" + std::to_string(seed));
     auto options = small_options(dir, 2, 3);
     options.threads = threads;
     options.seed = seed;
     options.clutter = true;
     ASSERT_EQ(run(options), 0);
     files.push_back(read_text(dir / "train.csv") + read_text(dir / "test.csv"));
-    std::filesystem::remove_all(dir);
   }
   EXPECT_EQ(files[0], files[1]);
   EXPECT_NE(files[0], files[2]);
 }
 
-TEST(DatasetFormat, CountWritesOnlyTheGroundTruthAndEmptySplitsAreRefused) {
-  const auto dir = fresh_dir("dataset-format-count");
+TEST_F(DatasetFormat, CountWritesOnlyTheGroundTruthAndEmptySplitsAreRefused) {
+  const std::filesystem::path& dir = temp_dir_.path();
   auto options = small_options(dir, 1, 1);
   options.count = 3;
   ASSERT_EQ(run(options), 0);
@@ -164,5 +169,4 @@ TEST(DatasetFormat, CountWritesOnlyTheGroundTruthAndEmptySplitsAreRefused) {
   options.test = 0;
   EXPECT_EQ(run(options, &log), 2);
   EXPECT_THAT(log, testing::HasSubstr("--train")) << log;
-  std::filesystem::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include "dataset_files.hpp"
 
 #include "datethin/bunch/dataset.hpp"
+#include "datethin/test_support/temp_dir.hpp"
 #include "datethin/vision/perception.hpp"
 
 #include <gtest/gtest.h>
@@ -24,7 +25,6 @@
 namespace db = datethin::bunch;
 namespace dv = datethin::vision;
 namespace gen = datethin::generator;
-using datethin::generator::test_files::fresh_dir;
 using datethin::generator::test_files::lines_of;
 using datethin::generator::test_files::read_text;
 
@@ -74,8 +74,10 @@ double column(const Table& t, std::size_t row, const std::string& name) {
 
 }  // namespace
 
-TEST(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
-  const auto dir = fresh_dir("dataset-frames");
+class Dataset : public datethin::test_support::TempDirTest {};
+
+TEST_F(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
+  const std::filesystem::path& dir = temp_dir_.path();
   auto config = small_config(dir, db::Whorl::first, db::Epoch::second);
   config.train_count = 2;
   config.test_count = 1;
@@ -120,5 +122,4 @@ TEST(Dataset, TaskParametersAreWhatPerceptionMeasuresOnTheSavedFrame) {
     EXPECT_EQ(result.quality_flags, column(table, r, "quality_flags"));
     EXPECT_GT(result.spikelet_length_cm, 5.0);
   }
-  std::filesystem::remove_all(dir);
 }
