@@ -77,15 +77,10 @@ std::string loopback_config_uri() {
 
 Process::Process(std::string program, std::vector<std::string> args,
                  std::optional<std::uint32_t> domain, LaunchOptions options)
-    : program_(std::move(program)) {
-  const auto dir = std::filesystem::temp_directory_path() / "datethin-test-logs";
-  std::filesystem::create_directories(dir);
-  const std::string stem = (dir / (std::filesystem::path(program_).filename().string() + "-" +
-                                   std::to_string(::getpid()) + "-" + std::to_string(std::rand())))
-                               .string();
-  out_path_ = stem + ".out";
-  err_path_ = stem + ".err";
-
+    : program_(std::move(program)),
+      logs_("datethin-" + std::filesystem::path(program_).filename().string()),
+      out_path_((logs_ / "stdout.txt").string()),
+      err_path_((logs_ / "stderr.txt").string()) {
   std::vector<std::string> argv_s{program_};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   if (domain) {
@@ -130,6 +125,7 @@ Process::Process(std::string program, std::vector<std::string> args,
 
 Process::~Process() {
   if (running()) (void)stop(std::chrono::milliseconds(1000));
+  logs_.keep_if_failed();
 }
 
 bool Process::running() {

@@ -12,6 +12,8 @@
 
 #include <sys/types.h>
 
+#include "datethin/test_support/temp_dir.hpp"
+
 namespace datethin::testkit {
 
 // Also points this process at the loopback DDS config.
@@ -49,7 +51,8 @@ struct LaunchOptions {
 
 class Process {
  public:
-  // Starts `program` (a path) with `args`; stdout and stderr go to files under a temp folder.
+  // Starts `program` (a path) with `args`; stdout and stderr go to files in a temp folder of its
+  // own, removed with the Process unless the running test has failed (then it says where).
   // `--domain N` is appended when `domain` is given.
   Process(std::string program, std::vector<std::string> args, std::optional<std::uint32_t> domain,
           LaunchOptions options = {});
@@ -72,6 +75,7 @@ class Process {
   std::string program_;
   pid_t pid_ = -1;
   std::optional<ExitStatus> status_;
+  test_support::TempDir logs_;
   std::string out_path_, err_path_;
   std::chrono::milliseconds last_stop_{0};
 };
