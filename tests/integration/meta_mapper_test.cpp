@@ -20,7 +20,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
 #include <sstream>
+#include <string_view>
 
 using namespace datethin;
 using namespace datethin::testkit;
@@ -343,32 +347,64 @@ TEST_F(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
   EXPECT_GT(got[0]->fixed_length_cm, 0.0);
 }
 
-TEST_F(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels) {
-  DomainLease domain;
-  const auto dir = work_dir("service");
-  train_model(dir);
-  write_throw_dataset(dir / "throws.csv", 200);
-  const auto thr =
-      run_learn({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
-                 "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
-                 "--method", "kernel-ridge"});
-  ASSERT_EQ(thr.status.code, 0) << thr.err;
+// A running meta-mapper with the thinning model for whorl 1 epoch 1 and a throwing model, trained
+// once for the suite; each test starts its own service in its own DDS domain.
+class MappingService : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    trained_ = std::make_unique<datethin::test_support::TempDir>("datethin-mapper-models");
+    const fs::path& dir = trained_->path();
+    train_model(dir);
+    write_throw_dataset(dir / "throws.csv", 200);
+    const auto thr =
+        run_learn({"train", "--data", (dir / "throws.csv").string(), "--inputs", "r,alpha",
+                   "--outputs", "beta,h,R", "--out", (dir / "models" / "throwing.json").string(),
+                   "--method", "kernel-ridge"});
+    EXPECT_EQ(thr.status.code, 0) << thr.err;
+  }
+  static void TearDownTestSuite() { trained_.reset(); }
 
-  const dds::Participant participant(domain.id());
-  Probe<datethin_TaskParameters> tasks(participant);
-  Probe<datethin_MetaParameters> meta(participant);
-  Probe<datethin_TaskOutcome> outcomes(participant);
-  Probe<datethin_ServiceStatus> status(participant);
-  Process mapper(bin_path("meta-mapper"), {"--models", (dir / "models").string()}, domain.id());
-  ASSERT_TRUE(tasks.writer().wait_for_matched(1, 20s)) << mapper.stderr_text();
-  ASSERT_TRUE(meta.reader().wait_for_matched(1, 20s));
+  void SetUp() override {
+    mapper_.emplace(bin_path("meta-mapper"),
+                    std::vector<std::string>{"--models", (trained_->path() / "models").string()},
+                    domain_.id());
+    ASSERT_TRUE(tasks_.writer().wait_for_matched(1, 20s)) << mapper_->stderr_text();
+    ASSERT_TRUE(meta_.reader().wait_for_matched(1, 20s));
+  }
 
-  // A task: L from the model, close to the function the data follows; the goal as documented.
-  auto t = thinning_task(11, 1);
-  tasks.writer().write(*t);
-  auto got = meta.collect_n(1, 10s);
-  ASSERT_EQ(got.size(), 1U) << mapper.stderr_text();
-  const auto& m = *got[0];
+  // The one MetaParameters the service publishes for `task` (nullopt after 10 s).
+  std::optional<dds::Owned<datethin_MetaParameters>> mapped(const datethin_TaskParameters& task) {
+    tasks_.writer().write(task);
+    auto got = meta_.collect_n(1, 10s);
+    if (got.size() != 1) return std::nullopt;
+    return std::move(got[0]);
+  }
+  // The newest ServiceStatus once `done` holds for it (nullopt after 10 s).
+  std::optional<dds::Owned<datethin_ServiceStatus>> status_when(
+      const std::function<bool(const datethin_ServiceStatus&)>& done) {
+    auto got = status_.collect([&](const auto& v) { return !v.empty() && done(*v.back()); }, 10s);
+    if (got.empty()) return std::nullopt;
+    return std::move(got.back());
+  }
+  bool nothing_mapped_within(std::chrono::milliseconds wait) {
+    return meta_.collect([](const auto&) { return false; }, wait).empty();
+  }
+
+  static std::unique_ptr<datethin::test_support::TempDir> trained_;
+  DomainLease domain_;
+  const dds::Participant participant_{domain_.id()};
+  Probe<datethin_TaskParameters> tasks_{participant_};
+  Probe<datethin_MetaParameters> meta_{participant_};
+  Probe<datethin_TaskOutcome> outcomes_{participant_};
+  Probe<datethin_ServiceStatus> status_{participant_};
+  std::optional<Process> mapper_;  // stopped first: declared last
+};
+std::unique_ptr<datethin::test_support::TempDir> MappingService::trained_;
+
+TEST_F(MappingService, MapsATaskToTheModelsLengthAndTheDocumentedGoal) {
+  const auto mapping = mapped(*thinning_task(11, 1));
+  ASSERT_TRUE(mapping.has_value()) << mapper_->stderr_text();
+  const datethin_MetaParameters& m = **mapping;
   EXPECT_EQ(m.task_id, 11U);
   EXPECT_EQ(m.revision, 1U);
   EXPECT_EQ(m.kind, datethin_TASK_THINNING);
@@ -385,9 +421,10 @@ TEST_F(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels)
   EXPECT_NEAR(m.goal_m.y, 0.1 + m.remaining_length_cm / 100.0 * 0.5, 1e-9);
   EXPECT_NEAR(m.goal_m.z, 1.6 - m.remaining_length_cm / 100.0 * std::sqrt(3.0) / 2.0, 1e-9);
   EXPECT_DOUBLE_EQ(m.bundling_point_m.x, 1.2);
+}
 
-  // A throw: beta, h, R from the throwing model, tau = 5 s, the flight model carried.
-  Probe<datethin_ThrowRequest> throws(participant);
+TEST_F(MappingService, MapsAThrowWithTheThrowingModelAndCarriesItsFlightModel) {
+  Probe<datethin_ThrowRequest> throws(participant_);
   ASSERT_TRUE(throws.writer().wait_for_matched(1, 20s));
   dds::Owned<datethin_ThrowRequest> req;
   req->task_id = 31;
@@ -396,8 +433,8 @@ TEST_F(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels)
   req->landing_angle_deg = 10.0;
   req->flight_model = datethin_FLIGHT_ADAPTED;
   throws.writer().write(*req);
-  got = meta.collect_n(1, 10s);
-  ASSERT_EQ(got.size(), 1U);
+  const auto got = meta_.collect_n(1, 10s);
+  ASSERT_EQ(got.size(), 1U) << mapper_->stderr_text();
   EXPECT_EQ(got[0]->kind, datethin_TASK_THROWING);
   EXPECT_EQ(dds::get_string(got[0]->model_id), "throwing.json");
   EXPECT_NEAR(got[0]->throw_angle_deg, 11.0, 1.0);
@@ -405,82 +442,78 @@ TEST_F(MetaMapperService, MapsTasksIgnoresStaleRevisionsAndRejectsUnknownModels)
   EXPECT_NEAR(got[0]->throw_radius_m, 1.9, 0.1);
   EXPECT_DOUBLE_EQ(got[0]->duration_s, 5.0);
   EXPECT_EQ(got[0]->flight_model, datethin_FLIGHT_ADAPTED);
+}
 
-  // Outside the training ranges: mapped, but flagged.
+TEST_F(MappingService, MapsATaskOutsideTheTrainingRangesAndFlagsIt) {
   auto far = thinning_task(14, 1);
   far->fruitlet_load = 250;
-  tasks.writer().write(*far);
-  got = meta.collect([](const auto& v) { return !v.empty(); }, 10s);
-  ASSERT_EQ(got.size(), 1U);
-  EXPECT_EQ(got[0]->task_id, 14U);
-  EXPECT_FALSE(got[0]->in_domain);
+  const auto m = mapped(*far);
+  ASSERT_TRUE(m.has_value()) << mapper_->stderr_text();
+  EXPECT_EQ((*m)->task_id, 14U);
+  EXPECT_FALSE((*m)->in_domain);
+}
 
-  // Revision 3, then a stale revision 2 of the same task: only revision 3 is mapped, the stale one
-  // counted.
-  auto r3 = thinning_task(12, 3);
-  tasks.writer().write(*r3);
-  got = meta.collect_n(1, 10s);
-  ASSERT_EQ(got.size(), 1U);
-  EXPECT_EQ(got[0]->revision, 3U);
+TEST_F(MappingService, CountsAStaleRevisionAndMapsOnlyTheNewer) {
+  const auto r3 = mapped(*thinning_task(12, 3));
+  ASSERT_TRUE(r3.has_value()) << mapper_->stderr_text();
+  EXPECT_EQ((*r3)->revision, 3U);
   auto r2 = thinning_task(12, 2);
   r2->fruitlet_load = 50;
-  tasks.writer().write(*r2);
-  const auto statuses = status.collect(
-      [](const auto& v) {
-        return !v.empty() && dds::get_string(v.back()->service) == "meta-mapper" &&
-               counter(*v.back(), "stale_revisions") >= 1;
-      },
-      10s);
-  ASSERT_FALSE(statuses.empty());
-  EXPECT_EQ(counter(*statuses.back(), "stale_revisions"), 1U);
-  EXPECT_GE(statuses.back()->rejected, 1U);
-  EXPECT_THAT(dds::get_string(statuses.back()->last_error), testing::HasSubstr("stale revision"));
+  tasks_.writer().write(*r2);
+  const auto st = status_when([](const datethin_ServiceStatus& s) {
+    return dds::get_string(s.service) == "meta-mapper" && counter(s, "stale_revisions") >= 1;
+  });
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(counter(**st, "stale_revisions"), 1U);
+  EXPECT_GE((*st)->rejected, 1U);
+  EXPECT_THAT(dds::get_string((*st)->last_error), testing::HasSubstr("stale revision"));
+  EXPECT_TRUE(nothing_mapped_within(500ms));
+}
 
-  // No model for whorl 2: a REJECTED outcome from the mapper stage naming the reason, no
-  // MetaParameters.
-  auto w2 = thinning_task(13, 1, datethin_WHORL_2);
-  tasks.writer().write(*w2);
-  const auto out = outcomes.collect([](const auto& v) { return !v.empty(); }, 10s);
-  ASSERT_EQ(out.size(), 1U);
+TEST_F(MappingService, RejectsATaskWithNoModelWithAMapperOutcomeAndMapsNothing) {
+  tasks_.writer().write(*thinning_task(13, 1, datethin_WHORL_2));
+  const auto out = outcomes_.collect([](const auto& v) { return !v.empty(); }, 10s);
+  ASSERT_EQ(out.size(), 1U) << mapper_->stderr_text();
   EXPECT_EQ(out[0]->task_id, 13U);
   EXPECT_EQ(out[0]->revision, 1U);
   EXPECT_EQ(out[0]->status, datethin_STATUS_REJECTED);
   EXPECT_EQ(out[0]->stage, datethin_STAGE_MAPPER);
   EXPECT_EQ(dds::get_string(out[0]->reason), "no model for thinning whorl 2 epoch 1");
-  // Nothing else was mapped: neither the stale revision nor the rejected task.
-  EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 500ms).empty());
+  EXPECT_TRUE(nothing_mapped_within(500ms));
+}
 
-  // A TaskOutcome for task 11 ends it: its MetaParameters instance is retired (disposed,
-  // unregistered), a later revision ignored.
+TEST_F(MappingService, AnOutcomeRetiresTheTasksMetaParametersAndALaterRevisionIsRefused) {
+  ASSERT_TRUE(mapped(*thinning_task(11, 1)).has_value()) << mapper_->stderr_text();
   dds::Owned<datethin_TaskOutcome> done;
   done->task_id = 11;
   done->revision = 1;
   done->kind = datethin_TASK_THINNING;
   done->status = datethin_STATUS_DONE;
   done->stage = datethin_STAGE_ARM;
-  outcomes.writer().write(*done);
-  const auto disposed = status.collect(
-      [](const auto& v) { return !v.empty() && counter(*v.back(), "retired.MetaParameters") >= 1; },
-      10s);
-  ASSERT_FALSE(disposed.empty());
-  EXPECT_EQ(counter(*disposed.back(), "retired.MetaParameters"), 1U);
-  auto late = thinning_task(11, 5);
-  tasks.writer().write(*late);
-  const auto ended = status.collect(
-      [](const auto& v) {
-        return !v.empty() && dds::get_string(v.back()->last_error).find("task 11 already ended") !=
-                                 std::string::npos;
-      },
-      10s);
-  EXPECT_FALSE(ended.empty());
-  EXPECT_TRUE(meta.collect([](const auto&) { return false; }, 300ms).empty());
-
-  const auto st = mapper.stop();
-  EXPECT_TRUE(st.exited);
-  EXPECT_EQ(st.code, 0) << mapper.stderr_text();
+  outcomes_.writer().write(*done);
+  const auto retired = status_when(
+      [](const datethin_ServiceStatus& s) { return counter(s, "retired.MetaParameters") >= 1; });
+  ASSERT_TRUE(retired.has_value());
+  EXPECT_EQ(counter(**retired, "retired.MetaParameters"), 1U);
+  tasks_.writer().write(*thinning_task(11, 5));
+  const auto refused = status_when([](const datethin_ServiceStatus& s) {
+    return dds::get_string(s.last_error).find("task 11 already ended") != std::string_view::npos;
+  });
+  EXPECT_TRUE(refused.has_value());
+  EXPECT_TRUE(nothing_mapped_within(300ms));
 }
 
-TEST_F(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
+TEST_F(MappingService, StopsWithExitCodeZeroOnSigint) {
+  // Up and running first: the probes' own writer and reader match each other at once.
+  ASSERT_TRUE(status_when([](const datethin_ServiceStatus& s) {
+                return dds::get_string(s.service) == "meta-mapper";
+              }).has_value());
+  const auto st = mapper_->stop();
+  EXPECT_TRUE(st.exited);
+  EXPECT_EQ(st.code, 0) << mapper_->stderr_text();
+}
+
+TEST_F(MetaMapperService, ACorruptModelFileStopsTheServiceNamingIt) {
   DomainLease domain;
   const auto dir = work_dir("corrupt");
   fs::create_directories(dir / "models");
@@ -492,12 +525,21 @@ TEST_F(MetaMapperService, CorruptModelFileStopsTheServiceNamingIt) {
   EXPECT_TRUE(r.status.exited);
   EXPECT_EQ(r.status.code, 1) << r.err;
   EXPECT_THAT(r.err, testing::HasSubstr("thinning_w2_e1.json"));
+}
 
-  // An empty model folder is refused too, unless allow_missing_models says otherwise.
-  fs::remove(dir / "models" / "thinning_w2_e1.json");
+TEST_F(MetaMapperService, AnEmptyModelFolderStopsTheService) {
+  DomainLease domain;
+  const auto dir = work_dir("empty");
+  fs::create_directories(dir / "models");
   const auto empty = run_mapper({"--models", (dir / "models").string()}, domain.id(), 20s);
   EXPECT_EQ(empty.status.code, 1) << empty.err;
   EXPECT_THAT(empty.err, testing::HasSubstr("no model files"));
+}
+
+TEST_F(MetaMapperService, AllowedToRunWithoutModelsItSaysDegradedAndRejectsEveryTask) {
+  DomainLease domain;
+  const auto dir = work_dir("lenient");
+  fs::create_directories(dir / "models");
   {
     std::ofstream c(dir / "config.json");
     c << "{\"allow_missing_models\": true}";
