@@ -51,11 +51,16 @@ TEST(Retire, MoreTasksThanAReaderHoldsAllArriveWhenFinishedOnesAreRetired) {
   });
   std::thread loop([&] { (void)node.run(); });
 
-  std::uint64_t received = 0, notifications = 0, rejected = 0;
+  // A task is told ended by its instance state: on a notification of its own, or on the data
+  // sample itself when the disposal arrived before the sample was taken.
+  std::uint64_t received = 0, told_ended = 0, rejected = 0;
   const auto deadline = std::chrono::steady_clock::now() + 90s;
   while (received < tasks && std::chrono::steady_clock::now() < deadline) {
     const auto samples = reader.take(256);
-    for (const auto& s : samples) (s.valid() ? received : notifications) += 1;
+    for (const auto& s : samples) {
+      if (s.valid()) ++received;
+      if (s.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED) ++told_ended;
+    }
     rejected += reader.take_rejected_count();
     if (samples.empty()) std::this_thread::sleep_for(1ms);
   }
@@ -63,8 +68,7 @@ TEST(Retire, MoreTasksThanAReaderHoldsAllArriveWhenFinishedOnesAreRetired) {
   loop.join();
 
   EXPECT_FALSE(write_failed);
-  EXPECT_EQ(received, tasks) << notifications << " instance-state notifications, " << rejected
-                             << " rejected";
+  EXPECT_EQ(received, tasks) << told_ended << " told ended, " << rejected << " rejected";
   EXPECT_EQ(rejected, 0U);
-  EXPECT_GT(notifications, 0U);  // the readers learn that the tasks ended (disposed)
+  EXPECT_GT(told_ended, 0U);  // the readers learn that the tasks ended (disposed)
 }
