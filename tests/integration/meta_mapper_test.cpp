@@ -352,8 +352,8 @@ TEST_F(MetaMapperService, PublishesTheModelsTrainingMeanOfLAsTheFixedLength) {
 class MappingService : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    trained_ = std::make_unique<datethin::test_support::TempDir>("datethin-mapper-models");
-    const fs::path& dir = trained_->path();
+    models_dir = std::make_unique<datethin::test_support::TempDir>("datethin-mapper-models");
+    const fs::path& dir = models_dir->path();
     train_model(dir);
     write_throw_dataset(dir / "throws.csv", 200);
     const auto thr =
@@ -362,11 +362,11 @@ class MappingService : public testing::Test {
                    "--method", "kernel-ridge"});
     EXPECT_EQ(thr.status.code, 0) << thr.err;
   }
-  static void TearDownTestSuite() { trained_.reset(); }
+  static void TearDownTestSuite() { models_dir.reset(); }
 
   void SetUp() override {
     mapper_.emplace(bin_path("meta-mapper"),
-                    std::vector<std::string>{"--models", (trained_->path() / "models").string()},
+                    std::vector<std::string>{"--models", (models_dir->path() / "models").string()},
                     domain_.id());
     ASSERT_TRUE(tasks_.writer().wait_for_matched(1, 20s)) << mapper_->stderr_text();
     ASSERT_TRUE(meta_.reader().wait_for_matched(1, 20s));
@@ -390,7 +390,7 @@ class MappingService : public testing::Test {
     return meta_.collect([](const auto&) { return false; }, wait).empty();
   }
 
-  static std::unique_ptr<datethin::test_support::TempDir> trained_;
+  inline static std::unique_ptr<datethin::test_support::TempDir> models_dir;
   DomainLease domain_;
   const dds::Participant participant_{domain_.id()};
   Probe<datethin_TaskParameters> tasks_{participant_};
@@ -399,7 +399,6 @@ class MappingService : public testing::Test {
   Probe<datethin_ServiceStatus> status_{participant_};
   std::optional<Process> mapper_;  // stopped first: declared last
 };
-std::unique_ptr<datethin::test_support::TempDir> MappingService::trained_;
 
 TEST_F(MappingService, MapsATaskToTheModelsLengthAndTheDocumentedGoal) {
   const auto mapping = mapped(*thinning_task(11, 1));
