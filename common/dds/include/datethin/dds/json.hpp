@@ -148,60 +148,131 @@ inline std::string shown(const nlohmann::json& j) {
   throw JsonError("field '" + (path.empty() ? std::string("(root)") : path) + "': " + what);
 }
 
+// By name: an unknown name lists the known ones.
+template <class F>
+void enum_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  if (!j.is_string()) fail(path, "expected an enum name, got " + shown(j));
+  const auto& names = EnumNames<F>::names;
+  const std::string s = j.get<std::string>();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (s == names[i]) {
+      f = static_cast<F>(i);
+      return;
+    }
+  }
+  std::string all;
+  for (const auto* n : names) all += (all.empty() ? "" : ", ") + std::string(n);
+  fail(path, "unknown value '" + s + "' (one of: " + all + ")");
+}
+
+// A number, or "NaN", "Infinity", "-Infinity" (to_json writes non-finite values so).
+template <class F>
+void float_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  if (j.is_number()) {
+    f = j.get<F>();
+  } else if (j.is_string() && (j == "NaN" || j == "Infinity" || j == "-Infinity")) {
+    const std::string s = j.get<std::string>();
+    f = s == "NaN" ? std::numeric_limits<F>::quiet_NaN()
+                   : (s == "Infinity" ? std::numeric_limits<F>::infinity()
+                                      : -std::numeric_limits<F>::infinity());
+  } else {
+    fail(path, "expected a number, got " + shown(j));
+  }
+}
+
+// An integer that fits F.
+template <class F>
+void integer_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  if (!j.is_number_integer()) fail(path, "expected an integer, got " + shown(j));
+  if constexpr (std::is_unsigned_v<F>) {
+    if (!j.is_number_unsigned() && j.get<std::int64_t>() < 0) {
+      fail(path, "expected a non-negative integer, got " + j.dump());
+    }
+    const auto v = j.get<std::uint64_t>();
+    if (v > std::numeric_limits<F>::max()) fail(path, "integer " + j.dump() + " does not fit");
+    f = static_cast<F>(v);
+  } else {
+    const auto v = j.get<std::int64_t>();
+    if (v < std::numeric_limits<F>::min() || v > std::numeric_limits<F>::max()) {
+      fail(path, "integer " + j.dump() + " does not fit");
+    }
+    f = static_cast<F>(v);
+  }
+}
+
+// A bounded IDL string (char[N]).
+template <class F>
+void string_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  if (!j.is_string()) fail(path, "expected a string, got " + shown(j));
+  const std::string& text = j.get_ref<const std::string&>();
+  // A NUL would end the C string early: "a\u0000b" would silently become "a".
+  if (text.find('\0') != std::string::npos) fail(path, "string contains a NUL character");
+  if (!set_string(f, text)) {
+    fail(path, "string longer than its bound of " + std::to_string(sizeof(F) - 1) + " characters");
+  }
+}
+
+// An IDL sequence: octets as base64, anything else as an array; both within the IDL bound.
+template <class F>
+void sequence_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  using E = SequenceElement<F>;
+  if constexpr (std::is_same_v<E, std::uint8_t>) {
+    if (!j.is_string()) fail(path, std::string("expected a base64 string, got ") + j.type_name());
+    std::vector<std::uint8_t> bytes;
+    try {
+      bytes = base64_decode(j.get<std::string>());
+    } catch (const JsonError& e) {
+      fail(path, e.what());
+    }
+    if (const std::size_t bound = sequence_bound(path); bound != 0 && bytes.size() > bound) {
+      fail(path, std::to_string(bytes.size()) + " bytes, more than its bound of " +
+                     std::to_string(bound));
+    }
+    auto out = allocate(f, bytes.size());
+    std::copy(bytes.begin(), bytes.end(), out.begin());
+  } else {
+    if (!j.is_array()) fail(path, "expected an array, got " + shown(j));
+    if (const std::size_t bound = sequence_bound(path); bound != 0 && j.size() > bound) {
+      fail(path,
+           std::to_string(j.size()) + " elements, more than its bound of " + std::to_string(bound));
+    }
+    auto out = allocate(f, j.size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      value_from_json(j[i], out[i], path + "[" + std::to_string(i) + "]");
+    }
+  }
+}
+
+// A struct by its field list (fields.hpp); an unknown key is named.
+template <class F>
+void struct_from_json(const nlohmann::json& j, F& f, const std::string& path) {
+  static_assert(HasFields<F>, "no field list for this type in fields.hpp");
+  if (!j.is_object()) fail(path, "expected an object, got " + shown(j));
+  FromJsonVisitor v{j, path};
+  visit_fields(v, f);
+  if (v.used != j.size()) {
+    // Name the first unknown key.
+    for (const auto& [key, value] : j.items()) {
+      KeyProbe probe{key};
+      visit_fields(probe, f);
+      if (!probe.known) fail(path.empty() ? key : path + "." + key, "unknown field");
+    }
+  }
+}
+
 template <class F>
 void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
   if constexpr (std::is_same_v<F, bool>) {
     if (!j.is_boolean()) fail(path, "expected true or false, got " + shown(j));
     f = j.get<bool>();
   } else if constexpr (NamedEnum<F>) {
-    if (!j.is_string()) fail(path, "expected an enum name, got " + shown(j));
-    const auto& names = EnumNames<F>::names;
-    const std::string s = j.get<std::string>();
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (s == names[i]) {
-        f = static_cast<F>(i);
-        return;
-      }
-    }
-    std::string all;
-    for (const auto* n : names) all += (all.empty() ? "" : ", ") + std::string(n);
-    fail(path, "unknown value '" + s + "' (one of: " + all + ")");
+    enum_from_json(j, f, path);
   } else if constexpr (std::is_floating_point_v<F>) {
-    if (j.is_number()) {
-      f = j.get<F>();
-    } else if (j.is_string() && (j == "NaN" || j == "Infinity" || j == "-Infinity")) {
-      const std::string s = j.get<std::string>();
-      f = s == "NaN" ? std::numeric_limits<F>::quiet_NaN()
-                     : (s == "Infinity" ? std::numeric_limits<F>::infinity()
-                                        : -std::numeric_limits<F>::infinity());
-    } else {
-      fail(path, "expected a number, got " + shown(j));
-    }
+    float_from_json(j, f, path);
   } else if constexpr (std::is_integral_v<F>) {
-    if (!j.is_number_integer()) fail(path, "expected an integer, got " + shown(j));
-    if constexpr (std::is_unsigned_v<F>) {
-      if (!j.is_number_unsigned() && j.get<std::int64_t>() < 0) {
-        fail(path, "expected a non-negative integer, got " + j.dump());
-      }
-      const auto v = j.get<std::uint64_t>();
-      if (v > std::numeric_limits<F>::max()) fail(path, "integer " + j.dump() + " does not fit");
-      f = static_cast<F>(v);
-    } else {
-      const auto v = j.get<std::int64_t>();
-      if (v < std::numeric_limits<F>::min() || v > std::numeric_limits<F>::max()) {
-        fail(path, "integer " + j.dump() + " does not fit");
-      }
-      f = static_cast<F>(v);
-    }
+    integer_from_json(j, f, path);
   } else if constexpr (IsCharArray<F>::value) {
-    if (!j.is_string()) fail(path, "expected a string, got " + shown(j));
-    const std::string& text = j.get_ref<const std::string&>();
-    // A NUL would end the C string early: "a\u0000b" would silently become "a".
-    if (text.find('\0') != std::string::npos) fail(path, "string contains a NUL character");
-    if (!set_string(f, text)) {
-      fail(path,
-           "string longer than its bound of " + std::to_string(sizeof(F) - 1) + " characters");
-    }
+    string_from_json(j, f, path);
   } else if constexpr (std::is_array_v<F>) {
     constexpr std::size_t n = std::extent_v<F>;
     if (!j.is_array() || j.size() != n)
@@ -209,45 +280,9 @@ void value_from_json(const nlohmann::json& j, F& f, const std::string& path) {
     for (std::size_t i = 0; i < n; ++i)
       value_from_json(j[i], f[i], path + "[" + std::to_string(i) + "]");
   } else if constexpr (DdsSequence<F>) {
-    using E = SequenceElement<F>;
-    if constexpr (std::is_same_v<E, std::uint8_t>) {
-      if (!j.is_string()) fail(path, std::string("expected a base64 string, got ") + j.type_name());
-      std::vector<std::uint8_t> bytes;
-      try {
-        bytes = base64_decode(j.get<std::string>());
-      } catch (const JsonError& e) {
-        fail(path, e.what());
-      }
-      if (const std::size_t bound = sequence_bound(path); bound != 0 && bytes.size() > bound) {
-        fail(path, std::to_string(bytes.size()) + " bytes, more than its bound of " +
-                       std::to_string(bound));
-      }
-      auto out = allocate(f, bytes.size());
-      std::copy(bytes.begin(), bytes.end(), out.begin());
-    } else {
-      if (!j.is_array()) fail(path, "expected an array, got " + shown(j));
-      if (const std::size_t bound = sequence_bound(path); bound != 0 && j.size() > bound) {
-        fail(path, std::to_string(j.size()) + " elements, more than its bound of " +
-                       std::to_string(bound));
-      }
-      auto out = allocate(f, j.size());
-      for (std::size_t i = 0; i < out.size(); ++i) {
-        value_from_json(j[i], out[i], path + "[" + std::to_string(i) + "]");
-      }
-    }
+    sequence_from_json(j, f, path);
   } else {
-    static_assert(HasFields<F>, "no field list for this type in fields.hpp");
-    if (!j.is_object()) fail(path, "expected an object, got " + shown(j));
-    FromJsonVisitor v{j, path};
-    visit_fields(v, f);
-    if (v.used != j.size()) {
-      // Name the first unknown key.
-      for (const auto& [key, value] : j.items()) {
-        KeyProbe probe{key};
-        visit_fields(probe, f);
-        if (!probe.known) fail(path.empty() ? key : path + "." + key, "unknown field");
-      }
-    }
+    struct_from_json(j, f, path);
   }
 }
 
