@@ -227,6 +227,16 @@ std::vector<TopicSummary> Reader::topics() const {
   return out;
 }
 
+std::map<std::string, std::vector<std::string>> Reader::writers() const {
+  Statement s(db_,
+              "SELECT DISTINCT t.name, s.writer FROM samples s JOIN topics t ON t.id = s.topic_id"
+              " ORDER BY t.name, s.writer",
+              path_);
+  std::map<std::string, std::vector<std::string>> out;
+  while (s.step()) out[text(s.get(), 0)].push_back(text(s.get(), 1));
+  return out;
+}
+
 void Reader::for_each(const std::vector<std::string>& topics, std::int64_t start_offset_ns,
                       const std::function<bool(const Sample&)>& visit) const {
   Statement first(db_, "SELECT COALESCE(MIN(receive_time_ns), 0) FROM samples", path_);

@@ -149,3 +149,19 @@ TEST(RecordingBadFiles, HugeStartOffsetDoesNotOverflow) {
              [&](const Sample&) { return ++n, true; });
   EXPECT_EQ(n, 3);
 }
+
+TEST(RecordingWriters, EachTopicListsItsDistinctWritersSorted) {
+  const fs::path p = temp_path("writers.sqlite");
+  {
+    Writer w(p.string());
+    w.add_topic("SonarReading", "datethin::SonarReading", "sensor");
+    w.add_topic("CameraFrame", "datethin::CameraFrame", "sensor");
+    w.append({{"SonarReading", 1, 1, "sonar-b", 1, {}},
+              {"SonarReading", 2, 2, "sonar-a", 1, {}},
+              {"SonarReading", 3, 3, "sonar-b", 2, {}},
+              {"CameraFrame", 4, 4, "camera", 1, {}}});
+  }
+  const auto writers = Reader(p.string()).writers();
+  EXPECT_EQ(writers.at("SonarReading"), (std::vector<std::string>{"sonar-a", "sonar-b"}));
+  EXPECT_EQ(writers.at("CameraFrame"), (std::vector<std::string>{"camera"}));
+}

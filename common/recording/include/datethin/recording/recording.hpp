@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -76,6 +77,8 @@ class Reader {
   [[nodiscard]] std::vector<TopicSummary> topics() const;
   [[nodiscard]] std::optional<std::string> meta(const std::string& key) const;
   [[nodiscard]] std::uint64_t file_size_bytes() const;
+  // Each topic's distinct writers (Sample::writer), sorted.
+  [[nodiscard]] std::map<std::string, std::vector<std::string>> writers() const;
   // Samples in receive order, optionally only `topics`, from `start_offset_ns` after the first.
   // `visit` returns false to stop.
   void for_each(const std::vector<std::string>& topics, std::int64_t start_offset_ns,
