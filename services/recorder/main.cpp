@@ -13,7 +13,8 @@ namespace {
 struct Commands {
   recorder::RecordOptions rec;
   recorder::PlayOptions play;
-  std::string info_file, export_file, export_dir;
+  std::string info_file;
+  recorder::ExportOptions export_options;
   bool all = false;
   CLI::App* record_cmd = nullptr;
   CLI::App* info_cmd = nullptr;
@@ -45,16 +46,26 @@ void add_play_and_export(CLI::App& app, Commands& c) {
                          "wait for this many readers per topic");
   c.play_cmd->add_option("--wait-timeout", c.play.wait_timeout_s, "seconds to wait for readers");
 
-  c.export_cmd = app.add_subcommand("export", "JSON lines per topic, camera frames as PNG");
-  c.export_cmd->add_option("file", c.export_file, "recording file")->required();
-  c.export_cmd->add_option("--out", c.export_dir, "output folder")->required();
+  c.export_cmd = app.add_subcommand(
+      "export", "JSON lines per topic with camera frames as PNG, or one MCAP file (--format mcap)");
+  auto& e = c.export_options;
+  c.export_cmd->add_option("file", e.file, "recording file")->required();
+  c.export_cmd->add_option("--out", e.out, "output folder (jsonl) or file (mcap)")->required();
+  c.export_cmd->add_option("--format", e.format, "jsonl (default) or mcap")
+      ->check(CLI::IsMember({"jsonl", "mcap"}));
+  c.export_cmd->add_option("--compression", e.compression, "mcap chunks: zstd (default), lz4, none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
 }
 
 // info, export and play run without a service node; record only checks its topics here.
 std::optional<int> run_offline(const Commands& c, const runtime::RuntimeOptions& options) {
   try {
     if (*c.info_cmd) return recorder::info(c.info_file, std::cout);
-    if (*c.export_cmd) return recorder::export_recording(c.export_file, c.export_dir, std::cerr);
+    if (*c.export_cmd) {
+      const auto& e = c.export_options;
+      return e.format == "mcap" ? recorder::export_mcap(e, std::cerr)
+                                : recorder::export_recording(e.file, e.out, std::cerr);
+    }
     if (*c.play_cmd) {
       const dds::Participant participant(static_cast<dds_domainid_t>(options.domain_id));
       return recorder::play(participant, c.play, std::cerr);

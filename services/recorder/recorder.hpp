@@ -31,6 +31,13 @@ struct PlayOptions {
   double wait_timeout_s = 10.0;
 };
 
+struct ExportOptions {
+  std::string file;
+  std::string out;                   // jsonl: a folder; mcap: the file
+  std::string format = "jsonl";      // jsonl (JSON lines per topic, frames as PNG) or mcap
+  std::string compression = "zstd";  // mcap chunks: zstd, lz4 or none
+};
+
 // Topics of the contract selected by --topics / --exclude; throws std::invalid_argument for an
 // unknown name.
 std::vector<std::string> select_topics(const std::vector<std::string>& topics,
@@ -40,5 +47,6 @@ int record(dds::ServiceNode& node, const RecordOptions& options);
 int info(const std::string& file, std::ostream& out);
 int play(const dds::Participant& participant, const PlayOptions& options, std::ostream& log);
 int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log);
+int export_mcap(const ExportOptions& options, std::ostream& log);
 
 }  // namespace datethin::recorder
