@@ -17,13 +17,11 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string_view>
 
 using namespace datethin;
@@ -33,16 +31,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-
-// datethin-learn analyze renders its plots with gnuplot; without it the PNGs cannot exist.
-bool gnuplot_on_path() {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path != nullptr ? path : "");
-  for (std::string d; std::getline(dirs, d, ':');) {
-    if (!d.empty() && std::filesystem::exists(std::filesystem::path(d) / "gnuplot")) return true;
-  }
-  return false;
-}
 
 // The smooth function the synthetic data follows: L [cm] from FL [count], LS, WS [cm], AS [deg].
 double true_length_cm(double fl, double ls, double ws, double as) {
@@ -204,7 +192,7 @@ TEST_F(DatethinLearnCommands, AnalyzeWritesThePcaAndLleTablesScriptsAndPlots) {
   const fs::path out = dir() / "analysis";
   const auto an = run_learn({"analyze", "--data", (dir() / "train.csv").string(), "--columns",
                              "FL,LS,WS,AS,L", "--out", out.string()});
-  const bool have_gnuplot = gnuplot_on_path();
+  const bool have_gnuplot = find_on_path("gnuplot").has_value();
   if (have_gnuplot) {
     ASSERT_EQ(an.status.code, 0) << an.err;
   } else {  // the tables and scripts are written, the error says what is missing

@@ -75,6 +75,16 @@ std::string loopback_config_uri() {
   return "file://" + source_path("deploy/cyclonedds-loopback.xml");
 }
 
+std::optional<std::string> find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');) {
+    const auto candidate = std::filesystem::path(d) / name;
+    if (!d.empty() && std::filesystem::exists(candidate)) return candidate.string();
+  }
+  return std::nullopt;
+}
+
 Process::Process(std::string program, std::vector<std::string> args,
                  std::optional<std::uint32_t> domain, LaunchOptions options)
     : program_(std::move(program)),

@@ -36,6 +36,8 @@ class DomainLease {
 std::string bin_path(const std::string& program);
 std::string source_path(const std::string& relative);  // a file of the source tree
 std::string loopback_config_uri();
+// `name` in a folder of PATH (the kit starts programs by path); nullopt when none has it.
+std::optional<std::string> find_on_path(const std::string& name);
 
 struct ExitStatus {
   bool exited = false;  // normal exit
