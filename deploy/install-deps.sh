@@ -45,6 +45,24 @@ if [ "$MODE" = containers ]; then
   )
 fi
 
+# The third-party clients the tests hold our files against (tests/node/package.json, pinned by its
+# package-lock.json): installed with `npm ci` when missing or when the lock file changed.
+install_test_clients() {
+  local dir
+  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/node"
+  [ "$MODE" = default ] && [ -f "$dir/package-lock.json" ] || return 0
+  if ! command -v npm > /dev/null; then
+    echo "install-deps: npm not found: the MCAP reader tests need Node 20 and npm" >&2
+    return 0
+  fi
+  if [ -f "$dir/node_modules/.package-lock.json" ] &&
+     [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ]; then
+    return 0
+  fi
+  echo "install-deps: npm ci in tests/node"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+}
+
 missing=()
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -54,6 +72,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present ($MODE)"
+  install_test_clients
   exit 0
 fi
 
@@ -63,4 +82,5 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_test_clients
 echo "install-deps: done"

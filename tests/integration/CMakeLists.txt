@@ -41,6 +41,8 @@ file(GLOB _topic_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 list(FILTER _topic_test_sources EXCLUDE REGEX "/fault_test\\.cpp$")
 # And the load test (below): it must have the machine to itself.
 list(FILTER _topic_test_sources EXCLUDE REGEX "/load_test\\.cpp$")
+# And the MCAP reader tests (below): they need only the recorder and Node, not the whole stack.
+list(FILTER _topic_test_sources EXCLUDE REGEX "/mcap_export_test\\.cpp$")
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gmock GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
@@ -87,4 +89,14 @@ target_link_libraries(load_tests PRIVATE datethin_testkit datethin::recording GT
 add_dependencies(load_tests ${DATETHIN_TOPIC_TEST_PROGRAMS})
 gtest_discover_tests(load_tests
   PROPERTIES LABELS topic TIMEOUT 200 RUN_SERIAL TRUE
+  DISCOVERY_TIMEOUT 60)
+
+# MCAP files against third-party readers (label topic): the recorder's export, read by the MCAP
+# project's own reader and Foxglove's IDL decoder in Node (tests/node, installed by npm ci).
+add_executable(mcap_reader_tests mcap_export_test.cpp)
+target_link_libraries(mcap_reader_tests PRIVATE datethin_testkit datethin::recording GTest::gtest
+  GTest::gmock GTest::gtest_main datethin::warnings)
+add_dependencies(mcap_reader_tests recorder)
+gtest_discover_tests(mcap_reader_tests
+  PROPERTIES LABELS topic TIMEOUT 120
   DISCOVERY_TIMEOUT 60)
