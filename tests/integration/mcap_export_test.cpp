@@ -36,7 +36,12 @@ void write_recording(const fs::path& file) {
     w.set_meta(std::string(dds::kContractMetaPrefix) + topic, dds::contract_text(type));
     for (int i = 0; i < kPerTopic; ++i) {
       dds::ErasedSample sample(type);
-      type.from_json(nlohmann::json{{"header", {{"sequence_number", i + 1}}}}, sample.get());
+      // Header values past 2^53, so a reader that rounds 64-bit integers would show it.
+      type.from_json(nlohmann::json{{"header",
+                                     {{"sequence_number", i + 1},
+                                      {"source_time_ns", 1798171733693569304LL + i},
+                                      {"wall_time_ns", 1798171728429826133LL + i}}}},
+                     sample.get());
       batch.push_back({topic, 1000 + i, 2000 + i, topic + "-writer",
                        static_cast<std::uint64_t>(i + 1),
                        dds::serialize_sample(type, sample.get())});
@@ -72,6 +77,18 @@ nlohmann::json third_party_report(const fs::path& file,
 
 class McapExport : public test_support::TempDirTest {
  protected:
+  // The JSON-lines export of the test recording; its folder.
+  fs::path exported_jsonl() {
+    const fs::path db = temp_dir_ / "run.db";
+    if (!fs::exists(db)) write_recording(db);
+    const fs::path out = temp_dir_ / "jsonl";
+    std::string err;
+    const ExitStatus st =
+        run_to_end(bin_path("recorder"), {"export", db.string(), "--out", out.string()},
+                   std::nullopt, 60s, nullptr, &err);
+    EXPECT_EQ(st.code, 0) << err;
+    return out;
+  }
   // Exports the test recording with `compression`; the MCAP file's path.
   fs::path exported(const std::string& compression) {
     const fs::path db = temp_dir_ / "run.db";
@@ -103,6 +120,17 @@ TEST_F(McapExport, EveryMessageDecodesInTheThirdPartyIndexedReader) {
       EXPECT_EQ(t["first_sequence"], 1) << type.name;
       EXPECT_EQ(t["last_log_time_ns"], std::to_string(2000 + kPerTopic - 1)) << type.name;
     }
+  }
+}
+
+TEST_F(McapExport, EveryMessageEqualsTheJsonLinesExportFieldByField) {
+  const fs::path mcap = exported("zstd");
+  const nlohmann::json report = third_party_report(mcap, {"--against", exported_jsonl().string()});
+  ASSERT_TRUE(report.is_object());
+  ASSERT_EQ(report["compared"].size(), dds::topic_types().size());
+  for (const auto& [topic, c] : report["compared"].items()) {
+    EXPECT_EQ(c["compared"], kPerTopic) << topic;
+    EXPECT_EQ(c["mismatches"], 0) << topic << ": " << c["first_mismatch"].dump();
   }
 }
 
