@@ -1,6 +1,6 @@
 # Service runtime, the part without DDS: command line, JSON config with a schema, structured logs,
 # the clock that follows simulated time, counters, input validation helpers and
-# the one shape of a refusal.
+# the one shape of a refusal, base64.
 find_package(spdlog REQUIRED)
 add_library(datethin_runtime STATIC
   src/config.cpp
@@ -11,7 +11,8 @@ add_library(datethin_runtime STATIC
   src/refusal.cpp
   src/partition.cpp
   src/memory.cpp
-  src/task_book.cpp)
+  src/task_book.cpp
+  src/base64.cpp)
 target_include_directories(datethin_runtime PUBLIC include)
 target_link_libraries(datethin_runtime
   PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11 Threads::Threads
