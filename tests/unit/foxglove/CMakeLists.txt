@@ -1,0 +1,3 @@
+datethin_add_unit_test(foxglove_tests
+  SOURCES images_test.cpp
+  LIBS datethin::foxglove datethin::runtime)
