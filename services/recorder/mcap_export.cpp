@@ -2,9 +2,12 @@
 // per type (the IDL text, encoding omgidl, named by the type), one channel per topic (message
 // encoding cdr: the recorded bytes unchanged; the topic's QoS profile and its writers in the
 // channel metadata); log time = the receive wall time, publish time = the producer's source time.
+#include "camera_channels.hpp"
 #include "recorder.hpp"
 
 #include "datethin/dds/contract.hpp"
+#include "datethin/dds/raw.hpp"
+#include "datethin/dds/registry.hpp"
 #include "datethin/idl_text.hpp"
 #include "datethin/mcap/writer.hpp"
 #include "datethin/recording/recording.hpp"
@@ -50,6 +53,21 @@ std::map<std::string, std::uint16_t> add_channels(const recording::Reader& rec, 
   return channel_of_topic;
 }
 
+// CameraFrame, TaskParameters and MetaParameters also go to the cameras' Foxglove channels.
+void feed_cameras(CameraChannels& cameras, const recording::Sample& s, std::uint64_t log_time_ns) {
+  if (s.topic != "CameraFrame" && s.topic != "TaskParameters" && s.topic != "MetaParameters")
+    return;
+  const auto* type = dds::find_topic_type(s.topic);
+  dds::ErasedSample sample(*type);
+  if (!dds::deserialize_sample(*type, s.bytes, sample.get())) return;  // still in its cdr channel
+  if (s.topic == "CameraFrame")
+    cameras.on_frame(*static_cast<const datethin_CameraFrame*>(sample.get()), log_time_ns);
+  else if (s.topic == "TaskParameters")
+    cameras.on_task(*static_cast<const datethin_TaskParameters*>(sample.get()), log_time_ns);
+  else
+    cameras.on_meta(*static_cast<const datethin_MetaParameters*>(sample.get()), log_time_ns);
+}
+
 }  // namespace
 
 int export_mcap(const ExportOptions& options, std::ostream& log) {
@@ -60,6 +78,7 @@ int export_mcap(const ExportOptions& options, std::ostream& log) {
   writer_options.compression = compression_named(options.compression);
   mcap::Writer out(options.out, writer_options);
   const auto channel_of_topic = add_channels(rec, out);
+  CameraChannels cameras(out);
   rec.for_each({}, 0, [&](const recording::Sample& s) {
     const auto channel = channel_of_topic.find(s.topic);
     if (channel == channel_of_topic.end()) return true;  // a sample of a topic not in its table
@@ -68,13 +87,15 @@ int export_mcap(const ExportOptions& options, std::ostream& log) {
                .log_time_ns = time_or_zero(s.receive_time_ns),
                .publish_time_ns = time_or_zero(s.source_time_ns),
                .data = s.bytes});
+    feed_cameras(cameras, s, time_or_zero(s.receive_time_ns));
     return true;
   });
   out.close();
   const mcap::Statistics& st = out.statistics();
   log << "export: " << st.message_count << " messages on " << st.channel_count << " channels in "
-      << st.chunk_count << " chunks to " << options.out << " (" << out.bytes_written()
-      << " bytes, compression " << options.compression << ")\n";
+      << st.chunk_count << " chunks to " << options.out << " (" << cameras.images()
+      << " frames as Foxglove images, " << cameras.annotations() << " annotations; "
+      << out.bytes_written() << " bytes, compression " << options.compression << ")\n";
   return 0;
 }
 

@@ -26,6 +26,25 @@ namespace {
 
 constexpr int kPerTopic = 4;
 
+// A camera's frame i (2 x 1 pixels, bgr8) and the task perception made of it, so the export has a
+// frame to show and annotations to draw on it.
+nlohmann::json camera_fields(const std::string& topic, int i) {
+  if (topic == "CameraFrame") {
+    return {{"camera_id", "cam-test"},
+            {"frame_sequence", i + 1},
+            {"width_px", 2},
+            {"height_px", 1},
+            {"pixels", "AAECAwQF"},
+            {"intrinsics", {{"fx_px", 1000.0}, {"fy_px", 1000.0}, {"cx_px", 1.0}, {"cy_px", 0.5}}},
+            {"camera_pose", {{"orientation", {{"w", 1.0}}}}}};
+  }
+  if (topic == "TaskParameters")
+    return {{"camera_id", "cam-test"}, {"frame_sequence", i + 1}, {"task_id", 100 + i}};
+  if (topic == "MetaParameters")
+    return {{"task_id", 100 + i}, {"kind", "TASK_THINNING"}, {"goal_m", {{"z", 2.0}}}};
+  return nlohmann::json::object();
+}
+
 // A recording of kPerTopic samples of every topic, as the recorder stores them.
 void write_recording(const fs::path& file) {
   recording::Writer w(file.string());
@@ -37,11 +56,12 @@ void write_recording(const fs::path& file) {
     for (int i = 0; i < kPerTopic; ++i) {
       dds::ErasedSample sample(type);
       // Header values past 2^53, so a reader that rounds 64-bit integers would show it.
-      type.from_json(nlohmann::json{{"header",
-                                     {{"sequence_number", i + 1},
-                                      {"source_time_ns", 1798171733693569304LL + i},
-                                      {"wall_time_ns", 1798171728429826133LL + i}}}},
-                     sample.get());
+      nlohmann::json j{{"header",
+                        {{"sequence_number", i + 1},
+                         {"source_time_ns", 1798171733693569304LL + i},
+                         {"wall_time_ns", 1798171728429826133LL + i}}}};
+      j.update(camera_fields(topic, i));
+      type.from_json(j, sample.get());
       batch.push_back({topic, 1000 + i, 2000 + i, topic + "-writer",
                        static_cast<std::uint64_t>(i + 1),
                        dds::serialize_sample(type, sample.get())});
@@ -111,8 +131,10 @@ TEST_F(McapExport, EveryMessageDecodesInTheThirdPartyIndexedReader) {
     const nlohmann::json report = third_party_report(exported(compression));
     ASSERT_TRUE(report.is_object()) << compression;
     const std::size_t topics = dds::topic_types().size();
-    EXPECT_EQ(report["statistics"]["message_count"], std::to_string(topics * kPerTopic));
-    EXPECT_EQ(report["statistics"]["channel_count"], topics);
+    // The topics' cdr channels, and the camera's image and annotations channels (JSON).
+    EXPECT_EQ(report["statistics"]["message_count"],
+              std::to_string(topics * kPerTopic + 3 * kPerTopic));
+    EXPECT_EQ(report["statistics"]["channel_count"], topics + 2);
     for (const dds::TopicTypeInfo& type : dds::topic_types()) {
       const nlohmann::json& t = report["topics"][std::string(type.name)];
       EXPECT_EQ(t["count"], kPerTopic) << type.name << " (" << compression << ")";
@@ -137,8 +159,9 @@ TEST_F(McapExport, EveryMessageEqualsTheJsonLinesExportFieldByField) {
 TEST_F(McapExport, EachChannelNamesItsSchemaQosProfileAndWriters) {
   const nlohmann::json report = third_party_report(exported("zstd"));
   ASSERT_TRUE(report.is_object());
-  ASSERT_EQ(report["channels"].size(), dds::topic_types().size());
+  ASSERT_EQ(report["channels"].size(), dds::topic_types().size() + 2);
   for (const nlohmann::json& c : report["channels"]) {
+    if (c["message_encoding"] == "json") continue;  // the camera's channels (next test)
     const auto* type = dds::find_topic_type(c["topic"].get<std::string>());
     ASSERT_NE(type, nullptr) << c.dump();
     EXPECT_EQ(c["message_encoding"], "cdr");
@@ -147,6 +170,20 @@ TEST_F(McapExport, EachChannelNamesItsSchemaQosProfileAndWriters) {
     EXPECT_EQ(c["metadata"]["writers"],
               nlohmann::json::array({c["topic"].get<std::string>() + "-writer"}).dump());
   }
+}
+
+TEST_F(McapExport, FramesAreFoxgloveImagesWithTheBoxBundlingAndCutPointsOnTheirCamera) {
+  const nlohmann::json report = third_party_report(exported("zstd"));
+  ASSERT_TRUE(report.is_object());
+  std::map<std::string, std::string> schema_of;
+  for (const nlohmann::json& c : report["channels"])
+    schema_of[c["topic"].get<std::string>()] = c["schema"].get<std::string>();
+  EXPECT_EQ(schema_of["/camera/cam-test/image"], "foxglove.RawImage");
+  EXPECT_EQ(schema_of["/camera/cam-test/annotations"], "foxglove.ImageAnnotations");
+  // Decoded means every property of the channel's JSON schema is in the message.
+  EXPECT_EQ(report["topics"]["/camera/cam-test/image"]["decoded"], kPerTopic);
+  // One set when the task's parameters come, and again with the cut point when its meta do.
+  EXPECT_EQ(report["topics"]["/camera/cam-test/annotations"]["decoded"], 2 * kPerTopic);
 }
 
 TEST_F(McapExport, AFileCutShortReadsInTheThirdPartyStreamReaderUpToItsLastChunk) {
@@ -159,6 +196,6 @@ TEST_F(McapExport, AFileCutShortReadsInTheThirdPartyStreamReaderUpToItsLastChunk
   EXPECT_FALSE(report["complete"]);
   std::size_t messages = 0;
   for (const auto& [topic, t] : report["topics"].items()) messages += t["count"].get<std::size_t>();
-  EXPECT_EQ(messages, dds::topic_types().size() * kPerTopic)
+  EXPECT_EQ(messages, dds::topic_types().size() * kPerTopic + 3 * kPerTopic)
       << "every chunk lies before the summary";
 }

@@ -140,11 +140,26 @@ function compare(channel, schema, message, decoded) {
 
 // One decoder per schema, made from the schema's own text.
 const decoders = new Map();
+// omgidl schemas decode CDR; jsonschema ones (Foxglove's image types) parse JSON and must hold
+// every property their schema names.
 function decoderFor(schema) {
   if (!decoders.has(schema.id)) {
     const text = new TextDecoder().decode(schema.data);
-    if (schema.encoding !== "omgidl") throw new Error(`schema ${schema.name}: ${schema.encoding}`);
-    decoders.set(schema.id, new MessageReader(schema.name, parseIDL(text)));
+    if (schema.encoding === "omgidl") {
+      decoders.set(schema.id, new MessageReader(schema.name, parseIDL(text)));
+    } else if (schema.encoding === "jsonschema") {
+      const properties = Object.keys(JSON.parse(text).properties);
+      decoders.set(schema.id, {
+        readMessage(bytes) {
+          const m = JSON.parse(new TextDecoder().decode(bytes));
+          const missing = properties.filter((p) => !(p in m));
+          if (missing.length) throw new Error(`${schema.name} lacks ${missing.join(", ")}`);
+          return m;
+        },
+      });
+    } else {
+      throw new Error(`schema ${schema.name}: unknown encoding ${schema.encoding}`);
+    }
   }
   return decoders.get(schema.id);
 }
@@ -159,7 +174,7 @@ function take(channel, schema, message) {
   t.last_sequence = message.sequence;
   if (decoded && typeof decoded === "object") t.decoded += 1;
   t.last_log_time_ns = message.logTime.toString();
-  if (againstDir) compare(channel, schema, message, decoded);
+  if (againstDir && channel.messageEncoding === "cdr") compare(channel, schema, message, decoded);
 }
 
 async function indexed() {
