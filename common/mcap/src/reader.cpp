@@ -173,9 +173,14 @@ Scan Reader::scan(const std::function<bool(const Channel&, const Message&)>& vis
     go_on = visit(c->second, m);
     return go_on;
   };
+  bool in_summary = false;  // after DataEnd: the summary repeats the schemas and channels
   const auto on_record = [&](Opcode op, std::span<const std::uint8_t> body) -> bool {
     ByteReader r(body, what);
+    if (in_summary && op != Opcode::footer) return true;
     switch (op) {
+      case Opcode::data_end:
+        in_summary = true;
+        break;
       case Opcode::schema:
         scan.schemas.push_back(parse_schema(r));
         break;
@@ -209,6 +214,13 @@ Scan Reader::scan(const std::function<bool(const Channel&, const Message&)>& vis
           return true;
         });
         return go_on;
+      }
+      case Opcode::metadata: {
+        Metadata m;
+        m.name = r.string();
+        m.entries = r.string_map();
+        scan.metadata.push_back(std::move(m));
+        break;
       }
       case Opcode::footer:
         scan.complete = true;

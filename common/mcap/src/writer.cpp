@@ -155,6 +155,18 @@ void Writer::write(const Message& m) {
   if (chunk_.size() >= options_.chunk_size_bytes) close_chunk();
 }
 
+void Writer::write_metadata(const Metadata& metadata) {
+  std::vector<std::uint8_t> rec;
+  ByteWriter w(rec);
+  const std::size_t at = w.begin_record(Opcode::metadata);
+  w.string(metadata.name);
+  w.string_map(metadata.entries);
+  w.end_record(at);
+  metadata_indexes_.push_back({offset_, rec.size(), metadata.name});
+  emit(rec);
+  ++stats_.metadata_count;
+}
+
 void Writer::close_chunk() {
   if (chunk_entries_.empty()) return;
   ChunkIndex index;
@@ -232,6 +244,15 @@ void Writer::write_summary() {
     for (const Channel& c : channels_) put_channel(w, c);
   });
   group(Opcode::statistics, [&] { put_statistics(w, stats_); });
+  group(Opcode::metadata_index, [&] {
+    for (const MetadataIndex& m : metadata_indexes_) {
+      const std::size_t at = w.begin_record(Opcode::metadata_index);
+      w.u64(m.offset);
+      w.u64(m.length);
+      w.string(m.name);
+      w.end_record(at);
+    }
+  });
   group(Opcode::chunk_index, [&] {
     for (const ChunkIndex& c : chunk_indexes_) put_chunk_index(w, c);
   });

@@ -193,3 +193,27 @@ TEST_F(McapFile, MessageIndexesPointAtTheirMessagesInsideTheChunk) {
   }
   EXPECT_EQ(indexed, 30U);
 }
+
+TEST_F(McapFile, MetadataIsWrittenCountedAndReadBack) {
+  const auto path = temp_dir_ / "meta.mcap";
+  {
+    mcap::Writer w(path, {});
+    w.write_metadata({"datethin.topic_stats", {{"CameraFrame", "{\"dropped\":0}"}}});
+    w.close();
+  }
+  const mcap::Reader r(path);
+  EXPECT_EQ(r.summary()->statistics->metadata_count, 1U);
+  const mcap::Scan scan = r.scan([](const auto&, const auto&) { return true; });
+  ASSERT_EQ(scan.metadata.size(), 1U);
+  EXPECT_EQ(scan.metadata[0].name, "datethin.topic_stats");
+  EXPECT_EQ(scan.metadata[0].entries.at("CameraFrame"), "{\"dropped\":0}");
+  EXPECT_TRUE(scan.complete);
+}
+
+TEST_F(McapFile, AScanListsEachSchemaAndChannelOnceThoughTheSummaryRepeatsThem) {
+  const auto path = temp_dir_ / "once.mcap";
+  write_file(path, mcap::Compression::zstd, 10);
+  const mcap::Scan scan = mcap::Reader(path).scan([](const auto&, const auto&) { return true; });
+  EXPECT_EQ(scan.schemas.size(), 1U);
+  EXPECT_EQ(scan.channels.size(), 2U);
+}

@@ -67,6 +67,13 @@ struct Message {
   std::span<const std::uint8_t> data;
 };
 
+// A named map of strings: what a file says about itself (the recorder's per-topic loss counts, the
+// topics' contract).
+struct Metadata {
+  std::string name;
+  std::map<std::string, std::string> entries;
+};
+
 struct Statistics {
   std::uint64_t message_count = 0;
   std::uint16_t schema_count = 0;

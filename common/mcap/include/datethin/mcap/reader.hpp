@@ -24,6 +24,7 @@ struct Summary {
 struct Scan {
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
+  std::vector<Metadata> metadata;
   std::uint64_t messages = 0;
   std::uint64_t chunks = 0;
   bool complete = false;         // data end, footer and trailing magic all there

@@ -39,6 +39,8 @@ class Writer {
                             const std::string& message_encoding,
                             const std::map<std::string, std::string>& metadata);
   void write(const Message& message);
+  // A Metadata record in the data section, indexed in the summary.
+  void write_metadata(const Metadata& metadata);
   // Writes the open chunk now, if it has messages.
   void close_chunk();
   // The last chunk, data end, summary and footer; the file is complete after it.
@@ -61,6 +63,11 @@ class Writer {
   std::vector<Channel> channels_;
   Statistics stats_;
   std::vector<ChunkIndex> chunk_indexes_;
+  struct MetadataIndex {
+    std::uint64_t offset = 0, length = 0;
+    std::string name;
+  };
+  std::vector<MetadataIndex> metadata_indexes_;
   // The open chunk: its records, time span and each channel's (log time, offset) entries.
   std::vector<std::uint8_t> chunk_;
   std::uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
