@@ -197,6 +197,9 @@ void Writer::close_chunk() {
   ++stats_.chunk_count;
   chunk_.clear();
   chunk_entries_.clear();
+  // A finished chunk is in the OS's hands, so a process killed after this keeps it.
+  if (std::fflush(file_) != 0)
+    throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
 }
 
 void Writer::write_message_indexes(ChunkIndex& index) {

@@ -41,7 +41,7 @@ class Writer {
   void write(const Message& message);
   // A Metadata record in the data section, indexed in the summary.
   void write_metadata(const Metadata& metadata);
-  // Writes the open chunk now, if it has messages.
+  // Writes the open chunk now, if it has messages, and hands it to the OS (a kill keeps it).
   void close_chunk();
   // The last chunk, data end, summary and footer; the file is complete after it.
   void close();
