@@ -30,6 +30,11 @@ void add_record_and_info(CLI::App& app, Commands& c) {
   c.record_cmd->add_flag("--all", c.all, "record every topic (the default)");
   c.record_cmd->add_option("--exclude", c.rec.exclude, "topics not to record")->delimiter(',');
   c.record_cmd->add_option("--duration", c.rec.duration_s, "stop after this many seconds");
+  c.record_cmd
+      ->add_option("--format", c.rec.format,
+                   "sqlite (default: WAL, what play and the report read fastest) or mcap "
+                   "(what Foxglove and the MCAP tools open)")
+      ->check(CLI::IsMember({"sqlite", "mcap"}));
 
   c.info_cmd = app.add_subcommand("info", "topics, types, counts, time span, size, per-topic loss");
   c.info_cmd->add_option("file", c.info_file, "recording file")->required();

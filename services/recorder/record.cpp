@@ -3,6 +3,8 @@
 #include "datethin/dds/contract.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/sequence_gaps.hpp"
+#include "datethin/idl_text.hpp"
+#include "datethin/recording/mcap_recording.hpp"
 #include "datethin/recording/recording.hpp"
 #include "datethin/runtime/log.hpp"
 
@@ -35,6 +37,48 @@ std::vector<std::string> select_topics(const std::vector<std::string>& topics,
 
 namespace {
 
+// Where `record` writes: the SQLite recording or an MCAP file, with the same calls.
+class Sink {
+ public:
+  virtual ~Sink() = default;
+  virtual void add_topic(const std::string& name, const std::string& type_name,
+                         const std::string& qos) = 0;
+  virtual void append(const std::vector<recording::Sample>& batch) = 0;
+  virtual void set_stats(const std::string& topic, const recording::TopicStats& stats) = 0;
+  virtual void set_meta(const std::string& key, const std::string& value) = 0;
+  virtual void close() = 0;
+};
+
+template <class File>
+class FileSink final : public Sink {
+ public:
+  template <class... Args>
+  explicit FileSink(Args&&... args) : file_(std::forward<Args>(args)...) {}
+  void add_topic(const std::string& name, const std::string& type_name,
+                 const std::string& qos) override {
+    file_.add_topic(name, type_name, qos);
+  }
+  void append(const std::vector<recording::Sample>& batch) override { file_.append(batch); }
+  void set_stats(const std::string& topic, const recording::TopicStats& stats) override {
+    file_.set_stats(topic, stats);
+  }
+  void set_meta(const std::string& key, const std::string& value) override {
+    file_.set_meta(key, value);
+  }
+  void close() override {
+    if constexpr (requires(File f) { f.close(); }) file_.close();
+  }
+
+ private:
+  File file_;
+};
+
+std::unique_ptr<Sink> open_sink(const std::string& path, const std::string& format) {
+  if (format == "mcap")
+    return std::make_unique<FileSink<recording::McapWriter>>(path, std::string(kIdlText));
+  return std::make_unique<FileSink<recording::Writer>>(path);
+}
+
 // Batches samples off the receive thread into one transaction per period. The queue is bounded
 // in bytes: when the disk falls behind (a hundred 640x480 frames a second is about 90 MB/s) a
 // sample beyond the bound is refused and counted, never held in memory without limit. Samples of
@@ -42,8 +86,7 @@ namespace {
 // recording of a run must have, and they are small next to the frames that fill the queue.
 class BatchWriter {
  public:
-  BatchWriter(recording::Writer& file, std::chrono::nanoseconds period,
-              std::size_t max_queued_bytes)
+  BatchWriter(Sink& file, std::chrono::nanoseconds period, std::size_t max_queued_bytes)
       : file_(file), period_(period), max_queued_bytes_(max_queued_bytes) {
     thread_ = std::thread([this] { loop(); });
   }
@@ -101,7 +144,7 @@ class BatchWriter {
     }
   }
 
-  recording::Writer& file_;
+  Sink& file_;
   std::chrono::nanoseconds period_;
   std::size_t max_queued_bytes_;
   std::size_t queued_bytes_ = 0;  // of the samples in queue_
@@ -159,8 +202,8 @@ struct RecordedTopics {
   std::map<std::string, std::uint64_t> queue_full;  // refused since the last report, per topic
 };
 
-void open_topics(dds::ServiceNode& node, recording::Writer& file,
-                 const std::vector<std::string>& names, RecordedTopics& topics) {
+void open_topics(dds::ServiceNode& node, Sink& file, const std::vector<std::string>& names,
+                 RecordedTopics& topics) {
   for (const auto& name : names) {
     const auto* type = dds::find_topic_type(name);
     file.add_topic(name, type->descriptor->m_typename, std::string(dds::to_string(type->profile)));
@@ -243,7 +286,7 @@ void report_every_second(dds::ServiceNode& node, BatchWriter& batches, RecordedT
 }
 
 // The final statistics per topic, into the file and the log.
-void close_topics(dds::ServiceNode& node, recording::Writer& file, const BatchWriter& batches,
+void close_topics(dds::ServiceNode& node, Sink& file, const BatchWriter& batches,
                   RecordedTopics& topics) {
   const auto written = batches.written();
   for (auto& [name, st] : topics.stats) {
@@ -268,7 +311,8 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   if (path != o.out)
     node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out),
                     runtime::quoted(path));
-  recording::Writer file(path);
+  const std::unique_ptr<Sink> sink = open_sink(path, o.format);
+  Sink& file = *sink;
   file.set_meta("recorder_instance", node.instance());
   file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));
   RecordedTopics topics;
@@ -291,6 +335,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   batches.finish();
   close_topics(node, file, batches, topics);
   file.set_meta("stopped_wall_ns", std::to_string(runtime::wall_now_ns()));
+  file.close();
   return batches.error().empty() ? code : runtime::kExitFailure;
 }
 

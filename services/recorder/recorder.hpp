@@ -19,6 +19,7 @@ struct RecordOptions {
   double batch_period_s = 0.1;  // one transaction per period: at most this much is lost on kill -9
   double max_queued_mib =
       128.0;  // samples waiting for the disk; beyond it they are dropped, counted
+  std::string format = "sqlite";  // sqlite (the default) or mcap
 };
 
 struct PlayOptions {

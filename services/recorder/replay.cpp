@@ -3,6 +3,7 @@
 #include "datethin/dds/contract.hpp"
 #include "datethin/dds/json.hpp"
 #include "datethin/dds/raw.hpp"
+#include "datethin/recording/mcap_recording.hpp"
 #include "datethin/recording/recording.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -17,8 +18,33 @@
 
 namespace datethin::recorder {
 
-int info(const std::string& file, std::ostream& out) {
-  const recording::Reader rec(file);
+namespace {
+
+std::string format_of(const recording::Reader& rec) {
+  return "sqlite, version " + rec.meta("format_version").value_or("?");
+}
+std::string format_of(const recording::McapReader&) {
+  return "mcap";
+}
+std::string completeness_of(const recording::Reader& rec) {
+  return rec.meta("stopped_wall_ns")
+             ? "yes"
+             : "no (recorder did not stop cleanly; committed batches are intact)";
+}
+std::string completeness_of(const recording::McapReader& rec) {
+  if (rec.complete()) return "yes";
+  return "no (cut short, the recorder did not close it: read up to its last whole chunk)";
+}
+
+// Calls `use(reader)` with the reader for `file`'s format (MCAP or the SQLite recording).
+template <class Use>
+int with_recording(const std::string& file, const Use& use) {
+  if (recording::is_mcap(file)) return use(recording::McapReader(file));
+  return use(recording::Reader(file));
+}
+
+template <class Recording>
+int info_of(const Recording& rec, const std::string& file, std::ostream& out) {
   const auto topics = rec.topics();
   std::int64_t first = 0, last = 0;
   std::uint64_t total = 0;
@@ -30,7 +56,7 @@ int info(const std::string& file, std::ostream& out) {
   }
   out << "file:     " << file << "\n"
       << "size:     " << rec.file_size_bytes() << " bytes\n"
-      << "format:   " << rec.meta("format_version").value_or("?") << "\n"
+      << "format:   " << format_of(rec) << "\n"
       << "contract: " <<
       [&] {
         try {
@@ -44,11 +70,7 @@ int info(const std::string& file, std::ostream& out) {
       << "samples:  " << total << "\n"
       << "duration: " << std::fixed << std::setprecision(3)
       << static_cast<double>(last - first) * 1e-9 << " s\n"
-      << "complete: "
-      << (rec.meta("stopped_wall_ns")
-              ? "yes"
-              : "no (recorder did not stop cleanly; committed batches are intact)")
-      << "\n\n"
+      << "complete: " << completeness_of(rec) << "\n\n"
       << std::left << std::setw(16) << "topic" << std::setw(28) << "type" << std::right
       << std::setw(9) << "count" << std::setw(13) << "bytes" << std::setw(10) << "received"
       << std::setw(9) << "written" << std::setw(9) << "dropped" << std::setw(9) << "dds_lost"
@@ -63,8 +85,9 @@ int info(const std::string& file, std::ostream& out) {
   return 0;
 }
 
-int play(const dds::Participant& participant, const PlayOptions& o, std::ostream& log) {
-  const recording::Reader rec(o.file);
+template <class Recording>
+int play_from(const Recording& rec, const dds::Participant& participant, const PlayOptions& o,
+              std::ostream& log) {
   dds::require_contract(rec, o.file);
   std::map<std::string, std::unique_ptr<dds::RawWriter>> writers;
   for (const auto& t : rec.topics()) {
@@ -118,6 +141,17 @@ int play(const dds::Participant& participant, const PlayOptions& o, std::ostream
   return malformed ? 1 : 0;
 }
 
+}  // namespace
+
+int info(const std::string& file, std::ostream& out) {
+  return with_recording(file, [&](const auto& rec) { return info_of(rec, file, out); });
+}
+
+int play(const dds::Participant& participant, const PlayOptions& o, std::ostream& log) {
+  return with_recording(o.file,
+                        [&](const auto& rec) { return play_from(rec, participant, o, log); });
+}
+
 namespace {
 // Writes a CameraFrame's pixels as PNG; returns the file name or an empty string.
 std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path& dir,
@@ -138,10 +172,10 @@ std::string write_png(const datethin_CameraFrame& f, const std::filesystem::path
   if (image.empty()) return "";
   return cv::imwrite((dir / name).string(), image) ? name : "";
 }
-}  // namespace
 
-int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log) {
-  const recording::Reader rec(file);
+template <class Recording>
+int export_jsonl(const Recording& rec, const std::string& file, const std::string& out_dir,
+                 std::ostream& log) {
   dds::require_contract(rec, file);
   const std::filesystem::path dir(out_dir);
   std::filesystem::create_directories(dir);
@@ -174,6 +208,13 @@ int export_recording(const std::string& file, const std::string& out_dir, std::o
   log << "export: " << exported << " samples to " << out_dir << " (" << frames << " frames as PNG, "
       << malformed << " malformed skipped)\n";
   return malformed ? 1 : 0;
+}
+
+}  // namespace
+
+int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log) {
+  return with_recording(file,
+                        [&](const auto& rec) { return export_jsonl(rec, file, out_dir, log); });
 }
 
 }  // namespace datethin::recorder

@@ -3,8 +3,11 @@
 // Every message decodes with the schema the file carries; counts and channels agree with the
 // recording.
 #include "datethin/dds/contract.hpp"
+#include "datethin/dds/endpoint.hpp"
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/registry.hpp"
+#include "datethin/dds/sample.hpp"
+#include "datethin/recording/mcap_recording.hpp"
 #include "datethin/recording/recording.hpp"
 #include "datethin/test_support/temp_dir.hpp"
 #include "process.hpp"
@@ -16,6 +19,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <thread>
 
 using namespace datethin;
 using namespace datethin::testkit;
@@ -198,4 +202,72 @@ TEST_F(McapExport, AFileCutShortReadsInTheThirdPartyStreamReaderUpToItsLastChunk
   for (const auto& [topic, t] : report["topics"].items()) messages += t["count"].get<std::size_t>();
   EXPECT_EQ(messages, dds::topic_types().size() * kPerTopic + 3 * kPerTopic)
       << "every chunk lies before the summary";
+}
+
+// `recorder record --format mcap`: the recorder writing MCAP as it records.
+class McapRecord : public test_support::TempDirTest {
+ protected:
+  // Records 200 TaskCancel samples into an MCAP file; stops with SIGINT or SIGKILL.
+  fs::path record(bool kill) {
+    DomainLease domain;
+    const fs::path file = temp_dir_ / "live.mcap";
+    const dds::Participant participant(domain.id());
+    dds::Writer<datethin_TaskCancel> writer(participant);
+    Process rec(bin_path("recorder"),
+                {"record", "--format", "mcap", "--out", file.string(), "--topics", "TaskCancel"},
+                domain.id());
+    EXPECT_TRUE(writer.wait_for_matched(1, 20s)) << rec.stderr_text();
+    dds::Owned<datethin_TaskCancel> cancel;
+    for (int i = 0; i < 200; ++i) {
+      cancel->task_id = static_cast<std::uint64_t>(i + 1);
+      cancel->header.sequence_number = static_cast<std::uint64_t>(i + 1);
+      writer.write(*cancel);
+      std::this_thread::sleep_for(2ms);
+    }
+    std::this_thread::sleep_for(400ms);  // a few batch periods: the batches are chunks on disk
+    if (kill) {
+      rec.kill9();
+    } else {
+      const ExitStatus st = rec.stop();
+      EXPECT_EQ(st.code, 0) << rec.stderr_text();
+    }
+    return file;
+  }
+  std::string info(const fs::path& file) {
+    std::string out, err;
+    const ExitStatus st =
+        run_to_end(bin_path("recorder"), {"info", file.string()}, std::nullopt, 20s, &out, &err);
+    EXPECT_EQ(st.code, 0) << err;
+    return out;
+  }
+};
+
+TEST_F(McapRecord, ACleanStopGivesAFileTheThirdPartyIndexedReaderOpens) {
+  const fs::path file = record(false);
+  const nlohmann::json report = third_party_report(file);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["topics"]["TaskCancel"]["count"], 200);
+  EXPECT_EQ(report["topics"]["TaskCancel"]["decoded"], 200);
+  EXPECT_EQ(report["statistics"]["message_count"], "200");
+  const std::string out = info(file);
+  EXPECT_THAT(out, testing::HasSubstr("format:   mcap"));
+  EXPECT_THAT(out, testing::HasSubstr("complete: yes"));
+  EXPECT_THAT(out, testing::HasSubstr("contract: this build's"));
+}
+
+TEST_F(McapRecord, AfterKillNineEveryFinishedBatchReadsAndInfoSaysIncomplete) {
+  const fs::path file = record(true);
+  const std::string out = info(file);
+  EXPECT_THAT(out, testing::HasSubstr("complete: no"));
+  EXPECT_THAT(out, testing::HasSubstr("TaskCancel"));
+  std::uint64_t count = 0;
+  for (const auto& t : recording::McapReader(file.string()).topics())
+    if (t.name == "TaskCancel") count = t.count;
+  // At most the batch in flight (about 100 ms) may be lost; all 200 were sent 400 ms before.
+  EXPECT_GT(count, 150U);
+  EXPECT_LE(count, 200U);
+  const nlohmann::json report = third_party_report(file, {"--stream"});
+  ASSERT_TRUE(report.is_object());
+  EXPECT_FALSE(report["complete"]);
+  EXPECT_EQ(report["topics"]["TaskCancel"]["count"], count) << "the MCAP reader reads as far";
 }
