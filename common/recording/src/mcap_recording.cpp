@@ -38,10 +38,10 @@ TopicStats parse_stats(const std::string& text) {
   return s;
 }
 
-mcap::WriterOptions recording_options() {
+mcap::WriterOptions recording_options(mcap::Compression compression) {
   mcap::WriterOptions o;
   o.library = "datethin recorder";
-  o.compression = mcap::Compression::zstd;
+  o.compression = compression;
   o.chunk_size_bytes = std::numeric_limits<std::size_t>::max();  // one chunk per batch
   return o;
 }
@@ -56,8 +56,8 @@ bool is_mcap(const std::string& path) {
          std::memcmp(magic, mcap::kMagic.data(), sizeof magic) == 0;
 }
 
-McapWriter::McapWriter(const std::string& path, std::string idl_text)
-    : out_(path, recording_options()), idl_text_(std::move(idl_text)) {}
+McapWriter::McapWriter(const std::string& path, std::string idl_text, mcap::Compression compression)
+    : out_(path, recording_options(compression)), idl_text_(std::move(idl_text)) {}
 
 McapWriter::~McapWriter() {
   try {

@@ -23,8 +23,10 @@ namespace datethin::recording {
 
 class McapWriter {
  public:
-  // Creates `path`; every type's schema carries `idl_text` (encoding omgidl).
-  McapWriter(const std::string& path, std::string idl_text);
+  // Creates `path`; every type's schema carries `idl_text` (encoding omgidl). Chunks are zstd
+  // unless `compression` says otherwise (the ingest bench writes them uncompressed).
+  McapWriter(const std::string& path, std::string idl_text,
+             mcap::Compression compression = mcap::Compression::zstd);
   ~McapWriter();  // close() if not closed
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
