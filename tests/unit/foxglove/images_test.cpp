@@ -51,8 +51,9 @@ TEST(FoxgloveImage, APngOrJpegFrameIsACompressedImageWithItsFormat) {
 
 TEST(FoxgloveImage, EveryMessageHoldsEveryPropertyItsSchemaNames) {
   const auto properties = [](const fg::Schema& s) {
+    const json schema = json::parse(s.text);  // alive while its items are iterated
     std::vector<std::string> names;
-    for (const auto& [name, _] : json::parse(s.text)["properties"].items()) names.push_back(name);
+    for (const auto& [name, _] : schema["properties"].items()) names.push_back(name);
     return names;
   };
   const json raw = fg::image_message(image("bgr8", 2, 2));
