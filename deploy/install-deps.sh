@@ -24,7 +24,7 @@ PACKAGES=(
   libopencv-dev                          # rendering and perception
   nlohmann-json3-dev                     # JSON configs, sample <-> JSON, model headers
   libgtest-dev libgmock-dev              # unit and topic-level tests
-  libsqlite3-dev sqlite3                 # recorder storage (embedded, WAL)
+  libsqlite3-dev sqlite3                 # recorder storage (embedded)
   libzstd-dev liblz4-dev zlib1g-dev      # MCAP recordings: zstd/lz4 chunks, CRC-32 (common/mcap)
   libcli11-dev                           # command lines with --help
   libspdlog-dev                          # structured logs on stderr

@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
       {
           .name = "recorder",
           .description =
-              "Record topics into an SQLite recording (WAL), report on it, replay it, export it",
+              "Record topics into a recording (SQLite or MCAP), report on it, replay it, export it",
           .schema = runtime::ConfigSchema()
                         .number("batch_period_s", 0.1, "seconds per write transaction", 0.01, 10.0)
                         .number("max_queued_mib", 128.0,

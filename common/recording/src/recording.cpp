@@ -60,14 +60,19 @@ Writer::Writer(const std::string& path) : path_(path) {
   std::filesystem::remove(path);
   std::filesystem::remove(path + "-wal");
   std::filesystem::remove(path + "-shm");
+  std::filesystem::remove(path + "-journal");
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     throw RecordingError("recording " + path + ": cannot create: " + message);
   }
-  // WAL: readers never block the writer, and a crash leaves committed batches intact.
-  exec(db_, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;", path_);
+  // Frames are appended, never rewritten: with a rollback journal a batch's pages are written once
+  // (the journal holds only the few pages a commit changes; WAL wrote every page twice, once more
+  // at its checkpoint) and 64 KiB pages cut a frame's overflow chain sixteenfold. A killed
+  // process still leaves every committed batch: the next open rolls back the one in flight.
+  exec(db_, "PRAGMA page_size=65536; PRAGMA journal_mode=TRUNCATE; PRAGMA synchronous=NORMAL;",
+       path_);
   exec(db_,
        "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
        "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT UNIQUE, type_name TEXT, qos TEXT);"
@@ -153,7 +158,8 @@ void Writer::set_stats(const std::string& topic, const TopicStats& st) {
 
 Reader::Reader(const std::string& path) : path_(path) {
   if (!std::filesystem::exists(path)) throw RecordingError("recording " + path + ": no such file");
-  // Read-write open (not read-only) so SQLite can replay a WAL left by a killed recorder.
+  // Read-write open (not read-only) so SQLite can roll back the batch a killed recorder left in
+  // flight (or replay the WAL of a recording made in WAL mode).
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);

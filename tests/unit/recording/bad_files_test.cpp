@@ -130,9 +130,18 @@ TEST(RecordingBadFiles, TruncatedFileIsAnErrorNotAShortRead) {
 TEST(RecordingBadFiles, CorruptPagesAreAnError) {
   const fs::path p = write_recording("corrupt.sqlite", 200);
   {
+    // A whole page in the middle of the file, from its start: its header is garbage too.
     std::fstream f(p, std::ios::binary | std::ios::in | std::ios::out);
-    f.seekp(static_cast<std::streamoff>(fs::file_size(p) / 2));
-    const std::string garbage(8192, '\xA5');
+    unsigned char size_field[2] = {};
+    f.seekg(16);  // the page size, big-endian, in SQLite's file header
+    f.read(reinterpret_cast<char*>(size_field), 2);
+    const std::uintmax_t field = (std::uintmax_t{size_field[0]} << 8U) | size_field[1];
+    const std::uintmax_t page = field == 1 ? 65536 : field;  // 1 stands for 65536
+    ASSERT_GE(page, 512u);
+    const std::uintmax_t pages = fs::file_size(p) / page;
+    ASSERT_GE(pages, 3u);
+    f.seekp(static_cast<std::streamoff>(pages / 2 * page));
+    const std::string garbage(page, '\xA5');
     f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
   }
   expect_error(p, "corrupt");
