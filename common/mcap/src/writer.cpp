@@ -97,10 +97,14 @@ Writer::~Writer() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void Writer::emit(const std::vector<std::uint8_t>& bytes) {
+void Writer::emit(std::span<const std::uint8_t> bytes) {
+  emit(bytes, detail::crc32(bytes));
+}
+
+void Writer::emit(std::span<const std::uint8_t> bytes, std::uint32_t crc_of_bytes) {
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
     throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
-  data_crc_ = detail::crc32(bytes, data_crc_);
+  data_crc_ = detail::crc32_combine(data_crc_, crc_of_bytes, bytes.size());
   offset_ += bytes.size();
 }
 
@@ -175,23 +179,30 @@ void Writer::close_chunk() {
   index.chunk_start_offset = offset_;
   index.compression = options_.compression;
   index.uncompressed_size = chunk_.size();
-  const std::vector<std::uint8_t> packed = detail::compress(options_.compression, chunk_);
-  index.compressed_size = packed.size();
+  // Uncompressed, the records are written as they are and their CRC is the data section's too:
+  // one pass over the bytes, no copy.
+  const std::uint32_t records_crc = detail::crc32(chunk_);
+  std::vector<std::uint8_t> packed;
+  if (options_.compression != Compression::none)
+    packed = detail::compress(options_.compression, chunk_);
+  const std::span<const std::uint8_t> body =
+      options_.compression == Compression::none ? std::span<const std::uint8_t>(chunk_) : packed;
+  index.compressed_size = body.size();
 
-  std::vector<std::uint8_t> rec;
-  rec.reserve(packed.size() + 64);
-  ByteWriter w(rec);
-  const std::size_t at = w.begin_record(Opcode::chunk);
+  const std::string_view compression = compression_name(options_.compression);
+  std::vector<std::uint8_t> head;
+  ByteWriter w(head);
+  w.u8(static_cast<std::uint8_t>(Opcode::chunk));
+  w.u64(8 + 8 + 8 + 4 + 4 + compression.size() + 8 + body.size());
   w.u64(chunk_start_ns_);
   w.u64(chunk_end_ns_);
   w.u64(chunk_.size());
-  w.u32(detail::crc32(chunk_));
-  w.string(compression_name(options_.compression));
-  w.u64(packed.size());
-  w.raw(packed);
-  w.end_record(at);
-  emit(rec);
-  index.chunk_length = rec.size();
+  w.u32(records_crc);
+  w.string(compression);
+  w.u64(body.size());
+  emit(head);
+  emit(body, options_.compression == Compression::none ? records_crc : detail::crc32(body));
+  index.chunk_length = head.size() + body.size();
   write_message_indexes(index);
   chunk_indexes_.push_back(std::move(index));
   ++stats_.chunk_count;

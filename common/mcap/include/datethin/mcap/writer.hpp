@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,8 @@ class Writer {
   [[nodiscard]] std::uint64_t bytes_written() const { return offset_; }
 
  private:
-  void emit(const std::vector<std::uint8_t>& bytes);
+  void emit(std::span<const std::uint8_t> bytes);
+  void emit(std::span<const std::uint8_t> bytes, std::uint32_t crc_of_bytes);
   void write_message_indexes(ChunkIndex& index);
   void write_summary();
 
