@@ -148,7 +148,7 @@ std::optional<Eigen::Isometry3d> GeneratorLogic::camera_pose(std::int64_t monoto
 void GeneratorLogic::schedule(const Instant& now, const Readers& readers, GeneratorEvents& events) {
   const auto count = static_cast<std::size_t>(settings_.count);
   const double now_s = now.elapsed_s;
-  while (next_index_ < count) {
+  for (std::size_t framed = 0; next_index_ < count && framed < kMaxFramesPerTick;) {
     if (offer_of(settings_.first_id + next_index_) != Offer::full) {
       offer_bunch(next_index_++, now, readers, events);  // no frame, so no slot of the schedule
       continue;
@@ -167,6 +167,7 @@ void GeneratorLogic::schedule(const Instant& now, const Readers& readers, Genera
     }
     offer_bunch(next_index_++, now, readers, events);
     ++slots_used_;
+    ++framed;
   }
 }
 

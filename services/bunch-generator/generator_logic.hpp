@@ -115,6 +115,12 @@ using GeneratorEvent = std::variant<LogLine, ErrorReport, dds::InputRefusal, Cou
 // What one call asks the node to do, to be done in this order.
 using GeneratorEvents = std::vector<GeneratorEvent>;
 
+// A generator behind its schedule (rendering slower than the rate) catches up a few frames per
+// tick, not all of them at once: each frame is rendered and written before the node's loop takes
+// its readers again, and a tick of hundreds of overdue frames left the TaskOutcomes untaken for
+// tens of seconds, so no truth was disposed and the readers' instance limits filled.
+inline constexpr std::size_t kMaxFramesPerTick = 2;
+
 class GeneratorLogic {
  public:
   // `ended_before_restart`: the ended ledger's bunches; a resumed batch does not offer those of

@@ -166,6 +166,21 @@ TEST_F(GeneratorLogicTest, RateScheduleOffersOneBunchPerPeriod) {
   EXPECT_THAT(offered(tick(5.0)), IsEmpty());
 }
 
+TEST_F(GeneratorLogicTest, ScheduleBehindCatchesUpAFewFramesPerTick) {
+  settings_.count = 10;
+  EXPECT_THAT(offered(tick(0.0)), ElementsAre(1u));
+  // At 2 Hz, 4 s later eight more are due: they come kMaxFramesPerTick a tick, in order.
+  std::vector<std::uint64_t> caught_up;
+  for (int i = 0; i < 4; ++i) {
+    const std::vector<std::uint64_t> ids = offered(tick(4.0 + 0.01 * i));
+    EXPECT_EQ(ids.size(), kMaxFramesPerTick);
+    caught_up.insert(caught_up.end(), ids.begin(), ids.end());
+  }
+  EXPECT_THAT(caught_up, ElementsAre(2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u));
+  EXPECT_THAT(offered(tick(4.1)), IsEmpty());
+  EXPECT_THAT(offered(tick(4.5)), ElementsAre(10u));
+}
+
 TEST_F(GeneratorLogicTest, FullOfferCarriesTheSeedAndCombinationAndKeepsTheBunchForReoffers) {
   const std::vector<BunchOffer> offers = events_of<BunchOffer>(tick(0.0));
   ASSERT_EQ(offers.size(), 1u);
