@@ -2,9 +2,11 @@
 // (900 KiB, a 640x480 bgr8 CameraFrame) as fast as each format takes them, in the recorder's
 // batches, and counts ingest = sample bytes accepted per second including a final fdatasync, with
 // compression off. Beside it, the disk's sequential rate: dd bs=4M conv=fdatasync over as many
-// bytes, in the same run and folder. Ratios to dd are the figures to read.
+// bytes, in the same run and folder. Ratios to dd are the figures to read: this machine's disk sits
+// behind a host cache, so dd alone varies twofold between runs; each round measures dd and both
+// formats back to back, and the median of the rounds' ratios is the figure.
 //
-//   recording_ingest [--dir DIR] [--mib N] [--sample-kib K] [--batch N]
+//   recording_ingest [--dir DIR] [--mib N] [--sample-kib K] [--batch N] [--rounds R]
 #include "datethin/recording/mcap_recording.hpp"
 #include "datethin/recording/recording.hpp"
 
@@ -13,6 +15,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -30,6 +33,17 @@ struct Options {
   int mib = 2048;
   int sample_kib = 900;
   int batch = 10;
+  int rounds = 3;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
+}
+
+struct Round {
+  double dd = 0.0, sqlite = 0.0, mcap = 0.0;  // MiB/s
 };
 
 void sync_file(const fs::path& path) {
@@ -78,41 +92,53 @@ double ingest_mib_s(Writer& w, const fs::path& path, const Options& o) {
   return static_cast<double>(written * sample_bytes) / (1024.0 * 1024.0) / s;
 }
 
+Round measure_round(const fs::path& dir, const Options& o) {
+  Round r;
+  r.dd = dd_mib_s(dir, o.mib);
+  {
+    const fs::path p = dir / "ingest.db";
+    datethin::recording::Writer w(p.string());
+    r.sqlite = ingest_mib_s(w, p, o);
+  }
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+    fs::remove(dir / (std::string("ingest.db") + suffix));
+  {
+    const fs::path p = dir / "ingest.mcap";
+    datethin::recording::McapWriter w(p.string(), "module datethin { };",
+                                      datethin::mcap::Compression::none);
+    r.mcap = ingest_mib_s(w, p, o);
+  }
+  fs::remove(dir / "ingest.mcap");
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"the recording formats' ingest at saturation, beside dd conv=fdatasync"};
   app.add_option("--dir", o.dir, "folder on the disk to measure (files are removed after)");
-  app.add_option("--mib", o.mib, "MiB per format")->check(CLI::Range(64, 1 << 20));
+  app.add_option("--mib", o.mib, "MiB per format and round")->check(CLI::Range(64, 1 << 20));
   app.add_option("--sample-kib", o.sample_kib, "sample size")->check(CLI::Range(1, 16384));
   app.add_option("--batch", o.batch, "samples per batch (one transaction or chunk)")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--rounds", o.rounds, "rounds of dd, SQLite, MCAP")->check(CLI::Range(1, 100));
   CLI11_PARSE(app, argc, argv);
   const fs::path dir(o.dir);
   fs::create_directories(dir);
-  std::cerr << "recording_ingest: " << o.mib << " MiB per run in " << dir << "\n";
-  const double dd = dd_mib_s(dir, o.mib);
-  double sqlite = 0.0, mcap = 0.0;
-  {
-    const fs::path p = dir / "ingest.db";
-    fs::remove(p);
-    datethin::recording::Writer w(p.string());
-    sqlite = ingest_mib_s(w, p, o);
+  std::cerr << "recording_ingest: " << o.rounds << " rounds of " << o.mib << " MiB per format in "
+            << dir << "\n";
+  std::printf("round  dd MiB/s  sqlite MiB/s (x dd)  mcap MiB/s (x dd)\n");
+  std::vector<double> sqlite_ratio, mcap_ratio;
+  for (int i = 1; i <= o.rounds; ++i) {
+    const Round r = measure_round(dir, o);
+    const double sq = r.dd > 0 ? r.sqlite / r.dd : 0.0, mc = r.dd > 0 ? r.mcap / r.dd : 0.0;
+    sqlite_ratio.push_back(sq);
+    mcap_ratio.push_back(mc);
+    std::printf("%5d  %8.1f  %12.1f (%.2fx)  %10.1f (%.2fx)\n", i, r.dd, r.sqlite, sq, r.mcap, mc);
+    std::fflush(stdout);
   }
-  for (const char* suffix : {"", "-wal", "-shm"})
-    fs::remove(dir / (std::string("ingest.db") + suffix));
-  {
-    const fs::path p = dir / "ingest.mcap";
-    datethin::recording::McapWriter w(p.string(), "module datethin { };",
-                                      datethin::mcap::Compression::none);
-    mcap = ingest_mib_s(w, p, o);
-  }
-  fs::remove(dir / "ingest.mcap");
-  std::printf("disk (dd bs=4M conv=fdatasync)   %8.1f MiB/s\n", dd);
-  std::printf("sqlite recording                %8.1f MiB/s  %.2fx dd\n", sqlite,
-              dd > 0 ? sqlite / dd : 0.0);
-  std::printf("mcap recording (no compression) %8.1f MiB/s  %.2fx dd\n", mcap,
-              dd > 0 ? mcap / dd : 0.0);
+  std::printf("median ingest / dd: sqlite %.2fx, mcap (no compression) %.2fx\n",
+              median(sqlite_ratio), median(mcap_ratio));
   return 0;
 }
