@@ -26,6 +26,7 @@ BUILD=1
 ALLOW_MISSING=0
 PLANNER_CONFIG=""
 SCALE=1
+RECORDING_FORMAT=sqlite
 JOBS="${JOBS:-2}"
 
 usage() {
@@ -38,7 +39,8 @@ Options:
   --count N              bunches in the batch (default $COUNT)
   --seed S               run seed: the same seed gives the same bunches (default $SEED)
   --sway                 bunches swing while the arm approaches; the planner re-plans
-  --out DIR              run folder: recording.db, report/, stack.log (default build/main-job/<time>)
+  --out DIR              run folder: recording.db (or .mcap), report/, stack.log (default build/main-job/<time>)
+  --recording-format F   sqlite (default) or mcap: the recorder's file (recorder record --format)
   --models DIR           meta-mapper model folder (default models/ in the repo)
   --allow-missing-models start even without a model per whorl x epoch (those tasks are rejected)
   --domain N             DDS domain id of the run (default $DOMAIN; the tests use 100..229)
@@ -75,6 +77,7 @@ while [ $# -gt 0 ]; do
     --planner-config) PLANNER_CONFIG="${2:?--planner-config needs a file}"; shift 2 ;;
     --size) WIDTH="${2%x*}"; HEIGHT="${2#*x}"; shift 2 ;;
     --scale) SCALE="${2:?--scale needs a value}"; shift 2 ;;
+    --recording-format) RECORDING_FORMAT="${2:?--recording-format needs sqlite or mcap}"; shift 2 ;;
     --no-install) INSTALL=0; shift ;;
     --no-build) BUILD=0; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -86,6 +89,7 @@ done
 [[ "$DOMAIN" =~ ^[0-9]+$ && "$DOMAIN" -le 230 ]] || die "--domain must be 0..230, got '$DOMAIN'"
 [[ "$WIDTH" =~ ^[0-9]+$ && "$HEIGHT" =~ ^[0-9]+$ ]] || die "--size must be WIDTHxHEIGHT, e.g. 640x480"
 [[ "$SCALE" =~ ^[0-9]+$ && "$SCALE" -ge 1 && "$SCALE" -le 9 ]] || die "--scale must be 1..9, got '$SCALE'"
+[[ "$RECORDING_FORMAT" =~ ^(sqlite|mcap)$ ]] || die "--recording-format must be sqlite or mcap, got '$RECORDING_FORMAT'"
 # One arm runs one thinning motion at a time: a 2 s approach, the 0.5 s stroke, 0.1 s dwell, 0.5 s
 # retreat and 0.3 s settling (docs/tdmp-planner.md), 3.4 s: about 0.28 bunches per simulated second
 # keep its queue short, so end-to-end times stay those of one bunch; N arms take N times that.
@@ -138,9 +142,9 @@ fi
 if [ -z "$OUT" ]; then OUT="$ROOT/build/main-job/$(date +%Y%m%d-%H%M%S)"; fi
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
-RECORDING="$OUT/recording.db"
+RECORDING="$OUT/recording.$([ "$RECORDING_FORMAT" = mcap ] && echo mcap || echo db)"
 LOG="$OUT/stack.log"
-rm -f "$RECORDING" "$RECORDING-wal" "$RECORDING-shm"
+rm -f "$RECORDING" "$RECORDING-wal" "$RECORDING-shm" "$RECORDING-journal"
 
 # The generator's camera stands 0.5 m behind the arm's base: the bunch, 1.6 m in front of the
 # camera (the distance the datasets are rendered at), then hangs 1.1 m in front of the base, inside
@@ -161,7 +165,7 @@ step "run: $COUNT bunches (seed $SEED$([ "$SWAY" = 1 ] && echo ', swaying')), do
 echo "log: $LOG"
 # A service killed mid-batch restarts (up to 3 times) and the batch goes on (docs/services.md, Faults).
 "$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 3 --scale "$SCALE" \
-  --extra "recorder=--out $RECORDING" \
+  --extra "recorder=--out $RECORDING --format $RECORDING_FORMAT" \
   --extra "meta-mapper=$MAPPER_ARGS" \
   --extra "$CLOCK_OWNER=--rate-factor $RATE_FACTOR" \
   --extra "tdmp-planner=${PLANNER_CONFIG:+--config $PLANNER_CONFIG}" \

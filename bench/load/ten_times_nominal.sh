@@ -20,6 +20,7 @@ FRAME_RATE=100
 SIZE=640x480
 DOMAIN=63
 OUT=""
+FORMAT=sqlite
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_TOTAL="$2"; shift 2 ;;
@@ -27,6 +28,7 @@ while [ $# -gt 0 ]; do
     --size) SIZE="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
+    --recording-format) FORMAT="$2"; shift 2 ;;
     -h|--help) sed -n 2,15p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "ten_times_nominal.sh: unknown option $1" >&2; exit 2 ;;
   esac
@@ -38,12 +40,12 @@ export CYCLONEDDS_URI="file://$ROOT/deploy/cyclonedds-loopback.xml"
 COUNT=$((SECONDS_TOTAL * FRAME_RATE))
 BUNCH_RATE=$(awk -v f="$FRAME_RATE" 'BEGIN { printf "%.4f", f / 20.0 }')
 
-echo "== load: $COUNT bunches at $FRAME_RATE frames/s for $SECONDS_TOTAL s, $SIZE, domain $DOMAIN, out $OUT"
+echo "== load: $COUNT bunches at $FRAME_RATE frames/s for $SECONDS_TOTAL s, $SIZE, $FORMAT recording, domain $DOMAIN, out $OUT"
 "$BIN/datethin-topic" --domain "$DOMAIN" echo ServiceStatus --timeout $((SECONDS_TOTAL * 4 + 120)) \
   >"$OUT/status.jsonl" 2>/dev/null &
 ECHO=$!
 bash "$ROOT/scripts/run.sh" --no-install --no-build --count "$COUNT" --bunch-rate "$BUNCH_RATE" --size "$SIZE" \
-  --rate-factor 20 --domain "$DOMAIN" --out "$OUT/run" >"$OUT/run.log" 2>&1 &
+  --rate-factor 20 --domain "$DOMAIN" --recording-format "$FORMAT" --out "$OUT/run" >"$OUT/run.log" 2>&1 &
 RUN=$!
 trap 'kill -INT $RUN 2>/dev/null || true; kill $ECHO 2>/dev/null || true' INT TERM
 T0=$SECONDS
@@ -67,7 +69,7 @@ kill "$ECHO" 2>/dev/null || true
 wait "$ECHO" 2>/dev/null || true
 echo "  run.sh exit $RUN_RC after $((SECONDS - T0)) s (log $OUT/run.log)"
 grep -E "^bunches|STATUS_|^throughput" "$OUT/run.log" | sed 's/^/  /' | head -12 || true
-"$BIN/recorder" info "$OUT/run/recording.db" >"$OUT/recording-info.txt" 2>&1 || true
+"$BIN/recorder" info "$OUT/run/recording.$([ "$FORMAT" = mcap ] && echo mcap || echo db)" >"$OUT/recording-info.txt" 2>&1 || true
 
 /usr/bin/python3 - "$OUT" "$SECONDS_TOTAL" <<'PYEOF'
 import csv, json, sys, collections

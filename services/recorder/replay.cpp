@@ -36,13 +36,6 @@ std::string completeness_of(const recording::McapReader& rec) {
   return "no (cut short, the recorder did not close it: read up to its last whole chunk)";
 }
 
-// Calls `use(reader)` with the reader for `file`'s format (MCAP or the SQLite recording).
-template <class Use>
-int with_recording(const std::string& file, const Use& use) {
-  if (recording::is_mcap(file)) return use(recording::McapReader(file));
-  return use(recording::Reader(file));
-}
-
 template <class Recording>
 int info_of(const Recording& rec, const std::string& file, std::ostream& out) {
   const auto topics = rec.topics();
@@ -144,11 +137,11 @@ int play_from(const Recording& rec, const dds::Participant& participant, const P
 }  // namespace
 
 int info(const std::string& file, std::ostream& out) {
-  return with_recording(file, [&](const auto& rec) { return info_of(rec, file, out); });
+  return recording::with_recording(file, [&](const auto& rec) { return info_of(rec, file, out); });
 }
 
 int play(const dds::Participant& participant, const PlayOptions& o, std::ostream& log) {
-  return with_recording(o.file,
+  return recording::with_recording(o.file,
                         [&](const auto& rec) { return play_from(rec, participant, o, log); });
 }
 
@@ -213,7 +206,7 @@ int export_jsonl(const Recording& rec, const std::string& file, const std::strin
 }  // namespace
 
 int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log) {
-  return with_recording(file,
+  return recording::with_recording(file,
                         [&](const auto& rec) { return export_jsonl(rec, file, out_dir, log); });
 }
 

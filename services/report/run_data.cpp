@@ -10,7 +10,7 @@
 #include "datethin/dds/raw.hpp"
 #include "datethin/dds/registry.hpp"
 #include "datethin/dds/sample.hpp"
-#include "datethin/recording/recording.hpp"
+#include "datethin/recording/mcap_recording.hpp"
 
 #include <set>
 
@@ -226,12 +226,13 @@ std::optional<std::int64_t> cut_source_ns(const RunData& run, std::uint64_t task
 
 RunData read_run(const std::string& path) {
   RunData run;
-  const recording::Reader file(path);
-  dds::require_contract(file, path);
-  Reader reader(run);
-  file.for_each({}, 0, [&](const recording::Sample& s) {
-    reader.on(s);
-    return true;
+  recording::with_recording(path, [&](const auto& file) {
+    dds::require_contract(file, path);
+    Reader reader(run);
+    file.for_each({}, 0, [&](const recording::Sample& s) {
+      reader.on(s);
+      return true;
+    });
   });
   return run;
 }

@@ -67,4 +67,12 @@ class McapReader {
   std::map<std::string, std::string> meta_;
 };
 
+// Calls `use(reader)` with the reader of `path`'s format (McapReader or the SQLite Reader) and
+// returns what it returns: what reads a recording reads either format.
+template <class Use>
+auto with_recording(const std::string& path, const Use& use) {
+  if (is_mcap(path)) return use(McapReader(path));
+  return use(Reader(path));
+}
+
 }  // namespace datethin::recording
