@@ -233,6 +233,16 @@ class McapRecord : public test_support::TempDirTest {
     }
     return file;
   }
+  // The recorder's own JSON-lines export of `file` (it reads MCAP too); its folder.
+  fs::path exported_jsonl(const fs::path& file) {
+    const fs::path out = temp_dir_ / "jsonl";
+    std::string err;
+    const ExitStatus st =
+        run_to_end(bin_path("recorder"), {"export", file.string(), "--out", out.string()},
+                   std::nullopt, 60s, nullptr, &err);
+    EXPECT_EQ(st.code, 0) << err;
+    return out;
+  }
   std::string info(const fs::path& file) {
     std::string out, err;
     const ExitStatus st =
@@ -244,11 +254,15 @@ class McapRecord : public test_support::TempDirTest {
 
 TEST_F(McapRecord, ACleanStopGivesAFileTheThirdPartyIndexedReaderOpens) {
   const fs::path file = record(false);
-  const nlohmann::json report = third_party_report(file);
+  const nlohmann::json report =
+      third_party_report(file, {"--against", exported_jsonl(file).string()});
   ASSERT_TRUE(report.is_object());
   EXPECT_EQ(report["topics"]["TaskCancel"]["count"], 200);
   EXPECT_EQ(report["topics"]["TaskCancel"]["decoded"], 200);
   EXPECT_EQ(report["statistics"]["message_count"], "200");
+  EXPECT_EQ(report["compared"]["TaskCancel"]["compared"], 200);
+  EXPECT_EQ(report["compared"]["TaskCancel"]["mismatches"], 0)
+      << report["compared"]["TaskCancel"]["first_mismatch"].dump();
   const std::string out = info(file);
   EXPECT_THAT(out, testing::HasSubstr("format:   mcap"));
   EXPECT_THAT(out, testing::HasSubstr("complete: yes"));
@@ -266,8 +280,12 @@ TEST_F(McapRecord, AfterKillNineEveryFinishedBatchReadsAndInfoSaysIncomplete) {
   // At most the batch in flight (about 100 ms) may be lost; all 200 were sent 400 ms before.
   EXPECT_GT(count, 150U);
   EXPECT_LE(count, 200U);
-  const nlohmann::json report = third_party_report(file, {"--stream"});
+  const nlohmann::json report =
+      third_party_report(file, {"--stream", "--against", exported_jsonl(file).string()});
   ASSERT_TRUE(report.is_object());
   EXPECT_FALSE(report["complete"]);
   EXPECT_EQ(report["topics"]["TaskCancel"]["count"], count) << "the MCAP reader reads as far";
+  EXPECT_EQ(report["compared"]["TaskCancel"]["compared"], count);
+  EXPECT_EQ(report["compared"]["TaskCancel"]["mismatches"], 0)
+      << report["compared"]["TaskCancel"]["first_mismatch"].dump();
 }

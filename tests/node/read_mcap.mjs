@@ -4,8 +4,9 @@
 //
 //   node read_mcap.mjs FILE.mcap             indexed read: footer, summary, chunk and message indexes
 //   node read_mcap.mjs FILE.mcap --stream    front to back, for a file cut short (no summary)
-//   node read_mcap.mjs FILE.mcap --against D  also hold every message, field by field, against
-//                                             `recorder export`'s JSON lines in folder D
+//   node read_mcap.mjs FILE.mcap [--stream] --against D
+//                                            also hold every message, field by field, against
+//                                            `recorder export`'s JSON lines in folder D
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { loadDecompressHandlers } from "@mcap/support";
 import { parseIDL } from "@foxglove/omgidl-parser";
@@ -14,11 +15,22 @@ import { open, readFile } from "node:fs/promises";
 import { existsSync, readFileSync } from "node:fs";
 import { crc32 } from "node:zlib";
 
-const [file, mode, againstDir] = process.argv.slice(2);
-if (!file || (mode && mode !== "--stream" && mode !== "--against") || (mode === "--against") !== !!againstDir) {
-  console.error("usage: node read_mcap.mjs FILE.mcap [--stream | --against JSONL_DIR]");
+function parseArgs(args) {
+  const out = { file: null, stream: false, againstDir: null };
+  for (let i = 0; i < args.length; ++i) {
+    if (args[i] === "--stream") out.stream = true;
+    else if (args[i] === "--against" && i + 1 < args.length) out.againstDir = args[++i];
+    else if (!out.file && !args[i].startsWith("--")) out.file = args[i];
+    else return null;
+  }
+  return out.file ? out : null;
+}
+const parsed = parseArgs(process.argv.slice(2));
+if (!parsed) {
+  console.error("usage: node read_mcap.mjs FILE.mcap [--stream] [--against JSONL_DIR]");
   process.exit(2);
 }
+const { file, stream, againstDir } = parsed;
 
 // ---- one normal form for a decoded message and for a JSON-lines sample -------------------------
 // 64-bit integers as decimal strings, enums by name, floats by their IEEE-754 bits (NaN and the
@@ -235,7 +247,7 @@ async function streamed() {
 }
 
 try {
-  const report = mode === "--stream" ? await streamed() : await indexed();
+  const report = stream ? await streamed() : await indexed();
   report.topics = topics;
   if (againstDir) {
     for (const [topic, e] of against) if (e.next < e.lines.length) { e.mismatches++; e.first_mismatch ??= "fewer messages than lines"; }
