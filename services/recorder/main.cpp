@@ -32,9 +32,13 @@ void add_record_and_info(CLI::App& app, Commands& c) {
   c.record_cmd->add_option("--duration", c.rec.duration_s, "stop after this many seconds");
   c.record_cmd
       ->add_option("--format", c.rec.format,
-                   "sqlite (default: WAL, what play and the report read fastest) or mcap "
-                   "(what Foxglove and the MCAP tools open)")
+                   "sqlite (default: each sample's writer and 64-bit sequence, SQL) or mcap "
+                   "(what Foxglove and the MCAP tools open; README, recorder)")
       ->check(CLI::IsMember({"sqlite", "mcap"}));
+  c.record_cmd
+      ->add_option("--compression", c.rec.compression,
+                   "mcap chunks: zstd (default), lz4, none (the ingest bench's)")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
 
   c.info_cmd = app.add_subcommand("info", "topics, types, counts, time span, size, per-topic loss");
   c.info_cmd->add_option("file", c.info_file, "recording file")->required();

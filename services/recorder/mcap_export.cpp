@@ -21,14 +21,14 @@
 
 namespace datethin::recorder {
 
-namespace {
-
 mcap::Compression compression_named(const std::string& name) {
   if (name == "zstd") return mcap::Compression::zstd;
   if (name == "lz4") return mcap::Compression::lz4;
   if (name == "none") return mcap::Compression::none;
   throw std::invalid_argument("--compression " + name + ": zstd, lz4 or none");
 }
+
+namespace {
 
 std::uint64_t time_or_zero(std::int64_t ns) {
   return ns > 0 ? static_cast<std::uint64_t>(ns) : 0;

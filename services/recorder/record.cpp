@@ -73,9 +73,11 @@ class FileSink final : public Sink {
   File file_;
 };
 
-std::unique_ptr<Sink> open_sink(const std::string& path, const std::string& format) {
-  if (format == "mcap")
-    return std::make_unique<FileSink<recording::McapWriter>>(path, std::string(kIdlText));
+std::unique_ptr<Sink> open_sink(const std::string& path, const RecordOptions& o) {
+  if (o.format == "mcap") {
+    return std::make_unique<FileSink<recording::McapWriter>>(path, std::string(kIdlText),
+                                                             compression_named(o.compression));
+  }
   return std::make_unique<FileSink<recording::Writer>>(path);
 }
 
@@ -311,7 +313,7 @@ int record(dds::ServiceNode& node, const RecordOptions& o) {
   if (path != o.out)
     node.log().warn("\"output exists, not overwritten\" wanted={} out={}", runtime::quoted(o.out),
                     runtime::quoted(path));
-  const std::unique_ptr<Sink> sink = open_sink(path, o.format);
+  const std::unique_ptr<Sink> sink = open_sink(path, o);
   Sink& file = *sink;
   file.set_meta("recorder_instance", node.instance());
   file.set_meta("started_wall_ns", std::to_string(runtime::wall_now_ns()));

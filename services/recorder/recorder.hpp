@@ -3,6 +3,7 @@
 // info, play and export work on a file.
 
 #include "datethin/dds/node.hpp"
+#include "datethin/mcap/mcap.hpp"
 
 #include <cstdint>
 #include <iosfwd>
@@ -20,6 +21,7 @@ struct RecordOptions {
   double max_queued_mib =
       128.0;  // samples waiting for the disk; beyond it they are dropped, counted
   std::string format = "sqlite";  // sqlite (the default) or mcap
+  std::string compression = "zstd";  // mcap chunks: zstd, lz4 or none
 };
 
 struct PlayOptions {
@@ -43,6 +45,10 @@ struct ExportOptions {
 // unknown name.
 std::vector<std::string> select_topics(const std::vector<std::string>& topics,
                                        const std::vector<std::string>& exclude);
+
+// The MCAP chunk compression named on the command line (zstd, lz4, none); throws
+// std::invalid_argument for another name.
+mcap::Compression compression_named(const std::string& name);
 
 int record(dds::ServiceNode& node, const RecordOptions& options);
 int info(const std::string& file, std::ostream& out);
