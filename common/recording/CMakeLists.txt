@@ -1,4 +1,4 @@
-# Recordings: an SQLite file in WAL mode holding serialized samples with their time stamps and
+# Recordings: an SQLite file (rollback journal, 64 KiB pages) holding serialized samples with their time stamps and
 # writer identity, or an MCAP file (mcap_recording.hpp). Pure C++ (no DDS): the recorder service
 # feeds it bytes.
 add_library(datethin_recording STATIC src/recording.cpp src/mcap_recording.cpp)
