@@ -42,7 +42,8 @@ mcap::WriterOptions recording_options(mcap::Compression compression) {
   mcap::WriterOptions o;
   o.library = "datethin recorder";
   o.compression = compression;
-  o.chunk_size_bytes = std::numeric_limits<std::size_t>::max();  // one chunk per batch
+  // A batch ends its chunk; a large batch (a burst of frames) is cut at the default size too, so
+  // each chunk is still in the cache when it is checksummed and written.
   return o;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // A recording as an MCAP file (`recorder record --format mcap`): the topics, samples, meta and
 // per-topic statistics of the SQLite recording (recording.hpp), in the file the robotics tools
-// open. Each batch is a chunk of its own, so a recorder killed with SIGKILL leaves every batch but
-// the one in flight; the reader reads such a file to its last whole chunk and says it is
-// incomplete. Meta entries are Metadata records named "datethin.meta" (written as they are set),
+// open. Each batch ends a chunk (a large one is cut into chunks of 4 MiB), so a recorder killed
+// with SIGKILL leaves every batch but the one in flight; the reader reads such a file to its last
+// whole chunk and says it is incomplete. Meta entries are Metadata records named "datethin.meta" (written as they are set),
 // the statistics one named "datethin.topic_stats" (at close).
 
 #include "datethin/mcap/writer.hpp"
