@@ -20,7 +20,7 @@ struct RecordOptions {
   double batch_period_s = 0.1;  // one transaction per period: at most this much is lost on kill -9
   double max_queued_mib =
       128.0;  // samples waiting for the disk; beyond it they are dropped, counted
-  std::string format = "sqlite";  // sqlite (the default) or mcap
+  std::string format = "sqlite";     // sqlite (the default) or mcap
   std::string compression = "zstd";  // mcap chunks: zstd, lz4 or none
 };
 

@@ -141,8 +141,8 @@ int info(const std::string& file, std::ostream& out) {
 }
 
 int play(const dds::Participant& participant, const PlayOptions& o, std::ostream& log) {
-  return recording::with_recording(o.file,
-                        [&](const auto& rec) { return play_from(rec, participant, o, log); });
+  return recording::with_recording(
+      o.file, [&](const auto& rec) { return play_from(rec, participant, o, log); });
 }
 
 namespace {
@@ -206,8 +206,8 @@ int export_jsonl(const Recording& rec, const std::string& file, const std::strin
 }  // namespace
 
 int export_recording(const std::string& file, const std::string& out_dir, std::ostream& log) {
-  return recording::with_recording(file,
-                        [&](const auto& rec) { return export_jsonl(rec, file, out_dir, log); });
+  return recording::with_recording(
+      file, [&](const auto& rec) { return export_jsonl(rec, file, out_dir, log); });
 }
 
 }  // namespace datethin::recorder

@@ -3,8 +3,8 @@
 // per-topic statistics of the SQLite recording (recording.hpp), in the file the robotics tools
 // open. Each batch ends a chunk (a large one is cut into chunks of 4 MiB), so a recorder killed
 // with SIGKILL leaves every batch but the one in flight; the reader reads such a file to its last
-// whole chunk and says it is incomplete. Meta entries are Metadata records named "datethin.meta" (written as they are set),
-// the statistics one named "datethin.topic_stats" (at close).
+// whole chunk and says it is incomplete. Meta entries are Metadata records named "datethin.meta"
+// (written as they are set), the statistics one named "datethin.topic_stats" (at close).
 
 #include "datethin/mcap/writer.hpp"
 #include "datethin/recording/recording.hpp"

@@ -1,6 +1,7 @@
 #pragma once
-// A recording file. SQLite with a rollback journal and 64 KiB pages, one transaction per batch: a process killed at any moment
-// leaves a file that opens without a repair step, losing at most the batch in flight.
+// A recording file. SQLite with a rollback journal and 64 KiB pages, one transaction per batch: a
+// process killed at any moment leaves a file that opens without a repair step, losing at most the
+// batch in flight.
 //
 // Tables: meta(key, value); topics(id, name, type_name, qos); samples(id, topic_id,
 // source_time_ns, receive_time_ns, writer, sequence_number, data); topic_stats(topic_id,
