@@ -26,6 +26,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev              # unit and topic-level tests
   libsqlite3-dev sqlite3                 # recorder storage (embedded)
   libzstd-dev liblz4-dev zlib1g-dev      # MCAP recordings: zstd/lz4 chunks, CRC-32 (common/mcap)
+  libwebsocketpp-dev libasio-dev         # datethin-bridge: WebSocket server (header-only, standalone asio)
   libcli11-dev                           # command lines with --help
   libspdlog-dev                          # structured logs on stderr
   libyaml-cpp-dev                        # the launcher reads deploy/docker-compose.yml
