@@ -100,3 +100,14 @@ add_dependencies(mcap_reader_tests recorder)
 gtest_discover_tests(mcap_reader_tests
   PROPERTIES LABELS topic TIMEOUT 120
   DISCOVERY_TIMEOUT 60)
+
+# The Foxglove WebSocket bridge against Foxglove's own client library in Node (label topic).
+if(TARGET datethin-bridge)
+  add_executable(bridge_client_tests bridge_test.cpp)
+  target_link_libraries(bridge_client_tests PRIVATE datethin_testkit GTest::gtest GTest::gmock
+    GTest::gtest_main nlohmann_json::nlohmann_json datethin::warnings)
+  add_dependencies(bridge_client_tests datethin-bridge)
+  gtest_discover_tests(bridge_client_tests
+    PROPERTIES LABELS topic TIMEOUT 120
+    DISCOVERY_TIMEOUT 60)
+endif()

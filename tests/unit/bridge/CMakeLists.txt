@@ -1,0 +1,3 @@
+datethin_add_unit_test(bridge_tests
+  SOURCES protocol_test.cpp
+  LIBS bridge_core)
