@@ -9,9 +9,11 @@ target_compile_definitions(datethin_testkit PRIVATE
 
 # Programs the tests start; built before the tests run.
 set(DATETHIN_TOPIC_TEST_PROGRAMS datethin-topic datethin-launch)
-if(TARGET datethin-live-feed)
-  list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS datethin-live-feed)
-endif()
+foreach(_program datethin-live-feed datethin-bridge)
+  if(TARGET ${_program})
+    list(APPEND DATETHIN_TOPIC_TEST_PROGRAMS ${_program})
+  endif()
+endforeach()
 set(DATETHIN_SERVICE_PROGRAMS "")
 foreach(_svc recorder bunch-generator sensor-fusion meta-mapper tdmp-planner arm-sim)
   if(TARGET ${_svc})
@@ -43,6 +45,8 @@ list(FILTER _topic_test_sources EXCLUDE REGEX "/fault_test\\.cpp$")
 list(FILTER _topic_test_sources EXCLUDE REGEX "/load_test\\.cpp$")
 # And the MCAP reader tests (below): they need only the recorder and Node, not the whole stack.
 list(FILTER _topic_test_sources EXCLUDE REGEX "/mcap_export_test\\.cpp$")
+# And the bridge's client tests (below): the bridge and Node.
+list(FILTER _topic_test_sources EXCLUDE REGEX "/bridge_test\\.cpp$")
 add_executable(topic_tests ${_topic_test_sources})
 target_link_libraries(topic_tests PRIVATE datethin_testkit datethin_testkit_chain datethin::recording ${DATETHIN_TOPIC_TEST_LIBS} GTest::gtest GTest::gmock GTest::gtest_main datethin::warnings)
 target_compile_definitions(topic_tests PRIVATE DATETHIN_PROGRAMS="${_programs}" DATETHIN_SERVICES="${_services}"
