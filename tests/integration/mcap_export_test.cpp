@@ -75,6 +75,16 @@ void write_recording(const fs::path& file) {
   w.set_meta("stopped_wall_ns", "3000");
 }
 
+// `recorder export FILE --out OUT` (JSON lines; it reads either format); OUT.
+fs::path jsonl_export(const fs::path& file, const fs::path& out) {
+  std::string err;
+  const ExitStatus st =
+      run_to_end(bin_path("recorder"), {"export", file.string(), "--out", out.string()},
+                 std::nullopt, 60s, nullptr, &err);
+  EXPECT_EQ(st.code, 0) << err;
+  return out;
+}
+
 // tests/node/read_mcap.mjs on `file`; its JSON report, or the reason it failed.
 nlohmann::json third_party_report(const fs::path& file,
                                   const std::vector<std::string>& flags = {}) {
@@ -105,13 +115,7 @@ class McapExport : public test_support::TempDirTest {
   fs::path exported_jsonl() {
     const fs::path db = temp_dir_ / "run.db";
     if (!fs::exists(db)) write_recording(db);
-    const fs::path out = temp_dir_ / "jsonl";
-    std::string err;
-    const ExitStatus st =
-        run_to_end(bin_path("recorder"), {"export", db.string(), "--out", out.string()},
-                   std::nullopt, 60s, nullptr, &err);
-    EXPECT_EQ(st.code, 0) << err;
-    return out;
+    return jsonl_export(db, temp_dir_ / "jsonl");
   }
   // Exports the test recording with `compression`; the MCAP file's path.
   fs::path exported(const std::string& compression) {
@@ -234,15 +238,7 @@ class McapRecord : public test_support::TempDirTest {
     return file;
   }
   // The recorder's own JSON-lines export of `file` (it reads MCAP too); its folder.
-  fs::path exported_jsonl(const fs::path& file) {
-    const fs::path out = temp_dir_ / "jsonl";
-    std::string err;
-    const ExitStatus st =
-        run_to_end(bin_path("recorder"), {"export", file.string(), "--out", out.string()},
-                   std::nullopt, 60s, nullptr, &err);
-    EXPECT_EQ(st.code, 0) << err;
-    return out;
-  }
+  fs::path exported_jsonl(const fs::path& file) { return jsonl_export(file, temp_dir_ / "jsonl"); }
   std::string info(const fs::path& file) {
     std::string out, err;
     const ExitStatus st =
