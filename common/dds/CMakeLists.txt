@@ -25,6 +25,6 @@ add_library(datethin_dds STATIC
   src/contract.cpp)
 target_include_directories(datethin_dds PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(datethin_dds
-  PUBLIC datethin::idl datethin::runtime nlohmann_json::nlohmann_json
+  PUBLIC datethin::idl datethin::runtime datethin::foxglove nlohmann_json::nlohmann_json
   PRIVATE datethin::warnings)
 add_library(datethin::dds ALIAS datethin_dds)

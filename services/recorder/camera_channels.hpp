@@ -3,6 +3,7 @@
 // them as image annotations on the same camera: a channel pair per camera, so Foxglove's Image
 // panel shows each frame with the spikelets' box, the bundling point and the planned cut point.
 
+#include "datethin/foxglove/annotator.hpp"
 #include "datethin/mcap/writer.hpp"
 
 #include "datethin.h"
@@ -10,7 +11,6 @@
 #include <cstdint>
 #include <map>
 #include <string>
-#include <utility>
 
 namespace datethin::recorder {
 
@@ -27,26 +27,13 @@ class CameraChannels {
   [[nodiscard]] std::uint64_t annotations() const { return annotations_; }
 
  private:
-  // What the annotations of one task need: its frame's camera, time, intrinsics and pose.
-  struct Frame {
-    std::string camera_id;
-    std::int64_t time_ns = 0;
-    datethin_CameraIntrinsics intrinsics{};
-    datethin_Pose pose{};
-  };
-  struct Task {
-    Frame frame;
-    datethin_TaskParameters parameters{};
-  };
   std::uint16_t channel(const std::string& topic, const std::string& schema_name,
                         const std::string& camera_id);
-  void write_annotations(const Task& task, const datethin_Vector3* cut_point_m,
-                         std::uint64_t log_time_ns);
+  void write_annotations(const foxglove::CameraAnnotations& a, std::uint64_t log_time_ns);
 
   mcap::Writer& out_;
   std::map<std::string, std::uint16_t> schemas_, channels_;
-  std::map<std::pair<std::string, std::uint64_t>, Frame> frames_;  // by camera and sequence
-  std::map<std::uint64_t, Task> tasks_;
+  foxglove::Annotator annotator_;
   std::uint64_t images_ = 0, annotations_ = 0;
 };
 

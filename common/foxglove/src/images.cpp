@@ -1,6 +1,7 @@
 #include "datethin/foxglove/images.hpp"
 
 #include "datethin/runtime/base64.hpp"
+#include "schema_parts.hpp"
 
 #include <algorithm>
 
@@ -9,33 +10,7 @@ namespace datethin::foxglove {
 namespace {
 
 using nlohmann::json;
-
-// JSON Schema pieces for the types below (Foxglove's field names and meanings, docs.foxglove.dev).
-json time_schema() {
-  return {{"type", "object"},
-          {"properties",
-           {{"sec", {{"type", "integer"}, {"minimum", 0}}},
-            {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}}};
-}
-json number() {
-  return {{"type", "number"}};
-}
-json point2_schema() {
-  return {{"type", "object"}, {"properties", {{"x", number()}, {"y", number()}}}};
-}
-json color_schema() {
-  return {{"type", "object"},
-          {"properties", {{"r", number()}, {"g", number()}, {"b", number()}, {"a", number()}}}};
-}
-json bytes_schema() {
-  return {{"type", "string"}, {"contentEncoding", "base64"}};
-}
-json array_of(json items) {
-  return {{"type", "array"}, {"items", std::move(items)}};
-}
-json object(const char* title, json properties) {
-  return {{"title", title}, {"type", "object"}, {"properties", std::move(properties)}};
-}
+using namespace schema_parts;
 
 std::string dumped(const json& j) {
   return j.dump();
