@@ -4,13 +4,16 @@
 
 namespace datethin::bridge {
 
-std::string server_info_json(const std::string& name, const std::string& session_id) {
-  return nlohmann::json{{"op", "serverInfo"},
-                        {"name", name},
-                        {"capabilities", nlohmann::json::array()},
-                        {"metadata", nlohmann::json::object()},
-                        {"sessionId", session_id}}
-      .dump();
+std::string server_info_json(const std::string& name, const std::string& session_id,
+                             const std::vector<std::string>& capabilities,
+                             const std::vector<std::string>& supported_encodings) {
+  nlohmann::json info{{"op", "serverInfo"},
+                      {"name", name},
+                      {"capabilities", capabilities},
+                      {"metadata", nlohmann::json::object()},
+                      {"sessionId", session_id}};
+  if (!supported_encodings.empty()) info["supportedEncodings"] = supported_encodings;
+  return info.dump();
 }
 
 std::string advertise_json(const std::vector<Channel>& channels) {
@@ -43,6 +46,21 @@ std::vector<std::uint8_t> message_data(std::uint32_t subscription_id, std::uint6
   return out;
 }
 
+std::vector<std::uint8_t> time_message(std::uint64_t time_ns) {
+  std::vector<std::uint8_t> out{0x02};
+  for (std::size_t i = 0; i < 8; ++i) out.push_back(static_cast<std::uint8_t>(time_ns >> (8 * i)));
+  return out;
+}
+
+std::optional<ClientMessage> parse_client_message(const std::string& frame) {
+  if (frame.size() < 5 || static_cast<std::uint8_t>(frame[0]) != 0x01) return std::nullopt;
+  ClientMessage m;
+  for (std::size_t i = 0; i < 4; ++i)
+    m.channel_id |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(frame[1 + i])) << (8 * i);
+  m.payload.assign(frame.begin() + 5, frame.end());
+  return m;
+}
+
 namespace {
 
 // The uint32 field `key` of `j` into `out`; false when it is missing or not a whole uint32.
@@ -58,48 +76,85 @@ bool read_id(const nlohmann::json& j, const char* key, std::uint32_t& out) {
 
 }  // namespace
 
-std::vector<std::string> Subscriptions::on_text(const std::string& text,
-                                                const std::map<std::uint32_t, Channel>& channels) {
-  const nlohmann::json message = nlohmann::json::parse(text, nullptr, false);
+namespace {
+
+using Json = nlohmann::json;
+
+// The op's list field `key`: an array, or nullopt (answered with `op: key is not an array`).
+std::optional<Json> list_of(const Json& message, const char* key) {
+  const Json list = message.value(key, Json::array());
+  if (!list.is_array()) return std::nullopt;
+  return list;
+}
+
+}  // namespace
+
+ClientRequest ClientSession::on_text(const std::string& text,
+                                     const std::map<std::uint32_t, Channel>& channels,
+                                     const std::set<std::string>& publishable) {
+  const Json message = Json::parse(text, nullptr, false);
   if (message.is_discarded() || !message.is_object() || !message.contains("op") ||
       !message["op"].is_string())
-    return {status_json(2, "not a JSON object with an op")};
+    return {{status_json(2, "not a JSON object with an op")}, {}};
   const std::string op = message["op"].get<std::string>();
-  std::vector<std::string> replies;
-  if (op == "subscribe") {
-    const auto& list = message.value("subscriptions", nlohmann::json::array());
-    if (!list.is_array()) return {status_json(2, "subscribe: subscriptions is not an array")};
-    for (const auto& s : list) {
-      std::uint32_t id = 0, channel = 0;
-      if (!read_id(s, "id", id) || !read_id(s, "channelId", channel)) {
-        replies.push_back(
+  const char* list_key = op == "subscribe"     ? "subscriptions"
+                         : op == "unsubscribe" ? "subscriptionIds"
+                         : op == "advertise"   ? "channels"
+                                               : "channelIds";
+  const bool known = op == "subscribe" || op == "unsubscribe" ||
+                     (!publishable.empty() && (op == "advertise" || op == "unadvertise"));
+  if (!known) return {{status_json(2, "op '" + op + "' is not supported by this server")}, {}};
+  const auto list = list_of(message, list_key);
+  if (!list) return {{status_json(2, op + ": " + list_key + " is not an array")}, {}};
+  ClientRequest out;
+  for (const Json& item : *list) {
+    std::uint32_t id = 0, channel = 0;
+    const Json wrapped{{"id", item}};
+    if (op == "subscribe") {
+      if (!read_id(item, "id", id) || !read_id(item, "channelId", channel)) {
+        out.replies.push_back(
             status_json(2, "subscribe: each subscription needs an id and a channelId"));
       } else if (channels.count(channel) == 0) {
-        replies.push_back(status_json(2, "subscribe: no channel " + std::to_string(channel)));
+        out.replies.push_back(status_json(2, "subscribe: no channel " + std::to_string(channel)));
       } else if (channel_of_.count(id) != 0) {
-        replies.push_back(
+        out.replies.push_back(
             status_json(2, "subscribe: subscription id " + std::to_string(id) + " is in use"));
       } else {
         channel_of_[id] = channel;
+        out.subscribed.emplace_back(id, channel);
       }
-    }
-    return replies;
-  }
-  if (op == "unsubscribe") {
-    const auto& list = message.value("subscriptionIds", nlohmann::json::array());
-    if (!list.is_array()) return {status_json(2, "unsubscribe: subscriptionIds is not an array")};
-    for (const auto& j : list) {
-      const nlohmann::json wrapped{{"id", j}};
-      std::uint32_t id = 0;
+    } else if (op == "unsubscribe") {
       if (!read_id(wrapped, "id", id) || channel_of_.erase(id) == 0)
-        replies.push_back(status_json(1, "unsubscribe: no subscription " + j.dump()));
+        out.replies.push_back(status_json(1, "unsubscribe: no subscription " + item.dump()));
+    } else if (op == "advertise") {
+      const std::string topic = item.is_object() ? item.value("topic", "") : "";
+      const std::string encoding = item.is_object() ? item.value("encoding", "") : "";
+      if (!read_id(item, "id", id)) {
+        out.replies.push_back(status_json(2, "advertise: each channel needs an id"));
+      } else if (publishable.count(topic) == 0) {
+        std::string allowed;
+        for (const auto& t : publishable) allowed += (allowed.empty() ? "" : ", ") + t;
+        out.replies.push_back(status_json(
+            2, "advertise: publishing on '" + topic + "' is not allowed (only " + allowed + ")"));
+      } else if (encoding != "cdr" && encoding != "json") {
+        out.replies.push_back(
+            status_json(2, "advertise: encoding '" + encoding + "' is not supported (cdr, json)"));
+      } else {
+        published_[id] = {topic, encoding};
+      }
+    } else if (!read_id(wrapped, "id", id) || published_.erase(id) == 0) {
+      out.replies.push_back(status_json(1, "unadvertise: no channel " + item.dump()));
     }
-    return replies;
   }
-  return {status_json(2, "op '" + op + "' is not supported by this server")};
+  return out;
 }
 
-std::vector<std::uint32_t> Subscriptions::on_channel(std::uint32_t channel_id) const {
+const ClientChannel* ClientSession::client_channel(std::uint32_t id) const {
+  const auto c = published_.find(id);
+  return c == published_.end() ? nullptr : &c->second;
+}
+
+std::vector<std::uint32_t> ClientSession::on_channel(std::uint32_t channel_id) const {
   std::vector<std::uint32_t> out;
   for (const auto& [id, channel] : channel_of_)
     if (channel == channel_id) out.push_back(id);

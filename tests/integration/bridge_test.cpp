@@ -1,8 +1,11 @@
 // datethin-bridge against Foxglove's own WebSocket client (@foxglove/ws-protocol in Node,
-// tests/node/bridge_client.mjs): serverInfo, every contract topic advertised as CDR with its IDL
-// schema, samples published on DDS decoded by the client with that schema, and nothing more once
-// it unsubscribed.
+// tests/node/bridge_client.mjs, bridge_publish.mjs): serverInfo, every contract topic advertised
+// as CDR with its IDL schema and as JSON, samples published on DDS decoded by the client with that
+// schema, nothing more once it unsubscribed, the transient-local state for a late subscriber, the
+// camera's frames as JPEG with their annotations, the arm's tool paths as a scene, and publishing
+// only where allowed.
 #include "datethin/dds/endpoint.hpp"
+#include "datethin/dds/json.hpp"
 #include "datethin/dds/registry.hpp"
 #include "datethin/dds/sample.hpp"
 #include "probe.hpp"
@@ -19,6 +22,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <future>
 #include <string>
 #include <thread>
@@ -79,16 +83,36 @@ class StalledClient {
 
 class BridgeClient : public testing::Test {
  protected:
-  BridgeClient()
+  explicit BridgeClient(std::vector<std::string> extra_args = {})
       : port_(18000 + domain_.id()),
-        bridge_(bin_path("datethin-bridge"),
-                {"--port", std::to_string(port_), "--set", "max_client_queue_mib=1"}, domain_.id()),
+        bridge_(bin_path("datethin-bridge"), bridge_args(port_, std::move(extra_args)),
+                domain_.id()),
         participant_(domain_.id()),
         writer_(participant_) {}
 
-  // bridge_client.mjs subscribed to TaskCancel until `count` messages, while TaskCancel samples
-  // with task ids 1, 2, ... are published every 50 ms; its report.
+  static std::vector<std::string> bridge_args(int port, std::vector<std::string> extra) {
+    std::vector<std::string> args{"--port", std::to_string(port), "--set",
+                                  "max_client_queue_mib=1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+
+  // TaskCancel samples with task ids 1, 2, ...
+  void publish_cancel(std::uint64_t id) {
+    dds::Owned<datethin_TaskCancel> cancel;
+    cancel->task_id = id;
+    cancel->header.sequence_number = id;
+    writer_.write(*cancel);
+  }
+
   nlohmann::json client_report(int count) {
+    return client_report("TaskCancel", count, [this](std::uint64_t i) { publish_cancel(i); });
+  }
+
+  // bridge_client.mjs subscribed to `topic` until `count` messages, while `publish_one(1)`,
+  // `publish_one(2)`, ... run every 50 ms (none when it is empty); its report.
+  nlohmann::json client_report(const std::string& topic, int count,
+                               const std::function<void(std::uint64_t)>& publish_one) {
     const auto node = find_on_path("node");
     if (!node) {
       ADD_FAILURE() << "no node on PATH: the bridge tests need Node 20";
@@ -100,16 +124,13 @@ class BridgeClient : public testing::Test {
       const ExitStatus st = run_to_end(
           *node,
           {source_path("tests/node/bridge_client.mjs"), "ws://127.0.0.1:" + std::to_string(port_),
-           "TaskCancel", std::to_string(count), "30000"},
+           topic, std::to_string(count), "30000"},
           std::nullopt, 40s, &out, &err);
       done = true;
       return std::make_pair(st, out + "\n" + err);
     });
-    dds::Owned<datethin_TaskCancel> cancel;
-    for (std::uint64_t id = 1; !done && id < 2000; ++id) {
-      cancel->task_id = id;
-      cancel->header.sequence_number = id;
-      writer_.write(*cancel);
+    for (std::uint64_t i = 1; publish_one && !done && i < 2000; ++i) {
+      publish_one(i);
       std::this_thread::sleep_for(50ms);
     }
     const auto [st, text] = client.get();
@@ -133,14 +154,55 @@ TEST_F(BridgeClient, TheForeignClientGetsServerInfoAndEveryContractTopicAsCdrWit
   const nlohmann::json report = client_report(1);
   ASSERT_TRUE(report.is_object());
   EXPECT_EQ(report["server"]["name"], "datethin-bridge");
-  ASSERT_EQ(report["channels"].size(), dds::topic_types().size());
+  std::size_t cdr = 0;
   for (const nlohmann::json& c : report["channels"]) {
+    if (c["encoding"] != "cdr") continue;
+    ++cdr;
     const auto* type = dds::find_topic_type(c["topic"].get<std::string>());
     ASSERT_NE(type, nullptr) << c.dump();
-    EXPECT_EQ(c["encoding"], "cdr");
     EXPECT_EQ(c["schemaEncoding"], "omgidl");
     EXPECT_EQ(c["schemaName"], type->descriptor->m_typename);
   }
+  EXPECT_EQ(cdr, dds::topic_types().size());
+}
+
+TEST_F(BridgeClient, EveryTopicButTheCameraIsAlsoAdvertisedAsJson) {
+  const nlohmann::json report = client_report(1);
+  ASSERT_TRUE(report.is_object());
+  std::vector<std::string> json_topics;
+  for (const nlohmann::json& c : report["channels"])
+    if (c["encoding"] == "json") json_topics.push_back(c["topic"].get<std::string>());
+  for (const auto& type : dds::topic_types()) {
+    const bool advertised = std::find(json_topics.begin(), json_topics.end(),
+                                      "json/" + std::string(type.name)) != json_topics.end();
+    EXPECT_EQ(advertised, type.name != "CameraFrame") << type.name;
+  }
+}
+
+TEST_F(BridgeClient, JsonChannelsCarryTheSampleAsTheTopicToolWritesIt) {
+  const nlohmann::json report =
+      client_report("json/TaskCancel", 2, [this](std::uint64_t i) { publish_cancel(1000 + i); });
+  ASSERT_TRUE(report.is_object());
+  ASSERT_GE(report["decoded"].size(), 2u);
+  const nlohmann::json& sample = report["decoded"].back()["sample"];
+  EXPECT_GT(sample["task_id"].get<std::uint64_t>(), 1000u);
+  EXPECT_TRUE(sample["reason"].is_string());
+  EXPECT_TRUE(sample["header"].is_object());
+}
+
+TEST_F(BridgeClient, ALateSubscriberGetsTheTransientLocalStateAtOnce) {
+  ASSERT_TRUE(writer_.wait_for_matched(1, 20s)) << bridge_.stderr_text();
+  for (std::uint64_t id = 501; id <= 505; ++id) publish_cancel(id);
+  std::this_thread::sleep_for(1s);  // the bridge has them before the client connects
+  const nlohmann::json report = client_report("TaskCancel", 5, {});
+  ASSERT_TRUE(report.is_object());
+  std::vector<std::string> ids;
+  for (const nlohmann::json& d : report["decoded"])
+    ids.push_back(d["sample"]["task_id"].get<std::string>());
+  EXPECT_THAT(ids, testing::ElementsAre("501", "502", "503", "504", "505"));
+  const nlohmann::json as_json = client_report("json/TaskCancel", 5, {});
+  ASSERT_TRUE(as_json.is_object());
+  EXPECT_EQ(as_json["decoded"].size(), 5u);
 }
 
 TEST_F(BridgeClient, SubscribedSamplesDecodeWithTheAdvertisedSchemaAndStopAfterUnsubscribe) {
@@ -203,6 +265,176 @@ TEST_F(BridgeClient, AClientThatNeverReadsHasItsFramesDroppedCountedAndOthersAre
   const nlohmann::json report = client_report(2);
   ASSERT_TRUE(report.is_object());
   EXPECT_GE(report["decoded"].size(), 2u);
+}
+
+// The camera, perception and the arm as Foxglove's types: what the bridge makes of the contract.
+class BridgeViews : public BridgeClient {
+ protected:
+  static constexpr std::uint32_t kWidth = 64, kHeight = 48;
+
+  BridgeViews() : pixels_(std::size_t{kWidth} * kHeight * 3, 90) {
+    dds::set_string(frame_->camera_id, "cam-t");
+    frame_->width_px = kWidth;
+    frame_->height_px = kHeight;
+    frame_->encoding = datethin_ENCODING_BGR8;
+    frame_->intrinsics = {100.0, 100.0, 32.0, 24.0, {}};
+    frame_->camera_pose.orientation.w = 1.0;  // looking along the base's z
+    dds::borrow(frame_->pixels, pixels_.data(), pixels_.size());
+  }
+
+  void publish_frame(std::uint64_t sequence) {
+    frame_->frame_sequence = sequence;
+    frame_->header.sequence_number = sequence;
+    frame_->header.wall_time_ns = 1'700'000'000'000'000'000 + static_cast<std::int64_t>(sequence);
+    frames_.write(*frame_);
+  }
+
+  std::vector<std::uint8_t> pixels_;
+  dds::Owned<datethin_CameraFrame> frame_;
+  dds::Writer<datethin_CameraFrame> frames_{participant_};
+};
+
+TEST_F(BridgeViews, CameraFramesComeAsJpegCompressedImagesWithTheirWallTime) {
+  const nlohmann::json report = client_report("/camera/cam-t/image/compressed", 2,
+                                              [this](std::uint64_t i) { publish_frame(i); });
+  ASSERT_TRUE(report.is_object());
+  ASSERT_GE(report["decoded"].size(), 2u);
+  const nlohmann::json& image = report["decoded"].back()["sample"];
+  EXPECT_EQ(image["format"], "jpeg");
+  EXPECT_EQ(image["frame_id"], "cam-t");
+  const auto jpeg = dds::base64_decode(image["data"].get<std::string>());
+  ASSERT_GE(jpeg.size(), 4u);
+  EXPECT_EQ(jpeg[0], 0xFF);
+  EXPECT_EQ(jpeg[1], 0xD8) << "a JPEG starts with SOI";
+  // The frame's own wall time (as a double in JavaScript: to within a microsecond here).
+  EXPECT_NEAR(image["source_wall_time_ns"].get<double>(), 1.7e18, 1e3);
+}
+
+TEST_F(BridgeViews, ATaskIsDrawnOnItsFrameWithTheBoxAndTheBundlingPoint) {
+  ASSERT_TRUE(frames_.wait_for_matched(1, 20s)) << bridge_.stderr_text();
+  publish_frame(7);
+  const dds::Writer<datethin_TaskParameters> tasks(participant_);
+  ASSERT_TRUE(tasks.wait_for_matched(1, 20s));
+  const nlohmann::json report = client_report("/camera/cam-t/annotations", 2, [&](std::uint64_t i) {
+    dds::Owned<datethin_TaskParameters> t;
+    t->task_id = i;
+    dds::set_string(t->camera_id, "cam-t");
+    t->frame_sequence = 7;
+    t->bundling_point_px = {20.0, 10.0};
+    const double corners[4][2] = {{10, 5}, {30, 5}, {30, 40}, {10, 40}};
+    for (int c = 0; c < 4; ++c) t->box_corners_px[c] = {corners[c][0], corners[c][1]};
+    tasks.write(*t);
+  });
+  ASSERT_TRUE(report.is_object());
+  ASSERT_GE(report["decoded"].size(), 2u);
+  const nlohmann::json& a = report["decoded"].back()["sample"];
+  ASSERT_EQ(a["points"].size(), 1u);
+  EXPECT_EQ(a["points"][0]["points"].size(), 4u);
+  EXPECT_EQ(a["points"][0]["points"][2], (nlohmann::json{{"x", 30.0}, {"y", 40.0}}));
+  ASSERT_EQ(a["circles"].size(), 1u) << "the bundling point; no cut yet";
+  EXPECT_EQ(a["circles"][0]["position"], (nlohmann::json{{"x", 20.0}, {"y", 10.0}}));
+}
+
+TEST_F(BridgeViews, TheArmsToolPathIsASceneOfPlanAgainstExecution) {
+  const dds::Writer<datethin_Trajectory> plans(participant_);
+  const dds::Writer<datethin_ArmState> arms(participant_);
+  ASSERT_TRUE(plans.wait_for_matched(1, 20s)) << bridge_.stderr_text();
+  ASSERT_TRUE(arms.wait_for_matched(1, 20s));
+  dds::Owned<datethin_Trajectory> plan;
+  plan->task_id = 5;
+  plan->goal_m = {1.0, 0.0, 1.2};
+  std::vector<datethin_Waypoint> waypoints(3);
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    waypoints[i].position_m = {0.5 + 0.25 * static_cast<double>(i), 0.0, 1.2};
+  dds::borrow(plan->waypoints, waypoints.data(), waypoints.size());
+  plans.write(*plan);
+  std::this_thread::sleep_for(500ms);  // the plan is there before the arm takes it
+  const nlohmann::json report = client_report("/arm/arm-t/tool_paths", 2, [&](std::uint64_t i) {
+    dds::Owned<datethin_ArmState> s;
+    dds::set_string(s->arm_id, "arm-t");
+    s->active_task_id = 5;
+    s->tool_pose.position_m = {0.5 + 0.01 * static_cast<double>(i), 0.0, 1.2};
+    arms.write(*s);
+  });
+  ASSERT_TRUE(report.is_object());
+  ASSERT_GE(report["decoded"].size(), 2u);
+  const nlohmann::json& scene = report["decoded"].back()["sample"];
+  ASSERT_EQ(scene["entities"].size(), 2u);
+  const nlohmann::json& planned = scene["entities"][0];
+  EXPECT_EQ(planned["id"], "planned");
+  EXPECT_EQ(planned["lines"][0]["points"].size(), 3u);
+  EXPECT_EQ(planned["spheres"][0]["pose"]["position"],
+            (nlohmann::json{{"x", 1.0}, {"y", 0.0}, {"z", 1.2}}));
+  EXPECT_EQ(planned["metadata"][0]["value"], "5");
+  const nlohmann::json& executed = scene["entities"][1];
+  EXPECT_EQ(executed["id"], "executed");
+  EXPECT_GE(executed["lines"][0]["points"].size(), 2u) << "the path grows with each ArmState";
+}
+
+// A Foxglove client publishing through the bridge: bridge_publish.mjs's report.
+nlohmann::json publish_report(int port, const std::string& topic, const std::string& message) {
+  const auto node = find_on_path("node");
+  if (!node) {
+    ADD_FAILURE() << "no node on PATH: the bridge tests need Node 20";
+    return {};
+  }
+  std::string out, err;
+  const ExitStatus st =
+      run_to_end(*node,
+                 {source_path("tests/node/bridge_publish.mjs"),
+                  "ws://127.0.0.1:" + std::to_string(port), topic, "json", message, "3"},
+                 std::nullopt, 40s, &out, &err);
+  if (!st.exited || st.code != 0) {
+    ADD_FAILURE() << "bridge_publish.mjs exited " << st.code << ": " << out << err;
+    return {};
+  }
+  return nlohmann::json::parse(out.substr(0, out.find('\n')));
+}
+
+TEST_F(BridgeClient, ClientsCannotPublishUnlessAllowed) {
+  ASSERT_TRUE(writer_.wait_for_matched(1, 20s)) << bridge_.stderr_text();  // the bridge listens
+  Probe<datethin_SafetyStop> stops(participant_);
+  const nlohmann::json report =
+      publish_report(port_, "SafetyStop", R"({"source":"page","command":"SAFETY_HOLD"})");
+  ASSERT_TRUE(report.is_object());
+  EXPECT_THAT(report["capabilities"].dump(), testing::Not(testing::HasSubstr("clientPublish")));
+  ASSERT_FALSE(report["statuses"].empty());
+  EXPECT_EQ(report["statuses"][0]["level"], 2);
+  EXPECT_TRUE(stops.collect([](const auto& v) { return !v.empty(); }, 1s).empty());
+}
+
+class BridgePublishing : public BridgeClient {
+ protected:
+  BridgePublishing() : BridgeClient({"--allow-publish"}) {}
+};
+
+TEST_F(BridgePublishing, AClientsSafetyStopReachesDdsStampedByTheBridge) {
+  ASSERT_TRUE(writer_.wait_for_matched(1, 20s)) << bridge_.stderr_text();
+  Probe<datethin_SafetyStop> stops(participant_);
+  const nlohmann::json report = publish_report(
+      port_, "SafetyStop", R"({"source":"page","command":"SAFETY_HOLD","reason":"test"})");
+  ASSERT_TRUE(report.is_object());
+  EXPECT_THAT(report["capabilities"].dump(), testing::HasSubstr("clientPublish"));
+  EXPECT_TRUE(report["statuses"].empty()) << report["statuses"].dump();
+  const auto got = stops.collect([](const auto& v) { return !v.empty(); }, 10s);
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(dds::get_string(got.back()->source), "page");
+  EXPECT_EQ(got.back()->command, datethin_SAFETY_HOLD);
+  EXPECT_EQ(dds::get_string(got.back()->header.producer), "bridge");
+}
+
+TEST_F(BridgePublishing, OtherTopicsAndMalformedMessagesAreRefusedWithAStatus) {
+  ASSERT_TRUE(writer_.wait_for_matched(1, 20s)) << bridge_.stderr_text();
+  const nlohmann::json other = publish_report(port_, "Trajectory", R"({"task_id":1})");
+  ASSERT_TRUE(other.is_object());
+  ASSERT_FALSE(other["statuses"].empty());
+  EXPECT_THAT(other["statuses"][0]["message"].get<std::string>(),
+              testing::HasSubstr("not allowed"));
+  const nlohmann::json bad = publish_report(port_, "TaskCancel", R"({"task_id":"seven"})");
+  ASSERT_TRUE(bad.is_object());
+  ASSERT_FALSE(bad["statuses"].empty());
+  EXPECT_EQ(bad["statuses"][0]["level"], 2);
+  EXPECT_THAT(bad["statuses"][0]["message"].get<std::string>(), testing::HasSubstr("TaskCancel"));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // A Foxglove WebSocket client made of Foxglove's own library (@foxglove/ws-protocol, over the `ws`
 // package): connects to datethin-bridge, reads serverInfo and the advertised channels, subscribes to
-// one topic, decodes its messages with the channel's own schema (@foxglove/omgidl-*), unsubscribes
-// and checks that the messages stop. Prints one JSON report on stdout; exits 1 with the reason on
+// one topic (advertised at once or later), decodes its messages with the channel's own schema
+// (@foxglove/omgidl-* for cdr, JSON.parse for json), unsubscribes and checks that the messages stop. Prints one JSON report on stdout; exits 1 with the reason on
 // stderr when it cannot connect or times out.
 //
 //   node bridge_client.mjs ws://127.0.0.1:PORT TOPIC COUNT [TIMEOUT_MS]
@@ -46,7 +46,9 @@ client.on("advertise", (channels) => {
     report.channels.push({ id: c.id, topic: c.topic, encoding: c.encoding, schemaName: c.schemaName, schemaEncoding: c.schemaEncoding });
   const channel = channels.find((c) => c.topic === topic);
   if (!channel || subscription !== null) return;
-  reader = new MessageReader(channel.schemaName, parseIDL(channel.schema));
+  reader = channel.encoding === "json"
+    ? { readMessage: (bytes) => JSON.parse(new TextDecoder().decode(bytes)) }
+    : new MessageReader(channel.schemaName, parseIDL(channel.schema));
   subscription = client.subscribe(channel.id);
   report.subscribed = { channel: channel.id, subscription };
   console.error("bridge_client: subscribed");
