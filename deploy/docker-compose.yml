@@ -66,3 +66,19 @@ services:
     # restarts); 1 (a bunch could not be built), 2 (usage) and 3 (outcomes missing) are answers.
     x-restart-args: ["--resume-since", "{first_start_wall_ns}"]
     x-final-exit-codes: [1, 2, 3]
+
+  # The live view (profile "live": started only when asked for, scripts/run.sh --live PORT or the
+  # launcher's --profile live): Foxglove WebSocket bridge and the live page on one port,
+  # http://127.0.0.1:8765/ (docs/live.md). Read-only; bridge-publisher (profile live-publish) lets
+  # clients send SafetyStop and TaskCancel.
+  bridge:
+    <<: *datethin
+    command: ["datethin-bridge"]
+    restart: on-failure
+    profiles: ["live"]
+
+  bridge-publisher:
+    <<: *datethin
+    command: ["datethin-bridge", "--allow-publish"]
+    restart: on-failure
+    profiles: ["live-publish"]

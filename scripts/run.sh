@@ -27,6 +27,7 @@ ALLOW_MISSING=0
 PLANNER_CONFIG=""
 SCALE=1
 RECORDING_FORMAT=sqlite
+LIVE_PORT=""
 JOBS="${JOBS:-2}"
 
 usage() {
@@ -50,6 +51,8 @@ Options:
   --size WxH             camera frame size (default ${WIDTH}x${HEIGHT})
   --scale N              N instances of sensor-fusion, meta-mapper, tdmp-planner and arm-sim (N arms;
                          each stage instance owns a partition of the task ids, docs/services.md)
+  --live PORT            also start the bridge (Foxglove WebSocket + live page) on 127.0.0.1:PORT and
+                         print its URL (docs/live.md)
   --no-install           skip deploy/install-deps.sh
   --no-build             use the programs already in build/bin
   -h, --help             this text
@@ -77,6 +80,7 @@ while [ $# -gt 0 ]; do
     --planner-config) PLANNER_CONFIG="${2:?--planner-config needs a file}"; shift 2 ;;
     --size) WIDTH="${2%x*}"; HEIGHT="${2#*x}"; shift 2 ;;
     --scale) SCALE="${2:?--scale needs a value}"; shift 2 ;;
+    --live) LIVE_PORT="${2:?--live needs a TCP port}"; shift 2 ;;
     --recording-format) RECORDING_FORMAT="${2:?--recording-format needs sqlite or mcap}"; shift 2 ;;
     --no-install) INSTALL=0; shift ;;
     --no-build) BUILD=0; shift ;;
@@ -89,6 +93,8 @@ done
 [[ "$DOMAIN" =~ ^[0-9]+$ && "$DOMAIN" -le 230 ]] || die "--domain must be 0..230, got '$DOMAIN'"
 [[ "$WIDTH" =~ ^[0-9]+$ && "$HEIGHT" =~ ^[0-9]+$ ]] || die "--size must be WIDTHxHEIGHT, e.g. 640x480"
 [[ "$SCALE" =~ ^[0-9]+$ && "$SCALE" -ge 1 && "$SCALE" -le 9 ]] || die "--scale must be 1..9, got '$SCALE'"
+[ -z "$LIVE_PORT" ] || [[ "$LIVE_PORT" =~ ^[0-9]+$ && "$LIVE_PORT" -ge 1 && "$LIVE_PORT" -le 65535 ]] ||
+  die "--live needs a TCP port (1..65535), got '$LIVE_PORT'"
 [[ "$RECORDING_FORMAT" =~ ^(sqlite|mcap)$ ]] || die "--recording-format must be sqlite or mcap, got '$RECORDING_FORMAT'"
 # One arm runs one thinning motion at a time: a 2 s approach, the 0.5 s stroke, 0.1 s dwell, 0.5 s
 # retreat and 0.3 s settling (docs/tdmp-planner.md), 3.4 s: about 0.28 bunches per simulated second
@@ -116,9 +122,10 @@ if [ "$BUILD" = 1 ]; then
     (cd "$ROOT" && cmake --preset default)
   fi
   cmake --build "$ROOT/build" -j"$JOBS" --target recorder sensor-fusion meta-mapper tdmp-planner arm-sim \
-    bunch-generator datethin-launch datethin-report
+    bunch-generator datethin-launch datethin-report ${LIVE_PORT:+datethin-bridge}
 fi
-for p in datethin-launch datethin-report recorder sensor-fusion meta-mapper tdmp-planner arm-sim bunch-generator; do
+for p in datethin-launch datethin-report recorder sensor-fusion meta-mapper tdmp-planner arm-sim bunch-generator \
+    ${LIVE_PORT:+datethin-bridge}; do
   [ -x "$BIN/$p" ] || die "$BIN/$p is missing (run without --no-build)"
 done
 
@@ -163,8 +170,14 @@ CLOCK_OWNER=arm-sim
 if [ "$SCALE" -gt 1 ]; then CLOCK_OWNER=arm-sim-1; fi
 step "run: $COUNT bunches (seed $SEED$([ "$SWAY" = 1 ] && echo ', swaying')), domain $DOMAIN, arm-sim at ${RATE_FACTOR}x, frames ${WIDTH}x${HEIGHT}, $SCALE instance(s) per stage"
 echo "log: $LOG"
+LIVE_ARGS=()
+if [ -n "$LIVE_PORT" ]; then
+  LIVE_ARGS=(--profile live --extra "bridge=--port $LIVE_PORT")
+  echo "live: http://127.0.0.1:$LIVE_PORT/ (the page; Foxglove: open connection, Foxglove WebSocket, ws://127.0.0.1:$LIVE_PORT)"
+fi
 # A service killed mid-batch restarts (up to 3 times) and the batch goes on (docs/services.md, Faults).
 "$BIN/datethin-launch" --domain "$DOMAIN" --exit-with bunch-generator --max-restarts 3 --scale "$SCALE" \
+  "${LIVE_ARGS[@]}" \
   --extra "recorder=--out $RECORDING --format $RECORDING_FORMAT" \
   --extra "meta-mapper=$MAPPER_ARGS" \
   --extra "$CLOCK_OWNER=--rate-factor $RATE_FACTOR" \

@@ -79,6 +79,10 @@ std::vector<ServiceSpec> parse_compose(const std::string& yaml_text, const std::
         if (!args.IsSequence()) throw ComposeError(where + ": x-restart-args must be a list");
         for (const auto& a : args) s.restart_args.push_back(a.as<std::string>());
       }
+      if (const auto profiles = body["profiles"]) {
+        if (!profiles.IsSequence()) throw ComposeError(where + ": profiles must be a list");
+        for (const auto& p : profiles) s.profiles.push_back(p.as<std::string>());
+      }
       if (const auto codes = body["x-final-exit-codes"]) {
         if (!codes.IsSequence())
           throw ComposeError(where + ": x-final-exit-codes must be a list of exit codes");

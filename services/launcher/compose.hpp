@@ -33,6 +33,9 @@ struct ServiceSpec {
   // x-final-exit-codes is an answer, not a failure: the service is not restarted for it.
   std::vector<std::string> restart_args;
   std::vector<int> final_exit_codes;
+  // Compose profiles: a service with any starts only when one of them is asked for (--profile) or
+  // the service is named (--only), as docker compose does.
+  std::vector<std::string> profiles;
 };
 
 // Runs the services with replica_args `counts[name]` times (absent: once): replica K of N is named

@@ -18,7 +18,7 @@ namespace {
 
 struct LaunchOptions {
   std::string file = std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml";
-  std::vector<std::string> only, extra, scale;
+  std::vector<std::string> only, profiles, extra, scale;
   std::uint32_t domain = 0;
   std::string dds_config;
   std::string secure_dir;
@@ -28,6 +28,10 @@ struct LaunchOptions {
 void add_options(CLI::App& app, LaunchOptions& o) {
   app.add_option("--file", o.file, "compose file with the service list")->check(CLI::ExistingFile);
   app.add_option("--only", o.only, "start only these services (comma separated)")->delimiter(',');
+  app.add_option("--profile", o.profiles,
+                 "also start the services of this compose profile (e.g. live: the bridge; "
+                 "comma separated)")
+      ->delimiter(',');
   app.add_option("--scale", o.scale,
                  "SERVICE=N: run N instances of a service that scales out (x-replica-args in the "
                  "compose file), "
@@ -53,10 +57,19 @@ void add_options(CLI::App& app, LaunchOptions& o) {
                  "restarts per service before giving up");
 }
 
-// The services named by --only, in its order; all of them without it.
+// The services named by --only, in its order; without it every service of no profile or of a
+// profile asked for with --profile.
 std::vector<launcher::ServiceSpec> only_services(std::vector<launcher::ServiceSpec> services,
                                                  const LaunchOptions& o) {
-  if (o.only.empty()) return services;
+  if (o.only.empty()) {
+    std::erase_if(services, [&](const launcher::ServiceSpec& s) {
+      return !s.profiles.empty() &&
+             std::none_of(s.profiles.begin(), s.profiles.end(), [&](const std::string& p) {
+               return std::find(o.profiles.begin(), o.profiles.end(), p) != o.profiles.end();
+             });
+    });
+    return services;
+  }
   std::vector<launcher::ServiceSpec> kept;
   for (const auto& name : o.only) {
     const auto it = std::find_if(services.begin(), services.end(),

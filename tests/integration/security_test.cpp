@@ -224,6 +224,35 @@ TEST_F(SecureStack, AnIdentityCannotPublishATopicItIsNotGranted) {
   EXPECT_EQ(operator_refused.code, 1) << err;
 }
 
+TEST_F(SecureStack, TheBridgeIsReadOnlyUnlessItRunsAsThePublisher) {
+  dds::Reader<datethin_ServiceStatus> status(*participant_);
+  // As `bridge`, asked to publish: its SafetyStop writer is refused at start-up.
+  std::string err;
+  const auto refused = run_to_end(bin_path("datethin-bridge"), {"--port", "0", "--allow-publish"},
+                                  domain_.id(), 40s, nullptr, &err, as("bridge"));
+  EXPECT_TRUE(refused.exited);
+  EXPECT_NE(refused.code, 0);
+  EXPECT_THAT(err, testing::HasSubstr("Not Allowed By Security"));
+  // As `bridge`, read-only, and as `bridge-publisher` with publishing: both run.
+  Process reader(bin_path("datethin-bridge"), {"--port", "0", "--instance", "bridge-ro"},
+                 domain_.id(), as("bridge"));
+  Process publisher(bin_path("datethin-bridge"),
+                    {"--port", "0", "--instance", "bridge-rw", "--allow-publish"}, domain_.id(),
+                    as("bridge-publisher"));
+  std::set<std::string> running;
+  (void)collect<datethin_ServiceStatus>(
+      *participant_, status,
+      [&](const auto& v) {
+        for (const auto& s : v)
+          if (s->state == datethin_SERVICE_RUNNING)
+            running.insert(std::string(dds::get_string(s->instance)));
+        return running.size() == 2;
+      },
+      30s);
+  EXPECT_THAT(running, testing::ElementsAre("bridge-ro", "bridge-rw"))
+      << reader.stderr_text() << publisher.stderr_text();
+}
+
 TEST_F(SecureStack, ACertificateFromAnotherCaCannotJoin) {
   // A second, independent security folder made by the same script: a different CA, and an
   // identity with sensor-fusion's name and grants.

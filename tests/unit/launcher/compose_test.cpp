@@ -19,7 +19,29 @@ TEST(Compose, TheShippedFileListsTheSixServices) {
        {"bunch-generator", "sensor-fusion", "meta-mapper", "tdmp-planner", "arm-sim", "recorder"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
-  for (const auto& s : services) EXPECT_EQ(s.command.front(), s.name) << "program name first";
+  for (const auto& s : services) {
+    if (s.profiles.empty()) {
+      EXPECT_EQ(s.command.front(), s.name) << "program name first";
+    }
+  }
+}
+
+TEST(Compose, TheBridgeStartsOnlyInItsProfile) {
+  const auto services =
+      load_compose(std::string(DATETHIN_SOURCE_DIR) + "/deploy/docker-compose.yml");
+  const auto bridge = std::find_if(services.begin(), services.end(),
+                                   [](const auto& s) { return s.name == "bridge"; });
+  ASSERT_NE(bridge, services.end());
+  EXPECT_EQ(bridge->command.front(), "datethin-bridge");
+  EXPECT_THAT(bridge->profiles, testing::ElementsAre("live"));
+}
+
+TEST(Compose, ProfilesAreAList) {
+  const auto services =
+      parse_compose("services:\n  a: {command: [x], profiles: [live, debug]}\n", "t.yml");
+  EXPECT_THAT(services.at(0).profiles, testing::ElementsAre("live", "debug"));
+  EXPECT_THROW(parse_compose("services:\n  a: {command: [x], profiles: live}\n", "t.yml"),
+               ComposeError);
 }
 
 TEST(Compose, CommandAsStringOrListAndRestartPolicies) {
