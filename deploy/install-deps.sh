@@ -5,14 +5,17 @@
 #   deploy/install-deps.sh               build, test and run natively (the default)
 #   deploy/install-deps.sh --containers  only the container tools (podman, runc, docker-compose,
 #                                        debootstrap) for scripts/test-containers.sh; not in the default
+#   deploy/install-deps.sh --browser     only headless Chromium, for the live page's browser test
+#                                        (scripts/test-browser.sh); not in the default
 set -euo pipefail
 
 MODE=default
 case "${1:-}" in
   "") ;;
   --containers) MODE=containers ;;
+  --browser) MODE=browser ;;
   -h|--help)
-    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
     exit 0 ;;
   *) echo "install-deps: unknown option '$1' (try --help)" >&2; exit 2 ;;
 esac
@@ -44,6 +47,9 @@ if [ "$MODE" = containers ]; then
     docker-compose                         # compose v1 client against podman's Docker API socket
     debootstrap                            # the local base image (no registry is reachable)
   )
+fi
+if [ "$MODE" = browser ]; then
+  PACKAGES=(chromium)                      # driven by puppeteer-core (tests/node/live_page.mjs)
 fi
 
 # The third-party clients the tests hold our files against (tests/node/package.json, pinned by its

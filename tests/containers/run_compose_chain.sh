@@ -30,14 +30,9 @@ export CONTAINERS_CONF="$SRC/deploy/podman-containers.conf"
 
 # A DDS domain no other test holds (the topic tests' lock files, tests/integration/kit): the
 # containers share the host's loopback.
-mkdir -p /tmp/datethin-test-domains
-DOMAIN=""
-for id in $(seq 100 229); do
-  exec 9>"/tmp/datethin-test-domains/$id.lock"
-  if flock -n 9; then DOMAIN=$id; break; fi
-  exec 9>&-
-done
-[ -n "$DOMAIN" ] || fail "no free DDS domain id in 100..229"
+# shellcheck source=tests/support/test_domain.sh
+. "$SRC/tests/support/test_domain.sh"
+claim_test_domain || fail "no free DDS domain id in 100..229"
 
 WORK="/tmp/datethin-containers-test/$$"
 rm -rf "$WORK"
