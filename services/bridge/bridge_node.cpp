@@ -7,6 +7,12 @@
 #include "datethin/runtime/log.hpp"
 #include "page_files.hpp"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 namespace datethin::bridge {
 
 runtime::ConfigSchema config_schema() {
@@ -20,7 +26,20 @@ runtime::ConfigSchema config_schema() {
            0.1, 4096.0);
   s.boolean("allow_publish", false,
             "let clients publish SafetyStop and TaskCancel (nothing else, ever)");
+  s.integer("nice", 10,
+            "CPU niceness of the bridge's work (0: as the stack): a viewer yields the CPU to the "
+            "stack it shows",
+            0, 19);
   return s;
+}
+
+void yield_cpu(const runtime::Config& config, spdlog::logger& log) {
+  const auto nice = static_cast<int>(config.integer("nice"));
+  if (nice == 0) return;
+  // This thread (the node's loop: frames to JPEG, samples to JSON) and the server's I/O thread,
+  // which it starts; Linux takes a thread id as PRIO_PROCESS's who.
+  if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), nice) != 0)
+    log.warn("\"cannot lower the CPU priority\" nice={} error={}", nice, std::strerror(errno));
 }
 
 std::set<std::string> publishable_topics() {

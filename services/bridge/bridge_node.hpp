@@ -29,6 +29,9 @@ namespace datethin::bridge {
 [[nodiscard]] ServerOptions server_options(const runtime::Config& config);
 // The topics clients may publish on when publishing is allowed.
 [[nodiscard]] std::set<std::string> publishable_topics();
+// Lowers the calling thread's CPU priority to the config's `nice` before the bridge starts its
+// threads: the JPEG encoding and JSON conversion never compete on equal terms with the stack.
+void yield_cpu(const runtime::Config& config, spdlog::logger& log);
 
 class BridgeNode {
  public:

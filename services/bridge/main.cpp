@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
                 if (bind) options.bind_address = *bind;
                 if (port) options.port = static_cast<std::uint16_t>(*port);
                 if (allow_publish) options.publishable_topics = bridge::publishable_topics();
+                bridge::yield_cpu(config, node.log());
                 bridge::BridgeNode bridge(node, options);
                 return node.run();
               },

@@ -22,8 +22,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <future>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -265,6 +269,29 @@ TEST_F(BridgeClient, AClientThatNeverReadsHasItsFramesDroppedCountedAndOthersAre
   const nlohmann::json report = client_report(2);
   ASSERT_TRUE(report.is_object());
   EXPECT_GE(report["decoded"].size(), 2u);
+}
+
+// The nice value (field 19 of /proc/PID/task/TID/stat) of each of `pid`'s threads.
+std::vector<int> thread_nice_values(pid_t pid) {
+  std::vector<int> out;
+  const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& t : std::filesystem::directory_iterator(tasks)) {
+    std::ifstream in(t.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after "pid (comm) "
+    std::string field;
+    for (int i = 3; i <= 19 && fields >> field; ++i) {
+      if (i == 19) out.push_back(std::stoi(field));
+    }
+  }
+  return out;
+}
+
+TEST_F(BridgeClient, TheBridgesWorkYieldsTheCpuToTheStack) {
+  ASSERT_TRUE(writer_.wait_for_matched(1, 20s)) << bridge_.stderr_text();  // it runs
+  const std::vector<int> nice = thread_nice_values(bridge_.pid());
+  // The loop thread (frames to JPEG, samples to JSON) and the WebSocket I/O thread it started.
+  EXPECT_GE(std::count(nice.begin(), nice.end(), 10), 2) << testing::PrintToString(nice);
 }
 
 // The camera, perception and the arm as Foxglove's types: what the bridge makes of the contract.
