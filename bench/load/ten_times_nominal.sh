@@ -3,6 +3,7 @@
 # stack, bounded in time, stopping by itself:
 #
 #   bench/load/ten_times_nominal.sh [--seconds S] [--frame-rate F] [--size WxH] [--domain N] [--out DIR]
+#                                   [--recording-format sqlite|mcap] [--live-stalled PORT]
 #
 # scripts/run.sh offers S x F bunches (one camera frame and sonar reading each, 640x480 by default)
 # at F per wall second (arm-sim's clock at 20x, so F/20 per simulated second); arm-sim keeps at most
@@ -12,7 +13,9 @@
 # half fills queues and histories) and the accounting of every CameraFrame and SonarReading:
 # published by the generator = taken by sensor-fusion + counted dropped there, and = written by the
 # recorder + dropped by its bounded queue (the disk behind) + counted lost before it (DDS plus the
-# gaps in the writers' sequence numbers). Needs a built tree. Prints figures; asserts nothing.
+# gaps in the writers' sequence numbers). --live-stalled PORT also runs the bridge (run.sh --live)
+# with one client that subscribes to every channel and never reads (bench/live/stalled_client.py):
+# the bridge's memory is then among the figures. Needs a built tree. Prints figures; asserts nothing.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 SECONDS_TOTAL=60
@@ -21,6 +24,7 @@ SIZE=640x480
 DOMAIN=63
 OUT=""
 FORMAT=sqlite
+LIVE_PORT=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_TOTAL="$2"; shift 2 ;;
@@ -29,7 +33,8 @@ while [ $# -gt 0 ]; do
     --domain) DOMAIN="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --recording-format) FORMAT="$2"; shift 2 ;;
-    -h|--help) sed -n 2,15p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --live-stalled) LIVE_PORT="$2"; shift 2 ;;
+    -h|--help) sed -n 2,19p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "ten_times_nominal.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -45,9 +50,16 @@ echo "== load: $COUNT bunches at $FRAME_RATE frames/s for $SECONDS_TOTAL s, $SIZ
   >"$OUT/status.jsonl" 2>/dev/null &
 ECHO=$!
 bash "$ROOT/scripts/run.sh" --no-install --no-build --count "$COUNT" --bunch-rate "$BUNCH_RATE" --size "$SIZE" \
-  --rate-factor 20 --domain "$DOMAIN" --recording-format "$FORMAT" --out "$OUT/run" >"$OUT/run.log" 2>&1 &
+  --rate-factor 20 --domain "$DOMAIN" --recording-format "$FORMAT" --out "$OUT/run" \
+  ${LIVE_PORT:+--live "$LIVE_PORT"} >"$OUT/run.log" 2>&1 &
 RUN=$!
-trap 'kill -INT $RUN 2>/dev/null || true; kill $ECHO 2>/dev/null || true' INT TERM
+STALLED=""
+if [ -n "$LIVE_PORT" ]; then
+  /usr/bin/python3 "$ROOT/bench/live/stalled_client.py" "$LIVE_PORT" "$((SECONDS_TOTAL * 4 + 60))" \
+    2>"$OUT/stalled_client.log" &
+  STALLED=$!
+fi
+trap 'kill -INT $RUN 2>/dev/null || true; kill $ECHO ${STALLED:+$STALLED} 2>/dev/null || true' INT TERM
 T0=$SECONDS
 echo "t_s,service,rss_kib" >"$OUT/rss.csv"
 while kill -0 "$RUN" 2>/dev/null; do
@@ -65,8 +77,8 @@ set +e
 wait "$RUN"
 RUN_RC=$?
 set -e
-kill "$ECHO" 2>/dev/null || true
-wait "$ECHO" 2>/dev/null || true
+kill "$ECHO" ${STALLED:+"$STALLED"} 2>/dev/null || true
+wait "$ECHO" ${STALLED:+"$STALLED"} 2>/dev/null || true
 echo "  run.sh exit $RUN_RC after $((SECONDS - T0)) s (log $OUT/run.log)"
 grep -E "^bunches|STATUS_|^throughput" "$OUT/run.log" | sed 's/^/  /' | head -12 || true
 "$BIN/recorder" info "$OUT/run/recording.$([ "$FORMAT" = mcap ] && echo mcap || echo db)" >"$OUT/recording-info.txt" 2>&1 || true
@@ -122,6 +134,6 @@ for topic, pub_counter in (("CameraFrame", "frames.published"), ("SonarReading",
     print(line)
 print("== dropped and rejected per service (final status)")
 for (svc, inst), s in sorted(final.items()):
-    drops = {c["name"]: c["value"] for c in s.get("counters", []) if c["name"].startswith(("dropped.", "rejected.", "queue_full.", "retired."))}
+    drops = {c["name"]: c["value"] for c in s.get("counters", []) if c["name"].startswith(("dropped.", "rejected.", "queue_full.", "client_queue_full.", "retired."))}
     print(f"  {inst:<18} state {s['state']:<17} received {s['received']:7d} dropped {s['dropped']:6d} rejected {s['rejected']:6d} {drops if drops else ''}")
 PYEOF
