@@ -85,6 +85,24 @@ class StalledClient {
   bool connected_ = false, upgraded_ = false;
 };
 
+// Whether something accepts TCP connections on 127.0.0.1:`port` within `timeout` (the bridge
+// listens a moment after it starts, longer under the sanitizers).
+bool listening(int port, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(static_cast<std::uint16_t>(port));
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    const bool ok = ::connect(fd, reinterpret_cast<const sockaddr*>(&to), sizeof to) == 0;
+    ::close(fd);
+    if (ok) return true;
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
 class BridgeClient : public testing::Test {
  protected:
   explicit BridgeClient(std::vector<std::string> extra_args = {})
@@ -120,6 +138,10 @@ class BridgeClient : public testing::Test {
     const auto node = find_on_path("node");
     if (!node) {
       ADD_FAILURE() << "no node on PATH: the bridge tests need Node 20";
+      return {};
+    }
+    if (!listening(port_, std::chrono::seconds(20))) {
+      ADD_FAILURE() << "the bridge does not listen on " << port_ << ": " << bridge_.stderr_text();
       return {};
     }
     std::atomic<bool> done{false};
@@ -403,6 +425,10 @@ nlohmann::json publish_report(int port, const std::string& topic, const std::str
   const auto node = find_on_path("node");
   if (!node) {
     ADD_FAILURE() << "no node on PATH: the bridge tests need Node 20";
+    return {};
+  }
+  if (!listening(port, std::chrono::seconds(20))) {
+    ADD_FAILURE() << "the bridge does not listen on " << port;
     return {};
   }
   std::string out, err;
