@@ -213,7 +213,8 @@ void BridgeNode::on_sample(const Topic& topic, const dds::RawSample& s) {
 void BridgeNode::publish_derived(const LiveMessage& m, std::uint64_t now_ns) {
   const auto c = derived_channels_.find(m.topic);
   if (c == derived_channels_.end()) return;
-  if (const auto n = server_->publish(c->second, now_ns, bytes_of(m.json))) dropped_[m.topic] += n;
+  if (const auto n = server_->publish(c->second, now_ns, bytes_of(m.json)))
+    dropped_[counter_name(m.topic)] += n;
 }
 
 void BridgeNode::retain(const Topic& topic, const dds::RawSample& s, std::uint64_t now_ns) {

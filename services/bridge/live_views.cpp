@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <string_view>
+
 namespace datethin::bridge {
 
 namespace {
@@ -13,6 +15,17 @@ namespace {
 constexpr std::size_t kKeptPlans = 64;
 // A long motion's executed path, thinned beyond this many points.
 constexpr std::size_t kMaxExecutedPoints = 4096;
+// Paths as drawn: a point only where the tool has moved this far from the last one. ArmState comes
+// at the arm's control rate (about 2000 a second at a 20x clock) and a Trajectory has a waypoint
+// every 10 ms; at 2 mm a half-metre cut is some 250 points, and a scene stays a few kilobytes.
+constexpr double kPathStepM = 0.002;
+
+bool far_enough(const std::vector<foxglove::Point3>& path, const foxglove::Point3& p) {
+  if (path.empty()) return true;
+  const foxglove::Point3& q = path.back();
+  const double dx = p.x_m - q.x_m, dy = p.y_m - q.y_m, dz = p.z_m - q.z_m;
+  return dx * dx + dy * dy + dz * dz >= kPathStepM * kPathStepM;
+}
 
 foxglove::Point3 point(const datethin_Vector3& v) {
   return {v.x, v.y, v.z};
@@ -44,6 +57,20 @@ std::string annotations_topic(const std::string& camera_id) {
 }
 std::string tool_paths_topic(const std::string& arm_id) {
   return "/arm/" + arm_id + "/tool_paths";
+}
+
+std::string counter_name(const std::string& topic) {
+  const auto between = [&](std::string_view head,
+                           std::string_view tail) -> std::optional<std::string> {
+    if (topic.size() <= head.size() + tail.size() || topic.compare(0, head.size(), head) != 0 ||
+        topic.compare(topic.size() - tail.size(), tail.size(), tail) != 0)
+      return std::nullopt;
+    return topic.substr(head.size(), topic.size() - head.size() - tail.size());
+  };
+  if (const auto id = between("/camera/", "/image/compressed")) return "image." + *id;
+  if (const auto id = between("/camera/", "/annotations")) return "annotations." + *id;
+  if (const auto id = between("/arm/", "/tool_paths")) return "tool_paths." + *id;
+  return topic;
 }
 
 std::optional<LiveMessage> LiveViews::on_frame(const datethin_CameraFrame& f,
@@ -81,8 +108,11 @@ std::optional<LiveMessage> LiveViews::on_meta(const datethin_MetaParameters& m,
 
 void LiveViews::on_trajectory(const datethin_Trajectory& t) {
   Plan plan{{}, point(t.goal_m)};
-  for (const datethin_Waypoint& w : dds::view(t.waypoints))
-    plan.path.push_back(point(w.position_m));
+  const auto waypoints = dds::view(t.waypoints);
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const foxglove::Point3 p = point(waypoints[i].position_m);
+    if (far_enough(plan.path, p) || i + 1 == waypoints.size()) plan.path.push_back(p);
+  }
   plans_[t.task_id] = std::move(plan);
   while (plans_.size() > kKeptPlans) plans_.erase(plans_.begin());
 }
@@ -102,7 +132,8 @@ std::optional<LiveMessage> LiveViews::on_arm_state(const datethin_ArmState& s,
         arm.executed[i] = arm.executed[2 * i];
       arm.executed.resize((arm.executed.size() + 1) / 2);
     }
-    arm.executed.push_back(point(s.tool_pose.position_m));
+    if (const foxglove::Point3 p = point(s.tool_pose.position_m); far_enough(arm.executed, p))
+      arm.executed.push_back(p);
   }
   const std::string topic = tool_paths_topic(arm_id);
   if (!wanted(topic, foxglove::scene_update_schema()) || arm.task_id == 0) return std::nullopt;

@@ -31,6 +31,9 @@ using Wanted = std::function<bool(const std::string& topic, const foxglove::Sche
 [[nodiscard]] std::string image_topic(const std::string& camera_id);
 [[nodiscard]] std::string annotations_topic(const std::string& camera_id);
 [[nodiscard]] std::string tool_paths_topic(const std::string& arm_id);
+// The short name a topic above is counted by in ServiceStatus ("image.cam-1", "tool_paths.arm-1";
+// a counter's name has 48 characters); any other topic is its own.
+[[nodiscard]] std::string counter_name(const std::string& topic);
 
 class LiveViews {
  public:

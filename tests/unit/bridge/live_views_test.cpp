@@ -103,6 +103,8 @@ TEST_F(LiveViewsTest, TheToolPathIsPlanAgainstWhatTheArmReported) {
   plan.task_id = 5;
   plan.goal_m = {1, 0, 1};
   std::vector<datethin_Waypoint> waypoints(4);
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    waypoints[i].position_m = {0.1 * static_cast<double>(i), 0, 1};
   dds::borrow(plan.waypoints, waypoints.data(), waypoints.size());
   views_.on_trajectory(plan);
   const auto first = views_.on_arm_state(arm(5, 0.1), 1'000'000'000, wanted());
@@ -123,6 +125,33 @@ TEST_F(LiveViewsTest, ScenesComeAtABoundedRateAndAtOnceForANewTask) {
   const auto next = views_.on_arm_state(arm(6, 0.9), t0 + LiveViews::kScenePeriodNs + 1, wanted());
   ASSERT_TRUE(next.has_value()) << "a new task shows at once";
   EXPECT_EQ(json::parse(next->json)["entities"][1]["lines"][0]["points"].size(), 1u);
+}
+
+TEST_F(LiveViewsTest, PathsKeepAPointOnlyWhereTheToolMovedAFewMillimetres) {
+  wanted_ = {"/arm/arm-1/tool_paths"};
+  datethin_Trajectory plan{};
+  plan.task_id = 5;
+  std::vector<datethin_Waypoint> waypoints(34);  // 0.3 mm apart, to 9.9 mm
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    waypoints[i].position_m = {0.0003 * static_cast<double>(i), 0, 1};
+  dds::borrow(plan.waypoints, waypoints.data(), waypoints.size());
+  views_.on_trajectory(plan);
+  for (int i = 0; i < 20; ++i) (void)views_.on_arm_state(arm(5, 0.0003 * i), 1, wanted());
+  const auto m = views_.on_arm_state(arm(5, 0.01), 2 * LiveViews::kScenePeriodNs, wanted());
+  ASSERT_TRUE(m.has_value());
+  const json scene = json::parse(m->json);
+  // 0, 2.1, 4.2, 6.3, 8.4 mm and the end, 9.9 mm.
+  EXPECT_EQ(scene["entities"][0]["lines"][0]["points"].size(), 6u);
+  // 0, 2.1, 4.2 mm, then 10 mm.
+  EXPECT_EQ(scene["entities"][1]["lines"][0]["points"].size(), 4u);
+}
+
+TEST(LiveTopics, AreCountedByShortNames) {
+  EXPECT_EQ(counter_name(image_topic("cam-1")), "image.cam-1");
+  EXPECT_EQ(counter_name(annotations_topic("cam-1")), "annotations.cam-1");
+  EXPECT_EQ(counter_name(tool_paths_topic("arm-2")), "tool_paths.arm-2");
+  EXPECT_EQ(counter_name("CameraFrame"), "CameraFrame");
+  EXPECT_EQ(counter_name("/camera//image/compressed"), "/camera//image/compressed");
 }
 
 TEST_F(LiveViewsTest, AnIdleArmThatNeverMovedHasNoScene) {
