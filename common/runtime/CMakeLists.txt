@@ -14,6 +14,7 @@ add_library(datethin_runtime STATIC
   src/task_book.cpp
   src/base64.cpp)
 target_include_directories(datethin_runtime PUBLIC include)
+target_compile_definitions(datethin_runtime PRIVATE DATETHIN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(datethin_runtime
   PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog CLI11::CLI11 Threads::Threads
   PRIVATE datethin::warnings)

@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
       "Start the services of deploy/docker-compose.yml as local processes: one log stream with "
       "service-name prefixes, restarts by each service's restart policy, Ctrl-C stops all",
       "datethin-launch"};
+  runtime::add_program_info(app);
   LaunchOptions o;
   bool domain_given = false;
   o.supervisor.bin_dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       "The offline learning workbench: train, evaluate, predict and analyze the models meta-mapper "
       "serves (docs/learning.md)",
       "datethin-learn"};
+  datethin::runtime::add_program_info(app);
   datethin::learn::Commands commands;
   commands.add_to(app, argc, argv);
   app.require_subcommand(1);

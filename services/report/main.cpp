@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       "page "
       "with pictures",
       "datethin-report"};
+  runtime::add_program_info(app);
   std::string recording_path, out_dir, gnuplot = "gnuplot";
   bool no_plots = false, exactly_once = false;
   app.add_option("recording", recording_path, "recording file (recorder record --out)")

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   (void)runtime::reuse_freed_memory_for_large_buffers();  // echo and pub may carry camera frames
   CLI::App app{"Inspect and drive the date-thinning stack's DDS topics (like `ros2 topic`)",
                "datethin-topic"};
+  runtime::add_program_info(app);
   std::uint32_t domain = 0;
   std::string dds_config;
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 230));

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 using namespace datethin::testkit;
@@ -40,6 +41,29 @@ TEST(Programs, HelpExitsZeroForEveryProgram) {
   }
 }
 
+TEST(Programs, EveryProgramSaysTheProjectsVersion) {
+  DomainLease domain;
+  std::set<std::string> versions;
+  for (const auto& p : programs()) {
+    std::string out;
+    const auto st =
+        run_to_end(bin_path(p), {"--version"}, domain.id(), std::chrono::seconds(10), &out);
+    EXPECT_EQ(st.code, 0) << p;
+    EXPECT_THAT(out, testing::MatchesRegex("datethin [0-9]+\\.[0-9]+\\.[0-9]+\n")) << p;
+    versions.insert(out);
+  }
+  EXPECT_EQ(versions.size(), 1u) << "one version for every program";
+}
+
+TEST(Programs, EveryServicesHelpShowsTheDefaults) {
+  DomainLease domain;
+  for (const auto& p : services()) {
+    std::string out;
+    (void)run_to_end(bin_path(p), {"--help"}, domain.id(), std::chrono::seconds(10), &out);
+    EXPECT_THAT(out, testing::HasSubstr("=info")) << p << ": --log-level's default";
+  }
+}
+
 TEST(Programs, UnknownOptionIsAUsageError) {
   DomainLease domain;
   for (const auto& p : programs()) {
@@ -48,6 +72,25 @@ TEST(Programs, UnknownOptionIsAUsageError) {
                                std::chrono::seconds(10), nullptr, &err);
     EXPECT_TRUE(st.exited) << p;
     EXPECT_EQ(st.code, 2) << p << ": " << err;
+  }
+}
+
+TEST(Programs, EveryServicesPrintedConfigLoadsBack) {
+  DomainLease domain;
+  const datethin::test_support::TempDir temp("datethin-config-round-trip");
+  ASSERT_FALSE(services().empty());
+  for (const auto& p : services()) {
+    std::string printed, err;
+    auto st = run_to_end(bin_path(p), {"--print-config"}, domain.id(), std::chrono::seconds(10),
+                         &printed, &err);
+    ASSERT_EQ(st.code, 0) << p << ": " << err;
+    const auto file = temp / (p + ".json");
+    std::ofstream(file) << printed;
+    std::string again;
+    st = run_to_end(bin_path(p), {"--config", file.string(), "--print-config"}, domain.id(),
+                    std::chrono::seconds(10), &again, &err);
+    EXPECT_EQ(st.code, 0) << p << " refused its own --print-config: " << err;
+    EXPECT_EQ(again, printed) << p;
   }
 }
 

@@ -16,7 +16,7 @@ int service_main(int argc, char** argv, ServiceDefinition def) {
   runtime::RuntimeOptions options;
   options.service = def.name;
   CLI::App app{def.description, def.name};
-  app.set_version_flag("--version", "datethin 0.1.0");
+  runtime::add_program_info(app);
   // A repeated option takes its last value (CLI11's default refuses it), so arguments appended
   // after a compose file's command (`datethin-launch --extra "bunch-generator=--count 20"`)
   // override the file's. Options that collect several values keep all of them.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -65,11 +66,16 @@ bool fits_int64(const nlohmann::json& v) {
   return d >= -9223372036854775808.0 && d < 9223372036854775808.0;
 }
 
-std::string range_text(const ConfigKey& k) {
+// A bound as a person writes it: 65535, 0.1, 1e+06 (std::to_string gave 65535.000000).
+std::string bound_text(const std::optional<double>& bound, const char* none) {
+  if (!bound) return none;
   std::ostringstream s;
-  s << "[" << (k.min ? std::to_string(*k.min) : "-inf") << ", "
-    << (k.max ? std::to_string(*k.max) : "inf") << "]";
+  s << std::setprecision(10) << *bound;
   return s.str();
+}
+
+std::string range_text(const ConfigKey& k) {
+  return "[" + bound_text(k.min, "-inf") + ", " + bound_text(k.max, "inf") + "]";
 }
 
 }  // namespace
@@ -160,7 +166,10 @@ Config ConfigSchema::validate(const nlohmann::json& document, const std::string&
 namespace {
 nlohmann::json parse_json(const std::string& text, const std::string& origin) {
   try {
-    return nlohmann::json::parse(text);
+    // Comments allowed: --print-config writes each key's help as a // comment, and what it prints
+    // must load back.
+    return nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/true,
+                                 /*ignore_comments=*/true);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
     throw ConfigError("config " + origin + ": not valid JSON: " + e.what());
   }

@@ -4,6 +4,15 @@
 
 namespace datethin::runtime {
 
+std::string_view project_version() {
+  return DATETHIN_VERSION;
+}
+
+void add_program_info(CLI::App& app) {
+  app.set_version_flag("--version", "datethin " + std::string(project_version()));
+  app.option_defaults()->always_capture_default();
+}
+
 void add_runtime_options(CLI::App& app, RuntimeOptions& options) {
   app.add_option("--config", options.config_path, "JSON config file (validated at start-up)")
       ->check(CLI::ExistingFile);

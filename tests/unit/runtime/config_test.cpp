@@ -43,6 +43,23 @@ TEST(ConfigSchema, DefaultsFillAbsentKeys) {
   EXPECT_EQ(c.string_list("topics").size(), 1u);
 }
 
+TEST(ConfigSchema, TheDescribedDefaultsLoadBack) {
+  const auto c = schema().parse(schema().describe(), "printed");
+  EXPECT_EQ(c.integer("count"), 200);
+  EXPECT_EQ(c.string("encoding"), "bgr8");
+  EXPECT_EQ(c.string_list("topics").size(), 1u);
+}
+
+TEST(ConfigSchema, CommentsAreAllowedAndBadJsonIsStillNamed) {
+  EXPECT_EQ(schema().parse("{ /* a note */ \"count\": 7 // bunches\n}", "t").integer("count"), 7);
+  try {
+    (void)schema().parse("{\"count\": 7,}", "t.json");
+    FAIL() << "a trailing comma is not JSON";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr("t.json: not valid JSON"));
+  }
+}
+
 TEST(ConfigSchema, UnknownKeyIsNamed) {
   const auto m = message_of({{"rate_hzz", 3}});
   EXPECT_THAT(m, testing::HasSubstr("unknown key 'rate_hzz'"));
@@ -59,6 +76,8 @@ TEST(ConfigSchema, OutOfRangeIsNamed) {
   const auto m = message_of({{"rate_hz", 5000}});
   EXPECT_THAT(m, testing::HasSubstr("'rate_hz'"));
   EXPECT_THAT(m, testing::HasSubstr("outside its range"));
+  EXPECT_THAT(m, testing::HasSubstr("[0.1, 1000]")) << "bounds as written, not 0.100000";
+  EXPECT_THAT(schema().describe(), testing::HasSubstr("bunches [0, 1000000]"));
 }
 
 TEST(ConfigSchema, ChoiceIsEnforced) {

@@ -68,7 +68,8 @@ class ConfigSchema {
   [[nodiscard]] Config defaults() const;
 
   [[nodiscard]] const std::vector<ConfigKey>& keys() const { return keys_; }
-  // The defaults as a commented JSON-like listing, for --print-config.
+  // The defaults as JSON with each key's help as a // comment, for --print-config; parse() and
+  // load() read it back (they allow comments).
   [[nodiscard]] std::string describe() const;
 
  private:

@@ -29,6 +29,14 @@ struct RuntimeOptions {
   Partition partition;  // 1/1: every task (only stages that scale out take --partition)
 };
 
+// What every program's command line has before its own options: --version (the project's
+// version, from CMake) and --help that shows each option's default. Call it first: the defaults
+// are captured for the options added after it.
+void add_program_info(CLI::App& app);
+
+// The project's version, "0.1.0" (CMake's project version).
+[[nodiscard]] std::string_view project_version();
+
 // Adds the shared options to `app`. `schema` is the service's config schema (for --print-config).
 void add_runtime_options(CLI::App& app, RuntimeOptions& options);
 
