@@ -146,8 +146,14 @@ for t in rows("Trajectory"):
     elif b0 <= f_ns < b1:
         with_browsers.append(ms)
 def q(v, p):
+    # The project's quantile (datethin/runtime/quantile.hpp): linear between closest ranks.
     v = sorted(v)
-    return v[min(len(v) - 1, int(p * len(v)))] if v else float("nan")
+    if not v:
+        return float("nan")
+    r = p * (len(v) - 1)
+    lo = int(r)
+    hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (r - lo) * (v[hi] - v[lo])
 in_a = sum(1 for ns in frames.values() if a0 <= ns < a1)
 in_b = sum(1 for ns in frames.values() if b0 <= ns < b1)
 print(f"== frames: {in_a / ((a1 - a0) / 1e9):.1f} frames/s without browsers, {in_b / ((b1 - b0) / 1e9):.1f} with")

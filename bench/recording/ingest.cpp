@@ -9,6 +9,7 @@
 //   recording_ingest [--dir DIR] [--mib N] [--sample-kib K] [--batch N] [--rounds R]
 #include "datethin/recording/mcap_recording.hpp"
 #include "datethin/recording/recording.hpp"
+#include "datethin/runtime/quantile.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -37,9 +38,7 @@ struct Options {
 };
 
 double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2.0;
+  return datethin::runtime::quantile(std::move(v), 0.5);
 }
 
 struct Round {

@@ -4,6 +4,7 @@
 if(TARGET sensor_fusion_core AND TARGET bunch_generator_core)
   add_executable(fusion_frame_speed fusion_frame_speed.cpp)
   target_link_libraries(fusion_frame_speed PRIVATE sensor_fusion_core bunch_generator_core datethin::bunch
+    datethin::runtime
     datethin::warnings)
 endif()
 add_executable(frame_floor frame_floor.cpp)

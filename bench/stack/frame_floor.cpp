@@ -22,15 +22,19 @@
 #include "datethin/dds/waitset.hpp"
 #include "datethin/runtime/clock.hpp"
 #include "datethin/runtime/memory.hpp"
-#include "quantile.hpp"
+#include "datethin/runtime/quantile.hpp"
 
 namespace {
 
 using namespace datethin;
 
 void print_quantiles(const char* what, const std::vector<double>& ms) {
-  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, bench::quantile(ms, 0.5),
-              bench::quantile(ms, 0.9), ms.size());
+  if (ms.empty()) {
+    std::printf("%s n 0\n", what);
+    return;
+  }
+  std::printf("%s p50 %.3f p90 %.3f n %zu\n", what, runtime::quantile(ms, 0.5),
+              runtime::quantile(ms, 0.9), ms.size());
 }
 
 dds::Qos with_depth(dds::Qos qos, int depth) {

@@ -6,8 +6,8 @@
 // CameraFrame -> TaskParameters" (bench/stack/stack_vs_ddsperf.sh): the rest is transport and
 // scheduling.
 //   fusion_frame_speed [frames=18] [width=1280] [height=960] [repeats=7]
+#include "datethin/runtime/quantile.hpp"
 #include "fusion_logic.hpp"
-#include "quantile.hpp"
 #include "samples.hpp"
 
 #include "datethin/bunch/bunch.hpp"
@@ -32,7 +32,7 @@ namespace dv = datethin::vision;
 
 namespace {
 
-using datethin::bench::quantile;
+using datethin::runtime::quantile;
 
 template <class F>
 double fastest_ms(int repeats, F&& f) {
@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   std::printf("%d frames %dx%d, fastest of %d runs each; %d of %d gave TaskParameters\n", frames,
               width, height, repeats, published, frames * repeats);
   const auto line = [](const char* what, const std::vector<double>& v) {
+    if (v.empty()) return;
     std::printf("  %-44s median %7.3f ms  p90 %7.3f ms\n", what, quantile(v, 0.5),
                 quantile(v, 0.9));
   };

@@ -7,4 +7,4 @@ add_executable(vision_figures vision_figures.cpp)
 target_link_libraries(vision_figures PRIVATE datethin::vision datethin::bunch opencv_imgcodecs datethin::warnings)
 # perception_speed: perceive() per frame on one core (fastest of repeated runs per frame).
 add_executable(perception_speed perception_speed.cpp)
-target_link_libraries(perception_speed PRIVATE datethin::vision datethin::bunch datethin::warnings)
+target_link_libraries(perception_speed PRIVATE datethin::vision datethin::bunch datethin::runtime datethin::warnings)

@@ -15,6 +15,7 @@
 #include "datethin/bunch/bunch.hpp"
 #include "datethin/bunch/camera.hpp"
 #include "datethin/bunch/ground_truth.hpp"
+#include "datethin/runtime/quantile.hpp"
 #include "datethin/vision/perception.hpp"
 
 #include <opencv2/core/utility.hpp>
@@ -22,17 +23,14 @@
 namespace db = datethin::bunch;
 namespace dv = datethin::vision;
 
+using datethin::runtime::quantile;
+
 namespace {
 
 double thread_cpu_ms() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-
-double quantile(std::vector<double> v, double f) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
 struct Timed {

@@ -11,19 +11,9 @@
 
 #include <fmt/format.h>
 
-namespace datethin::report {
+#include "datethin/runtime/quantile.hpp"
 
-double percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) throw std::invalid_argument("percentile of an empty set");
-  if (!(fraction >= 0.0 && fraction <= 1.0))
-    throw std::invalid_argument("percentile fraction outside [0, 1]");
-  std::sort(values.begin(), values.end());
-  const double rank = fraction * static_cast<double>(values.size() - 1);
-  const auto below = static_cast<std::size_t>(std::floor(rank));
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  const double weight = rank - static_cast<double>(below);
-  return values[below] + weight * (values[above] - values[below]);
-}
+namespace datethin::report {
 
 Distribution distribution(const std::vector<double>& values) {
   Distribution d;
@@ -33,8 +23,8 @@ Distribution distribution(const std::vector<double>& values) {
   const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
   d.min = *lo;
   d.max = *hi;
-  d.p50 = percentile(values, 0.5);
-  d.p99 = percentile(values, 0.99);
+  d.p50 = runtime::quantile(values, 0.5);
+  d.p99 = runtime::quantile(values, 0.99);
   return d;
 }
 

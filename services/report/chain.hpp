@@ -19,10 +19,7 @@
 namespace datethin::report {
 
 // ---- Statistics ----------------------------------------------------------------------------
-// The value below which `fraction` (0..1) of `values` lie, linear between closest ranks
-// (the "type 7" estimator: fraction 0 is the minimum, 1 the maximum). Throws std::invalid_argument
-// on an empty set or a fraction outside [0, 1].
-[[nodiscard]] double percentile(std::vector<double> values, double fraction);
+// Quantiles are runtime::quantile (datethin/runtime/quantile.hpp), as in every bench.
 
 struct Distribution {
   std::size_t count = 0;

@@ -1,4 +1,4 @@
-// The main job's figures on synthetic records: percentiles, MSAE, reason groups, and the matching
+// The main job's figures on synthetic records: distributions, MSAE, reason groups, and the matching
 // of samples by task id, revision and frame.
 #include "chain.hpp"
 
@@ -85,28 +85,15 @@ const LatencyRow& row(const ChainSummary& s, const std::string& prefix) {
 
 }  // namespace
 
-TEST(ReportPercentile, InterpolatesBetweenClosestRanks) {
-  EXPECT_DOUBLE_EQ(percentile({3.0, 1.0, 2.0}, 0.5), 2.0);
-  EXPECT_DOUBLE_EQ(percentile({1.0, 2.0, 3.0, 4.0}, 0.5), 2.5);
-  EXPECT_DOUBLE_EQ(percentile({10.0, 0.0}, 0.0), 0.0);
-  EXPECT_DOUBLE_EQ(percentile({10.0, 0.0}, 1.0), 10.0);
-  std::vector<double> hundred;
-  for (int i = 1; i <= 101; ++i) hundred.push_back(i);
-  EXPECT_DOUBLE_EQ(percentile(hundred, 0.99), 100.0);
-  EXPECT_DOUBLE_EQ(percentile({7.0}, 0.99), 7.0);
-}
-
-TEST(ReportPercentile, RefusesEmptySetsAndBadFractions) {
-  EXPECT_THROW((void)percentile({}, 0.5), std::invalid_argument);
-  EXPECT_THROW((void)percentile({1.0}, 1.5), std::invalid_argument);
-  EXPECT_THROW((void)percentile({1.0}, -0.1), std::invalid_argument);
+TEST(ReportDistribution, SummarisesASetWithTheProjectsQuantiles) {
   EXPECT_EQ(distribution({}).count, 0U);
-  const auto d = distribution({4.0, 2.0, 6.0});
-  EXPECT_EQ(d.count, 3U);
-  EXPECT_DOUBLE_EQ(d.mean, 4.0);
+  const auto d = distribution({4.0, 2.0, 6.0, 8.0});
+  EXPECT_EQ(d.count, 4U);
+  EXPECT_DOUBLE_EQ(d.mean, 5.0);
   EXPECT_DOUBLE_EQ(d.min, 2.0);
-  EXPECT_DOUBLE_EQ(d.max, 6.0);
-  EXPECT_DOUBLE_EQ(d.p50, 4.0);
+  EXPECT_DOUBLE_EQ(d.max, 8.0);
+  EXPECT_DOUBLE_EQ(d.p50, 5.0);
+  EXPECT_DOUBLE_EQ(d.p99, 7.94);
 }
 
 TEST(ReportMsae, IsTheMeanOfAbsoluteErrorsScaledByTheTruth) {
