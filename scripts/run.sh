@@ -213,6 +213,8 @@ set +e
 REPORT_RC=$?
 set -e
 echo "stack log          $LOG"
+RESTARTS=$("$ROOT/scripts/restarts.sh" "$LOG")
+echo "restarts           ${RESTARTS//$'\n'/; }"
 echo "took               $(( $(date +%s) - START_S )) s"
 if [ "$REPORT_RC" -ne 0 ]; then exit "$REPORT_RC"; fi
 exit "$RC"

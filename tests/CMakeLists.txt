@@ -15,3 +15,6 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt)
   add_subdirectory(browser)
 endif()
+# The scripts' own logic, on fixtures (label unit).
+add_test(NAME scripts_restarts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restarts_test.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(scripts_restarts PROPERTIES LABELS unit)
