@@ -85,6 +85,13 @@ BridgeNode::BridgeNode(dds::ServiceNode& node, const ServerOptions& options) : n
     Topic t;
     t.type = &type;
     t.retained = transient_local(type.profile);
+    t.view = is<datethin_CameraFrame>(type)      ? View::camera
+             : is<datethin_TaskParameters>(type) ? View::task
+             : is<datethin_MetaParameters>(type) ? View::cut
+             : is<datethin_Trajectory>(type)     ? View::plan
+             : is<datethin_ArmState>(type)       ? View::arm
+             : is<datethin_SimClock>(type)       ? View::clock
+                                                 : View::none;
     t.cdr_channel = next_channel_++;
     channels.push_back({.id = t.cdr_channel,
                         .topic = std::string(type.name),
@@ -162,12 +169,8 @@ void BridgeNode::on_sample(const Topic& topic, const dds::RawSample& s) {
   count(server_->publish(topic.cdr_channel, now, s.bytes));
   if (topic.retained) retain(topic, s, now);
 
-  const bool derived =
-      is<datethin_CameraFrame>(*topic.type) || is<datethin_TaskParameters>(*topic.type) ||
-      is<datethin_MetaParameters>(*topic.type) || is<datethin_Trajectory>(*topic.type) ||
-      is<datethin_ArmState>(*topic.type) || is<datethin_SimClock>(*topic.type);
   const bool json = topic.json_channel != 0 && server_->subscribed(topic.json_channel);
-  if (!derived && !json) return;
+  if (topic.view == View::none && !json) return;
   dds::ErasedSample sample(*topic.type);
   if (!dds::deserialize_sample(*topic.type, s.bytes, sample.get())) {
     node_.reject(topic.type->name, "malformed CDR bytes");
@@ -177,37 +180,48 @@ void BridgeNode::on_sample(const Topic& topic, const dds::RawSample& s) {
     count(server_->publish(topic.json_channel, now,
                            bytes_of(topic.type->to_json(sample.get()).dump())));
 
-  const Wanted wanted = [this](const std::string& t, const foxglove::Schema& schema) {
-    auto c = derived_channels_.find(t);
-    if (c == derived_channels_.end()) {
-      c = derived_channels_.emplace(t, next_channel_++).first;
-      server_->add_channels({{.id = c->second,
-                              .topic = t,
-                              .encoding = "json",
-                              .schema_name = std::string(schema.name),
-                              .schema = std::string(schema.text),
-                              .schema_encoding = std::string(schema.encoding)}});
-    }
-    return server_->subscribed(c->second);
-  };
   std::optional<LiveMessage> m;
   const void* p = sample.get();
-  if (is<datethin_CameraFrame>(*topic.type)) {
-    m = views_.on_frame(*static_cast<const datethin_CameraFrame*>(p), wanted);
-  } else if (is<datethin_TaskParameters>(*topic.type)) {
-    m = views_.on_task(*static_cast<const datethin_TaskParameters*>(p), wanted);
-  } else if (is<datethin_MetaParameters>(*topic.type)) {
-    m = views_.on_meta(*static_cast<const datethin_MetaParameters*>(p), wanted);
-  } else if (is<datethin_Trajectory>(*topic.type)) {
-    views_.on_trajectory(*static_cast<const datethin_Trajectory*>(p));
-  } else if (is<datethin_ArmState>(*topic.type)) {
-    m = views_.on_arm_state(*static_cast<const datethin_ArmState*>(p), runtime::wall_now_ns(),
-                            wanted);
-  } else if (is<datethin_SimClock>(*topic.type)) {
-    const auto t = static_cast<const datethin_SimClock*>(p)->sim_time_ns;
-    server_->publish_time(static_cast<std::uint64_t>(std::max<std::int64_t>(t, 0)));
+  switch (topic.view) {
+    case View::none:
+      break;
+    case View::camera:
+      m = views_.on_frame(*static_cast<const datethin_CameraFrame*>(p), wanted_);
+      break;
+    case View::task:
+      m = views_.on_task(*static_cast<const datethin_TaskParameters*>(p), wanted_);
+      break;
+    case View::cut:
+      m = views_.on_meta(*static_cast<const datethin_MetaParameters*>(p), wanted_);
+      break;
+    case View::plan:
+      views_.on_trajectory(*static_cast<const datethin_Trajectory*>(p));
+      break;
+    case View::arm:
+      m = views_.on_arm_state(*static_cast<const datethin_ArmState*>(p), runtime::wall_now_ns(),
+                              wanted_);
+      break;
+    case View::clock: {
+      const auto t = static_cast<const datethin_SimClock*>(p)->sim_time_ns;
+      server_->publish_time(static_cast<std::uint64_t>(std::max<std::int64_t>(t, 0)));
+      break;
+    }
   }
   if (m) publish_derived(*m, now);
+}
+
+bool BridgeNode::wanted(const std::string& topic, const foxglove::Schema& schema) {
+  auto c = derived_channels_.find(topic);
+  if (c == derived_channels_.end()) {
+    c = derived_channels_.emplace(topic, next_channel_++).first;
+    server_->add_channels({{.id = c->second,
+                            .topic = topic,
+                            .encoding = "json",
+                            .schema_name = std::string(schema.name),
+                            .schema = std::string(schema.text),
+                            .schema_encoding = std::string(schema.encoding)}});
+  }
+  return server_->subscribed(c->second);
 }
 
 void BridgeNode::publish_derived(const LiveMessage& m, std::uint64_t now_ns) {

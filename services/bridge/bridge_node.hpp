@@ -39,12 +39,15 @@ class BridgeNode {
   BridgeNode(dds::ServiceNode& node, const ServerOptions& options);
 
  private:
+  // What LiveViews makes of a topic's samples (decided once per topic, not per sample).
+  enum class View { none, camera, task, cut, plan, arm, clock };
   // One contract topic: its reader, its CDR channel and its JSON twin (0: none).
   struct Topic {
     const dds::TopicTypeInfo* type = nullptr;
     std::unique_ptr<dds::RawReader> reader;
     std::uint32_t cdr_channel = 0, json_channel = 0;
     bool retained = false;  // transient-local: late subscribers get the newest per instance
+    View view = View::none;
   };
   // The newest sample of each instance of a transient-local topic, bounded.
   struct Retained {
@@ -56,6 +59,8 @@ class BridgeNode {
   void on_sample(const Topic& topic, const dds::RawSample& s);
   void retain(const Topic& topic, const dds::RawSample& s, std::uint64_t now_ns);
   std::vector<Replay> replay(std::uint32_t channel_id);  // the I/O thread
+  // Whether anyone subscribed to a LiveViews topic, advertising it when it is new.
+  bool wanted(const std::string& topic, const foxglove::Schema& schema);
   void publish_derived(const LiveMessage& m, std::uint64_t now_ns);
   std::string on_client_message(const ClientChannel& channel,
                                 const std::vector<std::uint8_t>& payload);  // the I/O thread
@@ -64,6 +69,9 @@ class BridgeNode {
   dds::ServiceNode& node_;
   std::vector<Topic> topics_;
   LiveViews views_;
+  const Wanted wanted_ = [this](const std::string& t, const foxglove::Schema& s) {
+    return wanted(t, s);
+  };
   std::map<std::string, std::uint32_t> derived_channels_;  // by topic
   std::uint32_t next_channel_ = 1;
   std::map<std::string, std::uint64_t> dropped_;  // per topic, since the last report
